@@ -1,0 +1,10 @@
+# The `voxplore` binary: headless subcommands now, the desktop application with W1.3.
+add_library(voxplore_cli STATIC cli.cpp cli_args.cpp progress_bar.cpp)
+target_include_directories(voxplore_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(voxplore_cli PUBLIC voxplore::renderer PRIVATE voxplore::warnings)
+target_compile_definitions(voxplore_cli PRIVATE VOXPLORE_VERSION="${PROJECT_VERSION}")
+
+add_executable(voxplore main.cpp)
+target_link_libraries(voxplore PRIVATE voxplore_cli voxplore::warnings)
+set_target_properties(voxplore PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+install(TARGETS voxplore RUNTIME DESTINATION bin)

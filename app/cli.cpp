@@ -1,0 +1,494 @@
+#include "cli.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <iomanip>
+#include <iostream>
+#include <optional>
+
+#include <nlohmann/json.hpp>
+
+#include "cli_args.h"
+#include "core/error.h"
+#include "core/image.h"
+#include "io/file_util.h"
+#include "io/hdf5_reader.h"
+#include "io/image_io.h"
+#include "io/volume_io.h"
+#include "procedural/procedural.h"
+#include "progress_bar.h"
+#include "render/reference_renderer.h"
+#include "session/session.h"
+
+namespace voxplore::cli {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double msSince(Clock::time_point t) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t).count();
+}
+
+const char* kUsage =
+    "Usage: voxplore [COMMAND] [OPTIONS]\n"
+    "\n"
+    "Explore scientific volume data on the CPU.\n"
+    "\n"
+    "Commands:\n"
+    "  info FILE        describe a volume (or list an HDF5 file's 3D datasets)\n"
+    "  render FILE      render a volume, or a session with --session, to an image\n"
+    "  compare A B      RMSE, PSNR and max abs difference of two images\n"
+    "  generate KIND    write a procedural volume as NRRD\n"
+    "\n"
+    "With no command, renders the built-in sample volume to voxplore-sample.png.\n"
+    "Run 'voxplore COMMAND --help' for a command's options. --version prints the version.\n";
+
+const char* kInfoHelp =
+    "Usage: voxplore info FILE [--raw DIMS:TYPE[:SPACING]] [--dataset /path] [--json]\n"
+    "\n"
+    "Prints dims, voxel type, spacing, origin, value range, NaN count, memory and a histogram\n"
+    "summary. For an HDF5 file without --dataset, lists its 3D datasets.\n"
+    "  --raw 256x256x108:int16le:0.957,0.957,1.5   describe a headerless raw file\n"
+    "  --dataset /group/name                        the HDF5 dataset to read\n"
+    "  --json                                       print one JSON object\n";
+
+const char* kRenderHelp =
+    "Usage: voxplore render (FILE [options] | --session S.voxplore [options]) -o OUT.{png,tif,exr}\n"
+    "\n"
+    "Renders a volume headless. Options given with --session override the session's values.\n"
+    "  -o, --output OUT           image file: .png (8-bit), .tif (16-bit), .exr (float RGBA)\n"
+    "  --session S.voxplore       render a saved session\n"
+    "  --raw DIMS:TYPE[:SPACING]  headerless raw input, e.g. 256x256x108:int16le:0.957,0.957,1.5\n"
+    "  --dataset /path            HDF5 dataset\n"
+    "  --tf TF.json | --preset NAME   transfer function (presets: ct-bone, ct-skin-bone,\n"
+    "                             mri-brain, grayscale, cool-warm, viridis)\n"
+    "  --size WxH                 image size (default 512x512)\n"
+    "  --orbit AZ,EL[,DIST]       camera orbit in degrees about the volume's centre\n"
+    "  --projection perspective|orthographic\n"
+    "  --step S                   sample step in units of the reference length (default 0.5)\n"
+    "  --lighting off|diffuse|phong   (default phong)\n"
+    "  --renderer reference|fast  (the fast renderer arrives with W1.2; until then reference)\n"
+    "  --early-termination E      stop a ray at opacity 1-E (default 1/512; 0 = off)\n"
+    "  --pre-integration          pre-integrated classification\n"
+    "  --threads N                worker threads (default: all cores)\n"
+    "  --repeat N                 render the frame N times (timing)\n"
+    "  --background R,G,B[,A]     background for 8/16-bit files (default 0,0,0,0)\n"
+    "  --transparent              8/16-bit files keep straight alpha\n"
+    "  --save-session S.voxplore  also save the scene as a session\n"
+    "  --stats                    print one JSON object with load_ms, prepare_ms, render_ms,\n"
+    "                             rays, samples on stdout\n";
+
+const char* kCompareHelp =
+    "Usage: voxplore compare A B [--json] [--max-abs T]\n"
+    "\n"
+    "Compares two images in premultiplied linear RGBA (rendering model, section 7): RMSE over\n"
+    "all channels and pixels, PSNR = 20 log10(1/RMSE), and the largest channel difference.\n"
+    "  --json       print one JSON object\n"
+    "  --max-abs T  exit with status 1 when the largest difference exceeds T\n";
+
+const char* kGenerateHelp =
+    "Usage: voxplore generate KIND --size N|NXxNYxNZ [--type uint8|uint16|float32] [--seed S] -o OUT.nrrd\n"
+    "\n"
+    "Writes a procedural volume as an attached NRRD, streamed slab by slab.\n"
+    "Kinds: marschner-lobb, sphere, shells, potential, turbulence, mixing-layer.\n";
+
+bool wantsHelp(const std::vector<std::string>& a) {
+  return std::find(a.begin(), a.end(), "--help") != a.end() ||
+         std::find(a.begin(), a.end(), "-h") != a.end();
+}
+
+std::string humanBytes(double b) {
+  const char* units[] = {"B", "KiB", "MiB", "GiB", "TiB"};
+  int u = 0;
+  while (b >= 1024 && u < 4) {
+    b /= 1024;
+    ++u;
+  }
+  return format(std::fixed, std::setprecision(u ? 1 : 0), b, " ", units[u]);
+}
+
+LoadOptions loadOptionsFrom(const Args& args) {
+  LoadOptions o;
+  if (args.has("--raw")) o.raw = parseRawDescriptor(args.get("--raw"));
+  o.dataset = args.get("--dataset");
+  return o;
+}
+
+/// Percentile of the histogram's value distribution.
+double histogramPercentile(const Histogram& h, double p) {
+  std::uint64_t total = 0;
+  for (auto c : h.counts) total += c;
+  if (total == 0) return h.lo;
+  const double target = p * double(total);
+  std::uint64_t acc = 0;
+  for (std::size_t i = 0; i < h.counts.size(); ++i) {
+    acc += h.counts[i];
+    if (double(acc) >= target) return h.lo + (h.hi - h.lo) * (double(i) + 0.5) / double(h.counts.size());
+  }
+  return h.hi;
+}
+
+int cmdInfo(const std::vector<std::string>& argv, std::ostream& out) {
+  if (wantsHelp(argv)) {
+    out << kInfoHelp;
+    return 0;
+  }
+  Args args(argv, "info", {"--raw", "--dataset"}, {"--json"});
+  if (args.positional().size() != 1) fail("voxplore info: give exactly one FILE (see voxplore info --help)");
+  const std::string path = args.positional()[0];
+  const bool json = args.has("--json");
+  if (!args.has("--raw") && !args.has("--dataset") &&
+      detectVolumeFormat(path, false) == VolumeFormat::Hdf5) {
+    const auto list = listHdf5Datasets(path);
+    if (json) {
+      nlohmann::json j;
+      j["file"] = path;
+      j["format"] = "HDF5";
+      j["datasets"] = nlohmann::json::array();
+      for (const auto& d : list)
+        j["datasets"].push_back({{"path", d.path},
+                                 {"dims", {d.dims[0], d.dims[1], d.dims[2]}},
+                                 {"type", d.type},
+                                 {"chunked", d.chunked},
+                                 {"compression", d.compression}});
+      out << j.dump(2) << "\n";
+    } else {
+      out << baseName(path) << ": HDF5 file with " << list.size() << " 3D dataset"
+          << (list.size() == 1 ? "" : "s") << " (choose one with --dataset)\n";
+      for (const auto& d : list)
+        out << "  " << d.path << "  " << d.dims[0] << " x " << d.dims[1] << " x " << d.dims[2]
+            << "  " << d.type << (d.chunked ? "  chunked" : "")
+            << (d.compression.empty() ? "" : "  " + d.compression) << "\n";
+    }
+    return 0;
+  }
+  LoadOptions o = loadOptionsFrom(args);
+  ProgressBar bar("loading");
+  o.progress = bar.callback();
+  const auto t = Clock::now();
+  const Volume v = loadVolume(path, o);
+  const double loadMs = msSince(t);
+  const Histogram h = v.histogram(256);
+  const auto& d = v.dims();
+  if (json) {
+    nlohmann::json j;
+    j["file"] = path;
+    j["format"] = volumeFormatName(detectVolumeFormat(path, args.has("--raw")));
+    j["dims"] = {d[0], d[1], d[2]};
+    j["type"] = voxelTypeName(v.type());
+    j["spacing"] = {v.spacing().x, v.spacing().y, v.spacing().z};
+    j["origin"] = {v.origin().x, v.origin().y, v.origin().z};
+    j["min"] = v.minValue();
+    j["max"] = v.maxValue();
+    j["nonFinite"] = v.nonFiniteCount();
+    j["bytes"] = v.bytes();
+    j["histogram"] = {{"bins", h.counts.size()}, {"lo", h.lo}, {"hi", h.hi},
+                      {"p01", histogramPercentile(h, 0.01)}, {"p50", histogramPercentile(h, 0.5)},
+                      {"p99", histogramPercentile(h, 0.99)}, {"counts", h.counts}};
+    j["notes"] = v.notes();
+    j["load_ms"] = loadMs;
+    out << j.dump(2) << "\n";
+    return 0;
+  }
+  out << std::setprecision(6);
+  out << baseName(path) << " (" << volumeFormatName(detectVolumeFormat(path, args.has("--raw"))) << ")\n"
+      << "  dims      " << d[0] << " x " << d[1] << " x " << d[2] << "  (" << v.voxelCount() << " voxels)\n"
+      << "  type      " << voxelTypeName(v.type()) << "\n"
+      << "  spacing   " << v.spacing().x << ", " << v.spacing().y << ", " << v.spacing().z << "\n"
+      << "  origin    " << v.origin().x << ", " << v.origin().y << ", " << v.origin().z << "\n"
+      << "  range     " << v.minValue() << " to " << v.maxValue() << "\n"
+      << "  NaN/Inf   " << v.nonFiniteCount() << "\n"
+      << "  memory    " << humanBytes(double(v.bytes())) << "\n"
+      << "  histogram 1% " << histogramPercentile(h, 0.01) << ", median " << histogramPercentile(h, 0.5)
+      << ", 99% " << histogramPercentile(h, 0.99) << "\n";
+  // A one-line sparkline of the log histogram.
+  {
+    const char* levels[] = {" ", "▁", "▂", "▃", "▄", "▅", "▆", "▇", "█"};
+    std::vector<double> cols(64, 0.0);
+    for (std::size_t i = 0; i < h.counts.size(); ++i) cols[i * 64 / h.counts.size()] += double(h.counts[i]);
+    double peak = 0;
+    for (double& c : cols) peak = std::max(peak, c = std::log1p(c));
+    out << "            ";
+    for (double c : cols) out << levels[peak > 0 ? static_cast<int>(std::round(c / peak * 8)) : 0];
+    out << "\n";
+  }
+  for (const auto& n : v.notes()) out << "  note      " << n << "\n";
+  return 0;
+}
+
+/// The transfer function a render uses when none is given.
+TransferFunction defaultTransferFunction(const Volume& v) {
+  if (v.type() == VoxelType::Int16 && v.minValue() <= -500) return preset("ct-skin-bone", v.minValue(), v.maxValue());
+  return preset("grayscale", v.minValue(), v.maxValue());
+}
+
+int cmdRender(const std::vector<std::string>& argv, std::ostream& out, std::ostream& err) {
+  if (wantsHelp(argv)) {
+    out << kRenderHelp;
+    return 0;
+  }
+  Args args(argv, "render",
+            {"-o", "--output", "--session", "--raw", "--dataset", "--tf", "--preset", "--size", "--orbit",
+             "--projection", "--step", "--lighting", "--renderer", "--early-termination", "--threads",
+             "--repeat", "--background", "--save-session"},
+            {"--stats", "--transparent", "--pre-integration"});
+  const std::string output = args.has("-o") ? args.get("-o") : args.get("--output");
+  if (output.empty()) fail("voxplore render: give the output image with -o OUT.png (or .tif, .exr)");
+  if (args.has("--tf") && args.has("--preset")) fail("voxplore render: give --tf or --preset, not both");
+
+  Session session;
+  bool fromSession = false;
+  std::string volumePath;
+  if (args.has("--session")) {
+    if (!args.positional().empty()) fail("voxplore render: give a FILE or --session, not both");
+    const std::string sp = args.get("--session");
+    session = loadSession(sp);
+    for (const auto& w : session.warnings) err << "note: " << baseName(sp) << ": unknown key '" << w << "' ignored\n";
+    volumePath = session.resolvedVolumePath(sp);
+    fromSession = true;
+  } else {
+    if (args.positional().size() != 1) fail("voxplore render: give exactly one FILE or --session (see voxplore render --help)");
+    volumePath = args.positional()[0];
+    session.volume.path = std::filesystem::absolute(volumePath).string();
+    if (args.has("--raw")) session.volume.raw = parseRawDescriptor(args.get("--raw"));
+    session.volume.dataset = args.get("--dataset");
+  }
+  if (fromSession) {
+    if (args.has("--raw")) session.volume.raw = parseRawDescriptor(args.get("--raw"));
+    if (args.has("--dataset")) session.volume.dataset = args.get("--dataset");
+  }
+
+  // Load.
+  const auto tLoad = Clock::now();
+  LoadOptions lo;
+  lo.raw = session.volume.raw;
+  lo.dataset = session.volume.dataset;
+  lo.origin = session.volume.origin;
+  Volume volume;
+  {
+    ProgressBar bar("loading");
+    lo.progress = bar.callback();
+    volume = loadVolume(volumePath, lo);
+  }
+  const double loadMs = msSince(tLoad);
+  for (const auto& n : volume.notes()) err << "note: " << n << "\n";
+
+  FrameParams& f = session.frame;
+  if (args.has("--size")) parseSize(args.get("--size"), "--size", &f.width, &f.height);
+  if (args.has("--tf")) f.tf = loadTransferFunction(args.get("--tf"));
+  if (args.has("--preset")) f.tf = preset(args.get("--preset"), volume.minValue(), volume.maxValue());
+  if (!fromSession && !args.has("--tf") && !args.has("--preset")) f.tf = defaultTransferFunction(volume);
+  if (args.has("--projection")) {
+    const std::string p = args.get("--projection");
+    if (p != "perspective" && p != "orthographic") fail("--projection = '", p, "', must be perspective or orthographic");
+    f.camera.projection = p == "perspective" ? Projection::Perspective : Projection::Orthographic;
+  }
+  const double aspect = double(f.width) / double(f.height);
+  if (!fromSession || args.has("--orbit")) {
+    double az = 30, el = 20;
+    std::optional<double> dist;
+    if (args.has("--orbit")) {
+      const auto o = parseNumbers(args.get("--orbit"), "--orbit", 2, 3);
+      az = o[0];
+      el = o[1];
+      if (o.size() == 3) {
+        if (!(o[2] > 0)) fail("--orbit distance = ", o[2], ", must be > 0");
+        dist = o[2];
+      }
+      if (el < -90 || el > 90) fail("--orbit elevation = ", el, ", must be in [-90, 90]");
+    }
+    const Projection proj = f.camera.projection;
+    Camera c = fitCamera(volume.boxMin(), volume.boxMax(), az, el, aspect, proj, f.camera.fovY);
+    if (dist) {
+      c = orbitCamera(0.5 * (volume.boxMin() + volume.boxMax()), az, el, *dist, f.camera.fovY);
+      c.projection = proj;
+      c.height = fitCamera(volume.boxMin(), volume.boxMax(), az, el, aspect, proj, f.camera.fovY).height;
+    }
+    f.camera = c;
+  }
+  if (args.has("--step")) f.sampling.step = args.number("--step", f.sampling.step);
+  if (args.has("--lighting")) f.lighting.mode = parseLightingMode(args.get("--lighting"), "--lighting");
+  if (args.has("--renderer")) session.renderer = parseRendererKind(args.get("--renderer"), "--renderer");
+  if (args.has("--early-termination")) f.sampling.earlyTermination = args.number("--early-termination", 0);
+  if (args.has("--pre-integration")) f.sampling.preIntegration = true;
+  if (args.has("--threads")) f.threads = args.integer("--threads", 0, 0, 1024);
+  if (args.has("--background")) {
+    const auto b = parseNumbers(args.get("--background"), "--background", 3, 4);
+    for (std::size_t i = 0; i < b.size(); ++i) {
+      if (b[i] < 0 || b[i] > 1) fail("--background components must be in [0, 1]");
+      session.background[static_cast<int>(i)] = b[i];
+    }
+    if (b.size() == 3) session.background.a = 1.0;
+  }
+  const int repeat = args.integer("--repeat", 1, 1, 100000);
+  f.validate("voxplore render");
+  if (session.renderer == RendererKind::Fast) {
+    err << "note: the fast renderer is not built yet (W1.2); rendering with the reference renderer\n";
+  }
+
+  // Render.
+  const auto tPrepare = Clock::now();
+  const double prepareMs = msSince(tPrepare);  // the reference renderer has no structures
+  std::vector<double> times;
+  Image image;
+  RenderStats stats;
+  for (int r = 0; r < repeat; ++r) {
+    ProgressBar bar(repeat > 1 ? format("rendering ", r + 1, "/", repeat) : std::string("rendering"));
+    image = renderReference(volume, f, &stats, bar.callback());
+    times.push_back(stats.ms);
+  }
+  std::sort(times.begin(), times.end());
+  const double renderMs = times[times.size() / 2];
+
+  ImageWriteOptions wo;
+  wo.background = glm::vec4(session.background);
+  wo.transparent = args.has("--transparent");
+  Session described = session;
+  described.renderer = RendererKind::Reference;
+  wo.metadata.emplace_back("description", toJson(described).dump());
+  wo.metadata.emplace_back("renderer", "reference");
+  writeImage(image, output, wo);
+  if (args.has("--save-session")) {
+    Session toSave = session;
+    const std::string sp = args.get("--save-session");
+    toSave.volume.path = std::filesystem::absolute(volumePath).lexically_normal().string();
+    saveSession(toSave, sp);
+  }
+
+  if (args.has("--stats")) {
+    nlohmann::json j;
+    j["renderer"] = "reference";
+    j["width"] = f.width;
+    j["height"] = f.height;
+    j["step"] = f.sampling.step;
+    j["load_ms"] = loadMs;
+    j["prepare_ms"] = prepareMs;
+    j["render_ms"] = renderMs;
+    j["render_ms_min"] = times.front();
+    j["repeat"] = repeat;
+    j["rays"] = stats.rays;
+    j["samples"] = stats.samples;
+    j["threads"] = f.threads;
+    j["output"] = output;
+    out << j.dump() << "\n";
+  } else {
+    err << "wrote " << output << " (" << f.width << "x" << f.height << ", " << std::fixed
+        << std::setprecision(1) << renderMs << " ms)\n";
+  }
+  return 0;
+}
+
+int cmdCompare(const std::vector<std::string>& argv, std::ostream& out) {
+  if (wantsHelp(argv)) {
+    out << kCompareHelp;
+    return 0;
+  }
+  Args args(argv, "compare", {"--max-abs"}, {"--json"});
+  if (args.positional().size() != 2) fail("voxplore compare: give two images A B (see voxplore compare --help)");
+  const Image a = readImage(args.positional()[0]);
+  const Image b = readImage(args.positional()[1]);
+  const ImageError e = compareImages(a, b);
+  if (args.has("--json")) {
+    nlohmann::json j;
+    j["rmse"] = e.rmse;
+    j["psnr"] = std::isfinite(e.psnr) ? nlohmann::json(e.psnr) : nlohmann::json("inf");
+    j["max_abs"] = e.maxAbs;
+    j["width"] = a.width;
+    j["height"] = a.height;
+    out << j.dump() << "\n";
+  } else {
+    out << std::setprecision(6) << "RMSE " << e.rmse << "  PSNR "
+        << (std::isfinite(e.psnr) ? format(std::fixed, std::setprecision(2), e.psnr) : std::string("inf"))
+        << " dB  max abs " << e.maxAbs << "\n";
+  }
+  if (args.has("--max-abs") && e.maxAbs > args.number("--max-abs", 0)) return 1;
+  return 0;
+}
+
+int cmdGenerate(const std::vector<std::string>& argv, std::ostream& out, std::ostream& err) {
+  if (wantsHelp(argv)) {
+    out << kGenerateHelp;
+    return 0;
+  }
+  Args args(argv, "generate", {"--size", "--type", "-o", "--output", "--seed"}, {});
+  if (args.positional().size() != 1) fail("voxplore generate: give one KIND (see voxplore generate --help)");
+  const ProceduralKind kind = parseProceduralKind(args.positional()[0]);
+  const std::string output = args.has("-o") ? args.get("-o") : args.get("--output");
+  if (output.empty()) fail("voxplore generate: give the output file with -o OUT.nrrd");
+  if (!args.has("--size")) fail("voxplore generate: give --size N or NXxNYxNZ");
+  const std::string s = args.get("--size");
+  Dims dims;
+  if (s.find('x') == std::string::npos) {
+    const int n = args.integer("--size", 0, 1, 1 << 20);
+    dims = {n, n, n};
+  } else {
+    RawDescriptor d = parseRawDescriptor(s + ":uint8");
+    dims = d.dims;
+  }
+  const VoxelType type = parseVoxelType(args.get("--type", "uint8"), "--type");
+  if (type == VoxelType::Int16) fail("--type = 'int16', must be uint8, uint16 or float32");
+  const double seed = args.number("--seed", 1);
+  if (seed < 0 || seed != std::floor(seed)) fail("--seed must be a whole number >= 0");
+  const auto t = Clock::now();
+  {
+    ProgressBar bar("generating");
+    generateToNrrd(kind, dims, type, output, static_cast<std::uint64_t>(seed), bar.callback());
+  }
+  err << "wrote " << output << " (" << dims[0] << "x" << dims[1] << "x" << dims[2] << " "
+      << voxelTypeName(type) << ", " << std::fixed << std::setprecision(0) << msSince(t) << " ms)\n";
+  return 0;
+}
+
+}  // namespace
+
+int renderSample(std::ostream& out, std::ostream& err) {
+  // The built-in sample: a procedural volume rendered with the reference renderer.
+  const Volume v = generateVolume(ProceduralKind::Potential, {128, 128, 128}, VoxelType::UInt8);
+  FrameParams f;
+  f.width = f.height = 512;
+  f.tf = preset("cool-warm", v.minValue(), v.maxValue());
+  f.camera = fitCamera(v.boxMin(), v.boxMax(), 30, 20, 1.0);
+  ProgressBar bar("rendering the sample");
+  const Image image = renderReference(v, f, nullptr, bar.callback());
+  const std::string path = std::filesystem::absolute("voxplore-sample.png").string();
+  writeImage(image, path, {});
+  out << "Rendered the built-in sample volume (" << proceduralKindName(ProceduralKind::Potential)
+      << ", 128^3) to " << path << "\n";
+  (void)err;
+  return 0;
+}
+
+int run(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
+  try {
+    if (args.empty()) return renderSample(out, err);
+    const std::string& cmd = args[0];
+    const std::vector<std::string> rest(args.begin() + 1, args.end());
+    if (cmd == "--help" || cmd == "-h" || cmd == "help") {
+      out << kUsage;
+      return 0;
+    }
+    if (cmd == "--version") {
+      out << "voxplore " << VOXPLORE_VERSION << "\n";
+      return 0;
+    }
+    if (cmd == "info") return cmdInfo(rest, out);
+    if (cmd == "render") return cmdRender(rest, out, err);
+    if (cmd == "compare") return cmdCompare(rest, out);
+    if (cmd == "generate") return cmdGenerate(rest, out, err);
+    if (cmd == "bench") fail("voxplore bench arrives with the fast renderer (W1.2)");
+    fail("unknown command '", cmd, "' (see voxplore --help)");
+  } catch (const Error& e) {
+    err << "voxplore: " << e.what() << "\n";
+    return 2;
+  } catch (const std::bad_alloc&) {
+    err << "voxplore: out of memory\n";
+    return 2;
+  } catch (const std::exception& e) {
+    err << "voxplore: internal error: " << e.what() << "\n";
+    return 3;
+  }
+}
+
+}  // namespace voxplore::cli

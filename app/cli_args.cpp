@@ -1,0 +1,116 @@
+#include "cli_args.h"
+
+#include <cmath>
+#include <sstream>
+
+#include "core/error.h"
+
+namespace voxplore::cli {
+
+Args::Args(const std::vector<std::string>& argv, const std::string& command,
+           const std::set<std::string>& valued, const std::set<std::string>& flags)
+    : command_(command) {
+  for (std::size_t i = 0; i < argv.size(); ++i) {
+    const std::string& a = argv[i];
+    if (a.size() > 1 && a[0] == '-' && !(a.size() > 1 && (std::isdigit(static_cast<unsigned char>(a[1])) || a[1] == '.'))) {
+      std::string name = a;
+      std::string value;
+      bool hasValue = false;
+      if (const auto eq = a.find('='); eq != std::string::npos) {
+        name = a.substr(0, eq);
+        value = a.substr(eq + 1);
+        hasValue = true;
+      }
+      if (valued.count(name)) {
+        if (!hasValue) {
+          if (i + 1 >= argv.size()) fail("voxplore ", command, ": option ", name, " needs a value");
+          value = argv[++i];
+        }
+        values_[name] = value;
+      } else if (flags.count(name)) {
+        if (hasValue) fail("voxplore ", command, ": option ", name, " takes no value");
+        flags_.insert(name);
+      } else {
+        fail("voxplore ", command, ": unknown option ", name, " (see voxplore ", command, " --help)");
+      }
+    } else {
+      positional_.push_back(a);
+    }
+  }
+}
+
+std::string Args::get(const std::string& name, const std::string& fallback) const {
+  const auto it = values_.find(name);
+  return it == values_.end() ? fallback : it->second;
+}
+
+double Args::number(const std::string& name, double fallback) const {
+  const auto it = values_.find(name);
+  if (it == values_.end()) return fallback;
+  std::size_t used = 0;
+  double v = 0;
+  try {
+    v = std::stod(it->second, &used);
+  } catch (const std::exception&) {
+    fail("voxplore ", command_, ": ", name, " = '", it->second, "' is not a number");
+  }
+  if (used != it->second.size() || !std::isfinite(v))
+    fail("voxplore ", command_, ": ", name, " = '", it->second, "' is not a finite number");
+  return v;
+}
+
+int Args::integer(const std::string& name, int fallback, int lo, int hi) const {
+  const auto it = values_.find(name);
+  if (it == values_.end()) return fallback;
+  std::size_t used = 0;
+  long long v = 0;
+  try {
+    v = std::stoll(it->second, &used);
+  } catch (const std::exception&) {
+    fail("voxplore ", command_, ": ", name, " = '", it->second, "' is not a whole number");
+  }
+  if (used != it->second.size()) fail("voxplore ", command_, ": ", name, " = '", it->second, "' is not a whole number");
+  if (v < lo || v > hi) fail("voxplore ", command_, ": ", name, " = ", v, ", must be ", lo, " to ", hi);
+  return static_cast<int>(v);
+}
+
+void parseSize(const std::string& text, const std::string& what, int* w, int* h) {
+  const auto x = text.find('x');
+  if (x == std::string::npos) fail(what, " = '", text, "' must be WxH, e.g. 512x512");
+  try {
+    std::size_t u1 = 0, u2 = 0;
+    const long long a = std::stoll(text.substr(0, x), &u1);
+    const long long b = std::stoll(text.substr(x + 1), &u2);
+    if (u1 != x || u2 != text.size() - x - 1) throw std::invalid_argument("size");
+    if (a < 1 || b < 1 || a > 16384 || b > 16384) fail(what, " = '", text, "' must be 1 to 16384 on each side");
+    *w = static_cast<int>(a);
+    *h = static_cast<int>(b);
+  } catch (const Error&) {
+    throw;
+  } catch (const std::exception&) {
+    fail(what, " = '", text, "' must be WxH, e.g. 512x512");
+  }
+}
+
+std::vector<double> parseNumbers(const std::string& text, const std::string& what, std::size_t lo,
+                                 std::size_t hi) {
+  std::vector<double> out;
+  std::stringstream in(text);
+  std::string part;
+  while (std::getline(in, part, ',')) {
+    std::size_t used = 0;
+    double v = 0;
+    try {
+      v = std::stod(part, &used);
+    } catch (const std::exception&) {
+      fail(what, " = '", text, "': '", part, "' is not a number");
+    }
+    if (used != part.size() || !std::isfinite(v)) fail(what, " = '", text, "': '", part, "' is not a finite number");
+    out.push_back(v);
+  }
+  if (out.size() < lo || out.size() > hi)
+    fail(what, " = '", text, "' must have ", lo == hi ? format(lo) : format(lo, " to ", hi), " numbers");
+  return out;
+}
+
+}  // namespace voxplore::cli

@@ -1,0 +1,38 @@
+// A small command-line parser for the `voxplore` subcommands: `--name value` and `--flag`
+// options, positional arguments, and one clear sentence for anything it does not know.
+#pragma once
+
+#include <map>
+#include <set>
+#include <string>
+#include <vector>
+
+namespace voxplore::cli {
+
+class Args {
+ public:
+  /// `valued` options take a value; `flags` take none. Throws Error for unknown options.
+  Args(const std::vector<std::string>& argv, const std::string& command,
+       const std::set<std::string>& valued, const std::set<std::string>& flags);
+
+  bool has(const std::string& name) const { return values_.count(name) || flags_.count(name); }
+  /// The option's value, or `fallback` when absent.
+  std::string get(const std::string& name, const std::string& fallback = "") const;
+  double number(const std::string& name, double fallback) const;
+  int integer(const std::string& name, int fallback, int lo, int hi) const;
+  const std::vector<std::string>& positional() const { return positional_; }
+
+ private:
+  std::string command_;
+  std::map<std::string, std::string> values_;
+  std::set<std::string> flags_;
+  std::vector<std::string> positional_;
+};
+
+/// Parses "WxH" (e.g. 512x512) into width and height; throws Error naming `what`.
+void parseSize(const std::string& text, const std::string& what, int* w, int* h);
+/// Parses comma-separated numbers, expecting between lo and hi of them.
+std::vector<double> parseNumbers(const std::string& text, const std::string& what, std::size_t lo,
+                                 std::size_t hi);
+
+}  // namespace voxplore::cli

@@ -1,0 +1,36 @@
+#!/usr/bin/env bash
+# Installs, with apt-get, the Debian 12 packages Voxplore needs that are not yet installed.
+# Idempotent: a second run installs nothing and does not touch the package lists.
+set -euo pipefail
+
+packages=(
+  build-essential cmake ninja-build pkg-config
+  qt6-base-dev            # the desktop application (W1.3)
+  libglm-dev              # vector maths
+  libopenimageio-dev      # image files and TIFF stacks
+  libhdf5-dev             # HDF5 volumes
+  libgtest-dev libgmock-dev libbenchmark-dev
+  libtbb-dev              # oneTBB: parallel loops
+  libhwy-dev              # Google Highway: portable SIMD with runtime dispatch
+  zlib1g-dev              # gzip encodings (NRRD, NIfTI)
+  nlohmann-json3-dev      # JSON for sessions and transfer functions in the Qt-free renderer
+  xvfb xauth              # GUI tests under a virtual X server
+)
+
+missing=()
+for p in "${packages[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$p")
+  fi
+done
+
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "install-deps: all ${#packages[@]} packages are installed."
+  exit 0
+fi
+
+echo "install-deps: installing ${missing[*]}"
+SUDO=""
+if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
+$SUDO apt-get update -qq
+DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"

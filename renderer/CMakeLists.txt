@@ -1,0 +1,26 @@
+# voxplore::renderer — the Qt-free library: volumes and readers, transfer functions, cameras,
+# renderers, procedural volumes and sessions.
+add_library(voxplore_renderer
+  core/camera.cpp
+  core/image.cpp
+  core/transfer_function.cpp
+  core/volume.cpp
+  io/file_util.cpp
+  io/hdf5_reader.cpp
+  io/image_io.cpp
+  io/nifti.cpp
+  io/nrrd.cpp
+  io/raw.cpp
+  io/tiff_stack_reader.cpp
+  io/volume_io.cpp
+  io/volume_ops.cpp
+  procedural/procedural.cpp
+  render/frame.cpp
+  render/reference_renderer.cpp
+  session/session.cpp
+)
+add_library(voxplore::renderer ALIAS voxplore_renderer)
+target_include_directories(voxplore_renderer PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(voxplore_renderer
+  PUBLIC glm::glm nlohmann_json::nlohmann_json TBB::tbb Threads::Threads
+  PRIVATE voxplore::warnings ZLIB::ZLIB PkgConfig::OIIO hdf5::hdf5 PkgConfig::HWY)

@@ -1,0 +1,109 @@
+#include "core/camera.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include <glm/geometric.hpp>
+
+#include "core/error.h"
+
+namespace voxplore {
+
+namespace {
+constexpr double kPi = 3.14159265358979323846;
+double radians(double deg) { return deg * kPi / 180.0; }
+bool finite3(glm::dvec3 v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
+}  // namespace
+
+void Camera::validate(const std::string& what) const {
+  if (!finite3(eye)) fail(what, ": camera eye must be finite");
+  if (!finite3(center)) fail(what, ": camera center must be finite");
+  if (!finite3(up)) fail(what, ": camera up must be finite");
+  const glm::dvec3 f = center - eye;
+  if (!(glm::length(f) > 0)) fail(what, ": camera eye and center must differ");
+  if (!(glm::length(up) > 0)) fail(what, ": camera up must not be zero");
+  if (!(glm::length(glm::cross(glm::normalize(f), glm::normalize(up))) > 1e-12))
+    fail(what, ": camera up must not be parallel to the view direction");
+  if (projection == Projection::Perspective && !(fovY > 0 && fovY < 180))
+    fail(what, ": camera fovY = ", fovY, ", must be in (0, 180) degrees");
+  if (projection == Projection::Orthographic && !(height > 0 && std::isfinite(height)))
+    fail(what, ": camera height = ", height, ", must be finite and > 0");
+}
+
+CameraFrame cameraFrame(const Camera& c) {
+  CameraFrame fr;
+  fr.forward = glm::normalize(c.center - c.eye);
+  fr.right = glm::normalize(glm::cross(fr.forward, c.up));
+  fr.up = glm::cross(fr.right, fr.forward);
+  return fr;
+}
+
+Ray pixelRay(const Camera& c, const CameraFrame& fr, double px, double py, int width, int height) {
+  const double aspect = double(width) / double(height);
+  const double sx = 2.0 * (px + 0.5) / width - 1.0;
+  const double sy = 1.0 - 2.0 * (py + 0.5) / height;
+  Ray ray;
+  if (c.projection == Projection::Perspective) {
+    const double t = std::tan(radians(c.fovY) * 0.5);
+    ray.origin = c.eye;
+    ray.direction = glm::normalize(sx * aspect * t * fr.right + sy * t * fr.up + fr.forward);
+  } else {
+    const double half = 0.5 * c.height;
+    ray.origin = c.eye + sx * aspect * half * fr.right + sy * half * fr.up;
+    ray.direction = fr.forward;
+  }
+  return ray;
+}
+
+Camera orbitCamera(glm::dvec3 focal, double az, double el, double distance, double fovY) {
+  const double a = radians(az), e = radians(el);
+  const glm::dvec3 offset(std::sin(a) * std::cos(e), -std::cos(a) * std::cos(e), std::sin(e));
+  Camera c;
+  c.center = focal;
+  c.eye = focal + distance * offset;
+  c.fovY = fovY;
+  c.up = std::abs(std::cos(e)) < 1e-6 ? glm::dvec3(-std::sin(a), std::cos(a), 0.0) * (el > 0 ? 1.0 : -1.0)
+                                      : glm::dvec3(0, 0, 1);
+  return c;
+}
+
+double fitDistance(double radius, double fovY, double aspect) {
+  const double halfV = radians(fovY) * 0.5;
+  const double halfH = std::atan(std::tan(halfV) * aspect);
+  return radius / std::sin(std::min(halfV, halfH)) * 1.02;
+}
+
+Camera fitCamera(glm::dvec3 boxMin, glm::dvec3 boxMax, double az, double el, double aspect,
+                 Projection projection, double fovY) {
+  const glm::dvec3 center = 0.5 * (boxMin + boxMax);
+  const double radius = std::max(0.5 * glm::length(boxMax - boxMin), 1e-9);
+  Camera c = orbitCamera(center, az, el, fitDistance(radius, fovY, aspect), fovY);
+  c.projection = projection;
+  c.height = 2.0 * radius * 1.02 / std::min(1.0, aspect);
+  return c;
+}
+
+bool intersectBox(const Ray& ray, glm::dvec3 lo, glm::dvec3 hi, double* t0, double* t1) {
+  double tn = -std::numeric_limits<double>::infinity();
+  double tf = std::numeric_limits<double>::infinity();
+  for (int a = 0; a < 3; ++a) {
+    const double o = ray.origin[a], d = ray.direction[a];
+    if (d == 0.0) {
+      // Parallel to the slab (+0 or -0 alike): inside it or a miss, never 0 * inf.
+      if (o < lo[a] || o > hi[a]) return false;
+      continue;
+    }
+    const double inv = 1.0 / d;
+    double ta = (lo[a] - o) * inv, tb = (hi[a] - o) * inv;
+    if (ta > tb) std::swap(ta, tb);
+    tn = std::max(tn, ta);
+    tf = std::min(tf, tb);
+  }
+  if (!(tn <= tf)) return false;
+  *t0 = tn;
+  *t1 = tf;
+  return true;
+}
+
+}  // namespace voxplore

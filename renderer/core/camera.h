@@ -1,0 +1,61 @@
+// Camera: perspective (vertical field of view) or orthographic (view height) with eye, centre
+// and up; pixel rays exactly as the rendering model, section 6. An orbit parameterisation
+// (azimuth, elevation, distance about a focal point) and a "fit the volume" default.
+#pragma once
+
+#include <string>
+
+#include <glm/vec3.hpp>
+
+namespace voxplore {
+
+enum class Projection { Perspective, Orthographic };
+
+struct Ray {
+  glm::dvec3 origin{0.0};
+  glm::dvec3 direction{0.0, 0.0, 1.0};  ///< unit length
+};
+
+struct Camera {
+  Projection projection = Projection::Perspective;
+  glm::dvec3 eye{0.0, -3.0, 0.0};
+  glm::dvec3 center{0.0};
+  glm::dvec3 up{0.0, 0.0, 1.0};
+  double fovY = 30.0;   ///< degrees, perspective
+  double height = 1.0;  ///< world units, orthographic
+
+  /// Throws Error naming `what` when eye == centre, up is parallel to the view, or the field
+  /// of view / height is out of range.
+  void validate(const std::string& what) const;
+};
+
+/// The camera's orthonormal frame: forward f, right r, orthonormalised up u'.
+struct CameraFrame {
+  glm::dvec3 forward, right, up;
+};
+CameraFrame cameraFrame(const Camera& camera);
+
+/// The ray through the centre of pixel (px, py) of a width x height image (py = 0 at the top).
+/// Perspective rays start at the eye; orthographic rays start on the plane through the eye.
+Ray pixelRay(const Camera& camera, const CameraFrame& frame, double px, double py, int width,
+             int height);
+
+/// Orbit about `focal`: azimuth about +z (0 looks along +y from -y), elevation above the xy
+/// plane, both in degrees; up is +z (or +y when looking straight down or up).
+Camera orbitCamera(glm::dvec3 focal, double azimuthDeg, double elevationDeg, double distance,
+                   double fovYDeg = 30.0);
+
+/// The distance at which a sphere of `radius` fills the view of a perspective camera.
+double fitDistance(double radius, double fovYDeg, double aspect);
+
+/// A camera that shows the whole box from the given orbit angles (perspective or orthographic).
+Camera fitCamera(glm::dvec3 boxMin, glm::dvec3 boxMax, double azimuthDeg, double elevationDeg,
+                 double aspect, Projection projection = Projection::Perspective,
+                 double fovYDeg = 30.0);
+
+/// Ray-box intersection by slabs, exact for direction components of +0 and -0: returns false
+/// when the ray misses; otherwise the entry and exit parameters (t0 may be negative).
+/// A zero-thickness box is crossed in zero length (t0 == t1) or missed.
+bool intersectBox(const Ray& ray, glm::dvec3 boxMin, glm::dvec3 boxMax, double* t0, double* t1);
+
+}  // namespace voxplore

@@ -1,0 +1,61 @@
+// Errors and invariant checks shared by the whole renderer library.
+//
+// Input and user errors are `voxplore::Error` exceptions whose message is one
+// sentence with context ("brain.nii: dim[3] = -4, must be > 0"); they are caught
+// once at the CLI or GUI boundary. Invariant checks print both sides.
+#pragma once
+
+#include <sstream>
+#include <stdexcept>
+#include <string>
+
+namespace voxplore {
+
+/// A user-facing error: the message is one clear sentence naming the file and field.
+class Error : public std::runtime_error {
+ public:
+  explicit Error(const std::string& message) : std::runtime_error(message) {}
+};
+
+/// Builds a message from streamable parts: `format("a = ", 3)`.
+template <typename... Parts>
+std::string format(const Parts&... parts) {
+  std::ostringstream out;
+  out.precision(10);
+  (out << ... << parts);
+  return out.str();
+}
+
+/// Throws an Error whose message is the concatenation of the parts.
+template <typename... Parts>
+[[noreturn]] void fail(const Parts&... parts) {
+  throw Error(format(parts...));
+}
+
+}  // namespace voxplore
+
+#define VX_CHECK(cond)                                                                     \
+  do {                                                                                     \
+    if (!(cond))                                                                           \
+      throw std::logic_error(::voxplore::format(__FILE__, ":", __LINE__, ": check failed: " \
+                                                #cond));                                   \
+  } while (0)
+
+#define VX_CHECK_OP(a, op, b)                                                              \
+  do {                                                                                     \
+    const auto& vx_a_ = (a);                                                               \
+    const auto& vx_b_ = (b);                                                               \
+    if (!(vx_a_ op vx_b_))                                                                 \
+      throw std::logic_error(::voxplore::format(__FILE__, ":", __LINE__, ": check failed: " \
+                                                #a " " #op " " #b " (", vx_a_, " vs ",      \
+                                                vx_b_, ")"));                              \
+  } while (0)
+#define VX_CHECK_EQ(a, b) VX_CHECK_OP(a, ==, b)
+#define VX_CHECK_LE(a, b) VX_CHECK_OP(a, <=, b)
+#define VX_CHECK_LT(a, b) VX_CHECK_OP(a, <, b)
+
+#ifdef NDEBUG
+#define VX_DCHECK(cond) ((void)0)
+#else
+#define VX_DCHECK(cond) VX_CHECK(cond)
+#endif

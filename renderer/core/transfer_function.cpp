@@ -1,0 +1,289 @@
+#include "core/transfer_function.h"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+
+#include <nlohmann/json.hpp>
+
+#include "core/error.h"
+#include "core/json_util.h"
+#include "io/file_util.h"
+
+namespace voxplore {
+
+namespace {
+
+template <typename P, typename V, typename Get>
+V interpolate(const std::vector<P>& pts, double v, V fallback, Get get) {
+  if (pts.empty()) return fallback;
+  if (!(v > pts.front().value)) return get(pts.front());
+  if (!(v < pts.back().value)) return get(pts.back());
+  // First point with value > v; v lies in [pts[i-1], pts[i]).
+  const auto it = std::upper_bound(pts.begin(), pts.end(), v,
+                                   [](double x, const P& p) { return x < p.value; });
+  const P& b = *it;
+  const P& a = *(it - 1);
+  const double w = (v - a.value) / (b.value - a.value);  // b.value > v >= a.value
+  return get(a) * (1.0 - w) + get(b) * w;
+}
+
+/// Mean of -ln(x) for x linear from x0 to x1 (both in (0, 1]): 1 - (x1 ln x1 - x0 ln x0)/(x1-x0),
+/// with a series near x0 == x1 where that form cancels.
+double meanNegLog(double x0, double x1) {
+  const double d = x1 - x0;
+  const double m = 0.5 * (x0 + x1);
+  if (std::abs(d) < 1e-4 * m) {
+    // -ln of the mean plus the second-order term of the mean over the interval.
+    const double r = d / m;
+    return -std::log(m) + r * r / 24.0;
+  }
+  return 1.0 - (x1 * std::log(x1) - x0 * std::log(x0)) / d;
+}
+
+/// Integral of -ln(1 - a(v)) over [lo, hi] (lo < hi) for the piecewise-linear opacity.
+double integralNegLog(const TransferFunction& tf, double lo, double hi) {
+  const auto& p = tf.opacity;
+  auto trans = [](double a) { return 1.0 - std::min(a, kMaxOpacity); };
+  if (p.empty()) return 0.0;
+  double sum = 0.0;
+  // Constant below the first point.
+  if (lo < p.front().value) {
+    const double e = std::min(hi, p.front().value);
+    sum += (e - lo) * -std::log(trans(p.front().opacity));
+  }
+  for (std::size_t i = 0; i + 1 < p.size(); ++i) {
+    const double a = std::max(lo, p[i].value);
+    const double b = std::min(hi, p[i + 1].value);
+    if (!(b > a)) continue;
+    const double span = p[i + 1].value - p[i].value;
+    auto at = [&](double v) {
+      const double w = (v - p[i].value) / span;
+      return trans(p[i].opacity * (1.0 - w) + p[i + 1].opacity * w);
+    };
+    // a(v) is linear on the piece, and so is 1 - a(v) while no clamp is active; a clamp
+    // (opacity ~1) changes it by at most 1e-6, below any pixel's resolution.
+    sum += (b - a) * meanNegLog(at(a), at(b));
+  }
+  if (hi > p.back().value) {
+    const double s = std::max(lo, p.back().value);
+    sum += (hi - s) * -std::log(trans(p.back().opacity));
+  }
+  return sum;
+}
+
+constexpr double kGaussX[4] = {-0.8611363115940526, -0.3399810435848563, 0.3399810435848563,
+                               0.8611363115940526};
+constexpr double kGaussW[4] = {0.3478548451374538, 0.6521451548625461, 0.6521451548625461,
+                               0.3478548451374538};
+
+}  // namespace
+
+double TransferFunction::opacityAt(double v) const {
+  return interpolate(opacity, v, 0.0, [](const OpacityPoint& p) { return p.opacity; });
+}
+
+glm::dvec3 TransferFunction::colorAt(double v) const {
+  return interpolate(color, v, glm::dvec3(1.0), [](const ColorPoint& p) { return p.color; });
+}
+
+double extinction(double opacity, double u) {
+  return -std::log1p(-std::min(opacity, kMaxOpacity)) / u;
+}
+
+double meanExtinction(const TransferFunction& tf, double va, double vb, double u) {
+  const double lo = std::min(va, vb);
+  const double hi = std::max(va, vb);
+  const double scale = std::max({std::abs(lo), std::abs(hi), 1e-300});
+  if (hi - lo <= 1e-12 * scale) return extinction(tf.opacityAt(0.5 * (lo + hi)), u);
+  return integralNegLog(tf, lo, hi) / (hi - lo) / u;
+}
+
+glm::dvec3 meanEmission(const TransferFunction& tf, double va, double vb, double u) {
+  const double lo = std::min(va, vb);
+  const double hi = std::max(va, vb);
+  const double scale = std::max({std::abs(lo), std::abs(hi), 1e-300});
+  if (hi - lo <= 1e-12 * scale) {
+    const double m = 0.5 * (lo + hi);
+    return tf.colorAt(m) * extinction(tf.opacityAt(m), u);
+  }
+  std::vector<double> cuts{lo, hi};
+  for (const auto& p : tf.opacity)
+    if (p.value > lo && p.value < hi) cuts.push_back(p.value);
+  for (const auto& p : tf.color)
+    if (p.value > lo && p.value < hi) cuts.push_back(p.value);
+  std::sort(cuts.begin(), cuts.end());
+  glm::dvec3 sum(0.0);
+  for (std::size_t i = 0; i + 1 < cuts.size(); ++i) {
+    const double a = cuts[i], b = cuts[i + 1];
+    if (!(b > a)) continue;
+    const double half = 0.5 * (b - a), mid = 0.5 * (a + b);
+    for (int g = 0; g < 4; ++g) {
+      const double v = mid + half * kGaussX[g];
+      sum += half * kGaussW[g] * tf.colorAt(v) * extinction(tf.opacityAt(v), u);
+    }
+  }
+  return sum / (hi - lo);
+}
+
+void TransferFunction::validate(const std::string& what) const {
+  for (std::size_t i = 0; i < opacity.size(); ++i) {
+    const auto& p = opacity[i];
+    if (!std::isfinite(p.value)) fail(what, ": opacity[", i, "] value = ", p.value, ", must be finite");
+    if (!std::isfinite(p.opacity) || p.opacity < 0 || p.opacity > 1)
+      fail(what, ": opacity[", i, "] = ", p.opacity, ", must be in [0, 1]");
+    if (i > 0 && p.value < opacity[i - 1].value)
+      fail(what, ": opacity points are not sorted (", opacity[i - 1].value, " before ", p.value, ")");
+  }
+  for (std::size_t i = 0; i < color.size(); ++i) {
+    const auto& p = color[i];
+    if (!std::isfinite(p.value)) fail(what, ": color[", i, "] value = ", p.value, ", must be finite");
+    for (int c = 0; c < 3; ++c)
+      if (!std::isfinite(p.color[c]) || p.color[c] < 0 || p.color[c] > 1)
+        fail(what, ": color[", i, "] component ", c, " = ", p.color[c], ", must be in [0, 1]");
+    if (i > 0 && p.value < color[i - 1].value)
+      fail(what, ": color points are not sorted (", color[i - 1].value, " before ", p.value, ")");
+  }
+  if (!std::isfinite(referenceLength) || referenceLength < 0)
+    fail(what, ": referenceLength = ", referenceLength, ", must be finite and > 0");
+}
+
+nlohmann::json toJson(const TransferFunction& tf) {
+  nlohmann::json j;
+  j["opacity"] = nlohmann::json::array();
+  for (const auto& p : tf.opacity) j["opacity"].push_back({p.value, p.opacity});
+  j["color"] = nlohmann::json::array();
+  for (const auto& p : tf.color)
+    j["color"].push_back({p.value, {p.color.r, p.color.g, p.color.b}});
+  if (tf.referenceLength > 0) j["referenceLength"] = tf.referenceLength;
+  return j;
+}
+
+namespace {
+double number(const nlohmann::json& j, const std::string& what, const std::string& key) {
+  if (!j.is_number()) fail(what, ": ", key, " must be a number");
+  const double v = j.get<double>();
+  if (!std::isfinite(v)) fail(what, ": ", key, " must be finite");
+  return v;
+}
+}  // namespace
+
+TransferFunction transferFunctionFromJson(const nlohmann::json& j, const std::string& what) {
+  if (!j.is_object()) fail(what, ": transfer function must be a JSON object");
+  TransferFunction tf;
+  if (j.contains("opacity")) {
+    const auto& a = j["opacity"];
+    if (!a.is_array()) fail(what, ": opacity must be an array of [value, opacity] pairs");
+    for (std::size_t i = 0; i < a.size(); ++i) {
+      const std::string key = format("opacity[", i, "]");
+      if (!a[i].is_array() || a[i].size() != 2) fail(what, ": ", key, " must be [value, opacity]");
+      tf.opacity.push_back({number(a[i][0], what, key), number(a[i][1], what, key)});
+    }
+  }
+  if (j.contains("color")) {
+    const auto& a = j["color"];
+    if (!a.is_array()) fail(what, ": color must be an array of [value, [r, g, b]] pairs");
+    for (std::size_t i = 0; i < a.size(); ++i) {
+      const std::string key = format("color[", i, "]");
+      if (!a[i].is_array() || a[i].size() != 2 || !a[i][1].is_array() || a[i][1].size() != 3)
+        fail(what, ": ", key, " must be [value, [r, g, b]]");
+      ColorPoint p;
+      p.value = number(a[i][0], what, key);
+      for (int c = 0; c < 3; ++c) p.color[c] = number(a[i][1][static_cast<std::size_t>(c)], what, key);
+      tf.color.push_back(p);
+    }
+  }
+  if (j.contains("referenceLength")) {
+    tf.referenceLength = number(j["referenceLength"], what, "referenceLength");
+    if (tf.referenceLength <= 0)
+      fail(what, ": referenceLength = ", tf.referenceLength, ", must be > 0");
+  }
+  tf.validate(what);
+  return tf;
+}
+
+TransferFunction loadTransferFunction(const std::string& path) {
+  const std::string what = baseName(path);
+  if (fileSize(path) > (16u << 20)) fail(what, ": larger than 16 MB, not a transfer function");
+  std::ifstream in(path);
+  if (!in) fail(what, ": cannot open");
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(in);
+  } catch (const nlohmann::json::exception& e) {
+    fail(what, ": not valid JSON (", jsonErrorText(e), ")");
+  }
+  // A whole session file holds its transfer function under "transferFunction".
+  if (j.is_object() && j.contains("transferFunction")) return transferFunctionFromJson(j["transferFunction"], what);
+  return transferFunctionFromJson(j, what);
+}
+
+void saveTransferFunction(const TransferFunction& tf, const std::string& path) {
+  writeFileAtomic(path, toJson(tf).dump(2) + "\n");
+}
+
+namespace {
+struct PresetDef {
+  const char* name;
+  bool dataUnits;
+  std::vector<OpacityPoint> opacity;
+  std::vector<ColorPoint> color;
+};
+
+const std::vector<PresetDef>& presetDefs() {
+  static const std::vector<PresetDef> defs = {
+      // CT presets in Hounsfield units; opacity per the volume's smallest spacing.
+      {"ct-bone", true,
+       {{-1024, 0}, {150, 0}, {300, 0.15}, {700, 0.6}, {3071, 0.9}},
+       {{150, {0.55, 0.25, 0.15}}, {300, {0.9, 0.8, 0.65}}, {700, {1, 0.97, 0.9}}, {3071, {1, 1, 1}}}},
+      {"ct-skin-bone", true,
+       {{-1024, 0}, {-500, 0}, {-350, 0.02}, {-100, 0.02}, {0, 0}, {150, 0}, {300, 0.3}, {3071, 0.9}},
+       {{-500, {0.75, 0.45, 0.35}}, {-100, {0.9, 0.65, 0.5}}, {150, {0.8, 0.55, 0.4}},
+        {300, {0.95, 0.9, 0.8}}, {3071, {1, 1, 1}}}},
+      // Normalised presets: values in [0, 1] mapped onto the volume's value range.
+      // mri-brain is the cortex TF of the shared MRI (uint8 values / 255).
+      {"mri-brain", false,
+       {{0, 0}, {20 / 255.0, 0}, {35 / 255.0, 0.01}, {60 / 255.0, 0.05}, {90 / 255.0, 0.3},
+        {130 / 255.0, 0.6}},
+       {{0, {0, 0, 0}}, {35 / 255.0, {0.6, 0.3, 0.2}}, {60 / 255.0, {0.9, 0.7, 0.5}},
+        {90 / 255.0, {1, 0.95, 0.85}}, {130 / 255.0, {1, 1, 1}}}},
+      {"grayscale", false, {{0, 0}, {1, 0.5}}, {{0, {0, 0, 0}}, {1, {1, 1, 1}}}},
+      {"cool-warm", false,
+       {{0, 0}, {0.1, 0}, {1, 0.4}},
+       {{0, {0.230, 0.299, 0.754}}, {0.25, {0.552, 0.690, 0.996}}, {0.5, {0.866, 0.866, 0.866}},
+        {0.75, {0.958, 0.603, 0.482}}, {1, {0.706, 0.016, 0.150}}}},
+      {"viridis", false,
+       {{0, 0}, {0.1, 0}, {1, 0.4}},
+       {{0, {0.267, 0.005, 0.329}}, {0.125, {0.283, 0.141, 0.458}}, {0.25, {0.254, 0.265, 0.530}},
+        {0.375, {0.207, 0.372, 0.553}}, {0.5, {0.164, 0.471, 0.558}}, {0.625, {0.128, 0.567, 0.551}},
+        {0.75, {0.135, 0.659, 0.518}}, {0.875, {0.478, 0.821, 0.318}}, {1, {0.993, 0.906, 0.144}}}},
+  };
+  return defs;
+}
+}  // namespace
+
+std::vector<std::string> presetNames() {
+  std::vector<std::string> names;
+  for (const auto& d : presetDefs()) names.emplace_back(d.name);
+  return names;
+}
+
+TransferFunction preset(const std::string& name, double lo, double hi) {
+  for (const auto& d : presetDefs()) {
+    if (name != d.name) continue;
+    TransferFunction tf;
+    tf.opacity = d.opacity;
+    tf.color = d.color;
+    if (!d.dataUnits) {
+      const double span = hi > lo ? hi - lo : 1.0;
+      for (auto& p : tf.opacity) p.value = lo + p.value * span;
+      for (auto& p : tf.color) p.value = lo + p.value * span;
+    }
+    return tf;
+  }
+  std::string list;
+  for (const auto& n : presetNames()) list += (list.empty() ? "" : ", ") + n;
+  fail("unknown preset '", name, "', must be one of: ", list);
+}
+
+}  // namespace voxplore

@@ -1,0 +1,177 @@
+#include "core/volume.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <limits>
+
+#include <tbb/blocked_range.h>
+#include <tbb/combinable.h>
+#include <tbb/parallel_for.h>
+#include <tbb/parallel_reduce.h>
+
+#include "core/error.h"
+
+namespace voxplore {
+
+std::size_t voxelSize(VoxelType type) {
+  switch (type) {
+    case VoxelType::UInt8: return 1;
+    case VoxelType::Int16:
+    case VoxelType::UInt16: return 2;
+    case VoxelType::Float32: return 4;
+  }
+  return 1;
+}
+
+const char* voxelTypeName(VoxelType type) {
+  switch (type) {
+    case VoxelType::UInt8: return "uint8";
+    case VoxelType::Int16: return "int16";
+    case VoxelType::UInt16: return "uint16";
+    case VoxelType::Float32: return "float32";
+  }
+  return "?";
+}
+
+VoxelType parseVoxelType(const std::string& name, const std::string& what) {
+  if (name == "uint8") return VoxelType::UInt8;
+  if (name == "int16") return VoxelType::Int16;
+  if (name == "uint16") return VoxelType::UInt16;
+  if (name == "float32" || name == "float") return VoxelType::Float32;
+  fail(what, " = '", name, "', must be uint8, int16, uint16 or float32");
+}
+
+std::uint64_t checkedVolumeBytes(const Dims& dims, std::size_t bytesPerVoxel,
+                                 const std::string& what) {
+  std::uint64_t total = bytesPerVoxel;
+  for (int a = 0; a < 3; ++a) {
+    if (dims[a] <= 0) fail(what, ": size[", a, "] = ", dims[a], ", must be > 0");
+    if (total > std::numeric_limits<std::uint64_t>::max() / static_cast<std::uint64_t>(dims[a]))
+      fail(what, ": sizes ", dims[0], " x ", dims[1], " x ", dims[2], " overflow 64 bits");
+    total *= static_cast<std::uint64_t>(dims[a]);
+  }
+  // Keep byte counts representable as signed 64-bit offsets with room for padding.
+  if (total > (std::uint64_t{1} << 62))
+    fail(what, ": sizes ", dims[0], " x ", dims[1], " x ", dims[2], " are too large");
+  return total;
+}
+
+void Volume::FreeAligned::operator()(std::uint8_t* p) const { std::free(p); }
+
+Volume::Volume(const Dims& dims, VoxelType type, glm::dvec3 spacing, glm::dvec3 origin)
+    : dims_(dims), type_(type), origin_(origin) {
+  setSpacing(spacing);
+  const std::uint64_t bytes = checkedVolumeBytes(dims, voxelSize(type), "volume");
+  // aligned_alloc needs a size that is a multiple of the alignment.
+  const std::size_t total = ((bytes + kPaddingBytes + 63) / 64) * 64;
+  auto* p = static_cast<std::uint8_t*>(std::aligned_alloc(64, total));
+  if (!p) fail("cannot allocate ", bytes / (1024.0 * 1024.0), " MiB for the volume");
+  std::memset(p, 0, total);
+  data_.reset(p);
+}
+
+void Volume::setSpacing(glm::dvec3 s) {
+  for (int a = 0; a < 3; ++a)
+    if (!std::isfinite(s[a]) || s[a] <= 0) fail("spacing[", a, "] = ", s[a], ", must be finite and > 0");
+  spacing_ = s;
+}
+
+glm::dvec3 Volume::boxMax() const {
+  return origin_ + glm::dvec3(double(dims_[0] - 1) * spacing_.x, double(dims_[1] - 1) * spacing_.y,
+                              double(dims_[2] - 1) * spacing_.z);
+}
+
+double Volume::at(std::int64_t i, std::int64_t j, std::int64_t k) const {
+  const std::int64_t idx = i + dims_[0] * (j + dims_[1] * k);
+  switch (type_) {
+    case VoxelType::UInt8: return as<std::uint8_t>()[idx];
+    case VoxelType::Int16: return as<std::int16_t>()[idx];
+    case VoxelType::UInt16: return as<std::uint16_t>()[idx];
+    case VoxelType::Float32: return as<float>()[idx];
+  }
+  return 0.0;
+}
+
+namespace {
+struct Range {
+  double lo = std::numeric_limits<double>::infinity();
+  double hi = -std::numeric_limits<double>::infinity();
+  std::int64_t nonFinite = 0;
+};
+Range join(const Range& a, const Range& b) {
+  return {std::min(a.lo, b.lo), std::max(a.hi, b.hi), a.nonFinite + b.nonFinite};
+}
+constexpr std::int64_t kGrain = 1 << 16;
+}  // namespace
+
+void Volume::finalize() {
+  const std::int64_t n = voxelCount();
+  Range r = dispatchVoxelType(type_, [&](auto* tag) {
+    using T = std::remove_pointer_t<decltype(tag)>;
+    const T* v = as<T>();
+    return tbb::parallel_reduce(
+        tbb::blocked_range<std::int64_t>(0, n, kGrain), Range{},
+        [&](const tbb::blocked_range<std::int64_t>& br, Range acc) {
+          for (std::int64_t i = br.begin(); i < br.end(); ++i) {
+            const double x = static_cast<double>(v[i]);
+            if constexpr (std::is_floating_point_v<T>) {
+              if (!std::isfinite(x)) {
+                ++acc.nonFinite;
+                continue;
+              }
+            }
+            acc.lo = std::min(acc.lo, x);
+            acc.hi = std::max(acc.hi, x);
+          }
+          return acc;
+        },
+        join);
+  });
+  if (r.nonFinite > 0) {
+    // Model section 1: NaN/Inf voxels are replaced by the smallest finite value.
+    const float fill = r.nonFinite == n ? 0.0f : static_cast<float>(r.lo);
+    float* v = as<float>();
+    tbb::parallel_for(tbb::blocked_range<std::int64_t>(0, n, kGrain),
+                      [&](const tbb::blocked_range<std::int64_t>& br) {
+                        for (std::int64_t i = br.begin(); i < br.end(); ++i)
+                          if (!std::isfinite(v[i])) v[i] = fill;
+                      });
+    if (r.nonFinite == n) r.lo = r.hi = 0.0;
+    notes_.push_back(format(r.nonFinite, " NaN or infinite voxels replaced by ", fill));
+  }
+  min_ = r.lo;
+  max_ = r.hi;
+  nonFinite_ = r.nonFinite;
+}
+
+Histogram Volume::histogram(int bins) const {
+  if (bins < 1) fail("histogram bins = ", bins, ", must be >= 1");
+  Histogram h;
+  h.lo = min_;
+  h.hi = max_;
+  const std::int64_t n = voxelCount();
+  const double scale = max_ > min_ ? bins / (max_ - min_) : 0.0;
+  tbb::combinable<std::vector<std::uint64_t>> local(
+      [bins] { return std::vector<std::uint64_t>(static_cast<std::size_t>(bins), 0); });
+  dispatchVoxelType(type_, [&](auto* tag) {
+    using T = std::remove_pointer_t<decltype(tag)>;
+    const T* v = as<T>();
+    tbb::parallel_for(tbb::blocked_range<std::int64_t>(0, n, kGrain),
+                      [&](const tbb::blocked_range<std::int64_t>& br) {
+                        auto& c = local.local();
+                        for (std::int64_t i = br.begin(); i < br.end(); ++i) {
+                          int b = static_cast<int>((static_cast<double>(v[i]) - min_) * scale);
+                          c[static_cast<std::size_t>(std::clamp(b, 0, bins - 1))]++;
+                        }
+                      });
+  });
+  h.counts.assign(static_cast<std::size_t>(bins), 0);
+  local.combine_each([&](const std::vector<std::uint64_t>& c) {
+    for (std::size_t i = 0; i < c.size(); ++i) h.counts[i] += c[i];
+  });
+  return h;
+}
+
+}  // namespace voxplore

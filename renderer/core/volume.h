@@ -1,0 +1,124 @@
+// Volume: a regular grid of scalar samples with spacing and origin (rendering model, section 1).
+//
+// Voxel (i, j, k) is a point sample at origin + (i sx, j sy, k sz), x fastest in memory.
+// Storage is one of four voxel types; the allocation is padded so SIMD gathers may read up to
+// `kPaddingBytes` past the last voxel. Values are data units after the file's own scaling.
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <glm/vec3.hpp>
+
+namespace voxplore {
+
+enum class VoxelType { UInt8, Int16, UInt16, Float32 };
+
+/// Bytes per voxel of a type.
+std::size_t voxelSize(VoxelType type);
+/// Lower-case name of a type: "uint8", "int16", "uint16", "float32".
+const char* voxelTypeName(VoxelType type);
+/// Parses a type name; throws Error naming `what` when unknown.
+VoxelType parseVoxelType(const std::string& name, const std::string& what);
+
+/// A progress callback: fraction done in [0, 1]; return false to cancel.
+using Progress = std::function<bool(double)>;
+
+/// Histogram of voxel values over [lo, hi] in equal bins.
+struct Histogram {
+  double lo = 0.0;
+  double hi = 1.0;
+  std::vector<std::uint64_t> counts;
+};
+
+/// Dims as 64-bit integers, x fastest.
+using Dims = std::array<std::int64_t, 3>;
+
+/// Returns nx*ny*nz*bytesPerVoxel, or throws Error (prefix `what`) when it overflows.
+std::uint64_t checkedVolumeBytes(const Dims& dims, std::size_t bytesPerVoxel,
+                                 const std::string& what);
+
+class Volume {
+ public:
+  /// SIMD gathers may read this many bytes past the last voxel.
+  static constexpr std::size_t kPaddingBytes = 64;
+
+  Volume() = default;
+  /// Allocates a zeroed volume; dims must be > 0 (checked).
+  Volume(const Dims& dims, VoxelType type, glm::dvec3 spacing = {1, 1, 1},
+         glm::dvec3 origin = {0, 0, 0});
+
+  const Dims& dims() const { return dims_; }
+  VoxelType type() const { return type_; }
+  glm::dvec3 spacing() const { return spacing_; }
+  glm::dvec3 origin() const { return origin_; }
+  void setSpacing(glm::dvec3 s);
+  void setOrigin(glm::dvec3 o) { origin_ = o; }
+  std::int64_t voxelCount() const { return dims_[0] * dims_[1] * dims_[2]; }
+  std::size_t bytes() const { return static_cast<std::size_t>(voxelCount()) * voxelSize(type_); }
+
+  /// World box spanned by the voxel centres (model section 1).
+  glm::dvec3 boxMin() const { return origin_; }
+  glm::dvec3 boxMax() const;
+
+  /// Raw storage (bytes() valid bytes followed by kPaddingBytes zero bytes), 64-byte aligned.
+  std::uint8_t* data() { return data_.get(); }
+  const std::uint8_t* data() const { return data_.get(); }
+  template <typename T>
+  T* as() { return reinterpret_cast<T*>(data_.get()); }
+  template <typename T>
+  const T* as() const { return reinterpret_cast<const T*>(data_.get()); }
+
+  /// Value of voxel (i, j, k) in data units; indices must be in range.
+  double at(std::int64_t i, std::int64_t j, std::int64_t k) const;
+
+  /// Scans the voxels in parallel: replaces NaN/Inf float voxels by the smallest finite value
+  /// (model section 1), counts them, and sets the value range. Readers call this once.
+  void finalize();
+  double minValue() const { return min_; }
+  double maxValue() const { return max_; }
+  /// NaN or infinite voxels replaced at load.
+  std::int64_t nonFiniteCount() const { return nonFinite_; }
+
+  /// Histogram of the values over [minValue, maxValue] with `bins` bins, in parallel.
+  Histogram histogram(int bins = 256) const;
+
+  /// Notes from loading (conversions done, replaced voxels, ignored fields).
+  std::vector<std::string>& notes() { return notes_; }
+  const std::vector<std::string>& notes() const { return notes_; }
+  /// Where the volume came from (file path, or a generator's description).
+  std::string source;
+
+ private:
+  struct FreeAligned {
+    void operator()(std::uint8_t* p) const;
+  };
+  Dims dims_{0, 0, 0};
+  VoxelType type_ = VoxelType::UInt8;
+  glm::dvec3 spacing_{1, 1, 1};
+  glm::dvec3 origin_{0, 0, 0};
+  std::unique_ptr<std::uint8_t[], FreeAligned> data_;
+  double min_ = 0.0;
+  double max_ = 0.0;
+  std::int64_t nonFinite_ = 0;
+  std::vector<std::string> notes_;
+};
+
+/// Calls f with a typed null pointer for the volume's voxel type: f(static_cast<T*>(nullptr)).
+template <typename F>
+decltype(auto) dispatchVoxelType(VoxelType type, F&& f) {
+  switch (type) {
+    case VoxelType::UInt8: return f(static_cast<std::uint8_t*>(nullptr));
+    case VoxelType::Int16: return f(static_cast<std::int16_t*>(nullptr));
+    case VoxelType::UInt16: return f(static_cast<std::uint16_t*>(nullptr));
+    case VoxelType::Float32: break;
+  }
+  return f(static_cast<float*>(nullptr));
+}
+
+}  // namespace voxplore

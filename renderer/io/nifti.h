@@ -1,0 +1,19 @@
+// NIfTI-1 volumes: `.nii`, `.nii.gz` and `.hdr`/`.img` pairs, either endian; datatypes uint8,
+// int16, uint16, float32 stored as is; int8, int32, uint32, int64, uint64, float64 converted.
+// pixdim gives the spacing, scl_slope/scl_inter the data units, vox_offset the data start.
+// An axis-aligned sform (or qform) gives the origin; a negative axis is flipped into place.
+#pragma once
+
+#include <string>
+
+#include "core/volume.h"
+
+namespace voxplore {
+
+/// Reads a NIfTI-1 file; validates the header before allocating; throws Error with one sentence.
+Volume readNifti(const std::string& path, const Progress& progress = {});
+
+/// True when the file (gunzipped if needed) has a NIfTI-1 header.
+bool isNiftiFile(const std::string& path);
+
+}  // namespace voxplore

@@ -1,0 +1,377 @@
+#include "io/nrrd.h"
+
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include <zlib.h>
+
+#include "core/error.h"
+#include "io/file_util.h"
+#include "io/volume_ops.h"
+
+namespace voxplore {
+
+namespace {
+
+constexpr std::size_t kMaxHeaderBytes = 1 << 20;
+
+std::string trim(const std::string& s) {
+  const auto b = s.find_first_not_of(" \t\r");
+  if (b == std::string::npos) return "";
+  const auto e = s.find_last_not_of(" \t\r");
+  return s.substr(b, e - b + 1);
+}
+
+std::string lower(std::string s) {
+  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return s;
+}
+
+FileType parseNrrdType(const std::string& raw, const std::string& what) {
+  static const std::map<std::string, FileType> kTypes = {
+      {"signed char", FileType::Int8}, {"int8", FileType::Int8}, {"int8_t", FileType::Int8},
+      {"uchar", FileType::UInt8}, {"unsigned char", FileType::UInt8}, {"uint8", FileType::UInt8},
+      {"uint8_t", FileType::UInt8}, {"short", FileType::Int16}, {"short int", FileType::Int16},
+      {"signed short", FileType::Int16}, {"signed short int", FileType::Int16},
+      {"int16", FileType::Int16}, {"int16_t", FileType::Int16}, {"ushort", FileType::UInt16},
+      {"unsigned short", FileType::UInt16}, {"unsigned short int", FileType::UInt16},
+      {"uint16", FileType::UInt16}, {"uint16_t", FileType::UInt16}, {"int", FileType::Int32},
+      {"signed int", FileType::Int32}, {"int32", FileType::Int32}, {"int32_t", FileType::Int32},
+      {"uint", FileType::UInt32}, {"unsigned int", FileType::UInt32},
+      {"uint32", FileType::UInt32}, {"uint32_t", FileType::UInt32},
+      {"longlong", FileType::Int64}, {"long long", FileType::Int64},
+      {"long long int", FileType::Int64}, {"signed long long", FileType::Int64},
+      {"signed long long int", FileType::Int64}, {"int64", FileType::Int64},
+      {"int64_t", FileType::Int64}, {"ulonglong", FileType::UInt64},
+      {"unsigned long long", FileType::UInt64}, {"unsigned long long int", FileType::UInt64},
+      {"uint64", FileType::UInt64}, {"uint64_t", FileType::UInt64},
+      {"float", FileType::Float32}, {"double", FileType::Float64}};
+  const auto it = kTypes.find(lower(raw));
+  if (it == kTypes.end()) fail(what, ": type = '", raw, "' is not a scalar type Voxplore reads");
+  return it->second;
+}
+
+/// Parses a number strictly: the whole token must be a finite number.
+double parseNumber(const std::string& token, const std::string& what, const std::string& field) {
+  std::size_t used = 0;
+  double v = 0.0;
+  try {
+    v = std::stod(token, &used);
+  } catch (const std::exception&) {
+    fail(what, ": ", field, " = '", token, "' is not a number");
+  }
+  if (used != token.size()) fail(what, ": ", field, " = '", token, "' is not a number");
+  return v;
+}
+
+std::int64_t parseInteger(const std::string& token, const std::string& what,
+                          const std::string& field) {
+  std::size_t used = 0;
+  long long v = 0;
+  try {
+    v = std::stoll(token, &used);
+  } catch (const std::out_of_range&) {
+    fail(what, ": ", field, " = ", token, " is out of range");
+  } catch (const std::exception&) {
+    fail(what, ": ", field, " = '", token, "' is not an integer");
+  }
+  if (used != token.size()) fail(what, ": ", field, " = '", token, "' is not an integer");
+  return v;
+}
+
+std::vector<std::string> splitWords(const std::string& s) {
+  std::vector<std::string> words;
+  std::istringstream in(s);
+  for (std::string w; in >> w;) words.push_back(w);
+  return words;
+}
+
+/// Parses "(a,b,c)" vectors, or "none".
+std::vector<glm::dvec3> parseVectors(const std::string& value, const std::string& what,
+                                     const std::string& field, bool* hasNone) {
+  std::vector<glm::dvec3> out;
+  std::size_t pos = 0;
+  *hasNone = false;
+  while (true) {
+    pos = value.find_first_not_of(" \t", pos);
+    if (pos == std::string::npos) break;
+    if (value.compare(pos, 4, "none") == 0) {
+      *hasNone = true;
+      pos += 4;
+      continue;
+    }
+    if (value[pos] != '(') fail(what, ": ", field, " = '", value, "' is not a list of vectors");
+    const auto close = value.find(')', pos);
+    if (close == std::string::npos) fail(what, ": ", field, " has an unclosed '('");
+    std::string inner = value.substr(pos + 1, close - pos - 1);
+    for (char& c : inner)
+      if (c == ',') c = ' ';
+    const auto parts = splitWords(inner);
+    if (parts.size() != 3) fail(what, ": ", field, " vectors must have 3 components");
+    glm::dvec3 v;
+    for (int a = 0; a < 3; ++a) {
+      v[a] = parseNumber(parts[static_cast<std::size_t>(a)], what, field);
+      if (!std::isfinite(v[a])) fail(what, ": ", field, " has a non-finite component");
+    }
+    out.push_back(v);
+    pos = close + 1;
+  }
+  return out;
+}
+
+}  // namespace
+
+Volume readNrrd(const std::string& path, const Progress& progress) {
+  const std::string what = baseName(path);
+  fileSize(path);  // a clear sentence when the file is missing
+  File file(path, "rb");
+
+  // The header: text lines up to a blank line (attached data) or the end of the file.
+  std::string header;
+  header.reserve(4096);
+  std::uint64_t dataOffset = 0;
+  bool blankLineSeen = false;
+  {
+    std::string line;
+    int c;
+    std::uint64_t pos = 0;
+    while ((c = std::fgetc(file.get())) != EOF) {
+      ++pos;
+      if (pos > kMaxHeaderBytes) fail(what, ": header is longer than 1 MB");
+      if (c == '\n') {
+        if (trim(line).empty() && !header.empty()) {
+          blankLineSeen = true;
+          break;
+        }
+        header += line;
+        header += '\n';
+        line.clear();
+      } else {
+        line += static_cast<char>(c);
+      }
+    }
+    if (!line.empty()) header += line + '\n';
+    dataOffset = pos;
+  }
+  if (header.compare(0, 4, "NRRD") != 0) fail(what, ": not a NRRD file (no NRRD magic)");
+
+  std::map<std::string, std::string> fields;
+  {
+    std::istringstream lines(header);
+    std::string line;
+    std::getline(lines, line);  // magic
+    while (std::getline(lines, line)) {
+      if (line.empty() || line[0] == '#') continue;
+      const auto colon = line.find(": ");
+      if (colon == std::string::npos) {
+        if (line.find(":=") != std::string::npos) continue;  // key/value pairs: not ours
+        fail(what, ": header line '", line.substr(0, 60), "' is not 'field: value'");
+      }
+      fields[lower(trim(line.substr(0, colon)))] = trim(line.substr(colon + 2));
+    }
+  }
+  auto field = [&](const std::string& name) -> const std::string* {
+    const auto it = fields.find(name);
+    return it == fields.end() ? nullptr : &it->second;
+  };
+  auto required = [&](const std::string& name) -> const std::string& {
+    const std::string* v = field(name);
+    if (!v) fail(what, ": required field '", name, "' is missing");
+    return *v;
+  };
+
+  const FileType type = parseNrrdType(required("type"), what);
+  const std::int64_t dimension = parseInteger(required("dimension"), what, "dimension");
+  if (dimension != 3) fail(what, ": dimension = ", dimension, ", must be 3");
+  const auto sizeWords = splitWords(required("sizes"));
+  if (sizeWords.size() != 3) fail(what, ": sizes has ", sizeWords.size(), " entries, must be 3");
+  Dims dims;
+  for (int a = 0; a < 3; ++a) {
+    dims[a] = parseInteger(sizeWords[static_cast<std::size_t>(a)], what, format("sizes[", a, "]"));
+    if (dims[a] <= 0) fail(what, ": sizes[", a, "] = ", dims[a], ", must be > 0");
+  }
+
+  std::string encoding = lower(required("encoding"));
+  bool gzip = false;
+  if (encoding == "gzip" || encoding == "gz")
+    gzip = true;
+  else if (encoding != "raw")
+    fail(what, ": encoding = '", encoding, "' is not supported (use raw or gzip)");
+
+  bool swap = false;
+  if (fileTypeSize(type) > 1) {
+    const std::string endian = lower(required("endian"));
+    if (endian == "big")
+      swap = true;
+    else if (endian != "little")
+      fail(what, ": endian = '", endian, "', must be little or big");
+  }
+
+  glm::dvec3 spacing(1.0);
+  glm::dvec3 origin(0.0);
+  std::array<bool, 3> flip{false, false, false};
+  if (const std::string* sd = field("space directions")) {
+    bool none = false;
+    const auto vectors = parseVectors(*sd, what, "space directions", &none);
+    if (vectors.size() != 3) fail(what, ": space directions must give 3 vectors");
+    for (int a = 0; a < 3; ++a) {
+      const glm::dvec3& v = vectors[static_cast<std::size_t>(a)];
+      for (int b = 0; b < 3; ++b)
+        if (b != a && v[b] != 0.0)
+          fail(what, ": space directions are not axis-aligned (vector ", a + 1,
+               "); Voxplore reads axis-aligned grids only");
+      if (v[a] == 0.0) fail(what, ": space directions vector ", a + 1, " has zero length");
+      spacing[a] = std::abs(v[a]);
+      flip[a] = v[a] < 0.0;
+    }
+  } else if (const std::string* sp = field("spacings")) {
+    const auto words = splitWords(*sp);
+    if (words.size() != 3) fail(what, ": spacings has ", words.size(), " entries, must be 3");
+    for (int a = 0; a < 3; ++a) {
+      spacing[a] = parseNumber(words[static_cast<std::size_t>(a)], what, format("spacings[", a, "]"));
+    }
+  }
+  for (int a = 0; a < 3; ++a)
+    if (!std::isfinite(spacing[a]) || spacing[a] <= 0.0)
+      fail(what, ": spacing[", a, "] = ", spacing[a], ", must be finite and > 0");
+  if (const std::string* so = field("space origin")) {
+    bool none = false;
+    const auto vectors = parseVectors(*so, what, "space origin", &none);
+    if (vectors.size() != 1) fail(what, ": space origin must be one vector");
+    origin = vectors[0];
+  }
+
+  // Where the voxels are: after the header, or in a detached data file.
+  std::string dataPath = path;
+  std::uint64_t offset = dataOffset;
+  if (const std::string* df = field("data file") ? field("data file") : field("datafile")) {
+    if (df->rfind("LIST", 0) == 0 || splitWords(*df).size() > 1)
+      fail(what, ": data file lists several files; Voxplore reads one data file");
+    std::filesystem::path p(*df);
+    if (p.is_relative()) p = std::filesystem::path(path).parent_path() / p;
+    dataPath = p.string();
+    offset = 0;
+  } else if (!blankLineSeen) {
+    fail(what, ": header has no blank line before the data and names no data file");
+  }
+  const std::uint64_t dataSize = fileSize(dataPath);
+  if (const std::string* ls = field("line skip")) {
+    const std::int64_t lines = parseInteger(*ls, what, "line skip");
+    if (lines < 0) fail(what, ": line skip = ", lines, ", must be >= 0");
+    File df(dataPath, "rb");
+    df.seek(offset);
+    for (std::int64_t l = 0; l < lines; ++l) {
+      int c;
+      while ((c = std::fgetc(df.get())) != EOF && c != '\n') ++offset;
+      if (c == EOF) fail(what, ": line skip = ", lines, " passes the end of the data file");
+      ++offset;
+    }
+  }
+  const std::uint64_t bytes = checkedVolumeBytes(dims, fileTypeSize(type), what);
+  std::uint64_t inflatedSkip = 0;
+  if (const std::string* bs = field("byte skip")) {
+    const std::int64_t skip = parseInteger(*bs, what, "byte skip");
+    if (skip == -1) {
+      if (gzip) fail(what, ": byte skip = -1 is only allowed with raw encoding");
+      if (dataSize < bytes)
+        fail(what, ": declares ", bytes, " bytes of voxels but the data file holds ", dataSize);
+      offset = dataSize - bytes;
+    } else if (skip < 0) {
+      fail(what, ": byte skip = ", skip, ", must be >= -1");
+    } else if (gzip) {
+      inflatedSkip = static_cast<std::uint64_t>(skip);  // counts inflated bytes (NRRD spec)
+    } else {
+      offset += static_cast<std::uint64_t>(skip);
+    }
+  }
+
+  Volume volume = loadPayload(dataPath, offset, inflatedSkip, gzip, dims, type, swap, what, progress);
+  volume.setSpacing(spacing);
+  volume.setOrigin(origin);
+  for (int a = 0; a < 3; ++a)
+    if (flip[a]) flipAxis(volume, a);
+  volume.source = path;
+  volume.finalize();
+  return volume;
+}
+
+namespace {
+const char* nrrdTypeName(VoxelType t) {
+  switch (t) {
+    case VoxelType::UInt8: return "uint8";
+    case VoxelType::Int16: return "int16";
+    case VoxelType::UInt16: return "uint16";
+    case VoxelType::Float32: return "float";
+  }
+  return "uint8";
+}
+}  // namespace
+
+void writeNrrdHeader(std::ostream& out, const Dims& dims, VoxelType type, glm::dvec3 spacing,
+                     glm::dvec3 origin, const std::string& encoding) {
+  out.precision(17);
+  out << "NRRD0004\n"
+      << "# written by Voxplore\n"
+      << "type: " << nrrdTypeName(type) << "\n"
+      << "dimension: 3\n"
+      << "sizes: " << dims[0] << " " << dims[1] << " " << dims[2] << "\n"
+      << "space dimension: 3\n"
+      << "space directions: (" << spacing.x << ",0,0) (0," << spacing.y << ",0) (0,0,"
+      << spacing.z << ")\n"
+      << "space origin: (" << origin.x << "," << origin.y << "," << origin.z << ")\n"
+      << "endian: little\n"
+      << "encoding: " << encoding << "\n\n";
+}
+
+void writeNrrd(const Volume& volume, const std::string& path, bool gzip) {
+  const std::string tmp = tempPathBeside(path);
+  try {
+    {
+      std::ofstream out(tmp, std::ios::binary);
+      if (!out) fail(baseName(path), ": cannot write");
+      writeNrrdHeader(out, volume.dims(), volume.type(), volume.spacing(), volume.origin(),
+                      gzip ? "gzip" : "raw");
+      if (!gzip) {
+        out.write(reinterpret_cast<const char*>(volume.data()),
+                  static_cast<std::streamsize>(volume.bytes()));
+      } else {
+        z_stream zs{};
+        if (deflateInit2(&zs, 6, Z_DEFLATED, 15 + 16, 8, Z_DEFAULT_STRATEGY) != Z_OK)
+          fail(baseName(path), ": cannot start gzip compression");
+        std::vector<unsigned char> buf(1 << 20);
+        const std::uint8_t* src = volume.data();
+        std::uint64_t left = volume.bytes();
+        int rc = Z_OK;
+        do {
+          const uInt chunk = static_cast<uInt>(std::min<std::uint64_t>(left, 1u << 24));
+          zs.next_in = const_cast<Bytef*>(src);
+          zs.avail_in = chunk;
+          src += chunk;
+          left -= chunk;
+          const int flush = left == 0 ? Z_FINISH : Z_NO_FLUSH;
+          do {
+            zs.next_out = buf.data();
+            zs.avail_out = static_cast<uInt>(buf.size());
+            rc = deflate(&zs, flush);
+            out.write(reinterpret_cast<const char*>(buf.data()),
+                      static_cast<std::streamsize>(buf.size() - zs.avail_out));
+          } while (zs.avail_out == 0);
+        } while (left > 0 || rc != Z_STREAM_END);
+        deflateEnd(&zs);
+      }
+      out.flush();
+      if (!out) fail(baseName(path), ": write failed (disk full?)");
+    }
+    commitFile(tmp, path);
+  } catch (...) {
+    std::error_code ec;
+    std::filesystem::remove(tmp, ec);
+    throw;
+  }
+}
+
+}  // namespace voxplore

@@ -1,0 +1,24 @@
+// Image stacks through OpenImageIO: a multi-page TIFF (one page per z slice) or a folder of
+// numbered 2D slices (.tif/.tiff/.png).
+#pragma once
+
+#include <string>
+
+#include "core/volume.h"
+
+namespace voxplore {
+
+/// Reads a multi-page TIFF (page k = slice z = k) or a folder of numbered 2D slices (TIFF or
+/// PNG, natural order of the file names so slice2 < slice10; hidden files are skipped).
+/// Grayscale only: uint8, uint16, int16, float32 kept as they are; int8 -> int16, and
+/// half/float64/uint32/int32 -> float32 with a note. Spacing is 1 (TIFF resolution is not
+/// trusted), origin 0. Every page's size and type is checked before the volume is allocated;
+/// a mismatch names the offending slice, an RGB slice is refused ("a.tif: 3 channels, must be
+/// 1 (grayscale)"), a truncated or corrupt file is an Error. Progress after each slice;
+/// returning false throws Error("loading cancelled").
+Volume readTiffStack(const std::string& pathOrFolder, const Progress& progress = {});
+
+/// True for a folder that holds at least one .tif/.tiff/.png file (case-insensitive).
+bool isImageStackFolder(const std::string& path);
+
+}  // namespace voxplore

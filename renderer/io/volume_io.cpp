@@ -1,0 +1,77 @@
+#include "io/volume_io.h"
+
+#include <algorithm>
+#include <filesystem>
+
+#include "core/error.h"
+#include "io/file_util.h"
+#include "io/hdf5_reader.h"
+#include "io/nifti.h"
+#include "io/nrrd.h"
+#include "io/tiff_stack_reader.h"
+
+namespace voxplore {
+
+namespace fs = std::filesystem;
+
+const char* volumeFormatName(VolumeFormat f) {
+  switch (f) {
+    case VolumeFormat::Raw: return "raw";
+    case VolumeFormat::Nrrd: return "NRRD";
+    case VolumeFormat::Nifti: return "NIfTI-1";
+    case VolumeFormat::Hdf5: return "HDF5";
+    case VolumeFormat::TiffStack: return "TIFF stack";
+  }
+  return "?";
+}
+
+std::vector<std::string> supportedVolumeExtensions() {
+  return {".nrrd", ".nhdr", ".nii", ".nii.gz", ".hdr", ".h5", ".hdf5", ".he5", ".tif", ".tiff", ".raw"};
+}
+
+namespace {
+std::string lowerName(const std::string& path) {
+  std::string n = fs::path(path).filename().string();
+  std::transform(n.begin(), n.end(), n.begin(), [](unsigned char c) { return std::tolower(c); });
+  return n;
+}
+}  // namespace
+
+VolumeFormat detectVolumeFormat(const std::string& path, bool rawGiven) {
+  if (rawGiven) return VolumeFormat::Raw;
+  std::error_code ec;
+  if (fs::is_directory(path, ec)) {
+    if (isImageStackFolder(path)) return VolumeFormat::TiffStack;
+    fail(baseName(path), ": folder holds no .tif, .tiff or .png slices");
+  }
+  const std::string n = lowerName(path);
+  if (n.ends_with(".nrrd") || n.ends_with(".nhdr")) return VolumeFormat::Nrrd;
+  if (n.ends_with(".nii") || n.ends_with(".nii.gz") || n.ends_with(".hdr")) return VolumeFormat::Nifti;
+  if (n.ends_with(".h5") || n.ends_with(".hdf5") || n.ends_with(".he5") || n.ends_with(".hdf"))
+    return VolumeFormat::Hdf5;
+  if (n.ends_with(".tif") || n.ends_with(".tiff")) return VolumeFormat::TiffStack;
+  fileSize(path);  // a clear sentence when the file does not exist
+  // No telling extension: look at the magic bytes.
+  const auto head = readHead(path, 352);
+  if (head.size() >= 4 && std::equal(head.begin(), head.begin() + 4, "NRRD")) return VolumeFormat::Nrrd;
+  if (isHdf5File(path)) return VolumeFormat::Hdf5;
+  if (isNiftiFile(path)) return VolumeFormat::Nifti;
+  if (n.ends_with(".raw") || n.ends_with(".dat") || n.ends_with(".bin"))
+    fail(baseName(path), ": a raw file needs its dims and type, e.g. --raw 256x256x108:int16le:1,1,1");
+  fail(baseName(path), ": not a volume format Voxplore reads (NRRD, NIfTI-1, HDF5, TIFF stack, raw)");
+}
+
+Volume loadVolume(const std::string& path, const LoadOptions& o) {
+  Volume v;
+  switch (detectVolumeFormat(path, o.raw.has_value())) {
+    case VolumeFormat::Raw: v = readRaw(path, *o.raw, o.progress); break;
+    case VolumeFormat::Nrrd: v = readNrrd(path, o.progress); break;
+    case VolumeFormat::Nifti: v = readNifti(path, o.progress); break;
+    case VolumeFormat::Hdf5: v = readHdf5(path, o.dataset, o.progress); break;
+    case VolumeFormat::TiffStack: v = readTiffStack(path, o.progress); break;
+  }
+  if (o.origin) v.setOrigin(*o.origin);
+  return v;
+}
+
+}  // namespace voxplore

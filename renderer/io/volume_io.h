@@ -1,0 +1,33 @@
+// Opening any supported volume file with one call: the format is chosen by the file's
+// extension and checked against its magic bytes.
+#pragma once
+
+#include <optional>
+#include <string>
+
+#include "core/volume.h"
+#include "io/raw.h"
+
+namespace voxplore {
+
+struct LoadOptions {
+  std::optional<RawDescriptor> raw;  ///< headerless raw files
+  std::string dataset;               ///< HDF5: the dataset's path
+  std::optional<glm::dvec3> origin;  ///< overrides the file's origin
+  Progress progress;
+};
+
+enum class VolumeFormat { Raw, Nrrd, Nifti, Hdf5, TiffStack };
+const char* volumeFormatName(VolumeFormat f);
+
+/// The format a path would be read as; throws Error naming the file when none fits.
+VolumeFormat detectVolumeFormat(const std::string& path, bool rawGiven);
+
+/// Reads any supported volume: NRRD, NIfTI-1, HDF5, TIFF stack or folder of slices, raw with
+/// a descriptor. Throws Error with one sentence naming the file.
+Volume loadVolume(const std::string& path, const LoadOptions& options = {});
+
+/// File name patterns of the supported formats, for file dialogs and the dataset browser.
+std::vector<std::string> supportedVolumeExtensions();
+
+}  // namespace voxplore

@@ -1,0 +1,13 @@
+// Whole-volume operations readers need: axis flips (negative NRRD space directions, NIfTI
+// orientation) keep every voxel at its world position.
+#pragma once
+
+#include "core/volume.h"
+
+namespace voxplore {
+
+/// Reverses the voxel order along `axis` and moves the origin so that each voxel keeps its world
+/// position given a direction of -spacing on that axis: origin[axis] -= (n-1) * spacing[axis].
+void flipAxis(Volume& volume, int axis);
+
+}  // namespace voxplore

@@ -1,0 +1,78 @@
+#include "render/frame.h"
+
+#include <cmath>
+
+#include "core/error.h"
+
+namespace voxplore {
+
+const char* lightingModeName(LightingMode m) {
+  switch (m) {
+    case LightingMode::Off: return "off";
+    case LightingMode::Diffuse: return "diffuse";
+    case LightingMode::Phong: return "phong";
+  }
+  return "phong";
+}
+
+LightingMode parseLightingMode(const std::string& n, const std::string& what) {
+  if (n == "off") return LightingMode::Off;
+  if (n == "diffuse") return LightingMode::Diffuse;
+  if (n == "phong") return LightingMode::Phong;
+  fail(what, " = '", n, "', must be off, diffuse or phong");
+}
+
+const char* rendererKindName(RendererKind k) { return k == RendererKind::Fast ? "fast" : "reference"; }
+
+RendererKind parseRendererKind(const std::string& n, const std::string& what) {
+  if (n == "fast") return RendererKind::Fast;
+  if (n == "reference") return RendererKind::Reference;
+  fail(what, " = '", n, "', must be fast or reference");
+}
+
+namespace {
+void checkRange(double v, double lo, double hi, const std::string& what, const char* key) {
+  if (!std::isfinite(v) || v < lo || v > hi) fail(what, ": ", key, " = ", v, ", must be in [", lo, ", ", hi, "]");
+}
+}  // namespace
+
+void Lighting::validate(const std::string& what) const {
+  checkRange(ka, 0, 1e3, what, "lighting.ka");
+  checkRange(kd, 0, 1e3, what, "lighting.kd");
+  checkRange(ks, 0, 1e3, what, "lighting.ks");
+  checkRange(shininess, 0, 1e4, what, "lighting.shininess");
+  checkRange(azimuth, -360, 360, what, "lighting.light.azimuth");
+  checkRange(elevation, -90, 90, what, "lighting.light.elevation");
+}
+
+void Sampling::validate(const std::string& what) const {
+  if (!std::isfinite(step) || step <= 0 || step > 1e3) fail(what, ": step = ", step, ", must be in (0, 1000]");
+  checkRange(earlyTermination, 0, 1, what, "earlyTermination");
+  checkRange(rda, 0, 1, what, "rda");
+  if (rda > 0) {
+    if (!(dtMin > 0) || !(dtMax >= dtMin) || !std::isfinite(dtMax))
+      fail(what, ": differential sampling needs 0 < dtMin <= dtMax");
+  }
+}
+
+void FrameParams::validate(const std::string& what) const {
+  if (width < 1 || height < 1 || width > 16384 || height > 16384)
+    fail(what, ": image size ", width, "x", height, " must be 1 to 16384 on each side");
+  if (threads < 0 || threads > 1024) fail(what, ": threads = ", threads, ", must be 0 to 1024");
+  tf.validate(what);
+  camera.validate(what);
+  lighting.validate(what);
+  sampling.validate(what);
+}
+
+double pixelJitter(int px, int py) {
+  std::uint64_t h = (static_cast<std::uint64_t>(static_cast<std::uint32_t>(px)) << 32) ^
+                    static_cast<std::uint32_t>(py);
+  h += 0x9e3779b97f4a7c15ull;
+  h = (h ^ (h >> 30)) * 0xbf58476d1ce4e5b9ull;
+  h = (h ^ (h >> 27)) * 0x94d049bb133111ebull;
+  h ^= h >> 31;
+  return double(h >> 11) * 0x1.0p-53;
+}
+
+}  // namespace voxplore

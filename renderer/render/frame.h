@@ -1,0 +1,65 @@
+// What a frame is rendered from: transfer function, camera, lighting and sampling settings.
+// Every renderer path takes a FrameParams and computes the rendering model's image from it.
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include <glm/vec4.hpp>
+
+#include "core/camera.h"
+#include "core/transfer_function.h"
+
+namespace voxplore {
+
+enum class LightingMode { Off, Diffuse, Phong };
+const char* lightingModeName(LightingMode mode);
+LightingMode parseLightingMode(const std::string& name, const std::string& what);
+
+/// Model section 5.
+struct Lighting {
+  LightingMode mode = LightingMode::Phong;
+  double ka = 0.2, kd = 0.7, ks = 0.3, shininess = 16.0;
+  bool headlight = true;        ///< l = -w; otherwise azimuth/elevation relative to the camera
+  double azimuth = 0.0;         ///< degrees, 0 = towards the eye; positive to the right
+  double elevation = 0.0;       ///< degrees, positive up
+  void validate(const std::string& what) const;
+};
+
+/// Model section 4.
+struct Sampling {
+  double step = 0.5;                          ///< dt = step * u
+  double earlyTermination = 1.0 / 512.0;      ///< stop when A >= 1 - eps; 0 turns it off
+  bool preIntegration = false;
+  bool jitter = false;                        ///< per-pixel j in [0,1) from a fixed hash
+  /// Differential sampling: dt_k = rda * t_k clamped to [dtMin, dtMax] (world units); 0 = off.
+  double rda = 0.0;
+  double dtMin = 0.0, dtMax = 0.0;
+  void validate(const std::string& what) const;
+};
+
+enum class RendererKind { Fast, Reference };
+const char* rendererKindName(RendererKind kind);
+RendererKind parseRendererKind(const std::string& name, const std::string& what);
+
+struct FrameParams {
+  int width = 512, height = 512;
+  TransferFunction tf;
+  Camera camera;
+  Lighting lighting;
+  Sampling sampling;
+  int threads = 0;  ///< 0 = all cores
+  void validate(const std::string& what) const;
+};
+
+/// Counters a renderer reports per frame.
+struct RenderStats {
+  std::uint64_t rays = 0;     ///< rays that entered the volume's box
+  std::uint64_t samples = 0;  ///< samples marched
+  double ms = 0.0;
+};
+
+/// The per-pixel jitter j in [0, 1) (a fixed hash of the pixel, so frames repeat exactly).
+double pixelJitter(int px, int py);
+
+}  // namespace voxplore

@@ -1,0 +1,192 @@
+#include "render/reference_renderer.h"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+
+#include <glm/geometric.hpp>
+#include <tbb/blocked_range.h>
+#include <tbb/global_control.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include "core/error.h"
+
+namespace voxplore {
+
+TrilinearField::TrilinearField(const Volume& volume)
+    : v_(volume), origin_(volume.origin()), invSpacing_(1.0 / volume.spacing()) {}
+
+double TrilinearField::sample(glm::dvec3 p, glm::dvec3* gradient) const {
+  const Dims& d = v_.dims();
+  std::int64_t i0[3], i1[3];
+  double w[3];
+  for (int a = 0; a < 3; ++a) {
+    const double n1 = double(d[a] - 1);
+    const double q = std::clamp((p[a] - origin_[a]) * invSpacing_[a], 0.0, n1);
+    if (d[a] == 1) {
+      i0[a] = i1[a] = 0;
+      w[a] = 0.0;
+      continue;
+    }
+    std::int64_t c = static_cast<std::int64_t>(std::floor(q));
+    c = std::min<std::int64_t>(c, d[a] - 2);
+    i0[a] = c;
+    i1[a] = c + 1;
+    w[a] = q - double(c);
+  }
+  const double c000 = v_.at(i0[0], i0[1], i0[2]), c100 = v_.at(i1[0], i0[1], i0[2]);
+  const double c010 = v_.at(i0[0], i1[1], i0[2]), c110 = v_.at(i1[0], i1[1], i0[2]);
+  const double c001 = v_.at(i0[0], i0[1], i1[2]), c101 = v_.at(i1[0], i0[1], i1[2]);
+  const double c011 = v_.at(i0[0], i1[1], i1[2]), c111 = v_.at(i1[0], i1[1], i1[2]);
+  const double x = w[0], y = w[1], z = w[2];
+  const double c00 = c000 + x * (c100 - c000), c10 = c010 + x * (c110 - c010);
+  const double c01 = c001 + x * (c101 - c001), c11 = c011 + x * (c111 - c011);
+  const double c0 = c00 + y * (c10 - c00), c1 = c01 + y * (c11 - c01);
+  if (gradient) {
+    // Analytic derivatives of the trilinear interpolant; 0 on an axis of size 1.
+    const double dx = (1 - y) * (1 - z) * (c100 - c000) + y * (1 - z) * (c110 - c010) +
+                      (1 - y) * z * (c101 - c001) + y * z * (c111 - c011);
+    const double dy = (1 - z) * (c10 - c00) + z * (c11 - c01);
+    const double dz = c1 - c0;
+    *gradient = glm::dvec3(d[0] > 1 ? dx : 0.0, d[1] > 1 ? dy : 0.0, d[2] > 1 ? dz : 0.0) *
+                invSpacing_;
+  }
+  return c0 + z * (c1 - c0);
+}
+
+namespace {
+
+struct LightSetup {
+  bool lit;
+  bool specular;
+  glm::dvec3 fixedL;  // world direction towards the light (fixed light)
+  double gradientFloor;
+};
+
+glm::dvec3 shade(const Lighting& L, const LightSetup& s, glm::dvec3 c, glm::dvec3 g, glm::dvec3 w) {
+  const double len = glm::length(g);
+  if (!(len > s.gradientFloor)) return glm::clamp(c * (L.ka + L.kd), 0.0, 1.0);
+  const glm::dvec3 n = g / len;
+  const glm::dvec3 l = L.headlight ? -w : s.fixedL;
+  glm::dvec3 out = c * (L.ka + L.kd * std::abs(glm::dot(n, l)));
+  if (s.specular) {
+    const glm::dvec3 h = glm::normalize(l - w);
+    out += glm::dvec3(L.ks * std::pow(std::abs(glm::dot(n, h)), L.shininess));
+  }
+  return glm::clamp(out, 0.0, 1.0);
+}
+
+LightSetup lightSetup(const Volume& volume, const FrameParams& f) {
+  LightSetup s{};
+  s.lit = f.lighting.mode != LightingMode::Off;
+  s.specular = f.lighting.mode == LightingMode::Phong;
+  const glm::dvec3 sp = volume.spacing();
+  const double minSpacing = std::min({sp.x, sp.y, sp.z});
+  s.gradientFloor = 1e-6 * (volume.maxValue() - volume.minValue()) / minSpacing;
+  if (!f.lighting.headlight) {
+    const CameraFrame fr = cameraFrame(f.camera);
+    const double az = f.lighting.azimuth * M_PI / 180.0, el = f.lighting.elevation * M_PI / 180.0;
+    s.fixedL = glm::normalize(std::cos(el) * std::sin(az) * fr.right + std::sin(el) * fr.up -
+                              std::cos(el) * std::cos(az) * fr.forward);
+  }
+  return s;
+}
+
+}  // namespace
+
+RaySample integrateRayReference(const Volume& volume, const FrameParams& f, const Ray& ray, double jitter) {
+  RaySample out;
+  double t0, t1;
+  if (!intersectBox(ray, volume.boxMin(), volume.boxMax(), &t0, &t1)) return out;
+  t0 = std::max(t0, 0.0);  // a camera inside the box starts at the eye (model section 6)
+  if (!(t1 > t0)) return out;
+  out.entered = true;
+
+  const glm::dvec3 sp = volume.spacing();
+  const double u = f.tf.referenceLengthFor(std::min({sp.x, sp.y, sp.z}));
+  const double dt = f.sampling.step * u;
+  const TrilinearField field(volume);
+  const LightSetup light = lightSetup(volume, f);
+  const Sampling& S = f.sampling;
+  const double eps = S.earlyTermination;
+
+  glm::dvec3 C(0.0);
+  double A = 0.0;
+  double t = t0 + jitter * (S.rda > 0 ? std::clamp(S.rda * t0, S.dtMin, S.dtMax) : dt);
+  for (std::uint64_t k = 0; t < t1; ++k) {
+    double stepK = dt;
+    if (S.rda > 0) stepK = std::clamp(S.rda * t, S.dtMin, S.dtMax);
+    const double tNext = S.rda > 0 ? t + stepK : t0 + (double(k + 1) + jitter) * dt;
+    const double d = std::min(tNext, t1) - t;  // the last segment ends at t1
+    glm::dvec3 g(0.0);
+    const glm::dvec3 x = ray.origin + t * ray.direction;
+    const double va = field.sample(x, light.lit ? &g : nullptr);
+    double alpha;
+    glm::dvec3 c;
+    if (S.preIntegration) {
+      const double vb = field.sample(ray.origin + (t + d) * ray.direction);
+      const double D = meanExtinction(f.tf, va, vb, u);
+      alpha = -std::expm1(-D * d);
+      c = D > 0 ? glm::clamp(meanEmission(f.tf, va, vb, u) / D, 0.0, 1.0) : f.tf.colorAt(va);
+    } else {
+      const double a = std::min(f.tf.opacityAt(va), kMaxOpacity);
+      alpha = -std::expm1((d / u) * std::log1p(-a));  // 1 - (1-a)^(d/u), model section 2
+      c = f.tf.colorAt(va);
+    }
+    ++out.samples;
+    if (alpha > 0.0) {
+      if (light.lit) c = shade(f.lighting, light, c, g, ray.direction);
+      C += (1.0 - A) * alpha * c;
+      A += (1.0 - A) * alpha;
+      if (eps > 0.0 && A >= 1.0 - eps) break;
+    }
+    t = tNext;
+  }
+  out.rgba = glm::dvec4(C, A);
+  return out;
+}
+
+Image renderReference(const Volume& volume, const FrameParams& f, RenderStats* stats,
+                      const Progress& progress) {
+  f.validate("frame");
+  const auto start = std::chrono::steady_clock::now();
+  Image image(f.width, f.height);
+  const CameraFrame frame = cameraFrame(f.camera);
+  std::atomic<std::uint64_t> rays{0}, samples{0};
+  std::atomic<int> rowsDone{0};
+  std::atomic<bool> cancelled{false};
+  const int threads = f.threads > 0 ? f.threads : tbb::this_task_arena::max_concurrency();
+  tbb::task_arena arena(threads);
+  arena.execute([&] {
+    tbb::parallel_for(tbb::blocked_range<int>(0, f.height), [&](const tbb::blocked_range<int>& r) {
+      std::uint64_t localRays = 0, localSamples = 0;
+      for (int py = r.begin(); py < r.end(); ++py) {
+        if (cancelled.load(std::memory_order_relaxed)) return;
+        for (int px = 0; px < f.width; ++px) {
+          const Ray ray = pixelRay(f.camera, frame, px, py, f.width, f.height);
+          const double j = f.sampling.jitter ? pixelJitter(px, py) : 0.0;
+          const RaySample s = integrateRayReference(volume, f, ray, j);
+          image.at(px, py) = glm::vec4(s.rgba);
+          localRays += s.entered;
+          localSamples += s.samples;
+        }
+        const int done = ++rowsDone;
+        if (progress && (done % 8 == 0 || done == f.height) && !progress(double(done) / f.height))
+          cancelled = true;
+      }
+      rays += localRays;
+      samples += localSamples;
+    });
+  });
+  if (cancelled) fail("rendering cancelled");
+  if (stats) {
+    stats->rays = rays;
+    stats->samples = samples;
+    stats->ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  }
+  return image;
+}
+
+}  // namespace voxplore

@@ -1,0 +1,40 @@
+// The reference renderer: the rendering model's discretised integral (sections 3-5) in double
+// precision with no skipping of any kind; early termination only as the frame sets it. It is
+// the ground truth every other path is measured against. Multithreaded over rows with oneTBB;
+// every pixel is computed independently, so the image is identical for any thread count.
+#pragma once
+
+#include "core/image.h"
+#include "core/volume.h"
+#include "render/frame.h"
+
+namespace voxplore {
+
+/// Trilinear interpolant of the voxels and its analytic gradient in world units (model 1, 5).
+class TrilinearField {
+ public:
+  explicit TrilinearField(const Volume& volume);
+  /// f at world position p (clamped into the box); gradient written when `gradient` != null.
+  double sample(glm::dvec3 p, glm::dvec3* gradient = nullptr) const;
+
+ private:
+  const Volume& v_;
+  glm::dvec3 origin_, invSpacing_;
+};
+
+/// The colour and opacity a ray accumulates; exposed for tests of single rays.
+struct RaySample {
+  glm::dvec4 rgba{0.0};  ///< premultiplied
+  std::uint64_t samples = 0;
+  bool entered = false;
+};
+
+/// Integrates one ray (model sections 3-5), jitter j in [0, 1).
+RaySample integrateRayReference(const Volume& volume, const FrameParams& frame, const Ray& ray,
+                                double jitter = 0.0);
+
+/// Renders the frame; stats (rays, samples, ms) are written when given.
+Image renderReference(const Volume& volume, const FrameParams& frame, RenderStats* stats = nullptr,
+                      const Progress& progress = {});
+
+}  // namespace voxplore

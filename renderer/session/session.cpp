@@ -1,0 +1,276 @@
+#include "session/session.h"
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <set>
+
+#include <nlohmann/json.hpp>
+
+#include "core/error.h"
+#include "core/json_util.h"
+#include "io/file_util.h"
+
+namespace voxplore {
+
+using nlohmann::json;
+
+namespace {
+
+/// Reads keys from an object, remembering which were seen so unknown ones can be reported.
+class ObjectReader {
+ public:
+  ObjectReader(const json& j, std::string prefix, const std::string& what, Session& s)
+      : j_(j), prefix_(std::move(prefix)), what_(what), s_(s) {
+    if (!j.is_object()) fail(what, ": '", prefix_, "' must be an object");
+  }
+  ~ObjectReader() {
+    for (auto it = j_.begin(); it != j_.end(); ++it)
+      if (!seen_.count(it.key())) s_.warnings.push_back(key(it.key()));
+  }
+  bool has(const std::string& k) {
+    seen_.insert(k);
+    return j_.contains(k);
+  }
+  const json& at(const std::string& k) {
+    seen_.insert(k);
+    return j_.at(k);
+  }
+  std::string key(const std::string& k) const { return prefix_.empty() ? k : prefix_ + "." + k; }
+  double number(const std::string& k, double fallback) {
+    if (!has(k)) return fallback;
+    const json& v = j_.at(k);
+    if (!v.is_number()) fail(what_, ": ", key(k), " must be a number");
+    const double d = v.get<double>();
+    if (!std::isfinite(d)) fail(what_, ": ", key(k), " must be finite");
+    return d;
+  }
+  std::string string(const std::string& k, const std::string& fallback) {
+    if (!has(k)) return fallback;
+    const json& v = j_.at(k);
+    if (!v.is_string()) fail(what_, ": ", key(k), " must be a string");
+    return v.get<std::string>();
+  }
+  glm::dvec3 vec3(const std::string& k, glm::dvec3 fallback) {
+    if (!has(k)) return fallback;
+    const json& v = j_.at(k);
+    if (!v.is_array() || v.size() != 3) fail(what_, ": ", key(k), " must be [x, y, z]");
+    glm::dvec3 out;
+    for (int i = 0; i < 3; ++i) {
+      const json& e = v[static_cast<std::size_t>(i)];
+      if (!e.is_number() || !std::isfinite(e.get<double>())) fail(what_, ": ", key(k), " must hold 3 finite numbers");
+      out[i] = e.get<double>();
+    }
+    return out;
+  }
+  bool boolean(const std::string& k, bool fallback) {
+    if (!has(k)) return fallback;
+    if (!j_.at(k).is_boolean()) fail(what_, ": ", key(k), " must be true or false");
+    return j_.at(k).get<bool>();
+  }
+
+ private:
+  const json& j_;
+  std::string prefix_;
+  const std::string& what_;
+  Session& s_;
+  std::set<std::string> seen_;
+};
+
+}  // namespace
+
+std::string Session::resolvedVolumePath(const std::string& sessionPath) const {
+  std::filesystem::path p(volume.path);
+  if (p.is_relative()) p = std::filesystem::path(sessionPath).parent_path() / p;
+  return p.lexically_normal().string();
+}
+
+Session sessionFromJson(const json& j, const std::string& what) {
+  Session s;
+  if (!j.is_object()) fail(what, ": a session must be a JSON object");
+  ObjectReader top(j, "", what, s);
+  if (!top.has("format") || !j["format"].is_string() || j["format"] != "voxplore-session")
+    fail(what, ": format must be \"voxplore-session\"");
+  if (!top.has("version") || !j["version"].is_number_integer())
+    fail(what, ": version must be an integer");
+  const int version = j["version"].get<int>();
+  if (version > kSessionVersion)
+    fail(what, ": version ", version, " is newer than this Voxplore reads (", kSessionVersion,
+         "); please update Voxplore");
+  if (version < 1) fail(what, ": version = ", version, ", must be >= 1");
+
+  if (!top.has("volume")) fail(what, ": volume is missing");
+  {
+    ObjectReader v(top.at("volume"), "volume", what, s);
+    s.volume.path = v.string("path", "");
+    if (s.volume.path.empty()) fail(what, ": volume.path must name the volume file");
+    if (v.has("raw")) {
+      ObjectReader r(v.at("raw"), "volume.raw", what, s);
+      RawDescriptor d;
+      if (!r.has("dims") || !r.at("dims").is_array() || r.at("dims").size() != 3)
+        fail(what, ": volume.raw.dims must be [nx, ny, nz]");
+      for (int a = 0; a < 3; ++a) {
+        const json& e = r.at("dims")[static_cast<std::size_t>(a)];
+        if (!e.is_number_integer() || e.get<std::int64_t>() <= 0)
+          fail(what, ": volume.raw.dims[", a, "] must be an integer > 0");
+        d.dims[a] = e.get<std::int64_t>();
+      }
+      checkedVolumeBytes(d.dims, 8, what + ": volume.raw.dims");
+      parseRawType(r.string("type", "uint8"), what + ": volume.raw", &d.type, &d.bigEndian);
+      d.spacing = r.vec3("spacing", {1, 1, 1});
+      for (int a = 0; a < 3; ++a)
+        if (!(d.spacing[a] > 0)) fail(what, ": volume.raw.spacing[", a, "] must be > 0");
+      const double skip = r.number("headerBytes", 0);
+      if (skip < 0 || skip != std::floor(skip)) fail(what, ": volume.raw.headerBytes must be a whole number >= 0");
+      d.headerBytes = static_cast<std::uint64_t>(skip);
+      s.volume.raw = d;
+    }
+    s.volume.dataset = v.string("dataset", "");
+    if (v.has("origin")) s.volume.origin = v.vec3("origin", {0, 0, 0});
+  }
+
+  FrameParams& f = s.frame;
+  if (top.has("transferFunction")) {
+    f.tf = transferFunctionFromJson(top.at("transferFunction"), what + ": transferFunction");
+  } else {
+    fail(what, ": transferFunction is missing");
+  }
+  if (top.has("camera")) {
+    ObjectReader c(top.at("camera"), "camera", what, s);
+    const std::string proj = c.string("projection", "perspective");
+    if (proj == "perspective")
+      f.camera.projection = Projection::Perspective;
+    else if (proj == "orthographic")
+      f.camera.projection = Projection::Orthographic;
+    else
+      fail(what, ": camera.projection = '", proj, "', must be perspective or orthographic");
+    f.camera.eye = c.vec3("eye", f.camera.eye);
+    f.camera.center = c.vec3("center", f.camera.center);
+    f.camera.up = c.vec3("up", f.camera.up);
+    f.camera.fovY = c.number("fovY", 30.0);
+    f.camera.height = c.number("height", 1.0);
+  } else {
+    fail(what, ": camera is missing");
+  }
+  if (top.has("lighting")) {
+    ObjectReader l(top.at("lighting"), "lighting", what, s);
+    f.lighting.mode = parseLightingMode(l.string("mode", "phong"), what + ": lighting.mode");
+    f.lighting.ka = l.number("ka", f.lighting.ka);
+    f.lighting.kd = l.number("kd", f.lighting.kd);
+    f.lighting.ks = l.number("ks", f.lighting.ks);
+    f.lighting.shininess = l.number("shininess", f.lighting.shininess);
+    if (l.has("light")) {
+      ObjectReader d(l.at("light"), "lighting.light", what, s);
+      f.lighting.headlight = false;
+      f.lighting.azimuth = d.number("azimuth", 0.0);
+      f.lighting.elevation = d.number("elevation", 0.0);
+    }
+  }
+  if (top.has("render")) {
+    ObjectReader r(top.at("render"), "render", what, s);
+    const double w = r.number("width", 512), h = r.number("height", 512);
+    if (w != std::floor(w) || h != std::floor(h) || w < 1 || h < 1 || w > 16384 || h > 16384)
+      fail(what, ": render.width and render.height must be whole numbers from 1 to 16384");
+    f.width = static_cast<int>(w);
+    f.height = static_cast<int>(h);
+    s.renderer = parseRendererKind(r.string("renderer", "fast"), what + ": render.renderer");
+    f.sampling.step = r.number("step", f.sampling.step);
+    f.sampling.earlyTermination = r.number("earlyTermination", f.sampling.earlyTermination);
+    f.sampling.preIntegration = r.boolean("preIntegration", false);
+    f.sampling.jitter = r.boolean("jitter", false);
+    f.sampling.rda = r.number("rda", 0.0);
+    f.sampling.dtMin = r.number("dtMin", 0.0);
+    f.sampling.dtMax = r.number("dtMax", 0.0);
+    const double threads = r.number("threads", 0);
+    if (threads < 0 || threads > 1024 || threads != std::floor(threads))
+      fail(what, ": render.threads must be a whole number from 0 to 1024");
+    f.threads = static_cast<int>(threads);
+    if (r.has("background")) {
+      const json& b = r.at("background");
+      if (!b.is_array() || b.size() != 4) fail(what, ": render.background must be [r, g, b, a]");
+      for (int i = 0; i < 4; ++i) {
+        const json& e = b[static_cast<std::size_t>(i)];
+        if (!e.is_number() || !(e.get<double>() >= 0 && e.get<double>() <= 1))
+          fail(what, ": render.background[", i, "] must be in [0, 1]");
+        s.background[i] = e.get<double>();
+      }
+    }
+  }
+  f.validate(what);
+  return s;
+}
+
+json toJson(const Session& s) {
+  json j;
+  j["format"] = "voxplore-session";
+  j["version"] = kSessionVersion;
+  json v;
+  v["path"] = s.volume.path;
+  if (s.volume.raw) {
+    const RawDescriptor& d = *s.volume.raw;
+    v["raw"] = {{"dims", {d.dims[0], d.dims[1], d.dims[2]}},
+                {"type", rawTypeName(d.type, d.bigEndian)},
+                {"spacing", {d.spacing.x, d.spacing.y, d.spacing.z}}};
+    if (d.headerBytes) v["raw"]["headerBytes"] = d.headerBytes;
+  }
+  if (!s.volume.dataset.empty()) v["dataset"] = s.volume.dataset;
+  if (s.volume.origin) v["origin"] = {s.volume.origin->x, s.volume.origin->y, s.volume.origin->z};
+  j["volume"] = v;
+  const FrameParams& f = s.frame;
+  j["transferFunction"] = toJson(f.tf);
+  json c;
+  c["projection"] = f.camera.projection == Projection::Perspective ? "perspective" : "orthographic";
+  c["eye"] = {f.camera.eye.x, f.camera.eye.y, f.camera.eye.z};
+  c["center"] = {f.camera.center.x, f.camera.center.y, f.camera.center.z};
+  c["up"] = {f.camera.up.x, f.camera.up.y, f.camera.up.z};
+  if (f.camera.projection == Projection::Perspective)
+    c["fovY"] = f.camera.fovY;
+  else
+    c["height"] = f.camera.height;
+  j["camera"] = c;
+  json l;
+  l["mode"] = lightingModeName(f.lighting.mode);
+  l["ka"] = f.lighting.ka;
+  l["kd"] = f.lighting.kd;
+  l["ks"] = f.lighting.ks;
+  l["shininess"] = f.lighting.shininess;
+  if (!f.lighting.headlight) l["light"] = {{"azimuth", f.lighting.azimuth}, {"elevation", f.lighting.elevation}};
+  j["lighting"] = l;
+  json r;
+  r["width"] = f.width;
+  r["height"] = f.height;
+  r["renderer"] = rendererKindName(s.renderer);
+  r["step"] = f.sampling.step;
+  r["earlyTermination"] = f.sampling.earlyTermination;
+  r["preIntegration"] = f.sampling.preIntegration;
+  if (f.sampling.jitter) r["jitter"] = true;
+  if (f.sampling.rda > 0) {
+    r["rda"] = f.sampling.rda;
+    r["dtMin"] = f.sampling.dtMin;
+    r["dtMax"] = f.sampling.dtMax;
+  }
+  if (f.threads) r["threads"] = f.threads;
+  r["background"] = {s.background.r, s.background.g, s.background.b, s.background.a};
+  j["render"] = r;
+  return j;
+}
+
+Session loadSession(const std::string& path) {
+  const std::string what = baseName(path);
+  if (fileSize(path) > (64u << 20)) fail(what, ": larger than 64 MB, not a session file");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) fail(what, ": cannot open");
+  json j;
+  try {
+    j = json::parse(in);
+  } catch (const json::exception& e) {
+    fail(what, ": not a valid session file (", jsonErrorText(e), ")");
+  }
+  return sessionFromJson(j, what);
+}
+
+void saveSession(const Session& s, const std::string& path) {
+  writeFileAtomic(path, toJson(s).dump(2) + "\n");
+}
+
+}  // namespace voxplore

@@ -1,0 +1,48 @@
+// Session files (`.voxplore`, ../shared/spec/session-format.md): the whole state a user wants
+// back. JSON, UTF-8, written atomically; unknown keys are kept as warnings, never failures.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <glm/vec4.hpp>
+#include <nlohmann/json_fwd.hpp>
+
+#include "io/raw.h"
+#include "render/frame.h"
+
+namespace voxplore {
+
+inline constexpr int kSessionVersion = 1;
+
+struct SessionVolume {
+  std::string path;                  ///< as written in the file (relative to the session's folder)
+  std::optional<RawDescriptor> raw;  ///< headerless raw files only
+  std::string dataset;               ///< HDF5 datasets only
+  std::optional<glm::dvec3> origin;  ///< overrides the file's origin
+};
+
+struct Session {
+  SessionVolume volume;
+  FrameParams frame;  ///< tf, camera, lighting, sampling, size
+  RendererKind renderer = RendererKind::Fast;
+  glm::dvec4 background{0.0};
+  /// Keys this version does not know, with their path ("render.foo"): reported, then ignored.
+  std::vector<std::string> warnings;
+
+  /// The volume path resolved against the session file's folder.
+  std::string resolvedVolumePath(const std::string& sessionPath) const;
+};
+
+/// Parses and validates a session document; `what` names the file in errors.
+Session sessionFromJson(const nlohmann::json& j, const std::string& what);
+nlohmann::json toJson(const Session& s);
+
+/// Reads a session file; refuses wrong formats, newer versions and out-of-range values with one
+/// sentence naming the key.
+Session loadSession(const std::string& path);
+/// Writes atomically (temporary file, fsync, rename): the old file survives any failure.
+void saveSession(const Session& s, const std::string& path);
+
+}  // namespace voxplore

@@ -1,0 +1,46 @@
+include(GoogleTest)
+
+# One test executable per area of the source tree; each GoogleTest case is its own ctest test.
+function(voxplore_test name)
+  cmake_parse_arguments(T "" "LABEL" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${T_SOURCES})
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(${name} PRIVATE voxplore::renderer voxplore::warnings GTest::gtest_main ${T_LIBS})
+  set(label unit)
+  if(T_LABEL)
+    set(label ${T_LABEL})
+  endif()
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${label})
+endfunction()
+
+voxplore_test(core_tests SOURCES
+  core/camera_test.cpp
+  core/transfer_function_test.cpp
+  core/volume_test.cpp
+  core/image_test.cpp)
+
+voxplore_test(io_tests SOURCES
+  io/nrrd_test.cpp
+  io/nifti_test.cpp
+  io/raw_test.cpp
+  io/malformed_test.cpp
+  io/hdf5_reader_test.cpp
+  io/image_io_test.cpp
+  io/tiff_stack_reader_test.cpp
+  LIBS hdf5::hdf5 PkgConfig::OIIO ZLIB::ZLIB)
+
+voxplore_test(render_tests SOURCES
+  render/reference_analytic_test.cpp
+  render/reference_geometry_test.cpp
+  procedural/procedural_test.cpp)
+
+voxplore_test(session_tests SOURCES
+  session/session_test.cpp
+  cli/cli_test.cpp
+  LIBS voxplore_cli)
+
+# The real binary end to end: generate -> info -> render -> compare, and a session round trip.
+add_test(NAME cli.EndToEnd
+         COMMAND ${CMAKE_COMMAND} -DVOXPLORE=$<TARGET_FILE:voxplore>
+                 -DWORK=${CMAKE_CURRENT_BINARY_DIR}/e2e -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/end_to_end.cmake)
+set_tests_properties(cli.EndToEnd PROPERTIES LABELS e2e)

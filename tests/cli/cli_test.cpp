@@ -1,0 +1,134 @@
+// The `voxplore` subcommands in-process: generate -> info -> render -> compare, session round
+// trips, and one clear sentence for every bad input.
+#include <sstream>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "cli.h"
+#include "core/image.h"
+#include "io/image_io.h"
+#include "session/session.h"
+#include "test_util.h"
+
+namespace voxplore {
+namespace {
+
+struct Result {
+  int code;
+  std::string out, err;
+};
+
+Result run(const std::vector<std::string>& args) {
+  std::ostringstream out, err;
+  const int code = cli::run(args, out, err);
+  return {code, out.str(), err.str()};
+}
+
+TEST(Cli, GenerateInfoRenderCompare) {
+  test::TempDir dir;
+  const std::string vol = dir.file("ml.nrrd");
+  Result r = run({"generate", "marschner-lobb", "--size", "24", "-o", vol});
+  ASSERT_EQ(r.code, 0) << r.err;
+  r = run({"info", vol, "--json"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto info = nlohmann::json::parse(r.out);
+  EXPECT_EQ(info["dims"], nlohmann::json({24, 24, 24}));
+  EXPECT_EQ(info["type"], "uint8");
+  EXPECT_GT(info["max"].get<double>(), info["min"].get<double>());
+  r = run({"info", vol});
+  ASSERT_EQ(r.code, 0);
+  EXPECT_NE(r.out.find("24 x 24 x 24"), std::string::npos);
+
+  const std::string a = dir.file("a.exr"), b = dir.file("b.exr");
+  r = run({"render", vol, "--renderer", "reference", "--size", "32x24", "--preset", "viridis", "--orbit", "20,10",
+           "--step", "1", "--stats", "-o", a});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto stats = nlohmann::json::parse(r.out);
+  for (const char* key : {"load_ms", "prepare_ms", "render_ms", "rays", "samples"}) EXPECT_TRUE(stats.contains(key)) << key;
+  EXPECT_GT(stats["samples"].get<std::uint64_t>(), 0u);
+  EXPECT_EQ(readImage(a).width, 32);
+  r = run({"render", vol, "--renderer", "reference", "--size", "32x24", "--preset", "viridis", "--orbit", "20,10",
+           "--step", "1", "--threads", "1", "-o", b});
+  ASSERT_EQ(r.code, 0) << r.err;
+  r = run({"compare", a, b, "--json"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(nlohmann::json::parse(r.out)["max_abs"].get<double>(), 0.0);
+  // A different view differs, and --max-abs turns that into an exit status.
+  r = run({"render", vol, "--renderer", "reference", "--size", "32x24", "--preset", "viridis", "--orbit", "80,10",
+           "--step", "1", "-o", b});
+  ASSERT_EQ(r.code, 0);
+  r = run({"compare", a, b, "--max-abs", "0.001"});
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.out.find("PSNR"), std::string::npos);
+}
+
+TEST(Cli, SessionRoundTripRendersTheIdenticalImage) {
+  test::TempDir dir;
+  const std::string vol = dir.file("p.nrrd");
+  ASSERT_EQ(run({"generate", "sphere", "--size", "20x18x16", "--type", "float32", "-o", vol}).code, 0);
+  const std::string first = dir.file("first.exr"), second = dir.file("second.exr"), sess = dir.file("s.voxplore");
+  Result r = run({"render", vol, "--renderer", "reference", "--size", "24x24", "--lighting", "diffuse", "--orbit", "15,35",
+                  "--save-session", sess, "-o", first});
+  ASSERT_EQ(r.code, 0) << r.err;
+  r = run({"render", "--session", sess, "-o", second});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const ImageError e = compareImages(readImage(first), readImage(second));
+  EXPECT_EQ(e.maxAbs, 0.0);
+  // Options given with --session override the session.
+  r = run({"render", "--session", sess, "--size", "12x10", "-o", second});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(readImage(second).width, 12);
+}
+
+TEST(Cli, ErrorsAreOneSentenceAndNonZero) {
+  test::TempDir dir;
+  const std::string vol = dir.file("v.nrrd");
+  ASSERT_EQ(run({"generate", "shells", "--size", "8", "-o", vol}).code, 0);
+  const std::vector<std::vector<std::string>> bad = {
+      {"frobnicate"},
+      {"info"},
+      {"info", dir.file("nope.nrrd")},
+      {"render", vol},
+      {"render", vol, "-o", dir.file("x.bmp")},
+      {"render", vol, "--size", "0x5", "-o", dir.file("x.png")},
+      {"render", vol, "--size", "abc", "-o", dir.file("x.png")},
+      {"render", vol, "--step", "-1", "-o", dir.file("x.png")},
+      {"render", vol, "--step", "nan", "-o", dir.file("x.png")},
+      {"render", vol, "--orbit", "1", "-o", dir.file("x.png")},
+      {"render", vol, "--lighting", "toon", "-o", dir.file("x.png")},
+      {"render", vol, "--renderer", "gpu", "-o", dir.file("x.png")},
+      {"render", vol, "--preset", "nope", "-o", dir.file("x.png")},
+      {"render", vol, "--threads", "-2", "-o", dir.file("x.png")},
+      {"render", vol, "--bogus", "-o", dir.file("x.png")},
+      {"render", "--session", dir.file("none.voxplore"), "-o", dir.file("x.png")},
+      {"render", vol, "--raw", "2x2:uint8", "-o", dir.file("x.png")},
+      {"generate", "blob", "--size", "8", "-o", vol},
+      {"generate", "sphere", "--size", "0", "-o", vol},
+      {"generate", "sphere", "--size", "8", "--type", "int64", "-o", vol},
+      {"compare", vol},
+      {"compare", dir.file("a.png"), dir.file("b.png")},
+  };
+  for (const auto& args : bad) {
+    const Result r = run(args);
+    std::string joined;
+    for (const auto& a : args) joined += a + " ";
+    EXPECT_NE(r.code, 0) << joined;
+    EXPECT_EQ(r.err.rfind("voxplore: ", 0), 0u) << joined << " -> " << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << joined << " -> " << r.err;
+    EXPECT_EQ(r.err.find("internal error"), std::string::npos) << joined << " -> " << r.err;
+  }
+}
+
+TEST(Cli, HelpIsPrintedForEveryCommand) {
+  for (const char* cmd : {"info", "render", "compare", "generate"}) {
+    const Result r = run({cmd, "--help"});
+    EXPECT_EQ(r.code, 0);
+    EXPECT_NE(r.out.find("Usage: voxplore"), std::string::npos) << cmd;
+  }
+  EXPECT_NE(run({"--help"}).out.find("Commands:"), std::string::npos);
+  EXPECT_NE(run({"--version"}).out.find("voxplore "), std::string::npos);
+}
+
+}  // namespace
+}  // namespace voxplore

@@ -1,0 +1,31 @@
+# The real binary, end to end: generate -> info -> render -> compare, and a session round trip.
+# Run by ctest as: cmake -DVOXPLORE=<binary> -DWORK=<folder> -P end_to_end.cmake
+file(REMOVE_RECURSE "${WORK}")
+file(MAKE_DIRECTORY "${WORK}")
+
+function(step)
+  execute_process(COMMAND ${ARGN} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "failed (${rc}): ${ARGN}\n${out}\n${err}")
+  endif()
+  set(LAST_OUT "${out}" PARENT_SCOPE)
+endfunction()
+
+step(${VOXPLORE} generate potential --size 32 -o ${WORK}/p.nrrd)
+step(${VOXPLORE} info ${WORK}/p.nrrd)
+if(NOT LAST_OUT MATCHES "32 x 32 x 32")
+  message(FATAL_ERROR "info did not print the dims: ${LAST_OUT}")
+endif()
+step(${VOXPLORE} render ${WORK}/p.nrrd --renderer reference --preset cool-warm --size 48x40
+     --save-session ${WORK}/s.voxplore -o ${WORK}/a.png)
+step(${VOXPLORE} render --session ${WORK}/s.voxplore -o ${WORK}/b.png)
+step(${VOXPLORE} compare ${WORK}/a.png ${WORK}/b.png --max-abs 0)
+step(${VOXPLORE} render ${WORK}/p.nrrd --renderer reference --size 16x16 --stats -o ${WORK}/c.tif)
+if(NOT LAST_OUT MATCHES "\"render_ms\"")
+  message(FATAL_ERROR "--stats printed no render_ms: ${LAST_OUT}")
+endif()
+execute_process(COMMAND ${VOXPLORE} info ${WORK}/missing.nrrd RESULT_VARIABLE rc ERROR_VARIABLE err)
+if(rc EQUAL 0 OR NOT err MATCHES "missing.nrrd: no such file")
+  message(FATAL_ERROR "a missing file was not refused clearly: ${err}")
+endif()
+file(REMOVE_RECURSE "${WORK}")

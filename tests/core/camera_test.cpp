@@ -1,0 +1,94 @@
+#include <cmath>
+
+#include <glm/geometric.hpp>
+#include <gtest/gtest.h>
+
+#include "core/camera.h"
+#include "core/error.h"
+
+namespace voxplore {
+namespace {
+
+TEST(Camera, CentrePixelRayLooksAtTheCentre) {
+  Camera c;
+  c.eye = {1, 2, 3};
+  c.center = {4, 6, 3};
+  c.up = {0, 0, 1};
+  const CameraFrame fr = cameraFrame(c);
+  // For an odd size the middle pixel's centre is the image centre.
+  const Ray r = pixelRay(c, fr, 2, 2, 5, 5);
+  EXPECT_NEAR(glm::length(r.direction - glm::normalize(c.center - c.eye)), 0, 1e-15);
+  EXPECT_EQ(r.origin, c.eye);
+}
+
+TEST(Camera, PixelRaysFollowModelSectionSix) {
+  Camera c;
+  c.eye = {0, 0, 0};
+  c.center = {0, 1, 0};
+  c.up = {0, 0, 1};
+  c.fovY = 60;
+  const CameraFrame fr = cameraFrame(c);
+  const int W = 8, H = 4;
+  const double t = std::tan(M_PI / 6), aspect = 2.0;
+  // Pixel (0, 0) is top left: x negative (left), y positive (up).
+  const Ray r = pixelRay(c, fr, 0, 0, W, H);
+  const glm::dvec3 expected = glm::normalize((2 * 0.5 / W - 1) * aspect * t * fr.right + (1 - 2 * 0.5 / H) * t * fr.up + fr.forward);
+  EXPECT_NEAR(glm::length(r.direction - expected), 0, 1e-15);
+  EXPECT_LT(r.direction.x, 0);
+  EXPECT_GT(r.direction.z, 0);
+  EXPECT_NEAR(glm::length(r.direction), 1.0, 1e-15);
+}
+
+TEST(Camera, OrthographicRaysAreParallelAndSpanTheViewHeight) {
+  Camera c;
+  c.projection = Projection::Orthographic;
+  c.eye = {0, -10, 0};
+  c.center = {0, 0, 0};
+  c.up = {0, 0, 1};
+  c.height = 4;
+  const CameraFrame fr = cameraFrame(c);
+  const Ray top = pixelRay(c, fr, 0, 0, 2, 2), bottom = pixelRay(c, fr, 0, 1, 2, 2);
+  EXPECT_EQ(top.direction, bottom.direction);
+  EXPECT_NEAR(top.origin.z - bottom.origin.z, 2.0, 1e-12);  // pixel centres at +-1 of height 4
+}
+
+TEST(Camera, OrbitPlacesTheEyeAtDistanceAndAngles) {
+  const Camera c = orbitCamera({1, 1, 1}, 0, 0, 5);
+  EXPECT_NEAR(glm::length(c.eye - glm::dvec3(1, -4, 1)), 0, 1e-12);
+  const Camera d = orbitCamera({0, 0, 0}, 90, 0, 2);
+  EXPECT_NEAR(glm::length(d.eye - glm::dvec3(2, 0, 0)), 0, 1e-12);
+  const Camera top = orbitCamera({0, 0, 0}, 0, 90, 3);
+  EXPECT_NO_THROW(top.validate("top view"));  // up is not parallel to the view
+}
+
+TEST(Camera, FitShowsTheWholeBox) {
+  const glm::dvec3 lo(0), hi(100, 50, 20);
+  const Camera c = fitCamera(lo, hi, 30, 20, 1.0);
+  const CameraFrame fr = cameraFrame(c);
+  const double t = std::tan(c.fovY * M_PI / 360);
+  for (int corner = 0; corner < 8; ++corner) {
+    const glm::dvec3 p((corner & 1) ? hi.x : lo.x, (corner & 2) ? hi.y : lo.y, (corner & 4) ? hi.z : lo.z);
+    const glm::dvec3 d = p - c.eye;
+    const double z = glm::dot(d, fr.forward);
+    EXPECT_LT(std::abs(glm::dot(d, fr.right)) / z, t);
+    EXPECT_LT(std::abs(glm::dot(d, fr.up)) / z, t);
+  }
+}
+
+TEST(Camera, ValidateRefusesDegenerateCameras) {
+  Camera c;
+  c.eye = c.center = {1, 1, 1};
+  EXPECT_THROW(c.validate("s"), Error);
+  c.eye = {0, 0, 5};
+  c.center = {0, 0, 0};
+  c.up = {0, 0, 1};
+  EXPECT_THROW(c.validate("s"), Error);
+  c.up = {0, 1, 0};
+  c.fovY = 180;
+  EXPECT_THROW(c.validate("s"), Error);
+  c.fovY = 170;
+  EXPECT_NO_THROW(c.validate("s"));
+}
+
+}  // namespace
+}  // namespace voxplore

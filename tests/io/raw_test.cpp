@@ -1,0 +1,75 @@
+#include <cstring>
+
+#include <gtest/gtest.h>
+
+#include "core/error.h"
+#include "io/raw.h"
+#include "io/volume_io.h"
+#include "test_util.h"
+
+namespace voxplore {
+namespace {
+
+TEST(Raw, DescriptorParsesDimsTypeAndSpacing) {
+  const RawDescriptor d = parseRawDescriptor("256x256x108:int16le:0.957,0.957,1.5");
+  EXPECT_EQ(d.dims, (Dims{256, 256, 108}));
+  EXPECT_EQ(d.type, FileType::Int16);
+  EXPECT_FALSE(d.bigEndian);
+  EXPECT_EQ(d.spacing, glm::dvec3(0.957, 0.957, 1.5));
+  EXPECT_TRUE(parseRawDescriptor("2x2x2:float32be").bigEndian);
+  EXPECT_EQ(parseRawDescriptor("2x2x2:uint8").spacing, glm::dvec3(1));
+}
+
+TEST(Raw, BadDescriptorsAreRefusedNamingThePart) {
+  test::expectErrorContaining([] { parseRawDescriptor("256x256:uint8"); }, {"NXxNYxNZ"});
+  test::expectErrorContaining([] { parseRawDescriptor("0x2x2:uint8"); }, {"dims[0] = 0"});
+  test::expectErrorContaining([] { parseRawDescriptor("2x-2x2:uint8"); }, {"dims[1] = -2"});
+  test::expectErrorContaining([] { parseRawDescriptor("2x2x2:complex"); }, {"complex"});
+  test::expectErrorContaining([] { parseRawDescriptor("2x2x2:uint8:1,0,1"); }, {"spacing[1]"});
+  test::expectErrorContaining([] { parseRawDescriptor("2x2x2:uint8:1,nan,1"); }, {"spacing[1]"});
+  test::expectErrorContaining([] { parseRawDescriptor("2x2x2"); }, {"DIMS:TYPE"});
+  test::expectErrorContaining([] { parseRawDescriptor("99999999999x99999999999x99999999999:uint8"); }, {"overflow"});
+  test::expectErrorContaining([] { parseRawDescriptor("2x2xabc:uint8"); }, {"dims[2]"});
+}
+
+TEST(Raw, ReadsBothEndians) {
+  test::TempDir dir;
+  std::string le, be;
+  for (int i = 0; i < 8; ++i) {
+    const std::uint16_t v = static_cast<std::uint16_t>(i * 300);
+    le += static_cast<char>(v & 0xff);
+    le += static_cast<char>(v >> 8);
+    be += static_cast<char>(v >> 8);
+    be += static_cast<char>(v & 0xff);
+  }
+  test::writeBytes(dir.file("le.raw"), le);
+  test::writeBytes(dir.file("be.raw"), be);
+  LoadOptions o;
+  o.raw = parseRawDescriptor("2x2x2:uint16le:1,2,3");
+  const Volume a = loadVolume(dir.file("le.raw"), o);
+  o.raw = parseRawDescriptor("2x2x2:uint16be:1,2,3");
+  const Volume b = loadVolume(dir.file("be.raw"), o);
+  EXPECT_EQ(a.at(1, 1, 1), 2100);
+  EXPECT_EQ(std::memcmp(a.data(), b.data(), a.bytes()), 0);
+  EXPECT_EQ(b.spacing(), glm::dvec3(1, 2, 3));
+}
+
+TEST(Raw, FileShorterThanDeclaredIsRefusedBeforeAllocating) {
+  test::TempDir dir;
+  test::writeBytes(dir.file("short.raw"), std::string(7, 'x'));
+  LoadOptions o;
+  o.raw = parseRawDescriptor("2x2x2:uint8");
+  test::expectErrorContaining([&] { loadVolume(dir.file("short.raw"), o); }, {"short.raw", "8 bytes", "holds only 7"});
+  // A declared size of terabytes is refused from the file size alone, with no allocation.
+  o.raw = parseRawDescriptor("100000x100000x100000:uint8");
+  test::expectErrorContaining([&] { loadVolume(dir.file("short.raw"), o); }, {"short.raw", "holds only 7"});
+}
+
+TEST(Raw, RawFileWithoutDescriptorAsksForOne) {
+  test::TempDir dir;
+  test::writeBytes(dir.file("x.raw"), std::string(8, 'x'));
+  test::expectErrorContaining([&] { loadVolume(dir.file("x.raw")); }, {"x.raw", "--raw"});
+}
+
+}  // namespace
+}  // namespace voxplore
