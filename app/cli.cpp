@@ -237,6 +237,13 @@ int cmdRender(const std::vector<std::string>& argv, std::ostream& out, std::ostr
   const std::string output = args.has("-o") ? args.get("-o") : args.get("--output");
   if (output.empty()) fail("voxplore render: give the output image with -o OUT.png (or .tif, .exr)");
   if (args.has("--tf") && args.has("--preset")) fail("voxplore render: give --tf or --preset, not both");
+  {
+    // Refuse an unwritable format before any loading or rendering.
+    std::string ext = std::filesystem::path(output).extension().string();
+    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+    if (ext != ".png" && ext != ".tif" && ext != ".tiff" && ext != ".exr")
+      fail(baseName(output), ": unsupported image format, use .png, .tif or .exr");
+  }
 
   Session session;
   bool fromSession = false;

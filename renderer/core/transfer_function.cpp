@@ -41,16 +41,34 @@ double meanNegLog(double x0, double x1) {
   return 1.0 - (x1 * std::log(x1) - x0 * std::log(x0)) / d;
 }
 
+double transmittanceOf(double a) { return 1.0 - std::min(a, kMaxOpacity); }
+
+/// Integral of -ln(1 - min(a, kMaxOpacity)) over [va, vb] where a is linear from aA to aB:
+/// split where a crosses the clamp, closed form on the unclamped part.
+double pieceNegLog(double va, double vb, double aA, double aB) {
+  if (!(vb > va)) return 0.0;
+  const bool clampA = aA >= kMaxOpacity, clampB = aB >= kMaxOpacity;
+  if (clampA && clampB) return (vb - va) * -std::log(transmittanceOf(1.0));
+  if (clampA != clampB) {
+    // One side of vc is clamped (constant extinction), the other is linear up to the clamp.
+    const double w = (kMaxOpacity - aA) / (aB - aA);
+    const double vc = va + w * (vb - va);
+    const double clamped = -std::log(transmittanceOf(1.0));
+    const double floorT = transmittanceOf(kMaxOpacity);
+    return clampA ? (vc - va) * clamped + (vb - vc) * meanNegLog(floorT, transmittanceOf(aB))
+                  : (vc - va) * meanNegLog(transmittanceOf(aA), floorT) + (vb - vc) * clamped;
+  }
+  return (vb - va) * meanNegLog(transmittanceOf(aA), transmittanceOf(aB));
+}
+
 /// Integral of -ln(1 - a(v)) over [lo, hi] (lo < hi) for the piecewise-linear opacity.
 double integralNegLog(const TransferFunction& tf, double lo, double hi) {
   const auto& p = tf.opacity;
-  auto trans = [](double a) { return 1.0 - std::min(a, kMaxOpacity); };
   if (p.empty()) return 0.0;
   double sum = 0.0;
-  // Constant below the first point.
-  if (lo < p.front().value) {
+  if (lo < p.front().value) {  // constant below the first point
     const double e = std::min(hi, p.front().value);
-    sum += (e - lo) * -std::log(trans(p.front().opacity));
+    sum += (e - lo) * -std::log(transmittanceOf(p.front().opacity));
   }
   for (std::size_t i = 0; i + 1 < p.size(); ++i) {
     const double a = std::max(lo, p[i].value);
@@ -59,15 +77,13 @@ double integralNegLog(const TransferFunction& tf, double lo, double hi) {
     const double span = p[i + 1].value - p[i].value;
     auto at = [&](double v) {
       const double w = (v - p[i].value) / span;
-      return trans(p[i].opacity * (1.0 - w) + p[i + 1].opacity * w);
+      return p[i].opacity * (1.0 - w) + p[i + 1].opacity * w;
     };
-    // a(v) is linear on the piece, and so is 1 - a(v) while no clamp is active; a clamp
-    // (opacity ~1) changes it by at most 1e-6, below any pixel's resolution.
-    sum += (b - a) * meanNegLog(at(a), at(b));
+    sum += pieceNegLog(a, b, at(a), at(b));
   }
-  if (hi > p.back().value) {
+  if (hi > p.back().value) {  // constant above the last point
     const double s = std::max(lo, p.back().value);
-    sum += (hi - s) * -std::log(trans(p.back().opacity));
+    sum += (hi - s) * -std::log(transmittanceOf(p.back().opacity));
   }
   return sum;
 }
@@ -99,6 +115,26 @@ double meanExtinction(const TransferFunction& tf, double va, double vb, double u
   return integralNegLog(tf, lo, hi) / (hi - lo) / u;
 }
 
+namespace {
+/// Gauss-Legendre over [a, b] of c(v) sigma(v), where colour and opacity are linear on [a, b];
+/// bisects while the transmittance varies by more than 25% (sigma = -ln T is then smooth
+/// enough for 4 points to be exact to ~1e-9 relative).
+glm::dvec3 emissionPiece(const TransferFunction& tf, double a, double b, double u, int depth) {
+  const double ta = transmittanceOf(tf.opacityAt(a)), tb = transmittanceOf(tf.opacityAt(b));
+  if (depth < 60 && std::max(ta, tb) > 1.25 * std::min(ta, tb)) {
+    const double m = 0.5 * (a + b);
+    return emissionPiece(tf, a, m, u, depth + 1) + emissionPiece(tf, m, b, u, depth + 1);
+  }
+  const double half = 0.5 * (b - a), mid = 0.5 * (a + b);
+  glm::dvec3 sum(0.0);
+  for (int g = 0; g < 4; ++g) {
+    const double v = mid + half * kGaussX[g];
+    sum += half * kGaussW[g] * tf.colorAt(v) * extinction(tf.opacityAt(v), u);
+  }
+  return sum;
+}
+}  // namespace
+
 glm::dvec3 meanEmission(const TransferFunction& tf, double va, double vb, double u) {
   const double lo = std::min(va, vb);
   const double hi = std::max(va, vb);
@@ -107,22 +143,25 @@ glm::dvec3 meanEmission(const TransferFunction& tf, double va, double vb, double
     const double m = 0.5 * (lo + hi);
     return tf.colorAt(m) * extinction(tf.opacityAt(m), u);
   }
+  // Cut at every breakpoint of colour and opacity, and where the opacity reaches the clamp.
   std::vector<double> cuts{lo, hi};
-  for (const auto& p : tf.opacity)
+  for (std::size_t i = 0; i < tf.opacity.size(); ++i) {
+    const auto& p = tf.opacity[i];
     if (p.value > lo && p.value < hi) cuts.push_back(p.value);
+    if (i + 1 < tf.opacity.size()) {
+      const auto& q = tf.opacity[i + 1];
+      if ((p.opacity < kMaxOpacity) != (q.opacity < kMaxOpacity) && q.value > p.value) {
+        const double v = p.value + (kMaxOpacity - p.opacity) / (q.opacity - p.opacity) * (q.value - p.value);
+        if (v > lo && v < hi) cuts.push_back(v);
+      }
+    }
+  }
   for (const auto& p : tf.color)
     if (p.value > lo && p.value < hi) cuts.push_back(p.value);
   std::sort(cuts.begin(), cuts.end());
   glm::dvec3 sum(0.0);
-  for (std::size_t i = 0; i + 1 < cuts.size(); ++i) {
-    const double a = cuts[i], b = cuts[i + 1];
-    if (!(b > a)) continue;
-    const double half = 0.5 * (b - a), mid = 0.5 * (a + b);
-    for (int g = 0; g < 4; ++g) {
-      const double v = mid + half * kGaussX[g];
-      sum += half * kGaussW[g] * tf.colorAt(v) * extinction(tf.opacityAt(v), u);
-    }
-  }
+  for (std::size_t i = 0; i + 1 < cuts.size(); ++i)
+    if (cuts[i + 1] > cuts[i]) sum += emissionPiece(tf, cuts[i], cuts[i + 1], u, 0);
   return sum / (hi - lo);
 }
 

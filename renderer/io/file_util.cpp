@@ -230,7 +230,9 @@ void convert(const std::uint8_t* src, FileType t, std::uint8_t* dst, VoxelType d
   throw std::logic_error("convert: type needs no conversion");
 }
 
-bool storedAsIs(FileType t) { return fileTypeSize(t) == voxelSize(storageTypeFor(t)); }
+bool storedAsIs(FileType t) {
+  return t == FileType::UInt8 || t == FileType::Int16 || t == FileType::UInt16 || t == FileType::Float32;
+}
 
 }  // namespace
 

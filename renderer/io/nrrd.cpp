@@ -169,7 +169,10 @@ Volume readNrrd(const std::string& path, const Progress& progress) {
       const auto colon = line.find(": ");
       if (colon == std::string::npos) {
         if (line.find(":=") != std::string::npos) continue;  // key/value pairs: not ours
-        fail(what, ": header line '", line.substr(0, 60), "' is not 'field: value'");
+        std::string shown = line.substr(0, 60);
+        for (char& ch : shown)
+          if (!std::isprint(static_cast<unsigned char>(ch))) ch = '?';
+        fail(what, ": header line '", shown, "' is not 'field: value'");
       }
       fields[lower(trim(line.substr(0, colon)))] = trim(line.substr(colon + 2));
     }

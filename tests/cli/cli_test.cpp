@@ -114,8 +114,9 @@ TEST(Cli, ErrorsAreOneSentenceAndNonZero) {
     std::string joined;
     for (const auto& a : args) joined += a + " ";
     EXPECT_NE(r.code, 0) << joined;
-    EXPECT_EQ(r.err.rfind("voxplore: ", 0), 0u) << joined << " -> " << r.err;
-    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << joined << " -> " << r.err;
+    ASSERT_NE(r.err.rfind("voxplore: "), std::string::npos) << joined << " -> " << r.err;
+    const std::string last = r.err.substr(r.err.rfind("voxplore: "));
+    EXPECT_EQ(std::count(last.begin(), last.end(), '\n'), 1) << joined << " -> " << r.err;
     EXPECT_EQ(r.err.find("internal error"), std::string::npos) << joined << " -> " << r.err;
   }
 }

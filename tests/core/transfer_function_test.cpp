@@ -37,7 +37,8 @@ TEST(TransferFunction, StepOfTwoPointsAtOneValueIsSharp) {
 }
 
 TEST(TransferFunction, ExtinctionClampsFullOpacity) {
-  EXPECT_DOUBLE_EQ(extinction(1.0, 1.0), -std::log(1e-6));
+  EXPECT_NEAR(extinction(1.0, 1.0), -std::log(1e-6), 1e-9);
+  EXPECT_EQ(extinction(1.0, 1.0), extinction(0.9999999, 1.0));
   EXPECT_DOUBLE_EQ(extinction(0.0, 2.0), 0.0);
   EXPECT_NEAR(extinction(0.5, 2.0), std::log(2.0) / 2.0, 1e-15);
 }

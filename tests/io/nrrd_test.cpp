@@ -47,7 +47,7 @@ TEST(Nrrd, RoundTripsEveryVoxelTypeRawAndGzip) {
 std::string header(const std::string& type, const std::string& extra, const std::string& enc = "raw",
                    const std::string& endian = "little", const std::string& sizes = "2 3 4") {
   return "NRRD0004\n# comment\ntype: " + type + "\ndimension: 3\nsizes: " + sizes + "\nendian: " + endian +
-         "\nencoding: " + enc + "\n" + extra + "\n";
+         "\nencoding: " + enc + "\n" + extra + (extra.empty() ? "" : "\n") + "\n";
 }
 
 TEST(Nrrd, BigEndianAndForeignTypesAreConvertedWithANote) {

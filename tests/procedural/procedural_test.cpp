@@ -1,3 +1,4 @@
+#include "io/nrrd.h"
 #include "procedural/procedural.h"
 
 #include <gtest/gtest.h>
@@ -230,7 +231,11 @@ TEST(Procedural, GenerateToNrrdWritesTheHeaderAndExactlyTheVolumeBytes) {
     const std::size_t end = file.find("\n\n");
     ASSERT_NE(end, std::string::npos);
     const std::string header = file.substr(0, end + 1);
-    EXPECT_NE(header.find(std::string("type: ") + voxelTypeName(type)), std::string::npos);
+    // NRRD spells float32 "float".
+    const std::string nrrdType = type == VoxelType::Float32 ? "float" : voxelTypeName(type);
+    EXPECT_NE(header.find("type: " + nrrdType + "\n"), std::string::npos);
+    // The file reads back through the NRRD reader as the same volume.
+    EXPECT_EQ(readNrrd(path.string()).dims(), dims);
     EXPECT_NE(header.find("sizes: 30 21 17"), std::string::npos);
     const std::string payload = file.substr(end + 2);
     ASSERT_EQ(payload.size(), static_cast<std::size_t>(30 * 21 * 17) * voxelSize(type));
