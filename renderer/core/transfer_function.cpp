@@ -267,6 +267,7 @@ struct PresetDef {
   bool dataUnits;
   std::vector<OpacityPoint> opacity;
   std::vector<ColorPoint> color;
+  double referenceLength = 0.0;  ///< 0: the volume's smallest spacing
 };
 
 const std::vector<PresetDef>& presetDefs() {
@@ -280,12 +281,13 @@ const std::vector<PresetDef>& presetDefs() {
        {{-500, {0.75, 0.45, 0.35}}, {-100, {0.9, 0.65, 0.5}}, {150, {0.8, 0.55, 0.4}},
         {300, {0.95, 0.9, 0.8}}, {3071, {1, 1, 1}}}},
       // Normalised presets: values in [0, 1] mapped onto the volume's value range.
-      // mri-brain is the cortex TF of the shared MRI (uint8 values / 255).
-      {"mri-brain", false,
-       {{0, 0}, {20 / 255.0, 0}, {35 / 255.0, 0.01}, {60 / 255.0, 0.05}, {90 / 255.0, 0.3},
-        {130 / 255.0, 0.6}},
-       {{0, {0, 0, 0}}, {35 / 255.0, {0.6, 0.3, 0.2}}, {60 / 255.0, {0.9, 0.7, 0.5}},
-        {90 / 255.0, {1, 0.95, 0.85}}, {130 / 255.0, {1, 1, 1}}}},
+      // mri-brain: the cortex TF of the shared Colin27 MRI, in its data units (uint8, 0-130),
+      // opacity per 0.5 mm.
+      {"mri-brain", true,
+       {{0, 0}, {20, 0}, {35, 0.01}, {60, 0.05}, {90, 0.3}, {130, 0.6}},
+       {{0, {0, 0, 0}}, {35, {0.6, 0.3, 0.2}}, {60, {0.9, 0.7, 0.5}}, {90, {1, 0.95, 0.85}},
+        {130, {1, 1, 1}}},
+       0.5},
       {"grayscale", false, {{0, 0}, {1, 0.5}}, {{0, {0, 0, 0}}, {1, {1, 1, 1}}}},
       {"cool-warm", false,
        {{0, 0}, {0.1, 0}, {1, 0.4}},
@@ -313,6 +315,7 @@ TransferFunction preset(const std::string& name, double lo, double hi) {
     TransferFunction tf;
     tf.opacity = d.opacity;
     tf.color = d.color;
+    tf.referenceLength = d.referenceLength;
     if (!d.dataUnits) {
       const double span = hi > lo ? hi - lo : 1.0;
       for (auto& p : tf.opacity) p.value = lo + p.value * span;

@@ -103,9 +103,10 @@ TEST(TransferFunction, PresetsMapOntoTheValueRangeUnlessInDataUnits) {
   const TransferFunction bone = preset("ct-bone", 0, 1);  // Hounsfield units, not mapped
   EXPECT_EQ(bone.opacity.front().value, -1024);
   EXPECT_THROW(preset("nope", 0, 1), Error);
-  // mri-brain is the shared MRI's cortex TF when the range is [0, 255].
+  // mri-brain is the shared MRI's cortex TF, in its data units, per 0.5 mm.
   const TransferFunction brain = preset("mri-brain", 0, 255);
   EXPECT_NEAR(brain.opacityAt(90), 0.3, 1e-12);
+  EXPECT_EQ(brain.referenceLength, 0.5);
 }
 
 }  // namespace
