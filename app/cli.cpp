@@ -19,6 +19,8 @@
 #include "io/volume_io.h"
 #include "procedural/procedural.h"
 #include "progress_bar.h"
+#include "kernels/march.h"
+#include "render/fast_renderer.h"
 #include "render/reference_renderer.h"
 #include "session/session.h"
 
@@ -69,7 +71,11 @@ const char* kRenderHelp =
     "  --projection perspective|orthographic\n"
     "  --step S                   sample step in units of the reference length (default 0.5)\n"
     "  --lighting off|diffuse|phong   (default phong)\n"
-    "  --renderer reference|fast  (the fast renderer arrives with W1.2; until then reference)\n"
+    "  --renderer fast|reference  the packet-BVH SIMD renderer (default) or the double-precision\n"
+    "                             ground truth\n"
+    "  --leaf-size L              BVH leaf bricks of L^3 cells (default 8)\n"
+    "  --kernel simd|scalar       the fast renderer's kernel (default simd)\n"
+    "  --no-bvh                   march every ray through the whole volume (benchmarks)\n"
     "  --early-termination E      stop a ray at opacity 1-E (default 1/512; 0 = off)\n"
     "  --pre-integration          pre-integrated classification\n"
     "  --threads N                worker threads (default: all cores)\n"
@@ -232,8 +238,8 @@ int cmdRender(const std::vector<std::string>& argv, std::ostream& out, std::ostr
   Args args(argv, "render",
             {"-o", "--output", "--session", "--raw", "--dataset", "--tf", "--preset", "--size", "--orbit",
              "--projection", "--step", "--lighting", "--renderer", "--early-termination", "--threads",
-             "--repeat", "--background", "--save-session"},
-            {"--stats", "--transparent", "--pre-integration"});
+             "--repeat", "--background", "--save-session", "--leaf-size", "--kernel"},
+            {"--stats", "--transparent", "--pre-integration", "--no-bvh"});
   const std::string output = args.has("-o") ? args.get("-o") : args.get("--output");
   if (output.empty()) fail("voxplore render: give the output image with -o OUT.png (or .tif, .exr)");
   if (args.has("--tf") && args.has("--preset")) fail("voxplore render: give --tf or --preset, not both");
@@ -331,31 +337,47 @@ int cmdRender(const std::vector<std::string>& argv, std::ostream& out, std::ostr
   }
   const int repeat = args.integer("--repeat", 1, 1, 100000);
   f.validate("voxplore render");
-  if (session.renderer == RendererKind::Fast) {
-    err << "note: the fast renderer is not built yet (W1.2); rendering with the reference renderer\n";
-  }
+  const int leafSize = args.integer("--leaf-size", 8, 1, 64);
+  const std::string kernelName = args.get("--kernel", "simd");
+  if (kernelName != "simd" && kernelName != "scalar") fail("--kernel = '", kernelName, "', must be simd or scalar");
+  const KernelKind kernel = kernelName == "simd" ? KernelKind::Simd : KernelKind::Scalar;
 
-  // Render.
+  // Prepare (BVH and tables) and render.
   const auto tPrepare = Clock::now();
-  const double prepareMs = msSince(tPrepare);  // the reference renderer has no structures
+  std::unique_ptr<FastRenderer> fast;
+  if (session.renderer == RendererKind::Fast) {
+    ProgressBar bar("building the BVH");
+    fast = std::make_unique<FastRenderer>(volume, leafSize, bar.callback());
+  }
+  double prepareMs = msSince(tPrepare);
   std::vector<double> times;
   Image image;
   RenderStats stats;
+  FastStats fastStats;
   for (int r = 0; r < repeat; ++r) {
     ProgressBar bar(repeat > 1 ? format("rendering ", r + 1, "/", repeat) : std::string("rendering"));
-    image = renderReference(volume, f, &stats, bar.callback());
-    times.push_back(stats.ms);
+    if (fast) {
+      const auto t = Clock::now();
+      image = fast->render(f, &fastStats, !args.has("--no-bvh"), kernel);
+      times.push_back(msSince(t) - fastStats.tablesMs);
+      prepareMs += fastStats.tablesMs;
+      stats.rays = fastStats.rays;
+      stats.samples = fastStats.samples;
+    } else {
+      image = renderReference(volume, f, &stats, bar.callback());
+      times.push_back(stats.ms);
+    }
   }
   std::sort(times.begin(), times.end());
   const double renderMs = times[times.size() / 2];
+  const char* rendererName = rendererKindName(session.renderer);
 
   ImageWriteOptions wo;
   wo.background = glm::vec4(session.background);
   wo.transparent = args.has("--transparent");
-  Session described = session;
-  described.renderer = RendererKind::Reference;
-  wo.metadata.emplace_back("description", toJson(described).dump());
-  wo.metadata.emplace_back("renderer", "reference");
+  wo.metadata.emplace_back("description", toJson(session).dump());
+  wo.metadata.emplace_back("renderer", rendererName);
+  if (fast) wo.metadata.emplace_back("simd", kernel == KernelKind::Simd ? simdTargetName() : "scalar");
   writeImage(image, output, wo);
   if (args.has("--save-session")) {
     Session toSave = session;
@@ -366,7 +388,7 @@ int cmdRender(const std::vector<std::string>& argv, std::ostream& out, std::ostr
 
   if (args.has("--stats")) {
     nlohmann::json j;
-    j["renderer"] = "reference";
+    j["renderer"] = rendererName;
     j["width"] = f.width;
     j["height"] = f.height;
     j["step"] = f.sampling.step;
@@ -379,6 +401,18 @@ int cmdRender(const std::vector<std::string>& argv, std::ostream& out, std::ostr
     j["samples"] = stats.samples;
     j["threads"] = f.threads;
     j["output"] = output;
+    if (fast) {
+      j["simd"] = kernel == KernelKind::Simd ? simdTargetName() : std::string("scalar");
+      j["leaf_size"] = leafSize;
+      j["bvh_build_ms"] = fast->bvh().buildMs();
+      j["bvh_bytes"] = fast->bvh().bytes();
+      j["tables_ms"] = fastStats.tablesMs;
+      j["samples_skipped"] = fastStats.samplesSkipped;
+      j["nodes_visited"] = fastStats.nodesVisited;
+      j["nodes_empty"] = fastStats.nodesEmpty;
+      j["leaves_marched"] = fastStats.leavesMarched;
+      j["rays_terminated"] = fastStats.raysTerminated;
+    }
     out << j.dump() << "\n";
   } else {
     err << "wrote " << output << " (" << f.width << "x" << f.height << ", " << std::fixed
@@ -451,18 +485,16 @@ int cmdGenerate(const std::vector<std::string>& argv, std::ostream& out, std::os
 }  // namespace
 
 int renderSample(std::ostream& out, std::ostream& err) {
-  // The built-in sample: a procedural volume rendered with the reference renderer.
-  const Volume v = generateVolume(ProceduralKind::Potential, {128, 128, 128}, VoxelType::UInt8);
+  const Volume v = builtinSampleVolume();
   FrameParams f;
   f.width = f.height = 512;
-  f.tf = preset("cool-warm", v.minValue(), v.maxValue());
+  f.tf = potentialTransferFunction(v.minValue(), v.maxValue());
   f.camera = fitCamera(v.boxMin(), v.boxMax(), 30, 20, 1.0);
   ProgressBar bar("rendering the sample");
   const Image image = renderReference(v, f, nullptr, bar.callback());
   const std::string path = std::filesystem::absolute("voxplore-sample.png").string();
   writeImage(image, path, {});
-  out << "Rendered the built-in sample volume (" << proceduralKindName(ProceduralKind::Potential)
-      << ", 128^3) to " << path << "\n";
+  out << "Rendered the built-in sample volume (" << v.source << ") to " << path << "\n";
   (void)err;
   return 0;
 }

@@ -1,6 +1,11 @@
 # voxplore::renderer — the Qt-free library: volumes and readers, transfer functions, cameras,
 # renderers, procedural volumes and sessions.
 add_library(voxplore_renderer
+  bvh/bvh.cpp
+  kernels/march_scalar.cpp
+  kernels/march_simd.cpp
+  render/fast_renderer.cpp
+  render/tf_tables.cpp
   core/camera.cpp
   core/image.cpp
   core/transfer_function.cpp

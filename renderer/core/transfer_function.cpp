@@ -328,4 +328,14 @@ TransferFunction preset(const std::string& name, double lo, double hi) {
   fail("unknown preset '", name, "', must be one of: ", list);
 }
 
+TransferFunction potentialTransferFunction(double lo, double hi) {
+  TransferFunction tf;
+  const double span = hi > lo ? hi - lo : 1.0;
+  auto at = [&](double w) { return lo + w * span; };
+  tf.opacity = {{at(0.0), 0.5}, {at(0.25), 0.12}, {at(0.4), 0.0}, {at(0.6), 0.0}, {at(0.75), 0.12}, {at(1.0), 0.5}};
+  tf.color = {{at(0.0), {0.1, 0.25, 0.9}}, {at(0.35), {0.5, 0.75, 1.0}}, {at(0.5), {1, 1, 1}},
+              {at(0.65), {1.0, 0.7, 0.4}}, {at(1.0), {0.85, 0.1, 0.05}}};
+  return tf;
+}
+
 }  // namespace voxplore

@@ -68,4 +68,8 @@ std::vector<std::string> presetNames();
 /// Hounsfield units) are returned as they are; the others are mapped onto [lo, hi].
 TransferFunction preset(const std::string& name, double lo, double hi);
 
+/// The transfer function of the built-in sample (potential): clear near zero potential, blue
+/// and red shells of growing opacity towards negative and positive charges.
+TransferFunction potentialTransferFunction(double lo, double hi);
+
 }  // namespace voxplore

@@ -676,4 +676,10 @@ void generateToNrrd(ProceduralKind kind, const Dims& dims, VoxelType type,
   guard.done = true;
 }
 
+Volume builtinSampleVolume() {
+  Volume v = generateVolume(ProceduralKind::Potential, {128, 128, 128}, VoxelType::Float32);
+  v.source = "built-in sample: potential of point charges, 128^3";
+  return v;
+}
+
 }  // namespace voxplore

@@ -79,4 +79,8 @@ void generateToNrrd(ProceduralKind kind, const Dims& dims, VoxelType type,
                     const std::string& path, std::uint64_t seed = 1,
                     const Progress& progress = {});
 
+/// The built-in sample: the potential of point charges, 128^3 float32, for the run command and
+/// the application's first start.
+Volume builtinSampleVolume();
+
 }  // namespace voxplore

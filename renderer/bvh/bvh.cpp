@@ -1,0 +1,130 @@
+#include "bvh/bvh.h"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <limits>
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include "core/error.h"
+
+namespace voxplore {
+
+Bvh::Bvh(const Volume& volume, int leafSize, const Progress& progress) : leaf_(leafSize) {
+  const auto start = std::chrono::steady_clock::now();
+  if (leafSize < 1 || leafSize > 64) fail("leaf size = ", leafSize, ", must be 1 to 64");
+  const Dims& d = volume.dims();
+  for (int a = 0; a < 3; ++a) {
+    maxIndex_[a] = d[a] - 1;
+    const std::int64_t cells = std::max<std::int64_t>(d[a] - 1, 1);
+    const std::int64_t b = (cells + leafSize - 1) / leafSize;
+    if (b > 65535) fail("volume too large for leaf size ", leafSize, " (", b, " bricks on an axis)");
+    bricks_[a] = static_cast<int>(b);
+  }
+  const std::size_t nb = std::size_t(bricks_[0]) * bricks_[1] * bricks_[2];
+  brickMin_.resize(nb);
+  brickMax_.resize(nb);
+
+  // Leaf ranges over L+1 voxels per axis (the trilinear stencil), in parallel over brick rows.
+  std::atomic<std::int64_t> rowsDone{0};
+  const std::int64_t rows = std::int64_t(bricks_[1]) * bricks_[2];
+  dispatchVoxelType(volume.type(), [&](auto* tag) {
+    using T = std::remove_pointer_t<decltype(tag)>;
+    const T* v = volume.as<T>();
+    const std::int64_t nx = d[0], nxy = d[0] * d[1];
+    tbb::parallel_for(tbb::blocked_range<std::int64_t>(0, rows), [&](const tbb::blocked_range<std::int64_t>& r) {
+      for (std::int64_t row = r.begin(); row < r.end(); ++row) {
+        const std::int64_t by = row % bricks_[1], bz = row / bricks_[1];
+        const std::int64_t y0 = by * leaf_, y1 = std::min(y0 + leaf_, maxIndex_[1]);
+        const std::int64_t z0 = bz * leaf_, z1 = std::min(z0 + leaf_, maxIndex_[2]);
+        for (std::int64_t bx = 0; bx < bricks_[0]; ++bx) {
+          const std::int64_t x0 = bx * leaf_, x1 = std::min(x0 + leaf_, maxIndex_[0]);
+          float lo = std::numeric_limits<float>::infinity(), hi = -lo;
+          for (std::int64_t z = z0; z <= z1; ++z)
+            for (std::int64_t y = y0; y <= y1; ++y) {
+              const T* p = v + z * nxy + y * nx;
+              for (std::int64_t x = x0; x <= x1; ++x) {
+                const float f = static_cast<float>(p[x]);
+                lo = std::min(lo, f);
+                hi = std::max(hi, f);
+              }
+            }
+          const std::size_t i = std::size_t(bx + bricks_[0] * row);
+          brickMin_[i] = lo;
+          brickMax_[i] = hi;
+        }
+      }
+      const std::int64_t done = rowsDone += r.size();
+      if (progress) progress(double(done) / double(rows));
+    });
+  });
+
+  // Top-down median split of the brick grid; children adjacent, root at 0.
+  leafCount_ = nb;
+  nodes_.resize(2 * nb - 1);
+  const std::uint16_t lo[3] = {0, 0, 0};
+  const std::uint16_t hi[3] = {std::uint16_t(bricks_[0]), std::uint16_t(bricks_[1]), std::uint16_t(bricks_[2])};
+  std::uint32_t next = 1;
+  // Iterative: each node, once placed, reserves its two children at `next`.
+  struct Item {
+    std::uint32_t index;
+    std::uint16_t lo[3], hi[3];
+  };
+  std::vector<Item> stack;
+  stack.push_back({0, {lo[0], lo[1], lo[2]}, {hi[0], hi[1], hi[2]}});
+  std::vector<std::uint32_t> order;  // nodes in creation order, to fill ranges bottom-up
+  order.reserve(nodes_.size());
+  while (!stack.empty()) {
+    const Item it = stack.back();
+    stack.pop_back();
+    BvhNode& n = nodes_[it.index];
+    std::copy(it.lo, it.lo + 3, n.lo);
+    std::copy(it.hi, it.hi + 3, n.hi);
+    order.push_back(it.index);
+    int axis = 0;
+    double extent = -1;
+    for (int a = 0; a < 3; ++a) {
+      const double e = double(plane(a, it.hi[a])) - double(plane(a, it.lo[a]));
+      if (it.hi[a] - it.lo[a] > 1 && e > extent) {
+        extent = e;
+        axis = a;
+      }
+    }
+    if (extent < 0) {  // a single brick: a leaf
+      n.packed = 0;
+      const std::size_t b = std::size_t(it.lo[0] + bricks_[0] * (it.lo[1] + std::size_t(bricks_[1]) * it.lo[2]));
+      n.vmin = brickMin_[b];
+      n.vmax = brickMax_[b];
+      continue;
+    }
+    n.packed = next << 2 | std::uint32_t(axis);
+    next += 2;
+    const std::uint16_t mid = std::uint16_t((it.lo[axis] + it.hi[axis]) / 2);
+    Item left = it, right = it;
+    left.index = n.child();
+    left.hi[axis] = mid;
+    right.index = n.child() + 1;
+    right.lo[axis] = mid;
+    stack.push_back(right);
+    stack.push_back(left);
+  }
+  VX_CHECK_EQ(std::size_t(next), nodes_.size());
+  // Children are created after their parents: fill ranges in reverse creation order.
+  for (auto it = order.rbegin(); it != order.rend(); ++it) {
+    BvhNode& n = nodes_[*it];
+    if (n.child() == 0) continue;
+    const BvhNode& a = nodes_[n.child()];
+    const BvhNode& b = nodes_[n.child() + 1];
+    n.vmin = std::min(a.vmin, b.vmin);
+    n.vmax = std::max(a.vmax, b.vmax);
+  }
+  brickMin_.clear();
+  brickMin_.shrink_to_fit();
+  brickMax_.clear();
+  brickMax_.shrink_to_fit();
+  buildMs_ = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+}
+
+}  // namespace voxplore

@@ -1,0 +1,86 @@
+// The sample-marching kernels: the host side (render/fast_renderer.cpp) validates and owns the
+// data; this small POD interface is all the kernels read. The SIMD kernel (Highway, runtime
+// dispatch over SSE4 / AVX2 / AVX-512) and the plain scalar twin take the same inputs and a
+// test holds them together for every instruction set compiled.
+//
+// A job is one ray's run of samples k in [k0, k1) on its lattice tau_k = (k + j) dt, in the
+// ray's rebased frame: tau = 0 at the ray's entry into the volume, positions in voxel-index
+// space q(tau) = o + tau * dir. Each sample's segment ends at min(tau_{k+1}, len) (model 4).
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "core/volume.h"
+
+namespace voxplore {
+
+inline constexpr int kPacketRays = 64;  ///< an 8x8 packet
+
+struct MarchVolume {
+  const std::uint8_t* data = nullptr;
+  VoxelType type = VoxelType::UInt8;
+  std::int32_t n[3] = {1, 1, 1};
+  std::int64_t stride[3] = {1, 1, 1};  ///< in voxels: 1, nx, nx*ny
+  float maxIndex[3] = {0, 0, 0};       ///< n - 1
+  float maxCell[3] = {0, 0, 0};        ///< max(n - 2, 0): the last cell's lower corner
+};
+
+struct MarchParams {
+  MarchVolume vol;
+  const float* rgbs = nullptr;    ///< TfTables::rgbs
+  const float* prefix = nullptr;  ///< TfTables::prefix
+  std::int32_t entries = 0;
+  float lo = 0, scale = 1;  ///< entry = round((v - lo) * scale)
+  float dt = 1;
+  float termination = 1.0f;  ///< a ray stops once A >= termination (1 - eps; > 1 = never)
+  bool preIntegration = false;
+  int lighting = 0;  ///< 0 off, 1 diffuse, 2 Phong
+  float ka = 0.2f, kd = 0.7f, ks = 0.3f, shininess = 16;
+  float gradientFloor = 0;    ///< |grad| at or below this is unlit (model 5)
+  bool headlight = true;
+  float light[3] = {0, 0, 1};  ///< world direction towards a fixed light
+  float invSpacing[3] = {1, 1, 1};
+  float lightThreshold = 1e-6f;  ///< samples contributing less are shaded unlit
+};
+
+/// Rays of a packet, structure of arrays. Colour and opacity accumulate in place.
+struct MarchRays {
+  alignas(64) float o[3][kPacketRays];
+  alignas(64) float dir[3][kPacketRays];
+  alignas(64) float w[3][kPacketRays];  ///< unit world direction, for lighting
+  alignas(64) float len[kPacketRays];
+  alignas(64) float jitter[kPacketRays];
+  alignas(64) float rgba[4][kPacketRays];
+  alignas(64) std::int32_t next[kPacketRays];  ///< next sample not yet composited
+};
+
+struct MarchJob {
+  std::int32_t ray, k0, k1;
+};
+
+/// Marches the jobs (distinct rays) and composites into `rays`; adds the samples taken.
+using MarchFn = void (*)(const MarchParams& p, MarchRays& rays, const MarchJob* jobs, int count,
+                         std::uint64_t* samples);
+
+/// The scalar twin: the reference for the SIMD kernel, and the path for volumes the SIMD
+/// kernel does not take (an x size of 1, or more than 2 GB of voxels).
+void marchScalar(const MarchParams& p, MarchRays& rays, const MarchJob* jobs, int count,
+                 std::uint64_t* samples);
+
+/// The widest SIMD kernel this CPU runs (Highway dynamic dispatch).
+MarchFn marchSimd();
+/// Name of the instruction set marchSimd() uses now ("AVX3", "AVX2", "SSE4", ...).
+std::string simdTargetName();
+/// Instruction sets compiled in that this CPU supports, as Highway target bits.
+std::vector<std::int64_t> simdTargets();
+/// Restricts dispatch to one target (tests force each target); 0 restores the default.
+void forceSimdTarget(std::int64_t target);
+/// Whether the SIMD kernel can march this volume.
+bool simdSupports(const MarchVolume& v);
+
+/// tau of sample k (the one formula both the host and the kernels use).
+inline float sampleTau(std::int32_t k, float jitter, float dt) { return (float(k) + jitter) * dt; }
+
+}  // namespace voxplore

@@ -1,0 +1,185 @@
+#include <algorithm>
+#include <cmath>
+
+#include "kernels/march.h"
+
+namespace voxplore {
+
+namespace {
+
+struct Corners {
+  float c[8];  // c[x + 2y + 4z]
+  float f[3];
+};
+
+template <typename T>
+float voxel(const MarchVolume& v, std::int64_t i) {
+  return static_cast<float>(reinterpret_cast<const T*>(v.data)[i]);
+}
+
+template <typename T>
+float fetch(const MarchVolume& v, const float q[3], Corners& k) {
+  std::int64_t base = 0;
+  std::int64_t step[3];
+  for (int a = 0; a < 3; ++a) {
+    const float x = std::clamp(q[a], 0.0f, v.maxIndex[a]);
+    const float c = std::min(std::floor(x), v.maxCell[a]);
+    k.f[a] = x - c;
+    base += static_cast<std::int64_t>(c) * v.stride[a];
+    step[a] = v.n[a] > 1 ? v.stride[a] : 0;
+  }
+  for (int i = 0; i < 8; ++i)
+    k.c[i] = voxel<T>(v, base + ((i & 1) ? step[0] : 0) + ((i & 2) ? step[1] : 0) + ((i & 4) ? step[2] : 0));
+  const float x = k.f[0], y = k.f[1], z = k.f[2];
+  const float c00 = k.c[0] + x * (k.c[1] - k.c[0]), c10 = k.c[2] + x * (k.c[3] - k.c[2]);
+  const float c01 = k.c[4] + x * (k.c[5] - k.c[4]), c11 = k.c[6] + x * (k.c[7] - k.c[6]);
+  const float c0 = c00 + y * (c10 - c00), c1 = c01 + y * (c11 - c01);
+  return c0 + z * (c1 - c0);
+}
+
+/// World-space gradient of the trilinear interpolant from the same eight corners (paper 6.2).
+void gradient(const MarchParams& p, const Corners& k, float g[3]) {
+  const float x = k.f[0], y = k.f[1], z = k.f[2];
+  const float* c = k.c;
+  const float gx = (1 - y) * (1 - z) * (c[1] - c[0]) + y * (1 - z) * (c[3] - c[2]) + (1 - y) * z * (c[5] - c[4]) +
+                   y * z * (c[7] - c[6]);
+  const float gy = (1 - x) * (1 - z) * (c[2] - c[0]) + x * (1 - z) * (c[3] - c[1]) + (1 - x) * z * (c[6] - c[4]) +
+                   x * z * (c[7] - c[5]);
+  const float gz = (1 - x) * (1 - y) * (c[4] - c[0]) + x * (1 - y) * (c[5] - c[1]) + (1 - x) * y * (c[6] - c[2]) +
+                   x * y * (c[7] - c[3]);
+  g[0] = gx * p.invSpacing[0];
+  g[1] = gy * p.invSpacing[1];
+  g[2] = gz * p.invSpacing[2];
+}
+
+int entryOf(const MarchParams& p, float v) {
+  const float e = (v - p.lo) * p.scale + 0.5f;
+  const int i = static_cast<int>(e);
+  return std::clamp(i, 0, p.entries - 1);
+}
+
+/// Mean extinction and emission of the segment va -> vb from the prefix tables.
+void preIntegrate(const MarchParams& p, float va, float vb, float& sigma, float rgb[3]) {
+  const float ea = std::clamp((va - p.lo) * p.scale, 0.0f, float(p.entries - 1));
+  const float eb = std::clamp((vb - p.lo) * p.scale, 0.0f, float(p.entries - 1));
+  if (std::abs(eb - ea) < 1.0f) {  // below one entry: the TF value itself, never a division
+    const float* e = p.rgbs + 4 * entryOf(p, 0.5f * (va + vb));
+    sigma = e[3];
+    rgb[0] = e[0];
+    rgb[1] = e[1];
+    rgb[2] = e[2];
+    return;
+  }
+  auto prefixAt = [&](float e, int c) {
+    const int i = std::min(static_cast<int>(e), p.entries - 2);
+    const float w = e - float(i);
+    return p.prefix[4 * i + c] + w * (p.prefix[4 * (i + 1) + c] - p.prefix[4 * i + c]);
+  };
+  const float inv = p.scale / (eb - ea);  // 1 / (vb - va) in data units
+  sigma = std::max(0.0f, (prefixAt(eb, 3) - prefixAt(ea, 3)) * inv);
+  for (int c = 0; c < 3; ++c) {
+    const float E = (prefixAt(eb, c) - prefixAt(ea, c)) * inv;
+    rgb[c] = sigma > 0 ? std::clamp(E / sigma, 0.0f, 1.0f) : 0.0f;
+  }
+}
+
+template <typename T>
+void marchTyped(const MarchParams& p, MarchRays& R, const MarchJob* jobs, int count, std::uint64_t* samples) {
+  std::uint64_t taken = 0;
+  for (int jdx = 0; jdx < count; ++jdx) {
+    const MarchJob& job = jobs[jdx];
+    const int r = job.ray;
+    const float o[3] = {R.o[0][r], R.o[1][r], R.o[2][r]};
+    const float d[3] = {R.dir[0][r], R.dir[1][r], R.dir[2][r]};
+    const float w[3] = {R.w[0][r], R.w[1][r], R.w[2][r]};
+    const float len = R.len[r], j = R.jitter[r];
+    float C[3] = {R.rgba[0][r], R.rgba[1][r], R.rgba[2][r]};
+    float A = R.rgba[3][r];
+    Corners k;
+    float tau = sampleTau(job.k0, j, p.dt);
+    float q[3] = {o[0] + tau * d[0], o[1] + tau * d[1], o[2] + tau * d[2]};
+    float va = fetch<T>(p.vol, q, k);
+    int kk = job.k0;
+    for (; kk < job.k1; ++kk) {
+      const float tauNext = std::min(sampleTau(kk + 1, j, p.dt), len);
+      const float seg = tauNext - tau;
+      float sigma, rgb[3];
+      float vb = 0;
+      Corners kb;
+      if (p.preIntegration) {
+        const float qb[3] = {o[0] + tauNext * d[0], o[1] + tauNext * d[1], o[2] + tauNext * d[2]};
+        vb = fetch<T>(p.vol, qb, kb);
+        preIntegrate(p, va, vb, sigma, rgb);
+      } else {
+        const float* e = p.rgbs + 4 * entryOf(p, va);
+        rgb[0] = e[0];
+        rgb[1] = e[1];
+        rgb[2] = e[2];
+        sigma = e[3];
+      }
+      ++taken;
+      const float alpha = -std::expm1(-sigma * seg);
+      if (alpha > 0) {
+        float c[3] = {rgb[0], rgb[1], rgb[2]};
+        if (p.lighting) {
+          const float ambientDiffuse = p.ka + p.kd;
+          float g[3];
+          gradient(p, k, g);
+          const float gl = std::sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
+          if ((1 - A) * alpha < p.lightThreshold || !(gl > p.gradientFloor)) {
+            for (float& x : c) x = std::min(x * ambientDiffuse, 1.0f);
+          } else {
+            const float n[3] = {g[0] / gl, g[1] / gl, g[2] / gl};
+            const float l[3] = {p.headlight ? -w[0] : p.light[0], p.headlight ? -w[1] : p.light[1],
+                                p.headlight ? -w[2] : p.light[2]};
+            const float nl = std::abs(n[0] * l[0] + n[1] * l[1] + n[2] * l[2]);
+            float spec = 0;
+            if (p.lighting == 2) {
+              float h[3] = {l[0] - w[0], l[1] - w[1], l[2] - w[2]};
+              const float hl = std::sqrt(h[0] * h[0] + h[1] * h[1] + h[2] * h[2]);
+              const float nh = hl > 0 ? std::abs(n[0] * h[0] + n[1] * h[1] + n[2] * h[2]) / hl : 0.0f;
+              spec = p.ks * std::pow(nh, p.shininess);
+            }
+            for (float& x : c) x = std::clamp(x * (p.ka + p.kd * nl) + spec, 0.0f, 1.0f);
+          }
+        }
+        const float wgt = (1 - A) * alpha;
+        C[0] += wgt * c[0];
+        C[1] += wgt * c[1];
+        C[2] += wgt * c[2];
+        A += wgt;
+        if (A >= p.termination) {
+          ++kk;
+          break;
+        }
+      }
+      tau = tauNext;
+      if (p.preIntegration) {
+        va = vb;
+        k = kb;
+      } else if (kk + 1 < job.k1) {
+        q[0] = o[0] + tau * d[0];
+        q[1] = o[1] + tau * d[1];
+        q[2] = o[2] + tau * d[2];
+        va = fetch<T>(p.vol, q, k);
+      }
+    }
+    R.rgba[0][r] = C[0];
+    R.rgba[1][r] = C[1];
+    R.rgba[2][r] = C[2];
+    R.rgba[3][r] = A;
+    R.next[r] = kk;
+  }
+  *samples += taken;
+}
+
+}  // namespace
+
+void marchScalar(const MarchParams& p, MarchRays& rays, const MarchJob* jobs, int count, std::uint64_t* samples) {
+  dispatchVoxelType(p.vol.type, [&](auto* tag) {
+    using T = std::remove_pointer_t<decltype(tag)>;
+    marchTyped<T>(p, rays, jobs, count, samples);
+  });
+}
+
+}  // namespace voxplore

@@ -1,0 +1,303 @@
+// The SIMD twin of march_scalar.cpp: the same arithmetic with one job (ray) per lane, compiled
+// for every x86 target Highway knows and chosen at run time. Voxel pairs (x, x+1) of 8- and
+// 16-bit volumes come from one 32-bit gather each (four gathers for the eight corners); the
+// allocation's padding makes the gather past the last voxel safe.
+#undef HWY_TARGET_INCLUDE
+#define HWY_TARGET_INCLUDE "kernels/march_simd.cpp"
+#include <hwy/foreach_target.h>  // IWYU pragma: keep
+
+#include <hwy/contrib/math/math-inl.h>
+#include <hwy/highway.h>
+
+#include "kernels/march.h"
+
+HWY_BEFORE_NAMESPACE();
+namespace voxplore {
+namespace HWY_NAMESPACE {
+namespace hn = hwy::HWY_NAMESPACE;
+
+using DF = hn::ScalableTag<float>;
+using DI = hn::RebindToSigned<DF>;
+using VF = hn::Vec<DF>;
+using VI = hn::Vec<DI>;
+
+struct Fetched {
+  VF value;
+  VF c[8];
+  VF f[3];
+};
+
+template <typename T>
+HWY_INLINE Fetched Fetch(const MarchVolume& vol, VF qx, VF qy, VF qz, VI sy, VI sz) {
+  const DF df;
+  const DI di;
+  Fetched out;
+  const VF q[3] = {qx, qy, qz};
+  VI cell[3];
+  for (int a = 0; a < 3; ++a) {
+    const VF x = hn::Min(hn::Max(q[a], hn::Zero(df)), hn::Set(df, vol.maxIndex[a]));
+    const VF c = hn::Min(hn::Floor(x), hn::Set(df, vol.maxCell[a]));
+    out.f[a] = hn::Sub(x, c);
+    cell[a] = hn::ConvertTo(di, c);
+  }
+  const VI base = hn::Add(hn::Add(cell[0], hn::Mul(cell[1], hn::Set(di, static_cast<std::int32_t>(vol.stride[1])))),
+                          hn::Mul(cell[2], hn::Set(di, static_cast<std::int32_t>(vol.stride[2]))));
+  const VI rows[4] = {base, hn::Add(base, sy), hn::Add(base, sz), hn::Add(hn::Add(base, sy), sz)};
+  if constexpr (std::is_same_v<T, float>) {
+    const float* data = reinterpret_cast<const float*>(vol.data);
+    const VI one = hn::Set(di, 1);
+    for (int r = 0; r < 4; ++r) {
+      out.c[2 * r] = hn::GatherIndex(df, data, rows[r]);
+      out.c[2 * r + 1] = hn::GatherIndex(df, data, hn::Add(rows[r], one));
+    }
+  } else {
+    const std::int32_t* data = reinterpret_cast<const std::int32_t*>(vol.data);
+    for (int r = 0; r < 4; ++r) {
+      const VI off = sizeof(T) == 1 ? rows[r] : hn::ShiftLeft<1>(rows[r]);
+      const VI pair = hn::GatherOffset(di, data, off);  // voxels x and x+1 in one load
+      VI lo, hi;
+      if constexpr (std::is_same_v<T, std::uint8_t>) {
+        lo = hn::And(pair, hn::Set(di, 0xff));
+        hi = hn::And(hn::ShiftRight<8>(pair), hn::Set(di, 0xff));
+      } else if constexpr (std::is_same_v<T, std::uint16_t>) {
+        lo = hn::And(pair, hn::Set(di, 0xffff));
+        hi = hn::And(hn::ShiftRight<16>(pair), hn::Set(di, 0xffff));
+      } else {  // int16: arithmetic shifts sign-extend
+        lo = hn::ShiftRight<16>(hn::ShiftLeft<16>(pair));
+        hi = hn::ShiftRight<16>(pair);
+      }
+      out.c[2 * r] = hn::ConvertTo(df, lo);
+      out.c[2 * r + 1] = hn::ConvertTo(df, hi);
+    }
+  }
+  // Corner order c[x + 2y + 4z]: rows are (y0 z0), (y1 z0), (y0 z1), (y1 z1).
+  const VF x = out.f[0], y = out.f[1], z = out.f[2];
+  const VF c00 = hn::MulAdd(x, hn::Sub(out.c[1], out.c[0]), out.c[0]);
+  const VF c10 = hn::MulAdd(x, hn::Sub(out.c[3], out.c[2]), out.c[2]);
+  const VF c01 = hn::MulAdd(x, hn::Sub(out.c[5], out.c[4]), out.c[4]);
+  const VF c11 = hn::MulAdd(x, hn::Sub(out.c[7], out.c[6]), out.c[6]);
+  const VF c0 = hn::MulAdd(y, hn::Sub(c10, c00), c00);
+  const VF c1 = hn::MulAdd(y, hn::Sub(c11, c01), c01);
+  out.value = hn::MulAdd(z, hn::Sub(c1, c0), c0);
+  return out;
+}
+
+HWY_INLINE VI EntryOf(const MarchParams& p, VF v) {
+  const DF df;
+  const DI di;
+  const VF e = hn::MulAdd(hn::Sub(v, hn::Set(df, p.lo)), hn::Set(df, p.scale), hn::Set(df, 0.5f));
+  const VF clamped = hn::Min(hn::Max(e, hn::Zero(df)), hn::Set(df, float(p.entries - 1)));
+  return hn::ConvertTo(di, clamped);
+}
+
+template <typename T>
+void MarchTyped(const MarchParams& p, MarchRays& R, const MarchJob* jobs, int count, std::uint64_t* samples) {
+  const DF df;
+  const DI di;
+  const int N = static_cast<int>(hn::Lanes(df));
+  constexpr int kMaxLanes = HWY_MAX_BYTES / 4;
+  HWY_ALIGN std::int32_t ray[kMaxLanes], k0[kMaxLanes], k1[kMaxLanes];
+  HWY_ALIGN float outC[4][kMaxLanes];
+  HWY_ALIGN std::int32_t outNext[kMaxLanes];
+  const VI sy = hn::Set(di, p.vol.n[1] > 1 ? static_cast<std::int32_t>(p.vol.stride[1]) : 0);
+  const VI sz = hn::Set(di, p.vol.n[2] > 1 ? static_cast<std::int32_t>(p.vol.stride[2]) : 0);
+  const VF dt = hn::Set(df, p.dt);
+  const VF one = hn::Set(df, 1.0f);
+  const VF zero = hn::Zero(df);
+  std::uint64_t taken = 0;
+  for (int start = 0; start < count; start += N) {
+    const int lanes = std::min(N, count - start);
+    for (int l = 0; l < N; ++l) {
+      const MarchJob& j = jobs[start + (l < lanes ? l : 0)];
+      ray[l] = j.ray;
+      k0[l] = j.k0;
+      k1[l] = l < lanes ? j.k1 : j.k0;  // padding lanes do nothing
+    }
+    const VI r = hn::Load(di, ray);
+    const VF ox = hn::GatherIndex(df, R.o[0], r), oy = hn::GatherIndex(df, R.o[1], r), oz = hn::GatherIndex(df, R.o[2], r);
+    const VF dx = hn::GatherIndex(df, R.dir[0], r), dy = hn::GatherIndex(df, R.dir[1], r), dz = hn::GatherIndex(df, R.dir[2], r);
+    const VF wx = hn::GatherIndex(df, R.w[0], r), wy = hn::GatherIndex(df, R.w[1], r), wz = hn::GatherIndex(df, R.w[2], r);
+    const VF len = hn::GatherIndex(df, R.len, r), jit = hn::GatherIndex(df, R.jitter, r);
+    VF Cr = hn::GatherIndex(df, R.rgba[0], r), Cg = hn::GatherIndex(df, R.rgba[1], r);
+    VF Cb = hn::GatherIndex(df, R.rgba[2], r), A = hn::GatherIndex(df, R.rgba[3], r);
+    VI k = hn::Load(di, k0);
+    VI kEnd = hn::Load(di, k1);
+    auto mask = hn::RebindMask(df, hn::Lt(k, kEnd));
+    VF tau = hn::Mul(hn::Add(hn::ConvertTo(df, k), jit), dt);
+    Fetched cur = Fetch<T>(p.vol, hn::MulAdd(tau, dx, ox), hn::MulAdd(tau, dy, oy), hn::MulAdd(tau, dz, oz), sy, sz);
+    const VF lx = p.headlight ? hn::Neg(wx) : hn::Set(df, p.light[0]);
+    const VF ly = p.headlight ? hn::Neg(wy) : hn::Set(df, p.light[1]);
+    const VF lz = p.headlight ? hn::Neg(wz) : hn::Set(df, p.light[2]);
+    while (!hn::AllFalse(df, mask)) {
+      const VF tauNext = hn::Min(hn::Mul(hn::Add(hn::ConvertTo(df, hn::Add(k, hn::Set(di, 1))), jit), dt), len);
+      const VF seg = hn::Sub(tauNext, tau);
+      VF sigma, cr, cg, cb;
+      Fetched nextF;
+      if (p.preIntegration) {
+        nextF = Fetch<T>(p.vol, hn::MulAdd(tauNext, dx, ox), hn::MulAdd(tauNext, dy, oy), hn::MulAdd(tauNext, dz, oz), sy, sz);
+        // Mean extinction and emission from the prefix tables; below one entry, the TF itself.
+        const VF lim = hn::Set(df, float(p.entries - 1));
+        const VF ea = hn::Min(hn::Max(hn::Mul(hn::Sub(cur.value, hn::Set(df, p.lo)), hn::Set(df, p.scale)), zero), lim);
+        const VF eb = hn::Min(hn::Max(hn::Mul(hn::Sub(nextF.value, hn::Set(df, p.lo)), hn::Set(df, p.scale)), zero), lim);
+        const auto near = hn::Lt(hn::Abs(hn::Sub(eb, ea)), one);
+        const VI em = hn::Mul(EntryOf(p, hn::Mul(hn::Add(cur.value, nextF.value), hn::Set(df, 0.5f))), hn::Set(di, 4));
+        const VF lim2 = hn::Set(df, float(p.entries - 2));
+        auto prefixAt = [&](VF e, int c) {
+          const VF i = hn::Min(hn::Floor(e), lim2);
+          const VF w = hn::Sub(e, i);
+          const VI idx = hn::Add(hn::Mul(hn::ConvertTo(di, i), hn::Set(di, 4)), hn::Set(di, c));
+          const VF a = hn::GatherIndex(df, p.prefix, idx);
+          const VF b = hn::GatherIndex(df, p.prefix, hn::Add(idx, hn::Set(di, 4)));
+          return hn::MulAdd(w, hn::Sub(b, a), a);
+        };
+        const VF diff = hn::IfThenElse(near, one, hn::Sub(eb, ea));
+        const VF inv = hn::Div(hn::Set(df, p.scale), diff);
+        const VF sFar = hn::Max(zero, hn::Mul(hn::Sub(prefixAt(eb, 3), prefixAt(ea, 3)), inv));
+        const auto positive = hn::Gt(sFar, zero);
+        const VF safe = hn::IfThenElse(positive, sFar, one);
+        auto colour = [&](int c) {
+          const VF E = hn::Mul(hn::Sub(prefixAt(eb, c), prefixAt(ea, c)), inv);
+          const VF far = hn::IfThenElseZero(positive, hn::Min(hn::Max(hn::Div(E, safe), zero), one));
+          return hn::IfThenElse(near, hn::GatherIndex(df, p.rgbs, hn::Add(em, hn::Set(di, c))), far);
+        };
+        cr = colour(0);
+        cg = colour(1);
+        cb = colour(2);
+        sigma = hn::IfThenElse(near, hn::GatherIndex(df, p.rgbs, hn::Add(em, hn::Set(di, 3))), sFar);
+      } else {
+        const VI e = hn::Mul(EntryOf(p, cur.value), hn::Set(di, 4));
+        cr = hn::GatherIndex(df, p.rgbs, e);
+        cg = hn::GatherIndex(df, p.rgbs, hn::Add(e, hn::Set(di, 1)));
+        cb = hn::GatherIndex(df, p.rgbs, hn::Add(e, hn::Set(di, 2)));
+        sigma = hn::GatherIndex(df, p.rgbs, hn::Add(e, hn::Set(di, 3)));
+      }
+      taken += hn::CountTrue(df, mask);
+      const VF alpha = hn::IfThenElseZero(mask, hn::Neg(hn::Expm1(df, hn::Neg(hn::Mul(sigma, seg)))));
+      const VF wgt = hn::Mul(hn::Sub(one, A), alpha);
+      if (p.lighting) {
+        const VF ad = hn::Set(df, p.ka + p.kd);
+        // Unlit colour, used below the light threshold and where the gradient vanishes.
+        VF ur = hn::Min(hn::Mul(cr, ad), one), ug = hn::Min(hn::Mul(cg, ad), one), ub = hn::Min(hn::Mul(cb, ad), one);
+        const auto needLight = hn::Ge(wgt, hn::Set(df, p.lightThreshold));
+        if (!hn::AllFalse(df, needLight)) {
+          const VF* c = cur.c;
+          const VF x = cur.f[0], y = cur.f[1], z = cur.f[2];
+          const VF x1 = hn::Sub(one, x), y1 = hn::Sub(one, y), z1 = hn::Sub(one, z);
+          const VF gx = hn::Mul(hn::Add(hn::Add(hn::Mul(hn::Mul(y1, z1), hn::Sub(c[1], c[0])), hn::Mul(hn::Mul(y, z1), hn::Sub(c[3], c[2]))),
+                                        hn::Add(hn::Mul(hn::Mul(y1, z), hn::Sub(c[5], c[4])), hn::Mul(hn::Mul(y, z), hn::Sub(c[7], c[6])))),
+                                hn::Set(df, p.invSpacing[0]));
+          const VF gy = hn::Mul(hn::Add(hn::Add(hn::Mul(hn::Mul(x1, z1), hn::Sub(c[2], c[0])), hn::Mul(hn::Mul(x, z1), hn::Sub(c[3], c[1]))),
+                                        hn::Add(hn::Mul(hn::Mul(x1, z), hn::Sub(c[6], c[4])), hn::Mul(hn::Mul(x, z), hn::Sub(c[7], c[5])))),
+                                hn::Set(df, p.invSpacing[1]));
+          const VF gz = hn::Mul(hn::Add(hn::Add(hn::Mul(hn::Mul(x1, y1), hn::Sub(c[4], c[0])), hn::Mul(hn::Mul(x, y1), hn::Sub(c[5], c[1]))),
+                                        hn::Add(hn::Mul(hn::Mul(x1, y), hn::Sub(c[6], c[2])), hn::Mul(hn::Mul(x, y), hn::Sub(c[7], c[3])))),
+                                hn::Set(df, p.invSpacing[2]));
+          const VF gl = hn::Sqrt(hn::MulAdd(gx, gx, hn::MulAdd(gy, gy, hn::Mul(gz, gz))));
+          const auto lit = hn::And(needLight, hn::Gt(gl, hn::Set(df, p.gradientFloor)));
+          const VF inv = hn::Div(one, hn::IfThenElse(lit, gl, one));
+          const VF nx = hn::Mul(gx, inv), ny = hn::Mul(gy, inv), nz = hn::Mul(gz, inv);
+          const VF nl = hn::Abs(hn::MulAdd(nx, lx, hn::MulAdd(ny, ly, hn::Mul(nz, lz))));
+          VF spec = zero;
+          if (p.lighting == 2) {
+            const VF hx = hn::Sub(lx, wx), hy = hn::Sub(ly, wy), hz = hn::Sub(lz, wz);
+            const VF hl = hn::Sqrt(hn::MulAdd(hx, hx, hn::MulAdd(hy, hy, hn::Mul(hz, hz))));
+            const auto hok = hn::Gt(hl, zero);
+            const VF nh = hn::IfThenElseZero(
+                hok, hn::Div(hn::Abs(hn::MulAdd(nx, hx, hn::MulAdd(ny, hy, hn::Mul(nz, hz)))), hn::IfThenElse(hok, hl, one)));
+            const VF nhSafe = hn::Max(nh, hn::Set(df, 1e-30f));
+            spec = hn::IfThenElseZero(hn::Gt(nh, zero),
+                                      hn::Mul(hn::Set(df, p.ks), hn::Exp(df, hn::Mul(hn::Set(df, p.shininess), hn::Log(df, nhSafe)))));
+          }
+          const VF diffuse = hn::MulAdd(hn::Set(df, p.kd), nl, hn::Set(df, p.ka));
+          auto shade = [&](VF col, VF unlit) {
+            const VF v = hn::Min(hn::Max(hn::MulAdd(col, diffuse, spec), zero), one);
+            return hn::IfThenElse(lit, v, unlit);
+          };
+          ur = shade(cr, ur);
+          ug = shade(cg, ug);
+          ub = shade(cb, ub);
+        }
+        cr = ur;
+        cg = ug;
+        cb = ub;
+      }
+      Cr = hn::MulAdd(wgt, cr, Cr);
+      Cg = hn::MulAdd(wgt, cg, Cg);
+      Cb = hn::MulAdd(wgt, cb, Cb);
+      A = hn::Add(A, wgt);
+      // Lanes that reach the termination opacity stop after this sample.
+      const auto done = hn::And(mask, hn::Ge(A, hn::Set(df, p.termination)));
+      k = hn::Add(k, hn::IfThenElseZero(hn::RebindMask(di, mask), hn::Set(di, 1)));
+      kEnd = hn::IfThenElse(hn::RebindMask(di, done), k, kEnd);
+      mask = hn::RebindMask(df, hn::Lt(k, kEnd));
+      tau = tauNext;
+      if (hn::AllFalse(df, mask)) break;
+      if (p.preIntegration) {
+        cur = nextF;
+      } else {
+        cur = Fetch<T>(p.vol, hn::MulAdd(tau, dx, ox), hn::MulAdd(tau, dy, oy), hn::MulAdd(tau, dz, oz), sy, sz);
+      }
+    }
+    hn::Store(Cr, df, outC[0]);
+    hn::Store(Cg, df, outC[1]);
+    hn::Store(Cb, df, outC[2]);
+    hn::Store(A, df, outC[3]);
+    hn::Store(k, di, outNext);
+    for (int l = 0; l < lanes; ++l) {
+      const int rr = ray[l];
+      for (int c = 0; c < 4; ++c) R.rgba[c][rr] = outC[c][l];
+      R.next[rr] = outNext[l];
+    }
+  }
+  *samples += taken;
+}
+
+void MarchImpl(const MarchParams& p, MarchRays& rays, const MarchJob* jobs, int count, std::uint64_t* samples) {
+  switch (p.vol.type) {
+    case VoxelType::UInt8: return MarchTyped<std::uint8_t>(p, rays, jobs, count, samples);
+    case VoxelType::Int16: return MarchTyped<std::int16_t>(p, rays, jobs, count, samples);
+    case VoxelType::UInt16: return MarchTyped<std::uint16_t>(p, rays, jobs, count, samples);
+    case VoxelType::Float32: return MarchTyped<float>(p, rays, jobs, count, samples);
+  }
+}
+
+}  // namespace HWY_NAMESPACE
+}  // namespace voxplore
+HWY_AFTER_NAMESPACE();
+
+#if HWY_ONCE
+#include <hwy/targets.h>
+
+namespace voxplore {
+
+HWY_EXPORT(MarchImpl);
+
+namespace {
+void marchDispatch(const MarchParams& p, MarchRays& rays, const MarchJob* jobs, int count, std::uint64_t* samples) {
+  HWY_DYNAMIC_DISPATCH(MarchImpl)(p, rays, jobs, count, samples);
+}
+}  // namespace
+
+MarchFn marchSimd() { return &marchDispatch; }
+
+std::string simdTargetName() {
+  const std::int64_t chosen = hwy::SupportedTargets();
+  // The best supported target is the lowest set bit among the compiled ones.
+  for (std::int64_t t : hwy::SupportedAndGeneratedTargets()) return hwy::TargetName(t);
+  return hwy::TargetName(chosen & -chosen);
+}
+
+std::vector<std::int64_t> simdTargets() {
+  hwy::SetSupportedTargetsForTest(0);
+  return hwy::SupportedAndGeneratedTargets();
+}
+
+void forceSimdTarget(std::int64_t target) { hwy::SetSupportedTargetsForTest(target); }
+
+bool simdSupports(const MarchVolume& v) {
+  const double bytes = double(v.n[0]) * double(v.n[1]) * double(v.n[2]) * double(voxelSize(v.type));
+  return v.n[0] >= 2 && bytes < 2147483647.0 - 64.0;
+}
+
+}  // namespace voxplore
+#endif  // HWY_ONCE

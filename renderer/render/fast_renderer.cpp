@@ -1,0 +1,439 @@
+#include "render/fast_renderer.h"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <limits>
+
+#include <glm/geometric.hpp>
+#include <tbb/blocked_range.h>
+#include <tbb/combinable.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+#include <xmmintrin.h>
+
+#include "core/error.h"
+#include "kernels/march.h"
+
+namespace voxplore {
+
+namespace {
+
+constexpr float kInf = std::numeric_limits<float>::infinity();
+constexpr int kPacket = 8;  // 8x8 rays
+
+/// Flush denormals to zero (and treat them as zero) while a render task runs.
+class DenormalsAreZero {
+ public:
+  DenormalsAreZero() : saved_(_mm_getcsr()) { _mm_setcsr(saved_ | 0x8040); }
+  ~DenormalsAreZero() { _mm_setcsr(saved_); }
+
+ private:
+  unsigned saved_;
+};
+
+bool equalTf(const TransferFunction& a, const TransferFunction& b) {
+  if (a.opacity.size() != b.opacity.size() || a.color.size() != b.color.size()) return false;
+  for (std::size_t i = 0; i < a.opacity.size(); ++i)
+    if (a.opacity[i].value != b.opacity[i].value || a.opacity[i].opacity != b.opacity[i].opacity) return false;
+  for (std::size_t i = 0; i < a.color.size(); ++i)
+    if (a.color[i].value != b.color[i].value || a.color[i].color != b.color[i].color) return false;
+  return a.referenceLength == b.referenceLength;
+}
+
+/// Everything the packets of one frame share, read-only.
+struct FrameContext {
+  const Volume* volume;
+  const Bvh* bvh;
+  const TfTables* tables;
+  const FrameParams* frame;
+  CameraFrame camera;
+  MarchParams march;
+  MarchFn kernel;
+  bool useBvh;
+  glm::dvec3 boxMin, boxMax;
+};
+
+/// The packet's rays plus what traversal needs per ray.
+struct Packet {
+  static constexpr int kMaxRuns = 24;  ///< sample runs per ray; more are merged into the last
+  MarchRays rays;
+  alignas(64) float inv[3][kPacketRays];
+  int pixel[kPacketRays];
+  bool done[kPacketRays];
+  int runs[kPacketRays];  ///< runs collected per ray
+  std::int32_t run[kPacketRays][kMaxRuns][2];
+  int count = 0;
+};
+
+struct Counters {
+  std::uint64_t rays = 0, samples = 0, skipped = 0, nodes = 0, empty = 0, leaves = 0, terminated = 0;
+};
+
+/// First lattice index k with tau_k >= tau (tau >= 0).
+std::int32_t firstSampleAtOrAfter(float tau, float jitter, float dt) {
+  if (!(tau > 0)) return 0;
+  const float guess = std::ceil(tau / dt - jitter);
+  std::int32_t k = guess > 2e9f ? 2000000000 : std::max<std::int32_t>(0, static_cast<std::int32_t>(guess));
+  while (k > 0 && sampleTau(k - 1, jitter, dt) >= tau) --k;
+  while (sampleTau(k, jitter, dt) < tau) ++k;
+  return k;
+}
+
+class PacketTracer {
+ public:
+  PacketTracer(const FrameContext& ctx, Packet& p, Counters& c) : ctx_(ctx), p_(p), c_(c) {}
+
+  void run() {
+    if (!ctx_.useBvh) {
+      // The whole volume as one leaf.
+      int n = 0;
+      for (int r = 0; r < p_.count; ++r) {
+        const std::int32_t end = firstSampleAtOrAfter(p_.rays.len[r], p_.rays.jitter[r], ctx_.march.dt);
+        if (end > 0) jobs_[n++] = {r, 0, end};
+      }
+      march(n);
+      return;
+    }
+    // Group rays by direction signs so front-to-back order is the same for every ray of a group.
+    int groups[8][kPacketRays];
+    int sizes[8] = {0};
+    for (int r = 0; r < p_.count; ++r) {
+      const int g = (p_.rays.dir[0][r] < 0 ? 1 : 0) | (p_.rays.dir[1][r] < 0 ? 2 : 0) | (p_.rays.dir[2][r] < 0 ? 4 : 0);
+      groups[g][sizes[g]++] = r;
+    }
+    for (int g = 0; g < 8; ++g)
+      if (sizes[g] > 0) traverse(groups[g], sizes[g], g);
+    flush();
+  }
+
+ private:
+  /// Marches the runs collected so far, round by round: a ray's runs are in front-to-back order,
+  /// so round i holds each live ray's i-th run and the SIMD lanes see long, merged runs. Rays
+  /// that terminate drop out of the traversal that follows.
+  void flush() {
+    for (int round = 0;; ++round) {
+      int n = 0;
+      bool more = false;
+      for (int r = 0; r < p_.count; ++r) {
+        if (p_.done[r] || p_.runs[r] <= round) continue;
+        more = true;
+        const std::int32_t k0 = std::max(p_.run[r][round][0], p_.rays.next[r]);
+        if (k0 < p_.run[r][round][1]) jobs_[n++] = {r, k0, p_.run[r][round][1]};
+      }
+      if (!more) break;
+      march(n);
+    }
+    for (int r = 0; r < p_.count; ++r) p_.runs[r] = 0;
+    pending_ = 0;
+  }
+
+  /// Per-axis plane of brick boundary b, with the volume's outer faces at infinity (the ray's
+  /// [0, len) interval clips there), so leaf intervals partition each ray exactly.
+  float lowPlane(int a, int b) const { return b == 0 ? -kInf : ctx_.bvh->plane(a, b); }
+  float highPlane(int a, int b) const { return b == ctx_.bvh->bricks()[a] ? kInf : ctx_.bvh->plane(a, b); }
+
+  /// The ray's half-open interval [tn, tf) inside the node box, clipped to [0, len).
+  bool interval(int r, const BvhNode& n, float* tn, float* tf) const {
+    float lo = 0.0f, hi = p_.rays.len[r];
+    for (int a = 0; a < 3; ++a) {
+      const float pl = lowPlane(a, n.lo[a]), ph = highPlane(a, n.hi[a]);
+      const float o = p_.rays.o[a][r];
+      const float d = p_.rays.dir[a][r];
+      if (d == 0.0f) {
+        if (!(o >= pl && o < ph)) return false;  // parallel: inside the half-open slab or not
+        continue;
+      }
+      const float inv = p_.inv[a][r];
+      float t0 = (pl - o) * inv, t1 = (ph - o) * inv;
+      if (d < 0) std::swap(t0, t1);
+      lo = std::max(lo, t0);
+      hi = std::min(hi, t1);
+    }
+    *tn = lo;
+    *tf = hi;
+    return lo < hi;
+  }
+
+  void traverse(const int* ids, int m, int signs) {
+    struct Entry {
+      std::uint32_t node;
+      int first;
+    };
+    Entry stack[64];
+    int depth = 0;
+    std::uint32_t node = 0;
+    int first = 0;
+    const auto& nodes = ctx_.bvh->nodes();
+    const TfTables& T = *ctx_.tables;
+    while (true) {
+      bool visit = true;
+      ++c_.nodes;
+      if (T.empty(nodes[node].vmin, nodes[node].vmax)) {
+        ++c_.empty;
+        visit = false;
+      }
+      // Speculative descent through nodes with one empty child.
+      while (visit && nodes[node].child() != 0) {
+        const std::uint32_t c = nodes[node].child();
+        const bool e0 = T.empty(nodes[c].vmin, nodes[c].vmax), e1 = T.empty(nodes[c + 1].vmin, nodes[c + 1].vmax);
+        if (e0 && e1) {
+          c_.empty += 2;
+          visit = false;
+        } else if (e0) {
+          ++c_.empty;
+          node = c + 1;
+        } else if (e1) {
+          ++c_.empty;
+          node = c;
+        } else {
+          break;
+        }
+      }
+      if (visit) {
+        const BvhNode& n = nodes[node];
+        // First active ray: the stored one if it still hits, else the next one that does.
+        while (first < m && (p_.done[ids[first]] || !hits(ids[first], n))) ++first;
+        if (first < m) {
+          if (n.child() != 0) {
+            const int axis = n.axis();
+            const std::uint32_t front = (signs >> axis) & 1 ? n.child() + 1 : n.child();
+            const std::uint32_t back = front == n.child() ? n.child() + 1 : n.child();
+            stack[depth++] = {back, first};
+            node = front;
+            continue;
+          }
+          leaf(ids, m, first, n);
+          // Drop terminated rays from the front of the group.
+          while (first < m && p_.done[ids[first]]) ++first;
+        }
+      }
+      // Pop the next subtree that still has a live ray.
+      do {
+        if (depth == 0) return;
+        --depth;
+        node = stack[depth].node;
+        first = stack[depth].first;
+        while (first < m && p_.done[ids[first]]) ++first;
+      } while (first >= m);
+    }
+  }
+
+  bool hits(int r, const BvhNode& n) const {
+    float tn, tf;
+    return interval(r, n, &tn, &tf);
+  }
+
+  /// Adds the samples [k0, k1) to the ray's runs, merging with the last run when they touch.
+  void addRun(int r, std::int32_t k0, std::int32_t k1) {
+    int& n = p_.runs[r];
+    if (n > 0 && k0 <= p_.run[r][n - 1][1]) {
+      p_.run[r][n - 1][1] = std::max(p_.run[r][n - 1][1], k1);
+    } else if (n < Packet::kMaxRuns) {
+      p_.run[r][n][0] = k0;
+      p_.run[r][n][1] = k1;
+      ++n;
+    } else {
+      // Out of room: cover the gap too; its samples have opacity 0, so the image is unchanged.
+      p_.run[r][n - 1][1] = k1;
+    }
+  }
+
+  void leaf(const int* ids, int m, int first, const BvhNode& n) {
+    ++c_.leaves;
+    const float dt = ctx_.march.dt;
+    for (int i = first; i < m; ++i) {
+      const int r = ids[i];
+      float tn, tf;
+      if (p_.done[r] || !interval(r, n, &tn, &tf)) continue;
+      const float j = p_.rays.jitter[r];
+      const std::int32_t ks = firstSampleAtOrAfter(tn, j, dt);
+      const std::int32_t ke = firstSampleAtOrAfter(tf, j, dt);
+      // With pre-integration the sample before the leaf has its segment end inside it.
+      const std::int32_t k0 = ctx_.march.preIntegration ? std::max(ks - 1, 0) : ks;
+      if (k0 < ke) {
+        addRun(r, k0, ke);
+        pending_ += ke - k0;
+      }
+    }
+    // Enough work for full SIMD lanes: march now, so terminated rays stop traversing.
+    if (pending_ >= kFlushSamples) flush();
+  }
+
+  void march(int count) {
+    if (count == 0) return;
+    ctx_.kernel(ctx_.march, p_.rays, jobs_, count, &c_.samples);
+    for (int i = 0; i < count; ++i) {
+      const int r = jobs_[i].ray;
+      if (p_.rays.rgba[3][r] >= ctx_.march.termination && !p_.done[r]) {
+        p_.done[r] = true;
+        ++c_.terminated;
+      }
+    }
+  }
+
+  const FrameContext& ctx_;
+  Packet& p_;
+  Counters& c_;
+  MarchJob jobs_[kPacketRays];
+  std::int64_t pending_ = 0;
+  static constexpr std::int64_t kFlushSamples = 16 * kPacketRays;
+};
+
+void setupRays(const FrameContext& ctx, int px0, int py0, Packet& p, Counters& c) {
+  const FrameParams& f = *ctx.frame;
+  const Volume& v = *ctx.volume;
+  const glm::dvec3 invS = 1.0 / v.spacing();
+  p.count = 0;
+  for (int y = py0; y < std::min(py0 + kPacket, f.height); ++y) {
+    for (int x = px0; x < std::min(px0 + kPacket, f.width); ++x) {
+      const Ray ray = pixelRay(f.camera, ctx.camera, x, y, f.width, f.height);
+      double t0, t1;
+      if (!intersectBox(ray, ctx.boxMin, ctx.boxMax, &t0, &t1)) continue;
+      t0 = std::max(t0, 0.0);
+      if (!(t1 > t0)) continue;
+      const int r = p.count++;
+      p.pixel[r] = y * f.width + x;
+      p.done[r] = false;
+      // Rebase: tau = t - t0, so single precision keeps its digits for distant eyes.
+      const glm::dvec3 q = (ray.origin + t0 * ray.direction - v.origin()) * invS;
+      const glm::dvec3 d = ray.direction * invS;
+      for (int a = 0; a < 3; ++a) {
+        p.rays.o[a][r] = static_cast<float>(q[a]);
+        p.rays.dir[a][r] = static_cast<float>(d[a]);
+        p.rays.w[a][r] = static_cast<float>(ray.direction[a]);
+        p.inv[a][r] = 1.0f / p.rays.dir[a][r];
+        p.rays.rgba[a][r] = 0.0f;
+      }
+      p.rays.rgba[3][r] = 0.0f;
+      p.rays.len[r] = static_cast<float>(t1 - t0);
+      p.rays.jitter[r] = f.sampling.jitter ? static_cast<float>(pixelJitter(x, y)) : 0.0f;
+      p.rays.next[r] = 0;
+      p.runs[r] = 0;
+      ++c.rays;
+    }
+  }
+}
+
+}  // namespace
+
+FastRenderer::FastRenderer(const Volume& volume, int leafSize, const Progress& progress)
+    : volume_(volume), bvh_(volume, leafSize, progress) {}
+
+const TfTables& FastRenderer::tablesFor(const TransferFunction& tf, double u, double* buildMs) {
+  *buildMs = 0.0;
+  if (!tables_ || tablesU_ != u || !equalTf(tf, tablesTf_)) {
+    tables_ = std::make_unique<TfTables>(buildTfTables(tf, u, volume_.minValue(), volume_.maxValue()));
+    tablesTf_ = tf;
+    tablesU_ = u;
+    *buildMs = tables_->buildMs;
+  }
+  return *tables_;
+}
+
+Image FastRenderer::render(const FrameParams& f, FastStats* stats, bool useBvh, KernelKind kernel) {
+  f.validate("frame");
+  if (f.sampling.rda > 0) fail("the fast renderer has no differential sampling yet; use --renderer reference");
+  const auto start = std::chrono::steady_clock::now();
+  const glm::dvec3 sp = volume_.spacing();
+  const double u = f.tf.referenceLengthFor(std::min({sp.x, sp.y, sp.z}));
+  double tablesMs = 0.0;
+  const TfTables& tables = tablesFor(f.tf, u, &tablesMs);
+
+  FrameContext ctx{};
+  ctx.volume = &volume_;
+  ctx.bvh = &bvh_;
+  ctx.tables = &tables;
+  ctx.frame = &f;
+  ctx.camera = cameraFrame(f.camera);
+  ctx.useBvh = useBvh;
+  ctx.boxMin = volume_.boxMin();
+  ctx.boxMax = volume_.boxMax();
+  MarchParams& m = ctx.march;
+  m.vol.data = volume_.data();
+  m.vol.type = volume_.type();
+  for (int a = 0; a < 3; ++a) {
+    m.vol.n[a] = static_cast<std::int32_t>(volume_.dims()[a]);
+    m.vol.maxIndex[a] = float(volume_.dims()[a] - 1);
+    m.vol.maxCell[a] = float(std::max<std::int64_t>(volume_.dims()[a] - 2, 0));
+    m.invSpacing[a] = float(1.0 / sp[a]);
+  }
+  m.vol.stride[0] = 1;
+  m.vol.stride[1] = volume_.dims()[0];
+  m.vol.stride[2] = volume_.dims()[0] * volume_.dims()[1];
+  m.rgbs = tables.rgbs.data();
+  m.prefix = tables.prefix.data();
+  m.entries = tables.entries;
+  m.lo = tables.lo;
+  m.scale = tables.scale;
+  m.dt = float(f.sampling.step * u);
+  m.termination = f.sampling.earlyTermination > 0 ? float(1.0 - f.sampling.earlyTermination) : 2.0f;
+  m.preIntegration = f.sampling.preIntegration;
+  m.lighting = f.lighting.mode == LightingMode::Off ? 0 : f.lighting.mode == LightingMode::Diffuse ? 1 : 2;
+  m.ka = float(f.lighting.ka);
+  m.kd = float(f.lighting.kd);
+  m.ks = float(f.lighting.ks);
+  m.shininess = float(f.lighting.shininess);
+  m.gradientFloor = float(1e-6 * (volume_.maxValue() - volume_.minValue()) / std::min({sp.x, sp.y, sp.z}));
+  m.headlight = f.lighting.headlight;
+  if (!f.lighting.headlight) {
+    const double az = f.lighting.azimuth * M_PI / 180.0, el = f.lighting.elevation * M_PI / 180.0;
+    const glm::dvec3 l = glm::normalize(std::cos(el) * std::sin(az) * ctx.camera.right + std::sin(el) * ctx.camera.up -
+                                        std::cos(el) * std::cos(az) * ctx.camera.forward);
+    for (int a = 0; a < 3; ++a) m.light[a] = float(l[a]);
+  }
+  const bool simd = kernel == KernelKind::Simd && simdSupports(m.vol);
+  ctx.kernel = simd ? marchSimd() : &marchScalar;
+
+  Image image(f.width, f.height);
+  const int px = (f.width + kPacket - 1) / kPacket, py = (f.height + kPacket - 1) / kPacket;
+  tbb::combinable<Counters> counters;
+  const int threads = f.threads > 0 ? f.threads : tbb::this_task_arena::max_concurrency();
+  tbb::task_arena arena(threads);
+  arena.execute([&] {
+    tbb::parallel_for(tbb::blocked_range<int>(0, px * py), [&](const tbb::blocked_range<int>& range) {
+      DenormalsAreZero ftz;
+      Counters& c = counters.local();
+      Packet packet;
+      for (int t = range.begin(); t < range.end(); ++t) {
+        const int x0 = (t % px) * kPacket, y0 = (t / px) * kPacket;
+        setupRays(ctx, x0, y0, packet, c);
+        PacketTracer(ctx, packet, c).run();
+        for (int r = 0; r < packet.count; ++r) {
+          glm::vec4& out = image.pixels[static_cast<std::size_t>(packet.pixel[r])];
+          out = glm::vec4(packet.rays.rgba[0][r], packet.rays.rgba[1][r], packet.rays.rgba[2][r],
+                          std::min(packet.rays.rgba[3][r], 1.0f));
+          // Lattice samples this ray never marched (empty space skipped).
+          const std::int32_t total = packet.done[r] ? packet.rays.next[r]
+                                                    : firstSampleAtOrAfter(packet.rays.len[r], packet.rays.jitter[r], m.dt);
+          c.skipped += static_cast<std::uint64_t>(total);  // minus the samples marched, below
+        }
+      }
+    });
+  });
+  Counters sum;
+  counters.combine_each([&](const Counters& c) {
+    sum.rays += c.rays;
+    sum.samples += c.samples;
+    sum.nodes += c.nodes;
+    sum.empty += c.empty;
+    sum.leaves += c.leaves;
+    sum.terminated += c.terminated;
+    sum.skipped += c.skipped;
+  });
+  if (stats) {
+    stats->rays = sum.rays;
+    stats->samples = sum.samples;
+    stats->nodesVisited = sum.nodes;
+    stats->nodesEmpty = sum.empty;
+    stats->leavesMarched = sum.leaves;
+    stats->raysTerminated = sum.terminated;
+    stats->samplesSkipped = sum.skipped > sum.samples ? sum.skipped - sum.samples : 0;
+    stats->tablesMs = tablesMs;
+    stats->renderMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  }
+  return image;
+}
+
+}  // namespace voxplore

@@ -1,0 +1,61 @@
+// The fast renderer: coherent 8x8 ray packets traverse the implicit min-max BVH front to back
+// (Knoll et al. 2011, Listing 1), skip nodes the transfer function makes empty, and march the
+// samples of each leaf with the SIMD kernel. It computes the reference renderer's image (same
+// lattice, same segments, same compositing) in single precision with table lookups.
+//
+// Exactness of the skipping: leaves are bricks of a grid, so along each axis a ray's time in
+// successive slabs is partitioned by the brick planes, and every sample t_k falls in exactly
+// one leaf (half-open intervals, one formula per plane). An empty node's samples have opacity 0
+// under the model; with pre-integration the sample just before a non-empty leaf is marched too,
+// since its segment ends inside it.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+
+#include "bvh/bvh.h"
+#include "core/image.h"
+#include "core/volume.h"
+#include "render/frame.h"
+#include "render/tf_tables.h"
+
+namespace voxplore {
+
+enum class KernelKind { Simd, Scalar };
+
+/// Counters of one frame.
+struct FastStats {
+  std::uint64_t rays = 0;
+  std::uint64_t samples = 0;         ///< samples marched
+  std::uint64_t samplesSkipped = 0;  ///< lattice samples never marched (empty space)
+  std::uint64_t nodesVisited = 0;
+  std::uint64_t nodesEmpty = 0;      ///< nodes culled as empty by the transfer function
+  std::uint64_t leavesMarched = 0;
+  std::uint64_t raysTerminated = 0;  ///< rays stopped by early termination
+  double tablesMs = 0.0;             ///< transfer-function tables (0 when reused)
+  double renderMs = 0.0;
+};
+
+class FastRenderer {
+ public:
+  /// Builds the BVH (leaf size L) for the volume, which must outlive the renderer.
+  FastRenderer(const Volume& volume, int leafSize = 8, const Progress& progress = {});
+
+  /// Renders a frame. `useBvh` false marches every ray through the whole volume (the paper's
+  /// "SIMD without BVH" column). The tables are rebuilt only when the TF or u change.
+  Image render(const FrameParams& frame, FastStats* stats = nullptr, bool useBvh = true,
+               KernelKind kernel = KernelKind::Simd);
+
+  const Bvh& bvh() const { return bvh_; }
+  const Volume& volume() const { return volume_; }
+
+ private:
+  const TfTables& tablesFor(const TransferFunction& tf, double u, double* buildMs);
+  const Volume& volume_;
+  Bvh bvh_;
+  TransferFunction tablesTf_;
+  double tablesU_ = -1;
+  std::unique_ptr<TfTables> tables_;
+};
+
+}  // namespace voxplore

@@ -1,0 +1,46 @@
+// Per-transfer-function tables for the fast renderer, rebuilt whenever the transfer function
+// (or the reference length) changes; the BVH never is.
+//
+// - Sample table: sigma and colour at `entries` values evenly spaced over the volume's range,
+//   interleaved as (r, g, b, sigma) so one lookup touches one cache line; nearest entry.
+// - Pre-integration (renderer-notes.md): prefix integrals of sigma and of c * sigma at the same
+//   values, so a segment from va to vb of any length d gets alpha = 1 - exp(-D d) with
+//   D = (S(vb) - S(va)) / (vb - va), and below one entry's width the sample table's sigma
+//   directly: no division by a vanishing difference, no dependence on the step.
+// - Classification: maxOpacity over [bin lo, bin hi] for 256 bins, bins rounded outward, so
+//   a node whose value range maps to 0 provably contributes nothing under the model.
+#pragma once
+
+#include <vector>
+
+#include "core/transfer_function.h"
+
+namespace voxplore {
+
+struct TfTables {
+  static constexpr int kBins = 256;
+  int entries = 0;
+  float lo = 0.0f;     ///< value of entry 0
+  float scale = 1.0f;  ///< entries per data unit: entry i holds the value lo + i / scale
+  std::vector<float> rgbs;    ///< entries x (r, g, b, sigma), sigma per world unit
+  std::vector<float> prefix;  ///< entries x (Er, Eg, Eb, S): integrals from lo
+  float binLo = 0.0f, binScale = 1.0f;
+  std::vector<float> maxOpacity;  ///< kBins x kBins, [lo * kBins + hi]
+  double buildMs = 0.0;
+
+  /// True when the transfer function's opacity is 0 everywhere on [vmin, vmax] (conservative:
+  /// false whenever in doubt).
+  bool empty(float vmin, float vmax) const {
+    int a = static_cast<int>((vmin - binLo) * binScale);
+    int b = static_cast<int>((vmax - binLo) * binScale);
+    a = a < 0 ? 0 : (a >= kBins ? kBins - 1 : a);
+    b = b < 0 ? 0 : (b >= kBins ? kBins - 1 : b);
+    return maxOpacity[static_cast<std::size_t>(a) * kBins + b] <= 0.0f;
+  }
+};
+
+/// Builds the tables for values in [volumeMin, volumeMax] and reference length u.
+TfTables buildTfTables(const TransferFunction& tf, double u, double volumeMin, double volumeMax,
+                       int entries = 4096);
+
+}  // namespace voxplore
