@@ -30,6 +30,8 @@ voxplore_test(io_tests SOURCES
   LIBS hdf5::hdf5 PkgConfig::OIIO ZLIB::ZLIB)
 
 voxplore_test(render_tests SOURCES
+  bvh/bvh_test.cpp
+  render/fast_renderer_test.cpp
   render/reference_analytic_test.cpp
   render/reference_geometry_test.cpp
   procedural/procedural_test.cpp)

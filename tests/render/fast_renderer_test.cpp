@@ -1,0 +1,261 @@
+// The fast renderer against the reference renderer (same step, same options), for every SIMD
+// instruction set compiled in and the scalar twin; BVH on and off; counters; threads.
+#include <cmath>
+#include <cstring>
+#include <random>
+
+#include <glm/geometric.hpp>
+#include <gtest/gtest.h>
+
+#include "kernels/march.h"
+#include "procedural/procedural.h"
+#include "render/fast_renderer.h"
+#include "render/reference_renderer.h"
+#include "test_util.h"
+
+namespace voxplore {
+namespace {
+
+struct Scene {
+  const char* name;
+  ProceduralKind kind;
+  Dims dims;
+  VoxelType type;
+  LightingMode lighting;
+  Projection projection;
+  bool inside;          // camera inside the volume
+  bool preIntegration;  // both renderers pre-integrate
+  double step;
+};
+
+const Scene kScenes[] = {
+    {"ml_uint8_unlit_perspective", ProceduralKind::MarschnerLobb, {41, 41, 41}, VoxelType::UInt8, LightingMode::Off, Projection::Perspective, false, false, 0.5},
+    {"potential_float_phong_perspective", ProceduralKind::Potential, {40, 36, 32}, VoxelType::Float32, LightingMode::Phong, Projection::Perspective, false, false, 0.5},
+    {"turbulence_uint16_diffuse_orthographic", ProceduralKind::Turbulence, {33, 40, 29}, VoxelType::UInt16, LightingMode::Diffuse, Projection::Orthographic, false, false, 0.7},
+    {"shells_float_phong_inside", ProceduralKind::Shells, {40, 40, 40}, VoxelType::Float32, LightingMode::Phong, Projection::Perspective, true, false, 0.5},
+    {"sphere_uint16_unlit_orthographic", ProceduralKind::Sphere, {30, 30, 30}, VoxelType::UInt16, LightingMode::Off, Projection::Orthographic, false, false, 0.25},
+    {"mixing_float_unlit_preintegrated", ProceduralKind::MixingLayer, {36, 36, 36}, VoxelType::Float32, LightingMode::Off, Projection::Perspective, false, true, 1.0},
+    {"ml_uint8_phong_preintegrated", ProceduralKind::MarschnerLobb, {33, 33, 33}, VoxelType::UInt8, LightingMode::Phong, Projection::Perspective, false, true, 0.5},
+};
+
+FrameParams frameFor(const Scene& s, const Volume& v) {
+  FrameParams f;
+  f.width = 48;
+  f.height = 40;
+  f.tf = s.kind == ProceduralKind::Potential ? potentialTransferFunction(v.minValue(), v.maxValue())
+                                              : preset("viridis", v.minValue(), v.maxValue());
+  f.camera = fitCamera(v.boxMin(), v.boxMax(), 35, 25, 48.0 / 40.0, s.projection);
+  if (s.inside) {
+    const glm::dvec3 c = 0.5 * (v.boxMin() + v.boxMax());
+    f.camera.eye = c + glm::dvec3(3, -2, 1);
+    f.camera.center = c + glm::dvec3(10, 5, 2);
+    f.camera.fovY = 70;
+  }
+  f.lighting.mode = s.lighting;
+  f.sampling.step = s.step;
+  f.sampling.preIntegration = s.preIntegration;
+  return f;
+}
+
+void expectClose(const Image& fast, const Image& ref, double tol, const std::string& what) {
+  ASSERT_EQ(fast.pixels.size(), ref.pixels.size());
+  double worst = 0;
+  int wx = 0, wy = 0;
+  for (int y = 0; y < ref.height; ++y)
+    for (int x = 0; x < ref.width; ++x)
+      for (int c = 0; c < 4; ++c) {
+        const double a = fast.at(x, y)[c], b = ref.at(x, y)[c];
+        ASSERT_TRUE(std::isfinite(a)) << what << " pixel " << x << "," << y;
+        ASSERT_GE(a, -1e-6) << what;
+        ASSERT_LE(a, 1 + 1e-5) << what;
+        if (std::abs(a - b) > worst) {
+          worst = std::abs(a - b);
+          wx = x;
+          wy = y;
+        }
+      }
+  EXPECT_LE(worst, tol) << what << ": worst pixel " << wx << "," << wy;
+}
+
+class FastVsReference : public testing::TestWithParam<Scene> {};
+
+TEST_P(FastVsReference, WithinOneStepOf255ForEveryInstructionSet) {
+  const Scene& s = GetParam();
+  const Volume v = generateVolume(s.kind, s.dims, s.type, 7);
+  const FrameParams f = frameFor(s, v);
+  const Image ref = renderReference(v, f);
+  FastRenderer fast(v, 8);
+  expectClose(fast.render(f, nullptr, true, KernelKind::Scalar), ref, 1.0 / 255, std::string(s.name) + " scalar");
+  for (std::int64_t target : simdTargets()) {
+    forceSimdTarget(target);
+    SCOPED_TRACE(simdTargetName());
+    expectClose(fast.render(f, nullptr, true, KernelKind::Simd), ref, 1.0 / 255, std::string(s.name) + " " + simdTargetName());
+  }
+  forceSimdTarget(0);
+}
+
+INSTANTIATE_TEST_SUITE_P(Scenes, FastVsReference, testing::ValuesIn(kScenes),
+                         [](const testing::TestParamInfo<Scene>& i) { return std::string(i.param.name); });
+
+TEST(FastRenderer, BvhOnAndOffGiveTheSameImage) {
+  const Volume v = generateVolume(ProceduralKind::Potential, {48, 40, 36}, VoxelType::UInt8, 3);
+  FrameParams f = frameFor(kScenes[1], v);
+  FastRenderer fast(v, 4);
+  FastStats on, off;
+  const Image a = fast.render(f, &on, true);
+  const Image b = fast.render(f, &off, false);
+  expectClose(a, b, 1e-6, "bvh on vs off");
+  EXPECT_LT(on.samples, off.samples) << "the BVH skipped nothing";
+  EXPECT_GT(on.nodesEmpty, 0u);
+}
+
+TEST(FastRenderer, EmptyTransferFunctionRendersNothingAndMarchesNoLeaf) {
+  const Volume v = generateVolume(ProceduralKind::Turbulence, {40, 40, 40}, VoxelType::UInt8);
+  FrameParams f = frameFor(kScenes[0], v);
+  f.tf.opacity = {{v.minValue(), 0.0}, {v.maxValue(), 0.0}};
+  FastRenderer fast(v, 8);
+  FastStats st;
+  const Image img = fast.render(f, &st);
+  for (const auto& p : img.pixels) EXPECT_EQ(p, glm::vec4(0));
+  EXPECT_EQ(st.leavesMarched, 0u);
+  EXPECT_EQ(st.samples, 0u);
+  EXPECT_GT(st.rays, 0u);
+}
+
+TEST(FastRenderer, OpaqueTransferFunctionTerminatesEveryRayEarly) {
+  const Volume v = generateVolume(ProceduralKind::Sphere, {64, 64, 64}, VoxelType::UInt8);
+  FrameParams f = frameFor(kScenes[0], v);
+  f.tf.opacity = {{0, 1.0}};
+  FastRenderer fast(v, 8);
+  FastStats st;
+  fast.render(f, &st);
+  // Every ray longer than a voxel or so reaches 1 - 1/512 within a few samples.
+  EXPECT_GE(st.raysTerminated, st.rays * 9 / 10);
+  EXPECT_LT(st.samples, 8 * st.rays);  // a few samples each, not a full traversal
+  EXPECT_EQ(st.samplesSkipped, 0u);  // nothing is empty, so nothing is skipped as empty
+}
+
+TEST(FastRenderer, ImageIsBitIdenticalForOneTwoAndFourThreads) {
+  const Volume v = generateVolume(ProceduralKind::MixingLayer, {40, 40, 40}, VoxelType::UInt16);
+  FrameParams f = frameFor(kScenes[1], v);
+  f.tf = preset("cool-warm", v.minValue(), v.maxValue());
+  f.sampling.jitter = true;
+  FastRenderer fast(v, 8);
+  f.threads = 1;
+  const Image one = fast.render(f);
+  for (int t : {2, 4}) {
+    f.threads = t;
+    const Image other = fast.render(f);
+    EXPECT_EQ(std::memcmp(one.pixels.data(), other.pixels.data(), one.pixels.size() * sizeof(glm::vec4)), 0) << t;
+  }
+}
+
+TEST(FastRenderer, StressRaysGiveTheReferenceAnswerAndNoNaN) {
+  const Volume v = test::makeVolume({16, 16, 16}, [](int i, int j, int k) { return std::sin(i * 0.5) + j * 0.1 + k * 0.05; });
+  FrameParams f;
+  f.width = f.height = 24;
+  f.tf.opacity = {{-1, 0.05}, {2, 0.3}};
+  f.tf.color = {{-1, {1, 0, 0}}, {2, {0, 0, 1}}};
+  f.lighting.mode = LightingMode::Phong;
+  FastRenderer fast(v, 4);
+  const glm::dvec3 c(7.5);
+  struct Cam {
+    glm::dvec3 eye, center, up;
+    Projection p;
+  };
+  const Cam cams[] = {
+      {{7.5, 7.5, -30}, c, {0, 1, 0}, Projection::Orthographic},       // along +z, components exactly 0
+      {{-30, 7.5, 7.5}, c, {0, 0, 1}, Projection::Orthographic},       // along +x
+      {{7.5, 40, 7.5}, c, {0, 0, 1}, Projection::Perspective},         // along -y
+      {{0, 0, -20}, {0, 0, 0}, {0, 1, 0}, Projection::Orthographic},   // grazing an edge
+      {{7.5, 7.5, 7.5}, {20, 9, 8}, {0, 0, 1}, Projection::Perspective},  // eye inside
+      {{0, 7.5, 7.5}, {10, 7.5, 7.5}, {0, 0, 1}, Projection::Perspective}, // eye on a face
+      {{-1e6, 7.5, 7.5}, c, {0, 0, 1}, Projection::Perspective},        // far away
+  };
+  for (const Cam& cam : cams) {
+    SCOPED_TRACE(testing::Message() << "eye " << cam.eye.x << "," << cam.eye.y << "," << cam.eye.z);
+    f.camera.eye = cam.eye;
+    f.camera.center = cam.center;
+    f.camera.up = cam.up;
+    f.camera.projection = cam.p;
+    f.camera.height = 20;
+    const bool far = cam.eye.x < -1e5;
+    f.camera.fovY = far ? 0.01 : 40;
+    // From far away the samples of this volume land on cell faces (x = 5, 10, ...), where the
+    // trilinear gradient jumps: single and double precision then pick different cells for the
+    // normal. Positions are what this case checks, so it is compared unlit.
+    f.lighting.mode = far ? LightingMode::Off : LightingMode::Phong;
+    const Image ref = renderReference(v, f);
+    expectClose(fast.render(f), ref, 1.0 / 255, "camera");
+    expectClose(fast.render(f, nullptr, true, KernelKind::Scalar), ref, 1.0 / 255, "camera scalar");
+  }
+}
+
+TEST(MarchKernels, SimdMatchesScalarTwinOnRandomJobsForEveryTarget) {
+  for (VoxelType type : {VoxelType::UInt8, VoxelType::Int16, VoxelType::UInt16, VoxelType::Float32}) {
+    const Volume v = generateVolume(ProceduralKind::Turbulence, {20, 17, 15}, type, 11);
+    const glm::dvec3 sp = v.spacing();
+    TransferFunction tf = preset("viridis", v.minValue(), v.maxValue());
+    const TfTables tables = buildTfTables(tf, 1.0, v.minValue(), v.maxValue());
+    for (bool pre : {false, true}) {
+      for (int lighting : {0, 1, 2}) {
+        MarchParams p;
+        p.vol.data = v.data();
+        p.vol.type = type;
+        for (int a = 0; a < 3; ++a) {
+          p.vol.n[a] = int(v.dims()[a]);
+          p.vol.maxIndex[a] = float(v.dims()[a] - 1);
+          p.vol.maxCell[a] = float(v.dims()[a] - 2);
+          p.invSpacing[a] = float(1 / sp[a]);
+        }
+        p.vol.stride[1] = v.dims()[0];
+        p.vol.stride[2] = v.dims()[0] * v.dims()[1];
+        p.rgbs = tables.rgbs.data();
+        p.prefix = tables.prefix.data();
+        p.entries = tables.entries;
+        p.lo = tables.lo;
+        p.scale = tables.scale;
+        p.dt = 0.4f;
+        p.termination = 1.0f - 1.0f / 512;
+        p.preIntegration = pre;
+        p.lighting = lighting;
+        std::mt19937 rng(1234);
+        std::uniform_real_distribution<float> u01(0, 1);
+        MarchRays rays{};
+        MarchJob jobs[kPacketRays];
+        for (int r = 0; r < kPacketRays; ++r) {
+          glm::vec3 d(u01(rng) - 0.5f, u01(rng) - 0.5f, u01(rng) - 0.5f);
+          d = glm::normalize(d);
+          for (int a = 0; a < 3; ++a) {
+            rays.o[a][r] = u01(rng) * float(v.dims()[a] - 1);
+            rays.dir[a][r] = d[a];
+            rays.w[a][r] = d[a];
+          }
+          rays.len[r] = 12;
+          rays.jitter[r] = u01(rng);
+          jobs[r] = {r, 0, 1 + int(u01(rng) * 25)};
+        }
+        MarchRays expected = rays;
+        std::uint64_t ns = 0, nv = 0;
+        marchScalar(p, expected, jobs, kPacketRays, &ns);
+        for (std::int64_t target : simdTargets()) {
+          forceSimdTarget(target);
+          MarchRays got = rays;
+          nv = 0;
+          marchSimd()(p, got, jobs, kPacketRays, &nv);
+          EXPECT_EQ(nv, ns) << simdTargetName();
+          for (int r = 0; r < kPacketRays; ++r) {
+            EXPECT_EQ(got.next[r], expected.next[r]) << simdTargetName();
+            for (int c = 0; c < 4; ++c)
+              EXPECT_NEAR(got.rgba[c][r], expected.rgba[c][r], 2e-4)
+                  << simdTargetName() << " type " << voxelTypeName(type) << " pre " << pre << " light " << lighting;
+          }
+        }
+        forceSimdTarget(0);
+      }
+    }
+  }
+}
+
+}  // namespace
+}  // namespace voxplore
