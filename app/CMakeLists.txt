@@ -1,5 +1,5 @@
 # The `voxplore` binary: headless subcommands now, the desktop application with W1.3.
-add_library(voxplore_cli STATIC cli.cpp cli_args.cpp progress_bar.cpp)
+add_library(voxplore_cli STATIC bench.cpp cli.cpp cli_args.cpp progress_bar.cpp)
 target_include_directories(voxplore_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(voxplore_cli PUBLIC voxplore::renderer PRIVATE voxplore::warnings)
 target_compile_definitions(voxplore_cli PRIVATE VOXPLORE_VERSION="${PROJECT_VERSION}")

@@ -10,6 +10,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "bench.h"
 #include "cli_args.h"
 #include "core/error.h"
 #include "core/image.h"
@@ -43,6 +44,7 @@ const char* kUsage =
     "  render FILE      render a volume, or a session with --session, to an image\n"
     "  compare A B      RMSE, PSNR and max abs difference of two images\n"
     "  generate KIND    write a procedural volume as NRRD\n"
+    "  bench            benchmark the fast renderer against the reference\n"
     "\n"
     "With no command, renders the built-in sample volume to voxplore-sample.png.\n"
     "Run 'voxplore COMMAND --help' for a command's options. --version prints the version.\n";
@@ -76,6 +78,7 @@ const char* kRenderHelp =
     "  --leaf-size L              BVH leaf bricks of L^3 cells (default 8)\n"
     "  --kernel simd|scalar       the fast renderer's kernel (default simd)\n"
     "  --no-bvh                   march every ray through the whole volume (benchmarks)\n"
+    "  --simd NAME                force one instruction set (AVX3, AVX2, SSE4, ...)\n"
     "  --early-termination E      stop a ray at opacity 1-E (default 1/512; 0 = off)\n"
     "  --pre-integration          pre-integrated classification\n"
     "  --threads N                worker threads (default: all cores)\n"
@@ -238,7 +241,7 @@ int cmdRender(const std::vector<std::string>& argv, std::ostream& out, std::ostr
   Args args(argv, "render",
             {"-o", "--output", "--session", "--raw", "--dataset", "--tf", "--preset", "--size", "--orbit",
              "--projection", "--step", "--lighting", "--renderer", "--early-termination", "--threads",
-             "--repeat", "--background", "--save-session", "--leaf-size", "--kernel"},
+             "--repeat", "--background", "--save-session", "--leaf-size", "--kernel", "--simd"},
             {"--stats", "--transparent", "--pre-integration", "--no-bvh"});
   const std::string output = args.has("-o") ? args.get("-o") : args.get("--output");
   if (output.empty()) fail("voxplore render: give the output image with -o OUT.png (or .tif, .exr)");
@@ -341,6 +344,15 @@ int cmdRender(const std::vector<std::string>& argv, std::ostream& out, std::ostr
   const std::string kernelName = args.get("--kernel", "simd");
   if (kernelName != "simd" && kernelName != "scalar") fail("--kernel = '", kernelName, "', must be simd or scalar");
   const KernelKind kernel = kernelName == "simd" ? KernelKind::Simd : KernelKind::Scalar;
+  if (args.has("--simd")) {
+    const std::int64_t target = simdTargetByName(args.get("--simd"));
+    if (target == 0) {
+      std::string names;
+      for (std::int64_t t : simdTargets()) names += (names.empty() ? "" : ", ") + simdTargetNameOf(t);
+      fail("--simd = '", args.get("--simd"), "' is not an instruction set of this build and CPU (", names, ")");
+    }
+    forceSimdTarget(target);
+  }
 
   // Prepare (BVH and tables) and render.
   const auto tPrepare = Clock::now();
@@ -516,7 +528,7 @@ int run(const std::vector<std::string>& args, std::ostream& out, std::ostream& e
     if (cmd == "render") return cmdRender(rest, out, err);
     if (cmd == "compare") return cmdCompare(rest, out);
     if (cmd == "generate") return cmdGenerate(rest, out, err);
-    if (cmd == "bench") fail("voxplore bench arrives with the fast renderer (W1.2)");
+    if (cmd == "bench") return cmdBench(rest, out, err);
     fail("unknown command '", cmd, "' (see voxplore --help)");
   } catch (const Error& e) {
     err << "voxplore: " << e.what() << "\n";

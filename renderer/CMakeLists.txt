@@ -21,6 +21,7 @@ add_library(voxplore_renderer
   io/volume_ops.cpp
   procedural/procedural.cpp
   render/frame.cpp
+  render/quality.cpp
   render/reference_renderer.cpp
   session/session.cpp
 )

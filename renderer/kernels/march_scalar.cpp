@@ -138,7 +138,7 @@ void marchTyped(const MarchParams& p, MarchRays& R, const MarchJob* jobs, int co
               float h[3] = {l[0] - w[0], l[1] - w[1], l[2] - w[2]};
               const float hl = std::sqrt(h[0] * h[0] + h[1] * h[1] + h[2] * h[2]);
               const float nh = hl > 0 ? std::abs(n[0] * h[0] + n[1] * h[1] + n[2] * h[2]) / hl : 0.0f;
-              spec = p.ks * std::pow(nh, p.shininess);
+              spec = p.ks * std::pow(nh, p.shininess);  // the SIMD twin squares for whole exponents
             }
             for (float& x : c) x = std::clamp(x * (p.ka + p.kd * nl) + spec, 0.0f, 1.0f);
           }

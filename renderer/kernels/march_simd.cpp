@@ -6,6 +6,8 @@
 #define HWY_TARGET_INCLUDE "kernels/march_simd.cpp"
 #include <hwy/foreach_target.h>  // IWYU pragma: keep
 
+#include <algorithm>
+
 #include <hwy/contrib/math/math-inl.h>
 #include <hwy/highway.h>
 
@@ -82,6 +84,22 @@ HWY_INLINE Fetched Fetch(const MarchVolume& vol, VF qx, VF qy, VF qz, VI sy, VI 
   return out;
 }
 
+/// x^e for x in [0, 1]: by squaring for whole exponents up to 1024 (Phong's usual case),
+/// else exp(e log x).
+HWY_INLINE VF Pow(DF df, VF x, float e) {
+  if (e >= 0 && e <= 1024 && e == static_cast<float>(static_cast<int>(e))) {
+    VF result = hn::Set(df, 1.0f);
+    VF base = x;
+    for (unsigned n = static_cast<unsigned>(e); n != 0; n >>= 1) {
+      if (n & 1) result = hn::Mul(result, base);
+      base = hn::Mul(base, base);
+    }
+    return result;
+  }
+  const VF safe = hn::Max(x, hn::Set(df, 1e-30f));
+  return hn::IfThenElseZero(hn::Gt(x, hn::Zero(df)), hn::Exp(df, hn::Mul(hn::Set(df, e), hn::Log(df, safe))));
+}
+
 HWY_INLINE VI EntryOf(const MarchParams& p, VF v) {
   const DF df;
   const DI di;
@@ -105,10 +123,18 @@ void MarchTyped(const MarchParams& p, MarchRays& R, const MarchJob* jobs, int co
   const VF one = hn::Set(df, 1.0f);
   const VF zero = hn::Zero(df);
   std::uint64_t taken = 0;
+  // Longest runs first: the lanes of one vector then take about as many steps each.
+  MarchJob sorted[kPacketRays];
+  const MarchJob* order = jobs;
+  if (count <= kPacketRays) {
+    std::copy(jobs, jobs + count, sorted);
+    std::sort(sorted, sorted + count, [](const MarchJob& a, const MarchJob& b) { return a.k1 - a.k0 > b.k1 - b.k0; });
+    order = sorted;
+  }
   for (int start = 0; start < count; start += N) {
     const int lanes = std::min(N, count - start);
     for (int l = 0; l < N; ++l) {
-      const MarchJob& j = jobs[start + (l < lanes ? l : 0)];
+      const MarchJob& j = order[start + (l < lanes ? l : 0)];
       ray[l] = j.ray;
       k0[l] = j.k0;
       k1[l] = l < lanes ? j.k1 : j.k0;  // padding lanes do nothing
@@ -204,9 +230,7 @@ void MarchTyped(const MarchParams& p, MarchRays& R, const MarchJob* jobs, int co
             const auto hok = hn::Gt(hl, zero);
             const VF nh = hn::IfThenElseZero(
                 hok, hn::Div(hn::Abs(hn::MulAdd(nx, hx, hn::MulAdd(ny, hy, hn::Mul(nz, hz)))), hn::IfThenElse(hok, hl, one)));
-            const VF nhSafe = hn::Max(nh, hn::Set(df, 1e-30f));
-            spec = hn::IfThenElseZero(hn::Gt(nh, zero),
-                                      hn::Mul(hn::Set(df, p.ks), hn::Exp(df, hn::Mul(hn::Set(df, p.shininess), hn::Log(df, nhSafe)))));
+            spec = hn::Mul(hn::Set(df, p.ks), Pow(df, nh, p.shininess));
           }
           const VF diffuse = hn::MulAdd(hn::Set(df, p.kd), nl, hn::Set(df, p.ka));
           auto shade = [&](VF col, VF unlit) {
@@ -280,19 +304,39 @@ void marchDispatch(const MarchParams& p, MarchRays& rays, const MarchJob* jobs, 
 
 MarchFn marchSimd() { return &marchDispatch; }
 
-std::string simdTargetName() {
-  const std::int64_t chosen = hwy::SupportedTargets();
-  // The best supported target is the lowest set bit among the compiled ones.
-  for (std::int64_t t : hwy::SupportedAndGeneratedTargets()) return hwy::TargetName(t);
-  return hwy::TargetName(chosen & -chosen);
+namespace {
+std::int64_t gForced = 0;
 }
+
+std::string simdTargetName() {
+  // The best of the compiled targets that are supported (and allowed by forceSimdTarget).
+  for (std::int64_t t : hwy::SupportedAndGeneratedTargets()) return hwy::TargetName(t);
+  return "none";
+}
+
+std::string simdTargetNameOf(std::int64_t target) { return hwy::TargetName(target); }
 
 std::vector<std::int64_t> simdTargets() {
   hwy::SetSupportedTargetsForTest(0);
-  return hwy::SupportedAndGeneratedTargets();
+  std::vector<std::int64_t> all = hwy::SupportedAndGeneratedTargets();
+  hwy::SetSupportedTargetsForTest(gForced);
+  return all;
 }
 
-void forceSimdTarget(std::int64_t target) { hwy::SetSupportedTargetsForTest(target); }
+void forceSimdTarget(std::int64_t target) {
+  gForced = target;
+  hwy::SetSupportedTargetsForTest(target);
+}
+
+std::int64_t simdTargetByName(const std::string& name) {
+  auto upper = [](std::string s) {
+    for (char& c : s) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+    return s;
+  };
+  for (std::int64_t t : simdTargets())
+    if (upper(hwy::TargetName(t)) == upper(name)) return t;
+  return 0;
+}
 
 bool simdSupports(const MarchVolume& v) {
   const double bytes = double(v.n[0]) * double(v.n[1]) * double(v.n[2]) * double(voxelSize(v.type));

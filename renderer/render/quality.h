@@ -1,0 +1,26 @@
+// Quality settings in one place: the sampling and acceleration parameters a user trades
+// against time, and the named presets whose errors `voxplore bench` reports.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "render/frame.h"
+
+namespace voxplore {
+
+struct Quality {
+  double step = 0.5;                      ///< in units of the reference length
+  double earlyTermination = 1.0 / 512.0;  ///< 0 turns it off
+  bool preIntegration = false;
+  int leafSize = 8;  ///< BVH leaf bricks of leafSize^3 cells
+};
+
+/// "interactive", "default", "high".
+std::vector<std::string> qualityPresetNames();
+/// Throws Error for an unknown name.
+Quality qualityPreset(const std::string& name);
+/// Copies the sampling part of a quality into a frame (the leaf size belongs to the BVH).
+void applyQuality(const Quality& q, FrameParams& frame);
+
+}  // namespace voxplore
