@@ -36,6 +36,7 @@ CameraFrame cameraFrame(const Camera& c) {
   fr.forward = glm::normalize(c.center - c.eye);
   fr.right = glm::normalize(glm::cross(fr.forward, c.up));
   fr.up = glm::cross(fr.right, fr.forward);
+  fr.tanHalfFov = std::tan(radians(c.fovY) * 0.5);
   return fr;
 }
 
@@ -45,7 +46,7 @@ Ray pixelRay(const Camera& c, const CameraFrame& fr, double px, double py, int w
   const double sy = 1.0 - 2.0 * (py + 0.5) / height;
   Ray ray;
   if (c.projection == Projection::Perspective) {
-    const double t = std::tan(radians(c.fovY) * 0.5);
+    const double t = fr.tanHalfFov;
     ray.origin = c.eye;
     ray.direction = glm::normalize(sx * aspect * t * fr.right + sy * t * fr.up + fr.forward);
   } else {

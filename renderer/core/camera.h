@@ -32,6 +32,7 @@ struct Camera {
 /// The camera's orthonormal frame: forward f, right r, orthonormalised up u'.
 struct CameraFrame {
   glm::dvec3 forward, right, up;
+  double tanHalfFov = 0.0;  ///< tan(fovY / 2), perspective
 };
 CameraFrame cameraFrame(const Camera& camera);
 

@@ -30,6 +30,8 @@ struct MarchVolume {
 struct MarchParams {
   MarchVolume vol;
   const float* rgbs = nullptr;    ///< TfTables::rgbs
+  const std::uint32_t* packedRgb = nullptr;  ///< TfTables::packedRgb
+  const float* stepAlpha = nullptr;          ///< stepOpacityTable(tables, dt)
   const float* prefix = nullptr;  ///< TfTables::prefix
   std::int32_t entries = 0;
   float lo = 0, scale = 1;  ///< entry = round((v - lo) * scale)

@@ -111,14 +111,17 @@ void marchTyped(const MarchParams& p, MarchRays& R, const MarchJob* jobs, int co
         vb = fetch<T>(p.vol, qb, kb);
         preIntegrate(p, va, vb, sigma, rgb);
       } else {
-        const float* e = p.rgbs + 4 * entryOf(p, va);
-        rgb[0] = e[0];
-        rgb[1] = e[1];
-        rgb[2] = e[2];
-        sigma = e[3];
+        const int e = entryOf(p, va);
+        const std::uint32_t c = p.packedRgb[e];
+        rgb[0] = float(c & 1023u) * (1.0f / 1023.0f);
+        rgb[1] = float((c >> 10) & 1023u) * (1.0f / 1023.0f);
+        rgb[2] = float((c >> 20) & 1023u) * (1.0f / 1023.0f);
+        sigma = p.rgbs[4 * e + 3];
       }
       ++taken;
-      const float alpha = -std::expm1(-sigma * seg);
+      // A full step's opacity comes from the table; the shortened last one is computed.
+      const bool full = !p.preIntegration && sampleTau(kk + 1, j, p.dt) < len;
+      const float alpha = full ? p.stepAlpha[entryOf(p, va)] : -std::expm1(-sigma * seg);
       if (alpha > 0) {
         float c[3] = {rgb[0], rgb[1], rgb[2]};
         if (p.lighting) {

@@ -114,9 +114,6 @@ void MarchTyped(const MarchParams& p, MarchRays& R, const MarchJob* jobs, int co
   const DI di;
   const int N = static_cast<int>(hn::Lanes(df));
   constexpr int kMaxLanes = HWY_MAX_BYTES / 4;
-  HWY_ALIGN std::int32_t ray[kMaxLanes], k0[kMaxLanes], k1[kMaxLanes];
-  HWY_ALIGN float outC[4][kMaxLanes];
-  HWY_ALIGN std::int32_t outNext[kMaxLanes];
   const VI sy = hn::Set(di, p.vol.n[1] > 1 ? static_cast<std::int32_t>(p.vol.stride[1]) : 0);
   const VI sz = hn::Set(di, p.vol.n[2] > 1 ? static_cast<std::int32_t>(p.vol.stride[2]) : 0);
   const VF dt = hn::Set(df, p.dt);
@@ -131,24 +128,47 @@ void MarchTyped(const MarchParams& p, MarchRays& R, const MarchJob* jobs, int co
     std::sort(sorted, sorted + count, [](const MarchJob& a, const MarchJob& b) { return a.k1 - a.k0 > b.k1 - b.k0; });
     order = sorted;
   }
-  for (int start = 0; start < count; start += N) {
-    const int lanes = std::min(N, count - start);
-    for (int l = 0; l < N; ++l) {
-      const MarchJob& j = order[start + (l < lanes ? l : 0)];
-      ray[l] = j.ray;
-      k0[l] = j.k0;
-      k1[l] = l < lanes ? j.k1 : j.k0;  // padding lanes do nothing
+  // Persistent lanes: each lane takes the next job when its own ends, so lanes do not idle
+  // while the longest run of a vector finishes.
+  HWY_ALIGN float laneO[3][kMaxLanes], laneD[3][kMaxLanes], laneW[3][kMaxLanes];
+  HWY_ALIGN float laneLen[kMaxLanes], laneJit[kMaxLanes], laneC[4][kMaxLanes];
+  HWY_ALIGN std::int32_t laneK[kMaxLanes], laneEnd[kMaxLanes];
+  int laneRay[kMaxLanes];
+  int nextJob = 0;
+  auto assign = [&](int l) {
+    if (nextJob < count) {
+      const MarchJob& j = order[nextJob++];
+      const int r = j.ray;
+      laneRay[l] = r;
+      for (int a = 0; a < 3; ++a) {
+        laneO[a][l] = R.o[a][r];
+        laneD[a][l] = R.dir[a][r];
+        laneW[a][l] = R.w[a][r];
+      }
+      laneLen[l] = R.len[r];
+      laneJit[l] = R.jitter[r];
+      for (int c = 0; c < 4; ++c) laneC[c][l] = R.rgba[c][r];
+      laneK[l] = j.k0;
+      laneEnd[l] = j.k1;
+    } else {
+      laneRay[l] = -1;
+      for (int a = 0; a < 3; ++a) laneO[a][l] = laneD[a][l] = laneW[a][l] = 0.0f;
+      laneLen[l] = laneJit[l] = 0.0f;
+      for (int c = 0; c < 4; ++c) laneC[c][l] = 0.0f;
+      laneK[l] = laneEnd[l] = 0;
     }
-    const VI r = hn::Load(di, ray);
-    const VF ox = hn::GatherIndex(df, R.o[0], r), oy = hn::GatherIndex(df, R.o[1], r), oz = hn::GatherIndex(df, R.o[2], r);
-    const VF dx = hn::GatherIndex(df, R.dir[0], r), dy = hn::GatherIndex(df, R.dir[1], r), dz = hn::GatherIndex(df, R.dir[2], r);
-    const VF wx = hn::GatherIndex(df, R.w[0], r), wy = hn::GatherIndex(df, R.w[1], r), wz = hn::GatherIndex(df, R.w[2], r);
-    const VF len = hn::GatherIndex(df, R.len, r), jit = hn::GatherIndex(df, R.jitter, r);
-    VF Cr = hn::GatherIndex(df, R.rgba[0], r), Cg = hn::GatherIndex(df, R.rgba[1], r);
-    VF Cb = hn::GatherIndex(df, R.rgba[2], r), A = hn::GatherIndex(df, R.rgba[3], r);
-    VI k = hn::Load(di, k0);
-    VI kEnd = hn::Load(di, k1);
+  };
+  for (int l = 0; l < N; ++l) assign(l);
+  while (true) {
+    const VF ox = hn::Load(df, laneO[0]), oy = hn::Load(df, laneO[1]), oz = hn::Load(df, laneO[2]);
+    const VF dx = hn::Load(df, laneD[0]), dy = hn::Load(df, laneD[1]), dz = hn::Load(df, laneD[2]);
+    const VF wx = hn::Load(df, laneW[0]), wy = hn::Load(df, laneW[1]), wz = hn::Load(df, laneW[2]);
+    const VF len = hn::Load(df, laneLen), jit = hn::Load(df, laneJit);
+    VF Cr = hn::Load(df, laneC[0]), Cg = hn::Load(df, laneC[1]), Cb = hn::Load(df, laneC[2]), A = hn::Load(df, laneC[3]);
+    VI k = hn::Load(di, laneK);
+    VI kEnd = hn::Load(di, laneEnd);
     auto mask = hn::RebindMask(df, hn::Lt(k, kEnd));
+    if (hn::AllFalse(df, mask)) break;  // every lane idle and no job left
     VF tau = hn::Mul(hn::Add(hn::ConvertTo(df, k), jit), dt);
     Fetched cur = Fetch<T>(p.vol, hn::MulAdd(tau, dx, ox), hn::MulAdd(tau, dy, oy), hn::MulAdd(tau, dz, oz), sy, sz);
     const VF lx = p.headlight ? hn::Neg(wx) : hn::Set(df, p.light[0]);
@@ -157,7 +177,7 @@ void MarchTyped(const MarchParams& p, MarchRays& R, const MarchJob* jobs, int co
     while (!hn::AllFalse(df, mask)) {
       const VF tauNext = hn::Min(hn::Mul(hn::Add(hn::ConvertTo(df, hn::Add(k, hn::Set(di, 1))), jit), dt), len);
       const VF seg = hn::Sub(tauNext, tau);
-      VF sigma, cr, cg, cb;
+      VF sigma = zero, cr = zero, cg = zero, cb = zero;
       Fetched nextF;
       if (p.preIntegration) {
         nextF = Fetch<T>(p.vol, hn::MulAdd(tauNext, dx, ox), hn::MulAdd(tauNext, dy, oy), hn::MulAdd(tauNext, dz, oz), sy, sz);
@@ -190,15 +210,30 @@ void MarchTyped(const MarchParams& p, MarchRays& R, const MarchJob* jobs, int co
         cg = colour(1);
         cb = colour(2);
         sigma = hn::IfThenElse(near, hn::GatherIndex(df, p.rgbs, hn::Add(em, hn::Set(di, 3))), sFar);
-      } else {
-        const VI e = hn::Mul(EntryOf(p, cur.value), hn::Set(di, 4));
-        cr = hn::GatherIndex(df, p.rgbs, e);
-        cg = hn::GatherIndex(df, p.rgbs, hn::Add(e, hn::Set(di, 1)));
-        cb = hn::GatherIndex(df, p.rgbs, hn::Add(e, hn::Set(di, 2)));
-        sigma = hn::GatherIndex(df, p.rgbs, hn::Add(e, hn::Set(di, 3)));
       }
       taken += hn::CountTrue(df, mask);
-      const VF alpha = hn::IfThenElseZero(mask, hn::Neg(hn::Expm1(df, hn::Neg(hn::Mul(sigma, seg)))));
+      VF alpha;
+      if (p.preIntegration) {
+        alpha = hn::IfThenElseZero(mask, hn::Neg(hn::Expm1(df, hn::Neg(hn::Mul(sigma, seg)))));
+      } else {
+        // Colour from one gather of the packed table, a full step's opacity from another; the
+        // exponential only for lanes on their shortened last step.
+        const VI e = EntryOf(p, cur.value);
+        const VI packed = hn::GatherIndex(di, reinterpret_cast<const std::int32_t*>(p.packedRgb), e);
+        const VF q = hn::Set(df, 1.0f / 1023.0f);
+        const VI m10 = hn::Set(di, 1023);
+        cr = hn::Mul(hn::ConvertTo(df, hn::And(packed, m10)), q);
+        cg = hn::Mul(hn::ConvertTo(df, hn::And(hn::ShiftRight<10>(packed), m10)), q);
+        cb = hn::Mul(hn::ConvertTo(df, hn::And(hn::ShiftRight<20>(packed), m10)), q);
+        alpha = hn::GatherIndex(df, p.stepAlpha, e);
+        const VF tauFull = hn::Mul(hn::Add(hn::ConvertTo(df, hn::Add(k, hn::Set(di, 1))), jit), dt);
+        const auto last = hn::And(mask, hn::Ge(tauFull, len));
+        if (!hn::AllFalse(df, last)) {
+          const VF s = hn::GatherIndex(df, p.rgbs, hn::Add(hn::Mul(e, hn::Set(di, 4)), hn::Set(di, 3)));
+          alpha = hn::IfThenElse(last, hn::Neg(hn::Expm1(df, hn::Neg(hn::Mul(s, seg)))), alpha);
+        }
+        alpha = hn::IfThenElseZero(mask, alpha);
+      }
       const VF wgt = hn::Mul(hn::Sub(one, A), alpha);
       if (p.lighting) {
         const VF ad = hn::Set(df, p.ka + p.kd);
@@ -256,21 +291,26 @@ void MarchTyped(const MarchParams& p, MarchRays& R, const MarchJob* jobs, int co
       mask = hn::RebindMask(df, hn::Lt(k, kEnd));
       tau = tauNext;
       if (hn::AllFalse(df, mask)) break;
+      // Refill once half the lanes are idle and more jobs wait.
+      if (nextJob < count && static_cast<int>(hn::CountTrue(df, mask)) <= N / 2) break;
       if (p.preIntegration) {
         cur = nextF;
       } else {
         cur = Fetch<T>(p.vol, hn::MulAdd(tau, dx, ox), hn::MulAdd(tau, dy, oy), hn::MulAdd(tau, dz, oz), sy, sz);
       }
     }
-    hn::Store(Cr, df, outC[0]);
-    hn::Store(Cg, df, outC[1]);
-    hn::Store(Cb, df, outC[2]);
-    hn::Store(A, df, outC[3]);
-    hn::Store(k, di, outNext);
-    for (int l = 0; l < lanes; ++l) {
-      const int rr = ray[l];
-      for (int c = 0; c < 4; ++c) R.rgba[c][rr] = outC[c][l];
-      R.next[rr] = outNext[l];
+    hn::Store(Cr, df, laneC[0]);
+    hn::Store(Cg, df, laneC[1]);
+    hn::Store(Cb, df, laneC[2]);
+    hn::Store(A, df, laneC[3]);
+    hn::Store(k, di, laneK);
+    hn::Store(kEnd, di, laneEnd);
+    for (int l = 0; l < N; ++l) {
+      if (laneRay[l] < 0 || laneK[l] < laneEnd[l]) continue;
+      const int r = laneRay[l];
+      for (int c = 0; c < 4; ++c) R.rgba[c][r] = laneC[c][l];
+      R.next[r] = laneK[l];
+      assign(l);
     }
   }
   *samples += taken;

@@ -59,6 +59,8 @@ struct FrameContext {
 struct Packet {
   static constexpr int kMaxRuns = 24;  ///< sample runs per ray; more are merged into the last
   MarchRays rays;
+  double eye[3][kPacketRays];  ///< index-space ray origin before rebasing, for the frustum test
+  double invDir[3][kPacketRays];
   alignas(64) float inv[3][kPacketRays];
   int pixel[kPacketRays];
   bool done[kPacketRays];
@@ -112,7 +114,7 @@ class PacketTracer {
   /// Marches the runs collected so far, round by round: a ray's runs are in front-to-back order,
   /// so round i holds each live ray's i-th run and the SIMD lanes see long, merged runs. Rays
   /// that terminate drop out of the traversal that follows.
-  void flush() {
+  __attribute__((noinline)) void flush() {
     for (int round = 0;; ++round) {
       int n = 0;
       bool more = false;
@@ -156,7 +158,69 @@ class PacketTracer {
     return lo < hi;
   }
 
-  void traverse(const int* ids, int m, int signs) {
+  /// Interval bounds of a group's rays (unrebased): origins and inverse directions per axis.
+  struct Frustum {
+    double eLo[3], eHi[3], iLo[3], iHi[3];
+    bool use[3];  ///< false where a ray of the group runs parallel to the axis
+  };
+
+  Frustum frustumOf(const int* ids, int m) const {
+    Frustum f;
+    for (int a = 0; a < 3; ++a) {
+      f.eLo[a] = f.iLo[a] = std::numeric_limits<double>::infinity();
+      f.eHi[a] = f.iHi[a] = -std::numeric_limits<double>::infinity();
+      f.use[a] = true;
+      for (int i = 0; i < m; ++i) {
+        const int r = ids[i];
+        const double inv = p_.invDir[a][r];
+        if (!std::isfinite(inv)) f.use[a] = false;
+        f.eLo[a] = std::min(f.eLo[a], p_.eye[a][r]);
+        f.eHi[a] = std::max(f.eHi[a], p_.eye[a][r]);
+        f.iLo[a] = std::min(f.iLo[a], inv);
+        f.iHi[a] = std::max(f.iHi[a], inv);
+      }
+    }
+    return f;
+  }
+
+  /// Interval arithmetic over the whole group: true when no ray of it can meet the node's box
+  /// (widened by a margin far above single-precision error, so the cull is always safe).
+  bool frustumMisses(const Frustum& f, const BvhNode& n) const {
+    constexpr double kInfD = std::numeric_limits<double>::infinity();
+    constexpr double kMargin = 1e-3;
+    double enter = -kInfD, leave = kInfD;
+    for (int a = 0; a < 3; ++a) {
+      if (!f.use[a]) continue;
+      // t at a plane p is (p - e) * inv over e in [eLo, eHi] and inv in [iLo, iHi] (one sign).
+      auto range = [&](double p, double* tmin, double* tmax) {
+        const double c[4] = {(p - f.eLo[a]) * f.iLo[a], (p - f.eLo[a]) * f.iHi[a], (p - f.eHi[a]) * f.iLo[a],
+                             (p - f.eHi[a]) * f.iHi[a]};
+        *tmin = std::min({c[0], c[1], c[2], c[3]});
+        *tmax = std::max({c[0], c[1], c[2], c[3]});
+      };
+      const bool positive = f.iLo[a] > 0;
+      // The outer faces of the volume do not bound a node (the ray's own [t0, t1) does).
+      if (n.lo[a] != 0) {
+        double tmin, tmax;
+        range(ctx_.bvh->plane(a, n.lo[a]) - kMargin, &tmin, &tmax);
+        if (positive)
+          enter = std::max(enter, tmin);
+        else
+          leave = std::min(leave, tmax);
+      }
+      if (n.hi[a] != ctx_.bvh->bricks()[a]) {
+        double tmin, tmax;
+        range(ctx_.bvh->plane(a, n.hi[a]) + kMargin, &tmin, &tmax);
+        if (positive)
+          leave = std::min(leave, tmax);
+        else
+          enter = std::max(enter, tmin);
+      }
+    }
+    return enter > leave || leave < 0.0;
+  }
+
+  __attribute__((noinline)) void traverse(const int* ids, int m, int signs) {
     struct Entry {
       std::uint32_t node;
       int first;
@@ -167,6 +231,7 @@ class PacketTracer {
     int first = 0;
     const auto& nodes = ctx_.bvh->nodes();
     const TfTables& T = *ctx_.tables;
+    const Frustum frustum = frustumOf(ids, m);
     while (true) {
       bool visit = true;
       ++c_.nodes;
@@ -193,8 +258,15 @@ class PacketTracer {
       }
       if (visit) {
         const BvhNode& n = nodes[node];
-        // First active ray: the stored one if it still hits, else the next one that does.
-        while (first < m && (p_.done[ids[first]] || !hits(ids[first], n))) ++first;
+        // First active ray: the stored one if it still hits; if not, the frustum test may
+        // discard the whole group, else the next ray that hits.
+        while (first < m && p_.done[ids[first]]) ++first;
+        if (first < m && !hits(ids[first], n)) {
+          if (frustumMisses(frustum, n))
+            first = m;
+          else
+            while (first < m && (p_.done[ids[first]] || !hits(ids[first], n))) ++first;
+        }
         if (first < m) {
           if (n.child() != 0) {
             const int axis = n.axis();
@@ -220,7 +292,7 @@ class PacketTracer {
     }
   }
 
-  bool hits(int r, const BvhNode& n) const {
+  __attribute__((noinline)) bool hits(int r, const BvhNode& n) const {
     float tn, tf;
     return interval(r, n, &tn, &tf);
   }
@@ -240,7 +312,7 @@ class PacketTracer {
     }
   }
 
-  void leaf(const int* ids, int m, int first, const BvhNode& n) {
+  __attribute__((noinline)) void leaf(const int* ids, int m, int first, const BvhNode& n) {
     ++c_.leaves;
     const float dt = ctx_.march.dt;
     for (int i = first; i < m; ++i) {
@@ -281,7 +353,7 @@ class PacketTracer {
   static constexpr std::int64_t kFlushSamples = 16 * kPacketRays;
 };
 
-void setupRays(const FrameContext& ctx, int px0, int py0, Packet& p, Counters& c) {
+__attribute__((noinline)) void setupRays(const FrameContext& ctx, int px0, int py0, Packet& p, Counters& c) {
   const FrameParams& f = *ctx.frame;
   const Volume& v = *ctx.volume;
   const glm::dvec3 invS = 1.0 / v.spacing();
@@ -299,6 +371,11 @@ void setupRays(const FrameContext& ctx, int px0, int py0, Packet& p, Counters& c
       // Rebase: tau = t - t0, so single precision keeps its digits for distant eyes.
       const glm::dvec3 q = (ray.origin + t0 * ray.direction - v.origin()) * invS;
       const glm::dvec3 d = ray.direction * invS;
+      const glm::dvec3 e = (ray.origin - v.origin()) * invS;
+      for (int a = 0; a < 3; ++a) {
+        p.eye[a][r] = e[a];
+        p.invDir[a][r] = 1.0 / d[a];
+      }
       for (int a = 0; a < 3; ++a) {
         p.rays.o[a][r] = static_cast<float>(q[a]);
         p.rays.dir[a][r] = static_cast<float>(d[a]);
@@ -368,6 +445,12 @@ Image FastRenderer::render(const FrameParams& f, FastStats* stats, bool useBvh, 
   m.lo = tables.lo;
   m.scale = tables.scale;
   m.dt = float(f.sampling.step * u);
+  if (stepAlphaDt_ != double(m.dt) || tablesMs > 0) {
+    stepAlpha_ = stepOpacityTable(tables, m.dt);
+    stepAlphaDt_ = m.dt;
+  }
+  m.stepAlpha = stepAlpha_.data();
+  m.packedRgb = tables.packedRgb.data();
   m.termination = f.sampling.earlyTermination > 0 ? float(1.0 - f.sampling.earlyTermination) : 2.0f;
   m.preIntegration = f.sampling.preIntegration;
   m.lighting = f.lighting.mode == LightingMode::Off ? 0 : f.lighting.mode == LightingMode::Diffuse ? 1 : 2;

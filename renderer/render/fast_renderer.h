@@ -56,6 +56,8 @@ class FastRenderer {
   TransferFunction tablesTf_;
   double tablesU_ = -1;
   std::unique_ptr<TfTables> tables_;
+  std::vector<float> stepAlpha_;
+  double stepAlphaDt_ = -1;
 };
 
 }  // namespace voxplore

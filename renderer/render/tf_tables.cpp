@@ -16,6 +16,12 @@ double maxOpacityOver(const TransferFunction& tf, double a, double b) {
 }
 }  // namespace
 
+std::vector<float> stepOpacityTable(const TfTables& t, double dt) {
+  std::vector<float> alpha(std::size_t(t.entries));
+  for (int i = 0; i < t.entries; ++i) alpha[std::size_t(i)] = float(-std::expm1(-double(t.rgbs[std::size_t(i) * 4 + 3]) * dt));
+  return alpha;
+}
+
 TfTables buildTfTables(const TransferFunction& tf, double u, double vmin, double vmax, int entries) {
   const auto start = std::chrono::steady_clock::now();
   TfTables t;
@@ -26,6 +32,7 @@ TfTables buildTfTables(const TransferFunction& tf, double u, double vmin, double
   const double step = span / (t.entries - 1);
   t.rgbs.resize(std::size_t(t.entries) * 4);
   t.prefix.resize(std::size_t(t.entries) * 4);
+  t.packedRgb.resize(std::size_t(t.entries));
   double S = 0, Er = 0, Eg = 0, Eb = 0;
   for (int i = 0; i < t.entries; ++i) {
     const double v = vmin + i * step;
@@ -36,6 +43,8 @@ TfTables buildTfTables(const TransferFunction& tf, double u, double vmin, double
     e[1] = float(c.g);
     e[2] = float(c.b);
     e[3] = float(sigma);
+    auto q10 = [](double x) { return std::uint32_t(std::lround(std::clamp(x, 0.0, 1.0) * 1023.0)); };
+    t.packedRgb[std::size_t(i)] = q10(c.r) | q10(c.g) << 10 | q10(c.b) << 20;
     if (i > 0) {
       // Exact integrals over [v - step, v]: sigma in closed form, emission by quadrature.
       const double a = v - step;

@@ -11,6 +11,7 @@
 //   a node whose value range maps to 0 provably contributes nothing under the model.
 #pragma once
 
+#include <cstdint>
 #include <vector>
 
 #include "core/transfer_function.h"
@@ -23,6 +24,9 @@ struct TfTables {
   float lo = 0.0f;     ///< value of entry 0
   float scale = 1.0f;  ///< entries per data unit: entry i holds the value lo + i / scale
   std::vector<float> rgbs;    ///< entries x (r, g, b, sigma), sigma per world unit
+  /// entries x colour packed 10:10:10 (r in the low bits), so the kernel fetches a sample's
+  /// colour with one gather; quantisation 1/1023 changes no 8-bit pixel.
+  std::vector<std::uint32_t> packedRgb;
   std::vector<float> prefix;  ///< entries x (Er, Eg, Eb, S): integrals from lo
   float binLo = 0.0f, binScale = 1.0f;
   std::vector<float> maxOpacity;  ///< kBins x kBins, [lo * kBins + hi]
@@ -38,6 +42,10 @@ struct TfTables {
     return maxOpacity[static_cast<std::size_t>(a) * kBins + b] <= 0.0f;
   }
 };
+
+/// Opacity of one full step dt per entry, alpha = -expm1(-sigma dt): the kernels look it up
+/// instead of evaluating an exponential for every sample but the shortened last one.
+std::vector<float> stepOpacityTable(const TfTables& t, double dt);
 
 /// Builds the tables for values in [volumeMin, volumeMax] and reference length u.
 TfTables buildTfTables(const TransferFunction& tf, double u, double volumeMin, double volumeMax,

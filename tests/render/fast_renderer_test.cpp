@@ -197,6 +197,7 @@ TEST(MarchKernels, SimdMatchesScalarTwinOnRandomJobsForEveryTarget) {
     const glm::dvec3 sp = v.spacing();
     TransferFunction tf = preset("viridis", v.minValue(), v.maxValue());
     const TfTables tables = buildTfTables(tf, 1.0, v.minValue(), v.maxValue());
+    const std::vector<float> stepAlpha = stepOpacityTable(tables, 0.4);
     for (bool pre : {false, true}) {
       for (int lighting : {0, 1, 2}) {
         MarchParams p;
@@ -212,6 +213,8 @@ TEST(MarchKernels, SimdMatchesScalarTwinOnRandomJobsForEveryTarget) {
         p.vol.stride[2] = v.dims()[0] * v.dims()[1];
         p.rgbs = tables.rgbs.data();
         p.prefix = tables.prefix.data();
+        p.packedRgb = tables.packedRgb.data();
+        p.stepAlpha = stepAlpha.data();
         p.entries = tables.entries;
         p.lo = tables.lo;
         p.scale = tables.scale;
