@@ -114,7 +114,7 @@ class PacketTracer {
   /// Marches the runs collected so far, round by round: a ray's runs are in front-to-back order,
   /// so round i holds each live ray's i-th run and the SIMD lanes see long, merged runs. Rays
   /// that terminate drop out of the traversal that follows.
-  __attribute__((noinline)) void flush() {
+  void flush() {
     for (int round = 0;; ++round) {
       int n = 0;
       bool more = false;
@@ -136,19 +136,31 @@ class PacketTracer {
   float lowPlane(int a, int b) const { return b == 0 ? -kInf : ctx_.bvh->plane(a, b); }
   float highPlane(int a, int b) const { return b == ctx_.bvh->bricks()[a] ? kInf : ctx_.bvh->plane(a, b); }
 
-  /// The ray's half-open interval [tn, tf) inside the node box, clipped to [0, len).
-  bool interval(int r, const BvhNode& n, float* tn, float* tf) const {
+  /// A node's box planes per axis, the volume's outer faces at infinity.
+  struct Planes {
+    float lo[3], hi[3];
+  };
+  Planes planesOf(const BvhNode& n) const {
+    Planes p;
+    for (int a = 0; a < 3; ++a) {
+      p.lo[a] = lowPlane(a, n.lo[a]);
+      p.hi[a] = highPlane(a, n.hi[a]);
+    }
+    return p;
+  }
+
+  /// The ray's half-open interval [tn, tf) inside the box, clipped to [0, len).
+  bool interval(int r, const Planes& pl, float* tn, float* tf) const {
     float lo = 0.0f, hi = p_.rays.len[r];
     for (int a = 0; a < 3; ++a) {
-      const float pl = lowPlane(a, n.lo[a]), ph = highPlane(a, n.hi[a]);
       const float o = p_.rays.o[a][r];
       const float d = p_.rays.dir[a][r];
       if (d == 0.0f) {
-        if (!(o >= pl && o < ph)) return false;  // parallel: inside the half-open slab or not
+        if (!(o >= pl.lo[a] && o < pl.hi[a])) return false;  // parallel: inside the half-open slab or not
         continue;
       }
       const float inv = p_.inv[a][r];
-      float t0 = (pl - o) * inv, t1 = (ph - o) * inv;
+      float t0 = (pl.lo[a] - o) * inv, t1 = (pl.hi[a] - o) * inv;
       if (d < 0) std::swap(t0, t1);
       lo = std::max(lo, t0);
       hi = std::min(hi, t1);
@@ -220,7 +232,7 @@ class PacketTracer {
     return enter > leave || leave < 0.0;
   }
 
-  __attribute__((noinline)) void traverse(const int* ids, int m, int signs) {
+  void traverse(const int* ids, int m, int signs) {
     struct Entry {
       std::uint32_t node;
       int first;
@@ -258,14 +270,15 @@ class PacketTracer {
       }
       if (visit) {
         const BvhNode& n = nodes[node];
+        const Planes pl = planesOf(n);
         // First active ray: the stored one if it still hits; if not, the frustum test may
         // discard the whole group, else the next ray that hits.
         while (first < m && p_.done[ids[first]]) ++first;
-        if (first < m && !hits(ids[first], n)) {
+        if (first < m && !hits(ids[first], pl)) {
           if (frustumMisses(frustum, n))
             first = m;
           else
-            while (first < m && (p_.done[ids[first]] || !hits(ids[first], n))) ++first;
+            while (first < m && (p_.done[ids[first]] || !hits(ids[first], pl))) ++first;
         }
         if (first < m) {
           if (n.child() != 0) {
@@ -276,7 +289,7 @@ class PacketTracer {
             node = front;
             continue;
           }
-          leaf(ids, m, first, n);
+          leaf(ids, m, first, pl);
           // Drop terminated rays from the front of the group.
           while (first < m && p_.done[ids[first]]) ++first;
         }
@@ -292,9 +305,9 @@ class PacketTracer {
     }
   }
 
-  __attribute__((noinline)) bool hits(int r, const BvhNode& n) const {
+  bool hits(int r, const Planes& pl) const {
     float tn, tf;
-    return interval(r, n, &tn, &tf);
+    return interval(r, pl, &tn, &tf);
   }
 
   /// Adds the samples [k0, k1) to the ray's runs, merging with the last run when they touch.
@@ -312,13 +325,13 @@ class PacketTracer {
     }
   }
 
-  __attribute__((noinline)) void leaf(const int* ids, int m, int first, const BvhNode& n) {
+  void leaf(const int* ids, int m, int first, const Planes& pl) {
     ++c_.leaves;
     const float dt = ctx_.march.dt;
     for (int i = first; i < m; ++i) {
       const int r = ids[i];
       float tn, tf;
-      if (p_.done[r] || !interval(r, n, &tn, &tf)) continue;
+      if (p_.done[r] || !interval(r, pl, &tn, &tf)) continue;
       const float j = p_.rays.jitter[r];
       const std::int32_t ks = firstSampleAtOrAfter(tn, j, dt);
       const std::int32_t ke = firstSampleAtOrAfter(tf, j, dt);
@@ -353,7 +366,7 @@ class PacketTracer {
   static constexpr std::int64_t kFlushSamples = 16 * kPacketRays;
 };
 
-__attribute__((noinline)) void setupRays(const FrameContext& ctx, int px0, int py0, Packet& p, Counters& c) {
+void setupRays(const FrameContext& ctx, int px0, int py0, Packet& p, Counters& c) {
   const FrameParams& f = *ctx.frame;
   const Volume& v = *ctx.volume;
   const glm::dvec3 invS = 1.0 / v.spacing();
