@@ -8,3 +8,9 @@ add_executable(voxplore main.cpp)
 target_link_libraries(voxplore PRIVATE voxplore_cli voxplore::warnings)
 set_target_properties(voxplore PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 install(TARGETS voxplore RUNTIME DESTINATION bin)
+
+# Google Benchmark micro-benchmarks of the kernels (not part of ctest: speed is measured, not tested).
+find_package(benchmark REQUIRED)
+add_executable(voxplore-microbench microbench.cpp)
+target_link_libraries(voxplore-microbench PRIVATE voxplore::renderer voxplore::warnings benchmark::benchmark)
+set_target_properties(voxplore-microbench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
