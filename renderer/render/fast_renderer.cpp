@@ -281,7 +281,8 @@ class PacketTracer {
             while (first < m && (p_.done[ids[first]] || !hits(ids[first], pl))) ++first;
         }
         if (first < m) {
-          if (n.child() != 0) {
+          // A node with no empty part is marched whole: descending could skip nothing.
+          if (n.child() != 0 && !T.full(n.vmin, n.vmax)) {
             const int axis = n.axis();
             const std::uint32_t front = (signs >> axis) & 1 ? n.child() + 1 : n.child();
             const std::uint32_t back = front == n.child() ? n.child() + 1 : n.child();
@@ -363,7 +364,7 @@ class PacketTracer {
   Counters& c_;
   MarchJob jobs_[kPacketRays];
   std::int64_t pending_ = 0;
-  static constexpr std::int64_t kFlushSamples = 16 * kPacketRays;
+  static constexpr std::int64_t kFlushSamples = 64 * kPacketRays;
 };
 
 void setupRays(const FrameContext& ctx, int px0, int py0, Packet& p, Counters& c) {

@@ -7,6 +7,14 @@
 namespace voxplore {
 
 namespace {
+/// The exact minimum of the piecewise-linear opacity over [a, b].
+double minOpacityOver(const TransferFunction& tf, double a, double b) {
+  double m = std::min(tf.opacityAt(a), tf.opacityAt(b));
+  for (const auto& p : tf.opacity)
+    if (p.value >= a && p.value <= b) m = std::min(m, p.opacity);
+  return m;
+}
+
 /// The exact maximum of the piecewise-linear opacity over [a, b].
 double maxOpacityOver(const TransferFunction& tf, double a, double b) {
   double m = std::max(tf.opacityAt(a), tf.opacityAt(b));
@@ -64,19 +72,23 @@ TfTables buildTfTables(const TransferFunction& tf, double u, double vmin, double
   // Classification bins, rounded outward.
   t.binLo = static_cast<float>(vmin);
   t.binScale = static_cast<float>(TfTables::kBins / span);
-  std::vector<double> binMax(TfTables::kBins);
+  std::vector<double> binMax(TfTables::kBins), binMin(TfTables::kBins);
   const double binWidth = span / TfTables::kBins;
   for (int b = 0; b < TfTables::kBins; ++b) {
     // Widen by a little so float rounding of node ranges can never leave a bin's edge.
     const double a = vmin + b * binWidth - 1e-6 * span, e = vmin + (b + 1) * binWidth + 1e-6 * span;
     binMax[std::size_t(b)] = maxOpacityOver(tf, b == 0 ? -1e300 : a, b == TfTables::kBins - 1 ? 1e300 : e);
+    binMin[std::size_t(b)] = minOpacityOver(tf, b == 0 ? -1e300 : a, b == TfTables::kBins - 1 ? 1e300 : e);
   }
   t.maxOpacity.assign(std::size_t(TfTables::kBins) * TfTables::kBins, 0.0f);
+  t.minOpacity.assign(std::size_t(TfTables::kBins) * TfTables::kBins, 0.0f);
   for (int a = 0; a < TfTables::kBins; ++a) {
-    double m = 0;
+    double hi = 0, lo = 1;
     for (int b = a; b < TfTables::kBins; ++b) {
-      m = std::max(m, binMax[std::size_t(b)]);
-      t.maxOpacity[std::size_t(a) * TfTables::kBins + b] = float(m);
+      hi = std::max(hi, binMax[std::size_t(b)]);
+      lo = std::min(lo, binMin[std::size_t(b)]);
+      t.maxOpacity[std::size_t(a) * TfTables::kBins + b] = float(hi);
+      t.minOpacity[std::size_t(a) * TfTables::kBins + b] = float(lo);
     }
   }
   t.buildMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();

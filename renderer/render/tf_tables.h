@@ -30,6 +30,7 @@ struct TfTables {
   std::vector<float> prefix;  ///< entries x (Er, Eg, Eb, S): integrals from lo
   float binLo = 0.0f, binScale = 1.0f;
   std::vector<float> maxOpacity;  ///< kBins x kBins, [lo * kBins + hi]
+  std::vector<float> minOpacity;  ///< the same for the smallest opacity
   double buildMs = 0.0;
 
   /// True when the transfer function's opacity is 0 everywhere on [vmin, vmax] (conservative:
@@ -40,6 +41,16 @@ struct TfTables {
     a = a < 0 ? 0 : (a >= kBins ? kBins - 1 : a);
     b = b < 0 ? 0 : (b >= kBins ? kBins - 1 : b);
     return maxOpacity[static_cast<std::size_t>(a) * kBins + b] <= 0.0f;
+  }
+
+  /// True when the opacity is above 0 everywhere on [vmin, vmax] (conservative: false when in
+  /// doubt): nothing inside such a node can be skipped, so it is marched as one leaf.
+  bool full(float vmin, float vmax) const {
+    int a = static_cast<int>((vmin - binLo) * binScale);
+    int b = static_cast<int>((vmax - binLo) * binScale);
+    a = a < 0 ? 0 : (a >= kBins ? kBins - 1 : a);
+    b = b < 0 ? 0 : (b >= kBins ? kBins - 1 : b);
+    return minOpacity[static_cast<std::size_t>(a) * kBins + b] > 0.0f;
   }
 };
 
