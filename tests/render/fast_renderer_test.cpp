@@ -262,3 +262,38 @@ TEST(MarchKernels, SimdMatchesScalarTwinOnRandomJobsForEveryTarget) {
 
 }  // namespace
 }  // namespace voxplore
+
+namespace voxplore {
+namespace {
+
+TEST(FastRenderer, ThinAndOffsetVolumesMatchTheReference) {
+  struct Case {
+    Dims dims;
+    glm::dvec3 spacing, origin;
+  };
+  const Case cases[] = {
+      {{1, 16, 16}, {1, 1, 1}, {0, 0, 0}},          // x size 1: the scalar kernel's case
+      {{16, 1, 1}, {1, 1, 1}, {0, 0, 0}},
+      {{512, 2, 2}, {0.1, 1, 1}, {0, 0, 0}},
+      {{12, 10, 8}, {1, 1, 100}, {0, 0, 0}},        // anisotropy 1:100
+      {{12, 10, 8}, {1e-4, 1e-4, 1e-4}, {0, 0, 0}},  // tiny spacing
+      {{12, 10, 8}, {1, 1, 1}, {1e5, -2e5, 3e5}},   // far from the origin
+  };
+  for (const Case& c : cases) {
+    const Volume v = test::makeVolume(c.dims, [](int i, int j, int k) { return std::cos(0.3 * i) + 0.2 * j - 0.1 * k; },
+                                      c.spacing, c.origin);
+    FrameParams f;
+    f.width = 20;
+    f.height = 16;
+    f.tf.opacity = {{-3, 0.1}, {3, 0.6}};
+    f.tf.color = {{-3, {1, 0.5, 0}}, {3, {0, 0.5, 1}}};
+    f.lighting.mode = LightingMode::Diffuse;
+    f.camera = fitCamera(v.boxMin(), v.boxMax(), 37, 23, 20.0 / 16.0);
+    FastRenderer fast(v, 4);
+    SCOPED_TRACE(testing::Message() << c.dims[0] << "x" << c.dims[1] << "x" << c.dims[2]);
+    expectClose(fast.render(f), renderReference(v, f), 1.0 / 255, "thin/offset");
+  }
+}
+
+}  // namespace
+}  // namespace voxplore
