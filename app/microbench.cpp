@@ -8,6 +8,7 @@
 
 #include "kernels/march.h"
 #include "procedural/procedural.h"
+#include "render/fast_renderer.h"
 #include "render/tf_tables.h"
 
 namespace voxplore {
@@ -27,22 +28,8 @@ struct Setup {
                              volume.maxValue())),
         stepAlpha(stepOpacityTable(tables, 0.5)) {
     MarchParams& p = params;
-    p.vol.data = volume.data();
-    p.vol.type = type;
-    for (int a = 0; a < 3; ++a) {
-      p.vol.n[a] = 128;
-      p.vol.maxIndex[a] = 127;
-      p.vol.maxCell[a] = 126;
-    }
-    p.vol.stride[1] = 128;
-    p.vol.stride[2] = 128 * 128;
-    p.rgbs = tables.rgbs.data();
-    p.prefix = tables.prefix.data();
-    p.packedRgb = tables.packedRgb.data();
-    p.stepAlpha = stepAlpha.data();
-    p.entries = tables.entries;
-    p.lo = tables.lo;
-    p.scale = tables.scale;
+    p.vol = marchVolumeOf(volume);
+    bindTables(p, tables, stepAlpha, volume);
     p.dt = 0.5f;
     p.termination = 2.0f;  // no early termination: every sample is marched
     p.lighting = lighting;

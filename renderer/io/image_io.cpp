@@ -13,6 +13,7 @@
 #include "core/error.h"
 #include "core/volume.h"
 #include "io/file_util.h"
+#include "io/oiio_text.h"
 
 namespace voxplore {
 
@@ -30,17 +31,6 @@ std::string lower(std::string s) {
   return s;
 }
 
-/// First line of an OIIO error text, without trailing blanks or full stop (fits in a sentence).
-std::string oiioText(std::string text) {
-  const auto nl = text.find('\n');
-  if (nl != std::string::npos) text.erase(nl);
-  const std::string noise = "Could not open file: ";  // we say that ourselves
-  if (text.compare(0, noise.size(), noise) == 0) text.erase(0, noise.size());
-  while (!text.empty() &&
-         (std::isspace(static_cast<unsigned char>(text.back())) || text.back() == '.'))
-    text.pop_back();
-  return text.empty() ? "unknown error" : text;
-}
 
 bool startsWith(const std::string& s, const std::string& prefix) {
   return s.compare(0, prefix.size(), prefix) == 0;

@@ -12,6 +12,7 @@
 
 #include "core/error.h"
 #include "io/file_util.h"
+#include "io/oiio_text.h"
 
 namespace voxplore {
 
@@ -65,17 +66,6 @@ bool naturalLess(const std::string& a, const std::string& b) {
   return a < b;
 }
 
-/// First line of an OIIO error text, without trailing blanks or full stop.
-std::string oiioText(std::string text) {
-  const auto nl = text.find('\n');
-  if (nl != std::string::npos) text.erase(nl);
-  const std::string noise = "Could not open file: ";  // we say that ourselves
-  if (text.compare(0, noise.size(), noise) == 0) text.erase(0, noise.size());
-  while (!text.empty() &&
-         (std::isspace(static_cast<unsigned char>(text.back())) || text.back() == '.'))
-    text.pop_back();
-  return text.empty() ? "unknown error" : text;
-}
 
 // OIIO 2.4's TIFF reader reports a failed page seek with the thread's last libtiff message,
 // which is never cleared: a stale message from an earlier file would look like a corrupt page

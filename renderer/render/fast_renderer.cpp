@@ -409,6 +409,32 @@ void setupRays(const FrameContext& ctx, int px0, int py0, Packet& p, Counters& c
 
 }  // namespace
 
+MarchVolume marchVolumeOf(const Volume& v) {
+  MarchVolume m;
+  m.data = v.data();
+  m.type = v.type();
+  for (int a = 0; a < 3; ++a) {
+    m.n[a] = static_cast<std::int32_t>(v.dims()[a]);
+    m.maxIndex[a] = float(v.dims()[a] - 1);
+    m.maxCell[a] = float(std::max<std::int64_t>(v.dims()[a] - 2, 0));
+  }
+  m.stride[0] = 1;
+  m.stride[1] = v.dims()[0];
+  m.stride[2] = v.dims()[0] * v.dims()[1];
+  return m;
+}
+
+void bindTables(MarchParams& p, const TfTables& t, const std::vector<float>& stepAlpha, const Volume& v) {
+  p.rgbs = t.rgbs.data();
+  p.prefix = t.prefix.data();
+  p.packedRgb = t.packedRgb.data();
+  p.stepAlpha = stepAlpha.data();
+  p.entries = t.entries;
+  p.lo = t.lo;
+  p.scale = t.scale;
+  for (int a = 0; a < 3; ++a) p.invSpacing[a] = float(1.0 / v.spacing()[a]);
+}
+
 FastRenderer::FastRenderer(const Volume& volume, int leafSize, const Progress& progress)
     : volume_(volume), bvh_(volume, leafSize, progress) {}
 
@@ -442,29 +468,13 @@ Image FastRenderer::render(const FrameParams& f, FastStats* stats, bool useBvh, 
   ctx.boxMin = volume_.boxMin();
   ctx.boxMax = volume_.boxMax();
   MarchParams& m = ctx.march;
-  m.vol.data = volume_.data();
-  m.vol.type = volume_.type();
-  for (int a = 0; a < 3; ++a) {
-    m.vol.n[a] = static_cast<std::int32_t>(volume_.dims()[a]);
-    m.vol.maxIndex[a] = float(volume_.dims()[a] - 1);
-    m.vol.maxCell[a] = float(std::max<std::int64_t>(volume_.dims()[a] - 2, 0));
-    m.invSpacing[a] = float(1.0 / sp[a]);
-  }
-  m.vol.stride[0] = 1;
-  m.vol.stride[1] = volume_.dims()[0];
-  m.vol.stride[2] = volume_.dims()[0] * volume_.dims()[1];
-  m.rgbs = tables.rgbs.data();
-  m.prefix = tables.prefix.data();
-  m.entries = tables.entries;
-  m.lo = tables.lo;
-  m.scale = tables.scale;
+  m.vol = marchVolumeOf(volume_);
   m.dt = float(f.sampling.step * u);
   if (stepAlphaDt_ != double(m.dt) || tablesMs > 0) {
     stepAlpha_ = stepOpacityTable(tables, m.dt);
     stepAlphaDt_ = m.dt;
   }
-  m.stepAlpha = stepAlpha_.data();
-  m.packedRgb = tables.packedRgb.data();
+  bindTables(m, tables, stepAlpha_, volume_);
   m.termination = f.sampling.earlyTermination > 0 ? float(1.0 - f.sampling.earlyTermination) : 2.0f;
   m.preIntegration = f.sampling.preIntegration;
   m.lighting = f.lighting.mode == LightingMode::Off ? 0 : f.lighting.mode == LightingMode::Diffuse ? 1 : 2;

@@ -16,12 +16,20 @@
 #include "bvh/bvh.h"
 #include "core/image.h"
 #include "core/volume.h"
+#include "kernels/march.h"
 #include "render/frame.h"
 #include "render/tf_tables.h"
 
 namespace voxplore {
 
 enum class KernelKind { Simd, Scalar };
+
+/// The kernels' read-only view of a volume (it must outlive the view).
+MarchVolume marchVolumeOf(const Volume& volume);
+/// Points the kernel parameters at the TF tables and the step-opacity table (kept alive by the
+/// caller) and sets the lookup range and the spacing the gradients are divided by.
+void bindTables(MarchParams& p, const TfTables& tables, const std::vector<float>& stepAlpha,
+                const Volume& volume);
 
 /// Counters of one frame.
 struct FastStats {

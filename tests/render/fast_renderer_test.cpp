@@ -194,30 +194,14 @@ TEST(FastRenderer, StressRaysGiveTheReferenceAnswerAndNoNaN) {
 TEST(MarchKernels, SimdMatchesScalarTwinOnRandomJobsForEveryTarget) {
   for (VoxelType type : {VoxelType::UInt8, VoxelType::Int16, VoxelType::UInt16, VoxelType::Float32}) {
     const Volume v = generateVolume(ProceduralKind::Turbulence, {20, 17, 15}, type, 11);
-    const glm::dvec3 sp = v.spacing();
     TransferFunction tf = preset("viridis", v.minValue(), v.maxValue());
     const TfTables tables = buildTfTables(tf, 1.0, v.minValue(), v.maxValue());
     const std::vector<float> stepAlpha = stepOpacityTable(tables, 0.4);
     for (bool pre : {false, true}) {
       for (int lighting : {0, 1, 2}) {
         MarchParams p;
-        p.vol.data = v.data();
-        p.vol.type = type;
-        for (int a = 0; a < 3; ++a) {
-          p.vol.n[a] = int(v.dims()[a]);
-          p.vol.maxIndex[a] = float(v.dims()[a] - 1);
-          p.vol.maxCell[a] = float(v.dims()[a] - 2);
-          p.invSpacing[a] = float(1 / sp[a]);
-        }
-        p.vol.stride[1] = v.dims()[0];
-        p.vol.stride[2] = v.dims()[0] * v.dims()[1];
-        p.rgbs = tables.rgbs.data();
-        p.prefix = tables.prefix.data();
-        p.packedRgb = tables.packedRgb.data();
-        p.stepAlpha = stepAlpha.data();
-        p.entries = tables.entries;
-        p.lo = tables.lo;
-        p.scale = tables.scale;
+        p.vol = marchVolumeOf(v);
+        bindTables(p, tables, stepAlpha, v);
         p.dt = 0.4f;
         p.termination = 1.0f - 1.0f / 512;
         p.preIntegration = pre;
