@@ -65,6 +65,8 @@ struct Packet {
   int pixel[kPacketRays];
   bool done[kPacketRays];
   int runs[kPacketRays];  ///< runs collected per ray
+  float lastExit[kPacketRays];        ///< exit tau of the ray's last leaf ...
+  std::int32_t lastEnd[kPacketRays];  ///< ... and the first sample at or after it
   std::int32_t run[kPacketRays][kMaxRuns][2];
   int count = 0;
 };
@@ -334,8 +336,11 @@ class PacketTracer {
       float tn, tf;
       if (p_.done[r] || !interval(r, pl, &tn, &tf)) continue;
       const float j = p_.rays.jitter[r];
-      const std::int32_t ks = firstSampleAtOrAfter(tn, j, dt);
+      // Leaves along a ray meet at one plane time: the last leaf's end is this one's start.
+      const std::int32_t ks = tn == p_.lastExit[r] ? p_.lastEnd[r] : firstSampleAtOrAfter(tn, j, dt);
       const std::int32_t ke = firstSampleAtOrAfter(tf, j, dt);
+      p_.lastExit[r] = tf;
+      p_.lastEnd[r] = ke;
       // With pre-integration the sample before the leaf has its segment end inside it.
       const std::int32_t k0 = ctx_.march.preIntegration ? std::max(ks - 1, 0) : ks;
       if (k0 < ke) {
@@ -402,6 +407,8 @@ void setupRays(const FrameContext& ctx, int px0, int py0, Packet& p, Counters& c
       p.rays.jitter[r] = f.sampling.jitter ? static_cast<float>(pixelJitter(x, y)) : 0.0f;
       p.rays.next[r] = 0;
       p.runs[r] = 0;
+      p.lastExit[r] = -1.0f;
+      p.lastEnd[r] = 0;
       ++c.rays;
     }
   }
