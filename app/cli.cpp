@@ -22,6 +22,7 @@
 #include "progress_bar.h"
 #include "kernels/march.h"
 #include "render/fast_renderer.h"
+#include "render/quality.h"
 #include "render/reference_renderer.h"
 #include "session/session.h"
 
@@ -81,6 +82,9 @@ const char* kRenderHelp =
     "  --simd NAME                force one instruction set (AVX3, AVX2, SSE4, ...)\n"
     "  --early-termination E      stop a ray at opacity 1-E (default 1/512; 0 = off)\n"
     "  --pre-integration          pre-integrated classification\n"
+    "  --quality interactive|default|high   a quality preset (step, termination, delta_p)\n"
+    "  --delta-p D                constant sub-volume tolerance, unlit frames (default 1/512;\n"
+    "                             0 = off)\n"
     "  --threads N                worker threads (default: all cores)\n"
     "  --repeat N                 render the frame N times (timing)\n"
     "  --background R,G,B[,A]     background for 8/16-bit files (default 0,0,0,0)\n"
@@ -241,7 +245,7 @@ int cmdRender(const std::vector<std::string>& argv, std::ostream& out, std::ostr
   Args args(argv, "render",
             {"-o", "--output", "--session", "--raw", "--dataset", "--tf", "--preset", "--size", "--orbit",
              "--projection", "--step", "--lighting", "--renderer", "--early-termination", "--threads",
-             "--repeat", "--background", "--save-session", "--leaf-size", "--kernel", "--simd"},
+             "--repeat", "--background", "--save-session", "--leaf-size", "--kernel", "--simd", "--delta-p", "--quality"},
             {"--stats", "--transparent", "--pre-integration", "--no-bvh"});
   const std::string output = args.has("-o") ? args.get("-o") : args.get("--output");
   if (output.empty()) fail("voxplore render: give the output image with -o OUT.png (or .tif, .exr)");
@@ -328,7 +332,9 @@ int cmdRender(const std::vector<std::string>& argv, std::ostream& out, std::ostr
   if (args.has("--lighting")) f.lighting.mode = parseLightingMode(args.get("--lighting"), "--lighting");
   if (args.has("--renderer")) session.renderer = parseRendererKind(args.get("--renderer"), "--renderer");
   if (args.has("--early-termination")) f.sampling.earlyTermination = args.number("--early-termination", 0);
+  if (args.has("--quality")) applyQuality(qualityPreset(args.get("--quality")), f);
   if (args.has("--pre-integration")) f.sampling.preIntegration = true;
+  if (args.has("--delta-p")) f.sampling.deltaP = args.number("--delta-p", f.sampling.deltaP);
   if (args.has("--threads")) f.threads = args.integer("--threads", 0, 0, 1024);
   if (args.has("--background")) {
     const auto b = parseNumbers(args.get("--background"), "--background", 3, 4);
@@ -423,6 +429,7 @@ int cmdRender(const std::vector<std::string>& argv, std::ostream& out, std::ostr
       j["nodes_visited"] = fastStats.nodesVisited;
       j["nodes_empty"] = fastStats.nodesEmpty;
       j["leaves_marched"] = fastStats.leavesMarched;
+      j["segments_constant"] = fastStats.segmentsConstant;
       j["rays_terminated"] = fastStats.raysTerminated;
     }
     out << j.dump() << "\n";

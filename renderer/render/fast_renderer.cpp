@@ -53,6 +53,9 @@ struct FrameContext {
   MarchFn kernel;
   bool useBvh;
   glm::dvec3 boxMin, boxMax;
+  float deltaP;
+  float spacing[3];
+  bool constantPossible;  ///< unlit, post-classified, and the TF has a plateau somewhere
 };
 
 /// The packet's rays plus what traversal needs per ray.
@@ -68,11 +71,15 @@ struct Packet {
   float lastExit[kPacketRays];        ///< exit tau of the ray's last leaf ...
   std::int32_t lastEnd[kPacketRays];  ///< ... and the first sample at or after it
   std::int32_t run[kPacketRays][kMaxRuns][2];
+  /// Constant runs: sigma >= 0 and colour of the closed form; sigma < 0 marks a marched run.
+  float runSigma[kPacketRays][kMaxRuns];
+  float runRgb[kPacketRays][kMaxRuns][3];
   int count = 0;
 };
 
 struct Counters {
   std::uint64_t rays = 0, samples = 0, skipped = 0, nodes = 0, empty = 0, leaves = 0, terminated = 0;
+  std::uint64_t constant = 0;  ///< segments integrated in closed form
 };
 
 /// First lattice index k with tau_k >= tau (tau >= 0).
@@ -124,7 +131,12 @@ class PacketTracer {
         if (p_.done[r] || p_.runs[r] <= round) continue;
         more = true;
         const std::int32_t k0 = std::max(p_.run[r][round][0], p_.rays.next[r]);
-        if (k0 < p_.run[r][round][1]) jobs_[n++] = {r, k0, p_.run[r][round][1]};
+        const std::int32_t k1 = p_.run[r][round][1];
+        if (k0 >= k1) continue;
+        if (p_.runSigma[r][round] >= 0.0f)
+          integrateConstant(r, k0, k1, p_.runSigma[r][round], p_.runRgb[r][round]);
+        else
+          jobs_[n++] = {r, k0, k1};
       }
       if (!more) break;
       march(n);
@@ -234,6 +246,16 @@ class PacketTracer {
     return enter > leave || leave < 0.0;
   }
 
+  /// The node box's diagonal in world units: the longest segment a ray can have inside it.
+  float diagonal(const BvhNode& n) const {
+    float d2 = 0;
+    for (int a = 0; a < 3; ++a) {
+      const float e = (ctx_.bvh->plane(a, n.hi[a]) - ctx_.bvh->plane(a, n.lo[a])) * ctx_.spacing[a];
+      d2 += e * e;
+    }
+    return std::sqrt(d2);
+  }
+
   void traverse(const int* ids, int m, int signs) {
     struct Entry {
       std::uint32_t node;
@@ -283,8 +305,15 @@ class PacketTracer {
             while (first < m && (p_.done[ids[first]] || !hits(ids[first], pl))) ++first;
         }
         if (first < m) {
-          // A node with no empty part is marched whole: descending could skip nothing.
-          if (n.child() != 0 && !T.full(n.vmin, n.vmax)) {
+          // A constant sub-volume is integrated in closed form (unlit, post-classified frames).
+          float sigma, rgb[3];
+          if (constantAllowed_ && T.constant(n.vmin, n.vmax, diagonal(n), ctx_.deltaP, &sigma, rgb)) {
+            leaf(ids, m, first, pl, sigma, rgb);
+            while (first < m && p_.done[ids[first]]) ++first;
+            goto next;
+          }
+          // A node with no empty part is marched whole when descending could skip nothing.
+          if (n.child() != 0 && (constantAllowed_ || !T.full(n.vmin, n.vmax))) {
             const int axis = n.axis();
             const std::uint32_t front = (signs >> axis) & 1 ? n.child() + 1 : n.child();
             const std::uint32_t back = front == n.child() ? n.child() + 1 : n.child();
@@ -297,6 +326,7 @@ class PacketTracer {
           while (first < m && p_.done[ids[first]]) ++first;
         }
       }
+    next:
       // Pop the next subtree that still has a live ray.
       do {
         if (depth == 0) return;
@@ -313,23 +343,46 @@ class PacketTracer {
     return interval(r, pl, &tn, &tf);
   }
 
-  /// Adds the samples [k0, k1) to the ray's runs, merging with the last run when they touch.
-  void addRun(int r, std::int32_t k0, std::int32_t k1) {
-    int& n = p_.runs[r];
-    if (n > 0 && k0 <= p_.run[r][n - 1][1]) {
-      p_.run[r][n - 1][1] = std::max(p_.run[r][n - 1][1], k1);
-    } else if (n < Packet::kMaxRuns) {
-      p_.run[r][n][0] = k0;
-      p_.run[r][n][1] = k1;
-      ++n;
-    } else {
-      // Out of room: cover the gap too; its samples have opacity 0, so the image is unchanged.
-      p_.run[r][n - 1][1] = k1;
+  /// The closed form of a constant sub-volume over the segments of samples [k0, k1):
+  /// alpha = 1 - exp(-sigma * length), colour c * alpha (renderer-notes.md).
+  void integrateConstant(int r, std::int32_t k0, std::int32_t k1, float sigma, const float rgb[3]) {
+    const float dt = ctx_.march.dt, j = p_.rays.jitter[r];
+    const float length = std::min(sampleTau(k1, j, dt), p_.rays.len[r]) - sampleTau(k0, j, dt);
+    const float alpha = -std::expm1(-sigma * length);
+    float& A = p_.rays.rgba[3][r];
+    const float w = (1.0f - A) * alpha;
+    for (int c = 0; c < 3; ++c) p_.rays.rgba[c][r] += w * rgb[c];
+    A += w;
+    p_.rays.next[r] = k1;
+    ++c_.constant;
+    if (A >= ctx_.march.termination && !p_.done[r]) {
+      p_.done[r] = true;
+      ++c_.terminated;
     }
   }
 
-  void leaf(const int* ids, int m, int first, const Planes& pl) {
-    ++c_.leaves;
+  /// Adds samples [k0, k1) to the ray's runs (marched when sigma < 0, else a constant run),
+  /// merging touching marched runs; marches what is pending when the ray has no room left.
+  void addRun(int r, std::int32_t k0, std::int32_t k1, float sigma = -1.0f, const float* rgb = nullptr) {
+    int& n = p_.runs[r];
+    if (sigma < 0 && n > 0 && p_.runSigma[r][n - 1] < 0 && k0 <= p_.run[r][n - 1][1]) {
+      p_.run[r][n - 1][1] = std::max(p_.run[r][n - 1][1], k1);
+      return;
+    }
+    if (n == Packet::kMaxRuns) {
+      flush();
+      if (p_.done[r]) return;
+    }
+    p_.run[r][n][0] = k0;
+    p_.run[r][n][1] = k1;
+    p_.runSigma[r][n] = sigma;
+    if (rgb)
+      for (int c = 0; c < 3; ++c) p_.runRgb[r][n][c] = rgb[c];
+    ++n;
+  }
+
+  void leaf(const int* ids, int m, int first, const Planes& pl, float sigma = -1.0f, const float* rgb = nullptr) {
+    if (sigma < 0) ++c_.leaves;
     const float dt = ctx_.march.dt;
     for (int i = first; i < m; ++i) {
       const int r = ids[i];
@@ -344,8 +397,8 @@ class PacketTracer {
       // With pre-integration the sample before the leaf has its segment end inside it.
       const std::int32_t k0 = ctx_.march.preIntegration ? std::max(ks - 1, 0) : ks;
       if (k0 < ke) {
-        addRun(r, k0, ke);
-        pending_ += ke - k0;
+        addRun(r, k0, ke, sigma, rgb);
+        pending_ += sigma < 0 ? ke - k0 : 1;
       }
     }
     // Enough work for full SIMD lanes: march now, so terminated rays stop traversing.
@@ -369,6 +422,7 @@ class PacketTracer {
   Counters& c_;
   MarchJob jobs_[kPacketRays];
   std::int64_t pending_ = 0;
+  const bool constantAllowed_ = ctx_.constantPossible;
   static constexpr std::int64_t kFlushSamples = 64 * kPacketRays;
 };
 
@@ -448,7 +502,8 @@ FastRenderer::FastRenderer(const Volume& volume, int leafSize, const Progress& p
 const TfTables& FastRenderer::tablesFor(const TransferFunction& tf, double u, double* buildMs) {
   *buildMs = 0.0;
   if (!tables_ || tablesU_ != u || !equalTf(tf, tablesTf_)) {
-    tables_ = std::make_unique<TfTables>(buildTfTables(tf, u, volume_.minValue(), volume_.maxValue()));
+    if (!tables_) tables_ = std::make_unique<TfTables>();
+    rebuildTfTables(*tables_, tf, u, volume_.minValue(), volume_.maxValue());
     tablesTf_ = tf;
     tablesU_ = u;
     *buildMs = tables_->buildMs;
@@ -474,6 +529,8 @@ Image FastRenderer::render(const FrameParams& f, FastStats* stats, bool useBvh, 
   ctx.useBvh = useBvh;
   ctx.boxMin = volume_.boxMin();
   ctx.boxMax = volume_.boxMax();
+  ctx.deltaP = float(f.sampling.deltaP);
+  for (int a = 0; a < 3; ++a) ctx.spacing[a] = float(sp[a]);
   MarchParams& m = ctx.march;
   m.vol = marchVolumeOf(volume_);
   m.dt = float(f.sampling.step * u);
@@ -496,6 +553,19 @@ Image FastRenderer::render(const FrameParams& f, FastStats* stats, bool useBvh, 
     const glm::dvec3 l = glm::normalize(std::cos(el) * std::sin(az) * ctx.camera.right + std::sin(el) * ctx.camera.up -
                                         std::cos(el) * std::cos(az) * ctx.camera.forward);
     for (int a = 0; a < 3; ++a) m.light[a] = float(l[a]);
+  }
+  // Constant sub-volumes need an unlit, post-classified frame and a TF with a plateau that
+  // even a single leaf can sit on; otherwise nodes without empty parts are marched whole.
+  ctx.constantPossible = false;
+  if (m.lighting == 0 && !m.preIntegration && ctx.deltaP > 0) {
+    const float L = float(bvh_.leafSize());
+    const float leafDiagonal = L * std::sqrt(ctx.spacing[0] * ctx.spacing[0] + ctx.spacing[1] * ctx.spacing[1] +
+                                             ctx.spacing[2] * ctx.spacing[2]);
+    float sigma, rgb[3];
+    for (int b = 0; b < TfTables::kBins && !ctx.constantPossible; ++b) {
+      const float v = tables.binLo + (float(b) + 0.5f) / tables.binScale;
+      ctx.constantPossible = tables.constant(v, v, leafDiagonal, ctx.deltaP, &sigma, rgb);
+    }
   }
   const bool simd = kernel == KernelKind::Simd && simdSupports(m.vol);
   ctx.kernel = simd ? marchSimd() : &marchScalar;
@@ -535,6 +605,7 @@ Image FastRenderer::render(const FrameParams& f, FastStats* stats, bool useBvh, 
     sum.leaves += c.leaves;
     sum.terminated += c.terminated;
     sum.skipped += c.skipped;
+    sum.constant += c.constant;
   });
   if (stats) {
     stats->rays = sum.rays;
@@ -544,6 +615,7 @@ Image FastRenderer::render(const FrameParams& f, FastStats* stats, bool useBvh, 
     stats->leavesMarched = sum.leaves;
     stats->raysTerminated = sum.terminated;
     stats->samplesSkipped = sum.skipped > sum.samples ? sum.skipped - sum.samples : 0;
+    stats->segmentsConstant = sum.constant;
     stats->tablesMs = tablesMs;
     stats->renderMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   }

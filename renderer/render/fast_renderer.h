@@ -39,6 +39,7 @@ struct FastStats {
   std::uint64_t nodesVisited = 0;
   std::uint64_t nodesEmpty = 0;      ///< nodes culled as empty by the transfer function
   std::uint64_t leavesMarched = 0;
+  std::uint64_t segmentsConstant = 0;  ///< ray segments integrated as constant sub-volumes
   std::uint64_t raysTerminated = 0;  ///< rays stopped by early termination
   double tablesMs = 0.0;             ///< transfer-function tables (0 when reused)
   double renderMs = 0.0;

@@ -49,6 +49,7 @@ void Sampling::validate(const std::string& what) const {
   if (!std::isfinite(step) || step <= 0 || step > 1e3) fail(what, ": step = ", step, ", must be in (0, 1000]");
   checkRange(earlyTermination, 0, 1, what, "earlyTermination");
   checkRange(rda, 0, 1, what, "rda");
+  checkRange(deltaP, 0, 1, what, "deltaP");
   if (rda > 0) {
     if (!(dtMin > 0) || !(dtMax >= dtMin) || !std::isfinite(dtMax))
       fail(what, ": differential sampling needs 0 < dtMin <= dtMax");

@@ -31,6 +31,9 @@ struct Sampling {
   double step = 0.5;                          ///< dt = step * u
   double earlyTermination = 1.0 / 512.0;      ///< stop when A >= 1 - eps; 0 turns it off
   bool preIntegration = false;
+  /// Constant sub-volumes (fast renderer, unlit): a node whose TF variation keeps one
+  /// closed-form segment within deltaP of any sampling is integrated in closed form; 0 = off.
+  double deltaP = 1.0 / 512.0;
   bool jitter = false;                        ///< per-pixel j in [0,1) from a fixed hash
   /// Differential sampling: dt_k = rda * t_k clamped to [dtMin, dtMax] (world units); 0 = off.
   double rda = 0.0;

@@ -17,6 +17,7 @@ Quality qualityPreset(const std::string& name) {
   } else if (name == "high") {
     q.step = 0.25;
     q.earlyTermination = 1.0 / 2048.0;
+    q.deltaP = 1.0 / 2048.0;
   } else {
     fail("unknown quality preset '", name, "', must be interactive, default or high");
   }
@@ -27,6 +28,7 @@ void applyQuality(const Quality& q, FrameParams& f) {
   f.sampling.step = q.step;
   f.sampling.earlyTermination = q.earlyTermination;
   f.sampling.preIntegration = q.preIntegration;
+  f.sampling.deltaP = q.deltaP;
 }
 
 }  // namespace voxplore

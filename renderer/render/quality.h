@@ -13,6 +13,7 @@ struct Quality {
   double step = 0.5;                      ///< in units of the reference length
   double earlyTermination = 1.0 / 512.0;  ///< 0 turns it off
   bool preIntegration = false;
+  double deltaP = 1.0 / 512.0;  ///< constant sub-volume tolerance (unlit frames)
   int leafSize = 8;  ///< BVH leaf bricks of leafSize^3 cells
 };
 

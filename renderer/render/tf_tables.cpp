@@ -1,6 +1,7 @@
 #include "render/tf_tables.h"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 
@@ -13,6 +14,17 @@ double minOpacityOver(const TransferFunction& tf, double a, double b) {
   for (const auto& p : tf.opacity)
     if (p.value >= a && p.value <= b) m = std::min(m, p.opacity);
   return m;
+}
+
+/// The exact range of colour channel c over [a, b] (extremes sit at the ends or at points).
+void colourRangeOver(const TransferFunction& tf, int c, double a, double b, double* lo, double* hi) {
+  *lo = std::min(tf.colorAt(a)[c], tf.colorAt(b)[c]);
+  *hi = std::max(tf.colorAt(a)[c], tf.colorAt(b)[c]);
+  for (const auto& p : tf.color)
+    if (p.value >= a && p.value <= b) {
+      *lo = std::min(*lo, p.color[c]);
+      *hi = std::max(*hi, p.color[c]);
+    }
 }
 
 /// The exact maximum of the piecewise-linear opacity over [a, b].
@@ -31,10 +43,25 @@ std::vector<float> stepOpacityTable(const TfTables& t, double dt) {
 }
 
 TfTables buildTfTables(const TransferFunction& tf, double u, double vmin, double vmax, int entries) {
-  const auto start = std::chrono::steady_clock::now();
   TfTables t;
-  t.entries = std::max(entries, 2);
+  rebuildTfTables(t, tf, u, vmin, vmax, entries);
+  return t;
+}
+
+void rebuildTfTables(TfTables& t, const TransferFunction& tf, double u, double vmin, double vmax, int entries) {
+  const auto start = std::chrono::steady_clock::now();
   const double span = vmax > vmin ? vmax - vmin : 1.0;
+  if (entries <= 0) {
+    std::vector<double> points;
+    for (const auto& p : tf.opacity) points.push_back(p.value);
+    for (const auto& p : tf.color) points.push_back(p.value);
+    std::sort(points.begin(), points.end());
+    double gap = span;
+    for (std::size_t i = 1; i < points.size(); ++i)
+      if (points[i] > points[i - 1] && points[i] >= vmin && points[i - 1] <= vmax) gap = std::min(gap, points[i] - points[i - 1]);
+    entries = static_cast<int>(std::clamp(8.0 * span / gap, 4096.0, 16384.0));
+  }
+  t.entries = std::max(entries, 2);
   t.lo = static_cast<float>(vmin);
   t.scale = static_cast<float>((t.entries - 1) / span);
   const double step = span / (t.entries - 1);
@@ -54,14 +81,13 @@ TfTables buildTfTables(const TransferFunction& tf, double u, double vmin, double
     auto q10 = [](double x) { return std::uint32_t(std::lround(std::clamp(x, 0.0, 1.0) * 1023.0)); };
     t.packedRgb[std::size_t(i)] = q10(c.r) | q10(c.g) << 10 | q10(c.b) << 20;
     if (i > 0) {
-      // Exact integrals over [v - step, v]: sigma in closed form, emission by quadrature.
-      const double a = v - step;
-      const double D = meanExtinction(tf, a, v, u) * step;
-      const glm::dvec3 E = meanEmission(tf, a, v, u) * step;
-      S += D;
-      Er += E.r;
-      Eg += E.g;
-      Eb += E.b;
+      // Over [v - step, v]: sigma's integral in closed form; emission by the trapezoid rule on
+      // this fine grid (its error is second order in a step of at most 1/4096 of the range).
+      S += meanExtinction(tf, v - step, v, u) * step;
+      const float* prev = &t.rgbs[std::size_t(i - 1) * 4];
+      Er += 0.5 * step * (double(prev[0]) * prev[3] + c.r * sigma);
+      Eg += 0.5 * step * (double(prev[1]) * prev[3] + c.g * sigma);
+      Eb += 0.5 * step * (double(prev[2]) * prev[3] + c.b * sigma);
     }
     float* p = &t.prefix[std::size_t(i) * 4];
     p[0] = float(Er);
@@ -73,12 +99,16 @@ TfTables buildTfTables(const TransferFunction& tf, double u, double vmin, double
   t.binLo = static_cast<float>(vmin);
   t.binScale = static_cast<float>(TfTables::kBins / span);
   std::vector<double> binMax(TfTables::kBins), binMin(TfTables::kBins);
+  std::vector<std::array<double, 6>> binColour(TfTables::kBins);
   const double binWidth = span / TfTables::kBins;
   for (int b = 0; b < TfTables::kBins; ++b) {
     // Widen by a little so float rounding of node ranges can never leave a bin's edge.
     const double a = vmin + b * binWidth - 1e-6 * span, e = vmin + (b + 1) * binWidth + 1e-6 * span;
     binMax[std::size_t(b)] = maxOpacityOver(tf, b == 0 ? -1e300 : a, b == TfTables::kBins - 1 ? 1e300 : e);
     binMin[std::size_t(b)] = minOpacityOver(tf, b == 0 ? -1e300 : a, b == TfTables::kBins - 1 ? 1e300 : e);
+    for (int c = 0; c < 3; ++c)
+      colourRangeOver(tf, c, b == 0 ? -1e300 : a, b == TfTables::kBins - 1 ? 1e300 : e,
+                      &binColour[std::size_t(b)][std::size_t(2 * c)], &binColour[std::size_t(b)][std::size_t(2 * c + 1)]);
   }
   t.maxOpacity.assign(std::size_t(TfTables::kBins) * TfTables::kBins, 0.0f);
   t.minOpacity.assign(std::size_t(TfTables::kBins) * TfTables::kBins, 0.0f);
@@ -91,8 +121,29 @@ TfTables buildTfTables(const TransferFunction& tf, double u, double vmin, double
       t.minOpacity[std::size_t(a) * TfTables::kBins + b] = float(lo);
     }
   }
+  // Constant sub-volume ranges over coarser bins (each the union of kBins / kRangeBins bins).
+  constexpr int R = TfTables::kRangeBins, per = TfTables::kBins / TfTables::kRangeBins;
+  t.ranges.assign(std::size_t(R) * R * 8, 0.0f);
+  for (int a = 0; a < R; ++a) {
+    double hi = 0, lo = 1;
+    std::array<double, 6> col{1, 0, 1, 0, 1, 0};
+    for (int b = a; b < R; ++b) {
+      for (int k = b * per; k < (b + 1) * per; ++k) {
+        hi = std::max(hi, binMax[std::size_t(k)]);
+        lo = std::min(lo, binMin[std::size_t(k)]);
+        for (int c = 0; c < 3; ++c) {
+          col[std::size_t(2 * c)] = std::min(col[std::size_t(2 * c)], binColour[std::size_t(k)][std::size_t(2 * c)]);
+          col[std::size_t(2 * c + 1)] = std::max(col[std::size_t(2 * c + 1)], binColour[std::size_t(k)][std::size_t(2 * c + 1)]);
+        }
+      }
+      float* r = &t.ranges[(std::size_t(a) * R + b) * 8];
+      // sigma is monotonic in the opacity: its range follows from the opacity's.
+      r[0] = float(extinction(lo, u));
+      r[1] = float(extinction(hi, u));
+      for (int c = 0; c < 6; ++c) r[2 + c] = float(col[std::size_t(c)]);
+    }
+  }
   t.buildMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-  return t;
 }
 
 }  // namespace voxplore

@@ -31,6 +31,11 @@ struct TfTables {
   float binLo = 0.0f, binScale = 1.0f;
   std::vector<float> maxOpacity;  ///< kBins x kBins, [lo * kBins + hi]
   std::vector<float> minOpacity;  ///< the same for the smallest opacity
+  /// Over [bin lo, bin hi] of kRangeBins coarser bins: sigma's range and each colour channel's
+  /// range, for constant sub-volumes: [lo * kRangeBins + hi] x (sigmaMin, sigmaMax, rMin, rMax,
+  /// gMin, gMax, bMin, bMax).
+  static constexpr int kRangeBins = 128;
+  std::vector<float> ranges;
   double buildMs = 0.0;
 
   /// True when the transfer function's opacity is 0 everywhere on [vmin, vmax] (conservative:
@@ -41,6 +46,26 @@ struct TfTables {
     a = a < 0 ? 0 : (a >= kBins ? kBins - 1 : a);
     b = b < 0 ? 0 : (b >= kBins ? kBins - 1 : b);
     return maxOpacity[static_cast<std::size_t>(a) * kBins + b] <= 0.0f;
+  }
+
+  /// A node is a constant sub-volume (Knoll et al. Section 5.2) when over its value range the
+  /// transfer function varies so little that one closed-form segment of length at most
+  /// `maxLength` differs from any sampling of it by at most deltaP in opacity (half the sigma
+  /// spread times the length) and deltaP in colour. Gives the midpoint sigma and colour.
+  bool constant(float vmin, float vmax, float maxLength, float deltaP, float* sigma, float rgb[3]) const {
+    if (!(deltaP > 0)) return false;
+    const float s = binScale * (float(kRangeBins) / float(kBins));
+    int a = static_cast<int>((vmin - binLo) * s);
+    int b = static_cast<int>((vmax - binLo) * s);
+    a = a < 0 ? 0 : (a >= kRangeBins ? kRangeBins - 1 : a);
+    b = b < 0 ? 0 : (b >= kRangeBins ? kRangeBins - 1 : b);
+    const float* r = &ranges[(static_cast<std::size_t>(a) * kRangeBins + b) * 8];
+    if (0.5f * (r[1] - r[0]) * maxLength > deltaP) return false;
+    for (int c = 0; c < 3; ++c)
+      if (0.5f * (r[3 + 2 * c] - r[2 + 2 * c]) > deltaP) return false;
+    *sigma = 0.5f * (r[0] + r[1]);
+    for (int c = 0; c < 3; ++c) rgb[c] = 0.5f * (r[2 + 2 * c] + r[3 + 2 * c]);
+    return true;
   }
 
   /// True when the opacity is above 0 everywhere on [vmin, vmax] (conservative: false when in
@@ -58,8 +83,13 @@ struct TfTables {
 /// instead of evaluating an exponential for every sample but the shortened last one.
 std::vector<float> stepOpacityTable(const TfTables& t, double dt);
 
-/// Builds the tables for values in [volumeMin, volumeMax] and reference length u.
+/// Builds the tables for values in [volumeMin, volumeMax] and reference length u. With
+/// entries = 0 the count adapts to the transfer function: at least 4096, and 8 entries across
+/// its narrowest feature (the closest two distinct points), up to 16384.
 TfTables buildTfTables(const TransferFunction& tf, double u, double volumeMin, double volumeMax,
-                       int entries = 4096);
+                       int entries = 0);
+/// The same, reusing `t`'s storage (no fresh pages for an interactive edit).
+void rebuildTfTables(TfTables& t, const TransferFunction& tf, double u, double volumeMin,
+                     double volumeMax, int entries = 0);
 
 }  // namespace voxplore

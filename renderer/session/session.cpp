@@ -178,6 +178,7 @@ Session sessionFromJson(const json& j, const std::string& what) {
     f.sampling.earlyTermination = r.number("earlyTermination", f.sampling.earlyTermination);
     f.sampling.preIntegration = r.boolean("preIntegration", false);
     f.sampling.jitter = r.boolean("jitter", false);
+    f.sampling.deltaP = r.number("deltaP", f.sampling.deltaP);
     f.sampling.rda = r.number("rda", 0.0);
     f.sampling.dtMin = r.number("dtMin", 0.0);
     f.sampling.dtMax = r.number("dtMax", 0.0);
@@ -244,6 +245,7 @@ json toJson(const Session& s) {
   r["earlyTermination"] = f.sampling.earlyTermination;
   r["preIntegration"] = f.sampling.preIntegration;
   if (f.sampling.jitter) r["jitter"] = true;
+  r["deltaP"] = f.sampling.deltaP;
   if (f.sampling.rda > 0) {
     r["rda"] = f.sampling.rda;
     r["dtMin"] = f.sampling.dtMin;

@@ -281,3 +281,80 @@ TEST(FastRenderer, ThinAndOffsetVolumesMatchTheReference) {
 
 }  // namespace
 }  // namespace voxplore
+
+namespace voxplore {
+namespace {
+
+TEST(ConstantSubVolumes, PlateausAreIntegratedInClosedFormWithinTheirBound) {
+  const Volume v = generateVolume(ProceduralKind::Shells, {48, 48, 48}, VoxelType::Float32);
+  FrameParams f;
+  f.width = f.height = 40;
+  f.camera = fitCamera(v.boxMin(), v.boxMax(), 25, 30, 1.0);
+  f.lighting.mode = LightingMode::Off;
+  FastRenderer fast(v, 4);
+  // A plateau TF (constant almost everywhere) and one that mixes plateaus with ramps.
+  const std::vector<std::vector<OpacityPoint>> opacities = {
+      {{0.0, 0.2}, {1.0, 0.2}},
+      {{0.0, 0.05}, {0.5, 0.05}, {0.8, 0.5}, {1.0, 0.5}},
+  };
+  for (const auto& op : opacities) {
+    f.tf.opacity = op;
+    f.tf.color = {{0.0, {0.8, 0.5, 0.2}}, {0.5, {0.8, 0.5, 0.2}}, {1.0, {0.2, 0.5, 0.9}}};
+    const Image ref = renderReference(v, f);
+    FastStats st;
+    const Image img = fast.render(f, &st);
+    EXPECT_GT(st.segmentsConstant, 0u);
+    expectClose(img, ref, 1.0 / 255, "constant sub-volumes");
+    // Off, the same frame marches everything and agrees as well.
+    FrameParams g = f;
+    g.sampling.deltaP = 0;
+    FastStats off;
+    expectClose(fast.render(g, &off), ref, 1.0 / 255, "deltaP 0");
+    EXPECT_EQ(off.segmentsConstant, 0u);
+    EXPECT_GT(off.samples, st.samples);
+  }
+  // Lighting needs per-sample gradients: no closed form then.
+  f.lighting.mode = LightingMode::Phong;
+  FastStats lit;
+  fast.render(f, &lit);
+  EXPECT_EQ(lit.segmentsConstant, 0u);
+}
+
+TEST(Classification, ConstantNodesStayWithinDeltaPOfBruteForceSampling) {
+  const unsigned seed = 77;
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u01(0, 1);
+  int checked = 0;
+  for (int trial = 0; trial < 200; ++trial) {
+    TransferFunction tf;
+    double v = 0;
+    for (int i = 0; i < 5; ++i) {
+      v += u01(rng) * 60;
+      const double a = u01(rng) < 0.5 ? 0.3 : u01(rng);
+      tf.opacity.push_back({v, a});
+      tf.opacity.push_back({v + u01(rng) * 30, a});  // plateaus
+      tf.color.push_back({v, {u01(rng), u01(rng), u01(rng)}});
+    }
+    const TfTables t = buildTfTables(tf, 1.0, 0, 400);
+    const float deltaP = 1.0f / 512, length = 4.0f;
+    for (int q = 0; q < 100; ++q) {
+      double a = u01(rng) * 400, b = a + u01(rng) * 20;
+      float sigma, rgb[3];
+      if (!t.constant(float(a), float(b), length, deltaP, &sigma, rgb)) continue;
+      ++checked;
+      // Any sampling of values in [a, b] over a segment of that length stays within deltaP.
+      for (int s = 0; s < 20; ++s) {
+        double tau = 0;
+        for (int k = 0; k < 16; ++k) tau += extinction(tf.opacityAt(a + (b - a) * u01(rng)), 1.0) * (length / 16);
+        const double sampled = -std::expm1(-tau), closed = -std::expm1(-double(sigma) * length);
+        ASSERT_LE(std::abs(sampled - closed), deltaP * 1.01) << "seed " << seed << " trial " << trial;
+        const glm::dvec3 c = tf.colorAt(a + (b - a) * u01(rng));
+        for (int ch = 0; ch < 3; ++ch) ASSERT_LE(std::abs(c[ch] - rgb[ch]), deltaP * 1.01) << "seed " << seed;
+      }
+    }
+  }
+  EXPECT_GT(checked, 20) << "too few constant nodes to test";
+}
+
+}  // namespace
+}  // namespace voxplore
