@@ -1,6 +1,7 @@
 #include "cli.h"
 
 #include <algorithm>
+#include <cstring>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -48,7 +49,9 @@ const char* kUsage =
     "  bench            benchmark the fast renderer against the reference\n"
     "\n"
     "With no command, renders the built-in sample volume to voxplore-sample.png.\n"
-    "Run 'voxplore COMMAND --help' for a command's options. --version prints the version.\n";
+    "Run 'voxplore COMMAND --help' for a command's options. --version prints the version.\n"
+    "--memory-budget SIZE (any command, e.g. 8G) refuses volumes that need more memory\n"
+    "(default: 80% of physical memory).\n";
 
 const char* kInfoHelp =
     "Usage: voxplore info FILE [--raw DIMS:TYPE[:SPACING]] [--dataset /path] [--json]\n"
@@ -112,15 +115,6 @@ bool wantsHelp(const std::vector<std::string>& a) {
          std::find(a.begin(), a.end(), "-h") != a.end();
 }
 
-std::string humanBytes(double b) {
-  const char* units[] = {"B", "KiB", "MiB", "GiB", "TiB"};
-  int u = 0;
-  while (b >= 1024 && u < 4) {
-    b /= 1024;
-    ++u;
-  }
-  return format(std::fixed, std::setprecision(u ? 1 : 0), b, " ", units[u]);
-}
 
 LoadOptions loadOptionsFrom(const Args& args) {
   LoadOptions o;
@@ -213,7 +207,7 @@ int cmdInfo(const std::vector<std::string>& argv, std::ostream& out) {
       << "  origin    " << v.origin().x << ", " << v.origin().y << ", " << v.origin().z << "\n"
       << "  range     " << v.minValue() << " to " << v.maxValue() << "\n"
       << "  NaN/Inf   " << v.nonFiniteCount() << "\n"
-      << "  memory    " << humanBytes(double(v.bytes())) << "\n"
+      << "  memory    " << formatBytes(double(v.bytes())) << "\n"
       << "  histogram 1% " << histogramPercentile(h, 0.01) << ", median " << histogramPercentile(h, 0.5)
       << ", 99% " << histogramPercentile(h, 0.99) << "\n";
   // A one-line sparkline of the log histogram.
@@ -518,8 +512,48 @@ int renderSample(std::ostream& out, std::ostream& err) {
   return 0;
 }
 
-int run(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
+/// Takes a global `--memory-budget SIZE` (e.g. 8G, 512M) out of the arguments.
+std::vector<std::string> takeMemoryBudget(std::vector<std::string> args) {
+  setMemoryBudget(0);  // each run starts from the default
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    std::string value;
+    if (args[i] == "--memory-budget" && i + 1 < args.size()) {
+      value = args[i + 1];
+      args.erase(args.begin() + static_cast<std::ptrdiff_t>(i), args.begin() + static_cast<std::ptrdiff_t>(i) + 2);
+    } else if (args[i].rfind("--memory-budget=", 0) == 0) {
+      value = args[i].substr(16);
+      args.erase(args.begin() + static_cast<std::ptrdiff_t>(i));
+    } else {
+      continue;
+    }
+    double scale = 1;
+    std::string number = value;
+    if (!number.empty()) {
+      const char unit = static_cast<char>(std::toupper(static_cast<unsigned char>(number.back())));
+      const double units[] = {1024.0, 1048576.0, 1073741824.0, 1099511627776.0};
+      const char* names = "KMGT";
+      if (const char* at = std::strchr(names, unit); at && unit) {
+        scale = units[at - names];
+        number.pop_back();
+      }
+    }
+    std::size_t used = 0;
+    double v = -1;
+    try {
+      v = std::stod(number, &used);
+    } catch (const std::exception&) {
+    }
+    if (used != number.size() || !(v > 0) || !std::isfinite(v))
+      fail("--memory-budget = '", value, "' must be a size such as 8G, 512M or 1000000000");
+    setMemoryBudget(static_cast<std::uint64_t>(v * scale));
+    --i;
+  }
+  return args;
+}
+
+int run(const std::vector<std::string>& argsIn, std::ostream& out, std::ostream& err) {
   try {
+    const std::vector<std::string> args = takeMemoryBudget(argsIn);
     if (args.empty()) return renderSample(out, err);
     const std::string& cmd = args[0];
     const std::vector<std::string> rest(args.begin() + 1, args.end());

@@ -4,7 +4,12 @@
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
+#include <atomic>
+#include <iomanip>
 #include <limits>
+#include <sstream>
+
+#include <unistd.h>
 
 #include <tbb/blocked_range.h>
 #include <tbb/combinable.h>
@@ -58,12 +63,47 @@ std::uint64_t checkedVolumeBytes(const Dims& dims, std::size_t bytesPerVoxel,
   return total;
 }
 
+namespace {
+std::atomic<std::uint64_t> gBudget{0};
+std::uint64_t defaultBudget() {
+  const long pages = sysconf(_SC_PHYS_PAGES), size = sysconf(_SC_PAGE_SIZE);
+  if (pages <= 0 || size <= 0) return std::numeric_limits<std::uint64_t>::max();
+  return static_cast<std::uint64_t>(double(pages) * double(size) * 0.8);
+}
+}  // namespace
+
+std::uint64_t memoryBudget() {
+  const std::uint64_t b = gBudget.load();
+  return b ? b : defaultBudget();
+}
+
+void setMemoryBudget(std::uint64_t bytes) { gBudget = bytes; }
+
+std::string formatBytes(double b) {
+  const char* units[] = {"B", "KiB", "MiB", "GiB", "TiB"};
+  int u = 0;
+  while (b >= 1024 && u < 4) {
+    b /= 1024;
+    ++u;
+  }
+  std::ostringstream out;
+  out << std::fixed << std::setprecision(u ? 1 : 0) << b << " " << units[u];
+  return out.str();
+}
+
+void checkMemoryBudget(std::uint64_t bytes, const std::string& what) {
+  const std::uint64_t budget = memoryBudget();
+  if (bytes > budget)
+    fail(what, ": needs ", formatBytes(double(bytes)), ", more than the memory budget of ", formatBytes(double(budget)));
+}
+
 void Volume::FreeAligned::operator()(std::uint8_t* p) const { std::free(p); }
 
 Volume::Volume(const Dims& dims, VoxelType type, glm::dvec3 spacing, glm::dvec3 origin)
     : dims_(dims), type_(type), origin_(origin) {
   setSpacing(spacing);
   const std::uint64_t bytes = checkedVolumeBytes(dims, voxelSize(type), "volume");
+  checkMemoryBudget(bytes, format("a ", dims[0], " x ", dims[1], " x ", dims[2], " ", voxelTypeName(type), " volume"));
   // aligned_alloc needs a size that is a multiple of the alignment.
   const std::size_t total = ((bytes + kPaddingBytes + 63) / 64) * 64;
   auto* p = static_cast<std::uint8_t*>(std::aligned_alloc(64, total));

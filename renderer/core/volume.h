@@ -39,6 +39,16 @@ struct Histogram {
 /// Dims as 64-bit integers, x fastest.
 using Dims = std::array<std::int64_t, 3>;
 
+/// The memory budget for volume data, in bytes: a volume (with any staging buffer) that would
+/// exceed it is refused before allocation. Default: 80% of the machine's physical memory.
+std::uint64_t memoryBudget();
+/// Sets the budget (0 restores the default).
+void setMemoryBudget(std::uint64_t bytes);
+/// Throws Error "`what`: needs N GiB, more than the memory budget of M GiB" when bytes exceed it.
+void checkMemoryBudget(std::uint64_t bytes, const std::string& what);
+/// "1.5 GiB", "300.0 MiB": for messages.
+std::string formatBytes(double bytes);
+
 /// Returns nx*ny*nz*bytesPerVoxel, or throws Error (prefix `what`) when it overflows.
 std::uint64_t checkedVolumeBytes(const Dims& dims, std::size_t bytesPerVoxel,
                                  const std::string& what);

@@ -253,6 +253,9 @@ Volume loadPayload(const std::string& dataPath, std::uint64_t offset, std::uint6
            " compressed bytes of ", baseName(dataPath), " can hold");
   }
   const VoxelType storage = storageTypeFor(t);
+  // The volume and, for converted types, the staging copy of the file's voxels.
+  const std::uint64_t needed = checkedVolumeBytes(dims, voxelSize(storage), what) + (storedAsIs(t) ? 0 : bytes);
+  checkMemoryBudget(needed, what);
   Volume volume(dims, storage);
   std::vector<std::uint8_t> staging;
   std::uint8_t* dst = volume.data();

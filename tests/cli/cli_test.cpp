@@ -108,6 +108,8 @@ TEST(Cli, ErrorsAreOneSentenceAndNonZero) {
       {"generate", "sphere", "--size", "8", "--type", "int64", "-o", vol},
       {"compare", vol},
       {"compare", dir.file("a.png"), dir.file("b.png")},
+      {"info", vol, "--memory-budget", "100"},
+      {"info", vol, "--memory-budget", "lots"},
   };
   for (const auto& args : bad) {
     const Result r = run(args);

@@ -71,5 +71,23 @@ TEST(Raw, RawFileWithoutDescriptorAsksForOne) {
   test::expectErrorContaining([&] { loadVolume(dir.file("x.raw")); }, {"x.raw", "--raw"});
 }
 
+TEST(MemoryBudget, AVolumeAboveTheBudgetIsRefusedBeforeAllocationSayingWhatItNeeds) {
+  test::TempDir dir;
+  test::writeBytes(dir.file("big.raw"), std::string(64 * 64 * 64 * 2, '\1'));
+  LoadOptions o;
+  o.raw = parseRawDescriptor("64x64x64:uint16le");
+  setMemoryBudget(100000);  // 100 kB, less than the 512 KiB the volume needs
+  test::expectErrorContaining([&] { loadVolume(dir.file("big.raw"), o); }, {"big.raw", "needs 512.0 KiB", "memory budget of 97.7 KiB"});
+  // A float64 file also needs its staging copy.
+  test::writeBytes(dir.file("d.raw"), std::string(32 * 32 * 16 * 8, '\0'));
+  o.raw = parseRawDescriptor("32x32x16:float64le");
+  setMemoryBudget(128 * 1024 + 1024);  // the float32 volume fits, volume + staging does not
+  test::expectErrorContaining([&] { loadVolume(dir.file("d.raw"), o); }, {"d.raw", "needs 192.0 KiB"});
+  setMemoryBudget(0);  // the default again
+  EXPECT_GT(memoryBudget(), 1u << 30);
+  o.raw = parseRawDescriptor("64x64x64:uint16le");
+  EXPECT_EQ(loadVolume(dir.file("big.raw"), o).dims()[0], 64);
+}
+
 }  // namespace
 }  // namespace voxplore
