@@ -30,3 +30,5 @@ target_include_directories(voxplore_renderer PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(voxplore_renderer
   PUBLIC glm::glm nlohmann_json::nlohmann_json TBB::tbb Threads::Threads
   PRIVATE voxplore::warnings ZLIB::ZLIB PkgConfig::OIIO hdf5::hdf5 PkgConfig::HWY)
+# The potential's row loop vectorises only when sqrt need not set errno (its argument is > 0).
+set_source_files_properties(procedural/procedural.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)

@@ -16,7 +16,6 @@
 
 #if (defined(__GNUC__) || defined(__clang__)) && defined(__x86_64__)
 #define VOXPLORE_PROCEDURAL_X86 1
-#include <immintrin.h>
 #endif
 
 #include "core/error.h"
@@ -292,95 +291,24 @@ double chargeYz(const Charges& ch, int c, double y, double z) {
   return dy2 + dz2 + kSoftening * kSoftening;
 }
 
-void addChargeScalar(const double* xs, std::int64_t i, std::int64_t n, double cx, double q,
-                     double yz, double* out) {
-  for (; i < n; ++i) {
-    const double dx = xs[i] - cx;
-    const double dx2 = dx * dx;
-    out[i] += q / std::sqrt(dx2 + yz);
-  }
-}
-
-/// out[i] += sum over charges of q / sqrt(|p_i - c|^2 + eps^2).
-using PotentialKernel = void (*)(const Charges& ch, const double* xs, std::int64_t n, double y,
-                                 double z, double* out);
-
-[[maybe_unused]] void potentialScalar(const Charges& ch, const double* xs, std::int64_t n,
-                                      double y, double z, double* out) {
-  for (int c = 0; c < kCharges; ++c)
-    addChargeScalar(xs, 0, n, ch.x[c], ch.q[c], chargeYz(ch, c, y, z), out);
-}
-
+/// out[i] += sum over charges of q / sqrt(|p_i - c|^2 + eps^2). One plain loop that GCC
+/// vectorises for each instruction set of target_clones, picked at load time; sqrt and division
+/// are correctly rounded and nothing is contracted to FMA, so every clone gives the same bits.
 #if defined(VOXPLORE_PROCEDURAL_X86)
-void potentialSse2(const Charges& ch, const double* xs, std::int64_t n, double y, double z,
-                   double* out) {
-  for (int c = 0; c < kCharges; ++c) {
-    const double yz = chargeYz(ch, c, y, z);
-    const __m128d vcx = _mm_set1_pd(ch.x[c]), vq = _mm_set1_pd(ch.q[c]), vyz = _mm_set1_pd(yz);
-    std::int64_t i = 0;
-    for (; i + 2 <= n; i += 2) {
-      const __m128d dx = _mm_sub_pd(_mm_loadu_pd(xs + i), vcx);
-      const __m128d r2 = _mm_add_pd(_mm_mul_pd(dx, dx), vyz);
-      _mm_storeu_pd(out + i, _mm_add_pd(_mm_loadu_pd(out + i), _mm_div_pd(vq, _mm_sqrt_pd(r2))));
-    }
-    addChargeScalar(xs, i, n, ch.x[c], ch.q[c], yz, out);
-  }
-}
-
-__attribute__((target("avx"))) void potentialAvx(const Charges& ch, const double* xs,
-                                                 std::int64_t n, double y, double z,
-                                                 double* out) {
-  for (int c = 0; c < kCharges; ++c) {
-    const double yz = chargeYz(ch, c, y, z);
-    const __m256d vcx = _mm256_set1_pd(ch.x[c]), vq = _mm256_set1_pd(ch.q[c]);
-    const __m256d vyz = _mm256_set1_pd(yz);
-    std::int64_t i = 0;
-    for (; i + 4 <= n; i += 4) {
-      const __m256d dx = _mm256_sub_pd(_mm256_loadu_pd(xs + i), vcx);
-      const __m256d r2 = _mm256_add_pd(_mm256_mul_pd(dx, dx), vyz);
-      _mm256_storeu_pd(out + i, _mm256_add_pd(_mm256_loadu_pd(out + i),
-                                              _mm256_div_pd(vq, _mm256_sqrt_pd(r2))));
-    }
-    addChargeScalar(xs, i, n, ch.x[c], ch.q[c], yz, out);
-  }
-}
-
-__attribute__((target("avx512f"))) void potentialAvx512(const Charges& ch, const double* xs,
-                                                        std::int64_t n, double y, double z,
-                                                        double* out) {
-  for (int c = 0; c < kCharges; ++c) {
-    const double yz = chargeYz(ch, c, y, z);
-    const __m512d vcx = _mm512_set1_pd(ch.x[c]), vq = _mm512_set1_pd(ch.q[c]);
-    const __m512d vyz = _mm512_set1_pd(yz);
-    std::int64_t i = 0;
-    for (; i + 8 <= n; i += 8) {
-      const __m512d dx = _mm512_sub_pd(_mm512_loadu_pd(xs + i), vcx);
-      const __m512d r2 = _mm512_add_pd(_mm512_mul_pd(dx, dx), vyz);
-      // The masked form with every lane set avoids GCC 12's false "maybe uninitialized"
-      // warning about _mm512_sqrt_pd's undefined pass-through operand.
-      const __m512d r = _mm512_mask_sqrt_pd(r2, 0xff, r2);
-      _mm512_storeu_pd(out + i, _mm512_add_pd(_mm512_loadu_pd(out + i), _mm512_div_pd(vq, r)));
-    }
-    addChargeScalar(xs, i, n, ch.x[c], ch.q[c], yz, out);
-  }
-}
+__attribute__((target_clones("avx512f", "avx", "default")))
 #endif
-
-PotentialKernel selectPotentialKernel() {
-#if defined(VOXPLORE_PROCEDURAL_X86)
-  __builtin_cpu_init();
-  if (__builtin_cpu_supports("avx512f")) return potentialAvx512;
-  if (__builtin_cpu_supports("avx")) return potentialAvx;
-  return potentialSse2;
-#else
-  return potentialScalar;
-#endif
+void addPotential(const Charges& ch, const double* __restrict xs, std::int64_t n, double y, double z,
+                  double* __restrict out) {
+  for (int c = 0; c < kCharges; ++c) {
+    const double yz = chargeYz(ch, c, y, z), cx = ch.x[c], q = ch.q[c];
+    for (std::int64_t i = 0; i < n; ++i) {
+      const double dx = xs[i] - cx;
+      const double dx2 = dx * dx;
+      out[i] += q / std::sqrt(dx2 + yz);
+    }
+  }
 }
 
-PotentialKernel potentialKernel() {
-  static const PotentialKernel kernel = selectPotentialKernel();
-  return kernel;
-}
 
 /// A kind with its per-call precomputation (charges, noise octaves); evaluates rows of at most
 /// kSegment voxels.
@@ -441,7 +369,7 @@ class Field {
 
   void potentialRow(const double* xs, std::int64_t n, double y, double z, double* out) const {
     std::fill(out, out + n, 0.0);
-    potentialKernel()(charges_, xs, n, y, z, out);
+    addPotential(charges_, xs, n, y, z, out);
     for (std::int64_t i = 0; i < n; ++i) out[i] = 0.5 + 0.5 * std::tanh(out[i] / kPotentialScale);
   }
 
