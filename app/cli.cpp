@@ -86,6 +86,8 @@ const char* kRenderHelp =
     "  --early-termination E      stop a ray at opacity 1-E (default 1/512; 0 = off)\n"
     "  --pre-integration          pre-integrated classification\n"
     "  --quality interactive|default|high   a quality preset (step, termination, delta_p)\n"
+    "  --differential RDA,DTMIN,DTMAX   differential sampling: dt = RDA * t from the eye,\n"
+    "                             clamped to [DTMIN, DTMAX] world units\n"
     "  --delta-p D                constant sub-volume tolerance, unlit frames (default 1/512;\n"
     "                             0 = off)\n"
     "  --threads N                worker threads (default: all cores)\n"
@@ -239,7 +241,7 @@ int cmdRender(const std::vector<std::string>& argv, std::ostream& out, std::ostr
   Args args(argv, "render",
             {"-o", "--output", "--session", "--raw", "--dataset", "--tf", "--preset", "--size", "--orbit",
              "--projection", "--step", "--lighting", "--renderer", "--early-termination", "--threads",
-             "--repeat", "--background", "--save-session", "--leaf-size", "--kernel", "--simd", "--delta-p", "--quality"},
+             "--repeat", "--background", "--save-session", "--leaf-size", "--kernel", "--simd", "--delta-p", "--quality", "--differential"},
             {"--stats", "--transparent", "--pre-integration", "--no-bvh"});
   const std::string output = args.has("-o") ? args.get("-o") : args.get("--output");
   if (output.empty()) fail("voxplore render: give the output image with -o OUT.png (or .tif, .exr)");
@@ -329,6 +331,12 @@ int cmdRender(const std::vector<std::string>& argv, std::ostream& out, std::ostr
   if (args.has("--quality")) applyQuality(qualityPreset(args.get("--quality")), f);
   if (args.has("--pre-integration")) f.sampling.preIntegration = true;
   if (args.has("--delta-p")) f.sampling.deltaP = args.number("--delta-p", f.sampling.deltaP);
+  if (args.has("--differential")) {
+    const auto d = parseNumbers(args.get("--differential"), "--differential", 3, 3);
+    f.sampling.rda = d[0];
+    f.sampling.dtMin = d[1];
+    f.sampling.dtMax = d[2];
+  }
   if (args.has("--threads")) f.threads = args.integer("--threads", 0, 0, 1024);
   if (args.has("--background")) {
     const auto b = parseNumbers(args.get("--background"), "--background", 3, 4);

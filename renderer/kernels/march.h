@@ -45,6 +45,10 @@ struct MarchParams {
   float light[3] = {0, 0, 1};  ///< world direction towards a fixed light
   float invSpacing[3] = {1, 1, 1};
   float lightThreshold = 1e-6f;  ///< samples contributing less are shaded unlit
+  /// Differential sampling: tau of sample k of ray r is lattice[r * latticeStride + k] (each row
+  /// holds the ray's samples and one more, at or past its length); null for t_k = (k + j) dt.
+  const float* lattice = nullptr;
+  std::int32_t latticeStride = 0;
 };
 
 /// Rays of a packet, structure of arrays. Colour and opacity accumulate in place.
@@ -89,5 +93,9 @@ bool simdSupports(const MarchVolume& v);
 
 /// tau of sample k (the one formula both the host and the kernels use).
 inline float sampleTau(std::int32_t k, float jitter, float dt) { return (float(k) + jitter) * dt; }
+/// tau of sample k of ray r under the frame's lattice (uniform or differential).
+inline float sampleTau(const MarchParams& p, int r, std::int32_t k, float jitter) {
+  return p.lattice ? p.lattice[std::size_t(r) * std::size_t(p.latticeStride) + std::size_t(k)] : sampleTau(k, jitter, p.dt);
+}
 
 }  // namespace voxplore

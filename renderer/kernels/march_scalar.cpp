@@ -96,12 +96,12 @@ void marchTyped(const MarchParams& p, MarchRays& R, const MarchJob* jobs, int co
     float C[3] = {R.rgba[0][r], R.rgba[1][r], R.rgba[2][r]};
     float A = R.rgba[3][r];
     Corners k;
-    float tau = sampleTau(job.k0, j, p.dt);
+    float tau = sampleTau(p, r, job.k0, j);
     float q[3] = {o[0] + tau * d[0], o[1] + tau * d[1], o[2] + tau * d[2]};
     float va = fetch<T>(p.vol, q, k);
     int kk = job.k0;
     for (; kk < job.k1; ++kk) {
-      const float tauNext = std::min(sampleTau(kk + 1, j, p.dt), len);
+      const float tauNext = std::min(sampleTau(p, r, kk + 1, j), len);
       const float seg = tauNext - tau;
       float sigma, rgb[3];
       float vb = 0;
@@ -120,7 +120,7 @@ void marchTyped(const MarchParams& p, MarchRays& R, const MarchJob* jobs, int co
       }
       ++taken;
       // A full step's opacity comes from the table; the shortened last one is computed.
-      const bool full = !p.preIntegration && sampleTau(kk + 1, j, p.dt) < len;
+      const bool full = !p.preIntegration && !p.lattice && sampleTau(kk + 1, j, p.dt) < len;
       const float alpha = full ? p.stepAlpha[entryOf(p, va)] : -std::expm1(-sigma * seg);
       if (alpha > 0) {
         float c[3] = {rgb[0], rgb[1], rgb[2]};

@@ -133,7 +133,7 @@ void MarchTyped(const MarchParams& p, MarchRays& R, const MarchJob* jobs, int co
   HWY_ALIGN float laneO[3][kMaxLanes], laneD[3][kMaxLanes], laneW[3][kMaxLanes];
   HWY_ALIGN float laneLen[kMaxLanes], laneJit[kMaxLanes], laneC[4][kMaxLanes];
   HWY_ALIGN std::int32_t laneK[kMaxLanes], laneEnd[kMaxLanes];
-  int laneRay[kMaxLanes];
+  HWY_ALIGN std::int32_t laneRay[kMaxLanes];
   int nextJob = 0;
   auto assign = [&](int l) {
     if (nextJob < count) {
@@ -169,13 +169,18 @@ void MarchTyped(const MarchParams& p, MarchRays& R, const MarchJob* jobs, int co
     VI kEnd = hn::Load(di, laneEnd);
     auto mask = hn::RebindMask(df, hn::Lt(k, kEnd));
     if (hn::AllFalse(df, mask)) break;  // every lane idle and no job left
-    VF tau = hn::Mul(hn::Add(hn::ConvertTo(df, k), jit), dt);
+    // Row start of each lane's lattice (differential sampling); idle lanes read row 0.
+    const VI row = hn::Mul(hn::Max(hn::Load(di, laneRay), hn::Zero(di)), hn::Set(di, p.latticeStride));
+    auto TauOf = [&](VI kk) {
+      return p.lattice ? hn::GatherIndex(df, p.lattice, hn::Add(row, kk)) : hn::Mul(hn::Add(hn::ConvertTo(df, kk), jit), dt);
+    };
+    VF tau = TauOf(k);
     Fetched cur = Fetch<T>(p.vol, hn::MulAdd(tau, dx, ox), hn::MulAdd(tau, dy, oy), hn::MulAdd(tau, dz, oz), sy, sz);
     const VF lx = p.headlight ? hn::Neg(wx) : hn::Set(df, p.light[0]);
     const VF ly = p.headlight ? hn::Neg(wy) : hn::Set(df, p.light[1]);
     const VF lz = p.headlight ? hn::Neg(wz) : hn::Set(df, p.light[2]);
     while (!hn::AllFalse(df, mask)) {
-      const VF tauNext = hn::Min(hn::Mul(hn::Add(hn::ConvertTo(df, hn::Add(k, hn::Set(di, 1))), jit), dt), len);
+      const VF tauNext = hn::Min(TauOf(hn::Add(k, hn::Set(di, 1))), len);
       const VF seg = hn::Sub(tauNext, tau);
       VF sigma = zero, cr = zero, cg = zero, cb = zero;
       Fetched nextF;
@@ -217,7 +222,8 @@ void MarchTyped(const MarchParams& p, MarchRays& R, const MarchJob* jobs, int co
         alpha = hn::IfThenElseZero(mask, hn::Neg(hn::Expm1(df, hn::Neg(hn::Mul(sigma, seg)))));
       } else {
         // Colour from one gather of the packed table, a full step's opacity from another; the
-        // exponential only for lanes on their shortened last step.
+        // exponential only for lanes on their shortened last step (every step under a
+        // differential lattice).
         const VI e = EntryOf(p, cur.value);
         const VI packed = hn::GatherIndex(di, reinterpret_cast<const std::int32_t*>(p.packedRgb), e);
         const VF q = hn::Set(df, 1.0f / 1023.0f);
@@ -226,8 +232,8 @@ void MarchTyped(const MarchParams& p, MarchRays& R, const MarchJob* jobs, int co
         cg = hn::Mul(hn::ConvertTo(df, hn::And(hn::ShiftRight<10>(packed), m10)), q);
         cb = hn::Mul(hn::ConvertTo(df, hn::And(hn::ShiftRight<20>(packed), m10)), q);
         alpha = hn::GatherIndex(df, p.stepAlpha, e);
-        const VF tauFull = hn::Mul(hn::Add(hn::ConvertTo(df, hn::Add(k, hn::Set(di, 1))), jit), dt);
-        const auto last = hn::And(mask, hn::Ge(tauFull, len));
+        const VF tauFull = TauOf(hn::Add(k, hn::Set(di, 1)));
+        const auto last = p.lattice ? mask : hn::And(mask, hn::Ge(tauFull, len));
         if (!hn::AllFalse(df, last)) {
           const VF s = hn::GatherIndex(df, p.rgbs, hn::Add(hn::Mul(e, hn::Set(di, 4)), hn::Set(di, 3)));
           alpha = hn::IfThenElse(last, hn::Neg(hn::Expm1(df, hn::Neg(hn::Mul(s, seg)))), alpha);

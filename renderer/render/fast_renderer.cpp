@@ -66,6 +66,9 @@ struct Packet {
   double invDir[3][kPacketRays];
   alignas(64) float inv[3][kPacketRays];
   int pixel[kPacketRays];
+  double t0[kPacketRays], t1[kPacketRays];  ///< the ray's box interval (differential lattice)
+  float* lattice = nullptr;                 ///< differential sampling: rows of sample taus
+  std::int32_t latticeStride = 0;
   bool done[kPacketRays];
   int runs[kPacketRays];  ///< runs collected per ray
   float lastExit[kPacketRays];        ///< exit tau of the ray's last leaf ...
@@ -94,14 +97,24 @@ std::int32_t firstSampleAtOrAfter(float tau, float jitter, float dt) {
 
 class PacketTracer {
  public:
-  PacketTracer(const FrameContext& ctx, Packet& p, Counters& c) : ctx_(ctx), p_(p), c_(c) {}
+  PacketTracer(const FrameContext& ctx, Packet& p, Counters& c) : ctx_(ctx), p_(p), c_(c), march_(ctx.march) {
+    march_.lattice = p.lattice;
+    march_.latticeStride = p.latticeStride;
+  }
+
+  /// First sample index k of ray r with tau_k >= tau (uniform lattice or the ray's own row).
+  std::int32_t firstAt(int r, float tau) const {
+    if (!march_.lattice) return firstSampleAtOrAfter(tau, p_.rays.jitter[r], march_.dt);
+    const float* row = march_.lattice + std::size_t(r) * std::size_t(march_.latticeStride);
+    return static_cast<std::int32_t>(std::lower_bound(row, row + march_.latticeStride, tau) - row);
+  }
 
   void run() {
     if (!ctx_.useBvh) {
       // The whole volume as one leaf.
       int n = 0;
       for (int r = 0; r < p_.count; ++r) {
-        const std::int32_t end = firstSampleAtOrAfter(p_.rays.len[r], p_.rays.jitter[r], ctx_.march.dt);
+        const std::int32_t end = firstAt(r, p_.rays.len[r]);
         if (end > 0) jobs_[n++] = {r, 0, end};
       }
       march(n);
@@ -346,8 +359,8 @@ class PacketTracer {
   /// The closed form of a constant sub-volume over the segments of samples [k0, k1):
   /// alpha = 1 - exp(-sigma * length), colour c * alpha (renderer-notes.md).
   void integrateConstant(int r, std::int32_t k0, std::int32_t k1, float sigma, const float rgb[3]) {
-    const float dt = ctx_.march.dt, j = p_.rays.jitter[r];
-    const float length = std::min(sampleTau(k1, j, dt), p_.rays.len[r]) - sampleTau(k0, j, dt);
+    const float j = p_.rays.jitter[r];
+    const float length = std::min(sampleTau(march_, r, k1, j), p_.rays.len[r]) - sampleTau(march_, r, k0, j);
     const float alpha = -std::expm1(-sigma * length);
     float& A = p_.rays.rgba[3][r];
     const float w = (1.0f - A) * alpha;
@@ -383,15 +396,13 @@ class PacketTracer {
 
   void leaf(const int* ids, int m, int first, const Planes& pl, float sigma = -1.0f, const float* rgb = nullptr) {
     if (sigma < 0) ++c_.leaves;
-    const float dt = ctx_.march.dt;
     for (int i = first; i < m; ++i) {
       const int r = ids[i];
       float tn, tf;
       if (p_.done[r] || !interval(r, pl, &tn, &tf)) continue;
-      const float j = p_.rays.jitter[r];
       // Leaves along a ray meet at one plane time: the last leaf's end is this one's start.
-      const std::int32_t ks = tn == p_.lastExit[r] ? p_.lastEnd[r] : firstSampleAtOrAfter(tn, j, dt);
-      const std::int32_t ke = firstSampleAtOrAfter(tf, j, dt);
+      const std::int32_t ks = tn == p_.lastExit[r] ? p_.lastEnd[r] : firstAt(r, tn);
+      const std::int32_t ke = firstAt(r, tf);
       p_.lastExit[r] = tf;
       p_.lastEnd[r] = ke;
       // With pre-integration the sample before the leaf has its segment end inside it.
@@ -407,7 +418,7 @@ class PacketTracer {
 
   void march(int count) {
     if (count == 0) return;
-    ctx_.kernel(ctx_.march, p_.rays, jobs_, count, &c_.samples);
+    ctx_.kernel(march_, p_.rays, jobs_, count, &c_.samples);
     for (int i = 0; i < count; ++i) {
       const int r = jobs_[i].ray;
       if (p_.rays.rgba[3][r] >= ctx_.march.termination && !p_.done[r]) {
@@ -420,6 +431,7 @@ class PacketTracer {
   const FrameContext& ctx_;
   Packet& p_;
   Counters& c_;
+  MarchParams march_;  ///< the frame's, pointed at this packet's lattice
   MarchJob jobs_[kPacketRays];
   std::int64_t pending_ = 0;
   const bool constantAllowed_ = ctx_.constantPossible;
@@ -440,6 +452,8 @@ void setupRays(const FrameContext& ctx, int px0, int py0, Packet& p, Counters& c
       if (!(t1 > t0)) continue;
       const int r = p.count++;
       p.pixel[r] = y * f.width + x;
+      p.t0[r] = t0;
+      p.t1[r] = t1;
       p.done[r] = false;
       // Rebase: tau = t - t0, so single precision keeps its digits for distant eyes.
       const glm::dvec3 q = (ray.origin + t0 * ray.direction - v.origin()) * invS;
@@ -496,6 +510,34 @@ void bindTables(MarchParams& p, const TfTables& t, const std::vector<float>& ste
   for (int a = 0; a < 3; ++a) p.invSpacing[a] = float(1.0 / v.spacing()[a]);
 }
 
+namespace {
+/// Differential sampling (model section 4): each ray's samples t_{k+1} = t_k + clamp(rda t_k,
+/// dtMin, dtMax) from t_0 = t0 + j clamp(rda t0, ...), the reference renderer's recurrence in
+/// double, stored as taus with one more entry past the end and the row padded with +inf.
+void buildLattice(const Sampling& s, Packet& p, std::vector<float>& buffer) {
+  auto stepAt = [&](double t) { return std::clamp(s.rda * t, s.dtMin, s.dtMax); };
+  std::int64_t longest = 1;
+  for (int r = 0; r < p.count; ++r) {
+    std::int64_t n = 1;
+    for (double t = p.t0[r] + p.rays.jitter[r] * stepAt(p.t0[r]); t < p.t1[r]; t += stepAt(t)) ++n;
+    longest = std::max(longest, n);
+  }
+  if (longest * kPacketRays > (std::int64_t{1} << 26))
+    fail("differential sampling would take ", longest, " samples on a ray; raise dtMin");
+  p.latticeStride = static_cast<std::int32_t>(longest);
+  buffer.resize(std::size_t(p.count) * std::size_t(longest));
+  for (int r = 0; r < p.count; ++r) {
+    float* row = buffer.data() + std::size_t(r) * std::size_t(longest);
+    std::int64_t k = 0;
+    double t = p.t0[r] + p.rays.jitter[r] * stepAt(p.t0[r]);
+    for (; t < p.t1[r]; t += stepAt(t)) row[k++] = static_cast<float>(t - p.t0[r]);
+    row[k++] = static_cast<float>(t - p.t0[r]);
+    std::fill(row + k, row + longest, std::numeric_limits<float>::infinity());
+  }
+  p.lattice = buffer.data();
+}
+}  // namespace
+
 FastRenderer::FastRenderer(const Volume& volume, int leafSize, const Progress& progress)
     : volume_(volume), bvh_(volume, leafSize, progress) {}
 
@@ -513,7 +555,6 @@ const TfTables& FastRenderer::tablesFor(const TransferFunction& tf, double u, do
 
 Image FastRenderer::render(const FrameParams& f, FastStats* stats, bool useBvh, KernelKind kernel) {
   f.validate("frame");
-  if (f.sampling.rda > 0) fail("the fast renderer has no differential sampling yet; use --renderer reference");
   const auto start = std::chrono::steady_clock::now();
   const glm::dvec3 sp = volume_.spacing();
   const double u = f.tf.referenceLengthFor(std::min({sp.x, sp.y, sp.z}));
@@ -580,17 +621,19 @@ Image FastRenderer::render(const FrameParams& f, FastStats* stats, bool useBvh, 
       DenormalsAreZero ftz;
       Counters& c = counters.local();
       Packet packet;
+      std::vector<float> lattice;  // differential sampling only
       for (int t = range.begin(); t < range.end(); ++t) {
         const int x0 = (t % px) * kPacket, y0 = (t / px) * kPacket;
         setupRays(ctx, x0, y0, packet, c);
-        PacketTracer(ctx, packet, c).run();
+        if (f.sampling.rda > 0) buildLattice(f.sampling, packet, lattice);
+        PacketTracer tracer(ctx, packet, c);
+        tracer.run();
         for (int r = 0; r < packet.count; ++r) {
           glm::vec4& out = image.pixels[static_cast<std::size_t>(packet.pixel[r])];
           out = glm::vec4(packet.rays.rgba[0][r], packet.rays.rgba[1][r], packet.rays.rgba[2][r],
                           std::min(packet.rays.rgba[3][r], 1.0f));
           // Lattice samples this ray never marched (empty space skipped).
-          const std::int32_t total = packet.done[r] ? packet.rays.next[r]
-                                                    : firstSampleAtOrAfter(packet.rays.len[r], packet.rays.jitter[r], m.dt);
+          const std::int32_t total = packet.done[r] ? packet.rays.next[r] : tracer.firstAt(r, packet.rays.len[r]);
           c.skipped += static_cast<std::uint64_t>(total);  // minus the samples marched, below
         }
       }

@@ -358,3 +358,43 @@ TEST(Classification, ConstantNodesStayWithinDeltaPOfBruteForceSampling) {
 
 }  // namespace
 }  // namespace voxplore
+
+namespace voxplore {
+namespace {
+
+TEST(FastRenderer, DifferentialSamplingMatchesTheReferenceForEveryInstructionSet) {
+  const Volume v = generateVolume(ProceduralKind::Potential, {40, 36, 32}, VoxelType::UInt8, 5);
+  for (Projection proj : {Projection::Perspective, Projection::Orthographic}) {
+    for (LightingMode lm : {LightingMode::Off, LightingMode::Phong}) {
+      FrameParams f;
+      f.width = 40;
+      f.height = 32;
+      f.tf = potentialTransferFunction(v.minValue(), v.maxValue());
+      f.camera = fitCamera(v.boxMin(), v.boxMax(), 30, 15, 40.0 / 32.0, proj);
+      f.lighting.mode = lm;
+      // dt grows with distance from the eye: 0.004 t, between 0.25 and 1.5 voxels.
+      f.sampling.rda = 0.004;
+      f.sampling.dtMin = 0.25;
+      f.sampling.dtMax = 1.5;
+      const Image ref = renderReference(v, f);
+      FastRenderer fast(v, 8);
+      FastStats st;
+      expectClose(fast.render(f, &st, true, KernelKind::Scalar), ref, 1.0 / 255, "differential scalar");
+      for (std::int64_t target : simdTargets()) {
+        forceSimdTarget(target);
+        expectClose(fast.render(f), ref, 1.0 / 255, "differential " + simdTargetName());
+      }
+      forceSimdTarget(0);
+      // Fewer samples than the uniform lattice at the smallest step.
+      FrameParams uniform = f;
+      uniform.sampling.rda = 0;
+      uniform.sampling.step = 0.25;
+      FastStats su;
+      fast.render(uniform, &su);
+      EXPECT_LT(st.samples, su.samples);
+    }
+  }
+}
+
+}  // namespace
+}  // namespace voxplore
