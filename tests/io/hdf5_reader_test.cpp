@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "core/error.h"
+#include "test_util.h"
 
 namespace {
 
@@ -125,20 +126,10 @@ std::string errorOf(const std::function<void()>& f) {
 
 class Hdf5Reader : public ::testing::Test {
  protected:
-  void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::temp_directory_path() /
-           ("voxplore-hdf5-" + std::to_string(::getpid()) + "-" + info->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override {
-    std::error_code ec;
-    fs::remove_all(dir_, ec);
-  }
-  std::string file(const std::string& name) const { return (dir_ / name).string(); }
+  std::string file(const std::string& name) const { return tmp_.file(name); }
 
-  fs::path dir_;
+  voxplore::test::TempDir tmp_;
+  const fs::path& dir_ = tmp_.path();
 };
 
 constexpr hsize_t kNz = 3, kNy = 4, kNx = 5;

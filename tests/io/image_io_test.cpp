@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "core/error.h"
+#include "test_util.h"
 
 namespace voxplore {
 namespace {
@@ -20,24 +21,15 @@ namespace fs = std::filesystem;
 
 class ImageIoTest : public ::testing::Test {
  protected:
-  void SetUp() override {
-    std::random_device rd;
-    dir_ = fs::temp_directory_path() /
-           ("voxplore_image_io_" + std::to_string(rd()) + std::to_string(rd()));
-    fs::create_directories(dir_);
-  }
-  void TearDown() override {
-    std::error_code ec;
-    fs::remove_all(dir_, ec);
-  }
-  std::string path(const std::string& name) const { return (dir_ / name).string(); }
+  std::string path(const std::string& name) const { return tmp_.file(name); }
   /// Names of the files in the scratch folder (to check no temporary file is left).
   std::vector<std::string> files() const {
     std::vector<std::string> out;
     for (const auto& e : fs::directory_iterator(dir_)) out.push_back(e.path().filename().string());
     return out;
   }
-  fs::path dir_;
+  test::TempDir tmp_;
+  const fs::path& dir_ = tmp_.path();
 };
 
 /// Raw channel values of a file as OIIO stores them (straight alpha kept), as floats in [0, 1].

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "core/error.h"
+#include "test_util.h"
 
 namespace voxplore {
 namespace {
@@ -20,18 +21,9 @@ namespace fs = std::filesystem;
 
 class TiffStackTest : public ::testing::Test {
  protected:
-  void SetUp() override {
-    std::random_device rd;
-    dir_ = fs::temp_directory_path() /
-           ("voxplore_tiff_stack_" + std::to_string(rd()) + std::to_string(rd()));
-    fs::create_directories(dir_);
-  }
-  void TearDown() override {
-    std::error_code ec;
-    fs::remove_all(dir_, ec);
-  }
-  std::string path(const std::string& name) const { return (dir_ / name).string(); }
-  fs::path dir_;
+  std::string path(const std::string& name) const { return tmp_.file(name); }
+  test::TempDir tmp_;
+  const fs::path& dir_ = tmp_.path();
 };
 
 /// Writes `pages` pages of w x h x channels pixels of `type`; page z holds data[z].

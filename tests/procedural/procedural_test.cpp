@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "core/error.h"
+#include "test_util.h"
 
 namespace voxplore {
 namespace {
@@ -56,13 +57,6 @@ std::string readFile(const fs::path& path) {
   return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
 }
 
-fs::path tempPath(const std::string& name) {
-  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-  const fs::path dir = fs::path(::testing::TempDir()) /
-                       (std::string("voxplore_procedural_") + info->name());
-  fs::create_directories(dir);
-  return dir / name;
-}
 
 TEST(Procedural, MarschnerLobbMatchesItsFormulaAtSeveralPoints) {
   const double points[][3] = {{0, 0, 0},       {1, 1, 1},         {-1, -1, -1},   {0.5, -0.25, 0.75},
@@ -216,10 +210,11 @@ TEST(Procedural, GenerateVolumeSetsSourceAndFinalizes) {
 }
 
 TEST(Procedural, GenerateToNrrdWritesTheHeaderAndExactlyTheVolumeBytes) {
+  test::TempDir dir;
   for (VoxelType type : {VoxelType::UInt8, VoxelType::Int16, VoxelType::Float32}) {
     SCOPED_TRACE(voxelTypeName(type));
     const Dims dims{30, 21, 17};
-    const fs::path path = tempPath(std::string("mixing_") + voxelTypeName(type) + ".nrrd");
+    const fs::path path = dir.file(std::string("mixing_") + voxelTypeName(type) + ".nrrd");
     std::vector<double> fractions;
     generateToNrrd(ProceduralKind::MixingLayer, dims, type, path.string(), 9, [&](double f) {
       fractions.push_back(f);
@@ -260,7 +255,8 @@ TEST(Procedural, SingleVoxelAndSingleColumnVolumesWork) {
     EXPECT_FLOAT_EQ(static_cast<float>(thin.at(0, 15, 0)),
                     static_cast<float>(proceduralValue(kind, 0, 1, -1)));
   }
-  const fs::path path = tempPath("one.nrrd");
+  test::TempDir dir;
+  const fs::path path = dir.file("one.nrrd");
   generateToNrrd(ProceduralKind::Sphere, {1, 1, 1}, VoxelType::UInt8, path.string());
   const std::string file = readFile(path);
   const std::size_t end = file.find("\n\n");
@@ -271,7 +267,8 @@ TEST(Procedural, SingleVoxelAndSingleColumnVolumesWork) {
 }
 
 TEST(Procedural, CancelThroughProgressThrowsAndRemovesThePartialFile) {
-  const fs::path path = tempPath("cancelled.nrrd");
+  test::TempDir dir;
+  const fs::path path = dir.file("cancelled.nrrd");
   int calls = 0;
   const std::string message = errorMessage([&] {
     generateToNrrd(ProceduralKind::Turbulence, {32, 32, 32}, VoxelType::UInt8, path.string(), 1,

@@ -244,11 +244,6 @@ TEST(MarchKernels, SimdMatchesScalarTwinOnRandomJobsForEveryTarget) {
   }
 }
 
-}  // namespace
-}  // namespace voxplore
-
-namespace voxplore {
-namespace {
 
 TEST(FastRenderer, ThinAndOffsetVolumesMatchTheReference) {
   struct Case {
@@ -279,11 +274,6 @@ TEST(FastRenderer, ThinAndOffsetVolumesMatchTheReference) {
   }
 }
 
-}  // namespace
-}  // namespace voxplore
-
-namespace voxplore {
-namespace {
 
 TEST(ConstantSubVolumes, PlateausAreIntegratedInClosedFormWithinTheirBound) {
   const Volume v = generateVolume(ProceduralKind::Shells, {48, 48, 48}, VoxelType::Float32);
@@ -356,11 +346,6 @@ TEST(Classification, ConstantNodesStayWithinDeltaPOfBruteForceSampling) {
   EXPECT_GT(checked, 20) << "too few constant nodes to test";
 }
 
-}  // namespace
-}  // namespace voxplore
-
-namespace voxplore {
-namespace {
 
 TEST(FastRenderer, DifferentialSamplingMatchesTheReferenceForEveryInstructionSet) {
   const Volume v = generateVolume(ProceduralKind::Potential, {40, 36, 32}, VoxelType::UInt8, 5);
