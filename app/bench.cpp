@@ -160,8 +160,7 @@ int cmdBench(const std::vector<std::string>& argv, std::ostream& out, std::ostre
     SceneDef s = makeScene(name, args.get("--data"));
     const Volume& v = *s.volume;
     FastRenderer fast(v, 8);
-    const glm::dvec3 sp = v.spacing();
-    const double u = s.tf.referenceLengthFor(std::min({sp.x, sp.y, sp.z}));
+    const double u = s.tf.referenceLengthFor(v.minSpacing());
     const TfTables tables = buildTfTables(s.tf, u, v.minValue(), v.maxValue());
     nlohmann::json js;
     js["dims"] = {v.dims()[0], v.dims()[1], v.dims()[2]};

@@ -5,6 +5,7 @@
 // `kPaddingBytes` past the last voxel. Values are data units after the file's own scaling.
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <cstddef>
 #include <cstdint>
@@ -66,6 +67,7 @@ class Volume {
   const Dims& dims() const { return dims_; }
   VoxelType type() const { return type_; }
   glm::dvec3 spacing() const { return spacing_; }
+  double minSpacing() const { return std::min({spacing_.x, spacing_.y, spacing_.z}); }
   glm::dvec3 origin() const { return origin_; }
   void setSpacing(glm::dvec3 s);
   void setOrigin(glm::dvec3 o) { origin_ = o; }

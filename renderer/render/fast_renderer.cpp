@@ -557,7 +557,7 @@ Image FastRenderer::render(const FrameParams& f, FastStats* stats, bool useBvh, 
   f.validate("frame");
   const auto start = std::chrono::steady_clock::now();
   const glm::dvec3 sp = volume_.spacing();
-  const double u = f.tf.referenceLengthFor(std::min({sp.x, sp.y, sp.z}));
+  const double u = referenceLength(f, volume_);
   double tablesMs = 0.0;
   const TfTables& tables = tablesFor(f.tf, u, &tablesMs);
 
@@ -587,12 +587,10 @@ Image FastRenderer::render(const FrameParams& f, FastStats* stats, bool useBvh, 
   m.kd = float(f.lighting.kd);
   m.ks = float(f.lighting.ks);
   m.shininess = float(f.lighting.shininess);
-  m.gradientFloor = float(1e-6 * (volume_.maxValue() - volume_.minValue()) / std::min({sp.x, sp.y, sp.z}));
+  m.gradientFloor = float(gradientFloor(volume_));
   m.headlight = f.lighting.headlight;
   if (!f.lighting.headlight) {
-    const double az = f.lighting.azimuth * M_PI / 180.0, el = f.lighting.elevation * M_PI / 180.0;
-    const glm::dvec3 l = glm::normalize(std::cos(el) * std::sin(az) * ctx.camera.right + std::sin(el) * ctx.camera.up -
-                                        std::cos(el) * std::cos(az) * ctx.camera.forward);
+    const glm::dvec3 l = fixedLightDirection(f.lighting, ctx.camera);
     for (int a = 0; a < 3; ++a) m.light[a] = float(l[a]);
   }
   // Constant sub-volumes need an unlit, post-classified frame and a TF with a plateau that

@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include <glm/geometric.hpp>
+
 #include "core/error.h"
 
 namespace voxplore {
@@ -64,6 +66,15 @@ void FrameParams::validate(const std::string& what) const {
   camera.validate(what);
   lighting.validate(what);
   sampling.validate(what);
+}
+
+double referenceLength(const FrameParams& f, const Volume& v) { return f.tf.referenceLengthFor(v.minSpacing()); }
+
+double gradientFloor(const Volume& v) { return 1e-6 * (v.maxValue() - v.minValue()) / v.minSpacing(); }
+
+glm::dvec3 fixedLightDirection(const Lighting& l, const CameraFrame& c) {
+  const double az = l.azimuth * M_PI / 180.0, el = l.elevation * M_PI / 180.0;
+  return glm::normalize(std::cos(el) * std::sin(az) * c.right + std::sin(el) * c.up - std::cos(el) * std::cos(az) * c.forward);
 }
 
 double pixelJitter(int px, int py) {

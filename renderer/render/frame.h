@@ -9,6 +9,7 @@
 
 #include "core/camera.h"
 #include "core/transfer_function.h"
+#include "core/volume.h"
 
 namespace voxplore {
 
@@ -61,6 +62,13 @@ struct RenderStats {
   std::uint64_t samples = 0;  ///< samples marched
   double ms = 0.0;
 };
+
+/// The frame's reference length u for a volume: the TF's, else the smallest spacing (model 2).
+double referenceLength(const FrameParams& f, const Volume& v);
+/// Gradients at or below this length are unlit (model section 5).
+double gradientFloor(const Volume& v);
+/// The world direction towards a fixed light given relative to the camera (model section 5).
+glm::dvec3 fixedLightDirection(const Lighting& l, const CameraFrame& camera);
 
 /// The per-pixel jitter j in [0, 1) (a fixed hash of the pixel, so frames repeat exactly).
 double pixelJitter(int px, int py);

@@ -58,14 +58,27 @@ double TrilinearField::sample(glm::dvec3 p, glm::dvec3* gradient) const {
 
 namespace {
 
-struct LightSetup {
-  bool lit;
-  bool specular;
-  glm::dvec3 fixedL;  // world direction towards the light (fixed light)
+/// What every ray of a frame shares, computed once per frame.
+struct FrameSetup {
+  TrilinearField field;
+  double u, dt;
+  bool lit, specular;
+  glm::dvec3 fixedL;  ///< world direction towards a fixed light
   double gradientFloor;
 };
 
-glm::dvec3 shade(const Lighting& L, const LightSetup& s, glm::dvec3 c, glm::dvec3 g, glm::dvec3 w) {
+FrameSetup frameSetup(const Volume& volume, const FrameParams& f) {
+  FrameSetup s{TrilinearField(volume), 0, 0, false, false, glm::dvec3(0), 0};
+  s.u = referenceLength(f, volume);
+  s.dt = f.sampling.step * s.u;
+  s.lit = f.lighting.mode != LightingMode::Off;
+  s.specular = f.lighting.mode == LightingMode::Phong;
+  s.gradientFloor = gradientFloor(volume);
+  if (!f.lighting.headlight) s.fixedL = fixedLightDirection(f.lighting, cameraFrame(f.camera));
+  return s;
+}
+
+glm::dvec3 shade(const Lighting& L, const FrameSetup& s, glm::dvec3 c, glm::dvec3 g, glm::dvec3 w) {
   const double len = glm::length(g);
   if (!(len > s.gradientFloor)) return glm::clamp(c * (L.ka + L.kd), 0.0, 1.0);
   const glm::dvec3 n = g / len;
@@ -78,25 +91,8 @@ glm::dvec3 shade(const Lighting& L, const LightSetup& s, glm::dvec3 c, glm::dvec
   return glm::clamp(out, 0.0, 1.0);
 }
 
-LightSetup lightSetup(const Volume& volume, const FrameParams& f) {
-  LightSetup s{};
-  s.lit = f.lighting.mode != LightingMode::Off;
-  s.specular = f.lighting.mode == LightingMode::Phong;
-  const glm::dvec3 sp = volume.spacing();
-  const double minSpacing = std::min({sp.x, sp.y, sp.z});
-  s.gradientFloor = 1e-6 * (volume.maxValue() - volume.minValue()) / minSpacing;
-  if (!f.lighting.headlight) {
-    const CameraFrame fr = cameraFrame(f.camera);
-    const double az = f.lighting.azimuth * M_PI / 180.0, el = f.lighting.elevation * M_PI / 180.0;
-    s.fixedL = glm::normalize(std::cos(el) * std::sin(az) * fr.right + std::sin(el) * fr.up -
-                              std::cos(el) * std::cos(az) * fr.forward);
-  }
-  return s;
-}
-
-}  // namespace
-
-RaySample integrateRayReference(const Volume& volume, const FrameParams& f, const Ray& ray, double jitter) {
+RaySample integrate(const Volume& volume, const FrameParams& f, const FrameSetup& setup, const Ray& ray,
+                    double jitter) {
   RaySample out;
   double t0, t1;
   if (!intersectBox(ray, volume.boxMin(), volume.boxMax(), &t0, &t1)) return out;
@@ -104,11 +100,8 @@ RaySample integrateRayReference(const Volume& volume, const FrameParams& f, cons
   if (!(t1 > t0)) return out;
   out.entered = true;
 
-  const glm::dvec3 sp = volume.spacing();
-  const double u = f.tf.referenceLengthFor(std::min({sp.x, sp.y, sp.z}));
-  const double dt = f.sampling.step * u;
-  const TrilinearField field(volume);
-  const LightSetup light = lightSetup(volume, f);
+  const double u = setup.u, dt = setup.dt;
+  const TrilinearField& field = setup.field;
   const Sampling& S = f.sampling;
   const double eps = S.earlyTermination;
 
@@ -122,7 +115,7 @@ RaySample integrateRayReference(const Volume& volume, const FrameParams& f, cons
     const double d = std::min(tNext, t1) - t;  // the last segment ends at t1
     glm::dvec3 g(0.0);
     const glm::dvec3 x = ray.origin + t * ray.direction;
-    const double va = field.sample(x, light.lit ? &g : nullptr);
+    const double va = field.sample(x, setup.lit ? &g : nullptr);
     double alpha;
     glm::dvec3 c;
     if (S.preIntegration) {
@@ -137,7 +130,7 @@ RaySample integrateRayReference(const Volume& volume, const FrameParams& f, cons
     }
     ++out.samples;
     if (alpha > 0.0) {
-      if (light.lit) c = shade(f.lighting, light, c, g, ray.direction);
+      if (setup.lit) c = shade(f.lighting, setup, c, g, ray.direction);
       C += (1.0 - A) * alpha * c;
       A += (1.0 - A) * alpha;
       if (eps > 0.0 && A >= 1.0 - eps) break;
@@ -148,12 +141,19 @@ RaySample integrateRayReference(const Volume& volume, const FrameParams& f, cons
   return out;
 }
 
+}  // namespace
+
+RaySample integrateRayReference(const Volume& volume, const FrameParams& f, const Ray& ray, double jitter) {
+  return integrate(volume, f, frameSetup(volume, f), ray, jitter);
+}
+
 Image renderReference(const Volume& volume, const FrameParams& f, RenderStats* stats,
                       const Progress& progress) {
   f.validate("frame");
   const auto start = std::chrono::steady_clock::now();
   Image image(f.width, f.height);
   const CameraFrame frame = cameraFrame(f.camera);
+  const FrameSetup setup = frameSetup(volume, f);
   std::atomic<std::uint64_t> rays{0}, samples{0};
   std::atomic<int> rowsDone{0};
   std::atomic<bool> cancelled{false};
@@ -167,7 +167,7 @@ Image renderReference(const Volume& volume, const FrameParams& f, RenderStats* s
         for (int px = 0; px < f.width; ++px) {
           const Ray ray = pixelRay(f.camera, frame, px, py, f.width, f.height);
           const double j = f.sampling.jitter ? pixelJitter(px, py) : 0.0;
-          const RaySample s = integrateRayReference(volume, f, ray, j);
+          const RaySample s = integrate(volume, f, setup, ray, j);
           image.at(px, py) = glm::vec4(s.rgba);
           localRays += s.entered;
           localSamples += s.samples;
