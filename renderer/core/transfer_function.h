@@ -14,11 +14,13 @@ namespace voxplore {
 struct OpacityPoint {
   double value = 0.0;
   double opacity = 0.0;
+  bool operator==(const OpacityPoint&) const = default;
 };
 
 struct ColorPoint {
   double value = 0.0;
   glm::dvec3 color{0.0};
+  bool operator==(const ColorPoint&) const = default;
 };
 
 /// Opacities at or above this are clamped to it (model section 2).
@@ -29,6 +31,8 @@ struct TransferFunction {
   std::vector<ColorPoint> color;      ///< sorted by value
   /// World length the opacities refer to; <= 0 means "the volume's smallest spacing".
   double referenceLength = 0.0;
+
+  bool operator==(const TransferFunction&) const = default;
 
   /// a(v), piecewise linear, constant outside the points; 0 when there are no points.
   double opacityAt(double v) const;

@@ -33,15 +33,6 @@ class DenormalsAreZero {
   unsigned saved_;
 };
 
-bool equalTf(const TransferFunction& a, const TransferFunction& b) {
-  if (a.opacity.size() != b.opacity.size() || a.color.size() != b.color.size()) return false;
-  for (std::size_t i = 0; i < a.opacity.size(); ++i)
-    if (a.opacity[i].value != b.opacity[i].value || a.opacity[i].opacity != b.opacity[i].opacity) return false;
-  for (std::size_t i = 0; i < a.color.size(); ++i)
-    if (a.color[i].value != b.color[i].value || a.color[i].color != b.color[i].color) return false;
-  return a.referenceLength == b.referenceLength;
-}
-
 /// Everything the packets of one frame share, read-only.
 struct FrameContext {
   const Volume* volume;
@@ -543,7 +534,7 @@ FastRenderer::FastRenderer(const Volume& volume, int leafSize, const Progress& p
 
 const TfTables& FastRenderer::tablesFor(const TransferFunction& tf, double u, double* buildMs) {
   *buildMs = 0.0;
-  if (!tables_ || tablesU_ != u || !equalTf(tf, tablesTf_)) {
+  if (!tables_ || tablesU_ != u || !(tf == tablesTf_)) {
     if (!tables_) tables_ = std::make_unique<TfTables>();
     rebuildTfTables(*tables_, tf, u, volume_.minValue(), volume_.maxValue());
     tablesTf_ = tf;

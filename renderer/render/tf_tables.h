@@ -40,13 +40,7 @@ struct TfTables {
 
   /// True when the transfer function's opacity is 0 everywhere on [vmin, vmax] (conservative:
   /// false whenever in doubt).
-  bool empty(float vmin, float vmax) const {
-    int a = static_cast<int>((vmin - binLo) * binScale);
-    int b = static_cast<int>((vmax - binLo) * binScale);
-    a = a < 0 ? 0 : (a >= kBins ? kBins - 1 : a);
-    b = b < 0 ? 0 : (b >= kBins ? kBins - 1 : b);
-    return maxOpacity[static_cast<std::size_t>(a) * kBins + b] <= 0.0f;
-  }
+  bool empty(float vmin, float vmax) const { return maxOpacity[binPair(vmin, vmax, kBins)] <= 0.0f; }
 
   /// A node is a constant sub-volume (Knoll et al. Section 5.2) when over its value range the
   /// transfer function varies so little that one closed-form segment of length at most
@@ -54,12 +48,7 @@ struct TfTables {
   /// spread times the length) and deltaP in colour. Gives the midpoint sigma and colour.
   bool constant(float vmin, float vmax, float maxLength, float deltaP, float* sigma, float rgb[3]) const {
     if (!(deltaP > 0)) return false;
-    const float s = binScale * (float(kRangeBins) / float(kBins));
-    int a = static_cast<int>((vmin - binLo) * s);
-    int b = static_cast<int>((vmax - binLo) * s);
-    a = a < 0 ? 0 : (a >= kRangeBins ? kRangeBins - 1 : a);
-    b = b < 0 ? 0 : (b >= kRangeBins ? kRangeBins - 1 : b);
-    const float* r = &ranges[(static_cast<std::size_t>(a) * kRangeBins + b) * 8];
+    const float* r = &ranges[binPair(vmin, vmax, kRangeBins) * 8];
     if (0.5f * (r[1] - r[0]) * maxLength > deltaP) return false;
     for (int c = 0; c < 3; ++c)
       if (0.5f * (r[3 + 2 * c] - r[2 + 2 * c]) > deltaP) return false;
@@ -70,12 +59,17 @@ struct TfTables {
 
   /// True when the opacity is above 0 everywhere on [vmin, vmax] (conservative: false when in
   /// doubt): nothing inside such a node can be skipped, so it is marched as one leaf.
-  bool full(float vmin, float vmax) const {
-    int a = static_cast<int>((vmin - binLo) * binScale);
-    int b = static_cast<int>((vmax - binLo) * binScale);
-    a = a < 0 ? 0 : (a >= kBins ? kBins - 1 : a);
-    b = b < 0 ? 0 : (b >= kBins ? kBins - 1 : b);
-    return minOpacity[static_cast<std::size_t>(a) * kBins + b] > 0.0f;
+  bool full(float vmin, float vmax) const { return minOpacity[binPair(vmin, vmax, kBins)] > 0.0f; }
+
+  /// Index [lo * bins + hi] of the bins holding vmin and vmax, for tables of `bins` bins over
+  /// the volume's range (a bin's closed interval holds its edges, so this rounds outward).
+  std::size_t binPair(float vmin, float vmax, int bins) const {
+    const float s = binScale * (float(bins) / float(kBins));
+    auto bin = [&](float v) {
+      const int i = static_cast<int>((v - binLo) * s);
+      return i < 0 ? 0 : (i >= bins ? bins - 1 : i);
+    };
+    return static_cast<std::size_t>(bin(vmin)) * bins + static_cast<std::size_t>(bin(vmax));
   }
 };
 
