@@ -14,6 +14,7 @@
 #include "bench.h"
 #include "cli_args.h"
 #include "core/error.h"
+#include "core/parse.h"
 #include "core/image.h"
 #include "io/file_util.h"
 #include "io/hdf5_reader.h"
@@ -545,15 +546,10 @@ std::vector<std::string> takeMemoryBudget(std::vector<std::string> args) {
         number.pop_back();
       }
     }
-    std::size_t used = 0;
-    double v = -1;
-    try {
-      v = std::stod(number, &used);
-    } catch (const std::exception&) {
-    }
-    if (used != number.size() || !(v > 0) || !std::isfinite(v))
+    const auto v = parseDouble(number);
+    if (!v || !(*v > 0) || !std::isfinite(*v))
       fail("--memory-budget = '", value, "' must be a size such as 8G, 512M or 1000000000");
-    setMemoryBudget(static_cast<std::uint64_t>(v * scale));
+    setMemoryBudget(static_cast<std::uint64_t>(*v * scale));
     --i;
   }
   return args;

@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "core/parse.h"
 
 namespace voxplore::cli {
 
@@ -47,29 +48,17 @@ std::string Args::get(const std::string& name, const std::string& fallback) cons
 double Args::number(const std::string& name, double fallback) const {
   const auto it = values_.find(name);
   if (it == values_.end()) return fallback;
-  std::size_t used = 0;
-  double v = 0;
-  try {
-    v = std::stod(it->second, &used);
-  } catch (const std::exception&) {
-    fail("voxplore ", command_, ": ", name, " = '", it->second, "' is not a number");
-  }
-  if (used != it->second.size() || !std::isfinite(v))
-    fail("voxplore ", command_, ": ", name, " = '", it->second, "' is not a finite number");
-  return v;
+  const auto v = parseDouble(it->second);
+  if (!v || !std::isfinite(*v)) fail("voxplore ", command_, ": ", name, " = '", it->second, "' is not a finite number");
+  return *v;
 }
 
 int Args::integer(const std::string& name, int fallback, int lo, int hi) const {
   const auto it = values_.find(name);
   if (it == values_.end()) return fallback;
-  std::size_t used = 0;
-  long long v = 0;
-  try {
-    v = std::stoll(it->second, &used);
-  } catch (const std::exception&) {
-    fail("voxplore ", command_, ": ", name, " = '", it->second, "' is not a whole number");
-  }
-  if (used != it->second.size()) fail("voxplore ", command_, ": ", name, " = '", it->second, "' is not a whole number");
+  const auto parsed = parseInt64(it->second);
+  if (!parsed) fail("voxplore ", command_, ": ", name, " = '", it->second, "' is not a whole number");
+  const std::int64_t v = *parsed;
   if (v < lo || v > hi) fail("voxplore ", command_, ": ", name, " = ", v, ", must be ", lo, " to ", hi);
   return static_cast<int>(v);
 }
@@ -77,19 +66,11 @@ int Args::integer(const std::string& name, int fallback, int lo, int hi) const {
 void parseSize(const std::string& text, const std::string& what, int* w, int* h) {
   const auto x = text.find('x');
   if (x == std::string::npos) fail(what, " = '", text, "' must be WxH, e.g. 512x512");
-  try {
-    std::size_t u1 = 0, u2 = 0;
-    const long long a = std::stoll(text.substr(0, x), &u1);
-    const long long b = std::stoll(text.substr(x + 1), &u2);
-    if (u1 != x || u2 != text.size() - x - 1) throw std::invalid_argument("size");
-    if (a < 1 || b < 1 || a > 16384 || b > 16384) fail(what, " = '", text, "' must be 1 to 16384 on each side");
-    *w = static_cast<int>(a);
-    *h = static_cast<int>(b);
-  } catch (const Error&) {
-    throw;
-  } catch (const std::exception&) {
-    fail(what, " = '", text, "' must be WxH, e.g. 512x512");
-  }
+  const auto a = parseInt64(text.substr(0, x)), b = parseInt64(text.substr(x + 1));
+  if (!a || !b) fail(what, " = '", text, "' must be WxH, e.g. 512x512");
+  if (*a < 1 || *b < 1 || *a > 16384 || *b > 16384) fail(what, " = '", text, "' must be 1 to 16384 on each side");
+  *w = static_cast<int>(*a);
+  *h = static_cast<int>(*b);
 }
 
 std::vector<double> parseNumbers(const std::string& text, const std::string& what, std::size_t lo,
@@ -98,15 +79,9 @@ std::vector<double> parseNumbers(const std::string& text, const std::string& wha
   std::stringstream in(text);
   std::string part;
   while (std::getline(in, part, ',')) {
-    std::size_t used = 0;
-    double v = 0;
-    try {
-      v = std::stod(part, &used);
-    } catch (const std::exception&) {
-      fail(what, " = '", text, "': '", part, "' is not a number");
-    }
-    if (used != part.size() || !std::isfinite(v)) fail(what, " = '", text, "': '", part, "' is not a finite number");
-    out.push_back(v);
+    const auto v = parseDouble(part);
+    if (!v || !std::isfinite(*v)) fail(what, " = '", text, "': '", part, "' is not a finite number");
+    out.push_back(*v);
   }
   if (out.size() < lo || out.size() > hi)
     fail(what, " = '", text, "' must have ", lo == hi ? format(lo) : format(lo, " to ", hi), " numbers");

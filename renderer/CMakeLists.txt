@@ -8,6 +8,7 @@ add_library(voxplore_renderer
   render/tf_tables.cpp
   core/camera.cpp
   core/image.cpp
+  core/parse.cpp
   core/transfer_function.cpp
   core/volume.cpp
   io/file_util.cpp

@@ -10,6 +10,7 @@
 #include <zlib.h>
 
 #include "core/error.h"
+#include "core/parse.h"
 #include "io/file_util.h"
 #include "io/volume_ops.h"
 
@@ -57,30 +58,15 @@ FileType parseNrrdType(const std::string& raw, const std::string& what) {
 
 /// Parses a number strictly: the whole token must be a finite number.
 double parseNumber(const std::string& token, const std::string& what, const std::string& field) {
-  std::size_t used = 0;
-  double v = 0.0;
-  try {
-    v = std::stod(token, &used);
-  } catch (const std::exception&) {
-    fail(what, ": ", field, " = '", token, "' is not a number");
-  }
-  if (used != token.size()) fail(what, ": ", field, " = '", token, "' is not a number");
-  return v;
+  const auto v = parseDouble(token);
+  if (!v) fail(what, ": ", field, " = '", token, "' is not a number");
+  return *v;
 }
 
-std::int64_t parseInteger(const std::string& token, const std::string& what,
-                          const std::string& field) {
-  std::size_t used = 0;
-  long long v = 0;
-  try {
-    v = std::stoll(token, &used);
-  } catch (const std::out_of_range&) {
-    fail(what, ": ", field, " = ", token, " is out of range");
-  } catch (const std::exception&) {
-    fail(what, ": ", field, " = '", token, "' is not an integer");
-  }
-  if (used != token.size()) fail(what, ": ", field, " = '", token, "' is not an integer");
-  return v;
+std::int64_t parseInteger(const std::string& token, const std::string& what, const std::string& field) {
+  const auto v = parseInt64(token);
+  if (!v) fail(what, ": ", field, " = '", token, "' is not an integer in range");
+  return *v;
 }
 
 std::vector<std::string> splitWords(const std::string& s) {

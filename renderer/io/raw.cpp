@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "core/parse.h"
 
 namespace voxplore {
 
@@ -56,14 +57,9 @@ RawDescriptor parseRawDescriptor(const std::string& text) {
   if (dimParts.size() != 3) fail(what, ": dims '", parts[0], "' must be NXxNYxNZ");
   for (int a = 0; a < 3; ++a) {
     const std::string& t = dimParts[static_cast<std::size_t>(a)];
-    std::size_t used = 0;
-    long long v = 0;
-    try {
-      v = std::stoll(t, &used);
-    } catch (const std::exception&) {
-      fail(what, ": dims[", a, "] = '", t, "' is not an integer");
-    }
-    if (used != t.size()) fail(what, ": dims[", a, "] = '", t, "' is not an integer");
+    const auto parsed = parseInt64(t);
+    if (!parsed) fail(what, ": dims[", a, "] = '", t, "' is not an integer");
+    const std::int64_t v = *parsed;
     if (v <= 0) fail(what, ": dims[", a, "] = ", v, ", must be > 0");
     d.dims[a] = v;
   }
@@ -74,14 +70,9 @@ RawDescriptor parseRawDescriptor(const std::string& text) {
     if (sp.size() != 3) fail(what, ": spacing '", parts[2], "' must be SX,SY,SZ");
     for (int a = 0; a < 3; ++a) {
       const std::string& t = sp[static_cast<std::size_t>(a)];
-      std::size_t used = 0;
-      double v = 0;
-      try {
-        v = std::stod(t, &used);
-      } catch (const std::exception&) {
-        fail(what, ": spacing[", a, "] = '", t, "' is not a number");
-      }
-      if (used != t.size()) fail(what, ": spacing[", a, "] = '", t, "' is not a number");
+      const auto parsed = parseDouble(t);
+      if (!parsed) fail(what, ": spacing[", a, "] = '", t, "' is not a number");
+      const double v = *parsed;
       if (!std::isfinite(v) || v <= 0) fail(what, ": spacing[", a, "] = ", v, ", must be finite and > 0");
       d.spacing[a] = v;
     }
