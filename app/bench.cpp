@@ -160,20 +160,25 @@ int cmdBench(const std::vector<std::string>& argv, std::ostream& out, std::ostre
     SceneDef s = makeScene(name, args.get("--data"));
     const Volume& v = *s.volume;
     FastRenderer fast(v, 8);
-    const double u = s.tf.referenceLengthFor(v.minSpacing());
-    const TfTables tables = buildTfTables(s.tf, u, v.minValue(), v.maxValue());
+    // The first frame builds the TF tables; their time is the renderer's own figure.
+    FastStats first;
+    {
+      FrameParams f = frameFor(s, 64, 0, views, LightingMode::Off);
+      f.threads = threads;
+      fast.render(f, &first);
+    }
     nlohmann::json js;
     js["dims"] = {v.dims()[0], v.dims()[1], v.dims()[2]};
     js["volume_bytes"] = v.bytes();
     js["load_ms"] = s.loadMs;
     js["bvh_build_ms"] = fast.bvh().buildMs();
     js["bvh_bytes"] = fast.bvh().bytes();
-    js["tf_tables_ms"] = tables.buildMs;
+    js["tf_tables_ms"] = first.tablesMs;
     out << "\n## " << name << " (" << v.dims()[0] << "x" << v.dims()[1] << "x" << v.dims()[2] << " "
         << voxelTypeName(v.type()) << ")\n\n"
         << "BVH (L=8): built in " << fmt(fast.bvh().buildMs()) << " ms, " << fmt(fast.bvh().bytes() / 1048576.0, 2)
         << " MiB (" << fmt(100.0 * double(fast.bvh().bytes()) / double(v.bytes()), 1) << "% of the volume); "
-        << "TF tables rebuilt in " << fmt(tables.buildMs, 2) << " ms\n\n"
+        << "TF tables built in " << fmt(first.tablesMs, 2) << " ms\n\n"
         << "| size | lighting | median ms | min ms | M samples/s/core | samples/ray | skipped |\n"
         << "| --- | --- | --- | --- | --- | --- | --- |\n";
     for (int size : sizes) {

@@ -72,7 +72,7 @@ struct Packet {
 };
 
 struct Counters {
-  std::uint64_t rays = 0, samples = 0, skipped = 0, nodes = 0, empty = 0, leaves = 0, terminated = 0;
+  std::uint64_t rays = 0, samples = 0, lattice = 0, nodes = 0, empty = 0, leaves = 0, terminated = 0;
   std::uint64_t constant = 0;  ///< segments integrated in closed form
 };
 
@@ -621,9 +621,9 @@ Image FastRenderer::render(const FrameParams& f, FastStats* stats, bool useBvh, 
           glm::vec4& out = image.pixels[static_cast<std::size_t>(packet.pixel[r])];
           out = glm::vec4(packet.rays.rgba[0][r], packet.rays.rgba[1][r], packet.rays.rgba[2][r],
                           std::min(packet.rays.rgba[3][r], 1.0f));
-          // Lattice samples this ray never marched (empty space skipped).
+          // The ray's lattice samples up to where it stopped; those not marched were skipped.
           const std::int32_t total = packet.done[r] ? packet.rays.next[r] : tracer.firstAt(r, packet.rays.len[r]);
-          c.skipped += static_cast<std::uint64_t>(total);  // minus the samples marched, below
+          c.lattice += static_cast<std::uint64_t>(total);
         }
       }
     });
@@ -636,7 +636,7 @@ Image FastRenderer::render(const FrameParams& f, FastStats* stats, bool useBvh, 
     sum.empty += c.empty;
     sum.leaves += c.leaves;
     sum.terminated += c.terminated;
-    sum.skipped += c.skipped;
+    sum.lattice += c.lattice;
     sum.constant += c.constant;
   });
   if (stats) {
@@ -646,7 +646,7 @@ Image FastRenderer::render(const FrameParams& f, FastStats* stats, bool useBvh, 
     stats->nodesEmpty = sum.empty;
     stats->leavesMarched = sum.leaves;
     stats->raysTerminated = sum.terminated;
-    stats->samplesSkipped = sum.skipped > sum.samples ? sum.skipped - sum.samples : 0;
+    stats->samplesSkipped = sum.lattice > sum.samples ? sum.lattice - sum.samples : 0;
     stats->segmentsConstant = sum.constant;
     stats->tablesMs = tablesMs;
     stats->renderMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();

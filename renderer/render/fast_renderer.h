@@ -35,7 +35,7 @@ void bindTables(MarchParams& p, const TfTables& tables, const std::vector<float>
 struct FastStats {
   std::uint64_t rays = 0;
   std::uint64_t samples = 0;         ///< samples marched
-  std::uint64_t samplesSkipped = 0;  ///< lattice samples never marched (empty space)
+  std::uint64_t samplesSkipped = 0;  ///< lattice samples never marched (empty space, constant nodes)
   std::uint64_t nodesVisited = 0;
   std::uint64_t nodesEmpty = 0;      ///< nodes culled as empty by the transfer function
   std::uint64_t leavesMarched = 0;
