@@ -11,6 +11,9 @@ install(TARGETS voxplore RUNTIME DESTINATION bin)
 
 # Google Benchmark micro-benchmarks of the kernels (not part of ctest: speed is measured, not tested).
 find_package(benchmark REQUIRED)
-add_executable(voxplore-microbench microbench.cpp)
-target_link_libraries(voxplore-microbench PRIVATE voxplore::renderer voxplore::warnings benchmark::benchmark)
+add_executable(voxplore-microbench microbench.cpp layout_bench.cpp)
+# layout_bench.cpp re-includes itself once per SIMD target (Highway foreach_target).
+target_include_directories(voxplore-microbench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(voxplore-microbench PRIVATE voxplore::renderer voxplore::warnings benchmark::benchmark
+                                                  PkgConfig::HWY)
 set_target_properties(voxplore-microbench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

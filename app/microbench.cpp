@@ -1,6 +1,7 @@
 // Google Benchmark micro-benchmarks of the sample-marching kernels: cycles and nanoseconds per
 // sample for the scalar twin and each SIMD target, per voxel type, unlit and Phong, coherent
-// jobs (64 parallel rays of 48 samples). Run: build/release/voxplore-microbench
+// jobs (64 parallel rays of 48 samples); and the voxel-layout comparison of layout_bench.cpp.
+// Run: build/release/voxplore-microbench [--benchmark_filter=layout]
 #include <benchmark/benchmark.h>
 #include <x86intrin.h>
 
@@ -12,6 +13,9 @@
 #include "render/tf_tables.h"
 
 namespace voxplore {
+namespace layout {
+void registerLayoutBenchmarks();  // layout_bench.cpp
+}
 namespace {
 
 struct Setup {
@@ -89,6 +93,7 @@ void registerAll() {
 
 int main(int argc, char** argv) {
   voxplore::registerAll();
+  voxplore::layout::registerLayoutBenchmarks();
   benchmark::Initialize(&argc, argv);
   benchmark::RunSpecifiedBenchmarks();
   benchmark::Shutdown();
