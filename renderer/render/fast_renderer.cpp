@@ -532,31 +532,43 @@ void buildLattice(const Sampling& s, Packet& p, std::vector<float>& buffer) {
 FastRenderer::FastRenderer(const Volume& volume, int leafSize, const Progress& progress)
     : volume_(volume), bvh_(volume, leafSize, progress) {}
 
-const TfTables& FastRenderer::tablesFor(const TransferFunction& tf, double u, double* buildMs) {
+std::shared_ptr<const TfTables> FastRenderer::tablesFor(const TransferFunction& tf, double u, double* buildMs) {
   *buildMs = 0.0;
   if (!tables_ || tablesU_ != u || !(tf == tablesTf_)) {
-    if (!tables_) tables_ = std::make_unique<TfTables>();
+    // Rebuilt in place unless a frame plan still reads the old tables.
+    if (!tables_ || tables_.use_count() > 1) tables_ = std::make_shared<TfTables>();
     rebuildTfTables(*tables_, tf, u, volume_.minValue(), volume_.maxValue());
     tablesTf_ = tf;
     tablesU_ = u;
     *buildMs = tables_->buildMs;
   }
-  return *tables_;
+  return tables_;
 }
 
-Image FastRenderer::render(const FrameParams& f, FastStats* stats, bool useBvh, KernelKind kernel) {
+/// A frame ready to render: its own copy of the parameters and of the step-opacity table, the
+/// shared TF tables, and the context every packet reads.
+struct FramePlan {
+  FrameParams frame;
+  std::shared_ptr<const TfTables> tables;
+  std::vector<float> stepAlpha;
+  FrameContext ctx{};
+  double tablesMs = 0.0;
+};
+
+std::shared_ptr<const FramePlan> FastRenderer::plan(const FrameParams& f, bool useBvh, KernelKind kernel) {
   f.validate("frame");
-  const auto start = std::chrono::steady_clock::now();
+  auto plan = std::make_shared<FramePlan>();
+  plan->frame = f;
   const glm::dvec3 sp = volume_.spacing();
   const double u = referenceLength(f, volume_);
-  double tablesMs = 0.0;
-  const TfTables& tables = tablesFor(f.tf, u, &tablesMs);
+  plan->tables = tablesFor(f.tf, u, &plan->tablesMs);
+  const TfTables& tables = *plan->tables;
 
-  FrameContext ctx{};
+  FrameContext& ctx = plan->ctx;
   ctx.volume = &volume_;
   ctx.bvh = &bvh_;
   ctx.tables = &tables;
-  ctx.frame = &f;
+  ctx.frame = &plan->frame;
   ctx.camera = cameraFrame(f.camera);
   ctx.useBvh = useBvh;
   ctx.boxMin = volume_.boxMin();
@@ -566,11 +578,12 @@ Image FastRenderer::render(const FrameParams& f, FastStats* stats, bool useBvh, 
   MarchParams& m = ctx.march;
   m.vol = marchVolumeOf(volume_);
   m.dt = float(f.sampling.step * u);
-  if (stepAlphaDt_ != double(m.dt) || tablesMs > 0) {
+  if (stepAlphaDt_ != double(m.dt) || plan->tablesMs > 0) {
     stepAlpha_ = stepOpacityTable(tables, m.dt);
     stepAlphaDt_ = m.dt;
   }
-  bindTables(m, tables, stepAlpha_, volume_);
+  plan->stepAlpha = stepAlpha_;
+  bindTables(m, tables, plan->stepAlpha, volume_);
   m.termination = f.sampling.earlyTermination > 0 ? float(1.0 - f.sampling.earlyTermination) : 2.0f;
   m.preIntegration = f.sampling.preIntegration;
   m.lighting = f.lighting.mode == LightingMode::Off ? 0 : f.lighting.mode == LightingMode::Diffuse ? 1 : 2;
@@ -599,56 +612,95 @@ Image FastRenderer::render(const FrameParams& f, FastStats* stats, bool useBvh, 
   }
   const bool simd = kernel == KernelKind::Simd && simdSupports(m.vol);
   ctx.kernel = simd ? marchSimd() : &marchScalar;
+  return plan;
+}
 
+void FastStats::add(const FastStats& o) {
+  rays += o.rays;
+  samples += o.samples;
+  samplesSkipped += o.samplesSkipped;
+  nodesVisited += o.nodesVisited;
+  nodesEmpty += o.nodesEmpty;
+  leavesMarched += o.leavesMarched;
+  segmentsConstant += o.segmentsConstant;
+  raysTerminated += o.raysTerminated;
+}
+
+bool FastRenderer::renderTile(const FramePlan& plan, int x0, int y0, int w, int h, Image& tile, FastStats* stats,
+                              const std::atomic<bool>* cancel) {
+  const FrameContext& ctx = plan.ctx;
+  const FrameParams& f = plan.frame;
+  if (x0 % kPacket || y0 % kPacket || x0 < 0 || y0 < 0 || w < 0 || h < 0)
+    fail("a tile must start at a multiple of ", kPacket, " pixels");
+  w = std::min(w, f.width - x0);
+  h = std::min(h, f.height - y0);
+  if (tile.width != w || tile.height != h) tile = Image(w, h);
+  DenormalsAreZero ftz;
+  Counters c;
+  Packet packet;
+  std::vector<float> lattice;  // differential sampling only
+  bool complete = true;
+  for (int py = y0; py < y0 + h && complete; py += kPacket) {
+    for (int px = x0; px < x0 + w; px += kPacket) {
+      if (cancel && cancel->load(std::memory_order_relaxed)) {
+        complete = false;
+        break;
+      }
+      setupRays(ctx, px, py, packet, c);
+      if (f.sampling.rda > 0) buildLattice(f.sampling, packet, lattice);
+      PacketTracer tracer(ctx, packet, c);
+      tracer.run();
+      for (int r = 0; r < packet.count; ++r) {
+        const int gx = packet.pixel[r] % f.width, gy = packet.pixel[r] / f.width;
+        tile.at(gx - x0, gy - y0) = glm::vec4(packet.rays.rgba[0][r], packet.rays.rgba[1][r], packet.rays.rgba[2][r],
+                                              std::min(packet.rays.rgba[3][r], 1.0f));
+        // The ray's lattice samples up to where it stopped; those not marched were skipped.
+        const std::int32_t total = packet.done[r] ? packet.rays.next[r] : tracer.firstAt(r, packet.rays.len[r]);
+        c.lattice += static_cast<std::uint64_t>(total);
+      }
+    }
+  }
+  if (stats) {
+    FastStats s;
+    s.rays = c.rays;
+    s.samples = c.samples;
+    s.nodesVisited = c.nodes;
+    s.nodesEmpty = c.empty;
+    s.leavesMarched = c.leaves;
+    s.raysTerminated = c.terminated;
+    s.samplesSkipped = c.lattice > c.samples ? c.lattice - c.samples : 0;
+    s.segmentsConstant = c.constant;
+    stats->add(s);
+  }
+  return complete;
+}
+
+Image FastRenderer::render(const FrameParams& f, FastStats* stats, bool useBvh, KernelKind kernel) {
+  const auto start = std::chrono::steady_clock::now();
+  const std::shared_ptr<const FramePlan> plan = this->plan(f, useBvh, kernel);
+  // Tiles of 8x8 rays in rows; the same packets whatever the thread count or tiling, so the
+  // image is identical for any of them.
   Image image(f.width, f.height);
   const int px = (f.width + kPacket - 1) / kPacket, py = (f.height + kPacket - 1) / kPacket;
-  tbb::combinable<Counters> counters;
+  tbb::combinable<FastStats> counters;
   const int threads = f.threads > 0 ? f.threads : tbb::this_task_arena::max_concurrency();
   tbb::task_arena arena(threads);
   arena.execute([&] {
     tbb::parallel_for(tbb::blocked_range<int>(0, px * py), [&](const tbb::blocked_range<int>& range) {
-      DenormalsAreZero ftz;
-      Counters& c = counters.local();
-      Packet packet;
-      std::vector<float> lattice;  // differential sampling only
+      FastStats& c = counters.local();
+      Image tile;
       for (int t = range.begin(); t < range.end(); ++t) {
         const int x0 = (t % px) * kPacket, y0 = (t / px) * kPacket;
-        setupRays(ctx, x0, y0, packet, c);
-        if (f.sampling.rda > 0) buildLattice(f.sampling, packet, lattice);
-        PacketTracer tracer(ctx, packet, c);
-        tracer.run();
-        for (int r = 0; r < packet.count; ++r) {
-          glm::vec4& out = image.pixels[static_cast<std::size_t>(packet.pixel[r])];
-          out = glm::vec4(packet.rays.rgba[0][r], packet.rays.rgba[1][r], packet.rays.rgba[2][r],
-                          std::min(packet.rays.rgba[3][r], 1.0f));
-          // The ray's lattice samples up to where it stopped; those not marched were skipped.
-          const std::int32_t total = packet.done[r] ? packet.rays.next[r] : tracer.firstAt(r, packet.rays.len[r]);
-          c.lattice += static_cast<std::uint64_t>(total);
-        }
+        renderTile(*plan, x0, y0, kPacket, kPacket, tile, &c);
+        for (int y = 0; y < tile.height; ++y)
+          std::copy_n(&tile.at(0, y), tile.width, &image.at(x0, y0 + y));
       }
     });
   });
-  Counters sum;
-  counters.combine_each([&](const Counters& c) {
-    sum.rays += c.rays;
-    sum.samples += c.samples;
-    sum.nodes += c.nodes;
-    sum.empty += c.empty;
-    sum.leaves += c.leaves;
-    sum.terminated += c.terminated;
-    sum.lattice += c.lattice;
-    sum.constant += c.constant;
-  });
   if (stats) {
-    stats->rays = sum.rays;
-    stats->samples = sum.samples;
-    stats->nodesVisited = sum.nodes;
-    stats->nodesEmpty = sum.empty;
-    stats->leavesMarched = sum.leaves;
-    stats->raysTerminated = sum.terminated;
-    stats->samplesSkipped = sum.lattice > sum.samples ? sum.lattice - sum.samples : 0;
-    stats->segmentsConstant = sum.constant;
-    stats->tablesMs = tablesMs;
+    *stats = FastStats{};
+    counters.combine_each([&](const FastStats& c) { stats->add(c); });
+    stats->tablesMs = plan->tablesMs;
     stats->renderMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   }
   return image;

@@ -10,6 +10,7 @@
 // since its segment ends inside it.
 #pragma once
 
+#include <atomic>
 #include <cstdint>
 #include <memory>
 
@@ -43,7 +44,12 @@ struct FastStats {
   std::uint64_t raysTerminated = 0;  ///< rays stopped by early termination
   double tablesMs = 0.0;             ///< transfer-function tables (0 when reused)
   double renderMs = 0.0;
+  void add(const FastStats& other);  ///< sums the counters (not the times)
 };
+
+/// A frame prepared for rendering (opaque): parameters, tables and kernel set-up. Tiles of one
+/// plan may render concurrently; the plan keeps what it reads alive, but not the volume.
+struct FramePlan;
 
 class FastRenderer {
  public:
@@ -55,16 +61,27 @@ class FastRenderer {
   Image render(const FrameParams& frame, FastStats* stats = nullptr, bool useBvh = true,
                KernelKind kernel = KernelKind::Simd);
 
+  /// Prepares a frame: rebuilds the TF tables when the TF or u changed. Not thread-safe (one
+  /// caller at a time); the plan stays valid while later plans are made.
+  std::shared_ptr<const FramePlan> plan(const FrameParams& frame, bool useBvh = true,
+                                        KernelKind kernel = KernelKind::Simd);
+  /// Renders pixels [x0, x0+w) x [y0, y0+h) of a planned frame into `tile` (resized to the part
+  /// inside the frame) on the calling thread; x0 and y0 are multiples of 8. Pixels equal those
+  /// of render(). Adds the counters to `stats`. Checks `cancel` before each 8x8 packet and
+  /// returns false, the tile incomplete, once it is set.
+  static bool renderTile(const FramePlan& plan, int x0, int y0, int w, int h, Image& tile,
+                         FastStats* stats = nullptr, const std::atomic<bool>* cancel = nullptr);
+
   const Bvh& bvh() const { return bvh_; }
   const Volume& volume() const { return volume_; }
 
  private:
-  const TfTables& tablesFor(const TransferFunction& tf, double u, double* buildMs);
+  std::shared_ptr<const TfTables> tablesFor(const TransferFunction& tf, double u, double* buildMs);
   const Volume& volume_;
   Bvh bvh_;
   TransferFunction tablesTf_;
   double tablesU_ = -1;
-  std::unique_ptr<TfTables> tables_;
+  std::shared_ptr<TfTables> tables_;
   std::vector<float> stepAlpha_;
   double stepAlphaDt_ = -1;
 };
