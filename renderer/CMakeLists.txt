@@ -5,6 +5,7 @@ add_library(voxplore_renderer
   kernels/march_scalar.cpp
   kernels/march_simd.cpp
   render/fast_renderer.cpp
+  render/progressive.cpp
   render/tf_tables.cpp
   core/camera.cpp
   core/image.cpp

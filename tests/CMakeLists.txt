@@ -32,6 +32,7 @@ voxplore_test(io_tests SOURCES
 voxplore_test(render_tests SOURCES
   bvh/bvh_test.cpp
   render/fast_renderer_test.cpp
+  render/progressive_test.cpp
   render/reference_analytic_test.cpp
   render/reference_geometry_test.cpp
   procedural/procedural_test.cpp)

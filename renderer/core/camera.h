@@ -27,6 +27,7 @@ struct Camera {
   /// Throws Error naming `what` when eye == centre, up is parallel to the view, or the field
   /// of view / height is out of range.
   void validate(const std::string& what) const;
+  bool operator==(const Camera&) const = default;
 };
 
 /// The camera's orthonormal frame: forward f, right r, orthonormalised up u'.

@@ -635,6 +635,7 @@ bool FastRenderer::renderTile(const FramePlan& plan, int x0, int y0, int w, int 
   w = std::min(w, f.width - x0);
   h = std::min(h, f.height - y0);
   if (tile.width != w || tile.height != h) tile = Image(w, h);
+  else std::fill(tile.pixels.begin(), tile.pixels.end(), glm::vec4(0.0f));  // rays that miss stay clear
   DenormalsAreZero ftz;
   Counters c;
   Packet packet;

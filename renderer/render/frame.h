@@ -25,6 +25,7 @@ struct Lighting {
   double azimuth = 0.0;         ///< degrees, 0 = towards the eye; positive to the right
   double elevation = 0.0;       ///< degrees, positive up
   void validate(const std::string& what) const;
+  bool operator==(const Lighting&) const = default;
 };
 
 /// Model section 4.
@@ -40,6 +41,7 @@ struct Sampling {
   double rda = 0.0;
   double dtMin = 0.0, dtMax = 0.0;
   void validate(const std::string& what) const;
+  bool operator==(const Sampling&) const = default;
 };
 
 enum class RendererKind { Fast, Reference };
@@ -54,6 +56,7 @@ struct FrameParams {
   Sampling sampling;
   int threads = 0;  ///< 0 = all cores
   void validate(const std::string& what) const;
+  bool operator==(const FrameParams&) const = default;
 };
 
 /// Counters a renderer reports per frame.

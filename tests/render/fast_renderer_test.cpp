@@ -1,15 +1,16 @@
 // The fast renderer against the reference renderer (same step, same options), for every SIMD
 // instruction set compiled in and the scalar twin; BVH on and off; counters; threads.
+#include "render/fast_renderer.h"
+
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <cstring>
-#include <random>
-
 #include <glm/geometric.hpp>
-#include <gtest/gtest.h>
+#include <random>
 
 #include "kernels/march.h"
 #include "procedural/procedural.h"
-#include "render/fast_renderer.h"
 #include "render/reference_renderer.h"
 #include "test_util.h"
 
@@ -29,13 +30,69 @@ struct Scene {
 };
 
 const Scene kScenes[] = {
-    {"ml_uint8_unlit_perspective", ProceduralKind::MarschnerLobb, {41, 41, 41}, VoxelType::UInt8, LightingMode::Off, Projection::Perspective, false, false, 0.5},
-    {"potential_float_phong_perspective", ProceduralKind::Potential, {40, 36, 32}, VoxelType::Float32, LightingMode::Phong, Projection::Perspective, false, false, 0.5},
-    {"turbulence_uint16_diffuse_orthographic", ProceduralKind::Turbulence, {33, 40, 29}, VoxelType::UInt16, LightingMode::Diffuse, Projection::Orthographic, false, false, 0.7},
-    {"shells_float_phong_inside", ProceduralKind::Shells, {40, 40, 40}, VoxelType::Float32, LightingMode::Phong, Projection::Perspective, true, false, 0.5},
-    {"sphere_uint16_unlit_orthographic", ProceduralKind::Sphere, {30, 30, 30}, VoxelType::UInt16, LightingMode::Off, Projection::Orthographic, false, false, 0.25},
-    {"mixing_float_unlit_preintegrated", ProceduralKind::MixingLayer, {36, 36, 36}, VoxelType::Float32, LightingMode::Off, Projection::Perspective, false, true, 1.0},
-    {"ml_uint8_phong_preintegrated", ProceduralKind::MarschnerLobb, {33, 33, 33}, VoxelType::UInt8, LightingMode::Phong, Projection::Perspective, false, true, 0.5},
+    {"ml_uint8_unlit_perspective",
+     ProceduralKind::MarschnerLobb,
+     {41, 41, 41},
+     VoxelType::UInt8,
+     LightingMode::Off,
+     Projection::Perspective,
+     false,
+     false,
+     0.5},
+    {"potential_float_phong_perspective",
+     ProceduralKind::Potential,
+     {40, 36, 32},
+     VoxelType::Float32,
+     LightingMode::Phong,
+     Projection::Perspective,
+     false,
+     false,
+     0.5},
+    {"turbulence_uint16_diffuse_orthographic",
+     ProceduralKind::Turbulence,
+     {33, 40, 29},
+     VoxelType::UInt16,
+     LightingMode::Diffuse,
+     Projection::Orthographic,
+     false,
+     false,
+     0.7},
+    {"shells_float_phong_inside",
+     ProceduralKind::Shells,
+     {40, 40, 40},
+     VoxelType::Float32,
+     LightingMode::Phong,
+     Projection::Perspective,
+     true,
+     false,
+     0.5},
+    {"sphere_uint16_unlit_orthographic",
+     ProceduralKind::Sphere,
+     {30, 30, 30},
+     VoxelType::UInt16,
+     LightingMode::Off,
+     Projection::Orthographic,
+     false,
+     false,
+     0.25},
+    {"mixing_float_unlit_preintegrated",
+     ProceduralKind::MixingLayer,
+     {36, 36, 36},
+     VoxelType::Float32,
+     LightingMode::Off,
+     Projection::Perspective,
+     false,
+     true,
+     1.0},
+    {"ml_uint8_phong_preintegrated",
+     ProceduralKind::MarschnerLobb,
+     {33, 33, 33},
+     VoxelType::UInt8,
+     LightingMode::Phong,
+     Projection::Perspective,
+     false,
+     true,
+     0.5},
 };
 
 FrameParams frameFor(const Scene& s, const Volume& v) {
@@ -43,7 +100,7 @@ FrameParams frameFor(const Scene& s, const Volume& v) {
   f.width = 48;
   f.height = 40;
   f.tf = s.kind == ProceduralKind::Potential ? potentialTransferFunction(v.minValue(), v.maxValue())
-                                              : preset("viridis", v.minValue(), v.maxValue());
+                                             : preset("viridis", v.minValue(), v.maxValue());
   f.camera = fitCamera(v.boxMin(), v.boxMax(), 35, 25, 48.0 / 40.0, s.projection);
   if (s.inside) {
     const glm::dvec3 c = 0.5 * (v.boxMin() + v.boxMax());
@@ -85,17 +142,21 @@ TEST_P(FastVsReference, WithinOneStepOf255ForEveryInstructionSet) {
   const FrameParams f = frameFor(s, v);
   const Image ref = renderReference(v, f);
   FastRenderer fast(v, 8);
-  expectClose(fast.render(f, nullptr, true, KernelKind::Scalar), ref, 1.0 / 255, std::string(s.name) + " scalar");
+  expectClose(fast.render(f, nullptr, true, KernelKind::Scalar), ref, 1.0 / 255,
+              std::string(s.name) + " scalar");
   for (std::int64_t target : simdTargets()) {
     forceSimdTarget(target);
     SCOPED_TRACE(simdTargetName());
-    expectClose(fast.render(f, nullptr, true, KernelKind::Simd), ref, 1.0 / 255, std::string(s.name) + " " + simdTargetName());
+    expectClose(fast.render(f, nullptr, true, KernelKind::Simd), ref, 1.0 / 255,
+                std::string(s.name) + " " + simdTargetName());
   }
   forceSimdTarget(0);
 }
 
 INSTANTIATE_TEST_SUITE_P(Scenes, FastVsReference, testing::ValuesIn(kScenes),
-                         [](const testing::TestParamInfo<Scene>& i) { return std::string(i.param.name); });
+                         [](const testing::TestParamInfo<Scene>& i) {
+                           return std::string(i.param.name);
+                         });
 
 TEST(FastRenderer, BvhOnAndOffGiveTheSameImage) {
   const Volume v = generateVolume(ProceduralKind::Potential, {48, 40, 36}, VoxelType::UInt8, 3);
@@ -107,6 +168,35 @@ TEST(FastRenderer, BvhOnAndOffGiveTheSameImage) {
   expectClose(a, b, 1e-6, "bvh on vs off");
   EXPECT_LT(on.samples, off.samples) << "the BVH skipped nothing";
   EXPECT_GT(on.nodesEmpty, 0u);
+}
+
+TEST(FastRenderer, PixelsWhoseRaysMissTheVolumeStayClear) {
+  // A small volume far away: most packets mix rays that hit with rays that miss.
+  const Volume v = generateVolume(ProceduralKind::Sphere, {24, 24, 24}, VoxelType::UInt8);
+  FrameParams f;
+  f.width = 96;
+  f.height = 80;
+  f.tf = preset("grayscale", v.minValue(), v.maxValue());
+  for (auto& p : f.tf.opacity) p.opacity = 1.0;
+  f.camera = fitCamera(v.boxMin(), v.boxMax(), 40, 30, 96.0 / 80.0, Projection::Perspective);
+  f.camera.eye = f.camera.center + 3.0 * (f.camera.eye - f.camera.center);
+  FastRenderer fast(v, 4);
+  const Image ref = renderReference(v, f);
+  for (int threads : {1, 2}) {
+    f.threads = threads;
+    const Image img = fast.render(f);
+    expectClose(img, ref, 1.0 / 255, "small volume");
+    int clear = 0;
+    for (int y = 0; y < f.height; ++y)
+      for (int x = 0; x < f.width; ++x) {
+        double t0, t1;
+        const Ray ray = pixelRay(f.camera, cameraFrame(f.camera), x, y, f.width, f.height);
+        if (intersectBox(ray, v.boxMin(), v.boxMax(), &t0, &t1) && t1 > std::max(t0, 0.0)) continue;
+        EXPECT_EQ(img.at(x, y), glm::vec4(0.0f)) << x << "," << y;
+        ++clear;
+      }
+    EXPECT_GT(clear, f.width * f.height / 2);
+  }
 }
 
 TEST(FastRenderer, EmptyTransferFunctionRendersNothingAndMarchesNoLeaf) {
@@ -132,7 +222,7 @@ TEST(FastRenderer, OpaqueTransferFunctionTerminatesEveryRayEarly) {
   // Every ray longer than a voxel or so reaches 1 - 1/512 within a few samples.
   EXPECT_GE(st.raysTerminated, st.rays * 9 / 10);
   EXPECT_LT(st.samples, 8 * st.rays);  // a few samples each, not a full traversal
-  EXPECT_EQ(st.samplesSkipped, 0u);  // nothing is empty, so nothing is skipped as empty
+  EXPECT_EQ(st.samplesSkipped, 0u);    // nothing is empty, so nothing is skipped as empty
 }
 
 TEST(FastRenderer, ImageIsBitIdenticalForOneTwoAndFourThreads) {
@@ -146,12 +236,16 @@ TEST(FastRenderer, ImageIsBitIdenticalForOneTwoAndFourThreads) {
   for (int t : {2, 4}) {
     f.threads = t;
     const Image other = fast.render(f);
-    EXPECT_EQ(std::memcmp(one.pixels.data(), other.pixels.data(), one.pixels.size() * sizeof(glm::vec4)), 0) << t;
+    EXPECT_EQ(
+        std::memcmp(one.pixels.data(), other.pixels.data(), one.pixels.size() * sizeof(glm::vec4)),
+        0)
+        << t;
   }
 }
 
 TEST(FastRenderer, StressRaysGiveTheReferenceAnswerAndNoNaN) {
-  const Volume v = test::makeVolume({16, 16, 16}, [](int i, int j, int k) { return std::sin(i * 0.5) + j * 0.1 + k * 0.05; });
+  const Volume v = test::makeVolume(
+      {16, 16, 16}, [](int i, int j, int k) { return std::sin(i * 0.5) + j * 0.1 + k * 0.05; });
   FrameParams f;
   f.width = f.height = 24;
   f.tf.opacity = {{-1, 0.05}, {2, 0.3}};
@@ -164,13 +258,13 @@ TEST(FastRenderer, StressRaysGiveTheReferenceAnswerAndNoNaN) {
     Projection p;
   };
   const Cam cams[] = {
-      {{7.5, 7.5, -30}, c, {0, 1, 0}, Projection::Orthographic},       // along +z, components exactly 0
-      {{-30, 7.5, 7.5}, c, {0, 0, 1}, Projection::Orthographic},       // along +x
-      {{7.5, 40, 7.5}, c, {0, 0, 1}, Projection::Perspective},         // along -y
-      {{0, 0, -20}, {0, 0, 0}, {0, 1, 0}, Projection::Orthographic},   // grazing an edge
-      {{7.5, 7.5, 7.5}, {20, 9, 8}, {0, 0, 1}, Projection::Perspective},  // eye inside
-      {{0, 7.5, 7.5}, {10, 7.5, 7.5}, {0, 0, 1}, Projection::Perspective}, // eye on a face
-      {{-1e6, 7.5, 7.5}, c, {0, 0, 1}, Projection::Perspective},        // far away
+      {{7.5, 7.5, -30}, c, {0, 1, 0}, Projection::Orthographic},  // along +z, components exactly 0
+      {{-30, 7.5, 7.5}, c, {0, 0, 1}, Projection::Orthographic},  // along +x
+      {{7.5, 40, 7.5}, c, {0, 0, 1}, Projection::Perspective},    // along -y
+      {{0, 0, -20}, {0, 0, 0}, {0, 1, 0}, Projection::Orthographic},        // grazing an edge
+      {{7.5, 7.5, 7.5}, {20, 9, 8}, {0, 0, 1}, Projection::Perspective},    // eye inside
+      {{0, 7.5, 7.5}, {10, 7.5, 7.5}, {0, 0, 1}, Projection::Perspective},  // eye on a face
+      {{-1e6, 7.5, 7.5}, c, {0, 0, 1}, Projection::Perspective},            // far away
   };
   for (const Cam& cam : cams) {
     SCOPED_TRACE(testing::Message() << "eye " << cam.eye.x << "," << cam.eye.y << "," << cam.eye.z);
@@ -192,7 +286,8 @@ TEST(FastRenderer, StressRaysGiveTheReferenceAnswerAndNoNaN) {
 }
 
 TEST(MarchKernels, SimdMatchesScalarTwinOnRandomJobsForEveryTarget) {
-  for (VoxelType type : {VoxelType::UInt8, VoxelType::Int16, VoxelType::UInt16, VoxelType::Float32}) {
+  for (VoxelType type :
+       {VoxelType::UInt8, VoxelType::Int16, VoxelType::UInt16, VoxelType::Float32}) {
     const Volume v = generateVolume(ProceduralKind::Turbulence, {20, 17, 15}, type, 11);
     TransferFunction tf = preset("viridis", v.minValue(), v.maxValue());
     const TfTables tables = buildTfTables(tf, 1.0, v.minValue(), v.maxValue());
@@ -235,7 +330,8 @@ TEST(MarchKernels, SimdMatchesScalarTwinOnRandomJobsForEveryTarget) {
             EXPECT_EQ(got.next[r], expected.next[r]) << simdTargetName();
             for (int c = 0; c < 4; ++c)
               EXPECT_NEAR(got.rgba[c][r], expected.rgba[c][r], 2e-4)
-                  << simdTargetName() << " type " << voxelTypeName(type) << " pre " << pre << " light " << lighting;
+                  << simdTargetName() << " type " << voxelTypeName(type) << " pre " << pre
+                  << " light " << lighting;
           }
         }
         forceSimdTarget(0);
@@ -244,23 +340,22 @@ TEST(MarchKernels, SimdMatchesScalarTwinOnRandomJobsForEveryTarget) {
   }
 }
 
-
 TEST(FastRenderer, ThinAndOffsetVolumesMatchTheReference) {
   struct Case {
     Dims dims;
     glm::dvec3 spacing, origin;
   };
   const Case cases[] = {
-      {{1, 16, 16}, {1, 1, 1}, {0, 0, 0}},          // x size 1: the scalar kernel's case
-      {{16, 1, 1}, {1, 1, 1}, {0, 0, 0}},
-      {{512, 2, 2}, {0.1, 1, 1}, {0, 0, 0}},
-      {{12, 10, 8}, {1, 1, 100}, {0, 0, 0}},        // anisotropy 1:100
+      {{1, 16, 16}, {1, 1, 1}, {0, 0, 0}},  // x size 1: the scalar kernel's case
+      {{16, 1, 1}, {1, 1, 1}, {0, 0, 0}},           {{512, 2, 2}, {0.1, 1, 1}, {0, 0, 0}},
+      {{12, 10, 8}, {1, 1, 100}, {0, 0, 0}},         // anisotropy 1:100
       {{12, 10, 8}, {1e-4, 1e-4, 1e-4}, {0, 0, 0}},  // tiny spacing
-      {{12, 10, 8}, {1, 1, 1}, {1e5, -2e5, 3e5}},   // far from the origin
+      {{12, 10, 8}, {1, 1, 1}, {1e5, -2e5, 3e5}},    // far from the origin
   };
   for (const Case& c : cases) {
-    const Volume v = test::makeVolume(c.dims, [](int i, int j, int k) { return std::cos(0.3 * i) + 0.2 * j - 0.1 * k; },
-                                      c.spacing, c.origin);
+    const Volume v = test::makeVolume(
+        c.dims, [](int i, int j, int k) { return std::cos(0.3 * i) + 0.2 * j - 0.1 * k; },
+        c.spacing, c.origin);
     FrameParams f;
     f.width = 20;
     f.height = 16;
@@ -273,7 +368,6 @@ TEST(FastRenderer, ThinAndOffsetVolumesMatchTheReference) {
     expectClose(fast.render(f), renderReference(v, f), 1.0 / 255, "thin/offset");
   }
 }
-
 
 TEST(ConstantSubVolumes, PlateausAreIntegratedInClosedFormWithinTheirBound) {
   const Volume v = generateVolume(ProceduralKind::Shells, {48, 48, 48}, VoxelType::Float32);
@@ -335,17 +429,19 @@ TEST(Classification, ConstantNodesStayWithinDeltaPOfBruteForceSampling) {
       // Any sampling of values in [a, b] over a segment of that length stays within deltaP.
       for (int s = 0; s < 20; ++s) {
         double tau = 0;
-        for (int k = 0; k < 16; ++k) tau += extinction(tf.opacityAt(a + (b - a) * u01(rng)), 1.0) * (length / 16);
+        for (int k = 0; k < 16; ++k)
+          tau += extinction(tf.opacityAt(a + (b - a) * u01(rng)), 1.0) * (length / 16);
         const double sampled = -std::expm1(-tau), closed = -std::expm1(-double(sigma) * length);
-        ASSERT_LE(std::abs(sampled - closed), deltaP * 1.01) << "seed " << seed << " trial " << trial;
+        ASSERT_LE(std::abs(sampled - closed), deltaP * 1.01)
+            << "seed " << seed << " trial " << trial;
         const glm::dvec3 c = tf.colorAt(a + (b - a) * u01(rng));
-        for (int ch = 0; ch < 3; ++ch) ASSERT_LE(std::abs(c[ch] - rgb[ch]), deltaP * 1.01) << "seed " << seed;
+        for (int ch = 0; ch < 3; ++ch)
+          ASSERT_LE(std::abs(c[ch] - rgb[ch]), deltaP * 1.01) << "seed " << seed;
       }
     }
   }
   EXPECT_GT(checked, 20) << "too few constant nodes to test";
 }
-
 
 TEST(FastRenderer, DifferentialSamplingMatchesTheReferenceForEveryInstructionSet) {
   const Volume v = generateVolume(ProceduralKind::Potential, {40, 36, 32}, VoxelType::UInt8, 5);
@@ -364,7 +460,8 @@ TEST(FastRenderer, DifferentialSamplingMatchesTheReferenceForEveryInstructionSet
       const Image ref = renderReference(v, f);
       FastRenderer fast(v, 8);
       FastStats st;
-      expectClose(fast.render(f, &st, true, KernelKind::Scalar), ref, 1.0 / 255, "differential scalar");
+      expectClose(fast.render(f, &st, true, KernelKind::Scalar), ref, 1.0 / 255,
+                  "differential scalar");
       for (std::int64_t target : simdTargets()) {
         forceSimdTarget(target);
         expectClose(fast.render(f), ref, 1.0 / 255, "differential " + simdTargetName());

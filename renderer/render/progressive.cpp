@@ -1,0 +1,259 @@
+#include "render/progressive.h"
+
+#include <tbb/combinable.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "core/error.h"
+
+namespace voxplore {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double msSince(Clock::time_point t) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t).count();
+}
+
+int passSize(int frameSize, int scale) {
+  return (frameSize + scale - 1) / scale;
+}
+
+void validateSettings(const ProgressiveSettings& s) {
+  if (s.scales.empty() || s.scales.back() != 1)
+    fail("the progressive pass schedule must end at full resolution (scale 1)");
+  for (std::size_t i = 0; i < s.scales.size(); ++i) {
+    if (s.scales[i] < 1 || s.scales[i] > 64)
+      fail("a progressive pass scale must be 1 to 64, not ", s.scales[i]);
+    if (i > 0 && s.scales[i] >= s.scales[i - 1])
+      fail("progressive pass scales must fall from coarse to fine");
+  }
+  if (s.tileSize < 8 || s.tileSize % 8 != 0 || s.tileSize > 4096)
+    fail("the progressive tile size must be a multiple of 8 from 8 to 4096, not ", s.tileSize);
+  if (!(s.timeBudgetMs >= 0.0)) fail("the time budget per frame must be 0 (none) or positive");
+}
+
+/// Passes a request wants: all, or while interacting those at least interactionScale (at least
+/// the first).
+int passesWanted(const ProgressiveSettings& s) {
+  if (!s.interacting) return int(s.scales.size());
+  int n = 0;
+  while (n < int(s.scales.size()) && s.scales[std::size_t(n)] >= s.interactionScale) ++n;
+  return std::max(n, 1);
+}
+
+}  // namespace
+
+ProgressiveRenderer::ProgressiveRenderer(std::shared_ptr<FastRenderer> renderer, TileSink sink)
+    : renderer_(std::move(renderer)), sink_(std::move(sink)) {
+  if (!renderer_) fail("a progressive renderer needs a renderer");
+  thread_ = std::thread([this] { run(); });
+}
+
+ProgressiveRenderer::~ProgressiveRenderer() {
+  {
+    std::lock_guard lk(mutex_);
+    quit_ = true;
+    cancel_ = true;
+  }
+  wake_.notify_all();
+  thread_.join();
+}
+
+std::uint64_t ProgressiveRenderer::start(const FrameParams& frame,
+                                         const ProgressiveSettings& settings) {
+  frame.validate("frame");
+  validateSettings(settings);
+  std::unique_lock lk(mutex_);
+  const bool sameFrame = shownValid_ && frame == shownFrame_ && settings.scales == shownScales_ &&
+                         settings.tileSize == shownTileSize_;
+  const int wanted = passesWanted(settings);
+  if (sameFrame) {
+    const bool inFlight = busy_ || pending_;
+    // Nothing new: everything wanted is shown, or the frame in flight already asks for it.
+    if ((!inFlight && shownPasses_ >= wanted) || (inFlight && settings == requestSettings_))
+      return generation_.load();
+    // The same image, more (or fewer) passes: carry on from the last finished pass.
+    cancel_ = true;
+    requestFirstPass_ = shownPasses_;
+  } else {
+    {
+      std::unique_lock delivering(deliver_);  // tiles being delivered finish first
+      ++generation_;
+      cancel_ = true;
+    }
+    shownValid_ = true;
+    shownFrame_ = frame;
+    shownScales_ = settings.scales;
+    shownTileSize_ = settings.tileSize;
+    shownPasses_ = 0;
+    requestFirstPass_ = 0;
+    started_ = Clock::now();
+    status_ = ProgressiveStatus{};
+    status_.generation = generation_.load();
+    status_.passes = int(settings.scales.size());
+  }
+  requestFrame_ = frame;
+  requestSettings_ = settings;
+  pending_ = true;
+  status_.running = true;
+  status_.budgetReached = false;
+  lk.unlock();
+  wake_.notify_all();
+  return generation_.load();
+}
+
+void ProgressiveRenderer::cancel() {
+  {
+    std::unique_lock lk(mutex_);
+    std::unique_lock delivering(deliver_);
+    cancel_ = true;
+    pending_ = false;
+    // The frame is no longer what is shown: starting it again renders it again.
+    shownValid_ = false;
+  }
+  wake_.notify_all();
+}
+
+void ProgressiveRenderer::setPaused(bool paused) {
+  {
+    std::lock_guard lk(mutex_);
+    paused_ = paused;
+    status_.paused = paused;
+  }
+  wake_.notify_all();
+}
+
+ProgressiveStatus ProgressiveRenderer::status() const {
+  std::lock_guard lk(mutex_);
+  ProgressiveStatus s = status_;
+  s.running = busy_ || pending_;
+  s.paused = paused_;
+  return s;
+}
+
+bool ProgressiveRenderer::waitIdle(double timeoutMs) const {
+  std::unique_lock lk(mutex_);
+  return idle_.wait_for(lk, std::chrono::duration<double, std::milli>(timeoutMs),
+                        [&] { return !busy_ && !pending_; });
+}
+
+void ProgressiveRenderer::run() {
+  for (;;) {
+    std::unique_lock lk(mutex_);
+    busy_ = false;
+    status_.running = pending_;
+    idle_.notify_all();
+    wake_.wait(lk, [&] { return quit_ || pending_; });
+    if (quit_) return;
+    pending_ = false;
+    busy_ = true;
+    cancel_ = false;
+    const FrameParams frame = requestFrame_;
+    const ProgressiveSettings settings = requestSettings_;
+    const int firstPass = requestFirstPass_;
+    const std::uint64_t generation = generation_.load();
+    lk.unlock();
+    try {
+      renderPasses(generation, frame, settings, firstPass);
+    } catch (const std::exception&) {
+      // Validated frames do not throw; a frame that still fails (e.g. differential sampling
+      // with too many samples) stays unrendered rather than ending the thread.
+      std::lock_guard g(mutex_);
+      if (generation == generation_.load()) shownValid_ = false;
+    }
+  }
+}
+
+void ProgressiveRenderer::renderPasses(std::uint64_t generation, const FrameParams& frame,
+                                       const ProgressiveSettings& settings, int firstPass) {
+  const int threads = frame.threads > 0 ? frame.threads : tbb::this_task_arena::max_concurrency();
+  tbb::task_arena arena(threads);
+  const int passes = int(settings.scales.size());
+  const int wanted = passesWanted(settings);
+  double schedulePixels = 0.0, donePixels = 0.0;
+  for (int p = 0; p < passes; ++p) {
+    const int s = settings.scales[std::size_t(p)];
+    const double px = double(passSize(frame.width, s)) * passSize(frame.height, s);
+    schedulePixels += px;
+    if (p < firstPass) donePixels += px;
+  }
+  std::atomic<std::uint64_t> pixelsDone{0};
+  for (int p = firstPass; p < wanted; ++p) {
+    if (cancel_.load()) return;
+    const int scale = settings.scales[std::size_t(p)];
+    FrameParams pf = frame;
+    pf.width = passSize(frame.width, scale);
+    pf.height = passSize(frame.height, scale);
+    const std::shared_ptr<const FramePlan> plan = renderer_->plan(pf);
+    // Tiles nearest the image centre first: that is where users look.
+    const int T = settings.tileSize;
+    const int nx = (pf.width + T - 1) / T, ny = (pf.height + T - 1) / T;
+    std::vector<int> order(std::size_t(nx) * std::size_t(ny));
+    for (std::size_t i = 0; i < order.size(); ++i) order[i] = int(i);
+    auto distance = [&](int i) {
+      const double dx = (i % nx + 0.5) * T - 0.5 * pf.width,
+                   dy = (i / nx + 0.5) * T - 0.5 * pf.height;
+      return dx * dx + dy * dy;
+    };
+    std::stable_sort(order.begin(), order.end(),
+                     [&](int a, int b) { return distance(a) < distance(b); });
+    std::atomic<int> remaining{int(order.size())};
+    tbb::combinable<FastStats> counters;
+    arena.execute([&] {
+      tbb::parallel_for(std::size_t(0), order.size(), [&](std::size_t i) {
+        if (cancel_.load(std::memory_order_relaxed)) return;
+        if (paused_) {
+          std::unique_lock lk(mutex_);
+          wake_.wait(lk, [&] { return !paused_ || cancel_.load() || quit_; });
+        }
+        const int t = order[i];
+        PassTile tile;
+        tile.generation = generation;
+        tile.pass = p;
+        tile.scale = scale;
+        tile.x = (t % nx) * T;
+        tile.y = (t / nx) * T;
+        tile.passWidth = pf.width;
+        tile.passHeight = pf.height;
+        tile.frameWidth = frame.width;
+        tile.frameHeight = frame.height;
+        if (!FastRenderer::renderTile(*plan, tile.x, tile.y, T, T, tile.pixels, &counters.local(),
+                                      &cancel_))
+          return;
+        tile.lastOfPass = remaining.fetch_sub(1) == 1;
+        {
+          std::shared_lock delivering(deliver_);
+          if (generation != generation_.load() || cancel_.load()) return;
+          sink_(tile);
+        }
+        pixelsDone += std::uint64_t(tile.pixels.width) * std::uint64_t(tile.pixels.height);
+        std::lock_guard lk(mutex_);
+        if (status_.generation == generation) {
+          if (status_.firstTileMs < 0) status_.firstTileMs = msSince(started_);
+          status_.progress =
+              std::min(1.0, (donePixels + double(pixelsDone.load())) / schedulePixels);
+        }
+      });
+    });
+    std::lock_guard lk(mutex_);
+    if (cancel_.load() || generation != generation_.load() || remaining.load() != 0) return;
+    shownPasses_ = p + 1;
+    status_.passesDone = p + 1;
+    status_.converged = scale == 1;
+    status_.frameMs = msSince(started_);
+    status_.lastPass = FastStats{};
+    counters.combine_each([&](const FastStats& c) { status_.lastPass.add(c); });
+    if (settings.timeBudgetMs > 0 && scale != 1 && status_.frameMs > settings.timeBudgetMs) {
+      status_.budgetReached = true;
+      return;
+    }
+  }
+}
+
+}  // namespace voxplore
