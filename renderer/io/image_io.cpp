@@ -93,13 +93,6 @@ void splitDescription(const std::string& text, std::string& description,
   keyLines.assign(lines.begin() + static_cast<std::ptrdiff_t>(first), lines.end());
 }
 
-/// Quantises a value in [0, 1] to [0, maxv], rounding to nearest; NaN -> 0.
-std::uint32_t quantise(float x, float maxv) {
-  const float v = x * maxv;
-  if (!(v > 0.0f)) return 0;
-  if (v >= maxv) return static_cast<std::uint32_t>(maxv);
-  return static_cast<std::uint32_t>(std::lround(v));
-}
 
 template <typename T>
 std::vector<T> quantiseImage(const Image& image, const ImageWriteOptions& options, int channels) {
@@ -308,6 +301,13 @@ std::string readImageAttribute(const std::string& path, const std::string& name)
   for (const std::string& line : keyLines)
     if (startsWith(line, lead)) return unescapeValue(line.substr(lead.size()));
   return "";
+}
+
+std::uint32_t quantise(float x, float maxv) {
+  const float v = x * maxv;
+  if (!(v > 0.0f)) return 0;
+  if (v >= maxv) return static_cast<std::uint32_t>(maxv);
+  return static_cast<std::uint32_t>(std::lround(v));
 }
 
 }  // namespace voxplore

@@ -2,6 +2,7 @@
 // any OIIO-readable image in, with the export conversion of rendering model section 3.
 #pragma once
 
+#include <cstdint>
 #include <glm/vec4.hpp>
 #include <string>
 #include <utility>
@@ -33,6 +34,10 @@ struct ImageWriteOptions {
 /// Throws Error with one sentence on failure ("out.bmp: unsupported image format, use .png,
 /// .tif or .exr").
 void writeImage(const Image& image, const std::string& path, const ImageWriteOptions& options = {});
+
+/// Quantises a value in [0, 1] to [0, maxv], rounding to nearest; NaN -> 0. The 8/16-bit
+/// export (and the application's display) of channel c: quantise(C + (1 - A) * background, max).
+std::uint32_t quantise(float x, float maxv);
 
 /// Reads any image OIIO can read (first subimage) into premultiplied linear float RGBA.
 /// 8/16-bit (and other integer) files are scaled to [0, 1] without sRGB decoding; float files

@@ -1,5 +1,7 @@
 #include "io/volume_io.h"
 
+#include "procedural/procedural.h"
+
 #include <algorithm>
 #include <filesystem>
 
@@ -63,6 +65,11 @@ VolumeFormat detectVolumeFormat(const std::string& path, bool rawGiven) {
 
 Volume loadVolume(const std::string& path, const LoadOptions& o) {
   Volume v;
+  if (path == kBuiltinSamplePath) {
+    v = builtinSampleVolume();
+    if (o.origin) v.setOrigin(*o.origin);
+    return v;
+  }
   switch (detectVolumeFormat(path, o.raw.has_value())) {
     case VolumeFormat::Raw: v = readRaw(path, *o.raw, o.progress); break;
     case VolumeFormat::Nrrd: v = readNrrd(path, o.progress); break;

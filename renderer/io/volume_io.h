@@ -17,6 +17,10 @@ struct LoadOptions {
   Progress progress;
 };
 
+/// The path of the built-in sample volume (builtinSampleVolume()): loadVolume and sessions
+/// accept it like a file name.
+inline constexpr const char* kBuiltinSamplePath = "builtin:sample";
+
 enum class VolumeFormat { Raw, Nrrd, Nifti, Hdf5, TiffStack };
 const char* volumeFormatName(VolumeFormat f);
 

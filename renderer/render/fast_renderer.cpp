@@ -557,6 +557,7 @@ struct FramePlan {
 
 std::shared_ptr<const FramePlan> FastRenderer::plan(const FrameParams& f, bool useBvh, KernelKind kernel) {
   f.validate("frame");
+  std::lock_guard lock(planMutex_);
   auto plan = std::make_shared<FramePlan>();
   plan->frame = f;
   const glm::dvec3 sp = volume_.spacing();

@@ -13,6 +13,7 @@
 #include <atomic>
 #include <cstdint>
 #include <memory>
+#include <mutex>
 
 #include "bvh/bvh.h"
 #include "core/image.h"
@@ -61,8 +62,8 @@ class FastRenderer {
   Image render(const FrameParams& frame, FastStats* stats = nullptr, bool useBvh = true,
                KernelKind kernel = KernelKind::Simd);
 
-  /// Prepares a frame: rebuilds the TF tables when the TF or u changed. Not thread-safe (one
-  /// caller at a time); the plan stays valid while later plans are made.
+  /// Prepares a frame: rebuilds the TF tables when the TF or u changed. Thread-safe; a plan
+  /// stays valid while later plans are made.
   std::shared_ptr<const FramePlan> plan(const FrameParams& frame, bool useBvh = true,
                                         KernelKind kernel = KernelKind::Simd);
   /// Renders pixels [x0, x0+w) x [y0, y0+h) of a planned frame into `tile` (resized to the part
@@ -81,6 +82,7 @@ class FastRenderer {
   Bvh bvh_;
   TransferFunction tablesTf_;
   double tablesU_ = -1;
+  std::mutex planMutex_;  ///< guards the table cache below
   std::shared_ptr<TfTables> tables_;
   std::vector<float> stepAlpha_;
   double stepAlphaDt_ = -1;

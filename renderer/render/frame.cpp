@@ -77,6 +77,11 @@ glm::dvec3 fixedLightDirection(const Lighting& l, const CameraFrame& c) {
   return glm::normalize(std::cos(el) * std::sin(az) * c.right + std::sin(el) * c.up - std::cos(el) * std::cos(az) * c.forward);
 }
 
+TransferFunction defaultTransferFunction(const Volume& v) {
+  if (v.type() == VoxelType::Int16 && v.minValue() <= -500) return preset("ct-skin-bone", v.minValue(), v.maxValue());
+  return preset("grayscale", v.minValue(), v.maxValue());
+}
+
 double pixelJitter(int px, int py) {
   std::uint64_t h = (static_cast<std::uint64_t>(static_cast<std::uint32_t>(px)) << 32) ^
                     static_cast<std::uint32_t>(py);

@@ -73,6 +73,10 @@ double gradientFloor(const Volume& v);
 /// The world direction towards a fixed light given relative to the camera (model section 5).
 glm::dvec3 fixedLightDirection(const Lighting& l, const CameraFrame& camera);
 
+/// The transfer function a volume opens with when none is given: CT presets for CT-like data,
+/// else grayscale over the data range.
+TransferFunction defaultTransferFunction(const Volume& v);
+
 /// The per-pixel jitter j in [0, 1) (a fixed hash of the pixel, so frames repeat exactly).
 double pixelJitter(int px, int py);
 

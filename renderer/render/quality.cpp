@@ -27,11 +27,13 @@ Quality qualityPreset(const std::string& name) {
   return q;
 }
 
-void applyQuality(const Quality& q, FrameParams& f) {
-  f.sampling.step = q.step;
-  f.sampling.earlyTermination = q.earlyTermination;
-  f.sampling.preIntegration = q.preIntegration;
-  f.sampling.deltaP = q.deltaP;
+void applyQuality(const Quality& q, Sampling& s) {
+  s.step = q.step;
+  s.earlyTermination = q.earlyTermination;
+  s.preIntegration = q.preIntegration;
+  s.deltaP = q.deltaP;
 }
+
+void applyQuality(const Quality& q, FrameParams& f) { applyQuality(q, f.sampling); }
 
 }  // namespace voxplore

@@ -23,5 +23,6 @@ std::vector<std::string> qualityPresetNames();
 Quality qualityPreset(const std::string& name);
 /// Copies the sampling part of a quality into a frame (the leaf size belongs to the BVH).
 void applyQuality(const Quality& q, FrameParams& frame);
+void applyQuality(const Quality& q, Sampling& sampling);
 
 }  // namespace voxplore

@@ -1,5 +1,7 @@
 #include "session/session.h"
 
+#include "io/volume_io.h"
+
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -80,6 +82,7 @@ class ObjectReader {
 }  // namespace
 
 std::string Session::resolvedVolumePath(const std::string& sessionPath) const {
+  if (volume.path == kBuiltinSamplePath) return volume.path;
   std::filesystem::path p(volume.path);
   if (p.is_relative()) p = std::filesystem::path(sessionPath).parent_path() / p;
   return p.lexically_normal().string();
