@@ -38,7 +38,10 @@ pkg_check_modules(HWY REQUIRED IMPORTED_TARGET libhwy)
 # and fails without them; its pkg-config file is complete.
 pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
 
+find_package(Qt6 6.2 REQUIRED COMPONENTS Widgets Concurrent Test)
+
 add_subdirectory(renderer)
+add_subdirectory(widgets)
 add_subdirectory(app)
 
 if(VOXPLORE_BUILD_TESTS)

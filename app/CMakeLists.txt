@@ -1,11 +1,18 @@
-# The `voxplore` binary: headless subcommands now, the desktop application with W1.3.
+# The `voxplore` binary: the desktop application and the headless subcommands.
 add_library(voxplore_cli STATIC bench.cpp cli.cpp cli_args.cpp progress_bar.cpp)
 target_include_directories(voxplore_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(voxplore_cli PUBLIC voxplore::renderer PRIVATE voxplore::warnings)
 target_compile_definitions(voxplore_cli PRIVATE VOXPLORE_VERSION="${PROJECT_VERSION}")
 
+# The desktop application's window (a library so the GUI tests drive the real window).
+add_library(voxplore_gui STATIC gui.cpp main_window.cpp)
+set_target_properties(voxplore_gui PROPERTIES AUTOMOC ON)
+target_include_directories(voxplore_gui PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(voxplore_gui PUBLIC voxplore::widgets Qt6::Widgets Qt6::Concurrent PRIVATE voxplore::warnings)
+target_compile_definitions(voxplore_gui PRIVATE VOXPLORE_VERSION="${PROJECT_VERSION}")
+
 add_executable(voxplore main.cpp)
-target_link_libraries(voxplore PRIVATE voxplore_cli voxplore::warnings)
+target_link_libraries(voxplore PRIVATE voxplore_cli voxplore_gui voxplore::warnings)
 set_target_properties(voxplore PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 install(TARGETS voxplore RUNTIME DESTINATION bin)
 

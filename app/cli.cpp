@@ -49,7 +49,8 @@ const char* kUsage =
     "  generate KIND    write a procedural volume as NRRD\n"
     "  bench            benchmark the fast renderer against the reference\n"
     "\n"
-    "With no command, renders the built-in sample volume to voxplore-sample.png.\n"
+    "With no command, opens the desktop application on the built-in sample volume; with a\n"
+    "FILE (a volume or a .voxplore session), opens it.\n"
     "Run 'voxplore COMMAND --help' for a command's options. --version prints the version.\n"
     "--memory-budget SIZE (any command, e.g. 8G) refuses volumes that need more memory\n"
     "(default: 80% of physical memory).\n";
@@ -228,12 +229,6 @@ int cmdInfo(const std::vector<std::string>& argv, std::ostream& out) {
   return 0;
 }
 
-/// The transfer function a render uses when none is given.
-TransferFunction defaultTransferFunction(const Volume& v) {
-  if (v.type() == VoxelType::Int16 && v.minValue() <= -500) return preset("ct-skin-bone", v.minValue(), v.maxValue());
-  return preset("grayscale", v.minValue(), v.maxValue());
-}
-
 int cmdRender(const std::vector<std::string>& argv, std::ostream& out, std::ostream& err) {
   if (wantsHelp(argv)) {
     out << kRenderHelp;
@@ -268,7 +263,7 @@ int cmdRender(const std::vector<std::string>& argv, std::ostream& out, std::ostr
   } else {
     if (args.positional().size() != 1) fail("voxplore render: give exactly one FILE or --session (see voxplore render --help)");
     volumePath = args.positional()[0];
-    session.volume.path = std::filesystem::absolute(volumePath).string();
+    session.volume.path = volumePath == kBuiltinSamplePath ? volumePath : std::filesystem::absolute(volumePath).string();
     if (args.has("--raw")) session.volume.raw = parseRawDescriptor(args.get("--raw"));
     session.volume.dataset = args.get("--dataset");
   }
@@ -403,7 +398,8 @@ int cmdRender(const std::vector<std::string>& argv, std::ostream& out, std::ostr
   if (args.has("--save-session")) {
     Session toSave = session;
     const std::string sp = args.get("--save-session");
-    toSave.volume.path = std::filesystem::absolute(volumePath).lexically_normal().string();
+    toSave.volume.path = volumePath == kBuiltinSamplePath ? volumePath
+                                                          : std::filesystem::absolute(volumePath).lexically_normal().string();
     saveSession(toSave, sp);
   }
 
@@ -506,21 +502,6 @@ int cmdGenerate(const std::vector<std::string>& argv, std::ostream& out, std::os
 
 }  // namespace
 
-int renderSample(std::ostream& out, std::ostream& err) {
-  const Volume v = builtinSampleVolume();
-  FrameParams f;
-  f.width = f.height = 512;
-  f.tf = potentialTransferFunction(v.minValue(), v.maxValue());
-  f.camera = fitCamera(v.boxMin(), v.boxMax(), 30, 20, 1.0);
-  ProgressBar bar("rendering the sample");
-  const Image image = renderReference(v, f, nullptr, bar.callback());
-  const std::string path = std::filesystem::absolute("voxplore-sample.png").string();
-  writeImage(image, path, {});
-  out << "Rendered the built-in sample volume (" << v.source << ") to " << path << "\n";
-  (void)err;
-  return 0;
-}
-
 /// Takes a global `--memory-budget SIZE` (e.g. 8G, 512M) out of the arguments.
 std::vector<std::string> takeMemoryBudget(std::vector<std::string> args) {
   setMemoryBudget(0);  // each run starts from the default
@@ -555,10 +536,28 @@ std::vector<std::string> takeMemoryBudget(std::vector<std::string> args) {
   return args;
 }
 
+bool isCommand(const std::vector<std::string>& args) {
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    const std::string& a = args[i];
+    if (a == "--memory-budget") {
+      ++i;
+      continue;
+    }
+    if (a.rfind("--memory-budget=", 0) == 0) continue;
+    for (const char* c : {"info", "render", "compare", "generate", "bench", "help", "--help", "-h", "--version"})
+      if (a == c) return true;
+    return false;
+  }
+  return false;
+}
+
 int run(const std::vector<std::string>& argsIn, std::ostream& out, std::ostream& err) {
   try {
     const std::vector<std::string> args = takeMemoryBudget(argsIn);
-    if (args.empty()) return renderSample(out, err);
+    if (args.empty()) {
+      out << kUsage;
+      return 0;
+    }
     const std::string& cmd = args[0];
     const std::vector<std::string> rest(args.begin() + 1, args.end());
     if (cmd == "--help" || cmd == "-h" || cmd == "help") {

@@ -12,7 +12,11 @@ namespace voxplore::cli {
 /// Runs `voxplore ARGS...` (args exclude the program name); returns the exit code.
 int run(const std::vector<std::string>& args, std::ostream& out, std::ostream& err);
 
-/// The built-in sample volume's description, rendered by the run command until the GUI exists.
-int renderSample(std::ostream& out, std::ostream& err);
+/// True when the arguments name a headless command (info, render, compare, generate, bench,
+/// help, --version); anything else (no argument, a file) is for the desktop application.
+bool isCommand(const std::vector<std::string>& args);
+
+/// Takes a global `--memory-budget SIZE` out of the arguments and applies it.
+std::vector<std::string> takeMemoryBudget(std::vector<std::string> args);
 
 }  // namespace voxplore::cli

@@ -1,11 +1,18 @@
-// voxplore: the desktop application (W1.3) and the headless subcommands.
+// voxplore: the desktop application and the headless subcommands.
 #include <iostream>
 #include <string>
 #include <vector>
 
 #include "cli.h"
+#include "gui.h"
 
 int main(int argc, char** argv) {
-  std::vector<std::string> args(argv + 1, argv + argc);
-  return voxplore::cli::run(args, std::cout, std::cerr);
+  const std::vector<std::string> args(argv + 1, argv + argc);
+  if (voxplore::cli::isCommand(args)) return voxplore::cli::run(args, std::cout, std::cerr);
+  try {
+    return voxplore::app::runGui(argc, argv, voxplore::cli::takeMemoryBudget(args));
+  } catch (const std::exception& e) {
+    std::cerr << "voxplore: " << e.what() << "\n";
+    return 2;
+  }
 }

@@ -47,3 +47,10 @@ add_test(NAME cli.EndToEnd
          COMMAND ${CMAKE_COMMAND} -DVOXPLORE=$<TARGET_FILE:voxplore>
                  -DWORK=${CMAKE_CURRENT_BINARY_DIR}/e2e -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/end_to_end.cmake)
 set_tests_properties(cli.EndToEnd PROPERTIES LABELS e2e)
+
+# The desktop application (QtTest, offscreen platform): real window, widgets and renderer.
+add_executable(gui_tests gui/gui_test.cpp)
+set_target_properties(gui_tests PROPERTIES AUTOMOC ON)
+target_link_libraries(gui_tests PRIVATE voxplore_gui voxplore_cli voxplore::warnings Qt6::Test)
+add_test(NAME gui.MainWindow COMMAND gui_tests)
+set_tests_properties(gui.MainWindow PROPERTIES LABELS gui ENVIRONMENT "QT_QPA_PLATFORM=offscreen" TIMEOUT 600)

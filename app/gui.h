@@ -1,0 +1,13 @@
+// The desktop application's entry point.
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace voxplore::app {
+
+/// Runs the Qt application: `args` empty opens the built-in sample volume, else the one file
+/// given (a volume or a .voxplore session). Returns the exit code.
+int runGui(int argc, char** argv, const std::vector<std::string>& args);
+
+}  // namespace voxplore::app

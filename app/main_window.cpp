@@ -1,0 +1,767 @@
+#include "main_window.h"
+
+#include <QAction>
+#include <QApplication>
+#include <QCheckBox>
+#include <QCloseEvent>
+#include <QComboBox>
+#include <QDialog>
+#include <QDialogButtonBox>
+#include <QDir>
+#include <QDockWidget>
+#include <QDoubleSpinBox>
+#include <QFileDialog>
+#include <QFileInfo>
+#include <QFormLayout>
+#include <QHBoxLayout>
+#include <QLabel>
+#include <QMenuBar>
+#include <QMessageBox>
+#include <QProgressBar>
+#include <QProgressDialog>
+#include <QPushButton>
+#include <QSettings>
+#include <QSpinBox>
+#include <QStandardPaths>
+#include <QStatusBar>
+#include <QToolButton>
+#include <QVBoxLayout>
+#include <QtConcurrent/QtConcurrentRun>
+#include <filesystem>
+#include <glm/geometric.hpp>
+#include <glm/gtc/matrix_transform.hpp>
+#include <mutex>
+#include <nlohmann/json.hpp>
+
+#include "core/error.h"
+#include "dataset_browser.h"
+#include "io/image_io.h"
+#include "io/volume_io.h"
+#include "kernels/march.h"
+#include "lighting_panel.h"
+#include "render_view.h"
+#include "settings_panel.h"
+#include "tf_editor.h"
+
+namespace voxplore::app {
+
+namespace {
+
+QString qs(const std::string& s) {
+  return QString::fromStdString(s);
+}
+
+/// Rotates v about the unit axis by `deg` degrees.
+glm::dvec3 rotate(const glm::dvec3& v, const glm::dvec3& axis, double deg) {
+  const double a = glm::radians(deg), c = std::cos(a), s = std::sin(a);
+  return v * c + glm::cross(axis, v) * s + axis * glm::dot(axis, v) * (1.0 - c);
+}
+
+}  // namespace
+
+MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
+  setWindowTitle("Voxplore");
+  resize(1280, 860);
+  view_ = new widgets::RenderView(this);
+  setCentralWidget(view_);
+  buildDocks();
+  buildMenus();
+
+  progress_ = new QProgressBar(this);
+  progress_->setRange(0, 1000);
+  progress_->setMaximumWidth(220);
+  progress_->setVisible(false);
+  cancelLoad_ = new QPushButton(tr("Cancel"), this);
+  cancelLoad_->setVisible(false);
+  statusText_ = new QLabel(this);
+  statusBar()->addWidget(statusText_, 1);
+  statusBar()->addPermanentWidget(progress_);
+  statusBar()->addPermanentWidget(cancelLoad_);
+  connect(cancelLoad_, &QPushButton::clicked, this, [this] {
+    if (loadCancel_) *loadCancel_ = true;
+  });
+
+  connect(view_, &widgets::RenderView::orbitRequested, this, &MainWindow::orbit);
+  connect(view_, &widgets::RenderView::panRequested, this, &MainWindow::pan);
+  connect(view_, &widgets::RenderView::zoomRequested, this, &MainWindow::zoom);
+  connect(view_, &widgets::RenderView::resetRequested, this, &MainWindow::resetCamera);
+  connect(view_, &widgets::RenderView::fitRequested, this, &MainWindow::resetCamera);
+  connect(view_, &widgets::RenderView::interactionStarted, this, [this] { setInteracting(true); });
+  connect(view_, &widgets::RenderView::interactionFinished, this,
+          [this] { interactionTimer_.start(); });
+  connect(view_, &widgets::RenderView::frameSizeChanged, this, [this] { requestRender(); });
+  interactionTimer_.setSingleShot(true);
+  interactionTimer_.setInterval(150);  // full quality resumes when input stops
+  connect(&interactionTimer_, &QTimer::timeout, this, [this] { setInteracting(false); });
+
+  connect(&loadWatcher_, &QFutureWatcher<LoadedVolume>::finished, this, &MainWindow::loadFinished);
+  statusTimer_.setInterval(100);
+  connect(&statusTimer_, &QTimer::timeout, this, &MainWindow::updateStatus);
+  statusTimer_.start();
+  autosaveTimer_.setInterval(60000);
+  connect(&autosaveTimer_, &QTimer::timeout, this, &MainWindow::autosave);
+  autosaveTimer_.start();
+  settings_->setInstructionSet(qs(simdTargetName()));
+  QSettings prefs;
+  browser_->setRecentFiles(prefs.value("recentFiles").toStringList());
+  browser_->setRoot(prefs.value("browserRoot", QDir::homePath()).toString());
+  updateTitle();
+  QTimer::singleShot(0, this, &MainWindow::offerRecovery);
+}
+
+MainWindow::~MainWindow() {
+  progressive_.reset();  // joins the render threads before the volume goes
+  if (loadWatcher_.isRunning()) {
+    if (loadCancel_) *loadCancel_ = true;
+    loadWatcher_.waitForFinished();
+  }
+}
+
+void MainWindow::buildDocks() {
+  // Transfer function: editor plus its toolbar.
+  auto* tfBox = new QWidget(this);
+  auto* tfLayout = new QVBoxLayout(tfBox);
+  tfLayout->setContentsMargins(4, 4, 4, 4);
+  auto* bar = new QHBoxLayout;
+  tfPreset_ = new QComboBox(tfBox);
+  tfPreset_->addItem(tr("Preset..."));
+  for (const std::string& n : presetNames()) tfPreset_->addItem(qs(n));
+  tfLog_ = new QCheckBox(tr("Log histogram"), tfBox);
+  tfLog_->setChecked(true);
+  opacityScale_ = new QDoubleSpinBox(tfBox);
+  opacityScale_->setRange(0.01, 100);
+  opacityScale_->setValue(1.0);
+  opacityScale_->setDecimals(2);
+  opacityScale_->setSingleStep(0.1);
+  opacityScale_->setPrefix(tr("opacity \u00d7"));
+  zoomLo_ = new QDoubleSpinBox(tfBox);
+  zoomHi_ = new QDoubleSpinBox(tfBox);
+  for (QDoubleSpinBox* z : {zoomLo_, zoomHi_}) {
+    z->setRange(-1e30, 1e30);
+    z->setDecimals(4);
+    z->setKeyboardTracking(false);
+  }
+  auto* undo = new QToolButton(tfBox);
+  undo->setText(tr("Undo"));
+  auto* redo = new QToolButton(tfBox);
+  redo->setText(tr("Redo"));
+  auto* load = new QToolButton(tfBox);
+  load->setText(tr("Load..."));
+  auto* save = new QToolButton(tfBox);
+  save->setText(tr("Save..."));
+  bar->addWidget(tfPreset_);
+  bar->addWidget(tfLog_);
+  bar->addWidget(opacityScale_);
+  bar->addWidget(new QLabel(tr("values"), tfBox));
+  bar->addWidget(zoomLo_);
+  bar->addWidget(zoomHi_);
+  bar->addStretch(1);
+  bar->addWidget(undo);
+  bar->addWidget(redo);
+  bar->addWidget(load);
+  bar->addWidget(save);
+  tfLayout->addLayout(bar);
+  tfEditor_ = new widgets::TransferFunctionEditor(tfBox);
+  tfLayout->addWidget(tfEditor_, 1);
+  auto* tfDock = new QDockWidget(tr("Transfer function"), this);
+  tfDock->setObjectName("tfDock");
+  tfDock->setWidget(tfBox);
+  addDockWidget(Qt::BottomDockWidgetArea, tfDock);
+
+  connect(tfPreset_, &QComboBox::activated, this, [this](int i) {
+    if (i <= 0 || !volume_) return;
+    TransferFunction tf =
+        preset(presetNames()[std::size_t(i - 1)], volume_->minValue(), volume_->maxValue());
+    tf.referenceLength = session_.frame.tf.referenceLength;
+    tfEditor_->setTransferFunction(tf);
+    tfPreset_->setCurrentIndex(0);
+  });
+  connect(tfLog_, &QCheckBox::toggled, tfEditor_,
+          &widgets::TransferFunctionEditor::setLogHistogram);
+  connect(opacityScale_, &QDoubleSpinBox::editingFinished, this, [this] {
+    if (opacityScale_->value() != 1.0) tfEditor_->scaleOpacity(opacityScale_->value());
+    opacityScale_->setValue(1.0);
+  });
+  auto applyZoom = [this] { tfEditor_->setZoom(zoomLo_->value(), zoomHi_->value()); };
+  connect(zoomLo_, &QDoubleSpinBox::valueChanged, this, applyZoom);
+  connect(zoomHi_, &QDoubleSpinBox::valueChanged, this, applyZoom);
+  connect(undo, &QToolButton::clicked, tfEditor_, &widgets::TransferFunctionEditor::undo);
+  connect(redo, &QToolButton::clicked, tfEditor_, &widgets::TransferFunctionEditor::redo);
+  connect(load, &QToolButton::clicked, this, [this] {
+    const QString path = QFileDialog::getOpenFileName(this, tr("Load transfer function"), {},
+                                                      tr("Transfer functions (*.json)"));
+    if (path.isEmpty()) return;
+    try {
+      tfEditor_->setTransferFunction(loadTransferFunction(path.toStdString()));
+    } catch (const std::exception& e) {
+      showError(qs(e.what()));
+    }
+  });
+  connect(save, &QToolButton::clicked, this, [this] {
+    const QString path = QFileDialog::getSaveFileName(this, tr("Save transfer function"), "tf.json",
+                                                      tr("Transfer functions (*.json)"));
+    if (path.isEmpty()) return;
+    try {
+      saveTransferFunction(tfEditor_->transferFunction(), path.toStdString());
+    } catch (const std::exception& e) {
+      showError(qs(e.what()));
+    }
+  });
+  connect(tfEditor_, &widgets::TransferFunctionEditor::transferFunctionChanged, this,
+          [this](const TransferFunction& tf, bool dragging) {
+            session_.frame.tf = tf;
+            setInteracting(dragging);
+            markModified();
+            requestRender();
+          });
+
+  lighting_ = new widgets::LightingPanel(this);
+  auto* lightDock = new QDockWidget(tr("Lighting"), this);
+  lightDock->setObjectName("lightingDock");
+  lightDock->setWidget(lighting_);
+  addDockWidget(Qt::RightDockWidgetArea, lightDock);
+  connect(lighting_, &widgets::LightingPanel::lightingChanged, this, [this](const Lighting& l) {
+    session_.frame.lighting = l;
+    markModified();
+    requestRender();
+  });
+
+  settings_ = new widgets::RenderSettingsPanel(this);
+  auto* settingsDock = new QDockWidget(tr("Render settings"), this);
+  settingsDock->setObjectName("settingsDock");
+  settingsDock->setWidget(settings_);
+  addDockWidget(Qt::RightDockWidgetArea, settingsDock);
+  session_.frame.sampling = settings_->settings().sampling;
+  connect(settings_, &widgets::RenderSettingsPanel::settingsChanged, this,
+          [this](const widgets::RenderSettings& s) {
+            Sampling sampling = session_.frame.sampling;
+            sampling.step = s.sampling.step;
+            sampling.earlyTermination = s.sampling.earlyTermination;
+            sampling.deltaP = s.sampling.deltaP;
+            sampling.preIntegration = s.sampling.preIntegration;
+            const bool samplingChanged = !(sampling == session_.frame.sampling);
+            session_.frame.sampling = sampling;
+            session_.frame.threads = s.threads;
+            progressiveSettings_.timeBudgetMs = s.timeBudgetMs;
+            if (progressive_) progressive_->setPaused(s.paused);
+            if (samplingChanged) markModified();
+            requestRender();
+          });
+
+  browser_ = new widgets::DatasetBrowser(this);
+  auto* browserDock = new QDockWidget(tr("Datasets"), this);
+  browserDock->setObjectName("browserDock");
+  browserDock->setWidget(browser_);
+  addDockWidget(Qt::LeftDockWidgetArea, browserDock);
+  connect(browser_, &widgets::DatasetBrowser::openRequested, this, &MainWindow::openPath);
+}
+
+void MainWindow::buildMenus() {
+  QMenu* file = menuBar()->addMenu(tr("&File"));
+  QAction* open = file->addAction(tr("&Open..."), this, [this] {
+    const QString filter = tr("Volumes and sessions (%1);;All files (*)")
+                               .arg(widgets::DatasetBrowser::nameFilters().join(' '));
+    const QString path =
+        QFileDialog::getOpenFileName(this, tr("Open volume or session"), {}, filter);
+    if (!path.isEmpty()) openPath(path);
+  });
+  open->setShortcut(QKeySequence::Open);
+  file->addAction(tr("Open &Sample Volume"), this, [this] { openVolume(kBuiltinSamplePath); });
+  file->addSeparator();
+  QAction* save = file->addAction(tr("&Save Session"), this, [this] {
+    QString path = sessionPath_;
+    if (path.isEmpty())
+      path = QFileDialog::getSaveFileName(this, tr("Save session"), "scene.voxplore",
+                                          tr("Sessions (*.voxplore)"));
+    if (!path.isEmpty()) saveSessionTo(path);
+  });
+  save->setShortcut(QKeySequence::Save);
+  QAction* saveAs = file->addAction(tr("Save Session &As..."), this, [this] {
+    const QString path = QFileDialog::getSaveFileName(this, tr("Save session"), "scene.voxplore",
+                                                      tr("Sessions (*.voxplore)"));
+    if (!path.isEmpty()) saveSessionTo(path);
+  });
+  saveAs->setShortcut(QKeySequence::SaveAs);
+  QAction* shot = file->addAction(tr("&Export Screenshot..."), this, [this] {
+    QDialog dialog(this);
+    dialog.setWindowTitle(tr("Export screenshot"));
+    auto* form = new QFormLayout(&dialog);
+    auto* w = new QSpinBox(&dialog);
+    auto* h = new QSpinBox(&dialog);
+    w->setRange(8, 8192);
+    h->setRange(8, 8192);
+    w->setValue(view_->frameSize().width());
+    h->setValue(view_->frameSize().height());
+    auto* transparent = new QCheckBox(tr("Transparent background (PNG, TIFF)"), &dialog);
+    form->addRow(tr("Width"), w);
+    form->addRow(tr("Height"), h);
+    form->addRow(transparent);
+    auto* buttons = new QDialogButtonBox(QDialogButtonBox::Ok | QDialogButtonBox::Cancel, &dialog);
+    form->addRow(buttons);
+    connect(buttons, &QDialogButtonBox::accepted, &dialog, &QDialog::accept);
+    connect(buttons, &QDialogButtonBox::rejected, &dialog, &QDialog::reject);
+    if (dialog.exec() != QDialog::Accepted) return;
+    const QString path = QFileDialog::getSaveFileName(this, tr("Export screenshot"), "voxplore.png",
+                                                      tr("Images (*.png *.tif *.tiff *.exr)"));
+    if (!path.isEmpty()) exportScreenshot(path, w->value(), h->value(), transparent->isChecked());
+  });
+  shot->setShortcut(QKeySequence(Qt::CTRL | Qt::Key_E));
+  file->addSeparator();
+  QAction* quit = file->addAction(tr("&Quit"), this, &QWidget::close);
+  quit->setShortcut(QKeySequence::Quit);
+
+  QMenu* edit = menuBar()->addMenu(tr("&Edit"));
+  QAction* undo = edit->addAction(tr("&Undo Transfer Function Edit"), tfEditor_,
+                                  &widgets::TransferFunctionEditor::undo);
+  undo->setShortcut(QKeySequence::Undo);
+  QAction* redo = edit->addAction(tr("&Redo"), tfEditor_, &widgets::TransferFunctionEditor::redo);
+  redo->setShortcut(QKeySequence::Redo);
+
+  QMenu* viewMenu = menuBar()->addMenu(tr("&View"));
+  viewMenu->addAction(tr("&Reset Camera"), this, &MainWindow::resetCamera);
+  QAction* overlay =
+      viewMenu->addAction(tr("&Overlay"), this, [this](bool on) { view_->setOverlayVisible(on); });
+  overlay->setCheckable(true);
+  overlay->setChecked(true);
+  QAction* ortho = viewMenu->addAction(tr("&Orthographic Projection"), this, [this](bool on) {
+    session_.frame.camera.projection = on ? Projection::Orthographic : Projection::Perspective;
+    if (on) {
+      const double d = glm::length(session_.frame.camera.eye - session_.frame.camera.center);
+      session_.frame.camera.height =
+          2.0 * d * std::tan(glm::radians(session_.frame.camera.fovY / 2));
+    }
+    markModified();
+    requestRender();
+  });
+  ortho->setCheckable(true);
+
+  QMenu* help = menuBar()->addMenu(tr("&Help"));
+  help->addAction(tr("&About Voxplore"), this, [this] {
+    QMessageBox::about(
+        this, tr("About Voxplore"),
+        tr("Voxplore %1\nCPU volume rendering with a coherent packet BVH.\nInstruction set: %2")
+            .arg(QApplication::applicationVersion(), qs(simdTargetName())));
+  });
+}
+
+void MainWindow::showError(const QString& message) {
+  lastError_ = message;
+  statusText_->setText(message);
+  emit errorShown(message);
+  if (!quietErrors_) QMessageBox::warning(this, tr("Voxplore"), message);
+}
+
+FrameParams MainWindow::currentFrame() const {
+  FrameParams f = session_.frame;
+  const QSize s = view_->frameSize();
+  f.width = s.width();
+  f.height = s.height();
+  return f;
+}
+
+void MainWindow::openPath(const QString& path) {
+  if (path.endsWith(".voxplore", Qt::CaseInsensitive))
+    openSession(path);
+  else
+    openVolume(path);
+}
+
+void MainWindow::openVolume(const QString& path) {
+  SessionVolume sv;
+  sv.path = path == kBuiltinSamplePath ? path.toStdString()
+                                       : QFileInfo(path).absoluteFilePath().toStdString();
+  startLoad(path, sv, std::nullopt);
+}
+
+void MainWindow::openSession(const QString& path) {
+  Session s;
+  try {
+    s = loadSession(path.toStdString());
+  } catch (const std::exception& e) {
+    showError(qs(e.what()));  // the current session stays
+    return;
+  }
+  sessionPath_ = QFileInfo(path).absoluteFilePath();
+  const QString volumePath = qs(s.resolvedVolumePath(path.toStdString()));
+  SessionVolume sv = s.volume;
+  startLoad(volumePath, sv, s);
+}
+
+void MainWindow::startLoad(const QString& path, const SessionVolume& sv,
+                           std::optional<Session> session) {
+  if (loading_) {
+    if (loadCancel_) *loadCancel_ = true;
+    loadWatcher_.waitForFinished();
+  }
+  loading_ = true;
+  pendingSession_ = std::move(session);
+  pendingPath_ = path;
+  loadProgress_ = std::make_shared<std::atomic<double>>(0.0);
+  loadCancel_ = std::make_shared<std::atomic<bool>>(false);
+  progress_->setValue(0);
+  progress_->setVisible(true);
+  cancelLoad_->setVisible(true);
+  statusText_->setText(tr("Loading %1...").arg(QFileInfo(path).fileName()));
+  const std::string p = path.toStdString();
+  auto progress = loadProgress_;
+  auto cancel = loadCancel_;
+  const SessionVolume volumeSpec = sv;
+  loadWatcher_.setFuture(QtConcurrent::run([p, volumeSpec, progress, cancel]() -> LoadedVolume {
+    LoadedVolume out;
+    try {
+      LoadOptions o;
+      o.raw = volumeSpec.raw;
+      o.dataset = volumeSpec.dataset;
+      o.origin = volumeSpec.origin;
+      // Loading is the first 70% of the bar, the BVH the rest.
+      o.progress = [&](double f) {
+        *progress = 0.7 * f;
+        return !*cancel;
+      };
+      out.volume = std::make_shared<Volume>(loadVolume(p, o));
+      if (*cancel) fail("loading was cancelled");
+      out.histogram = out.volume->histogram(256);
+      out.renderer = std::make_shared<FastRenderer>(*out.volume, 8, [&](double f) {
+        *progress = 0.7 + 0.3 * f;
+        return !*cancel;
+      });
+      if (*cancel) fail("loading was cancelled");
+    } catch (const std::bad_alloc&) {
+      out = LoadedVolume{};
+      out.error = "not enough memory to open " + std::filesystem::path(p).filename().string();
+    } catch (const std::exception& e) {
+      out = LoadedVolume{};
+      out.error = e.what();
+    }
+    return out;
+  }));
+}
+
+void MainWindow::loadFinished() {
+  loading_ = false;
+  progress_->setVisible(false);
+  cancelLoad_->setVisible(false);
+  LoadedVolume r = loadWatcher_.result();
+  if (!r.error.empty()) {
+    statusText_->clear();
+    showError(qs(r.error));
+    return;  // the current volume and session stay
+  }
+  // The old session's threads stop before its volume goes.
+  progressive_.reset();
+  renderer_ = r.renderer;
+  volume_ = r.volume;
+  auto* view = view_;
+  progressive_ = std::make_unique<ProgressiveRenderer>(
+      renderer_, [view](const PassTile& t) { view->postTile(t); });
+  progressive_->setPaused(settings_->settings().paused);
+  tfEditor_->setHistogram(r.histogram);
+  zoomLo_->blockSignals(true);
+  zoomHi_->blockSignals(true);
+  zoomLo_->setValue(r.histogram.lo);
+  zoomHi_->setValue(r.histogram.hi);
+  zoomLo_->blockSignals(false);
+  zoomHi_->blockSignals(false);
+  if (pendingSession_) {
+    session_ = *pendingSession_;
+    session_.volume.path = pendingPath_.toStdString();
+    for (const std::string& w : session_.warnings)
+      statusText_->setText(tr("Ignored unknown key '%1'").arg(qs(w)));
+  } else {
+    Session s;
+    s.volume.path = pendingPath_ == kBuiltinSamplePath
+                        ? pendingPath_.toStdString()
+                        : QFileInfo(pendingPath_).absoluteFilePath().toStdString();
+    s.frame.tf = pendingPath_ == kBuiltinSamplePath
+                     ? potentialTransferFunction(volume_->minValue(), volume_->maxValue())
+                     : defaultTransferFunction(*volume_);
+    s.frame.lighting = session_.frame.lighting;
+    s.frame.sampling = session_.frame.sampling;
+    s.frame.threads = session_.frame.threads;
+    session_ = s;
+    sessionPath_.clear();
+    resetCamera();
+  }
+  tfEditor_->setTransferFunction(session_.frame.tf, true);
+  lighting_->setLighting(session_.frame.lighting);
+  widgets::RenderSettings rs = settings_->settings();
+  rs.sampling = session_.frame.sampling;
+  rs.threads = session_.frame.threads;
+  settings_->setSettings(rs);
+  view_->setBackground(glm::vec4(session_.background));
+  setWindowModified(false);
+  if (pendingPath_ != kBuiltinSamplePath) addRecent(pendingPath_);
+  updateTitle();
+  requestRender();
+  statusText_->setText(tr("%1: %2 x %3 x %4 %5")
+                           .arg(QFileInfo(pendingPath_).fileName())
+                           .arg(volume_->dims()[0])
+                           .arg(volume_->dims()[1])
+                           .arg(volume_->dims()[2])
+                           .arg(voxelTypeName(volume_->type())));
+  emit volumeLoaded();
+  if (pendingSession_) emit sessionOpened();
+  pendingSession_.reset();
+}
+
+void MainWindow::requestRender() {
+  if (!progressive_ || !volume_) return;
+  const FrameParams f = currentFrame();
+  ProgressiveSettings s = progressiveSettings_;
+  s.interacting = interacting_;
+  try {
+    const std::uint64_t g = progressive_->start(f, s);
+    view_->expectGeneration(g);
+    const CameraFrame cf = cameraFrame(f.camera);
+    glm::dmat3 axes;
+    axes[0] = glm::dvec3(cf.right.x, cf.up.x, -cf.forward.x);
+    axes[1] = glm::dvec3(cf.right.y, cf.up.y, -cf.forward.y);
+    axes[2] = glm::dvec3(cf.right.z, cf.up.z, -cf.forward.z);
+    // Rows: camera right / up components of each world axis.
+    glm::dmat3 screen;
+    for (int a = 0; a < 3; ++a) {
+      screen[0][a] = cf.right[a];
+      screen[1][a] = cf.up[a];
+      screen[2][a] = -cf.forward[a];
+    }
+    view_->setCameraAxes(screen);
+  } catch (const std::exception& e) {
+    showError(qs(e.what()));
+  }
+}
+
+void MainWindow::setInteracting(bool interacting) {
+  if (interacting_ == interacting) return;
+  interacting_ = interacting;
+  if (!interacting) requestRender();  // the same frame: only the finer passes follow
+}
+
+void MainWindow::setCamera(const Camera& camera) {
+  session_.frame.camera = camera;
+  markModified();
+  requestRender();
+}
+
+void MainWindow::orbit(double dAz, double dEl) {
+  Camera c = session_.frame.camera;
+  const glm::dvec3 up(0, 0, 1);
+  glm::dvec3 v = c.eye - c.center;
+  v = rotate(v, up, dAz);
+  glm::dvec3 u = rotate(c.up, up, dAz);
+  const glm::dvec3 right = glm::normalize(glm::cross(-v, u));
+  const glm::dvec3 v2 = rotate(v, right, dEl);
+  // Stop short of the poles so up never becomes parallel to the view.
+  if (std::abs(glm::dot(glm::normalize(v2), up)) < 0.995) {
+    v = v2;
+    u = rotate(u, right, dEl);
+  }
+  c.eye = c.center + v;
+  c.up = u;
+  setCamera(c);
+}
+
+void MainWindow::pan(double dx, double dy) {
+  Camera c = session_.frame.camera;
+  const CameraFrame cf = cameraFrame(c);
+  const double extent =
+      c.projection == Projection::Orthographic
+          ? c.height
+          : 2.0 * glm::length(c.eye - c.center) * std::tan(glm::radians(c.fovY / 2));
+  const glm::dvec3 shift = (dx * cf.right + dy * cf.up) * extent;
+  c.eye += shift;
+  c.center += shift;
+  setCamera(c);
+}
+
+void MainWindow::zoom(double factor) {
+  Camera c = session_.frame.camera;
+  if (c.projection == Projection::Orthographic)
+    c.height *= factor;
+  else
+    c.eye = c.center + (c.eye - c.center) * factor;
+  setCamera(c);
+}
+
+void MainWindow::resetCamera() {
+  if (!volume_) return;
+  const QSize s = view_->frameSize();
+  Camera c = fitCamera(volume_->boxMin(), volume_->boxMax(), 30, 20, double(s.width()) / s.height(),
+                       session_.frame.camera.projection);
+  setCamera(c);
+}
+
+void MainWindow::markModified() {
+  if (!volume_ || loading_) return;
+  setWindowModified(true);
+}
+
+void MainWindow::updateTitle() {
+  QString name = sessionPath_.isEmpty() ? (volume_ ? QFileInfo(qs(session_.volume.path)).fileName()
+                                                   : QString("Voxplore"))
+                                        : QFileInfo(sessionPath_).fileName();
+  if (session_.volume.path == kBuiltinSamplePath) name = tr("Sample volume");
+  setWindowTitle(QStringLiteral("%1[*] - Voxplore").arg(name));
+}
+
+void MainWindow::updateStatus() {
+  if (loading_ && loadProgress_) progress_->setValue(int(1000 * loadProgress_->load()));
+  if (progressive_) view_->setStatus(progressive_->status(), qs(simdTargetName()));
+}
+
+bool MainWindow::saveSessionTo(const QString& path) {
+  if (!volume_) {
+    showError(tr("Open a volume before saving a session."));
+    return false;
+  }
+  Session s = session_;
+  const QSize fs = view_->frameSize();
+  s.frame.width = fs.width();
+  s.frame.height = fs.height();
+  try {
+    saveSession(s, path.toStdString());
+  } catch (const std::exception& e) {
+    showError(qs(e.what()));
+    return false;
+  }
+  sessionPath_ = QFileInfo(path).absoluteFilePath();
+  setWindowModified(false);
+  QFile::remove(autosavePath());
+  addRecent(sessionPath_);
+  updateTitle();
+  statusText_->setText(tr("Saved %1").arg(QFileInfo(path).fileName()));
+  return true;
+}
+
+void MainWindow::exportScreenshot(const QString& path, int width, int height, bool transparent) {
+  if (!renderer_ || exporting_) {
+    emit exportFinished(false, tr("nothing to export"));
+    return;
+  }
+  FrameParams f = session_.frame;
+  f.width = width;
+  f.height = height;
+  try {
+    f.validate("screenshot");
+    if (width > 8192 || height > 8192) fail("screenshots are at most 8192 x 8192 pixels");
+  } catch (const std::exception& e) {
+    showError(qs(e.what()));
+    emit exportFinished(false, qs(e.what()));
+    return;
+  }
+  exporting_ = true;
+  // A second progressive session of the same renderer, full resolution only.
+  auto image = std::make_shared<Image>(width, height);
+  auto mutex = std::make_shared<std::mutex>();
+  auto exporter =
+      std::make_shared<ProgressiveRenderer>(renderer_, [image, mutex](const PassTile& t) {
+        std::lock_guard lk(*mutex);
+        for (int y = 0; y < t.pixels.height; ++y)
+          std::copy_n(&t.pixels.at(0, y), t.pixels.width, &image->at(t.x, t.y + y));
+      });
+  ProgressiveSettings ps;
+  ps.scales = {1};
+  exporter->start(f, ps);
+  auto* dialog = new QProgressDialog(tr("Rendering %1 x %2...").arg(width).arg(height),
+                                     tr("Cancel"), 0, 1000, this);
+  dialog->setWindowModality(Qt::WindowModal);
+  dialog->setMinimumDuration(300);
+  auto* timer = new QTimer(dialog);
+  Session s = session_;
+  s.frame = f;
+  const glm::vec4 bg(session_.background);
+  connect(dialog, &QProgressDialog::canceled, this, [exporter] { exporter->cancel(); });
+  connect(timer, &QTimer::timeout, this, [=, this] {
+    const ProgressiveStatus st = exporter->status();
+    dialog->setValue(int(1000 * st.progress));
+    if (st.running) return;
+    timer->stop();
+    dialog->deleteLater();
+    exporting_ = false;
+    if (!st.converged) {
+      statusText_->setText(tr("Export cancelled"));
+      emit exportFinished(false, tr("cancelled"));
+      return;
+    }
+    try {
+      ImageWriteOptions wo;
+      wo.background = bg;
+      wo.transparent = transparent;
+      wo.metadata.emplace_back("description", toJson(s).dump());
+      wo.metadata.emplace_back("renderer", "fast");
+      wo.metadata.emplace_back("simd", simdTargetName());
+      writeImage(*image, path.toStdString(), wo);
+    } catch (const std::exception& e) {
+      showError(qs(e.what()));
+      emit exportFinished(false, qs(e.what()));
+      return;
+    }
+    statusText_->setText(tr("Exported %1").arg(QFileInfo(path).fileName()));
+    emit exportFinished(true, path);
+  });
+  timer->start(30);
+}
+
+QString MainWindow::autosavePath() {
+  const QString dir = QStandardPaths::writableLocation(QStandardPaths::AppDataLocation);
+  QDir().mkpath(dir);
+  return dir + "/autosave.voxplore";
+}
+
+void MainWindow::autosave() {
+  if (!isWindowModified() || !volume_) return;
+  Session s = session_;
+  try {
+    saveSession(s, autosavePath().toStdString());
+  } catch (const std::exception&) {
+    // Autosave is best effort; the user's own save reports errors.
+  }
+}
+
+void MainWindow::offerRecovery() {
+  const QString path = autosavePath();
+  if (quietErrors_ || !QFileInfo::exists(path)) return;
+  const auto answer =
+      QMessageBox::question(this, tr("Recover session"),
+                            tr("Voxplore did not close normally. Recover the unsaved session?"),
+                            QMessageBox::Yes | QMessageBox::No);
+  if (answer == QMessageBox::Yes)
+    openSession(path);
+  else
+    QFile::remove(path);
+}
+
+void MainWindow::addRecent(const QString& path) {
+  QSettings prefs;
+  QStringList recent = prefs.value("recentFiles").toStringList();
+  recent.removeAll(path);
+  recent.prepend(path);
+  while (recent.size() > 10) recent.removeLast();
+  prefs.setValue("recentFiles", recent);
+  browser_->setRecentFiles(recent);
+}
+
+void MainWindow::closeEvent(QCloseEvent* e) {
+  if (isWindowModified() && !quietErrors_) {
+    const auto answer =
+        QMessageBox::question(this, tr("Unsaved changes"), tr("Save the session before quitting?"),
+                              QMessageBox::Save | QMessageBox::Discard | QMessageBox::Cancel);
+    if (answer == QMessageBox::Cancel) {
+      e->ignore();
+      return;
+    }
+    if (answer == QMessageBox::Save) {
+      QString path = sessionPath_;
+      if (path.isEmpty())
+        path = QFileDialog::getSaveFileName(this, tr("Save session"), "scene.voxplore",
+                                            tr("Sessions (*.voxplore)"));
+      if (path.isEmpty() || !saveSessionTo(path)) {
+        e->ignore();
+        return;
+      }
+    }
+  }
+  QFile::remove(autosavePath());  // a clean exit: nothing to recover
+  e->accept();
+}
+
+}  // namespace voxplore::app

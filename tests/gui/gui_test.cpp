@@ -1,0 +1,284 @@
+// The desktop application under QT_QPA_PLATFORM=offscreen: the real main window and widgets,
+// driven as a user would (mouse and keys where it matters), with no Qt warning allowed.
+#include <QComboBox>
+#include <QDoubleSpinBox>
+#include <QFile>
+#include <QRegularExpression>
+#include <QSignalSpy>
+#include <QStandardPaths>
+#include <QTemporaryDir>
+#include <QtTest>
+#include <sstream>
+
+#include "cli.h"
+#include "display.h"
+#include "io/image_io.h"
+#include "io/volume_io.h"
+#include "lighting_panel.h"
+#include "main_window.h"
+#include "render_view.h"
+#include "settings_panel.h"
+#include "tf_editor.h"
+
+using namespace voxplore;
+using voxplore::app::MainWindow;
+
+namespace {
+
+bool converged(const MainWindow& w) {
+  const ProgressiveRenderer* p = w.progressive();
+  if (!p) return false;
+  const ProgressiveStatus s = p->status();
+  return !w.isLoading() && s.converged && !s.running &&
+         w.view()->expectedGeneration() == s.generation && w.view()->finestScaleShown() == 1;
+}
+
+/// The image the window should show now: a fresh headless render of its current frame.
+QImage freshImage(const MainWindow& w) {
+  return widgets::toQImage(w.renderer()->render(w.currentFrame()),
+                           glm::vec4(w.session().background));
+}
+
+void openAndConverge(MainWindow& w, const QString& path) {
+  QSignalSpy loaded(&w, &MainWindow::volumeLoaded);
+  w.openPath(path);
+  QTRY_VERIFY_WITH_TIMEOUT(loaded.count() == 1, 60000);
+  QTRY_VERIFY_WITH_TIMEOUT(converged(w), 60000);
+}
+
+}  // namespace
+
+class GuiTest : public QObject {
+  Q_OBJECT
+
+ private slots:
+  void initTestCase() { QStandardPaths::setTestModeEnabled(true); }
+  // Every Qt warning fails the test, except the offscreen platform's note that it cannot
+  // propagate size hints (a limitation of the test platform, not of the application).
+  void init() {
+    QTest::failOnWarning(
+        QRegularExpression("^(?!This plugin does not support propagateSizeHints).*"));
+  }
+
+  void tfEditorAddDragRemoveUndo() {
+    widgets::TransferFunctionEditor ed;
+    ed.resize(400, 200);
+    ed.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&ed));
+    Histogram h;
+    h.lo = 0;
+    h.hi = 100;
+    h.counts.assign(50, 10);
+    ed.setHistogram(h);
+    TransferFunction tf;
+    tf.opacity = {{0, 0}, {100, 1}};
+    tf.color = {{0, {0, 0, 0}}, {100, {1, 1, 1}}};
+    ed.setTransferFunction(tf, true);
+    QVERIFY(!ed.canUndo());
+    QSignalSpy changed(&ed, &widgets::TransferFunctionEditor::transferFunctionChanged);
+
+    // Double-click in the curve area adds a point there.
+    const QPoint at = ed.toWidget(50, 0.8).toPoint();
+    QTest::mouseDClick(&ed, Qt::LeftButton, Qt::NoModifier, at);
+    QCOMPARE(ed.transferFunction().opacity.size(), std::size_t(3));
+    QCOMPARE(ed.selectedOpacityPoint(), 1);
+    QVERIFY(std::abs(ed.transferFunction().opacity[1].value - 50) < 1.0);
+    QVERIFY(std::abs(ed.transferFunction().opacity[1].opacity - 0.8) < 0.02);
+
+    // Dragging moves it, announcing "dragging" changes, then one undo step on release.
+    const int before = int(changed.count());
+    QTest::mousePress(&ed, Qt::LeftButton, Qt::NoModifier, at);
+    const QPoint to = ed.toWidget(30, 0.4).toPoint();
+    QMouseEvent move(QEvent::MouseMove, QPointF(to), ed.mapToGlobal(QPointF(to)), Qt::NoButton,
+                     Qt::LeftButton, Qt::NoModifier);
+    QApplication::sendEvent(&ed, &move);
+    QTest::mouseRelease(&ed, Qt::LeftButton, Qt::NoModifier, to);
+    QVERIFY(changed.count() >= before + 2);
+    QVERIFY(changed.at(before).at(1).toBool());  // while dragging
+    QVERIFY(!changed.last().at(1).toBool());     // released
+    QVERIFY(std::abs(ed.transferFunction().opacity[1].value - 30) < 1.0);
+    QVERIFY(std::abs(ed.transferFunction().opacity[1].opacity - 0.4) < 0.02);
+
+    // Delete removes the selection; undo brings back each step in turn; redo repeats.
+    QTest::keyClick(&ed, Qt::Key_Delete);
+    QCOMPARE(ed.transferFunction().opacity.size(), std::size_t(2));
+    ed.undo();
+    QCOMPARE(ed.transferFunction().opacity.size(), std::size_t(3));
+    QVERIFY(std::abs(ed.transferFunction().opacity[1].value - 30) < 1.0);
+    ed.undo();
+    QVERIFY(std::abs(ed.transferFunction().opacity[1].value - 50) < 1.0);
+    ed.undo();
+    QVERIFY(ed.transferFunction() == tf);
+    QVERIFY(!ed.canUndo());
+    ed.redo();
+    QCOMPARE(ed.transferFunction().opacity.size(), std::size_t(3));
+
+    // Right-click removes a point; a global opacity scale is one undoable edit.
+    QTest::mouseClick(&ed, Qt::RightButton, Qt::NoModifier, ed.toWidget(100, 1).toPoint());
+    QCOMPARE(ed.transferFunction().opacity.size(), std::size_t(2));
+    const double top = ed.transferFunction().opacity.back().opacity;
+    ed.scaleOpacity(0.5);
+    QCOMPARE(ed.transferFunction().opacity.back().opacity, 0.5 * top);
+    ed.undo();
+    QCOMPARE(ed.transferFunction().opacity.back().opacity, top);
+    // Zooming changes the mapping, not the TF.
+    ed.setZoom(20, 40);
+    QCOMPARE(ed.valueAt(ed.toWidget(25, 0).x()), 25.0);
+    QCOMPARE(ed.transferFunction().opacity.size(), std::size_t(2));
+  }
+
+  void controlsReachTheRenderer() {
+    MainWindow w;
+    w.setQuietErrors(true);
+    w.resize(900, 640);
+    w.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&w));
+    openAndConverge(w, kBuiltinSamplePath);
+    if (QTest::currentTestFailed()) return;
+    const std::uint64_t g = w.progressive()->status().generation;
+    // Lighting: a spin box edit changes the frame and starts a new one.
+    w.lightingPanel()->spin("ka")->setValue(0.45);
+    QCOMPARE(w.session().frame.lighting.ka, 0.45);
+    QVERIFY(w.progressive()->status().generation > g);
+    w.lightingPanel()->modeBox()->setCurrentIndex(0);  // off
+    QCOMPARE(w.session().frame.lighting.mode, LightingMode::Off);
+    // Render settings: the step reaches the frame.
+    w.settingsPanel()->stepBox()->setValue(0.75);
+    QCOMPARE(w.session().frame.sampling.step, 0.75);
+    QVERIFY(w.isWindowModified());
+    QTRY_VERIFY_WITH_TIMEOUT(converged(w), 60000);
+    QCOMPARE(w.view()->frameImage(), freshImage(w));
+  }
+
+  void sessionRoundTripRendersTheIdenticalImage() {
+    QTemporaryDir dir;
+    const QString path = dir.filePath("scene.voxplore");
+    QImage first;
+    {
+      MainWindow w;
+      w.setQuietErrors(true);
+      w.resize(900, 640);
+      w.show();
+      QVERIFY(QTest::qWaitForWindowExposed(&w));
+      openAndConverge(w, kBuiltinSamplePath);
+      if (QTest::currentTestFailed()) return;
+      w.orbit(40, 15);
+      w.lightingPanel()->spin("ks")->setValue(0.6);
+      w.tfEditor()->scaleOpacity(0.7);
+      QTRY_VERIFY_WITH_TIMEOUT(converged(w), 60000);
+      QVERIFY(w.saveSessionTo(path));
+      QVERIFY(!w.isWindowModified());
+      first = w.view()->frameImage();
+      QCOMPARE(first, freshImage(w));
+    }
+    MainWindow w;
+    w.setQuietErrors(true);
+    w.resize(900, 640);
+    w.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&w));
+    openAndConverge(w, path);
+    if (QTest::currentTestFailed()) return;
+    QCOMPARE(w.view()->frameImage(), first);
+    QCOMPARE(w.session().frame.lighting.ks, 0.6);
+  }
+
+  void screenshotMatchesTheHeadlessRender() {
+    QTemporaryDir dir;
+    MainWindow w;
+    w.setQuietErrors(true);
+    w.resize(700, 500);
+    w.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&w));
+    openAndConverge(w, kBuiltinSamplePath);
+    if (QTest::currentTestFailed()) return;
+    w.orbit(-25, 10);
+    QTRY_VERIFY_WITH_TIMEOUT(converged(w), 60000);
+    const QString shot = dir.filePath("shot.png");
+    QSignalSpy done(&w, &MainWindow::exportFinished);
+    w.exportScreenshot(shot, 320, 200, false);
+    QTRY_VERIFY_WITH_TIMEOUT(done.count() == 1, 60000);
+    QVERIFY2(done.at(0).at(0).toBool(), qPrintable(done.at(0).at(1).toString()));
+    const Image exported = readImage(shot.toStdString());
+    QCOMPARE(exported.width, 320);
+    QCOMPARE(exported.height, 200);
+    // `voxplore render --session` of the same scene at the same size gives the same pixels.
+    const QString session = dir.filePath("s.voxplore");
+    QVERIFY(w.saveSessionTo(session));
+    const QString headless = dir.filePath("headless.png");
+    std::ostringstream out, err;
+    const int rc = cli::run({"render", "--session", session.toStdString(), "--size", "320x200",
+                             "-o", headless.toStdString()},
+                            out, err);
+    QVERIFY2(rc == 0, err.str().c_str());
+    const Image reference = readImage(headless.toStdString());
+    QVERIFY(exported.pixels == reference.pixels);
+  }
+
+  void cameraStormNeverShowsAStaleTileAndEndsFresh() {
+    MainWindow w;
+    w.setQuietErrors(true);
+    w.resize(800, 600);
+    w.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&w));
+    openAndConverge(w, kBuiltinSamplePath);
+    if (QTest::currentTestFailed()) return;
+    int shown = 0, stale = 0;
+    connect(w.view(), &widgets::RenderView::tileShown, this, [&] {
+      ++shown;
+      if (w.view()->expectedGeneration() != w.progressive()->status().generation) ++stale;
+    });
+    w.setInteracting(true);
+    for (int i = 0; i < 200; ++i) {
+      w.orbit(1.5, (i % 40 < 20) ? 0.5 : -0.5);
+      QTest::qWait(5);
+    }
+    w.setInteracting(false);
+    QTRY_VERIFY_WITH_TIMEOUT(converged(w), 60000);
+    QCOMPARE(stale, 0);
+    QVERIFY(shown > 0);
+    QCOMPARE(w.view()->frameImage(), freshImage(w));
+  }
+
+  void malformedFileShowsAnErrorAndTheAppStaysUsable() {
+    QTemporaryDir dir;
+    const QString bad = dir.filePath("broken.nrrd");
+    {
+      QFile f(bad);
+      QVERIFY(f.open(QIODevice::WriteOnly));
+      f.write(
+          "NRRD0004\ntype: float\ndimension: 3\nsizes: 100000 100000 100000\nencoding: "
+          "raw\n\n1234");
+    }
+    MainWindow w;
+    w.setQuietErrors(true);
+    w.resize(640, 480);
+    w.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&w));
+    openAndConverge(w, kBuiltinSamplePath);
+    if (QTest::currentTestFailed()) return;
+    QSignalSpy errors(&w, &MainWindow::errorShown);
+    w.openPath(bad);
+    QTRY_VERIFY_WITH_TIMEOUT(errors.count() == 1, 60000);
+    const QString message = errors.at(0).at(0).toString();
+    QVERIFY2(message.contains("broken.nrrd"), qPrintable(message));
+    QVERIFY(!message.contains('\n'));
+    // Still the sample, still rendering.
+    QCOMPARE(QString::fromStdString(w.session().volume.path), QString(kBuiltinSamplePath));
+    w.orbit(10, 0);
+    QTRY_VERIFY_WITH_TIMEOUT(converged(w), 60000);
+    QCOMPARE(w.view()->frameImage(), freshImage(w));
+    // A broken session is refused and the current one kept.
+    const QString badSession = dir.filePath("bad.voxplore");
+    {
+      QFile f(badSession);
+      QVERIFY(f.open(QIODevice::WriteOnly));
+      f.write("{\"format\": \"voxplore-session\", \"version\": 99}");
+    }
+    w.openPath(badSession);
+    QCOMPARE(errors.count(), 2);
+    QCOMPARE(QString::fromStdString(w.session().volume.path), QString(kBuiltinSamplePath));
+  }
+};
+
+QTEST_MAIN(GuiTest)
+#include "gui_test.moc"

@@ -1,0 +1,13 @@
+# Qt6 Widgets of the desktop application: render view, transfer-function editor, lighting and
+# render-settings panels, dataset browser. The renderer below them never includes Qt.
+add_library(voxplore_widgets STATIC
+  display.cpp
+  render_view.cpp
+  tf_editor.cpp
+  lighting_panel.cpp
+  settings_panel.cpp
+  dataset_browser.cpp)
+add_library(voxplore::widgets ALIAS voxplore_widgets)
+set_target_properties(voxplore_widgets PROPERTIES AUTOMOC ON)
+target_include_directories(voxplore_widgets PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(voxplore_widgets PUBLIC voxplore::renderer Qt6::Widgets PRIVATE voxplore::warnings)

@@ -1,0 +1,192 @@
+#include "render_view.h"
+
+#include <QKeyEvent>
+#include <QMetaObject>
+#include <QMouseEvent>
+#include <QPainter>
+#include <QWheelEvent>
+#include <cmath>
+#include <memory>
+
+#include "display.h"
+
+namespace voxplore::widgets {
+
+RenderView::RenderView(QWidget* parent) : QWidget(parent) {
+  setFocusPolicy(Qt::StrongFocus);
+  setMinimumSize(64, 64);
+  setAttribute(Qt::WA_OpaquePaintEvent);
+  frame_ = QImage(frameSize(), QImage::Format_RGB32);
+  frame_.fill(Qt::black);
+}
+
+QSize RenderView::frameSize() const {
+  // Frames are rendered in device pixels so the view is sharp on high-DPI screens.
+  const qreal r = devicePixelRatioF();
+  return QSize(std::max(8, int(std::lround(width() * r))),
+               std::max(8, int(std::lround(height() * r))));
+}
+
+void RenderView::postTile(const PassTile& tile) {
+  auto copy = std::make_shared<PassTile>(tile);
+  QMetaObject::invokeMethod(
+      this, [this, copy] { showTile(*copy); }, Qt::QueuedConnection);
+}
+
+void RenderView::expectGeneration(std::uint64_t generation) {
+  if (generation != expected_) {
+    passPixels_ = 0;
+    passScale_ = 0;
+    finest_ = 0;
+  }
+  expected_ = generation;
+}
+
+void RenderView::showTile(const PassTile& t) {
+  if (t.generation != expected_) return;  // a stale frame
+  if (frame_.width() != t.frameWidth || frame_.height() != t.frameHeight) {
+    frame_ = QImage(t.frameWidth, t.frameHeight, QImage::Format_RGB32);
+    frame_.fill(displayPixel(glm::vec4(0.0f), background_));
+  }
+  // Coarse pixels fill their scale x scale block of the frame.
+  const int s = t.scale;
+  for (int y = 0; y < t.pixels.height; ++y) {
+    for (int x = 0; x < t.pixels.width; ++x) {
+      const QRgb c = displayPixel(t.pixels.at(x, y), background_);
+      const int fx0 = (t.x + x) * s, fy0 = (t.y + y) * s;
+      for (int fy = fy0; fy < std::min(fy0 + s, t.frameHeight); ++fy) {
+        auto* line = reinterpret_cast<QRgb*>(frame_.scanLine(fy));
+        for (int fx = fx0; fx < std::min(fx0 + s, t.frameWidth); ++fx) line[fx] = c;
+      }
+    }
+  }
+  if (passScale_ != s) {
+    passScale_ = s;
+    passPixels_ = 0;
+  }
+  passPixels_ += t.pixels.width * t.pixels.height;
+  if (passPixels_ >= t.passWidth * t.passHeight && (finest_ == 0 || s < finest_)) finest_ = s;
+  ++tilesShown_;
+  update();
+  emit tileShown();
+}
+
+void RenderView::setBackground(const glm::vec4& background) {
+  background_ = background;
+}
+
+void RenderView::setStatus(const ProgressiveStatus& status, const QString& simd) {
+  status_ = status;
+  simd_ = simd;
+  if (overlay_) update();
+}
+
+void RenderView::setCameraAxes(const glm::dmat3& axes) {
+  axes_ = axes;
+}
+
+void RenderView::setOverlayVisible(bool visible) {
+  overlay_ = visible;
+  update();
+}
+
+void RenderView::paintEvent(QPaintEvent*) {
+  QPainter p(this);
+  p.fillRect(rect(), Qt::black);
+  p.drawImage(rect(), frame_);
+  if (!overlay_) return;
+  p.setRenderHint(QPainter::Antialiasing);
+  // Text: time, pass, samples/s, converged.
+  QString text;
+  if (status_.passes > 0) {
+    text = QStringLiteral("%1 ms  pass %2/%3")
+               .arg(status_.frameMs, 0, 'f', 1)
+               .arg(status_.passesDone)
+               .arg(status_.passes);
+    if (status_.frameMs > 0 && status_.lastPass.samples > 0)
+      text +=
+          QStringLiteral("  %1 M samples").arg(double(status_.lastPass.samples) / 1e6, 0, 'f', 1);
+    if (status_.converged)
+      text += QStringLiteral("  \u2713 converged");
+    else if (status_.paused)
+      text += QStringLiteral("  paused");
+    else if (status_.budgetReached)
+      text += QStringLiteral("  time budget reached");
+    if (!simd_.isEmpty()) text += "  " + simd_;
+  }
+  p.setPen(QColor(230, 230, 230));
+  p.drawText(QRect(8, 6, width() - 16, 20), Qt::AlignLeft | Qt::AlignVCenter, text);
+  // Axis triad: the world axes seen from the camera, bottom left.
+  const QPointF o(36, height() - 36);
+  const QColor colors[3] = {QColor(230, 70, 70), QColor(80, 200, 80), QColor(90, 130, 255)};
+  const char* names[3] = {"x", "y", "z"};
+  for (int a = 0; a < 3; ++a) {
+    // Screen coordinates of world axis a: its components along the camera's right and up.
+    const double sx = axes_[0][a], sy = axes_[1][a];
+    const QPointF e = o + QPointF(24 * sx, -24 * sy);
+    p.setPen(QPen(colors[a], 2));
+    p.drawLine(o, e);
+    p.drawText(e + QPointF(3, 4), names[a]);
+  }
+}
+
+void RenderView::resizeEvent(QResizeEvent*) {
+  emit frameSizeChanged(frameSize());
+}
+
+void RenderView::mousePressEvent(QMouseEvent* e) {
+  last_ = e->position().toPoint();
+  if (e->button() == Qt::MiddleButton ||
+      (e->button() == Qt::LeftButton && (e->modifiers() & Qt::ShiftModifier)))
+    drag_ = Drag::Pan;
+  else if (e->button() == Qt::LeftButton)
+    drag_ = Drag::Orbit;
+  else
+    return;
+  emit interactionStarted();
+}
+
+void RenderView::mouseMoveEvent(QMouseEvent* e) {
+  if (drag_ == Drag::None) return;
+  const QPoint p = e->position().toPoint();
+  const QPoint d = p - last_;
+  last_ = p;
+  if (d.isNull()) return;
+  if (drag_ == Drag::Orbit)
+    emit orbitRequested(-0.4 * d.x(), 0.4 * d.y());
+  else
+    emit panRequested(-double(d.x()) / std::max(1, height()),
+                      double(d.y()) / std::max(1, height()));
+}
+
+void RenderView::mouseReleaseEvent(QMouseEvent*) {
+  if (drag_ == Drag::None) return;
+  drag_ = Drag::None;
+  emit interactionFinished();
+}
+
+void RenderView::wheelEvent(QWheelEvent* e) {
+  const double steps = e->angleDelta().y() / 120.0;
+  if (steps == 0) return;
+  emit interactionStarted();
+  emit zoomRequested(std::pow(0.9, steps));
+  emit interactionFinished();  // the window debounces: full quality follows when the wheel stops
+}
+
+void RenderView::keyPressEvent(QKeyEvent* e) {
+  switch (e->key()) {
+    case Qt::Key_R:
+      emit resetRequested();
+      break;
+    case Qt::Key_F:
+      emit fitRequested();
+      break;
+    case Qt::Key_O:
+      setOverlayVisible(!overlay_);
+      break;
+    default:
+      QWidget::keyPressEvent(e);
+  }
+}
+
+}  // namespace voxplore::widgets

@@ -1,0 +1,82 @@
+// The render view: shows the progressive renderer's tiles as they arrive (coarse passes
+// upsampled, stale generations dropped) and turns mouse and keys into camera requests: orbit
+// (left drag), pan (middle drag or shift + left drag), zoom (wheel), reset (R), fit (F);
+// overlays (O) with ms per frame, pass, samples/s, a converged mark and an axis triad.
+#pragma once
+
+#include <QImage>
+#include <QPoint>
+#include <QWidget>
+#include <glm/mat3x3.hpp>
+#include <glm/vec4.hpp>
+
+#include "render/progressive.h"
+
+namespace voxplore::widgets {
+
+class RenderView : public QWidget {
+  Q_OBJECT
+
+ public:
+  explicit RenderView(QWidget* parent = nullptr);
+
+  /// Thread-safe (call from the render threads): queues the tile to the GUI thread, where it
+  /// is shown only if its generation is the one expected.
+  void postTile(const PassTile& tile);
+  /// Tiles of any other generation are dropped from now on.
+  void expectGeneration(std::uint64_t generation);
+  std::uint64_t expectedGeneration() const { return expected_; }
+
+  void setBackground(const glm::vec4& background);
+  void setStatus(const ProgressiveStatus& status, const QString& simd);
+  /// The camera's rotation (columns right, up, back) for the axis triad.
+  void setCameraAxes(const glm::dmat3& axes);
+  void setOverlayVisible(bool visible);
+  bool overlayVisible() const { return overlay_; }
+
+  /// The frame as shown (frame size), and the size frames are rendered at.
+  const QImage& frameImage() const { return frame_; }
+  QSize frameSize() const;
+  /// Tiles shown since construction (for tests and counters).
+  int tilesShown() const { return tilesShown_; }
+  /// The finest pass scale shown complete in every pixel of the current generation (1 = full).
+  int finestScaleShown() const { return finest_; }
+
+ signals:
+  void orbitRequested(double dAzimuthDeg, double dElevationDeg);
+  void panRequested(double dxFraction, double dyFraction);  ///< of the view height
+  void zoomRequested(double factor);                        ///< < 1 moves closer
+  void resetRequested();
+  void fitRequested();
+  void interactionStarted();
+  void interactionFinished();
+  void frameSizeChanged(QSize size);
+  void tileShown();
+
+ protected:
+  void paintEvent(QPaintEvent*) override;
+  void resizeEvent(QResizeEvent*) override;
+  void mousePressEvent(QMouseEvent*) override;
+  void mouseMoveEvent(QMouseEvent*) override;
+  void mouseReleaseEvent(QMouseEvent*) override;
+  void wheelEvent(QWheelEvent*) override;
+  void keyPressEvent(QKeyEvent*) override;
+
+ private:
+  void showTile(const PassTile& tile);
+
+  QImage frame_;
+  std::uint64_t expected_ = 0;
+  glm::vec4 background_{0.0f};
+  ProgressiveStatus status_;
+  QString simd_;
+  glm::dmat3 axes_{1.0};
+  bool overlay_ = true;
+  int tilesShown_ = 0;
+  int finest_ = 0;
+  int passPixels_ = 0, passScale_ = 0;
+  enum class Drag { None, Orbit, Pan } drag_ = Drag::None;
+  QPoint last_;
+};
+
+}  // namespace voxplore::widgets

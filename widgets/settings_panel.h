@@ -1,0 +1,48 @@
+// Render settings: the quality preset and its parameters (step, early termination, delta_p,
+// pre-integration), progressive time budget, pause, threads, and the instruction set in use.
+#pragma once
+
+#include <QWidget>
+
+#include "render/frame.h"
+
+class QCheckBox;
+class QComboBox;
+class QDoubleSpinBox;
+class QLabel;
+class QSpinBox;
+
+namespace voxplore::widgets {
+
+struct RenderSettings {
+  Sampling sampling;
+  int threads = 0;
+  double timeBudgetMs = 0.0;
+  bool paused = false;
+};
+
+class RenderSettingsPanel : public QWidget {
+  Q_OBJECT
+
+ public:
+  explicit RenderSettingsPanel(QWidget* parent = nullptr);
+  void setSettings(const RenderSettings& s);  ///< no signal
+  RenderSettings settings() const;
+  void setInstructionSet(const QString& name);
+  QComboBox* presetBox() const { return preset_; }
+  QDoubleSpinBox* stepBox() const { return step_; }
+
+ signals:
+  void settingsChanged(const voxplore::widgets::RenderSettings& settings);
+
+ private:
+  void emitChanged();
+  QComboBox* preset_;
+  QDoubleSpinBox *step_, *termination_, *deltaP_, *budget_;
+  QCheckBox *preIntegration_, *paused_;
+  QSpinBox* threads_;
+  QLabel* simd_;
+  bool updating_ = false;
+};
+
+}  // namespace voxplore::widgets
