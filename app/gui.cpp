@@ -1,16 +1,121 @@
 #include "gui.h"
 
 #include <QApplication>
+#include <QElapsedTimer>
 #include <QTimer>
+#include <cstdio>
 #include <iostream>
+#include <memory>
+#include <vector>
 
+#include "core/parse.h"
 #include "io/volume_io.h"
 #include "main_window.h"
+#include "render_view.h"
 
 namespace voxplore::app {
 
-int runGui(int argc, char** argv, const std::vector<std::string>& args) {
-  if (args.size() > 1) {
+namespace {
+
+/// `--smoke-test OUT.png [--view-size WxH]`: opens the file (or the sample), waits for the
+/// converged image, then measures camera interactions (input to first new tile, input to
+/// converged), saves a grab of the whole window to OUT.png, prints the figures as JSON and
+/// quits: 0 when all went well. Used by the Xvfb smoke test and for the figures in notes.
+class SmokeTest : public QObject {
+ public:
+  SmokeTest(MainWindow& w, QString out) : w_(w), out_(std::move(out)) {
+    connect(w_.view(), &widgets::RenderView::tileShown, this, [this] {
+      if (firstTileMs_ < 0 && waiting_) firstTileMs_ = double(clock_.nsecsElapsed()) / 1e6;
+    });
+    connect(&w_, &MainWindow::errorShown, this, [](const QString& m) {
+      std::cerr << "voxplore: " << m.toStdString() << "\n";
+      QApplication::exit(2);
+    });
+    timer_.setInterval(1);
+    connect(&timer_, &QTimer::timeout, this, [this] { poll(); });
+    timer_.start();
+    deadline_.start();
+  }
+
+ private:
+  bool converged() const {
+    const ProgressiveRenderer* p = w_.progressive();
+    if (!p || w_.isLoading()) return false;
+    const ProgressiveStatus s = p->status();
+    return s.converged && !s.running && w_.view()->expectedGeneration() == s.generation &&
+           w_.view()->finestScaleShown() == 1;
+  }
+
+  void poll() {
+    if (deadline_.elapsed() > 120000) {
+      std::cerr << "voxplore: the smoke test timed out\n";
+      QApplication::exit(1);
+      return;
+    }
+    if (!converged()) return;
+    if (step_ > 0) {
+      // An interaction finished converging.
+      interactions_.push_back({firstTileMs_, double(clock_.nsecsElapsed()) / 1e6});
+    }
+    if (step_ < 5) {
+      ++step_;
+      firstTileMs_ = -1;
+      waiting_ = true;
+      clock_.start();
+      w_.orbit(12.0, 3.0);  // one camera input, as a drag step would give
+      return;
+    }
+    timer_.stop();
+    w_.updateStatus();
+    const QImage grab = w_.grab().toImage();
+    const bool saved = grab.save(out_);
+    const QSize fs = w_.view()->frameSize();
+    std::printf("{\"frame\": [%d, %d], \"window\": [%d, %d], \"interactions\": [", fs.width(),
+                fs.height(), grab.width(), grab.height());
+    for (std::size_t i = 0; i < interactions_.size(); ++i)
+      std::printf("%s{\"first_tile_ms\": %.1f, \"converged_ms\": %.1f}", i ? ", " : "",
+                  interactions_[i].first, interactions_[i].second);
+    std::printf("], \"grab\": \"%s\"}\n", out_.toStdString().c_str());
+    std::fflush(stdout);
+    w_.setWindowModified(false);
+    QApplication::exit(saved ? 0 : 1);
+  }
+
+  MainWindow& w_;
+  QString out_;
+  QTimer timer_;
+  QElapsedTimer clock_, deadline_;
+  int step_ = 0;
+  bool waiting_ = false;
+  double firstTileMs_ = -1;
+  std::vector<std::pair<double, double>> interactions_;
+};
+
+}  // namespace
+
+int runGui(int argc, char** argv, const std::vector<std::string>& argsIn) {
+  std::vector<std::string> args;
+  QString smokeOut;
+  int viewW = 0, viewH = 0;
+  for (std::size_t i = 0; i < argsIn.size(); ++i) {
+    if (argsIn[i] == "--smoke-test" && i + 1 < argsIn.size()) {
+      smokeOut = QString::fromStdString(argsIn[++i]);
+    } else if (argsIn[i] == "--view-size" && i + 1 < argsIn.size()) {
+      const std::string v = argsIn[++i];
+      const auto x = v.find('x');
+      const auto w = parseInt64(v.substr(0, x)),
+                 h = x == std::string::npos ? std::nullopt : parseInt64(v.substr(x + 1));
+      if (!w || !h || *w < 8 || *h < 8 || *w > 8192 || *h > 8192) {
+        std::cerr << "voxplore: --view-size '" << v << "' must be WxH, e.g. 1024x1024\n";
+        return 2;
+      }
+      viewW = int(*w);
+      viewH = int(*h);
+    } else {
+      args.push_back(argsIn[i]);
+    }
+  }
+  if (args.size() > 1 || (!args.empty() && args[0].rfind("-", 0) == 0)) {
     std::cerr << "voxplore: give one FILE to open, or a command (see voxplore --help)\n";
     return 2;
   }
@@ -21,6 +126,12 @@ int runGui(int argc, char** argv, const std::vector<std::string>& args) {
   QApplication::setApplicationVersion(VOXPLORE_VERSION);
   QApplication::setDesktopFileName("voxplore");
   MainWindow window;
+  std::unique_ptr<SmokeTest> smoke;
+  if (!smokeOut.isEmpty()) {
+    window.setQuietErrors(true);
+    smoke = std::make_unique<SmokeTest>(window, smokeOut);
+  }
+  if (viewW > 0) window.view()->setFixedSize(viewW, viewH);
   window.show();
   const QString path = args.empty() ? QString(kBuiltinSamplePath) : QString::fromStdString(args[0]);
   QTimer::singleShot(0, &window, [&window, path] { window.openPath(path); });

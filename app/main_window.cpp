@@ -90,6 +90,9 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
   connect(view_, &widgets::RenderView::interactionFinished, this,
           [this] { interactionTimer_.start(); });
   connect(view_, &widgets::RenderView::frameSizeChanged, this, [this] { requestRender(); });
+  connect(view_, &widgets::RenderView::tileShown, this, [this] {
+    if (progressive_) view_->setStatus(progressive_->status(), qs(simdTargetName()));
+  });
   interactionTimer_.setSingleShot(true);
   interactionTimer_.setInterval(150);  // full quality resumes when input stops
   connect(&interactionTimer_, &QTimer::timeout, this, [this] { setInteracting(false); });
@@ -104,7 +107,7 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
   settings_->setInstructionSet(qs(simdTargetName()));
   QSettings prefs;
   browser_->setRecentFiles(prefs.value("recentFiles").toStringList());
-  browser_->setRoot(prefs.value("browserRoot", QDir::homePath()).toString());
+  browser_->setRoot(QDir::currentPath());
   updateTitle();
   QTimer::singleShot(0, this, &MainWindow::offerRecovery);
 }
@@ -420,7 +423,12 @@ void MainWindow::startLoad(const QString& path, const SessionVolume& sv,
       };
       out.volume = std::make_shared<Volume>(loadVolume(p, o));
       if (*cancel) fail("loading was cancelled");
-      out.histogram = out.volume->histogram(256);
+      // Integer data with fewer than 256 distinct levels gets one bin per level (no empty
+      // bins between the levels).
+      int bins = 256;
+      const double levels = out.volume->maxValue() - out.volume->minValue() + 1;
+      if (out.volume->type() != VoxelType::Float32 && levels < 256) bins = std::max(1, int(levels));
+      out.histogram = out.volume->histogram(bins);
       out.renderer = std::make_shared<FastRenderer>(*out.volume, 8, [&](double f) {
         *progress = 0.7 + 0.3 * f;
         return !*cancel;

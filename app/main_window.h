@@ -78,6 +78,8 @@ class MainWindow : public QMainWindow {
   void setInteracting(bool interacting);
 
   static QString autosavePath();
+  /// Refreshes the overlay and progress bar from the renderer's status (also every 100 ms).
+  void updateStatus();
 
  signals:
   void volumeLoaded();
@@ -97,7 +99,6 @@ class MainWindow : public QMainWindow {
   void requestRender();
   void markModified();
   void updateTitle();
-  void updateStatus();
   void autosave();
   void offerRecovery();
   void addRecent(const QString& path);

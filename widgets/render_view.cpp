@@ -3,6 +3,7 @@
 #include <QKeyEvent>
 #include <QMetaObject>
 #include <QMouseEvent>
+#include <QPaintEvent>
 #include <QPainter>
 #include <QWheelEvent>
 #include <cmath>
@@ -67,7 +68,13 @@ void RenderView::showTile(const PassTile& t) {
   passPixels_ += t.pixels.width * t.pixels.height;
   if (passPixels_ >= t.passWidth * t.passHeight && (finest_ == 0 || s < finest_)) finest_ = s;
   ++tilesShown_;
-  update();
+  // Repaint only the tile's part of the view (frame pixels -> widget pixels).
+  const double kx = double(width()) / std::max(1, frame_.width()),
+               ky = double(height()) / std::max(1, frame_.height());
+  const QRect tileRect(int(std::floor(t.x * s * kx)), int(std::floor(t.y * s * ky)),
+                       int(std::ceil(t.pixels.width * s * kx)) + 2,
+                       int(std::ceil(t.pixels.height * s * ky)) + 2);
+  update(tileRect);
   emit tileShown();
 }
 
@@ -78,7 +85,7 @@ void RenderView::setBackground(const glm::vec4& background) {
 void RenderView::setStatus(const ProgressiveStatus& status, const QString& simd) {
   status_ = status;
   simd_ = simd;
-  if (overlay_) update();
+  if (overlay_) update(QRect(0, 0, width(), 30));
 }
 
 void RenderView::setCameraAxes(const glm::dmat3& axes) {
@@ -90,10 +97,12 @@ void RenderView::setOverlayVisible(bool visible) {
   update();
 }
 
-void RenderView::paintEvent(QPaintEvent*) {
+void RenderView::paintEvent(QPaintEvent* e) {
   QPainter p(this);
-  p.fillRect(rect(), Qt::black);
-  p.drawImage(rect(), frame_);
+  if (frame_.size() == size())
+    p.drawImage(e->rect(), frame_, e->rect());  // 1:1, only what is exposed
+  else
+    p.drawImage(rect(), frame_);
   if (!overlay_) return;
   p.setRenderHint(QPainter::Antialiasing);
   // Text: time, pass, samples/s, converged.

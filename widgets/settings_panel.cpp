@@ -63,32 +63,51 @@ RenderSettingsPanel::RenderSettingsPanel(QWidget* parent) : QWidget(parent) {
   setSettings(d);
   connect(preset_, &QComboBox::currentIndexChanged, this, [this](int i) {
     if (updating_ || i >= int(qualityPresetNames().size())) return;
-    const Quality q = qualityPreset(qualityPresetNames()[std::size_t(i)]);
     RenderSettings s = settings();
-    applyQuality(q, s.sampling);
-    updating_ = true;
-    step_->setValue(s.sampling.step);
-    termination_->setValue(s.sampling.earlyTermination);
-    deltaP_->setValue(s.sampling.deltaP);
-    preIntegration_->setChecked(s.sampling.preIntegration);
-    updating_ = false;
+    applyQuality(qualityPreset(qualityPresetNames()[std::size_t(i)]), s.sampling);
+    setSettings(s);
     emitChanged();
   });
-  for (QDoubleSpinBox* s : {step_, termination_, deltaP_, budget_})
-    connect(s, &QDoubleSpinBox::valueChanged, this, [this] {
+  // A spin box the user edits sets its own field; the others keep their exact values.
+  auto edited = [this](QDoubleSpinBox* box, double Sampling::*field) {
+    connect(box, &QDoubleSpinBox::valueChanged, this, [this, field](double v) {
       if (updating_) return;
-      updating_ = true;
-      preset_->setCurrentIndex(preset_->count() - 1);  // custom
-      updating_ = false;
+      sampling_.*field = v;
+      updatePreset();
       emitChanged();
     });
-  connect(preIntegration_, &QCheckBox::toggled, this, [this] { emitChanged(); });
+  };
+  edited(step_, &Sampling::step);
+  edited(termination_, &Sampling::earlyTermination);
+  edited(deltaP_, &Sampling::deltaP);
+  connect(budget_, &QDoubleSpinBox::valueChanged, this, [this] { emitChanged(); });
+  connect(preIntegration_, &QCheckBox::toggled, this, [this](bool on) {
+    if (updating_) return;
+    sampling_.preIntegration = on;
+    updatePreset();
+    emitChanged();
+  });
   connect(paused_, &QCheckBox::toggled, this, [this] { emitChanged(); });
   connect(threads_, &QSpinBox::valueChanged, this, [this] { emitChanged(); });
 }
 
+void RenderSettingsPanel::updatePreset() {
+  int match = preset_->count() - 1;  // custom
+  const auto names = qualityPresetNames();
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    Sampling p = sampling_;
+    applyQuality(qualityPreset(names[i]), p);
+    if (p == sampling_) match = int(i);
+  }
+  const bool was = updating_;
+  updating_ = true;
+  preset_->setCurrentIndex(match);
+  updating_ = was;
+}
+
 void RenderSettingsPanel::setSettings(const RenderSettings& s) {
   updating_ = true;
+  sampling_ = s.sampling;
   step_->setValue(s.sampling.step);
   termination_->setValue(s.sampling.earlyTermination);
   deltaP_->setValue(s.sampling.deltaP);
@@ -96,23 +115,13 @@ void RenderSettingsPanel::setSettings(const RenderSettings& s) {
   threads_->setValue(s.threads);
   budget_->setValue(s.timeBudgetMs);
   paused_->setChecked(s.paused);
-  int match = preset_->count() - 1;
-  const auto names = qualityPresetNames();
-  for (std::size_t i = 0; i < names.size(); ++i) {
-    Sampling p = s.sampling;
-    applyQuality(qualityPreset(names[i]), p);
-    if (p == s.sampling) match = int(i);
-  }
-  preset_->setCurrentIndex(match);
+  updatePreset();
   updating_ = false;
 }
 
 RenderSettings RenderSettingsPanel::settings() const {
   RenderSettings s;
-  s.sampling.step = step_->value();
-  s.sampling.earlyTermination = termination_->value();
-  s.sampling.deltaP = deltaP_->value();
-  s.sampling.preIntegration = preIntegration_->isChecked();
+  s.sampling = sampling_;
   s.threads = threads_->value();
   s.timeBudgetMs = budget_->value();
   s.paused = paused_->isChecked();

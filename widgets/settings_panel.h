@@ -37,11 +37,13 @@ class RenderSettingsPanel : public QWidget {
 
  private:
   void emitChanged();
+  void updatePreset();  ///< shows the preset the sampling matches, else "custom"
   QComboBox* preset_;
   QDoubleSpinBox *step_, *termination_, *deltaP_, *budget_;
   QCheckBox *preIntegration_, *paused_;
   QSpinBox* threads_;
   QLabel* simd_;
+  Sampling sampling_;  ///< exact values (the spin boxes show them rounded)
   bool updating_ = false;
 };
 

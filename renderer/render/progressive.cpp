@@ -35,6 +35,8 @@ void validateSettings(const ProgressiveSettings& s) {
   }
   if (s.tileSize < 8 || s.tileSize % 8 != 0 || s.tileSize > 4096)
     fail("the progressive tile size must be a multiple of 8 from 8 to 4096, not ", s.tileSize);
+  if (!(s.coarseStep >= 0.0) || s.coarseStep > 16)
+    fail("the coarse-pass step must be 0 (the frame's) to 16");
   if (!(s.timeBudgetMs >= 0.0)) fail("the time budget per frame must be 0 (none) or positive");
 }
 
@@ -190,6 +192,8 @@ void ProgressiveRenderer::renderPasses(std::uint64_t generation, const FramePara
     FrameParams pf = frame;
     pf.width = passSize(frame.width, scale);
     pf.height = passSize(frame.height, scale);
+    if (scale > 1 && settings.coarseStep > 0)
+      pf.sampling.step = std::max(pf.sampling.step, settings.coarseStep);
     const std::shared_ptr<const FramePlan> plan = renderer_->plan(pf);
     // Tiles nearest the image centre first: that is where users look.
     const int T = settings.tileSize;

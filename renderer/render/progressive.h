@@ -27,7 +27,8 @@
 namespace voxplore {
 
 /// One finished tile of one pass. A pass renders the frame at (ceil(W/scale), ceil(H/scale))
-/// pixels with the same camera; pass pixel (x, y) covers frame pixels [x*scale, (x+1)*scale).
+/// pixels with the same camera (coarse passes with ProgressiveSettings::coarseStep); pass pixel
+/// (x, y) covers frame pixels [x*scale, (x+1)*scale).
 struct PassTile {
   std::uint64_t generation = 0;
   int pass = 0;                       ///< index into the schedule
@@ -43,6 +44,10 @@ struct PassTile {
 struct ProgressiveSettings {
   std::vector<int> scales{8, 4, 2, 1};  ///< the pass schedule, coarse to fine; must end at 1
   int tileSize = 64;                    ///< pass pixels per tile side, a multiple of 8
+  /// Coarse passes (scale > 1) sample at least this step (the `interactive` preset's), since
+  /// they are previews; 0 = the frame's own step. The full-resolution pass always uses the
+  /// frame's step.
+  double coarseStep = 1.0;
   /// While the user drags the camera only passes of at least this scale run; the rest follow
   /// when a start() with interacting = false asks for the same frame.
   bool interacting = false;

@@ -75,6 +75,7 @@ TEST_F(Fixture, ConvergedImageEqualsTheDirectRenderForEverySchedule) {
       ProgressiveSettings s;
       s.scales = scales;
       s.tileSize = tile;
+      s.coarseStep = tile == 24 ? 0.0 : 1.0;  // coarse passes at the frame's step, or coarser
       session.start(f, s);
       ASSERT_TRUE(session.waitIdle(60000));
       const ProgressiveStatus st = session.status();
@@ -84,12 +85,14 @@ TEST_F(Fixture, ConvergedImageEqualsTheDirectRenderForEverySchedule) {
       EXPECT_GE(st.firstTileMs, 0.0);
       EXPECT_TRUE(identical(c.full(), direct))
           << "schedule of " << scales.size() << " passes, tile " << tile;
-      // Coarse passes are the frame rendered at their own size with the same camera.
+      // Coarse passes are the frame rendered at their own size with the same camera, at
+      // the coarse-pass step.
       for (int scale : scales) {
         if (scale == 1) continue;
         FrameParams g = f;
         g.width = (f.width + scale - 1) / scale;
         g.height = (f.height + scale - 1) / scale;
+        if (s.coarseStep > 0) g.sampling.step = std::max(f.sampling.step, s.coarseStep);
         std::lock_guard lk(c.mutex);
         EXPECT_TRUE(identical(c.passes[scale], renderer->render(g))) << "scale " << scale;
       }
