@@ -2,6 +2,7 @@
 
 #include <QApplication>
 #include <QElapsedTimer>
+#include <QIcon>
 #include <QTimer>
 #include <cstdio>
 #include <iostream>
@@ -68,7 +69,11 @@ class SmokeTest : public QObject {
     timer_.stop();
     w_.updateStatus();
     const QImage grab = w_.grab().toImage();
-    const bool saved = grab.save(out_);
+    if (!grab.save(out_)) {
+      std::cerr << "voxplore: could not write " << out_.toStdString() << "\n";
+      QApplication::exit(1);
+      return;
+    }
     const QSize fs = w_.view()->frameSize();
     std::printf("{\"frame\": [%d, %d], \"window\": [%d, %d], \"interactions\": [", fs.width(),
                 fs.height(), grab.width(), grab.height());
@@ -78,7 +83,7 @@ class SmokeTest : public QObject {
     std::printf("], \"grab\": \"%s\"}\n", out_.toStdString().c_str());
     std::fflush(stdout);
     w_.setWindowModified(false);
-    QApplication::exit(saved ? 0 : 1);
+    QApplication::exit(0);
   }
 
   MainWindow& w_;
@@ -125,6 +130,7 @@ int runGui(int argc, char** argv, const std::vector<std::string>& argsIn) {
   QApplication::setApplicationDisplayName("Voxplore");
   QApplication::setApplicationVersion(VOXPLORE_VERSION);
   QApplication::setDesktopFileName("voxplore");
+  QApplication::setWindowIcon(QIcon::fromTheme("voxplore"));  // installed with the package
   MainWindow window;
   std::unique_ptr<SmokeTest> smoke;
   if (!smokeOut.isEmpty()) {

@@ -54,3 +54,18 @@ set_target_properties(gui_tests PROPERTIES AUTOMOC ON)
 target_link_libraries(gui_tests PRIVATE voxplore_gui voxplore_cli voxplore::warnings Qt6::Test)
 add_test(NAME gui.MainWindow COMMAND gui_tests)
 set_tests_properties(gui.MainWindow PROPERTIES LABELS gui ENVIRONMENT "QT_QPA_PLATFORM=offscreen" TIMEOUT 600)
+
+# The real binary's window under a virtual X server: opens the built-in sample, converges,
+# answers camera input, grabs itself (the grab is left in the build folder, not committed).
+find_program(XVFB_RUN xvfb-run)
+if(XVFB_RUN)
+  add_test(NAME gui.SmokeXvfb
+           COMMAND ${XVFB_RUN} -a -s "-screen 0 1600x1000x24" $<TARGET_FILE:voxplore>
+                   --smoke-test ${CMAKE_CURRENT_BINARY_DIR}/smoke-window.png)
+  set_tests_properties(gui.SmokeXvfb PROPERTIES LABELS gui TIMEOUT 300
+                       PASS_REGULAR_EXPRESSION "\"interactions\": \\[\\{\"first_tile_ms\"")
+endif()
+
+# The Debian package: dependencies, desktop file, icon, MIME type, AppStream metadata.
+add_test(NAME package.Deb COMMAND ${CMAKE_COMMAND} -DBUILD=${PROJECT_BINARY_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/packaging/check_deb.cmake)
+set_tests_properties(package.Deb PROPERTIES LABELS package TIMEOUT 300)

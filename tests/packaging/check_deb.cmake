@@ -1,0 +1,27 @@
+# Builds the Debian package and checks its dependencies and desktop integration files.
+# Run by ctest as: cmake -DBUILD=<build folder> -P check_deb.cmake
+execute_process(COMMAND cpack -G DEB -B ${BUILD}/package-test WORKING_DIRECTORY ${BUILD}
+                RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "cpack failed: ${out}${err}")
+endif()
+file(GLOB debs ${BUILD}/package-test/voxplore_*_amd64.deb)
+list(LENGTH debs n)
+if(NOT n EQUAL 1)
+  message(FATAL_ERROR "expected one .deb, found: ${debs}")
+endif()
+execute_process(COMMAND dpkg-deb -f ${debs} Depends OUTPUT_VARIABLE depends RESULT_VARIABLE rc)
+foreach(dep libqt6widgets6 libopenimageio libhdf5 libtbb libhwy zlib1g qt6-qpa-plugins)
+  if(NOT depends MATCHES "${dep}")
+    message(FATAL_ERROR "the package does not depend on ${dep}: ${depends}")
+  endif()
+endforeach()
+execute_process(COMMAND dpkg-deb -c ${debs} OUTPUT_VARIABLE files)
+foreach(f usr/bin/voxplore usr/share/applications/voxplore.desktop usr/share/icons/hicolor/scalable/apps/voxplore.svg
+          usr/share/mime/packages/voxplore.xml usr/share/metainfo/io.github.voxplore.Voxplore.metainfo.xml)
+  if(NOT files MATCHES "${f}")
+    message(FATAL_ERROR "the package lacks ${f}")
+  endif()
+endforeach()
+file(REMOVE_RECURSE ${BUILD}/package-test)
+message(STATUS "package ok: ${debs}")
