@@ -256,7 +256,8 @@ void MainWindow::buildDocks() {
   browserDock->setObjectName("browserDock");
   browserDock->setWidget(browser_);
   addDockWidget(Qt::LeftDockWidgetArea, browserDock);
-  connect(browser_, &widgets::DatasetBrowser::openRequested, this, &MainWindow::openPath);
+  connect(browser_, &widgets::DatasetBrowser::openRequested, this,
+          [this](const QString& path, const QString& dataset) { openPath(path, dataset); });
 }
 
 void MainWindow::buildMenus() {
@@ -362,17 +363,18 @@ FrameParams MainWindow::currentFrame() const {
   return f;
 }
 
-void MainWindow::openPath(const QString& path) {
+void MainWindow::openPath(const QString& path, const QString& dataset) {
   if (path.endsWith(".voxplore", Qt::CaseInsensitive))
     openSession(path);
   else
-    openVolume(path);
+    openVolume(path, dataset);
 }
 
-void MainWindow::openVolume(const QString& path) {
+void MainWindow::openVolume(const QString& path, const QString& dataset) {
   SessionVolume sv;
   sv.path = path == kBuiltinSamplePath ? path.toStdString()
                                        : QFileInfo(path).absoluteFilePath().toStdString();
+  sv.dataset = dataset.toStdString();
   startLoad(path, sv, std::nullopt);
 }
 
@@ -399,6 +401,7 @@ void MainWindow::startLoad(const QString& path, const SessionVolume& sv,
   loading_ = true;
   pendingSession_ = std::move(session);
   pendingPath_ = path;
+  pendingDataset_ = sv.dataset;
   loadProgress_ = std::make_shared<std::atomic<double>>(0.0);
   loadCancel_ = std::make_shared<std::atomic<bool>>(false);
   progress_->setValue(0);
@@ -477,6 +480,7 @@ void MainWindow::loadFinished() {
       statusText_->setText(tr("Ignored unknown key '%1'").arg(qs(w)));
   } else {
     Session s;
+    s.volume.dataset = pendingDataset_;
     s.volume.path = pendingPath_ == kBuiltinSamplePath
                         ? pendingPath_.toStdString()
                         : QFileInfo(pendingPath_).absoluteFilePath().toStdString();

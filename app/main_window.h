@@ -47,12 +47,13 @@ class MainWindow : public QMainWindow {
   explicit MainWindow(QWidget* parent = nullptr);
   ~MainWindow() override;
 
-  /// Opens a volume file (or the built-in sample, kBuiltinSamplePath) in the background.
-  void openVolume(const QString& path);
+  /// Opens a volume file (or the built-in sample, kBuiltinSamplePath) in the background;
+  /// `dataset` names the dataset of an HDF5 file.
+  void openVolume(const QString& path, const QString& dataset = {});
   /// Opens a session file; a broken or newer file is refused and the current session kept.
   void openSession(const QString& path);
   /// Opens a session or a volume by its name.
-  void openPath(const QString& path);
+  void openPath(const QString& path, const QString& dataset = {});
   bool saveSessionTo(const QString& path);
   /// Renders the current scene at width x height at full quality off-screen and writes it.
   /// Returns at once; exportFinished reports the outcome.
@@ -72,6 +73,7 @@ class MainWindow : public QMainWindow {
   widgets::TransferFunctionEditor* tfEditor() const { return tfEditor_; }
   widgets::LightingPanel* lightingPanel() const { return lighting_; }
   widgets::RenderSettingsPanel* settingsPanel() const { return settings_; }
+  widgets::DatasetBrowser* browser() const { return browser_; }
   /// Camera edits the view makes (also used by tests).
   void orbit(double dAzimuthDeg, double dElevationDeg);
   void setCamera(const Camera& camera);
@@ -134,6 +136,7 @@ class MainWindow : public QMainWindow {
   QFutureWatcher<LoadedVolume> loadWatcher_;
   std::optional<Session> pendingSession_;
   QString pendingPath_;
+  std::string pendingDataset_;
   bool exporting_ = false;
 };
 

@@ -51,7 +51,7 @@ set_tests_properties(cli.EndToEnd PROPERTIES LABELS e2e)
 # The desktop application (QtTest, offscreen platform): real window, widgets and renderer.
 add_executable(gui_tests gui/gui_test.cpp)
 set_target_properties(gui_tests PROPERTIES AUTOMOC ON)
-target_link_libraries(gui_tests PRIVATE voxplore_gui voxplore_cli voxplore::warnings Qt6::Test)
+target_link_libraries(gui_tests PRIVATE voxplore_gui voxplore_cli voxplore::warnings Qt6::Test hdf5::hdf5)
 add_test(NAME gui.MainWindow COMMAND gui_tests)
 set_tests_properties(gui.MainWindow PROPERTIES LABELS gui ENVIRONMENT "QT_QPA_PLATFORM=offscreen" TIMEOUT 600)
 

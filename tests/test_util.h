@@ -1,18 +1,29 @@
 // Helpers shared by the tests: temporary folders, small volumes, and files written on the fly.
 #pragma once
 
+#include <gtest/gtest.h>
+
 #include <filesystem>
 #include <fstream>
 #include <functional>
 #include <random>
 #include <string>
 
-#include <gtest/gtest.h>
-
 #include "core/error.h"
 #include "core/volume.h"
+#include "io/volume_header.h"
 
 namespace voxplore::test {
+
+/// A header probe agrees with the volume loaded from the same file.
+inline void expectProbeMatches(const VolumeHeader& h, const Volume& v) {
+  EXPECT_EQ(h.dims, v.dims());
+  EXPECT_EQ(h.storedAs, v.type());
+  EXPECT_EQ(h.spacing, v.spacing());
+  EXPECT_EQ(h.memoryBytes, v.bytes());
+  EXPECT_FALSE(h.format.empty());
+  EXPECT_FALSE(h.fileType.empty());
+}
 
 /// A fresh folder under the system's temporary directory, removed when the object dies.
 class TempDir {
@@ -68,7 +79,8 @@ void expectErrorContaining(Fn&& fn, std::initializer_list<std::string> parts) {
     ADD_FAILURE() << "expected an Error containing '" << *parts.begin() << "'";
   } catch (const Error& e) {
     const std::string msg = e.what();
-    for (const auto& p : parts) EXPECT_NE(msg.find(p), std::string::npos) << "message: " << msg << "\nmissing: " << p;
+    for (const auto& p : parts)
+      EXPECT_NE(msg.find(p), std::string::npos) << "message: " << msg << "\nmissing: " << p;
     EXPECT_EQ(msg.find('\n'), std::string::npos) << "one sentence, one line: " << msg;
   }
 }

@@ -10,4 +10,4 @@ add_library(voxplore_widgets STATIC
 add_library(voxplore::widgets ALIAS voxplore_widgets)
 set_target_properties(voxplore_widgets PROPERTIES AUTOMOC ON)
 target_include_directories(voxplore_widgets PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(voxplore_widgets PUBLIC voxplore::renderer Qt6::Widgets PRIVATE voxplore::warnings)
+target_link_libraries(voxplore_widgets PUBLIC voxplore::renderer Qt6::Widgets Qt6::Concurrent PRIVATE voxplore::warnings)

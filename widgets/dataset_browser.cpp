@@ -8,7 +8,10 @@
 #include <QLocale>
 #include <QTreeView>
 #include <QVBoxLayout>
+#include <QtConcurrent/QtConcurrentRun>
 
+#include "core/error.h"
+#include "io/hdf5_reader.h"
 #include "io/volume_io.h"
 
 namespace voxplore::widgets {
@@ -34,23 +37,46 @@ DatasetBrowser::DatasetBrowser(QWidget* parent) : QWidget(parent) {
   tree_->setColumnHidden(3, true);
   tree_->header()->setSectionResizeMode(0, QHeaderView::Stretch);
   info_ = new QLabel(this);
+  info_->setObjectName("info");
   info_->setWordWrap(true);
   info_->setTextInteractionFlags(Qt::TextSelectableByMouse);
+  datasets_ = new QListWidget(this);
+  datasets_->setObjectName("datasets");
+  datasets_->setMaximumHeight(110);
+  datasets_->setVisible(false);
   recent_ = new QListWidget(this);
   recent_->setObjectName("recent");
   recent_->setMaximumHeight(110);
   layout->addWidget(tree_, 1);
   layout->addWidget(info_);
+  layout->addWidget(datasets_);
   layout->addWidget(new QLabel(tr("Recent files"), this));
   layout->addWidget(recent_);
   connect(tree_, &QTreeView::activated, this, [this](const QModelIndex& i) {
-    if (!model_->isDir(i)) emit openRequested(model_->filePath(i));
+    if (!model_->isDir(i)) emit openRequested(model_->filePath(i), {});
   });
   connect(tree_->selectionModel(), &QItemSelectionModel::currentChanged, this,
-          [this](const QModelIndex& i) { showInfo(model_->filePath(i)); });
-  connect(recent_, &QListWidget::itemActivated, this, [this](QListWidgetItem* item) {
-    emit openRequested(item->data(Qt::UserRole).toString());
+          [this](const QModelIndex& i) {
+            if (!model_->isDir(i)) select(model_->filePath(i));
+          });
+  connect(datasets_, &QListWidget::itemActivated, this, [this](QListWidgetItem* item) {
+    emit openRequested(item->data(Qt::UserRole + 1).toString(),
+                       item->data(Qt::UserRole).toString());
   });
+  connect(recent_, &QListWidget::itemActivated, this, [this](QListWidgetItem* item) {
+    emit openRequested(item->data(Qt::UserRole).toString(), {});
+  });
+  connect(&watcher_, &QFutureWatcher<FileInfo>::finished, this, [this] {
+    const FileInfo fi = watcher_.result();
+    if (fi.path == pending_)
+      showInfo(fi);
+    else if (!pending_.isEmpty())
+      select(pending_);  // the selection moved on meanwhile
+  });
+}
+
+DatasetBrowser::~DatasetBrowser() {
+  watcher_.waitForFinished();
 }
 
 void DatasetBrowser::setRoot(const QString& folder) {
@@ -70,20 +96,81 @@ void DatasetBrowser::setRecentFiles(const QStringList& files) {
   }
 }
 
-void DatasetBrowser::showInfo(const QString& path) {
+QString DatasetBrowser::infoText() const {
+  return info_->text();
+}
+int DatasetBrowser::datasetCount() const {
+  return datasets_->count();
+}
+
+void DatasetBrowser::select(const QString& path) {
+  pending_ = path;
+  info_->setText(tr("Reading %1...").arg(QFileInfo(path).fileName()));
+  if (watcher_.isRunning()) return;  // picked up when the current one finishes
+  watcher_.setFuture(QtConcurrent::run([path] { return describe(path); }));
+}
+
+FileInfo DatasetBrowser::describe(const QString& path) {
+  FileInfo out;
+  out.path = path;
   const QFileInfo fi(path);
-  if (!fi.isFile()) {
-    info_->clear();
-    return;
-  }
-  QString format;
+  const QLocale locale;
+  const std::string p = path.toStdString();
   try {
-    format = QString::fromUtf8(volumeFormatName(detectVolumeFormat(path.toStdString(), false)));
-  } catch (const std::exception&) {
-    format = fi.suffix() == "voxplore" ? tr("session") : tr("unknown format");
+    if (fi.suffix().compare("voxplore", Qt::CaseInsensitive) == 0) {
+      out.text = QObject::tr("%1\nVoxplore session, %2")
+                     .arg(fi.fileName(), locale.formattedDataSize(fi.size()));
+      return out;
+    }
+    if (isHdf5File(p)) {
+      for (const Hdf5DatasetInfo& d : listHdf5Datasets(p)) {
+        out.datasets << QString::fromStdString(d.path);
+        out.datasetLabels << QObject::tr("%1   %2 x %3 x %4  %5%6")
+                                 .arg(QString::fromStdString(d.path))
+                                 .arg(d.dims[0])
+                                 .arg(d.dims[1])
+                                 .arg(d.dims[2])
+                                 .arg(QString::fromStdString(d.type))
+                                 .arg(d.compression.empty()
+                                          ? QString()
+                                          : ", " + QString::fromStdString(d.compression));
+      }
+      out.text = QObject::tr("%1\nHDF5, %2 on disk, %3 3D dataset(s): double-click one to open it")
+                     .arg(fi.fileName(), locale.formattedDataSize(fi.size()))
+                     .arg(out.datasets.size());
+      return out;
+    }
+    const VolumeHeader h = probeVolume(p);
+    out.text =
+        QObject::tr("%1\n%2, %3 x %4 x %5 %6 (%7 in memory)\nspacing %8 x %9 x %10\n%11 on disk%12")
+            .arg(fi.fileName(), QString::fromStdString(h.format))
+            .arg(h.dims[0])
+            .arg(h.dims[1])
+            .arg(h.dims[2])
+            .arg(QString::fromStdString(h.fileType))
+            .arg(locale.formattedDataSize(qint64(h.memoryBytes)))
+            .arg(h.spacing.x, 0, 'g', 4)
+            .arg(h.spacing.y, 0, 'g', 4)
+            .arg(h.spacing.z, 0, 'g', 4)
+            .arg(locale.formattedDataSize(fi.size()))
+            .arg(h.compressed ? QObject::tr(", compressed") : QString());
+  } catch (const std::exception& e) {
+    out.text = QString::fromStdString(e.what());
   }
-  info_->setText(
-      tr("%1\n%2, %3 on disk").arg(fi.fileName(), format, QLocale().formattedDataSize(fi.size())));
+  return out;
+}
+
+void DatasetBrowser::showInfo(const FileInfo& fi) {
+  info_->setText(fi.text);
+  datasets_->clear();
+  for (int i = 0; i < fi.datasets.size(); ++i) {
+    auto* item = new QListWidgetItem(fi.datasetLabels[i], datasets_);
+    item->setData(Qt::UserRole, fi.datasets[i]);
+    item->setData(Qt::UserRole + 1, fi.path);
+  }
+  datasets_->setVisible(!fi.datasets.isEmpty());
+  pending_.clear();
+  emit infoShown();
 }
 
 }  // namespace voxplore::widgets

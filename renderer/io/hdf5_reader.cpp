@@ -445,6 +445,21 @@ glm::dvec3 readSpacing(hid_t file, hid_t dataset, const std::string& path,
   return {1, 1, 1};
 }
 
+/// The dataset to read: the one named, else the file's only 3D dataset.
+std::string chooseDataset(hid_t file, const std::string& dataset, const std::string& name) {
+  std::string dsPath;
+  if (dataset.empty()) {
+    const std::vector<Hdf5DatasetInfo> all = collectDatasets(file, name);
+    if (all.empty()) fail(name, ": no 3D numeric dataset in the file");
+    if (all.size() > 1) fail(name, ": ", all.size(), " 3D datasets, choose one of ", joinPaths(all));
+    dsPath = all.front().path;
+  } else {
+    for (const std::string& part : pathComponents(dataset)) dsPath += "/" + part;
+    if (dsPath.empty()) dsPath = "/";
+  }
+  return dsPath;
+}
+
 /// Re-acquires a lock when leaving a scope, also when unwinding.
 struct Relock {
   std::unique_lock<std::mutex>& lock;
@@ -457,18 +472,7 @@ Volume readLocked(const std::string& path, const std::string& dataset, const Pro
                   std::unique_lock<std::mutex>& lock) {
   const std::string name = baseName(path);
   Hid file = openFile(path, name);
-
-  std::string dsPath;
-  if (dataset.empty()) {
-    const std::vector<Hdf5DatasetInfo> all = collectDatasets(file.get(), name);
-    if (all.empty()) fail(name, ": no 3D numeric dataset in the file");
-    if (all.size() > 1)
-      fail(name, ": ", all.size(), " 3D datasets, choose one of ", joinPaths(all));
-    dsPath = all.front().path;
-  } else {
-    for (const std::string& part : pathComponents(dataset)) dsPath += "/" + part;
-    if (dsPath.empty()) dsPath = "/";
-  }
+  const std::string dsPath = chooseDataset(file.get(), dataset, name);
   Hid ds = openDataset(file.get(), dsPath, name);
   const std::string what = format(name, ": dataset ", dsPath);
 
@@ -577,6 +581,28 @@ std::vector<Hdf5DatasetInfo> listHdf5Datasets(const std::string& path) {
   silenceHdf5();
   Hid file = openFile(path, name);
   return collectDatasets(file.get(), name);
+}
+
+VolumeHeader probeHdf5(const std::string& path, const std::string& dataset) {
+  const std::string name = baseName(path);
+  std::lock_guard<std::mutex> lock(hdf5Mutex());
+  silenceHdf5();
+  Hid file = openFile(path, name);
+  const std::string dsPath = chooseDataset(file.get(), dataset, name);
+  Hid ds = openDataset(file.get(), dsPath, name);
+  const std::optional<Hdf5DatasetInfo> info = describeDataset(ds.get(), dsPath);
+  if (!info) fail(name, ": dataset ", dsPath, " is not a 3D numeric dataset");
+  Hid type(H5Dget_type(ds.get()), H5Tclose);
+  if (!type.valid()) fail(name, ": dataset ", dsPath, " has an unreadable datatype", hdf5Detail());
+  VolumeHeader h;
+  h.format = "HDF5";
+  h.dims = info->dims;
+  h.fileType = info->type;
+  h.storedAs = describeType(type.get()).target;
+  h.spacing = readSpacing(file.get(), ds.get(), dsPath, name);
+  h.compressed = !info->compression.empty();
+  h.memoryBytes = checkedVolumeBytes(h.dims, voxelSize(h.storedAs), name);
+  return h;
 }
 
 Volume readHdf5(const std::string& path, const std::string& dataset, const Progress& progress) {

@@ -23,6 +23,7 @@
 #include <vector>
 
 #include "core/volume.h"
+#include "io/volume_header.h"
 
 namespace voxplore {
 
@@ -49,6 +50,10 @@ Volume readHdf5(const std::string& path, const std::string& dataset, const Progr
 /// True when the file carries the HDF5 signature at its start (or after a user block of
 /// 512, 1024, 2048, ... bytes, where HDF5 also looks for it). Never throws.
 bool isHdf5File(const std::string& path);
+
+/// The dataset's shape, type and spacing (the one named, else the file's only 3D dataset),
+/// without reading voxels.
+VolumeHeader probeHdf5(const std::string& path, const std::string& dataset = {});
 
 /// The process-wide lock every HDF5 C API call must hold (the library is not thread-safe).
 /// Do not hold it while calling the functions above (they take it themselves).

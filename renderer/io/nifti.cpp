@@ -103,7 +103,22 @@ bool isNiftiFile(const std::string& path) {
   }
 }
 
-Volume readNifti(const std::string& path, const Progress& progress) {
+namespace {
+
+/// Everything the header says: where the voxels are and how to place and scale them.
+struct NiftiLayout {
+  FileType type;
+  Dims dims;
+  bool swap = false, gzip = false;
+  std::string dataPath;
+  std::uint64_t voxOffset = 0;
+  std::int64_t extraVolumes = 1;
+  bool rotated = false;
+  double slope = 1, inter = 0;
+  glm::dvec3 spacing{1.0}, origin{0.0}, sign{1.0};
+};
+
+NiftiLayout parseNiftiHeader(const std::string& path) {
   const std::string what = baseName(path);
   fileSize(path);  // exists and is a regular file
   const bool gzip = isGzipFile(path);
@@ -205,21 +220,58 @@ Volume readNifti(const std::string& path, const Progress& progress) {
     dataPath = img.string();
   }
   const bool dataGzip = pair ? isGzipFile(dataPath) : gzip;
-  Volume volume = dataGzip ? loadPayload(dataPath, 0, voxOffset, true, dims, type, swap, what, progress)
-                           : loadPayload(dataPath, voxOffset, 0, false, dims, type, swap, what, progress);
-  if (extraVolumes > 1)
-    volume.notes().push_back(format("the file holds ", extraVolumes, " volumes; the first is shown"));
-  if (rotated)
+  NiftiLayout l;
+  l.type = type;
+  l.dims = dims;
+  l.swap = swap;
+  l.gzip = dataGzip;
+  l.dataPath = dataPath;
+  l.voxOffset = voxOffset;
+  l.extraVolumes = extraVolumes;
+  l.rotated = rotated;
+  l.slope = slope;
+  l.inter = inter;
+  l.spacing = spacing;
+  l.origin = origin;
+  l.sign = sign;
+  return l;
+}
+
+}  // namespace
+
+Volume readNifti(const std::string& path, const Progress& progress) {
+  const std::string what = baseName(path);
+  const NiftiLayout l = parseNiftiHeader(path);
+  Volume volume = l.gzip ? loadPayload(l.dataPath, 0, l.voxOffset, true, l.dims, l.type, l.swap, what, progress)
+                         : loadPayload(l.dataPath, l.voxOffset, 0, false, l.dims, l.type, l.swap, what, progress);
+  if (l.extraVolumes > 1)
+    volume.notes().push_back(format("the file holds ", l.extraVolumes, " volumes; the first is shown"));
+  if (l.rotated)
     volume.notes().push_back("the file's orientation is not axis-aligned; voxels are shown in index order");
-  volume = applyScaling(std::move(volume), slope, inter);
-  volume.setSpacing(spacing);
+  volume = applyScaling(std::move(volume), l.slope, l.inter);
+  volume.setSpacing(l.spacing);
   // Voxel i sits at t + sign * i * spacing; flip negative axes so spacing stays positive.
-  volume.setOrigin(origin);
+  volume.setOrigin(l.origin);
   for (int a = 0; a < 3; ++a)
-    if (sign[a] < 0) flipAxis(volume, a);
+    if (l.sign[a] < 0) flipAxis(volume, a);
   volume.source = path;
   volume.finalize();
   return volume;
+}
+
+VolumeHeader probeNifti(const std::string& path) {
+  const NiftiLayout l = parseNiftiHeader(path);
+  VolumeHeader h;
+  h.format = "NIfTI-1";
+  h.dims = l.dims;
+  h.fileType = fileTypeName(l.type);
+  // Scaling other than the identity makes the voxels float32 (applyScaling).
+  h.storedAs = (l.slope != 1.0 || l.inter != 0.0) ? VoxelType::Float32 : storageTypeFor(l.type);
+  h.spacing = l.spacing;
+  h.origin = l.origin;
+  h.compressed = l.gzip;
+  h.memoryBytes = checkedVolumeBytes(l.dims, voxelSize(h.storedAs), baseName(path));
+  return h;
 }
 
 }  // namespace voxplore

@@ -7,11 +7,14 @@
 #include <string>
 
 #include "core/volume.h"
+#include "io/volume_header.h"
 
 namespace voxplore {
 
 /// Reads a NIfTI-1 file; validates the header before allocating; throws Error with one sentence.
 Volume readNifti(const std::string& path, const Progress& progress = {});
+/// The header only (dims, type, spacing), validated as readNifti does, without the voxels.
+VolumeHeader probeNifti(const std::string& path);
 
 /// True when the file (gunzipped if needed) has a NIfTI-1 header.
 bool isNiftiFile(const std::string& path);

@@ -111,7 +111,20 @@ std::vector<glm::dvec3> parseVectors(const std::string& value, const std::string
 
 }  // namespace
 
-Volume readNrrd(const std::string& path, const Progress& progress) {
+namespace {
+
+/// Everything the header says: where the voxels are and how to place them.
+struct NrrdLayout {
+  FileType type;
+  Dims dims;
+  bool gzip = false, swap = false;
+  glm::dvec3 spacing{1.0}, origin{0.0};
+  std::array<bool, 3> flip{false, false, false};
+  std::string dataPath;
+  std::uint64_t offset = 0, inflatedSkip = 0;
+};
+
+NrrdLayout parseNrrdHeader(const std::string& path) {
   const std::string what = baseName(path);
   fileSize(path);  // a clear sentence when the file is missing
   File file(path, "rb");
@@ -278,14 +291,47 @@ Volume readNrrd(const std::string& path, const Progress& progress) {
     }
   }
 
-  Volume volume = loadPayload(dataPath, offset, inflatedSkip, gzip, dims, type, swap, what, progress);
-  volume.setSpacing(spacing);
-  volume.setOrigin(origin);
+  NrrdLayout l;
+  l.type = type;
+  l.dims = dims;
+  l.gzip = gzip;
+  l.swap = swap;
+  l.spacing = spacing;
+  l.origin = origin;
+  l.flip = flip;
+  l.dataPath = dataPath;
+  l.offset = offset;
+  l.inflatedSkip = inflatedSkip;
+  return l;
+}
+
+}  // namespace
+
+Volume readNrrd(const std::string& path, const Progress& progress) {
+  const NrrdLayout l = parseNrrdHeader(path);
+  Volume volume = loadPayload(l.dataPath, l.offset, l.inflatedSkip, l.gzip, l.dims, l.type, l.swap, baseName(path),
+                              progress);
+  volume.setSpacing(l.spacing);
+  volume.setOrigin(l.origin);
   for (int a = 0; a < 3; ++a)
-    if (flip[a]) flipAxis(volume, a);
+    if (l.flip[a]) flipAxis(volume, a);
   volume.source = path;
   volume.finalize();
   return volume;
+}
+
+VolumeHeader probeNrrd(const std::string& path) {
+  const NrrdLayout l = parseNrrdHeader(path);
+  VolumeHeader h;
+  h.format = "NRRD";
+  h.dims = l.dims;
+  h.fileType = fileTypeName(l.type);
+  h.storedAs = storageTypeFor(l.type);
+  h.spacing = l.spacing;
+  h.origin = l.origin;
+  h.compressed = l.gzip;
+  h.memoryBytes = checkedVolumeBytes(l.dims, voxelSize(h.storedAs), baseName(path));
+  return h;
 }
 
 namespace {

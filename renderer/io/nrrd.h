@@ -6,11 +6,14 @@
 #include <string>
 
 #include "core/volume.h"
+#include "io/volume_header.h"
 
 namespace voxplore {
 
 /// Reads a NRRD file; validates every field before allocating; throws Error with one sentence.
 Volume readNrrd(const std::string& path, const Progress& progress = {});
+/// The header only (dims, type, spacing), validated as readNrrd does, without the voxels.
+VolumeHeader probeNrrd(const std::string& path);
 
 /// Writes the header of an attached little-endian NRRD (ends with the blank line); the caller
 /// streams nx*ny*nz voxels of `type` after it (raw) or a gzip stream (encoding "gzip").

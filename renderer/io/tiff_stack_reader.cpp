@@ -3,6 +3,7 @@
 #include <OpenImageIO/imageio.h>
 
 #include <algorithm>
+#include <tuple>
 #include <cctype>
 #include <cstdint>
 #include <filesystem>
@@ -229,7 +230,19 @@ bool isImageStackFolder(const std::string& path) {
   return false;
 }
 
-Volume readTiffStack(const std::string& pathOrFolder, const Progress& progress) {
+namespace {
+
+/// The stack's slices, checked for one size and type, before anything is allocated.
+struct Stack {
+  std::vector<Slice> slices;
+  std::unique_ptr<OIIO::ImageInput> stackInput;  ///< the multi-page file, kept open
+  VoxelType type = VoxelType::UInt8;
+  bool converted = false;
+  OIIO::TypeDesc format;
+  Dims dims{0, 0, 0};
+};
+
+Stack parseStack(const std::string& pathOrFolder) {
   const std::string what = baseName(pathOrFolder);
   std::error_code ec;
   const auto status = fs::status(pathOrFolder, ec);
@@ -283,9 +296,36 @@ Volume readTiffStack(const std::string& pathOrFolder, const Progress& progress) 
         s.spec.format != first.format)
       fail(s.name, ": ", describe(s.spec), ", but ", slices[0].name, " is ", describe(first));
   }
-  const auto [type, converted] = *storageFor(first.format);
-  const Dims dims{first.width, first.height, static_cast<std::int64_t>(slices.size())};
-  checkedVolumeBytes(dims, voxelSize(type), what);
+  Stack out;
+  std::tie(out.type, out.converted) = *storageFor(first.format);
+  out.format = first.format;
+  out.dims = Dims{first.width, first.height, static_cast<std::int64_t>(slices.size())};
+  checkedVolumeBytes(out.dims, voxelSize(out.type), what);
+  out.slices = std::move(slices);
+  out.stackInput = std::move(stackInput);
+  return out;
+}
+
+}  // namespace
+
+VolumeHeader probeTiffStack(const std::string& pathOrFolder) {
+  const Stack st = parseStack(pathOrFolder);
+  VolumeHeader h;
+  h.format = "TIFF stack";
+  h.dims = st.dims;
+  h.fileType = typeName(st.format);
+  h.storedAs = st.type;
+  h.memoryBytes = checkedVolumeBytes(st.dims, voxelSize(st.type), baseName(pathOrFolder));
+  return h;
+}
+
+Volume readTiffStack(const std::string& pathOrFolder, const Progress& progress) {
+  const std::string what = baseName(pathOrFolder);
+  Stack st = parseStack(pathOrFolder);
+  const std::vector<Slice>& slices = st.slices;
+  std::unique_ptr<OIIO::ImageInput>& stackInput = st.stackInput;
+  const VoxelType type = st.type;
+  const Dims dims = st.dims;
 
   // 3. Allocate, then read slice by slice.
   Volume volume(dims, type);
@@ -305,9 +345,8 @@ Volume readTiffStack(const std::string& pathOrFolder, const Progress& progress) 
   }
   stackInput.reset();
 
-  if (converted)
-    volume.notes().push_back(
-        format(typeName(first.format), " pixels converted to ", voxelTypeName(type)));
+  if (st.converted)
+    volume.notes().push_back(format(typeName(st.format), " pixels converted to ", voxelTypeName(type)));
   volume.notes().push_back("voxel spacing is not read from image stacks, set to 1 x 1 x 1");
   volume.finalize();
   volume.source = pathOrFolder;

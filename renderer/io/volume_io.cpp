@@ -63,6 +63,36 @@ VolumeFormat detectVolumeFormat(const std::string& path, bool rawGiven) {
   fail(baseName(path), ": not a volume format Voxplore reads (NRRD, NIfTI-1, HDF5, TIFF stack, raw)");
 }
 
+VolumeHeader probeVolume(const std::string& path, const LoadOptions& o) {
+  if (path == kBuiltinSamplePath) {
+    VolumeHeader h;
+    h.format = "built-in sample";
+    h.dims = {128, 128, 128};
+    h.fileType = "float32";
+    h.storedAs = VoxelType::Float32;
+    h.memoryBytes = checkedVolumeBytes(h.dims, voxelSize(h.storedAs), path);
+    return h;
+  }
+  switch (detectVolumeFormat(path, o.raw.has_value())) {
+    case VolumeFormat::Raw: {
+      const RawDescriptor& d = *o.raw;
+      VolumeHeader h;
+      h.format = "raw";
+      h.dims = d.dims;
+      h.fileType = rawTypeName(d.type, d.bigEndian);
+      h.storedAs = storageTypeFor(d.type);
+      h.spacing = d.spacing;
+      h.memoryBytes = checkedVolumeBytes(h.dims, voxelSize(h.storedAs), baseName(path));
+      return h;
+    }
+    case VolumeFormat::Nrrd: return probeNrrd(path);
+    case VolumeFormat::Nifti: return probeNifti(path);
+    case VolumeFormat::Hdf5: return probeHdf5(path, o.dataset);
+    case VolumeFormat::TiffStack: return probeTiffStack(path);
+  }
+  fail(baseName(path), ": unknown volume format");
+}
+
 Volume loadVolume(const std::string& path, const LoadOptions& o) {
   Volume v;
   if (path == kBuiltinSamplePath) {

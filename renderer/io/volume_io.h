@@ -7,6 +7,7 @@
 
 #include "core/volume.h"
 #include "io/raw.h"
+#include "io/volume_header.h"
 
 namespace voxplore {
 
@@ -30,6 +31,9 @@ VolumeFormat detectVolumeFormat(const std::string& path, bool rawGiven);
 /// Reads any supported volume: NRRD, NIfTI-1, HDF5, TIFF stack or folder of slices, raw with
 /// a descriptor. Throws Error with one sentence naming the file.
 Volume loadVolume(const std::string& path, const LoadOptions& options = {});
+/// The file's header only: format, dims, types, spacing, memory needed; validated as loadVolume
+/// validates headers, without reading voxels (the origin option is not applied).
+VolumeHeader probeVolume(const std::string& path, const LoadOptions& options = {});
 
 /// File name patterns of the supported formats, for file dialogs and the dataset browser.
 std::vector<std::string> supportedVolumeExtensions();

@@ -1,5 +1,7 @@
 // The desktop application under QT_QPA_PLATFORM=offscreen: the real main window and widgets,
 // driven as a user would (mouse and keys where it matters), with no Qt warning allowed.
+#include <hdf5.h>
+
 #include <QComboBox>
 #include <QDoubleSpinBox>
 #include <QFile>
@@ -11,11 +13,14 @@
 #include <sstream>
 
 #include "cli.h"
+#include "dataset_browser.h"
 #include "display.h"
 #include "io/image_io.h"
+#include "io/nrrd.h"
 #include "io/volume_io.h"
 #include "lighting_panel.h"
 #include "main_window.h"
+#include "procedural/procedural.h"
 #include "render_view.h"
 #include "settings_panel.h"
 #include "tf_editor.h"
@@ -244,6 +249,52 @@ class GuiTest : public QObject {
     QCOMPARE(stale, 0);
     QVERIFY(shown > 0);
     QCOMPARE(w.view()->frameImage(), freshImage(w));
+  }
+
+  void datasetBrowserShowsHeadersAndHdf5Datasets() {
+    QTemporaryDir dir;
+    const QString nrrd = dir.filePath("ml.nrrd");
+    writeNrrd(generateVolume(ProceduralKind::MarschnerLobb, {20, 16, 12}, VoxelType::UInt16),
+              nrrd.toStdString(), true);
+    const QString h5 = dir.filePath("two.h5");
+    {
+      const hid_t f = H5Fcreate(h5.toStdString().c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+      QVERIFY(f >= 0);
+      const hsize_t dims[3] = {6, 5, 4};  // z, y, x
+      std::vector<float> data(6 * 5 * 4);
+      for (std::size_t i = 0; i < data.size(); ++i) data[i] = float(i);
+      for (const char* name : {"/a", "/b"}) {
+        const hid_t space = H5Screate_simple(3, dims, nullptr);
+        const hid_t ds =
+            H5Dcreate2(f, name, H5T_IEEE_F32LE, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+        QVERIFY(H5Dwrite(ds, H5T_NATIVE_FLOAT, H5S_ALL, H5S_ALL, H5P_DEFAULT, data.data()) >= 0);
+        H5Dclose(ds);
+        H5Sclose(space);
+      }
+      H5Fclose(f);
+    }
+    MainWindow w;
+    w.setQuietErrors(true);
+    w.resize(900, 640);
+    w.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&w));
+    widgets::DatasetBrowser* b = w.browser();
+    QSignalSpy shown(b, &widgets::DatasetBrowser::infoShown);
+    b->select(nrrd);
+    QTRY_VERIFY_WITH_TIMEOUT(shown.count() == 1, 30000);
+    QVERIFY2(b->infoText().contains("NRRD") && b->infoText().contains("20 x 16 x 12") &&
+                 b->infoText().contains("uint16"),
+             qPrintable(b->infoText()));
+    QCOMPARE(b->datasetCount(), 0);
+    b->select(h5);
+    QTRY_VERIFY_WITH_TIMEOUT(shown.count() == 2, 30000);
+    QCOMPARE(b->datasetCount(), 2);
+    // Opening one dataset of the file through the browser's signal.
+    QSignalSpy loaded(&w, &MainWindow::volumeLoaded);
+    emit b->openRequested(h5, "/b");
+    QTRY_VERIFY_WITH_TIMEOUT(loaded.count() == 1, 30000);
+    QCOMPARE(QString::fromStdString(w.session().volume.dataset), QString("/b"));
+    QTRY_VERIFY_WITH_TIMEOUT(converged(w), 60000);
   }
 
   void malformedFileShowsAnErrorAndTheAppStaysUsable() {

@@ -170,7 +170,10 @@ Volume writeAndRead(const std::string& path, hid_t fileType, hid_t memType,
     TestFile f(path);
     f.dataset("/volume", fileType, {kNz, kNy, kNx}, memType, data.data());
   }
-  return voxplore::readHdf5(path, "/volume");
+  Volume v = voxplore::readHdf5(path, "/volume");
+  voxplore::test::expectProbeMatches(voxplore::probeHdf5(path, "/volume"), v);
+  voxplore::test::expectProbeMatches(voxplore::probeHdf5(path), v);  // the only dataset
+  return v;
 }
 
 TEST_F(Hdf5Reader, UInt8RoundTrips) {

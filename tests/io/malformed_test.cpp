@@ -146,6 +146,13 @@ TEST(MalformedFiles, EachIsRefusedWithOneSentenceNamingFileAndField) {
       EXPECT_EQ(msg.find('\n'), std::string::npos) << msg;
       EXPECT_LT(msg.size(), 300u) << msg;
     }
+    // The header probe (dataset browser) accepts a header whose voxels are bad, or refuses
+    // it with one sentence; nothing else escapes.
+    try {
+      probeVolume(path, o);
+    } catch (const Error& e) {
+      EXPECT_EQ(std::string(e.what()).find('\n'), std::string::npos) << e.what();
+    }
   }
 }
 

@@ -60,6 +60,7 @@ TEST(Nifti, ReadsEveryDatatypeInBothEndiansAndGzip) {
         test::writeNifti(path, h, payload, gz);
         SCOPED_TRACE(testing::Message() << "datatype " << c.datatype << " big " << big << " gz " << gz);
         const Volume v = loadVolume(path);
+        test::expectProbeMatches(probeVolume(path), v);
         EXPECT_EQ(v.type(), c.stored);
         EXPECT_EQ(v.dims(), (Dims{4, 3, 2}));
         EXPECT_EQ(v.spacing(), glm::dvec3(0.5, 0.75, 2.0));

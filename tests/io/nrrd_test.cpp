@@ -34,6 +34,8 @@ TEST(Nrrd, RoundTripsEveryVoxelTypeRawAndGzip) {
       writeNrrd(v, path, gz);
       const Volume back = loadVolume(path);
       SCOPED_TRACE(voxelTypeName(t));
+      test::expectProbeMatches(probeVolume(path), back);
+      EXPECT_EQ(probeVolume(path).compressed, gz);
       EXPECT_EQ(back.type(), t);
       EXPECT_EQ(back.dims(), v.dims());
       EXPECT_EQ(back.spacing(), v.spacing());
@@ -97,6 +99,7 @@ TEST(Nrrd, DetachedHeaderReadsItsDataFileWithSkips) {
   test::writeBytes(dir.file("v.raw"), data);
   test::writeBytes(dir.file("v.nhdr"), header("uint8", "data file: v.raw\nline skip: 1\nbyte skip: 3"));
   const Volume v = loadVolume(dir.file("v.nhdr"));
+  test::expectProbeMatches(probeVolume(dir.file("v.nhdr")), v);
   EXPECT_EQ(v.at(0, 0, 0), 0);
   EXPECT_EQ(v.at(1, 2, 3), 23);
   // byte skip -1: the data are the last bytes of the file.

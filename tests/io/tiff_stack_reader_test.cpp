@@ -76,6 +76,7 @@ TEST_F(TiffStackTest, MultiPage8BitRoundTrip) {
   const auto pages = ramp<std::uint8_t>(5, 3, 4, 0, 13);
   writePages(path("s8.tif"), 5, 3, OIIO::TypeDesc::UINT8, pages);
   const Volume vol = readTiffStack(path("s8.tif"));
+  test::expectProbeMatches(probeTiffStack(path("s8.tif")), vol);
   EXPECT_EQ(vol.type(), VoxelType::UInt8);
   expectVoxels(vol, pages, 5, 3);
   EXPECT_EQ(vol.spacing(), glm::dvec3(1, 1, 1));
