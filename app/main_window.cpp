@@ -383,6 +383,7 @@ void MainWindow::openSession(const QString& path) {
   try {
     s = loadSession(path.toStdString());
   } catch (const std::exception& e) {
+    recovering_ = false;
     showError(qs(e.what()));  // the current session stays
     return;
   }
@@ -454,6 +455,7 @@ void MainWindow::loadFinished() {
   cancelLoad_->setVisible(false);
   LoadedVolume r = loadWatcher_.result();
   if (!r.error.empty()) {
+    recovering_ = false;
     statusText_->clear();
     showError(qs(r.error));
     return;  // the current volume and session stay
@@ -502,6 +504,13 @@ void MainWindow::loadFinished() {
   settings_->setSettings(rs);
   view_->setBackground(glm::vec4(session_.background));
   setWindowModified(false);
+  if (recovering_) {
+    // A recovered session is untitled and unsaved: saving asks for a name, never overwrites
+    // the autosave file.
+    recovering_ = false;
+    sessionPath_.clear();
+    setWindowModified(true);
+  }
   if (pendingPath_ != kBuiltinSamplePath) addRecent(pendingPath_);
   updateTitle();
   requestRender();
@@ -719,14 +728,24 @@ QString MainWindow::autosavePath() {
   return dir + "/autosave.voxplore";
 }
 
-void MainWindow::autosave() {
-  if (!isWindowModified() || !volume_) return;
+bool MainWindow::autosave() {
+  if (!isWindowModified() || !volume_) return false;
   Session s = session_;
+  const QSize fs = view_->frameSize();
+  s.frame.width = fs.width();
+  s.frame.height = fs.height();
   try {
     saveSession(s, autosavePath().toStdString());
-  } catch (const std::exception&) {
-    // Autosave is best effort; the user's own save reports errors.
+  } catch (const std::exception& e) {
+    statusText_->setText(tr("Autosave failed: %1").arg(qs(e.what())));  // best effort, no dialog
+    return false;
   }
+  return true;
+}
+
+void MainWindow::recoverAutosave() {
+  recovering_ = true;
+  openSession(autosavePath());
 }
 
 void MainWindow::offerRecovery() {
@@ -737,7 +756,7 @@ void MainWindow::offerRecovery() {
                             tr("Voxplore did not close normally. Recover the unsaved session?"),
                             QMessageBox::Yes | QMessageBox::No);
   if (answer == QMessageBox::Yes)
-    openSession(path);
+    recoverAutosave();
   else
     QFile::remove(path);
 }

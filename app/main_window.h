@@ -80,6 +80,11 @@ class MainWindow : public QMainWindow {
   void setInteracting(bool interacting);
 
   static QString autosavePath();
+  /// Writes the session to autosavePath() when modified (the 60 s timer calls it); true when
+  /// written.
+  bool autosave();
+  /// Opens the autosaved session as an untitled, modified session (after a crash).
+  void recoverAutosave();
   /// Refreshes the overlay and progress bar from the renderer's status (also every 100 ms).
   void updateStatus();
 
@@ -101,7 +106,6 @@ class MainWindow : public QMainWindow {
   void requestRender();
   void markModified();
   void updateTitle();
-  void autosave();
   void offerRecovery();
   void addRecent(const QString& path);
   void pan(double dx, double dy);
@@ -138,6 +142,7 @@ class MainWindow : public QMainWindow {
   QString pendingPath_;
   std::string pendingDataset_;
   bool exporting_ = false;
+  bool recovering_ = false;
 };
 
 }  // namespace voxplore::app

@@ -297,6 +297,43 @@ class GuiTest : public QObject {
     QTRY_VERIFY_WITH_TIMEOUT(converged(w), 60000);
   }
 
+  void autosaveIsRecoveredAsAnUntitledSession() {
+    QFile::remove(MainWindow::autosavePath());
+    QImage before;
+    {
+      MainWindow w;
+      w.setQuietErrors(true);
+      w.resize(800, 600);
+      w.show();
+      QVERIFY(QTest::qWaitForWindowExposed(&w));
+      openAndConverge(w, kBuiltinSamplePath);
+      QVERIFY(!w.autosave());  // nothing modified yet
+      w.orbit(-60, 20);
+      w.lightingPanel()->spin("kd")->setValue(0.9);
+      QVERIFY(w.autosave());
+      QVERIFY(QFileInfo::exists(MainWindow::autosavePath()));
+      QTRY_VERIFY_WITH_TIMEOUT(converged(w), 60000);
+      before = w.view()->frameImage();
+      // The window is destroyed without closing, as in a crash: the autosave stays.
+    }
+    QVERIFY(QFileInfo::exists(MainWindow::autosavePath()));
+    MainWindow w;
+    w.setQuietErrors(true);
+    w.resize(800, 600);
+    w.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&w));
+    QSignalSpy loaded(&w, &MainWindow::volumeLoaded);
+    w.recoverAutosave();
+    QTRY_VERIFY_WITH_TIMEOUT(loaded.count() == 1, 60000);
+    QTRY_VERIFY_WITH_TIMEOUT(converged(w), 60000);
+    QCOMPARE(w.session().frame.lighting.kd, 0.9);
+    QCOMPARE(w.view()->frameImage(), before);
+    QVERIFY(w.isWindowModified());  // recovered work is unsaved until the user saves it
+    // Closing cleanly removes the autosave.
+    w.close();
+    QVERIFY(!QFileInfo::exists(MainWindow::autosavePath()));
+  }
+
   void malformedFileShowsAnErrorAndTheAppStaysUsable() {
     QTemporaryDir dir;
     const QString bad = dir.filePath("broken.nrrd");
