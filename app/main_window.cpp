@@ -246,6 +246,7 @@ void MainWindow::buildDocks() {
             session_.frame.sampling = sampling;
             session_.frame.threads = s.threads;
             progressiveSettings_.timeBudgetMs = s.timeBudgetMs;
+            progressiveSettings_.refinementPasses = s.refinementPasses;
             if (progressive_) progressive_->setPaused(s.paused);
             if (samplingChanged) markModified();
             requestRender();

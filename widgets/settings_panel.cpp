@@ -45,6 +45,11 @@ RenderSettingsPanel::RenderSettingsPanel(QWidget* parent) : QWidget(parent) {
   budget_->setDecimals(0);
   budget_->setSuffix(tr(" ms"));
   budget_->setSpecialValueText(tr("none"));
+  refinement_ = new QSpinBox(this);
+  refinement_->setObjectName("refinementPasses");
+  refinement_->setRange(0, 256);
+  refinement_->setSpecialValueText(tr("none"));
+  refinement_->setToolTip(tr("Jittered passes averaged after the full-resolution pass"));
   paused_ = new QCheckBox(tr("Pause rendering"), this);
   paused_->setObjectName("paused");
   simd_ = new QLabel(this);
@@ -54,6 +59,7 @@ RenderSettingsPanel::RenderSettingsPanel(QWidget* parent) : QWidget(parent) {
   form->addRow(tr("Early termination"), termination_);
   form->addRow(tr("delta_p"), deltaP_);
   form->addRow(preIntegration_);
+  form->addRow(tr("Refinement passes"), refinement_);
   form->addRow(tr("Time budget"), budget_);
   form->addRow(paused_);
   form->addRow(tr("Threads"), threads_);
@@ -89,6 +95,7 @@ RenderSettingsPanel::RenderSettingsPanel(QWidget* parent) : QWidget(parent) {
   });
   connect(paused_, &QCheckBox::toggled, this, [this] { emitChanged(); });
   connect(threads_, &QSpinBox::valueChanged, this, [this] { emitChanged(); });
+  connect(refinement_, &QSpinBox::valueChanged, this, [this] { emitChanged(); });
 }
 
 void RenderSettingsPanel::updatePreset() {
@@ -113,6 +120,7 @@ void RenderSettingsPanel::setSettings(const RenderSettings& s) {
   deltaP_->setValue(s.sampling.deltaP);
   preIntegration_->setChecked(s.sampling.preIntegration);
   threads_->setValue(s.threads);
+  refinement_->setValue(s.refinementPasses);
   budget_->setValue(s.timeBudgetMs);
   paused_->setChecked(s.paused);
   updatePreset();
@@ -123,6 +131,7 @@ RenderSettings RenderSettingsPanel::settings() const {
   RenderSettings s;
   s.sampling = sampling_;
   s.threads = threads_->value();
+  s.refinementPasses = refinement_->value();
   s.timeBudgetMs = budget_->value();
   s.paused = paused_->isChecked();
   return s;

@@ -18,6 +18,7 @@ struct RenderSettings {
   Sampling sampling;
   int threads = 0;
   double timeBudgetMs = 0.0;
+  int refinementPasses = 0;  ///< jittered passes averaged after the full-resolution one
   bool paused = false;
 };
 
@@ -41,7 +42,7 @@ class RenderSettingsPanel : public QWidget {
   QComboBox* preset_;
   QDoubleSpinBox *step_, *termination_, *deltaP_, *budget_;
   QCheckBox *preIntegration_, *paused_;
-  QSpinBox* threads_;
+  QSpinBox *threads_, *refinement_;
   QLabel* simd_;
   Sampling sampling_;  ///< exact values (the spin boxes show them rounded)
   bool updating_ = false;

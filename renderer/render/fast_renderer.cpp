@@ -463,7 +463,7 @@ void setupRays(const FrameContext& ctx, int px0, int py0, Packet& p, Counters& c
       }
       p.rays.rgba[3][r] = 0.0f;
       p.rays.len[r] = static_cast<float>(t1 - t0);
-      p.rays.jitter[r] = f.sampling.jitter ? static_cast<float>(pixelJitter(x, y)) : 0.0f;
+      p.rays.jitter[r] = f.sampling.jitter ? static_cast<float>(pixelJitter(x, y, f.sampling.jitterSeed)) : 0.0f;
       p.rays.next[r] = 0;
       p.runs[r] = 0;
       p.lastExit[r] = -1.0f;

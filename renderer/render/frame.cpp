@@ -1,7 +1,6 @@
 #include "render/frame.h"
 
 #include <cmath>
-
 #include <glm/geometric.hpp>
 
 #include "core/error.h"
@@ -10,9 +9,12 @@ namespace voxplore {
 
 const char* lightingModeName(LightingMode m) {
   switch (m) {
-    case LightingMode::Off: return "off";
-    case LightingMode::Diffuse: return "diffuse";
-    case LightingMode::Phong: return "phong";
+    case LightingMode::Off:
+      return "off";
+    case LightingMode::Diffuse:
+      return "diffuse";
+    case LightingMode::Phong:
+      return "phong";
   }
   return "phong";
 }
@@ -24,7 +26,9 @@ LightingMode parseLightingMode(const std::string& n, const std::string& what) {
   fail(what, " = '", n, "', must be off, diffuse or phong");
 }
 
-const char* rendererKindName(RendererKind k) { return k == RendererKind::Fast ? "fast" : "reference"; }
+const char* rendererKindName(RendererKind k) {
+  return k == RendererKind::Fast ? "fast" : "reference";
+}
 
 RendererKind parseRendererKind(const std::string& n, const std::string& what) {
   if (n == "fast") return RendererKind::Fast;
@@ -34,7 +38,8 @@ RendererKind parseRendererKind(const std::string& n, const std::string& what) {
 
 namespace {
 void checkRange(double v, double lo, double hi, const std::string& what, const char* key) {
-  if (!std::isfinite(v) || v < lo || v > hi) fail(what, ": ", key, " = ", v, ", must be in [", lo, ", ", hi, "]");
+  if (!std::isfinite(v) || v < lo || v > hi)
+    fail(what, ": ", key, " = ", v, ", must be in [", lo, ", ", hi, "]");
 }
 }  // namespace
 
@@ -48,10 +53,12 @@ void Lighting::validate(const std::string& what) const {
 }
 
 void Sampling::validate(const std::string& what) const {
-  if (!std::isfinite(step) || step <= 0 || step > 1e3) fail(what, ": step = ", step, ", must be in (0, 1000]");
+  if (!std::isfinite(step) || step <= 0 || step > 1e3)
+    fail(what, ": step = ", step, ", must be in (0, 1000]");
   checkRange(earlyTermination, 0, 1, what, "earlyTermination");
   checkRange(rda, 0, 1, what, "rda");
   checkRange(deltaP, 0, 1, what, "deltaP");
+  if (jitterSeed < 0) fail(what, ": jitterSeed = ", jitterSeed, ", must be >= 0");
   if (rda > 0) {
     if (!(dtMin > 0) || !(dtMax >= dtMin) || !std::isfinite(dtMax))
       fail(what, ": differential sampling needs 0 < dtMin <= dtMax");
@@ -68,28 +75,38 @@ void FrameParams::validate(const std::string& what) const {
   sampling.validate(what);
 }
 
-double referenceLength(const FrameParams& f, const Volume& v) { return f.tf.referenceLengthFor(v.minSpacing()); }
+double referenceLength(const FrameParams& f, const Volume& v) {
+  return f.tf.referenceLengthFor(v.minSpacing());
+}
 
-double gradientFloor(const Volume& v) { return 1e-6 * (v.maxValue() - v.minValue()) / v.minSpacing(); }
+double gradientFloor(const Volume& v) {
+  return 1e-6 * (v.maxValue() - v.minValue()) / v.minSpacing();
+}
 
 glm::dvec3 fixedLightDirection(const Lighting& l, const CameraFrame& c) {
   const double az = l.azimuth * M_PI / 180.0, el = l.elevation * M_PI / 180.0;
-  return glm::normalize(std::cos(el) * std::sin(az) * c.right + std::sin(el) * c.up - std::cos(el) * std::cos(az) * c.forward);
+  return glm::normalize(std::cos(el) * std::sin(az) * c.right + std::sin(el) * c.up -
+                        std::cos(el) * std::cos(az) * c.forward);
 }
 
 TransferFunction defaultTransferFunction(const Volume& v) {
-  if (v.type() == VoxelType::Int16 && v.minValue() <= -500) return preset("ct-skin-bone", v.minValue(), v.maxValue());
+  if (v.type() == VoxelType::Int16 && v.minValue() <= -500)
+    return preset("ct-skin-bone", v.minValue(), v.maxValue());
   return preset("grayscale", v.minValue(), v.maxValue());
 }
 
-double pixelJitter(int px, int py) {
+double pixelJitter(int px, int py, int seed) {
   std::uint64_t h = (static_cast<std::uint64_t>(static_cast<std::uint32_t>(px)) << 32) ^
                     static_cast<std::uint32_t>(py);
   h += 0x9e3779b97f4a7c15ull;
   h = (h ^ (h >> 30)) * 0xbf58476d1ce4e5b9ull;
   h = (h ^ (h >> 27)) * 0x94d049bb133111ebull;
   h ^= h >> 31;
-  return double(h >> 11) * 0x1.0p-53;
+  const double j = double(h >> 11) * 0x1.0p-53;
+  if (seed == 0) return j;
+  // Successive seeds step the pixel's offset by the golden ratio: well spread for any count.
+  const double k = j + double(seed) * 0.6180339887498949;
+  return std::min(k - std::floor(k), std::nextafter(1.0, 0.0));
 }
 
 }  // namespace voxplore

@@ -3,9 +3,8 @@
 #pragma once
 
 #include <cstdint>
-#include <string>
-
 #include <glm/vec4.hpp>
+#include <string>
 
 #include "core/camera.h"
 #include "core/transfer_function.h"
@@ -21,22 +20,23 @@ LightingMode parseLightingMode(const std::string& name, const std::string& what)
 struct Lighting {
   LightingMode mode = LightingMode::Phong;
   double ka = 0.2, kd = 0.7, ks = 0.3, shininess = 16.0;
-  bool headlight = true;        ///< l = -w; otherwise azimuth/elevation relative to the camera
-  double azimuth = 0.0;         ///< degrees, 0 = towards the eye; positive to the right
-  double elevation = 0.0;       ///< degrees, positive up
+  bool headlight = true;   ///< l = -w; otherwise azimuth/elevation relative to the camera
+  double azimuth = 0.0;    ///< degrees, 0 = towards the eye; positive to the right
+  double elevation = 0.0;  ///< degrees, positive up
   void validate(const std::string& what) const;
   bool operator==(const Lighting&) const = default;
 };
 
 /// Model section 4.
 struct Sampling {
-  double step = 0.5;                          ///< dt = step * u
-  double earlyTermination = 1.0 / 512.0;      ///< stop when A >= 1 - eps; 0 turns it off
+  double step = 0.5;                      ///< dt = step * u
+  double earlyTermination = 1.0 / 512.0;  ///< stop when A >= 1 - eps; 0 turns it off
   bool preIntegration = false;
   /// Constant sub-volumes (fast renderer, unlit): a node whose TF variation keeps one
   /// closed-form segment within deltaP of any sampling is integrated in closed form; 0 = off.
   double deltaP = 1.0 / 512.0;
-  bool jitter = false;                        ///< per-pixel j in [0,1) from a fixed hash
+  bool jitter = false;  ///< per-pixel j in [0,1) from a fixed hash
+  int jitterSeed = 0;   ///< which jitter (pixelJitter's seed)
   /// Differential sampling: dt_k = rda * t_k clamped to [dtMin, dtMax] (world units); 0 = off.
   double rda = 0.0;
   double dtMin = 0.0, dtMax = 0.0;
@@ -77,7 +77,8 @@ glm::dvec3 fixedLightDirection(const Lighting& l, const CameraFrame& camera);
 /// else grayscale over the data range.
 TransferFunction defaultTransferFunction(const Volume& v);
 
-/// The per-pixel jitter j in [0, 1) (a fixed hash of the pixel, so frames repeat exactly).
-double pixelJitter(int px, int py);
+/// The per-pixel jitter j in [0, 1) (a fixed hash of the pixel, so frames repeat exactly);
+/// seed s > 0 rotates it by s times the golden ratio (progressive refinement passes).
+double pixelJitter(int px, int py, int seed = 0);
 
 }  // namespace voxplore

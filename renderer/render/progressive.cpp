@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <glm/vec4.hpp>
 
 #include "core/error.h"
 
@@ -33,6 +34,8 @@ void validateSettings(const ProgressiveSettings& s) {
     if (i > 0 && s.scales[i] >= s.scales[i - 1])
       fail("progressive pass scales must fall from coarse to fine");
   }
+  if (s.refinementPasses < 0 || s.refinementPasses > 4096)
+    fail("the refinement passes must be 0 to 4096, not ", s.refinementPasses);
   if (s.tileSize < 8 || s.tileSize % 8 != 0 || s.tileSize > 4096)
     fail("the progressive tile size must be a multiple of 8 from 8 to 4096, not ", s.tileSize);
   if (!(s.coarseStep >= 0.0) || s.coarseStep > 16)
@@ -43,7 +46,7 @@ void validateSettings(const ProgressiveSettings& s) {
 /// Passes a request wants: all, or while interacting those at least interactionScale (at least
 /// the first).
 int passesWanted(const ProgressiveSettings& s) {
-  if (!s.interacting) return int(s.scales.size());
+  if (!s.interacting) return int(s.scales.size()) + s.refinementPasses;
   int n = 0;
   while (n < int(s.scales.size()) && s.scales[std::size_t(n)] >= s.interactionScale) ++n;
   return std::max(n, 1);
@@ -98,7 +101,7 @@ std::uint64_t ProgressiveRenderer::start(const FrameParams& frame,
     started_ = Clock::now();
     status_ = ProgressiveStatus{};
     status_.generation = generation_.load();
-    status_.passes = int(settings.scales.size());
+    status_.passes = int(settings.scales.size()) + settings.refinementPasses;
   }
   requestFrame_ = frame;
   requestSettings_ = settings;
@@ -176,24 +179,40 @@ void ProgressiveRenderer::renderPasses(std::uint64_t generation, const FramePara
                                        const ProgressiveSettings& settings, int firstPass) {
   const int threads = frame.threads > 0 ? frame.threads : tbb::this_task_arena::max_concurrency();
   tbb::task_arena arena(threads);
-  const int passes = int(settings.scales.size());
+  const int scalePasses = int(settings.scales.size());
   const int wanted = passesWanted(settings);
+  // Progress counts the resolution passes and the refinement passes asked for.
   double schedulePixels = 0.0, donePixels = 0.0;
-  for (int p = 0; p < passes; ++p) {
-    const int s = settings.scales[std::size_t(p)];
+  for (int p = 0; p < wanted; ++p) {
+    const int s = settings.scales[std::size_t(std::min(p, scalePasses - 1))];
     const double px = double(passSize(frame.width, s)) * passSize(frame.height, s);
     schedulePixels += px;
     if (p < firstPass) donePixels += px;
   }
+  // Refinement accumulates over the full-resolution pass: it must be in the buffer.
+  const bool refine = wanted > scalePasses;
+  if (refine && firstPass >= scalePasses && accumulatedFor_ != generation)
+    firstPass = scalePasses - 1;
   std::atomic<std::uint64_t> pixelsDone{0};
   for (int p = firstPass; p < wanted; ++p) {
     if (cancel_.load()) return;
-    const int scale = settings.scales[std::size_t(p)];
+    const int refinement = std::max(0, p - (scalePasses - 1));  // 0: not a refinement pass
+    const int scale = settings.scales[std::size_t(std::min(p, scalePasses - 1))];
     FrameParams pf = frame;
     pf.width = passSize(frame.width, scale);
     pf.height = passSize(frame.height, scale);
     if (scale > 1 && settings.coarseStep > 0)
       pf.sampling.step = std::max(pf.sampling.step, settings.coarseStep);
+    if (refinement > 0) {
+      pf.sampling.jitter = true;
+      pf.sampling.jitterSeed = frame.sampling.jitterSeed + refinement;
+    }
+    const bool accumulate = refine && scale == 1;
+    if (accumulate && refinement == 0) {
+      accumulated_ = Image(frame.width, frame.height);
+      accumulatedFor_ = 0;
+    }
+    const float weight = 1.0f / float(refinement + 1);  // the mean of refinement + 1 passes
     const std::shared_ptr<const FramePlan> plan = renderer_->plan(pf);
     // Tiles nearest the image centre first: that is where users look.
     const int T = settings.tileSize;
@@ -230,6 +249,15 @@ void ProgressiveRenderer::renderPasses(std::uint64_t generation, const FramePara
         if (!FastRenderer::renderTile(*plan, tile.x, tile.y, T, T, tile.pixels, &counters.local(),
                                       &cancel_))
           return;
+        if (accumulate) {
+          // Tiles do not overlap: each thread owns its part of the buffer.
+          for (int y = 0; y < tile.pixels.height; ++y)
+            for (int x = 0; x < tile.pixels.width; ++x) {
+              glm::vec4& sum = accumulated_.at(tile.x + x, tile.y + y);
+              sum = refinement == 0 ? tile.pixels.at(x, y) : sum + tile.pixels.at(x, y);
+              if (refinement > 0) tile.pixels.at(x, y) = sum * weight;
+            }
+        }
         tile.lastOfPass = remaining.fetch_sub(1) == 1;
         {
           std::shared_lock delivering(deliver_);
@@ -246,14 +274,21 @@ void ProgressiveRenderer::renderPasses(std::uint64_t generation, const FramePara
       });
     });
     std::lock_guard lk(mutex_);
-    if (cancel_.load() || generation != generation_.load() || remaining.load() != 0) return;
+    if (cancel_.load() || generation != generation_.load() || remaining.load() != 0) {
+      // A pass cut short leaves a partial sum: refinement restarts from the full pass.
+      if (accumulate) accumulatedFor_ = 0;
+      return;
+    }
+    if (accumulate && refinement == 0) accumulatedFor_ = generation;
     shownPasses_ = p + 1;
     status_.passesDone = p + 1;
-    status_.converged = scale == 1;
+    status_.fullResolution = p + 1 >= scalePasses;
+    status_.refinementsDone = refinement;
+    status_.converged = p + 1 >= scalePasses + settings.refinementPasses;
     status_.frameMs = msSince(started_);
     status_.lastPass = FastStats{};
     counters.combine_each([&](const FastStats& c) { status_.lastPass.add(c); });
-    if (settings.timeBudgetMs > 0 && scale != 1 && status_.frameMs > settings.timeBudgetMs) {
+    if (settings.timeBudgetMs > 0 && p + 1 < wanted && status_.frameMs > settings.timeBudgetMs) {
       status_.budgetReached = true;
       return;
     }

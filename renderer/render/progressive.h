@@ -52,6 +52,10 @@ struct ProgressiveSettings {
   /// when a start() with interacting = false asks for the same frame.
   bool interacting = false;
   int interactionScale = 4;
+  /// After the full-resolution pass, this many passes with jittered sample lattices (seeds 1,
+  /// 2, ...) are averaged with it: tiles then carry the running mean, which converges to the
+  /// integral as the lattice offsets cover each step.
+  int refinementPasses = 0;
   /// Stop refining once a frame has taken this long (the last finished pass stays); 0 = none.
   double timeBudgetMs = 0.0;
   bool operator==(const ProgressiveSettings&) const = default;
@@ -61,7 +65,9 @@ struct ProgressiveStatus {
   std::uint64_t generation = 0;
   bool running = false;  ///< a pass is being rendered (or waits, paused)
   bool paused = false;
-  bool converged = false;  ///< the full-resolution pass is complete
+  bool converged = false;       ///< every pass asked for is complete (full resolution, refinements)
+  bool fullResolution = false;  ///< the full-resolution pass is complete
+  int refinementsDone = 0;
   bool budgetReached = false;
   int passesDone = 0, passes = 0;
   double progress = 0.0;      ///< of the schedule's pixels, 0 to 1
@@ -120,6 +126,9 @@ class ProgressiveRenderer {
   int shownPasses_ = 0;
   ProgressiveStatus status_;
   std::chrono::steady_clock::time_point started_;
+  /// Refinement: the sum of the full-resolution pass and the refinement passes so far.
+  Image accumulated_;
+  std::uint64_t accumulatedFor_ = 0;  ///< the generation whose full pass it holds (0 = none)
   std::thread thread_;
 };
 

@@ -166,7 +166,7 @@ Image renderReference(const Volume& volume, const FrameParams& f, RenderStats* s
         if (cancelled.load(std::memory_order_relaxed)) return;
         for (int px = 0; px < f.width; ++px) {
           const Ray ray = pixelRay(f.camera, frame, px, py, f.width, f.height);
-          const double j = f.sampling.jitter ? pixelJitter(px, py) : 0.0;
+          const double j = f.sampling.jitter ? pixelJitter(px, py, f.sampling.jitterSeed) : 0.0;
           const RaySample s = integrate(volume, f, setup, ray, j);
           image.at(px, py) = glm::vec4(s.rgba);
           localRays += s.entered;

@@ -267,3 +267,82 @@ TEST_F(Fixture, InvalidSettingsAreRefused) {
 
 }  // namespace
 }  // namespace voxplore
+
+namespace voxplore {
+namespace {
+
+/// The session's running mean: the full pass, then each jittered pass added, times 1/(n+1).
+Image meanOfPasses(FastRenderer& r, FrameParams f, int refinements) {
+  Image sum = r.render(f);
+  Image mean = sum;
+  for (int k = 1; k <= refinements; ++k) {
+    FrameParams g = f;
+    g.sampling.jitter = true;
+    g.sampling.jitterSeed = k;
+    const Image pass = r.render(g);
+    for (std::size_t i = 0; i < sum.pixels.size(); ++i) {
+      sum.pixels[i] = sum.pixels[i] + pass.pixels[i];
+      mean.pixels[i] = sum.pixels[i] * (1.0f / float(k + 1));
+    }
+  }
+  return mean;
+}
+
+TEST_F(Fixture, RefinementPassesAverageJitteredLatticesAndContinue) {
+  const FrameParams f = frame();
+  Collector c;
+  ProgressiveRenderer session(renderer, c.sink());
+  ProgressiveSettings s;
+  s.scales = {2, 1};
+  s.refinementPasses = 3;
+  const std::uint64_t g = session.start(f, s);
+  ASSERT_TRUE(session.waitIdle(60000));
+  ProgressiveStatus st = session.status();
+  EXPECT_TRUE(st.converged);
+  EXPECT_TRUE(st.fullResolution);
+  EXPECT_EQ(st.refinementsDone, 3);
+  EXPECT_EQ(st.passesDone, 5);
+  EXPECT_DOUBLE_EQ(st.progress, 1.0);
+  EXPECT_TRUE(identical(c.full(), meanOfPasses(*renderer, f, 3)));
+  // The mean differs from the unjittered image, but not by much.
+  const ImageError e = compareImages(c.full(), renderer->render(f));
+  EXPECT_GT(e.maxAbs, 0.0);
+  EXPECT_LT(e.maxAbs, 0.2);
+  // More refinement on the same frame: the same generation, only the new passes.
+  const int tiles = c.tiles.load();
+  s.refinementPasses = 5;
+  EXPECT_EQ(session.start(f, s), g);
+  ASSERT_TRUE(session.waitIdle(60000));
+  st = session.status();
+  EXPECT_EQ(st.refinementsDone, 5);
+  EXPECT_EQ(c.tiles.load() - tiles,
+            2 * 4);  // two passes of 2 x 2 tiles (100 x 76 in 64-pixel tiles)
+  EXPECT_TRUE(identical(c.full(), meanOfPasses(*renderer, f, 5)));
+}
+
+TEST_F(Fixture, CancelledRefinementRestartsFromTheFullPass) {
+  FrameParams f = frame(256, 256);
+  f.sampling.step = 0.1;
+  std::atomic<int> refinementTiles{0};
+  Collector c;
+  auto collect = c.sink();
+  ProgressiveRenderer session(renderer, [&](const PassTile& t) {
+    if (t.pass >= 1) ++refinementTiles;
+    collect(t);
+  });
+  ProgressiveSettings s;
+  s.scales = {1};
+  s.tileSize = 16;
+  s.refinementPasses = 40;
+  session.start(f, s);
+  while (refinementTiles.load() < 300) std::this_thread::sleep_for(std::chrono::microseconds(200));
+  // Asking for fewer passes mid-refinement cuts the current pass: the sum restarts cleanly.
+  s.refinementPasses = 2;
+  session.start(f, s);
+  ASSERT_TRUE(session.waitIdle(120000));
+  EXPECT_TRUE(session.status().converged);
+  EXPECT_TRUE(identical(c.full(), meanOfPasses(*renderer, f, 2)));
+}
+
+}  // namespace
+}  // namespace voxplore
