@@ -1,5 +1,7 @@
 #include "bench.h"
 
+#include <tbb/task_arena.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -8,11 +10,9 @@
 #include <iomanip>
 #include <iostream>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <sstream>
-
-#include <nlohmann/json.hpp>
-#include <tbb/task_arena.h>
 
 #include "cli_args.h"
 #include "core/error.h"
@@ -30,7 +30,9 @@ namespace voxplore::cli {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-double msSince(Clock::time_point t) { return std::chrono::duration<double, std::milli>(Clock::now() - t).count(); }
+double msSince(Clock::time_point t) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t).count();
+}
 
 const char* kBenchHelp =
     "Usage: voxplore bench [--scene NAMES] [--size 512,1024] [--views N] [--threads N]\n"
@@ -116,7 +118,9 @@ double median(std::vector<double> v) {
   return v.empty() ? 0 : v[v.size() / 2];
 }
 
-std::string fmt(double v, int digits = 1) { return format(std::fixed, std::setprecision(digits), v); }
+std::string fmt(double v, int digits = 1) {
+  return format(std::fixed, std::setprecision(digits), v);
+}
 
 }  // namespace
 
@@ -125,20 +129,24 @@ int cmdBench(const std::vector<std::string>& argv, std::ostream& out, std::ostre
     out << kBenchHelp;
     return 0;
   }
-  Args args(argv, "bench", {"--scene", "--size", "--views", "--threads", "--data", "--json", "--csv"},
+  Args args(argv, "bench",
+            {"--scene", "--size", "--views", "--threads", "--data", "--json", "--csv"},
             {"--no-paper", "--no-accuracy"});
-  if (!args.positional().empty()) fail("voxplore bench: takes no positional arguments (see voxplore bench --help)");
+  if (!args.positional().empty())
+    fail("voxplore bench: takes no positional arguments (see voxplore bench --help)");
   std::vector<std::string> scenes;
   if (args.has("--scene")) {
     std::stringstream ss(args.get("--scene"));
     for (std::string n; std::getline(ss, n, ',');) scenes.push_back(n);
   } else {
     if (findMri(args.get("--data"))) scenes.push_back("mri");
-    for (const char* n : {"marschner-lobb-256", "potential-256", "turbulence-256"}) scenes.emplace_back(n);
+    for (const char* n : {"marschner-lobb-256", "potential-256", "turbulence-256"})
+      scenes.emplace_back(n);
   }
   std::vector<int> sizes;
   for (double s : parseNumbers(args.get("--size", "512"), "--size", 1, 4)) {
-    if (s < 16 || s > 8192 || s != std::floor(s)) fail("--size entries must be whole numbers from 16 to 8192");
+    if (s < 16 || s > 8192 || s != std::floor(s))
+      fail("--size entries must be whole numbers from 16 to 8192");
     sizes.push_back(int(s));
   }
   const int views = args.integer("--views", 8, 1, 360);
@@ -176,8 +184,9 @@ int cmdBench(const std::vector<std::string>& argv, std::ostream& out, std::ostre
     js["tf_tables_ms"] = first.tablesMs;
     out << "\n## " << name << " (" << v.dims()[0] << "x" << v.dims()[1] << "x" << v.dims()[2] << " "
         << voxelTypeName(v.type()) << ")\n\n"
-        << "BVH (L=8): built in " << fmt(fast.bvh().buildMs()) << " ms, " << fmt(fast.bvh().bytes() / 1048576.0, 2)
-        << " MiB (" << fmt(100.0 * double(fast.bvh().bytes()) / double(v.bytes()), 1) << "% of the volume); "
+        << "BVH (L=8): built in " << fmt(fast.bvh().buildMs()) << " ms, "
+        << fmt(fast.bvh().bytes() / 1048576.0, 2) << " MiB ("
+        << fmt(100.0 * double(fast.bvh().bytes()) / double(v.bytes()), 1) << "% of the volume); "
         << "TF tables built in " << fmt(first.tablesMs, 2) << " ms\n\n"
         << "| size | lighting | median ms | min ms | M samples/s/core | samples/ray | skipped |\n"
         << "| --- | --- | --- | --- | --- | --- | --- |\n";
@@ -202,11 +211,16 @@ int cmdBench(const std::vector<std::string>& argv, std::ostream& out, std::ostre
         double total = 0;
         for (double x : ms) total += x;
         const double mps = samples / (total / 1000.0) / cores / 1e6;
-        out << "| " << size << "² | " << lightingModeName(lm) << " | " << fmt(med) << " | " << fmt(mn) << " | "
-            << fmt(mps, 0) << " | " << fmt(samples / std::max(rays, 1.0), 1) << " | "
-            << fmt(100.0 * skipped / std::max(samples + skipped, 1.0), 0) << "% |\n";
-        js["frames"].push_back({{"size", size}, {"lighting", lightingModeName(lm)}, {"median_ms", med}, {"min_ms", mn},
-                                {"msamples_per_s_per_core", mps}, {"samples", samples}, {"skipped", skipped}});
+        out << "| " << size << "² | " << lightingModeName(lm) << " | " << fmt(med) << " | "
+            << fmt(mn) << " | " << fmt(mps, 0) << " | " << fmt(samples / std::max(rays, 1.0), 1)
+            << " | " << fmt(100.0 * skipped / std::max(samples + skipped, 1.0), 0) << "% |\n";
+        js["frames"].push_back({{"size", size},
+                                {"lighting", lightingModeName(lm)},
+                                {"median_ms", med},
+                                {"min_ms", mn},
+                                {"msamples_per_s_per_core", mps},
+                                {"samples", samples},
+                                {"skipped", skipped}});
       }
     }
 
@@ -217,7 +231,8 @@ int cmdBench(const std::vector<std::string>& argv, std::ostream& out, std::ostre
       f.threads = threads;
       RenderStats rs;
       renderReference(v, f, &rs);
-      out << "\nThe paper's table (" << size << "², Phong, view 0):\n\n| renderer | ISA | ms | speed-up |\n| --- | --- | --- | --- |\n"
+      out << "\nThe paper's table (" << size
+          << "², Phong, view 0):\n\n| renderer | ISA | ms | speed-up |\n| --- | --- | --- | --- |\n"
           << "| reference (double, scalar) | - | " << fmt(rs.ms) << " | 1.0x |\n";
       js["paper"]["reference_ms"] = rs.ms;
       for (std::int64_t t : simdTargets()) {
@@ -232,7 +247,8 @@ int cmdBench(const std::vector<std::string>& argv, std::ostream& out, std::ostre
             ms.push_back(st.renderMs);
           }
           const double m = median(ms);
-          out << "| SIMD " << (bvh ? "with" : "without") << " BVH | " << isa << " | " << fmt(m) << " | " << fmt(rs.ms / m, 1) << "x |\n";
+          out << "| SIMD " << (bvh ? "with" : "without") << " BVH | " << isa << " | " << fmt(m)
+              << " | " << fmt(rs.ms / m, 1) << "x |\n";
           js["paper"][isa][bvh ? "bvh_ms" : "simd_ms"] = m;
         }
       }
@@ -248,8 +264,10 @@ int cmdBench(const std::vector<std::string>& argv, std::ostream& out, std::ostre
       err << "bench: converged reference for " << name << " (step 1/32)\n";
       RenderStats crs;
       const Image converged = renderReference(v, conv, &crs);
-      out << "\nTime against error (" << size << "², Phong, view 0; converged reference: step 1/32, "
-          << fmt(crs.ms / 1000.0, 1) << " s):\n\n| setting | ms | RMSE | PSNR dB | max abs | max abs x255 |\n| --- | --- | --- | --- | --- | --- |\n";
+      out << "\nTime against error (" << size
+          << "², Phong, view 0; converged reference: step 1/32, " << fmt(crs.ms / 1000.0, 1)
+          << " s):\n\n| setting | ms | RMSE | PSNR dB | max abs | max abs x255 |\n| --- | --- | "
+             "--- | --- | --- | --- |\n";
       auto row = [&](const std::string& setting, const std::string& value, FrameParams g) {
         std::vector<double> ms;
         Image img;
@@ -260,10 +278,18 @@ int cmdBench(const std::vector<std::string>& argv, std::ostream& out, std::ostre
         }
         const ImageError e = compareImages(img, converged);
         const double m = median(ms);
-        out << "| " << setting << " " << value << " | " << fmt(m) << " | " << format(std::setprecision(3), e.rmse) << " | "
-            << fmt(e.psnr, 1) << " | " << format(std::setprecision(3), e.maxAbs) << " | " << fmt(e.maxAbs * 255, 2) << " |\n";
-        if (csv) csv << name << "," << setting << "," << value << "," << m << "," << e.rmse << "," << e.psnr << "," << e.maxAbs << "\n";
-        js["accuracy"].push_back({{"setting", setting}, {"value", value}, {"ms", m}, {"rmse", e.rmse}, {"psnr", e.psnr}, {"max_abs", e.maxAbs}});
+        out << "| " << setting << " " << value << " | " << fmt(m) << " | "
+            << format(std::setprecision(3), e.rmse) << " | " << fmt(e.psnr, 1) << " | "
+            << format(std::setprecision(3), e.maxAbs) << " | " << fmt(e.maxAbs * 255, 2) << " |\n";
+        if (csv)
+          csv << name << "," << setting << "," << value << "," << m << "," << e.rmse << ","
+              << e.psnr << "," << e.maxAbs << "\n";
+        js["accuracy"].push_back({{"setting", setting},
+                                  {"value", value},
+                                  {"ms", m},
+                                  {"rmse", e.rmse},
+                                  {"psnr", e.psnr},
+                                  {"max_abs", e.maxAbs}});
       };
       for (bool pre : {false, true}) {
         for (double step : {2.0, 1.0, 0.5, 0.25, 0.125}) {

@@ -1,28 +1,27 @@
 #include "cli.h"
 
 #include <algorithm>
-#include <cstring>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <iomanip>
 #include <iostream>
-#include <optional>
-
 #include <nlohmann/json.hpp>
+#include <optional>
 
 #include "bench.h"
 #include "cli_args.h"
 #include "core/error.h"
-#include "core/parse.h"
 #include "core/image.h"
+#include "core/parse.h"
 #include "io/file_util.h"
 #include "io/hdf5_reader.h"
 #include "io/image_io.h"
 #include "io/volume_io.h"
+#include "kernels/march.h"
 #include "procedural/procedural.h"
 #include "progress_bar.h"
-#include "kernels/march.h"
 #include "render/fast_renderer.h"
 #include "render/quality.h"
 #include "render/reference_renderer.h"
@@ -65,7 +64,8 @@ const char* kInfoHelp =
     "  --json                                       print one JSON object\n";
 
 const char* kRenderHelp =
-    "Usage: voxplore render (FILE [options] | --session S.voxplore [options]) -o OUT.{png,tif,exr}\n"
+    "Usage: voxplore render (FILE [options] | --session S.voxplore [options]) -o "
+    "OUT.{png,tif,exr}\n"
     "\n"
     "Renders a volume headless. Options given with --session override the session's values.\n"
     "  -o, --output OUT           image file: .png (8-bit), .tif (16-bit), .exr (float RGBA)\n"
@@ -109,7 +109,8 @@ const char* kCompareHelp =
     "  --max-abs T  exit with status 1 when the largest difference exceeds T\n";
 
 const char* kGenerateHelp =
-    "Usage: voxplore generate KIND --size N|NXxNYxNZ [--type uint8|uint16|float32] [--seed S] -o OUT.nrrd\n"
+    "Usage: voxplore generate KIND --size N|NXxNYxNZ [--type uint8|uint16|float32] [--seed S] -o "
+    "OUT.nrrd\n"
     "\n"
     "Writes a procedural volume as an attached NRRD, streamed slab by slab.\n"
     "Kinds: marschner-lobb, sphere, shells, potential, turbulence, mixing-layer.\n";
@@ -118,7 +119,6 @@ bool wantsHelp(const std::vector<std::string>& a) {
   return std::find(a.begin(), a.end(), "--help") != a.end() ||
          std::find(a.begin(), a.end(), "-h") != a.end();
 }
-
 
 LoadOptions loadOptionsFrom(const Args& args) {
   LoadOptions o;
@@ -136,7 +136,8 @@ double histogramPercentile(const Histogram& h, double p) {
   std::uint64_t acc = 0;
   for (std::size_t i = 0; i < h.counts.size(); ++i) {
     acc += h.counts[i];
-    if (double(acc) >= target) return h.lo + (h.hi - h.lo) * (double(i) + 0.5) / double(h.counts.size());
+    if (double(acc) >= target)
+      return h.lo + (h.hi - h.lo) * (double(i) + 0.5) / double(h.counts.size());
   }
   return h.hi;
 }
@@ -147,7 +148,8 @@ int cmdInfo(const std::vector<std::string>& argv, std::ostream& out) {
     return 0;
   }
   Args args(argv, "info", {"--raw", "--dataset"}, {"--json"});
-  if (args.positional().size() != 1) fail("voxplore info: give exactly one FILE (see voxplore info --help)");
+  if (args.positional().size() != 1)
+    fail("voxplore info: give exactly one FILE (see voxplore info --help)");
   const std::string path = args.positional()[0];
   const bool json = args.has("--json");
   if (!args.has("--raw") && !args.has("--dataset") &&
@@ -195,30 +197,37 @@ int cmdInfo(const std::vector<std::string>& argv, std::ostream& out) {
     j["max"] = v.maxValue();
     j["nonFinite"] = v.nonFiniteCount();
     j["bytes"] = v.bytes();
-    j["histogram"] = {{"bins", h.counts.size()}, {"lo", h.lo}, {"hi", h.hi},
-                      {"p01", histogramPercentile(h, 0.01)}, {"p50", histogramPercentile(h, 0.5)},
-                      {"p99", histogramPercentile(h, 0.99)}, {"counts", h.counts}};
+    j["histogram"] = {{"bins", h.counts.size()},
+                      {"lo", h.lo},
+                      {"hi", h.hi},
+                      {"p01", histogramPercentile(h, 0.01)},
+                      {"p50", histogramPercentile(h, 0.5)},
+                      {"p99", histogramPercentile(h, 0.99)},
+                      {"counts", h.counts}};
     j["notes"] = v.notes();
     j["load_ms"] = loadMs;
     out << j.dump(2) << "\n";
     return 0;
   }
   out << std::setprecision(6);
-  out << baseName(path) << " (" << volumeFormatName(detectVolumeFormat(path, args.has("--raw"))) << ")\n"
-      << "  dims      " << d[0] << " x " << d[1] << " x " << d[2] << "  (" << v.voxelCount() << " voxels)\n"
+  out << baseName(path) << " (" << volumeFormatName(detectVolumeFormat(path, args.has("--raw")))
+      << ")\n"
+      << "  dims      " << d[0] << " x " << d[1] << " x " << d[2] << "  (" << v.voxelCount()
+      << " voxels)\n"
       << "  type      " << voxelTypeName(v.type()) << "\n"
       << "  spacing   " << v.spacing().x << ", " << v.spacing().y << ", " << v.spacing().z << "\n"
       << "  origin    " << v.origin().x << ", " << v.origin().y << ", " << v.origin().z << "\n"
       << "  range     " << v.minValue() << " to " << v.maxValue() << "\n"
       << "  NaN/Inf   " << v.nonFiniteCount() << "\n"
       << "  memory    " << formatBytes(double(v.bytes())) << "\n"
-      << "  histogram 1% " << histogramPercentile(h, 0.01) << ", median " << histogramPercentile(h, 0.5)
-      << ", 99% " << histogramPercentile(h, 0.99) << "\n";
+      << "  histogram 1% " << histogramPercentile(h, 0.01) << ", median "
+      << histogramPercentile(h, 0.5) << ", 99% " << histogramPercentile(h, 0.99) << "\n";
   // A one-line sparkline of the log histogram.
   {
     const char* levels[] = {" ", "▁", "▂", "▃", "▄", "▅", "▆", "▇", "█"};
     std::vector<double> cols(64, 0.0);
-    for (std::size_t i = 0; i < h.counts.size(); ++i) cols[i * 64 / h.counts.size()] += double(h.counts[i]);
+    for (std::size_t i = 0; i < h.counts.size(); ++i)
+      cols[i * 64 / h.counts.size()] += double(h.counts[i]);
     double peak = 0;
     for (double& c : cols) peak = std::max(peak, c = std::log1p(c));
     out << "            ";
@@ -234,18 +243,29 @@ int cmdRender(const std::vector<std::string>& argv, std::ostream& out, std::ostr
     out << kRenderHelp;
     return 0;
   }
-  Args args(argv, "render",
-            {"-o", "--output", "--session", "--raw", "--dataset", "--tf", "--preset", "--size", "--orbit",
-             "--projection", "--step", "--lighting", "--renderer", "--early-termination", "--threads",
-             "--repeat", "--background", "--save-session", "--leaf-size", "--kernel", "--simd", "--delta-p", "--quality", "--differential"},
+  Args args(argv, "render", {"-o",           "--output",
+                             "--session",    "--raw",
+                             "--dataset",    "--tf",
+                             "--preset",     "--size",
+                             "--orbit",      "--projection",
+                             "--step",       "--lighting",
+                             "--renderer",   "--early-termination",
+                             "--threads",    "--repeat",
+                             "--background", "--save-session",
+                             "--leaf-size",  "--kernel",
+                             "--simd",       "--delta-p",
+                             "--quality",    "--differential"},
             {"--stats", "--transparent", "--pre-integration", "--no-bvh"});
   const std::string output = args.has("-o") ? args.get("-o") : args.get("--output");
-  if (output.empty()) fail("voxplore render: give the output image with -o OUT.png (or .tif, .exr)");
-  if (args.has("--tf") && args.has("--preset")) fail("voxplore render: give --tf or --preset, not both");
+  if (output.empty())
+    fail("voxplore render: give the output image with -o OUT.png (or .tif, .exr)");
+  if (args.has("--tf") && args.has("--preset"))
+    fail("voxplore render: give --tf or --preset, not both");
   {
     // Refuse an unwritable format before any loading or rendering.
     std::string ext = std::filesystem::path(output).extension().string();
-    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+    std::transform(ext.begin(), ext.end(), ext.begin(),
+                   [](unsigned char c) { return std::tolower(c); });
     if (ext != ".png" && ext != ".tif" && ext != ".tiff" && ext != ".exr")
       fail(baseName(output), ": unsupported image format, use .png, .tif or .exr");
   }
@@ -257,13 +277,17 @@ int cmdRender(const std::vector<std::string>& argv, std::ostream& out, std::ostr
     if (!args.positional().empty()) fail("voxplore render: give a FILE or --session, not both");
     const std::string sp = args.get("--session");
     session = loadSession(sp);
-    for (const auto& w : session.warnings) err << "note: " << baseName(sp) << ": unknown key '" << w << "' ignored\n";
+    for (const auto& w : session.warnings)
+      err << "note: " << baseName(sp) << ": unknown key '" << w << "' ignored\n";
     volumePath = session.resolvedVolumePath(sp);
     fromSession = true;
   } else {
-    if (args.positional().size() != 1) fail("voxplore render: give exactly one FILE or --session (see voxplore render --help)");
+    if (args.positional().size() != 1)
+      fail("voxplore render: give exactly one FILE or --session (see voxplore render --help)");
     volumePath = args.positional()[0];
-    session.volume.path = volumePath == kBuiltinSamplePath ? volumePath : std::filesystem::absolute(volumePath).string();
+    session.volume.path = volumePath == kBuiltinSamplePath
+                              ? volumePath
+                              : std::filesystem::absolute(volumePath).string();
     if (args.has("--raw")) session.volume.raw = parseRawDescriptor(args.get("--raw"));
     session.volume.dataset = args.get("--dataset");
   }
@@ -290,11 +314,14 @@ int cmdRender(const std::vector<std::string>& argv, std::ostream& out, std::ostr
   FrameParams& f = session.frame;
   if (args.has("--size")) parseSize(args.get("--size"), "--size", &f.width, &f.height);
   if (args.has("--tf")) f.tf = loadTransferFunction(args.get("--tf"));
-  if (args.has("--preset")) f.tf = preset(args.get("--preset"), volume.minValue(), volume.maxValue());
-  if (!fromSession && !args.has("--tf") && !args.has("--preset")) f.tf = defaultTransferFunction(volume);
+  if (args.has("--preset"))
+    f.tf = preset(args.get("--preset"), volume.minValue(), volume.maxValue());
+  if (!fromSession && !args.has("--tf") && !args.has("--preset"))
+    f.tf = defaultTransferFunction(volume);
   if (args.has("--projection")) {
     const std::string p = args.get("--projection");
-    if (p != "perspective" && p != "orthographic") fail("--projection = '", p, "', must be perspective or orthographic");
+    if (p != "perspective" && p != "orthographic")
+      fail("--projection = '", p, "', must be perspective or orthographic");
     f.camera.projection = p == "perspective" ? Projection::Perspective : Projection::Orthographic;
   }
   const double aspect = double(f.width) / double(f.height);
@@ -316,14 +343,18 @@ int cmdRender(const std::vector<std::string>& argv, std::ostream& out, std::ostr
     if (dist) {
       c = orbitCamera(0.5 * (volume.boxMin() + volume.boxMax()), az, el, *dist, f.camera.fovY);
       c.projection = proj;
-      c.height = fitCamera(volume.boxMin(), volume.boxMax(), az, el, aspect, proj, f.camera.fovY).height;
+      c.height =
+          fitCamera(volume.boxMin(), volume.boxMax(), az, el, aspect, proj, f.camera.fovY).height;
     }
     f.camera = c;
   }
   if (args.has("--step")) f.sampling.step = args.number("--step", f.sampling.step);
-  if (args.has("--lighting")) f.lighting.mode = parseLightingMode(args.get("--lighting"), "--lighting");
-  if (args.has("--renderer")) session.renderer = parseRendererKind(args.get("--renderer"), "--renderer");
-  if (args.has("--early-termination")) f.sampling.earlyTermination = args.number("--early-termination", 0);
+  if (args.has("--lighting"))
+    f.lighting.mode = parseLightingMode(args.get("--lighting"), "--lighting");
+  if (args.has("--renderer"))
+    session.renderer = parseRendererKind(args.get("--renderer"), "--renderer");
+  if (args.has("--early-termination"))
+    f.sampling.earlyTermination = args.number("--early-termination", 0);
   if (args.has("--quality")) applyQuality(qualityPreset(args.get("--quality")), f);
   if (args.has("--pre-integration")) f.sampling.preIntegration = true;
   if (args.has("--delta-p")) f.sampling.deltaP = args.number("--delta-p", f.sampling.deltaP);
@@ -346,14 +377,17 @@ int cmdRender(const std::vector<std::string>& argv, std::ostream& out, std::ostr
   f.validate("voxplore render");
   const int leafSize = args.integer("--leaf-size", 8, 1, 64);
   const std::string kernelName = args.get("--kernel", "simd");
-  if (kernelName != "simd" && kernelName != "scalar") fail("--kernel = '", kernelName, "', must be simd or scalar");
+  if (kernelName != "simd" && kernelName != "scalar")
+    fail("--kernel = '", kernelName, "', must be simd or scalar");
   const KernelKind kernel = kernelName == "simd" ? KernelKind::Simd : KernelKind::Scalar;
   if (args.has("--simd")) {
     const std::int64_t target = simdTargetByName(args.get("--simd"));
     if (target == 0) {
       std::string names;
-      for (std::int64_t t : simdTargets()) names += (names.empty() ? "" : ", ") + simdTargetNameOf(t);
-      fail("--simd = '", args.get("--simd"), "' is not an instruction set of this build and CPU (", names, ")");
+      for (std::int64_t t : simdTargets())
+        names += (names.empty() ? "" : ", ") + simdTargetNameOf(t);
+      fail("--simd = '", args.get("--simd"), "' is not an instruction set of this build and CPU (",
+           names, ")");
     }
     forceSimdTarget(target);
   }
@@ -371,7 +405,8 @@ int cmdRender(const std::vector<std::string>& argv, std::ostream& out, std::ostr
   RenderStats stats;
   FastStats fastStats;
   for (int r = 0; r < repeat; ++r) {
-    ProgressBar bar(repeat > 1 ? format("rendering ", r + 1, "/", repeat) : std::string("rendering"));
+    ProgressBar bar(repeat > 1 ? format("rendering ", r + 1, "/", repeat)
+                               : std::string("rendering"));
     if (fast) {
       const auto t = Clock::now();
       image = fast->render(f, &fastStats, !args.has("--no-bvh"), kernel);
@@ -393,13 +428,15 @@ int cmdRender(const std::vector<std::string>& argv, std::ostream& out, std::ostr
   wo.transparent = args.has("--transparent");
   wo.metadata.emplace_back("description", toJson(session).dump());
   wo.metadata.emplace_back("renderer", rendererName);
-  if (fast) wo.metadata.emplace_back("simd", kernel == KernelKind::Simd ? simdTargetName() : "scalar");
+  if (fast)
+    wo.metadata.emplace_back("simd", kernel == KernelKind::Simd ? simdTargetName() : "scalar");
   writeImage(image, output, wo);
   if (args.has("--save-session")) {
     Session toSave = session;
     const std::string sp = args.get("--save-session");
-    toSave.volume.path = volumePath == kBuiltinSamplePath ? volumePath
-                                                          : std::filesystem::absolute(volumePath).lexically_normal().string();
+    toSave.volume.path = volumePath == kBuiltinSamplePath
+                             ? volumePath
+                             : std::filesystem::absolute(volumePath).lexically_normal().string();
     saveSession(toSave, sp);
   }
 
@@ -445,7 +482,8 @@ int cmdCompare(const std::vector<std::string>& argv, std::ostream& out) {
     return 0;
   }
   Args args(argv, "compare", {"--max-abs"}, {"--json"});
-  if (args.positional().size() != 2) fail("voxplore compare: give two images A B (see voxplore compare --help)");
+  if (args.positional().size() != 2)
+    fail("voxplore compare: give two images A B (see voxplore compare --help)");
   const Image a = readImage(args.positional()[0]);
   const Image b = readImage(args.positional()[1]);
   const ImageError e = compareImages(a, b);
@@ -459,7 +497,8 @@ int cmdCompare(const std::vector<std::string>& argv, std::ostream& out) {
     out << j.dump() << "\n";
   } else {
     out << std::setprecision(6) << "RMSE " << e.rmse << "  PSNR "
-        << (std::isfinite(e.psnr) ? format(std::fixed, std::setprecision(2), e.psnr) : std::string("inf"))
+        << (std::isfinite(e.psnr) ? format(std::fixed, std::setprecision(2), e.psnr)
+                                  : std::string("inf"))
         << " dB  max abs " << e.maxAbs << "\n";
   }
   if (args.has("--max-abs") && e.maxAbs > args.number("--max-abs", 0)) return 1;
@@ -472,7 +511,8 @@ int cmdGenerate(const std::vector<std::string>& argv, std::ostream& out, std::os
     return 0;
   }
   Args args(argv, "generate", {"--size", "--type", "-o", "--output", "--seed"}, {});
-  if (args.positional().size() != 1) fail("voxplore generate: give one KIND (see voxplore generate --help)");
+  if (args.positional().size() != 1)
+    fail("voxplore generate: give one KIND (see voxplore generate --help)");
   const ProceduralKind kind = parseProceduralKind(args.positional()[0]);
   const std::string output = args.has("-o") ? args.get("-o") : args.get("--output");
   if (output.empty()) fail("voxplore generate: give the output file with -o OUT.nrrd");
@@ -496,7 +536,8 @@ int cmdGenerate(const std::vector<std::string>& argv, std::ostream& out, std::os
     generateToNrrd(kind, dims, type, output, static_cast<std::uint64_t>(seed), bar.callback());
   }
   err << "wrote " << output << " (" << dims[0] << "x" << dims[1] << "x" << dims[2] << " "
-      << voxelTypeName(type) << ", " << std::fixed << std::setprecision(0) << msSince(t) << " ms)\n";
+      << voxelTypeName(type) << ", " << std::fixed << std::setprecision(0) << msSince(t)
+      << " ms)\n";
   return 0;
 }
 
@@ -509,7 +550,8 @@ std::vector<std::string> takeMemoryBudget(std::vector<std::string> args) {
     std::string value;
     if (args[i] == "--memory-budget" && i + 1 < args.size()) {
       value = args[i + 1];
-      args.erase(args.begin() + static_cast<std::ptrdiff_t>(i), args.begin() + static_cast<std::ptrdiff_t>(i) + 2);
+      args.erase(args.begin() + static_cast<std::ptrdiff_t>(i),
+                 args.begin() + static_cast<std::ptrdiff_t>(i) + 2);
     } else if (args[i].rfind("--memory-budget=", 0) == 0) {
       value = args[i].substr(16);
       args.erase(args.begin() + static_cast<std::ptrdiff_t>(i));
@@ -544,7 +586,8 @@ bool isCommand(const std::vector<std::string>& args) {
       continue;
     }
     if (a.rfind("--memory-budget=", 0) == 0) continue;
-    for (const char* c : {"info", "render", "compare", "generate", "bench", "help", "--help", "-h", "--version"})
+    for (const char* c :
+         {"info", "render", "compare", "generate", "bench", "help", "--help", "-h", "--version"})
       if (a == c) return true;
     return false;
   }

@@ -13,7 +13,8 @@ Args::Args(const std::vector<std::string>& argv, const std::string& command,
     : command_(command) {
   for (std::size_t i = 0; i < argv.size(); ++i) {
     const std::string& a = argv[i];
-    if (a.size() > 1 && a[0] == '-' && !(a.size() > 1 && (std::isdigit(static_cast<unsigned char>(a[1])) || a[1] == '.'))) {
+    if (a.size() > 1 && a[0] == '-' &&
+        !(a.size() > 1 && (std::isdigit(static_cast<unsigned char>(a[1])) || a[1] == '.'))) {
       std::string name = a;
       std::string value;
       bool hasValue = false;
@@ -32,7 +33,8 @@ Args::Args(const std::vector<std::string>& argv, const std::string& command,
         if (hasValue) fail("voxplore ", command, ": option ", name, " takes no value");
         flags_.insert(name);
       } else {
-        fail("voxplore ", command, ": unknown option ", name, " (see voxplore ", command, " --help)");
+        fail("voxplore ", command, ": unknown option ", name, " (see voxplore ", command,
+             " --help)");
       }
     } else {
       positional_.push_back(a);
@@ -49,7 +51,8 @@ double Args::number(const std::string& name, double fallback) const {
   const auto it = values_.find(name);
   if (it == values_.end()) return fallback;
   const auto v = parseDouble(it->second);
-  if (!v || !std::isfinite(*v)) fail("voxplore ", command_, ": ", name, " = '", it->second, "' is not a finite number");
+  if (!v || !std::isfinite(*v))
+    fail("voxplore ", command_, ": ", name, " = '", it->second, "' is not a finite number");
   return *v;
 }
 
@@ -57,9 +60,11 @@ int Args::integer(const std::string& name, int fallback, int lo, int hi) const {
   const auto it = values_.find(name);
   if (it == values_.end()) return fallback;
   const auto parsed = parseInt64(it->second);
-  if (!parsed) fail("voxplore ", command_, ": ", name, " = '", it->second, "' is not a whole number");
+  if (!parsed)
+    fail("voxplore ", command_, ": ", name, " = '", it->second, "' is not a whole number");
   const std::int64_t v = *parsed;
-  if (v < lo || v > hi) fail("voxplore ", command_, ": ", name, " = ", v, ", must be ", lo, " to ", hi);
+  if (v < lo || v > hi)
+    fail("voxplore ", command_, ": ", name, " = ", v, ", must be ", lo, " to ", hi);
   return static_cast<int>(v);
 }
 
@@ -68,7 +73,8 @@ void parseSize(const std::string& text, const std::string& what, int* w, int* h)
   if (x == std::string::npos) fail(what, " = '", text, "' must be WxH, e.g. 512x512");
   const auto a = parseInt64(text.substr(0, x)), b = parseInt64(text.substr(x + 1));
   if (!a || !b) fail(what, " = '", text, "' must be WxH, e.g. 512x512");
-  if (*a < 1 || *b < 1 || *a > 16384 || *b > 16384) fail(what, " = '", text, "' must be 1 to 16384 on each side");
+  if (*a < 1 || *b < 1 || *a > 16384 || *b > 16384)
+    fail(what, " = '", text, "' must be 1 to 16384 on each side");
   *w = static_cast<int>(*a);
   *h = static_cast<int>(*b);
 }
@@ -80,11 +86,13 @@ std::vector<double> parseNumbers(const std::string& text, const std::string& wha
   std::string part;
   while (std::getline(in, part, ',')) {
     const auto v = parseDouble(part);
-    if (!v || !std::isfinite(*v)) fail(what, " = '", text, "': '", part, "' is not a finite number");
+    if (!v || !std::isfinite(*v))
+      fail(what, " = '", text, "': '", part, "' is not a finite number");
     out.push_back(*v);
   }
   if (out.size() < lo || out.size() > hi)
-    fail(what, " = '", text, "' must have ", lo == hi ? format(lo) : format(lo, " to ", hi), " numbers");
+    fail(what, " = '", text, "' must have ", lo == hi ? format(lo) : format(lo, " to ", hi),
+         " numbers");
   return out;
 }
 

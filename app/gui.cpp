@@ -48,6 +48,14 @@ class SmokeTest : public QObject {
   }
 
   void poll() {
+    // The longest the event loop went without running this 1 ms timer: how long the UI froze.
+    // Start-up (first layout, fonts, the first paint) counts separately from the session after
+    // the first image, where the user interacts.
+    if (tick_.isValid()) {
+      double& stall = step_ == 0 ? startupStallMs_ : maxStallMs_;
+      stall = std::max(stall, double(tick_.nsecsElapsed()) / 1e6);
+    }
+    tick_.start();
     if (deadline_.elapsed() > 120000) {
       std::cerr << "voxplore: the smoke test timed out\n";
       QApplication::exit(1);
@@ -80,7 +88,8 @@ class SmokeTest : public QObject {
     for (std::size_t i = 0; i < interactions_.size(); ++i)
       std::printf("%s{\"first_tile_ms\": %.1f, \"converged_ms\": %.1f}", i ? ", " : "",
                   interactions_[i].first, interactions_[i].second);
-    std::printf("], \"grab\": \"%s\"}\n", out_.toStdString().c_str());
+    std::printf("], \"max_ui_stall_ms\": %.1f, \"startup_ui_stall_ms\": %.1f, \"grab\": \"%s\"}\n",
+                maxStallMs_, startupStallMs_, out_.toStdString().c_str());
     std::fflush(stdout);
     w_.setWindowModified(false);
     QApplication::exit(0);
@@ -89,7 +98,8 @@ class SmokeTest : public QObject {
   MainWindow& w_;
   QString out_;
   QTimer timer_;
-  QElapsedTimer clock_, deadline_;
+  QElapsedTimer clock_, deadline_, tick_;
+  double maxStallMs_ = 0.0, startupStallMs_ = 0.0;
   int step_ = 0;
   bool waiting_ = false;
   double firstTileMs_ = -1;

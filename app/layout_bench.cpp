@@ -9,14 +9,13 @@
 // Rays run along x, along z and diagonally, so the cache behaviour of each layout shows.
 #undef HWY_TARGET_INCLUDE
 #define HWY_TARGET_INCLUDE "layout_bench.cpp"
+#include <benchmark/benchmark.h>
 #include <hwy/foreach_target.h>  // IWYU pragma: keep
 #include <hwy/highway.h>
 
-#include <benchmark/benchmark.h>
-
+#include <algorithm>
 #include <cstdint>
 #include <cstring>
-#include <algorithm>
 #include <string>
 #include <vector>
 
@@ -24,8 +23,8 @@
 #define VOXPLORE_LAYOUT_BENCH_TYPES
 namespace voxplore::layout {
 
-constexpr int kN = 512;     // voxels per axis
-constexpr int kB = 8;       // cells per brick and axis
+constexpr int kN = 512;                      // voxels per axis
+constexpr int kB = 8;                        // cells per brick and axis
 constexpr int kNb = (kN - 1 + kB - 1) / kB;  // bricks per axis (cells are kN - 1 per axis)
 
 enum class Layout { Linear, Bricked, BrickedGhost };
@@ -135,9 +134,12 @@ float MarchPacket(const Volumes& v, Layout layout, const Packet& p, int samples)
       VF corner[8];
       if (layout == Layout::Bricked) {
         const VI one = hn::Set(di, 1);
-        const VI ox[2] = {hn::GatherIndex(di, v.bx.data(), c[0]), hn::GatherIndex(di, v.bx.data(), hn::Add(c[0], one))};
-        const VI oy[2] = {hn::GatherIndex(di, v.by.data(), c[1]), hn::GatherIndex(di, v.by.data(), hn::Add(c[1], one))};
-        const VI oz[2] = {hn::GatherIndex(di, v.bz.data(), c[2]), hn::GatherIndex(di, v.bz.data(), hn::Add(c[2], one))};
+        const VI ox[2] = {hn::GatherIndex(di, v.bx.data(), c[0]),
+                          hn::GatherIndex(di, v.bx.data(), hn::Add(c[0], one))};
+        const VI oy[2] = {hn::GatherIndex(di, v.by.data(), c[1]),
+                          hn::GatherIndex(di, v.by.data(), hn::Add(c[1], one))};
+        const VI oz[2] = {hn::GatherIndex(di, v.bz.data(), c[2]),
+                          hn::GatherIndex(di, v.bz.data(), hn::Add(c[2], one))};
         for (int i = 0; i < 8; ++i) {
           const VI at = hn::Add(hn::Add(ox[i & 1], oy[(i >> 1) & 1]), oz[i >> 2]);
           corner[i] = hn::ConvertTo(df, hn::And(hn::GatherOffset(di, br, at), mask));
@@ -146,18 +148,21 @@ float MarchPacket(const Volumes& v, Layout layout, const Packet& p, int samples)
         VI base, sy, sz;
         const std::int32_t* data;
         if (layout == Layout::Linear) {
-          base = hn::Add(hn::Add(c[0], hn::Mul(c[1], hn::Set(di, kN))), hn::Mul(c[2], hn::Set(di, kN * kN)));
+          base = hn::Add(hn::Add(c[0], hn::Mul(c[1], hn::Set(di, kN))),
+                         hn::Mul(c[2], hn::Set(di, kN * kN)));
           sy = hn::Set(di, kN);
           sz = hn::Set(di, kN * kN);
           data = lin;
         } else {
-          base = hn::Add(hn::Add(hn::GatherIndex(di, v.gx.data(), c[0]), hn::GatherIndex(di, v.gy.data(), c[1])),
+          base = hn::Add(hn::Add(hn::GatherIndex(di, v.gx.data(), c[0]),
+                                 hn::GatherIndex(di, v.gy.data(), c[1])),
                          hn::GatherIndex(di, v.gz.data(), c[2]));
           sy = hn::Set(di, Volumes::kGhostSy);
           sz = hn::Set(di, Volumes::kGhostSz);
           data = gh;
         }
-        const VI rows[4] = {base, hn::Add(base, sy), hn::Add(base, sz), hn::Add(hn::Add(base, sy), sz)};
+        const VI rows[4] = {base, hn::Add(base, sy), hn::Add(base, sz),
+                            hn::Add(hn::Add(base, sy), sz)};
         for (int r = 0; r < 4; ++r) {
           const VI pair = hn::GatherOffset(di, data, rows[r]);
           corner[2 * r] = hn::ConvertTo(df, hn::And(pair, mask));
@@ -199,7 +204,8 @@ std::vector<Packet> packets(const float dir[3]) {
   for (int i = 0; i < 64; ++i) {
     // A start inside the volume from which kSamples half-voxel steps stay inside.
     const float span = float(kN - 2) - 0.5f * kSamples - 8.0f;
-    const float s[3] = {1.0f + span * float((i * 37) % 64) / 64.0f, 1.0f + span * float((i * 11) % 64) / 64.0f,
+    const float s[3] = {1.0f + span * float((i * 37) % 64) / 64.0f,
+                        1.0f + span * float((i * 11) % 64) / 64.0f,
                         1.0f + span * float((i * 23) % 64) / 64.0f};
     for (int r = 0; r < 64; ++r) {
       for (int a = 0; a < 3; ++a) out[i].d[a][r] = dir[a];
@@ -219,7 +225,8 @@ void run(benchmark::State& state, Layout layout, int direction, std::int64_t tar
   std::size_t i = 0;
   std::uint64_t samples = 0;
   for (auto _ : state) {
-    benchmark::DoNotOptimize(HWY_DYNAMIC_DISPATCH(MarchPacket)(v, layout, ps[i++ % ps.size()], kSamples));
+    benchmark::DoNotOptimize(
+        HWY_DYNAMIC_DISPATCH(MarchPacket)(v, layout, ps[i++ % ps.size()], kSamples));
     samples += 64 * kSamples;
   }
   hwy::SetSupportedTargetsForTest(0);
@@ -235,7 +242,8 @@ void registerLayoutBenchmarks() {
     if (t == HWY_EMU128 || t == HWY_SCALAR) continue;
     for (int l = 0; l < 3; ++l)
       for (int d = 0; d < 3; ++d) {
-        const std::string label = std::string("layout/") + hwy::TargetName(t) + "/uint8/" + layouts[l] + "/" + dirs[d];
+        const std::string label =
+            std::string("layout/") + hwy::TargetName(t) + "/uint8/" + layouts[l] + "/" + dirs[d];
         benchmark::RegisterBenchmark(label.c_str(),
                                      [=](benchmark::State& st) { run(st, Layout(l), d, t); });
       }

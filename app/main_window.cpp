@@ -10,21 +10,27 @@
 #include <QDir>
 #include <QDockWidget>
 #include <QDoubleSpinBox>
+#include <QDragEnterEvent>
+#include <QDropEvent>
 #include <QFileDialog>
 #include <QFileInfo>
 #include <QFormLayout>
 #include <QHBoxLayout>
 #include <QLabel>
+#include <QLocale>
 #include <QMenuBar>
 #include <QMessageBox>
+#include <QMimeData>
 #include <QProgressBar>
 #include <QProgressDialog>
 #include <QPushButton>
 #include <QSettings>
+#include <QSignalBlocker>
 #include <QSpinBox>
 #include <QStandardPaths>
 #include <QStatusBar>
 #include <QToolButton>
+#include <QUrl>
 #include <QVBoxLayout>
 #include <QtConcurrent/QtConcurrentRun>
 #include <filesystem>
@@ -64,6 +70,7 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
   resize(1280, 860);
   view_ = new widgets::RenderView(this);
   setCentralWidget(view_);
+  setAcceptDrops(true);  // a volume or session dropped on the window opens
   buildDocks();
   buildMenus();
 
@@ -158,6 +165,24 @@ void MainWindow::buildDocks() {
   bar->addWidget(new QLabel(tr("values"), tfBox));
   bar->addWidget(zoomLo_);
   bar->addWidget(zoomHi_);
+  // Numeric entry for the selected opacity point.
+  pointValue_ = new QDoubleSpinBox(tfBox);
+  pointValue_->setObjectName("pointValue");
+  pointValue_->setRange(-1e30, 1e30);
+  pointValue_->setDecimals(4);
+  pointValue_->setKeyboardTracking(false);
+  pointValue_->setPrefix(tr("point "));
+  pointOpacity_ = new QDoubleSpinBox(tfBox);
+  pointOpacity_->setObjectName("pointOpacity");
+  pointOpacity_->setRange(0, 1);
+  pointOpacity_->setDecimals(4);
+  pointOpacity_->setSingleStep(0.01);
+  pointOpacity_->setKeyboardTracking(false);
+  pointOpacity_->setPrefix(tr("opacity "));
+  pointValue_->setEnabled(false);
+  pointOpacity_->setEnabled(false);
+  bar->addWidget(pointValue_);
+  bar->addWidget(pointOpacity_);
   bar->addStretch(1);
   bar->addWidget(undo);
   bar->addWidget(redo);
@@ -181,6 +206,31 @@ void MainWindow::buildDocks() {
   });
   connect(tfLog_, &QCheckBox::toggled, tfEditor_,
           &widgets::TransferFunctionEditor::setLogHistogram);
+  auto showPoint = [this] {
+    const int i = tfEditor_->selectedOpacityPoint();
+    const auto& pts = tfEditor_->transferFunction().opacity;
+    const bool on = i >= 0 && i < int(pts.size());
+    pointValue_->setEnabled(on);
+    pointOpacity_->setEnabled(on);
+    if (!on) return;
+    const QSignalBlocker b1(pointValue_), b2(pointOpacity_);
+    pointValue_->setValue(pts[std::size_t(i)].value);
+    pointOpacity_->setValue(pts[std::size_t(i)].opacity);
+  };
+  connect(tfEditor_, &widgets::TransferFunctionEditor::selectionChanged, this, showPoint);
+  connect(tfEditor_, &widgets::TransferFunctionEditor::transferFunctionChanged, this, showPoint);
+  // Each box sets its own field; the other keeps its exact value (the boxes show it rounded).
+  connect(pointValue_, &QDoubleSpinBox::valueChanged, this, [this](double v) {
+    const int i = tfEditor_->selectedOpacityPoint();
+    if (i >= 0)
+      tfEditor_->setOpacityPoint(i, v,
+                                 tfEditor_->transferFunction().opacity[std::size_t(i)].opacity);
+  });
+  connect(pointOpacity_, &QDoubleSpinBox::valueChanged, this, [this](double a) {
+    const int i = tfEditor_->selectedOpacityPoint();
+    if (i >= 0)
+      tfEditor_->setOpacityPoint(i, tfEditor_->transferFunction().opacity[std::size_t(i)].value, a);
+  });
   connect(opacityScale_, &QDoubleSpinBox::editingFinished, this, [this] {
     if (opacityScale_->value() != 1.0) tfEditor_->scaleOpacity(opacityScale_->value());
     opacityScale_->setValue(1.0);
@@ -237,14 +287,10 @@ void MainWindow::buildDocks() {
   session_.frame.sampling = settings_->settings().sampling;
   connect(settings_, &widgets::RenderSettingsPanel::settingsChanged, this,
           [this](const widgets::RenderSettings& s) {
-            Sampling sampling = session_.frame.sampling;
-            sampling.step = s.sampling.step;
-            sampling.earlyTermination = s.sampling.earlyTermination;
-            sampling.deltaP = s.sampling.deltaP;
-            sampling.preIntegration = s.sampling.preIntegration;
-            const bool samplingChanged = !(sampling == session_.frame.sampling);
-            session_.frame.sampling = sampling;
+            const bool samplingChanged = !(s.sampling == session_.frame.sampling);
+            session_.frame.sampling = s.sampling;
             session_.frame.threads = s.threads;
+            if (s.leafSize != leafSize_) rebuildBvh(s.leafSize);
             progressiveSettings_.timeBudgetMs = s.timeBudgetMs;
             progressiveSettings_.refinementPasses = s.refinementPasses;
             if (progressive_) progressive_->setPaused(s.paused);
@@ -253,6 +299,7 @@ void MainWindow::buildDocks() {
           });
 
   browser_ = new widgets::DatasetBrowser(this);
+  browser_->setMinimumWidth(220);
   auto* browserDock = new QDockWidget(tr("Datasets"), this);
   browserDock->setObjectName("browserDock");
   browserDock->setWidget(browser_);
@@ -414,40 +461,43 @@ void MainWindow::startLoad(const QString& path, const SessionVolume& sv,
   auto progress = loadProgress_;
   auto cancel = loadCancel_;
   const SessionVolume volumeSpec = sv;
-  loadWatcher_.setFuture(QtConcurrent::run([p, volumeSpec, progress, cancel]() -> LoadedVolume {
-    LoadedVolume out;
-    try {
-      LoadOptions o;
-      o.raw = volumeSpec.raw;
-      o.dataset = volumeSpec.dataset;
-      o.origin = volumeSpec.origin;
-      // Loading is the first 70% of the bar, the BVH the rest.
-      o.progress = [&](double f) {
-        *progress = 0.7 * f;
-        return !*cancel;
-      };
-      out.volume = std::make_shared<Volume>(loadVolume(p, o));
-      if (*cancel) fail("loading was cancelled");
-      // Integer data with fewer than 256 distinct levels gets one bin per level (no empty
-      // bins between the levels).
-      int bins = 256;
-      const double levels = out.volume->maxValue() - out.volume->minValue() + 1;
-      if (out.volume->type() != VoxelType::Float32 && levels < 256) bins = std::max(1, int(levels));
-      out.histogram = out.volume->histogram(bins);
-      out.renderer = std::make_shared<FastRenderer>(*out.volume, 8, [&](double f) {
-        *progress = 0.7 + 0.3 * f;
-        return !*cancel;
-      });
-      if (*cancel) fail("loading was cancelled");
-    } catch (const std::bad_alloc&) {
-      out = LoadedVolume{};
-      out.error = "not enough memory to open " + std::filesystem::path(p).filename().string();
-    } catch (const std::exception& e) {
-      out = LoadedVolume{};
-      out.error = e.what();
-    }
-    return out;
-  }));
+  const int leafSize = leafSize_;
+  loadWatcher_.setFuture(
+      QtConcurrent::run([p, volumeSpec, progress, cancel, leafSize]() -> LoadedVolume {
+        LoadedVolume out;
+        try {
+          LoadOptions o;
+          o.raw = volumeSpec.raw;
+          o.dataset = volumeSpec.dataset;
+          o.origin = volumeSpec.origin;
+          // Loading is the first 70% of the bar, the BVH the rest.
+          o.progress = [&](double f) {
+            *progress = 0.7 * f;
+            return !*cancel;
+          };
+          out.volume = std::make_shared<Volume>(loadVolume(p, o));
+          if (*cancel) fail("loading was cancelled");
+          // Integer data with fewer than 256 distinct levels gets one bin per level (no empty
+          // bins between the levels).
+          int bins = 256;
+          const double levels = out.volume->maxValue() - out.volume->minValue() + 1;
+          if (out.volume->type() != VoxelType::Float32 && levels < 256)
+            bins = std::max(1, int(levels));
+          out.histogram = out.volume->histogram(bins);
+          out.renderer = std::make_shared<FastRenderer>(*out.volume, leafSize, [&](double f) {
+            *progress = 0.7 + 0.3 * f;
+            return !*cancel;
+          });
+          if (*cancel) fail("loading was cancelled");
+        } catch (const std::bad_alloc&) {
+          out = LoadedVolume{};
+          out.error = "not enough memory to open " + std::filesystem::path(p).filename().string();
+        } catch (const std::exception& e) {
+          out = LoadedVolume{};
+          out.error = e.what();
+        }
+        return out;
+      }));
 }
 
 void MainWindow::loadFinished() {
@@ -499,6 +549,7 @@ void MainWindow::loadFinished() {
   }
   tfEditor_->setTransferFunction(session_.frame.tf, true);
   lighting_->setLighting(session_.frame.lighting);
+  settings_->setReferenceLength(referenceLength(session_.frame, *volume_));
   widgets::RenderSettings rs = settings_->settings();
   rs.sampling = session_.frame.sampling;
   rs.threads = session_.frame.threads;
@@ -526,6 +577,45 @@ void MainWindow::loadFinished() {
   pendingSession_.reset();
 }
 
+void MainWindow::rebuildBvh(int leafSize) {
+  leafSize_ = leafSize;
+  if (!volume_ || rebuilding_) return;  // a load builds with the current leaf size
+  rebuilding_ = true;
+  statusText_->setText(tr("Building the BVH (leaf size %1)...").arg(leafSize));
+  progress_->setValue(0);
+  progress_->setVisible(true);
+  auto progress = std::make_shared<std::atomic<double>>(0.0);
+  loadProgress_ = progress;
+  const std::shared_ptr<Volume> volume = volume_;
+  auto* watcher = new QFutureWatcher<std::shared_ptr<FastRenderer>>(this);
+  connect(watcher, &QFutureWatcher<std::shared_ptr<FastRenderer>>::finished, this,
+          [this, watcher, volume, leafSize] {
+            watcher->deleteLater();
+            rebuilding_ = false;
+            progress_->setVisible(false);
+            loadProgress_.reset();
+            if (volume != volume_) return;  // another volume was opened meanwhile
+            progressive_.reset();
+            renderer_ = watcher->result();
+            auto* view = view_;
+            progressive_ = std::make_unique<ProgressiveRenderer>(
+                renderer_, [view](const PassTile& t) { view->postTile(t); });
+            progressive_->setPaused(settings_->settings().paused);
+            statusText_->setText(
+                tr("BVH rebuilt with leaf size %1 (%2)")
+                    .arg(leafSize)
+                    .arg(QLocale().formattedDataSize(qint64(renderer_->bvh().bytes()))));
+            if (leafSize_ != leafSize) rebuildBvh(leafSize_);  // changed again meanwhile
+            requestRender();
+          });
+  watcher->setFuture(QtConcurrent::run([volume, leafSize, progress] {
+    return std::make_shared<FastRenderer>(*volume, leafSize, [progress](double f) {
+      *progress = f;
+      return true;
+    });
+  }));
+}
+
 void MainWindow::requestRender() {
   if (!progressive_ || !volume_) return;
   const FrameParams f = currentFrame();
@@ -535,10 +625,6 @@ void MainWindow::requestRender() {
     const std::uint64_t g = progressive_->start(f, s);
     view_->expectGeneration(g);
     const CameraFrame cf = cameraFrame(f.camera);
-    glm::dmat3 axes;
-    axes[0] = glm::dvec3(cf.right.x, cf.up.x, -cf.forward.x);
-    axes[1] = glm::dvec3(cf.right.y, cf.up.y, -cf.forward.y);
-    axes[2] = glm::dvec3(cf.right.z, cf.up.z, -cf.forward.z);
     // Rows: camera right / up components of each world axis.
     glm::dmat3 screen;
     for (int a = 0; a < 3; ++a) {
@@ -547,6 +633,11 @@ void MainWindow::requestRender() {
       screen[2][a] = -cf.forward[a];
     }
     view_->setCameraAxes(screen);
+    const Camera& c = f.camera;
+    view_->setWorldPerPixel(c.projection == Projection::Orthographic
+                                ? c.height / f.height
+                                : 2.0 * glm::length(c.eye - c.center) *
+                                      std::tan(glm::radians(c.fovY / 2)) / f.height);
   } catch (const std::exception& e) {
     showError(qs(e.what()));
   }
@@ -626,7 +717,8 @@ void MainWindow::updateTitle() {
 }
 
 void MainWindow::updateStatus() {
-  if (loading_ && loadProgress_) progress_->setValue(int(1000 * loadProgress_->load()));
+  if ((loading_ || rebuilding_) && loadProgress_)
+    progress_->setValue(int(1000 * loadProgress_->load()));
   if (progressive_) view_->setStatus(progressive_->status(), qs(simdTargetName()));
 }
 
@@ -770,6 +862,18 @@ void MainWindow::addRecent(const QString& path) {
   while (recent.size() > 10) recent.removeLast();
   prefs.setValue("recentFiles", recent);
   browser_->setRecentFiles(recent);
+}
+
+void MainWindow::dragEnterEvent(QDragEnterEvent* e) {
+  const QList<QUrl> urls = e->mimeData()->urls();
+  if (!urls.isEmpty() && urls.front().isLocalFile()) e->acceptProposedAction();
+}
+
+void MainWindow::dropEvent(QDropEvent* e) {
+  const QList<QUrl> urls = e->mimeData()->urls();
+  if (urls.isEmpty() || !urls.front().isLocalFile()) return;
+  openPath(urls.front().toLocalFile());
+  e->acceptProposedAction();
 }
 
 void MainWindow::closeEvent(QCloseEvent* e) {

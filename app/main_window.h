@@ -96,6 +96,8 @@ class MainWindow : public QMainWindow {
 
  protected:
   void closeEvent(QCloseEvent*) override;
+  void dragEnterEvent(QDragEnterEvent*) override;
+  void dropEvent(QDropEvent*) override;
 
  private:
   void buildMenus();
@@ -109,6 +111,7 @@ class MainWindow : public QMainWindow {
   void offerRecovery();
   void addRecent(const QString& path);
   void pan(double dx, double dy);
+  void rebuildBvh(int leafSize);
   void zoom(double factor);
   void resetCamera();
 
@@ -120,6 +123,7 @@ class MainWindow : public QMainWindow {
   QComboBox* tfPreset_ = nullptr;
   QCheckBox* tfLog_ = nullptr;
   QDoubleSpinBox *zoomLo_ = nullptr, *zoomHi_ = nullptr, *opacityScale_ = nullptr;
+  QDoubleSpinBox *pointValue_ = nullptr, *pointOpacity_ = nullptr;  ///< the selected point
   QProgressBar* progress_ = nullptr;
   QPushButton* cancelLoad_ = nullptr;
   QLabel* statusText_ = nullptr;
@@ -143,6 +147,8 @@ class MainWindow : public QMainWindow {
   std::string pendingDataset_;
   bool exporting_ = false;
   bool recovering_ = false;
+  bool rebuilding_ = false;
+  int leafSize_ = 8;
 };
 
 }  // namespace voxplore::app

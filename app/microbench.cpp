@@ -28,8 +28,8 @@ struct Setup {
 
   Setup(VoxelType type, int lighting)
       : volume(generateVolume(ProceduralKind::MarschnerLobb, {128, 128, 128}, type)),
-        tables(buildTfTables(preset("viridis", volume.minValue(), volume.maxValue()), 1.0, volume.minValue(),
-                             volume.maxValue())),
+        tables(buildTfTables(preset("viridis", volume.minValue(), volume.maxValue()), 1.0,
+                             volume.minValue(), volume.maxValue())),
         stepAlpha(stepOpacityTable(tables, 0.5)) {
     MarchParams& p = params;
     p.vol = marchVolumeOf(volume);
@@ -39,7 +39,8 @@ struct Setup {
     p.lighting = lighting;
     // An 8x8 bundle of nearly parallel rays crossing the volume, like one packet.
     for (int r = 0; r < kPacketRays; ++r) {
-      const glm::vec3 d = glm::normalize(glm::vec3(1.0f, 0.2f + 0.002f * (r % 8), 0.1f + 0.002f * (r / 8)));
+      const glm::vec3 d =
+          glm::normalize(glm::vec3(1.0f, 0.2f + 0.002f * (r % 8), 0.1f + 0.002f * (r / 8)));
       for (int a = 0; a < 3; ++a) {
         rays.dir[a][r] = d[a];
         rays.w[a][r] = d[a];
@@ -80,9 +81,11 @@ void registerAll() {
   for (const auto& [name, t] : targets) {
     for (VoxelType type : {VoxelType::UInt8, VoxelType::UInt16, VoxelType::Float32}) {
       for (int lighting : {0, 2}) {
-        const std::string label = "march/" + name + "/" + voxelTypeName(type) + (lighting ? "/phong" : "/unlit");
+        const std::string label =
+            "march/" + name + "/" + voxelTypeName(type) + (lighting ? "/phong" : "/unlit");
         const std::int64_t target = t;
-        benchmark::RegisterBenchmark(label.c_str(), [=](benchmark::State& st) { run(st, type, lighting, target); });
+        benchmark::RegisterBenchmark(
+            label.c_str(), [=](benchmark::State& st) { run(st, type, lighting, target); });
       }
     }
   }

@@ -1,9 +1,9 @@
 #include "progress_bar.h"
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <cstdio>
-
-#include <unistd.h>
 
 namespace voxplore::cli {
 

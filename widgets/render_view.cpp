@@ -92,6 +92,10 @@ void RenderView::setCameraAxes(const glm::dmat3& axes) {
   axes_ = axes;
 }
 
+void RenderView::setWorldPerPixel(double worldPerPixel) {
+  worldPerPixel_ = worldPerPixel;
+}
+
 void RenderView::setOverlayVisible(bool visible) {
   overlay_ = visible;
   update();
@@ -112,9 +116,9 @@ void RenderView::paintEvent(QPaintEvent* e) {
                .arg(status_.frameMs, 0, 'f', 1)
                .arg(status_.passesDone)
                .arg(status_.passes);
-    if (status_.frameMs > 0 && status_.lastPass.samples > 0)
-      text +=
-          QStringLiteral("  %1 M samples").arg(double(status_.lastPass.samples) / 1e6, 0, 'f', 1);
+    if (status_.lastPassMs > 0 && status_.lastPass.samples > 0)
+      text += QStringLiteral("  %1 M samples/s")
+                  .arg(double(status_.lastPass.samples) / (status_.lastPassMs * 1e3), 0, 'f', 0);
     if (status_.converged)
       text += QStringLiteral("  \u2713 converged");
     else if (status_.paused)
@@ -125,6 +129,23 @@ void RenderView::paintEvent(QPaintEvent* e) {
   }
   p.setPen(QColor(230, 230, 230));
   p.drawText(QRect(8, 6, width() - 16, 20), Qt::AlignLeft | Qt::AlignVCenter, text);
+  // Scale bar, bottom right: a round length of about 100 widget pixels at the focal point.
+  if (worldPerPixel_ > 0 && std::isfinite(worldPerPixel_)) {
+    const double perWidgetPixel = worldPerPixel_ * double(frame_.width()) / std::max(1, width());
+    const double target = 100.0 * perWidgetPixel;
+    const double p10 = std::pow(10.0, std::floor(std::log10(target)));
+    double length = p10;
+    for (double m : {2.0, 5.0, 10.0})
+      if (m * p10 <= target) length = m * p10;
+    const double px = length / perWidgetPixel;
+    const QPointF end(width() - 16, height() - 20);
+    p.setPen(QPen(QColor(230, 230, 230), 2));
+    p.drawLine(end - QPointF(px, 0), end);
+    p.drawLine(end - QPointF(px, 4), end - QPointF(px, -4));
+    p.drawLine(end - QPointF(0, 4), end + QPointF(0, 4));
+    p.drawText(QRectF(end.x() - px - 40, end.y() - 22, px + 40, 16),
+               Qt::AlignRight | Qt::AlignBottom, QString::number(length, 'g', 3));
+  }
   // Axis triad: the world axes seen from the camera, bottom left.
   const QPointF o(36, height() - 36);
   const QColor colors[3] = {QColor(230, 70, 70), QColor(80, 200, 80), QColor(90, 130, 255)};

@@ -31,6 +31,8 @@ class RenderView : public QWidget {
   void setStatus(const ProgressiveStatus& status, const QString& simd);
   /// The camera's rotation (columns right, up, back) for the axis triad.
   void setCameraAxes(const glm::dmat3& axes);
+  /// World units per frame pixel at the focal point, for the scale bar (0 hides it).
+  void setWorldPerPixel(double worldPerPixel);
   void setOverlayVisible(bool visible);
   bool overlayVisible() const { return overlay_; }
 
@@ -71,6 +73,7 @@ class RenderView : public QWidget {
   ProgressiveStatus status_;
   QString simd_;
   glm::dmat3 axes_{1.0};
+  double worldPerPixel_ = 0.0;
   bool overlay_ = true;
   int tilesShown_ = 0;
   int finest_ = 0;

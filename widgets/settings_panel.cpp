@@ -35,6 +35,26 @@ RenderSettingsPanel::RenderSettingsPanel(QWidget* parent) : QWidget(parent) {
   deltaP_->setSingleStep(0.001);
   preIntegration_ = new QCheckBox(tr("Pre-integration"), this);
   preIntegration_->setObjectName("preIntegration");
+  differential_ = new QCheckBox(tr("Differential sampling"), this);
+  differential_->setObjectName("differential");
+  differential_->setToolTip(tr("Steps grow with the distance from the eye: dt = rda * t, clamped"));
+  rda_ = new QDoubleSpinBox(this);
+  rda_->setObjectName("rda");
+  rda_->setDecimals(5);
+  rda_->setRange(0.00001, 1);
+  rda_->setSingleStep(0.0005);
+  dtMin_ = new QDoubleSpinBox(this);
+  dtMin_->setObjectName("dtMin");
+  dtMax_ = new QDoubleSpinBox(this);
+  dtMax_->setObjectName("dtMax");
+  for (QDoubleSpinBox* b : {dtMin_, dtMax_}) {
+    b->setDecimals(5);
+    b->setRange(1e-6, 1e6);
+    b->setKeyboardTracking(false);
+  }
+  leafSize_ = new QComboBox(this);
+  leafSize_->setObjectName("leafSize");
+  for (int l : {2, 4, 8, 16}) leafSize_->addItem(QString::number(l), l);
   threads_ = new QSpinBox(this);
   threads_->setObjectName("threads");
   threads_->setRange(0, 1024);
@@ -59,6 +79,11 @@ RenderSettingsPanel::RenderSettingsPanel(QWidget* parent) : QWidget(parent) {
   form->addRow(tr("Early termination"), termination_);
   form->addRow(tr("delta_p"), deltaP_);
   form->addRow(preIntegration_);
+  form->addRow(differential_);
+  form->addRow(tr("  rda"), rda_);
+  form->addRow(tr("  dt min"), dtMin_);
+  form->addRow(tr("  dt max"), dtMax_);
+  form->addRow(tr("BVH leaf size"), leafSize_);
   form->addRow(tr("Refinement passes"), refinement_);
   form->addRow(tr("Time budget"), budget_);
   form->addRow(paused_);
@@ -94,6 +119,23 @@ RenderSettingsPanel::RenderSettingsPanel(QWidget* parent) : QWidget(parent) {
     emitChanged();
   });
   connect(paused_, &QCheckBox::toggled, this, [this] { emitChanged(); });
+  auto differentialEdited = [this] {
+    if (updating_) return;
+    if (differential_->isChecked()) {
+      sampling_.rda = rda_->value();
+      sampling_.dtMin = std::min(dtMin_->value(), dtMax_->value());
+      sampling_.dtMax = std::max(dtMin_->value(), dtMax_->value());
+    } else {
+      sampling_.rda = sampling_.dtMin = sampling_.dtMax = 0.0;
+    }
+    updateEnabled();
+    updatePreset();
+    emitChanged();
+  };
+  connect(differential_, &QCheckBox::toggled, this, differentialEdited);
+  for (QDoubleSpinBox* b : {rda_, dtMin_, dtMax_})
+    connect(b, &QDoubleSpinBox::valueChanged, this, differentialEdited);
+  connect(leafSize_, &QComboBox::currentIndexChanged, this, [this] { emitChanged(); });
   connect(threads_, &QSpinBox::valueChanged, this, [this] { emitChanged(); });
   connect(refinement_, &QSpinBox::valueChanged, this, [this] { emitChanged(); });
 }
@@ -112,9 +154,36 @@ void RenderSettingsPanel::updatePreset() {
   updating_ = was;
 }
 
+void RenderSettingsPanel::setReferenceLength(double u) {
+  if (!(u > 0)) return;
+  u_ = u;
+  if (sampling_.rda > 0) return;  // the user's values stay
+  const bool was = updating_;
+  updating_ = true;
+  dtMin_->setValue(0.25 * u);
+  dtMax_->setValue(4.0 * u);
+  updating_ = was;
+}
+
+void RenderSettingsPanel::updateEnabled() {
+  for (QWidget* w :
+       {static_cast<QWidget*>(rda_), static_cast<QWidget*>(dtMin_), static_cast<QWidget*>(dtMax_)})
+    w->setEnabled(differential_->isChecked());
+}
+
 void RenderSettingsPanel::setSettings(const RenderSettings& s) {
   updating_ = true;
   sampling_ = s.sampling;
+  differential_->setChecked(s.sampling.rda > 0);
+  if (s.sampling.rda > 0) {
+    rda_->setValue(s.sampling.rda);
+    dtMin_->setValue(s.sampling.dtMin);
+    dtMax_->setValue(s.sampling.dtMax);
+  } else if (rda_->value() <= 0.00001) {
+    rda_->setValue(0.002);
+  }
+  leafSize_->setCurrentIndex(std::max(0, leafSize_->findData(s.leafSize)));
+  updateEnabled();
   step_->setValue(s.sampling.step);
   termination_->setValue(s.sampling.earlyTermination);
   deltaP_->setValue(s.sampling.deltaP);
@@ -132,6 +201,7 @@ RenderSettings RenderSettingsPanel::settings() const {
   s.sampling = sampling_;
   s.threads = threads_->value();
   s.refinementPasses = refinement_->value();
+  s.leafSize = leafSize_->currentData().toInt();
   s.timeBudgetMs = budget_->value();
   s.paused = paused_->isChecked();
   return s;

@@ -19,6 +19,7 @@ struct RenderSettings {
   int threads = 0;
   double timeBudgetMs = 0.0;
   int refinementPasses = 0;  ///< jittered passes averaged after the full-resolution one
+  int leafSize = 8;          ///< BVH leaf bricks of leafSize^3 cells (a change rebuilds the BVH)
   bool paused = false;
 };
 
@@ -30,6 +31,8 @@ class RenderSettingsPanel : public QWidget {
   void setSettings(const RenderSettings& s);  ///< no signal
   RenderSettings settings() const;
   void setInstructionSet(const QString& name);
+  /// The frame's reference length u: differential sampling starts at dtMin = u/4, dtMax = 4u.
+  void setReferenceLength(double u);
   QComboBox* presetBox() const { return preset_; }
   QDoubleSpinBox* stepBox() const { return step_; }
 
@@ -39,9 +42,12 @@ class RenderSettingsPanel : public QWidget {
  private:
   void emitChanged();
   void updatePreset();  ///< shows the preset the sampling matches, else "custom"
+  void updateEnabled();
   QComboBox* preset_;
-  QDoubleSpinBox *step_, *termination_, *deltaP_, *budget_;
-  QCheckBox *preIntegration_, *paused_;
+  QDoubleSpinBox *step_, *termination_, *deltaP_, *budget_, *rda_, *dtMin_, *dtMax_;
+  QCheckBox *preIntegration_, *paused_, *differential_;
+  QComboBox* leafSize_;
+  double u_ = 1.0;
   QSpinBox *threads_, *refinement_;
   QLabel* simd_;
   Sampling sampling_;  ///< exact values (the spin boxes show them rounded)

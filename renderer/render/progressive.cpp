@@ -213,6 +213,7 @@ void ProgressiveRenderer::renderPasses(std::uint64_t generation, const FramePara
       accumulatedFor_ = 0;
     }
     const float weight = 1.0f / float(refinement + 1);  // the mean of refinement + 1 passes
+    const auto passStart = Clock::now();
     const std::shared_ptr<const FramePlan> plan = renderer_->plan(pf);
     // Tiles nearest the image centre first: that is where users look.
     const int T = settings.tileSize;
@@ -286,6 +287,7 @@ void ProgressiveRenderer::renderPasses(std::uint64_t generation, const FramePara
     status_.refinementsDone = refinement;
     status_.converged = p + 1 >= scalePasses + settings.refinementPasses;
     status_.frameMs = msSince(started_);
+    status_.lastPassMs = msSince(passStart);
     status_.lastPass = FastStats{};
     counters.combine_each([&](const FastStats& c) { status_.lastPass.add(c); });
     if (settings.timeBudgetMs > 0 && p + 1 < wanted && status_.frameMs > settings.timeBudgetMs) {

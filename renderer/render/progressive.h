@@ -73,6 +73,7 @@ struct ProgressiveStatus {
   double progress = 0.0;      ///< of the schedule's pixels, 0 to 1
   double firstTileMs = -1.0;  ///< from start() to the first tile of this generation
   double frameMs = 0.0;       ///< from start() to the last finished pass
+  double lastPassMs = 0.0;    ///< the last finished pass alone
   FastStats lastPass;         ///< counters of the last finished pass
 };
 

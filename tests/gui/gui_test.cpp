@@ -2,13 +2,16 @@
 // driven as a user would (mouse and keys where it matters), with no Qt warning allowed.
 #include <hdf5.h>
 
+#include <QCheckBox>
 #include <QComboBox>
 #include <QDoubleSpinBox>
 #include <QFile>
+#include <QMimeData>
 #include <QRegularExpression>
 #include <QSignalSpy>
 #include <QStandardPaths>
 #include <QTemporaryDir>
+#include <QUrl>
 #include <QtTest>
 #include <sstream>
 
@@ -160,6 +163,75 @@ class GuiTest : public QObject {
     QVERIFY(w.isWindowModified());
     QTRY_VERIFY_WITH_TIMEOUT(converged(w), 60000);
     QCOMPARE(w.view()->frameImage(), freshImage(w));
+  }
+
+  void numericEntryDifferentialLeafSizeAndDrop() {
+    QTemporaryDir dir;
+    MainWindow w;
+    w.setQuietErrors(true);
+    w.resize(900, 700);
+    w.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&w));
+    openAndConverge(w, kBuiltinSamplePath);
+    if (QTest::currentTestFailed()) return;
+    // Numeric entry edits the selected TF point.
+    widgets::TransferFunctionEditor* ed = w.tfEditor();
+    const auto first = ed->transferFunction().opacity[1];
+    QTest::mouseClick(ed, Qt::LeftButton, Qt::NoModifier,
+                      ed->toWidget(first.value, first.opacity).toPoint());
+    QCOMPARE(ed->selectedOpacityPoint(), 1);
+    auto* opacity = w.findChild<QDoubleSpinBox*>("pointOpacity");
+    QVERIFY(opacity && opacity->isEnabled());
+    opacity->setValue(0.25);
+    QCOMPARE(w.session().frame.tf.opacity[1].opacity, 0.25);
+    QCOMPARE(w.session().frame.tf.opacity[1].value, first.value);
+    // Differential sampling reaches the frame.
+    auto* differential = w.settingsPanel()->findChild<QCheckBox*>("differential");
+    QVERIFY(differential);
+    differential->setChecked(true);
+    QVERIFY(w.session().frame.sampling.rda > 0);
+    QVERIFY(w.session().frame.sampling.dtMin > 0 &&
+            w.session().frame.sampling.dtMax >= w.session().frame.sampling.dtMin);
+    QTRY_VERIFY_WITH_TIMEOUT(converged(w), 60000);
+    QCOMPARE(w.view()->frameImage(), freshImage(w));
+    differential->setChecked(false);
+    QCOMPARE(w.session().frame.sampling.rda, 0.0);
+    // A leaf-size change rebuilds the BVH in the background; the image stays the same.
+    QTRY_VERIFY_WITH_TIMEOUT(converged(w), 60000);
+    const QImage before = w.view()->frameImage();
+    auto* leaf = w.settingsPanel()->findChild<QComboBox*>("leafSize");
+    QVERIFY(leaf);
+    leaf->setCurrentIndex(leaf->findData(4));
+    QTRY_VERIFY_WITH_TIMEOUT(w.renderer()->bvh().leafSize() == 4, 60000);
+    QTRY_VERIFY_WITH_TIMEOUT(converged(w), 60000);
+    QCOMPARE(w.view()->frameImage(), freshImage(w));
+    const int differ = [&] {
+      int n = 0;
+      const QImage now = w.view()->frameImage();
+      for (int y = 0; y < now.height(); ++y)
+        for (int x = 0; x < now.width(); ++x) {
+          const QRgb a = now.pixel(x, y), b = before.pixel(x, y);
+          n += std::abs(qRed(a) - qRed(b)) > 1 || std::abs(qGreen(a) - qGreen(b)) > 1 ||
+               std::abs(qBlue(a) - qBlue(b)) > 1;
+        }
+      return n;
+    }();
+    QCOMPARE(differ, 0);  // within one 8-bit level: the BVH changes speed, not the image
+    // Dropping a file on the window opens it.
+    const QString nrrd = dir.filePath("dropped.nrrd");
+    writeNrrd(generateVolume(ProceduralKind::Sphere, {24, 24, 24}, VoxelType::UInt8),
+              nrrd.toStdString());
+    QMimeData mime;
+    mime.setUrls({QUrl::fromLocalFile(nrrd)});
+    QSignalSpy loaded(&w, &MainWindow::volumeLoaded);
+    QDragEnterEvent enter(QPoint(10, 10), Qt::CopyAction, &mime, Qt::LeftButton, Qt::NoModifier);
+    QApplication::sendEvent(&w, &enter);
+    QVERIFY(enter.isAccepted());
+    QDropEvent drop(QPointF(10, 10), Qt::CopyAction, &mime, Qt::LeftButton, Qt::NoModifier);
+    QApplication::sendEvent(&w, &drop);
+    QTRY_VERIFY_WITH_TIMEOUT(loaded.count() == 1, 60000);
+    QCOMPARE(QFileInfo(QString::fromStdString(w.session().volume.path)).fileName(),
+             QString("dropped.nrrd"));
   }
 
   void sessionRoundTripRendersTheIdenticalImage() {
