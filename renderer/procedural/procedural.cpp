@@ -295,7 +295,9 @@ double chargeYz(const Charges& ch, int c, double y, double z) {
 /// vectorises for each instruction set of target_clones, picked at load time; sqrt and division
 /// are correctly rounded and nothing is contracted to FMA, so every clone gives the same bits.
 #if defined(VOXPLORE_PROCEDURAL_X86)
+#ifndef __SANITIZE_THREAD__  // TSan instruments the ifunc resolver, which runs before TSan starts
 __attribute__((target_clones("avx512f", "avx", "default")))
+#endif
 #endif
 void addPotential(const Charges& ch, const double* __restrict xs, std::int64_t n, double y, double z,
                   double* __restrict out) {

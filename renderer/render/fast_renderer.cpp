@@ -537,6 +537,9 @@ std::shared_ptr<const TfTables> FastRenderer::tablesFor(const TransferFunction& 
   if (!tables_ || tablesU_ != u || !(tf == tablesTf_)) {
     // Rebuilt in place unless a frame plan still reads the old tables.
     if (!tables_ || tables_.use_count() > 1) tables_ = std::make_shared<TfTables>();
+    // The last plan that read the old tables released them with an acq_rel decrement; this
+    // fence orders its reads before the rebuild below.
+    std::atomic_thread_fence(std::memory_order_acquire);
     rebuildTfTables(*tables_, tf, u, volume_.minValue(), volume_.maxValue());
     tablesTf_ = tf;
     tablesU_ = u;

@@ -25,6 +25,10 @@ int passSize(int frameSize, int scale) {
   return (frameSize + scale - 1) / scale;
 }
 
+/// Generations are unique in the process, so a view that outlives one session never takes a
+/// tile of another session for its own.
+std::atomic<std::uint64_t> gGenerations{0};
+
 void validateSettings(const ProgressiveSettings& s) {
   if (s.scales.empty() || s.scales.back() != 1)
     fail("the progressive pass schedule must end at full resolution (scale 1)");
@@ -83,13 +87,17 @@ std::uint64_t ProgressiveRenderer::start(const FrameParams& frame,
     // Nothing new: everything wanted is shown, or the frame in flight already asks for it.
     if ((!inFlight && shownPasses_ >= wanted) || (inFlight && settings == requestSettings_))
       return generation_.load();
-    // The same image, more (or fewer) passes: carry on from the last finished pass.
+    // The same image, more (or fewer) passes: carry on from the last finished pass, timed
+    // from now (the budget is per request, not counting the idle time before it).
     cancel_ = true;
     requestFirstPass_ = shownPasses_;
+    started_ = Clock::now();
+    status_.passes = int(settings.scales.size()) + settings.refinementPasses;
+    status_.converged = shownPasses_ >= wanted && status_.converged;
   } else {
     {
       std::unique_lock delivering(deliver_);  // tiles being delivered finish first
-      ++generation_;
+      generation_ = ++gGenerations;
       cancel_ = true;
     }
     shownValid_ = true;
@@ -123,6 +131,7 @@ void ProgressiveRenderer::cancel() {
     shownValid_ = false;
   }
   wake_.notify_all();
+  idle_.notify_all();  // waiters see at once that nothing is pending
 }
 
 void ProgressiveRenderer::setPaused(bool paused) {
@@ -166,11 +175,14 @@ void ProgressiveRenderer::run() {
     lk.unlock();
     try {
       renderPasses(generation, frame, settings, firstPass);
-    } catch (const std::exception&) {
+    } catch (const std::exception& e) {
       // Validated frames do not throw; a frame that still fails (e.g. differential sampling
-      // with too many samples) stays unrendered rather than ending the thread.
+      // with too many samples) stays unrendered, with its reason, rather than ending the thread.
       std::lock_guard g(mutex_);
-      if (generation == generation_.load()) shownValid_ = false;
+      if (generation == generation_.load()) {
+        shownValid_ = false;
+        status_.error = e.what();
+      }
     }
   }
 }
@@ -181,6 +193,10 @@ void ProgressiveRenderer::renderPasses(std::uint64_t generation, const FramePara
   tbb::task_arena arena(threads);
   const int scalePasses = int(settings.scales.size());
   const int wanted = passesWanted(settings);
+  // Refinement accumulates over the full-resolution pass: it must be in the buffer.
+  const bool refine = wanted > scalePasses;
+  if (refine && firstPass >= scalePasses && accumulatedFor_ != generation)
+    firstPass = scalePasses - 1;
   // Progress counts the resolution passes and the refinement passes asked for.
   double schedulePixels = 0.0, donePixels = 0.0;
   for (int p = 0; p < wanted; ++p) {
@@ -189,10 +205,15 @@ void ProgressiveRenderer::renderPasses(std::uint64_t generation, const FramePara
     schedulePixels += px;
     if (p < firstPass) donePixels += px;
   }
-  // Refinement accumulates over the full-resolution pass: it must be in the buffer.
-  const bool refine = wanted > scalePasses;
-  if (refine && firstPass >= scalePasses && accumulatedFor_ != generation)
-    firstPass = scalePasses - 1;
+  if (firstPass >= wanted) {
+    // Nothing to render: what is shown already covers the request.
+    std::lock_guard lk(mutex_);
+    if (generation == generation_.load()) {
+      status_.converged = shownPasses_ >= scalePasses + settings.refinementPasses;
+      status_.progress = 1.0;
+    }
+    return;
+  }
   std::atomic<std::uint64_t> pixelsDone{0};
   for (int p = firstPass; p < wanted; ++p) {
     if (cancel_.load()) return;
@@ -229,51 +250,57 @@ void ProgressiveRenderer::renderPasses(std::uint64_t generation, const FramePara
                      [&](int a, int b) { return distance(a) < distance(b); });
     std::atomic<int> remaining{int(order.size())};
     tbb::combinable<FastStats> counters;
-    arena.execute([&] {
-      tbb::parallel_for(std::size_t(0), order.size(), [&](std::size_t i) {
-        if (cancel_.load(std::memory_order_relaxed)) return;
-        if (paused_) {
-          std::unique_lock lk(mutex_);
-          wake_.wait(lk, [&] { return !paused_ || cancel_.load() || quit_; });
-        }
-        const int t = order[i];
-        PassTile tile;
-        tile.generation = generation;
-        tile.pass = p;
-        tile.scale = scale;
-        tile.x = (t % nx) * T;
-        tile.y = (t / nx) * T;
-        tile.passWidth = pf.width;
-        tile.passHeight = pf.height;
-        tile.frameWidth = frame.width;
-        tile.frameHeight = frame.height;
-        if (!FastRenderer::renderTile(*plan, tile.x, tile.y, T, T, tile.pixels, &counters.local(),
-                                      &cancel_))
-          return;
-        if (accumulate) {
-          // Tiles do not overlap: each thread owns its part of the buffer.
-          for (int y = 0; y < tile.pixels.height; ++y)
-            for (int x = 0; x < tile.pixels.width; ++x) {
-              glm::vec4& sum = accumulated_.at(tile.x + x, tile.y + y);
-              sum = refinement == 0 ? tile.pixels.at(x, y) : sum + tile.pixels.at(x, y);
-              if (refinement > 0) tile.pixels.at(x, y) = sum * weight;
-            }
-        }
-        tile.lastOfPass = remaining.fetch_sub(1) == 1;
-        {
-          std::shared_lock delivering(deliver_);
-          if (generation != generation_.load() || cancel_.load()) return;
-          sink_(tile);
-        }
-        pixelsDone += std::uint64_t(tile.pixels.width) * std::uint64_t(tile.pixels.height);
-        std::lock_guard lk(mutex_);
-        if (status_.generation == generation) {
-          if (status_.firstTileMs < 0) status_.firstTileMs = msSince(started_);
-          status_.progress =
-              std::min(1.0, (donePixels + double(pixelsDone.load())) / schedulePixels);
-        }
+    // Paused tiles return at once (no render thread blocks); the control thread waits for
+    // resume and renders the rest.
+    std::vector<char> tileDone(order.size(), 0);
+    for (;;) {
+      arena.execute([&] {
+        tbb::parallel_for(std::size_t(0), order.size(), [&](std::size_t i) {
+          if (tileDone[i] || cancel_.load(std::memory_order_relaxed) || paused_.load()) return;
+          const int t = order[i];
+          PassTile tile;
+          tile.generation = generation;
+          tile.pass = p;
+          tile.scale = scale;
+          tile.x = (t % nx) * T;
+          tile.y = (t / nx) * T;
+          tile.passWidth = pf.width;
+          tile.passHeight = pf.height;
+          tile.frameWidth = frame.width;
+          tile.frameHeight = frame.height;
+          if (!FastRenderer::renderTile(*plan, tile.x, tile.y, T, T, tile.pixels, &counters.local(),
+                                        &cancel_))
+            return;
+          if (accumulate) {
+            // Tiles do not overlap: each thread owns its part of the buffer.
+            for (int y = 0; y < tile.pixels.height; ++y)
+              for (int x = 0; x < tile.pixels.width; ++x) {
+                glm::vec4& sum = accumulated_.at(tile.x + x, tile.y + y);
+                sum = refinement == 0 ? tile.pixels.at(x, y) : sum + tile.pixels.at(x, y);
+                if (refinement > 0) tile.pixels.at(x, y) = sum * weight;
+              }
+          }
+          tileDone[i] = 1;
+          tile.lastOfPass = remaining.fetch_sub(1) == 1;
+          {
+            std::shared_lock delivering(deliver_);
+            if (generation != generation_.load() || cancel_.load()) return;
+            sink_(tile);
+          }
+          pixelsDone += std::uint64_t(tile.pixels.width) * std::uint64_t(tile.pixels.height);
+          std::lock_guard lk(mutex_);
+          if (status_.generation == generation) {
+            if (status_.firstTileMs < 0) status_.firstTileMs = msSince(started_);
+            status_.progress =
+                std::min(1.0, (donePixels + double(pixelsDone.load())) / schedulePixels);
+          }
+        });
       });
-    });
+      if (cancel_.load() || remaining.load() == 0) break;
+      std::unique_lock lk(mutex_);
+      wake_.wait(lk, [&] { return !paused_ || cancel_.load() || quit_; });
+      if (cancel_.load() || quit_) break;
+    }
     std::lock_guard lk(mutex_);
     if (cancel_.load() || generation != generation_.load() || remaining.load() != 0) {
       // A pass cut short leaves a partial sum: refinement restarts from the full pass.

@@ -17,6 +17,7 @@
 #include <memory>
 #include <mutex>
 #include <shared_mutex>
+#include <string>
 #include <thread>
 #include <vector>
 
@@ -36,8 +37,9 @@ struct PassTile {
   int x = 0, y = 0;                   ///< the tile's origin in pass pixels
   int passWidth = 0, passHeight = 0;  ///< the pass image's size
   int frameWidth = 0, frameHeight = 0;
-  bool lastOfPass =
-      false;     ///< the pass is complete once this tile is shown (tiles may arrive in any order)
+  /// The last tile of its pass to finish rendering (others of the pass may still be on their
+  /// way to the sink: sinks run concurrently).
+  bool lastOfPass = false;
   Image pixels;  ///< premultiplied linear RGBA, pixels.width x pixels.height
 };
 
@@ -75,6 +77,7 @@ struct ProgressiveStatus {
   double frameMs = 0.0;       ///< from start() to the last finished pass
   double lastPassMs = 0.0;    ///< the last finished pass alone
   FastStats lastPass;         ///< counters of the last finished pass
+  std::string error;          ///< why the frame could not be rendered, or empty
 };
 
 class ProgressiveRenderer {

@@ -122,15 +122,21 @@ TEST_F(Fixture, NoStaleTileAfterStartReturnsAndTheStormEndsWithTheFreshImage) {
   Collector c;
   auto collect = c.sink();
   ProgressiveRenderer session(renderer, [&](const PassTile& t) {
-    if (t.generation != latest.load()) ++stale;
+    // Older than the last generation start() returned: stale. (A newer one may arrive
+    // before start() has returned its number.)
+    if (t.generation < latest.load()) ++stale;
     collect(t);
   });
   // 200 camera changes 1 ms apart (the storm of W1.3, here without Qt).
   FrameParams f;
+  std::uint64_t previous = 0;
   for (int i = 0; i < 200; ++i) {
     f = frame(160, 120, 30 + i);
     latest = session.start(f);
-    EXPECT_EQ(latest.load(), std::uint64_t(i + 1));
+    if (i > 0) {
+      EXPECT_EQ(latest.load(), previous + 1);  // a new frame, a new generation
+    }
+    previous = latest.load();
     std::this_thread::sleep_for(std::chrono::milliseconds(1));
   }
   ASSERT_TRUE(session.waitIdle(60000));
