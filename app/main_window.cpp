@@ -18,6 +18,7 @@
 #include <QHBoxLayout>
 #include <QLabel>
 #include <QLocale>
+#include <QLockFile>
 #include <QMenuBar>
 #include <QMessageBox>
 #include <QMimeData>
@@ -93,7 +94,10 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
   connect(view_, &widgets::RenderView::zoomRequested, this, &MainWindow::zoom);
   connect(view_, &widgets::RenderView::resetRequested, this, &MainWindow::resetCamera);
   connect(view_, &widgets::RenderView::fitRequested, this, &MainWindow::resetCamera);
-  connect(view_, &widgets::RenderView::interactionStarted, this, [this] { setInteracting(true); });
+  connect(view_, &widgets::RenderView::interactionStarted, this, [this] {
+    interactionTimer_.stop();  // a drag right after a wheel step stays coarse
+    setInteracting(true);
+  });
   connect(view_, &widgets::RenderView::interactionFinished, this,
           [this] { interactionTimer_.start(); });
   connect(view_, &widgets::RenderView::frameSizeChanged, this, [this] { requestRender(); });
@@ -116,11 +120,16 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
   browser_->setRecentFiles(prefs.value("recentFiles").toStringList());
   browser_->setRoot(QDir::currentPath());
   updateTitle();
+  // One running instance owns the autosave file (a stale lock of a crashed one is taken over).
+  autosaveLock_ = std::make_unique<QLockFile>(autosavePath() + ".lock");
+  autosaveLock_->setStaleLockTime(0);
+  ownsAutosave_ = autosaveLock_->tryLock(0);
   QTimer::singleShot(0, this, &MainWindow::offerRecovery);
 }
 
 MainWindow::~MainWindow() {
-  progressive_.reset();  // joins the render threads before the volume goes
+  progressive_.reset();                        // joins the render threads before the volume goes
+  if (auto e = exporter_.lock()) e->cancel();  // it keeps its own volume and renderer alive
   if (loadWatcher_.isRunning()) {
     if (loadCancel_) *loadCancel_ = true;
     loadWatcher_.waitForFinished();
@@ -375,16 +384,17 @@ void MainWindow::buildMenus() {
       viewMenu->addAction(tr("&Overlay"), this, [this](bool on) { view_->setOverlayVisible(on); });
   overlay->setCheckable(true);
   overlay->setChecked(true);
-  QAction* ortho = viewMenu->addAction(tr("&Orthographic Projection"), this, [this](bool on) {
-    session_.frame.camera.projection = on ? Projection::Orthographic : Projection::Perspective;
-    if (on) {
-      const double d = glm::length(session_.frame.camera.eye - session_.frame.camera.center);
-      session_.frame.camera.height =
-          2.0 * d * std::tan(glm::radians(session_.frame.camera.fovY / 2));
-    }
-    markModified();
-    requestRender();
-  });
+  QAction* ortho = orthoAction_ =
+      viewMenu->addAction(tr("&Orthographic Projection"), this, [this](bool on) {
+        session_.frame.camera.projection = on ? Projection::Orthographic : Projection::Perspective;
+        if (on) {
+          const double d = glm::length(session_.frame.camera.eye - session_.frame.camera.center);
+          session_.frame.camera.height =
+              2.0 * d * std::tan(glm::radians(session_.frame.camera.fovY / 2));
+        }
+        markModified();
+        requestRender();
+      });
   ortho->setCheckable(true);
 
   QMenu* help = menuBar()->addMenu(tr("&Help"));
@@ -431,11 +441,11 @@ void MainWindow::openSession(const QString& path) {
   try {
     s = loadSession(path.toStdString());
   } catch (const std::exception& e) {
-    recovering_ = false;
+    recoverNext_ = false;
     showError(qs(e.what()));  // the current session stays
     return;
   }
-  sessionPath_ = QFileInfo(path).absoluteFilePath();
+  pendingSessionPath_ = QFileInfo(path).absoluteFilePath();  // the title's once it has loaded
   const QString volumePath = qs(s.resolvedVolumePath(path.toStdString()));
   SessionVolume sv = s.volume;
   startLoad(volumePath, sv, s);
@@ -448,6 +458,8 @@ void MainWindow::startLoad(const QString& path, const SessionVolume& sv,
     loadWatcher_.waitForFinished();
   }
   loading_ = true;
+  recovering_ = recoverNext_;  // only the load that recoverAutosave started is a recovery
+  recoverNext_ = false;
   pendingSession_ = std::move(session);
   pendingPath_ = path;
   pendingDataset_ = sv.dataset;
@@ -526,11 +538,14 @@ void MainWindow::loadFinished() {
   zoomHi_->setValue(r.histogram.hi);
   zoomLo_->blockSignals(false);
   zoomHi_->blockSignals(false);
+  QString warnings;
   if (pendingSession_) {
     session_ = *pendingSession_;
     session_.volume.path = pendingPath_.toStdString();
-    for (const std::string& w : session_.warnings)
-      statusText_->setText(tr("Ignored unknown key '%1'").arg(qs(w)));
+    sessionPath_ = pendingSessionPath_;
+    QStringList keys;
+    for (const std::string& w : session_.warnings) keys << qs(w);
+    if (!keys.isEmpty()) warnings = tr("; ignored unknown session keys: %1").arg(keys.join(", "));
   } else {
     Session s;
     s.volume.dataset = pendingDataset_;
@@ -549,11 +564,12 @@ void MainWindow::loadFinished() {
   }
   tfEditor_->setTransferFunction(session_.frame.tf, true);
   lighting_->setLighting(session_.frame.lighting);
-  settings_->setReferenceLength(referenceLength(session_.frame, *volume_));
   widgets::RenderSettings rs = settings_->settings();
   rs.sampling = session_.frame.sampling;
   rs.threads = session_.frame.threads;
   settings_->setSettings(rs);
+  settings_->setReferenceLength(
+      referenceLength(session_.frame, *volume_));  // after: it reads the new rda
   view_->setBackground(glm::vec4(session_.background));
   setWindowModified(false);
   if (recovering_) {
@@ -562,8 +578,12 @@ void MainWindow::loadFinished() {
     recovering_ = false;
     sessionPath_.clear();
     setWindowModified(true);
+  } else if (pendingSession_) {
+    addRecent(sessionPath_);
+  } else if (pendingPath_ != kBuiltinSamplePath) {
+    addRecent(pendingPath_);
   }
-  if (pendingPath_ != kBuiltinSamplePath) addRecent(pendingPath_);
+  orthoAction_->setChecked(session_.frame.camera.projection == Projection::Orthographic);
   updateTitle();
   requestRender();
   statusText_->setText(tr("%1: %2 x %3 x %4 %5")
@@ -571,7 +591,10 @@ void MainWindow::loadFinished() {
                            .arg(volume_->dims()[0])
                            .arg(volume_->dims()[1])
                            .arg(volume_->dims()[2])
-                           .arg(voxelTypeName(volume_->type())));
+                           .arg(voxelTypeName(volume_->type())) +
+                       warnings);
+  // A leaf size chosen while loading: the load built the BVH with the one before.
+  if (renderer_->bvh().leafSize() != leafSize_) rebuildBvh(leafSize_);
   emit volumeLoaded();
   if (pendingSession_) emit sessionOpened();
   pendingSession_.reset();
@@ -579,40 +602,53 @@ void MainWindow::loadFinished() {
 
 void MainWindow::rebuildBvh(int leafSize) {
   leafSize_ = leafSize;
-  if (!volume_ || rebuilding_) return;  // a load builds with the current leaf size
+  // A load in flight, or a rebuild, picks the new size up when it finishes.
+  if (!volume_ || rebuilding_ || loading_) return;
   rebuilding_ = true;
   statusText_->setText(tr("Building the BVH (leaf size %1)...").arg(leafSize));
   progress_->setValue(0);
   progress_->setVisible(true);
-  auto progress = std::make_shared<std::atomic<double>>(0.0);
-  loadProgress_ = progress;
+  rebuildProgress_ = std::make_shared<std::atomic<double>>(0.0);
+  auto progress = rebuildProgress_;
   const std::shared_ptr<Volume> volume = volume_;
-  auto* watcher = new QFutureWatcher<std::shared_ptr<FastRenderer>>(this);
-  connect(watcher, &QFutureWatcher<std::shared_ptr<FastRenderer>>::finished, this,
-          [this, watcher, volume, leafSize] {
-            watcher->deleteLater();
-            rebuilding_ = false;
-            progress_->setVisible(false);
-            loadProgress_.reset();
-            if (volume != volume_) return;  // another volume was opened meanwhile
-            progressive_.reset();
-            renderer_ = watcher->result();
-            auto* view = view_;
-            progressive_ = std::make_unique<ProgressiveRenderer>(
-                renderer_, [view](const PassTile& t) { view->postTile(t); });
-            progressive_->setPaused(settings_->settings().paused);
-            statusText_->setText(
-                tr("BVH rebuilt with leaf size %1 (%2)")
-                    .arg(leafSize)
-                    .arg(QLocale().formattedDataSize(qint64(renderer_->bvh().bytes()))));
-            if (leafSize_ != leafSize) rebuildBvh(leafSize_);  // changed again meanwhile
-            requestRender();
-          });
-  watcher->setFuture(QtConcurrent::run([volume, leafSize, progress] {
-    return std::make_shared<FastRenderer>(*volume, leafSize, [progress](double f) {
-      *progress = f;
-      return true;
-    });
+  using Result = std::pair<std::shared_ptr<FastRenderer>, std::string>;
+  auto* watcher = new QFutureWatcher<Result>(this);
+  connect(watcher, &QFutureWatcher<Result>::finished, this, [this, watcher, volume, leafSize] {
+    watcher->deleteLater();
+    rebuilding_ = false;
+    rebuildProgress_.reset();
+    if (!loading_) progress_->setVisible(false);
+    const Result r = watcher->result();
+    if (volume != volume_) return;  // another volume was opened meanwhile (it has its own BVH)
+    if (!r.first) {
+      showError(tr("Could not rebuild the BVH: %1").arg(qs(r.second)));
+      return;  // the current renderer stays
+    }
+    progressive_.reset();
+    renderer_ = r.first;
+    auto* view = view_;
+    progressive_ = std::make_unique<ProgressiveRenderer>(
+        renderer_, [view](const PassTile& t) { view->postTile(t); });
+    progressive_->setPaused(settings_->settings().paused);
+    statusText_->setText(tr("BVH rebuilt with leaf size %1 (%2)")
+                             .arg(leafSize)
+                             .arg(QLocale().formattedDataSize(qint64(renderer_->bvh().bytes()))));
+    if (leafSize_ != leafSize) rebuildBvh(leafSize_);  // changed again meanwhile
+    requestRender();
+  });
+  watcher->setFuture(QtConcurrent::run([volume, leafSize, progress]() -> Result {
+    try {
+      return {std::make_shared<FastRenderer>(*volume, leafSize,
+                                             [progress](double f) {
+                                               *progress = f;
+                                               return true;
+                                             }),
+              {}};
+    } catch (const std::bad_alloc&) {
+      return {nullptr, "not enough memory"};
+    } catch (const std::exception& e) {
+      return {nullptr, e.what()};
+    }
   }));
 }
 
@@ -717,14 +753,26 @@ void MainWindow::updateTitle() {
 }
 
 void MainWindow::updateStatus() {
-  if ((loading_ || rebuilding_) && loadProgress_)
+  if (loading_ && loadProgress_)
     progress_->setValue(int(1000 * loadProgress_->load()));
-  if (progressive_) view_->setStatus(progressive_->status(), qs(simdTargetName()));
+  else if (rebuilding_ && rebuildProgress_)
+    progress_->setValue(int(1000 * rebuildProgress_->load()));
+  if (!progressive_) return;
+  const ProgressiveStatus st = progressive_->status();
+  view_->setStatus(st, qs(simdTargetName()));
+  if (!st.error.empty() && lastRenderError_ != st.error) {
+    lastRenderError_ = st.error;
+    statusText_->setText(tr("Cannot render: %1").arg(qs(st.error)));
+  }
 }
 
 bool MainWindow::saveSessionTo(const QString& path) {
   if (!volume_) {
     showError(tr("Open a volume before saving a session."));
+    return false;
+  }
+  if (QFileInfo(path).absoluteFilePath() == QFileInfo(autosavePath()).absoluteFilePath()) {
+    showError(tr("Choose another file: %1 is the autosave file.").arg(path));
     return false;
   }
   Session s = session_;
@@ -739,7 +787,7 @@ bool MainWindow::saveSessionTo(const QString& path) {
   }
   sessionPath_ = QFileInfo(path).absoluteFilePath();
   setWindowModified(false);
-  QFile::remove(autosavePath());
+  if (ownsAutosave_) QFile::remove(autosavePath());
   addRecent(sessionPath_);
   updateTitle();
   statusText_->setText(tr("Saved %1").arg(QFileInfo(path).fileName()));
@@ -762,16 +810,28 @@ void MainWindow::exportScreenshot(const QString& path, int width, int height, bo
     emit exportFinished(false, qs(e.what()));
     return;
   }
+  std::shared_ptr<Image> image;
+  try {
+    image = std::make_shared<Image>(width, height);
+  } catch (const std::bad_alloc&) {
+    const QString m = tr("not enough memory for a %1 x %2 screenshot").arg(width).arg(height);
+    showError(m);
+    emit exportFinished(false, m);
+    return;
+  }
   exporting_ = true;
-  // A second progressive session of the same renderer, full resolution only.
-  auto image = std::make_shared<Image>(width, height);
+  // A second progressive session of the same renderer, full resolution only. Its sink keeps
+  // the volume alive: a volume opened meanwhile, or closing the window, cannot free it under
+  // the export's threads.
   auto mutex = std::make_shared<std::mutex>();
+  const std::shared_ptr<Volume> volume = volume_;
   auto exporter =
-      std::make_shared<ProgressiveRenderer>(renderer_, [image, mutex](const PassTile& t) {
+      std::make_shared<ProgressiveRenderer>(renderer_, [image, mutex, volume](const PassTile& t) {
         std::lock_guard lk(*mutex);
         for (int y = 0; y < t.pixels.height; ++y)
           std::copy_n(&t.pixels.at(0, y), t.pixels.width, &image->at(t.x, t.y + y));
       });
+  exporter_ = exporter;
   ProgressiveSettings ps;
   ps.scales = {1};
   exporter->start(f, ps);
@@ -790,27 +850,43 @@ void MainWindow::exportScreenshot(const QString& path, int width, int height, bo
     if (st.running) return;
     timer->stop();
     dialog->deleteLater();
-    exporting_ = false;
+    exporter_.reset();
     if (!st.converged) {
-      statusText_->setText(tr("Export cancelled"));
-      emit exportFinished(false, tr("cancelled"));
+      exporting_ = false;
+      const QString why = st.error.empty() ? tr("cancelled") : qs(st.error);
+      statusText_->setText(tr("Export: %1").arg(why));
+      emit exportFinished(false, why);
       return;
     }
-    try {
-      ImageWriteOptions wo;
-      wo.background = bg;
-      wo.transparent = transparent;
-      wo.metadata.emplace_back("description", toJson(s).dump());
-      wo.metadata.emplace_back("renderer", "fast");
-      wo.metadata.emplace_back("simd", simdTargetName());
-      writeImage(*image, path.toStdString(), wo);
-    } catch (const std::exception& e) {
-      showError(qs(e.what()));
-      emit exportFinished(false, qs(e.what()));
-      return;
-    }
-    statusText_->setText(tr("Exported %1").arg(QFileInfo(path).fileName()));
-    emit exportFinished(true, path);
+    // Encoding a large image takes a while: off the UI thread too.
+    statusText_->setText(tr("Writing %1...").arg(QFileInfo(path).fileName()));
+    auto* writer = new QFutureWatcher<QString>(this);
+    connect(writer, &QFutureWatcher<QString>::finished, this, [this, writer, path] {
+      writer->deleteLater();
+      exporting_ = false;
+      const QString error = writer->result();
+      if (!error.isEmpty()) {
+        showError(error);
+        emit exportFinished(false, error);
+        return;
+      }
+      statusText_->setText(tr("Exported %1").arg(QFileInfo(path).fileName()));
+      emit exportFinished(true, path);
+    });
+    writer->setFuture(QtConcurrent::run([image, path, bg, transparent, s]() -> QString {
+      try {
+        ImageWriteOptions wo;
+        wo.background = bg;
+        wo.transparent = transparent;
+        wo.metadata.emplace_back("description", toJson(s).dump());
+        wo.metadata.emplace_back("renderer", "fast");
+        wo.metadata.emplace_back("simd", simdTargetName());
+        writeImage(*image, path.toStdString(), wo);
+        return {};
+      } catch (const std::exception& e) {
+        return QString::fromStdString(e.what());
+      }
+    }));
   });
   timer->start(30);
 }
@@ -822,6 +898,7 @@ QString MainWindow::autosavePath() {
 }
 
 bool MainWindow::autosave() {
+  if (!ownsAutosave_) return false;  // another running instance owns the autosave file
   if (!isWindowModified() || !volume_) return false;
   Session s = session_;
   const QSize fs = view_->frameSize();
@@ -837,11 +914,12 @@ bool MainWindow::autosave() {
 }
 
 void MainWindow::recoverAutosave() {
-  recovering_ = true;
+  recoverNext_ = true;
   openSession(autosavePath());
 }
 
 void MainWindow::offerRecovery() {
+  if (!ownsAutosave_) return;  // the autosave belongs to another running instance
   const QString path = autosavePath();
   if (quietErrors_ || !QFileInfo::exists(path)) return;
   const auto answer =
@@ -896,7 +974,7 @@ void MainWindow::closeEvent(QCloseEvent* e) {
       }
     }
   }
-  QFile::remove(autosavePath());  // a clean exit: nothing to recover
+  if (ownsAutosave_) QFile::remove(autosavePath());  // a clean exit: nothing to recover
   e->accept();
 }
 

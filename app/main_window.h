@@ -14,6 +14,8 @@
 #include "render/progressive.h"
 #include "session/session.h"
 
+class QAction;
+class QLockFile;
 class QLabel;
 class QProgressBar;
 class QPushButton;
@@ -64,6 +66,8 @@ class MainWindow : public QMainWindow {
   QString lastError() const { return lastError_; }
 
   const Session& session() const { return session_; }
+  /// The session file the current session was opened from or saved to ("" when untitled).
+  QString sessionPath() const { return sessionPath_; }
   FrameParams currentFrame() const;
   bool isLoading() const { return loading_; }
   bool hasVolume() const { return bool(volume_); }
@@ -134,19 +138,25 @@ class MainWindow : public QMainWindow {
   std::shared_ptr<Volume> volume_;
   std::shared_ptr<FastRenderer> renderer_;
   std::unique_ptr<ProgressiveRenderer> progressive_;
+  std::weak_ptr<ProgressiveRenderer> exporter_;  ///< a screenshot being rendered
   ProgressiveSettings progressiveSettings_;
   bool interacting_ = false;
   bool loading_ = false;
   bool quietErrors_ = false;
   QString lastError_;
-  std::shared_ptr<std::atomic<double>> loadProgress_;
+  std::shared_ptr<std::atomic<double>> loadProgress_, rebuildProgress_;
   std::shared_ptr<std::atomic<bool>> loadCancel_;
   QFutureWatcher<LoadedVolume> loadWatcher_;
   std::optional<Session> pendingSession_;
   QString pendingPath_;
   std::string pendingDataset_;
   bool exporting_ = false;
-  bool recovering_ = false;
+  bool recovering_ = false, recoverNext_ = false;
+  QString pendingSessionPath_;
+  std::string lastRenderError_;
+  std::unique_ptr<QLockFile> autosaveLock_;
+  bool ownsAutosave_ = false;
+  QAction* orthoAction_ = nullptr;
   bool rebuilding_ = false;
   int leafSize_ = 8;
 };

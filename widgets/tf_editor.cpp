@@ -41,6 +41,7 @@ void TransferFunctionEditor::setHistogram(const Histogram& h) {
 void TransferFunctionEditor::setTransferFunction(const TransferFunction& tf, bool resetHistory) {
   tf_ = tf;
   selected_ = -1;
+  emit selectionChanged(selected_);
   if (resetHistory) {
     undo_.assign(1, tf_);
     redo_.clear();

@@ -444,6 +444,22 @@ class GuiTest : public QObject {
     w.openPath(badSession);
     QCOMPARE(errors.count(), 2);
     QCOMPARE(QString::fromStdString(w.session().volume.path), QString(kBuiltinSamplePath));
+    // A valid session whose volume is missing: refused after the load fails, and the current
+    // (untitled) session is not re-titled to that file, so Ctrl+S cannot overwrite it.
+    const QString orphan = dir.filePath("orphan.voxplore");
+    Session o;
+    o.volume.path = dir.filePath("missing.nrrd").toStdString();
+    o.frame.tf = preset("grayscale", 0, 1);
+    saveSession(o, orphan.toStdString());
+    w.openPath(orphan);
+    QTRY_VERIFY_WITH_TIMEOUT(errors.count() == 3, 30000);
+    QVERIFY2(errors.last().at(0).toString().contains("missing.nrrd"),
+             qPrintable(errors.last().at(0).toString()));
+    QVERIFY(w.sessionPath().isEmpty());
+    QCOMPARE(QString::fromStdString(w.session().volume.path), QString(kBuiltinSamplePath));
+    // The autosave file is never a save target.
+    QVERIFY(!w.saveSessionTo(MainWindow::autosavePath()));
+    QCOMPARE(errors.count(), 4);
   }
 };
 
