@@ -13,7 +13,8 @@ namespace voxplore {
 
 /// Reads a NIfTI-1 file; validates the header before allocating; throws Error with one sentence.
 Volume readNifti(const std::string& path, const Progress& progress = {});
-/// The header only (dims, type, spacing), validated as readNifti does, without the voxels.
+/// The header only (dims, type, spacing), with readNifti's header checks; the voxel data
+/// (its size, a missing .img) is not checked.
 VolumeHeader probeNifti(const std::string& path);
 
 /// True when the file (gunzipped if needed) has a NIfTI-1 header.

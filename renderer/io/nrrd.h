@@ -12,7 +12,8 @@ namespace voxplore {
 
 /// Reads a NRRD file; validates every field before allocating; throws Error with one sentence.
 Volume readNrrd(const std::string& path, const Progress& progress = {});
-/// The header only (dims, type, spacing), validated as readNrrd does, without the voxels.
+/// The header only (dims, type, spacing), with readNrrd's header checks; the voxel data is
+/// not read or size-checked.
 VolumeHeader probeNrrd(const std::string& path);
 
 /// Writes the header of an attached little-endian NRRD (ends with the blank line); the caller

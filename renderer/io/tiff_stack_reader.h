@@ -18,7 +18,7 @@ namespace voxplore {
 /// 1 (grayscale)"), a truncated or corrupt file is an Error. Progress after each slice;
 /// returning false throws Error("loading cancelled").
 Volume readTiffStack(const std::string& pathOrFolder, const Progress& progress = {});
-/// The stack's size and type, checked as readTiffStack does, without reading pixels.
+/// The stack's size and type, with readTiffStack's consistency checks, without reading pixels.
 VolumeHeader probeTiffStack(const std::string& pathOrFolder);
 
 /// True for a folder that holds at least one .tif/.tiff/.png file (case-insensitive).
