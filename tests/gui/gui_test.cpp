@@ -47,6 +47,14 @@ QImage freshImage(const MainWindow& w) {
                            glm::vec4(w.session().background));
 }
 
+/// A window as a test drives it: errors to errorShown instead of dialogs, a fixed size, shown.
+bool showWindow(MainWindow& w, int width, int height) {
+  w.setQuietErrors(true);
+  w.resize(width, height);
+  w.show();
+  return QTest::qWaitForWindowExposed(&w);
+}
+
 void openAndConverge(MainWindow& w, const QString& path) {
   QSignalSpy loaded(&w, &MainWindow::volumeLoaded);
   w.openPath(path);
@@ -137,10 +145,7 @@ class GuiTest : public QObject {
 
   void controlsReachTheRenderer() {
     MainWindow w;
-    w.setQuietErrors(true);
-    w.resize(900, 640);
-    w.show();
-    QVERIFY(QTest::qWaitForWindowExposed(&w));
+    QVERIFY(showWindow(w, 900, 640));
     openAndConverge(w, kBuiltinSamplePath);
     if (QTest::currentTestFailed()) return;
     const std::uint64_t g = w.progressive()->status().generation;
@@ -168,10 +173,7 @@ class GuiTest : public QObject {
   void numericEntryDifferentialLeafSizeAndDrop() {
     QTemporaryDir dir;
     MainWindow w;
-    w.setQuietErrors(true);
-    w.resize(900, 700);
-    w.show();
-    QVERIFY(QTest::qWaitForWindowExposed(&w));
+    QVERIFY(showWindow(w, 900, 700));
     openAndConverge(w, kBuiltinSamplePath);
     if (QTest::currentTestFailed()) return;
     // Numeric entry edits the selected TF point.
@@ -240,10 +242,7 @@ class GuiTest : public QObject {
     QImage first;
     {
       MainWindow w;
-      w.setQuietErrors(true);
-      w.resize(900, 640);
-      w.show();
-      QVERIFY(QTest::qWaitForWindowExposed(&w));
+      QVERIFY(showWindow(w, 900, 640));
       openAndConverge(w, kBuiltinSamplePath);
       if (QTest::currentTestFailed()) return;
       w.orbit(40, 15);
@@ -256,10 +255,7 @@ class GuiTest : public QObject {
       QCOMPARE(first, freshImage(w));
     }
     MainWindow w;
-    w.setQuietErrors(true);
-    w.resize(900, 640);
-    w.show();
-    QVERIFY(QTest::qWaitForWindowExposed(&w));
+    QVERIFY(showWindow(w, 900, 640));
     openAndConverge(w, path);
     if (QTest::currentTestFailed()) return;
     QCOMPARE(w.view()->frameImage(), first);
@@ -269,10 +265,7 @@ class GuiTest : public QObject {
   void screenshotMatchesTheHeadlessRender() {
     QTemporaryDir dir;
     MainWindow w;
-    w.setQuietErrors(true);
-    w.resize(700, 500);
-    w.show();
-    QVERIFY(QTest::qWaitForWindowExposed(&w));
+    QVERIFY(showWindow(w, 700, 500));
     openAndConverge(w, kBuiltinSamplePath);
     if (QTest::currentTestFailed()) return;
     w.orbit(-25, 10);
@@ -300,10 +293,7 @@ class GuiTest : public QObject {
 
   void cameraStormNeverShowsAStaleTileAndEndsFresh() {
     MainWindow w;
-    w.setQuietErrors(true);
-    w.resize(800, 600);
-    w.show();
-    QVERIFY(QTest::qWaitForWindowExposed(&w));
+    QVERIFY(showWindow(w, 800, 600));
     openAndConverge(w, kBuiltinSamplePath);
     if (QTest::currentTestFailed()) return;
     int shown = 0, stale = 0;
@@ -346,10 +336,7 @@ class GuiTest : public QObject {
       H5Fclose(f);
     }
     MainWindow w;
-    w.setQuietErrors(true);
-    w.resize(900, 640);
-    w.show();
-    QVERIFY(QTest::qWaitForWindowExposed(&w));
+    QVERIFY(showWindow(w, 900, 640));
     widgets::DatasetBrowser* b = w.browser();
     QSignalSpy shown(b, &widgets::DatasetBrowser::infoShown);
     b->select(nrrd);
@@ -374,10 +361,7 @@ class GuiTest : public QObject {
     QImage before;
     {
       MainWindow w;
-      w.setQuietErrors(true);
-      w.resize(800, 600);
-      w.show();
-      QVERIFY(QTest::qWaitForWindowExposed(&w));
+      QVERIFY(showWindow(w, 800, 600));
       openAndConverge(w, kBuiltinSamplePath);
       QVERIFY(!w.autosave());  // nothing modified yet
       w.orbit(-60, 20);
@@ -390,10 +374,7 @@ class GuiTest : public QObject {
     }
     QVERIFY(QFileInfo::exists(MainWindow::autosavePath()));
     MainWindow w;
-    w.setQuietErrors(true);
-    w.resize(800, 600);
-    w.show();
-    QVERIFY(QTest::qWaitForWindowExposed(&w));
+    QVERIFY(showWindow(w, 800, 600));
     QSignalSpy loaded(&w, &MainWindow::volumeLoaded);
     w.recoverAutosave();
     QTRY_VERIFY_WITH_TIMEOUT(loaded.count() == 1, 60000);
@@ -417,10 +398,7 @@ class GuiTest : public QObject {
           "raw\n\n1234");
     }
     MainWindow w;
-    w.setQuietErrors(true);
-    w.resize(640, 480);
-    w.show();
-    QVERIFY(QTest::qWaitForWindowExposed(&w));
+    QVERIFY(showWindow(w, 640, 480));
     openAndConverge(w, kBuiltinSamplePath);
     if (QTest::currentTestFailed()) return;
     QSignalSpy errors(&w, &MainWindow::errorShown);
