@@ -108,7 +108,6 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
   interactionTimer_.setInterval(150);  // full quality resumes when input stops
   connect(&interactionTimer_, &QTimer::timeout, this, [this] { setInteracting(false); });
 
-  connect(&loadWatcher_, &QFutureWatcher<LoadedVolume>::finished, this, &MainWindow::loadFinished);
   statusTimer_.setInterval(100);
   connect(&statusTimer_, &QTimer::timeout, this, &MainWindow::updateStatus);
   statusTimer_.start();
@@ -130,10 +129,7 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
 MainWindow::~MainWindow() {
   progressive_.reset();                        // joins the render threads before the volume goes
   if (auto e = exporter_.lock()) e->cancel();  // it keeps its own volume and renderer alive
-  if (loadWatcher_.isRunning()) {
-    if (loadCancel_) *loadCancel_ = true;
-    loadWatcher_.waitForFinished();
-  }
+  if (loadCancel_) *loadCancel_ = true;        // a load in flight stops; it owns what it reads
 }
 
 void MainWindow::buildDocks() {
@@ -453,10 +449,10 @@ void MainWindow::openSession(const QString& path) {
 
 void MainWindow::startLoad(const QString& path, const SessionVolume& sv,
                            std::optional<Session> session) {
-  if (loading_) {
-    if (loadCancel_) *loadCancel_ = true;
-    loadWatcher_.waitForFinished();
-  }
+  // A load in flight is superseded: told to stop, and its result dropped when it comes (no
+  // waiting on the UI thread).
+  if (loading_ && loadCancel_) *loadCancel_ = true;
+  const std::uint64_t id = ++loadId_;
   loading_ = true;
   recovering_ = recoverNext_;  // only the load that recoverAutosave started is a recovery
   recoverNext_ = false;
@@ -474,7 +470,12 @@ void MainWindow::startLoad(const QString& path, const SessionVolume& sv,
   auto cancel = loadCancel_;
   const SessionVolume volumeSpec = sv;
   const int leafSize = leafSize_;
-  loadWatcher_.setFuture(
+  auto* watcher = new QFutureWatcher<LoadedVolume>(this);
+  connect(watcher, &QFutureWatcher<LoadedVolume>::finished, this, [this, watcher, id, cancel] {
+    watcher->deleteLater();
+    if (id == loadId_) loadFinished(watcher->result(), cancel->load());
+  });
+  watcher->setFuture(
       QtConcurrent::run([p, volumeSpec, progress, cancel, leafSize]() -> LoadedVolume {
         LoadedVolume out;
         try {
@@ -512,11 +513,15 @@ void MainWindow::startLoad(const QString& path, const SessionVolume& sv,
       }));
 }
 
-void MainWindow::loadFinished() {
+void MainWindow::loadFinished(LoadedVolume r, bool cancelled) {
   loading_ = false;
   progress_->setVisible(false);
   cancelLoad_->setVisible(false);
-  LoadedVolume r = loadWatcher_.result();
+  if (!r.error.empty() && cancelled) {
+    recovering_ = false;
+    statusText_->setText(tr("Loading cancelled"));  // the user asked: no error dialog
+    return;
+  }
   if (!r.error.empty()) {
     recovering_ = false;
     statusText_->clear();

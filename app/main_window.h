@@ -108,7 +108,7 @@ class MainWindow : public QMainWindow {
   void buildDocks();
   void showError(const QString& message);
   void startLoad(const QString& path, const SessionVolume& sv, std::optional<Session> session);
-  void loadFinished();
+  void loadFinished(LoadedVolume result, bool cancelled);
   void requestRender();
   void markModified();
   void updateTitle();
@@ -146,7 +146,7 @@ class MainWindow : public QMainWindow {
   QString lastError_;
   std::shared_ptr<std::atomic<double>> loadProgress_, rebuildProgress_;
   std::shared_ptr<std::atomic<bool>> loadCancel_;
-  QFutureWatcher<LoadedVolume> loadWatcher_;
+  std::uint64_t loadId_ = 0;  ///< the newest load; older ones are superseded
   std::optional<Session> pendingSession_;
   QString pendingPath_;
   std::string pendingDataset_;

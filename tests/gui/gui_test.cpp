@@ -387,6 +387,27 @@ class GuiTest : public QObject {
     QVERIFY(!QFileInfo::exists(MainWindow::autosavePath()));
   }
 
+  void aSupersededLoadIsDroppedWithoutWaiting() {
+    QTemporaryDir dir;
+    const QString nrrd = dir.filePath("second.nrrd");
+    writeNrrd(generateVolume(ProceduralKind::Sphere, {20, 20, 20}, VoxelType::UInt8),
+              nrrd.toStdString());
+    MainWindow w;
+    QVERIFY(showWindow(w, 700, 500));
+    QSignalSpy loaded(&w, &MainWindow::volumeLoaded);
+    QSignalSpy errors(&w, &MainWindow::errorShown);
+    w.openPath(kBuiltinSamplePath);
+    w.openPath(nrrd);  // at once: the first load is superseded
+    QTRY_VERIFY_WITH_TIMEOUT(loaded.count() == 1, 60000);
+    QCOMPARE(QFileInfo(QString::fromStdString(w.session().volume.path)).fileName(),
+             QString("second.nrrd"));
+    QTest::qWait(300);  // the first load, cancelled, ends meanwhile and is dropped
+    QCOMPARE(loaded.count(), 1);
+    QCOMPARE(errors.count(), 0);
+    QTRY_VERIFY_WITH_TIMEOUT(converged(w), 60000);
+    QCOMPARE(w.view()->frameImage(), freshImage(w));
+  }
+
   void malformedFileShowsAnErrorAndTheAppStaysUsable() {
     QTemporaryDir dir;
     const QString bad = dir.filePath("broken.nrrd");
