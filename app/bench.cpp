@@ -16,6 +16,7 @@
 
 #include "cli_args.h"
 #include "core/error.h"
+#include "core/timing.h"
 #include "io/file_util.h"
 #include "io/volume_io.h"
 #include "kernels/march.h"
@@ -28,11 +29,6 @@
 namespace voxplore::cli {
 
 namespace {
-
-using Clock = std::chrono::steady_clock;
-double msSince(Clock::time_point t) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - t).count();
-}
 
 const char* kBenchHelp =
     "Usage: voxplore bench [--scene NAMES] [--size 512,1024] [--views N] [--threads N]\n"

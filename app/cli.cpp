@@ -15,6 +15,7 @@
 #include "core/error.h"
 #include "core/image.h"
 #include "core/parse.h"
+#include "core/timing.h"
 #include "io/file_util.h"
 #include "io/hdf5_reader.h"
 #include "io/image_io.h"
@@ -30,11 +31,6 @@
 namespace voxplore::cli {
 
 namespace {
-
-using Clock = std::chrono::steady_clock;
-double msSince(Clock::time_point t) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - t).count();
-}
 
 const char* kUsage =
     "Usage: voxplore [COMMAND] [OPTIONS]\n"

@@ -9,11 +9,12 @@
 #include <tbb/parallel_for.h>
 
 #include "core/error.h"
+#include "core/timing.h"
 
 namespace voxplore {
 
 Bvh::Bvh(const Volume& volume, int leafSize, const Progress& progress) : leaf_(leafSize) {
-  const auto start = std::chrono::steady_clock::now();
+  const auto start = Clock::now();
   if (leafSize < 1 || leafSize > 64) fail("leaf size = ", leafSize, ", must be 1 to 64");
   const Dims& d = volume.dims();
   for (int a = 0; a < 3; ++a) {
@@ -124,7 +125,7 @@ Bvh::Bvh(const Volume& volume, int leafSize, const Progress& progress) : leaf_(l
   brickMin_.shrink_to_fit();
   brickMax_.clear();
   brickMax_.shrink_to_fit();
-  buildMs_ = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  buildMs_ = msSince(start);
 }
 
 }  // namespace voxplore

@@ -14,6 +14,7 @@
 #include <xmmintrin.h>
 
 #include "core/error.h"
+#include "core/timing.h"
 #include "kernels/march.h"
 
 namespace voxplore {
@@ -681,7 +682,7 @@ bool FastRenderer::renderTile(const FramePlan& plan, int x0, int y0, int w, int 
 }
 
 Image FastRenderer::render(const FrameParams& f, FastStats* stats, bool useBvh, KernelKind kernel) {
-  const auto start = std::chrono::steady_clock::now();
+  const auto start = Clock::now();
   const std::shared_ptr<const FramePlan> plan = this->plan(f, useBvh, kernel);
   // Tiles of 8x8 rays in rows; the same packets whatever the thread count or tiling, so the
   // image is identical for any of them.
@@ -706,7 +707,7 @@ Image FastRenderer::render(const FrameParams& f, FastStats* stats, bool useBvh, 
     *stats = FastStats{};
     counters.combine_each([&](const FastStats& c) { stats->add(c); });
     stats->tablesMs = plan->tablesMs;
-    stats->renderMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    stats->renderMs = msSince(start);
   }
   return image;
 }

@@ -10,16 +10,11 @@
 #include <glm/vec4.hpp>
 
 #include "core/error.h"
+#include "core/timing.h"
 
 namespace voxplore {
 
 namespace {
-
-using Clock = std::chrono::steady_clock;
-
-double msSince(Clock::time_point t) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - t).count();
-}
 
 int passSize(int frameSize, int scale) {
   return (frameSize + scale - 1) / scale;

@@ -12,6 +12,7 @@
 #include <tbb/task_arena.h>
 
 #include "core/error.h"
+#include "core/timing.h"
 
 namespace voxplore {
 
@@ -150,7 +151,7 @@ RaySample integrateRayReference(const Volume& volume, const FrameParams& f, cons
 Image renderReference(const Volume& volume, const FrameParams& f, RenderStats* stats,
                       const Progress& progress) {
   f.validate("frame");
-  const auto start = std::chrono::steady_clock::now();
+  const auto start = Clock::now();
   Image image(f.width, f.height);
   const CameraFrame frame = cameraFrame(f.camera);
   const FrameSetup setup = frameSetup(volume, f);
@@ -184,7 +185,7 @@ Image renderReference(const Volume& volume, const FrameParams& f, RenderStats* s
   if (stats) {
     stats->rays = rays;
     stats->samples = samples;
-    stats->ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    stats->ms = msSince(start);
   }
   return image;
 }

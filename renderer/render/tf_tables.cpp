@@ -5,6 +5,8 @@
 #include <chrono>
 #include <cmath>
 
+#include "core/timing.h"
+
 namespace voxplore {
 
 namespace {
@@ -49,7 +51,7 @@ TfTables buildTfTables(const TransferFunction& tf, double u, double vmin, double
 }
 
 void rebuildTfTables(TfTables& t, const TransferFunction& tf, double u, double vmin, double vmax, int entries) {
-  const auto start = std::chrono::steady_clock::now();
+  const auto start = Clock::now();
   const double span = vmax > vmin ? vmax - vmin : 1.0;
   if (entries <= 0) {
     std::vector<double> points;
@@ -143,7 +145,7 @@ void rebuildTfTables(TfTables& t, const TransferFunction& tf, double u, double v
       for (int c = 0; c < 6; ++c) r[2 + c] = float(col[std::size_t(c)]);
     }
   }
-  t.buildMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  t.buildMs = msSince(start);
 }
 
 }  // namespace voxplore
