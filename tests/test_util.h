@@ -20,7 +20,7 @@ inline void expectProbeMatches(const VolumeHeader& h, const Volume& v) {
   EXPECT_EQ(h.dims, v.dims());
   EXPECT_EQ(h.storedAs, v.type());
   EXPECT_EQ(h.spacing, v.spacing());
-  EXPECT_EQ(h.memoryBytes, v.bytes());
+  EXPECT_EQ(h.memoryBytes(), v.bytes());
   EXPECT_FALSE(h.format.empty());
   EXPECT_FALSE(h.fileType.empty());
 }

@@ -148,7 +148,7 @@ FileInfo DatasetBrowser::describe(const QString& path) {
             .arg(h.dims[1])
             .arg(h.dims[2])
             .arg(QString::fromStdString(h.fileType))
-            .arg(locale.formattedDataSize(qint64(h.memoryBytes)))
+            .arg(locale.formattedDataSize(qint64(h.memoryBytes())))
             .arg(h.spacing.x, 0, 'g', 4)
             .arg(h.spacing.y, 0, 'g', 4)
             .arg(h.spacing.z, 0, 'g', 4)

@@ -601,7 +601,7 @@ VolumeHeader probeHdf5(const std::string& path, const std::string& dataset) {
   h.storedAs = describeType(type.get()).target;
   h.spacing = readSpacing(file.get(), ds.get(), dsPath, name);
   h.compressed = !info->compression.empty();
-  h.memoryBytes = checkedVolumeBytes(h.dims, voxelSize(h.storedAs), name);
+  checkedVolumeBytes(h.dims, voxelSize(h.storedAs), name);  // refused as readHdf5 refuses it
   return h;
 }
 

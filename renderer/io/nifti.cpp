@@ -270,7 +270,6 @@ VolumeHeader probeNifti(const std::string& path) {
   h.spacing = l.spacing;
   h.origin = l.origin;
   h.compressed = l.gzip;
-  h.memoryBytes = checkedVolumeBytes(l.dims, voxelSize(h.storedAs), baseName(path));
   return h;
 }
 

@@ -330,7 +330,6 @@ VolumeHeader probeNrrd(const std::string& path) {
   h.spacing = l.spacing;
   h.origin = l.origin;
   h.compressed = l.gzip;
-  h.memoryBytes = checkedVolumeBytes(l.dims, voxelSize(h.storedAs), baseName(path));
   return h;
 }
 

@@ -315,7 +315,6 @@ VolumeHeader probeTiffStack(const std::string& pathOrFolder) {
   h.dims = st.dims;
   h.fileType = typeName(st.format);
   h.storedAs = st.type;
-  h.memoryBytes = checkedVolumeBytes(st.dims, voxelSize(st.type), baseName(pathOrFolder));
   return h;
 }
 

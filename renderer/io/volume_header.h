@@ -19,7 +19,9 @@ struct VolumeHeader {
   glm::dvec3 spacing{1.0};
   glm::dvec3 origin{0.0};
   bool compressed = false;
-  std::uint64_t memoryBytes = 0;  ///< the voxels in memory
+
+  /// The voxels in memory; throws Error naming the format when the size overflows.
+  std::uint64_t memoryBytes() const { return checkedVolumeBytes(dims, voxelSize(storedAs), format); }
 };
 
 }  // namespace voxplore

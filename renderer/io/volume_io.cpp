@@ -70,7 +70,6 @@ VolumeHeader probeVolume(const std::string& path, const LoadOptions& o) {
     h.dims = {128, 128, 128};
     h.fileType = "float32";
     h.storedAs = VoxelType::Float32;
-    h.memoryBytes = checkedVolumeBytes(h.dims, voxelSize(h.storedAs), path);
     return h;
   }
   switch (detectVolumeFormat(path, o.raw.has_value())) {
@@ -82,7 +81,6 @@ VolumeHeader probeVolume(const std::string& path, const LoadOptions& o) {
       h.fileType = rawTypeName(d.type, d.bigEndian);
       h.storedAs = storageTypeFor(d.type);
       h.spacing = d.spacing;
-      h.memoryBytes = checkedVolumeBytes(h.dims, voxelSize(h.storedAs), baseName(path));
       return h;
     }
     case VolumeFormat::Nrrd: return probeNrrd(path);
