@@ -528,14 +528,7 @@ void MainWindow::loadFinished(LoadedVolume r, bool cancelled) {
     showError(qs(r.error));
     return;  // the current volume and session stay
   }
-  // The old session's threads stop before its volume goes.
-  progressive_.reset();
-  renderer_ = r.renderer;
-  volume_ = r.volume;
-  auto* view = view_;
-  progressive_ = std::make_unique<ProgressiveRenderer>(
-      renderer_, [view](const PassTile& t) { view->postTile(t); });
-  progressive_->setPaused(settings_->settings().paused);
+  useRenderer(r.renderer, r.volume);
   tfEditor_->setHistogram(r.histogram);
   zoomLo_->blockSignals(true);
   zoomHi_->blockSignals(true);
@@ -605,6 +598,17 @@ void MainWindow::loadFinished(LoadedVolume r, bool cancelled) {
   pendingSession_.reset();
 }
 
+void MainWindow::useRenderer(std::shared_ptr<FastRenderer> renderer,
+                             std::shared_ptr<Volume> volume) {
+  progressive_.reset();  // the old session's threads stop before its renderer and volume go
+  renderer_ = std::move(renderer);
+  volume_ = std::move(volume);
+  auto* view = view_;
+  progressive_ = std::make_unique<ProgressiveRenderer>(
+      renderer_, [view](const PassTile& t) { view->postTile(t); });
+  progressive_->setPaused(settings_->settings().paused);
+}
+
 void MainWindow::rebuildBvh(int leafSize) {
   leafSize_ = leafSize;
   // A load in flight, or a rebuild, picks the new size up when it finishes.
@@ -629,12 +633,7 @@ void MainWindow::rebuildBvh(int leafSize) {
       showError(tr("Could not rebuild the BVH: %1").arg(qs(r.second)));
       return;  // the current renderer stays
     }
-    progressive_.reset();
-    renderer_ = r.first;
-    auto* view = view_;
-    progressive_ = std::make_unique<ProgressiveRenderer>(
-        renderer_, [view](const PassTile& t) { view->postTile(t); });
-    progressive_->setPaused(settings_->settings().paused);
+    useRenderer(r.first, volume_);
     statusText_->setText(tr("BVH rebuilt with leaf size %1 (%2)")
                              .arg(leafSize)
                              .arg(QLocale().formattedDataSize(qint64(renderer_->bvh().bytes()))));

@@ -116,6 +116,8 @@ class MainWindow : public QMainWindow {
   void addRecent(const QString& path);
   void pan(double dx, double dy);
   void rebuildBvh(int leafSize);
+  /// A new progressive session on `renderer` (built for `volume`), replacing the current one.
+  void useRenderer(std::shared_ptr<FastRenderer> renderer, std::shared_ptr<Volume> volume);
   void zoom(double factor);
   void resetCamera();
 
