@@ -12,6 +12,7 @@
 
 #include "bench.h"
 #include "cli_args.h"
+#include "cli_render.h"
 #include "core/error.h"
 #include "core/image.h"
 #include "core/parse.h"
@@ -234,12 +235,10 @@ int cmdInfo(const std::vector<std::string>& argv, std::ostream& out) {
   return 0;
 }
 
-int cmdRender(const std::vector<std::string>& argv, std::ostream& out, std::ostream& err) {
-  if (wantsHelp(argv)) {
-    out << kRenderHelp;
-    return 0;
-  }
-  Args args(argv, "render", {"-o",           "--output",
+}  // namespace
+
+Args renderArgs(const std::vector<std::string>& argv) {
+  return Args(argv, "render", {"-o",           "--output",
                              "--session",    "--raw",
                              "--dataset",    "--tf",
                              "--preset",     "--size",
@@ -252,61 +251,10 @@ int cmdRender(const std::vector<std::string>& argv, std::ostream& out, std::ostr
                              "--simd",       "--delta-p",
                              "--quality",    "--differential"},
             {"--stats", "--transparent", "--pre-integration", "--no-bvh"});
-  const std::string output = args.has("-o") ? args.get("-o") : args.get("--output");
-  if (output.empty())
-    fail("voxplore render: give the output image with -o OUT.png (or .tif, .exr)");
-  if (args.has("--tf") && args.has("--preset"))
-    fail("voxplore render: give --tf or --preset, not both");
-  {
-    // Refuse an unwritable format before any loading or rendering.
-    std::string ext = std::filesystem::path(output).extension().string();
-    std::transform(ext.begin(), ext.end(), ext.begin(),
-                   [](unsigned char c) { return std::tolower(c); });
-    if (ext != ".png" && ext != ".tif" && ext != ".tiff" && ext != ".exr")
-      fail(baseName(output), ": unsupported image format, use .png, .tif or .exr");
-  }
+}
 
-  Session session;
-  bool fromSession = false;
-  std::string volumePath;
-  if (args.has("--session")) {
-    if (!args.positional().empty()) fail("voxplore render: give a FILE or --session, not both");
-    const std::string sp = args.get("--session");
-    session = loadSession(sp);
-    for (const auto& w : session.warnings)
-      err << "note: " << baseName(sp) << ": unknown key '" << w << "' ignored\n";
-    volumePath = session.resolvedVolumePath(sp);
-    fromSession = true;
-  } else {
-    if (args.positional().size() != 1)
-      fail("voxplore render: give exactly one FILE or --session (see voxplore render --help)");
-    volumePath = args.positional()[0];
-    session.volume.path = volumePath == kBuiltinSamplePath
-                              ? volumePath
-                              : std::filesystem::absolute(volumePath).string();
-    if (args.has("--raw")) session.volume.raw = parseRawDescriptor(args.get("--raw"));
-    session.volume.dataset = args.get("--dataset");
-  }
-  if (fromSession) {
-    if (args.has("--raw")) session.volume.raw = parseRawDescriptor(args.get("--raw"));
-    if (args.has("--dataset")) session.volume.dataset = args.get("--dataset");
-  }
-
-  // Load.
-  const auto tLoad = Clock::now();
-  LoadOptions lo;
-  lo.raw = session.volume.raw;
-  lo.dataset = session.volume.dataset;
-  lo.origin = session.volume.origin;
-  Volume volume;
-  {
-    ProgressBar bar("loading");
-    lo.progress = bar.callback();
-    volume = loadVolume(volumePath, lo);
-  }
-  const double loadMs = msSince(tLoad);
-  for (const auto& n : volume.notes()) err << "note: " << n << "\n";
-
+RenderOptions applyRenderOptions(const Args& args, const Volume& volume, bool fromSession,
+                                 Session& session) {
   FrameParams& f = session.frame;
   if (args.has("--size")) parseSize(args.get("--size"), "--size", &f.width, &f.height);
   if (args.has("--tf")) f.tf = loadTransferFunction(args.get("--tf"));
@@ -369,13 +317,14 @@ int cmdRender(const std::vector<std::string>& argv, std::ostream& out, std::ostr
     }
     if (b.size() == 3) session.background.a = 1.0;
   }
-  const int repeat = args.integer("--repeat", 1, 1, 100000);
+  RenderOptions o;
+  o.repeat = args.integer("--repeat", 1, 1, 100000);
   f.validate("voxplore render");
-  const int leafSize = args.integer("--leaf-size", 8, 1, 64);
+  o.leafSize = args.integer("--leaf-size", 8, 1, 64);
   const std::string kernelName = args.get("--kernel", "simd");
   if (kernelName != "simd" && kernelName != "scalar")
     fail("--kernel = '", kernelName, "', must be simd or scalar");
-  const KernelKind kernel = kernelName == "simd" ? KernelKind::Simd : KernelKind::Scalar;
+  o.kernel = kernelName == "simd" ? KernelKind::Simd : KernelKind::Scalar;
   if (args.has("--simd")) {
     const std::int64_t target = simdTargetByName(args.get("--simd"));
     if (target == 0) {
@@ -385,8 +334,80 @@ int cmdRender(const std::vector<std::string>& argv, std::ostream& out, std::ostr
       fail("--simd = '", args.get("--simd"), "' is not an instruction set of this build and CPU (",
            names, ")");
     }
-    forceSimdTarget(target);
+    o.simdTarget = target;
   }
+  return o;
+}
+
+namespace {
+
+int cmdRender(const std::vector<std::string>& argv, std::ostream& out, std::ostream& err) {
+  if (wantsHelp(argv)) {
+    out << kRenderHelp;
+    return 0;
+  }
+  const Args args = renderArgs(argv);
+  const std::string output = args.has("-o") ? args.get("-o") : args.get("--output");
+  if (output.empty())
+    fail("voxplore render: give the output image with -o OUT.png (or .tif, .exr)");
+  if (args.has("--tf") && args.has("--preset"))
+    fail("voxplore render: give --tf or --preset, not both");
+  {
+    // Refuse an unwritable format before any loading or rendering.
+    std::string ext = std::filesystem::path(output).extension().string();
+    std::transform(ext.begin(), ext.end(), ext.begin(),
+                   [](unsigned char c) { return std::tolower(c); });
+    if (ext != ".png" && ext != ".tif" && ext != ".tiff" && ext != ".exr")
+      fail(baseName(output), ": unsupported image format, use .png, .tif or .exr");
+  }
+
+  Session session;
+  bool fromSession = false;
+  std::string volumePath;
+  if (args.has("--session")) {
+    if (!args.positional().empty()) fail("voxplore render: give a FILE or --session, not both");
+    const std::string sp = args.get("--session");
+    session = loadSession(sp);
+    for (const auto& w : session.warnings)
+      err << "note: " << baseName(sp) << ": unknown key '" << w << "' ignored\n";
+    volumePath = session.resolvedVolumePath(sp);
+    fromSession = true;
+  } else {
+    if (args.positional().size() != 1)
+      fail("voxplore render: give exactly one FILE or --session (see voxplore render --help)");
+    volumePath = args.positional()[0];
+    session.volume.path = volumePath == kBuiltinSamplePath
+                              ? volumePath
+                              : std::filesystem::absolute(volumePath).string();
+    if (args.has("--raw")) session.volume.raw = parseRawDescriptor(args.get("--raw"));
+    session.volume.dataset = args.get("--dataset");
+  }
+  if (fromSession) {
+    if (args.has("--raw")) session.volume.raw = parseRawDescriptor(args.get("--raw"));
+    if (args.has("--dataset")) session.volume.dataset = args.get("--dataset");
+  }
+
+  // Load.
+  const auto tLoad = Clock::now();
+  LoadOptions lo;
+  lo.raw = session.volume.raw;
+  lo.dataset = session.volume.dataset;
+  lo.origin = session.volume.origin;
+  Volume volume;
+  {
+    ProgressBar bar("loading");
+    lo.progress = bar.callback();
+    volume = loadVolume(volumePath, lo);
+  }
+  const double loadMs = msSince(tLoad);
+  for (const auto& n : volume.notes()) err << "note: " << n << "\n";
+
+  const RenderOptions options = applyRenderOptions(args, volume, fromSession, session);
+  const FrameParams& f = session.frame;
+  const int repeat = options.repeat;
+  const int leafSize = options.leafSize;
+  const KernelKind kernel = options.kernel;
+  if (options.simdTarget != 0) forceSimdTarget(options.simdTarget);
 
   // Prepare (BVH and tables) and render.
   const auto tPrepare = Clock::now();

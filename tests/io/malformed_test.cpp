@@ -172,5 +172,53 @@ TEST(MalformedFiles, EveryTruncationOfAValidNiftiAndNrrdIsRefusedOrReadCompletel
   }
 }
 
+TEST(MalformedFiles, ErrorMessagesStayOnePrintableLine) {
+  // Found by fuzz_nrrd: a data file name of NUL bytes made the message empty when printed.
+  EXPECT_STREQ(Error(std::string("a\0b\nc\x7f\td\xc3\xa9", 10)).what(), "a\\x00b\\x0ac\\x7f\\x09d\xc3\xa9");
+  test::TempDir dir;
+  test::writeBytes(dir.file("nul.nhdr"), nrrd(kGood + std::string("data file: \0\0x\n", 15), ""));
+  test::expectErrorContaining([&] { loadVolume(dir.file("nul.nhdr")); }, {"nul.nhdr: data file \\x00\\x00x: no such file"});
+}
+
+TEST(MalformedFiles, GzipStreamsCutBeforeTheirEndOrFailingTheirCheckAreRefused) {
+  test::TempDir dir;
+  const std::string header = "NRRD0004\ntype: uint8\ndimension: 3\nsizes: 2 3 4\nencoding: gzip\n\n";
+  test::gzipFile(dir.file("z.gz"), std::string(24, '\7'));
+  const std::string gz = test::readBytes(dir.file("z.gz"));
+  test::writeBytes(dir.file("whole.nrrd"), header + gz);
+  EXPECT_EQ(loadVolume(dir.file("whole.nrrd")).at(1, 2, 3), 7.0);
+  // Without the 8-byte trailer (CRC and length) every voxel inflates, but the file is cut.
+  test::writeBytes(dir.file("notrailer.nrrd"), header + gz.substr(0, gz.size() - 8));
+  test::expectErrorContaining([&] { loadVolume(dir.file("notrailer.nrrd")); }, {"notrailer.nrrd", "truncated"});
+  std::string badCrc = gz;
+  badCrc[gz.size() - 8] = static_cast<char>(badCrc[gz.size() - 8] ^ 1);
+  test::writeBytes(dir.file("crc.nrrd"), header + badCrc);
+  test::expectErrorContaining([&] { loadVolume(dir.file("crc.nrrd")); }, {"crc.nrrd", "corrupt"});
+  // Trailing data inside the stream is ignored, as trailing bytes of a raw payload are.
+  test::gzipFile(dir.file("long.gz"), std::string(100, '\7'));
+  test::writeBytes(dir.file("long.nrrd"), header + test::readBytes(dir.file("long.gz")));
+  EXPECT_EQ(loadVolume(dir.file("long.nrrd")).at(1, 2, 3), 7.0);
+}
+
+TEST(MalformedFiles, GeometryBeyondFloatRangeAndConflictingFieldsAreRefused) {
+  test::TempDir dir;
+  test::writeBytes(dir.file("huge.nrrd"), nrrd(kGood + "spacings: 1e300 1 1\n"));
+  test::expectErrorContaining([&] { loadVolume(dir.file("huge.nrrd")); }, {"huge.nrrd", "world box along x", "1e30"});
+  test::expectErrorContaining([&] { probeVolume(dir.file("huge.nrrd")); }, {"huge.nrrd", "world box"});
+  test::writeBytes(dir.file("both.nrrd"), nrrd(kGood + "spacings: 1 1 1\nspace directions: (1,0,0) (0,1,0) (0,0,1)\n"));
+  test::expectErrorContaining([&] { loadVolume(dir.file("both.nrrd")); }, {"both.nrrd", "space directions and spacings"});
+  test::writeBytes(dir.file("endian.nrrd"), nrrd(kGood + "endian: middle\n"));
+  test::expectErrorContaining([&] { loadVolume(dir.file("endian.nrrd")); }, {"endian.nrrd", "endian = 'middle'"});
+  NiftiHeader h;
+  h.sformCode = 1;
+  h.srow[1][3] = std::nanf("");
+  test::writeNifti(dir.file("sform.nii"), h, std::string(24, '\3'));
+  test::expectErrorContaining([&] { loadVolume(dir.file("sform.nii")); }, {"sform.nii", "sform has a non-finite entry"});
+  LoadOptions o;
+  o.origin = glm::dvec3(0, -1e31, 0);
+  test::writeBytes(dir.file("ok.nrrd"), nrrd(kGood));
+  test::expectErrorContaining([&] { loadVolume(dir.file("ok.nrrd"), o); }, {"ok.nrrd", "world box along y"});
+}
+
 }  // namespace
 }  // namespace voxplore

@@ -18,6 +18,8 @@ TEST(Raw, DescriptorParsesDimsTypeAndSpacing) {
   EXPECT_EQ(d.spacing, glm::dvec3(0.957, 0.957, 1.5));
   EXPECT_TRUE(parseRawDescriptor("2x2x2:float32be").bigEndian);
   EXPECT_EQ(parseRawDescriptor("2x2x2:uint8").spacing, glm::dvec3(1));
+  // Found by fuzz_raw: a byte has no order, so uint8be is uint8 (and prints back as uint8).
+  EXPECT_FALSE(parseRawDescriptor("2x2x2:uint8be").bigEndian);
 }
 
 TEST(Raw, BadDescriptorsAreRefusedNamingThePart) {

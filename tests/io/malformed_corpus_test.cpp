@@ -1,0 +1,191 @@
+// A generated corpus of malformed files, from the valid samples of every format: truncated at
+// every header field (and, for HDF5 and TIFF, every few bytes), header values that overflow,
+// declared sizes beyond the file, and decompression bombs of 1000:1. Each must be refused with
+// one sentence naming the file; peak memory stays within max(file size, memory budget) + 64 MB.
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <map>
+#include <functional>
+#include <regex>
+
+#include <gtest/gtest.h>
+
+#include "core/error.h"
+#include "io/volume_io.h"
+#include "sample_files.h"
+#include "test_util.h"
+
+namespace voxplore {
+namespace {
+
+struct Mutant {
+  std::string name;   // file name (extension picks the reader)
+  std::string bytes;  // the whole file
+  std::string raw;    // raw descriptor, if any
+};
+
+std::string replaceLine(const std::string& file, const std::string& key, const std::string& value) {
+  const std::regex line("(^|\n)" + key + ":[^\n]*");
+  return std::regex_replace(file, line, "$1" + key + ": " + value, std::regex_constants::format_first_only);
+}
+
+template <typename T>
+std::string poke(std::string bytes, std::size_t offset, T value) {
+  std::memcpy(bytes.data() + offset, &value, sizeof(T));
+  return bytes;
+}
+
+std::string stem(const std::string& name) { return name.substr(0, name.find('.')); }
+std::string ext(const std::string& name) { return name.substr(name.find('.')); }
+
+std::vector<Mutant> mutants(const std::vector<test::SampleFile>& samples) {
+  std::vector<Mutant> m;
+  auto add = [&](const test::SampleFile& s, const std::string& tag, std::string bytes, std::string raw = "") {
+    m.push_back({stem(s.name) + "-" + std::to_string(m.size()) + "-" + tag + ext(s.name), std::move(bytes),
+                 raw.empty() ? s.raw : raw});
+  };
+  for (const auto& s : samples) {
+    const std::string e = ext(s.name);
+    // Truncated at every field, inside the payload, and one byte short.
+    for (std::size_t off : s.fields)
+      if (off < s.bytes.size()) add(s, "cut" + std::to_string(off), s.bytes.substr(0, off));
+    if (s.headerBytes > 0 && s.headerBytes < s.bytes.size()) {
+      add(s, "cutdata", s.bytes.substr(0, s.headerBytes + (s.bytes.size() - s.headerBytes) / 2));
+      add(s, "cutlast", s.bytes.substr(0, s.bytes.size() - 1));
+    }
+    if (e == ".nii.gz" || e == ".raw")
+      for (std::size_t off = 0; off < s.bytes.size(); off += 7) add(s, "cut" + std::to_string(off), s.bytes.substr(0, off));
+    if (e == ".nrrd") {
+      const std::string lines[][2] = {
+          {"sizes", "4294967296 4294967296 4294967296"}, {"sizes", "9223372036854775807 2 2"},
+          {"sizes", "18446744073709551616 1 1"},          {"sizes", "0 4 3"},
+          {"sizes", "5 -4 3"},                            {"sizes", "5 4"},
+          {"sizes", "50 40 30"},                          {"sizes", "5 4 3 2"},
+          {"sizes", "1e3 4 3"},                           {"sizes", "nan 4 3"},
+          {"dimension", "3000000000"},                    {"dimension", "0"},
+          {"dimension", "-3"},                            {"type", "complex"},
+          {"type", ""},                                   {"encoding", "bzip2"},
+          {"encoding", "hex"},                            {"endian", "middle"},
+          {"spacings", "nan 1 1"},                        {"spacings", "1e309 1 1"},
+          {"spacings", "0 1 1"},                          {"spacings", "1 1"},
+          {"byte skip", "18446744073709551615"},          {"byte skip", "-2"},
+          {"space directions", "(1,1,0) (0,1,0) (0,0,1)"}, {"space directions", "(nan,0,0) (0,1,0) (0,0,1)"},
+          {"space directions", "(1e308,0,0) (0,1e308,0) (0,0,1e308)"},
+          {"space origin", "(inf,0,0)"},                  {"data file", "/nonexistent/x.raw"},
+          {"data file", "LIST"}};
+      for (const auto& [key, value] : lines) {
+        const std::string b = replaceLine(s.bytes, key, value);
+        if (b != s.bytes) add(s, key.substr(0, 5), b);
+        else add(s, "add-" + key.substr(0, 5), "NRRD0004\n" + key + ": " + value + "\n" + s.bytes.substr(9));
+      }
+      add(s, "nomagic", "NRRX" + s.bytes.substr(4));
+      add(s, "noblank", s.bytes.substr(0, s.headerBytes - 1));
+    }
+    if (e == ".nii") {
+      const std::size_t firstValueMutant = m.size();
+      for (int i = 0; i < 4; ++i)  // dim[4..7] are unused for 3D data
+        for (std::int16_t v : {std::int16_t(-1), std::int16_t(0), std::int16_t(32767), std::int16_t(-32768)})
+          add(s, "dim" + std::to_string(i), poke(s.bytes, 40 + 2 * i, v));
+      for (std::int16_t v : {std::int16_t(0), std::int16_t(3), std::int16_t(32), std::int16_t(128), std::int16_t(-1)})
+        add(s, "datatype", poke(s.bytes, 70, v));
+      for (std::int16_t v : {std::int16_t(0), std::int16_t(7), std::int16_t(64)}) add(s, "bitpix", poke(s.bytes, 72, v));
+      for (int i = 1; i < 4; ++i)
+        for (float v : {0.0f, -1.0f, std::nanf(""), INFINITY})
+          add(s, "pixdim" + std::to_string(i), poke(s.bytes, 76 + 4 * i, v));
+      for (float v : {0.0f, 100.0f, 1e30f, std::nanf(""), -352.0f, 1e9f})
+        add(s, "voxoffset", poke(s.bytes, 108, v));
+      add(s, "sclinter", poke(poke(s.bytes, 112, 2.0f), 116, INFINITY));
+      add(s, "sizeof", poke(s.bytes, 0, std::int32_t(540)));
+      add(s, "sizeof0", poke(s.bytes, 0, std::int32_t(0)));
+      add(s, "magic", poke(s.bytes, 344, std::int32_t(0x00787878)));
+      for (int r = 0; r < 3; ++r) add(s, "srow", poke(s.bytes, 280 + 16 * r, std::nanf("")));
+      // The same header damage inside a gzip member.
+      test::SampleFile gz = s;
+      gz.name = stem(s.name) + "gz.nii.gz";
+      for (std::size_t i = firstValueMutant, n = m.size(); i < n; ++i) add(gz, "gz", test::gzipBytes(m[i].bytes));
+    }
+  }
+  // Decompression bombs of 1000:1 whose declared size exceeds the budget: 64 MiB of zeros.
+  const std::string zeros = test::gzipBytes(std::string(64u << 20, '\0'));
+  test::SampleFile bomb;
+  bomb.name = "bomb.nrrd";
+  add(bomb, "gzip", "NRRD0004\ntype: uint8\ndimension: 3\nsizes: 1024 1024 64\nencoding: gzip\n\n" + zeros);
+  add(bomb, "gzipcut", "NRRD0004\ntype: uint8\ndimension: 3\nsizes: 256 256 256\nencoding: gzip\n\n" +
+                          zeros.substr(0, zeros.size() / 8));
+  std::string nii = test::SampleFile{}.bytes;
+  for (const auto& s : samples)
+    if (s.name == "i16.nii") nii = s.bytes.substr(0, 352);
+  bomb.name = "bomb.nii.gz";
+  add(bomb, "gzip", test::gzipBytes(poke(poke(poke(nii, 42, std::int16_t(1024)), 44, std::int16_t(1024)), 46, std::int16_t(32)) +
+                                   std::string(64u << 20, '\0')));
+  return m;
+}
+
+/// A line "Key:   N kB" of /proc/self/status, in bytes.
+std::uint64_t statusBytes(const std::string& key) {
+  std::ifstream status("/proc/self/status");
+  for (std::string line; std::getline(status, line);)
+    if (line.rfind(key + ":", 0) == 0) return std::stoull(line.substr(key.size() + 1)) * 1024;
+  return 0;
+}
+/// Restarts the peak-RSS counter (VmHWM) from the current RSS (Linux >= 4.0).
+bool resetPeakRss() { return bool(std::ofstream("/proc/self/clear_refs") << "5"); }
+
+TEST(MalformedCorpus, EveryGeneratedMalformedFileIsRefusedWithOneSentenceWithinMemory) {
+  test::TempDir tmp;
+  const auto samples = test::sampleFiles(tmp.path());
+  // The samples themselves load: the mutations below start from valid files.
+  for (const auto& s : samples) {
+    const std::string p = tmp.file("valid-" + s.name);
+    test::writeBytes(p, s.bytes);
+    LoadOptions o;
+    if (!s.raw.empty()) o.raw = parseRawDescriptor(s.raw);
+    EXPECT_NO_THROW(loadVolume(p, o)) << s.name;
+  }
+  const std::uint64_t budget = 32ull << 20;
+  setMemoryBudget(budget);
+  const auto all = mutants(samples);
+  const bool peakReset = resetPeakRss();
+  const std::uint64_t before = statusBytes("VmRSS");
+  std::uint64_t largestFile = 0;
+  std::map<std::string, int> perFormat;
+  int refused = 0;
+  for (const auto& mu : all) {
+    const std::string path = tmp.file(mu.name);
+    test::writeBytes(path, mu.bytes);
+    largestFile = std::max<std::uint64_t>(largestFile, mu.bytes.size());
+    LoadOptions o;
+    if (!mu.raw.empty()) o.raw = parseRawDescriptor(mu.raw);
+    try {
+      loadVolume(path, o);
+      ADD_FAILURE() << mu.name << " (" << mu.bytes.size() << " bytes) loaded, but is malformed; it starts "
+                    << ::testing::PrintToString(mu.bytes.substr(0, 160));
+    } catch (const Error& e) {
+      const std::string msg = e.what();
+      EXPECT_EQ(msg.find('\n'), std::string::npos) << mu.name << ": " << msg;
+      EXPECT_NE(msg.find(mu.name), std::string::npos) << mu.name << ": the message does not name the file: " << msg;
+      ++refused;
+    } catch (const std::exception& e) {
+      ADD_FAILURE() << mu.name << ": not a user error: " << e.what();
+    }
+    ++perFormat[ext(mu.name)];
+    std::filesystem::remove(path);
+  }
+  setMemoryBudget(0);
+  for (const auto& [format, n] : perFormat) std::cout << "  " << format << ": " << n << " malformed files\n";
+  std::cout << "  " << refused << " of " << all.size() << " refused\n";
+  EXPECT_GE(all.size(), 1000u);
+#if !defined(__SANITIZE_ADDRESS__)
+  // ASan keeps freed memory in quarantine, so peak RSS is only meaningful without it.
+  ASSERT_TRUE(peakReset) << "cannot reset the peak RSS counter";
+  const std::uint64_t peak = statusBytes("VmHWM");
+  const std::uint64_t bound = before + std::max(largestFile, budget) + (64ull << 20);
+  std::cout << "  peak RSS " << (peak >> 20) << " MiB, bound " << (bound >> 20) << " MiB (start "
+            << (before >> 20) << " MiB)\n";
+  EXPECT_LE(peak, bound);
+#endif
+}
+
+}  // namespace
+}  // namespace voxplore

@@ -1,0 +1,184 @@
+#include "sample_files.h"
+
+#include <cstring>
+#include <fstream>
+#include <iterator>
+#include <mutex>
+#include <stdexcept>
+
+#include <hdf5.h>
+#include <OpenImageIO/imageio.h>
+#include <zlib.h>
+
+#include "io/hdf5_reader.h"
+#include "io/nifti_writer.h"
+
+namespace voxplore::test {
+namespace {
+
+std::string fileBytes(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+std::string ramp(std::size_t n, int bytesPerVoxel) {
+  std::string s(n * static_cast<std::size_t>(bytesPerVoxel), '\0');
+  for (std::size_t i = 0; i < s.size(); ++i) s[i] = static_cast<char>((i * 37) & 0xff);
+  return s;
+}
+
+SampleFile nrrd(const std::string& name, const std::string& fields, const std::string& payload) {
+  SampleFile f;
+  f.name = name;
+  f.bytes = "NRRD0004\n";
+  std::size_t at = f.bytes.size();
+  f.fields.push_back(0);
+  for (std::size_t i = 0; i < fields.size(); ++i)
+    if (i == 0 || fields[i - 1] == '\n') f.fields.push_back(at + i);
+  f.bytes += fields;
+  f.bytes += "\n";
+  f.headerBytes = f.bytes.size();
+  f.bytes += payload;
+  return f;
+}
+
+SampleFile nifti(const std::string& name, const NiftiHeader& h, const std::string& payload, bool gz) {
+  SampleFile f;
+  f.name = name;
+  std::string bytes = niftiHeaderBytes(h);
+  bytes.resize(static_cast<std::size_t>(h.voxOffset), '\0');
+  bytes += payload;
+  f.bytes = gz ? gzipBytes(bytes) : bytes;
+  if (!gz) {
+    f.fields = {0, 40, 42, 44, 46, 70, 72, 76, 80, 84, 88, 108, 112, 116, 252, 254, 280, 296, 312, 344};
+    f.headerBytes = static_cast<std::size_t>(h.voxOffset);
+  }
+  return f;
+}
+
+void check(long long status, const char* what) {
+  if (status < 0) throw std::runtime_error(std::string("sample HDF5 call failed: ") + what);
+}
+
+SampleFile hdf5(const std::filesystem::path& scratch, const std::string& name, bool chunked) {
+  const std::string path = (scratch / name).string();
+  {
+    std::lock_guard<std::mutex> lock(hdf5Mutex());
+    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+    const hid_t file = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+    check(file, "H5Fcreate");
+    const hsize_t shape[3] = {3, 4, 5};  // z, y, x
+    const hid_t space = H5Screate_simple(3, shape, nullptr);
+    const hid_t dcpl = H5Pcreate(H5P_DATASET_CREATE);
+    if (chunked) {
+      const hsize_t chunk[3] = {1, 4, 5};
+      check(H5Pset_chunk(dcpl, 3, chunk), "H5Pset_chunk");
+      check(H5Pset_shuffle(dcpl), "H5Pset_shuffle");
+      check(H5Pset_deflate(dcpl, 6), "H5Pset_deflate");
+    }
+    const hid_t type = chunked ? H5T_STD_U16LE : H5T_STD_U8LE;
+    const hid_t group = H5Gcreate2(file, "/exported", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+    const hid_t ds = H5Dcreate2(group, "data", type, space, H5P_DEFAULT, dcpl, H5P_DEFAULT);
+    check(ds, "H5Dcreate2");
+    const std::string values = ramp(60, chunked ? 2 : 1);
+    check(H5Dwrite(ds, chunked ? H5T_NATIVE_UINT16 : H5T_NATIVE_UINT8, H5S_ALL, H5S_ALL, H5P_DEFAULT,
+                   values.data()),
+          "H5Dwrite");
+    const hsize_t three = 3;
+    const hid_t aspace = H5Screate_simple(1, &three, nullptr);
+    const hid_t attr = H5Acreate2(ds, "element_size_um", H5T_IEEE_F64LE, aspace, H5P_DEFAULT, H5P_DEFAULT);
+    const double spacing[3] = {2.0, 0.5, 0.5};
+    check(H5Awrite(attr, H5T_NATIVE_DOUBLE, spacing), "H5Awrite");
+    H5Aclose(attr);
+    H5Sclose(aspace);
+    H5Dclose(ds);
+    H5Gclose(group);
+    H5Pclose(dcpl);
+    H5Sclose(space);
+    H5Fclose(file);
+  }
+  SampleFile f;
+  f.name = name;
+  f.bytes = fileBytes(path);
+  for (std::size_t i = 0; i < 2048 && i < f.bytes.size(); i += 8) f.fields.push_back(i);
+  return f;
+}
+
+SampleFile tiff(const std::filesystem::path& scratch, const std::string& name, OIIO::TypeDesc type,
+                const char* compression) {
+  const std::string path = (scratch / name).string();
+  const int w = 5, h = 4, d = 3;
+  auto out = OIIO::ImageOutput::create(path);
+  if (!out) throw std::runtime_error("sample TIFF: " + OIIO::geterror());
+  OIIO::ImageSpec spec(w, h, 1, type);
+  spec.attribute("compression", compression);
+  const std::string pixels = ramp(static_cast<std::size_t>(w * h), static_cast<int>(type.size()));
+  for (int z = 0; z < d; ++z) {
+    const auto mode = z == 0 ? OIIO::ImageOutput::Create : OIIO::ImageOutput::AppendSubimage;
+    if (!out->open(path, spec, mode) || !out->write_image(type, pixels.data()))
+      throw std::runtime_error("sample TIFF: " + out->geterror());
+  }
+  out->close();
+  SampleFile f;
+  f.name = name;
+  f.bytes = fileBytes(path);
+  for (std::size_t i = 0; i < f.bytes.size(); i += 2) f.fields.push_back(i);
+  return f;
+}
+
+}  // namespace
+
+std::string gzipBytes(const std::string& bytes) {
+  z_stream z{};
+  if (deflateInit2(&z, 9, Z_DEFLATED, 15 + 16, 9, Z_DEFAULT_STRATEGY) != Z_OK)
+    throw std::runtime_error("deflateInit2 failed");
+  std::string out(deflateBound(&z, bytes.size()) + 64, '\0');
+  z.next_in = reinterpret_cast<Bytef*>(const_cast<char*>(bytes.data()));
+  z.avail_in = static_cast<uInt>(bytes.size());
+  z.next_out = reinterpret_cast<Bytef*>(out.data());
+  z.avail_out = static_cast<uInt>(out.size());
+  const int rc = deflate(&z, Z_FINISH);
+  out.resize(z.total_out);
+  deflateEnd(&z);
+  if (rc != Z_STREAM_END) throw std::runtime_error("deflate failed");
+  return out;
+}
+
+std::vector<SampleFile> sampleFiles(const std::filesystem::path& scratch) {
+  std::vector<SampleFile> s;
+  s.push_back(nrrd("u8.nrrd", "type: uint8\ndimension: 3\nsizes: 5 4 3\nencoding: raw\nspacings: 1 1 2\n", ramp(60, 1)));
+  s.push_back(nrrd("u16gz.nrrd",
+                   "type: unsigned short\ndimension: 3\nsizes: 5 4 3\nendian: big\nencoding: gzip\n"
+                   "space: left-posterior-superior\nspace directions: (0.5,0,0) (0,-0.5,0) (0,0,2)\n"
+                   "space origin: (10,20,30)\n",
+                   gzipBytes(ramp(60, 2))));
+  s.push_back(nrrd("f32.nrrd", "type: float\ndimension: 3\nsizes: 5 4 3\nendian: little\nencoding: raw\nbyte skip: 0\n", std::string(240, '\0')));
+  NiftiHeader h;
+  h.dim[1] = 5;
+  h.dim[2] = 4;
+  h.dim[3] = 3;
+  h.datatype = 4;  // int16
+  h.bitpix = 16;
+  h.pixdim[1] = 0.9f;
+  h.pixdim[3] = 1.5f;
+  h.sformCode = 1;
+  h.srow[0][3] = -10;
+  s.push_back(nifti("i16.nii", h, ramp(60, 2), false));
+  h.datatype = 2;
+  h.bitpix = 8;
+  h.sclSlope = 2;
+  h.sclInter = 1;
+  s.push_back(nifti("u8.nii.gz", h, ramp(60, 1), true));
+  s.push_back(hdf5(scratch, "contiguous.h5", false));
+  s.push_back(hdf5(scratch, "chunked.h5", true));
+  s.push_back(tiff(scratch, "u8.tif", OIIO::TypeDesc::UINT8, "zip"));
+  s.push_back(tiff(scratch, "u16.tif", OIIO::TypeDesc::UINT16, "none"));
+  SampleFile raw;
+  raw.name = "i16.raw";
+  raw.bytes = ramp(60, 2);
+  raw.raw = "5x4x3:int16be:0.5,0.5,1";
+  s.push_back(raw);
+  return s;
+}
+
+}  // namespace voxplore::test

@@ -1,0 +1,30 @@
+// Small valid volume files of every format the program reads, written by the same writers a
+// user's tools would use (NRRD and NIfTI bytes by hand, HDF5 through its C API, TIFF through
+// OpenImageIO). The fuzz targets' seed corpora and the generated malformed-file corpus start
+// from these.
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace voxplore::test {
+
+struct SampleFile {
+  std::string name;   ///< file name; the extension picks the reader
+  std::string bytes;  ///< the whole file
+  std::string raw;    ///< raw descriptor for headerless files, else empty
+  /// Byte offsets of the header's fields (each field's first byte), for targeted mutations.
+  std::vector<std::size_t> fields;
+  std::size_t headerBytes = 0;  ///< where the voxel data starts (0 when not known)
+};
+
+/// Writes the samples into `scratch` (for the formats whose writers need a file) and returns
+/// them: NRRD raw/gzip/float with spacings and directions, NIfTI-1 .nii and .nii.gz, HDF5
+/// contiguous and chunked+deflate, multi-page TIFF uint8/uint16, a raw file.
+std::vector<SampleFile> sampleFiles(const std::filesystem::path& scratch);
+
+/// Gzip-compresses bytes (a .gz member).
+std::string gzipBytes(const std::string& bytes);
+
+}  // namespace voxplore::test
