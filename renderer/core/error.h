@@ -11,10 +11,29 @@
 
 namespace voxplore {
 
-/// A user-facing error: the message is one clear sentence naming the file and field.
+/// A user-facing error: the message is one clear sentence naming the file and field. Control
+/// characters (a file's bytes quoted in the message, say) are shown as \xHH, so the message
+/// stays one printable line.
 class Error : public std::runtime_error {
  public:
-  explicit Error(const std::string& message) : std::runtime_error(message) {}
+  explicit Error(const std::string& message) : std::runtime_error(printable(message)) {}
+
+  static std::string printable(const std::string& text) {
+    std::string out;
+    out.reserve(text.size());
+    for (const char c : text) {
+      const auto u = static_cast<unsigned char>(c);
+      if (u >= 0x20 && u != 0x7f) {
+        out += c;
+      } else {
+        const char* hex = "0123456789abcdef";
+        out += "\\x";
+        out += hex[u >> 4];
+        out += hex[u & 15];
+      }
+    }
+    return out;
+  }
 };
 
 /// Builds a message from streamable parts: `format("a = ", 3)`.

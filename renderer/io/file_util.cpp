@@ -78,6 +78,7 @@ void inflateExactly(const std::string& path, std::uint64_t offset, std::uint64_t
   std::uint64_t produced = 0;
   std::uint64_t sinceProgress = 0;
   bool streamEnd = false;
+  bool memberEnded = false;  // the last inflate call finished a gzip member (its CRC checked)
   while (produced < bytes) {
     if (zs.avail_in == 0) {
       if (streamEnd) break;
@@ -100,6 +101,7 @@ void inflateExactly(const std::string& path, std::uint64_t offset, std::uint64_t
       skipped += got;
     else
       produced += got;
+    memberEnded = rc == Z_STREAM_END;
     if (rc == Z_STREAM_END) {
       // A concatenated gzip member may follow: continue with it.
       if (zs.avail_in > 0 || !std::feof(file.get())) {
@@ -120,6 +122,25 @@ void inflateExactly(const std::string& path, std::uint64_t offset, std::uint64_t
   }
   if (skipped < skip || produced < bytes)
     fail(what, ": gzip data ends after ", produced, " of ", bytes, " declared bytes");
+  // All declared bytes are in: the member must still end (zlib then checks its CRC and length)
+  // or go on with trailing data, which is ignored as trailing bytes of a raw file are; a stream
+  // cut before its end, or whose check fails, is refused.
+  std::uint8_t extra[256];
+  while (!memberEnded) {
+    if (zs.avail_in == 0) {
+      const std::size_t n = std::fread(in.data(), 1, in.size(), file.get());
+      if (n == 0) fail(what, ": gzip data is truncated (the stream has no end)");
+      zs.next_in = in.data();
+      zs.avail_in = static_cast<uInt>(n);
+    }
+    zs.next_out = extra;
+    zs.avail_out = sizeof extra;
+    const int rc = inflate(&zs, Z_NO_FLUSH);
+    if (rc == Z_STREAM_END) break;
+    if (zs.avail_out < sizeof extra) break;  // trailing data inside the stream
+    if (rc != Z_OK && rc != Z_BUF_ERROR)
+      fail(what, ": gzip stream is corrupt (", zs.msg ? zs.msg : "inflate failed", ")");
+  }
 }
 
 bool isGzipFile(const std::string& path) {

@@ -186,6 +186,9 @@ NiftiLayout parseNiftiHeader(const std::string& path) {
   const int sformCode = h.get<std::int16_t>(254);
   auto useMatrix = [&](const glm::dmat3& m, glm::dvec3 t) {
     for (int a = 0; a < 3; ++a)
+      if (!std::isfinite(t[a]) || !std::isfinite(m[a][0] + m[a][1] + m[a][2]))
+        fail(what, ": the ", sformCode > 0 ? "sform" : "qform", " has a non-finite entry");
+    for (int a = 0; a < 3; ++a)
       for (int b = 0; b < 3; ++b)
         if (a != b && std::abs(m[a][b]) > 1e-6 * std::abs(m[a][a])) rotated = true;
     if (rotated) return;
@@ -206,8 +209,6 @@ NiftiLayout parseNiftiHeader(const std::string& path) {
     const glm::dmat3 r = qformRotation(h.get<float>(256), h.get<float>(260), h.get<float>(264), qfac);
     useMatrix(r, {h.get<float>(268), h.get<float>(272), h.get<float>(276)});
   }
-  for (int a = 0; a < 3; ++a)
-    if (!std::isfinite(origin[a])) origin = glm::dvec3(0.0);
 
   std::string dataPath = path;
   if (pair) {

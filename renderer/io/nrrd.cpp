@@ -205,10 +205,11 @@ NrrdLayout parseNrrdHeader(const std::string& path) {
     fail(what, ": encoding = '", encoding, "' is not supported (use raw or gzip)");
 
   bool swap = false;
-  if (fileTypeSize(type) > 1) {
-    const std::string endian = lower(required("endian"));
+  const std::string* endianField = field("endian");
+  if (fileTypeSize(type) > 1 || endianField) {
+    const std::string endian = lower(endianField ? *endianField : required("endian"));
     if (endian == "big")
-      swap = true;
+      swap = fileTypeSize(type) > 1;
     else if (endian != "little")
       fail(what, ": endian = '", endian, "', must be little or big");
   }
@@ -216,6 +217,8 @@ NrrdLayout parseNrrdHeader(const std::string& path) {
   glm::dvec3 spacing(1.0);
   glm::dvec3 origin(0.0);
   std::array<bool, 3> flip{false, false, false};
+  if (field("space directions") && field("spacings"))
+    fail(what, ": gives both space directions and spacings; NRRD allows one of them");
   if (const std::string* sd = field("space directions")) {
     bool none = false;
     const auto vectors = parseVectors(*sd, what, "space directions", &none);
@@ -257,6 +260,9 @@ NrrdLayout parseNrrdHeader(const std::string& path) {
     if (p.is_relative()) p = std::filesystem::path(path).parent_path() / p;
     dataPath = p.string();
     offset = 0;
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(p, ec))
+      fail(what, ": data file ", baseName(dataPath), ": no such file");
   } else if (!blankLineSeen) {
     fail(what, ": header has no blank line before the data and names no data file");
   }

@@ -34,6 +34,7 @@ void parseRawType(const std::string& name, const std::string& what, FileType* ty
   for (const auto& [n, t] : kTypes) {
     if (base == n) {
       *type = t;
+      if (fileTypeSize(t) == 1) *bigEndian = false;  // one byte has no order: uint8be == uint8
       return;
     }
   }

@@ -63,7 +63,20 @@ VolumeFormat detectVolumeFormat(const std::string& path, bool rawGiven) {
   fail(baseName(path), ": not a volume format Voxplore reads (NRRD, NIfTI-1, HDF5, TIFF stack, raw)");
 }
 
-VolumeHeader probeVolume(const std::string& path, const LoadOptions& o) {
+namespace {
+/// A grid whose world box cannot be computed in float precision with room to spare is refused
+/// (the renderers work in world units, model section 1).
+void checkGeometry(const std::string& path, const Dims& dims, glm::dvec3 spacing, glm::dvec3 origin) {
+  constexpr double kMaxCoordinate = 1e30;
+  for (int a = 0; a < 3; ++a) {
+    const double extent = double(dims[static_cast<std::size_t>(a)] - 1) * spacing[a];
+    if (!(std::abs(origin[a]) + extent <= kMaxCoordinate))
+      fail(baseName(path), ": the volume's world box along ", "xyz"[a], " (origin ", origin[a],
+           ", extent ", extent, ") reaches beyond 1e30");
+  }
+}
+
+VolumeHeader probeFile(const std::string& path, const LoadOptions& o) {
   if (path == kBuiltinSamplePath) {
     VolumeHeader h;
     h.format = "built-in sample";
@@ -90,6 +103,13 @@ VolumeHeader probeVolume(const std::string& path, const LoadOptions& o) {
   }
   fail(baseName(path), ": unknown volume format");
 }
+}  // namespace
+
+VolumeHeader probeVolume(const std::string& path, const LoadOptions& o) {
+  VolumeHeader h = probeFile(path, o);
+  checkGeometry(path, h.dims, h.spacing, o.origin.value_or(h.origin));
+  return h;
+}
 
 Volume loadVolume(const std::string& path, const LoadOptions& o) {
   Volume v;
@@ -106,6 +126,7 @@ Volume loadVolume(const std::string& path, const LoadOptions& o) {
     case VolumeFormat::TiffStack: v = readTiffStack(path, o.progress); break;
   }
   if (o.origin) v.setOrigin(*o.origin);
+  checkGeometry(path, v.dims(), v.spacing(), v.origin());
   return v;
 }
 
