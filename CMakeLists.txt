@@ -11,6 +11,7 @@ option(VOXPLORE_WERROR "Treat warnings as errors" OFF)
 option(VOXPLORE_BUILD_TESTS "Build the tests" ON)
 option(VOXPLORE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(VOXPLORE_TSAN "Build with ThreadSanitizer" OFF)
+option(VOXPLORE_FUZZ "Build the fuzz targets as libFuzzer binaries (clang; preset fuzz)" OFF)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -29,6 +30,10 @@ endif()
 if(VOXPLORE_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
+endif()
+
+if(VOXPLORE_FUZZ)
+  add_compile_options(-fsanitize=fuzzer-no-link)
 endif()
 
 find_package(Threads REQUIRED)

@@ -13,6 +13,12 @@ function(voxplore_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${label})
 endfunction()
 
+# Small valid files of every format, shared by the malformed-file corpus and the fuzz seeds.
+add_library(voxplore_test_files STATIC sample_files.cpp)
+target_include_directories(voxplore_test_files PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/io)
+target_link_libraries(voxplore_test_files PUBLIC voxplore::renderer GTest::gtest
+                      PRIVATE voxplore::warnings hdf5::hdf5 PkgConfig::OIIO ZLIB::ZLIB)
+
 voxplore_test(core_tests SOURCES
   core/camera_test.cpp
   core/transfer_function_test.cpp
@@ -24,10 +30,11 @@ voxplore_test(io_tests SOURCES
   io/nifti_test.cpp
   io/raw_test.cpp
   io/malformed_test.cpp
+  io/malformed_corpus_test.cpp
   io/hdf5_reader_test.cpp
   io/image_io_test.cpp
   io/tiff_stack_reader_test.cpp
-  LIBS hdf5::hdf5 PkgConfig::OIIO ZLIB::ZLIB)
+  LIBS hdf5::hdf5 PkgConfig::OIIO ZLIB::ZLIB voxplore_test_files)
 
 voxplore_test(render_tests SOURCES
   bvh/bvh_test.cpp
@@ -69,3 +76,5 @@ endif()
 # The Debian package: dependencies, desktop file, icon, MIME type, AppStream metadata.
 add_test(NAME package.Deb COMMAND ${CMAKE_COMMAND} -DBUILD=${PROJECT_BINARY_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/packaging/check_deb.cmake)
 set_tests_properties(package.Deb PROPERTIES LABELS package TIMEOUT 300)
+
+add_subdirectory(fuzz)
