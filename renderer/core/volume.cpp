@@ -139,9 +139,10 @@ struct Range {
   double lo = std::numeric_limits<double>::infinity();
   double hi = -std::numeric_limits<double>::infinity();
   std::int64_t nonFinite = 0;
+  std::int64_t clamped = 0;
 };
 Range join(const Range& a, const Range& b) {
-  return {std::min(a.lo, b.lo), std::max(a.hi, b.hi), a.nonFinite + b.nonFinite};
+  return {std::min(a.lo, b.lo), std::max(a.hi, b.hi), a.nonFinite + b.nonFinite, a.clamped + b.clamped};
 }
 constexpr std::int64_t kGrain = 1 << 16;
 }  // namespace
@@ -161,6 +162,12 @@ void Volume::finalize() {
                 ++acc.nonFinite;
                 continue;
               }
+              if (std::abs(x) > kMaxFloatVoxel) {
+                ++acc.clamped;
+                acc.lo = std::min(acc.lo, std::clamp(x, -kMaxFloatVoxel, kMaxFloatVoxel));
+                acc.hi = std::max(acc.hi, std::clamp(x, -kMaxFloatVoxel, kMaxFloatVoxel));
+                continue;
+              }
             }
             acc.lo = std::min(acc.lo, x);
             acc.hi = std::max(acc.hi, x);
@@ -169,6 +176,18 @@ void Volume::finalize() {
         },
         join);
   });
+  if (r.clamped > 0) {
+    // Differences of two voxels must stay finite in single precision (interpolation, gradients,
+    // table lookups): magnitudes beyond 2^125 are clamped to it.
+    float* v = as<float>();
+    const float m = static_cast<float>(kMaxFloatVoxel);
+    tbb::parallel_for(tbb::blocked_range<std::int64_t>(0, n, kGrain),
+                      [&](const tbb::blocked_range<std::int64_t>& br) {
+                        for (std::int64_t i = br.begin(); i < br.end(); ++i)
+                          if (std::isfinite(v[i])) v[i] = std::clamp(v[i], -m, m);
+                      });
+    notes_.push_back(format(r.clamped, " voxels beyond +-2^125 clamped to it"));
+  }
   if (r.nonFinite > 0) {
     // Model section 1: NaN/Inf voxels are replaced by the smallest finite value.
     const float fill = r.nonFinite == n ? 0.0f : static_cast<float>(r.lo);

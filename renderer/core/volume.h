@@ -37,6 +37,10 @@ struct Histogram {
   std::vector<std::uint64_t> counts;
 };
 
+/// Float voxels beyond this magnitude are clamped to it at load, so that the difference of any
+/// two voxels is finite in single precision.
+inline constexpr double kMaxFloatVoxel = 0x1p125;
+
 /// Dims as 64-bit integers, x fastest.
 using Dims = std::array<std::int64_t, 3>;
 

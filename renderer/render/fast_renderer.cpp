@@ -499,7 +499,11 @@ void bindTables(MarchParams& p, const TfTables& t, const std::vector<float>& ste
   p.entries = t.entries;
   p.lo = t.lo;
   p.scale = t.scale;
-  for (int a = 0; a < 3; ++a) p.invSpacing[a] = float(1.0 / v.spacing()[a]);
+  // Gradients in units of the value range per world unit, so that their squares neither
+  // overflow nor flush to zero in single precision for any data scale (1e-20 or 1e20).
+  const double range = v.maxValue() - v.minValue();
+  const double valueScale = range > 0 ? 1.0 / range : 1.0;
+  for (int a = 0; a < 3; ++a) p.invSpacing[a] = float(valueScale / v.spacing()[a]);
 }
 
 namespace {
@@ -596,7 +600,10 @@ std::shared_ptr<const FramePlan> FastRenderer::plan(const FrameParams& f, bool u
   m.kd = float(f.lighting.kd);
   m.ks = float(f.lighting.ks);
   m.shininess = float(f.lighting.shininess);
-  m.gradientFloor = float(gradientFloor(volume_));
+  {
+    const double range = volume_.maxValue() - volume_.minValue();
+    m.gradientFloor = float(gradientFloor(volume_) / (range > 0 ? range : 1.0));  // gradients scaled as invSpacing
+  }
   m.headlight = f.lighting.headlight;
   if (!f.lighting.headlight) {
     const glm::dvec3 l = fixedLightDirection(f.lighting, ctx.camera);
