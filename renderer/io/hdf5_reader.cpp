@@ -210,6 +210,18 @@ TypeInfo describeType(hid_t type) {
   t.name = typeClassName(c);
   if (t.size == 0) return t;
   const std::string bits = std::to_string(t.size * 8);
+  // Only standard layouts: HDF5's conversion of unusual bit layouts (a damaged file's, say)
+  // has been seen to read uninitialised memory, giving different numbers on every read.
+  if (c == H5T_INTEGER && (H5Tget_precision(type) != t.size * 8 || H5Tget_offset(type) != 0 ||
+                           (t.size != 1 && t.size != 2 && t.size != 4 && t.size != 8))) {
+    t.name = "non-standard integer";
+    return t;
+  }
+  if (c == H5T_FLOAT && H5Tequal(type, H5T_IEEE_F32LE) <= 0 && H5Tequal(type, H5T_IEEE_F32BE) <= 0 &&
+      H5Tequal(type, H5T_IEEE_F64LE) <= 0 && H5Tequal(type, H5T_IEEE_F64BE) <= 0) {
+    t.name = "non-IEEE float";
+    return t;
+  }
   if (c == H5T_INTEGER) {
     const bool isSigned = H5Tget_sign(type) == H5T_SGN_2;
     t.numeric = true;
@@ -406,9 +418,8 @@ glm::dvec3 readSpacingAttribute(hid_t object, const char* attribute, const std::
   Hid type(H5Aget_type(attr.get()), H5Tclose);
   Hid space(H5Aget_space(attr.get()), H5Sclose);
   if (!type.valid() || !space.valid()) fail(what, " cannot be read", hdf5Detail());
-  const H5T_class_t c = H5Tget_class(type.get());
-  if (c != H5T_INTEGER && c != H5T_FLOAT)
-    fail(what, " has ", typeClassName(c), " type, must be 3 numbers (z, y, x)");
+  const TypeInfo t = describeType(type.get());
+  if (!t.numeric) fail(what, " has ", t.name, " type, must be 3 numbers (z, y, x)");
   const hssize_t count = H5Sget_simple_extent_npoints(space.get());
   if (count != 3) fail(what, " has ", count, " values, must be 3 (z, y, x)");
   double v[3] = {0, 0, 0};

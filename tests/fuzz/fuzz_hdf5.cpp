@@ -1,5 +1,7 @@
 // HDF5 files: the dataset list, and every listed dataset (at most four) probed and loaded, as
 // the dataset browser and `voxplore info` do; then the file without a dataset name.
+#include <hdf5.h>
+
 #include "io/hdf5_reader.h"
 
 #include "fuzz_util.h"
@@ -19,5 +21,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     checkMessage(e);
   }
   probeAndLoad(path);
+  // Nothing may stay open: HDF5 would hand a file left open to the next open of the same path,
+  // with its old contents.
+  std::lock_guard<std::mutex> lock(hdf5Mutex());
+  const ssize_t open = H5Fget_obj_count(H5F_OBJ_ALL, H5F_OBJ_ALL);
+  if (open != 0) die("HDF5 objects left open: " + std::to_string(open));
   return 0;
 }

@@ -85,7 +85,9 @@ inline void probeAndLoad(const std::string& path, const LoadOptions& options = {
     if (!header) die("a file loaded although its header probe failed");
     if (header->dims != v.dims()) die("probe and load disagree on dims");
     if (header->storedAs != v.type()) die("probe and load disagree on the voxel type");
-    if (header->spacing != v.spacing()) die("probe and load disagree on spacing");
+    if (header->spacing != v.spacing())
+      die(format("probe and load disagree on spacing: ", header->spacing.x, " ", header->spacing.y, " ", header->spacing.z,
+                 " vs ", v.spacing().x, " ", v.spacing().y, " ", v.spacing().z));
     if (!(v.minValue() <= v.maxValue())) die("value range not ordered");
     if (!std::isfinite(v.minValue()) || !std::isfinite(v.maxValue())) die("value range not finite");
   } catch (const Error& e) {
