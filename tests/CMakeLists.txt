@@ -44,6 +44,9 @@ voxplore_test(render_tests SOURCES
   render/reference_geometry_test.cpp
   procedural/procedural_test.cpp)
 
+# The numerical stress suite: degenerate cameras, data, TFs, sampling, lighting (label stress).
+voxplore_test(stress_tests LABEL stress SOURCES render/stress_test.cpp)
+
 voxplore_test(session_tests SOURCES
   session/session_test.cpp
   cli/cli_test.cpp

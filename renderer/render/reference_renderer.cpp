@@ -93,7 +93,7 @@ glm::dvec3 shade(const Lighting& L, const FrameSetup& s, glm::dvec3 c, glm::dvec
 }
 
 RaySample integrate(const Volume& volume, const FrameParams& f, const FrameSetup& setup, const Ray& ray,
-                    double jitter) {
+                    double jitter, std::vector<glm::dvec4>* trace = nullptr) {
   RaySample out;
   double t0, t1;
   if (!intersectBox(ray, volume.boxMin(), volume.boxMax(), &t0, &t1)) return out;
@@ -134,8 +134,9 @@ RaySample integrate(const Volume& volume, const FrameParams& f, const FrameSetup
       if (setup.lit) c = shade(f.lighting, setup, c, g, ray.direction);
       C += (1.0 - A) * alpha * c;
       A += (1.0 - A) * alpha;
-      if (eps > 0.0 && A >= 1.0 - eps) break;
     }
+    if (trace) trace->emplace_back(C, A);
+    if (alpha > 0.0 && eps > 0.0 && A >= 1.0 - eps) break;
     t = tNext;
   }
   out.rgba = glm::dvec4(C, A);
@@ -144,8 +145,9 @@ RaySample integrate(const Volume& volume, const FrameParams& f, const FrameSetup
 
 }  // namespace
 
-RaySample integrateRayReference(const Volume& volume, const FrameParams& f, const Ray& ray, double jitter) {
-  return integrate(volume, f, frameSetup(volume, f), ray, jitter);
+RaySample integrateRayReference(const Volume& volume, const FrameParams& f, const Ray& ray, double jitter,
+                                std::vector<glm::dvec4>* trace) {
+  return integrate(volume, f, frameSetup(volume, f), ray, jitter, trace);
 }
 
 Image renderReference(const Volume& volume, const FrameParams& f, RenderStats* stats,

@@ -4,6 +4,8 @@
 // every pixel is computed independently, so the image is identical for any thread count.
 #pragma once
 
+#include <vector>
+
 #include "core/image.h"
 #include "core/volume.h"
 #include "render/frame.h"
@@ -29,9 +31,10 @@ struct RaySample {
   bool entered = false;
 };
 
-/// Integrates one ray (model sections 3-5), jitter j in [0, 1).
+/// Integrates one ray (model sections 3-5), jitter j in [0, 1). With `trace`, appends the
+/// accumulated (C, A) after every sample (for tests of how a ray accumulates).
 RaySample integrateRayReference(const Volume& volume, const FrameParams& frame, const Ray& ray,
-                                double jitter = 0.0);
+                                double jitter = 0.0, std::vector<glm::dvec4>* trace = nullptr);
 
 /// Renders the frame; stats (rays, samples, ms) are written when given.
 Image renderReference(const Volume& volume, const FrameParams& frame, RenderStats* stats = nullptr,
