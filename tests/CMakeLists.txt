@@ -49,6 +49,7 @@ voxplore_test(stress_tests LABEL stress SOURCES render/stress_test.cpp)
 
 voxplore_test(session_tests SOURCES
   session/session_test.cpp
+  session/session_safety_test.cpp
   cli/cli_test.cpp
   LIBS voxplore_cli)
 

@@ -5,9 +5,11 @@
 #include <cstring>
 #include <fstream>
 #include <limits>
+#include <atomic>
 #include <random>
 
 #include <fcntl.h>
+#include <signal.h>
 #include <unistd.h>
 #include <zlib.h>
 
@@ -15,6 +17,7 @@
 #include <tbb/parallel_for.h>
 
 #include "core/error.h"
+#include "core/parse.h"
 
 namespace voxplore {
 
@@ -329,9 +332,31 @@ Volume applyScaling(Volume volume, double slope, double intercept) {
 }
 
 std::string tempPathBeside(const std::string& path) {
-  std::random_device rd;
-  return format(path, ".tmp", std::hex, rd(), rd());
+  static std::atomic<std::uint64_t> counter{0};
+  return format(path, ".tmp", ::getpid(), "-", ++counter);
 }
+
+namespace {
+/// Removes the temporary files of saves to `path` whose process no longer runs (a save killed
+/// before its rename), so killed saves do not pile up beside the user's file.
+void removeStaleTemporaries(const std::string& path) {
+  const fs::path target(path);
+  const std::string prefix = target.filename().string() + ".tmp";
+  std::error_code ec;
+  for (fs::directory_iterator it(target.parent_path().empty() ? fs::path(".") : target.parent_path(), ec), end;
+       !ec && it != end; it.increment(ec)) {
+    const std::string name = it->path().filename().string();
+    if (name.rfind(prefix, 0) != 0) continue;
+    const auto dash = name.find('-', prefix.size());
+    const auto pid = parseInt64(name.substr(prefix.size(), dash - prefix.size()));
+    if (!pid || *pid <= 0 || *pid == ::getpid() || dash == std::string::npos) continue;
+    if (::kill(static_cast<pid_t>(*pid), 0) != 0 && errno == ESRCH) {
+      std::error_code rm;
+      fs::remove(it->path(), rm);
+    }
+  }
+}
+}  // namespace
 
 void commitFile(const std::string& tmp, const std::string& path) {
   std::error_code ec;
@@ -340,6 +365,14 @@ void commitFile(const std::string& tmp, const std::string& path) {
     fs::remove(tmp, ec);
     fail(baseName(path), ": cannot replace the file (", ec.message(), ")");
   }
+  // Make the rename itself durable, then tidy up after saves that were killed.
+  const fs::path parent = fs::path(path).parent_path();
+  const int dir = ::open(parent.empty() ? "." : parent.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (dir >= 0) {
+    ::fsync(dir);
+    ::close(dir);
+  }
+  removeStaleTemporaries(path);
 }
 
 void writeFileAtomic(const std::string& path, const std::string& bytes) {

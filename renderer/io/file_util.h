@@ -78,10 +78,12 @@ Volume loadPayload(const std::string& dataPath, std::uint64_t offset, std::uint6
 /// Writes `bytes` to path atomically: a temporary file beside it, fsync, then rename.
 void writeFileAtomic(const std::string& path, const std::string& bytes);
 
-/// A temporary path beside `path` for atomic replacement.
+/// A temporary path beside `path` for atomic replacement: "<path>.tmp<pid>-<n>", unique in the
+/// process and naming the process, so a later save can remove what a killed one left.
 std::string tempPathBeside(const std::string& path);
 
-/// Renames tmp over path (atomic on POSIX); throws Error on failure and removes tmp.
+/// Renames tmp over path (atomic on POSIX) and fsyncs the folder; throws Error on failure and
+/// removes tmp. Then removes temporaries of `path` left by processes that no longer run.
 void commitFile(const std::string& tmp, const std::string& path);
 
 }  // namespace voxplore
