@@ -15,6 +15,7 @@ packages=(
   zlib1g-dev              # gzip encodings (NRRD, NIfTI)
   nlohmann-json3-dev      # JSON for sessions and transfer functions in the Qt-free renderer
   xvfb xauth              # GUI tests under a virtual X server
+  clang-14 libclang-rt-14-dev  # libFuzzer targets (preset fuzz)
 )
 
 missing=()
