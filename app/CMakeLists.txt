@@ -1,7 +1,8 @@
 # The `voxplore` binary: the desktop application and the headless subcommands.
-add_library(voxplore_cli STATIC bench.cpp cli.cpp cli_args.cpp progress_bar.cpp)
+add_library(voxplore_cli STATIC accuracy.cpp bench.cpp cli.cpp cli_args.cpp progress_bar.cpp)
 target_include_directories(voxplore_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(voxplore_cli PUBLIC voxplore::renderer PRIVATE voxplore::warnings)
+# Qt's painter draws the accuracy plot (no hand-written image encoder).
+target_link_libraries(voxplore_cli PUBLIC voxplore::renderer PRIVATE voxplore::warnings Qt6::Gui)
 target_compile_definitions(voxplore_cli PRIVATE VOXPLORE_VERSION="${PROJECT_VERSION}")
 
 # The desktop application's window (a library so the GUI tests drive the real window).

@@ -14,6 +14,7 @@
 #include <optional>
 #include <sstream>
 
+#include "accuracy.h"
 #include "cli_args.h"
 #include "core/error.h"
 #include "core/timing.h"
@@ -25,6 +26,7 @@
 #include "render/fast_renderer.h"
 #include "render/quality.h"
 #include "render/reference_renderer.h"
+#include "session/session.h"
 
 namespace voxplore::cli {
 
@@ -33,6 +35,7 @@ namespace {
 const char* kBenchHelp =
     "Usage: voxplore bench [--scene NAMES] [--size 512,1024] [--views N] [--threads N]\n"
     "                      [--data DIR] [--no-paper] [--no-accuracy] [--json F] [--csv F]\n"
+    "       voxplore bench --accuracy [--scene NAMES] [--session S.voxplore] [--out DIR] ...\n"
     "\n"
     "Benchmarks the fast renderer on standard scenes and prints markdown tables:\n"
     "  per scene   median and min ms per frame over N orbit views, M samples/s per core,\n"
@@ -43,7 +46,14 @@ const char* kBenchHelp =
     "Scenes: mri (the Colin27 MRI of DIR or ../shared/data), marschner-lobb-256,\n"
     "potential-256, turbulence-256, turbulence-512, mixing-layer-1024 (default: mri when\n"
     "found, marschner-lobb-256, potential-256, turbulence-256).\n"
-    "  --csv F   write the accuracy rows as CSV;  --json F   write every figure as JSON\n";
+    "  --csv F   write the accuracy rows as CSV;  --json F   write every figure as JSON\n"
+    "\n"
+    "--accuracy: the time-against-error report alone. Per scene (and per --session file, its\n"
+    "own view), over N views: steps with and without pre-integration, early termination,\n"
+    "delta_p, differential sampling, the quality presets and the progressive passes, each as\n"
+    "median ms against RMSE / PSNR / max abs versus the converged reference, with the Pareto\n"
+    "front. Writes DIR/accuracy.md, DIR/accuracy.csv and a plot DIR/SCENE.png (default DIR\n"
+    "voxplore-accuracy).\n";
 
 struct SceneDef {
   std::string name;
@@ -118,6 +128,70 @@ std::string fmt(double v, int digits = 1) {
   return format(std::fixed, std::setprecision(digits), v);
 }
 
+/// `voxplore bench --accuracy`: the time-against-error report of every scene and session.
+int accuracyCommand(const Args& args, const std::vector<std::string>& scenes, int size, int views,
+                    int threads, std::ofstream& csv, std::ostream& out, std::ostream& err) {
+  namespace fs = std::filesystem;
+  const fs::path dir = args.get("--out", "voxplore-accuracy");
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) fail(dir.string(), ": cannot create the report folder (", ec.message(), ")");
+  std::ostringstream md;
+  std::ostringstream allCsv;
+  allCsv << "scene,family,setting,ms,rmse,psnr,max_abs,pareto,distance_from_front\n";
+  md << "# Time against error\n\n" << (threads > 0 ? threads : tbb::this_task_arena::max_concurrency())
+     << " threads, SIMD " << simdTargetName() << "; ms is the median over the views, errors pool "
+     << "every view; the converged reference is the reference renderer at step 1/32 without "
+     << "early termination.\n";
+  auto report = [&](const std::string& name, const Volume& v, std::vector<FrameParams> frames) {
+    for (auto& f : frames) f.threads = threads;
+    const auto fast = std::make_shared<FastRenderer>(v, 8);
+    const auto converged = convergedReferences(v, frames, err);
+    const auto points = sweepAccuracy(v, fast, frames, converged, AccuracySweep{}, err);
+    md << "\n## " << name << " (" << v.dims()[0] << "x" << v.dims()[1] << "x" << v.dims()[2] << ", "
+       << frames.front().width << "x" << frames.front().height << ", " << lightingModeName(frames.front().lighting.mode)
+       << ", " << frames.size() << " view" << (frames.size() > 1 ? "s" : "") << ")\n\n";
+    writeAccuracyMarkdown(points, md);
+    for (const auto& p : points) {
+      const double d = distanceFromFront(p, points);
+      allCsv << name << "," << p.family << "," << p.value << "," << p.ms << "," << p.rmse << "," << p.psnr << ","
+             << p.maxAbs << "," << (p.pareto ? 1 : 0) << "," << d << "\n";
+      if (csv)
+        csv << name << "," << p.family << "," << p.value << "," << p.ms << "," << p.rmse << "," << p.psnr << ","
+            << p.maxAbs << "\n";
+      if (p.family == "preset" && p.value == "default")
+        md << "\nThe default preset: " << (p.pareto ? "on the Pareto front" : d <= 0.05 ? "within 5% of the front" : format(std::fixed, std::setprecision(0), 100 * d, "% from the front"))
+           << "; max abs " << fmt(p.maxAbs * 255, 2) << "/255 (target 1/255: "
+           << (p.maxAbs <= 1.0 / 255.0 ? "met" : "not met") << ").\n";
+    }
+    const std::string plot = (dir / (name + ".png")).string();
+    writeAccuracyPlot(points, "Time against error: " + name, plot);
+    md << "\nPlot: " << fs::path(plot).filename().string() << "\n";
+  };
+  for (const std::string& name : scenes) {
+    err << "bench: preparing " << name << "\n";
+    SceneDef s = makeScene(name, args.get("--data"));
+    std::vector<FrameParams> frames;
+    for (int i = 0; i < views; ++i) frames.push_back(frameFor(s, size, i, views, LightingMode::Phong));
+    report(name, *s.volume, frames);
+  }
+  if (args.has("--session")) {
+    const std::string sp = args.get("--session");
+    const Session session = loadSession(sp);
+    LoadOptions lo;
+    lo.raw = session.volume.raw;
+    lo.dataset = session.volume.dataset;
+    lo.origin = session.volume.origin;
+    const Volume v = loadVolume(session.resolvedVolumePath(sp), lo);
+    report(fs::path(sp).stem().string(), v, {session.frame});
+  }
+  writeFileAtomic((dir / "accuracy.md").string(), md.str());
+  writeFileAtomic((dir / "accuracy.csv").string(), allCsv.str());
+  out << md.str();
+  err << "bench: wrote " << (dir / "accuracy.md").string() << ", accuracy.csv and the plots\n";
+  return 0;
+}
+
 }  // namespace
 
 int cmdBench(const std::vector<std::string>& argv, std::ostream& out, std::ostream& err) {
@@ -126,12 +200,17 @@ int cmdBench(const std::vector<std::string>& argv, std::ostream& out, std::ostre
     return 0;
   }
   Args args(argv, "bench",
-            {"--scene", "--size", "--views", "--threads", "--data", "--json", "--csv"},
-            {"--no-paper", "--no-accuracy"});
+            {"--scene", "--size", "--views", "--threads", "--data", "--json", "--csv", "--out", "--session"},
+            {"--no-paper", "--no-accuracy", "--accuracy"});
   if (!args.positional().empty())
     fail("voxplore bench: takes no positional arguments (see voxplore bench --help)");
+  const bool accuracyReport = args.has("--accuracy");
+  if (args.has("--session") && !accuracyReport) fail("voxplore bench: --session needs --accuracy");
+  if (args.has("--out") && !accuracyReport) fail("voxplore bench: --out needs --accuracy");
   std::vector<std::string> scenes;
-  if (args.has("--scene")) {
+  if (args.has("--session") && !args.has("--scene")) {
+    // A session alone: only its scene.
+  } else if (args.has("--scene")) {
     std::stringstream ss(args.get("--scene"));
     for (std::string n; std::getline(ss, n, ',');) scenes.push_back(n);
   } else {
@@ -157,13 +236,15 @@ int cmdBench(const std::vector<std::string>& argv, std::ostream& out, std::ostre
     if (!csv) fail(baseName(args.get("--csv")), ": cannot write");
     csv << "scene,setting,value,ms,rmse,psnr,max_abs\n";
   }
+  if (accuracyReport) return accuracyCommand(args, scenes, sizes.front(), views, threads, csv, out, err);
 
   out << "# voxplore bench\n\n" << cores << " threads, SIMD " << simdTargetName() << "\n";
   for (const std::string& name : scenes) {
     err << "bench: preparing " << name << "\n";
     SceneDef s = makeScene(name, args.get("--data"));
     const Volume& v = *s.volume;
-    FastRenderer fast(v, 8);
+    const auto fastPtr = std::make_shared<FastRenderer>(v, 8);
+    FastRenderer& fast = *fastPtr;
     // The first frame builds the TF tables; their time is the renderer's own figure.
     FastStats first;
     {
@@ -255,50 +336,26 @@ int cmdBench(const std::vector<std::string>& argv, std::ostream& out, std::ostre
       const int size = sizes.front();
       FrameParams f = frameFor(s, size, 0, views, LightingMode::Phong);
       f.threads = threads;
-      FrameParams conv = f;
-      conv.sampling.step = 1.0 / 32.0;
-      err << "bench: converged reference for " << name << " (step 1/32)\n";
-      RenderStats crs;
-      const Image converged = renderReference(v, conv, &crs);
+      const std::vector<FrameParams> one{f};
+      const auto converged = convergedReferences(v, one, err);
+      AccuracySweep sweep;
+      sweep.allFamilies = false;
+      sweep.repeats = 3;
+      const auto points = sweepAccuracy(v, fastPtr, one, converged, sweep, err);
       out << "\nTime against error (" << size
-          << "², Phong, view 0; converged reference: step 1/32, " << fmt(crs.ms / 1000.0, 1)
-          << " s):\n\n| setting | ms | RMSE | PSNR dB | max abs | max abs x255 |\n| --- | --- | "
-             "--- | --- | --- | --- |\n";
-      auto row = [&](const std::string& setting, const std::string& value, FrameParams g) {
-        std::vector<double> ms;
-        Image img;
-        for (int r = 0; r < 3; ++r) {
-          FastStats st;
-          img = fast.render(g, &st);
-          ms.push_back(st.renderMs);
-        }
-        const ImageError e = compareImages(img, converged);
-        const double m = median(ms);
-        out << "| " << setting << " " << value << " | " << fmt(m) << " | "
-            << format(std::setprecision(3), e.rmse) << " | " << fmt(e.psnr, 1) << " | "
-            << format(std::setprecision(3), e.maxAbs) << " | " << fmt(e.maxAbs * 255, 2) << " |\n";
+          << "², Phong, view 0; converged reference: reference renderer, step 1/32; the full "
+             "sweep: voxplore bench --accuracy):\n\n";
+      writeAccuracyMarkdown(points, out);
+      for (const auto& p : points) {
         if (csv)
-          csv << name << "," << setting << "," << value << "," << m << "," << e.rmse << ","
-              << e.psnr << "," << e.maxAbs << "\n";
-        js["accuracy"].push_back({{"setting", setting},
-                                  {"value", value},
-                                  {"ms", m},
-                                  {"rmse", e.rmse},
-                                  {"psnr", e.psnr},
-                                  {"max_abs", e.maxAbs}});
-      };
-      for (bool pre : {false, true}) {
-        for (double step : {2.0, 1.0, 0.5, 0.25, 0.125}) {
-          FrameParams g = f;
-          g.sampling.step = step;
-          g.sampling.preIntegration = pre;
-          row(pre ? "step (pre-integrated)" : "step", fmt(step, 3), g);
-        }
-      }
-      for (const auto& q : qualityPresetNames()) {
-        FrameParams g = f;
-        applyQuality(qualityPreset(q), g);
-        row("preset", q, g);
+          csv << name << "," << p.family << "," << p.value << "," << p.ms << "," << p.rmse << ","
+              << p.psnr << "," << p.maxAbs << "\n";
+        js["accuracy"].push_back({{"setting", p.family},
+                                  {"value", p.value},
+                                  {"ms", p.ms},
+                                  {"rmse", p.rmse},
+                                  {"psnr", p.psnr},
+                                  {"max_abs", p.maxAbs}});
       }
     }
     report["scenes"][name] = js;

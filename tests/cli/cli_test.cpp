@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "accuracy.h"
 #include "cli.h"
 #include "core/image.h"
 #include "io/image_io.h"
@@ -79,6 +80,65 @@ TEST(Cli, SessionRoundTripRendersTheIdenticalImage) {
   r = run({"render", "--session", sess, "--size", "12x10", "-o", second});
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_EQ(readImage(second).width, 12);
+}
+
+TEST(Cli, ParetoFrontAndDistanceFromIt) {
+  std::vector<cli::AccuracyPoint> p = {{"a", "fast", 10, 0.01}, {"a", "slow", 100, 0.001}, {"b", "worse", 20, 0.02},
+                                       {"b", "near", 10.4, 0.0104}, {"b", "tie", 10, 0.01}};
+  cli::markParetoFront(p);
+  EXPECT_TRUE(p[0].pareto);
+  EXPECT_TRUE(p[1].pareto);
+  EXPECT_FALSE(p[2].pareto);  // slower and worse than "fast"
+  EXPECT_FALSE(p[3].pareto);
+  EXPECT_TRUE(p[4].pareto);  // an equal point does not dominate
+  EXPECT_EQ(cli::distanceFromFront(p[0], p), 0.0);
+  EXPECT_NEAR(cli::distanceFromFront(p[2], p), 1.0, 1e-12);  // 2x slower and 2x worse than "fast"
+  EXPECT_NEAR(cli::distanceFromFront(p[3], p), 0.04, 1e-9);  // within 5%
+}
+
+TEST(Cli, AccuracyReportWritesTableCsvAndPlotWithTheParetoFront) {
+  test::TempDir dir;
+  const std::string vol = dir.file("ml.nrrd"), sess = dir.file("small.voxplore"), png = dir.file("x.png");
+  ASSERT_EQ(run({"generate", "marschner-lobb", "--size", "20", "-o", vol}).code, 0);
+  ASSERT_EQ(run({"render", vol, "--size", "32x32", "--preset", "viridis", "--save-session", sess, "-o", png}).code, 0);
+  const std::string out = dir.file("report");
+  Result r = run({"bench", "--accuracy", "--session", sess, "--out", out, "--threads", "2"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  // Every family, each with its error columns and front mark.
+  for (const char* family : {"| step |", "| pre-integration |", "| early termination |", "| delta_p |",
+                             "| differential |", "| preset | default |", "| progressive | pass 1/8 |",
+                             "| progressive | refined x4 |", "The default preset:"})
+    EXPECT_NE(r.out.find(family), std::string::npos) << family;
+  EXPECT_EQ(test::readBytes(out + "/accuracy.md"), r.out);
+  const std::string csv = test::readBytes(out + "/accuracy.csv");
+  EXPECT_EQ(csv.rfind("scene,family,setting,ms,rmse,psnr,max_abs,pareto,distance_from_front\n", 0), 0u);
+  std::size_t rows = 0, onFront = 0;
+  std::istringstream lines(csv);
+  std::string line;
+  std::getline(lines, line);
+  while (std::getline(lines, line)) {
+    ++rows;
+    EXPECT_EQ(line.rfind("small,", 0), 0u) << line;
+    std::vector<std::string> cells;
+    std::istringstream cs(line);
+    for (std::string c; std::getline(cs, c, ',');) cells.push_back(c);
+    ASSERT_EQ(cells.size(), 9u) << line;
+    EXPECT_GE(std::stod(cells[4]), 0.0);          // RMSE
+    EXPECT_LE(std::stod(cells[6]), 1.0);          // max abs
+    if (cells[7] == "1") {
+      ++onFront;
+      EXPECT_EQ(std::stod(cells[8]), 0.0) << "a front point has no distance from the front";
+    }
+  }
+  EXPECT_EQ(rows, 35u);  // 10 steps, 5 terminations, 5 delta_p, 4 differential, 3 presets, 8 passes
+  EXPECT_GE(onFront, 1u);
+  const Image plot = readImage(out + "/small.png");
+  EXPECT_EQ(plot.width, 1400);
+  EXPECT_EQ(plot.height, 900);
+  // Bad combinations are one sentence.
+  r = run({"bench", "--session", sess});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("--session needs --accuracy"), std::string::npos);
 }
 
 TEST(Cli, ErrorsAreOneSentenceAndNonZero) {

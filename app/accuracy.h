@@ -1,0 +1,57 @@
+// Time against error (`voxplore bench --accuracy`): every quality setting family swept on a set
+// of views, each point's median ms per frame against its error versus the converged reference
+// (reference renderer, step 1/32), the Pareto front of (ms, RMSE), and a plot of it.
+#pragma once
+
+#include <iosfwd>
+#include <string>
+#include <vector>
+
+#include "core/image.h"
+#include "render/fast_renderer.h"
+#include "render/frame.h"
+
+namespace voxplore::cli {
+
+struct AccuracyPoint {
+  std::string family;  ///< "step", "pre-integration", "early termination", "progressive", ...
+  std::string value;   ///< the setting's value, e.g. "0.25"
+  double ms = 0;       ///< median over the views (progressive: from start to the pass's end)
+  double rmse = 0, psnr = 0, maxAbs = 0;  ///< pooled over the views
+  bool pareto = false;  ///< on the (ms, RMSE) Pareto front of its scene
+};
+
+/// What to sweep: which families, and how many renders per view and point (median).
+struct AccuracySweep {
+  bool allFamilies = true;  ///< false: steps (with and without pre-integration) and presets only
+  int repeats = 1;
+};
+
+/// Renders the converged reference of every view (reference renderer at step 1/32).
+std::vector<Image> convergedReferences(const Volume& volume, const std::vector<FrameParams>& views,
+                                       std::ostream& err);
+
+/// Sweeps the families for the views (each a full frame: camera, TF, lighting, base sampling)
+/// against their converged references; marks the Pareto front.
+std::vector<AccuracyPoint> sweepAccuracy(const Volume& volume, const std::shared_ptr<FastRenderer>& fast,
+                                         const std::vector<FrameParams>& views,
+                                         const std::vector<Image>& converged, const AccuracySweep& sweep,
+                                         std::ostream& err);
+
+/// Marks the points on the Pareto front of (ms, RMSE): no other point is at least as fast and
+/// at least as accurate and better in one.
+void markParetoFront(std::vector<AccuracyPoint>& points);
+
+/// How far `p` is from the front: 0 when on it, else the smallest factor f - 1 such that no
+/// point is both faster and more accurate than p by more than f (0.05 = "within 5%").
+double distanceFromFront(const AccuracyPoint& p, const std::vector<AccuracyPoint>& points);
+
+/// Writes the markdown table of the points.
+void writeAccuracyMarkdown(const std::vector<AccuracyPoint>& points, std::ostream& out);
+
+/// Draws ms (log) against RMSE (log), one curve per family, the Pareto front and the default
+/// preset marked, with Qt's painter, and writes it as PNG. Throws Error when it cannot write.
+void writeAccuracyPlot(const std::vector<AccuracyPoint>& points, const std::string& title,
+                       const std::string& path);
+
+}  // namespace voxplore::cli
