@@ -2,15 +2,15 @@ include(GoogleTest)
 
 # One test executable per area of the source tree; each GoogleTest case is its own ctest test.
 function(voxplore_test name)
-  cmake_parse_arguments(T "" "LABEL" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(T "" "" "SOURCES;LIBS;LABELS" ${ARGN})
   add_executable(${name} ${T_SOURCES})
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(${name} PRIVATE voxplore::renderer voxplore::warnings GTest::gtest_main ${T_LIBS})
   set(label unit)
-  if(T_LABEL)
-    set(label ${T_LABEL})
+  if(T_LABELS)
+    set(label ${T_LABELS})
   endif()
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${label})
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${label}")
 endfunction()
 
 # Small valid files of every format, shared by the malformed-file corpus and the fuzz seeds.
@@ -36,7 +36,9 @@ voxplore_test(io_tests SOURCES
   io/tiff_stack_reader_test.cpp
   LIBS hdf5::hdf5 PkgConfig::OIIO ZLIB::ZLIB voxplore_test_files)
 
-voxplore_test(render_tests SOURCES
+# Label unit_tsan (matched by -L unit and -L tsan): the renderer and session tests, which the
+# tsan preset runs under ThreadSanitizer.
+voxplore_test(render_tests LABELS unit_tsan SOURCES
   bvh/bvh_test.cpp
   render/fast_renderer_test.cpp
   render/progressive_test.cpp
@@ -45,9 +47,9 @@ voxplore_test(render_tests SOURCES
   procedural/procedural_test.cpp)
 
 # The numerical stress suite: degenerate cameras, data, TFs, sampling, lighting (label stress).
-voxplore_test(stress_tests LABEL stress SOURCES render/stress_test.cpp)
+voxplore_test(stress_tests LABELS stress SOURCES render/stress_test.cpp)
 
-voxplore_test(session_tests SOURCES
+voxplore_test(session_tests LABELS unit_tsan SOURCES
   session/session_test.cpp
   session/session_safety_test.cpp
   cli/cli_test.cpp

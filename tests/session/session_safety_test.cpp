@@ -35,7 +35,11 @@ int numberOf(const Session& s) { return std::stoi(s.volume.path.substr(7)); }
 TEST(SessionSafety, TwoHundredKillsDuringSavesAndAutosavesLeaveAnOpenableSession) {
   test::TempDir dir;
   const std::string paths[2] = {dir.file("work.voxplore"), dir.file("autosave.voxplore")};
+  // Kill at random moments within about three saves, however fast this machine (or build) is.
+  const auto t0 = std::chrono::steady_clock::now();
   for (const auto& p : paths) saveSession(numbered(0), p);
+  const auto save = std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::steady_clock::now() - t0) / 2;
+  const int maxDelayUs = static_cast<int>(std::max<std::int64_t>(3 * save.count(), 1000));
   std::mt19937 rng(12345);
   int next = 1;
   int seenNew = 0;
@@ -47,7 +51,7 @@ TEST(SessionSafety, TwoHundredKillsDuringSavesAndAutosavesLeaveAnOpenableSession
       // Saves numbered sessions first..., alternating the two files, until killed.
       for (int n = first;; ++n) saveSession(numbered(n), paths[n % 2]);
     }
-    std::this_thread::sleep_for(std::chrono::microseconds(std::uniform_int_distribution<int>(0, 20000)(rng)));
+    std::this_thread::sleep_for(std::chrono::microseconds(std::uniform_int_distribution<int>(0, maxDelayUs)(rng)));
     ::kill(child, SIGKILL);
     int status = 0;
     ASSERT_EQ(waitpid(child, &status, 0), child);
