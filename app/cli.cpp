@@ -589,6 +589,8 @@ std::vector<std::string> takeMemoryBudget(std::vector<std::string> args) {
     const auto v = parseDouble(number);
     if (!v || !(*v > 0) || !std::isfinite(*v))
       fail("--memory-budget = '", value, "' must be a size such as 8G, 512M or 1000000000");
+    if (!(*v * scale < 0x1p63))  // found by fuzz_cli: larger values overflowed the conversion
+      fail("--memory-budget = '", value, "' is larger than 8 EiB");
     setMemoryBudget(static_cast<std::uint64_t>(*v * scale));
     --i;
   }

@@ -170,6 +170,7 @@ TEST(Cli, ErrorsAreOneSentenceAndNonZero) {
       {"compare", dir.file("a.png"), dir.file("b.png")},
       {"info", vol, "--memory-budget", "100"},
       {"info", vol, "--memory-budget", "lots"},
+      {"info", vol, "--memory-budget", "1e70M"},  // found by fuzz_cli: overflowed the conversion
   };
   for (const auto& args : bad) {
     const Result r = run(args);
