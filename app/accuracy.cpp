@@ -193,17 +193,22 @@ double distanceFromFront(const AccuracyPoint& p, const std::vector<AccuracyPoint
   return worst - 1.0;
 }
 
+std::string frontStatus(const AccuracyPoint& p, const std::vector<AccuracyPoint>& points) {
+  if (p.pareto) return "on the front";
+  const double d = distanceFromFront(p, points);
+  if (d <= 0.05) return format(std::fixed, std::setprecision(1), "within ", 100 * d, "% of the front");
+  return format(std::fixed, std::setprecision(0), 100 * d, "% from the front");
+}
+
 void writeAccuracyMarkdown(const std::vector<AccuracyPoint>& points, std::ostream& out) {
   out << "| family | setting | ms | RMSE | PSNR dB | max abs | max abs x255 | front |\n"
       << "| --- | --- | --- | --- | --- | --- | --- | --- |\n";
   for (const auto& p : points) {
-    const double d = distanceFromFront(p, points);
     out << "| " << p.family << " | " << p.value << " | " << std::fixed << std::setprecision(1) << p.ms
         << " | " << std::defaultfloat << std::setprecision(3) << p.rmse << " | " << std::fixed
         << std::setprecision(1) << p.psnr << " | " << std::defaultfloat << std::setprecision(3) << p.maxAbs
         << " | " << std::fixed << std::setprecision(2) << p.maxAbs * 255 << " | "
-        << (p.pareto ? "on" : d <= 0.05 ? "within 5%" : format(std::fixed, std::setprecision(0), 100 * d, "% off"))
-        << std::defaultfloat << " |\n";
+        << frontStatus(p, points) << std::defaultfloat << " |\n";
   }
 }
 
@@ -330,12 +335,9 @@ void writeAccuracyPlot(const std::vector<AccuracyPoint>& points, const std::stri
       const QPointF q(X(pt.ms), Y(pt.rmse));
       p.setPen(QPen(QColor(200, 0, 0), 3));
       p.drawEllipse(q, 13, 13);
-      const double d = distanceFromFront(pt, points);
-      p.drawText(QRectF(q.x() + 16, q.y() - 30, 420, 22), Qt::AlignLeft | Qt::AlignVCenter,
+      p.drawText(QRectF(q.x() + 16, q.y() - 30, 460, 22), Qt::AlignLeft | Qt::AlignVCenter,
                  QString("default preset: %1, max abs %2/255")
-                     .arg(pt.pareto   ? QString("on the front")
-                          : d <= 0.05 ? QString("within %1% of the front").arg(100 * d, 0, 'f', 1)
-                                      : QString("%1% from the front").arg(100 * d, 0, 'f', 0))
+                     .arg(QString::fromStdString(frontStatus(pt, points)))
                      .arg(pt.maxAbs * 255, 0, 'f', 1));
     }
   p.end();

@@ -46,6 +46,9 @@ void markParetoFront(std::vector<AccuracyPoint>& points);
 /// point is both faster and more accurate than p by more than f (0.05 = "within 5%").
 double distanceFromFront(const AccuracyPoint& p, const std::vector<AccuracyPoint>& points);
 
+/// "on the front", "within 3.2% of the front" (up to 5%) or "12% from the front".
+std::string frontStatus(const AccuracyPoint& p, const std::vector<AccuracyPoint>& points);
+
 /// Writes the markdown table of the points.
 void writeAccuracyMarkdown(const std::vector<AccuracyPoint>& points, std::ostream& out);
 

@@ -160,7 +160,7 @@ int accuracyCommand(const Args& args, const std::vector<std::string>& scenes, in
         csv << name << "," << p.family << "," << p.value << "," << p.ms << "," << p.rmse << "," << p.psnr << ","
             << p.maxAbs << "\n";
       if (p.family == "preset" && p.value == "default")
-        md << "\nThe default preset: " << (p.pareto ? "on the Pareto front" : d <= 0.05 ? "within 5% of the front" : format(std::fixed, std::setprecision(0), 100 * d, "% from the front"))
+        md << "\nThe default preset: " << frontStatus(p, points)
            << "; max abs " << fmt(p.maxAbs * 255, 2) << "/255 (target 1/255: "
            << (p.maxAbs <= 1.0 / 255.0 ? "met" : "not met") << ").\n";
     }
@@ -178,11 +178,7 @@ int accuracyCommand(const Args& args, const std::vector<std::string>& scenes, in
   if (args.has("--session")) {
     const std::string sp = args.get("--session");
     const Session session = loadSession(sp);
-    LoadOptions lo;
-    lo.raw = session.volume.raw;
-    lo.dataset = session.volume.dataset;
-    lo.origin = session.volume.origin;
-    const Volume v = loadVolume(session.resolvedVolumePath(sp), lo);
+    const Volume v = loadVolume(session.resolvedVolumePath(sp), session.volume.loadOptions());
     report(fs::path(sp).stem().string(), v, {session.frame});
   }
   writeFileAtomic((dir / "accuracy.md").string(), md.str());

@@ -389,10 +389,7 @@ int cmdRender(const std::vector<std::string>& argv, std::ostream& out, std::ostr
 
   // Load.
   const auto tLoad = Clock::now();
-  LoadOptions lo;
-  lo.raw = session.volume.raw;
-  lo.dataset = session.volume.dataset;
-  lo.origin = session.volume.origin;
+  LoadOptions lo = session.volume.loadOptions();
   Volume volume;
   {
     ProgressBar bar("loading");

@@ -479,10 +479,7 @@ void MainWindow::startLoad(const QString& path, const SessionVolume& sv,
       QtConcurrent::run([p, volumeSpec, progress, cancel, leafSize]() -> LoadedVolume {
         LoadedVolume out;
         try {
-          LoadOptions o;
-          o.raw = volumeSpec.raw;
-          o.dataset = volumeSpec.dataset;
-          o.origin = volumeSpec.origin;
+          LoadOptions o = volumeSpec.loadOptions();
           // Loading is the first 70% of the bar, the BVH the rest.
           o.progress = [&](double f) {
             *progress = 0.7 * f;

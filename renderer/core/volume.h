@@ -5,6 +5,8 @@
 // `kPaddingBytes` past the last voxel. Values are data units after the file's own scaling.
 #pragma once
 
+#include <cmath>
+
 #include <algorithm>
 #include <array>
 #include <cstddef>
@@ -40,6 +42,13 @@ struct Histogram {
 /// Float voxels beyond this magnitude are clamped to it at load, so that the difference of any
 /// two voxels is finite in single precision.
 inline constexpr double kMaxFloatVoxel = 0x1p125;
+
+/// A value converted to a float voxel: finite values clamped to +-kMaxFloatVoxel first (a double
+/// beyond the float range must not be cast), NaN and infinities kept for finalize().
+inline float toFloatVoxel(double v) {
+  if (!(std::abs(v) <= kMaxFloatVoxel)) return std::isnan(v) || std::isinf(v) ? static_cast<float>(v) : static_cast<float>(std::copysign(kMaxFloatVoxel, v));
+  return static_cast<float>(v);
+}
 
 /// Dims as 64-bit integers, x fastest.
 using Dims = std::array<std::int64_t, 3>;

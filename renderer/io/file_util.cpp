@@ -1,6 +1,9 @@
 #include "io/file_util.h"
 
 #include <cerrno>
+#include <cctype>
+#include <iomanip>
+#include <chrono>
 #include <cmath>
 #include <cstring>
 #include <fstream>
@@ -139,10 +142,10 @@ void inflateExactly(const std::string& path, std::uint64_t offset, std::uint64_t
     zs.next_out = extra;
     zs.avail_out = sizeof extra;
     const int rc = inflate(&zs, Z_NO_FLUSH);
+    if (rc != Z_OK && rc != Z_BUF_ERROR && rc != Z_STREAM_END)
+      fail(what, ": gzip stream is corrupt (", zs.msg ? zs.msg : "inflate failed", ")");
     if (rc == Z_STREAM_END) break;
     if (zs.avail_out < sizeof extra) break;  // trailing data inside the stream
-    if (rc != Z_OK && rc != Z_BUF_ERROR)
-      fail(what, ": gzip stream is corrupt (", zs.msg ? zs.msg : "inflate failed", ")");
   }
 }
 
@@ -235,7 +238,7 @@ void convertTyped(const std::uint8_t* src, std::uint8_t* dst, VoxelType dstType,
                         if (dstType == VoxelType::Int16)
                           reinterpret_cast<std::int16_t*>(dst)[i] = static_cast<std::int16_t>(v);
                         else
-                          reinterpret_cast<float*>(dst)[i] = static_cast<float>(v);
+                          reinterpret_cast<float*>(dst)[i] = toFloatVoxel(static_cast<double>(v));
                       }
                     });
 }
@@ -321,7 +324,7 @@ Volume applyScaling(Volume volume, double slope, double intercept) {
     tbb::parallel_for(tbb::blocked_range<std::int64_t>(0, n, 1 << 16),
                       [&](const tbb::blocked_range<std::int64_t>& r) {
                         for (std::int64_t i = r.begin(); i < r.end(); ++i)
-                          dst[i] = static_cast<float>(slope * double(src[i]) + intercept);
+                          dst[i] = toFloatVoxel(slope * double(src[i]) + intercept);
                       });
   });
   out.notes() = volume.notes();
@@ -332,8 +335,9 @@ Volume applyScaling(Volume volume, double slope, double intercept) {
 }
 
 std::string tempPathBeside(const std::string& path) {
-  static std::atomic<std::uint64_t> counter{0};
-  return format(path, ".tmp", ::getpid(), "-", ++counter);
+  std::random_device rd;
+  const std::uint64_t r = (std::uint64_t(rd()) << 32) ^ rd();
+  return format(path, ".tmp", ::getpid(), "-", std::hex, std::setw(16), std::setfill('0'), r);
 }
 
 namespace {
@@ -342,15 +346,37 @@ namespace {
 void removeStaleTemporaries(const std::string& path) {
   const fs::path target(path);
   const std::string prefix = target.filename().string() + ".tmp";
+  // Only names tempPathBeside makes: prefix, a pid, '-', 16 hex digits.
+  auto parsePid = [&](const std::string& name) -> pid_t {
+    // The pid has 1 to 7 digits.
+    if (name.size() < prefix.size() + 18 || name.size() > prefix.size() + 24 ||
+        name.compare(0, prefix.size(), prefix) != 0)
+      return 0;
+    const std::size_t dash = name.size() - 17;
+    if (name[dash] != '-') return 0;
+    for (std::size_t i = dash + 1; i < name.size(); ++i)
+      if (!std::isxdigit(static_cast<unsigned char>(name[i]))) return 0;
+    std::int64_t pid = 0;
+    for (std::size_t i = prefix.size(); i < dash; ++i) {
+      if (!std::isdigit(static_cast<unsigned char>(name[i]))) return 0;
+      pid = pid * 10 + (name[i] - '0');
+    }
+    return pid > 0 && pid <= (1 << 22) ? static_cast<pid_t>(pid) : 0;
+  };
   std::error_code ec;
+  const auto now = fs::file_time_type::clock::now();
   for (fs::directory_iterator it(target.parent_path().empty() ? fs::path(".") : target.parent_path(), ec), end;
        !ec && it != end; it.increment(ec)) {
     const std::string name = it->path().filename().string();
-    if (name.rfind(prefix, 0) != 0) continue;
-    const auto dash = name.find('-', prefix.size());
-    const auto pid = parseInt64(name.substr(prefix.size(), dash - prefix.size()));
-    if (!pid || *pid <= 0 || *pid == ::getpid() || dash == std::string::npos) continue;
-    if (::kill(static_cast<pid_t>(*pid), 0) != 0 && errno == ESRCH) {
+    const pid_t pid = parsePid(name);
+    if (pid == 0 || pid == ::getpid()) continue;
+    std::error_code st;
+    if (!fs::is_regular_file(fs::symlink_status(it->path(), st))) continue;
+    // A save in progress writes its file; one untouched for 5 minutes whose process is gone
+    // (here: a process of another PID namespace looks gone, hence the age) was killed.
+    const auto written = fs::last_write_time(it->path(), st);
+    if (st || now - written < std::chrono::minutes(5)) continue;
+    if (::kill(pid, 0) != 0 && errno == ESRCH) {
       std::error_code rm;
       fs::remove(it->path(), rm);
     }
@@ -377,7 +403,8 @@ void commitFile(const std::string& tmp, const std::string& path) {
 
 void writeFileAtomic(const std::string& path, const std::string& bytes) {
   const std::string tmp = tempPathBeside(path);
-  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  // O_EXCL | O_NOFOLLOW: never write through a file or link that is already there.
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0644);
   if (fd < 0) fail(baseName(path), ": cannot write (", std::strerror(errno), ")");
   std::size_t done = 0;
   while (done < bytes.size()) {

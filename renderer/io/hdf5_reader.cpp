@@ -201,6 +201,7 @@ struct TypeInfo {
   std::size_t size = 0;
   VoxelType target = VoxelType::UInt8;
   bool converted = false;
+  bool unsupportedLayout = false;  ///< a number type whose bit layout is refused
 };
 
 TypeInfo describeType(hid_t type) {
@@ -212,15 +213,29 @@ TypeInfo describeType(hid_t type) {
   const std::string bits = std::to_string(t.size * 8);
   // Only standard layouts: HDF5's conversion of unusual bit layouts (a damaged file's, say)
   // has been seen to read uninitialised memory, giving different numbers on every read.
-  if (c == H5T_INTEGER && (H5Tget_precision(type) != t.size * 8 || H5Tget_offset(type) != 0 ||
-                           (t.size != 1 && t.size != 2 && t.size != 4 && t.size != 8))) {
-    t.name = "non-standard integer";
-    return t;
+  if (c == H5T_INTEGER) {
+    // N-bit integers (precision below the storage size) are fine; bits outside the storage
+    // are not.
+    const std::size_t precision = H5Tget_precision(type);
+    const int offset = H5Tget_offset(type);
+    if ((t.size != 1 && t.size != 2 && t.size != 4 && t.size != 8) || precision == 0 || offset < 0 ||
+        precision + static_cast<std::size_t>(offset) > t.size * 8) {
+      t.name = "integer (of an unsupported bit layout)";
+      t.unsupportedLayout = true;
+      return t;
+    }
   }
-  if (c == H5T_FLOAT && H5Tequal(type, H5T_IEEE_F32LE) <= 0 && H5Tequal(type, H5T_IEEE_F32BE) <= 0 &&
-      H5Tequal(type, H5T_IEEE_F64LE) <= 0 && H5Tequal(type, H5T_IEEE_F64BE) <= 0) {
-    t.name = "non-IEEE float";
-    return t;
+  if (c == H5T_FLOAT) {
+    // IEEE binary32/binary64 in either byte order, and binary16 (h5py's float16).
+    std::size_t spos = 0, epos = 0, esize = 0, mpos = 0, msize = 0;
+    const bool half = t.size == 2 && H5Tget_fields(type, &spos, &epos, &esize, &mpos, &msize) >= 0 &&
+                      spos == 15 && epos == 10 && esize == 5 && mpos == 0 && msize == 10;
+    if (!half && H5Tequal(type, H5T_IEEE_F32LE) <= 0 && H5Tequal(type, H5T_IEEE_F32BE) <= 0 &&
+        H5Tequal(type, H5T_IEEE_F64LE) <= 0 && H5Tequal(type, H5T_IEEE_F64BE) <= 0) {
+      t.name = "float (not IEEE binary16, 32 or 64)";
+      t.unsupportedLayout = true;
+      return t;
+    }
   }
   if (c == H5T_INTEGER) {
     const bool isSigned = H5Tget_sign(type) == H5T_SGN_2;
@@ -490,6 +505,8 @@ Volume readLocked(const std::string& path, const std::string& dataset, const Pro
   Hid type(H5Dget_type(ds.get()), H5Tclose);
   if (!type.valid()) fail(what, " has an unreadable datatype", hdf5Detail());
   const TypeInfo t = describeType(type.get());
+  if (!t.numeric && t.unsupportedLayout)
+    fail(what, " has ", t.name, " voxels, which Voxplore cannot read (it reads integers and IEEE floats)");
   if (!t.numeric) fail(what, " has ", t.name, " voxels, must be numeric (integer or float)");
 
   Hid space(H5Dget_space(ds.get()), H5Sclose);

@@ -114,6 +114,7 @@ struct NiftiLayout {
   std::uint64_t voxOffset = 0;
   std::int64_t extraVolumes = 1;
   bool rotated = false;
+  std::string orientationNote;  ///< why the sform or qform was not used, or empty
   double slope = 1, inter = 0;
   glm::dvec3 spacing{1.0}, origin{0.0}, sign{1.0};
 };
@@ -184,17 +185,26 @@ NiftiLayout parseNiftiHeader(const std::string& path) {
   bool rotated = false;
   const int qformCode = h.get<std::int16_t>(252);
   const int sformCode = h.get<std::int16_t>(254);
+  std::string orientationNote;
+  // False (and nothing changed) when the matrix has a non-finite entry.
   auto useMatrix = [&](const glm::dmat3& m, glm::dvec3 t) {
     for (int a = 0; a < 3; ++a)
-      if (!std::isfinite(t[a]) || !std::isfinite(m[a][0] + m[a][1] + m[a][2]))
-        fail(what, ": the ", sformCode > 0 ? "sform" : "qform", " has a non-finite entry");
+      if (!std::isfinite(t[a]) || !std::isfinite(m[a][0] + m[a][1] + m[a][2])) return false;
     for (int a = 0; a < 3; ++a)
       for (int b = 0; b < 3; ++b)
         if (a != b && std::abs(m[a][b]) > 1e-6 * std::abs(m[a][a])) rotated = true;
-    if (rotated) return;
+    if (rotated) return true;
     for (int a = 0; a < 3; ++a) sign[a] = m[a][a] < 0 ? -1.0 : 1.0;
     origin = t;
+    return true;
   };
+  auto useQform = [&] {
+    const double qfac = h.get<float>(76) < 0 ? -1.0 : 1.0;
+    const glm::dmat3 r = qformRotation(h.get<float>(256), h.get<float>(260), h.get<float>(264), qfac);
+    return useMatrix(r, {h.get<float>(268), h.get<float>(272), h.get<float>(276)});
+  };
+  // The sform when valid, else the qform, else pixdim alone (NIfTI-1 methods 3, 2, 1).
+  bool placed = false;
   if (sformCode > 0) {
     glm::dmat3 m;
     glm::dvec3 t;
@@ -203,11 +213,12 @@ NiftiLayout parseNiftiHeader(const std::string& path) {
         m[col][row] = h.get<float>(280 + 16 * static_cast<std::size_t>(row) + 4 * static_cast<std::size_t>(col));
       t[row] = h.get<float>(280 + 16 * static_cast<std::size_t>(row) + 12);
     }
-    useMatrix(m, t);
-  } else if (qformCode > 0) {
-    const double qfac = h.get<float>(76) < 0 ? -1.0 : 1.0;
-    const glm::dmat3 r = qformRotation(h.get<float>(256), h.get<float>(260), h.get<float>(264), qfac);
-    useMatrix(r, {h.get<float>(268), h.get<float>(272), h.get<float>(276)});
+    placed = useMatrix(m, t);
+    if (!placed) orientationNote = "the sform has a non-finite entry and is ignored";
+  }
+  if (!placed && qformCode > 0) {
+    placed = useQform();
+    if (!placed) orientationNote += std::string(orientationNote.empty() ? "" : "; ") + "the qform has a non-finite entry and is ignored";
   }
 
   std::string dataPath = path;
@@ -230,6 +241,7 @@ NiftiLayout parseNiftiHeader(const std::string& path) {
   l.voxOffset = voxOffset;
   l.extraVolumes = extraVolumes;
   l.rotated = rotated;
+  l.orientationNote = orientationNote;
   l.slope = slope;
   l.inter = inter;
   l.spacing = spacing;
@@ -249,6 +261,7 @@ Volume readNifti(const std::string& path, const Progress& progress) {
     volume.notes().push_back(format("the file holds ", l.extraVolumes, " volumes; the first is shown"));
   if (l.rotated)
     volume.notes().push_back("the file's orientation is not axis-aligned; voxels are shown in index order");
+  if (!l.orientationNote.empty()) volume.notes().push_back(l.orientationNote);
   volume = applyScaling(std::move(volume), l.slope, l.inter);
   volume.setSpacing(l.spacing);
   // Voxel i sits at t + sign * i * spacing; flip negative axes so spacing stays positive.
@@ -269,7 +282,8 @@ VolumeHeader probeNifti(const std::string& path) {
   // Scaling other than the identity makes the voxels float32 (applyScaling).
   h.storedAs = (l.slope != 1.0 || l.inter != 0.0) ? VoxelType::Float32 : storageTypeFor(l.type);
   h.spacing = l.spacing;
-  h.origin = l.origin;
+  const bool flipped[3] = {l.sign[0] < 0, l.sign[1] < 0, l.sign[2] < 0};
+  h.origin = originAfterFlips(l.origin, l.dims, l.spacing, flipped);
   h.compressed = l.gzip;
   return h;
 }

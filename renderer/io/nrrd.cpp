@@ -218,7 +218,9 @@ NrrdLayout parseNrrdHeader(const std::string& path) {
   glm::dvec3 origin(0.0);
   std::array<bool, 3> flip{false, false, false};
   if (field("space directions") && field("spacings"))
-    fail(what, ": gives both space directions and spacings; NRRD allows one of them");
+    for (const auto& w : splitWords(*field("spacings")))
+      if (lower(w) != "nan")
+        fail(what, ": gives both space directions and spacings; NRRD allows spacings only as nan then");
   if (const std::string* sd = field("space directions")) {
     bool none = false;
     const auto vectors = parseVectors(*sd, what, "space directions", &none);
@@ -261,8 +263,10 @@ NrrdLayout parseNrrdHeader(const std::string& path) {
     dataPath = p.string();
     offset = 0;
     std::error_code ec;
-    if (!std::filesystem::is_regular_file(p, ec))
+    if (df->find('\0') != std::string::npos || !std::filesystem::exists(p, ec))
       fail(what, ": data file ", baseName(dataPath), ": no such file");
+    if (!std::filesystem::is_regular_file(p, ec))
+      fail(what, ": data file ", baseName(dataPath), " is not a regular file");
   } else if (!blankLineSeen) {
     fail(what, ": header has no blank line before the data and names no data file");
   }
@@ -334,7 +338,8 @@ VolumeHeader probeNrrd(const std::string& path) {
   h.fileType = fileTypeName(l.type);
   h.storedAs = storageTypeFor(l.type);
   h.spacing = l.spacing;
-  h.origin = l.origin;
+  const bool flipped[3] = {l.flip[0], l.flip[1], l.flip[2]};
+  h.origin = originAfterFlips(l.origin, l.dims, l.spacing, flipped);
   h.compressed = l.gzip;
   return h;
 }

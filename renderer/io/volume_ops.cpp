@@ -33,9 +33,14 @@ void flipAxis(Volume& volume, int axis) {
       std::swap_ranges(data + a * sliceBytes, data + (a + 1) * sliceBytes, data + b * sliceBytes);
     });
   }
-  glm::dvec3 o = volume.origin();
-  o[axis] -= double(d[axis] - 1) * volume.spacing()[axis];
-  volume.setOrigin(o);
+  const bool flipped[3] = {axis == 0, axis == 1, axis == 2};
+  volume.setOrigin(originAfterFlips(volume.origin(), d, volume.spacing(), flipped));
+}
+
+glm::dvec3 originAfterFlips(glm::dvec3 origin, const Dims& dims, glm::dvec3 spacing, const bool flipped[3]) {
+  for (int a = 0; a < 3; ++a)
+    if (flipped[a]) origin[a] -= double(dims[static_cast<std::size_t>(a)] - 1) * spacing[a];
+  return origin;
 }
 
 }  // namespace voxplore

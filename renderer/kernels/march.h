@@ -40,10 +40,10 @@ struct MarchParams {
   bool preIntegration = false;
   int lighting = 0;  ///< 0 off, 1 diffuse, 2 Phong
   float ka = 0.2f, kd = 0.7f, ks = 0.3f, shininess = 16;
-  float gradientFloor = 0;    ///< |grad| at or below this is unlit (model 5)
+  float gradientFloor = 0;    ///< |grad| at or below this is unlit (model 5), in invSpacing's units
   bool headlight = true;
   float light[3] = {0, 0, 1};  ///< world direction towards a fixed light
-  float invSpacing[3] = {1, 1, 1};
+  float invSpacing[3] = {1, 1, 1};  ///< index-space differences to gradients (setGradientUnits)
   float lightThreshold = 1e-6f;  ///< samples contributing less are shaded unlit
   /// Differential sampling: tau of sample k of ray r is lattice[r * latticeStride + k] (each row
   /// holds the ray's samples and one more, at or past its length); null for t_k = (k + j) dt.

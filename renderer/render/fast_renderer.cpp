@@ -499,11 +499,18 @@ void bindTables(MarchParams& p, const TfTables& t, const std::vector<float>& ste
   p.entries = t.entries;
   p.lo = t.lo;
   p.scale = t.scale;
-  // Gradients in units of the value range per world unit, so that their squares neither
-  // overflow nor flush to zero in single precision for any data scale (1e-20 or 1e20).
+  setGradientUnits(p, v);
+}
+
+void setGradientUnits(MarchParams& p, const Volume& v) {
+  // Gradients in units of the value range per smallest spacing (scale clamped to 2^+-100), so
+  // that neither they nor their squares overflow or flush to zero in single precision for any
+  // data scale (values of 1e-20 or 1e20) or spacing; the floor of model section 5,
+  // 1e-6 * range / minSpacing, becomes 1e-6 in these units.
   const double range = v.maxValue() - v.minValue();
-  const double valueScale = range > 0 ? 1.0 / range : 1.0;
-  for (int a = 0; a < 3; ++a) p.invSpacing[a] = float(valueScale / v.spacing()[a]);
+  const double scale = std::clamp(range > 0 ? 1.0 / range : 0x1p100, 0x1p-100, 0x1p100);
+  for (int a = 0; a < 3; ++a) p.invSpacing[a] = float(v.minSpacing() / v.spacing()[a] * scale);
+  p.gradientFloor = float(gradientFloor(v) * v.minSpacing() * scale);
 }
 
 namespace {
@@ -600,10 +607,7 @@ std::shared_ptr<const FramePlan> FastRenderer::plan(const FrameParams& f, bool u
   m.kd = float(f.lighting.kd);
   m.ks = float(f.lighting.ks);
   m.shininess = float(f.lighting.shininess);
-  {
-    const double range = volume_.maxValue() - volume_.minValue();
-    m.gradientFloor = float(gradientFloor(volume_) / (range > 0 ? range : 1.0));  // gradients scaled as invSpacing
-  }
+  setGradientUnits(m, volume_);
   m.headlight = f.lighting.headlight;
   if (!f.lighting.headlight) {
     const glm::dvec3 l = fixedLightDirection(f.lighting, ctx.camera);

@@ -29,9 +29,12 @@ enum class KernelKind { Simd, Scalar };
 /// The kernels' read-only view of a volume (it must outlive the view).
 MarchVolume marchVolumeOf(const Volume& volume);
 /// Points the kernel parameters at the TF tables and the step-opacity table (kept alive by the
-/// caller) and sets the lookup range and the spacing the gradients are divided by.
+/// caller) and sets the lookup range and the gradient units (setGradientUnits).
 void bindTables(MarchParams& p, const TfTables& tables, const std::vector<float>& stepAlpha,
                 const Volume& volume);
+/// The factors the kernels multiply index-space differences by (invSpacing) and the unlit
+/// floor in the same units, scaled so gradients stay within single precision for any data.
+void setGradientUnits(MarchParams& p, const Volume& volume);
 
 /// Counters of one frame.
 struct FastStats {

@@ -10,6 +10,7 @@
 #include <nlohmann/json_fwd.hpp>
 
 #include "io/raw.h"
+#include "io/volume_io.h"
 #include "render/frame.h"
 
 namespace voxplore {
@@ -21,6 +22,15 @@ struct SessionVolume {
   std::optional<RawDescriptor> raw;  ///< headerless raw files only
   std::string dataset;               ///< HDF5 datasets only
   std::optional<glm::dvec3> origin;  ///< overrides the file's origin
+
+  /// How loadVolume reads it (raw descriptor, dataset, origin; no progress callback).
+  LoadOptions loadOptions() const {
+    LoadOptions o;
+    o.raw = raw;
+    o.dataset = dataset;
+    o.origin = origin;
+    return o;
+  }
 };
 
 struct Session {

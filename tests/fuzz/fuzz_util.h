@@ -85,6 +85,7 @@ inline void probeAndLoad(const std::string& path, const LoadOptions& options = {
     if (!header) die("a file loaded although its header probe failed");
     if (header->dims != v.dims()) die("probe and load disagree on dims");
     if (header->storedAs != v.type()) die("probe and load disagree on the voxel type");
+    if (options.origin.value_or(header->origin) != v.origin()) die("probe and load disagree on the origin");
     if (header->spacing != v.spacing())
       die(format("probe and load disagree on spacing: ", header->spacing.x, " ", header->spacing.y, " ", header->spacing.z,
                  " vs ", v.spacing().x, " ", v.spacing().y, " ", v.spacing().z));

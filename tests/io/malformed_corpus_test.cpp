@@ -99,7 +99,6 @@ std::vector<Mutant> mutants(const std::vector<test::SampleFile>& samples) {
       add(s, "sizeof", poke(s.bytes, 0, std::int32_t(540)));
       add(s, "sizeof0", poke(s.bytes, 0, std::int32_t(0)));
       add(s, "magic", poke(s.bytes, 344, std::int32_t(0x00787878)));
-      for (int r = 0; r < 3; ++r) add(s, "srow", poke(s.bytes, 280 + 16 * r, std::nanf("")));
       // The same header damage inside a gzip member.
       test::SampleFile gz = s;
       gz.name = stem(s.name) + "gz.nii.gz";

@@ -209,11 +209,18 @@ TEST(MalformedFiles, GeometryBeyondFloatRangeAndConflictingFieldsAreRefused) {
   test::expectErrorContaining([&] { loadVolume(dir.file("both.nrrd")); }, {"both.nrrd", "space directions and spacings"});
   test::writeBytes(dir.file("endian.nrrd"), nrrd(kGood + "endian: middle\n"));
   test::expectErrorContaining([&] { loadVolume(dir.file("endian.nrrd")); }, {"endian.nrrd", "endian = 'middle'"});
+  // spacings of nan beside space directions are what teem writes: fine.
+  test::writeBytes(dir.file("nan.nrrd"), nrrd(kGood + "spacings: nan nan NaN\nspace directions: (2,0,0) (0,1,0) (0,0,1)\n"));
+  EXPECT_EQ(loadVolume(dir.file("nan.nrrd")).spacing(), glm::dvec3(2, 1, 1));
+  // A non-finite sform falls back to the qform (NIfTI-1 method 2), then to pixdim, with a note.
   NiftiHeader h;
   h.sformCode = 1;
   h.srow[1][3] = std::nanf("");
   test::writeNifti(dir.file("sform.nii"), h, std::string(24, '\3'));
-  test::expectErrorContaining([&] { loadVolume(dir.file("sform.nii")); }, {"sform.nii", "sform has a non-finite entry"});
+  const Volume v = loadVolume(dir.file("sform.nii"));
+  EXPECT_EQ(v.origin(), glm::dvec3(0));
+  ASSERT_FALSE(v.notes().empty());
+  EXPECT_NE(v.notes().back().find("sform has a non-finite entry and is ignored"), std::string::npos);
   LoadOptions o;
   o.origin = glm::dvec3(0, -1e31, 0);
   test::writeBytes(dir.file("ok.nrrd"), nrrd(kGood));

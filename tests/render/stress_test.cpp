@@ -241,6 +241,8 @@ std::vector<Case> cases() {
                    [](FrameParams& f, const Volume&) { f.tf = rampTf(0, 100, 0.5); }));
   c.push_back(make("Gradients1e-20", blobVolume({8, 8, 8}, {1, 1, 1}, {0, 0, 0}, 1e-20)));
   c.push_back(make("Gradients1e20", blobVolume({8, 8, 8}, {1, 1, 1}, {0, 0, 0}, 1e20)));
+  c.push_back(make("Values1e-20Spacing1e-20", blobVolume({8, 8, 8}, {1e-20, 1e-20, 1e-20}, {0, 0, 0}, 1e-20)));
+  c.push_back(make("Values1e20Spacing1e4Anisotropic", blobVolume({8, 8, 8}, {1e4, 1e4, 1e2}, {0, 0, 0}, 1e20)));
   return c;
 }
 

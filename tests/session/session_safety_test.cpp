@@ -39,7 +39,7 @@ TEST(SessionSafety, TwoHundredKillsDuringSavesAndAutosavesLeaveAnOpenableSession
   const auto t0 = std::chrono::steady_clock::now();
   for (const auto& p : paths) saveSession(numbered(0), p);
   const auto save = std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::steady_clock::now() - t0) / 2;
-  const int maxDelayUs = static_cast<int>(std::max<std::int64_t>(3 * save.count(), 1000));
+  int maxDelayUs = static_cast<int>(std::max<std::int64_t>(3 * save.count(), 1000));
   std::mt19937 rng(12345);
   int next = 1;
   int seenNew = 0;
@@ -55,7 +55,7 @@ TEST(SessionSafety, TwoHundredKillsDuringSavesAndAutosavesLeaveAnOpenableSession
     ::kill(child, SIGKILL);
     int status = 0;
     ASSERT_EQ(waitpid(child, &status, 0), child);
-    ASSERT_TRUE(WIFSIGNALED(status)) << "the saver ended by itself";
+    ASSERT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL) << "the saver ended by itself";
     for (const auto& p : paths) {
       Session s;
       ASSERT_NO_THROW(s = loadSession(p)) << "after kill " << kill << ", " << p << " does not open";
@@ -66,14 +66,27 @@ TEST(SessionSafety, TwoHundredKillsDuringSavesAndAutosavesLeaveAnOpenableSession
       next = std::max(next, n + 1);
     }
     ++next;
+    // A loaded machine can slow saves down: widen the window while no save completes.
+    if (seenNew == 0 && kill % 20 == 19) maxDelayUs *= 2;
   }
   EXPECT_GT(seenNew, 0) << "no save ever completed between kills: the test killed too early";
-  // A killed save leaves its temporary file; the next save removes those of dead processes.
+  // A killed save leaves its temporary file; a later save removes those of dead processes once
+  // they are 5 minutes old (a save in progress keeps writing its file). Age them, then save.
+  int aged = 0;
+  for (const auto& e : std::filesystem::directory_iterator(dir.path()))
+    if (e.path().filename().string().find(".tmp") != std::string::npos) {
+      std::filesystem::last_write_time(e.path(), std::filesystem::file_time_type::clock::now() - std::chrono::minutes(6));
+      ++aged;
+    }
+  std::cout << "  " << aged << " temporary files left by killed saves\n";
+  test::writeBytes(dir.file("work.voxplore.tmp12-notmine"), "a user's file that only looks like one");
   saveSession(numbered(next), paths[0]);
   saveSession(numbered(next), paths[1]);
   int leftovers = 0;
   for (const auto& e : std::filesystem::directory_iterator(dir.path()))
     if (e.path().filename().string().find(".tmp") != std::string::npos) ++leftovers;
+  EXPECT_TRUE(std::filesystem::exists(dir.file("work.voxplore.tmp12-notmine")));
+  --leftovers;
   std::cout << "  " << seenNew << " new sessions seen over 200 kills\n";
   EXPECT_EQ(leftovers, 0) << "temporary files of killed saves were left";
 }
