@@ -35,6 +35,7 @@ voxplore_test(io_tests SOURCES
   io/image_io_test.cpp
   io/tiff_stack_reader_test.cpp
   LIBS hdf5::hdf5 PkgConfig::OIIO ZLIB::ZLIB voxplore_test_files)
+target_compile_definitions(io_tests PRIVATE VOXPLORE_FUZZ_CRASHES="${CMAKE_CURRENT_SOURCE_DIR}/fuzz/crashes")
 
 # Label unit_tsan (matched by -L unit and -L tsan): the renderer and session tests, which the
 # tsan preset runs under ThreadSanitizer.

@@ -562,3 +562,18 @@ TEST_F(Hdf5Reader, ProgressIsReportedPerSlabAndCanCancel) {
 }
 
 }  // namespace
+
+namespace {
+TEST(Hdf5Damaged, AFileThatCrashesLibhdf5GivesOneSentence) {
+  // Found by fuzz_hdf5: libhdf5 1.10.8 reads through NULL inside H5Lvisit on this damaged file.
+  const std::string path = std::string(VOXPLORE_FUZZ_CRASHES) + "/hdf5/crash-0c7779d29b9f81fc743dc8c343bf7b09cafb5d47";
+  for (int i = 0; i < 2; ++i) {  // a failed check is not remembered as passed
+    const std::string msg = errorOf([&] { voxplore::listHdf5Datasets(path); });
+    EXPECT_NE(msg.find("the HDF5 library crashed reading this file's metadata"), std::string::npos) << msg;
+    EXPECT_EQ(msg.find('\n'), std::string::npos);
+  }
+  EXPECT_NE(errorOf([&] { voxplore::readHdf5(path, ""); }).find("crashed"), std::string::npos);
+  EXPECT_NE(errorOf([&] { voxplore::probeHdf5(path, ""); }).find("crashed"), std::string::npos);
+}
+}  // namespace
+
