@@ -604,6 +604,13 @@ Volume readLocked(const std::string& path, const std::string& dataset, const Pro
 /// other thread is inside HDF5 when the child is forked, and the child (single-threaded) never
 /// locks it. Files that passed are remembered by path, size and modification time.
 void checkMetadataInChild(const std::string& path, const std::string& name) {
+#if defined(VOXPLORE_FUZZING)
+  // The fuzz build wants libhdf5's faults in-process, where libFuzzer sees them (and a fork of
+  // an ASan process per input would make fuzzing 50x slower).
+  (void)path;
+  (void)name;
+  return;
+#endif
   namespace fs = std::filesystem;
   std::error_code ec;
   const auto size = fs::file_size(path, ec);
