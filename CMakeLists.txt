@@ -34,7 +34,6 @@ endif()
 
 if(VOXPLORE_FUZZ)
   add_compile_options(-fsanitize=fuzzer-no-link)
-  add_compile_definitions(VOXPLORE_FUZZING)
 endif()
 
 find_package(Threads REQUIRED)

@@ -9,6 +9,7 @@
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <limits>
@@ -604,13 +605,10 @@ Volume readLocked(const std::string& path, const std::string& dataset, const Pro
 /// other thread is inside HDF5 when the child is forked, and the child (single-threaded) never
 /// locks it. Files that passed are remembered by path, size and modification time.
 void checkMetadataInChild(const std::string& path, const std::string& name) {
-#if defined(VOXPLORE_FUZZING)
-  // The fuzz build wants libhdf5's faults in-process, where libFuzzer sees them (and a fork of
-  // an ASan process per input would make fuzzing 50x slower).
-  (void)path;
-  (void)name;
-  return;
-#endif
+  // Fuzzing (tests/fuzz/run_fuzzers.sh) wants libhdf5's faults in-process, where libFuzzer sees
+  // them; a fork of an ASan process per input also made fuzzing 50x slower.
+  static const bool inProcess = std::getenv("VOXPLORE_HDF5_IN_PROCESS") != nullptr;
+  if (inProcess) return;
   namespace fs = std::filesystem;
   std::error_code ec;
   const auto size = fs::file_size(path, ec);

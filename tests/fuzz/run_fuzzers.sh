@@ -18,7 +18,8 @@ for t in "${targets[@]}"; do
   extra=()
   [ -n "${dict[$t]:-}" ] && extra+=(-dict=tests/fuzz/${dict[$t]})
   echo "== fuzz_$t for ${seconds}s"
-  ASAN_OPTIONS=detect_leaks=1:allocator_may_return_null=1 LSAN_OPTIONS=suppressions=tests/lsan.supp \
+  # HDF5 in-process: libFuzzer must see libhdf5's faults (the program forks a checker instead).
+  VOXPLORE_HDF5_IN_PROCESS=1 ASAN_OPTIONS=detect_leaks=1:allocator_may_return_null=1 LSAN_OPTIONS=suppressions=tests/lsan.supp \
     build/fuzz/tests/fuzz/fuzz_$t -max_total_time="$seconds" -rss_limit_mb=2048 -malloc_limit_mb=2048 \
     -timeout=60 -print_final_stats=1 -artifact_prefix="$crashes/" "${extra[@]}" \
     "$work" tests/fuzz/corpus/$t 2>&1 | tee build/fuzz/work/$t.log | grep -E "^(stat::|==[0-9]+==ERROR|SUMMARY|INFO: Running|Done)" 
