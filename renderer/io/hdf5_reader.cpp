@@ -6,12 +6,14 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <functional>
 #include <limits>
 #include <memory>
 #include <optional>
@@ -497,6 +499,67 @@ struct Relock {
   ~Relock() { lock.lock(); }
 };
 
+/// A chunked dataset of which only a few chunks were ever written (the rest read as the fill
+/// value) is read chunk by chunk: libhdf5 spends tens of microseconds on every chunk of a
+/// whole-dataset read, written or not, so a sparse dataset of millions of small chunks would
+/// take minutes. Returns false (nothing read) when most chunks are written or there are too
+/// many to list one by one (H5Dget_chunk_info walks the index), leaving the slab reader.
+bool readSparseChunks(hid_t ds, hid_t dcpl, hid_t space, const hsize_t (&h)[3], hid_t memType,
+                      std::size_t memSize, Volume& volume, const std::string& name,
+                      const std::string& dsPath, const std::function<void(double)>& report) {
+  constexpr hsize_t kMaxListed = 4096;
+  hsize_t chunk[3] = {0, 0, 0};
+  if (H5Pget_chunk(dcpl, 3, chunk) != 3 || chunk[0] == 0 || chunk[1] == 0 || chunk[2] == 0)
+    return false;
+  double total = 1.0;
+  for (int a = 0; a < 3; ++a) total *= std::ceil(static_cast<double>(h[a]) / chunk[a]);
+  hsize_t written = 0;
+  if (H5Dget_num_chunks(ds, space, &written) < 0) {
+    H5Eclear2(H5E_DEFAULT);
+    return false;
+  }
+  if (written > kMaxListed || static_cast<double>(written) * 2.0 >= total) return false;
+
+  // Unwritten chunks read as the dataset's fill value (0 when none is defined).
+  H5D_fill_value_t defined = H5D_FILL_VALUE_UNDEFINED;
+  std::array<std::uint8_t, 16> fill{};
+  if (H5Pfill_value_defined(dcpl, &defined) >= 0 && defined != H5D_FILL_VALUE_UNDEFINED &&
+      H5Pget_fill_value(dcpl, memType, fill.data()) < 0)
+    fill.fill(0);
+  H5Eclear2(H5E_DEFAULT);
+  // (The volume starts zeroed.)
+  if (std::any_of(fill.begin(), fill.begin() + memSize, [](std::uint8_t b) { return b != 0; })) {
+    std::uint8_t* out = volume.data();
+    for (std::int64_t i = 0, n = volume.voxelCount(); i < n; ++i, out += memSize)
+      std::memcpy(out, fill.data(), memSize);
+  }
+
+  Hid memSpace(H5Screate_simple(3, h, nullptr), H5Sclose);
+  if (!memSpace.valid()) fail(name, ": cannot set up reading dataset ", dsPath, hdf5Detail());
+  for (hsize_t i = 0; i < written; ++i) {
+    hsize_t offset[3] = {0, 0, 0};
+    unsigned mask = 0;
+    haddr_t addr = 0;
+    hsize_t bytes = 0;
+    if (H5Dget_chunk_info(ds, space, i, offset, &mask, &addr, &bytes) < 0)
+      fail(name, ": cannot locate chunk ", i, " of dataset ", dsPath, hdf5Detail());
+    hsize_t extent[3];
+    for (int a = 0; a < 3; ++a) {
+      if (offset[a] >= h[a])
+        fail(name, ": chunk ", i, " of dataset ", dsPath, " lies outside its shape");
+      extent[a] = std::min(chunk[a], h[a] - offset[a]);
+    }
+    if (H5Sselect_hyperslab(space, H5S_SELECT_SET, offset, nullptr, extent, nullptr) < 0 ||
+        H5Sselect_hyperslab(memSpace.get(), H5S_SELECT_SET, offset, nullptr, extent, nullptr) < 0)
+      fail(name, ": cannot select chunk ", i, " of dataset ", dsPath, hdf5Detail());
+    if (H5Dread(ds, memType, memSpace.get(), space, H5P_DEFAULT, volume.data()) < 0)
+      fail(name, ": cannot read chunk ", i, " of dataset ", dsPath, hdf5Detail());
+    report(static_cast<double>(i + 1) / static_cast<double>(written));
+  }
+  if (written == 0) report(1.0);
+  return true;
+}
+
 /// Everything of readHdf5 except finalize(); the caller holds `lock` (released while the
 /// progress callback runs). All handles are closed before returning, under the lock.
 Volume readLocked(const std::string& path, const std::string& dataset, const Progress& progress,
@@ -572,6 +635,20 @@ Volume readLocked(const std::string& path, const std::string& dataset, const Pro
   if (t.converted)
     volume.notes().push_back(format(t.name, " voxels converted to ", voxelTypeName(t.target)));
   const hid_t memType = memoryType(t.target);
+  const auto report = [&](double fraction) {
+    if (!progress) return;
+    bool keepGoing = true;
+    {
+      lock.unlock();
+      Relock relock{lock};
+      keepGoing = progress(fraction);
+    }
+    if (!keepGoing) fail("loading cancelled");
+  };
+  if (layout == H5D_CHUNKED &&
+      readSparseChunks(ds.get(), dcpl.get(), space.get(), h, memType, memSize, volume, name,
+                       dsPath, report))
+    return volume;
   for (std::uint64_t z0 = 0; z0 < nz; z0 += slabZ) {
     const std::uint64_t count = std::min(slabZ, nz - z0);
     const hsize_t start[3] = {z0, 0, 0};
@@ -585,15 +662,7 @@ Volume readLocked(const std::string& path, const std::string& dataset, const Pro
     if (H5Dread(ds.get(), memType, memSpace.get(), space.get(), H5P_DEFAULT, target) < 0)
       fail(name, ": cannot read z-slices ", z0, " to ", z0 + count - 1, " of dataset ", dsPath,
            hdf5Detail());
-    if (progress) {
-      bool keepGoing = true;
-      {
-        lock.unlock();
-        Relock relock{lock};
-        keepGoing = progress(static_cast<double>(z0 + count) / static_cast<double>(nz));
-      }
-      if (!keepGoing) fail("loading cancelled");
-    }
+    report(static_cast<double>(z0 + count) / static_cast<double>(nz));
   }
   return volume;
 }

@@ -263,6 +263,70 @@ TEST_F(Hdf5Reader, ChunkedDeflateRoundTrips) {
   EXPECT_EQ(list[0].compression, "deflate");
 }
 
+// Only two chunks written (one at the dataset's corner, partial): the sparse path reads them
+// one by one and everything else is the fill value; a written-everywhere dataset of the same
+// layout goes through the slab reader and must agree.
+TEST_F(Hdf5Reader, SparseChunkedDatasetReadsWrittenChunksAndFillValue) {
+  constexpr hsize_t nz = 37, ny = 20, nx = 30;
+  constexpr std::int16_t kFill = -7;
+  std::vector<std::int16_t> expected(nz * ny * nx, kFill);
+  const hsize_t starts[2][3] = {{4, 8, 0}, {36, 16, 16}};  // chunk origins; the 2nd is partial
+  const hsize_t extents[2][3] = {{4, 8, 16}, {1, 4, 14}};
+  std::vector<std::vector<std::int16_t>> blocks;
+  for (int b = 0; b < 2; ++b) {
+    std::vector<std::int16_t> block(extents[b][0] * extents[b][1] * extents[b][2]);
+    std::size_t n = 0;
+    for (hsize_t z = 0; z < extents[b][0]; ++z)
+      for (hsize_t y = 0; y < extents[b][1]; ++y)
+        for (hsize_t x = 0; x < extents[b][2]; ++x, ++n) {
+          block[n] = static_cast<std::int16_t>(100 * b + n % 97);
+          expected[((starts[b][0] + z) * ny + starts[b][1] + y) * nx + starts[b][2] + x] = block[n];
+        }
+    blocks.push_back(std::move(block));
+  }
+  const std::string path = file("sparse.h5");
+  {
+    ChunkedDeflate dcpl({4, 8, 16}, 6);
+    TestFile f(path);
+    check(H5Pset_fill_value(dcpl.id(), H5T_NATIVE_INT16, &kFill), "H5Pset_fill_value");
+    f.dataset("/data", H5T_STD_I16LE, {nz, ny, nx}, H5T_NATIVE_INT16, nullptr, dcpl.id());
+    const hid_t ds = checkId(H5Dopen2(f.id(), "/data", H5P_DEFAULT), "H5Dopen2");
+    const hid_t fileSpace = checkId(H5Dget_space(ds), "H5Dget_space");
+    for (int b = 0; b < 2; ++b) {
+      const hid_t mem = checkId(H5Screate_simple(3, extents[b], nullptr), "H5Screate");
+      check(H5Sselect_hyperslab(fileSpace, H5S_SELECT_SET, starts[b], nullptr, extents[b],
+                                nullptr),
+            "H5Sselect_hyperslab");
+      check(H5Dwrite(ds, H5T_NATIVE_INT16, mem, fileSpace, H5P_DEFAULT, blocks[b].data()),
+            "H5Dwrite");
+      H5Sclose(mem);
+    }
+    H5Sclose(fileSpace);
+    H5Dclose(ds);
+  }
+  std::vector<double> fractions;
+  const Volume v = voxplore::readHdf5(path, "data", [&](double f) {
+    fractions.push_back(f);
+    return true;
+  });
+  ASSERT_EQ(v.dims(), (voxplore::Dims{nx, ny, nz}));
+  ASSERT_EQ(v.type(), VoxelType::Int16);
+  EXPECT_EQ(std::memcmp(v.data(), expected.data(), expected.size() * sizeof(std::int16_t)), 0);
+  ASSERT_EQ(fractions.size(), 2u);  // one report per written chunk
+  EXPECT_DOUBLE_EQ(fractions.back(), 1.0);
+  EXPECT_EQ(v.minValue(), kFill);
+
+  // The same voxels, every chunk written: the slab reader gives the same volume.
+  const std::string dense = file("dense.h5");
+  {
+    ChunkedDeflate dcpl({4, 8, 16}, 6);
+    TestFile f(dense);
+    f.dataset("/data", H5T_STD_I16LE, {nz, ny, nx}, H5T_NATIVE_INT16, expected.data(), dcpl.id());
+  }
+  const Volume d = voxplore::readHdf5(dense, "data");
+  EXPECT_EQ(std::memcmp(d.data(), v.data(), v.bytes()), 0);
+}
+
 TEST_F(Hdf5Reader, DatasetInNestedGroupIsRead) {
   const auto data = ramp<std::uint16_t>(11, 2);
   const std::string path = file("nested.h5");
