@@ -70,6 +70,29 @@ struct MarchJob {
 using MarchFn = void (*)(const MarchParams& p, MarchRays& rays, const MarchJob* jobs, int count,
                          std::uint64_t* samples);
 
+/// Where the rays of a packet meet a box (a BVH leaf), per ray, as traversal needs it.
+struct LeafSpans {
+  alignas(64) float tn[kPacketRays], tf[kPacketRays];         ///< the half-open [tn, tf), if hit
+  alignas(64) std::int32_t ks[kPacketRays], ke[kPacketRays];  ///< first samples at/after tn, tf
+  alignas(64) std::int32_t hit[kPacketRays];                  ///< tn < tf (non-zero)
+};
+
+/// For rays [0, count): the interval [tn, tf) of [0, len) inside the box lo..hi (index space of
+/// the rebased rays; an outer face at -+inf), and with `samples` the first samples at or after
+/// tn and tf on the uniform lattice (k + j) dt (firstSampleAtOrAfter; 0 for rays that miss). A ray parallel
+/// to an axis (dir 0) hits when its origin is in the half-open slab [lo, hi). `inv` holds 1 /
+/// dir. The arithmetic is the scalar formula's, operation for operation (no fused
+/// multiply-add), on every target; the SIMD version may compute lanes past `count` (up to a
+/// multiple of 16; the host keeps those inputs zero).
+using LeafSpansFn = void (*)(const MarchRays& rays, const float (*inv)[kPacketRays], int count, const float lo[3],
+                             const float hi[3], float dt, bool samples, LeafSpans* out);
+LeafSpansFn leafSpansSimd();
+void leafSpansScalar(const MarchRays& rays, const float (*inv)[kPacketRays], int count, const float lo[3],
+                     const float hi[3], float dt, bool samples, LeafSpans* out);
+
+/// First lattice index k >= 0 with (k + j) dt >= tau (0 when tau <= 0; at most 2e9).
+std::int32_t firstSampleAtOrAfter(float tau, float jitter, float dt);
+
 /// The scalar twin: the reference for the SIMD kernel, and the path for volumes the SIMD
 /// kernel does not take (an x size of 1, or more than 2 GB of voxels).
 void marchScalar(const MarchParams& p, MarchRays& rays, const MarchJob* jobs, int count,

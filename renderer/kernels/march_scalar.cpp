@@ -185,4 +185,40 @@ void marchScalar(const MarchParams& p, MarchRays& rays, const MarchJob* jobs, in
   });
 }
 
+std::int32_t firstSampleAtOrAfter(float tau, float jitter, float dt) {
+  if (!(tau > 0)) return 0;
+  const float guess = std::ceil(tau / dt - jitter);
+  std::int32_t k = guess > 2e9f ? 2000000000 : std::max<std::int32_t>(0, static_cast<std::int32_t>(guess));
+  while (k > 0 && sampleTau(k - 1, jitter, dt) >= tau) --k;
+  while (sampleTau(k, jitter, dt) < tau) ++k;
+  return k;
+}
+
+void leafSpansScalar(const MarchRays& rays, const float (*inv)[kPacketRays], int count, const float lo[3],
+                     const float hi[3], float dt, bool samples, LeafSpans* out) {
+  for (int i = 0; i < count; ++i) {
+    const int r = i;
+    float tn = 0.0f, tf = rays.len[r];
+    bool parallelOutside = false;
+    for (int a = 0; a < 3; ++a) {
+      const float o = rays.o[a][r];
+      const float d = rays.dir[a][r];
+      if (d == 0.0f) {
+        if (!(o >= lo[a] && o < hi[a])) parallelOutside = true;  // inside the half-open slab or not
+        continue;
+      }
+      float t0 = (lo[a] - o) * inv[a][r], t1 = (hi[a] - o) * inv[a][r];
+      if (d < 0) std::swap(t0, t1);
+      tn = std::max(tn, t0);
+      tf = std::min(tf, t1);
+    }
+    out->tn[i] = tn;
+    out->tf[i] = tf;
+    out->hit[i] = !parallelOutside && tn < tf;
+    if (!samples) continue;
+    out->ks[i] = out->hit[i] ? firstSampleAtOrAfter(tn, rays.jitter[r], dt) : 0;
+    out->ke[i] = out->hit[i] ? firstSampleAtOrAfter(tf, rays.jitter[r], dt) : 0;
+  }
+}
+
 }  // namespace voxplore

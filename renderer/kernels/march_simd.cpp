@@ -322,6 +322,68 @@ void MarchTyped(const MarchParams& p, MarchRays& R, const MarchJob* jobs, int co
   *samples += taken;
 }
 
+/// leafSpansScalar, lane by lane: std::max(a, b) as (a < b ? b : a) and std::min(a, b) as
+/// (b < a ? b : a), so signed zeros and every rounding match.
+void LeafSpansImpl(const MarchRays& rays, const float (*inv)[kPacketRays], int count, const float lo[3],
+                   const float hi[3], float dt, bool samples, LeafSpans* out) {
+  const DF df;
+  const DI di;
+  const int N = static_cast<int>(hn::Lanes(df));
+  const VF zero = hn::Zero(df);
+  const VF vdt = hn::Set(df, dt);
+  const VI izero = hn::Zero(di), ione = hn::Set(di, 1);
+  auto tauOf = [&](VI k, VF j) { return hn::Mul(hn::Add(hn::ConvertTo(df, k), j), vdt); };
+  for (int i = 0; i < count; i += N) {  // N divides kPacketRays: the last vector stays inside
+    VF tn = zero, tf = hn::Load(df, rays.len + i);
+    auto outside = hn::Lt(zero, zero);  // all false
+    for (int a = 0; a < 3; ++a) {
+      const VF o = hn::Load(df, rays.o[a] + i);
+      const VF d = hn::Load(df, rays.dir[a] + i);
+      const VF iv = hn::Load(df, inv[a] + i);
+      const auto parallel = hn::Eq(d, zero);
+      const auto inSlab = hn::And(hn::Ge(o, hn::Set(df, lo[a])), hn::Lt(o, hn::Set(df, hi[a])));
+      outside = hn::Or(outside, hn::AndNot(inSlab, parallel));
+      const VF t0 = hn::Mul(hn::Sub(hn::Set(df, lo[a]), o), iv);
+      const VF t1 = hn::Mul(hn::Sub(hn::Set(df, hi[a]), o), iv);
+      const auto negative = hn::Lt(d, zero);
+      const VF near = hn::IfThenElse(negative, t1, t0), far = hn::IfThenElse(negative, t0, t1);
+      tn = hn::IfThenElse(hn::AndNot(parallel, hn::Lt(tn, near)), near, tn);
+      tf = hn::IfThenElse(hn::AndNot(parallel, hn::Lt(far, tf)), far, tf);
+    }
+    const auto hit = hn::AndNot(outside, hn::Lt(tn, tf));
+    const auto hitI = hn::RebindMask(di, hit);
+    const VF j = hn::Load(df, rays.jitter + i);
+    hn::Store(tn, df, out->tn + i);
+    hn::Store(tf, df, out->tf + i);
+    hn::Store(hn::VecFromMask(di, hitI), di, out->hit + i);
+    // First sample at or after tau: the estimate, a few corrections, the scalar loop for any
+    // lane still unsettled.
+    auto first = [&](VF tau, std::int32_t* dst) {
+      const auto positive = hn::RebindMask(di, hn::Gt(tau, zero));
+      const VF guess = hn::Ceil(hn::Sub(hn::Div(tau, vdt), j));
+      VI k = hn::IfThenElseZero(positive, hn::ConvertTo(di, hn::Min(hn::Max(guess, zero), hn::Set(df, 2e9f))));
+      for (int it = 0; it < 2; ++it) {
+        const auto down = hn::And(hn::Gt(k, izero), hn::RebindMask(di, hn::Ge(tauOf(hn::Sub(k, ione), j), tau)));
+        k = hn::Sub(k, hn::IfThenElseZero(down, ione));
+      }
+      for (int it = 0; it < 2; ++it) k = hn::Add(k, hn::IfThenElseZero(hn::RebindMask(di, hn::Lt(tauOf(k, j), tau)), ione));
+      const auto unsettled =
+          hn::Or(hn::And(hn::Gt(k, izero), hn::RebindMask(di, hn::Ge(tauOf(hn::Sub(k, ione), j), tau))),
+                 hn::RebindMask(di, hn::Lt(tauOf(k, j), tau)));
+      hn::Store(hn::IfThenElseZero(hitI, k), di, dst);
+      if (!hn::AllFalse(di, hn::And(unsettled, hitI))) {
+        HWY_ALIGN float taus[kPacketRays];
+        hn::Store(tau, df, taus);
+        for (int l = 0; l < N && i + l < count; ++l)
+          if (out->hit[i + l]) dst[l] = firstSampleAtOrAfter(taus[l], rays.jitter[i + l], dt);
+      }
+    };
+    if (!samples) continue;
+    first(tn, out->ks + i);
+    first(tf, out->ke + i);
+  }
+}
+
 void MarchImpl(const MarchParams& p, MarchRays& rays, const MarchJob* jobs, int count, std::uint64_t* samples) {
   switch (p.vol.type) {
     case VoxelType::UInt8: return MarchTyped<std::uint8_t>(p, rays, jobs, count, samples);
@@ -341,14 +403,20 @@ HWY_AFTER_NAMESPACE();
 namespace voxplore {
 
 HWY_EXPORT(MarchImpl);
+HWY_EXPORT(LeafSpansImpl);
 
 namespace {
 void marchDispatch(const MarchParams& p, MarchRays& rays, const MarchJob* jobs, int count, std::uint64_t* samples) {
   HWY_DYNAMIC_DISPATCH(MarchImpl)(p, rays, jobs, count, samples);
 }
+void leafSpansDispatch(const MarchRays& rays, const float (*inv)[kPacketRays], int count, const float lo[3],
+                       const float hi[3], float dt, bool samples, LeafSpans* out) {
+  HWY_DYNAMIC_DISPATCH(LeafSpansImpl)(rays, inv, count, lo, hi, dt, samples, out);
+}
 }  // namespace
 
 MarchFn marchSimd() { return &marchDispatch; }
+LeafSpansFn leafSpansSimd() { return &leafSpansDispatch; }
 
 namespace {
 std::int64_t gForced = 0;

@@ -43,6 +43,7 @@ struct FrameContext {
   CameraFrame camera;
   MarchParams march;
   MarchFn kernel;
+  LeafSpansFn spans;
   bool useBvh;
   glm::dvec3 boxMin, boxMax;
   float deltaP;
@@ -76,16 +77,6 @@ struct Counters {
   std::uint64_t rays = 0, samples = 0, lattice = 0, nodes = 0, empty = 0, leaves = 0, terminated = 0;
   std::uint64_t constant = 0;  ///< segments integrated in closed form
 };
-
-/// First lattice index k with tau_k >= tau (tau >= 0).
-std::int32_t firstSampleAtOrAfter(float tau, float jitter, float dt) {
-  if (!(tau > 0)) return 0;
-  const float guess = std::ceil(tau / dt - jitter);
-  std::int32_t k = guess > 2e9f ? 2000000000 : std::max<std::int32_t>(0, static_cast<std::int32_t>(guess));
-  while (k > 0 && sampleTau(k - 1, jitter, dt) >= tau) --k;
-  while (sampleTau(k, jitter, dt) < tau) ++k;
-  return k;
-}
 
 class PacketTracer {
  public:
@@ -304,10 +295,14 @@ class PacketTracer {
         // discard the whole group, else the next ray that hits.
         while (first < m && p_.done[ids[first]]) ++first;
         if (first < m && !hits(ids[first], pl)) {
-          if (frustumMisses(frustum, n))
+          if (frustumMisses(frustum, n)) {
             first = m;
-          else
-            while (first < m && (p_.done[ids[first]] || !hits(ids[first], pl))) ++first;
+          } else {
+            // Every ray against the box at once (the same arithmetic as hits()).
+            ctx_.spans(p_.rays, p_.inv, p_.count, pl.lo, pl.hi, march_.dt, false, &spans_);
+            ++first;
+            while (first < m && (p_.done[ids[first]] || !spans_.hit[ids[first]])) ++first;
+          }
         }
         if (first < m) {
           // A constant sub-volume is integrated in closed form (unlit, post-classified frames).
@@ -388,6 +383,23 @@ class PacketTracer {
 
   void leaf(const int* ids, int m, int first, const Planes& pl, float sigma = -1.0f, const float* rgb = nullptr) {
     if (sigma < 0) ++c_.leaves;
+    if (!march_.lattice) {
+      // Uniform lattice: every ray's span at once (SIMD), then the live ones' runs.
+      ctx_.spans(p_.rays, p_.inv, p_.count, pl.lo, pl.hi, march_.dt, true, &spans_);
+      for (int i = first; i < m; ++i) {
+        const int r = ids[i];
+        if (!spans_.hit[r] || p_.done[r]) continue;  // (a flush in addRun may end rays)
+        const std::int32_t ks = spans_.ks[r], ke = spans_.ke[r];
+        // With pre-integration the sample before the leaf has its segment end inside it.
+        const std::int32_t k0 = ctx_.march.preIntegration ? std::max(ks - 1, 0) : ks;
+        if (k0 < ke) {
+          addRun(r, k0, ke, sigma, rgb);
+          pending_ += sigma < 0 ? ke - k0 : 1;
+        }
+      }
+      if (pending_ >= kFlushSamples) flush();
+      return;
+    }
     for (int i = first; i < m; ++i) {
       const int r = ids[i];
       float tn, tf;
@@ -425,6 +437,7 @@ class PacketTracer {
   Counters& c_;
   MarchParams march_;  ///< the frame's, pointed at this packet's lattice
   MarchJob jobs_[kPacketRays];
+  LeafSpans spans_;
   std::int64_t pending_ = 0;
   const bool constantAllowed_ = ctx_.constantPossible;
   static constexpr std::int64_t kFlushSamples = 64 * kPacketRays;
@@ -471,6 +484,11 @@ void setupRays(const FrameContext& ctx, int px0, int py0, Packet& p, Counters& c
       p.lastEnd[r] = 0;
       ++c.rays;
     }
+  }
+  // Lanes past the last ray are computed by whole-vector code (leafSpans): keep them defined.
+  for (int r = p.count; r < kPacketRays; ++r) {
+    for (int a = 0; a < 3; ++a) p.rays.o[a][r] = p.rays.dir[a][r] = p.inv[a][r] = 0.0f;
+    p.rays.len[r] = p.rays.jitter[r] = 0.0f;
   }
 }
 
@@ -628,6 +646,7 @@ std::shared_ptr<const FramePlan> FastRenderer::plan(const FrameParams& f, bool u
   }
   const bool simd = kernel == KernelKind::Simd && simdSupports(m.vol);
   ctx.kernel = simd ? marchSimd() : &marchScalar;
+  ctx.spans = simd ? leafSpansSimd() : &leafSpansScalar;
   return plan;
 }
 

@@ -7,7 +7,9 @@
 #include <cmath>
 #include <cstring>
 #include <glm/geometric.hpp>
+#include <limits>
 #include <random>
+#include <utility>
 
 #include "kernels/march.h"
 #include "procedural/procedural.h"
@@ -337,6 +339,108 @@ TEST(MarchKernels, SimdMatchesScalarTwinOnRandomJobsForEveryTarget) {
         forceSimdTarget(0);
       }
     }
+  }
+}
+
+// Traversal's box test and lattice indices, SIMD against the scalar twin, bit for bit: rays in
+// every direction (axis-parallel with +0 and -0 components among them), boxes with outer faces
+// at +-inf, rays starting on planes; ks / ke must be the first samples at or after tn / tf.
+TEST(MarchKernels, LeafSpansMatchTheScalarTwinBitForBitForEveryTarget) {
+  std::mt19937 rng(77);
+  std::uniform_real_distribution<float> u01(0, 1);
+  constexpr float kInf = std::numeric_limits<float>::infinity();
+  for (int trial = 0; trial < 200; ++trial) {
+    MarchRays rays{};
+    alignas(64) float inv[3][kPacketRays] = {};
+    const int count = 1 + int(u01(rng) * (kPacketRays - 1));
+    for (int r = 0; r < count; ++r) {
+      glm::vec3 d = glm::normalize(glm::vec3(u01(rng) - 0.5f, u01(rng) - 0.5f, u01(rng) - 0.5f));
+      const int flat = int(u01(rng) * 6);  // some rays parallel to an axis, signed zeros too
+      if (flat < 3) d[flat] = (r % 2) ? -0.0f : 0.0f;
+      for (int a = 0; a < 3; ++a) {
+        rays.o[a][r] = std::floor(u01(rng) * 40.0f) * (u01(rng) < 0.3f ? 1.0f : u01(rng));
+        rays.dir[a][r] = d[a] * (0.5f + u01(rng));
+        inv[a][r] = 1.0f / rays.dir[a][r];
+      }
+      rays.len[r] = 1 + u01(rng) * 60;
+      rays.jitter[r] = u01(rng) < 0.2f ? 0.0f : u01(rng);
+    }
+    float lo[3], hi[3];
+    for (int a = 0; a < 3; ++a) {
+      const float b = std::floor(u01(rng) * 5) * 8;
+      lo[a] = u01(rng) < 0.2f ? -kInf : b;
+      hi[a] = u01(rng) < 0.2f ? kInf : b + 8;
+    }
+    const float dt = 0.05f + u01(rng) * 2;
+    LeafSpans expected;
+    leafSpansScalar(rays, inv, count, lo, hi, dt, true, &expected);
+    for (int r = 0; r < count; ++r) {
+      if (!expected.hit[r]) continue;
+      for (const auto& [tau, k] : {std::pair{expected.tn[r], expected.ks[r]}, std::pair{expected.tf[r], expected.ke[r]}}) {
+        EXPECT_GE(sampleTau(k, rays.jitter[r], dt), tau);
+        if (k > 0) {
+          EXPECT_LT(sampleTau(k - 1, rays.jitter[r], dt), tau);
+        }
+      }
+    }
+    for (std::int64_t target : simdTargets()) {
+      forceSimdTarget(target);
+      for (bool samples : {true, false}) {
+        LeafSpans got;
+        leafSpansSimd()(rays, inv, count, lo, hi, dt, samples, &got);
+        for (int r = 0; r < count; ++r) {
+          ASSERT_EQ(got.hit[r] != 0, expected.hit[r] != 0) << simdTargetName() << " ray " << r;
+          if (!expected.hit[r]) continue;
+          EXPECT_EQ(std::memcmp(&got.tn[r], &expected.tn[r], 4), 0) << simdTargetName();
+          EXPECT_EQ(std::memcmp(&got.tf[r], &expected.tf[r], 4), 0) << simdTargetName();
+          if (samples) {
+            EXPECT_EQ(got.ks[r], expected.ks[r]) << simdTargetName() << " ray " << r;
+            EXPECT_EQ(got.ke[r], expected.ke[r]) << simdTargetName() << " ray " << r;
+          }
+        }
+      }
+    }
+    forceSimdTarget(0);
+  }
+  // Entry times on a lattice sample and one ulp either side, where the estimate of the first
+  // sample is off by one and must be corrected.
+  for (int trial = 0; trial < 100; ++trial) {
+    MarchRays rays{};
+    alignas(64) float inv[3][kPacketRays] = {};
+    const float dt = 0.01f + u01(rng) * 3;
+    for (int r = 0; r < kPacketRays; ++r) {
+      rays.jitter[r] = r % 4 == 0 ? 0.0f : u01(rng);
+      float tau = sampleTau(int(u01(rng) * 100000), rays.jitter[r], dt);
+      if (r % 3 == 1) tau = std::nextafter(tau, 0.0f);
+      if (r % 3 == 2) tau = std::nextafter(tau, kInf);
+      rays.o[0][r] = -tau;  // (0 - o) * 1 = tau exactly
+      rays.dir[0][r] = 1;
+      inv[0][r] = 1;
+      inv[1][r] = inv[2][r] = kInf;
+      rays.len[r] = std::nextafter(tau * 2 + 1, kInf);
+    }
+    const float lo[3] = {0, -kInf, -kInf}, hi[3] = {kInf, kInf, kInf};
+    LeafSpans expected;
+    leafSpansScalar(rays, inv, kPacketRays, lo, hi, dt, true, &expected);
+    for (int r = 0; r < kPacketRays; ++r) {
+      ASSERT_TRUE(expected.hit[r]);
+      ASSERT_EQ(expected.tn[r], -rays.o[0][r]);
+      const std::int32_t k = expected.ks[r];
+      EXPECT_GE(sampleTau(k, rays.jitter[r], dt), expected.tn[r]);
+      if (k > 0) {
+        EXPECT_LT(sampleTau(k - 1, rays.jitter[r], dt), expected.tn[r]);
+      }
+    }
+    for (std::int64_t target : simdTargets()) {
+      forceSimdTarget(target);
+      LeafSpans got;
+      leafSpansSimd()(rays, inv, kPacketRays, lo, hi, dt, true, &got);
+      for (int r = 0; r < kPacketRays; ++r) {
+        EXPECT_EQ(got.ks[r], expected.ks[r]) << simdTargetName() << " tau " << expected.tn[r] << " dt " << dt;
+        EXPECT_EQ(got.ke[r], expected.ke[r]) << simdTargetName();
+      }
+    }
+    forceSimdTarget(0);
   }
 }
 
