@@ -499,6 +499,25 @@ struct Relock {
   ~Relock() { lock.lock(); }
 };
 
+/// Refuses a rank-3 dataset whose shape exceeds its maximum shape, or whose chunks exceed a
+/// fixed dimension: libhdf5 never writes either (H5Dcreate refuses such chunks), and reading a
+/// damaged file that has them makes libhdf5 1.10 read past its own buffers (found by fuzz_hdf5).
+void checkShapeAndChunks(hid_t space, hid_t dcpl, const std::string& what) {
+  hsize_t h[3] = {0, 0, 0}, maxh[3] = {0, 0, 0};
+  if (H5Sget_simple_extent_dims(space, h, maxh) != 3) fail(what, " has an unreadable shape", hdf5Detail());
+  for (int a = 0; a < 3; ++a)
+    if (maxh[a] != H5S_UNLIMITED && h[a] > maxh[a])
+      fail(what, " has shape ", h[0], " x ", h[1], " x ", h[2], " beyond its maximum shape ", maxh[0], " x ",
+           maxh[1], " x ", maxh[2], " (damaged file)");
+  if (H5Pget_layout(dcpl) != H5D_CHUNKED) return;
+  hsize_t chunk[3] = {0, 0, 0};
+  if (H5Pget_chunk(dcpl, 3, chunk) != 3) fail(what, " has unreadable chunk dimensions", hdf5Detail());
+  for (int a = 0; a < 3; ++a)
+    if (chunk[a] == 0 || (maxh[a] != H5S_UNLIMITED && chunk[a] > maxh[a]))
+      fail(what, " has chunks of ", chunk[0], " x ", chunk[1], " x ", chunk[2], " that do not fit its fixed shape ",
+           maxh[0], " x ", maxh[1], " x ", maxh[2], " (damaged file)");
+}
+
 /// A chunked dataset of which only a few chunks were ever written (the rest read as the fill
 /// value) is read chunk by chunk: libhdf5 spends tens of microseconds on every chunk of a
 /// whole-dataset read, written or not, so a sparse dataset of millions of small chunks would
@@ -598,6 +617,7 @@ Volume readLocked(const std::string& path, const std::string& dataset, const Pro
   Hid dcpl(H5Dget_create_plist(ds.get()), H5Pclose);
   if (!dcpl.valid()) fail(what, " has unreadable storage properties", hdf5Detail());
   const H5D_layout_t layout = H5Pget_layout(dcpl.get());
+  checkShapeAndChunks(space.get(), dcpl.get(), what);
   for (const Filter& f : filtersOf(dcpl.get()))
     if (H5Zfilter_avail(f.id) <= 0)
       fail(what, " uses the ", f.name, " filter (id ", f.id,
@@ -744,6 +764,12 @@ VolumeHeader probeHdf5(const std::string& path, const std::string& dataset) {
   Hid ds = openDataset(file.get(), dsPath, name);
   const std::optional<Hdf5DatasetInfo> info = describeDataset(ds.get(), dsPath);
   if (!info) fail(name, ": dataset ", dsPath, " is not a 3D numeric dataset");
+  {
+    Hid space(H5Dget_space(ds.get()), H5Sclose);
+    Hid dcpl(H5Dget_create_plist(ds.get()), H5Pclose);
+    if (!space.valid() || !dcpl.valid()) fail(name, ": dataset ", dsPath, " has unreadable storage", hdf5Detail());
+    checkShapeAndChunks(space.get(), dcpl.get(), format(name, ": dataset ", dsPath));  // as readHdf5 does
+  }
   Hid type(H5Dget_type(ds.get()), H5Tclose);
   if (!type.valid()) fail(name, ": dataset ", dsPath, " has an unreadable datatype", hdf5Detail());
   VolumeHeader h;

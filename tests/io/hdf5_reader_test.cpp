@@ -327,6 +327,28 @@ TEST_F(Hdf5Reader, SparseChunkedDatasetReadsWrittenChunksAndFillValue) {
   EXPECT_EQ(std::memcmp(d.data(), v.data(), v.bytes()), 0);
 }
 
+// Chunks larger than the current shape are legal where the dataset may grow (unlimited
+// maximum shape); only a fixed dimension bounds them (damaged files that break that are
+// refused: tests/fuzz/crashes/hdf5).
+TEST_F(Hdf5Reader, ExtendibleDatasetWithChunksBeyondItsShapeIsRead) {
+  const std::vector<std::uint16_t> data = ramp<std::uint16_t>(3.0, 7.0);
+  const std::string path = file("extendible.h5");
+  {
+    ChunkedDeflate dcpl({8, 8, 8}, 1);
+    TestFile f(path);
+    const hsize_t shape[3] = {kNz, kNy, kNx}, maxShape[3] = {H5S_UNLIMITED, H5S_UNLIMITED, H5S_UNLIMITED};
+    const hid_t space = checkId(H5Screate_simple(3, shape, maxShape), "H5Screate");
+    const hid_t ds = checkId(H5Dcreate2(f.id(), "/v", H5T_STD_U16LE, space, H5P_DEFAULT, dcpl.id(), H5P_DEFAULT),
+                             "H5Dcreate2");
+    check(H5Dwrite(ds, H5T_NATIVE_UINT16, H5S_ALL, H5S_ALL, H5P_DEFAULT, data.data()), "H5Dwrite");
+    H5Dclose(ds);
+    H5Sclose(space);
+  }
+  const Volume v = voxplore::readHdf5(path, "/v");
+  expectVoxels(v, VoxelType::UInt16, data);
+  voxplore::test::expectProbeMatches(voxplore::probeHdf5(path, "/v"), v);
+}
+
 TEST_F(Hdf5Reader, DatasetInNestedGroupIsRead) {
   const auto data = ramp<std::uint16_t>(11, 2);
   const std::string path = file("nested.h5");
