@@ -52,20 +52,50 @@ std::string num(double v) {
   return s.str();
 }
 
+std::string stepName(double step) {
+  const double inv = 1.0 / step;
+  if (inv == std::floor(inv)) return format("1/", static_cast<long long>(inv));
+  return num(step);
+}
+
 }  // namespace
 
 std::vector<Image> convergedReferences(const Volume& volume, const std::vector<FrameParams>& views,
-                                       std::ostream& err) {
+                                       std::ostream& err, double step) {
+  if (!(step > 0 && step <= kConvergedStep))
+    fail("the converged reference needs a step from 0 to 1/32 (model section 7), not ", step);
   std::vector<Image> out;
   for (std::size_t i = 0; i < views.size(); ++i) {
     FrameParams f = views[i];
     f.sampling = Sampling();
-    f.sampling.step = 1.0 / 32.0;
+    f.sampling.step = step;
     f.sampling.earlyTermination = 0;  // the converged image: no termination, no skipping
-    err << "bench: converged reference, view " << i + 1 << "/" << views.size() << " (step 1/32)\n";
+    err << "bench: converged reference, view " << i + 1 << "/" << views.size() << " (step " << stepName(step)
+        << ")\n";
     out.push_back(renderReference(volume, f));
   }
   return out;
+}
+
+AccuracyPoint referenceSelfCheck(const Volume& volume, const std::vector<FrameParams>& views,
+                                 const std::vector<Image>& converged, double step, std::ostream& err) {
+  AccuracyPoint p{"reference", "step " + stepName(2 * step)};
+  Pooled pooled;
+  std::vector<double> ms;
+  for (std::size_t i = 0; i < views.size(); ++i) {
+    FrameParams f = views[i];
+    f.sampling = Sampling();
+    f.sampling.step = 2 * step;
+    f.sampling.earlyTermination = 0;
+    err << "bench: reference self-check, view " << i + 1 << "/" << views.size() << " (step "
+        << stepName(2 * step) << ")\n";
+    RenderStats st;
+    pooled.add(compareImages(renderReference(volume, f, &st), converged[i]));
+    ms.push_back(st.ms);
+  }
+  p.ms = median(ms);
+  pooled.into(p);
+  return p;
 }
 
 std::vector<AccuracyPoint> sweepAccuracy(const Volume& volume, const std::shared_ptr<FastRenderer>& fast,
@@ -272,7 +302,7 @@ void writeAccuracyPlot(const std::vector<AccuracyPoint>& points, const std::stri
   p.save();
   p.translate(28, top + ph / 2);
   p.rotate(-90);
-  p.drawText(QRectF(-ph / 2, -14, ph, 28), Qt::AlignCenter, "RMSE against the converged reference (step 1/32)");
+  p.drawText(QRectF(-ph / 2, -14, ph, 28), Qt::AlignCenter, "RMSE against the converged reference");
   p.restore();
   font.setPixelSize(20);
   font.setBold(true);

@@ -27,9 +27,20 @@ struct AccuracySweep {
   int repeats = 1;
 };
 
-/// Renders the converged reference of every view (reference renderer at step 1/32).
+/// The converged reference's step (model section 7: the reference renderer at step <= 1/32).
+inline constexpr double kConvergedStep = 1.0 / 32.0;
+
+/// Renders the converged reference of every view: the reference renderer at `step` (<= 1/32)
+/// without early termination.
 std::vector<Image> convergedReferences(const Volume& volume, const std::vector<FrameParams>& views,
-                                       std::ostream& err);
+                                       std::ostream& err, double step = kConvergedStep);
+
+/// The reference renderer at twice `step` against the converged images (rendered at `step`):
+/// how far the reference itself still is from converging (errors fall about as the step, so
+/// the converged reference is about that far again from the exact integral). ms is the median
+/// reference render time.
+AccuracyPoint referenceSelfCheck(const Volume& volume, const std::vector<FrameParams>& views,
+                                 const std::vector<Image>& converged, double step, std::ostream& err);
 
 /// Sweeps the families for the views (each a full frame: camera, TF, lighting, base sampling)
 /// against their converged references; marks the Pareto front.

@@ -53,7 +53,9 @@ const char* kBenchHelp =
     "delta_p, differential sampling, the quality presets and the progressive passes, each as\n"
     "median ms against RMSE / PSNR / max abs versus the converged reference, with the Pareto\n"
     "front. Writes DIR/accuracy.md, DIR/accuracy.csv and a plot DIR/SCENE.png (default DIR\n"
-    "voxplore-accuracy).\n";
+    "voxplore-accuracy). --reference-step S renders the converged reference at step S (at most\n"
+    "1/32, the default); the report also gives the reference renderer at 2S against it, the\n"
+    "floor below which errors are not resolved.\n";
 
 struct SceneDef {
   std::string name;
@@ -139,14 +141,18 @@ int accuracyCommand(const Args& args, const std::vector<std::string>& scenes, in
   std::ostringstream md;
   std::ostringstream allCsv;
   allCsv << "scene,family,setting,ms,rmse,psnr,max_abs,pareto,distance_from_front\n";
+  const double referenceStep = args.number("--reference-step", kConvergedStep);
+  if (!(referenceStep > 0 && referenceStep <= kConvergedStep))
+    fail("voxplore bench: --reference-step = ", referenceStep, ", must be above 0 and at most 1/32 (0.03125)");
   md << "# Time against error\n\n" << (threads > 0 ? threads : tbb::this_task_arena::max_concurrency())
      << " threads, SIMD " << simdTargetName() << "; ms is the median over the views, errors pool "
-     << "every view; the converged reference is the reference renderer at step 1/32 without "
-     << "early termination.\n";
+     << "every view; the converged reference is the reference renderer at step " << referenceStep
+     << " without early termination.\n";
   auto report = [&](const std::string& name, const Volume& v, std::vector<FrameParams> frames) {
     for (auto& f : frames) f.threads = threads;
     const auto fast = std::make_shared<FastRenderer>(v, 8);
-    const auto converged = convergedReferences(v, frames, err);
+    const auto converged = convergedReferences(v, frames, err, referenceStep);
+    const AccuracyPoint self = referenceSelfCheck(v, frames, converged, referenceStep, err);
     const auto points = sweepAccuracy(v, fast, frames, converged, AccuracySweep{}, err);
     md << "\n## " << name << " (" << v.dims()[0] << "x" << v.dims()[1] << "x" << v.dims()[2] << ", "
        << frames.front().width << "x" << frames.front().height << ", " << lightingModeName(frames.front().lighting.mode)
@@ -164,6 +170,12 @@ int accuracyCommand(const Args& args, const std::vector<std::string>& scenes, in
            << "; max abs " << fmt(p.maxAbs * 255, 2) << "/255 (target 1/255: "
            << (p.maxAbs <= 1.0 / 255.0 ? "met" : "not met") << ").\n";
     }
+    md << "\nThe reference renderer itself at step " << self.value.substr(5) << " against the converged "
+       << "reference: RMSE " << std::setprecision(3) << self.rmse << ", max abs " << fmt(self.maxAbs * 255, 2)
+       << "/255 (" << fmt(self.ms, 0) << " ms a view). Errors fall about as the step, so the converged "
+       << "reference is about as far again from the exact integral: errors below that are not resolved.\n";
+    allCsv << name << "," << self.family << "," << self.value << "," << self.ms << "," << self.rmse << ","
+           << self.psnr << "," << self.maxAbs << ",0,n/a\n";
     const std::string plot = (dir / (name + ".png")).string();
     writeAccuracyPlot(points, "Time against error: " + name, plot);
     md << "\nPlot: " << fs::path(plot).filename().string() << "\n";
@@ -196,13 +208,15 @@ int cmdBench(const std::vector<std::string>& argv, std::ostream& out, std::ostre
     return 0;
   }
   Args args(argv, "bench",
-            {"--scene", "--size", "--views", "--threads", "--data", "--json", "--csv", "--out", "--session"},
+            {"--scene", "--size", "--views", "--threads", "--data", "--json", "--csv", "--out", "--session",
+             "--reference-step"},
             {"--no-paper", "--no-accuracy", "--accuracy"});
   if (!args.positional().empty())
     fail("voxplore bench: takes no positional arguments (see voxplore bench --help)");
   const bool accuracyReport = args.has("--accuracy");
   if (args.has("--session") && !accuracyReport) fail("voxplore bench: --session needs --accuracy");
   if (args.has("--out") && !accuracyReport) fail("voxplore bench: --out needs --accuracy");
+  if (args.has("--reference-step") && !accuracyReport) fail("voxplore bench: --reference-step needs --accuracy");
   std::vector<std::string> scenes;
   if (args.has("--session") && !args.has("--scene")) {
     // A session alone: only its scene.

@@ -107,12 +107,13 @@ TEST(Cli, AccuracyReportWritesTableCsvAndPlotWithTheParetoFront) {
   // Every family, each with its error columns and front mark.
   for (const char* family : {"| step |", "| pre-integration |", "| early termination |", "| delta_p |",
                              "| differential |", "| preset | default |", "| progressive | pass 1/8 |",
-                             "| progressive | refined x4 |", "The default preset:"})
+                             "| progressive | refined x4 |", "The default preset:",
+                             "The reference renderer itself at step 1/16 against the converged reference: RMSE"})
     EXPECT_NE(r.out.find(family), std::string::npos) << family;
   EXPECT_EQ(test::readBytes(out + "/accuracy.md"), r.out);
   const std::string csv = test::readBytes(out + "/accuracy.csv");
   EXPECT_EQ(csv.rfind("scene,family,setting,ms,rmse,psnr,max_abs,pareto,distance_from_front\n", 0), 0u);
-  std::size_t rows = 0, onFront = 0;
+  std::size_t rows = 0, onFront = 0, references = 0;
   std::istringstream lines(csv);
   std::string line;
   std::getline(lines, line);
@@ -123,6 +124,14 @@ TEST(Cli, AccuracyReportWritesTableCsvAndPlotWithTheParetoFront) {
     std::istringstream cs(line);
     for (std::string c; std::getline(cs, c, ',');) cells.push_back(c);
     ASSERT_EQ(cells.size(), 9u) << line;
+    if (cells[1] == "reference") {
+      // The reference's self-check: step 1/16 against 1/32, off the front and the plot.
+      ++references;
+      EXPECT_EQ(cells[2], "step 1/16");
+      EXPECT_GT(std::stod(cells[4]), 0.0);
+      EXPECT_EQ(cells[7], "0");
+      continue;
+    }
     EXPECT_GE(std::stod(cells[4]), 0.0);          // RMSE
     EXPECT_LE(std::stod(cells[6]), 1.0);          // max abs
     if (cells[7] == "1") {
@@ -130,7 +139,8 @@ TEST(Cli, AccuracyReportWritesTableCsvAndPlotWithTheParetoFront) {
       EXPECT_EQ(std::stod(cells[8]), 0.0) << "a front point has no distance from the front";
     }
   }
-  EXPECT_EQ(rows, 35u);  // 10 steps, 5 terminations, 5 delta_p, 4 differential, 3 presets, 8 passes
+  EXPECT_EQ(rows, 36u);  // 10 steps, 5 terminations, 5 delta_p, 4 differential, 3 presets, 8 passes
+  EXPECT_EQ(references, 1u);  // and the reference's self-check
   EXPECT_GE(onFront, 1u);
   const Image plot = readImage(out + "/small.png");
   EXPECT_EQ(plot.width, 1400);
@@ -139,6 +149,9 @@ TEST(Cli, AccuracyReportWritesTableCsvAndPlotWithTheParetoFront) {
   r = run({"bench", "--session", sess});
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("--session needs --accuracy"), std::string::npos);
+  r = run({"bench", "--accuracy", "--session", sess, "--reference-step", "0.1"});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("--reference-step = 0.1, must be above 0 and at most 1/32"), std::string::npos) << r.err;
 }
 
 TEST(Cli, ErrorsAreOneSentenceAndNonZero) {
