@@ -257,7 +257,7 @@ void ensureGuiApplication() {
 }  // namespace
 
 void writeAccuracyPlot(const std::vector<AccuracyPoint>& points, const std::string& title,
-                       const std::string& path) {
+                       const std::string& path, double referenceRmse) {
   ensureGuiApplication();
   const int W = 1400, H = 900, left = 110, right = 330, top = 70, bottom = 90;
   QImage image(W, H, QImage::Format_RGB32);
@@ -271,6 +271,7 @@ void writeAccuracyPlot(const std::vector<AccuracyPoint>& points, const std::stri
     ymin = std::min(ymin, std::max(pt.rmse, 1e-7));
     ymax = std::max(ymax, pt.rmse);
   }
+  if (referenceRmse > 0) ymin = std::min(ymin, referenceRmse);
   const double lx0 = std::floor(std::log10(xmin / 1.2)), lx1 = std::ceil(std::log10(xmax * 1.2));
   const double ly0 = std::floor(std::log10(ymin / 1.2)), ly1 = std::ceil(std::log10(ymax * 1.2));
   const double pw = W - left - right, ph = H - top - bottom;
@@ -359,6 +360,16 @@ void writeAccuracyPlot(const std::vector<AccuracyPoint>& points, const std::stri
   p.drawLine(QPointF(W - right + 20, fy + 10), QPointF(W - right + 50, fy + 10));
   p.setPen(Qt::black);
   p.drawText(QRectF(W - right + 58, fy, right - 60, 22), Qt::AlignLeft | Qt::AlignVCenter, "Pareto front (ringed)");
+  // The converged reference's own error (the reference at twice its step against it).
+  if (referenceRmse > 0) {
+    const double y = Y(referenceRmse);
+    p.setPen(QPen(QColor(120, 120, 120), 2, Qt::DotLine));
+    p.drawLine(QPointF(left, y), QPointF(left + pw, y));
+    p.drawLine(QPointF(W - right + 20, fy + 36), QPointF(W - right + 50, fy + 36));
+    p.setPen(Qt::black);
+    p.drawText(QRectF(W - right + 58, fy + 26, right - 60, 22), Qt::AlignLeft | Qt::AlignVCenter,
+               "reference at 2x its step");
+  }
   // The default preset.
   for (const auto& pt : points)
     if (pt.family == "preset" && pt.value == "default") {

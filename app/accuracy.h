@@ -64,8 +64,9 @@ std::string frontStatus(const AccuracyPoint& p, const std::vector<AccuracyPoint>
 void writeAccuracyMarkdown(const std::vector<AccuracyPoint>& points, std::ostream& out);
 
 /// Draws ms (log) against RMSE (log), one curve per family, the Pareto front and the default
-/// preset marked, with Qt's painter, and writes it as PNG. Throws Error when it cannot write.
+/// preset marked, and (when > 0) the reference's own RMSE as a dotted line, with Qt's painter,
+/// and writes it as PNG. Throws Error when it cannot write.
 void writeAccuracyPlot(const std::vector<AccuracyPoint>& points, const std::string& title,
-                       const std::string& path);
+                       const std::string& path, double referenceRmse = 0);
 
 }  // namespace voxplore::cli

@@ -177,7 +177,7 @@ int accuracyCommand(const Args& args, const std::vector<std::string>& scenes, in
     allCsv << name << "," << self.family << "," << self.value << "," << self.ms << "," << self.rmse << ","
            << self.psnr << "," << self.maxAbs << ",0,n/a\n";
     const std::string plot = (dir / (name + ".png")).string();
-    writeAccuracyPlot(points, "Time against error: " + name, plot);
+    writeAccuracyPlot(points, "Time against error: " + name, plot, self.rmse);
     md << "\nPlot: " << fs::path(plot).filename().string() << "\n";
   };
   for (const std::string& name : scenes) {
