@@ -533,7 +533,8 @@ bool readSparseChunks(hid_t ds, hid_t dcpl, hid_t space, const hsize_t (&h)[3], 
   double total = 1.0;
   for (int a = 0; a < 3; ++a) total *= std::ceil(static_cast<double>(h[a]) / chunk[a]);
   hsize_t written = 0;
-  if (H5Dget_num_chunks(ds, space, &written) < 0) {
+  // (libhdf5 1.10 lists every written chunk whatever the selection; select all for later ones.)
+  if (H5Sselect_all(space) < 0 || H5Dget_num_chunks(ds, space, &written) < 0) {
     H5Eclear2(H5E_DEFAULT);
     return false;
   }
@@ -560,7 +561,7 @@ bool readSparseChunks(hid_t ds, hid_t dcpl, hid_t space, const hsize_t (&h)[3], 
     unsigned mask = 0;
     haddr_t addr = 0;
     hsize_t bytes = 0;
-    if (H5Dget_chunk_info(ds, space, i, offset, &mask, &addr, &bytes) < 0)
+    if (H5Sselect_all(space) < 0 || H5Dget_chunk_info(ds, space, i, offset, &mask, &addr, &bytes) < 0)
       fail(name, ": cannot locate chunk ", i, " of dataset ", dsPath, hdf5Detail());
     hsize_t extent[3];
     for (int a = 0; a < 3; ++a) {
