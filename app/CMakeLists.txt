@@ -1,5 +1,5 @@
 # The `voxplore` binary: the desktop application and the headless subcommands.
-add_library(voxplore_cli STATIC accuracy.cpp bench.cpp cli.cpp cli_args.cpp progress_bar.cpp)
+add_library(voxplore_cli STATIC accuracy.cpp bench.cpp cli.cpp cli_args.cpp progress_bar.cpp quadrature.cpp)
 target_include_directories(voxplore_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 # Qt's painter draws the accuracy plot (no hand-written image encoder).
 target_link_libraries(voxplore_cli PUBLIC voxplore::renderer PRIVATE voxplore::warnings Qt6::Gui)

@@ -15,6 +15,7 @@
 #include <sstream>
 
 #include "accuracy.h"
+#include "quadrature.h"
 #include "cli_args.h"
 #include "core/error.h"
 #include "core/timing.h"
@@ -36,6 +37,8 @@ const char* kBenchHelp =
     "Usage: voxplore bench [--scene NAMES] [--size 512,1024] [--views N] [--threads N]\n"
     "                      [--data DIR] [--no-paper] [--no-accuracy] [--json F] [--csv F]\n"
     "       voxplore bench --accuracy [--scene NAMES] [--session S.voxplore] [--out DIR] ...\n"
+    "       voxplore bench --quadrature [--scene NAMES] [--session S.voxplore] [--size N]\n"
+    "                      [--reference-step S]\n"
     "\n"
     "Benchmarks the fast renderer on standard scenes and prints markdown tables:\n"
     "  per scene   median and min ms per frame over N orbit views, M samples/s per core,\n"
@@ -55,7 +58,13 @@ const char* kBenchHelp =
     "front. Writes DIR/accuracy.md, DIR/accuracy.csv and a plot DIR/SCENE.png (default DIR\n"
     "voxplore-accuracy). --reference-step S renders the converged reference at step S (at most\n"
     "1/32, the default); the report also gives the reference renderer at 2S against it, the\n"
-    "floor below which errors are not resolved.\n";
+    "floor below which errors are not resolved.\n"
+    "\n"
+    "--quadrature: the quadrature study. Per scene (its first view) and per --session: the\n"
+    "integral discretised five ways (the model's segment-start samples, trapezoid, midpoint,\n"
+    "trapezoid weighted by cell-face crossings, split at every cell face) at steps 0.5, 0.25 and\n"
+    "0.125 in double precision, each as RMSE, max abs and pixels off by more than 1/255 against\n"
+    "the midpoint quadrature at --reference-step (default 1/128).\n";
 
 struct SceneDef {
   std::string name;
@@ -128,6 +137,34 @@ double median(std::vector<double> v) {
 
 std::string fmt(double v, int digits = 1) {
   return format(std::fixed, std::setprecision(digits), v);
+}
+
+/// `voxplore bench --quadrature`: the quadrature study of each scene's first view and of each
+/// session's view, against the midpoint quadrature at --reference-step (default 1/128).
+int quadratureCommand(const Args& args, const std::vector<std::string>& scenes, int size, std::ostream& out,
+                      std::ostream& err) {
+  const double referenceStep = args.number("--reference-step", 1.0 / 128.0);
+  if (!(referenceStep > 0 && referenceStep <= kConvergedStep))
+    fail("voxplore bench: --reference-step = ", referenceStep, ", must be above 0 and at most 1/32 (0.03125)");
+  out << "# Quadrature study\n\nThe rendering integral discretised five ways in double precision, no "
+      << "early termination, against the midpoint quadrature at step " << referenceStep << ".\n";
+  auto report = [&](const std::string& name, const Volume& v, const FrameParams& f) {
+    out << "\n## " << name << " (" << f.width << "x" << f.height << ", " << lightingModeName(f.lighting.mode)
+        << ")\n\n";
+    writeQuadratureMarkdown(quadratureStudy(v, f, {0.5, 0.25, 0.125}, referenceStep, err), out);
+  };
+  for (const std::string& name : scenes) {
+    err << "bench: preparing " << name << "\n";
+    SceneDef s = makeScene(name, args.get("--data"));
+    report(name, *s.volume, frameFor(s, size, 0, 1, LightingMode::Phong));
+  }
+  if (args.has("--session")) {
+    const std::string sp = args.get("--session");
+    const Session session = loadSession(sp);
+    const Volume v = loadVolume(session.resolvedVolumePath(sp), session.volume.loadOptions());
+    report(std::filesystem::path(sp).stem().string(), v, session.frame);
+  }
+  return 0;
 }
 
 /// `voxplore bench --accuracy`: the time-against-error report of every scene and session.
@@ -210,13 +247,17 @@ int cmdBench(const std::vector<std::string>& argv, std::ostream& out, std::ostre
   Args args(argv, "bench",
             {"--scene", "--size", "--views", "--threads", "--data", "--json", "--csv", "--out", "--session",
              "--reference-step"},
-            {"--no-paper", "--no-accuracy", "--accuracy"});
+            {"--no-paper", "--no-accuracy", "--accuracy", "--quadrature"});
   if (!args.positional().empty())
     fail("voxplore bench: takes no positional arguments (see voxplore bench --help)");
   const bool accuracyReport = args.has("--accuracy");
-  if (args.has("--session") && !accuracyReport) fail("voxplore bench: --session needs --accuracy");
+  const bool quadratureStudyWanted = args.has("--quadrature");
+  if (accuracyReport && quadratureStudyWanted) fail("voxplore bench: --accuracy and --quadrature are separate reports");
+  if (args.has("--session") && !accuracyReport && !quadratureStudyWanted)
+    fail("voxplore bench: --session needs --accuracy or --quadrature");
   if (args.has("--out") && !accuracyReport) fail("voxplore bench: --out needs --accuracy");
-  if (args.has("--reference-step") && !accuracyReport) fail("voxplore bench: --reference-step needs --accuracy");
+  if (args.has("--reference-step") && !accuracyReport && !quadratureStudyWanted)
+    fail("voxplore bench: --reference-step needs --accuracy or --quadrature");
   std::vector<std::string> scenes;
   if (args.has("--session") && !args.has("--scene")) {
     // A session alone: only its scene.
@@ -247,6 +288,7 @@ int cmdBench(const std::vector<std::string>& argv, std::ostream& out, std::ostre
     csv << "scene,setting,value,ms,rmse,psnr,max_abs\n";
   }
   if (accuracyReport) return accuracyCommand(args, scenes, sizes.front(), views, threads, csv, out, err);
+  if (quadratureStudyWanted) return quadratureCommand(args, scenes, sizes.front(), out, err);
 
   out << "# voxplore bench\n\n" << cores << " threads, SIMD " << simdTargetName() << "\n";
   for (const std::string& name : scenes) {

@@ -57,39 +57,40 @@ double TrilinearField::sample(glm::dvec3 p, glm::dvec3* gradient) const {
   return c0 + z * (c1 - c0);
 }
 
+Shader::Shader(const Volume& volume, const FrameParams& f)
+    : lighting_(f.lighting),
+      lit_(f.lighting.mode != LightingMode::Off),
+      specular_(f.lighting.mode == LightingMode::Phong),
+      fixedL_(f.lighting.headlight ? glm::dvec3(0) : fixedLightDirection(f.lighting, cameraFrame(f.camera))),
+      gradientFloor_(gradientFloor(volume)) {}
+
+glm::dvec3 Shader::shade(glm::dvec3 c, glm::dvec3 g, glm::dvec3 w) const {
+  if (!lit_) return c;
+  const Lighting& L = lighting_;
+  const double len = glm::length(g);
+  if (!(len > gradientFloor_)) return glm::clamp(c * (L.ka + L.kd), 0.0, 1.0);
+  const glm::dvec3 n = g / len;
+  const glm::dvec3 l = L.headlight ? -w : fixedL_;
+  glm::dvec3 out = c * (L.ka + L.kd * std::abs(glm::dot(n, l)));
+  if (specular_) {
+    const glm::dvec3 h = glm::normalize(l - w);
+    out += glm::dvec3(L.ks * std::pow(std::abs(glm::dot(n, h)), L.shininess));
+  }
+  return glm::clamp(out, 0.0, 1.0);
+}
+
 namespace {
 
 /// What every ray of a frame shares, computed once per frame.
 struct FrameSetup {
   TrilinearField field;
+  Shader shader;
   double u, dt;
-  bool lit, specular;
-  glm::dvec3 fixedL;  ///< world direction towards a fixed light
-  double gradientFloor;
 };
 
 FrameSetup frameSetup(const Volume& volume, const FrameParams& f) {
-  FrameSetup s{TrilinearField(volume), 0, 0, false, false, glm::dvec3(0), 0};
-  s.u = referenceLength(f, volume);
-  s.dt = f.sampling.step * s.u;
-  s.lit = f.lighting.mode != LightingMode::Off;
-  s.specular = f.lighting.mode == LightingMode::Phong;
-  s.gradientFloor = gradientFloor(volume);
-  if (!f.lighting.headlight) s.fixedL = fixedLightDirection(f.lighting, cameraFrame(f.camera));
-  return s;
-}
-
-glm::dvec3 shade(const Lighting& L, const FrameSetup& s, glm::dvec3 c, glm::dvec3 g, glm::dvec3 w) {
-  const double len = glm::length(g);
-  if (!(len > s.gradientFloor)) return glm::clamp(c * (L.ka + L.kd), 0.0, 1.0);
-  const glm::dvec3 n = g / len;
-  const glm::dvec3 l = L.headlight ? -w : s.fixedL;
-  glm::dvec3 out = c * (L.ka + L.kd * std::abs(glm::dot(n, l)));
-  if (s.specular) {
-    const glm::dvec3 h = glm::normalize(l - w);
-    out += glm::dvec3(L.ks * std::pow(std::abs(glm::dot(n, h)), L.shininess));
-  }
-  return glm::clamp(out, 0.0, 1.0);
+  const double u = referenceLength(f, volume);
+  return FrameSetup{TrilinearField(volume), Shader(volume, f), u, f.sampling.step * u};
 }
 
 RaySample integrate(const Volume& volume, const FrameParams& f, const FrameSetup& setup, const Ray& ray,
@@ -116,7 +117,7 @@ RaySample integrate(const Volume& volume, const FrameParams& f, const FrameSetup
     const double d = std::min(tNext, t1) - t;  // the last segment ends at t1
     glm::dvec3 g(0.0);
     const glm::dvec3 x = ray.origin + t * ray.direction;
-    const double va = field.sample(x, setup.lit ? &g : nullptr);
+    const double va = field.sample(x, setup.shader.lit() ? &g : nullptr);
     double alpha;
     glm::dvec3 c;
     if (S.preIntegration) {
@@ -131,7 +132,7 @@ RaySample integrate(const Volume& volume, const FrameParams& f, const FrameSetup
     }
     ++out.samples;
     if (alpha > 0.0) {
-      if (setup.lit) c = shade(f.lighting, setup, c, g, ray.direction);
+      c = setup.shader.shade(c, g, ray.direction);
       C += (1.0 - A) * alpha * c;
       A += (1.0 - A) * alpha;
     }

@@ -24,6 +24,21 @@ class TrilinearField {
   glm::dvec3 origin_, invSpacing_;
 };
 
+/// Model section 5 in double precision: the lit colour of a sample of unlit colour c with
+/// gradient g (world units) on a ray of unit direction w, clamped to [0, 1]. Lighting off gives c.
+class Shader {
+ public:
+  Shader(const Volume& volume, const FrameParams& frame);
+  glm::dvec3 shade(glm::dvec3 c, glm::dvec3 g, glm::dvec3 w) const;
+  bool lit() const { return lit_; }
+
+ private:
+  Lighting lighting_;
+  bool lit_, specular_;
+  glm::dvec3 fixedL_;  ///< world direction towards a fixed light
+  double gradientFloor_;
+};
+
 /// The colour and opacity a ray accumulates; exposed for tests of single rays.
 struct RaySample {
   glm::dvec4 rgba{0.0};  ///< premultiplied

@@ -6,6 +6,9 @@
 #include <nlohmann/json.hpp>
 
 #include "accuracy.h"
+#include "procedural/procedural.h"
+#include "quadrature.h"
+#include "render/reference_renderer.h"
 #include "cli.h"
 #include "core/image.h"
 #include "io/image_io.h"
@@ -152,6 +155,43 @@ TEST(Cli, AccuracyReportWritesTableCsvAndPlotWithTheParetoFront) {
   r = run({"bench", "--accuracy", "--session", sess, "--reference-step", "0.1"});
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("--reference-step = 0.1, must be above 0 and at most 1/32"), std::string::npos) << r.err;
+}
+
+// The study's segment-start quadrature is the reference renderer's own (so the study measures
+// the model's discretisation), and respecting cell faces lowers the lit error at equal step.
+TEST(Quadrature, SegmentStartIsTheReferenceRendererAndFacesLowerTheLitError) {
+  const Volume v = generateVolume(ProceduralKind::MarschnerLobb, {24, 24, 24}, VoxelType::UInt8, 0);
+  FrameParams f;
+  f.width = f.height = 40;
+  f.tf = preset("ct-bone", v.minValue(), v.maxValue());
+  f.camera = fitCamera(v.boxMin(), v.boxMax(), 30, 20, 1.0);
+  f.sampling.earlyTermination = 0;
+  f.sampling.step = 0.25;
+  const Image reference = renderReference(v, f);
+  const Image start = cli::renderQuadrature(v, f, 0.25, cli::Quadrature::SegmentStart);
+  EXPECT_LE(compareImages(start, reference).maxAbs, 1e-6);
+
+  const Image fine = cli::renderQuadrature(v, f, 1.0 / 64, cli::Quadrature::Midpoint);
+  const double plain = compareImages(start, fine).rmse;
+  const double split = compareImages(cli::renderQuadrature(v, f, 0.25, cli::Quadrature::FaceSplit), fine).rmse;
+  EXPECT_GT(plain, 0.0);
+  EXPECT_LT(split, 0.7 * plain) << "segment start " << plain << ", split at faces " << split;
+}
+
+TEST(Cli, QuadratureStudyTablesEveryQuadratureAtEveryStep) {
+  test::TempDir dir;
+  const std::string vol = dir.file("ml.nrrd"), sess = dir.file("q.voxplore"), png = dir.file("x.png");
+  ASSERT_EQ(run({"generate", "marschner-lobb", "--size", "16", "-o", vol}).code, 0);
+  ASSERT_EQ(run({"render", vol, "--size", "24x24", "--preset", "ct-bone", "--save-session", sess, "-o", png}).code, 0);
+  Result r = run({"bench", "--quadrature", "--session", sess, "--reference-step", "0.03125"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  for (cli::Quadrature q : cli::allQuadratures())
+    for (const char* step : {" | 0.5 |", " | 0.25 |", " | 0.125 |"})
+      EXPECT_NE(r.out.find(std::string("| ") + cli::quadratureName(q) + step), std::string::npos)
+          << cli::quadratureName(q) << step;
+  r = run({"bench", "--quadrature", "--accuracy", "--session", sess});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("separate reports"), std::string::npos);
 }
 
 TEST(Cli, ErrorsAreOneSentenceAndNonZero) {
