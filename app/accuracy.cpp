@@ -52,6 +52,15 @@ std::string num(double v) {
   return s.str();
 }
 
+/// The view as the reference renderer draws it for comparisons: at `step`, no jitter, no
+/// early termination (the converged image: no termination, no skipping).
+FrameParams referenceFrame(FrameParams f, double step) {
+  f.sampling = Sampling();
+  f.sampling.step = step;
+  f.sampling.earlyTermination = 0;
+  return f;
+}
+
 std::string stepName(double step) {
   const double inv = 1.0 / step;
   if (inv == std::floor(inv)) return format("1/", static_cast<long long>(inv));
@@ -66,10 +75,7 @@ std::vector<Image> convergedReferences(const Volume& volume, const std::vector<F
     fail("the converged reference needs a step from 0 to 1/32 (model section 7), not ", step);
   std::vector<Image> out;
   for (std::size_t i = 0; i < views.size(); ++i) {
-    FrameParams f = views[i];
-    f.sampling = Sampling();
-    f.sampling.step = step;
-    f.sampling.earlyTermination = 0;  // the converged image: no termination, no skipping
+    const FrameParams f = referenceFrame(views[i], step);
     err << "bench: converged reference, view " << i + 1 << "/" << views.size() << " (step " << stepName(step)
         << ")\n";
     out.push_back(renderReference(volume, f));
@@ -83,10 +89,7 @@ AccuracyPoint referenceSelfCheck(const Volume& volume, const std::vector<FramePa
   Pooled pooled;
   std::vector<double> ms;
   for (std::size_t i = 0; i < views.size(); ++i) {
-    FrameParams f = views[i];
-    f.sampling = Sampling();
-    f.sampling.step = 2 * step;
-    f.sampling.earlyTermination = 0;
+    const FrameParams f = referenceFrame(views[i], 2 * step);
     err << "bench: reference self-check, view " << i + 1 << "/" << views.size() << " (step "
         << stepName(2 * step) << ")\n";
     RenderStats st;

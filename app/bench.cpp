@@ -139,13 +139,19 @@ std::string fmt(double v, int digits = 1) {
   return format(std::fixed, std::setprecision(digits), v);
 }
 
+/// --reference-step: a converged reference's step, above 0 and at most 1/32 (model section 7).
+double referenceStepArg(const Args& args, double fallback) {
+  const double step = args.number("--reference-step", fallback);
+  if (!(step > 0 && step <= kConvergedStep))
+    fail("voxplore bench: --reference-step = ", step, ", must be above 0 and at most 1/32 (0.03125)");
+  return step;
+}
+
 /// `voxplore bench --quadrature`: the quadrature study of each scene's first view and of each
 /// session's view, against the midpoint quadrature at --reference-step (default 1/128).
 int quadratureCommand(const Args& args, const std::vector<std::string>& scenes, int size, std::ostream& out,
                       std::ostream& err) {
-  const double referenceStep = args.number("--reference-step", 1.0 / 128.0);
-  if (!(referenceStep > 0 && referenceStep <= kConvergedStep))
-    fail("voxplore bench: --reference-step = ", referenceStep, ", must be above 0 and at most 1/32 (0.03125)");
+  const double referenceStep = referenceStepArg(args, 1.0 / 128.0);
   out << "# Quadrature study\n\nThe rendering integral discretised five ways in double precision, no "
       << "early termination, against the midpoint quadrature at step " << referenceStep << ".\n";
   auto report = [&](const std::string& name, const Volume& v, const FrameParams& f) {
@@ -178,9 +184,7 @@ int accuracyCommand(const Args& args, const std::vector<std::string>& scenes, in
   std::ostringstream md;
   std::ostringstream allCsv;
   allCsv << "scene,family,setting,ms,rmse,psnr,max_abs,pareto,distance_from_front\n";
-  const double referenceStep = args.number("--reference-step", kConvergedStep);
-  if (!(referenceStep > 0 && referenceStep <= kConvergedStep))
-    fail("voxplore bench: --reference-step = ", referenceStep, ", must be above 0 and at most 1/32 (0.03125)");
+  const double referenceStep = referenceStepArg(args, kConvergedStep);
   md << "# Time against error\n\n" << (threads > 0 ? threads : tbb::this_task_arena::max_concurrency())
      << " threads, SIMD " << simdTargetName() << "; ms is the median over the views, errors pool "
      << "every view; the converged reference is the reference renderer at step " << referenceStep

@@ -42,7 +42,7 @@ struct Setup {
   Shader shader;
   double u;
   bool lit;
-  double sigma(double v) const { return -std::log1p(-std::min(tf.opacityAt(v), kMaxOpacity)) / u; }
+  double sigma(double v) const { return extinction(tf.opacityAt(v), u); }
   /// Lit colour and extinction at world point x.
   void sample(glm::dvec3 x, glm::dvec3 w, double* s, glm::dvec3* c) const {
     glm::dvec3 g(0.0);

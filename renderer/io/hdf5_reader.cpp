@@ -502,20 +502,22 @@ struct Relock {
 /// Refuses a rank-3 dataset whose shape exceeds its maximum shape, or whose chunks exceed a
 /// fixed dimension: libhdf5 never writes either (H5Dcreate refuses such chunks), and reading a
 /// damaged file that has them makes libhdf5 1.10 read past its own buffers (found by fuzz_hdf5).
-void checkShapeAndChunks(hid_t space, hid_t dcpl, const std::string& what) {
+/// Returns the chunk dimensions (z, y, x; all > 0), or zeros for a dataset that is not chunked.
+std::array<hsize_t, 3> checkShapeAndChunks(hid_t space, hid_t dcpl, const std::string& what) {
   hsize_t h[3] = {0, 0, 0}, maxh[3] = {0, 0, 0};
   if (H5Sget_simple_extent_dims(space, h, maxh) != 3) fail(what, " has an unreadable shape", hdf5Detail());
   for (int a = 0; a < 3; ++a)
     if (maxh[a] != H5S_UNLIMITED && h[a] > maxh[a])
       fail(what, " has shape ", h[0], " x ", h[1], " x ", h[2], " beyond its maximum shape ", maxh[0], " x ",
            maxh[1], " x ", maxh[2], " (damaged file)");
-  if (H5Pget_layout(dcpl) != H5D_CHUNKED) return;
-  hsize_t chunk[3] = {0, 0, 0};
-  if (H5Pget_chunk(dcpl, 3, chunk) != 3) fail(what, " has unreadable chunk dimensions", hdf5Detail());
+  std::array<hsize_t, 3> chunk{0, 0, 0};
+  if (H5Pget_layout(dcpl) != H5D_CHUNKED) return chunk;
+  if (H5Pget_chunk(dcpl, 3, chunk.data()) != 3) fail(what, " has unreadable chunk dimensions", hdf5Detail());
   for (int a = 0; a < 3; ++a)
     if (chunk[a] == 0 || (maxh[a] != H5S_UNLIMITED && chunk[a] > maxh[a]))
       fail(what, " has chunks of ", chunk[0], " x ", chunk[1], " x ", chunk[2], " that do not fit its fixed shape ",
            maxh[0], " x ", maxh[1], " x ", maxh[2], " (damaged file)");
+  return chunk;
 }
 
 /// A chunked dataset of which only a few chunks were ever written (the rest read as the fill
@@ -523,13 +525,11 @@ void checkShapeAndChunks(hid_t space, hid_t dcpl, const std::string& what) {
 /// whole-dataset read, written or not, so a sparse dataset of millions of small chunks would
 /// take minutes. Returns false (nothing read) when most chunks are written or there are too
 /// many to list one by one (H5Dget_chunk_info walks the index), leaving the slab reader.
-bool readSparseChunks(hid_t ds, hid_t dcpl, hid_t space, const hsize_t (&h)[3], hid_t memType,
+bool readSparseChunks(hid_t ds, hid_t dcpl, hid_t space, const hsize_t (&h)[3],
+                      const std::array<hsize_t, 3>& chunk, hid_t memType,
                       std::size_t memSize, Volume& volume, const std::string& name,
                       const std::string& dsPath, const std::function<void(double)>& report) {
   constexpr hsize_t kMaxListed = 4096;
-  hsize_t chunk[3] = {0, 0, 0};
-  if (H5Pget_chunk(dcpl, 3, chunk) != 3 || chunk[0] == 0 || chunk[1] == 0 || chunk[2] == 0)
-    return false;
   double total = 1.0;
   for (int a = 0; a < 3; ++a) total *= std::ceil(static_cast<double>(h[a]) / chunk[a]);
   hsize_t written = 0;
@@ -618,7 +618,7 @@ Volume readLocked(const std::string& path, const std::string& dataset, const Pro
   Hid dcpl(H5Dget_create_plist(ds.get()), H5Pclose);
   if (!dcpl.valid()) fail(what, " has unreadable storage properties", hdf5Detail());
   const H5D_layout_t layout = H5Pget_layout(dcpl.get());
-  checkShapeAndChunks(space.get(), dcpl.get(), what);
+  const std::array<hsize_t, 3> chunk = checkShapeAndChunks(space.get(), dcpl.get(), what);
   for (const Filter& f : filtersOf(dcpl.get()))
     if (H5Zfilter_avail(f.id) <= 0)
       fail(what, " uses the ", f.name, " filter (id ", f.id,
@@ -645,11 +645,7 @@ Volume readLocked(const std::string& path, const std::string& dataset, const Pro
   const std::uint64_t sliceVoxels = static_cast<std::uint64_t>(h[1]) * h[2];
   const std::uint64_t sliceBytes = sliceVoxels * std::max<std::uint64_t>(memSize, t.size);
   std::uint64_t slabZ = std::max<std::uint64_t>(1, kSlabBytes / sliceBytes);
-  if (layout == H5D_CHUNKED) {
-    hsize_t chunk[3] = {0, 0, 0};
-    if (H5Pget_chunk(dcpl.get(), 3, chunk) == 3 && chunk[0] > 0)
-      slabZ = (slabZ + chunk[0] - 1) / chunk[0] * chunk[0];
-  }
+  if (layout == H5D_CHUNKED) slabZ = (slabZ + chunk[0] - 1) / chunk[0] * chunk[0];
   slabZ = std::min(slabZ, nz);
 
   Volume volume(dims, t.target, spacing);
@@ -667,7 +663,7 @@ Volume readLocked(const std::string& path, const std::string& dataset, const Pro
     if (!keepGoing) fail("loading cancelled");
   };
   if (layout == H5D_CHUNKED &&
-      readSparseChunks(ds.get(), dcpl.get(), space.get(), h, memType, memSize, volume, name,
+      readSparseChunks(ds.get(), dcpl.get(), space.get(), h, chunk, memType, memSize, volume, name,
                        dsPath, report))
     return volume;
   for (std::uint64_t z0 = 0; z0 < nz; z0 += slabZ) {
