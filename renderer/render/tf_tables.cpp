@@ -112,16 +112,12 @@ void rebuildTfTables(TfTables& t, const TransferFunction& tf, double u, double v
       colourRangeOver(tf, c, b == 0 ? -1e300 : a, b == TfTables::kBins - 1 ? 1e300 : e,
                       &binColour[std::size_t(b)][std::size_t(2 * c)], &binColour[std::size_t(b)][std::size_t(2 * c + 1)]);
   }
-  t.maxOpacity.assign(std::size_t(TfTables::kBins) * TfTables::kBins, 0.0f);
-  t.minOpacity.assign(std::size_t(TfTables::kBins) * TfTables::kBins, 0.0f);
-  for (int a = 0; a < TfTables::kBins; ++a) {
-    double hi = 0, lo = 1;
-    for (int b = a; b < TfTables::kBins; ++b) {
-      hi = std::max(hi, binMax[std::size_t(b)]);
-      lo = std::min(lo, binMin[std::size_t(b)]);
-      t.maxOpacity[std::size_t(a) * TfTables::kBins + b] = float(hi);
-      t.minOpacity[std::size_t(a) * TfTables::kBins + b] = float(lo);
-    }
+  // In single precision, as the kernels see opacity: a bin whose largest opacity rounds to 0
+  // contributes nothing.
+  t.positiveBefore[0] = t.fullBefore[0] = 0;
+  for (std::size_t b = 0; b < std::size_t(TfTables::kBins); ++b) {
+    t.positiveBefore[b + 1] = t.positiveBefore[b] + (float(binMax[b]) > 0.0f ? 1 : 0);
+    t.fullBefore[b + 1] = t.fullBefore[b] + (float(binMin[b]) > 0.0f ? 1 : 0);
   }
   // Constant sub-volume ranges over coarser bins (each the union of kBins / kRangeBins bins).
   constexpr int R = TfTables::kRangeBins, per = TfTables::kBins / TfTables::kRangeBins;

@@ -7,10 +7,12 @@
 //   values, so a segment from va to vb of any length d gets alpha = 1 - exp(-D d) with
 //   D = (S(vb) - S(va)) / (vb - va), and below one entry's width the sample table's sigma
 //   directly: no division by a vanishing difference, no dependence on the step.
-// - Classification: maxOpacity over [bin lo, bin hi] for 256 bins, bins rounded outward, so
-//   a node whose value range maps to 0 provably contributes nothing under the model.
+// - Classification: per bin of 256, whether the opacity can be above 0 on it (and whether it is
+//   above 0 all over it), as prefix counts; ranges round outward to whole bins, so a node
+//   whose bins all have opacity 0 provably contributes nothing under the model.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -29,8 +31,12 @@ struct TfTables {
   std::vector<std::uint32_t> packedRgb;
   std::vector<float> prefix;  ///< entries x (Er, Eg, Eb, S): integrals from lo
   float binLo = 0.0f, binScale = 1.0f;
-  std::vector<float> maxOpacity;  ///< kBins x kBins, [lo * kBins + hi]
-  std::vector<float> minOpacity;  ///< the same for the smallest opacity
+  /// Prefix counts over the kBins bins: [i] = how many bins below i have an opacity that can be
+  /// above 0 somewhere on them (positiveBefore), or that is above 0 everywhere on them
+  /// (fullBefore). A range of bins is then classified with two loads from 1 KB tables that
+  /// stay in L1, whatever the range.
+  std::array<std::int32_t, kBins + 1> positiveBefore{};
+  std::array<std::int32_t, kBins + 1> fullBefore{};
   /// Over [bin lo, bin hi] of kRangeBins coarser bins: sigma's range and each colour channel's
   /// range, for constant sub-volumes: [lo * kRangeBins + hi] x (sigmaMin, sigmaMax, rMin, rMax,
   /// gMin, gMax, bMin, bMax).
@@ -40,7 +46,10 @@ struct TfTables {
 
   /// True when the transfer function's opacity is 0 everywhere on [vmin, vmax] (conservative:
   /// false whenever in doubt).
-  bool empty(float vmin, float vmax) const { return maxOpacity[binPair(vmin, vmax, kBins)] <= 0.0f; }
+  bool empty(float vmin, float vmax) const {
+    const int lo = bin(vmin, kBins), hi = bin(vmax, kBins);
+    return positiveBefore[std::size_t(hi) + 1] == positiveBefore[std::size_t(lo)];
+  }
 
   /// A node is a constant sub-volume (Knoll et al. Section 5.2) when over its value range the
   /// transfer function varies so little that one closed-form segment of length at most
@@ -59,17 +68,21 @@ struct TfTables {
 
   /// True when the opacity is above 0 everywhere on [vmin, vmax] (conservative: false when in
   /// doubt): nothing inside such a node can be skipped, so it is marched as one leaf.
-  bool full(float vmin, float vmax) const { return minOpacity[binPair(vmin, vmax, kBins)] > 0.0f; }
+  bool full(float vmin, float vmax) const {
+    const int lo = bin(vmin, kBins), hi = bin(vmax, kBins);
+    return fullBefore[std::size_t(hi) + 1] - fullBefore[std::size_t(lo)] == hi - lo + 1;
+  }
 
-  /// Index [lo * bins + hi] of the bins holding vmin and vmax, for tables of `bins` bins over
-  /// the volume's range (a bin's closed interval holds its edges, so this rounds outward).
+  /// The bin holding v, of `bins` bins over the volume's range (a bin's closed interval holds
+  /// its edges, so ranges round outward).
+  int bin(float v, int bins) const {
+    const int i = static_cast<int>((v - binLo) * (binScale * (float(bins) / float(kBins))));
+    return i < 0 ? 0 : (i >= bins ? bins - 1 : i);
+  }
+
+  /// Index [lo * bins + hi] of the bins holding vmin and vmax, for tables of `bins` x `bins`.
   std::size_t binPair(float vmin, float vmax, int bins) const {
-    const float s = binScale * (float(bins) / float(kBins));
-    auto bin = [&](float v) {
-      const int i = static_cast<int>((v - binLo) * s);
-      return i < 0 ? 0 : (i >= bins ? bins - 1 : i);
-    };
-    return static_cast<std::size_t>(bin(vmin)) * bins + static_cast<std::size_t>(bin(vmax));
+    return static_cast<std::size_t>(bin(vmin, bins)) * bins + static_cast<std::size_t>(bin(vmax, bins));
   }
 };
 
