@@ -15,6 +15,7 @@ add_library(voxplore_renderer
   io/file_util.cpp
   io/hdf5_reader.cpp
   io/image_io.cpp
+  io/isolate.cpp
   io/nifti.cpp
   io/nrrd.cpp
   io/raw.cpp

@@ -32,6 +32,7 @@ voxplore_test(io_tests SOURCES
   io/malformed_test.cpp
   io/malformed_corpus_test.cpp
   io/hdf5_reader_test.cpp
+  io/isolate_test.cpp
   io/image_io_test.cpp
   io/tiff_stack_reader_test.cpp
   LIBS hdf5::hdf5 PkgConfig::OIIO ZLIB::ZLIB voxplore_test_files)

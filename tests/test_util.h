@@ -85,4 +85,15 @@ void expectErrorContaining(Fn&& fn, std::initializer_list<std::string> parts) {
   }
 }
 
+/// The message of the voxplore::Error thrown by f (a test failure when none is thrown).
+inline std::string errorOf(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << "expected a voxplore::Error";
+  return {};
+}
+
 }  // namespace voxplore::test

@@ -9,6 +9,7 @@
 #include <limits>
 #include <sstream>
 
+#include <sys/mman.h>
 #include <unistd.h>
 
 #include <tbb/blocked_range.h>
@@ -97,15 +98,27 @@ void checkMemoryBudget(std::uint64_t bytes, const std::string& what) {
     fail(what, ": needs ", formatBytes(double(bytes)), ", more than the memory budget of ", formatBytes(double(budget)));
 }
 
-void Volume::FreeAligned::operator()(std::uint8_t* p) const { std::free(p); }
+void Volume::FreeAligned::operator()(std::uint8_t* p) const {
+  if (mapped)
+    ::munmap(p, mapped);
+  else
+    std::free(p);
+}
 
-Volume::Volume(const Dims& dims, VoxelType type, glm::dvec3 spacing, glm::dvec3 origin)
+Volume::Volume(const Dims& dims, VoxelType type, glm::dvec3 spacing, glm::dvec3 origin, Storage storage)
     : dims_(dims), type_(type), origin_(origin) {
   setSpacing(spacing);
   const std::uint64_t bytes = checkedVolumeBytes(dims, voxelSize(type), "volume");
   checkMemoryBudget(bytes, format("a ", dims[0], " x ", dims[1], " x ", dims[2], " ", voxelTypeName(type), " volume"));
   // aligned_alloc needs a size that is a multiple of the alignment.
   const std::size_t total = ((bytes + kPaddingBytes + 63) / 64) * 64;
+  if (storage == Storage::Shared) {
+    // Anonymous mappings are page-aligned and zero-filled.
+    void* p = ::mmap(nullptr, total, PROT_READ | PROT_WRITE, MAP_SHARED | MAP_ANONYMOUS, -1, 0);
+    if (p == MAP_FAILED) fail("cannot map ", bytes / (1024.0 * 1024.0), " MiB for the volume");
+    data_ = std::unique_ptr<std::uint8_t[], FreeAligned>(static_cast<std::uint8_t*>(p), FreeAligned{total});
+    return;
+  }
   auto* p = static_cast<std::uint8_t*>(std::aligned_alloc(64, total));
   if (!p) fail("cannot allocate ", bytes / (1024.0 * 1024.0), " MiB for the volume");
   std::memset(p, 0, total);

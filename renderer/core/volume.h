@@ -72,10 +72,14 @@ class Volume {
   /// SIMD gathers may read this many bytes past the last voxel.
   static constexpr std::size_t kPaddingBytes = 64;
 
+  /// Private: ordinary memory. Shared: pages mapped MAP_SHARED, so that a child process the
+  /// reader forks (io/isolate.h) fills them for the parent.
+  enum class Storage { Private, Shared };
+
   Volume() = default;
   /// Allocates a zeroed volume; dims must be > 0 (checked).
   Volume(const Dims& dims, VoxelType type, glm::dvec3 spacing = {1, 1, 1},
-         glm::dvec3 origin = {0, 0, 0});
+         glm::dvec3 origin = {0, 0, 0}, Storage storage = Storage::Private);
 
   const Dims& dims() const { return dims_; }
   VoxelType type() const { return type_; }
@@ -121,6 +125,9 @@ class Volume {
 
  private:
   struct FreeAligned {
+    FreeAligned() noexcept : mapped(0) {}
+    explicit FreeAligned(std::size_t bytes) noexcept : mapped(bytes) {}
+    std::size_t mapped;  ///< bytes of a shared mapping (munmap), 0 for aligned_alloc (free)
     void operator()(std::uint8_t* p) const;
   };
   Dims dims_{0, 0, 0};

@@ -1,9 +1,6 @@
 #include "io/hdf5_reader.h"
 
 #include <hdf5.h>
-#include <signal.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <array>
@@ -21,6 +18,7 @@
 #include <utility>
 
 #include "core/error.h"
+#include "io/isolate.h"
 
 namespace voxplore {
 
@@ -580,6 +578,18 @@ bool readSparseChunks(hid_t ds, hid_t dcpl, hid_t space, const hsize_t (&h)[3],
   return true;
 }
 
+/// Whether libhdf5 runs in forked children (isolate.h). Fuzzing (tests/fuzz/run_fuzzers.sh)
+/// wants its faults in-process, where libFuzzer sees them; a fork of an ASan process per input
+/// also made fuzzing 50x slower.
+bool isolateHdf5() {
+  static const bool inProcess = std::getenv("VOXPLORE_HDF5_IN_PROCESS") != nullptr;
+  return !inProcess;
+}
+
+void readSlabs(hid_t ds, hid_t space, const hsize_t (&h)[3], std::uint64_t slabZ, hid_t memType,
+               std::size_t memSize, Volume& volume, const std::string& name, const std::string& dsPath,
+               const std::function<void(double)>& report);
+
 /// Everything of readHdf5 except finalize(); the caller holds `lock` (released while the
 /// progress callback runs). All handles are closed before returning, under the lock.
 Volume readLocked(const std::string& path, const std::string& dataset, const Progress& progress,
@@ -648,7 +658,8 @@ Volume readLocked(const std::string& path, const std::string& dataset, const Pro
   if (layout == H5D_CHUNKED) slabZ = (slabZ + chunk[0] - 1) / chunk[0] * chunk[0];
   slabZ = std::min(slabZ, nz);
 
-  Volume volume(dims, t.target, spacing);
+  const bool isolated = isolateHdf5();
+  Volume volume(dims, t.target, spacing, {0, 0, 0}, isolated ? Volume::Storage::Shared : Volume::Storage::Private);
   if (t.converted)
     volume.notes().push_back(format(t.name, " voxels converted to ", voxelTypeName(t.target)));
   const hid_t memType = memoryType(t.target);
@@ -662,39 +673,54 @@ Volume readLocked(const std::string& path, const std::string& dataset, const Pro
     }
     if (!keepGoing) fail("loading cancelled");
   };
-  if (layout == H5D_CHUNKED &&
-      readSparseChunks(ds.get(), dcpl.get(), space.get(), h, chunk, memType, memSize, volume, name,
-                       dsPath, report))
-    return volume;
+  // The voxels, through `post` (the report above, or the pipe to it from an isolated child).
+  const auto readData = [&](const std::function<void(double)>& post) {
+    if (layout == H5D_CHUNKED &&
+        readSparseChunks(ds.get(), dcpl.get(), space.get(), h, chunk, memType, memSize, volume, name, dsPath, post))
+      return;
+    readSlabs(ds.get(), space.get(), h, slabZ, memType, memSize, volume, name, dsPath, post);
+  };
+  // libhdf5 decodes the data of a damaged file with the same fragile code that walks its
+  // metadata, so the read runs in a child too, straight into the volume's shared pages.
+  if (!isolated || !runIsolated([&](const PostProgress& post) { readData(post); }, report,
+                                format(name, ": the HDF5 library crashed reading this file's data"),
+                                format(name, ": the HDF5 library failed reading this file's data")))
+    readData(report);
+  return volume;
+}
+
+/// Reads the dataset into `volume` in slabs of `slabZ` whole z-slices.
+void readSlabs(hid_t ds, hid_t space, const hsize_t (&h)[3], std::uint64_t slabZ, hid_t memType,
+               std::size_t memSize, Volume& volume, const std::string& name, const std::string& dsPath,
+               const std::function<void(double)>& report) {
+  const std::uint64_t nz = h[0];
+  const std::uint64_t sliceVoxels = static_cast<std::uint64_t>(h[1]) * h[2];
   for (std::uint64_t z0 = 0; z0 < nz; z0 += slabZ) {
     const std::uint64_t count = std::min(slabZ, nz - z0);
     const hsize_t start[3] = {z0, 0, 0};
     const hsize_t extent[3] = {count, h[1], h[2]};
-    if (H5Sselect_hyperslab(space.get(), H5S_SELECT_SET, start, nullptr, extent, nullptr) < 0)
+    if (H5Sselect_hyperslab(space, H5S_SELECT_SET, start, nullptr, extent, nullptr) < 0)
       fail(name, ": cannot select z-slices ", z0, " to ", z0 + count - 1, " of dataset ", dsPath,
            hdf5Detail());
     Hid memSpace(H5Screate_simple(3, extent, nullptr), H5Sclose);
     if (!memSpace.valid()) fail(name, ": cannot set up reading dataset ", dsPath, hdf5Detail());
     std::uint8_t* target = volume.data() + z0 * sliceVoxels * memSize;
-    if (H5Dread(ds.get(), memType, memSpace.get(), space.get(), H5P_DEFAULT, target) < 0)
+    if (H5Dread(ds, memType, memSpace.get(), space, H5P_DEFAULT, target) < 0)
       fail(name, ": cannot read z-slices ", z0, " to ", z0 + count - 1, " of dataset ", dsPath,
            hdf5Detail());
     report(static_cast<double>(z0 + count) / static_cast<double>(nz));
   }
-  return volume;
 }
 
 /// Debian 12's libhdf5 (1.10.8) can crash the process on damaged metadata (a NULL read inside
 /// H5Lvisit, found by fuzz_hdf5). So before the process itself walks a file's metadata, a forked
 /// child walks it the same way — every dataset, its type, shape, filters and spacing attributes —
-/// and a child killed by a signal turns into one sentence. The caller holds hdf5Mutex, so no
-/// other thread is inside HDF5 when the child is forked, and the child (single-threaded) never
-/// locks it. Files that passed are remembered by path, size and modification time.
+/// and a child killed by a signal turns into one sentence (runIsolated). The caller holds
+/// hdf5Mutex, so no other thread is inside HDF5 when the child is forked, and the child
+/// (single-threaded) never locks it. Files that passed are remembered by path, size and
+/// modification time.
 void checkMetadataInChild(const std::string& path, const std::string& name) {
-  // Fuzzing (tests/fuzz/run_fuzzers.sh) wants libhdf5's faults in-process, where libFuzzer sees
-  // them; a fork of an ASan process per input also made fuzzing 50x slower.
-  static const bool inProcess = std::getenv("VOXPLORE_HDF5_IN_PROCESS") != nullptr;
-  if (inProcess) return;
+  if (!isolateHdf5()) return;
   namespace fs = std::filesystem;
   std::error_code ec;
   const auto size = fs::file_size(path, ec);
@@ -702,11 +728,7 @@ void checkMetadataInChild(const std::string& path, const std::string& name) {
   const std::string key = format(path, "|", size, "|", time.time_since_epoch().count());
   static std::set<std::string> passed;
   if (!ec && passed.count(key)) return;
-  const pid_t child = ::fork();
-  if (child < 0) return;  // cannot isolate: read in-process as before
-  if (child == 0) {
-    // A fault kills the child plainly (no sanitizer or fuzzer handler reports it as ours).
-    for (int sig : {SIGSEGV, SIGBUS, SIGILL, SIGFPE, SIGABRT}) ::signal(sig, SIG_DFL);
+  const auto walk = [&](const PostProgress&) {
     try {
       silenceHdf5();
       Hid file = openFile(path, name);
@@ -718,17 +740,12 @@ void checkMetadataInChild(const std::string& path, const std::string& name) {
         readSpacing(file.get(), ds.get(), datasets[i].path, name);
       }
     } catch (...) {
+      // Errors are the process's own walk to report; only a fault matters here.
     }
-    ::_exit(0);
-  }
-  int status = 0;
-  while (::waitpid(child, &status, 0) < 0 && errno == EINTR) {
-  }
-  if (WIFSIGNALED(status))
-    fail(name, ": the HDF5 library crashed reading this file's metadata (signal ", WTERMSIG(status),
-         "); the file is damaged");
-  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0)
-    fail(name, ": the HDF5 library failed reading this file's metadata; the file is damaged");
+  };
+  if (!runIsolated(walk, {}, format(name, ": the HDF5 library crashed reading this file's metadata"),
+                   format(name, ": the HDF5 library failed reading this file's metadata")))
+    return;  // cannot isolate: read in-process as before
   if (!ec) passed.insert(key);
 }
 

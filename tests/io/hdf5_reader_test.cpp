@@ -25,6 +25,7 @@ namespace {
 namespace fs = std::filesystem;
 using voxplore::Volume;
 using voxplore::VoxelType;
+using voxplore::test::errorOf;
 
 void check(herr_t status, const char* what) {
   if (status < 0) throw std::runtime_error(std::string("test HDF5 call failed: ") + what);
@@ -113,16 +114,6 @@ class ChunkedDeflate {
   hid_t dcpl_ = H5I_INVALID_HID;
 };
 
-/// The message of the voxplore::Error thrown by f (a test failure when none is thrown).
-std::string errorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const voxplore::Error& e) {
-    return e.what();
-  }
-  ADD_FAILURE() << "expected a voxplore::Error";
-  return {};
-}
 
 class Hdf5Reader : public ::testing::Test {
  protected:

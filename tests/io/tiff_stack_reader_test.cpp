@@ -18,6 +18,7 @@ namespace voxplore {
 namespace {
 
 namespace fs = std::filesystem;
+using test::errorOf;
 
 class TiffStackTest : public ::testing::Test {
  protected:
@@ -63,14 +64,6 @@ void expectVoxels(const Volume& vol, const std::vector<std::vector<T>>& pages, i
             << x << " " << y << " " << z;
 }
 
-std::string errorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
 
 TEST_F(TiffStackTest, MultiPage8BitRoundTrip) {
   const auto pages = ramp<std::uint8_t>(5, 3, 4, 0, 13);
