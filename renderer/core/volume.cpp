@@ -114,7 +114,7 @@ Volume::Volume(const Dims& dims, VoxelType type, glm::dvec3 spacing, glm::dvec3 
   const std::size_t total = ((bytes + kPaddingBytes + 63) / 64) * 64;
   if (storage == Storage::Shared) {
     // Anonymous mappings are page-aligned and zero-filled.
-    void* p = ::mmap(nullptr, total, PROT_READ | PROT_WRITE, MAP_SHARED | MAP_ANONYMOUS, -1, 0);
+    void* p = ::mmap(nullptr, total, PROT_READ | PROT_WRITE, MAP_SHARED | MAP_ANONYMOUS | MAP_POPULATE, -1, 0);
     if (p == MAP_FAILED) fail("cannot map ", bytes / (1024.0 * 1024.0), " MiB for the volume");
     data_ = std::unique_ptr<std::uint8_t[], FreeAligned>(static_cast<std::uint8_t*>(p), FreeAligned{total});
     return;
