@@ -321,6 +321,7 @@ class PacketTracer {
             node = front;
             continue;
           }
+          prefetch(n);
           leaf(ids, m, first, pl);
           // Drop terminated rays from the front of the group.
           while (first < m && p_.done[ids[first]]) ++first;
@@ -336,6 +337,30 @@ class PacketTracer {
         while (first < m && p_.done[ids[first]]) ++first;
       } while (first >= m);
     }
+  }
+
+  /// Asks for a leaf's voxels in L2 as its runs are queued: the kernel reads them at the next
+  /// flush, by when they have arrived, instead of stalling its gathers on them (5-10% of the
+  /// MRI frame). Nodes marched whole beyond a few leaves are left to the hardware.
+  void prefetch(const BvhNode& n) const {
+    const MarchVolume& v = ctx_.march.vol;
+    int lo[3], hi[3];
+    std::int64_t rows = 1;
+    for (int a = 0; a < 3; ++a) {
+      lo[a] = static_cast<int>(ctx_.bvh->plane(a, n.lo[a]));
+      hi[a] = static_cast<int>(ctx_.bvh->plane(a, n.hi[a]));  // the stencil's far corner included
+      if (a > 0) rows *= hi[a] - lo[a] + 1;
+    }
+    if (rows > kPrefetchRows) return;
+    const std::size_t size = voxelSize(v.type);
+    const std::size_t bytes = std::size_t(hi[0] - lo[0] + 1) * size;
+    for (int z = lo[2]; z <= hi[2]; ++z)
+      for (int y = lo[1]; y <= hi[1]; ++y) {
+        const char* row = reinterpret_cast<const char*>(v.data) +
+                          (std::int64_t(z) * v.stride[2] + std::int64_t(y) * v.stride[1] + lo[0]) * std::int64_t(size);
+        for (std::size_t b = 0; b < bytes; b += 64) _mm_prefetch(row + b, _MM_HINT_T1);
+        _mm_prefetch(row + bytes - 1, _MM_HINT_T1);
+      }
   }
 
   bool hits(int r, const Planes& pl) const {
@@ -441,6 +466,7 @@ class PacketTracer {
   std::int64_t pending_ = 0;
   const bool constantAllowed_ = ctx_.constantPossible;
   static constexpr std::int64_t kFlushSamples = 64 * kPacketRays;
+  static constexpr std::int64_t kPrefetchRows = 17 * 17;  ///< (y, z) rows: up to 2x2 leaves of L = 8
 };
 
 void setupRays(const FrameContext& ctx, int px0, int py0, Packet& p, Counters& c) {
