@@ -179,6 +179,19 @@ void MarchTyped(const MarchParams& p, MarchRays& R, const MarchJob* jobs, int co
     const VF lx = p.headlight ? hn::Neg(wx) : hn::Set(df, p.light[0]);
     const VF ly = p.headlight ? hn::Neg(wy) : hn::Set(df, p.light[1]);
     const VF lz = p.headlight ? hn::Neg(wz) : hn::Set(df, p.light[2]);
+    // The half vector depends on the lane's ray only: normalised once per lane, not per sample.
+    VF hx = zero, hy = zero, hz = zero;
+    if (p.lighting == 2) {
+      hx = hn::Sub(lx, wx);
+      hy = hn::Sub(ly, wy);
+      hz = hn::Sub(lz, wz);
+      const VF hl = hn::Sqrt(hn::MulAdd(hx, hx, hn::MulAdd(hy, hy, hn::Mul(hz, hz))));
+      const auto hok = hn::Gt(hl, zero);
+      const VF hinv = hn::IfThenElseZero(hok, hn::Div(one, hn::IfThenElse(hok, hl, one)));
+      hx = hn::Mul(hx, hinv);
+      hy = hn::Mul(hy, hinv);
+      hz = hn::Mul(hz, hinv);
+    }
     while (!hn::AllFalse(df, mask)) {
       const VF tauNext = hn::Min(TauOf(hn::Add(k, hn::Set(di, 1))), len);
       const VF seg = hn::Sub(tauNext, tau);
@@ -266,11 +279,7 @@ void MarchTyped(const MarchParams& p, MarchRays& R, const MarchJob* jobs, int co
           const VF nl = hn::Abs(hn::MulAdd(nx, lx, hn::MulAdd(ny, ly, hn::Mul(nz, lz))));
           VF spec = zero;
           if (p.lighting == 2) {
-            const VF hx = hn::Sub(lx, wx), hy = hn::Sub(ly, wy), hz = hn::Sub(lz, wz);
-            const VF hl = hn::Sqrt(hn::MulAdd(hx, hx, hn::MulAdd(hy, hy, hn::Mul(hz, hz))));
-            const auto hok = hn::Gt(hl, zero);
-            const VF nh = hn::IfThenElseZero(
-                hok, hn::Div(hn::Abs(hn::MulAdd(nx, hx, hn::MulAdd(ny, hy, hn::Mul(nz, hz)))), hn::IfThenElse(hok, hl, one)));
+            const VF nh = hn::Abs(hn::MulAdd(nx, hx, hn::MulAdd(ny, hy, hn::Mul(nz, hz))));
             spec = hn::Mul(hn::Set(df, p.ks), Pow(df, nh, p.shininess));
           }
           const VF diffuse = hn::MulAdd(hn::Set(df, p.kd), nl, hn::Set(df, p.ka));
