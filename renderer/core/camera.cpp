@@ -85,6 +85,42 @@ Camera fitCamera(glm::dvec3 boxMin, glm::dvec3 boxMax, double az, double el, dou
   return c;
 }
 
+PixelRect boxPixels(const Camera& c, const CameraFrame& fr, glm::dvec3 lo, glm::dvec3 hi, int width, int height) {
+  const PixelRect all{0, 0, width - 1, height - 1};
+  const double aspect = double(width) / double(height);
+  // Screen coordinates (sx, sy) in [-1, 1] of pixel rays map to pixels as in pixelRay.
+  double sx0 = std::numeric_limits<double>::infinity(), sy0 = sx0, sx1 = -sx0, sy1 = -sx0;
+  for (int i = 0; i < 8; ++i) {
+    const glm::dvec3 p((i & 1) ? hi.x : lo.x, (i & 2) ? hi.y : lo.y, (i & 4) ? hi.z : lo.z);
+    const glm::dvec3 v = p - c.eye;
+    double sx, sy;
+    if (c.projection == Projection::Perspective) {
+      const double z = glm::dot(v, fr.forward);
+      // A corner at or behind the eye's plane (or nearly): the projection is unbounded.
+      if (!(z > 1e-9 * glm::length(v))) return all;
+      sx = glm::dot(v, fr.right) / (z * fr.tanHalfFov * aspect);
+      sy = glm::dot(v, fr.up) / (z * fr.tanHalfFov);
+    } else {
+      const double half = 0.5 * c.height;
+      sx = glm::dot(v, fr.right) / (aspect * half);
+      sy = glm::dot(v, fr.up) / half;
+    }
+    if (!std::isfinite(sx) || !std::isfinite(sy)) return all;
+    sx0 = std::min(sx0, sx);
+    sx1 = std::max(sx1, sx);
+    sy0 = std::min(sy0, sy);
+    sy1 = std::max(sy1, sy);
+  }
+  // Pixel (px, py) has sx = 2 (px + 0.5) / width - 1 and sy = 1 - 2 (py + 0.5) / height.
+  auto clampPixel = [](double v, int n) { return static_cast<int>(std::clamp(v, -2.0, double(n) + 1.0)); };
+  PixelRect r;
+  r.x0 = std::max(0, clampPixel(std::floor((sx0 + 1.0) * 0.5 * width - 0.5) - 1.0, width));
+  r.x1 = std::min(width - 1, clampPixel(std::ceil((sx1 + 1.0) * 0.5 * width - 0.5) + 1.0, width));
+  r.y0 = std::max(0, clampPixel(std::floor((1.0 - sy1) * 0.5 * height - 0.5) - 1.0, height));
+  r.y1 = std::min(height - 1, clampPixel(std::ceil((1.0 - sy0) * 0.5 * height - 0.5) + 1.0, height));
+  return r;
+}
+
 bool intersectBox(const Ray& ray, glm::dvec3 lo, glm::dvec3 hi, double* t0, double* t1) {
   double tn = -std::numeric_limits<double>::infinity();
   double tf = std::numeric_limits<double>::infinity();

@@ -55,6 +55,17 @@ Camera fitCamera(glm::dvec3 boxMin, glm::dvec3 boxMax, double azimuthDeg, double
                  double aspect, Projection projection = Projection::Perspective,
                  double fovYDeg = 30.0);
 
+/// Pixels [x0, x1] x [y0, y1] (inclusive, clamped to the image; empty when x0 > x1 or y0 > y1)
+/// outside which no pixel ray of the camera meets the box: the bounding rectangle of the box's
+/// projected corners, widened by a pixel for rounding. The whole image when the box reaches
+/// the eye's plane of a perspective camera (the projection is then unbounded).
+struct PixelRect {
+  int x0 = 0, y0 = 0, x1 = -1, y1 = -1;
+  bool overlaps(int bx0, int by0, int bx1, int by1) const { return bx0 <= x1 && bx1 >= x0 && by0 <= y1 && by1 >= y0; }
+};
+PixelRect boxPixels(const Camera& camera, const CameraFrame& frame, glm::dvec3 boxMin, glm::dvec3 boxMax,
+                    int width, int height);
+
 /// Ray-box intersection by slabs, exact for direction components of +0 and -0: returns false
 /// when the ray misses; otherwise the entry and exit parameters (t0 may be negative).
 /// A zero-thickness box is crossed in zero length (t0 == t1) or missed.

@@ -46,6 +46,7 @@ struct FrameContext {
   LeafSpansFn spans;
   bool useBvh;
   glm::dvec3 boxMin, boxMax;
+  PixelRect pixels;  ///< no ray outside these pixels meets the volume's box
   float deltaP;
   float spacing[3];
   bool constantPossible;  ///< unlit, post-classified, and the TF has a plateau somewhere
@@ -633,6 +634,7 @@ std::shared_ptr<const FramePlan> FastRenderer::plan(const FrameParams& f, bool u
   ctx.useBvh = useBvh;
   ctx.boxMin = volume_.boxMin();
   ctx.boxMax = volume_.boxMax();
+  ctx.pixels = boxPixels(f.camera, ctx.camera, ctx.boxMin, ctx.boxMax, f.width, f.height);
   ctx.deltaP = float(f.sampling.deltaP);
   for (int a = 0; a < 3; ++a) ctx.spacing[a] = float(sp[a]);
   MarchParams& m = ctx.march;
@@ -708,6 +710,8 @@ bool FastRenderer::renderTile(const FramePlan& plan, int x0, int y0, int w, int 
         complete = false;
         break;
       }
+      // Packets wholly outside the box's projection have no ray to set up.
+      if (!ctx.pixels.overlaps(px, py, px + kPacket - 1, py + kPacket - 1)) continue;
       setupRays(ctx, px, py, packet, c);
       if (f.sampling.rda > 0) buildLattice(f.sampling, packet, lattice);
       PacketTracer tracer(ctx, packet, c);

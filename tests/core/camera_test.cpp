@@ -1,4 +1,5 @@
 #include <cmath>
+#include <random>
 
 #include <glm/geometric.hpp>
 #include <gtest/gtest.h>
@@ -73,6 +74,51 @@ TEST(Camera, FitShowsTheWholeBox) {
     EXPECT_LT(std::abs(glm::dot(d, fr.right)) / z, t);
     EXPECT_LT(std::abs(glm::dot(d, fr.up)) / z, t);
   }
+}
+
+// Every pixel whose ray meets the box lies in boxPixels' rectangle, for perspective and
+// orthographic cameras anywhere around (and inside) the box; a distant box covers few pixels.
+TEST(Camera, BoxPixelsHoldEveryPixelWhoseRayMeetsTheBox) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-1, 1);
+  const glm::dvec3 lo(-3, 1, 2), hi(4, 2.5, 9);
+  const int w = 37, h = 23;
+  int culled = 0, hits = 0;
+  for (int trial = 0; trial < 300; ++trial) {
+    Camera c;
+    c.projection = trial % 3 == 0 ? Projection::Orthographic : Projection::Perspective;
+    const double r = trial % 5 == 0 ? 2.0 : 5.0 + 60.0 * (u(rng) + 1);  // some eyes in the box
+    c.center = 0.5 * (lo + hi) + 3.0 * glm::dvec3(u(rng), u(rng), u(rng));
+    c.eye = 0.5 * (lo + hi) + r * glm::normalize(glm::dvec3(u(rng), u(rng), u(rng)));
+    c.up = glm::normalize(glm::dvec3(u(rng), u(rng), u(rng)));
+    c.fovY = trial % 7 == 0 ? 0.5 : 10 + 60 * (u(rng) + 1);
+    c.height = 2 + 10 * (u(rng) + 1);
+    if (glm::length(glm::cross(c.up, c.center - c.eye)) < 1e-3 * glm::length(c.center - c.eye)) continue;
+    const CameraFrame fr = cameraFrame(c);
+    const PixelRect rect = boxPixels(c, fr, lo, hi, w, h);
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x) {
+        const bool inside = x >= rect.x0 && x <= rect.x1 && y >= rect.y0 && y <= rect.y1;
+        culled += inside ? 0 : 1;
+        double t0, t1;
+        const Ray ray = pixelRay(c, fr, x, y, w, h);
+        if (!intersectBox(ray, lo, hi, &t0, &t1) || !(t1 > std::max(t0, 0.0))) continue;
+        ++hits;
+        ASSERT_TRUE(inside) << "trial " << trial << " pixel " << x << "," << y;
+      }
+  }
+  EXPECT_GT(hits, 1000);
+  EXPECT_GT(culled, 20000);  // the test is not trivially true
+  // A far box covers a few pixels; a box around the eye covers all.
+  Camera far = orbitCamera(0.5 * (lo + hi), 30, 20, 500.0);
+  const PixelRect small = boxPixels(far, cameraFrame(far), lo, hi, 512, 512);
+  EXPECT_LT((small.x1 - small.x0 + 1) * (small.y1 - small.y0 + 1), 40 * 40);
+  Camera inside = orbitCamera(0.5 * (lo + hi), 30, 20, 1.0);
+  const PixelRect whole = boxPixels(inside, cameraFrame(inside), lo, hi, 512, 512);
+  EXPECT_EQ(whole.x0, 0);
+  EXPECT_EQ(whole.y0, 0);
+  EXPECT_EQ(whole.x1, 511);
+  EXPECT_EQ(whole.y1, 511);
 }
 
 TEST(Camera, ValidateRefusesDegenerateCameras) {
