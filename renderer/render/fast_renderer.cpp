@@ -353,14 +353,15 @@ class PacketTracer {
       if (a > 0) rows *= hi[a] - lo[a] + 1;
     }
     if (rows > kPrefetchRows) return;
-    const std::size_t size = voxelSize(v.type);
-    const std::size_t bytes = std::size_t(hi[0] - lo[0] + 1) * size;
+    const std::int64_t size = static_cast<std::int64_t>(voxelSize(v.type));
+    const std::int64_t bytes = (hi[0] - lo[0] + 1) * size;
+    const std::uintptr_t base = reinterpret_cast<std::uintptr_t>(v.data);
     for (int z = lo[2]; z <= hi[2]; ++z)
       for (int y = lo[1]; y <= hi[1]; ++y) {
-        const char* row = reinterpret_cast<const char*>(v.data) +
-                          (std::int64_t(z) * v.stride[2] + std::int64_t(y) * v.stride[1] + lo[0]) * std::int64_t(size);
-        for (std::size_t b = 0; b < bytes; b += 64) _mm_prefetch(row + b, _MM_HINT_T1);
-        _mm_prefetch(row + bytes - 1, _MM_HINT_T1);
+        // Each cache line of the row once.
+        const std::uintptr_t row = base + std::uintptr_t((z * v.stride[2] + y * v.stride[1] + lo[0]) * size);
+        for (std::uintptr_t line = row & ~std::uintptr_t{63}; line < row + std::uintptr_t(bytes); line += 64)
+          _mm_prefetch(reinterpret_cast<const char*>(line), _MM_HINT_T1);
       }
   }
 
