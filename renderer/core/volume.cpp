@@ -98,7 +98,7 @@ void checkMemoryBudget(std::uint64_t bytes, const std::string& what) {
     fail(what, ": needs ", formatBytes(double(bytes)), ", more than the memory budget of ", formatBytes(double(budget)));
 }
 
-void Volume::FreeAligned::operator()(std::uint8_t* p) const {
+void Volume::FreeStorage::operator()(std::uint8_t* p) const {
   if (mapped)
     ::munmap(p, mapped);
   else
@@ -116,7 +116,7 @@ Volume::Volume(const Dims& dims, VoxelType type, glm::dvec3 spacing, glm::dvec3 
     // Anonymous mappings are page-aligned and zero-filled.
     void* p = ::mmap(nullptr, total, PROT_READ | PROT_WRITE, MAP_SHARED | MAP_ANONYMOUS | MAP_POPULATE, -1, 0);
     if (p == MAP_FAILED) fail("cannot map ", bytes / (1024.0 * 1024.0), " MiB for the volume");
-    data_ = std::unique_ptr<std::uint8_t[], FreeAligned>(static_cast<std::uint8_t*>(p), FreeAligned{total});
+    data_ = std::unique_ptr<std::uint8_t[], FreeStorage>(static_cast<std::uint8_t*>(p), FreeStorage{total});
     return;
   }
   auto* p = static_cast<std::uint8_t*>(std::aligned_alloc(64, total));

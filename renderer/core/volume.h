@@ -124,9 +124,9 @@ class Volume {
   std::string source;
 
  private:
-  struct FreeAligned {
-    FreeAligned() noexcept : mapped(0) {}
-    explicit FreeAligned(std::size_t bytes) noexcept : mapped(bytes) {}
+  struct FreeStorage {
+    FreeStorage() noexcept : mapped(0) {}
+    explicit FreeStorage(std::size_t bytes) noexcept : mapped(bytes) {}
     std::size_t mapped;  ///< bytes of a shared mapping (munmap), 0 for aligned_alloc (free)
     void operator()(std::uint8_t* p) const;
   };
@@ -134,7 +134,7 @@ class Volume {
   VoxelType type_ = VoxelType::UInt8;
   glm::dvec3 spacing_{1, 1, 1};
   glm::dvec3 origin_{0, 0, 0};
-  std::unique_ptr<std::uint8_t[], FreeAligned> data_;
+  std::unique_ptr<std::uint8_t[], FreeStorage> data_;
   double min_ = 0.0;
   double max_ = 0.0;
   std::int64_t nonFinite_ = 0;

@@ -586,9 +586,28 @@ bool isolateHdf5() {
   return !inProcess;
 }
 
+/// Reads the dataset into `volume` in slabs of `slabZ` whole z-slices.
 void readSlabs(hid_t ds, hid_t space, const hsize_t (&h)[3], std::uint64_t slabZ, hid_t memType,
                std::size_t memSize, Volume& volume, const std::string& name, const std::string& dsPath,
-               const std::function<void(double)>& report);
+               const std::function<void(double)>& report) {
+  const std::uint64_t nz = h[0];
+  const std::uint64_t sliceVoxels = static_cast<std::uint64_t>(h[1]) * h[2];
+  for (std::uint64_t z0 = 0; z0 < nz; z0 += slabZ) {
+    const std::uint64_t count = std::min(slabZ, nz - z0);
+    const hsize_t start[3] = {z0, 0, 0};
+    const hsize_t extent[3] = {count, h[1], h[2]};
+    if (H5Sselect_hyperslab(space, H5S_SELECT_SET, start, nullptr, extent, nullptr) < 0)
+      fail(name, ": cannot select z-slices ", z0, " to ", z0 + count - 1, " of dataset ", dsPath,
+           hdf5Detail());
+    Hid memSpace(H5Screate_simple(3, extent, nullptr), H5Sclose);
+    if (!memSpace.valid()) fail(name, ": cannot set up reading dataset ", dsPath, hdf5Detail());
+    std::uint8_t* target = volume.data() + z0 * sliceVoxels * memSize;
+    if (H5Dread(ds, memType, memSpace.get(), space, H5P_DEFAULT, target) < 0)
+      fail(name, ": cannot read z-slices ", z0, " to ", z0 + count - 1, " of dataset ", dsPath,
+           hdf5Detail());
+    report(static_cast<double>(z0 + count) / static_cast<double>(nz));
+  }
+}
 
 /// Everything of readHdf5 except finalize(); the caller holds `lock` (released while the
 /// progress callback runs). All handles are closed before returning, under the lock.
@@ -687,29 +706,6 @@ Volume readLocked(const std::string& path, const std::string& dataset, const Pro
                                 format(name, ": the HDF5 library failed reading this file's data")))
     readData(report);
   return volume;
-}
-
-/// Reads the dataset into `volume` in slabs of `slabZ` whole z-slices.
-void readSlabs(hid_t ds, hid_t space, const hsize_t (&h)[3], std::uint64_t slabZ, hid_t memType,
-               std::size_t memSize, Volume& volume, const std::string& name, const std::string& dsPath,
-               const std::function<void(double)>& report) {
-  const std::uint64_t nz = h[0];
-  const std::uint64_t sliceVoxels = static_cast<std::uint64_t>(h[1]) * h[2];
-  for (std::uint64_t z0 = 0; z0 < nz; z0 += slabZ) {
-    const std::uint64_t count = std::min(slabZ, nz - z0);
-    const hsize_t start[3] = {z0, 0, 0};
-    const hsize_t extent[3] = {count, h[1], h[2]};
-    if (H5Sselect_hyperslab(space, H5S_SELECT_SET, start, nullptr, extent, nullptr) < 0)
-      fail(name, ": cannot select z-slices ", z0, " to ", z0 + count - 1, " of dataset ", dsPath,
-           hdf5Detail());
-    Hid memSpace(H5Screate_simple(3, extent, nullptr), H5Sclose);
-    if (!memSpace.valid()) fail(name, ": cannot set up reading dataset ", dsPath, hdf5Detail());
-    std::uint8_t* target = volume.data() + z0 * sliceVoxels * memSize;
-    if (H5Dread(ds, memType, memSpace.get(), space, H5P_DEFAULT, target) < 0)
-      fail(name, ": cannot read z-slices ", z0, " to ", z0 + count - 1, " of dataset ", dsPath,
-           hdf5Detail());
-    report(static_cast<double>(z0 + count) / static_cast<double>(nz));
-  }
 }
 
 /// Debian 12's libhdf5 (1.10.8) can crash the process on damaged metadata (a NULL read inside

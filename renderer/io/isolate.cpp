@@ -20,10 +20,12 @@ namespace {
 // Messages on the pipe: a tag byte, then a double (progress) or a length and the text (error).
 constexpr char kProgress = 'p', kError = 'e';
 
-bool writeAll(int fd, const void* data, std::size_t size) {
-  const char* p = static_cast<const char*>(data);
+/// Moves exactly `size` bytes through `io` (::read or ::write), resuming after signals; false
+/// at the end of the stream or on an error (the other side is gone).
+template <typename Byte, typename Io>
+bool transferAll(int fd, Byte* p, std::size_t size, Io io) {
   while (size > 0) {
-    const ssize_t n = ::write(fd, p, size);
+    const ssize_t n = io(fd, p, size);
     if (n < 0 && errno == EINTR) continue;
     if (n <= 0) return false;
     p += n;
@@ -31,18 +33,11 @@ bool writeAll(int fd, const void* data, std::size_t size) {
   }
   return true;
 }
-
-/// Reads exactly `size` bytes; false at the end of the stream (the child is gone).
+bool writeAll(int fd, const void* data, std::size_t size) {
+  return transferAll(fd, static_cast<const char*>(data), size, ::write);
+}
 bool readAll(int fd, void* data, std::size_t size) {
-  char* p = static_cast<char*>(data);
-  while (size > 0) {
-    const ssize_t n = ::read(fd, p, size);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) return false;
-    p += n;
-    size -= std::size_t(n);
-  }
-  return true;
+  return transferAll(fd, static_cast<char*>(data), size, ::read);
 }
 
 int waitFor(pid_t child) {
