@@ -35,7 +35,8 @@ namespace {
 
 const char* kBenchHelp =
     "Usage: voxplore bench [--scene NAMES] [--size 512,1024] [--views N] [--threads N]\n"
-    "                      [--data DIR] [--no-paper] [--no-accuracy] [--json F] [--csv F]\n"
+    "                      [--data DIR] [--leaf-sizes 2,4,8,16 | --no-leaf-sizes]\n"
+    "                      [--no-paper] [--no-accuracy] [--json F] [--csv F]\n"
     "       voxplore bench --accuracy [--scene NAMES] [--session S.voxplore] [--out DIR] ...\n"
     "       voxplore bench --quadrature [--scene NAMES] [--session S.voxplore] [--size N]\n"
     "                      [--reference-step S]\n"
@@ -43,6 +44,9 @@ const char* kBenchHelp =
     "Benchmarks the fast renderer on standard scenes and prints markdown tables:\n"
     "  per scene   median and min ms per frame over N orbit views, M samples/s per core,\n"
     "              empty-space skip ratio, BVH build time and size, TF-table rebuild time;\n"
+    "  leaf sizes  the same scene (first size, Phong) with each BVH leaf size of --leaf-sizes\n"
+    "              with its build time and size (the default leaf size is the one the MRI "
+    "favours);\n"
     "  paper       reference renderer, SIMD without BVH, SIMD with BVH, per instruction set;\n"
     "  accuracy    ms against RMSE / PSNR / max error versus the converged reference\n"
     "              (reference renderer at step 1/32) for steps 2 ... 0.125 and each preset.\n"
@@ -139,6 +143,15 @@ std::string fmt(double v, int digits = 1) {
   return format(std::fixed, std::setprecision(digits), v);
 }
 
+/// "built in 31 ms, 0.83 MiB (2.4% of the volume: nodes 1.2%, leaf slabs 1.2%)".
+std::string bvhSummary(const Bvh& b, const Volume& v) {
+  const double total = double(v.bytes());
+  return "built in " + fmt(b.buildMs()) + " ms, " + fmt(double(b.bytes()) / 1048576.0, 2) +
+         " MiB (" + fmt(100.0 * double(b.bytes()) / total, 1) + "% of the volume: nodes " +
+         fmt(100.0 * double(b.nodeBytes()) / total, 1) + "%, leaf slabs " +
+         fmt(100.0 * double(b.bytes() - b.nodeBytes()) / total, 1) + "%)";
+}
+
 /// --reference-step: a converged reference's step, above 0 and at most 1/32 (model section 7).
 double referenceStepArg(const Args& args, double fallback) {
   const double step = args.number("--reference-step", fallback);
@@ -191,7 +204,7 @@ int accuracyCommand(const Args& args, const std::vector<std::string>& scenes, in
      << " without early termination.\n";
   auto report = [&](const std::string& name, const Volume& v, std::vector<FrameParams> frames) {
     for (auto& f : frames) f.threads = threads;
-    const auto fast = std::make_shared<FastRenderer>(v, 8);
+    const auto fast = std::make_shared<FastRenderer>(v, kDefaultLeafSize);
     const auto converged = convergedReferences(v, frames, err, referenceStep);
     const AccuracyPoint self = referenceSelfCheck(v, frames, converged, referenceStep, err);
     const auto points = sweepAccuracy(v, fast, frames, converged, AccuracySweep{}, err);
@@ -250,8 +263,8 @@ int cmdBench(const std::vector<std::string>& argv, std::ostream& out, std::ostre
   }
   Args args(argv, "bench",
             {"--scene", "--size", "--views", "--threads", "--data", "--json", "--csv", "--out", "--session",
-             "--reference-step"},
-            {"--no-paper", "--no-accuracy", "--accuracy", "--quadrature"});
+             "--reference-step", "--leaf-sizes"},
+            {"--no-paper", "--no-accuracy", "--no-leaf-sizes", "--accuracy", "--quadrature"});
   if (!args.positional().empty())
     fail("voxplore bench: takes no positional arguments (see voxplore bench --help)");
   const bool accuracyReport = args.has("--accuracy");
@@ -280,6 +293,13 @@ int cmdBench(const std::vector<std::string>& argv, std::ostream& out, std::ostre
     sizes.push_back(int(s));
   }
   const int views = args.integer("--views", 8, 1, 360);
+  std::vector<int> leafSizes;
+  if (!args.has("--no-leaf-sizes"))
+    for (double L : parseNumbers(args.get("--leaf-sizes", "2,4,8,16"), "--leaf-sizes", 1, 8)) {
+      if (L < 1 || L > 64 || L != std::floor(L))
+        fail("--leaf-sizes entries must be whole numbers from 1 to 64");
+      leafSizes.push_back(int(L));
+    }
   const int threads = args.integer("--threads", 0, 0, 1024);
   const int cores = threads > 0 ? threads : tbb::this_task_arena::max_concurrency();
   nlohmann::json report;
@@ -299,7 +319,7 @@ int cmdBench(const std::vector<std::string>& argv, std::ostream& out, std::ostre
     err << "bench: preparing " << name << "\n";
     SceneDef s = makeScene(name, args.get("--data"));
     const Volume& v = *s.volume;
-    const auto fastPtr = std::make_shared<FastRenderer>(v, 8);
+    const auto fastPtr = std::make_shared<FastRenderer>(v, kDefaultLeafSize);
     FastRenderer& fast = *fastPtr;
     // The first frame builds the TF tables; their time is the renderer's own figure.
     FastStats first;
@@ -314,13 +334,13 @@ int cmdBench(const std::vector<std::string>& argv, std::ostream& out, std::ostre
     js["load_ms"] = s.loadMs;
     js["bvh_build_ms"] = fast.bvh().buildMs();
     js["bvh_bytes"] = fast.bvh().bytes();
+    js["bvh_node_bytes"] = fast.bvh().nodeBytes();
+    js["leaf_size"] = kDefaultLeafSize;
     js["tf_tables_ms"] = first.tablesMs;
     out << "\n## " << name << " (" << v.dims()[0] << "x" << v.dims()[1] << "x" << v.dims()[2] << " "
         << voxelTypeName(v.type()) << ")\n\n"
-        << "BVH (L=8): built in " << fmt(fast.bvh().buildMs()) << " ms, "
-        << fmt(fast.bvh().bytes() / 1048576.0, 2) << " MiB ("
-        << fmt(100.0 * double(fast.bvh().bytes()) / double(v.bytes()), 1) << "% of the volume); "
-        << "TF tables built in " << fmt(first.tablesMs, 2) << " ms\n\n"
+        << "BVH (L=" << kDefaultLeafSize << "): " << bvhSummary(fast.bvh(), v)
+        << "; TF tables built in " << fmt(first.tablesMs, 2) << " ms\n\n"
         << "| size | lighting | median ms | min ms | M samples/s/core | samples/ray | skipped |\n"
         << "| --- | --- | --- | --- | --- | --- | --- |\n";
     for (int size : sizes) {
@@ -354,6 +374,39 @@ int cmdBench(const std::vector<std::string>& argv, std::ostream& out, std::ostre
                                 {"msamples_per_s_per_core", mps},
                                 {"samples", samples},
                                 {"skipped", skipped}});
+      }
+    }
+
+    if (!leafSizes.empty()) {
+      // Each leaf size on the same views: what the default is chosen by.
+      const int size = sizes.front();
+      out << "\nLeaf sizes (" << size << "², Phong, " << views << " views):\n\n"
+          << "| L | median ms | min ms | samples/ray | BVH |\n| --- | --- | --- | --- | --- |\n";
+      for (int L : leafSizes) {
+        FastRenderer r(v, L);
+        std::vector<double> ms;
+        double samples = 0, rays = 0;
+        for (int i = -1; i < views; ++i) {  // view 0 once more first: tables and caches warm
+          FrameParams f = frameFor(s, size, std::max(i, 0), views, LightingMode::Phong);
+          f.threads = threads;
+          FastStats st;
+          r.render(f, &st);
+          if (i < 0) continue;
+          ms.push_back(st.renderMs);
+          samples += double(st.samples);
+          rays += double(st.rays);
+        }
+        const double med = median(ms), mn = *std::min_element(ms.begin(), ms.end());
+        out << "| " << L << (L == kDefaultLeafSize ? " (default)" : "") << " | " << fmt(med)
+            << " | " << fmt(mn) << " | " << fmt(samples / std::max(rays, 1.0), 1) << " | "
+            << bvhSummary(r.bvh(), v) << " |\n";
+        js["leaf_sizes"].push_back({{"leaf_size", L},
+                                    {"median_ms", med},
+                                    {"min_ms", mn},
+                                    {"samples", samples},
+                                    {"bvh_build_ms", r.bvh().buildMs()},
+                                    {"bvh_bytes", r.bvh().bytes()},
+                                    {"bvh_node_bytes", r.bvh().nodeBytes()}});
       }
     }
 

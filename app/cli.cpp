@@ -78,7 +78,7 @@ const char* kRenderHelp =
     "  --lighting off|diffuse|phong   (default phong)\n"
     "  --renderer fast|reference  the packet-BVH SIMD renderer (default) or the double-precision\n"
     "                             ground truth\n"
-    "  --leaf-size L              BVH leaf bricks of L^3 cells (default 8)\n"
+    "  --leaf-size L              BVH leaf bricks of L^3 cells (default 16)\n"
     "  --kernel simd|scalar       the fast renderer's kernel (default simd)\n"
     "  --no-bvh                   march every ray through the whole volume (benchmarks)\n"
     "  --simd NAME                force one instruction set (AVX3, AVX2, SSE4, ...)\n"
@@ -320,7 +320,7 @@ RenderOptions applyRenderOptions(const Args& args, const Volume& volume, bool fr
   RenderOptions o;
   o.repeat = args.integer("--repeat", 1, 1, 100000);
   f.validate("voxplore render");
-  o.leafSize = args.integer("--leaf-size", 8, 1, 64);
+  o.leafSize = args.integer("--leaf-size", kDefaultLeafSize, 1, 64);
   const std::string kernelName = args.get("--kernel", "simd");
   if (kernelName != "simd" && kernelName != "scalar")
     fail("--kernel = '", kernelName, "', must be simd or scalar");

@@ -16,7 +16,7 @@ namespace voxplore::cli {
 /// What `voxplore render` options set that is not part of the session.
 struct RenderOptions {
   int repeat = 1;
-  int leafSize = 8;
+  int leafSize = kDefaultLeafSize;
   KernelKind kernel = KernelKind::Simd;
   std::int64_t simdTarget = 0;  ///< a forced instruction set (Highway target bit), 0 = the best
 };

@@ -11,6 +11,7 @@
 #include <atomic>
 #include <memory>
 
+#include "bvh/bvh.h"
 #include "render/progressive.h"
 #include "session/session.h"
 
@@ -160,7 +161,7 @@ class MainWindow : public QMainWindow {
   bool ownsAutosave_ = false;
   QAction* orthoAction_ = nullptr;
   bool rebuilding_ = false;
-  int leafSize_ = 8;
+  int leafSize_ = kDefaultLeafSize;
 };
 
 }  // namespace voxplore::app

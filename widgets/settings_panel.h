@@ -4,6 +4,7 @@
 
 #include <QWidget>
 
+#include "bvh/bvh.h"
 #include "render/frame.h"
 
 class QCheckBox;
@@ -19,7 +20,8 @@ struct RenderSettings {
   int threads = 0;
   double timeBudgetMs = 0.0;
   int refinementPasses = 0;  ///< jittered passes averaged after the full-resolution one
-  int leafSize = 8;          ///< BVH leaf bricks of leafSize^3 cells (a change rebuilds the BVH)
+  int leafSize =
+      kDefaultLeafSize;  ///< BVH leaf bricks of leafSize^3 cells (a change rebuilds the BVH)
   bool paused = false;
 };
 

@@ -1,12 +1,13 @@
 #include "bvh/bvh.h"
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <limits>
-
-#include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
 
 #include "core/error.h"
 #include "core/timing.h"
@@ -21,52 +22,112 @@ Bvh::Bvh(const Volume& volume, int leafSize, const Progress& progress) : leaf_(l
     maxIndex_[a] = d[a] - 1;
     const std::int64_t cells = std::max<std::int64_t>(d[a] - 1, 1);
     const std::int64_t b = (cells + leafSize - 1) / leafSize;
-    if (b > 65535) fail("volume too large for leaf size ", leafSize, " (", b, " bricks on an axis)");
+    if (b > 65535)
+      fail("volume too large for leaf size ", leafSize, " (", b, " bricks on an axis)");
     bricks_[a] = static_cast<int>(b);
   }
   const std::size_t nb = std::size_t(bricks_[0]) * bricks_[1] * bricks_[2];
   brickMin_.resize(nb);
   brickMax_.resize(nb);
+  slabWidth_ = std::max(1, (leafSize + 7) / 8);
+  slabsPerAxis_ = (leafSize + slabWidth_ - 1) / slabWidth_;
+  slabs_.resize(nb * 3 * std::size_t(slabsPerAxis_));
 
-  // Leaf ranges over L+1 voxels per axis (the trilinear stencil), in parallel over brick rows.
+  // 256 levels over the volume's range, each bracketed by a float at or below it and one at or
+  // above it, so a range quantised outward and read back never shrinks.
+  const double vmin = volume.minValue(), span = volume.maxValue() - volume.minValue();
+  auto down = [](double d) {
+    const float f = static_cast<float>(d);
+    return double(f) > d ? std::nextafter(f, -std::numeric_limits<float>::infinity()) : f;
+  };
+  auto up = [](double d) {
+    const float f = static_cast<float>(d);
+    return double(f) < d ? std::nextafter(f, std::numeric_limits<float>::infinity()) : f;
+  };
+  for (int l = 0; l < 256; ++l) {
+    const double v = l == 255 ? volume.maxValue() : vmin + span * l / 255.0;
+    levelLow_[std::size_t(l)] = down(v);
+    levelHigh_[std::size_t(l)] = up(v);
+  }
+  auto quantise = [&](float lo, float hi) {
+    if (!(span > 0)) return SlabRange{0, 0};
+    int l = std::clamp(static_cast<int>(std::floor((double(lo) - vmin) / span * 255.0)), 0, 255);
+    int h = std::clamp(static_cast<int>(std::ceil((double(hi) - vmin) / span * 255.0)), 0, 255);
+    while (l > 0 && levelLow_[std::size_t(l)] > lo) --l;
+    while (h < 255 && levelHigh_[std::size_t(h)] < hi) ++h;
+    return SlabRange{std::uint8_t(l), std::uint8_t(h)};
+  };
+
+  // Leaf ranges over L+1 voxels per axis (the trilinear stencil), in parallel over brick rows,
+  // with the range of each voxel plane of the brick on each axis, from which the slabs follow.
   std::atomic<std::int64_t> rowsDone{0};
   const std::int64_t rows = std::int64_t(bricks_[1]) * bricks_[2];
   dispatchVoxelType(volume.type(), [&](auto* tag) {
     using T = std::remove_pointer_t<decltype(tag)>;
     const T* v = volume.as<T>();
     const std::int64_t nx = d[0], nxy = d[0] * d[1];
-    tbb::parallel_for(tbb::blocked_range<std::int64_t>(0, rows), [&](const tbb::blocked_range<std::int64_t>& r) {
-      for (std::int64_t row = r.begin(); row < r.end(); ++row) {
-        const std::int64_t by = row % bricks_[1], bz = row / bricks_[1];
-        const std::int64_t y0 = by * leaf_, y1 = std::min(y0 + leaf_, maxIndex_[1]);
-        const std::int64_t z0 = bz * leaf_, z1 = std::min(z0 + leaf_, maxIndex_[2]);
-        for (std::int64_t bx = 0; bx < bricks_[0]; ++bx) {
-          const std::int64_t x0 = bx * leaf_, x1 = std::min(x0 + leaf_, maxIndex_[0]);
-          float lo = std::numeric_limits<float>::infinity(), hi = -lo;
-          for (std::int64_t z = z0; z <= z1; ++z)
-            for (std::int64_t y = y0; y <= y1; ++y) {
-              const T* p = v + z * nxy + y * nx;
-              for (std::int64_t x = x0; x <= x1; ++x) {
-                const float f = static_cast<float>(p[x]);
-                lo = std::min(lo, f);
-                hi = std::max(hi, f);
+    tbb::parallel_for(
+        tbb::blocked_range<std::int64_t>(0, rows), [&](const tbb::blocked_range<std::int64_t>& r) {
+          constexpr float kInf = std::numeric_limits<float>::infinity();
+          float planeLo[3][65], planeHi[3][65];
+          for (std::int64_t row = r.begin(); row < r.end(); ++row) {
+            const std::int64_t by = row % bricks_[1], bz = row / bricks_[1];
+            const std::int64_t y0 = by * leaf_, y1 = std::min(y0 + leaf_, maxIndex_[1]);
+            const std::int64_t z0 = bz * leaf_, z1 = std::min(z0 + leaf_, maxIndex_[2]);
+            for (std::int64_t bx = 0; bx < bricks_[0]; ++bx) {
+              const std::int64_t x0 = bx * leaf_, x1 = std::min(x0 + leaf_, maxIndex_[0]);
+              const std::int64_t ext[3] = {x1 - x0, y1 - y0, z1 - z0};
+              for (int a = 0; a < 3; ++a) {
+                std::fill_n(planeLo[a], ext[a] + 1, kInf);
+                std::fill_n(planeHi[a], ext[a] + 1, -kInf);
               }
+              for (std::int64_t z = z0; z <= z1; ++z)
+                for (std::int64_t y = y0; y <= y1; ++y) {
+                  const T* p = v + z * nxy + y * nx;
+                  float lo = kInf, hi = -kInf;
+                  for (std::int64_t x = x0; x <= x1; ++x) {
+                    const float f = static_cast<float>(p[x]);
+                    lo = std::min(lo, f);
+                    hi = std::max(hi, f);
+                    planeLo[0][x - x0] = std::min(planeLo[0][x - x0], f);
+                    planeHi[0][x - x0] = std::max(planeHi[0][x - x0], f);
+                  }
+                  planeLo[1][y - y0] = std::min(planeLo[1][y - y0], lo);
+                  planeHi[1][y - y0] = std::max(planeHi[1][y - y0], hi);
+                  planeLo[2][z - z0] = std::min(planeLo[2][z - z0], lo);
+                  planeHi[2][z - z0] = std::max(planeHi[2][z - z0], hi);
+                }
+              const std::size_t i = std::size_t(bx + bricks_[0] * row);
+              brickMin_[i] = *std::min_element(planeLo[2], planeLo[2] + ext[2] + 1);
+              brickMax_[i] = *std::max_element(planeHi[2], planeHi[2] + ext[2] + 1);
+              SlabRange* out = &slabs_[i * 3 * std::size_t(slabsPerAxis_)];
+              for (int a = 0; a < 3; ++a)
+                for (int s = 0; s < slabsPerAxis_; ++s) {
+                  // Cells [c0, c0 + w) have corners on planes c0 .. c0 + w (an axis of one voxel:
+                  // plane 0 alone).
+                  const std::int64_t c0 = std::int64_t(s) * slabWidth_;
+                  if (c0 >= std::max<std::int64_t>(ext[a], 1)) {
+                    out[a * slabsPerAxis_ + s] = {255, 0};
+                    continue;
+                  }
+                  const std::int64_t p1 = std::min(c0 + slabWidth_, ext[a]);
+                  const float lo = *std::min_element(planeLo[a] + c0, planeLo[a] + p1 + 1);
+                  const float hi = *std::max_element(planeHi[a] + c0, planeHi[a] + p1 + 1);
+                  out[a * slabsPerAxis_ + s] = quantise(lo, hi);
+                }
             }
-          const std::size_t i = std::size_t(bx + bricks_[0] * row);
-          brickMin_[i] = lo;
-          brickMax_[i] = hi;
-        }
-      }
-      const std::int64_t done = rowsDone += r.size();
-      if (progress) progress(double(done) / double(rows));
-    });
+          }
+          const std::int64_t done = rowsDone += r.size();
+          if (progress) progress(double(done) / double(rows));
+        });
   });
 
   // Top-down median split of the brick grid; children adjacent, root at 0.
   leafCount_ = nb;
   nodes_.resize(2 * nb - 1);
   const std::uint16_t lo[3] = {0, 0, 0};
-  const std::uint16_t hi[3] = {std::uint16_t(bricks_[0]), std::uint16_t(bricks_[1]), std::uint16_t(bricks_[2])};
+  const std::uint16_t hi[3] = {std::uint16_t(bricks_[0]), std::uint16_t(bricks_[1]),
+                               std::uint16_t(bricks_[2])};
   std::uint32_t next = 1;
   // Iterative: each node, once placed, reserves its two children at `next`.
   struct Item {
@@ -95,7 +156,8 @@ Bvh::Bvh(const Volume& volume, int leafSize, const Progress& progress) : leaf_(l
     }
     if (extent < 0) {  // a single brick: a leaf
       n.packed = 0;
-      const std::size_t b = std::size_t(it.lo[0] + bricks_[0] * (it.lo[1] + std::size_t(bricks_[1]) * it.lo[2]));
+      const std::size_t b =
+          std::size_t(it.lo[0] + bricks_[0] * (it.lo[1] + std::size_t(bricks_[1]) * it.lo[2]));
       n.vmin = brickMin_[b];
       n.vmax = brickMax_[b];
       continue;

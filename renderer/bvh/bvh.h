@@ -7,6 +7,11 @@
 // plane and front-to-back order along that axis is exact. The BVH is data-only: it never
 // depends on the transfer function and is built once per volume, in parallel. No leaf is
 // dropped: the transfer function decides emptiness on the fly (render/tf_tables.h).
+//
+// Beside the tree, each leaf keeps the value ranges of its slabs: per axis, runs of
+// slabWidth() cells across the whole brick. A transfer function that rules out a leaf's outer
+// slabs shrinks the box its rays march (render/fast_renderer.cpp), so large leaves (few nodes
+// to traverse) skip nearly as much empty space as small ones.
 #pragma once
 
 #include <array>
@@ -16,6 +21,10 @@
 #include "core/volume.h"
 
 namespace voxplore {
+
+/// The leaf size used unless one is asked for: on the MRI, 16 is the fastest of 2, 4, 8 and 16
+/// (voxplore bench's leaf-size table), its leaf slabs skipping nearly what L = 4 skips.
+inline constexpr int kDefaultLeafSize = 16;
 
 /// One node: its box in brick indices [lo, hi) per axis, the value range, and its children at
 /// child() and child() + 1 (0 for a leaf, since the root is node 0 and never a child), packed
@@ -30,6 +39,19 @@ struct BvhNode {
 };
 static_assert(sizeof(BvhNode) == 24);
 
+/// A value range quantised outward to the 256 levels of Bvh::levelLow / levelHigh; lo > hi
+/// marks a slab with no cells (past the end of a brick at the volume's far face).
+struct SlabRange {
+  std::uint8_t lo, hi;
+};
+
+/// Cells [lo, hi) per axis of a leaf brick, relative to its first cell; lo[0] == 255 when the
+/// box is empty.
+struct CellBox {
+  std::uint8_t lo[3], hi[3];
+  bool empty() const { return lo[0] == 255; }
+};
+
 class Bvh {
  public:
   /// Builds the tree for `volume` with leaf bricks of `leafSize`^3 cells (2, 4, 8 or 16; any
@@ -41,7 +63,9 @@ class Bvh {
   /// Bricks per axis.
   const std::array<int, 3>& bricks() const { return bricks_; }
   std::size_t leafCount() const { return leafCount_; }
-  std::size_t bytes() const { return nodes_.size() * sizeof(BvhNode); }
+  /// The node array plus the slab table.
+  std::size_t bytes() const { return nodeBytes() + slabs_.size() * sizeof(SlabRange); }
+  std::size_t nodeBytes() const { return nodes_.size() * sizeof(BvhNode); }
   double buildMs() const { return buildMs_; }
   /// The voxel-index plane of brick boundary b on axis a: min(b * L, n - 1).
   float plane(int axis, int b) const {
@@ -50,9 +74,31 @@ class Bvh {
   }
   std::int64_t maxIndex(int axis) const { return maxIndex_[axis]; }
 
+  /// The brick of a leaf node, as an index x + bricks_x (y + bricks_y z).
+  std::size_t brickIndex(const BvhNode& leaf) const {
+    return leaf.lo[0] +
+           std::size_t(bricks_[0]) * (leaf.lo[1] + std::size_t(bricks_[1]) * leaf.lo[2]);
+  }
+  /// Cells per slab, max(1, L / 8) rounded up, and slabs per axis of a brick (at most 8).
+  int slabWidth() const { return slabWidth_; }
+  int slabsPerAxis() const { return slabsPerAxis_; }
+  /// The slabs of a brick: [axis * slabsPerAxis() + s] holds the range of every voxel of the
+  /// brick's trilinear stencil whose index on `axis` lies in [s w, (s + 1) w] (brick-relative,
+  /// w = slabWidth()): all the corners of the slab's cells.
+  const SlabRange* slabs(std::size_t brick) const {
+    return &slabs_[brick * 3 * std::size_t(slabsPerAxis_)];
+  }
+  /// Conservative values of a quantised level: levelLow(l) <= every value quantised to l as a
+  /// range's low end, levelHigh(l) >= every value quantised to l as a high end.
+  float levelLow(int level) const { return levelLow_[std::size_t(level)]; }
+  float levelHigh(int level) const { return levelHigh_[std::size_t(level)]; }
+
  private:
   std::vector<BvhNode> nodes_;
   std::vector<float> brickMin_, brickMax_;
+  std::vector<SlabRange> slabs_;
+  std::array<float, 256> levelLow_{}, levelHigh_{};
+  int slabWidth_ = 1, slabsPerAxis_ = 8;
   std::array<int, 3> bricks_{1, 1, 1};
   std::array<std::int64_t, 3> maxIndex_{0, 0, 0};
   int leaf_ = 8;

@@ -1,6 +1,7 @@
 #include "render/fast_renderer.h"
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -322,8 +323,20 @@ class PacketTracer {
             node = front;
             continue;
           }
-          prefetch(n);
-          leaf(ids, m, first, pl);
+          if (n.child() != 0) {
+            prefetch(pl);
+            leaf(ids, m, first, pl);
+          } else {
+            // A leaf is marched only over the box of cells its empty slabs leave.
+            const CellBox& box = T.leafBoxes[ctx_.bvh->brickIndex(n)];
+            if (box.empty()) {
+              ++c_.empty;
+              goto next;
+            }
+            const Planes tight = boxPlanes(n, pl, box);
+            prefetch(tight);
+            leaf(ids, m, first, tight);
+          }
           // Drop terminated rays from the front of the group.
           while (first < m && p_.done[ids[first]]) ++first;
         }
@@ -340,16 +353,29 @@ class PacketTracer {
     }
   }
 
-  /// Asks for a leaf's voxels in L2 as its runs are queued: the kernel reads them at the next
+  /// A leaf's planes shrunk to a box of its cells; faces the box shares with the leaf keep the
+  /// leaf's planes (infinite at the volume's outer faces).
+  Planes boxPlanes(const BvhNode& n, const Planes& leaf, const CellBox& box) const {
+    Planes p = leaf;
+    for (int a = 0; a < 3; ++a) {
+      const float c0 = ctx_.bvh->plane(a, n.lo[a]);
+      if (box.lo[a] > 0) p.lo[a] = c0 + float(box.lo[a]);
+      if (c0 + float(box.hi[a]) < ctx_.bvh->plane(a, n.hi[a])) p.hi[a] = c0 + float(box.hi[a]);
+    }
+    return p;
+  }
+
+  /// Asks for a box's voxels in L2 as its runs are queued: the kernel reads them at the next
   /// flush, by when they have arrived, instead of stalling its gathers on them (5-10% of the
-  /// MRI frame). Nodes marched whole beyond a few leaves are left to the hardware.
-  void prefetch(const BvhNode& n) const {
+  /// MRI frame). Boxes beyond a few leaves of L = 8 are left to the hardware.
+  void prefetch(const Planes& pl) const {
     const MarchVolume& v = ctx_.march.vol;
     int lo[3], hi[3];
     std::int64_t rows = 1;
     for (int a = 0; a < 3; ++a) {
-      lo[a] = static_cast<int>(ctx_.bvh->plane(a, n.lo[a]));
-      hi[a] = static_cast<int>(ctx_.bvh->plane(a, n.hi[a]));  // the stencil's far corner included
+      // Infinite planes stand for the volume's outer faces; the stencil's far corner included.
+      lo[a] = static_cast<int>(std::max(pl.lo[a], 0.0f));
+      hi[a] = static_cast<int>(std::min(pl.hi[a], v.maxIndex[a]));
       if (a > 0) rows *= hi[a] - lo[a] + 1;
     }
     if (rows > kPrefetchRows) return;
@@ -587,6 +613,50 @@ void buildLattice(const Sampling& s, Packet& p, std::vector<float>& buffer) {
 }
 }  // namespace
 
+void buildLeafBoxes(const Bvh& bvh, const TfTables& t, std::vector<CellBox>& boxes) {
+  const int S = bvh.slabsPerAxis(), w = bvh.slabWidth();
+  // Quantised levels to the TF's bins, rounding outward as TfTables::empty does.
+  std::array<std::uint8_t, 256> binLow{}, binHigh{};
+  for (int l = 0; l < 256; ++l) {
+    binLow[std::size_t(l)] = std::uint8_t(t.bin(bvh.levelLow(l), TfTables::kBins));
+    binHigh[std::size_t(l)] = std::uint8_t(t.bin(bvh.levelHigh(l), TfTables::kBins));
+  }
+  auto empty = [&](SlabRange r) { return r.lo > r.hi || t.emptyBins(binLow[r.lo], binHigh[r.hi]); };
+  const auto& bricks = bvh.bricks();
+  const std::size_t n = std::size_t(bricks[0]) * bricks[1] * bricks[2];
+  boxes.resize(n);
+  tbb::parallel_for(
+      tbb::blocked_range<std::size_t>(0, n, 256), [&](const tbb::blocked_range<std::size_t>& r) {
+        for (std::size_t b = r.begin(); b < r.end(); ++b) {
+          const SlabRange* slabs = bvh.slabs(b);
+          CellBox& box = boxes[b];
+          const std::int64_t brick[3] = {
+              std::int64_t(b % std::size_t(bricks[0])),
+              std::int64_t(b / std::size_t(bricks[0]) % std::size_t(bricks[1])),
+              std::int64_t(b / (std::size_t(bricks[0]) * std::size_t(bricks[1])))};
+          bool none = false;
+          for (int a = 0; a < 3 && !none; ++a) {
+            const SlabRange* axis = slabs + a * S;
+            int first = 0, last = S - 1;
+            while (first < S && empty(axis[first])) ++first;
+            while (last >= first && empty(axis[last])) --last;
+            if (first > last) {
+              none = true;
+              break;
+            }
+            // The brick's cells on this axis (an axis of one voxel has one "cell" of no width).
+            const std::int64_t cells =
+                std::max<std::int64_t>(std::int64_t(bvh.plane(a, int(brick[a]) + 1)) -
+                                           std::int64_t(bvh.plane(a, int(brick[a]))),
+                                       1);
+            box.lo[a] = std::uint8_t(first * w);
+            box.hi[a] = std::uint8_t(std::min<std::int64_t>(std::int64_t(last + 1) * w, cells));
+          }
+          if (none) box.lo[0] = 255;
+        }
+      });
+}
+
 FastRenderer::FastRenderer(const Volume& volume, int leafSize, const Progress& progress)
     : volume_(volume), bvh_(volume, leafSize, progress) {}
 
@@ -599,6 +669,9 @@ std::shared_ptr<const TfTables> FastRenderer::tablesFor(const TransferFunction& 
     // fence orders its reads before the rebuild below.
     std::atomic_thread_fence(std::memory_order_acquire);
     rebuildTfTables(*tables_, tf, u, volume_.minValue(), volume_.maxValue());
+    const auto start = Clock::now();
+    buildLeafBoxes(bvh_, *tables_, tables_->leafBoxes);
+    tables_->buildMs += msSince(start);
     tablesTf_ = tf;
     tablesU_ = u;
     *buildMs = tables_->buildMs;

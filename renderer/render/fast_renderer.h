@@ -7,7 +7,9 @@
 // successive slabs is partitioned by the brick planes, and every sample t_k falls in exactly
 // one leaf (half-open intervals, one formula per plane). An empty node's samples have opacity 0
 // under the model; with pre-integration the sample just before a non-empty leaf is marched too,
-// since its segment ends inside it.
+// since its segment ends inside it. Within a leaf, only the box of cells that its empty slabs
+// leave is marched (buildLeafBoxes): the samples cut off lie in cells whose corners all have
+// opacity 0, as do those of an empty node.
 #pragma once
 
 #include <atomic>
@@ -36,6 +38,12 @@ void bindTables(MarchParams& p, const TfTables& tables, const std::vector<float>
 /// floor in the same units, scaled so gradients stay within single precision for any data.
 void setGradientUnits(MarchParams& p, const Volume& volume);
 
+/// Per brick of `bvh`, the box of its cells outside every slab the tables call empty (on the
+/// slab's conservative range): every cell outside it has all its corners, so every value its
+/// trilinear interpolant takes, where the transfer function's opacity is 0. Empty when a whole
+/// axis of slabs is ruled out.
+void buildLeafBoxes(const Bvh& bvh, const TfTables& tables, std::vector<CellBox>& boxes);
+
 /// Counters of one frame.
 struct FastStats {
   std::uint64_t rays = 0;
@@ -58,7 +66,8 @@ struct FramePlan;
 class FastRenderer {
  public:
   /// Builds the BVH (leaf size L) for the volume, which must outlive the renderer.
-  FastRenderer(const Volume& volume, int leafSize = 8, const Progress& progress = {});
+  FastRenderer(const Volume& volume, int leafSize = kDefaultLeafSize,
+               const Progress& progress = {});
 
   /// Renders a frame. `useBvh` false marches every ray through the whole volume (the paper's
   /// "SIMD without BVH" column). The tables are rebuilt only when the TF or u change.

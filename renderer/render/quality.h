@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "bvh/bvh.h"
 #include "render/frame.h"
 
 namespace voxplore {
@@ -13,8 +14,8 @@ struct Quality {
   double step = 0.5;                      ///< in units of the reference length
   double earlyTermination = 1.0 / 512.0;  ///< 0 turns it off
   bool preIntegration = false;
-  double deltaP = 1.0 / 512.0;  ///< constant sub-volume tolerance (unlit frames)
-  int leafSize = 8;  ///< BVH leaf bricks of leafSize^3 cells
+  double deltaP = 1.0 / 512.0;      ///< constant sub-volume tolerance (unlit frames)
+  int leafSize = kDefaultLeafSize;  ///< BVH leaf bricks of leafSize^3 cells
 };
 
 /// "interactive", "default", "high".

@@ -16,6 +16,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "bvh/bvh.h"
 #include "core/transfer_function.h"
 
 namespace voxplore {
@@ -42,12 +43,16 @@ struct TfTables {
   /// gMin, gMax, bMin, bMax).
   static constexpr int kRangeBins = 128;
   std::vector<float> ranges;
+  /// Per brick of the fast renderer's BVH (filled by FastRenderer, empty otherwise): the cells
+  /// of the leaf that slabs with opacity 0 do not rule out, the box its rays march.
+  std::vector<CellBox> leafBoxes;
   double buildMs = 0.0;
 
   /// True when the transfer function's opacity is 0 everywhere on [vmin, vmax] (conservative:
   /// false whenever in doubt).
-  bool empty(float vmin, float vmax) const {
-    const int lo = bin(vmin, kBins), hi = bin(vmax, kBins);
+  bool empty(float vmin, float vmax) const { return emptyBins(bin(vmin, kBins), bin(vmax, kBins)); }
+  /// The same over bins [lo, hi] of kBins.
+  bool emptyBins(int lo, int hi) const {
     return positiveBefore[std::size_t(hi) + 1] == positiveBefore[std::size_t(lo)];
   }
 

@@ -40,6 +40,59 @@ TEST(Bvh, LeafRangesCoverTheirTrilinearStencil) {
   }
 }
 
+TEST(Bvh, SlabRangesHoldEveryVoxelOfTheirPlanes) {
+  // Signed floats, 16-bit data, an axis of one voxel, partial bricks at the far faces.
+  const Volume volumes[] = {
+      generateVolume(ProceduralKind::Turbulence, {37, 29, 22}, VoxelType::UInt16, 5),
+      generateVolume(ProceduralKind::Potential, {21, 1, 35}, VoxelType::Float32, 2),
+      generateVolume(ProceduralKind::Shells, {18, 40, 9}, VoxelType::UInt8, 4)};
+  for (const Volume& v : volumes) {
+    for (int L : {2, 5, 8, 16, 24}) {
+      SCOPED_TRACE(testing::Message() << "dims " << v.dims()[0] << "x" << v.dims()[1] << "x"
+                                      << v.dims()[2] << " L " << L);
+      const Bvh bvh(v, L);
+      const int w = bvh.slabWidth(), S = bvh.slabsPerAxis();
+      EXPECT_LE(S, 8);
+      EXPECT_GE(S * w, L) << "the slabs cover the brick";
+      const auto& bricks = bvh.bricks();
+      for (const BvhNode& n : bvh.nodes()) {
+        if (n.child() != 0) continue;
+        const SlabRange* slabs = bvh.slabs(bvh.brickIndex(n));
+        std::int64_t x0[3], x1[3];
+        for (int a = 0; a < 3; ++a) {
+          x0[a] = std::int64_t(n.lo[a]) * L;
+          x1[a] = std::min<std::int64_t>(x0[a] + L, v.dims()[a] - 1);
+        }
+        for (int a = 0; a < 3; ++a)
+          for (int s = 0; s < S; ++s) {
+            const SlabRange r = slabs[a * S + s];
+            const std::int64_t cells = std::max<std::int64_t>(x1[a] - x0[a], 1);
+            if (s * w >= cells) {
+              EXPECT_GT(r.lo, r.hi) << "a slab past the brick's cells is marked so";
+              continue;
+            }
+            ASSERT_LE(r.lo, r.hi);
+            const float lo = bvh.levelLow(r.lo), hi = bvh.levelHigh(r.hi);
+            std::int64_t from[3] = {x0[0], x0[1], x0[2]}, to[3] = {x1[0], x1[1], x1[2]};
+            from[a] = x0[a] + s * w;
+            to[a] = std::min(x0[a] + (s + 1) * w, x1[a]);
+            for (std::int64_t z = from[2]; z <= to[2]; ++z)
+              for (std::int64_t y = from[1]; y <= to[1]; ++y)
+                for (std::int64_t x = from[0]; x <= to[0]; ++x) {
+                  const float f = float(v.at(x, y, z));
+                  ASSERT_LE(lo, f)
+                      << "axis " << a << " slab " << s << " voxel " << x << "," << y << "," << z;
+                  ASSERT_GE(hi, f)
+                      << "axis " << a << " slab " << s << " voxel " << x << "," << y << "," << z;
+                }
+          }
+      }
+      EXPECT_EQ(bvh.bytes() - bvh.nodeBytes(),
+                std::size_t(bricks[0]) * bricks[1] * bricks[2] * 3 * S * sizeof(SlabRange));
+    }
+  }
+}
+
 TEST(Bvh, ChildrenAreSeparatedByTheirSplitPlane) {
   const Volume v = generateVolume(ProceduralKind::Sphere, {50, 23, 31}, VoxelType::UInt8);
   const Bvh bvh(v, 4);
@@ -56,8 +109,11 @@ TEST(Bvh, ChildrenAreSeparatedByTheirSplitPlane) {
 
 TEST(Bvh, MemoryIsAFractionOfTheVolume) {
   const Volume v = generateVolume(ProceduralKind::Sphere, {129, 129, 129}, VoxelType::UInt8);
-  EXPECT_LE(Bvh(v, 8).bytes(), v.bytes() / 8);
+  // The paper's figures for the tree: L = 8 an eighth of the volume, L = 4 about as much.
+  EXPECT_LE(Bvh(v, 8).nodeBytes(), v.bytes() / 8);
   EXPECT_LE(Bvh(v, 4).bytes(), v.bytes() * 2);
+  // The default leaf size, tree and slabs together.
+  EXPECT_LE(Bvh(v, kDefaultLeafSize).bytes(), v.bytes() / 16);
 }
 
 TEST(Classification, NodesCalledEmptyNeverContributeUnderRandomTransferFunctions) {

@@ -143,16 +143,20 @@ TEST_P(FastVsReference, WithinOneStepOf255ForEveryInstructionSet) {
   const Volume v = generateVolume(s.kind, s.dims, s.type, 7);
   const FrameParams f = frameFor(s, v);
   const Image ref = renderReference(v, f);
-  FastRenderer fast(v, 8);
-  expectClose(fast.render(f, nullptr, true, KernelKind::Scalar), ref, 1.0 / 255,
-              std::string(s.name) + " scalar");
-  for (std::int64_t target : simdTargets()) {
-    forceSimdTarget(target);
-    SCOPED_TRACE(simdTargetName());
-    expectClose(fast.render(f, nullptr, true, KernelKind::Simd), ref, 1.0 / 255,
-                std::string(s.name) + " " + simdTargetName());
+  // Leaves of 8 (slabs of one cell) and of 16 (slabs of two) both cut their leaves' boxes.
+  for (int L : {8, 16}) {
+    FastRenderer fast(v, L);
+    const std::string name = std::string(s.name) + " L=" + std::to_string(L);
+    expectClose(fast.render(f, nullptr, true, KernelKind::Scalar), ref, 1.0 / 255,
+                name + " scalar");
+    for (std::int64_t target : simdTargets()) {
+      forceSimdTarget(target);
+      SCOPED_TRACE(simdTargetName());
+      expectClose(fast.render(f, nullptr, true, KernelKind::Simd), ref, 1.0 / 255,
+                  name + " " + simdTargetName());
+    }
+    forceSimdTarget(0);
   }
-  forceSimdTarget(0);
 }
 
 INSTANTIATE_TEST_SUITE_P(Scenes, FastVsReference, testing::ValuesIn(kScenes),
@@ -545,6 +549,79 @@ TEST(Classification, ConstantNodesStayWithinDeltaPOfBruteForceSampling) {
     }
   }
   EXPECT_GT(checked, 20) << "too few constant nodes to test";
+}
+
+TEST(Classification, CellsOutsideLeafBoxesNeverContributeUnderRandomTransferFunctions) {
+  const unsigned seed = 20261214;
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u01(0, 1);
+  const Volume volumes[] = {
+      generateVolume(ProceduralKind::Turbulence, {37, 29, 22}, VoxelType::UInt16, 5),
+      generateVolume(ProceduralKind::Shells, {33, 1, 26}, VoxelType::Float32, 3)};
+  std::int64_t cut = 0, kept = 0;
+  for (const Volume& v : volumes) {
+    const double lo = v.minValue(), span = v.maxValue() - v.minValue();
+    for (int L : {4, 8, 16}) {
+      const Bvh bvh(v, L);
+      for (int trial = 0; trial < 25; ++trial) {
+        // Opacity 0 outside one or two random bands, some with steps (two points at a value).
+        TransferFunction tf;
+        double x = lo + u01(rng) * 0.5 * span;
+        for (int band = 0; band < 1 + trial % 2; ++band) {
+          const double width = u01(rng) * 0.3 * span;
+          tf.opacity.push_back({x, 0.0});
+          tf.opacity.push_back({x + (trial % 3 == 0 ? 0.0 : 0.1 * width), 0.2 + 0.8 * u01(rng)});
+          tf.opacity.push_back({x + width, 0.0});
+          x += width + u01(rng) * 0.3 * span;
+        }
+        const TfTables t = buildTfTables(tf, 1.0, v.minValue(), v.maxValue());
+        std::vector<CellBox> boxes;
+        buildLeafBoxes(bvh, t, boxes);
+        ASSERT_EQ(boxes.size(), bvh.leafCount());
+        for (const BvhNode& n : bvh.nodes()) {
+          if (n.child() != 0) continue;
+          const CellBox& box = boxes[bvh.brickIndex(n)];
+          std::int64_t c0[3], cells[3];
+          for (int a = 0; a < 3; ++a) {
+            c0[a] = std::int64_t(bvh.plane(a, n.lo[a]));
+            cells[a] = std::max<std::int64_t>(std::int64_t(bvh.plane(a, n.hi[a])) - c0[a], 1);
+            if (!box.empty()) {
+              ASSERT_LT(box.lo[a], box.hi[a]);
+              ASSERT_LE(box.hi[a], cells[a]);
+            }
+          }
+          for (std::int64_t k = 0; k < cells[2]; ++k)
+            for (std::int64_t j = 0; j < cells[1]; ++j)
+              for (std::int64_t i = 0; i < cells[0]; ++i) {
+                const std::int64_t c[3] = {i, j, k};
+                bool inside = !box.empty();
+                for (int a = 0; a < 3; ++a)
+                  inside = inside && c[a] >= box.lo[a] && c[a] < box.hi[a];
+                if (inside) {
+                  ++kept;
+                  continue;
+                }
+                ++cut;
+                // Every value of the cut cell's interpolant has opacity 0.
+                double vmin = 1e300, vmax = -1e300;
+                for (int corner = 0; corner < 8; ++corner) {
+                  std::int64_t p[3];
+                  for (int a = 0; a < 3; ++a)
+                    p[a] = std::min(c0[a] + c[a] + ((corner >> a) & 1), v.dims()[a] - 1);
+                  vmin = std::min(vmin, v.at(p[0], p[1], p[2]));
+                  vmax = std::max(vmax, v.at(p[0], p[1], p[2]));
+                }
+                for (int s = 0; s <= 64; ++s)
+                  ASSERT_EQ(tf.opacityAt(vmin + (vmax - vmin) * s / 64.0), 0.0)
+                      << "seed " << seed << " L " << L << " trial " << trial << " cell "
+                      << c0[0] + i << "," << c0[1] + j << "," << c0[2] + k;
+              }
+        }
+      }
+    }
+  }
+  EXPECT_GT(cut, 0) << "no box cut anything: the test proves nothing";
+  EXPECT_GT(kept, 0);
 }
 
 TEST(FastRenderer, DifferentialSamplingMatchesTheReferenceForEveryInstructionSet) {
