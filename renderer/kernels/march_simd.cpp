@@ -224,10 +224,13 @@ void MarchTyped(const MarchParams& p, MarchRays& R, const MarchJob* jobs, int co
           const VF far = hn::IfThenElseZero(positive, hn::Min(hn::Max(hn::Div(E, safe), zero), one));
           return hn::IfThenElse(near, hn::GatherIndex(df, p.rgbs, hn::Add(em, hn::Set(di, c))), far);
         };
-        cr = colour(0);
-        cg = colour(1);
-        cb = colour(2);
         sigma = hn::IfThenElse(near, hn::GatherIndex(df, p.rgbs, hn::Add(em, hn::Set(di, 3))), sFar);
+        // Colour (twelve gathers) only where some lane has extinction.
+        if (!hn::AllFalse(df, hn::And(mask, hn::Gt(sigma, zero)))) {
+          cr = colour(0);
+          cg = colour(1);
+          cb = colour(2);
+        }
       }
       taken += hn::CountTrue(df, mask);
       VF alpha;
@@ -238,12 +241,6 @@ void MarchTyped(const MarchParams& p, MarchRays& R, const MarchJob* jobs, int co
         // exponential only for lanes on their shortened last step (every step under a
         // differential lattice).
         const VI e = EntryOf(p, cur.value);
-        const VI packed = hn::GatherIndex(di, reinterpret_cast<const std::int32_t*>(p.packedRgb), e);
-        const VF q = hn::Set(df, 1.0f / 1023.0f);
-        const VI m10 = hn::Set(di, 1023);
-        cr = hn::Mul(hn::ConvertTo(df, hn::And(packed, m10)), q);
-        cg = hn::Mul(hn::ConvertTo(df, hn::And(hn::ShiftRight<10>(packed), m10)), q);
-        cb = hn::Mul(hn::ConvertTo(df, hn::And(hn::ShiftRight<20>(packed), m10)), q);
         alpha = hn::GatherIndex(df, p.stepAlpha, e);
         const VF tauFull = TauOf(hn::Add(k, hn::Set(di, 1)));
         const auto last = p.lattice ? mask : hn::And(mask, hn::Ge(tauFull, len));
@@ -252,6 +249,15 @@ void MarchTyped(const MarchParams& p, MarchRays& R, const MarchJob* jobs, int co
           alpha = hn::IfThenElse(last, hn::Neg(hn::Expm1(df, hn::Neg(hn::Mul(s, seg)))), alpha);
         }
         alpha = hn::IfThenElseZero(mask, alpha);
+        // Colour only where some lane has opacity (a fifth of the MRI frame's vectors have none).
+        if (!hn::AllFalse(df, hn::Gt(alpha, zero))) {
+          const VI packed = hn::GatherIndex(di, reinterpret_cast<const std::int32_t*>(p.packedRgb), e);
+          const VF q = hn::Set(df, 1.0f / 1023.0f);
+          const VI m10 = hn::Set(di, 1023);
+          cr = hn::Mul(hn::ConvertTo(df, hn::And(packed, m10)), q);
+          cg = hn::Mul(hn::ConvertTo(df, hn::And(hn::ShiftRight<10>(packed), m10)), q);
+          cb = hn::Mul(hn::ConvertTo(df, hn::And(hn::ShiftRight<20>(packed), m10)), q);
+        }
       }
       const VF wgt = hn::Mul(hn::Sub(one, A), alpha);
       if (p.lighting) {
