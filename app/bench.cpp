@@ -321,11 +321,14 @@ int cmdBench(const std::vector<std::string>& argv, std::ostream& out, std::ostre
     const Volume& v = *s.volume;
     const auto fastPtr = std::make_shared<FastRenderer>(v, kDefaultLeafSize);
     FastRenderer& fast = *fastPtr;
-    // The first frame builds the TF tables; their time is the renderer's own figure.
+    // The TF-table rebuild as an edit sees it: the first frame builds the tables (and starts
+    // the worker threads), the second, with one opacity changed, rebuilds them.
     FastStats first;
     {
       FrameParams f = frameFor(s, 64, 0, views, LightingMode::Off);
       f.threads = threads;
+      fast.render(f);
+      if (!f.tf.opacity.empty()) f.tf.opacity.back().opacity *= 0.999;
       fast.render(f, &first);
     }
     nlohmann::json js;
