@@ -265,18 +265,19 @@ class PacketTracer {
     int first = 0;
     const auto& nodes = ctx_.bvh->nodes();
     const TfTables& T = *ctx_.tables;
+    const std::uint8_t* cls = T.nodeClass.data();
     const Frustum frustum = frustumOf(ids, m);
     while (true) {
       bool visit = true;
       ++c_.nodes;
-      if (T.empty(nodes[node].vmin, nodes[node].vmax)) {
+      if (cls[node] & TfTables::kNodeEmpty) {
         ++c_.empty;
         visit = false;
       }
       // Speculative descent through nodes with one empty child.
       while (visit && nodes[node].child() != 0) {
         const std::uint32_t c = nodes[node].child();
-        const bool e0 = T.empty(nodes[c].vmin, nodes[c].vmax), e1 = T.empty(nodes[c + 1].vmin, nodes[c + 1].vmax);
+        const bool e0 = cls[c] & TfTables::kNodeEmpty, e1 = cls[c + 1] & TfTables::kNodeEmpty;
         if (e0 && e1) {
           c_.empty += 2;
           visit = false;
@@ -315,7 +316,7 @@ class PacketTracer {
             goto next;
           }
           // A node with no empty part is marched whole when descending could skip nothing.
-          if (n.child() != 0 && (constantAllowed_ || !T.full(n.vmin, n.vmax))) {
+          if (n.child() != 0 && (constantAllowed_ || !(cls[node] & TfTables::kNodeFull))) {
             const int axis = n.axis();
             const std::uint32_t front = (signs >> axis) & 1 ? n.child() + 1 : n.child();
             const std::uint32_t back = front == n.child() ? n.child() + 1 : n.child();
@@ -327,13 +328,9 @@ class PacketTracer {
             prefetch(pl);
             leaf(ids, m, first, pl);
           } else {
-            // A leaf is marched only over the box of cells its empty slabs leave.
-            const CellBox& box = T.leafBoxes[ctx_.bvh->brickIndex(n)];
-            if (box.empty()) {
-              ++c_.empty;
-              goto next;
-            }
-            const Planes tight = boxPlanes(n, pl, box);
+            // A leaf is marched only over the box of cells its empty slabs leave (never empty
+            // here: such a leaf is classified empty).
+            const Planes tight = boxPlanes(n, pl, T.leafBoxes[ctx_.bvh->brickIndex(n)]);
             prefetch(tight);
             leaf(ids, m, first, tight);
           }
@@ -657,6 +654,22 @@ void buildLeafBoxes(const Bvh& bvh, const TfTables& t, std::vector<CellBox>& box
       });
 }
 
+void classifyNodes(const Bvh& bvh, const TfTables& t, const std::vector<CellBox>& boxes,
+                   std::vector<std::uint8_t>& classes) {
+  const auto& nodes = bvh.nodes();
+  classes.resize(nodes.size());
+  // Children come after their parents in the array: from the back, each node's children are
+  // classified before it.
+  for (std::size_t i = nodes.size(); i-- > 0;) {
+    const BvhNode& n = nodes[i];
+    bool empty = t.empty(n.vmin, n.vmax);
+    if (!empty && n.child() == 0) empty = boxes[bvh.brickIndex(n)].empty();
+    if (!empty && n.child() != 0)
+      empty = (classes[n.child()] & TfTables::kNodeEmpty) && (classes[n.child() + 1] & TfTables::kNodeEmpty);
+    classes[i] = std::uint8_t((empty ? TfTables::kNodeEmpty : 0) | (t.full(n.vmin, n.vmax) ? TfTables::kNodeFull : 0));
+  }
+}
+
 FastRenderer::FastRenderer(const Volume& volume, int leafSize, const Progress& progress)
     : volume_(volume), bvh_(volume, leafSize, progress) {}
 
@@ -671,6 +684,7 @@ std::shared_ptr<const TfTables> FastRenderer::tablesFor(const TransferFunction& 
     rebuildTfTables(*tables_, tf, u, volume_.minValue(), volume_.maxValue());
     const auto start = Clock::now();
     buildLeafBoxes(bvh_, *tables_, tables_->leafBoxes);
+    classifyNodes(bvh_, *tables_, tables_->leafBoxes, tables_->nodeClass);
     tables_->buildMs += msSince(start);
     tablesTf_ = tf;
     tablesU_ = u;

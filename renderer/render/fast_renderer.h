@@ -43,6 +43,9 @@ void setGradientUnits(MarchParams& p, const Volume& volume);
 /// trilinear interpolant takes, where the transfer function's opacity is 0. Empty when a whole
 /// axis of slabs is ruled out.
 void buildLeafBoxes(const Bvh& bvh, const TfTables& tables, std::vector<CellBox>& boxes);
+/// TfTables::nodeClass for `bvh` from the tables and the leaf boxes of buildLeafBoxes.
+void classifyNodes(const Bvh& bvh, const TfTables& tables, const std::vector<CellBox>& boxes,
+                   std::vector<std::uint8_t>& classes);
 
 /// Counters of one frame.
 struct FastStats {

@@ -46,6 +46,11 @@ struct TfTables {
   /// Per brick of the fast renderer's BVH (filled by FastRenderer, empty otherwise): the cells
   /// of the leaf that slabs with opacity 0 do not rule out, the box its rays march.
   std::vector<CellBox> leafBoxes;
+  /// Per node of the same BVH (filled with leafBoxes): kNodeEmpty when the node provably
+  /// contributes nothing (its range's bins all have opacity 0, or every leaf under it has an
+  /// empty box), kNodeFull when the opacity is above 0 all over its range (full()).
+  static constexpr std::uint8_t kNodeEmpty = 1, kNodeFull = 2;
+  std::vector<std::uint8_t> nodeClass;
   double buildMs = 0.0;
 
   /// True when the transfer function's opacity is 0 everywhere on [vmin, vmax] (conservative:

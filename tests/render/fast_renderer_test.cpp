@@ -578,9 +578,22 @@ TEST(Classification, CellsOutsideLeafBoxesNeverContributeUnderRandomTransferFunc
         std::vector<CellBox> boxes;
         buildLeafBoxes(bvh, t, boxes);
         ASSERT_EQ(boxes.size(), bvh.leafCount());
-        for (const BvhNode& n : bvh.nodes()) {
-          if (n.child() != 0) continue;
-          const CellBox& box = boxes[bvh.brickIndex(n)];
+        std::vector<std::uint8_t> classes;
+        classifyNodes(bvh, t, boxes, classes);
+        ASSERT_EQ(classes.size(), bvh.nodes().size());
+        for (std::size_t ni = 0; ni < bvh.nodes().size(); ++ni) {
+          const BvhNode& n = bvh.nodes()[ni];
+          const bool empty = classes[ni] & TfTables::kNodeEmpty;
+          if (n.child() != 0) {
+            // An inner node is empty by its range or because both children are.
+            if (empty && !t.empty(n.vmin, n.vmax)) {
+              ASSERT_TRUE(classes[n.child()] & TfTables::kNodeEmpty);
+              ASSERT_TRUE(classes[n.child() + 1] & TfTables::kNodeEmpty);
+            }
+            continue;
+          }
+          // A leaf classified empty has every cell cut, whatever its box.
+          const CellBox box = empty ? CellBox{{255, 0, 0}, {0, 0, 0}} : boxes[bvh.brickIndex(n)];
           std::int64_t c0[3], cells[3];
           for (int a = 0; a < 3; ++a) {
             c0[a] = std::int64_t(bvh.plane(a, n.lo[a]));
