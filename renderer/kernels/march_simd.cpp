@@ -251,7 +251,8 @@ void MarchTyped(const MarchParams& p, MarchRays& R, const MarchJob* jobs, int co
         alpha = hn::IfThenElseZero(mask, alpha);
         // Colour only where some lane has opacity (a fifth of the MRI frame's vectors have none).
         if (!hn::AllFalse(df, hn::Gt(alpha, zero))) {
-          const VI packed = hn::GatherIndex(di, reinterpret_cast<const std::int32_t*>(p.packedRgb), e);
+          const VI packed =
+              hn::GatherIndex(di, reinterpret_cast<const std::int32_t*>(p.packedRgb), e);
           const VF q = hn::Set(df, 1.0f / 1023.0f);
           const VI m10 = hn::Set(di, 1023);
           cr = hn::Mul(hn::ConvertTo(df, hn::And(packed, m10)), q);

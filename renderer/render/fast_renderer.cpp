@@ -364,7 +364,7 @@ class PacketTracer {
 
   /// Asks for a box's voxels in L2 as its runs are queued: the kernel reads them at the next
   /// flush, by when they have arrived, instead of stalling its gathers on them (5-10% of the
-  /// MRI frame). Boxes beyond a few leaves of L = 8 are left to the hardware.
+  /// MRI frame). Boxes of more rows than a leaf of L = 16 has are left to the hardware.
   void prefetch(const Planes& pl) const {
     const MarchVolume& v = ctx_.march.vol;
     int lo[3], hi[3];
@@ -491,7 +491,7 @@ class PacketTracer {
   std::int64_t pending_ = 0;
   const bool constantAllowed_ = ctx_.constantPossible;
   static constexpr std::int64_t kFlushSamples = 64 * kPacketRays;
-  static constexpr std::int64_t kPrefetchRows = 17 * 17;  ///< (y, z) rows: up to 2x2 leaves of L = 8
+  static constexpr std::int64_t kPrefetchRows = 17 * 17;  ///< (y, z) rows of a leaf of L = 16
 };
 
 void setupRays(const FrameContext& ctx, int px0, int py0, Packet& p, Counters& c) {
@@ -665,8 +665,10 @@ void classifyNodes(const Bvh& bvh, const TfTables& t, const std::vector<CellBox>
     bool empty = t.empty(n.vmin, n.vmax);
     if (!empty && n.child() == 0) empty = boxes[bvh.brickIndex(n)].empty();
     if (!empty && n.child() != 0)
-      empty = (classes[n.child()] & TfTables::kNodeEmpty) && (classes[n.child() + 1] & TfTables::kNodeEmpty);
-    classes[i] = std::uint8_t((empty ? TfTables::kNodeEmpty : 0) | (t.full(n.vmin, n.vmax) ? TfTables::kNodeFull : 0));
+      empty = (classes[n.child()] & TfTables::kNodeEmpty) &&
+              (classes[n.child() + 1] & TfTables::kNodeEmpty);
+    classes[i] = std::uint8_t((empty ? TfTables::kNodeEmpty : 0) |
+                              (t.full(n.vmin, n.vmax) ? TfTables::kNodeFull : 0));
   }
 }
 
