@@ -155,6 +155,9 @@ TEST(Cli, AccuracyReportWritesTableCsvAndPlotWithTheParetoFront) {
   r = run({"bench", "--accuracy", "--session", sess, "--reference-step", "0.1"});
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("--reference-step = 0.1, must be above 0 and at most 1/32"), std::string::npos) << r.err;
+  r = run({"bench", "--scene", "mri", "--leaf-sizes", "8,0"});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("--leaf-sizes entries must be whole numbers from 1 to 64"), std::string::npos) << r.err;
 }
 
 // The study's segment-start quadrature is the reference renderer's own (so the study measures
