@@ -143,6 +143,36 @@ std::string fmt(double v, int digits = 1) {
   return format(std::fixed, std::setprecision(digits), v);
 }
 
+/// Frame times and summed counters of a scene's orbit views.
+struct ViewRun {
+  std::vector<double> ms;
+  double samples = 0, skipped = 0, rays = 0;
+  double minMs() const { return *std::min_element(ms.begin(), ms.end()); }
+  double totalMs() const {
+    double t = 0;
+    for (double x : ms) t += x;
+    return t;
+  }
+};
+
+/// Renders view 0 once to warm the tables and caches, then each of the orbit views.
+ViewRun runViews(FastRenderer& r, const SceneDef& s, int size, LightingMode lm, int views,
+                 int threads) {
+  ViewRun run;
+  for (int i = -1; i < views; ++i) {
+    FrameParams f = frameFor(s, size, std::max(i, 0), views, lm);
+    f.threads = threads;
+    FastStats st;
+    r.render(f, &st);
+    if (i < 0) continue;
+    run.ms.push_back(st.renderMs);
+    run.samples += double(st.samples);
+    run.skipped += double(st.samplesSkipped);
+    run.rays += double(st.rays);
+  }
+  return run;
+}
+
 /// "built in 31 ms, 0.83 MiB (2.4% of the volume: nodes 1.2%, leaf slabs 1.2%)".
 std::string bvhSummary(const Bvh& b, const Volume& v) {
   const double total = double(v.bytes());
@@ -348,25 +378,10 @@ int cmdBench(const std::vector<std::string>& argv, std::ostream& out, std::ostre
         << "| --- | --- | --- | --- | --- | --- | --- |\n";
     for (int size : sizes) {
       for (LightingMode lm : {LightingMode::Phong, LightingMode::Off}) {
-        std::vector<double> ms;
-        double samples = 0, skipped = 0, rays = 0;
-        FrameParams warm = frameFor(s, size, 0, views, lm);
-        warm.threads = threads;
-        fast.render(warm);  // tables and caches warm
-        for (int i = 0; i < views; ++i) {
-          FrameParams f = frameFor(s, size, i, views, lm);
-          f.threads = threads;
-          FastStats st;
-          fast.render(f, &st);
-          ms.push_back(st.renderMs);
-          samples += double(st.samples);
-          skipped += double(st.samplesSkipped);
-          rays += double(st.rays);
-        }
-        const double med = median(ms), mn = *std::min_element(ms.begin(), ms.end());
-        double total = 0;
-        for (double x : ms) total += x;
-        const double mps = samples / (total / 1000.0) / cores / 1e6;
+        const ViewRun run = runViews(fast, s, size, lm, views, threads);
+        const double med = median(run.ms), mn = run.minMs();
+        const double samples = run.samples, skipped = run.skipped, rays = run.rays;
+        const double mps = samples / (run.totalMs() / 1000.0) / cores / 1e6;
         out << "| " << size << "² | " << lightingModeName(lm) << " | " << fmt(med) << " | "
             << fmt(mn) << " | " << fmt(mps, 0) << " | " << fmt(samples / std::max(rays, 1.0), 1)
             << " | " << fmt(100.0 * skipped / std::max(samples + skipped, 1.0), 0) << "% |\n";
@@ -387,21 +402,10 @@ int cmdBench(const std::vector<std::string>& argv, std::ostream& out, std::ostre
           << "| L | median ms | min ms | samples/ray | BVH |\n| --- | --- | --- | --- | --- |\n";
       for (int L : leafSizes) {
         FastRenderer r(v, L);
-        std::vector<double> ms;
-        double samples = 0, rays = 0;
-        for (int i = -1; i < views; ++i) {  // view 0 once more first: tables and caches warm
-          FrameParams f = frameFor(s, size, std::max(i, 0), views, LightingMode::Phong);
-          f.threads = threads;
-          FastStats st;
-          r.render(f, &st);
-          if (i < 0) continue;
-          ms.push_back(st.renderMs);
-          samples += double(st.samples);
-          rays += double(st.rays);
-        }
-        const double med = median(ms), mn = *std::min_element(ms.begin(), ms.end());
+        const ViewRun run = runViews(r, s, size, LightingMode::Phong, views, threads);
+        const double med = median(run.ms), mn = run.minMs(), samples = run.samples;
         out << "| " << L << (L == kDefaultLeafSize ? " (default)" : "") << " | " << fmt(med)
-            << " | " << fmt(mn) << " | " << fmt(samples / std::max(rays, 1.0), 1) << " | "
+            << " | " << fmt(mn) << " | " << fmt(samples / std::max(run.rays, 1.0), 1) << " | "
             << bvhSummary(r.bvh(), v) << " |\n";
         js["leaf_sizes"].push_back({{"leaf_size", L},
                                     {"median_ms", med},

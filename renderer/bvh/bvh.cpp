@@ -77,6 +77,8 @@ Bvh::Bvh(const Volume& volume, int leafSize, const Progress& progress) : leaf_(l
             for (std::int64_t bx = 0; bx < bricks_[0]; ++bx) {
               const std::int64_t x0 = bx * leaf_, x1 = std::min(x0 + leaf_, maxIndex_[0]);
               const std::int64_t ext[3] = {x1 - x0, y1 - y0, z1 - z0};
+              const int cells[3] = {brickCells(0, int(bx)), brickCells(1, int(by)),
+                                    brickCells(2, int(bz))};
               for (int a = 0; a < 3; ++a) {
                 std::fill_n(planeLo[a], ext[a] + 1, kInf);
                 std::fill_n(planeHi[a], ext[a] + 1, -kInf);
@@ -104,9 +106,9 @@ Bvh::Bvh(const Volume& volume, int leafSize, const Progress& progress) : leaf_(l
               for (int a = 0; a < 3; ++a)
                 for (int s = 0; s < slabsPerAxis_; ++s) {
                   // Cells [c0, c0 + w) have corners on planes c0 .. c0 + w (an axis of one voxel:
-                  // plane 0 alone).
+                  // plane 0 alone); slabs past the brick's cells have none.
                   const std::int64_t c0 = std::int64_t(s) * slabWidth_;
-                  if (c0 >= std::max<std::int64_t>(ext[a], 1)) {
+                  if (c0 >= cells[a]) {
                     out[a * slabsPerAxis_ + s] = {255, 0};
                     continue;
                   }

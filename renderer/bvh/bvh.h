@@ -73,6 +73,12 @@ class Bvh {
     return float(p < maxIndex_[axis] ? p : maxIndex_[axis]);
   }
   std::int64_t maxIndex(int axis) const { return maxIndex_[axis]; }
+  /// Cells of brick b on an axis: L, fewer in the last brick, and 1 on an axis of one voxel
+  /// (a "cell" of no width, its corners all on plane 0).
+  int brickCells(int axis, int b) const {
+    const int c = static_cast<int>(plane(axis, b + 1)) - static_cast<int>(plane(axis, b));
+    return c > 1 ? c : 1;
+  }
 
   /// The brick of a leaf node, as an index x + bricks_x (y + bricks_y z).
   std::size_t brickIndex(const BvhNode& leaf) const {

@@ -627,10 +627,9 @@ void buildLeafBoxes(const Bvh& bvh, const TfTables& t, std::vector<CellBox>& box
         for (std::size_t b = r.begin(); b < r.end(); ++b) {
           const SlabRange* slabs = bvh.slabs(b);
           CellBox& box = boxes[b];
-          const std::int64_t brick[3] = {
-              std::int64_t(b % std::size_t(bricks[0])),
-              std::int64_t(b / std::size_t(bricks[0]) % std::size_t(bricks[1])),
-              std::int64_t(b / (std::size_t(bricks[0]) * std::size_t(bricks[1])))};
+          const int brick[3] = {int(b % std::size_t(bricks[0])),
+                                int(b / std::size_t(bricks[0]) % std::size_t(bricks[1])),
+                                int(b / (std::size_t(bricks[0]) * std::size_t(bricks[1])))};
           bool none = false;
           for (int a = 0; a < 3 && !none; ++a) {
             const SlabRange* axis = slabs + a * S;
@@ -641,13 +640,8 @@ void buildLeafBoxes(const Bvh& bvh, const TfTables& t, std::vector<CellBox>& box
               none = true;
               break;
             }
-            // The brick's cells on this axis (an axis of one voxel has one "cell" of no width).
-            const std::int64_t cells =
-                std::max<std::int64_t>(std::int64_t(bvh.plane(a, int(brick[a]) + 1)) -
-                                           std::int64_t(bvh.plane(a, int(brick[a]))),
-                                       1);
             box.lo[a] = std::uint8_t(first * w);
-            box.hi[a] = std::uint8_t(std::min<std::int64_t>(std::int64_t(last + 1) * w, cells));
+            box.hi[a] = std::uint8_t(std::min((last + 1) * w, bvh.brickCells(a, brick[a])));
           }
           if (none) box.lo[0] = 255;
         }
