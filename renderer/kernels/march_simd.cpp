@@ -23,6 +23,21 @@ using DI = hn::RebindToSigned<DF>;
 using VF = hn::Vec<DF>;
 using VI = hn::Vec<DI>;
 
+/// Truncation of floats already clamped into the int32 range: the bare conversion, without the
+/// fix-up for out-of-range lanes that Highway's ConvertTo adds on x86 (four more operations a
+/// call, and the kernel converts four vectors a sample). The same result for every such input.
+HWY_INLINE VI TruncInRange(VF v) {
+#if HWY_TARGET == HWY_AVX3 || HWY_TARGET == HWY_AVX3_DL
+  return VI{_mm512_cvttps_epi32(v.raw)};
+#elif HWY_TARGET == HWY_AVX2
+  return VI{_mm256_cvttps_epi32(v.raw)};
+#elif HWY_TARGET == HWY_SSE4 || HWY_TARGET == HWY_SSSE3
+  return VI{_mm_cvttps_epi32(v.raw)};
+#else
+  return hn::ConvertTo(DI(), v);
+#endif
+}
+
 struct Fetched {
   VF value;
   VF c[8];
@@ -40,7 +55,7 @@ HWY_INLINE Fetched Fetch(const MarchVolume& vol, VF qx, VF qy, VF qz, VI sy, VI 
     const VF x = hn::Min(hn::Max(q[a], hn::Zero(df)), hn::Set(df, vol.maxIndex[a]));
     const VF c = hn::Min(hn::Floor(x), hn::Set(df, vol.maxCell[a]));
     out.f[a] = hn::Sub(x, c);
-    cell[a] = hn::ConvertTo(di, c);
+    cell[a] = TruncInRange(c);
   }
   const VI base = hn::Add(hn::Add(cell[0], hn::Mul(cell[1], hn::Set(di, static_cast<std::int32_t>(vol.stride[1])))),
                           hn::Mul(cell[2], hn::Set(di, static_cast<std::int32_t>(vol.stride[2]))));
@@ -102,10 +117,9 @@ HWY_INLINE VF Pow(DF df, VF x, float e) {
 
 HWY_INLINE VI EntryOf(const MarchParams& p, VF v) {
   const DF df;
-  const DI di;
   const VF e = hn::MulAdd(hn::Sub(v, hn::Set(df, p.lo)), hn::Set(df, p.scale), hn::Set(df, 0.5f));
   const VF clamped = hn::Min(hn::Max(e, hn::Zero(df)), hn::Set(df, float(p.entries - 1)));
-  return hn::ConvertTo(di, clamped);
+  return TruncInRange(clamped);
 }
 
 template <typename T>
@@ -209,7 +223,7 @@ void MarchTyped(const MarchParams& p, MarchRays& R, const MarchJob* jobs, int co
         auto prefixAt = [&](VF e, int c) {
           const VF i = hn::Min(hn::Floor(e), lim2);
           const VF w = hn::Sub(e, i);
-          const VI idx = hn::Add(hn::Mul(hn::ConvertTo(di, i), hn::Set(di, 4)), hn::Set(di, c));
+          const VI idx = hn::Add(hn::Mul(TruncInRange(i), hn::Set(di, 4)), hn::Set(di, c));
           const VF a = hn::GatherIndex(df, p.prefix, idx);
           const VF b = hn::GatherIndex(df, p.prefix, hn::Add(idx, hn::Set(di, 4)));
           return hn::MulAdd(w, hn::Sub(b, a), a);
@@ -377,7 +391,7 @@ void LeafSpansImpl(const MarchRays& rays, const float (*inv)[kPacketRays], int c
     auto first = [&](VF tau, std::int32_t* dst) {
       const auto positive = hn::RebindMask(di, hn::Gt(tau, zero));
       const VF guess = hn::Ceil(hn::Sub(hn::Div(tau, vdt), j));
-      VI k = hn::IfThenElseZero(positive, hn::ConvertTo(di, hn::Min(hn::Max(guess, zero), hn::Set(df, 2e9f))));
+      VI k = hn::IfThenElseZero(positive, TruncInRange(hn::Min(hn::Max(guess, zero), hn::Set(df, 2e9f))));
       for (int it = 0; it < 2; ++it) {
         const auto down = hn::And(hn::Gt(k, izero), hn::RebindMask(di, hn::Ge(tauOf(hn::Sub(k, ione), j), tau)));
         k = hn::Sub(k, hn::IfThenElseZero(down, ione));
