@@ -37,19 +37,23 @@ float fetch(const MarchVolume& v, const float q[3], Corners& k) {
   return c0 + z * (c1 - c0);
 }
 
-/// World-space gradient of the trilinear interpolant from the same eight corners (paper 6.2).
+/// World-space gradient of the trilinear interpolant from the same eight corners (paper 6.2), in
+/// the SIMD kernel's order: d/dz the difference of the two z planes, d/dy the z-interpolated
+/// differences of the rows, d/dx the x differences interpolated in y and z.
 void gradient(const MarchParams& p, const Corners& k, float g[3]) {
   const float x = k.f[0], y = k.f[1], z = k.f[2];
   const float* c = k.c;
-  const float gx = (1 - y) * (1 - z) * (c[1] - c[0]) + y * (1 - z) * (c[3] - c[2]) + (1 - y) * z * (c[5] - c[4]) +
-                   y * z * (c[7] - c[6]);
-  const float gy = (1 - x) * (1 - z) * (c[2] - c[0]) + x * (1 - z) * (c[3] - c[1]) + (1 - x) * z * (c[6] - c[4]) +
-                   x * z * (c[7] - c[5]);
-  const float gz = (1 - x) * (1 - y) * (c[4] - c[0]) + x * (1 - y) * (c[5] - c[1]) + (1 - x) * y * (c[6] - c[2]) +
-                   x * y * (c[7] - c[3]);
-  g[0] = gx * p.invSpacing[0];
-  g[1] = gy * p.invSpacing[1];
-  g[2] = gz * p.invSpacing[2];
+  float dx[4], row[4];
+  for (int r = 0; r < 4; ++r) {
+    dx[r] = c[2 * r + 1] - c[2 * r];
+    row[r] = c[2 * r] + x * dx[r];
+  }
+  const float x0 = dx[0] + y * (dx[1] - dx[0]), x1 = dx[2] + y * (dx[3] - dx[2]);
+  const float y0 = row[1] - row[0], y1 = row[3] - row[2];
+  const float p0 = row[0] + y * y0, p1 = row[2] + y * y1;
+  g[0] = (x0 + z * (x1 - x0)) * p.invSpacing[0];
+  g[1] = (y0 + z * (y1 - y0)) * p.invSpacing[1];
+  g[2] = (p1 - p0) * p.invSpacing[2];
 }
 
 int entryOf(const MarchParams& p, float v) {

@@ -38,9 +38,12 @@ HWY_INLINE VI TruncInRange(VF v) {
 #endif
 }
 
+/// A sample's trilinear interpolation and the intermediates its gradient reuses.
 struct Fetched {
   VF value;
-  VF c[8];
+  VF dx[4];     ///< corner differences along x of the rows (y0 z0), (y1 z0), (y0 z1), (y1 z1)
+  VF row[4];    ///< those rows interpolated in x
+  VF plane[2];  ///< the z0 and z1 planes interpolated in x and y
   VF f[3];
 };
 
@@ -60,12 +63,13 @@ HWY_INLINE Fetched Fetch(const MarchVolume& vol, VF qx, VF qy, VF qz, VI sy, VI 
   const VI base = hn::Add(hn::Add(cell[0], hn::Mul(cell[1], hn::Set(di, static_cast<std::int32_t>(vol.stride[1])))),
                           hn::Mul(cell[2], hn::Set(di, static_cast<std::int32_t>(vol.stride[2]))));
   const VI rows[4] = {base, hn::Add(base, sy), hn::Add(base, sz), hn::Add(hn::Add(base, sy), sz)};
+  VF c[8];
   if constexpr (std::is_same_v<T, float>) {
     const float* data = reinterpret_cast<const float*>(vol.data);
     const VI one = hn::Set(di, 1);
     for (int r = 0; r < 4; ++r) {
-      out.c[2 * r] = hn::GatherIndex(df, data, rows[r]);
-      out.c[2 * r + 1] = hn::GatherIndex(df, data, hn::Add(rows[r], one));
+      c[2 * r] = hn::GatherIndex(df, data, rows[r]);
+      c[2 * r + 1] = hn::GatherIndex(df, data, hn::Add(rows[r], one));
     }
   } else {
     const std::int32_t* data = reinterpret_cast<const std::int32_t*>(vol.data);
@@ -83,20 +87,34 @@ HWY_INLINE Fetched Fetch(const MarchVolume& vol, VF qx, VF qy, VF qz, VI sy, VI 
         lo = hn::ShiftRight<16>(hn::ShiftLeft<16>(pair));
         hi = hn::ShiftRight<16>(pair);
       }
-      out.c[2 * r] = hn::ConvertTo(df, lo);
-      out.c[2 * r + 1] = hn::ConvertTo(df, hi);
+      c[2 * r] = hn::ConvertTo(df, lo);
+      c[2 * r + 1] = hn::ConvertTo(df, hi);
     }
   }
   // Corner order c[x + 2y + 4z]: rows are (y0 z0), (y1 z0), (y0 z1), (y1 z1).
   const VF x = out.f[0], y = out.f[1], z = out.f[2];
-  const VF c00 = hn::MulAdd(x, hn::Sub(out.c[1], out.c[0]), out.c[0]);
-  const VF c10 = hn::MulAdd(x, hn::Sub(out.c[3], out.c[2]), out.c[2]);
-  const VF c01 = hn::MulAdd(x, hn::Sub(out.c[5], out.c[4]), out.c[4]);
-  const VF c11 = hn::MulAdd(x, hn::Sub(out.c[7], out.c[6]), out.c[6]);
-  const VF c0 = hn::MulAdd(y, hn::Sub(c10, c00), c00);
-  const VF c1 = hn::MulAdd(y, hn::Sub(c11, c01), c01);
-  out.value = hn::MulAdd(z, hn::Sub(c1, c0), c0);
+  for (int r = 0; r < 4; ++r) {
+    out.dx[r] = hn::Sub(c[2 * r + 1], c[2 * r]);
+    out.row[r] = hn::MulAdd(x, out.dx[r], c[2 * r]);
+  }
+  out.plane[0] = hn::MulAdd(y, hn::Sub(out.row[1], out.row[0]), out.row[0]);
+  out.plane[1] = hn::MulAdd(y, hn::Sub(out.row[3], out.row[2]), out.row[2]);
+  out.value = hn::MulAdd(z, hn::Sub(out.plane[1], out.plane[0]), out.plane[0]);
   return out;
+}
+
+/// Index-space gradient of the trilinear interpolant from the intermediates of its value (paper
+/// 6.2): d/dz the difference of the planes, d/dy the z-interpolated row differences, d/dx the x
+/// differences interpolated in y and z; scaled to the kernel's gradient units.
+HWY_INLINE void Gradient(const MarchParams& p, const Fetched& s, VF* gx, VF* gy, VF* gz) {
+  const DF df;
+  const VF y = s.f[1], z = s.f[2];
+  const VF x0 = hn::MulAdd(y, hn::Sub(s.dx[1], s.dx[0]), s.dx[0]);
+  const VF x1 = hn::MulAdd(y, hn::Sub(s.dx[3], s.dx[2]), s.dx[2]);
+  const VF y0 = hn::Sub(s.row[1], s.row[0]), y1 = hn::Sub(s.row[3], s.row[2]);
+  *gx = hn::Mul(hn::MulAdd(z, hn::Sub(x1, x0), x0), hn::Set(df, p.invSpacing[0]));
+  *gy = hn::Mul(hn::MulAdd(z, hn::Sub(y1, y0), y0), hn::Set(df, p.invSpacing[1]));
+  *gz = hn::Mul(hn::Sub(s.plane[1], s.plane[0]), hn::Set(df, p.invSpacing[2]));
 }
 
 /// x^e for x in [0, 1]: by squaring for whole exponents up to 1024 (Phong's usual case),
@@ -281,26 +299,19 @@ void MarchTyped(const MarchParams& p, MarchRays& R, const MarchJob* jobs, int co
         VF ur = hn::Min(hn::Mul(cr, ad), one), ug = hn::Min(hn::Mul(cg, ad), one), ub = hn::Min(hn::Mul(cb, ad), one);
         const auto needLight = hn::Ge(wgt, hn::Set(df, p.lightThreshold));
         if (!hn::AllFalse(df, needLight)) {
-          const VF* c = cur.c;
-          const VF x = cur.f[0], y = cur.f[1], z = cur.f[2];
-          const VF x1 = hn::Sub(one, x), y1 = hn::Sub(one, y), z1 = hn::Sub(one, z);
-          const VF gx = hn::Mul(hn::Add(hn::Add(hn::Mul(hn::Mul(y1, z1), hn::Sub(c[1], c[0])), hn::Mul(hn::Mul(y, z1), hn::Sub(c[3], c[2]))),
-                                        hn::Add(hn::Mul(hn::Mul(y1, z), hn::Sub(c[5], c[4])), hn::Mul(hn::Mul(y, z), hn::Sub(c[7], c[6])))),
-                                hn::Set(df, p.invSpacing[0]));
-          const VF gy = hn::Mul(hn::Add(hn::Add(hn::Mul(hn::Mul(x1, z1), hn::Sub(c[2], c[0])), hn::Mul(hn::Mul(x, z1), hn::Sub(c[3], c[1]))),
-                                        hn::Add(hn::Mul(hn::Mul(x1, z), hn::Sub(c[6], c[4])), hn::Mul(hn::Mul(x, z), hn::Sub(c[7], c[5])))),
-                                hn::Set(df, p.invSpacing[1]));
-          const VF gz = hn::Mul(hn::Add(hn::Add(hn::Mul(hn::Mul(x1, y1), hn::Sub(c[4], c[0])), hn::Mul(hn::Mul(x, y1), hn::Sub(c[5], c[1]))),
-                                        hn::Add(hn::Mul(hn::Mul(x1, y), hn::Sub(c[6], c[2])), hn::Mul(hn::Mul(x, y), hn::Sub(c[7], c[3])))),
-                                hn::Set(df, p.invSpacing[2]));
-          const VF gl = hn::Sqrt(hn::MulAdd(gx, gx, hn::MulAdd(gy, gy, hn::Mul(gz, gz))));
-          const auto lit = hn::And(needLight, hn::Gt(gl, hn::Set(df, p.gradientFloor)));
-          const VF inv = hn::Div(one, hn::IfThenElse(lit, gl, one));
-          const VF nx = hn::Mul(gx, inv), ny = hn::Mul(gy, inv), nz = hn::Mul(gz, inv);
-          const VF nl = hn::Abs(hn::MulAdd(nx, lx, hn::MulAdd(ny, ly, hn::Mul(nz, lz))));
+          VF gx, gy, gz;
+          Gradient(p, cur, &gx, &gy, &gz);
+          const VF g2 = hn::MulAdd(gx, gx, hn::MulAdd(gy, gy, hn::Mul(gz, gz)));
+          const auto lit = hn::And(needLight, hn::Gt(g2, hn::Set(df, p.gradientFloor * p.gradientFloor)));
+          // 1 / |g|: the hardware estimate and one Newton step (relative error ~1e-7).
+          const VF safe = hn::IfThenElse(lit, g2, one);
+          const VF r0 = hn::ApproximateReciprocalSqrt(safe);
+          const VF inv = hn::Mul(r0, hn::NegMulAdd(hn::Mul(hn::Set(df, 0.5f), safe), hn::Mul(r0, r0),
+                                                   hn::Set(df, 1.5f)));
+          const VF nl = hn::Mul(hn::Abs(hn::MulAdd(gx, lx, hn::MulAdd(gy, ly, hn::Mul(gz, lz)))), inv);
           VF spec = zero;
           if (p.lighting == 2) {
-            const VF nh = hn::Abs(hn::MulAdd(nx, hx, hn::MulAdd(ny, hy, hn::Mul(nz, hz))));
+            const VF nh = hn::Mul(hn::Abs(hn::MulAdd(gx, hx, hn::MulAdd(gy, hy, hn::Mul(gz, hz)))), inv);
             spec = hn::Mul(hn::Set(df, p.ks), Pow(df, nh, p.shininess));
           }
           const VF diffuse = hn::MulAdd(hn::Set(df, p.kd), nl, hn::Set(df, p.ka));
