@@ -4,6 +4,8 @@ add_library(voxplore_renderer
   bvh/bvh.cpp
   kernels/march_scalar.cpp
   kernels/march_simd.cpp
+  kernels/ray_setup.cpp
+  kernels/ray_setup_simd.cpp
   render/fast_renderer.cpp
   render/progressive.cpp
   render/tf_tables.cpp
@@ -35,3 +37,7 @@ target_link_libraries(voxplore_renderer
   PRIVATE voxplore::warnings ZLIB::ZLIB PkgConfig::OIIO hdf5::hdf5 PkgConfig::HWY)
 # The potential's row loop vectorises only when sqrt need not set errno (its argument is > 0).
 set_source_files_properties(procedural/procedural.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)
+# Ray setup: the SIMD twin must round as the scalar definition does, so no multiply and add may
+# be fused into one rounding (GCC contracts them for FMA targets unless told not to).
+set_source_files_properties(kernels/ray_setup.cpp kernels/ray_setup_simd.cpp
+                            PROPERTIES COMPILE_OPTIONS -ffp-contract=off)

@@ -17,6 +17,7 @@
 #include "core/error.h"
 #include "core/timing.h"
 #include "kernels/march.h"
+#include "kernels/ray_setup.h"
 
 namespace voxplore {
 
@@ -45,6 +46,8 @@ struct FrameContext {
   MarchParams march;
   MarchFn kernel;
   LeafSpansFn spans;
+  RaySetupFn raySetup;
+  RaySetupParams rays;  ///< the camera and the volume's frame for raySetup
   bool useBvh;
   glm::dvec3 boxMin, boxMax;
   PixelRect pixels;  ///< no ray outside these pixels meets the volume's box
@@ -496,38 +499,28 @@ class PacketTracer {
 
 void setupRays(const FrameContext& ctx, int px0, int py0, Packet& p, Counters& c) {
   const FrameParams& f = *ctx.frame;
-  const Volume& v = *ctx.volume;
-  const glm::dvec3 invS = 1.0 / v.spacing();
   p.count = 0;
+  RayRow row;
   for (int y = py0; y < std::min(py0 + kPacket, f.height); ++y) {
-    for (int x = px0; x < std::min(px0 + kPacket, f.width); ++x) {
-      const Ray ray = pixelRay(f.camera, ctx.camera, x, y, f.width, f.height);
-      double t0, t1;
-      if (!intersectBox(ray, ctx.boxMin, ctx.boxMax, &t0, &t1)) continue;
-      t0 = std::max(t0, 0.0);
-      if (!(t1 > t0)) continue;
-      const int r = p.count++;
+    ctx.raySetup(ctx.rays, px0, y, &row);
+    for (int i = 0; i < kPacket && px0 + i < f.width; ++i) {
+      if (!row.hit[i]) continue;
+      const int x = px0 + i, r = p.count++;
       p.pixel[r] = y * f.width + x;
-      p.t0[r] = t0;
-      p.t1[r] = t1;
+      p.t0[r] = row.t0[i];
+      p.t1[r] = row.t1[i];
       p.done[r] = false;
-      // Rebase: tau = t - t0, so single precision keeps its digits for distant eyes.
-      const glm::dvec3 q = (ray.origin + t0 * ray.direction - v.origin()) * invS;
-      const glm::dvec3 d = ray.direction * invS;
-      const glm::dvec3 e = (ray.origin - v.origin()) * invS;
       for (int a = 0; a < 3; ++a) {
-        p.eye[a][r] = e[a];
-        p.invDir[a][r] = 1.0 / d[a];
-      }
-      for (int a = 0; a < 3; ++a) {
-        p.rays.o[a][r] = static_cast<float>(q[a]);
-        p.rays.dir[a][r] = static_cast<float>(d[a]);
-        p.rays.w[a][r] = static_cast<float>(ray.direction[a]);
-        p.inv[a][r] = 1.0f / p.rays.dir[a][r];
+        p.eye[a][r] = row.eye[a][i];
+        p.invDir[a][r] = row.invDir[a][i];
+        p.rays.o[a][r] = row.o[a][i];
+        p.rays.dir[a][r] = row.dir[a][i];
+        p.rays.w[a][r] = row.w[a][i];
+        p.inv[a][r] = row.inv[a][i];
         p.rays.rgba[a][r] = 0.0f;
       }
       p.rays.rgba[3][r] = 0.0f;
-      p.rays.len[r] = static_cast<float>(t1 - t0);
+      p.rays.len[r] = row.len[i];
       p.rays.jitter[r] = f.sampling.jitter ? static_cast<float>(pixelJitter(x, y, f.sampling.jitterSeed)) : 0.0f;
       p.rays.next[r] = 0;
       p.runs[r] = 0;
@@ -759,6 +752,18 @@ std::shared_ptr<const FramePlan> FastRenderer::plan(const FrameParams& f, bool u
   const bool simd = kernel == KernelKind::Simd && simdSupports(m.vol);
   ctx.kernel = simd ? marchSimd() : &marchScalar;
   ctx.spans = simd ? leafSpansSimd() : &leafSpansScalar;
+  ctx.raySetup = kernel == KernelKind::Simd ? raySetupSimd() : &raySetupScalar;
+  RaySetupParams& rs = ctx.rays;
+  rs.camera = f.camera;
+  rs.frame = ctx.camera;
+  rs.width = f.width;
+  rs.height = f.height;
+  for (int a = 0; a < 3; ++a) {
+    rs.boxMin[a] = ctx.boxMin[a];
+    rs.boxMax[a] = ctx.boxMax[a];
+    rs.origin[a] = volume_.origin()[a];
+    rs.invSpacing[a] = 1.0 / sp[a];
+  }
   return plan;
 }
 
