@@ -384,8 +384,14 @@ class PacketTracer {
     const std::uintptr_t base = reinterpret_cast<std::uintptr_t>(v.data);
     for (int z = lo[2]; z <= hi[2]; ++z)
       for (int y = lo[1]; y <= hi[1]; ++y) {
-        // Each cache line of the row once.
         const std::uintptr_t row = base + std::uintptr_t((z * v.stride[2] + y * v.stride[1] + lo[0]) * size);
+        if (bytes <= 64) {
+          // The row's first and last byte: its one or two cache lines without a branch that
+          // mispredicts row by row.
+          _mm_prefetch(reinterpret_cast<const char*>(row), _MM_HINT_T1);
+          _mm_prefetch(reinterpret_cast<const char*>(row + std::uintptr_t(bytes - 1)), _MM_HINT_T1);
+          continue;
+        }
         for (std::uintptr_t line = row & ~std::uintptr_t{63}; line < row + std::uintptr_t(bytes); line += 64)
           _mm_prefetch(reinterpret_cast<const char*>(line), _MM_HINT_T1);
       }
