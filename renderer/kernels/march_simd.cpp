@@ -371,7 +371,7 @@ void LeafSpansImpl(const MarchRays& rays, const float (*inv)[kPacketRays], int c
   const DI di;
   const int N = static_cast<int>(hn::Lanes(df));
   const VF zero = hn::Zero(df);
-  const VF vdt = hn::Set(df, dt);
+  const VF vdt = hn::Set(df, dt), invDt = hn::Set(df, 1.0f / dt);
   const VI izero = hn::Zero(di), ione = hn::Set(di, 1);
   auto tauOf = [&](VI k, VF j) { return hn::Mul(hn::Add(hn::ConvertTo(df, k), j), vdt); };
   for (int i = 0; i < count; i += N) {  // N divides kPacketRays: the last vector stays inside
@@ -401,7 +401,7 @@ void LeafSpansImpl(const MarchRays& rays, const float (*inv)[kPacketRays], int c
     // lane still unsettled.
     auto first = [&](VF tau, std::int32_t* dst) {
       const auto positive = hn::RebindMask(di, hn::Gt(tau, zero));
-      const VF guess = hn::Ceil(hn::Sub(hn::Div(tau, vdt), j));
+      const VF guess = hn::Ceil(hn::Sub(hn::Mul(tau, invDt), j));  // corrected below
       VI k = hn::IfThenElseZero(positive, TruncInRange(hn::Min(hn::Max(guess, zero), hn::Set(df, 2e9f))));
       for (int it = 0; it < 2; ++it) {
         const auto down = hn::And(hn::Gt(k, izero), hn::RebindMask(di, hn::Ge(tauOf(hn::Sub(k, ione), j), tau)));
