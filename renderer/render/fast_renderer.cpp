@@ -318,8 +318,9 @@ class PacketTracer {
             while (first < m && p_.done[ids[first]]) ++first;
             goto next;
           }
-          // A node with no empty part is marched whole when descending could skip nothing.
-          if (n.child() != 0 && (constantAllowed_ || !(cls[node] & TfTables::kNodeFull))) {
+          // A node with no empty part, or too little to pay for descending, is marched whole.
+          if (n.child() != 0 &&
+              (constantAllowed_ || !(cls[node] & (TfTables::kNodeFull | TfTables::kNodeDense)))) {
             const int axis = n.axis();
             const std::uint32_t front = (signs >> axis) & 1 ? n.child() + 1 : n.child();
             const std::uint32_t back = front == n.child() ? n.child() + 1 : n.child();
@@ -651,17 +652,29 @@ void classifyNodes(const Bvh& bvh, const TfTables& t, const std::vector<CellBox>
                    std::vector<std::uint8_t>& classes) {
   const auto& nodes = bvh.nodes();
   classes.resize(nodes.size());
+  std::vector<double> boxed(nodes.size());  // cells inside the leaves' boxes, per node
   // Children come after their parents in the array: from the back, each node's children are
   // classified before it.
   for (std::size_t i = nodes.size(); i-- > 0;) {
     const BvhNode& n = nodes[i];
     bool empty = t.empty(n.vmin, n.vmax);
-    if (!empty && n.child() == 0) empty = boxes[bvh.brickIndex(n)].empty();
-    if (!empty && n.child() != 0)
-      empty = (classes[n.child()] & TfTables::kNodeEmpty) &&
-              (classes[n.child() + 1] & TfTables::kNodeEmpty);
+    double cells = 1.0;
+    for (int a = 0; a < 3; ++a) cells *= std::max(1.0f, bvh.plane(a, n.hi[a]) - bvh.plane(a, n.lo[a]));
+    if (n.child() == 0) {
+      const CellBox& box = boxes[bvh.brickIndex(n)];
+      empty = empty || box.empty();
+      boxed[i] = 1.0;
+      for (int a = 0; a < 3; ++a) boxed[i] *= std::max(1, int(box.hi[a]) - int(box.lo[a]));
+      if (empty) boxed[i] = 0.0;
+    } else {
+      boxed[i] = boxed[n.child()] + boxed[n.child() + 1];
+      empty = empty || ((classes[n.child()] & TfTables::kNodeEmpty) &&
+                        (classes[n.child() + 1] & TfTables::kNodeEmpty));
+    }
+    const bool dense = !empty && boxed[i] >= TfTables::kDenseFraction * cells;
     classes[i] = std::uint8_t((empty ? TfTables::kNodeEmpty : 0) |
-                              (t.full(n.vmin, n.vmax) ? TfTables::kNodeFull : 0));
+                              (t.full(n.vmin, n.vmax) ? TfTables::kNodeFull : 0) |
+                              (dense ? TfTables::kNodeDense : 0));
   }
 }
 

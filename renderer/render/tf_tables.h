@@ -48,8 +48,12 @@ struct TfTables {
   std::vector<CellBox> leafBoxes;
   /// Per node of the same BVH (filled with leafBoxes): kNodeEmpty when the node provably
   /// contributes nothing (its range's bins all have opacity 0, or every leaf under it has an
-  /// empty box), kNodeFull when the opacity is above 0 all over its range (full()).
-  static constexpr std::uint8_t kNodeEmpty = 1, kNodeFull = 2;
+  /// empty box), kNodeFull when the opacity is above 0 all over its range (full()), kNodeDense
+  /// when the boxes of its leaves hold at least kDenseFraction of its cells (descending would
+  /// skip too little to pay for itself: the node is marched whole, which adds only samples of
+  /// opacity 0, so the image is the same).
+  static constexpr std::uint8_t kNodeEmpty = 1, kNodeFull = 2, kNodeDense = 4;
+  static constexpr double kDenseFraction = 0.9;
   std::vector<std::uint8_t> nodeClass;
   double buildMs = 0.0;
 

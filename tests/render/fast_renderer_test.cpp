@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <functional>
 #include <glm/geometric.hpp>
 #include <limits>
 #include <random>
@@ -630,7 +631,7 @@ TEST(Classification, CellsOutsideLeafBoxesNeverContributeUnderRandomTransferFunc
   const Volume volumes[] = {
       generateVolume(ProceduralKind::Turbulence, {37, 29, 22}, VoxelType::UInt16, 5),
       generateVolume(ProceduralKind::Shells, {33, 1, 26}, VoxelType::Float32, 3)};
-  std::int64_t cut = 0, kept = 0;
+  std::int64_t cut = 0, kept = 0, denseNodes = 0, sparseNodes = 0;
   for (const Volume& v : volumes) {
     const double lo = v.minValue(), span = v.maxValue() - v.minValue();
     for (int L : {4, 8, 16}) {
@@ -653,6 +654,16 @@ TEST(Classification, CellsOutsideLeafBoxesNeverContributeUnderRandomTransferFunc
         std::vector<std::uint8_t> classes;
         classifyNodes(bvh, t, boxes, classes);
         ASSERT_EQ(classes.size(), bvh.nodes().size());
+        // Cells inside the boxes of the leaves under a node (leaves classified empty have none).
+        std::function<double(std::size_t)> boxedCells = [&](std::size_t ni) -> double {
+          const BvhNode& n = bvh.nodes()[ni];
+          if (n.child() != 0) return boxedCells(n.child()) + boxedCells(n.child() + 1);
+          const CellBox& box = boxes[bvh.brickIndex(n)];
+          if ((classes[ni] & TfTables::kNodeEmpty) || box.empty()) return 0.0;
+          double c = 1;
+          for (int a = 0; a < 3; ++a) c *= std::max(1, box.hi[a] - box.lo[a]);
+          return c;
+        };
         for (std::size_t ni = 0; ni < bvh.nodes().size(); ++ni) {
           const BvhNode& n = bvh.nodes()[ni];
           const bool empty = classes[ni] & TfTables::kNodeEmpty;
@@ -661,6 +672,17 @@ TEST(Classification, CellsOutsideLeafBoxesNeverContributeUnderRandomTransferFunc
             if (empty && !t.empty(n.vmin, n.vmax)) {
               ASSERT_TRUE(classes[n.child()] & TfTables::kNodeEmpty);
               ASSERT_TRUE(classes[n.child() + 1] & TfTables::kNodeEmpty);
+            }
+            // Dense (marched whole) exactly when its leaves' boxes hold kDenseFraction of its
+            // cells: marching it whole then adds at most a tenth of samples of opacity 0.
+            if (!empty) {
+              double cells = 1;
+              for (int a = 0; a < 3; ++a) cells *= std::max(1.0f, bvh.plane(a, n.hi[a]) - bvh.plane(a, n.lo[a]));
+              const bool dense = boxedCells(ni) >= TfTables::kDenseFraction * cells;
+              ASSERT_EQ((classes[ni] & TfTables::kNodeDense) != 0, dense) << "node " << ni;
+              (dense ? denseNodes : sparseNodes) += 1;
+            } else {
+              ASSERT_FALSE(classes[ni] & TfTables::kNodeDense);
             }
             continue;
           }
@@ -707,6 +729,8 @@ TEST(Classification, CellsOutsideLeafBoxesNeverContributeUnderRandomTransferFunc
   }
   EXPECT_GT(cut, 0) << "no box cut anything: the test proves nothing";
   EXPECT_GT(kept, 0);
+  EXPECT_GT(denseNodes, 0);
+  EXPECT_GT(sparseNodes, 0);
 }
 
 TEST(FastRenderer, DifferentialSamplingMatchesTheReferenceForEveryInstructionSet) {
