@@ -11,6 +11,7 @@
 #include <tbb/blocked_range.h>
 #include <tbb/combinable.h>
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_invoke.h>
 #include <tbb/task_arena.h>
 #include <xmmintrin.h>
 
@@ -652,30 +653,41 @@ void classifyNodes(const Bvh& bvh, const TfTables& t, const std::vector<CellBox>
                    std::vector<std::uint8_t>& classes) {
   const auto& nodes = bvh.nodes();
   classes.resize(nodes.size());
-  std::vector<double> boxed(nodes.size());  // cells inside the leaves' boxes, per node
-  // Children come after their parents in the array: from the back, each node's children are
-  // classified before it.
-  for (std::size_t i = nodes.size(); i-- > 0;) {
+  // Depth first, children before their parent; the two subtrees of a node with many leaves in
+  // parallel. Returns the cells inside the boxes of the leaves under node i.
+  auto classify = [&](auto&& self, std::uint32_t i, int depth) -> double {
     const BvhNode& n = nodes[i];
-    bool empty = t.empty(n.vmin, n.vmax);
-    double cells = 1.0;
-    for (int a = 0; a < 3; ++a) cells *= std::max(1.0f, bvh.plane(a, n.hi[a]) - bvh.plane(a, n.lo[a]));
+    bool empty = t.empty(n.vmin, n.vmax), dense = false;
+    double boxed = 0.0;
     if (n.child() == 0) {
       const CellBox& box = boxes[bvh.brickIndex(n)];
       empty = empty || box.empty();
-      boxed[i] = 1.0;
-      for (int a = 0; a < 3; ++a) boxed[i] *= std::max(1, int(box.hi[a]) - int(box.lo[a]));
-      if (empty) boxed[i] = 0.0;
+      if (!empty) {
+        boxed = 1.0;
+        for (int a = 0; a < 3; ++a) boxed *= std::max(1, int(box.hi[a]) - int(box.lo[a]));
+      }
     } else {
-      boxed[i] = boxed[n.child()] + boxed[n.child() + 1];
-      empty = empty || ((classes[n.child()] & TfTables::kNodeEmpty) &&
-                        (classes[n.child() + 1] & TfTables::kNodeEmpty));
+      const std::uint32_t c = n.child();
+      double b0 = 0.0, b1 = 0.0;
+      if (depth < 6) {
+        tbb::parallel_invoke([&] { b0 = self(self, c, depth + 1); }, [&] { b1 = self(self, c + 1, depth + 1); });
+      } else {
+        b0 = self(self, c, depth + 1);
+        b1 = self(self, c + 1, depth + 1);
+      }
+      boxed = b0 + b1;
+      empty = empty || (classes[c] & classes[c + 1] & TfTables::kNodeEmpty);
+      double cells = 1.0;
+      for (int a = 0; a < 3; ++a) cells *= std::max(1.0f, bvh.plane(a, n.hi[a]) - bvh.plane(a, n.lo[a]));
+      dense = !empty && boxed >= TfTables::kDenseFraction * cells;
+      if (empty) boxed = 0.0;
     }
-    const bool dense = !empty && boxed[i] >= TfTables::kDenseFraction * cells;
     classes[i] = std::uint8_t((empty ? TfTables::kNodeEmpty : 0) |
                               (t.full(n.vmin, n.vmax) ? TfTables::kNodeFull : 0) |
                               (dense ? TfTables::kNodeDense : 0));
-  }
+    return boxed;
+  };
+  if (!nodes.empty()) classify(classify, 0, 0);
 }
 
 FastRenderer::FastRenderer(const Volume& volume, int leafSize, const Progress& progress)
