@@ -653,8 +653,8 @@ void classifyNodes(const Bvh& bvh, const TfTables& t, const std::vector<CellBox>
                    std::vector<std::uint8_t>& classes) {
   const auto& nodes = bvh.nodes();
   classes.resize(nodes.size());
-  // Depth first, children before their parent; the two subtrees of a node with many leaves in
-  // parallel. Returns the cells inside the boxes of the leaves under node i.
+  // Depth first, children before their parent, the two subtrees of each node of the top six
+  // levels in parallel. Returns the cells inside the boxes of the leaves under node i.
   auto classify = [&](auto&& self, std::uint32_t i, int depth) -> double {
     const BvhNode& n = nodes[i];
     bool empty = t.empty(n.vmin, n.vmax), dense = false;
