@@ -39,18 +39,15 @@ class DenormalsAreZero {
 
 /// Everything the packets of one frame share, read-only.
 struct FrameContext {
-  const Volume* volume;
   const Bvh* bvh;
   const TfTables* tables;
   const FrameParams* frame;
-  CameraFrame camera;
   MarchParams march;
   MarchFn kernel;
   LeafSpansFn spans;
   RaySetupFn raySetup;
   RaySetupParams rays;  ///< the camera and the volume's frame for raySetup
   bool useBvh;
-  glm::dvec3 boxMin, boxMax;
   PixelRect pixels;  ///< no ray outside these pixels meets the volume's box
   float deltaP;
   float spacing[3];
@@ -734,15 +731,13 @@ std::shared_ptr<const FramePlan> FastRenderer::plan(const FrameParams& f, bool u
   const TfTables& tables = *plan->tables;
 
   FrameContext& ctx = plan->ctx;
-  ctx.volume = &volume_;
   ctx.bvh = &bvh_;
   ctx.tables = &tables;
   ctx.frame = &plan->frame;
-  ctx.camera = cameraFrame(f.camera);
   ctx.useBvh = useBvh;
-  ctx.boxMin = volume_.boxMin();
-  ctx.boxMax = volume_.boxMax();
-  ctx.pixels = boxPixels(f.camera, ctx.camera, ctx.boxMin, ctx.boxMax, f.width, f.height);
+  const CameraFrame camera = cameraFrame(f.camera);
+  const glm::dvec3 boxMin = volume_.boxMin(), boxMax = volume_.boxMax();
+  ctx.pixels = boxPixels(f.camera, camera, boxMin, boxMax, f.width, f.height);
   ctx.deltaP = float(f.sampling.deltaP);
   for (int a = 0; a < 3; ++a) ctx.spacing[a] = float(sp[a]);
   MarchParams& m = ctx.march;
@@ -764,7 +759,7 @@ std::shared_ptr<const FramePlan> FastRenderer::plan(const FrameParams& f, bool u
   setGradientUnits(m, volume_);
   m.headlight = f.lighting.headlight;
   if (!f.lighting.headlight) {
-    const glm::dvec3 l = fixedLightDirection(f.lighting, ctx.camera);
+    const glm::dvec3 l = fixedLightDirection(f.lighting, camera);
     for (int a = 0; a < 3; ++a) m.light[a] = float(l[a]);
   }
   // Constant sub-volumes need an unlit, post-classified frame and a TF with a plateau that
@@ -786,12 +781,12 @@ std::shared_ptr<const FramePlan> FastRenderer::plan(const FrameParams& f, bool u
   ctx.raySetup = kernel == KernelKind::Simd ? raySetupSimd() : &raySetupScalar;
   RaySetupParams& rs = ctx.rays;
   rs.camera = f.camera;
-  rs.frame = ctx.camera;
+  rs.frame = camera;
   rs.width = f.width;
   rs.height = f.height;
   for (int a = 0; a < 3; ++a) {
-    rs.boxMin[a] = ctx.boxMin[a];
-    rs.boxMax[a] = ctx.boxMax[a];
+    rs.boxMin[a] = boxMin[a];
+    rs.boxMax[a] = boxMax[a];
     rs.origin[a] = volume_.origin()[a];
     rs.invSpacing[a] = 1.0 / sp[a];
   }
