@@ -352,15 +352,21 @@ int cmdBench(const std::vector<std::string>& argv, std::ostream& out, std::ostre
     const auto fastPtr = std::make_shared<FastRenderer>(v, kDefaultLeafSize);
     FastRenderer& fast = *fastPtr;
     // The TF-table rebuild as an edit sees it: the first frame builds the tables (and starts
-    // the worker threads), the second, with one opacity changed, rebuilds them.
-    FastStats first;
+    // the worker threads), each of the next seven, with one opacity changed, rebuilds them.
+    std::vector<double> rebuildMs;
     {
       FrameParams f = frameFor(s, 64, 0, views, LightingMode::Off);
       f.threads = threads;
       fast.render(f);
-      if (!f.tf.opacity.empty()) f.tf.opacity.back().opacity *= 0.999;
-      fast.render(f, &first);
+      for (int e = 0; e < 7; ++e) {
+        if (!f.tf.opacity.empty()) f.tf.opacity.back().opacity *= (e % 2 ? 1.001 : 0.999);
+        FastStats st;
+        fast.render(f, &st);
+        rebuildMs.push_back(st.tablesMs);
+      }
     }
+    const double rebuildMedian = median(rebuildMs);
+    const double rebuildMin = *std::min_element(rebuildMs.begin(), rebuildMs.end());
     nlohmann::json js;
     js["dims"] = {v.dims()[0], v.dims()[1], v.dims()[2]};
     js["volume_bytes"] = v.bytes();
@@ -369,11 +375,13 @@ int cmdBench(const std::vector<std::string>& argv, std::ostream& out, std::ostre
     js["bvh_bytes"] = fast.bvh().bytes();
     js["bvh_node_bytes"] = fast.bvh().nodeBytes();
     js["leaf_size"] = kDefaultLeafSize;
-    js["tf_tables_ms"] = first.tablesMs;
+    js["tf_tables_ms"] = rebuildMedian;
+    js["tf_tables_min_ms"] = rebuildMin;
     out << "\n## " << name << " (" << v.dims()[0] << "x" << v.dims()[1] << "x" << v.dims()[2] << " "
         << voxelTypeName(v.type()) << ")\n\n"
         << "BVH (L=" << kDefaultLeafSize << "): " << bvhSummary(fast.bvh(), v)
-        << "; TF tables built in " << fmt(first.tablesMs, 2) << " ms\n\n"
+        << "; TF tables rebuilt in " << fmt(rebuildMedian, 2) << " ms (median of 7 edits, min "
+        << fmt(rebuildMin, 2) << ")\n\n"
         << "| size | lighting | median ms | min ms | M samples/s/core | samples/ray | skipped |\n"
         << "| --- | --- | --- | --- | --- | --- | --- |\n";
     for (int size : sizes) {
