@@ -608,7 +608,12 @@ void buildLattice(const Sampling& s, Packet& p, std::vector<float>& buffer) {
 }
 }  // namespace
 
-void buildLeafBoxes(const Bvh& bvh, const TfTables& t, std::vector<CellBox>& boxes) {
+void classifyNodes(const Bvh& bvh, const TfTables& t, std::vector<CellBox>& boxes,
+                   std::vector<std::uint8_t>& classes) {
+  const auto& nodes = bvh.nodes();
+  classes.resize(nodes.size());
+  const auto& bricks = bvh.bricks();
+  boxes.resize(std::size_t(bricks[0]) * bricks[1] * bricks[2]);
   const int S = bvh.slabsPerAxis(), w = bvh.slabWidth();
   // Quantised levels to the TF's bins, rounding outward as TfTables::empty does.
   std::array<std::uint8_t, 256> binLow{}, binHigh{};
@@ -616,55 +621,83 @@ void buildLeafBoxes(const Bvh& bvh, const TfTables& t, std::vector<CellBox>& box
     binLow[std::size_t(l)] = std::uint8_t(t.bin(bvh.levelLow(l), TfTables::kBins));
     binHigh[std::size_t(l)] = std::uint8_t(t.bin(bvh.levelHigh(l), TfTables::kBins));
   }
-  auto empty = [&](SlabRange r) { return r.lo > r.hi || t.emptyBins(binLow[r.lo], binHigh[r.hi]); };
-  const auto& bricks = bvh.bricks();
-  const std::size_t n = std::size_t(bricks[0]) * bricks[1] * bricks[2];
-  boxes.resize(n);
-  tbb::parallel_for(
-      tbb::blocked_range<std::size_t>(0, n, 256), [&](const tbb::blocked_range<std::size_t>& r) {
-        for (std::size_t b = r.begin(); b < r.end(); ++b) {
-          const SlabRange* slabs = bvh.slabs(b);
-          CellBox& box = boxes[b];
-          const int brick[3] = {int(b % std::size_t(bricks[0])),
-                                int(b / std::size_t(bricks[0]) % std::size_t(bricks[1])),
-                                int(b / (std::size_t(bricks[0]) * std::size_t(bricks[1])))};
-          bool none = false;
-          for (int a = 0; a < 3 && !none; ++a) {
-            const SlabRange* axis = slabs + a * S;
-            int first = 0, last = S - 1;
-            while (first < S && empty(axis[first])) ++first;
-            while (last >= first && empty(axis[last])) --last;
-            if (first > last) {
-              none = true;
-              break;
-            }
-            box.lo[a] = std::uint8_t(first * w);
-            box.hi[a] = std::uint8_t(std::min((last + 1) * w, bvh.brickCells(a, brick[a])));
-          }
-          if (none) box.lo[0] = 255;
-        }
-      });
-}
-
-void classifyNodes(const Bvh& bvh, const TfTables& t, const std::vector<CellBox>& boxes,
-                   std::vector<std::uint8_t>& classes) {
-  const auto& nodes = bvh.nodes();
-  classes.resize(nodes.size());
+  auto emptySlab = [&](SlabRange r) { return r.lo > r.hi || t.emptyBins(binLow[r.lo], binHigh[r.hi]); };
+  // The box of a leaf's cells outside its empty slabs.
+  auto leafBox = [&](const BvhNode& n, CellBox& box) {
+    const SlabRange* slabs = bvh.slabs(bvh.brickIndex(n));
+    for (int a = 0; a < 3; ++a) {
+      const SlabRange* axis = slabs + a * S;
+      int first = 0, last = S - 1;
+      while (first < S && emptySlab(axis[first])) ++first;
+      while (last >= first && emptySlab(axis[last])) --last;
+      if (first > last) {
+        box.lo[0] = 255;
+        return;
+      }
+      box.lo[a] = std::uint8_t(first * w);
+      box.hi[a] = std::uint8_t(std::min((last + 1) * w, bvh.brickCells(a, n.lo[a])));
+    }
+  };
+  // The box of a leaf whose opacity is above 0 all over its range: the whole brick.
+  auto wholeBrick = [&](const BvhNode& n, CellBox& box) {
+    for (int a = 0; a < 3; ++a) {
+      box.lo[a] = 0;
+      box.hi[a] = std::uint8_t(bvh.brickCells(a, n.lo[a]));
+    }
+  };
+  auto cellsOf = [&](const BvhNode& n) {
+    double cells = 1.0;
+    for (int a = 0; a < 3; ++a) cells *= std::max(1.0f, bvh.plane(a, n.hi[a]) - bvh.plane(a, n.lo[a]));
+    return cells;
+  };
+  // Below a full node every node is full (its range is a part of the node's) and so dense,
+  // and every leaf's box is its whole brick: no range or slab need be looked at.
+  auto fill = [&](auto&& self, std::uint32_t i) -> void {
+    const BvhNode& n = nodes[i];
+    if (n.child() == 0) {
+      classes[i] = TfTables::kNodeFull;
+      wholeBrick(n, boxes[bvh.brickIndex(n)]);
+      return;
+    }
+    classes[i] = TfTables::kNodeFull | TfTables::kNodeDense;
+    self(self, n.child());
+    self(self, n.child() + 1);
+  };
   // Depth first, children before their parent, the two subtrees of each node of the top six
-  // levels in parallel. Returns the cells inside the boxes of the leaves under node i.
+  // levels in parallel; a node empty by its range ends the descent (no traversal reads below
+  // it). Returns the cells inside the boxes of the leaves under node i.
   auto classify = [&](auto&& self, std::uint32_t i, int depth) -> double {
     const BvhNode& n = nodes[i];
+    const bool full = t.full(n.vmin, n.vmax);
     bool empty = t.empty(n.vmin, n.vmax), dense = false;
     double boxed = 0.0;
-    if (n.child() == 0) {
-      const CellBox& box = boxes[bvh.brickIndex(n)];
-      empty = empty || box.empty();
+    if (empty) {
+      // Nothing below is read, nothing below is classified.
+    } else if (full && depth >= 6) {
+      fill(fill, i);
+      return cellsOf(n);
+    } else if (n.child() == 0) {
+      CellBox& box = boxes[bvh.brickIndex(n)];
+      if (full) {
+        wholeBrick(n, box);
+      } else {
+        leafBox(n, box);
+      }
+      empty = box.empty();
       if (!empty) {
         boxed = 1.0;
         for (int a = 0; a < 3; ++a) boxed *= std::max(1, int(box.hi[a]) - int(box.lo[a]));
       }
     } else {
       const std::uint32_t c = n.child();
+      // Leaves' slabs lie in brick order, not the tree's: both children's are asked for before
+      // the first is read (the classification is otherwise bound by these misses).
+      for (std::uint32_t j = c; j <= c + 1; ++j)
+        if (nodes[j].child() == 0) {
+          const char* slabs = reinterpret_cast<const char*>(bvh.slabs(bvh.brickIndex(nodes[j])));
+          __builtin_prefetch(slabs);
+          __builtin_prefetch(slabs + 3 * S * sizeof(SlabRange) - 1);
+        }
       double b0 = 0.0, b1 = 0.0;
       if (depth < 6) {
         tbb::parallel_invoke([&] { b0 = self(self, c, depth + 1); }, [&] { b1 = self(self, c + 1, depth + 1); });
@@ -673,14 +706,11 @@ void classifyNodes(const Bvh& bvh, const TfTables& t, const std::vector<CellBox>
         b1 = self(self, c + 1, depth + 1);
       }
       boxed = b0 + b1;
-      empty = empty || (classes[c] & classes[c + 1] & TfTables::kNodeEmpty);
-      double cells = 1.0;
-      for (int a = 0; a < 3; ++a) cells *= std::max(1.0f, bvh.plane(a, n.hi[a]) - bvh.plane(a, n.lo[a]));
-      dense = !empty && boxed >= TfTables::kDenseFraction * cells;
+      empty = classes[c] & classes[c + 1] & TfTables::kNodeEmpty;
+      dense = !empty && boxed >= TfTables::kDenseFraction * cellsOf(n);
       if (empty) boxed = 0.0;
     }
-    classes[i] = std::uint8_t((empty ? TfTables::kNodeEmpty : 0) |
-                              (t.full(n.vmin, n.vmax) ? TfTables::kNodeFull : 0) |
+    classes[i] = std::uint8_t((empty ? TfTables::kNodeEmpty : 0) | (full ? TfTables::kNodeFull : 0) |
                               (dense ? TfTables::kNodeDense : 0));
     return boxed;
   };
@@ -700,7 +730,6 @@ std::shared_ptr<const TfTables> FastRenderer::tablesFor(const TransferFunction& 
     std::atomic_thread_fence(std::memory_order_acquire);
     rebuildTfTables(*tables_, tf, u, volume_.minValue(), volume_.maxValue());
     const auto start = Clock::now();
-    buildLeafBoxes(bvh_, *tables_, tables_->leafBoxes);
     classifyNodes(bvh_, *tables_, tables_->leafBoxes, tables_->nodeClass);
     tables_->buildMs += msSince(start);
     tablesTf_ = tf;

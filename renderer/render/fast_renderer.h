@@ -38,13 +38,13 @@ void bindTables(MarchParams& p, const TfTables& tables, const std::vector<float>
 /// floor in the same units, scaled so gradients stay within single precision for any data.
 void setGradientUnits(MarchParams& p, const Volume& volume);
 
-/// Per brick of `bvh`, the box of its cells outside every slab the tables call empty (on the
-/// slab's conservative range): every cell outside it has all its corners, so every value its
-/// trilinear interpolant takes, where the transfer function's opacity is 0. Empty when a whole
-/// axis of slabs is ruled out.
-void buildLeafBoxes(const Bvh& bvh, const TfTables& tables, std::vector<CellBox>& boxes);
-/// TfTables::nodeClass for `bvh` from the tables and the leaf boxes of buildLeafBoxes.
-void classifyNodes(const Bvh& bvh, const TfTables& tables, const std::vector<CellBox>& boxes,
+/// TfTables::nodeClass and leafBoxes for `bvh` from the tables. A leaf's box holds its cells
+/// outside every slab the tables call empty (on the slab's conservative range): every cell
+/// outside it has all its corners, so every value its trilinear interpolant takes, where the
+/// transfer function's opacity is 0; a leaf whose box is empty (a whole axis of slabs ruled
+/// out) is classified empty. Below a node classified empty, classes and boxes are left as they
+/// were: the traversal never reads them.
+void classifyNodes(const Bvh& bvh, const TfTables& tables, std::vector<CellBox>& boxes,
                    std::vector<std::uint8_t>& classes);
 
 /// Counters of one frame.

@@ -44,14 +44,16 @@ struct TfTables {
   static constexpr int kRangeBins = 128;
   std::vector<float> ranges;
   /// Per brick of the fast renderer's BVH (filled by FastRenderer, empty otherwise): the cells
-  /// of the leaf that slabs with opacity 0 do not rule out, the box its rays march.
+  /// of the leaf that slabs with opacity 0 do not rule out, the box its rays march. Filled for the
+  /// leaves the traversal can march: not classified empty, nor below a node that is.
   std::vector<CellBox> leafBoxes;
   /// Per node of the same BVH (filled with leafBoxes): kNodeEmpty when the node provably
   /// contributes nothing (its range's bins all have opacity 0, or every leaf under it has an
   /// empty box), kNodeFull when the opacity is above 0 all over its range (full()), kNodeDense
   /// when the boxes of its leaves hold at least kDenseFraction of its cells (descending would
   /// skip too little to pay for itself: the node is marched whole, which adds only samples of
-  /// opacity 0, so the image is the same).
+  /// opacity 0, so the image is the same). Filled for the nodes the traversal can reach: those
+  /// with no ancestor classified empty.
   static constexpr std::uint8_t kNodeEmpty = 1, kNodeFull = 2, kNodeDense = 4;
   static constexpr double kDenseFraction = 0.9;
   std::vector<std::uint8_t> nodeClass;

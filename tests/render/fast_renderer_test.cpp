@@ -630,17 +630,25 @@ TEST(Classification, CellsOutsideLeafBoxesNeverContributeUnderRandomTransferFunc
   std::uniform_real_distribution<double> u01(0, 1);
   const Volume volumes[] = {
       generateVolume(ProceduralKind::Turbulence, {37, 29, 22}, VoxelType::UInt16, 5),
-      generateVolume(ProceduralKind::Shells, {33, 1, 26}, VoxelType::Float32, 3)};
-  std::int64_t cut = 0, kept = 0, denseNodes = 0, sparseNodes = 0;
+      generateVolume(ProceduralKind::Shells, {33, 1, 26}, VoxelType::Float32, 3),
+      // A radial field: a band of values is a shell, whole subtrees outside it are empty.
+      generateVolume(ProceduralKind::Sphere, {41, 36, 30}, VoxelType::UInt8, 1)};
+  std::int64_t cut = 0, kept = 0, denseNodes = 0, sparseNodes = 0, unreachedNodes = 0, fullNodes = 0;
   for (const Volume& v : volumes) {
     const double lo = v.minValue(), span = v.maxValue() - v.minValue();
     for (int L : {4, 8, 16}) {
       const Bvh bvh(v, L);
       for (int trial = 0; trial < 25; ++trial) {
-        // Opacity 0 outside one or two random bands, some with steps (two points at a value).
+        // Opacity 0 outside one or two random bands, some with steps (two points at a value);
+        // every fifth a band open to the top, over which whole subtrees are full.
         TransferFunction tf;
         double x = lo + u01(rng) * 0.5 * span;
-        for (int band = 0; band < 1 + trial % 2; ++band) {
+        if (trial % 5 == 4) {
+          tf.opacity.push_back({x, 0.0});
+          tf.opacity.push_back({x + 0.05 * span, 0.2 + 0.8 * u01(rng)});
+          tf.opacity.push_back({lo + 2 * span, 0.5});
+        }
+        for (int band = 0; band < (trial % 5 == 4 ? 0 : 1 + trial % 2); ++band) {
           const double width = u01(rng) * 0.3 * span;
           tf.opacity.push_back({x, 0.0});
           tf.opacity.push_back({x + (trial % 3 == 0 ? 0.0 : 0.1 * width), 0.2 + 0.8 * u01(rng)});
@@ -648,31 +656,54 @@ TEST(Classification, CellsOutsideLeafBoxesNeverContributeUnderRandomTransferFunc
           x += width + u01(rng) * 0.3 * span;
         }
         const TfTables t = buildTfTables(tf, 1.0, v.minValue(), v.maxValue());
-        std::vector<CellBox> boxes;
-        buildLeafBoxes(bvh, t, boxes);
-        ASSERT_EQ(boxes.size(), bvh.leafCount());
-        std::vector<std::uint8_t> classes;
+        // Kept across trials, as the renderer keeps them across edits: what the classification
+        // leaves unwritten (below empty nodes) holds the previous transfer function's values.
+        static std::vector<CellBox> boxes;
+        static std::vector<std::uint8_t> classes;
         classifyNodes(bvh, t, boxes, classes);
+        ASSERT_EQ(boxes.size(), bvh.leafCount());
         ASSERT_EQ(classes.size(), bvh.nodes().size());
-        // Cells inside the boxes of the leaves under a node (leaves classified empty have none).
+        // Cells inside the boxes of the leaves under a node (nodes classified empty have none).
         std::function<double(std::size_t)> boxedCells = [&](std::size_t ni) -> double {
           const BvhNode& n = bvh.nodes()[ni];
+          if (classes[ni] & TfTables::kNodeEmpty) return 0.0;
           if (n.child() != 0) return boxedCells(n.child()) + boxedCells(n.child() + 1);
           const CellBox& box = boxes[bvh.brickIndex(n)];
-          if ((classes[ni] & TfTables::kNodeEmpty) || box.empty()) return 0.0;
+          EXPECT_FALSE(box.empty()) << "a leaf with an empty box is classified empty";
           double c = 1;
           for (int a = 0; a < 3; ++a) c *= std::max(1, box.hi[a] - box.lo[a]);
           return c;
         };
+        // The nodes the traversal can reach: those with no ancestor classified empty. Every
+        // node below an empty one must be empty by range or by its leaves' boxes.
+        std::vector<char> reachable(bvh.nodes().size(), 0);
+        std::function<void(std::size_t)> reach = [&](std::size_t ni) {
+          reachable[ni] = 1;
+          const BvhNode& n = bvh.nodes()[ni];
+          if (!(classes[ni] & TfTables::kNodeEmpty) && n.child() != 0) {
+            reach(n.child());
+            reach(n.child() + 1);
+          }
+        };
+        reach(0);
         for (std::size_t ni = 0; ni < bvh.nodes().size(); ++ni) {
           const BvhNode& n = bvh.nodes()[ni];
-          const bool empty = classes[ni] & TfTables::kNodeEmpty;
+          if (!reachable[ni]) ++unreachedNodes;
+          if (!reachable[ni] && n.child() != 0) continue;
+          // A leaf out of reach has every cell cut, as one classified empty.
+          const bool empty = !reachable[ni] || (classes[ni] & TfTables::kNodeEmpty);
           if (n.child() != 0) {
-            // An inner node is empty by its range or because both children are.
+            // An inner node is empty by its range or because both children are; a node empty
+            // by its range is always classified empty.
             if (empty && !t.empty(n.vmin, n.vmax)) {
               ASSERT_TRUE(classes[n.child()] & TfTables::kNodeEmpty);
               ASSERT_TRUE(classes[n.child() + 1] & TfTables::kNodeEmpty);
             }
+            if (t.empty(n.vmin, n.vmax)) {
+              ASSERT_TRUE(empty) << "node " << ni;
+            }
+            ASSERT_EQ((classes[ni] & TfTables::kNodeFull) != 0, t.full(n.vmin, n.vmax)) << "node " << ni;
+            fullNodes += t.full(n.vmin, n.vmax);
             // Dense (marched whole) exactly when its leaves' boxes hold kDenseFraction of its
             // cells: marching it whole then adds at most a tenth of samples of opacity 0.
             if (!empty) {
@@ -728,6 +759,8 @@ TEST(Classification, CellsOutsideLeafBoxesNeverContributeUnderRandomTransferFunc
     }
   }
   EXPECT_GT(cut, 0) << "no box cut anything: the test proves nothing";
+  EXPECT_GT(unreachedNodes, 0) << "no node below an empty one: the pruning is untested";
+  EXPECT_GT(fullNodes, 0) << "no full node: their shortcut is untested";
   EXPECT_GT(kept, 0);
   EXPECT_GT(denseNodes, 0);
   EXPECT_GT(sparseNodes, 0);
