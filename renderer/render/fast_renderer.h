@@ -8,7 +8,7 @@
 // one leaf (half-open intervals, one formula per plane). An empty node's samples have opacity 0
 // under the model; with pre-integration the sample just before a non-empty leaf is marched too,
 // since its segment ends inside it. Within a leaf, only the box of cells that its empty slabs
-// leave is marched (buildLeafBoxes): the samples cut off lie in cells whose corners all have
+// leave is marched (classifyNodes): the samples cut off lie in cells whose corners all have
 // opacity 0, as do those of an empty node.
 #pragma once
 
