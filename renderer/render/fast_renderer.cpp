@@ -327,14 +327,11 @@ class PacketTracer {
             continue;
           }
           if (n.child() != 0) {
-            prefetch(pl);
             leaf(ids, m, first, pl);
           } else {
             // A leaf is marched only over the box of cells its empty slabs leave (never empty
             // here: such a leaf is classified empty).
-            const Planes tight = boxPlanes(n, pl, T.leafBoxes[ctx_.bvh->brickIndex(n)]);
-            prefetch(tight);
-            leaf(ids, m, first, tight);
+            leaf(ids, m, first, boxPlanes(n, pl, T.leafBoxes[ctx_.bvh->brickIndex(n)]));
           }
           // Drop terminated rays from the front of the group.
           while (first < m && p_.done[ids[first]]) ++first;
@@ -364,9 +361,37 @@ class PacketTracer {
     return p;
   }
 
-  /// Asks for a box's voxels in L2 as its runs are queued: the kernel reads them at the next
-  /// flush, by when they have arrived, instead of stalling its gathers on them (5-10% of the
-  /// MRI frame). Boxes of more rows than a leaf of L = 16 has are left to the hardware.
+  /// Asks for the voxels the packet's live rays read inside a box, as their runs are queued:
+  /// the kernel reads them at the next flush, by when they have arrived, instead of stalling
+  /// its gathers on them. The box is the one around the rays' segments in it (entry and exit
+  /// points, and the trilinear stencil's far corner), so a packet crossing a large node asks
+  /// only for its own part.
+  void prefetchSpans(const int* ids, int m, int first, const Planes& pl) const {
+    Planes box;
+    for (int a = 0; a < 3; ++a) {
+      box.lo[a] = kInf;
+      box.hi[a] = -kInf;
+    }
+    for (int i = first; i < m; ++i) {
+      const int r = ids[i];
+      if (!spans_.hit[r] || p_.done[r]) continue;
+      for (int a = 0; a < 3; ++a) {
+        const float q0 = p_.rays.o[a][r] + spans_.tn[r] * p_.rays.dir[a][r];
+        const float q1 = p_.rays.o[a][r] + spans_.tf[r] * p_.rays.dir[a][r];
+        box.lo[a] = std::min(box.lo[a], std::min(q0, q1));
+        box.hi[a] = std::max(box.hi[a], std::max(q0, q1));
+      }
+    }
+    if (!(box.lo[0] <= box.hi[0])) return;
+    for (int a = 0; a < 3; ++a) {
+      box.lo[a] = std::max(box.lo[a], pl.lo[a]);
+      box.hi[a] = std::min(box.hi[a] + 1.0f, pl.hi[a]);
+    }
+    prefetch(box);
+  }
+
+  /// Asks for a box's voxels in L2 (rows lo..hi per axis); boxes of more than kPrefetchRows
+  /// rows are left to the hardware.
   void prefetch(const Planes& pl) const {
     const MarchVolume& v = ctx_.march.vol;
     int lo[3], hi[3];
@@ -444,6 +469,7 @@ class PacketTracer {
     if (!march_.lattice) {
       // Uniform lattice: every ray's span at once (SIMD), then the live ones' runs.
       ctx_.spans(p_.rays, p_.inv, p_.count, pl.lo, pl.hi, march_.dt, true, &spans_);
+      if (sigma < 0) prefetchSpans(ids, m, first, pl);
       for (int i = first; i < m; ++i) {
         const int r = ids[i];
         if (!spans_.hit[r] || p_.done[r]) continue;  // (a flush in addRun may end rays)
@@ -458,6 +484,7 @@ class PacketTracer {
       if (pending_ >= kFlushSamples) flush();
       return;
     }
+    if (sigma < 0) prefetch(pl);
     for (int i = first; i < m; ++i) {
       const int r = ids[i];
       float tn, tf;
@@ -499,7 +526,9 @@ class PacketTracer {
   std::int64_t pending_ = 0;
   const bool constantAllowed_ = ctx_.constantPossible;
   static constexpr std::int64_t kFlushSamples = 64 * kPacketRays;
-  static constexpr std::int64_t kPrefetchRows = 17 * 17;  ///< (y, z) rows of a leaf of L = 16
+  /// (y, z) rows of the largest box prefetched: a leaf of L = 16 has 289, the part of a dense
+  /// node a packet crosses a few times that.
+  static constexpr std::int64_t kPrefetchRows = 2048;
 };
 
 void setupRays(const FrameContext& ctx, int px0, int py0, Packet& p, Counters& c) {
