@@ -674,8 +674,8 @@ TEST(Classification, CellsOutsideLeafBoxesNeverContributeUnderRandomTransferFunc
           for (int a = 0; a < 3; ++a) c *= std::max(1, box.hi[a] - box.lo[a]);
           return c;
         };
-        // The nodes the traversal can reach: those with no ancestor classified empty. Every
-        // node below an empty one must be empty by range or by its leaves' boxes.
+        // The nodes the traversal can reach: those with no ancestor classified empty. The
+        // leaves below an empty node are checked cell by cell like leaves classified empty.
         std::vector<char> reachable(bvh.nodes().size(), 0);
         std::function<void(std::size_t)> reach = [&](std::size_t ni) {
           reachable[ni] = 1;
