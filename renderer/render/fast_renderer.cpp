@@ -650,7 +650,9 @@ void classifyNodes(const Bvh& bvh, const TfTables& t, std::vector<CellBox>& boxe
     binLow[std::size_t(l)] = std::uint8_t(t.bin(bvh.levelLow(l), TfTables::kBins));
     binHigh[std::size_t(l)] = std::uint8_t(t.bin(bvh.levelHigh(l), TfTables::kBins));
   }
-  auto emptySlab = [&](SlabRange r) { return r.lo > r.hi || t.emptyBins(binLow[r.lo], binHigh[r.hi]); };
+  auto emptySlab = [&](SlabRange r) {
+    return r.lo > r.hi || t.emptyBins(binLow[r.lo], binHigh[r.hi]);
+  };
   // The box of a leaf's cells outside its empty slabs.
   auto leafBox = [&](const BvhNode& n, CellBox& box) {
     const SlabRange* slabs = bvh.slabs(bvh.brickIndex(n));
@@ -676,7 +678,8 @@ void classifyNodes(const Bvh& bvh, const TfTables& t, std::vector<CellBox>& boxe
   };
   auto cellsOf = [&](const BvhNode& n) {
     double cells = 1.0;
-    for (int a = 0; a < 3; ++a) cells *= std::max(1.0f, bvh.plane(a, n.hi[a]) - bvh.plane(a, n.lo[a]));
+    for (int a = 0; a < 3; ++a)
+      cells *= std::max(1.0f, bvh.plane(a, n.hi[a]) - bvh.plane(a, n.lo[a]));
     return cells;
   };
   // Below a full node every node is full (its range is a part of the node's) and so dense,
@@ -692,9 +695,10 @@ void classifyNodes(const Bvh& bvh, const TfTables& t, std::vector<CellBox>& boxe
     self(self, n.child());
     self(self, n.child() + 1);
   };
-  // Depth first, children before their parent, the two subtrees of each node of the top six
-  // levels in parallel; a node empty by its range ends the descent (no traversal reads below
-  // it). Returns the cells inside the boxes of the leaves under node i.
+  // Depth first, children before their parent, the two subtrees of each node of the top
+  // kParallelDepth levels in parallel; a node empty by its range ends the descent (no traversal
+  // reads below it). Returns the cells inside the boxes of the leaves under node i.
+  constexpr int kParallelDepth = 6;
   auto classify = [&](auto&& self, std::uint32_t i, int depth) -> double {
     const BvhNode& n = nodes[i];
     const bool full = t.full(n.vmin, n.vmax);
@@ -702,7 +706,8 @@ void classifyNodes(const Bvh& bvh, const TfTables& t, std::vector<CellBox>& boxe
     double boxed = 0.0;
     if (empty) {
       // Nothing below is read, nothing below is classified.
-    } else if (full && depth >= 6) {
+    } else if (full && depth >= kParallelDepth) {
+      // (Nearer the root a full node still splits, so its subtrees fill in parallel.)
       fill(fill, i);
       return cellsOf(n);
     } else if (n.child() == 0) {
@@ -719,17 +724,10 @@ void classifyNodes(const Bvh& bvh, const TfTables& t, std::vector<CellBox>& boxe
       }
     } else {
       const std::uint32_t c = n.child();
-      // Leaves' slabs lie in brick order, not the tree's: both children's are asked for before
-      // the first is read (the classification is otherwise bound by these misses).
-      for (std::uint32_t j = c; j <= c + 1; ++j)
-        if (nodes[j].child() == 0) {
-          const char* slabs = reinterpret_cast<const char*>(bvh.slabs(bvh.brickIndex(nodes[j])));
-          __builtin_prefetch(slabs);
-          __builtin_prefetch(slabs + 3 * S * sizeof(SlabRange) - 1);
-        }
       double b0 = 0.0, b1 = 0.0;
-      if (depth < 6) {
-        tbb::parallel_invoke([&] { b0 = self(self, c, depth + 1); }, [&] { b1 = self(self, c + 1, depth + 1); });
+      if (depth < kParallelDepth) {
+        tbb::parallel_invoke([&] { b0 = self(self, c, depth + 1); },
+                             [&] { b1 = self(self, c + 1, depth + 1); });
       } else {
         b0 = self(self, c, depth + 1);
         b1 = self(self, c + 1, depth + 1);
@@ -739,8 +737,9 @@ void classifyNodes(const Bvh& bvh, const TfTables& t, std::vector<CellBox>& boxe
       dense = !empty && boxed >= TfTables::kDenseFraction * cellsOf(n);
       if (empty) boxed = 0.0;
     }
-    classes[i] = std::uint8_t((empty ? TfTables::kNodeEmpty : 0) | (full ? TfTables::kNodeFull : 0) |
-                              (dense ? TfTables::kNodeDense : 0));
+    classes[i] =
+        std::uint8_t((empty ? TfTables::kNodeEmpty : 0) | (full ? TfTables::kNodeFull : 0) |
+                     (dense ? TfTables::kNodeDense : 0));
     return boxed;
   };
   if (!nodes.empty()) classify(classify, 0, 0);

@@ -44,8 +44,8 @@ struct TfTables {
   static constexpr int kRangeBins = 128;
   std::vector<float> ranges;
   /// Per brick of the fast renderer's BVH (filled by FastRenderer, empty otherwise): the cells
-  /// of the leaf that slabs with opacity 0 do not rule out, the box its rays march. Filled for the
-  /// leaves the traversal can march: not classified empty, nor below a node that is.
+  /// of the leaf that slabs with opacity 0 do not rule out, the box its rays march. Filled for
+  /// the leaves the traversal can march: not classified empty, nor below a node that is.
   std::vector<CellBox> leafBoxes;
   /// Per node of the same BVH (filled with leafBoxes): kNodeEmpty when the node provably
   /// contributes nothing (its range's bins all have opacity 0, or every leaf under it has an

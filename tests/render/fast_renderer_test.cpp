@@ -633,7 +633,8 @@ TEST(Classification, CellsOutsideLeafBoxesNeverContributeUnderRandomTransferFunc
       generateVolume(ProceduralKind::Shells, {33, 1, 26}, VoxelType::Float32, 3),
       // A radial field: a band of values is a shell, whole subtrees outside it are empty.
       generateVolume(ProceduralKind::Sphere, {41, 36, 30}, VoxelType::UInt8, 1)};
-  std::int64_t cut = 0, kept = 0, denseNodes = 0, sparseNodes = 0, unreachedNodes = 0, fullNodes = 0;
+  std::int64_t cut = 0, kept = 0, denseNodes = 0, sparseNodes = 0, unreachedNodes = 0,
+               fullNodes = 0;
   for (const Volume& v : volumes) {
     const double lo = v.minValue(), span = v.maxValue() - v.minValue();
     for (int L : {4, 8, 16}) {
@@ -702,13 +703,15 @@ TEST(Classification, CellsOutsideLeafBoxesNeverContributeUnderRandomTransferFunc
             if (t.empty(n.vmin, n.vmax)) {
               ASSERT_TRUE(empty) << "node " << ni;
             }
-            ASSERT_EQ((classes[ni] & TfTables::kNodeFull) != 0, t.full(n.vmin, n.vmax)) << "node " << ni;
+            ASSERT_EQ((classes[ni] & TfTables::kNodeFull) != 0, t.full(n.vmin, n.vmax))
+                << "node " << ni;
             fullNodes += t.full(n.vmin, n.vmax);
             // Dense (marched whole) exactly when its leaves' boxes hold kDenseFraction of its
             // cells: marching it whole then adds at most a tenth of samples of opacity 0.
             if (!empty) {
               double cells = 1;
-              for (int a = 0; a < 3; ++a) cells *= std::max(1.0f, bvh.plane(a, n.hi[a]) - bvh.plane(a, n.lo[a]));
+              for (int a = 0; a < 3; ++a)
+                cells *= std::max(1.0f, bvh.plane(a, n.hi[a]) - bvh.plane(a, n.lo[a]));
               const bool dense = boxedCells(ni) >= TfTables::kDenseFraction * cells;
               ASSERT_EQ((classes[ni] & TfTables::kNodeDense) != 0, dense) << "node " << ni;
               (dense ? denseNodes : sparseNodes) += 1;
