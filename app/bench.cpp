@@ -33,6 +33,9 @@ namespace voxplore::cli {
 
 namespace {
 
+/// SIMD frames per renderer in the paper's table.
+constexpr int kPaperRounds = 7;
+
 const char* kBenchHelp =
     "Usage: voxplore bench [--scene NAMES] [--size 512,1024] [--views N] [--threads N]\n"
     "                      [--data DIR] [--leaf-sizes 2,4,8,16 | --no-leaf-sizes]\n"
@@ -433,25 +436,31 @@ int cmdBench(const std::vector<std::string>& argv, std::ostream& out, std::ostre
       RenderStats rs;
       renderReference(v, f, &rs);
       out << "\nThe paper's table (" << size
-          << "², Phong, view 0):\n\n| renderer | ISA | ms | speed-up |\n| --- | --- | --- | --- |\n"
-          << "| reference (double, scalar) | - | " << fmt(rs.ms) << " | 1.0x |\n";
+          << "², Phong, view 0; SIMD frames: median of " << kPaperRounds
+          << " rounds, with and without the BVH alternating):\n\n"
+          << "| renderer | ISA | ms | speed-up | BVH's speed-up |\n| --- | --- | --- | --- | --- |\n"
+          << "| reference (double, scalar) | - | " << fmt(rs.ms) << " | 1.0x | |\n";
       js["paper"]["reference_ms"] = rs.ms;
       for (std::int64_t t : simdTargets()) {
         const std::string isa = simdTargetNameOf(t);
         if (isa == "SCALAR" || isa == "EMU128" || isa == "SSSE3") continue;
         forceSimdTarget(t);
-        for (bool bvh : {false, true}) {
-          std::vector<double> ms;
-          for (int r = 0; r < 3; ++r) {
+        // Alternating the two, after a warm-up frame of each, so that the machine's drift
+        // (which moves a figure by a third within minutes here) falls on both alike.
+        std::vector<double> ms[2];
+        for (int r = -1; r < kPaperRounds; ++r)
+          for (int bvh = 0; bvh < 2; ++bvh) {
             FastStats st;
-            fast.render(f, &st, bvh);
-            ms.push_back(st.renderMs);
+            fast.render(f, &st, bvh == 1);
+            if (r >= 0) ms[bvh].push_back(st.renderMs);
           }
-          const double m = median(ms);
-          out << "| SIMD " << (bvh ? "with" : "without") << " BVH | " << isa << " | " << fmt(m)
-              << " | " << fmt(rs.ms / m, 1) << "x |\n";
-          js["paper"][isa][bvh ? "bvh_ms" : "simd_ms"] = m;
-        }
+        const double simd = median(ms[0]), withBvh = median(ms[1]);
+        out << "| SIMD without BVH | " << isa << " | " << fmt(simd) << " | " << fmt(rs.ms / simd, 1)
+            << "x | |\n| SIMD with BVH | " << isa << " | " << fmt(withBvh) << " | "
+            << fmt(rs.ms / withBvh, 1) << "x | " << fmt(simd / withBvh, 2) << "x |\n";
+        js["paper"][isa]["simd_ms"] = simd;
+        js["paper"][isa]["bvh_ms"] = withBvh;
+        js["paper"][isa]["bvh_speedup"] = simd / withBvh;
       }
       forceSimdTarget(0);
     }

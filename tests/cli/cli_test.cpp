@@ -99,6 +99,29 @@ TEST(Cli, ParetoFrontAndDistanceFromIt) {
   EXPECT_NEAR(cli::distanceFromFront(p[3], p), 0.04, 1e-9);  // within 5%
 }
 
+TEST(Cli, BenchWritesThePapersTablePerInstructionSet) {
+  test::TempDir dir;
+  const std::string json = dir.file("bench.json");
+  const Result r = run({"bench", "--scene", "turbulence-256", "--size", "64", "--views", "1",
+                        "--no-leaf-sizes", "--no-accuracy", "--json", json});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("| renderer | ISA | ms | speed-up | BVH's speed-up |"), std::string::npos) << r.out;
+  const nlohmann::json j = nlohmann::json::parse(test::readBytes(json));
+  const nlohmann::json& paper = j.at("scenes").at("turbulence-256").at("paper");
+  EXPECT_GT(paper.at("reference_ms").get<double>(), 0.0);
+  int isas = 0;
+  for (const auto& [isa, row] : paper.items()) {
+    if (isa == "reference_ms") continue;
+    ++isas;
+    const double simd = row.at("simd_ms"), bvh = row.at("bvh_ms");
+    EXPECT_GT(simd, 0.0) << isa;
+    EXPECT_GT(bvh, 0.0) << isa;
+    EXPECT_DOUBLE_EQ(row.at("bvh_speedup").get<double>(), simd / bvh) << isa;
+    EXPECT_NE(r.out.find("| SIMD with BVH | " + isa + " |"), std::string::npos) << isa;
+  }
+  EXPECT_GE(isas, 1) << "every machine this runs on has SSE4 at least";
+}
+
 TEST(Cli, AccuracyReportWritesTableCsvAndPlotWithTheParetoFront) {
   test::TempDir dir;
   const std::string vol = dir.file("ml.nrrd"), sess = dir.file("small.voxplore"), png = dir.file("x.png");
