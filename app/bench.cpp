@@ -435,10 +435,10 @@ int cmdBench(const std::vector<std::string>& argv, std::ostream& out, std::ostre
       f.threads = threads;
       RenderStats rs;
       renderReference(v, f, &rs);
-      out << "\nThe paper's table (" << size
-          << "², Phong, view 0; SIMD frames: median of " << kPaperRounds
-          << " rounds, with and without the BVH alternating):\n\n"
-          << "| renderer | ISA | ms | speed-up | BVH's speed-up |\n| --- | --- | --- | --- | --- |\n"
+      out << "\nThe paper's table (" << size << "², Phong, view 0; SIMD frames: median of "
+          << kPaperRounds << " rounds, with and without the BVH alternating):\n\n"
+          << "| renderer | ISA | ms | speed-up | BVH's speed-up |\n"
+          << "| --- | --- | --- | --- | --- |\n"
           << "| reference (double, scalar) | - | " << fmt(rs.ms) << " | 1.0x | |\n";
       js["paper"]["reference_ms"] = rs.ms;
       for (std::int64_t t : simdTargets()) {

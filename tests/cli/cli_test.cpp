@@ -105,7 +105,8 @@ TEST(Cli, BenchWritesThePapersTablePerInstructionSet) {
   const Result r = run({"bench", "--scene", "turbulence-256", "--size", "64", "--views", "1",
                         "--no-leaf-sizes", "--no-accuracy", "--json", json});
   ASSERT_EQ(r.code, 0) << r.err;
-  EXPECT_NE(r.out.find("| renderer | ISA | ms | speed-up | BVH's speed-up |"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("| renderer | ISA | ms | speed-up | BVH's speed-up |"), std::string::npos)
+      << r.out;
   const nlohmann::json j = nlohmann::json::parse(test::readBytes(json));
   const nlohmann::json& paper = j.at("scenes").at("turbulence-256").at("paper");
   EXPECT_GT(paper.at("reference_ms").get<double>(), 0.0);
