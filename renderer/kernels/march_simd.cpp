@@ -338,8 +338,9 @@ void MarchTyped(const MarchParams& p, MarchRays& R, const MarchJob* jobs, int co
       mask = hn::RebindMask(df, hn::Lt(k, kEnd));
       tau = tauNext;
       if (hn::AllFalse(df, mask)) break;
-      // Refill once half the lanes are idle and more jobs wait.
-      if (nextJob < count && static_cast<int>(hn::CountTrue(df, mask)) <= N / 2) break;
+      // Refill once two lanes are idle and more jobs wait: with early termination lanes go
+      // idle one by one, and waiting for half of them left many passes a quarter empty.
+      if (nextJob < count && static_cast<int>(hn::CountTrue(df, mask)) <= N - 2) break;
       if (p.preIntegration) {
         cur = nextF;
       } else {
