@@ -33,8 +33,9 @@ namespace voxplore::cli {
 
 namespace {
 
-/// SIMD frames per renderer in the paper's table.
+/// SIMD frames per renderer in the paper's table, and TF edits timed per scene.
 constexpr int kPaperRounds = 7;
+constexpr int kTableEdits = 7;
 
 const char* kBenchHelp =
     "Usage: voxplore bench [--scene NAMES] [--size 512,1024] [--views N] [--threads N]\n"
@@ -355,13 +356,13 @@ int cmdBench(const std::vector<std::string>& argv, std::ostream& out, std::ostre
     const auto fastPtr = std::make_shared<FastRenderer>(v, kDefaultLeafSize);
     FastRenderer& fast = *fastPtr;
     // The TF-table rebuild as an edit sees it: the first frame builds the tables (and starts
-    // the worker threads), each of the next seven, with one opacity changed, rebuilds them.
+    // the worker threads), each of the next kTableEdits, with one opacity changed, rebuilds them.
     std::vector<double> rebuildMs;
     {
       FrameParams f = frameFor(s, 64, 0, views, LightingMode::Off);
       f.threads = threads;
       fast.render(f);
-      for (int e = 0; e < 7; ++e) {
+      for (int e = 0; e < kTableEdits; ++e) {
         if (!f.tf.opacity.empty()) f.tf.opacity.back().opacity *= (e % 2 ? 1.001 : 0.999);
         FastStats st;
         fast.render(f, &st);
@@ -383,8 +384,8 @@ int cmdBench(const std::vector<std::string>& argv, std::ostream& out, std::ostre
     out << "\n## " << name << " (" << v.dims()[0] << "x" << v.dims()[1] << "x" << v.dims()[2] << " "
         << voxelTypeName(v.type()) << ")\n\n"
         << "BVH (L=" << kDefaultLeafSize << "): " << bvhSummary(fast.bvh(), v)
-        << "; TF tables rebuilt in " << fmt(rebuildMedian, 2) << " ms (median of 7 edits, min "
-        << fmt(rebuildMin, 2) << ")\n\n"
+        << "; TF tables rebuilt in " << fmt(rebuildMedian, 2) << " ms (median of " << kTableEdits
+        << " edits, min " << fmt(rebuildMin, 2) << ")\n\n"
         << "| size | lighting | median ms | min ms | M samples/s/core | samples/ray | skipped |\n"
         << "| --- | --- | --- | --- | --- | --- | --- |\n";
     for (int size : sizes) {
