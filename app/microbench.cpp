@@ -21,7 +21,7 @@ namespace {
 struct Setup {
   Volume volume;
   TfTables tables;
-  std::vector<float> stepAlpha;
+  std::vector<MarchStep> step;
   MarchParams params;
   MarchRays rays{};
   MarchJob jobs[kPacketRays];
@@ -30,10 +30,10 @@ struct Setup {
       : volume(generateVolume(ProceduralKind::MarschnerLobb, {128, 128, 128}, type)),
         tables(buildTfTables(preset("viridis", volume.minValue(), volume.maxValue()), 1.0,
                              volume.minValue(), volume.maxValue())),
-        stepAlpha(stepOpacityTable(tables, 0.5)) {
+        step(stepTable(tables, 0.5)) {
     MarchParams& p = params;
     p.vol = marchVolumeOf(volume);
-    bindTables(p, tables, stepAlpha, volume);
+    bindTables(p, tables, step, volume);
     p.dt = 0.5f;
     p.termination = 2.0f;  // no early termination: every sample is marched
     p.lighting = lighting;

@@ -27,11 +27,17 @@ struct MarchVolume {
   float maxCell[3] = {0, 0, 0};        ///< max(n - 2, 0): the last cell's lower corner
 };
 
+/// A full step's entry of the sample table: the opacity of one step dt and the colour packed
+/// 10:10:10 (r in the low bits), side by side so the kernel fetches both with one 64-bit load.
+struct MarchStep {
+  float alpha;
+  std::uint32_t rgb;
+};
+
 struct MarchParams {
   MarchVolume vol;
   const float* rgbs = nullptr;    ///< TfTables::rgbs
-  const std::uint32_t* packedRgb = nullptr;  ///< TfTables::packedRgb
-  const float* stepAlpha = nullptr;          ///< stepOpacityTable(tables, dt)
+  const MarchStep* step = nullptr;  ///< stepTable(tables, dt)
   const float* prefix = nullptr;  ///< TfTables::prefix
   std::int32_t entries = 0;
   float lo = 0, scale = 1;  ///< entry = round((v - lo) * scale)

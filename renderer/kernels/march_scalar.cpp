@@ -116,7 +116,7 @@ void marchTyped(const MarchParams& p, MarchRays& R, const MarchJob* jobs, int co
         preIntegrate(p, va, vb, sigma, rgb);
       } else {
         const int e = entryOf(p, va);
-        const std::uint32_t c = p.packedRgb[e];
+        const std::uint32_t c = p.step[e].rgb;
         rgb[0] = float(c & 1023u) * (1.0f / 1023.0f);
         rgb[1] = float((c >> 10) & 1023u) * (1.0f / 1023.0f);
         rgb[2] = float((c >> 20) & 1023u) * (1.0f / 1023.0f);
@@ -125,7 +125,7 @@ void marchTyped(const MarchParams& p, MarchRays& R, const MarchJob* jobs, int co
       ++taken;
       // A full step's opacity comes from the table; the shortened last one is computed.
       const bool full = !p.preIntegration && !p.lattice && sampleTau(kk + 1, j, p.dt) < len;
-      const float alpha = full ? p.stepAlpha[entryOf(p, va)] : -std::expm1(-sigma * seg);
+      const float alpha = full ? p.step[entryOf(p, va)].alpha : -std::expm1(-sigma * seg);
       if (alpha > 0) {
         float c[3] = {rgb[0], rgb[1], rgb[2]};
         if (p.lighting) {

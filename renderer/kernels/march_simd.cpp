@@ -133,6 +133,46 @@ HWY_INLINE VF Pow(DF df, VF x, float e) {
   return hn::IfThenElseZero(hn::Gt(x, hn::Zero(df)), hn::Exp(df, hn::Mul(hn::Set(df, e), hn::Log(df, safe))));
 }
 
+/// A full step's opacity and packed colour per lane from the step table: each lane's entry is
+/// one 64-bit load, so AVX-512 and AVX2 fetch both with two gathers of 64-bit elements (on this
+/// machine's AVX-512, 11 cycles against 17 for two 32-bit gathers of 16 lanes).
+HWY_INLINE void GatherStep(const MarchStep* table, VI e, VF* alpha, VI* packed) {
+  static_assert(sizeof(MarchStep) == 8, "alpha and colour in one 64-bit entry");
+#if HWY_TARGET == HWY_AVX3 || HWY_TARGET == HWY_AVX3_DL
+  const __m512i lo = _mm512_i32gather_epi64(_mm512_castsi512_si256(e.raw), table, 8);
+  const __m512i hi = _mm512_i32gather_epi64(_mm512_extracti64x4_epi64(e.raw, 1), table, 8);
+  const __m512i even = _mm512_setr_epi32(0, 2, 4, 6, 8, 10, 12, 14, 16, 18, 20, 22, 24, 26, 28, 30);
+  const __m512i odd = _mm512_setr_epi32(1, 3, 5, 7, 9, 11, 13, 15, 17, 19, 21, 23, 25, 27, 29, 31);
+  *alpha = VF{_mm512_castsi512_ps(_mm512_permutex2var_epi32(lo, even, hi))};
+  *packed = VI{_mm512_permutex2var_epi32(lo, odd, hi)};
+#elif HWY_TARGET == HWY_AVX2
+  const auto* base = reinterpret_cast<const long long*>(table);
+  const __m256i lo = _mm256_i32gather_epi64(base, _mm256_castsi256_si128(e.raw), 8);
+  const __m256i hi = _mm256_i32gather_epi64(base, _mm256_extracti128_si256(e.raw, 1), 8);
+  // Per 128-bit half: (a0 a1 a4 a5 | a2 a3 a6 a7), then the quarters in order.
+  const __m256 a = _mm256_shuffle_ps(_mm256_castsi256_ps(lo), _mm256_castsi256_ps(hi), _MM_SHUFFLE(2, 0, 2, 0));
+  const __m256 c = _mm256_shuffle_ps(_mm256_castsi256_ps(lo), _mm256_castsi256_ps(hi), _MM_SHUFFLE(3, 1, 3, 1));
+  *alpha = VF{_mm256_castpd_ps(_mm256_permute4x64_pd(_mm256_castps_pd(a), _MM_SHUFFLE(3, 1, 2, 0)))};
+  *packed = VI{_mm256_castpd_si256(_mm256_permute4x64_pd(_mm256_castps_pd(c), _MM_SHUFFLE(3, 1, 2, 0)))};
+#elif HWY_TARGET == HWY_SSE4 || HWY_TARGET == HWY_SSSE3
+  // No gather instruction: four 64-bit loads, then the two halves of each apart.
+  alignas(16) std::int32_t i[4];
+  _mm_store_si128(reinterpret_cast<__m128i*>(i), e.raw);
+  const __m128 lo = _mm_castsi128_ps(_mm_unpacklo_epi64(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(table + i[0])),
+                                                        _mm_loadl_epi64(reinterpret_cast<const __m128i*>(table + i[1]))));
+  const __m128 hi = _mm_castsi128_ps(_mm_unpacklo_epi64(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(table + i[2])),
+                                                        _mm_loadl_epi64(reinterpret_cast<const __m128i*>(table + i[3]))));
+  *alpha = VF{_mm_shuffle_ps(lo, hi, _MM_SHUFFLE(2, 0, 2, 0))};
+  *packed = VI{_mm_castps_si128(_mm_shuffle_ps(lo, hi, _MM_SHUFFLE(3, 1, 3, 1)))};
+#else
+  const DF df;
+  const DI di;
+  const VI twice = hn::Add(e, e);
+  *alpha = hn::GatherIndex(df, reinterpret_cast<const float*>(table), twice);
+  *packed = hn::GatherIndex(di, reinterpret_cast<const std::int32_t*>(table), hn::Add(twice, hn::Set(di, 1)));
+#endif
+}
+
 HWY_INLINE VI EntryOf(const MarchParams& p, VF v) {
   const DF df;
   const VF e = hn::MulAdd(hn::Sub(v, hn::Set(df, p.lo)), hn::Set(df, p.scale), hn::Set(df, 0.5f));
@@ -273,7 +313,8 @@ void MarchTyped(const MarchParams& p, MarchRays& R, const MarchJob* jobs, int co
         // exponential only for lanes on their shortened last step (every step under a
         // differential lattice).
         const VI e = EntryOf(p, cur.value);
-        alpha = hn::GatherIndex(df, p.stepAlpha, e);
+        VI packed;
+        GatherStep(p.step, e, &alpha, &packed);
         const VF tauFull = TauOf(hn::Add(k, hn::Set(di, 1)));
         const auto last = p.lattice ? mask : hn::And(mask, hn::Ge(tauFull, len));
         if (!hn::AllFalse(df, last)) {
@@ -283,8 +324,6 @@ void MarchTyped(const MarchParams& p, MarchRays& R, const MarchJob* jobs, int co
         alpha = hn::IfThenElseZero(mask, alpha);
         // Colour only where some lane has opacity (a fifth of the MRI frame's vectors have none).
         if (!hn::AllFalse(df, hn::Gt(alpha, zero))) {
-          const VI packed =
-              hn::GatherIndex(di, reinterpret_cast<const std::int32_t*>(p.packedRgb), e);
           const VF q = hn::Set(df, 1.0f / 1023.0f);
           const VI m10 = hn::Set(di, 1023);
           cr = hn::Mul(hn::ConvertTo(df, hn::And(packed, m10)), q);

@@ -587,11 +587,10 @@ MarchVolume marchVolumeOf(const Volume& v) {
   return m;
 }
 
-void bindTables(MarchParams& p, const TfTables& t, const std::vector<float>& stepAlpha, const Volume& v) {
+void bindTables(MarchParams& p, const TfTables& t, const std::vector<MarchStep>& step, const Volume& v) {
   p.rgbs = t.rgbs.data();
   p.prefix = t.prefix.data();
-  p.packedRgb = t.packedRgb.data();
-  p.stepAlpha = stepAlpha.data();
+  p.step = step.data();
   p.entries = t.entries;
   p.lo = t.lo;
   p.scale = t.scale;
@@ -772,7 +771,7 @@ std::shared_ptr<const TfTables> FastRenderer::tablesFor(const TransferFunction& 
 struct FramePlan {
   FrameParams frame;
   std::shared_ptr<const TfTables> tables;
-  std::vector<float> stepAlpha;
+  std::vector<MarchStep> step;
   FrameContext ctx{};
   double tablesMs = 0.0;
 };
@@ -800,12 +799,12 @@ std::shared_ptr<const FramePlan> FastRenderer::plan(const FrameParams& f, bool u
   MarchParams& m = ctx.march;
   m.vol = marchVolumeOf(volume_);
   m.dt = float(f.sampling.step * u);
-  if (stepAlphaDt_ != double(m.dt) || plan->tablesMs > 0) {
-    stepAlpha_ = stepOpacityTable(tables, m.dt);
-    stepAlphaDt_ = m.dt;
+  if (stepDt_ != double(m.dt) || plan->tablesMs > 0) {
+    step_ = stepTable(tables, m.dt);
+    stepDt_ = m.dt;
   }
-  plan->stepAlpha = stepAlpha_;
-  bindTables(m, tables, plan->stepAlpha, volume_);
+  plan->step = step_;
+  bindTables(m, tables, plan->step, volume_);
   m.termination = f.sampling.earlyTermination > 0 ? float(1.0 - f.sampling.earlyTermination) : 2.0f;
   m.preIntegration = f.sampling.preIntegration;
   m.lighting = f.lighting.mode == LightingMode::Off ? 0 : f.lighting.mode == LightingMode::Diffuse ? 1 : 2;

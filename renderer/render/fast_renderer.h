@@ -30,9 +30,9 @@ enum class KernelKind { Simd, Scalar };
 
 /// The kernels' read-only view of a volume (it must outlive the view).
 MarchVolume marchVolumeOf(const Volume& volume);
-/// Points the kernel parameters at the TF tables and the step-opacity table (kept alive by the
-/// caller) and sets the lookup range and the gradient units (setGradientUnits).
-void bindTables(MarchParams& p, const TfTables& tables, const std::vector<float>& stepAlpha,
+/// Points the kernel parameters at the TF tables and the step table (kept alive by the caller)
+/// and sets the lookup range and the gradient units (setGradientUnits).
+void bindTables(MarchParams& p, const TfTables& tables, const std::vector<MarchStep>& step,
                 const Volume& volume);
 /// The factors the kernels multiply index-space differences by (invSpacing) and the unlit
 /// floor in the same units, scaled so gradients stay within single precision for any data.
@@ -99,8 +99,8 @@ class FastRenderer {
   double tablesU_ = -1;
   std::mutex planMutex_;  ///< guards the table cache below
   std::shared_ptr<TfTables> tables_;
-  std::vector<float> stepAlpha_;
-  double stepAlphaDt_ = -1;
+  std::vector<MarchStep> step_;
+  double stepDt_ = -1;
 };
 
 }  // namespace voxplore

@@ -38,10 +38,11 @@ double maxOpacityOver(const TransferFunction& tf, double a, double b) {
 }
 }  // namespace
 
-std::vector<float> stepOpacityTable(const TfTables& t, double dt) {
-  std::vector<float> alpha(std::size_t(t.entries));
-  for (int i = 0; i < t.entries; ++i) alpha[std::size_t(i)] = float(-std::expm1(-double(t.rgbs[std::size_t(i) * 4 + 3]) * dt));
-  return alpha;
+std::vector<MarchStep> stepTable(const TfTables& t, double dt) {
+  std::vector<MarchStep> step(std::size_t(t.entries));
+  for (std::size_t i = 0; i < step.size(); ++i)
+    step[i] = {float(-std::expm1(-double(t.rgbs[i * 4 + 3]) * dt)), t.packedRgb[i]};
+  return step;
 }
 
 TfTables buildTfTables(const TransferFunction& tf, double u, double vmin, double vmax, int entries) {

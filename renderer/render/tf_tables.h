@@ -18,6 +18,7 @@
 
 #include "bvh/bvh.h"
 #include "core/transfer_function.h"
+#include "kernels/march.h"
 
 namespace voxplore {
 
@@ -102,9 +103,10 @@ struct TfTables {
   }
 };
 
-/// Opacity of one full step dt per entry, alpha = -expm1(-sigma dt): the kernels look it up
-/// instead of evaluating an exponential for every sample but the shortened last one.
-std::vector<float> stepOpacityTable(const TfTables& t, double dt);
+/// Per entry, the opacity of one full step dt, alpha = -expm1(-sigma dt), beside the packed
+/// colour: the kernels look both up with one load instead of evaluating an exponential for
+/// every sample but the shortened last one.
+std::vector<MarchStep> stepTable(const TfTables& t, double dt);
 
 /// Builds the tables for values in [volumeMin, volumeMax] and reference length u. With
 /// entries = 0 the count adapts to the transfer function: at least 4096, and 8 entries across

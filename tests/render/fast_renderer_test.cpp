@@ -299,12 +299,12 @@ TEST(MarchKernels, SimdMatchesScalarTwinOnRandomJobsForEveryTarget) {
     const Volume v = generateVolume(ProceduralKind::Turbulence, {20, 17, 15}, type, 11);
     TransferFunction tf = preset("viridis", v.minValue(), v.maxValue());
     const TfTables tables = buildTfTables(tf, 1.0, v.minValue(), v.maxValue());
-    const std::vector<float> stepAlpha = stepOpacityTable(tables, 0.4);
+    const std::vector<MarchStep> step = stepTable(tables, 0.4);
     for (bool pre : {false, true}) {
       for (int lighting : {0, 1, 2}) {
         MarchParams p;
         p.vol = marchVolumeOf(v);
-        bindTables(p, tables, stepAlpha, v);
+        bindTables(p, tables, step, v);
         p.dt = 0.4f;
         p.termination = 1.0f - 1.0f / 512;
         p.preIntegration = pre;
