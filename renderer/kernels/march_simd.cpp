@@ -192,16 +192,11 @@ void MarchTyped(const MarchParams& p, MarchRays& R, const MarchJob* jobs, int co
   const VF one = hn::Set(df, 1.0f);
   const VF zero = hn::Zero(df);
   std::uint64_t taken = 0;
-  // Longest runs first: the lanes of one vector then take about as many steps each.
-  MarchJob sorted[kPacketRays];
-  const MarchJob* order = jobs;
-  if (count <= kPacketRays) {
-    std::copy(jobs, jobs + count, sorted);
-    std::sort(sorted, sorted + count, [](const MarchJob& a, const MarchJob& b) { return a.k1 - a.k0 > b.k1 - b.k0; });
-    order = sorted;
-  }
   // Persistent lanes: each lane takes the next job when its own ends, so lanes do not idle
-  // while the longest run of a vector finishes.
+  // while the longest run of a vector finishes. Jobs are taken in the caller's order: sorting
+  // them longest first (for less idling at the end) cost more than it saved once lanes refill
+  // at two idle (MRI frames 1-2% faster without it).
+  const MarchJob* order = jobs;
   HWY_ALIGN float laneO[3][kMaxLanes], laneD[3][kMaxLanes], laneW[3][kMaxLanes];
   HWY_ALIGN float laneLen[kMaxLanes], laneJit[kMaxLanes], laneC[4][kMaxLanes];
   HWY_ALIGN std::int32_t laneK[kMaxLanes], laneEnd[kMaxLanes];
