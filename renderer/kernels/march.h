@@ -81,6 +81,7 @@ struct LeafSpans {
   alignas(64) float tn[kPacketRays], tf[kPacketRays];         ///< the half-open [tn, tf), if hit
   alignas(64) std::int32_t ks[kPacketRays], ke[kPacketRays];  ///< first samples at/after tn, tf
   alignas(64) std::int32_t hit[kPacketRays];                  ///< tn < tf (non-zero)
+  std::uint64_t hitBits;                                      ///< bit i: hit[i] (rays below count)
 };
 
 /// For rays [0, count): the interval [tn, tf) of [0, len) inside the box lo..hi (index space of

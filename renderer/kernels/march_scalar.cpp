@@ -203,6 +203,7 @@ std::int32_t firstSampleAtOrAfter(float tau, float jitter, float dt) {
 
 void leafSpansScalar(const MarchRays& rays, const float (*inv)[kPacketRays], int count, const float lo[3],
                      const float hi[3], float dt, bool samples, LeafSpans* out) {
+  out->hitBits = 0;
   for (int i = 0; i < count; ++i) {
     const int r = i;
     float tn = 0.0f, tf = rays.len[r];
@@ -222,6 +223,7 @@ void leafSpansScalar(const MarchRays& rays, const float (*inv)[kPacketRays], int
     out->tn[i] = tn;
     out->tf[i] = tf;
     out->hit[i] = !parallelOutside && tn < tf;
+    if (out->hit[i]) out->hitBits |= std::uint64_t{1} << i;
     if (!samples) continue;
     out->ks[i] = out->hit[i] ? firstSampleAtOrAfter(tn, rays.jitter[r], dt) : 0;
     out->ke[i] = out->hit[i] ? firstSampleAtOrAfter(tf, rays.jitter[r], dt) : 0;

@@ -7,6 +7,7 @@
 #include <hwy/foreach_target.h>  // IWYU pragma: keep
 
 #include <algorithm>
+#include <cstring>
 
 #include <hwy/contrib/math/math-inl.h>
 #include <hwy/highway.h>
@@ -410,6 +411,7 @@ void LeafSpansImpl(const MarchRays& rays, const float (*inv)[kPacketRays], int c
   const VF vdt = hn::Set(df, dt), invDt = hn::Set(df, 1.0f / dt);
   const VI izero = hn::Zero(di), ione = hn::Set(di, 1);
   auto tauOf = [&](VI k, VF j) { return hn::Mul(hn::Add(hn::ConvertTo(df, k), j), vdt); };
+  out->hitBits = 0;
   for (int i = 0; i < count; i += N) {  // N divides kPacketRays: the last vector stays inside
     VF tn = zero, tf = hn::Load(df, rays.len + i);
     auto outside = hn::Lt(zero, zero);  // all false
@@ -433,6 +435,14 @@ void LeafSpansImpl(const MarchRays& rays, const float (*inv)[kPacketRays], int c
     hn::Store(tn, df, out->tn + i);
     hn::Store(tf, df, out->tf + i);
     hn::Store(hn::VecFromMask(di, hitI), di, out->hit + i);
+    std::uint8_t bytes[8] = {0};
+    hn::StoreMaskBits(df, hit, bytes);
+    std::uint64_t bits = 0;
+    std::memcpy(&bits, bytes, sizeof(bits));
+    // Lanes past count (zero inputs) are left out, as the scalar twin leaves them.
+    const int valid = std::min(N, count - i);
+    if (valid < 64) bits &= (std::uint64_t{1} << valid) - 1;
+    out->hitBits |= bits << i;
     // First sample at or after tau: the estimate, a few corrections, the scalar loop for any
     // lane still unsettled.
     auto first = [&](VF tau, std::int32_t* dst) {

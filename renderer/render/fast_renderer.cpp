@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <atomic>
+#include <bit>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -66,6 +67,7 @@ struct Packet {
   float* lattice = nullptr;                 ///< differential sampling: rows of sample taus
   std::int32_t latticeStride = 0;
   bool done[kPacketRays];
+  std::uint64_t live = 0;  ///< bit r: ray r exists and is not done
   int runs[kPacketRays];  ///< runs collected per ray
   float lastExit[kPacketRays];        ///< exit tau of the ray's last leaf ...
   std::int32_t lastEnd[kPacketRays];  ///< ... and the first sample at or after it
@@ -126,8 +128,9 @@ class PacketTracer {
     for (int round = 0;; ++round) {
       int n = 0;
       bool more = false;
-      for (int r = 0; r < p_.count; ++r) {
-        if (p_.done[r] || p_.runs[r] <= round) continue;
+      for (std::uint64_t live = p_.live; live; live &= live - 1) {
+        const int r = std::countr_zero(live);
+        if (p_.runs[r] <= round) continue;
         more = true;
         const std::int32_t k0 = std::max(p_.run[r][round][0], p_.rays.next[r]);
         const std::int32_t k1 = p_.run[r][round][1];
@@ -268,6 +271,11 @@ class PacketTracer {
     const TfTables& T = *ctx_.tables;
     const std::uint8_t* cls = T.nodeClass.data();
     const Frustum frustum = frustumOf(ids, m);
+    group_ = 0;
+    for (int i = 0; i < m; ++i) {
+      group_ |= std::uint64_t{1} << ids[i];
+      index_[ids[i]] = i;
+    }
     while (true) {
       bool visit = true;
       ++c_.nodes;
@@ -297,15 +305,14 @@ class PacketTracer {
         const Planes pl = planesOf(n);
         // First active ray: the stored one if it still hits; if not, the frustum test may
         // discard the whole group, else the next ray that hits.
-        while (first < m && p_.done[ids[first]]) ++first;
+        first = nextLive(ids, m, first);
         if (first < m && !hits(ids[first], pl)) {
           if (frustumMisses(frustum, n)) {
             first = m;
           } else {
             // Every ray against the box at once (the same arithmetic as hits()).
             ctx_.spans(p_.rays, p_.inv, p_.count, pl.lo, pl.hi, march_.dt, false, &spans_);
-            ++first;
-            while (first < m && (p_.done[ids[first]] || !spans_.hit[ids[first]])) ++first;
+            first = nextLive(ids, m, first + 1, spans_.hitBits);
           }
         }
         if (first < m) {
@@ -313,7 +320,7 @@ class PacketTracer {
           float sigma, rgb[3];
           if (constantAllowed_ && T.constant(n.vmin, n.vmax, diagonal(n), ctx_.deltaP, &sigma, rgb)) {
             leaf(ids, m, first, pl, sigma, rgb);
-            while (first < m && p_.done[ids[first]]) ++first;
+            first = nextLive(ids, m, first);
             goto next;
           }
           // A node with no empty part, or too little to pay for descending, is marched whole.
@@ -334,7 +341,7 @@ class PacketTracer {
             leaf(ids, m, first, boxPlanes(n, pl, T.leafBoxes[ctx_.bvh->brickIndex(n)]));
           }
           // Drop terminated rays from the front of the group.
-          while (first < m && p_.done[ids[first]]) ++first;
+          first = nextLive(ids, m, first);
         }
       }
     next:
@@ -343,8 +350,7 @@ class PacketTracer {
         if (depth == 0) return;
         --depth;
         node = stack[depth].node;
-        first = stack[depth].first;
-        while (first < m && p_.done[ids[first]]) ++first;
+        first = nextLive(ids, m, stack[depth].first);
       } while (first >= m);
     }
   }
@@ -366,15 +372,14 @@ class PacketTracer {
   /// its gathers on them (without it the MRI frame takes 17% longer). The box is the one
   /// around the rays' segments in it (entry and exit points, and the trilinear stencil's far
   /// corner), so a packet crossing a large node asks only for its own part.
-  void prefetchSpans(const int* ids, int m, int first, const Planes& pl) const {
+  void prefetchSpans(std::uint64_t rays, const Planes& pl) const {
     Planes box;
     for (int a = 0; a < 3; ++a) {
       box.lo[a] = kInf;
       box.hi[a] = -kInf;
     }
-    for (int i = first; i < m; ++i) {
-      const int r = ids[i];
-      if (!spans_.hit[r] || p_.done[r]) continue;
+    for (; rays; rays &= rays - 1) {
+      const int r = std::countr_zero(rays);
       for (int a = 0; a < 3; ++a) {
         const float q0 = p_.rays.o[a][r] + spans_.tn[r] * p_.rays.dir[a][r];
         const float q1 = p_.rays.o[a][r] + spans_.tf[r] * p_.rays.dir[a][r];
@@ -438,10 +443,7 @@ class PacketTracer {
     A += w;
     p_.rays.next[r] = k1;
     ++c_.constant;
-    if (A >= ctx_.march.termination && !p_.done[r]) {
-      p_.done[r] = true;
-      ++c_.terminated;
-    }
+    if (A >= ctx_.march.termination && !p_.done[r]) finish(r);
   }
 
   /// Adds samples [k0, k1) to the ray's runs (marched when sigma < 0, else a constant run),
@@ -469,10 +471,11 @@ class PacketTracer {
     if (!march_.lattice) {
       // Uniform lattice: every ray's span at once (SIMD), then the live ones' runs.
       ctx_.spans(p_.rays, p_.inv, p_.count, pl.lo, pl.hi, march_.dt, true, &spans_);
-      if (sigma < 0) prefetchSpans(ids, m, first, pl);
-      for (int i = first; i < m; ++i) {
-        const int r = ids[i];
-        if (!spans_.hit[r] || p_.done[r]) continue;  // (a flush in addRun may end rays)
+      std::uint64_t rays = groupFrom(ids, m, first) & p_.live & spans_.hitBits;
+      if (sigma < 0) prefetchSpans(rays, pl);
+      for (; rays; rays &= rays - 1) {
+        const int r = std::countr_zero(rays);
+        if (p_.done[r]) continue;  // (a flush in addRun may end rays)
         const std::int32_t ks = spans_.ks[r], ke = spans_.ke[r];
         // With pre-integration the sample before the leaf has its segment end inside it.
         const std::int32_t k0 = ctx_.march.preIntegration ? std::max(ks - 1, 0) : ks;
@@ -505,15 +508,30 @@ class PacketTracer {
     if (pending_ >= kFlushSamples) flush();
   }
 
+  /// Ray r has reached the termination opacity: it leaves the traversal.
+  void finish(int r) {
+    p_.done[r] = true;
+    p_.live &= ~(std::uint64_t{1} << r);
+    ++c_.terminated;
+  }
+
+  /// Rays of the current group at index `first` of its list and after (the list is ascending).
+  std::uint64_t groupFrom(const int* ids, int m, int first) const {
+    return first < m ? group_ & ~((std::uint64_t{1} << ids[first]) - 1) : 0;
+  }
+
+  /// The first index at or after `first` in the group's list whose ray is live and in `also`.
+  int nextLive(const int* ids, int m, int first, std::uint64_t also = ~std::uint64_t{0}) const {
+    const std::uint64_t bits = groupFrom(ids, m, first) & p_.live & also;
+    return bits ? index_[std::countr_zero(bits)] : m;
+  }
+
   void march(int count) {
     if (count == 0) return;
     ctx_.kernel(march_, p_.rays, jobs_, count, &c_.samples);
     for (int i = 0; i < count; ++i) {
       const int r = jobs_[i].ray;
-      if (p_.rays.rgba[3][r] >= ctx_.march.termination && !p_.done[r]) {
-        p_.done[r] = true;
-        ++c_.terminated;
-      }
+      if (p_.rays.rgba[3][r] >= ctx_.march.termination && !p_.done[r]) finish(r);
     }
   }
 
@@ -523,6 +541,8 @@ class PacketTracer {
   MarchParams march_;  ///< the frame's, pointed at this packet's lattice
   MarchJob jobs_[kPacketRays];
   LeafSpans spans_;
+  std::uint64_t group_ = 0;      ///< the rays of the group being traversed
+  int index_[kPacketRays] = {};  ///< each of them: its index in the group's list
   std::int64_t pending_ = 0;
   const bool constantAllowed_ = ctx_.constantPossible;
   static constexpr std::int64_t kFlushSamples = 64 * kPacketRays;
@@ -563,6 +583,7 @@ void setupRays(const FrameContext& ctx, int px0, int py0, Packet& p, Counters& c
       ++c.rays;
     }
   }
+  p.live = p.count == kPacketRays ? ~std::uint64_t{0} : (std::uint64_t{1} << p.count) - 1;
   // Lanes past the last ray are computed by whole-vector code (leafSpans): keep them defined.
   for (int r = p.count; r < kPacketRays; ++r) {
     for (int a = 0; a < 3; ++a) p.rays.o[a][r] = p.rays.dir[a][r] = p.inv[a][r] = 0.0f;

@@ -451,6 +451,8 @@ TEST(MarchKernels, LeafSpansMatchTheScalarTwinBitForBitForEveryTarget) {
     const float dt = 0.05f + u01(rng) * 2;
     LeafSpans expected;
     leafSpansScalar(rays, inv, count, lo, hi, dt, true, &expected);
+    for (int r = 0; r < kPacketRays; ++r)
+      ASSERT_EQ((expected.hitBits >> r) & 1, r < count && expected.hit[r] ? 1u : 0u) << "ray " << r;
     for (int r = 0; r < count; ++r) {
       if (!expected.hit[r]) continue;
       for (const auto& [tau, k] : {std::pair{expected.tn[r], expected.ks[r]}, std::pair{expected.tf[r], expected.ke[r]}}) {
@@ -465,6 +467,7 @@ TEST(MarchKernels, LeafSpansMatchTheScalarTwinBitForBitForEveryTarget) {
       for (bool samples : {true, false}) {
         LeafSpans got;
         leafSpansSimd()(rays, inv, count, lo, hi, dt, samples, &got);
+        ASSERT_EQ(got.hitBits, expected.hitBits) << simdTargetName() << " count " << count;
         for (int r = 0; r < count; ++r) {
           ASSERT_EQ(got.hit[r] != 0, expected.hit[r] != 0) << simdTargetName() << " ray " << r;
           if (!expected.hit[r]) continue;
@@ -512,6 +515,7 @@ TEST(MarchKernels, LeafSpansMatchTheScalarTwinBitForBitForEveryTarget) {
       forceSimdTarget(target);
       LeafSpans got;
       leafSpansSimd()(rays, inv, kPacketRays, lo, hi, dt, true, &got);
+      ASSERT_EQ(got.hitBits, ~std::uint64_t{0}) << simdTargetName();  // every ray of a full packet
       for (int r = 0; r < kPacketRays; ++r) {
         EXPECT_EQ(got.ks[r], expected.ks[r]) << simdTargetName() << " tau " << expected.tn[r] << " dt " << dt;
         EXPECT_EQ(got.ke[r], expected.ke[r]) << simdTargetName();
