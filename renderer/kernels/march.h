@@ -84,18 +84,20 @@ struct LeafSpans {
   std::uint64_t hitBits;                                      ///< bit i: hit[i] (rays below count)
 };
 
-/// For rays [0, count): the interval [tn, tf) of [0, len) inside the box lo..hi (index space of
-/// the rebased rays; an outer face at -+inf), and with `samples` the first samples at or after
-/// tn and tf on the uniform lattice (k + j) dt (firstSampleAtOrAfter; 0 for rays that miss). A ray parallel
-/// to an axis (dir 0) hits when its origin is in the half-open slab [lo, hi). `inv` holds 1 /
-/// dir. The arithmetic is the scalar formula's, operation for operation (no fused
-/// multiply-add), on every target; the SIMD version may compute lanes past `count` (up to a
-/// multiple of 16; the host keeps those inputs zero).
-using LeafSpansFn = void (*)(const MarchRays& rays, const float (*inv)[kPacketRays], int count, const float lo[3],
-                             const float hi[3], float dt, bool samples, LeafSpans* out);
+/// For the rays of [0, count) in `want` (bit i for ray i): the interval [tn, tf) of [0, len)
+/// inside the box lo..hi (index space of the rebased rays; an outer face at -+inf), and with
+/// `samples` the first samples at or after tn and tf on the uniform lattice (k + j) dt
+/// (firstSampleAtOrAfter; 0 for rays that miss). A ray parallel to an axis (dir 0) hits when
+/// its origin is in the half-open slab [lo, hi). `inv` holds 1 / dir. The arithmetic is the
+/// scalar formula's, operation for operation (no fused multiply-add), on every target. hitBits
+/// holds the hits among the wanted rays; the other rays' entries are unspecified (the SIMD
+/// version skips only whole vectors without a wanted ray, and may compute lanes past `count`,
+/// up to a multiple of 16: the host keeps those inputs zero).
+using LeafSpansFn = void (*)(const MarchRays& rays, const float (*inv)[kPacketRays], int count, std::uint64_t want,
+                             const float lo[3], const float hi[3], float dt, bool samples, LeafSpans* out);
 LeafSpansFn leafSpansSimd();
-void leafSpansScalar(const MarchRays& rays, const float (*inv)[kPacketRays], int count, const float lo[3],
-                     const float hi[3], float dt, bool samples, LeafSpans* out);
+void leafSpansScalar(const MarchRays& rays, const float (*inv)[kPacketRays], int count, std::uint64_t want,
+                     const float lo[3], const float hi[3], float dt, bool samples, LeafSpans* out);
 
 /// First lattice index k >= 0 with (k + j) dt >= tau (0 when tau <= 0; at most 2e9).
 std::int32_t firstSampleAtOrAfter(float tau, float jitter, float dt);

@@ -402,8 +402,8 @@ void MarchTyped(const MarchParams& p, MarchRays& R, const MarchJob* jobs, int co
 
 /// leafSpansScalar, lane by lane: std::max(a, b) as (a < b ? b : a) and std::min(a, b) as
 /// (b < a ? b : a), so signed zeros and every rounding match.
-void LeafSpansImpl(const MarchRays& rays, const float (*inv)[kPacketRays], int count, const float lo[3],
-                   const float hi[3], float dt, bool samples, LeafSpans* out) {
+void LeafSpansImpl(const MarchRays& rays, const float (*inv)[kPacketRays], int count, std::uint64_t want,
+                   const float lo[3], const float hi[3], float dt, bool samples, LeafSpans* out) {
   const DF df;
   const DI di;
   const int N = static_cast<int>(hn::Lanes(df));
@@ -413,6 +413,9 @@ void LeafSpansImpl(const MarchRays& rays, const float (*inv)[kPacketRays], int c
   auto tauOf = [&](VI k, VF j) { return hn::Mul(hn::Add(hn::ConvertTo(df, k), j), vdt); };
   out->hitBits = 0;
   for (int i = 0; i < count; i += N) {  // N divides kPacketRays: the last vector stays inside
+    const int valid = std::min(N, count - i);
+    const std::uint64_t wanted = (want >> i) & ((std::uint64_t{1} << valid) - 1);
+    if (wanted == 0) continue;
     VF tn = zero, tf = hn::Load(df, rays.len + i);
     auto outside = hn::Lt(zero, zero);  // all false
     for (int a = 0; a < 3; ++a) {
@@ -439,10 +442,7 @@ void LeafSpansImpl(const MarchRays& rays, const float (*inv)[kPacketRays], int c
     hn::StoreMaskBits(df, hit, bytes);
     std::uint64_t bits = 0;
     std::memcpy(&bits, bytes, sizeof(bits));
-    // Lanes past count (zero inputs) are left out, as the scalar twin leaves them.
-    const int valid = std::min(N, count - i);
-    if (valid < 64) bits &= (std::uint64_t{1} << valid) - 1;
-    out->hitBits |= bits << i;
+    out->hitBits |= (bits & wanted) << i;  // as the scalar twin: wanted rays below count only
     // First sample at or after tau: the estimate, a few corrections, the scalar loop for any
     // lane still unsettled.
     auto first = [&](VF tau, std::int32_t* dst) {
@@ -496,9 +496,9 @@ namespace {
 void marchDispatch(const MarchParams& p, MarchRays& rays, const MarchJob* jobs, int count, std::uint64_t* samples) {
   HWY_DYNAMIC_DISPATCH(MarchImpl)(p, rays, jobs, count, samples);
 }
-void leafSpansDispatch(const MarchRays& rays, const float (*inv)[kPacketRays], int count, const float lo[3],
-                       const float hi[3], float dt, bool samples, LeafSpans* out) {
-  HWY_DYNAMIC_DISPATCH(LeafSpansImpl)(rays, inv, count, lo, hi, dt, samples, out);
+void leafSpansDispatch(const MarchRays& rays, const float (*inv)[kPacketRays], int count, std::uint64_t want,
+                       const float lo[3], const float hi[3], float dt, bool samples, LeafSpans* out) {
+  HWY_DYNAMIC_DISPATCH(LeafSpansImpl)(rays, inv, count, want, lo, hi, dt, samples, out);
 }
 }  // namespace
 

@@ -311,7 +311,8 @@ class PacketTracer {
             first = m;
           } else {
             // Every ray against the box at once (the same arithmetic as hits()).
-            ctx_.spans(p_.rays, p_.inv, p_.count, pl.lo, pl.hi, march_.dt, false, &spans_);
+            ctx_.spans(p_.rays, p_.inv, p_.count, groupFrom(ids, m, first + 1) & p_.live, pl.lo, pl.hi,
+                       march_.dt, false, &spans_);
             first = nextLive(ids, m, first + 1, spans_.hitBits);
           }
         }
@@ -470,8 +471,9 @@ class PacketTracer {
     if (sigma < 0) ++c_.leaves;
     if (!march_.lattice) {
       // Uniform lattice: every ray's span at once (SIMD), then the live ones' runs.
-      ctx_.spans(p_.rays, p_.inv, p_.count, pl.lo, pl.hi, march_.dt, true, &spans_);
-      std::uint64_t rays = groupFrom(ids, m, first) & p_.live & spans_.hitBits;
+      const std::uint64_t want = groupFrom(ids, m, first) & p_.live;
+      ctx_.spans(p_.rays, p_.inv, p_.count, want, pl.lo, pl.hi, march_.dt, true, &spans_);
+      std::uint64_t rays = want & spans_.hitBits;
       if (sigma < 0) prefetchSpans(rays, pl);
       for (; rays; rays &= rays - 1) {
         const int r = std::countr_zero(rays);

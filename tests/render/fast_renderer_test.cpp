@@ -450,9 +450,17 @@ TEST(MarchKernels, LeafSpansMatchTheScalarTwinBitForBitForEveryTarget) {
     }
     const float dt = 0.05f + u01(rng) * 2;
     LeafSpans expected;
-    leafSpansScalar(rays, inv, count, lo, hi, dt, true, &expected);
+    // Every ray, then a random subset (rays left out need no answer; whole vectors are skipped).
+    const std::uint64_t all = ~std::uint64_t{0};
+    std::uint64_t some = 0;
+    for (int r = 0; r < kPacketRays; ++r)
+      if (u01(rng) < (trial % 2 ? 0.7f : 0.1f)) some |= std::uint64_t{1} << r;
+    leafSpansScalar(rays, inv, count, all, lo, hi, dt, true, &expected);
     for (int r = 0; r < kPacketRays; ++r)
       ASSERT_EQ((expected.hitBits >> r) & 1, r < count && expected.hit[r] ? 1u : 0u) << "ray " << r;
+    LeafSpans subset;
+    leafSpansScalar(rays, inv, count, some, lo, hi, dt, true, &subset);
+    ASSERT_EQ(subset.hitBits, expected.hitBits & some);
     for (int r = 0; r < count; ++r) {
       if (!expected.hit[r]) continue;
       for (const auto& [tau, k] : {std::pair{expected.tn[r], expected.ks[r]}, std::pair{expected.tf[r], expected.ke[r]}}) {
@@ -465,10 +473,19 @@ TEST(MarchKernels, LeafSpansMatchTheScalarTwinBitForBitForEveryTarget) {
     for (std::int64_t target : simdTargets()) {
       forceSimdTarget(target);
       for (bool samples : {true, false}) {
-        LeafSpans got;
-        leafSpansSimd()(rays, inv, count, lo, hi, dt, samples, &got);
+        LeafSpans got, gotSome;
+        leafSpansSimd()(rays, inv, count, all, lo, hi, dt, samples, &got);
+        leafSpansSimd()(rays, inv, count, some, lo, hi, dt, samples, &gotSome);
         ASSERT_EQ(got.hitBits, expected.hitBits) << simdTargetName() << " count " << count;
+        ASSERT_EQ(gotSome.hitBits, expected.hitBits & some) << simdTargetName() << " count " << count;
         for (int r = 0; r < count; ++r) {
+          if ((some >> r) & 1) {
+            ASSERT_EQ(gotSome.hit[r] != 0, expected.hit[r] != 0) << simdTargetName() << " ray " << r;
+            if (expected.hit[r] && samples) {
+              EXPECT_EQ(gotSome.ks[r], expected.ks[r]) << simdTargetName() << " ray " << r;
+              EXPECT_EQ(gotSome.ke[r], expected.ke[r]) << simdTargetName() << " ray " << r;
+            }
+          }
           ASSERT_EQ(got.hit[r] != 0, expected.hit[r] != 0) << simdTargetName() << " ray " << r;
           if (!expected.hit[r]) continue;
           EXPECT_EQ(std::memcmp(&got.tn[r], &expected.tn[r], 4), 0) << simdTargetName();
@@ -501,7 +518,7 @@ TEST(MarchKernels, LeafSpansMatchTheScalarTwinBitForBitForEveryTarget) {
     }
     const float lo[3] = {0, -kInf, -kInf}, hi[3] = {kInf, kInf, kInf};
     LeafSpans expected;
-    leafSpansScalar(rays, inv, kPacketRays, lo, hi, dt, true, &expected);
+    leafSpansScalar(rays, inv, kPacketRays, ~std::uint64_t{0}, lo, hi, dt, true, &expected);
     for (int r = 0; r < kPacketRays; ++r) {
       ASSERT_TRUE(expected.hit[r]);
       ASSERT_EQ(expected.tn[r], -rays.o[0][r]);
@@ -514,7 +531,7 @@ TEST(MarchKernels, LeafSpansMatchTheScalarTwinBitForBitForEveryTarget) {
     for (std::int64_t target : simdTargets()) {
       forceSimdTarget(target);
       LeafSpans got;
-      leafSpansSimd()(rays, inv, kPacketRays, lo, hi, dt, true, &got);
+      leafSpansSimd()(rays, inv, kPacketRays, ~std::uint64_t{0}, lo, hi, dt, true, &got);
       ASSERT_EQ(got.hitBits, ~std::uint64_t{0}) << simdTargetName();  // every ray of a full packet
       for (int r = 0; r < kPacketRays; ++r) {
         EXPECT_EQ(got.ks[r], expected.ks[r]) << simdTargetName() << " tau " << expected.tn[r] << " dt " << dt;
