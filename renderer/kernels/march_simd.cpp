@@ -449,11 +449,11 @@ void LeafSpansImpl(const MarchRays& rays, const float (*inv)[kPacketRays], int c
       const auto positive = hn::RebindMask(di, hn::Gt(tau, zero));
       const VF guess = hn::Ceil(hn::Sub(hn::Mul(tau, invDt), j));  // corrected below
       VI k = hn::IfThenElseZero(positive, TruncInRange(hn::Min(hn::Max(guess, zero), hn::Set(df, 2e9f))));
-      for (int it = 0; it < 2; ++it) {
-        const auto down = hn::And(hn::Gt(k, izero), hn::RebindMask(di, hn::Ge(tauOf(hn::Sub(k, ione), j), tau)));
-        k = hn::Sub(k, hn::IfThenElseZero(down, ione));
-      }
-      for (int it = 0; it < 2; ++it) k = hn::Add(k, hn::IfThenElseZero(hn::RebindMask(di, hn::Lt(tauOf(k, j), tau)), ione));
+      // One step down and one up: while k is far below 2^23 the estimate is within one step;
+      // lanes where that is not enough (a huge k, say) fail the check below and go scalar.
+      const auto down = hn::And(hn::Gt(k, izero), hn::RebindMask(di, hn::Ge(tauOf(hn::Sub(k, ione), j), tau)));
+      k = hn::Sub(k, hn::IfThenElseZero(down, ione));
+      k = hn::Add(k, hn::IfThenElseZero(hn::RebindMask(di, hn::Lt(tauOf(k, j), tau)), ione));
       const auto unsettled =
           hn::Or(hn::And(hn::Gt(k, izero), hn::RebindMask(di, hn::Ge(tauOf(hn::Sub(k, ione), j), tau))),
                  hn::RebindMask(di, hn::Lt(tauOf(k, j), tau)));
