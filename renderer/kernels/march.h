@@ -81,7 +81,7 @@ struct LeafSpans {
   alignas(64) float tn[kPacketRays], tf[kPacketRays];         ///< the half-open [tn, tf), if hit
   alignas(64) std::int32_t ks[kPacketRays], ke[kPacketRays];  ///< first samples at/after tn, tf
   alignas(64) std::int32_t hit[kPacketRays];                  ///< tn < tf (non-zero)
-  std::uint64_t hitBits;                                      ///< bit i: hit[i] (rays below count)
+  std::uint64_t hitBits;  ///< bit i: hit[i], for the rays asked about (below count, in `want`)
 };
 
 /// For the rays of [0, count) in `want` (bit i for ray i): the interval [tn, tf) of [0, len)
@@ -93,11 +93,13 @@ struct LeafSpans {
 /// holds the hits among the wanted rays; the other rays' entries are unspecified (the SIMD
 /// version skips only whole vectors without a wanted ray, and may compute lanes past `count`,
 /// up to a multiple of 16: the host keeps those inputs zero).
-using LeafSpansFn = void (*)(const MarchRays& rays, const float (*inv)[kPacketRays], int count, std::uint64_t want,
-                             const float lo[3], const float hi[3], float dt, bool samples, LeafSpans* out);
+using LeafSpansFn = void (*)(const MarchRays& rays, const float (*inv)[kPacketRays], int count,
+                             std::uint64_t want, const float lo[3], const float hi[3], float dt,
+                             bool samples, LeafSpans* out);
 LeafSpansFn leafSpansSimd();
-void leafSpansScalar(const MarchRays& rays, const float (*inv)[kPacketRays], int count, std::uint64_t want,
-                     const float lo[3], const float hi[3], float dt, bool samples, LeafSpans* out);
+void leafSpansScalar(const MarchRays& rays, const float (*inv)[kPacketRays], int count,
+                     std::uint64_t want, const float lo[3], const float hi[3], float dt,
+                     bool samples, LeafSpans* out);
 
 /// First lattice index k >= 0 with (k + j) dt >= tau (0 when tau <= 0; at most 2e9).
 std::int32_t firstSampleAtOrAfter(float tau, float jitter, float dt);

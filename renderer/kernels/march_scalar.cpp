@@ -201,8 +201,9 @@ std::int32_t firstSampleAtOrAfter(float tau, float jitter, float dt) {
   return k;
 }
 
-void leafSpansScalar(const MarchRays& rays, const float (*inv)[kPacketRays], int count, std::uint64_t want,
-                     const float lo[3], const float hi[3], float dt, bool samples, LeafSpans* out) {
+void leafSpansScalar(const MarchRays& rays, const float (*inv)[kPacketRays], int count,
+                     std::uint64_t want, const float lo[3], const float hi[3], float dt,
+                     bool samples, LeafSpans* out) {
   out->hitBits = 0;
   for (int i = 0; i < count; ++i) {
     const int r = i;

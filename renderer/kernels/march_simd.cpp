@@ -151,18 +151,24 @@ HWY_INLINE void GatherStep(const MarchStep* table, VI e, VF* alpha, VI* packed) 
   const __m256i lo = _mm256_i32gather_epi64(base, _mm256_castsi256_si128(e.raw), 8);
   const __m256i hi = _mm256_i32gather_epi64(base, _mm256_extracti128_si256(e.raw, 1), 8);
   // Per 128-bit half: (a0 a1 a4 a5 | a2 a3 a6 a7), then the quarters in order.
-  const __m256 a = _mm256_shuffle_ps(_mm256_castsi256_ps(lo), _mm256_castsi256_ps(hi), _MM_SHUFFLE(2, 0, 2, 0));
-  const __m256 c = _mm256_shuffle_ps(_mm256_castsi256_ps(lo), _mm256_castsi256_ps(hi), _MM_SHUFFLE(3, 1, 3, 1));
-  *alpha = VF{_mm256_castpd_ps(_mm256_permute4x64_pd(_mm256_castps_pd(a), _MM_SHUFFLE(3, 1, 2, 0)))};
-  *packed = VI{_mm256_castpd_si256(_mm256_permute4x64_pd(_mm256_castps_pd(c), _MM_SHUFFLE(3, 1, 2, 0)))};
+  const __m256 a =
+      _mm256_shuffle_ps(_mm256_castsi256_ps(lo), _mm256_castsi256_ps(hi), _MM_SHUFFLE(2, 0, 2, 0));
+  const __m256 c =
+      _mm256_shuffle_ps(_mm256_castsi256_ps(lo), _mm256_castsi256_ps(hi), _MM_SHUFFLE(3, 1, 3, 1));
+  *alpha =
+      VF{_mm256_castpd_ps(_mm256_permute4x64_pd(_mm256_castps_pd(a), _MM_SHUFFLE(3, 1, 2, 0)))};
+  *packed =
+      VI{_mm256_castpd_si256(_mm256_permute4x64_pd(_mm256_castps_pd(c), _MM_SHUFFLE(3, 1, 2, 0)))};
 #elif HWY_TARGET == HWY_SSE4 || HWY_TARGET == HWY_SSSE3
   // No gather instruction: four 64-bit loads, then the two halves of each apart.
   alignas(16) std::int32_t i[4];
   _mm_store_si128(reinterpret_cast<__m128i*>(i), e.raw);
-  const __m128 lo = _mm_castsi128_ps(_mm_unpacklo_epi64(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(table + i[0])),
-                                                        _mm_loadl_epi64(reinterpret_cast<const __m128i*>(table + i[1]))));
-  const __m128 hi = _mm_castsi128_ps(_mm_unpacklo_epi64(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(table + i[2])),
-                                                        _mm_loadl_epi64(reinterpret_cast<const __m128i*>(table + i[3]))));
+  const __m128 lo = _mm_castsi128_ps(
+      _mm_unpacklo_epi64(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(table + i[0])),
+                         _mm_loadl_epi64(reinterpret_cast<const __m128i*>(table + i[1]))));
+  const __m128 hi = _mm_castsi128_ps(
+      _mm_unpacklo_epi64(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(table + i[2])),
+                         _mm_loadl_epi64(reinterpret_cast<const __m128i*>(table + i[3]))));
   *alpha = VF{_mm_shuffle_ps(lo, hi, _MM_SHUFFLE(2, 0, 2, 0))};
   *packed = VI{_mm_castps_si128(_mm_shuffle_ps(lo, hi, _MM_SHUFFLE(3, 1, 3, 1)))};
 #else
@@ -170,7 +176,8 @@ HWY_INLINE void GatherStep(const MarchStep* table, VI e, VF* alpha, VI* packed) 
   const DI di;
   const VI twice = hn::Add(e, e);
   *alpha = hn::GatherIndex(df, reinterpret_cast<const float*>(table), twice);
-  *packed = hn::GatherIndex(di, reinterpret_cast<const std::int32_t*>(table), hn::Add(twice, hn::Set(di, 1)));
+  *packed = hn::GatherIndex(di, reinterpret_cast<const std::int32_t*>(table),
+                            hn::Add(twice, hn::Set(di, 1)));
 #endif
 }
 
@@ -196,7 +203,7 @@ void MarchTyped(const MarchParams& p, MarchRays& R, const MarchJob* jobs, int co
   // Persistent lanes: each lane takes the next job when its own ends, so lanes do not idle
   // while the longest run of a vector finishes. Jobs are taken in the caller's order: sorting
   // them longest first (for less idling at the end) cost more than it saved once lanes refill
-  // at two idle (MRI frames 1-2% faster without it).
+  // at two idle (the MRI frame is 1-2% faster lit without it, 2-8% unlit).
   const MarchJob* order = jobs;
   HWY_ALIGN float laneO[3][kMaxLanes], laneD[3][kMaxLanes], laneW[3][kMaxLanes];
   HWY_ALIGN float laneLen[kMaxLanes], laneJit[kMaxLanes], laneC[4][kMaxLanes];
@@ -402,8 +409,9 @@ void MarchTyped(const MarchParams& p, MarchRays& R, const MarchJob* jobs, int co
 
 /// leafSpansScalar, lane by lane: std::max(a, b) as (a < b ? b : a) and std::min(a, b) as
 /// (b < a ? b : a), so signed zeros and every rounding match.
-void LeafSpansImpl(const MarchRays& rays, const float (*inv)[kPacketRays], int count, std::uint64_t want,
-                   const float lo[3], const float hi[3], float dt, bool samples, LeafSpans* out) {
+void LeafSpansImpl(const MarchRays& rays, const float (*inv)[kPacketRays], int count,
+                   std::uint64_t want, const float lo[3], const float hi[3], float dt, bool samples,
+                   LeafSpans* out) {
   const DF df;
   const DI di;
   const int N = static_cast<int>(hn::Lanes(df));
@@ -451,7 +459,8 @@ void LeafSpansImpl(const MarchRays& rays, const float (*inv)[kPacketRays], int c
       VI k = hn::IfThenElseZero(positive, TruncInRange(hn::Min(hn::Max(guess, zero), hn::Set(df, 2e9f))));
       // One step down and one up: while k is far below 2^23 the estimate is within one step;
       // lanes where that is not enough (a huge k, say) fail the check below and go scalar.
-      const auto down = hn::And(hn::Gt(k, izero), hn::RebindMask(di, hn::Ge(tauOf(hn::Sub(k, ione), j), tau)));
+      const auto down =
+          hn::And(hn::Gt(k, izero), hn::RebindMask(di, hn::Ge(tauOf(hn::Sub(k, ione), j), tau)));
       k = hn::Sub(k, hn::IfThenElseZero(down, ione));
       k = hn::Add(k, hn::IfThenElseZero(hn::RebindMask(di, hn::Lt(tauOf(k, j), tau)), ione));
       const auto unsettled =
@@ -496,8 +505,9 @@ namespace {
 void marchDispatch(const MarchParams& p, MarchRays& rays, const MarchJob* jobs, int count, std::uint64_t* samples) {
   HWY_DYNAMIC_DISPATCH(MarchImpl)(p, rays, jobs, count, samples);
 }
-void leafSpansDispatch(const MarchRays& rays, const float (*inv)[kPacketRays], int count, std::uint64_t want,
-                       const float lo[3], const float hi[3], float dt, bool samples, LeafSpans* out) {
+void leafSpansDispatch(const MarchRays& rays, const float (*inv)[kPacketRays], int count,
+                       std::uint64_t want, const float lo[3], const float hi[3], float dt,
+                       bool samples, LeafSpans* out) {
   HWY_DYNAMIC_DISPATCH(LeafSpansImpl)(rays, inv, count, want, lo, hi, dt, samples, out);
 }
 }  // namespace

@@ -311,8 +311,8 @@ class PacketTracer {
             first = m;
           } else {
             // Every ray against the box at once (the same arithmetic as hits()).
-            ctx_.spans(p_.rays, p_.inv, p_.count, groupFrom(ids, m, first + 1) & p_.live, pl.lo, pl.hi,
-                       march_.dt, false, &spans_);
+            ctx_.spans(p_.rays, p_.inv, p_.count, groupFrom(ids, m, first + 1) & p_.live, pl.lo,
+                       pl.hi, march_.dt, false, &spans_);
             first = nextLive(ids, m, first + 1, spans_.hitBits);
           }
         }
@@ -610,7 +610,8 @@ MarchVolume marchVolumeOf(const Volume& v) {
   return m;
 }
 
-void bindTables(MarchParams& p, const TfTables& t, const std::vector<MarchStep>& step, const Volume& v) {
+void bindTables(MarchParams& p, const TfTables& t, const std::vector<MarchStep>& step,
+                const Volume& v) {
   p.rgbs = t.rgbs.data();
   p.prefix = t.prefix.data();
   p.step = step.data();

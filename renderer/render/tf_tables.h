@@ -28,8 +28,9 @@ struct TfTables {
   float lo = 0.0f;     ///< value of entry 0
   float scale = 1.0f;  ///< entries per data unit: entry i holds the value lo + i / scale
   std::vector<float> rgbs;    ///< entries x (r, g, b, sigma), sigma per world unit
-  /// entries x colour packed 10:10:10 (r in the low bits), so the kernel fetches a sample's
-  /// colour with one gather; quantisation 1/1023 changes no 8-bit pixel.
+  /// entries x colour packed 10:10:10 (r in the low bits), copied beside each full step's
+  /// opacity into the step table (stepTable) so the kernel fetches both with one load;
+  /// quantisation 1/1023 changes no 8-bit pixel.
   std::vector<std::uint32_t> packedRgb;
   std::vector<float> prefix;  ///< entries x (Er, Eg, Eb, S): integrals from lo
   float binLo = 0.0f, binScale = 1.0f;

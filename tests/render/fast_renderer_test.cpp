@@ -477,10 +477,12 @@ TEST(MarchKernels, LeafSpansMatchTheScalarTwinBitForBitForEveryTarget) {
         leafSpansSimd()(rays, inv, count, all, lo, hi, dt, samples, &got);
         leafSpansSimd()(rays, inv, count, some, lo, hi, dt, samples, &gotSome);
         ASSERT_EQ(got.hitBits, expected.hitBits) << simdTargetName() << " count " << count;
-        ASSERT_EQ(gotSome.hitBits, expected.hitBits & some) << simdTargetName() << " count " << count;
+        ASSERT_EQ(gotSome.hitBits, expected.hitBits & some)
+            << simdTargetName() << " count " << count;
         for (int r = 0; r < count; ++r) {
           if ((some >> r) & 1) {
-            ASSERT_EQ(gotSome.hit[r] != 0, expected.hit[r] != 0) << simdTargetName() << " ray " << r;
+            ASSERT_EQ(gotSome.hit[r] != 0, expected.hit[r] != 0)
+                << simdTargetName() << " ray " << r;
             if (expected.hit[r] && samples) {
               EXPECT_EQ(gotSome.ks[r], expected.ks[r]) << simdTargetName() << " ray " << r;
               EXPECT_EQ(gotSome.ke[r], expected.ke[r]) << simdTargetName() << " ray " << r;
