@@ -80,8 +80,7 @@ using MarchFn = void (*)(const MarchParams& p, MarchRays& rays, const MarchJob* 
 struct LeafSpans {
   alignas(64) float tn[kPacketRays], tf[kPacketRays];         ///< the half-open [tn, tf), if hit
   alignas(64) std::int32_t ks[kPacketRays], ke[kPacketRays];  ///< first samples at/after tn, tf
-  alignas(64) std::int32_t hit[kPacketRays];                  ///< tn < tf (non-zero)
-  std::uint64_t hitBits;  ///< bit i: hit[i], for the rays asked about (below count, in `want`)
+  std::uint64_t hitBits;  ///< bit i: ray i asked about (below count, in `want`) has tn < tf
 };
 
 /// For the rays of [0, count) in `want` (bit i for ray i): the interval [tn, tf) of [0, len)

@@ -224,11 +224,11 @@ void leafSpansScalar(const MarchRays& rays, const float (*inv)[kPacketRays], int
     }
     out->tn[i] = tn;
     out->tf[i] = tf;
-    out->hit[i] = !parallelOutside && tn < tf;
-    if (out->hit[i]) out->hitBits |= std::uint64_t{1} << i;
+    const bool hit = !parallelOutside && tn < tf;
+    if (hit) out->hitBits |= std::uint64_t{1} << i;
     if (!samples) continue;
-    out->ks[i] = out->hit[i] ? firstSampleAtOrAfter(tn, rays.jitter[r], dt) : 0;
-    out->ke[i] = out->hit[i] ? firstSampleAtOrAfter(tf, rays.jitter[r], dt) : 0;
+    out->ks[i] = hit ? firstSampleAtOrAfter(tn, rays.jitter[r], dt) : 0;
+    out->ke[i] = hit ? firstSampleAtOrAfter(tf, rays.jitter[r], dt) : 0;
   }
 }
 

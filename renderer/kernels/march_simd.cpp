@@ -445,7 +445,6 @@ void LeafSpansImpl(const MarchRays& rays, const float (*inv)[kPacketRays], int c
     const VF j = hn::Load(df, rays.jitter + i);
     hn::Store(tn, df, out->tn + i);
     hn::Store(tf, df, out->tf + i);
-    hn::Store(hn::VecFromMask(di, hitI), di, out->hit + i);
     std::uint8_t bytes[8] = {0};
     hn::StoreMaskBits(df, hit, bytes);
     std::uint64_t bits = 0;
@@ -471,7 +470,7 @@ void LeafSpansImpl(const MarchRays& rays, const float (*inv)[kPacketRays], int c
         HWY_ALIGN float taus[kPacketRays];
         hn::Store(tau, df, taus);
         for (int l = 0; l < N && i + l < count; ++l)
-          if (out->hit[i + l]) dst[l] = firstSampleAtOrAfter(taus[l], rays.jitter[i + l], dt);
+          if ((out->hitBits >> (i + l)) & 1) dst[l] = firstSampleAtOrAfter(taus[l], rays.jitter[i + l], dt);
       }
     };
     if (!samples) continue;

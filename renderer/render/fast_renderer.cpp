@@ -66,8 +66,8 @@ struct Packet {
   double t0[kPacketRays], t1[kPacketRays];  ///< the ray's box interval (differential lattice)
   float* lattice = nullptr;                 ///< differential sampling: rows of sample taus
   std::int32_t latticeStride = 0;
-  bool done[kPacketRays];
-  std::uint64_t live = 0;  ///< bit r: ray r exists and is not done
+  std::uint64_t live = 0;  ///< bit r: ray r exists and has not terminated
+  bool done(int r) const { return !((live >> r) & 1); }  ///< for rays below count
   int runs[kPacketRays];  ///< runs collected per ray
   float lastExit[kPacketRays];        ///< exit tau of the ray's last leaf ...
   std::int32_t lastEnd[kPacketRays];  ///< ... and the first sample at or after it
@@ -444,7 +444,7 @@ class PacketTracer {
     A += w;
     p_.rays.next[r] = k1;
     ++c_.constant;
-    if (A >= ctx_.march.termination && !p_.done[r]) finish(r);
+    if (A >= ctx_.march.termination && !p_.done(r)) finish(r);
   }
 
   /// Adds samples [k0, k1) to the ray's runs (marched when sigma < 0, else a constant run),
@@ -457,7 +457,7 @@ class PacketTracer {
     }
     if (n == Packet::kMaxRuns) {
       flush();
-      if (p_.done[r]) return;
+      if (p_.done(r)) return;
     }
     p_.run[r][n][0] = k0;
     p_.run[r][n][1] = k1;
@@ -477,7 +477,7 @@ class PacketTracer {
       if (sigma < 0) prefetchSpans(rays, pl);
       for (; rays; rays &= rays - 1) {
         const int r = std::countr_zero(rays);
-        if (p_.done[r]) continue;  // (a flush in addRun may end rays)
+        if (p_.done(r)) continue;  // (a flush in addRun may end rays)
         const std::int32_t ks = spans_.ks[r], ke = spans_.ke[r];
         // With pre-integration the sample before the leaf has its segment end inside it.
         const std::int32_t k0 = ctx_.march.preIntegration ? std::max(ks - 1, 0) : ks;
@@ -493,7 +493,7 @@ class PacketTracer {
     for (int i = first; i < m; ++i) {
       const int r = ids[i];
       float tn, tf;
-      if (p_.done[r] || !interval(r, pl, &tn, &tf)) continue;
+      if (p_.done(r) || !interval(r, pl, &tn, &tf)) continue;
       // Leaves along a ray meet at one plane time: the last leaf's end is this one's start.
       const std::int32_t ks = tn == p_.lastExit[r] ? p_.lastEnd[r] : firstAt(r, tn);
       const std::int32_t ke = firstAt(r, tf);
@@ -512,7 +512,6 @@ class PacketTracer {
 
   /// Ray r has reached the termination opacity: it leaves the traversal.
   void finish(int r) {
-    p_.done[r] = true;
     p_.live &= ~(std::uint64_t{1} << r);
     ++c_.terminated;
   }
@@ -533,7 +532,7 @@ class PacketTracer {
     ctx_.kernel(march_, p_.rays, jobs_, count, &c_.samples);
     for (int i = 0; i < count; ++i) {
       const int r = jobs_[i].ray;
-      if (p_.rays.rgba[3][r] >= ctx_.march.termination && !p_.done[r]) finish(r);
+      if (p_.rays.rgba[3][r] >= ctx_.march.termination && !p_.done(r)) finish(r);
     }
   }
 
@@ -565,7 +564,6 @@ void setupRays(const FrameContext& ctx, int px0, int py0, Packet& p, Counters& c
       p.pixel[r] = y * f.width + x;
       p.t0[r] = row.t0[i];
       p.t1[r] = row.t1[i];
-      p.done[r] = false;
       for (int a = 0; a < 3; ++a) {
         p.eye[a][r] = row.eye[a][i];
         p.invDir[a][r] = row.invDir[a][i];
@@ -916,7 +914,7 @@ bool FastRenderer::renderTile(const FramePlan& plan, int x0, int y0, int w, int 
         tile.at(gx - x0, gy - y0) = glm::vec4(packet.rays.rgba[0][r], packet.rays.rgba[1][r], packet.rays.rgba[2][r],
                                               std::min(packet.rays.rgba[3][r], 1.0f));
         // The ray's lattice samples up to where it stopped; those not marched were skipped.
-        const std::int32_t total = packet.done[r] ? packet.rays.next[r] : tracer.firstAt(r, packet.rays.len[r]);
+        const std::int32_t total = packet.done(r) ? packet.rays.next[r] : tracer.firstAt(r, packet.rays.len[r]);
         c.lattice += static_cast<std::uint64_t>(total);
       }
     }

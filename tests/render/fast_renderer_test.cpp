@@ -419,6 +419,8 @@ TEST(RaySetup, SimdMatchesTheScalarDefinitionBitForBitForEveryTarget) {
   EXPECT_GT(misses, 1000);
 }
 
+bool hits(const LeafSpans& s, int r) { return (s.hitBits >> r) & 1; }
+
 // Traversal's box test and lattice indices, SIMD against the scalar twin, bit for bit: rays in
 // every direction (axis-parallel with +0 and -0 components among them), boxes with outer faces
 // at +-inf, rays starting on planes; ks / ke must be the first samples at or after tn / tf.
@@ -456,13 +458,12 @@ TEST(MarchKernels, LeafSpansMatchTheScalarTwinBitForBitForEveryTarget) {
     for (int r = 0; r < kPacketRays; ++r)
       if (u01(rng) < (trial % 2 ? 0.7f : 0.1f)) some |= std::uint64_t{1} << r;
     leafSpansScalar(rays, inv, count, all, lo, hi, dt, true, &expected);
-    for (int r = 0; r < kPacketRays; ++r)
-      ASSERT_EQ((expected.hitBits >> r) & 1, r < count && expected.hit[r] ? 1u : 0u) << "ray " << r;
+    for (int r = count; r < kPacketRays; ++r) ASSERT_FALSE(hits(expected, r)) << "ray " << r;
     LeafSpans subset;
     leafSpansScalar(rays, inv, count, some, lo, hi, dt, true, &subset);
     ASSERT_EQ(subset.hitBits, expected.hitBits & some);
     for (int r = 0; r < count; ++r) {
-      if (!expected.hit[r]) continue;
+      if (!hits(expected, r)) continue;
       for (const auto& [tau, k] : {std::pair{expected.tn[r], expected.ks[r]}, std::pair{expected.tf[r], expected.ke[r]}}) {
         EXPECT_GE(sampleTau(k, rays.jitter[r], dt), tau);
         if (k > 0) {
@@ -481,15 +482,15 @@ TEST(MarchKernels, LeafSpansMatchTheScalarTwinBitForBitForEveryTarget) {
             << simdTargetName() << " count " << count;
         for (int r = 0; r < count; ++r) {
           if ((some >> r) & 1) {
-            ASSERT_EQ(gotSome.hit[r] != 0, expected.hit[r] != 0)
+            ASSERT_EQ(hits(gotSome, r), hits(expected, r))
                 << simdTargetName() << " ray " << r;
-            if (expected.hit[r] && samples) {
+            if (hits(expected, r) && samples) {
               EXPECT_EQ(gotSome.ks[r], expected.ks[r]) << simdTargetName() << " ray " << r;
               EXPECT_EQ(gotSome.ke[r], expected.ke[r]) << simdTargetName() << " ray " << r;
             }
           }
-          ASSERT_EQ(got.hit[r] != 0, expected.hit[r] != 0) << simdTargetName() << " ray " << r;
-          if (!expected.hit[r]) continue;
+          ASSERT_EQ(hits(got, r), hits(expected, r)) << simdTargetName() << " ray " << r;
+          if (!hits(expected, r)) continue;
           EXPECT_EQ(std::memcmp(&got.tn[r], &expected.tn[r], 4), 0) << simdTargetName();
           EXPECT_EQ(std::memcmp(&got.tf[r], &expected.tf[r], 4), 0) << simdTargetName();
           if (samples) {
@@ -522,7 +523,7 @@ TEST(MarchKernels, LeafSpansMatchTheScalarTwinBitForBitForEveryTarget) {
     LeafSpans expected;
     leafSpansScalar(rays, inv, kPacketRays, ~std::uint64_t{0}, lo, hi, dt, true, &expected);
     for (int r = 0; r < kPacketRays; ++r) {
-      ASSERT_TRUE(expected.hit[r]);
+      ASSERT_TRUE(hits(expected, r));
       ASSERT_EQ(expected.tn[r], -rays.o[0][r]);
       const std::int32_t k = expected.ks[r];
       EXPECT_GE(sampleTau(k, rays.jitter[r], dt), expected.tn[r]);
