@@ -204,7 +204,6 @@ void MarchTyped(const MarchParams& p, MarchRays& R, const MarchJob* jobs, int co
   // while the longest run of a vector finishes. Jobs are taken in the caller's order: sorting
   // them longest first (for less idling at the end) cost more than it saved once lanes refill
   // at two idle (the MRI frame is 1-2% faster lit without it, 2-8% unlit).
-  const MarchJob* order = jobs;
   HWY_ALIGN float laneO[3][kMaxLanes], laneD[3][kMaxLanes], laneW[3][kMaxLanes];
   HWY_ALIGN float laneLen[kMaxLanes], laneJit[kMaxLanes], laneC[4][kMaxLanes];
   HWY_ALIGN std::int32_t laneK[kMaxLanes], laneEnd[kMaxLanes];
@@ -212,7 +211,7 @@ void MarchTyped(const MarchParams& p, MarchRays& R, const MarchJob* jobs, int co
   int nextJob = 0;
   auto assign = [&](int l) {
     if (nextJob < count) {
-      const MarchJob& j = order[nextJob++];
+      const MarchJob& j = jobs[nextJob++];
       const int r = j.ray;
       laneRay[l] = r;
       for (int a = 0; a < 3; ++a) {
@@ -470,7 +469,8 @@ void LeafSpansImpl(const MarchRays& rays, const float (*inv)[kPacketRays], int c
         HWY_ALIGN float taus[kPacketRays];
         hn::Store(tau, df, taus);
         for (int l = 0; l < N && i + l < count; ++l)
-          if ((out->hitBits >> (i + l)) & 1) dst[l] = firstSampleAtOrAfter(taus[l], rays.jitter[i + l], dt);
+          if ((out->hitBits >> (i + l)) & 1)
+            dst[l] = firstSampleAtOrAfter(taus[l], rays.jitter[i + l], dt);
       }
     };
     if (!samples) continue;

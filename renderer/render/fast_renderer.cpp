@@ -490,10 +490,10 @@ class PacketTracer {
       return;
     }
     if (sigma < 0) prefetch(pl);
-    for (int i = first; i < m; ++i) {
-      const int r = ids[i];
+    for (std::uint64_t rays = groupFrom(ids, m, first) & p_.live; rays; rays &= rays - 1) {
+      const int r = std::countr_zero(rays);
       float tn, tf;
-      if (p_.done(r) || !interval(r, pl, &tn, &tf)) continue;
+      if (p_.done(r) || !interval(r, pl, &tn, &tf)) continue;  // (a flush may end rays)
       // Leaves along a ray meet at one plane time: the last leaf's end is this one's start.
       const std::int32_t ks = tn == p_.lastExit[r] ? p_.lastEnd[r] : firstAt(r, tn);
       const std::int32_t ke = firstAt(r, tf);
@@ -914,7 +914,8 @@ bool FastRenderer::renderTile(const FramePlan& plan, int x0, int y0, int w, int 
         tile.at(gx - x0, gy - y0) = glm::vec4(packet.rays.rgba[0][r], packet.rays.rgba[1][r], packet.rays.rgba[2][r],
                                               std::min(packet.rays.rgba[3][r], 1.0f));
         // The ray's lattice samples up to where it stopped; those not marched were skipped.
-        const std::int32_t total = packet.done(r) ? packet.rays.next[r] : tracer.firstAt(r, packet.rays.len[r]);
+        const std::int32_t total =
+            packet.done(r) ? packet.rays.next[r] : tracer.firstAt(r, packet.rays.len[r]);
         c.lattice += static_cast<std::uint64_t>(total);
       }
     }
