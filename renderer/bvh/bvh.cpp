@@ -8,6 +8,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <type_traits>
 
 #include "core/error.h"
 #include "core/timing.h"
@@ -32,6 +33,12 @@ Bvh::Bvh(const Volume& volume, int leafSize, const Progress& progress) : leaf_(l
   slabWidth_ = std::max(1, (leafSize + 7) / 8);
   slabsPerAxis_ = (leafSize + slabWidth_ - 1) / slabWidth_;
   slabs_.resize(nb * 3 * std::size_t(slabsPerAxis_));
+  if (leafSize >= 8) {
+    blockSize_ = std::max(4, (leafSize + 3) / 4);
+    blocksPerAxis_ = (leafSize + blockSize_ - 1) / blockSize_;
+    blocks_.resize(nb * std::size_t(blocksPerAxis_ * blocksPerAxis_ * blocksPerAxis_));
+  }
+  const int B = blockSize_, nB = blocksPerAxis_;
 
   // 256 levels over the volume's range, each bracketed by a float at or below it and one at or
   // above it, so a range quantised outward and read back never shrinks.
@@ -68,8 +75,15 @@ Bvh::Bvh(const Volume& volume, int leafSize, const Progress& progress) : leaf_(l
     const std::int64_t nx = d[0], nxy = d[0] * d[1];
     tbb::parallel_for(
         tbb::blocked_range<std::int64_t>(0, rows), [&](const tbb::blocked_range<std::int64_t>& r) {
-          constexpr float kInf = std::numeric_limits<float>::infinity();
-          float planeLo[3][65], planeHi[3][65];
+          // Ranges in the voxels' own type for integers (min and max the compiler vectorises),
+          // in float for floats (where std::min and std::max leave NaNs out).
+          using A = std::conditional_t<std::is_integral_v<T>, T, float>;
+          constexpr A kTop = std::is_integral_v<T> ? std::numeric_limits<A>::max()
+                                                   : std::numeric_limits<A>::infinity();
+          constexpr A kBottom = std::is_integral_v<T> ? std::numeric_limits<A>::lowest()
+                                                      : -std::numeric_limits<A>::infinity();
+          A planeLo[3][65], planeHi[3][65];
+          A blockLo[64], blockHi[64], rowLo[4], rowHi[4];
           for (std::int64_t row = r.begin(); row < r.end(); ++row) {
             const std::int64_t by = row % bricks_[1], bz = row / bricks_[1];
             const std::int64_t y0 = by * leaf_, y1 = std::min(y0 + leaf_, maxIndex_[1]);
@@ -80,19 +94,57 @@ Bvh::Bvh(const Volume& volume, int leafSize, const Progress& progress) : leaf_(l
               const int cells[3] = {brickCells(0, int(bx)), brickCells(1, int(by)),
                                     brickCells(2, int(bz))};
               for (int a = 0; a < 3; ++a) {
-                std::fill_n(planeLo[a], ext[a] + 1, kInf);
-                std::fill_n(planeHi[a], ext[a] + 1, -kInf);
+                std::fill_n(planeLo[a], ext[a] + 1, kTop);
+                std::fill_n(planeHi[a], ext[a] + 1, kBottom);
               }
+              // Blocks: a voxel plane r (y or z) lies in block min(r / B, last), and a plane on
+              // a boundary (r = k B) also in block k - 1, as its far corners.
+              int nbA[3] = {0, 0, 0};
+              if (nB > 0) {
+                for (int a = 0; a < 3; ++a) nbA[a] = (cells[a] + B - 1) / B;
+                std::fill_n(blockLo, nB * nB * nB, kTop);
+                std::fill_n(blockHi, nB * nB * nB, kBottom);
+              }
+              auto blocksOf = [&](int a, std::int64_t r, int* k0, int* k1) {
+                *k1 = std::min(int(r / B), nbA[a] - 1);
+                *k0 = r > 0 && r % B == 0 ? int(r / B) - 1 : *k1;
+              };
               for (std::int64_t z = z0; z <= z1; ++z)
                 for (std::int64_t y = y0; y <= y1; ++y) {
                   const T* p = v + z * nxy + y * nx;
-                  float lo = kInf, hi = -kInf;
+                  A lo = kTop, hi = kBottom;
                   for (std::int64_t x = x0; x <= x1; ++x) {
-                    const float f = static_cast<float>(p[x]);
+                    const A f = static_cast<A>(p[x]);
                     lo = std::min(lo, f);
                     hi = std::max(hi, f);
                     planeLo[0][x - x0] = std::min(planeLo[0][x - x0], f);
                     planeHi[0][x - x0] = std::max(planeHi[0][x - x0], f);
+                  }
+                  if (nB > 0) {
+                    // The row's part in each block, the boundary voxels in both blocks.
+                    for (int k = 0; k < nbA[0]; ++k) {
+                      const std::int64_t from = x0 + std::int64_t(k) * B;
+                      const std::int64_t to = std::min(from + B, x1);
+                      A bl = kTop, bh = kBottom;
+                      for (std::int64_t x = from; x <= to; ++x) {
+                        bl = std::min(bl, static_cast<A>(p[x]));
+                        bh = std::max(bh, static_cast<A>(p[x]));
+                      }
+                      rowLo[k] = bl;
+                      rowHi[k] = bh;
+                    }
+                    int y0b, y1b, z0b, z1b;
+                    blocksOf(1, y - y0, &y0b, &y1b);
+                    blocksOf(2, z - z0, &z0b, &z1b);
+                    for (int bz = z0b; bz <= z1b; ++bz)
+                      for (int by = y0b; by <= y1b; ++by) {
+                        A* bl = blockLo + (by + nB * bz) * nB;
+                        A* bh = blockHi + (by + nB * bz) * nB;
+                        for (int k = 0; k < nbA[0]; ++k) {
+                          bl[k] = std::min(bl[k], rowLo[k]);
+                          bh[k] = std::max(bh[k], rowHi[k]);
+                        }
+                      }
                   }
                   planeLo[1][y - y0] = std::min(planeLo[1][y - y0], lo);
                   planeHi[1][y - y0] = std::max(planeHi[1][y - y0], hi);
@@ -100,8 +152,10 @@ Bvh::Bvh(const Volume& volume, int leafSize, const Progress& progress) : leaf_(l
                   planeHi[2][z - z0] = std::max(planeHi[2][z - z0], hi);
                 }
               const std::size_t i = std::size_t(bx + bricks_[0] * row);
-              brickMin_[i] = *std::min_element(planeLo[2], planeLo[2] + ext[2] + 1);
-              brickMax_[i] = *std::max_element(planeHi[2], planeHi[2] + ext[2] + 1);
+              brickMin_[i] =
+                  static_cast<float>(*std::min_element(planeLo[2], planeLo[2] + ext[2] + 1));
+              brickMax_[i] =
+                  static_cast<float>(*std::max_element(planeHi[2], planeHi[2] + ext[2] + 1));
               SlabRange* out = &slabs_[i * 3 * std::size_t(slabsPerAxis_)];
               for (int a = 0; a < 3; ++a)
                 for (int s = 0; s < slabsPerAxis_; ++s) {
@@ -113,10 +167,24 @@ Bvh::Bvh(const Volume& volume, int leafSize, const Progress& progress) : leaf_(l
                     continue;
                   }
                   const std::int64_t p1 = std::min(c0 + slabWidth_, ext[a]);
-                  const float lo = *std::min_element(planeLo[a] + c0, planeLo[a] + p1 + 1);
-                  const float hi = *std::max_element(planeHi[a] + c0, planeHi[a] + p1 + 1);
+                  const float lo =
+                      static_cast<float>(*std::min_element(planeLo[a] + c0, planeLo[a] + p1 + 1));
+                  const float hi =
+                      static_cast<float>(*std::max_element(planeHi[a] + c0, planeHi[a] + p1 + 1));
                   out[a * slabsPerAxis_ + s] = quantise(lo, hi);
                 }
+              if (nB > 0) {
+                SlabRange* blocks = &blocks_[i * std::size_t(nB * nB * nB)];
+                for (int bz = 0; bz < nB; ++bz)
+                  for (int by = 0; by < nB; ++by)
+                    for (int bx = 0; bx < nB; ++bx) {
+                      const int k = bx + nB * (by + nB * bz);
+                      blocks[k] = bx < nbA[0] && by < nbA[1] && bz < nbA[2]
+                                      ? quantise(static_cast<float>(blockLo[k]),
+                                                 static_cast<float>(blockHi[k]))
+                                      : SlabRange{255, 0};
+                    }
+              }
             }
           }
           const std::int64_t done = rowsDone += r.size();

@@ -11,7 +11,10 @@
 // Beside the tree, each leaf keeps the value ranges of its slabs: per axis, runs of
 // slabWidth() cells across the whole brick. A transfer function that rules out a leaf's outer
 // slabs shrinks the box its rays march (render/fast_renderer.cpp), so large leaves (few nodes
-// to traverse) skip nearly as much empty space as small ones.
+// to traverse) skip nearly as much empty space as small ones. Leaves of 8 cells and more also
+// keep the ranges of their blocks (at most 4 per axis, 4 cells or more per edge): a ray's span
+// in a leaf is trimmed to the blocks the transfer function leaves (kernels/march.h,
+// LeafOccupancy), which catches the empty corners and edges a box cannot cut off.
 #pragma once
 
 #include <array>
@@ -63,8 +66,10 @@ class Bvh {
   /// Bricks per axis.
   const std::array<int, 3>& bricks() const { return bricks_; }
   std::size_t leafCount() const { return leafCount_; }
-  /// The node array plus the slab table.
-  std::size_t bytes() const { return nodeBytes() + slabs_.size() * sizeof(SlabRange); }
+  /// The node array plus the slab and block tables.
+  std::size_t bytes() const {
+    return nodeBytes() + (slabs_.size() + blocks_.size()) * sizeof(SlabRange);
+  }
   std::size_t nodeBytes() const { return nodes_.size() * sizeof(BvhNode); }
   double buildMs() const { return buildMs_; }
   /// The voxel-index plane of brick boundary b on axis a: min(b * L, n - 1).
@@ -94,6 +99,21 @@ class Bvh {
   const SlabRange* slabs(std::size_t brick) const {
     return &slabs_[brick * 3 * std::size_t(slabsPerAxis_)];
   }
+  /// Cells per block edge, max(4, L / 4) rounded up, and blocks per axis of a whole brick
+  /// (at most 4); 0 and 0 for leaves below 8 cells, which have no blocks.
+  int blockSize() const { return blockSize_; }
+  int blocksPerAxis() const { return blocksPerAxis_; }
+  /// The blocks of a brick: [x + n (y + n z)] (n = blocksPerAxis()) holds the range of every
+  /// voxel of the brick's trilinear stencil whose indices lie in [s b, (s + 1) b] on each axis
+  /// (brick-relative, s the block's index, b = blockSize()): all the corners of the block's
+  /// cells; lo > hi past the brick's cells.
+  const SlabRange* blocks(std::size_t brick) const {
+    return &blocks_[brick * std::size_t(blocksPerAxis_ * blocksPerAxis_ * blocksPerAxis_)];
+  }
+  /// Blocks of brick b on an axis (fewer in the last brick).
+  int brickBlocks(int axis, int b) const {
+    return blockSize_ == 0 ? 0 : (brickCells(axis, b) + blockSize_ - 1) / blockSize_;
+  }
   /// Conservative values of a quantised level: levelLow(l) <= every value quantised to l as a
   /// range's low end, levelHigh(l) >= every value quantised to l as a high end.
   float levelLow(int level) const { return levelLow_[std::size_t(level)]; }
@@ -103,8 +123,10 @@ class Bvh {
   std::vector<BvhNode> nodes_;
   std::vector<float> brickMin_, brickMax_;
   std::vector<SlabRange> slabs_;
+  std::vector<SlabRange> blocks_;
   std::array<float, 256> levelLow_{}, levelHigh_{};
   int slabWidth_ = 1, slabsPerAxis_ = 8;
+  int blockSize_ = 0, blocksPerAxis_ = 0;
   std::array<int, 3> bricks_{1, 1, 1};
   std::array<std::int64_t, 3> maxIndex_{0, 0, 0};
   int leaf_ = 8;

@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cstring>
+#include <limits>
 
 #include <hwy/contrib/math/math-inl.h>
 #include <hwy/highway.h>
@@ -406,11 +407,79 @@ void MarchTyped(const MarchParams& p, MarchRays& R, const MarchJob* jobs, int co
   *samples += taken;
 }
 
+/// trimToOccupied (march_scalar.cpp) lane by lane, for the lanes in `hit`: the same walk, the
+/// same roundings, min and max as the same selects on <. Lanes stay in the loop until the last
+/// one's walk ends; what the others compute meanwhile is not used.
+HWY_INLINE void TrimToOccupied(const LeafOccupancy& occ, const VF* o, const VF* d, const VF* iv,
+                               VF* tn, VF* tf, hn::Mask<DF>* hit) {
+  const DF df;
+  const DI di;
+  using DU = hn::RebindToUnsigned<DF>;
+  const DU du;
+  const VF zero = hn::Zero(df), inf = hn::Set(df, std::numeric_limits<float>::infinity());
+  const VI ione = hn::Set(di, 1);
+  auto minOf = [](VF a, VF b) { return hn::IfThenElse(hn::Lt(b, a), b, a); };
+  auto maxOf = [](VF a, VF b) { return hn::IfThenElse(hn::Lt(a, b), b, a); };
+  VI b[3], step[3], blocks[3];
+  VF next[3], delta[3];
+  VF margin = inf;
+  for (int a = 0; a < 3; ++a) {
+    const VF p = hn::Add(o[a], hn::Mul(*tn, d[a]));
+    const VF u =
+        hn::Floor(hn::Mul(hn::Sub(p, hn::Set(df, occ.origin[a])), hn::Set(df, occ.invSize)));
+    b[a] = TruncInRange(minOf(maxOf(u, zero), hn::Set(df, float(occ.blocks[a] - 1))));
+    blocks[a] = hn::Set(di, occ.blocks[a]);
+    const VF speed = hn::Abs(iv[a]);
+    margin = minOf(margin, speed);
+    delta[a] = hn::Mul(hn::Set(df, occ.size), speed);
+    const auto pos = hn::Gt(d[a], zero), neg = hn::Lt(d[a], zero);
+    const VI up = hn::IfThenElseZero(hn::RebindMask(di, pos), ione);
+    step[a] = hn::Sub(up, hn::IfThenElseZero(hn::RebindMask(di, neg), ione));
+    const VF plane = hn::Add(hn::Set(df, occ.origin[a]),
+                             hn::Mul(hn::ConvertTo(df, hn::Add(b[a], up)), hn::Set(df, occ.size)));
+    next[a] = hn::IfThenElse(hn::Or(pos, neg), hn::Mul(hn::Sub(plane, o[a]), iv[a]), inf);
+  }
+  margin = hn::Mul(margin, hn::Set(df, kOccupancyMargin));
+  const auto lo32 = hn::Set(du, static_cast<std::uint32_t>(occ.mask));
+  const auto hi32 = hn::Set(du, static_cast<std::uint32_t>(occ.mask >> 32));
+  VF cur = *tn, first = inf, last = hn::Neg(inf);
+  auto active = *hit;
+  const int steps = occ.blocks[0] + occ.blocks[1] + occ.blocks[2];
+  for (int s = 0; s < steps && !hn::AllFalse(df, active); ++s) {
+    const VF exit = minOf(minOf(next[0], next[1]), next[2]);
+    const VI idx = hn::Add(b[0], hn::Add(hn::ShiftLeft<2>(b[1]), hn::ShiftLeft<4>(b[2])));
+    const auto word = hn::IfThenElse(hn::RebindMask(du, hn::Gt(idx, hn::Set(di, 31))), hi32, lo32);
+    const auto bit =
+        hn::And(hn::Shr(word, hn::BitCast(du, hn::And(idx, hn::Set(di, 31)))), hn::Set(du, 1));
+    const auto occupied = hn::And(active, hn::RebindMask(df, hn::Ne(bit, hn::Zero(du))));
+    first = hn::IfThenElse(occupied, minOf(first, cur), first);
+    last = hn::IfThenElse(occupied, maxOf(last, exit), last);
+    const auto x = hn::And(hn::Le(next[0], next[1]), hn::Le(next[0], next[2]));
+    const auto y = hn::AndNot(x, hn::Le(next[1], next[2]));
+    const hn::Mask<DF> axis[3] = {x, y, hn::Not(hn::Or(x, y))};
+    auto inside = active;
+    for (int a = 0; a < 3; ++a) {
+      b[a] = hn::Add(b[a], hn::IfThenElseZero(hn::RebindMask(di, axis[a]), step[a]));
+      next[a] = hn::IfThenElse(axis[a], hn::Add(next[a], delta[a]), next[a]);
+      const auto in = hn::And(hn::Gt(b[a], hn::Set(di, -1)), hn::Lt(b[a], blocks[a]));
+      inside = hn::And(inside, hn::RebindMask(df, in));
+    }
+    cur = exit;
+    active = hn::And(inside, hn::Lt(cur, *tf));
+  }
+  first = hn::IfThenElse(active, minOf(first, cur), first);
+  last = hn::IfThenElse(active, inf, last);
+  const auto found = hn::And(*hit, hn::Ne(first, inf));
+  *tn = hn::IfThenElse(found, maxOf(*tn, hn::Sub(first, margin)), *tn);
+  *tf = hn::IfThenElse(found, minOf(*tf, hn::Add(last, margin)), *tf);
+  *hit = hn::And(found, hn::Lt(*tn, *tf));
+}
+
 /// leafSpansScalar, lane by lane: std::max(a, b) as (a < b ? b : a) and std::min(a, b) as
 /// (b < a ? b : a), so signed zeros and every rounding match.
 void LeafSpansImpl(const MarchRays& rays, const float (*inv)[kPacketRays], int count,
-                   std::uint64_t want, const float lo[3], const float hi[3], float dt, bool samples,
-                   LeafSpans* out) {
+                   std::uint64_t want, const float lo[3], const float hi[3],
+                   const LeafOccupancy* occ, float dt, bool samples, LeafSpans* out) {
   const DF df;
   const DI di;
   const int N = static_cast<int>(hn::Lanes(df));
@@ -439,7 +508,16 @@ void LeafSpansImpl(const MarchRays& rays, const float (*inv)[kPacketRays], int c
       tn = hn::IfThenElse(hn::AndNot(parallel, hn::Lt(tn, near)), near, tn);
       tf = hn::IfThenElse(hn::AndNot(parallel, hn::Lt(far, tf)), far, tf);
     }
-    const auto hit = hn::AndNot(outside, hn::Lt(tn, tf));
+    auto hit = hn::AndNot(outside, hn::Lt(tn, tf));
+    if (occ && !hn::AllFalse(df, hit)) {
+      VF o[3], d[3], iv[3];
+      for (int a = 0; a < 3; ++a) {
+        o[a] = hn::Load(df, rays.o[a] + i);
+        d[a] = hn::Load(df, rays.dir[a] + i);
+        iv[a] = hn::Load(df, inv[a] + i);
+      }
+      TrimToOccupied(*occ, o, d, iv, &tn, &tf, &hit);
+    }
     const auto hitI = hn::RebindMask(di, hit);
     const VF j = hn::Load(df, rays.jitter + i);
     hn::Store(tn, df, out->tn + i);
@@ -505,9 +583,9 @@ void marchDispatch(const MarchParams& p, MarchRays& rays, const MarchJob* jobs, 
   HWY_DYNAMIC_DISPATCH(MarchImpl)(p, rays, jobs, count, samples);
 }
 void leafSpansDispatch(const MarchRays& rays, const float (*inv)[kPacketRays], int count,
-                       std::uint64_t want, const float lo[3], const float hi[3], float dt,
-                       bool samples, LeafSpans* out) {
-  HWY_DYNAMIC_DISPATCH(LeafSpansImpl)(rays, inv, count, want, lo, hi, dt, samples, out);
+                       std::uint64_t want, const float lo[3], const float hi[3],
+                       const LeafOccupancy* occ, float dt, bool samples, LeafSpans* out) {
+  HWY_DYNAMIC_DISPATCH(LeafSpansImpl)(rays, inv, count, want, lo, hi, occ, dt, samples, out);
 }
 }  // namespace
 

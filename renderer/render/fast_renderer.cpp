@@ -312,7 +312,7 @@ class PacketTracer {
           } else {
             // Every ray against the box at once (the same arithmetic as hits()).
             ctx_.spans(p_.rays, p_.inv, p_.count, groupFrom(ids, m, first + 1) & p_.live, pl.lo,
-                       pl.hi, march_.dt, false, &spans_);
+                       pl.hi, nullptr, march_.dt, false, &spans_);
             first = nextLive(ids, m, first + 1, spans_.hitBits);
           }
         }
@@ -339,7 +339,22 @@ class PacketTracer {
           } else {
             // A leaf is marched only over the box of cells its empty slabs leave (never empty
             // here: such a leaf is classified empty).
-            leaf(ids, m, first, boxPlanes(n, pl, T.leafBoxes[ctx_.bvh->brickIndex(n)]));
+            // Its spans are trimmed to its blocks that can contribute, where some cannot.
+            const std::size_t brick = ctx_.bvh->brickIndex(n);
+            const std::uint64_t occupied = T.leafOccupancy[brick];
+            LeafOccupancy occ;
+            if (occupied != TfTables::kAllBlocks) {
+              const Bvh& bvh = *ctx_.bvh;
+              for (int a = 0; a < 3; ++a) {
+                occ.origin[a] = bvh.plane(a, n.lo[a]);
+                occ.blocks[a] = bvh.brickBlocks(a, n.lo[a]);
+              }
+              occ.size = float(bvh.blockSize());
+              occ.invSize = 1.0f / occ.size;
+              occ.mask = occupied;
+            }
+            leaf(ids, m, first, boxPlanes(n, pl, T.leafBoxes[brick]), -1.0f, nullptr,
+                 occupied != TfTables::kAllBlocks ? &occ : nullptr);
           }
           // Drop terminated rays from the front of the group.
           first = nextLive(ids, m, first);
@@ -467,12 +482,16 @@ class PacketTracer {
     ++n;
   }
 
-  void leaf(const int* ids, int m, int first, const Planes& pl, float sigma = -1.0f, const float* rgb = nullptr) {
+  /// Queues the runs of the group's live rays in a box (sigma < 0: marched, else a constant
+  /// run); with `occ` (uniform lattice only) the spans are trimmed to the leaf's occupied
+  /// blocks.
+  void leaf(const int* ids, int m, int first, const Planes& pl, float sigma = -1.0f,
+            const float* rgb = nullptr, const LeafOccupancy* occ = nullptr) {
     if (sigma < 0) ++c_.leaves;
     if (!march_.lattice) {
       // Uniform lattice: every ray's span at once (SIMD), then the live ones' runs.
       const std::uint64_t want = groupFrom(ids, m, first) & p_.live;
-      ctx_.spans(p_.rays, p_.inv, p_.count, want, pl.lo, pl.hi, march_.dt, true, &spans_);
+      ctx_.spans(p_.rays, p_.inv, p_.count, want, pl.lo, pl.hi, occ, march_.dt, true, &spans_);
       std::uint64_t rays = want & spans_.hitBits;
       if (sigma < 0) prefetchSpans(rays, pl);
       for (; rays; rays &= rays - 1) {
@@ -658,12 +677,37 @@ void buildLattice(const Sampling& s, Packet& p, std::vector<float>& buffer) {
 }
 }  // namespace
 
+double markedCells(const Bvh& bvh, const BvhNode& leaf, const CellBox& box,
+                   std::uint64_t occupied) {
+  if (occupied == TfTables::kAllBlocks) {
+    double cells = 1.0;
+    for (int a = 0; a < 3; ++a) cells *= std::max(1, int(box.hi[a]) - int(box.lo[a]));
+    return cells;
+  }
+  // The box's cells in each block row per axis, then the blocks marked.
+  const int B = bvh.blockSize();
+  int inside[3][4];
+  for (int a = 0; a < 3; ++a)
+    for (int c = 0; c < 4; ++c) {
+      const int lo = std::max(int(box.lo[a]), c * B);
+      const int hi = std::min({int(box.hi[a]), (c + 1) * B, bvh.brickCells(a, leaf.lo[a])});
+      inside[a][c] = std::max(0, hi - lo);
+    }
+  std::int64_t cells = 0;
+  for (; occupied; occupied &= occupied - 1) {
+    const int bit = std::countr_zero(occupied);
+    cells += inside[0][bit & 3] * inside[1][(bit >> 2) & 3] * inside[2][bit >> 4];
+  }
+  return double(cells);
+}
+
 void classifyNodes(const Bvh& bvh, const TfTables& t, std::vector<CellBox>& boxes,
-                   std::vector<std::uint8_t>& classes) {
+                   std::vector<std::uint64_t>& occupancy, std::vector<std::uint8_t>& classes) {
   const auto& nodes = bvh.nodes();
   classes.resize(nodes.size());
   const auto& bricks = bvh.bricks();
   boxes.resize(std::size_t(bricks[0]) * bricks[1] * bricks[2]);
+  occupancy.resize(boxes.size());
   const int S = bvh.slabsPerAxis(), w = bvh.slabWidth();
   // Quantised levels to the TF's bins, rounding outward as TfTables::empty does.
   std::array<std::uint8_t, 256> binLow{}, binHigh{};
@@ -671,12 +715,23 @@ void classifyNodes(const Bvh& bvh, const TfTables& t, std::vector<CellBox>& boxe
     binLow[std::size_t(l)] = std::uint8_t(t.bin(bvh.levelLow(l), TfTables::kBins));
     binHigh[std::size_t(l)] = std::uint8_t(t.bin(bvh.levelHigh(l), TfTables::kBins));
   }
-  auto emptySlab = [&](SlabRange r) {
-    return r.lo > r.hi || t.emptyBins(binLow[r.lo], binHigh[r.hi]);
-  };
-  // The box of a leaf's cells outside its empty slabs.
-  auto leafBox = [&](const BvhNode& n, CellBox& box) {
-    const SlabRange* slabs = bvh.slabs(bvh.brickIndex(n));
+  // lastEmpty[l]: the highest level h with [l, h] empty (l - 1 when none): a range's
+  // emptiness in one lookup. Non-decreasing in l (a part of an empty range is empty), so one
+  // sweep finds them all.
+  std::array<int, 256> lastEmpty{};
+  for (int l = 0, h = -1; l < 256; ++l) {
+    h = std::max(h, l - 1);
+    while (h < 255 && t.emptyBins(binLow[std::size_t(l)], binHigh[std::size_t(h + 1)])) ++h;
+    lastEmpty[std::size_t(l)] = h;
+  }
+  auto emptySlab = [&](SlabRange r) { return r.lo > r.hi || r.hi <= lastEmpty[r.lo]; };
+  const int B = bvh.blockSize(), nB = bvh.blocksPerAxis();
+  // The box of a leaf's cells outside its empty slabs, and its occupied blocks (their box
+  // shrinks it further); no occupied block leaves the box empty.
+  auto leafBox = [&](const BvhNode& n, CellBox& box, std::uint64_t& occupied) {
+    const std::size_t brick = bvh.brickIndex(n);
+    const SlabRange* slabs = bvh.slabs(brick);
+    occupied = TfTables::kAllBlocks;
     for (int a = 0; a < 3; ++a) {
       const SlabRange* axis = slabs + a * S;
       int first = 0, last = S - 1;
@@ -689,13 +744,51 @@ void classifyNodes(const Bvh& bvh, const TfTables& t, std::vector<CellBox>& boxe
       box.lo[a] = std::uint8_t(first * w);
       box.hi[a] = std::uint8_t(std::min((last + 1) * w, bvh.brickCells(a, n.lo[a])));
     }
+    if (nB == 0) return;
+    const SlabRange* blocks = bvh.blocks(brick);
+    const int nb[3] = {bvh.brickBlocks(0, n.lo[0]), bvh.brickBlocks(1, n.lo[1]),
+                       bvh.brickBlocks(2, n.lo[2])};
+    std::uint64_t mask = 0, all = 0;
+    for (int z = 0; z < nb[2]; ++z)
+      for (int y = 0; y < nb[1]; ++y) {
+        const SlabRange* row = blocks + nB * (y + nB * z);
+        const int shift = 4 * y + 16 * z;
+        all |= ((std::uint64_t{1} << nb[0]) - 1) << shift;
+        for (int x = 0; x < nb[0]; ++x)
+          if (!emptySlab(row[x])) mask |= std::uint64_t{1} << (x + shift);
+      }
+    if (mask == 0) {
+      box.lo[0] = 255;
+      return;
+    }
+    // The marked blocks' box: bit c of used[a] set when a marked block has index c on axis a,
+    // the mask folded onto each axis (its four 16-bit z planes ORed give (x, y), whose four
+    // 4-bit rows ORed give x).
+    const std::uint64_t xy = (mask | mask >> 16 | mask >> 32 | mask >> 48) & 0xffff;
+    std::uint64_t used[3] = {(xy | xy >> 4 | xy >> 8 | xy >> 12) & 0xf, 0, 0};
+    for (int c = 0; c < 4; ++c) {
+      used[1] |= std::uint64_t(((xy >> (4 * c)) & 0xf) != 0) << c;
+      used[2] |= std::uint64_t(((mask >> (16 * c)) & 0xffff) != 0) << c;
+    }
+    for (int a = 0; a < 3; ++a) {
+      const int lo = std::countr_zero(used[a]), hi = std::bit_width(used[a]) - 1;
+      box.lo[a] = std::max(box.lo[a], std::uint8_t(lo * B));
+      box.hi[a] =
+          std::min(box.hi[a], std::uint8_t(std::min((hi + 1) * B, bvh.brickCells(a, n.lo[a]))));
+      if (box.lo[a] >= box.hi[a]) {
+        box.lo[0] = 255;
+        return;
+      }
+    }
+    occupied = mask == all ? TfTables::kAllBlocks : mask;
   };
   // The box of a leaf whose opacity is above 0 all over its range: the whole brick.
-  auto wholeBrick = [&](const BvhNode& n, CellBox& box) {
+  auto wholeBrick = [&](const BvhNode& n, CellBox& box, std::uint64_t& occupied) {
     for (int a = 0; a < 3; ++a) {
       box.lo[a] = 0;
       box.hi[a] = std::uint8_t(bvh.brickCells(a, n.lo[a]));
     }
+    occupied = TfTables::kAllBlocks;
   };
   auto cellsOf = [&](const BvhNode& n) {
     double cells = 1.0;
@@ -709,7 +802,8 @@ void classifyNodes(const Bvh& bvh, const TfTables& t, std::vector<CellBox>& boxe
     const BvhNode& n = nodes[i];
     if (n.child() == 0) {
       classes[i] = TfTables::kNodeFull;
-      wholeBrick(n, boxes[bvh.brickIndex(n)]);
+      const std::size_t brick = bvh.brickIndex(n);
+      wholeBrick(n, boxes[brick], occupancy[brick]);
       return;
     }
     classes[i] = TfTables::kNodeFull | TfTables::kNodeDense;
@@ -732,17 +826,15 @@ void classifyNodes(const Bvh& bvh, const TfTables& t, std::vector<CellBox>& boxe
       fill(fill, i);
       return cellsOf(n);
     } else if (n.child() == 0) {
-      CellBox& box = boxes[bvh.brickIndex(n)];
+      const std::size_t brick = bvh.brickIndex(n);
+      CellBox& box = boxes[brick];
       if (full) {
-        wholeBrick(n, box);
+        wholeBrick(n, box, occupancy[brick]);
       } else {
-        leafBox(n, box);
+        leafBox(n, box, occupancy[brick]);
       }
       empty = box.empty();
-      if (!empty) {
-        boxed = 1.0;
-        for (int a = 0; a < 3; ++a) boxed *= std::max(1, int(box.hi[a]) - int(box.lo[a]));
-      }
+      if (!empty) boxed = markedCells(bvh, n, box, occupancy[brick]);
     } else {
       const std::uint32_t c = n.child();
       double b0 = 0.0, b1 = 0.0;
@@ -779,7 +871,7 @@ std::shared_ptr<const TfTables> FastRenderer::tablesFor(const TransferFunction& 
     std::atomic_thread_fence(std::memory_order_acquire);
     rebuildTfTables(*tables_, tf, u, volume_.minValue(), volume_.maxValue());
     const auto start = Clock::now();
-    classifyNodes(bvh_, *tables_, tables_->leafBoxes, tables_->nodeClass);
+    classifyNodes(bvh_, *tables_, tables_->leafBoxes, tables_->leafOccupancy, tables_->nodeClass);
     tables_->buildMs += msSince(start);
     tablesTf_ = tf;
     tablesU_ = u;

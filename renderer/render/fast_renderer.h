@@ -38,14 +38,19 @@ void bindTables(MarchParams& p, const TfTables& tables, const std::vector<MarchS
 /// floor in the same units, scaled so gradients stay within single precision for any data.
 void setGradientUnits(MarchParams& p, const Volume& volume);
 
-/// TfTables::nodeClass and leafBoxes for `bvh` from the tables. A leaf's box holds its cells
-/// outside every slab the tables call empty (on the slab's conservative range): every cell
-/// outside it has all its corners, so every value its trilinear interpolant takes, where the
-/// transfer function's opacity is 0; a leaf whose box is empty (a whole axis of slabs ruled
-/// out) is classified empty. Below a node classified empty, classes and boxes are left as they
-/// were: the traversal never reads them.
+/// TfTables::nodeClass, leafBoxes and leafOccupancy for `bvh` from the tables. A leaf's box
+/// holds its cells outside every slab and block the tables call empty (on the slab's or
+/// block's conservative range): every cell outside it has all its corners, so every value its
+/// trilinear interpolant takes, where the transfer function's opacity is 0; a leaf whose box
+/// is empty (a whole axis of slabs, or every block, ruled out) is classified empty. The
+/// occupancy bits mark the blocks not ruled out. Below a node classified empty, classes, boxes
+/// and bits are left as they were: the traversal never reads them.
 void classifyNodes(const Bvh& bvh, const TfTables& tables, std::vector<CellBox>& boxes,
-                   std::vector<std::uint8_t>& classes);
+                   std::vector<std::uint64_t>& occupancy, std::vector<std::uint8_t>& classes);
+
+/// The cells of a leaf that its rays march: those of its box, and with occupancy bits only
+/// those in the blocks marked (the dense test of classifyNodes counts these).
+double markedCells(const Bvh& bvh, const BvhNode& leaf, const CellBox& box, std::uint64_t occupied);
 
 /// Counters of one frame.
 struct FastStats {

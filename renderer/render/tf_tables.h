@@ -49,6 +49,11 @@ struct TfTables {
   /// of the leaf that slabs with opacity 0 do not rule out, the box its rays march. Filled for
   /// the leaves the traversal can march: not classified empty, nor below a node that is.
   std::vector<CellBox> leafBoxes;
+  /// Per brick, beside leafBoxes: bit x + 4 y + 16 z set when block (x, y, z) of the leaf
+  /// (Bvh::blocks) has a corner value where the opacity can be above 0; kAllBlocks when every
+  /// block of the leaf has, or the leaf has no blocks: its spans are not trimmed.
+  static constexpr std::uint64_t kAllBlocks = ~std::uint64_t{0};
+  std::vector<std::uint64_t> leafOccupancy;
   /// Per node of the same BVH (filled with leafBoxes): kNodeEmpty when the node provably
   /// contributes nothing (its range's bins all have opacity 0, or every leaf under it has an
   /// empty box), kNodeFull when the opacity is above 0 all over its range (full()), kNodeDense

@@ -40,7 +40,7 @@ TEST(Bvh, LeafRangesCoverTheirTrilinearStencil) {
   }
 }
 
-TEST(Bvh, SlabRangesHoldEveryVoxelOfTheirPlanes) {
+TEST(Bvh, SlabAndBlockRangesHoldEveryVoxelOfTheirCells) {
   // Signed floats, 16-bit data, an axis of one voxel, partial bricks at the far faces.
   const Volume volumes[] = {
       generateVolume(ProceduralKind::Turbulence, {37, 29, 22}, VoxelType::UInt16, 5),
@@ -87,8 +87,56 @@ TEST(Bvh, SlabRangesHoldEveryVoxelOfTheirPlanes) {
                 }
           }
       }
-      EXPECT_EQ(bvh.bytes() - bvh.nodeBytes(),
-                std::size_t(bricks[0]) * bricks[1] * bricks[2] * 3 * S * sizeof(SlabRange));
+      // Blocks (leaves of 8 cells and more): at most 4 per axis of at least 4 cells, each
+      // holding every voxel of its cells' corners.
+      const int B = bvh.blockSize(), nB = bvh.blocksPerAxis();
+      if (L < 8) {
+        EXPECT_EQ(B, 0);
+        EXPECT_EQ(nB, 0);
+      } else {
+        EXPECT_GE(B, 4);
+        EXPECT_LE(nB, 4);
+        EXPECT_GE(nB * B, L) << "the blocks cover the brick";
+      }
+      for (const BvhNode& n : bvh.nodes()) {
+        if (n.child() != 0 || nB == 0) continue;
+        const SlabRange* blocks = bvh.blocks(bvh.brickIndex(n));
+        std::int64_t x0[3], x1[3], cells[3];
+        for (int a = 0; a < 3; ++a) {
+          x0[a] = std::int64_t(n.lo[a]) * L;
+          x1[a] = std::min<std::int64_t>(x0[a] + L, v.dims()[a] - 1);
+          cells[a] = std::max<std::int64_t>(x1[a] - x0[a], 1);
+          EXPECT_EQ(bvh.brickBlocks(a, n.lo[a]), (cells[a] + B - 1) / B);
+        }
+        for (int bz = 0; bz < nB; ++bz)
+          for (int by = 0; by < nB; ++by)
+            for (int bx = 0; bx < nB; ++bx) {
+              const SlabRange r = blocks[bx + nB * (by + nB * bz)];
+              const int c[3] = {bx, by, bz};
+              bool exists = true;
+              std::int64_t from[3], to[3];
+              for (int a = 0; a < 3; ++a) {
+                exists = exists && c[a] * B < cells[a];
+                from[a] = x0[a] + c[a] * B;
+                to[a] = std::min(from[a] + B, x1[a]);
+              }
+              if (!exists) {
+                EXPECT_GT(r.lo, r.hi) << "a block past the brick's cells is marked so";
+                continue;
+              }
+              ASSERT_LE(r.lo, r.hi);
+              const float lo = bvh.levelLow(r.lo), hi = bvh.levelHigh(r.hi);
+              for (std::int64_t z = from[2]; z <= to[2]; ++z)
+                for (std::int64_t y = from[1]; y <= to[1]; ++y)
+                  for (std::int64_t x = from[0]; x <= to[0]; ++x) {
+                    const float f = float(v.at(x, y, z));
+                    ASSERT_LE(lo, f) << "block " << bx << "," << by << "," << bz;
+                    ASSERT_GE(hi, f) << "block " << bx << "," << by << "," << bz;
+                  }
+            }
+      }
+      EXPECT_EQ(bvh.bytes() - bvh.nodeBytes(), std::size_t(bricks[0]) * bricks[1] * bricks[2] *
+                                                   (3 * S + nB * nB * nB) * sizeof(SlabRange));
     }
   }
 }

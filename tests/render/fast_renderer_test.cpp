@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <bit>
 #include <cmath>
 #include <cstring>
 #include <functional>
@@ -176,6 +177,48 @@ TEST(FastRenderer, BvhOnAndOffGiveTheSameImage) {
   expectClose(a, b, 1e-6, "bvh on vs off");
   EXPECT_LT(on.samples, off.samples) << "the BVH skipped nothing";
   EXPECT_GT(on.nodesEmpty, 0u);
+}
+
+TEST(FastRenderer, LeafBlocksCutOnlySamplesOfOpacityZero) {
+  // A shell of a radial field: its leaves of 16 cells are mostly empty blocks of 4, so their
+  // rays' spans are trimmed. Whatever is cut has opacity 0, so the image is the one without
+  // the BVH to the bit, lit and unlit, with and without pre-integration, on every target.
+  const Volume v = generateVolume(ProceduralKind::Sphere, {70, 64, 58}, VoxelType::UInt8, 1);
+  const double lo = v.minValue(), span = v.maxValue() - lo;
+  FrameParams f = frameFor(kScenes[0], v);
+  f.tf = preset("viridis", lo, v.maxValue());
+  f.tf.opacity = {{lo + 0.3 * span, 0.0}, {lo + 0.35 * span, 0.6}, {lo + 0.45 * span, 0.0}};
+  f.sampling.deltaP = 0;  // no constant sub-volumes: every sample is marched the same way
+  FastRenderer fast(v, 16);
+  // The blocks take part: some leaf the traversal reaches has occupancy bits.
+  const TfTables t = buildTfTables(f.tf, 1.0, v.minValue(), v.maxValue());
+  std::vector<CellBox> boxes;
+  std::vector<std::uint64_t> occupancy;
+  std::vector<std::uint8_t> classes;
+  classifyNodes(fast.bvh(), t, boxes, occupancy, classes);
+  int trimmed = 0;
+  for (const BvhNode& n : fast.bvh().nodes())
+    if (n.child() == 0 && !boxes[fast.bvh().brickIndex(n)].empty())
+      trimmed += occupancy[fast.bvh().brickIndex(n)] != TfTables::kAllBlocks;
+  ASSERT_GT(trimmed, 0);
+  for (LightingMode mode : {LightingMode::Phong, LightingMode::Off})
+    for (bool pre : {false, true}) {
+      f.lighting.mode = mode;
+      f.sampling.preIntegration = pre;
+      const std::string what = std::string(mode == LightingMode::Off ? "unlit" : "Phong") +
+                               (pre ? " pre-integrated" : "");
+      FastStats on, off;
+      const Image whole = fast.render(f, &off, false, KernelKind::Scalar);
+      ASSERT_GT(off.samples, 0u);
+      expectClose(fast.render(f, &on, true, KernelKind::Scalar), whole, 0.0, what + " scalar");
+      EXPECT_LT(on.samples, off.samples / 2) << what;
+      for (std::int64_t target : simdTargets()) {
+        forceSimdTarget(target);
+        expectClose(fast.render(f, nullptr, true), fast.render(f, nullptr, false), 0.0,
+                    what + " " + simdTargetName());
+      }
+      forceSimdTarget(0);
+    }
 }
 
 TEST(FastRenderer, PixelsWhoseRaysMissTheVolumeStayClear) {
@@ -428,7 +471,8 @@ TEST(MarchKernels, LeafSpansMatchTheScalarTwinBitForBitForEveryTarget) {
   std::mt19937 rng(77);
   std::uniform_real_distribution<float> u01(0, 1);
   constexpr float kInf = std::numeric_limits<float>::infinity();
-  for (int trial = 0; trial < 200; ++trial) {
+  std::int64_t cutSamples = 0, keptSamples = 0, raysDropped = 0;
+  for (int trial = 0; trial < 300; ++trial) {
     MarchRays rays{};
     alignas(64) float inv[3][kPacketRays] = {};
     const int count = 1 + int(u01(rng) * (kPacketRays - 1));
@@ -445,11 +489,26 @@ TEST(MarchKernels, LeafSpansMatchTheScalarTwinBitForBitForEveryTarget) {
       rays.jitter[r] = u01(rng) < 0.2f ? 0.0f : u01(rng);
     }
     float lo[3], hi[3];
+    // Two trials in three trim to a random occupancy of blocks of 2 cells over the whole box.
+    LeafOccupancy occupancy{};
+    const LeafOccupancy* occ = trial % 3 == 0 ? nullptr : &occupancy;
+    occupancy.size = 2.0f;
+    occupancy.invSize = 0.5f;
     for (int a = 0; a < 3; ++a) {
       const float b = std::floor(u01(rng) * 5) * 8;
       lo[a] = u01(rng) < 0.2f ? -kInf : b;
       hi[a] = u01(rng) < 0.2f ? kInf : b + 8;
+      if (occ) {
+        occupancy.origin[a] = b;
+        occupancy.blocks[a] = 1 + int(u01(rng) * 4);
+        lo[a] = b;
+        hi[a] = b + float(occupancy.blocks[a]) * occupancy.size;
+      }
     }
+    for (int z = 0; z < occupancy.blocks[2]; ++z)
+      for (int y = 0; y < occupancy.blocks[1]; ++y)
+        for (int x = 0; x < occupancy.blocks[0]; ++x)
+          if (u01(rng) < 0.35f) occupancy.mask |= std::uint64_t{1} << (x + 4 * y + 16 * z);
     const float dt = 0.05f + u01(rng) * 2;
     LeafSpans expected;
     // Every ray, then a random subset (rays left out need no answer; whole vectors are skipped).
@@ -457,10 +516,50 @@ TEST(MarchKernels, LeafSpansMatchTheScalarTwinBitForBitForEveryTarget) {
     std::uint64_t some = 0;
     for (int r = 0; r < kPacketRays; ++r)
       if (u01(rng) < (trial % 2 ? 0.7f : 0.1f)) some |= std::uint64_t{1} << r;
-    leafSpansScalar(rays, inv, count, all, lo, hi, dt, true, &expected);
+    leafSpansScalar(rays, inv, count, all, lo, hi, occ, dt, true, &expected);
     for (int r = count; r < kPacketRays; ++r) ASSERT_FALSE(hits(expected, r)) << "ray " << r;
     LeafSpans subset;
-    leafSpansScalar(rays, inv, count, some, lo, hi, dt, true, &subset);
+    leafSpansScalar(rays, inv, count, some, lo, hi, occ, dt, true, &subset);
+    if (occ) {
+      // Trimmed spans lie inside the box's, and no sample cut off lies inside an occupied
+      // block by more than rounding (1e-3 of a cell).
+      LeafSpans box;
+      leafSpansScalar(rays, inv, count, all, lo, hi, nullptr, dt, true, &box);
+      for (int r = 0; r < count; ++r) {
+        if (!hits(box, r)) {
+          ASSERT_FALSE(hits(expected, r));
+          continue;
+        }
+        const bool kept = hits(expected, r);
+        if (kept) {
+          ASSERT_GE(expected.tn[r], box.tn[r]);
+          ASSERT_LE(expected.tf[r], box.tf[r]);
+        } else {
+          ++raysDropped;
+        }
+        for (std::int32_t k = box.ks[r]; k < box.ke[r]; ++k) {
+          if (kept && k >= expected.ks[r] && k < expected.ke[r]) {
+            ++keptSamples;
+            continue;
+          }
+          ++cutSamples;
+          const double tau = sampleTau(k, rays.jitter[r], dt);
+          double q[3];
+          for (int a = 0; a < 3; ++a) q[a] = double(rays.o[a][r]) + tau * double(rays.dir[a][r]);
+          for (std::uint64_t m = occupancy.mask; m; m &= m - 1) {
+            const int bit = std::countr_zero(m);
+            const int c[3] = {bit & 3, (bit >> 2) & 3, bit >> 4};
+            bool inside = true;
+            for (int a = 0; a < 3; ++a) {
+              const double b0 = occupancy.origin[a] + c[a] * occupancy.size;
+              inside = inside && q[a] > b0 + 1e-3 && q[a] < b0 + occupancy.size - 1e-3;
+            }
+            ASSERT_FALSE(inside) << "trial " << trial << " ray " << r << " sample " << k
+                                 << " cut inside block " << c[0] << "," << c[1] << "," << c[2];
+          }
+        }
+      }
+    }
     ASSERT_EQ(subset.hitBits, expected.hitBits & some);
     for (int r = 0; r < count; ++r) {
       if (!hits(expected, r)) continue;
@@ -475,8 +574,8 @@ TEST(MarchKernels, LeafSpansMatchTheScalarTwinBitForBitForEveryTarget) {
       forceSimdTarget(target);
       for (bool samples : {true, false}) {
         LeafSpans got, gotSome;
-        leafSpansSimd()(rays, inv, count, all, lo, hi, dt, samples, &got);
-        leafSpansSimd()(rays, inv, count, some, lo, hi, dt, samples, &gotSome);
+        leafSpansSimd()(rays, inv, count, all, lo, hi, occ, dt, samples, &got);
+        leafSpansSimd()(rays, inv, count, some, lo, hi, occ, dt, samples, &gotSome);
         ASSERT_EQ(got.hitBits, expected.hitBits) << simdTargetName() << " count " << count;
         ASSERT_EQ(gotSome.hitBits, expected.hitBits & some)
             << simdTargetName() << " count " << count;
@@ -502,6 +601,8 @@ TEST(MarchKernels, LeafSpansMatchTheScalarTwinBitForBitForEveryTarget) {
     }
     forceSimdTarget(0);
   }
+  EXPECT_GT(cutSamples, keptSamples / 10) << "the occupancy trimmed too little to be tested";
+  EXPECT_GT(raysDropped, 0) << "no ray crossed only empty blocks";
   // Entry times on a lattice sample and one ulp either side, where the estimate of the first
   // sample is off by one and must be corrected.
   for (int trial = 0; trial < 100; ++trial) {
@@ -521,7 +622,8 @@ TEST(MarchKernels, LeafSpansMatchTheScalarTwinBitForBitForEveryTarget) {
     }
     const float lo[3] = {0, -kInf, -kInf}, hi[3] = {kInf, kInf, kInf};
     LeafSpans expected;
-    leafSpansScalar(rays, inv, kPacketRays, ~std::uint64_t{0}, lo, hi, dt, true, &expected);
+    leafSpansScalar(rays, inv, kPacketRays, ~std::uint64_t{0}, lo, hi, nullptr, dt, true,
+                    &expected);
     for (int r = 0; r < kPacketRays; ++r) {
       ASSERT_TRUE(hits(expected, r));
       ASSERT_EQ(expected.tn[r], -rays.o[0][r]);
@@ -534,7 +636,7 @@ TEST(MarchKernels, LeafSpansMatchTheScalarTwinBitForBitForEveryTarget) {
     for (std::int64_t target : simdTargets()) {
       forceSimdTarget(target);
       LeafSpans got;
-      leafSpansSimd()(rays, inv, kPacketRays, ~std::uint64_t{0}, lo, hi, dt, true, &got);
+      leafSpansSimd()(rays, inv, kPacketRays, ~std::uint64_t{0}, lo, hi, nullptr, dt, true, &got);
       ASSERT_EQ(got.hitBits, ~std::uint64_t{0}) << simdTargetName();  // every ray of a full packet
       for (int r = 0; r < kPacketRays; ++r) {
         EXPECT_EQ(got.ks[r], expected.ks[r]) << simdTargetName() << " tau " << expected.tn[r] << " dt " << dt;
@@ -648,7 +750,7 @@ TEST(Classification, ConstantNodesStayWithinDeltaPOfBruteForceSampling) {
   EXPECT_GT(checked, 20) << "too few constant nodes to test";
 }
 
-TEST(Classification, CellsOutsideLeafBoxesNeverContributeUnderRandomTransferFunctions) {
+TEST(Classification, CellsOutsideLeafBoxesAndBlocksNeverContributeUnderRandomTransferFunctions) {
   const unsigned seed = 20261214;
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> u01(0, 1);
@@ -658,7 +760,7 @@ TEST(Classification, CellsOutsideLeafBoxesNeverContributeUnderRandomTransferFunc
       // A radial field: a band of values is a shell, whole subtrees outside it are empty.
       generateVolume(ProceduralKind::Sphere, {41, 36, 30}, VoxelType::UInt8, 1)};
   std::int64_t cut = 0, kept = 0, denseNodes = 0, sparseNodes = 0, unreachedNodes = 0,
-               fullNodes = 0;
+               fullNodes = 0, cutByBlocks = 0;
   for (const Volume& v : volumes) {
     const double lo = v.minValue(), span = v.maxValue() - v.minValue();
     for (int L : {4, 8, 16}) {
@@ -684,9 +786,11 @@ TEST(Classification, CellsOutsideLeafBoxesNeverContributeUnderRandomTransferFunc
         // Kept across trials, as the renderer keeps them across edits: what the classification
         // leaves unwritten (below empty nodes) holds the previous transfer function's values.
         static std::vector<CellBox> boxes;
+        static std::vector<std::uint64_t> occupancy;
         static std::vector<std::uint8_t> classes;
-        classifyNodes(bvh, t, boxes, classes);
+        classifyNodes(bvh, t, boxes, occupancy, classes);
         ASSERT_EQ(boxes.size(), bvh.leafCount());
+        ASSERT_EQ(occupancy.size(), bvh.leafCount());
         ASSERT_EQ(classes.size(), bvh.nodes().size());
         // Cells inside the boxes of the leaves under a node (nodes classified empty have none).
         std::function<double(std::size_t)> boxedCells = [&](std::size_t ni) -> double {
@@ -695,8 +799,21 @@ TEST(Classification, CellsOutsideLeafBoxesNeverContributeUnderRandomTransferFunc
           if (n.child() != 0) return boxedCells(n.child()) + boxedCells(n.child() + 1);
           const CellBox& box = boxes[bvh.brickIndex(n)];
           EXPECT_FALSE(box.empty()) << "a leaf with an empty box is classified empty";
-          double c = 1;
-          for (int a = 0; a < 3; ++a) c *= std::max(1, box.hi[a] - box.lo[a]);
+          // The box's cells, or with occupancy bits those of its marked blocks.
+          const std::uint64_t bits = occupancy[bvh.brickIndex(n)];
+          double c = 0;
+          for (int k = 0; k < std::max(1, box.hi[2] - box.lo[2]); ++k)
+            for (int j = 0; j < std::max(1, box.hi[1] - box.lo[1]); ++j)
+              for (int i = 0; i < std::max(1, box.hi[0] - box.lo[0]); ++i) {
+                if (bits != TfTables::kAllBlocks) {
+                  const int B = bvh.blockSize();
+                  const int bit =
+                      (box.lo[0] + i) / B + 4 * ((box.lo[1] + j) / B) + 16 * ((box.lo[2] + k) / B);
+                  if (!((bits >> bit) & 1)) continue;
+                }
+                c += 1;
+              }
+          EXPECT_EQ(c, markedCells(bvh, n, box, bits));
           return c;
         };
         // The nodes the traversal can reach: those with no ancestor classified empty. The
@@ -762,6 +879,14 @@ TEST(Classification, CellsOutsideLeafBoxesNeverContributeUnderRandomTransferFunc
                 bool inside = !box.empty();
                 for (int a = 0; a < 3; ++a)
                   inside = inside && c[a] >= box.lo[a] && c[a] < box.hi[a];
+                // Inside the box, a cell in a block without its occupancy bit is cut too.
+                const std::uint64_t bits = empty ? 0 : occupancy[bvh.brickIndex(n)];
+                if (inside && bits != TfTables::kAllBlocks) {
+                  const int B = bvh.blockSize();
+                  ASSERT_GT(B, 0) << "occupancy bits for a leaf without blocks";
+                  inside = (bits >> (i / B + 4 * (j / B) + 16 * (k / B))) & 1;
+                  cutByBlocks += !inside;
+                }
                 if (inside) {
                   ++kept;
                   continue;
@@ -786,6 +911,7 @@ TEST(Classification, CellsOutsideLeafBoxesNeverContributeUnderRandomTransferFunc
     }
   }
   EXPECT_GT(cut, 0) << "no box cut anything: the test proves nothing";
+  EXPECT_GT(cutByBlocks, 0) << "no block cut a cell inside a box: the blocks are untested";
   EXPECT_GT(unreachedNodes, 0) << "no node below an empty one: the pruning is untested";
   EXPECT_GT(fullNodes, 0) << "no full node: their shortcut is untested";
   EXPECT_GT(kept, 0);
