@@ -748,12 +748,11 @@ void classifyNodes(const Bvh& bvh, const TfTables& t, std::vector<CellBox>& boxe
     const SlabRange* blocks = bvh.blocks(brick);
     const int nb[3] = {bvh.brickBlocks(0, n.lo[0]), bvh.brickBlocks(1, n.lo[1]),
                        bvh.brickBlocks(2, n.lo[2])};
-    std::uint64_t mask = 0, all = 0;
+    std::uint64_t mask = 0;
     for (int z = 0; z < nb[2]; ++z)
       for (int y = 0; y < nb[1]; ++y) {
         const SlabRange* row = blocks + nB * (y + nB * z);
         const int shift = 4 * y + 16 * z;
-        all |= ((std::uint64_t{1} << nb[0]) - 1) << shift;
         for (int x = 0; x < nb[0]; ++x)
           if (!emptySlab(row[x])) mask |= std::uint64_t{1} << (x + shift);
       }
@@ -780,7 +779,13 @@ void classifyNodes(const Bvh& bvh, const TfTables& t, std::vector<CellBox>& boxe
         return;
       }
     }
-    occupied = mask == all ? TfTables::kAllBlocks : mask;
+    // The blocks the box meets; when all of them are marked the walk could trim nothing.
+    std::uint64_t inBox = 0;
+    for (int z = box.lo[2] / B; z <= (box.hi[2] - 1) / B; ++z)
+      for (int y = box.lo[1] / B; y <= (box.hi[1] - 1) / B; ++y)
+        for (int x = box.lo[0] / B; x <= (box.hi[0] - 1) / B; ++x)
+          inBox |= std::uint64_t{1} << (x + 4 * y + 16 * z);
+    occupied = (mask & inBox) == inBox ? TfTables::kAllBlocks : mask;
   };
   // The box of a leaf whose opacity is above 0 all over its range: the whole brick.
   auto wholeBrick = [&](const BvhNode& n, CellBox& box, std::uint64_t& occupied) {
