@@ -177,12 +177,12 @@ ViewRun runViews(FastRenderer& r, const SceneDef& s, int size, LightingMode lm, 
   return run;
 }
 
-/// "built in 31 ms, 0.83 MiB (2.4% of the volume: nodes 1.2%, leaf slabs 1.2%)".
+/// "built in 47 ms, 1.95 MiB (5.8% of the volume: nodes 1.2%, leaf slabs and blocks 4.6%)".
 std::string bvhSummary(const Bvh& b, const Volume& v) {
   const double total = double(v.bytes());
   return "built in " + fmt(b.buildMs()) + " ms, " + fmt(double(b.bytes()) / 1048576.0, 2) +
          " MiB (" + fmt(100.0 * double(b.bytes()) / total, 1) + "% of the volume: nodes " +
-         fmt(100.0 * double(b.nodeBytes()) / total, 1) + "%, leaf slabs " +
+         fmt(100.0 * double(b.nodeBytes()) / total, 1) + "%, leaf slabs and blocks " +
          fmt(100.0 * double(b.bytes() - b.nodeBytes()) / total, 1) + "%)";
 }
 

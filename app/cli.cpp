@@ -473,7 +473,7 @@ int cmdRender(const std::vector<std::string>& argv, std::ostream& out, std::ostr
       j["simd"] = kernel == KernelKind::Simd ? simdTargetName() : std::string("scalar");
       j["leaf_size"] = leafSize;
       j["bvh_build_ms"] = fast->bvh().buildMs();
-      j["bvh_bytes"] = fast->bvh().bytes();  // the tree and the leaf slabs
+      j["bvh_bytes"] = fast->bvh().bytes();  // the tree, the leaf slabs and blocks
       j["bvh_node_bytes"] = fast->bvh().nodeBytes();
       j["tables_ms"] = fastStats.tablesMs;
       j["samples_skipped"] = fastStats.samplesSkipped;

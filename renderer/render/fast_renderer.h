@@ -8,8 +8,9 @@
 // one leaf (half-open intervals, one formula per plane). An empty node's samples have opacity 0
 // under the model; with pre-integration the sample just before a non-empty leaf is marched too,
 // since its segment ends inside it. Within a leaf, only the box of cells that its empty slabs
-// leave is marched (classifyNodes): the samples cut off lie in cells whose corners all have
-// opacity 0, as do those of an empty node.
+// and blocks leave is marched (classifyNodes), and each ray only from its first to its last
+// crossing of a block that can contribute (leafSpans): the samples cut off lie in cells whose
+// corners all have opacity 0, as do those of an empty node.
 #pragma once
 
 #include <atomic>
