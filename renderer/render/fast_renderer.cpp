@@ -337,9 +337,9 @@ class PacketTracer {
           if (n.child() != 0) {
             leaf(ids, m, first, pl);
           } else {
-            // A leaf is marched only over the box of cells its empty slabs leave (never empty
-            // here: such a leaf is classified empty).
-            // Its spans are trimmed to its blocks that can contribute, where some cannot.
+            // A leaf is marched only over the box of cells its empty slabs and blocks leave
+            // (never empty here: such a leaf is classified empty), each ray's span trimmed to
+            // the blocks that can contribute where the box meets some that cannot.
             const std::size_t brick = ctx_.bvh->brickIndex(n);
             const std::uint64_t occupied = T.leafOccupancy[brick];
             LeafOccupancy occ;
