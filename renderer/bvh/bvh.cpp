@@ -75,8 +75,8 @@ Bvh::Bvh(const Volume& volume, int leafSize, const Progress& progress) : leaf_(l
     const std::int64_t nx = d[0], nxy = d[0] * d[1];
     tbb::parallel_for(
         tbb::blocked_range<std::int64_t>(0, rows), [&](const tbb::blocked_range<std::int64_t>& r) {
-          // Ranges in the voxels' own type for integers (min and max the compiler vectorises),
-          // in float for floats (where std::min and std::max leave NaNs out).
+          // Ranges in the voxels' own type for integers (no conversion per voxel; the same
+          // values, converted once), in float for floats (std::min and std::max leave NaNs out).
           using A = std::conditional_t<std::is_integral_v<T>, T, float>;
           constexpr A kTop = std::is_integral_v<T> ? std::numeric_limits<A>::max()
                                                    : std::numeric_limits<A>::infinity();
