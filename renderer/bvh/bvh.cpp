@@ -83,7 +83,8 @@ Bvh::Bvh(const Volume& volume, int leafSize, const Progress& progress) : leaf_(l
           constexpr A kBottom = std::is_integral_v<T> ? std::numeric_limits<A>::lowest()
                                                       : -std::numeric_limits<A>::infinity();
           A planeLo[3][65], planeHi[3][65];
-          A blockLo[64], blockHi[64], rowLo[4], rowHi[4];
+          // Per block row and column (y, z blocks), the range of each x plane's voxels in it.
+          A columnLo[4][4][65], columnHi[4][4][65];
           for (std::int64_t row = r.begin(); row < r.end(); ++row) {
             const std::int64_t by = row % bricks_[1], bz = row / bricks_[1];
             const std::int64_t y0 = by * leaf_, y1 = std::min(y0 + leaf_, maxIndex_[1]);
@@ -102,8 +103,11 @@ Bvh::Bvh(const Volume& volume, int leafSize, const Progress& progress) : leaf_(l
               int nbA[3] = {0, 0, 0};
               if (nB > 0) {
                 for (int a = 0; a < 3; ++a) nbA[a] = (cells[a] + B - 1) / B;
-                std::fill_n(blockLo, nB * nB * nB, kTop);
-                std::fill_n(blockHi, nB * nB * nB, kBottom);
+                for (int bz = 0; bz < nbA[2]; ++bz)
+                  for (int by = 0; by < nbA[1]; ++by) {
+                    std::fill_n(columnLo[bz][by], ext[0] + 1, kTop);
+                    std::fill_n(columnHi[bz][by], ext[0] + 1, kBottom);
+                  }
               }
               auto blocksOf = [&](int a, std::int64_t r, int* k0, int* k1) {
                 *k1 = std::min(int(r / B), nbA[a] - 1);
@@ -121,28 +125,19 @@ Bvh::Bvh(const Volume& volume, int leafSize, const Progress& progress) : leaf_(l
                     planeHi[0][x - x0] = std::max(planeHi[0][x - x0], f);
                   }
                   if (nB > 0) {
-                    // The row's part in each block, the boundary voxels in both blocks.
-                    for (int k = 0; k < nbA[0]; ++k) {
-                      const std::int64_t from = x0 + std::int64_t(k) * B;
-                      const std::int64_t to = std::min(from + B, x1);
-                      A bl = kTop, bh = kBottom;
-                      for (std::int64_t x = from; x <= to; ++x) {
-                        bl = std::min(bl, static_cast<A>(p[x]));
-                        bh = std::max(bh, static_cast<A>(p[x]));
-                      }
-                      rowLo[k] = bl;
-                      rowHi[k] = bh;
-                    }
+                    // The row into the columns of the (y, z) blocks it belongs to; the blocks'
+                    // ranges follow from the columns once the brick is read.
                     int y0b, y1b, z0b, z1b;
                     blocksOf(1, y - y0, &y0b, &y1b);
                     blocksOf(2, z - z0, &z0b, &z1b);
                     for (int bz = z0b; bz <= z1b; ++bz)
                       for (int by = y0b; by <= y1b; ++by) {
-                        A* bl = blockLo + (by + nB * bz) * nB;
-                        A* bh = blockHi + (by + nB * bz) * nB;
-                        for (int k = 0; k < nbA[0]; ++k) {
-                          bl[k] = std::min(bl[k], rowLo[k]);
-                          bh[k] = std::max(bh[k], rowHi[k]);
+                        A* cl = columnLo[bz][by];
+                        A* ch = columnHi[bz][by];
+                        for (std::int64_t x = 0; x <= ext[0]; ++x) {
+                          const A f = static_cast<A>(p[x0 + x]);
+                          cl[x] = std::min(cl[x], f);
+                          ch[x] = std::max(ch[x], f);
                         }
                       }
                   }
@@ -178,11 +173,19 @@ Bvh::Bvh(const Volume& volume, int leafSize, const Progress& progress) : leaf_(l
                 for (int bz = 0; bz < nB; ++bz)
                   for (int by = 0; by < nB; ++by)
                     for (int bx = 0; bx < nB; ++bx) {
-                      const int k = bx + nB * (by + nB * bz);
-                      blocks[k] = bx < nbA[0] && by < nbA[1] && bz < nbA[2]
-                                      ? quantise(static_cast<float>(blockLo[k]),
-                                                 static_cast<float>(blockHi[k]))
-                                      : SlabRange{255, 0};
+                      SlabRange& out = blocks[bx + nB * (by + nB * bz)];
+                      if (bx >= nbA[0] || by >= nbA[1] || bz >= nbA[2]) {
+                        out = SlabRange{255, 0};
+                        continue;
+                      }
+                      // x planes bx B .. (bx + 1) B: the corners of the block's cells.
+                      const std::int64_t from = std::int64_t(bx) * B;
+                      const std::int64_t to = std::min<std::int64_t>(from + B, ext[0]);
+                      const A lo =
+                          *std::min_element(columnLo[bz][by] + from, columnLo[bz][by] + to + 1);
+                      const A hi =
+                          *std::max_element(columnHi[bz][by] + from, columnHi[bz][by] + to + 1);
+                      out = quantise(static_cast<float>(lo), static_cast<float>(hi));
                     }
               }
             }
