@@ -89,7 +89,7 @@ struct LeafSpans {
 /// value where the opacity can be above 0 (TfTables::leafOccupancy).
 struct LeafOccupancy {
   float origin[3];
-  float size, invSize;  ///< cells per block edge and its inverse
+  float size;  ///< cells per block edge
   std::int32_t blocks[3];
   std::uint64_t mask;
 };

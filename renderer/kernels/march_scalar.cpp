@@ -222,8 +222,9 @@ bool trimToOccupied(const LeafOccupancy& occ, const float o[3], const float d[3]
   int b[3], step[3];
   float next[3], delta[3];
   float margin = kInf;
+  const float invSize = 1.0f / occ.size;
   for (int a = 0; a < 3; ++a) {
-    const float u = std::floor(((o[a] + *tn * d[a]) - occ.origin[a]) * occ.invSize);
+    const float u = std::floor(((o[a] + *tn * d[a]) - occ.origin[a]) * invSize);
     b[a] = static_cast<int>(minOf(maxOf(u, 0.0f), float(occ.blocks[a] - 1)));
     const float speed = std::fabs(iv[a]);
     margin = minOf(margin, speed);

@@ -342,19 +342,11 @@ class PacketTracer {
             // the blocks that can contribute where the box meets some that cannot.
             const std::size_t brick = ctx_.bvh->brickIndex(n);
             const std::uint64_t occupied = T.leafOccupancy[brick];
+            const bool trim = occupied != TfTables::kAllBlocks;
             LeafOccupancy occ;
-            if (occupied != TfTables::kAllBlocks) {
-              const Bvh& bvh = *ctx_.bvh;
-              for (int a = 0; a < 3; ++a) {
-                occ.origin[a] = bvh.plane(a, n.lo[a]);
-                occ.blocks[a] = bvh.brickBlocks(a, n.lo[a]);
-              }
-              occ.size = float(bvh.blockSize());
-              occ.invSize = 1.0f / occ.size;
-              occ.mask = occupied;
-            }
+            if (trim) occ = occupancyOf(n, occupied);
             leaf(ids, m, first, boxPlanes(n, pl, T.leafBoxes[brick]), -1.0f, nullptr,
-                 occupied != TfTables::kAllBlocks ? &occ : nullptr);
+                 trim ? &occ : nullptr);
           }
           // Drop terminated rays from the front of the group.
           first = nextLive(ids, m, first);
@@ -369,6 +361,19 @@ class PacketTracer {
         first = nextLive(ids, m, stack[depth].first);
       } while (first >= m);
     }
+  }
+
+  /// The leafSpans view of a leaf's blocks under occupancy bits `mask`.
+  LeafOccupancy occupancyOf(const BvhNode& n, std::uint64_t mask) const {
+    const Bvh& bvh = *ctx_.bvh;
+    LeafOccupancy occ;
+    for (int a = 0; a < 3; ++a) {
+      occ.origin[a] = bvh.plane(a, n.lo[a]);
+      occ.blocks[a] = bvh.brickBlocks(a, n.lo[a]);
+    }
+    occ.size = float(bvh.blockSize());
+    occ.mask = mask;
+    return occ;
   }
 
   /// A leaf's planes shrunk to a box of its cells; faces the box shares with the leaf keep the

@@ -493,7 +493,6 @@ TEST(MarchKernels, LeafSpansMatchTheScalarTwinBitForBitForEveryTarget) {
     LeafOccupancy occupancy{};
     const LeafOccupancy* occ = trial % 3 == 0 ? nullptr : &occupancy;
     occupancy.size = 2.0f;
-    occupancy.invSize = 0.5f;
     for (int a = 0; a < 3; ++a) {
       const float b = std::floor(u01(rng) * 5) * 8;
       lo[a] = u01(rng) < 0.2f ? -kInf : b;
