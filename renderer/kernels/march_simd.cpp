@@ -426,8 +426,7 @@ HWY_INLINE void TrimToOccupied(const LeafOccupancy& occ, const VF* o, const VF* 
   const VF invSize = hn::Set(df, 1.0f / occ.size);
   for (int a = 0; a < 3; ++a) {
     const VF p = hn::Add(o[a], hn::Mul(*tn, d[a]));
-    const VF u =
-        hn::Floor(hn::Mul(hn::Sub(p, hn::Set(df, occ.origin[a])), invSize));
+    const VF u = hn::Floor(hn::Mul(hn::Sub(p, hn::Set(df, occ.origin[a])), invSize));
     b[a] = TruncInRange(minOf(maxOf(u, zero), hn::Set(df, float(occ.blocks[a] - 1))));
     blocks[a] = hn::Set(di, occ.blocks[a]);
     const VF speed = hn::Abs(iv[a]);
