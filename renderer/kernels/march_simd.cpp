@@ -119,6 +119,23 @@ HWY_INLINE void Gradient(const MarchParams& p, const Fetched& s, VF* gx, VF* gy,
   *gz = hn::Mul(hn::Sub(s.plane[1], s.plane[0]), hn::Set(df, p.invSpacing[2]));
 }
 
+/// A sample as the loop carries it: the value and, when lit, the gradient (computed with the
+/// value, so the corners' intermediates need not stay live while the next sample is fetched).
+struct Sample {
+  VF value, g[3];
+};
+
+template <typename T>
+HWY_INLINE Sample SampleAt(const MarchParams& p, VF tau, VF ox, VF oy, VF oz, VF dx, VF dy, VF dz, VI sy,
+                           VI sz) {
+  const Fetched f = Fetch<T>(p.vol, hn::MulAdd(tau, dx, ox), hn::MulAdd(tau, dy, oy), hn::MulAdd(tau, dz, oz), sy, sz);
+  Sample s;
+  s.value = f.value;
+  if (p.lighting) Gradient(p, f, &s.g[0], &s.g[1], &s.g[2]);
+  else s.g[0] = s.g[1] = s.g[2] = hn::Zero(DF());
+  return s;
+}
+
 /// x^e for x in [0, 1]: by squaring for whole exponents up to 1024 (Phong's usual case),
 /// else exp(e log x).
 HWY_INLINE VF Pow(DF df, VF x, float e) {
@@ -250,7 +267,7 @@ void MarchTyped(const MarchParams& p, MarchRays& R, const MarchJob* jobs, int co
       return p.lattice ? hn::GatherIndex(df, p.lattice, hn::Add(row, kk)) : hn::Mul(hn::Add(hn::ConvertTo(df, kk), jit), dt);
     };
     VF tau = TauOf(k);
-    Fetched cur = Fetch<T>(p.vol, hn::MulAdd(tau, dx, ox), hn::MulAdd(tau, dy, oy), hn::MulAdd(tau, dz, oz), sy, sz);
+    Sample cur = SampleAt<T>(p, tau, ox, oy, oz, dx, dy, dz, sy, sz);
     const VF lx = p.headlight ? hn::Neg(wx) : hn::Set(df, p.light[0]);
     const VF ly = p.headlight ? hn::Neg(wy) : hn::Set(df, p.light[1]);
     const VF lz = p.headlight ? hn::Neg(wz) : hn::Set(df, p.light[2]);
@@ -271,9 +288,9 @@ void MarchTyped(const MarchParams& p, MarchRays& R, const MarchJob* jobs, int co
       const VF tauNext = hn::Min(TauOf(hn::Add(k, hn::Set(di, 1))), len);
       const VF seg = hn::Sub(tauNext, tau);
       VF sigma = zero, cr = zero, cg = zero, cb = zero;
-      Fetched nextF;
+      // The next sample's corners first: their gathers' latency overlaps this sample's work.
+      const Sample nextF = SampleAt<T>(p, tauNext, ox, oy, oz, dx, dy, dz, sy, sz);
       if (p.preIntegration) {
-        nextF = Fetch<T>(p.vol, hn::MulAdd(tauNext, dx, ox), hn::MulAdd(tauNext, dy, oy), hn::MulAdd(tauNext, dz, oz), sy, sz);
         // Mean extinction and emission from the prefix tables; below one entry, the TF itself.
         const VF lim = hn::Set(df, float(p.entries - 1));
         const VF ea = hn::Min(hn::Max(hn::Mul(hn::Sub(cur.value, hn::Set(df, p.lo)), hn::Set(df, p.scale)), zero), lim);
@@ -341,8 +358,7 @@ void MarchTyped(const MarchParams& p, MarchRays& R, const MarchJob* jobs, int co
         VF ur = hn::Min(hn::Mul(cr, ad), one), ug = hn::Min(hn::Mul(cg, ad), one), ub = hn::Min(hn::Mul(cb, ad), one);
         const auto needLight = hn::Ge(wgt, hn::Set(df, p.lightThreshold));
         if (!hn::AllFalse(df, needLight)) {
-          VF gx, gy, gz;
-          Gradient(p, cur, &gx, &gy, &gz);
+          const VF gx = cur.g[0], gy = cur.g[1], gz = cur.g[2];
           const VF g2 = hn::MulAdd(gx, gx, hn::MulAdd(gy, gy, hn::Mul(gz, gz)));
           const auto lit = hn::And(needLight, hn::Gt(g2, hn::Set(df, p.gradientFloor * p.gradientFloor)));
           // 1 / |g|: the hardware estimate and one Newton step (relative error ~1e-7).
@@ -384,11 +400,7 @@ void MarchTyped(const MarchParams& p, MarchRays& R, const MarchJob* jobs, int co
       // idle one by one, and waiting for half of them left the MRI frame's passes at 13.2 live
       // lanes of 16 (now 14.4; refilling at one idle lane costs more than it fills).
       if (nextJob < count && static_cast<int>(hn::CountTrue(df, mask)) <= N - 2) break;
-      if (p.preIntegration) {
-        cur = nextF;
-      } else {
-        cur = Fetch<T>(p.vol, hn::MulAdd(tau, dx, ox), hn::MulAdd(tau, dy, oy), hn::MulAdd(tau, dz, oz), sy, sz);
-      }
+      cur = nextF;
     }
     hn::Store(Cr, df, laneC[0]);
     hn::Store(Cg, df, laneC[1]);
