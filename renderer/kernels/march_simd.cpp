@@ -119,22 +119,6 @@ HWY_INLINE void Gradient(const MarchParams& p, const Fetched& s, VF* gx, VF* gy,
   *gz = hn::Mul(hn::Sub(s.plane[1], s.plane[0]), hn::Set(df, p.invSpacing[2]));
 }
 
-/// A sample as the loop carries it: the value and, when lit, the gradient (computed with the
-/// value, so the corners' intermediates need not stay live while the next sample is fetched).
-struct Sample {
-  VF value, g[3];
-};
-
-template <typename T>
-HWY_INLINE Sample SampleAt(const MarchParams& p, VF tau, VF ox, VF oy, VF oz, VF dx, VF dy, VF dz, VI sy,
-                           VI sz) {
-  const Fetched f = Fetch<T>(p.vol, hn::MulAdd(tau, dx, ox), hn::MulAdd(tau, dy, oy), hn::MulAdd(tau, dz, oz), sy, sz);
-  Sample s;
-  s.value = f.value;
-  if (p.lighting) Gradient(p, f, &s.g[0], &s.g[1], &s.g[2]);
-  else s.g[0] = s.g[1] = s.g[2] = hn::Zero(DF());
-  return s;
-}
 
 /// x^e for x in [0, 1]: by squaring for whole exponents up to 1024 (Phong's usual case),
 /// else exp(e log x).
@@ -204,6 +188,29 @@ HWY_INLINE VI EntryOf(const MarchParams& p, VF v) {
   const VF e = hn::MulAdd(hn::Sub(v, hn::Set(df, p.lo)), hn::Set(df, p.scale), hn::Set(df, 0.5f));
   const VF clamped = hn::Min(hn::Max(e, hn::Zero(df)), hn::Set(df, float(p.entries - 1)));
   return TruncInRange(clamped);
+}
+
+/// A sample as the loop carries it: the value, when lit the gradient, and without
+/// pre-integration its step-table entry (a full step's opacity and the packed colour). All of
+/// it is computed when the sample is fetched, a step ahead, so the gathers' latency overlaps
+/// the previous sample's work and the corners' intermediates need not stay live.
+struct Sample {
+  VF value, g[3];
+  VF alpha;
+  VI packed;
+};
+
+template <typename T>
+HWY_INLINE Sample SampleAt(const MarchParams& p, VF tau, VF ox, VF oy, VF oz, VF dx, VF dy, VF dz, VI sy,
+                           VI sz) {
+  const Fetched f = Fetch<T>(p.vol, hn::MulAdd(tau, dx, ox), hn::MulAdd(tau, dy, oy), hn::MulAdd(tau, dz, oz), sy, sz);
+  Sample s;
+  s.value = f.value;
+  if (p.lighting) Gradient(p, f, &s.g[0], &s.g[1], &s.g[2]);
+  else s.g[0] = s.g[1] = s.g[2] = hn::Zero(DF());
+  if (!p.preIntegration) GatherStep(p.step, EntryOf(p, s.value), &s.alpha, &s.packed);
+  else s.alpha = hn::Zero(DF()), s.packed = hn::Zero(DI());
+  return s;
 }
 
 template <typename T>
@@ -332,12 +339,12 @@ void MarchTyped(const MarchParams& p, MarchRays& R, const MarchJob* jobs, int co
         // Colour from one gather of the packed table, a full step's opacity from another; the
         // exponential only for lanes on their shortened last step (every step under a
         // differential lattice).
-        const VI e = EntryOf(p, cur.value);
-        VI packed;
-        GatherStep(p.step, e, &alpha, &packed);
+        alpha = cur.alpha;
+        const VI packed = cur.packed;
         const VF tauFull = TauOf(hn::Add(k, hn::Set(di, 1)));
         const auto last = p.lattice ? mask : hn::And(mask, hn::Ge(tauFull, len));
         if (!hn::AllFalse(df, last)) {
+          const VI e = EntryOf(p, cur.value);
           const VF s = hn::GatherIndex(df, p.rgbs, hn::Add(hn::Mul(e, hn::Set(di, 4)), hn::Set(di, 3)));
           alpha = hn::IfThenElse(last, hn::Neg(hn::Expm1(df, hn::Neg(hn::Mul(s, seg)))), alpha);
         }
