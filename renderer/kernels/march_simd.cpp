@@ -361,8 +361,9 @@ void MarchTyped(const MarchParams& p, MarchRays& R, const MarchJob* jobs, int co
       const VF wgt = hn::Mul(hn::Sub(one, A), alpha);
       if (p.lighting) {
         const VF ad = hn::Set(df, p.ka + p.kd);
-        // Unlit colour, used below the light threshold and where the gradient vanishes.
-        VF ur = hn::Min(hn::Mul(cr, ad), one), ug = hn::Min(hn::Mul(cg, ad), one), ub = hn::Min(hn::Mul(cb, ad), one);
+        // Unlit (below the light threshold, or where the gradient vanishes): min(c (ka + kd), 1),
+        // the lit formula's with diffuse = ka + kd and no specular term.
+        VF diffuse = ad, spec = zero;
         const auto needLight = hn::Ge(wgt, hn::Set(df, p.lightThreshold));
         if (!hn::AllFalse(df, needLight)) {
           const VF gx = cur.g[0], gy = cur.g[1], gz = cur.g[2];
@@ -374,23 +375,16 @@ void MarchTyped(const MarchParams& p, MarchRays& R, const MarchJob* jobs, int co
           const VF inv = hn::Mul(r0, hn::NegMulAdd(hn::Mul(hn::Set(df, 0.5f), safe), hn::Mul(r0, r0),
                                                    hn::Set(df, 1.5f)));
           const VF nl = hn::Mul(hn::Abs(hn::MulAdd(gx, lx, hn::MulAdd(gy, ly, hn::Mul(gz, lz)))), inv);
-          VF spec = zero;
           if (p.lighting == 2) {
             const VF nh = hn::Mul(hn::Abs(hn::MulAdd(gx, hx, hn::MulAdd(gy, hy, hn::Mul(gz, hz)))), inv);
-            spec = hn::Mul(hn::Set(df, p.ks), Pow(df, nh, p.shininess));
+            spec = hn::IfThenElseZero(lit, hn::Mul(hn::Set(df, p.ks), Pow(df, nh, p.shininess)));
           }
-          const VF diffuse = hn::MulAdd(hn::Set(df, p.kd), nl, hn::Set(df, p.ka));
-          auto shade = [&](VF col, VF unlit) {
-            const VF v = hn::Min(hn::Max(hn::MulAdd(col, diffuse, spec), zero), one);
-            return hn::IfThenElse(lit, v, unlit);
-          };
-          ur = shade(cr, ur);
-          ug = shade(cg, ug);
-          ub = shade(cb, ub);
+          diffuse = hn::IfThenElse(lit, hn::MulAdd(hn::Set(df, p.kd), nl, hn::Set(df, p.ka)), ad);
         }
-        cr = ur;
-        cg = ug;
-        cb = ub;
+        // (For unlit lanes c ad + 0 rounds as c ad, and is >= 0: the same bits as min(c ad, 1).)
+        cr = hn::Min(hn::Max(hn::MulAdd(cr, diffuse, spec), zero), one);
+        cg = hn::Min(hn::Max(hn::MulAdd(cg, diffuse, spec), zero), one);
+        cb = hn::Min(hn::Max(hn::MulAdd(cb, diffuse, spec), zero), one);
       }
       Cr = hn::MulAdd(wgt, cr, Cr);
       Cg = hn::MulAdd(wgt, cg, Cg);
