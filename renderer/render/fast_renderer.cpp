@@ -582,6 +582,39 @@ void setupRays(const FrameContext& ctx, int px0, int py0, Packet& p, Counters& c
   RayRow row;
   for (int y = py0; y < std::min(py0 + kPacket, f.height); ++y) {
     ctx.raySetup(ctx.rays, px0, y, &row);
+    int n = 0;  // rays of the row that meet the box
+    for (int i = 0; i < kPacket && px0 + i < f.width; ++i) n += row.hit[i] != 0;
+    if (n == kPacket) {
+      // A whole row: array to array (the loops vectorise), not ray by ray.
+      const int r0 = p.count;
+      p.count += kPacket;
+      for (int i = 0; i < kPacket; ++i) {
+        p.pixel[r0 + i] = y * f.width + px0 + i;
+        p.t0[r0 + i] = row.t0[i];
+        p.t1[r0 + i] = row.t1[i];
+        p.rays.len[r0 + i] = row.len[i];
+        p.rays.rgba[3][r0 + i] = 0.0f;
+        p.rays.next[r0 + i] = 0;
+        p.runs[r0 + i] = 0;
+        p.lastExit[r0 + i] = -1.0f;
+        p.lastEnd[r0 + i] = 0;
+      }
+      for (int a = 0; a < 3; ++a)
+        for (int i = 0; i < kPacket; ++i) {
+          p.eye[a][r0 + i] = row.eye[a][i];
+          p.invDir[a][r0 + i] = row.invDir[a][i];
+          p.rays.o[a][r0 + i] = row.o[a][i];
+          p.rays.dir[a][r0 + i] = row.dir[a][i];
+          p.rays.w[a][r0 + i] = row.w[a][i];
+          p.inv[a][r0 + i] = row.inv[a][i];
+          p.rays.rgba[a][r0 + i] = 0.0f;
+        }
+      for (int i = 0; i < kPacket; ++i)
+        p.rays.jitter[r0 + i] =
+            f.sampling.jitter ? static_cast<float>(pixelJitter(px0 + i, y, f.sampling.jitterSeed)) : 0.0f;
+      c.rays += kPacket;
+      continue;
+    }
     for (int i = 0; i < kPacket && px0 + i < f.width; ++i) {
       if (!row.hit[i]) continue;
       const int x = px0 + i, r = p.count++;
