@@ -200,25 +200,27 @@ struct Sample {
   VI packed;
 };
 
-template <typename T>
+template <typename T, bool kLit>
 HWY_INLINE Sample SampleAt(const MarchParams& p, VF tau, VF ox, VF oy, VF oz, VF dx, VF dy, VF dz, VI sy,
                            VI sz) {
   const Fetched f = Fetch<T>(p.vol, hn::MulAdd(tau, dx, ox), hn::MulAdd(tau, dy, oy), hn::MulAdd(tau, dz, oz), sy, sz);
   Sample s;
   s.value = f.value;
-  if (p.lighting) Gradient(p, f, &s.g[0], &s.g[1], &s.g[2]);
+  if constexpr (kLit) Gradient(p, f, &s.g[0], &s.g[1], &s.g[2]);
   else s.g[0] = s.g[1] = s.g[2] = hn::Zero(DF());
   if (!p.preIntegration) GatherStep(p.step, EntryOf(p, s.value), &s.alpha, &s.packed);
   else s.alpha = hn::Zero(DF()), s.packed = hn::Zero(DI());
   return s;
 }
 
-template <typename T>
+/// kLit: p.lighting != 0 (an unlit kernel carries no gradient).
+template <typename T, bool kLit>
 void MarchTyped(const MarchParams& p, MarchRays& R, const MarchJob* jobs, int count, std::uint64_t* samples) {
   const DF df;
   const DI di;
   const int N = static_cast<int>(hn::Lanes(df));
   constexpr int kMaxLanes = HWY_MAX_BYTES / 4;
+  constexpr bool kAhead = kLit || HWY_TARGET == HWY_AVX3 || HWY_TARGET == HWY_AVX3_DL;
   const VI sy = hn::Set(di, p.vol.n[1] > 1 ? static_cast<std::int32_t>(p.vol.stride[1]) : 0);
   const VI sz = hn::Set(di, p.vol.n[2] > 1 ? static_cast<std::int32_t>(p.vol.stride[2]) : 0);
   const VF dt = hn::Set(df, p.dt);
@@ -274,7 +276,7 @@ void MarchTyped(const MarchParams& p, MarchRays& R, const MarchJob* jobs, int co
       return p.lattice ? hn::GatherIndex(df, p.lattice, hn::Add(row, kk)) : hn::Mul(hn::Add(hn::ConvertTo(df, kk), jit), dt);
     };
     VF tau = TauOf(k);
-    Sample cur = SampleAt<T>(p, tau, ox, oy, oz, dx, dy, dz, sy, sz);
+    Sample cur = SampleAt<T, kLit>(p, tau, ox, oy, oz, dx, dy, dz, sy, sz);
     const VF lx = p.headlight ? hn::Neg(wx) : hn::Set(df, p.light[0]);
     const VF ly = p.headlight ? hn::Neg(wy) : hn::Set(df, p.light[1]);
     const VF lz = p.headlight ? hn::Neg(wz) : hn::Set(df, p.light[2]);
@@ -295,8 +297,11 @@ void MarchTyped(const MarchParams& p, MarchRays& R, const MarchJob* jobs, int co
       const VF tauNext = hn::Min(TauOf(hn::Add(k, hn::Set(di, 1))), len);
       const VF seg = hn::Sub(tauNext, tau);
       VF sigma = zero, cr = zero, cg = zero, cb = zero;
-      // The next sample's corners first: their gathers' latency overlaps this sample's work.
-      const Sample nextF = SampleAt<T>(p, tauNext, ox, oy, oz, dx, dy, dz, sy, sz);
+      // The next sample first, so its gathers' latency overlaps this sample's work; not in an
+      // unlit kernel with 16 vector registers (AVX2, SSE4), where the second sample in
+      // registers costs more than it hides (5-6% more cycles a sample), unless pre-integration
+      // needs it anyway.
+      const Sample nextF = kAhead || p.preIntegration ? SampleAt<T, kLit>(p, tauNext, ox, oy, oz, dx, dy, dz, sy, sz) : cur;
       if (p.preIntegration) {
         // Mean extinction and emission from the prefix tables; below one entry, the TF itself.
         const VF lim = hn::Set(df, float(p.entries - 1));
@@ -359,7 +364,7 @@ void MarchTyped(const MarchParams& p, MarchRays& R, const MarchJob* jobs, int co
         }
       }
       const VF wgt = hn::Mul(hn::Sub(one, A), alpha);
-      if (p.lighting) {
+      if constexpr (kLit) {
         const VF ad = hn::Set(df, p.ka + p.kd);
         // Unlit (below the light threshold, or where the gradient vanishes): min(c (ka + kd), 1),
         // the lit formula's with diffuse = ka + kd and no specular term.
@@ -401,7 +406,7 @@ void MarchTyped(const MarchParams& p, MarchRays& R, const MarchJob* jobs, int co
       // idle one by one, and waiting for half of them left the MRI frame's passes at 13.2 live
       // lanes of 16 (now 14.4; refilling at one idle lane costs more than it fills).
       if (nextJob < count && static_cast<int>(hn::CountTrue(df, mask)) <= N - 2) break;
-      cur = nextF;
+      cur = kAhead || p.preIntegration ? nextF : SampleAt<T, kLit>(p, tau, ox, oy, oz, dx, dy, dz, sy, sz);
     }
     hn::Store(Cr, df, laneC[0]);
     hn::Store(Cg, df, laneC[1]);
@@ -572,10 +577,18 @@ void LeafSpansImpl(const MarchRays& rays, const float (*inv)[kPacketRays], int c
 
 void MarchImpl(const MarchParams& p, MarchRays& rays, const MarchJob* jobs, int count, std::uint64_t* samples) {
   switch (p.vol.type) {
-    case VoxelType::UInt8: return MarchTyped<std::uint8_t>(p, rays, jobs, count, samples);
-    case VoxelType::Int16: return MarchTyped<std::int16_t>(p, rays, jobs, count, samples);
-    case VoxelType::UInt16: return MarchTyped<std::uint16_t>(p, rays, jobs, count, samples);
-    case VoxelType::Float32: return MarchTyped<float>(p, rays, jobs, count, samples);
+    case VoxelType::UInt8:
+      return p.lighting ? MarchTyped<std::uint8_t, true>(p, rays, jobs, count, samples)
+                        : MarchTyped<std::uint8_t, false>(p, rays, jobs, count, samples);
+    case VoxelType::Int16:
+      return p.lighting ? MarchTyped<std::int16_t, true>(p, rays, jobs, count, samples)
+                        : MarchTyped<std::int16_t, false>(p, rays, jobs, count, samples);
+    case VoxelType::UInt16:
+      return p.lighting ? MarchTyped<std::uint16_t, true>(p, rays, jobs, count, samples)
+                        : MarchTyped<std::uint16_t, false>(p, rays, jobs, count, samples);
+    case VoxelType::Float32:
+      return p.lighting ? MarchTyped<float, true>(p, rays, jobs, count, samples)
+                        : MarchTyped<float, false>(p, rays, jobs, count, samples);
   }
 }
 
