@@ -119,7 +119,6 @@ HWY_INLINE void Gradient(const MarchParams& p, const Fetched& s, VF* gx, VF* gy,
   *gz = hn::Mul(hn::Sub(s.plane[1], s.plane[0]), hn::Set(df, p.invSpacing[2]));
 }
 
-
 /// x^e for x in [0, 1]: by squaring for whole exponents up to 1024 (Phong's usual case),
 /// else exp(e log x).
 HWY_INLINE VF Pow(DF df, VF x, float e) {
@@ -201,21 +200,30 @@ struct Sample {
 };
 
 template <typename T, bool kLit>
-HWY_INLINE Sample SampleAt(const MarchParams& p, VF tau, VF ox, VF oy, VF oz, VF dx, VF dy, VF dz, VI sy,
-                           VI sz) {
-  const Fetched f = Fetch<T>(p.vol, hn::MulAdd(tau, dx, ox), hn::MulAdd(tau, dy, oy), hn::MulAdd(tau, dz, oz), sy, sz);
+HWY_INLINE Sample SampleAt(const MarchParams& p, VF tau, VF ox, VF oy, VF oz, VF dx, VF dy, VF dz,
+                           VI sy, VI sz) {
+  const Fetched f = Fetch<T>(p.vol, hn::MulAdd(tau, dx, ox), hn::MulAdd(tau, dy, oy),
+                             hn::MulAdd(tau, dz, oz), sy, sz);
   Sample s;
   s.value = f.value;
-  if constexpr (kLit) Gradient(p, f, &s.g[0], &s.g[1], &s.g[2]);
-  else s.g[0] = s.g[1] = s.g[2] = hn::Zero(DF());
-  if (!p.preIntegration) GatherStep(p.step, EntryOf(p, s.value), &s.alpha, &s.packed);
-  else s.alpha = hn::Zero(DF()), s.packed = hn::Zero(DI());
+  if constexpr (kLit) {
+    Gradient(p, f, &s.g[0], &s.g[1], &s.g[2]);
+  } else {
+    s.g[0] = s.g[1] = s.g[2] = hn::Zero(DF());
+  }
+  if (!p.preIntegration) {
+    GatherStep(p.step, EntryOf(p, s.value), &s.alpha, &s.packed);
+  } else {
+    s.alpha = hn::Zero(DF());
+    s.packed = hn::Zero(DI());
+  }
   return s;
 }
 
 /// kLit: p.lighting != 0 (an unlit kernel carries no gradient).
 template <typename T, bool kLit>
-void MarchTyped(const MarchParams& p, MarchRays& R, const MarchJob* jobs, int count, std::uint64_t* samples) {
+void MarchTyped(const MarchParams& p, MarchRays& R, const MarchJob* jobs, int count,
+                std::uint64_t* samples) {
   const DF df;
   const DI di;
   const int N = static_cast<int>(hn::Lanes(df));
@@ -301,7 +309,9 @@ void MarchTyped(const MarchParams& p, MarchRays& R, const MarchJob* jobs, int co
       // unlit kernel with 16 vector registers (AVX2, SSE4), where the second sample in
       // registers costs more than it hides (5-6% more cycles a sample), unless pre-integration
       // needs it anyway.
-      const Sample nextF = kAhead || p.preIntegration ? SampleAt<T, kLit>(p, tauNext, ox, oy, oz, dx, dy, dz, sy, sz) : cur;
+      const Sample nextF = kAhead || p.preIntegration
+                               ? SampleAt<T, kLit>(p, tauNext, ox, oy, oz, dx, dy, dz, sy, sz)
+                               : cur;
       if (p.preIntegration) {
         // Mean extinction and emission from the prefix tables; below one entry, the TF itself.
         const VF lim = hn::Set(df, float(p.entries - 1));
@@ -379,7 +389,8 @@ void MarchTyped(const MarchParams& p, MarchRays& R, const MarchJob* jobs, int co
           const VF r0 = hn::ApproximateReciprocalSqrt(safe);
           const VF inv = hn::Mul(r0, hn::NegMulAdd(hn::Mul(hn::Set(df, 0.5f), safe), hn::Mul(r0, r0),
                                                    hn::Set(df, 1.5f)));
-          const VF nl = hn::Mul(hn::Abs(hn::MulAdd(gx, lx, hn::MulAdd(gy, ly, hn::Mul(gz, lz)))), inv);
+          const VF nl =
+              hn::Mul(hn::Abs(hn::MulAdd(gx, lx, hn::MulAdd(gy, ly, hn::Mul(gz, lz)))), inv);
           if (p.lighting == 2) {
             const VF nh = hn::Mul(hn::Abs(hn::MulAdd(gx, hx, hn::MulAdd(gy, hy, hn::Mul(gz, hz)))), inv);
             spec = hn::IfThenElseZero(lit, hn::Mul(hn::Set(df, p.ks), Pow(df, nh, p.shininess)));
@@ -406,7 +417,8 @@ void MarchTyped(const MarchParams& p, MarchRays& R, const MarchJob* jobs, int co
       // idle one by one, and waiting for half of them left the MRI frame's passes at 13.2 live
       // lanes of 16 (now 14.4; refilling at one idle lane costs more than it fills).
       if (nextJob < count && static_cast<int>(hn::CountTrue(df, mask)) <= N - 2) break;
-      cur = kAhead || p.preIntegration ? nextF : SampleAt<T, kLit>(p, tau, ox, oy, oz, dx, dy, dz, sy, sz);
+      cur = kAhead || p.preIntegration ? nextF
+                                       : SampleAt<T, kLit>(p, tau, ox, oy, oz, dx, dy, dz, sy, sz);
     }
     hn::Store(Cr, df, laneC[0]);
     hn::Store(Cg, df, laneC[1]);

@@ -611,7 +611,8 @@ void setupRays(const FrameContext& ctx, int px0, int py0, Packet& p, Counters& c
         }
       for (int i = 0; i < kPacket; ++i)
         p.rays.jitter[r0 + i] =
-            f.sampling.jitter ? static_cast<float>(pixelJitter(px0 + i, y, f.sampling.jitterSeed)) : 0.0f;
+            f.sampling.jitter ? static_cast<float>(pixelJitter(px0 + i, y, f.sampling.jitterSeed))
+                              : 0.0f;
       c.rays += kPacket;
       continue;
     }
