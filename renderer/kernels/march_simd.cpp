@@ -123,11 +123,16 @@ HWY_INLINE void Gradient(const MarchParams& p, const Fetched& s, VF* gx, VF* gy,
 /// else exp(e log x).
 HWY_INLINE VF Pow(DF df, VF x, float e) {
   if (e >= 0 && e <= 1024 && e == static_cast<float>(static_cast<int>(e))) {
-    VF result = hn::Set(df, 1.0f);
+    unsigned n = static_cast<unsigned>(e);
+    if (n == 0) return hn::Set(df, 1.0f);
+    // The lowest set bit's power first (1 x^(2^i) is x^(2^i): the same bits as starting from
+    // 1), then the higher bits', with no squaring past the highest (x^16: four multiplies).
     VF base = x;
-    for (unsigned n = static_cast<unsigned>(e); n != 0; n >>= 1) {
-      if (n & 1) result = hn::Mul(result, base);
+    for (; !(n & 1); n >>= 1) base = hn::Mul(base, base);
+    VF result = base;
+    for (n >>= 1; n != 0; n >>= 1) {
       base = hn::Mul(base, base);
+      if (n & 1) result = hn::Mul(result, base);
     }
     return result;
   }

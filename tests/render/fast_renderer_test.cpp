@@ -344,7 +344,11 @@ TEST(MarchKernels, SimdMatchesScalarTwinOnRandomJobsForEveryTarget) {
     const TfTables tables = buildTfTables(tf, 1.0, v.minValue(), v.maxValue());
     const std::vector<MarchStep> step = stepTable(tables, 0.4);
     for (bool pre : {false, true}) {
-      for (int lighting : {0, 1, 2}) {
+      // Phong with whole exponents (by squaring: none, one bit, several bits, the default 16,
+      // the largest) and a fractional one (exp and log).
+      for (const auto& [lighting, shininess] : std::vector<std::pair<int, float>>{
+               {0, 16.0f}, {1, 16.0f}, {2, 16.0f}, {2, 0.0f}, {2, 1.0f}, {2, 13.0f}, {2, 1024.0f},
+               {2, 2.5f}}) {
         MarchParams p;
         p.vol = marchVolumeOf(v);
         bindTables(p, tables, step, v);
@@ -352,6 +356,7 @@ TEST(MarchKernels, SimdMatchesScalarTwinOnRandomJobsForEveryTarget) {
         p.termination = 1.0f - 1.0f / 512;
         p.preIntegration = pre;
         p.lighting = lighting;
+        p.shininess = shininess;
         std::mt19937 rng(1234);
         std::uniform_real_distribution<float> u01(0, 1);
         MarchRays rays{};
@@ -382,7 +387,7 @@ TEST(MarchKernels, SimdMatchesScalarTwinOnRandomJobsForEveryTarget) {
             for (int c = 0; c < 4; ++c)
               EXPECT_NEAR(got.rgba[c][r], expected.rgba[c][r], 2e-4)
                   << simdTargetName() << " type " << voxelTypeName(type) << " pre " << pre
-                  << " light " << lighting;
+                  << " light " << lighting << " shininess " << shininess;
           }
         }
         forceSimdTarget(0);
