@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cstring>
 #include <limits>
+#include <type_traits>
 
 #include <hwy/contrib/math/math-inl.h>
 #include <hwy/highway.h>
@@ -593,20 +594,13 @@ void LeafSpansImpl(const MarchRays& rays, const float (*inv)[kPacketRays], int c
 }
 
 void MarchImpl(const MarchParams& p, MarchRays& rays, const MarchJob* jobs, int count, std::uint64_t* samples) {
-  switch (p.vol.type) {
-    case VoxelType::UInt8:
-      return p.lighting ? MarchTyped<std::uint8_t, true>(p, rays, jobs, count, samples)
-                        : MarchTyped<std::uint8_t, false>(p, rays, jobs, count, samples);
-    case VoxelType::Int16:
-      return p.lighting ? MarchTyped<std::int16_t, true>(p, rays, jobs, count, samples)
-                        : MarchTyped<std::int16_t, false>(p, rays, jobs, count, samples);
-    case VoxelType::UInt16:
-      return p.lighting ? MarchTyped<std::uint16_t, true>(p, rays, jobs, count, samples)
-                        : MarchTyped<std::uint16_t, false>(p, rays, jobs, count, samples);
-    case VoxelType::Float32:
-      return p.lighting ? MarchTyped<float, true>(p, rays, jobs, count, samples)
-                        : MarchTyped<float, false>(p, rays, jobs, count, samples);
-  }
+  dispatchVoxelType(p.vol.type, [&](auto* tag) {
+    using T = std::remove_pointer_t<decltype(tag)>;
+    if (p.lighting)
+      MarchTyped<T, true>(p, rays, jobs, count, samples);
+    else
+      MarchTyped<T, false>(p, rays, jobs, count, samples);
+  });
 }
 
 }  // namespace HWY_NAMESPACE
