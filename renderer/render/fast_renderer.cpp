@@ -582,63 +582,49 @@ void setupRays(const FrameContext& ctx, int px0, int py0, Packet& p, Counters& c
   RayRow row;
   for (int y = py0; y < std::min(py0 + kPacket, f.height); ++y) {
     ctx.raySetup(ctx.rays, px0, y, &row);
-    int n = 0;  // rays of the row that meet the box
-    for (int i = 0; i < kPacket && px0 + i < f.width; ++i) n += row.hit[i] != 0;
-    if (n == kPacket) {
-      // A whole row: array to array (the loops vectorise), not ray by ray.
-      const int r0 = p.count;
-      p.count += kPacket;
-      for (int i = 0; i < kPacket; ++i) {
-        p.pixel[r0 + i] = y * f.width + px0 + i;
-        p.t0[r0 + i] = row.t0[i];
-        p.t1[r0 + i] = row.t1[i];
-        p.rays.len[r0 + i] = row.len[i];
-        p.rays.rgba[3][r0 + i] = 0.0f;
-        p.rays.next[r0 + i] = 0;
-        p.runs[r0 + i] = 0;
-        p.lastExit[r0 + i] = -1.0f;
-        p.lastEnd[r0 + i] = 0;
-      }
-      for (int a = 0; a < 3; ++a)
-        for (int i = 0; i < kPacket; ++i) {
-          p.eye[a][r0 + i] = row.eye[a][i];
-          p.invDir[a][r0 + i] = row.invDir[a][i];
-          p.rays.o[a][r0 + i] = row.o[a][i];
-          p.rays.dir[a][r0 + i] = row.dir[a][i];
-          p.rays.w[a][r0 + i] = row.w[a][i];
-          p.inv[a][r0 + i] = row.inv[a][i];
-          p.rays.rgba[a][r0 + i] = 0.0f;
-        }
-      for (int i = 0; i < kPacket; ++i)
-        p.rays.jitter[r0 + i] =
-            f.sampling.jitter ? static_cast<float>(pixelJitter(px0 + i, y, f.sampling.jitterSeed))
-                              : 0.0f;
-      c.rays += kPacket;
-      continue;
+    // The row's rays that meet the box go to the packet's arrays field by field: a whole row
+    // array to array, a partial one through the list of its hits (copied ray by ray across all
+    // the fields, this was 2.0% of the MRI frame's profile; field by field 0.75%).
+    int at[kPacket], n = 0;
+    for (int i = 0; i < kPacket && px0 + i < f.width; ++i)
+      if (row.hit[i]) at[n++] = i;
+    const bool whole = n == kPacket;
+    auto take = [&](auto* dst, const auto* src) {
+      if (whole)
+        std::copy_n(src, kPacket, dst);
+      else
+        for (int k = 0; k < n; ++k) dst[k] = src[at[k]];
+    };
+    const int r0 = p.count;
+    p.count += n;
+    c.rays += std::uint64_t(n);
+    take(p.t0 + r0, row.t0);
+    take(p.t1 + r0, row.t1);
+    take(p.rays.len + r0, row.len);
+    for (int a = 0; a < 3; ++a) {
+      take(p.eye[a] + r0, row.eye[a]);
+      take(p.invDir[a] + r0, row.invDir[a]);
+      take(p.rays.o[a] + r0, row.o[a]);
+      take(p.rays.dir[a] + r0, row.dir[a]);
+      take(p.rays.w[a] + r0, row.w[a]);
+      take(p.inv[a] + r0, row.inv[a]);
     }
-    for (int i = 0; i < kPacket && px0 + i < f.width; ++i) {
-      if (!row.hit[i]) continue;
-      const int x = px0 + i, r = p.count++;
-      p.pixel[r] = y * f.width + x;
-      p.t0[r] = row.t0[i];
-      p.t1[r] = row.t1[i];
-      for (int a = 0; a < 3; ++a) {
-        p.eye[a][r] = row.eye[a][i];
-        p.invDir[a][r] = row.invDir[a][i];
-        p.rays.o[a][r] = row.o[a][i];
-        p.rays.dir[a][r] = row.dir[a][i];
-        p.rays.w[a][r] = row.w[a][i];
-        p.inv[a][r] = row.inv[a][i];
-        p.rays.rgba[a][r] = 0.0f;
-      }
-      p.rays.rgba[3][r] = 0.0f;
-      p.rays.len[r] = row.len[i];
-      p.rays.jitter[r] = f.sampling.jitter ? static_cast<float>(pixelJitter(x, y, f.sampling.jitterSeed)) : 0.0f;
-      p.rays.next[r] = 0;
-      p.runs[r] = 0;
-      p.lastExit[r] = -1.0f;
-      p.lastEnd[r] = 0;
-      ++c.rays;
+    auto set = [&](auto* dst, auto value) {
+      if (whole)
+        std::fill_n(dst, kPacket, value);
+      else
+        std::fill_n(dst, n, value);
+    };
+    for (int ch = 0; ch < 4; ++ch) set(p.rays.rgba[ch] + r0, 0.0f);
+    set(p.rays.next + r0, 0);
+    set(p.runs + r0, 0);
+    set(p.lastExit + r0, -1.0f);
+    set(p.lastEnd + r0, 0);
+    for (int k = 0; k < n; ++k) {
+      const int x = px0 + at[k];
+      p.pixel[r0 + k] = y * f.width + x;
+      p.rays.jitter[r0 + k] =
+          f.sampling.jitter ? static_cast<float>(pixelJitter(x, y, f.sampling.jitterSeed)) : 0.0f;
     }
   }
   p.live = p.count == kPacketRays ? ~std::uint64_t{0} : (std::uint64_t{1} << p.count) - 1;
