@@ -109,6 +109,9 @@ Bvh::Bvh(const Volume& volume, int leafSize, const Progress& progress) : leaf_(l
                     std::fill_n(columnHi[bz][by], ext[0] + 1, kBottom);
                   }
               }
+              // With blocks, every voxel row lies in some block's column, so the x planes'
+              // ranges follow from the columns instead of a second min and max per voxel.
+              const bool planesFromColumns = nB > 0 && nbA[1] > 0 && nbA[2] > 0;
               auto blocksOf = [&](int a, std::int64_t r, int* k0, int* k1) {
                 *k1 = std::min(int(r / B), nbA[a] - 1);
                 *k0 = r > 0 && r % B == 0 ? int(r / B) - 1 : *k1;
@@ -117,12 +120,19 @@ Bvh::Bvh(const Volume& volume, int leafSize, const Progress& progress) : leaf_(l
                 for (std::int64_t y = y0; y <= y1; ++y) {
                   const T* p = v + z * nxy + y * nx;
                   A lo = kTop, hi = kBottom;
-                  for (std::int64_t x = x0; x <= x1; ++x) {
-                    const A f = static_cast<A>(p[x]);
-                    lo = std::min(lo, f);
-                    hi = std::max(hi, f);
-                    planeLo[0][x - x0] = std::min(planeLo[0][x - x0], f);
-                    planeHi[0][x - x0] = std::max(planeHi[0][x - x0], f);
+                  if (planesFromColumns) {
+                    for (std::int64_t x = x0; x <= x1; ++x) {
+                      lo = std::min(lo, static_cast<A>(p[x]));
+                      hi = std::max(hi, static_cast<A>(p[x]));
+                    }
+                  } else {
+                    for (std::int64_t x = x0; x <= x1; ++x) {
+                      const A f = static_cast<A>(p[x]);
+                      lo = std::min(lo, f);
+                      hi = std::max(hi, f);
+                      planeLo[0][x - x0] = std::min(planeLo[0][x - x0], f);
+                      planeHi[0][x - x0] = std::max(planeHi[0][x - x0], f);
+                    }
                   }
                   if (nB > 0) {
                     // The row into the columns of the (y, z) blocks it belongs to; the blocks'
@@ -146,6 +156,13 @@ Bvh::Bvh(const Volume& volume, int leafSize, const Progress& progress) : leaf_(l
                   planeLo[2][z - z0] = std::min(planeLo[2][z - z0], lo);
                   planeHi[2][z - z0] = std::max(planeHi[2][z - z0], hi);
                 }
+              if (planesFromColumns)
+                for (int bz = 0; bz < nbA[2]; ++bz)
+                  for (int by = 0; by < nbA[1]; ++by)
+                    for (std::int64_t x = 0; x <= ext[0]; ++x) {
+                      planeLo[0][x] = std::min(planeLo[0][x], columnLo[bz][by][x]);
+                      planeHi[0][x] = std::max(planeHi[0][x], columnHi[bz][by][x]);
+                    }
               const std::size_t i = std::size_t(bx + bricks_[0] * row);
               brickMin_[i] =
                   static_cast<float>(*std::min_element(planeLo[2], planeLo[2] + ext[2] + 1));
