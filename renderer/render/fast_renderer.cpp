@@ -468,10 +468,11 @@ class PacketTracer {
   }
 
   /// Adds samples [k0, k1) to the ray's runs (marched when sigma < 0, else a constant run),
-  /// merging touching marched runs; marches what is pending when the ray has no room left.
+  /// merging marched runs that touch, or (post-classified) that only kMergeGap samples of
+  /// empty space part; marches what is pending when the ray has no room left.
   void addRun(int r, std::int32_t k0, std::int32_t k1, float sigma = -1.0f, const float* rgb = nullptr) {
     int& n = p_.runs[r];
-    if (sigma < 0 && n > 0 && p_.runSigma[r][n - 1] < 0 && k0 <= p_.run[r][n - 1][1]) {
+    if (sigma < 0 && n > 0 && p_.runSigma[r][n - 1] < 0 && k0 <= p_.run[r][n - 1][1] + mergeGap_) {
       p_.run[r][n - 1][1] = std::max(p_.run[r][n - 1][1], k1);
       return;
     }
@@ -571,6 +572,15 @@ class PacketTracer {
   std::int64_t pending_ = 0;
   const bool constantAllowed_ = ctx_.constantPossible;
   static constexpr std::int64_t kFlushSamples = 64 * kPacketRays;
+  /// Marching the samples of a short stretch of empty space between two runs of a ray costs
+  /// less than a second job for it (a lane refill, and another round of small kernel calls):
+  /// with 64 the MRI frame's samples grow 4% and its time drops 4% lit, 2% unlit. Those
+  /// samples add nothing: they lie in nodes, slabs and blocks whose opacity is 0 over their
+  /// whole range (post-classification: the sample's own value). Pre-integrated segments span
+  /// two samples, and one across the gap could see the opacity between their values: not
+  /// merged there.
+  static constexpr std::int32_t kMergeGap = 64;
+  const std::int32_t mergeGap_ = ctx_.march.preIntegration ? 0 : kMergeGap;
   /// (y, z) rows of the largest box prefetched: a leaf of L = 16 has 289, the part of a dense
   /// node a packet crosses a few times that.
   static constexpr std::int64_t kPrefetchRows = 2048;
