@@ -81,6 +81,9 @@ struct LeafSpans {
   alignas(64) float tn[kPacketRays], tf[kPacketRays];         ///< the half-open [tn, tf), if hit
   alignas(64) std::int32_t ks[kPacketRays], ke[kPacketRays];  ///< first samples at/after tn, tf
   std::uint64_t hitBits;  ///< bit i: ray i asked about (below count, in `want`) has tn < tf
+  /// With `samples`: the bounding box of the hits' segments, o + tn dir to o + tf dir, per
+  /// axis (lo > hi when there is none), to within rounding: a prefetch hint.
+  float boxLo[3], boxHi[3];
 };
 
 /// Which blocks of a leaf's cells can contribute under the transfer function: the leaf's cells
@@ -108,9 +111,10 @@ inline constexpr float kOccupancyMargin = 1.0f / 64.0f;
 /// (walking the blocks from tn, each crossing computed from the last), widened by
 /// kOccupancyMargin and kept inside [tn, tf); a ray that crosses no occupied block misses.
 /// The arithmetic is the scalar formula's, operation for operation (no fused multiply-add),
-/// on every target. hitBits holds the hits among the wanted rays; the other rays' entries are
-/// unspecified (the SIMD version skips only whole vectors without a wanted ray, and may
-/// compute lanes past `count`, up to a multiple of 16: the host keeps those inputs zero).
+/// on every target (but for the box, a hint). hitBits holds the hits among the wanted rays;
+/// the other rays' entries are unspecified (the SIMD version skips only whole vectors without a
+/// wanted ray, and may compute lanes past `count`, up to a multiple of 16: the host keeps those
+/// inputs zero).
 using LeafSpansFn = void (*)(const MarchRays& rays, const float (*inv)[kPacketRays], int count,
                              std::uint64_t want, const float lo[3], const float hi[3],
                              const LeafOccupancy* occ, float dt, bool samples, LeafSpans* out);

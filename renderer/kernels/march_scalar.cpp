@@ -265,6 +265,10 @@ void leafSpansScalar(const MarchRays& rays, const float (*inv)[kPacketRays], int
                      std::uint64_t want, const float lo[3], const float hi[3],
                      const LeafOccupancy* occ, float dt, bool samples, LeafSpans* out) {
   out->hitBits = 0;
+  for (int a = 0; a < 3; ++a) {
+    out->boxLo[a] = std::numeric_limits<float>::infinity();
+    out->boxHi[a] = -std::numeric_limits<float>::infinity();
+  }
   for (int i = 0; i < count; ++i) {
     const int r = i;
     if (!((want >> i) & 1)) continue;
@@ -293,6 +297,13 @@ void leafSpansScalar(const MarchRays& rays, const float (*inv)[kPacketRays], int
     out->tf[i] = tf;
     if (hit) out->hitBits |= std::uint64_t{1} << i;
     if (!samples) continue;
+    if (hit)
+      for (int a = 0; a < 3; ++a) {
+        const float q0 = rays.o[a][r] + tn * rays.dir[a][r],
+                    q1 = rays.o[a][r] + tf * rays.dir[a][r];
+        out->boxLo[a] = std::min({out->boxLo[a], q0, q1});
+        out->boxHi[a] = std::max({out->boxHi[a], q0, q1});
+      }
     out->ks[i] = hit ? firstSampleAtOrAfter(tn, rays.jitter[r], dt) : 0;
     out->ke[i] = hit ? firstSampleAtOrAfter(tf, rays.jitter[r], dt) : 0;
   }

@@ -524,6 +524,8 @@ void LeafSpansImpl(const MarchRays& rays, const float (*inv)[kPacketRays], int c
   const VI izero = hn::Zero(di), ione = hn::Set(di, 1);
   auto tauOf = [&](VI k, VF j) { return hn::Mul(hn::Add(hn::ConvertTo(df, k), j), vdt); };
   out->hitBits = 0;
+  const VF inf = hn::Set(df, std::numeric_limits<float>::infinity());
+  VF boxLo[3] = {inf, inf, inf}, boxHi[3] = {hn::Neg(inf), hn::Neg(inf), hn::Neg(inf)};
   for (int i = 0; i < count; i += N) {  // N divides kPacketRays: the last vector stays inside
     const int valid = std::min(N, count - i);
     const std::uint64_t wanted = (want >> i) & ((std::uint64_t{1} << valid) - 1);
@@ -590,6 +592,19 @@ void LeafSpansImpl(const MarchRays& rays, const float (*inv)[kPacketRays], int c
     if (!samples) continue;
     first(tn, out->ks + i);
     first(tf, out->ke + i);
+    const std::uint64_t taken = bits & wanted;
+    std::memcpy(bytes, &taken, sizeof(bytes));
+    const auto take = hn::LoadMaskBits(df, bytes);
+    for (int a = 0; a < 3; ++a) {
+      const VF o = hn::Load(df, rays.o[a] + i), d = hn::Load(df, rays.dir[a] + i);
+      const VF q0 = hn::MulAdd(tn, d, o), q1 = hn::MulAdd(tf, d, o);
+      boxLo[a] = hn::IfThenElse(take, hn::Min(boxLo[a], hn::Min(q0, q1)), boxLo[a]);
+      boxHi[a] = hn::IfThenElse(take, hn::Max(boxHi[a], hn::Max(q0, q1)), boxHi[a]);
+    }
+  }
+  for (int a = 0; a < 3; ++a) {
+    out->boxLo[a] = hn::GetLane(hn::MinOfLanes(df, boxLo[a]));
+    out->boxHi[a] = hn::GetLane(hn::MaxOfLanes(df, boxHi[a]));
   }
 }
 

@@ -393,20 +393,11 @@ class PacketTracer {
   /// its gathers on them (without it the MRI frame takes 17% longer). The box is the one
   /// around the rays' segments in it (entry and exit points, and the trilinear stencil's far
   /// corner), so a packet crossing a large node asks only for its own part.
-  void prefetchSpans(std::uint64_t rays, const Planes& pl) const {
+  void prefetchSpans(const Planes& pl) const {
     Planes box;
     for (int a = 0; a < 3; ++a) {
-      box.lo[a] = kInf;
-      box.hi[a] = -kInf;
-    }
-    for (; rays; rays &= rays - 1) {
-      const int r = std::countr_zero(rays);
-      for (int a = 0; a < 3; ++a) {
-        const float q0 = p_.rays.o[a][r] + spans_.tn[r] * p_.rays.dir[a][r];
-        const float q1 = p_.rays.o[a][r] + spans_.tf[r] * p_.rays.dir[a][r];
-        box.lo[a] = std::min(box.lo[a], std::min(q0, q1));
-        box.hi[a] = std::max(box.hi[a], std::max(q0, q1));
-      }
+      box.lo[a] = spans_.boxLo[a];  // (leafSpans finds the box with the spans)
+      box.hi[a] = spans_.boxHi[a];
     }
     if (!(box.lo[0] <= box.hi[0])) return;
     for (int a = 0; a < 3; ++a) {
@@ -499,7 +490,7 @@ class PacketTracer {
       const std::uint64_t want = groupFrom(ids, m, first) & p_.live;
       ctx_.spans(p_.rays, p_.inv, p_.count, want, pl.lo, pl.hi, occ, march_.dt, true, &spans_);
       std::uint64_t rays = want & spans_.hitBits;
-      if (sigma < 0) prefetchSpans(rays, pl);
+      if (sigma < 0) prefetchSpans(pl);
       for (; rays; rays &= rays - 1) {
         const int r = std::countr_zero(rays);
         if (p_.done(r)) continue;  // (a flush in addRun may end rays)

@@ -574,12 +574,38 @@ TEST(MarchKernels, LeafSpansMatchTheScalarTwinBitForBitForEveryTarget) {
         }
       }
     }
+    // The box of the wanted hits' segments (a prefetch hint: to within rounding).
+    auto expectBox = [&](const LeafSpans& s, std::uint64_t want, const std::string& what) {
+      for (int a = 0; a < 3; ++a) {
+        double bLo = kInf, bHi = -kInf;
+        for (int r = 0; r < count; ++r)
+          if (((want >> r) & 1) && hits(expected, r))
+            for (const float t : {expected.tn[r], expected.tf[r]}) {
+              const double q = double(rays.o[a][r]) + double(t) * double(rays.dir[a][r]);
+              bLo = std::min(bLo, q);
+              bHi = std::max(bHi, q);
+            }
+        if (bLo > bHi) {
+          EXPECT_GT(s.boxLo[a], s.boxHi[a]) << what << " axis " << a;
+          continue;
+        }
+        const double tol = 1e-5 * (1.0 + std::abs(bLo) + std::abs(bHi));
+        EXPECT_NEAR(s.boxLo[a], bLo, tol) << what << " axis " << a;
+        EXPECT_NEAR(s.boxHi[a], bHi, tol) << what << " axis " << a;
+      }
+    };
+    expectBox(expected, all, "scalar");
+    expectBox(subset, some, "scalar, some rays");
     for (std::int64_t target : simdTargets()) {
       forceSimdTarget(target);
       for (bool samples : {true, false}) {
         LeafSpans got, gotSome;
         leafSpansSimd()(rays, inv, count, all, lo, hi, occ, dt, samples, &got);
         leafSpansSimd()(rays, inv, count, some, lo, hi, occ, dt, samples, &gotSome);
+        if (samples) {
+          expectBox(got, all, simdTargetName());
+          expectBox(gotSome, some, simdTargetName() + ", some rays");
+        }
         ASSERT_EQ(got.hitBits, expected.hitBits) << simdTargetName() << " count " << count;
         ASSERT_EQ(gotSome.hitBits, expected.hitBits & some)
             << simdTargetName() << " count " << count;
