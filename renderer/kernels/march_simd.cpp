@@ -7,6 +7,7 @@
 #include <hwy/foreach_target.h>  // IWYU pragma: keep
 
 #include <algorithm>
+#include <bit>
 #include <cstring>
 #include <limits>
 #include <type_traits>
@@ -245,11 +246,90 @@ void MarchTyped(const MarchParams& p, MarchRays& R, const MarchJob* jobs, int co
   // while the longest run of a vector finishes. Jobs are taken in the caller's order: sorting
   // them longest first (for less idling at the end) cost more than it saved once lanes refill
   // at two idle (the MRI frame is 1-2% faster lit without it, 2-8% unlit).
+  VF ox = zero, oy = zero, oz = zero, dx = zero, dy = zero, dz = zero;
+  VF wx = zero, wy = zero, wz = zero, len = zero, jit = zero;
+  VF Cr = zero, Cg = zero, Cb = zero, A = zero;
+  VI k = hn::Zero(di), kEnd = hn::Zero(di), ray = hn::Set(di, -1);
+  int nextJob = 0;
+#if HWY_TARGET == HWY_AVX3 || HWY_TARGET == HWY_AVX3_DL
+  // AVX-512 refills in registers: the jobs' rays side by side in job order (at most one job
+  // per ray of the packet), idle lanes loading the next jobs' values with one masked expand per
+  // field, finished lanes written back bit by bit; through the lane arrays, as the other
+  // targets do, the MRI frame took 2% longer lit and 5% unlit.
+  struct Jobs {
+    HWY_ALIGN float o[3][kPacketRays], d[3][kPacketRays], w[3][kPacketRays];
+    HWY_ALIGN float len[kPacketRays], jit[kPacketRays], c[4][kPacketRays];
+    HWY_ALIGN std::int32_t k0[kPacketRays], k1[kPacketRays], ray[kPacketRays];
+  } J;
+  for (int j = 0; j < count; ++j) {
+    const int r = jobs[j].ray;
+    for (int a = 0; a < 3; ++a) {
+      J.o[a][j] = R.o[a][r];
+      J.d[a][j] = R.dir[a][r];
+      J.w[a][j] = R.w[a][r];
+    }
+    J.len[j] = R.len[r];
+    J.jit[j] = R.jitter[r];
+    for (int c = 0; c < 4; ++c) J.c[c][j] = R.rgba[c][r];
+    J.k0[j] = jobs[j].k0;
+    J.k1[j] = jobs[j].k1;
+    J.ray[j] = r;
+  }
+  unsigned busy = 0;  // lanes holding a job
+  auto refill = [&](unsigned live) {
+    if (const unsigned done = busy & ~live) {
+      HWY_ALIGN float c[4][kMaxLanes];
+      HWY_ALIGN std::int32_t kk[kMaxLanes], rr[kMaxLanes];
+      hn::Store(Cr, df, c[0]);
+      hn::Store(Cg, df, c[1]);
+      hn::Store(Cb, df, c[2]);
+      hn::Store(A, df, c[3]);
+      hn::Store(k, di, kk);
+      hn::Store(ray, di, rr);
+      for (unsigned b = done; b; b &= b - 1) {
+        const int l = std::countr_zero(b);
+        for (int ch = 0; ch < 4; ++ch) R.rgba[ch][rr[l]] = c[ch][l];
+        R.next[rr[l]] = kk[l];
+      }
+    }
+    const unsigned idle = ~live & ((1u << N) - 1);
+    const int m = std::min(std::popcount(idle), count - nextJob);
+    const __mmask16 take = static_cast<__mmask16>(_pdep_u32((1u << m) - 1, idle));
+    busy = live | take;
+    if (m == 0) return;
+    auto expand = [&](VF& v, const float* src) {
+      v = VF{_mm512_mask_expandloadu_ps(v.raw, take, src + nextJob)};
+    };
+    auto expandI = [&](VI& v, const std::int32_t* src) {
+      v = VI{_mm512_mask_expandloadu_epi32(v.raw, take, src + nextJob)};
+    };
+    expand(ox, J.o[0]);
+    expand(oy, J.o[1]);
+    expand(oz, J.o[2]);
+    expand(dx, J.d[0]);
+    expand(dy, J.d[1]);
+    expand(dz, J.d[2]);
+    expand(wx, J.w[0]);
+    expand(wy, J.w[1]);
+    expand(wz, J.w[2]);
+    expand(len, J.len);
+    expand(jit, J.jit);
+    expand(Cr, J.c[0]);
+    expand(Cg, J.c[1]);
+    expand(Cb, J.c[2]);
+    expand(A, J.c[3]);
+    expandI(k, J.k0);
+    expandI(kEnd, J.k1);
+    expandI(ray, J.ray);
+    nextJob += m;
+  };
+  auto liveBits = [&](hn::Mask<DF> live) { return static_cast<unsigned>(live.raw); };
+#else
   HWY_ALIGN float laneO[3][kMaxLanes], laneD[3][kMaxLanes], laneW[3][kMaxLanes];
   HWY_ALIGN float laneLen[kMaxLanes], laneJit[kMaxLanes], laneC[4][kMaxLanes];
   HWY_ALIGN std::int32_t laneK[kMaxLanes], laneEnd[kMaxLanes];
   HWY_ALIGN std::int32_t laneRay[kMaxLanes];
-  int nextJob = 0;
+  for (int l = 0; l < N; ++l) laneRay[l] = -1;
   auto assign = [&](int l) {
     if (nextJob < count) {
       const MarchJob& j = jobs[nextJob++];
@@ -273,19 +353,41 @@ void MarchTyped(const MarchParams& p, MarchRays& R, const MarchJob* jobs, int co
       laneK[l] = laneEnd[l] = 0;
     }
   };
-  for (int l = 0; l < N; ++l) assign(l);
+  // The other targets through memory: finished lanes written back and refilled lane by lane.
+  auto refill = [&](unsigned) {
+    hn::Store(Cr, df, laneC[0]);
+    hn::Store(Cg, df, laneC[1]);
+    hn::Store(Cb, df, laneC[2]);
+    hn::Store(A, df, laneC[3]);
+    hn::Store(k, di, laneK);
+    hn::Store(kEnd, di, laneEnd);
+    for (int l = 0; l < N; ++l) {
+      if (laneRay[l] >= 0 && laneK[l] < laneEnd[l]) continue;
+      if (laneRay[l] >= 0) {
+        const int r = laneRay[l];
+        for (int c = 0; c < 4; ++c) R.rgba[c][r] = laneC[c][l];
+        R.next[r] = laneK[l];
+      }
+      assign(l);
+    }
+    ox = hn::Load(df, laneO[0]), oy = hn::Load(df, laneO[1]), oz = hn::Load(df, laneO[2]);
+    dx = hn::Load(df, laneD[0]), dy = hn::Load(df, laneD[1]), dz = hn::Load(df, laneD[2]);
+    wx = hn::Load(df, laneW[0]), wy = hn::Load(df, laneW[1]), wz = hn::Load(df, laneW[2]);
+    len = hn::Load(df, laneLen), jit = hn::Load(df, laneJit);
+    Cr = hn::Load(df, laneC[0]), Cg = hn::Load(df, laneC[1]), Cb = hn::Load(df, laneC[2]);
+    A = hn::Load(df, laneC[3]);
+    k = hn::Load(di, laneK);
+    kEnd = hn::Load(di, laneEnd);
+    ray = hn::Load(di, laneRay);
+  };
+  auto liveBits = [](hn::Mask<DF>) { return 0u; };  // (the lane arrays know)
+#endif
+  refill(0);
   while (true) {
-    const VF ox = hn::Load(df, laneO[0]), oy = hn::Load(df, laneO[1]), oz = hn::Load(df, laneO[2]);
-    const VF dx = hn::Load(df, laneD[0]), dy = hn::Load(df, laneD[1]), dz = hn::Load(df, laneD[2]);
-    const VF wx = hn::Load(df, laneW[0]), wy = hn::Load(df, laneW[1]), wz = hn::Load(df, laneW[2]);
-    const VF len = hn::Load(df, laneLen), jit = hn::Load(df, laneJit);
-    VF Cr = hn::Load(df, laneC[0]), Cg = hn::Load(df, laneC[1]), Cb = hn::Load(df, laneC[2]), A = hn::Load(df, laneC[3]);
-    VI k = hn::Load(di, laneK);
-    VI kEnd = hn::Load(di, laneEnd);
     auto mask = hn::RebindMask(df, hn::Lt(k, kEnd));
     if (hn::AllFalse(df, mask)) break;  // every lane idle and no job left
     // Row start of each lane's lattice (differential sampling); idle lanes read row 0.
-    const VI row = hn::Mul(hn::Max(hn::Load(di, laneRay), hn::Zero(di)), hn::Set(di, p.latticeStride));
+    const VI row = hn::Mul(hn::Max(ray, hn::Zero(di)), hn::Set(di, p.latticeStride));
     auto TauOf = [&](VI kk) {
       return p.lattice ? hn::GatherIndex(df, p.lattice, hn::Add(row, kk)) : hn::Mul(hn::Add(hn::ConvertTo(df, kk), jit), dt);
     };
@@ -426,19 +528,7 @@ void MarchTyped(const MarchParams& p, MarchRays& R, const MarchJob* jobs, int co
       cur = kAhead || p.preIntegration ? nextF
                                        : SampleAt<T, kLit>(p, tau, ox, oy, oz, dx, dy, dz, sy, sz);
     }
-    hn::Store(Cr, df, laneC[0]);
-    hn::Store(Cg, df, laneC[1]);
-    hn::Store(Cb, df, laneC[2]);
-    hn::Store(A, df, laneC[3]);
-    hn::Store(k, di, laneK);
-    hn::Store(kEnd, di, laneEnd);
-    for (int l = 0; l < N; ++l) {
-      if (laneRay[l] < 0 || laneK[l] < laneEnd[l]) continue;
-      const int r = laneRay[l];
-      for (int c = 0; c < 4; ++c) R.rgba[c][r] = laneC[c][l];
-      R.next[r] = laneK[l];
-      assign(l);
-    }
+    refill(liveBits(mask));
   }
   *samples += taken;
 }
