@@ -72,7 +72,8 @@ struct MarchJob {
   std::int32_t ray, k0, k1;
 };
 
-/// Marches the jobs (distinct rays) and composites into `rays`; adds the samples taken.
+/// Marches the jobs (distinct rays, so at most kPacketRays) and composites into `rays`; adds the
+/// samples taken.
 using MarchFn = void (*)(const MarchParams& p, MarchRays& rays, const MarchJob* jobs, int count,
                          std::uint64_t* samples);
 
