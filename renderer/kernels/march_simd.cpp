@@ -251,6 +251,14 @@ void MarchTyped(const MarchParams& p, MarchRays& R, const MarchJob* jobs, int co
   VF Cr = zero, Cg = zero, Cb = zero, A = zero;
   VI k = hn::Zero(di), kEnd = hn::Zero(di), ray = hn::Set(di, -1);
   int nextJob = 0;
+  // Each lane's colour, opacity and next sample, to memory.
+  auto storeLanes = [&](float(*c)[kMaxLanes], std::int32_t* next) {
+    hn::Store(Cr, df, c[0]);
+    hn::Store(Cg, df, c[1]);
+    hn::Store(Cb, df, c[2]);
+    hn::Store(A, df, c[3]);
+    hn::Store(k, di, next);
+  };
 #if HWY_TARGET == HWY_AVX3 || HWY_TARGET == HWY_AVX3_DL
   // AVX-512 refills in registers: the jobs' rays side by side in job order (at most one job
   // per ray of the packet), idle lanes loading the next jobs' values with one masked expand per
@@ -280,11 +288,7 @@ void MarchTyped(const MarchParams& p, MarchRays& R, const MarchJob* jobs, int co
     if (const unsigned done = busy & ~live) {
       HWY_ALIGN float c[4][kMaxLanes];
       HWY_ALIGN std::int32_t kk[kMaxLanes], rr[kMaxLanes];
-      hn::Store(Cr, df, c[0]);
-      hn::Store(Cg, df, c[1]);
-      hn::Store(Cb, df, c[2]);
-      hn::Store(A, df, c[3]);
-      hn::Store(k, di, kk);
+      storeLanes(c, kk);
       hn::Store(ray, di, rr);
       for (unsigned b = done; b; b &= b - 1) {
         const int l = std::countr_zero(b);
@@ -355,11 +359,7 @@ void MarchTyped(const MarchParams& p, MarchRays& R, const MarchJob* jobs, int co
   };
   // The other targets through memory: finished lanes written back and refilled lane by lane.
   auto refill = [&](unsigned) {
-    hn::Store(Cr, df, laneC[0]);
-    hn::Store(Cg, df, laneC[1]);
-    hn::Store(Cb, df, laneC[2]);
-    hn::Store(A, df, laneC[3]);
-    hn::Store(k, di, laneK);
+    storeLanes(laneC, laneK);
     hn::Store(kEnd, di, laneEnd);
     for (int l = 0; l < N; ++l) {
       if (laneRay[l] >= 0 && laneK[l] < laneEnd[l]) continue;
