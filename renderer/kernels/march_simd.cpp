@@ -327,7 +327,7 @@ void MarchTyped(const MarchParams& p, MarchRays& R, const MarchJob* jobs, int co
     expandI(ray, J.ray);
     nextJob += m;
   };
-  auto liveBits = [&](hn::Mask<DF> live) { return static_cast<unsigned>(live.raw); };
+  auto liveBits = [](hn::Mask<DF> live) { return static_cast<unsigned>(live.raw); };
 #else
   HWY_ALIGN float laneO[3][kMaxLanes], laneD[3][kMaxLanes], laneW[3][kMaxLanes];
   HWY_ALIGN float laneLen[kMaxLanes], laneJit[kMaxLanes], laneC[4][kMaxLanes];
@@ -370,11 +370,20 @@ void MarchTyped(const MarchParams& p, MarchRays& R, const MarchJob* jobs, int co
       }
       assign(l);
     }
-    ox = hn::Load(df, laneO[0]), oy = hn::Load(df, laneO[1]), oz = hn::Load(df, laneO[2]);
-    dx = hn::Load(df, laneD[0]), dy = hn::Load(df, laneD[1]), dz = hn::Load(df, laneD[2]);
-    wx = hn::Load(df, laneW[0]), wy = hn::Load(df, laneW[1]), wz = hn::Load(df, laneW[2]);
-    len = hn::Load(df, laneLen), jit = hn::Load(df, laneJit);
-    Cr = hn::Load(df, laneC[0]), Cg = hn::Load(df, laneC[1]), Cb = hn::Load(df, laneC[2]);
+    ox = hn::Load(df, laneO[0]);
+    oy = hn::Load(df, laneO[1]);
+    oz = hn::Load(df, laneO[2]);
+    dx = hn::Load(df, laneD[0]);
+    dy = hn::Load(df, laneD[1]);
+    dz = hn::Load(df, laneD[2]);
+    wx = hn::Load(df, laneW[0]);
+    wy = hn::Load(df, laneW[1]);
+    wz = hn::Load(df, laneW[2]);
+    len = hn::Load(df, laneLen);
+    jit = hn::Load(df, laneJit);
+    Cr = hn::Load(df, laneC[0]);
+    Cg = hn::Load(df, laneC[1]);
+    Cb = hn::Load(df, laneC[2]);
     A = hn::Load(df, laneC[3]);
     k = hn::Load(di, laneK);
     kEnd = hn::Load(di, laneEnd);
