@@ -227,6 +227,35 @@ HWY_INLINE Sample SampleAt(const MarchParams& p, VF tau, VF ox, VF oy, VF oz, VF
   return s;
 }
 
+/// What a lane reads of its job and ray, for S jobs or lanes, structure of arrays.
+template <int S>
+struct JobSlots {
+  HWY_ALIGN float o[3][S], d[3][S], w[3][S], len[S], jit[S], c[4][S];
+  HWY_ALIGN std::int32_t k[S], end[S], ray[S];
+  void take(int s, const MarchRays& R, const MarchJob& job) {
+    const int r = job.ray;
+    for (int a = 0; a < 3; ++a) {
+      o[a][s] = R.o[a][r];
+      d[a][s] = R.dir[a][r];
+      w[a][s] = R.w[a][r];
+    }
+    len[s] = R.len[r];
+    jit[s] = R.jitter[r];
+    for (int ch = 0; ch < 4; ++ch) c[ch][s] = R.rgba[ch][r];
+    k[s] = job.k0;
+    end[s] = job.k1;
+    ray[s] = r;
+  }
+  /// An idle slot: no ray, no samples, defined values.
+  void clear(int s) {
+    for (int a = 0; a < 3; ++a) o[a][s] = d[a][s] = w[a][s] = 0.0f;
+    len[s] = jit[s] = 0.0f;
+    for (int ch = 0; ch < 4; ++ch) c[ch][s] = 0.0f;
+    k[s] = end[s] = 0;
+    ray[s] = -1;
+  }
+};
+
 /// kLit: p.lighting != 0 (an unlit kernel carries no gradient).
 template <typename T, bool kLit>
 void MarchTyped(const MarchParams& p, MarchRays& R, const MarchJob* jobs, int count,
@@ -236,6 +265,7 @@ void MarchTyped(const MarchParams& p, MarchRays& R, const MarchJob* jobs, int co
   const int N = static_cast<int>(hn::Lanes(df));
   constexpr int kMaxLanes = HWY_MAX_BYTES / 4;
   constexpr bool kAhead = kLit || HWY_TARGET == HWY_AVX3 || HWY_TARGET == HWY_AVX3_DL;
+  const bool ahead = kAhead || p.preIntegration;  // the next sample fetched a pass ahead
   const VI sy = hn::Set(di, p.vol.n[1] > 1 ? static_cast<std::int32_t>(p.vol.stride[1]) : 0);
   const VI sz = hn::Set(di, p.vol.n[2] > 1 ? static_cast<std::int32_t>(p.vol.stride[2]) : 0);
   const VF dt = hn::Set(df, p.dt);
@@ -251,145 +281,93 @@ void MarchTyped(const MarchParams& p, MarchRays& R, const MarchJob* jobs, int co
   VF Cr = zero, Cg = zero, Cb = zero, A = zero;
   VI k = hn::Zero(di), kEnd = hn::Zero(di), ray = hn::Set(di, -1);
   int nextJob = 0;
-  // Each lane's colour, opacity and next sample, to memory.
-  auto storeLanes = [&](float(*c)[kMaxLanes], std::int32_t* next) {
-    hn::Store(Cr, df, c[0]);
-    hn::Store(Cg, df, c[1]);
-    hn::Store(Cb, df, c[2]);
-    hn::Store(A, df, c[3]);
-    hn::Store(k, di, next);
+  // Every lane vector with its field of JobSlots, for f (floats) and g (ints).
+  auto eachField = [&](auto& slots, auto&& f, auto&& g) {
+    f(ox, slots.o[0]);
+    f(oy, slots.o[1]);
+    f(oz, slots.o[2]);
+    f(dx, slots.d[0]);
+    f(dy, slots.d[1]);
+    f(dz, slots.d[2]);
+    f(wx, slots.w[0]);
+    f(wy, slots.w[1]);
+    f(wz, slots.w[2]);
+    f(len, slots.len);
+    f(jit, slots.jit);
+    f(Cr, slots.c[0]);
+    f(Cg, slots.c[1]);
+    f(Cb, slots.c[2]);
+    f(A, slots.c[3]);
+    g(k, slots.k);
+    g(kEnd, slots.end);
+    g(ray, slots.ray);
+  };
+  // What the passes change (colour, opacity, next and last sample) to slots.
+  auto storeMarched = [&](auto& slots) {
+    hn::Store(Cr, df, slots.c[0]);
+    hn::Store(Cg, df, slots.c[1]);
+    hn::Store(Cb, df, slots.c[2]);
+    hn::Store(A, df, slots.c[3]);
+    hn::Store(k, di, slots.k);
+    hn::Store(kEnd, di, slots.end);
+  };
+  // A lane's colour, opacity and next sample back to its ray.
+  auto writeBack = [&](const auto& slots, int l) {
+    const int r = slots.ray[l];
+    for (int c = 0; c < 4; ++c) R.rgba[c][r] = slots.c[c][l];
+    R.next[r] = slots.k[l];
   };
 #if HWY_TARGET == HWY_AVX3 || HWY_TARGET == HWY_AVX3_DL
   // AVX-512 refills in registers: the jobs' rays side by side in job order (at most one job
   // per ray of the packet), idle lanes loading the next jobs' values with one masked expand per
-  // field, finished lanes written back bit by bit; through the lane arrays, as the other
-  // targets do, the MRI frame took 2% longer lit and 5% unlit.
-  struct Jobs {
-    HWY_ALIGN float o[3][kPacketRays], d[3][kPacketRays], w[3][kPacketRays];
-    HWY_ALIGN float len[kPacketRays], jit[kPacketRays], c[4][kPacketRays];
-    HWY_ALIGN std::int32_t k0[kPacketRays], k1[kPacketRays], ray[kPacketRays];
-  } J;
-  for (int j = 0; j < count; ++j) {
-    const int r = jobs[j].ray;
-    for (int a = 0; a < 3; ++a) {
-      J.o[a][j] = R.o[a][r];
-      J.d[a][j] = R.dir[a][r];
-      J.w[a][j] = R.w[a][r];
-    }
-    J.len[j] = R.len[r];
-    J.jit[j] = R.jitter[r];
-    for (int c = 0; c < 4; ++c) J.c[c][j] = R.rgba[c][r];
-    J.k0[j] = jobs[j].k0;
-    J.k1[j] = jobs[j].k1;
-    J.ray[j] = r;
-  }
+  // field, finished lanes written back bit by bit; through lane slots, as the other targets
+  // do, the MRI frame took 2% longer lit and 5% unlit.
+  JobSlots<kPacketRays> J;
+  for (int j = 0; j < count; ++j) J.take(j, R, jobs[j]);
   unsigned busy = 0;  // lanes holding a job
   auto refill = [&](unsigned live) {
     if (const unsigned done = busy & ~live) {
-      HWY_ALIGN float c[4][kMaxLanes];
-      HWY_ALIGN std::int32_t kk[kMaxLanes], rr[kMaxLanes];
-      storeLanes(c, kk);
-      hn::Store(ray, di, rr);
-      for (unsigned b = done; b; b &= b - 1) {
-        const int l = std::countr_zero(b);
-        for (int ch = 0; ch < 4; ++ch) R.rgba[ch][rr[l]] = c[ch][l];
-        R.next[rr[l]] = kk[l];
-      }
+      JobSlots<kMaxLanes> out;
+      storeMarched(out);
+      hn::Store(ray, di, out.ray);
+      for (unsigned b = done; b; b &= b - 1) writeBack(out, std::countr_zero(b));
     }
     const unsigned idle = ~live & ((1u << N) - 1);
     const int m = std::min(std::popcount(idle), count - nextJob);
     const __mmask16 take = static_cast<__mmask16>(_pdep_u32((1u << m) - 1, idle));
     busy = live | take;
     if (m == 0) return;
-    auto expand = [&](VF& v, const float* src) {
-      v = VF{_mm512_mask_expandloadu_ps(v.raw, take, src + nextJob)};
-    };
-    auto expandI = [&](VI& v, const std::int32_t* src) {
-      v = VI{_mm512_mask_expandloadu_epi32(v.raw, take, src + nextJob)};
-    };
-    expand(ox, J.o[0]);
-    expand(oy, J.o[1]);
-    expand(oz, J.o[2]);
-    expand(dx, J.d[0]);
-    expand(dy, J.d[1]);
-    expand(dz, J.d[2]);
-    expand(wx, J.w[0]);
-    expand(wy, J.w[1]);
-    expand(wz, J.w[2]);
-    expand(len, J.len);
-    expand(jit, J.jit);
-    expand(Cr, J.c[0]);
-    expand(Cg, J.c[1]);
-    expand(Cb, J.c[2]);
-    expand(A, J.c[3]);
-    expandI(k, J.k0);
-    expandI(kEnd, J.k1);
-    expandI(ray, J.ray);
+    eachField(
+        J,
+        [&](VF& v, const float* from) {
+          v = VF{_mm512_mask_expandloadu_ps(v.raw, take, from + nextJob)};
+        },
+        [&](VI& v, const std::int32_t* from) {
+          v = VI{_mm512_mask_expandloadu_epi32(v.raw, take, from + nextJob)};
+        });
     nextJob += m;
   };
   auto liveBits = [](hn::Mask<DF> live) { return static_cast<unsigned>(live.raw); };
 #else
-  HWY_ALIGN float laneO[3][kMaxLanes], laneD[3][kMaxLanes], laneW[3][kMaxLanes];
-  HWY_ALIGN float laneLen[kMaxLanes], laneJit[kMaxLanes], laneC[4][kMaxLanes];
-  HWY_ALIGN std::int32_t laneK[kMaxLanes], laneEnd[kMaxLanes];
-  HWY_ALIGN std::int32_t laneRay[kMaxLanes];
-  for (int l = 0; l < N; ++l) laneRay[l] = -1;
-  auto assign = [&](int l) {
-    if (nextJob < count) {
-      const MarchJob& j = jobs[nextJob++];
-      const int r = j.ray;
-      laneRay[l] = r;
-      for (int a = 0; a < 3; ++a) {
-        laneO[a][l] = R.o[a][r];
-        laneD[a][l] = R.dir[a][r];
-        laneW[a][l] = R.w[a][r];
-      }
-      laneLen[l] = R.len[r];
-      laneJit[l] = R.jitter[r];
-      for (int c = 0; c < 4; ++c) laneC[c][l] = R.rgba[c][r];
-      laneK[l] = j.k0;
-      laneEnd[l] = j.k1;
-    } else {
-      laneRay[l] = -1;
-      for (int a = 0; a < 3; ++a) laneO[a][l] = laneD[a][l] = laneW[a][l] = 0.0f;
-      laneLen[l] = laneJit[l] = 0.0f;
-      for (int c = 0; c < 4; ++c) laneC[c][l] = 0.0f;
-      laneK[l] = laneEnd[l] = 0;
-    }
-  };
-  // The other targets through memory: finished lanes written back and refilled lane by lane.
+  // The other targets through lane slots: finished lanes written back and refilled lane by
+  // lane, then every lane reloaded.
+  JobSlots<kMaxLanes> L;
+  for (int l = 0; l < N; ++l) L.clear(l);
   auto refill = [&](unsigned) {
-    storeLanes(laneC, laneK);
-    hn::Store(kEnd, di, laneEnd);
+    storeMarched(L);  // (the rest of the slots is as the lanes loaded it)
     for (int l = 0; l < N; ++l) {
-      if (laneRay[l] >= 0 && laneK[l] < laneEnd[l]) continue;
-      if (laneRay[l] >= 0) {
-        const int r = laneRay[l];
-        for (int c = 0; c < 4; ++c) R.rgba[c][r] = laneC[c][l];
-        R.next[r] = laneK[l];
-      }
-      assign(l);
+      if (L.ray[l] >= 0 && L.k[l] < L.end[l]) continue;
+      if (L.ray[l] >= 0) writeBack(L, l);
+      if (nextJob < count)
+        L.take(l, R, jobs[nextJob++]);
+      else
+        L.clear(l);
     }
-    ox = hn::Load(df, laneO[0]);
-    oy = hn::Load(df, laneO[1]);
-    oz = hn::Load(df, laneO[2]);
-    dx = hn::Load(df, laneD[0]);
-    dy = hn::Load(df, laneD[1]);
-    dz = hn::Load(df, laneD[2]);
-    wx = hn::Load(df, laneW[0]);
-    wy = hn::Load(df, laneW[1]);
-    wz = hn::Load(df, laneW[2]);
-    len = hn::Load(df, laneLen);
-    jit = hn::Load(df, laneJit);
-    Cr = hn::Load(df, laneC[0]);
-    Cg = hn::Load(df, laneC[1]);
-    Cb = hn::Load(df, laneC[2]);
-    A = hn::Load(df, laneC[3]);
-    k = hn::Load(di, laneK);
-    kEnd = hn::Load(di, laneEnd);
-    ray = hn::Load(di, laneRay);
+    eachField(
+        L, [&](VF& v, const float* from) { v = hn::Load(df, from); },
+        [&](VI& v, const std::int32_t* from) { v = hn::Load(di, from); });
   };
-  auto liveBits = [](hn::Mask<DF>) { return 0u; };  // (the lane arrays know)
+  auto liveBits = [](hn::Mask<DF>) { return 0u; };  // (the lane slots know)
 #endif
   refill(0);
   while (true) {
@@ -426,9 +404,8 @@ void MarchTyped(const MarchParams& p, MarchRays& R, const MarchJob* jobs, int co
       // unlit kernel with 16 vector registers (AVX2, SSE4), where the second sample in
       // registers costs more than it hides (5-6% more cycles a sample), unless pre-integration
       // needs it anyway.
-      const Sample nextF = kAhead || p.preIntegration
-                               ? SampleAt<T, kLit>(p, tauNext, ox, oy, oz, dx, dy, dz, sy, sz)
-                               : cur;
+      const Sample nextF =
+          ahead ? SampleAt<T, kLit>(p, tauNext, ox, oy, oz, dx, dy, dz, sy, sz) : cur;
       if (p.preIntegration) {
         // Mean extinction and emission from the prefix tables; below one entry, the TF itself.
         const VF lim = hn::Set(df, float(p.entries - 1));
@@ -534,8 +511,7 @@ void MarchTyped(const MarchParams& p, MarchRays& R, const MarchJob* jobs, int co
       // idle one by one, and waiting for half of them left the MRI frame's passes at 13.2 live
       // lanes of 16 (now 14.4; refilling at one idle lane costs more than it fills).
       if (nextJob < count && static_cast<int>(hn::CountTrue(df, mask)) <= N - 2) break;
-      cur = kAhead || p.preIntegration ? nextF
-                                       : SampleAt<T, kLit>(p, tau, ox, oy, oz, dx, dy, dz, sy, sz);
+      cur = ahead ? nextF : SampleAt<T, kLit>(p, tau, ox, oy, oz, dx, dy, dz, sy, sz);
     }
     refill(liveBits(mask));
   }
