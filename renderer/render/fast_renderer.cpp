@@ -610,12 +610,7 @@ void setupRays(const FrameContext& ctx, int px0, int py0, Packet& p, Counters& c
       take(p.rays.w[a] + r0, row.w[a]);
       take(p.inv[a] + r0, row.inv[a]);
     }
-    auto set = [&](auto* dst, auto value) {
-      if (whole)
-        std::fill_n(dst, kPacket, value);
-      else
-        std::fill_n(dst, n, value);
-    };
+    auto set = [&](auto* dst, auto value) { std::fill_n(dst, n, value); };
     for (int ch = 0; ch < 4; ++ch) set(p.rays.rgba[ch] + r0, 0.0f);
     set(p.rays.next + r0, 0);
     set(p.runs + r0, 0);
