@@ -118,7 +118,7 @@ std::vector<AccuracyPoint> sweepAccuracy(const Volume& volume, const std::shared
       Image img;
       for (int r = 0; r < std::max(sweep.repeats, 1); ++r) {
         FastStats st;
-        img = fast->render(f, &st);
+        fast->render(f, img, &st);
         reps.push_back(st.renderMs);
       }
       ms.push_back(median(reps));

@@ -163,11 +163,12 @@ struct ViewRun {
 ViewRun runViews(FastRenderer& r, const SceneDef& s, int size, LightingMode lm, int views,
                  int threads) {
   ViewRun run;
+  Image image;  // one framebuffer for the views, as a viewer keeps
   for (int i = -1; i < views; ++i) {
     FrameParams f = frameFor(s, size, std::max(i, 0), views, lm);
     f.threads = threads;
     FastStats st;
-    r.render(f, &st);
+    r.render(f, image, &st);
     if (i < 0) continue;
     run.ms.push_back(st.renderMs);
     run.samples += double(st.samples);
@@ -449,10 +450,11 @@ int cmdBench(const std::vector<std::string>& argv, std::ostream& out, std::ostre
         // Alternating the two, after a warm-up frame of each, so that the machine's drift
         // (which moves a figure by a third within minutes here) falls on both alike.
         std::vector<double> ms[2];
+        Image image;
         for (int r = -1; r < kPaperRounds; ++r)
           for (int bvh = 0; bvh < 2; ++bvh) {
             FastStats st;
-            fast.render(f, &st, bvh == 1);
+            fast.render(f, image, &st, bvh == 1);
             if (r >= 0) ms[bvh].push_back(st.renderMs);
           }
         const double simd = median(ms[0]), withBvh = median(ms[1]);

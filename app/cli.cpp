@@ -423,7 +423,7 @@ int cmdRender(const std::vector<std::string>& argv, std::ostream& out, std::ostr
                                : std::string("rendering"));
     if (fast) {
       const auto t = Clock::now();
-      image = fast->render(f, &fastStats, !args.has("--no-bvh"), kernel);
+      fast->render(f, image, &fastStats, !args.has("--no-bvh"), kernel);
       times.push_back(msSince(t) - fastStats.tablesMs);
       prepareMs += fastStats.tablesMs;
       stats.rays = fastStats.rays;

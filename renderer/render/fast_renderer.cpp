@@ -1054,11 +1054,18 @@ bool FastRenderer::renderTile(const FramePlan& plan, int x0, int y0, int w, int 
 }
 
 Image FastRenderer::render(const FrameParams& f, FastStats* stats, bool useBvh, KernelKind kernel) {
+  Image image;
+  render(f, image, stats, useBvh, kernel);
+  return image;
+}
+
+void FastRenderer::render(const FrameParams& f, Image& image, FastStats* stats, bool useBvh,
+                          KernelKind kernel) {
   const auto start = Clock::now();
   const std::shared_ptr<const FramePlan> plan = this->plan(f, useBvh, kernel);
   // Tiles of 8x8 rays in rows; the same packets whatever the thread count or tiling, so the
-  // image is identical for any of them.
-  Image image(f.width, f.height);
+  // image is identical for any of them. The tiles cover the image: no pixel needs clearing.
+  if (image.width != f.width || image.height != f.height) image = Image(f.width, f.height);
   const int px = (f.width + kPacket - 1) / kPacket, py = (f.height + kPacket - 1) / kPacket;
   tbb::combinable<FastStats> counters;
   const int threads = f.threads > 0 ? f.threads : tbb::this_task_arena::max_concurrency();
@@ -1081,7 +1088,6 @@ Image FastRenderer::render(const FrameParams& f, FastStats* stats, bool useBvh, 
     stats->tablesMs = plan->tablesMs;
     stats->renderMs = msSince(start);
   }
-  return image;
 }
 
 }  // namespace voxplore

@@ -82,6 +82,11 @@ class FastRenderer {
   /// "SIMD without BVH" column). The tables are rebuilt only when the TF or u change.
   Image render(const FrameParams& frame, FastStats* stats = nullptr, bool useBvh = true,
                KernelKind kernel = KernelKind::Simd);
+  /// render() into `image`, whose pixels are reused when it has the frame's size (as a
+  /// viewer's framebuffer: a fresh 512x512 image is 4 MB of pages to fault in and clear, ~12 ms
+  /// on this kind of VM, against a 14 ms frame); every pixel is written.
+  void render(const FrameParams& frame, Image& image, FastStats* stats = nullptr,
+              bool useBvh = true, KernelKind kernel = KernelKind::Simd);
 
   /// Prepares a frame: rebuilds the TF tables when the TF or u changed. Thread-safe; a plan
   /// stays valid while later plans are made.

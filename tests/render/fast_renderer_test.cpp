@@ -247,6 +247,18 @@ TEST(FastRenderer, PixelsWhoseRaysMissTheVolumeStayClear) {
         ++clear;
       }
     EXPECT_GT(clear, f.width * f.height / 2);
+    // Into a framebuffer that holds another frame (the volume close up, covering every pixel):
+    // the same pixels, the missed ones cleared.
+    FrameParams close = f;
+    close.camera = fitCamera(v.boxMin(), v.boxMax(), 40, 30, 96.0 / 80.0, Projection::Perspective);
+    close.camera.eye = close.camera.center + 0.3 * (close.camera.eye - close.camera.center);
+    Image reused;
+    fast.render(close, reused);
+    EXPECT_NE(reused.at(0, 0), glm::vec4(0.0f));
+    fast.render(f, reused);
+    EXPECT_EQ(
+        std::memcmp(reused.pixels.data(), img.pixels.data(), img.pixels.size() * sizeof(glm::vec4)),
+        0);
   }
 }
 
