@@ -335,7 +335,15 @@ class PacketTracer {
             continue;
           }
           if (n.child() != 0) {
-            leaf(ids, m, first, pl);
+            // Over the box of its leaves' boxes (outside it every cell's corners have opacity
+            // 0); faces it shares with the node keep the node's planes.
+            const NodeBox& b = T.nodeBox[node];
+            Planes box = pl;
+            for (int a = 0; a < 3; ++a) {
+              if (b.lo[a] > ctx_.bvh->plane(a, n.lo[a])) box.lo[a] = b.lo[a];
+              if (b.hi[a] < ctx_.bvh->plane(a, n.hi[a])) box.hi[a] = b.hi[a];
+            }
+            leaf(ids, m, first, box);
           } else {
             // A leaf is marched only over the box of cells its empty slabs and blocks leave
             // (never empty here: such a leaf is classified empty), each ray's span trimmed to
@@ -723,9 +731,11 @@ double markedCells(const Bvh& bvh, const BvhNode& leaf, const CellBox& box,
 }
 
 void classifyNodes(const Bvh& bvh, const TfTables& t, std::vector<CellBox>& boxes,
-                   std::vector<std::uint64_t>& occupancy, std::vector<std::uint8_t>& classes) {
+                   std::vector<std::uint64_t>& occupancy, std::vector<std::uint8_t>& classes,
+                   std::vector<NodeBox>& nodeBoxes) {
   const auto& nodes = bvh.nodes();
   classes.resize(nodes.size());
+  nodeBoxes.resize(nodes.size());
   const auto& bricks = bvh.bricks();
   boxes.resize(std::size_t(bricks[0]) * bricks[1] * bricks[2]);
   occupancy.resize(boxes.size());
@@ -826,6 +836,10 @@ void classifyNodes(const Bvh& bvh, const TfTables& t, std::vector<CellBox>& boxe
   // and every leaf's box is its whole brick: no range or slab need be looked at.
   auto fill = [&](auto&& self, std::uint32_t i) -> void {
     const BvhNode& n = nodes[i];
+    for (int a = 0; a < 3; ++a) {
+      nodeBoxes[i].lo[a] = bvh.plane(a, n.lo[a]);
+      nodeBoxes[i].hi[a] = bvh.plane(a, n.hi[a]);
+    }
     if (n.child() == 0) {
       classes[i] = TfTables::kNodeFull;
       const std::size_t brick = bvh.brickIndex(n);
@@ -861,6 +875,10 @@ void classifyNodes(const Bvh& bvh, const TfTables& t, std::vector<CellBox>& boxe
       }
       empty = box.empty();
       if (!empty) boxed = markedCells(bvh, n, box, occupancy[brick]);
+      for (int a = 0; a < 3; ++a) {
+        nodeBoxes[i].lo[a] = empty ? kInf : bvh.plane(a, n.lo[a]) + float(box.lo[a]);
+        nodeBoxes[i].hi[a] = empty ? -kInf : bvh.plane(a, n.lo[a]) + float(box.hi[a]);
+      }
     } else {
       const std::uint32_t c = n.child();
       double b0 = 0.0, b1 = 0.0;
@@ -873,6 +891,16 @@ void classifyNodes(const Bvh& bvh, const TfTables& t, std::vector<CellBox>& boxe
       }
       boxed = b0 + b1;
       empty = classes[c] & classes[c + 1] & TfTables::kNodeEmpty;
+      NodeBox& b = nodeBoxes[i];
+      for (int a = 0; a < 3; ++a) {
+        b.lo[a] = kInf;
+        b.hi[a] = -kInf;
+        for (std::uint32_t ch : {c, c + 1}) {
+          if (classes[ch] & TfTables::kNodeEmpty) continue;
+          b.lo[a] = std::min(b.lo[a], nodeBoxes[ch].lo[a]);
+          b.hi[a] = std::max(b.hi[a], nodeBoxes[ch].hi[a]);
+        }
+      }
       dense = !empty && boxed >= TfTables::kDenseFraction * cellsOf(n);
       if (empty) boxed = 0.0;
     }
@@ -897,7 +925,8 @@ std::shared_ptr<const TfTables> FastRenderer::tablesFor(const TransferFunction& 
     std::atomic_thread_fence(std::memory_order_acquire);
     rebuildTfTables(*tables_, tf, u, volume_.minValue(), volume_.maxValue());
     const auto start = Clock::now();
-    classifyNodes(bvh_, *tables_, tables_->leafBoxes, tables_->leafOccupancy, tables_->nodeClass);
+    classifyNodes(bvh_, *tables_, tables_->leafBoxes, tables_->leafOccupancy, tables_->nodeClass,
+                  tables_->nodeBox);
     tables_->buildMs += msSince(start);
     tablesTf_ = tf;
     tablesU_ = u;

@@ -9,8 +9,9 @@
 // under the model; with pre-integration the sample just before a non-empty leaf is marched too,
 // since its segment ends inside it. Within a leaf, only the box of cells that its empty slabs
 // and blocks leave is marched (classifyNodes), and each ray only from its first to its last
-// crossing of a block that can contribute (leafSpans): the samples cut off lie in cells whose
-// corners all have opacity 0, as do those of an empty node.
+// crossing of a block that can contribute (leafSpans); a dense node marched whole, only over
+// the box of its leaves' boxes: the samples cut off lie in cells whose corners all have
+// opacity 0, as do those of an empty node.
 #pragma once
 
 #include <atomic>
@@ -39,15 +40,17 @@ void bindTables(MarchParams& p, const TfTables& tables, const std::vector<MarchS
 /// floor in the same units, scaled so gradients stay within single precision for any data.
 void setGradientUnits(MarchParams& p, const Volume& volume);
 
-/// TfTables::nodeClass, leafBoxes and leafOccupancy for `bvh` from the tables. A leaf's box
+/// TfTables::nodeClass, leafBoxes, leafOccupancy and nodeBox for `bvh` from the tables. A leaf's box
 /// holds its cells outside every slab and block the tables call empty (on the slab's or
 /// block's conservative range): every cell outside it has all its corners, so every value its
 /// trilinear interpolant takes, where the transfer function's opacity is 0; a leaf whose box
 /// is empty (a whole axis of slabs, or every block, ruled out) is classified empty. The
-/// occupancy bits mark the blocks not ruled out. Below a node classified empty, classes, boxes
-/// and bits are left as they were: the traversal never reads them.
+/// occupancy bits mark the blocks not ruled out; a node's box is the box of its leaves' boxes.
+/// Below a node classified empty, classes, boxes and bits are left as they were: the traversal
+/// never reads them.
 void classifyNodes(const Bvh& bvh, const TfTables& tables, std::vector<CellBox>& boxes,
-                   std::vector<std::uint64_t>& occupancy, std::vector<std::uint8_t>& classes);
+                   std::vector<std::uint64_t>& occupancy, std::vector<std::uint8_t>& classes,
+                   std::vector<NodeBox>& nodeBoxes);
 
 /// The cells of a leaf that its rays march: those of its box, and with occupancy bits only
 /// those in the blocks marked (the dense test of classifyNodes counts these).

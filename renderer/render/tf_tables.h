@@ -22,6 +22,11 @@
 
 namespace voxplore {
 
+/// Cells [lo, hi) per axis in the volume's cell coordinates (lo > hi when there is none).
+struct NodeBox {
+  float lo[3], hi[3];
+};
+
 struct TfTables {
   static constexpr int kBins = 256;
   int entries = 0;
@@ -64,6 +69,10 @@ struct TfTables {
   static constexpr std::uint8_t kNodeEmpty = 1, kNodeFull = 2, kNodeDense = 4;
   static constexpr double kDenseFraction = 0.9;
   std::vector<std::uint8_t> nodeClass;
+  /// Per node (filled with nodeClass, for the nodes traversal can reach): the box of its
+  /// leaves' boxes, a dense node being marched over it alone (in a dense node at the surface
+  /// of the head in the MRI, the cells its rays enter by first are often those cut).
+  std::vector<NodeBox> nodeBox;
   double buildMs = 0.0;
 
   /// True when the transfer function's opacity is 0 everywhere on [vmin, vmax] (conservative:

@@ -195,7 +195,8 @@ TEST(FastRenderer, LeafBlocksCutOnlySamplesOfOpacityZero) {
   std::vector<CellBox> boxes;
   std::vector<std::uint64_t> occupancy;
   std::vector<std::uint8_t> classes;
-  classifyNodes(fast.bvh(), t, boxes, occupancy, classes);
+  std::vector<NodeBox> nodeBoxes;
+  classifyNodes(fast.bvh(), t, boxes, occupancy, classes, nodeBoxes);
   int trimmed = 0;
   for (const BvhNode& n : fast.bvh().nodes())
     if (n.child() == 0 && !boxes[fast.bvh().brickIndex(n)].empty())
@@ -802,7 +803,7 @@ TEST(Classification, CellsOutsideLeafBoxesAndBlocksNeverContributeUnderRandomTra
       // A radial field: a band of values is a shell, whole subtrees outside it are empty.
       generateVolume(ProceduralKind::Sphere, {41, 36, 30}, VoxelType::UInt8, 1)};
   std::int64_t cut = 0, kept = 0, denseNodes = 0, sparseNodes = 0, unreachedNodes = 0,
-               fullNodes = 0, cutByBlocks = 0;
+               fullNodes = 0, cutByBlocks = 0, shrunkNodes = 0;
   for (const Volume& v : volumes) {
     const double lo = v.minValue(), span = v.maxValue() - v.minValue();
     for (int L : {4, 8, 16}) {
@@ -830,7 +831,9 @@ TEST(Classification, CellsOutsideLeafBoxesAndBlocksNeverContributeUnderRandomTra
         static std::vector<CellBox> boxes;
         static std::vector<std::uint64_t> occupancy;
         static std::vector<std::uint8_t> classes;
-        classifyNodes(bvh, t, boxes, occupancy, classes);
+        static std::vector<NodeBox> nodeBoxes;
+        classifyNodes(bvh, t, boxes, occupancy, classes, nodeBoxes);
+        ASSERT_EQ(nodeBoxes.size(), bvh.nodes().size());
         ASSERT_EQ(boxes.size(), bvh.leafCount());
         ASSERT_EQ(occupancy.size(), bvh.leafCount());
         ASSERT_EQ(classes.size(), bvh.nodes().size());
@@ -889,6 +892,33 @@ TEST(Classification, CellsOutsideLeafBoxesAndBlocksNeverContributeUnderRandomTra
             ASSERT_EQ((classes[ni] & TfTables::kNodeFull) != 0, t.full(n.vmin, n.vmax))
                 << "node " << ni;
             fullNodes += t.full(n.vmin, n.vmax);
+            // A node's box (over which a dense one is marched) is the box of its leaves'
+            // boxes, in the volume's cells.
+            if (!empty) {
+              NodeBox u = {{1e30f, 1e30f, 1e30f}, {-1e30f, -1e30f, -1e30f}};
+              std::function<void(std::size_t)> unite = [&](std::size_t ci) {
+                const BvhNode& c = bvh.nodes()[ci];
+                if (classes[ci] & TfTables::kNodeEmpty) return;
+                if (c.child() != 0) {
+                  unite(c.child());
+                  unite(c.child() + 1);
+                  return;
+                }
+                const CellBox& box = boxes[bvh.brickIndex(c)];
+                for (int a = 0; a < 3; ++a) {
+                  u.lo[a] = std::min(u.lo[a], bvh.plane(a, c.lo[a]) + float(box.lo[a]));
+                  u.hi[a] = std::max(u.hi[a], bvh.plane(a, c.lo[a]) + float(box.hi[a]));
+                }
+              };
+              unite(ni);
+              bool smaller = false;
+              for (int a = 0; a < 3; ++a) {
+                ASSERT_EQ(nodeBoxes[ni].lo[a], u.lo[a]) << "node " << ni << " axis " << a;
+                ASSERT_EQ(nodeBoxes[ni].hi[a], u.hi[a]) << "node " << ni << " axis " << a;
+                smaller = smaller || u.lo[a] > bvh.plane(a, n.lo[a]) || u.hi[a] < bvh.plane(a, n.hi[a]);
+              }
+              shrunkNodes += smaller;
+            }
             // Dense (marched whole) exactly when its leaves' boxes hold kDenseFraction of its
             // cells: marching it whole then adds at most a tenth of samples of opacity 0.
             if (!empty) {
@@ -956,6 +986,7 @@ TEST(Classification, CellsOutsideLeafBoxesAndBlocksNeverContributeUnderRandomTra
   EXPECT_GT(cutByBlocks, 0) << "no block cut a cell inside a box: the blocks are untested";
   EXPECT_GT(unreachedNodes, 0) << "no node below an empty one: the pruning is untested";
   EXPECT_GT(fullNodes, 0) << "no full node: their shortcut is untested";
+  EXPECT_GT(shrunkNodes, 0) << "no node box smaller than its node: the node boxes are untested";
   EXPECT_GT(kept, 0);
   EXPECT_GT(denseNodes, 0);
   EXPECT_GT(sparseNodes, 0);
