@@ -62,7 +62,7 @@ struct Packet {
   double eye[3][kPacketRays];  ///< index-space ray origin before rebasing, for the frustum test
   double invDir[3][kPacketRays];
   alignas(64) float inv[3][kPacketRays];
-  int pixel[kPacketRays];
+  int pixel[kPacketRays];  ///< the ray's pixel from the packet's corner: x + kPacket y
   double t0[kPacketRays], t1[kPacketRays];  ///< the ray's box interval (differential lattice)
   float* lattice = nullptr;                 ///< differential sampling: rows of sample taus
   std::int32_t latticeStride = 0;
@@ -95,6 +95,33 @@ class PacketTracer {
     if (!march_.lattice) return firstSampleAtOrAfter(tau, p_.rays.jitter[r], march_.dt);
     const float* row = march_.lattice + std::size_t(r) * std::size_t(march_.latticeStride);
     return static_cast<std::int32_t>(std::lower_bound(row, row + march_.latticeStride, tau) - row);
+  }
+
+  /// The lattice samples of the packet's rays up to where each stopped (its termination, or its
+  /// end); those not marched were skipped. The rays that ran to their end take the SIMD box
+  /// test against the whole volume (its first sample at or after the ray's length, as
+  /// firstAt computes it, for all of them at once: one by one this was 2% of the MRI frame).
+  std::uint64_t latticeSamples() {
+    std::uint64_t total = 0, open = 0;
+    for (int r = 0; r < p_.count; ++r) {
+      if (p_.done(r))
+        total += static_cast<std::uint64_t>(p_.rays.next[r]);
+      else
+        open |= std::uint64_t{1} << r;
+    }
+    if (march_.lattice) {  // (each ray's own row)
+      for (; open; open &= open - 1) {
+        const int r = std::countr_zero(open);
+        total += static_cast<std::uint64_t>(firstAt(r, p_.rays.len[r]));
+      }
+      return total;
+    }
+    if (!open) return total;
+    const float lo[3] = {-kInf, -kInf, -kInf}, hi[3] = {kInf, kInf, kInf};
+    ctx_.spans(p_.rays, p_.inv, p_.count, open, lo, hi, nullptr, march_.dt, true, &spans_);
+    for (std::uint64_t hit = open & spans_.hitBits; hit; hit &= hit - 1)
+      total += static_cast<std::uint64_t>(spans_.ke[std::countr_zero(hit)]);
+    return total;
   }
 
   void run() {
@@ -626,7 +653,7 @@ void setupRays(const FrameContext& ctx, int px0, int py0, Packet& p, Counters& c
     set(p.lastEnd + r0, 0);
     for (int k = 0; k < n; ++k) {
       const int x = px0 + at[k];
-      p.pixel[r0 + k] = y * f.width + x;
+      p.pixel[r0 + k] = (y - py0) * kPacket + at[k];
       p.rays.jitter[r0 + k] =
           f.sampling.jitter ? static_cast<float>(pixelJitter(x, y, f.sampling.jitterSeed)) : 0.0f;
     }
@@ -1057,14 +1084,12 @@ bool FastRenderer::renderTile(const FramePlan& plan, int x0, int y0, int w, int 
       PacketTracer tracer(ctx, packet, c);
       tracer.run();
       for (int r = 0; r < packet.count; ++r) {
-        const int gx = packet.pixel[r] % f.width, gy = packet.pixel[r] / f.width;
-        tile.at(gx - x0, gy - y0) = glm::vec4(packet.rays.rgba[0][r], packet.rays.rgba[1][r], packet.rays.rgba[2][r],
-                                              std::min(packet.rays.rgba[3][r], 1.0f));
-        // The ray's lattice samples up to where it stopped; those not marched were skipped.
-        const std::int32_t total =
-            packet.done(r) ? packet.rays.next[r] : tracer.firstAt(r, packet.rays.len[r]);
-        c.lattice += static_cast<std::uint64_t>(total);
+        const int gx = px + packet.pixel[r] % kPacket, gy = py + packet.pixel[r] / kPacket;
+        tile.at(gx - x0, gy - y0) =
+            glm::vec4(packet.rays.rgba[0][r], packet.rays.rgba[1][r], packet.rays.rgba[2][r],
+                      std::min(packet.rays.rgba[3][r], 1.0f));
       }
+      c.lattice += tracer.latticeSamples();
     }
   }
   if (stats) {

@@ -179,6 +179,37 @@ TEST(FastRenderer, BvhOnAndOffGiveTheSameImage) {
   EXPECT_GT(on.nodesEmpty, 0u);
 }
 
+TEST(FastRenderer, SamplesMarchedAndSkippedMakeUpEachRaysLattice) {
+  // Without early termination every ray's lattice runs to its end: without the BVH all of it is
+  // marched, with it what is not marched is counted skipped; on the uniform lattice and on a
+  // differential one. With termination, marched and skipped samples stop where the ray did.
+  const Volume v = generateVolume(ProceduralKind::Potential, {48, 40, 36}, VoxelType::UInt8, 3);
+  FrameParams f = frameFor(kScenes[1], v);
+  FastRenderer fast(v, 4);
+  for (double rda : {0.0, 0.002}) {
+    f.sampling.rda = rda;
+    f.sampling.dtMin = 0.1;
+    f.sampling.dtMax = 2.0;
+    f.sampling.earlyTermination = 0;
+    FastStats on, off;
+    fast.render(f, &on, true);
+    fast.render(f, &off, false);
+    EXPECT_EQ(off.samplesSkipped, 0u) << rda;
+    EXPECT_GT(on.samplesSkipped, 0u) << rda;
+    EXPECT_EQ(on.samples + on.samplesSkipped, off.samples) << rda;
+    f.sampling.earlyTermination = 1.0 / 512;
+    FrameParams opaque = f;
+    for (auto& p : opaque.tf.opacity)
+      if (p.opacity > 0) p.opacity = 0.95;
+    FastStats stopped, whole;
+    fast.render(opaque, &stopped, true);
+    opaque.sampling.earlyTermination = 0;
+    fast.render(opaque, &whole, false);
+    EXPECT_GT(stopped.raysTerminated, 0u) << rda;
+    EXPECT_LT(stopped.samples + stopped.samplesSkipped, whole.samples) << rda;
+  }
+}
+
 TEST(FastRenderer, LeafBlocksCutOnlySamplesOfOpacityZero) {
   // A shell of a radial field: its leaves of 16 cells are mostly empty blocks of 4, so their
   // rays' spans are trimmed. Whatever is cut has opacity 0, so the image is the one without
