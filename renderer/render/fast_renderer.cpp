@@ -6,6 +6,7 @@
 #include <bit>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <limits>
 
 #include <glm/geometric.hpp>
@@ -1065,7 +1066,8 @@ bool FastRenderer::renderTile(const FramePlan& plan, int x0, int y0, int w, int 
   w = std::min(w, f.width - x0);
   h = std::min(h, f.height - y0);
   if (tile.width != w || tile.height != h) tile = Image(w, h);
-  else std::fill(tile.pixels.begin(), tile.pixels.end(), glm::vec4(0.0f));  // rays that miss stay clear
+  else  // rays that miss stay clear (memset: std::fill of vec4 compiled to a loop of stores)
+    std::memset(static_cast<void*>(tile.pixels.data()), 0, tile.pixels.size() * sizeof(glm::vec4));
   DenormalsAreZero ftz;
   Counters c;
   Packet packet;
