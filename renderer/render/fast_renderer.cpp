@@ -101,7 +101,7 @@ class PacketTracer {
   /// The lattice samples of the packet's rays up to where each stopped (its termination, or its
   /// end); those not marched were skipped. The rays that ran to their end take the SIMD box
   /// test against the whole volume (its first sample at or after the ray's length, as
-  /// firstAt computes it, for all of them at once: one by one this was 2% of the MRI frame).
+  /// firstAt computes it, for all of them at once: one by one, 1% of the MRI frame's profile).
   std::uint64_t latticeSamples() {
     std::uint64_t total = 0, open = 0;
     for (int r = 0; r < p_.count; ++r) {
@@ -1121,7 +1121,9 @@ void FastRenderer::render(const FrameParams& f, Image& image, FastStats* stats, 
   const std::shared_ptr<const FramePlan> plan = this->plan(f, useBvh, kernel);
   // Tiles of 8x8 rays in rows; the same packets whatever the thread count or tiling, so the
   // image is identical for any of them. The tiles cover the image: no pixel needs clearing.
-  if (image.width != f.width || image.height != f.height) image = Image(f.width, f.height);
+  if (image.width != f.width || image.height != f.height ||
+      image.pixels.size() != std::size_t(f.width) * std::size_t(f.height))
+    image = Image(f.width, f.height);
   const int px = (f.width + kPacket - 1) / kPacket, py = (f.height + kPacket - 1) / kPacket;
   tbb::combinable<FastStats> counters;
   const int threads = f.threads > 0 ? f.threads : tbb::this_task_arena::max_concurrency();
