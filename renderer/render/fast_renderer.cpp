@@ -363,15 +363,8 @@ class PacketTracer {
             continue;
           }
           if (n.child() != 0) {
-            // Over the box of its leaves' boxes (outside it every cell's corners have opacity
-            // 0); faces it shares with the node keep the node's planes.
-            const NodeBox& b = T.nodeBox[node];
-            Planes box = pl;
-            for (int a = 0; a < 3; ++a) {
-              if (b.lo[a] > ctx_.bvh->plane(a, n.lo[a])) box.lo[a] = b.lo[a];
-              if (b.hi[a] < ctx_.bvh->plane(a, n.hi[a])) box.hi[a] = b.hi[a];
-            }
-            leaf(ids, m, first, box);
+            // Over the box of its leaves' boxes (outside it every cell's corners have opacity 0).
+            leaf(ids, m, first, boxPlanes(n, pl, T.nodeBox[node]));
           } else {
             // A leaf is marched only over the box of cells its empty slabs and blocks leave
             // (never empty here: such a leaf is classified empty), each ray's span trimmed to
@@ -381,7 +374,7 @@ class PacketTracer {
             const bool trim = occupied != TfTables::kAllBlocks;
             LeafOccupancy occ;
             if (trim) occ = occupancyOf(n, occupied);
-            leaf(ids, m, first, boxPlanes(n, pl, T.leafBoxes[brick]), -1.0f, nullptr,
+            leaf(ids, m, first, boxPlanes(n, pl, T.nodeBox[node]), -1.0f, nullptr,
                  trim ? &occ : nullptr);
           }
           // Drop terminated rays from the front of the group.
@@ -412,14 +405,14 @@ class PacketTracer {
     return occ;
   }
 
-  /// A leaf's planes shrunk to a box of its cells; faces the box shares with the leaf keep the
-  /// leaf's planes (infinite at the volume's outer faces).
-  Planes boxPlanes(const BvhNode& n, const Planes& leaf, const CellBox& box) const {
-    Planes p = leaf;
+  /// A node's planes shrunk to its box (TfTables::nodeBox: for a leaf the box of cells its empty
+  /// slabs and blocks leave, for an inner node that of its leaves' boxes); faces the box shares
+  /// with the node keep the node's planes (infinite at the volume's outer faces).
+  Planes boxPlanes(const BvhNode& n, const Planes& node, const NodeBox& box) const {
+    Planes p = node;
     for (int a = 0; a < 3; ++a) {
-      const float c0 = ctx_.bvh->plane(a, n.lo[a]);
-      if (box.lo[a] > 0) p.lo[a] = c0 + float(box.lo[a]);
-      if (c0 + float(box.hi[a]) < ctx_.bvh->plane(a, n.hi[a])) p.hi[a] = c0 + float(box.hi[a]);
+      if (box.lo[a] > ctx_.bvh->plane(a, n.lo[a])) p.lo[a] = box.lo[a];
+      if (box.hi[a] < ctx_.bvh->plane(a, n.hi[a])) p.hi[a] = box.hi[a];
     }
     return p;
   }

@@ -69,8 +69,9 @@ struct TfTables {
   static constexpr std::uint8_t kNodeEmpty = 1, kNodeFull = 2, kNodeDense = 4;
   static constexpr double kDenseFraction = 0.9;
   std::vector<std::uint8_t> nodeClass;
-  /// Per node (filled with nodeClass, for the nodes traversal can reach): the box of its
-  /// leaves' boxes, a dense node being marched over it alone (in a dense node at the surface
+  /// Per node (filled with nodeClass, for the nodes traversal can reach): a leaf's box in the
+  /// volume's cells, and an inner node's the box of its leaves' boxes; traversal marches a leaf
+  /// or a dense node over it alone (in a dense node at the surface
   /// of the head in the MRI, the cells its rays enter by first are often those cut).
   std::vector<NodeBox> nodeBox;
   double buildMs = 0.0;
