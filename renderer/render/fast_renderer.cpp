@@ -946,7 +946,7 @@ std::shared_ptr<const TfTables> FastRenderer::tablesFor(const TransferFunction& 
     std::atomic_thread_fence(std::memory_order_acquire);
     rebuildTfTables(*tables_, tf, u, volume_.minValue(), volume_.maxValue());
     const auto start = Clock::now();
-    classifyNodes(bvh_, *tables_, tables_->leafBoxes, tables_->leafOccupancy, tables_->nodeClass,
+    classifyNodes(bvh_, *tables_, leafBoxes_, tables_->leafOccupancy, tables_->nodeClass,
                   tables_->nodeBox);
     tables_->buildMs += msSince(start);
     tablesTf_ = tf;

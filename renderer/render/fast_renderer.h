@@ -40,7 +40,8 @@ void bindTables(MarchParams& p, const TfTables& tables, const std::vector<MarchS
 /// floor in the same units, scaled so gradients stay within single precision for any data.
 void setGradientUnits(MarchParams& p, const Volume& volume);
 
-/// TfTables::nodeClass, leafBoxes, leafOccupancy and nodeBox for `bvh` from the tables. A leaf's box
+/// TfTables::nodeClass, leafOccupancy and nodeBox for `bvh` from the tables, and per brick the
+/// leaf's box (`boxes`, in the leaf's cells; nodeBox holds it in the volume's). A leaf's box
 /// holds its cells outside every slab and block the tables call empty (on the slab's or
 /// block's conservative range): every cell outside it has all its corners, so every value its
 /// trilinear interpolant takes, where the transfer function's opacity is 0; a leaf whose box
@@ -113,6 +114,7 @@ class FastRenderer {
   double tablesU_ = -1;
   std::mutex planMutex_;  ///< guards the table cache below
   std::shared_ptr<TfTables> tables_;
+  std::vector<CellBox> leafBoxes_;  ///< classifyNodes' leaf boxes (read through nodeBox)
   std::vector<MarchStep> step_;
   double stepDt_ = -1;
 };

@@ -50,16 +50,14 @@ struct TfTables {
   /// gMin, gMax, bMin, bMax).
   static constexpr int kRangeBins = 128;
   std::vector<float> ranges;
-  /// Per brick of the fast renderer's BVH (filled by FastRenderer, empty otherwise): the cells
-  /// of the leaf that slabs with opacity 0 do not rule out, the box its rays march. Filled for
-  /// the leaves the traversal can march: not classified empty, nor below a node that is.
-  std::vector<CellBox> leafBoxes;
-  /// Per brick, beside leafBoxes: bit x + 4 y + 16 z set when block (x, y, z) of the leaf
-  /// (Bvh::blocks) has a corner value where the opacity can be above 0; kAllBlocks when every
-  /// block of the leaf has, or the leaf has no blocks: its spans are not trimmed.
+  /// Per brick of the fast renderer's BVH (filled by FastRenderer, empty otherwise, for the
+  /// leaves the traversal can march: not classified empty, nor below a node that is): bit
+  /// x + 4 y + 16 z set when block (x, y, z) of the leaf (Bvh::blocks) has a corner value where
+  /// the opacity can be above 0; kAllBlocks when every block of the leaf has, or the leaf has
+  /// no blocks: its spans are not trimmed.
   static constexpr std::uint64_t kAllBlocks = ~std::uint64_t{0};
   std::vector<std::uint64_t> leafOccupancy;
-  /// Per node of the same BVH (filled with leafBoxes): kNodeEmpty when the node provably
+  /// Per node of the same BVH (filled with leafOccupancy): kNodeEmpty when the node provably
   /// contributes nothing (its range's bins all have opacity 0, or every leaf under it has an
   /// empty box), kNodeFull when the opacity is above 0 all over its range (full()), kNodeDense
   /// when the boxes of its leaves hold at least kDenseFraction of its cells (descending would
@@ -69,10 +67,11 @@ struct TfTables {
   static constexpr std::uint8_t kNodeEmpty = 1, kNodeFull = 2, kNodeDense = 4;
   static constexpr double kDenseFraction = 0.9;
   std::vector<std::uint8_t> nodeClass;
-  /// Per node (filled with nodeClass, for the nodes traversal can reach): a leaf's box in the
-  /// volume's cells, and an inner node's the box of its leaves' boxes; traversal marches a leaf
-  /// or a dense node over it alone (in a dense node at the surface
-  /// of the head in the MRI, the cells its rays enter by first are often those cut).
+  /// Per node (filled with nodeClass, for the nodes traversal can reach), in the volume's
+  /// cells: for a leaf the box of cells its slabs and blocks with opacity 0 do not rule out, for
+  /// an inner node the box of its leaves' boxes. Traversal marches a leaf or a dense node over
+  /// it alone (in a dense node at the surface of the head in the MRI, the cells its rays enter
+  /// by first are often those cut).
   std::vector<NodeBox> nodeBox;
   double buildMs = 0.0;
 
