@@ -148,6 +148,12 @@ std::vector<AccuracyPoint> sweepAccuracy(const Volume& volume, const std::shared
         f.sampling.dtMin = 0.125 * u;
         f.sampling.dtMax = 2.0 * u;
       });
+    err << "bench: the reference's own lattice\n";
+    measure("reference lattice", "step " + num(sweep.referenceStep), [&](FrameParams& f) {
+      f.sampling.step = sweep.referenceStep;
+      f.sampling.earlyTermination = 0;
+      f.sampling.deltaP = 0;
+    });
   }
   for (const auto& q : qualityPresetNames())
     measure("preset", q, [&](FrameParams& f) { applyQuality(qualityPreset(q), f); });

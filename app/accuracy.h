@@ -21,14 +21,18 @@ struct AccuracyPoint {
   bool pareto = false;  ///< on the (ms, RMSE) Pareto front of its scene
 };
 
+/// The converged reference's step (model section 7: the reference renderer at step <= 1/32).
+inline constexpr double kConvergedStep = 1.0 / 32.0;
+
 /// What to sweep: which families, and how many renders per view and point (median).
 struct AccuracySweep {
   bool allFamilies = true;  ///< false: steps (with and without pre-integration) and presets only
   int repeats = 1;
+  /// The converged reference's step: with allFamilies, the fast renderer is also measured on
+  /// that lattice with early termination and delta_p off (the reference's own settings), the
+  /// floor of its single-precision tables and arithmetic.
+  double referenceStep = kConvergedStep;
 };
-
-/// The converged reference's step (model section 7: the reference renderer at step <= 1/32).
-inline constexpr double kConvergedStep = 1.0 / 32.0;
 
 /// Renders the converged reference of every view: the reference renderer at `step` (<= 1/32)
 /// without early termination.

@@ -242,7 +242,9 @@ int accuracyCommand(const Args& args, const std::vector<std::string>& scenes, in
     const auto fast = std::make_shared<FastRenderer>(v, kDefaultLeafSize);
     const auto converged = convergedReferences(v, frames, err, referenceStep);
     const AccuracyPoint self = referenceSelfCheck(v, frames, converged, referenceStep, err);
-    const auto points = sweepAccuracy(v, fast, frames, converged, AccuracySweep{}, err);
+    AccuracySweep sweep;
+    sweep.referenceStep = referenceStep;
+    const auto points = sweepAccuracy(v, fast, frames, converged, sweep, err);
     md << "\n## " << name << " (" << v.dims()[0] << "x" << v.dims()[1] << "x" << v.dims()[2] << ", "
        << frames.front().width << "x" << frames.front().height << ", " << lightingModeName(frames.front().lighting.mode)
        << ", " << frames.size() << " view" << (frames.size() > 1 ? "s" : "") << ")\n\n";

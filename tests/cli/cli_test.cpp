@@ -132,10 +132,12 @@ TEST(Cli, AccuracyReportWritesTableCsvAndPlotWithTheParetoFront) {
   Result r = run({"bench", "--accuracy", "--session", sess, "--out", out, "--threads", "2"});
   ASSERT_EQ(r.code, 0) << r.err;
   // Every family, each with its error columns and front mark.
-  for (const char* family : {"| step |", "| pre-integration |", "| early termination |", "| delta_p |",
-                             "| differential |", "| preset | default |", "| progressive | pass 1/8 |",
-                             "| progressive | refined x4 |", "The default preset:",
-                             "The reference renderer itself at step 1/16 against the converged reference: RMSE"})
+  for (const char* family :
+       {"| step |", "| pre-integration |", "| early termination |", "| delta_p |",
+        "| differential |", "| preset | default |", "| progressive | pass 1/8 |",
+        "| progressive | refined x4 |", "| reference lattice | step 0.03125 |",
+        "The default preset:",
+        "The reference renderer itself at step 1/16 against the converged reference: RMSE"})
     EXPECT_NE(r.out.find(family), std::string::npos) << family;
   EXPECT_EQ(test::readBytes(out + "/accuracy.md"), r.out);
   const std::string csv = test::readBytes(out + "/accuracy.csv");
@@ -161,12 +163,19 @@ TEST(Cli, AccuracyReportWritesTableCsvAndPlotWithTheParetoFront) {
     }
     EXPECT_GE(std::stod(cells[4]), 0.0);          // RMSE
     EXPECT_LE(std::stod(cells[6]), 1.0);          // max abs
+    if (cells[1] == "reference lattice") {
+      // The fast renderer on the reference's own lattice and options: its precision floor.
+      EXPECT_EQ(cells[2], "step 0.03125");
+      EXPECT_LE(std::stod(cells[6]), 1.0 / 255.0) << line;
+    }
     if (cells[7] == "1") {
       ++onFront;
       EXPECT_EQ(std::stod(cells[8]), 0.0) << "a front point has no distance from the front";
     }
   }
-  EXPECT_EQ(rows, 36u);  // 10 steps, 5 terminations, 5 delta_p, 4 differential, 3 presets, 8 passes
+  // 10 steps, 5 terminations, 5 delta_p, 4 differential, the reference's lattice, 3 presets,
+  // 8 passes
+  EXPECT_EQ(rows, 37u);
   EXPECT_EQ(references, 1u);  // and the reference's self-check
   EXPECT_GE(onFront, 1u);
   const Image plot = readImage(out + "/small.png");
