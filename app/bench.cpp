@@ -9,13 +9,13 @@
 #include <fstream>
 #include <iomanip>
 #include <iostream>
+#include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <sstream>
 
 #include "accuracy.h"
-#include "quadrature.h"
 #include "cli_args.h"
 #include "core/error.h"
 #include "core/timing.h"
@@ -24,6 +24,7 @@
 #include "kernels/march.h"
 #include "procedural/procedural.h"
 #include "progress_bar.h"
+#include "quadrature.h"
 #include "render/fast_renderer.h"
 #include "render/quality.h"
 #include "render/reference_renderer.h"
@@ -53,7 +54,10 @@ const char* kBenchHelp =
     "favours);\n"
     "  paper       reference renderer, SIMD without BVH, SIMD with BVH, per instruction set;\n"
     "  accuracy    ms against RMSE / PSNR / max error versus the converged reference\n"
-    "              (reference renderer at step 1/32) for steps 2 ... 0.125 and each preset.\n"
+    "              (reference renderer at step 1/32) for steps 2 ... 0.125 and each preset;\n"
+    "  targets     the renderer's targets this run can check (TF tables <= 5 ms; on the MRI\n"
+    "              512^2 <= 13 ms, 1024^2 <= 3.5x 512^2, the BVH >= 3x; L = 8 <= 1/8 of the\n"
+    "              volume; a 512^3 build <= 1 s), each with what it reached and met / not met.\n"
     "Scenes: mri (the Colin27 MRI of DIR or ../shared/data), marschner-lobb-256,\n"
     "potential-256, turbulence-256, turbulence-512, mixing-layer-1024 (default: mri when\n"
     "found, marschner-lobb-256, potential-256, turbulence-256).\n"
@@ -185,6 +189,28 @@ std::string bvhSummary(const Bvh& b, const Volume& v) {
          " MiB (" + fmt(100.0 * double(b.bytes()) / total, 1) + "% of the volume: nodes " +
          fmt(100.0 * double(b.nodeBytes()) / total, 1) + "%, leaf slabs and blocks " +
          fmt(100.0 * double(b.bytes() - b.nodeBytes()) / total, 1) + "%)";
+}
+
+/// A W1.2 target a scene's run can check, with what the run reached.
+struct TargetCheck {
+  std::string target, reached, status;  ///< status: "met", "not met", or a qualified verdict
+};
+
+void writeTargets(const std::vector<TargetCheck>& checks, double referenceMs, std::ostream& out,
+                  nlohmann::json& js) {
+  if (checks.empty()) return;
+  out << "\nTargets (W1.2, on this machine";
+  if (referenceMs > 0)
+    out << "; the reference frame took " << fmt(referenceMs) << " ms in this run";
+  out << "):\n\n| target | reached | status |\n| --- | --- | --- |\n";
+  for (const auto& c : checks) {
+    out << "| " << c.target << " | " << c.reached << " | " << c.status << " |\n";
+    js["targets"].push_back({{"target", c.target}, {"reached", c.reached}, {"status", c.status}});
+  }
+}
+
+std::string verdict(bool met) {
+  return met ? "met" : "not met";
 }
 
 /// --reference-step: a converged reference's step, above 0 and at most 1/32 (model section 7).
@@ -384,6 +410,19 @@ int cmdBench(const std::vector<std::string>& argv, std::ostream& out, std::ostre
     js["leaf_size"] = kDefaultLeafSize;
     js["tf_tables_ms"] = rebuildMedian;
     js["tf_tables_min_ms"] = rebuildMin;
+    std::vector<TargetCheck> checks;
+    const bool mri = name == "mri";
+    checks.push_back(
+        {"TF tables rebuilt in ≤ 5 ms",
+         fmt(rebuildMedian, 2) + " ms (median of " + std::to_string(kTableEdits) + " edits)",
+         verdict(rebuildMedian <= 5.0)});
+    const double voxels = double(v.dims()[0]) * double(v.dims()[1]) * double(v.dims()[2]);
+    if (voxels >= 0.5 * 512.0 * 512.0 * 512.0 && voxels <= 2.0 * 512.0 * 512.0 * 512.0)
+      checks.push_back(
+          {"a 512³ volume's BVH builds in ≤ 1 s",
+           fmt(fast.bvh().buildMs()) + " ms (L = " + std::to_string(kDefaultLeafSize) + ")",
+           verdict(fast.bvh().buildMs() <= 1000.0)});
+    std::map<int, double> phongMedian;
     out << "\n## " << name << " (" << v.dims()[0] << "x" << v.dims()[1] << "x" << v.dims()[2] << " "
         << voxelTypeName(v.type()) << ")\n\n"
         << "BVH (L=" << kDefaultLeafSize << "): " << bvhSummary(fast.bvh(), v)
@@ -395,6 +434,7 @@ int cmdBench(const std::vector<std::string>& argv, std::ostream& out, std::ostre
       for (LightingMode lm : {LightingMode::Phong, LightingMode::Off}) {
         const ViewRun run = runViews(fast, s, size, lm, views, threads);
         const double med = median(run.ms), mn = run.minMs();
+        if (lm == LightingMode::Phong) phongMedian[size] = med;
         const double samples = run.samples, skipped = run.skipped, rays = run.rays;
         const double mps = samples / (run.totalMs() / 1000.0) / cores / 1e6;
         out << "| " << size << "² | " << lightingModeName(lm) << " | " << fmt(med) << " | "
@@ -410,6 +450,16 @@ int cmdBench(const std::vector<std::string>& argv, std::ostream& out, std::ostre
       }
     }
 
+    if (mri && phongMedian.count(512))
+      checks.push_back(
+          {"MRI 512², Phong, step 0.5: ≤ 13 ms a frame",
+           fmt(phongMedian[512]) + " ms (median of " + std::to_string(views) + " views)",
+           verdict(phongMedian[512] <= 13.0)});
+    if (mri && phongMedian.count(512) && phongMedian.count(1024)) {
+      const double ratio = phongMedian[1024] / phongMedian[512];
+      checks.push_back(
+          {"MRI 1024² ≤ 3.5× the 512² frame", fmt(ratio, 2) + "×", verdict(ratio <= 3.5)});
+    }
     if (!leafSizes.empty()) {
       // Each leaf size on the same views: what the default is chosen by.
       const int size = sizes.front();
@@ -422,6 +472,22 @@ int cmdBench(const std::vector<std::string>& argv, std::ostream& out, std::ostre
         out << "| " << L << (L == kDefaultLeafSize ? " (default)" : "") << " | " << fmt(med)
             << " | " << fmt(mn) << " | " << fmt(samples / std::max(run.rays, 1.0), 1) << " | "
             << bvhSummary(r.bvh(), v) << " |\n";
+        const double tree = double(r.bvh().nodeBytes()) / double(v.bytes());
+        const double all = double(r.bvh().bytes()) / double(v.bytes());
+        const std::string share = "tree " + fmt(100.0 * tree, 1) +
+                                  "%, with the leaf slabs and blocks " + fmt(100.0 * all, 1) +
+                                  "% of the volume";
+        if (L == 8)
+          checks.push_back(
+              {"the BVH with L = 8 takes ≤ 1/8 of the volume's bytes", share,
+               tree <= 0.125
+                   ? (all <= 0.125
+                          ? "met"
+                          : "met for the tree (the paper's figure), not with the slabs and blocks")
+                   : "not met"});
+        if (L == 4)
+          checks.push_back({"the BVH with L = 4 takes about as much as the volume", share,
+                            "tree " + fmt(tree, 2) + "× the volume"});
         js["leaf_sizes"].push_back({{"leaf_size", L},
                                     {"median_ms", med},
                                     {"min_ms", mn},
@@ -432,6 +498,7 @@ int cmdBench(const std::vector<std::string>& argv, std::ostream& out, std::ostre
       }
     }
 
+    double referenceMs = 0;
     if (!args.has("--no-paper")) {
       // The paper's table at the first size, Phong, view 0.
       const int size = sizes.front();
@@ -445,6 +512,8 @@ int cmdBench(const std::vector<std::string>& argv, std::ostream& out, std::ostre
           << "| --- | --- | --- | --- | --- |\n"
           << "| reference (double, scalar) | - | " << fmt(rs.ms) << " | 1.0x | |\n";
       js["paper"]["reference_ms"] = rs.ms;
+      referenceMs = rs.ms;
+      bool widest = true;
       for (std::int64_t t : simdTargets()) {
         const std::string isa = simdTargetNameOf(t);
         if (isa == "SCALAR" || isa == "EMU128" || isa == "SSSE3") continue;
@@ -466,6 +535,12 @@ int cmdBench(const std::vector<std::string>& argv, std::ostream& out, std::ostre
         js["paper"][isa]["simd_ms"] = simd;
         js["paper"][isa]["bvh_ms"] = withBvh;
         js["paper"][isa]["bvh_speedup"] = simd / withBvh;
+        if (mri && widest)
+          checks.push_back(
+              {"MRI: the BVH ≥ 3× faster than SIMD without it",
+               fmt(simd / withBvh, 2) + "× (" + isa + ", " + std::to_string(size) + "², view 0)",
+               verdict(simd / withBvh >= 3.0)});
+        widest = false;
       }
       forceSimdTarget(0);
     }
@@ -496,6 +571,7 @@ int cmdBench(const std::vector<std::string>& argv, std::ostream& out, std::ostre
                                   {"max_abs", p.maxAbs}});
       }
     }
+    writeTargets(checks, referenceMs, out, js);
     report["scenes"][name] = js;
   }
   if (args.has("--json")) {

@@ -121,6 +121,14 @@ TEST(Cli, BenchWritesThePapersTablePerInstructionSet) {
     EXPECT_NE(r.out.find("| SIMD with BVH | " + isa + " |"), std::string::npos) << isa;
   }
   EXPECT_GE(isas, 1) << "every machine this runs on has SSE4 at least";
+  // The targets the run can check, each with its verdict from the figures above (a 256³
+  // scene: the TF tables' target only; the frame and speed-up targets are the MRI's).
+  const nlohmann::json& targets = j.at("scenes").at("turbulence-256").at("targets");
+  ASSERT_EQ(targets.size(), 1u) << targets.dump();
+  EXPECT_EQ(targets[0].at("target"), "TF tables rebuilt in ≤ 5 ms");
+  const double tables = j.at("scenes").at("turbulence-256").at("tf_tables_ms");
+  EXPECT_EQ(targets[0].at("status"), tables <= 5.0 ? "met" : "not met");
+  EXPECT_NE(r.out.find("| TF tables rebuilt in ≤ 5 ms | "), std::string::npos) << r.out;
 }
 
 TEST(Cli, AccuracyReportWritesTableCsvAndPlotWithTheParetoFront) {
