@@ -436,8 +436,10 @@ class PacketTracer {
     prefetch(box);
   }
 
-  /// Asks for a box's voxels in L2 (rows lo..hi per axis); boxes of more than kPrefetchRows
-  /// rows are left to the hardware.
+  /// Asks for a box's voxels in L1 (rows lo..hi per axis; prefetcht0, which fills L2 on the way);
+  /// boxes of more than kPrefetchRows rows are left to the hardware. Into L2 only (prefetcht1)
+  /// the MRI frame took 3–5% longer: the kernel's gathers wait on L1 misses even when L2 holds
+  /// the lines.
   void prefetch(const Planes& pl) const {
     const MarchVolume& v = ctx_.march.vol;
     int lo[3], hi[3];
@@ -458,12 +460,12 @@ class PacketTracer {
         if (bytes <= 64) {
           // The row's first and last byte: its one or two cache lines without a branch that
           // mispredicts row by row.
-          _mm_prefetch(reinterpret_cast<const char*>(row), _MM_HINT_T1);
-          _mm_prefetch(reinterpret_cast<const char*>(row + std::uintptr_t(bytes - 1)), _MM_HINT_T1);
+          _mm_prefetch(reinterpret_cast<const char*>(row), _MM_HINT_T0);
+          _mm_prefetch(reinterpret_cast<const char*>(row + std::uintptr_t(bytes - 1)), _MM_HINT_T0);
           continue;
         }
         for (std::uintptr_t line = row & ~std::uintptr_t{63}; line < row + std::uintptr_t(bytes); line += 64)
-          _mm_prefetch(reinterpret_cast<const char*>(line), _MM_HINT_T1);
+          _mm_prefetch(reinterpret_cast<const char*>(line), _MM_HINT_T0);
       }
   }
 
@@ -591,7 +593,9 @@ class PacketTracer {
   int index_[kPacketRays] = {};  ///< each of them: its index in the group's list
   std::int64_t pending_ = 0;
   const bool constantAllowed_ = ctx_.constantPossible;
-  static constexpr std::int64_t kFlushSamples = 64 * kPacketRays;
+  /// Samples queued before a flush marches them: 8192 (with the L1 prefetch) left the MRI
+  /// frame 1–3% faster than 4096, 16384 4% slower (its rays learn later that they terminated).
+  static constexpr std::int64_t kFlushSamples = 128 * kPacketRays;
   /// Marching the samples of a short stretch of empty space between two runs of a ray costs
   /// less than a second job for it (a lane refill, and another round of small kernel calls):
   /// with 64 the MRI frame's samples grow 4% and its time drops 4% lit, 2% unlit. Those
