@@ -51,16 +51,23 @@ struct Fetched {
   VF f[3];
 };
 
+/// `clamp` false: every lane's position is known to lie in [0, n - 1) on each axis (Interior),
+/// where the clamps change nothing.
 template <typename T>
-HWY_INLINE Fetched Fetch(const MarchVolume& vol, VF qx, VF qy, VF qz, VI sy, VI sz) {
+HWY_INLINE Fetched Fetch(const MarchVolume& vol, VF qx, VF qy, VF qz, VI sy, VI sz, bool clamp) {
   const DF df;
   const DI di;
   Fetched out;
   const VF q[3] = {qx, qy, qz};
   VI cell[3];
   for (int a = 0; a < 3; ++a) {
-    const VF x = hn::Min(hn::Max(q[a], hn::Zero(df)), hn::Set(df, vol.maxIndex[a]));
-    const VF c = hn::Min(hn::Floor(x), hn::Set(df, vol.maxCell[a]));
+    VF x = q[a], c;
+    if (clamp) {
+      x = hn::Min(hn::Max(x, hn::Zero(df)), hn::Set(df, vol.maxIndex[a]));
+      c = hn::Min(hn::Floor(x), hn::Set(df, vol.maxCell[a]));
+    } else {
+      c = hn::Floor(x);
+    }
     out.f[a] = hn::Sub(x, c);
     cell[a] = TruncInRange(c);
   }
@@ -208,9 +215,9 @@ struct Sample {
 
 template <typename T, bool kLit>
 HWY_INLINE Sample SampleAt(const MarchParams& p, VF tau, VF ox, VF oy, VF oz, VF dx, VF dy, VF dz,
-                           VI sy, VI sz) {
+                           VI sy, VI sz, bool clamp) {
   const Fetched f = Fetch<T>(p.vol, hn::MulAdd(tau, dx, ox), hn::MulAdd(tau, dy, oy),
-                             hn::MulAdd(tau, dz, oz), sy, sz);
+                             hn::MulAdd(tau, dz, oz), sy, sz, clamp);
   Sample s;
   s.value = f.value;
   if constexpr (kLit) {
@@ -379,7 +386,25 @@ void MarchTyped(const MarchParams& p, MarchRays& R, const MarchJob* jobs, int co
       return p.lattice ? hn::GatherIndex(df, p.lattice, hn::Add(row, kk)) : hn::Mul(hn::Add(hn::ConvertTo(df, kk), jit), dt);
     };
     VF tau = TauOf(k);
-    Sample cur = SampleAt<T, kLit>(p, tau, ox, oy, oz, dx, dy, dz, sy, sz);
+    // Until the next refill a lane fetches at taus from TauOf(k) to min(TauOf(kEnd + 1), len)
+    // (its next samples, then the one after its last, fetched a pass ahead; a finished lane
+    // stays put), and positions o + tau d grow monotonically with tau, rounding included: when
+    // both ends of every lane lie inside the volume, no fetch needs the clamps (the MRI frame
+    // is 2-3% faster without them). Differential lattices keep them.
+    bool clamp = true;
+    if (!p.lattice) {
+      const VF last = hn::Min(TauOf(hn::Add(kEnd, hn::Set(di, 1))), len);
+      const VF o[3] = {ox, oy, oz}, d[3] = {dx, dy, dz};
+      auto inside = hn::Eq(zero, zero);
+      for (int a = 0; a < 3; ++a) {
+        const VF q0 = hn::MulAdd(tau, d[a], o[a]), q1 = hn::MulAdd(last, d[a], o[a]);
+        const VF hi = hn::Set(df, p.vol.maxIndex[a]);
+        inside = hn::And(inside, hn::And(hn::And(hn::Ge(q0, zero), hn::Lt(q0, hi)),
+                                         hn::And(hn::Ge(q1, zero), hn::Lt(q1, hi))));
+      }
+      clamp = !hn::AllTrue(df, inside);
+    }
+    Sample cur = SampleAt<T, kLit>(p, tau, ox, oy, oz, dx, dy, dz, sy, sz, clamp);
     const VF lx = p.headlight ? hn::Neg(wx) : hn::Set(df, p.light[0]);
     const VF ly = p.headlight ? hn::Neg(wy) : hn::Set(df, p.light[1]);
     const VF lz = p.headlight ? hn::Neg(wz) : hn::Set(df, p.light[2]);
@@ -405,7 +430,7 @@ void MarchTyped(const MarchParams& p, MarchRays& R, const MarchJob* jobs, int co
       // registers costs more than it hides (5-6% more cycles a sample), unless pre-integration
       // needs it anyway.
       const Sample nextF =
-          ahead ? SampleAt<T, kLit>(p, tauNext, ox, oy, oz, dx, dy, dz, sy, sz) : cur;
+          ahead ? SampleAt<T, kLit>(p, tauNext, ox, oy, oz, dx, dy, dz, sy, sz, clamp) : cur;
       if (p.preIntegration) {
         // Mean extinction and emission from the prefix tables; below one entry, the TF itself.
         const VF lim = hn::Set(df, float(p.entries - 1));
@@ -511,7 +536,7 @@ void MarchTyped(const MarchParams& p, MarchRays& R, const MarchJob* jobs, int co
       // idle one by one, and waiting for half of them left the MRI frame's passes at 13.2 live
       // lanes of 16 (now 14.4; refilling at one idle lane costs more than it fills).
       if (nextJob < count && static_cast<int>(hn::CountTrue(df, mask)) <= N - 2) break;
-      cur = ahead ? nextF : SampleAt<T, kLit>(p, tau, ox, oy, oz, dx, dy, dz, sy, sz);
+      cur = ahead ? nextF : SampleAt<T, kLit>(p, tau, ox, oy, oz, dx, dy, dz, sy, sz, clamp);
     }
     refill(liveBits(mask));
   }

@@ -440,6 +440,59 @@ TEST(MarchKernels, SimdMatchesScalarTwinOnRandomJobsForEveryTarget) {
   }
 }
 
+// Rays along each axis whose samples land exactly on the volume's far face (q = n - 1) and on
+// its near face (q = 0): the SIMD kernel skips its clamps only for vectors whose every lane
+// stays strictly inside [0, n - 1), so these must take the clamped path and match the scalar
+// twin (at the far face the last cell with f = 1, its gradient included).
+TEST(MarchKernels, SamplesOnTheVolumesFacesMatchTheScalarTwinForEveryTarget) {
+  const Volume v = generateVolume(ProceduralKind::Turbulence, {20, 17, 15}, VoxelType::UInt8, 5);
+  TransferFunction tf = preset("viridis", v.minValue(), v.maxValue());
+  const TfTables tables = buildTfTables(tf, 1.0, v.minValue(), v.maxValue());
+  const std::vector<MarchStep> step = stepTable(tables, 0.5);
+  MarchParams p;
+  p.vol = marchVolumeOf(v);
+  bindTables(p, tables, step, v);
+  p.dt = 0.5f;
+  p.termination = 2.0f;  // no early termination: every sample up to the face counts
+  p.lighting = 2;
+  for (int axis = 0; axis < 3; ++axis) {
+    for (int dir : {1, -1}) {
+      const float n1 = float(v.dims()[axis] - 1);
+      MarchRays rays{};
+      MarchJob jobs[kPacketRays];
+      for (int r = 0; r < kPacketRays; ++r) {
+        for (int a = 0; a < 3; ++a) {
+          // Other axes: inside, spread over the cells (and their faces at integers).
+          const float across = float(v.dims()[a] - 1) * float((r * (a + 3)) % 17) / 16.0f;
+          rays.o[a][r] = a == axis ? (dir > 0 ? 0.0f : n1) : across;
+          rays.dir[a][r] = a == axis ? float(dir) : 0.0f;
+          rays.w[a][r] = rays.dir[a][r];
+        }
+        // Samples at tau = k / 2 from the near face: sample 2 (n - 1) is on the far face and
+        // inside [0, len); the lattice's last sample is beyond it.
+        rays.len[r] = n1 + 0.25f;
+        rays.jitter[r] = 0.0f;
+        jobs[r] = {r, r % 3, int(2 * n1) + 1};
+      }
+      MarchRays expected = rays;
+      std::uint64_t ns = 0, nv = 0;
+      marchScalar(p, expected, jobs, kPacketRays, &ns);
+      for (std::int64_t target : simdTargets()) {
+        forceSimdTarget(target);
+        MarchRays got = rays;
+        nv = 0;
+        marchSimd()(p, got, jobs, kPacketRays, &nv);
+        EXPECT_EQ(nv, ns) << simdTargetName();
+        for (int r = 0; r < kPacketRays; ++r)
+          for (int c = 0; c < 4; ++c)
+            ASSERT_NEAR(got.rgba[c][r], expected.rgba[c][r], 2e-4)
+                << simdTargetName() << " axis " << axis << " dir " << dir << " ray " << r;
+      }
+      forceSimdTarget(0);
+    }
+  }
+}
+
 // Ray setup, SIMD against the scalar definition (pixelRay, intersectBox, the rebase), bit for
 // bit: perspective and orthographic cameras, fields of view from 0.01 to 170 degrees, eyes
 // inside the box and 1e7 away, views along each axis with odd image sizes (direction
