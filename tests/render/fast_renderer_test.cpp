@@ -380,6 +380,29 @@ TEST(FastRenderer, StressRaysGiveTheReferenceAnswerAndNoNaN) {
   }
 }
 
+/// Marches a packet's jobs with the scalar twin and with the SIMD kernel forced to each target:
+/// the same samples and next sample per ray, colour and opacity within 2e-4.
+void expectSimdMatchesScalar(const MarchParams& p, const MarchRays& rays, const MarchJob* jobs,
+                             const std::string& what) {
+  MarchRays expected = rays;
+  std::uint64_t ns = 0;
+  marchScalar(p, expected, jobs, kPacketRays, &ns);
+  for (std::int64_t target : simdTargets()) {
+    forceSimdTarget(target);
+    MarchRays got = rays;
+    std::uint64_t nv = 0;
+    marchSimd()(p, got, jobs, kPacketRays, &nv);
+    EXPECT_EQ(nv, ns) << simdTargetName() << " " << what;
+    for (int r = 0; r < kPacketRays; ++r) {
+      EXPECT_EQ(got.next[r], expected.next[r]) << simdTargetName() << " " << what << " ray " << r;
+      for (int c = 0; c < 4; ++c)
+        EXPECT_NEAR(got.rgba[c][r], expected.rgba[c][r], 2e-4)
+            << simdTargetName() << " " << what << " ray " << r;
+    }
+  }
+  forceSimdTarget(0);
+}
+
 TEST(MarchKernels, SimdMatchesScalarTwinOnRandomJobsForEveryTarget) {
   for (VoxelType type :
        {VoxelType::UInt8, VoxelType::Int16, VoxelType::UInt16, VoxelType::Float32}) {
@@ -417,24 +440,10 @@ TEST(MarchKernels, SimdMatchesScalarTwinOnRandomJobsForEveryTarget) {
           rays.jitter[r] = u01(rng);
           jobs[r] = {r, 0, 1 + int(u01(rng) * 25)};
         }
-        MarchRays expected = rays;
-        std::uint64_t ns = 0, nv = 0;
-        marchScalar(p, expected, jobs, kPacketRays, &ns);
-        for (std::int64_t target : simdTargets()) {
-          forceSimdTarget(target);
-          MarchRays got = rays;
-          nv = 0;
-          marchSimd()(p, got, jobs, kPacketRays, &nv);
-          EXPECT_EQ(nv, ns) << simdTargetName();
-          for (int r = 0; r < kPacketRays; ++r) {
-            EXPECT_EQ(got.next[r], expected.next[r]) << simdTargetName();
-            for (int c = 0; c < 4; ++c)
-              EXPECT_NEAR(got.rgba[c][r], expected.rgba[c][r], 2e-4)
-                  << simdTargetName() << " type " << voxelTypeName(type) << " pre " << pre
-                  << " light " << lighting << " shininess " << shininess;
-          }
-        }
-        forceSimdTarget(0);
+        expectSimdMatchesScalar(p, rays, jobs,
+                                std::string("type ") + voxelTypeName(type) + " pre " +
+                                    std::to_string(pre) + " light " + std::to_string(lighting) +
+                                    " shininess " + std::to_string(shininess));
       }
     }
   }
@@ -474,21 +483,8 @@ TEST(MarchKernels, SamplesOnTheVolumesFacesMatchTheScalarTwinForEveryTarget) {
         rays.jitter[r] = 0.0f;
         jobs[r] = {r, r % 3, int(2 * n1) + 1};
       }
-      MarchRays expected = rays;
-      std::uint64_t ns = 0, nv = 0;
-      marchScalar(p, expected, jobs, kPacketRays, &ns);
-      for (std::int64_t target : simdTargets()) {
-        forceSimdTarget(target);
-        MarchRays got = rays;
-        nv = 0;
-        marchSimd()(p, got, jobs, kPacketRays, &nv);
-        EXPECT_EQ(nv, ns) << simdTargetName();
-        for (int r = 0; r < kPacketRays; ++r)
-          for (int c = 0; c < 4; ++c)
-            ASSERT_NEAR(got.rgba[c][r], expected.rgba[c][r], 2e-4)
-                << simdTargetName() << " axis " << axis << " dir " << dir << " ray " << r;
-      }
-      forceSimdTarget(0);
+      expectSimdMatchesScalar(p, rays, jobs,
+                              "axis " + std::to_string(axis) + " dir " + std::to_string(dir));
     }
   }
 }
