@@ -150,8 +150,7 @@ std::vector<AccuracyPoint> sweepAccuracy(const Volume& volume, const std::shared
       });
     err << "bench: the reference's own lattice\n";
     measure("reference lattice", "step " + num(sweep.referenceStep), [&](FrameParams& f) {
-      f.sampling.step = sweep.referenceStep;
-      f.sampling.earlyTermination = 0;
+      f = referenceFrame(f, sweep.referenceStep);  // the converged reference's sampling
       f.sampling.deltaP = 0;
     });
   }

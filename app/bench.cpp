@@ -196,12 +196,13 @@ struct TargetCheck {
   std::string target, reached, status;  ///< status: "met", "not met", or a qualified verdict
 };
 
-void writeTargets(const std::vector<TargetCheck>& checks, double referenceMs, std::ostream& out,
-                  nlohmann::json& js) {
+void writeTargets(const std::vector<TargetCheck>& checks, double referenceMs, int referenceSize,
+                  std::ostream& out, nlohmann::json& js) {
   if (checks.empty()) return;
   out << "\nTargets (W1.2, on this machine";
   if (referenceMs > 0)
-    out << "; the reference frame took " << fmt(referenceMs) << " ms in this run";
+    out << "; the reference renderer's " << referenceSize << "² frame of view 0 took "
+        << fmt(referenceMs) << " ms in this run";
   out << "):\n\n| target | reached | status |\n| --- | --- | --- |\n";
   for (const auto& c : checks) {
     out << "| " << c.target << " | " << c.reached << " | " << c.status << " |\n";
@@ -486,8 +487,8 @@ int cmdBench(const std::vector<std::string>& argv, std::ostream& out, std::ostre
                           : "met for the tree (the paper's figure), not with the slabs and blocks")
                    : "not met"});
         if (L == 4)
-          checks.push_back({"the BVH with L = 4 takes about as much as the volume", share,
-                            "tree " + fmt(tree, 2) + "× the volume"});
+          checks.push_back({"the BVH with L = 4 takes about as much as the volume (0.5–2×)", share,
+                            tree >= 0.5 && tree <= 2.0 ? "met for the tree" : "not met"});
         js["leaf_sizes"].push_back({{"leaf_size", L},
                                     {"median_ms", med},
                                     {"min_ms", mn},
@@ -571,7 +572,7 @@ int cmdBench(const std::vector<std::string>& argv, std::ostream& out, std::ostre
                                   {"max_abs", p.maxAbs}});
       }
     }
-    writeTargets(checks, referenceMs, out, js);
+    writeTargets(checks, referenceMs, sizes.front(), out, js);
     report["scenes"][name] = js;
   }
   if (args.has("--json")) {

@@ -51,8 +51,8 @@ struct Fetched {
   VF f[3];
 };
 
-/// `clamp` false: every lane's position is known to lie in [0, n - 1) on each axis (Interior),
-/// where the clamps change nothing.
+/// `clamp` false: every lane's position is known to lie in [0, n - 1) on each axis, where the
+/// clamps change nothing.
 template <typename T>
 HWY_INLINE Fetched Fetch(const MarchVolume& vol, VF qx, VF qy, VF qz, VI sy, VI sz, bool clamp) {
   const DF df;
@@ -386,14 +386,14 @@ void MarchTyped(const MarchParams& p, MarchRays& R, const MarchJob* jobs, int co
       return p.lattice ? hn::GatherIndex(df, p.lattice, hn::Add(row, kk)) : hn::Mul(hn::Add(hn::ConvertTo(df, kk), jit), dt);
     };
     VF tau = TauOf(k);
-    // Until the next refill a lane fetches at taus from TauOf(k) to min(TauOf(kEnd + 1), len)
-    // (its next samples, then the one after its last, fetched a pass ahead; a finished lane
-    // stays put), and positions o + tau d grow monotonically with tau, rounding included: when
+    // Until the next refill a lane fetches at taus from TauOf(k) to min(TauOf(max(k, kEnd) +
+    // 1), len) (its next samples, then the one after its last, fetched a pass ahead; a finished
+    // lane stays put), and positions o + tau d are monotonic in tau, rounding included: when
     // both ends of every lane lie inside the volume, no fetch needs the clamps (the MRI frame
     // is 2-3% faster without them). Differential lattices keep them.
     bool clamp = true;
     if (!p.lattice) {
-      const VF last = hn::Min(TauOf(hn::Add(kEnd, hn::Set(di, 1))), len);
+      const VF last = hn::Min(TauOf(hn::Add(hn::Max(k, kEnd), hn::Set(di, 1))), len);
       const VF o[3] = {ox, oy, oz}, d[3] = {dx, dy, dz};
       auto inside = hn::Eq(zero, zero);
       for (int a = 0; a < 3; ++a) {

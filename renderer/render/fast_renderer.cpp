@@ -436,10 +436,10 @@ class PacketTracer {
     prefetch(box);
   }
 
-  /// Asks for a box's voxels in L1 (rows lo..hi per axis; prefetcht0, which fills L2 on the way);
-  /// boxes of more than kPrefetchRows rows are left to the hardware. Into L2 only (prefetcht1)
-  /// the MRI frame took 3–5% longer: the kernel's gathers wait on L1 misses even when L2 holds
-  /// the lines.
+  /// Asks for a box's voxels with prefetcht0 (into L1, and L2 on the way; rows lo..hi per axis);
+  /// boxes of more than kPrefetchRows rows are left to the hardware. With prefetcht1 (L2 only on
+  /// this CPU) the MRI frame took 3–5% longer, though a flush's boxes add up to more than L1
+  /// holds: measured, not explained.
   void prefetch(const Planes& pl) const {
     const MarchVolume& v = ctx_.march.vol;
     int lo[3], hi[3];

@@ -449,44 +449,63 @@ TEST(MarchKernels, SimdMatchesScalarTwinOnRandomJobsForEveryTarget) {
   }
 }
 
-// Rays along each axis whose samples land exactly on the volume's far face (q = n - 1) and on
-// its near face (q = 0): the SIMD kernel skips its clamps only for vectors whose every lane
-// stays strictly inside [0, n - 1), so these must take the clamped path and match the scalar
-// twin (at the far face the last cell with f = 1, its gradient included).
+// The SIMD kernel skips its position clamps only for vectors whose every lane stays strictly
+// inside [0, n - 1) until the next refill. Rays along each axis, both ways, with and without
+// pre-integration, against the scalar twin: samples exactly on the near and far faces (q = 0,
+// q = n - 1: at the far face the last cell with f = 1, its gradient included), the fetch a
+// pass ahead exactly on the far face (len = n - 1), and rays wholly inside (the clamp-free
+// path).
 TEST(MarchKernels, SamplesOnTheVolumesFacesMatchTheScalarTwinForEveryTarget) {
   const Volume v = generateVolume(ProceduralKind::Turbulence, {20, 17, 15}, VoxelType::UInt8, 5);
   TransferFunction tf = preset("viridis", v.minValue(), v.maxValue());
   const TfTables tables = buildTfTables(tf, 1.0, v.minValue(), v.maxValue());
   const std::vector<MarchStep> step = stepTable(tables, 0.5);
-  MarchParams p;
-  p.vol = marchVolumeOf(v);
-  bindTables(p, tables, step, v);
-  p.dt = 0.5f;
-  p.termination = 2.0f;  // no early termination: every sample up to the face counts
-  p.lighting = 2;
-  for (int axis = 0; axis < 3; ++axis) {
-    for (int dir : {1, -1}) {
-      const float n1 = float(v.dims()[axis] - 1);
-      MarchRays rays{};
-      MarchJob jobs[kPacketRays];
-      for (int r = 0; r < kPacketRays; ++r) {
-        for (int a = 0; a < 3; ++a) {
-          // Other axes: inside, spread over the cells (and their faces at integers).
-          const float across = float(v.dims()[a] - 1) * float((r * (a + 3)) % 17) / 16.0f;
-          rays.o[a][r] = a == axis ? (dir > 0 ? 0.0f : n1) : across;
-          rays.dir[a][r] = a == axis ? float(dir) : 0.0f;
-          rays.w[a][r] = rays.dir[a][r];
+  enum class Case { FacesThenBeyond, AheadOnTheFace, Inside };
+  for (bool pre : {false, true})
+    for (Case c : {Case::FacesThenBeyond, Case::AheadOnTheFace, Case::Inside}) {
+      MarchParams p;
+      p.vol = marchVolumeOf(v);
+      bindTables(p, tables, step, v);
+      p.dt = 0.5f;
+      p.termination = 2.0f;  // no early termination: every sample up to the face counts
+      p.lighting = 2;
+      p.preIntegration = pre;
+      for (int axis = 0; axis < 3; ++axis)
+        for (int dir : {1, -1}) {
+          const float n1 = float(v.dims()[axis] - 1);
+          MarchRays rays{};
+          MarchJob jobs[kPacketRays];
+          for (int r = 0; r < kPacketRays; ++r) {
+            for (int a = 0; a < 3; ++a) {
+              // Other axes spread over the cells and their faces at integers (strictly inside
+              // for the Inside case).
+              const float m = float(v.dims()[a] - 1), frac = float((r * (a + 3)) % 17) / 16.0f;
+              const float across = c == Case::Inside ? 0.25f + (m - 0.5f) * frac : m * frac;
+              const float start = c == Case::Inside ? 0.5f * n1 : (dir > 0 ? 0.0f : n1);
+              rays.o[a][r] = a == axis ? start : across;
+              rays.dir[a][r] = a == axis ? float(dir) : 0.0f;
+              rays.w[a][r] = rays.dir[a][r];
+            }
+            // Samples at tau = k / 2: sample 2 (n - 1) lies on the far face, inside [0, len)
+            // when len = n - 1 + 1/4; with len = n - 1 it is the fetch a pass ahead of the last.
+            rays.jitter[r] = 0.0f;
+            if (c == Case::Inside) {
+              rays.len[r] = 2.0f;
+              jobs[r] = {r, r % 3, 4};
+            } else if (c == Case::FacesThenBeyond) {
+              rays.len[r] = n1 + 0.25f;
+              jobs[r] = {r, r % 3, int(2 * n1) + 1};
+            } else {
+              rays.len[r] = n1;
+              jobs[r] = {r, r % 3, int(2 * n1)};
+            }
+          }
+          expectSimdMatchesScalar(p, rays, jobs,
+                                  "case " + std::to_string(int(c)) + " pre " + std::to_string(pre) +
+                                      " axis " + std::to_string(axis) + " dir " +
+                                      std::to_string(dir));
         }
-        // Samples at tau = k / 2 from the near face: sample 2 (n - 1) is on the far face and
-        // inside [0, len); the lattice's last sample is beyond it.
-        rays.len[r] = n1 + 0.25f;
-        rays.jitter[r] = 0.0f;
-        jobs[r] = {r, r % 3, int(2 * n1) + 1};
-      }
-      expectSimdMatchesScalar(p, rays, jobs,
-                              "axis " + std::to_string(axis) + " dir " + std::to_string(dir));
     }
-  }
 }
 
 // Ray setup, SIMD against the scalar definition (pixelRay, intersectBox, the rebase), bit for
