@@ -47,8 +47,9 @@ const char* kBenchHelp =
     "                      [--reference-step S]\n"
     "\n"
     "Benchmarks the fast renderer on standard scenes and prints markdown tables:\n"
-    "  per scene   median and min ms per frame over N orbit views, M samples/s per core,\n"
-    "              empty-space skip ratio, BVH build time and size, TF-table rebuild time;\n"
+    "  per scene   median and min ms per frame over N orbit views (each view at every size\n"
+    "              in turn), M samples/s per core, empty-space skip ratio, BVH build time and\n"
+    "              size, TF-table rebuild time;\n"
     "  leaf sizes  the same scene (first size, Phong) with each BVH leaf size of --leaf-sizes\n"
     "              with its build time and size (the default leaf size is the one the MRI "
     "favours);\n"
@@ -163,23 +164,27 @@ struct ViewRun {
   }
 };
 
-/// Renders view 0 once to warm the tables and caches, then each of the orbit views.
-ViewRun runViews(FastRenderer& r, const SceneDef& s, int size, LightingMode lm, int views,
-                 int threads) {
-  ViewRun run;
-  Image image;  // one framebuffer for the views, as a viewer keeps
-  for (int i = -1; i < views; ++i) {
-    FrameParams f = frameFor(s, size, std::max(i, 0), views, lm);
-    f.threads = threads;
-    FastStats st;
-    r.render(f, image, &st);
-    if (i < 0) continue;
-    run.ms.push_back(st.renderMs);
-    run.samples += double(st.samples);
-    run.skipped += double(st.samplesSkipped);
-    run.rays += double(st.rays);
-  }
-  return run;
+/// Renders view 0 once per size to warm the tables and caches, then each of the orbit views at
+/// every size in turn, so that the sizes' times come from the same minutes (this machine's
+/// speed drifts by a third within minutes, and the 1024²/512² ratio is a target).
+std::vector<ViewRun> runViews(FastRenderer& r, const SceneDef& s, const std::vector<int>& sizes,
+                              LightingMode lm, int views, int threads) {
+  std::vector<ViewRun> runs(sizes.size());
+  std::vector<Image> images(sizes.size());  // one framebuffer per size, as a viewer keeps
+  for (int i = -1; i < views; ++i)
+    for (std::size_t z = 0; z < sizes.size(); ++z) {
+      FrameParams f = frameFor(s, sizes[z], std::max(i, 0), views, lm);
+      f.threads = threads;
+      FastStats st;
+      r.render(f, images[z], &st);
+      if (i < 0) continue;
+      ViewRun& run = runs[z];
+      run.ms.push_back(st.renderMs);
+      run.samples += double(st.samples);
+      run.skipped += double(st.samplesSkipped);
+      run.rays += double(st.rays);
+    }
+  return runs;
 }
 
 /// "built in 47 ms, 1.95 MiB (5.8% of the volume: nodes 1.2%, leaf slabs and blocks 4.6%)".
@@ -431,9 +436,12 @@ int cmdBench(const std::vector<std::string>& argv, std::ostream& out, std::ostre
         << " edits, min " << fmt(rebuildMin, 2) << ")\n\n"
         << "| size | lighting | median ms | min ms | M samples/s/core | samples/ray | skipped |\n"
         << "| --- | --- | --- | --- | --- | --- | --- |\n";
-    for (int size : sizes) {
+    std::vector<ViewRun> phong = runViews(fast, s, sizes, LightingMode::Phong, views, threads);
+    std::vector<ViewRun> unlit = runViews(fast, s, sizes, LightingMode::Off, views, threads);
+    for (std::size_t z = 0; z < sizes.size(); ++z) {
+      const int size = sizes[z];
       for (LightingMode lm : {LightingMode::Phong, LightingMode::Off}) {
-        const ViewRun run = runViews(fast, s, size, lm, views, threads);
+        const ViewRun& run = lm == LightingMode::Phong ? phong[z] : unlit[z];
         const double med = median(run.ms), mn = run.minMs();
         if (lm == LightingMode::Phong) phongMedian[size] = med;
         const double samples = run.samples, skipped = run.skipped, rays = run.rays;
@@ -468,7 +476,7 @@ int cmdBench(const std::vector<std::string>& argv, std::ostream& out, std::ostre
           << "| L | median ms | min ms | samples/ray | BVH |\n| --- | --- | --- | --- | --- |\n";
       for (int L : leafSizes) {
         FastRenderer r(v, L);
-        const ViewRun run = runViews(r, s, size, LightingMode::Phong, views, threads);
+        const ViewRun run = runViews(r, s, {size}, LightingMode::Phong, views, threads).front();
         const double med = median(run.ms), mn = run.minMs(), samples = run.samples;
         out << "| " << L << (L == kDefaultLeafSize ? " (default)" : "") << " | " << fmt(med)
             << " | " << fmt(mn) << " | " << fmt(samples / std::max(run.rays, 1.0), 1) << " | "
