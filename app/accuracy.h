@@ -28,9 +28,9 @@ inline constexpr double kConvergedStep = 1.0 / 32.0;
 struct AccuracySweep {
   bool allFamilies = true;  ///< false: steps (with and without pre-integration) and presets only
   int repeats = 1;
-  /// The converged reference's step: with allFamilies, the fast renderer is also measured on
-  /// that lattice with early termination and delta_p off (the reference's own settings), the
-  /// floor of its single-precision tables and arithmetic.
+  /// The converged reference's step: with allFamilies, the fast renderer is also measured with
+  /// the reference's own sampling at that step (referenceFrame: no early termination) and
+  /// delta_p off, the floor of its single-precision tables and arithmetic.
   double referenceStep = kConvergedStep;
 };
 

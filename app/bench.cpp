@@ -9,7 +9,6 @@
 #include <fstream>
 #include <iomanip>
 #include <iostream>
-#include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -428,7 +427,6 @@ int cmdBench(const std::vector<std::string>& argv, std::ostream& out, std::ostre
           {"a 512³ volume's BVH builds in ≤ 1 s",
            fmt(fast.bvh().buildMs()) + " ms (L = " + std::to_string(kDefaultLeafSize) + ")",
            verdict(fast.bvh().buildMs() <= 1000.0)});
-    std::map<int, double> phongMedian;
     out << "\n## " << name << " (" << v.dims()[0] << "x" << v.dims()[1] << "x" << v.dims()[2] << " "
         << voxelTypeName(v.type()) << ")\n\n"
         << "BVH (L=" << kDefaultLeafSize << "): " << bvhSummary(fast.bvh(), v)
@@ -436,14 +434,14 @@ int cmdBench(const std::vector<std::string>& argv, std::ostream& out, std::ostre
         << " edits, min " << fmt(rebuildMin, 2) << ")\n\n"
         << "| size | lighting | median ms | min ms | M samples/s/core | samples/ray | skipped |\n"
         << "| --- | --- | --- | --- | --- | --- | --- |\n";
-    std::vector<ViewRun> phong = runViews(fast, s, sizes, LightingMode::Phong, views, threads);
-    std::vector<ViewRun> unlit = runViews(fast, s, sizes, LightingMode::Off, views, threads);
+    const std::vector<ViewRun> phong =
+        runViews(fast, s, sizes, LightingMode::Phong, views, threads);
+    const std::vector<ViewRun> unlit = runViews(fast, s, sizes, LightingMode::Off, views, threads);
     for (std::size_t z = 0; z < sizes.size(); ++z) {
       const int size = sizes[z];
       for (LightingMode lm : {LightingMode::Phong, LightingMode::Off}) {
         const ViewRun& run = lm == LightingMode::Phong ? phong[z] : unlit[z];
         const double med = median(run.ms), mn = run.minMs();
-        if (lm == LightingMode::Phong) phongMedian[size] = med;
         const double samples = run.samples, skipped = run.skipped, rays = run.rays;
         const double mps = samples / (run.totalMs() / 1000.0) / cores / 1e6;
         out << "| " << size << "² | " << lightingModeName(lm) << " | " << fmt(med) << " | "
@@ -459,16 +457,20 @@ int cmdBench(const std::vector<std::string>& argv, std::ostream& out, std::ostre
       }
     }
 
-    if (mri && phongMedian.count(512))
-      checks.push_back(
-          {"MRI 512², Phong, step 0.5: ≤ 13 ms a frame",
-           fmt(phongMedian[512]) + " ms (median of " + std::to_string(views) + " views)",
-           verdict(phongMedian[512] <= 13.0)});
-    if (mri && phongMedian.count(512) && phongMedian.count(1024)) {
-      const double ratio = phongMedian[1024] / phongMedian[512];
-      checks.push_back(
-          {"MRI 1024² ≤ 3.5× the 512² frame", fmt(ratio, 2) + "×", verdict(ratio <= 3.5)});
-    }
+    // The Phong median at a size of this run, if it ran.
+    auto phongMedian = [&](int size) -> std::optional<double> {
+      const auto at = std::find(sizes.begin(), sizes.end(), size);
+      if (at == sizes.end()) return std::nullopt;
+      return median(phong[std::size_t(at - sizes.begin())].ms);
+    };
+    const std::optional<double> p512 = phongMedian(512), p1024 = phongMedian(1024);
+    if (mri && p512)
+      checks.push_back({"MRI 512², Phong, step 0.5: ≤ 13 ms a frame",
+                        fmt(*p512) + " ms (median of " + std::to_string(views) + " views)",
+                        verdict(*p512 <= 13.0)});
+    if (mri && p512 && p1024)
+      checks.push_back({"MRI 1024² ≤ 3.5× the 512² frame", fmt(*p1024 / *p512, 2) + "×",
+                        verdict(*p1024 / *p512 <= 3.5)});
     if (!leafSizes.empty()) {
       // Each leaf size on the same views: what the default is chosen by.
       const int size = sizes.front();
