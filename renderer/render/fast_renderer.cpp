@@ -1,5 +1,12 @@
 #include "render/fast_renderer.h"
 
+#include <tbb/blocked_range.h>
+#include <tbb/combinable.h>
+#include <tbb/parallel_for.h>
+#include <tbb/parallel_invoke.h>
+#include <tbb/task_arena.h>
+#include <xmmintrin.h>
+
 #include <algorithm>
 #include <array>
 #include <atomic>
@@ -7,15 +14,11 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
-#include <limits>
-
 #include <glm/geometric.hpp>
-#include <tbb/blocked_range.h>
-#include <tbb/combinable.h>
-#include <tbb/parallel_for.h>
-#include <tbb/parallel_invoke.h>
-#include <tbb/task_arena.h>
-#include <xmmintrin.h>
+#include <limits>
+#include <map>
+#include <memory>
+#include <mutex>
 
 #include "core/error.h"
 #include "core/timing.h"
@@ -610,6 +613,18 @@ class PacketTracer {
   static constexpr std::int64_t kPrefetchRows = 2048;
 };
 
+/// render()'s task arena for a thread count, made once and kept: a fresh arena each frame cost
+/// 0.12 ms (its threads woken and put back to sleep), 1% of the MRI frame. (Never destroyed: at
+/// exit, TBB may already be shutting down.)
+tbb::task_arena& arenaFor(int threads) {
+  static std::mutex mutex;
+  static auto* arenas = new std::map<int, std::unique_ptr<tbb::task_arena>>;
+  std::lock_guard lock(mutex);
+  std::unique_ptr<tbb::task_arena>& arena = (*arenas)[threads];
+  if (!arena) arena = std::make_unique<tbb::task_arena>(threads);
+  return *arena;
+}
+
 void setupRays(const FrameContext& ctx, int px0, int py0, Packet& p, Counters& c) {
   const FrameParams& f = *ctx.frame;
   p.count = 0;
@@ -1124,8 +1139,7 @@ void FastRenderer::render(const FrameParams& f, Image& image, FastStats* stats, 
   const int px = (f.width + kPacket - 1) / kPacket, py = (f.height + kPacket - 1) / kPacket;
   tbb::combinable<FastStats> counters;
   const int threads = f.threads > 0 ? f.threads : tbb::this_task_arena::max_concurrency();
-  tbb::task_arena arena(threads);
-  arena.execute([&] {
+  arenaFor(threads).execute([&] {
     tbb::parallel_for(tbb::blocked_range<int>(0, px * py), [&](const tbb::blocked_range<int>& range) {
       FastStats& c = counters.local();
       Image tile;
