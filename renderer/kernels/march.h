@@ -51,6 +51,10 @@ struct MarchParams {
   float light[3] = {0, 0, 1};  ///< world direction towards a fixed light
   float invSpacing[3] = {1, 1, 1};  ///< index-space differences to gradients (setGradientUnits)
   float lightThreshold = 1e-6f;  ///< samples contributing less are shaded unlit
+  /// The SIMD kernel's last jobs of a call (at most half its lanes busy; uniform lattice, no
+  /// pre-integration) several samples of each side by side: the same bits, fewer passes. False
+  /// marches them a sample per lane like the others (tests hold the two equal).
+  bool splitDrain = true;
   /// Differential sampling: tau of sample k of ray r is lattice[r * latticeStride + k] (each row
   /// holds the ray's samples and one more, at or past its length); null for t_k = (k + j) dt.
   const float* lattice = nullptr;

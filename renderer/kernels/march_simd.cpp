@@ -376,10 +376,180 @@ void MarchTyped(const MarchParams& p, MarchRays& R, const MarchJob* jobs, int co
   };
   auto liveBits = [](hn::Mask<DF>) { return 0u; };  // (the lane slots know)
 #endif
+  // The last jobs, once at most half the lanes hold one, on a uniform lattice without
+  // pre-integration: each job's next S samples side by side in S lanes (S = N / Jp, Jp its
+  // count rounded up to a power of two, S <= 8), fetched, classified and lit at once, then
+  // composited in order with the operations of the loop below, a sample at a time. The same
+  // bits in a fraction of the passes: a pass costs about the same with one lane live as with
+  // sixteen (its chain of latencies), and such drains took a quarter of the MRI frame's
+  // kernel cycles.
+  const bool split = p.splitDrain && !p.lattice && !p.preIntegration;
+  auto drainSplit = [&](hn::Mask<DF> live) {
+    const VI iota = hn::Iota(di, 0);
+    const auto liveI = hn::RebindMask(di, live);
+    VF jo[3] = {hn::Compress(ox, live), hn::Compress(oy, live), hn::Compress(oz, live)};
+    VF jd[3] = {hn::Compress(dx, live), hn::Compress(dy, live), hn::Compress(dz, live)};
+    VF jw[3] = {hn::Compress(wx, live), hn::Compress(wy, live), hn::Compress(wz, live)};
+    VF jlen = hn::Compress(len, live), jjit = hn::Compress(jit, live);
+    VF jC[3] = {hn::Compress(Cr, live), hn::Compress(Cg, live), hn::Compress(Cb, live)};
+    VF jA = hn::Compress(A, live);
+    VI jk = hn::Compress(k, liveI), jkEnd = hn::Compress(kEnd, liveI),
+       jray = hn::Compress(ray, liveI);
+    int J = static_cast<int>(hn::CountTrue(df, live));
+    while (J > 0) {
+      int Jp = 1, shift = 0;
+      for (; Jp < J; Jp *= 2) ++shift;
+      const int S = std::min(N / Jp, 8);
+      const VI jobOf = hn::And(iota, hn::Set(di, Jp - 1));  // lane -> job and sample of it
+      const VI sub = hn::ShiftRightSame(iota, shift);
+      const auto used = hn::And(hn::Lt(jobOf, hn::Set(di, J)), hn::Lt(sub, hn::Set(di, S)));
+      const auto rep = hn::IndicesFromVec(df, jobOf);
+      const auto repI = hn::IndicesFromVec(di, jobOf);
+      VF o[3], d[3], w[3];
+      for (int a = 0; a < 3; ++a) {
+        o[a] = hn::TableLookupLanes(jo[a], rep);
+        d[a] = hn::TableLookupLanes(jd[a], rep);
+        w[a] = hn::TableLookupLanes(jw[a], rep);
+      }
+      const VF llen = hn::TableLookupLanes(jlen, rep), ljit = hn::TableLookupLanes(jjit, rep);
+      const VF lx = p.headlight ? hn::Neg(w[0]) : hn::Set(df, p.light[0]);
+      const VF ly = p.headlight ? hn::Neg(w[1]) : hn::Set(df, p.light[1]);
+      const VF lz = p.headlight ? hn::Neg(w[2]) : hn::Set(df, p.light[2]);
+      VF hx = zero, hy = zero, hz = zero;
+      if (p.lighting == 2) {  // (as the loop below normalises it)
+        hx = hn::Sub(lx, w[0]);
+        hy = hn::Sub(ly, w[1]);
+        hz = hn::Sub(lz, w[2]);
+        const VF hl = hn::Sqrt(hn::MulAdd(hx, hx, hn::MulAdd(hy, hy, hn::Mul(hz, hz))));
+        const auto hok = hn::Gt(hl, zero);
+        const VF hinv = hn::IfThenElseZero(hok, hn::Div(one, hn::IfThenElse(hok, hl, one)));
+        hx = hn::Mul(hx, hinv);
+        hy = hn::Mul(hy, hinv);
+        hz = hn::Mul(hz, hinv);
+      }
+      const auto jobLane = hn::RebindMask(df, hn::Lt(iota, hn::Set(di, J)));
+      while (true) {
+        const VI kk = hn::Add(hn::TableLookupLanes(jk, repI), sub);
+        const auto valid =
+            hn::RebindMask(df, hn::And(used, hn::Lt(kk, hn::TableLookupLanes(jkEnd, repI))));
+        const VF tau = hn::Mul(hn::Add(hn::ConvertTo(df, kk), ljit), dt);
+        const Sample smp =
+            SampleAt<T, kLit>(p, tau, o[0], o[1], o[2], d[0], d[1], d[2], sy, sz, true);
+        const VF tauFull =
+            hn::Mul(hn::Add(hn::ConvertTo(df, hn::Add(kk, hn::Set(di, 1))), ljit), dt);
+        const VF seg = hn::Sub(hn::Min(tauFull, llen), tau);
+        VF alpha = smp.alpha;
+        const auto lastStep = hn::And(valid, hn::Ge(tauFull, llen));
+        if (!hn::AllFalse(df, lastStep)) {
+          const VI e = EntryOf(p, smp.value);
+          const VF sg =
+              hn::GatherIndex(df, p.rgbs, hn::Add(hn::Mul(e, hn::Set(di, 4)), hn::Set(di, 3)));
+          alpha =
+              hn::IfThenElse(lastStep, hn::Neg(hn::Expm1(df, hn::Neg(hn::Mul(sg, seg)))), alpha);
+        }
+        alpha = hn::IfThenElseZero(valid, alpha);
+        const VF q = hn::Set(df, 1.0f / 1023.0f);
+        const VI m10 = hn::Set(di, 1023);
+        VF col[3] = {hn::Mul(hn::ConvertTo(df, hn::And(smp.packed, m10)), q),
+                     hn::Mul(hn::ConvertTo(df, hn::And(hn::ShiftRight<10>(smp.packed), m10)), q),
+                     hn::Mul(hn::ConvertTo(df, hn::And(hn::ShiftRight<20>(smp.packed), m10)), q)};
+        VF litCol[3];  // lit where the sample needs light (and its gradient allows)
+        if constexpr (kLit) {
+          const VF ad = hn::Set(df, p.ka + p.kd);
+          const VF gx = smp.g[0], gy = smp.g[1], gz = smp.g[2];
+          const VF g2 = hn::MulAdd(gx, gx, hn::MulAdd(gy, gy, hn::Mul(gz, gz)));
+          const auto ok = hn::Gt(g2, hn::Set(df, p.gradientFloor * p.gradientFloor));
+          const VF safe = hn::IfThenElse(ok, g2, one);
+          const VF r0 = hn::ApproximateReciprocalSqrt(safe);
+          const VF inv = hn::Mul(r0, hn::NegMulAdd(hn::Mul(hn::Set(df, 0.5f), safe),
+                                                   hn::Mul(r0, r0), hn::Set(df, 1.5f)));
+          const VF nl =
+              hn::Mul(hn::Abs(hn::MulAdd(gx, lx, hn::MulAdd(gy, ly, hn::Mul(gz, lz)))), inv);
+          VF spec = zero;
+          if (p.lighting == 2) {
+            const VF nh =
+                hn::Mul(hn::Abs(hn::MulAdd(gx, hx, hn::MulAdd(gy, hy, hn::Mul(gz, hz)))), inv);
+            spec = hn::IfThenElseZero(ok, hn::Mul(hn::Set(df, p.ks), Pow(df, nh, p.shininess)));
+          }
+          const VF diffuse =
+              hn::IfThenElse(ok, hn::MulAdd(hn::Set(df, p.kd), nl, hn::Set(df, p.ka)), ad);
+          for (int c = 0; c < 3; ++c) {
+            const VF unlit = hn::Min(hn::Max(hn::MulAdd(col[c], ad, zero), zero), one);
+            litCol[c] = hn::IfThenElse(
+                ok, hn::Min(hn::Max(hn::MulAdd(col[c], diffuse, spec), zero), one), unlit);
+            col[c] = unlit;
+          }
+        }
+        // In order: sample s of job j sits in lane s Jp + j.
+        auto active = jobLane;
+        auto stopped = hn::Lt(zero, zero);
+        VI adv = hn::Zero(di);
+        for (int t = 0; t < S; ++t) {
+          const auto at = hn::IndicesFromVec(df, hn::Add(jobOf, hn::Set(di, t * Jp)));
+          const auto m =
+              hn::And(active, hn::RebindMask(df, hn::Lt(hn::Add(jk, hn::Set(di, t)), jkEnd)));
+          const VF a = hn::IfThenElseZero(m, hn::TableLookupLanes(alpha, at));
+          const VF wgt = hn::Mul(hn::Sub(one, jA), a);
+          VF c[3];
+          if constexpr (kLit) {
+            const auto lit = hn::Ge(wgt, hn::Set(df, p.lightThreshold));
+            for (int ch = 0; ch < 3; ++ch)
+              c[ch] = hn::IfThenElse(lit, hn::TableLookupLanes(litCol[ch], at),
+                                     hn::TableLookupLanes(col[ch], at));
+          } else {
+            for (int ch = 0; ch < 3; ++ch) c[ch] = hn::TableLookupLanes(col[ch], at);
+          }
+          for (int ch = 0; ch < 3; ++ch) jC[ch] = hn::MulAdd(wgt, c[ch], jC[ch]);
+          jA = hn::Add(jA, wgt);
+          adv = hn::Add(adv, hn::IfThenElseZero(hn::RebindMask(di, m), hn::Set(di, 1)));
+          const auto done = hn::And(m, hn::Ge(jA, hn::Set(df, p.termination)));
+          stopped = hn::Or(stopped, done);
+          active = hn::AndNot(done, active);
+        }
+        taken += static_cast<std::uint64_t>(hn::GetLane(hn::SumOfLanes(di, adv)));
+        jk = hn::Add(jk, adv);
+        jkEnd = hn::IfThenElse(hn::RebindMask(di, stopped), jk, jkEnd);
+        const auto finished = hn::AndNot(hn::RebindMask(df, hn::Lt(jk, jkEnd)), jobLane);
+        if (hn::AllFalse(df, finished)) continue;
+        HWY_ALIGN float fc[4][kMaxLanes];
+        HWY_ALIGN std::int32_t fk[kMaxLanes], fr[kMaxLanes];
+        for (int ch = 0; ch < 3; ++ch) hn::Store(jC[ch], df, fc[ch]);
+        hn::Store(jA, df, fc[3]);
+        hn::Store(jk, di, fk);
+        hn::Store(jray, di, fr);
+        for (int l = 0; l < J; ++l) {
+          if (fk[l] < hn::ExtractLane(jkEnd, static_cast<std::size_t>(l))) continue;
+          for (int ch = 0; ch < 4; ++ch) R.rgba[ch][fr[l]] = fc[ch][l];
+          R.next[fr[l]] = fk[l];
+        }
+        const auto keep = hn::AndNot(finished, jobLane);
+        const auto keepI = hn::RebindMask(di, keep);
+        for (int a = 0; a < 3; ++a) {
+          jo[a] = hn::Compress(jo[a], keep);
+          jd[a] = hn::Compress(jd[a], keep);
+          jw[a] = hn::Compress(jw[a], keep);
+          jC[a] = hn::Compress(jC[a], keep);
+        }
+        jlen = hn::Compress(jlen, keep);
+        jjit = hn::Compress(jjit, keep);
+        jA = hn::Compress(jA, keep);
+        jk = hn::Compress(jk, keepI);
+        jkEnd = hn::Compress(jkEnd, keepI);
+        jray = hn::Compress(jray, keepI);
+        J = static_cast<int>(hn::CountTrue(df, keep));
+        break;
+      }
+    }
+  };
   refill(0);
   while (true) {
     auto mask = hn::RebindMask(df, hn::Lt(k, kEnd));
     if (hn::AllFalse(df, mask)) break;  // every lane idle and no job left
+    if (split && nextJob >= count && static_cast<int>(hn::CountTrue(df, mask)) <= N / 2) {
+      refill(liveBits(mask));  // (writes back lanes whose job was empty from the start)
+      drainSplit(mask);
+      break;
+    }
     // Row start of each lane's lattice (differential sampling); idle lanes read row 0.
     const VI row = hn::Mul(hn::Max(ray, hn::Zero(di)), hn::Set(di, p.latticeStride));
     auto TauOf = [&](VI kk) {
@@ -535,7 +705,10 @@ void MarchTyped(const MarchParams& p, MarchRays& R, const MarchJob* jobs, int co
       // Refill once two lanes are idle and more jobs wait: with early termination lanes go
       // idle one by one, and waiting for half of them left the MRI frame's passes at 13.2 live
       // lanes of 16 (now 14.4; refilling at one idle lane costs more than it fills).
-      if (nextJob < count && static_cast<int>(hn::CountTrue(df, mask)) <= N - 2) break;
+      if (static_cast<int>(hn::CountTrue(df, mask)) <= (nextJob < count ? N - 2
+                                                        : split         ? N / 2
+                                                                        : -1))
+        break;
       cur = ahead ? nextF : SampleAt<T, kLit>(p, tau, ox, oy, oz, dx, dy, dz, sy, sz, clamp);
     }
     refill(liveBits(mask));

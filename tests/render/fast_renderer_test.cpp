@@ -449,6 +449,81 @@ TEST(MarchKernels, SimdMatchesScalarTwinOnRandomJobsForEveryTarget) {
   }
 }
 
+// A call's last jobs (at most half the lanes busy) are marched several samples of each side by
+// side, composited in order: bit for bit what marching them a sample per lane gives, for any
+// number of them (1 to 8 jobs: every lane layout), runs that end at the ray's end (the shortened
+// last step), early termination inside a lane group's samples, every lighting mode and target.
+TEST(MarchKernels, SplitDrainIsBitIdenticalToTheLaneByLaneDrainForEveryTarget) {
+  for (VoxelType type : {VoxelType::UInt8, VoxelType::UInt16, VoxelType::Float32}) {
+    const Volume v = generateVolume(ProceduralKind::Turbulence, {20, 17, 15}, type, 7);
+    TransferFunction tf = preset("viridis", v.minValue(), v.maxValue());
+    for (auto& pt : tf.opacity) pt.opacity = std::min(1.0, pt.opacity * 4);  // rays that terminate
+    const TfTables tables = buildTfTables(tf, 1.0, v.minValue(), v.maxValue());
+    const std::vector<MarchStep> step = stepTable(tables, 0.3);
+    for (const auto& [lighting, shininess] :
+         std::vector<std::pair<int, float>>{{0, 16.0f}, {1, 16.0f}, {2, 16.0f}, {2, 2.5f}})
+      for (float termination : {1.0f - 1.0f / 512, 0.3f, 2.0f})
+        for (float threshold : {1e-6f, 0.05f})  // (0.05: many samples shaded unlit)
+          for (int count : {1, 2, 3, 5, 8, 13, 64}) {
+            MarchParams p;
+            p.vol = marchVolumeOf(v);
+            bindTables(p, tables, step, v);
+            p.dt = 0.3f;
+            p.termination = termination;
+            p.lighting = lighting;
+            p.shininess = shininess;
+            p.headlight = lighting != 1;  // (a fixed light for diffuse)
+            p.lightThreshold = threshold;
+            std::mt19937 rng(77 + count);
+            std::uniform_real_distribution<float> u01(0, 1);
+            MarchRays rays{};
+            MarchJob jobs[kPacketRays];
+            for (int r = 0; r < kPacketRays; ++r) {
+              const glm::vec3 d =
+                  glm::normalize(glm::vec3(u01(rng) - 0.5f, u01(rng) - 0.5f, u01(rng) - 0.5f));
+              for (int a = 0; a < 3; ++a) {
+                rays.o[a][r] = u01(rng) * float(v.dims()[a] - 1);
+                rays.dir[a][r] = d[a];
+                rays.w[a][r] = d[a];
+              }
+              rays.len[r] = 2 + 14 * u01(rng);
+              rays.jitter[r] = u01(rng);
+              rays.rgba[3][r] = r % 3 == 0 ? 0.5f * u01(rng) : 0.0f;  // some partly composited
+              for (int c = 0; c < 3; ++c) rays.rgba[c][r] = rays.rgba[3][r] * u01(rng);
+              // Every third job runs to the ray's end; the others stop short of it.
+              const std::int32_t end = firstSampleAtOrAfter(rays.len[r], rays.jitter[r], p.dt);
+              const std::int32_t k0 = std::int32_t(u01(rng) * 4);
+              const std::int32_t k1 =
+                  r % 3 == 1 ? end : std::min(end, k0 + 1 + std::int32_t(u01(rng) * 40));
+              jobs[r] = {r, std::min(k0, k1 - 1), k1};
+            }
+            jobs[count / 2] = {count / 2, 3, 3};  // an empty job: its next sample is its k0
+            for (std::int64_t target : simdTargets()) {
+              forceSimdTarget(target);
+              MarchRays split = rays, lanes = rays;
+              std::uint64_t ns = 0, nl = 0;
+              p.splitDrain = true;
+              marchSimd()(p, split, jobs, count, &ns);
+              p.splitDrain = false;
+              marchSimd()(p, lanes, jobs, count, &nl);
+              const std::string what = simdTargetName() + " " + voxelTypeName(type) + " light " +
+                                       std::to_string(lighting) + " termination " +
+                                       std::to_string(termination) + " threshold " +
+                                       std::to_string(threshold) + " jobs " + std::to_string(count);
+              EXPECT_EQ(ns, nl) << what;
+              for (int r = 0; r < count; ++r) {
+                EXPECT_EQ(split.next[r], lanes.next[r]) << what << " ray " << r;
+                for (int c = 0; c < 4; ++c)
+                  EXPECT_EQ(std::bit_cast<std::uint32_t>(split.rgba[c][r]),
+                            std::bit_cast<std::uint32_t>(lanes.rgba[c][r]))
+                      << what << " ray " << r << " channel " << c;
+              }
+            }
+            forceSimdTarget(0);
+          }
+  }
+}
+
 // The SIMD kernel skips its position clamps only for vectors whose every lane stays strictly
 // inside [0, n - 1) until the next refill. Rays along each axis, both ways, with and without
 // pre-integration, against the scalar twin: samples exactly on the near and far faces (q = 0,
