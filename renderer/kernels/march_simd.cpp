@@ -234,6 +234,26 @@ HWY_INLINE Sample SampleAt(const MarchParams& p, VF tau, VF ox, VF oy, VF oz, VF
   return s;
 }
 
+/// The direction towards the light for rays of unit world direction w, and for Phong the unit
+/// half vector (zero otherwise): a lane's ray's alone, computed once per lane, not per sample.
+HWY_INLINE void LightOf(const MarchParams& p, VF wx, VF wy, VF wz, VF* lx, VF* ly, VF* lz, VF* hx,
+                        VF* hy, VF* hz) {
+  const DF df;
+  const VF zero = hn::Zero(df), one = hn::Set(df, 1.0f);
+  *lx = p.headlight ? hn::Neg(wx) : hn::Set(df, p.light[0]);
+  *ly = p.headlight ? hn::Neg(wy) : hn::Set(df, p.light[1]);
+  *lz = p.headlight ? hn::Neg(wz) : hn::Set(df, p.light[2]);
+  *hx = *hy = *hz = zero;
+  if (p.lighting != 2) return;
+  VF x = hn::Sub(*lx, wx), y = hn::Sub(*ly, wy), z = hn::Sub(*lz, wz);
+  const VF hl = hn::Sqrt(hn::MulAdd(x, x, hn::MulAdd(y, y, hn::Mul(z, z))));
+  const auto hok = hn::Gt(hl, zero);
+  const VF hinv = hn::IfThenElseZero(hok, hn::Div(one, hn::IfThenElse(hok, hl, one)));
+  *hx = hn::Mul(x, hinv);
+  *hy = hn::Mul(y, hinv);
+  *hz = hn::Mul(z, hinv);
+}
+
 /// What a lane reads of its job and ray, for S jobs or lanes, structure of arrays.
 template <int S>
 struct JobSlots {
@@ -412,21 +432,8 @@ void MarchTyped(const MarchParams& p, MarchRays& R, const MarchJob* jobs, int co
         w[a] = hn::TableLookupLanes(jw[a], rep);
       }
       const VF llen = hn::TableLookupLanes(jlen, rep), ljit = hn::TableLookupLanes(jjit, rep);
-      const VF lx = p.headlight ? hn::Neg(w[0]) : hn::Set(df, p.light[0]);
-      const VF ly = p.headlight ? hn::Neg(w[1]) : hn::Set(df, p.light[1]);
-      const VF lz = p.headlight ? hn::Neg(w[2]) : hn::Set(df, p.light[2]);
-      VF hx = zero, hy = zero, hz = zero;
-      if (p.lighting == 2) {  // (as the loop below normalises it)
-        hx = hn::Sub(lx, w[0]);
-        hy = hn::Sub(ly, w[1]);
-        hz = hn::Sub(lz, w[2]);
-        const VF hl = hn::Sqrt(hn::MulAdd(hx, hx, hn::MulAdd(hy, hy, hn::Mul(hz, hz))));
-        const auto hok = hn::Gt(hl, zero);
-        const VF hinv = hn::IfThenElseZero(hok, hn::Div(one, hn::IfThenElse(hok, hl, one)));
-        hx = hn::Mul(hx, hinv);
-        hy = hn::Mul(hy, hinv);
-        hz = hn::Mul(hz, hinv);
-      }
+      VF lx, ly, lz, hx, hy, hz;
+      LightOf(p, w[0], w[1], w[2], &lx, &ly, &lz, &hx, &hy, &hz);
       const auto jobLane = hn::RebindMask(df, hn::Lt(iota, hn::Set(di, J)));
       while (true) {
         const VI kk = hn::Add(hn::TableLookupLanes(jk, repI), sub);
@@ -575,22 +582,8 @@ void MarchTyped(const MarchParams& p, MarchRays& R, const MarchJob* jobs, int co
       clamp = !hn::AllTrue(df, inside);
     }
     Sample cur = SampleAt<T, kLit>(p, tau, ox, oy, oz, dx, dy, dz, sy, sz, clamp);
-    const VF lx = p.headlight ? hn::Neg(wx) : hn::Set(df, p.light[0]);
-    const VF ly = p.headlight ? hn::Neg(wy) : hn::Set(df, p.light[1]);
-    const VF lz = p.headlight ? hn::Neg(wz) : hn::Set(df, p.light[2]);
-    // The half vector depends on the lane's ray only: normalised once per lane, not per sample.
-    VF hx = zero, hy = zero, hz = zero;
-    if (p.lighting == 2) {
-      hx = hn::Sub(lx, wx);
-      hy = hn::Sub(ly, wy);
-      hz = hn::Sub(lz, wz);
-      const VF hl = hn::Sqrt(hn::MulAdd(hx, hx, hn::MulAdd(hy, hy, hn::Mul(hz, hz))));
-      const auto hok = hn::Gt(hl, zero);
-      const VF hinv = hn::IfThenElseZero(hok, hn::Div(one, hn::IfThenElse(hok, hl, one)));
-      hx = hn::Mul(hx, hinv);
-      hy = hn::Mul(hy, hinv);
-      hz = hn::Mul(hz, hinv);
-    }
+    VF lx, ly, lz, hx, hy, hz;
+    LightOf(p, wx, wy, wz, &lx, &ly, &lz, &hx, &hy, &hz);
     while (!hn::AllFalse(df, mask)) {
       const VF tauNext = hn::Min(TauOf(hn::Add(k, hn::Set(di, 1))), len);
       const VF seg = hn::Sub(tauNext, tau);
