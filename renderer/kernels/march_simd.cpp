@@ -254,6 +254,29 @@ HWY_INLINE void LightOf(const MarchParams& p, VF wx, VF wy, VF wz, VF* lx, VF* l
   *hz = hn::Mul(z, hinv);
 }
 
+/// Where `want` and the gradient g is above the floor (model 5), the lit formula's terms: diffuse
+/// ka + kd |n.l| and, for Phong, specular ks |n.h|^p; elsewhere *diffuse and *spec are kept (the
+/// caller's ka + kd and 0: the unlit colour).
+HWY_INLINE void LightTerms(const MarchParams& p, const VF* g, VF lx, VF ly, VF lz, VF hx, VF hy,
+                           VF hz, hn::Mask<DF> want, VF* diffuse, VF* spec) {
+  const DF df;
+  const VF one = hn::Set(df, 1.0f);
+  const VF gx = g[0], gy = g[1], gz = g[2];
+  const VF g2 = hn::MulAdd(gx, gx, hn::MulAdd(gy, gy, hn::Mul(gz, gz)));
+  const auto lit = hn::And(want, hn::Gt(g2, hn::Set(df, p.gradientFloor * p.gradientFloor)));
+  // 1 / |g|: the hardware estimate and one Newton step (relative error ~1e-7).
+  const VF safe = hn::IfThenElse(lit, g2, one);
+  const VF r0 = hn::ApproximateReciprocalSqrt(safe);
+  const VF inv = hn::Mul(
+      r0, hn::NegMulAdd(hn::Mul(hn::Set(df, 0.5f), safe), hn::Mul(r0, r0), hn::Set(df, 1.5f)));
+  const VF nl = hn::Mul(hn::Abs(hn::MulAdd(gx, lx, hn::MulAdd(gy, ly, hn::Mul(gz, lz)))), inv);
+  if (p.lighting == 2) {
+    const VF nh = hn::Mul(hn::Abs(hn::MulAdd(gx, hx, hn::MulAdd(gy, hy, hn::Mul(gz, hz)))), inv);
+    *spec = hn::IfThenElse(lit, hn::Mul(hn::Set(df, p.ks), Pow(df, nh, p.shininess)), *spec);
+  }
+  *diffuse = hn::IfThenElse(lit, hn::MulAdd(hn::Set(df, p.kd), nl, hn::Set(df, p.ka)), *diffuse);
+}
+
 /// What a lane reads of its job and ray, for S jobs or lanes, structure of arrays.
 template <int S>
 struct JobSlots {
@@ -462,29 +485,14 @@ void MarchTyped(const MarchParams& p, MarchRays& R, const MarchJob* jobs, int co
                      hn::Mul(hn::ConvertTo(df, hn::And(hn::ShiftRight<20>(smp.packed), m10)), q)};
         VF litCol[3];  // lit where the sample needs light (and its gradient allows)
         if constexpr (kLit) {
+          // Every lane's lit colour as if it needed light (at or below the gradient floor the
+          // unlit one), and its unlit colour.
           const VF ad = hn::Set(df, p.ka + p.kd);
-          const VF gx = smp.g[0], gy = smp.g[1], gz = smp.g[2];
-          const VF g2 = hn::MulAdd(gx, gx, hn::MulAdd(gy, gy, hn::Mul(gz, gz)));
-          const auto ok = hn::Gt(g2, hn::Set(df, p.gradientFloor * p.gradientFloor));
-          const VF safe = hn::IfThenElse(ok, g2, one);
-          const VF r0 = hn::ApproximateReciprocalSqrt(safe);
-          const VF inv = hn::Mul(r0, hn::NegMulAdd(hn::Mul(hn::Set(df, 0.5f), safe),
-                                                   hn::Mul(r0, r0), hn::Set(df, 1.5f)));
-          const VF nl =
-              hn::Mul(hn::Abs(hn::MulAdd(gx, lx, hn::MulAdd(gy, ly, hn::Mul(gz, lz)))), inv);
-          VF spec = zero;
-          if (p.lighting == 2) {
-            const VF nh =
-                hn::Mul(hn::Abs(hn::MulAdd(gx, hx, hn::MulAdd(gy, hy, hn::Mul(gz, hz)))), inv);
-            spec = hn::IfThenElseZero(ok, hn::Mul(hn::Set(df, p.ks), Pow(df, nh, p.shininess)));
-          }
-          const VF diffuse =
-              hn::IfThenElse(ok, hn::MulAdd(hn::Set(df, p.kd), nl, hn::Set(df, p.ka)), ad);
+          VF diffuse = ad, spec = zero;
+          LightTerms(p, smp.g, lx, ly, lz, hx, hy, hz, hn::Eq(zero, zero), &diffuse, &spec);
           for (int c = 0; c < 3; ++c) {
-            const VF unlit = hn::Min(hn::Max(hn::MulAdd(col[c], ad, zero), zero), one);
-            litCol[c] = hn::IfThenElse(
-                ok, hn::Min(hn::Max(hn::MulAdd(col[c], diffuse, spec), zero), one), unlit);
-            col[c] = unlit;
+            litCol[c] = hn::Min(hn::Max(hn::MulAdd(col[c], diffuse, spec), zero), one);
+            col[c] = hn::Min(hn::Max(hn::MulAdd(col[c], ad, zero), zero), one);
           }
         }
         // In order: sample s of job j sits in lane s Jp + j.
@@ -662,23 +670,8 @@ void MarchTyped(const MarchParams& p, MarchRays& R, const MarchJob* jobs, int co
         // the lit formula's with diffuse = ka + kd and no specular term.
         VF diffuse = ad, spec = zero;
         const auto needLight = hn::Ge(wgt, hn::Set(df, p.lightThreshold));
-        if (!hn::AllFalse(df, needLight)) {
-          const VF gx = cur.g[0], gy = cur.g[1], gz = cur.g[2];
-          const VF g2 = hn::MulAdd(gx, gx, hn::MulAdd(gy, gy, hn::Mul(gz, gz)));
-          const auto lit = hn::And(needLight, hn::Gt(g2, hn::Set(df, p.gradientFloor * p.gradientFloor)));
-          // 1 / |g|: the hardware estimate and one Newton step (relative error ~1e-7).
-          const VF safe = hn::IfThenElse(lit, g2, one);
-          const VF r0 = hn::ApproximateReciprocalSqrt(safe);
-          const VF inv = hn::Mul(r0, hn::NegMulAdd(hn::Mul(hn::Set(df, 0.5f), safe), hn::Mul(r0, r0),
-                                                   hn::Set(df, 1.5f)));
-          const VF nl =
-              hn::Mul(hn::Abs(hn::MulAdd(gx, lx, hn::MulAdd(gy, ly, hn::Mul(gz, lz)))), inv);
-          if (p.lighting == 2) {
-            const VF nh = hn::Mul(hn::Abs(hn::MulAdd(gx, hx, hn::MulAdd(gy, hy, hn::Mul(gz, hz)))), inv);
-            spec = hn::IfThenElseZero(lit, hn::Mul(hn::Set(df, p.ks), Pow(df, nh, p.shininess)));
-          }
-          diffuse = hn::IfThenElse(lit, hn::MulAdd(hn::Set(df, p.kd), nl, hn::Set(df, p.ka)), ad);
-        }
+        if (!hn::AllFalse(df, needLight))
+          LightTerms(p, cur.g, lx, ly, lz, hx, hy, hz, needLight, &diffuse, &spec);
         // (For unlit lanes c ad + 0 rounds as c ad, and is >= 0: the same bits as min(c ad, 1).)
         cr = hn::Min(hn::Max(hn::MulAdd(cr, diffuse, spec), zero), one);
         cg = hn::Min(hn::Max(hn::MulAdd(cg, diffuse, spec), zero), one);
