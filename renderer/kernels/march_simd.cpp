@@ -234,6 +234,33 @@ HWY_INLINE Sample SampleAt(const MarchParams& p, VF tau, VF ox, VF oy, VF oz, VF
   return s;
 }
 
+/// tau of samples k on the uniform lattice (k + j) dt, as sampleTau computes it.
+HWY_INLINE VF UniformTau(VI k, VF jitter, VF dt) {
+  return hn::Mul(hn::Add(hn::ConvertTo(DF(), k), jitter), dt);
+}
+
+/// A post-classified sample's opacity over its segment `seg`: the step table's for a full step,
+/// and where `last` (its ray's shortened last step; every step under a differential lattice)
+/// 1 - exp(-sigma seg), the exponential only when some lane needs it.
+HWY_INLINE VF StepAlpha(const MarchParams& p, const Sample& s, VF seg, hn::Mask<DF> last) {
+  const DF df;
+  const DI di;
+  if (hn::AllFalse(df, last)) return s.alpha;
+  const VI e = EntryOf(p, s.value);
+  const VF sigma = hn::GatherIndex(df, p.rgbs, hn::Add(hn::Mul(e, hn::Set(di, 4)), hn::Set(di, 3)));
+  return hn::IfThenElse(last, hn::Neg(hn::Expm1(df, hn::Neg(hn::Mul(sigma, seg)))), s.alpha);
+}
+
+/// The step table's colour, packed 10:10:10 (MarchStep::rgb), as three channels in [0, 1].
+HWY_INLINE void UnpackRgb(VI packed, VF* r, VF* g, VF* b) {
+  const DF df;
+  const VF q = hn::Set(df, 1.0f / 1023.0f);
+  const VI m10 = hn::Set(DI(), 1023);
+  *r = hn::Mul(hn::ConvertTo(df, hn::And(packed, m10)), q);
+  *g = hn::Mul(hn::ConvertTo(df, hn::And(hn::ShiftRight<10>(packed), m10)), q);
+  *b = hn::Mul(hn::ConvertTo(df, hn::And(hn::ShiftRight<20>(packed), m10)), q);
+}
+
 /// The direction towards the light for rays of unit world direction w, and for Phong the unit
 /// half vector (zero otherwise): a lane's ray's alone, computed once per lane, not per sample.
 HWY_INLINE void LightOf(const MarchParams& p, VF wx, VF wy, VF wz, VF* lx, VF* ly, VF* lz, VF* hx,
@@ -462,27 +489,15 @@ void MarchTyped(const MarchParams& p, MarchRays& R, const MarchJob* jobs, int co
         const VI kk = hn::Add(hn::TableLookupLanes(jk, repI), sub);
         const auto valid =
             hn::RebindMask(df, hn::And(used, hn::Lt(kk, hn::TableLookupLanes(jkEnd, repI))));
-        const VF tau = hn::Mul(hn::Add(hn::ConvertTo(df, kk), ljit), dt);
+        const VF tau = UniformTau(kk, ljit, dt);
         const Sample smp =
             SampleAt<T, kLit>(p, tau, o[0], o[1], o[2], d[0], d[1], d[2], sy, sz, true);
-        const VF tauFull =
-            hn::Mul(hn::Add(hn::ConvertTo(df, hn::Add(kk, hn::Set(di, 1))), ljit), dt);
+        const VF tauFull = UniformTau(hn::Add(kk, hn::Set(di, 1)), ljit, dt);
         const VF seg = hn::Sub(hn::Min(tauFull, llen), tau);
-        VF alpha = smp.alpha;
-        const auto lastStep = hn::And(valid, hn::Ge(tauFull, llen));
-        if (!hn::AllFalse(df, lastStep)) {
-          const VI e = EntryOf(p, smp.value);
-          const VF sg =
-              hn::GatherIndex(df, p.rgbs, hn::Add(hn::Mul(e, hn::Set(di, 4)), hn::Set(di, 3)));
-          alpha =
-              hn::IfThenElse(lastStep, hn::Neg(hn::Expm1(df, hn::Neg(hn::Mul(sg, seg)))), alpha);
-        }
-        alpha = hn::IfThenElseZero(valid, alpha);
-        const VF q = hn::Set(df, 1.0f / 1023.0f);
-        const VI m10 = hn::Set(di, 1023);
-        VF col[3] = {hn::Mul(hn::ConvertTo(df, hn::And(smp.packed, m10)), q),
-                     hn::Mul(hn::ConvertTo(df, hn::And(hn::ShiftRight<10>(smp.packed), m10)), q),
-                     hn::Mul(hn::ConvertTo(df, hn::And(hn::ShiftRight<20>(smp.packed), m10)), q)};
+        const VF alpha = hn::IfThenElseZero(
+            valid, StepAlpha(p, smp, seg, hn::And(valid, hn::Ge(tauFull, llen))));
+        VF col[3];
+        UnpackRgb(smp.packed, &col[0], &col[1], &col[2]);
         VF litCol[3];  // lit where the sample needs light (and its gradient allows)
         if constexpr (kLit) {
           // Every lane's lit colour as if it needed light (at or below the gradient floor the
@@ -527,13 +542,14 @@ void MarchTyped(const MarchParams& p, MarchRays& R, const MarchJob* jobs, int co
         const auto finished = hn::AndNot(hn::RebindMask(df, hn::Lt(jk, jkEnd)), jobLane);
         if (hn::AllFalse(df, finished)) continue;
         HWY_ALIGN float fc[4][kMaxLanes];
-        HWY_ALIGN std::int32_t fk[kMaxLanes], fr[kMaxLanes];
+        HWY_ALIGN std::int32_t fk[kMaxLanes], fe[kMaxLanes], fr[kMaxLanes];
         for (int ch = 0; ch < 3; ++ch) hn::Store(jC[ch], df, fc[ch]);
         hn::Store(jA, df, fc[3]);
         hn::Store(jk, di, fk);
+        hn::Store(jkEnd, di, fe);
         hn::Store(jray, di, fr);
         for (int l = 0; l < J; ++l) {
-          if (fk[l] < hn::ExtractLane(jkEnd, static_cast<std::size_t>(l))) continue;
+          if (fk[l] < fe[l]) continue;  // (still running)
           for (int ch = 0; ch < 4; ++ch) R.rgba[ch][fr[l]] = fc[ch][l];
           R.next[fr[l]] = fk[l];
         }
@@ -568,7 +584,7 @@ void MarchTyped(const MarchParams& p, MarchRays& R, const MarchJob* jobs, int co
     // Row start of each lane's lattice (differential sampling); idle lanes read row 0.
     const VI row = hn::Mul(hn::Max(ray, hn::Zero(di)), hn::Set(di, p.latticeStride));
     auto TauOf = [&](VI kk) {
-      return p.lattice ? hn::GatherIndex(df, p.lattice, hn::Add(row, kk)) : hn::Mul(hn::Add(hn::ConvertTo(df, kk), jit), dt);
+      return p.lattice ? hn::GatherIndex(df, p.lattice, hn::Add(row, kk)) : UniformTau(kk, jit, dt);
     };
     VF tau = TauOf(k);
     // Until the next refill a lane fetches at taus from TauOf(k) to min(TauOf(max(k, kEnd) +
@@ -644,24 +660,11 @@ void MarchTyped(const MarchParams& p, MarchRays& R, const MarchJob* jobs, int co
         // Colour from one gather of the packed table, a full step's opacity from another; the
         // exponential only for lanes on their shortened last step (every step under a
         // differential lattice).
-        alpha = cur.alpha;
-        const VI packed = cur.packed;
         const VF tauFull = TauOf(hn::Add(k, hn::Set(di, 1)));
         const auto last = p.lattice ? mask : hn::And(mask, hn::Ge(tauFull, len));
-        if (!hn::AllFalse(df, last)) {
-          const VI e = EntryOf(p, cur.value);
-          const VF s = hn::GatherIndex(df, p.rgbs, hn::Add(hn::Mul(e, hn::Set(di, 4)), hn::Set(di, 3)));
-          alpha = hn::IfThenElse(last, hn::Neg(hn::Expm1(df, hn::Neg(hn::Mul(s, seg)))), alpha);
-        }
-        alpha = hn::IfThenElseZero(mask, alpha);
+        alpha = hn::IfThenElseZero(mask, StepAlpha(p, cur, seg, last));
         // Colour only where some lane has opacity (a fifth of the MRI frame's vectors have none).
-        if (!hn::AllFalse(df, hn::Gt(alpha, zero))) {
-          const VF q = hn::Set(df, 1.0f / 1023.0f);
-          const VI m10 = hn::Set(di, 1023);
-          cr = hn::Mul(hn::ConvertTo(df, hn::And(packed, m10)), q);
-          cg = hn::Mul(hn::ConvertTo(df, hn::And(hn::ShiftRight<10>(packed), m10)), q);
-          cb = hn::Mul(hn::ConvertTo(df, hn::And(hn::ShiftRight<20>(packed), m10)), q);
-        }
+        if (!hn::AllFalse(df, hn::Gt(alpha, zero))) UnpackRgb(cur.packed, &cr, &cg, &cb);
       }
       const VF wgt = hn::Mul(hn::Sub(one, A), alpha);
       if constexpr (kLit) {
@@ -691,10 +694,9 @@ void MarchTyped(const MarchParams& p, MarchRays& R, const MarchJob* jobs, int co
       // Refill once two lanes are idle and more jobs wait: with early termination lanes go
       // idle one by one, and waiting for half of them left the MRI frame's passes at 13.2 live
       // lanes of 16 (now 14.4; refilling at one idle lane costs more than it fills).
-      if (static_cast<int>(hn::CountTrue(df, mask)) <= (nextJob < count ? N - 2
-                                                        : split         ? N / 2
-                                                                        : -1))
-        break;
+      // Once every job has started, the split drain takes over at half the lanes.
+      const int breakAt = nextJob < count ? N - 2 : (split ? N / 2 : -1);
+      if (static_cast<int>(hn::CountTrue(df, mask)) <= breakAt) break;
       cur = ahead ? nextF : SampleAt<T, kLit>(p, tau, ox, oy, oz, dx, dy, dz, sy, sz, clamp);
     }
     refill(liveBits(mask));
@@ -781,7 +783,7 @@ void LeafSpansImpl(const MarchRays& rays, const float (*inv)[kPacketRays], int c
   const VF zero = hn::Zero(df);
   const VF vdt = hn::Set(df, dt), invDt = hn::Set(df, 1.0f / dt);
   const VI izero = hn::Zero(di), ione = hn::Set(di, 1);
-  auto tauOf = [&](VI k, VF j) { return hn::Mul(hn::Add(hn::ConvertTo(df, k), j), vdt); };
+  auto tauOf = [&](VI k, VF j) { return UniformTau(k, j, vdt); };
   out->hitBits = 0;
   const VF inf = hn::Set(df, std::numeric_limits<float>::infinity());
   VF boxLo[3] = {inf, inf, inf}, boxHi[3] = {hn::Neg(inf), hn::Neg(inf), hn::Neg(inf)};
