@@ -186,13 +186,23 @@ std::vector<ViewRun> runViews(FastRenderer& r, const SceneDef& s, const std::vec
   return runs;
 }
 
+/// The BVH's bytes as fractions of the volume's: the tree (its nodes) and all of it (with the
+/// leaf slabs and blocks).
+struct BvhShare {
+  double tree, all;
+};
+BvhShare bvhShare(const Bvh& b, const Volume& v) {
+  const double total = double(v.bytes());
+  return {double(b.nodeBytes()) / total, double(b.bytes()) / total};
+}
+
 /// "built in 47 ms, 1.95 MiB (5.8% of the volume: nodes 1.2%, leaf slabs and blocks 4.6%)".
 std::string bvhSummary(const Bvh& b, const Volume& v) {
-  const double total = double(v.bytes());
+  const BvhShare share = bvhShare(b, v);
   return "built in " + fmt(b.buildMs()) + " ms, " + fmt(double(b.bytes()) / 1048576.0, 2) +
-         " MiB (" + fmt(100.0 * double(b.bytes()) / total, 1) + "% of the volume: nodes " +
-         fmt(100.0 * double(b.nodeBytes()) / total, 1) + "%, leaf slabs and blocks " +
-         fmt(100.0 * double(b.bytes() - b.nodeBytes()) / total, 1) + "%)";
+         " MiB (" + fmt(100.0 * share.all, 1) + "% of the volume: nodes " +
+         fmt(100.0 * share.tree, 1) + "%, leaf slabs and blocks " +
+         fmt(100.0 * (share.all - share.tree), 1) + "%)";
 }
 
 /// A W1.2 target a scene's run can check, with what the run reached.
@@ -483,8 +493,7 @@ int cmdBench(const std::vector<std::string>& argv, std::ostream& out, std::ostre
         out << "| " << L << (L == kDefaultLeafSize ? " (default)" : "") << " | " << fmt(med)
             << " | " << fmt(mn) << " | " << fmt(samples / std::max(run.rays, 1.0), 1) << " | "
             << bvhSummary(r.bvh(), v) << " |\n";
-        const double tree = double(r.bvh().nodeBytes()) / double(v.bytes());
-        const double all = double(r.bvh().bytes()) / double(v.bytes());
+        const auto [tree, all] = bvhShare(r.bvh(), v);
         const std::string share = "tree " + fmt(100.0 * tree, 1) +
                                   "%, with the leaf slabs and blocks " + fmt(100.0 * all, 1) +
                                   "% of the volume";
