@@ -41,11 +41,15 @@ struct MarchParams {
   const float* prefix = nullptr;  ///< TfTables::prefix
   std::int32_t entries = 0;
   float lo = 0, scale = 1;  ///< entry = round((v - lo) * scale)
+  /// Every value interpolated from the volume's voxels has its entry in [0, entries) without
+  /// clamping (bindTables: integer voxels, tables over at least their range); the SIMD kernel
+  /// then leaves the clamps out.
+  bool entriesCover = false;
   float dt = 1;
   float termination = 1.0f;  ///< a ray stops once A >= termination (1 - eps; > 1 = never)
   bool preIntegration = false;
   int lighting = 0;  ///< 0 off, 1 diffuse, 2 Phong
-  float ka = 0.2f, kd = 0.7f, ks = 0.3f, shininess = 16;
+  float ka = 0.2f, kd = 0.7f, ks = 0.3f, shininess = 16;  ///< ka, kd, ks >= 0 (Lighting::validate)
   float gradientFloor = 0;    ///< |grad| at or below this is unlit (model 5), in invSpacing's units
   bool headlight = true;
   float light[3] = {0, 0, 1};  ///< world direction towards a fixed light

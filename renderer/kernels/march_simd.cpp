@@ -196,9 +196,12 @@ HWY_INLINE void GatherStep(const MarchStep* table, VI e, VF* alpha, VI* packed) 
 #endif
 }
 
-HWY_INLINE VI EntryOf(const MarchParams& p, VF v) {
+/// `covered` (MarchParams::entriesCover, and v interpolated from the volume's voxels): the
+/// clamps change nothing (truncation takes (-1, 0) to entry 0).
+HWY_INLINE VI EntryOf(const MarchParams& p, VF v, bool covered = false) {
   const DF df;
   const VF e = hn::MulAdd(hn::Sub(v, hn::Set(df, p.lo)), hn::Set(df, p.scale), hn::Set(df, 0.5f));
+  if (covered) return TruncInRange(e);
   const VF clamped = hn::Min(hn::Max(e, hn::Zero(df)), hn::Set(df, float(p.entries - 1)));
   return TruncInRange(clamped);
 }
@@ -226,7 +229,8 @@ HWY_INLINE Sample SampleAt(const MarchParams& p, VF tau, VF ox, VF oy, VF oz, VF
     s.g[0] = s.g[1] = s.g[2] = hn::Zero(DF());
   }
   if (!p.preIntegration) {
-    GatherStep(p.step, EntryOf(p, s.value), &s.alpha, &s.packed);
+    GatherStep(p.step, EntryOf(p, s.value, !std::is_same_v<T, float> && p.entriesCover), &s.alpha,
+               &s.packed);
   } else {
     s.alpha = hn::Zero(DF());
     s.packed = hn::Zero(DI());
@@ -302,6 +306,20 @@ HWY_INLINE void LightTerms(const MarchParams& p, const VF* g, VF lx, VF ly, VF l
     *spec = hn::IfThenElse(lit, hn::Mul(hn::Set(df, p.ks), Pow(df, nh, p.shininess)), *spec);
   }
   *diffuse = hn::IfThenElse(lit, hn::MulAdd(hn::Set(df, p.kd), nl, hn::Set(df, p.ka)), *diffuse);
+}
+
+/// A shaded colour, min(max(c diffuse + spec, 0), 1). For integer voxels c diffuse + spec is
+/// never below 0 (c in [0, 1]; diffuse ka + kd |n.l| and spec ks |n.h|^p with ka, kd, ks >= 0
+/// and a finite gradient), so the max changes no bit and is left out; float voxels can be NaN.
+template <typename T>
+HWY_INLINE VF Shade(VF c, VF diffuse, VF spec) {
+  const DF df;
+  const VF x = hn::MulAdd(c, diffuse, spec);
+  if constexpr (std::is_same_v<T, float>) {
+    return hn::Min(hn::Max(x, hn::Zero(df)), hn::Set(df, 1.0f));
+  } else {
+    return hn::Min(x, hn::Set(df, 1.0f));
+  }
 }
 
 /// What a lane reads of its job and ray, for S jobs or lanes, structure of arrays.
@@ -506,8 +524,8 @@ void MarchTyped(const MarchParams& p, MarchRays& R, const MarchJob* jobs, int co
           VF diffuse = ad, spec = zero;
           LightTerms(p, smp.g, lx, ly, lz, hx, hy, hz, hn::Eq(zero, zero), &diffuse, &spec);
           for (int c = 0; c < 3; ++c) {
-            litCol[c] = hn::Min(hn::Max(hn::MulAdd(col[c], diffuse, spec), zero), one);
-            col[c] = hn::Min(hn::Max(hn::MulAdd(col[c], ad, zero), zero), one);
+            litCol[c] = Shade<T>(col[c], diffuse, spec);
+            col[c] = Shade<T>(col[c], ad, zero);
           }
         }
         // In order: sample s of job j sits in lane s Jp + j.
@@ -676,9 +694,9 @@ void MarchTyped(const MarchParams& p, MarchRays& R, const MarchJob* jobs, int co
         if (!hn::AllFalse(df, needLight))
           LightTerms(p, cur.g, lx, ly, lz, hx, hy, hz, needLight, &diffuse, &spec);
         // (For unlit lanes c ad + 0 rounds as c ad, and is >= 0: the same bits as min(c ad, 1).)
-        cr = hn::Min(hn::Max(hn::MulAdd(cr, diffuse, spec), zero), one);
-        cg = hn::Min(hn::Max(hn::MulAdd(cg, diffuse, spec), zero), one);
-        cb = hn::Min(hn::Max(hn::MulAdd(cb, diffuse, spec), zero), one);
+        cr = Shade<T>(cr, diffuse, spec);
+        cg = Shade<T>(cg, diffuse, spec);
+        cb = Shade<T>(cb, diffuse, spec);
       }
       Cr = hn::MulAdd(wgt, cr, Cr);
       Cg = hn::MulAdd(wgt, cg, Cg);

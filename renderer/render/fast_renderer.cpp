@@ -704,6 +704,16 @@ void bindTables(MarchParams& p, const TfTables& t, const std::vector<MarchStep>&
   p.entries = t.entries;
   p.lo = t.lo;
   p.scale = t.scale;
+  // The kernel's entry of value x is trunc(fma(x - lo, scale, 0.5)), monotonic in x. Its
+  // trilinear steps, fma(t, b - a, a) with t in [0, 1], stray outside the voxels' range by a few
+  // ulps at most; 32 ulps of margin.
+  p.entriesCover = false;
+  if (v.type() != VoxelType::Float32) {
+    const float vmin = float(v.minValue()), vmax = float(v.maxValue());
+    const float margin = std::max(std::abs(vmin), std::abs(vmax)) * 0x1p-18f;
+    auto entry = [&](float x) { return std::fma(x - p.lo, p.scale, 0.5f); };
+    p.entriesCover = entry(vmin - margin) > -1.0f && entry(vmax + margin) < float(p.entries);
+  }
   setGradientUnits(p, v);
 }
 

@@ -524,6 +524,92 @@ TEST(MarchKernels, SplitDrainIsBitIdenticalToTheLaneByLaneDrainForEveryTarget) {
   }
 }
 
+// With tables over at least the data's range, integer voxels' table entries need no clamps
+// (MarchParams::entriesCover): bindTables says so only then, and the kernel without the clamps
+// gives the bits it gives with them, on volumes holding their type's extreme values, for rays
+// that start outside the volume or on its faces (clamped positions) and for rays inside it.
+TEST(MarchKernels, UnclampedTableEntriesGiveTheClampedBitsForEveryTarget) {
+  struct Case {
+    VoxelType type;
+    double lo, hi;
+  };
+  for (const Case& c : {Case{VoxelType::UInt8, 0, 255}, Case{VoxelType::Int16, -32768, 32767},
+                        Case{VoxelType::UInt16, 0, 65535}, Case{VoxelType::Float32, -3, 5}}) {
+    Volume v(Dims{9, 8, 7}, c.type);
+    for (std::int64_t k = 0; k < 7; ++k)
+      for (std::int64_t j = 0; j < 8; ++j)
+        for (std::int64_t i = 0; i < 9; ++i) {
+          const double x = (i + j + k) % 3 == 0 ? c.lo
+                           : (i * j + k) % 2    ? c.hi
+                                                : 0.5 * (c.lo + c.hi);
+          dispatchVoxelType(c.type, [&](auto* tag) {
+            using T = std::remove_pointer_t<decltype(tag)>;
+            v.as<T>()[i + 9 * (j + 8 * k)] = static_cast<T>(x);
+          });
+        }
+    v.finalize();
+    const std::string name = voxelTypeName(c.type);
+    const TransferFunction tf = preset("viridis", v.minValue(), v.maxValue());
+    const double span = v.maxValue() - v.minValue();
+    const TfTables narrow =
+        buildTfTables(tf, 1.0, v.minValue() + 0.25 * span, v.maxValue() - 0.25 * span);
+    MarchParams q;
+    bindTables(q, narrow, stepTable(narrow, 0.35), v);
+    EXPECT_FALSE(q.entriesCover) << name << ": tables narrower than the data";
+    const TfTables tables = buildTfTables(tf, 1.0, v.minValue(), v.maxValue());
+    const std::vector<MarchStep> step = stepTable(tables, 0.35);
+    for (int lighting : {0, 2}) {
+      MarchParams p;
+      p.vol = marchVolumeOf(v);
+      bindTables(p, tables, step, v);
+      EXPECT_EQ(p.entriesCover, c.type != VoxelType::Float32) << name;
+      p.dt = 0.35f;
+      p.termination = 2.0f;  // (every sample of every job)
+      p.lighting = lighting;
+      std::mt19937 rng(31 + lighting);
+      std::uniform_real_distribution<float> u01(0, 1);
+      MarchRays rays{};
+      MarchJob jobs[kPacketRays];
+      for (int r = 0; r < kPacketRays; ++r) {
+        const glm::vec3 d =
+            glm::normalize(glm::vec3(u01(rng) - 0.5f, u01(rng) - 0.5f, u01(rng) - 0.5f));
+        for (int a = 0; a < 3; ++a) {
+          const float n = float(v.dims()[a] - 1);
+          // A third of the rays start on a face, a third outside, a third inside.
+          rays.o[a][r] = r % 3 == 0   ? (a == r % 9 / 3 ? 0.0f : u01(rng) * n)
+                         : r % 3 == 1 ? -2.0f + (n + 4.0f) * u01(rng)
+                                      : u01(rng) * n;
+          rays.dir[a][r] = d[a];
+          rays.w[a][r] = d[a];
+        }
+        rays.len[r] = 1 + 15 * u01(rng);
+        rays.jitter[r] = u01(rng);
+        jobs[r] = {r, 0, firstSampleAtOrAfter(rays.len[r], rays.jitter[r], p.dt)};
+      }
+      for (std::int64_t target : simdTargets()) {
+        forceSimdTarget(target);
+        MarchRays open = rays, clamped = rays;
+        std::uint64_t no = 0, nc = 0;
+        marchSimd()(p, open, jobs, kPacketRays, &no);
+        MarchParams withClamps = p;
+        withClamps.entriesCover = false;
+        marchSimd()(withClamps, clamped, jobs, kPacketRays, &nc);
+        const std::string what =
+            simdTargetName() + " " + name + " light " + std::to_string(lighting);
+        EXPECT_EQ(no, nc) << what;
+        for (int r = 0; r < kPacketRays; ++r) {
+          EXPECT_EQ(open.next[r], clamped.next[r]) << what << " ray " << r;
+          for (int ch = 0; ch < 4; ++ch)
+            EXPECT_EQ(std::bit_cast<std::uint32_t>(open.rgba[ch][r]),
+                      std::bit_cast<std::uint32_t>(clamped.rgba[ch][r]))
+                << what << " ray " << r << " channel " << ch;
+        }
+      }
+      forceSimdTarget(0);
+    }
+  }
+}
+
 // The SIMD kernel skips its position clamps only for vectors whose every lane stays strictly
 // inside [0, n - 1) until the next refill. Rays along each axis, both ways, with and without
 // pre-integration, against the scalar twin: samples exactly on the near and far faces (q = 0,
