@@ -265,15 +265,25 @@ HWY_INLINE void UnpackRgb(VI packed, VF* r, VF* g, VF* b) {
   *b = hn::Mul(hn::ConvertTo(df, hn::And(hn::ShiftRight<20>(packed), m10)), q);
 }
 
-/// The direction towards the light for rays of unit world direction w, and for Phong the unit
-/// half vector (zero otherwise): a lane's ray's alone, computed once per lane, not per sample.
+/// The light vectors of rays of unit world direction w, a lane's ray's alone, computed once per
+/// lane, not per sample. kHead (a headlight, l = -w): w itself, for l (LightTerms uses only
+/// |n.l|, and n.(-w) is -(n.w) bit for bit) and for the half vector h = normalise(l - w) = l
+/// (model 5), which LightTerms then does not use. A fixed light: l, and for Phong the unit half
+/// vector (zero otherwise).
+template <bool kHead>
 HWY_INLINE void LightOf(const MarchParams& p, VF wx, VF wy, VF wz, VF* lx, VF* ly, VF* lz, VF* hx,
                         VF* hy, VF* hz) {
+  if constexpr (kHead) {
+    *lx = *hx = wx;
+    *ly = *hy = wy;
+    *lz = *hz = wz;
+    return;
+  }
   const DF df;
   const VF zero = hn::Zero(df), one = hn::Set(df, 1.0f);
-  *lx = p.headlight ? hn::Neg(wx) : hn::Set(df, p.light[0]);
-  *ly = p.headlight ? hn::Neg(wy) : hn::Set(df, p.light[1]);
-  *lz = p.headlight ? hn::Neg(wz) : hn::Set(df, p.light[2]);
+  *lx = hn::Set(df, p.light[0]);
+  *ly = hn::Set(df, p.light[1]);
+  *lz = hn::Set(df, p.light[2]);
   *hx = *hy = *hz = zero;
   if (p.lighting != 2) return;
   VF x = hn::Sub(*lx, wx), y = hn::Sub(*ly, wy), z = hn::Sub(*lz, wz);
@@ -286,8 +296,10 @@ HWY_INLINE void LightOf(const MarchParams& p, VF wx, VF wy, VF wz, VF* lx, VF* l
 }
 
 /// Where `want` and the gradient g is above the floor (model 5), the lit formula's terms: diffuse
-/// ka + kd |n.l| and, for Phong, specular ks |n.h|^p; elsewhere *diffuse and *spec are kept (the
-/// caller's ka + kd and 0: the unlit colour).
+/// ka + kd |n.l| and, for Phong, specular ks |n.h|^p (n.h = n.l for kHead, a headlight); elsewhere
+/// *diffuse and *spec are kept (the caller's ka + kd and 0: the unlit colour). l and h as LightOf
+/// gives them.
+template <bool kHead>
 HWY_INLINE void LightTerms(const MarchParams& p, const VF* g, VF lx, VF ly, VF lz, VF hx, VF hy,
                            VF hz, hn::Mask<DF> want, VF* diffuse, VF* spec) {
   const DF df;
@@ -302,7 +314,9 @@ HWY_INLINE void LightTerms(const MarchParams& p, const VF* g, VF lx, VF ly, VF l
       r0, hn::NegMulAdd(hn::Mul(hn::Set(df, 0.5f), safe), hn::Mul(r0, r0), hn::Set(df, 1.5f)));
   const VF nl = hn::Mul(hn::Abs(hn::MulAdd(gx, lx, hn::MulAdd(gy, ly, hn::Mul(gz, lz)))), inv);
   if (p.lighting == 2) {
-    const VF nh = hn::Mul(hn::Abs(hn::MulAdd(gx, hx, hn::MulAdd(gy, hy, hn::Mul(gz, hz)))), inv);
+    VF nh = nl;
+    if constexpr (!kHead)
+      nh = hn::Mul(hn::Abs(hn::MulAdd(gx, hx, hn::MulAdd(gy, hy, hn::Mul(gz, hz)))), inv);
     *spec = hn::IfThenElse(lit, hn::Mul(hn::Set(df, p.ks), Pow(df, nh, p.shininess)), *spec);
   }
   *diffuse = hn::IfThenElse(lit, hn::MulAdd(hn::Set(df, p.kd), nl, hn::Set(df, p.ka)), *diffuse);
@@ -351,8 +365,9 @@ struct JobSlots {
   }
 };
 
-/// kLit: p.lighting != 0 (an unlit kernel carries no gradient).
-template <typename T, bool kLit>
+/// kLit: p.lighting != 0 (an unlit kernel carries no gradient); kHead: lit with p.headlight (its
+/// light vectors are the ray's direction: six fewer vectors live in the loop).
+template <typename T, bool kLit, bool kHead>
 void MarchTyped(const MarchParams& p, MarchRays& R, const MarchJob* jobs, int count,
                 std::uint64_t* samples) {
   const DF df;
@@ -501,7 +516,7 @@ void MarchTyped(const MarchParams& p, MarchRays& R, const MarchJob* jobs, int co
       }
       const VF llen = hn::TableLookupLanes(jlen, rep), ljit = hn::TableLookupLanes(jjit, rep);
       VF lx, ly, lz, hx, hy, hz;
-      LightOf(p, w[0], w[1], w[2], &lx, &ly, &lz, &hx, &hy, &hz);
+      LightOf<kHead>(p, w[0], w[1], w[2], &lx, &ly, &lz, &hx, &hy, &hz);
       const auto jobLane = hn::RebindMask(df, hn::Lt(iota, hn::Set(di, J)));
       while (true) {
         const VI kk = hn::Add(hn::TableLookupLanes(jk, repI), sub);
@@ -522,7 +537,7 @@ void MarchTyped(const MarchParams& p, MarchRays& R, const MarchJob* jobs, int co
           // unlit one), and its unlit colour.
           const VF ad = hn::Set(df, p.ka + p.kd);
           VF diffuse = ad, spec = zero;
-          LightTerms(p, smp.g, lx, ly, lz, hx, hy, hz, hn::Eq(zero, zero), &diffuse, &spec);
+          LightTerms<kHead>(p, smp.g, lx, ly, lz, hx, hy, hz, hn::Eq(zero, zero), &diffuse, &spec);
           for (int c = 0; c < 3; ++c) {
             litCol[c] = Shade<T>(col[c], diffuse, spec);
             col[c] = Shade<T>(col[c], ad, zero);
@@ -625,7 +640,7 @@ void MarchTyped(const MarchParams& p, MarchRays& R, const MarchJob* jobs, int co
     }
     Sample cur = SampleAt<T, kLit>(p, tau, ox, oy, oz, dx, dy, dz, sy, sz, clamp);
     VF lx, ly, lz, hx, hy, hz;
-    LightOf(p, wx, wy, wz, &lx, &ly, &lz, &hx, &hy, &hz);
+    LightOf<kHead>(p, wx, wy, wz, &lx, &ly, &lz, &hx, &hy, &hz);
     while (!hn::AllFalse(df, mask)) {
       const VF tauNext = hn::Min(TauOf(hn::Add(k, hn::Set(di, 1))), len);
       const VF seg = hn::Sub(tauNext, tau);
@@ -692,7 +707,7 @@ void MarchTyped(const MarchParams& p, MarchRays& R, const MarchJob* jobs, int co
         VF diffuse = ad, spec = zero;
         const auto needLight = hn::Ge(wgt, hn::Set(df, p.lightThreshold));
         if (!hn::AllFalse(df, needLight))
-          LightTerms(p, cur.g, lx, ly, lz, hx, hy, hz, needLight, &diffuse, &spec);
+          LightTerms<kHead>(p, cur.g, lx, ly, lz, hx, hy, hz, needLight, &diffuse, &spec);
         // (For unlit lanes c ad + 0 rounds as c ad, and is >= 0: the same bits as min(c ad, 1).)
         cr = Shade<T>(cr, diffuse, spec);
         cg = Shade<T>(cg, diffuse, spec);
@@ -890,10 +905,12 @@ void LeafSpansImpl(const MarchRays& rays, const float (*inv)[kPacketRays], int c
 void MarchImpl(const MarchParams& p, MarchRays& rays, const MarchJob* jobs, int count, std::uint64_t* samples) {
   dispatchVoxelType(p.vol.type, [&](auto* tag) {
     using T = std::remove_pointer_t<decltype(tag)>;
-    if (p.lighting)
-      MarchTyped<T, true>(p, rays, jobs, count, samples);
+    if (p.lighting && p.headlight)
+      MarchTyped<T, true, true>(p, rays, jobs, count, samples);
+    else if (p.lighting)
+      MarchTyped<T, true, false>(p, rays, jobs, count, samples);
     else
-      MarchTyped<T, false>(p, rays, jobs, count, samples);
+      MarchTyped<T, false, false>(p, rays, jobs, count, samples);
   });
 }
 
