@@ -387,7 +387,7 @@ void writeAccuracyPlot(const std::vector<AccuracyPoint>& points, const std::stri
       p.drawText(QRectF(q.x() + 16, q.y() - 30, 460, 22), Qt::AlignLeft | Qt::AlignVCenter,
                  QString("default preset: %1, max abs %2/255")
                      .arg(QString::fromStdString(frontStatus(pt, points)))
-                     .arg(pt.maxAbs * 255, 0, 'f', 1));
+                     .arg(pt.maxAbs * 255, 0, 'f', 2));
     }
   p.end();
   QByteArray bytes;

@@ -20,7 +20,7 @@ RenderSettingsPanel::RenderSettingsPanel(QWidget* parent) : QWidget(parent) {
   preset_->addItem(tr("custom"));
   step_ = new QDoubleSpinBox(this);
   step_->setObjectName("step");
-  step_->setDecimals(4);
+  step_->setDecimals(5);
   step_->setRange(0.001, 16);
   step_->setSingleStep(0.05);
   termination_ = new QDoubleSpinBox(this);

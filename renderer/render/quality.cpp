@@ -4,25 +4,35 @@
 
 namespace voxplore {
 
-std::vector<std::string> qualityPresetNames() { return {"interactive", "default", "high"}; }
+std::vector<std::string> qualityPresetNames() {
+  return {"interactive", "balanced", "default", "high"};
+}
 
 Quality qualityPreset(const std::string& name) {
   Quality q;
   // Post-classified sampling: on the benchmark scenes pre-integration lowers no error at equal
   // time (their transfer functions are smooth next to the data's own detail). Unlit error falls
-  // as step^2, so `default` (step 0.25) is within 1/255 of the converged MRI; lit error falls
-  // only as step (the trilinear gradient jumps at cell faces, model 5): `high` (1/16) is within
-  // about 1/170 lit.
+  // as step^2, lit error only as step (the trilinear gradient jumps at cell faces, model 5), so
+  // a lit image within 1/255 of the converged reference (the reference renderer at step 1/32,
+  // model 7) needs the reference's own lattice: `default` samples it, with early termination
+  // at 1/2048 (the MRI within 0.95/255 at about 8x the time of `balanced`, step 0.25, which is
+  // 12/255 off); `high` the same lattice with termination at 2^-14 (RMSE about 7x lower).
+  // The application renders coarse passes at the `interactive` step first, so a finer
+  // preset costs only the time to the converged image.
   if (name == "interactive") {
     q.step = 1.0;
-  } else if (name == "default") {
+  } else if (name == "balanced") {
     q.step = 0.25;
-  } else if (name == "high") {
-    q.step = 0.0625;
+  } else if (name == "default") {
+    q.step = 1.0 / 32.0;
     q.earlyTermination = 1.0 / 2048.0;
     q.deltaP = 1.0 / 2048.0;
+  } else if (name == "high") {
+    q.step = 1.0 / 32.0;
+    q.earlyTermination = 1.0 / 16384.0;
+    q.deltaP = 1.0 / 16384.0;
   } else {
-    fail("unknown quality preset '", name, "', must be interactive, default or high");
+    fail("unknown quality preset '", name, "', must be interactive, balanced, default or high");
   }
   return q;
 }

@@ -18,7 +18,7 @@ struct Quality {
   int leafSize = kDefaultLeafSize;  ///< BVH leaf bricks of leafSize^3 cells
 };
 
-/// "interactive", "default", "high".
+/// "interactive", "balanced", "default", "high", fastest first.
 std::vector<std::string> qualityPresetNames();
 /// Throws Error for an unknown name.
 Quality qualityPreset(const std::string& name);

@@ -181,9 +181,11 @@ TEST(Cli, AccuracyReportWritesTableCsvAndPlotWithTheParetoFront) {
       EXPECT_EQ(std::stod(cells[8]), 0.0) << "a front point has no distance from the front";
     }
   }
-  // 10 steps, 5 terminations, 5 delta_p, 4 differential, the reference's lattice, 3 presets,
+  // 10 steps, 5 terminations, 5 delta_p, 4 differential, the reference's lattice, 4 presets,
   // 8 passes
-  EXPECT_EQ(rows, 37u);
+  EXPECT_EQ(rows, 38u);
+  // The default preset samples the reference's lattice: within 1/255 of it.
+  EXPECT_NE(r.out.find("/255 (target 1/255: met)"), std::string::npos) << r.out;
   EXPECT_EQ(references, 1u);  // and the reference's self-check
   EXPECT_GE(onFront, 1u);
   const Image plot = readImage(out + "/small.png");

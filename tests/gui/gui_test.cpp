@@ -158,9 +158,10 @@ class GuiTest : public QObject {
     // Render settings: the step reaches the frame.
     w.settingsPanel()->stepBox()->setValue(0.75);
     QCOMPARE(w.session().frame.sampling.step, 0.75);
-    // The other settings keep their exact values (the spin boxes show them rounded).
-    QCOMPARE(w.session().frame.sampling.earlyTermination, 1.0 / 512.0);
-    QCOMPARE(w.session().frame.sampling.deltaP, 1.0 / 512.0);
+    // The other settings keep the `default` preset's exact values (the spin boxes show them
+    // rounded).
+    QCOMPARE(w.session().frame.sampling.earlyTermination, 1.0 / 2048.0);
+    QCOMPARE(w.session().frame.sampling.deltaP, 1.0 / 2048.0);
     QCOMPARE(w.settingsPanel()->presetBox()->currentText(), QString("custom"));
     w.settingsPanel()->presetBox()->setCurrentIndex(0);  // interactive
     QCOMPARE(w.session().frame.sampling.step, 1.0);
