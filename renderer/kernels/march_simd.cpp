@@ -216,9 +216,10 @@ struct Sample {
   VI packed;
 };
 
+/// pre: pre-integrated (the step's opacity and colour come from the segment's two values).
 template <typename T, bool kLit>
 HWY_INLINE Sample SampleAt(const MarchParams& p, VF tau, VF ox, VF oy, VF oz, VF dx, VF dy, VF dz,
-                           VI sy, VI sz, bool clamp) {
+                           VI sy, VI sz, bool clamp, bool pre) {
   const Fetched f = Fetch<T>(p.vol, hn::MulAdd(tau, dx, ox), hn::MulAdd(tau, dy, oy),
                              hn::MulAdd(tau, dz, oz), sy, sz, clamp);
   Sample s;
@@ -228,7 +229,7 @@ HWY_INLINE Sample SampleAt(const MarchParams& p, VF tau, VF ox, VF oy, VF oz, VF
   } else {
     s.g[0] = s.g[1] = s.g[2] = hn::Zero(DF());
   }
-  if (!p.preIntegration) {
+  if (!pre) {
     GatherStep(p.step, EntryOf(p, s.value, !std::is_same_v<T, float> && p.entriesCover), &s.alpha,
                &s.packed);
   } else {
@@ -366,16 +367,20 @@ struct JobSlots {
 };
 
 /// kLit: p.lighting != 0 (an unlit kernel carries no gradient); kHead: lit with p.headlight (its
-/// light vectors are the ray's direction: six fewer vectors live in the loop).
-template <typename T, bool kLit, bool kHead>
+/// light vectors are the ray's direction: six fewer vectors live in the loop); kPlain: a uniform
+/// lattice, post-classified (no p.lattice, no pre-integration: the common frame), so the
+/// branches on both fold away and the differential lattice's row index is not kept live.
+template <typename T, bool kLit, bool kHead, bool kPlain>
 void MarchTyped(const MarchParams& p, MarchRays& R, const MarchJob* jobs, int count,
                 std::uint64_t* samples) {
   const DF df;
   const DI di;
+  const float* const lattice = kPlain ? nullptr : p.lattice;
+  const bool preInt = !kPlain && p.preIntegration;
   const int N = static_cast<int>(hn::Lanes(df));
   constexpr int kMaxLanes = HWY_MAX_BYTES / 4;
   constexpr bool kAhead = kLit || HWY_TARGET == HWY_AVX3 || HWY_TARGET == HWY_AVX3_DL;
-  const bool ahead = kAhead || p.preIntegration;  // the next sample fetched a pass ahead
+  const bool ahead = kAhead || preInt;  // the next sample fetched a pass ahead
   const VI sy = hn::Set(di, p.vol.n[1] > 1 ? static_cast<std::int32_t>(p.vol.stride[1]) : 0);
   const VI sz = hn::Set(di, p.vol.n[2] > 1 ? static_cast<std::int32_t>(p.vol.stride[2]) : 0);
   const VF dt = hn::Set(df, p.dt);
@@ -486,7 +491,7 @@ void MarchTyped(const MarchParams& p, MarchRays& R, const MarchJob* jobs, int co
   // bits in a fraction of the passes: a pass costs about the same with one lane live as with
   // sixteen (its chain of latencies), and such drains took a quarter of the MRI frame's
   // kernel cycles.
-  const bool split = p.splitDrain && !p.lattice && !p.preIntegration;
+  const bool split = p.splitDrain && !lattice && !preInt;
   auto drainSplit = [&](hn::Mask<DF> live) {
     const VI iota = hn::Iota(di, 0);
     const auto liveI = hn::RebindMask(di, live);
@@ -524,7 +529,7 @@ void MarchTyped(const MarchParams& p, MarchRays& R, const MarchJob* jobs, int co
             hn::RebindMask(df, hn::And(used, hn::Lt(kk, hn::TableLookupLanes(jkEnd, repI))));
         const VF tau = UniformTau(kk, ljit, dt);
         const Sample smp =
-            SampleAt<T, kLit>(p, tau, o[0], o[1], o[2], d[0], d[1], d[2], sy, sz, true);
+            SampleAt<T, kLit>(p, tau, o[0], o[1], o[2], d[0], d[1], d[2], sy, sz, true, false);
         const VF tauFull = UniformTau(hn::Add(kk, hn::Set(di, 1)), ljit, dt);
         const VF seg = hn::Sub(hn::Min(tauFull, llen), tau);
         const VF alpha = hn::IfThenElseZero(
@@ -617,7 +622,7 @@ void MarchTyped(const MarchParams& p, MarchRays& R, const MarchJob* jobs, int co
     // Row start of each lane's lattice (differential sampling); idle lanes read row 0.
     const VI row = hn::Mul(hn::Max(ray, hn::Zero(di)), hn::Set(di, p.latticeStride));
     auto TauOf = [&](VI kk) {
-      return p.lattice ? hn::GatherIndex(df, p.lattice, hn::Add(row, kk)) : UniformTau(kk, jit, dt);
+      return lattice ? hn::GatherIndex(df, lattice, hn::Add(row, kk)) : UniformTau(kk, jit, dt);
     };
     VF tau = TauOf(k);
     // Until the next refill a lane fetches at taus from TauOf(k) to min(TauOf(max(k, kEnd) +
@@ -626,7 +631,7 @@ void MarchTyped(const MarchParams& p, MarchRays& R, const MarchJob* jobs, int co
     // both ends of every lane lie inside the volume, no fetch needs the clamps (the MRI frame
     // is 2-3% faster without them). Differential lattices keep them.
     bool clamp = true;
-    if (!p.lattice) {
+    if (!lattice) {
       const VF last = hn::Min(TauOf(hn::Add(hn::Max(k, kEnd), hn::Set(di, 1))), len);
       const VF o[3] = {ox, oy, oz}, d[3] = {dx, dy, dz};
       auto inside = hn::Eq(zero, zero);
@@ -638,7 +643,7 @@ void MarchTyped(const MarchParams& p, MarchRays& R, const MarchJob* jobs, int co
       }
       clamp = !hn::AllTrue(df, inside);
     }
-    Sample cur = SampleAt<T, kLit>(p, tau, ox, oy, oz, dx, dy, dz, sy, sz, clamp);
+    Sample cur = SampleAt<T, kLit>(p, tau, ox, oy, oz, dx, dy, dz, sy, sz, clamp, preInt);
     VF lx, ly, lz, hx, hy, hz;
     LightOf<kHead>(p, wx, wy, wz, &lx, &ly, &lz, &hx, &hy, &hz);
     while (!hn::AllFalse(df, mask)) {
@@ -650,8 +655,9 @@ void MarchTyped(const MarchParams& p, MarchRays& R, const MarchJob* jobs, int co
       // registers costs more than it hides (5-6% more cycles a sample), unless pre-integration
       // needs it anyway.
       const Sample nextF =
-          ahead ? SampleAt<T, kLit>(p, tauNext, ox, oy, oz, dx, dy, dz, sy, sz, clamp) : cur;
-      if (p.preIntegration) {
+          ahead ? SampleAt<T, kLit>(p, tauNext, ox, oy, oz, dx, dy, dz, sy, sz, clamp, preInt)
+                : cur;
+      if (preInt) {
         // Mean extinction and emission from the prefix tables; below one entry, the TF itself.
         const VF lim = hn::Set(df, float(p.entries - 1));
         const VF ea = hn::Min(hn::Max(hn::Mul(hn::Sub(cur.value, hn::Set(df, p.lo)), hn::Set(df, p.scale)), zero), lim);
@@ -687,14 +693,14 @@ void MarchTyped(const MarchParams& p, MarchRays& R, const MarchJob* jobs, int co
       }
       taken += hn::CountTrue(df, mask);
       VF alpha;
-      if (p.preIntegration) {
+      if (preInt) {
         alpha = hn::IfThenElseZero(mask, hn::Neg(hn::Expm1(df, hn::Neg(hn::Mul(sigma, seg)))));
       } else {
         // Colour from one gather of the packed table, a full step's opacity from another; the
         // exponential only for lanes on their shortened last step (every step under a
         // differential lattice).
         const VF tauFull = TauOf(hn::Add(k, hn::Set(di, 1)));
-        const auto last = p.lattice ? mask : hn::And(mask, hn::Ge(tauFull, len));
+        const auto last = lattice ? mask : hn::And(mask, hn::Ge(tauFull, len));
         alpha = hn::IfThenElseZero(mask, StepAlpha(p, cur, seg, last));
         // Colour only where some lane has opacity (a fifth of the MRI frame's vectors have none).
         if (!hn::AllFalse(df, hn::Gt(alpha, zero))) UnpackRgb(cur.packed, &cr, &cg, &cb);
@@ -730,7 +736,8 @@ void MarchTyped(const MarchParams& p, MarchRays& R, const MarchJob* jobs, int co
       // Once every job has started, the split drain takes over at half the lanes.
       const int breakAt = nextJob < count ? N - 2 : (split ? N / 2 : -1);
       if (static_cast<int>(hn::CountTrue(df, mask)) <= breakAt) break;
-      cur = ahead ? nextF : SampleAt<T, kLit>(p, tau, ox, oy, oz, dx, dy, dz, sy, sz, clamp);
+      cur =
+          ahead ? nextF : SampleAt<T, kLit>(p, tau, ox, oy, oz, dx, dy, dz, sy, sz, clamp, preInt);
     }
     refill(liveBits(mask));
   }
@@ -905,12 +912,18 @@ void LeafSpansImpl(const MarchRays& rays, const float (*inv)[kPacketRays], int c
 void MarchImpl(const MarchParams& p, MarchRays& rays, const MarchJob* jobs, int count, std::uint64_t* samples) {
   dispatchVoxelType(p.vol.type, [&](auto* tag) {
     using T = std::remove_pointer_t<decltype(tag)>;
-    if (p.lighting && p.headlight)
-      MarchTyped<T, true, true>(p, rays, jobs, count, samples);
-    else if (p.lighting)
-      MarchTyped<T, true, false>(p, rays, jobs, count, samples);
+    auto run = [&](auto plain) {
+      if (p.lighting && p.headlight)
+        MarchTyped<T, true, true, decltype(plain)::value>(p, rays, jobs, count, samples);
+      else if (p.lighting)
+        MarchTyped<T, true, false, decltype(plain)::value>(p, rays, jobs, count, samples);
+      else
+        MarchTyped<T, false, false, decltype(plain)::value>(p, rays, jobs, count, samples);
+    };
+    if (!p.lattice && !p.preIntegration)
+      run(std::true_type{});
     else
-      MarchTyped<T, false, false>(p, rays, jobs, count, samples);
+      run(std::false_type{});
   });
 }
 
