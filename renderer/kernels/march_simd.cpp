@@ -267,14 +267,14 @@ HWY_INLINE void UnpackRgb(VI packed, VF* r, VF* g, VF* b) {
 }
 
 /// The light vectors of rays of unit world direction w, a lane's ray's alone, computed once per
-/// lane, not per sample. kHead (a headlight, l = -w): w itself, for l (LightTerms uses only
-/// |n.l|, and n.(-w) is -(n.w) bit for bit) and for the half vector h = normalise(l - w) = l
-/// (model 5), which LightTerms then does not use. A fixed light: l, and for Phong the unit half
-/// vector (zero otherwise).
+/// lane, not per sample. A headlight (l = -w; kHead says so at compile time): w itself, for l
+/// (LightTerms uses only |n.l|, and n.(-w) is -(n.w) bit for bit) and for the half vector
+/// h = normalise(l - w) = l (model 5), so |n.h| has the bits of |n.l| (which kHead uses
+/// directly). A fixed light: l, and for Phong the unit half vector (zero otherwise).
 template <bool kHead>
 HWY_INLINE void LightOf(const MarchParams& p, VF wx, VF wy, VF wz, VF* lx, VF* ly, VF* lz, VF* hx,
                         VF* hy, VF* hz) {
-  if constexpr (kHead) {
+  if (kHead || p.headlight) {
     *lx = *hx = wx;
     *ly = *hy = wy;
     *lz = *hz = wz;
@@ -912,18 +912,18 @@ void LeafSpansImpl(const MarchRays& rays, const float (*inv)[kPacketRays], int c
 void MarchImpl(const MarchParams& p, MarchRays& rays, const MarchJob* jobs, int count, std::uint64_t* samples) {
   dispatchVoxelType(p.vol.type, [&](auto* tag) {
     using T = std::remove_pointer_t<decltype(tag)>;
-    auto run = [&](auto plain) {
-      if (p.lighting && p.headlight)
-        MarchTyped<T, true, true, decltype(plain)::value>(p, rays, jobs, count, samples);
-      else if (p.lighting)
-        MarchTyped<T, true, false, decltype(plain)::value>(p, rays, jobs, count, samples);
-      else
-        MarchTyped<T, false, false, decltype(plain)::value>(p, rays, jobs, count, samples);
-    };
-    if (!p.lattice && !p.preIntegration)
-      run(std::true_type{});
+    // Four kernels a voxel type (each instantiation costs compile time on every target): the
+    // common frame (uniform lattice, post-classified) lit by a headlight or unlit, and the
+    // general kernel lit (any light) or unlit.
+    const bool plain = !p.lattice && !p.preIntegration;
+    if (p.lighting && plain && p.headlight)
+      MarchTyped<T, true, true, true>(p, rays, jobs, count, samples);
+    else if (p.lighting)
+      MarchTyped<T, true, false, false>(p, rays, jobs, count, samples);
+    else if (plain)
+      MarchTyped<T, false, false, true>(p, rays, jobs, count, samples);
     else
-      run(std::false_type{});
+      MarchTyped<T, false, false, false>(p, rays, jobs, count, samples);
   });
 }
 
