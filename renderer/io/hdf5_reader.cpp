@@ -523,8 +523,12 @@ std::array<hsize_t, 3> checkShapeAndChunks(hid_t space, hid_t dcpl, const std::s
 /// whole-dataset read, written or not, so a sparse dataset of millions of small chunks would
 /// take minutes. Returns false (nothing read) when most chunks are written or there are too
 /// many to list one by one (H5Dget_chunk_info walks the index), leaving the slab reader.
+///
+/// Either way, a chunk stored unfiltered must hold the whole chunk (chunk dimensions x the file
+/// type's size; HDF5 stores edge chunks whole too): libhdf5 1.10 copies that many bytes out of a
+/// shorter damaged chunk, past its own buffer (found by fuzz_hdf5), so such a file is refused.
 bool readSparseChunks(hid_t ds, hid_t dcpl, hid_t space, const hsize_t (&h)[3],
-                      const std::array<hsize_t, 3>& chunk, hid_t memType,
+                      const std::array<hsize_t, 3>& chunk, std::size_t fileTypeSize, hid_t memType,
                       std::size_t memSize, Volume& volume, const std::string& name,
                       const std::string& dsPath, const std::function<void(double)>& report) {
   constexpr hsize_t kMaxListed = 4096;
@@ -535,6 +539,17 @@ bool readSparseChunks(hid_t ds, hid_t dcpl, hid_t space, const hsize_t (&h)[3],
   if (H5Sselect_all(space) < 0 || H5Dget_num_chunks(ds, space, &written) < 0) {
     H5Eclear2(H5E_DEFAULT);
     return false;
+  }
+  // (Overflow-free: the dataset's bytes were checked, and a chunk fits in its shape.)
+  const hsize_t chunkBytes = chunk[0] * chunk[1] * chunk[2] * fileTypeSize;
+  const int filters = std::max(0, H5Pget_nfilters(dcpl));
+  // A chunk's filter mask has bit i set where filter i was skipped for it.
+  const unsigned allSkipped = filters >= 32 ? ~0u : (1u << filters) - 1;
+  if (filters == 0) {
+    const hsize_t stored = H5Dget_storage_size(ds);
+    if (stored < written * chunkBytes)
+      fail(name, ": dataset ", dsPath, " stores ", stored, " bytes for ", written,
+           " unfiltered chunks of ", chunkBytes, " bytes each (damaged file)");
   }
   if (written > kMaxListed || static_cast<double>(written) * 2.0 >= total) return false;
 
@@ -561,6 +576,9 @@ bool readSparseChunks(hid_t ds, hid_t dcpl, hid_t space, const hsize_t (&h)[3],
     hsize_t bytes = 0;
     if (H5Sselect_all(space) < 0 || H5Dget_chunk_info(ds, space, i, offset, &mask, &addr, &bytes) < 0)
       fail(name, ": cannot locate chunk ", i, " of dataset ", dsPath, hdf5Detail());
+    if ((mask & allSkipped) == allSkipped && bytes < chunkBytes)
+      fail(name, ": chunk ", i, " of dataset ", dsPath, " stores ", bytes, " bytes, less than the ",
+           chunkBytes, " of a whole unfiltered chunk (damaged file)");
     hsize_t extent[3];
     for (int a = 0; a < 3; ++a) {
       if (offset[a] >= h[a])
@@ -695,7 +713,8 @@ Volume readLocked(const std::string& path, const std::string& dataset, const Pro
   // The voxels, through `post` (the report above, or the pipe to it from an isolated child).
   const auto readData = [&](const std::function<void(double)>& post) {
     if (layout == H5D_CHUNKED &&
-        readSparseChunks(ds.get(), dcpl.get(), space.get(), h, chunk, memType, memSize, volume, name, dsPath, post))
+        readSparseChunks(ds.get(), dcpl.get(), space.get(), h, chunk, t.size, memType, memSize,
+                         volume, name, dsPath, post))
       return;
     readSlabs(ds.get(), space.get(), h, slabZ, memType, memSize, volume, name, dsPath, post);
   };

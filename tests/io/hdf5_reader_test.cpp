@@ -5,6 +5,7 @@
 #include <hdf5.h>
 #include <unistd.h>
 
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -15,6 +16,7 @@
 #include <mutex>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "core/error.h"
@@ -523,6 +525,73 @@ TEST_F(Hdf5Reader, UnwrittenContiguousDatasetIsRefused) {
   const std::string msg = errorOf([&] { voxplore::readHdf5(path, "/volume"); });
   EXPECT_NE(msg.find("unwritten.h5: dataset /volume stores 0 bytes"), std::string::npos) << msg;
   EXPECT_NE(msg.find("1024"), std::string::npos) << msg;
+}
+
+// An unfiltered chunk stored shorter than a whole chunk (a damaged file: libhdf5 1.10 copies a
+// whole chunk out of it, past its own buffer; found by fuzz_hdf5) is refused before it is read,
+// whether the dataset is read chunk by chunk (sparse) or in slabs (every chunk written).
+TEST_F(Hdf5Reader, UnfilteredChunkShorterThanAWholeChunkIsRefused) {
+  const hsize_t chunk[3] = {4, 8, 16};
+  const std::vector<std::int16_t> whole(4 * 8 * 16, 5);
+  const std::size_t full = whole.size() * sizeof(std::int16_t);
+  struct Chunk {
+    std::array<hsize_t, 3> offset;
+    std::size_t bytes;
+    std::uint32_t filterMask;  // bit i: filter i skipped
+  };
+  auto write = [&](const std::string& path, const std::vector<hsize_t>& shape, bool deflate,
+                   const std::vector<Chunk>& chunks) {
+    {
+      const hid_t dcpl = checkId(H5Pcreate(H5P_DATASET_CREATE), "H5Pcreate");
+      check(H5Pset_chunk(dcpl, 3, chunk), "H5Pset_chunk");
+      if (deflate) check(H5Pset_deflate(dcpl, 4), "H5Pset_deflate");
+      TestFile f(path);
+      f.dataset("/data", H5T_STD_I16LE, shape, H5T_NATIVE_INT16, nullptr, dcpl);
+      H5Pclose(dcpl);
+    }
+    std::lock_guard<std::mutex> lock(voxplore::hdf5Mutex());
+    const hid_t file = checkId(H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT), "H5Fopen");
+    const hid_t ds = checkId(H5Dopen2(file, "/data", H5P_DEFAULT), "H5Dopen2");
+    for (const Chunk& c : chunks)
+      check(H5Dwrite_chunk(ds, H5P_DEFAULT, c.filterMask, c.offset.data(), c.bytes, whole.data()),
+            "H5Dwrite_chunk");
+    H5Dclose(ds);
+    H5Fclose(file);
+  };
+  // Unfiltered, sparse (2 of 60 chunks written; read chunk by chunk), one chunk 153 bytes long.
+  const std::string sparse = file("short_sparse.h5");
+  write(sparse, {37, 20, 30}, false, {{{0, 0, 0}, full, 0}, {{4, 8, 0}, 153, 0}});
+  std::string msg = errorOf([&] { voxplore::readHdf5(sparse, "/data"); });
+  EXPECT_NE(msg.find("short_sparse.h5: dataset /data stores " + std::to_string(full + 153) +
+                     " bytes for 2"),
+            std::string::npos)
+      << msg;
+  EXPECT_NE(msg.find("(damaged file)"), std::string::npos) << msg;
+  // Unfiltered, every chunk written (read in slabs), one short.
+  const std::string dense = file("short_dense.h5");
+  write(dense, {8, 8, 16}, false, {{{0, 0, 0}, full, 0}, {{4, 0, 0}, 100, 0}});
+  msg = errorOf([&] { voxplore::readHdf5(dense, "/data"); });
+  EXPECT_NE(msg.find("short_dense.h5: dataset /data stores " + std::to_string(full + 100) +
+                     " bytes for 2"),
+            std::string::npos)
+      << msg;
+  // Deflated, sparse, with a chunk that skipped the filter (stored raw) and is short.
+  const std::string skipped = file("short_skipped.h5");
+  write(skipped, {37, 20, 30}, true, {{{4, 8, 0}, 153, 1}});
+  msg = errorOf([&] { voxplore::readHdf5(skipped, "/data"); });
+  EXPECT_NE(msg.find("short_skipped.h5: chunk 0 of dataset /data stores 153 bytes"),
+            std::string::npos)
+      << msg;
+  // Whole chunks, raw or with a skipped filter, are read.
+  const std::string good = file("whole_chunks.h5");
+  write(good, {8, 8, 16}, false, {{{0, 0, 0}, full, 0}, {{4, 0, 0}, full, 0}});
+  const Volume v = voxplore::readHdf5(good, "/data");
+  EXPECT_EQ(v.minValue(), 5);
+  EXPECT_EQ(v.maxValue(), 5);
+  const std::string raw = file("whole_skipped.h5");
+  write(raw, {37, 20, 30}, true, {{{4, 8, 0}, full, 1}});
+  const Volume r = voxplore::readHdf5(raw, "/data");
+  EXPECT_EQ(r.maxValue(), 5);
 }
 
 TEST_F(Hdf5Reader, MissingDatasetIsRefused) {
