@@ -404,6 +404,18 @@ void expectSimdMatchesScalar(const MarchParams& p, const MarchRays& rays, const 
   forceSimdTarget(0);
 }
 
+/// Rays 0..count-1 of two kernel runs: the same next sample and RGBA bits.
+void expectSameRaysBitForBit(const MarchRays& a, const MarchRays& b, int count,
+                             const std::string& what) {
+  for (int r = 0; r < count; ++r) {
+    EXPECT_EQ(a.next[r], b.next[r]) << what << " ray " << r;
+    for (int c = 0; c < 4; ++c)
+      EXPECT_EQ(std::bit_cast<std::uint32_t>(a.rgba[c][r]),
+                std::bit_cast<std::uint32_t>(b.rgba[c][r]))
+          << what << " ray " << r << " channel " << c;
+  }
+}
+
 TEST(MarchKernels, SimdMatchesScalarTwinOnRandomJobsForEveryTarget) {
   for (VoxelType type :
        {VoxelType::UInt8, VoxelType::Int16, VoxelType::UInt16, VoxelType::Float32}) {
@@ -512,13 +524,7 @@ TEST(MarchKernels, SplitDrainIsBitIdenticalToTheLaneByLaneDrainForEveryTarget) {
                                        std::to_string(termination) + " threshold " +
                                        std::to_string(threshold) + " jobs " + std::to_string(count);
               EXPECT_EQ(ns, nl) << what;
-              for (int r = 0; r < count; ++r) {
-                EXPECT_EQ(split.next[r], lanes.next[r]) << what << " ray " << r;
-                for (int c = 0; c < 4; ++c)
-                  EXPECT_EQ(std::bit_cast<std::uint32_t>(split.rgba[c][r]),
-                            std::bit_cast<std::uint32_t>(lanes.rgba[c][r]))
-                      << what << " ray " << r << " channel " << c;
-              }
+              expectSameRaysBitForBit(split, lanes, count, what);
             }
             forceSimdTarget(0);
           }
@@ -598,13 +604,7 @@ TEST(MarchKernels, UnclampedTableEntriesGiveTheClampedBitsForEveryTarget) {
         const std::string what =
             simdTargetName() + " " + name + " light " + std::to_string(lighting);
         EXPECT_EQ(no, nc) << what;
-        for (int r = 0; r < kPacketRays; ++r) {
-          EXPECT_EQ(open.next[r], clamped.next[r]) << what << " ray " << r;
-          for (int ch = 0; ch < 4; ++ch)
-            EXPECT_EQ(std::bit_cast<std::uint32_t>(open.rgba[ch][r]),
-                      std::bit_cast<std::uint32_t>(clamped.rgba[ch][r]))
-                << what << " ray " << r << " channel " << ch;
-        }
+        expectSameRaysBitForBit(open, clamped, kPacketRays, what);
       }
       forceSimdTarget(0);
     }
