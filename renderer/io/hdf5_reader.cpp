@@ -540,14 +540,16 @@ bool readSparseChunks(hid_t ds, hid_t dcpl, hid_t space, const hsize_t (&h)[3],
     H5Eclear2(H5E_DEFAULT);
     return false;
   }
-  // (Overflow-free: the dataset's bytes were checked, and a chunk fits in its shape.)
-  const hsize_t chunkBytes = chunk[0] * chunk[1] * chunk[2] * fileTypeSize;
+  // (In doubles: an extendible dataset's chunks may exceed its shape, and a damaged file's
+  // dimensions anything; the products are exact below 2^53.)
+  const double chunkBytes = static_cast<double>(chunk[0]) * static_cast<double>(chunk[1]) *
+                            static_cast<double>(chunk[2]) * static_cast<double>(fileTypeSize);
   const int filters = std::max(0, H5Pget_nfilters(dcpl));
   // A chunk's filter mask has bit i set where filter i was skipped for it.
   const unsigned allSkipped = filters >= 32 ? ~0u : (1u << filters) - 1;
   if (filters == 0) {
     const hsize_t stored = H5Dget_storage_size(ds);
-    if (stored < written * chunkBytes)
+    if (static_cast<double>(stored) < static_cast<double>(written) * chunkBytes)
       fail(name, ": dataset ", dsPath, " stores ", stored, " bytes for ", written,
            " unfiltered chunks of ", chunkBytes, " bytes each (damaged file)");
   }
@@ -576,7 +578,7 @@ bool readSparseChunks(hid_t ds, hid_t dcpl, hid_t space, const hsize_t (&h)[3],
     hsize_t bytes = 0;
     if (H5Sselect_all(space) < 0 || H5Dget_chunk_info(ds, space, i, offset, &mask, &addr, &bytes) < 0)
       fail(name, ": cannot locate chunk ", i, " of dataset ", dsPath, hdf5Detail());
-    if ((mask & allSkipped) == allSkipped && bytes < chunkBytes)
+    if ((mask & allSkipped) == allSkipped && static_cast<double>(bytes) < chunkBytes)
       fail(name, ": chunk ", i, " of dataset ", dsPath, " stores ", bytes, " bytes, less than the ",
            chunkBytes, " of a whole unfiltered chunk (damaged file)");
     hsize_t extent[3];
