@@ -10,6 +10,7 @@
 #include "core/image.h"
 #include "render/fast_renderer.h"
 #include "render/frame.h"
+#include "render/quality.h"
 
 namespace voxplore::cli {
 
@@ -20,9 +21,6 @@ struct AccuracyPoint {
   double rmse = 0, psnr = 0, maxAbs = 0;  ///< pooled over the views
   bool pareto = false;  ///< on the (ms, RMSE) Pareto front of its scene
 };
-
-/// The converged reference's step (model section 7: the reference renderer at step <= 1/32).
-inline constexpr double kConvergedStep = 1.0 / 32.0;
 
 /// What to sweep: which families, and how many renders per view and point (median).
 struct AccuracySweep {

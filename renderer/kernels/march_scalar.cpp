@@ -144,12 +144,15 @@ void marchTyped(const MarchParams& p, MarchRays& R, const MarchJob* jobs, int co
             float spec = 0;
             if (p.lighting == 2) {
               // The unit half vector (the SIMD twin normalises it once per ray); a headlight's,
-              // normalise(-w - w), is l itself (model 5).
-              float h[3] = {l[0] - w[0], l[1] - w[1], l[2] - w[2]};
-              const float hl = std::sqrt(h[0] * h[0] + h[1] * h[1] + h[2] * h[2]);
-              const float hinv = hl > 0 ? 1.0f / hl : 0.0f;
-              for (float& x : h) x *= hinv;
-              const float nh = p.headlight ? nl : std::abs(n[0] * h[0] + n[1] * h[1] + n[2] * h[2]);
+              // normalise(-w - w), is l itself (model 5), so n.h = n.l.
+              float nh = nl;
+              if (!p.headlight) {
+                float h[3] = {l[0] - w[0], l[1] - w[1], l[2] - w[2]};
+                const float hl = std::sqrt(h[0] * h[0] + h[1] * h[1] + h[2] * h[2]);
+                const float hinv = hl > 0 ? 1.0f / hl : 0.0f;
+                for (float& x : h) x *= hinv;
+                nh = std::abs(n[0] * h[0] + n[1] * h[1] + n[2] * h[2]);
+              }
               spec = p.ks * std::pow(nh, p.shininess);  // the SIMD twin squares for whole exponents
             }
             for (float& x : c) x = std::clamp(x * (p.ka + p.kd * nl) + spec, 0.0f, 1.0f);

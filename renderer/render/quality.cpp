@@ -24,11 +24,11 @@ Quality qualityPreset(const std::string& name) {
   } else if (name == "balanced") {
     q.step = 0.25;
   } else if (name == "default") {
-    q.step = 1.0 / 32.0;
+    q.step = kConvergedStep;
     q.earlyTermination = 1.0 / 2048.0;
     q.deltaP = 1.0 / 2048.0;
   } else if (name == "high") {
-    q.step = 1.0 / 32.0;
+    q.step = kConvergedStep;
     q.earlyTermination = 1.0 / 16384.0;
     q.deltaP = 1.0 / 16384.0;
   } else {

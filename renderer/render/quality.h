@@ -10,6 +10,10 @@
 
 namespace voxplore {
 
+/// The converged reference's step (model section 7: the reference renderer at step <= 1/32,
+/// no early termination); the `default` and `high` presets sample its lattice.
+inline constexpr double kConvergedStep = 1.0 / 32.0;
+
 struct Quality {
   double step = 0.5;                      ///< in units of the reference length
   double earlyTermination = 1.0 / 512.0;  ///< 0 turns it off

@@ -1314,7 +1314,7 @@ TEST(QualityPresets, DefaultIsWithinOneOf255OfTheConvergedReferenceAndPresetsOrd
     f.camera = fitCamera(v.boxMin(), v.boxMax(), 35, 25, 40.0 / 32.0);
     f.lighting.mode = c.lighting;
     FrameParams converged = f;
-    converged.sampling.step = 1.0 / 32.0;
+    converged.sampling.step = kConvergedStep;
     converged.sampling.earlyTermination = 0;
     const Image ref = renderReference(v, converged);
     FastRenderer fast(v, 8);
