@@ -379,6 +379,7 @@ int cmdBench(const std::vector<std::string>& argv, std::ostream& out, std::ostre
       leafSizes.push_back(int(L));
     }
   const int threads = args.integer("--threads", 0, 0, 1024);
+  const auto limit = threadLimit(args);
   const int cores = threads > 0 ? threads : tbb::this_task_arena::max_concurrency();
   nlohmann::json report;
   report["threads"] = cores;

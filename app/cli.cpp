@@ -91,7 +91,8 @@ const char* kRenderHelp =
     "                             clamped to [DTMIN, DTMAX] world units\n"
     "  --delta-p D                constant sub-volume tolerance, unlit frames (default 1/512;\n"
     "                             0 = off)\n"
-    "  --threads N                worker threads (default: all cores)\n"
+    "  --threads N                worker threads for loading, the BVH and the frames\n"
+    "                             (default: all cores)\n"
     "  --repeat N                 render the frame N times (timing)\n"
     "  --background R,G,B[,A]     background for 8/16-bit files (default 0,0,0,0)\n"
     "  --transparent              8/16-bit files keep straight alpha\n"
@@ -349,6 +350,7 @@ int cmdRender(const std::vector<std::string>& argv, std::ostream& out, std::ostr
     return 0;
   }
   const Args args = renderArgs(argv);
+  const auto limit = threadLimit(args);
   const std::string output = args.has("-o") ? args.get("-o") : args.get("--output");
   if (output.empty())
     fail("voxplore render: give the output image with -o OUT.png (or .tif, .exr)");

@@ -96,4 +96,11 @@ std::vector<double> parseNumbers(const std::string& text, const std::string& wha
   return out;
 }
 
+std::unique_ptr<tbb::global_control> threadLimit(const Args& args) {
+  const int threads = args.integer("--threads", 0, 0, 1024);
+  if (threads <= 0) return nullptr;
+  return std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
+                                               std::size_t(threads));
+}
+
 }  // namespace voxplore::cli

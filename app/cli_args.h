@@ -2,7 +2,10 @@
 // options, positional arguments, and one clear sentence for anything it does not know.
 #pragma once
 
+#include <tbb/global_control.h>
+
 #include <map>
+#include <memory>
 #include <set>
 #include <string>
 #include <vector>
@@ -34,5 +37,9 @@ void parseSize(const std::string& text, const std::string& what, int* w, int* h)
 /// Parses comma-separated numbers, expecting between lo and hi of them.
 std::vector<double> parseNumbers(const std::string& text, const std::string& what, std::size_t lo,
                                  std::size_t hi);
+/// --threads N (N > 0) bounds every parallel stage of the command while the result lives (the
+/// volume's loading and the BVH's build as well as its frames), not only the frames' tiles;
+/// null without it.
+std::unique_ptr<tbb::global_control> threadLimit(const Args& args);
 
 }  // namespace voxplore::cli

@@ -1,17 +1,19 @@
 // The `voxplore` subcommands in-process: generate -> info -> render -> compare, session round
 // trips, and one clear sentence for every bad input.
-#include <sstream>
+#include "cli.h"
 
 #include <gtest/gtest.h>
+
 #include <nlohmann/json.hpp>
+#include <sstream>
 
 #include "accuracy.h"
+#include "cli_args.h"
+#include "core/image.h"
+#include "io/image_io.h"
 #include "procedural/procedural.h"
 #include "quadrature.h"
 #include "render/reference_renderer.h"
-#include "cli.h"
-#include "core/image.h"
-#include "io/image_io.h"
 #include "session/session.h"
 #include "test_util.h"
 
@@ -291,6 +293,23 @@ TEST(Cli, HelpIsPrintedForEveryCommand) {
   }
   EXPECT_NE(run({"--help"}).out.find("Commands:"), std::string::npos);
   EXPECT_NE(run({"--version"}).out.find("voxplore "), std::string::npos);
+}
+
+TEST(Cli, ThreadsBoundsEveryParallelStageOfTheCommand) {
+  using tbb::global_control;
+  const std::size_t before = global_control::active_value(global_control::max_allowed_parallelism);
+  {
+    const cli::Args args({"--threads", "1"}, "render", {"--threads"}, {});
+    const auto limit = cli::threadLimit(args);
+    ASSERT_NE(limit, nullptr);
+    EXPECT_EQ(global_control::active_value(global_control::max_allowed_parallelism), 1u);
+  }
+  EXPECT_EQ(global_control::active_value(global_control::max_allowed_parallelism), before);
+  for (const std::vector<std::string>& argv :
+       {std::vector<std::string>{}, std::vector<std::string>{"--threads", "0"}}) {
+    const cli::Args args(argv, "render", {"--threads"}, {});
+    EXPECT_EQ(cli::threadLimit(args), nullptr);
+  }
 }
 
 }  // namespace
