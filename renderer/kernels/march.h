@@ -59,6 +59,9 @@ struct MarchParams {
   /// pre-integration) several samples of each side by side: the same bits, fewer passes. False
   /// marches them a sample per lane like the others (tests hold the two equal).
   bool splitDrain = true;
+  /// The SIMD kernel keeps each vector's last corners and fetches again only when some lane has
+  /// left its cell: the same bits, worth it at steps far below a cell (reuseCornersAt).
+  bool reuseCorners = false;
   /// Differential sampling: tau of sample k of ray r is lattice[r * latticeStride + k] (each row
   /// holds the ray's samples and one more, at or past its length); null for t_k = (k + j) dt.
   const float* lattice = nullptr;

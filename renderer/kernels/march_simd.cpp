@@ -51,30 +51,13 @@ struct Fetched {
   VF f[3];
 };
 
-/// `clamp` false: every lane's position is known to lie in [0, n - 1) on each axis, where the
-/// clamps change nothing.
+/// The eight corners of each lane's cell, its first corner at index `base`, in the order
+/// c[x + 2y + 4z] (rows (y0 z0), (y1 z0), (y0 z1), (y1 z1)).
 template <typename T>
-HWY_INLINE Fetched Fetch(const MarchVolume& vol, VF qx, VF qy, VF qz, VI sy, VI sz, bool clamp) {
+HWY_INLINE void FetchCorners(const MarchVolume& vol, VI base, VI sy, VI sz, VF* c) {
   const DF df;
   const DI di;
-  Fetched out;
-  const VF q[3] = {qx, qy, qz};
-  VI cell[3];
-  for (int a = 0; a < 3; ++a) {
-    VF x = q[a], c;
-    if (clamp) {
-      x = hn::Min(hn::Max(x, hn::Zero(df)), hn::Set(df, vol.maxIndex[a]));
-      c = hn::Min(hn::Floor(x), hn::Set(df, vol.maxCell[a]));
-    } else {
-      c = hn::Floor(x);
-    }
-    out.f[a] = hn::Sub(x, c);
-    cell[a] = TruncInRange(c);
-  }
-  const VI base = hn::Add(hn::Add(cell[0], hn::Mul(cell[1], hn::Set(di, static_cast<std::int32_t>(vol.stride[1])))),
-                          hn::Mul(cell[2], hn::Set(di, static_cast<std::int32_t>(vol.stride[2]))));
   const VI rows[4] = {base, hn::Add(base, sy), hn::Add(base, sz), hn::Add(hn::Add(base, sy), sz)};
-  VF c[8];
   if constexpr (std::is_same_v<T, float>) {
     const float* data = reinterpret_cast<const float*>(vol.data);
     const VI one = hn::Set(di, 1);
@@ -102,7 +85,51 @@ HWY_INLINE Fetched Fetch(const MarchVolume& vol, VF qx, VF qy, VF qz, VI sy, VI 
       c[2 * r + 1] = hn::ConvertTo(df, hi);
     }
   }
-  // Corner order c[x + 2y + 4z]: rows are (y0 z0), (y1 z0), (y0 z1), (y1 z1).
+}
+
+/// The corners a vector of lanes fetched last, with each lane's cell (its first corner's index;
+/// -1 before the first fetch).
+struct Corners {
+  VI base;
+  VF c[8];
+};
+
+/// `clamp` false: every lane's position is known to lie in [0, n - 1) on each axis, where the
+/// clamps change nothing. `last` (or null): the corners fetched before, used again when every
+/// lane is in the cell it was in then (at steps far below a cell, most of the time: the
+/// gathers are two fifths of a sample's cycles), else replaced by this fetch's.
+template <typename T>
+HWY_INLINE Fetched Fetch(const MarchVolume& vol, VF qx, VF qy, VF qz, VI sy, VI sz, bool clamp,
+                         Corners* last = nullptr) {
+  const DF df;
+  const DI di;
+  Fetched out;
+  const VF q[3] = {qx, qy, qz};
+  VI cell[3];
+  for (int a = 0; a < 3; ++a) {
+    VF x = q[a], c;
+    if (clamp) {
+      x = hn::Min(hn::Max(x, hn::Zero(df)), hn::Set(df, vol.maxIndex[a]));
+      c = hn::Min(hn::Floor(x), hn::Set(df, vol.maxCell[a]));
+    } else {
+      c = hn::Floor(x);
+    }
+    out.f[a] = hn::Sub(x, c);
+    cell[a] = TruncInRange(c);
+  }
+  const VI base = hn::Add(
+      hn::Add(cell[0], hn::Mul(cell[1], hn::Set(di, static_cast<std::int32_t>(vol.stride[1])))),
+      hn::Mul(cell[2], hn::Set(di, static_cast<std::int32_t>(vol.stride[2]))));
+  VF c[8];
+  if (last && hn::AllTrue(di, hn::Eq(base, last->base))) {
+    for (int i = 0; i < 8; ++i) c[i] = last->c[i];
+  } else {
+    FetchCorners<T>(vol, base, sy, sz, c);
+    if (last) {
+      last->base = base;
+      for (int i = 0; i < 8; ++i) last->c[i] = c[i];
+    }
+  }
   const VF x = out.f[0], y = out.f[1], z = out.f[2];
   for (int r = 0; r < 4; ++r) {
     out.dx[r] = hn::Sub(c[2 * r + 1], c[2 * r]);
@@ -219,9 +246,9 @@ struct Sample {
 /// pre: pre-integrated (the step's opacity and colour come from the segment's two values).
 template <typename T, bool kLit>
 HWY_INLINE Sample SampleAt(const MarchParams& p, VF tau, VF ox, VF oy, VF oz, VF dx, VF dy, VF dz,
-                           VI sy, VI sz, bool clamp, bool pre) {
+                           VI sy, VI sz, bool clamp, bool pre, Corners* last = nullptr) {
   const Fetched f = Fetch<T>(p.vol, hn::MulAdd(tau, dx, ox), hn::MulAdd(tau, dy, oy),
-                             hn::MulAdd(tau, dz, oz), sy, sz, clamp);
+                             hn::MulAdd(tau, dz, oz), sy, sz, clamp, last);
   Sample s;
   s.value = f.value;
   if constexpr (kLit) {
@@ -387,6 +414,11 @@ void MarchTyped(const MarchParams& p, MarchRays& R, const MarchJob* jobs, int co
   const VF one = hn::Set(df, 1.0f);
   const VF zero = hn::Zero(df);
   std::uint64_t taken = 0;
+  // The main loop's fetches, in sample order lane by lane, keep their corners for the next.
+  Corners kept;
+  kept.base = hn::Set(di, -1);
+  for (VF& c : kept.c) c = zero;
+  Corners* const reuse = p.reuseCorners ? &kept : nullptr;
   // Persistent lanes: each lane takes the next job when its own ends, so lanes do not idle
   // while the longest run of a vector finishes. Jobs are taken in the caller's order: sorting
   // them longest first (for less idling at the end) cost more than it saved once lanes refill
@@ -643,7 +675,7 @@ void MarchTyped(const MarchParams& p, MarchRays& R, const MarchJob* jobs, int co
       }
       clamp = !hn::AllTrue(df, inside);
     }
-    Sample cur = SampleAt<T, kLit>(p, tau, ox, oy, oz, dx, dy, dz, sy, sz, clamp, preInt);
+    Sample cur = SampleAt<T, kLit>(p, tau, ox, oy, oz, dx, dy, dz, sy, sz, clamp, preInt, reuse);
     VF lx, ly, lz, hx, hy, hz;
     LightOf<kHead>(p, wx, wy, wz, &lx, &ly, &lz, &hx, &hy, &hz);
     while (!hn::AllFalse(df, mask)) {
@@ -654,9 +686,9 @@ void MarchTyped(const MarchParams& p, MarchRays& R, const MarchJob* jobs, int co
       // unlit kernel with 16 vector registers (AVX2, SSE4), where the second sample in
       // registers costs more than it hides (5-6% more cycles a sample), unless pre-integration
       // needs it anyway.
-      const Sample nextF =
-          ahead ? SampleAt<T, kLit>(p, tauNext, ox, oy, oz, dx, dy, dz, sy, sz, clamp, preInt)
-                : cur;
+      const Sample nextF = ahead ? SampleAt<T, kLit>(p, tauNext, ox, oy, oz, dx, dy, dz, sy, sz,
+                                                     clamp, preInt, reuse)
+                                 : cur;
       if (preInt) {
         // Mean extinction and emission from the prefix tables; below one entry, the TF itself.
         const VF lim = hn::Set(df, float(p.entries - 1));
@@ -736,8 +768,8 @@ void MarchTyped(const MarchParams& p, MarchRays& R, const MarchJob* jobs, int co
       // Once every job has started, the split drain takes over at half the lanes.
       const int breakAt = nextJob < count ? N - 2 : (split ? N / 2 : -1);
       if (static_cast<int>(hn::CountTrue(df, mask)) <= breakAt) break;
-      cur =
-          ahead ? nextF : SampleAt<T, kLit>(p, tau, ox, oy, oz, dx, dy, dz, sy, sz, clamp, preInt);
+      cur = ahead ? nextF
+                  : SampleAt<T, kLit>(p, tau, ox, oy, oz, dx, dy, dz, sy, sz, clamp, preInt, reuse);
     }
     refill(liveBits(mask));
   }

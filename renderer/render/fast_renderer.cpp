@@ -616,6 +616,18 @@ class PacketTracer {
 /// render()'s task arena for a thread count, made once and kept: a fresh arena each frame cost
 /// 0.12 ms (its threads woken and put back to sleep), 1% of the MRI frame. (Never destroyed: at
 /// exit, TBB may already be shutting down.)
+/// The most cells a step dt crosses along any axis-summed path: dt |w / spacing|_1 over unit
+/// world directions w is at most dt |1 / spacing|_2.
+double cellsPerStepAtMost(double dt, const glm::dvec3& spacing) {
+  return dt * glm::length(1.0 / spacing);
+}
+
+/// Steps of at most this many cells reuse the corners of the cells a vector's lanes stay in
+/// (MarchParams::reuseCorners). The MRI frame, one thread, on this machine's AVX-512: step 1/32
+/// 185 -> 139 ms, 1/16 95 -> 87, 1/8 (0.22 cells) 52.8 -> 51.7, 1/4 and 1/2 no faster (at 1/2
+/// 1% slower: the comparison in every pass and some lane always leaving its cell).
+constexpr double kReuseCornersAt = 0.25;
+
 tbb::task_arena& arenaFor(int threads) {
   static std::mutex mutex;
   static auto* arenas = new std::map<int, std::unique_ptr<tbb::task_arena>>;
@@ -1018,6 +1030,7 @@ std::shared_ptr<const FramePlan> FastRenderer::plan(const FrameParams& f, bool u
   MarchParams& m = ctx.march;
   m.vol = marchVolumeOf(volume_);
   m.dt = float(f.sampling.step * u);
+  m.reuseCorners = cellsPerStepAtMost(m.dt, sp) <= kReuseCornersAt;
   if (stepDt_ != double(m.dt) || plan->tablesMs > 0) {
     step_ = stepTable(tables, m.dt);
     stepDt_ = m.dt;

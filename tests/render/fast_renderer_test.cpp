@@ -531,6 +531,70 @@ TEST(MarchKernels, SplitDrainIsBitIdenticalToTheLaneByLaneDrainForEveryTarget) {
   }
 }
 
+// At steps far below a cell the kernel keeps each vector's corners and fetches again only when
+// some lane has left its cell (MarchParams::reuseCorners): bit for bit what fetching every
+// sample gives, for bundles of nearly parallel rays (lanes that share cells and leave them at
+// different samples, refilled lanes, rays that start outside the volume and are clamped), with
+// and without lighting and pre-integration, on every voxel type and target.
+TEST(MarchKernels, ReusedCornersGiveTheBitsOfFetchingEverySampleForEveryTarget) {
+  for (VoxelType type :
+       {VoxelType::UInt8, VoxelType::Int16, VoxelType::UInt16, VoxelType::Float32}) {
+    const Volume v = generateVolume(ProceduralKind::Turbulence, {20, 17, 15}, type, 5);
+    const TransferFunction tf = preset("viridis", v.minValue(), v.maxValue());
+    const TfTables tables = buildTfTables(tf, 1.0, v.minValue(), v.maxValue());
+    for (float dt : {1.0f / 32, 0.3f}) {
+      const std::vector<MarchStep> step = stepTable(tables, dt);
+      for (int lighting : {0, 2})
+        for (bool pre : {false, true}) {
+          MarchParams p;
+          p.vol = marchVolumeOf(v);
+          bindTables(p, tables, step, v);
+          p.dt = dt;
+          p.termination = 1.0f - 1.0f / 512;
+          p.lighting = lighting;
+          p.preIntegration = pre;
+          std::mt19937 rng(11 + lighting);
+          std::uniform_real_distribution<float> u01(0, 1);
+          MarchRays rays{};
+          MarchJob jobs[kPacketRays];
+          const glm::vec3 axis = glm::normalize(glm::vec3(0.8f, 0.5f, 0.3f));
+          for (int r = 0; r < kPacketRays; ++r) {
+            // An 8x8 bundle a fifth of a cell apart, from outside the volume's low corner.
+            const glm::vec3 d =
+                glm::normalize(axis + 0.01f * glm::vec3(u01(rng), u01(rng), u01(rng)));
+            const glm::vec3 o =
+                glm::vec3(-1.0f, 2.0f + 0.2f * float(r % 8), 3.0f + 0.2f * float(r / 8));
+            for (int a = 0; a < 3; ++a) {
+              rays.o[a][r] = o[a];
+              rays.dir[a][r] = d[a];
+              rays.w[a][r] = d[a];
+            }
+            rays.len[r] = 14 + 4 * u01(rng);
+            rays.jitter[r] = u01(rng);
+            const std::int32_t end = firstSampleAtOrAfter(rays.len[r], rays.jitter[r], p.dt);
+            jobs[r] = {r, std::int32_t(u01(rng) * 8), r % 4 == 0 ? end / 2 : end};
+          }
+          for (std::int64_t target : simdTargets()) {
+            forceSimdTarget(target);
+            MarchRays reused = rays, fetched = rays;
+            std::uint64_t nr = 0, nf = 0;
+            p.reuseCorners = true;
+            marchSimd()(p, reused, jobs, kPacketRays, &nr);
+            p.reuseCorners = false;
+            marchSimd()(p, fetched, jobs, kPacketRays, &nf);
+            const std::string what = simdTargetName() + " " + voxelTypeName(type) + " dt " +
+                                     std::to_string(dt) + " light " + std::to_string(lighting) +
+                                     " pre " + std::to_string(pre);
+            EXPECT_EQ(nr, nf) << what;
+            EXPECT_GT(nr, std::uint64_t(kPacketRays) * 8) << what;
+            expectSameRaysBitForBit(reused, fetched, kPacketRays, what);
+          }
+          forceSimdTarget(0);
+        }
+    }
+  }
+}
+
 // With tables over at least the data's range, integer voxels' table entries need no clamps
 // (MarchParams::entriesCover): bindTables says so only then, and the kernel without the clamps
 // gives the bits it gives with them, on volumes holding their type's extreme values, for rays
