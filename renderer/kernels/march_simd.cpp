@@ -60,11 +60,41 @@ HWY_INLINE void FetchCorners(const MarchVolume& vol, VI base, VI sy, VI sz, VF* 
   const VI rows[4] = {base, hn::Add(base, sy), hn::Add(base, sz), hn::Add(hn::Add(base, sy), sz)};
   if constexpr (std::is_same_v<T, float>) {
     const float* data = reinterpret_cast<const float*>(vol.data);
+#if HWY_TARGET == HWY_AVX3 || HWY_TARGET == HWY_AVX3_DL
+    // Voxels x and x+1 as one 64-bit element: two 8-lane gathers a row instead of two of 16
+    // lanes, then the pairs apart.
+    const __m512i even =
+        _mm512_setr_epi32(0, 2, 4, 6, 8, 10, 12, 14, 16, 18, 20, 22, 24, 26, 28, 30);
+    const __m512i odd =
+        _mm512_setr_epi32(1, 3, 5, 7, 9, 11, 13, 15, 17, 19, 21, 23, 25, 27, 29, 31);
+    for (int r = 0; r < 4; ++r) {
+      const __m512i lo = _mm512_i32gather_epi64(_mm512_castsi512_si256(rows[r].raw), data, 4);
+      const __m512i hi = _mm512_i32gather_epi64(_mm512_extracti64x4_epi64(rows[r].raw, 1), data, 4);
+      c[2 * r] = VF{_mm512_castsi512_ps(_mm512_permutex2var_epi32(lo, even, hi))};
+      c[2 * r + 1] = VF{_mm512_castsi512_ps(_mm512_permutex2var_epi32(lo, odd, hi))};
+    }
+#elif HWY_TARGET == HWY_AVX2
+    const auto* base = reinterpret_cast<const long long*>(data);
+    for (int r = 0; r < 4; ++r) {
+      const __m256i lo = _mm256_i32gather_epi64(base, _mm256_castsi256_si128(rows[r].raw), 4);
+      const __m256i hi = _mm256_i32gather_epi64(base, _mm256_extracti128_si256(rows[r].raw, 1), 4);
+      // As GatherStep: per 128-bit half (a0 a1 a4 a5 | a2 a3 a6 a7), then the quarters in order.
+      const __m256 a = _mm256_shuffle_ps(_mm256_castsi256_ps(lo), _mm256_castsi256_ps(hi),
+                                         _MM_SHUFFLE(2, 0, 2, 0));
+      const __m256 b = _mm256_shuffle_ps(_mm256_castsi256_ps(lo), _mm256_castsi256_ps(hi),
+                                         _MM_SHUFFLE(3, 1, 3, 1));
+      c[2 * r] =
+          VF{_mm256_castpd_ps(_mm256_permute4x64_pd(_mm256_castps_pd(a), _MM_SHUFFLE(3, 1, 2, 0)))};
+      c[2 * r + 1] =
+          VF{_mm256_castpd_ps(_mm256_permute4x64_pd(_mm256_castps_pd(b), _MM_SHUFFLE(3, 1, 2, 0)))};
+    }
+#else
     const VI one = hn::Set(di, 1);
     for (int r = 0; r < 4; ++r) {
       c[2 * r] = hn::GatherIndex(df, data, rows[r]);
       c[2 * r + 1] = hn::GatherIndex(df, data, hn::Add(rows[r], one));
     }
+#endif
   } else {
     const std::int32_t* data = reinterpret_cast<const std::int32_t*>(vol.data);
     for (int r = 0; r < 4; ++r) {
