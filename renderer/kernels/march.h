@@ -60,7 +60,8 @@ struct MarchParams {
   /// marches them a sample per lane like the others (tests hold the two equal).
   bool splitDrain = true;
   /// The SIMD kernel keeps each vector's last corners and fetches again only when some lane has
-  /// left its cell: the same bits, worth it at steps far below a cell (reuseCornersAt).
+  /// left its cell: the same bits, worth it at steps far below a cell (kReuseCornersAt,
+  /// fast_renderer.cpp).
   bool reuseCorners = false;
   /// Differential sampling: tau of sample k of ray r is lattice[r * latticeStride + k] (each row
   /// holds the ray's samples and one more, at or past its length); null for t_k = (k + j) dt.

@@ -74,10 +74,10 @@ HWY_INLINE void FetchCorners(const MarchVolume& vol, VI base, VI sy, VI sz, VF* 
       c[2 * r + 1] = VF{_mm512_castsi512_ps(_mm512_permutex2var_epi32(lo, odd, hi))};
     }
 #elif HWY_TARGET == HWY_AVX2
-    const auto* base = reinterpret_cast<const long long*>(data);
+    const auto* pairs = reinterpret_cast<const long long*>(data);
     for (int r = 0; r < 4; ++r) {
-      const __m256i lo = _mm256_i32gather_epi64(base, _mm256_castsi256_si128(rows[r].raw), 4);
-      const __m256i hi = _mm256_i32gather_epi64(base, _mm256_extracti128_si256(rows[r].raw, 1), 4);
+      const __m256i lo = _mm256_i32gather_epi64(pairs, _mm256_castsi256_si128(rows[r].raw), 4);
+      const __m256i hi = _mm256_i32gather_epi64(pairs, _mm256_extracti128_si256(rows[r].raw, 1), 4);
       // As GatherStep: per 128-bit half (a0 a1 a4 a5 | a2 a3 a6 a7), then the quarters in order.
       const __m256 a = _mm256_shuffle_ps(_mm256_castsi256_ps(lo), _mm256_castsi256_ps(hi),
                                          _MM_SHUFFLE(2, 0, 2, 0));
@@ -127,7 +127,7 @@ struct Corners {
 /// `clamp` false: every lane's position is known to lie in [0, n - 1) on each axis, where the
 /// clamps change nothing. `last` (or null): the corners fetched before, used again when every
 /// lane is in the cell it was in then (at steps far below a cell, most of the time: the
-/// gathers are two fifths of a sample's cycles), else replaced by this fetch's.
+/// gathers are a third of a sample's cycles), else replaced by this fetch's.
 template <typename T>
 HWY_INLINE Fetched Fetch(const MarchVolume& vol, VF qx, VF qy, VF qz, VI sy, VI sz, bool clamp,
                          Corners* last = nullptr) {

@@ -613,11 +613,8 @@ class PacketTracer {
   static constexpr std::int64_t kPrefetchRows = 2048;
 };
 
-/// render()'s task arena for a thread count, made once and kept: a fresh arena each frame cost
-/// 0.12 ms (its threads woken and put back to sleep), 1% of the MRI frame. (Never destroyed: at
-/// exit, TBB may already be shutting down.)
-/// The most cells a step dt crosses along any axis-summed path: dt |w / spacing|_1 over unit
-/// world directions w is at most dt |1 / spacing|_2.
+/// At most how many cell faces a step dt crosses: dt |w / spacing|_1 over unit world
+/// directions w, at most dt |1 / spacing|_2.
 double cellsPerStepAtMost(double dt, const glm::dvec3& spacing) {
   return dt * glm::length(1.0 / spacing);
 }
@@ -628,6 +625,9 @@ double cellsPerStepAtMost(double dt, const glm::dvec3& spacing) {
 /// 1% slower: the comparison in every pass and some lane always leaving its cell).
 constexpr double kReuseCornersAt = 0.25;
 
+/// render()'s task arena for a thread count, made once and kept: a fresh arena each frame cost
+/// 0.12 ms (its threads woken and put back to sleep), 1% of the MRI frame. (Never destroyed: at
+/// exit, TBB may already be shutting down.)
 tbb::task_arena& arenaFor(int threads) {
   static std::mutex mutex;
   static auto* arenas = new std::map<int, std::unique_ptr<tbb::task_arena>>;
