@@ -6,6 +6,7 @@ add_library(voxplore_renderer
   kernels/march_simd.cpp
   kernels/ray_setup.cpp
   kernels/ray_setup_simd.cpp
+  render/arena.cpp
   render/fast_renderer.cpp
   render/progressive.cpp
   render/tf_tables.cpp

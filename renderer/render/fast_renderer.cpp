@@ -24,6 +24,7 @@
 #include "core/timing.h"
 #include "kernels/march.h"
 #include "kernels/ray_setup.h"
+#include "render/arena.h"
 
 namespace voxplore {
 
@@ -625,18 +626,6 @@ double cellsPerStepAtMost(double dt, const glm::dvec3& spacing) {
 /// 1% slower: the comparison in every pass and some lane always leaving its cell).
 constexpr double kReuseCornersAt = 0.25;
 
-/// render()'s task arena for a thread count, made once and kept: a fresh arena each frame cost
-/// 0.12 ms (its threads woken and put back to sleep), 1% of the MRI frame. (Never destroyed: at
-/// exit, TBB may already be shutting down.)
-tbb::task_arena& arenaFor(int threads) {
-  static std::mutex mutex;
-  static auto* arenas = new std::map<int, std::unique_ptr<tbb::task_arena>>;
-  std::lock_guard lock(mutex);
-  std::unique_ptr<tbb::task_arena>& arena = (*arenas)[threads];
-  if (!arena) arena = std::make_unique<tbb::task_arena>(threads);
-  return *arena;
-}
-
 void setupRays(const FrameContext& ctx, int px0, int py0, Packet& p, Counters& c) {
   const FrameParams& f = *ctx.frame;
   p.count = 0;
@@ -1161,8 +1150,7 @@ void FastRenderer::render(const FrameParams& f, Image& image, FastStats* stats, 
     image = Image(f.width, f.height);
   const int px = (f.width + kPacket - 1) / kPacket, py = (f.height + kPacket - 1) / kPacket;
   tbb::combinable<FastStats> counters;
-  const int threads = f.threads > 0 ? f.threads : tbb::this_task_arena::max_concurrency();
-  arenaFor(threads).execute([&] {
+  arenaFor(f.threads).execute([&] {
     tbb::parallel_for(tbb::blocked_range<int>(0, px * py), [&](const tbb::blocked_range<int>& range) {
       FastStats& c = counters.local();
       Image tile;

@@ -11,6 +11,7 @@
 
 #include "core/error.h"
 #include "core/timing.h"
+#include "render/arena.h"
 
 namespace voxplore {
 
@@ -184,8 +185,7 @@ void ProgressiveRenderer::run() {
 
 void ProgressiveRenderer::renderPasses(std::uint64_t generation, const FrameParams& frame,
                                        const ProgressiveSettings& settings, int firstPass) {
-  const int threads = frame.threads > 0 ? frame.threads : tbb::this_task_arena::max_concurrency();
-  tbb::task_arena arena(threads);
+  tbb::task_arena& arena = arenaFor(frame.threads);
   const int scalePasses = int(settings.scales.size());
   const int wanted = passesWanted(settings);
   // Refinement accumulates over the full-resolution pass: it must be in the buffer.

@@ -1,18 +1,18 @@
 #include "render/reference_renderer.h"
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
 #include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
-
 #include <glm/geometric.hpp>
-#include <tbb/blocked_range.h>
-#include <tbb/global_control.h>
-#include <tbb/parallel_for.h>
-#include <tbb/task_arena.h>
 
 #include "core/error.h"
 #include "core/timing.h"
+#include "render/arena.h"
 
 namespace voxplore {
 
@@ -161,9 +161,7 @@ Image renderReference(const Volume& volume, const FrameParams& f, RenderStats* s
   std::atomic<std::uint64_t> rays{0}, samples{0};
   std::atomic<int> rowsDone{0};
   std::atomic<bool> cancelled{false};
-  const int threads = f.threads > 0 ? f.threads : tbb::this_task_arena::max_concurrency();
-  tbb::task_arena arena(threads);
-  arena.execute([&] {
+  arenaFor(f.threads).execute([&] {
     tbb::parallel_for(tbb::blocked_range<int>(0, f.height), [&](const tbb::blocked_range<int>& r) {
       std::uint64_t localRays = 0, localSamples = 0;
       for (int py = r.begin(); py < r.end(); ++py) {
