@@ -416,6 +416,29 @@ void expectSameRaysBitForBit(const MarchRays& a, const MarchRays& b, int count,
   }
 }
 
+/// Marches `jobs` with the kernel option `option` on and off on every SIMD target: the same
+/// samples, and the same rays bit for bit. Returns the fewest samples a target marched.
+std::uint64_t expectOptionKeepsTheBits(MarchParams p, bool MarchParams::*option,
+                                       const MarchRays& rays, const MarchJob* jobs, int count,
+                                       const std::string& what) {
+  std::uint64_t fewest = ~std::uint64_t{0};
+  for (std::int64_t target : simdTargets()) {
+    forceSimdTarget(target);
+    MarchRays on = rays, off = rays;
+    std::uint64_t nOn = 0, nOff = 0;
+    p.*option = true;
+    marchSimd()(p, on, jobs, count, &nOn);
+    p.*option = false;
+    marchSimd()(p, off, jobs, count, &nOff);
+    const std::string at = simdTargetName() + " " + what;
+    EXPECT_EQ(nOn, nOff) << at;
+    expectSameRaysBitForBit(on, off, count, at);
+    fewest = std::min(fewest, nOn);
+  }
+  forceSimdTarget(0);
+  return fewest;
+}
+
 TEST(MarchKernels, SimdMatchesScalarTwinOnRandomJobsForEveryTarget) {
   for (VoxelType type :
        {VoxelType::UInt8, VoxelType::Int16, VoxelType::UInt16, VoxelType::Float32}) {
@@ -511,22 +534,11 @@ TEST(MarchKernels, SplitDrainIsBitIdenticalToTheLaneByLaneDrainForEveryTarget) {
               jobs[r] = {r, std::min(k0, k1 - 1), k1};
             }
             jobs[count / 2] = {count / 2, 3, 3};  // an empty job: its next sample is its k0
-            for (std::int64_t target : simdTargets()) {
-              forceSimdTarget(target);
-              MarchRays split = rays, lanes = rays;
-              std::uint64_t ns = 0, nl = 0;
-              p.splitDrain = true;
-              marchSimd()(p, split, jobs, count, &ns);
-              p.splitDrain = false;
-              marchSimd()(p, lanes, jobs, count, &nl);
-              const std::string what = simdTargetName() + " " + voxelTypeName(type) + " light " +
-                                       std::to_string(lighting) + " termination " +
-                                       std::to_string(termination) + " threshold " +
-                                       std::to_string(threshold) + " jobs " + std::to_string(count);
-              EXPECT_EQ(ns, nl) << what;
-              expectSameRaysBitForBit(split, lanes, count, what);
-            }
-            forceSimdTarget(0);
+            expectOptionKeepsTheBits(
+                p, &MarchParams::splitDrain, rays, jobs, count,
+                std::string(voxelTypeName(type)) + " light " + std::to_string(lighting) +
+                    " termination " + std::to_string(termination) + " threshold " +
+                    std::to_string(threshold) + " jobs " + std::to_string(count));
           }
   }
 }
@@ -574,22 +586,13 @@ TEST(MarchKernels, ReusedCornersGiveTheBitsOfFetchingEverySampleForEveryTarget) 
             const std::int32_t end = firstSampleAtOrAfter(rays.len[r], rays.jitter[r], p.dt);
             jobs[r] = {r, std::int32_t(u01(rng) * 8), r % 4 == 0 ? end / 2 : end};
           }
-          for (std::int64_t target : simdTargets()) {
-            forceSimdTarget(target);
-            MarchRays reused = rays, fetched = rays;
-            std::uint64_t nr = 0, nf = 0;
-            p.reuseCorners = true;
-            marchSimd()(p, reused, jobs, kPacketRays, &nr);
-            p.reuseCorners = false;
-            marchSimd()(p, fetched, jobs, kPacketRays, &nf);
-            const std::string what = simdTargetName() + " " + voxelTypeName(type) + " dt " +
-                                     std::to_string(dt) + " light " + std::to_string(lighting) +
-                                     " pre " + std::to_string(pre);
-            EXPECT_EQ(nr, nf) << what;
-            EXPECT_GT(nr, std::uint64_t(kPacketRays) * 8) << what;
-            expectSameRaysBitForBit(reused, fetched, kPacketRays, what);
-          }
-          forceSimdTarget(0);
+          const std::string what = std::string(voxelTypeName(type)) + " dt " + std::to_string(dt) +
+                                   " light " + std::to_string(lighting) + " pre " +
+                                   std::to_string(pre);
+          EXPECT_GT(expectOptionKeepsTheBits(p, &MarchParams::reuseCorners, rays, jobs, kPacketRays,
+                                             what),
+                    std::uint64_t(kPacketRays) * 8)
+              << what;
         }
     }
   }
