@@ -16,7 +16,6 @@
 #include <cstring>
 #include <glm/geometric.hpp>
 #include <limits>
-#include <map>
 #include <memory>
 #include <mutex>
 
