@@ -51,6 +51,52 @@ struct Fetched {
   VF f[3];
 };
 
+/// Per lane the 64-bit element at byte address base + kScale * index, its low 32 bits to `first`
+/// and its high 32 bits to `second`: two gathers of 64-bit elements on AVX-512 and AVX2 (cheaper
+/// than two 32-bit gathers of all lanes), four 64-bit loads on SSE4.
+template <int kScale>
+HWY_INLINE void GatherPairs(const void* base, VI index, VI* first, VI* second) {
+#if HWY_TARGET == HWY_AVX3 || HWY_TARGET == HWY_AVX3_DL
+  const __m512i lo = _mm512_i32gather_epi64(_mm512_castsi512_si256(index.raw), base, kScale);
+  const __m512i hi = _mm512_i32gather_epi64(_mm512_extracti64x4_epi64(index.raw, 1), base, kScale);
+  const __m512i even = _mm512_setr_epi32(0, 2, 4, 6, 8, 10, 12, 14, 16, 18, 20, 22, 24, 26, 28, 30);
+  const __m512i odd = _mm512_setr_epi32(1, 3, 5, 7, 9, 11, 13, 15, 17, 19, 21, 23, 25, 27, 29, 31);
+  *first = VI{_mm512_permutex2var_epi32(lo, even, hi)};
+  *second = VI{_mm512_permutex2var_epi32(lo, odd, hi)};
+#elif HWY_TARGET == HWY_AVX2
+  const auto* b = static_cast<const long long*>(base);
+  const __m256i lo = _mm256_i32gather_epi64(b, _mm256_castsi256_si128(index.raw), kScale);
+  const __m256i hi = _mm256_i32gather_epi64(b, _mm256_extracti128_si256(index.raw, 1), kScale);
+  // Per 128-bit half: (a0 a1 a4 a5 | a2 a3 a6 a7), then the quarters in order.
+  const __m256 a =
+      _mm256_shuffle_ps(_mm256_castsi256_ps(lo), _mm256_castsi256_ps(hi), _MM_SHUFFLE(2, 0, 2, 0));
+  const __m256 c =
+      _mm256_shuffle_ps(_mm256_castsi256_ps(lo), _mm256_castsi256_ps(hi), _MM_SHUFFLE(3, 1, 3, 1));
+  *first =
+      VI{_mm256_castpd_si256(_mm256_permute4x64_pd(_mm256_castps_pd(a), _MM_SHUFFLE(3, 1, 2, 0)))};
+  *second =
+      VI{_mm256_castpd_si256(_mm256_permute4x64_pd(_mm256_castps_pd(c), _MM_SHUFFLE(3, 1, 2, 0)))};
+#elif HWY_TARGET == HWY_SSE4 || HWY_TARGET == HWY_SSSE3
+  // No gather instruction: four 64-bit loads, then the two halves of each apart.
+  alignas(16) std::int32_t i[4];
+  _mm_store_si128(reinterpret_cast<__m128i*>(i), index.raw);
+  const char* b = static_cast<const char*>(base);
+  auto at = [&](int l) {
+    return _mm_loadl_epi64(reinterpret_cast<const __m128i*>(b + std::ptrdiff_t(kScale) * i[l]));
+  };
+  const __m128 lo = _mm_castsi128_ps(_mm_unpacklo_epi64(at(0), at(1)));
+  const __m128 hi = _mm_castsi128_ps(_mm_unpacklo_epi64(at(2), at(3)));
+  *first = VI{_mm_castps_si128(_mm_shuffle_ps(lo, hi, _MM_SHUFFLE(2, 0, 2, 0)))};
+  *second = VI{_mm_castps_si128(_mm_shuffle_ps(lo, hi, _MM_SHUFFLE(3, 1, 3, 1)))};
+#else
+  const DI di;
+  const std::int32_t* b = static_cast<const std::int32_t*>(base);
+  const VI offset = hn::Mul(index, hn::Set(di, kScale));
+  *first = hn::GatherOffset(di, b, offset);
+  *second = hn::GatherOffset(di, b, hn::Add(offset, hn::Set(di, 4)));
+#endif
+}
+
 /// The eight corners of each lane's cell, its first corner at index `base`, in the order
 /// c[x + 2y + 4z] (rows (y0 z0), (y1 z0), (y0 z1), (y1 z1)).
 template <typename T>
@@ -59,42 +105,13 @@ HWY_INLINE void FetchCorners(const MarchVolume& vol, VI base, VI sy, VI sz, VF* 
   const DI di;
   const VI rows[4] = {base, hn::Add(base, sy), hn::Add(base, sz), hn::Add(hn::Add(base, sy), sz)};
   if constexpr (std::is_same_v<T, float>) {
-    const float* data = reinterpret_cast<const float*>(vol.data);
-#if HWY_TARGET == HWY_AVX3 || HWY_TARGET == HWY_AVX3_DL
-    // Voxels x and x+1 as one 64-bit element: two 8-lane gathers a row instead of two of 16
-    // lanes, then the pairs apart.
-    const __m512i even =
-        _mm512_setr_epi32(0, 2, 4, 6, 8, 10, 12, 14, 16, 18, 20, 22, 24, 26, 28, 30);
-    const __m512i odd =
-        _mm512_setr_epi32(1, 3, 5, 7, 9, 11, 13, 15, 17, 19, 21, 23, 25, 27, 29, 31);
+    // Voxels x and x+1 of each row as one 64-bit element (GatherPairs).
     for (int r = 0; r < 4; ++r) {
-      const __m512i lo = _mm512_i32gather_epi64(_mm512_castsi512_si256(rows[r].raw), data, 4);
-      const __m512i hi = _mm512_i32gather_epi64(_mm512_extracti64x4_epi64(rows[r].raw, 1), data, 4);
-      c[2 * r] = VF{_mm512_castsi512_ps(_mm512_permutex2var_epi32(lo, even, hi))};
-      c[2 * r + 1] = VF{_mm512_castsi512_ps(_mm512_permutex2var_epi32(lo, odd, hi))};
+      VI x0, x1;
+      GatherPairs<4>(vol.data, rows[r], &x0, &x1);
+      c[2 * r] = hn::BitCast(df, x0);
+      c[2 * r + 1] = hn::BitCast(df, x1);
     }
-#elif HWY_TARGET == HWY_AVX2
-    const auto* pairs = reinterpret_cast<const long long*>(data);
-    for (int r = 0; r < 4; ++r) {
-      const __m256i lo = _mm256_i32gather_epi64(pairs, _mm256_castsi256_si128(rows[r].raw), 4);
-      const __m256i hi = _mm256_i32gather_epi64(pairs, _mm256_extracti128_si256(rows[r].raw, 1), 4);
-      // As GatherStep: per 128-bit half (a0 a1 a4 a5 | a2 a3 a6 a7), then the quarters in order.
-      const __m256 a = _mm256_shuffle_ps(_mm256_castsi256_ps(lo), _mm256_castsi256_ps(hi),
-                                         _MM_SHUFFLE(2, 0, 2, 0));
-      const __m256 b = _mm256_shuffle_ps(_mm256_castsi256_ps(lo), _mm256_castsi256_ps(hi),
-                                         _MM_SHUFFLE(3, 1, 3, 1));
-      c[2 * r] =
-          VF{_mm256_castpd_ps(_mm256_permute4x64_pd(_mm256_castps_pd(a), _MM_SHUFFLE(3, 1, 2, 0)))};
-      c[2 * r + 1] =
-          VF{_mm256_castpd_ps(_mm256_permute4x64_pd(_mm256_castps_pd(b), _MM_SHUFFLE(3, 1, 2, 0)))};
-    }
-#else
-    const VI one = hn::Set(di, 1);
-    for (int r = 0; r < 4; ++r) {
-      c[2 * r] = hn::GatherIndex(df, data, rows[r]);
-      c[2 * r + 1] = hn::GatherIndex(df, data, hn::Add(rows[r], one));
-    }
-#endif
   } else {
     const std::int32_t* data = reinterpret_cast<const std::int32_t*>(vol.data);
     for (int r = 0; r < 4; ++r) {
@@ -207,50 +224,13 @@ HWY_INLINE VF Pow(DF df, VF x, float e) {
 }
 
 /// A full step's opacity and packed colour per lane from the step table: each lane's entry is
-/// one 64-bit load, so AVX-512 and AVX2 fetch both with two gathers of 64-bit elements (on this
-/// machine's AVX-512, 11 cycles against 17 for two 32-bit gathers of 16 lanes).
+/// one 64-bit load (on this machine's AVX-512, two 8-lane 64-bit gathers take 11 cycles against
+/// 17 for two 32-bit gathers of 16 lanes).
 HWY_INLINE void GatherStep(const MarchStep* table, VI e, VF* alpha, VI* packed) {
   static_assert(sizeof(MarchStep) == 8, "alpha and colour in one 64-bit entry");
-#if HWY_TARGET == HWY_AVX3 || HWY_TARGET == HWY_AVX3_DL
-  const __m512i lo = _mm512_i32gather_epi64(_mm512_castsi512_si256(e.raw), table, 8);
-  const __m512i hi = _mm512_i32gather_epi64(_mm512_extracti64x4_epi64(e.raw, 1), table, 8);
-  const __m512i even = _mm512_setr_epi32(0, 2, 4, 6, 8, 10, 12, 14, 16, 18, 20, 22, 24, 26, 28, 30);
-  const __m512i odd = _mm512_setr_epi32(1, 3, 5, 7, 9, 11, 13, 15, 17, 19, 21, 23, 25, 27, 29, 31);
-  *alpha = VF{_mm512_castsi512_ps(_mm512_permutex2var_epi32(lo, even, hi))};
-  *packed = VI{_mm512_permutex2var_epi32(lo, odd, hi)};
-#elif HWY_TARGET == HWY_AVX2
-  const auto* base = reinterpret_cast<const long long*>(table);
-  const __m256i lo = _mm256_i32gather_epi64(base, _mm256_castsi256_si128(e.raw), 8);
-  const __m256i hi = _mm256_i32gather_epi64(base, _mm256_extracti128_si256(e.raw, 1), 8);
-  // Per 128-bit half: (a0 a1 a4 a5 | a2 a3 a6 a7), then the quarters in order.
-  const __m256 a =
-      _mm256_shuffle_ps(_mm256_castsi256_ps(lo), _mm256_castsi256_ps(hi), _MM_SHUFFLE(2, 0, 2, 0));
-  const __m256 c =
-      _mm256_shuffle_ps(_mm256_castsi256_ps(lo), _mm256_castsi256_ps(hi), _MM_SHUFFLE(3, 1, 3, 1));
-  *alpha =
-      VF{_mm256_castpd_ps(_mm256_permute4x64_pd(_mm256_castps_pd(a), _MM_SHUFFLE(3, 1, 2, 0)))};
-  *packed =
-      VI{_mm256_castpd_si256(_mm256_permute4x64_pd(_mm256_castps_pd(c), _MM_SHUFFLE(3, 1, 2, 0)))};
-#elif HWY_TARGET == HWY_SSE4 || HWY_TARGET == HWY_SSSE3
-  // No gather instruction: four 64-bit loads, then the two halves of each apart.
-  alignas(16) std::int32_t i[4];
-  _mm_store_si128(reinterpret_cast<__m128i*>(i), e.raw);
-  const __m128 lo = _mm_castsi128_ps(
-      _mm_unpacklo_epi64(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(table + i[0])),
-                         _mm_loadl_epi64(reinterpret_cast<const __m128i*>(table + i[1]))));
-  const __m128 hi = _mm_castsi128_ps(
-      _mm_unpacklo_epi64(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(table + i[2])),
-                         _mm_loadl_epi64(reinterpret_cast<const __m128i*>(table + i[3]))));
-  *alpha = VF{_mm_shuffle_ps(lo, hi, _MM_SHUFFLE(2, 0, 2, 0))};
-  *packed = VI{_mm_castps_si128(_mm_shuffle_ps(lo, hi, _MM_SHUFFLE(3, 1, 3, 1)))};
-#else
-  const DF df;
-  const DI di;
-  const VI twice = hn::Add(e, e);
-  *alpha = hn::GatherIndex(df, reinterpret_cast<const float*>(table), twice);
-  *packed = hn::GatherIndex(di, reinterpret_cast<const std::int32_t*>(table),
-                            hn::Add(twice, hn::Set(di, 1)));
-#endif
+  VI a;
+  GatherPairs<8>(table, e, &a, packed);
+  *alpha = hn::BitCast(DF(), a);
 }
 
 /// `covered` (MarchParams::entriesCover, and v interpolated from the volume's voxels): the
