@@ -1,5 +1,10 @@
 #include "accuracy.h"
 
+#include <QBuffer>
+#include <QGuiApplication>
+#include <QImage>
+#include <QPainter>
+#include <QPainterPath>
 #include <algorithm>
 #include <cmath>
 #include <iomanip>
@@ -7,12 +12,6 @@
 #include <map>
 #include <mutex>
 #include <ostream>
-
-#include <QBuffer>
-#include <QGuiApplication>
-#include <QImage>
-#include <QPainter>
-#include <QPainterPath>
 
 #include "core/error.h"
 #include "core/timing.h"
@@ -76,15 +75,16 @@ std::vector<Image> convergedReferences(const Volume& volume, const std::vector<F
   std::vector<Image> out;
   for (std::size_t i = 0; i < views.size(); ++i) {
     const FrameParams f = referenceFrame(views[i], step);
-    err << "bench: converged reference, view " << i + 1 << "/" << views.size() << " (step " << stepName(step)
-        << ")\n";
+    err << "bench: converged reference, view " << i + 1 << "/" << views.size() << " (step "
+        << stepName(step) << ")\n";
     out.push_back(renderReference(volume, f));
   }
   return out;
 }
 
 AccuracyPoint referenceSelfCheck(const Volume& volume, const std::vector<FrameParams>& views,
-                                 const std::vector<Image>& converged, double step, std::ostream& err) {
+                                 const std::vector<Image>& converged, double step,
+                                 std::ostream& err) {
   AccuracyPoint p{"reference", "step " + stepName(2 * step)};
   Pooled pooled;
   std::vector<double> ms;
@@ -101,10 +101,11 @@ AccuracyPoint referenceSelfCheck(const Volume& volume, const std::vector<FramePa
   return p;
 }
 
-std::vector<AccuracyPoint> sweepAccuracy(const Volume& volume, const std::shared_ptr<FastRenderer>& fast,
+std::vector<AccuracyPoint> sweepAccuracy(const Volume& volume,
+                                         const std::shared_ptr<FastRenderer>& fast,
                                          const std::vector<FrameParams>& views,
-                                         const std::vector<Image>& converged, const AccuracySweep& sweep,
-                                         std::ostream& err) {
+                                         const std::vector<Image>& converged,
+                                         const AccuracySweep& sweep, std::ostream& err) {
   std::vector<AccuracyPoint> points;
   auto measure = [&](const std::string& family, const std::string& value,
                      const std::function<void(FrameParams&)>& edit) {
@@ -139,7 +140,8 @@ std::vector<AccuracyPoint> sweepAccuracy(const Volume& volume, const std::shared
   if (sweep.allFamilies) {
     err << "bench: sweeping early termination, delta_p, differential sampling\n";
     for (double eps : {0.0, 1.0 / 512, 1.0 / 128, 1.0 / 32, 0.1})
-      measure("early termination", num(eps), [&](FrameParams& f) { f.sampling.earlyTermination = eps; });
+      measure("early termination", num(eps),
+              [&](FrameParams& f) { f.sampling.earlyTermination = eps; });
     for (double dp : {0.0, 1.0 / 2048, 1.0 / 512, 1.0 / 128, 1.0 / 32})
       measure("delta_p", num(dp), [&](FrameParams& f) { f.sampling.deltaP = dp; });
     for (double rda : {0.0005, 0.001, 0.002, 0.005})
@@ -180,8 +182,10 @@ std::vector<AccuracyPoint> sweepAccuracy(const Volume& volume, const std::shared
           Image& img = shown[static_cast<std::size_t>(t.pass)];
           for (int y = 0; y < t.pixels.height; ++y)
             for (int x = 0; x < t.pixels.width; ++x)
-              for (int fy = (t.y + y) * t.scale; fy < std::min((t.y + y + 1) * t.scale, img.height); ++fy)
-                for (int fx = (t.x + x) * t.scale; fx < std::min((t.x + x + 1) * t.scale, img.width); ++fx)
+              for (int fy = (t.y + y) * t.scale; fy < std::min((t.y + y + 1) * t.scale, img.height);
+                   ++fy)
+                for (int fx = (t.x + x) * t.scale;
+                     fx < std::min((t.x + x + 1) * t.scale, img.width); ++fx)
                   img.at(fx, fy) = t.pixels.at(x, y);
           if (t.lastOfPass) {
             std::lock_guard<std::mutex> lock(m);
@@ -190,19 +194,22 @@ std::vector<AccuracyPoint> sweepAccuracy(const Volume& volume, const std::shared
         });
         t0 = Clock::now();
         progressive.start(f, settings);
-        if (!progressive.waitIdle(600000)) fail("bench: a progressive frame did not finish in 10 minutes");
+        if (!progressive.waitIdle(600000))
+          fail("bench: a progressive frame did not finish in 10 minutes");
         const std::string e = progressive.status().error;
         if (!e.empty()) fail("bench: progressive rendering failed: ", e);
       }
       for (int p = 0; p < passes; ++p) {
-        pooled[static_cast<std::size_t>(p)].add(compareImages(shown[static_cast<std::size_t>(p)], converged[i]));
+        pooled[static_cast<std::size_t>(p)].add(
+            compareImages(shown[static_cast<std::size_t>(p)], converged[i]));
         ms[static_cast<std::size_t>(p)].push_back(doneMs[static_cast<std::size_t>(p)]);
       }
     }
     for (int p = 0; p < passes; ++p) {
       const int scales = int(settings.scales.size());
-      const std::string value = p < scales ? "pass 1/" + std::to_string(settings.scales[static_cast<std::size_t>(p)])
-                                           : "refined x" + std::to_string(p - scales + 1);
+      const std::string value =
+          p < scales ? "pass 1/" + std::to_string(settings.scales[static_cast<std::size_t>(p)])
+                     : "refined x" + std::to_string(p - scales + 1);
       AccuracyPoint point{"progressive", value};
       point.ms = median(ms[static_cast<std::size_t>(p)]);
       pooled[static_cast<std::size_t>(p)].into(point);
@@ -234,7 +241,8 @@ double distanceFromFront(const AccuracyPoint& p, const std::vector<AccuracyPoint
 std::string frontStatus(const AccuracyPoint& p, const std::vector<AccuracyPoint>& points) {
   if (p.pareto) return "on the front";
   const double d = distanceFromFront(p, points);
-  if (d <= 0.05) return format(std::fixed, std::setprecision(1), "within ", 100 * d, "% of the front");
+  if (d <= 0.05)
+    return format(std::fixed, std::setprecision(1), "within ", 100 * d, "% of the front");
   return format(std::fixed, std::setprecision(0), 100 * d, "% from the front");
 }
 
@@ -242,11 +250,11 @@ void writeAccuracyMarkdown(const std::vector<AccuracyPoint>& points, std::ostrea
   out << "| family | setting | ms | RMSE | PSNR dB | max abs | max abs x255 | front |\n"
       << "| --- | --- | --- | --- | --- | --- | --- | --- |\n";
   for (const auto& p : points) {
-    out << "| " << p.family << " | " << p.value << " | " << std::fixed << std::setprecision(1) << p.ms
-        << " | " << std::defaultfloat << std::setprecision(3) << p.rmse << " | " << std::fixed
-        << std::setprecision(1) << p.psnr << " | " << std::defaultfloat << std::setprecision(3) << p.maxAbs
-        << " | " << std::fixed << std::setprecision(2) << p.maxAbs * 255 << " | "
-        << frontStatus(p, points) << std::defaultfloat << " |\n";
+    out << "| " << p.family << " | " << p.value << " | " << std::fixed << std::setprecision(1)
+        << p.ms << " | " << std::defaultfloat << std::setprecision(3) << p.rmse << " | "
+        << std::fixed << std::setprecision(1) << p.psnr << " | " << std::defaultfloat
+        << std::setprecision(3) << p.maxAbs << " | " << std::fixed << std::setprecision(2)
+        << p.maxAbs * 255 << " | " << frontStatus(p, points) << std::defaultfloat << " |\n";
   }
 }
 
@@ -283,8 +291,12 @@ void writeAccuracyPlot(const std::vector<AccuracyPoint>& points, const std::stri
   const double lx0 = std::floor(std::log10(xmin / 1.2)), lx1 = std::ceil(std::log10(xmax * 1.2));
   const double ly0 = std::floor(std::log10(ymin / 1.2)), ly1 = std::ceil(std::log10(ymax * 1.2));
   const double pw = W - left - right, ph = H - top - bottom;
-  auto X = [&](double ms) { return left + pw * (std::log10(std::max(ms, 1e-3)) - lx0) / std::max(lx1 - lx0, 1.0); };
-  auto Y = [&](double e) { return top + ph * (1.0 - (std::log10(std::max(e, 1e-7)) - ly0) / std::max(ly1 - ly0, 1.0)); };
+  auto X = [&](double ms) {
+    return left + pw * (std::log10(std::max(ms, 1e-3)) - lx0) / std::max(lx1 - lx0, 1.0);
+  };
+  auto Y = [&](double e) {
+    return top + ph * (1.0 - (std::log10(std::max(e, 1e-7)) - ly0) / std::max(ly1 - ly0, 1.0));
+  };
   // Grid and decade labels (with 2 and 5 in between on the time axis).
   QFont font = p.font();
   font.setPixelSize(16);
@@ -296,18 +308,21 @@ void writeAccuracyPlot(const std::vector<AccuracyPoint>& points, const std::stri
       p.setPen(QPen(QColor(m == 1 ? 200 : 230, m == 1 ? 200 : 230, m == 1 ? 200 : 230), 1));
       p.drawLine(QPointF(X(v), top), QPointF(X(v), top + ph));
       p.setPen(Qt::black);
-      p.drawText(QRectF(X(v) - 40, top + ph + 6, 80, 22), Qt::AlignCenter, QString::number(v, 'g', 6));
+      p.drawText(QRectF(X(v) - 40, top + ph + 6, 80, 22), Qt::AlignCenter,
+                 QString::number(v, 'g', 6));
     }
   for (double d = ly0; d <= ly1; ++d) {
     const double v = std::pow(10.0, d);
     p.setPen(QPen(QColor(200, 200, 200), 1));
     p.drawLine(QPointF(left, Y(v)), QPointF(left + pw, Y(v)));
     p.setPen(Qt::black);
-    p.drawText(QRectF(0, Y(v) - 11, left - 10, 22), Qt::AlignRight | Qt::AlignVCenter, QString("1e%1").arg(int(d)));
+    p.drawText(QRectF(0, Y(v) - 11, left - 10, 22), Qt::AlignRight | Qt::AlignVCenter,
+               QString("1e%1").arg(int(d)));
   }
   p.setPen(QPen(Qt::black, 1.5));
   p.drawRect(QRectF(left, top, pw, ph));
-  p.drawText(QRectF(left, H - 50, pw, 30), Qt::AlignCenter, "ms per frame (median over the views; progressive: from start to the pass's end)");
+  p.drawText(QRectF(left, H - 50, pw, 30), Qt::AlignCenter,
+             "ms per frame (median over the views; progressive: from start to the pass's end)");
   p.save();
   p.translate(28, top + ph / 2);
   p.rotate(-90);
@@ -322,11 +337,13 @@ void writeAccuracyPlot(const std::vector<AccuracyPoint>& points, const std::stri
   p.setFont(font);
 
   // One curve per family, in the order the families first appear, points sorted by time.
-  const QColor palette[] = {QColor(31, 119, 180), QColor(255, 127, 14), QColor(44, 160, 44), QColor(214, 39, 40),
-                            QColor(148, 103, 189), QColor(140, 86, 75), QColor(227, 119, 194), QColor(23, 190, 207)};
+  const QColor palette[] = {QColor(31, 119, 180),  QColor(255, 127, 14),  QColor(44, 160, 44),
+                            QColor(214, 39, 40),   QColor(148, 103, 189), QColor(140, 86, 75),
+                            QColor(227, 119, 194), QColor(23, 190, 207)};
   std::vector<std::string> families;
   for (const auto& pt : points)
-    if (std::find(families.begin(), families.end(), pt.family) == families.end()) families.push_back(pt.family);
+    if (std::find(families.begin(), families.end(), pt.family) == families.end())
+      families.push_back(pt.family);
   for (std::size_t fi = 0; fi < families.size(); ++fi) {
     std::vector<AccuracyPoint> fam;
     for (const auto& pt : points)
@@ -336,7 +353,10 @@ void writeAccuracyPlot(const std::vector<AccuracyPoint>& points, const std::stri
     QPainterPath curve;
     for (std::size_t i = 0; i < fam.size(); ++i) {
       const QPointF q(X(fam[i].ms), Y(fam[i].rmse));
-      if (i == 0) curve.moveTo(q); else curve.lineTo(q);
+      if (i == 0)
+        curve.moveTo(q);
+      else
+        curve.lineTo(q);
     }
     p.setPen(QPen(c, 2));
     p.setBrush(Qt::NoBrush);
@@ -348,7 +368,8 @@ void writeAccuracyPlot(const std::vector<AccuracyPoint>& points, const std::stri
     p.setPen(QPen(c, 3));
     p.drawLine(QPointF(W - right + 20, ly + 10), QPointF(W - right + 50, ly + 10));
     p.setPen(Qt::black);
-    p.drawText(QRectF(W - right + 58, ly, right - 60, 22), Qt::AlignLeft | Qt::AlignVCenter, QString::fromStdString(families[fi]));
+    p.drawText(QRectF(W - right + 58, ly, right - 60, 22), Qt::AlignLeft | Qt::AlignVCenter,
+               QString::fromStdString(families[fi]));
   }
   // The Pareto front, as a dashed line through its points.
   std::vector<AccuracyPoint> front;
@@ -358,7 +379,10 @@ void writeAccuracyPlot(const std::vector<AccuracyPoint>& points, const std::stri
   QPainterPath frontPath;
   for (std::size_t i = 0; i < front.size(); ++i) {
     const QPointF q(X(front[i].ms), Y(front[i].rmse));
-    if (i == 0) frontPath.moveTo(q); else frontPath.lineTo(q);
+    if (i == 0)
+      frontPath.moveTo(q);
+    else
+      frontPath.lineTo(q);
   }
   p.setBrush(Qt::NoBrush);
   p.setPen(QPen(Qt::black, 2.5, Qt::DashLine));
@@ -367,7 +391,8 @@ void writeAccuracyPlot(const std::vector<AccuracyPoint>& points, const std::stri
   const double fy = top + 10 + 26.0 * double(families.size()) + 10;
   p.drawLine(QPointF(W - right + 20, fy + 10), QPointF(W - right + 50, fy + 10));
   p.setPen(Qt::black);
-  p.drawText(QRectF(W - right + 58, fy, right - 60, 22), Qt::AlignLeft | Qt::AlignVCenter, "Pareto front (ringed)");
+  p.drawText(QRectF(W - right + 58, fy, right - 60, 22), Qt::AlignLeft | Qt::AlignVCenter,
+             "Pareto front (ringed)");
   // The converged reference's own error (the reference at twice its step against it).
   if (referenceRmse > 0) {
     const double y = Y(referenceRmse);

@@ -19,7 +19,7 @@ struct AccuracyPoint {
   std::string value;   ///< the setting's value, e.g. "0.25"
   double ms = 0;       ///< median over the views (progressive: from start to the pass's end)
   double rmse = 0, psnr = 0, maxAbs = 0;  ///< pooled over the views
-  bool pareto = false;  ///< on the (ms, RMSE) Pareto front of its scene
+  bool pareto = false;                    ///< on the (ms, RMSE) Pareto front of its scene
 };
 
 /// What to sweep: which families, and how many renders per view and point (median).
@@ -42,14 +42,16 @@ std::vector<Image> convergedReferences(const Volume& volume, const std::vector<F
 /// the converged reference is about that far again from the exact integral). ms is the median
 /// reference render time.
 AccuracyPoint referenceSelfCheck(const Volume& volume, const std::vector<FrameParams>& views,
-                                 const std::vector<Image>& converged, double step, std::ostream& err);
+                                 const std::vector<Image>& converged, double step,
+                                 std::ostream& err);
 
 /// Sweeps the families for the views (each a full frame: camera, TF, lighting, base sampling)
 /// against their converged references; marks the Pareto front.
-std::vector<AccuracyPoint> sweepAccuracy(const Volume& volume, const std::shared_ptr<FastRenderer>& fast,
+std::vector<AccuracyPoint> sweepAccuracy(const Volume& volume,
+                                         const std::shared_ptr<FastRenderer>& fast,
                                          const std::vector<FrameParams>& views,
-                                         const std::vector<Image>& converged, const AccuracySweep& sweep,
-                                         std::ostream& err);
+                                         const std::vector<Image>& converged,
+                                         const AccuracySweep& sweep, std::ostream& err);
 
 /// Marks the points on the Pareto front of (ms, RMSE): no other point is at least as fast and
 /// at least as accurate and better in one.

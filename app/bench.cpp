@@ -232,20 +232,22 @@ std::string verdict(bool met) {
 double referenceStepArg(const Args& args, double fallback) {
   const double step = args.number("--reference-step", fallback);
   if (!(step > 0 && step <= kConvergedStep))
-    fail("voxplore bench: --reference-step = ", step, ", must be above 0 and at most 1/32 (0.03125)");
+    fail("voxplore bench: --reference-step = ", step,
+         ", must be above 0 and at most 1/32 (0.03125)");
   return step;
 }
 
 /// `voxplore bench --quadrature`: the quadrature study of each scene's first view and of each
 /// session's view, against the midpoint quadrature at --reference-step (default 1/128).
-int quadratureCommand(const Args& args, const std::vector<std::string>& scenes, int size, std::ostream& out,
-                      std::ostream& err) {
+int quadratureCommand(const Args& args, const std::vector<std::string>& scenes, int size,
+                      std::ostream& out, std::ostream& err) {
   const double referenceStep = referenceStepArg(args, 1.0 / 128.0);
-  out << "# Quadrature study\n\nThe rendering integral discretised five ways in double precision, no "
+  out << "# Quadrature study\n\nThe rendering integral discretised five ways in double precision, "
+         "no "
       << "early termination, against the midpoint quadrature at step " << referenceStep << ".\n";
   auto report = [&](const std::string& name, const Volume& v, const FrameParams& f) {
-    out << "\n## " << name << " (" << f.width << "x" << f.height << ", " << lightingModeName(f.lighting.mode)
-        << ")\n\n";
+    out << "\n## " << name << " (" << f.width << "x" << f.height << ", "
+        << lightingModeName(f.lighting.mode) << ")\n\n";
     writeQuadratureMarkdown(quadratureStudy(v, f, {0.5, 0.25, 0.125}, referenceStep, err), out);
   };
   for (const std::string& name : scenes) {
@@ -274,8 +276,9 @@ int accuracyCommand(const Args& args, const std::vector<std::string>& scenes, in
   std::ostringstream allCsv;
   allCsv << "scene,family,setting,ms,rmse,psnr,max_abs,pareto,distance_from_front\n";
   const double referenceStep = referenceStepArg(args, kConvergedStep);
-  md << "# Time against error\n\n" << (threads > 0 ? threads : tbb::this_task_arena::max_concurrency())
-     << " threads, SIMD " << simdTargetName() << "; ms is the median over the views, errors pool "
+  md << "# Time against error\n\n"
+     << (threads > 0 ? threads : tbb::this_task_arena::max_concurrency()) << " threads, SIMD "
+     << simdTargetName() << "; ms is the median over the views, errors pool "
      << "every view; the converged reference is the reference renderer at step " << referenceStep
      << " without early termination.\n";
   auto report = [&](const std::string& name, const Volume& v, std::vector<FrameParams> frames) {
@@ -287,27 +290,31 @@ int accuracyCommand(const Args& args, const std::vector<std::string>& scenes, in
     sweep.referenceStep = referenceStep;
     const auto points = sweepAccuracy(v, fast, frames, converged, sweep, err);
     md << "\n## " << name << " (" << v.dims()[0] << "x" << v.dims()[1] << "x" << v.dims()[2] << ", "
-       << frames.front().width << "x" << frames.front().height << ", " << lightingModeName(frames.front().lighting.mode)
-       << ", " << frames.size() << " view" << (frames.size() > 1 ? "s" : "") << ")\n\n";
+       << frames.front().width << "x" << frames.front().height << ", "
+       << lightingModeName(frames.front().lighting.mode) << ", " << frames.size() << " view"
+       << (frames.size() > 1 ? "s" : "") << ")\n\n";
     writeAccuracyMarkdown(points, md);
     for (const auto& p : points) {
       const double d = distanceFromFront(p, points);
-      allCsv << name << "," << p.family << "," << p.value << "," << p.ms << "," << p.rmse << "," << p.psnr << ","
-             << p.maxAbs << "," << (p.pareto ? 1 : 0) << "," << d << "\n";
+      allCsv << name << "," << p.family << "," << p.value << "," << p.ms << "," << p.rmse << ","
+             << p.psnr << "," << p.maxAbs << "," << (p.pareto ? 1 : 0) << "," << d << "\n";
       if (csv)
-        csv << name << "," << p.family << "," << p.value << "," << p.ms << "," << p.rmse << "," << p.psnr << ","
-            << p.maxAbs << "\n";
+        csv << name << "," << p.family << "," << p.value << "," << p.ms << "," << p.rmse << ","
+            << p.psnr << "," << p.maxAbs << "\n";
       if (p.family == "preset" && p.value == "default")
-        md << "\nThe default preset: " << frontStatus(p, points)
-           << "; max abs " << fmt(p.maxAbs * 255, 2) << "/255 (target 1/255: "
-           << (p.maxAbs <= 1.0 / 255.0 ? "met" : "not met") << ").\n";
+        md << "\nThe default preset: " << frontStatus(p, points) << "; max abs "
+           << fmt(p.maxAbs * 255, 2)
+           << "/255 (target 1/255: " << (p.maxAbs <= 1.0 / 255.0 ? "met" : "not met") << ").\n";
     }
-    md << "\nThe reference renderer itself at step " << self.value.substr(5) << " against the converged "
-       << "reference: RMSE " << std::setprecision(3) << self.rmse << ", max abs " << fmt(self.maxAbs * 255, 2)
-       << "/255 (" << fmt(self.ms, 0) << " ms a view). Errors fall about as the step, so the converged "
-       << "reference is about as far again from the exact integral: errors below that are not resolved.\n";
-    allCsv << name << "," << self.family << "," << self.value << "," << self.ms << "," << self.rmse << ","
-           << self.psnr << "," << self.maxAbs << ",0,n/a\n";
+    md << "\nThe reference renderer itself at step " << self.value.substr(5)
+       << " against the converged "
+       << "reference: RMSE " << std::setprecision(3) << self.rmse << ", max abs "
+       << fmt(self.maxAbs * 255, 2) << "/255 (" << fmt(self.ms, 0)
+       << " ms a view). Errors fall about as the step, so the converged "
+       << "reference is about as far again from the exact integral: errors below that are not "
+          "resolved.\n";
+    allCsv << name << "," << self.family << "," << self.value << "," << self.ms << "," << self.rmse
+           << "," << self.psnr << "," << self.maxAbs << ",0,n/a\n";
     const std::string plot = (dir / (name + ".png")).string();
     writeAccuracyPlot(points, "Time against error: " + name, plot, self.rmse);
     md << "\nPlot: " << fs::path(plot).filename().string() << "\n";
@@ -316,7 +323,8 @@ int accuracyCommand(const Args& args, const std::vector<std::string>& scenes, in
     err << "bench: preparing " << name << "\n";
     SceneDef s = makeScene(name, args.get("--data"));
     std::vector<FrameParams> frames;
-    for (int i = 0; i < views; ++i) frames.push_back(frameFor(s, size, i, views, LightingMode::Phong));
+    for (int i = 0; i < views; ++i)
+      frames.push_back(frameFor(s, size, i, views, LightingMode::Phong));
     report(name, *s.volume, frames);
   }
   if (args.has("--session")) {
@@ -340,14 +348,15 @@ int cmdBench(const std::vector<std::string>& argv, std::ostream& out, std::ostre
     return 0;
   }
   Args args(argv, "bench",
-            {"--scene", "--size", "--views", "--threads", "--data", "--json", "--csv", "--out", "--session",
-             "--reference-step", "--leaf-sizes"},
+            {"--scene", "--size", "--views", "--threads", "--data", "--json", "--csv", "--out",
+             "--session", "--reference-step", "--leaf-sizes"},
             {"--no-paper", "--no-accuracy", "--no-leaf-sizes", "--accuracy", "--quadrature"});
   if (!args.positional().empty())
     fail("voxplore bench: takes no positional arguments (see voxplore bench --help)");
   const bool accuracyReport = args.has("--accuracy");
   const bool quadratureStudyWanted = args.has("--quadrature");
-  if (accuracyReport && quadratureStudyWanted) fail("voxplore bench: --accuracy and --quadrature are separate reports");
+  if (accuracyReport && quadratureStudyWanted)
+    fail("voxplore bench: --accuracy and --quadrature are separate reports");
   if (args.has("--session") && !accuracyReport && !quadratureStudyWanted)
     fail("voxplore bench: --session needs --accuracy or --quadrature");
   if (args.has("--out") && !accuracyReport) fail("voxplore bench: --out needs --accuracy");
@@ -390,7 +399,8 @@ int cmdBench(const std::vector<std::string>& argv, std::ostream& out, std::ostre
     if (!csv) fail(baseName(args.get("--csv")), ": cannot write");
     csv << "scene,setting,value,ms,rmse,psnr,max_abs\n";
   }
-  if (accuracyReport) return accuracyCommand(args, scenes, sizes.front(), views, threads, csv, out, err);
+  if (accuracyReport)
+    return accuracyCommand(args, scenes, sizes.front(), views, threads, csv, out, err);
   if (quadratureStudyWanted) return quadratureCommand(args, scenes, sizes.front(), out, err);
 
   out << "# voxplore bench\n\n" << cores << " threads, SIMD " << simdTargetName() << "\n";

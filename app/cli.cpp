@@ -242,18 +242,18 @@ int cmdInfo(const std::vector<std::string>& argv, std::ostream& out) {
 
 Args renderArgs(const std::vector<std::string>& argv) {
   return Args(argv, "render", {"-o",           "--output",
-                             "--session",    "--raw",
-                             "--dataset",    "--tf",
-                             "--preset",     "--size",
-                             "--orbit",      "--projection",
-                             "--step",       "--lighting",
-                             "--renderer",   "--early-termination",
-                             "--threads",    "--repeat",
-                             "--background", "--save-session",
-                             "--leaf-size",  "--kernel",
-                             "--simd",       "--delta-p",
-                             "--quality",    "--differential"},
-            {"--stats", "--transparent", "--pre-integration", "--no-bvh"});
+                               "--session",    "--raw",
+                               "--dataset",    "--tf",
+                               "--preset",     "--size",
+                               "--orbit",      "--projection",
+                               "--step",       "--lighting",
+                               "--renderer",   "--early-termination",
+                               "--threads",    "--repeat",
+                               "--background", "--save-session",
+                               "--leaf-size",  "--kernel",
+                               "--simd",       "--delta-p",
+                               "--quality",    "--differential"},
+              {"--stats", "--transparent", "--pre-integration", "--no-bvh"});
 }
 
 RenderOptions applyRenderOptions(const Args& args, const Volume& volume, bool fromSession,

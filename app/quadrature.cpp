@@ -1,13 +1,13 @@
 #include "quadrature.h"
 
-#include <algorithm>
-#include <cmath>
-#include <iomanip>
-#include <ostream>
-
-#include <glm/geometric.hpp>
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cmath>
+#include <glm/geometric.hpp>
+#include <iomanip>
+#include <ostream>
 
 #include "core/camera.h"
 #include "core/error.h"
@@ -24,11 +24,16 @@ const std::vector<Quadrature>& allQuadratures() {
 
 const char* quadratureName(Quadrature q) {
   switch (q) {
-    case Quadrature::SegmentStart: return "sample at each segment's start (the model's)";
-    case Quadrature::Trapezoid: return "trapezoid (both ends, weighted by extinction)";
-    case Quadrature::Midpoint: return "midpoint";
-    case Quadrature::FaceTrapezoid: return "trapezoid, ends weighted by the cell-face crossing";
-    case Quadrature::FaceSplit: return "split at every cell face, midpoint per piece";
+    case Quadrature::SegmentStart:
+      return "sample at each segment's start (the model's)";
+    case Quadrature::Trapezoid:
+      return "trapezoid (both ends, weighted by extinction)";
+    case Quadrature::Midpoint:
+      return "midpoint";
+    case Quadrature::FaceTrapezoid:
+      return "trapezoid, ends weighted by the cell-face crossing";
+    case Quadrature::FaceSplit:
+      return "split at every cell face, midpoint per piece";
   }
   return "?";
 }
@@ -54,7 +59,8 @@ struct Setup {
   /// index planes), sorted; at most kMaxCuts (segments up to 8 voxels long).
   static constexpr int kMaxCuts = 30;
   int faceCuts(glm::dvec3 a, glm::dvec3 b, double* cuts) const {
-    const glm::dvec3 pa = (a - volume.origin()) / volume.spacing(), pb = (b - volume.origin()) / volume.spacing();
+    const glm::dvec3 pa = (a - volume.origin()) / volume.spacing(),
+                     pb = (b - volume.origin()) / volume.spacing();
     int n = 0;
     for (int k = 0; k < 3; ++k) {
       const double lo = std::min(pa[k], pb[k]), hi = std::max(pa[k], pb[k]);
@@ -141,17 +147,22 @@ Image renderQuadrature(const Volume& volume, const FrameParams& frame, double st
   const double u = referenceLength(frame, volume);
   if (!(step > 0) || step * u > 8.0 * volume.minSpacing())
     fail("the quadrature study takes steps above 0 and up to 8 voxels, not ", step);
-  const Setup setup{volume, frame.tf, TrilinearField(volume), Shader(volume, frame), u,
+  const Setup setup{volume,
+                    frame.tf,
+                    TrilinearField(volume),
+                    Shader(volume, frame),
+                    u,
                     frame.lighting.mode != LightingMode::Off};
   const CameraFrame camera = cameraFrame(frame.camera);
   Image image(frame.width, frame.height);
-  tbb::parallel_for(tbb::blocked_range<int>(0, frame.height), [&](const tbb::blocked_range<int>& r) {
-    for (int y = r.begin(); y < r.end(); ++y)
-      for (int x = 0; x < frame.width; ++x) {
-        const Ray ray = pixelRay(frame.camera, camera, x, y, frame.width, frame.height);
-        image.at(x, y) = glm::vec4(integrate(setup, ray, step * u, q));
-      }
-  });
+  tbb::parallel_for(
+      tbb::blocked_range<int>(0, frame.height), [&](const tbb::blocked_range<int>& r) {
+        for (int y = r.begin(); y < r.end(); ++y)
+          for (int x = 0; x < frame.width; ++x) {
+            const Ray ray = pixelRay(frame.camera, camera, x, y, frame.width, frame.height);
+            image.at(x, y) = glm::vec4(integrate(setup, ray, step * u, q));
+          }
+      });
   return image;
 }
 
@@ -177,11 +188,12 @@ std::vector<QuadratureRow> quadratureStudy(const Volume& volume, const FramePara
 }
 
 void writeQuadratureMarkdown(const std::vector<QuadratureRow>& rows, std::ostream& out) {
-  out << "| quadrature | step | RMSE | max abs x255 | pixels > 1/255 |\n| --- | --- | --- | --- | --- |\n";
+  out << "| quadrature | step | RMSE | max abs x255 | pixels > 1/255 |\n| --- | --- | --- | --- | "
+         "--- |\n";
   for (const auto& r : rows)
-    out << "| " << quadratureName(r.quadrature) << " | " << std::setprecision(6) << r.step << " | " << std::setprecision(3) << r.rmse
-        << " | " << std::fixed << std::setprecision(2) << r.maxAbs * 255 << std::defaultfloat << " | "
-        << r.pixelsOver << " |\n";
+    out << "| " << quadratureName(r.quadrature) << " | " << std::setprecision(6) << r.step << " | "
+        << std::setprecision(3) << r.rmse << " | " << std::fixed << std::setprecision(2)
+        << r.maxAbs * 255 << std::defaultfloat << " | " << r.pixelsOver << " |\n";
 }
 
 }  // namespace voxplore::cli

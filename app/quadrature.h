@@ -17,11 +17,11 @@
 namespace voxplore::cli {
 
 enum class Quadrature {
-  SegmentStart,    ///< each segment's sample at its start (the model's; both renderers)
-  Trapezoid,       ///< both ends, the colours weighted by their extinction
-  Midpoint,        ///< the segment's centre
-  FaceTrapezoid,   ///< both ends, weighted by where the segment crosses a cell face
-  FaceSplit,       ///< split at every cell face, the midpoint of each piece
+  SegmentStart,   ///< each segment's sample at its start (the model's; both renderers)
+  Trapezoid,      ///< both ends, the colours weighted by their extinction
+  Midpoint,       ///< the segment's centre
+  FaceTrapezoid,  ///< both ends, weighted by where the segment crosses a cell face
+  FaceSplit,      ///< split at every cell face, the midpoint of each piece
 };
 
 const std::vector<Quadrature>& allQuadratures();

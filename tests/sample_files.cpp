@@ -1,14 +1,14 @@
 #include "sample_files.h"
 
+#include <OpenImageIO/imageio.h>
+#include <hdf5.h>
+#include <zlib.h>
+
 #include <cstring>
 #include <fstream>
 #include <iterator>
 #include <mutex>
 #include <stdexcept>
-
-#include <hdf5.h>
-#include <OpenImageIO/imageio.h>
-#include <zlib.h>
 
 #include "io/hdf5_reader.h"
 #include "io/nifti_writer.h"
@@ -42,7 +42,8 @@ SampleFile nrrd(const std::string& name, const std::string& fields, const std::s
   return f;
 }
 
-SampleFile nifti(const std::string& name, const NiftiHeader& h, const std::string& payload, bool gz) {
+SampleFile nifti(const std::string& name, const NiftiHeader& h, const std::string& payload,
+                 bool gz) {
   SampleFile f;
   f.name = name;
   std::string bytes = niftiHeaderBytes(h);
@@ -50,7 +51,8 @@ SampleFile nifti(const std::string& name, const NiftiHeader& h, const std::strin
   bytes += payload;
   f.bytes = gz ? gzipBytes(bytes) : bytes;
   if (!gz) {
-    f.fields = {0, 40, 42, 44, 46, 70, 72, 76, 80, 84, 88, 108, 112, 116, 252, 254, 280, 296, 312, 344};
+    f.fields = {0,  40,  42,  44,  46,  70,  72,  76,  80,  84,
+                88, 108, 112, 116, 252, 254, 280, 296, 312, 344};
     f.headerBytes = static_cast<std::size_t>(h.voxOffset);
   }
   return f;
@@ -81,12 +83,13 @@ SampleFile hdf5(const std::filesystem::path& scratch, const std::string& name, b
     const hid_t ds = H5Dcreate2(group, "data", type, space, H5P_DEFAULT, dcpl, H5P_DEFAULT);
     check(ds, "H5Dcreate2");
     const std::string values = ramp(60, chunked ? 2 : 1);
-    check(H5Dwrite(ds, chunked ? H5T_NATIVE_UINT16 : H5T_NATIVE_UINT8, H5S_ALL, H5S_ALL, H5P_DEFAULT,
-                   values.data()),
+    check(H5Dwrite(ds, chunked ? H5T_NATIVE_UINT16 : H5T_NATIVE_UINT8, H5S_ALL, H5S_ALL,
+                   H5P_DEFAULT, values.data()),
           "H5Dwrite");
     const hsize_t three = 3;
     const hid_t aspace = H5Screate_simple(1, &three, nullptr);
-    const hid_t attr = H5Acreate2(ds, "element_size_um", H5T_IEEE_F64LE, aspace, H5P_DEFAULT, H5P_DEFAULT);
+    const hid_t attr =
+        H5Acreate2(ds, "element_size_um", H5T_IEEE_F64LE, aspace, H5P_DEFAULT, H5P_DEFAULT);
     const double spacing[3] = {2.0, 0.5, 0.5};
     check(H5Awrite(attr, H5T_NATIVE_DOUBLE, spacing), "H5Awrite");
     H5Aclose(attr);
@@ -146,13 +149,19 @@ std::string gzipBytes(const std::string& bytes) {
 
 std::vector<SampleFile> sampleFiles(const std::filesystem::path& scratch) {
   std::vector<SampleFile> s;
-  s.push_back(nrrd("u8.nrrd", "type: uint8\ndimension: 3\nsizes: 5 4 3\nencoding: raw\nspacings: 1 1 2\n", ramp(60, 1)));
-  s.push_back(nrrd("u16gz.nrrd",
-                   "type: unsigned short\ndimension: 3\nsizes: 5 4 3\nendian: big\nencoding: gzip\n"
-                   "space: left-posterior-superior\nspace directions: (0.5,0,0) (0,-0.5,0) (0,0,2)\n"
-                   "space origin: (10,20,30)\n",
-                   gzipBytes(ramp(60, 2))));
-  s.push_back(nrrd("f32.nrrd", "type: float\ndimension: 3\nsizes: 5 4 3\nendian: little\nencoding: raw\nbyte skip: 0\n", std::string(240, '\0')));
+  s.push_back(nrrd("u8.nrrd",
+                   "type: uint8\ndimension: 3\nsizes: 5 4 3\nencoding: raw\nspacings: 1 1 2\n",
+                   ramp(60, 1)));
+  s.push_back(
+      nrrd("u16gz.nrrd",
+           "type: unsigned short\ndimension: 3\nsizes: 5 4 3\nendian: big\nencoding: gzip\n"
+           "space: left-posterior-superior\nspace directions: (0.5,0,0) (0,-0.5,0) (0,0,2)\n"
+           "space origin: (10,20,30)\n",
+           gzipBytes(ramp(60, 2))));
+  s.push_back(
+      nrrd("f32.nrrd",
+           "type: float\ndimension: 3\nsizes: 5 4 3\nendian: little\nencoding: raw\nbyte skip: 0\n",
+           std::string(240, '\0')));
   NiftiHeader h;
   h.dim[1] = 5;
   h.dim[2] = 4;

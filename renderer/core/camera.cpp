@@ -2,9 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
-
 #include <glm/geometric.hpp>
+#include <limits>
 
 #include "core/error.h"
 
@@ -12,8 +11,12 @@ namespace voxplore {
 
 namespace {
 constexpr double kPi = 3.14159265358979323846;
-double radians(double deg) { return deg * kPi / 180.0; }
-bool finite3(glm::dvec3 v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
+double radians(double deg) {
+  return deg * kPi / 180.0;
+}
+bool finite3(glm::dvec3 v) {
+  return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
+}
 }  // namespace
 
 void Camera::validate(const std::string& what) const {
@@ -64,8 +67,9 @@ Camera orbitCamera(glm::dvec3 focal, double az, double el, double distance, doub
   c.center = focal;
   c.eye = focal + distance * offset;
   c.fovY = fovY;
-  c.up = std::abs(std::cos(e)) < 1e-6 ? glm::dvec3(-std::sin(a), std::cos(a), 0.0) * (el > 0 ? 1.0 : -1.0)
-                                      : glm::dvec3(0, 0, 1);
+  c.up = std::abs(std::cos(e)) < 1e-6
+             ? glm::dvec3(-std::sin(a), std::cos(a), 0.0) * (el > 0 ? 1.0 : -1.0)
+             : glm::dvec3(0, 0, 1);
   return c;
 }
 
@@ -85,7 +89,8 @@ Camera fitCamera(glm::dvec3 boxMin, glm::dvec3 boxMax, double az, double el, dou
   return c;
 }
 
-PixelRect boxPixels(const Camera& c, const CameraFrame& fr, glm::dvec3 lo, glm::dvec3 hi, int width, int height) {
+PixelRect boxPixels(const Camera& c, const CameraFrame& fr, glm::dvec3 lo, glm::dvec3 hi, int width,
+                    int height) {
   const PixelRect all{0, 0, width - 1, height - 1};
   const double aspect = double(width) / double(height);
   // Screen coordinates (sx, sy) in [-1, 1] of pixel rays map to pixels as in pixelRay.
@@ -112,12 +117,15 @@ PixelRect boxPixels(const Camera& c, const CameraFrame& fr, glm::dvec3 lo, glm::
     sy1 = std::max(sy1, sy);
   }
   // Pixel (px, py) has sx = 2 (px + 0.5) / width - 1 and sy = 1 - 2 (py + 0.5) / height.
-  auto clampPixel = [](double v, int n) { return static_cast<int>(std::clamp(v, -2.0, double(n) + 1.0)); };
+  auto clampPixel = [](double v, int n) {
+    return static_cast<int>(std::clamp(v, -2.0, double(n) + 1.0));
+  };
   PixelRect r;
   r.x0 = std::max(0, clampPixel(std::floor((sx0 + 1.0) * 0.5 * width - 0.5) - 1.0, width));
   r.x1 = std::min(width - 1, clampPixel(std::ceil((sx1 + 1.0) * 0.5 * width - 0.5) + 1.0, width));
   r.y0 = std::max(0, clampPixel(std::floor((1.0 - sy1) * 0.5 * height - 0.5) - 1.0, height));
-  r.y1 = std::min(height - 1, clampPixel(std::ceil((1.0 - sy0) * 0.5 * height - 0.5) + 1.0, height));
+  r.y1 =
+      std::min(height - 1, clampPixel(std::ceil((1.0 - sy0) * 0.5 * height - 0.5) + 1.0, height));
   return r;
 }
 

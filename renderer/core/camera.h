@@ -3,9 +3,8 @@
 // (azimuth, elevation, distance about a focal point) and a "fit the volume" default.
 #pragma once
 
-#include <string>
-
 #include <glm/vec3.hpp>
+#include <string>
 
 namespace voxplore {
 
@@ -61,10 +60,12 @@ Camera fitCamera(glm::dvec3 boxMin, glm::dvec3 boxMax, double azimuthDeg, double
 /// the eye's plane of a perspective camera (the projection is then unbounded).
 struct PixelRect {
   int x0 = 0, y0 = 0, x1 = -1, y1 = -1;
-  bool overlaps(int bx0, int by0, int bx1, int by1) const { return bx0 <= x1 && bx1 >= x0 && by0 <= y1 && by1 >= y0; }
+  bool overlaps(int bx0, int by0, int bx1, int by1) const {
+    return bx0 <= x1 && bx1 >= x0 && by0 <= y1 && by1 >= y0;
+  }
 };
-PixelRect boxPixels(const Camera& camera, const CameraFrame& frame, glm::dvec3 boxMin, glm::dvec3 boxMax,
-                    int width, int height);
+PixelRect boxPixels(const Camera& camera, const CameraFrame& frame, glm::dvec3 boxMin,
+                    glm::dvec3 boxMax, int width, int height);
 
 /// Ray-box intersection by slabs, exact for direction components of +0 and -0: returns false
 /// when the ray misses; otherwise the entry and exit parameters (t0 may be negative).

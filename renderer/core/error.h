@@ -53,21 +53,21 @@ template <typename... Parts>
 
 }  // namespace voxplore
 
-#define VX_CHECK(cond)                                                                     \
-  do {                                                                                     \
-    if (!(cond))                                                                           \
-      throw std::logic_error(::voxplore::format(__FILE__, ":", __LINE__, ": check failed: " \
-                                                #cond));                                   \
+#define VX_CHECK(cond)                                                            \
+  do {                                                                            \
+    if (!(cond))                                                                  \
+      throw std::logic_error(                                                     \
+          ::voxplore::format(__FILE__, ":", __LINE__, ": check failed: " #cond)); \
   } while (0)
 
-#define VX_CHECK_OP(a, op, b)                                                              \
-  do {                                                                                     \
-    const auto& vx_a_ = (a);                                                               \
-    const auto& vx_b_ = (b);                                                               \
-    if (!(vx_a_ op vx_b_))                                                                 \
-      throw std::logic_error(::voxplore::format(__FILE__, ":", __LINE__, ": check failed: " \
-                                                #a " " #op " " #b " (", vx_a_, " vs ",      \
-                                                vx_b_, ")"));                              \
+#define VX_CHECK_OP(a, op, b)                                                                     \
+  do {                                                                                            \
+    const auto& vx_a_ = (a);                                                                      \
+    const auto& vx_b_ = (b);                                                                      \
+    if (!(vx_a_ op vx_b_))                                                                        \
+      throw std::logic_error(::voxplore::format(__FILE__, ":", __LINE__,                          \
+                                                ": check failed: " #a " " #op " " #b " (", vx_a_, \
+                                                " vs ", vx_b_, ")"));                             \
   } while (0)
 #define VX_CHECK_EQ(a, b) VX_CHECK_OP(a, ==, b)
 #define VX_CHECK_LE(a, b) VX_CHECK_OP(a, <=, b)

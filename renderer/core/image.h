@@ -3,10 +3,9 @@
 #pragma once
 
 #include <cstdint>
+#include <glm/vec4.hpp>
 #include <string>
 #include <vector>
-
-#include <glm/vec4.hpp>
 
 namespace voxplore {
 
@@ -17,9 +16,12 @@ struct Image {
   std::vector<glm::vec4> pixels;
 
   Image() = default;
-  Image(int w, int h) : width(w), height(h), pixels(static_cast<std::size_t>(w) * h, glm::vec4(0)) {}
+  Image(int w, int h)
+      : width(w), height(h), pixels(static_cast<std::size_t>(w) * h, glm::vec4(0)) {}
   glm::vec4& at(int x, int y) { return pixels[static_cast<std::size_t>(y) * width + x]; }
-  const glm::vec4& at(int x, int y) const { return pixels[static_cast<std::size_t>(y) * width + x]; }
+  const glm::vec4& at(int x, int y) const {
+    return pixels[static_cast<std::size_t>(y) * width + x];
+  }
 };
 
 /// Model section 7: RMSE over all channels and pixels, PSNR = 20 log10(1/RMSE), max abs.

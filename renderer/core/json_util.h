@@ -1,9 +1,8 @@
 // Small helpers for reading JSON documents with one-sentence errors.
 #pragma once
 
-#include <string>
-
 #include <nlohmann/json.hpp>
+#include <string>
 
 namespace voxplore {
 

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
-
 #include <nlohmann/json.hpp>
 
 #include "core/error.h"
@@ -20,8 +19,8 @@ V interpolate(const std::vector<P>& pts, double v, V fallback, Get get) {
   if (!(v > pts.front().value)) return get(pts.front());
   if (!(v < pts.back().value)) return get(pts.back());
   // First point with value > v; v lies in [pts[i-1], pts[i]).
-  const auto it = std::upper_bound(pts.begin(), pts.end(), v,
-                                   [](double x, const P& p) { return x < p.value; });
+  const auto it =
+      std::upper_bound(pts.begin(), pts.end(), v, [](double x, const P& p) { return x < p.value; });
   const P& b = *it;
   const P& a = *(it - 1);
   const double w = (v - a.value) / (b.value - a.value);  // b.value > v >= a.value
@@ -41,7 +40,9 @@ double meanNegLog(double x0, double x1) {
   return 1.0 - (x1 * std::log(x1) - x0 * std::log(x0)) / d;
 }
 
-double transmittanceOf(double a) { return 1.0 - std::min(a, kMaxOpacity); }
+double transmittanceOf(double a) {
+  return 1.0 - std::min(a, kMaxOpacity);
+}
 
 /// Integral of -ln(1 - min(a, kMaxOpacity)) over [va, vb] where a is linear from aA to aB:
 /// split where a crosses the clamp, closed form on the unclamped part.
@@ -151,7 +152,8 @@ glm::dvec3 meanEmission(const TransferFunction& tf, double va, double vb, double
     if (i + 1 < tf.opacity.size()) {
       const auto& q = tf.opacity[i + 1];
       if ((p.opacity < kMaxOpacity) != (q.opacity < kMaxOpacity) && q.value > p.value) {
-        const double v = p.value + (kMaxOpacity - p.opacity) / (q.opacity - p.opacity) * (q.value - p.value);
+        const double v =
+            p.value + (kMaxOpacity - p.opacity) / (q.opacity - p.opacity) * (q.value - p.value);
         if (v > lo && v < hi) cuts.push_back(v);
       }
     }
@@ -168,15 +170,18 @@ glm::dvec3 meanEmission(const TransferFunction& tf, double va, double vb, double
 void TransferFunction::validate(const std::string& what) const {
   for (std::size_t i = 0; i < opacity.size(); ++i) {
     const auto& p = opacity[i];
-    if (!std::isfinite(p.value)) fail(what, ": opacity[", i, "] value = ", p.value, ", must be finite");
+    if (!std::isfinite(p.value))
+      fail(what, ": opacity[", i, "] value = ", p.value, ", must be finite");
     if (!std::isfinite(p.opacity) || p.opacity < 0 || p.opacity > 1)
       fail(what, ": opacity[", i, "] = ", p.opacity, ", must be in [0, 1]");
     if (i > 0 && p.value < opacity[i - 1].value)
-      fail(what, ": opacity points are not sorted (", opacity[i - 1].value, " before ", p.value, ")");
+      fail(what, ": opacity points are not sorted (", opacity[i - 1].value, " before ", p.value,
+           ")");
   }
   for (std::size_t i = 0; i < color.size(); ++i) {
     const auto& p = color[i];
-    if (!std::isfinite(p.value)) fail(what, ": color[", i, "] value = ", p.value, ", must be finite");
+    if (!std::isfinite(p.value))
+      fail(what, ": color[", i, "] value = ", p.value, ", must be finite");
     for (int c = 0; c < 3; ++c)
       if (!std::isfinite(p.color[c]) || p.color[c] < 0 || p.color[c] > 1)
         fail(what, ": color[", i, "] component ", c, " = ", p.color[c], ", must be in [0, 1]");
@@ -192,8 +197,7 @@ nlohmann::json toJson(const TransferFunction& tf) {
   j["opacity"] = nlohmann::json::array();
   for (const auto& p : tf.opacity) j["opacity"].push_back({p.value, p.opacity});
   j["color"] = nlohmann::json::array();
-  for (const auto& p : tf.color)
-    j["color"].push_back({p.value, {p.color.r, p.color.g, p.color.b}});
+  for (const auto& p : tf.color) j["color"].push_back({p.value, {p.color.r, p.color.g, p.color.b}});
   if (tf.referenceLength > 0) j["referenceLength"] = tf.referenceLength;
   return j;
 }
@@ -228,7 +232,8 @@ TransferFunction transferFunctionFromJson(const nlohmann::json& j, const std::st
         fail(what, ": ", key, " must be [value, [r, g, b]]");
       ColorPoint p;
       p.value = number(a[i][0], what, key);
-      for (int c = 0; c < 3; ++c) p.color[c] = number(a[i][1][static_cast<std::size_t>(c)], what, key);
+      for (int c = 0; c < 3; ++c)
+        p.color[c] = number(a[i][1][static_cast<std::size_t>(c)], what, key);
       tf.color.push_back(p);
     }
   }
@@ -253,7 +258,8 @@ TransferFunction loadTransferFunction(const std::string& path) {
     fail(what, ": not valid JSON (", jsonErrorText(e), ")");
   }
   // A whole session file holds its transfer function under "transferFunction".
-  if (j.is_object() && j.contains("transferFunction")) return transferFunctionFromJson(j["transferFunction"], what);
+  if (j.is_object() && j.contains("transferFunction"))
+    return transferFunctionFromJson(j["transferFunction"], what);
   return transferFunctionFromJson(j, what);
 }
 
@@ -273,31 +279,61 @@ struct PresetDef {
 const std::vector<PresetDef>& presetDefs() {
   static const std::vector<PresetDef> defs = {
       // CT presets in Hounsfield units; opacity per the volume's smallest spacing.
-      {"ct-bone", true,
+      {"ct-bone",
+       true,
        {{-1024, 0}, {150, 0}, {300, 0.15}, {700, 0.6}, {3071, 0.9}},
-       {{150, {0.55, 0.25, 0.15}}, {300, {0.9, 0.8, 0.65}}, {700, {1, 0.97, 0.9}}, {3071, {1, 1, 1}}}},
-      {"ct-skin-bone", true,
-       {{-1024, 0}, {-500, 0}, {-350, 0.02}, {-100, 0.02}, {0, 0}, {150, 0}, {300, 0.3}, {3071, 0.9}},
-       {{-500, {0.75, 0.45, 0.35}}, {-100, {0.9, 0.65, 0.5}}, {150, {0.8, 0.55, 0.4}},
-        {300, {0.95, 0.9, 0.8}}, {3071, {1, 1, 1}}}},
+       {{150, {0.55, 0.25, 0.15}},
+        {300, {0.9, 0.8, 0.65}},
+        {700, {1, 0.97, 0.9}},
+        {3071, {1, 1, 1}}}},
+      {"ct-skin-bone",
+       true,
+       {{-1024, 0},
+        {-500, 0},
+        {-350, 0.02},
+        {-100, 0.02},
+        {0, 0},
+        {150, 0},
+        {300, 0.3},
+        {3071, 0.9}},
+       {{-500, {0.75, 0.45, 0.35}},
+        {-100, {0.9, 0.65, 0.5}},
+        {150, {0.8, 0.55, 0.4}},
+        {300, {0.95, 0.9, 0.8}},
+        {3071, {1, 1, 1}}}},
       // Normalised presets: values in [0, 1] mapped onto the volume's value range.
       // mri-brain: the cortex TF of the shared Colin27 MRI, in its data units (uint8, 0-130),
       // opacity per 0.5 mm.
-      {"mri-brain", true,
+      {"mri-brain",
+       true,
        {{0, 0}, {20, 0}, {35, 0.01}, {60, 0.05}, {90, 0.3}, {130, 0.6}},
-       {{0, {0, 0, 0}}, {35, {0.6, 0.3, 0.2}}, {60, {0.9, 0.7, 0.5}}, {90, {1, 0.95, 0.85}},
+       {{0, {0, 0, 0}},
+        {35, {0.6, 0.3, 0.2}},
+        {60, {0.9, 0.7, 0.5}},
+        {90, {1, 0.95, 0.85}},
         {130, {1, 1, 1}}},
        0.5},
       {"grayscale", false, {{0, 0}, {1, 0.5}}, {{0, {0, 0, 0}}, {1, {1, 1, 1}}}},
-      {"cool-warm", false,
+      {"cool-warm",
+       false,
        {{0, 0}, {0.1, 0}, {1, 0.4}},
-       {{0, {0.230, 0.299, 0.754}}, {0.25, {0.552, 0.690, 0.996}}, {0.5, {0.866, 0.866, 0.866}},
-        {0.75, {0.958, 0.603, 0.482}}, {1, {0.706, 0.016, 0.150}}}},
-      {"viridis", false,
+       {{0, {0.230, 0.299, 0.754}},
+        {0.25, {0.552, 0.690, 0.996}},
+        {0.5, {0.866, 0.866, 0.866}},
+        {0.75, {0.958, 0.603, 0.482}},
+        {1, {0.706, 0.016, 0.150}}}},
+      {"viridis",
+       false,
        {{0, 0}, {0.1, 0}, {1, 0.4}},
-       {{0, {0.267, 0.005, 0.329}}, {0.125, {0.283, 0.141, 0.458}}, {0.25, {0.254, 0.265, 0.530}},
-        {0.375, {0.207, 0.372, 0.553}}, {0.5, {0.164, 0.471, 0.558}}, {0.625, {0.128, 0.567, 0.551}},
-        {0.75, {0.135, 0.659, 0.518}}, {0.875, {0.478, 0.821, 0.318}}, {1, {0.993, 0.906, 0.144}}}},
+       {{0, {0.267, 0.005, 0.329}},
+        {0.125, {0.283, 0.141, 0.458}},
+        {0.25, {0.254, 0.265, 0.530}},
+        {0.375, {0.207, 0.372, 0.553}},
+        {0.5, {0.164, 0.471, 0.558}},
+        {0.625, {0.128, 0.567, 0.551}},
+        {0.75, {0.135, 0.659, 0.518}},
+        {0.875, {0.478, 0.821, 0.318}},
+        {1, {0.993, 0.906, 0.144}}}},
   };
   return defs;
 }
@@ -332,9 +368,13 @@ TransferFunction potentialTransferFunction(double lo, double hi) {
   TransferFunction tf;
   const double span = hi > lo ? hi - lo : 1.0;
   auto at = [&](double w) { return lo + w * span; };
-  tf.opacity = {{at(0.0), 0.5}, {at(0.25), 0.12}, {at(0.4), 0.0}, {at(0.6), 0.0}, {at(0.75), 0.12}, {at(1.0), 0.5}};
-  tf.color = {{at(0.0), {0.1, 0.25, 0.9}}, {at(0.35), {0.5, 0.75, 1.0}}, {at(0.5), {1, 1, 1}},
-              {at(0.65), {1.0, 0.7, 0.4}}, {at(1.0), {0.85, 0.1, 0.05}}};
+  tf.opacity = {{at(0.0), 0.5}, {at(0.25), 0.12}, {at(0.4), 0.0},
+                {at(0.6), 0.0}, {at(0.75), 0.12}, {at(1.0), 0.5}};
+  tf.color = {{at(0.0), {0.1, 0.25, 0.9}},
+              {at(0.35), {0.5, 0.75, 1.0}},
+              {at(0.5), {1, 1, 1}},
+              {at(0.65), {1.0, 0.7, 0.4}},
+              {at(1.0), {0.85, 0.1, 0.05}}};
   return tf;
 }
 

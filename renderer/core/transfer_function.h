@@ -3,11 +3,10 @@
 // extinction is sigma(v) = -ln(1 - a(v)) / u with a clamped to 1 - 1e-6.
 #pragma once
 
-#include <string>
-#include <vector>
-
 #include <glm/vec3.hpp>
 #include <nlohmann/json_fwd.hpp>
+#include <string>
+#include <vector>
 
 namespace voxplore {
 

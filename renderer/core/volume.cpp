@@ -1,21 +1,20 @@
 #include "core/volume.h"
 
-#include <algorithm>
-#include <cmath>
-#include <cstdlib>
-#include <cstring>
-#include <atomic>
-#include <iomanip>
-#include <limits>
-#include <sstream>
-
 #include <sys/mman.h>
-#include <unistd.h>
-
 #include <tbb/blocked_range.h>
 #include <tbb/combinable.h>
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_reduce.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <iomanip>
+#include <limits>
+#include <sstream>
 
 #include "core/error.h"
 
@@ -23,20 +22,27 @@ namespace voxplore {
 
 std::size_t voxelSize(VoxelType type) {
   switch (type) {
-    case VoxelType::UInt8: return 1;
+    case VoxelType::UInt8:
+      return 1;
     case VoxelType::Int16:
-    case VoxelType::UInt16: return 2;
-    case VoxelType::Float32: return 4;
+    case VoxelType::UInt16:
+      return 2;
+    case VoxelType::Float32:
+      return 4;
   }
   return 1;
 }
 
 const char* voxelTypeName(VoxelType type) {
   switch (type) {
-    case VoxelType::UInt8: return "uint8";
-    case VoxelType::Int16: return "int16";
-    case VoxelType::UInt16: return "uint16";
-    case VoxelType::Float32: return "float32";
+    case VoxelType::UInt8:
+      return "uint8";
+    case VoxelType::Int16:
+      return "int16";
+    case VoxelType::UInt16:
+      return "uint16";
+    case VoxelType::Float32:
+      return "float32";
   }
   return "?";
 }
@@ -78,7 +84,9 @@ std::uint64_t memoryBudget() {
   return b ? b : defaultBudget();
 }
 
-void setMemoryBudget(std::uint64_t bytes) { gBudget = bytes; }
+void setMemoryBudget(std::uint64_t bytes) {
+  gBudget = bytes;
+}
 
 std::string formatBytes(double b) {
   const char* units[] = {"B", "KiB", "MiB", "GiB", "TiB"};
@@ -95,7 +103,8 @@ std::string formatBytes(double b) {
 void checkMemoryBudget(std::uint64_t bytes, const std::string& what) {
   const std::uint64_t budget = memoryBudget();
   if (bytes > budget)
-    fail(what, ": needs ", formatBytes(double(bytes)), ", more than the memory budget of ", formatBytes(double(budget)));
+    fail(what, ": needs ", formatBytes(double(bytes)), ", more than the memory budget of ",
+         formatBytes(double(budget)));
 }
 
 void Volume::FreeStorage::operator()(std::uint8_t* p) const {
@@ -105,18 +114,22 @@ void Volume::FreeStorage::operator()(std::uint8_t* p) const {
     std::free(p);
 }
 
-Volume::Volume(const Dims& dims, VoxelType type, glm::dvec3 spacing, glm::dvec3 origin, Storage storage)
+Volume::Volume(const Dims& dims, VoxelType type, glm::dvec3 spacing, glm::dvec3 origin,
+               Storage storage)
     : dims_(dims), type_(type), origin_(origin) {
   setSpacing(spacing);
   const std::uint64_t bytes = checkedVolumeBytes(dims, voxelSize(type), "volume");
-  checkMemoryBudget(bytes, format("a ", dims[0], " x ", dims[1], " x ", dims[2], " ", voxelTypeName(type), " volume"));
+  checkMemoryBudget(bytes, format("a ", dims[0], " x ", dims[1], " x ", dims[2], " ",
+                                  voxelTypeName(type), " volume"));
   // aligned_alloc needs a size that is a multiple of the alignment.
   const std::size_t total = ((bytes + kPaddingBytes + 63) / 64) * 64;
   if (storage == Storage::Shared) {
     // Anonymous mappings are page-aligned and zero-filled.
-    void* p = ::mmap(nullptr, total, PROT_READ | PROT_WRITE, MAP_SHARED | MAP_ANONYMOUS | MAP_POPULATE, -1, 0);
+    void* p = ::mmap(nullptr, total, PROT_READ | PROT_WRITE,
+                     MAP_SHARED | MAP_ANONYMOUS | MAP_POPULATE, -1, 0);
     if (p == MAP_FAILED) fail("cannot map ", bytes / (1024.0 * 1024.0), " MiB for the volume");
-    data_ = std::unique_ptr<std::uint8_t[], FreeStorage>(static_cast<std::uint8_t*>(p), FreeStorage{total});
+    data_ = std::unique_ptr<std::uint8_t[], FreeStorage>(static_cast<std::uint8_t*>(p),
+                                                         FreeStorage{total});
     return;
   }
   auto* p = static_cast<std::uint8_t*>(std::aligned_alloc(64, total));
@@ -127,7 +140,8 @@ Volume::Volume(const Dims& dims, VoxelType type, glm::dvec3 spacing, glm::dvec3 
 
 void Volume::setSpacing(glm::dvec3 s) {
   for (int a = 0; a < 3; ++a)
-    if (!std::isfinite(s[a]) || s[a] <= 0) fail("spacing[", a, "] = ", s[a], ", must be finite and > 0");
+    if (!std::isfinite(s[a]) || s[a] <= 0)
+      fail("spacing[", a, "] = ", s[a], ", must be finite and > 0");
   spacing_ = s;
 }
 
@@ -139,10 +153,14 @@ glm::dvec3 Volume::boxMax() const {
 double Volume::at(std::int64_t i, std::int64_t j, std::int64_t k) const {
   const std::int64_t idx = i + dims_[0] * (j + dims_[1] * k);
   switch (type_) {
-    case VoxelType::UInt8: return as<std::uint8_t>()[idx];
-    case VoxelType::Int16: return as<std::int16_t>()[idx];
-    case VoxelType::UInt16: return as<std::uint16_t>()[idx];
-    case VoxelType::Float32: return as<float>()[idx];
+    case VoxelType::UInt8:
+      return as<std::uint8_t>()[idx];
+    case VoxelType::Int16:
+      return as<std::int16_t>()[idx];
+    case VoxelType::UInt16:
+      return as<std::uint16_t>()[idx];
+    case VoxelType::Float32:
+      return as<float>()[idx];
   }
   return 0.0;
 }
@@ -155,7 +173,8 @@ struct Range {
   std::int64_t clamped = 0;
 };
 Range join(const Range& a, const Range& b) {
-  return {std::min(a.lo, b.lo), std::max(a.hi, b.hi), a.nonFinite + b.nonFinite, a.clamped + b.clamped};
+  return {std::min(a.lo, b.lo), std::max(a.hi, b.hi), a.nonFinite + b.nonFinite,
+          a.clamped + b.clamped};
 }
 constexpr std::int64_t kGrain = 1 << 16;
 }  // namespace

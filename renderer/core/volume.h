@@ -5,18 +5,16 @@
 // `kPaddingBytes` past the last voxel. Values are data units after the file's own scaling.
 #pragma once
 
-#include <cmath>
-
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <functional>
+#include <glm/vec3.hpp>
 #include <memory>
 #include <string>
 #include <vector>
-
-#include <glm/vec3.hpp>
 
 namespace voxplore {
 
@@ -46,7 +44,9 @@ inline constexpr double kMaxFloatVoxel = 0x1p125;
 /// A value converted to a float voxel: finite values clamped to +-kMaxFloatVoxel first (a double
 /// beyond the float range must not be cast), NaN and infinities kept for finalize().
 inline float toFloatVoxel(double v) {
-  if (!(std::abs(v) <= kMaxFloatVoxel)) return std::isnan(v) || std::isinf(v) ? static_cast<float>(v) : static_cast<float>(std::copysign(kMaxFloatVoxel, v));
+  if (!(std::abs(v) <= kMaxFloatVoxel))
+    return std::isnan(v) || std::isinf(v) ? static_cast<float>(v)
+                                          : static_cast<float>(std::copysign(kMaxFloatVoxel, v));
   return static_cast<float>(v);
 }
 
@@ -99,9 +99,13 @@ class Volume {
   std::uint8_t* data() { return data_.get(); }
   const std::uint8_t* data() const { return data_.get(); }
   template <typename T>
-  T* as() { return reinterpret_cast<T*>(data_.get()); }
+  T* as() {
+    return reinterpret_cast<T*>(data_.get());
+  }
   template <typename T>
-  const T* as() const { return reinterpret_cast<const T*>(data_.get()); }
+  const T* as() const {
+    return reinterpret_cast<const T*>(data_.get());
+  }
 
   /// Value of voxel (i, j, k) in data units; indices must be in range.
   double at(std::int64_t i, std::int64_t j, std::int64_t k) const;
@@ -145,10 +149,14 @@ class Volume {
 template <typename F>
 decltype(auto) dispatchVoxelType(VoxelType type, F&& f) {
   switch (type) {
-    case VoxelType::UInt8: return f(static_cast<std::uint8_t*>(nullptr));
-    case VoxelType::Int16: return f(static_cast<std::int16_t*>(nullptr));
-    case VoxelType::UInt16: return f(static_cast<std::uint16_t*>(nullptr));
-    case VoxelType::Float32: break;
+    case VoxelType::UInt8:
+      return f(static_cast<std::uint8_t*>(nullptr));
+    case VoxelType::Int16:
+      return f(static_cast<std::int16_t*>(nullptr));
+    case VoxelType::UInt16:
+      return f(static_cast<std::uint16_t*>(nullptr));
+    case VoxelType::Float32:
+      break;
   }
   return f(static_cast<float*>(nullptr));
 }

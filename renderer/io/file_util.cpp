@@ -1,23 +1,22 @@
 #include "io/file_util.h"
 
-#include <cerrno>
+#include <fcntl.h>
+#include <signal.h>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <unistd.h>
+#include <zlib.h>
+
+#include <atomic>
 #include <cctype>
-#include <iomanip>
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstring>
 #include <fstream>
+#include <iomanip>
 #include <limits>
-#include <atomic>
 #include <random>
-
-#include <fcntl.h>
-#include <signal.h>
-#include <unistd.h>
-#include <zlib.h>
-
-#include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
 
 #include "core/error.h"
 #include "core/parse.h"
@@ -179,7 +178,8 @@ void swapBytes(std::uint8_t* data, std::uint64_t n, std::size_t size) {
                     [&](const tbb::blocked_range<std::uint64_t>& r) {
                       for (std::uint64_t i = r.begin(); i < r.end(); ++i) {
                         std::uint8_t* p = data + i * size;
-                        for (std::size_t a = 0, b = size - 1; a < b; ++a, --b) std::swap(p[a], p[b]);
+                        for (std::size_t a = 0, b = size - 1; a < b; ++a, --b)
+                          std::swap(p[a], p[b]);
                       }
                     });
 }
@@ -187,42 +187,60 @@ void swapBytes(std::uint8_t* data, std::uint64_t n, std::size_t size) {
 std::size_t fileTypeSize(FileType t) {
   switch (t) {
     case FileType::Int8:
-    case FileType::UInt8: return 1;
+    case FileType::UInt8:
+      return 1;
     case FileType::Int16:
-    case FileType::UInt16: return 2;
+    case FileType::UInt16:
+      return 2;
     case FileType::Int32:
     case FileType::UInt32:
-    case FileType::Float32: return 4;
+    case FileType::Float32:
+      return 4;
     case FileType::Int64:
     case FileType::UInt64:
-    case FileType::Float64: return 8;
+    case FileType::Float64:
+      return 8;
   }
   return 1;
 }
 
 const char* fileTypeName(FileType t) {
   switch (t) {
-    case FileType::Int8: return "int8";
-    case FileType::UInt8: return "uint8";
-    case FileType::Int16: return "int16";
-    case FileType::UInt16: return "uint16";
-    case FileType::Int32: return "int32";
-    case FileType::UInt32: return "uint32";
-    case FileType::Int64: return "int64";
-    case FileType::UInt64: return "uint64";
-    case FileType::Float32: return "float32";
-    case FileType::Float64: return "float64";
+    case FileType::Int8:
+      return "int8";
+    case FileType::UInt8:
+      return "uint8";
+    case FileType::Int16:
+      return "int16";
+    case FileType::UInt16:
+      return "uint16";
+    case FileType::Int32:
+      return "int32";
+    case FileType::UInt32:
+      return "uint32";
+    case FileType::Int64:
+      return "int64";
+    case FileType::UInt64:
+      return "uint64";
+    case FileType::Float32:
+      return "float32";
+    case FileType::Float64:
+      return "float64";
   }
   return "?";
 }
 
 VoxelType storageTypeFor(FileType t) {
   switch (t) {
-    case FileType::UInt8: return VoxelType::UInt8;
+    case FileType::UInt8:
+      return VoxelType::UInt8;
     case FileType::Int8:
-    case FileType::Int16: return VoxelType::Int16;
-    case FileType::UInt16: return VoxelType::UInt16;
-    default: return VoxelType::Float32;
+    case FileType::Int16:
+      return VoxelType::Int16;
+    case FileType::UInt16:
+      return VoxelType::UInt16;
+    default:
+      return VoxelType::Float32;
   }
 }
 
@@ -246,19 +264,27 @@ void convertTyped(const std::uint8_t* src, std::uint8_t* dst, VoxelType dstType,
 void convert(const std::uint8_t* src, FileType t, std::uint8_t* dst, VoxelType dstType,
              std::uint64_t n) {
   switch (t) {
-    case FileType::Int8: return convertTyped<std::int8_t>(src, dst, dstType, n);
-    case FileType::Int32: return convertTyped<std::int32_t>(src, dst, dstType, n);
-    case FileType::UInt32: return convertTyped<std::uint32_t>(src, dst, dstType, n);
-    case FileType::Int64: return convertTyped<std::int64_t>(src, dst, dstType, n);
-    case FileType::UInt64: return convertTyped<std::uint64_t>(src, dst, dstType, n);
-    case FileType::Float64: return convertTyped<double>(src, dst, dstType, n);
-    default: break;
+    case FileType::Int8:
+      return convertTyped<std::int8_t>(src, dst, dstType, n);
+    case FileType::Int32:
+      return convertTyped<std::int32_t>(src, dst, dstType, n);
+    case FileType::UInt32:
+      return convertTyped<std::uint32_t>(src, dst, dstType, n);
+    case FileType::Int64:
+      return convertTyped<std::int64_t>(src, dst, dstType, n);
+    case FileType::UInt64:
+      return convertTyped<std::uint64_t>(src, dst, dstType, n);
+    case FileType::Float64:
+      return convertTyped<double>(src, dst, dstType, n);
+    default:
+      break;
   }
   throw std::logic_error("convert: type needs no conversion");
 }
 
 bool storedAsIs(FileType t) {
-  return t == FileType::UInt8 || t == FileType::Int16 || t == FileType::UInt16 || t == FileType::Float32;
+  return t == FileType::UInt8 || t == FileType::Int16 || t == FileType::UInt16 ||
+         t == FileType::Float32;
 }
 
 }  // namespace
@@ -281,7 +307,8 @@ Volume loadPayload(const std::string& dataPath, std::uint64_t offset, std::uint6
   }
   const VoxelType storage = storageTypeFor(t);
   // The volume and, for converted types, the staging copy of the file's voxels.
-  const std::uint64_t needed = checkedVolumeBytes(dims, voxelSize(storage), what) + (storedAsIs(t) ? 0 : bytes);
+  const std::uint64_t needed =
+      checkedVolumeBytes(dims, voxelSize(storage), what) + (storedAsIs(t) ? 0 : bytes);
   checkMemoryBudget(needed, what);
   Volume volume(dims, storage);
   std::vector<std::uint8_t> staging;
@@ -328,8 +355,8 @@ Volume applyScaling(Volume volume, double slope, double intercept) {
                       });
   });
   out.notes() = volume.notes();
-  out.notes().push_back(format("values scaled by ", slope, " and offset by ", intercept,
-                               " into float32"));
+  out.notes().push_back(
+      format("values scaled by ", slope, " and offset by ", intercept, " into float32"));
   out.source = volume.source;
   return out;
 }
@@ -365,7 +392,9 @@ void removeStaleTemporaries(const std::string& path) {
   };
   std::error_code ec;
   const auto now = fs::file_time_type::clock::now();
-  for (fs::directory_iterator it(target.parent_path().empty() ? fs::path(".") : target.parent_path(), ec), end;
+  for (fs::directory_iterator
+           it(target.parent_path().empty() ? fs::path(".") : target.parent_path(), ec),
+       end;
        !ec && it != end; it.increment(ec)) {
     const std::string name = it->path().filename().string();
     const pid_t pid = parsePid(name);

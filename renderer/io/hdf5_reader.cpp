@@ -223,8 +223,8 @@ TypeInfo describeType(hid_t type) {
     // are not.
     const std::size_t precision = H5Tget_precision(type);
     const int offset = H5Tget_offset(type);
-    if ((t.size != 1 && t.size != 2 && t.size != 4 && t.size != 8) || precision == 0 || offset < 0 ||
-        precision + static_cast<std::size_t>(offset) > t.size * 8) {
+    if ((t.size != 1 && t.size != 2 && t.size != 4 && t.size != 8) || precision == 0 ||
+        offset < 0 || precision + static_cast<std::size_t>(offset) > t.size * 8) {
       t.name = "integer (of an unsupported bit layout)";
       t.unsupportedLayout = true;
       return t;
@@ -233,8 +233,9 @@ TypeInfo describeType(hid_t type) {
   if (c == H5T_FLOAT) {
     // IEEE binary32/binary64 in either byte order, and binary16 (h5py's float16).
     std::size_t spos = 0, epos = 0, esize = 0, mpos = 0, msize = 0;
-    const bool half = t.size == 2 && H5Tget_fields(type, &spos, &epos, &esize, &mpos, &msize) >= 0 &&
-                      spos == 15 && epos == 10 && esize == 5 && mpos == 0 && msize == 10;
+    const bool half = t.size == 2 &&
+                      H5Tget_fields(type, &spos, &epos, &esize, &mpos, &msize) >= 0 && spos == 15 &&
+                      epos == 10 && esize == 5 && mpos == 0 && msize == 10;
     if (!half && H5Tequal(type, H5T_IEEE_F32LE) <= 0 && H5Tequal(type, H5T_IEEE_F32BE) <= 0 &&
         H5Tequal(type, H5T_IEEE_F64LE) <= 0 && H5Tequal(type, H5T_IEEE_F64BE) <= 0) {
       t.name = "float (not IEEE binary16, 32 or 64)";
@@ -482,7 +483,8 @@ std::string chooseDataset(hid_t file, const std::string& dataset, const std::str
   if (dataset.empty()) {
     const std::vector<Hdf5DatasetInfo> all = collectDatasets(file, name);
     if (all.empty()) fail(name, ": no 3D numeric dataset in the file");
-    if (all.size() > 1) fail(name, ": ", all.size(), " 3D datasets, choose one of ", joinPaths(all));
+    if (all.size() > 1)
+      fail(name, ": ", all.size(), " 3D datasets, choose one of ", joinPaths(all));
     dsPath = all.front().path;
   } else {
     for (const std::string& part : pathComponents(dataset)) dsPath += "/" + part;
@@ -503,18 +505,21 @@ struct Relock {
 /// Returns the chunk dimensions (z, y, x; all > 0), or zeros for a dataset that is not chunked.
 std::array<hsize_t, 3> checkShapeAndChunks(hid_t space, hid_t dcpl, const std::string& what) {
   hsize_t h[3] = {0, 0, 0}, maxh[3] = {0, 0, 0};
-  if (H5Sget_simple_extent_dims(space, h, maxh) != 3) fail(what, " has an unreadable shape", hdf5Detail());
+  if (H5Sget_simple_extent_dims(space, h, maxh) != 3)
+    fail(what, " has an unreadable shape", hdf5Detail());
   for (int a = 0; a < 3; ++a)
     if (maxh[a] != H5S_UNLIMITED && h[a] > maxh[a])
-      fail(what, " has shape ", h[0], " x ", h[1], " x ", h[2], " beyond its maximum shape ", maxh[0], " x ",
-           maxh[1], " x ", maxh[2], " (damaged file)");
+      fail(what, " has shape ", h[0], " x ", h[1], " x ", h[2], " beyond its maximum shape ",
+           maxh[0], " x ", maxh[1], " x ", maxh[2], " (damaged file)");
   std::array<hsize_t, 3> chunk{0, 0, 0};
   if (H5Pget_layout(dcpl) != H5D_CHUNKED) return chunk;
-  if (H5Pget_chunk(dcpl, 3, chunk.data()) != 3) fail(what, " has unreadable chunk dimensions", hdf5Detail());
+  if (H5Pget_chunk(dcpl, 3, chunk.data()) != 3)
+    fail(what, " has unreadable chunk dimensions", hdf5Detail());
   for (int a = 0; a < 3; ++a)
     if (chunk[a] == 0 || (maxh[a] != H5S_UNLIMITED && chunk[a] > maxh[a]))
-      fail(what, " has chunks of ", chunk[0], " x ", chunk[1], " x ", chunk[2], " that do not fit its fixed shape ",
-           maxh[0], " x ", maxh[1], " x ", maxh[2], " (damaged file)");
+      fail(what, " has chunks of ", chunk[0], " x ", chunk[1], " x ", chunk[2],
+           " that do not fit its fixed shape ", maxh[0], " x ", maxh[1], " x ", maxh[2],
+           " (damaged file)");
   return chunk;
 }
 
@@ -576,7 +581,8 @@ bool readSparseChunks(hid_t ds, hid_t dcpl, hid_t space, const hsize_t (&h)[3],
     unsigned mask = 0;
     haddr_t addr = 0;
     hsize_t bytes = 0;
-    if (H5Sselect_all(space) < 0 || H5Dget_chunk_info(ds, space, i, offset, &mask, &addr, &bytes) < 0)
+    if (H5Sselect_all(space) < 0 ||
+        H5Dget_chunk_info(ds, space, i, offset, &mask, &addr, &bytes) < 0)
       fail(name, ": cannot locate chunk ", i, " of dataset ", dsPath, hdf5Detail());
     if ((mask & allSkipped) == allSkipped && static_cast<double>(bytes) < chunkBytes)
       fail(name, ": chunk ", i, " of dataset ", dsPath, " stores ", bytes, " bytes, less than the ",
@@ -608,8 +614,8 @@ bool isolateHdf5() {
 
 /// Reads the dataset into `volume` in slabs of `slabZ` whole z-slices.
 void readSlabs(hid_t ds, hid_t space, const hsize_t (&h)[3], std::uint64_t slabZ, hid_t memType,
-               std::size_t memSize, Volume& volume, const std::string& name, const std::string& dsPath,
-               const std::function<void(double)>& report) {
+               std::size_t memSize, Volume& volume, const std::string& name,
+               const std::string& dsPath, const std::function<void(double)>& report) {
   const std::uint64_t nz = h[0];
   const std::uint64_t sliceVoxels = static_cast<std::uint64_t>(h[1]) * h[2];
   for (std::uint64_t z0 = 0; z0 < nz; z0 += slabZ) {
@@ -643,7 +649,8 @@ Volume readLocked(const std::string& path, const std::string& dataset, const Pro
   if (!type.valid()) fail(what, " has an unreadable datatype", hdf5Detail());
   const TypeInfo t = describeType(type.get());
   if (!t.numeric && t.unsupportedLayout)
-    fail(what, " has ", t.name, " voxels, which Voxplore cannot read (it reads integers and IEEE floats)");
+    fail(what, " has ", t.name,
+         " voxels, which Voxplore cannot read (it reads integers and IEEE floats)");
   if (!t.numeric) fail(what, " has ", t.name, " voxels, must be numeric (integer or float)");
 
   Hid space(H5Dget_space(ds.get()), H5Sclose);
@@ -698,7 +705,8 @@ Volume readLocked(const std::string& path, const std::string& dataset, const Pro
   slabZ = std::min(slabZ, nz);
 
   const bool isolated = isolateHdf5();
-  Volume volume(dims, t.target, spacing, {0, 0, 0}, isolated ? Volume::Storage::Shared : Volume::Storage::Private);
+  Volume volume(dims, t.target, spacing, {0, 0, 0},
+                isolated ? Volume::Storage::Shared : Volume::Storage::Private);
   if (t.converted)
     volume.notes().push_back(format(t.name, " voxels converted to ", voxelTypeName(t.target)));
   const hid_t memType = memoryType(t.target);
@@ -760,7 +768,8 @@ void checkMetadataInChild(const std::string& path, const std::string& name) {
       // Errors are the process's own walk to report; only a fault matters here.
     }
   };
-  if (!runIsolated(walk, {}, format(name, ": the HDF5 library crashed reading this file's metadata"),
+  if (!runIsolated(walk, {},
+                   format(name, ": the HDF5 library crashed reading this file's metadata"),
                    format(name, ": the HDF5 library failed reading this file's metadata")))
     return;  // cannot isolate: read in-process as before
   if (!ec) passed.insert(key);
@@ -798,8 +807,10 @@ VolumeHeader probeHdf5(const std::string& path, const std::string& dataset) {
   {
     Hid space(H5Dget_space(ds.get()), H5Sclose);
     Hid dcpl(H5Dget_create_plist(ds.get()), H5Pclose);
-    if (!space.valid() || !dcpl.valid()) fail(name, ": dataset ", dsPath, " has unreadable storage", hdf5Detail());
-    checkShapeAndChunks(space.get(), dcpl.get(), format(name, ": dataset ", dsPath));  // as readHdf5 does
+    if (!space.valid() || !dcpl.valid())
+      fail(name, ": dataset ", dsPath, " has unreadable storage", hdf5Detail());
+    checkShapeAndChunks(space.get(), dcpl.get(),
+                        format(name, ": dataset ", dsPath));  // as readHdf5 does
   }
   Hid type(H5Dget_type(ds.get()), H5Tclose);
   if (!type.valid()) fail(name, ": dataset ", dsPath, " has an unreadable datatype", hdf5Detail());

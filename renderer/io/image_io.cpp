@@ -31,7 +31,6 @@ std::string lower(std::string s) {
   return s;
 }
 
-
 bool startsWith(const std::string& s, const std::string& prefix) {
   return s.compare(0, prefix.size(), prefix) == 0;
 }
@@ -92,7 +91,6 @@ void splitDescription(const std::string& text, std::string& description,
   }
   keyLines.assign(lines.begin() + static_cast<std::ptrdiff_t>(first), lines.end());
 }
-
 
 template <typename T>
 std::vector<T> quantiseImage(const Image& image, const ImageWriteOptions& options, int channels) {

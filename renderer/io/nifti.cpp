@@ -3,7 +3,6 @@
 #include <cmath>
 #include <cstring>
 #include <filesystem>
-
 #include <glm/mat3x3.hpp>
 
 #include "core/error.h"
@@ -33,17 +32,28 @@ struct HeaderReader {
 
 FileType niftiType(int datatype, const std::string& what) {
   switch (datatype) {
-    case 2: return FileType::UInt8;
-    case 4: return FileType::Int16;
-    case 8: return FileType::Int32;
-    case 16: return FileType::Float32;
-    case 64: return FileType::Float64;
-    case 256: return FileType::Int8;
-    case 512: return FileType::UInt16;
-    case 768: return FileType::UInt32;
-    case 1024: return FileType::Int64;
-    case 1280: return FileType::UInt64;
-    default: break;
+    case 2:
+      return FileType::UInt8;
+    case 4:
+      return FileType::Int16;
+    case 8:
+      return FileType::Int32;
+    case 16:
+      return FileType::Float32;
+    case 64:
+      return FileType::Float64;
+    case 256:
+      return FileType::Int8;
+    case 512:
+      return FileType::UInt16;
+    case 768:
+      return FileType::UInt32;
+    case 1024:
+      return FileType::Int64;
+    case 1280:
+      return FileType::UInt64;
+    default:
+      break;
   }
   fail(what, ": datatype = ", datatype, " is not a scalar type Voxplore reads");
 }
@@ -56,7 +66,8 @@ bool readSizeofHdr(const std::vector<std::uint8_t>& head, bool* swap) {
     *swap = false;
     return true;
   }
-  const std::int32_t swapped = static_cast<std::int32_t>(__builtin_bswap32(static_cast<std::uint32_t>(n)));
+  const std::int32_t swapped =
+      static_cast<std::int32_t>(__builtin_bswap32(static_cast<std::uint32_t>(n)));
   if (swapped == 348) {
     *swap = true;
     return true;
@@ -97,7 +108,8 @@ bool isNiftiFile(const std::string& path) {
     const auto head = readHead(path, kHeaderBytes);
     bool swap = false;
     if (!readSizeofHdr(head, &swap)) return false;
-    return std::memcmp(head.data() + 344, "n+1", 4) == 0 || std::memcmp(head.data() + 344, "ni1", 4) == 0;
+    return std::memcmp(head.data() + 344, "n+1", 4) == 0 ||
+           std::memcmp(head.data() + 344, "ni1", 4) == 0;
   } catch (const Error&) {
     return false;
   }
@@ -162,7 +174,8 @@ NiftiLayout parseNiftiHeader(const std::string& path) {
       spacing[a] = (std::isfinite(s) && s > 0) ? s : 1.0;
       continue;
     }
-    if (!std::isfinite(s) || s <= 0) fail(what, ": pixdim[", a + 1, "] = ", s, ", must be finite and > 0");
+    if (!std::isfinite(s) || s <= 0)
+      fail(what, ": pixdim[", a + 1, "] = ", s, ", must be finite and > 0");
     spacing[a] = s;
   }
   const double voxOffsetF = h.get<float>(108);
@@ -200,7 +213,8 @@ NiftiLayout parseNiftiHeader(const std::string& path) {
   };
   auto useQform = [&] {
     const double qfac = h.get<float>(76) < 0 ? -1.0 : 1.0;
-    const glm::dmat3 r = qformRotation(h.get<float>(256), h.get<float>(260), h.get<float>(264), qfac);
+    const glm::dmat3 r =
+        qformRotation(h.get<float>(256), h.get<float>(260), h.get<float>(264), qfac);
     return useMatrix(r, {h.get<float>(268), h.get<float>(272), h.get<float>(276)});
   };
   // The sform when valid, else the qform, else pixdim alone (NIfTI-1 methods 3, 2, 1).
@@ -210,7 +224,8 @@ NiftiLayout parseNiftiHeader(const std::string& path) {
     glm::dvec3 t;
     for (int row = 0; row < 3; ++row) {
       for (int col = 0; col < 3; ++col)
-        m[col][row] = h.get<float>(280 + 16 * static_cast<std::size_t>(row) + 4 * static_cast<std::size_t>(col));
+        m[col][row] = h.get<float>(280 + 16 * static_cast<std::size_t>(row) +
+                                   4 * static_cast<std::size_t>(col));
       t[row] = h.get<float>(280 + 16 * static_cast<std::size_t>(row) + 12);
     }
     placed = useMatrix(m, t);
@@ -218,7 +233,9 @@ NiftiLayout parseNiftiHeader(const std::string& path) {
   }
   if (!placed && qformCode > 0) {
     placed = useQform();
-    if (!placed) orientationNote += std::string(orientationNote.empty() ? "" : "; ") + "the qform has a non-finite entry and is ignored";
+    if (!placed)
+      orientationNote += std::string(orientationNote.empty() ? "" : "; ") +
+                         "the qform has a non-finite entry and is ignored";
   }
 
   std::string dataPath = path;
@@ -255,12 +272,16 @@ NiftiLayout parseNiftiHeader(const std::string& path) {
 Volume readNifti(const std::string& path, const Progress& progress) {
   const std::string what = baseName(path);
   const NiftiLayout l = parseNiftiHeader(path);
-  Volume volume = l.gzip ? loadPayload(l.dataPath, 0, l.voxOffset, true, l.dims, l.type, l.swap, what, progress)
-                         : loadPayload(l.dataPath, l.voxOffset, 0, false, l.dims, l.type, l.swap, what, progress);
+  Volume volume =
+      l.gzip
+          ? loadPayload(l.dataPath, 0, l.voxOffset, true, l.dims, l.type, l.swap, what, progress)
+          : loadPayload(l.dataPath, l.voxOffset, 0, false, l.dims, l.type, l.swap, what, progress);
   if (l.extraVolumes > 1)
-    volume.notes().push_back(format("the file holds ", l.extraVolumes, " volumes; the first is shown"));
+    volume.notes().push_back(
+        format("the file holds ", l.extraVolumes, " volumes; the first is shown"));
   if (l.rotated)
-    volume.notes().push_back("the file's orientation is not axis-aligned; voxels are shown in index order");
+    volume.notes().push_back(
+        "the file's orientation is not axis-aligned; voxels are shown in index order");
   if (!l.orientationNote.empty()) volume.notes().push_back(l.orientationNote);
   volume = applyScaling(std::move(volume), l.slope, l.inter);
   volume.setSpacing(l.spacing);

@@ -1,13 +1,13 @@
 #include "io/nrrd.h"
 
+#include <zlib.h>
+
 #include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <map>
 #include <sstream>
-
-#include <zlib.h>
 
 #include "core/error.h"
 #include "core/parse.h"
@@ -34,23 +34,46 @@ std::string lower(std::string s) {
 
 FileType parseNrrdType(const std::string& raw, const std::string& what) {
   static const std::map<std::string, FileType> kTypes = {
-      {"signed char", FileType::Int8}, {"int8", FileType::Int8}, {"int8_t", FileType::Int8},
-      {"uchar", FileType::UInt8}, {"unsigned char", FileType::UInt8}, {"uint8", FileType::UInt8},
-      {"uint8_t", FileType::UInt8}, {"short", FileType::Int16}, {"short int", FileType::Int16},
-      {"signed short", FileType::Int16}, {"signed short int", FileType::Int16},
-      {"int16", FileType::Int16}, {"int16_t", FileType::Int16}, {"ushort", FileType::UInt16},
-      {"unsigned short", FileType::UInt16}, {"unsigned short int", FileType::UInt16},
-      {"uint16", FileType::UInt16}, {"uint16_t", FileType::UInt16}, {"int", FileType::Int32},
-      {"signed int", FileType::Int32}, {"int32", FileType::Int32}, {"int32_t", FileType::Int32},
-      {"uint", FileType::UInt32}, {"unsigned int", FileType::UInt32},
-      {"uint32", FileType::UInt32}, {"uint32_t", FileType::UInt32},
-      {"longlong", FileType::Int64}, {"long long", FileType::Int64},
-      {"long long int", FileType::Int64}, {"signed long long", FileType::Int64},
-      {"signed long long int", FileType::Int64}, {"int64", FileType::Int64},
-      {"int64_t", FileType::Int64}, {"ulonglong", FileType::UInt64},
-      {"unsigned long long", FileType::UInt64}, {"unsigned long long int", FileType::UInt64},
-      {"uint64", FileType::UInt64}, {"uint64_t", FileType::UInt64},
-      {"float", FileType::Float32}, {"double", FileType::Float64}};
+      {"signed char", FileType::Int8},
+      {"int8", FileType::Int8},
+      {"int8_t", FileType::Int8},
+      {"uchar", FileType::UInt8},
+      {"unsigned char", FileType::UInt8},
+      {"uint8", FileType::UInt8},
+      {"uint8_t", FileType::UInt8},
+      {"short", FileType::Int16},
+      {"short int", FileType::Int16},
+      {"signed short", FileType::Int16},
+      {"signed short int", FileType::Int16},
+      {"int16", FileType::Int16},
+      {"int16_t", FileType::Int16},
+      {"ushort", FileType::UInt16},
+      {"unsigned short", FileType::UInt16},
+      {"unsigned short int", FileType::UInt16},
+      {"uint16", FileType::UInt16},
+      {"uint16_t", FileType::UInt16},
+      {"int", FileType::Int32},
+      {"signed int", FileType::Int32},
+      {"int32", FileType::Int32},
+      {"int32_t", FileType::Int32},
+      {"uint", FileType::UInt32},
+      {"unsigned int", FileType::UInt32},
+      {"uint32", FileType::UInt32},
+      {"uint32_t", FileType::UInt32},
+      {"longlong", FileType::Int64},
+      {"long long", FileType::Int64},
+      {"long long int", FileType::Int64},
+      {"signed long long", FileType::Int64},
+      {"signed long long int", FileType::Int64},
+      {"int64", FileType::Int64},
+      {"int64_t", FileType::Int64},
+      {"ulonglong", FileType::UInt64},
+      {"unsigned long long", FileType::UInt64},
+      {"unsigned long long int", FileType::UInt64},
+      {"uint64", FileType::UInt64},
+      {"uint64_t", FileType::UInt64},
+      {"float", FileType::Float32},
+      {"double", FileType::Float64}};
   const auto it = kTypes.find(lower(raw));
   if (it == kTypes.end()) fail(what, ": type = '", raw, "' is not a scalar type Voxplore reads");
   return it->second;
@@ -63,7 +86,8 @@ double parseNumber(const std::string& token, const std::string& what, const std:
   return *v;
 }
 
-std::int64_t parseInteger(const std::string& token, const std::string& what, const std::string& field) {
+std::int64_t parseInteger(const std::string& token, const std::string& what,
+                          const std::string& field) {
   const auto v = parseInt64(token);
   if (!v) fail(what, ": ", field, " = '", token, "' is not an integer in range");
   return *v;
@@ -220,7 +244,8 @@ NrrdLayout parseNrrdHeader(const std::string& path) {
   if (field("space directions") && field("spacings"))
     for (const auto& w : splitWords(*field("spacings")))
       if (lower(w) != "nan")
-        fail(what, ": gives both space directions and spacings; NRRD allows spacings only as nan then");
+        fail(what,
+             ": gives both space directions and spacings; NRRD allows spacings only as nan then");
   if (const std::string* sd = field("space directions")) {
     bool none = false;
     const auto vectors = parseVectors(*sd, what, "space directions", &none);
@@ -239,7 +264,8 @@ NrrdLayout parseNrrdHeader(const std::string& path) {
     const auto words = splitWords(*sp);
     if (words.size() != 3) fail(what, ": spacings has ", words.size(), " entries, must be 3");
     for (int a = 0; a < 3; ++a) {
-      spacing[a] = parseNumber(words[static_cast<std::size_t>(a)], what, format("spacings[", a, "]"));
+      spacing[a] =
+          parseNumber(words[static_cast<std::size_t>(a)], what, format("spacings[", a, "]"));
     }
   }
   for (int a = 0; a < 3; ++a)
@@ -319,8 +345,8 @@ NrrdLayout parseNrrdHeader(const std::string& path) {
 
 Volume readNrrd(const std::string& path, const Progress& progress) {
   const NrrdLayout l = parseNrrdHeader(path);
-  Volume volume = loadPayload(l.dataPath, l.offset, l.inflatedSkip, l.gzip, l.dims, l.type, l.swap, baseName(path),
-                              progress);
+  Volume volume = loadPayload(l.dataPath, l.offset, l.inflatedSkip, l.gzip, l.dims, l.type, l.swap,
+                              baseName(path), progress);
   volume.setSpacing(l.spacing);
   volume.setOrigin(l.origin);
   for (int a = 0; a < 3; ++a)
@@ -347,10 +373,14 @@ VolumeHeader probeNrrd(const std::string& path) {
 namespace {
 const char* nrrdTypeName(VoxelType t) {
   switch (t) {
-    case VoxelType::UInt8: return "uint8";
-    case VoxelType::Int16: return "int16";
-    case VoxelType::UInt16: return "uint16";
-    case VoxelType::Float32: return "float";
+    case VoxelType::UInt8:
+      return "uint8";
+    case VoxelType::Int16:
+      return "int16";
+    case VoxelType::UInt16:
+      return "uint16";
+    case VoxelType::Float32:
+      return "float";
   }
   return "uint8";
 }
@@ -365,8 +395,8 @@ void writeNrrdHeader(std::ostream& out, const Dims& dims, VoxelType type, glm::d
       << "dimension: 3\n"
       << "sizes: " << dims[0] << " " << dims[1] << " " << dims[2] << "\n"
       << "space dimension: 3\n"
-      << "space directions: (" << spacing.x << ",0,0) (0," << spacing.y << ",0) (0,0,"
-      << spacing.z << ")\n"
+      << "space directions: (" << spacing.x << ",0,0) (0," << spacing.y << ",0) (0,0," << spacing.z
+      << ")\n"
       << "space origin: (" << origin.x << "," << origin.y << "," << origin.z << ")\n"
       << "endian: little\n"
       << "encoding: " << encoding << "\n\n";

@@ -20,7 +20,8 @@ std::vector<std::string> split(const std::string& s, char sep) {
 }
 }  // namespace
 
-void parseRawType(const std::string& name, const std::string& what, FileType* type, bool* bigEndian) {
+void parseRawType(const std::string& name, const std::string& what, FileType* type,
+                  bool* bigEndian) {
   std::string base = name;
   *bigEndian = false;
   if (base.size() > 2 && (base.ends_with("le") || base.ends_with("be"))) {
@@ -28,8 +29,8 @@ void parseRawType(const std::string& name, const std::string& what, FileType* ty
     base.resize(base.size() - 2);
   }
   static const std::pair<const char*, FileType> kTypes[] = {
-      {"uint8", FileType::UInt8},   {"int8", FileType::Int8},       {"int16", FileType::Int16},
-      {"uint16", FileType::UInt16}, {"int32", FileType::Int32},     {"uint32", FileType::UInt32},
+      {"uint8", FileType::UInt8},     {"int8", FileType::Int8},      {"int16", FileType::Int16},
+      {"uint16", FileType::UInt16},   {"int32", FileType::Int32},    {"uint32", FileType::UInt32},
       {"float32", FileType::Float32}, {"float64", FileType::Float64}};
   for (const auto& [n, t] : kTypes) {
     if (base == n) {
@@ -74,7 +75,8 @@ RawDescriptor parseRawDescriptor(const std::string& text) {
       const auto parsed = parseDouble(t);
       if (!parsed) fail(what, ": spacing[", a, "] = '", t, "' is not a number");
       const double v = *parsed;
-      if (!std::isfinite(v) || v <= 0) fail(what, ": spacing[", a, "] = ", v, ", must be finite and > 0");
+      if (!std::isfinite(v) || v <= 0)
+        fail(what, ": spacing[", a, "] = ", v, ", must be finite and > 0");
       d.spacing[a] = v;
     }
   }

@@ -24,9 +24,11 @@ RawDescriptor parseRawDescriptor(const std::string& text);
 /// The descriptor's text form (type spelled with its endian suffix).
 std::string rawTypeName(FileType type, bool bigEndian);
 /// Parses a raw type name such as "int16le"; throws Error naming `what`.
-void parseRawType(const std::string& name, const std::string& what, FileType* type, bool* bigEndian);
+void parseRawType(const std::string& name, const std::string& what, FileType* type,
+                  bool* bigEndian);
 
 /// Reads a raw file; the file must hold at least the declared bytes (checked before allocating).
-Volume readRaw(const std::string& path, const RawDescriptor& descriptor, const Progress& progress = {});
+Volume readRaw(const std::string& path, const RawDescriptor& descriptor,
+               const Progress& progress = {});
 
 }  // namespace voxplore

@@ -3,12 +3,12 @@
 #include <OpenImageIO/imageio.h>
 
 #include <algorithm>
-#include <tuple>
 #include <cctype>
 #include <cstdint>
 #include <filesystem>
 #include <memory>
 #include <optional>
+#include <tuple>
 #include <vector>
 
 #include "core/error.h"
@@ -66,7 +66,6 @@ bool naturalLess(const std::string& a, const std::string& b) {
   if ((a.size() - i) != (b.size() - j)) return (a.size() - i) < (b.size() - j);
   return a < b;
 }
-
 
 // OIIO 2.4's TIFF reader reports a failed page seek with the thread's last libtiff message,
 // which is never cleared: a stale message from an earlier file would look like a corrupt page
@@ -345,7 +344,8 @@ Volume readTiffStack(const std::string& pathOrFolder, const Progress& progress) 
   stackInput.reset();
 
   if (st.converted)
-    volume.notes().push_back(format(typeName(st.format), " pixels converted to ", voxelTypeName(type)));
+    volume.notes().push_back(
+        format(typeName(st.format), " pixels converted to ", voxelTypeName(type)));
   volume.notes().push_back("voxel spacing is not read from image stacks, set to 1 x 1 x 1");
   volume.finalize();
   volume.source = pathOrFolder;

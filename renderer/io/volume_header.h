@@ -21,7 +21,9 @@ struct VolumeHeader {
   bool compressed = false;
 
   /// The voxels in memory; throws Error naming the format when the size overflows.
-  std::uint64_t memoryBytes() const { return checkedVolumeBytes(dims, voxelSize(storedAs), format); }
+  std::uint64_t memoryBytes() const {
+    return checkedVolumeBytes(dims, voxelSize(storedAs), format);
+  }
 };
 
 }  // namespace voxplore

@@ -1,7 +1,5 @@
 #include "io/volume_io.h"
 
-#include "procedural/procedural.h"
-
 #include <algorithm>
 #include <filesystem>
 
@@ -11,6 +9,7 @@
 #include "io/nifti.h"
 #include "io/nrrd.h"
 #include "io/tiff_stack_reader.h"
+#include "procedural/procedural.h"
 
 namespace voxplore {
 
@@ -18,17 +17,23 @@ namespace fs = std::filesystem;
 
 const char* volumeFormatName(VolumeFormat f) {
   switch (f) {
-    case VolumeFormat::Raw: return "raw";
-    case VolumeFormat::Nrrd: return "NRRD";
-    case VolumeFormat::Nifti: return "NIfTI-1";
-    case VolumeFormat::Hdf5: return "HDF5";
-    case VolumeFormat::TiffStack: return "TIFF stack";
+    case VolumeFormat::Raw:
+      return "raw";
+    case VolumeFormat::Nrrd:
+      return "NRRD";
+    case VolumeFormat::Nifti:
+      return "NIfTI-1";
+    case VolumeFormat::Hdf5:
+      return "HDF5";
+    case VolumeFormat::TiffStack:
+      return "TIFF stack";
   }
   return "?";
 }
 
 std::vector<std::string> supportedVolumeExtensions() {
-  return {".nrrd", ".nhdr", ".nii", ".nii.gz", ".hdr", ".h5", ".hdf5", ".he5", ".tif", ".tiff", ".raw"};
+  return {".nrrd", ".nhdr", ".nii", ".nii.gz", ".hdr", ".h5",
+          ".hdf5", ".he5",  ".tif", ".tiff",   ".raw"};
 }
 
 namespace {
@@ -48,25 +53,30 @@ VolumeFormat detectVolumeFormat(const std::string& path, bool rawGiven) {
   }
   const std::string n = lowerName(path);
   if (n.ends_with(".nrrd") || n.ends_with(".nhdr")) return VolumeFormat::Nrrd;
-  if (n.ends_with(".nii") || n.ends_with(".nii.gz") || n.ends_with(".hdr")) return VolumeFormat::Nifti;
+  if (n.ends_with(".nii") || n.ends_with(".nii.gz") || n.ends_with(".hdr"))
+    return VolumeFormat::Nifti;
   if (n.ends_with(".h5") || n.ends_with(".hdf5") || n.ends_with(".he5") || n.ends_with(".hdf"))
     return VolumeFormat::Hdf5;
   if (n.ends_with(".tif") || n.ends_with(".tiff")) return VolumeFormat::TiffStack;
   fileSize(path);  // a clear sentence when the file does not exist
   // No telling extension: look at the magic bytes.
   const auto head = readHead(path, 352);
-  if (head.size() >= 4 && std::equal(head.begin(), head.begin() + 4, "NRRD")) return VolumeFormat::Nrrd;
+  if (head.size() >= 4 && std::equal(head.begin(), head.begin() + 4, "NRRD"))
+    return VolumeFormat::Nrrd;
   if (isHdf5File(path)) return VolumeFormat::Hdf5;
   if (isNiftiFile(path)) return VolumeFormat::Nifti;
   if (n.ends_with(".raw") || n.ends_with(".dat") || n.ends_with(".bin"))
-    fail(baseName(path), ": a raw file needs its dims and type, e.g. --raw 256x256x108:int16le:1,1,1");
-  fail(baseName(path), ": not a volume format Voxplore reads (NRRD, NIfTI-1, HDF5, TIFF stack, raw)");
+    fail(baseName(path),
+         ": a raw file needs its dims and type, e.g. --raw 256x256x108:int16le:1,1,1");
+  fail(baseName(path),
+       ": not a volume format Voxplore reads (NRRD, NIfTI-1, HDF5, TIFF stack, raw)");
 }
 
 namespace {
 /// A grid whose world box cannot be computed in float precision with room to spare is refused
 /// (the renderers work in world units, model section 1).
-void checkGeometry(const std::string& path, const Dims& dims, glm::dvec3 spacing, glm::dvec3 origin) {
+void checkGeometry(const std::string& path, const Dims& dims, glm::dvec3 spacing,
+                   glm::dvec3 origin) {
   constexpr double kMaxCoordinate = 1e30;
   for (int a = 0; a < 3; ++a) {
     const double extent = double(dims[static_cast<std::size_t>(a)] - 1) * spacing[a];
@@ -96,10 +106,14 @@ VolumeHeader probeFile(const std::string& path, const LoadOptions& o) {
       h.spacing = d.spacing;
       return h;
     }
-    case VolumeFormat::Nrrd: return probeNrrd(path);
-    case VolumeFormat::Nifti: return probeNifti(path);
-    case VolumeFormat::Hdf5: return probeHdf5(path, o.dataset);
-    case VolumeFormat::TiffStack: return probeTiffStack(path);
+    case VolumeFormat::Nrrd:
+      return probeNrrd(path);
+    case VolumeFormat::Nifti:
+      return probeNifti(path);
+    case VolumeFormat::Hdf5:
+      return probeHdf5(path, o.dataset);
+    case VolumeFormat::TiffStack:
+      return probeTiffStack(path);
   }
   fail(baseName(path), ": unknown volume format");
 }
@@ -119,11 +133,21 @@ Volume loadVolume(const std::string& path, const LoadOptions& o) {
     return v;
   }
   switch (detectVolumeFormat(path, o.raw.has_value())) {
-    case VolumeFormat::Raw: v = readRaw(path, *o.raw, o.progress); break;
-    case VolumeFormat::Nrrd: v = readNrrd(path, o.progress); break;
-    case VolumeFormat::Nifti: v = readNifti(path, o.progress); break;
-    case VolumeFormat::Hdf5: v = readHdf5(path, o.dataset, o.progress); break;
-    case VolumeFormat::TiffStack: v = readTiffStack(path, o.progress); break;
+    case VolumeFormat::Raw:
+      v = readRaw(path, *o.raw, o.progress);
+      break;
+    case VolumeFormat::Nrrd:
+      v = readNrrd(path, o.progress);
+      break;
+    case VolumeFormat::Nifti:
+      v = readNifti(path, o.progress);
+      break;
+    case VolumeFormat::Hdf5:
+      v = readHdf5(path, o.dataset, o.progress);
+      break;
+    case VolumeFormat::TiffStack:
+      v = readTiffStack(path, o.progress);
+      break;
   }
   if (o.origin) v.setOrigin(*o.origin);
   checkGeometry(path, v.dims(), v.spacing(), v.origin());

@@ -1,10 +1,10 @@
 #include "io/volume_ops.h"
 
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
 #include <cstring>
 #include <vector>
-
-#include <tbb/parallel_for.h>
 
 namespace voxplore {
 
@@ -37,7 +37,8 @@ void flipAxis(Volume& volume, int axis) {
   volume.setOrigin(originAfterFlips(volume.origin(), d, volume.spacing(), flipped));
 }
 
-glm::dvec3 originAfterFlips(glm::dvec3 origin, const Dims& dims, glm::dvec3 spacing, const bool flipped[3]) {
+glm::dvec3 originAfterFlips(glm::dvec3 origin, const Dims& dims, glm::dvec3 spacing,
+                            const bool flipped[3]) {
   for (int a = 0; a < 3; ++a)
     if (flipped[a]) origin[a] -= double(dims[static_cast<std::size_t>(a)] - 1) * spacing[a];
   return origin;

@@ -12,6 +12,7 @@ void flipAxis(Volume& volume, int axis);
 
 /// The origin flipAxis leaves for a header's origin, dims and spacing when the axes marked in
 /// `flipped` are flipped: what a probe reports so that it agrees with the load.
-glm::dvec3 originAfterFlips(glm::dvec3 origin, const Dims& dims, glm::dvec3 spacing, const bool flipped[3]);
+glm::dvec3 originAfterFlips(glm::dvec3 origin, const Dims& dims, glm::dvec3 spacing,
+                            const bool flipped[3]);
 
 }  // namespace voxplore

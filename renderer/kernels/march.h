@@ -36,9 +36,9 @@ struct MarchStep {
 
 struct MarchParams {
   MarchVolume vol;
-  const float* rgbs = nullptr;    ///< TfTables::rgbs
+  const float* rgbs = nullptr;      ///< TfTables::rgbs
   const MarchStep* step = nullptr;  ///< stepTable(tables, dt)
-  const float* prefix = nullptr;  ///< TfTables::prefix
+  const float* prefix = nullptr;    ///< TfTables::prefix
   std::int32_t entries = 0;
   float lo = 0, scale = 1;  ///< entry = round((v - lo) * scale)
   /// Every value interpolated from the volume's voxels has its entry in [0, entries) without
@@ -48,13 +48,13 @@ struct MarchParams {
   float dt = 1;
   float termination = 1.0f;  ///< a ray stops once A >= termination (1 - eps; > 1 = never)
   bool preIntegration = false;
-  int lighting = 0;  ///< 0 off, 1 diffuse, 2 Phong
+  int lighting = 0;                                       ///< 0 off, 1 diffuse, 2 Phong
   float ka = 0.2f, kd = 0.7f, ks = 0.3f, shininess = 16;  ///< ka, kd, ks >= 0 (Lighting::validate)
-  float gradientFloor = 0;    ///< |grad| at or below this is unlit (model 5), in invSpacing's units
+  float gradientFloor = 0;  ///< |grad| at or below this is unlit (model 5), in invSpacing's units
   bool headlight = true;
-  float light[3] = {0, 0, 1};  ///< world direction towards a fixed light
+  float light[3] = {0, 0, 1};       ///< world direction towards a fixed light
   float invSpacing[3] = {1, 1, 1};  ///< index-space differences to gradients (setGradientUnits)
-  float lightThreshold = 1e-6f;  ///< samples contributing less are shaded unlit
+  float lightThreshold = 1e-6f;     ///< samples contributing less are shaded unlit
   /// The SIMD kernel's last jobs of a call (at most half its lanes busy; uniform lattice, no
   /// pre-integration) several samples of each side by side: the same bits, fewer passes. False
   /// marches them a sample per lane like the others (tests hold the two equal).
@@ -161,10 +161,13 @@ std::int64_t simdTargetByName(const std::string& name);
 bool simdSupports(const MarchVolume& v);
 
 /// tau of sample k (the one formula both the host and the kernels use).
-inline float sampleTau(std::int32_t k, float jitter, float dt) { return (float(k) + jitter) * dt; }
+inline float sampleTau(std::int32_t k, float jitter, float dt) {
+  return (float(k) + jitter) * dt;
+}
 /// tau of sample k of ray r under the frame's lattice (uniform or differential).
 inline float sampleTau(const MarchParams& p, int r, std::int32_t k, float jitter) {
-  return p.lattice ? p.lattice[std::size_t(r) * std::size_t(p.latticeStride) + std::size_t(k)] : sampleTau(k, jitter, p.dt);
+  return p.lattice ? p.lattice[std::size_t(r) * std::size_t(p.latticeStride) + std::size_t(k)]
+                   : sampleTau(k, jitter, p.dt);
 }
 
 }  // namespace voxplore

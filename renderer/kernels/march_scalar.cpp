@@ -30,7 +30,8 @@ float fetch(const MarchVolume& v, const float q[3], Corners& k) {
     step[a] = v.n[a] > 1 ? v.stride[a] : 0;
   }
   for (int i = 0; i < 8; ++i)
-    k.c[i] = voxel<T>(v, base + ((i & 1) ? step[0] : 0) + ((i & 2) ? step[1] : 0) + ((i & 4) ? step[2] : 0));
+    k.c[i] = voxel<T>(
+        v, base + ((i & 1) ? step[0] : 0) + ((i & 2) ? step[1] : 0) + ((i & 4) ? step[2] : 0));
   const float x = k.f[0], y = k.f[1], z = k.f[2];
   const float c00 = k.c[0] + x * (k.c[1] - k.c[0]), c10 = k.c[2] + x * (k.c[3] - k.c[2]);
   const float c01 = k.c[4] + x * (k.c[5] - k.c[4]), c11 = k.c[6] + x * (k.c[7] - k.c[6]);
@@ -89,7 +90,8 @@ void preIntegrate(const MarchParams& p, float va, float vb, float& sigma, float 
 }
 
 template <typename T>
-void marchTyped(const MarchParams& p, MarchRays& R, const MarchJob* jobs, int count, std::uint64_t* samples) {
+void marchTyped(const MarchParams& p, MarchRays& R, const MarchJob* jobs, int count,
+                std::uint64_t* samples) {
   std::uint64_t taken = 0;
   for (int jdx = 0; jdx < count; ++jdx) {
     const MarchJob& job = jobs[jdx];
@@ -190,7 +192,8 @@ void marchTyped(const MarchParams& p, MarchRays& R, const MarchJob* jobs, int co
 
 }  // namespace
 
-void marchScalar(const MarchParams& p, MarchRays& rays, const MarchJob* jobs, int count, std::uint64_t* samples) {
+void marchScalar(const MarchParams& p, MarchRays& rays, const MarchJob* jobs, int count,
+                 std::uint64_t* samples) {
   dispatchVoxelType(p.vol.type, [&](auto* tag) {
     using T = std::remove_pointer_t<decltype(tag)>;
     marchTyped<T>(p, rays, jobs, count, samples);
@@ -200,7 +203,8 @@ void marchScalar(const MarchParams& p, MarchRays& rays, const MarchJob* jobs, in
 std::int32_t firstSampleAtOrAfter(float tau, float jitter, float dt) {
   if (!(tau > 0)) return 0;
   const float guess = std::ceil(tau / dt - jitter);
-  std::int32_t k = guess > 2e9f ? 2000000000 : std::max<std::int32_t>(0, static_cast<std::int32_t>(guess));
+  std::int32_t k =
+      guess > 2e9f ? 2000000000 : std::max<std::int32_t>(0, static_cast<std::int32_t>(guess));
   while (k > 0 && sampleTau(k - 1, jitter, dt) >= tau) --k;
   while (sampleTau(k, jitter, dt) < tau) ++k;
   return k;

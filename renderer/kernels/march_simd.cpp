@@ -2,18 +2,22 @@
 // for every x86 target Highway knows and chosen at run time. Voxel pairs (x, x+1) of 8- and
 // 16-bit volumes come from one 32-bit gather each (four gathers for the eight corners); the
 // allocation's padding makes the gather past the last voxel safe.
+
+// foreach_target.h re-includes this file once per target and must come first, the per-target
+// Highway headers after it.
+// clang-format off
 #undef HWY_TARGET_INCLUDE
 #define HWY_TARGET_INCLUDE "kernels/march_simd.cpp"
 #include <hwy/foreach_target.h>  // IWYU pragma: keep
+#include <hwy/highway.h>
+#include <hwy/contrib/math/math-inl.h>
+// clang-format on
 
 #include <algorithm>
 #include <bit>
 #include <cstring>
 #include <limits>
 #include <type_traits>
-
-#include <hwy/contrib/math/math-inl.h>
-#include <hwy/highway.h>
 
 #include "kernels/march.h"
 
@@ -220,7 +224,8 @@ HWY_INLINE VF Pow(DF df, VF x, float e) {
     return result;
   }
   const VF safe = hn::Max(x, hn::Set(df, 1e-30f));
-  return hn::IfThenElseZero(hn::Gt(x, hn::Zero(df)), hn::Exp(df, hn::Mul(hn::Set(df, e), hn::Log(df, safe))));
+  return hn::IfThenElseZero(hn::Gt(x, hn::Zero(df)),
+                            hn::Exp(df, hn::Mul(hn::Set(df, e), hn::Log(df, safe))));
 }
 
 /// A full step's opacity and packed colour per lane from the step table: each lane's entry is
@@ -702,10 +707,16 @@ void MarchTyped(const MarchParams& p, MarchRays& R, const MarchJob* jobs, int co
       if (preInt) {
         // Mean extinction and emission from the prefix tables; below one entry, the TF itself.
         const VF lim = hn::Set(df, float(p.entries - 1));
-        const VF ea = hn::Min(hn::Max(hn::Mul(hn::Sub(cur.value, hn::Set(df, p.lo)), hn::Set(df, p.scale)), zero), lim);
-        const VF eb = hn::Min(hn::Max(hn::Mul(hn::Sub(nextF.value, hn::Set(df, p.lo)), hn::Set(df, p.scale)), zero), lim);
+        const VF ea = hn::Min(
+            hn::Max(hn::Mul(hn::Sub(cur.value, hn::Set(df, p.lo)), hn::Set(df, p.scale)), zero),
+            lim);
+        const VF eb = hn::Min(
+            hn::Max(hn::Mul(hn::Sub(nextF.value, hn::Set(df, p.lo)), hn::Set(df, p.scale)), zero),
+            lim);
         const auto near = hn::Lt(hn::Abs(hn::Sub(eb, ea)), one);
-        const VI em = hn::Mul(EntryOf(p, hn::Mul(hn::Add(cur.value, nextF.value), hn::Set(df, 0.5f))), hn::Set(di, 4));
+        const VI em =
+            hn::Mul(EntryOf(p, hn::Mul(hn::Add(cur.value, nextF.value), hn::Set(df, 0.5f))),
+                    hn::Set(di, 4));
         const VF lim2 = hn::Set(df, float(p.entries - 2));
         auto prefixAt = [&](VF e, int c) {
           const VF i = hn::Min(hn::Floor(e), lim2);
@@ -722,10 +733,13 @@ void MarchTyped(const MarchParams& p, MarchRays& R, const MarchJob* jobs, int co
         const VF safe = hn::IfThenElse(positive, sFar, one);
         auto colour = [&](int c) {
           const VF E = hn::Mul(hn::Sub(prefixAt(eb, c), prefixAt(ea, c)), inv);
-          const VF far = hn::IfThenElseZero(positive, hn::Min(hn::Max(hn::Div(E, safe), zero), one));
-          return hn::IfThenElse(near, hn::GatherIndex(df, p.rgbs, hn::Add(em, hn::Set(di, c))), far);
+          const VF far =
+              hn::IfThenElseZero(positive, hn::Min(hn::Max(hn::Div(E, safe), zero), one));
+          return hn::IfThenElse(near, hn::GatherIndex(df, p.rgbs, hn::Add(em, hn::Set(di, c))),
+                                far);
         };
-        sigma = hn::IfThenElse(near, hn::GatherIndex(df, p.rgbs, hn::Add(em, hn::Set(di, 3))), sFar);
+        sigma =
+            hn::IfThenElse(near, hn::GatherIndex(df, p.rgbs, hn::Add(em, hn::Set(di, 3))), sFar);
         // Colour (twelve gathers) only where some lane has extinction.
         if (!hn::AllFalse(df, hn::And(mask, hn::Gt(sigma, zero)))) {
           cr = colour(0);
@@ -913,16 +927,17 @@ void LeafSpansImpl(const MarchRays& rays, const float (*inv)[kPacketRays], int c
     auto first = [&](VF tau, std::int32_t* dst) {
       const auto positive = hn::RebindMask(di, hn::Gt(tau, zero));
       const VF guess = hn::Ceil(hn::Sub(hn::Mul(tau, invDt), j));  // corrected below
-      VI k = hn::IfThenElseZero(positive, TruncInRange(hn::Min(hn::Max(guess, zero), hn::Set(df, 2e9f))));
+      VI k = hn::IfThenElseZero(positive,
+                                TruncInRange(hn::Min(hn::Max(guess, zero), hn::Set(df, 2e9f))));
       // One step down and one up: while k is far below 2^23 the estimate is within one step;
       // lanes where that is not enough (a huge k, say) fail the check below and go scalar.
       const auto down =
           hn::And(hn::Gt(k, izero), hn::RebindMask(di, hn::Ge(tauOf(hn::Sub(k, ione), j), tau)));
       k = hn::Sub(k, hn::IfThenElseZero(down, ione));
       k = hn::Add(k, hn::IfThenElseZero(hn::RebindMask(di, hn::Lt(tauOf(k, j), tau)), ione));
-      const auto unsettled =
-          hn::Or(hn::And(hn::Gt(k, izero), hn::RebindMask(di, hn::Ge(tauOf(hn::Sub(k, ione), j), tau))),
-                 hn::RebindMask(di, hn::Lt(tauOf(k, j), tau)));
+      const auto unsettled = hn::Or(
+          hn::And(hn::Gt(k, izero), hn::RebindMask(di, hn::Ge(tauOf(hn::Sub(k, ione), j), tau))),
+          hn::RebindMask(di, hn::Lt(tauOf(k, j), tau)));
       hn::Store(hn::IfThenElseZero(hitI, k), di, dst);
       if (!hn::AllFalse(di, hn::And(unsettled, hitI))) {
         HWY_ALIGN float taus[kPacketRays];
@@ -951,7 +966,8 @@ void LeafSpansImpl(const MarchRays& rays, const float (*inv)[kPacketRays], int c
   }
 }
 
-void MarchImpl(const MarchParams& p, MarchRays& rays, const MarchJob* jobs, int count, std::uint64_t* samples) {
+void MarchImpl(const MarchParams& p, MarchRays& rays, const MarchJob* jobs, int count,
+               std::uint64_t* samples) {
   dispatchVoxelType(p.vol.type, [&](auto* tag) {
     using T = std::remove_pointer_t<decltype(tag)>;
     // Four kernels a voxel type (each instantiation costs compile time on every target): the
@@ -982,7 +998,8 @@ HWY_EXPORT(MarchImpl);
 HWY_EXPORT(LeafSpansImpl);
 
 namespace {
-void marchDispatch(const MarchParams& p, MarchRays& rays, const MarchJob* jobs, int count, std::uint64_t* samples) {
+void marchDispatch(const MarchParams& p, MarchRays& rays, const MarchJob* jobs, int count,
+                   std::uint64_t* samples) {
   HWY_DYNAMIC_DISPATCH(MarchImpl)(p, rays, jobs, count, samples);
 }
 void leafSpansDispatch(const MarchRays& rays, const float (*inv)[kPacketRays], int count,
@@ -992,8 +1009,12 @@ void leafSpansDispatch(const MarchRays& rays, const float (*inv)[kPacketRays], i
 }
 }  // namespace
 
-MarchFn marchSimd() { return &marchDispatch; }
-LeafSpansFn leafSpansSimd() { return &leafSpansDispatch; }
+MarchFn marchSimd() {
+  return &marchDispatch;
+}
+LeafSpansFn leafSpansSimd() {
+  return &leafSpansDispatch;
+}
 
 namespace {
 std::int64_t gForced = 0;
@@ -1005,7 +1026,9 @@ std::string simdTargetName() {
   return "none";
 }
 
-std::string simdTargetNameOf(std::int64_t target) { return hwy::TargetName(target); }
+std::string simdTargetNameOf(std::int64_t target) {
+  return hwy::TargetName(target);
+}
 
 std::vector<std::int64_t> simdTargets() {
   hwy::SetSupportedTargetsForTest(0);

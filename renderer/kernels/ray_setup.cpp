@@ -1,11 +1,12 @@
-#include <algorithm>
-
 #include "kernels/ray_setup.h"
+
+#include <algorithm>
 
 namespace voxplore {
 
 void raySetupScalar(const RaySetupParams& s, int x0, int y, RayRow* row) {
-  const glm::dvec3 lo(s.boxMin[0], s.boxMin[1], s.boxMin[2]), hi(s.boxMax[0], s.boxMax[1], s.boxMax[2]);
+  const glm::dvec3 lo(s.boxMin[0], s.boxMin[1], s.boxMin[2]),
+      hi(s.boxMax[0], s.boxMax[1], s.boxMax[2]);
   const glm::dvec3 origin(s.origin[0], s.origin[1], s.origin[2]);
   const glm::dvec3 invS(s.invSpacing[0], s.invSpacing[1], s.invSpacing[2]);
   for (int i = 0; i < kRowRays; ++i) {

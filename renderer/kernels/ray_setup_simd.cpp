@@ -2,13 +2,17 @@
 // double precision, one pixel per lane, every operation in the scalar code's order (compiled
 // without contraction into fused multiply-adds, see renderer/CMakeLists.txt), so each lane's
 // result is the scalar one bit for bit.
+
+// foreach_target.h re-includes this file once per target and must come first, the per-target
+// Highway header after it.
+// clang-format off
 #undef HWY_TARGET_INCLUDE
 #define HWY_TARGET_INCLUDE "kernels/ray_setup_simd.cpp"
 #include <hwy/foreach_target.h>  // IWYU pragma: keep
+#include <hwy/highway.h>
+// clang-format on
 
 #include <limits>
-
-#include <hwy/highway.h>
 
 #include "kernels/ray_setup.h"
 
@@ -33,22 +37,27 @@ void RaySetupImpl(const RaySetupParams& s, int x0, int y, RayRow* row) {
   const VD zero = hn::Zero(dd), one = hn::Set(dd, 1.0);
   for (int i = 0; i < kRowRays; i += N) {
     const VD px = hn::Iota(dd, double(x0 + i));
-    const VD sx = hn::Sub(hn::Div(hn::Mul(hn::Set(dd, 2.0), hn::Add(px, hn::Set(dd, 0.5))), hn::Set(dd, double(s.width))), one);
+    const VD sx = hn::Sub(hn::Div(hn::Mul(hn::Set(dd, 2.0), hn::Add(px, hn::Set(dd, 0.5))),
+                                  hn::Set(dd, double(s.width))),
+                          one);
     const VD s1 = hn::Mul(hn::Mul(sx, hn::Set(dd, aspect)), hn::Set(dd, scale));
     VD o[3], d[3];
     if (perspective) {
       VD v[3];
       for (int a = 0; a < 3; ++a) {
-        v[a] = hn::Add(hn::Add(hn::Mul(s1, hn::Set(dd, fr.right[a])), hn::Set(dd, s2 * fr.up[a])), hn::Set(dd, fr.forward[a]));
+        v[a] = hn::Add(hn::Add(hn::Mul(s1, hn::Set(dd, fr.right[a])), hn::Set(dd, s2 * fr.up[a])),
+                       hn::Set(dd, fr.forward[a]));
         o[a] = hn::Set(dd, c.eye[a]);
       }
       // glm::normalize: v * (1 / sqrt(dot(v, v))), the dot product summed left to right.
-      const VD dot = hn::Add(hn::Add(hn::Mul(v[0], v[0]), hn::Mul(v[1], v[1])), hn::Mul(v[2], v[2]));
+      const VD dot =
+          hn::Add(hn::Add(hn::Mul(v[0], v[0]), hn::Mul(v[1], v[1])), hn::Mul(v[2], v[2]));
       const VD r = hn::Div(one, hn::Sqrt(dot));
       for (int a = 0; a < 3; ++a) d[a] = hn::Mul(v[a], r);
     } else {
       for (int a = 0; a < 3; ++a) {
-        o[a] = hn::Add(hn::Add(hn::Set(dd, c.eye[a]), hn::Mul(s1, hn::Set(dd, fr.right[a]))), hn::Set(dd, s2 * fr.up[a]));
+        o[a] = hn::Add(hn::Add(hn::Set(dd, c.eye[a]), hn::Mul(s1, hn::Set(dd, fr.right[a]))),
+                       hn::Set(dd, s2 * fr.up[a]));
         d[a] = hn::Set(dd, fr.forward[a]);
       }
     }
@@ -105,7 +114,9 @@ void raySetupDispatch(const RaySetupParams& s, int x0, int y, RayRow* row) {
 }
 }  // namespace
 
-RaySetupFn raySetupSimd() { return &raySetupDispatch; }
+RaySetupFn raySetupSimd() {
+  return &raySetupDispatch;
+}
 
 }  // namespace voxplore
 #endif  // HWY_ONCE

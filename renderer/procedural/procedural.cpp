@@ -1,5 +1,8 @@
 #include "procedural/procedural.h"
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
 #include <array>
 #include <bit>
@@ -10,9 +13,6 @@
 #include <limits>
 #include <numbers>
 #include <type_traits>
-
-#include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
 
 #if (defined(__GNUC__) || defined(__clang__)) && defined(__x86_64__)
 #define VOXPLORE_PROCEDURAL_X86 1
@@ -84,7 +84,9 @@ constexpr std::int64_t kSegment = 1024;
 // cell changes. A single point is a row of length one, so proceduralValue and the generators
 // run the same arithmetic.
 
-double fade(double t) { return t * t * t * (t * (t * 6.0 - 15.0) + 10.0); }
+double fade(double t) {
+  return t * t * t * (t * (t * 6.0 - 15.0) + 10.0);
+}
 
 /// floor() as an integer without a libm call (std::floor is a call below SSE4.1).
 std::int64_t floorToInt(double x) {
@@ -243,7 +245,9 @@ struct Fractal {
 
 // ---- The fields -------------------------------------------------------------------------------
 
-double clamp01(double v) { return std::clamp(v, 0.0, 1.0); }
+double clamp01(double v) {
+  return std::clamp(v, 0.0, 1.0);
+}
 
 double marschnerLobb(double x, double y, double z) {
   constexpr double fM = 6.0, alpha = 0.25;
@@ -311,7 +315,6 @@ void addPotential(const Charges& ch, const double* __restrict xs, std::int64_t n
   }
 }
 
-
 /// A kind with its per-call precomputation (charges, noise octaves); evaluates rows of at most
 /// kSegment voxels.
 class Field {
@@ -348,12 +351,16 @@ class Field {
       case ProceduralKind::Shells:
         for (std::int64_t i = 0; i < n; ++i) out[i] = shells(xs[i], y, z);
         return;
-      case ProceduralKind::Potential: potentialRow(xs, n, y, z, out); return;
+      case ProceduralKind::Potential:
+        potentialRow(xs, n, y, z, out);
+        return;
       case ProceduralKind::Turbulence:
         turbulence_.row<true>(xs, n, y, z, out);
         for (std::int64_t i = 0; i < n; ++i) out[i] = clamp01(kTurbulenceScale * out[i]);
         return;
-      case ProceduralKind::MixingLayer: mixingRow(xs, n, y, z, out); return;
+      case ProceduralKind::MixingLayer:
+        mixingRow(xs, n, y, z, out);
+        return;
     }
   }
 
@@ -421,8 +428,7 @@ struct Layout {
   }
   /// Items per chunk so a chunk holds at most maxBytes of voxels (at least one item).
   std::int64_t itemsPerChunk(std::size_t voxelBytes, std::uint64_t maxBytes) const {
-    const auto segmentBytes =
-        static_cast<std::uint64_t>(std::min(dims[0], kSegment)) * voxelBytes;
+    const auto segmentBytes = static_cast<std::uint64_t>(std::min(dims[0], kSegment)) * voxelBytes;
     return std::max<std::int64_t>(1, static_cast<std::int64_t>(maxBytes / segmentBytes));
   }
 };
@@ -438,24 +444,24 @@ void generateItems(const Field& field, const Layout& layout, VoxelType type, std
   const std::int64_t grain = std::max<std::int64_t>(1, 2048 / std::min(nx, kSegment));
   dispatchVoxelType(type, [&](auto* tag) {
     using T = std::remove_pointer_t<decltype(tag)>;
-    tbb::parallel_for(
-        tbb::blocked_range<std::int64_t>(t0, t1, grain),
-        [&](const tbb::blocked_range<std::int64_t>& range) {
-          double xs[kSegment];
-          double values[kSegment];
-          for (std::int64_t t = range.begin(); t < range.end(); ++t) {
-            const std::int64_t row = t / layout.segmentsPerRow;
-            const std::int64_t x0 = (t % layout.segmentsPerRow) * kSegment;
-            const std::int64_t count = std::min(kSegment, nx - x0);
-            for (std::int64_t i = 0; i < count; ++i) xs[i] = coordinate(x0 + i, nx);
-            field.row(xs, count, coordinate(row % ny, ny), coordinate(row / ny, nz), values);
-            std::uint8_t* dst = out + (layout.voxelOffset(t) - base) * sizeof(T);
-            for (std::int64_t i = 0; i < count; ++i) {
-              const T v = quantize<T>(values[i]);
-              std::memcpy(dst + i * sizeof(T), &v, sizeof(T));
-            }
-          }
-        });
+    tbb::parallel_for(tbb::blocked_range<std::int64_t>(t0, t1, grain),
+                      [&](const tbb::blocked_range<std::int64_t>& range) {
+                        double xs[kSegment];
+                        double values[kSegment];
+                        for (std::int64_t t = range.begin(); t < range.end(); ++t) {
+                          const std::int64_t row = t / layout.segmentsPerRow;
+                          const std::int64_t x0 = (t % layout.segmentsPerRow) * kSegment;
+                          const std::int64_t count = std::min(kSegment, nx - x0);
+                          for (std::int64_t i = 0; i < count; ++i) xs[i] = coordinate(x0 + i, nx);
+                          field.row(xs, count, coordinate(row % ny, ny), coordinate(row / ny, nz),
+                                    values);
+                          std::uint8_t* dst = out + (layout.voxelOffset(t) - base) * sizeof(T);
+                          for (std::int64_t i = 0; i < count; ++i) {
+                            const T v = quantize<T>(values[i]);
+                            std::memcpy(dst + i * sizeof(T), &v, sizeof(T));
+                          }
+                        }
+                      });
   });
 }
 
@@ -485,12 +491,18 @@ std::int64_t slabItems(const Layout& layout, VoxelType type) {
 
 const char* proceduralKindName(ProceduralKind kind) {
   switch (kind) {
-    case ProceduralKind::MarschnerLobb: return "marschner-lobb";
-    case ProceduralKind::Sphere: return "sphere";
-    case ProceduralKind::Shells: return "shells";
-    case ProceduralKind::Potential: return "potential";
-    case ProceduralKind::Turbulence: return "turbulence";
-    case ProceduralKind::MixingLayer: return "mixing-layer";
+    case ProceduralKind::MarschnerLobb:
+      return "marschner-lobb";
+    case ProceduralKind::Sphere:
+      return "sphere";
+    case ProceduralKind::Shells:
+      return "shells";
+    case ProceduralKind::Potential:
+      return "potential";
+    case ProceduralKind::Turbulence:
+      return "turbulence";
+    case ProceduralKind::MixingLayer:
+      return "mixing-layer";
   }
   return "?";
 }
@@ -553,13 +565,13 @@ Volume generateVolume(ProceduralKind kind, const Dims& dims, VoxelType type, std
       fail("generation cancelled");
   }
   volume.finalize();
-  volume.source = format("generated:", proceduralKindName(kind), ":", dims[0], "x", dims[1], "x",
-                         dims[2]);
+  volume.source =
+      format("generated:", proceduralKindName(kind), ":", dims[0], "x", dims[1], "x", dims[2]);
   return volume;
 }
 
-void generateToNrrd(ProceduralKind kind, const Dims& dims, VoxelType type,
-                    const std::string& path, std::uint64_t seed, const Progress& progress) {
+void generateToNrrd(ProceduralKind kind, const Dims& dims, VoxelType type, const std::string& path,
+                    std::uint64_t seed, const Progress& progress) {
   checkedVolumeBytes(dims, voxelSize(type), "generated volume");
   const std::string part = path + ".part";
   std::ofstream out(part, std::ios::binary | std::ios::trunc);

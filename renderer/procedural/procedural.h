@@ -55,8 +55,7 @@ std::vector<std::string> proceduralKindNames();
 /// The field value in [0, 1] at normalised coordinates p in [-1,1]^3 (x,y,z), for kinds that are
 /// pure functions of position (all of them, given the seed). Exposed so tests can check samples
 /// analytically. Equals what the generators compute for a voxel at the same coordinates.
-double proceduralValue(ProceduralKind kind, double x, double y, double z,
-                       std::uint64_t seed = 1);
+double proceduralValue(ProceduralKind kind, double x, double y, double z, std::uint64_t seed = 1);
 
 /// Fills z-slices [z0, z1) of a volume of `dims` and `type` into `out` (which holds
 /// (z1-z0)*nx*ny voxels of type, x fastest): value v in [0,1] maps to round(v*255) for uint8,
@@ -68,16 +67,15 @@ void generateSlices(ProceduralKind kind, const Dims& dims, VoxelType type, std::
 /// A whole volume in memory (spacing 1, origin 0), finalize() called,
 /// source = "generated:<kind>:<nx>x<ny>x<nz>". Progress is reported after each slab;
 /// returning false throws Error("generation cancelled").
-Volume generateVolume(ProceduralKind kind, const Dims& dims, VoxelType type,
-                      std::uint64_t seed = 1, const Progress& progress = {});
+Volume generateVolume(ProceduralKind kind, const Dims& dims, VoxelType type, std::uint64_t seed = 1,
+                      const Progress& progress = {});
 
 /// Streams the volume to an attached little-endian raw NRRD file slab by slab (at most ~64 MB
 /// of voxels in memory at once, so several-GB volumes work). Writes to path + ".part", then
 /// renames it to path; progress after each slab; cancel throws Error("generation cancelled")
 /// and the partial file is removed (also on any other error).
-void generateToNrrd(ProceduralKind kind, const Dims& dims, VoxelType type,
-                    const std::string& path, std::uint64_t seed = 1,
-                    const Progress& progress = {});
+void generateToNrrd(ProceduralKind kind, const Dims& dims, VoxelType type, const std::string& path,
+                    std::uint64_t seed = 1, const Progress& progress = {});
 
 /// The built-in sample: the potential of point charges, 128^3 float32, for the run command and
 /// the application's first start.

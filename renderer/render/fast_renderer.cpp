@@ -72,8 +72,8 @@ struct Packet {
   std::int32_t latticeStride = 0;
   std::uint64_t live = 0;  ///< bit r: ray r exists and has not terminated
   bool done(int r) const { return !((live >> r) & 1); }  ///< for rays below count
-  int runs[kPacketRays];  ///< runs collected per ray
-  float lastExit[kPacketRays];        ///< exit tau of the ray's last leaf ...
+  int runs[kPacketRays];                                 ///< runs collected per ray
+  float lastExit[kPacketRays];                           ///< exit tau of the ray's last leaf ...
   std::int32_t lastEnd[kPacketRays];  ///< ... and the first sample at or after it
   std::int32_t run[kPacketRays][kMaxRuns][2];
   /// Constant runs: sigma >= 0 and colour of the closed form; sigma < 0 marks a marched run.
@@ -83,13 +83,15 @@ struct Packet {
 };
 
 struct Counters {
-  std::uint64_t rays = 0, samples = 0, lattice = 0, nodes = 0, empty = 0, leaves = 0, terminated = 0;
+  std::uint64_t rays = 0, samples = 0, lattice = 0, nodes = 0, empty = 0, leaves = 0,
+                terminated = 0;
   std::uint64_t constant = 0;  ///< segments integrated in closed form
 };
 
 class PacketTracer {
  public:
-  PacketTracer(const FrameContext& ctx, Packet& p, Counters& c) : ctx_(ctx), p_(p), c_(c), march_(ctx.march) {
+  PacketTracer(const FrameContext& ctx, Packet& p, Counters& c)
+      : ctx_(ctx), p_(p), c_(c), march_(ctx.march) {
     march_.lattice = p.lattice;
     march_.latticeStride = p.latticeStride;
   }
@@ -143,7 +145,8 @@ class PacketTracer {
     int groups[8][kPacketRays];
     int sizes[8] = {0};
     for (int r = 0; r < p_.count; ++r) {
-      const int g = (p_.rays.dir[0][r] < 0 ? 1 : 0) | (p_.rays.dir[1][r] < 0 ? 2 : 0) | (p_.rays.dir[2][r] < 0 ? 4 : 0);
+      const int g = (p_.rays.dir[0][r] < 0 ? 1 : 0) | (p_.rays.dir[1][r] < 0 ? 2 : 0) |
+                    (p_.rays.dir[2][r] < 0 ? 4 : 0);
       groups[g][sizes[g]++] = r;
     }
     for (int g = 0; g < 8; ++g)
@@ -181,7 +184,9 @@ class PacketTracer {
   /// Per-axis plane of brick boundary b, with the volume's outer faces at infinity (the ray's
   /// [0, len) interval clips there), so leaf intervals partition each ray exactly.
   float lowPlane(int a, int b) const { return b == 0 ? -kInf : ctx_.bvh->plane(a, b); }
-  float highPlane(int a, int b) const { return b == ctx_.bvh->bricks()[a] ? kInf : ctx_.bvh->plane(a, b); }
+  float highPlane(int a, int b) const {
+    return b == ctx_.bvh->bricks()[a] ? kInf : ctx_.bvh->plane(a, b);
+  }
 
   /// A node's box planes per axis, the volume's outer faces at infinity.
   struct Planes {
@@ -203,7 +208,8 @@ class PacketTracer {
       const float o = p_.rays.o[a][r];
       const float d = p_.rays.dir[a][r];
       if (d == 0.0f) {
-        if (!(o >= pl.lo[a] && o < pl.hi[a])) return false;  // parallel: inside the half-open slab or not
+        if (!(o >= pl.lo[a] && o < pl.hi[a]))
+          return false;  // parallel: inside the half-open slab or not
         continue;
       }
       const float inv = p_.inv[a][r];
@@ -252,8 +258,8 @@ class PacketTracer {
       if (!f.use[a]) continue;
       // t at a plane p is (p - e) * inv over e in [eLo, eHi] and inv in [iLo, iHi] (one sign).
       auto range = [&](double p, double* tmin, double* tmax) {
-        const double c[4] = {(p - f.eLo[a]) * f.iLo[a], (p - f.eLo[a]) * f.iHi[a], (p - f.eHi[a]) * f.iLo[a],
-                             (p - f.eHi[a]) * f.iHi[a]};
+        const double c[4] = {(p - f.eLo[a]) * f.iLo[a], (p - f.eLo[a]) * f.iHi[a],
+                             (p - f.eHi[a]) * f.iLo[a], (p - f.eHi[a]) * f.iHi[a]};
         *tmin = std::min({c[0], c[1], c[2], c[3]});
         *tmax = std::max({c[0], c[1], c[2], c[3]});
       };
@@ -350,7 +356,8 @@ class PacketTracer {
         if (first < m) {
           // A constant sub-volume is integrated in closed form (unlit, post-classified frames).
           float sigma, rgb[3];
-          if (constantAllowed_ && T.constant(n.vmin, n.vmax, diagonal(n), ctx_.deltaP, &sigma, rgb)) {
+          if (constantAllowed_ &&
+              T.constant(n.vmin, n.vmax, diagonal(n), ctx_.deltaP, &sigma, rgb)) {
             leaf(ids, m, first, pl, sigma, rgb);
             first = nextLive(ids, m, first);
             goto next;
@@ -459,7 +466,8 @@ class PacketTracer {
     const std::uintptr_t base = reinterpret_cast<std::uintptr_t>(v.data);
     for (int z = lo[2]; z <= hi[2]; ++z)
       for (int y = lo[1]; y <= hi[1]; ++y) {
-        const std::uintptr_t row = base + std::uintptr_t((z * v.stride[2] + y * v.stride[1] + lo[0]) * size);
+        const std::uintptr_t row =
+            base + std::uintptr_t((z * v.stride[2] + y * v.stride[1] + lo[0]) * size);
         if (bytes <= 64) {
           // The row's first and last byte: its one or two cache lines without a branch that
           // mispredicts row by row.
@@ -467,7 +475,8 @@ class PacketTracer {
           _mm_prefetch(reinterpret_cast<const char*>(row + std::uintptr_t(bytes - 1)), _MM_HINT_T0);
           continue;
         }
-        for (std::uintptr_t line = row & ~std::uintptr_t{63}; line < row + std::uintptr_t(bytes); line += 64)
+        for (std::uintptr_t line = row & ~std::uintptr_t{63}; line < row + std::uintptr_t(bytes);
+             line += 64)
           _mm_prefetch(reinterpret_cast<const char*>(line), _MM_HINT_T0);
       }
   }
@@ -481,7 +490,8 @@ class PacketTracer {
   /// alpha = 1 - exp(-sigma * length), colour c * alpha (renderer-notes.md).
   void integrateConstant(int r, std::int32_t k0, std::int32_t k1, float sigma, const float rgb[3]) {
     const float j = p_.rays.jitter[r];
-    const float length = std::min(sampleTau(march_, r, k1, j), p_.rays.len[r]) - sampleTau(march_, r, k0, j);
+    const float length =
+        std::min(sampleTau(march_, r, k1, j), p_.rays.len[r]) - sampleTau(march_, r, k0, j);
     const float alpha = -std::expm1(-sigma * length);
     float& A = p_.rays.rgba[3][r];
     const float w = (1.0f - A) * alpha;
@@ -495,7 +505,8 @@ class PacketTracer {
   /// Adds samples [k0, k1) to the ray's runs (marched when sigma < 0, else a constant run),
   /// merging marched runs that touch, or (post-classified) that only kMergeGap samples of
   /// empty space part; marches what is pending when the ray has no room left.
-  void addRun(int r, std::int32_t k0, std::int32_t k1, float sigma = -1.0f, const float* rgb = nullptr) {
+  void addRun(int r, std::int32_t k0, std::int32_t k1, float sigma = -1.0f,
+              const float* rgb = nullptr) {
     int& n = p_.runs[r];
     if (sigma < 0 && n > 0 && p_.runSigma[r][n - 1] < 0 && k0 <= p_.run[r][n - 1][1] + mergeGap_) {
       p_.run[r][n - 1][1] = std::max(p_.run[r][n - 1][1], k1);
@@ -965,7 +976,8 @@ void classifyNodes(const Bvh& bvh, const TfTables& t, std::vector<CellBox>& boxe
 FastRenderer::FastRenderer(const Volume& volume, int leafSize, const Progress& progress)
     : volume_(volume), bvh_(volume, leafSize, progress) {}
 
-std::shared_ptr<const TfTables> FastRenderer::tablesFor(const TransferFunction& tf, double u, double* buildMs) {
+std::shared_ptr<const TfTables> FastRenderer::tablesFor(const TransferFunction& tf, double u,
+                                                        double* buildMs) {
   *buildMs = 0.0;
   if (!tables_ || tablesU_ != u || !(tf == tablesTf_)) {
     // Rebuilt in place unless a frame plan still reads the old tables.
@@ -995,7 +1007,8 @@ struct FramePlan {
   double tablesMs = 0.0;
 };
 
-std::shared_ptr<const FramePlan> FastRenderer::plan(const FrameParams& f, bool useBvh, KernelKind kernel) {
+std::shared_ptr<const FramePlan> FastRenderer::plan(const FrameParams& f, bool useBvh,
+                                                    KernelKind kernel) {
   f.validate("frame");
   std::lock_guard lock(planMutex_);
   auto plan = std::make_shared<FramePlan>();
@@ -1027,7 +1040,9 @@ std::shared_ptr<const FramePlan> FastRenderer::plan(const FrameParams& f, bool u
   bindTables(m, tables, plan->step, volume_);
   m.termination = f.sampling.earlyTermination > 0 ? float(1.0 - f.sampling.earlyTermination) : 2.0f;
   m.preIntegration = f.sampling.preIntegration;
-  m.lighting = f.lighting.mode == LightingMode::Off ? 0 : f.lighting.mode == LightingMode::Diffuse ? 1 : 2;
+  m.lighting = f.lighting.mode == LightingMode::Off       ? 0
+               : f.lighting.mode == LightingMode::Diffuse ? 1
+                                                          : 2;
   m.ka = float(f.lighting.ka);
   m.kd = float(f.lighting.kd);
   m.ks = float(f.lighting.ks);
@@ -1043,8 +1058,9 @@ std::shared_ptr<const FramePlan> FastRenderer::plan(const FrameParams& f, bool u
   ctx.constantPossible = false;
   if (m.lighting == 0 && !m.preIntegration && ctx.deltaP > 0) {
     const float L = float(bvh_.leafSize());
-    const float leafDiagonal = L * std::sqrt(ctx.spacing[0] * ctx.spacing[0] + ctx.spacing[1] * ctx.spacing[1] +
-                                             ctx.spacing[2] * ctx.spacing[2]);
+    const float leafDiagonal =
+        L * std::sqrt(ctx.spacing[0] * ctx.spacing[0] + ctx.spacing[1] * ctx.spacing[1] +
+                      ctx.spacing[2] * ctx.spacing[2]);
     float sigma, rgb[3];
     for (int b = 0; b < TfTables::kBins && !ctx.constantPossible; ++b) {
       const float v = tables.binLo + (float(b) + 0.5f) / tables.binScale;
@@ -1080,15 +1096,16 @@ void FastStats::add(const FastStats& o) {
   raysTerminated += o.raysTerminated;
 }
 
-bool FastRenderer::renderTile(const FramePlan& plan, int x0, int y0, int w, int h, Image& tile, FastStats* stats,
-                              const std::atomic<bool>* cancel) {
+bool FastRenderer::renderTile(const FramePlan& plan, int x0, int y0, int w, int h, Image& tile,
+                              FastStats* stats, const std::atomic<bool>* cancel) {
   const FrameContext& ctx = plan.ctx;
   const FrameParams& f = plan.frame;
   if (x0 % kPacket || y0 % kPacket || x0 < 0 || y0 < 0 || w < 0 || h < 0)
     fail("a tile must start at a multiple of ", kPacket, " pixels");
   w = std::min(w, f.width - x0);
   h = std::min(h, f.height - y0);
-  if (tile.width != w || tile.height != h) tile = Image(w, h);
+  if (tile.width != w || tile.height != h)
+    tile = Image(w, h);
   else  // rays that miss stay clear (memset: std::fill of vec4 compiled to a loop of stores)
     std::memset(static_cast<void*>(tile.pixels.data()), 0, tile.pixels.size() * sizeof(glm::vec4));
   DenormalsAreZero ftz;
@@ -1150,16 +1167,17 @@ void FastRenderer::render(const FrameParams& f, Image& image, FastStats* stats, 
   const int px = (f.width + kPacket - 1) / kPacket, py = (f.height + kPacket - 1) / kPacket;
   tbb::combinable<FastStats> counters;
   arenaFor(f.threads).execute([&] {
-    tbb::parallel_for(tbb::blocked_range<int>(0, px * py), [&](const tbb::blocked_range<int>& range) {
-      FastStats& c = counters.local();
-      Image tile;
-      for (int t = range.begin(); t < range.end(); ++t) {
-        const int x0 = (t % px) * kPacket, y0 = (t / px) * kPacket;
-        renderTile(*plan, x0, y0, kPacket, kPacket, tile, &c);
-        for (int y = 0; y < tile.height; ++y)
-          std::copy_n(&tile.at(0, y), tile.width, &image.at(x0, y0 + y));
-      }
-    });
+    tbb::parallel_for(tbb::blocked_range<int>(0, px * py),
+                      [&](const tbb::blocked_range<int>& range) {
+                        FastStats& c = counters.local();
+                        Image tile;
+                        for (int t = range.begin(); t < range.end(); ++t) {
+                          const int x0 = (t % px) * kPacket, y0 = (t / px) * kPacket;
+                          renderTile(*plan, x0, y0, kPacket, kPacket, tile, &c);
+                          for (int y = 0; y < tile.height; ++y)
+                            std::copy_n(&tile.at(0, y), tile.width, &image.at(x0, y0 + y));
+                        }
+                      });
   });
   if (stats) {
     *stats = FastStats{};

@@ -60,14 +60,15 @@ double markedCells(const Bvh& bvh, const BvhNode& leaf, const CellBox& box, std:
 /// Counters of one frame.
 struct FastStats {
   std::uint64_t rays = 0;
-  std::uint64_t samples = 0;         ///< samples marched
-  std::uint64_t samplesSkipped = 0;  ///< lattice samples never marched (empty space, constant nodes)
+  std::uint64_t samples = 0;  ///< samples marched
+  std::uint64_t samplesSkipped =
+      0;  ///< lattice samples never marched (empty space, constant nodes)
   std::uint64_t nodesVisited = 0;
-  std::uint64_t nodesEmpty = 0;      ///< nodes culled as empty by the transfer function
+  std::uint64_t nodesEmpty = 0;  ///< nodes culled as empty by the transfer function
   std::uint64_t leavesMarched = 0;
   std::uint64_t segmentsConstant = 0;  ///< ray segments integrated as constant sub-volumes
-  std::uint64_t raysTerminated = 0;  ///< rays stopped by early termination
-  double tablesMs = 0.0;             ///< transfer-function tables (0 when reused)
+  std::uint64_t raysTerminated = 0;    ///< rays stopped by early termination
+  double tablesMs = 0.0;               ///< transfer-function tables (0 when reused)
   double renderMs = 0.0;
   void add(const FastStats& other);  ///< sums the counters (not the times)
 };

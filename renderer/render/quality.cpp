@@ -44,6 +44,8 @@ void applyQuality(const Quality& q, Sampling& s) {
   s.deltaP = q.deltaP;
 }
 
-void applyQuality(const Quality& q, FrameParams& f) { applyQuality(q, f.sampling); }
+void applyQuality(const Quality& q, FrameParams& f) {
+  applyQuality(q, f.sampling);
+}
 
 }  // namespace voxplore

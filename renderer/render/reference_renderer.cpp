@@ -51,8 +51,8 @@ double TrilinearField::sample(glm::dvec3 p, glm::dvec3* gradient) const {
                       (1 - y) * z * (c101 - c001) + y * z * (c111 - c011);
     const double dy = (1 - z) * (c10 - c00) + z * (c11 - c01);
     const double dz = c1 - c0;
-    *gradient = glm::dvec3(d[0] > 1 ? dx : 0.0, d[1] > 1 ? dy : 0.0, d[2] > 1 ? dz : 0.0) *
-                invSpacing_;
+    *gradient =
+        glm::dvec3(d[0] > 1 ? dx : 0.0, d[1] > 1 ? dy : 0.0, d[2] > 1 ? dz : 0.0) * invSpacing_;
   }
   return c0 + z * (c1 - c0);
 }
@@ -61,7 +61,8 @@ Shader::Shader(const Volume& volume, const FrameParams& f)
     : lighting_(f.lighting),
       lit_(f.lighting.mode != LightingMode::Off),
       specular_(f.lighting.mode == LightingMode::Phong),
-      fixedL_(f.lighting.headlight ? glm::dvec3(0) : fixedLightDirection(f.lighting, cameraFrame(f.camera))),
+      fixedL_(f.lighting.headlight ? glm::dvec3(0)
+                                   : fixedLightDirection(f.lighting, cameraFrame(f.camera))),
       gradientFloor_(gradientFloor(volume)) {}
 
 glm::dvec3 Shader::shade(glm::dvec3 c, glm::dvec3 g, glm::dvec3 w) const {
@@ -93,8 +94,8 @@ FrameSetup frameSetup(const Volume& volume, const FrameParams& f) {
   return FrameSetup{TrilinearField(volume), Shader(volume, f), u, f.sampling.step * u};
 }
 
-RaySample integrate(const Volume& volume, const FrameParams& f, const FrameSetup& setup, const Ray& ray,
-                    double jitter, std::vector<glm::dvec4>* trace = nullptr) {
+RaySample integrate(const Volume& volume, const FrameParams& f, const FrameSetup& setup,
+                    const Ray& ray, double jitter, std::vector<glm::dvec4>* trace = nullptr) {
   RaySample out;
   double t0, t1;
   if (!intersectBox(ray, volume.boxMin(), volume.boxMax(), &t0, &t1)) return out;
@@ -146,8 +147,8 @@ RaySample integrate(const Volume& volume, const FrameParams& f, const FrameSetup
 
 }  // namespace
 
-RaySample integrateRayReference(const Volume& volume, const FrameParams& f, const Ray& ray, double jitter,
-                                std::vector<glm::dvec4>* trace) {
+RaySample integrateRayReference(const Volume& volume, const FrameParams& f, const Ray& ray,
+                                double jitter, std::vector<glm::dvec4>* trace) {
   return integrate(volume, f, frameSetup(volume, f), ray, jitter, trace);
 }
 

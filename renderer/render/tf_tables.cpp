@@ -19,7 +19,8 @@ double minOpacityOver(const TransferFunction& tf, double a, double b) {
 }
 
 /// The exact range of colour channel c over [a, b] (extremes sit at the ends or at points).
-void colourRangeOver(const TransferFunction& tf, int c, double a, double b, double* lo, double* hi) {
+void colourRangeOver(const TransferFunction& tf, int c, double a, double b, double* lo,
+                     double* hi) {
   *lo = std::min(tf.colorAt(a)[c], tf.colorAt(b)[c]);
   *hi = std::max(tf.colorAt(a)[c], tf.colorAt(b)[c]);
   for (const auto& p : tf.color)
@@ -45,13 +46,15 @@ std::vector<MarchStep> stepTable(const TfTables& t, double dt) {
   return step;
 }
 
-TfTables buildTfTables(const TransferFunction& tf, double u, double vmin, double vmax, int entries) {
+TfTables buildTfTables(const TransferFunction& tf, double u, double vmin, double vmax,
+                       int entries) {
   TfTables t;
   rebuildTfTables(t, tf, u, vmin, vmax, entries);
   return t;
 }
 
-void rebuildTfTables(TfTables& t, const TransferFunction& tf, double u, double vmin, double vmax, int entries) {
+void rebuildTfTables(TfTables& t, const TransferFunction& tf, double u, double vmin, double vmax,
+                     int entries) {
   const auto start = Clock::now();
   const double span = vmax > vmin ? vmax - vmin : 1.0;
   if (entries <= 0) {
@@ -61,7 +64,8 @@ void rebuildTfTables(TfTables& t, const TransferFunction& tf, double u, double v
     std::sort(points.begin(), points.end());
     double gap = span;
     for (std::size_t i = 1; i < points.size(); ++i)
-      if (points[i] > points[i - 1] && points[i] >= vmin && points[i - 1] <= vmax) gap = std::min(gap, points[i] - points[i - 1]);
+      if (points[i] > points[i - 1] && points[i] >= vmin && points[i - 1] <= vmax)
+        gap = std::min(gap, points[i] - points[i - 1]);
     entries = static_cast<int>(std::clamp(8.0 * span / gap, 4096.0, 16384.0));
   }
   t.entries = std::max(entries, 2);
@@ -81,7 +85,9 @@ void rebuildTfTables(TfTables& t, const TransferFunction& tf, double u, double v
     e[1] = float(c.g);
     e[2] = float(c.b);
     e[3] = float(sigma);
-    auto q10 = [](double x) { return std::uint32_t(std::lround(std::clamp(x, 0.0, 1.0) * 1023.0)); };
+    auto q10 = [](double x) {
+      return std::uint32_t(std::lround(std::clamp(x, 0.0, 1.0) * 1023.0));
+    };
     t.packedRgb[std::size_t(i)] = q10(c.r) | q10(c.g) << 10 | q10(c.b) << 20;
     if (i > 0) {
       // Over [v - step, v]: sigma's integral in closed form; emission by the trapezoid rule on
@@ -107,11 +113,14 @@ void rebuildTfTables(TfTables& t, const TransferFunction& tf, double u, double v
   for (int b = 0; b < TfTables::kBins; ++b) {
     // Widen by a little so float rounding of node ranges can never leave a bin's edge.
     const double a = vmin + b * binWidth - 1e-6 * span, e = vmin + (b + 1) * binWidth + 1e-6 * span;
-    binMax[std::size_t(b)] = maxOpacityOver(tf, b == 0 ? -1e300 : a, b == TfTables::kBins - 1 ? 1e300 : e);
-    binMin[std::size_t(b)] = minOpacityOver(tf, b == 0 ? -1e300 : a, b == TfTables::kBins - 1 ? 1e300 : e);
+    binMax[std::size_t(b)] =
+        maxOpacityOver(tf, b == 0 ? -1e300 : a, b == TfTables::kBins - 1 ? 1e300 : e);
+    binMin[std::size_t(b)] =
+        minOpacityOver(tf, b == 0 ? -1e300 : a, b == TfTables::kBins - 1 ? 1e300 : e);
     for (int c = 0; c < 3; ++c)
       colourRangeOver(tf, c, b == 0 ? -1e300 : a, b == TfTables::kBins - 1 ? 1e300 : e,
-                      &binColour[std::size_t(b)][std::size_t(2 * c)], &binColour[std::size_t(b)][std::size_t(2 * c + 1)]);
+                      &binColour[std::size_t(b)][std::size_t(2 * c)],
+                      &binColour[std::size_t(b)][std::size_t(2 * c + 1)]);
   }
   // In single precision, as the kernels see opacity: a bin whose largest opacity rounds to 0
   // contributes nothing.
@@ -131,8 +140,10 @@ void rebuildTfTables(TfTables& t, const TransferFunction& tf, double u, double v
         hi = std::max(hi, binMax[std::size_t(k)]);
         lo = std::min(lo, binMin[std::size_t(k)]);
         for (int c = 0; c < 3; ++c) {
-          col[std::size_t(2 * c)] = std::min(col[std::size_t(2 * c)], binColour[std::size_t(k)][std::size_t(2 * c)]);
-          col[std::size_t(2 * c + 1)] = std::max(col[std::size_t(2 * c + 1)], binColour[std::size_t(k)][std::size_t(2 * c + 1)]);
+          col[std::size_t(2 * c)] =
+              std::min(col[std::size_t(2 * c)], binColour[std::size_t(k)][std::size_t(2 * c)]);
+          col[std::size_t(2 * c + 1)] = std::max(col[std::size_t(2 * c + 1)],
+                                                 binColour[std::size_t(k)][std::size_t(2 * c + 1)]);
         }
       }
       float* r = &t.ranges[(std::size_t(a) * R + b) * 8];

@@ -30,9 +30,9 @@ struct NodeBox {
 struct TfTables {
   static constexpr int kBins = 256;
   int entries = 0;
-  float lo = 0.0f;     ///< value of entry 0
-  float scale = 1.0f;  ///< entries per data unit: entry i holds the value lo + i / scale
-  std::vector<float> rgbs;    ///< entries x (r, g, b, sigma), sigma per world unit
+  float lo = 0.0f;          ///< value of entry 0
+  float scale = 1.0f;       ///< entries per data unit: entry i holds the value lo + i / scale
+  std::vector<float> rgbs;  ///< entries x (r, g, b, sigma), sigma per world unit
   /// entries x colour packed 10:10:10 (r in the low bits), copied beside each full step's
   /// opacity into the step table (stepTable) so the kernel fetches both with one load;
   /// quantisation 1/1023 changes no 8-bit pixel.
@@ -87,7 +87,8 @@ struct TfTables {
   /// transfer function varies so little that one closed-form segment of length at most
   /// `maxLength` differs from any sampling of it by at most deltaP in opacity (half the sigma
   /// spread times the length) and deltaP in colour. Gives the midpoint sigma and colour.
-  bool constant(float vmin, float vmax, float maxLength, float deltaP, float* sigma, float rgb[3]) const {
+  bool constant(float vmin, float vmax, float maxLength, float deltaP, float* sigma,
+                float rgb[3]) const {
     if (!(deltaP > 0)) return false;
     const float* r = &ranges[binPair(vmin, vmax, kRangeBins) * 8];
     if (0.5f * (r[1] - r[0]) * maxLength > deltaP) return false;
@@ -114,7 +115,8 @@ struct TfTables {
 
   /// Index [lo * bins + hi] of the bins holding vmin and vmax, for tables of `bins` x `bins`.
   std::size_t binPair(float vmin, float vmax, int bins) const {
-    return static_cast<std::size_t>(bin(vmin, bins)) * bins + static_cast<std::size_t>(bin(vmax, bins));
+    return static_cast<std::size_t>(bin(vmin, bins)) * bins +
+           static_cast<std::size_t>(bin(vmax, bins));
   }
 };
 

@@ -1,17 +1,15 @@
 #include "session/session.h"
 
-#include "io/volume_io.h"
-
 #include <cmath>
 #include <filesystem>
 #include <fstream>
-#include <set>
-
 #include <nlohmann/json.hpp>
+#include <set>
 
 #include "core/error.h"
 #include "core/json_util.h"
 #include "io/file_util.h"
+#include "io/volume_io.h"
 
 namespace voxplore {
 
@@ -60,7 +58,8 @@ class ObjectReader {
     glm::dvec3 out;
     for (int i = 0; i < 3; ++i) {
       const json& e = v[static_cast<std::size_t>(i)];
-      if (!e.is_number() || !std::isfinite(e.get<double>())) fail(what_, ": ", key(k), " must hold 3 finite numbers");
+      if (!e.is_number() || !std::isfinite(e.get<double>()))
+        fail(what_, ": ", key(k), " must hold 3 finite numbers");
       out[i] = e.get<double>();
     }
     return out;
@@ -124,7 +123,8 @@ Session sessionFromJson(const json& j, const std::string& what) {
       for (int a = 0; a < 3; ++a)
         if (!(d.spacing[a] > 0)) fail(what, ": volume.raw.spacing[", a, "] must be > 0");
       const double skip = r.number("headerBytes", 0);
-      if (skip < 0 || skip != std::floor(skip)) fail(what, ": volume.raw.headerBytes must be a whole number >= 0");
+      if (skip < 0 || skip != std::floor(skip))
+        fail(what, ": volume.raw.headerBytes must be a whole number >= 0");
       d.headerBytes = static_cast<std::uint64_t>(skip);
       s.volume.raw = d;
     }
@@ -238,7 +238,8 @@ json toJson(const Session& s) {
   l["kd"] = f.lighting.kd;
   l["ks"] = f.lighting.ks;
   l["shininess"] = f.lighting.shininess;
-  if (!f.lighting.headlight) l["light"] = {{"azimuth", f.lighting.azimuth}, {"elevation", f.lighting.elevation}};
+  if (!f.lighting.headlight)
+    l["light"] = {{"azimuth", f.lighting.azimuth}, {"elevation", f.lighting.elevation}};
   j["lighting"] = l;
   json r;
   r["width"] = f.width;

@@ -2,12 +2,11 @@
 // back. JSON, UTF-8, written atomically; unknown keys are kept as warnings, never failures.
 #pragma once
 
+#include <glm/vec4.hpp>
+#include <nlohmann/json_fwd.hpp>
 #include <optional>
 #include <string>
 #include <vector>
-
-#include <glm/vec4.hpp>
-#include <nlohmann/json_fwd.hpp>
 
 #include "io/raw.h"
 #include "io/volume_io.h"

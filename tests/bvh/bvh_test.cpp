@@ -1,8 +1,9 @@
-#include <random>
+#include "bvh/bvh.h"
 
 #include <gtest/gtest.h>
 
-#include "bvh/bvh.h"
+#include <random>
+
 #include "procedural/procedural.h"
 #include "render/tf_tables.h"
 #include "test_util.h"
@@ -183,7 +184,8 @@ TEST(Classification, NodesCalledEmptyNeverContributeUnderRandomTransferFunctions
       if (!t.empty(float(a), float(b))) continue;
       for (int s = 0; s <= 200; ++s) {
         const double x = a + (b - a) * s / 200.0;
-        ASSERT_EQ(tf.opacityAt(x), 0.0) << "seed " << seed << " trial " << trial << " range " << a << " " << b;
+        ASSERT_EQ(tf.opacityAt(x), 0.0)
+            << "seed " << seed << " trial " << trial << " range " << a << " " << b;
       }
     }
   }

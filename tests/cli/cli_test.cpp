@@ -47,22 +47,23 @@ TEST(Cli, GenerateInfoRenderCompare) {
   EXPECT_NE(r.out.find("24 x 24 x 24"), std::string::npos);
 
   const std::string a = dir.file("a.exr"), b = dir.file("b.exr");
-  r = run({"render", vol, "--renderer", "reference", "--size", "32x24", "--preset", "viridis", "--orbit", "20,10",
-           "--step", "1", "--stats", "-o", a});
+  r = run({"render", vol, "--renderer", "reference", "--size", "32x24", "--preset", "viridis",
+           "--orbit", "20,10", "--step", "1", "--stats", "-o", a});
   ASSERT_EQ(r.code, 0) << r.err;
   const auto stats = nlohmann::json::parse(r.out);
-  for (const char* key : {"load_ms", "prepare_ms", "render_ms", "rays", "samples"}) EXPECT_TRUE(stats.contains(key)) << key;
+  for (const char* key : {"load_ms", "prepare_ms", "render_ms", "rays", "samples"})
+    EXPECT_TRUE(stats.contains(key)) << key;
   EXPECT_GT(stats["samples"].get<std::uint64_t>(), 0u);
   EXPECT_EQ(readImage(a).width, 32);
-  r = run({"render", vol, "--renderer", "reference", "--size", "32x24", "--preset", "viridis", "--orbit", "20,10",
-           "--step", "1", "--threads", "1", "-o", b});
+  r = run({"render", vol, "--renderer", "reference", "--size", "32x24", "--preset", "viridis",
+           "--orbit", "20,10", "--step", "1", "--threads", "1", "-o", b});
   ASSERT_EQ(r.code, 0) << r.err;
   r = run({"compare", a, b, "--json"});
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_EQ(nlohmann::json::parse(r.out)["max_abs"].get<double>(), 0.0);
   // A different view differs, and --max-abs turns that into an exit status.
-  r = run({"render", vol, "--renderer", "reference", "--size", "32x24", "--preset", "viridis", "--orbit", "80,10",
-           "--step", "1", "-o", b});
+  r = run({"render", vol, "--renderer", "reference", "--size", "32x24", "--preset", "viridis",
+           "--orbit", "80,10", "--step", "1", "-o", b});
   ASSERT_EQ(r.code, 0);
   r = run({"compare", a, b, "--max-abs", "0.001"});
   EXPECT_EQ(r.code, 1);
@@ -72,10 +73,12 @@ TEST(Cli, GenerateInfoRenderCompare) {
 TEST(Cli, SessionRoundTripRendersTheIdenticalImage) {
   test::TempDir dir;
   const std::string vol = dir.file("p.nrrd");
-  ASSERT_EQ(run({"generate", "sphere", "--size", "20x18x16", "--type", "float32", "-o", vol}).code, 0);
-  const std::string first = dir.file("first.exr"), second = dir.file("second.exr"), sess = dir.file("s.voxplore");
-  Result r = run({"render", vol, "--renderer", "reference", "--size", "24x24", "--lighting", "diffuse", "--orbit", "15,35",
-                  "--save-session", sess, "-o", first});
+  ASSERT_EQ(run({"generate", "sphere", "--size", "20x18x16", "--type", "float32", "-o", vol}).code,
+            0);
+  const std::string first = dir.file("first.exr"), second = dir.file("second.exr"),
+                    sess = dir.file("s.voxplore");
+  Result r = run({"render", vol, "--renderer", "reference", "--size", "24x24", "--lighting",
+                  "diffuse", "--orbit", "15,35", "--save-session", sess, "-o", first});
   ASSERT_EQ(r.code, 0) << r.err;
   r = run({"render", "--session", sess, "-o", second});
   ASSERT_EQ(r.code, 0) << r.err;
@@ -88,8 +91,11 @@ TEST(Cli, SessionRoundTripRendersTheIdenticalImage) {
 }
 
 TEST(Cli, ParetoFrontAndDistanceFromIt) {
-  std::vector<cli::AccuracyPoint> p = {{"a", "fast", 10, 0.01}, {"a", "slow", 100, 0.001}, {"b", "worse", 20, 0.02},
-                                       {"b", "near", 10.4, 0.0104}, {"b", "tie", 10, 0.01}};
+  std::vector<cli::AccuracyPoint> p = {{"a", "fast", 10, 0.01},
+                                       {"a", "slow", 100, 0.001},
+                                       {"b", "worse", 20, 0.02},
+                                       {"b", "near", 10.4, 0.0104},
+                                       {"b", "tie", 10, 0.01}};
   cli::markParetoFront(p);
   EXPECT_TRUE(p[0].pareto);
   EXPECT_TRUE(p[1].pareto);
@@ -135,9 +141,13 @@ TEST(Cli, BenchWritesThePapersTablePerInstructionSet) {
 
 TEST(Cli, AccuracyReportWritesTableCsvAndPlotWithTheParetoFront) {
   test::TempDir dir;
-  const std::string vol = dir.file("ml.nrrd"), sess = dir.file("small.voxplore"), png = dir.file("x.png");
+  const std::string vol = dir.file("ml.nrrd"), sess = dir.file("small.voxplore"),
+                    png = dir.file("x.png");
   ASSERT_EQ(run({"generate", "marschner-lobb", "--size", "20", "-o", vol}).code, 0);
-  ASSERT_EQ(run({"render", vol, "--size", "32x32", "--preset", "viridis", "--save-session", sess, "-o", png}).code, 0);
+  ASSERT_EQ(run({"render", vol, "--size", "32x32", "--preset", "viridis", "--save-session", sess,
+                 "-o", png})
+                .code,
+            0);
   const std::string out = dir.file("report");
   Result r = run({"bench", "--accuracy", "--session", sess, "--out", out, "--threads", "2"});
   ASSERT_EQ(r.code, 0) << r.err;
@@ -151,7 +161,8 @@ TEST(Cli, AccuracyReportWritesTableCsvAndPlotWithTheParetoFront) {
     EXPECT_NE(r.out.find(family), std::string::npos) << family;
   EXPECT_EQ(test::readBytes(out + "/accuracy.md"), r.out);
   const std::string csv = test::readBytes(out + "/accuracy.csv");
-  EXPECT_EQ(csv.rfind("scene,family,setting,ms,rmse,psnr,max_abs,pareto,distance_from_front\n", 0), 0u);
+  EXPECT_EQ(csv.rfind("scene,family,setting,ms,rmse,psnr,max_abs,pareto,distance_from_front\n", 0),
+            0u);
   std::size_t rows = 0, onFront = 0, references = 0;
   std::istringstream lines(csv);
   std::string line;
@@ -171,8 +182,8 @@ TEST(Cli, AccuracyReportWritesTableCsvAndPlotWithTheParetoFront) {
       EXPECT_EQ(cells[7], "0");
       continue;
     }
-    EXPECT_GE(std::stod(cells[4]), 0.0);          // RMSE
-    EXPECT_LE(std::stod(cells[6]), 1.0);          // max abs
+    EXPECT_GE(std::stod(cells[4]), 0.0);  // RMSE
+    EXPECT_LE(std::stod(cells[6]), 1.0);  // max abs
     if (cells[1] == "reference lattice") {
       // The fast renderer on the reference's own lattice and options: its precision floor.
       EXPECT_EQ(cells[2], "step 0.03125");
@@ -199,10 +210,14 @@ TEST(Cli, AccuracyReportWritesTableCsvAndPlotWithTheParetoFront) {
   EXPECT_NE(r.err.find("--session needs --accuracy"), std::string::npos);
   r = run({"bench", "--accuracy", "--session", sess, "--reference-step", "0.1"});
   EXPECT_EQ(r.code, 2);
-  EXPECT_NE(r.err.find("--reference-step = 0.1, must be above 0 and at most 1/32"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("--reference-step = 0.1, must be above 0 and at most 1/32"),
+            std::string::npos)
+      << r.err;
   r = run({"bench", "--scene", "mri", "--leaf-sizes", "8,0"});
   EXPECT_EQ(r.code, 2);
-  EXPECT_NE(r.err.find("--leaf-sizes entries must be whole numbers from 1 to 64"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("--leaf-sizes entries must be whole numbers from 1 to 64"),
+            std::string::npos)
+      << r.err;
 }
 
 // The study's segment-start quadrature is the reference renderer's own (so the study measures
@@ -221,16 +236,21 @@ TEST(Quadrature, SegmentStartIsTheReferenceRendererAndFacesLowerTheLitError) {
 
   const Image fine = cli::renderQuadrature(v, f, 1.0 / 64, cli::Quadrature::Midpoint);
   const double plain = compareImages(start, fine).rmse;
-  const double split = compareImages(cli::renderQuadrature(v, f, 0.25, cli::Quadrature::FaceSplit), fine).rmse;
+  const double split =
+      compareImages(cli::renderQuadrature(v, f, 0.25, cli::Quadrature::FaceSplit), fine).rmse;
   EXPECT_GT(plain, 0.0);
   EXPECT_LT(split, 0.7 * plain) << "segment start " << plain << ", split at faces " << split;
 }
 
 TEST(Cli, QuadratureStudyTablesEveryQuadratureAtEveryStep) {
   test::TempDir dir;
-  const std::string vol = dir.file("ml.nrrd"), sess = dir.file("q.voxplore"), png = dir.file("x.png");
+  const std::string vol = dir.file("ml.nrrd"), sess = dir.file("q.voxplore"),
+                    png = dir.file("x.png");
   ASSERT_EQ(run({"generate", "marschner-lobb", "--size", "16", "-o", vol}).code, 0);
-  ASSERT_EQ(run({"render", vol, "--size", "24x24", "--preset", "ct-bone", "--save-session", sess, "-o", png}).code, 0);
+  ASSERT_EQ(run({"render", vol, "--size", "24x24", "--preset", "ct-bone", "--save-session", sess,
+                 "-o", png})
+                .code,
+            0);
   Result r = run({"bench", "--quadrature", "--session", sess, "--reference-step", "0.03125"});
   ASSERT_EQ(r.code, 0) << r.err;
   for (cli::Quadrature q : cli::allQuadratures())

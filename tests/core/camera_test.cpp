@@ -1,10 +1,11 @@
-#include <cmath>
-#include <random>
+#include "core/camera.h"
 
-#include <glm/geometric.hpp>
 #include <gtest/gtest.h>
 
-#include "core/camera.h"
+#include <cmath>
+#include <glm/geometric.hpp>
+#include <random>
+
 #include "core/error.h"
 
 namespace voxplore {
@@ -33,7 +34,8 @@ TEST(Camera, PixelRaysFollowModelSectionSix) {
   const double t = std::tan(M_PI / 6), aspect = 2.0;
   // Pixel (0, 0) is top left: x negative (left), y positive (up).
   const Ray r = pixelRay(c, fr, 0, 0, W, H);
-  const glm::dvec3 expected = glm::normalize((2 * 0.5 / W - 1) * aspect * t * fr.right + (1 - 2 * 0.5 / H) * t * fr.up + fr.forward);
+  const glm::dvec3 expected = glm::normalize((2 * 0.5 / W - 1) * aspect * t * fr.right +
+                                             (1 - 2 * 0.5 / H) * t * fr.up + fr.forward);
   EXPECT_NEAR(glm::length(r.direction - expected), 0, 1e-15);
   EXPECT_LT(r.direction.x, 0);
   EXPECT_GT(r.direction.z, 0);
@@ -68,7 +70,8 @@ TEST(Camera, FitShowsTheWholeBox) {
   const CameraFrame fr = cameraFrame(c);
   const double t = std::tan(c.fovY * M_PI / 360);
   for (int corner = 0; corner < 8; ++corner) {
-    const glm::dvec3 p((corner & 1) ? hi.x : lo.x, (corner & 2) ? hi.y : lo.y, (corner & 4) ? hi.z : lo.z);
+    const glm::dvec3 p((corner & 1) ? hi.x : lo.x, (corner & 2) ? hi.y : lo.y,
+                       (corner & 4) ? hi.z : lo.z);
     const glm::dvec3 d = p - c.eye;
     const double z = glm::dot(d, fr.forward);
     EXPECT_LT(std::abs(glm::dot(d, fr.right)) / z, t);
@@ -93,7 +96,8 @@ TEST(Camera, BoxPixelsHoldEveryPixelWhoseRayMeetsTheBox) {
     c.up = glm::normalize(glm::dvec3(u(rng), u(rng), u(rng)));
     c.fovY = trial % 7 == 0 ? 0.5 : 10 + 60 * (u(rng) + 1);
     c.height = 2 + 10 * (u(rng) + 1);
-    if (glm::length(glm::cross(c.up, c.center - c.eye)) < 1e-3 * glm::length(c.center - c.eye)) continue;
+    if (glm::length(glm::cross(c.up, c.center - c.eye)) < 1e-3 * glm::length(c.center - c.eye))
+      continue;
     const CameraFrame fr = cameraFrame(c);
     const PixelRect rect = boxPixels(c, fr, lo, hi, w, h);
     for (int y = 0; y < h; ++y)

@@ -1,9 +1,10 @@
-#include <cmath>
+#include "core/image.h"
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "core/error.h"
-#include "core/image.h"
 
 namespace voxplore {
 namespace {

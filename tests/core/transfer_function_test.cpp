@@ -1,11 +1,12 @@
-#include <cmath>
-#include <fstream>
+#include "core/transfer_function.h"
 
 #include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
 #include <nlohmann/json.hpp>
 
 #include "core/error.h"
-#include "core/transfer_function.h"
 #include "test_util.h"
 
 namespace voxplore {

@@ -1,10 +1,11 @@
-#include <cmath>
-#include <limits>
+#include "core/volume.h"
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <limits>
+
 #include "core/error.h"
-#include "core/volume.h"
 #include "test_util.h"
 
 namespace voxplore {
@@ -51,8 +52,16 @@ TEST(Volume, HistogramCountsEveryVoxel) {
 }
 
 TEST(Volume, OverflowingDimsAreRefusedBeforeAllocating) {
-  test::expectErrorContaining([] { checkedVolumeBytes({1 << 30, 1 << 30, 1 << 30}, 4, "x.raw"); }, {"x.raw", "overflow"});
-  test::expectErrorContaining([] { checkedVolumeBytes({4, -1, 3}, 1, "x.raw"); }, {"size[1] = -1", "must be > 0"});
+  test::expectErrorContaining(
+      [] {
+        checkedVolumeBytes({1 << 30, 1 << 30, 1 << 30}, 4, "x.raw");
+      },
+      {"x.raw", "overflow"});
+  test::expectErrorContaining(
+      [] {
+        checkedVolumeBytes({4, -1, 3}, 1, "x.raw");
+      },
+      {"size[1] = -1", "must be > 0"});
   EXPECT_THROW(Volume({0, 1, 1}, VoxelType::UInt8), Error);
 }
 

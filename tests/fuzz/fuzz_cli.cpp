@@ -5,7 +5,6 @@
 
 #include "cli.h"
 #include "cli_render.h"
-
 #include "fuzz_util.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
@@ -14,7 +13,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   (void)scratch();
   static const Volume volume = [] {
     Volume v({5, 4, 3}, VoxelType::UInt16, {0.5, 1.0, 2.0}, {-1.0, 2.0, 3.0});
-    for (std::int64_t i = 0; i < v.voxelCount(); ++i) v.as<std::uint16_t>()[i] = static_cast<std::uint16_t>(i * 997);
+    for (std::int64_t i = 0; i < v.voxelCount(); ++i)
+      v.as<std::uint16_t>()[i] = static_cast<std::uint16_t>(i * 997);
     v.finalize();
     return v;
   }();

@@ -2,9 +2,8 @@
 // the dataset browser and `voxplore info` do; then the file without a dataset name.
 #include <hdf5.h>
 
-#include "io/hdf5_reader.h"
-
 #include "fuzz_util.h"
+#include "io/hdf5_reader.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace voxplore;

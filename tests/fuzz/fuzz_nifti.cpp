@@ -16,7 +16,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     const std::string path = (scratch() / "in.nii.gz").string();
     gzFile gz = gzopen(path.c_str(), "wb");
     if (!gz) die("gzopen failed");
-    if (n > 0 && gzwrite(gz, rest, static_cast<unsigned>(n)) != static_cast<int>(n)) die("gzwrite failed");
+    if (n > 0 && gzwrite(gz, rest, static_cast<unsigned>(n)) != static_cast<int>(n))
+      die("gzwrite failed");
     gzclose(gz);
     probeAndLoad(path);
   } else {

@@ -2,9 +2,8 @@
 // the rest the file it describes. A descriptor that parses must print and parse back to itself.
 #include <sstream>
 
-#include "io/raw.h"
-
 #include "fuzz_util.h"
+#include "io/raw.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace voxplore;
@@ -21,11 +20,13 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   }
   std::ostringstream again;
   again.precision(17);
-  again << d.dims[0] << 'x' << d.dims[1] << 'x' << d.dims[2] << ':' << rawTypeName(d.type, d.bigEndian)
-        << ':' << d.spacing.x << ',' << d.spacing.y << ',' << d.spacing.z;
+  again << d.dims[0] << 'x' << d.dims[1] << 'x' << d.dims[2] << ':'
+        << rawTypeName(d.type, d.bigEndian) << ':' << d.spacing.x << ',' << d.spacing.y << ','
+        << d.spacing.z;
   try {
     const RawDescriptor e = parseRawDescriptor(again.str());
-    if (e.dims != d.dims || e.type != d.type || e.bigEndian != d.bigEndian || e.spacing != d.spacing)
+    if (e.dims != d.dims || e.type != d.type || e.bigEndian != d.bigEndian ||
+        e.spacing != d.spacing)
       die("descriptor '" + text + "' printed as '" + again.str() + "' parses differently");
   } catch (const Error& e) {
     die("descriptor '" + text + "' printed as '" + again.str() + "' does not parse: " + e.what());

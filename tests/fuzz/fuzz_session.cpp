@@ -1,9 +1,8 @@
 // Session files (.voxplore): a session that loads must validate, save, and load back equal.
 #include <nlohmann/json.hpp>
 
-#include "session/session.h"
-
 #include "fuzz_util.h"
+#include "session/session.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace voxplore;

@@ -3,11 +3,12 @@
 #include <cmath>
 
 #include "core/transfer_function.h"
-
 #include "fuzz_util.h"
 
 namespace {
-bool unit(double x) { return std::isfinite(x) && x >= 0.0 && x <= 1.0; }
+bool unit(double x) {
+  return std::isfinite(x) && x >= 0.0 && x <= 1.0;
+}
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
@@ -24,7 +25,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     tf.validate("fuzz");
     const std::string saved = (scratch() / "saved.json").string();
     saveTransferFunction(tf, saved);
-    if (!(loadTransferFunction(saved) == tf)) die("a transfer function does not load back as saved");
+    if (!(loadTransferFunction(saved) == tf))
+      die("a transfer function does not load back as saved");
   } catch (const Error& e) {
     die(std::string("a loaded transfer function fails to validate or round-trip: ") + e.what());
   }

@@ -7,6 +7,8 @@
 // which is what the fuzz.*.Replay ctests do (under ASan+UBSan in the asan preset).
 #pragma once
 
+#include <unistd.h>
+
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -15,8 +17,6 @@
 #include <fstream>
 #include <optional>
 #include <string>
-
-#include <unistd.h>
 
 #include "core/error.h"
 #include "core/volume.h"
@@ -38,8 +38,8 @@ inline constexpr std::uint64_t kFuzzMemoryBudget = 256ull << 20;
 inline const std::filesystem::path& scratch() {
   static const std::filesystem::path dir = [] {
     setMemoryBudget(kFuzzMemoryBudget);
-    auto d = std::filesystem::temp_directory_path() /
-             ("voxplore-fuzz-" + std::to_string(::getpid()));
+    auto d =
+        std::filesystem::temp_directory_path() / ("voxplore-fuzz-" + std::to_string(::getpid()));
     std::filesystem::create_directories(d);
     std::atexit([] {
       std::error_code ec;
@@ -85,10 +85,12 @@ inline void probeAndLoad(const std::string& path, const LoadOptions& options = {
     if (!header) die("a file loaded although its header probe failed");
     if (header->dims != v.dims()) die("probe and load disagree on dims");
     if (header->storedAs != v.type()) die("probe and load disagree on the voxel type");
-    if (options.origin.value_or(header->origin) != v.origin()) die("probe and load disagree on the origin");
+    if (options.origin.value_or(header->origin) != v.origin())
+      die("probe and load disagree on the origin");
     if (header->spacing != v.spacing())
-      die(format("probe and load disagree on spacing: ", header->spacing.x, " ", header->spacing.y, " ", header->spacing.z,
-                 " vs ", v.spacing().x, " ", v.spacing().y, " ", v.spacing().z));
+      die(format("probe and load disagree on spacing: ", header->spacing.x, " ", header->spacing.y,
+                 " ", header->spacing.z, " vs ", v.spacing().x, " ", v.spacing().y, " ",
+                 v.spacing().z));
     if (!(v.minValue() <= v.maxValue())) die("value range not ordered");
     if (!std::isfinite(v.minValue()) || !std::isfinite(v.maxValue())) die("value range not finite");
   } catch (const Error& e) {

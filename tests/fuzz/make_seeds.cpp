@@ -4,7 +4,6 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
-
 #include <nlohmann/json.hpp>
 
 #include "core/transfer_function.h"
@@ -89,8 +88,10 @@ int main(int argc, char** argv) {
       "--step\n0.25\n--lighting\ndiffuse\n--early-termination\n0.01\n--threads\n2\n--background\n"
       "0.1,0.2,0.3\n--leaf-size\n4\n--kernel\nscalar\n--delta-p\n0.001\n--pre-integration\n"
       "--differential\n0.01,0.1,2\n--repeat\n3\n--memory-budget\n512M\n");
-  put(root / "cli", "quality.txt", "x.nrrd\n--output\nx.png\n--quality\nhigh\n--preset\nct-bone\n--simd\nSSE4\n");
-  put(root / "cli", "session.txt", "--session\ns.voxplore\n-o\nx.tif\n--renderer\nreference\n--no-bvh\n--stats\n");
+  put(root / "cli", "quality.txt",
+      "x.nrrd\n--output\nx.png\n--quality\nhigh\n--preset\nct-bone\n--simd\nSSE4\n");
+  put(root / "cli", "session.txt",
+      "--session\ns.voxplore\n-o\nx.tif\n--renderer\nreference\n--no-bvh\n--stats\n");
   fs::remove_all(scratch);
   std::cout << "seeds written to " << root << "\n";
   return 0;

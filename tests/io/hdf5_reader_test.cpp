@@ -116,7 +116,6 @@ class ChunkedDeflate {
   hid_t dcpl_ = H5I_INVALID_HID;
 };
 
-
 class Hdf5Reader : public ::testing::Test {
  protected:
   std::string file(const std::string& name) const { return tmp_.file(name); }
@@ -287,8 +286,7 @@ TEST_F(Hdf5Reader, SparseChunkedDatasetReadsWrittenChunksAndFillValue) {
     const hid_t fileSpace = checkId(H5Dget_space(ds), "H5Dget_space");
     for (int b = 0; b < 2; ++b) {
       const hid_t mem = checkId(H5Screate_simple(3, extents[b], nullptr), "H5Screate");
-      check(H5Sselect_hyperslab(fileSpace, H5S_SELECT_SET, starts[b], nullptr, extents[b],
-                                nullptr),
+      check(H5Sselect_hyperslab(fileSpace, H5S_SELECT_SET, starts[b], nullptr, extents[b], nullptr),
             "H5Sselect_hyperslab");
       check(H5Dwrite(ds, H5T_NATIVE_INT16, mem, fileSpace, H5P_DEFAULT, blocks[b].data()),
             "H5Dwrite");
@@ -329,10 +327,12 @@ TEST_F(Hdf5Reader, ExtendibleDatasetWithChunksBeyondItsShapeIsRead) {
   {
     ChunkedDeflate dcpl({8, 8, 8}, 1);
     TestFile f(path);
-    const hsize_t shape[3] = {kNz, kNy, kNx}, maxShape[3] = {H5S_UNLIMITED, H5S_UNLIMITED, H5S_UNLIMITED};
+    const hsize_t shape[3] = {kNz, kNy, kNx},
+                  maxShape[3] = {H5S_UNLIMITED, H5S_UNLIMITED, H5S_UNLIMITED};
     const hid_t space = checkId(H5Screate_simple(3, shape, maxShape), "H5Screate");
-    const hid_t ds = checkId(H5Dcreate2(f.id(), "/v", H5T_STD_U16LE, space, H5P_DEFAULT, dcpl.id(), H5P_DEFAULT),
-                             "H5Dcreate2");
+    const hid_t ds =
+        checkId(H5Dcreate2(f.id(), "/v", H5T_STD_U16LE, space, H5P_DEFAULT, dcpl.id(), H5P_DEFAULT),
+                "H5Dcreate2");
     check(H5Dwrite(ds, H5T_NATIVE_UINT16, H5S_ALL, H5S_ALL, H5P_DEFAULT, data.data()), "H5Dwrite");
     H5Dclose(ds);
     H5Sclose(space);
@@ -712,14 +712,15 @@ TEST_F(Hdf5Reader, ProgressIsReportedPerSlabAndCanCancel) {
 namespace {
 TEST(Hdf5Damaged, AFileThatCrashesLibhdf5GivesOneSentence) {
   // Found by fuzz_hdf5: libhdf5 1.10.8 reads through NULL inside H5Lvisit on this damaged file.
-  const std::string path = std::string(VOXPLORE_FUZZ_CRASHES) + "/hdf5/crash-0c7779d29b9f81fc743dc8c343bf7b09cafb5d47";
+  const std::string path =
+      std::string(VOXPLORE_FUZZ_CRASHES) + "/hdf5/crash-0c7779d29b9f81fc743dc8c343bf7b09cafb5d47";
   for (int i = 0; i < 2; ++i) {  // a failed check is not remembered as passed
     const std::string msg = errorOf([&] { voxplore::listHdf5Datasets(path); });
-    EXPECT_NE(msg.find("the HDF5 library crashed reading this file's metadata"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("the HDF5 library crashed reading this file's metadata"), std::string::npos)
+        << msg;
     EXPECT_EQ(msg.find('\n'), std::string::npos);
   }
   EXPECT_NE(errorOf([&] { voxplore::readHdf5(path, ""); }).find("crashed"), std::string::npos);
   EXPECT_NE(errorOf([&] { voxplore::probeHdf5(path, ""); }).find("crashed"), std::string::npos);
 }
 }  // namespace
-

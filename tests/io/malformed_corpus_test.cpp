@@ -2,14 +2,14 @@
 // every header field (and, for HDF5 and TIFF, every few bytes), header values that overflow,
 // declared sizes beyond the file, and decompression bombs of 1000:1. Each must be refused with
 // one sentence naming the file; peak memory stays within max(file size, memory budget) + 64 MB.
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <cstring>
 #include <fstream>
-#include <map>
 #include <functional>
+#include <map>
 #include <regex>
-
-#include <gtest/gtest.h>
 
 #include "core/error.h"
 #include "io/volume_io.h"
@@ -27,7 +27,8 @@ struct Mutant {
 
 std::string replaceLine(const std::string& file, const std::string& key, const std::string& value) {
   const std::regex line("(^|\n)" + key + ":[^\n]*");
-  return std::regex_replace(file, line, "$1" + key + ": " + value, std::regex_constants::format_first_only);
+  return std::regex_replace(file, line, "$1" + key + ": " + value,
+                            std::regex_constants::format_first_only);
 }
 
 template <typename T>
@@ -36,14 +37,19 @@ std::string poke(std::string bytes, std::size_t offset, T value) {
   return bytes;
 }
 
-std::string stem(const std::string& name) { return name.substr(0, name.find('.')); }
-std::string ext(const std::string& name) { return name.substr(name.find('.')); }
+std::string stem(const std::string& name) {
+  return name.substr(0, name.find('.'));
+}
+std::string ext(const std::string& name) {
+  return name.substr(name.find('.'));
+}
 
 std::vector<Mutant> mutants(const std::vector<test::SampleFile>& samples) {
   std::vector<Mutant> m;
-  auto add = [&](const test::SampleFile& s, const std::string& tag, std::string bytes, std::string raw = "") {
-    m.push_back({stem(s.name) + "-" + std::to_string(m.size()) + "-" + tag + ext(s.name), std::move(bytes),
-                 raw.empty() ? s.raw : raw});
+  auto add = [&](const test::SampleFile& s, const std::string& tag, std::string bytes,
+                 std::string raw = "") {
+    m.push_back({stem(s.name) + "-" + std::to_string(m.size()) + "-" + tag + ext(s.name),
+                 std::move(bytes), raw.empty() ? s.raw : raw});
   };
   for (const auto& s : samples) {
     const std::string e = ext(s.name);
@@ -55,29 +61,46 @@ std::vector<Mutant> mutants(const std::vector<test::SampleFile>& samples) {
       add(s, "cutlast", s.bytes.substr(0, s.bytes.size() - 1));
     }
     if (e == ".nii.gz" || e == ".raw")
-      for (std::size_t off = 0; off < s.bytes.size(); off += 7) add(s, "cut" + std::to_string(off), s.bytes.substr(0, off));
+      for (std::size_t off = 0; off < s.bytes.size(); off += 7)
+        add(s, "cut" + std::to_string(off), s.bytes.substr(0, off));
     if (e == ".nrrd") {
-      const std::string lines[][2] = {
-          {"sizes", "4294967296 4294967296 4294967296"}, {"sizes", "9223372036854775807 2 2"},
-          {"sizes", "18446744073709551616 1 1"},          {"sizes", "0 4 3"},
-          {"sizes", "5 -4 3"},                            {"sizes", "5 4"},
-          {"sizes", "50 40 30"},                          {"sizes", "5 4 3 2"},
-          {"sizes", "1e3 4 3"},                           {"sizes", "nan 4 3"},
-          {"dimension", "3000000000"},                    {"dimension", "0"},
-          {"dimension", "-3"},                            {"type", "complex"},
-          {"type", ""},                                   {"encoding", "bzip2"},
-          {"encoding", "hex"},                            {"endian", "middle"},
-          {"spacings", "nan 1 1"},                        {"spacings", "1e309 1 1"},
-          {"spacings", "0 1 1"},                          {"spacings", "1 1"},
-          {"byte skip", "18446744073709551615"},          {"byte skip", "-2"},
-          {"space directions", "(1,1,0) (0,1,0) (0,0,1)"}, {"space directions", "(nan,0,0) (0,1,0) (0,0,1)"},
-          {"space directions", "(1e308,0,0) (0,1e308,0) (0,0,1e308)"},
-          {"space origin", "(inf,0,0)"},                  {"data file", "/nonexistent/x.raw"},
-          {"data file", "LIST"}};
+      const std::string lines[][2] = {{"sizes", "4294967296 4294967296 4294967296"},
+                                      {"sizes", "9223372036854775807 2 2"},
+                                      {"sizes", "18446744073709551616 1 1"},
+                                      {"sizes", "0 4 3"},
+                                      {"sizes", "5 -4 3"},
+                                      {"sizes", "5 4"},
+                                      {"sizes", "50 40 30"},
+                                      {"sizes", "5 4 3 2"},
+                                      {"sizes", "1e3 4 3"},
+                                      {"sizes", "nan 4 3"},
+                                      {"dimension", "3000000000"},
+                                      {"dimension", "0"},
+                                      {"dimension", "-3"},
+                                      {"type", "complex"},
+                                      {"type", ""},
+                                      {"encoding", "bzip2"},
+                                      {"encoding", "hex"},
+                                      {"endian", "middle"},
+                                      {"spacings", "nan 1 1"},
+                                      {"spacings", "1e309 1 1"},
+                                      {"spacings", "0 1 1"},
+                                      {"spacings", "1 1"},
+                                      {"byte skip", "18446744073709551615"},
+                                      {"byte skip", "-2"},
+                                      {"space directions", "(1,1,0) (0,1,0) (0,0,1)"},
+                                      {"space directions", "(nan,0,0) (0,1,0) (0,0,1)"},
+                                      {"space directions", "(1e308,0,0) (0,1e308,0) (0,0,1e308)"},
+                                      {"space origin", "(inf,0,0)"},
+                                      {"data file", "/nonexistent/x.raw"},
+                                      {"data file", "LIST"}};
       for (const auto& [key, value] : lines) {
         const std::string b = replaceLine(s.bytes, key, value);
-        if (b != s.bytes) add(s, key.substr(0, 5), b);
-        else add(s, "add-" + key.substr(0, 5), "NRRD0004\n" + key + ": " + value + "\n" + s.bytes.substr(9));
+        if (b != s.bytes)
+          add(s, key.substr(0, 5), b);
+        else
+          add(s, "add-" + key.substr(0, 5),
+              "NRRD0004\n" + key + ": " + value + "\n" + s.bytes.substr(9));
       }
       add(s, "nomagic", "NRRX" + s.bytes.substr(4));
       add(s, "noblank", s.bytes.substr(0, s.headerBytes - 1));
@@ -85,11 +108,14 @@ std::vector<Mutant> mutants(const std::vector<test::SampleFile>& samples) {
     if (e == ".nii") {
       const std::size_t firstValueMutant = m.size();
       for (int i = 0; i < 4; ++i)  // dim[4..7] are unused for 3D data
-        for (std::int16_t v : {std::int16_t(-1), std::int16_t(0), std::int16_t(32767), std::int16_t(-32768)})
+        for (std::int16_t v :
+             {std::int16_t(-1), std::int16_t(0), std::int16_t(32767), std::int16_t(-32768)})
           add(s, "dim" + std::to_string(i), poke(s.bytes, 40 + 2 * i, v));
-      for (std::int16_t v : {std::int16_t(0), std::int16_t(3), std::int16_t(32), std::int16_t(128), std::int16_t(-1)})
+      for (std::int16_t v : {std::int16_t(0), std::int16_t(3), std::int16_t(32), std::int16_t(128),
+                             std::int16_t(-1)})
         add(s, "datatype", poke(s.bytes, 70, v));
-      for (std::int16_t v : {std::int16_t(0), std::int16_t(7), std::int16_t(64)}) add(s, "bitpix", poke(s.bytes, 72, v));
+      for (std::int16_t v : {std::int16_t(0), std::int16_t(7), std::int16_t(64)})
+        add(s, "bitpix", poke(s.bytes, 72, v));
       for (int i = 1; i < 4; ++i)
         for (float v : {0.0f, -1.0f, std::nanf(""), INFINITY})
           add(s, "pixdim" + std::to_string(i), poke(s.bytes, 76 + 4 * i, v));
@@ -102,22 +128,27 @@ std::vector<Mutant> mutants(const std::vector<test::SampleFile>& samples) {
       // The same header damage inside a gzip member.
       test::SampleFile gz = s;
       gz.name = stem(s.name) + "gz.nii.gz";
-      for (std::size_t i = firstValueMutant, n = m.size(); i < n; ++i) add(gz, "gz", test::gzipBytes(m[i].bytes));
+      for (std::size_t i = firstValueMutant, n = m.size(); i < n; ++i)
+        add(gz, "gz", test::gzipBytes(m[i].bytes));
     }
   }
   // Decompression bombs of 1000:1 whose declared size exceeds the budget: 64 MiB of zeros.
   const std::string zeros = test::gzipBytes(std::string(64u << 20, '\0'));
   test::SampleFile bomb;
   bomb.name = "bomb.nrrd";
-  add(bomb, "gzip", "NRRD0004\ntype: uint8\ndimension: 3\nsizes: 1024 1024 64\nencoding: gzip\n\n" + zeros);
-  add(bomb, "gzipcut", "NRRD0004\ntype: uint8\ndimension: 3\nsizes: 256 256 256\nencoding: gzip\n\n" +
-                          zeros.substr(0, zeros.size() / 8));
+  add(bomb, "gzip",
+      "NRRD0004\ntype: uint8\ndimension: 3\nsizes: 1024 1024 64\nencoding: gzip\n\n" + zeros);
+  add(bomb, "gzipcut",
+      "NRRD0004\ntype: uint8\ndimension: 3\nsizes: 256 256 256\nencoding: gzip\n\n" +
+          zeros.substr(0, zeros.size() / 8));
   std::string nii = test::SampleFile{}.bytes;
   for (const auto& s : samples)
     if (s.name == "i16.nii") nii = s.bytes.substr(0, 352);
   bomb.name = "bomb.nii.gz";
-  add(bomb, "gzip", test::gzipBytes(poke(poke(poke(nii, 42, std::int16_t(1024)), 44, std::int16_t(1024)), 46, std::int16_t(32)) +
-                                   std::string(64u << 20, '\0')));
+  add(bomb, "gzip",
+      test::gzipBytes(poke(poke(poke(nii, 42, std::int16_t(1024)), 44, std::int16_t(1024)), 46,
+                           std::int16_t(32)) +
+                      std::string(64u << 20, '\0')));
   return m;
 }
 
@@ -129,7 +160,9 @@ std::uint64_t statusBytes(const std::string& key) {
   return 0;
 }
 /// Restarts the peak-RSS counter (VmHWM) from the current RSS (Linux >= 4.0).
-bool resetPeakRss() { return bool(std::ofstream("/proc/self/clear_refs") << "5"); }
+bool resetPeakRss() {
+  return bool(std::ofstream("/proc/self/clear_refs") << "5");
+}
 
 TEST(MalformedCorpus, EveryGeneratedMalformedFileIsRefusedWithOneSentenceWithinMemory) {
   test::TempDir tmp;
@@ -158,12 +191,14 @@ TEST(MalformedCorpus, EveryGeneratedMalformedFileIsRefusedWithOneSentenceWithinM
     if (!mu.raw.empty()) o.raw = parseRawDescriptor(mu.raw);
     try {
       loadVolume(path, o);
-      ADD_FAILURE() << mu.name << " (" << mu.bytes.size() << " bytes) loaded, but is malformed; it starts "
+      ADD_FAILURE() << mu.name << " (" << mu.bytes.size()
+                    << " bytes) loaded, but is malformed; it starts "
                     << ::testing::PrintToString(mu.bytes.substr(0, 160));
     } catch (const Error& e) {
       const std::string msg = e.what();
       EXPECT_EQ(msg.find('\n'), std::string::npos) << mu.name << ": " << msg;
-      EXPECT_NE(msg.find(mu.name), std::string::npos) << mu.name << ": the message does not name the file: " << msg;
+      EXPECT_NE(msg.find(mu.name), std::string::npos)
+          << mu.name << ": the message does not name the file: " << msg;
       ++refused;
     } catch (const std::exception& e) {
       ADD_FAILURE() << mu.name << ": not a user error: " << e.what();
@@ -172,7 +207,8 @@ TEST(MalformedCorpus, EveryGeneratedMalformedFileIsRefusedWithOneSentenceWithinM
     std::filesystem::remove(path);
   }
   setMemoryBudget(0);
-  for (const auto& [format, n] : perFormat) std::cout << "  " << format << ": " << n << " malformed files\n";
+  for (const auto& [format, n] : perFormat)
+    std::cout << "  " << format << ": " << n << " malformed files\n";
   std::cout << "  " << refused << " of " << all.size() << " refused\n";
   EXPECT_GE(all.size(), 1000u);
 #if !defined(__SANITIZE_ADDRESS__)

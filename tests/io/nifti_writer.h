@@ -1,12 +1,12 @@
 // Writes NIfTI-1 files for the tests, with every header field open to tampering.
 #pragma once
 
+#include <zlib.h>
+
 #include <cstdint>
 #include <cstring>
 #include <string>
 #include <vector>
-
-#include <zlib.h>
 
 #include "test_util.h"
 
@@ -56,10 +56,13 @@ inline std::string niftiHeaderBytes(const NiftiHeader& n) {
 }
 
 /// Header + padding to vox_offset + payload; gzipped when `gzip`.
-inline void writeNifti(const std::string& path, const NiftiHeader& n, const std::string& payload, bool gzip = false) {
+inline void writeNifti(const std::string& path, const NiftiHeader& n, const std::string& payload,
+                       bool gzip = false) {
   std::string bytes = niftiHeaderBytes(n);
-  // Pad up to vox_offset (offsets beyond 1 MB are left unpadded: those tests want them past the end).
-  if (n.voxOffset > 352 && n.voxOffset < 1e6f) bytes.resize(static_cast<std::size_t>(n.voxOffset), '\0');
+  // Pad up to vox_offset (offsets beyond 1 MB are left unpadded: those tests want them past the
+  // end).
+  if (n.voxOffset > 352 && n.voxOffset < 1e6f)
+    bytes.resize(static_cast<std::size_t>(n.voxOffset), '\0');
   bytes += payload;
   if (!gzip) {
     writeBytes(path, bytes);

@@ -1,10 +1,11 @@
-#include <cstring>
+#include "io/nrrd.h"
 
 #include <gtest/gtest.h>
 
+#include <cstring>
+
 #include "core/error.h"
 #include "io/nifti_writer.h"
-#include "io/nrrd.h"
 #include "io/volume_io.h"
 #include "test_util.h"
 
@@ -46,10 +47,12 @@ TEST(Nrrd, RoundTripsEveryVoxelTypeRawAndGzip) {
   }
 }
 
-std::string header(const std::string& type, const std::string& extra, const std::string& enc = "raw",
-                   const std::string& endian = "little", const std::string& sizes = "2 3 4") {
-  return "NRRD0004\n# comment\ntype: " + type + "\ndimension: 3\nsizes: " + sizes + "\nendian: " + endian +
-         "\nencoding: " + enc + "\n" + extra + (extra.empty() ? "" : "\n") + "\n";
+std::string header(const std::string& type, const std::string& extra,
+                   const std::string& enc = "raw", const std::string& endian = "little",
+                   const std::string& sizes = "2 3 4") {
+  return "NRRD0004\n# comment\ntype: " + type + "\ndimension: 3\nsizes: " + sizes +
+         "\nendian: " + endian + "\nencoding: " + enc + "\n" + extra + (extra.empty() ? "" : "\n") +
+         "\n";
 }
 
 TEST(Nrrd, BigEndianAndForeignTypesAreConvertedWithANote) {
@@ -97,7 +100,8 @@ TEST(Nrrd, DetachedHeaderReadsItsDataFileWithSkips) {
   data += std::string("\x07\x07\x07", 3);
   for (int i = 0; i < 24; ++i) data += static_cast<char>(i);
   test::writeBytes(dir.file("v.raw"), data);
-  test::writeBytes(dir.file("v.nhdr"), header("uint8", "data file: v.raw\nline skip: 1\nbyte skip: 3"));
+  test::writeBytes(dir.file("v.nhdr"),
+                   header("uint8", "data file: v.raw\nline skip: 1\nbyte skip: 3"));
   const Volume v = loadVolume(dir.file("v.nhdr"));
   test::expectProbeMatches(probeVolume(dir.file("v.nhdr")), v);
   EXPECT_EQ(v.at(0, 0, 0), 0);
@@ -111,8 +115,10 @@ TEST(Nrrd, NegativeSpaceDirectionsAreFlippedIntoPlace) {
   TempDir dir;
   std::string payload;
   for (int i = 0; i < 24; ++i) payload += static_cast<char>(i);
-  test::writeBytes(dir.file("f.nrrd"),
-                   header("uint8", "space directions: (-2,0,0) (0,1,0) (0,0,1)\nspace origin: (10,0,0)") + payload);
+  test::writeBytes(
+      dir.file("f.nrrd"),
+      header("uint8", "space directions: (-2,0,0) (0,1,0) (0,0,1)\nspace origin: (10,0,0)") +
+          payload);
   const Volume v = loadVolume(dir.file("f.nrrd"));
   EXPECT_EQ(v.spacing().x, 2);
   EXPECT_EQ(v.origin().x, 8);  // voxel 1 of the file sat at x = 8

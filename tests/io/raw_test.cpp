@@ -1,9 +1,10 @@
-#include <cstring>
+#include "io/raw.h"
 
 #include <gtest/gtest.h>
 
+#include <cstring>
+
 #include "core/error.h"
-#include "io/raw.h"
 #include "io/volume_io.h"
 #include "test_util.h"
 
@@ -30,7 +31,8 @@ TEST(Raw, BadDescriptorsAreRefusedNamingThePart) {
   test::expectErrorContaining([] { parseRawDescriptor("2x2x2:uint8:1,0,1"); }, {"spacing[1]"});
   test::expectErrorContaining([] { parseRawDescriptor("2x2x2:uint8:1,nan,1"); }, {"spacing[1]"});
   test::expectErrorContaining([] { parseRawDescriptor("2x2x2"); }, {"DIMS:TYPE"});
-  test::expectErrorContaining([] { parseRawDescriptor("99999999999x99999999999x99999999999:uint8"); }, {"overflow"});
+  test::expectErrorContaining(
+      [] { parseRawDescriptor("99999999999x99999999999x99999999999:uint8"); }, {"overflow"});
   test::expectErrorContaining([] { parseRawDescriptor("2x2xabc:uint8"); }, {"dims[2]"});
 }
 
@@ -61,10 +63,12 @@ TEST(Raw, FileShorterThanDeclaredIsRefusedBeforeAllocating) {
   test::writeBytes(dir.file("short.raw"), std::string(7, 'x'));
   LoadOptions o;
   o.raw = parseRawDescriptor("2x2x2:uint8");
-  test::expectErrorContaining([&] { loadVolume(dir.file("short.raw"), o); }, {"short.raw", "8 bytes", "holds only 7"});
+  test::expectErrorContaining([&] { loadVolume(dir.file("short.raw"), o); },
+                              {"short.raw", "8 bytes", "holds only 7"});
   // A declared size of terabytes is refused from the file size alone, with no allocation.
   o.raw = parseRawDescriptor("100000x100000x100000:uint8");
-  test::expectErrorContaining([&] { loadVolume(dir.file("short.raw"), o); }, {"short.raw", "holds only 7"});
+  test::expectErrorContaining([&] { loadVolume(dir.file("short.raw"), o); },
+                              {"short.raw", "holds only 7"});
 }
 
 TEST(Raw, RawFileWithoutDescriptorAsksForOne) {
@@ -79,12 +83,14 @@ TEST(MemoryBudget, AVolumeAboveTheBudgetIsRefusedBeforeAllocationSayingWhatItNee
   LoadOptions o;
   o.raw = parseRawDescriptor("64x64x64:uint16le");
   setMemoryBudget(100000);  // 100 kB, less than the 512 KiB the volume needs
-  test::expectErrorContaining([&] { loadVolume(dir.file("big.raw"), o); }, {"big.raw", "needs 512.0 KiB", "memory budget of 97.7 KiB"});
+  test::expectErrorContaining([&] { loadVolume(dir.file("big.raw"), o); },
+                              {"big.raw", "needs 512.0 KiB", "memory budget of 97.7 KiB"});
   // A float64 file also needs its staging copy.
   test::writeBytes(dir.file("d.raw"), std::string(32 * 32 * 16 * 8, '\0'));
   o.raw = parseRawDescriptor("32x32x16:float64le");
   setMemoryBudget(128 * 1024 + 1024);  // the float32 volume fits, volume + staging does not
-  test::expectErrorContaining([&] { loadVolume(dir.file("d.raw"), o); }, {"d.raw", "needs 192.0 KiB"});
+  test::expectErrorContaining([&] { loadVolume(dir.file("d.raw"), o); },
+                              {"d.raw", "needs 192.0 KiB"});
   setMemoryBudget(0);  // the default again
   EXPECT_GT(memoryBudget(), 1u << 30);
   o.raw = parseRawDescriptor("64x64x64:uint16le");

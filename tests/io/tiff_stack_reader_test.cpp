@@ -64,7 +64,6 @@ void expectVoxels(const Volume& vol, const std::vector<std::vector<T>>& pages, i
             << x << " " << y << " " << z;
 }
 
-
 TEST_F(TiffStackTest, MultiPage8BitRoundTrip) {
   const auto pages = ramp<std::uint8_t>(5, 3, 4, 0, 13);
   writePages(path("s8.tif"), 5, 3, OIIO::TypeDesc::UINT8, pages);

@@ -1,4 +1,3 @@
-#include "io/nrrd.h"
 #include "procedural/procedural.h"
 
 #include <gtest/gtest.h>
@@ -16,6 +15,7 @@
 #include <vector>
 
 #include "core/error.h"
+#include "io/nrrd.h"
 #include "test_util.h"
 
 namespace voxplore {
@@ -23,9 +23,9 @@ namespace {
 
 namespace fs = std::filesystem;
 
-const std::vector<ProceduralKind> kKinds{ProceduralKind::MarschnerLobb, ProceduralKind::Sphere,
-                                         ProceduralKind::Shells,        ProceduralKind::Potential,
-                                         ProceduralKind::Turbulence,    ProceduralKind::MixingLayer};
+const std::vector<ProceduralKind> kKinds{
+    ProceduralKind::MarschnerLobb, ProceduralKind::Sphere,     ProceduralKind::Shells,
+    ProceduralKind::Potential,     ProceduralKind::Turbulence, ProceduralKind::MixingLayer};
 
 double coord(std::int64_t i, std::int64_t n) {
   return n == 1 ? 0.0 : -1.0 + 2.0 * static_cast<double>(i) / static_cast<double>(n - 1);
@@ -57,10 +57,10 @@ std::string readFile(const fs::path& path) {
   return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
 }
 
-
 TEST(Procedural, MarschnerLobbMatchesItsFormulaAtSeveralPoints) {
-  const double points[][3] = {{0, 0, 0},       {1, 1, 1},         {-1, -1, -1},   {0.5, -0.25, 0.75},
-                              {-0.3, 0.9, -0.6}, {0.123, 0.456, 0.789}, {1, 0, -1}, {0, 0.7, 0.2}};
+  const double points[][3] = {{0, 0, 0},          {1, 1, 1},         {-1, -1, -1},
+                              {0.5, -0.25, 0.75}, {-0.3, 0.9, -0.6}, {0.123, 0.456, 0.789},
+                              {1, 0, -1},         {0, 0.7, 0.2}};
   for (const auto& p : points)
     EXPECT_NEAR(proceduralValue(ProceduralKind::MarschnerLobb, p[0], p[1], p[2]),
                 marschnerLobbReference(p[0], p[1], p[2]), 1e-12)
@@ -115,8 +115,8 @@ TEST(Procedural, GeneratedVoxelsEqualProceduralValueAtTheirCoordinates) {
     for (std::int64_t k = 0; k < dims[2]; k += 2)
       for (std::int64_t j = 0; j < dims[1]; j += 3)
         for (std::int64_t i = 0; i < dims[0]; ++i) {
-          const double expected = proceduralValue(kind, coord(i, dims[0]), coord(j, dims[1]),
-                                                  coord(k, dims[2]), 7);
+          const double expected =
+              proceduralValue(kind, coord(i, dims[0]), coord(j, dims[1]), coord(k, dims[2]), 7);
           ASSERT_NEAR(v.at(i, j, k), expected, 1e-6) << i << " " << j << " " << k;
         }
   }
@@ -146,9 +146,8 @@ TEST(Procedural, GenerateSlicesRejectsABadSliceRange) {
               generateSlices(ProceduralKind::Sphere, {4, 4, 4}, VoxelType::UInt8, 2, 5, buf.data());
             }).find("outside"),
             std::string::npos);
-  EXPECT_THROW(generateSlices(ProceduralKind::Sphere, {4, 0, 4}, VoxelType::UInt8, 0, 1,
-                              buf.data()),
-               Error);
+  EXPECT_THROW(
+      generateSlices(ProceduralKind::Sphere, {4, 0, 4}, VoxelType::UInt8, 0, 1, buf.data()), Error);
 }
 
 TEST(Procedural, GenerateVolumeIsDeterministicForTheSameSeed) {
@@ -176,8 +175,9 @@ TEST(Procedural, OutputIsIdenticalForAnyThreadCount) {
     const Volume many = generateVolume(kind, {40, 33, 21}, VoxelType::Float32, 5);
     tbb::task_arena single(1);
     std::vector<std::uint8_t> one;
-    single.execute(
-        [&] { one = bytesOf(generateVolume(kind, {40, 33, 21}, VoxelType::Float32, 5)); });
+    single.execute([&] {
+      one = bytesOf(generateVolume(kind, {40, 33, 21}, VoxelType::Float32, 5));
+    });
     EXPECT_EQ(bytesOf(many), one);
   }
 }

@@ -449,9 +449,14 @@ TEST(MarchKernels, SimdMatchesScalarTwinOnRandomJobsForEveryTarget) {
     for (bool pre : {false, true}) {
       // Phong with whole exponents (by squaring: none, one bit, several bits, the default 16,
       // the largest) and a fractional one (exp and log).
-      for (const auto& [lighting, shininess] : std::vector<std::pair<int, float>>{
-               {0, 16.0f}, {1, 16.0f}, {2, 16.0f}, {2, 0.0f}, {2, 1.0f}, {2, 13.0f}, {2, 1024.0f},
-               {2, 2.5f}}) {
+      for (const auto& [lighting, shininess] : std::vector<std::pair<int, float>>{{0, 16.0f},
+                                                                                  {1, 16.0f},
+                                                                                  {2, 16.0f},
+                                                                                  {2, 0.0f},
+                                                                                  {2, 1.0f},
+                                                                                  {2, 13.0f},
+                                                                                  {2, 1024.0f},
+                                                                                  {2, 2.5f}}) {
         MarchParams p;
         p.vol = marchVolumeOf(v);
         bindTables(p, tables, step, v);
@@ -769,7 +774,8 @@ TEST(RaySetup, SimdMatchesTheScalarDefinitionBitForBitForEveryTarget) {
       c.up = std::abs(axis.z) > 0 ? glm::dvec3(0, 1, 0) : glm::dvec3(0, 0, 1);
     } else {
       const double dist = trial % 7 == 0 ? 1e7 : trial % 5 == 0 ? 0.2 : 2 + 8 * u01(rng);
-      c.eye = centre + dist * glm::normalize(glm::dvec3(u01(rng) - 0.5, u01(rng) - 0.5, u01(rng) - 0.5));
+      c.eye = centre +
+              dist * glm::normalize(glm::dvec3(u01(rng) - 0.5, u01(rng) - 0.5, u01(rng) - 0.5));
       c.up = glm::dvec3(0, 0, 1);
     }
     c.fovY = trial % 11 == 0 ? 0.01 : trial % 13 == 0 ? 170.0 : 10 + 80 * u01(rng);
@@ -789,14 +795,18 @@ TEST(RaySetup, SimdMatchesTheScalarDefinitionBitForBitForEveryTarget) {
           for (int i = 0; i < kRowRays; ++i) {
             ASSERT_EQ(got.hit[i], expected.hit[i]) << simdTargetName() << " trial " << trial;
             if (!expected.hit[i]) continue;
-            auto same = [&](const auto& g, const auto& e) { return std::memcmp(&g, &e, sizeof(e)) == 0; };
+            auto same = [&](const auto& g, const auto& e) {
+              return std::memcmp(&g, &e, sizeof(e)) == 0;
+            };
             EXPECT_TRUE(same(got.t0[i], expected.t0[i]) && same(got.t1[i], expected.t1[i]) &&
                         same(got.len[i], expected.len[i]))
                 << simdTargetName() << " trial " << trial;
             for (int a = 0; a < 3; ++a)
-              EXPECT_TRUE(same(got.eye[a][i], expected.eye[a][i]) && same(got.invDir[a][i], expected.invDir[a][i]) &&
-                          same(got.o[a][i], expected.o[a][i]) && same(got.dir[a][i], expected.dir[a][i]) &&
-                          same(got.w[a][i], expected.w[a][i]) && same(got.inv[a][i], expected.inv[a][i]))
+              EXPECT_TRUE(
+                  same(got.eye[a][i], expected.eye[a][i]) &&
+                  same(got.invDir[a][i], expected.invDir[a][i]) &&
+                  same(got.o[a][i], expected.o[a][i]) && same(got.dir[a][i], expected.dir[a][i]) &&
+                  same(got.w[a][i], expected.w[a][i]) && same(got.inv[a][i], expected.inv[a][i]))
                   << simdTargetName() << " trial " << trial << " axis " << a;
           }
         }
@@ -808,7 +818,9 @@ TEST(RaySetup, SimdMatchesTheScalarDefinitionBitForBitForEveryTarget) {
   EXPECT_GT(misses, 1000);
 }
 
-bool hits(const LeafSpans& s, int r) { return (s.hitBits >> r) & 1; }
+bool hits(const LeafSpans& s, int r) {
+  return (s.hitBits >> r) & 1;
+}
 
 // Traversal's box test and lattice indices, SIMD against the scalar twin, bit for bit: rays in
 // every direction (axis-parallel with +0 and -0 components among them), boxes with outer faces
@@ -908,7 +920,8 @@ TEST(MarchKernels, LeafSpansMatchTheScalarTwinBitForBitForEveryTarget) {
     ASSERT_EQ(subset.hitBits, expected.hitBits & some);
     for (int r = 0; r < count; ++r) {
       if (!hits(expected, r)) continue;
-      for (const auto& [tau, k] : {std::pair{expected.tn[r], expected.ks[r]}, std::pair{expected.tf[r], expected.ke[r]}}) {
+      for (const auto& [tau, k] :
+           {std::pair{expected.tn[r], expected.ks[r]}, std::pair{expected.tf[r], expected.ke[r]}}) {
         EXPECT_GE(sampleTau(k, rays.jitter[r], dt), tau);
         if (k > 0) {
           EXPECT_LT(sampleTau(k - 1, rays.jitter[r], dt), tau);
@@ -952,8 +965,7 @@ TEST(MarchKernels, LeafSpansMatchTheScalarTwinBitForBitForEveryTarget) {
             << simdTargetName() << " count " << count;
         for (int r = 0; r < count; ++r) {
           if ((some >> r) & 1) {
-            ASSERT_EQ(hits(gotSome, r), hits(expected, r))
-                << simdTargetName() << " ray " << r;
+            ASSERT_EQ(hits(gotSome, r), hits(expected, r)) << simdTargetName() << " ray " << r;
             if (hits(expected, r) && samples) {
               EXPECT_EQ(gotSome.ks[r], expected.ks[r]) << simdTargetName() << " ray " << r;
               EXPECT_EQ(gotSome.ke[r], expected.ke[r]) << simdTargetName() << " ray " << r;
@@ -1010,7 +1022,8 @@ TEST(MarchKernels, LeafSpansMatchTheScalarTwinBitForBitForEveryTarget) {
       leafSpansSimd()(rays, inv, kPacketRays, ~std::uint64_t{0}, lo, hi, nullptr, dt, true, &got);
       ASSERT_EQ(got.hitBits, ~std::uint64_t{0}) << simdTargetName();  // every ray of a full packet
       for (int r = 0; r < kPacketRays; ++r) {
-        EXPECT_EQ(got.ks[r], expected.ks[r]) << simdTargetName() << " tau " << expected.tn[r] << " dt " << dt;
+        EXPECT_EQ(got.ks[r], expected.ks[r])
+            << simdTargetName() << " tau " << expected.tn[r] << " dt " << dt;
         EXPECT_EQ(got.ke[r], expected.ke[r]) << simdTargetName();
       }
     }
@@ -1243,7 +1256,8 @@ TEST(Classification, CellsOutsideLeafBoxesAndBlocksNeverContributeUnderRandomTra
               for (int a = 0; a < 3; ++a) {
                 ASSERT_EQ(nodeBoxes[ni].lo[a], u.lo[a]) << "node " << ni << " axis " << a;
                 ASSERT_EQ(nodeBoxes[ni].hi[a], u.hi[a]) << "node " << ni << " axis " << a;
-                smaller = smaller || u.lo[a] > bvh.plane(a, n.lo[a]) || u.hi[a] < bvh.plane(a, n.hi[a]);
+                smaller =
+                    smaller || u.lo[a] > bvh.plane(a, n.lo[a]) || u.hi[a] < bvh.plane(a, n.hi[a]);
               }
               shrunkNodes += smaller;
             }

@@ -1,9 +1,9 @@
 // The reference renderer against closed forms of the rendering model (sections 2-5).
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <cstring>
-
 #include <glm/geometric.hpp>
-#include <gtest/gtest.h>
 
 #include "render/reference_renderer.h"
 #include "test_util.h"
@@ -23,9 +23,13 @@ FrameParams unlitFrame(double opacity, glm::dvec3 color, double u = 0.0) {
   return f;
 }
 
-Ray makeRay(glm::dvec3 o, glm::dvec3 d) { return Ray{o, glm::normalize(d)}; }
+Ray makeRay(glm::dvec3 o, glm::dvec3 d) {
+  return Ray{o, glm::normalize(d)};
+}
 
-double slabOpacity(double a, double L, double u) { return 1.0 - std::pow(1.0 - a, L / u); }
+double slabOpacity(double a, double L, double u) {
+  return 1.0 - std::pow(1.0 - a, L / u);
+}
 
 constexpr double kRel = 1e-9;
 
@@ -58,7 +62,8 @@ TEST(ReferenceAnalytic, ConstantVolumeMatchesSlabFormulaForManyLengthsStepsAndRe
           f.sampling.step = step;
           const RaySample s = integrateRayReference(v, f, makeRay(sc.origin, sc.direction));
           const double A = slabOpacity(a, sc.length, u);
-          SCOPED_TRACE(testing::Message() << sc.name << " step " << step << " u " << u << " a " << a);
+          SCOPED_TRACE(testing::Message()
+                       << sc.name << " step " << step << " u " << u << " a " << a);
           expectRel(s.rgba.a, A);
           for (int ch = 0; ch < 3; ++ch) expectRel(s.rgba[ch], c[ch] * A);
         }
@@ -77,7 +82,7 @@ TEST(ReferenceAnalytic, OrthographicImageOfConstantVolumeIsTheSlabFormulaEverywh
   f.camera.up = {0, 0, 1};
   f.camera.height = 7.0;  // inside the 7.5-wide box
   const Image img = renderReference(v, f);
-  const double A = slabOpacity(0.2, 7.5, 0.5);  // u defaults to the smallest spacing
+  const double A = slabOpacity(0.2, 7.5, 0.5);               // u defaults to the smallest spacing
   for (const auto& p : img.pixels) expectRel(p.a, A, 1e-6);  // float image
 }
 
@@ -108,11 +113,13 @@ TEST(ReferenceAnalytic, LinearRampPostClassifiedConvergesAtFirstOrderToClosedFor
   FrameParams f = unlitFrame(0.0, {1, 1, 1}, 1.0);
   f.tf.opacity = {{0.0, 0.02}, {15.0, 0.05}};
   const double b0 = 0.98, b1 = 0.95;
-  const double A = 1.0 - std::exp(-15.0 * (1.0 - (b1 * std::log(b1) - b0 * std::log(b0)) / (b1 - b0)));
+  const double A =
+      1.0 - std::exp(-15.0 * (1.0 - (b1 * std::log(b1) - b0 * std::log(b0)) / (b1 - b0)));
   double previous = 0;
   for (double step : {0.25, 0.125, 0.0625, 0.03125}) {
     f.sampling.step = step;
-    const double err = std::abs(integrateRayReference(v, f, makeRay({-3, 7.5, 7.5}, {1, 0, 0})).rgba.a - A);
+    const double err =
+        std::abs(integrateRayReference(v, f, makeRay({-3, 7.5, 7.5}, {1, 0, 0})).rgba.a - A);
     EXPECT_LT(err, 0.01 * step) << "step " << step;
     if (previous > 0) {
       EXPECT_NEAR(previous / err, 2.0, 0.1) << "first-order convergence at step " << step;
@@ -134,7 +141,8 @@ TEST(ReferenceAnalytic, TwoSlabsComposeFrontToBack) {
   const double A1 = 1 - std::pow(1 - a1, 8), A2 = 1 - std::pow(1 - a2, 7);  // samples 0..7, 8..14
   EXPECT_EQ(s.samples, 15u);
   EXPECT_NEAR(s.rgba.a, 1 - (1 - A1) * (1 - A2), 1e-12);
-  for (int ch = 0; ch < 3; ++ch) EXPECT_NEAR(s.rgba[ch], c1[ch] * A1 + (1 - A1) * c2[ch] * A2, 1e-12);
+  for (int ch = 0; ch < 3; ++ch)
+    EXPECT_NEAR(s.rgba[ch], c1[ch] * A1 + (1 - A1) * c2[ch] * A2, 1e-12);
 }
 
 TEST(ReferenceAnalytic, EarlyTerminationStopsOnceOpacityReachesThreshold) {
@@ -175,7 +183,8 @@ TEST(ReferenceAnalytic, ConstantRegionIsUnlitAndRampIsLitByHeadlight) {
 }
 
 TEST(ReferenceAnalytic, LightingNeverChangesOpacity) {
-  const Volume v = makeVolume({12, 12, 12}, [](int i, int j, int k) { return std::sin(i * 0.7) + j * 0.1 + k * k * 0.02; });
+  const Volume v = makeVolume(
+      {12, 12, 12}, [](int i, int j, int k) { return std::sin(i * 0.7) + j * 0.1 + k * k * 0.02; });
   FrameParams f;
   f.width = f.height = 24;
   f.tf.opacity = {{-1, 0}, {0, 0.1}, {2, 0.4}};
@@ -189,7 +198,9 @@ TEST(ReferenceAnalytic, LightingNeverChangesOpacity) {
 }
 
 TEST(ReferenceAnalytic, ImageIsBitIdenticalForAnyThreadCount) {
-  const Volume v = makeVolume({20, 18, 16}, [](int i, int j, int k) { return std::cos(i * 0.4) * std::sin(j * 0.3) + k * 0.05; });
+  const Volume v = makeVolume({20, 18, 16}, [](int i, int j, int k) {
+    return std::cos(i * 0.4) * std::sin(j * 0.3) + k * 0.05;
+  });
   FrameParams f;
   f.width = 40;
   f.height = 30;
@@ -203,7 +214,9 @@ TEST(ReferenceAnalytic, ImageIsBitIdenticalForAnyThreadCount) {
     f.threads = t;
     const Image other = renderReference(v, f);
     ASSERT_EQ(other.pixels.size(), one.pixels.size());
-    EXPECT_EQ(std::memcmp(other.pixels.data(), one.pixels.data(), one.pixels.size() * sizeof(glm::vec4)), 0)
+    EXPECT_EQ(
+        std::memcmp(other.pixels.data(), one.pixels.data(), one.pixels.size() * sizeof(glm::vec4)),
+        0)
         << "threads " << t;
   }
 }

@@ -1,9 +1,9 @@
 // Rays that stress the geometry: signed zeros, grazing faces, edges and corners, eyes inside,
 // on and far from the box, and boxes of zero thickness. No NaN, ever.
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <limits>
-
-#include <gtest/gtest.h>
 
 #include "render/reference_renderer.h"
 #include "test_util.h"
@@ -23,7 +23,9 @@ FrameParams constantFrame() {
   return f;
 }
 
-double expectedA(double L) { return 1.0 - std::pow(0.8, L); }
+double expectedA(double L) {
+  return 1.0 - std::pow(0.8, L);
+}
 
 bool finite(const glm::dvec4& p) {
   return std::isfinite(p.r) && std::isfinite(p.g) && std::isfinite(p.b) && std::isfinite(p.a);
@@ -56,25 +58,27 @@ const double kNZ = -0.0;
 
 INSTANTIATE_TEST_SUITE_P(
     Rays, ReferenceGeometry,
-    testing::Values(
-        GeometryCase{"plus zeros", {-2, 7, 7}, {1, kZ, kZ}, 15},
-        GeometryCase{"minus zeros", {-2, 7, 7}, {1, kNZ, kNZ}, 15},
-        GeometryCase{"minus x with minus zeros", {20, 7, 7}, {-1, kNZ, kZ}, 15},
-        GeometryCase{"tiny components", {-2, 7, 7}, {1, 1e-30, -1e-30}, 15},
-        GeometryCase{"grazing the x=0 face", {0, -3, 7}, {kZ, 1, kZ}, 15},
-        GeometryCase{"grazing the x=15 face", {15, 20, 7}, {kNZ, -1, kZ}, 15},
-        GeometryCase{"grazing an edge", {0, -3, 0}, {kZ, 1, kZ}, 15},
-        GeometryCase{"grazing a far edge", {15, 15, 30}, {kZ, kNZ, -1}, 15},
-        GeometryCase{"through a corner only", {-1, 1, -1}, {1 / std::sqrt(3.0), -1 / std::sqrt(3.0), 1 / std::sqrt(3.0)}, 0},
-        GeometryCase{"missing by a little", {-0.0001, -3, 7}, {kZ, 1, kZ}, 0},
-        GeometryCase{"eye inside", {7, 7, 7}, {1, kZ, kZ}, 8},
-        GeometryCase{"eye inside looking back", {7, 7, 7}, {-1, kNZ, kZ}, 7},
-        GeometryCase{"eye on a face looking in", {0, 7, 7}, {1, kZ, kZ}, 15},
-        GeometryCase{"eye on a face looking out", {0, 7, 7}, {-1, kZ, kZ}, 0},
-        GeometryCase{"eye on an edge", {0, 0, 7}, {1, kZ, kZ}, 15},
-        GeometryCase{"eye on a corner", {0, 0, 0}, {kZ, kZ, 1}, 15},
-        GeometryCase{"eye far away", {-1e6, 7, 7}, {1, kZ, kZ}, 15},
-        GeometryCase{"eye far away on z", {7, 7, 1e6}, {kZ, kZ, -1}, 15}),
+    testing::Values(GeometryCase{"plus zeros", {-2, 7, 7}, {1, kZ, kZ}, 15},
+                    GeometryCase{"minus zeros", {-2, 7, 7}, {1, kNZ, kNZ}, 15},
+                    GeometryCase{"minus x with minus zeros", {20, 7, 7}, {-1, kNZ, kZ}, 15},
+                    GeometryCase{"tiny components", {-2, 7, 7}, {1, 1e-30, -1e-30}, 15},
+                    GeometryCase{"grazing the x=0 face", {0, -3, 7}, {kZ, 1, kZ}, 15},
+                    GeometryCase{"grazing the x=15 face", {15, 20, 7}, {kNZ, -1, kZ}, 15},
+                    GeometryCase{"grazing an edge", {0, -3, 0}, {kZ, 1, kZ}, 15},
+                    GeometryCase{"grazing a far edge", {15, 15, 30}, {kZ, kNZ, -1}, 15},
+                    GeometryCase{"through a corner only",
+                                 {-1, 1, -1},
+                                 {1 / std::sqrt(3.0), -1 / std::sqrt(3.0), 1 / std::sqrt(3.0)},
+                                 0},
+                    GeometryCase{"missing by a little", {-0.0001, -3, 7}, {kZ, 1, kZ}, 0},
+                    GeometryCase{"eye inside", {7, 7, 7}, {1, kZ, kZ}, 8},
+                    GeometryCase{"eye inside looking back", {7, 7, 7}, {-1, kNZ, kZ}, 7},
+                    GeometryCase{"eye on a face looking in", {0, 7, 7}, {1, kZ, kZ}, 15},
+                    GeometryCase{"eye on a face looking out", {0, 7, 7}, {-1, kZ, kZ}, 0},
+                    GeometryCase{"eye on an edge", {0, 0, 7}, {1, kZ, kZ}, 15},
+                    GeometryCase{"eye on a corner", {0, 0, 0}, {kZ, kZ, 1}, 15},
+                    GeometryCase{"eye far away", {-1e6, 7, 7}, {1, kZ, kZ}, 15},
+                    GeometryCase{"eye far away on z", {7, 7, 1e6}, {kZ, kZ, -1}, 15}),
     [](const testing::TestParamInfo<GeometryCase>& info) {
       std::string n = info.param.name;
       for (char& ch : n)
@@ -97,7 +101,8 @@ TEST(ReferenceGeometryImages, SizeOneAxisIsCrossedInZeroLength) {
 }
 
 TEST(ReferenceGeometryImages, CamerasAlongEachAxisAndInsideGiveFiniteImages) {
-  const Volume v = makeVolume({10, 12, 14}, [](int i, int j, int k) { return i * j - k; }, {1, 0.5, 2});
+  const Volume v =
+      makeVolume({10, 12, 14}, [](int i, int j, int k) { return i * j - k; }, {1, 0.5, 2});
   const glm::dvec3 c = 0.5 * (v.boxMin() + v.boxMax());
   FrameParams f = constantFrame();
   f.tf.opacity = {{-20, 0.0}, {60, 0.3}};
@@ -113,7 +118,8 @@ TEST(ReferenceGeometryImages, CamerasAlongEachAxisAndInsideGiveFiniteImages) {
       const Image img = renderReference(v, f);
       int covered = 0;
       for (const auto& px : img.pixels) {
-        ASSERT_TRUE(std::isfinite(px.r) && std::isfinite(px.g) && std::isfinite(px.b) && std::isfinite(px.a));
+        ASSERT_TRUE(std::isfinite(px.r) && std::isfinite(px.g) && std::isfinite(px.b) &&
+                    std::isfinite(px.a));
         covered += px.a > 0;
       }
       EXPECT_GT(covered, 0);

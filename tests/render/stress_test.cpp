@@ -10,12 +10,12 @@
 //    than 3x a normal frame of the same size" that also covers step 1e-3: a frame at step 1e-3
 //    needs 500x the samples of one at 0.5, so the bound is against the samples the same
 //    sampling needs without the degeneracy, counted, never timed.
+#include <gtest/gtest.h>
+
 #include <cfloat>
 #include <cmath>
-#include <limits>
-
 #include <glm/geometric.hpp>
-#include <gtest/gtest.h>
+#include <limits>
 
 #include "core/camera.h"
 #include "render/fast_renderer.h"
@@ -38,8 +38,8 @@ double blob(int i, int j, int k, double n) {
   return 100.0 * std::exp(-r2 / (0.3 * n * n)) + 2.0 * i;
 }
 
-std::shared_ptr<Volume> blobVolume(Dims dims = {8, 8, 8}, glm::dvec3 spacing = {1, 1, 1}, glm::dvec3 origin = {0, 0, 0},
-                                   double scale = 1.0) {
+std::shared_ptr<Volume> blobVolume(Dims dims = {8, 8, 8}, glm::dvec3 spacing = {1, 1, 1},
+                                   glm::dvec3 origin = {0, 0, 0}, double scale = 1.0) {
   const double n = double(std::max({dims[0], dims[1], dims[2]}));
   return std::make_shared<Volume>(test::makeVolume(
       dims, [&](int i, int j, int k) { return scale * blob(i, j, k, n); }, spacing, origin));
@@ -60,13 +60,16 @@ FrameParams baseFrame(const Volume& v, int size = 16) {
   return f;
 }
 
-Case make(const std::string& name, std::shared_ptr<Volume> v, const std::function<void(FrameParams&, const Volume&)>& edit = {}) {
+Case make(const std::string& name, std::shared_ptr<Volume> v,
+          const std::function<void(FrameParams&, const Volume&)>& edit = {}) {
   Case c{name, v, baseFrame(*v)};
   if (edit) edit(c.frame, *v);
   return c;
 }
 
-glm::dvec3 centre(const Volume& v) { return 0.5 * (v.boxMin() + v.boxMax()); }
+glm::dvec3 centre(const Volume& v) {
+  return 0.5 * (v.boxMin() + v.boxMax());
+}
 
 Camera ortho(const Volume& v, glm::dvec3 dir, glm::dvec3 up, double height) {
   Camera c;
@@ -95,9 +98,10 @@ std::vector<Case> cases() {
   const glm::dvec3 axes[] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
   const char* axisNames[] = {"px", "nx", "py", "ny", "pz", "nz"};
   for (int a = 0; a < 6; ++a)
-    c.push_back(make(std::string("OrthoAlong_") + axisNames[a], v, [&](FrameParams& f, const Volume& vol) {
-      f.camera = ortho(vol, axes[a], a >= 4 ? glm::dvec3(0, 1, 0) : glm::dvec3(0, 0, 1), 10);
-    }));
+    c.push_back(
+        make(std::string("OrthoAlong_") + axisNames[a], v, [&](FrameParams& f, const Volume& vol) {
+          f.camera = ortho(vol, axes[a], a >= 4 ? glm::dvec3(0, 1, 0) : glm::dvec3(0, 0, 1), 10);
+        }));
   // Direction components of 1e-30 (a centred volume, so eye - centre keeps them exactly).
   const auto centred = blobVolume({8, 8, 8}, {1, 1, 1}, {-3.5, -3.5, -3.5});
   c.push_back(make("DirectionComponents1e-30", centred, [](FrameParams& f, const Volume&) {
@@ -111,8 +115,10 @@ std::vector<Case> cases() {
   // Grazing: a 16x16 orthographic view whose pixel centres fall exactly on the box's faces,
   // edges and corners (box 0..7, pixel centres at -4..11 step 1), and 1 ulp inside / outside.
   for (int ulps : {0, 1, -1}) {
-    c.push_back(make("Grazing" + std::string(ulps == 0 ? "Exact" : ulps > 0 ? "Plus1Ulp" : "Minus1Ulp"), v,
-                     [ulps](FrameParams& f, const Volume& vol) {
+    c.push_back(make("Grazing" + std::string(ulps == 0  ? "Exact"
+                                             : ulps > 0 ? "Plus1Ulp"
+                                                        : "Minus1Ulp"),
+                     v, [ulps](FrameParams& f, const Volume& vol) {
                        f.camera = ortho(vol, {0, 0, -1}, {0, 1, 0}, 16);
                        double x = 3.5, y = 3.5;
                        for (int i = 0; i < std::abs(ulps); ++i) {
@@ -128,14 +134,25 @@ std::vector<Case> cases() {
     f.camera = look({-10, -10, 3.5}, {0, 0, 3.5}, {0, 0, 1}, 60);  // rays along the edge x = y = 0
   }));
   // The eye exactly on a face, an edge and a corner, looking in and looking out; inside.
-  c.push_back(make("EyeOnFace", v, [](FrameParams& f, const Volume&) { f.camera = look({0, 3.5, 3.5}, {7, 3.5, 3.5}); }));
-  c.push_back(make("EyeOnFaceLookingOut", v, [](FrameParams& f, const Volume&) { f.camera = look({0, 3.5, 3.5}, {-7, 3.5, 3.5}); }));
-  c.push_back(make("EyeOnEdge", v, [](FrameParams& f, const Volume&) { f.camera = look({0, 0, 3.5}, {7, 7, 3.5}); }));
-  c.push_back(make("EyeOnCorner", v, [](FrameParams& f, const Volume&) { f.camera = look({0, 0, 0}, {7, 7, 7}, {0, 0, 1}, 90); }));
-  c.push_back(make("EyeInside", v, [](FrameParams& f, const Volume&) { f.camera = look({3.5, 3.2, 3.7}, {7, 7, 3}, {0, 0, 1}, 120); }));
+  c.push_back(make("EyeOnFace", v, [](FrameParams& f, const Volume&) {
+    f.camera = look({0, 3.5, 3.5}, {7, 3.5, 3.5});
+  }));
+  c.push_back(make("EyeOnFaceLookingOut", v, [](FrameParams& f, const Volume&) {
+    f.camera = look({0, 3.5, 3.5}, {-7, 3.5, 3.5});
+  }));
+  c.push_back(make("EyeOnEdge", v, [](FrameParams& f, const Volume&) {
+    f.camera = look({0, 0, 3.5}, {7, 7, 3.5});
+  }));
+  c.push_back(make("EyeOnCorner", v, [](FrameParams& f, const Volume&) {
+    f.camera = look({0, 0, 0}, {7, 7, 7}, {0, 0, 1}, 90);
+  }));
+  c.push_back(make("EyeInside", v, [](FrameParams& f, const Volume&) {
+    f.camera = look({3.5, 3.2, 3.7}, {7, 7, 3}, {0, 0, 1}, 120);
+  }));
   // Far away and extreme fields of view.
   c.push_back(make("EyeAt1e7", centred, [](FrameParams& f, const Volume&) {
-    f.camera = look({1e7, 2e6, 3e6}, {0, 0, 0}, {0, 0, 1}, 2.0 * std::atan(6.0 / 1.1e7) * 180.0 / M_PI);
+    f.camera =
+        look({1e7, 2e6, 3e6}, {0, 0, 0}, {0, 0, 1}, 2.0 * std::atan(6.0 / 1.1e7) * 180.0 / M_PI);
   }));
   c.push_back(make("EyeAt1e7Orthographic", centred, [](FrameParams& f, const Volume&) {
     f.camera = look({1e7, 2e6, 3e6}, {0, 0, 0});
@@ -150,11 +167,16 @@ std::vector<Case> cases() {
   }));
   c.push_back(make("OriginFarFromZero", blobVolume({8, 8, 8}, {1, 1, 1}, {1e5, -2e5, 3e5})));
   // --- Data.
-  c.push_back(make("ConstantVolume", std::make_shared<Volume>(test::makeVolume({8, 8, 8}, [](int, int, int) { return 7.0; })),
-                   [](FrameParams& f, const Volume&) { f.tf = rampTf(0, 10, 0.3); }));
+  c.push_back(
+      make("ConstantVolume",
+           std::make_shared<Volume>(test::makeVolume({8, 8, 8}, [](int, int, int) { return 7.0; })),
+           [](FrameParams& f, const Volume&) { f.tf = rampTf(0, 10, 0.3); }));
   for (Dims d : {Dims{1, 1, 1}, Dims{1, 9, 9}, Dims{9, 1, 1}, Dims{4096, 2, 2}}) {
-    const std::string name = "Dims" + std::to_string(d[0]) + "x" + std::to_string(d[1]) + "x" + std::to_string(d[2]);
-    c.push_back(make(name, std::make_shared<Volume>(test::makeVolume(d, [](int i, int j, int k) { return (i * 7 + j * 3 + k) % 50; })),
+    const std::string name =
+        "Dims" + std::to_string(d[0]) + "x" + std::to_string(d[1]) + "x" + std::to_string(d[2]);
+    c.push_back(make(name,
+                     std::make_shared<Volume>(test::makeVolume(
+                         d, [](int i, int j, int k) { return (i * 7 + j * 3 + k) % 50; })),
                      [](FrameParams& f, const Volume&) { f.tf = rampTf(0, 50, 0.4); }));
   }
   auto limits = [](VoxelType type, double lo, double hi) {
@@ -179,10 +201,11 @@ std::vector<Case> cases() {
   {
     auto vol = std::make_shared<Volume>(Dims{8, 8, 8}, VoxelType::Float32);
     for (std::int64_t i = 0; i < 512; ++i)
-      vol->as<float>()[i] = i % 7 == 0   ? std::numeric_limits<float>::quiet_NaN()
-                            : i % 11 == 0 ? std::numeric_limits<float>::infinity()
-                            : i % 13 == 0 ? -std::numeric_limits<float>::infinity()
-                                          : static_cast<float>(blob(int(i % 8), int(i / 8 % 8), int(i / 64), 8));
+      vol->as<float>()[i] =
+          i % 7 == 0    ? std::numeric_limits<float>::quiet_NaN()
+          : i % 11 == 0 ? std::numeric_limits<float>::infinity()
+          : i % 13 == 0 ? -std::numeric_limits<float>::infinity()
+                        : static_cast<float>(blob(int(i % 8), int(i / 8 % 8), int(i / 64), 8));
     vol->finalize();
     c.push_back(make("FloatNanAndInf", vol));
   }
@@ -193,8 +216,12 @@ std::vector<Case> cases() {
   c.push_back(make("TfStep", v, [](FrameParams& f, const Volume&) {
     f.tf.opacity = {{40, 0}, {40, 0.8}};
   }));
-  c.push_back(make("TfOpaqueEverywhere", v, [](FrameParams& f, const Volume&) { f.tf.opacity = {{0, 1}, {200, 1}}; }));
-  c.push_back(make("TfOpacity1e-7", v, [](FrameParams& f, const Volume&) { f.tf.opacity = {{0, 1e-7}, {200, 1e-7}}; }));
+  c.push_back(make("TfOpaqueEverywhere", v, [](FrameParams& f, const Volume&) {
+    f.tf.opacity = {{0, 1}, {200, 1}};
+  }));
+  c.push_back(make("TfOpacity1e-7", v, [](FrameParams& f, const Volume&) {
+    f.tf.opacity = {{0, 1e-7}, {200, 1e-7}};
+  }));
   c.push_back(make("TfOnePoint", v, [](FrameParams& f, const Volume&) {
     f.tf.opacity = {{50, 0.3}};
     f.tf.color = {{50, {0.2, 0.9, 0.4}}};
@@ -204,13 +231,14 @@ std::vector<Case> cases() {
     f.tf.color = {{-1e9, {1, 0, 0}}, {1e9, {0, 0, 1}}};
   }));
   for (bool pre : {false, true}) {
-    c.push_back(make(std::string("TfSpikeNarrowerThanABin") + (pre ? "PreIntegrated" : ""), v, [pre](FrameParams& f, const Volume& vol) {
-      // Half as wide as one bin of the editor's 256-bin histogram.
-      const double s = 60.0, w = (vol.maxValue() - vol.minValue()) / 1024.0;
-      f.tf.opacity = {{s - w, 0}, {s, 0.9}, {s + w, 0}};
-      f.sampling.preIntegration = pre;
-      f.lighting.mode = LightingMode::Off;
-    }));
+    c.push_back(make(std::string("TfSpikeNarrowerThanABin") + (pre ? "PreIntegrated" : ""), v,
+                     [pre](FrameParams& f, const Volume& vol) {
+                       // Half as wide as one bin of the editor's 256-bin histogram.
+                       const double s = 60.0, w = (vol.maxValue() - vol.minValue()) / 1024.0;
+                       f.tf.opacity = {{s - w, 0}, {s, 0.9}, {s + w, 0}};
+                       f.sampling.preIntegration = pre;
+                       f.lighting.mode = LightingMode::Off;
+                     }));
     // Point-sampled classification looks the value up in the nearest of 8 table entries across
     // the spike's half-width, so the opacity may be off by up to 0.9 / 16: a known limit of the
     // table (W1.2 follow-up: interpolate between entries). Pre-integration must match.
@@ -237,16 +265,22 @@ std::vector<Case> cases() {
     f.tf.opacity = {{0, 0.3}, {200, 0.3}};
   }));
   // --- Lighting.
-  c.push_back(make("GradientsZero", std::make_shared<Volume>(test::makeVolume({8, 8, 8}, [](int i, int, int) { return i < 4 ? 10.0 : 90.0; })),
+  c.push_back(make("GradientsZero",
+                   std::make_shared<Volume>(test::makeVolume(
+                       {8, 8, 8}, [](int i, int, int) { return i < 4 ? 10.0 : 90.0; })),
                    [](FrameParams& f, const Volume&) { f.tf = rampTf(0, 100, 0.5); }));
   c.push_back(make("Gradients1e-20", blobVolume({8, 8, 8}, {1, 1, 1}, {0, 0, 0}, 1e-20)));
   c.push_back(make("Gradients1e20", blobVolume({8, 8, 8}, {1, 1, 1}, {0, 0, 0}, 1e20)));
-  c.push_back(make("Values1e-20Spacing1e-20", blobVolume({8, 8, 8}, {1e-20, 1e-20, 1e-20}, {0, 0, 0}, 1e-20)));
-  c.push_back(make("Values1e20Spacing1e4Anisotropic", blobVolume({8, 8, 8}, {1e4, 1e4, 1e2}, {0, 0, 0}, 1e20)));
+  c.push_back(make("Values1e-20Spacing1e-20",
+                   blobVolume({8, 8, 8}, {1e-20, 1e-20, 1e-20}, {0, 0, 0}, 1e-20)));
+  c.push_back(make("Values1e20Spacing1e4Anisotropic",
+                   blobVolume({8, 8, 8}, {1e4, 1e4, 1e2}, {0, 0, 0}, 1e20)));
   return c;
 }
 
-void PrintTo(const Case& c, std::ostream* os) { *os << c.name; }
+void PrintTo(const Case& c, std::ostream* os) {
+  *os << c.name;
+}
 
 class Stress : public ::testing::TestWithParam<Case> {};
 
@@ -256,10 +290,12 @@ void expectValidPixels(const Image& img, const std::string& what) {
     for (int x = 0; x < img.width; ++x) {
       const glm::vec4 p = img.at(x, y);
       bool ok = true;
-      for (int ch = 0; ch < 4; ++ch) ok = ok && std::isfinite(p[ch]) && p[ch] >= 0.0f && p[ch] <= 1.0f;
+      for (int ch = 0; ch < 4; ++ch)
+        ok = ok && std::isfinite(p[ch]) && p[ch] >= 0.0f && p[ch] <= 1.0f;
       for (int ch = 0; ch < 3; ++ch) ok = ok && p[ch] <= p.a + 1e-6f;  // premultiplied
       if (!ok && reported++ < 5)
-        ADD_FAILURE() << what << " pixel (" << x << ", " << y << ") = " << p.r << " " << p.g << " " << p.b << " " << p.a;
+        ADD_FAILURE() << what << " pixel (" << x << ", " << y << ") = " << p.r << " " << p.g << " "
+                      << p.b << " " << p.a;
     }
 }
 
@@ -287,11 +323,13 @@ TEST_P(Stress, FiniteBoundedMonotoneAndFastMatchesReference) {
   for (int py = 0; py < f.height; ++py)
     for (int px = 0; px < f.width; ++px) {
       std::vector<glm::dvec4> trace;
-      const RaySample s = integrateRayReference(vol, f, pixelRay(f.camera, cf, px, py, f.width, f.height), 0.0, &trace);
+      const RaySample s = integrateRayReference(
+          vol, f, pixelRay(f.camera, cf, px, py, f.width, f.height), 0.0, &trace);
       double last = 0.0;
       for (const glm::dvec4& t : trace) {
         if ((!(t.a >= last) || t.a > 1.0) && reported++ < 5)
-          ADD_FAILURE() << "pixel (" << px << ", " << py << "): alpha went from " << last << " to " << t.a;
+          ADD_FAILURE() << "pixel (" << px << ", " << py << "): alpha went from " << last << " to "
+                        << t.a;
         last = t.a;
       }
       if (!trace.empty()) {
@@ -303,7 +341,8 @@ TEST_P(Stress, FiniteBoundedMonotoneAndFastMatchesReference) {
   FastRenderer fast(vol);
   for (KernelKind kernel : {KernelKind::Simd, KernelKind::Scalar})
     for (bool bvh : {true, false}) {
-      const std::string what = std::string(kernel == KernelKind::Simd ? "simd" : "scalar") + (bvh ? " bvh" : " no-bvh");
+      const std::string what =
+          std::string(kernel == KernelKind::Simd ? "simd" : "scalar") + (bvh ? " bvh" : " no-bvh");
       FastStats fs;
       const Image img = fast.render(f, &fs, bvh, kernel);
       expectValidPixels(img, what);

@@ -1,6 +1,7 @@
 // Session files survive anything a save can meet: SIGKILL at any moment of a save or an
 // autosave leaves the previous or the new session, never a broken one; a full disk or a folder
 // that cannot be written gives one sentence and keeps the old file.
+#include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/resource.h>
 #include <sys/stat.h>
@@ -8,11 +9,9 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <nlohmann/json.hpp>
 #include <random>
 #include <thread>
-
-#include <gtest/gtest.h>
-#include <nlohmann/json.hpp>
 
 #include "core/error.h"
 #include "session/session.h"
@@ -30,7 +29,9 @@ Session numbered(int n) {
   return s;
 }
 
-int numberOf(const Session& s) { return std::stoi(s.volume.path.substr(7)); }
+int numberOf(const Session& s) {
+  return std::stoi(s.volume.path.substr(7));
+}
 
 TEST(SessionSafety, TwoHundredKillsDuringSavesAndAutosavesLeaveAnOpenableSession) {
   test::TempDir dir;
@@ -38,7 +39,9 @@ TEST(SessionSafety, TwoHundredKillsDuringSavesAndAutosavesLeaveAnOpenableSession
   // Kill at random moments within about three saves, however fast this machine (or build) is.
   const auto t0 = std::chrono::steady_clock::now();
   for (const auto& p : paths) saveSession(numbered(0), p);
-  const auto save = std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::steady_clock::now() - t0) / 2;
+  const auto save =
+      std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::steady_clock::now() - t0) /
+      2;
   int maxDelayUs = static_cast<int>(std::max<std::int64_t>(3 * save.count(), 1000));
   std::mt19937 rng(12345);
   int next = 1;
@@ -51,7 +54,8 @@ TEST(SessionSafety, TwoHundredKillsDuringSavesAndAutosavesLeaveAnOpenableSession
       // Saves numbered sessions first..., alternating the two files, until killed.
       for (int n = first;; ++n) saveSession(numbered(n), paths[n % 2]);
     }
-    std::this_thread::sleep_for(std::chrono::microseconds(std::uniform_int_distribution<int>(0, maxDelayUs)(rng)));
+    std::this_thread::sleep_for(
+        std::chrono::microseconds(std::uniform_int_distribution<int>(0, maxDelayUs)(rng)));
     ::kill(child, SIGKILL);
     int status = 0;
     ASSERT_EQ(waitpid(child, &status, 0), child);
@@ -75,11 +79,13 @@ TEST(SessionSafety, TwoHundredKillsDuringSavesAndAutosavesLeaveAnOpenableSession
   int aged = 0;
   for (const auto& e : std::filesystem::directory_iterator(dir.path()))
     if (e.path().filename().string().find(".tmp") != std::string::npos) {
-      std::filesystem::last_write_time(e.path(), std::filesystem::file_time_type::clock::now() - std::chrono::minutes(6));
+      std::filesystem::last_write_time(
+          e.path(), std::filesystem::file_time_type::clock::now() - std::chrono::minutes(6));
       ++aged;
     }
   std::cout << "  " << aged << " temporary files left by killed saves\n";
-  test::writeBytes(dir.file("work.voxplore.tmp12-notmine"), "a user's file that only looks like one");
+  test::writeBytes(dir.file("work.voxplore.tmp12-notmine"),
+                   "a user's file that only looks like one");
   saveSession(numbered(next), paths[0]);
   saveSession(numbered(next), paths[1]);
   int leftovers = 0;
@@ -114,11 +120,13 @@ TEST(SessionSafety, AFullDiskGivesOneSentenceAndKeepsTheOldFile) {
   int status = 0;
   ASSERT_EQ(waitpid(child, &status, 0), child);
   ASSERT_TRUE(WIFEXITED(status));
-  EXPECT_EQ(WEXITSTATUS(status), 0) << "10: the save succeeded, 11: the message was not one sentence naming the file";
+  EXPECT_EQ(WEXITSTATUS(status), 0)
+      << "10: the save succeeded, 11: the message was not one sentence naming the file";
   EXPECT_EQ(test::readBytes(path), before);
   EXPECT_EQ(numberOf(loadSession(path)), 1);
   for (const auto& e : std::filesystem::directory_iterator(dir.path()))
-    EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos) << "a failed save left " << e.path();
+    EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos)
+        << "a failed save left " << e.path();
 }
 
 TEST(SessionSafety, AFolderThatCannotBeWrittenGivesOneSentenceAndKeepsTheOldFile) {
@@ -129,13 +137,16 @@ TEST(SessionSafety, AFolderThatCannotBeWrittenGivesOneSentenceAndKeepsTheOldFile
   if (geteuid() != 0) {
     // A read-only folder (root may write anywhere, so this part needs an ordinary user).
     ASSERT_EQ(chmod(dir.path().c_str(), 0555), 0);
-    test::expectErrorContaining([&] { saveSession(numbered(2), path); }, {"s.voxplore: cannot write"});
+    test::expectErrorContaining([&] { saveSession(numbered(2), path); },
+                                {"s.voxplore: cannot write"});
     chmod(dir.path().c_str(), 0755);
     EXPECT_EQ(test::readBytes(path), before);
   }
   // A folder nobody can create files in, root included.
-  test::expectErrorContaining([&] { saveSession(numbered(2), "/proc/self/s.voxplore"); }, {"s.voxplore: cannot write"});
-  test::expectErrorContaining([&] { saveSession(numbered(2), dir.file("missing/s.voxplore")); }, {"s.voxplore: cannot write"});
+  test::expectErrorContaining([&] { saveSession(numbered(2), "/proc/self/s.voxplore"); },
+                              {"s.voxplore: cannot write"});
+  test::expectErrorContaining([&] { saveSession(numbered(2), dir.file("missing/s.voxplore")); },
+                              {"s.voxplore: cannot write"});
   EXPECT_EQ(test::readBytes(path), before);
 }
 

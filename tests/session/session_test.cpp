@@ -1,10 +1,11 @@
-#include <fstream>
+#include "session/session.h"
 
 #include <gtest/gtest.h>
+
+#include <fstream>
 #include <nlohmann/json.hpp>
 
 #include "core/error.h"
-#include "session/session.h"
 #include "test_util.h"
 
 namespace voxplore {
@@ -92,7 +93,11 @@ TEST(Session, BadSessionsAreRefusedNamingTheKey) {
   refuse([](J& j) { j.erase("volume"); }, {"volume"});
   refuse([](J& j) { j["volume"]["raw"]["dims"] = {256, -1, 3}; }, {"volume.raw.dims[1]"});
   refuse([](J& j) { j["volume"]["raw"]["type"] = "int12"; }, {"int12"});
-  refuse([](J& j) { j["transferFunction"]["opacity"] = {{5, 0.1}, {1, 0.2}}; }, {"transferFunction", "sorted"});
+  refuse(
+      [](J& j) {
+        j["transferFunction"]["opacity"] = {{5, 0.1}, {1, 0.2}};
+      },
+      {"transferFunction", "sorted"});
   refuse([](J& j) { j["camera"]["eye"] = {1, 2}; }, {"camera.eye"});
   refuse([](J& j) { j["camera"]["fovY"] = 200; }, {"fovY"});
   refuse([](J& j) { j["camera"]["projection"] = "fisheye"; }, {"camera.projection"});
@@ -108,7 +113,8 @@ TEST(Session, BadSessionsAreRefusedNamingTheKey) {
 TEST(Session, BrokenFilesAreRefusedAndSavingKeepsTheOldFileOnFailure) {
   test::TempDir dir;
   test::writeBytes(dir.file("broken.voxplore"), "{\"format\": ");
-  test::expectErrorContaining([&] { loadSession(dir.file("broken.voxplore")); }, {"broken.voxplore", "not a valid session"});
+  test::expectErrorContaining([&] { loadSession(dir.file("broken.voxplore")); },
+                              {"broken.voxplore", "not a valid session"});
   // Saving into a folder that does not exist fails cleanly.
   const Session s = sessionFromJson(nlohmann::json::parse(kExample), "e");
   EXPECT_THROW(saveSession(s, dir.file("no/such/folder/s.voxplore")), Error);
@@ -121,7 +127,8 @@ TEST(Session, BrokenFilesAreRefusedAndSavingKeepsTheOldFileOnFailure) {
   EXPECT_NE(test::readBytes(dir.file("ok.voxplore")), before);
   EXPECT_EQ(loadSession(dir.file("ok.voxplore")).frame.width, 1024);
   int files = 0;
-  for (const auto& e : std::filesystem::directory_iterator(dir.path())) files += e.is_regular_file();
+  for (const auto& e : std::filesystem::directory_iterator(dir.path()))
+    files += e.is_regular_file();
   EXPECT_EQ(files, 2);  // no temporary files left behind
 }
 
