@@ -5,7 +5,7 @@ set -euo pipefail
 
 packages=(
   build-essential cmake ninja-build pkg-config
-  qt6-base-dev            # the desktop application (W1.3)
+  qt6-base-dev            # the desktop application
   libglm-dev              # vector maths
   libopenimageio-dev      # image files and TIFF stacks
   libhdf5-dev             # HDF5 volumes
@@ -16,6 +16,7 @@ packages=(
   nlohmann-json3-dev      # JSON for sessions and transfer functions in the Qt-free renderer
   xvfb xauth              # GUI tests under a virtual X server
   clang-14 libclang-rt-14-dev  # libFuzzer targets (preset fuzz)
+  clang-format-14         # the formatting check of the test command
 )
 
 missing=()

@@ -85,4 +85,11 @@ endif()
 add_test(NAME package.Deb COMMAND ${CMAKE_COMMAND} -DBUILD=${PROJECT_BINARY_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/packaging/check_deb.cmake)
 set_tests_properties(package.Deb PROPERTIES LABELS package TIMEOUT 300)
 
+# The tree follows its .clang-format (label format).
+find_program(CLANG_FORMAT NAMES clang-format-14)
+add_test(NAME format.ClangFormat
+         COMMAND ${CMAKE_COMMAND} -DSOURCE=${PROJECT_SOURCE_DIR} -DCLANG_FORMAT=${CLANG_FORMAT}
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/format/check_format.cmake)
+set_tests_properties(format.ClangFormat PROPERTIES LABELS format)
+
 add_subdirectory(fuzz)
