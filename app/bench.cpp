@@ -20,6 +20,7 @@
 #include "core/timing.h"
 #include "io/file_util.h"
 #include "io/volume_io.h"
+#include "kernels/dispatch.h"
 #include "kernels/march.h"
 #include "procedural/procedural.h"
 #include "progress_bar.h"

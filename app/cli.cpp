@@ -21,6 +21,7 @@
 #include "io/hdf5_reader.h"
 #include "io/image_io.h"
 #include "io/volume_io.h"
+#include "kernels/dispatch.h"
 #include "kernels/march.h"
 #include "procedural/procedural.h"
 #include "progress_bar.h"

@@ -44,6 +44,7 @@
 #include "dataset_browser.h"
 #include "io/image_io.h"
 #include "io/volume_io.h"
+#include "kernels/dispatch.h"
 #include "kernels/march.h"
 #include "lighting_panel.h"
 #include "render_view.h"

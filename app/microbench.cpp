@@ -7,6 +7,7 @@
 
 #include <glm/geometric.hpp>
 
+#include "kernels/dispatch.h"
 #include "kernels/march.h"
 #include "procedural/procedural.h"
 #include "render/fast_renderer.h"
@@ -36,7 +37,7 @@ struct Setup {
     bindTables(p, tables, step, volume);
     p.dt = 0.5f;
     p.termination = 2.0f;  // no early termination: every sample is marched
-    p.lighting = lighting;
+    p.lighting = static_cast<LightingMode>(lighting);
     // An 8x8 bundle of nearly parallel rays crossing the volume, like one packet.
     for (int r = 0; r < kPacketRays; ++r) {
       const glm::vec3 d =

@@ -2,6 +2,9 @@
 # renderers, procedural volumes and sessions.
 add_library(voxplore_renderer
   bvh/bvh.cpp
+  kernels/dispatch.cpp
+  kernels/leaf_spans_scalar.cpp
+  kernels/leaf_spans_simd.cpp
   kernels/march_scalar.cpp
   kernels/march_simd.cpp
   kernels/ray_setup.cpp
@@ -11,6 +14,7 @@ add_library(voxplore_renderer
   render/progressive.cpp
   render/tf_tables.cpp
   core/camera.cpp
+  core/lighting.cpp
   core/image.cpp
   core/parse.cpp
   core/transfer_function.cpp
@@ -38,7 +42,11 @@ target_link_libraries(voxplore_renderer
   PRIVATE voxplore::warnings ZLIB::ZLIB PkgConfig::OIIO hdf5::hdf5 PkgConfig::HWY)
 # The potential's row loop vectorises only when sqrt need not set errno (its argument is > 0).
 set_source_files_properties(procedural/procedural.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)
-# Ray setup: the SIMD twin must round as the scalar definition does, so no multiply and add may
-# be fused into one rounding (GCC contracts them for FMA targets unless told not to).
+# The SIMD kernels and their scalar twins must round as the scalar definitions do: ray set-up and
+# leaf spans bit for bit, the march kernels with every fused multiply-add written out
+# (hn::MulAdd) and no other. So no multiply and add may be fused into one rounding behind the
+# code's back (GCC contracts them for FMA targets unless told not to).
 set_source_files_properties(kernels/ray_setup.cpp kernels/ray_setup_simd.cpp
+                            kernels/leaf_spans_scalar.cpp kernels/leaf_spans_simd.cpp
+                            kernels/march_scalar.cpp kernels/march_simd.cpp
                             PROPERTIES COMPILE_OPTIONS -ffp-contract=off)

@@ -51,6 +51,12 @@ template <typename... Parts>
   throw Error(format(parts...));
 }
 
+/// Throws Error("<what>: <key> = v, must be in [lo, hi]") unless v is finite and in [lo, hi].
+inline void requireInRange(double v, double lo, double hi, const std::string& what,
+                           const char* key) {
+  if (!(v >= lo && v <= hi)) fail(what, ": ", key, " = ", v, ", must be in [", lo, ", ", hi, "]");
+}
+
 }  // namespace voxplore
 
 #define VX_CHECK(cond)                                                            \

@@ -21,6 +21,8 @@
 
 #include "core/error.h"
 #include "core/timing.h"
+#include "kernels/dispatch.h"
+#include "kernels/leaf_spans.h"
 #include "kernels/march.h"
 #include "kernels/ray_setup.h"
 #include "render/arena.h"
@@ -718,12 +720,12 @@ void bindTables(MarchParams& p, const TfTables& t, const std::vector<MarchStep>&
   // The kernel's entry of value x is trunc(fma(x - lo, scale, 0.5)), monotonic in x. Its
   // trilinear steps, fma(t, b - a, a) with t in [0, 1], stray outside the voxels' range by a few
   // ulps at most; 32 ulps of margin.
-  p.entriesCover = false;
+  p.tuning.entriesCover = false;
   if (v.type() != VoxelType::Float32) {
     const float vmin = float(v.minValue()), vmax = float(v.maxValue());
     const float margin = std::max(std::abs(vmin), std::abs(vmax)) * 0x1p-18f;
     auto entry = [&](float x) { return std::fma(x - p.lo, p.scale, 0.5f); };
-    p.entriesCover = entry(vmin - margin) > -1.0f && entry(vmax + margin) < float(p.entries);
+    p.tuning.entriesCover = entry(vmin - margin) > -1.0f && entry(vmax + margin) < float(p.entries);
   }
   setGradientUnits(p, v);
 }
@@ -1031,7 +1033,7 @@ std::shared_ptr<const FramePlan> FastRenderer::plan(const FrameParams& f, bool u
   MarchParams& m = ctx.march;
   m.vol = marchVolumeOf(volume_);
   m.dt = float(f.sampling.step * u);
-  m.reuseCorners = cellsPerStepAtMost(m.dt, sp) <= kReuseCornersAt;
+  m.tuning.reuseCorners = cellsPerStepAtMost(m.dt, sp) <= kReuseCornersAt;
   if (stepDt_ != double(m.dt) || plan->tablesMs > 0) {
     step_ = stepTable(tables, m.dt);
     stepDt_ = m.dt;
@@ -1040,9 +1042,7 @@ std::shared_ptr<const FramePlan> FastRenderer::plan(const FrameParams& f, bool u
   bindTables(m, tables, plan->step, volume_);
   m.termination = f.sampling.earlyTermination > 0 ? float(1.0 - f.sampling.earlyTermination) : 2.0f;
   m.preIntegration = f.sampling.preIntegration;
-  m.lighting = f.lighting.mode == LightingMode::Off       ? 0
-               : f.lighting.mode == LightingMode::Diffuse ? 1
-                                                          : 2;
+  m.lighting = f.lighting.mode;
   m.ka = float(f.lighting.ka);
   m.kd = float(f.lighting.kd);
   m.ks = float(f.lighting.ks);
@@ -1056,7 +1056,7 @@ std::shared_ptr<const FramePlan> FastRenderer::plan(const FrameParams& f, bool u
   // Constant sub-volumes need an unlit, post-classified frame and a TF with a plateau that
   // even a single leaf can sit on; otherwise nodes without empty parts are marched whole.
   ctx.constantPossible = false;
-  if (m.lighting == 0 && !m.preIntegration && ctx.deltaP > 0) {
+  if (m.lighting == LightingMode::Off && !m.preIntegration && ctx.deltaP > 0) {
     const float L = float(bvh_.leafSize());
     const float leafDiagonal =
         L * std::sqrt(ctx.spacing[0] * ctx.spacing[0] + ctx.spacing[1] * ctx.spacing[1] +

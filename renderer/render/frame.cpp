@@ -7,25 +7,6 @@
 
 namespace voxplore {
 
-const char* lightingModeName(LightingMode m) {
-  switch (m) {
-    case LightingMode::Off:
-      return "off";
-    case LightingMode::Diffuse:
-      return "diffuse";
-    case LightingMode::Phong:
-      return "phong";
-  }
-  return "phong";
-}
-
-LightingMode parseLightingMode(const std::string& n, const std::string& what) {
-  if (n == "off") return LightingMode::Off;
-  if (n == "diffuse") return LightingMode::Diffuse;
-  if (n == "phong") return LightingMode::Phong;
-  fail(what, " = '", n, "', must be off, diffuse or phong");
-}
-
 const char* rendererKindName(RendererKind k) {
   return k == RendererKind::Fast ? "fast" : "reference";
 }
@@ -36,28 +17,12 @@ RendererKind parseRendererKind(const std::string& n, const std::string& what) {
   fail(what, " = '", n, "', must be fast or reference");
 }
 
-namespace {
-void checkRange(double v, double lo, double hi, const std::string& what, const char* key) {
-  if (!std::isfinite(v) || v < lo || v > hi)
-    fail(what, ": ", key, " = ", v, ", must be in [", lo, ", ", hi, "]");
-}
-}  // namespace
-
-void Lighting::validate(const std::string& what) const {
-  checkRange(ka, 0, 1e3, what, "lighting.ka");
-  checkRange(kd, 0, 1e3, what, "lighting.kd");
-  checkRange(ks, 0, 1e3, what, "lighting.ks");
-  checkRange(shininess, 0, 1e4, what, "lighting.shininess");
-  checkRange(azimuth, -360, 360, what, "lighting.light.azimuth");
-  checkRange(elevation, -90, 90, what, "lighting.light.elevation");
-}
-
 void Sampling::validate(const std::string& what) const {
   if (!std::isfinite(step) || step <= 0 || step > 1e3)
     fail(what, ": step = ", step, ", must be in (0, 1000]");
-  checkRange(earlyTermination, 0, 1, what, "earlyTermination");
-  checkRange(rda, 0, 1, what, "rda");
-  checkRange(deltaP, 0, 1, what, "deltaP");
+  requireInRange(earlyTermination, 0, 1, what, "earlyTermination");
+  requireInRange(rda, 0, 1, what, "rda");
+  requireInRange(deltaP, 0, 1, what, "deltaP");
   if (jitterSeed < 0) fail(what, ": jitterSeed = ", jitterSeed, ", must be >= 0");
   if (rda > 0) {
     if (!(dtMin > 0) || !(dtMax >= dtMin) || !std::isfinite(dtMax))

@@ -7,25 +7,11 @@
 #include <string>
 
 #include "core/camera.h"
+#include "core/lighting.h"
 #include "core/transfer_function.h"
 #include "core/volume.h"
 
 namespace voxplore {
-
-enum class LightingMode { Off, Diffuse, Phong };
-const char* lightingModeName(LightingMode mode);
-LightingMode parseLightingMode(const std::string& name, const std::string& what);
-
-/// Model section 5.
-struct Lighting {
-  LightingMode mode = LightingMode::Phong;
-  double ka = 0.2, kd = 0.7, ks = 0.3, shininess = 16.0;
-  bool headlight = true;   ///< l = -w; otherwise azimuth/elevation relative to the camera
-  double azimuth = 0.0;    ///< degrees, 0 = towards the eye; positive to the right
-  double elevation = 0.0;  ///< degrees, positive up
-  void validate(const std::string& what) const;
-  bool operator==(const Lighting&) const = default;
-};
 
 /// Model section 4.
 struct Sampling {

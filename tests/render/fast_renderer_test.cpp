@@ -13,6 +13,8 @@
 #include <random>
 #include <utility>
 
+#include "kernels/dispatch.h"
+#include "kernels/leaf_spans.h"
 #include "kernels/march.h"
 #include "kernels/ray_setup.h"
 #include "procedural/procedural.h"
@@ -418,7 +420,7 @@ void expectSameRaysBitForBit(const MarchRays& a, const MarchRays& b, int count,
 
 /// Marches `jobs` with the kernel option `option` on and off on every SIMD target: the same
 /// samples, and the same rays bit for bit. Returns the fewest samples a target marched.
-std::uint64_t expectOptionKeepsTheBits(MarchParams p, bool MarchParams::*option,
+std::uint64_t expectOptionKeepsTheBits(MarchParams p, bool MarchTuning::*option,
                                        const MarchRays& rays, const MarchJob* jobs, int count,
                                        const std::string& what) {
   std::uint64_t fewest = ~std::uint64_t{0};
@@ -426,9 +428,9 @@ std::uint64_t expectOptionKeepsTheBits(MarchParams p, bool MarchParams::*option,
     forceSimdTarget(target);
     MarchRays on = rays, off = rays;
     std::uint64_t nOn = 0, nOff = 0;
-    p.*option = true;
+    p.tuning.*option = true;
     marchSimd()(p, on, jobs, count, &nOn);
-    p.*option = false;
+    p.tuning.*option = false;
     marchSimd()(p, off, jobs, count, &nOff);
     const std::string at = simdTargetName() + " " + what;
     EXPECT_EQ(nOn, nOff) << at;
@@ -463,7 +465,7 @@ TEST(MarchKernels, SimdMatchesScalarTwinOnRandomJobsForEveryTarget) {
         p.dt = 0.4f;
         p.termination = 1.0f - 1.0f / 512;
         p.preIntegration = pre;
-        p.lighting = lighting;
+        p.lighting = static_cast<LightingMode>(lighting);
         p.shininess = shininess;
         std::mt19937 rng(1234);
         std::uniform_real_distribution<float> u01(0, 1);
@@ -511,7 +513,7 @@ TEST(MarchKernels, SplitDrainIsBitIdenticalToTheLaneByLaneDrainForEveryTarget) {
             bindTables(p, tables, step, v);
             p.dt = 0.3f;
             p.termination = termination;
-            p.lighting = lighting;
+            p.lighting = static_cast<LightingMode>(lighting);
             p.shininess = shininess;
             p.headlight = lighting != 1;  // (a fixed light for diffuse)
             p.lightThreshold = threshold;
@@ -540,7 +542,7 @@ TEST(MarchKernels, SplitDrainIsBitIdenticalToTheLaneByLaneDrainForEveryTarget) {
             }
             jobs[count / 2] = {count / 2, 3, 3};  // an empty job: its next sample is its k0
             expectOptionKeepsTheBits(
-                p, &MarchParams::splitDrain, rays, jobs, count,
+                p, &MarchTuning::splitDrain, rays, jobs, count,
                 std::string(voxelTypeName(type)) + " light " + std::to_string(lighting) +
                     " termination " + std::to_string(termination) + " threshold " +
                     std::to_string(threshold) + " jobs " + std::to_string(count));
@@ -549,7 +551,7 @@ TEST(MarchKernels, SplitDrainIsBitIdenticalToTheLaneByLaneDrainForEveryTarget) {
 }
 
 // At steps far below a cell the kernel keeps each vector's corners and fetches again only when
-// some lane has left its cell (MarchParams::reuseCorners): bit for bit what fetching every
+// some lane has left its cell (MarchTuning::reuseCorners): bit for bit what fetching every
 // sample gives, for bundles of nearly parallel rays (lanes that share cells and leave them at
 // different samples, refilled lanes, rays that start outside the volume and are clamped), with
 // and without lighting and pre-integration, on every voxel type and target.
@@ -568,7 +570,7 @@ TEST(MarchKernels, ReusedCornersGiveTheBitsOfFetchingEverySampleForEveryTarget) 
           bindTables(p, tables, step, v);
           p.dt = dt;
           p.termination = 1.0f - 1.0f / 512;
-          p.lighting = lighting;
+          p.lighting = static_cast<LightingMode>(lighting);
           p.preIntegration = pre;
           std::mt19937 rng(11 + lighting);
           std::uniform_real_distribution<float> u01(0, 1);
@@ -594,7 +596,7 @@ TEST(MarchKernels, ReusedCornersGiveTheBitsOfFetchingEverySampleForEveryTarget) 
           const std::string what = std::string(voxelTypeName(type)) + " dt " + std::to_string(dt) +
                                    " light " + std::to_string(lighting) + " pre " +
                                    std::to_string(pre);
-          EXPECT_GT(expectOptionKeepsTheBits(p, &MarchParams::reuseCorners, rays, jobs, kPacketRays,
+          EXPECT_GT(expectOptionKeepsTheBits(p, &MarchTuning::reuseCorners, rays, jobs, kPacketRays,
                                              what),
                     std::uint64_t(kPacketRays) * 8)
               << what;
@@ -604,7 +606,7 @@ TEST(MarchKernels, ReusedCornersGiveTheBitsOfFetchingEverySampleForEveryTarget) 
 }
 
 // With tables over at least the data's range, integer voxels' table entries need no clamps
-// (MarchParams::entriesCover): bindTables says so only then, and the kernel without the clamps
+// (MarchTuning::entriesCover): bindTables says so only then, and the kernel without the clamps
 // gives the bits it gives with them, on volumes holding their type's extreme values, for rays
 // that start outside the volume or on its faces (clamped positions) and for rays inside it.
 TEST(MarchKernels, UnclampedTableEntriesGiveTheClampedBitsForEveryTarget) {
@@ -634,17 +636,17 @@ TEST(MarchKernels, UnclampedTableEntriesGiveTheClampedBitsForEveryTarget) {
         buildTfTables(tf, 1.0, v.minValue() + 0.25 * span, v.maxValue() - 0.25 * span);
     MarchParams q;
     bindTables(q, narrow, stepTable(narrow, 0.35), v);
-    EXPECT_FALSE(q.entriesCover) << name << ": tables narrower than the data";
+    EXPECT_FALSE(q.tuning.entriesCover) << name << ": tables narrower than the data";
     const TfTables tables = buildTfTables(tf, 1.0, v.minValue(), v.maxValue());
     const std::vector<MarchStep> step = stepTable(tables, 0.35);
     for (int lighting : {0, 2}) {
       MarchParams p;
       p.vol = marchVolumeOf(v);
       bindTables(p, tables, step, v);
-      EXPECT_EQ(p.entriesCover, c.type != VoxelType::Float32) << name;
+      EXPECT_EQ(p.tuning.entriesCover, c.type != VoxelType::Float32) << name;
       p.dt = 0.35f;
       p.termination = 2.0f;  // (every sample of every job)
-      p.lighting = lighting;
+      p.lighting = static_cast<LightingMode>(lighting);
       std::mt19937 rng(31 + lighting);
       std::uniform_real_distribution<float> u01(0, 1);
       MarchRays rays{};
@@ -671,7 +673,7 @@ TEST(MarchKernels, UnclampedTableEntriesGiveTheClampedBitsForEveryTarget) {
         std::uint64_t no = 0, nc = 0;
         marchSimd()(p, open, jobs, kPacketRays, &no);
         MarchParams withClamps = p;
-        withClamps.entriesCover = false;
+        withClamps.tuning.entriesCover = false;
         marchSimd()(withClamps, clamped, jobs, kPacketRays, &nc);
         const std::string what =
             simdTargetName() + " " + name + " light " + std::to_string(lighting);
@@ -702,7 +704,7 @@ TEST(MarchKernels, SamplesOnTheVolumesFacesMatchTheScalarTwinForEveryTarget) {
       bindTables(p, tables, step, v);
       p.dt = 0.5f;
       p.termination = 2.0f;  // no early termination: every sample up to the face counts
-      p.lighting = 2;
+      p.lighting = LightingMode::Phong;
       p.preIntegration = pre;
       for (int axis = 0; axis < 3; ++axis)
         for (int dir : {1, -1}) {

@@ -1,0 +1,357 @@
+// Per-target pieces of the SIMD march kernel (march_simd.cpp): one sample's corner fetch,
+// trilinear value and gradient, its step-table entry, and the lit formula's terms, each the
+// scalar twin's arithmetic (march_scalar.cpp) a vector of lanes at a time.
+
+// The per-target include guard Highway's foreach_target expects: toggled once per target.
+#if defined(VOXPLORE_KERNELS_MARCH_SAMPLE_INL_H_) == defined(HWY_TARGET_TOGGLE)
+#ifdef VOXPLORE_KERNELS_MARCH_SAMPLE_INL_H_
+#undef VOXPLORE_KERNELS_MARCH_SAMPLE_INL_H_
+#else
+#define VOXPLORE_KERNELS_MARCH_SAMPLE_INL_H_
+#endif
+
+#include <hwy/contrib/math/math-inl.h>
+#include <hwy/highway.h>
+
+#include <type_traits>
+
+#include "kernels/march.h"
+#include "kernels/simd_util-inl.h"
+
+HWY_BEFORE_NAMESPACE();
+namespace voxplore {
+namespace HWY_NAMESPACE {
+
+/// A sample's trilinear interpolation and the intermediates its gradient reuses.
+struct Fetched {
+  VF value;
+  VF dx[4];     ///< corner differences along x of the rows (y0 z0), (y1 z0), (y0 z1), (y1 z1)
+  VF row[4];    ///< those rows interpolated in x
+  VF plane[2];  ///< the z0 and z1 planes interpolated in x and y
+  VF f[3];
+};
+
+/// Per lane the 64-bit element at byte address base + kScale * index, its low 32 bits to `first`
+/// and its high 32 bits to `second`: two gathers of 64-bit elements on AVX-512 and AVX2 (cheaper
+/// than two 32-bit gathers of all lanes), four 64-bit loads on SSE4.
+template <int kScale>
+HWY_INLINE void GatherPairs(const void* base, VI index, VI* first, VI* second) {
+#if HWY_TARGET == HWY_AVX3 || HWY_TARGET == HWY_AVX3_DL
+  const __m512i lo = _mm512_i32gather_epi64(_mm512_castsi512_si256(index.raw), base, kScale);
+  const __m512i hi = _mm512_i32gather_epi64(_mm512_extracti64x4_epi64(index.raw, 1), base, kScale);
+  const __m512i even = _mm512_setr_epi32(0, 2, 4, 6, 8, 10, 12, 14, 16, 18, 20, 22, 24, 26, 28, 30);
+  const __m512i odd = _mm512_setr_epi32(1, 3, 5, 7, 9, 11, 13, 15, 17, 19, 21, 23, 25, 27, 29, 31);
+  *first = VI{_mm512_permutex2var_epi32(lo, even, hi)};
+  *second = VI{_mm512_permutex2var_epi32(lo, odd, hi)};
+#elif HWY_TARGET == HWY_AVX2
+  const auto* b = static_cast<const long long*>(base);
+  const __m256i lo = _mm256_i32gather_epi64(b, _mm256_castsi256_si128(index.raw), kScale);
+  const __m256i hi = _mm256_i32gather_epi64(b, _mm256_extracti128_si256(index.raw, 1), kScale);
+  // Per 128-bit half: (a0 a1 a4 a5 | a2 a3 a6 a7), then the quarters in order.
+  const __m256 a =
+      _mm256_shuffle_ps(_mm256_castsi256_ps(lo), _mm256_castsi256_ps(hi), _MM_SHUFFLE(2, 0, 2, 0));
+  const __m256 c =
+      _mm256_shuffle_ps(_mm256_castsi256_ps(lo), _mm256_castsi256_ps(hi), _MM_SHUFFLE(3, 1, 3, 1));
+  *first =
+      VI{_mm256_castpd_si256(_mm256_permute4x64_pd(_mm256_castps_pd(a), _MM_SHUFFLE(3, 1, 2, 0)))};
+  *second =
+      VI{_mm256_castpd_si256(_mm256_permute4x64_pd(_mm256_castps_pd(c), _MM_SHUFFLE(3, 1, 2, 0)))};
+#elif HWY_TARGET == HWY_SSE4 || HWY_TARGET == HWY_SSSE3
+  // No gather instruction: four 64-bit loads, then the two halves of each apart.
+  alignas(16) std::int32_t i[4];
+  _mm_store_si128(reinterpret_cast<__m128i*>(i), index.raw);
+  const char* b = static_cast<const char*>(base);
+  auto at = [&](int l) {
+    return _mm_loadl_epi64(reinterpret_cast<const __m128i*>(b + std::ptrdiff_t(kScale) * i[l]));
+  };
+  const __m128 lo = _mm_castsi128_ps(_mm_unpacklo_epi64(at(0), at(1)));
+  const __m128 hi = _mm_castsi128_ps(_mm_unpacklo_epi64(at(2), at(3)));
+  *first = VI{_mm_castps_si128(_mm_shuffle_ps(lo, hi, _MM_SHUFFLE(2, 0, 2, 0)))};
+  *second = VI{_mm_castps_si128(_mm_shuffle_ps(lo, hi, _MM_SHUFFLE(3, 1, 3, 1)))};
+#else
+  const DI di;
+  const std::int32_t* b = static_cast<const std::int32_t*>(base);
+  const VI offset = hn::Mul(index, hn::Set(di, kScale));
+  *first = hn::GatherOffset(di, b, offset);
+  *second = hn::GatherOffset(di, b, hn::Add(offset, hn::Set(di, 4)));
+#endif
+}
+
+/// The eight corners of each lane's cell, its first corner at index `base`, in the order
+/// c[x + 2y + 4z] (rows (y0 z0), (y1 z0), (y0 z1), (y1 z1)).
+template <typename T>
+HWY_INLINE void FetchCorners(const MarchVolume& vol, VI base, VI sy, VI sz, VF* c) {
+  const DF df;
+  const DI di;
+  const VI rows[4] = {base, hn::Add(base, sy), hn::Add(base, sz), hn::Add(hn::Add(base, sy), sz)};
+  if constexpr (std::is_same_v<T, float>) {
+    // Voxels x and x+1 of each row as one 64-bit element (GatherPairs).
+    for (int r = 0; r < 4; ++r) {
+      VI x0, x1;
+      GatherPairs<4>(vol.data, rows[r], &x0, &x1);
+      c[2 * r] = hn::BitCast(df, x0);
+      c[2 * r + 1] = hn::BitCast(df, x1);
+    }
+  } else {
+    const std::int32_t* data = reinterpret_cast<const std::int32_t*>(vol.data);
+    for (int r = 0; r < 4; ++r) {
+      const VI off = sizeof(T) == 1 ? rows[r] : hn::ShiftLeft<1>(rows[r]);
+      const VI pair = hn::GatherOffset(di, data, off);  // voxels x and x+1 in one load
+      VI lo, hi;
+      if constexpr (std::is_same_v<T, std::uint8_t>) {
+        lo = hn::And(pair, hn::Set(di, 0xff));
+        hi = hn::And(hn::ShiftRight<8>(pair), hn::Set(di, 0xff));
+      } else if constexpr (std::is_same_v<T, std::uint16_t>) {
+        lo = hn::And(pair, hn::Set(di, 0xffff));
+        hi = hn::And(hn::ShiftRight<16>(pair), hn::Set(di, 0xffff));
+      } else {  // int16: arithmetic shifts sign-extend
+        lo = hn::ShiftRight<16>(hn::ShiftLeft<16>(pair));
+        hi = hn::ShiftRight<16>(pair);
+      }
+      c[2 * r] = hn::ConvertTo(df, lo);
+      c[2 * r + 1] = hn::ConvertTo(df, hi);
+    }
+  }
+}
+
+/// The corners a vector of lanes fetched last, with each lane's cell (its first corner's index;
+/// -1 before the first fetch).
+struct Corners {
+  VI base;
+  VF c[8];
+};
+
+/// `clamp` false: every lane's position is known to lie in [0, n - 1) on each axis, where the
+/// clamps change nothing. `last` (or null): the corners fetched before, used again when every
+/// lane is in the cell it was in then (at steps far below a cell, most of the time: the
+/// gathers are a third of a sample's cycles), else replaced by this fetch's.
+template <typename T>
+HWY_INLINE Fetched Fetch(const MarchVolume& vol, VF qx, VF qy, VF qz, VI sy, VI sz, bool clamp,
+                         Corners* last = nullptr) {
+  const DF df;
+  const DI di;
+  Fetched out;
+  const VF q[3] = {qx, qy, qz};
+  VI cell[3];
+  for (int a = 0; a < 3; ++a) {
+    VF x = q[a], c;
+    if (clamp) {
+      x = hn::Min(hn::Max(x, hn::Zero(df)), hn::Set(df, vol.maxIndex[a]));
+      c = hn::Min(hn::Floor(x), hn::Set(df, vol.maxCell[a]));
+    } else {
+      c = hn::Floor(x);
+    }
+    out.f[a] = hn::Sub(x, c);
+    cell[a] = TruncInRange(c);
+  }
+  const VI base = hn::Add(
+      hn::Add(cell[0], hn::Mul(cell[1], hn::Set(di, static_cast<std::int32_t>(vol.stride[1])))),
+      hn::Mul(cell[2], hn::Set(di, static_cast<std::int32_t>(vol.stride[2]))));
+  VF c[8];
+  if (last && hn::AllTrue(di, hn::Eq(base, last->base))) {
+    for (int i = 0; i < 8; ++i) c[i] = last->c[i];
+  } else {
+    FetchCorners<T>(vol, base, sy, sz, c);
+    if (last) {
+      last->base = base;
+      for (int i = 0; i < 8; ++i) last->c[i] = c[i];
+    }
+  }
+  const VF x = out.f[0], y = out.f[1], z = out.f[2];
+  for (int r = 0; r < 4; ++r) {
+    out.dx[r] = hn::Sub(c[2 * r + 1], c[2 * r]);
+    out.row[r] = hn::MulAdd(x, out.dx[r], c[2 * r]);
+  }
+  out.plane[0] = hn::MulAdd(y, hn::Sub(out.row[1], out.row[0]), out.row[0]);
+  out.plane[1] = hn::MulAdd(y, hn::Sub(out.row[3], out.row[2]), out.row[2]);
+  out.value = hn::MulAdd(z, hn::Sub(out.plane[1], out.plane[0]), out.plane[0]);
+  return out;
+}
+
+/// Index-space gradient of the trilinear interpolant from the intermediates of its value (paper
+/// 6.2): d/dz the difference of the planes, d/dy the z-interpolated row differences, d/dx the x
+/// differences interpolated in y and z; scaled to the kernel's gradient units.
+HWY_INLINE void Gradient(const MarchParams& p, const Fetched& s, VF* gx, VF* gy, VF* gz) {
+  const DF df;
+  const VF y = s.f[1], z = s.f[2];
+  const VF x0 = hn::MulAdd(y, hn::Sub(s.dx[1], s.dx[0]), s.dx[0]);
+  const VF x1 = hn::MulAdd(y, hn::Sub(s.dx[3], s.dx[2]), s.dx[2]);
+  const VF y0 = hn::Sub(s.row[1], s.row[0]), y1 = hn::Sub(s.row[3], s.row[2]);
+  *gx = hn::Mul(hn::MulAdd(z, hn::Sub(x1, x0), x0), hn::Set(df, p.invSpacing[0]));
+  *gy = hn::Mul(hn::MulAdd(z, hn::Sub(y1, y0), y0), hn::Set(df, p.invSpacing[1]));
+  *gz = hn::Mul(hn::Sub(s.plane[1], s.plane[0]), hn::Set(df, p.invSpacing[2]));
+}
+
+/// x^e for x in [0, 1]: by squaring for whole exponents up to 1024 (Phong's usual case),
+/// else exp(e log x).
+HWY_INLINE VF Pow(DF df, VF x, float e) {
+  if (e >= 0 && e <= 1024 && e == static_cast<float>(static_cast<int>(e))) {
+    unsigned n = static_cast<unsigned>(e);
+    if (n == 0) return hn::Set(df, 1.0f);
+    // The lowest set bit's power first (1 x^(2^i) is x^(2^i): the same bits as starting from
+    // 1), then the higher bits', with no squaring past the highest (x^16: four multiplies).
+    VF base = x;
+    for (; !(n & 1); n >>= 1) base = hn::Mul(base, base);
+    VF result = base;
+    for (n >>= 1; n != 0; n >>= 1) {
+      base = hn::Mul(base, base);
+      if (n & 1) result = hn::Mul(result, base);
+    }
+    return result;
+  }
+  const VF safe = hn::Max(x, hn::Set(df, 1e-30f));
+  return hn::IfThenElseZero(hn::Gt(x, hn::Zero(df)),
+                            hn::Exp(df, hn::Mul(hn::Set(df, e), hn::Log(df, safe))));
+}
+
+/// A full step's opacity and packed colour per lane from the step table: each lane's entry is
+/// one 64-bit load (on this machine's AVX-512, two 8-lane 64-bit gathers take 11 cycles against
+/// 17 for two 32-bit gathers of 16 lanes).
+HWY_INLINE void GatherStep(const MarchStep* table, VI e, VF* alpha, VI* packed) {
+  static_assert(sizeof(MarchStep) == 8, "alpha and colour in one 64-bit entry");
+  VI a;
+  GatherPairs<8>(table, e, &a, packed);
+  *alpha = hn::BitCast(DF(), a);
+}
+
+/// `covered` (MarchTuning::entriesCover, and v interpolated from the volume's voxels): the
+/// clamps change nothing (truncation takes (-1, 0) to entry 0).
+HWY_INLINE VI EntryOf(const MarchParams& p, VF v, bool covered = false) {
+  const DF df;
+  const VF e = hn::MulAdd(hn::Sub(v, hn::Set(df, p.lo)), hn::Set(df, p.scale), hn::Set(df, 0.5f));
+  if (covered) return TruncInRange(e);
+  const VF clamped = hn::Min(hn::Max(e, hn::Zero(df)), hn::Set(df, float(p.entries - 1)));
+  return TruncInRange(clamped);
+}
+
+/// A sample as the loop carries it: the value, when lit the gradient, and without
+/// pre-integration its step-table entry (a full step's opacity and the packed colour). All of
+/// it is computed when the sample is fetched, a step ahead, so the gathers' latency overlaps
+/// the previous sample's work and the corners' intermediates need not stay live.
+struct Sample {
+  VF value, g[3];
+  VF alpha;
+  VI packed;
+};
+
+/// pre: pre-integrated (the step's opacity and colour come from the segment's two values).
+template <typename T, bool kLit>
+HWY_INLINE Sample SampleAt(const MarchParams& p, VF tau, VF ox, VF oy, VF oz, VF dx, VF dy, VF dz,
+                           VI sy, VI sz, bool clamp, bool pre, Corners* last = nullptr) {
+  const Fetched f = Fetch<T>(p.vol, hn::MulAdd(tau, dx, ox), hn::MulAdd(tau, dy, oy),
+                             hn::MulAdd(tau, dz, oz), sy, sz, clamp, last);
+  Sample s;
+  s.value = f.value;
+  if constexpr (kLit) {
+    Gradient(p, f, &s.g[0], &s.g[1], &s.g[2]);
+  } else {
+    s.g[0] = s.g[1] = s.g[2] = hn::Zero(DF());
+  }
+  if (!pre) {
+    GatherStep(p.step, EntryOf(p, s.value, !std::is_same_v<T, float> && p.tuning.entriesCover),
+               &s.alpha, &s.packed);
+  } else {
+    s.alpha = hn::Zero(DF());
+    s.packed = hn::Zero(DI());
+  }
+  return s;
+}
+
+/// A post-classified sample's opacity over its segment `seg`: the step table's for a full step,
+/// and where `last` (its ray's shortened last step; every step under a differential lattice)
+/// 1 - exp(-sigma seg), the exponential only when some lane needs it.
+HWY_INLINE VF StepAlpha(const MarchParams& p, const Sample& s, VF seg, hn::Mask<DF> last) {
+  const DF df;
+  const DI di;
+  if (hn::AllFalse(df, last)) return s.alpha;
+  const VI e = EntryOf(p, s.value);
+  const VF sigma = hn::GatherIndex(df, p.rgbs, hn::Add(hn::Mul(e, hn::Set(di, 4)), hn::Set(di, 3)));
+  return hn::IfThenElse(last, hn::Neg(hn::Expm1(df, hn::Neg(hn::Mul(sigma, seg)))), s.alpha);
+}
+
+/// The step table's colour, packed 10:10:10 (MarchStep::rgb), as three channels in [0, 1].
+HWY_INLINE void UnpackRgb(VI packed, VF* r, VF* g, VF* b) {
+  const DF df;
+  const VF q = hn::Set(df, 1.0f / 1023.0f);
+  const VI m10 = hn::Set(DI(), 1023);
+  *r = hn::Mul(hn::ConvertTo(df, hn::And(packed, m10)), q);
+  *g = hn::Mul(hn::ConvertTo(df, hn::And(hn::ShiftRight<10>(packed), m10)), q);
+  *b = hn::Mul(hn::ConvertTo(df, hn::And(hn::ShiftRight<20>(packed), m10)), q);
+}
+
+/// The light vectors of rays of unit world direction w, a lane's ray's alone, computed once per
+/// lane, not per sample. A headlight (l = -w; kHead says so at compile time): w itself, for l
+/// (LightTerms uses only |n.l|, and n.(-w) is -(n.w) bit for bit) and for the half vector
+/// h = normalise(l - w) = l (model 5), so |n.h| has the bits of |n.l| (which kHead uses
+/// directly). A fixed light: l, and for Phong the unit half vector (zero otherwise).
+template <bool kHead>
+HWY_INLINE void LightOf(const MarchParams& p, VF wx, VF wy, VF wz, VF* lx, VF* ly, VF* lz, VF* hx,
+                        VF* hy, VF* hz) {
+  if (kHead || p.headlight) {
+    *lx = *hx = wx;
+    *ly = *hy = wy;
+    *lz = *hz = wz;
+    return;
+  }
+  const DF df;
+  const VF zero = hn::Zero(df), one = hn::Set(df, 1.0f);
+  *lx = hn::Set(df, p.light[0]);
+  *ly = hn::Set(df, p.light[1]);
+  *lz = hn::Set(df, p.light[2]);
+  *hx = *hy = *hz = zero;
+  if (p.lighting != LightingMode::Phong) return;
+  VF x = hn::Sub(*lx, wx), y = hn::Sub(*ly, wy), z = hn::Sub(*lz, wz);
+  const VF hl = hn::Sqrt(hn::MulAdd(x, x, hn::MulAdd(y, y, hn::Mul(z, z))));
+  const auto hok = hn::Gt(hl, zero);
+  const VF hinv = hn::IfThenElseZero(hok, hn::Div(one, hn::IfThenElse(hok, hl, one)));
+  *hx = hn::Mul(x, hinv);
+  *hy = hn::Mul(y, hinv);
+  *hz = hn::Mul(z, hinv);
+}
+
+/// Where `want` and the gradient g is above the floor (model 5), the lit formula's terms: diffuse
+/// ka + kd |n.l| and, for Phong, specular ks |n.h|^p (n.h = n.l for kHead, a headlight); elsewhere
+/// *diffuse and *spec are kept (the caller's ka + kd and 0: the unlit colour). l and h as LightOf
+/// gives them.
+template <bool kHead>
+HWY_INLINE void LightTerms(const MarchParams& p, const VF* g, VF lx, VF ly, VF lz, VF hx, VF hy,
+                           VF hz, hn::Mask<DF> want, VF* diffuse, VF* spec) {
+  const DF df;
+  const VF one = hn::Set(df, 1.0f);
+  const VF gx = g[0], gy = g[1], gz = g[2];
+  const VF g2 = hn::MulAdd(gx, gx, hn::MulAdd(gy, gy, hn::Mul(gz, gz)));
+  const auto lit = hn::And(want, hn::Gt(g2, hn::Set(df, p.gradientFloor * p.gradientFloor)));
+  // 1 / |g|: the hardware estimate and one Newton step (relative error ~1e-7).
+  const VF safe = hn::IfThenElse(lit, g2, one);
+  const VF r0 = hn::ApproximateReciprocalSqrt(safe);
+  const VF inv = hn::Mul(
+      r0, hn::NegMulAdd(hn::Mul(hn::Set(df, 0.5f), safe), hn::Mul(r0, r0), hn::Set(df, 1.5f)));
+  const VF nl = hn::Mul(hn::Abs(hn::MulAdd(gx, lx, hn::MulAdd(gy, ly, hn::Mul(gz, lz)))), inv);
+  if (p.lighting == LightingMode::Phong) {
+    VF nh = nl;
+    if constexpr (!kHead)
+      nh = hn::Mul(hn::Abs(hn::MulAdd(gx, hx, hn::MulAdd(gy, hy, hn::Mul(gz, hz)))), inv);
+    *spec = hn::IfThenElse(lit, hn::Mul(hn::Set(df, p.ks), Pow(df, nh, p.shininess)), *spec);
+  }
+  *diffuse = hn::IfThenElse(lit, hn::MulAdd(hn::Set(df, p.kd), nl, hn::Set(df, p.ka)), *diffuse);
+}
+
+/// A shaded colour, min(max(c diffuse + spec, 0), 1). For integer voxels c diffuse + spec is
+/// never below 0 (c in [0, 1]; diffuse ka + kd |n.l| and spec ks |n.h|^p with ka, kd, ks >= 0
+/// and a finite gradient), so the max changes no bit and is left out; float voxels can be NaN.
+template <typename T>
+HWY_INLINE VF Shade(VF c, VF diffuse, VF spec) {
+  const DF df;
+  const VF x = hn::MulAdd(c, diffuse, spec);
+  if constexpr (std::is_same_v<T, float>) {
+    return hn::Min(hn::Max(x, hn::Zero(df)), hn::Set(df, 1.0f));
+  } else {
+    return hn::Min(x, hn::Set(df, 1.0f));
+  }
+}
+
+}  // namespace HWY_NAMESPACE
+}  // namespace voxplore
+HWY_AFTER_NAMESPACE();
+
+#endif  // VOXPLORE_KERNELS_MARCH_SAMPLE_INL_H_
