@@ -557,7 +557,7 @@ int cmdBench(const std::vector<std::string>& argv, std::ostream& out, std::ostre
         for (int r = -1; r < kPaperRounds; ++r)
           for (int bvh = 0; bvh < 2; ++bvh) {
             FastStats st;
-            fast.render(f, image, &st, bvh == 1);
+            fast.render(f, image, &st, {.bvh = bvh == 1});
             if (r >= 0) ms[bvh].push_back(st.renderMs);
           }
         const double simd = median(ms[0]), withBvh = median(ms[1]);

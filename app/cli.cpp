@@ -428,7 +428,7 @@ int cmdRender(const std::vector<std::string>& argv, std::ostream& out, std::ostr
                                : std::string("rendering"));
     if (fast) {
       const auto t = Clock::now();
-      fast->render(f, image, &fastStats, !args.has("--no-bvh"), kernel);
+      fast->render(f, image, &fastStats, {.bvh = !args.has("--no-bvh"), .kernel = kernel});
       times.push_back(msSince(t) - fastStats.tablesMs);
       prepareMs += fastStats.tablesMs;
       stats.rays = fastStats.rays;

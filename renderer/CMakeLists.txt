@@ -10,7 +10,10 @@ add_library(voxplore_renderer
   kernels/ray_setup.cpp
   kernels/ray_setup_simd.cpp
   render/arena.cpp
+  render/classify.cpp
   render/fast_renderer.cpp
+  render/kernel_binding.cpp
+  render/packet_tracer.cpp
   render/progressive.cpp
   render/tf_tables.cpp
   core/camera.cpp

@@ -3,15 +3,8 @@
 // samples of each leaf with the SIMD kernel. It computes the reference renderer's image (same
 // lattice, same segments, same compositing) in single precision with table lookups.
 //
-// Exactness of the skipping: leaves are bricks of a grid, so along each axis a ray's time in
-// successive slabs is partitioned by the brick planes, and every sample t_k falls in exactly
-// one leaf (half-open intervals, one formula per plane). An empty node's samples have opacity 0
-// under the model; with pre-integration the sample just before a non-empty leaf is marched too,
-// since its segment ends inside it. Within a leaf, only the box of cells that its empty slabs
-// and blocks leave is marched (classifyNodes), and each ray only from its first to its last
-// crossing of a block that can contribute (leafSpans); a dense node marched whole, only over
-// the box of its leaves' boxes: the samples cut off lie in cells whose corners all have
-// opacity 0, as do those of an empty node.
+// The traversal and its exactness: render/packet_tracer.h; the kernels' parameters:
+// render/kernel_binding.h; the per-TF node classes: render/classify.h.
 #pragma once
 
 #include <atomic>
@@ -23,39 +16,22 @@
 #include "core/image.h"
 #include "core/volume.h"
 #include "kernels/march.h"
+#include "render/classify.h"
 #include "render/frame.h"
+#include "render/kernel_binding.h"
 #include "render/tf_tables.h"
 
 namespace voxplore {
 
 enum class KernelKind { Simd, Scalar };
 
-/// The kernels' read-only view of a volume (it must outlive the view).
-MarchVolume marchVolumeOf(const Volume& volume);
-/// Points the kernel parameters at the TF tables and the step table (kept alive by the caller)
-/// and sets the lookup range and the gradient units (setGradientUnits).
-void bindTables(MarchParams& p, const TfTables& tables, const std::vector<MarchStep>& step,
-                const Volume& volume);
-/// The factors the kernels multiply index-space differences by (invSpacing) and the unlit
-/// floor in the same units, scaled so gradients stay within single precision for any data.
-void setGradientUnits(MarchParams& p, const Volume& volume);
-
-/// TfTables::nodeClass, leafOccupancy and nodeBox for `bvh` from the tables, and per brick the
-/// leaf's box (`boxes`, in the leaf's cells; nodeBox holds it in the volume's). A leaf's box
-/// holds its cells outside every slab and block the tables call empty (on the slab's or
-/// block's conservative range): every cell outside it has all its corners, so every value its
-/// trilinear interpolant takes, where the transfer function's opacity is 0; a leaf whose box
-/// is empty (a whole axis of slabs, or every block, ruled out) is classified empty. The
-/// occupancy bits mark the blocks not ruled out; a node's box is the box of its leaves' boxes.
-/// Below a node classified empty, classes, boxes and bits are left as they were: the traversal
-/// never reads them.
-void classifyNodes(const Bvh& bvh, const TfTables& tables, std::vector<CellBox>& boxes,
-                   std::vector<std::uint64_t>& occupancy, std::vector<std::uint8_t>& classes,
-                   std::vector<NodeBox>& nodeBoxes);
-
-/// The cells of a leaf that its rays march: those of its box, and with occupancy bits only
-/// those in the blocks marked (the dense test of classifyNodes counts these).
-double markedCells(const Bvh& bvh, const BvhNode& leaf, const CellBox& box, std::uint64_t occupied);
+/// How the fast renderer traces a frame: the variants the paper's table and the tests compare.
+struct RenderOptions {
+  /// False marches every ray through the whole volume (the paper's "SIMD without BVH" column).
+  bool bvh = true;
+  /// The scalar twin marches and sets up the rays instead of the SIMD kernels.
+  KernelKind kernel = KernelKind::Simd;
+};
 
 /// Counters of one frame.
 struct FastStats {
@@ -83,20 +59,19 @@ class FastRenderer {
   FastRenderer(const Volume& volume, int leafSize = kDefaultLeafSize,
                const Progress& progress = {});
 
-  /// Renders a frame. `useBvh` false marches every ray through the whole volume (the paper's
-  /// "SIMD without BVH" column). The tables are rebuilt only when the TF or u change.
-  Image render(const FrameParams& frame, FastStats* stats = nullptr, bool useBvh = true,
-               KernelKind kernel = KernelKind::Simd);
+  /// Renders a frame. The tables are rebuilt only when the TF or u change.
+  Image render(const FrameParams& frame, FastStats* stats = nullptr,
+               const RenderOptions& options = {});
   /// render() into `image`, whose pixels are reused when it has the frame's size (as a
-  /// viewer's framebuffer: a fresh 512x512 image is 4 MB of pages to fault in and clear, ~12 ms
-  /// on this kind of VM, against a 14 ms frame); every pixel is written.
+  /// viewer's framebuffer: a fresh image is pages to fault in and clear, which can cost as
+  /// much as the frame); every pixel is written.
   void render(const FrameParams& frame, Image& image, FastStats* stats = nullptr,
-              bool useBvh = true, KernelKind kernel = KernelKind::Simd);
+              const RenderOptions& options = {});
 
   /// Prepares a frame: rebuilds the TF tables when the TF or u changed. Thread-safe; a plan
   /// stays valid while later plans are made.
-  std::shared_ptr<const FramePlan> plan(const FrameParams& frame, bool useBvh = true,
-                                        KernelKind kernel = KernelKind::Simd);
+  std::shared_ptr<const FramePlan> plan(const FrameParams& frame,
+                                        const RenderOptions& options = {});
   /// Renders pixels [x0, x0+w) x [y0, y0+h) of a planned frame into `tile` (resized to the part
   /// inside the frame) on the calling thread; x0 and y0 are multiples of 8. Pixels equal those
   /// of render(). Adds the counters to `stats`. Checks `cancel` before each 8x8 packet and

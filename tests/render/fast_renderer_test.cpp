@@ -153,12 +153,12 @@ TEST_P(FastVsReference, WithinOneStepOf255ForEveryInstructionSet) {
   for (int L : {8, 16}) {
     FastRenderer fast(v, L);
     const std::string name = std::string(s.name) + " L=" + std::to_string(L);
-    expectClose(fast.render(f, nullptr, true, KernelKind::Scalar), ref, 1.0 / 255,
+    expectClose(fast.render(f, nullptr, {.kernel = KernelKind::Scalar}), ref, 1.0 / 255,
                 name + " scalar");
     for (std::int64_t target : simdTargets()) {
       forceSimdTarget(target);
       SCOPED_TRACE(simdTargetName());
-      expectClose(fast.render(f, nullptr, true, KernelKind::Simd), ref, 1.0 / 255,
+      expectClose(fast.render(f, nullptr, {.kernel = KernelKind::Simd}), ref, 1.0 / 255,
                   name + " " + simdTargetName());
     }
     forceSimdTarget(0);
@@ -175,8 +175,8 @@ TEST(FastRenderer, BvhOnAndOffGiveTheSameImage) {
   FrameParams f = frameFor(kScenes[1], v);
   FastRenderer fast(v, 4);
   FastStats on, off;
-  const Image a = fast.render(f, &on, true);
-  const Image b = fast.render(f, &off, false);
+  const Image a = fast.render(f, &on);
+  const Image b = fast.render(f, &off, {.bvh = false});
   expectClose(a, b, 1e-6, "bvh on vs off");
   EXPECT_LT(on.samples, off.samples) << "the BVH skipped nothing";
   EXPECT_GT(on.nodesEmpty, 0u);
@@ -195,8 +195,8 @@ TEST(FastRenderer, SamplesMarchedAndSkippedMakeUpEachRaysLattice) {
     f.sampling.dtMax = 2.0;
     f.sampling.earlyTermination = 0;
     FastStats on, off;
-    fast.render(f, &on, true);
-    fast.render(f, &off, false);
+    fast.render(f, &on);
+    fast.render(f, &off, {.bvh = false});
     EXPECT_EQ(off.samplesSkipped, 0u) << rda;
     EXPECT_GT(on.samplesSkipped, 0u) << rda;
     EXPECT_EQ(on.samples + on.samplesSkipped, off.samples) << rda;
@@ -205,9 +205,9 @@ TEST(FastRenderer, SamplesMarchedAndSkippedMakeUpEachRaysLattice) {
     for (auto& p : opaque.tf.opacity)
       if (p.opacity > 0) p.opacity = 0.95;
     FastStats stopped, whole;
-    fast.render(opaque, &stopped, true);
+    fast.render(opaque, &stopped);
     opaque.sampling.earlyTermination = 0;
-    fast.render(opaque, &whole, false);
+    fast.render(opaque, &whole, {.bvh = false});
     EXPECT_GT(stopped.raysTerminated, 0u) << rda;
     EXPECT_LT(stopped.samples + stopped.samplesSkipped, whole.samples) << rda;
   }
@@ -243,13 +243,14 @@ TEST(FastRenderer, LeafBlocksCutOnlySamplesOfOpacityZero) {
       const std::string what = std::string(mode == LightingMode::Off ? "unlit" : "Phong") +
                                (pre ? " pre-integrated" : "");
       FastStats on, off;
-      const Image whole = fast.render(f, &off, false, KernelKind::Scalar);
+      const Image whole = fast.render(f, &off, {.bvh = false, .kernel = KernelKind::Scalar});
       ASSERT_GT(off.samples, 0u);
-      expectClose(fast.render(f, &on, true, KernelKind::Scalar), whole, 0.0, what + " scalar");
+      expectClose(fast.render(f, &on, {.kernel = KernelKind::Scalar}), whole, 0.0,
+                  what + " scalar");
       EXPECT_LT(on.samples, off.samples / 2) << what;
       for (std::int64_t target : simdTargets()) {
         forceSimdTarget(target);
-        expectClose(fast.render(f, nullptr, true), fast.render(f, nullptr, false), 0.0,
+        expectClose(fast.render(f), fast.render(f, nullptr, {.bvh = false}), 0.0,
                     what + " " + simdTargetName());
       }
       forceSimdTarget(0);
@@ -379,7 +380,8 @@ TEST(FastRenderer, StressRaysGiveTheReferenceAnswerAndNoNaN) {
     f.lighting.mode = far ? LightingMode::Off : LightingMode::Phong;
     const Image ref = renderReference(v, f);
     expectClose(fast.render(f), ref, 1.0 / 255, "camera");
-    expectClose(fast.render(f, nullptr, true, KernelKind::Scalar), ref, 1.0 / 255, "camera scalar");
+    expectClose(fast.render(f, nullptr, {.kernel = KernelKind::Scalar}), ref, 1.0 / 255,
+                "camera scalar");
   }
 }
 
@@ -1353,7 +1355,7 @@ TEST(FastRenderer, DifferentialSamplingMatchesTheReferenceForEveryInstructionSet
       const Image ref = renderReference(v, f);
       FastRenderer fast(v, 8);
       FastStats st;
-      expectClose(fast.render(f, &st, true, KernelKind::Scalar), ref, 1.0 / 255,
+      expectClose(fast.render(f, &st, {.kernel = KernelKind::Scalar}), ref, 1.0 / 255,
                   "differential scalar");
       for (std::int64_t target : simdTargets()) {
         forceSimdTarget(target);

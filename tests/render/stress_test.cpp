@@ -344,7 +344,7 @@ TEST_P(Stress, FiniteBoundedMonotoneAndFastMatchesReference) {
       const std::string what =
           std::string(kernel == KernelKind::Simd ? "simd" : "scalar") + (bvh ? " bvh" : " no-bvh");
       FastStats fs;
-      const Image img = fast.render(f, &fs, bvh, kernel);
+      const Image img = fast.render(f, &fs, {.bvh = bvh, .kernel = kernel});
       expectValidPixels(img, what);
       const ImageError e = compareImages(img, ref);
       EXPECT_LE(e.maxAbs, c.tolerance) << what << " against the reference (RMSE " << e.rmse << ")";

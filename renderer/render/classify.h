@@ -1,0 +1,33 @@
+// The per-transfer-function classification of the BVH's nodes, rebuilt with the TF tables
+// (render/tf_tables.h) whenever the transfer function changes: one class byte per node (empty,
+// full, dense), per leaf the box of cells its empty slabs and blocks leave and the mask of its
+// blocks that can contribute, per node the box of its leaves' boxes. Traversal
+// (render/packet_tracer.cpp) reads them with one load a node.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "bvh/bvh.h"
+#include "render/tf_tables.h"
+
+namespace voxplore {
+
+/// TfTables::nodeClass, leafOccupancy and nodeBox for `bvh` from the tables, and per brick the
+/// leaf's box (`boxes`, in the leaf's cells; nodeBox holds it in the volume's). A leaf's box
+/// holds its cells outside every slab and block the tables call empty (on the slab's or
+/// block's conservative range): every cell outside it has all its corners, so every value its
+/// trilinear interpolant takes, where the transfer function's opacity is 0; a leaf whose box
+/// is empty (a whole axis of slabs, or every block, ruled out) is classified empty. The
+/// occupancy bits mark the blocks not ruled out; a node's box is the box of its leaves' boxes.
+/// Below a node classified empty, classes, boxes and bits are left as they were: the traversal
+/// never reads them.
+void classifyNodes(const Bvh& bvh, const TfTables& tables, std::vector<CellBox>& boxes,
+                   std::vector<std::uint64_t>& occupancy, std::vector<std::uint8_t>& classes,
+                   std::vector<NodeBox>& nodeBoxes);
+
+/// The cells of a leaf that its rays march: those of its box, and with occupancy bits only
+/// those in the blocks marked (the dense test of classifyNodes counts these).
+double markedCells(const Bvh& bvh, const BvhNode& leaf, const CellBox& box, std::uint64_t occupied);
+
+}  // namespace voxplore

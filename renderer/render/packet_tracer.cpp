@@ -1,0 +1,642 @@
+#include "render/packet_tracer.h"
+
+#include <xmmintrin.h>
+
+#include <algorithm>
+#include <bit>
+#include <cmath>
+#include <limits>
+
+#include "core/error.h"
+
+namespace voxplore {
+
+namespace {
+
+constexpr float kInf = std::numeric_limits<float>::infinity();
+
+class PacketTracer {
+ public:
+  PacketTracer(const FrameContext& ctx, Packet& p, Counters& c)
+      : ctx_(ctx), p_(p), c_(c), march_(ctx.march) {
+    march_.lattice = p.lattice;
+    march_.latticeStride = p.latticeStride;
+  }
+
+  /// First sample index k of ray r with tau_k >= tau (uniform lattice or the ray's own row).
+  std::int32_t firstAt(int r, float tau) const {
+    if (!march_.lattice) return firstSampleAtOrAfter(tau, p_.rays.jitter[r], march_.dt);
+    const float* row = march_.lattice + std::size_t(r) * std::size_t(march_.latticeStride);
+    return static_cast<std::int32_t>(std::lower_bound(row, row + march_.latticeStride, tau) - row);
+  }
+
+  /// The lattice samples of the packet's rays up to where each stopped (its termination, or its
+  /// end); those not marched were skipped. The rays that ran to their end take the SIMD box
+  /// test against the whole volume (its first sample at or after the ray's length, as
+  /// firstAt computes it, for all of them at once: one by one, 1% of the MRI frame's profile).
+  std::uint64_t latticeSamples() {
+    std::uint64_t total = 0, open = 0;
+    for (int r = 0; r < p_.count; ++r) {
+      if (p_.done(r))
+        total += static_cast<std::uint64_t>(p_.rays.next[r]);
+      else
+        open |= std::uint64_t{1} << r;
+    }
+    if (march_.lattice) {  // (each ray's own row)
+      for (; open; open &= open - 1) {
+        const int r = std::countr_zero(open);
+        total += static_cast<std::uint64_t>(firstAt(r, p_.rays.len[r]));
+      }
+      return total;
+    }
+    if (!open) return total;
+    const float lo[3] = {-kInf, -kInf, -kInf}, hi[3] = {kInf, kInf, kInf};
+    ctx_.spans(p_.rays, p_.inv, p_.count, open, lo, hi, nullptr, march_.dt, true, &spans_);
+    for (std::uint64_t hit = open & spans_.hitBits; hit; hit &= hit - 1)
+      total += static_cast<std::uint64_t>(spans_.ke[std::countr_zero(hit)]);
+    return total;
+  }
+
+  void run() {
+    if (!ctx_.useBvh) {
+      // The whole volume as one leaf.
+      int n = 0;
+      for (int r = 0; r < p_.count; ++r) {
+        const std::int32_t end = firstAt(r, p_.rays.len[r]);
+        if (end > 0) jobs_[n++] = {r, 0, end};
+      }
+      march(n);
+      return;
+    }
+    // Group rays by direction signs so front-to-back order is the same for every ray of a group.
+    int groups[8][kPacketRays];
+    int sizes[8] = {0};
+    for (int r = 0; r < p_.count; ++r) {
+      const int g = (p_.rays.dir[0][r] < 0 ? 1 : 0) | (p_.rays.dir[1][r] < 0 ? 2 : 0) |
+                    (p_.rays.dir[2][r] < 0 ? 4 : 0);
+      groups[g][sizes[g]++] = r;
+    }
+    for (int g = 0; g < 8; ++g)
+      if (sizes[g] > 0) traverse(groups[g], sizes[g], g);
+    flush();
+  }
+
+ private:
+  /// Marches the runs collected so far, round by round: a ray's runs are in front-to-back order,
+  /// so round i holds each live ray's i-th run and the SIMD lanes see long, merged runs. Rays
+  /// that terminate drop out of the traversal that follows.
+  void flush() {
+    for (int round = 0;; ++round) {
+      int n = 0;
+      bool more = false;
+      for (std::uint64_t live = p_.live; live; live &= live - 1) {
+        const int r = std::countr_zero(live);
+        if (p_.runs[r] <= round) continue;
+        more = true;
+        const std::int32_t k0 = std::max(p_.run[r][round][0], p_.rays.next[r]);
+        const std::int32_t k1 = p_.run[r][round][1];
+        if (k0 >= k1) continue;
+        if (p_.runClosed[r][round])
+          integrateConstant(r, k0, k1, p_.runForm[r][round]);
+        else
+          jobs_[n++] = {r, k0, k1};
+      }
+      if (!more) break;
+      march(n);
+    }
+    for (int r = 0; r < p_.count; ++r) p_.runs[r] = 0;
+    pending_ = 0;
+  }
+
+  /// Per-axis plane of brick boundary b, with the volume's outer faces at infinity (the ray's
+  /// [0, len) interval clips there), so leaf intervals partition each ray exactly.
+  float lowPlane(int a, int b) const { return b == 0 ? -kInf : ctx_.bvh->plane(a, b); }
+  float highPlane(int a, int b) const {
+    return b == ctx_.bvh->bricks()[a] ? kInf : ctx_.bvh->plane(a, b);
+  }
+
+  /// A node's box planes per axis, the volume's outer faces at infinity.
+  struct Planes {
+    float lo[3], hi[3];
+  };
+  Planes planesOf(const BvhNode& n) const {
+    Planes p;
+    for (int a = 0; a < 3; ++a) {
+      p.lo[a] = lowPlane(a, n.lo[a]);
+      p.hi[a] = highPlane(a, n.hi[a]);
+    }
+    return p;
+  }
+
+  /// The ray's half-open interval [tn, tf) inside the box, clipped to [0, len).
+  bool interval(int r, const Planes& pl, float* tn, float* tf) const {
+    float lo = 0.0f, hi = p_.rays.len[r];
+    for (int a = 0; a < 3; ++a) {
+      const float o = p_.rays.o[a][r];
+      const float d = p_.rays.dir[a][r];
+      if (d == 0.0f) {
+        if (!(o >= pl.lo[a] && o < pl.hi[a]))
+          return false;  // parallel: inside the half-open slab or not
+        continue;
+      }
+      const float inv = p_.inv[a][r];
+      float t0 = (pl.lo[a] - o) * inv, t1 = (pl.hi[a] - o) * inv;
+      if (d < 0) std::swap(t0, t1);
+      lo = std::max(lo, t0);
+      hi = std::min(hi, t1);
+    }
+    *tn = lo;
+    *tf = hi;
+    return lo < hi;
+  }
+
+  /// Interval bounds of a group's rays (unrebased): origins and inverse directions per axis.
+  struct Frustum {
+    double eLo[3], eHi[3], iLo[3], iHi[3];
+    bool use[3];  ///< false where a ray of the group runs parallel to the axis
+  };
+
+  Frustum frustumOf(const int* ids, int m) const {
+    Frustum f;
+    for (int a = 0; a < 3; ++a) {
+      f.eLo[a] = f.iLo[a] = std::numeric_limits<double>::infinity();
+      f.eHi[a] = f.iHi[a] = -std::numeric_limits<double>::infinity();
+      f.use[a] = true;
+      for (int i = 0; i < m; ++i) {
+        const int r = ids[i];
+        const double inv = p_.invDir[a][r];
+        if (!std::isfinite(inv)) f.use[a] = false;
+        f.eLo[a] = std::min(f.eLo[a], p_.eye[a][r]);
+        f.eHi[a] = std::max(f.eHi[a], p_.eye[a][r]);
+        f.iLo[a] = std::min(f.iLo[a], inv);
+        f.iHi[a] = std::max(f.iHi[a], inv);
+      }
+    }
+    return f;
+  }
+
+  /// Interval arithmetic over the whole group: true when no ray of it can meet the node's box
+  /// (widened by a margin far above single-precision error, so the cull is always safe).
+  bool frustumMisses(const Frustum& f, const BvhNode& n) const {
+    constexpr double kInfD = std::numeric_limits<double>::infinity();
+    constexpr double kMargin = 1e-3;
+    double enter = -kInfD, leave = kInfD;
+    for (int a = 0; a < 3; ++a) {
+      if (!f.use[a]) continue;
+      // t at a plane p is (p - e) * inv over e in [eLo, eHi] and inv in [iLo, iHi] (one sign).
+      auto range = [&](double p, double* tmin, double* tmax) {
+        const double c[4] = {(p - f.eLo[a]) * f.iLo[a], (p - f.eLo[a]) * f.iHi[a],
+                             (p - f.eHi[a]) * f.iLo[a], (p - f.eHi[a]) * f.iHi[a]};
+        *tmin = std::min({c[0], c[1], c[2], c[3]});
+        *tmax = std::max({c[0], c[1], c[2], c[3]});
+      };
+      const bool positive = f.iLo[a] > 0;
+      // The outer faces of the volume do not bound a node (the ray's own [t0, t1) does).
+      if (n.lo[a] != 0) {
+        double tmin, tmax;
+        range(ctx_.bvh->plane(a, n.lo[a]) - kMargin, &tmin, &tmax);
+        if (positive)
+          enter = std::max(enter, tmin);
+        else
+          leave = std::min(leave, tmax);
+      }
+      if (n.hi[a] != ctx_.bvh->bricks()[a]) {
+        double tmin, tmax;
+        range(ctx_.bvh->plane(a, n.hi[a]) + kMargin, &tmin, &tmax);
+        if (positive)
+          leave = std::min(leave, tmax);
+        else
+          enter = std::max(enter, tmin);
+      }
+    }
+    return enter > leave || leave < 0.0;
+  }
+
+  /// The node box's diagonal in world units: the longest segment a ray can have inside it.
+  float diagonal(const BvhNode& n) const {
+    float d2 = 0;
+    for (int a = 0; a < 3; ++a) {
+      const float e = (ctx_.bvh->plane(a, n.hi[a]) - ctx_.bvh->plane(a, n.lo[a])) * ctx_.spacing[a];
+      d2 += e * e;
+    }
+    return std::sqrt(d2);
+  }
+
+  void traverse(const int* ids, int m, int signs) {
+    struct Entry {
+      std::uint32_t node;
+      int first;
+    };
+    // One entry per level at most: the tree's depth is about log2 of its bricks (about 40 for
+    // the largest volume memory can hold), far below the stack's size, which is still checked.
+    constexpr int kStackSize = 64;
+    Entry stack[kStackSize];
+    int depth = 0;
+    std::uint32_t node = 0;
+    int first = 0;
+    const auto& nodes = ctx_.bvh->nodes();
+    const TfTables& T = *ctx_.tables;
+    const std::uint8_t* cls = T.nodeClass.data();
+    const Frustum frustum = frustumOf(ids, m);
+    group_ = 0;
+    for (int i = 0; i < m; ++i) {
+      group_ |= std::uint64_t{1} << ids[i];
+      index_[ids[i]] = i;
+    }
+    while (true) {
+      bool visit = true;
+      ++c_.nodes;
+      if (cls[node] & TfTables::kNodeEmpty) {
+        ++c_.empty;
+        visit = false;
+      }
+      // Speculative descent through nodes with one empty child.
+      while (visit && nodes[node].child() != 0) {
+        const std::uint32_t c = nodes[node].child();
+        const bool e0 = cls[c] & TfTables::kNodeEmpty, e1 = cls[c + 1] & TfTables::kNodeEmpty;
+        if (e0 && e1) {
+          c_.empty += 2;
+          visit = false;
+        } else if (e0) {
+          ++c_.empty;
+          node = c + 1;
+        } else if (e1) {
+          ++c_.empty;
+          node = c;
+        } else {
+          break;
+        }
+      }
+      if (visit) {
+        const BvhNode& n = nodes[node];
+        const Planes pl = planesOf(n);
+        // First active ray: the stored one if it still hits; if not, the frustum test may
+        // discard the whole group, else the next ray that hits.
+        first = nextLive(ids, m, first);
+        if (first < m && !hits(ids[first], pl)) {
+          if (frustumMisses(frustum, n)) {
+            first = m;
+          } else {
+            // Every ray against the box at once (the same arithmetic as hits()).
+            ctx_.spans(p_.rays, p_.inv, p_.count, groupFrom(ids, m, first + 1) & p_.live, pl.lo,
+                       pl.hi, nullptr, march_.dt, false, &spans_);
+            first = nextLive(ids, m, first + 1, spans_.hitBits);
+          }
+        }
+        if (first < m) {
+          // A constant sub-volume is integrated in closed form (unlit, post-classified frames).
+          ClosedForm form;
+          if (constantAllowed_ &&
+              T.constant(n.vmin, n.vmax, diagonal(n), ctx_.deltaP, &form.sigma, form.rgb)) {
+            queueRuns(ids, m, first, pl, &form);
+            first = nextLive(ids, m, first);
+            goto next;
+          }
+          // A node with no empty part, or too little to pay for descending, is marched whole.
+          if (n.child() != 0 &&
+              (constantAllowed_ || !(cls[node] & (TfTables::kNodeFull | TfTables::kNodeDense)))) {
+            const int axis = n.axis();
+            const std::uint32_t front = (signs >> axis) & 1 ? n.child() + 1 : n.child();
+            const std::uint32_t back = front == n.child() ? n.child() + 1 : n.child();
+            if (depth == kStackSize) [[unlikely]]
+              fail("the BVH is deeper than the traversal's stack of ", kStackSize, " levels");
+            stack[depth++] = {back, first};
+            node = front;
+            continue;
+          }
+          if (n.child() != 0) {
+            // Over the box of its leaves' boxes (outside it every cell's corners have opacity 0).
+            queueRuns(ids, m, first, boxPlanes(n, pl, T.nodeBox[node]));
+          } else {
+            // A leaf is marched only over the box of cells its empty slabs and blocks leave
+            // (never empty here: such a leaf is classified empty), each ray's span trimmed to
+            // the blocks that can contribute where the box meets some that cannot.
+            const std::size_t brick = ctx_.bvh->brickIndex(n);
+            const std::uint64_t occupied = T.leafOccupancy[brick];
+            const bool trim = occupied != TfTables::kAllBlocks;
+            LeafOccupancy occ;
+            if (trim) occ = occupancyOf(n, occupied);
+            queueRuns(ids, m, first, boxPlanes(n, pl, T.nodeBox[node]), nullptr,
+                      trim ? &occ : nullptr);
+          }
+          // Drop terminated rays from the front of the group.
+          first = nextLive(ids, m, first);
+        }
+      }
+    next:
+      // Pop the next subtree that still has a live ray.
+      do {
+        if (depth == 0) return;
+        --depth;
+        node = stack[depth].node;
+        first = nextLive(ids, m, stack[depth].first);
+      } while (first >= m);
+    }
+  }
+
+  /// The leafSpans view of a leaf's blocks under occupancy bits `mask`.
+  LeafOccupancy occupancyOf(const BvhNode& n, std::uint64_t mask) const {
+    const Bvh& bvh = *ctx_.bvh;
+    LeafOccupancy occ;
+    for (int a = 0; a < 3; ++a) {
+      occ.origin[a] = bvh.plane(a, n.lo[a]);
+      occ.blocks[a] = bvh.brickBlocks(a, n.lo[a]);
+    }
+    occ.size = float(bvh.blockSize());
+    occ.mask = mask;
+    return occ;
+  }
+
+  /// A node's planes shrunk to its box (TfTables::nodeBox: for a leaf the box of cells its empty
+  /// slabs and blocks leave, for an inner node that of its leaves' boxes); faces the box shares
+  /// with the node keep the node's planes (infinite at the volume's outer faces).
+  Planes boxPlanes(const BvhNode& n, const Planes& node, const NodeBox& box) const {
+    Planes p = node;
+    for (int a = 0; a < 3; ++a) {
+      if (box.lo[a] > ctx_.bvh->plane(a, n.lo[a])) p.lo[a] = box.lo[a];
+      if (box.hi[a] < ctx_.bvh->plane(a, n.hi[a])) p.hi[a] = box.hi[a];
+    }
+    return p;
+  }
+
+  /// Asks for the voxels the packet's live rays read inside a box, as their runs are queued:
+  /// the kernel reads them at the next flush, by when they have arrived, instead of stalling
+  /// its gathers on them (without it the MRI frame takes 17% longer). The box is the one
+  /// around the rays' segments in it (entry and exit points, and the trilinear stencil's far
+  /// corner), so a packet crossing a large node asks only for its own part.
+  void prefetchSpans(const Planes& pl) const {
+    Planes box;
+    for (int a = 0; a < 3; ++a) {
+      box.lo[a] = spans_.boxLo[a];  // (leafSpans finds the box with the spans)
+      box.hi[a] = spans_.boxHi[a];
+    }
+    if (!(box.lo[0] <= box.hi[0])) return;
+    for (int a = 0; a < 3; ++a) {
+      box.lo[a] = std::max(box.lo[a], pl.lo[a]);
+      box.hi[a] = std::min(box.hi[a] + 1.0f, pl.hi[a]);
+    }
+    prefetch(box);
+  }
+
+  /// Asks for a box's voxels with prefetcht0 (into L1, and L2 on the way; rows lo..hi per axis);
+  /// boxes of more than kPrefetchRows rows are left to the hardware. With prefetcht1 (L2 only on
+  /// this CPU) the MRI frame took 3–5% longer, though a flush's boxes add up to more than L1
+  /// holds: measured, not explained.
+  void prefetch(const Planes& pl) const {
+    const MarchVolume& v = ctx_.march.vol;
+    int lo[3], hi[3];
+    std::int64_t rows = 1;
+    for (int a = 0; a < 3; ++a) {
+      // Infinite planes stand for the volume's outer faces; the stencil's far corner included.
+      lo[a] = static_cast<int>(std::max(pl.lo[a], 0.0f));
+      hi[a] = static_cast<int>(std::min(pl.hi[a], v.maxIndex[a]));
+      if (a > 0) rows *= hi[a] - lo[a] + 1;
+    }
+    if (rows > kPrefetchRows) return;
+    const std::int64_t size = static_cast<std::int64_t>(voxelSize(v.type));
+    const std::int64_t bytes = (hi[0] - lo[0] + 1) * size;
+    const std::uintptr_t base = reinterpret_cast<std::uintptr_t>(v.data);
+    for (int z = lo[2]; z <= hi[2]; ++z)
+      for (int y = lo[1]; y <= hi[1]; ++y) {
+        const std::uintptr_t row =
+            base + std::uintptr_t((z * v.stride[2] + y * v.stride[1] + lo[0]) * size);
+        if (bytes <= 64) {
+          // The row's first and last byte: its one or two cache lines without a branch that
+          // mispredicts row by row.
+          _mm_prefetch(reinterpret_cast<const char*>(row), _MM_HINT_T0);
+          _mm_prefetch(reinterpret_cast<const char*>(row + std::uintptr_t(bytes - 1)), _MM_HINT_T0);
+          continue;
+        }
+        for (std::uintptr_t line = row & ~std::uintptr_t{63}; line < row + std::uintptr_t(bytes);
+             line += 64)
+          _mm_prefetch(reinterpret_cast<const char*>(line), _MM_HINT_T0);
+      }
+  }
+
+  bool hits(int r, const Planes& pl) const {
+    float tn, tf;
+    return interval(r, pl, &tn, &tf);
+  }
+
+  /// The closed form of a constant sub-volume over the segments of samples [k0, k1):
+  /// alpha = 1 - exp(-sigma * length), colour c * alpha (renderer-notes.md).
+  void integrateConstant(int r, std::int32_t k0, std::int32_t k1, const ClosedForm& form) {
+    const float j = p_.rays.jitter[r];
+    const float length =
+        std::min(sampleTau(march_, r, k1, j), p_.rays.len[r]) - sampleTau(march_, r, k0, j);
+    const float alpha = -std::expm1(-form.sigma * length);
+    float& A = p_.rays.rgba[3][r];
+    const float w = (1.0f - A) * alpha;
+    for (int c = 0; c < 3; ++c) p_.rays.rgba[c][r] += w * form.rgb[c];
+    A += w;
+    p_.rays.next[r] = k1;
+    ++c_.constant;
+    if (A >= ctx_.march.termination && !p_.done(r)) finish(r);
+  }
+
+  /// Adds samples [k0, k1) to the ray's runs (marched, or with `closed` integrated in closed
+  /// form), merging marched runs that touch, or (post-classified) that only kMergeGap samples
+  /// of empty space part; marches what is pending when the ray has no room left.
+  void addRun(int r, std::int32_t k0, std::int32_t k1, const ClosedForm* closed) {
+    int& n = p_.runs[r];
+    if (!closed && n > 0 && !p_.runClosed[r][n - 1] && k0 <= p_.run[r][n - 1][1] + mergeGap_) {
+      p_.run[r][n - 1][1] = std::max(p_.run[r][n - 1][1], k1);
+      return;
+    }
+    if (n == Packet::kMaxRuns) {
+      flush();
+      if (p_.done(r)) return;
+    }
+    p_.run[r][n][0] = k0;
+    p_.run[r][n][1] = k1;
+    p_.runClosed[r][n] = closed != nullptr;
+    if (closed) p_.runForm[r][n] = *closed;
+    ++n;
+  }
+
+  /// Queues the runs of the group's live rays in a box: marched, or with `closed` (a constant
+  /// sub-volume) integrated in closed form; with `occ` (uniform lattice only) the spans are
+  /// trimmed to the leaf's occupied blocks.
+  void queueRuns(const int* ids, int m, int first, const Planes& pl,
+                 const ClosedForm* closed = nullptr, const LeafOccupancy* occ = nullptr) {
+    if (!closed) ++c_.leaves;
+    if (!march_.lattice) {
+      // Uniform lattice: every ray's span at once (SIMD), then the live ones' runs.
+      const std::uint64_t want = groupFrom(ids, m, first) & p_.live;
+      ctx_.spans(p_.rays, p_.inv, p_.count, want, pl.lo, pl.hi, occ, march_.dt, true, &spans_);
+      std::uint64_t rays = want & spans_.hitBits;
+      if (!closed) prefetchSpans(pl);
+      for (; rays; rays &= rays - 1) {
+        const int r = std::countr_zero(rays);
+        if (p_.done(r)) continue;  // (a flush in addRun may end rays)
+        const std::int32_t ks = spans_.ks[r], ke = spans_.ke[r];
+        // With pre-integration the sample before the leaf has its segment end inside it.
+        const std::int32_t k0 = ctx_.march.preIntegration ? std::max(ks - 1, 0) : ks;
+        if (k0 < ke) {
+          addRun(r, k0, ke, closed);
+          pending_ += closed ? 1 : ke - k0;
+        }
+      }
+      if (pending_ >= kFlushSamples) flush();
+      return;
+    }
+    if (!closed) prefetch(pl);
+    for (std::uint64_t rays = groupFrom(ids, m, first) & p_.live; rays; rays &= rays - 1) {
+      const int r = std::countr_zero(rays);
+      float tn, tf;
+      if (p_.done(r) || !interval(r, pl, &tn, &tf)) continue;  // (a flush may end rays)
+      // Leaves along a ray meet at one plane time: the last leaf's end is this one's start.
+      const std::int32_t ks = tn == p_.lastExit[r] ? p_.lastEnd[r] : firstAt(r, tn);
+      const std::int32_t ke = firstAt(r, tf);
+      p_.lastExit[r] = tf;
+      p_.lastEnd[r] = ke;
+      // With pre-integration the sample before the leaf has its segment end inside it.
+      const std::int32_t k0 = ctx_.march.preIntegration ? std::max(ks - 1, 0) : ks;
+      if (k0 < ke) {
+        addRun(r, k0, ke, closed);
+        pending_ += closed ? 1 : ke - k0;
+      }
+    }
+    // Enough work for full SIMD lanes: march now, so terminated rays stop traversing.
+    if (pending_ >= kFlushSamples) flush();
+  }
+
+  /// Ray r has reached the termination opacity: it leaves the traversal.
+  void finish(int r) {
+    p_.live &= ~(std::uint64_t{1} << r);
+    ++c_.terminated;
+  }
+
+  /// Rays of the current group at index `first` of its list and after (the list is ascending).
+  std::uint64_t groupFrom(const int* ids, int m, int first) const {
+    return first < m ? group_ & ~((std::uint64_t{1} << ids[first]) - 1) : 0;
+  }
+
+  /// The first index at or after `first` in the group's list whose ray is live and in `also`.
+  int nextLive(const int* ids, int m, int first, std::uint64_t also = ~std::uint64_t{0}) const {
+    const std::uint64_t bits = groupFrom(ids, m, first) & p_.live & also;
+    return bits ? index_[std::countr_zero(bits)] : m;
+  }
+
+  void march(int count) {
+    if (count == 0) return;
+    ctx_.kernel(march_, p_.rays, jobs_, count, &c_.samples);
+    for (int i = 0; i < count; ++i) {
+      const int r = jobs_[i].ray;
+      if (p_.rays.rgba[3][r] >= ctx_.march.termination && !p_.done(r)) finish(r);
+    }
+  }
+
+  const FrameContext& ctx_;
+  Packet& p_;
+  Counters& c_;
+  MarchParams march_;  ///< the frame's, pointed at this packet's lattice
+  MarchJob jobs_[kPacketRays];
+  LeafSpans spans_;
+  std::uint64_t group_ = 0;      ///< the rays of the group being traversed
+  int index_[kPacketRays] = {};  ///< each of them: its index in the group's list
+  std::int64_t pending_ = 0;
+  const bool constantAllowed_ = ctx_.constantPossible;
+  /// Samples queued before a flush marches them: 8192 (with the L1 prefetch) left the MRI
+  /// frame 1–3% faster than 4096, 16384 4% slower (its rays learn later that they terminated).
+  static constexpr std::int64_t kFlushSamples = 128 * kPacketRays;
+  /// Marching the samples of a short stretch of empty space between two runs of a ray costs
+  /// less than a second job for it (a lane refill, and another round of small kernel calls):
+  /// with 64 the MRI frame's samples grow 4% and its time drops 4% lit, 2% unlit. Those
+  /// samples add nothing: they lie in nodes, slabs and blocks whose opacity is 0 over their
+  /// whole range (post-classification: the sample's own value). Pre-integrated segments span
+  /// two samples, and one across the gap could see the opacity between their values: not
+  /// merged there.
+  static constexpr std::int32_t kMergeGap = 64;
+  const std::int32_t mergeGap_ = ctx_.march.preIntegration ? 0 : kMergeGap;
+  /// (y, z) rows of the largest box prefetched: a leaf of L = 16 has 289, the part of a dense
+  /// node a packet crosses a few times that.
+  static constexpr std::int64_t kPrefetchRows = 2048;
+};
+
+}  // namespace
+
+void setupRays(const FrameContext& ctx, int px0, int py0, Packet& p, Counters& c) {
+  const FrameParams& f = *ctx.frame;
+  p.count = 0;
+  RayRow row;
+  for (int y = py0; y < std::min(py0 + kPacket, f.height); ++y) {
+    ctx.raySetup(ctx.rays, px0, y, &row);
+    // The row's rays that meet the box go to the packet's arrays field by field: a whole row
+    // array to array, a partial one through the list of its hits (copied ray by ray across all
+    // the fields, this was 2.0% of the MRI frame's profile; field by field 0.75%).
+    int at[kPacket], n = 0;
+    for (int i = 0; i < kPacket && px0 + i < f.width; ++i)
+      if (row.hit[i]) at[n++] = i;
+    const bool whole = n == kPacket;
+    auto take = [&](auto* dst, const auto* src) {
+      if (whole)
+        std::copy_n(src, kPacket, dst);
+      else
+        for (int k = 0; k < n; ++k) dst[k] = src[at[k]];
+    };
+    const int r0 = p.count;
+    p.count += n;
+    c.rays += std::uint64_t(n);
+    take(p.t0 + r0, row.t0);
+    take(p.t1 + r0, row.t1);
+    take(p.rays.len + r0, row.len);
+    for (int a = 0; a < 3; ++a) {
+      take(p.eye[a] + r0, row.eye[a]);
+      take(p.invDir[a] + r0, row.invDir[a]);
+      take(p.rays.o[a] + r0, row.o[a]);
+      take(p.rays.dir[a] + r0, row.dir[a]);
+      take(p.rays.w[a] + r0, row.w[a]);
+      take(p.inv[a] + r0, row.inv[a]);
+    }
+    auto set = [&](auto* dst, auto value) { std::fill_n(dst, n, value); };
+    for (int ch = 0; ch < 4; ++ch) set(p.rays.rgba[ch] + r0, 0.0f);
+    set(p.rays.next + r0, 0);
+    set(p.runs + r0, 0);
+    set(p.lastExit + r0, -1.0f);
+    set(p.lastEnd + r0, 0);
+    for (int k = 0; k < n; ++k) {
+      const int x = px0 + at[k];
+      p.pixel[r0 + k] = (y - py0) * kPacket + at[k];
+      p.rays.jitter[r0 + k] =
+          f.sampling.jitter ? static_cast<float>(pixelJitter(x, y, f.sampling.jitterSeed)) : 0.0f;
+    }
+  }
+  p.live = p.count == kPacketRays ? ~std::uint64_t{0} : (std::uint64_t{1} << p.count) - 1;
+  // Lanes past the last ray are computed by whole-vector code (leafSpans): keep them defined.
+  for (int r = p.count; r < kPacketRays; ++r) {
+    for (int a = 0; a < 3; ++a) p.rays.o[a][r] = p.rays.dir[a][r] = p.inv[a][r] = 0.0f;
+    p.rays.len[r] = p.rays.jitter[r] = 0.0f;
+  }
+}
+
+void buildLattice(const Sampling& s, Packet& p, std::vector<float>& buffer) {
+  auto stepAt = [&](double t) { return std::clamp(s.rda * t, s.dtMin, s.dtMax); };
+  std::int64_t longest = 1;
+  for (int r = 0; r < p.count; ++r) {
+    std::int64_t n = 1;
+    for (double t = p.t0[r] + p.rays.jitter[r] * stepAt(p.t0[r]); t < p.t1[r]; t += stepAt(t)) ++n;
+    longest = std::max(longest, n);
+  }
+  if (longest * kPacketRays > (std::int64_t{1} << 26))
+    fail("differential sampling would take ", longest, " samples on a ray; raise dtMin");
+  p.latticeStride = static_cast<std::int32_t>(longest);
+  buffer.resize(std::size_t(p.count) * std::size_t(longest));
+  for (int r = 0; r < p.count; ++r) {
+    float* row = buffer.data() + std::size_t(r) * std::size_t(longest);
+    std::int64_t k = 0;
+    double t = p.t0[r] + p.rays.jitter[r] * stepAt(p.t0[r]);
+    for (; t < p.t1[r]; t += stepAt(t)) row[k++] = static_cast<float>(t - p.t0[r]);
+    row[k++] = static_cast<float>(t - p.t0[r]);
+    std::fill(row + k, row + longest, std::numeric_limits<float>::infinity());
+  }
+  p.lattice = buffer.data();
+}
+
+std::uint64_t tracePacket(const FrameContext& ctx, Packet& p, Counters& c) {
+  PacketTracer tracer(ctx, p, c);
+  tracer.run();
+  return tracer.latticeSamples();
+}
+
+}  // namespace voxplore
