@@ -37,38 +37,56 @@ double markedCells(const Bvh& bvh, const BvhNode& leaf, const CellBox& box,
   return double(cells);
 }
 
-void classifyNodes(const Bvh& bvh, const TfTables& t, std::vector<CellBox>& boxes,
-                   std::vector<std::uint64_t>& occupancy, std::vector<std::uint8_t>& classes,
-                   std::vector<NodeBox>& nodeBoxes) {
-  const auto& nodes = bvh.nodes();
-  classes.resize(nodes.size());
-  nodeBoxes.resize(nodes.size());
-  const auto& bricks = bvh.bricks();
-  boxes.resize(std::size_t(bricks[0]) * bricks[1] * bricks[2]);
-  occupancy.resize(boxes.size());
-  const int S = bvh.slabsPerAxis(), w = bvh.slabWidth();
-  // Quantised levels to the TF's bins, rounding outward as TfTables::empty does.
-  std::array<std::uint8_t, 256> binLow{}, binHigh{};
-  for (int l = 0; l < 256; ++l) {
-    binLow[std::size_t(l)] = std::uint8_t(t.bin(bvh.levelLow(l), TfTables::kBins));
-    binHigh[std::size_t(l)] = std::uint8_t(t.bin(bvh.levelHigh(l), TfTables::kBins));
+namespace {
+
+/// One classification pass over the tree (classifyNodes), the tables and outputs it reads and
+/// writes held as members.
+class Classifier {
+ public:
+  Classifier(const Bvh& bvh, const TfTables& t, std::vector<CellBox>& boxes,
+             std::vector<std::uint64_t>& occupancy, std::vector<std::uint8_t>& classes,
+             std::vector<NodeBox>& nodeBoxes)
+      : bvh_(bvh),
+        t_(t),
+        nodes_(bvh.nodes()),
+        boxes_(boxes),
+        occupancy_(occupancy),
+        classes_(classes),
+        nodeBoxes_(nodeBoxes) {
+    classes.resize(nodes_.size());
+    nodeBoxes.resize(nodes_.size());
+    const auto& bricks = bvh.bricks();
+    boxes.resize(std::size_t(bricks[0]) * bricks[1] * bricks[2]);
+    occupancy.resize(boxes.size());
+    // Quantised levels to the TF's bins, rounding outward as TfTables::empty does.
+    std::array<std::uint8_t, 256> binLow{}, binHigh{};
+    for (int l = 0; l < 256; ++l) {
+      binLow[std::size_t(l)] = std::uint8_t(t.bin(bvh.levelLow(l), TfTables::kBins));
+      binHigh[std::size_t(l)] = std::uint8_t(t.bin(bvh.levelHigh(l), TfTables::kBins));
+    }
+    // lastEmpty_[l]: the highest level h with [l, h] empty (l - 1 when none): a range's
+    // emptiness in one lookup. Non-decreasing in l (a part of an empty range is empty), so one
+    // sweep finds them all.
+    for (int l = 0, h = -1; l < 256; ++l) {
+      h = std::max(h, l - 1);
+      while (h < 255 && t.emptyBins(binLow[std::size_t(l)], binHigh[std::size_t(h + 1)])) ++h;
+      lastEmpty_[std::size_t(l)] = h;
+    }
   }
-  // lastEmpty[l]: the highest level h with [l, h] empty (l - 1 when none): a range's
-  // emptiness in one lookup. Non-decreasing in l (a part of an empty range is empty), so one
-  // sweep finds them all.
-  std::array<int, 256> lastEmpty{};
-  for (int l = 0, h = -1; l < 256; ++l) {
-    h = std::max(h, l - 1);
-    while (h < 255 && t.emptyBins(binLow[std::size_t(l)], binHigh[std::size_t(h + 1)])) ++h;
-    lastEmpty[std::size_t(l)] = h;
+
+  void run() {
+    if (!nodes_.empty()) classify(0, 0);
   }
-  auto emptySlab = [&](SlabRange r) { return r.lo > r.hi || r.hi <= lastEmpty[r.lo]; };
-  const int B = bvh.blockSize(), nB = bvh.blocksPerAxis();
-  // The box of a leaf's cells outside its empty slabs, and its occupied blocks (their box
-  // shrinks it further); no occupied block leaves the box empty.
-  auto leafBox = [&](const BvhNode& n, CellBox& box, std::uint64_t& occupied) {
-    const std::size_t brick = bvh.brickIndex(n);
-    const SlabRange* slabs = bvh.slabs(brick);
+
+ private:
+  bool emptySlab(SlabRange r) const { return r.lo > r.hi || r.hi <= lastEmpty_[r.lo]; }
+
+  /// The box of a leaf's cells outside its empty slabs, and its occupied blocks (their box
+  /// shrinks it further); no occupied block leaves the box empty.
+  void leafBox(const BvhNode& n, CellBox& box, std::uint64_t& occupied) const {
+    const int S = bvh_.slabsPerAxis(), w = bvh_.slabWidth();
+    const std::size_t brick = bvh_.brickIndex(n);
+    const SlabRange* slabs = bvh_.slabs(brick);
     occupied = TfTables::kAllBlocks;
     for (int a = 0; a < 3; ++a) {
       const SlabRange* axis = slabs + a * S;
@@ -80,12 +98,32 @@ void classifyNodes(const Bvh& bvh, const TfTables& t, std::vector<CellBox>& boxe
         return;
       }
       box.lo[a] = std::uint8_t(first * w);
-      box.hi[a] = std::uint8_t(std::min((last + 1) * w, bvh.brickCells(a, n.lo[a])));
+      box.hi[a] = std::uint8_t(std::min((last + 1) * w, bvh_.brickCells(a, n.lo[a])));
     }
-    if (nB == 0) return;
-    const SlabRange* blocks = bvh.blocks(brick);
-    const int nb[3] = {bvh.brickBlocks(0, n.lo[0]), bvh.brickBlocks(1, n.lo[1]),
-                       bvh.brickBlocks(2, n.lo[2])};
+    if (bvh_.blocksPerAxis() == 0) return;
+    const std::uint64_t mask = occupiedBlocks(n);
+    if (mask == 0) {
+      box.lo[0] = 255;
+      return;
+    }
+    shrinkToBlocks(n, mask, box);
+    if (box.empty()) return;
+    // The blocks the box meets; when all of them are marked the walk could trim nothing.
+    const int B = bvh_.blockSize();
+    std::uint64_t inBox = 0;
+    for (int z = box.lo[2] / B; z <= (box.hi[2] - 1) / B; ++z)
+      for (int y = box.lo[1] / B; y <= (box.hi[1] - 1) / B; ++y)
+        for (int x = box.lo[0] / B; x <= (box.hi[0] - 1) / B; ++x)
+          inBox |= std::uint64_t{1} << (x + 4 * y + 16 * z);
+    occupied = (mask & inBox) == inBox ? TfTables::kAllBlocks : mask;
+  }
+
+  /// Bit x + 4 y + 16 z for each block (x, y, z) of the leaf that is not empty.
+  std::uint64_t occupiedBlocks(const BvhNode& n) const {
+    const int nB = bvh_.blocksPerAxis();
+    const SlabRange* blocks = bvh_.blocks(bvh_.brickIndex(n));
+    const int nb[3] = {bvh_.brickBlocks(0, n.lo[0]), bvh_.brickBlocks(1, n.lo[1]),
+                       bvh_.brickBlocks(2, n.lo[2])};
     std::uint64_t mask = 0;
     for (int z = 0; z < nb[2]; ++z)
       for (int y = 0; y < nb[1]; ++y) {
@@ -94,10 +132,13 @@ void classifyNodes(const Bvh& bvh, const TfTables& t, std::vector<CellBox>& boxe
         for (int x = 0; x < nb[0]; ++x)
           if (!emptySlab(row[x])) mask |= std::uint64_t{1} << (x + shift);
       }
-    if (mask == 0) {
-      box.lo[0] = 255;
-      return;
-    }
+    return mask;
+  }
+
+  /// Shrinks a leaf's box to the box of its marked blocks (empty, lo[0] = 255, when they do
+  /// not meet it).
+  void shrinkToBlocks(const BvhNode& n, std::uint64_t mask, CellBox& box) const {
+    const int B = bvh_.blockSize();
     // The marked blocks' box: bit c of used[a] set when a marked block has index c on axis a,
     // the mask folded onto each axis (its four 16-bit z planes ORed give (x, y), whose four
     // 4-bit rows ORed give x).
@@ -111,112 +152,132 @@ void classifyNodes(const Bvh& bvh, const TfTables& t, std::vector<CellBox>& boxe
       const int lo = std::countr_zero(used[a]), hi = std::bit_width(used[a]) - 1;
       box.lo[a] = std::max(box.lo[a], std::uint8_t(lo * B));
       box.hi[a] =
-          std::min(box.hi[a], std::uint8_t(std::min((hi + 1) * B, bvh.brickCells(a, n.lo[a]))));
+          std::min(box.hi[a], std::uint8_t(std::min((hi + 1) * B, bvh_.brickCells(a, n.lo[a]))));
       if (box.lo[a] >= box.hi[a]) {
         box.lo[0] = 255;
         return;
       }
     }
-    // The blocks the box meets; when all of them are marked the walk could trim nothing.
-    std::uint64_t inBox = 0;
-    for (int z = box.lo[2] / B; z <= (box.hi[2] - 1) / B; ++z)
-      for (int y = box.lo[1] / B; y <= (box.hi[1] - 1) / B; ++y)
-        for (int x = box.lo[0] / B; x <= (box.hi[0] - 1) / B; ++x)
-          inBox |= std::uint64_t{1} << (x + 4 * y + 16 * z);
-    occupied = (mask & inBox) == inBox ? TfTables::kAllBlocks : mask;
-  };
-  // The box of a leaf whose opacity is above 0 all over its range: the whole brick.
-  auto wholeBrick = [&](const BvhNode& n, CellBox& box, std::uint64_t& occupied) {
+  }
+
+  /// The box of a leaf whose opacity is above 0 all over its range: the whole brick.
+  void wholeBrick(const BvhNode& n, CellBox& box, std::uint64_t& occupied) const {
     for (int a = 0; a < 3; ++a) {
       box.lo[a] = 0;
-      box.hi[a] = std::uint8_t(bvh.brickCells(a, n.lo[a]));
+      box.hi[a] = std::uint8_t(bvh_.brickCells(a, n.lo[a]));
     }
     occupied = TfTables::kAllBlocks;
-  };
-  auto cellsOf = [&](const BvhNode& n) {
+  }
+
+  double cellsOf(const BvhNode& n) const {
     double cells = 1.0;
     for (int a = 0; a < 3; ++a)
-      cells *= std::max(1.0f, bvh.plane(a, n.hi[a]) - bvh.plane(a, n.lo[a]));
+      cells *= std::max(1.0f, bvh_.plane(a, n.hi[a]) - bvh_.plane(a, n.lo[a]));
     return cells;
-  };
-  // Below a full node every node is full (its range is a part of the node's) and so dense,
-  // and every leaf's box is its whole brick: no range or slab need be looked at.
-  auto fill = [&](auto&& self, std::uint32_t i) -> void {
-    const BvhNode& n = nodes[i];
+  }
+
+  /// Below a full node every node is full (its range is a part of the node's) and so dense,
+  /// and every leaf's box is its whole brick: no range or slab need be looked at.
+  void fill(std::uint32_t i) {
+    const BvhNode& n = nodes_[i];
     for (int a = 0; a < 3; ++a) {
-      nodeBoxes[i].lo[a] = bvh.plane(a, n.lo[a]);
-      nodeBoxes[i].hi[a] = bvh.plane(a, n.hi[a]);
+      nodeBoxes_[i].lo[a] = bvh_.plane(a, n.lo[a]);
+      nodeBoxes_[i].hi[a] = bvh_.plane(a, n.hi[a]);
     }
     if (n.child() == 0) {
-      classes[i] = TfTables::kNodeFull;
-      const std::size_t brick = bvh.brickIndex(n);
-      wholeBrick(n, boxes[brick], occupancy[brick]);
+      classes_[i] = TfTables::kNodeFull;
+      const std::size_t brick = bvh_.brickIndex(n);
+      wholeBrick(n, boxes_[brick], occupancy_[brick]);
       return;
     }
-    classes[i] = TfTables::kNodeFull | TfTables::kNodeDense;
-    self(self, n.child());
-    self(self, n.child() + 1);
-  };
-  // Depth first, children before their parent, the two subtrees of each node of the top
-  // kParallelDepth levels in parallel; a node empty by its range ends the descent (no traversal
-  // reads below it). Returns the cells inside the boxes of the leaves under node i.
-  constexpr int kParallelDepth = 6;
-  auto classify = [&](auto&& self, std::uint32_t i, int depth) -> double {
-    const BvhNode& n = nodes[i];
-    const bool full = t.full(n.vmin, n.vmax);
-    bool empty = t.empty(n.vmin, n.vmax), dense = false;
+    classes_[i] = TfTables::kNodeFull | TfTables::kNodeDense;
+    fill(n.child());
+    fill(n.child() + 1);
+  }
+
+  /// A leaf's class from its box (empty when its slabs and blocks rule out every cell); its
+  /// node box; returns the cells its rays march.
+  double classifyLeaf(std::uint32_t i, bool full, bool* empty) {
+    const BvhNode& n = nodes_[i];
+    const std::size_t brick = bvh_.brickIndex(n);
+    CellBox& box = boxes_[brick];
+    if (full) {
+      wholeBrick(n, box, occupancy_[brick]);
+    } else {
+      leafBox(n, box, occupancy_[brick]);
+    }
+    *empty = box.empty();
+    for (int a = 0; a < 3; ++a) {
+      nodeBoxes_[i].lo[a] = *empty ? kInf : bvh_.plane(a, n.lo[a]) + float(box.lo[a]);
+      nodeBoxes_[i].hi[a] = *empty ? -kInf : bvh_.plane(a, n.lo[a]) + float(box.hi[a]);
+    }
+    return *empty ? 0.0 : markedCells(bvh_, n, box, occupancy_[brick]);
+  }
+
+  /// Depth first, children before their parent, the two subtrees of each node of the top
+  /// kParallelDepth levels in parallel; a node empty by its range ends the descent (no
+  /// traversal reads below it). Returns the cells inside the boxes of the leaves under node i.
+  double classify(std::uint32_t i, int depth) {
+    const BvhNode& n = nodes_[i];
+    const bool full = t_.full(n.vmin, n.vmax);
+    bool empty = t_.empty(n.vmin, n.vmax), dense = false;
     double boxed = 0.0;
     if (empty) {
       // Nothing below is read, nothing below is classified.
     } else if (full && depth >= kParallelDepth) {
       // (Nearer the root a full node still splits, so its subtrees fill in parallel.)
-      fill(fill, i);
+      fill(i);
       return cellsOf(n);
     } else if (n.child() == 0) {
-      const std::size_t brick = bvh.brickIndex(n);
-      CellBox& box = boxes[brick];
-      if (full) {
-        wholeBrick(n, box, occupancy[brick]);
-      } else {
-        leafBox(n, box, occupancy[brick]);
-      }
-      empty = box.empty();
-      if (!empty) boxed = markedCells(bvh, n, box, occupancy[brick]);
-      for (int a = 0; a < 3; ++a) {
-        nodeBoxes[i].lo[a] = empty ? kInf : bvh.plane(a, n.lo[a]) + float(box.lo[a]);
-        nodeBoxes[i].hi[a] = empty ? -kInf : bvh.plane(a, n.lo[a]) + float(box.hi[a]);
-      }
+      boxed = classifyLeaf(i, full, &empty);
     } else {
       const std::uint32_t c = n.child();
       double b0 = 0.0, b1 = 0.0;
       if (depth < kParallelDepth) {
-        tbb::parallel_invoke([&] { b0 = self(self, c, depth + 1); },
-                             [&] { b1 = self(self, c + 1, depth + 1); });
+        tbb::parallel_invoke([&] { b0 = classify(c, depth + 1); },
+                             [&] { b1 = classify(c + 1, depth + 1); });
       } else {
-        b0 = self(self, c, depth + 1);
-        b1 = self(self, c + 1, depth + 1);
+        b0 = classify(c, depth + 1);
+        b1 = classify(c + 1, depth + 1);
       }
       boxed = b0 + b1;
-      empty = classes[c] & classes[c + 1] & TfTables::kNodeEmpty;
-      NodeBox& b = nodeBoxes[i];
+      empty = classes_[c] & classes_[c + 1] & TfTables::kNodeEmpty;
+      NodeBox& b = nodeBoxes_[i];
       for (int a = 0; a < 3; ++a) {
         b.lo[a] = kInf;
         b.hi[a] = -kInf;
         for (std::uint32_t ch : {c, c + 1}) {
-          if (classes[ch] & TfTables::kNodeEmpty) continue;
-          b.lo[a] = std::min(b.lo[a], nodeBoxes[ch].lo[a]);
-          b.hi[a] = std::max(b.hi[a], nodeBoxes[ch].hi[a]);
+          if (classes_[ch] & TfTables::kNodeEmpty) continue;
+          b.lo[a] = std::min(b.lo[a], nodeBoxes_[ch].lo[a]);
+          b.hi[a] = std::max(b.hi[a], nodeBoxes_[ch].hi[a]);
         }
       }
       dense = !empty && boxed >= TfTables::kDenseFraction * cellsOf(n);
       if (empty) boxed = 0.0;
     }
-    classes[i] =
+    classes_[i] =
         std::uint8_t((empty ? TfTables::kNodeEmpty : 0) | (full ? TfTables::kNodeFull : 0) |
                      (dense ? TfTables::kNodeDense : 0));
     return boxed;
-  };
-  if (!nodes.empty()) classify(classify, 0, 0);
+  }
+
+  static constexpr int kParallelDepth = 6;
+  const Bvh& bvh_;
+  const TfTables& t_;
+  const std::vector<BvhNode>& nodes_;
+  std::vector<CellBox>& boxes_;
+  std::vector<std::uint64_t>& occupancy_;
+  std::vector<std::uint8_t>& classes_;
+  std::vector<NodeBox>& nodeBoxes_;
+  std::array<int, 256> lastEmpty_{};
+};
+
+}  // namespace
+
+void classifyNodes(const Bvh& bvh, const TfTables& t, std::vector<CellBox>& boxes,
+                   std::vector<std::uint64_t>& occupancy, std::vector<std::uint8_t>& classes,
+                   std::vector<NodeBox>& nodeBoxes) {
+  Classifier(bvh, t, boxes, occupancy, classes, nodeBoxes).run();
 }
 
 }  // namespace voxplore
