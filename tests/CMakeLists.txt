@@ -42,7 +42,12 @@ target_compile_definitions(io_tests PRIVATE VOXPLORE_FUZZ_CRASHES="${CMAKE_CURRE
 # tsan preset runs under ThreadSanitizer.
 voxplore_test(render_tests LABELS unit_tsan SOURCES
   bvh/bvh_test.cpp
+  kernels/leaf_spans_test.cpp
+  kernels/march_test.cpp
+  kernels/ray_setup_test.cpp
+  render/classify_test.cpp
   render/fast_renderer_test.cpp
+  render/quality_test.cpp
   render/progressive_test.cpp
   render/reference_analytic_test.cpp
   render/reference_geometry_test.cpp
