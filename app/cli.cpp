@@ -257,8 +257,8 @@ Args renderArgs(const std::vector<std::string>& argv) {
               {"--stats", "--transparent", "--pre-integration", "--no-bvh"});
 }
 
-RenderOptions applyRenderOptions(const Args& args, const Volume& volume, bool fromSession,
-                                 Session& session) {
+RenderCommandOptions applyRenderOptions(const Args& args, const Volume& volume, bool fromSession,
+                                        Session& session) {
   FrameParams& f = session.frame;
   if (args.has("--size")) parseSize(args.get("--size"), "--size", &f.width, &f.height);
   if (args.has("--tf")) f.tf = loadTransferFunction(args.get("--tf"));
@@ -321,7 +321,7 @@ RenderOptions applyRenderOptions(const Args& args, const Volume& volume, bool fr
     }
     if (b.size() == 3) session.background.a = 1.0;
   }
-  RenderOptions o;
+  RenderCommandOptions o;
   o.repeat = args.integer("--repeat", 1, 1, 100000);
   f.validate("voxplore render");
   o.leafSize = args.integer("--leaf-size", kDefaultLeafSize, 1, 64);
@@ -404,12 +404,14 @@ int cmdRender(const std::vector<std::string>& argv, std::ostream& out, std::ostr
   const double loadMs = msSince(tLoad);
   for (const auto& n : volume.notes()) err << "note: " << n << "\n";
 
-  const RenderOptions options = applyRenderOptions(args, volume, fromSession, session);
+  const RenderCommandOptions options = applyRenderOptions(args, volume, fromSession, session);
   const FrameParams& f = session.frame;
   const int repeat = options.repeat;
   const int leafSize = options.leafSize;
   const KernelKind kernel = options.kernel;
   if (options.simdTarget != 0) forceSimdTarget(options.simdTarget);
+  const SampleSpacing spacing = sampleSpacing(f, volume);
+  if (spacing.raised) err << "note: " << stepRaisedNote(f, spacing) << "\n";
 
   // Prepare (BVH and tables) and render.
   const auto tPrepare = Clock::now();
@@ -447,8 +449,11 @@ int cmdRender(const std::vector<std::string>& argv, std::ostream& out, std::ostr
   wo.transparent = args.has("--transparent");
   wo.metadata.emplace_back("description", toJson(session).dump());
   wo.metadata.emplace_back("renderer", rendererName);
-  if (fast)
-    wo.metadata.emplace_back("simd", kernel == KernelKind::Simd ? simdTargetName() : "scalar");
+  const bool scalarFallback = fast && kernel == KernelKind::Simd && !fast->simdKernels();
+  if (scalarFallback) err << "note: " << scalarFallbackNote(volume) << "\n";
+  const std::string kernelName =
+      kernel == KernelKind::Simd && !scalarFallback ? simdTargetName() : std::string("scalar");
+  if (fast) wo.metadata.emplace_back("simd", kernelName);
   writeImage(image, output, wo);
   if (args.has("--save-session")) {
     Session toSave = session;
@@ -465,6 +470,8 @@ int cmdRender(const std::vector<std::string>& argv, std::ostream& out, std::ostr
     j["width"] = f.width;
     j["height"] = f.height;
     j["step"] = f.sampling.step;
+    j["step_used"] = spacing.step;  // raised to the floor of model section 8, or the step
+    j["step_raised"] = spacing.raised;
     j["load_ms"] = loadMs;
     j["prepare_ms"] = prepareMs;
     j["render_ms"] = renderMs;
@@ -475,7 +482,8 @@ int cmdRender(const std::vector<std::string>& argv, std::ostream& out, std::ostr
     j["threads"] = f.threads;
     j["output"] = output;
     if (fast) {
-      j["simd"] = kernel == KernelKind::Simd ? simdTargetName() : std::string("scalar");
+      j["simd"] = kernelName;  // what marched the samples
+      j["scalar_fallback"] = scalarFallback;
       j["leaf_size"] = leafSize;
       j["bvh_build_ms"] = fast->bvh().buildMs();
       j["bvh_bytes"] = fast->bvh().bytes();  // the tree, the leaf slabs and blocks

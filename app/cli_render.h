@@ -14,7 +14,7 @@
 namespace voxplore::cli {
 
 /// What `voxplore render` options set that is not part of the session.
-struct RenderOptions {
+struct RenderCommandOptions {
   int repeat = 1;
   int leafSize = kDefaultLeafSize;
   KernelKind kernel = KernelKind::Simd;
@@ -27,7 +27,7 @@ Args renderArgs(const std::vector<std::string>& argv);
 /// Applies the options that shape the frame (size, TF, camera, sampling, lighting, renderer,
 /// background, threads) to `session` for `volume`, validates the frame, and returns the rest.
 /// Throws Error with one sentence for any invalid value.
-RenderOptions applyRenderOptions(const Args& args, const Volume& volume, bool fromSession,
-                                 Session& session);
+RenderCommandOptions applyRenderOptions(const Args& args, const Volume& volume, bool fromSession,
+                                        Session& session);
 
 }  // namespace voxplore::cli

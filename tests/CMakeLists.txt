@@ -48,6 +48,7 @@ voxplore_test(render_tests LABELS unit_tsan SOURCES
   render/classify_test.cpp
   render/fast_renderer_test.cpp
   render/quality_test.cpp
+  render/sampling_limits_test.cpp
   render/progressive_test.cpp
   render/reference_analytic_test.cpp
   render/reference_geometry_test.cpp

@@ -9,11 +9,14 @@ namespace voxplore {
 
 std::int32_t firstSampleAtOrAfter(float tau, float jitter, float dt) {
   if (!(tau > 0)) return 0;
+  // The estimate from the lattice's formula, then the exact answer by the formula itself: a
+  // step down while the sample before still lies at or after tau, a step up while this one
+  // lies before it. Nothing at or beyond kMaxSampleIndex is searched (frames never get near).
   const float guess = std::ceil(tau / dt - jitter);
-  std::int32_t k =
-      guess > 2e9f ? 2000000000 : std::max<std::int32_t>(0, static_cast<std::int32_t>(guess));
+  if (!(guess < float(kMaxSampleIndex))) return kMaxSampleIndex;
+  std::int32_t k = std::max<std::int32_t>(0, static_cast<std::int32_t>(guess));
   while (k > 0 && sampleTau(k - 1, jitter, dt) >= tau) --k;
-  while (sampleTau(k, jitter, dt) < tau) ++k;
+  while (k < kMaxSampleIndex && sampleTau(k, jitter, dt) < tau) ++k;
   return k;
 }
 

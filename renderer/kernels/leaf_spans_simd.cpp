@@ -149,8 +149,9 @@ void LeafSpansImpl(const MarchRays& rays, const float (*inv)[kPacketRays], int c
     auto first = [&](VF tau, std::int32_t* dst) {
       const auto positive = hn::RebindMask(di, hn::Gt(tau, zero));
       const VF guess = hn::Ceil(hn::Sub(hn::Mul(tau, invDt), j));  // corrected below
-      VI k = hn::IfThenElseZero(positive,
-                                TruncInRange(hn::Min(hn::Max(guess, zero), hn::Set(df, 2e9f))));
+      VI k = hn::IfThenElseZero(
+          positive,
+          TruncInRange(hn::Min(hn::Max(guess, zero), hn::Set(df, float(kMaxSampleIndex)))));
       // One step down and one up: while k is far below 2^23 the estimate is within one step;
       // lanes where that is not enough (a huge k, say) fail the check below and go scalar.
       const auto down =

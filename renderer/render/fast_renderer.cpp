@@ -38,10 +38,25 @@ class DenormalsAreZero {
 FastRenderer::FastRenderer(const Volume& volume, int leafSize, const Progress& progress)
     : volume_(volume), bvh_(volume, leafSize, progress) {}
 
+std::string scalarFallbackNote(const Volume& v) {
+  if (v.dims()[0] < 2)
+    return "a volume one voxel wide in x renders with the scalar kernel (the SIMD kernels "
+           "fetch voxels in pairs along x)";
+  return format("the volume's ", formatBytes(double(v.bytes())),
+                " of voxels are more than the SIMD kernels address (2 GiB); it renders with the "
+                "scalar kernel, about ten times slower");
+}
+
+bool FastRenderer::simdKernels() const {
+  return simdSupports(marchVolumeOf(volume_));
+}
+
 std::shared_ptr<const TfTables> FastRenderer::tablesFor(const TransferFunction& tf, double u,
-                                                        double* buildMs) {
+                                                        double* buildMs, bool* rebuilt) {
   *buildMs = 0.0;
+  *rebuilt = false;
   if (!tables_ || tablesU_ != u || !(tf == tablesTf_)) {
+    *rebuilt = true;
     // Rebuilt in place unless a frame plan still reads the old tables.
     if (!tables_ || tables_.use_count() > 1) tables_ = std::make_shared<TfTables>();
     // The last plan that read the old tables released them with an acq_rel decrement; this
@@ -66,7 +81,10 @@ struct FramePlan {
   std::shared_ptr<const TfTables> tables;
   std::vector<MarchStep> step;
   FrameContext ctx{};
+  SampleSpacing spacing;
   double tablesMs = 0.0;
+  bool tablesRebuilt = false;
+  bool scalarFallback = false;  ///< SIMD asked for, the volume too large for it
 };
 
 std::shared_ptr<const FramePlan> FastRenderer::plan(const FrameParams& f,
@@ -77,7 +95,7 @@ std::shared_ptr<const FramePlan> FastRenderer::plan(const FrameParams& f,
   plan->frame = f;
   const glm::dvec3 sp = volume_.spacing();
   const double u = referenceLength(f, volume_);
-  plan->tables = tablesFor(f.tf, u, &plan->tablesMs);
+  plan->tables = tablesFor(f.tf, u, &plan->tablesMs, &plan->tablesRebuilt);
   const TfTables& tables = *plan->tables;
 
   FrameContext& ctx = plan->ctx;
@@ -89,8 +107,14 @@ std::shared_ptr<const FramePlan> FastRenderer::plan(const FrameParams& f,
   ctx.pixels = boxPixels(f.camera, camera, volume_.boxMin(), volume_.boxMax(), f.width, f.height);
   ctx.deltaP = float(f.sampling.deltaP);
   for (int a = 0; a < 3; ++a) ctx.spacing[a] = float(sp[a]);
-  const float dt = float(f.sampling.step * u);
-  if (stepDt_ != double(dt) || plan->tablesMs > 0) {
+  // The step and differential bounds after the limits of model section 8; the plan's own
+  // frame carries the bounds to the tiles' lattices.
+  const SampleSpacing spacing = sampleSpacing(f, volume_);
+  plan->frame.sampling.dtMin = spacing.dtMin;
+  plan->frame.sampling.dtMax = spacing.dtMax;
+  plan->spacing = spacing;
+  const float dt = float(spacing.dt);
+  if (stepDt_ != double(dt) || plan->tablesRebuilt) {
     step_ = stepTable(tables, dt);
     stepDt_ = dt;
   }
@@ -112,11 +136,20 @@ std::shared_ptr<const FramePlan> FastRenderer::plan(const FrameParams& f,
     }
   }
   const bool simd = options.kernel == KernelKind::Simd && simdSupports(m.vol);
+  plan->scalarFallback = options.kernel == KernelKind::Simd && !simd;
   ctx.kernel = simd ? marchSimd() : &marchScalar;
   ctx.spans = simd ? leafSpansSimd() : &leafSpansScalar;
   ctx.raySetup = options.kernel == KernelKind::Simd ? raySetupSimd() : &raySetupScalar;
   ctx.rays = raySetupFor(f, volume_, camera);
   return plan;
+}
+
+void FastRenderer::describePlan(const FramePlan& plan, FastStats* stats) {
+  stats->tablesMs = plan.tablesMs;
+  stats->tablesRebuilt = plan.tablesRebuilt;
+  stats->stepUsed = plan.spacing.step;
+  stats->stepRaised = plan.spacing.raised;
+  stats->scalarFallback = plan.scalarFallback;
 }
 
 void FastStats::add(const FastStats& o) {
@@ -214,7 +247,7 @@ void FastRenderer::render(const FrameParams& f, Image& image, FastStats* stats,
   if (stats) {
     *stats = FastStats{};
     counters.combine_each([&](const FastStats& c) { stats->add(c); });
-    stats->tablesMs = plan->tablesMs;
+    describePlan(*plan, stats);
     stats->renderMs = msSince(start);
   }
 }

@@ -45,9 +45,19 @@ struct FastStats {
   std::uint64_t segmentsConstant = 0;  ///< ray segments integrated as constant sub-volumes
   std::uint64_t raysTerminated = 0;    ///< rays stopped by early termination
   double tablesMs = 0.0;               ///< transfer-function tables (0 when reused)
+  bool tablesRebuilt = false;          ///< the frame rebuilt the TF tables (its TF or u changed)
+  double stepUsed = 0.0;    ///< the step sampled, in units of u (model section 8: maybe raised)
+  bool stepRaised = false;  ///< the frame's step (or dtMin) was below the floor and raised
+  /// The SIMD kernels were asked for but cannot address this volume (simdSupports: 2 GiB of
+  /// voxels or more, or an x size of 1): the scalar twin marched it, many times slower.
+  bool scalarFallback = false;
   double renderMs = 0.0;
   void add(const FastStats& other);  ///< sums the counters (not the times)
 };
+
+/// One sentence for the user when the SIMD kernels cannot march a volume (simdSupports) and
+/// the scalar twin does instead: why, and what it costs.
+std::string scalarFallbackNote(const Volume& volume);
 
 /// A frame prepared for rendering (opaque): parameters, tables and kernel set-up. Tiles of one
 /// plan may render concurrently; the plan keeps what it reads alive, but not the volume.
@@ -79,11 +89,19 @@ class FastRenderer {
   static bool renderTile(const FramePlan& plan, int x0, int y0, int w, int h, Image& tile,
                          FastStats* stats = nullptr, const std::atomic<bool>* cancel = nullptr);
 
+  /// The plan's own figures into `stats`: its tables (time, rebuilt), the step it samples
+  /// with (and whether it was raised) and whether it fell back to the scalar kernels.
+  static void describePlan(const FramePlan& plan, FastStats* stats);
+
+  /// True when KernelKind::Simd frames of this volume run the SIMD kernels (simdSupports).
+  bool simdKernels() const;
+
   const Bvh& bvh() const { return bvh_; }
   const Volume& volume() const { return volume_; }
 
  private:
-  std::shared_ptr<const TfTables> tablesFor(const TransferFunction& tf, double u, double* buildMs);
+  std::shared_ptr<const TfTables> tablesFor(const TransferFunction& tf, double u, double* buildMs,
+                                            bool* rebuilt);
   const Volume& volume_;
   Bvh bvh_;
   TransferFunction tablesTf_;

@@ -1,5 +1,6 @@
 #include "render/frame.h"
 
+#include <algorithm>
 #include <cmath>
 #include <glm/geometric.hpp>
 
@@ -42,6 +43,35 @@ void FrameParams::validate(const std::string& what) const {
 
 double referenceLength(const FrameParams& f, const Volume& v) {
   return f.tf.referenceLengthFor(v.minSpacing());
+}
+
+SampleSpacing sampleSpacing(const FrameParams& f, const Volume& v) {
+  const double u = referenceLength(f, v);
+  const double floor = glm::length(v.boxMax() - v.boxMin()) / kMaxSamplesPerRay;
+  SampleSpacing s;
+  s.dt = f.sampling.step * u;
+  s.step = f.sampling.step;
+  if (s.dt < floor) {
+    s.dt = floor;
+    s.step = floor / u;
+    s.raised = true;
+  }
+  s.dtMin = f.sampling.dtMin;
+  s.dtMax = f.sampling.dtMax;
+  if (f.sampling.rda > 0 && s.dtMin < floor) {
+    s.dtMin = floor;
+    s.dtMax = std::max(s.dtMax, floor);
+    s.raised = true;
+  }
+  return s;
+}
+
+std::string stepRaisedNote(const FrameParams& f, const SampleSpacing& s) {
+  const char* why = " is finer than this volume allows (at most 131072 samples a ray)";
+  if (f.sampling.rda > 0 && s.dtMin != f.sampling.dtMin)
+    return format("differential sampling's smallest step ", f.sampling.dtMin, why,
+                  "; it is raised to ", s.dtMin);
+  return format("step ", f.sampling.step, why, "; rendering at step ", s.step);
 }
 
 double gradientFloor(const Volume& v) {

@@ -312,6 +312,7 @@ void ProgressiveRenderer::renderPasses(std::uint64_t generation, const FramePara
     status_.lastPassMs = msSince(passStart);
     status_.lastPass = FastStats{};
     counters.combine_each([&](const FastStats& c) { status_.lastPass.add(c); });
+    FastRenderer::describePlan(*plan, &status_.lastPass);
     if (settings.timeBudgetMs > 0 && p + 1 < wanted && status_.frameMs > settings.timeBudgetMs) {
       status_.budgetReached = true;
       return;

@@ -86,12 +86,13 @@ namespace {
 struct FrameSetup {
   TrilinearField field;
   Shader shader;
-  double u, dt;
+  double u;
+  SampleSpacing spacing;  ///< dt and differential sampling's bounds (model section 8)
 };
 
 FrameSetup frameSetup(const Volume& volume, const FrameParams& f) {
-  const double u = referenceLength(f, volume);
-  return FrameSetup{TrilinearField(volume), Shader(volume, f), u, f.sampling.step * u};
+  return FrameSetup{TrilinearField(volume), Shader(volume, f), referenceLength(f, volume),
+                    sampleSpacing(f, volume)};
 }
 
 RaySample integrate(const Volume& volume, const FrameParams& f, const FrameSetup& setup,
@@ -103,17 +104,18 @@ RaySample integrate(const Volume& volume, const FrameParams& f, const FrameSetup
   if (!(t1 > t0)) return out;
   out.entered = true;
 
-  const double u = setup.u, dt = setup.dt;
+  const double u = setup.u, dt = setup.spacing.dt;
+  const double dtMin = setup.spacing.dtMin, dtMax = setup.spacing.dtMax;
   const TrilinearField& field = setup.field;
   const Sampling& S = f.sampling;
   const double eps = S.earlyTermination;
 
   glm::dvec3 C(0.0);
   double A = 0.0;
-  double t = t0 + jitter * (S.rda > 0 ? std::clamp(S.rda * t0, S.dtMin, S.dtMax) : dt);
+  double t = t0 + jitter * (S.rda > 0 ? std::clamp(S.rda * t0, dtMin, dtMax) : dt);
   for (std::uint64_t k = 0; t < t1; ++k) {
     double stepK = dt;
-    if (S.rda > 0) stepK = std::clamp(S.rda * t, S.dtMin, S.dtMax);
+    if (S.rda > 0) stepK = std::clamp(S.rda * t, dtMin, dtMax);
     const double tNext = S.rda > 0 ? t + stepK : t0 + (double(k + 1) + jitter) * dt;
     const double d = std::min(tNext, t1) - t;  // the last segment ends at t1
     glm::dvec3 g(0.0);

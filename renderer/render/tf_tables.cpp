@@ -122,12 +122,14 @@ void rebuildTfTables(TfTables& t, const TransferFunction& tf, double u, double v
                       &binColour[std::size_t(b)][std::size_t(2 * c)],
                       &binColour[std::size_t(b)][std::size_t(2 * c + 1)]);
   }
-  // In single precision, as the kernels see opacity: a bin whose largest opacity rounds to 0
-  // contributes nothing.
+  // In single precision, as the kernels see it: the extinction per world unit (the opacity per
+  // u alone rounds to 0 for a tiny u while its extinction does not). A bin whose largest
+  // extinction rounds to 0 contributes nothing.
+  auto sigmaPositive = [&](double opacity) { return float(extinction(opacity, u)) > 0.0f; };
   t.positiveBefore[0] = t.fullBefore[0] = 0;
   for (std::size_t b = 0; b < std::size_t(TfTables::kBins); ++b) {
-    t.positiveBefore[b + 1] = t.positiveBefore[b] + (float(binMax[b]) > 0.0f ? 1 : 0);
-    t.fullBefore[b + 1] = t.fullBefore[b] + (float(binMin[b]) > 0.0f ? 1 : 0);
+    t.positiveBefore[b + 1] = t.positiveBefore[b] + (sigmaPositive(binMax[b]) ? 1 : 0);
+    t.fullBefore[b + 1] = t.fullBefore[b] + (sigmaPositive(binMin[b]) ? 1 : 0);
   }
   // Constant sub-volume ranges over coarser bins (each the union of kBins / kRangeBins bins).
   constexpr int R = TfTables::kRangeBins, per = TfTables::kBins / TfTables::kRangeBins;

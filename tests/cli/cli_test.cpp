@@ -11,6 +11,7 @@
 #include "cli_args.h"
 #include "core/image.h"
 #include "io/image_io.h"
+#include "kernels/dispatch.h"
 #include "procedural/procedural.h"
 #include "quadrature.h"
 #include "render/reference_renderer.h"
@@ -88,6 +89,57 @@ TEST(Cli, SessionRoundTripRendersTheIdenticalImage) {
   r = run({"render", "--session", sess, "--size", "12x10", "-o", second});
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_EQ(readImage(second).width, 12);
+}
+
+TEST(Cli, AStepFarBelowTheFloorIsRaisedWithANoteAndTheStatsSaySo) {
+  // A session may say anything: a step of 1e-300 renders at the floor of model section 8.
+  test::TempDir dir;
+  const std::string vol = dir.file("ml.nrrd");
+  ASSERT_EQ(run({"generate", "marschner-lobb", "--size", "24", "-o", vol}).code, 0);
+  const std::string sess = dir.file("tiny.voxplore"), img = dir.file("t.exr");
+  Result r = run({"render", vol, "--size", "16x16", "--save-session", sess, "-o", img});
+  ASSERT_EQ(r.code, 0) << r.err;
+  Session s = loadSession(sess);
+  s.frame.sampling.step = 1e-300;
+  saveSession(s, sess);
+  r = run({"render", "--session", sess, "--stats", "-o", img});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("note: step 1e-300 is finer than this volume allows"), std::string::npos)
+      << r.err;
+  const auto stats = nlohmann::json::parse(r.out);
+  EXPECT_TRUE(stats["step_raised"].get<bool>());
+  EXPECT_EQ(stats["step"].get<double>(), 1e-300);
+  const double used = stats["step_used"].get<double>();
+  EXPECT_GT(used, 1e-4);
+  EXPECT_LE(stats["samples"].get<std::uint64_t>(),
+            stats["rays"].get<std::uint64_t>() * ((1u << 17) + 1));
+  // An ordinary step is taken as given, and said so.
+  r = run({"render", vol, "--size", "16x16", "--step", "0.5", "--stats", "-o", img});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.err.find("note: step"), std::string::npos) << r.err;
+  EXPECT_FALSE(nlohmann::json::parse(r.out)["step_raised"].get<bool>());
+  EXPECT_EQ(nlohmann::json::parse(r.out)["step_used"].get<double>(), 0.5);
+}
+
+TEST(Cli, AVolumeTheSimdKernelsCannotMarchSaysItRendersWithTheScalarKernel) {
+  test::TempDir dir;
+  const std::string vol = dir.file("thin.nrrd"), img = dir.file("t.exr");
+  ASSERT_EQ(run({"generate", "sphere", "--size", "1x20x20", "-o", vol}).code, 0);
+  Result r = run({"render", vol, "--size", "16x16", "--stats", "-o", img});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("note: a volume one voxel wide in x renders with the scalar kernel"),
+            std::string::npos)
+      << r.err;
+  auto stats = nlohmann::json::parse(r.out);
+  EXPECT_TRUE(stats["scalar_fallback"].get<bool>());
+  EXPECT_EQ(stats["simd"].get<std::string>(), "scalar");
+  ASSERT_EQ(run({"generate", "sphere", "--size", "8x20x20", "-o", vol}).code, 0);
+  r = run({"render", vol, "--size", "16x16", "--stats", "-o", img});
+  ASSERT_EQ(r.code, 0) << r.err;
+  stats = nlohmann::json::parse(r.out);
+  EXPECT_FALSE(stats["scalar_fallback"].get<bool>());
+  EXPECT_EQ(stats["simd"].get<std::string>(), simdTargetName());
+  EXPECT_EQ(r.err.find("scalar kernel"), std::string::npos) << r.err;
 }
 
 TEST(Cli, ParetoFrontAndDistanceFromIt) {

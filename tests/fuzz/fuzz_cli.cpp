@@ -27,7 +27,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     const cli::Args args = cli::renderArgs(argv);
     Session session;
     const bool fromSession = !args.positional().empty() && args.positional()[0] == "session";
-    const cli::RenderOptions o = cli::applyRenderOptions(args, volume, fromSession, session);
+    const cli::RenderCommandOptions o = cli::applyRenderOptions(args, volume, fromSession, session);
     session.frame.validate("fuzz");
     if (o.repeat < 1 || o.leafSize < 1) die("render options out of range");
   } catch (const Error& e) {

@@ -305,6 +305,34 @@ TEST(FastRenderer, OpaqueTransferFunctionTerminatesEveryRayEarly) {
   EXPECT_EQ(st.samplesSkipped, 0u);    // nothing is empty, so nothing is skipped as empty
 }
 
+TEST(FastRenderer, TablesAreRebuiltExactlyWhenTheTransferFunctionOrReferenceLengthChanges) {
+  const Volume v = generateVolume(ProceduralKind::MarschnerLobb, {30, 28, 26}, VoxelType::UInt8);
+  FrameParams f;
+  f.width = f.height = 32;
+  f.tf = preset("viridis", v.minValue(), v.maxValue());
+  f.camera = fitCamera(v.boxMin(), v.boxMax(), 30, 20, 1.0);
+  FastRenderer fast(v, 8);
+  // Each frame's image must equal a fresh renderer's (whose tables and step table are new).
+  auto expectFresh = [&](const FrameParams& g, bool rebuilt, const char* what) {
+    FastStats st;
+    const Image img = fast.render(g, &st);
+    EXPECT_EQ(st.tablesRebuilt, rebuilt) << what;
+    FastRenderer fresh(v, 8);
+    expectClose(img, fresh.render(g), 0.0, what);
+  };
+  expectFresh(f, true, "first frame");
+  expectFresh(f, false, "the same frame");
+  FrameParams g = f;
+  g.camera = fitCamera(v.boxMin(), v.boxMax(), 80, -10, 1.0);
+  g.sampling.step = 0.3;  // a new step table from the same tables
+  expectFresh(g, false, "another view and step");
+  g.tf.opacity.back().opacity *= 0.5;
+  expectFresh(g, true, "an edited transfer function");
+  g.tf.referenceLength = 2.0;
+  expectFresh(g, true, "another reference length");
+  expectFresh(f, true, "back to the first");
+}
+
 TEST(FastRenderer, ImageIsBitIdenticalForOneTwoAndFourThreads) {
   const Volume v = generateVolume(ProceduralKind::MixingLayer, {40, 40, 40}, VoxelType::UInt16);
   FrameParams f = frameFor(kScenes[1], v);
