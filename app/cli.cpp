@@ -20,6 +20,7 @@
 #include "io/file_util.h"
 #include "io/hdf5_reader.h"
 #include "io/image_io.h"
+#include "io/procedural_nrrd.h"
 #include "io/volume_io.h"
 #include "kernels/march.h"
 #include "procedural/procedural.h"

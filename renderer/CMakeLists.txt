@@ -10,7 +10,9 @@ add_library(voxplore_renderer
   render/fast_renderer.cpp
   render/progressive.cpp
   render/tf_tables.cpp
+  core/atomic_file.cpp
   core/camera.cpp
+  core/file_info.cpp
   core/image.cpp
   core/parse.cpp
   core/transfer_function.cpp
@@ -21,6 +23,7 @@ add_library(voxplore_renderer
   io/isolate.cpp
   io/nifti.cpp
   io/nrrd.cpp
+  io/procedural_nrrd.cpp
   io/raw.cpp
   io/tiff_stack_reader.cpp
   io/volume_io.cpp

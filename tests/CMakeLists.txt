@@ -20,6 +20,7 @@ target_link_libraries(voxplore_test_files PUBLIC voxplore::renderer GTest::gtest
                       PRIVATE voxplore::warnings hdf5::hdf5 PkgConfig::OIIO ZLIB::ZLIB)
 
 voxplore_test(core_tests SOURCES
+  core/atomic_file_test.cpp
   core/camera_test.cpp
   core/transfer_function_test.cpp
   core/volume_test.cpp
@@ -33,6 +34,7 @@ voxplore_test(io_tests SOURCES
   io/malformed_corpus_test.cpp
   io/hdf5_reader_test.cpp
   io/isolate_test.cpp
+  io/write_failure_test.cpp
   io/image_io_test.cpp
   io/tiff_stack_reader_test.cpp
   LIBS hdf5::hdf5 PkgConfig::OIIO ZLIB::ZLIB voxplore_test_files)

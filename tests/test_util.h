@@ -2,12 +2,16 @@
 #pragma once
 
 #include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/resource.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <functional>
 #include <random>
 #include <string>
+#include <vector>
 
 #include "core/error.h"
 #include "core/volume.h"
@@ -94,6 +98,73 @@ inline std::string errorOf(const std::function<void()>& f) {
   }
   ADD_FAILURE() << "expected a voxplore::Error";
   return {};
+}
+
+/// While alive, writes to regular files past `bytes` fail with EFBIG, as writes to a full disk
+/// fail: lowers this process's soft RLIMIT_FSIZE and ignores SIGXFSZ (which would kill it),
+/// restoring both when it dies. Tests run one at a time, so nothing else writes meanwhile.
+class FileSizeLimit {
+ public:
+  explicit FileSizeLimit(rlim_t bytes) {
+    getrlimit(RLIMIT_FSIZE, &saved_);
+    previous_ = signal(SIGXFSZ, SIG_IGN);
+    rlimit limit = saved_;
+    limit.rlim_cur = saved_.rlim_max == RLIM_INFINITY ? bytes : std::min(bytes, saved_.rlim_max);
+    EXPECT_EQ(setrlimit(RLIMIT_FSIZE, &limit), 0);
+  }
+  ~FileSizeLimit() {
+    setrlimit(RLIMIT_FSIZE, &saved_);
+    signal(SIGXFSZ, previous_);
+  }
+  FileSizeLimit(const FileSizeLimit&) = delete;
+  FileSizeLimit& operator=(const FileSizeLimit&) = delete;
+
+ private:
+  rlimit saved_{};
+  sighandler_t previous_ = SIG_DFL;
+};
+
+/// The names of the entries of a folder, sorted.
+inline std::vector<std::string> folderEntries(const std::filesystem::path& folder) {
+  std::vector<std::string> names;
+  for (const auto& e : std::filesystem::directory_iterator(folder))
+    names.push_back(e.path().filename().string());
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
+/// Runs `write`, which writes the file `path` (alone in its folder), while files may hold only
+/// `limit` bytes, twice: with no file there, then over an earlier file. Each time `write` must
+/// throw the one sentence "<name>: cannot write (File too large); the file was not created" (or
+/// "...; the earlier file is unchanged"), leave no temporary file, create no file where none
+/// was and leave the earlier one byte for byte as it was.
+inline void expectFailedWriteLeavesNoTrace(const std::string& path,
+                                           const std::function<void()>& write,
+                                           rlim_t limit = 4096) {
+  const std::filesystem::path file(path);
+  const std::string name = file.filename().string();
+  const std::filesystem::path folder = file.parent_path();
+  std::filesystem::remove(file);
+  ASSERT_TRUE(folderEntries(folder).empty()) << "the folder must hold only the file written";
+  std::string message;
+  {
+    FileSizeLimit full(limit);
+    message = errorOf(write);
+  }
+  EXPECT_EQ(message, name + ": cannot write (File too large); the file was not created");
+  EXPECT_TRUE(folderEntries(folder).empty()) << "a failed write left a file";
+
+  // Longer than the limit: a writer that rewrote it in place would be cut short.
+  std::string earlier = "an earlier file that must survive the failed write\n";
+  while (earlier.size() < 2 * limit) earlier += earlier;
+  writeBytes(path, earlier);
+  {
+    FileSizeLimit full(limit);
+    message = errorOf(write);
+  }
+  EXPECT_EQ(message, name + ": cannot write (File too large); the earlier file is unchanged");
+  EXPECT_EQ(folderEntries(folder), std::vector<std::string>{name}) << "a temporary file is left";
+  EXPECT_TRUE(readBytes(path) == earlier) << "the earlier file was changed";
 }
 
 }  // namespace voxplore::test

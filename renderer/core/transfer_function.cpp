@@ -5,9 +5,10 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "core/atomic_file.h"
 #include "core/error.h"
+#include "core/file_info.h"
 #include "core/json_util.h"
-#include "io/file_util.h"
 
 namespace voxplore {
 

@@ -62,7 +62,9 @@ glm::dvec3 meanEmission(const TransferFunction& tf, double va, double vb, double
 nlohmann::json toJson(const TransferFunction& tf);
 /// Parses and validates; `what` names the source in errors ("tf.json: opacity[2] ...").
 TransferFunction transferFunctionFromJson(const nlohmann::json& j, const std::string& what);
+/// Reads a transfer function file (or the transfer function of a session file).
 TransferFunction loadTransferFunction(const std::string& path);
+/// Writes the JSON file atomically (core/atomic_file.h); throws Error with one sentence.
 void saveTransferFunction(const TransferFunction& tf, const std::string& path);
 
 /// Built-in presets: ct-bone, ct-skin-bone, mri-brain, grayscale, cool-warm, viridis.

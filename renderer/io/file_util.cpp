@@ -1,44 +1,19 @@
 #include "io/file_util.h"
 
-#include <fcntl.h>
-#include <signal.h>
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
-#include <unistd.h>
 #include <zlib.h>
 
-#include <atomic>
-#include <cctype>
 #include <cerrno>
-#include <chrono>
 #include <cmath>
 #include <cstring>
 #include <fstream>
-#include <iomanip>
 #include <limits>
-#include <random>
 
 #include "core/error.h"
 #include "core/parse.h"
 
 namespace voxplore {
-
-namespace fs = std::filesystem;
-
-std::string baseName(const std::string& path) {
-  const std::string name = fs::path(path).filename().string();
-  return name.empty() ? path : name;
-}
-
-std::uint64_t fileSize(const std::string& path) {
-  std::error_code ec;
-  const auto status = fs::status(path, ec);
-  if (ec || !fs::exists(status)) fail(baseName(path), ": no such file");
-  if (!fs::is_regular_file(status)) fail(baseName(path), ": not a regular file");
-  const auto size = fs::file_size(path, ec);
-  if (ec) fail(baseName(path), ": cannot read its size (", ec.message(), ")");
-  return size;
-}
 
 File::File(const std::string& path, const char* mode) : path_(path) {
   f_ = std::fopen(path.c_str(), mode);
@@ -359,100 +334,6 @@ Volume applyScaling(Volume volume, double slope, double intercept) {
       format("values scaled by ", slope, " and offset by ", intercept, " into float32"));
   out.source = volume.source;
   return out;
-}
-
-std::string tempPathBeside(const std::string& path) {
-  std::random_device rd;
-  const std::uint64_t r = (std::uint64_t(rd()) << 32) ^ rd();
-  return format(path, ".tmp", ::getpid(), "-", std::hex, std::setw(16), std::setfill('0'), r);
-}
-
-namespace {
-/// Removes the temporary files of saves to `path` whose process no longer runs (a save killed
-/// before its rename), so killed saves do not pile up beside the user's file.
-void removeStaleTemporaries(const std::string& path) {
-  const fs::path target(path);
-  const std::string prefix = target.filename().string() + ".tmp";
-  // Only names tempPathBeside makes: prefix, a pid, '-', 16 hex digits.
-  auto parsePid = [&](const std::string& name) -> pid_t {
-    // The pid has 1 to 7 digits.
-    if (name.size() < prefix.size() + 18 || name.size() > prefix.size() + 24 ||
-        name.compare(0, prefix.size(), prefix) != 0)
-      return 0;
-    const std::size_t dash = name.size() - 17;
-    if (name[dash] != '-') return 0;
-    for (std::size_t i = dash + 1; i < name.size(); ++i)
-      if (!std::isxdigit(static_cast<unsigned char>(name[i]))) return 0;
-    std::int64_t pid = 0;
-    for (std::size_t i = prefix.size(); i < dash; ++i) {
-      if (!std::isdigit(static_cast<unsigned char>(name[i]))) return 0;
-      pid = pid * 10 + (name[i] - '0');
-    }
-    return pid > 0 && pid <= (1 << 22) ? static_cast<pid_t>(pid) : 0;
-  };
-  std::error_code ec;
-  const auto now = fs::file_time_type::clock::now();
-  for (fs::directory_iterator
-           it(target.parent_path().empty() ? fs::path(".") : target.parent_path(), ec),
-       end;
-       !ec && it != end; it.increment(ec)) {
-    const std::string name = it->path().filename().string();
-    const pid_t pid = parsePid(name);
-    if (pid == 0 || pid == ::getpid()) continue;
-    std::error_code st;
-    if (!fs::is_regular_file(fs::symlink_status(it->path(), st))) continue;
-    // A save in progress writes its file; one untouched for 5 minutes whose process is gone
-    // (here: a process of another PID namespace looks gone, hence the age) was killed.
-    const auto written = fs::last_write_time(it->path(), st);
-    if (st || now - written < std::chrono::minutes(5)) continue;
-    if (::kill(pid, 0) != 0 && errno == ESRCH) {
-      std::error_code rm;
-      fs::remove(it->path(), rm);
-    }
-  }
-}
-}  // namespace
-
-void commitFile(const std::string& tmp, const std::string& path) {
-  std::error_code ec;
-  fs::rename(tmp, path, ec);
-  if (ec) {
-    fs::remove(tmp, ec);
-    fail(baseName(path), ": cannot replace the file (", ec.message(), ")");
-  }
-  // Make the rename itself durable, then tidy up after saves that were killed.
-  const fs::path parent = fs::path(path).parent_path();
-  const int dir = ::open(parent.empty() ? "." : parent.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-  if (dir >= 0) {
-    ::fsync(dir);
-    ::close(dir);
-  }
-  removeStaleTemporaries(path);
-}
-
-void writeFileAtomic(const std::string& path, const std::string& bytes) {
-  const std::string tmp = tempPathBeside(path);
-  // O_EXCL | O_NOFOLLOW: never write through a file or link that is already there.
-  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0644);
-  if (fd < 0) fail(baseName(path), ": cannot write (", std::strerror(errno), ")");
-  std::size_t done = 0;
-  while (done < bytes.size()) {
-    const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
-    if (n < 0) {
-      if (errno == EINTR) continue;
-      const int e = errno;
-      ::close(fd);
-      ::unlink(tmp.c_str());
-      fail(baseName(path), ": cannot write (", std::strerror(e), ")");
-    }
-    done += static_cast<std::size_t>(n);
-  }
-  if (::fsync(fd) != 0 || ::close(fd) != 0) {
-    const int e = errno;
-    ::unlink(tmp.c_str());
-    fail(baseName(path), ": cannot write (", std::strerror(e), ")");
-  }
-  commitFile(tmp, path);
 }
 
 }  // namespace voxplore

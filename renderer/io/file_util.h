@@ -1,5 +1,7 @@
 // Small helpers shared by the readers: bounded file reads, gzip inflation stopped at a declared
-// size, endian swaps, conversion of foreign voxel types, and atomic file replacement.
+// size, endian swaps and conversion of foreign voxel types. Names and sizes of files come from
+// core/file_info.h and files are written through core/atomic_file.h (both included here for
+// the code that includes this header).
 #pragma once
 
 #include <cstdint>
@@ -8,15 +10,11 @@
 #include <string>
 #include <vector>
 
+#include "core/atomic_file.h"
+#include "core/file_info.h"
 #include "core/volume.h"
 
 namespace voxplore {
-
-/// The file's name without folders, for messages.
-std::string baseName(const std::string& path);
-
-/// Size of a regular file in bytes; throws Error ("x: cannot open ...") otherwise.
-std::uint64_t fileSize(const std::string& path);
 
 /// RAII FILE*.
 class File {
@@ -74,16 +72,5 @@ Volume applyScaling(Volume volume, double slope, double intercept);
 Volume loadPayload(const std::string& dataPath, std::uint64_t offset, std::uint64_t skip, bool gzip,
                    const Dims& dims, FileType t, bool swap, const std::string& what,
                    const Progress& progress);
-
-/// Writes `bytes` to path atomically: a temporary file beside it, fsync, then rename.
-void writeFileAtomic(const std::string& path, const std::string& bytes);
-
-/// A temporary path beside `path` for atomic replacement: "<path>.tmp<pid>-<n>", unique in the
-/// process and naming the process, so a later save can remove what a killed one left.
-std::string tempPathBeside(const std::string& path);
-
-/// Renames tmp over path (atomic on POSIX) and fsyncs the folder; throws Error on failure and
-/// removes tmp. Then removes temporaries of `path` left by processes that no longer run.
-void commitFile(const std::string& tmp, const std::string& path);
 
 }  // namespace voxplore

@@ -1,15 +1,19 @@
 #include "io/image_io.h"
 
+#include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imageio.h>
 
 #include <algorithm>
 #include <cctype>
 #include <cmath>
 #include <cstdint>
+#include <exception>
 #include <filesystem>
 #include <limits>
 #include <memory>
+#include <mutex>
 
+#include "core/atomic_file.h"
 #include "core/error.h"
 #include "core/volume.h"
 #include "io/file_util.h"
@@ -135,6 +139,60 @@ void addMetadata(OIIO::ImageSpec& spec, const ImageWriteOptions& options, Format
   spec.attribute("ImageDescription", text);
 }
 
+/// OIIO's encoders write through this proxy into an AtomicFile, so every byte is checked: OIIO
+/// 2.4's PNG writer ignores failed writes of its own (a full disk gave a truncated PNG and
+/// success). Only a failure is kept here, to be rethrown once OIIO returns: the encoders are C
+/// libraries (libpng, libtiff) that an exception must not unwind through.
+class AtomicFileProxy final : public OIIO::Filesystem::IOProxy {
+ public:
+  explicit AtomicFileProxy(AtomicFile& file) : IOProxy(file.path(), Write), file_(file) {}
+  const char* proxytype() const override { return "voxplore-atomic-file"; }
+  bool seek(int64_t offset) override {
+    if (offset < 0) return false;
+    m_pos = offset;
+    return true;
+  }
+  size_t read(void* buf, size_t size) override {
+    const size_t n = pread(buf, size, m_pos);
+    m_pos += static_cast<int64_t>(n);
+    return n;
+  }
+  size_t write(const void* buf, size_t size) override {
+    const size_t n = pwrite(buf, size, m_pos);
+    m_pos += static_cast<int64_t>(n);
+    return n;
+  }
+  size_t pread(void* buf, size_t size, int64_t offset) override {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return offset < 0 ? 0 : file_.readAt(static_cast<std::uint64_t>(offset), buf, size);
+  }
+  size_t pwrite(const void* buf, size_t size, int64_t offset) override {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (failure_ || offset < 0) return 0;
+    try {
+      file_.writeAt(static_cast<std::uint64_t>(offset), buf, size);
+      return size;
+    } catch (...) {
+      failure_ = std::current_exception();
+      return 0;
+    }
+  }
+  size_t size() const override {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return static_cast<size_t>(file_.size());
+  }
+  /// Rethrows the Error of the first write that failed, if any.
+  void rethrowFailure() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (failure_) std::rethrow_exception(failure_);
+  }
+
+ private:
+  AtomicFile& file_;
+  mutable std::mutex mutex_;
+  std::exception_ptr failure_;
+};
+
 }  // namespace
 
 void writeImage(const Image& image, const std::string& path, const ImageWriteOptions& options) {
@@ -154,11 +212,8 @@ void writeImage(const Image& image, const std::string& path, const ImageWriteOpt
     fail(what, ": the image is empty (", image.width, " x ", image.height, " pixels)");
   VX_CHECK_EQ(image.pixels.size(), static_cast<std::size_t>(image.width) * image.height);
 
-  std::error_code ec;
-  fs::path folder = fs::path(path).parent_path();
-  if (folder.empty()) folder = ".";
-  if (!fs::is_directory(folder, ec))
-    fail(what, ": cannot write, the folder ", folder.string(), " does not exist");
+  // Create the file first: a folder that cannot take it is refused before any encoding.
+  AtomicFile file(path);
 
   const int channels = fileFormat == Format::Exr || options.transparent ? 4 : 3;
   const OIIO::TypeDesc type = fileFormat == Format::Png    ? OIIO::TypeDesc::UINT8
@@ -182,27 +237,30 @@ void writeImage(const Image& image, const std::string& path, const ImageWriteOpt
     data = bytes16.data();
   }
 
-  // Create by format name: the temporary file's name does not end in the extension.
+  // (Before the output, which may still write through it when it dies.)
+  AtomicFileProxy proxy(file);
+  void* proxyPointer = &proxy;
+  spec.attribute("oiio:ioproxy", OIIO::TypeDesc::PTR, &proxyPointer);
+  // Create by format name: OIIO encodes through the proxy, never opening `path` itself.
   const char* formatName = fileFormat == Format::Png    ? "png"
                            : fileFormat == Format::Tiff ? "tiff"
                                                         : "openexr";
   std::unique_ptr<OIIO::ImageOutput> out = OIIO::ImageOutput::create(formatName);
-  if (!out) fail(what, ": cannot write (", oiioText(OIIO::geterror()), ")");
-  const std::string tmp = tempPathBeside(path);
-  auto abandon = [&](const std::string& reason) {
-    out.reset();
-    std::error_code ignored;
-    fs::remove(tmp, ignored);
-    fail(what, ": cannot write (", oiioText(reason), ")");
+  if (!out) file.fail(oiioText(OIIO::geterror()));
+  VX_CHECK(out->supports("ioproxy"));
+  // A failed write of ours is the cause to report, whatever OIIO made of it.
+  const auto check = [&](bool ok) {
+    proxy.rethrowFailure();
+    if (!ok) file.fail(oiioText(out->geterror()));
   };
-  if (!out->open(tmp, spec)) abandon(out->geterror());
-  if (!out->write_image(type, data)) abandon(out->geterror());
-  if (!out->close()) abandon(out->geterror());
+  check(out->open(path, spec));
+  check(out->write_image(type, data));
+  check(out->close());
   // Only the return values count: OIIO 2.4 with libtiff 4.5 leaves "failed
   // TIFFWriteCustomDirectory() of the Exif data" pending after every good TIFF write.
   out->geterror();
   out.reset();
-  commitFile(tmp, path);
+  file.commit();
 }
 
 namespace {

@@ -30,9 +30,10 @@ struct ImageWriteOptions {
 /// premultiplied RGBA, values kept as they are). 8/16-bit values are linear, no sRGB encoding:
 /// opaque: RGB = clamp(round(max * (C + (1 - A) * background.rgb))); transparent: RGBA with
 /// straight colour C/A (0 where A = 0) and alpha A. NaN quantises to 0.
-/// Atomic: writes a temporary file beside the target, then renames it over the target.
-/// Throws Error with one sentence on failure ("out.bmp: unsupported image format, use .png,
-/// .tif or .exr").
+/// Atomic (core/atomic_file.h): every byte the encoder writes is checked and the file replaces
+/// the target only whole. Throws Error with one sentence on failure ("out.bmp: unsupported image
+/// format, use .png, .tif or .exr"; "out.png: cannot write (No space left on device); the
+/// earlier file is unchanged").
 void writeImage(const Image& image, const std::string& path, const ImageWriteOptions& options = {});
 
 /// Quantises a value in [0, 1] to [0, maxv], rounding to nearest; NaN -> 0. The 8/16-bit

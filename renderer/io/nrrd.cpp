@@ -2,13 +2,15 @@
 
 #include <zlib.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <map>
 #include <sstream>
+#include <vector>
 
+#include "core/atomic_file.h"
 #include "core/error.h"
 #include "core/parse.h"
 #include "io/file_util.h"
@@ -386,8 +388,9 @@ const char* nrrdTypeName(VoxelType t) {
 }
 }  // namespace
 
-void writeNrrdHeader(std::ostream& out, const Dims& dims, VoxelType type, glm::dvec3 spacing,
-                     glm::dvec3 origin, const std::string& encoding) {
+std::string nrrdHeader(const Dims& dims, VoxelType type, glm::dvec3 spacing, glm::dvec3 origin,
+                       const std::string& encoding) {
+  std::ostringstream out;
   out.precision(17);
   out << "NRRD0004\n"
       << "# written by Voxplore\n"
@@ -400,53 +403,67 @@ void writeNrrdHeader(std::ostream& out, const Dims& dims, VoxelType type, glm::d
       << "space origin: (" << origin.x << "," << origin.y << "," << origin.z << ")\n"
       << "endian: little\n"
       << "encoding: " << encoding << "\n\n";
+  return out.str();
 }
 
+namespace {
+/// Deflates `bytes` as one gzip stream into the file, a megabyte of output at a time.
+void writeGzip(AtomicFile& file, const std::uint8_t* src, std::uint64_t bytes) {
+  z_stream zs{};
+  if (deflateInit2(&zs, 6, Z_DEFLATED, 15 + 16, 8, Z_DEFAULT_STRATEGY) != Z_OK)
+    fail(baseName(file.path()), ": cannot start gzip compression");
+  struct End {
+    z_stream* z;
+    ~End() { deflateEnd(z); }
+  } end{&zs};
+  std::vector<unsigned char> buf(1 << 20);
+  std::uint64_t left = bytes;
+  int rc = Z_OK;
+  do {
+    const uInt chunk = static_cast<uInt>(std::min<std::uint64_t>(left, 1u << 24));
+    zs.next_in = const_cast<Bytef*>(src);
+    zs.avail_in = chunk;
+    src += chunk;
+    left -= chunk;
+    const int flush = left == 0 ? Z_FINISH : Z_NO_FLUSH;
+    do {
+      zs.next_out = buf.data();
+      zs.avail_out = static_cast<uInt>(buf.size());
+      rc = deflate(&zs, flush);
+      if (rc == Z_STREAM_ERROR) fail(baseName(file.path()), ": gzip compression failed");
+      file.write(buf.data(), buf.size() - zs.avail_out);
+    } while (zs.avail_out == 0);
+  } while (left > 0 || rc != Z_STREAM_END);
+}
+}  // namespace
+
 void writeNrrd(const Volume& volume, const std::string& path, bool gzip) {
-  const std::string tmp = tempPathBeside(path);
-  try {
-    {
-      std::ofstream out(tmp, std::ios::binary);
-      if (!out) fail(baseName(path), ": cannot write");
-      writeNrrdHeader(out, volume.dims(), volume.type(), volume.spacing(), volume.origin(),
-                      gzip ? "gzip" : "raw");
-      if (!gzip) {
-        out.write(reinterpret_cast<const char*>(volume.data()),
-                  static_cast<std::streamsize>(volume.bytes()));
-      } else {
-        z_stream zs{};
-        if (deflateInit2(&zs, 6, Z_DEFLATED, 15 + 16, 8, Z_DEFAULT_STRATEGY) != Z_OK)
-          fail(baseName(path), ": cannot start gzip compression");
-        std::vector<unsigned char> buf(1 << 20);
-        const std::uint8_t* src = volume.data();
-        std::uint64_t left = volume.bytes();
-        int rc = Z_OK;
-        do {
-          const uInt chunk = static_cast<uInt>(std::min<std::uint64_t>(left, 1u << 24));
-          zs.next_in = const_cast<Bytef*>(src);
-          zs.avail_in = chunk;
-          src += chunk;
-          left -= chunk;
-          const int flush = left == 0 ? Z_FINISH : Z_NO_FLUSH;
-          do {
-            zs.next_out = buf.data();
-            zs.avail_out = static_cast<uInt>(buf.size());
-            rc = deflate(&zs, flush);
-            out.write(reinterpret_cast<const char*>(buf.data()),
-                      static_cast<std::streamsize>(buf.size() - zs.avail_out));
-          } while (zs.avail_out == 0);
-        } while (left > 0 || rc != Z_STREAM_END);
-        deflateEnd(&zs);
-      }
-      out.flush();
-      if (!out) fail(baseName(path), ": write failed (disk full?)");
-    }
-    commitFile(tmp, path);
-  } catch (...) {
-    std::error_code ec;
-    std::filesystem::remove(tmp, ec);
-    throw;
-  }
+  AtomicFile file(path);
+  file.write(nrrdHeader(volume.dims(), volume.type(), volume.spacing(), volume.origin(),
+                        gzip ? "gzip" : "raw"));
+  if (gzip)
+    writeGzip(file, volume.data(), volume.bytes());
+  else
+    file.write(volume.data(), volume.bytes());
+  file.commit();
+}
+
+void writeNrrdStreamed(const std::string& path, const Dims& dims, VoxelType type,
+                       glm::dvec3 spacing, glm::dvec3 origin,
+                       const std::function<void(const VoxelSink&)>& produce) {
+  const std::uint64_t bytes = checkedVolumeBytes(dims, voxelSize(type), baseName(path));
+  AtomicFile file(path);
+  file.write(nrrdHeader(dims, type, spacing, origin, "raw"));
+  std::uint64_t written = 0;
+  produce([&](const void* data, std::size_t n) {
+    if (n > bytes - written)
+      fail(baseName(path), ": more voxel bytes than the ", bytes, " of the volume");
+    file.write(data, n);
+    written += n;
+  });
+  if (written != bytes)
+    fail(baseName(path), ": ", written, " voxel bytes instead of the ", bytes, " of the volume");
+  file.commit();
 }
 
 }  // namespace voxplore

@@ -2,7 +2,8 @@
 // either endian, all scalar types (int8/int32/float64 etc. converted with a note).
 #pragma once
 
-#include <iosfwd>
+#include <cstddef>
+#include <functional>
 #include <string>
 
 #include "core/volume.h"
@@ -16,12 +17,25 @@ Volume readNrrd(const std::string& path, const Progress& progress = {});
 /// not read or size-checked.
 VolumeHeader probeNrrd(const std::string& path);
 
-/// Writes the header of an attached little-endian NRRD (ends with the blank line); the caller
-/// streams nx*ny*nz voxels of `type` after it (raw) or a gzip stream (encoding "gzip").
-void writeNrrdHeader(std::ostream& out, const Dims& dims, VoxelType type, glm::dvec3 spacing,
-                     glm::dvec3 origin, const std::string& encoding = "raw");
+/// The header of an attached little-endian NRRD (ending with its blank line), `encoding` "raw"
+/// or "gzip".
+std::string nrrdHeader(const Dims& dims, VoxelType type, glm::dvec3 spacing, glm::dvec3 origin,
+                       const std::string& encoding = "raw");
 
-/// Writes a whole volume as an attached NRRD, raw or gzip encoding; atomic (temp + rename).
+/// Writes a whole volume as an attached NRRD, raw or gzip encoding; atomic, every write checked
+/// (core/atomic_file.h). Throws Error with one sentence on failure.
 void writeNrrd(const Volume& volume, const std::string& path, bool gzip = false);
+
+/// Takes the next run of voxel bytes (x fastest, little-endian) of a streamed volume.
+using VoxelSink = std::function<void(const void* bytes, std::size_t n)>;
+
+/// Writes an attached raw little-endian NRRD whose voxels `produce` hands to the sink it is
+/// given, in order and in runs of any size, so a volume of several GB needs little memory.
+/// Atomic, every write checked (core/atomic_file.h): the file appears only whole. Throws Error
+/// when the runs do not add up to the volume, on any write failure, or whatever `produce`
+/// throws (cancelled generation); no file is left then, and an earlier one stays as it was.
+void writeNrrdStreamed(const std::string& path, const Dims& dims, VoxelType type,
+                       glm::dvec3 spacing, glm::dvec3 origin,
+                       const std::function<void(const VoxelSink&)>& produce);
 
 }  // namespace voxplore

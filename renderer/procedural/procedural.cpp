@@ -8,8 +8,7 @@
 #include <bit>
 #include <cmath>
 #include <cstring>
-#include <filesystem>
-#include <fstream>
+#include <functional>
 #include <limits>
 #include <numbers>
 #include <type_traits>
@@ -19,7 +18,6 @@
 #endif
 
 #include "core/error.h"
-#include "io/nrrd.h"
 
 namespace voxplore {
 
@@ -570,27 +568,10 @@ Volume generateVolume(ProceduralKind kind, const Dims& dims, VoxelType type, std
   return volume;
 }
 
-void generateToNrrd(ProceduralKind kind, const Dims& dims, VoxelType type, const std::string& path,
-                    std::uint64_t seed, const Progress& progress) {
+void generateSlabs(ProceduralKind kind, const Dims& dims, VoxelType type, std::uint64_t seed,
+                   const std::function<void(const void*, std::size_t)>& sink,
+                   const Progress& progress) {
   checkedVolumeBytes(dims, voxelSize(type), "generated volume");
-  const std::string part = path + ".part";
-  std::ofstream out(part, std::ios::binary | std::ios::trunc);
-  if (!out) fail("cannot open '", part, "' for writing");
-
-  // Removes the partial file unless the rename happened.
-  struct PartGuard {
-    const std::string& part;
-    std::ofstream& out;
-    bool done = false;
-    ~PartGuard() {
-      if (done) return;
-      out.close();
-      std::error_code ec;
-      std::filesystem::remove(part, ec);
-    }
-  } guard{part, out};
-
-  writeNrrdHeader(out, dims, type, {1, 1, 1}, {0, 0, 0});
   const Layout layout(dims);
   const Field field(kind, seed);
   const std::size_t voxelBytes = voxelSize(type);
@@ -605,17 +586,10 @@ void generateToNrrd(ProceduralKind kind, const Dims& dims, VoxelType type, const
         static_cast<std::size_t>(layout.voxelOffset(t1) - layout.voxelOffset(t0)) * voxelBytes;
     generateItems(field, layout, type, t0, t1, buffer.data());
     toLittleEndian(buffer.data(), bytes, voxelBytes);
-    out.write(reinterpret_cast<const char*>(buffer.data()), static_cast<std::streamsize>(bytes));
-    if (!out) fail("cannot write '", part, "' (disk full?)");
+    sink(buffer.data(), bytes);
     if (progress && !progress(static_cast<double>(t1) / static_cast<double>(layout.items)))
       fail("generation cancelled");
   }
-  out.close();
-  if (!out) fail("cannot write '", part, "' (disk full?)");
-  std::error_code ec;
-  std::filesystem::rename(part, path, ec);
-  if (ec) fail("cannot rename '", part, "' to '", path, "': ", ec.message());
-  guard.done = true;
 }
 
 Volume builtinSampleVolume() {

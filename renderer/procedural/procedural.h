@@ -5,7 +5,7 @@
 // -1 + 2 i / (n - 1) (0 when n == 1). Evaluation is in double precision per voxel and has no
 // shared random state, so the bytes are identical for any thread count (and for the SSE2, AVX
 // and AVX-512 potential kernels picked at run time). Generation runs in parallel (oneTBB) and can
-// be streamed to an attached NRRD file slab by slab.
+// be streamed slab by slab (io/procedural_nrrd.h writes the slabs to a NRRD file).
 //
 // Definitions (r = |p|, r_xy = sqrt(x^2 + y^2)):
 //   marschner-lobb  Marschner & Lobb (1994): (1 - sin(pi z / 2) + a (1 + cos(2 pi f cos(pi r_xy
@@ -35,7 +35,9 @@
 //                   the sum of the amplitudes (so roughly in [-1, 1]).
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -70,12 +72,13 @@ void generateSlices(ProceduralKind kind, const Dims& dims, VoxelType type, std::
 Volume generateVolume(ProceduralKind kind, const Dims& dims, VoxelType type, std::uint64_t seed = 1,
                       const Progress& progress = {});
 
-/// Streams the volume to an attached little-endian raw NRRD file slab by slab (at most ~64 MB
-/// of voxels in memory at once, so several-GB volumes work). Writes to path + ".part", then
-/// renames it to path; progress after each slab; cancel throws Error("generation cancelled")
-/// and the partial file is removed (also on any other error).
-void generateToNrrd(ProceduralKind kind, const Dims& dims, VoxelType type, const std::string& path,
-                    std::uint64_t seed = 1, const Progress& progress = {});
+/// Generates the volume slab by slab (at most ~64 MB of voxels in memory at once, so
+/// several-GB volumes work) and hands each slab's voxels, x fastest and little-endian, to
+/// `sink` in order; progress after each slab; cancel throws Error("generation cancelled").
+/// Knows no file format: io/procedural_nrrd.h streams the slabs into a NRRD file.
+void generateSlabs(ProceduralKind kind, const Dims& dims, VoxelType type, std::uint64_t seed,
+                   const std::function<void(const void*, std::size_t)>& sink,
+                   const Progress& progress = {});
 
 /// The built-in sample: the potential of point charges, 128^3 float32, for the run command and
 /// the application's first start.

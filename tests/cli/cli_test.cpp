@@ -11,6 +11,7 @@
 #include "cli_args.h"
 #include "core/image.h"
 #include "io/image_io.h"
+#include "io/volume_io.h"
 #include "procedural/procedural.h"
 #include "quadrature.h"
 #include "render/reference_renderer.h"
@@ -302,6 +303,30 @@ TEST(Cli, ErrorsAreOneSentenceAndNonZero) {
     const std::string last = r.err.substr(r.err.rfind("voxplore: "));
     EXPECT_EQ(std::count(last.begin(), last.end(), '\n'), 1) << joined << " -> " << r.err;
     EXPECT_EQ(r.err.find("internal error"), std::string::npos) << joined << " -> " << r.err;
+  }
+}
+
+TEST(Cli, RenderingToAFullDiskFailsWithOneSentenceAndKeepsTheEarlierImage) {
+  test::TempDir dir;
+  const std::string out = dir.file("out.png");
+  for (bool earlier : {false, true}) {
+    SCOPED_TRACE(earlier ? "over an earlier file" : "no earlier file");
+    if (earlier) test::writeBytes(out, std::string(10000, 'e'));
+    Result r;
+    {
+      test::FileSizeLimit full(4096);  // the 256 x 256 PNG takes more
+      r = run({"render", kBuiltinSamplePath, "--size", "256x256", "-o", out});
+    }
+    EXPECT_NE(r.code, 0);
+    EXPECT_EQ(r.err, std::string("voxplore: out.png: cannot write (File too large); ") +
+                         (earlier ? "the earlier file is unchanged" : "the file was not created") +
+                         "\n");
+    EXPECT_EQ((r.out + r.err).find("wrote"), std::string::npos) << r.out << r.err;
+    if (earlier)
+      EXPECT_TRUE(test::readBytes(out) == std::string(10000, 'e')) << "the earlier file changed";
+    else
+      EXPECT_FALSE(std::filesystem::exists(out));
+    EXPECT_EQ(test::folderEntries(dir.path()).size(), earlier ? 1u : 0u);
   }
 }
 

@@ -77,6 +77,14 @@ TEST(TransferFunction, JsonRoundTrips) {
   EXPECT_EQ(back.referenceLength, 0.5);
 }
 
+TEST(TransferFunction, SavingOnAFullDiskIsAnErrorAndKeepsTheEarlierFile) {
+  test::TempDir dir;
+  TransferFunction tf;  // 500 points: a file of several kilobytes
+  for (int i = 0; i < 500; ++i) tf.opacity.push_back({double(i), (i % 10) / 10.0});
+  test::expectFailedWriteLeavesNoTrace(dir.file("tf.json"),
+                                       [&] { saveTransferFunction(tf, dir.file("tf.json")); });
+}
+
 TEST(TransferFunction, MalformedFilesAreRefusedWithTheField) {
   test::TempDir dir;
   auto refuse = [&](const std::string& text, std::initializer_list<std::string> parts) {

@@ -136,5 +136,57 @@ TEST(Nrrd, GzipStreamLongerThanDeclaredIsStoppedAtTheDeclaredSize) {
   EXPECT_EQ(v.maxValue(), 5);
 }
 
+TEST(Nrrd, AStreamedVolumeInRunsOfAnySizeReadsBackWhole) {
+  TempDir dir;
+  const Volume v = ramp(VoxelType::UInt16, {7, 5, 3});
+  const std::string path = dir.file("s.nrrd");
+  writeNrrdStreamed(path, v.dims(), v.type(), v.spacing(), v.origin(), [&](const VoxelSink& sink) {
+    // Runs of 1, 2, 3, ... bytes, splitting voxels: the writer only counts bytes.
+    std::size_t at = 0;
+    for (std::size_t n = 1; at < v.bytes(); ++n) {
+      const std::size_t run = std::min(n, v.bytes() - at);
+      sink(v.data() + at, run);
+      at += run;
+    }
+  });
+  const Volume back = loadVolume(path);
+  EXPECT_EQ(back.dims(), v.dims());
+  EXPECT_EQ(back.spacing(), v.spacing());
+  EXPECT_EQ(back.origin(), v.origin());
+  EXPECT_EQ(std::memcmp(back.data(), v.data(), v.bytes()), 0);
+  EXPECT_EQ(test::folderEntries(dir.path()), std::vector<std::string>{"s.nrrd"});
+}
+
+TEST(Nrrd, AStreamedVolumeThatFallsShortOrIsCancelledLeavesTheEarlierFile) {
+  TempDir dir;
+  const std::string path = dir.file("s.nrrd");
+  const Dims dims{4, 3, 5};  // 60 bytes of uint8
+  const std::string ten(10, 'v');
+  EXPECT_EQ(test::errorOf([&] {
+              writeNrrdStreamed(path, dims, VoxelType::UInt8, {1, 1, 1}, {0, 0, 0},
+                                [&](const VoxelSink& sink) { sink(ten.data(), ten.size()); });
+            }),
+            "s.nrrd: 10 voxel bytes instead of the 60 of the volume");
+  EXPECT_TRUE(test::folderEntries(dir.path()).empty());
+  EXPECT_EQ(test::errorOf([&] {
+              writeNrrdStreamed(path, dims, VoxelType::UInt8, {1, 1, 1}, {0, 0, 0},
+                                [&](const VoxelSink& sink) {
+                                  for (int i = 0; i < 7; ++i) sink(ten.data(), ten.size());
+                                });
+            }),
+            "s.nrrd: more voxel bytes than the 60 of the volume");
+  test::writeBytes(path, "earlier");
+  EXPECT_EQ(test::errorOf([&] {
+              writeNrrdStreamed(path, dims, VoxelType::UInt8, {1, 1, 1}, {0, 0, 0},
+                                [&](const VoxelSink& sink) {
+                                  sink(ten.data(), ten.size());
+                                  fail("generation cancelled");
+                                });
+            }),
+            "generation cancelled");
+  EXPECT_EQ(test::readBytes(path), "earlier");
+  EXPECT_EQ(test::folderEntries(dir.path()), std::vector<std::string>{"s.nrrd"});
+}
+
 }  // namespace
 }  // namespace voxplore

@@ -16,6 +16,7 @@
 
 #include "core/error.h"
 #include "io/nrrd.h"
+#include "io/procedural_nrrd.h"
 #include "test_util.h"
 
 namespace voxplore {

@@ -129,6 +129,12 @@ TEST(SessionSafety, AFullDiskGivesOneSentenceAndKeepsTheOldFile) {
         << "a failed save left " << e.path();
 }
 
+TEST(SessionSafety, AFullDiskNamesTheCauseAndCreatesNoFileWhereThereWasNone) {
+  test::TempDir dir;
+  test::expectFailedWriteLeavesNoTrace(dir.file("s.voxplore"),
+                                       [&] { saveSession(numbered(3), dir.file("s.voxplore")); });
+}
+
 TEST(SessionSafety, AFolderThatCannotBeWrittenGivesOneSentenceAndKeepsTheOldFile) {
   test::TempDir dir;
   const std::string path = dir.file("s.voxplore");
