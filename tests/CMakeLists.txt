@@ -94,4 +94,10 @@ add_test(NAME format.ClangFormat
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/format/check_format.cmake)
 set_tests_properties(format.ClangFormat PROPERTIES LABELS format)
 
+# renderer/'s folders include each other only along its layering graph (label layering).
+add_test(NAME layering.Includes
+         COMMAND ${CMAKE_COMMAND} -DSOURCE=${PROJECT_SOURCE_DIR}
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/layering/check_layering.cmake)
+set_tests_properties(layering.Includes PROPERTIES LABELS layering)
+
 add_subdirectory(fuzz)
