@@ -65,11 +65,17 @@ VolumeFormat detectVolumeFormat(const std::string& path, bool rawGiven) {
     return VolumeFormat::Nrrd;
   if (isHdf5File(path)) return VolumeFormat::Hdf5;
   if (isNiftiFile(path)) return VolumeFormat::Nifti;
+  // Raw has no header to recognise: it opens only with a layout the user gives, so it is not
+  // listed with the formats that open by themselves.
+  constexpr const char* kRawLayout =
+      "a headerless raw file opens only with its layout, given by --raw DIMS:TYPE[:SPACING]";
+  constexpr const char* kRawWhere = " on the command line or in the import dialog of the window";
   if (n.ends_with(".raw") || n.ends_with(".dat") || n.ends_with(".bin"))
-    fail(baseName(path),
-         ": a raw file needs its dims and type, e.g. --raw 256x256x108:int16le:1,1,1");
+    fail(baseName(path), ": ", kRawLayout, " (e.g. --raw 256x256x108:int16le:1,1,1)", kRawWhere);
   fail(baseName(path),
-       ": not a volume format Voxplore reads (NRRD, NIfTI-1, HDF5, TIFF stack, raw)");
+       ": not a format Voxplore opens by itself (NRRD, NIfTI-1, HDF5, a TIFF stack or a folder "
+       "of TIFF or PNG slices); ",
+       kRawLayout, kRawWhere);
 }
 
 namespace {

@@ -217,7 +217,8 @@ std::vector<Malformed> cases() {
                {"offset.raw", "holds only"},
                "2x2x2:float64le"});
   // generic
-  c.push_back({"unknown.xyz", bytes("hello"), {"unknown.xyz", "not a volume format"}});
+  c.push_back(
+      {"unknown.xyz", bytes("hello"), {"unknown.xyz", "not a format Voxplore opens by itself"}});
   c.push_back({"missing.nrrd", nullptr, {"missing.nrrd", "no such file"}});
   c.push_back({"fake.h5", bytes("not hdf5 at all"), {"fake.h5", "HDF5"}});
   c.push_back({"fake.tif", bytes("II*\0garbage"), {"fake.tif"}});

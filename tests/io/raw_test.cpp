@@ -77,6 +77,26 @@ TEST(Raw, RawFileWithoutDescriptorAsksForOne) {
   test::expectErrorContaining([&] { loadVolume(dir.file("x.raw")); }, {"x.raw", "--raw"});
 }
 
+TEST(Raw, AFileOfNoKnownFormatSaysWhatOpensByItselfAndWhatRawNeeds) {
+  test::TempDir dir;
+  test::writeBytes(dir.file("notes.xyz"), "hello, no volume here");
+  const std::string message = test::errorOf([&] { loadVolume(dir.file("notes.xyz")); });
+  EXPECT_EQ(message,
+            "notes.xyz: not a format Voxplore opens by itself (NRRD, NIfTI-1, HDF5, a TIFF stack "
+            "or a folder of TIFF or PNG slices); a headerless raw file opens only with its "
+            "layout, given by --raw DIMS:TYPE[:SPACING] on the command line or in the import "
+            "dialog of the window");
+  // Raw is not listed as if it opened like the others.
+  EXPECT_EQ(message.find(", raw)"), std::string::npos);
+  EXPECT_EQ(test::errorOf([&] { probeVolume(dir.file("notes.xyz")); }), message);
+  // A name that says raw gets the same advice, with an example.
+  test::writeBytes(dir.file("scan.dat"), std::string(8, 'x'));
+  EXPECT_EQ(test::errorOf([&] { loadVolume(dir.file("scan.dat")); }),
+            "scan.dat: a headerless raw file opens only with its layout, given by --raw "
+            "DIMS:TYPE[:SPACING] (e.g. --raw 256x256x108:int16le:1,1,1) on the command line or "
+            "in the import dialog of the window");
+}
+
 TEST(MemoryBudget, AVolumeAboveTheBudgetIsRefusedBeforeAllocationSayingWhatItNeeds) {
   test::TempDir dir;
   test::writeBytes(dir.file("big.raw"), std::string(64 * 64 * 64 * 2, '\1'));
