@@ -27,7 +27,9 @@ const char* voxelTypeName(VoxelType type);
 /// Parses a type name; throws Error naming `what` when unknown.
 VoxelType parseVoxelType(const std::string& name, const std::string& what);
 
-/// A progress callback: fraction done in [0, 1]; return false to cancel.
+/// A progress callback: fraction done in [0, 1]; return false to cancel. Called after each
+/// step of the work, and while a reader waits on work that reports nothing (an isolated HDF5
+/// read) again with the last fraction every ~50 ms, so that a cancel is seen at once.
 using Progress = std::function<bool(double)>;
 
 /// Histogram of voxel values over [lo, hi] in equal bins.

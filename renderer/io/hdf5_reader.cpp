@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <array>
 #include <cerrno>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -635,10 +636,20 @@ void readSlabs(hid_t ds, hid_t space, const hsize_t (&h)[3], std::uint64_t slabZ
   }
 }
 
-/// Everything of readHdf5 except finalize(); the caller holds `lock` (released while the
-/// progress callback runs). All handles are closed before returning, under the lock.
-Volume readLocked(const std::string& path, const std::string& dataset, const Progress& progress,
-                  std::unique_lock<std::mutex>& lock) {
+/// The least time a read between two progress posts may take before the child counts as hung:
+/// the default stall timeout, or 4 MB a second for a larger slab (chunks as deep as the volume
+/// make one read of it all).
+std::chrono::milliseconds dataStallTimeout(std::uint64_t bytesPerPost) {
+  constexpr std::uint64_t kSlowestBytesPerSecond = std::uint64_t{4} << 20;
+  const auto bySize = std::chrono::seconds(bytesPerPost / kSlowestBytesPerSecond);
+  return std::max<std::chrono::milliseconds>(kDefaultStallTimeout, bySize);
+}
+
+/// Everything of readHdf5 except finalize(); the caller holds the HDF5 lock, which `report`
+/// releases while the caller's progress runs. All handles are closed before returning, under
+/// the lock.
+Volume readLocked(const std::string& path, const std::string& dataset,
+                  const std::function<void(double)>& report) {
   const std::string name = baseName(path);
   Hid file = openFile(path, name);
   const std::string dsPath = chooseDataset(file.get(), dataset, name);
@@ -710,17 +721,7 @@ Volume readLocked(const std::string& path, const std::string& dataset, const Pro
   if (t.converted)
     volume.notes().push_back(format(t.name, " voxels converted to ", voxelTypeName(t.target)));
   const hid_t memType = memoryType(t.target);
-  const auto report = [&](double fraction) {
-    if (!progress) return;
-    bool keepGoing = true;
-    {
-      lock.unlock();
-      Relock relock{lock};
-      keepGoing = progress(fraction);
-    }
-    if (!keepGoing) fail("loading cancelled");
-  };
-  // The voxels, through `post` (the report above, or the pipe to it from an isolated child).
+  // The voxels, through `post` (the caller's report, or the pipe to it from an isolated child).
   const auto readData = [&](const std::function<void(double)>& post) {
     if (layout == H5D_CHUNKED &&
         readSparseChunks(ds.get(), dcpl.get(), space.get(), h, chunk, t.size, memType, memSize,
@@ -730,9 +731,12 @@ Volume readLocked(const std::string& path, const std::string& dataset, const Pro
   };
   // libhdf5 decodes the data of a damaged file with the same fragile code that walks its
   // metadata, so the read runs in a child too, straight into the volume's shared pages.
-  if (!isolated || !runIsolated([&](const PostProgress& post) { readData(post); }, report,
-                                format(name, ": the HDF5 library crashed reading this file's data"),
-                                format(name, ": the HDF5 library failed reading this file's data")))
+  IsolatedCall call;
+  call.crashed = format(name, ": the HDF5 library crashed reading this file's data");
+  call.failed = format(name, ": the HDF5 library failed reading this file's data");
+  call.stalled = format(name, ": the HDF5 library stopped responding reading this file's data");
+  call.stallTimeout = dataStallTimeout(slabZ * sliceBytes);
+  if (!isolated || !runIsolated([&](const PostProgress& post) { readData(post); }, report, call))
     readData(report);
   return volume;
 }
@@ -744,7 +748,8 @@ Volume readLocked(const std::string& path, const std::string& dataset, const Pro
 /// hdf5Mutex, so no other thread is inside HDF5 when the child is forked, and the child
 /// (single-threaded) never locks it. Files that passed are remembered by path, size and
 /// modification time.
-void checkMetadataInChild(const std::string& path, const std::string& name) {
+void checkMetadataInChild(const std::string& path, const std::string& name,
+                          const std::function<void(double)>& report = {}) {
   if (!isolateHdf5()) return;
   namespace fs = std::filesystem;
   std::error_code ec;
@@ -753,25 +758,31 @@ void checkMetadataInChild(const std::string& path, const std::string& name) {
   const std::string key = format(path, "|", size, "|", time.time_since_epoch().count());
   static std::set<std::string> passed;
   if (!ec && passed.count(key)) return;
-  const auto walk = [&](const PostProgress&) {
+  // Each step posts (fraction 0: the voxels are still to come), so that only a step that
+  // hangs inside libhdf5 counts as a stall.
+  const auto walk = [&](const PostProgress& post) {
     try {
       silenceHdf5();
       Hid file = openFile(path, name);
+      post(0.0);
       const auto datasets = collectDatasets(file.get(), name);
+      post(0.0);
       for (std::size_t i = 0; i < datasets.size() && i < 64; ++i) {
         Hid ds = openDataset(file.get(), datasets[i].path, name);
         Hid type(H5Dget_type(ds.get()), H5Tclose);
         if (type.valid()) describeType(type.get());
         readSpacing(file.get(), ds.get(), datasets[i].path, name);
+        post(0.0);
       }
     } catch (...) {
       // Errors are the process's own walk to report; only a fault matters here.
     }
   };
-  if (!runIsolated(walk, {},
-                   format(name, ": the HDF5 library crashed reading this file's metadata"),
-                   format(name, ": the HDF5 library failed reading this file's metadata")))
-    return;  // cannot isolate: read in-process as before
+  IsolatedCall call;
+  call.crashed = format(name, ": the HDF5 library crashed reading this file's metadata");
+  call.failed = format(name, ": the HDF5 library failed reading this file's metadata");
+  call.stalled = format(name, ": the HDF5 library stopped responding reading this file's metadata");
+  if (!runIsolated(walk, report, call)) return;  // cannot isolate: read in-process as before
   if (!ec) passed.insert(key);
 }
 
@@ -829,9 +840,21 @@ Volume readHdf5(const std::string& path, const std::string& dataset, const Progr
   Volume volume;
   {
     std::unique_lock<std::mutex> lock(hdf5Mutex());
-    checkMetadataInChild(path, baseName(path));
+    // The caller's progress runs without the HDF5 lock (it may take long, or take locks of its
+    // own); returning false cancels.
+    const auto report = [&](double fraction) {
+      if (!progress) return;
+      bool keepGoing = true;
+      {
+        lock.unlock();
+        Relock relock{lock};
+        keepGoing = progress(fraction);
+      }
+      if (!keepGoing) fail("loading cancelled");
+    };
+    checkMetadataInChild(path, baseName(path), report);
     silenceHdf5();
-    volume = readLocked(path, dataset, progress, lock);
+    volume = readLocked(path, dataset, report);
   }
   volume.finalize();
   volume.source = path;

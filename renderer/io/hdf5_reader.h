@@ -41,10 +41,13 @@ struct Hdf5DatasetInfo {
 std::vector<Hdf5DatasetInfo> listHdf5Datasets(const std::string& path);
 
 /// Reads a 3D numeric dataset (absolute path, the leading '/' optional) by hyperslabs of
-/// z-slices, calling progress(fraction) after each; cancelling throws Error("loading
-/// cancelled"). If `dataset` is empty and the file has exactly one 3D numeric dataset, reads
-/// it, otherwise throws an Error listing the choices. Validates rank, shape, type, spacing and
-/// (for contiguous datasets) the stored size before allocating.
+/// z-slices, calling progress(fraction) after each (and every ~50 ms while libhdf5 works in its
+/// child process); cancelling throws Error("loading cancelled") and kills that child. A child
+/// that reports nothing for 60 s (longer for a slab over 240 MB: 4 MB a second) is killed:
+/// Error("f.h5: the HDF5 library stopped responding reading this file's data (no progress for
+/// 60 s); the load was stopped"). If `dataset` is empty and the file has exactly one 3D numeric
+/// dataset, reads it, otherwise throws an Error listing the choices. Validates rank, shape, type,
+/// spacing and (for contiguous datasets) the stored size before allocating.
 Volume readHdf5(const std::string& path, const std::string& dataset, const Progress& progress = {});
 
 /// True when the file carries the HDF5 signature at its start (or after a user block of

@@ -1,15 +1,17 @@
 #include "io/isolate.h"
 
 #include <fcntl.h>
+#include <poll.h>
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdint>
 #include <cstring>
 #include <exception>
-#include <vector>
+#include <thread>
 
 #include "core/error.h"
 
@@ -17,15 +19,17 @@ namespace voxplore {
 
 namespace {
 
-// Messages on the pipe: a tag byte, then a double (progress) or a length and the text (error).
-constexpr char kProgress = 'p', kError = 'e';
+using Clock = std::chrono::steady_clock;
 
-/// Moves exactly `size` bytes through `io` (::read or ::write), resuming after signals; false
-/// at the end of the stream or on an error (the other side is gone).
-template <typename Byte, typename Io>
-bool transferAll(int fd, Byte* p, std::size_t size, Io io) {
+// Messages on the pipe: a tag byte, then a double (progress) or a length and the text (error).
+// The child writes each message with one write, so a message is never split by another.
+constexpr char kProgress = 'p', kError = 'e';
+constexpr std::uint32_t kMaxErrorBytes = 1u << 20;
+
+/// Writes all bytes, resuming after signals; false when the parent is gone.
+bool writeAll(int fd, const char* p, std::size_t size) {
   while (size > 0) {
-    const ssize_t n = io(fd, p, size);
+    const ssize_t n = ::write(fd, p, size);
     if (n < 0 && errno == EINTR) continue;
     if (n <= 0) return false;
     p += n;
@@ -33,34 +37,25 @@ bool transferAll(int fd, Byte* p, std::size_t size, Io io) {
   }
   return true;
 }
-bool writeAll(int fd, const void* data, std::size_t size) {
-  return transferAll(fd, static_cast<const char*>(data), size, ::write);
-}
-bool readAll(int fd, void* data, std::size_t size) {
-  return transferAll(fd, static_cast<char*>(data), size, ::read);
-}
-
-int waitFor(pid_t child) {
-  int status = 0;
-  while (::waitpid(child, &status, 0) < 0 && errno == EINTR) {
-  }
-  return status;
-}
 
 [[noreturn]] void childMain(int fd, const std::function<void(const PostProgress&)>& work) {
   // A fault kills the child plainly (no sanitizer or fuzzer handler reports it as the parent's).
   for (int sig : {SIGSEGV, SIGBUS, SIGILL, SIGFPE, SIGABRT}) ::signal(sig, SIG_DFL);
   ::signal(SIGPIPE, SIG_IGN);  // a parent that stopped listening must not kill us mid-message
   auto sendError = [&](const char* what) {
-    const std::uint32_t n = static_cast<std::uint32_t>(std::strlen(what));
-    writeAll(fd, &kError, 1);
-    writeAll(fd, &n, sizeof n);
-    writeAll(fd, what, n);
+    const std::uint32_t n =
+        std::min<std::uint32_t>(static_cast<std::uint32_t>(std::strlen(what)), kMaxErrorBytes);
+    std::string message(1, kError);
+    message.append(reinterpret_cast<const char*>(&n), sizeof n);
+    message.append(what, n);
+    writeAll(fd, message.data(), message.size());
   };
   try {
     work([&](double fraction) {
-      writeAll(fd, &kProgress, 1);
-      writeAll(fd, &fraction, sizeof fraction);
+      char message[1 + sizeof fraction];
+      message[0] = kProgress;
+      std::memcpy(message + 1, &fraction, sizeof fraction);
+      writeAll(fd, message, sizeof message);
     });
   } catch (const std::exception& e) {
     sendError(e.what());
@@ -72,56 +67,178 @@ int waitFor(pid_t child) {
   ::_exit(0);
 }
 
+/// The forked child, killed and reaped when the parent leaves early (cancel, stall, error).
+class Child {
+ public:
+  explicit Child(pid_t pid) : pid_(pid) {}
+  ~Child() {
+    if (!reaped_) killAndReap();
+  }
+  Child(const Child&) = delete;
+  Child& operator=(const Child&) = delete;
+
+  /// Reaps the child if it has ended; true then, with its wait status in `status`.
+  bool tryReap(int& status) {
+    const pid_t r = ::waitpid(pid_, &status, WNOHANG);
+    if (r == pid_ || (r < 0 && errno == ECHILD)) {
+      // (ECHILD: reaped elsewhere already, its status unknown; taken as a clean exit.)
+      if (r < 0) status = 0;
+      reaped_ = true;
+    }
+    return reaped_;
+  }
+
+  /// SIGKILL, then reaping. A child stuck in the kernel (a read from a hung network disk) dies
+  /// only when that call returns, so after two seconds a detached thread waits for it instead
+  /// of the caller; either way no zombie stays.
+  void killAndReap() {
+    ::kill(pid_, SIGKILL);
+    reaped_ = true;  // from here on the pid is never signalled again
+    int status = 0;
+    for (int i = 0; i < 200; ++i) {
+      const pid_t r = ::waitpid(pid_, &status, WNOHANG);
+      if (r == pid_ || (r < 0 && errno != EINTR)) return;
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    std::thread([pid = pid_] {
+      int s = 0;
+      while (::waitpid(pid, &s, 0) < 0 && errno == EINTR) {
+      }
+    }).detach();
+  }
+
+ private:
+  pid_t pid_;
+  bool reaped_ = false;
+};
+
+/// The parent's end of the pipe, closed when the parent leaves.
+struct Fd {
+  int fd;
+  ~Fd() { close(); }
+  void close() {
+    if (fd >= 0) ::close(fd);
+    fd = -1;
+  }
+};
+
+/// Splits the bytes from the pipe into messages.
+class Inbox {
+ public:
+  /// Appends bytes; calls onProgress(fraction) per complete progress message and keeps the
+  /// error text. False on bytes that are no message (the child's stream is broken).
+  template <typename OnProgress>
+  bool take(const char* data, std::size_t n, OnProgress&& onProgress) {
+    bytes_.append(data, n);
+    std::size_t at = 0;
+    bool ok = true;
+    while (at < bytes_.size()) {
+      const char tag = bytes_[at];
+      if (tag == kProgress) {
+        double fraction = 0;
+        if (bytes_.size() - at < 1 + sizeof fraction) break;
+        std::memcpy(&fraction, bytes_.data() + at + 1, sizeof fraction);
+        at += 1 + sizeof fraction;
+        onProgress(fraction);
+      } else if (tag == kError) {
+        std::uint32_t length = 0;
+        if (bytes_.size() - at < 1 + sizeof length) break;
+        std::memcpy(&length, bytes_.data() + at + 1, sizeof length);
+        if (length > kMaxErrorBytes) {
+          ok = false;
+          break;
+        }
+        if (bytes_.size() - at < 1 + sizeof length + length) break;
+        error_.assign(bytes_, at + 1 + sizeof length, length);
+        haveError_ = true;
+        at += 1 + sizeof length + length;
+      } else {
+        ok = false;
+        break;
+      }
+    }
+    bytes_.erase(0, at);
+    return ok;
+  }
+  bool haveError() const { return haveError_; }
+  const std::string& error() const { return error_; }
+
+ private:
+  std::string bytes_;
+  std::string error_;
+  bool haveError_ = false;
+};
+
 }  // namespace
 
 bool runIsolated(const std::function<void(const PostProgress&)>& work,
-                 const std::function<void(double)>& progress, const std::string& crashed,
-                 const std::string& failed) {
+                 const std::function<void(double)>& progress, const IsolatedCall& call) {
   int fds[2];
   if (::pipe2(fds, O_CLOEXEC) != 0) return false;
-  const pid_t child = ::fork();
-  if (child < 0) {
+  const pid_t pid = ::fork();
+  if (pid < 0) {
     ::close(fds[0]);
     ::close(fds[1]);
     return false;
   }
-  if (child == 0) {
+  if (pid == 0) {
     ::close(fds[0]);
     childMain(fds[1], work);
   }
   ::close(fds[1]);
-  std::string message;
-  bool haveMessage = false;
-  try {
-    char tag = 0;
-    while (readAll(fds[0], &tag, 1)) {
-      if (tag == kProgress) {
-        double fraction = 0;
-        if (!readAll(fds[0], &fraction, sizeof fraction)) break;
-        if (progress) progress(fraction);
-      } else if (tag == kError) {
-        std::uint32_t n = 0;
-        if (!readAll(fds[0], &n, sizeof n) || n > (1u << 20)) break;
-        std::vector<char> text(n);
-        if (!readAll(fds[0], text.data(), n)) break;
-        message.assign(text.begin(), text.end());
-        haveMessage = true;
-      } else {
-        break;
+  Fd pipe{fds[0]};
+  ::fcntl(pipe.fd, F_SETFL, ::fcntl(pipe.fd, F_GETFL) | O_NONBLOCK);
+  Child child(pid);
+
+  // The parent never blocks for longer than the poll interval: a child that hangs inside the
+  // library posts nothing, and the caller's cancel (progress throwing) must still be seen.
+  Inbox inbox;
+  double last = 0.0;
+  auto lastPost = Clock::now();
+  auto lastCall = lastPost;
+  int status = 0;
+  for (;;) {
+    if (pipe.fd >= 0) {
+      const auto left = call.stallTimeout - (Clock::now() - lastPost);
+      const auto wait = std::clamp(std::chrono::duration_cast<std::chrono::milliseconds>(left),
+                                   std::chrono::milliseconds(0), kCancelPollInterval);
+      pollfd p{pipe.fd, POLLIN, 0};
+      const int ready = ::poll(&p, 1, static_cast<int>(wait.count()) + 1);
+      if (ready < 0 && errno != EINTR) pipe.close();
+      if (ready > 0) {
+        char buffer[4096];
+        const ssize_t n = ::read(pipe.fd, buffer, sizeof buffer);
+        if (n > 0) {
+          const bool ok = inbox.take(buffer, std::size_t(n), [&](double fraction) {
+            last = fraction;
+            lastPost = lastCall = Clock::now();
+            if (progress) progress(fraction);
+          });
+          if (!ok) pipe.close();  // a broken stream: wait for the child to end
+        } else if (n == 0 || (errno != EINTR && errno != EAGAIN)) {
+          pipe.close();  // the child has ended (or closed its end): reap it below
+        }
       }
     }
-  } catch (...) {
-    // Stopped by progress (cancelled): end the child, then pass the reason on.
-    ::kill(child, SIGKILL);
-    ::close(fds[0]);
-    waitFor(child);
-    throw;
+    if (pipe.fd < 0) {
+      if (child.tryReap(status)) break;
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    }
+    const auto now = Clock::now();
+    if (now - lastPost >= call.stallTimeout) {
+      child.killAndReap();
+      fail(call.stalled, " (no progress for ", double(call.stallTimeout.count()) / 1000.0,
+           " s); the load was stopped");
+    }
+    if (progress && now - lastCall >= kCancelPollInterval) {
+      lastCall = now;
+      progress(last);  // may throw (cancel): Child kills and reaps the child
+    }
   }
-  ::close(fds[0]);
-  const int status = waitFor(child);
-  if (WIFSIGNALED(status)) fail(crashed, " (signal ", WTERMSIG(status), "); the file is damaged");
-  if (haveMessage) fail(message);
-  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) fail(failed, "; the file is damaged");
+  if (WIFSIGNALED(status))
+    fail(call.crashed, " (signal ", WTERMSIG(status), "); the file is damaged");
+  if (inbox.haveError()) fail(inbox.error());
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) fail(call.failed, "; the file is damaged");
   return true;
 }
 

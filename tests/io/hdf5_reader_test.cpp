@@ -5,6 +5,7 @@
 #include <hdf5.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
@@ -303,7 +304,10 @@ TEST_F(Hdf5Reader, SparseChunkedDatasetReadsWrittenChunksAndFillValue) {
   ASSERT_EQ(v.dims(), (voxplore::Dims{nx, ny, nz}));
   ASSERT_EQ(v.type(), VoxelType::Int16);
   EXPECT_EQ(std::memcmp(v.data(), expected.data(), expected.size() * sizeof(std::int16_t)), 0);
-  ASSERT_EQ(fractions.size(), 2u);  // one report per written chunk
+  // One report per written chunk (and 0 or the last fraction again while waiting on the child).
+  fractions.erase(std::unique(fractions.begin(), fractions.end()), fractions.end());
+  fractions.erase(std::remove(fractions.begin(), fractions.end(), 0.0), fractions.end());
+  ASSERT_EQ(fractions.size(), 2u);
   EXPECT_DOUBLE_EQ(fractions.back(), 1.0);
   EXPECT_EQ(v.minValue(), kFill);
 
@@ -696,6 +700,8 @@ TEST_F(Hdf5Reader, ProgressIsReportedPerSlabAndCanCancel) {
     fractions.push_back(f);
     return true;
   });
+  // (Fractions repeat while the parent waits on the child; each slab adds a larger one.)
+  fractions.erase(std::unique(fractions.begin(), fractions.end()), fractions.end());
   ASSERT_GE(fractions.size(), 2u);
   for (std::size_t i = 1; i < fractions.size(); ++i) EXPECT_GT(fractions[i], fractions[i - 1]);
   EXPECT_DOUBLE_EQ(fractions.back(), 1.0);

@@ -4,10 +4,18 @@
 
 #include <gtest/gtest.h>
 #include <signal.h>
+#include <sys/mman.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
+#include <algorithm>
+#include <atomic>
+#include <chrono>
 #include <cstring>
+#include <future>
 #include <stdexcept>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "core/error.h"
@@ -16,9 +24,69 @@
 
 namespace {
 
+using voxplore::IsolatedCall;
 using voxplore::PostProgress;
 using voxplore::runIsolated;
 using voxplore::test::errorOf;
+using namespace std::chrono_literals;
+
+/// A page shared with the forked child, where the child leaves its pid.
+class SharedPid {
+ public:
+  SharedPid() {
+    void* p = ::mmap(nullptr, sizeof(std::atomic<pid_t>), PROT_READ | PROT_WRITE,
+                     MAP_SHARED | MAP_ANONYMOUS, -1, 0);
+    EXPECT_NE(p, MAP_FAILED);
+    pid_ = new (p) std::atomic<pid_t>(0);
+  }
+  ~SharedPid() { ::munmap(pid_, sizeof *pid_); }
+  SharedPid(const SharedPid&) = delete;
+  SharedPid& operator=(const SharedPid&) = delete;
+  /// Called in the child.
+  void setToMine() { pid_->store(::getpid()); }
+  pid_t get() const { return pid_->load(); }
+
+ private:
+  std::atomic<pid_t>* pid_ = nullptr;
+};
+
+/// Waits for `call` (running runIsolated on another thread) and returns its error message. The
+/// wait is bounded only as a guard against a hang: when the call has not returned after a
+/// minute, the child is killed so that it can return, and the test fails.
+std::string guardedError(std::future<std::string>& call, const SharedPid& child) {
+  if (call.wait_for(60s) != std::future_status::ready) {
+    ADD_FAILURE() << "runIsolated did not return: the hung child was never stopped";
+    if (child.get() > 0) ::kill(child.get(), SIGKILL);
+  }
+  return call.get();
+}
+
+/// The messages of an isolated call, and its stall timeout.
+IsolatedCall messages(const std::string& crashed = "crashed", const std::string& failed = "failed",
+                      std::chrono::milliseconds stallTimeout = voxplore::kDefaultStallTimeout) {
+  IsolatedCall call;
+  call.crashed = crashed;
+  call.failed = failed;
+  call.stalled = "f.h5: the HDF5 library stopped responding";
+  call.stallTimeout = stallTimeout;
+  return call;
+}
+
+/// The fractions the child posted, from what the parent's progress saw: while the child posts
+/// nothing the parent calls progress again with the last fraction (0 before the first).
+std::vector<double> posted(std::vector<double> seen) {
+  seen.erase(std::unique(seen.begin(), seen.end()), seen.end());
+  if (!seen.empty() && seen.front() == 0.0) seen.erase(seen.begin());
+  return seen;
+}
+
+/// The child was reaped: no zombie is left.
+void expectReaped(pid_t child) {
+  ASSERT_GT(child, 0) << "the child never ran";
+  errno = 0;
+  EXPECT_EQ(::waitpid(child, nullptr, WNOHANG), -1) << "the child is left as a zombie";
+  EXPECT_EQ(errno, ECHILD);
+}
 
 TEST(Isolate, SharedVolumeIsFilledByTheChildAndProgressArrivesInOrder) {
   voxplore::Volume v({7, 5, 3}, voxplore::VoxelType::UInt16, {1, 1, 1}, {0, 0, 0},
@@ -32,9 +100,9 @@ TEST(Isolate, SharedVolumeIsFilledByTheChildAndProgressArrivesInOrder) {
         post(0.5);
         post(1.0);
       },
-      [&](double f) { seen.push_back(f); }, "crashed", "failed");
+      [&](double f) { seen.push_back(f); }, messages());
   ASSERT_TRUE(ran);
-  EXPECT_EQ(seen, (std::vector<double>{0.5, 1.0}));
+  EXPECT_EQ(posted(seen), (std::vector<double>{0.5, 1.0}));
   for (std::int64_t i = 0; i < v.voxelCount(); ++i) ASSERT_EQ(v.as<std::uint16_t>()[i], 1000 + i);
   // The padding past the last voxel stays zero, as for private storage.
   for (std::size_t i = v.bytes(); i < v.bytes() + voxplore::Volume::kPaddingBytes; ++i)
@@ -43,7 +111,7 @@ TEST(Isolate, SharedVolumeIsFilledByTheChildAndProgressArrivesInOrder) {
 
 TEST(Isolate, PrivateMemoryWrittenByTheChildStaysTheChilds) {
   int value = 1;
-  ASSERT_TRUE(runIsolated([&](const PostProgress&) { value = 2; }, {}, "crashed", "failed"));
+  ASSERT_TRUE(runIsolated([&](const PostProgress&) { value = 2; }, {}, messages()));
   EXPECT_EQ(value, 1);
 }
 
@@ -53,7 +121,7 @@ TEST(Isolate, AnErrorInTheChildIsRethrownWithItsMessage) {
         [](const PostProgress&) {
           voxplore::fail("f.h5: cannot read z-slices 0 to 3 of dataset /v");
         },
-        {}, "crashed", "failed");
+        {}, messages());
   });
   EXPECT_EQ(msg, "f.h5: cannot read z-slices 0 to 3 of dataset /v");
 }
@@ -66,7 +134,7 @@ TEST(Isolate, AFaultInTheChildIsOneSentenceAndTheParentLives) {
             post(0.25);
             ::raise(sig);
           },
-          {}, "f.h5: the HDF5 library crashed reading this file's data", "failed");
+          {}, messages("f.h5: the HDF5 library crashed reading this file's data"));
     });
     EXPECT_EQ(msg, "f.h5: the HDF5 library crashed reading this file's data (signal " +
                        std::to_string(sig) + "); the file is damaged");
@@ -75,26 +143,122 @@ TEST(Isolate, AFaultInTheChildIsOneSentenceAndTheParentLives) {
 
 TEST(Isolate, AChildThatExitsWithoutAMessageIsRefused) {
   const std::string msg = errorOf([] {
-    runIsolated([](const PostProgress&) { ::_exit(3); }, {}, "crashed", "f.h5: the library failed");
+    runIsolated([](const PostProgress&) { ::_exit(3); }, {},
+                messages("crashed", "f.h5: the library failed"));
   });
   EXPECT_EQ(msg, "f.h5: the library failed; the file is damaged");
 }
 
 TEST(Isolate, ProgressThatThrowsStopsTheChild) {
   // The child would post forever; the parent's progress cancels after three fractions.
+  SharedPid child;
   int calls = 0;
   const std::string msg = errorOf([&] {
     runIsolated(
-        [](const PostProgress& post) {
+        [&](const PostProgress& post) {
+          child.setToMine();
           for (;;) post(0.5);
         },
         [&](double) {
           if (++calls == 3) voxplore::fail("loading cancelled");
         },
-        "crashed", "failed");
+        messages());
   });
   EXPECT_EQ(msg, "loading cancelled");
   EXPECT_EQ(calls, 3);
+  expectReaped(child.get());
+}
+
+TEST(Isolate, CancelStopsAChildThatHangsWithoutPostingAndReapsIt) {
+  SharedPid child;
+  std::atomic<bool> cancel{false};
+  std::atomic<int> arrived{0};
+  auto call = std::async(std::launch::async, [&] {
+    return errorOf([&] {
+      runIsolated(
+          [&](const PostProgress& post) {
+            child.setToMine();
+            post(0.25);
+            for (;;) ::sleep(1000);  // hangs inside the library, posting nothing more
+          },
+          [&](double fraction) {
+            if (fraction == 0.25) ++arrived;
+            if (cancel) voxplore::fail("loading cancelled");
+          },
+          messages());
+    });
+  });
+  // Cancel once the progress has arrived (the user presses Cancel while the child hangs).
+  for (int i = 0; i < 6000 && arrived == 0; ++i) std::this_thread::sleep_for(10ms);
+  EXPECT_GE(arrived.load(), 1) << "the child's progress did not arrive";
+  cancel = true;
+  EXPECT_EQ(guardedError(call, child), "loading cancelled");
+  expectReaped(child.get());
+}
+
+TEST(Isolate, AChildThatPostsNothingForTheStallTimeoutIsKilledWithOneSentence) {
+  SharedPid child;
+  std::vector<double> seen;
+  auto call = std::async(std::launch::async, [&] {
+    return errorOf([&] {
+      runIsolated(
+          [&](const PostProgress& post) {
+            child.setToMine();
+            post(0.5);
+            for (;;) ::sleep(1000);
+          },
+          [&](double f) { seen.push_back(f); }, messages("crashed", "failed", 200ms));
+    });
+  });
+  EXPECT_EQ(guardedError(call, child),
+            "f.h5: the HDF5 library stopped responding (no progress for 0.2 s); the load was "
+            "stopped");
+  EXPECT_EQ(posted(seen), std::vector<double>{0.5});  // the progress before the hang arrived
+  expectReaped(child.get());
+}
+
+TEST(Isolate, AStallIsDetectedWithoutAProgressCallbackToo) {
+  // (The HDF5 metadata check of listing and probing has no progress to report to.)
+  SharedPid child;
+  auto call = std::async(std::launch::async, [&] {
+    return errorOf([&] {
+      runIsolated(
+          [&](const PostProgress&) {
+            child.setToMine();
+            for (;;) ::sleep(1000);
+          },
+          {}, messages("crashed", "failed", 100ms));
+    });
+  });
+  EXPECT_EQ(guardedError(call, child),
+            "f.h5: the HDF5 library stopped responding (no progress for 0.1 s); the load was "
+            "stopped");
+  expectReaped(child.get());
+}
+
+TEST(Isolate, ProgressKeepsASlowChildAliveBeyondTheStallTimeout) {
+  // The child works three times the stall timeout in all, never a tenth of it without posting.
+  SharedPid child;
+  std::vector<double> seen;
+  auto call = std::async(std::launch::async, [&]() -> std::string {
+    try {
+      runIsolated(
+          [&](const PostProgress& post) {
+            child.setToMine();
+            for (int i = 1; i <= 30; ++i) {
+              std::this_thread::sleep_for(100ms);
+              post(i / 30.0);
+            }
+          },
+          [&](double f) { seen.push_back(f); }, messages("crashed", "failed", 1000ms));
+    } catch (const voxplore::Error& e) {
+      return e.what();
+    }
+    return "";
+  });
+  EXPECT_EQ(guardedError(call, child), "");
+  EXPECT_EQ(posted(seen).size(), 30u);
+  expectReaped(child.get());
 }
 
 }  // namespace
