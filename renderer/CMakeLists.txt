@@ -16,7 +16,9 @@ add_library(voxplore_renderer
   render/packet_tracer.cpp
   render/progressive.cpp
   render/tf_tables.cpp
+  core/atomic_file.cpp
   core/camera.cpp
+  core/file_info.cpp
   core/lighting.cpp
   core/image.cpp
   core/parse.cpp
@@ -28,6 +30,7 @@ add_library(voxplore_renderer
   io/isolate.cpp
   io/nifti.cpp
   io/nrrd.cpp
+  io/procedural_nrrd.cpp
   io/raw.cpp
   io/tiff_stack_reader.cpp
   io/volume_io.cpp
