@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <random>
 
 #include "procedural/procedural.h"
@@ -169,6 +170,8 @@ TEST(Classification, NodesCalledEmptyNeverContributeUnderRandomTransferFunctions
   const unsigned seed = 20261213;
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> u01(0, 1);
+  // Counted, so that a classification that never says "empty" (trivially safe) fails too.
+  int emptyRanges = 0, ranges = 0;
   for (int trial = 0; trial < 200; ++trial) {
     TransferFunction tf;
     const int points = 1 + int(u01(rng) * 6);
@@ -181,7 +184,9 @@ TEST(Classification, NodesCalledEmptyNeverContributeUnderRandomTransferFunctions
     for (int q = 0; q < 50; ++q) {
       double a = -50 + u01(rng) * 300, b = -50 + u01(rng) * 300;
       if (a > b) std::swap(a, b);
+      ++ranges;
       if (!t.empty(float(a), float(b))) continue;
+      ++emptyRanges;
       for (int s = 0; s <= 200; ++s) {
         const double x = a + (b - a) * s / 200.0;
         ASSERT_EQ(tf.opacityAt(x), 0.0)
@@ -189,6 +194,10 @@ TEST(Classification, NodesCalledEmptyNeverContributeUnderRandomTransferFunctions
       }
     }
   }
+  // Of the random ranges, those inside a stretch of zero opacity are empty: many, not all.
+  std::printf("%d of %d ranges classified empty\n", emptyRanges, ranges);
+  EXPECT_GT(emptyRanges, ranges / 10) << "seed " << seed;
+  EXPECT_LT(emptyRanges, ranges) << "seed " << seed;
 }
 
 }  // namespace
