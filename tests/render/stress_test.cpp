@@ -2,9 +2,13 @@
 // functions, sampling and lighting, each rendered by the reference and the fast renderer (SIMD
 // and scalar kernels, BVH on and off). Every case checks:
 //  - no NaN or Inf in any pixel and every channel in [0, 1], premultiplied (colour <= alpha);
-//  - alpha never decreases along a ray (every pixel's ray traced sample by sample through the
-//    reference, whose final value must be the reference image's pixel);
-//  - fast within 1/255 of the reference per channel;
+//  - alpha never decreases along a ray: every pixel's ray traced sample by sample through the
+//    reference, whose final value must be the reference image's pixel, and through the fast
+//    renderer's kernels (its own rays, one sample a call, on every target compiled in and the
+//    scalar twin), whose final value must be the fast image's pixel without the BVH, bit for
+//    bit;
+//  - fast within 1/255 of the reference per channel, with and without the BVH, on every
+//    instruction set compiled in and with the scalar kernels;
 //  - bounded work: the samples marched are at most 3x what the model's discretisation needs for
 //    the frame (rays x (box diagonal / smallest dt + 2)). This is the reading of "no case more
 //    than 3x a normal frame of the same size" that also covers step 1e-3: a frame at step 1e-3
@@ -18,7 +22,10 @@
 #include <limits>
 
 #include "core/camera.h"
+#include "kernels/dispatch.h"
 #include "render/fast_renderer.h"
+#include "render/kernel_binding.h"
+#include "render/packet_tracer.h"
 #include "render/reference_renderer.h"
 #include "test_util.h"
 
@@ -29,7 +36,8 @@ struct Case {
   std::string name;
   std::shared_ptr<Volume> volume;
   FrameParams frame;
-  double tolerance = 1.0 / 255.0;  ///< fast against reference, per channel
+  double tolerance = 1.0 / 255.0;   ///< fast against reference, per channel
+  int leafSize = kDefaultLeafSize;  ///< the fast renderer's BVH
 };
 
 double blob(int i, int j, int k, double n) {
@@ -241,7 +249,7 @@ std::vector<Case> cases() {
                      }));
     // Point-sampled classification looks the value up in the nearest of 8 table entries across
     // the spike's half-width, so the opacity may be off by up to 0.9 / 16: a known limit of the
-    // table (W1.2 follow-up: interpolate between entries). Pre-integration must match.
+    // table (interpolating between entries would lift it). Pre-integration must match.
     if (!pre) c.back().tolerance = 0.9 / 16.0;
   }
   // --- Sampling.
@@ -275,6 +283,52 @@ std::vector<Case> cases() {
                    blobVolume({8, 8, 8}, {1e-20, 1e-20, 1e-20}, {0, 0, 0}, 1e-20)));
   c.push_back(make("Values1e20Spacing1e4Anisotropic",
                    blobVolume({8, 8, 8}, {1e4, 1e4, 1e2}, {0, 0, 0}, 1e20)));
+  // --- Many leaves: volumes of thousands of bricks at every leaf size, 64x64 images, transfer
+  // functions that leave most nodes empty (bands with gaps), so traversal, culling, leaf
+  // boxes and blocks, dense nodes and closed forms all take part.
+  const auto big = blobVolume({64, 64, 64});
+  const auto odd = std::make_shared<Volume>(test::makeVolume({72, 66, 80}, [](int i, int j, int k) {
+    return 50.0 + 40.0 * std::sin(0.21 * i) * std::cos(0.17 * j) + 0.5 * k;
+  }));
+  auto bands = [](FrameParams& f, const Volume& vol) {
+    const double lo = vol.minValue(), w = (vol.maxValue() - vol.minValue()) / 10.0;
+    f.tf.opacity = {{lo + 2 * w, 0},   {lo + 2.5 * w, 0.5}, {lo + 3 * w, 0},
+                    {lo + 6 * w, 0},   {lo + 6.5 * w, 0.3}, {lo + 7 * w, 0},
+                    {lo + 9 * w, 0.0}, {lo + 10 * w, 0.9}};
+    f.width = f.height = 64;
+  };
+  for (int L : {2, 4, 8, 16}) {
+    const std::string l = std::to_string(L);
+    c.push_back(make("ManyLeavesL" + l + "Phong", big, bands));
+    c.back().leafSize = L;
+    c.push_back(
+        make("ManyLeavesL" + l + "UnlitOddDims", odd, [&](FrameParams& f, const Volume& vol) {
+          bands(f, vol);
+          f.lighting.mode = LightingMode::Off;
+          f.camera = fitCamera(vol.boxMin(), vol.boxMax(), 110, -35, 1.0);
+        }));
+    c.back().leafSize = L;
+  }
+  c.push_back(make("ManyLeavesL8PreIntegratedInside", odd, [&](FrameParams& f, const Volume& vol) {
+    bands(f, vol);
+    f.sampling.preIntegration = true;
+    f.camera = look(centre(vol) + glm::dvec3(5, -3, 2), centre(vol) + glm::dvec3(30, 20, -5),
+                    {0, 0, 1}, 100);
+  }));
+  c.back().leafSize = 8;
+  c.push_back(make("ManyLeavesL4Differential", big, [&](FrameParams& f, const Volume& vol) {
+    bands(f, vol);
+    f.sampling.rda = 0.004;
+    f.sampling.dtMin = 0.2;
+    f.sampling.dtMax = 1.2;
+  }));
+  c.back().leafSize = 4;
+  c.push_back(make("ManyLeavesL16ConstantNodes", big, [&](FrameParams& f, const Volume& vol) {
+    bands(f, vol);
+    f.tf.opacity.push_back({vol.maxValue() * 2, 0.9});
+    f.lighting.mode = LightingMode::Off;
+    f.sampling.deltaP = 0.01;
+  }));
   return c;
 }
 
@@ -296,6 +350,70 @@ void expectValidPixels(const Image& img, const std::string& what) {
       if (!ok && reported++ < 5)
         ADD_FAILURE() << what << " pixel (" << x << ", " << y << ") = " << p.r << " " << p.g << " "
                       << p.b << " " << p.a;
+    }
+}
+
+/// The fast renderer's own rays (its ray set-up and lattice) marched one sample a call by the
+/// kernel (SIMD on the current target, or the scalar twin): alpha never decreases and the
+/// colour stays premultiplied along each ray, and each ray ends as the fast renderer's image
+/// without the BVH (one job a ray) ends, bit for bit.
+void expectFastRaysMonotone(const Volume& vol, const FrameParams& f, KernelKind kernel,
+                            const Image& noBvh, const std::string& what) {
+  const SampleSpacing spacing = sampleSpacing(f, vol);
+  FrameParams g = f;
+  g.sampling.dtMin = spacing.dtMin;
+  g.sampling.dtMax = spacing.dtMax;
+  const float dt = float(spacing.dt);
+  const TfTables tables =
+      buildTfTables(f.tf, referenceLength(f, vol), vol.minValue(), vol.maxValue());
+  const std::vector<MarchStep> step = stepTable(tables, dt);
+  const CameraFrame camera = cameraFrame(g.camera);
+  MarchParams m = marchParamsFor(g, vol, tables, step, dt, camera);
+  const bool simd = kernel == KernelKind::Simd;
+  const MarchFn march = simd && simdSupports(m.vol) ? marchSimd() : &marchScalar;
+  FrameContext ctx{};
+  ctx.frame = &g;
+  ctx.raySetup = simd ? raySetupSimd() : &raySetupScalar;
+  ctx.rays = raySetupFor(g, vol, camera);
+  Packet packet;
+  Counters counters;
+  std::vector<float> lattice;
+  int reported = 0;
+  for (int py = 0; py < g.height; py += kPacket)
+    for (int px = 0; px < g.width; px += kPacket) {
+      setupRays(ctx, px, py, packet, counters);
+      if (g.sampling.rda > 0) buildLattice(g.sampling, packet, lattice);
+      m.lattice = packet.lattice;
+      m.latticeStride = packet.latticeStride;
+      for (int r = 0; r < packet.count; ++r) {
+        const int x = px + packet.pixel[r] % kPacket, y = py + packet.pixel[r] / kPacket;
+        std::int32_t end;
+        if (m.lattice) {
+          const float* row = m.lattice + std::size_t(r) * std::size_t(m.latticeStride);
+          end =
+              std::int32_t(std::lower_bound(row, row + m.latticeStride, packet.rays.len[r]) - row);
+        } else {
+          end = firstSampleAtOrAfter(packet.rays.len[r], packet.rays.jitter[r], m.dt);
+        }
+        float last = 0.0f;
+        for (std::int32_t k = 0; k < end && packet.rays.rgba[3][r] < m.termination; ++k) {
+          const MarchJob job{r, k, k + 1};
+          std::uint64_t taken = 0;
+          march(m, packet.rays, &job, 1, &taken);
+          const float a = packet.rays.rgba[3][r];
+          bool ok = taken == 1 && packet.rays.next[r] == k + 1 && a >= last && a <= 1.0f + 1e-6f;
+          for (int ch = 0; ch < 3; ++ch) ok = ok && packet.rays.rgba[ch][r] <= a + 1e-6f;
+          if (!ok && reported++ < 5)
+            ADD_FAILURE() << what << " pixel (" << x << ", " << y << ") sample " << k
+                          << ": alpha went from " << last << " to " << a;
+          last = a;
+        }
+        const glm::vec4 traced(packet.rays.rgba[0][r], packet.rays.rgba[1][r],
+                               packet.rays.rgba[2][r], std::min(packet.rays.rgba[3][r], 1.0f));
+        if (traced != noBvh.at(x, y) && reported++ < 5)
+          ADD_FAILURE() << what << " pixel (" << x << ", " << y << "): traced " << traced.a
+                        << ", the image without the BVH " << noBvh.at(x, y).a;
+      }
     }
 }
 
@@ -338,18 +456,28 @@ TEST_P(Stress, FiniteBoundedMonotoneAndFastMatchesReference) {
       EXPECT_EQ(glm::vec4(s.rgba), ref.at(px, py)) << "pixel (" << px << ", " << py << ")";
     }
 
-  FastRenderer fast(vol);
-  for (KernelKind kernel : {KernelKind::Simd, KernelKind::Scalar})
+  FastRenderer fast(vol, c.leafSize);
+  // Every instruction set compiled in (0: the scalar kernels), with and without the BVH.
+  std::vector<std::int64_t> targets = simdTargets();
+  targets.push_back(0);
+  for (std::int64_t target : targets) {
+    const KernelKind kernel = target ? KernelKind::Simd : KernelKind::Scalar;
+    if (target) forceSimdTarget(target);
+    const std::string isa = target ? simdTargetName() : std::string("scalar");
+    Image noBvh;
     for (bool bvh : {true, false}) {
-      const std::string what =
-          std::string(kernel == KernelKind::Simd ? "simd" : "scalar") + (bvh ? " bvh" : " no-bvh");
+      const std::string what = isa + (bvh ? " bvh" : " no-bvh");
       FastStats fs;
       const Image img = fast.render(f, &fs, {.bvh = bvh, .kernel = kernel});
       expectValidPixels(img, what);
       const ImageError e = compareImages(img, ref);
       EXPECT_LE(e.maxAbs, c.tolerance) << what << " against the reference (RMSE " << e.rmse << ")";
       EXPECT_LE(double(fs.samples), 3.0 * needed) << what << " samples";
+      if (!bvh) noBvh = img;
     }
+    expectFastRaysMonotone(vol, f, kernel, noBvh, isa);
+  }
+  forceSimdTarget(0);
 }
 
 INSTANTIATE_TEST_SUITE_P(Cases, Stress, ::testing::ValuesIn(cases()),
