@@ -1,8 +1,17 @@
 # The `voxplore` binary: the desktop application and the headless subcommands.
-add_library(voxplore_cli STATIC accuracy.cpp bench.cpp cli.cpp cli_args.cpp progress_bar.cpp quadrature.cpp)
-target_include_directories(voxplore_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-# Qt's painter draws the accuracy plot (no hand-written image encoder).
-target_link_libraries(voxplore_cli PUBLIC voxplore::renderer PRIVATE voxplore::warnings Qt6::Gui)
+
+# What the subcommands share: argument parsing and the progress bar.
+add_library(voxplore_cli_common STATIC cli_args.cpp progress_bar.cpp)
+target_include_directories(voxplore_cli_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(voxplore_cli_common PUBLIC voxplore::renderer PRIVATE voxplore::warnings)
+
+# The research tools (bench, accuracy, quadrature; the kernel micro-benchmarks).
+add_subdirectory(bench)
+
+# The headless subcommands: info, render, compare, generate, and bench from voxplore_bench.
+add_library(voxplore_cli STATIC cli.cpp)
+target_link_libraries(voxplore_cli PUBLIC voxplore_cli_common voxplore_bench
+                      PRIVATE voxplore::warnings)
 target_compile_definitions(voxplore_cli PRIVATE VOXPLORE_VERSION="${PROJECT_VERSION}")
 
 # The desktop application's window (a library so the GUI tests drive the real window).
@@ -16,12 +25,3 @@ add_executable(voxplore main.cpp)
 target_link_libraries(voxplore PRIVATE voxplore_cli voxplore_gui voxplore::warnings)
 set_target_properties(voxplore PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 install(TARGETS voxplore RUNTIME DESTINATION bin)
-
-# Google Benchmark micro-benchmarks of the kernels (not part of ctest: speed is measured, not tested).
-find_package(benchmark REQUIRED)
-add_executable(voxplore-microbench microbench.cpp layout_bench.cpp)
-# layout_bench.cpp re-includes itself once per SIMD target (Highway foreach_target).
-target_include_directories(voxplore-microbench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(voxplore-microbench PRIVATE voxplore::renderer voxplore::warnings benchmark::benchmark
-                                                  PkgConfig::HWY)
-set_target_properties(voxplore-microbench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

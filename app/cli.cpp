@@ -10,7 +10,7 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 
-#include "bench.h"
+#include "bench/bench.h"
 #include "cli_args.h"
 #include "cli_render.h"
 #include "core/error.h"

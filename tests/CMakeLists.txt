@@ -63,6 +63,7 @@ voxplore_test(session_tests LABELS unit_tsan SOURCES
   session/session_test.cpp
   session/session_safety_test.cpp
   cli/cli_test.cpp
+  bench/bench_test.cpp
   LIBS voxplore_cli)
 
 # The real binary end to end: generate -> info -> render -> compare, and a session round trip.

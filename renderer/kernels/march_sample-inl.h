@@ -205,8 +205,8 @@ HWY_INLINE VF Pow(DF df, VF x, float e) {
 }
 
 /// A full step's opacity and packed colour per lane from the step table: each lane's entry is
-/// one 64-bit load (on this machine's AVX-512, two 8-lane 64-bit gathers take 11 cycles against
-/// 17 for two 32-bit gathers of 16 lanes).
+/// one 64-bit load (two 8-lane 64-bit gathers cost less than two 32-bit gathers of 16 lanes:
+/// docs/architecture.md, tuning).
 HWY_INLINE void GatherStep(const MarchStep* table, VI e, VF* alpha, VI* packed) {
   static_assert(sizeof(MarchStep) == 8, "alpha and colour in one 64-bit entry");
   VI a;

@@ -118,8 +118,7 @@ constexpr int kMaxLanes = HWY_MAX_BYTES / 4;
 /// Hands the call's jobs to the lanes in the caller's order: each lane takes the next job when
 /// its own ends (persistent lanes), so lanes do not idle while the longest run of a vector
 /// finishes. Sorting the jobs longest first (for less idling at the end) cost more than it
-/// saved once lanes refill at two idle (the MRI frame is 1-2% faster lit without it, 2-8%
-/// unlit).
+/// saved once lanes refill at two idle (docs/architecture.md, tuning).
 class JobFeed {
  public:
   JobFeed(MarchRays& R, const MarchJob* jobs, int count) : R_(R), jobs_(jobs), count_(count) {
@@ -138,8 +137,8 @@ class JobFeed {
 #if HWY_TARGET == HWY_AVX3 || HWY_TARGET == HWY_AVX3_DL
   /// AVX-512 refills in registers: the jobs' rays side by side in job order (at most one job
   /// per ray of the packet), idle lanes loading the next jobs' values with one masked expand
-  /// per field, finished lanes written back bit by bit; through lane slots, as the other
-  /// targets do, the MRI frame took 2% longer lit and 5% unlit. `live`: the lanes still
+  /// per field, finished lanes written back bit by bit (through lane slots, as the other
+  /// targets do, frames took longer: docs/architecture.md, tuning). `live`: the lanes still
   /// marching (liveBits).
   HWY_INLINE void refill(Lanes& L, unsigned live) {
     const DI di;
@@ -236,9 +235,9 @@ HWY_INLINE Strides StridesOf(const MarchVolume& v) {
 /// count rounded up to a power of two, S <= 8), fetched, classified and lit at once, then
 /// composited in order with the operations of the main loop, a sample at a time. The same
 /// bits in a fraction of the passes: a pass costs about the same with one lane live as with
-/// sixteen (its chain of latencies), and such drains took a quarter of the MRI frame's
+/// sixteen (its chain of latencies), and lane-by-lane drains were a large share of a frame's
 /// kernel cycles. `live`: the lanes holding the jobs; adds the samples taken to `taken`. Out of
-/// line: inlined, its registers crowd the main loop's (SSE4's Phong kernel took 15% longer).
+/// line: inlined, its registers crowd the main loop's (docs/architecture.md, tuning).
 template <typename T, bool kLit, bool kHead>
 HWY_NOINLINE void DrainSplit(const MarchParams& p, MarchRays& R, const Lanes& L, hn::Mask<DF> live,
                              std::uint64_t& taken) {
@@ -369,7 +368,7 @@ HWY_NOINLINE void DrainSplit(const MarchParams& p, MarchRays& R, const Lanes& L,
 }
 
 /// The lanes' samples at tau on their rays (SampleAt; a function, not a lambda: GCC does not
-/// always inline a lambda, and an out-of-line sample took SSE4's Phong kernel 15% longer).
+/// always inline a lambda, and an out-of-line sample slows the kernel down).
 template <typename T, bool kLit>
 HWY_INLINE Sample SampleOfLanes(const MarchParams& p, const Lanes& L, const Strides& st, VF tau,
                                 bool clamp, bool pre, Corners* reuse) {
@@ -391,8 +390,8 @@ struct LaneLattice {
 /// Until the next refill a lane fetches at taus from tau(k) to min(tau(max(k, kEnd) + 1), len)
 /// (its next samples, then the one after its last, fetched a pass ahead; a finished lane stays
 /// put), and positions o + tau d are monotonic in tau, rounding included: when both ends of
-/// every lane lie inside the volume, no fetch needs the clamps (the MRI frame is 2-3% faster
-/// without them). Differential lattices keep them.
+/// every lane lie inside the volume, no fetch needs the clamps (a few percent of a frame).
+/// Differential lattices keep them.
 HWY_INLINE bool FetchesNeedClamps(const MarchParams& p, const Lanes& L, const LaneLattice& lat,
                                   VF tau) {
   if (lat.rows) return true;
@@ -492,7 +491,7 @@ struct Variant {
   static constexpr bool kLit = kLitT, kHead = kHeadT, kPlain = kPlainT;
   /// The next sample fetched a pass ahead, so its gathers' latency overlaps this sample's
   /// work; not in an unlit kernel with 16 vector registers (AVX2, SSE4), where the second
-  /// sample in registers costs more than it hides (5-6% more cycles a sample), unless
+  /// sample in registers costs more than it hides (docs/architecture.md, tuning), unless
   /// pre-integration needs it anyway.
   static constexpr bool kAhead = kLit || HWY_TARGET == HWY_AVX3 || HWY_TARGET == HWY_AVX3_DL;
 };
@@ -535,7 +534,7 @@ HWY_INLINE hn::Mask<DF> MarchPasses(const MarchParams& p, Lanes& L, int breakAt,
       const VF tauFull = lat.tau(hn::Add(L.k, hn::Set(di, 1)), L.jit);
       const auto last = lat.rows ? mask : hn::And(mask, hn::Ge(tauFull, L.len));
       alpha = hn::IfThenElseZero(mask, StepAlpha(p, cur, seg, last));
-      // Colour only where some lane has opacity (a fifth of the MRI frame's vectors have none).
+      // Colour only where some lane has opacity (often none has, in front of a surface).
       if (!hn::AllFalse(df, hn::Gt(alpha, zero))) UnpackRgb(cur.packed, &cr, &cg, &cb);
     }
     Composite<T, V::kLit, V::kHead>(p, L, cur, lt, alpha, cr, cg, cb);
@@ -579,9 +578,9 @@ void MarchTyped(const MarchParams& p, MarchRays& R, const MarchJob* jobs, int co
       break;
     }
     // Refill once two lanes are idle and more jobs wait: with early termination lanes go idle
-    // one by one, and waiting for half of them left the MRI frame's passes at 13.2 live lanes
-    // of 16 (now 14.4; refilling at one idle lane costs more than it fills). Once every job
-    // has started, the split drain takes over at half the lanes.
+    // one by one, and waiting for half of them left many lanes idle (refilling at one idle
+    // lane costs more than it fills: docs/architecture.md, tuning). Once every job has
+    // started, the split drain takes over at half the lanes.
     const int breakAt = !feed.allTaken() ? N - 2 : (split ? N / 2 : -1);
     feed.refill(L, JobFeed::liveBits(MarchPasses<T, V>(p, L, breakAt, reuse, taken)));
   }

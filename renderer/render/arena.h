@@ -6,9 +6,9 @@
 namespace voxplore {
 
 /// The task arena of `threads` worker threads (<= 0: all cores), made on first use and kept: a
-/// fresh arena each frame or interaction cost 0.12 ms on this machine (its threads woken and put
-/// back to sleep). Frames of any renderer and thread may run in it at once. (Never destroyed: at
-/// exit, TBB may already be shutting down.)
+/// fresh arena each frame or interaction costs its threads' waking and sleeping again. Frames of
+/// any renderer and thread may run in it at once. (Never destroyed: at exit, TBB may already be
+/// shutting down.)
 tbb::task_arena& arenaFor(int threads);
 
 }  // namespace voxplore

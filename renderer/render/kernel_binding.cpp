@@ -15,9 +15,9 @@ double cellsPerStepAtMost(double dt, const glm::dvec3& spacing) {
 }
 
 /// Steps of at most this many cells reuse the corners of the cells a vector's lanes stay in
-/// (MarchTuning::reuseCorners): measured on the MRI (docs/performance.md), they pay up to a
-/// quarter of a cell (a third off the time at step 1/32), and cost about 1% at step 1/2 (the
-/// comparison in every pass, and some lane always leaving its cell).
+/// (MarchTuning::reuseCorners): they pay up to a quarter of a cell, most at the finest steps,
+/// and cost a little at coarse ones (the comparison in every pass, and some lane always
+/// leaving its cell: docs/architecture.md, tuning).
 constexpr double kReuseCornersAt = 0.25;
 
 }  // namespace

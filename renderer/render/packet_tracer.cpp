@@ -33,7 +33,7 @@ class PacketTracer {
   /// The lattice samples of the packet's rays up to where each stopped (its termination, or its
   /// end); those not marched were skipped. The rays that ran to their end take the SIMD box
   /// test against the whole volume (its first sample at or after the ray's length, as
-  /// firstAt computes it, for all of them at once: one by one, 1% of the MRI frame's profile).
+  /// firstAt computes it, for all of them at once: one by one, a visible share of a frame).
   std::uint64_t latticeSamples() {
     std::uint64_t total = 0, open = 0;
     for (int r = 0; r < p_.count; ++r) {
@@ -361,7 +361,7 @@ class PacketTracer {
 
   /// Asks for the voxels the packet's live rays read inside a box, as their runs are queued:
   /// the kernel reads them at the next flush, by when they have arrived, instead of stalling
-  /// its gathers on them (without it the MRI frame takes 17% longer). The box is the one
+  /// its gathers on them (docs/architecture.md, tuning). The box is the one
   /// around the rays' segments in it (entry and exit points, and the trilinear stencil's far
   /// corner), so a packet crossing a large node asks only for its own part.
   void prefetchSpans(const Planes& pl) const {
@@ -379,9 +379,9 @@ class PacketTracer {
   }
 
   /// Asks for a box's voxels with prefetcht0 (into L1, and L2 on the way; rows lo..hi per axis);
-  /// boxes of more than kPrefetchRows rows are left to the hardware. With prefetcht1 (L2 only on
-  /// this CPU) the MRI frame took 3–5% longer, though a flush's boxes add up to more than L1
-  /// holds: measured, not explained.
+  /// boxes of more than kPrefetchRows rows are left to the hardware. prefetcht1 (L2 only on
+  /// some CPUs) made frames slower, though a flush's boxes add up to more than L1 holds:
+  /// measured, not explained (docs/architecture.md, tuning).
   void prefetch(const Planes& pl) const {
     const MarchVolume& v = ctx_.march.vol;
     int lo[3], hi[3];
@@ -537,12 +537,14 @@ class PacketTracer {
   int index_[kPacketRays] = {};  ///< each of them: its index in the group's list
   std::int64_t pending_ = 0;
   const bool constantAllowed_ = ctx_.constantPossible;
-  /// Samples queued before a flush marches them: 8192 (with the L1 prefetch) left the MRI
-  /// frame 1–3% faster than 4096, 16384 4% slower (its rays learn later that they terminated).
+  /// Samples queued before a flush marches them: 8192 (with the L1 prefetch) was faster than
+  /// 4096 and than 16384, whose rays learn later that they terminated (docs/architecture.md,
+  /// tuning).
   static constexpr std::int64_t kFlushSamples = 128 * kPacketRays;
   /// Marching the samples of a short stretch of empty space between two runs of a ray costs
   /// less than a second job for it (a lane refill, and another round of small kernel calls):
-  /// with 64 the MRI frame's samples grow 4% and its time drops 4% lit, 2% unlit. Those
+  /// with 64, a few percent more samples for a few percent less time (docs/architecture.md,
+  /// tuning). Those
   /// samples add nothing: they lie in nodes, slabs and blocks whose opacity is 0 over their
   /// whole range (post-classification: the sample's own value). Pre-integrated segments span
   /// two samples, and one across the gap could see the opacity between their values: not
@@ -564,7 +566,7 @@ void setupRays(const FrameContext& ctx, int px0, int py0, Packet& p, Counters& c
     ctx.raySetup(ctx.rays, px0, y, &row);
     // The row's rays that meet the box go to the packet's arrays field by field: a whole row
     // array to array, a partial one through the list of its hits (copied ray by ray across all
-    // the fields, this was 2.0% of the MRI frame's profile; field by field 0.75%).
+    // the fields it took about three times as long as field by field).
     int at[kPacket], n = 0;
     for (int i = 0; i < kPacket && px0 + i < f.width; ++i)
       if (row.hit[i]) at[n++] = i;

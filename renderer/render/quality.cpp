@@ -15,8 +15,9 @@ Quality qualityPreset(const std::string& name) {
   // as step^2, lit error only as step (the trilinear gradient jumps at cell faces, model 5), so
   // a lit image within 1/255 of the converged reference (the reference renderer at step 1/32,
   // model 7) needs the reference's own lattice: `default` samples it, with early termination
-  // at 1/2048 (the MRI within 0.95/255 at about 6x the time of `balanced`, step 0.25, which is
-  // 12/255 off); `high` the same lattice with termination at 2^-14 (RMSE about 6x lower).
+  // at 1/2048 (docs/accuracy.md: within 1/255 on the MRI, several times the time of
+  // `balanced`, step 0.25, which is about 12/255 off); `high` the same lattice with
+  // termination at 2^-14 (a several times lower RMSE).
   // The application renders coarse passes at the `interactive` step first, so a finer
   // preset costs only the time to the converged image.
   if (name == "interactive") {

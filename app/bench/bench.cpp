@@ -1,4 +1,4 @@
-#include "bench.h"
+#include "bench/bench.h"
 
 #include <tbb/task_arena.h>
 
@@ -14,7 +14,8 @@
 #include <optional>
 #include <sstream>
 
-#include "accuracy.h"
+#include "bench/accuracy.h"
+#include "bench/quadrature.h"
 #include "cli_args.h"
 #include "core/error.h"
 #include "core/timing.h"
@@ -24,7 +25,6 @@
 #include "kernels/march.h"
 #include "procedural/procedural.h"
 #include "progress_bar.h"
-#include "quadrature.h"
 #include "render/fast_renderer.h"
 #include "render/quality.h"
 #include "render/reference_renderer.h"
@@ -206,7 +206,7 @@ std::string bvhSummary(const Bvh& b, const Volume& v) {
          fmt(100.0 * (share.all - share.tree), 1) + "%)";
 }
 
-/// A W1.2 target a scene's run can check, with what the run reached.
+/// A target of the renderer a scene's run can check, with what the run reached.
 struct TargetCheck {
   std::string target, reached, status;  ///< status: "met", "not met", or a qualified verdict
 };
@@ -214,7 +214,7 @@ struct TargetCheck {
 void writeTargets(const std::vector<TargetCheck>& checks, double referenceMs, int referenceSize,
                   std::ostream& out, nlohmann::json& js) {
   if (checks.empty()) return;
-  out << "\nTargets (W1.2, on this machine";
+  out << "\nTargets (on this machine";
   if (referenceMs > 0)
     out << "; the reference renderer's " << referenceSize << "² frame of view 0 took "
         << fmt(referenceMs) << " ms in this run";
@@ -341,6 +341,278 @@ int accuracyCommand(const Args& args, const std::vector<std::string>& scenes, in
   return 0;
 }
 
+/// What `voxplore bench` (without --accuracy or --quadrature) measures, from its arguments.
+struct BenchPlan {
+  std::vector<std::string> scenes;
+  std::vector<int> sizes;
+  std::vector<int> leafSizes;
+  int views = 8;
+  int threads = 0;  ///< 0: all cores
+  int cores = 1;    ///< the threads a frame runs on
+};
+
+/// One scene's measurements: its sections append to `out` (markdown) and `js` (JSON), and the
+/// targets they can check to `checks`.
+class SceneBench {
+ public:
+  SceneBench(const BenchPlan& plan, const std::string& name, SceneDef scene, std::ostream& out,
+             std::ostream& err, std::ofstream& csv)
+      : plan_(plan),
+        name_(name),
+        s_(std::move(scene)),
+        v_(*s_.volume),
+        fast_(std::make_shared<FastRenderer>(v_, kDefaultLeafSize)),
+        out_(out),
+        err_(err),
+        csv_(csv) {}
+
+  /// The TF-table rebuild as an edit sees it: the first frame builds the tables (and starts
+  /// the worker threads), each of the next kTableEdits, with one opacity changed, rebuilds
+  /// them. Then the frames of the orbit views at every size, Phong and unlit.
+  void frames() {
+    std::vector<double> rebuildMs;
+    FrameParams f = frameFor(s_, 64, 0, plan_.views, LightingMode::Off);
+    f.threads = plan_.threads;
+    fast_->render(f);
+    for (int e = 0; e < kTableEdits; ++e) {
+      if (!f.tf.opacity.empty()) f.tf.opacity.back().opacity *= (e % 2 ? 1.001 : 0.999);
+      FastStats st;
+      fast_->render(f, &st);
+      rebuildMs.push_back(st.tablesMs);
+    }
+    const double rebuildMedian = median(rebuildMs);
+    const double rebuildMin = *std::min_element(rebuildMs.begin(), rebuildMs.end());
+    const Bvh& bvh = fast_->bvh();
+    js_["dims"] = {v_.dims()[0], v_.dims()[1], v_.dims()[2]};
+    js_["volume_bytes"] = v_.bytes();
+    js_["load_ms"] = s_.loadMs;
+    js_["bvh_build_ms"] = bvh.buildMs();
+    js_["bvh_bytes"] = bvh.bytes();
+    js_["bvh_node_bytes"] = bvh.nodeBytes();
+    js_["leaf_size"] = kDefaultLeafSize;
+    js_["tf_tables_ms"] = rebuildMedian;
+    js_["tf_tables_min_ms"] = rebuildMin;
+    checks_.push_back(
+        {"TF tables rebuilt in ≤ 5 ms",
+         fmt(rebuildMedian, 2) + " ms (median of " + std::to_string(kTableEdits) + " edits)",
+         verdict(rebuildMedian <= 5.0)});
+    const double voxels = double(v_.dims()[0]) * double(v_.dims()[1]) * double(v_.dims()[2]);
+    if (voxels >= 0.5 * 512.0 * 512.0 * 512.0 && voxels <= 2.0 * 512.0 * 512.0 * 512.0)
+      checks_.push_back({"a 512³ volume's BVH builds in ≤ 1 s",
+                         fmt(bvh.buildMs()) + " ms (L = " + std::to_string(kDefaultLeafSize) + ")",
+                         verdict(bvh.buildMs() <= 1000.0)});
+    out_ << "\n## " << name_ << " (" << v_.dims()[0] << "x" << v_.dims()[1] << "x" << v_.dims()[2]
+         << " " << voxelTypeName(v_.type()) << ")\n\n"
+         << "BVH (L=" << kDefaultLeafSize << "): " << bvhSummary(bvh, v_)
+         << "; TF tables rebuilt in " << fmt(rebuildMedian, 2) << " ms (median of " << kTableEdits
+         << " edits, min " << fmt(rebuildMin, 2) << ")\n\n"
+         << "| size | lighting | median ms | min ms | M samples/s/core | samples/ray | skipped |\n"
+         << "| --- | --- | --- | --- | --- | --- | --- |\n";
+    const auto& sizes = plan_.sizes;
+    const std::vector<ViewRun> phong =
+        runViews(*fast_, s_, sizes, LightingMode::Phong, plan_.views, plan_.threads);
+    const std::vector<ViewRun> unlit =
+        runViews(*fast_, s_, sizes, LightingMode::Off, plan_.views, plan_.threads);
+    for (std::size_t z = 0; z < sizes.size(); ++z) {
+      for (LightingMode lm : {LightingMode::Phong, LightingMode::Off}) {
+        const ViewRun& run = lm == LightingMode::Phong ? phong[z] : unlit[z];
+        const double med = median(run.ms), mn = run.minMs();
+        const double samples = run.samples, skipped = run.skipped, rays = run.rays;
+        const double mps = samples / (run.totalMs() / 1000.0) / plan_.cores / 1e6;
+        out_ << "| " << sizes[z] << "² | " << lightingModeName(lm) << " | " << fmt(med) << " | "
+             << fmt(mn) << " | " << fmt(mps, 0) << " | " << fmt(samples / std::max(rays, 1.0), 1)
+             << " | " << fmt(100.0 * skipped / std::max(samples + skipped, 1.0), 0) << "% |\n";
+        js_["frames"].push_back({{"size", sizes[z]},
+                                 {"lighting", lightingModeName(lm)},
+                                 {"median_ms", med},
+                                 {"min_ms", mn},
+                                 {"msamples_per_s_per_core", mps},
+                                 {"samples", samples},
+                                 {"skipped", skipped}});
+      }
+    }
+    // The MRI's frame targets at the sizes of this run, if they ran.
+    auto phongMedian = [&](int size) -> std::optional<double> {
+      const auto at = std::find(sizes.begin(), sizes.end(), size);
+      if (at == sizes.end()) return std::nullopt;
+      return median(phong[std::size_t(at - sizes.begin())].ms);
+    };
+    const std::optional<double> p512 = phongMedian(512), p1024 = phongMedian(1024);
+    if (mri() && p512)
+      checks_.push_back({"MRI 512², Phong, step 0.5: ≤ 13 ms a frame",
+                         fmt(*p512) + " ms (median of " + std::to_string(plan_.views) + " views)",
+                         verdict(*p512 <= 13.0)});
+    if (mri() && p512 && p1024)
+      checks_.push_back({"MRI 1024² ≤ 3.5× the 512² frame", fmt(*p1024 / *p512, 2) + "×",
+                         verdict(*p1024 / *p512 <= 3.5)});
+  }
+
+  /// Each leaf size on the same views: what the default is chosen by.
+  void leafSizes() {
+    if (plan_.leafSizes.empty()) return;
+    const int size = plan_.sizes.front();
+    out_ << "\nLeaf sizes (" << size << "², Phong, " << plan_.views << " views):\n\n"
+         << "| L | median ms | min ms | samples/ray | BVH |\n| --- | --- | --- | --- | --- |\n";
+    for (int L : plan_.leafSizes) {
+      FastRenderer r(v_, L);
+      const ViewRun run =
+          runViews(r, s_, {size}, LightingMode::Phong, plan_.views, plan_.threads).front();
+      const double med = median(run.ms), mn = run.minMs(), samples = run.samples;
+      out_ << "| " << L << (L == kDefaultLeafSize ? " (default)" : "") << " | " << fmt(med) << " | "
+           << fmt(mn) << " | " << fmt(samples / std::max(run.rays, 1.0), 1) << " | "
+           << bvhSummary(r.bvh(), v_) << " |\n";
+      const auto [tree, all] = bvhShare(r.bvh(), v_);
+      const std::string share = "tree " + fmt(100.0 * tree, 1) +
+                                "%, with the leaf slabs and blocks " + fmt(100.0 * all, 1) +
+                                "% of the volume";
+      if (L == 8)
+        checks_.push_back(
+            {"the BVH with L = 8 takes ≤ 1/8 of the volume's bytes", share,
+             tree <= 0.125
+                 ? (all <= 0.125
+                        ? "met"
+                        : "met for the tree (the paper's figure), not with the slabs and blocks")
+                 : "not met"});
+      if (L == 4)
+        checks_.push_back({"the BVH with L = 4 takes about as much as the volume (0.5–2×)", share,
+                           tree >= 0.5 && tree <= 2.0 ? "met for the tree" : "not met"});
+      js_["leaf_sizes"].push_back({{"leaf_size", L},
+                                   {"median_ms", med},
+                                   {"min_ms", mn},
+                                   {"samples", samples},
+                                   {"bvh_build_ms", r.bvh().buildMs()},
+                                   {"bvh_bytes", r.bvh().bytes()},
+                                   {"bvh_node_bytes", r.bvh().nodeBytes()}});
+    }
+  }
+
+  /// The paper's table at the first size, Phong, view 0: the reference renderer, and per
+  /// instruction set SIMD without and with the BVH.
+  void paperTable() {
+    const int size = plan_.sizes.front();
+    FrameParams f = frameFor(s_, size, 0, plan_.views, LightingMode::Phong);
+    f.threads = plan_.threads;
+    RenderStats rs;
+    renderReference(v_, f, &rs);
+    out_ << "\nThe paper's table (" << size << "², Phong, view 0; SIMD frames: median of "
+         << kPaperRounds << " rounds, with and without the BVH alternating):\n\n"
+         << "| renderer | ISA | ms | speed-up | BVH's speed-up |\n"
+         << "| --- | --- | --- | --- | --- |\n"
+         << "| reference (double, scalar) | - | " << fmt(rs.ms) << " | 1.0x | |\n";
+    js_["paper"]["reference_ms"] = rs.ms;
+    referenceMs_ = rs.ms;
+    bool widest = true;
+    for (std::int64_t t : simdTargets()) {
+      const std::string isa = simdTargetNameOf(t);
+      if (isa == "SCALAR" || isa == "EMU128" || isa == "SSSE3") continue;
+      forceSimdTarget(t);
+      // Alternating the two, after a warm-up frame of each, so that the machine's drift falls
+      // on both alike.
+      std::vector<double> ms[2];
+      Image image;
+      for (int r = -1; r < kPaperRounds; ++r)
+        for (int bvh = 0; bvh < 2; ++bvh) {
+          FastStats st;
+          fast_->render(f, image, &st, {.bvh = bvh == 1});
+          if (r >= 0) ms[bvh].push_back(st.renderMs);
+        }
+      const double simd = median(ms[0]), withBvh = median(ms[1]);
+      out_ << "| SIMD without BVH | " << isa << " | " << fmt(simd) << " | " << fmt(rs.ms / simd, 1)
+           << "x | |\n| SIMD with BVH | " << isa << " | " << fmt(withBvh) << " | "
+           << fmt(rs.ms / withBvh, 1) << "x | " << fmt(simd / withBvh, 2) << "x |\n";
+      js_["paper"][isa]["simd_ms"] = simd;
+      js_["paper"][isa]["bvh_ms"] = withBvh;
+      js_["paper"][isa]["bvh_speedup"] = simd / withBvh;
+      if (mri() && widest)
+        checks_.push_back(
+            {"MRI: the BVH ≥ 3× faster than SIMD without it",
+             fmt(simd / withBvh, 2) + "× (" + isa + ", " + std::to_string(size) + "², view 0)",
+             verdict(simd / withBvh >= 3.0)});
+      widest = false;
+    }
+    forceSimdTarget(0);
+  }
+
+  /// Time against error at the first size, view 0, against the converged reference.
+  void accuracy() {
+    const int size = plan_.sizes.front();
+    FrameParams f = frameFor(s_, size, 0, plan_.views, LightingMode::Phong);
+    f.threads = plan_.threads;
+    const std::vector<FrameParams> one{f};
+    const auto converged = convergedReferences(v_, one, err_);
+    AccuracySweep sweep;
+    sweep.allFamilies = false;
+    sweep.repeats = 3;
+    const auto points = sweepAccuracy(v_, fast_, one, converged, sweep, err_);
+    out_ << "\nTime against error (" << size
+         << "², Phong, view 0; converged reference: reference renderer, step 1/32; the full "
+            "sweep: voxplore bench --accuracy):\n\n";
+    writeAccuracyMarkdown(points, out_);
+    for (const auto& p : points) {
+      if (csv_)
+        csv_ << name_ << "," << p.family << "," << p.value << "," << p.ms << "," << p.rmse << ","
+             << p.psnr << "," << p.maxAbs << "\n";
+      js_["accuracy"].push_back({{"setting", p.family},
+                                 {"value", p.value},
+                                 {"ms", p.ms},
+                                 {"rmse", p.rmse},
+                                 {"psnr", p.psnr},
+                                 {"max_abs", p.maxAbs}});
+    }
+  }
+
+  /// The targets the sections could check, as a table; returns the scene's JSON.
+  nlohmann::json finish() {
+    writeTargets(checks_, referenceMs_, plan_.sizes.front(), out_, js_);
+    return js_;
+  }
+
+ private:
+  bool mri() const { return name_ == "mri"; }
+
+  const BenchPlan& plan_;
+  std::string name_;
+  SceneDef s_;
+  const Volume& v_;
+  std::shared_ptr<FastRenderer> fast_;
+  std::ostream& out_;
+  std::ostream& err_;
+  std::ofstream& csv_;
+  nlohmann::json js_;
+  std::vector<TargetCheck> checks_;
+  double referenceMs_ = 0;
+};
+
+/// The scenes, sizes, views, leaf sizes and threads of a run.
+BenchPlan planOf(const Args& args) {
+  BenchPlan plan;
+  if (args.has("--session") && !args.has("--scene")) {
+    // A session alone: only its scene.
+  } else if (args.has("--scene")) {
+    std::stringstream ss(args.get("--scene"));
+    for (std::string n; std::getline(ss, n, ',');) plan.scenes.push_back(n);
+  } else {
+    if (findMri(args.get("--data"))) plan.scenes.push_back("mri");
+    for (const char* n : {"marschner-lobb-256", "potential-256", "turbulence-256"})
+      plan.scenes.emplace_back(n);
+  }
+  for (double s : parseNumbers(args.get("--size", "512"), "--size", 1, 4)) {
+    if (s < 16 || s > 8192 || s != std::floor(s))
+      fail("--size entries must be whole numbers from 16 to 8192");
+    plan.sizes.push_back(int(s));
+  }
+  plan.views = args.integer("--views", 8, 1, 360);
+  if (!args.has("--no-leaf-sizes"))
+    for (double L : parseNumbers(args.get("--leaf-sizes", "2,4,8,16"), "--leaf-sizes", 1, 8)) {
+      if (L < 1 || L > 64 || L != std::floor(L))
+        fail("--leaf-sizes entries must be whole numbers from 1 to 64");
+      plan.leafSizes.push_back(int(L));
+    }
+  plan.threads = args.integer("--threads", 0, 0, 1024);
+  plan.cores = plan.threads > 0 ? plan.threads : tbb::this_task_arena::max_concurrency();
+  return plan;
+}
+
 }  // namespace
 
 int cmdBench(const std::vector<std::string>& argv, std::ostream& out, std::ostream& err) {
@@ -363,36 +635,10 @@ int cmdBench(const std::vector<std::string>& argv, std::ostream& out, std::ostre
   if (args.has("--out") && !accuracyReport) fail("voxplore bench: --out needs --accuracy");
   if (args.has("--reference-step") && !accuracyReport && !quadratureStudyWanted)
     fail("voxplore bench: --reference-step needs --accuracy or --quadrature");
-  std::vector<std::string> scenes;
-  if (args.has("--session") && !args.has("--scene")) {
-    // A session alone: only its scene.
-  } else if (args.has("--scene")) {
-    std::stringstream ss(args.get("--scene"));
-    for (std::string n; std::getline(ss, n, ',');) scenes.push_back(n);
-  } else {
-    if (findMri(args.get("--data"))) scenes.push_back("mri");
-    for (const char* n : {"marschner-lobb-256", "potential-256", "turbulence-256"})
-      scenes.emplace_back(n);
-  }
-  std::vector<int> sizes;
-  for (double s : parseNumbers(args.get("--size", "512"), "--size", 1, 4)) {
-    if (s < 16 || s > 8192 || s != std::floor(s))
-      fail("--size entries must be whole numbers from 16 to 8192");
-    sizes.push_back(int(s));
-  }
-  const int views = args.integer("--views", 8, 1, 360);
-  std::vector<int> leafSizes;
-  if (!args.has("--no-leaf-sizes"))
-    for (double L : parseNumbers(args.get("--leaf-sizes", "2,4,8,16"), "--leaf-sizes", 1, 8)) {
-      if (L < 1 || L > 64 || L != std::floor(L))
-        fail("--leaf-sizes entries must be whole numbers from 1 to 64");
-      leafSizes.push_back(int(L));
-    }
-  const int threads = args.integer("--threads", 0, 0, 1024);
+  const BenchPlan plan = planOf(args);
   const auto limit = threadLimit(args);
-  const int cores = threads > 0 ? threads : tbb::this_task_arena::max_concurrency();
   nlohmann::json report;
-  report["threads"] = cores;
+  report["threads"] = plan.cores;
   report["simd"] = simdTargetName();
   std::ofstream csv;
   if (args.has("--csv")) {
@@ -401,216 +647,22 @@ int cmdBench(const std::vector<std::string>& argv, std::ostream& out, std::ostre
     csv << "scene,setting,value,ms,rmse,psnr,max_abs\n";
   }
   if (accuracyReport)
-    return accuracyCommand(args, scenes, sizes.front(), views, threads, csv, out, err);
-  if (quadratureStudyWanted) return quadratureCommand(args, scenes, sizes.front(), out, err);
+    return accuracyCommand(args, plan.scenes, plan.sizes.front(), plan.views, plan.threads, csv,
+                           out, err);
+  if (quadratureStudyWanted)
+    return quadratureCommand(args, plan.scenes, plan.sizes.front(), out, err);
 
-  out << "# voxplore bench\n\n" << cores << " threads, SIMD " << simdTargetName() << "\n";
-  for (const std::string& name : scenes) {
+  out << "# voxplore bench\n\n" << plan.cores << " threads, SIMD " << simdTargetName() << "\n";
+  for (const std::string& name : plan.scenes) {
     err << "bench: preparing " << name << "\n";
-    SceneDef s = makeScene(name, args.get("--data"));
-    const Volume& v = *s.volume;
-    const auto fastPtr = std::make_shared<FastRenderer>(v, kDefaultLeafSize);
-    FastRenderer& fast = *fastPtr;
-    // The TF-table rebuild as an edit sees it: the first frame builds the tables (and starts
-    // the worker threads), each of the next kTableEdits, with one opacity changed, rebuilds them.
-    std::vector<double> rebuildMs;
-    {
-      FrameParams f = frameFor(s, 64, 0, views, LightingMode::Off);
-      f.threads = threads;
-      fast.render(f);
-      for (int e = 0; e < kTableEdits; ++e) {
-        if (!f.tf.opacity.empty()) f.tf.opacity.back().opacity *= (e % 2 ? 1.001 : 0.999);
-        FastStats st;
-        fast.render(f, &st);
-        rebuildMs.push_back(st.tablesMs);
-      }
-    }
-    const double rebuildMedian = median(rebuildMs);
-    const double rebuildMin = *std::min_element(rebuildMs.begin(), rebuildMs.end());
-    nlohmann::json js;
-    js["dims"] = {v.dims()[0], v.dims()[1], v.dims()[2]};
-    js["volume_bytes"] = v.bytes();
-    js["load_ms"] = s.loadMs;
-    js["bvh_build_ms"] = fast.bvh().buildMs();
-    js["bvh_bytes"] = fast.bvh().bytes();
-    js["bvh_node_bytes"] = fast.bvh().nodeBytes();
-    js["leaf_size"] = kDefaultLeafSize;
-    js["tf_tables_ms"] = rebuildMedian;
-    js["tf_tables_min_ms"] = rebuildMin;
-    std::vector<TargetCheck> checks;
-    const bool mri = name == "mri";
-    checks.push_back(
-        {"TF tables rebuilt in ≤ 5 ms",
-         fmt(rebuildMedian, 2) + " ms (median of " + std::to_string(kTableEdits) + " edits)",
-         verdict(rebuildMedian <= 5.0)});
-    const double voxels = double(v.dims()[0]) * double(v.dims()[1]) * double(v.dims()[2]);
-    if (voxels >= 0.5 * 512.0 * 512.0 * 512.0 && voxels <= 2.0 * 512.0 * 512.0 * 512.0)
-      checks.push_back(
-          {"a 512³ volume's BVH builds in ≤ 1 s",
-           fmt(fast.bvh().buildMs()) + " ms (L = " + std::to_string(kDefaultLeafSize) + ")",
-           verdict(fast.bvh().buildMs() <= 1000.0)});
-    out << "\n## " << name << " (" << v.dims()[0] << "x" << v.dims()[1] << "x" << v.dims()[2] << " "
-        << voxelTypeName(v.type()) << ")\n\n"
-        << "BVH (L=" << kDefaultLeafSize << "): " << bvhSummary(fast.bvh(), v)
-        << "; TF tables rebuilt in " << fmt(rebuildMedian, 2) << " ms (median of " << kTableEdits
-        << " edits, min " << fmt(rebuildMin, 2) << ")\n\n"
-        << "| size | lighting | median ms | min ms | M samples/s/core | samples/ray | skipped |\n"
-        << "| --- | --- | --- | --- | --- | --- | --- |\n";
-    const std::vector<ViewRun> phong =
-        runViews(fast, s, sizes, LightingMode::Phong, views, threads);
-    const std::vector<ViewRun> unlit = runViews(fast, s, sizes, LightingMode::Off, views, threads);
-    for (std::size_t z = 0; z < sizes.size(); ++z) {
-      const int size = sizes[z];
-      for (LightingMode lm : {LightingMode::Phong, LightingMode::Off}) {
-        const ViewRun& run = lm == LightingMode::Phong ? phong[z] : unlit[z];
-        const double med = median(run.ms), mn = run.minMs();
-        const double samples = run.samples, skipped = run.skipped, rays = run.rays;
-        const double mps = samples / (run.totalMs() / 1000.0) / cores / 1e6;
-        out << "| " << size << "² | " << lightingModeName(lm) << " | " << fmt(med) << " | "
-            << fmt(mn) << " | " << fmt(mps, 0) << " | " << fmt(samples / std::max(rays, 1.0), 1)
-            << " | " << fmt(100.0 * skipped / std::max(samples + skipped, 1.0), 0) << "% |\n";
-        js["frames"].push_back({{"size", size},
-                                {"lighting", lightingModeName(lm)},
-                                {"median_ms", med},
-                                {"min_ms", mn},
-                                {"msamples_per_s_per_core", mps},
-                                {"samples", samples},
-                                {"skipped", skipped}});
-      }
-    }
-
-    // The Phong median at a size of this run, if it ran.
-    auto phongMedian = [&](int size) -> std::optional<double> {
-      const auto at = std::find(sizes.begin(), sizes.end(), size);
-      if (at == sizes.end()) return std::nullopt;
-      return median(phong[std::size_t(at - sizes.begin())].ms);
-    };
-    const std::optional<double> p512 = phongMedian(512), p1024 = phongMedian(1024);
-    if (mri && p512)
-      checks.push_back({"MRI 512², Phong, step 0.5: ≤ 13 ms a frame",
-                        fmt(*p512) + " ms (median of " + std::to_string(views) + " views)",
-                        verdict(*p512 <= 13.0)});
-    if (mri && p512 && p1024)
-      checks.push_back({"MRI 1024² ≤ 3.5× the 512² frame", fmt(*p1024 / *p512, 2) + "×",
-                        verdict(*p1024 / *p512 <= 3.5)});
-    if (!leafSizes.empty()) {
-      // Each leaf size on the same views: what the default is chosen by.
-      const int size = sizes.front();
-      out << "\nLeaf sizes (" << size << "², Phong, " << views << " views):\n\n"
-          << "| L | median ms | min ms | samples/ray | BVH |\n| --- | --- | --- | --- | --- |\n";
-      for (int L : leafSizes) {
-        FastRenderer r(v, L);
-        const ViewRun run = runViews(r, s, {size}, LightingMode::Phong, views, threads).front();
-        const double med = median(run.ms), mn = run.minMs(), samples = run.samples;
-        out << "| " << L << (L == kDefaultLeafSize ? " (default)" : "") << " | " << fmt(med)
-            << " | " << fmt(mn) << " | " << fmt(samples / std::max(run.rays, 1.0), 1) << " | "
-            << bvhSummary(r.bvh(), v) << " |\n";
-        const auto [tree, all] = bvhShare(r.bvh(), v);
-        const std::string share = "tree " + fmt(100.0 * tree, 1) +
-                                  "%, with the leaf slabs and blocks " + fmt(100.0 * all, 1) +
-                                  "% of the volume";
-        if (L == 8)
-          checks.push_back(
-              {"the BVH with L = 8 takes ≤ 1/8 of the volume's bytes", share,
-               tree <= 0.125
-                   ? (all <= 0.125
-                          ? "met"
-                          : "met for the tree (the paper's figure), not with the slabs and blocks")
-                   : "not met"});
-        if (L == 4)
-          checks.push_back({"the BVH with L = 4 takes about as much as the volume (0.5–2×)", share,
-                            tree >= 0.5 && tree <= 2.0 ? "met for the tree" : "not met"});
-        js["leaf_sizes"].push_back({{"leaf_size", L},
-                                    {"median_ms", med},
-                                    {"min_ms", mn},
-                                    {"samples", samples},
-                                    {"bvh_build_ms", r.bvh().buildMs()},
-                                    {"bvh_bytes", r.bvh().bytes()},
-                                    {"bvh_node_bytes", r.bvh().nodeBytes()}});
-      }
-    }
-
-    double referenceMs = 0;
-    if (!args.has("--no-paper")) {
-      // The paper's table at the first size, Phong, view 0.
-      const int size = sizes.front();
-      FrameParams f = frameFor(s, size, 0, views, LightingMode::Phong);
-      f.threads = threads;
-      RenderStats rs;
-      renderReference(v, f, &rs);
-      out << "\nThe paper's table (" << size << "², Phong, view 0; SIMD frames: median of "
-          << kPaperRounds << " rounds, with and without the BVH alternating):\n\n"
-          << "| renderer | ISA | ms | speed-up | BVH's speed-up |\n"
-          << "| --- | --- | --- | --- | --- |\n"
-          << "| reference (double, scalar) | - | " << fmt(rs.ms) << " | 1.0x | |\n";
-      js["paper"]["reference_ms"] = rs.ms;
-      referenceMs = rs.ms;
-      bool widest = true;
-      for (std::int64_t t : simdTargets()) {
-        const std::string isa = simdTargetNameOf(t);
-        if (isa == "SCALAR" || isa == "EMU128" || isa == "SSSE3") continue;
-        forceSimdTarget(t);
-        // Alternating the two, after a warm-up frame of each, so that the machine's drift
-        // (which moves a figure by a third within minutes here) falls on both alike.
-        std::vector<double> ms[2];
-        Image image;
-        for (int r = -1; r < kPaperRounds; ++r)
-          for (int bvh = 0; bvh < 2; ++bvh) {
-            FastStats st;
-            fast.render(f, image, &st, {.bvh = bvh == 1});
-            if (r >= 0) ms[bvh].push_back(st.renderMs);
-          }
-        const double simd = median(ms[0]), withBvh = median(ms[1]);
-        out << "| SIMD without BVH | " << isa << " | " << fmt(simd) << " | " << fmt(rs.ms / simd, 1)
-            << "x | |\n| SIMD with BVH | " << isa << " | " << fmt(withBvh) << " | "
-            << fmt(rs.ms / withBvh, 1) << "x | " << fmt(simd / withBvh, 2) << "x |\n";
-        js["paper"][isa]["simd_ms"] = simd;
-        js["paper"][isa]["bvh_ms"] = withBvh;
-        js["paper"][isa]["bvh_speedup"] = simd / withBvh;
-        if (mri && widest)
-          checks.push_back(
-              {"MRI: the BVH ≥ 3× faster than SIMD without it",
-               fmt(simd / withBvh, 2) + "× (" + isa + ", " + std::to_string(size) + "², view 0)",
-               verdict(simd / withBvh >= 3.0)});
-        widest = false;
-      }
-      forceSimdTarget(0);
-    }
-
-    if (!args.has("--no-accuracy")) {
-      const int size = sizes.front();
-      FrameParams f = frameFor(s, size, 0, views, LightingMode::Phong);
-      f.threads = threads;
-      const std::vector<FrameParams> one{f};
-      const auto converged = convergedReferences(v, one, err);
-      AccuracySweep sweep;
-      sweep.allFamilies = false;
-      sweep.repeats = 3;
-      const auto points = sweepAccuracy(v, fastPtr, one, converged, sweep, err);
-      out << "\nTime against error (" << size
-          << "², Phong, view 0; converged reference: reference renderer, step 1/32; the full "
-             "sweep: voxplore bench --accuracy):\n\n";
-      writeAccuracyMarkdown(points, out);
-      for (const auto& p : points) {
-        if (csv)
-          csv << name << "," << p.family << "," << p.value << "," << p.ms << "," << p.rmse << ","
-              << p.psnr << "," << p.maxAbs << "\n";
-        js["accuracy"].push_back({{"setting", p.family},
-                                  {"value", p.value},
-                                  {"ms", p.ms},
-                                  {"rmse", p.rmse},
-                                  {"psnr", p.psnr},
-                                  {"max_abs", p.maxAbs}});
-      }
-    }
-    writeTargets(checks, referenceMs, sizes.front(), out, js);
-    report["scenes"][name] = js;
+    SceneBench scene(plan, name, makeScene(name, args.get("--data")), out, err, csv);
+    scene.frames();
+    scene.leafSizes();
+    if (!args.has("--no-paper")) scene.paperTable();
+    if (!args.has("--no-accuracy")) scene.accuracy();
+    report["scenes"][name] = scene.finish();
   }
-  if (args.has("--json")) {
-    std::ofstream j(args.get("--json"));
-    if (!j) fail(baseName(args.get("--json")), ": cannot write");
-    j << report.dump(2) << "\n";
-  }
+  if (args.has("--json")) writeFileAtomic(args.get("--json"), report.dump(2) + "\n");
   return 0;
 }
 

@@ -1,4 +1,4 @@
-#include "quadrature.h"
+#include "bench/quadrature.h"
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
