@@ -471,7 +471,8 @@ int cmdRender(const std::vector<std::string>& argv, std::ostream& out, std::ostr
     j["width"] = f.width;
     j["height"] = f.height;
     j["step"] = f.sampling.step;
-    j["step_used"] = spacing.step;  // raised to the floor of model section 8, or the step
+    j["step_used"] =
+        spacing.step;  // raised to the floor of docs/rendering-model.md, section 8, or the step
     j["step_raised"] = spacing.raised;
     j["load_ms"] = loadMs;
     j["prepare_ms"] = prepareMs;

@@ -66,7 +66,10 @@ std::string stepName(double step) {
 std::vector<Image> convergedReferences(const Volume& volume, const std::vector<FrameParams>& views,
                                        std::ostream& err, double step) {
   if (!(step > 0 && step <= kConvergedStep))
-    fail("the converged reference needs a step from 0 to 1/32 (model section 7), not ", step);
+    fail(
+        "the converged reference needs a step from 0 to 1/32 (docs/rendering-model.md, section 7), "
+        "not ",
+        step);
   std::vector<Image> out;
   for (std::size_t i = 0; i < views.size(); ++i) {
     const FrameParams f = referenceFrame(views[i], step);

@@ -229,7 +229,8 @@ std::string verdict(bool met) {
   return met ? "met" : "not met";
 }
 
-/// --reference-step: a converged reference's step, above 0 and at most 1/32 (model section 7).
+/// --reference-step: a converged reference's step, above 0 and at most 1/32
+/// (docs/rendering-model.md, section 7).
 double referenceStepArg(const Args& args, double fallback) {
   const double step = args.number("--reference-step", fallback);
   if (!(step > 0 && step <= kConvergedStep))

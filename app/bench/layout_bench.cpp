@@ -1,4 +1,4 @@
-// Voxel-layout micro-benchmark (W1.2): trilinear fetches of coherent 8x8 ray packets from a
+// Voxel-layout micro-benchmark: trilinear fetches of coherent 8x8 ray packets from a
 // 512^3 volume stored three ways, for each SIMD target Highway compiled:
 //   linear       x fastest; 8-/16-bit pair gathers fetch voxels x and x+1 in one load
 //                (what the fast renderer uses);

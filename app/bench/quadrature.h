@@ -1,9 +1,9 @@
 // The quadrature study (`voxplore bench --quadrature`): the same rendering integral (model
 // section 3) discretised five ways, in double precision without skipping or early termination,
 // each against a fine midpoint reference. It shows why lit images converge only to first order
-// in the step: the gradient of the trilinear interpolant (model 5) jumps at every cell face,
-// so the shaded colour is discontinuous along a ray, and only quadratures that respect the
-// faces gain from smoothness.
+// in the step: the gradient of the trilinear interpolant (docs/rendering-model.md, section 5) jumps
+// at every cell face, so the shaded colour is discontinuous along a ray, and only quadratures that
+// respect the faces gain from smoothness.
 #pragma once
 
 #include <iosfwd>

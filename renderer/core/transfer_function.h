@@ -22,7 +22,7 @@ struct ColorPoint {
   bool operator==(const ColorPoint&) const = default;
 };
 
-/// Opacities at or above this are clamped to it (model section 2).
+/// Opacities at or above this are clamped to it (docs/rendering-model.md, section 2).
 inline constexpr double kMaxOpacity = 1.0 - 1e-6;
 
 struct TransferFunction {

@@ -93,7 +93,7 @@ class Volume {
   std::int64_t voxelCount() const { return dims_[0] * dims_[1] * dims_[2]; }
   std::size_t bytes() const { return static_cast<std::size_t>(voxelCount()) * voxelSize(type_); }
 
-  /// World box spanned by the voxel centres (model section 1).
+  /// World box spanned by the voxel centres (docs/rendering-model.md, section 1).
   glm::dvec3 boxMin() const { return origin_; }
   glm::dvec3 boxMax() const;
 
@@ -113,7 +113,8 @@ class Volume {
   double at(std::int64_t i, std::int64_t j, std::int64_t k) const;
 
   /// Scans the voxels in parallel: replaces NaN/Inf float voxels by the smallest finite value
-  /// (model section 1), counts them, and sets the value range. Readers call this once.
+  /// (docs/rendering-model.md, section 1), counts them, and sets the value range. Readers call this
+  /// once.
   void finalize();
   double minValue() const { return min_; }
   double maxValue() const { return max_; }

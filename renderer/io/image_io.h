@@ -1,5 +1,5 @@
 // Image files through OpenImageIO: rendered images out (PNG 8-bit, TIFF 16-bit, EXR float) and
-// any OIIO-readable image in, with the export conversion of rendering model section 3.
+// any OIIO-readable image in, with the export conversion of docs/rendering-model.md, section 3.
 #pragma once
 
 #include <cstdint>

@@ -80,7 +80,7 @@ VolumeFormat detectVolumeFormat(const std::string& path, bool rawGiven) {
 
 namespace {
 /// A grid whose world box cannot be computed in float precision with room to spare is refused
-/// (the renderers work in world units, model section 1).
+/// (the renderers work in world units, docs/rendering-model.md, section 1).
 void checkGeometry(const std::string& path, const Dims& dims, glm::dvec3 spacing,
                    glm::dvec3 origin) {
   constexpr double kMaxCoordinate = 1e30;

@@ -63,7 +63,8 @@ struct MarchParams {
   bool preIntegration = false;
   LightingMode lighting = LightingMode::Off;
   float ka = 0.2f, kd = 0.7f, ks = 0.3f, shininess = 16;  ///< ka, kd, ks >= 0 (Lighting::validate)
-  float gradientFloor = 0;  ///< |grad| at or below this is unlit (model 5), in invSpacing's units
+  float gradientFloor = 0;  ///< |grad| at or below this is unlit (docs/rendering-model.md, section
+                            ///< 5), in invSpacing's units
   bool headlight = true;
   float light[3] = {0, 0, 1};       ///< world direction towards a fixed light
   float invSpacing[3] = {1, 1, 1};  ///< index-space differences to gradients (setGradientUnits)
@@ -103,8 +104,8 @@ void marchScalar(const MarchParams& p, MarchRays& rays, const MarchJob* jobs, in
 MarchFn marchSimd();
 
 /// The largest lattice index firstSampleAtOrAfter returns. Frames never come near it: their
-/// step is raised so that no ray takes more than 2^17 + 1 samples (model section 8), and every
-/// index below 2^24 is exact in single precision.
+/// step is raised so that no ray takes more than 2^17 + 1 samples (docs/rendering-model.md, section
+/// 8), and every index below 2^24 is exact in single precision.
 inline constexpr std::int32_t kMaxSampleIndex = std::int32_t{1} << 30;
 
 /// First lattice index k >= 0 with (k + j) dt >= tau (0 when tau <= 0), as sampleTau computes

@@ -282,8 +282,9 @@ HWY_INLINE void UnpackRgb(VI packed, VF* r, VF* g, VF* b) {
 /// The light vectors of rays of unit world direction w, a lane's ray's alone, computed once per
 /// lane, not per sample. A headlight (l = -w; kHead says so at compile time): w itself, for l
 /// (LightTerms uses only |n.l|, and n.(-w) is -(n.w) bit for bit) and for the half vector
-/// h = normalise(l - w) = l (model 5), so |n.h| has the bits of |n.l| (which kHead uses
-/// directly). A fixed light: l, and for Phong the unit half vector (zero otherwise).
+/// h = normalise(l - w) = l (docs/rendering-model.md, section 5), so |n.h| has the bits of |n.l|
+/// (which kHead uses directly). A fixed light: l, and for Phong the unit half vector (zero
+/// otherwise).
 template <bool kHead>
 HWY_INLINE void LightOf(const MarchParams& p, VF wx, VF wy, VF wz, VF* lx, VF* ly, VF* lz, VF* hx,
                         VF* hy, VF* hz) {
@@ -309,10 +310,10 @@ HWY_INLINE void LightOf(const MarchParams& p, VF wx, VF wy, VF wz, VF* lx, VF* l
   *hz = hn::Mul(z, hinv);
 }
 
-/// Where `want` and the gradient g is above the floor (model 5), the lit formula's terms: diffuse
-/// ka + kd |n.l| and, for Phong, specular ks |n.h|^p (n.h = n.l for kHead, a headlight); elsewhere
-/// *diffuse and *spec are kept (the caller's ka + kd and 0: the unlit colour). l and h as LightOf
-/// gives them.
+/// Where `want` and the gradient g is above the floor (docs/rendering-model.md, section 5), the lit
+/// formula's terms: diffuse ka + kd |n.l| and, for Phong, specular ks |n.h|^p (n.h = n.l for kHead,
+/// a headlight); elsewhere *diffuse and *spec are kept (the caller's ka + kd and 0: the unlit
+/// colour). l and h as LightOf gives them.
 template <bool kHead>
 HWY_INLINE void LightTerms(const MarchParams& p, const VF* g, VF lx, VF ly, VF lz, VF hx, VF hy,
                            VF hz, hn::Mask<DF> want, VF* diffuse, VF* spec) {

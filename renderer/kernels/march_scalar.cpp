@@ -146,7 +146,7 @@ void marchTyped(const MarchParams& p, MarchRays& R, const MarchJob* jobs, int co
             float spec = 0;
             if (p.lighting == LightingMode::Phong) {
               // The unit half vector (the SIMD twin normalises it once per ray); a headlight's,
-              // normalise(-w - w), is l itself (model 5), so n.h = n.l.
+              // normalise(-w - w), is l itself (docs/rendering-model.md, section 5), so n.h = n.l.
               float nh = nl;
               if (!p.headlight) {
                 float h[3] = {l[0] - w[0], l[1] - w[1], l[2] - w[2]};

@@ -454,7 +454,8 @@ HWY_INLINE void PreIntegrate(const MarchParams& p, const Sample& a, const Sample
 
 /// Composites one sample of opacity alpha and colour (cr, cg, cb) into the lanes: lit first
 /// (kLit: where it contributes at least the light threshold and its gradient allows, else the
-/// unlit colour), then C += (1 - A) alpha c, A += (1 - A) alpha (model 4).
+/// unlit colour), then C += (1 - A) alpha c, A += (1 - A) alpha (docs/rendering-model.md, section
+/// 4).
 template <typename T, bool kLit, bool kHead>
 HWY_INLINE void Composite(const MarchParams& p, Lanes& L, const Sample& s, const Light& lt,
                           VF alpha, VF cr, VF cg, VF cb) {

@@ -107,8 +107,8 @@ std::shared_ptr<const FramePlan> FastRenderer::plan(const FrameParams& f,
   ctx.pixels = boxPixels(f.camera, camera, volume_.boxMin(), volume_.boxMax(), f.width, f.height);
   ctx.deltaP = float(f.sampling.deltaP);
   for (int a = 0; a < 3; ++a) ctx.spacing[a] = float(sp[a]);
-  // The step and differential bounds after the limits of model section 8; the plan's own
-  // frame carries the bounds to the tiles' lattices.
+  // The step and differential bounds after the limits of docs/rendering-model.md, section 8; the
+  // plan's own frame carries the bounds to the tiles' lattices.
   const SampleSpacing spacing = sampleSpacing(f, volume_);
   plan->frame.sampling.dtMin = spacing.dtMin;
   plan->frame.sampling.dtMax = spacing.dtMax;

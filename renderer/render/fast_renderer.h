@@ -46,7 +46,8 @@ struct FastStats {
   std::uint64_t raysTerminated = 0;    ///< rays stopped by early termination
   double tablesMs = 0.0;               ///< transfer-function tables (0 when reused)
   bool tablesRebuilt = false;          ///< the frame rebuilt the TF tables (its TF or u changed)
-  double stepUsed = 0.0;    ///< the step sampled, in units of u (model section 8: maybe raised)
+  double stepUsed =
+      0.0;  ///< the step sampled, in units of u (docs/rendering-model.md, section 8: maybe raised)
   bool stepRaised = false;  ///< the frame's step (or dtMin) was below the floor and raised
   /// The SIMD kernels were asked for but cannot address this volume (simdSupports: 2 GiB of
   /// voxels or more, or an x size of 1): the scalar twin marched it, many times slower.

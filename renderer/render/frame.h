@@ -52,17 +52,18 @@ struct RenderStats {
   double ms = 0.0;
 };
 
-/// The frame's reference length u for a volume: the TF's, else the smallest spacing (model 2).
+/// The frame's reference length u for a volume: the TF's, else the smallest spacing
+/// (docs/rendering-model.md, section 2).
 double referenceLength(const FrameParams& f, const Volume& v);
 
 /// The most sample intervals a ray's lattice may put on the volume box's diagonal (model
 /// section 8): no ray takes more than this many samples plus one.
 inline constexpr double kMaxSamplesPerRay = 131072.0;  // 2^17
 
-/// How finely a frame samples a volume, after the limits of model section 8: the step in world
-/// units, dt = max(step u, D / 2^17) with D the length of the volume box's diagonal, and
-/// differential sampling's [dtMin, dtMax] raised to the same floor. Both renderers sample
-/// with these; where the floor changes nothing they are the frame's own values, bit for bit.
+/// How finely a frame samples a volume, after the limits of docs/rendering-model.md, section 8: the
+/// step in world units, dt = max(step u, D / 2^17) with D the length of the volume box's diagonal,
+/// and differential sampling's [dtMin, dtMax] raised to the same floor. Both renderers sample with
+/// these; where the floor changes nothing they are the frame's own values, bit for bit.
 struct SampleSpacing {
   double dt = 0;                ///< world units
   double step = 0;              ///< dt in units of the reference length: the step used
@@ -73,9 +74,10 @@ SampleSpacing sampleSpacing(const FrameParams& f, const Volume& v);
 /// One sentence for the user when the floor raised a frame's step: what was asked, what is
 /// taken, and why.
 std::string stepRaisedNote(const FrameParams& f, const SampleSpacing& s);
-/// Gradients at or below this length are unlit (model section 5).
+/// Gradients at or below this length are unlit (docs/rendering-model.md, section 5).
 double gradientFloor(const Volume& v);
-/// The world direction towards a fixed light given relative to the camera (model section 5).
+/// The world direction towards a fixed light given relative to the camera (docs/rendering-model.md,
+/// section 5).
 glm::dvec3 fixedLightDirection(const Lighting& l, const CameraFrame& camera);
 
 /// The transfer function a volume opens with when none is given: CT presets for CT-like data,

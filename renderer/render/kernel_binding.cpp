@@ -61,8 +61,8 @@ void bindTables(MarchParams& p, const TfTables& t, const std::vector<MarchStep>&
 void setGradientUnits(MarchParams& p, const Volume& v) {
   // Gradients in units of the value range per smallest spacing (scale clamped to 2^+-100), so
   // that neither they nor their squares overflow or flush to zero in single precision for any
-  // data scale (values of 1e-20 or 1e20) or spacing; the floor of model section 5,
-  // 1e-6 * range / minSpacing, becomes 1e-6 in these units.
+  // data scale (values of 1e-20 or 1e20) or spacing; the floor of docs/rendering-model.md, section
+  // 5, 1e-6 * range / minSpacing, becomes 1e-6 in these units.
   const double range = v.maxValue() - v.minValue();
   const double scale = std::clamp(range > 0 ? 1.0 / range : 0x1p100, 0x1p-100, 0x1p100);
   for (int a = 0; a < 3; ++a) p.invSpacing[a] = float(v.minSpacing() / v.spacing()[a] * scale);

@@ -419,7 +419,7 @@ class PacketTracer {
   }
 
   /// The closed form of a constant sub-volume over the segments of samples [k0, k1):
-  /// alpha = 1 - exp(-sigma * length), colour c * alpha (renderer-notes.md).
+  /// alpha = 1 - exp(-sigma * length), colour c * alpha (docs/rendering-model.md, section 4).
   void integrateConstant(int r, std::int32_t k0, std::int32_t k1, const ClosedForm& form) {
     const float j = p_.rays.jitter[r];
     const float length =

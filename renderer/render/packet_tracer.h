@@ -85,7 +85,8 @@ struct Counters {
 /// inside the frame whose rays meet the volume's box, rebased to their entry.
 void setupRays(const FrameContext& ctx, int px0, int py0, Packet& p, Counters& c);
 
-/// Differential sampling (model section 4): each ray's row of sample taus, into `buffer`.
+/// Differential sampling (docs/rendering-model.md, section 4): each ray's row of sample taus, into
+/// `buffer`.
 void buildLattice(const Sampling& s, Packet& p, std::vector<float>& buffer);
 
 /// Traces the packet's rays through the frame (traversal, marching, closed forms), compositing

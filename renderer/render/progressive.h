@@ -1,4 +1,4 @@
-// Progressive rendering (W1.3): a session that owns its render threads, renders a frame in passes
+// Progressive rendering: a session that owns its render threads, renders a frame in passes
 // from coarse to full resolution, and hands every finished tile to a sink, tagged with the
 // frame's generation. A new start() cancels the frame in flight; once start() returns, the sink
 // never again receives a tile of an older generation. An unchanged frame is not re-rendered: a

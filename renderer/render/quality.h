@@ -10,8 +10,8 @@
 
 namespace voxplore {
 
-/// The converged reference's step (model section 7: the reference renderer at step <= 1/32,
-/// no early termination); the `default` and `high` presets sample its lattice.
+/// The converged reference's step (docs/rendering-model.md, section 7: the reference renderer at
+/// step <= 1/32, no early termination); the `default` and `high` presets sample its lattice.
 inline constexpr double kConvergedStep = 1.0 / 32.0;
 
 struct Quality {

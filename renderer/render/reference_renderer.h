@@ -12,7 +12,8 @@
 
 namespace voxplore {
 
-/// Trilinear interpolant of the voxels and its analytic gradient in world units (model 1, 5).
+/// Trilinear interpolant of the voxels and its analytic gradient in world units
+/// (docs/rendering-model.md, sections 1 and 5).
 class TrilinearField {
  public:
   explicit TrilinearField(const Volume& volume);

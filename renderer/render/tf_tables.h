@@ -3,7 +3,8 @@
 //
 // - Sample table: sigma and colour at `entries` values evenly spaced over the volume's range,
 //   interleaved as (r, g, b, sigma) so one lookup touches one cache line; nearest entry.
-// - Pre-integration (renderer-notes.md): prefix integrals of sigma and of c * sigma at the same
+// - Pre-integration (docs/rendering-model.md, section 4): prefix integrals of sigma and of c *
+// sigma at the same
 //   values, so a segment from va to vb of any length d gets alpha = 1 - exp(-D d) with
 //   D = (S(vb) - S(va)) / (vb - va), and below one entry's width the sample table's sigma
 //   directly: no division by a vanishing difference, no dependence on the step.

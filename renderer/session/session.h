@@ -1,4 +1,4 @@
-// Session files (`.voxplore`, ../shared/spec/session-format.md): the whole state a user wants
+// Session files (`.voxplore`, docs/session-format.md): the whole state a user wants
 // back. JSON, UTF-8, written atomically; unknown keys are kept as warnings, never failures.
 #pragma once
 

@@ -86,7 +86,8 @@ TEST(Cli, SessionRoundTripRendersTheIdenticalImage) {
 }
 
 TEST(Cli, AStepFarBelowTheFloorIsRaisedWithANoteAndTheStatsSaySo) {
-  // A session may say anything: a step of 1e-300 renders at the floor of model section 8.
+  // A session may say anything: a step of 1e-300 renders at the floor of docs/rendering-model.md,
+  // section 8.
   test::TempDir dir;
   const std::string vol = dir.file("ml.nrrd");
   ASSERT_EQ(run({"generate", "marschner-lobb", "--size", "24", "-o", vol}).code, 0);

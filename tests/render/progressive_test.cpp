@@ -127,7 +127,7 @@ TEST_F(Fixture, NoStaleTileAfterStartReturnsAndTheStormEndsWithTheFreshImage) {
     if (t.generation < latest.load()) ++stale;
     collect(t);
   });
-  // 200 camera changes 1 ms apart (the storm of W1.3, here without Qt).
+  // 200 camera changes 1 ms apart (a storm of camera input, here without Qt).
   FrameParams f;
   std::uint64_t previous = 0;
   for (int i = 0; i < 200; ++i) {

@@ -11,9 +11,9 @@
 namespace voxplore {
 namespace {
 
-// The quality presets (W1.2, W1.4): against the converged reference (model 7: the reference
-// renderer at step 1/32, no early termination) `default` is within 1/255 on lit scenes, and each
-// preset is at least as accurate as the one before it, fastest first.
+// The quality presets: against the converged reference (docs/rendering-model.md, section 7: the
+// reference renderer at step 1/32, no early termination) `default` is within 1/255 on lit scenes,
+// and each preset is at least as accurate as the one before it, fastest first.
 TEST(QualityPresets, DefaultIsWithinOneOf255OfTheConvergedReferenceAndPresetsOrderByError) {
   struct Case {
     ProceduralKind kind;

@@ -11,7 +11,7 @@
 namespace voxplore {
 namespace {
 
-// The example of ../shared/spec/session-format.md.
+// The example of docs/session-format.md.
 const char* kExample = R"({
   "format": "voxplore-session",
   "version": 1,
