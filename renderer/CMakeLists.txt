@@ -22,6 +22,8 @@ add_library(voxplore_renderer
   io/nifti.cpp
   io/nrrd.cpp
   io/raw.cpp
+  io/raw_import.cpp
+  io/spatial_unit.cpp
   io/tiff_stack_reader.cpp
   io/volume_io.cpp
   io/volume_ops.cpp

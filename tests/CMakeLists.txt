@@ -29,6 +29,8 @@ voxplore_test(io_tests SOURCES
   io/nrrd_test.cpp
   io/nifti_test.cpp
   io/raw_test.cpp
+  io/raw_import_test.cpp
+  io/spatial_unit_test.cpp
   io/malformed_test.cpp
   io/malformed_corpus_test.cpp
   io/hdf5_reader_test.cpp

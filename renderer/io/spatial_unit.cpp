@@ -1,0 +1,102 @@
+#include "io/spatial_unit.h"
+
+#include <algorithm>
+#include <cctype>
+#include <cstring>
+#include <sstream>
+
+#include "core/error.h"
+#include "io/file_util.h"
+#include "io/volume_io.h"
+
+namespace voxplore {
+
+namespace {
+
+std::string lower(std::string s) {
+  for (char& c : s) c = char(std::tolower(static_cast<unsigned char>(c)));
+  return s;
+}
+
+std::string trim(const std::string& s) {
+  const auto b = s.find_first_not_of(" \t\r");
+  const auto e = s.find_last_not_of(" \t\r");
+  return b == std::string::npos ? std::string() : s.substr(b, e - b + 1);
+}
+
+/// NIfTI-1 xyzt_units (byte 123, its low three bits the spatial unit: 1 metre, 2 millimetre,
+/// 3 micron); 0 "unknown" is millimetres by the format's convention (and ANALYZE's).
+std::string niftiUnit(const std::string& path) {
+  const auto head = readHead(path, 348);
+  if (head.size() < 348) return {};
+  switch (head[123] & 7) {
+    case 1:
+      return "m";
+    case 3:
+      return "\u00b5m";
+    default:
+      return "mm";
+  }
+}
+
+/// The unit named by a NRRD `space units` value: the first quoted word ("mm" "mm" "mm").
+std::string firstQuoted(const std::string& value) {
+  const auto a = value.find('"');
+  const auto b = a == std::string::npos ? a : value.find('"', a + 1);
+  if (b == std::string::npos) return trim(value);
+  return value.substr(a + 1, b - a - 1);
+}
+
+std::string nrrdUnit(const std::string& path) {
+  const auto head = readHead(path, 65536);
+  std::istringstream lines(std::string(head.begin(), head.end()));
+  std::string line, space;
+  std::getline(lines, line);  // magic
+  while (std::getline(lines, line)) {
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (line.empty()) break;  // the end of the header
+    const auto colon = line.find(": ");
+    if (colon == std::string::npos || line[0] == '#') continue;
+    const std::string key = lower(trim(line.substr(0, colon)));
+    const std::string value = trim(line.substr(colon + 2));
+    if (key == "space units") {
+      const std::string u = firstQuoted(value);
+      if (u == "um" || u == "micron" || u == "microns") return "\u00b5m";
+      return u;
+    }
+    if (key == "space") space = lower(value);
+  }
+  // Anatomical spaces are in millimetres (the convention of the tools that write them).
+  static const char* kAnatomical[] = {"right-anterior-superior",
+                                      "ras",
+                                      "left-anterior-superior",
+                                      "las",
+                                      "left-posterior-superior",
+                                      "lps",
+                                      "scanner-xyz",
+                                      "3d-right-handed",
+                                      "3d-left-handed"};
+  if (std::find(std::begin(kAnatomical), std::end(kAnatomical), space) != std::end(kAnatomical))
+    return "mm";
+  return {};
+}
+
+}  // namespace
+
+std::string spatialUnit(const std::string& path) {
+  if (path == kBuiltinSamplePath) return {};
+  try {
+    switch (detectVolumeFormat(path, false)) {
+      case VolumeFormat::Nifti:
+        return niftiUnit(path);
+      case VolumeFormat::Nrrd:
+        return nrrdUnit(path);
+      default:
+        return {};
+    }
+  } catch (const Error&) {
+    return {};  // a raw file, or one that cannot be read: no unit to name
+  }
+}
+
+}  // namespace voxplore
