@@ -4,6 +4,8 @@ add_library(voxplore_widgets STATIC
   display.cpp
   render_view.cpp
   tf_editor.cpp
+  tf_toolbar.cpp
+  raw_import_dialog.cpp
   lighting_panel.cpp
   settings_panel.cpp
   dataset_browser.cpp)

@@ -1,6 +1,7 @@
 #include "render_view.h"
 
 #include <QKeyEvent>
+#include <QKeySequence>
 #include <QMetaObject>
 #include <QMouseEvent>
 #include <QPaintEvent>
@@ -12,6 +13,32 @@
 #include "display.h"
 
 namespace voxplore::widgets {
+
+namespace {
+enum class KeyAction { Reset, Fit, Overlay };
+struct KeyBinding {
+  Qt::Key key;
+  KeyAction action;
+  const char* text;
+};
+// The keys of the view; the help lists this table, the key handler reads it.
+constexpr KeyBinding kKeys[] = {
+    {Qt::Key_R, KeyAction::Reset, QT_TRANSLATE_NOOP("RenderView", "Reset the camera")},
+    {Qt::Key_F, KeyAction::Fit, QT_TRANSLATE_NOOP("RenderView", "Fit the volume in the view")},
+    {Qt::Key_O, KeyAction::Overlay,
+     QT_TRANSLATE_NOOP("RenderView", "Show or hide the overlay (figures, scale bar, axes)")},
+};
+}  // namespace
+
+QList<Binding> RenderView::bindings() {
+  QList<Binding> out;
+  for (const KeyBinding& k : kKeys)
+    out.push_back({QKeySequence(k.key).toString(QKeySequence::NativeText), tr(k.text)});
+  out.push_back({tr("Left drag"), tr("Orbit the camera about the focal point")});
+  out.push_back({tr("Middle drag, Shift + left drag"), tr("Pan")});
+  out.push_back({tr("Wheel"), tr("Zoom")});
+  return out;
+}
 
 RenderView::RenderView(QWidget* parent) : QWidget(parent) {
   setFocusPolicy(Qt::StrongFocus);
@@ -75,7 +102,7 @@ void RenderView::showTile(const PassTile& t) {
                        int(std::ceil(t.pixels.width * s * kx)) + 2,
                        int(std::ceil(t.pixels.height * s * ky)) + 2);
   update(tileRect);
-  emit tileShown();
+  emit tileShown(t.generation);
 }
 
 void RenderView::setBackground(const glm::vec4& background) {
@@ -85,7 +112,7 @@ void RenderView::setBackground(const glm::vec4& background) {
 void RenderView::setStatus(const ProgressiveStatus& status, const QString& simd) {
   status_ = status;
   simd_ = simd;
-  if (overlay_) update(QRect(0, 0, width(), 30));
+  if (overlay_) update(QRect(0, 0, width(), warning_.isEmpty() ? 30 : 50));
 }
 
 void RenderView::setCameraAxes(const glm::dmat3& axes) {
@@ -96,9 +123,22 @@ void RenderView::setWorldPerPixel(double worldPerPixel) {
   worldPerPixel_ = worldPerPixel;
 }
 
+void RenderView::setWorldUnit(const QString& unit) {
+  unit_ = unit;
+  update();
+}
+
+void RenderView::setOverlayWarning(const QString& warning) {
+  if (warning_ == warning) return;
+  warning_ = warning;
+  update();
+}
+
 void RenderView::setOverlayVisible(bool visible) {
+  if (overlay_ == visible) return;
   overlay_ = visible;
   update();
+  emit overlayToggled(visible);
 }
 
 void RenderView::paintEvent(QPaintEvent* e) {
@@ -129,6 +169,11 @@ void RenderView::paintEvent(QPaintEvent* e) {
   }
   p.setPen(QColor(230, 230, 230));
   p.drawText(QRect(8, 6, width() - 16, 20), Qt::AlignLeft | Qt::AlignVCenter, text);
+  // Warnings on the line below (why a frame cannot be rendered, a slower kernel in use).
+  if (!warning_.isEmpty()) {
+    p.setPen(QColor(255, 190, 60));
+    p.drawText(QRect(8, 26, width() - 16, 20), Qt::AlignLeft | Qt::AlignVCenter, warning_);
+  }
   // Scale bar, bottom right: a round length of about 100 widget pixels at the focal point.
   if (worldPerPixel_ > 0 && std::isfinite(worldPerPixel_)) {
     const double perWidgetPixel = worldPerPixel_ * double(frame_.width()) / std::max(1, width());
@@ -143,8 +188,10 @@ void RenderView::paintEvent(QPaintEvent* e) {
     p.drawLine(end - QPointF(px, 0), end);
     p.drawLine(end - QPointF(px, 4), end - QPointF(px, -4));
     p.drawLine(end - QPointF(0, 4), end + QPointF(0, 4));
-    p.drawText(QRectF(end.x() - px - 40, end.y() - 22, px + 40, 16),
-               Qt::AlignRight | Qt::AlignBottom, QString::number(length, 'g', 3));
+    const QString unit = unit_.isEmpty() ? tr("units") : unit_;
+    p.drawText(QRectF(end.x() - px - 80, end.y() - 22, px + 80, 16),
+               Qt::AlignRight | Qt::AlignBottom,
+               QStringLiteral("%1 %2").arg(QString::number(length, 'g', 3), unit));
   }
   // Axis triad: the world axes seen from the camera, bottom left.
   const QPointF o(36, height() - 36);
@@ -204,19 +251,26 @@ void RenderView::wheelEvent(QWheelEvent* e) {
 }
 
 void RenderView::keyPressEvent(QKeyEvent* e) {
-  switch (e->key()) {
-    case Qt::Key_R:
-      emit resetRequested();
-      break;
-    case Qt::Key_F:
-      emit fitRequested();
-      break;
-    case Qt::Key_O:
-      setOverlayVisible(!overlay_);
-      break;
-    default:
-      QWidget::keyPressEvent(e);
+  if (e->modifiers() & ~Qt::KeypadModifier) {  // the view's keys are plain letters
+    QWidget::keyPressEvent(e);
+    return;
   }
+  for (const KeyBinding& k : kKeys) {
+    if (e->key() != k.key) continue;
+    switch (k.action) {
+      case KeyAction::Reset:
+        emit resetRequested();
+        break;
+      case KeyAction::Fit:
+        emit fitRequested();
+        break;
+      case KeyAction::Overlay:
+        setOverlayVisible(!overlay_);
+        break;
+    }
+    return;
+  }
+  QWidget::keyPressEvent(e);
 }
 
 }  // namespace voxplore::widgets

@@ -1,15 +1,18 @@
 // The render view: shows the progressive renderer's tiles as they arrive (coarse passes
 // upsampled, stale generations dropped) and turns mouse and keys into camera requests: orbit
 // (left drag), pan (middle drag or shift + left drag), zoom (wheel), reset (R), fit (F);
-// overlays (O) with ms per frame, pass, samples/s, a converged mark and an axis triad.
+// overlays (O) with ms per frame, pass, samples/s, a converged mark, warnings, a scale bar in
+// the volume's unit and an axis triad.
 #pragma once
 
 #include <QImage>
+#include <QList>
 #include <QPoint>
 #include <QWidget>
 #include <glm/mat3x3.hpp>
 #include <glm/vec4.hpp>
 
+#include "binding.h"
 #include "render/progressive.h"
 
 namespace voxplore::widgets {
@@ -25,6 +28,8 @@ class RenderView : public QWidget {
   void postTile(const PassTile& tile);
   /// Tiles of any other generation are dropped from now on.
   void expectGeneration(std::uint64_t generation);
+  /// The view's keys and mouse gestures (the key handler reads the same table).
+  static QList<Binding> bindings();
   std::uint64_t expectedGeneration() const { return expected_; }
 
   void setBackground(const glm::vec4& background);
@@ -33,6 +38,13 @@ class RenderView : public QWidget {
   void setCameraAxes(const glm::dmat3& axes);
   /// World units per frame pixel at the focal point, for the scale bar (0 hides it).
   void setWorldPerPixel(double worldPerPixel);
+  /// The name of the world unit the scale bar shows ("mm"; empty: "units").
+  void setWorldUnit(const QString& unit);
+  QString worldUnit() const { return unit_; }
+  /// A line under the overlay's figures (amber), e.g. why the frame cannot be rendered; empty
+  /// hides it.
+  void setOverlayWarning(const QString& warning);
+  QString overlayWarning() const { return warning_; }
   void setOverlayVisible(bool visible);
   bool overlayVisible() const { return overlay_; }
 
@@ -53,7 +65,9 @@ class RenderView : public QWidget {
   void interactionStarted();
   void interactionFinished();
   void frameSizeChanged(QSize size);
-  void tileShown();
+  /// A tile of `generation` was drawn into the frame.
+  void tileShown(std::uint64_t generation);
+  void overlayToggled(bool visible);
 
  protected:
   void paintEvent(QPaintEvent*) override;
@@ -74,6 +88,7 @@ class RenderView : public QWidget {
   QString simd_;
   glm::dmat3 axes_{1.0};
   double worldPerPixel_ = 0.0;
+  QString unit_, warning_;
   bool overlay_ = true;
   int tilesShown_ = 0;
   int finest_ = 0;

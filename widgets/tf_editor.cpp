@@ -2,6 +2,7 @@
 
 #include <QColorDialog>
 #include <QKeyEvent>
+#include <QKeySequence>
 #include <QMouseEvent>
 #include <QPainter>
 #include <QPainterPath>
@@ -21,6 +22,22 @@ QColor qcolor(const glm::dvec3& c) {
                           float(std::clamp(c.b, 0.0, 1.0)));
 }
 }  // namespace
+
+QList<Binding> TransferFunctionEditor::bindings() {
+  const auto key = [](const QKeySequence& k) { return k.toString(QKeySequence::NativeText); };
+  return {
+      {tr("Double-click on the curve"), tr("Add an opacity point")},
+      {tr("Drag a point"), tr("Move it (value and opacity)")},
+      {tr("Right-click a point"), tr("Remove it")},
+      {key(QKeySequence(Qt::Key_Delete)) + ", " + key(QKeySequence(Qt::Key_Backspace)),
+       tr("Remove the selected point")},
+      {key(QKeySequence(Qt::Key_Up)) + ", " + key(QKeySequence(Qt::Key_Down)),
+       tr("Raise or lower the selected point's opacity by 0.01")},
+      {tr("Double-click the colour bar"), tr("Add a colour stop, or recolour the one there")},
+      {tr("Drag a colour stop"), tr("Move it")},
+      {tr("Right-click a colour stop"), tr("Remove it")},
+  };
+}
 
 TransferFunctionEditor::TransferFunctionEditor(QWidget* parent) : QWidget(parent) {
   setMinimumSize(240, 120);
@@ -46,6 +63,7 @@ void TransferFunctionEditor::setTransferFunction(const TransferFunction& tf, boo
     undo_.assign(1, tf_);
     redo_.clear();
     update();
+    emit transferFunctionReset(tf_);
     return;
   }
   commit();

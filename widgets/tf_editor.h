@@ -6,9 +6,11 @@
 // the view re-renders while the user drags.
 #pragma once
 
+#include <QList>
 #include <QWidget>
 #include <vector>
 
+#include "binding.h"
 #include "core/transfer_function.h"
 #include "core/volume.h"
 
@@ -43,6 +45,9 @@ class TransferFunctionEditor : public QWidget {
   void addColorPoint(double value, const glm::dvec3& color);
   void removeColorPoint(int index);
 
+  /// The editor's keys and mouse gestures, for the help's shortcut list.
+  static QList<Binding> bindings();
+
   int selectedOpacityPoint() const { return selected_; }
   bool canUndo() const { return undo_.size() > 1; }
   bool canRedo() const { return !redo_.empty(); }
@@ -60,6 +65,8 @@ class TransferFunctionEditor : public QWidget {
   /// The TF changed; `dragging` while a mouse drag is still in progress.
   void transferFunctionChanged(const voxplore::TransferFunction& tf, bool dragging);
   void selectionChanged(int index);
+  /// The TF was replaced with its history (setTransferFunction with resetHistory): not an edit.
+  void transferFunctionReset(const voxplore::TransferFunction& tf);
 
  protected:
   void paintEvent(QPaintEvent*) override;
