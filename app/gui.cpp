@@ -7,9 +7,11 @@
 #include <cstdio>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include "core/parse.h"
+#include "io/raw.h"
 #include "io/volume_io.h"
 #include "main_window.h"
 #include "render_view.h"
@@ -112,8 +114,21 @@ int runGui(int argc, char** argv, const std::vector<std::string>& argsIn) {
   std::vector<std::string> args;
   QString smokeOut;
   int viewW = 0, viewH = 0;
+  std::optional<RawDescriptor> raw;
   for (std::size_t i = 0; i < argsIn.size(); ++i) {
-    if (argsIn[i] == "--smoke-test" && i + 1 < argsIn.size()) {
+    if (argsIn[i] == "--raw") {
+      if (i + 1 >= argsIn.size()) {
+        std::cerr << "voxplore: --raw needs DIMS:TYPE[:SPACING], e.g. "
+                     "--raw 256x256x108:int16le:0.957,0.957,1.5\n";
+        return 2;
+      }
+      try {
+        raw = parseRawDescriptor(argsIn[++i]);
+      } catch (const std::exception& e) {
+        std::cerr << "voxplore: " << e.what() << "\n";
+        return 2;
+      }
+    } else if (argsIn[i] == "--smoke-test" && i + 1 < argsIn.size()) {
       smokeOut = QString::fromStdString(argsIn[++i]);
     } else if (argsIn[i] == "--view-size" && i + 1 < argsIn.size()) {
       const std::string v = argsIn[++i];
@@ -134,6 +149,10 @@ int runGui(int argc, char** argv, const std::vector<std::string>& argsIn) {
     std::cerr << "voxplore: give one FILE to open, or a command (see voxplore --help)\n";
     return 2;
   }
+  if (raw && args.empty()) {
+    std::cerr << "voxplore: --raw describes a FILE: give the raw file to open with it\n";
+    return 2;
+  }
   QApplication app(argc, argv);
   QApplication::setApplicationName("voxplore");
   QApplication::setOrganizationName("voxplore");
@@ -147,10 +166,16 @@ int runGui(int argc, char** argv, const std::vector<std::string>& argsIn) {
     window.setQuietErrors(true);
     smoke = std::make_unique<SmokeTest>(window, smokeOut);
   }
+  if (smokeOut.isEmpty()) window.restoreLayout();  // a smoke test measures the default layout
   if (viewW > 0) window.view()->setFixedSize(viewW, viewH);
   window.show();
   const QString path = args.empty() ? QString(kBuiltinSamplePath) : QString::fromStdString(args[0]);
-  QTimer::singleShot(0, &window, [&window, path] { window.openPath(path); });
+  QTimer::singleShot(0, &window, [&window, path, raw] {
+    if (raw)
+      window.openVolume(path, {}, raw);  // the layout given: no dialog
+    else
+      window.openPath(path);
+  });
   return app.exec();
 }
 

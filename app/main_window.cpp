@@ -2,53 +2,44 @@
 
 #include <QAction>
 #include <QApplication>
-#include <QCheckBox>
 #include <QCloseEvent>
-#include <QComboBox>
-#include <QDialog>
-#include <QDialogButtonBox>
 #include <QDir>
 #include <QDockWidget>
-#include <QDoubleSpinBox>
 #include <QDragEnterEvent>
 #include <QDropEvent>
 #include <QFileDialog>
 #include <QFileInfo>
-#include <QFormLayout>
-#include <QHBoxLayout>
 #include <QLabel>
 #include <QLocale>
-#include <QLockFile>
 #include <QMenuBar>
 #include <QMessageBox>
 #include <QMimeData>
 #include <QProgressBar>
-#include <QProgressDialog>
 #include <QPushButton>
+#include <QScreen>
+#include <QScrollArea>
+#include <QScrollBar>
 #include <QSettings>
-#include <QSignalBlocker>
-#include <QSpinBox>
-#include <QStandardPaths>
 #include <QStatusBar>
-#include <QToolButton>
 #include <QUrl>
 #include <QVBoxLayout>
-#include <QtConcurrent/QtConcurrentRun>
-#include <filesystem>
 #include <glm/geometric.hpp>
-#include <glm/gtc/matrix_transform.hpp>
-#include <mutex>
-#include <nlohmann/json.hpp>
 
-#include "core/error.h"
+#include "autosave.h"
+#include "camera_control.h"
 #include "dataset_browser.h"
-#include "io/image_io.h"
+#include "file_memory.h"
+#include "help.h"
+#include "io/raw_import.h"
 #include "io/volume_io.h"
 #include "kernels/march.h"
 #include "lighting_panel.h"
+#include "raw_import_dialog.h"
 #include "render_view.h"
+#include "screenshot_export.h"
 #include "settings_panel.h"
 #include "tf_editor.h"
+#include "tf_toolbar.h"
 
 namespace voxplore::app {
 
@@ -58,23 +49,162 @@ QString qs(const std::string& s) {
   return QString::fromStdString(s);
 }
 
-/// Rotates v about the unit axis by `deg` degrees.
-glm::dvec3 rotate(const glm::dvec3& v, const glm::dvec3& axis, double deg) {
-  const double a = glm::radians(deg), c = std::cos(a), s = std::sin(a);
-  return v * c + glm::cross(axis, v) * s + axis * glm::dot(axis, v) * (1.0 - c);
+/// A panel in a scroll area, so a dock shorter than the panel keeps every control reachable;
+/// as wide as the panel needs, so it never scrolls sideways.
+QScrollArea* scrolled(QWidget* panel, QWidget* parent) {
+  auto* area = new QScrollArea(parent);
+  area->setWidget(panel);
+  area->setWidgetResizable(true);
+  area->setFrameShape(QFrame::NoFrame);
+  area->setHorizontalScrollBarPolicy(Qt::ScrollBarAlwaysOff);
+  area->setMinimumWidth(panel->minimumSizeHint().width() +
+                        area->verticalScrollBar()->sizeHint().width());
+  return area;
 }
+
+/// The platform's keys for `key`, or `fallback` on a platform that has none for it.
+void withShortcut(QAction* action, QKeySequence::StandardKey key, const QKeySequence& fallback) {
+  action->setShortcuts(key);
+  if (action->shortcuts().isEmpty()) action->setShortcut(fallback);
+}
+
+/// Bumped when the docks change, so a layout saved by an older version is not restored.
+constexpr int kLayoutVersion = 1;
 
 }  // namespace
 
 MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
   setWindowTitle("Voxplore");
-  resize(1280, 860);
+  // The default size, within the screen (a 1280 x 720 laptop screen included).
+  QSize size(1280, 860);
+  if (const QScreen* s = screen()) size = size.boundedTo(s->availableGeometry().size());
+  resize(size);
   view_ = new widgets::RenderView(this);
+  view_->setObjectName("renderView");
   setCentralWidget(view_);
   setAcceptDrops(true);  // a volume or session dropped on the window opens
+  loader_ = new VolumeLoader(this);
+  connect(loader_, &VolumeLoader::loaded, this, &MainWindow::loadFinished);
+  connect(loader_, &VolumeLoader::rebuilt, this, &MainWindow::bvhRebuilt);
+  export_ = new ScreenshotExport(this);
+  connect(export_, &ScreenshotExport::stage, this, &MainWindow::showStatus);
+  connect(export_, &ScreenshotExport::finished, this,
+          [this](ScreenshotExport::Outcome outcome, const QString& message) {
+            if (outcome == ScreenshotExport::Outcome::Written)
+              showStatus(tr("Exported %1").arg(QFileInfo(message).fileName()));
+            else if (outcome == ScreenshotExport::Outcome::Cancelled)
+              showStatus(tr("Export: %1").arg(message));
+            else
+              showError(message);
+            emit exportFinished(outcome == ScreenshotExport::Outcome::Written, message);
+          });
   buildDocks();
   buildMenus();
+  buildStatusBar();
+  connectView();
 
+  statusTimer_.setInterval(100);
+  connect(&statusTimer_, &QTimer::timeout, this, &MainWindow::updateStatus);
+  statusTimer_.start();
+  autosave_ = new Autosave(
+      [this]() -> std::optional<Session> {
+        if (!isWindowModified() || !volume_) return std::nullopt;
+        return sessionToSave();
+      },
+      this);
+  connect(autosave_, &Autosave::failed, this, [this](const QString& m) {
+    statusText_->setText(tr("Autosave failed: %1").arg(m));  // best effort, no dialog
+    statusKind_ = StatusKind::Error;
+  });
+  connect(autosave_, &Autosave::written, this, [this] {
+    if (statusKind_ == StatusKind::Error && statusText_->text().startsWith(tr("Autosave failed")))
+      showStatus({});
+  });
+  settings_->setInstructionSet(qs(simdTargetName()));
+  browser_->setRecentFiles(recentFiles());
+  const QString folder = lastFolder();
+  browser_->setRoot(!folder.isEmpty() && QFileInfo(folder).isDir() ? folder : QDir::currentPath());
+  updateTitle();
+  QTimer::singleShot(0, this, &MainWindow::offerRecovery);
+}
+
+MainWindow::~MainWindow() {
+  progressive_.reset();  // joins the render threads before the volume goes
+}
+
+void MainWindow::buildTransferFunctionDock() {
+  auto* box = new QWidget(this);
+  auto* layout = new QVBoxLayout(box);
+  layout->setContentsMargins(4, 4, 4, 4);
+  tfEditor_ = new widgets::TransferFunctionEditor(box);
+  tfToolbar_ = new widgets::TransferFunctionToolbar(tfEditor_, box);
+  layout->addWidget(tfToolbar_);
+  layout->addWidget(tfEditor_, 1);
+  auto* dock = new QDockWidget(tr("Transfer function"), this);
+  dock->setObjectName("tfDock");
+  dock->setWidget(box);
+  addDockWidget(Qt::BottomDockWidgetArea, dock);
+  connect(tfToolbar_, &widgets::TransferFunctionToolbar::errorOccurred, this,
+          &MainWindow::showError);
+  connect(tfToolbar_, &widgets::TransferFunctionToolbar::message, this, &MainWindow::showStatus);
+  connect(tfEditor_, &widgets::TransferFunctionEditor::transferFunctionChanged, this,
+          [this](const TransferFunction& tf, bool dragging) {
+            session_.frame.tf = tf;
+            setInteracting(dragging);
+            markModified();
+            requestRender();
+          });
+}
+
+void MainWindow::buildDocks() {
+  buildTransferFunctionDock();
+
+  lighting_ = new widgets::LightingPanel(this);
+  auto* lightDock = new QDockWidget(tr("Lighting"), this);
+  lightDock->setObjectName("lightingDock");
+  lightDock->setWidget(scrolled(lighting_, lightDock));
+  addDockWidget(Qt::RightDockWidgetArea, lightDock);
+  connect(lighting_, &widgets::LightingPanel::lightingChanged, this, [this](const Lighting& l) {
+    session_.frame.lighting = l;
+    markModified();
+    requestRender();
+  });
+
+  settings_ = new widgets::RenderSettingsPanel(this);
+  auto* settingsDock = new QDockWidget(tr("Render settings"), this);
+  settingsDock->setObjectName("settingsDock");
+  settingsDock->setWidget(scrolled(settings_, settingsDock));
+  // Tabs: the two tall panels share the right side, so it fits a laptop screen.
+  tabifyDockWidget(lightDock, settingsDock);
+  lightDock->raise();
+  session_.frame.sampling = settings_->settings().sampling;
+  connect(settings_, &widgets::RenderSettingsPanel::settingsChanged, this,
+          [this](const widgets::RenderSettings& s) {
+            const bool samplingChanged = !(s.sampling == session_.frame.sampling);
+            session_.frame.sampling = s.sampling;
+            session_.frame.threads = s.threads;
+            if (s.leafSize != leafSize_) rebuildBvh(s.leafSize);
+            progressiveSettings_.timeBudgetMs = s.timeBudgetMs;
+            progressiveSettings_.refinementPasses = s.refinementPasses;
+            if (progressive_) progressive_->setPaused(s.paused);
+            if (samplingChanged) markModified();
+            requestRender();
+          });
+
+  browser_ = new widgets::DatasetBrowser(this);
+  auto* browserDock = new QDockWidget(tr("Datasets"), this);
+  browserDock->setObjectName("browserDock");
+  browserDock->setWidget(browser_);
+  addDockWidget(Qt::LeftDockWidgetArea, browserDock);
+  connect(browser_, &widgets::DatasetBrowser::openRequested, this,
+          [this](const QString& path, const QString& dataset) { openPath(path, dataset); });
+  // The side panels start at a share of the window, so a small one leaves the view room.
+  const int w = width();
+  resizeDocks({browserDock, lightDock}, {std::clamp(w / 6, 150, 260), std::clamp(w / 5, 200, 300)},
+              Qt::Horizontal);
+}
+
+void MainWindow::buildStatusBar() {
   progress_ = new QProgressBar(this);
   progress_->setRange(0, 1000);
   progress_->setMaximumWidth(220);
@@ -82,13 +212,16 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
   cancelLoad_ = new QPushButton(tr("Cancel"), this);
   cancelLoad_->setVisible(false);
   statusText_ = new QLabel(this);
+  statusText_->setObjectName("statusText");
+  // A long message is cut at the window's edge rather than widening the window.
+  statusText_->setSizePolicy(QSizePolicy::Ignored, QSizePolicy::Preferred);
   statusBar()->addWidget(statusText_, 1);
   statusBar()->addPermanentWidget(progress_);
   statusBar()->addPermanentWidget(cancelLoad_);
-  connect(cancelLoad_, &QPushButton::clicked, this, [this] {
-    if (loadCancel_) *loadCancel_ = true;
-  });
+  connect(cancelLoad_, &QPushButton::clicked, loader_, &VolumeLoader::cancel);
+}
 
+void MainWindow::connectView() {
   connect(view_, &widgets::RenderView::orbitRequested, this, &MainWindow::orbit);
   connect(view_, &widgets::RenderView::panRequested, this, &MainWindow::pan);
   connect(view_, &widgets::RenderView::zoomRequested, this, &MainWindow::zoom);
@@ -107,223 +240,45 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
   interactionTimer_.setSingleShot(true);
   interactionTimer_.setInterval(150);  // full quality resumes when input stops
   connect(&interactionTimer_, &QTimer::timeout, this, [this] { setInteracting(false); });
-
-  statusTimer_.setInterval(100);
-  connect(&statusTimer_, &QTimer::timeout, this, &MainWindow::updateStatus);
-  statusTimer_.start();
-  autosaveTimer_.setInterval(60000);
-  connect(&autosaveTimer_, &QTimer::timeout, this, &MainWindow::autosave);
-  autosaveTimer_.start();
-  settings_->setInstructionSet(qs(simdTargetName()));
-  QSettings prefs;
-  browser_->setRecentFiles(prefs.value("recentFiles").toStringList());
-  browser_->setRoot(QDir::currentPath());
-  updateTitle();
-  // One running instance owns the autosave file (a stale lock of a crashed one is taken over).
-  autosaveLock_ = std::make_unique<QLockFile>(autosavePath() + ".lock");
-  autosaveLock_->setStaleLockTime(0);
-  ownsAutosave_ = autosaveLock_->tryLock(0);
-  QTimer::singleShot(0, this, &MainWindow::offerRecovery);
-}
-
-MainWindow::~MainWindow() {
-  progressive_.reset();                        // joins the render threads before the volume goes
-  if (auto e = exporter_.lock()) e->cancel();  // it keeps its own volume and renderer alive
-  if (loadCancel_) *loadCancel_ = true;        // a load in flight stops; it owns what it reads
-}
-
-void MainWindow::buildDocks() {
-  // Transfer function: editor plus its toolbar.
-  auto* tfBox = new QWidget(this);
-  auto* tfLayout = new QVBoxLayout(tfBox);
-  tfLayout->setContentsMargins(4, 4, 4, 4);
-  auto* bar = new QHBoxLayout;
-  tfPreset_ = new QComboBox(tfBox);
-  tfPreset_->addItem(tr("Preset..."));
-  for (const std::string& n : presetNames()) tfPreset_->addItem(qs(n));
-  tfLog_ = new QCheckBox(tr("Log histogram"), tfBox);
-  tfLog_->setChecked(true);
-  opacityScale_ = new QDoubleSpinBox(tfBox);
-  opacityScale_->setRange(0.01, 100);
-  opacityScale_->setValue(1.0);
-  opacityScale_->setDecimals(2);
-  opacityScale_->setSingleStep(0.1);
-  opacityScale_->setPrefix(tr("opacity \u00d7"));
-  zoomLo_ = new QDoubleSpinBox(tfBox);
-  zoomHi_ = new QDoubleSpinBox(tfBox);
-  for (QDoubleSpinBox* z : {zoomLo_, zoomHi_}) {
-    z->setRange(-1e30, 1e30);
-    z->setDecimals(4);
-    z->setKeyboardTracking(false);
-  }
-  auto* undo = new QToolButton(tfBox);
-  undo->setText(tr("Undo"));
-  auto* redo = new QToolButton(tfBox);
-  redo->setText(tr("Redo"));
-  auto* load = new QToolButton(tfBox);
-  load->setText(tr("Load..."));
-  auto* save = new QToolButton(tfBox);
-  save->setText(tr("Save..."));
-  bar->addWidget(tfPreset_);
-  bar->addWidget(tfLog_);
-  bar->addWidget(opacityScale_);
-  bar->addWidget(new QLabel(tr("values"), tfBox));
-  bar->addWidget(zoomLo_);
-  bar->addWidget(zoomHi_);
-  // Numeric entry for the selected opacity point.
-  pointValue_ = new QDoubleSpinBox(tfBox);
-  pointValue_->setObjectName("pointValue");
-  pointValue_->setRange(-1e30, 1e30);
-  pointValue_->setDecimals(4);
-  pointValue_->setKeyboardTracking(false);
-  pointValue_->setPrefix(tr("point "));
-  pointOpacity_ = new QDoubleSpinBox(tfBox);
-  pointOpacity_->setObjectName("pointOpacity");
-  pointOpacity_->setRange(0, 1);
-  pointOpacity_->setDecimals(4);
-  pointOpacity_->setSingleStep(0.01);
-  pointOpacity_->setKeyboardTracking(false);
-  pointOpacity_->setPrefix(tr("opacity "));
-  pointValue_->setEnabled(false);
-  pointOpacity_->setEnabled(false);
-  bar->addWidget(pointValue_);
-  bar->addWidget(pointOpacity_);
-  bar->addStretch(1);
-  bar->addWidget(undo);
-  bar->addWidget(redo);
-  bar->addWidget(load);
-  bar->addWidget(save);
-  tfLayout->addLayout(bar);
-  tfEditor_ = new widgets::TransferFunctionEditor(tfBox);
-  tfLayout->addWidget(tfEditor_, 1);
-  auto* tfDock = new QDockWidget(tr("Transfer function"), this);
-  tfDock->setObjectName("tfDock");
-  tfDock->setWidget(tfBox);
-  addDockWidget(Qt::BottomDockWidgetArea, tfDock);
-
-  connect(tfPreset_, &QComboBox::activated, this, [this](int i) {
-    if (i <= 0 || !volume_) return;
-    TransferFunction tf =
-        preset(presetNames()[std::size_t(i - 1)], volume_->minValue(), volume_->maxValue());
-    tf.referenceLength = session_.frame.tf.referenceLength;
-    tfEditor_->setTransferFunction(tf);
-    tfPreset_->setCurrentIndex(0);
-  });
-  connect(tfLog_, &QCheckBox::toggled, tfEditor_,
-          &widgets::TransferFunctionEditor::setLogHistogram);
-  auto showPoint = [this] {
-    const int i = tfEditor_->selectedOpacityPoint();
-    const auto& pts = tfEditor_->transferFunction().opacity;
-    const bool on = i >= 0 && i < int(pts.size());
-    pointValue_->setEnabled(on);
-    pointOpacity_->setEnabled(on);
-    if (!on) return;
-    const QSignalBlocker b1(pointValue_), b2(pointOpacity_);
-    pointValue_->setValue(pts[std::size_t(i)].value);
-    pointOpacity_->setValue(pts[std::size_t(i)].opacity);
-  };
-  connect(tfEditor_, &widgets::TransferFunctionEditor::selectionChanged, this, showPoint);
-  connect(tfEditor_, &widgets::TransferFunctionEditor::transferFunctionChanged, this, showPoint);
-  // Each box sets its own field; the other keeps its exact value (the boxes show it rounded).
-  connect(pointValue_, &QDoubleSpinBox::valueChanged, this, [this](double v) {
-    const int i = tfEditor_->selectedOpacityPoint();
-    if (i >= 0)
-      tfEditor_->setOpacityPoint(i, v,
-                                 tfEditor_->transferFunction().opacity[std::size_t(i)].opacity);
-  });
-  connect(pointOpacity_, &QDoubleSpinBox::valueChanged, this, [this](double a) {
-    const int i = tfEditor_->selectedOpacityPoint();
-    if (i >= 0)
-      tfEditor_->setOpacityPoint(i, tfEditor_->transferFunction().opacity[std::size_t(i)].value, a);
-  });
-  connect(opacityScale_, &QDoubleSpinBox::editingFinished, this, [this] {
-    if (opacityScale_->value() != 1.0) tfEditor_->scaleOpacity(opacityScale_->value());
-    opacityScale_->setValue(1.0);
-  });
-  auto applyZoom = [this] { tfEditor_->setZoom(zoomLo_->value(), zoomHi_->value()); };
-  connect(zoomLo_, &QDoubleSpinBox::valueChanged, this, applyZoom);
-  connect(zoomHi_, &QDoubleSpinBox::valueChanged, this, applyZoom);
-  connect(undo, &QToolButton::clicked, tfEditor_, &widgets::TransferFunctionEditor::undo);
-  connect(redo, &QToolButton::clicked, tfEditor_, &widgets::TransferFunctionEditor::redo);
-  connect(load, &QToolButton::clicked, this, [this] {
-    const QString path = QFileDialog::getOpenFileName(this, tr("Load transfer function"), {},
-                                                      tr("Transfer functions (*.json)"));
-    if (path.isEmpty()) return;
-    try {
-      tfEditor_->setTransferFunction(loadTransferFunction(path.toStdString()));
-    } catch (const std::exception& e) {
-      showError(qs(e.what()));
-    }
-  });
-  connect(save, &QToolButton::clicked, this, [this] {
-    const QString path = QFileDialog::getSaveFileName(this, tr("Save transfer function"), "tf.json",
-                                                      tr("Transfer functions (*.json)"));
-    if (path.isEmpty()) return;
-    try {
-      saveTransferFunction(tfEditor_->transferFunction(), path.toStdString());
-    } catch (const std::exception& e) {
-      showError(qs(e.what()));
-    }
-  });
-  connect(tfEditor_, &widgets::TransferFunctionEditor::transferFunctionChanged, this,
-          [this](const TransferFunction& tf, bool dragging) {
-            session_.frame.tf = tf;
-            setInteracting(dragging);
-            markModified();
-            requestRender();
-          });
-
-  lighting_ = new widgets::LightingPanel(this);
-  auto* lightDock = new QDockWidget(tr("Lighting"), this);
-  lightDock->setObjectName("lightingDock");
-  lightDock->setWidget(lighting_);
-  addDockWidget(Qt::RightDockWidgetArea, lightDock);
-  connect(lighting_, &widgets::LightingPanel::lightingChanged, this, [this](const Lighting& l) {
-    session_.frame.lighting = l;
-    markModified();
-    requestRender();
-  });
-
-  settings_ = new widgets::RenderSettingsPanel(this);
-  auto* settingsDock = new QDockWidget(tr("Render settings"), this);
-  settingsDock->setObjectName("settingsDock");
-  settingsDock->setWidget(settings_);
-  addDockWidget(Qt::RightDockWidgetArea, settingsDock);
-  session_.frame.sampling = settings_->settings().sampling;
-  connect(settings_, &widgets::RenderSettingsPanel::settingsChanged, this,
-          [this](const widgets::RenderSettings& s) {
-            const bool samplingChanged = !(s.sampling == session_.frame.sampling);
-            session_.frame.sampling = s.sampling;
-            session_.frame.threads = s.threads;
-            if (s.leafSize != leafSize_) rebuildBvh(s.leafSize);
-            progressiveSettings_.timeBudgetMs = s.timeBudgetMs;
-            progressiveSettings_.refinementPasses = s.refinementPasses;
-            if (progressive_) progressive_->setPaused(s.paused);
-            if (samplingChanged) markModified();
-            requestRender();
-          });
-
-  browser_ = new widgets::DatasetBrowser(this);
-  browser_->setMinimumWidth(220);
-  auto* browserDock = new QDockWidget(tr("Datasets"), this);
-  browserDock->setObjectName("browserDock");
-  browserDock->setWidget(browser_);
-  addDockWidget(Qt::LeftDockWidgetArea, browserDock);
-  connect(browser_, &widgets::DatasetBrowser::openRequested, this,
-          [this](const QString& path, const QString& dataset) { openPath(path, dataset); });
 }
 
 void MainWindow::buildMenus() {
+  buildFileMenu();
+
+  QMenu* edit = menuBar()->addMenu(tr("&Edit"));
+  QAction* undo = edit->addAction(tr("&Undo Transfer Function Edit"), tfEditor_,
+                                  &widgets::TransferFunctionEditor::undo);
+  undo->setShortcuts(QKeySequence::Undo);
+  QAction* redo = edit->addAction(tr("&Redo"), tfEditor_, &widgets::TransferFunctionEditor::redo);
+  redo->setShortcuts(QKeySequence::Redo);
+
+  buildViewMenu();
+
+  QMenu* help = menuBar()->addMenu(tr("&Help"));
+  QAction* keys =
+      help->addAction(tr("&Keyboard Shortcuts"), this, [this] { showShortcuts(this, menuBar()); });
+  keys->setShortcut(QKeySequence(Qt::Key_F1));
+  help->addAction(tr("&User Guide"), this, [this] { showUserGuide(this); });
+  help->addSeparator();
+  help->addAction(tr("&About Voxplore"), this, [this] {
+    QMessageBox::about(
+        this, tr("About Voxplore"),
+        tr("Voxplore %1\nCPU volume rendering with a coherent packet BVH.\nInstruction set: %2")
+            .arg(QApplication::applicationVersion(), qs(simdTargetName())));
+  });
+}
+
+void MainWindow::buildFileMenu() {
   QMenu* file = menuBar()->addMenu(tr("&File"));
   QAction* open = file->addAction(tr("&Open..."), this, [this] {
     const QString filter = tr("Volumes and sessions (%1);;All files (*)")
                                .arg(widgets::DatasetBrowser::nameFilters().join(' '));
     const QString path =
-        QFileDialog::getOpenFileName(this, tr("Open volume or session"), {}, filter);
+        QFileDialog::getOpenFileName(this, tr("Open volume or session"), browser_->root(), filter);
     if (!path.isEmpty()) openPath(path);
   });
   open->setShortcut(QKeySequence::Open);
-  file->addAction(tr("Open &Sample Volume"), this, [this] { openVolume(kBuiltinSamplePath); });
+  file->addAction(tr("Open &Sample Volume"), this, [this] { openPath(kBuiltinSamplePath); });
   file->addSeparator();
   QAction* save = file->addAction(tr("&Save Session"), this, [this] {
     QString path = sessionPath_;
@@ -338,73 +293,68 @@ void MainWindow::buildMenus() {
                                                       tr("Sessions (*.voxplore)"));
     if (!path.isEmpty()) saveSessionTo(path);
   });
-  saveAs->setShortcut(QKeySequence::SaveAs);
+  withShortcut(saveAs, QKeySequence::SaveAs, QKeySequence(Qt::CTRL | Qt::SHIFT | Qt::Key_S));
   QAction* shot = file->addAction(tr("&Export Screenshot..."), this, [this] {
-    QDialog dialog(this);
-    dialog.setWindowTitle(tr("Export screenshot"));
-    auto* form = new QFormLayout(&dialog);
-    auto* w = new QSpinBox(&dialog);
-    auto* h = new QSpinBox(&dialog);
-    w->setRange(8, 8192);
-    h->setRange(8, 8192);
-    w->setValue(view_->frameSize().width());
-    h->setValue(view_->frameSize().height());
-    auto* transparent = new QCheckBox(tr("Transparent background (PNG, TIFF)"), &dialog);
-    form->addRow(tr("Width"), w);
-    form->addRow(tr("Height"), h);
-    form->addRow(transparent);
-    auto* buttons = new QDialogButtonBox(QDialogButtonBox::Ok | QDialogButtonBox::Cancel, &dialog);
-    form->addRow(buttons);
-    connect(buttons, &QDialogButtonBox::accepted, &dialog, &QDialog::accept);
-    connect(buttons, &QDialogButtonBox::rejected, &dialog, &QDialog::reject);
-    if (dialog.exec() != QDialog::Accepted) return;
-    const QString path = QFileDialog::getSaveFileName(this, tr("Export screenshot"), "voxplore.png",
-                                                      tr("Images (*.png *.tif *.tiff *.exr)"));
-    if (!path.isEmpty()) exportScreenshot(path, w->value(), h->value(), transparent->isChecked());
+    if (const auto r = askScreenshot(this, view_->frameSize()))
+      exportScreenshot(r->path, r->width, r->height, r->transparent);
   });
   shot->setShortcut(QKeySequence(Qt::CTRL | Qt::Key_E));
   file->addSeparator();
   QAction* quit = file->addAction(tr("&Quit"), this, &QWidget::close);
-  quit->setShortcut(QKeySequence::Quit);
+  withShortcut(quit, QKeySequence::Quit, QKeySequence(Qt::CTRL | Qt::Key_Q));
+}
 
-  QMenu* edit = menuBar()->addMenu(tr("&Edit"));
-  QAction* undo = edit->addAction(tr("&Undo Transfer Function Edit"), tfEditor_,
-                                  &widgets::TransferFunctionEditor::undo);
-  undo->setShortcut(QKeySequence::Undo);
-  QAction* redo = edit->addAction(tr("&Redo"), tfEditor_, &widgets::TransferFunctionEditor::redo);
-  redo->setShortcut(QKeySequence::Redo);
-
+void MainWindow::buildViewMenu() {
   QMenu* viewMenu = menuBar()->addMenu(tr("&View"));
   viewMenu->addAction(tr("&Reset Camera"), this, &MainWindow::resetCamera);
   QAction* overlay =
       viewMenu->addAction(tr("&Overlay"), this, [this](bool on) { view_->setOverlayVisible(on); });
   overlay->setCheckable(true);
-  overlay->setChecked(true);
-  QAction* ortho = orthoAction_ =
-      viewMenu->addAction(tr("&Orthographic Projection"), this, [this](bool on) {
-        session_.frame.camera.projection = on ? Projection::Orthographic : Projection::Perspective;
-        if (on) {
-          const double d = glm::length(session_.frame.camera.eye - session_.frame.camera.center);
-          session_.frame.camera.height =
-              2.0 * d * std::tan(glm::radians(session_.frame.camera.fovY / 2));
-        }
-        markModified();
-        requestRender();
-      });
-  ortho->setCheckable(true);
-
-  QMenu* help = menuBar()->addMenu(tr("&Help"));
-  help->addAction(tr("&About Voxplore"), this, [this] {
-    QMessageBox::about(
-        this, tr("About Voxplore"),
-        tr("Voxplore %1\nCPU volume rendering with a coherent packet BVH.\nInstruction set: %2")
-            .arg(QApplication::applicationVersion(), qs(simdTargetName())));
+  overlay->setChecked(view_->overlayVisible());
+  connect(view_, &widgets::RenderView::overlayToggled, overlay, &QAction::setChecked);
+  orthoAction_ = viewMenu->addAction(tr("&Orthographic Projection"), this, [this](bool on) {
+    Camera& c = session_.frame.camera;
+    // An orthographic view as high as the perspective one is at the focal point.
+    if (on && c.projection == Projection::Perspective) c.height = viewHeight(c);
+    c.projection = on ? Projection::Orthographic : Projection::Perspective;
+    markModified();
+    requestRender();
   });
+  orthoAction_->setCheckable(true);
+  // Every panel, so a closed one can come back.
+  viewMenu->addSection(tr("Panels"));
+  for (QDockWidget* dock : findChildren<QDockWidget*>())
+    viewMenu->addAction(dock->toggleViewAction());
+}
+
+void MainWindow::setState(WindowState next) {
+  if (!isTransition(state_, next))
+    qWarning("voxplore: the window went from %s to %s, not a transition it has", stateName(state_),
+             stateName(next));
+  state_ = next;
+  const bool busy = next == WindowState::Loading || next == WindowState::RebuildingBvh;
+  if (busy && !progress_->isVisible()) progress_->setValue(0);
+  progress_->setVisible(busy);
+  cancelLoad_->setVisible(next == WindowState::Loading);
+}
+
+QString MainWindow::statusMessage() const {
+  return statusText_->text();
+}
+
+void MainWindow::showStatus(const QString& message) {
+  statusKind_ = StatusKind::Info;
+  statusText_->setStyleSheet({});
+  statusText_->setText(message);
+  statusText_->setToolTip(message);
 }
 
 void MainWindow::showError(const QString& message) {
   lastError_ = message;
+  statusKind_ = StatusKind::Error;
+  statusText_->setStyleSheet("color: #c0392b");
   statusText_->setText(message);
+  statusText_->setToolTip(message);
   emit errorShown(message);
   if (!quietErrors_) QMessageBox::warning(this, tr("Voxplore"), message);
 }
@@ -417,137 +367,132 @@ FrameParams MainWindow::currentFrame() const {
   return f;
 }
 
+bool MainWindow::maySessionBeReplaced(const QString& question) {
+  if (!isWindowModified()) return true;
+  QMessageBox box(QMessageBox::Question, tr("Unsaved changes"), question,
+                  QMessageBox::Save | QMessageBox::Discard | QMessageBox::Cancel, this);
+  box.setObjectName("unsavedChanges");
+  box.setDefaultButton(QMessageBox::Save);
+  const int answer = box.exec();
+  if (answer == QMessageBox::Discard) return true;
+  if (answer != QMessageBox::Save) return false;
+  QString path = sessionPath_;
+  if (path.isEmpty())
+    path = QFileDialog::getSaveFileName(this, tr("Save session"), "scene.voxplore",
+                                        tr("Sessions (*.voxplore)"));
+  return !path.isEmpty() && saveSessionTo(path);
+}
+
 void MainWindow::openPath(const QString& path, const QString& dataset) {
-  if (path.endsWith(".voxplore", Qt::CaseInsensitive))
+  const QString name =
+      path == kBuiltinSamplePath ? tr("the sample volume") : QFileInfo(path).fileName();
+  if (!maySessionBeReplaced(tr("Save the changes to the session before opening %1?").arg(name)))
+    return;
+  if (path.endsWith(".voxplore", Qt::CaseInsensitive)) {
     openSession(path);
+    return;
+  }
+  bool raw = false;
+  try {
+    raw = needsRawLayout(path.toStdString());
+  } catch (const std::exception& e) {
+    showError(qs(e.what()));
+    return;
+  }
+  if (raw)
+    askRawLayout(path);
   else
     openVolume(path, dataset);
 }
 
-void MainWindow::openVolume(const QString& path, const QString& dataset) {
-  SessionVolume sv;
-  sv.path = path == kBuiltinSamplePath ? path.toStdString()
-                                       : QFileInfo(path).absoluteFilePath().toStdString();
-  sv.dataset = dataset.toStdString();
-  startLoad(path, sv, std::nullopt);
+void MainWindow::askRawLayout(const QString& path) {
+  RawDescriptor initial;
+  if (const auto remembered = rememberedRawLayout(path))
+    initial = *remembered;
+  else
+    initial = suggestRawLayout(path.toStdString(), std::uint64_t(QFileInfo(path).size()));
+  auto* dialog = new widgets::RawImportDialog(path, initial, this);
+  dialog->setAttribute(Qt::WA_DeleteOnClose);
+  connect(dialog, &QDialog::accepted, this, [this, dialog] {
+    const RawDescriptor d = dialog->descriptor();
+    rememberRawLayout(dialog->path(), d);
+    openVolume(dialog->path(), {}, d);
+  });
+  dialog->open();  // window-modal; returns at once
+}
+
+void MainWindow::openVolume(const QString& path, const QString& dataset,
+                            const std::optional<RawDescriptor>& raw) {
+  PendingLoad load;
+  load.path = path;
+  load.volume.path = path == kBuiltinSamplePath ? path.toStdString()
+                                                : QFileInfo(path).absoluteFilePath().toStdString();
+  load.volume.dataset = dataset.toStdString();
+  load.volume.raw = raw;
+  startLoad(std::move(load));
 }
 
 void MainWindow::openSession(const QString& path) {
-  Session s;
+  loadSessionFile(path, PendingLoad::Kind::Session);
+}
+
+void MainWindow::recoverAutosave() {
+  loadSessionFile(autosavePath(), PendingLoad::Kind::Recovery);
+}
+
+void MainWindow::loadSessionFile(const QString& path, PendingLoad::Kind kind) {
+  PendingLoad load;
+  load.kind = kind;
   try {
-    s = loadSession(path.toStdString());
+    load.session = loadSession(path.toStdString());
   } catch (const std::exception& e) {
-    recoverNext_ = false;
     showError(qs(e.what()));  // the current session stays
     return;
   }
-  pendingSessionPath_ = QFileInfo(path).absoluteFilePath();  // the title's once it has loaded
-  const QString volumePath = qs(s.resolvedVolumePath(path.toStdString()));
-  SessionVolume sv = s.volume;
-  startLoad(volumePath, sv, s);
+  load.sessionPath = QFileInfo(path).absoluteFilePath();  // the title's once it has loaded
+  load.path = qs(load.session->resolvedVolumePath(path.toStdString()));
+  load.volume = load.session->volume;
+  startLoad(std::move(load));
 }
 
-void MainWindow::startLoad(const QString& path, const SessionVolume& sv,
-                           std::optional<Session> session) {
-  // A load in flight is superseded: told to stop, and its result dropped when it comes (no
-  // waiting on the UI thread).
-  if (loading_ && loadCancel_) *loadCancel_ = true;
-  const std::uint64_t id = ++loadId_;
-  loading_ = true;
-  recovering_ = recoverNext_;  // only the load that recoverAutosave started is a recovery
-  recoverNext_ = false;
-  pendingSession_ = std::move(session);
-  pendingPath_ = path;
-  pendingDataset_ = sv.dataset;
-  loadProgress_ = std::make_shared<std::atomic<double>>(0.0);
-  loadCancel_ = std::make_shared<std::atomic<bool>>(false);
-  progress_->setValue(0);
-  progress_->setVisible(true);
-  cancelLoad_->setVisible(true);
-  statusText_->setText(tr("Loading %1...").arg(QFileInfo(path).fileName()));
-  const std::string p = path.toStdString();
-  auto progress = loadProgress_;
-  auto cancel = loadCancel_;
-  const SessionVolume volumeSpec = sv;
-  const int leafSize = leafSize_;
-  auto* watcher = new QFutureWatcher<LoadedVolume>(this);
-  connect(watcher, &QFutureWatcher<LoadedVolume>::finished, this, [this, watcher, id, cancel] {
-    watcher->deleteLater();
-    if (id == loadId_) loadFinished(watcher->result(), cancel->load());
-  });
-  watcher->setFuture(
-      QtConcurrent::run([p, volumeSpec, progress, cancel, leafSize]() -> LoadedVolume {
-        LoadedVolume out;
-        try {
-          LoadOptions o = volumeSpec.loadOptions();
-          // Loading is the first 70% of the bar, the BVH the rest.
-          o.progress = [&](double f) {
-            *progress = 0.7 * f;
-            return !*cancel;
-          };
-          out.volume = std::make_shared<Volume>(loadVolume(p, o));
-          if (*cancel) fail("loading was cancelled");
-          // Integer data with fewer than 256 distinct levels gets one bin per level (no empty
-          // bins between the levels).
-          int bins = 256;
-          const double levels = out.volume->maxValue() - out.volume->minValue() + 1;
-          if (out.volume->type() != VoxelType::Float32 && levels < 256)
-            bins = std::max(1, int(levels));
-          out.histogram = out.volume->histogram(bins);
-          out.renderer = std::make_shared<FastRenderer>(*out.volume, leafSize, [&](double f) {
-            *progress = 0.7 + 0.3 * f;
-            return !*cancel;
-          });
-          if (*cancel) fail("loading was cancelled");
-        } catch (const std::bad_alloc&) {
-          out = LoadedVolume{};
-          out.error = "not enough memory to open " + std::filesystem::path(p).filename().string();
-        } catch (const std::exception& e) {
-          out = LoadedVolume{};
-          out.error = e.what();
-        }
-        return out;
-      }));
+void MainWindow::startLoad(PendingLoad load) {
+  // A load or BVH build in flight is superseded: told to stop, its result dropped when it
+  // comes (no waiting on the UI thread).
+  setState(WindowState::Loading);
+  showStatus(tr("Loading %1...").arg(QFileInfo(load.path).fileName()));
+  loader_->load(load.path, load.volume, leafSize_);
+  pending_ = std::move(load);
 }
 
-void MainWindow::loadFinished(LoadedVolume r, bool cancelled) {
-  loading_ = false;
-  progress_->setVisible(false);
-  cancelLoad_->setVisible(false);
-  if (!r.error.empty() && cancelled) {
-    recovering_ = false;
-    statusText_->setText(tr("Loading cancelled"));  // the user asked: no error dialog
+void MainWindow::loadFinished(const LoadedVolume& r) {
+  const PendingLoad load = std::move(*pending_);
+  pending_.reset();
+  if (!r.error.empty()) {
+    setState(volume_ ? WindowState::Ready : WindowState::Empty);  // the current volume stays
+    if (r.cancelled)
+      showStatus(tr("Loading cancelled"));  // the user asked: no error dialog
+    else
+      showError(qs(r.error));
+    // A build dropped for this load, or a leaf size chosen meanwhile.
+    if (renderer_ && renderer_->bvh().leafSize() != leafSize_) rebuildBvh(leafSize_);
     return;
   }
-  if (!r.error.empty()) {
-    recovering_ = false;
-    statusText_->clear();
-    showError(qs(r.error));
-    return;  // the current volume and session stay
-  }
   useRenderer(r.renderer, r.volume);
-  tfEditor_->setHistogram(r.histogram);
-  zoomLo_->blockSignals(true);
-  zoomHi_->blockSignals(true);
-  zoomLo_->setValue(r.histogram.lo);
-  zoomHi_->setValue(r.histogram.hi);
-  zoomLo_->blockSignals(false);
-  zoomHi_->blockSignals(false);
+  setState(WindowState::Ready);
+  tfToolbar_->setHistogram(r.histogram);
+  view_->setWorldUnit(qs(r.unit));
   QString warnings;
-  if (pendingSession_) {
-    session_ = *pendingSession_;
-    session_.volume.path = pendingPath_.toStdString();
-    sessionPath_ = pendingSessionPath_;
+  if (load.session) {
+    session_ = *load.session;
+    session_.volume.path = load.path.toStdString();
+    sessionPath_ = load.kind == PendingLoad::Kind::Session ? load.sessionPath : QString();
     QStringList keys;
     for (const std::string& w : session_.warnings) keys << qs(w);
     if (!keys.isEmpty()) warnings = tr("; ignored unknown session keys: %1").arg(keys.join(", "));
   } else {
     Session s;
-    s.volume.dataset = pendingDataset_;
-    s.volume.path = pendingPath_ == kBuiltinSamplePath
-                        ? pendingPath_.toStdString()
-                        : QFileInfo(pendingPath_).absoluteFilePath().toStdString();
-    s.frame.tf = pendingPath_ == kBuiltinSamplePath
+    s.volume = load.volume;
+    s.frame.tf = load.path == kBuiltinSamplePath
                      ? potentialTransferFunction(volume_->minValue(), volume_->maxValue())
                      : defaultTransferFunction(*volume_);
     s.frame.lighting = session_.frame.lighting;
@@ -557,6 +502,31 @@ void MainWindow::loadFinished(LoadedVolume r, bool cancelled) {
     sessionPath_.clear();
     resetCamera();
   }
+  showLoadedSession();
+  // A recovered session is untitled and unsaved: saving asks for a name, never overwrites the
+  // autosave file.
+  setWindowModified(load.kind == PendingLoad::Kind::Recovery);
+  if (load.kind == PendingLoad::Kind::Session)
+    fileOpened(load.sessionPath);
+  else if (load.kind == PendingLoad::Kind::Volume && load.path != kBuiltinSamplePath)
+    fileOpened(load.path);
+  updateTitle();
+  requestRender();
+  showStatus(tr("%1: %2 x %3 x %4 %5")
+                 .arg(load.path == kBuiltinSamplePath ? tr("Sample volume")
+                                                      : QFileInfo(load.path).fileName())
+                 .arg(volume_->dims()[0])
+                 .arg(volume_->dims()[1])
+                 .arg(volume_->dims()[2])
+                 .arg(voxelTypeName(volume_->type())) +
+             warnings);
+  // A leaf size chosen while loading: the load built the BVH with the one before.
+  if (renderer_->bvh().leafSize() != leafSize_) rebuildBvh(leafSize_);
+  emit volumeLoaded();
+  if (load.session) emit sessionOpened();
+}
+
+void MainWindow::showLoadedSession() {
   tfEditor_->setTransferFunction(session_.frame.tf, true);
   lighting_->setLighting(session_.frame.lighting);
   widgets::RenderSettings rs = settings_->settings();
@@ -566,33 +536,15 @@ void MainWindow::loadFinished(LoadedVolume r, bool cancelled) {
   settings_->setReferenceLength(
       referenceLength(session_.frame, *volume_));  // after: it reads the new rda
   view_->setBackground(glm::vec4(session_.background));
-  setWindowModified(false);
-  if (recovering_) {
-    // A recovered session is untitled and unsaved: saving asks for a name, never overwrites
-    // the autosave file.
-    recovering_ = false;
-    sessionPath_.clear();
-    setWindowModified(true);
-  } else if (pendingSession_) {
-    addRecent(sessionPath_);
-  } else if (pendingPath_ != kBuiltinSamplePath) {
-    addRecent(pendingPath_);
-  }
   orthoAction_->setChecked(session_.frame.camera.projection == Projection::Orthographic);
-  updateTitle();
-  requestRender();
-  statusText_->setText(tr("%1: %2 x %3 x %4 %5")
-                           .arg(QFileInfo(pendingPath_).fileName())
-                           .arg(volume_->dims()[0])
-                           .arg(volume_->dims()[1])
-                           .arg(volume_->dims()[2])
-                           .arg(voxelTypeName(volume_->type())) +
-                       warnings);
-  // A leaf size chosen while loading: the load built the BVH with the one before.
-  if (renderer_->bvh().leafSize() != leafSize_) rebuildBvh(leafSize_);
-  emit volumeLoaded();
-  if (pendingSession_) emit sessionOpened();
-  pendingSession_.reset();
+}
+
+void MainWindow::fileOpened(const QString& path) {
+  browser_->setRecentFiles(addRecentFile(path));
+  // The dataset browser follows the file's folder.
+  const QString folder = QFileInfo(canonicalPath(path)).absolutePath();
+  browser_->setRoot(folder);
+  setLastFolder(folder);
 }
 
 void MainWindow::useRenderer(std::shared_ptr<FastRenderer> renderer,
@@ -608,49 +560,25 @@ void MainWindow::useRenderer(std::shared_ptr<FastRenderer> renderer,
 
 void MainWindow::rebuildBvh(int leafSize) {
   leafSize_ = leafSize;
-  // A load in flight, or a rebuild, picks the new size up when it finishes.
-  if (!volume_ || rebuilding_ || loading_) return;
-  rebuilding_ = true;
-  statusText_->setText(tr("Building the BVH (leaf size %1)...").arg(leafSize));
-  progress_->setValue(0);
-  progress_->setVisible(true);
-  rebuildProgress_ = std::make_shared<std::atomic<double>>(0.0);
-  auto progress = rebuildProgress_;
-  const std::shared_ptr<Volume> volume = volume_;
-  using Result = std::pair<std::shared_ptr<FastRenderer>, std::string>;
-  auto* watcher = new QFutureWatcher<Result>(this);
-  connect(watcher, &QFutureWatcher<Result>::finished, this, [this, watcher, volume, leafSize] {
-    watcher->deleteLater();
-    rebuilding_ = false;
-    rebuildProgress_.reset();
-    if (!loading_) progress_->setVisible(false);
-    const Result r = watcher->result();
-    if (volume != volume_) return;  // another volume was opened meanwhile (it has its own BVH)
-    if (!r.first) {
-      showError(tr("Could not rebuild the BVH: %1").arg(qs(r.second)));
-      return;  // the current renderer stays
-    }
-    useRenderer(r.first, volume_);
-    statusText_->setText(tr("BVH rebuilt with leaf size %1 (%2)")
-                             .arg(leafSize)
-                             .arg(QLocale().formattedDataSize(qint64(renderer_->bvh().bytes()))));
-    if (leafSize_ != leafSize) rebuildBvh(leafSize_);  // changed again meanwhile
-    requestRender();
-  });
-  watcher->setFuture(QtConcurrent::run([volume, leafSize, progress]() -> Result {
-    try {
-      return {std::make_shared<FastRenderer>(*volume, leafSize,
-                                             [progress](double f) {
-                                               *progress = f;
-                                               return true;
-                                             }),
-              {}};
-    } catch (const std::bad_alloc&) {
-      return {nullptr, "not enough memory"};
-    } catch (const std::exception& e) {
-      return {nullptr, e.what()};
-    }
-  }));
+  // A load, or a build, in flight picks the new size up when it finishes.
+  if (state_ != WindowState::Ready) return;
+  setState(WindowState::RebuildingBvh);
+  showStatus(tr("Building the BVH (leaf size %1)...").arg(leafSize));
+  loader_->rebuild(volume_, leafSize);
+}
+
+void MainWindow::bvhRebuilt(std::shared_ptr<FastRenderer> renderer, const QString& error) {
+  setState(WindowState::Ready);
+  if (!renderer) {
+    if (!error.isEmpty()) showError(tr("Could not rebuild the BVH: %1").arg(error));
+    return;  // the current renderer stays
+  }
+  useRenderer(renderer, volume_);
+  showStatus(tr("BVH rebuilt with leaf size %1 (%2)")
+                 .arg(renderer_->bvh().leafSize())
+                 .arg(QLocale().formattedDataSize(qint64(renderer_->bvh().bytes()))));
+  if (renderer_->bvh().leafSize() != leafSize_) rebuildBvh(leafSize_);  // changed meanwhile
+  requestRender();
 }
 
 void MainWindow::requestRender() {
@@ -659,8 +587,8 @@ void MainWindow::requestRender() {
   ProgressiveSettings s = progressiveSettings_;
   s.interacting = interacting_;
   try {
-    const std::uint64_t g = progressive_->start(f, s);
-    view_->expectGeneration(g);
+    generation_ = progressive_->start(f, s);
+    view_->expectGeneration(generation_);
     const CameraFrame cf = cameraFrame(f.camera);
     // Rows: camera right / up components of each world axis.
     glm::dmat3 screen;
@@ -670,11 +598,7 @@ void MainWindow::requestRender() {
       screen[2][a] = -cf.forward[a];
     }
     view_->setCameraAxes(screen);
-    const Camera& c = f.camera;
-    view_->setWorldPerPixel(c.projection == Projection::Orthographic
-                                ? c.height / f.height
-                                : 2.0 * glm::length(c.eye - c.center) *
-                                      std::tan(glm::radians(c.fovY / 2)) / f.height);
+    view_->setWorldPerPixel(viewHeight(f.camera) / f.height);
   } catch (const std::exception& e) {
     showError(qs(e.what()));
   }
@@ -693,55 +617,26 @@ void MainWindow::setCamera(const Camera& camera) {
 }
 
 void MainWindow::orbit(double dAz, double dEl) {
-  Camera c = session_.frame.camera;
-  const glm::dvec3 up(0, 0, 1);
-  glm::dvec3 v = c.eye - c.center;
-  v = rotate(v, up, dAz);
-  glm::dvec3 u = rotate(c.up, up, dAz);
-  const glm::dvec3 right = glm::normalize(glm::cross(-v, u));
-  const glm::dvec3 v2 = rotate(v, right, dEl);
-  // Stop short of the poles so up never becomes parallel to the view.
-  if (std::abs(glm::dot(glm::normalize(v2), up)) < 0.995) {
-    v = v2;
-    u = rotate(u, right, dEl);
-  }
-  c.eye = c.center + v;
-  c.up = u;
-  setCamera(c);
+  setCamera(orbitCamera(session_.frame.camera, dAz, dEl));
 }
 
 void MainWindow::pan(double dx, double dy) {
-  Camera c = session_.frame.camera;
-  const CameraFrame cf = cameraFrame(c);
-  const double extent =
-      c.projection == Projection::Orthographic
-          ? c.height
-          : 2.0 * glm::length(c.eye - c.center) * std::tan(glm::radians(c.fovY / 2));
-  const glm::dvec3 shift = (dx * cf.right + dy * cf.up) * extent;
-  c.eye += shift;
-  c.center += shift;
-  setCamera(c);
+  setCamera(panCamera(session_.frame.camera, dx, dy));
 }
 
 void MainWindow::zoom(double factor) {
-  Camera c = session_.frame.camera;
-  if (c.projection == Projection::Orthographic)
-    c.height *= factor;
-  else
-    c.eye = c.center + (c.eye - c.center) * factor;
-  setCamera(c);
+  setCamera(zoomCamera(session_.frame.camera, factor));
 }
 
 void MainWindow::resetCamera() {
   if (!volume_) return;
   const QSize s = view_->frameSize();
-  Camera c = fitCamera(volume_->boxMin(), volume_->boxMax(), 30, 20, double(s.width()) / s.height(),
-                       session_.frame.camera.projection);
-  setCamera(c);
+  setCamera(fitCamera(volume_->boxMin(), volume_->boxMax(), 30, 20, double(s.width()) / s.height(),
+                      session_.frame.camera.projection));
 }
 
 void MainWindow::markModified() {
-  if (!volume_ || loading_) return;
+  if (!volume_ || state_ == WindowState::Loading) return;
   setWindowModified(true);
 }
 
@@ -754,17 +649,31 @@ void MainWindow::updateTitle() {
 }
 
 void MainWindow::updateStatus() {
-  if (loading_ && loadProgress_)
-    progress_->setValue(int(1000 * loadProgress_->load()));
-  else if (rebuilding_ && rebuildProgress_)
-    progress_->setValue(int(1000 * rebuildProgress_->load()));
+  if (state_ == WindowState::Loading || state_ == WindowState::RebuildingBvh)
+    progress_->setValue(int(1000 * loader_->progress()));
   if (!progressive_) return;
   const ProgressiveStatus st = progressive_->status();
   view_->setStatus(st, qs(simdTargetName()));
-  if (!st.error.empty() && lastRenderError_ != st.error) {
-    lastRenderError_ = st.error;
-    statusText_->setText(tr("Cannot render: %1").arg(qs(st.error)));
+  if (st.error == lastRenderError_) return;
+  lastRenderError_ = st.error;
+  const QString message = st.error.empty() ? QString() : tr("Cannot render: %1").arg(qs(st.error));
+  view_->setOverlayWarning(message);
+  if (!st.error.empty()) {
+    statusText_->setText(message);
+    statusText_->setToolTip(message);
+    statusText_->setStyleSheet("color: #c0392b");
+    statusKind_ = StatusKind::RenderError;
+  } else if (statusKind_ == StatusKind::RenderError) {
+    showStatus({});  // the frame renders again: the error is past
   }
+}
+
+Session MainWindow::sessionToSave() const {
+  Session s = session_;
+  const QSize fs = view_->frameSize();
+  s.frame.width = fs.width();
+  s.frame.height = fs.height();
+  return s;
 }
 
 bool MainWindow::saveSessionTo(const QString& path) {
@@ -776,153 +685,35 @@ bool MainWindow::saveSessionTo(const QString& path) {
     showError(tr("Choose another file: %1 is the autosave file.").arg(path));
     return false;
   }
-  Session s = session_;
-  const QSize fs = view_->frameSize();
-  s.frame.width = fs.width();
-  s.frame.height = fs.height();
   try {
-    saveSession(s, path.toStdString());
+    saveSession(sessionToSave(), path.toStdString());
   } catch (const std::exception& e) {
     showError(qs(e.what()));
     return false;
   }
   sessionPath_ = QFileInfo(path).absoluteFilePath();
   setWindowModified(false);
-  if (ownsAutosave_) QFile::remove(autosavePath());
-  addRecent(sessionPath_);
+  autosave_->discard();
+  browser_->setRecentFiles(addRecentFile(sessionPath_));
   updateTitle();
-  statusText_->setText(tr("Saved %1").arg(QFileInfo(path).fileName()));
+  showStatus(tr("Saved %1").arg(QFileInfo(path).fileName()));
   return true;
 }
 
 void MainWindow::exportScreenshot(const QString& path, int width, int height, bool transparent) {
-  if (!renderer_ || exporting_) {
-    emit exportFinished(false, tr("nothing to export"));
-    return;
-  }
-  FrameParams f = session_.frame;
-  f.width = width;
-  f.height = height;
-  try {
-    f.validate("screenshot");
-    if (width > 8192 || height > 8192) fail("screenshots are at most 8192 x 8192 pixels");
-  } catch (const std::exception& e) {
-    showError(qs(e.what()));
-    emit exportFinished(false, qs(e.what()));
-    return;
-  }
-  std::shared_ptr<Image> image;
-  try {
-    image = std::make_shared<Image>(width, height);
-  } catch (const std::bad_alloc&) {
-    const QString m = tr("not enough memory for a %1 x %2 screenshot").arg(width).arg(height);
-    showError(m);
-    emit exportFinished(false, m);
-    return;
-  }
-  exporting_ = true;
-  // A second progressive session of the same renderer, full resolution only. Its sink keeps
-  // the volume alive: a volume opened meanwhile, or closing the window, cannot free it under
-  // the export's threads.
-  auto mutex = std::make_shared<std::mutex>();
-  const std::shared_ptr<Volume> volume = volume_;
-  auto exporter =
-      std::make_shared<ProgressiveRenderer>(renderer_, [image, mutex, volume](const PassTile& t) {
-        std::lock_guard lk(*mutex);
-        for (int y = 0; y < t.pixels.height; ++y)
-          std::copy_n(&t.pixels.at(0, y), t.pixels.width, &image->at(t.x, t.y + y));
-      });
-  exporter_ = exporter;
-  ProgressiveSettings ps;
-  ps.scales = {1};
-  exporter->start(f, ps);
-  auto* dialog = new QProgressDialog(tr("Rendering %1 x %2...").arg(width).arg(height),
-                                     tr("Cancel"), 0, 1000, this);
-  dialog->setWindowModality(Qt::WindowModal);
-  dialog->setMinimumDuration(300);
-  auto* timer = new QTimer(dialog);
-  Session s = session_;
-  s.frame = f;
-  const glm::vec4 bg(session_.background);
-  connect(dialog, &QProgressDialog::canceled, this, [exporter] { exporter->cancel(); });
-  connect(timer, &QTimer::timeout, this, [=, this] {
-    const ProgressiveStatus st = exporter->status();
-    dialog->setValue(int(1000 * st.progress));
-    if (st.running) return;
-    timer->stop();
-    dialog->deleteLater();
-    exporter_.reset();
-    if (!st.converged) {
-      exporting_ = false;
-      const QString why = st.error.empty() ? tr("cancelled") : qs(st.error);
-      statusText_->setText(tr("Export: %1").arg(why));
-      emit exportFinished(false, why);
-      return;
-    }
-    // Encoding a large image takes a while: off the UI thread too.
-    statusText_->setText(tr("Writing %1...").arg(QFileInfo(path).fileName()));
-    auto* writer = new QFutureWatcher<QString>(this);
-    connect(writer, &QFutureWatcher<QString>::finished, this, [this, writer, path] {
-      writer->deleteLater();
-      exporting_ = false;
-      const QString error = writer->result();
-      if (!error.isEmpty()) {
-        showError(error);
-        emit exportFinished(false, error);
-        return;
-      }
-      statusText_->setText(tr("Exported %1").arg(QFileInfo(path).fileName()));
-      emit exportFinished(true, path);
-    });
-    writer->setFuture(QtConcurrent::run([image, path, bg, transparent, s]() -> QString {
-      try {
-        ImageWriteOptions wo;
-        wo.background = bg;
-        wo.transparent = transparent;
-        wo.metadata.emplace_back("description", toJson(s).dump());
-        wo.metadata.emplace_back("renderer", "fast");
-        wo.metadata.emplace_back("simd", simdTargetName());
-        writeImage(*image, path.toStdString(), wo);
-        return {};
-      } catch (const std::exception& e) {
-        return QString::fromStdString(e.what());
-      }
-    }));
-  });
-  timer->start(30);
+  export_->start(renderer_, volume_, session_, {path, width, height, transparent});
 }
 
 QString MainWindow::autosavePath() {
-  const QString dir = QStandardPaths::writableLocation(QStandardPaths::AppDataLocation);
-  QDir().mkpath(dir);
-  return dir + "/autosave.voxplore";
+  return Autosave::path();
 }
 
 bool MainWindow::autosave() {
-  if (!ownsAutosave_) return false;  // another running instance owns the autosave file
-  if (!isWindowModified() || !volume_) return false;
-  Session s = session_;
-  const QSize fs = view_->frameSize();
-  s.frame.width = fs.width();
-  s.frame.height = fs.height();
-  try {
-    saveSession(s, autosavePath().toStdString());
-  } catch (const std::exception& e) {
-    statusText_->setText(tr("Autosave failed: %1").arg(qs(e.what())));  // best effort, no dialog
-    return false;
-  }
-  return true;
-}
-
-void MainWindow::recoverAutosave() {
-  recoverNext_ = true;
-  openSession(autosavePath());
+  return autosave_->saveNow();
 }
 
 void MainWindow::offerRecovery() {
-  if (!ownsAutosave_) return;  // the autosave belongs to another running instance
-  const QString path = autosavePath();
-  if (quietErrors_ || !QFileInfo::exists(path)) return;
+  if (quietErrors_ || !autosave_->hasRecovery()) return;
   const auto answer =
       QMessageBox::question(this, tr("Recover session"),
                             tr("Voxplore did not close normally. Recover the unsaved session?"),
@@ -930,17 +721,19 @@ void MainWindow::offerRecovery() {
   if (answer == QMessageBox::Yes)
     recoverAutosave();
   else
-    QFile::remove(path);
+    autosave_->discard();
 }
 
-void MainWindow::addRecent(const QString& path) {
-  QSettings prefs;
-  QStringList recent = prefs.value("recentFiles").toStringList();
-  recent.removeAll(path);
-  recent.prepend(path);
-  while (recent.size() > 10) recent.removeLast();
-  prefs.setValue("recentFiles", recent);
-  browser_->setRecentFiles(recent);
+void MainWindow::restoreLayout() {
+  QSettings settings;
+  restoreGeometry(settings.value("window/geometry").toByteArray());
+  restoreState(settings.value("window/state").toByteArray(), kLayoutVersion);
+}
+
+void MainWindow::saveLayout() {
+  QSettings settings;
+  settings.setValue("window/geometry", saveGeometry());
+  settings.setValue("window/state", saveState(kLayoutVersion));
 }
 
 void MainWindow::dragEnterEvent(QDragEnterEvent* e) {
@@ -951,31 +744,19 @@ void MainWindow::dragEnterEvent(QDragEnterEvent* e) {
 void MainWindow::dropEvent(QDropEvent* e) {
   const QList<QUrl> urls = e->mimeData()->urls();
   if (urls.isEmpty() || !urls.front().isLocalFile()) return;
-  openPath(urls.front().toLocalFile());
   e->acceptProposedAction();
+  // Opened once the drop is over: opening may ask questions, which a drop must not wait for.
+  const QString path = urls.front().toLocalFile();
+  QTimer::singleShot(0, this, [this, path] { openPath(path); });
 }
 
 void MainWindow::closeEvent(QCloseEvent* e) {
-  if (isWindowModified() && !quietErrors_) {
-    const auto answer =
-        QMessageBox::question(this, tr("Unsaved changes"), tr("Save the session before quitting?"),
-                              QMessageBox::Save | QMessageBox::Discard | QMessageBox::Cancel);
-    if (answer == QMessageBox::Cancel) {
-      e->ignore();
-      return;
-    }
-    if (answer == QMessageBox::Save) {
-      QString path = sessionPath_;
-      if (path.isEmpty())
-        path = QFileDialog::getSaveFileName(this, tr("Save session"), "scene.voxplore",
-                                            tr("Sessions (*.voxplore)"));
-      if (path.isEmpty() || !saveSessionTo(path)) {
-        e->ignore();
-        return;
-      }
-    }
+  if (!maySessionBeReplaced(tr("Save the session before quitting?"))) {
+    e->ignore();
+    return;
   }
-  if (ownsAutosave_) QFile::remove(autosavePath());  // a clean exit: nothing to recover
+  saveLayout();
+  autosave_->discard();  // a clean exit: nothing to recover
   e->accept();
 }
 

@@ -1,32 +1,31 @@
 // The main window: render view in the centre; transfer-function editor, lighting, render
-// settings and dataset browser in docks; menus and shortcuts that follow desktop conventions;
-// a status bar with progress for loading, BVH build and export. Loading and exporting run off
-// the UI thread; sessions save atomically, autosave every 60 s while modified, and are offered
-// back after a crash.
+// settings and dataset browser in docks (the View menu shows and hides each; geometry and dock
+// layout are remembered between runs); menus and shortcuts that follow desktop conventions; a
+// status bar with progress for loading, BVH build and export. Loading (VolumeLoader), autosave
+// and recovery (Autosave) and screenshot export (ScreenshotExport) are objects of their own
+// that work off the UI thread; the window keeps what it is doing in one WindowState.
 #pragma once
 
-#include <QFutureWatcher>
 #include <QMainWindow>
 #include <QTimer>
-#include <atomic>
 #include <memory>
+#include <optional>
 
 #include "bvh/bvh.h"
 #include "render/progressive.h"
 #include "session/session.h"
+#include "volume_loader.h"
+#include "window_state.h"
 
 class QAction;
-class QLockFile;
 class QLabel;
 class QProgressBar;
 class QPushButton;
-class QComboBox;
-class QCheckBox;
-class QDoubleSpinBox;
 
 namespace voxplore::widgets {
 class RenderView;
 class TransferFunctionEditor;
+class TransferFunctionToolbar;
 class LightingPanel;
 class RenderSettingsPanel;
 class DatasetBrowser;
@@ -35,13 +34,8 @@ struct RenderSettings;
 
 namespace voxplore::app {
 
-/// What a background load produces.
-struct LoadedVolume {
-  std::shared_ptr<Volume> volume;
-  std::shared_ptr<FastRenderer> renderer;
-  Histogram histogram;
-  std::string error;  ///< one sentence when loading failed
-};
+class Autosave;
+class ScreenshotExport;
 
 class MainWindow : public QMainWindow {
   Q_OBJECT
@@ -50,43 +44,59 @@ class MainWindow : public QMainWindow {
   explicit MainWindow(QWidget* parent = nullptr);
   ~MainWindow() override;
 
-  /// Opens a volume file (or the built-in sample, kBuiltinSamplePath) in the background;
-  /// `dataset` names the dataset of an HDF5 file.
-  void openVolume(const QString& path, const QString& dataset = {});
-  /// Opens a session file; a broken or newer file is refused and the current session kept.
-  void openSession(const QString& path);
-  /// Opens a session or a volume by its name.
+  /// Opens a file as the user asks for it (File > Open, the dataset browser, recent files, a
+  /// drop, the command line): asks whether to save unsaved changes, asks for a raw file's
+  /// layout when it has no header format, then loads the volume or session in the background.
   void openPath(const QString& path, const QString& dataset = {});
+  /// Loads a volume file (or the built-in sample, kBuiltinSamplePath) in the background, as
+  /// given, asking nothing; `dataset` names an HDF5 file's dataset, `raw` a raw file's layout.
+  void openVolume(const QString& path, const QString& dataset = {},
+                  const std::optional<RawDescriptor>& raw = std::nullopt);
+  /// Loads a session file, asking nothing; a broken or newer file is refused and the current
+  /// session kept.
+  void openSession(const QString& path);
   bool saveSessionTo(const QString& path);
   /// Renders the current scene at width x height at full quality off-screen and writes it.
   /// Returns at once; exportFinished reports the outcome.
   void exportScreenshot(const QString& path, int width, int height, bool transparent);
 
-  /// Errors go to errorShown (and lastError) instead of a dialog: for tests and scripts.
+  /// Errors go to errorShown (and lastError) instead of a dialog, and no recovery is offered at
+  /// start: for tests and scripts. Questions (unsaved changes) are still asked.
   void setQuietErrors(bool quiet) { quietErrors_ = quiet; }
   QString lastError() const { return lastError_; }
+  /// The status bar's message.
+  QString statusMessage() const;
+  /// Restores the window's geometry and dock layout of the last run; closing saves them.
+  void restoreLayout();
 
+  WindowState state() const { return state_; }
+  bool isLoading() const { return state_ == WindowState::Loading; }
   const Session& session() const { return session_; }
   /// The session file the current session was opened from or saved to ("" when untitled).
   QString sessionPath() const { return sessionPath_; }
   FrameParams currentFrame() const;
-  bool isLoading() const { return loading_; }
   bool hasVolume() const { return bool(volume_); }
   const ProgressiveRenderer* progressive() const { return progressive_.get(); }
   std::shared_ptr<FastRenderer> renderer() const { return renderer_; }
+  /// The generation of the newest frame the window started (0 before the first).
+  std::uint64_t frameGeneration() const { return generation_; }
   widgets::RenderView* view() const { return view_; }
   widgets::TransferFunctionEditor* tfEditor() const { return tfEditor_; }
+  widgets::TransferFunctionToolbar* tfToolbar() const { return tfToolbar_; }
   widgets::LightingPanel* lightingPanel() const { return lighting_; }
   widgets::RenderSettingsPanel* settingsPanel() const { return settings_; }
   widgets::DatasetBrowser* browser() const { return browser_; }
-  /// Camera edits the view makes (also used by tests).
+  Autosave* autosaver() const { return autosave_; }
+
+  /// Camera edits (the view's mouse and keys make them).
   void orbit(double dAzimuthDeg, double dElevationDeg);
   void setCamera(const Camera& camera);
+  /// While interacting only the coarse passes render; full quality follows when it ends.
   void setInteracting(bool interacting);
 
   static QString autosavePath();
-  /// Writes the session to autosavePath() when modified (the 60 s timer calls it); true when
-  /// written.
+  /// Queues the session for the autosave file when modified (the 60 s timer calls it); true
+  /// when a write was queued.
   bool autosave();
   /// Opens the autosaved session as an untitled, modified session (after a crash).
   void recoverAutosave();
@@ -105,63 +115,80 @@ class MainWindow : public QMainWindow {
   void dropEvent(QDropEvent*) override;
 
  private:
-  void buildMenus();
+  /// What the load in flight becomes when it succeeds.
+  struct PendingLoad {
+    enum class Kind { Volume, Session, Recovery } kind = Kind::Volume;
+    QString path;                    ///< the volume file (for sessions, resolved)
+    SessionVolume volume;            ///< how it is read
+    std::optional<Session> session;  ///< Session and Recovery: the session to show
+    QString sessionPath;             ///< Session: the file it came from
+  };
+  enum class StatusKind { Info, Error, RenderError };
+
   void buildDocks();
+  void buildTransferFunctionDock();
+  void buildMenus();
+  void buildFileMenu();
+  void buildViewMenu();
+  void buildStatusBar();
+  void connectView();
+  void setState(WindowState next);
   void showError(const QString& message);
-  void startLoad(const QString& path, const SessionVolume& sv, std::optional<Session> session);
-  void loadFinished(LoadedVolume result, bool cancelled);
+  /// A message for the status bar that replaces any error shown there.
+  void showStatus(const QString& message);
+  /// Asks Save / Discard / Cancel when the session has unsaved changes; true to go on.
+  bool maySessionBeReplaced(const QString& question);
+  void askRawLayout(const QString& path);
+  void loadSessionFile(const QString& path, PendingLoad::Kind kind);
+  void startLoad(PendingLoad load);
+  void loadFinished(const LoadedVolume& result);
+  void showLoadedSession();  ///< the panels follow session_
+  void fileOpened(const QString& path);
+  void rebuildBvh(int leafSize);
+  void bvhRebuilt(std::shared_ptr<FastRenderer> renderer, const QString& error);
+  /// A new progressive session on `renderer` (built for `volume`), replacing the current one.
+  void useRenderer(std::shared_ptr<FastRenderer> renderer, std::shared_ptr<Volume> volume);
   void requestRender();
   void markModified();
   void updateTitle();
   void offerRecovery();
-  void addRecent(const QString& path);
   void pan(double dx, double dy);
-  void rebuildBvh(int leafSize);
-  /// A new progressive session on `renderer` (built for `volume`), replacing the current one.
-  void useRenderer(std::shared_ptr<FastRenderer> renderer, std::shared_ptr<Volume> volume);
   void zoom(double factor);
   void resetCamera();
+  /// The session with the view's frame size, as a file should hold it.
+  Session sessionToSave() const;
+  void saveLayout();
 
   widgets::RenderView* view_ = nullptr;
   widgets::TransferFunctionEditor* tfEditor_ = nullptr;
+  widgets::TransferFunctionToolbar* tfToolbar_ = nullptr;
   widgets::LightingPanel* lighting_ = nullptr;
   widgets::RenderSettingsPanel* settings_ = nullptr;
   widgets::DatasetBrowser* browser_ = nullptr;
-  QComboBox* tfPreset_ = nullptr;
-  QCheckBox* tfLog_ = nullptr;
-  QDoubleSpinBox *zoomLo_ = nullptr, *zoomHi_ = nullptr, *opacityScale_ = nullptr;
-  QDoubleSpinBox *pointValue_ = nullptr, *pointOpacity_ = nullptr;  ///< the selected point
   QProgressBar* progress_ = nullptr;
   QPushButton* cancelLoad_ = nullptr;
   QLabel* statusText_ = nullptr;
-  QTimer statusTimer_, autosaveTimer_, interactionTimer_;
+  QAction* orthoAction_ = nullptr;
+  QTimer statusTimer_, interactionTimer_;
+  VolumeLoader* loader_ = nullptr;
+  Autosave* autosave_ = nullptr;
+  ScreenshotExport* export_ = nullptr;
 
+  WindowState state_ = WindowState::Empty;
+  std::optional<PendingLoad> pending_;  ///< while Loading
   Session session_;
   QString sessionPath_;
   std::shared_ptr<Volume> volume_;
   std::shared_ptr<FastRenderer> renderer_;
   std::unique_ptr<ProgressiveRenderer> progressive_;
-  std::weak_ptr<ProgressiveRenderer> exporter_;  ///< a screenshot being rendered
+  std::uint64_t generation_ = 0;
   ProgressiveSettings progressiveSettings_;
-  bool interacting_ = false;
-  bool loading_ = false;
+  int leafSize_ = kDefaultLeafSize;  ///< asked for; the renderer's may lag while building
+  bool interacting_ = false;         ///< a drag is in progress (not the window's state)
   bool quietErrors_ = false;
+  StatusKind statusKind_ = StatusKind::Info;
   QString lastError_;
-  std::shared_ptr<std::atomic<double>> loadProgress_, rebuildProgress_;
-  std::shared_ptr<std::atomic<bool>> loadCancel_;
-  std::uint64_t loadId_ = 0;  ///< the newest load; older ones are superseded
-  std::optional<Session> pendingSession_;
-  QString pendingPath_;
-  std::string pendingDataset_;
-  bool exporting_ = false;
-  bool recovering_ = false, recoverNext_ = false;
-  QString pendingSessionPath_;
   std::string lastRenderError_;
-  std::unique_ptr<QLockFile> autosaveLock_;
-  bool ownsAutosave_ = false;
-  QAction* orthoAction_ = nullptr;
-  bool rebuilding_ = false;
-  int leafSize_ = kDefaultLeafSize;
 };
 
 }  // namespace voxplore::app

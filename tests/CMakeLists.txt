@@ -66,11 +66,25 @@ add_test(NAME cli.EndToEnd
 set_tests_properties(cli.EndToEnd PROPERTIES LABELS e2e)
 
 # The desktop application (QtTest, offscreen platform): real window, widgets and renderer.
-add_executable(gui_tests gui/gui_test.cpp)
+add_executable(gui_tests
+  gui/gui_main.cpp
+  gui/gui_widgets_test.cpp
+  gui/gui_window_test.cpp
+  gui/gui_interaction_test.cpp
+  gui/gui_layout_test.cpp
+  gui/gui_file_test.cpp)
 set_target_properties(gui_tests PROPERTIES AUTOMOC ON)
 target_link_libraries(gui_tests PRIVATE voxplore_gui voxplore_cli voxplore::warnings Qt6::Test hdf5::hdf5)
 add_test(NAME gui.MainWindow COMMAND gui_tests)
 set_tests_properties(gui.MainWindow PROPERTIES LABELS gui ENVIRONMENT "QT_QPA_PLATFORM=offscreen" TIMEOUT 600)
+
+# The real binary's command line opens a raw file with --raw (and refuses a bad one).
+add_test(NAME gui.RawCommandLine
+         COMMAND ${CMAKE_COMMAND} -DVOXPLORE=$<TARGET_FILE:voxplore>
+                 -DWORK=${CMAKE_CURRENT_BINARY_DIR}/raw-command-line
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/gui/raw_command_line.cmake)
+set_tests_properties(gui.RawCommandLine PROPERTIES LABELS gui TIMEOUT 300
+                     ENVIRONMENT "QT_QPA_PLATFORM=offscreen")
 
 # The real binary's window under a virtual X server: opens the built-in sample, converges,
 # answers camera input, grabs itself (the grab is left in the build folder, not committed).

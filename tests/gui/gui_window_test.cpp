@@ -1,4 +1,4 @@
-// The desktop application under QT_QPA_PLATFORM=offscreen: the real main window and widgets,
+// The main window under QT_QPA_PLATFORM=offscreen: the real window, widgets and renderer,
 // driven as a user would (mouse and keys where it matters), with no Qt warning allowed.
 #include <hdf5.h>
 
@@ -6,142 +6,56 @@
 #include <QComboBox>
 #include <QDoubleSpinBox>
 #include <QFile>
-#include <QMimeData>
-#include <QRegularExpression>
-#include <QSignalSpy>
-#include <QStandardPaths>
 #include <QTemporaryDir>
-#include <QUrl>
-#include <QtTest>
 #include <sstream>
 
 #include "cli.h"
 #include "dataset_browser.h"
-#include "display.h"
+#include "gui_test_util.h"
+#include "gui_tests.h"
 #include "io/image_io.h"
 #include "io/nrrd.h"
 #include "io/volume_io.h"
 #include "lighting_panel.h"
-#include "main_window.h"
 #include "procedural/procedural.h"
-#include "render_view.h"
 #include "settings_panel.h"
 #include "tf_editor.h"
+#include "tf_toolbar.h"
 
 using namespace voxplore;
+using test::converged;
+using test::freshImage;
+using test::openAndConverge;
+using test::showWindow;
 using voxplore::app::MainWindow;
+using voxplore::app::WindowState;
 
 namespace {
 
-bool converged(const MainWindow& w) {
-  const ProgressiveRenderer* p = w.progressive();
-  if (!p) return false;
-  const ProgressiveStatus s = p->status();
-  return !w.isLoading() && s.converged && !s.running &&
-         w.view()->expectedGeneration() == s.generation && w.view()->finestScaleShown() == 1;
+/// A left drag across the middle of the view: orbits the camera.
+void orbitByMouse(MainWindow& w, int dx, int dy) {
+  const QPoint c = w.view()->rect().center();
+  test::drag(w.view(), Qt::LeftButton, Qt::NoModifier, c, c + QPoint(dx, dy));
 }
 
-/// The image the window should show now: a fresh headless render of its current frame.
-QImage freshImage(const MainWindow& w) {
-  return widgets::toQImage(w.renderer()->render(w.currentFrame()),
-                           glm::vec4(w.session().background));
+QString writeSphere(const QTemporaryDir& dir, const QString& name, int n = 24) {
+  const QString path = dir.filePath(name);
+  writeNrrd(generateVolume(ProceduralKind::Sphere, {n, n, n}, VoxelType::UInt8),
+            path.toStdString());
+  return path;
 }
 
-/// A window as a test drives it: errors to errorShown instead of dialogs, a fixed size, shown.
-bool showWindow(MainWindow& w, int width, int height) {
-  w.setQuietErrors(true);
-  w.resize(width, height);
-  w.show();
-  return QTest::qWaitForWindowExposed(&w);
-}
-
-void openAndConverge(MainWindow& w, const QString& path) {
-  QSignalSpy loaded(&w, &MainWindow::volumeLoaded);
-  w.openPath(path);
-  QTRY_VERIFY_WITH_TIMEOUT(loaded.count() == 1, 60000);
-  QTRY_VERIFY_WITH_TIMEOUT(converged(w), 60000);
+QString volumeName(const MainWindow& w) {
+  return QFileInfo(QString::fromStdString(w.session().volume.path)).fileName();
 }
 
 }  // namespace
 
-class GuiTest : public QObject {
+class WindowTests : public QObject {
   Q_OBJECT
 
  private slots:
-  void initTestCase() { QStandardPaths::setTestModeEnabled(true); }
-  // Every Qt warning fails the test, except the offscreen platform's note that it cannot
-  // propagate size hints (a limitation of the test platform, not of the application).
-  void init() {
-    QTest::failOnWarning(
-        QRegularExpression("^(?!This plugin does not support propagateSizeHints).*"));
-  }
-
-  void tfEditorAddDragRemoveUndo() {
-    widgets::TransferFunctionEditor ed;
-    ed.resize(400, 200);
-    ed.show();
-    QVERIFY(QTest::qWaitForWindowExposed(&ed));
-    Histogram h;
-    h.lo = 0;
-    h.hi = 100;
-    h.counts.assign(50, 10);
-    ed.setHistogram(h);
-    TransferFunction tf;
-    tf.opacity = {{0, 0}, {100, 1}};
-    tf.color = {{0, {0, 0, 0}}, {100, {1, 1, 1}}};
-    ed.setTransferFunction(tf, true);
-    QVERIFY(!ed.canUndo());
-    QSignalSpy changed(&ed, &widgets::TransferFunctionEditor::transferFunctionChanged);
-
-    // Double-click in the curve area adds a point there.
-    const QPoint at = ed.toWidget(50, 0.8).toPoint();
-    QTest::mouseDClick(&ed, Qt::LeftButton, Qt::NoModifier, at);
-    QCOMPARE(ed.transferFunction().opacity.size(), std::size_t(3));
-    QCOMPARE(ed.selectedOpacityPoint(), 1);
-    QVERIFY(std::abs(ed.transferFunction().opacity[1].value - 50) < 1.0);
-    QVERIFY(std::abs(ed.transferFunction().opacity[1].opacity - 0.8) < 0.02);
-
-    // Dragging moves it, announcing "dragging" changes, then one undo step on release.
-    const int before = int(changed.count());
-    QTest::mousePress(&ed, Qt::LeftButton, Qt::NoModifier, at);
-    const QPoint to = ed.toWidget(30, 0.4).toPoint();
-    QMouseEvent move(QEvent::MouseMove, QPointF(to), ed.mapToGlobal(QPointF(to)), Qt::NoButton,
-                     Qt::LeftButton, Qt::NoModifier);
-    QApplication::sendEvent(&ed, &move);
-    QTest::mouseRelease(&ed, Qt::LeftButton, Qt::NoModifier, to);
-    QVERIFY(changed.count() >= before + 2);
-    QVERIFY(changed.at(before).at(1).toBool());  // while dragging
-    QVERIFY(!changed.last().at(1).toBool());     // released
-    QVERIFY(std::abs(ed.transferFunction().opacity[1].value - 30) < 1.0);
-    QVERIFY(std::abs(ed.transferFunction().opacity[1].opacity - 0.4) < 0.02);
-
-    // Delete removes the selection; undo brings back each step in turn; redo repeats.
-    QTest::keyClick(&ed, Qt::Key_Delete);
-    QCOMPARE(ed.transferFunction().opacity.size(), std::size_t(2));
-    ed.undo();
-    QCOMPARE(ed.transferFunction().opacity.size(), std::size_t(3));
-    QVERIFY(std::abs(ed.transferFunction().opacity[1].value - 30) < 1.0);
-    ed.undo();
-    QVERIFY(std::abs(ed.transferFunction().opacity[1].value - 50) < 1.0);
-    ed.undo();
-    QVERIFY(ed.transferFunction() == tf);
-    QVERIFY(!ed.canUndo());
-    ed.redo();
-    QCOMPARE(ed.transferFunction().opacity.size(), std::size_t(3));
-
-    // Right-click removes a point; a global opacity scale is one undoable edit.
-    QTest::mouseClick(&ed, Qt::RightButton, Qt::NoModifier, ed.toWidget(100, 1).toPoint());
-    QCOMPARE(ed.transferFunction().opacity.size(), std::size_t(2));
-    const double top = ed.transferFunction().opacity.back().opacity;
-    ed.scaleOpacity(0.5);
-    QCOMPARE(ed.transferFunction().opacity.back().opacity, 0.5 * top);
-    ed.undo();
-    QCOMPARE(ed.transferFunction().opacity.back().opacity, top);
-    // Zooming changes the mapping, not the TF.
-    ed.setZoom(20, 40);
-    QCOMPARE(ed.valueAt(ed.toWidget(25, 0).x()), 25.0);
-    QCOMPARE(ed.transferFunction().opacity.size(), std::size_t(2));
-  }
+  void init() { test::failOnWarnings(); }
 
   void controlsReachTheRenderer() {
     MainWindow w;
@@ -171,8 +85,7 @@ class GuiTest : public QObject {
     QCOMPARE(w.view()->frameImage(), freshImage(w));
   }
 
-  void numericEntryDifferentialLeafSizeAndDrop() {
-    QTemporaryDir dir;
+  void numericEntryDifferentialAndLeafSize() {
     MainWindow w;
     QVERIFY(showWindow(w, 900, 700));
     openAndConverge(w, kBuiltinSamplePath);
@@ -205,7 +118,9 @@ class GuiTest : public QObject {
     auto* leaf = w.settingsPanel()->findChild<QComboBox*>("leafSize");
     QVERIFY(leaf);
     leaf->setCurrentIndex(leaf->findData(4));
+    QCOMPARE(w.state(), WindowState::RebuildingBvh);
     QTRY_VERIFY_WITH_TIMEOUT(w.renderer()->bvh().leafSize() == 4, 60000);
+    QCOMPARE(w.state(), WindowState::Ready);
     QTRY_VERIFY_WITH_TIMEOUT(converged(w), 60000);
     QCOMPARE(w.view()->frameImage(), freshImage(w));
     const int differ = [&] {
@@ -220,21 +135,53 @@ class GuiTest : public QObject {
       return n;
     }();
     QCOMPARE(differ, 0);  // within one 8-bit level: the BVH changes speed, not the image
-    // Dropping a file on the window opens it.
-    const QString nrrd = dir.filePath("dropped.nrrd");
-    writeNrrd(generateVolume(ProceduralKind::Sphere, {24, 24, 24}, VoxelType::UInt8),
-              nrrd.toStdString());
-    QMimeData mime;
-    mime.setUrls({QUrl::fromLocalFile(nrrd)});
+  }
+
+  void windowStateFollowsLoadsAndBuilds() {
+    QTemporaryDir dir;
+    const QString shortFile = dir.filePath("short.nrrd");
+    MainWindow w;
+    QVERIFY(showWindow(w, 640, 480));
+    QCOMPARE(w.state(), WindowState::Empty);
+    // A failed first load goes back to Empty.
+    QSignalSpy errors(&w, &MainWindow::errorShown);
+    {
+      QFile f(shortFile);
+      QVERIFY(f.open(QIODevice::WriteOnly));
+      f.write("NRRD0004\ntype: uint8\ndimension: 3\nsizes: 9 9 9\nencoding: raw\n\n");
+    }
+    w.openPath(shortFile);
+    QCOMPARE(w.state(), WindowState::Loading);
+    QTRY_VERIFY_WITH_TIMEOUT(errors.count() == 1, 60000);
+    QCOMPARE(w.state(), WindowState::Empty);
+    QVERIFY(!w.hasVolume());
+    // A load, then a build; a load while building drops the build.
+    openAndConverge(w, kBuiltinSamplePath);
+    QCOMPARE(w.state(), WindowState::Ready);
+    auto* leaf = w.settingsPanel()->findChild<QComboBox*>("leafSize");
+    leaf->setCurrentIndex(leaf->findData(8));
+    QCOMPARE(w.state(), WindowState::RebuildingBvh);
+    const QString sphere = writeSphere(dir, "sphere.nrrd");
     QSignalSpy loaded(&w, &MainWindow::volumeLoaded);
-    QDragEnterEvent enter(QPoint(10, 10), Qt::CopyAction, &mime, Qt::LeftButton, Qt::NoModifier);
-    QApplication::sendEvent(&w, &enter);
-    QVERIFY(enter.isAccepted());
-    QDropEvent drop(QPointF(10, 10), Qt::CopyAction, &mime, Qt::LeftButton, Qt::NoModifier);
-    QApplication::sendEvent(&w, &drop);
+    w.openPath(sphere);
+    QCOMPARE(w.state(), WindowState::Loading);
     QTRY_VERIFY_WITH_TIMEOUT(loaded.count() == 1, 60000);
-    QCOMPARE(QFileInfo(QString::fromStdString(w.session().volume.path)).fileName(),
-             QString("dropped.nrrd"));
+    QTRY_COMPARE_WITH_TIMEOUT(w.state(), WindowState::Ready, 60000);
+    QCOMPARE(volumeName(w), QString("sphere.nrrd"));
+    QCOMPARE(w.renderer()->bvh().leafSize(), 8);  // the load built it with the size asked for
+    QCOMPARE(errors.count(), 1);
+  }
+
+  void droppedFileOpens() {
+    QTemporaryDir dir;
+    MainWindow w;
+    QVERIFY(showWindow(w, 700, 500));
+    openAndConverge(w, kBuiltinSamplePath);
+    if (QTest::currentTestFailed()) return;
+    QSignalSpy loaded(&w, &MainWindow::volumeLoaded);
+    test::dropOn(w, writeSphere(dir, "dropped.nrrd"));
+    QTRY_VERIFY_WITH_TIMEOUT(loaded.count() == 1, 60000);
+    QCOMPARE(volumeName(w), QString("dropped.nrrd"));
   }
 
   void sessionRoundTripRendersTheIdenticalImage() {
@@ -246,7 +193,7 @@ class GuiTest : public QObject {
       QVERIFY(showWindow(w, 900, 640));
       openAndConverge(w, kBuiltinSamplePath);
       if (QTest::currentTestFailed()) return;
-      w.orbit(40, 15);
+      orbitByMouse(w, -100, 35);
       w.lightingPanel()->spin("ks")->setValue(0.6);
       w.tfEditor()->scaleOpacity(0.7);
       QTRY_VERIFY_WITH_TIMEOUT(converged(w), 60000);
@@ -269,13 +216,14 @@ class GuiTest : public QObject {
     QVERIFY(showWindow(w, 700, 500));
     openAndConverge(w, kBuiltinSamplePath);
     if (QTest::currentTestFailed()) return;
-    w.orbit(-25, 10);
+    orbitByMouse(w, 60, 25);
     QTRY_VERIFY_WITH_TIMEOUT(converged(w), 60000);
     const QString shot = dir.filePath("shot.png");
     QSignalSpy done(&w, &MainWindow::exportFinished);
     w.exportScreenshot(shot, 320, 200, false);
     QTRY_VERIFY_WITH_TIMEOUT(done.count() == 1, 60000);
     QVERIFY2(done.at(0).at(0).toBool(), qPrintable(done.at(0).at(1).toString()));
+    QVERIFY2(w.statusMessage().contains("Exported shot.png"), qPrintable(w.statusMessage()));
     const Image exported = readImage(shot.toStdString());
     QCOMPARE(exported.width, 320);
     QCOMPARE(exported.height, 200);
@@ -290,28 +238,11 @@ class GuiTest : public QObject {
     QVERIFY2(rc == 0, err.str().c_str());
     const Image reference = readImage(headless.toStdString());
     QVERIFY(exported.pixels == reference.pixels);
-  }
-
-  void cameraStormNeverShowsAStaleTileAndEndsFresh() {
-    MainWindow w;
-    QVERIFY(showWindow(w, 800, 600));
-    openAndConverge(w, kBuiltinSamplePath);
-    if (QTest::currentTestFailed()) return;
-    int shown = 0, stale = 0;
-    connect(w.view(), &widgets::RenderView::tileShown, this, [&] {
-      ++shown;
-      if (w.view()->expectedGeneration() != w.progressive()->status().generation) ++stale;
-    });
-    w.setInteracting(true);
-    for (int i = 0; i < 200; ++i) {
-      w.orbit(1.5, (i % 40 < 20) ? 0.5 : -0.5);
-      QTest::qWait(5);
-    }
-    w.setInteracting(false);
-    QTRY_VERIFY_WITH_TIMEOUT(converged(w), 60000);
-    QCOMPARE(stale, 0);
-    QVERIFY(shown > 0);
-    QCOMPARE(w.view()->frameImage(), freshImage(w));
+    // A screenshot that cannot be written says why.
+    w.exportScreenshot(dir.filePath("no/such/folder/shot.png"), 64, 64, false);
+    QTRY_VERIFY_WITH_TIMEOUT(done.count() == 2, 60000);
+    QVERIFY(!done.at(1).at(0).toBool());
+    QCOMPARE(w.lastError(), done.at(1).at(1).toString());
   }
 
   void datasetBrowserShowsHeadersAndHdf5Datasets() {
@@ -357,42 +288,9 @@ class GuiTest : public QObject {
     QTRY_VERIFY_WITH_TIMEOUT(converged(w), 60000);
   }
 
-  void autosaveIsRecoveredAsAnUntitledSession() {
-    QFile::remove(MainWindow::autosavePath());
-    QImage before;
-    {
-      MainWindow w;
-      QVERIFY(showWindow(w, 800, 600));
-      openAndConverge(w, kBuiltinSamplePath);
-      QVERIFY(!w.autosave());  // nothing modified yet
-      w.orbit(-60, 20);
-      w.lightingPanel()->spin("kd")->setValue(0.9);
-      QVERIFY(w.autosave());
-      QVERIFY(QFileInfo::exists(MainWindow::autosavePath()));
-      QTRY_VERIFY_WITH_TIMEOUT(converged(w), 60000);
-      before = w.view()->frameImage();
-      // The window is destroyed without closing, as in a crash: the autosave stays.
-    }
-    QVERIFY(QFileInfo::exists(MainWindow::autosavePath()));
-    MainWindow w;
-    QVERIFY(showWindow(w, 800, 600));
-    QSignalSpy loaded(&w, &MainWindow::volumeLoaded);
-    w.recoverAutosave();
-    QTRY_VERIFY_WITH_TIMEOUT(loaded.count() == 1, 60000);
-    QTRY_VERIFY_WITH_TIMEOUT(converged(w), 60000);
-    QCOMPARE(w.session().frame.lighting.kd, 0.9);
-    QCOMPARE(w.view()->frameImage(), before);
-    QVERIFY(w.isWindowModified());  // recovered work is unsaved until the user saves it
-    // Closing cleanly removes the autosave.
-    w.close();
-    QVERIFY(!QFileInfo::exists(MainWindow::autosavePath()));
-  }
-
   void aSupersededLoadIsDroppedWithoutWaiting() {
     QTemporaryDir dir;
-    const QString nrrd = dir.filePath("second.nrrd");
-    writeNrrd(generateVolume(ProceduralKind::Sphere, {20, 20, 20}, VoxelType::UInt8),
-              nrrd.toStdString());
+    const QString nrrd = writeSphere(dir, "second.nrrd", 20);
     MainWindow w;
     QVERIFY(showWindow(w, 700, 500));
     QSignalSpy loaded(&w, &MainWindow::volumeLoaded);
@@ -400,8 +298,7 @@ class GuiTest : public QObject {
     w.openPath(kBuiltinSamplePath);
     w.openPath(nrrd);  // at once: the first load is superseded
     QTRY_VERIFY_WITH_TIMEOUT(loaded.count() == 1, 60000);
-    QCOMPARE(QFileInfo(QString::fromStdString(w.session().volume.path)).fileName(),
-             QString("second.nrrd"));
+    QCOMPARE(volumeName(w), QString("second.nrrd"));
     QTest::qWait(300);  // the first load, cancelled, ends meanwhile and is dropped
     QCOMPARE(loaded.count(), 1);
     QCOMPARE(errors.count(), 0);
@@ -431,9 +328,10 @@ class GuiTest : public QObject {
     QVERIFY(!message.contains('\n'));
     // Still the sample, still rendering.
     QCOMPARE(QString::fromStdString(w.session().volume.path), QString(kBuiltinSamplePath));
-    w.orbit(10, 0);
+    orbitByMouse(w, 25, 0);
     QTRY_VERIFY_WITH_TIMEOUT(converged(w), 60000);
     QCOMPARE(w.view()->frameImage(), freshImage(w));
+    const auto discard = test::answerUnsaved(QMessageBox::Discard);  // the orbit is unsaved
     // A broken session is refused and the current one kept.
     const QString badSession = dir.filePath("bad.voxplore");
     {
@@ -461,7 +359,102 @@ class GuiTest : public QObject {
     QVERIFY(!w.saveSessionTo(MainWindow::autosavePath()));
     QCOMPARE(errors.count(), 4);
   }
+
+  void unsavedChangesAreOfferedBeforeAnyOpen() {
+    QTemporaryDir dir;
+    const QString a = writeSphere(dir, "a.nrrd"), b = writeSphere(dir, "b.nrrd", 20);
+    MainWindow w;
+    QVERIFY(showWindow(w, 800, 600));
+    openAndConverge(w, a);
+    if (QTest::currentTestFailed()) return;
+    QSignalSpy loaded(&w, &MainWindow::volumeLoaded);
+    // Not modified: nothing is asked.
+    {
+      const auto cancel = test::answerUnsaved(QMessageBox::Cancel);
+      w.openPath(b);
+      QTRY_VERIFY_WITH_TIMEOUT(loaded.count() == 1, 60000);
+      QCOMPARE(cancel->asked, 0);
+    }
+    QTRY_VERIFY_WITH_TIMEOUT(converged(w), 60000);
+    // Modified: Cancel keeps everything, on every path that opens a file.
+    w.lightingPanel()->spin("kd")->setValue(0.55);
+    QVERIFY(w.isWindowModified());
+    {
+      const auto cancel = test::answerUnsaved(QMessageBox::Cancel);
+      w.openPath(a);                           // File > Open, the command line
+      emit w.browser()->openRequested(a, {});  // the dataset browser and recent files
+      test::dropOn(w, a);                      // a drop
+      QTRY_COMPARE_WITH_TIMEOUT(cancel->asked, 3, 30000);
+      QVERIFY2(cancel->text.contains("a.nrrd"), qPrintable(cancel->text));
+      QTest::qWait(200);
+      QCOMPARE(loaded.count(), 1);
+      QCOMPARE(volumeName(w), QString("b.nrrd"));
+      QVERIFY(w.isWindowModified());
+      QCOMPARE(w.session().frame.lighting.kd, 0.55);
+    }
+    // Save writes the titled session first, then opens.
+    const QString session = dir.filePath("s.voxplore");
+    QVERIFY(w.saveSessionTo(session));
+    w.lightingPanel()->spin("kd")->setValue(0.65);
+    {
+      const auto save = test::answerUnsaved(QMessageBox::Save);
+      w.openPath(a);
+      QTRY_VERIFY_WITH_TIMEOUT(loaded.count() == 2, 60000);
+      QCOMPARE(save->asked, 1);
+    }
+    QCOMPARE(loadSession(session.toStdString()).frame.lighting.kd, 0.65);
+    QCOMPARE(volumeName(w), QString("a.nrrd"));
+    QTRY_VERIFY_WITH_TIMEOUT(converged(w), 60000);
+    // Discard opens without saving; a session opens the same way.
+    w.lightingPanel()->spin("kd")->setValue(0.75);
+    {
+      const auto discard = test::answerUnsaved(QMessageBox::Discard);
+      w.openPath(session);
+      QTRY_VERIFY_WITH_TIMEOUT(loaded.count() == 3, 60000);
+      QCOMPARE(discard->asked, 1);
+    }
+    QCOMPARE(w.session().frame.lighting.kd, 0.65);
+    QVERIFY(!w.isWindowModified());
+  }
+
+  void statusErrorsClearAfterALaterSuccess() {
+    QTemporaryDir dir;
+    MainWindow w;
+    QVERIFY(showWindow(w, 800, 600));
+    openAndConverge(w, kBuiltinSamplePath);
+    if (QTest::currentTestFailed()) return;
+    // A transfer function that cannot be read, then one that can.
+    const QString bad = dir.filePath("bad.json"), good = dir.filePath("good.json");
+    {
+      QFile f(bad);
+      QVERIFY(f.open(QIODevice::WriteOnly));
+      f.write("{");
+    }
+    saveTransferFunction(preset("viridis", 0, 1), good.toStdString());
+    QVERIFY(!w.tfToolbar()->loadFrom(bad));
+    QVERIFY2(w.statusMessage().contains("bad.json"), qPrintable(w.statusMessage()));
+    QVERIFY(w.tfToolbar()->loadFrom(good));
+    QVERIFY2(!w.statusMessage().contains("bad.json"), qPrintable(w.statusMessage()));
+    // A frame the renderer refuses (differential sampling with too many samples), then one it
+    // renders: the error goes from the status bar and the overlay.
+    auto* differential = w.settingsPanel()->findChild<QCheckBox*>("differential");
+    auto* dtMin = w.settingsPanel()->findChild<QDoubleSpinBox*>("dtMin");
+    auto* dtMax = w.settingsPanel()->findChild<QDoubleSpinBox*>("dtMax");
+    differential->setChecked(true);
+    // Steps of 5e-5 voxels: millions of samples a ray, which the renderer refuses at once.
+    dtMin->setValue(0.00005);
+    dtMax->setValue(0.00005);
+    QTRY_VERIFY_WITH_TIMEOUT(w.statusMessage().contains("Cannot render"), 60000);
+    QVERIFY(w.view()->overlayWarning().contains("Cannot render"));
+    differential->setChecked(false);
+    QTRY_VERIFY_WITH_TIMEOUT(converged(w), 60000);
+    QTRY_VERIFY_WITH_TIMEOUT(!w.statusMessage().contains("Cannot render"), 10000);
+    QVERIFY(w.view()->overlayWarning().isEmpty());
+  }
 };
 
-QTEST_MAIN(GuiTest)
-#include "gui_test.moc"
+std::unique_ptr<QObject> voxplore::test::makeWindowTests() {
+  return std::make_unique<WindowTests>();
+}
+
+#include "gui_window_test.moc"

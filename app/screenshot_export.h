@@ -1,0 +1,64 @@
+// Screenshot export: the current scene rendered off-screen at any size up to 8192 x 8192 at full
+// quality (a second progressive session of the window's renderer, with a progress dialog and
+// Cancel), then encoded and written (PNG, TIFF or EXR, the scene in the metadata) off the UI
+// thread. The pixels equal `voxplore render --session S --size WxH`.
+#pragma once
+
+#include <QObject>
+#include <QSize>
+#include <QString>
+#include <memory>
+#include <optional>
+
+#include "render/progressive.h"
+#include "session/session.h"
+
+class QWidget;
+
+namespace voxplore::app {
+
+/// What the user asked for in the export dialogs.
+struct ScreenshotRequest {
+  QString path;
+  int width = 0, height = 0;
+  bool transparent = false;
+};
+
+/// Asks for the size (starting at `frameSize`) and background, then for the file; nothing when
+/// the user cancels either.
+std::optional<ScreenshotRequest> askScreenshot(QWidget* parent, QSize frameSize);
+
+class ScreenshotExport : public QObject {
+  Q_OBJECT
+
+ public:
+  enum class Outcome { Written, Cancelled, Failed };
+
+  /// Progress dialogs are shown over `dialogParent`.
+  explicit ScreenshotExport(QWidget* dialogParent);
+  ~ScreenshotExport() override;  ///< cancels a render in flight (it keeps its own data alive)
+
+  /// An export is rendering or writing.
+  bool running() const { return running_; }
+  /// Renders `session` with `renderer` (built for `volume`) as `request` says and writes it;
+  /// returns at once, `finished` reports. Refused (Failed) while another export runs, or for
+  /// a size out of range.
+  void start(std::shared_ptr<FastRenderer> renderer, std::shared_ptr<Volume> volume,
+             const Session& session, const ScreenshotRequest& request);
+
+ signals:
+  /// Written: `message` is the path; Cancelled or Failed: one sentence saying why.
+  void finished(voxplore::app::ScreenshotExport::Outcome outcome, const QString& message);
+  /// What the export is doing now ("Writing shot.png..."), for the status bar.
+  void stage(const QString& text);
+
+ private:
+  void write(std::shared_ptr<Image> image, const Session& scene, const ScreenshotRequest& r);
+  void end(Outcome outcome, const QString& message);
+
+  QWidget* dialogParent_;
+  bool running_ = false;
+  std::weak_ptr<ProgressiveRenderer> exporter_;  ///< the render in flight
+};
+
+}  // namespace voxplore::app

@@ -1,0 +1,112 @@
+#include "volume_loader.h"
+
+#include <QFutureWatcher>
+#include <QtConcurrent/QtConcurrentRun>
+#include <filesystem>
+
+#include "core/error.h"
+#include "io/spatial_unit.h"
+#include "io/volume_io.h"
+
+namespace voxplore::app {
+
+VolumeLoader::VolumeLoader(QObject* parent) : QObject(parent) {}
+
+VolumeLoader::~VolumeLoader() {
+  cancel();
+}
+
+std::shared_ptr<VolumeLoader::Job> VolumeLoader::begin() {
+  cancel();  // superseded: told to stop; its result is dropped by id when it comes
+  ++jobId_;
+  job_ = std::make_shared<Job>();
+  busy_ = true;
+  return job_;
+}
+
+void VolumeLoader::cancel() {
+  if (job_) job_->cancel = true;
+}
+
+double VolumeLoader::progress() const {
+  return job_ ? job_->progress.load() : 0.0;
+}
+
+void VolumeLoader::load(const QString& path, const SessionVolume& spec, int leafSize) {
+  const std::shared_ptr<Job> job = begin();
+  const std::uint64_t id = jobId_;
+  const std::string p = path.toStdString();
+  auto* watcher = new QFutureWatcher<LoadedVolume>(this);
+  connect(watcher, &QFutureWatcher<LoadedVolume>::finished, this, [this, watcher, id] {
+    watcher->deleteLater();
+    if (id != jobId_) return;  // superseded
+    busy_ = false;
+    emit loaded(watcher->result());
+  });
+  watcher->setFuture(QtConcurrent::run([p, spec, job, leafSize]() -> LoadedVolume {
+    LoadedVolume out;
+    try {
+      LoadOptions o = spec.loadOptions();
+      // Loading is the first 70% of the bar, the BVH the rest.
+      o.progress = [&](double f) {
+        job->progress = 0.7 * f;
+        return !job->cancel;
+      };
+      out.volume = std::make_shared<Volume>(loadVolume(p, o));
+      if (job->cancel) fail("loading was cancelled");
+      out.unit = spatialUnit(p);
+      // Integer data with fewer than 256 distinct levels gets one bin per level (no empty
+      // bins between the levels).
+      int bins = 256;
+      const double levels = out.volume->maxValue() - out.volume->minValue() + 1;
+      if (out.volume->type() != VoxelType::Float32 && levels < 256) bins = std::max(1, int(levels));
+      out.histogram = out.volume->histogram(bins);
+      out.renderer = std::make_shared<FastRenderer>(*out.volume, leafSize, [&](double f) {
+        job->progress = 0.7 + 0.3 * f;
+        return !job->cancel;
+      });
+      if (job->cancel) fail("loading was cancelled");
+    } catch (const std::bad_alloc&) {
+      out = LoadedVolume{};
+      out.error = "not enough memory to open " + std::filesystem::path(p).filename().string();
+    } catch (const std::exception& e) {
+      out = LoadedVolume{};
+      out.error = e.what();
+    }
+    out.cancelled = job->cancel;
+    return out;
+  }));
+}
+
+void VolumeLoader::rebuild(std::shared_ptr<Volume> volume, int leafSize) {
+  const std::shared_ptr<Job> job = begin();
+  const std::uint64_t id = jobId_;
+  struct Result {
+    std::shared_ptr<FastRenderer> renderer;
+    QString error;
+  };
+  auto* watcher = new QFutureWatcher<Result>(this);
+  connect(watcher, &QFutureWatcher<Result>::finished, this, [this, watcher, id] {
+    watcher->deleteLater();
+    if (id != jobId_) return;  // superseded
+    busy_ = false;
+    const Result r = watcher->result();
+    emit rebuilt(r.renderer, r.error);
+  });
+  watcher->setFuture(QtConcurrent::run([volume, leafSize, job]() -> Result {
+    try {
+      auto r = std::make_shared<FastRenderer>(*volume, leafSize, [&](double f) {
+        job->progress = f;
+        return !job->cancel;
+      });
+      if (job->cancel) return {nullptr, {}};
+      return {r, {}};
+    } catch (const std::bad_alloc&) {
+      return {nullptr, QObject::tr("not enough memory")};
+    } catch (const std::exception& e) {
+      return {nullptr, job->cancel ? QString() : QString::fromStdString(e.what())};
+    }
+  }));
+}
+
+}  // namespace voxplore::app

@@ -1,0 +1,67 @@
+// Background work on volumes for the main window: loading a file (the volume, its histogram,
+// its renderer with the BVH) and rebuilding a renderer with another BVH leaf size. One job at a
+// time: a new job supersedes the one in flight, which is told to stop and whose result is
+// dropped when it comes; the UI thread never waits for one.
+#pragma once
+
+#include <QObject>
+#include <QString>
+#include <atomic>
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include "core/volume.h"
+#include "render/fast_renderer.h"
+#include "session/session.h"
+
+namespace voxplore::app {
+
+/// What a background load produces.
+struct LoadedVolume {
+  std::shared_ptr<Volume> volume;
+  std::shared_ptr<FastRenderer> renderer;
+  Histogram histogram;
+  std::string unit;        ///< the spacing's unit as the file declares it ("mm"), or empty
+  std::string error;       ///< one sentence when loading failed
+  bool cancelled = false;  ///< the user (or a newer job) stopped it
+};
+
+class VolumeLoader : public QObject {
+  Q_OBJECT
+
+ public:
+  explicit VolumeLoader(QObject* parent = nullptr);
+  ~VolumeLoader() override;  ///< stops the job in flight (it owns what it reads)
+
+  /// Loads `path` as `spec` says (raw layout, HDF5 dataset, origin) and builds its renderer
+  /// with BVH leaves of `leafSize`; `loaded` reports it.
+  void load(const QString& path, const SessionVolume& spec, int leafSize);
+  /// Builds a renderer of `volume` with BVH leaves of `leafSize`; `rebuilt` reports it.
+  void rebuild(std::shared_ptr<Volume> volume, int leafSize);
+  /// Stops the job in flight; its signal still comes, marked cancelled.
+  void cancel();
+  /// A job is in flight.
+  bool busy() const { return busy_; }
+  /// The job's progress, 0 to 1 (loading is the first 70%, the BVH the rest).
+  double progress() const;
+
+ signals:
+  void loaded(const voxplore::app::LoadedVolume& result);
+  /// `renderer` is null when the build failed (`error` says why) or was cancelled.
+  void rebuilt(std::shared_ptr<voxplore::FastRenderer> renderer, const QString& error);
+
+ private:
+  /// What the job in flight shares with its worker.
+  struct Job {
+    std::atomic<double> progress{0.0};
+    std::atomic<bool> cancel{false};
+  };
+  std::shared_ptr<Job> begin();  ///< supersedes the job in flight
+
+  std::shared_ptr<Job> job_;
+  std::uint64_t jobId_ = 0;  ///< the newest job; results of older ones are dropped
+  bool busy_ = false;
+};
+
+}  // namespace voxplore::app

@@ -1,0 +1,285 @@
+// Files and what the window remembers about them: the autosave (written off the UI thread) and
+// its recovery, raw files opened through the import dialog and remembered, recent files, the
+// dataset browser's folder, and the scale bar's unit.
+#include <QComboBox>
+#include <QDir>
+#include <QDoubleSpinBox>
+#include <QFile>
+#include <QListWidget>
+#include <QPushButton>
+#include <QSettings>
+#include <QSpinBox>
+#include <QTemporaryDir>
+#include <nlohmann/json.hpp>
+#include <thread>
+
+#include "autosave.h"
+#include "dataset_browser.h"
+#include "gui_test_util.h"
+#include "gui_tests.h"
+#include "io/nrrd.h"
+#include "io/volume_io.h"
+#include "lighting_panel.h"
+#include "procedural/procedural.h"
+#include "raw_import_dialog.h"
+
+using namespace voxplore;
+using test::converged;
+using test::freshImage;
+using test::openAndConverge;
+using test::showWindow;
+using voxplore::app::MainWindow;
+
+namespace {
+
+/// A uint16 ramp volume of nx x ny x nz voxels as raw little-endian bytes, after `header`
+/// bytes.
+QByteArray rawRamp(int nx, int ny, int nz, int header = 0) {
+  QByteArray bytes(header, 'H');
+  for (int i = 0; i < nx * ny * nz; ++i) {
+    const auto v = std::uint16_t((i * 37) % 4000);
+    bytes.append(char(v & 0xff));
+    bytes.append(char(v >> 8));
+  }
+  return bytes;
+}
+
+void writeBytes(const QString& path, const QByteArray& bytes) {
+  QFile f(path);
+  QVERIFY(f.open(QIODevice::WriteOnly));
+  QVERIFY(f.write(bytes) == bytes.size());
+}
+
+/// The raw import dialog once it is open.
+widgets::RawImportDialog* rawDialog(const MainWindow& w) {
+  for (auto* d : w.findChildren<widgets::RawImportDialog*>())
+    if (d->isVisible()) return d;
+  return nullptr;
+}
+
+}  // namespace
+
+class FileTests : public QObject {
+  Q_OBJECT
+
+ private slots:
+  void init() {
+    test::failOnWarnings();
+    QSettings().clear();  // each test starts with nothing remembered
+  }
+
+  void autosaveWritesOffTheUiThreadAndIsRecovered() {
+    QFile::remove(MainWindow::autosavePath());
+    QImage before;
+    Session saved;
+    {
+      MainWindow w;
+      QVERIFY(showWindow(w, 800, 600));
+      openAndConverge(w, kBuiltinSamplePath);
+      QVERIFY(!w.autosave());  // nothing modified yet
+      const QPoint c = w.view()->rect().center();
+      test::drag(w.view(), Qt::LeftButton, Qt::NoModifier, c, c + QPoint(-150, 50));
+      w.lightingPanel()->spin("kd")->setValue(0.9);
+      QVERIFY(w.autosave());
+      // The file appears, complete, written by the autosave thread, not this one.
+      QTRY_VERIFY_WITH_TIMEOUT(QFileInfo::exists(MainWindow::autosavePath()), 30000);
+      w.autosaver()->waitForWrites();
+      const std::thread::id writer = w.autosaver()->lastWriterThread();
+      QVERIFY(writer != std::thread::id());
+      QVERIFY(writer != std::this_thread::get_id());
+      saved = loadSession(MainWindow::autosavePath().toStdString());
+      QCOMPARE(saved.frame.lighting.kd, 0.9);
+      QCOMPARE(saved.frame.camera.eye, w.session().frame.camera.eye);
+      // Several saves in a row: the file ends with the newest.
+      for (double kd : {0.8, 0.7, 0.6}) {
+        w.lightingPanel()->spin("kd")->setValue(kd);
+        QVERIFY(w.autosave());
+      }
+      w.autosaver()->waitForWrites();
+      QCOMPARE(loadSession(MainWindow::autosavePath().toStdString()).frame.lighting.kd, 0.6);
+      QTRY_VERIFY_WITH_TIMEOUT(converged(w), 60000);
+      before = w.view()->frameImage();
+      w.lightingPanel()->spin("kd")->setValue(0.55);
+      QVERIFY(w.autosave());
+      // The window is destroyed without closing, as in a crash, with a write just queued:
+      // the destruction waits for it.
+    }
+    const Session last = loadSession(MainWindow::autosavePath().toStdString());
+    QCOMPARE(last.frame.lighting.kd, 0.55);
+    MainWindow w;
+    QVERIFY(showWindow(w, 800, 600));
+    QVERIFY(w.autosaver()->hasRecovery());
+    QSignalSpy loaded(&w, &MainWindow::volumeLoaded);
+    w.recoverAutosave();
+    QTRY_VERIFY_WITH_TIMEOUT(loaded.count() == 1, 60000);
+    QTRY_VERIFY_WITH_TIMEOUT(converged(w), 60000);
+    QCOMPARE(w.session().frame.lighting.kd, 0.55);
+    QVERIFY(w.isWindowModified());  // recovered work is unsaved until the user saves it
+    QVERIFY(w.sessionPath().isEmpty());
+    w.lightingPanel()->spin("kd")->setValue(0.6);  // the image of before
+    QTRY_VERIFY_WITH_TIMEOUT(converged(w), 60000);
+    QCOMPARE(w.view()->frameImage(), before);
+    // Closing cleanly (discarding the unsaved work) removes the autosave.
+    const auto discard = test::answerUnsaved(QMessageBox::Discard);
+    QVERIFY(w.close());
+    QCOMPARE(discard->asked, 1);
+    QVERIFY(!QFileInfo::exists(MainWindow::autosavePath()));
+  }
+
+  void anotherInstanceOwnsTheAutosave() {
+    MainWindow first;
+    QVERIFY(showWindow(first, 640, 480));
+    MainWindow second;
+    QVERIFY(showWindow(second, 640, 480));
+    QVERIFY(first.autosaver()->owns());
+    QVERIFY(!second.autosaver()->owns());
+    openAndConverge(second, kBuiltinSamplePath);
+    second.lightingPanel()->spin("kd")->setValue(0.3);
+    QVERIFY(!second.autosave());  // never writes the file the first instance owns
+  }
+
+  void rawFileOpensThroughTheImportDialogAndIsRemembered() {
+    QTemporaryDir dir;
+    const QString path = dir.filePath("ramp_24x20x16_uint16.raw");
+    writeBytes(path, rawRamp(24, 20, 16));
+    MainWindow w;
+    QVERIFY(showWindow(w, 900, 640));
+    QSignalSpy loaded(&w, &MainWindow::volumeLoaded);
+    QSignalSpy errors(&w, &MainWindow::errorShown);
+    w.openPath(path);
+    widgets::RawImportDialog* d = nullptr;
+    QTRY_VERIFY_WITH_TIMEOUT((d = rawDialog(w)) != nullptr, 10000);
+    QCOMPARE(errors.count(), 0);  // no "needs --raw" any more
+    // Filled in from the name; the spacing is the user's.
+    QCOMPARE(d->descriptor().dims, (Dims{24, 20, 16}));
+    QCOMPARE(d->descriptor().type, FileType::UInt16);
+    QVERIFY(d->acceptable());
+    d->spacingBox(2)->setValue(2.5);
+    d->okButton()->click();
+    QTRY_VERIFY_WITH_TIMEOUT(loaded.count() == 1, 60000);
+    QTRY_VERIFY_WITH_TIMEOUT(converged(w), 60000);
+    QCOMPARE(w.session().volume.raw->dims, (Dims{24, 20, 16}));
+    QCOMPARE(w.session().volume.raw->spacing.z, 2.5);
+    QCOMPARE(w.view()->frameImage(), freshImage(w));
+    // The session keeps the layout: it reopens without asking.
+    const QString session = dir.filePath("raw.voxplore");
+    QVERIFY(w.saveSessionTo(session));
+    QCOMPARE(loadSession(session.toStdString()).volume.raw->spacing.z, 2.5);
+    // Opening the file again offers the layout used last time, from every path.
+    QSignalSpy loaded2(&w, &MainWindow::volumeLoaded);
+    emit w.browser()->openRequested(path, {});  // the dataset browser, recent files
+    QTRY_VERIFY_WITH_TIMEOUT((d = rawDialog(w)) != nullptr, 10000);
+    QCOMPARE(d->descriptor().spacing.z, 2.5);
+    d->reject();
+    QTRY_VERIFY_WITH_TIMEOUT(rawDialog(w) == nullptr, 10000);
+    test::dropOn(w, path);  // a drop
+    QTRY_VERIFY_WITH_TIMEOUT((d = rawDialog(w)) != nullptr, 10000);
+    QCOMPARE(d->descriptor().spacing.z, 2.5);
+    d->reject();
+    QTest::qWait(100);
+    QCOMPARE(loaded2.count(), 0);  // cancelled: nothing opened
+    // A file too small for its name's layout: Open stays disabled.
+    const QString small = dir.filePath("cut_24x20x16_uint16.raw");
+    writeBytes(small, rawRamp(24, 20, 15));
+    w.openPath(small);
+    QTRY_VERIFY_WITH_TIMEOUT((d = rawDialog(w)) != nullptr, 10000);
+    QVERIFY(!d->acceptable());
+    d->okButton()->click();  // disabled: nothing happens
+    QVERIFY(rawDialog(w) == d);
+    d->dimBox(2)->setValue(15);
+    QVERIFY(d->acceptable());
+    d->okButton()->click();
+    QTRY_VERIFY_WITH_TIMEOUT(loaded2.count() == 1, 60000);
+    QCOMPARE(w.renderer()->volume().dims(), (Dims{24, 20, 15}));
+  }
+
+  void rawFileWithAHeaderOpens() {
+    QTemporaryDir dir;
+    const QString path = dir.filePath("scan_16x16x8_uint16.dat");
+    writeBytes(path, rawRamp(16, 16, 8, 100));
+    MainWindow w;
+    QVERIFY(showWindow(w, 700, 500));
+    QSignalSpy loaded(&w, &MainWindow::volumeLoaded);
+    w.openPath(path);
+    widgets::RawImportDialog* d = nullptr;
+    QTRY_VERIFY_WITH_TIMEOUT((d = rawDialog(w)) != nullptr, 10000);
+    QCOMPARE(d->descriptor().headerBytes, std::uint64_t(100));  // the extra bytes, a header
+    d->okButton()->click();
+    QTRY_VERIFY_WITH_TIMEOUT(loaded.count() == 1, 60000);
+    QCOMPARE(w.session().volume.raw->headerBytes, std::uint64_t(100));
+    // The header is skipped: the first voxel is the ramp's first value.
+    const Volume& v = w.renderer()->volume();
+    QCOMPARE(v.at(0, 0, 0), 0.0);
+    QCOMPARE(v.at(1, 0, 0), 37.0);
+  }
+
+  void recentFilesAreCanonicalAndListedOnce() {
+    QTemporaryDir dir;
+    QDir(dir.path()).mkdir("sub");
+    writeNrrd(generateVolume(ProceduralKind::Sphere, {16, 16, 16}, VoxelType::UInt8),
+              dir.filePath("v.nrrd").toStdString());
+    QFile::link(dir.filePath("v.nrrd"), dir.filePath("link.nrrd"));
+    // An old list with a file twice is cleaned up.
+    QSettings().setValue("recentFiles",
+                         QStringList{dir.filePath("v.nrrd"), dir.filePath("sub/../v.nrrd")});
+    MainWindow w;
+    QVERIFY(showWindow(w, 800, 600));
+    const QString cwd = QDir::currentPath();
+    QDir::setCurrent(dir.path());
+    for (const QString& p : {QString("v.nrrd"), dir.filePath("v.nrrd"),
+                             dir.filePath("sub/../v.nrrd"), dir.filePath("link.nrrd")}) {
+      QSignalSpy loaded(&w, &MainWindow::volumeLoaded);
+      w.openPath(p);
+      QTRY_VERIFY_WITH_TIMEOUT(loaded.count() == 1, 60000);
+    }
+    QDir::setCurrent(cwd);
+    const QStringList recent = QSettings().value("recentFiles").toStringList();
+    const QString canonical = QFileInfo(dir.filePath("v.nrrd")).canonicalFilePath();
+    QCOMPARE(recent, QStringList{canonical});
+    auto* list = w.browser()->findChild<QListWidget*>("recent");
+    QCOMPARE(list->count(), 1);
+  }
+
+  void datasetBrowserFollowsTheOpenedFile() {
+    QTemporaryDir a, b;
+    const QString fa = a.filePath("a.nrrd"), fb = b.filePath("b.nrrd");
+    for (const QString& p : {fa, fb})
+      writeNrrd(generateVolume(ProceduralKind::Sphere, {16, 16, 16}, VoxelType::UInt8),
+                p.toStdString());
+    {
+      MainWindow w;
+      QVERIFY(showWindow(w, 800, 600));
+      QCOMPARE(w.browser()->root(), QDir::currentPath());  // nothing opened before
+      openAndConverge(w, fa);
+      QCOMPARE(w.browser()->root(), QFileInfo(fa).canonicalPath());
+      openAndConverge(w, fb);
+      QCOMPARE(w.browser()->root(), QFileInfo(fb).canonicalPath());
+    }
+    // The next run starts in the folder of the last file opened.
+    MainWindow w;
+    QCOMPARE(w.browser()->root(), QFileInfo(fb).canonicalPath());
+  }
+
+  void scaleBarShowsTheVolumesUnit() {
+    QTemporaryDir dir;
+    const QString mm = dir.filePath("ras.nrrd");
+    QByteArray bytes =
+        "NRRD0004\ntype: uint8\ndimension: 3\nsizes: 8 8 8\nencoding: raw\n"
+        "space: right-anterior-superior\nspace directions: (0.5,0,0) (0,0.5,0) "
+        "(0,0,0.5)\n\n";
+    for (int i = 0; i < 512; ++i) bytes.append(char(i % 200));
+    writeBytes(mm, bytes);
+    MainWindow w;
+    QVERIFY(showWindow(w, 800, 600));
+    openAndConverge(w, mm);
+    QCOMPARE(w.view()->worldUnit(), QString("mm"));
+    openAndConverge(w, kBuiltinSamplePath);
+    QCOMPARE(w.view()->worldUnit(), QString());  // the bar then says "units"
+  }
+};
+
+std::unique_ptr<QObject> voxplore::test::makeFileTests() {
+  return std::make_unique<FileTests>();
+}
+
+#include "gui_file_test.moc"

@@ -1,0 +1,120 @@
+// Helpers of the desktop application's tests: windows shown and converged, the image a window
+// should show, user input (mouse drags, wheel steps) sent to a widget, and answers to the
+// questions the window asks.
+#pragma once
+
+#include <QApplication>
+#include <QMessageBox>
+#include <QMimeData>
+#include <QPushButton>
+#include <QSignalSpy>
+#include <QTimer>
+#include <QUrl>
+#include <QWheelEvent>
+#include <QtTest>
+#include <memory>
+
+#include "display.h"
+#include "main_window.h"
+#include "render_view.h"
+
+namespace voxplore::test {
+
+using app::MainWindow;
+
+/// The window shows its newest frame complete at full resolution.
+inline bool converged(const MainWindow& w) {
+  const ProgressiveRenderer* p = w.progressive();
+  if (!p) return false;
+  const ProgressiveStatus s = p->status();
+  return !w.isLoading() && s.converged && !s.running && w.frameGeneration() == s.generation &&
+         w.view()->expectedGeneration() == s.generation && w.view()->finestScaleShown() == 1;
+}
+
+/// The image the window should show now: a fresh headless render of its current frame.
+inline QImage freshImage(const MainWindow& w) {
+  return widgets::toQImage(w.renderer()->render(w.currentFrame()),
+                           glm::vec4(w.session().background));
+}
+
+/// A window as a test drives it: errors to errorShown instead of dialogs, a fixed size, shown.
+inline bool showWindow(MainWindow& w, int width, int height) {
+  w.setQuietErrors(true);
+  w.resize(width, height);
+  w.show();
+  return QTest::qWaitForWindowExposed(&w);
+}
+
+/// Opens a file as the user does (openPath) and waits until its image has converged.
+inline void openAndConverge(MainWindow& w, const QString& path) {
+  QSignalSpy loaded(&w, &MainWindow::volumeLoaded);
+  w.openPath(path);
+  QTRY_VERIFY_WITH_TIMEOUT(loaded.count() == 1, 60000);
+  QTRY_VERIFY_WITH_TIMEOUT(converged(w), 60000);
+}
+
+/// A left (or other) button drag from `from` to `to` in `steps` mouse moves, as a user's.
+inline void drag(QWidget* widget, Qt::MouseButton button, Qt::KeyboardModifiers modifiers,
+                 QPoint from, QPoint to, int steps = 10) {
+  QTest::mousePress(widget, button, modifiers, from);
+  for (int i = 1; i <= steps; ++i) QTest::mouseMove(widget, from + (to - from) * i / steps);
+  QTest::mouseRelease(widget, button, modifiers, to);
+}
+
+/// One wheel step of `angle` eighths of a degree (120 = one notch away from the user).
+inline void wheel(QWidget* widget, QPoint at, int angle) {
+  QWheelEvent e(QPointF(at), widget->mapToGlobal(QPointF(at)), QPoint(), QPoint(0, angle),
+                Qt::NoButton, Qt::NoModifier, Qt::NoScrollPhase, false);
+  QApplication::sendEvent(widget, &e);
+}
+
+/// Drags a file from outside onto the window and drops it there.
+inline void dropOn(QWidget& w, const QString& path) {
+  QMimeData mime;
+  mime.setUrls({QUrl::fromLocalFile(path)});
+  QDragEnterEvent enter(QPoint(10, 10), Qt::CopyAction, &mime, Qt::LeftButton, Qt::NoModifier);
+  QApplication::sendEvent(&w, &enter);
+  QVERIFY(enter.isAccepted());
+  QDropEvent drop(QPointF(10, 10), Qt::CopyAction, &mime, Qt::LeftButton, Qt::NoModifier);
+  QApplication::sendEvent(&w, &drop);
+}
+
+/// Answers the next message box named `name` with `button` when it appears (it runs its own
+/// event loop); `asked` counts the boxes answered and keeps the last one's text.
+class Answer : public QObject {
+ public:
+  Answer(const QString& name, QMessageBox::StandardButton button) : name_(name), button_(button) {
+    timer_.setInterval(5);
+    connect(&timer_, &QTimer::timeout, this, [this] {
+      for (QWidget* w : QApplication::topLevelWidgets()) {
+        auto* box = qobject_cast<QMessageBox*>(w);
+        if (!box || !box->isVisible() || box->objectName() != name_) continue;
+        ++asked;
+        text = box->text();
+        box->button(button_)->click();
+      }
+    });
+    timer_.start();
+  }
+  int asked = 0;
+  QString text;
+
+ private:
+  QString name_;
+  QMessageBox::StandardButton button_;
+  QTimer timer_;
+};
+
+/// Answers the unsaved-changes question with `button` for as long as it lives.
+inline std::unique_ptr<Answer> answerUnsaved(QMessageBox::StandardButton button) {
+  return std::make_unique<Answer>("unsavedChanges", button);
+}
+
+/// Fails on every Qt warning, except the offscreen platform's note that it cannot propagate
+/// size hints (a limitation of the test platform, not of the application).
+inline void failOnWarnings() {
+  QTest::failOnWarning(
+      QRegularExpression("^(?!This plugin does not support propagateSizeHints).*"));
+}
+
+}  // namespace voxplore::test

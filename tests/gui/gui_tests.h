@@ -1,0 +1,22 @@
+// The test classes of gui_tests, one per file.
+#pragma once
+
+#include <QObject>
+#include <functional>
+#include <memory>
+#include <vector>
+
+namespace voxplore::test {
+
+std::unique_ptr<QObject> makeWidgetTests();
+std::unique_ptr<QObject> makeWindowTests();
+std::unique_ptr<QObject> makeInteractionTests();
+std::unique_ptr<QObject> makeLayoutTests();
+std::unique_ptr<QObject> makeFileTests();
+
+/// Every class, in the order they run.
+inline std::vector<std::function<std::unique_ptr<QObject>()>> guiTestClasses() {
+  return {makeWidgetTests, makeWindowTests, makeInteractionTests, makeLayoutTests, makeFileTests};
+}
+
+}  // namespace voxplore::test
