@@ -415,7 +415,7 @@ void MainWindow::askRawLayout(const QString& path) {
   dialog->setAttribute(Qt::WA_DeleteOnClose);
   connect(dialog, &QDialog::accepted, this, [this, dialog] {
     const RawDescriptor d = dialog->descriptor();
-    rememberRawLayout(dialog->path(), d);
+    rememberRawLayout(dialog->path(), d);  // also when the load fails: the user's typing stays
     openVolume(dialog->path(), {}, d);
   });
   dialog->open();  // window-modal; returns at once
@@ -506,10 +506,13 @@ void MainWindow::loadFinished(const LoadedVolume& r) {
   // A recovered session is untitled and unsaved: saving asks for a name, never overwrites the
   // autosave file.
   setWindowModified(load.kind == PendingLoad::Kind::Recovery);
-  if (load.kind == PendingLoad::Kind::Session)
+  if (load.kind == PendingLoad::Kind::Session) {
     fileOpened(load.sessionPath);
-  else if (load.kind == PendingLoad::Kind::Volume && load.path != kBuiltinSamplePath)
+  } else if (load.kind == PendingLoad::Kind::Volume && load.path != kBuiltinSamplePath) {
     fileOpened(load.path);
+    // A raw file opened from the command line offers its layout when opened again.
+    if (load.volume.raw) rememberRawLayout(load.path, *load.volume.raw);
+  }
   updateTitle();
   requestRender();
   showStatus(tr("%1: %2 x %3 x %4 %5")

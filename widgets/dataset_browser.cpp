@@ -12,6 +12,7 @@
 
 #include "core/error.h"
 #include "io/hdf5_reader.h"
+#include "io/raw_import.h"
 #include "io/volume_io.h"
 
 namespace voxplore::widgets {
@@ -138,6 +139,23 @@ FileInfo DatasetBrowser::describe(const QString& path) {
       out.text = QObject::tr("%1\nHDF5, %2 on disk, %3 3D dataset(s): double-click one to open it")
                      .arg(fi.fileName(), locale.formattedDataSize(fi.size()))
                      .arg(out.datasets.size());
+      return out;
+    }
+    if (needsRawLayout(p)) {
+      // No header: say what the name suggests, and that opening asks for the layout.
+      const RawDescriptor d = suggestRawLayout(p, std::uint64_t(fi.size()));
+      const bool fits =
+          checkRawSize(d, std::uint64_t(fi.size())).neededBytes == std::uint64_t(fi.size());
+      out.text = QObject::tr(
+                     "%1\nRaw data without a header, %2 on disk%3\nDouble-click to give "
+                     "its layout.")
+                     .arg(fi.fileName(), locale.formattedDataSize(fi.size()))
+                     .arg(fits ? QObject::tr("; it reads as %1 x %2 x %3 %4")
+                                     .arg(d.dims[0])
+                                     .arg(d.dims[1])
+                                     .arg(d.dims[2])
+                                     .arg(fileTypeName(d.type))
+                               : QString());
       return out;
     }
     const VolumeHeader h = probeVolume(p);

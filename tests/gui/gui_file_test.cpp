@@ -144,6 +144,14 @@ class FileTests : public QObject {
     writeBytes(path, rawRamp(24, 20, 16));
     MainWindow w;
     QVERIFY(showWindow(w, 900, 640));
+    // The browser says what the file is, in the user's words, not the command line's.
+    QSignalSpy shown(w.browser(), &widgets::DatasetBrowser::infoShown);
+    w.browser()->select(path);
+    QTRY_VERIFY_WITH_TIMEOUT(shown.count() == 1, 30000);
+    QVERIFY2(w.browser()->infoText().contains("without a header") &&
+                 w.browser()->infoText().contains("24 x 20 x 16 uint16") &&
+                 !w.browser()->infoText().contains("--raw"),
+             qPrintable(w.browser()->infoText()));
     QSignalSpy loaded(&w, &MainWindow::volumeLoaded);
     QSignalSpy errors(&w, &MainWindow::errorShown);
     w.openPath(path);
