@@ -32,6 +32,8 @@ add_library(voxplore_renderer
   io/nrrd.cpp
   io/procedural_nrrd.cpp
   io/raw.cpp
+  io/raw_import.cpp
+  io/spatial_unit.cpp
   io/tiff_stack_reader.cpp
   io/volume_io.cpp
   io/volume_ops.cpp
