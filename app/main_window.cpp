@@ -590,6 +590,11 @@ void MainWindow::requestRender() {
   const FrameParams f = currentFrame();
   ProgressiveSettings s = progressiveSettings_;
   s.interacting = interacting_;
+  // The step the full-resolution pass takes: raised, and said so, where the volume's floor
+  // is above the one asked for (docs/rendering-model.md, section 8).
+  const SampleSpacing spacing = sampleSpacing(f, *volume_);
+  samplingNote_ = spacing.raised ? qs(stepRaisedNote(f, spacing)) : QString();
+  settings_->setStepNote(samplingNote_);
   try {
     generation_ = progressive_->start(f, s);
     view_->expectGeneration(generation_);
@@ -658,10 +663,16 @@ void MainWindow::updateStatus() {
   if (!progressive_) return;
   const ProgressiveStatus st = progressive_->status();
   view_->setStatus(st, qs(simdTargetName()));
+  // The overlay's warnings: why the frame cannot render, and what the view is rendered with
+  // that the user did not ask for (a raised step, the scalar kernel).
+  const QString message = st.error.empty() ? QString() : tr("Cannot render: %1").arg(qs(st.error));
+  QStringList warnings;
+  if (!message.isEmpty()) warnings << message;
+  if (!samplingNote_.isEmpty()) warnings << samplingNote_;
+  if (!renderer_->simdKernels()) warnings << qs(scalarFallbackNote(*volume_));
+  view_->setOverlayWarning(warnings.join('\n'));
   if (st.error == lastRenderError_) return;
   lastRenderError_ = st.error;
-  const QString message = st.error.empty() ? QString() : tr("Cannot render: %1").arg(qs(st.error));
-  view_->setOverlayWarning(message);
   if (!st.error.empty()) {
     statusText_->setText(message);
     statusText_->setToolTip(message);

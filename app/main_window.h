@@ -189,6 +189,7 @@ class MainWindow : public QMainWindow {
   StatusKind statusKind_ = StatusKind::Info;
   QString lastError_;
   std::string lastRenderError_;
+  QString samplingNote_;  ///< why the step is not the one asked for, or ""
 };
 
 }  // namespace voxplore::app

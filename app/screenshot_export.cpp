@@ -16,7 +16,7 @@
 
 #include "core/error.h"
 #include "io/image_io.h"
-#include "kernels/march.h"
+#include "kernels/dispatch.h"
 
 namespace voxplore::app {
 

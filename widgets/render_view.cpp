@@ -112,7 +112,7 @@ void RenderView::setBackground(const glm::vec4& background) {
 void RenderView::setStatus(const ProgressiveStatus& status, const QString& simd) {
   status_ = status;
   simd_ = simd;
-  if (overlay_) update(QRect(0, 0, width(), warning_.isEmpty() ? 30 : 50));
+  if (overlay_) warning_.isEmpty() ? update(QRect(0, 0, width(), 30)) : update();
 }
 
 void RenderView::setCameraAxes(const glm::dmat3& axes) {
@@ -169,10 +169,12 @@ void RenderView::paintEvent(QPaintEvent* e) {
   }
   p.setPen(QColor(230, 230, 230));
   p.drawText(QRect(8, 6, width() - 16, 20), Qt::AlignLeft | Qt::AlignVCenter, text);
-  // Warnings on the line below (why a frame cannot be rendered, a slower kernel in use).
+  // Warnings below it, a line each, wrapped to the view (why a frame cannot be rendered, a
+  // raised step, a slower kernel in use).
   if (!warning_.isEmpty()) {
     p.setPen(QColor(255, 190, 60));
-    p.drawText(QRect(8, 26, width() - 16, 20), Qt::AlignLeft | Qt::AlignVCenter, warning_);
+    p.drawText(QRect(8, 26, width() - 16, std::max(20, height() / 2)),
+               Qt::AlignLeft | Qt::AlignTop | Qt::TextWordWrap, warning_);
   }
   // Scale bar, bottom right: a round length of about 100 widget pixels at the focal point.
   if (worldPerPixel_ > 0 && std::isfinite(worldPerPixel_)) {

@@ -43,6 +43,7 @@ class RenderView : public QWidget {
   QString worldUnit() const { return unit_; }
   /// A line under the overlay's figures (amber), e.g. why the frame cannot be rendered; empty
   /// hides it.
+  /// Warnings drawn under the overlay's figures, one a line ("\n" between them); "" for none.
   void setOverlayWarning(const QString& warning);
   QString overlayWarning() const { return warning_; }
   void setOverlayVisible(bool visible);

@@ -74,8 +74,14 @@ RenderSettingsPanel::RenderSettingsPanel(QWidget* parent) : QWidget(parent) {
   paused_->setObjectName("paused");
   simd_ = new QLabel(this);
   simd_->setObjectName("simd");
+  stepNote_ = new QLabel(this);
+  stepNote_->setObjectName("stepNote");
+  stepNote_->setWordWrap(true);
+  stepNote_->setStyleSheet("color: #b9770e");
+  stepNote_->hide();
   form->addRow(tr("Quality"), preset_);
   form->addRow(tr("Step (voxels)"), step_);
+  form->addRow(stepNote_);
   form->addRow(tr("Early termination"), termination_);
   form->addRow(tr("delta_p"), deltaP_);
   form->addRow(preIntegration_);
@@ -213,6 +219,15 @@ void RenderSettingsPanel::setInstructionSet(const QString& name) {
 
 void RenderSettingsPanel::emitChanged() {
   if (!updating_) emit settingsChanged(settings());
+}
+
+void RenderSettingsPanel::setStepNote(const QString& note) {
+  stepNote_->setText(note);
+  stepNote_->setVisible(!note.isEmpty());
+}
+
+QString RenderSettingsPanel::stepNote() const {
+  return stepNote_->text();
 }
 
 }  // namespace voxplore::widgets

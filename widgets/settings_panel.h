@@ -33,6 +33,10 @@ class RenderSettingsPanel : public QWidget {
   void setSettings(const RenderSettings& s);  ///< no signal
   RenderSettings settings() const;
   void setInstructionSet(const QString& name);
+  /// A note under the step (docs/rendering-model.md, section 8: the step raised to what this
+  /// volume allows); "" hides it.
+  void setStepNote(const QString& note);
+  QString stepNote() const;
   /// The frame's reference length u: differential sampling starts at dtMin = u/4, dtMax = 4u.
   void setReferenceLength(double u);
   QComboBox* presetBox() const { return preset_; }
@@ -52,6 +56,7 @@ class RenderSettingsPanel : public QWidget {
   double u_ = 1.0;
   QSpinBox *threads_, *refinement_;
   QLabel* simd_;
+  QLabel* stepNote_;
   Sampling sampling_;  ///< exact values (the spin boxes show them rounded)
   bool updating_ = false;
 };

@@ -172,8 +172,8 @@ void ProgressiveRenderer::run() {
     try {
       renderPasses(generation, frame, settings, firstPass);
     } catch (const std::exception& e) {
-      // Validated frames do not throw; a frame that still fails (e.g. differential sampling
-      // with too many samples) stays unrendered, with its reason, rather than ending the thread.
+      // Validated frames do not throw; a frame that still fails (out of memory, say) stays
+      // unrendered, with its reason, rather than ending the thread.
       std::lock_guard g(mutex_);
       if (generation == generation_.load()) {
         shownValid_ = false;

@@ -184,6 +184,22 @@ class WindowTests : public QObject {
     QCOMPARE(volumeName(w), QString("dropped.nrrd"));
   }
 
+  void aVolumeTheSimdKernelsCannotMarchSaysSoInTheOverlay() {
+    QTemporaryDir dir;
+    MainWindow w;
+    QVERIFY(showWindow(w, 700, 500));
+    const QString thin = dir.filePath("thin.nrrd");
+    writeNrrd(generateVolume(ProceduralKind::Sphere, {1, 24, 24}, VoxelType::UInt8),
+              thin.toStdString());
+    openAndConverge(w, thin);
+    if (QTest::currentTestFailed()) return;
+    QTRY_VERIFY_WITH_TIMEOUT(w.view()->overlayWarning().contains("renders with the scalar kernel"),
+                             10000);
+    openAndConverge(w, writeSphere(dir, "sphere.nrrd"));
+    if (QTest::currentTestFailed()) return;
+    QTRY_VERIFY_WITH_TIMEOUT(w.view()->overlayWarning().isEmpty(), 10000);
+  }
+
   void sessionRoundTripRendersTheIdenticalImage() {
     QTemporaryDir dir;
     const QString path = dir.filePath("scene.voxplore");
@@ -435,21 +451,18 @@ class WindowTests : public QObject {
     QVERIFY2(w.statusMessage().contains("bad.json"), qPrintable(w.statusMessage()));
     QVERIFY(w.tfToolbar()->loadFrom(good));
     QVERIFY2(!w.statusMessage().contains("bad.json"), qPrintable(w.statusMessage()));
-    // A frame the renderer refuses (differential sampling with too many samples), then one it
-    // renders: the error goes from the status bar and the overlay.
-    auto* differential = w.settingsPanel()->findChild<QCheckBox*>("differential");
-    auto* dtMin = w.settingsPanel()->findChild<QDoubleSpinBox*>("dtMin");
-    auto* dtMax = w.settingsPanel()->findChild<QDoubleSpinBox*>("dtMax");
-    differential->setChecked(true);
-    // Steps of 5e-5 voxels: millions of samples a ray, which the renderer refuses at once.
-    dtMin->setValue(0.00005);
-    dtMax->setValue(0.00005);
-    QTRY_VERIFY_WITH_TIMEOUT(w.statusMessage().contains("Cannot render"), 60000);
-    QVERIFY(w.view()->overlayWarning().contains("Cannot render"));
-    differential->setChecked(false);
+    // No frame is refused any more (every step is bounded, docs/rendering-model.md, section
+    // 8); a step finer than the volume allows is raised, and the settings and the overlay say
+    // so until the step is one the volume takes as given.
+    QDoubleSpinBox* step = w.settingsPanel()->stepBox();
+    step->setValue(0.001);  // the sample's floor is 0.0017: 128^3 voxels' diagonal / 2^17
+    QVERIFY2(w.settingsPanel()->stepNote().contains("is finer than this volume allows"),
+             qPrintable(w.settingsPanel()->stepNote()));
+    QTRY_VERIFY_WITH_TIMEOUT(w.view()->overlayWarning().contains("rendering at step"), 10000);
+    step->setValue(0.5);
+    QVERIFY(w.settingsPanel()->stepNote().isEmpty());
     QTRY_VERIFY_WITH_TIMEOUT(converged(w), 60000);
-    QTRY_VERIFY_WITH_TIMEOUT(!w.statusMessage().contains("Cannot render"), 10000);
-    QVERIFY(w.view()->overlayWarning().isEmpty());
+    QTRY_VERIFY_WITH_TIMEOUT(w.view()->overlayWarning().isEmpty(), 10000);
   }
 };
 
