@@ -1,6 +1,7 @@
-// Conversion of rendered images (premultiplied linear RGBA, model section 3) to what the screen
-// and 8-bit files show: composited over the background, linear values rounded to 8 bits, exactly
-// as writeImage does for PNG, so a screenshot and a headless render have the same pixels.
+// Conversion of rendered images (premultiplied linear RGBA, docs/rendering-model.md, section 3) to
+// what the screen and 8-bit files show: composited over the background, linear values rounded to 8
+// bits, exactly as writeImage does for PNG, so a screenshot and a headless render have the same
+// pixels.
 #pragma once
 
 #include <QImage>

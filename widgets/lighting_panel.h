@@ -1,5 +1,5 @@
 // Lighting: off / diffuse / Phong, ka, kd, ks, shininess, headlight or a fixed light by azimuth
-// and elevation relative to the camera (model section 5).
+// and elevation relative to the camera (docs/rendering-model.md, section 5).
 #pragma once
 
 #include <QWidget>
