@@ -15,209 +15,289 @@
 
 namespace voxplore {
 
-Bvh::Bvh(const Volume& volume, int leafSize, const Progress& progress) : leaf_(leafSize) {
-  const auto start = Clock::now();
-  if (leafSize < 1 || leafSize > 64) fail("leaf size = ", leafSize, ", must be 1 to 64");
-  const Dims& d = volume.dims();
-  for (int a = 0; a < 3; ++a) {
-    maxIndex_[a] = d[a] - 1;
-    const std::int64_t cells = std::max<std::int64_t>(d[a] - 1, 1);
-    const std::int64_t b = (cells + leafSize - 1) / leafSize;
-    if (b > 65535)
-      fail("volume too large for leaf size ", leafSize, " (", b, " bricks on an axis)");
-    bricks_[a] = static_cast<int>(b);
-  }
-  const std::size_t nb = std::size_t(bricks_[0]) * bricks_[1] * bricks_[2];
-  brickMin_.resize(nb);
-  brickMax_.resize(nb);
-  slabWidth_ = std::max(1, (leafSize + 7) / 8);
-  slabsPerAxis_ = (leafSize + slabWidth_ - 1) / slabWidth_;
-  slabs_.resize(nb * 3 * std::size_t(slabsPerAxis_));
-  if (leafSize >= 8) {
-    blockSize_ = std::max(4, (leafSize + 3) / 4);
-    blocksPerAxis_ = (leafSize + blockSize_ - 1) / blockSize_;
-    blocks_.resize(nb * std::size_t(blocksPerAxis_ * blocksPerAxis_ * blocksPerAxis_));
-  }
-  const int B = blockSize_, nB = blocksPerAxis_;
+/// The construction of a Bvh in its steps: the brick grid and its tables' sizes, the 256
+/// levels ranges are quantised to, the scan of every brick's voxels (its range, its slabs' and
+/// blocks' ranges), and the tree over the bricks.
+class BvhBuilder {
+ public:
+  BvhBuilder(Bvh& bvh, const Volume& volume) : b_(bvh), volume_(volume) {}
 
-  // 256 levels over the volume's range, each bracketed by a float at or below it and one at or
-  // above it, so a range quantised outward and read back never shrinks.
-  const double vmin = volume.minValue(), span = volume.maxValue() - volume.minValue();
-  auto down = [](double d) {
-    const float f = static_cast<float>(d);
-    return double(f) > d ? std::nextafter(f, -std::numeric_limits<float>::infinity()) : f;
-  };
-  auto up = [](double d) {
-    const float f = static_cast<float>(d);
-    return double(f) < d ? std::nextafter(f, std::numeric_limits<float>::infinity()) : f;
-  };
-  for (int l = 0; l < 256; ++l) {
-    const double v = l == 255 ? volume.maxValue() : vmin + span * l / 255.0;
-    levelLow_[std::size_t(l)] = down(v);
-    levelHigh_[std::size_t(l)] = up(v);
+  /// Bricks per axis and the slab and block tables' sizes.
+  void layout(int leafSize) {
+    if (leafSize < 1 || leafSize > 64) fail("leaf size = ", leafSize, ", must be 1 to 64");
+    const Dims& d = volume_.dims();
+    for (int a = 0; a < 3; ++a) {
+      b_.maxIndex_[a] = d[a] - 1;
+      const std::int64_t cells = std::max<std::int64_t>(d[a] - 1, 1);
+      const std::int64_t n = (cells + leafSize - 1) / leafSize;
+      // (So the tree has at most 3 x 16 levels below its root: traversal's stack holds them.)
+      if (n > 65535)
+        fail("volume too large for leaf size ", leafSize, " (", n, " bricks on an axis)");
+      b_.bricks_[a] = static_cast<int>(n);
+    }
+    const std::size_t nb = brickCount();
+    b_.brickMin_.resize(nb);
+    b_.brickMax_.resize(nb);
+    b_.slabWidth_ = std::max(1, (leafSize + 7) / 8);
+    b_.slabsPerAxis_ = (leafSize + b_.slabWidth_ - 1) / b_.slabWidth_;
+    b_.slabs_.resize(nb * 3 * std::size_t(b_.slabsPerAxis_));
+    if (leafSize >= 8) {
+      b_.blockSize_ = std::max(4, (leafSize + 3) / 4);
+      b_.blocksPerAxis_ = (leafSize + b_.blockSize_ - 1) / b_.blockSize_;
+      b_.blocks_.resize(nb *
+                        std::size_t(b_.blocksPerAxis_ * b_.blocksPerAxis_ * b_.blocksPerAxis_));
+    }
   }
-  auto quantise = [&](float lo, float hi) {
-    if (!(span > 0)) return SlabRange{0, 0};
-    int l = std::clamp(static_cast<int>(std::floor((double(lo) - vmin) / span * 255.0)), 0, 255);
-    int h = std::clamp(static_cast<int>(std::ceil((double(hi) - vmin) / span * 255.0)), 0, 255);
-    while (l > 0 && levelLow_[std::size_t(l)] > lo) --l;
-    while (h < 255 && levelHigh_[std::size_t(h)] < hi) ++h;
+
+  /// 256 levels over the volume's range, each bracketed by a float at or below it and one at
+  /// or above it, so a range quantised outward and read back never shrinks.
+  void levels() {
+    vmin_ = volume_.minValue();
+    span_ = volume_.maxValue() - volume_.minValue();
+    auto down = [](double d) {
+      const float f = static_cast<float>(d);
+      return double(f) > d ? std::nextafter(f, -std::numeric_limits<float>::infinity()) : f;
+    };
+    auto up = [](double d) {
+      const float f = static_cast<float>(d);
+      return double(f) < d ? std::nextafter(f, std::numeric_limits<float>::infinity()) : f;
+    };
+    for (int l = 0; l < 256; ++l) {
+      const double v = l == 255 ? volume_.maxValue() : vmin_ + span_ * l / 255.0;
+      b_.levelLow_[std::size_t(l)] = down(v);
+      b_.levelHigh_[std::size_t(l)] = up(v);
+    }
+  }
+
+  /// Every brick's range over its L+1 voxels per axis (the trilinear stencil), its slabs' and
+  /// blocks' ranges, in parallel over brick rows.
+  void scanBricks(const Progress& progress) {
+    std::atomic<std::int64_t> rowsDone{0};
+    const std::int64_t rows = std::int64_t(b_.bricks_[1]) * b_.bricks_[2];
+    dispatchVoxelType(volume_.type(), [&](auto* tag) {
+      using T = std::remove_pointer_t<decltype(tag)>;
+      tbb::parallel_for(tbb::blocked_range<std::int64_t>(0, rows),
+                        [&](const tbb::blocked_range<std::int64_t>& r) {
+                          BrickScan<T> scan(*this);
+                          for (std::int64_t row = r.begin(); row < r.end(); ++row)
+                            for (std::int64_t bx = 0; bx < b_.bricks_[0]; ++bx) scan.brick(bx, row);
+                          const std::int64_t done = rowsDone += r.size();
+                          if (progress) progress(double(done) / double(rows));
+                        });
+    });
+  }
+
+  /// The tree: a top-down median split of the brick grid, children adjacent, root at 0.
+  void tree();
+
+ private:
+  std::size_t brickCount() const {
+    return std::size_t(b_.bricks_[0]) * b_.bricks_[1] * b_.bricks_[2];
+  }
+
+  /// A range in the levels, rounded outward (levelLow(lo) <= lo, levelHigh(hi) >= hi).
+  SlabRange quantise(float lo, float hi) const {
+    if (!(span_ > 0)) return SlabRange{0, 0};
+    int l = std::clamp(static_cast<int>(std::floor((double(lo) - vmin_) / span_ * 255.0)), 0, 255);
+    int h = std::clamp(static_cast<int>(std::ceil((double(hi) - vmin_) / span_ * 255.0)), 0, 255);
+    while (l > 0 && b_.levelLow_[std::size_t(l)] > lo) --l;
+    while (h < 255 && b_.levelHigh_[std::size_t(h)] < hi) ++h;
     return SlabRange{std::uint8_t(l), std::uint8_t(h)};
-  };
+  }
 
-  // Leaf ranges over L+1 voxels per axis (the trilinear stencil), in parallel over brick rows,
-  // with the range of each voxel plane of the brick on each axis, from which the slabs follow.
-  std::atomic<std::int64_t> rowsDone{0};
-  const std::int64_t rows = std::int64_t(bricks_[1]) * bricks_[2];
-  dispatchVoxelType(volume.type(), [&](auto* tag) {
-    using T = std::remove_pointer_t<decltype(tag)>;
-    const T* v = volume.as<T>();
-    const std::int64_t nx = d[0], nxy = d[0] * d[1];
-    tbb::parallel_for(
-        tbb::blocked_range<std::int64_t>(0, rows), [&](const tbb::blocked_range<std::int64_t>& r) {
-          // Ranges in the voxels' own type for integers (no conversion per voxel; the same
-          // values, converted once), in float for floats (std::min and std::max leave NaNs out).
-          using A = std::conditional_t<std::is_integral_v<T>, T, float>;
-          constexpr A kTop = std::is_integral_v<T> ? std::numeric_limits<A>::max()
-                                                   : std::numeric_limits<A>::infinity();
-          constexpr A kBottom = std::is_integral_v<T> ? std::numeric_limits<A>::lowest()
-                                                      : -std::numeric_limits<A>::infinity();
-          A planeLo[3][65], planeHi[3][65];
-          // Per block row and column (y, z blocks), the range of each x plane's voxels in it.
-          A columnLo[4][4][65], columnHi[4][4][65];
-          for (std::int64_t row = r.begin(); row < r.end(); ++row) {
-            const std::int64_t by = row % bricks_[1], bz = row / bricks_[1];
-            const std::int64_t y0 = by * leaf_, y1 = std::min(y0 + leaf_, maxIndex_[1]);
-            const std::int64_t z0 = bz * leaf_, z1 = std::min(z0 + leaf_, maxIndex_[2]);
-            for (std::int64_t bx = 0; bx < bricks_[0]; ++bx) {
-              const std::int64_t x0 = bx * leaf_, x1 = std::min(x0 + leaf_, maxIndex_[0]);
-              const std::int64_t ext[3] = {x1 - x0, y1 - y0, z1 - z0};
-              const int cells[3] = {brickCells(0, int(bx)), brickCells(1, int(by)),
-                                    brickCells(2, int(bz))};
-              for (int a = 0; a < 3; ++a) {
-                std::fill_n(planeLo[a], ext[a] + 1, kTop);
-                std::fill_n(planeHi[a], ext[a] + 1, kBottom);
-              }
-              // Blocks: a voxel plane r (y or z) lies in block min(r / B, last), and a plane on
-              // a boundary (r = k B) also in block k - 1, as its far corners.
-              int nbA[3] = {0, 0, 0};
-              if (nB > 0) {
-                for (int a = 0; a < 3; ++a) nbA[a] = (cells[a] + B - 1) / B;
-                for (int bz = 0; bz < nbA[2]; ++bz)
-                  for (int by = 0; by < nbA[1]; ++by) {
-                    std::fill_n(columnLo[bz][by], ext[0] + 1, kTop);
-                    std::fill_n(columnHi[bz][by], ext[0] + 1, kBottom);
-                  }
-              }
-              // With blocks, every voxel row lies in some block's column, so the x planes'
-              // ranges follow from the columns instead of a second min and max per voxel.
-              const bool planesFromColumns = nB > 0 && nbA[1] > 0 && nbA[2] > 0;
-              auto blocksOf = [&](int a, std::int64_t r, int* k0, int* k1) {
-                *k1 = std::min(int(r / B), nbA[a] - 1);
-                *k0 = r > 0 && r % B == 0 ? int(r / B) - 1 : *k1;
-              };
-              for (std::int64_t z = z0; z <= z1; ++z)
-                for (std::int64_t y = y0; y <= y1; ++y) {
-                  const T* p = v + z * nxy + y * nx;
-                  A lo = kTop, hi = kBottom;
-                  if (planesFromColumns) {
-                    for (std::int64_t x = x0; x <= x1; ++x) {
-                      lo = std::min(lo, static_cast<A>(p[x]));
-                      hi = std::max(hi, static_cast<A>(p[x]));
-                    }
-                  } else {
-                    for (std::int64_t x = x0; x <= x1; ++x) {
-                      const A f = static_cast<A>(p[x]);
-                      lo = std::min(lo, f);
-                      hi = std::max(hi, f);
-                      planeLo[0][x - x0] = std::min(planeLo[0][x - x0], f);
-                      planeHi[0][x - x0] = std::max(planeHi[0][x - x0], f);
-                    }
-                  }
-                  if (nB > 0) {
-                    // The row into the columns of the (y, z) blocks it belongs to; the blocks'
-                    // ranges follow from the columns once the brick is read.
-                    int y0b, y1b, z0b, z1b;
-                    blocksOf(1, y - y0, &y0b, &y1b);
-                    blocksOf(2, z - z0, &z0b, &z1b);
-                    for (int bz = z0b; bz <= z1b; ++bz)
-                      for (int by = y0b; by <= y1b; ++by) {
-                        A* cl = columnLo[bz][by];
-                        A* ch = columnHi[bz][by];
-                        for (std::int64_t x = 0; x <= ext[0]; ++x) {
-                          const A f = static_cast<A>(p[x0 + x]);
-                          cl[x] = std::min(cl[x], f);
-                          ch[x] = std::max(ch[x], f);
-                        }
-                      }
-                  }
-                  planeLo[1][y - y0] = std::min(planeLo[1][y - y0], lo);
-                  planeHi[1][y - y0] = std::max(planeHi[1][y - y0], hi);
-                  planeLo[2][z - z0] = std::min(planeLo[2][z - z0], lo);
-                  planeHi[2][z - z0] = std::max(planeHi[2][z - z0], hi);
-                }
-              if (planesFromColumns)
-                for (int bz = 0; bz < nbA[2]; ++bz)
-                  for (int by = 0; by < nbA[1]; ++by)
-                    for (std::int64_t x = 0; x <= ext[0]; ++x) {
-                      planeLo[0][x] = std::min(planeLo[0][x], columnLo[bz][by][x]);
-                      planeHi[0][x] = std::max(planeHi[0][x], columnHi[bz][by][x]);
-                    }
-              const std::size_t i = std::size_t(bx + bricks_[0] * row);
-              brickMin_[i] =
-                  static_cast<float>(*std::min_element(planeLo[2], planeLo[2] + ext[2] + 1));
-              brickMax_[i] =
-                  static_cast<float>(*std::max_element(planeHi[2], planeHi[2] + ext[2] + 1));
-              SlabRange* out = &slabs_[i * 3 * std::size_t(slabsPerAxis_)];
-              for (int a = 0; a < 3; ++a)
-                for (int s = 0; s < slabsPerAxis_; ++s) {
-                  // Cells [c0, c0 + w) have corners on planes c0 .. c0 + w (an axis of one voxel:
-                  // plane 0 alone); slabs past the brick's cells have none.
-                  const std::int64_t c0 = std::int64_t(s) * slabWidth_;
-                  if (c0 >= cells[a]) {
-                    out[a * slabsPerAxis_ + s] = {255, 0};
-                    continue;
-                  }
-                  const std::int64_t p1 = std::min(c0 + slabWidth_, ext[a]);
-                  const float lo =
-                      static_cast<float>(*std::min_element(planeLo[a] + c0, planeLo[a] + p1 + 1));
-                  const float hi =
-                      static_cast<float>(*std::max_element(planeHi[a] + c0, planeHi[a] + p1 + 1));
-                  out[a * slabsPerAxis_ + s] = quantise(lo, hi);
-                }
-              if (nB > 0) {
-                SlabRange* blocks = &blocks_[i * std::size_t(nB * nB * nB)];
-                for (int bz = 0; bz < nB; ++bz)
-                  for (int by = 0; by < nB; ++by)
-                    for (int bx = 0; bx < nB; ++bx) {
-                      SlabRange& out = blocks[bx + nB * (by + nB * bz)];
-                      if (bx >= nbA[0] || by >= nbA[1] || bz >= nbA[2]) {
-                        out = SlabRange{255, 0};
-                        continue;
-                      }
-                      // x planes bx B .. (bx + 1) B: the corners of the block's cells.
-                      const std::int64_t from = std::int64_t(bx) * B;
-                      const std::int64_t to = std::min<std::int64_t>(from + B, ext[0]);
-                      const A lo =
-                          *std::min_element(columnLo[bz][by] + from, columnLo[bz][by] + to + 1);
-                      const A hi =
-                          *std::max_element(columnHi[bz][by] + from, columnHi[bz][by] + to + 1);
-                      out = quantise(static_cast<float>(lo), static_cast<float>(hi));
-                    }
-              }
+  /// One thread's scan of bricks, its working ranges reused brick after brick: per axis the
+  /// range of each voxel plane of the brick, from which its range and slabs follow, and per
+  /// block row and column (y, z blocks) the range of each x plane's voxels in it, from which
+  /// the blocks follow. Ranges are kept in the voxels' own type for integers (no conversion per
+  /// voxel; the same values, converted once), in float for floats (std::min and std::max leave
+  /// NaNs out).
+  template <typename T>
+  class BrickScan {
+   public:
+    explicit BrickScan(const BvhBuilder& builder)
+        : B_(builder), b_(builder.b_), voxels_(builder.volume_.as<T>()) {}
+
+    void brick(std::int64_t bx, std::int64_t row) {
+      const std::int64_t by = row % b_.bricks_[1], bz = row / b_.bricks_[1];
+      const std::int64_t L = b_.leaf_;
+      x0_ = bx * L;
+      y0_ = by * L;
+      z0_ = bz * L;
+      ext_[0] = std::min(x0_ + L, b_.maxIndex_[0]) - x0_;
+      ext_[1] = std::min(y0_ + L, b_.maxIndex_[1]) - y0_;
+      ext_[2] = std::min(z0_ + L, b_.maxIndex_[2]) - z0_;
+      cells_[0] = b_.brickCells(0, int(bx));
+      cells_[1] = b_.brickCells(1, int(by));
+      cells_[2] = b_.brickCells(2, int(bz));
+      read();
+      const std::size_t i = std::size_t(bx + b_.bricks_[0] * row);
+      b_.brickMin_[i] =
+          static_cast<float>(*std::min_element(planeLo_[2], planeLo_[2] + ext_[2] + 1));
+      b_.brickMax_[i] =
+          static_cast<float>(*std::max_element(planeHi_[2], planeHi_[2] + ext_[2] + 1));
+      slabs(i);
+      if (b_.blocksPerAxis_ > 0) blocks(i);
+    }
+
+   private:
+    using A = std::conditional_t<std::is_integral_v<T>, T, float>;
+    static constexpr A kTop =
+        std::is_integral_v<T> ? std::numeric_limits<A>::max() : std::numeric_limits<A>::infinity();
+    static constexpr A kBottom = std::is_integral_v<T> ? std::numeric_limits<A>::lowest()
+                                                       : -std::numeric_limits<A>::infinity();
+
+    /// The brick's voxels into the planes' and columns' ranges. (Everything the loops read is
+    /// a local: the ranges are stored as the voxels' type, which for bytes may alias any
+    /// member, so members would be read again at every store.)
+    void read() {
+      const int B = b_.blockSize_, nB = b_.blocksPerAxis_;
+      const std::int64_t x0 = x0_, y0 = y0_, z0 = z0_;
+      const std::int64_t ext[3] = {ext_[0], ext_[1], ext_[2]};
+      A(*planeLo)[65] = planeLo_;
+      A(*planeHi)[65] = planeHi_;
+      for (int a = 0; a < 3; ++a) {
+        std::fill_n(planeLo[a], ext[a] + 1, kTop);
+        std::fill_n(planeHi[a], ext[a] + 1, kBottom);
+      }
+      int nbA[3] = {0, 0, 0};
+      if (nB > 0) {
+        for (int a = 0; a < 3; ++a) nbA[a] = (cells_[a] + B - 1) / B;
+        for (int bz = 0; bz < nbA[2]; ++bz)
+          for (int by = 0; by < nbA[1]; ++by) {
+            std::fill_n(columnLo_[bz][by], ext[0] + 1, kTop);
+            std::fill_n(columnHi_[bz][by], ext[0] + 1, kBottom);
+          }
+      }
+      for (int a = 0; a < 3; ++a) nbA_[a] = nbA[a];
+      // Blocks: a voxel plane r (y or z) lies in block min(r / B, last), and a plane on a
+      // boundary (r = k B) also in block k - 1, as its far corners.
+      auto blocksOf = [&](int a, std::int64_t r, int* k0, int* k1) {
+        *k1 = std::min(int(r / B), nbA[a] - 1);
+        *k0 = r > 0 && r % B == 0 ? int(r / B) - 1 : *k1;
+      };
+      // With blocks, every voxel row lies in some block's column, so the x planes' ranges
+      // follow from the columns instead of a second min and max per voxel.
+      const bool planesFromColumns = nB > 0 && nbA[1] > 0 && nbA[2] > 0;
+      const Dims& d = B_.volume_.dims();
+      const std::int64_t nx = d[0], nxy = d[0] * d[1];
+      const std::int64_t x1 = x0 + ext[0];
+      const T* const voxels = voxels_;
+      for (std::int64_t z = z0; z <= z0 + ext[2]; ++z)
+        for (std::int64_t y = y0; y <= y0 + ext[1]; ++y) {
+          const T* p = voxels + z * nxy + y * nx;
+          A lo = kTop, hi = kBottom;
+          if (planesFromColumns) {
+            for (std::int64_t x = x0; x <= x1; ++x) {
+              lo = std::min(lo, static_cast<A>(p[x]));
+              hi = std::max(hi, static_cast<A>(p[x]));
+            }
+          } else {
+            for (std::int64_t x = x0; x <= x1; ++x) {
+              const A f = static_cast<A>(p[x]);
+              lo = std::min(lo, f);
+              hi = std::max(hi, f);
+              planeLo[0][x - x0] = std::min(planeLo[0][x - x0], f);
+              planeHi[0][x - x0] = std::max(planeHi[0][x - x0], f);
             }
           }
-          const std::int64_t done = rowsDone += r.size();
-          if (progress) progress(double(done) / double(rows));
-        });
-  });
+          if (nB > 0) {
+            // The row into the columns of the (y, z) blocks it belongs to; the blocks' ranges
+            // follow from the columns once the brick is read.
+            int y0b, y1b, z0b, z1b;
+            blocksOf(1, y - y0, &y0b, &y1b);
+            blocksOf(2, z - z0, &z0b, &z1b);
+            for (int bz = z0b; bz <= z1b; ++bz)
+              for (int by = y0b; by <= y1b; ++by) {
+                A* cl = columnLo_[bz][by];
+                A* ch = columnHi_[bz][by];
+                for (std::int64_t x = 0; x <= ext[0]; ++x) {
+                  const A f = static_cast<A>(p[x0 + x]);
+                  cl[x] = std::min(cl[x], f);
+                  ch[x] = std::max(ch[x], f);
+                }
+              }
+          }
+          planeLo[1][y - y0] = std::min(planeLo[1][y - y0], lo);
+          planeHi[1][y - y0] = std::max(planeHi[1][y - y0], hi);
+          planeLo[2][z - z0] = std::min(planeLo[2][z - z0], lo);
+          planeHi[2][z - z0] = std::max(planeHi[2][z - z0], hi);
+        }
+      if (planesFromColumns)
+        for (int bz = 0; bz < nbA[2]; ++bz)
+          for (int by = 0; by < nbA[1]; ++by)
+            for (std::int64_t x = 0; x <= ext[0]; ++x) {
+              planeLo[0][x] = std::min(planeLo[0][x], columnLo_[bz][by][x]);
+              planeHi[0][x] = std::max(planeHi[0][x], columnHi_[bz][by][x]);
+            }
+    }
 
-  // Top-down median split of the brick grid; children adjacent, root at 0.
-  leafCount_ = nb;
-  nodes_.resize(2 * nb - 1);
+    /// The slabs of brick i from its planes' ranges.
+    void slabs(std::size_t i) {
+      const int S = b_.slabsPerAxis_, w = b_.slabWidth_;
+      SlabRange* out = &b_.slabs_[i * 3 * std::size_t(S)];
+      for (int a = 0; a < 3; ++a)
+        for (int s = 0; s < S; ++s) {
+          // Cells [c0, c0 + w) have corners on planes c0 .. c0 + w (an axis of one voxel:
+          // plane 0 alone); slabs past the brick's cells have none.
+          const std::int64_t c0 = std::int64_t(s) * w;
+          if (c0 >= cells_[a]) {
+            out[a * S + s] = {255, 0};
+            continue;
+          }
+          const std::int64_t p1 = std::min(c0 + w, ext_[a]);
+          const float lo =
+              static_cast<float>(*std::min_element(planeLo_[a] + c0, planeLo_[a] + p1 + 1));
+          const float hi =
+              static_cast<float>(*std::max_element(planeHi_[a] + c0, planeHi_[a] + p1 + 1));
+          out[a * S + s] = B_.quantise(lo, hi);
+        }
+    }
+
+    /// The blocks of brick i from its columns' ranges.
+    void blocks(std::size_t i) {
+      const int B = b_.blockSize_, nB = b_.blocksPerAxis_;
+      SlabRange* blocks = &b_.blocks_[i * std::size_t(nB * nB * nB)];
+      for (int bz = 0; bz < nB; ++bz)
+        for (int by = 0; by < nB; ++by)
+          for (int bx = 0; bx < nB; ++bx) {
+            SlabRange& out = blocks[bx + nB * (by + nB * bz)];
+            if (bx >= nbA_[0] || by >= nbA_[1] || bz >= nbA_[2]) {
+              out = SlabRange{255, 0};
+              continue;
+            }
+            // x planes bx B .. (bx + 1) B: the corners of the block's cells.
+            const std::int64_t from = std::int64_t(bx) * B;
+            const std::int64_t to = std::min<std::int64_t>(from + B, ext_[0]);
+            const A lo = *std::min_element(columnLo_[bz][by] + from, columnLo_[bz][by] + to + 1);
+            const A hi = *std::max_element(columnHi_[bz][by] + from, columnHi_[bz][by] + to + 1);
+            out = B_.quantise(static_cast<float>(lo), static_cast<float>(hi));
+          }
+    }
+
+    const BvhBuilder& B_;
+    Bvh& b_;
+    const T* voxels_;
+    std::int64_t x0_ = 0, y0_ = 0, z0_ = 0;
+    std::int64_t ext_[3] = {0, 0, 0};  ///< the brick's last voxel plane, relative, per axis
+    int cells_[3] = {1, 1, 1};
+    int nbA_[3] = {0, 0, 0};  ///< blocks per axis of this brick
+    A planeLo_[3][65], planeHi_[3][65];
+    A columnLo_[4][4][65], columnHi_[4][4][65];
+  };
+
+  Bvh& b_;
+  const Volume& volume_;
+  double vmin_ = 0, span_ = 0;
+};
+
+void BvhBuilder::tree() {
+  const std::size_t nb = brickCount();
+  b_.leafCount_ = nb;
+  auto& nodes = b_.nodes_;
+  nodes.resize(2 * nb - 1);
   const std::uint16_t lo[3] = {0, 0, 0};
-  const std::uint16_t hi[3] = {std::uint16_t(bricks_[0]), std::uint16_t(bricks_[1]),
-                               std::uint16_t(bricks_[2])};
+  const std::uint16_t hi[3] = {std::uint16_t(b_.bricks_[0]), std::uint16_t(b_.bricks_[1]),
+                               std::uint16_t(b_.bricks_[2])};
   std::uint32_t next = 1;
   // Iterative: each node, once placed, reserves its two children at `next`.
   struct Item {
@@ -227,18 +307,18 @@ Bvh::Bvh(const Volume& volume, int leafSize, const Progress& progress) : leaf_(l
   std::vector<Item> stack;
   stack.push_back({0, {lo[0], lo[1], lo[2]}, {hi[0], hi[1], hi[2]}});
   std::vector<std::uint32_t> order;  // nodes in creation order, to fill ranges bottom-up
-  order.reserve(nodes_.size());
+  order.reserve(nodes.size());
   while (!stack.empty()) {
     const Item it = stack.back();
     stack.pop_back();
-    BvhNode& n = nodes_[it.index];
+    BvhNode& n = nodes[it.index];
     std::copy(it.lo, it.lo + 3, n.lo);
     std::copy(it.hi, it.hi + 3, n.hi);
     order.push_back(it.index);
     int axis = 0;
     double extent = -1;
     for (int a = 0; a < 3; ++a) {
-      const double e = double(plane(a, it.hi[a])) - double(plane(a, it.lo[a]));
+      const double e = double(b_.plane(a, it.hi[a])) - double(b_.plane(a, it.lo[a]));
       if (it.hi[a] - it.lo[a] > 1 && e > extent) {
         extent = e;
         axis = a;
@@ -246,10 +326,10 @@ Bvh::Bvh(const Volume& volume, int leafSize, const Progress& progress) : leaf_(l
     }
     if (extent < 0) {  // a single brick: a leaf
       n.packed = 0;
-      const std::size_t b =
-          std::size_t(it.lo[0] + bricks_[0] * (it.lo[1] + std::size_t(bricks_[1]) * it.lo[2]));
-      n.vmin = brickMin_[b];
-      n.vmax = brickMax_[b];
+      const std::size_t b = std::size_t(
+          it.lo[0] + b_.bricks_[0] * (it.lo[1] + std::size_t(b_.bricks_[1]) * it.lo[2]));
+      n.vmin = b_.brickMin_[b];
+      n.vmax = b_.brickMax_[b];
       continue;
     }
     n.packed = next << 2 | std::uint32_t(axis);
@@ -263,20 +343,29 @@ Bvh::Bvh(const Volume& volume, int leafSize, const Progress& progress) : leaf_(l
     stack.push_back(right);
     stack.push_back(left);
   }
-  VX_CHECK_EQ(std::size_t(next), nodes_.size());
+  VX_CHECK_EQ(std::size_t(next), nodes.size());
   // Children are created after their parents: fill ranges in reverse creation order.
   for (auto it = order.rbegin(); it != order.rend(); ++it) {
-    BvhNode& n = nodes_[*it];
+    BvhNode& n = nodes[*it];
     if (n.child() == 0) continue;
-    const BvhNode& a = nodes_[n.child()];
-    const BvhNode& b = nodes_[n.child() + 1];
+    const BvhNode& a = nodes[n.child()];
+    const BvhNode& b = nodes[n.child() + 1];
     n.vmin = std::min(a.vmin, b.vmin);
     n.vmax = std::max(a.vmax, b.vmax);
   }
-  brickMin_.clear();
-  brickMin_.shrink_to_fit();
-  brickMax_.clear();
-  brickMax_.shrink_to_fit();
+  b_.brickMin_.clear();
+  b_.brickMin_.shrink_to_fit();
+  b_.brickMax_.clear();
+  b_.brickMax_.shrink_to_fit();
+}
+
+Bvh::Bvh(const Volume& volume, int leafSize, const Progress& progress) : leaf_(leafSize) {
+  const auto start = Clock::now();
+  BvhBuilder build(*this, volume);
+  build.layout(leafSize);
+  build.levels();
+  build.scanBricks(progress);
+  build.tree();
   buildMs_ = msSince(start);
 }
 

@@ -120,6 +120,7 @@ class Bvh {
   float levelHigh(int level) const { return levelHigh_[std::size_t(level)]; }
 
  private:
+  friend class BvhBuilder;  // the construction's steps (bvh.cpp)
   std::vector<BvhNode> nodes_;
   std::vector<float> brickMin_, brickMax_;
   std::vector<SlabRange> slabs_;
