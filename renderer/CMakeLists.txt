@@ -25,7 +25,13 @@ add_library(voxplore_renderer
   core/transfer_function.cpp
   core/volume.cpp
   io/file_util.cpp
+  io/hdf5_checks.cpp
+  io/hdf5_data.cpp
+  io/hdf5_datasets.cpp
+  io/hdf5_file.cpp
   io/hdf5_reader.cpp
+  io/hdf5_spacing.cpp
+  io/hdf5_types.cpp
   io/image_io.cpp
   io/isolate.cpp
   io/nifti.cpp
