@@ -150,105 +150,128 @@ struct NrrdLayout {
   std::uint64_t offset = 0, inflatedSkip = 0;
 };
 
-NrrdLayout parseNrrdHeader(const std::string& path) {
-  const std::string what = baseName(path);
-  fileSize(path);  // a clear sentence when the file is missing
-  File file(path, "rb");
+/// The header's text: its lines, and where the attached data would start.
+struct HeaderText {
+  std::string text;              ///< the lines, each ending in '\n'
+  std::uint64_t dataOffset = 0;  ///< the offset of the first byte after the header
+  bool blankLineSeen = false;    ///< the header ended with a blank line (attached data)
+};
 
-  // The header: text lines up to a blank line (attached data) or the end of the file.
-  std::string header;
-  header.reserve(4096);
-  std::uint64_t dataOffset = 0;
-  bool blankLineSeen = false;
-  {
-    std::string line;
-    int c;
-    std::uint64_t pos = 0;
-    while ((c = std::fgetc(file.get())) != EOF) {
-      ++pos;
-      if (pos > kMaxHeaderBytes) fail(what, ": header is longer than 1 MB");
-      if (c == '\n') {
-        if (trim(line).empty() && !header.empty()) {
-          blankLineSeen = true;
-          break;
-        }
-        header += line;
-        header += '\n';
-        line.clear();
-      } else {
-        line += static_cast<char>(c);
+/// The text lines up to a blank line (attached data) or the end of the file; refuses a header
+/// over 1 MB or one without the NRRD magic.
+HeaderText readHeaderText(const File& file, const std::string& what) {
+  HeaderText h;
+  h.text.reserve(4096);
+  std::string line;
+  int c;
+  std::uint64_t pos = 0;
+  while ((c = std::fgetc(file.get())) != EOF) {
+    ++pos;
+    if (pos > kMaxHeaderBytes) fail(what, ": header is longer than 1 MB");
+    if (c == '\n') {
+      if (trim(line).empty() && !h.text.empty()) {
+        h.blankLineSeen = true;
+        break;
       }
-    }
-    if (!line.empty()) header += line + '\n';
-    dataOffset = pos;
-  }
-  if (header.compare(0, 4, "NRRD") != 0) fail(what, ": not a NRRD file (no NRRD magic)");
-
-  std::map<std::string, std::string> fields;
-  {
-    std::istringstream lines(header);
-    std::string line;
-    std::getline(lines, line);  // magic
-    while (std::getline(lines, line)) {
-      if (line.empty() || line[0] == '#') continue;
-      const auto colon = line.find(": ");
-      if (colon == std::string::npos) {
-        if (line.find(":=") != std::string::npos) continue;  // key/value pairs: not ours
-        std::string shown = line.substr(0, 60);
-        for (char& ch : shown)
-          if (!std::isprint(static_cast<unsigned char>(ch))) ch = '?';
-        fail(what, ": header line '", shown, "' is not 'field: value'");
-      }
-      fields[lower(trim(line.substr(0, colon)))] = trim(line.substr(colon + 2));
+      h.text += line;
+      h.text += '\n';
+      line.clear();
+    } else {
+      line += static_cast<char>(c);
     }
   }
-  auto field = [&](const std::string& name) -> const std::string* {
-    const auto it = fields.find(name);
-    return it == fields.end() ? nullptr : &it->second;
-  };
-  auto required = [&](const std::string& name) -> const std::string& {
-    const std::string* v = field(name);
+  if (!line.empty()) h.text += line + '\n';
+  h.dataOffset = pos;
+  if (h.text.compare(0, 4, "NRRD") != 0) fail(what, ": not a NRRD file (no NRRD magic)");
+  return h;
+}
+
+/// The header's fields by lower-case name, and the file's name for messages.
+struct NrrdFields {
+  std::map<std::string, std::string> values;
+  std::string what;
+
+  const std::string* find(const std::string& name) const {
+    const auto it = values.find(name);
+    return it == values.end() ? nullptr : &it->second;
+  }
+  const std::string& required(const std::string& name) const {
+    const std::string* v = find(name);
     if (!v) fail(what, ": required field '", name, "' is missing");
     return *v;
-  };
+  }
+};
 
-  const FileType type = parseNrrdType(required("type"), what);
-  const std::int64_t dimension = parseInteger(required("dimension"), what, "dimension");
+/// The 'field: value' lines after the magic; comments and 'key:=value' pairs are skipped.
+NrrdFields parseFields(const std::string& header, const std::string& what) {
+  NrrdFields fields;
+  fields.what = what;
+  std::istringstream lines(header);
+  std::string line;
+  std::getline(lines, line);  // magic
+  while (std::getline(lines, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    const auto colon = line.find(": ");
+    if (colon == std::string::npos) {
+      if (line.find(":=") != std::string::npos) continue;  // key/value pairs: not ours
+      std::string shown = line.substr(0, 60);
+      for (char& ch : shown)
+        if (!std::isprint(static_cast<unsigned char>(ch))) ch = '?';
+      fail(what, ": header line '", shown, "' is not 'field: value'");
+    }
+    fields.values[lower(trim(line.substr(0, colon)))] = trim(line.substr(colon + 2));
+  }
+  return fields;
+}
+
+/// dimension (must be 3) and sizes.
+Dims parseSizes(const NrrdFields& fields) {
+  const std::string& what = fields.what;
+  const std::int64_t dimension = parseInteger(fields.required("dimension"), what, "dimension");
   if (dimension != 3) fail(what, ": dimension = ", dimension, ", must be 3");
-  const auto sizeWords = splitWords(required("sizes"));
+  const auto sizeWords = splitWords(fields.required("sizes"));
   if (sizeWords.size() != 3) fail(what, ": sizes has ", sizeWords.size(), " entries, must be 3");
   Dims dims;
   for (int a = 0; a < 3; ++a) {
     dims[a] = parseInteger(sizeWords[static_cast<std::size_t>(a)], what, format("sizes[", a, "]"));
     if (dims[a] <= 0) fail(what, ": sizes[", a, "] = ", dims[a], ", must be > 0");
   }
+  return dims;
+}
 
-  std::string encoding = lower(required("encoding"));
-  bool gzip = false;
-  if (encoding == "gzip" || encoding == "gz")
-    gzip = true;
-  else if (encoding != "raw")
-    fail(what, ": encoding = '", encoding, "' is not supported (use raw or gzip)");
+/// True for gzip encoding, false for raw.
+bool parseEncoding(const NrrdFields& fields) {
+  const std::string encoding = lower(fields.required("encoding"));
+  if (encoding == "gzip" || encoding == "gz") return true;
+  if (encoding != "raw")
+    fail(fields.what, ": encoding = '", encoding, "' is not supported (use raw or gzip)");
+  return false;
+}
 
+/// True when the voxels must be byte-swapped (big endian, more than one byte each); endian is
+/// required only then, but checked whenever it is given.
+bool parseEndian(const NrrdFields& fields, FileType type) {
   bool swap = false;
-  const std::string* endianField = field("endian");
+  const std::string* endianField = fields.find("endian");
   if (fileTypeSize(type) > 1 || endianField) {
-    const std::string endian = lower(endianField ? *endianField : required("endian"));
+    const std::string endian = lower(endianField ? *endianField : fields.required("endian"));
     if (endian == "big")
       swap = fileTypeSize(type) > 1;
     else if (endian != "little")
-      fail(what, ": endian = '", endian, "', must be little or big");
+      fail(fields.what, ": endian = '", endian, "', must be little or big");
   }
+  return swap;
+}
 
-  glm::dvec3 spacing(1.0);
-  glm::dvec3 origin(0.0);
-  std::array<bool, 3> flip{false, false, false};
-  if (field("space directions") && field("spacings"))
-    for (const auto& w : splitWords(*field("spacings")))
+/// Spacing and flips from space directions (axis-aligned only) or spacings, and space origin.
+void parseGeometry(const NrrdFields& fields, NrrdLayout& l) {
+  const std::string& what = fields.what;
+  if (fields.find("space directions") && fields.find("spacings"))
+    for (const auto& w : splitWords(*fields.find("spacings")))
       if (lower(w) != "nan")
         fail(what,
              ": gives both space directions and spacings; NRRD allows spacings only as nan then");
-  if (const std::string* sd = field("space directions")) {
+  if (const std::string* sd = fields.find("space directions")) {
     bool none = false;
     const auto vectors = parseVectors(*sd, what, "space directions", &none);
     if (vectors.size() != 3) fail(what, ": space directions must give 3 vectors");
@@ -259,87 +282,102 @@ NrrdLayout parseNrrdHeader(const std::string& path) {
           fail(what, ": space directions are not axis-aligned (vector ", a + 1,
                "); Voxplore reads axis-aligned grids only");
       if (v[a] == 0.0) fail(what, ": space directions vector ", a + 1, " has zero length");
-      spacing[a] = std::abs(v[a]);
-      flip[a] = v[a] < 0.0;
+      l.spacing[a] = std::abs(v[a]);
+      l.flip[a] = v[a] < 0.0;
     }
-  } else if (const std::string* sp = field("spacings")) {
+  } else if (const std::string* sp = fields.find("spacings")) {
     const auto words = splitWords(*sp);
     if (words.size() != 3) fail(what, ": spacings has ", words.size(), " entries, must be 3");
     for (int a = 0; a < 3; ++a) {
-      spacing[a] =
+      l.spacing[a] =
           parseNumber(words[static_cast<std::size_t>(a)], what, format("spacings[", a, "]"));
     }
   }
   for (int a = 0; a < 3; ++a)
-    if (!std::isfinite(spacing[a]) || spacing[a] <= 0.0)
-      fail(what, ": spacing[", a, "] = ", spacing[a], ", must be finite and > 0");
-  if (const std::string* so = field("space origin")) {
+    if (!std::isfinite(l.spacing[a]) || l.spacing[a] <= 0.0)
+      fail(what, ": spacing[", a, "] = ", l.spacing[a], ", must be finite and > 0");
+  if (const std::string* so = fields.find("space origin")) {
     bool none = false;
     const auto vectors = parseVectors(*so, what, "space origin", &none);
     if (vectors.size() != 1) fail(what, ": space origin must be one vector");
-    origin = vectors[0];
+    l.origin = vectors[0];
   }
+}
 
-  // Where the voxels are: after the header, or in a detached data file.
-  std::string dataPath = path;
-  std::uint64_t offset = dataOffset;
-  if (const std::string* df = field("data file") ? field("data file") : field("datafile")) {
+/// Where the voxels are: after the header, or in a detached data file.
+void locateData(const NrrdFields& fields, const std::string& path, const HeaderText& header,
+                NrrdLayout& l) {
+  const std::string& what = fields.what;
+  l.dataPath = path;
+  l.offset = header.dataOffset;
+  if (const std::string* df =
+          fields.find("data file") ? fields.find("data file") : fields.find("datafile")) {
     if (df->rfind("LIST", 0) == 0 || splitWords(*df).size() > 1)
       fail(what, ": data file lists several files; Voxplore reads one data file");
     std::filesystem::path p(*df);
     if (p.is_relative()) p = std::filesystem::path(path).parent_path() / p;
-    dataPath = p.string();
-    offset = 0;
+    l.dataPath = p.string();
+    l.offset = 0;
     std::error_code ec;
     if (df->find('\0') != std::string::npos || !std::filesystem::exists(p, ec))
-      fail(what, ": data file ", baseName(dataPath), ": no such file");
+      fail(what, ": data file ", baseName(l.dataPath), ": no such file");
     if (!std::filesystem::is_regular_file(p, ec))
-      fail(what, ": data file ", baseName(dataPath), " is not a regular file");
-  } else if (!blankLineSeen) {
+      fail(what, ": data file ", baseName(l.dataPath), " is not a regular file");
+  } else if (!header.blankLineSeen) {
     fail(what, ": header has no blank line before the data and names no data file");
   }
-  const std::uint64_t dataSize = fileSize(dataPath);
-  if (const std::string* ls = field("line skip")) {
+}
+
+/// Moves the data offset past line skip lines and byte skip bytes (inflated bytes for gzip).
+void applySkips(const NrrdFields& fields, NrrdLayout& l) {
+  const std::string& what = fields.what;
+  const std::uint64_t dataSize = fileSize(l.dataPath);
+  if (const std::string* ls = fields.find("line skip")) {
     const std::int64_t lines = parseInteger(*ls, what, "line skip");
     if (lines < 0) fail(what, ": line skip = ", lines, ", must be >= 0");
-    File df(dataPath, "rb");
-    df.seek(offset);
-    for (std::int64_t l = 0; l < lines; ++l) {
+    File df(l.dataPath, "rb");
+    df.seek(l.offset);
+    for (std::int64_t n = 0; n < lines; ++n) {
       int c;
-      while ((c = std::fgetc(df.get())) != EOF && c != '\n') ++offset;
+      while ((c = std::fgetc(df.get())) != EOF && c != '\n') ++l.offset;
       if (c == EOF) fail(what, ": line skip = ", lines, " passes the end of the data file");
-      ++offset;
+      ++l.offset;
     }
   }
-  const std::uint64_t bytes = checkedVolumeBytes(dims, fileTypeSize(type), what);
-  std::uint64_t inflatedSkip = 0;
-  if (const std::string* bs = field("byte skip")) {
+  const std::uint64_t bytes = checkedVolumeBytes(l.dims, fileTypeSize(l.type), what);
+  if (const std::string* bs = fields.find("byte skip")) {
     const std::int64_t skip = parseInteger(*bs, what, "byte skip");
     if (skip == -1) {
-      if (gzip) fail(what, ": byte skip = -1 is only allowed with raw encoding");
+      if (l.gzip) fail(what, ": byte skip = -1 is only allowed with raw encoding");
       if (dataSize < bytes)
         fail(what, ": declares ", bytes, " bytes of voxels but the data file holds ", dataSize);
-      offset = dataSize - bytes;
+      l.offset = dataSize - bytes;
     } else if (skip < 0) {
       fail(what, ": byte skip = ", skip, ", must be >= -1");
-    } else if (gzip) {
-      inflatedSkip = static_cast<std::uint64_t>(skip);  // counts inflated bytes (NRRD spec)
+    } else if (l.gzip) {
+      l.inflatedSkip = static_cast<std::uint64_t>(skip);  // counts inflated bytes (NRRD spec)
     } else {
-      offset += static_cast<std::uint64_t>(skip);
+      l.offset += static_cast<std::uint64_t>(skip);
     }
   }
+}
 
+/// Reads and checks the whole header, in the order of its steps (so a file with several faults
+/// is refused for the first of them).
+NrrdLayout parseNrrdHeader(const std::string& path) {
+  const std::string what = baseName(path);
+  fileSize(path);  // a clear sentence when the file is missing
+  File file(path, "rb");
+  const HeaderText header = readHeaderText(file, what);
+  const NrrdFields fields = parseFields(header.text, what);
   NrrdLayout l;
-  l.type = type;
-  l.dims = dims;
-  l.gzip = gzip;
-  l.swap = swap;
-  l.spacing = spacing;
-  l.origin = origin;
-  l.flip = flip;
-  l.dataPath = dataPath;
-  l.offset = offset;
-  l.inflatedSkip = inflatedSkip;
+  l.type = parseNrrdType(fields.required("type"), what);
+  l.dims = parseSizes(fields);
+  l.gzip = parseEncoding(fields);
+  l.swap = parseEndian(fields, l.type);
+  parseGeometry(fields, l);
+  locateData(fields, path, header, l);
+  applySkips(fields, l);
   return l;
 }
 
