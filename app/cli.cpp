@@ -48,7 +48,8 @@ const char* kUsage =
     "  bench            benchmark the fast renderer against the reference\n"
     "\n"
     "With no command, opens the desktop application on the built-in sample volume; with a\n"
-    "FILE (a volume or a .voxplore session), opens it.\n"
+    "FILE (a volume or a .voxplore session), opens it; a headerless raw file opens with its\n"
+    "layout, 'voxplore FILE.raw --raw DIMS:TYPE[:SPACING]', or asks for it in a dialog.\n"
     "Run 'voxplore COMMAND --help' for a command's options. --version prints the version.\n"
     "--memory-budget SIZE (any command, e.g. 8G) refuses volumes that need more memory\n"
     "(default: 80% of physical memory).\n";
@@ -105,8 +106,9 @@ const char* kRenderHelp =
 const char* kCompareHelp =
     "Usage: voxplore compare A B [--json] [--max-abs T]\n"
     "\n"
-    "Compares two images in premultiplied linear RGBA (rendering model, section 7): RMSE over\n"
-    "all channels and pixels, PSNR = 20 log10(1/RMSE), and the largest channel difference.\n"
+    "Compares two images in premultiplied linear RGBA (docs/rendering-model.md, section 7):\n"
+    "RMSE over all channels and pixels, PSNR = 20 log10(1/RMSE), and the largest channel\n"
+    "difference.\n"
     "  --json       print one JSON object\n"
     "  --max-abs T  exit with status 1 when the largest difference exceeds T\n";
 
@@ -471,8 +473,8 @@ int cmdRender(const std::vector<std::string>& argv, std::ostream& out, std::ostr
     j["width"] = f.width;
     j["height"] = f.height;
     j["step"] = f.sampling.step;
-    j["step_used"] =
-        spacing.step;  // raised to the floor of docs/rendering-model.md, section 8, or the step
+    // The step raised to the floor of docs/rendering-model.md, section 8, or the step itself.
+    j["step_used"] = spacing.step;
     j["step_raised"] = spacing.raised;
     j["load_ms"] = loadMs;
     j["prepare_ms"] = prepareMs;

@@ -57,7 +57,7 @@ target_link_libraries(voxplore_renderer
 # The potential's row loop vectorises only when sqrt need not set errno (its argument is > 0).
 set_source_files_properties(procedural/procedural.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)
 # The SIMD kernels and their scalar twins must round as the scalar definitions do: ray set-up and
-# leaf spans bit for bit, the march kernels with every fused multiply-add written out
+# leaf spans bit for bit (but for the leaf spans' prefetch box, a hint), the march kernels with every fused multiply-add written out
 # (hn::MulAdd) and no other. So no multiply and add may be fused into one rounding behind the
 # code's back (GCC contracts them for FMA targets unless told not to).
 set_source_files_properties(kernels/ray_setup.cpp kernels/ray_setup_simd.cpp

@@ -165,8 +165,8 @@ struct ViewRun {
 };
 
 /// Renders view 0 once per size to warm the tables and caches, then each of the orbit views at
-/// every size in turn, so that the sizes' times come from the same minutes (this machine's
-/// speed drifts by a third within minutes, and the 1024²/512² ratio is a target).
+/// every size in turn, so that the sizes' times come from the same minutes (a cloud machine's
+/// speed drifts between spells, docs/performance.md, and the 1024²/512² ratio is a target).
 std::vector<ViewRun> runViews(FastRenderer& r, const SceneDef& s, const std::vector<int>& sizes,
                               LightingMode lm, int views, int threads) {
   std::vector<ViewRun> runs(sizes.size());
@@ -268,7 +268,7 @@ int quadratureCommand(const Args& args, const std::vector<std::string>& scenes, 
 
 /// `voxplore bench --accuracy`: the time-against-error report of every scene and session.
 int accuracyCommand(const Args& args, const std::vector<std::string>& scenes, int size, int views,
-                    int threads, std::ofstream& csv, std::ostream& out, std::ostream& err) {
+                    int threads, std::ostringstream* csv, std::ostream& out, std::ostream& err) {
   namespace fs = std::filesystem;
   const fs::path dir = args.get("--out", "voxplore-accuracy");
   std::error_code ec;
@@ -301,7 +301,7 @@ int accuracyCommand(const Args& args, const std::vector<std::string>& scenes, in
       allCsv << name << "," << p.family << "," << p.value << "," << p.ms << "," << p.rmse << ","
              << p.psnr << "," << p.maxAbs << "," << (p.pareto ? 1 : 0) << "," << d << "\n";
       if (csv)
-        csv << name << "," << p.family << "," << p.value << "," << p.ms << "," << p.rmse << ","
+        *csv << name << "," << p.family << "," << p.value << "," << p.ms << "," << p.rmse << ","
             << p.psnr << "," << p.maxAbs << "\n";
       if (p.family == "preset" && p.value == "default")
         md << "\nThe default preset: " << frontStatus(p, points) << "; max abs "
@@ -357,7 +357,7 @@ struct BenchPlan {
 class SceneBench {
  public:
   SceneBench(const BenchPlan& plan, const std::string& name, SceneDef scene, std::ostream& out,
-             std::ostream& err, std::ofstream& csv)
+             std::ostream& err, std::ostringstream* csv)
       : plan_(plan),
         name_(name),
         s_(std::move(scene)),
@@ -551,7 +551,7 @@ class SceneBench {
     writeAccuracyMarkdown(points, out_);
     for (const auto& p : points) {
       if (csv_)
-        csv_ << name_ << "," << p.family << "," << p.value << "," << p.ms << "," << p.rmse << ","
+        *csv_ << name_ << "," << p.family << "," << p.value << "," << p.ms << "," << p.rmse << ","
              << p.psnr << "," << p.maxAbs << "\n";
       js_["accuracy"].push_back({{"setting", p.family},
                                  {"value", p.value},
@@ -578,7 +578,7 @@ class SceneBench {
   std::shared_ptr<FastRenderer> fast_;
   std::ostream& out_;
   std::ostream& err_;
-  std::ofstream& csv_;
+  std::ostringstream* csv_;  ///< the --csv rows, or null
   nlohmann::json js_;
   std::vector<TargetCheck> checks_;
   double referenceMs_ = 0;
@@ -641,15 +641,19 @@ int cmdBench(const std::vector<std::string>& argv, std::ostream& out, std::ostre
   nlohmann::json report;
   report["threads"] = plan.cores;
   report["simd"] = simdTargetName();
-  std::ofstream csv;
-  if (args.has("--csv")) {
-    csv.open(args.get("--csv"));
-    if (!csv) fail(baseName(args.get("--csv")), ": cannot write");
-    csv << "scene,setting,value,ms,rmse,psnr,max_abs\n";
+  // The --csv rows, written through the atomic writer once the run is done.
+  std::ostringstream csvRows;
+  std::ostringstream* csv = args.has("--csv") ? &csvRows : nullptr;
+  if (csv) *csv << "scene,setting,value,ms,rmse,psnr,max_abs\n";
+  auto writeCsv = [&] {
+    if (csv) writeFileAtomic(args.get("--csv"), csvRows.str());
+  };
+  if (accuracyReport) {
+    const int rc = accuracyCommand(args, plan.scenes, plan.sizes.front(), plan.views,
+                                   plan.threads, csv, out, err);
+    writeCsv();
+    return rc;
   }
-  if (accuracyReport)
-    return accuracyCommand(args, plan.scenes, plan.sizes.front(), plan.views, plan.threads, csv,
-                           out, err);
   if (quadratureStudyWanted)
     return quadratureCommand(args, plan.scenes, plan.sizes.front(), out, err);
 
@@ -663,6 +667,7 @@ int cmdBench(const std::vector<std::string>& argv, std::ostream& out, std::ostre
     if (!args.has("--no-accuracy")) scene.accuracy();
     report["scenes"][name] = scene.finish();
   }
+  writeCsv();
   if (args.has("--json")) writeFileAtomic(args.get("--json"), report.dump(2) + "\n");
   return 0;
 }

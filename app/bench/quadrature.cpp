@@ -147,6 +147,15 @@ Image renderQuadrature(const Volume& volume, const FrameParams& frame, double st
   const double u = referenceLength(frame, volume);
   if (!(step > 0) || step * u > 8.0 * volume.minSpacing())
     fail("the quadrature study takes steps above 0 and up to 8 voxels, not ", step);
+  // Its own lattice too is bounded as every frame's (docs/rendering-model.md, section 8).
+  FrameParams at = frame;
+  at.sampling.step = step;
+  at.sampling.rda = 0;
+  const SampleSpacing spacing = sampleSpacing(at, volume);
+  if (spacing.raised)
+    fail("the quadrature study takes steps of at least ", spacing.step,
+         " on this volume (at most ", std::int64_t(kMaxSamplesPerRay), " samples a ray), not ",
+         step);
   const Setup setup{volume,
                     frame.tf,
                     TrilinearField(volume),

@@ -68,13 +68,15 @@ void removeStaleTemporaries(const std::string& path) {
   }
 }
 
-}  // namespace
-
+/// A temporary path beside `path` for atomic replacement: "<path>.tmp<pid>-<16 hex digits>",
+/// unique and naming the process, so a later save can remove what a killed one left.
 std::string tempPathBeside(const std::string& path) {
   std::random_device rd;
   const std::uint64_t r = (std::uint64_t(rd()) << 32) ^ rd();
   return format(path, ".tmp", ::getpid(), "-", std::hex, std::setw(16), std::setfill('0'), r);
 }
+
+}  // namespace
 
 AtomicFile::AtomicFile(std::string path) : path_(std::move(path)), tmp_(tempPathBeside(path_)) {
   // O_EXCL | O_NOFOLLOW: never write through a file or link that is already there.

@@ -5,8 +5,8 @@
 // file and leaves any earlier file of that name as it was.
 //
 // It lives in core/, the bottom layer, because writers of every layer use it: core/ itself
-// (transfer function files), io/ (images, NRRD volumes), session/ (sessions, autosave) and the
-// application (reports). Below io/ it keeps core/ from depending on io/; it needs nothing but
+// (transfer function files), io/ (images, NRRD volumes), session/ (sessions) and the
+// application (autosave, reports). Below io/ it keeps core/ from depending on io/; it needs nothing but
 // the C library, core/error.h and core/file_info.h.
 #pragma once
 
@@ -63,9 +63,5 @@ class AtomicFile {
 
 /// Writes `bytes` to `path` atomically through AtomicFile; throws Error on any failure.
 void writeFileAtomic(const std::string& path, std::string_view bytes);
-
-/// A temporary path beside `path` for atomic replacement: "<path>.tmp<pid>-<16 hex digits>",
-/// unique and naming the process, so a later save can remove what a killed one left.
-std::string tempPathBeside(const std::string& path);
 
 }  // namespace voxplore

@@ -1,5 +1,5 @@
 // Camera: perspective (vertical field of view) or orthographic (view height) with eye, centre
-// and up; pixel rays exactly as the rendering model, section 6. An orbit parameterisation
+// and up; pixel rays exactly as docs/rendering-model.md, section 6. An orbit parameterisation
 // (azimuth, elevation, distance about a focal point) and a "fit the volume" default.
 #pragma once
 

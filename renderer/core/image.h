@@ -1,4 +1,4 @@
-// Image: premultiplied linear RGBA in float (rendering model, section 3), and the error
+// Image: premultiplied linear RGBA in float (docs/rendering-model.md, section 3), and the error
 // metrics of section 7.
 #pragma once
 
@@ -24,7 +24,8 @@ struct Image {
   }
 };
 
-/// Model section 7: RMSE over all channels and pixels, PSNR = 20 log10(1/RMSE), max abs.
+/// docs/rendering-model.md, section 7: RMSE over all channels and pixels, PSNR = 20 log10(1/RMSE),
+/// max abs.
 struct ImageError {
   double rmse = 0.0;
   double psnr = 0.0;  ///< +infinity for identical images

@@ -12,7 +12,7 @@ const char* lightingModeName(LightingMode mode);
 /// The mode of its name; throws Error naming `what` for any other text.
 LightingMode parseLightingMode(const std::string& name, const std::string& what);
 
-/// Model section 5.
+/// docs/rendering-model.md, section 5.
 struct Lighting {
   LightingMode mode = LightingMode::Phong;
   double ka = 0.2, kd = 0.7, ks = 0.3, shininess = 16.0;

@@ -52,7 +52,7 @@ double extinction(double opacity, double u);
 /// The exact mean of sigma over values [va, vb] (either order) for the piecewise-linear opacity:
 /// sum of closed-form integrals of -ln(1 - a(v)) per piece, divided by |vb - va|; for
 /// |vb - va| below one part in 1e12 of the values' scale, sigma at the midpoint (never divides
-/// by a vanishing difference). Model section 4, pre-integration.
+/// by a vanishing difference). docs/rendering-model.md, section 4, pre-integration.
 double meanExtinction(const TransferFunction& tf, double va, double vb, double u);
 /// The mean of c(v) * sigma(v) over [va, vb] (Gauss-Legendre on every piece between the merged
 /// colour and opacity breakpoints), used with meanExtinction for pre-integrated colour.

@@ -221,7 +221,7 @@ void Volume::finalize() {
     notes_.push_back(format(r.clamped, " voxels beyond +-2^125 clamped to it"));
   }
   if (r.nonFinite > 0) {
-    // Model section 1: NaN/Inf voxels are replaced by the smallest finite value.
+    // docs/rendering-model.md, section 1: NaN/Inf voxels are replaced by the smallest finite value.
     const float fill = r.nonFinite == n ? 0.0f : static_cast<float>(r.lo);
     float* v = as<float>();
     tbb::parallel_for(tbb::blocked_range<std::int64_t>(0, n, kGrain),

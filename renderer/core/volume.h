@@ -1,4 +1,5 @@
-// Volume: a regular grid of scalar samples with spacing and origin (rendering model, section 1).
+// Volume: a regular grid of scalar samples with spacing and origin (docs/rendering-model.md,
+// section 1).
 //
 // Voxel (i, j, k) is a point sample at origin + (i sx, j sy, k sz), x fastest in memory.
 // Storage is one of four voxel types; the allocation is padded so SIMD gathers may read up to

@@ -2,7 +2,7 @@
 // the half-open interval inside the box, its first and last samples on the uniform lattice, and
 // with a leaf's block occupancy the interval trimmed to the blocks that can contribute. A SIMD
 // version (leaf_spans_simd.cpp) and its scalar twin (leaf_spans_scalar.cpp) agree bit for bit
-// on every target (both compiled without fused multiply-adds).
+// on every target (both compiled without fused multiply-adds), all but the prefetch box.
 #pragma once
 
 #include <cstdint>

@@ -144,6 +144,10 @@ std::shared_ptr<const FramePlan> FastRenderer::plan(const FrameParams& f,
   return plan;
 }
 
+const FrameContext& FastRenderer::context(const FramePlan& plan) {
+  return plan.ctx;
+}
+
 void FastRenderer::describePlan(const FramePlan& plan, FastStats* stats) {
   stats->tablesMs = plan.tablesMs;
   stats->tablesRebuilt = plan.tablesRebuilt;

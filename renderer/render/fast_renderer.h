@@ -37,8 +37,8 @@ struct RenderOptions {
 struct FastStats {
   std::uint64_t rays = 0;
   std::uint64_t samples = 0;  ///< samples marched
-  std::uint64_t samplesSkipped =
-      0;  ///< lattice samples never marched (empty space, constant nodes)
+  /// Lattice samples never marched (empty space, constant nodes).
+  std::uint64_t samplesSkipped = 0;
   std::uint64_t nodesVisited = 0;
   std::uint64_t nodesEmpty = 0;  ///< nodes culled as empty by the transfer function
   std::uint64_t leavesMarched = 0;
@@ -46,8 +46,8 @@ struct FastStats {
   std::uint64_t raysTerminated = 0;    ///< rays stopped by early termination
   double tablesMs = 0.0;               ///< transfer-function tables (0 when reused)
   bool tablesRebuilt = false;          ///< the frame rebuilt the TF tables (its TF or u changed)
-  double stepUsed =
-      0.0;  ///< the step sampled, in units of u (docs/rendering-model.md, section 8: maybe raised)
+  /// The step sampled, in units of u (raised as docs/rendering-model.md, section 8, says).
+  double stepUsed = 0.0;
   bool stepRaised = false;  ///< the frame's step (or dtMin) was below the floor and raised
   /// The SIMD kernels were asked for but cannot address this volume (simdSupports: 2 GiB of
   /// voxels or more, or an x size of 1): the scalar twin marched it, many times slower.
@@ -59,6 +59,8 @@ struct FastStats {
 /// One sentence for the user when the SIMD kernels cannot march a volume (simdSupports) and
 /// the scalar twin does instead: why, and what it costs.
 std::string scalarFallbackNote(const Volume& volume);
+
+struct FrameContext;  // render/packet_tracer.h
 
 /// A frame prepared for rendering (opaque): parameters, tables and kernel set-up. Tiles of one
 /// plan may render concurrently; the plan keeps what it reads alive, but not the volume.
@@ -89,6 +91,10 @@ class FastRenderer {
   /// returns false, the tile incomplete, once it is set.
   static bool renderTile(const FramePlan& plan, int x0, int y0, int w, int h, Image& tile,
                          FastStats* stats = nullptr, const std::atomic<bool>* cancel = nullptr);
+
+  /// What every packet of the plan reads (its kernels, their parameters, the ray set-up): for
+  /// tests that trace the plan's own rays.
+  static const FrameContext& context(const FramePlan& plan);
 
   /// The plan's own figures into `stats`: its tables (time, rebuilt), the step it samples
   /// with (and whether it was raised) and whether it fell back to the scalar kernels.

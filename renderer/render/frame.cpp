@@ -54,7 +54,8 @@ SampleSpacing sampleSpacing(const FrameParams& f, const Volume& v) {
   if (s.dt < floor) {
     s.dt = floor;
     s.step = floor / u;
-    s.raised = true;
+    // (Under differential sampling the uniform step is not sampled: only dtMin can be raised.)
+    s.raised = f.sampling.rda <= 0;
   }
   s.dtMin = f.sampling.dtMin;
   s.dtMax = f.sampling.dtMax;
@@ -67,7 +68,8 @@ SampleSpacing sampleSpacing(const FrameParams& f, const Volume& v) {
 }
 
 std::string stepRaisedNote(const FrameParams& f, const SampleSpacing& s) {
-  const char* why = " is finer than this volume allows (at most 131072 samples a ray)";
+  const std::string why = format(" is finer than this volume allows (at most ",
+                                 std::int64_t(kMaxSamplesPerRay), " samples a ray)");
   if (f.sampling.rda > 0 && s.dtMin != f.sampling.dtMin)
     return format("differential sampling's smallest step ", f.sampling.dtMin, why,
                   "; it is raised to ", s.dtMin);

@@ -13,7 +13,7 @@
 
 namespace voxplore {
 
-/// Model section 4.
+/// docs/rendering-model.md, section 4.
 struct Sampling {
   double step = 0.5;                      ///< dt = step * u
   double earlyTermination = 1.0 / 512.0;  ///< stop when A >= 1 - eps; 0 turns it off

@@ -544,10 +544,9 @@ class PacketTracer {
   /// Marching the samples of a short stretch of empty space between two runs of a ray costs
   /// less than a second job for it (a lane refill, and another round of small kernel calls):
   /// with 64, a few percent more samples for a few percent less time (docs/architecture.md,
-  /// tuning). Those
-  /// samples add nothing: they lie in nodes, slabs and blocks whose opacity is 0 over their
-  /// whole range (post-classification: the sample's own value). Pre-integrated segments span
-  /// two samples, and one across the gap could see the opacity between their values: not
+  /// tuning). Those samples add nothing: they lie in nodes, slabs and blocks whose opacity is 0
+  /// over their whole range (post-classification: the sample's own value). Pre-integrated segments
+  /// span two samples, and one across the gap could see the opacity between their values: not
   /// merged there.
   static constexpr std::int32_t kMergeGap = 64;
   const std::int32_t mergeGap_ = ctx_.march.preIntegration ? 0 : kMergeGap;

@@ -87,8 +87,8 @@ struct FrameSetup {
   TrilinearField field;
   Shader shader;
   double u;
-  SampleSpacing
-      spacing;  ///< dt and differential sampling's bounds (docs/rendering-model.md, section 8)
+  /// dt and differential sampling's bounds (docs/rendering-model.md, section 8).
+  SampleSpacing spacing;
 };
 
 FrameSetup frameSetup(const Volume& volume, const FrameParams& f) {
@@ -101,8 +101,8 @@ RaySample integrate(const Volume& volume, const FrameParams& f, const FrameSetup
   RaySample out;
   double t0, t1;
   if (!intersectBox(ray, volume.boxMin(), volume.boxMax(), &t0, &t1)) return out;
-  t0 = std::max(
-      t0, 0.0);  // a camera inside the box starts at the eye (docs/rendering-model.md, section 6)
+  // A camera inside the box starts at the eye (docs/rendering-model.md, section 6).
+  t0 = std::max(t0, 0.0);
   if (!(t1 > t0)) return out;
   out.entered = true;
 
@@ -132,8 +132,8 @@ RaySample integrate(const Volume& volume, const FrameParams& f, const FrameSetup
       c = D > 0 ? glm::clamp(meanEmission(f.tf, va, vb, u) / D, 0.0, 1.0) : f.tf.colorAt(va);
     } else {
       const double a = std::min(f.tf.opacityAt(va), kMaxOpacity);
-      alpha = -std::expm1((d / u) *
-                          std::log1p(-a));  // 1 - (1-a)^(d/u), docs/rendering-model.md, section 2
+      // 1 - (1-a)^(d/u) (docs/rendering-model.md, section 2).
+      alpha = -std::expm1((d / u) * std::log1p(-a));
       c = f.tf.colorAt(va);
     }
     ++out.samples;

@@ -25,8 +25,9 @@ class TrilinearField {
   glm::dvec3 origin_, invSpacing_;
 };
 
-/// Model section 5 in double precision: the lit colour of a sample of unlit colour c with
-/// gradient g (world units) on a ray of unit direction w, clamped to [0, 1]. Lighting off gives c.
+/// docs/rendering-model.md, section 5 in double precision: the lit colour of a sample of unlit
+/// colour c with gradient g (world units) on a ray of unit direction w, clamped to [0, 1]. Lighting
+/// off gives c.
 class Shader {
  public:
   Shader(const Volume& volume, const FrameParams& frame);
@@ -47,8 +48,8 @@ struct RaySample {
   bool entered = false;
 };
 
-/// Integrates one ray (model sections 3-5), jitter j in [0, 1). With `trace`, appends the
-/// accumulated (C, A) after every sample (for tests of how a ray accumulates).
+/// Integrates one ray (docs/rendering-model.md, sections 3-5), jitter j in [0, 1). With `trace`,
+/// appends the accumulated (C, A) after every sample (for tests of how a ray accumulates).
 RaySample integrateRayReference(const Volume& volume, const FrameParams& frame, const Ray& ray,
                                 double jitter = 0.0, std::vector<glm::dvec4>* trace = nullptr);
 

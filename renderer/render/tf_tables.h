@@ -3,11 +3,10 @@
 //
 // - Sample table: sigma and colour at `entries` values evenly spaced over the volume's range,
 //   interleaved as (r, g, b, sigma) so one lookup touches one cache line; nearest entry.
-// - Pre-integration (docs/rendering-model.md, section 4): prefix integrals of sigma and of c *
-// sigma at the same
-//   values, so a segment from va to vb of any length d gets alpha = 1 - exp(-D d) with
-//   D = (S(vb) - S(va)) / (vb - va), and below one entry's width the sample table's sigma
-//   directly: no division by a vanishing difference, no dependence on the step.
+// - Pre-integration (docs/rendering-model.md, section 4): prefix integrals of sigma and of
+//   c * sigma at the same values, so a segment from va to vb of any length d gets alpha = 1 -
+//   exp(-D d) with D = (S(vb) - S(va)) / (vb - va), and below one entry's width the sample table's
+//   sigma directly: no division by a vanishing difference, no dependence on the step.
 // - Classification: per bin of 256, whether the opacity can be above 0 on it (and whether it is
 //   above 0 all over it), as prefix counts; ranges round outward to whole bins, so a node
 //   whose bins all have opacity 0 provably contributes nothing under the model.

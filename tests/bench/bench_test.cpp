@@ -26,7 +26,7 @@ namespace {
 using test::Result;
 using test::run;
 
-TEST(Cli, ParetoFrontAndDistanceFromIt) {
+TEST(Bench, ParetoFrontAndDistanceFromIt) {
   std::vector<cli::AccuracyPoint> p = {{"a", "fast", 10, 0.01},
                                        {"a", "slow", 100, 0.001},
                                        {"b", "worse", 20, 0.02},
@@ -43,7 +43,7 @@ TEST(Cli, ParetoFrontAndDistanceFromIt) {
   EXPECT_NEAR(cli::distanceFromFront(p[3], p), 0.04, 1e-9);  // within 5%
 }
 
-TEST(Cli, BenchWritesThePapersTablePerInstructionSet) {
+TEST(Bench, WritesThePapersTablePerInstructionSet) {
   test::TempDir dir;
   const std::string json = dir.file("bench.json");
   const Result r = run({"bench", "--scene", "turbulence-256", "--size", "64", "--views", "1",
@@ -75,7 +75,7 @@ TEST(Cli, BenchWritesThePapersTablePerInstructionSet) {
   EXPECT_NE(r.out.find("| TF tables rebuilt in ≤ 5 ms | "), std::string::npos) << r.out;
 }
 
-TEST(Cli, AccuracyReportWritesTableCsvAndPlotWithTheParetoFront) {
+TEST(Bench, AccuracyReportWritesTableCsvAndPlotWithTheParetoFront) {
   test::TempDir dir;
   const std::string vol = dir.file("ml.nrrd"), sess = dir.file("small.voxplore"),
                     png = dir.file("x.png");
@@ -178,7 +178,24 @@ TEST(Quadrature, SegmentStartIsTheReferenceRendererAndFacesLowerTheLitError) {
   EXPECT_LT(split, 0.7 * plain) << "segment start " << plain << ", split at faces " << split;
 }
 
-TEST(Cli, QuadratureStudyTablesEveryQuadratureAtEveryStep) {
+TEST(Quadrature, AStepBelowTheVolumesFloorIsRefusedInOneSentenceNotLoopedOn) {
+  const Volume v = generateVolume(ProceduralKind::Sphere, {16, 16, 16}, VoxelType::UInt8, 0);
+  FrameParams f;
+  f.width = f.height = 4;
+  f.camera = fitCamera(v.boxMin(), v.boxMax(), 30, 20, 1.0);
+  for (double step : {1e-300, 1e-9}) {
+    try {
+      cli::renderQuadrature(v, f, step, cli::Quadrature::Midpoint);
+      ADD_FAILURE() << "step " << step << " was accepted";
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("the quadrature study takes steps of at least"),
+                std::string::npos)
+          << e.what();
+    }
+  }
+}
+
+TEST(Bench, QuadratureStudyTablesEveryQuadratureAtEveryStep) {
   test::TempDir dir;
   const std::string vol = dir.file("ml.nrrd"), sess = dir.file("q.voxplore"),
                     png = dir.file("x.png");

@@ -2,11 +2,9 @@
 
 #include <gtest/gtest.h>
 
-#include <cstdio>
 #include <random>
 
 #include "procedural/procedural.h"
-#include "render/tf_tables.h"
 #include "test_util.h"
 
 namespace voxplore {
@@ -164,40 +162,6 @@ TEST(Bvh, MemoryIsAFractionOfTheVolume) {
   EXPECT_LE(Bvh(v, 4).bytes(), v.bytes() * 2);
   // The default leaf size, tree and slabs together.
   EXPECT_LE(Bvh(v, kDefaultLeafSize).bytes(), v.bytes() / 16);
-}
-
-TEST(Classification, NodesCalledEmptyNeverContributeUnderRandomTransferFunctions) {
-  const unsigned seed = 20261213;
-  std::mt19937 rng(seed);
-  std::uniform_real_distribution<double> u01(0, 1);
-  // Counted, so that a classification that never says "empty" (trivially safe) fails too.
-  int emptyRanges = 0, ranges = 0;
-  for (int trial = 0; trial < 200; ++trial) {
-    TransferFunction tf;
-    const int points = 1 + int(u01(rng) * 6);
-    double v = -50 + u01(rng) * 20;
-    for (int i = 0; i < points; ++i) {
-      v += u01(rng) * 40;
-      tf.opacity.push_back({v, u01(rng) < 0.5 ? 0.0 : u01(rng)});
-    }
-    const TfTables t = buildTfTables(tf, 1.0, -50, 250);
-    for (int q = 0; q < 50; ++q) {
-      double a = -50 + u01(rng) * 300, b = -50 + u01(rng) * 300;
-      if (a > b) std::swap(a, b);
-      ++ranges;
-      if (!t.empty(float(a), float(b))) continue;
-      ++emptyRanges;
-      for (int s = 0; s <= 200; ++s) {
-        const double x = a + (b - a) * s / 200.0;
-        ASSERT_EQ(tf.opacityAt(x), 0.0)
-            << "seed " << seed << " trial " << trial << " range " << a << " " << b;
-      }
-    }
-  }
-  // Of the random ranges, those inside a stretch of zero opacity are empty: many, not all.
-  std::printf("%d of %d ranges classified empty\n", emptyRanges, ranges);
-  EXPECT_GT(emptyRanges, ranges / 10) << "seed " << seed;
-  EXPECT_LT(emptyRanges, ranges) << "seed " << seed;
 }
 
 }  // namespace

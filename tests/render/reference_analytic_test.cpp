@@ -1,4 +1,5 @@
-// The reference renderer against closed forms of the rendering model (sections 2-5).
+// The reference renderer against closed forms of the rendering model (docs/rendering-model.md,
+// sections 2-5).
 #include <gtest/gtest.h>
 
 #include <cmath>

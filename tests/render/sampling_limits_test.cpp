@@ -111,6 +111,25 @@ TEST(SamplingLimits, DifferentialSamplingsSmallestStepIsRaisedToTheFloorToo) {
   EXPECT_LE(fs.samples, fs.rays * kMostSamplesOnARay);
 }
 
+TEST(SamplingLimits, UnderDifferentialSamplingOnlyItsOwnSmallestStepCanBeRaised) {
+  // The uniform step is not sampled under differential sampling: a tiny one raises nothing.
+  const Volume v = generateVolume(ProceduralKind::MarschnerLobb, {24, 20, 16}, VoxelType::UInt8);
+  FrameParams f = faintFrame(v, 1e-9);
+  f.sampling.rda = 0.01;
+  f.sampling.dtMin = 0.2;
+  f.sampling.dtMax = 1.0;
+  SampleSpacing s = sampleSpacing(f, v);
+  EXPECT_FALSE(s.raised);
+  EXPECT_EQ(s.dtMin, 0.2);
+  EXPECT_EQ(s.dtMax, 1.0);
+  f.sampling.dtMin = 1e-12;
+  s = sampleSpacing(f, v);
+  EXPECT_TRUE(s.raised);
+  EXPECT_NE(stepRaisedNote(f, s).find("differential sampling's smallest step"),
+            std::string::npos)
+      << stepRaisedNote(f, s);
+}
+
 TEST(Lattice, EveryIndexAFrameCanReachIsExactAndFoundAgainFromItsTime) {
   // A ray takes at most 2^17 + 1 samples (k = 0 .. 2^17), and leaf spans ask for the first
   // sample at or after its end: k up to 2^17 + 1.

@@ -24,7 +24,6 @@
 #include "core/camera.h"
 #include "kernels/dispatch.h"
 #include "render/fast_renderer.h"
-#include "render/kernel_binding.h"
 #include "render/packet_tracer.h"
 #include "render/reference_renderer.h"
 #include "test_util.h"
@@ -353,28 +352,17 @@ void expectValidPixels(const Image& img, const std::string& what) {
     }
 }
 
-/// The fast renderer's own rays (its ray set-up and lattice) marched one sample a call by the
-/// kernel (SIMD on the current target, or the scalar twin): alpha never decreases and the
-/// colour stays premultiplied along each ray, and each ray ends as the fast renderer's image
-/// without the BVH (one job a ray) ends, bit for bit.
-void expectFastRaysMonotone(const Volume& vol, const FrameParams& f, KernelKind kernel,
+/// The fast renderer's own rays (its plan's ray set-up and lattice) marched one sample a call by
+/// the plan's kernel (SIMD on the current target, or the scalar twin): alpha never decreases
+/// and the colour stays premultiplied along each ray, and each ray ends as the fast renderer's
+/// image without the BVH (one job a ray) ends, bit for bit.
+void expectFastRaysMonotone(FastRenderer& fast, const FrameParams& f, KernelKind kernel,
                             const Image& noBvh, const std::string& what) {
-  const SampleSpacing spacing = sampleSpacing(f, vol);
-  FrameParams g = f;
-  g.sampling.dtMin = spacing.dtMin;
-  g.sampling.dtMax = spacing.dtMax;
-  const float dt = float(spacing.dt);
-  const TfTables tables =
-      buildTfTables(f.tf, referenceLength(f, vol), vol.minValue(), vol.maxValue());
-  const std::vector<MarchStep> step = stepTable(tables, dt);
-  const CameraFrame camera = cameraFrame(g.camera);
-  MarchParams m = marchParamsFor(g, vol, tables, step, dt, camera);
-  const bool simd = kernel == KernelKind::Simd;
-  const MarchFn march = simd && simdSupports(m.vol) ? marchSimd() : &marchScalar;
-  FrameContext ctx{};
-  ctx.frame = &g;
-  ctx.raySetup = simd ? raySetupSimd() : &raySetupScalar;
-  ctx.rays = raySetupFor(g, vol, camera);
+  const std::shared_ptr<const FramePlan> plan = fast.plan(f, {.bvh = false, .kernel = kernel});
+  const FrameContext& ctx = FastRenderer::context(*plan);
+  const FrameParams& g = *ctx.frame;  // the plan's frame, its bounds raised as it samples
+  MarchParams m = ctx.march;
+  const MarchFn march = ctx.kernel;
   Packet packet;
   Counters counters;
   std::vector<float> lattice;
@@ -475,7 +463,7 @@ TEST_P(Stress, FiniteBoundedMonotoneAndFastMatchesReference) {
       EXPECT_LE(double(fs.samples), 3.0 * needed) << what << " samples";
       if (!bvh) noBvh = img;
     }
-    expectFastRaysMonotone(vol, f, kernel, noBvh, isa);
+    expectFastRaysMonotone(fast, f, kernel, noBvh, isa);
   }
   forceSimdTarget(0);
 }
