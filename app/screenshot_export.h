@@ -38,8 +38,6 @@ class ScreenshotExport : public QObject {
   explicit ScreenshotExport(QWidget* dialogParent);
   ~ScreenshotExport() override;  ///< cancels a render in flight (it keeps its own data alive)
 
-  /// An export is rendering or writing.
-  bool running() const { return running_; }
   /// Renders `session` with `renderer` (built for `volume`) as `request` says and writes it;
   /// returns at once, `finished` reports. Refused (Failed) while another export runs, or for
   /// a size out of range.
@@ -57,7 +55,7 @@ class ScreenshotExport : public QObject {
   void end(Outcome outcome, const QString& message);
 
   QWidget* dialogParent_;
-  bool running_ = false;
+  bool running_ = false;                         ///< an export is rendering or writing
   std::weak_ptr<ProgressiveRenderer> exporter_;  ///< the render in flight
 };
 

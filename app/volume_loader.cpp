@@ -20,7 +20,6 @@ std::shared_ptr<VolumeLoader::Job> VolumeLoader::begin() {
   cancel();  // superseded: told to stop; its result is dropped by id when it comes
   ++jobId_;
   job_ = std::make_shared<Job>();
-  busy_ = true;
   return job_;
 }
 
@@ -40,7 +39,6 @@ void VolumeLoader::load(const QString& path, const SessionVolume& spec, int leaf
   connect(watcher, &QFutureWatcher<LoadedVolume>::finished, this, [this, watcher, id] {
     watcher->deleteLater();
     if (id != jobId_) return;  // superseded
-    busy_ = false;
     emit loaded(watcher->result());
   });
   watcher->setFuture(QtConcurrent::run([p, spec, job, leafSize]() -> LoadedVolume {
@@ -89,7 +87,6 @@ void VolumeLoader::rebuild(std::shared_ptr<Volume> volume, int leafSize) {
   connect(watcher, &QFutureWatcher<Result>::finished, this, [this, watcher, id] {
     watcher->deleteLater();
     if (id != jobId_) return;  // superseded
-    busy_ = false;
     const Result r = watcher->result();
     emit rebuilt(r.renderer, r.error);
   });

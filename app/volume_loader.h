@@ -41,8 +41,6 @@ class VolumeLoader : public QObject {
   void rebuild(std::shared_ptr<Volume> volume, int leafSize);
   /// Stops the job in flight; its signal still comes, marked cancelled.
   void cancel();
-  /// A job is in flight.
-  bool busy() const { return busy_; }
   /// The job's progress, 0 to 1 (loading is the first 70%, the BVH the rest).
   double progress() const;
 
@@ -61,7 +59,6 @@ class VolumeLoader : public QObject {
 
   std::shared_ptr<Job> job_;
   std::uint64_t jobId_ = 0;  ///< the newest job; results of older ones are dropped
-  bool busy_ = false;
 };
 
 }  // namespace voxplore::app

@@ -41,8 +41,6 @@ class RenderView : public QWidget {
   /// The name of the world unit the scale bar shows ("mm"; empty: "units").
   void setWorldUnit(const QString& unit);
   QString worldUnit() const { return unit_; }
-  /// A line under the overlay's figures (amber), e.g. why the frame cannot be rendered; empty
-  /// hides it.
   /// Warnings drawn under the overlay's figures, one a line ("\n" between them); "" for none.
   void setOverlayWarning(const QString& warning);
   QString overlayWarning() const { return warning_; }
