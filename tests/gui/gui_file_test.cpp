@@ -74,8 +74,7 @@ class FileTests : public QObject {
     Session saved;
     {
       MainWindow w;
-      QVERIFY(showWindow(w, 800, 600));
-      openAndConverge(w, kBuiltinSamplePath);
+      QVERIFY(test::showSample(w, 800, 600));
       QVERIFY(!w.autosave());  // nothing modified yet
       const QPoint c = w.view()->rect().center();
       test::drag(w.view(), Qt::LeftButton, Qt::NoModifier, c, c + QPoint(-150, 50));

@@ -1,7 +1,6 @@
 // The render view driven as a user drives it: mouse drags, wheel steps and keys sent as events
 // to the real window, including storms of them while frames render.
 #include <QAction>
-#include <QMenuBar>
 #include <glm/geometric.hpp>
 #include <glm/trigonometric.hpp>
 
@@ -11,8 +10,6 @@
 using namespace voxplore;
 using test::converged;
 using test::freshImage;
-using test::openAndConverge;
-using test::showWindow;
 using voxplore::app::MainWindow;
 
 namespace {
@@ -27,14 +24,6 @@ double distance(const Camera& c) {
   return glm::length(c.eye - c.center);
 }
 
-QAction* menuAction(const MainWindow& w, const QString& text) {
-  for (QAction* m : w.menuBar()->actions())
-    if (m->menu())
-      for (QAction* a : m->menu()->actions())
-        if (a->text().remove('&') == text) return a;
-  return nullptr;
-}
-
 }  // namespace
 
 class InteractionTests : public QObject {
@@ -45,9 +34,7 @@ class InteractionTests : public QObject {
 
   void mouseWheelAndKeysMoveTheCamera() {
     MainWindow w;
-    QVERIFY(showWindow(w, 800, 600));
-    openAndConverge(w, kBuiltinSamplePath);
-    if (QTest::currentTestFailed()) return;
+    QVERIFY(test::showSample(w, 800, 600));
     widgets::RenderView* view = w.view();
     const QPoint c = view->rect().center();
     const Camera start = w.session().frame.camera;
@@ -92,7 +79,7 @@ class InteractionTests : public QObject {
     QVERIFY(glm::length(now.eye - start.eye) < 1e-9 * distance(start));
     QVERIFY(glm::length(now.center - start.center) < 1e-9 * distance(start));
     // O toggles the overlay, and the View menu's check mark follows.
-    QAction* overlay = menuAction(w, "Overlay");
+    QAction* overlay = test::menuAction(w, "View", "Overlay");
     QVERIFY(overlay);
     QVERIFY(view->overlayVisible() && overlay->isChecked());
     QTest::keyClick(view, Qt::Key_O);
@@ -110,9 +97,7 @@ class InteractionTests : public QObject {
   // here (checked by deleting RenderView's drop of other generations: this test then fails).
   void eventStormNeverShowsAStaleTileAndEndsFresh() {
     MainWindow w;
-    QVERIFY(showWindow(w, 800, 600));
-    openAndConverge(w, kBuiltinSamplePath);
-    if (QTest::currentTestFailed()) return;
+    QVERIFY(test::showSample(w, 800, 600));
     widgets::RenderView* view = w.view();
     int shown = 0, stale = 0;
     std::uint64_t firstStale = 0, newestThen = 0;

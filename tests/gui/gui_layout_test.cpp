@@ -26,12 +26,16 @@ QList<QDockWidget*> visibleDocks(const MainWindow& w) {
   return out;
 }
 
-QAction* viewMenuAction(const MainWindow& w, const QString& text) {
-  for (QAction* m : w.menuBar()->actions())
-    if (m->menu() && m->text().remove('&') == "View")
-      for (QAction* a : m->menu()->actions())
-        if (a->text().remove('&') == text) return a;
-  return nullptr;
+/// Chooses `action` in the Help menu and returns the dialog named `name` it opens (null when
+/// none opens).
+QDialog* openHelpPage(const MainWindow& w, const QString& action, const char* name) {
+  QAction* a = test::menuAction(w, "Help", action);
+  if (!a) return nullptr;
+  a->trigger();
+  QDialog* dialog = nullptr;
+  return QTest::qWaitFor([&] { return (dialog = w.findChild<QDialog*>(name)) != nullptr; }, 5000)
+             ? dialog
+             : nullptr;
 }
 
 QString describe(const QWidget* w) {
@@ -64,9 +68,7 @@ class LayoutTests : public QObject {
   void fitsSmallScreensWithEveryPanelUsable() {
     QFETCH(QSize, size);
     MainWindow w;
-    QVERIFY(showWindow(w, size.width(), size.height()));
-    test::openAndConverge(w, kBuiltinSamplePath);
-    if (QTest::currentTestFailed()) return;
+    QVERIFY(test::showSample(w, size.width(), size.height()));
     // Nothing forces the window larger than the screen.
     const QSize hint = w.minimumSizeHint(), minimum = w.minimumSize();
     QVERIFY2(hint.width() <= size.width() && hint.height() <= size.height(),
@@ -105,7 +107,7 @@ class LayoutTests : public QObject {
     MainWindow w;
     QVERIFY(showWindow(w, 1280, 720));
     for (QDockWidget* dock : w.findChildren<QDockWidget*>()) {
-      QAction* a = viewMenuAction(w, dock->windowTitle());
+      QAction* a = test::menuAction(w, "View", dock->windowTitle());
       QVERIFY2(a, qPrintable(dock->windowTitle()));
       QVERIFY(a->isCheckable() && a->isChecked());
       a->trigger();
@@ -145,15 +147,8 @@ class LayoutTests : public QObject {
   void shortcutsPageListsEveryShortcutTheWindowHas() {
     MainWindow w;
     QVERIFY(showWindow(w, 1280, 720));
-    QAction* page = nullptr;
-    for (QAction* m : w.menuBar()->actions())
-      if (m->menu() && m->text().remove('&') == "Help")
-        for (QAction* a : m->menu()->actions())
-          if (a->text().remove('&') == "Keyboard Shortcuts") page = a;
-    QVERIFY(page);
-    page->trigger();
-    QDialog* dialog = nullptr;
-    QTRY_VERIFY_WITH_TIMEOUT((dialog = w.findChild<QDialog*>("shortcutsDialog")) != nullptr, 5000);
+    QDialog* dialog = openHelpPage(w, "Keyboard Shortcuts", "shortcutsDialog");
+    QVERIFY(dialog);
     const QString text = dialog->findChild<QTextBrowser*>("text")->toPlainText();
     // Every shortcut of every menu action, with its action's name.
     int listed = 0;
@@ -181,12 +176,8 @@ class LayoutTests : public QObject {
     QVERIFY(text.contains("Remove the selected point"));
     dialog->close();
     // The user guide covers what a new user needs.
-    for (QAction* m : w.menuBar()->actions())
-      if (m->menu() && m->text().remove('&') == "Help")
-        for (QAction* a : m->menu()->actions())
-          if (a->text().remove('&') == "User Guide") a->trigger();
-    QDialog* guide = nullptr;
-    QTRY_VERIFY_WITH_TIMEOUT((guide = w.findChild<QDialog*>("userGuide")) != nullptr, 5000);
+    QDialog* guide = openHelpPage(w, "User Guide", "userGuide");
+    QVERIFY(guide);
     const QString g = guide->findChild<QTextBrowser*>("text")->toPlainText();
     for (const char* topic : {"Opening data", "Raw files", "Transfer function",
                               "Lighting and render settings", "Sessions", "Screenshots"})

@@ -3,7 +3,10 @@
 // questions the window asks.
 #pragma once
 
+#include <QAction>
 #include <QApplication>
+#include <QMainWindow>
+#include <QMenuBar>
 #include <QMessageBox>
 #include <QMimeData>
 #include <QPushButton>
@@ -51,6 +54,27 @@ inline void openAndConverge(MainWindow& w, const QString& path) {
   w.openPath(path);
   QTRY_VERIFY_WITH_TIMEOUT(loaded.count() == 1, 60000);
   QTRY_VERIFY_WITH_TIMEOUT(converged(w), 60000);
+}
+
+/// Shows the window (showWindow) with the built-in sample open and converged; false when either
+/// failed (the failure is reported).
+inline bool showSample(MainWindow& w, int width, int height) {
+  if (!showWindow(w, width, height)) return false;
+  openAndConverge(w, kBuiltinSamplePath);
+  return !QTest::currentTestFailed();
+}
+
+/// The action named `text` (its & and a trailing "..." left out) in the menu bar's `menu`.
+inline QAction* menuAction(const QMainWindow& w, const QString& menu, const QString& text) {
+  for (QAction* m : w.menuBar()->actions()) {
+    if (!m->menu() || m->text().remove('&') != menu) continue;
+    for (QAction* a : m->menu()->actions()) {
+      QString name = a->text().remove('&');
+      if (name.endsWith("...")) name.chop(3);
+      if (name == text) return a;
+    }
+  }
+  return nullptr;
 }
 
 /// A left (or other) button drag from `from` to `to` in `steps` mouse moves, as a user's.

@@ -59,9 +59,7 @@ class WindowTests : public QObject {
 
   void controlsReachTheRenderer() {
     MainWindow w;
-    QVERIFY(showWindow(w, 900, 640));
-    openAndConverge(w, kBuiltinSamplePath);
-    if (QTest::currentTestFailed()) return;
+    QVERIFY(test::showSample(w, 900, 640));
     const std::uint64_t g = w.progressive()->status().generation;
     // Lighting: a spin box edit changes the frame and starts a new one.
     w.lightingPanel()->spin("ka")->setValue(0.45);
@@ -87,9 +85,7 @@ class WindowTests : public QObject {
 
   void numericEntryDifferentialAndLeafSize() {
     MainWindow w;
-    QVERIFY(showWindow(w, 900, 700));
-    openAndConverge(w, kBuiltinSamplePath);
-    if (QTest::currentTestFailed()) return;
+    QVERIFY(test::showSample(w, 900, 700));
     // Numeric entry edits the selected TF point.
     widgets::TransferFunctionEditor* ed = w.tfEditor();
     const auto first = ed->transferFunction().opacity[1];
@@ -175,9 +171,7 @@ class WindowTests : public QObject {
   void droppedFileOpens() {
     QTemporaryDir dir;
     MainWindow w;
-    QVERIFY(showWindow(w, 700, 500));
-    openAndConverge(w, kBuiltinSamplePath);
-    if (QTest::currentTestFailed()) return;
+    QVERIFY(test::showSample(w, 700, 500));
     QSignalSpy loaded(&w, &MainWindow::volumeLoaded);
     test::dropOn(w, writeSphere(dir, "dropped.nrrd"));
     QTRY_VERIFY_WITH_TIMEOUT(loaded.count() == 1, 60000);
@@ -206,9 +200,7 @@ class WindowTests : public QObject {
     QImage first;
     {
       MainWindow w;
-      QVERIFY(showWindow(w, 900, 640));
-      openAndConverge(w, kBuiltinSamplePath);
-      if (QTest::currentTestFailed()) return;
+      QVERIFY(test::showSample(w, 900, 640));
       orbitByMouse(w, -100, 35);
       w.lightingPanel()->spin("ks")->setValue(0.6);
       w.tfEditor()->scaleOpacity(0.7);
@@ -229,9 +221,7 @@ class WindowTests : public QObject {
   void screenshotMatchesTheHeadlessRender() {
     QTemporaryDir dir;
     MainWindow w;
-    QVERIFY(showWindow(w, 700, 500));
-    openAndConverge(w, kBuiltinSamplePath);
-    if (QTest::currentTestFailed()) return;
+    QVERIFY(test::showSample(w, 700, 500));
     orbitByMouse(w, 60, 25);
     QTRY_VERIFY_WITH_TIMEOUT(converged(w), 60000);
     const QString shot = dir.filePath("shot.png");
@@ -333,9 +323,7 @@ class WindowTests : public QObject {
           "raw\n\n1234");
     }
     MainWindow w;
-    QVERIFY(showWindow(w, 640, 480));
-    openAndConverge(w, kBuiltinSamplePath);
-    if (QTest::currentTestFailed()) return;
+    QVERIFY(test::showSample(w, 640, 480));
     QSignalSpy errors(&w, &MainWindow::errorShown);
     w.openPath(bad);
     QTRY_VERIFY_WITH_TIMEOUT(errors.count() == 1, 60000);
@@ -436,9 +424,7 @@ class WindowTests : public QObject {
   void statusErrorsClearAfterALaterSuccess() {
     QTemporaryDir dir;
     MainWindow w;
-    QVERIFY(showWindow(w, 800, 600));
-    openAndConverge(w, kBuiltinSamplePath);
-    if (QTest::currentTestFailed()) return;
+    QVERIFY(test::showSample(w, 800, 600));
     // A transfer function that cannot be read, then one that can.
     const QString bad = dir.filePath("bad.json"), good = dir.filePath("good.json");
     {
