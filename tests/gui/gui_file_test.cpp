@@ -50,6 +50,20 @@ void writeBytes(const QString& path, const QByteArray& bytes) {
   QVERIFY(f.write(bytes) == bytes.size());
 }
 
+/// The process's working directory is `path` while this lives, the one before again after.
+class WorkingDirectory {
+ public:
+  explicit WorkingDirectory(const QString& path) : saved_(QDir::currentPath()) {
+    QDir::setCurrent(path);
+  }
+  ~WorkingDirectory() { QDir::setCurrent(saved_); }
+  WorkingDirectory(const WorkingDirectory&) = delete;
+  WorkingDirectory& operator=(const WorkingDirectory&) = delete;
+
+ private:
+  QString saved_;
+};
+
 /// The raw import dialog once it is open.
 widgets::RawImportDialog* rawDialog(const MainWindow& w) {
   for (auto* d : w.findChildren<widgets::RawImportDialog*>())
@@ -231,15 +245,15 @@ class FileTests : public QObject {
                          QStringList{dir.filePath("v.nrrd"), dir.filePath("sub/../v.nrrd")});
     MainWindow w;
     QVERIFY(showWindow(w, 800, 600));
-    const QString cwd = QDir::currentPath();
-    QDir::setCurrent(dir.path());
-    for (const QString& p : {QString("v.nrrd"), dir.filePath("v.nrrd"),
-                             dir.filePath("sub/../v.nrrd"), dir.filePath("link.nrrd")}) {
-      QSignalSpy loaded(&w, &MainWindow::volumeLoaded);
-      w.openPath(p);
-      QTRY_VERIFY_WITH_TIMEOUT(loaded.count() == 1, 60000);
+    {
+      const WorkingDirectory cd(dir.path());  // restored also when a check below fails
+      for (const QString& p : {QString("v.nrrd"), dir.filePath("v.nrrd"),
+                               dir.filePath("sub/../v.nrrd"), dir.filePath("link.nrrd")}) {
+        QSignalSpy loaded(&w, &MainWindow::volumeLoaded);
+        w.openPath(p);
+        QTRY_VERIFY_WITH_TIMEOUT(loaded.count() == 1, 60000);
+      }
     }
-    QDir::setCurrent(cwd);
     const QStringList recent = QSettings().value("recentFiles").toStringList();
     const QString canonical = QFileInfo(dir.filePath("v.nrrd")).canonicalFilePath();
     QCOMPARE(recent, QStringList{canonical});
