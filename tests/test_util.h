@@ -2,8 +2,6 @@
 #pragma once
 
 #include <gtest/gtest.h>
-#include <signal.h>
-#include <sys/resource.h>
 
 #include <algorithm>
 #include <filesystem>
@@ -15,6 +13,7 @@
 
 #include "core/error.h"
 #include "core/volume.h"
+#include "file_size_limit.h"
 #include "io/volume_header.h"
 
 namespace voxplore::test {
@@ -99,30 +98,6 @@ inline std::string errorOf(const std::function<void()>& f) {
   ADD_FAILURE() << "expected a voxplore::Error";
   return {};
 }
-
-/// While alive, writes to regular files past `bytes` fail with EFBIG, as writes to a full disk
-/// fail: lowers this process's soft RLIMIT_FSIZE and ignores SIGXFSZ (which would kill it),
-/// restoring both when it dies. Tests run one at a time, so nothing else writes meanwhile.
-class FileSizeLimit {
- public:
-  explicit FileSizeLimit(rlim_t bytes) {
-    getrlimit(RLIMIT_FSIZE, &saved_);
-    previous_ = signal(SIGXFSZ, SIG_IGN);
-    rlimit limit = saved_;
-    limit.rlim_cur = saved_.rlim_max == RLIM_INFINITY ? bytes : std::min(bytes, saved_.rlim_max);
-    EXPECT_EQ(setrlimit(RLIMIT_FSIZE, &limit), 0);
-  }
-  ~FileSizeLimit() {
-    setrlimit(RLIMIT_FSIZE, &saved_);
-    signal(SIGXFSZ, previous_);
-  }
-  FileSizeLimit(const FileSizeLimit&) = delete;
-  FileSizeLimit& operator=(const FileSizeLimit&) = delete;
-
- private:
-  rlimit saved_{};
-  sighandler_t previous_ = SIG_DFL;
-};
 
 /// The names of the entries of a folder, sorted.
 inline std::vector<std::string> folderEntries(const std::filesystem::path& folder) {

@@ -5,6 +5,8 @@
 
 #include <QAction>
 #include <QApplication>
+#include <QDir>
+#include <QFile>
 #include <QMainWindow>
 #include <QMenuBar>
 #include <QMessageBox>
@@ -17,6 +19,7 @@
 #include <QtTest>
 #include <memory>
 
+#include "../file_size_limit.h"
 #include "display.h"
 #include "main_window.h"
 #include "render_view.h"
@@ -132,6 +135,17 @@ class Answer : public QObject {
 /// Answers the unsaved-changes question with `button` for as long as it lives.
 inline std::unique_ptr<Answer> answerUnsaved(QMessageBox::StandardButton button) {
   return std::make_unique<Answer>("unsavedChanges", button);
+}
+
+/// The bytes of a file (empty when it cannot be read).
+inline QByteArray fileBytes(const QString& path) {
+  QFile f(path);
+  return f.open(QIODevice::ReadOnly) ? f.readAll() : QByteArray();
+}
+
+/// The names of every entry of a folder (hidden ones too), sorted.
+inline QStringList folderEntries(const QString& folder) {
+  return QDir(folder).entryList(QDir::AllEntries | QDir::Hidden | QDir::NoDotAndDotDot, QDir::Name);
 }
 
 /// Fails on every Qt warning, except the offscreen platform's note that it cannot propagate

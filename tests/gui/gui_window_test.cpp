@@ -251,6 +251,39 @@ class WindowTests : public QObject {
     QCOMPARE(w.lastError(), done.at(1).at(1).toString());
   }
 
+  // A screenshot that cannot be written (a full disk) fails in one sentence, leaves an earlier
+  // file of that name byte for byte as it was, and creates no file where there was none.
+  void aFullDiskFailsTheScreenshotInOneSentenceAndKeepsTheEarlierFile() {
+    QTemporaryDir dir;
+    MainWindow w;
+    QVERIFY(test::showSample(w, 700, 500));
+    const QString shot = dir.filePath("shot.png");
+    QSignalSpy done(&w, &MainWindow::exportFinished);
+    w.exportScreenshot(shot, 320, 200, false);
+    QTRY_VERIFY_WITH_TIMEOUT(done.count() == 1, 60000);
+    QVERIFY2(done.at(0).at(0).toBool(), qPrintable(done.at(0).at(1).toString()));
+    const QByteArray earlier = test::fileBytes(shot);
+    QVERIFY(!earlier.isEmpty());
+    orbitByMouse(w, 40, 10);  // another image, so a rewrite of the file would show
+    QTRY_VERIFY_WITH_TIMEOUT(converged(w), 60000);
+    {
+      const test::FileSizeLimit full(rlim_t(earlier.size() / 4));  // the image needs more
+      w.exportScreenshot(shot, 320, 200, false);
+      QTRY_VERIFY_WITH_TIMEOUT(done.count() == 2, 60000);
+      w.exportScreenshot(dir.filePath("new.png"), 320, 200, false);
+      QTRY_VERIFY_WITH_TIMEOUT(done.count() == 3, 60000);
+    }
+    QVERIFY(!done.at(1).at(0).toBool());
+    QCOMPARE(done.at(1).at(1).toString(),
+             QString("shot.png: cannot write (File too large); the earlier file is unchanged"));
+    QVERIFY(!done.at(2).at(0).toBool());
+    QCOMPARE(done.at(2).at(1).toString(),
+             QString("new.png: cannot write (File too large); the file was not created"));
+    QCOMPARE(w.lastError(), done.at(2).at(1).toString());
+    QVERIFY(test::fileBytes(shot) == earlier);
+    QCOMPARE(test::folderEntries(dir.path()), QStringList{"shot.png"});  // nothing else
+  }
+
   void datasetBrowserShowsHeadersAndHdf5Datasets() {
     QTemporaryDir dir;
     const QString nrrd = dir.filePath("ml.nrrd");
