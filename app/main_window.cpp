@@ -88,13 +88,14 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
   connect(loader_, &VolumeLoader::loaded, this, &MainWindow::loadFinished);
   connect(loader_, &VolumeLoader::rebuilt, this, &MainWindow::bvhRebuilt);
   export_ = new ScreenshotExport(this);
-  connect(export_, &ScreenshotExport::stage, this, &MainWindow::showStatus);
+  connect(export_, &ScreenshotExport::stage, this,
+          [this](const QString& text) { setStatus(StatusKind::Info, text); });
   connect(export_, &ScreenshotExport::finished, this,
           [this](ScreenshotExport::Outcome outcome, const QString& message) {
             if (outcome == ScreenshotExport::Outcome::Written)
-              showStatus(tr("Exported %1").arg(QFileInfo(message).fileName()));
+              setStatus(StatusKind::Info, tr("Exported %1").arg(QFileInfo(message).fileName()));
             else if (outcome == ScreenshotExport::Outcome::Cancelled)
-              showStatus(tr("Export: %1").arg(message));
+              setStatus(StatusKind::Info, tr("Export: %1").arg(message));
             else
               showError(message);
             emit exportFinished(outcome == ScreenshotExport::Outcome::Written, message);
@@ -113,13 +114,13 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
         return sessionToSave();
       },
       this);
+  // Autosave is best effort: a failure is an error in the status bar, not a dialog, and a
+  // later write that works clears it.
   connect(autosave_, &Autosave::failed, this, [this](const QString& m) {
-    statusText_->setText(tr("Autosave failed: %1").arg(m));  // best effort, no dialog
-    statusKind_ = StatusKind::Error;
+    setStatus(StatusKind::AutosaveError, tr("Autosave failed: %1").arg(m));
   });
   connect(autosave_, &Autosave::written, this, [this] {
-    if (statusKind_ == StatusKind::Error && statusText_->text().startsWith(tr("Autosave failed")))
-      showStatus({});
+    if (statusKind_ == StatusKind::AutosaveError) setStatus(StatusKind::Info, {});
   });
   settings_->setInstructionSet(qs(simdTargetName()));
   browser_->setRecentFiles(recentFiles());
@@ -147,7 +148,8 @@ void MainWindow::buildTransferFunctionDock() {
   addDockWidget(Qt::BottomDockWidgetArea, dock);
   connect(tfToolbar_, &widgets::TransferFunctionToolbar::errorOccurred, this,
           &MainWindow::showError);
-  connect(tfToolbar_, &widgets::TransferFunctionToolbar::message, this, &MainWindow::showStatus);
+  connect(tfToolbar_, &widgets::TransferFunctionToolbar::message, this,
+          [this](const QString& text) { setStatus(StatusKind::Info, text); });
   connect(tfEditor_, &widgets::TransferFunctionEditor::transferFunctionChanged, this,
           [this](const TransferFunction& tf, bool dragging) {
             session_.frame.tf = tf;
@@ -343,19 +345,16 @@ QString MainWindow::statusMessage() const {
   return statusText_->text();
 }
 
-void MainWindow::showStatus(const QString& message) {
-  statusKind_ = StatusKind::Info;
-  statusText_->setStyleSheet({});
-  statusText_->setText(message);
-  statusText_->setToolTip(message);
+void MainWindow::setStatus(StatusKind kind, const QString& text) {
+  statusKind_ = kind;
+  statusText_->setStyleSheet(kind == StatusKind::Info ? QString() : QString("color: #c0392b"));
+  statusText_->setText(text);
+  statusText_->setToolTip(text);  // the label cuts a long message at the window's edge
 }
 
 void MainWindow::showError(const QString& message) {
   lastError_ = message;
-  statusKind_ = StatusKind::Error;
-  statusText_->setStyleSheet("color: #c0392b");
-  statusText_->setText(message);
-  statusText_->setToolTip(message);
+  setStatus(StatusKind::Error, message);
   emit errorShown(message);
   if (!quietErrors_) QMessageBox::warning(this, tr("Voxplore"), message);
 }
@@ -460,7 +459,7 @@ void MainWindow::startLoad(PendingLoad load) {
   // A load or BVH build in flight is superseded: told to stop, its result dropped when it
   // comes (no waiting on the UI thread).
   setState(WindowState::Loading);
-  showStatus(tr("Loading %1...").arg(QFileInfo(load.path).fileName()));
+  setStatus(StatusKind::Info, tr("Loading %1...").arg(QFileInfo(load.path).fileName()));
   loader_->load(load.path, load.volume, leafSize_);
   pending_ = std::move(load);
 }
@@ -471,7 +470,7 @@ void MainWindow::loadFinished(const LoadedVolume& r) {
   if (!r.error.empty()) {
     setState(volume_ ? WindowState::Ready : WindowState::Empty);  // the current volume stays
     if (r.cancelled)
-      showStatus(tr("Loading cancelled"));  // the user asked: no error dialog
+      setStatus(StatusKind::Info, tr("Loading cancelled"));  // the user asked: no error dialog
     else
       showError(qs(r.error));
     // A build dropped for this load, or a leaf size chosen meanwhile.
@@ -516,14 +515,15 @@ void MainWindow::loadFinished(const LoadedVolume& r) {
   }
   updateTitle();
   requestRender();
-  showStatus(tr("%1: %2 x %3 x %4 %5")
-                 .arg(load.path == kBuiltinSamplePath ? tr("Sample volume")
-                                                      : QFileInfo(load.path).fileName())
-                 .arg(volume_->dims()[0])
-                 .arg(volume_->dims()[1])
-                 .arg(volume_->dims()[2])
-                 .arg(voxelTypeName(volume_->type())) +
-             warnings);
+  setStatus(StatusKind::Info,
+            tr("%1: %2 x %3 x %4 %5")
+                    .arg(load.path == kBuiltinSamplePath ? tr("Sample volume")
+                                                         : QFileInfo(load.path).fileName())
+                    .arg(volume_->dims()[0])
+                    .arg(volume_->dims()[1])
+                    .arg(volume_->dims()[2])
+                    .arg(voxelTypeName(volume_->type())) +
+                warnings);
   // A leaf size chosen while loading: the load built the BVH with the one before.
   if (renderer_->bvh().leafSize() != leafSize_) rebuildBvh(leafSize_);
   emit volumeLoaded();
@@ -567,7 +567,7 @@ void MainWindow::rebuildBvh(int leafSize) {
   // A load, or a build, in flight picks the new size up when it finishes.
   if (state_ != WindowState::Ready) return;
   setState(WindowState::RebuildingBvh);
-  showStatus(tr("Building the BVH (leaf size %1)...").arg(leafSize));
+  setStatus(StatusKind::Info, tr("Building the BVH (leaf size %1)...").arg(leafSize));
   loader_->rebuild(volume_, leafSize);
 }
 
@@ -578,9 +578,10 @@ void MainWindow::bvhRebuilt(std::shared_ptr<FastRenderer> renderer, const QStrin
     return;  // the current renderer stays
   }
   useRenderer(renderer, volume_);
-  showStatus(tr("BVH rebuilt with leaf size %1 (%2)")
-                 .arg(renderer_->bvh().leafSize())
-                 .arg(QLocale().formattedDataSize(qint64(renderer_->bvh().bytes()))));
+  setStatus(StatusKind::Info,
+            tr("BVH rebuilt with leaf size %1 (%2)")
+                .arg(renderer_->bvh().leafSize())
+                .arg(QLocale().formattedDataSize(qint64(renderer_->bvh().bytes()))));
   if (renderer_->bvh().leafSize() != leafSize_) rebuildBvh(leafSize_);  // changed meanwhile
   requestRender();
 }
@@ -673,14 +674,10 @@ void MainWindow::updateStatus() {
   view_->setOverlayWarning(warnings.join('\n'));
   if (st.error == lastRenderError_) return;
   lastRenderError_ = st.error;
-  if (!st.error.empty()) {
-    statusText_->setText(message);
-    statusText_->setToolTip(message);
-    statusText_->setStyleSheet("color: #c0392b");
-    statusKind_ = StatusKind::RenderError;
-  } else if (statusKind_ == StatusKind::RenderError) {
-    showStatus({});  // the frame renders again: the error is past
-  }
+  if (!st.error.empty())
+    setStatus(StatusKind::RenderError, message);
+  else if (statusKind_ == StatusKind::RenderError)
+    setStatus(StatusKind::Info, {});  // the frame renders again: the error is past
 }
 
 Session MainWindow::sessionToSave() const {
@@ -711,7 +708,7 @@ bool MainWindow::saveSessionTo(const QString& path) {
   autosave_->discard();
   browser_->setRecentFiles(addRecentFile(sessionPath_));
   updateTitle();
-  showStatus(tr("Saved %1").arg(QFileInfo(path).fileName()));
+  setStatus(StatusKind::Info, tr("Saved %1").arg(QFileInfo(path).fileName()));
   return true;
 }
 

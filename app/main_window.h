@@ -123,7 +123,9 @@ class MainWindow : public QMainWindow {
     std::optional<Session> session;  ///< Session and Recovery: the session to show
     QString sessionPath;             ///< Session: the file it came from
   };
-  enum class StatusKind { Info, Error, RenderError };
+  /// What the status bar shows: a message, or an error (in red); the last two kinds clear
+  /// themselves when their cause is past (an autosave written, a frame that renders again).
+  enum class StatusKind { Info, Error, AutosaveError, RenderError };
 
   void buildDocks();
   void buildTransferFunctionDock();
@@ -133,9 +135,11 @@ class MainWindow : public QMainWindow {
   void buildStatusBar();
   void connectView();
   void setState(WindowState next);
+  /// The one way the status bar changes: `text` replaces what it showed, in red for an error,
+  /// in full in its tooltip.
+  void setStatus(StatusKind kind, const QString& text);
+  /// An error: in the status bar (setStatus), errorShown, and a dialog unless errors are quiet.
   void showError(const QString& message);
-  /// A message for the status bar that replaces any error shown there.
-  void showStatus(const QString& message);
   /// Asks Save / Discard / Cancel when the session has unsaved changes; true to go on.
   bool maySessionBeReplaced(const QString& question);
   void askRawLayout(const QString& path);

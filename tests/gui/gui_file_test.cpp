@@ -5,6 +5,7 @@
 #include <QDir>
 #include <QDoubleSpinBox>
 #include <QFile>
+#include <QLabel>
 #include <QListWidget>
 #include <QPushButton>
 #include <QSettings>
@@ -137,6 +138,47 @@ class FileTests : public QObject {
     QVERIFY(w.close());
     QCOMPARE(discard->asked, 1);
     QVERIFY(!QFileInfo::exists(MainWindow::autosavePath()));
+  }
+
+  // An autosave that cannot be written (a full disk) says why in one sentence in the status bar,
+  // shown as an error, and leaves the last autosave byte for byte as it was.
+  void aFullDiskFailsTheAutosaveInOneSentenceAndKeepsTheLastOne() {
+    const QString path = MainWindow::autosavePath();
+    QFile::remove(path);
+    {
+      MainWindow w;
+      QVERIFY(test::showSample(w, 800, 600));
+      w.lightingPanel()->spin("kd")->setValue(0.9);
+      QVERIFY(w.autosave());
+      w.autosaver()->waitForWrites();
+      const QByteArray earlier = test::fileBytes(path);
+      QVERIFY(!earlier.isEmpty());
+      const QStringList entries = test::folderEntries(QFileInfo(path).path());
+      QSignalSpy failed(w.autosaver(), &app::Autosave::failed);
+      w.lightingPanel()->spin("kd")->setValue(0.8);
+      {
+        const test::FileSizeLimit full(rlim_t(earlier.size() / 4));  // the session needs more
+        QVERIFY(w.autosave());
+        w.autosaver()->waitForWrites();
+      }
+      QTRY_COMPARE_WITH_TIMEOUT(failed.count(), 1, 10000);
+      const QString sentence =
+          "autosave.voxplore: cannot write (File too large); the earlier file is unchanged";
+      QCOMPARE(failed.at(0).at(0).toString(), sentence);
+      const auto* status = w.findChild<QLabel*>("statusText");
+      QVERIFY(status);
+      QCOMPARE(status->text(), "Autosave failed: " + sentence);
+      QCOMPARE(status->toolTip(), status->text());  // the whole sentence
+      QVERIFY2(status->styleSheet().contains("color"), "not shown as an error");
+      QVERIFY(test::fileBytes(path) == earlier);
+      QCOMPARE(test::folderEntries(QFileInfo(path).path()), entries);  // no temporary file left
+      // The next autosave that works clears the message.
+      QVERIFY(w.autosave());
+      w.autosaver()->waitForWrites();
+      QTRY_VERIFY_WITH_TIMEOUT(w.statusMessage().isEmpty(), 10000);
+      QCOMPARE(loadSession(path.toStdString()).frame.lighting.kd, 0.8);
+    }
+    QFile::remove(path);
   }
 
   void anotherInstanceOwnsTheAutosave() {
