@@ -213,6 +213,7 @@ void MainWindow::buildStatusBar() {
   progress_->setMaximumWidth(220);
   progress_->setVisible(false);
   cancelLoad_ = new QPushButton(tr("Cancel"), this);
+  cancelLoad_->setObjectName("cancelLoad");
   cancelLoad_->setVisible(false);
   statusText_ = new QLabel(this);
   statusText_->setObjectName("statusText");
@@ -646,7 +647,10 @@ void MainWindow::resetCamera() {
 }
 
 void MainWindow::markModified() {
-  if (!volume_ || state_ == WindowState::Loading) return;
+  // Also while a load runs: the edit is of the session shown, which stays when the load fails
+  // or is cancelled. A load that succeeds sets the flag for its own session after showing it
+  // (loadFinished), so the panels following the new session do not count as edits.
+  if (!volume_) return;
   setWindowModified(true);
 }
 

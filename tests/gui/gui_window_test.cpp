@@ -1,11 +1,13 @@
 // The main window under QT_QPA_PLATFORM=offscreen: the real window, widgets and renderer,
 // driven as a user would (mouse and keys where it matters), with no Qt warning allowed.
 #include <hdf5.h>
+#include <sys/stat.h>
 
 #include <QCheckBox>
 #include <QComboBox>
 #include <QDoubleSpinBox>
 #include <QFile>
+#include <QPushButton>
 #include <QTemporaryDir>
 #include <sstream>
 
@@ -43,6 +45,27 @@ QString writeSphere(const QTemporaryDir& dir, const QString& name, int n = 24) {
   writeNrrd(generateVolume(ProceduralKind::Sphere, {n, n, n}, VoxelType::UInt8),
             path.toStdString());
   return path;
+}
+
+/// An HDF5 file whose dataset "/d" keeps its voxels in an external file that is a FIFO no one
+/// writes: reading them waits, as on a disk that never answers, until the load is cancelled.
+/// Empty when it could not be made.
+QString writeHdf5OnAFifo(const QTemporaryDir& dir) {
+  const QString h5 = dir.filePath("stalled.h5"), fifo = dir.filePath("voxels.fifo");
+  const hid_t f = H5Fcreate(h5.toStdString().c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+  if (f < 0) return {};
+  const hsize_t dims[3] = {8, 8, 8};
+  const hid_t space = H5Screate_simple(3, dims, nullptr);
+  const hid_t dcpl = H5Pcreate(H5P_DATASET_CREATE);
+  H5Pset_external(dcpl, fifo.toStdString().c_str(), 0, 8 * 8 * 8 * sizeof(float));
+  H5Pset_fill_time(dcpl, H5D_FILL_TIME_NEVER);  // creating the dataset writes nothing there
+  const hid_t ds = H5Dcreate2(f, "/d", H5T_IEEE_F32LE, space, H5P_DEFAULT, dcpl, H5P_DEFAULT);
+  const bool made = ds >= 0;
+  if (made) H5Dclose(ds);
+  H5Pclose(dcpl);
+  H5Sclose(space);
+  H5Fclose(f);
+  return made && ::mkfifo(fifo.toStdString().c_str(), 0600) == 0 ? h5 : QString();
 }
 
 QString volumeName(const MainWindow& w) {
@@ -343,6 +366,62 @@ class WindowTests : public QObject {
     QCOMPARE(errors.count(), 0);
     QTRY_VERIFY_WITH_TIMEOUT(converged(w), 60000);
     QCOMPARE(w.view()->frameImage(), freshImage(w));
+  }
+
+  // Edits made while a load runs are edits of the session shown: when the load fails or is
+  // cancelled that session stays, and quitting or opening another file asks to save it.
+  void editsDuringALoadThatFailsOrIsCancelledAreKeptAsUnsaved() {
+    QTemporaryDir dir;
+    const QString broken = dir.filePath("short.nrrd");
+    {
+      QFile f(broken);
+      QVERIFY(f.open(QIODevice::WriteOnly));
+      f.write("NRRD0004\ntype: uint8\ndimension: 3\nsizes: 9 9 9\nencoding: raw\n\n");
+    }
+    const QString stalled = writeHdf5OnAFifo(dir);
+    QVERIFY(!stalled.isEmpty());
+    const QString other = writeSphere(dir, "other.nrrd");
+    MainWindow w;
+    QVERIFY(test::showSample(w, 800, 600));
+    QVERIFY(!w.isWindowModified());
+    QSignalSpy errors(&w, &MainWindow::errorShown);
+    // A load that fails (its result comes only once this test yields to the event loop).
+    w.openPath(broken);
+    QCOMPARE(w.state(), WindowState::Loading);
+    w.lightingPanel()->spin("kd")->setValue(0.55);
+    QTRY_COMPARE_WITH_TIMEOUT(errors.count(), 1, 30000);
+    QCOMPARE(w.state(), WindowState::Ready);
+    QCOMPARE(w.session().frame.lighting.kd, 0.55);
+    QVERIFY(w.isWindowModified());
+    {
+      const auto cancel = test::answerUnsaved(QMessageBox::Cancel);
+      QVERIFY(!w.close());
+      w.openPath(other);
+      QCOMPARE(cancel->asked, 2);
+      QCOMPARE(w.state(), WindowState::Ready);  // nothing opened
+    }
+    // A load cancelled while it waits for its data.
+    QVERIFY(w.saveSessionTo(dir.filePath("s.voxplore")));
+    QVERIFY(!w.isWindowModified());
+    w.openVolume(stalled, "/d");
+    QCOMPARE(w.state(), WindowState::Loading);
+    w.lightingPanel()->spin("kd")->setValue(0.65);
+    auto* cancelLoad = w.findChild<QPushButton*>("cancelLoad");
+    QVERIFY(cancelLoad && cancelLoad->isVisible());
+    QTest::mouseClick(cancelLoad, Qt::LeftButton);
+    QTRY_COMPARE_WITH_TIMEOUT(w.state(), WindowState::Ready, 30000);
+    QCOMPARE(w.statusMessage(), QString("Loading cancelled"));
+    QCOMPARE(QString::fromStdString(w.session().volume.path), QString(kBuiltinSamplePath));
+    QCOMPARE(w.session().frame.lighting.kd, 0.65);
+    QVERIFY(w.isWindowModified());
+    {
+      const auto cancel = test::answerUnsaved(QMessageBox::Cancel);
+      QVERIFY(!w.close());
+      w.openPath(other);
+      QCOMPARE(cancel->asked, 2);
+      QCOMPARE(w.state(), WindowState::Ready);
+    }
+    QCOMPARE(errors.count(), 1);  // the cancelled load is no error
   }
 
   void malformedFileShowsAnErrorAndTheAppStaysUsable() {
