@@ -575,8 +575,15 @@ void MainWindow::rebuildBvh(int leafSize) {
 void MainWindow::bvhRebuilt(std::shared_ptr<FastRenderer> renderer, const QString& error) {
   setState(WindowState::Ready);
   if (!renderer) {
+    // Failed or cancelled: the current renderer stays, and the leaf size asked for (in the
+    // window and the panel) goes back to its BVH's, so the next load or build does not ask
+    // for the size that just failed.
+    leafSize_ = renderer_->bvh().leafSize();
+    widgets::RenderSettings rs = settings_->settings();
+    rs.leafSize = leafSize_;
+    settings_->setSettings(rs);
     if (!error.isEmpty()) showError(tr("Could not rebuild the BVH: %1").arg(error));
-    return;  // the current renderer stays
+    return;
   }
   useRenderer(renderer, volume_);
   setStatus(StatusKind::Info,

@@ -191,6 +191,35 @@ class WindowTests : public QObject {
     QCOMPARE(errors.count(), 1);
   }
 
+  // A BVH build that fails keeps the BVH in use, and the panel and the window go back to its
+  // leaf size, so the next load and build use a size that works.
+  void aFailedBvhRebuildKeepsTheLeafSizeInUse() {
+    QTemporaryDir dir;
+    MainWindow w;
+    QVERIFY(test::showSample(w, 800, 600));
+    QSignalSpy errors(&w, &MainWindow::errorShown);
+    auto* leaf = w.settingsPanel()->findChild<QComboBox*>("leafSize");
+    QVERIFY(leaf);
+    const int inUse = w.renderer()->bvh().leafSize();
+    // The panel offers only sizes that build: one the BVH refuses makes a build that fails.
+    leaf->addItem("100", 100);
+    leaf->setCurrentIndex(leaf->count() - 1);
+    QCOMPARE(w.state(), WindowState::RebuildingBvh);
+    QTRY_COMPARE_WITH_TIMEOUT(w.state(), WindowState::Ready, 30000);
+    QCOMPARE(errors.count(), 1);
+    QVERIFY2(errors.at(0).at(0).toString().startsWith("Could not rebuild the BVH: leaf size = 100"),
+             qPrintable(errors.at(0).at(0).toString()));
+    QCOMPARE(w.renderer()->bvh().leafSize(), inUse);
+    QCOMPARE(leaf->currentData().toInt(), inUse);
+    QCOMPARE(w.settingsPanel()->settings().leafSize, inUse);
+    // The next file opens, its BVH built with the size in use.
+    QSignalSpy loaded(&w, &MainWindow::volumeLoaded);
+    w.openPath(writeSphere(dir, "next.nrrd"));
+    QTRY_VERIFY_WITH_TIMEOUT(loaded.count() == 1 || errors.count() > 1, 30000);
+    QCOMPARE(errors.count(), 1);
+    QCOMPARE(w.renderer()->bvh().leafSize(), inUse);
+  }
+
   void droppedFileOpens() {
     QTemporaryDir dir;
     MainWindow w;
