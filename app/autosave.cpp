@@ -1,11 +1,11 @@
 #include "autosave.h"
 
 #include <QDir>
-#include <QFile>
 #include <QFileInfo>
 #include <QLockFile>
 #include <QMetaObject>
 #include <QStandardPaths>
+#include <filesystem>
 #include <nlohmann/json.hpp>
 
 #include "io/file_util.h"
@@ -57,17 +57,17 @@ bool Autosave::saveNow() {
 
 void Autosave::waitForWrites() {
   std::unique_lock lk(mutex_);
-  idle_.wait(lk, [&] { return !writing_ && !waiting_; });
+  idle_.wait(lk, [&] { return !busy_ && !waiting_ && !removeWaiting_; });
 }
 
 void Autosave::discard() {
   if (!owns_) return;
   {
-    std::unique_lock lk(mutex_);
+    std::lock_guard lk(mutex_);
     waiting_.reset();
-    idle_.wait(lk, [&] { return !writing_; });
+    removeWaiting_ = true;
   }
-  QFile::remove(QString::fromStdString(path_));
+  wake_.notify_all();
 }
 
 std::thread::id Autosave::lastWriterThread() const {
@@ -75,16 +75,36 @@ std::thread::id Autosave::lastWriterThread() const {
   return lastWriter_;
 }
 
+void Autosave::setBeforeWrite(std::function<void()> hook) {
+  std::lock_guard lk(mutex_);
+  beforeWrite_ = std::move(hook);
+}
+
 void Autosave::run() {
   std::unique_lock lk(mutex_);
   for (;;) {
-    wake_.wait(lk, [&] { return quit_ || waiting_; });
-    if (!waiting_) return;  // quitting, nothing left to write
+    wake_.wait(lk, [&] { return quit_ || waiting_ || removeWaiting_; });
+    if (removeWaiting_) {
+      // Before any session waiting: discard dropped those queued before it, so one waiting now
+      // came after it and must outlive the removal.
+      removeWaiting_ = false;
+      busy_ = true;
+      lk.unlock();
+      std::error_code ignored;  // best effort, like the write: nothing to recover is the aim
+      std::filesystem::remove(path_, ignored);
+      lk.lock();
+      busy_ = false;
+      idle_.notify_all();
+      continue;
+    }
+    if (!waiting_) return;  // quitting, nothing left to do
     const std::string bytes = std::move(*waiting_);
     waiting_.reset();
-    writing_ = true;
+    busy_ = true;
     lastWriter_ = std::this_thread::get_id();
+    const std::function<void()> beforeWrite = beforeWrite_;
     lk.unlock();
+    if (beforeWrite) beforeWrite();
     QString error;
     try {
       writeFileAtomic(path_, bytes);  // temporary file, fsync, rename
@@ -102,7 +122,7 @@ void Autosave::run() {
         },
         Qt::QueuedConnection);
     lk.lock();
-    writing_ = false;
+    busy_ = false;
     idle_.notify_all();
   }
 }

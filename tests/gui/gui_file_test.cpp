@@ -11,6 +11,9 @@
 #include <QSettings>
 #include <QSpinBox>
 #include <QTemporaryDir>
+#include <atomic>
+#include <chrono>
+#include <future>
 #include <nlohmann/json.hpp>
 #include <thread>
 
@@ -137,6 +140,7 @@ class FileTests : public QObject {
     const auto discard = test::answerUnsaved(QMessageBox::Discard);
     QVERIFY(w.close());
     QCOMPARE(discard->asked, 1);
+    w.autosaver()->waitForWrites();  // the removal runs on the autosave thread
     QVERIFY(!QFileInfo::exists(MainWindow::autosavePath()));
   }
 
@@ -179,6 +183,36 @@ class FileTests : public QObject {
       QCOMPARE(loadSession(path.toStdString()).frame.lighting.kd, 0.8);
     }
     QFile::remove(path);
+  }
+
+  // Saving the session (and closing) discards the autosave without waiting for a write in
+  // flight (the disk may be slow), and the file that write makes is removed after it.
+  void discardingTheAutosaveNeverWaitsForAWriteInFlight() {
+    const QString path = MainWindow::autosavePath();
+    QFile::remove(path);
+    QTemporaryDir dir;
+    std::promise<void> release;
+    const std::shared_future<void> released = release.get_future().share();
+    std::atomic<bool> writing{false}, written{false};
+    MainWindow w;
+    QVERIFY(test::showSample(w, 800, 600));
+    // A write held in flight until the test lets it go (or a generous while, so that a window
+    // that waits for it fails this test rather than hanging it).
+    w.autosaver()->setBeforeWrite([&] {
+      writing = true;
+      released.wait_for(std::chrono::seconds(20));
+      written = true;
+    });
+    w.lightingPanel()->spin("kd")->setValue(0.9);
+    QVERIFY(w.autosave());
+    QTRY_VERIFY_WITH_TIMEOUT(writing, 10000);
+    QVERIFY(w.saveSessionTo(dir.filePath("s.voxplore")));  // discards the autosave
+    QVERIFY2(!written, "saving waited for the autosave write in flight");
+    release.set_value();
+    w.autosaver()->waitForWrites();
+    QVERIFY(written);
+    QVERIFY2(!QFileInfo::exists(path), "the write in flight brought the autosave file back");
+    w.autosaver()->setBeforeWrite({});
   }
 
   void anotherInstanceOwnsTheAutosave() {
