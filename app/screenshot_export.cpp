@@ -83,21 +83,33 @@ void ScreenshotExport::start(std::shared_ptr<FastRenderer> renderer, std::shared
                   tr("not enough memory for a %1 x %2 screenshot").arg(r.width).arg(r.height));
     return;
   }
-  running_ = true;
   // A second progressive session of the same renderer, full resolution only. Its sink keeps
   // the volume alive: a volume opened meanwhile, or closing the window, cannot free it under
   // the export's threads.
   auto mutex = std::make_shared<std::mutex>();
-  auto exporter =
-      std::make_shared<ProgressiveRenderer>(renderer, [image, mutex, volume](const PassTile& t) {
-        std::lock_guard lk(*mutex);
-        for (int y = 0; y < t.pixels.height; ++y)
-          std::copy_n(&t.pixels.at(0, y), t.pixels.width, &image->at(t.x, t.y + y));
-      });
+  std::shared_ptr<ProgressiveRenderer> exporter;
+  try {
+    exporter =
+        std::make_shared<ProgressiveRenderer>(renderer, [image, mutex, volume](const PassTile& t) {
+          std::lock_guard lk(*mutex);
+          for (int y = 0; y < t.pixels.height; ++y)
+            std::copy_n(&t.pixels.at(0, y), t.pixels.width, &image->at(t.x, t.y + y));
+        });
+    ProgressiveSettings ps;
+    ps.scales = {1};
+    exporter->start(f, ps);
+  } catch (const std::bad_alloc&) {
+    emit finished(
+        Outcome::Failed,
+        tr("not enough memory to render a %1 x %2 screenshot").arg(r.width).arg(r.height));
+    return;
+  } catch (const std::exception& e) {
+    // Out of threads, say: said, and nothing is left running, so the next export may go.
+    emit finished(Outcome::Failed, tr("the screenshot cannot be rendered: %1").arg(e.what()));
+    return;
+  }
   exporter_ = exporter;
-  ProgressiveSettings ps;
-  ps.scales = {1};
-  exporter->start(f, ps);
+  running_ = true;
   auto* dialog = new QProgressDialog(tr("Rendering %1 x %2...").arg(r.width).arg(r.height),
                                      tr("Cancel"), 0, 1000, dialogParent_);
   dialog->setWindowModality(Qt::WindowModal);

@@ -3,6 +3,8 @@
 // questions the window asks.
 #pragma once
 
+#include <pthread.h>
+
 #include <QAction>
 #include <QApplication>
 #include <QDir>
@@ -147,6 +149,30 @@ inline QByteArray fileBytes(const QString& path) {
 inline QStringList folderEntries(const QString& folder) {
   return QDir(folder).entryList(QDir::AllEntries | QDir::Hidden | QDir::NoDotAndDotDot, QDir::Name);
 }
+
+/// While alive, no new thread can start (std::thread throws, pthread_create fails), as when the
+/// system is out of threads or memory: the default stack of new threads is made larger than any
+/// address space. Restored when it dies.
+class ThreadsCannotStart {
+ public:
+  ThreadsCannotStart() {
+    pthread_getattr_default_np(&saved_);
+    pthread_attr_t huge;
+    pthread_getattr_default_np(&huge);
+    pthread_attr_setstacksize(&huge, std::size_t(1) << 48);
+    pthread_setattr_default_np(&huge);
+    pthread_attr_destroy(&huge);
+  }
+  ~ThreadsCannotStart() {
+    pthread_setattr_default_np(&saved_);
+    pthread_attr_destroy(&saved_);
+  }
+  ThreadsCannotStart(const ThreadsCannotStart&) = delete;
+  ThreadsCannotStart& operator=(const ThreadsCannotStart&) = delete;
+
+ private:
+  pthread_attr_t saved_;
+};
 
 /// Fails on every Qt warning, except the offscreen platform's note that it cannot propagate
 /// size hints (a limitation of the test platform, not of the application).

@@ -303,6 +303,31 @@ class WindowTests : public QObject {
     QCOMPARE(w.lastError(), done.at(1).at(1).toString());
   }
 
+  // An export whose render cannot start (no threads or memory left) fails in one sentence at
+  // once, and the next export works: the failed one is not left running.
+  void aScreenshotThatCannotStartRenderingSaysWhyAndTheNextOneWorks() {
+    QTemporaryDir dir;
+    MainWindow w;
+    QVERIFY(test::showSample(w, 700, 500));
+    QSignalSpy done(&w, &MainWindow::exportFinished);
+    const QString shot = dir.filePath("shot.png");
+    {
+      const test::ThreadsCannotStart noThreads;
+      w.exportScreenshot(shot, 64, 64, false);
+    }
+    QCOMPARE(done.count(), 1);
+    QVERIFY(!done.at(0).at(0).toBool());
+    const QString message = done.at(0).at(1).toString();
+    QVERIFY2(message.startsWith("the screenshot cannot be rendered: ") && !message.contains('\n'),
+             qPrintable(message));
+    QCOMPARE(w.lastError(), message);
+    QVERIFY(!QFileInfo::exists(shot));
+    w.exportScreenshot(shot, 64, 64, false);
+    QTRY_VERIFY_WITH_TIMEOUT(done.count() == 2, 60000);
+    QVERIFY2(done.at(1).at(0).toBool(), qPrintable(done.at(1).at(1).toString()));
+    QVERIFY(QFileInfo::exists(shot));
+  }
+
   // A screenshot that cannot be written (a full disk) fails in one sentence, leaves an earlier
   // file of that name byte for byte as it was, and creates no file where there was none.
   void aFullDiskFailsTheScreenshotInOneSentenceAndKeepsTheEarlierFile() {
