@@ -3,6 +3,7 @@
 #include <QFutureWatcher>
 #include <QtConcurrent/QtConcurrentRun>
 #include <filesystem>
+#include <limits>
 
 #include "core/error.h"
 #include "io/spatial_unit.h"
@@ -10,10 +11,17 @@
 
 namespace voxplore::app {
 
-VolumeLoader::VolumeLoader(QObject* parent) : QObject(parent) {}
+VolumeLoader::VolumeLoader(QObject* parent) : QObject(parent) {
+  // No limit on threads: a superseded job holds its thread until it ends, and a new one must
+  // start at once beside it. Idle threads end after the pool's expiry time.
+  pool_.setMaxThreadCount(std::numeric_limits<int>::max());
+}
 
 VolumeLoader::~VolumeLoader() {
-  cancel();
+  cancel();  // superseded jobs were told already
+  // The jobs share nothing with this object but their own Job; once they end, their results
+  // go with the watchers, children of this object.
+  pool_.waitForDone();
 }
 
 std::shared_ptr<VolumeLoader::Job> VolumeLoader::begin() {
@@ -41,7 +49,7 @@ void VolumeLoader::load(const QString& path, const SessionVolume& spec, int leaf
     if (id != jobId_) return;  // superseded
     emit loaded(watcher->result());
   });
-  watcher->setFuture(QtConcurrent::run([p, spec, job, leafSize]() -> LoadedVolume {
+  watcher->setFuture(QtConcurrent::run(&pool_, [p, spec, job, leafSize]() -> LoadedVolume {
     LoadedVolume out;
     try {
       LoadOptions o = spec.loadOptions();
@@ -90,7 +98,7 @@ void VolumeLoader::rebuild(std::shared_ptr<Volume> volume, int leafSize) {
     const Result r = watcher->result();
     emit rebuilt(r.renderer, r.error);
   });
-  watcher->setFuture(QtConcurrent::run([volume, leafSize, job]() -> Result {
+  watcher->setFuture(QtConcurrent::run(&pool_, [volume, leafSize, job]() -> Result {
     try {
       auto r = std::make_shared<FastRenderer>(*volume, leafSize, [&](double f) {
         job->progress = f;

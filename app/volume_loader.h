@@ -1,11 +1,15 @@
 // Background work on volumes for the main window: loading a file (the volume, its histogram,
-// its renderer with the BVH) and rebuilding a renderer with another BVH leaf size. One job at a
-// time: a new job supersedes the one in flight, which is told to stop and whose result is
-// dropped when it comes; the UI thread never waits for one.
+// its renderer with the BVH) and rebuilding a renderer with another BVH leaf size. A new job
+// supersedes the one in flight, which is told to stop and whose result is dropped when it
+// comes; the UI thread never waits for one. Jobs run on the loader's own threads, one per job
+// in flight, so a superseded job still stuck in a read (a network disk) never delays the next,
+// and work sharing Qt's global pool (the dataset browser, the screenshot writer, Qt's raster
+// painting) never delays a load.
 #pragma once
 
 #include <QObject>
 #include <QString>
+#include <QThreadPool>
 #include <atomic>
 #include <cstdint>
 #include <memory>
@@ -32,7 +36,9 @@ class VolumeLoader : public QObject {
 
  public:
   explicit VolumeLoader(QObject* parent = nullptr);
-  ~VolumeLoader() override;  ///< stops the job in flight (it owns what it reads)
+  /// Tells the jobs in flight to stop and waits for them to end (each ends at its next progress
+  /// check, or when the read it is in returns).
+  ~VolumeLoader() override;
 
   /// Loads `path` as `spec` says (raw layout, HDF5 dataset, origin) and builds its renderer
   /// with BVH leaves of `leafSize`; `loaded` reports it.
@@ -57,6 +63,7 @@ class VolumeLoader : public QObject {
   };
   std::shared_ptr<Job> begin();  ///< supersedes the job in flight
 
+  QThreadPool pool_;  ///< the jobs' threads, as many as there are jobs in flight
   std::shared_ptr<Job> job_;
   std::uint64_t jobId_ = 0;  ///< the newest job; results of older ones are dropped
 };

@@ -8,7 +8,9 @@
 #include <QDoubleSpinBox>
 #include <QFile>
 #include <QPushButton>
+#include <QSemaphore>
 #include <QTemporaryDir>
+#include <QThreadPool>
 #include <sstream>
 
 #include "cli.h"
@@ -402,6 +404,52 @@ class WindowTests : public QObject {
     QTRY_VERIFY_WITH_TIMEOUT(loaded.count() == 1, 30000);
     QCOMPARE(QString::fromStdString(w.session().volume.dataset), QString("/b"));
     QTRY_VERIFY_WITH_TIMEOUT(converged(w), 60000);
+  }
+
+  // Loads and BVH builds run on the loader's own threads. Qt's global pool is shared (the
+  // dataset browser's header reads, the screenshot writer, Qt's raster painting): held up there,
+  // by a slow disk say, it must not hold up a load. The loader alone, with no window shown,
+  // since painting would wait for the pool too.
+  void loadsNeverWaitForTheSharedThreadPool() {
+    QTemporaryDir dir;
+    const QString sphere = writeSphere(dir, "sphere.nrrd");
+    QThreadPool* shared = QThreadPool::globalInstance();
+    const int n = shared->maxThreadCount();
+    QSemaphore started, release;
+    struct Release {  // also when a check below fails
+      QSemaphore& release;
+      int n;
+      ~Release() {
+        release.release(n);
+        QThreadPool::globalInstance()->waitForDone();
+      }
+    } releaseAtEnd{release, n};
+    for (int i = 0; i < n; ++i)
+      shared->start([&started, &release] {
+        started.release();
+        (void)release.tryAcquire(1, 60000);
+      });
+    QVERIFY(started.tryAcquire(n, 30000));  // every shared thread is held
+    app::VolumeLoader loader;
+    std::shared_ptr<Volume> volume;
+    QString error = "no result";
+    connect(&loader, &app::VolumeLoader::loaded, this, [&](const app::LoadedVolume& r) {
+      volume = r.volume;
+      error = QString::fromStdString(r.error);
+    });
+    SessionVolume spec;
+    spec.path = sphere.toStdString();
+    loader.load(sphere, spec, kDefaultLeafSize);
+    QTRY_VERIFY_WITH_TIMEOUT(volume != nullptr || error != "no result", 30000);
+    QVERIFY2(volume, qPrintable(error));
+    int leafSize = 0;
+    connect(&loader, &app::VolumeLoader::rebuilt, this,
+            [&](std::shared_ptr<FastRenderer> r, const QString&) {
+              leafSize = r ? r->bvh().leafSize() : -1;
+            });
+    loader.rebuild(volume, 4);
+    QTRY_VERIFY_WITH_TIMEOUT(leafSize != 0, 30000);
+    QCOMPARE(leafSize, 4);
   }
 
   void aSupersededLoadIsDroppedWithoutWaiting() {
