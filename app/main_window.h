@@ -87,6 +87,7 @@ class MainWindow : public QMainWindow {
   widgets::RenderSettingsPanel* settingsPanel() const { return settings_; }
   widgets::DatasetBrowser* browser() const { return browser_; }
   Autosave* autosaver() const { return autosave_; }
+  const VolumeLoader* loader() const { return loader_; }
 
   /// Camera edits (the view's mouse and keys make them).
   void orbit(double dAzimuthDeg, double dElevationDeg);

@@ -46,6 +46,7 @@ void VolumeLoader::load(const QString& path, const SessionVolume& spec, int leaf
   auto* watcher = new QFutureWatcher<LoadedVolume>(this);
   connect(watcher, &QFutureWatcher<LoadedVolume>::finished, this, [this, watcher, id] {
     watcher->deleteLater();
+    ++jobsEnded_;
     if (id != jobId_) return;  // superseded
     emit loaded(watcher->result());
   });
@@ -94,6 +95,7 @@ void VolumeLoader::rebuild(std::shared_ptr<Volume> volume, int leafSize) {
   auto* watcher = new QFutureWatcher<Result>(this);
   connect(watcher, &QFutureWatcher<Result>::finished, this, [this, watcher, id] {
     watcher->deleteLater();
+    ++jobsEnded_;
     if (id != jobId_) return;  // superseded
     const Result r = watcher->result();
     emit rebuilt(r.renderer, r.error);

@@ -49,6 +49,8 @@ class VolumeLoader : public QObject {
   void cancel();
   /// The job's progress, 0 to 1 (loading is the first 70%, the BVH the rest).
   double progress() const;
+  /// Jobs whose end this object has seen (superseded ones too, their results dropped then).
+  int jobsEnded() const { return jobsEnded_; }
 
  signals:
   void loaded(const voxplore::app::LoadedVolume& result);
@@ -66,6 +68,7 @@ class VolumeLoader : public QObject {
   QThreadPool pool_;  ///< the jobs' threads, as many as there are jobs in flight
   std::shared_ptr<Job> job_;
   std::uint64_t jobId_ = 0;  ///< the newest job; results of older ones are dropped
+  int jobsEnded_ = 0;
 };
 
 }  // namespace voxplore::app

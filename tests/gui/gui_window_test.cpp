@@ -463,8 +463,10 @@ class WindowTests : public QObject {
     w.openPath(nrrd);  // at once: the first load is superseded
     QTRY_VERIFY_WITH_TIMEOUT(loaded.count() == 1, 60000);
     QCOMPARE(volumeName(w), QString("second.nrrd"));
-    QTest::qWait(300);  // the first load, cancelled, ends meanwhile and is dropped
+    // The superseded load ends too (stopped, or done before it was told), and is dropped.
+    QTRY_COMPARE_WITH_TIMEOUT(w.loader()->jobsEnded(), 2, 60000);
     QCOMPARE(loaded.count(), 1);
+    QCOMPARE(volumeName(w), QString("second.nrrd"));
     QCOMPARE(errors.count(), 0);
     QTRY_VERIFY_WITH_TIMEOUT(converged(w), 60000);
     QCOMPARE(w.view()->frameImage(), freshImage(w));
