@@ -414,11 +414,8 @@ void MainWindow::askRawLayout(const QString& path) {
     initial = suggestRawLayout(path.toStdString(), std::uint64_t(QFileInfo(path).size()));
   auto* dialog = new widgets::RawImportDialog(path, initial, this);
   dialog->setAttribute(Qt::WA_DeleteOnClose);
-  connect(dialog, &QDialog::accepted, this, [this, dialog] {
-    const RawDescriptor d = dialog->descriptor();
-    rememberRawLayout(dialog->path(), d);  // also when the load fails: the user's typing stays
-    openVolume(dialog->path(), {}, d);
-  });
+  connect(dialog, &QDialog::accepted, this,
+          [this, dialog] { openVolume(dialog->path(), {}, dialog->descriptor()); });
   dialog->open();  // window-modal; returns at once
 }
 
@@ -430,6 +427,9 @@ void MainWindow::openVolume(const QString& path, const QString& dataset,
                                                 : QFileInfo(path).absoluteFilePath().toStdString();
   load.volume.dataset = dataset.toStdString();
   load.volume.raw = raw;
+  // The layout (typed in the import dialog, or given on the command line) is offered when the
+  // file is opened again; remembered now, so the user's typing stays when the load fails.
+  if (raw) rememberRawLayout(path, *raw);
   startLoad(std::move(load));
 }
 
@@ -511,8 +511,6 @@ void MainWindow::loadFinished(const LoadedVolume& r) {
     fileOpened(load.sessionPath);
   } else if (load.kind == PendingLoad::Kind::Volume && load.path != kBuiltinSamplePath) {
     fileOpened(load.path);
-    // A raw file opened from the command line offers its layout when opened again.
-    if (load.volume.raw) rememberRawLayout(load.path, *load.volume.raw);
   }
   updateTitle();
   requestRender();

@@ -288,6 +288,16 @@ class FileTests : public QObject {
     d->okButton()->click();
     QTRY_VERIFY_WITH_TIMEOUT(loaded2.count() == 1, 60000);
     QCOMPARE(w.renderer()->volume().dims(), (Dims{24, 20, 15}));
+    // A layout given without the dialog (the command line's --raw) is remembered the same way.
+    RawDescriptor given = w.session().volume.raw.value();
+    given.spacing.z = 3.0;
+    w.openVolume(small, {}, given);
+    QTRY_VERIFY_WITH_TIMEOUT(loaded2.count() == 2, 60000);
+    w.openPath(small);
+    QTRY_VERIFY_WITH_TIMEOUT((d = rawDialog(w)) != nullptr, 10000);
+    QCOMPARE(d->descriptor().spacing.z, 3.0);
+    QCOMPARE(d->descriptor().dims, (Dims{24, 20, 15}));
+    d->reject();
   }
 
   void rawFileWithAHeaderOpens() {
