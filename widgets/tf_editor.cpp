@@ -21,22 +21,51 @@ QColor qcolor(const glm::dvec3& c) {
   return QColor::fromRgbF(float(std::clamp(c.r, 0.0, 1.0)), float(std::clamp(c.g, 0.0, 1.0)),
                           float(std::clamp(c.b, 0.0, 1.0)));
 }
+
+enum class KeyAction { RemoveSelected, RaiseSelected, LowerSelected, Undo, Redo };
+struct KeyBinding {
+  KeyAction action;
+  QList<QKeySequence> keys;  ///< each one key with its modifiers
+  const char* text;
+};
+
+// The keys of the editor; the help lists this table, the key handler reads it.
+QList<KeyBinding> keyTable() {
+  return {
+      {KeyAction::RemoveSelected,
+       {QKeySequence(Qt::Key_Delete), QKeySequence(Qt::Key_Backspace)},
+       QT_TRANSLATE_NOOP("TransferFunctionEditor", "Remove the selected point")},
+      {KeyAction::RaiseSelected,
+       {QKeySequence(Qt::Key_Up)},
+       QT_TRANSLATE_NOOP("TransferFunctionEditor", "Raise the selected point's opacity by 0.01")},
+      {KeyAction::LowerSelected,
+       {QKeySequence(Qt::Key_Down)},
+       QT_TRANSLATE_NOOP("TransferFunctionEditor", "Lower the selected point's opacity by 0.01")},
+      {KeyAction::Undo, QKeySequence::keyBindings(QKeySequence::Undo),
+       QT_TRANSLATE_NOOP("TransferFunctionEditor", "Undo the last edit")},
+      {KeyAction::Redo, QKeySequence::keyBindings(QKeySequence::Redo),
+       QT_TRANSLATE_NOOP("TransferFunctionEditor", "Redo the edit undone")},
+  };
+}
 }  // namespace
 
 QList<Binding> TransferFunctionEditor::bindings() {
-  const auto key = [](const QKeySequence& k) { return k.toString(QKeySequence::NativeText); };
-  return {
+  QList<Binding> out = {
       {tr("Double-click on the curve"), tr("Add an opacity point")},
       {tr("Drag a point"), tr("Move it (value and opacity)")},
       {tr("Right-click a point"), tr("Remove it")},
-      {key(QKeySequence(Qt::Key_Delete)) + ", " + key(QKeySequence(Qt::Key_Backspace)),
-       tr("Remove the selected point")},
-      {key(QKeySequence(Qt::Key_Up)) + ", " + key(QKeySequence(Qt::Key_Down)),
-       tr("Raise or lower the selected point's opacity by 0.01")},
+  };
+  for (const KeyBinding& k : keyTable()) {
+    QStringList keys;
+    for (const QKeySequence& key : k.keys) keys << key.toString(QKeySequence::NativeText);
+    out.push_back({keys.join(", "), tr(k.text)});
+  }
+  out.append({
       {tr("Double-click the colour bar"), tr("Add a colour stop, or recolour the one there")},
       {tr("Drag a colour stop"), tr("Move it")},
       {tr("Right-click a colour stop"), tr("Remove it")},
-  };
+  });
+  return out;
 }
 
 TransferFunctionEditor::TransferFunctionEditor(QWidget* parent) : QWidget(parent) {
@@ -372,18 +401,34 @@ void TransferFunctionEditor::mouseDoubleClickEvent(QMouseEvent* e) {
 }
 
 void TransferFunctionEditor::keyPressEvent(QKeyEvent* e) {
-  if ((e->key() == Qt::Key_Delete || e->key() == Qt::Key_Backspace) && selected_ >= 0) {
-    removeOpacityPoint(selected_);
-  } else if (e->matches(QKeySequence::Undo)) {
-    undo();
-  } else if (e->matches(QKeySequence::Redo)) {
-    redo();
-  } else if (selected_ >= 0 && (e->key() == Qt::Key_Up || e->key() == Qt::Key_Down)) {
-    const OpacityPoint pt = tf_.opacity[std::size_t(selected_)];
-    setOpacityPoint(selected_, pt.value, pt.opacity + (e->key() == Qt::Key_Up ? 0.01 : -0.01));
-  } else {
-    QWidget::keyPressEvent(e);
+  const QKeySequence pressed(
+      QKeyCombination(e->modifiers() & ~Qt::KeypadModifier, Qt::Key(e->key())));
+  for (const KeyBinding& k : keyTable()) {
+    if (!k.keys.contains(pressed)) continue;
+    const bool point = selected_ >= 0 && selected_ < int(tf_.opacity.size());
+    switch (k.action) {
+      case KeyAction::RemoveSelected:
+        if (!point) break;
+        removeOpacityPoint(selected_);
+        return;
+      case KeyAction::RaiseSelected:
+      case KeyAction::LowerSelected: {
+        if (!point) break;
+        const OpacityPoint pt = tf_.opacity[std::size_t(selected_)];
+        setOpacityPoint(selected_, pt.value,
+                        pt.opacity + (k.action == KeyAction::RaiseSelected ? 0.01 : -0.01));
+        return;
+      }
+      case KeyAction::Undo:
+        undo();
+        return;
+      case KeyAction::Redo:
+        redo();
+        return;
+    }
+    break;  // a key for the selected point with none selected: left to the parent
   }
+  QWidget::keyPressEvent(e);
 }
 
 }  // namespace voxplore::widgets

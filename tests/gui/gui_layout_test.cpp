@@ -11,6 +11,7 @@
 #include "gui_test_util.h"
 #include "gui_tests.h"
 #include "help.h"
+#include "tf_editor.h"
 
 using namespace voxplore;
 using test::showWindow;
@@ -171,6 +172,8 @@ class LayoutTests : public QObject {
     for (const char* s : {"Ctrl+O", "Ctrl+S", "Ctrl+E", "Ctrl+Z"}) QVERIFY2(text.contains(s), s);
     // The view's keys and gestures, and the editor's.
     for (const widgets::Binding& b : widgets::RenderView::bindings())
+      QVERIFY2(text.contains(b.input) && text.contains(b.action), qPrintable(b.input));
+    for (const widgets::Binding& b : widgets::TransferFunctionEditor::bindings())
       QVERIFY2(text.contains(b.input) && text.contains(b.action), qPrintable(b.input));
     QVERIFY(text.contains("Reset the camera") && text.contains("Left drag"));
     QVERIFY(text.contains("Remove the selected point"));

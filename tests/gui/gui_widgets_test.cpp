@@ -3,7 +3,9 @@
 #include <QCheckBox>
 #include <QComboBox>
 #include <QDoubleSpinBox>
+#include <QKeySequence>
 #include <QLabel>
+#include <QMap>
 #include <QPushButton>
 #include <QSpinBox>
 #include <QTemporaryDir>
@@ -98,6 +100,57 @@ class WidgetTests : public QObject {
     ed.setZoom(20, 40);
     QCOMPARE(ed.valueAt(ed.toWidget(25, 0).x()), 25.0);
     QCOMPARE(ed.transferFunction().opacity.size(), std::size_t(2));
+  }
+
+  // The editor's keys come from the table the help lists: every key listed changes the
+  // transfer function, and no key that is not listed does (undo and redo included).
+  void tfEditorKeysComeFromItsBindingTable() {
+    QMap<QKeySequence, QString> listed;  // key -> what the help says it does
+    for (const widgets::Binding& b : widgets::TransferFunctionEditor::bindings())
+      for (const QString& part : b.input.split(", ")) {
+        const QKeySequence k = QKeySequence::fromString(part, QKeySequence::NativeText);
+        if (k.count() == 1 && k.toString(QKeySequence::NativeText) == part) listed[k] = b.action;
+      }
+    QVERIFY(listed.size() >= 4);
+    QList<QKeySequence> candidates = listed.keys();
+    for (Qt::Key key : {Qt::Key_Delete, Qt::Key_Backspace, Qt::Key_Up, Qt::Key_Down, Qt::Key_Left,
+                        Qt::Key_Right, Qt::Key_PageUp, Qt::Key_PageDown, Qt::Key_Home, Qt::Key_End,
+                        Qt::Key_Plus, Qt::Key_Minus, Qt::Key_Insert, Qt::Key_Space, Qt::Key_Return,
+                        Qt::Key_Escape, Qt::Key_A, Qt::Key_Z, Qt::Key_Y})
+      for (Qt::KeyboardModifiers m :
+           {Qt::KeyboardModifiers(), Qt::KeyboardModifiers(Qt::ShiftModifier),
+            Qt::KeyboardModifiers(Qt::ControlModifier),
+            Qt::KeyboardModifiers(Qt::ControlModifier | Qt::ShiftModifier)})
+        candidates << QKeySequence(QKeyCombination(m, key));
+    candidates << QKeySequence::keyBindings(QKeySequence::Undo)
+               << QKeySequence::keyBindings(QKeySequence::Redo);
+    for (const QKeySequence& k : candidates) {
+      // A point selected, an edit to undo and one to redo.
+      widgets::TransferFunctionEditor ed;
+      ed.resize(400, 200);
+      ed.show();
+      QVERIFY(QTest::qWaitForWindowExposed(&ed));
+      ed.setHistogram(flatHistogram(0, 100));
+      TransferFunction tf;
+      tf.opacity = {{0, 0}, {50, 0.5}, {100, 1}};
+      tf.color = {{0, {0, 0, 0}}, {100, {1, 1, 1}}};
+      ed.setTransferFunction(tf, true);
+      ed.scaleOpacity(0.8);
+      ed.scaleOpacity(0.5);
+      ed.undo();
+      const auto p = ed.transferFunction().opacity[1];
+      QTest::mouseClick(&ed, Qt::LeftButton, Qt::NoModifier,
+                        ed.toWidget(p.value, p.opacity).toPoint());
+      QCOMPARE(ed.selectedOpacityPoint(), 1);
+      const TransferFunction before = ed.transferFunction();
+      QTest::keyClick(&ed, k[0].key(), k[0].keyboardModifiers());
+      const bool changed = !(ed.transferFunction() == before);
+      const QString name = k.toString(QKeySequence::NativeText);
+      if (listed.contains(k))
+        QVERIFY2(changed, qPrintable(name + " is listed (" + listed[k] + ") but does nothing"));
+      else
+        QVERIFY2(!changed, qPrintable(name + " edits the transfer function but is not listed"));
+    }
   }
 
   void presetBoxShowsTheActivePresetOrCustom() {
