@@ -35,6 +35,17 @@ void writeFile(const QString& path, qint64 bytes) {
   QVERIFY(f.write(QByteArray(bytes, '\1')) == bytes);
 }
 
+/// Moves the combo box to item `index` as a user does with the arrow keys (each step chooses
+/// the item it reaches, as it does for a user).
+void chooseWithKeys(QComboBox* box, int index) {
+  box->setFocus();
+  for (int guard = 0; box->currentIndex() != index && guard < box->count(); ++guard) {
+    const int from = box->currentIndex();
+    QTest::keyClick(box, index > from ? Qt::Key_Down : Qt::Key_Up);
+    if (box->currentIndex() == from) return;  // the box keeps it (the "custom" item snaps back)
+  }
+}
+
 }  // namespace
 
 class WidgetTests : public QObject {
@@ -158,13 +169,16 @@ class WidgetTests : public QObject {
     widgets::TransferFunctionToolbar bar(&ed);
     bar.setHistogram(flatHistogram(0, 255));
     ed.setTransferFunction(preset("grayscale", 0, 255), true);
+    bar.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&bar));
     QCOMPARE(bar.activePreset(), QString("grayscale"));
-    // Choosing a preset as the user does keeps it shown (it used to snap back).
+    // Choosing a preset as the user does, with the keyboard, keeps it shown (it used to snap
+    // back).
     QComboBox* box = bar.presetBox();
     const int viridis = box->findText("viridis");
     QVERIFY(viridis >= 0);
-    box->setCurrentIndex(viridis);
-    emit box->activated(viridis);
+    chooseWithKeys(box, viridis);
+    QCOMPARE(box->currentIndex(), viridis);
     QCOMPARE(bar.activePreset(), QString("viridis"));
     QVERIFY(ed.transferFunction().opacity == preset("viridis", 0, 255).opacity);
     // An edit makes it custom; undoing the edit brings the preset back.
@@ -175,12 +189,16 @@ class WidgetTests : public QObject {
     // The presets are those of the data range: the same preset for another range is custom.
     bar.setHistogram(flatHistogram(0, 1000));
     QCOMPARE(bar.activePreset(), widgets::TransferFunctionToolbar::customName());
-    // Choosing "custom" changes nothing.
-    const TransferFunction before = ed.transferFunction();
+    // Choosing "custom" (the last item) changes nothing: the preset before it stays shown.
     const int custom = box->count() - 1;
-    box->setCurrentIndex(custom);
-    emit box->activated(custom);
+    chooseWithKeys(box, custom - 1);
+    const QString last = box->itemText(custom - 1);
+    QCOMPARE(bar.activePreset(), last);
+    const TransferFunction before = ed.transferFunction();
+    QVERIFY(before.opacity == preset(last.toStdString(), 0, 1000).opacity);
+    chooseWithKeys(box, custom);
     QVERIFY(ed.transferFunction() == before);
+    QCOMPARE(bar.activePreset(), last);
   }
 
   void toolbarEditsTheSelectedPointAndFitsANarrowDock() {
