@@ -1,10 +1,18 @@
 // The window's layout: it fits small screens with every panel usable, the View menu shows and
 // hides each panel, geometry and docks are remembered between runs, and the Help pages list
 // what the window really does.
+#include <QAbstractButton>
+#include <QAbstractItemView>
+#include <QAbstractSlider>
+#include <QAbstractSpinBox>
 #include <QAction>
+#include <QComboBox>
 #include <QDockWidget>
+#include <QLineEdit>
 #include <QMenuBar>
 #include <QScreen>
+#include <QScrollArea>
+#include <QScrollBar>
 #include <QSettings>
 #include <QTextBrowser>
 
@@ -37,6 +45,27 @@ QDialog* openHelpPage(const MainWindow& w, const QString& action, const char* na
   return QTest::qWaitFor([&] { return (dialog = w.findChild<QDialog*>(name)) != nullptr; }, 5000)
              ? dialog
              : nullptr;
+}
+
+/// The controls of a panel that a user works with, those the panel shows.
+QList<QWidget*> controls(QWidget* panel) {
+  QList<QWidget*> out;
+  for (QWidget* c : panel->findChildren<QWidget*>()) {
+    const bool control = qobject_cast<QAbstractSpinBox*>(c) || qobject_cast<QComboBox*>(c) ||
+                         qobject_cast<QAbstractButton*>(c) || qobject_cast<QLineEdit*>(c) ||
+                         qobject_cast<QAbstractItemView*>(c) ||
+                         (qobject_cast<QAbstractSlider*>(c) && !qobject_cast<QScrollBar*>(c));
+    if (control && c->isVisibleTo(panel)) out << c;
+  }
+  return out;
+}
+
+/// Lays out what is waiting to be laid out (a raised tab's panel, its scroll area).
+void settleLayouts() {
+  for (int i = 0; i < 3; ++i) {
+    QCoreApplication::sendPostedEvents(nullptr, QEvent::LayoutRequest);
+    QCoreApplication::processEvents();
+  }
 }
 
 QString describe(const QWidget* w) {
@@ -102,6 +131,29 @@ class LayoutTests : public QObject {
     auto* lighting = w.findChild<QDockWidget*>("lightingDock");
     auto* settings = w.findChild<QDockWidget*>("settingsDock");
     QVERIFY(w.tabifiedDockWidgets(lighting).contains(settings));
+    // Every control of every panel, each tab raised in turn, can be brought into view whole: a
+    // scrolled panel scrolls to it (its viewport then holds it), any other panel holds it.
+    for (QDockWidget* dock : w.findChildren<QDockWidget*>()) {
+      dock->raise();
+      QTRY_VERIFY2_WITH_TIMEOUT(!dock->visibleRegion().isEmpty(), qPrintable(dock->objectName()),
+                                10000);
+      settleLayouts();
+      auto* area = qobject_cast<QScrollArea*>(dock->widget());
+      QWidget* panel = area ? area->widget() : dock->widget();
+      QWidget* frame = area ? area->viewport() : dock->widget();
+      const QList<QWidget*> all = controls(panel);
+      QVERIFY2(!all.isEmpty(), qPrintable(dock->objectName()));
+      for (QWidget* c : all) {
+        if (area) {  // scrolled so that the whole control shows, as far as the area can
+          const QPoint centre = c->mapTo(panel, c->rect().center());
+          area->ensureVisible(centre.x(), centre.y(), c->width() / 2 + 1, c->height() / 2 + 1);
+        }
+        const QRect r(c->mapTo(frame, QPoint(0, 0)), c->size());
+        QVERIFY2(!r.isEmpty() && frame->rect().contains(r),
+                 qPrintable(describe(c) + " of " + dock->objectName() + " not within " +
+                            describe(frame)));
+      }
+    }
   }
 
   void viewMenuShowsAndHidesEveryPanel() {
