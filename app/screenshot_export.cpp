@@ -47,7 +47,9 @@ std::optional<ScreenshotRequest> askScreenshot(QWidget* parent, QSize frameSize)
 }
 
 ScreenshotExport::ScreenshotExport(QWidget* dialogParent)
-    : QObject(dialogParent), dialogParent_(dialogParent) {}
+    : QObject(dialogParent), dialogParent_(dialogParent) {
+  writer_.setMaxThreadCount(1);  // one export at a time
+}
 
 ScreenshotExport::~ScreenshotExport() {
   if (auto e = exporter_.lock()) e->cancel();
@@ -151,7 +153,7 @@ void ScreenshotExport::write(std::shared_ptr<Image> image, const Session& scene,
     else
       end(Outcome::Failed, error);
   });
-  writer->setFuture(QtConcurrent::run([image, r, scene]() -> QString {
+  writer->setFuture(QtConcurrent::run(&writer_, [image, r, scene]() -> QString {
     try {
       ImageWriteOptions wo;
       wo.background = glm::vec4(scene.background);

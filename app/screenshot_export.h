@@ -1,12 +1,14 @@
 // Screenshot export: the current scene rendered off-screen at any size up to 8192 x 8192 at full
 // quality (a second progressive session of the window's renderer, with a progress dialog and
 // Cancel), then encoded and written (PNG, TIFF or EXR, the scene in the metadata) off the UI
-// thread. The pixels equal `voxplore render --session S --size WxH`.
+// thread (its own thread, not Qt's global pool, which Qt's raster painting needs free). The
+// pixels equal `voxplore render --session S --size WxH`.
 #pragma once
 
 #include <QObject>
 #include <QSize>
 #include <QString>
+#include <QThreadPool>
 #include <memory>
 #include <optional>
 
@@ -36,7 +38,8 @@ class ScreenshotExport : public QObject {
 
   /// Progress dialogs are shown over `dialogParent`.
   explicit ScreenshotExport(QWidget* dialogParent);
-  ~ScreenshotExport() override;  ///< cancels a render in flight (it keeps its own data alive)
+  /// Cancels a render in flight (it keeps its own data alive) and waits for a file being written.
+  ~ScreenshotExport() override;
 
   /// Renders `session` with `renderer` (built for `volume`) as `request` says and writes it;
   /// returns at once, `finished` reports. Refused (Failed) while another export runs, or for
@@ -57,6 +60,7 @@ class ScreenshotExport : public QObject {
   QWidget* dialogParent_;
   bool running_ = false;                         ///< an export is rendering or writing
   std::weak_ptr<ProgressiveRenderer> exporter_;  ///< the render in flight
+  QThreadPool writer_;                           ///< one thread: encodes and writes the file
 };
 
 }  // namespace voxplore::app

@@ -25,6 +25,7 @@ QStringList DatasetBrowser::nameFilters() {
 }
 
 DatasetBrowser::DatasetBrowser(QWidget* parent) : QWidget(parent) {
+  pool_.setMaxThreadCount(1);
   auto* layout = new QVBoxLayout(this);
   layout->setContentsMargins(2, 2, 2, 2);
   model_ = new QFileSystemModel(this);
@@ -108,7 +109,7 @@ void DatasetBrowser::select(const QString& path) {
   pending_ = path;
   info_->setText(tr("Reading %1...").arg(QFileInfo(path).fileName()));
   if (watcher_.isRunning()) return;  // picked up when the current one finishes
-  watcher_.setFuture(QtConcurrent::run([path] { return describe(path); }));
+  watcher_.setFuture(QtConcurrent::run(&pool_, [path] { return describe(path); }));
 }
 
 FileInfo DatasetBrowser::describe(const QString& path) {

@@ -1,10 +1,13 @@
 // The dataset browser (dock): a folder tree filtered to the volume formats Voxplore reads; the
 // selection's metadata from its header (format, dims, type, spacing, size on disk and in
 // memory), read off the UI thread; an HDF5 file lists its 3D datasets with shape and type;
-// double-click (or Enter) opens; recent files below.
+// double-click (or Enter) opens; recent files below. Headers are read on the browser's own
+// thread, not Qt's global pool, which Qt's raster painting needs free (a header read that hangs
+// on a slow disk must not hold up the window's painting).
 #pragma once
 
 #include <QFutureWatcher>
+#include <QThreadPool>
 #include <QWidget>
 
 class QFileSystemModel;
@@ -53,6 +56,7 @@ class DatasetBrowser : public QWidget {
   QLabel* info_;
   QListWidget* datasets_;
   QListWidget* recent_;
+  QThreadPool pool_;  ///< one thread: one header is read at a time
   QFutureWatcher<FileInfo> watcher_;
   QString pending_;
 };

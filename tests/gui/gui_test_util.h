@@ -14,7 +14,9 @@
 #include <QMessageBox>
 #include <QMimeData>
 #include <QPushButton>
+#include <QSemaphore>
 #include <QSignalSpy>
+#include <QThreadPool>
 #include <QTimer>
 #include <QUrl>
 #include <QWheelEvent>
@@ -172,6 +174,31 @@ class ThreadsCannotStart {
 
  private:
   pthread_attr_t saved_;
+};
+
+/// While alive, every thread of Qt's global pool is held, as by other slow work there (a read on
+/// a slow disk); released when it dies.
+class GlobalPoolHeld {
+ public:
+  GlobalPoolHeld() : threads_(QThreadPool::globalInstance()->maxThreadCount()) {
+    for (int i = 0; i < threads_; ++i)
+      QThreadPool::globalInstance()->start([this] {
+        started_.release();
+        (void)release_.tryAcquire(1, 60000);
+      });
+  }
+  ~GlobalPoolHeld() {
+    release_.release(threads_);
+    QThreadPool::globalInstance()->waitForDone();
+  }
+  GlobalPoolHeld(const GlobalPoolHeld&) = delete;
+  GlobalPoolHeld& operator=(const GlobalPoolHeld&) = delete;
+  /// Waits until every thread is held; false when they are not after a generous while.
+  bool holding() { return started_.tryAcquire(threads_, 30000); }
+
+ private:
+  QSemaphore started_, release_;
+  int threads_;
 };
 
 /// Fails on every Qt warning, except the offscreen platform's note that it cannot propagate

@@ -10,9 +10,12 @@
 #include <QSpinBox>
 #include <QTemporaryDir>
 
+#include "dataset_browser.h"
 #include "gui_test_util.h"
 #include "gui_tests.h"
+#include "io/nrrd.h"
 #include "io/raw_import.h"
+#include "procedural/procedural.h"
 #include "raw_import_dialog.h"
 #include "tf_editor.h"
 #include "tf_toolbar.h"
@@ -289,6 +292,22 @@ class WidgetTests : public QObject {
     widgets::RawImportDialog gone(dir.filePath("gone.raw"), RawDescriptor{});
     QVERIFY(!gone.acceptable());
     QVERIFY2(gone.checkText().contains("gone.raw"), qPrintable(gone.checkText()));
+  }
+
+  // The browser reads a file's header on its own thread: with Qt's global pool held up (by
+  // other slow work; Qt's raster painting waits for that pool too) the header still shows.
+  void datasetBrowserNeverWaitsForTheSharedThreadPool() {
+    QTemporaryDir dir;
+    const QString nrrd = dir.filePath("small.nrrd");
+    writeNrrd(generateVolume(ProceduralKind::Sphere, {12, 10, 8}, VoxelType::UInt8),
+              nrrd.toStdString());
+    test::GlobalPoolHeld held;
+    QVERIFY(held.holding());
+    widgets::DatasetBrowser b;  // not shown: painting would wait for the pool
+    QSignalSpy shown(&b, &widgets::DatasetBrowser::infoShown);
+    b.select(nrrd);
+    QTRY_VERIFY_WITH_TIMEOUT(shown.count() == 1, 30000);
+    QVERIFY2(b.infoText().contains("12 x 10 x 8"), qPrintable(b.infoText()));
   }
 
   void viewKeysComeFromItsBindingTable() {

@@ -8,9 +8,7 @@
 #include <QDoubleSpinBox>
 #include <QFile>
 #include <QPushButton>
-#include <QSemaphore>
 #include <QTemporaryDir>
-#include <QThreadPool>
 #include <sstream>
 
 #include "cli.h"
@@ -413,23 +411,8 @@ class WindowTests : public QObject {
   void loadsNeverWaitForTheSharedThreadPool() {
     QTemporaryDir dir;
     const QString sphere = writeSphere(dir, "sphere.nrrd");
-    QThreadPool* shared = QThreadPool::globalInstance();
-    const int n = shared->maxThreadCount();
-    QSemaphore started, release;
-    struct Release {  // also when a check below fails
-      QSemaphore& release;
-      int n;
-      ~Release() {
-        release.release(n);
-        QThreadPool::globalInstance()->waitForDone();
-      }
-    } releaseAtEnd{release, n};
-    for (int i = 0; i < n; ++i)
-      shared->start([&started, &release] {
-        started.release();
-        (void)release.tryAcquire(1, 60000);
-      });
-    QVERIFY(started.tryAcquire(n, 30000));  // every shared thread is held
+    test::GlobalPoolHeld held;
+    QVERIFY(held.holding());
     app::VolumeLoader loader;
     std::shared_ptr<Volume> volume;
     QString error = "no result";
