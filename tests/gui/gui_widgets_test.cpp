@@ -32,6 +32,17 @@ Histogram flatHistogram(double lo, double hi) {
   return h;
 }
 
+/// Shows the editor over a flat histogram of 0 to 100 with `tf` (no edit to undo); false when it
+/// does not show.
+bool showEditor(widgets::TransferFunctionEditor& ed, const TransferFunction& tf) {
+  ed.resize(400, 200);
+  ed.show();
+  if (!QTest::qWaitForWindowExposed(&ed)) return false;
+  ed.setHistogram(flatHistogram(0, 100));
+  ed.setTransferFunction(tf, true);
+  return true;
+}
+
 void writeFile(const QString& path, qint64 bytes) {
   QFile f(path);
   QVERIFY(f.open(QIODevice::WriteOnly));
@@ -59,14 +70,10 @@ class WidgetTests : public QObject {
 
   void tfEditorAddDragRemoveUndo() {
     widgets::TransferFunctionEditor ed;
-    ed.resize(400, 200);
-    ed.show();
-    QVERIFY(QTest::qWaitForWindowExposed(&ed));
-    ed.setHistogram(flatHistogram(0, 100));
     TransferFunction tf;
     tf.opacity = {{0, 0}, {100, 1}};
     tf.color = {{0, {0, 0, 0}}, {100, {1, 1, 1}}};
-    ed.setTransferFunction(tf, true);
+    QVERIFY(showEditor(ed, tf));
     QVERIFY(!ed.canUndo());
     QSignalSpy changed(&ed, &widgets::TransferFunctionEditor::transferFunctionChanged);
 
@@ -141,14 +148,10 @@ class WidgetTests : public QObject {
     for (const QKeySequence& k : candidates) {
       // A point selected, an edit to undo and one to redo.
       widgets::TransferFunctionEditor ed;
-      ed.resize(400, 200);
-      ed.show();
-      QVERIFY(QTest::qWaitForWindowExposed(&ed));
-      ed.setHistogram(flatHistogram(0, 100));
       TransferFunction tf;
       tf.opacity = {{0, 0}, {50, 0.5}, {100, 1}};
       tf.color = {{0, {0, 0, 0}}, {100, {1, 1, 1}}};
-      ed.setTransferFunction(tf, true);
+      QVERIFY(showEditor(ed, tf));
       ed.scaleOpacity(0.8);
       ed.scaleOpacity(0.5);
       ed.undo();

@@ -68,6 +68,16 @@ QString writeHdf5OnAFifo(const QTemporaryDir& dir) {
   return made && ::mkfifo(fifo.toStdString().c_str(), 0600) == 0 ? h5 : QString();
 }
 
+/// The window holds unsaved changes: quitting and opening `other` both ask, and Cancel keeps
+/// everything as it is.
+void expectQuitAndOpenAsk(MainWindow& w, const QString& other) {
+  const auto cancel = test::answerUnsaved(QMessageBox::Cancel);
+  QVERIFY(!w.close());
+  w.openPath(other);
+  QCOMPARE(cancel->asked, 2);
+  QCOMPARE(w.state(), WindowState::Ready);  // nothing opened
+}
+
 QString volumeName(const MainWindow& w) {
   return QFileInfo(QString::fromStdString(w.session().volume.path)).fileName();
 }
@@ -480,13 +490,7 @@ class WindowTests : public QObject {
     QCOMPARE(w.state(), WindowState::Ready);
     QCOMPARE(w.session().frame.lighting.kd, 0.55);
     QVERIFY(w.isWindowModified());
-    {
-      const auto cancel = test::answerUnsaved(QMessageBox::Cancel);
-      QVERIFY(!w.close());
-      w.openPath(other);
-      QCOMPARE(cancel->asked, 2);
-      QCOMPARE(w.state(), WindowState::Ready);  // nothing opened
-    }
+    expectQuitAndOpenAsk(w, other);
     // A load cancelled while it waits for its data.
     QVERIFY(w.saveSessionTo(dir.filePath("s.voxplore")));
     QVERIFY(!w.isWindowModified());
@@ -501,13 +505,7 @@ class WindowTests : public QObject {
     QCOMPARE(QString::fromStdString(w.session().volume.path), QString(kBuiltinSamplePath));
     QCOMPARE(w.session().frame.lighting.kd, 0.65);
     QVERIFY(w.isWindowModified());
-    {
-      const auto cancel = test::answerUnsaved(QMessageBox::Cancel);
-      QVERIFY(!w.close());
-      w.openPath(other);
-      QCOMPARE(cancel->asked, 2);
-      QCOMPARE(w.state(), WindowState::Ready);
-    }
+    expectQuitAndOpenAsk(w, other);
     QCOMPARE(errors.count(), 1);  // the cancelled load is no error
   }
 
