@@ -87,6 +87,7 @@ class MainWindow : public QMainWindow {
   widgets::RenderSettingsPanel* settingsPanel() const { return settings_; }
   widgets::DatasetBrowser* browser() const { return browser_; }
   Autosave* autosaver() const { return autosave_; }
+  /// The background loader of volumes and BVHs (tests count the jobs it has seen end).
   const VolumeLoader* loader() const { return loader_; }
 
   /// Camera edits (the view's mouse and keys make them).

@@ -3,8 +3,7 @@
 // supersedes the one in flight, which is told to stop and whose result is dropped when it
 // comes; the UI thread never waits for one. Jobs run on the loader's own threads, one per job
 // in flight, so a superseded job still stuck in a read (a network disk) never delays the next,
-// and work sharing Qt's global pool (the dataset browser, the screenshot writer, Qt's raster
-// painting) never delays a load.
+// and work on Qt's global pool (Qt's raster painting uses it) never delays a load.
 #pragma once
 
 #include <QObject>
