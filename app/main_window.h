@@ -87,6 +87,8 @@ class MainWindow : public QMainWindow {
   widgets::RenderSettingsPanel* settingsPanel() const { return settings_; }
   widgets::DatasetBrowser* browser() const { return browser_; }
   Autosave* autosaver() const { return autosave_; }
+  /// The background loader of volumes and BVHs (tests count the jobs it has seen end).
+  const VolumeLoader* loader() const { return loader_; }
 
   /// Camera edits (the view's mouse and keys make them).
   void orbit(double dAzimuthDeg, double dElevationDeg);
@@ -123,7 +125,9 @@ class MainWindow : public QMainWindow {
     std::optional<Session> session;  ///< Session and Recovery: the session to show
     QString sessionPath;             ///< Session: the file it came from
   };
-  enum class StatusKind { Info, Error, RenderError };
+  /// What the status bar shows: a message, or an error (in red); the last two kinds clear
+  /// themselves when their cause is past (an autosave written, a frame that renders again).
+  enum class StatusKind { Info, Error, AutosaveError, RenderError };
 
   void buildDocks();
   void buildTransferFunctionDock();
@@ -133,9 +137,11 @@ class MainWindow : public QMainWindow {
   void buildStatusBar();
   void connectView();
   void setState(WindowState next);
+  /// The one way the status bar changes: `text` replaces what it showed, in red for an error,
+  /// in full in its tooltip.
+  void setStatus(StatusKind kind, const QString& text);
+  /// An error: in the status bar (setStatus), errorShown, and a dialog unless errors are quiet.
   void showError(const QString& message);
-  /// A message for the status bar that replaces any error shown there.
-  void showStatus(const QString& message);
   /// Asks Save / Discard / Cancel when the session has unsaved changes; true to go on.
   bool maySessionBeReplaced(const QString& question);
   void askRawLayout(const QString& path);

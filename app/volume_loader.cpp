@@ -3,6 +3,7 @@
 #include <QFutureWatcher>
 #include <QtConcurrent/QtConcurrentRun>
 #include <filesystem>
+#include <limits>
 
 #include "core/error.h"
 #include "io/spatial_unit.h"
@@ -10,17 +11,23 @@
 
 namespace voxplore::app {
 
-VolumeLoader::VolumeLoader(QObject* parent) : QObject(parent) {}
+VolumeLoader::VolumeLoader(QObject* parent) : QObject(parent) {
+  // No limit on threads: a superseded job holds its thread until it ends, and a new one must
+  // start at once beside it. Idle threads end after the pool's expiry time.
+  pool_.setMaxThreadCount(std::numeric_limits<int>::max());
+}
 
 VolumeLoader::~VolumeLoader() {
-  cancel();
+  cancel();  // superseded jobs were told already
+  // The jobs share nothing with this object but their own Job; once they end, their results
+  // go with the watchers, children of this object.
+  pool_.waitForDone();
 }
 
 std::shared_ptr<VolumeLoader::Job> VolumeLoader::begin() {
   cancel();  // superseded: told to stop; its result is dropped by id when it comes
   ++jobId_;
   job_ = std::make_shared<Job>();
-  busy_ = true;
   return job_;
 }
 
@@ -39,11 +46,11 @@ void VolumeLoader::load(const QString& path, const SessionVolume& spec, int leaf
   auto* watcher = new QFutureWatcher<LoadedVolume>(this);
   connect(watcher, &QFutureWatcher<LoadedVolume>::finished, this, [this, watcher, id] {
     watcher->deleteLater();
+    ++jobsEnded_;
     if (id != jobId_) return;  // superseded
-    busy_ = false;
     emit loaded(watcher->result());
   });
-  watcher->setFuture(QtConcurrent::run([p, spec, job, leafSize]() -> LoadedVolume {
+  watcher->setFuture(QtConcurrent::run(&pool_, [p, spec, job, leafSize]() -> LoadedVolume {
     LoadedVolume out;
     try {
       LoadOptions o = spec.loadOptions();
@@ -88,12 +95,12 @@ void VolumeLoader::rebuild(std::shared_ptr<Volume> volume, int leafSize) {
   auto* watcher = new QFutureWatcher<Result>(this);
   connect(watcher, &QFutureWatcher<Result>::finished, this, [this, watcher, id] {
     watcher->deleteLater();
+    ++jobsEnded_;
     if (id != jobId_) return;  // superseded
-    busy_ = false;
     const Result r = watcher->result();
     emit rebuilt(r.renderer, r.error);
   });
-  watcher->setFuture(QtConcurrent::run([volume, leafSize, job]() -> Result {
+  watcher->setFuture(QtConcurrent::run(&pool_, [volume, leafSize, job]() -> Result {
     try {
       auto r = std::make_shared<FastRenderer>(*volume, leafSize, [&](double f) {
         job->progress = f;

@@ -1,11 +1,14 @@
 // Background work on volumes for the main window: loading a file (the volume, its histogram,
-// its renderer with the BVH) and rebuilding a renderer with another BVH leaf size. One job at a
-// time: a new job supersedes the one in flight, which is told to stop and whose result is
-// dropped when it comes; the UI thread never waits for one.
+// its renderer with the BVH) and rebuilding a renderer with another BVH leaf size. A new job
+// supersedes the one in flight, which is told to stop and whose result is dropped when it
+// comes; the UI thread never waits for one. Jobs run on the loader's own threads, one per job
+// in flight, so a superseded job still stuck in a read (a network disk) never delays the next,
+// and work on Qt's global pool (Qt's raster painting uses it) never delays a load.
 #pragma once
 
 #include <QObject>
 #include <QString>
+#include <QThreadPool>
 #include <atomic>
 #include <cstdint>
 #include <memory>
@@ -32,7 +35,9 @@ class VolumeLoader : public QObject {
 
  public:
   explicit VolumeLoader(QObject* parent = nullptr);
-  ~VolumeLoader() override;  ///< stops the job in flight (it owns what it reads)
+  /// Tells the jobs in flight to stop and waits for them to end (each ends at its next progress
+  /// check, or when the read it is in returns).
+  ~VolumeLoader() override;
 
   /// Loads `path` as `spec` says (raw layout, HDF5 dataset, origin) and builds its renderer
   /// with BVH leaves of `leafSize`; `loaded` reports it.
@@ -41,10 +46,10 @@ class VolumeLoader : public QObject {
   void rebuild(std::shared_ptr<Volume> volume, int leafSize);
   /// Stops the job in flight; its signal still comes, marked cancelled.
   void cancel();
-  /// A job is in flight.
-  bool busy() const { return busy_; }
   /// The job's progress, 0 to 1 (loading is the first 70%, the BVH the rest).
   double progress() const;
+  /// Jobs whose end this object has seen (superseded ones too, their results dropped then).
+  int jobsEnded() const { return jobsEnded_; }
 
  signals:
   void loaded(const voxplore::app::LoadedVolume& result);
@@ -59,9 +64,10 @@ class VolumeLoader : public QObject {
   };
   std::shared_ptr<Job> begin();  ///< supersedes the job in flight
 
+  QThreadPool pool_;  ///< the jobs' threads, as many as there are jobs in flight
   std::shared_ptr<Job> job_;
   std::uint64_t jobId_ = 0;  ///< the newest job; results of older ones are dropped
-  bool busy_ = false;
+  int jobsEnded_ = 0;
 };
 
 }  // namespace voxplore::app

@@ -5,11 +5,15 @@
 #include <QDir>
 #include <QDoubleSpinBox>
 #include <QFile>
+#include <QLabel>
 #include <QListWidget>
 #include <QPushButton>
 #include <QSettings>
 #include <QSpinBox>
 #include <QTemporaryDir>
+#include <atomic>
+#include <chrono>
+#include <future>
 #include <nlohmann/json.hpp>
 #include <thread>
 
@@ -50,6 +54,20 @@ void writeBytes(const QString& path, const QByteArray& bytes) {
   QVERIFY(f.write(bytes) == bytes.size());
 }
 
+/// The process's working directory is `path` while this lives, the one before again after.
+class WorkingDirectory {
+ public:
+  explicit WorkingDirectory(const QString& path) : saved_(QDir::currentPath()) {
+    QDir::setCurrent(path);
+  }
+  ~WorkingDirectory() { QDir::setCurrent(saved_); }
+  WorkingDirectory(const WorkingDirectory&) = delete;
+  WorkingDirectory& operator=(const WorkingDirectory&) = delete;
+
+ private:
+  QString saved_;
+};
+
 /// The raw import dialog once it is open.
 widgets::RawImportDialog* rawDialog(const MainWindow& w) {
   for (auto* d : w.findChildren<widgets::RawImportDialog*>())
@@ -74,8 +92,7 @@ class FileTests : public QObject {
     Session saved;
     {
       MainWindow w;
-      QVERIFY(showWindow(w, 800, 600));
-      openAndConverge(w, kBuiltinSamplePath);
+      QVERIFY(test::showSample(w, 800, 600));
       QVERIFY(!w.autosave());  // nothing modified yet
       const QPoint c = w.view()->rect().center();
       test::drag(w.view(), Qt::LeftButton, Qt::NoModifier, c, c + QPoint(-150, 50));
@@ -123,7 +140,79 @@ class FileTests : public QObject {
     const auto discard = test::answerUnsaved(QMessageBox::Discard);
     QVERIFY(w.close());
     QCOMPARE(discard->asked, 1);
+    w.autosaver()->waitForWrites();  // the removal runs on the autosave thread
     QVERIFY(!QFileInfo::exists(MainWindow::autosavePath()));
+  }
+
+  // An autosave that cannot be written (a full disk) says why in one sentence in the status bar,
+  // shown as an error, and leaves the last autosave byte for byte as it was.
+  void aFullDiskFailsTheAutosaveInOneSentenceAndKeepsTheLastOne() {
+    const QString path = MainWindow::autosavePath();
+    QFile::remove(path);
+    {
+      MainWindow w;
+      QVERIFY(test::showSample(w, 800, 600));
+      w.lightingPanel()->spin("kd")->setValue(0.9);
+      QVERIFY(w.autosave());
+      w.autosaver()->waitForWrites();
+      const QByteArray earlier = test::fileBytes(path);
+      QVERIFY(!earlier.isEmpty());
+      const QStringList entries = test::folderEntries(QFileInfo(path).path());
+      QSignalSpy failed(w.autosaver(), &app::Autosave::failed);
+      w.lightingPanel()->spin("kd")->setValue(0.8);
+      {
+        const test::FileSizeLimit full(rlim_t(earlier.size() / 4));  // the session needs more
+        QVERIFY(w.autosave());
+        w.autosaver()->waitForWrites();
+      }
+      QTRY_COMPARE_WITH_TIMEOUT(failed.count(), 1, 10000);
+      const QString sentence =
+          "autosave.voxplore: cannot write (File too large); the earlier file is unchanged";
+      QCOMPARE(failed.at(0).at(0).toString(), sentence);
+      const auto* status = w.findChild<QLabel*>("statusText");
+      QVERIFY(status);
+      QCOMPARE(status->text(), "Autosave failed: " + sentence);
+      QCOMPARE(status->toolTip(), status->text());  // the whole sentence
+      QVERIFY2(status->styleSheet().contains("color"), "not shown as an error");
+      QVERIFY(test::fileBytes(path) == earlier);
+      QCOMPARE(test::folderEntries(QFileInfo(path).path()), entries);  // no temporary file left
+      // The next autosave that works clears the message.
+      QVERIFY(w.autosave());
+      w.autosaver()->waitForWrites();
+      QTRY_VERIFY_WITH_TIMEOUT(w.statusMessage().isEmpty(), 10000);
+      QCOMPARE(loadSession(path.toStdString()).frame.lighting.kd, 0.8);
+    }
+    QFile::remove(path);
+  }
+
+  // Saving the session (and closing) discards the autosave without waiting for a write in
+  // flight (the disk may be slow), and the file that write makes is removed after it.
+  void discardingTheAutosaveNeverWaitsForAWriteInFlight() {
+    const QString path = MainWindow::autosavePath();
+    QFile::remove(path);
+    QTemporaryDir dir;
+    std::promise<void> release;
+    const std::shared_future<void> released = release.get_future().share();
+    std::atomic<bool> writing{false}, written{false};
+    MainWindow w;
+    QVERIFY(test::showSample(w, 800, 600));
+    // A write held in flight until the test lets it go (or a generous while, so that a window
+    // that waits for it fails this test rather than hanging it).
+    w.autosaver()->setBeforeWrite([&] {
+      writing = true;
+      released.wait_for(std::chrono::seconds(20));
+      written = true;
+    });
+    w.lightingPanel()->spin("kd")->setValue(0.9);
+    QVERIFY(w.autosave());
+    QTRY_VERIFY_WITH_TIMEOUT(writing, 10000);
+    QVERIFY(w.saveSessionTo(dir.filePath("s.voxplore")));  // discards the autosave
+    QVERIFY2(!written, "saving waited for the autosave write in flight");
+    release.set_value();
+    w.autosaver()->waitForWrites();
+    QVERIFY(written);
+    QVERIFY2(!QFileInfo::exists(path), "the write in flight brought the autosave file back");
+    w.autosaver()->setBeforeWrite({});
   }
 
   void anotherInstanceOwnsTheAutosave() {
@@ -199,6 +288,16 @@ class FileTests : public QObject {
     d->okButton()->click();
     QTRY_VERIFY_WITH_TIMEOUT(loaded2.count() == 1, 60000);
     QCOMPARE(w.renderer()->volume().dims(), (Dims{24, 20, 15}));
+    // A layout given without the dialog (the command line's --raw) is remembered the same way.
+    RawDescriptor given = w.session().volume.raw.value();
+    given.spacing.z = 3.0;
+    w.openVolume(small, {}, given);
+    QTRY_VERIFY_WITH_TIMEOUT(loaded2.count() == 2, 60000);
+    w.openPath(small);
+    QTRY_VERIFY_WITH_TIMEOUT((d = rawDialog(w)) != nullptr, 10000);
+    QCOMPARE(d->descriptor().spacing.z, 3.0);
+    QCOMPARE(d->descriptor().dims, (Dims{24, 20, 15}));
+    d->reject();
   }
 
   void rawFileWithAHeaderOpens() {
@@ -232,15 +331,15 @@ class FileTests : public QObject {
                          QStringList{dir.filePath("v.nrrd"), dir.filePath("sub/../v.nrrd")});
     MainWindow w;
     QVERIFY(showWindow(w, 800, 600));
-    const QString cwd = QDir::currentPath();
-    QDir::setCurrent(dir.path());
-    for (const QString& p : {QString("v.nrrd"), dir.filePath("v.nrrd"),
-                             dir.filePath("sub/../v.nrrd"), dir.filePath("link.nrrd")}) {
-      QSignalSpy loaded(&w, &MainWindow::volumeLoaded);
-      w.openPath(p);
-      QTRY_VERIFY_WITH_TIMEOUT(loaded.count() == 1, 60000);
+    {
+      const WorkingDirectory cd(dir.path());  // restored also when a check below fails
+      for (const QString& p : {QString("v.nrrd"), dir.filePath("v.nrrd"),
+                               dir.filePath("sub/../v.nrrd"), dir.filePath("link.nrrd")}) {
+        QSignalSpy loaded(&w, &MainWindow::volumeLoaded);
+        w.openPath(p);
+        QTRY_VERIFY_WITH_TIMEOUT(loaded.count() == 1, 60000);
+      }
     }
-    QDir::setCurrent(cwd);
     const QStringList recent = QSettings().value("recentFiles").toStringList();
     const QString canonical = QFileInfo(dir.filePath("v.nrrd")).canonicalFilePath();
     QCOMPARE(recent, QStringList{canonical});

@@ -1,16 +1,25 @@
 // The window's layout: it fits small screens with every panel usable, the View menu shows and
 // hides each panel, geometry and docks are remembered between runs, and the Help pages list
 // what the window really does.
+#include <QAbstractButton>
+#include <QAbstractItemView>
+#include <QAbstractSlider>
+#include <QAbstractSpinBox>
 #include <QAction>
+#include <QComboBox>
 #include <QDockWidget>
+#include <QLineEdit>
 #include <QMenuBar>
 #include <QScreen>
+#include <QScrollArea>
+#include <QScrollBar>
 #include <QSettings>
 #include <QTextBrowser>
 
 #include "gui_test_util.h"
 #include "gui_tests.h"
 #include "help.h"
+#include "tf_editor.h"
 
 using namespace voxplore;
 using test::showWindow;
@@ -26,12 +35,37 @@ QList<QDockWidget*> visibleDocks(const MainWindow& w) {
   return out;
 }
 
-QAction* viewMenuAction(const MainWindow& w, const QString& text) {
-  for (QAction* m : w.menuBar()->actions())
-    if (m->menu() && m->text().remove('&') == "View")
-      for (QAction* a : m->menu()->actions())
-        if (a->text().remove('&') == text) return a;
-  return nullptr;
+/// Chooses `action` in the Help menu and returns the dialog named `name` it opens (null when
+/// none opens).
+QDialog* openHelpPage(const MainWindow& w, const QString& action, const char* name) {
+  QAction* a = test::menuAction(w, "Help", action);
+  if (!a) return nullptr;
+  a->trigger();
+  QDialog* dialog = nullptr;
+  return QTest::qWaitFor([&] { return (dialog = w.findChild<QDialog*>(name)) != nullptr; }, 5000)
+             ? dialog
+             : nullptr;
+}
+
+/// The controls of a panel that a user works with, those the panel shows.
+QList<QWidget*> controls(QWidget* panel) {
+  QList<QWidget*> out;
+  for (QWidget* c : panel->findChildren<QWidget*>()) {
+    const bool control = qobject_cast<QAbstractSpinBox*>(c) || qobject_cast<QComboBox*>(c) ||
+                         qobject_cast<QAbstractButton*>(c) || qobject_cast<QLineEdit*>(c) ||
+                         qobject_cast<QAbstractItemView*>(c) ||
+                         (qobject_cast<QAbstractSlider*>(c) && !qobject_cast<QScrollBar*>(c));
+    if (control && c->isVisibleTo(panel)) out << c;
+  }
+  return out;
+}
+
+/// Lays out what is waiting to be laid out (a raised tab's panel, its scroll area).
+void settleLayouts() {
+  for (int i = 0; i < 3; ++i) {
+    QCoreApplication::sendPostedEvents(nullptr, QEvent::LayoutRequest);
+    QCoreApplication::processEvents();
+  }
 }
 
 QString describe(const QWidget* w) {
@@ -64,9 +98,7 @@ class LayoutTests : public QObject {
   void fitsSmallScreensWithEveryPanelUsable() {
     QFETCH(QSize, size);
     MainWindow w;
-    QVERIFY(showWindow(w, size.width(), size.height()));
-    test::openAndConverge(w, kBuiltinSamplePath);
-    if (QTest::currentTestFailed()) return;
+    QVERIFY(test::showSample(w, size.width(), size.height()));
     // Nothing forces the window larger than the screen.
     const QSize hint = w.minimumSizeHint(), minimum = w.minimumSize();
     QVERIFY2(hint.width() <= size.width() && hint.height() <= size.height(),
@@ -99,13 +131,36 @@ class LayoutTests : public QObject {
     auto* lighting = w.findChild<QDockWidget*>("lightingDock");
     auto* settings = w.findChild<QDockWidget*>("settingsDock");
     QVERIFY(w.tabifiedDockWidgets(lighting).contains(settings));
+    // Every control of every panel, each tab raised in turn, can be brought into view whole: a
+    // scrolled panel scrolls to it (its viewport then holds it), any other panel holds it.
+    for (QDockWidget* dock : w.findChildren<QDockWidget*>()) {
+      dock->raise();
+      QTRY_VERIFY2_WITH_TIMEOUT(!dock->visibleRegion().isEmpty(), qPrintable(dock->objectName()),
+                                10000);
+      settleLayouts();
+      auto* area = qobject_cast<QScrollArea*>(dock->widget());
+      QWidget* panel = area ? area->widget() : dock->widget();
+      QWidget* frame = area ? area->viewport() : dock->widget();
+      const QList<QWidget*> all = controls(panel);
+      QVERIFY2(!all.isEmpty(), qPrintable(dock->objectName()));
+      for (QWidget* c : all) {
+        if (area) {  // scrolled so that the whole control shows, as far as the area can
+          const QPoint centre = c->mapTo(panel, c->rect().center());
+          area->ensureVisible(centre.x(), centre.y(), c->width() / 2 + 1, c->height() / 2 + 1);
+        }
+        const QRect r(c->mapTo(frame, QPoint(0, 0)), c->size());
+        QVERIFY2(!r.isEmpty() && frame->rect().contains(r),
+                 qPrintable(describe(c) + " of " + dock->objectName() + " not within " +
+                            describe(frame)));
+      }
+    }
   }
 
   void viewMenuShowsAndHidesEveryPanel() {
     MainWindow w;
     QVERIFY(showWindow(w, 1280, 720));
     for (QDockWidget* dock : w.findChildren<QDockWidget*>()) {
-      QAction* a = viewMenuAction(w, dock->windowTitle());
+      QAction* a = test::menuAction(w, "View", dock->windowTitle());
       QVERIFY2(a, qPrintable(dock->windowTitle()));
       QVERIFY(a->isCheckable() && a->isChecked());
       a->trigger();
@@ -145,15 +200,8 @@ class LayoutTests : public QObject {
   void shortcutsPageListsEveryShortcutTheWindowHas() {
     MainWindow w;
     QVERIFY(showWindow(w, 1280, 720));
-    QAction* page = nullptr;
-    for (QAction* m : w.menuBar()->actions())
-      if (m->menu() && m->text().remove('&') == "Help")
-        for (QAction* a : m->menu()->actions())
-          if (a->text().remove('&') == "Keyboard Shortcuts") page = a;
-    QVERIFY(page);
-    page->trigger();
-    QDialog* dialog = nullptr;
-    QTRY_VERIFY_WITH_TIMEOUT((dialog = w.findChild<QDialog*>("shortcutsDialog")) != nullptr, 5000);
+    QDialog* dialog = openHelpPage(w, "Keyboard Shortcuts", "shortcutsDialog");
+    QVERIFY(dialog);
     const QString text = dialog->findChild<QTextBrowser*>("text")->toPlainText();
     // Every shortcut of every menu action, with its action's name.
     int listed = 0;
@@ -177,16 +225,14 @@ class LayoutTests : public QObject {
     // The view's keys and gestures, and the editor's.
     for (const widgets::Binding& b : widgets::RenderView::bindings())
       QVERIFY2(text.contains(b.input) && text.contains(b.action), qPrintable(b.input));
+    for (const widgets::Binding& b : widgets::TransferFunctionEditor::bindings())
+      QVERIFY2(text.contains(b.input) && text.contains(b.action), qPrintable(b.input));
     QVERIFY(text.contains("Reset the camera") && text.contains("Left drag"));
     QVERIFY(text.contains("Remove the selected point"));
     dialog->close();
     // The user guide covers what a new user needs.
-    for (QAction* m : w.menuBar()->actions())
-      if (m->menu() && m->text().remove('&') == "Help")
-        for (QAction* a : m->menu()->actions())
-          if (a->text().remove('&') == "User Guide") a->trigger();
-    QDialog* guide = nullptr;
-    QTRY_VERIFY_WITH_TIMEOUT((guide = w.findChild<QDialog*>("userGuide")) != nullptr, 5000);
+    QDialog* guide = openHelpPage(w, "User Guide", "userGuide");
+    QVERIFY(guide);
     const QString g = guide->findChild<QTextBrowser*>("text")->toPlainText();
     for (const char* topic : {"Opening data", "Raw files", "Transfer function",
                               "Lighting and render settings", "Sessions", "Screenshots"})

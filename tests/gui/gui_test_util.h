@@ -3,17 +3,27 @@
 // questions the window asks.
 #pragma once
 
+#include <pthread.h>
+
+#include <QAction>
 #include <QApplication>
+#include <QDir>
+#include <QFile>
+#include <QMainWindow>
+#include <QMenuBar>
 #include <QMessageBox>
 #include <QMimeData>
 #include <QPushButton>
+#include <QSemaphore>
 #include <QSignalSpy>
+#include <QThreadPool>
 #include <QTimer>
 #include <QUrl>
 #include <QWheelEvent>
 #include <QtTest>
 #include <memory>
 
+#include "../file_size_limit.h"
 #include "display.h"
 #include "main_window.h"
 #include "render_view.h"
@@ -51,6 +61,27 @@ inline void openAndConverge(MainWindow& w, const QString& path) {
   w.openPath(path);
   QTRY_VERIFY_WITH_TIMEOUT(loaded.count() == 1, 60000);
   QTRY_VERIFY_WITH_TIMEOUT(converged(w), 60000);
+}
+
+/// Shows the window (showWindow) with the built-in sample open and converged; false when either
+/// failed (the failure is reported).
+inline bool showSample(MainWindow& w, int width, int height) {
+  if (!showWindow(w, width, height)) return false;
+  openAndConverge(w, kBuiltinSamplePath);
+  return !QTest::currentTestFailed();
+}
+
+/// The action named `text` (its & and a trailing "..." left out) in the menu bar's `menu`.
+inline QAction* menuAction(const QMainWindow& w, const QString& menu, const QString& text) {
+  for (QAction* m : w.menuBar()->actions()) {
+    if (!m->menu() || m->text().remove('&') != menu) continue;
+    for (QAction* a : m->menu()->actions()) {
+      QString name = a->text().remove('&');
+      if (name.endsWith("...")) name.chop(3);
+      if (name == text) return a;
+    }
+  }
+  return nullptr;
 }
 
 /// A left (or other) button drag from `from` to `to` in `steps` mouse moves, as a user's.
@@ -109,6 +140,66 @@ class Answer : public QObject {
 inline std::unique_ptr<Answer> answerUnsaved(QMessageBox::StandardButton button) {
   return std::make_unique<Answer>("unsavedChanges", button);
 }
+
+/// The bytes of a file (empty when it cannot be read).
+inline QByteArray fileBytes(const QString& path) {
+  QFile f(path);
+  return f.open(QIODevice::ReadOnly) ? f.readAll() : QByteArray();
+}
+
+/// The names of every entry of a folder (hidden ones too), sorted.
+inline QStringList folderEntries(const QString& folder) {
+  return QDir(folder).entryList(QDir::AllEntries | QDir::Hidden | QDir::NoDotAndDotDot, QDir::Name);
+}
+
+/// While alive, no new thread can start (std::thread throws, pthread_create fails), as when the
+/// system is out of threads or memory: the default stack of new threads is made larger than any
+/// address space. Restored when it dies.
+class ThreadsCannotStart {
+ public:
+  ThreadsCannotStart() {
+    pthread_getattr_default_np(&saved_);
+    pthread_attr_t huge;
+    pthread_getattr_default_np(&huge);
+    pthread_attr_setstacksize(&huge, std::size_t(1) << 48);
+    pthread_setattr_default_np(&huge);
+    pthread_attr_destroy(&huge);
+  }
+  ~ThreadsCannotStart() {
+    pthread_setattr_default_np(&saved_);
+    pthread_attr_destroy(&saved_);
+  }
+  ThreadsCannotStart(const ThreadsCannotStart&) = delete;
+  ThreadsCannotStart& operator=(const ThreadsCannotStart&) = delete;
+
+ private:
+  pthread_attr_t saved_;
+};
+
+/// While alive, every thread of Qt's global pool is held, as by other slow work there (a read on
+/// a slow disk); released when it dies.
+class GlobalPoolHeld {
+ public:
+  GlobalPoolHeld() : threads_(QThreadPool::globalInstance()->maxThreadCount()) {
+    for (int i = 0; i < threads_; ++i)
+      QThreadPool::globalInstance()->start([this] {
+        started_.release();
+        (void)release_.tryAcquire(1, 60000);
+      });
+  }
+  ~GlobalPoolHeld() {
+    release_.release(threads_);
+    QThreadPool::globalInstance()->waitForDone();
+  }
+  GlobalPoolHeld(const GlobalPoolHeld&) = delete;
+  GlobalPoolHeld& operator=(const GlobalPoolHeld&) = delete;
+  /// Waits until every thread is held; false when they are not after a generous while.
+  bool holding() { return started_.tryAcquire(threads_, 30000); }
+
+ private:
+  QSemaphore started_, release_;
+  int threads_;
+};
 
 /// Fails on every Qt warning, except the offscreen platform's note that it cannot propagate
 /// size hints (a limitation of the test platform, not of the application).

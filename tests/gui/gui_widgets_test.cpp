@@ -3,14 +3,19 @@
 #include <QCheckBox>
 #include <QComboBox>
 #include <QDoubleSpinBox>
+#include <QKeySequence>
 #include <QLabel>
+#include <QMap>
 #include <QPushButton>
 #include <QSpinBox>
 #include <QTemporaryDir>
 
+#include "dataset_browser.h"
 #include "gui_test_util.h"
 #include "gui_tests.h"
+#include "io/nrrd.h"
 #include "io/raw_import.h"
+#include "procedural/procedural.h"
 #include "raw_import_dialog.h"
 #include "tf_editor.h"
 #include "tf_toolbar.h"
@@ -27,10 +32,32 @@ Histogram flatHistogram(double lo, double hi) {
   return h;
 }
 
+/// Shows the editor over a flat histogram of 0 to 100 with `tf` (no edit to undo); false when it
+/// does not show.
+bool showEditor(widgets::TransferFunctionEditor& ed, const TransferFunction& tf) {
+  ed.resize(400, 200);
+  ed.show();
+  if (!QTest::qWaitForWindowExposed(&ed)) return false;
+  ed.setHistogram(flatHistogram(0, 100));
+  ed.setTransferFunction(tf, true);
+  return true;
+}
+
 void writeFile(const QString& path, qint64 bytes) {
   QFile f(path);
   QVERIFY(f.open(QIODevice::WriteOnly));
   QVERIFY(f.write(QByteArray(bytes, '\1')) == bytes);
+}
+
+/// Moves the combo box to item `index` as a user does with the arrow keys (each step chooses
+/// the item it reaches, as it does for a user).
+void chooseWithKeys(QComboBox* box, int index) {
+  box->setFocus();
+  for (int guard = 0; box->currentIndex() != index && guard < box->count(); ++guard) {
+    const int from = box->currentIndex();
+    QTest::keyClick(box, index > from ? Qt::Key_Down : Qt::Key_Up);
+    if (box->currentIndex() == from) return;  // the box keeps it (the "custom" item snaps back)
+  }
 }
 
 }  // namespace
@@ -43,14 +70,10 @@ class WidgetTests : public QObject {
 
   void tfEditorAddDragRemoveUndo() {
     widgets::TransferFunctionEditor ed;
-    ed.resize(400, 200);
-    ed.show();
-    QVERIFY(QTest::qWaitForWindowExposed(&ed));
-    ed.setHistogram(flatHistogram(0, 100));
     TransferFunction tf;
     tf.opacity = {{0, 0}, {100, 1}};
     tf.color = {{0, {0, 0, 0}}, {100, {1, 1, 1}}};
-    ed.setTransferFunction(tf, true);
+    QVERIFY(showEditor(ed, tf));
     QVERIFY(!ed.canUndo());
     QSignalSpy changed(&ed, &widgets::TransferFunctionEditor::transferFunctionChanged);
 
@@ -100,18 +123,68 @@ class WidgetTests : public QObject {
     QCOMPARE(ed.transferFunction().opacity.size(), std::size_t(2));
   }
 
+  // The editor's keys come from the table the help lists: every key listed changes the
+  // transfer function, and no key that is not listed does (undo and redo included).
+  void tfEditorKeysComeFromItsBindingTable() {
+    QMap<QKeySequence, QString> listed;  // key -> what the help says it does
+    for (const widgets::Binding& b : widgets::TransferFunctionEditor::bindings())
+      for (const QString& part : b.input.split(", ")) {
+        const QKeySequence k = QKeySequence::fromString(part, QKeySequence::NativeText);
+        if (k.count() == 1 && k.toString(QKeySequence::NativeText) == part) listed[k] = b.action;
+      }
+    QVERIFY(listed.size() >= 4);
+    QList<QKeySequence> candidates = listed.keys();
+    for (Qt::Key key : {Qt::Key_Delete, Qt::Key_Backspace, Qt::Key_Up, Qt::Key_Down, Qt::Key_Left,
+                        Qt::Key_Right, Qt::Key_PageUp, Qt::Key_PageDown, Qt::Key_Home, Qt::Key_End,
+                        Qt::Key_Plus, Qt::Key_Minus, Qt::Key_Insert, Qt::Key_Space, Qt::Key_Return,
+                        Qt::Key_Escape, Qt::Key_A, Qt::Key_Z, Qt::Key_Y})
+      for (Qt::KeyboardModifiers m :
+           {Qt::KeyboardModifiers(), Qt::KeyboardModifiers(Qt::ShiftModifier),
+            Qt::KeyboardModifiers(Qt::ControlModifier),
+            Qt::KeyboardModifiers(Qt::ControlModifier | Qt::ShiftModifier)})
+        candidates << QKeySequence(QKeyCombination(m, key));
+    candidates << QKeySequence::keyBindings(QKeySequence::Undo)
+               << QKeySequence::keyBindings(QKeySequence::Redo);
+    for (const QKeySequence& k : candidates) {
+      // A point selected, an edit to undo and one to redo.
+      widgets::TransferFunctionEditor ed;
+      TransferFunction tf;
+      tf.opacity = {{0, 0}, {50, 0.5}, {100, 1}};
+      tf.color = {{0, {0, 0, 0}}, {100, {1, 1, 1}}};
+      QVERIFY(showEditor(ed, tf));
+      ed.scaleOpacity(0.8);
+      ed.scaleOpacity(0.5);
+      ed.undo();
+      const auto p = ed.transferFunction().opacity[1];
+      QTest::mouseClick(&ed, Qt::LeftButton, Qt::NoModifier,
+                        ed.toWidget(p.value, p.opacity).toPoint());
+      QCOMPARE(ed.selectedOpacityPoint(), 1);
+      const TransferFunction before = ed.transferFunction();
+      QTest::keyClick(&ed, k[0].key(), k[0].keyboardModifiers());
+      const bool changed = !(ed.transferFunction() == before);
+      const QString name = k.toString(QKeySequence::NativeText);
+      if (listed.contains(k))
+        QVERIFY2(changed, qPrintable(name + " is listed (" + listed[k] + ") but does nothing"));
+      else
+        QVERIFY2(!changed, qPrintable(name + " edits the transfer function but is not listed"));
+    }
+  }
+
   void presetBoxShowsTheActivePresetOrCustom() {
     widgets::TransferFunctionEditor ed;
     widgets::TransferFunctionToolbar bar(&ed);
     bar.setHistogram(flatHistogram(0, 255));
     ed.setTransferFunction(preset("grayscale", 0, 255), true);
+    bar.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&bar));
     QCOMPARE(bar.activePreset(), QString("grayscale"));
-    // Choosing a preset as the user does keeps it shown (it used to snap back).
+    // Choosing a preset as the user does, with the keyboard, keeps it shown (it used to snap
+    // back).
     QComboBox* box = bar.presetBox();
     const int viridis = box->findText("viridis");
     QVERIFY(viridis >= 0);
-    box->setCurrentIndex(viridis);
-    emit box->activated(viridis);
+    chooseWithKeys(box, viridis);
+    QCOMPARE(box->currentIndex(), viridis);
     QCOMPARE(bar.activePreset(), QString("viridis"));
     QVERIFY(ed.transferFunction().opacity == preset("viridis", 0, 255).opacity);
     // An edit makes it custom; undoing the edit brings the preset back.
@@ -122,12 +195,16 @@ class WidgetTests : public QObject {
     // The presets are those of the data range: the same preset for another range is custom.
     bar.setHistogram(flatHistogram(0, 1000));
     QCOMPARE(bar.activePreset(), widgets::TransferFunctionToolbar::customName());
-    // Choosing "custom" changes nothing.
-    const TransferFunction before = ed.transferFunction();
+    // Choosing "custom" (the last item) changes nothing: the preset before it stays shown.
     const int custom = box->count() - 1;
-    box->setCurrentIndex(custom);
-    emit box->activated(custom);
+    chooseWithKeys(box, custom - 1);
+    const QString last = box->itemText(custom - 1);
+    QCOMPARE(bar.activePreset(), last);
+    const TransferFunction before = ed.transferFunction();
+    QVERIFY(before.opacity == preset(last.toStdString(), 0, 1000).opacity);
+    chooseWithKeys(box, custom);
     QVERIFY(ed.transferFunction() == before);
+    QCOMPARE(bar.activePreset(), last);
   }
 
   void toolbarEditsTheSelectedPointAndFitsANarrowDock() {
@@ -218,6 +295,22 @@ class WidgetTests : public QObject {
     widgets::RawImportDialog gone(dir.filePath("gone.raw"), RawDescriptor{});
     QVERIFY(!gone.acceptable());
     QVERIFY2(gone.checkText().contains("gone.raw"), qPrintable(gone.checkText()));
+  }
+
+  // The browser reads a file's header on its own thread: with Qt's global pool held up (by
+  // other slow work; Qt's raster painting waits for that pool too) the header still shows.
+  void datasetBrowserNeverWaitsForTheSharedThreadPool() {
+    QTemporaryDir dir;
+    const QString nrrd = dir.filePath("small.nrrd");
+    writeNrrd(generateVolume(ProceduralKind::Sphere, {12, 10, 8}, VoxelType::UInt8),
+              nrrd.toStdString());
+    test::GlobalPoolHeld held;
+    QVERIFY(held.holding());
+    widgets::DatasetBrowser b;  // not shown: painting would wait for the pool
+    QSignalSpy shown(&b, &widgets::DatasetBrowser::infoShown);
+    b.select(nrrd);
+    QTRY_VERIFY_WITH_TIMEOUT(shown.count() == 1, 30000);
+    QVERIFY2(b.infoText().contains("12 x 10 x 8"), qPrintable(b.infoText()));
   }
 
   void viewKeysComeFromItsBindingTable() {

@@ -1,11 +1,13 @@
 // The main window under QT_QPA_PLATFORM=offscreen: the real window, widgets and renderer,
 // driven as a user would (mouse and keys where it matters), with no Qt warning allowed.
 #include <hdf5.h>
+#include <sys/stat.h>
 
 #include <QCheckBox>
 #include <QComboBox>
 #include <QDoubleSpinBox>
 #include <QFile>
+#include <QPushButton>
 #include <QTemporaryDir>
 #include <sstream>
 
@@ -45,6 +47,37 @@ QString writeSphere(const QTemporaryDir& dir, const QString& name, int n = 24) {
   return path;
 }
 
+/// An HDF5 file whose dataset "/d" keeps its voxels in an external file that is a FIFO no one
+/// writes: reading them waits, as on a disk that never answers, until the load is cancelled.
+/// Empty when it could not be made.
+QString writeHdf5OnAFifo(const QTemporaryDir& dir) {
+  const QString h5 = dir.filePath("stalled.h5"), fifo = dir.filePath("voxels.fifo");
+  const hid_t f = H5Fcreate(h5.toStdString().c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+  if (f < 0) return {};
+  const hsize_t dims[3] = {8, 8, 8};
+  const hid_t space = H5Screate_simple(3, dims, nullptr);
+  const hid_t dcpl = H5Pcreate(H5P_DATASET_CREATE);
+  H5Pset_external(dcpl, fifo.toStdString().c_str(), 0, 8 * 8 * 8 * sizeof(float));
+  H5Pset_fill_time(dcpl, H5D_FILL_TIME_NEVER);  // creating the dataset writes nothing there
+  const hid_t ds = H5Dcreate2(f, "/d", H5T_IEEE_F32LE, space, H5P_DEFAULT, dcpl, H5P_DEFAULT);
+  const bool made = ds >= 0;
+  if (made) H5Dclose(ds);
+  H5Pclose(dcpl);
+  H5Sclose(space);
+  H5Fclose(f);
+  return made && ::mkfifo(fifo.toStdString().c_str(), 0600) == 0 ? h5 : QString();
+}
+
+/// The window holds unsaved changes: quitting and opening `other` both ask, and Cancel keeps
+/// everything as it is.
+void expectQuitAndOpenAsk(MainWindow& w, const QString& other) {
+  const auto cancel = test::answerUnsaved(QMessageBox::Cancel);
+  QVERIFY(!w.close());
+  w.openPath(other);
+  QCOMPARE(cancel->asked, 2);
+  QCOMPARE(w.state(), WindowState::Ready);  // nothing opened
+}
+
 QString volumeName(const MainWindow& w) {
   return QFileInfo(QString::fromStdString(w.session().volume.path)).fileName();
 }
@@ -59,9 +92,7 @@ class WindowTests : public QObject {
 
   void controlsReachTheRenderer() {
     MainWindow w;
-    QVERIFY(showWindow(w, 900, 640));
-    openAndConverge(w, kBuiltinSamplePath);
-    if (QTest::currentTestFailed()) return;
+    QVERIFY(test::showSample(w, 900, 640));
     const std::uint64_t g = w.progressive()->status().generation;
     // Lighting: a spin box edit changes the frame and starts a new one.
     w.lightingPanel()->spin("ka")->setValue(0.45);
@@ -87,9 +118,7 @@ class WindowTests : public QObject {
 
   void numericEntryDifferentialAndLeafSize() {
     MainWindow w;
-    QVERIFY(showWindow(w, 900, 700));
-    openAndConverge(w, kBuiltinSamplePath);
-    if (QTest::currentTestFailed()) return;
+    QVERIFY(test::showSample(w, 900, 700));
     // Numeric entry edits the selected TF point.
     widgets::TransferFunctionEditor* ed = w.tfEditor();
     const auto first = ed->transferFunction().opacity[1];
@@ -172,12 +201,39 @@ class WindowTests : public QObject {
     QCOMPARE(errors.count(), 1);
   }
 
+  // A BVH build that fails keeps the BVH in use, and the panel and the window go back to its
+  // leaf size, so the next load and build use a size that works.
+  void aFailedBvhRebuildKeepsTheLeafSizeInUse() {
+    QTemporaryDir dir;
+    MainWindow w;
+    QVERIFY(test::showSample(w, 800, 600));
+    QSignalSpy errors(&w, &MainWindow::errorShown);
+    auto* leaf = w.settingsPanel()->findChild<QComboBox*>("leafSize");
+    QVERIFY(leaf);
+    const int inUse = w.renderer()->bvh().leafSize();
+    // The panel offers only sizes that build: one the BVH refuses makes a build that fails.
+    leaf->addItem("100", 100);
+    leaf->setCurrentIndex(leaf->count() - 1);
+    QCOMPARE(w.state(), WindowState::RebuildingBvh);
+    QTRY_COMPARE_WITH_TIMEOUT(w.state(), WindowState::Ready, 30000);
+    QCOMPARE(errors.count(), 1);
+    QVERIFY2(errors.at(0).at(0).toString().startsWith("Could not rebuild the BVH: leaf size = 100"),
+             qPrintable(errors.at(0).at(0).toString()));
+    QCOMPARE(w.renderer()->bvh().leafSize(), inUse);
+    QCOMPARE(leaf->currentData().toInt(), inUse);
+    QCOMPARE(w.settingsPanel()->settings().leafSize, inUse);
+    // The next file opens, its BVH built with the size in use.
+    QSignalSpy loaded(&w, &MainWindow::volumeLoaded);
+    w.openPath(writeSphere(dir, "next.nrrd"));
+    QTRY_VERIFY_WITH_TIMEOUT(loaded.count() == 1 || errors.count() > 1, 30000);
+    QCOMPARE(errors.count(), 1);
+    QCOMPARE(w.renderer()->bvh().leafSize(), inUse);
+  }
+
   void droppedFileOpens() {
     QTemporaryDir dir;
     MainWindow w;
-    QVERIFY(showWindow(w, 700, 500));
-    openAndConverge(w, kBuiltinSamplePath);
-    if (QTest::currentTestFailed()) return;
+    QVERIFY(test::showSample(w, 700, 500));
     QSignalSpy loaded(&w, &MainWindow::volumeLoaded);
     test::dropOn(w, writeSphere(dir, "dropped.nrrd"));
     QTRY_VERIFY_WITH_TIMEOUT(loaded.count() == 1, 60000);
@@ -206,9 +262,7 @@ class WindowTests : public QObject {
     QImage first;
     {
       MainWindow w;
-      QVERIFY(showWindow(w, 900, 640));
-      openAndConverge(w, kBuiltinSamplePath);
-      if (QTest::currentTestFailed()) return;
+      QVERIFY(test::showSample(w, 900, 640));
       orbitByMouse(w, -100, 35);
       w.lightingPanel()->spin("ks")->setValue(0.6);
       w.tfEditor()->scaleOpacity(0.7);
@@ -229,9 +283,7 @@ class WindowTests : public QObject {
   void screenshotMatchesTheHeadlessRender() {
     QTemporaryDir dir;
     MainWindow w;
-    QVERIFY(showWindow(w, 700, 500));
-    openAndConverge(w, kBuiltinSamplePath);
-    if (QTest::currentTestFailed()) return;
+    QVERIFY(test::showSample(w, 700, 500));
     orbitByMouse(w, 60, 25);
     QTRY_VERIFY_WITH_TIMEOUT(converged(w), 60000);
     const QString shot = dir.filePath("shot.png");
@@ -259,6 +311,64 @@ class WindowTests : public QObject {
     QTRY_VERIFY_WITH_TIMEOUT(done.count() == 2, 60000);
     QVERIFY(!done.at(1).at(0).toBool());
     QCOMPARE(w.lastError(), done.at(1).at(1).toString());
+  }
+
+  // An export whose render cannot start (no threads or memory left) fails in one sentence at
+  // once, and the next export works: the failed one is not left running.
+  void aScreenshotThatCannotStartRenderingSaysWhyAndTheNextOneWorks() {
+    QTemporaryDir dir;
+    MainWindow w;
+    QVERIFY(test::showSample(w, 700, 500));
+    QSignalSpy done(&w, &MainWindow::exportFinished);
+    const QString shot = dir.filePath("shot.png");
+    {
+      const test::ThreadsCannotStart noThreads;
+      w.exportScreenshot(shot, 64, 64, false);
+    }
+    QCOMPARE(done.count(), 1);
+    QVERIFY(!done.at(0).at(0).toBool());
+    const QString message = done.at(0).at(1).toString();
+    QVERIFY2(message.startsWith("the screenshot cannot be rendered: ") && !message.contains('\n'),
+             qPrintable(message));
+    QCOMPARE(w.lastError(), message);
+    QVERIFY(!QFileInfo::exists(shot));
+    w.exportScreenshot(shot, 64, 64, false);
+    QTRY_VERIFY_WITH_TIMEOUT(done.count() == 2, 60000);
+    QVERIFY2(done.at(1).at(0).toBool(), qPrintable(done.at(1).at(1).toString()));
+    QVERIFY(QFileInfo::exists(shot));
+  }
+
+  // A screenshot that cannot be written (a full disk) fails in one sentence, leaves an earlier
+  // file of that name byte for byte as it was, and creates no file where there was none.
+  void aFullDiskFailsTheScreenshotInOneSentenceAndKeepsTheEarlierFile() {
+    QTemporaryDir dir;
+    MainWindow w;
+    QVERIFY(test::showSample(w, 700, 500));
+    const QString shot = dir.filePath("shot.png");
+    QSignalSpy done(&w, &MainWindow::exportFinished);
+    w.exportScreenshot(shot, 320, 200, false);
+    QTRY_VERIFY_WITH_TIMEOUT(done.count() == 1, 60000);
+    QVERIFY2(done.at(0).at(0).toBool(), qPrintable(done.at(0).at(1).toString()));
+    const QByteArray earlier = test::fileBytes(shot);
+    QVERIFY(!earlier.isEmpty());
+    orbitByMouse(w, 40, 10);  // another image, so a rewrite of the file would show
+    QTRY_VERIFY_WITH_TIMEOUT(converged(w), 60000);
+    {
+      const test::FileSizeLimit full(rlim_t(earlier.size() / 4));  // the image needs more
+      w.exportScreenshot(shot, 320, 200, false);
+      QTRY_VERIFY_WITH_TIMEOUT(done.count() == 2, 60000);
+      w.exportScreenshot(dir.filePath("new.png"), 320, 200, false);
+      QTRY_VERIFY_WITH_TIMEOUT(done.count() == 3, 60000);
+    }
+    QVERIFY(!done.at(1).at(0).toBool());
+    QCOMPARE(done.at(1).at(1).toString(),
+             QString("shot.png: cannot write (File too large); the earlier file is unchanged"));
+    QVERIFY(!done.at(2).at(0).toBool());
+    QCOMPARE(done.at(2).at(1).toString(),
+             QString("new.png: cannot write (File too large); the file was not created"));
+    QCOMPARE(w.lastError(), done.at(2).at(1).toString());
+    QVERIFY(test::fileBytes(shot) == earlier);
+    QCOMPARE(test::folderEntries(dir.path()), QStringList{"shot.png"});  // nothing else
   }
 
   void datasetBrowserShowsHeadersAndHdf5Datasets() {
@@ -304,6 +414,37 @@ class WindowTests : public QObject {
     QTRY_VERIFY_WITH_TIMEOUT(converged(w), 60000);
   }
 
+  // Loads and BVH builds run on the loader's own threads. Qt's global pool is shared (the
+  // dataset browser's header reads, the screenshot writer, Qt's raster painting): held up there,
+  // by a slow disk say, it must not hold up a load. The loader alone, with no window shown,
+  // since painting would wait for the pool too.
+  void loadsNeverWaitForTheSharedThreadPool() {
+    QTemporaryDir dir;
+    const QString sphere = writeSphere(dir, "sphere.nrrd");
+    test::GlobalPoolHeld held;
+    QVERIFY(held.holding());
+    app::VolumeLoader loader;
+    std::shared_ptr<Volume> volume;
+    QString error = "no result";
+    connect(&loader, &app::VolumeLoader::loaded, this, [&](const app::LoadedVolume& r) {
+      volume = r.volume;
+      error = QString::fromStdString(r.error);
+    });
+    SessionVolume spec;
+    spec.path = sphere.toStdString();
+    loader.load(sphere, spec, kDefaultLeafSize);
+    QTRY_VERIFY_WITH_TIMEOUT(volume != nullptr || error != "no result", 30000);
+    QVERIFY2(volume, qPrintable(error));
+    int leafSize = 0;
+    connect(&loader, &app::VolumeLoader::rebuilt, this,
+            [&](std::shared_ptr<FastRenderer> r, const QString&) {
+              leafSize = r ? r->bvh().leafSize() : -1;
+            });
+    loader.rebuild(volume, 4);
+    QTRY_VERIFY_WITH_TIMEOUT(leafSize != 0, 30000);
+    QCOMPARE(leafSize, 4);
+  }
+
   void aSupersededLoadIsDroppedWithoutWaiting() {
     QTemporaryDir dir;
     const QString nrrd = writeSphere(dir, "second.nrrd", 20);
@@ -315,11 +456,57 @@ class WindowTests : public QObject {
     w.openPath(nrrd);  // at once: the first load is superseded
     QTRY_VERIFY_WITH_TIMEOUT(loaded.count() == 1, 60000);
     QCOMPARE(volumeName(w), QString("second.nrrd"));
-    QTest::qWait(300);  // the first load, cancelled, ends meanwhile and is dropped
+    // The superseded load ends too (stopped, or done before it was told), and is dropped.
+    QTRY_COMPARE_WITH_TIMEOUT(w.loader()->jobsEnded(), 2, 60000);
     QCOMPARE(loaded.count(), 1);
+    QCOMPARE(volumeName(w), QString("second.nrrd"));
     QCOMPARE(errors.count(), 0);
     QTRY_VERIFY_WITH_TIMEOUT(converged(w), 60000);
     QCOMPARE(w.view()->frameImage(), freshImage(w));
+  }
+
+  // Edits made while a load runs are edits of the session shown: when the load fails or is
+  // cancelled that session stays, and quitting or opening another file asks to save it.
+  void editsDuringALoadThatFailsOrIsCancelledAreKeptAsUnsaved() {
+    QTemporaryDir dir;
+    const QString broken = dir.filePath("short.nrrd");
+    {
+      QFile f(broken);
+      QVERIFY(f.open(QIODevice::WriteOnly));
+      f.write("NRRD0004\ntype: uint8\ndimension: 3\nsizes: 9 9 9\nencoding: raw\n\n");
+    }
+    const QString stalled = writeHdf5OnAFifo(dir);
+    QVERIFY(!stalled.isEmpty());
+    const QString other = writeSphere(dir, "other.nrrd");
+    MainWindow w;
+    QVERIFY(test::showSample(w, 800, 600));
+    QVERIFY(!w.isWindowModified());
+    QSignalSpy errors(&w, &MainWindow::errorShown);
+    // A load that fails (its result comes only once this test yields to the event loop).
+    w.openPath(broken);
+    QCOMPARE(w.state(), WindowState::Loading);
+    w.lightingPanel()->spin("kd")->setValue(0.55);
+    QTRY_COMPARE_WITH_TIMEOUT(errors.count(), 1, 30000);
+    QCOMPARE(w.state(), WindowState::Ready);
+    QCOMPARE(w.session().frame.lighting.kd, 0.55);
+    QVERIFY(w.isWindowModified());
+    expectQuitAndOpenAsk(w, other);
+    // A load cancelled while it waits for its data.
+    QVERIFY(w.saveSessionTo(dir.filePath("s.voxplore")));
+    QVERIFY(!w.isWindowModified());
+    w.openVolume(stalled, "/d");
+    QCOMPARE(w.state(), WindowState::Loading);
+    w.lightingPanel()->spin("kd")->setValue(0.65);
+    auto* cancelLoad = w.findChild<QPushButton*>("cancelLoad");
+    QVERIFY(cancelLoad && cancelLoad->isVisible());
+    QTest::mouseClick(cancelLoad, Qt::LeftButton);
+    QTRY_COMPARE_WITH_TIMEOUT(w.state(), WindowState::Ready, 30000);
+    QCOMPARE(w.statusMessage(), QString("Loading cancelled"));
+    QCOMPARE(QString::fromStdString(w.session().volume.path), QString(kBuiltinSamplePath));
+    QCOMPARE(w.session().frame.lighting.kd, 0.65);
+    QVERIFY(w.isWindowModified());
+    expectQuitAndOpenAsk(w, other);
+    QCOMPARE(errors.count(), 1);  // the cancelled load is no error
   }
 
   void malformedFileShowsAnErrorAndTheAppStaysUsable() {
@@ -333,9 +520,7 @@ class WindowTests : public QObject {
           "raw\n\n1234");
     }
     MainWindow w;
-    QVERIFY(showWindow(w, 640, 480));
-    openAndConverge(w, kBuiltinSamplePath);
-    if (QTest::currentTestFailed()) return;
+    QVERIFY(test::showSample(w, 640, 480));
     QSignalSpy errors(&w, &MainWindow::errorShown);
     w.openPath(bad);
     QTRY_VERIFY_WITH_TIMEOUT(errors.count() == 1, 60000);
@@ -436,9 +621,7 @@ class WindowTests : public QObject {
   void statusErrorsClearAfterALaterSuccess() {
     QTemporaryDir dir;
     MainWindow w;
-    QVERIFY(showWindow(w, 800, 600));
-    openAndConverge(w, kBuiltinSamplePath);
-    if (QTest::currentTestFailed()) return;
+    QVERIFY(test::showSample(w, 800, 600));
     // A transfer function that cannot be read, then one that can.
     const QString bad = dir.filePath("bad.json"), good = dir.filePath("good.json");
     {
