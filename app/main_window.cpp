@@ -339,7 +339,7 @@ void MainWindow::setState(WindowState next) {
   const bool busy = next == WindowState::Loading || next == WindowState::RebuildingBvh;
   if (busy && !progress_->isVisible()) progress_->setValue(0);
   progress_->setVisible(busy);
-  cancelLoad_->setVisible(next == WindowState::Loading);
+  cancelLoad_->setVisible(busy);  // a load or a BVH build
 }
 
 QString MainWindow::statusMessage() const {

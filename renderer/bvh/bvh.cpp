@@ -70,21 +70,25 @@ class BvhBuilder {
   }
 
   /// Every brick's range over its L+1 voxels per axis (the trilinear stencil), its slabs' and
-  /// blocks' ranges, in parallel over brick rows.
+  /// blocks' ranges, in parallel over brick rows. A progress callback that returns false stops
+  /// the scan (the rows not yet begun are skipped) and throws Error.
   void scanBricks(const Progress& progress) {
     std::atomic<std::int64_t> rowsDone{0};
+    std::atomic<bool> cancelled{false};
     const std::int64_t rows = std::int64_t(b_.bricks_[1]) * b_.bricks_[2];
     dispatchVoxelType(volume_.type(), [&](auto* tag) {
       using T = std::remove_pointer_t<decltype(tag)>;
       tbb::parallel_for(tbb::blocked_range<std::int64_t>(0, rows),
                         [&](const tbb::blocked_range<std::int64_t>& r) {
+                          if (cancelled.load(std::memory_order_relaxed)) return;
                           BrickScan<T> scan(*this);
                           for (std::int64_t row = r.begin(); row < r.end(); ++row)
                             for (std::int64_t bx = 0; bx < b_.bricks_[0]; ++bx) scan.brick(bx, row);
                           const std::int64_t done = rowsDone += r.size();
-                          if (progress) progress(double(done) / double(rows));
+                          if (progress && !progress(double(done) / double(rows))) cancelled = true;
                         });
     });
+    if (cancelled) fail("building the BVH was cancelled");
   }
 
   /// The tree: a top-down median split of the brick grid, children adjacent, root at 0.

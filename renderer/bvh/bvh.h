@@ -58,7 +58,8 @@ struct CellBox {
 class Bvh {
  public:
   /// Builds the tree for `volume` with leaf bricks of `leafSize`^3 cells (2, 4, 8 or 16; any
-  /// size from 1 to 64 works). Progress is reported as bricks are scanned.
+  /// size from 1 to 64 works). Progress is reported as bricks are scanned; a progress
+  /// callback that returns false cancels the build, which throws Error.
   Bvh(const Volume& volume, int leafSize, const Progress& progress = {});
 
   const std::vector<BvhNode>& nodes() const { return nodes_; }

@@ -2,8 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <random>
 
+#include "core/error.h"
 #include "procedural/procedural.h"
 #include "test_util.h"
 
@@ -162,6 +164,31 @@ TEST(Bvh, MemoryIsAFractionOfTheVolume) {
   EXPECT_LE(Bvh(v, 4).bytes(), v.bytes() * 2);
   // The default leaf size, tree and slabs together.
   EXPECT_LE(Bvh(v, kDefaultLeafSize).bytes(), v.bytes() / 16);
+}
+
+TEST(Bvh, AProgressCallbackThatSaysStopCancelsTheBuild) {
+  const Volume v = generateVolume(ProceduralKind::Sphere, {130, 130, 130}, VoxelType::UInt8);
+  std::atomic<int> calls{0};
+  try {
+    Bvh bvh(v, 4, [&](double) {
+      ++calls;
+      return false;
+    });
+    ADD_FAILURE() << "the build was not cancelled";
+  } catch (const Error& e) {
+    EXPECT_STREQ(e.what(), "building the BVH was cancelled");
+  }
+  // Stopped early: far fewer reports than the build's 33 x 33 rows of bricks would give.
+  EXPECT_GE(calls.load(), 1);
+  EXPECT_LT(calls.load(), 33 * 33 / 4);
+  // A callback that lets it run builds it whole.
+  int ran = 0;
+  const Bvh whole(v, 4, [&](double) {
+    ++ran;
+    return true;
+  });
+  EXPECT_GT(ran, 0);
+  EXPECT_EQ(whole.leafCount(), std::size_t(33 * 33 * 33));
 }
 
 }  // namespace

@@ -230,6 +230,27 @@ class WindowTests : public QObject {
     QCOMPARE(w.renderer()->bvh().leafSize(), inUse);
   }
 
+  void aBvhRebuildIsCancelledFromTheStatusBar() {
+    MainWindow w;
+    QVERIFY(test::showSample(w, 800, 600));
+    QSignalSpy errors(&w, &MainWindow::errorShown);
+    auto* leaf = w.settingsPanel()->findChild<QComboBox*>("leafSize");
+    auto* cancel = w.findChild<QPushButton*>("cancelLoad");
+    QVERIFY(leaf && cancel);
+    const int inUse = w.renderer()->bvh().leafSize();
+    QVERIFY(inUse != 2);
+    // The sample at leaf size 2 is a build of over two million leaves: Cancel comes first.
+    leaf->setCurrentIndex(leaf->findData(2));
+    QCOMPARE(w.state(), WindowState::RebuildingBvh);
+    QVERIFY(cancel->isVisible());
+    QTest::mouseClick(cancel, Qt::LeftButton);
+    QTRY_COMPARE_WITH_TIMEOUT(w.state(), WindowState::Ready, 30000);
+    QVERIFY(!cancel->isVisible());
+    QCOMPARE(errors.count(), 0);  // cancelled, not failed
+    QCOMPARE(w.renderer()->bvh().leafSize(), inUse);
+    QCOMPARE(leaf->currentData().toInt(), inUse);
+  }
+
   void droppedFileOpens() {
     QTemporaryDir dir;
     MainWindow w;
