@@ -302,7 +302,7 @@ int accuracyCommand(const Args& args, const std::vector<std::string>& scenes, in
              << p.psnr << "," << p.maxAbs << "," << (p.pareto ? 1 : 0) << "," << d << "\n";
       if (csv)
         *csv << name << "," << p.family << "," << p.value << "," << p.ms << "," << p.rmse << ","
-            << p.psnr << "," << p.maxAbs << "\n";
+             << p.psnr << "," << p.maxAbs << "\n";
       if (p.family == "preset" && p.value == "default")
         md << "\nThe default preset: " << frontStatus(p, points) << "; max abs "
            << fmt(p.maxAbs * 255, 2)
@@ -552,7 +552,7 @@ class SceneBench {
     for (const auto& p : points) {
       if (csv_)
         *csv_ << name_ << "," << p.family << "," << p.value << "," << p.ms << "," << p.rmse << ","
-             << p.psnr << "," << p.maxAbs << "\n";
+              << p.psnr << "," << p.maxAbs << "\n";
       js_["accuracy"].push_back({{"setting", p.family},
                                  {"value", p.value},
                                  {"ms", p.ms},
@@ -649,8 +649,8 @@ int cmdBench(const std::vector<std::string>& argv, std::ostream& out, std::ostre
     if (csv) writeFileAtomic(args.get("--csv"), csvRows.str());
   };
   if (accuracyReport) {
-    const int rc = accuracyCommand(args, plan.scenes, plan.sizes.front(), plan.views,
-                                   plan.threads, csv, out, err);
+    const int rc = accuracyCommand(args, plan.scenes, plan.sizes.front(), plan.views, plan.threads,
+                                   csv, out, err);
     writeCsv();
     return rc;
   }

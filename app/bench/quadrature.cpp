@@ -153,9 +153,8 @@ Image renderQuadrature(const Volume& volume, const FrameParams& frame, double st
   at.sampling.rda = 0;
   const SampleSpacing spacing = sampleSpacing(at, volume);
   if (spacing.raised)
-    fail("the quadrature study takes steps of at least ", spacing.step,
-         " on this volume (at most ", std::int64_t(kMaxSamplesPerRay), " samples a ray), not ",
-         step);
+    fail("the quadrature study takes steps of at least ", spacing.step, " on this volume (at most ",
+         std::int64_t(kMaxSamplesPerRay), " samples a ray), not ", step);
   const Setup setup{volume,
                     frame.tf,
                     TrilinearField(volume),

@@ -6,8 +6,8 @@
 //
 // It lives in core/, the bottom layer, because writers of every layer use it: core/ itself
 // (transfer function files), io/ (images, NRRD volumes), session/ (sessions) and the
-// application (autosave, reports). Below io/ it keeps core/ from depending on io/; it needs nothing but
-// the C library, core/error.h and core/file_info.h.
+// application (autosave, reports). Below io/ it keeps core/ from depending on io/; it needs nothing
+// but the C library, core/error.h and core/file_info.h.
 #pragma once
 
 #include <cstddef>

@@ -125,8 +125,7 @@ TEST(SamplingLimits, UnderDifferentialSamplingOnlyItsOwnSmallestStepCanBeRaised)
   f.sampling.dtMin = 1e-12;
   s = sampleSpacing(f, v);
   EXPECT_TRUE(s.raised);
-  EXPECT_NE(stepRaisedNote(f, s).find("differential sampling's smallest step"),
-            std::string::npos)
+  EXPECT_NE(stepRaisedNote(f, s).find("differential sampling's smallest step"), std::string::npos)
       << stepRaisedNote(f, s);
 }
 
