@@ -8,6 +8,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <mutex>
 #include <type_traits>
 
 #include "core/error.h"
@@ -71,10 +72,12 @@ class BvhBuilder {
 
   /// Every brick's range over its L+1 voxels per axis (the trilinear stencil), its slabs' and
   /// blocks' ranges, in parallel over brick rows. A progress callback that returns false stops
-  /// the scan (the rows not yet begun are skipped) and throws Error.
+  /// the scan (the rows not yet begun are skipped) and throws Error. The callback is called by
+  /// one thread at a time, so it need not be thread-safe itself.
   void scanBricks(const Progress& progress) {
     std::atomic<std::int64_t> rowsDone{0};
     std::atomic<bool> cancelled{false};
+    std::mutex reporting;
     const std::int64_t rows = std::int64_t(b_.bricks_[1]) * b_.bricks_[2];
     dispatchVoxelType(volume_.type(), [&](auto* tag) {
       using T = std::remove_pointer_t<decltype(tag)>;
@@ -85,7 +88,9 @@ class BvhBuilder {
                           for (std::int64_t row = r.begin(); row < r.end(); ++row)
                             for (std::int64_t bx = 0; bx < b_.bricks_[0]; ++bx) scan.brick(bx, row);
                           const std::int64_t done = rowsDone += r.size();
-                          if (progress && !progress(double(done) / double(rows))) cancelled = true;
+                          if (!progress) return;
+                          const std::lock_guard lock(reporting);
+                          if (!progress(double(done) / double(rows))) cancelled = true;
                         });
     });
     if (cancelled) fail("building the BVH was cancelled");

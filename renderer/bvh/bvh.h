@@ -59,7 +59,8 @@ class Bvh {
  public:
   /// Builds the tree for `volume` with leaf bricks of `leafSize`^3 cells (2, 4, 8 or 16; any
   /// size from 1 to 64 works). Progress is reported as bricks are scanned; a progress
-  /// callback that returns false cancels the build, which throws Error.
+  /// callback that returns false cancels the build, which throws Error. The callback is called
+  /// from the build's worker threads, one at a time.
   Bvh(const Volume& volume, int leafSize, const Progress& progress = {});
 
   const std::vector<BvhNode>& nodes() const { return nodes_; }
