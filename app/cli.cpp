@@ -94,6 +94,12 @@ const char* kRenderHelp =
     "                             clamped to [DTMIN, DTMAX] world units\n"
     "  --delta-p D                constant sub-volume tolerance, unlit frames (default 1/512;\n"
     "                             0 = off)\n"
+    "  --mode dvr|mip|minip|average   volume rendering (default), or the maximum, minimum or\n"
+    "                             mean along each ray through the transfer function\n"
+    "  --crop X0,Y0,Z0,X1,Y1,Z1   keep only the part of the volume inside this box (world\n"
+    "                             coordinates)\n"
+    "  --clip-plane NX,NY,NZ,D    keep only the half-space NX x + NY y + NZ z <= D (world\n"
+    "                             coordinates); repeat for up to 6 planes\n"
     "  --threads N                worker threads for loading, the BVH and the frames\n"
     "                             (default: all cores)\n"
     "  --repeat N                 render the frame N times (timing)\n"
@@ -256,7 +262,9 @@ Args renderArgs(const std::vector<std::string>& argv) {
                                "--background", "--save-session",
                                "--leaf-size",  "--kernel",
                                "--simd",       "--delta-p",
-                               "--quality",    "--differential"},
+                               "--quality",    "--differential",
+                               "--crop",       "--clip-plane",
+                               "--mode"},
               {"--stats", "--transparent", "--pre-integration", "--no-bvh"});
 }
 
@@ -316,6 +324,8 @@ RenderCommandOptions applyRenderOptions(const Args& args, const Volume& volume, 
     f.sampling.dtMax = d[2];
   }
   if (args.has("--threads")) f.threads = args.integer("--threads", 0, 0, 1024);
+  applyClipOptions(args, f.clip);
+  if (args.has("--mode")) f.mode = parseRenderMode(args.get("--mode"), "--mode");
   if (args.has("--background")) {
     const auto b = parseNumbers(args.get("--background"), "--background", 3, 4);
     for (std::size_t i = 0; i < b.size(); ++i) {

@@ -5,6 +5,7 @@
 
 #include "core/error.h"
 #include "core/parse.h"
+#include "render/clip.h"
 
 namespace voxplore::cli {
 
@@ -29,6 +30,7 @@ Args::Args(const std::vector<std::string>& argv, const std::string& command,
           value = argv[++i];
         }
         values_[name] = value;
+        repeated_[name].push_back(value);
       } else if (flags.count(name)) {
         if (hasValue) fail("voxplore ", command, ": option ", name, " takes no value");
         flags_.insert(name);
@@ -45,6 +47,11 @@ Args::Args(const std::vector<std::string>& argv, const std::string& command,
 std::string Args::get(const std::string& name, const std::string& fallback) const {
   const auto it = values_.find(name);
   return it == values_.end() ? fallback : it->second;
+}
+
+std::vector<std::string> Args::all(const std::string& name) const {
+  const auto it = repeated_.find(name);
+  return it == repeated_.end() ? std::vector<std::string>{} : it->second;
 }
 
 double Args::number(const std::string& name, double fallback) const {
@@ -101,6 +108,21 @@ std::unique_ptr<tbb::global_control> threadLimit(const Args& args) {
   if (threads <= 0) return nullptr;
   return std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
                                                std::size_t(threads));
+}
+
+void applyClipOptions(const Args& args, Clip& clip) {
+  if (args.has("--crop")) {
+    const auto c = parseNumbers(args.get("--crop"), "--crop", 6, 6);
+    clip.box = CropBox{{c[0], c[1], c[2]}, {c[3], c[4], c[5]}};
+  }
+  if (args.has("--clip-plane")) {
+    clip.planes.clear();
+    for (const std::string& text : args.all("--clip-plane")) {
+      const auto p = parseNumbers(text, "--clip-plane", 4, 4);
+      clip.planes.emplace_back(p[0], p[1], p[2], p[3]);
+    }
+  }
+  clip.validate("--crop and --clip-plane");
 }
 
 }  // namespace voxplore::cli

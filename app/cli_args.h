@@ -10,6 +10,8 @@
 #include <string>
 #include <vector>
 
+#include "render/clip.h"
+
 namespace voxplore::cli {
 
 class Args {
@@ -21,6 +23,8 @@ class Args {
   bool has(const std::string& name) const { return values_.count(name) || flags_.count(name); }
   /// The option's value, or `fallback` when absent.
   std::string get(const std::string& name, const std::string& fallback = "") const;
+  /// Every value a repeatable option was given, in order (get() answers the last).
+  std::vector<std::string> all(const std::string& name) const;
   double number(const std::string& name, double fallback) const;
   int integer(const std::string& name, int fallback, int lo, int hi) const;
   const std::vector<std::string>& positional() const { return positional_; }
@@ -28,6 +32,7 @@ class Args {
  private:
   std::string command_;
   std::map<std::string, std::string> values_;
+  std::map<std::string, std::vector<std::string>> repeated_;
   std::set<std::string> flags_;
   std::vector<std::string> positional_;
 };
@@ -37,6 +42,9 @@ void parseSize(const std::string& text, const std::string& what, int* w, int* h)
 /// Parses comma-separated numbers, expecting between lo and hi of them.
 std::vector<double> parseNumbers(const std::string& text, const std::string& what, std::size_t lo,
                                  std::size_t hi);
+/// --crop X0,Y0,Z0,X1,Y1,Z1 and --clip-plane NX,NY,NZ,D (repeatable) into `clip` (a crop box
+/// given replaces the clip's, planes given replace its planes); validated.
+void applyClipOptions(const Args& args, Clip& clip);
 /// --threads N (N > 0) bounds every parallel stage of the command while the result lives (the
 /// volume's loading and the BVH's build as well as its frames), not only the frames' tiles;
 /// null without it.

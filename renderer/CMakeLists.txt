@@ -7,10 +7,12 @@ add_library(voxplore_renderer
   kernels/leaf_spans_simd.cpp
   kernels/march_scalar.cpp
   kernels/march_simd.cpp
+  kernels/project_simd.cpp
   kernels/ray_setup.cpp
   kernels/ray_setup_simd.cpp
   render/arena.cpp
   render/classify.cpp
+  render/clip.cpp
   render/fast_renderer.cpp
   render/kernel_binding.cpp
   render/packet_tracer.cpp
@@ -62,5 +64,5 @@ set_source_files_properties(procedural/procedural.cpp PROPERTIES COMPILE_OPTIONS
 # code's back (GCC contracts them for FMA targets unless told not to).
 set_source_files_properties(kernels/ray_setup.cpp kernels/ray_setup_simd.cpp
                             kernels/leaf_spans_scalar.cpp kernels/leaf_spans_simd.cpp
-                            kernels/march_scalar.cpp kernels/march_simd.cpp
+                            kernels/march_scalar.cpp kernels/march_simd.cpp kernels/project_simd.cpp
                             PROPERTIES COMPILE_OPTIONS -ffp-contract=off)

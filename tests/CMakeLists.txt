@@ -48,8 +48,11 @@ voxplore_test(render_tests LABELS unit_tsan SOURCES
   bvh/bvh_test.cpp
   kernels/leaf_spans_test.cpp
   kernels/march_test.cpp
+  kernels/project_test.cpp
   kernels/ray_setup_test.cpp
   render/classify_test.cpp
+  render/mode_test.cpp
+  render/clip_test.cpp
   render/fast_renderer_test.cpp
   render/quality_test.cpp
   render/sampling_limits_test.cpp

@@ -42,6 +42,7 @@ const char* kBenchHelp =
     "Usage: voxplore bench [--scene NAMES] [--size 512,1024] [--views N] [--threads N]\n"
     "                      [--data DIR] [--leaf-sizes 2,4,8,16 | --no-leaf-sizes]\n"
     "                      [--no-paper] [--no-accuracy] [--json F] [--csv F]\n"
+    "                      [--crop X0,Y0,Z0,X1,Y1,Z1] [--clip-plane NX,NY,NZ,D ...]\n"
     "       voxplore bench --accuracy [--scene NAMES] [--session S.voxplore] [--out DIR] ...\n"
     "       voxplore bench --quadrature [--scene NAMES] [--session S.voxplore] [--size N]\n"
     "                      [--reference-step S]\n"
@@ -50,6 +51,10 @@ const char* kBenchHelp =
     "  per scene   median and min ms per frame over N orbit views (each view at every size\n"
     "              in turn), M samples/s per core, empty-space skip ratio, BVH build time and\n"
     "              size, TF-table rebuild time;\n"
+    "  modes       the same views rendered as DVR (Phong), MIP, MinIP and average (with the\n"
+    "              cut of --crop and --clip-plane when given);\n"
+    "  cutting     the same views whole, cropped to one octant, cut by a plane through the\n"
+    "              centre, and cut by --crop and --clip-plane when given;\n"
     "  leaf sizes  the same scene (first size, Phong) with each BVH leaf size of --leaf-sizes\n"
     "              with its build time and size (the default leaf size is the one the MRI "
     "favours);\n"
@@ -57,8 +62,9 @@ const char* kBenchHelp =
     "  accuracy    ms against RMSE / PSNR / max error versus the converged reference\n"
     "              (reference renderer at step 1/32) for steps 2 ... 0.125 and each preset;\n"
     "  targets     the renderer's targets this run can check (TF tables <= 5 ms; on the MRI\n"
-    "              512^2 <= 13 ms, 1024^2 <= 3.5x 512^2, the BVH >= 3x; L = 8 <= 1/8 of the\n"
-    "              volume; a 512^3 build <= 1 s), each with what it reached and met / not met.\n"
+    "              512^2 <= 13 ms, 1024^2 <= 3.5x 512^2, the BVH >= 3x, a crop to one octant\n"
+    "              <= 1/3 of the frame, MIP <= 12 ms; L = 8 <= 1/8 of the volume; a 512^3\n"
+    "              build <= 1 s), each with what it reached and met / not met.\n"
     "Scenes: mri (the Colin27 MRI of DIR or ../shared/data), marschner-lobb-256,\n"
     "potential-256, turbulence-256, turbulence-512, mixing-layer-1024 (default: mri when\n"
     "found, marschner-lobb-256, potential-256, turbulence-256).\n"
@@ -133,8 +139,11 @@ SceneDef makeScene(const std::string& name, const std::string& dataDir) {
   return s;
 }
 
-FrameParams frameFor(const SceneDef& s, int size, int view, int views, LightingMode lighting) {
+FrameParams frameFor(const SceneDef& s, int size, int view, int views, LightingMode lighting,
+                     const Clip& clip = {}, RenderMode mode = RenderMode::Dvr) {
   FrameParams f;
+  f.clip = clip;
+  f.mode = mode;
   f.width = f.height = size;
   f.tf = s.tf;
   const double az = 360.0 * view / std::max(views, 1);
@@ -168,12 +177,13 @@ struct ViewRun {
 /// every size in turn, so that the sizes' times come from the same minutes (a cloud machine's
 /// speed drifts between spells, docs/performance.md, and the 1024²/512² ratio is a target).
 std::vector<ViewRun> runViews(FastRenderer& r, const SceneDef& s, const std::vector<int>& sizes,
-                              LightingMode lm, int views, int threads) {
+                              LightingMode lm, int views, int threads, const Clip& clip = {},
+                              RenderMode mode = RenderMode::Dvr) {
   std::vector<ViewRun> runs(sizes.size());
   std::vector<Image> images(sizes.size());  // one framebuffer per size, as a viewer keeps
   for (int i = -1; i < views; ++i)
     for (std::size_t z = 0; z < sizes.size(); ++z) {
-      FrameParams f = frameFor(s, sizes[z], std::max(i, 0), views, lm);
+      FrameParams f = frameFor(s, sizes[z], std::max(i, 0), views, lm, clip, mode);
       f.threads = threads;
       FastStats st;
       r.render(f, images[z], &st);
@@ -350,6 +360,7 @@ struct BenchPlan {
   int views = 8;
   int threads = 0;  ///< 0: all cores
   int cores = 1;    ///< the threads a frame runs on
+  Clip clip;        ///< --crop and --clip-plane: a cut of the cuts table
 };
 
 /// One scene's measurements: its sections append to `out` (markdown) and `js` (JSON), and the
@@ -446,6 +457,71 @@ class SceneBench {
     if (mri() && p512 && p1024)
       checks_.push_back({"MRI 1024² ≤ 3.5× the 512² frame", fmt(*p1024 / *p512, 2) + "×",
                          verdict(*p1024 / *p512 <= 3.5)});
+  }
+
+  /// Cutting (docs/rendering-model.md, section 9) at the first size, Phong, on the same views:
+  /// the whole volume, a crop box keeping its lowest octant, a plane through its centre, and
+  /// the cut of --crop and --clip-plane when given; each frame's time against the whole one's.
+  void cuts() {
+    const int size = plan_.sizes.front();
+    const glm::dvec3 lo = v_.boxMin(), centre = 0.5 * (v_.boxMin() + v_.boxMax());
+    std::vector<std::pair<std::string, Clip>> cuts(3);
+    cuts[0].first = "none";
+    cuts[1].first = "crop box: one octant";
+    cuts[1].second.box = CropBox{lo, centre};
+    cuts[2].first = "clip plane x <= centre";
+    cuts[2].second.planes = {{1, 0, 0, centre.x}};
+    if (plan_.clip.active()) cuts.emplace_back("--crop / --clip-plane", plan_.clip);
+    out_ << "\nCutting (" << size << "², Phong, " << plan_.views << " views):\n\n"
+         << "| cut | median ms | min ms | samples/ray | of the whole frame |\n"
+         << "| --- | --- | --- | --- | --- |\n";
+    double wholeMs = 0;
+    for (const auto& [name, clip] : cuts) {
+      const ViewRun run =
+          runViews(*fast_, s_, {size}, LightingMode::Phong, plan_.views, plan_.threads, clip)
+              .front();
+      const double med = median(run.ms);
+      if (!clip.active()) wholeMs = med;
+      out_ << "| " << name << " | " << fmt(med) << " | " << fmt(run.minMs()) << " | "
+           << fmt(run.samples / std::max(run.rays, 1.0), 1) << " | "
+           << fmt(100.0 * med / wholeMs, 0) << "% |\n";
+      js_["cuts"].push_back({{"cut", name},
+                             {"median_ms", med},
+                             {"min_ms", run.minMs()},
+                             {"samples", run.samples},
+                             {"of_whole", med / wholeMs}});
+      if (mri() && name == cuts[1].first)
+        checks_.push_back({"MRI: a crop to one octant costs ≤ 1/3 of the whole frame",
+                           fmt(100.0 * med / wholeMs, 0) + "% (" + fmt(med) + " of " +
+                               fmt(wholeMs) + " ms, " + std::to_string(size) + "²)",
+                           verdict(med <= wholeMs / 3.0)});
+    }
+  }
+
+  /// The render modes (docs/rendering-model.md, section 10) at the first size on the same
+  /// views: DVR (Phong) beside MIP, MinIP and the average.
+  void modes() {
+    const int size = plan_.sizes.front();
+    out_ << "\nRender modes (" << size << "², " << plan_.views << " views):\n\n"
+         << "| mode | median ms | min ms | samples/ray |\n| --- | --- | --- | --- |\n";
+    for (RenderMode mode :
+         {RenderMode::Dvr, RenderMode::Mip, RenderMode::MinIp, RenderMode::Average}) {
+      const ViewRun run = runViews(*fast_, s_, {size}, LightingMode::Phong, plan_.views,
+                                   plan_.threads, plan_.clip, mode)
+                              .front();
+      const double med = median(run.ms);
+      out_ << "| " << renderModeName(mode) << (mode == RenderMode::Dvr ? " (Phong)" : "") << " | "
+           << fmt(med) << " | " << fmt(run.minMs()) << " | "
+           << fmt(run.samples / std::max(run.rays, 1.0), 1) << " |\n";
+      js_["modes"].push_back({{"mode", renderModeName(mode)},
+                              {"median_ms", med},
+                              {"min_ms", run.minMs()},
+                              {"samples", run.samples}});
+      if (mri() && mode == RenderMode::Mip && size == 512 && !plan_.clip.active())
+        checks_.push_back({"MRI 512²: MIP ≤ 12 ms a frame",
+                           fmt(med) + " ms (median of " + std::to_string(plan_.views) + " views)",
+                           verdict(med <= 12.0)});
+    }
   }
 
   /// Each leaf size on the same views: what the default is chosen by.
@@ -610,6 +686,7 @@ BenchPlan planOf(const Args& args) {
       plan.leafSizes.push_back(int(L));
     }
   plan.threads = args.integer("--threads", 0, 0, 1024);
+  applyClipOptions(args, plan.clip);
   plan.cores = plan.threads > 0 ? plan.threads : tbb::this_task_arena::max_concurrency();
   return plan;
 }
@@ -623,7 +700,7 @@ int cmdBench(const std::vector<std::string>& argv, std::ostream& out, std::ostre
   }
   Args args(argv, "bench",
             {"--scene", "--size", "--views", "--threads", "--data", "--json", "--csv", "--out",
-             "--session", "--reference-step", "--leaf-sizes"},
+             "--session", "--reference-step", "--leaf-sizes", "--crop", "--clip-plane"},
             {"--no-paper", "--no-accuracy", "--no-leaf-sizes", "--accuracy", "--quadrature"});
   if (!args.positional().empty())
     fail("voxplore bench: takes no positional arguments (see voxplore bench --help)");
@@ -662,6 +739,8 @@ int cmdBench(const std::vector<std::string>& argv, std::ostream& out, std::ostre
     err << "bench: preparing " << name << "\n";
     SceneBench scene(plan, name, makeScene(name, args.get("--data")), out, err, csv);
     scene.frames();
+    scene.cuts();
+    scene.modes();
     scene.leafSizes();
     if (!args.has("--no-paper")) scene.paperTable();
     if (!args.has("--no-accuracy")) scene.accuracy();

@@ -190,7 +190,48 @@ void marchTyped(const MarchParams& p, MarchRays& R, const MarchJob* jobs, int co
   *samples += taken;
 }
 
+/// The projection modes' twin of project_simd.cpp: each job's samples reduced to their maximum,
+/// minimum, sum and count.
+template <typename T>
+void projectTyped(const MarchParams& p, MarchRays& R, const MarchJob* jobs, int count,
+                  std::uint64_t* samples) {
+  for (int i = 0; i < count; ++i) {
+    const MarchJob& job = jobs[i];
+    const int r = job.ray;
+    const float o[3] = {R.o[0][r], R.o[1][r], R.o[2][r]};
+    const float d[3] = {R.dir[0][r], R.dir[1][r], R.dir[2][r]};
+    float hi = R.vmax[r], lo = R.vmin[r], sum = R.vsum[r];
+    std::int32_t n = R.vcount[r];
+    Corners corners;
+    for (std::int32_t k = job.k0; k < job.k1; ++k) {
+      const float tau = sampleTau(p, r, k, R.jitter[r]);
+      // o + tau d as the SIMD twin's fused multiply-adds round it on FMA targets or not: the
+      // test holds the two within rounding.
+      const float q[3] = {o[0] + tau * d[0], o[1] + tau * d[1], o[2] + tau * d[2]};
+      const float v = fetch<T>(p.vol, q, corners);
+      hi = std::max(hi, v);
+      lo = std::min(lo, v);
+      sum += v;
+      ++n;
+    }
+    if (job.k1 > job.k0) *samples += static_cast<std::uint64_t>(job.k1 - job.k0);
+    R.vmax[r] = hi;
+    R.vmin[r] = lo;
+    R.vsum[r] = sum;
+    R.vcount[r] = n;
+    R.next[r] = std::max(job.k1, job.k0);
+  }
+}
+
 }  // namespace
+
+void projectScalar(const MarchParams& p, MarchRays& rays, const MarchJob* jobs, int count,
+                   std::uint64_t* samples) {
+  dispatchVoxelType(p.vol.type, [&](auto* tag) {
+    using T = std::remove_pointer_t<decltype(tag)>;
+    projectTyped<T>(p, rays, jobs, count, samples);
+  });
+}
 
 void marchScalar(const MarchParams& p, MarchRays& rays, const MarchJob* jobs, int count,
                  std::uint64_t* samples) {

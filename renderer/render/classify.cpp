@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <array>
 #include <bit>
+#include <glm/geometric.hpp>
 #include <limits>
 
 namespace voxplore {
@@ -278,6 +279,49 @@ void classifyNodes(const Bvh& bvh, const TfTables& t, std::vector<CellBox>& boxe
                    std::vector<std::uint64_t>& occupancy, std::vector<std::uint8_t>& classes,
                    std::vector<NodeBox>& nodeBoxes) {
   Classifier(bvh, t, boxes, occupancy, classes, nodeBoxes).run();
+}
+
+std::vector<std::uint8_t> clipNodeClasses(const Bvh& bvh, const Volume& volume,
+                                          const std::vector<std::uint8_t>& classes,
+                                          const Clip& clip) {
+  std::vector<std::uint8_t> out = classes;
+  const auto& nodes = bvh.nodes();
+  const glm::dvec3 origin = volume.origin(), spacing = volume.spacing();
+  // Far above the rounding of a sample's position (single precision along the ray), far below
+  // a voxel.
+  const double margin = 1e-4 * glm::length(volume.boxMax() - volume.boxMin()) + 1e-30;
+  std::vector<std::uint32_t> stack{0};
+  while (!stack.empty()) {
+    const std::uint32_t i = stack.back();
+    stack.pop_back();
+    if (out[i] & TfTables::kNodeEmpty) continue;  // (nothing below is read)
+    const BvhNode& n = nodes[i];
+    glm::dvec3 lo, hi;
+    for (int a = 0; a < 3; ++a) {
+      lo[a] = origin[a] + double(bvh.plane(a, n.lo[a])) * spacing[a];
+      hi[a] = origin[a] + double(bvh.plane(a, n.hi[a])) * spacing[a];
+    }
+    const ClipSide side = classifyBox(clip, lo, hi, margin);
+    if (side == ClipSide::Outside)
+      out[i] |= TfTables::kNodeEmpty;
+    else if (side == ClipSide::Straddles && n.child() != 0) {
+      stack.push_back(n.child());
+      stack.push_back(n.child() + 1);
+    }
+  }
+  return out;
+}
+
+std::vector<std::uint8_t> projectionNodeClasses(const Bvh& bvh, RenderMode mode, double threshold) {
+  const auto& nodes = bvh.nodes();
+  std::vector<std::uint8_t> out(nodes.size(), 0);
+  for (std::size_t i = 0; i < nodes.size(); ++i) {
+    const bool skip = mode == RenderMode::Mip     ? double(nodes[i].vmax) <= threshold
+                      : mode == RenderMode::MinIp ? double(nodes[i].vmin) >= threshold
+                                                  : false;
+    if (skip) out[i] = TfTables::kNodeEmpty;
+  }
+  return out;
 }
 
 }  // namespace voxplore

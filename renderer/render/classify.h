@@ -9,6 +9,9 @@
 #include <vector>
 
 #include "bvh/bvh.h"
+#include "core/volume.h"
+#include "render/clip.h"
+#include "render/frame.h"
 #include "render/tf_tables.h"
 
 namespace voxplore {
@@ -25,6 +28,19 @@ namespace voxplore {
 void classifyNodes(const Bvh& bvh, const TfTables& tables, std::vector<CellBox>& boxes,
                    std::vector<std::uint64_t>& occupancy, std::vector<std::uint8_t>& classes,
                    std::vector<NodeBox>& nodeBoxes);
+
+/// `classes` with every node that the clip cuts away (its box wholly outside the clipped region,
+/// docs/rendering-model.md, section 9) marked kNodeEmpty: the traversal never visits it. Walks
+/// down only through the nodes the region's boundary crosses.
+std::vector<std::uint8_t> clipNodeClasses(const Bvh& bvh, const Volume& volume,
+                                          const std::vector<std::uint8_t>& classes,
+                                          const Clip& clip);
+
+/// The node classes of a projection mode (docs/rendering-model.md, section 10): kNodeEmpty for
+/// MIP where the node's range reaches no higher than the transfer function's transparent floor
+/// `threshold`, for MinIP where it reaches no lower than its transparent ceiling; no class for
+/// the average (every sample counts).
+std::vector<std::uint8_t> projectionNodeClasses(const Bvh& bvh, RenderMode mode, double threshold);
 
 /// The cells of a leaf that its rays march: those of its box, and with occupancy bits only
 /// those in the blocks marked (the dense test of classifyNodes counts these).

@@ -79,6 +79,8 @@ std::shared_ptr<const TfTables> FastRenderer::tablesFor(const TransferFunction& 
 struct FramePlan {
   FrameParams frame;
   std::shared_ptr<const TfTables> tables;
+  /// The node classes the traversal reads when they are not the tables' (nodeClassesFor).
+  std::shared_ptr<const std::vector<std::uint8_t>> classes;
   std::vector<MarchStep> step;
   FrameContext ctx{};
   SampleSpacing spacing;
@@ -86,6 +88,26 @@ struct FramePlan {
   bool tablesRebuilt = false;
   bool scalarFallback = false;  ///< SIMD asked for, the volume too large for it
 };
+
+std::shared_ptr<const std::vector<std::uint8_t>> FastRenderer::nodeClassesFor(
+    const FrameParams& f, const TfTables& tables) {
+  if (f.mode == RenderMode::Dvr && !f.clip.active()) return nullptr;  // the tables' own
+  // What the projection modes may skip (docs/rendering-model.md, section 10).
+  const double threshold = f.mode == RenderMode::Mip     ? transparentFloor(f.tf)
+                           : f.mode == RenderMode::MinIp ? transparentCeiling(f.tf)
+                                                         : 0.0;
+  if (classes_ && classesMode_ == f.mode && classesThreshold_ == threshold &&
+      classesClip_ == f.clip)
+    return classes_;
+  std::vector<std::uint8_t> c =
+      f.mode == RenderMode::Dvr ? tables.nodeClass : projectionNodeClasses(bvh_, f.mode, threshold);
+  if (f.clip.active()) c = clipNodeClasses(bvh_, volume_, c, f.clip);
+  classes_ = std::make_shared<const std::vector<std::uint8_t>>(std::move(c));
+  classesMode_ = f.mode;
+  classesThreshold_ = threshold;
+  classesClip_ = f.clip;
+  return classes_;
+}
 
 std::shared_ptr<const FramePlan> FastRenderer::plan(const FrameParams& f,
                                                     const RenderOptions& options) {
@@ -97,6 +119,7 @@ std::shared_ptr<const FramePlan> FastRenderer::plan(const FrameParams& f,
   const double u = referenceLength(f, volume_);
   plan->tables = tablesFor(f.tf, u, &plan->tablesMs, &plan->tablesRebuilt);
   const TfTables& tables = *plan->tables;
+  if (plan->tablesRebuilt) classes_.reset();  // (made from the old classes)
 
   FrameContext& ctx = plan->ctx;
   ctx.bvh = &bvh_;
@@ -104,7 +127,16 @@ std::shared_ptr<const FramePlan> FastRenderer::plan(const FrameParams& f,
   ctx.frame = &plan->frame;
   ctx.useBvh = options.bvh;
   const CameraFrame camera = cameraFrame(f.camera);
-  ctx.pixels = boxPixels(f.camera, camera, volume_.boxMin(), volume_.boxMax(), f.width, f.height);
+  // Rays outside the projection of the volume's box met with the crop box see nothing.
+  const CropBox seen = clippedBox(f.clip, volume_.boxMin(), volume_.boxMax());
+  if (seen.lo.x <= seen.hi.x && seen.lo.y <= seen.hi.y && seen.lo.z <= seen.hi.z)
+    ctx.pixels = boxPixels(f.camera, camera, seen.lo, seen.hi, f.width, f.height);
+  else
+    ctx.pixels = PixelRect{};  // (no pixel)
+  ctx.clip = f.clip.active() ? &plan->frame.clip : nullptr;
+  ctx.mode = f.mode;
+  plan->classes = nodeClassesFor(f, tables);
+  ctx.nodeClass = plan->classes ? plan->classes->data() : tables.nodeClass.data();
   ctx.deltaP = float(f.sampling.deltaP);
   for (int a = 0; a < 3; ++a) ctx.spacing[a] = float(sp[a]);
   // The step and differential bounds after the limits of docs/rendering-model.md, section 8; the
@@ -137,7 +169,16 @@ std::shared_ptr<const FramePlan> FastRenderer::plan(const FrameParams& f,
   }
   const bool simd = options.kernel == KernelKind::Simd && simdSupports(m.vol);
   plan->scalarFallback = options.kernel == KernelKind::Simd && !simd;
-  ctx.kernel = simd ? marchSimd() : &marchScalar;
+  if (projects(f.mode)) {
+    // Nothing composited: no termination, pre-integration, lighting or closed forms.
+    m.termination = 2.0f;
+    m.preIntegration = false;
+    m.lighting = LightingMode::Off;
+    ctx.constantPossible = false;
+    ctx.kernel = simd ? projectSimd() : &projectScalar;
+  } else {
+    ctx.kernel = simd ? marchSimd() : &marchScalar;
+  }
   ctx.spans = simd ? leafSpansSimd() : &leafSpansScalar;
   ctx.raySetup = options.kernel == KernelKind::Simd ? raySetupSimd() : &raySetupScalar;
   ctx.rays = raySetupFor(f, volume_, camera);

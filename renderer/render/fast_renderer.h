@@ -116,6 +116,15 @@ class FastRenderer {
   std::mutex planMutex_;  ///< guards the table cache below
   std::shared_ptr<TfTables> tables_;
   std::vector<CellBox> leafBoxes_;  ///< classifyNodes' leaf boxes (read through nodeBox)
+  /// The node classes a frame traverses with when they are not the tables' own: for a
+  /// projection mode what it may skip, with what the clip cuts away marked empty. Cached for
+  /// the mode, threshold and clip they were made for (and dropped when the tables change).
+  std::shared_ptr<const std::vector<std::uint8_t>> nodeClassesFor(const FrameParams& f,
+                                                                  const TfTables& tables);
+  std::shared_ptr<const std::vector<std::uint8_t>> classes_;
+  RenderMode classesMode_ = RenderMode::Dvr;
+  double classesThreshold_ = 0;
+  Clip classesClip_;
   std::vector<MarchStep> step_;
   double stepDt_ = -1;
 };

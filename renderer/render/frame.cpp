@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <glm/geometric.hpp>
+#include <limits>
 
 #include "core/error.h"
 
@@ -16,6 +17,49 @@ RendererKind parseRendererKind(const std::string& n, const std::string& what) {
   if (n == "fast") return RendererKind::Fast;
   if (n == "reference") return RendererKind::Reference;
   fail(what, " = '", n, "', must be fast or reference");
+}
+
+const char* renderModeName(RenderMode m) {
+  switch (m) {
+    case RenderMode::Dvr:
+      return "dvr";
+    case RenderMode::Mip:
+      return "mip";
+    case RenderMode::MinIp:
+      return "minip";
+    case RenderMode::Average:
+      return "average";
+  }
+  return "dvr";
+}
+
+RenderMode parseRenderMode(const std::string& n, const std::string& what) {
+  for (RenderMode m : {RenderMode::Dvr, RenderMode::Mip, RenderMode::MinIp, RenderMode::Average})
+    if (n == renderModeName(m)) return m;
+  fail(what, " = '", n, "', must be dvr, mip, minip or average");
+}
+
+double transparentFloor(const TransferFunction& tf) {
+  const auto& pts = tf.opacity;
+  if (pts.empty()) return std::numeric_limits<double>::infinity();
+  if (pts.front().opacity > 0) return -std::numeric_limits<double>::infinity();
+  std::size_t i = 0;
+  while (i + 1 < pts.size() && pts[i + 1].opacity <= 0) ++i;
+  return i + 1 == pts.size() ? std::numeric_limits<double>::infinity() : pts[i].value;
+}
+
+double transparentCeiling(const TransferFunction& tf) {
+  const auto& pts = tf.opacity;
+  if (pts.empty()) return -std::numeric_limits<double>::infinity();
+  if (pts.back().opacity > 0) return std::numeric_limits<double>::infinity();
+  std::size_t i = pts.size() - 1;
+  while (i > 0 && pts[i - 1].opacity <= 0) --i;
+  return i == 0 ? -std::numeric_limits<double>::infinity() : pts[i].value;
+}
+
+glm::dvec4 projectedPixel(const TransferFunction& tf, double v) {
+  const double a = tf.opacityAt(v);
+  return glm::dvec4(a * tf.colorAt(v), a);
 }
 
 void Sampling::validate(const std::string& what) const {
@@ -39,6 +83,7 @@ void FrameParams::validate(const std::string& what) const {
   camera.validate(what);
   lighting.validate(what);
   sampling.validate(what);
+  clip.validate(what);
 }
 
 double referenceLength(const FrameParams& f, const Volume& v) {

@@ -10,6 +10,7 @@
 #include "core/lighting.h"
 #include "core/transfer_function.h"
 #include "core/volume.h"
+#include "render/clip.h"
 
 namespace voxplore {
 
@@ -30,6 +31,16 @@ struct Sampling {
   bool operator==(const Sampling&) const = default;
 };
 
+/// What a ray computes (docs/rendering-model.md, section 10): the volume rendering integral, or
+/// the maximum, minimum or mean of its samples mapped through the transfer function.
+enum class RenderMode { Dvr, Mip, MinIp, Average };
+const char* renderModeName(RenderMode mode);
+RenderMode parseRenderMode(const std::string& name, const std::string& what);
+/// The projection modes: MIP, MinIP and average.
+inline bool projects(RenderMode m) {
+  return m != RenderMode::Dvr;
+}
+
 enum class RendererKind { Fast, Reference };
 const char* rendererKindName(RendererKind kind);
 RendererKind parseRendererKind(const std::string& name, const std::string& what);
@@ -40,6 +51,8 @@ struct FrameParams {
   Camera camera;
   Lighting lighting;
   Sampling sampling;
+  Clip clip;  ///< crop box and clip planes (docs/rendering-model.md, section 9)
+  RenderMode mode = RenderMode::Dvr;
   int threads = 0;  ///< 0 = all cores
   void validate(const std::string& what) const;
   bool operator==(const FrameParams&) const = default;
@@ -74,6 +87,14 @@ SampleSpacing sampleSpacing(const FrameParams& f, const Volume& v);
 /// One sentence for the user when the floor raised a frame's step: what was asked, what is
 /// taken, and why.
 std::string stepRaisedNote(const FrameParams& f, const SampleSpacing& s);
+/// The transfer function's transparent floor and ceiling (docs/rendering-model.md, section 10):
+/// the largest v0 with a(v) = 0 for every v <= v0 (-inf when a > 0 below every point, +inf when
+/// a = 0 everywhere), and the smallest v1 with a(v) = 0 for every v >= v1.
+double transparentFloor(const TransferFunction& tf);
+double transparentCeiling(const TransferFunction& tf);
+/// A projection mode's pixel for the ray's value v: (a(v) c(v), a(v)), premultiplied.
+glm::dvec4 projectedPixel(const TransferFunction& tf, double v);
+
 /// Gradients at or below this length are unlit (docs/rendering-model.md, section 5).
 double gradientFloor(const Volume& v);
 /// The world direction towards a fixed light given relative to the camera (docs/rendering-model.md,

@@ -58,12 +58,14 @@ class PacketTracer {
   }
 
   void run() {
+    clipSamples();
     if (!ctx_.useBvh) {
       // The whole volume as one leaf.
       int n = 0;
-      for (int r = 0; r < p_.count; ++r) {
-        const std::int32_t end = firstAt(r, p_.rays.len[r]);
-        if (end > 0) jobs_[n++] = {r, 0, end};
+      for (std::uint64_t live = p_.live; live; live &= live - 1) {
+        const int r = std::countr_zero(live);
+        const std::int32_t end = std::min(firstAt(r, p_.rays.len[r]), p_.kEnd[r]);
+        if (end > p_.rays.next[r]) jobs_[n++] = {r, p_.rays.next[r], end};
       }
       march(n);
       return;
@@ -82,6 +84,24 @@ class PacketTracer {
   }
 
  private:
+  /// The samples each ray counts: from the first at or after its clipLo (where it starts, as
+  /// if those before had been composited) to the last at or before its clipHi (kEnd, where
+  /// its runs are cut off).
+  void clipSamples() {
+    if (!ctx_.clip) {
+      std::fill_n(p_.kEnd, p_.count, std::numeric_limits<std::int32_t>::max());
+      return;
+    }
+    for (int r = 0; r < p_.count; ++r) {
+      if (p_.done(r)) {
+        p_.kEnd[r] = 0;
+        continue;
+      }
+      p_.rays.next[r] = firstAt(r, p_.clipLo[r]);
+      p_.kEnd[r] = firstAt(r, std::nextafter(p_.clipHi[r], kInf));
+    }
+  }
+
   /// Marches the runs collected so far, round by round: a ray's runs are in front-to-back order,
   /// so round i holds each live ray's i-th run and the SIMD lanes see long, merged runs. Rays
   /// that terminate drop out of the traversal that follows.
@@ -94,7 +114,7 @@ class PacketTracer {
         if (p_.runs[r] <= round) continue;
         more = true;
         const std::int32_t k0 = std::max(p_.run[r][round][0], p_.rays.next[r]);
-        const std::int32_t k1 = p_.run[r][round][1];
+        const std::int32_t k1 = std::min(p_.run[r][round][1], p_.kEnd[r]);
         if (k0 >= k1) continue;
         if (p_.runClosed[r][round])
           integrateConstant(r, k0, k1, p_.runForm[r][round]);
@@ -106,6 +126,27 @@ class PacketTracer {
     }
     for (int r = 0; r < p_.count; ++r) p_.runs[r] = 0;
     pending_ = 0;
+    if (ctx_.mode == RenderMode::Mip || ctx_.mode == RenderMode::MinIp) updateHeld();
+  }
+
+  /// What every live ray of the packet already holds: the least maximum (MIP) or the greatest
+  /// minimum (MinIP); a node that cannot beat it is not visited (docs/rendering-model.md,
+  /// section 10).
+  void updateHeld() {
+    const bool mip = ctx_.mode == RenderMode::Mip;
+    float held = mip ? kInf : -kInf;
+    for (std::uint64_t live = p_.live; live; live &= live - 1) {
+      const int r = std::countr_zero(live);
+      held = mip ? std::min(held, p_.rays.vmax[r]) : std::max(held, p_.rays.vmin[r]);
+    }
+    held_ = held;
+  }
+
+  /// True when no sample of the node can change the reduction of any ray (MIP, MinIP).
+  bool cannotChange(const BvhNode& n) const {
+    if (ctx_.mode == RenderMode::Mip) return n.vmax <= held_;
+    if (ctx_.mode == RenderMode::MinIp) return n.vmin >= held_;
+    return false;
   }
 
   /// Per-axis plane of brick boundary b, with the volume's outer faces at infinity (the ray's
@@ -236,7 +277,7 @@ class PacketTracer {
     int first = 0;
     const auto& nodes = ctx_.bvh->nodes();
     const TfTables& T = *ctx_.tables;
-    const std::uint8_t* cls = T.nodeClass.data();
+    const std::uint8_t* cls = ctx_.nodeClass;
     const Frustum frustum = frustumOf(ids, m);
     group_ = 0;
     for (int i = 0; i < m; ++i) {
@@ -266,6 +307,10 @@ class PacketTracer {
         } else {
           break;
         }
+      }
+      if (visit && cannotChange(nodes[node])) {
+        ++c_.empty;
+        visit = false;
       }
       if (visit) {
         const BvhNode& n = nodes[node];
@@ -304,7 +349,10 @@ class PacketTracer {
             node = front;
             continue;
           }
-          if (n.child() != 0) {
+          if (projecting_) {
+            // Every sample counts: the leaf whole (the boxes and blocks are the TF's emptiness).
+            queueRuns(ids, m, first, pl);
+          } else if (n.child() != 0) {
             // Over the box of its leaves' boxes (outside it every cell's corners have opacity 0).
             queueRuns(ids, m, first, boxPlanes(n, pl, T.nodeBox[node]));
           } else {
@@ -438,6 +486,7 @@ class PacketTracer {
   /// form), merging marched runs that touch, or (post-classified) that only kMergeGap samples
   /// of empty space part; marches what is pending when the ray has no room left.
   void addRun(int r, std::int32_t k0, std::int32_t k1, const ClosedForm* closed) {
+    if (k0 >= p_.kEnd[r]) return;  // past the clipped region: nothing to count
     int& n = p_.runs[r];
     if (!closed && n > 0 && !p_.runClosed[r][n - 1] && k0 <= p_.run[r][n - 1][1] + mergeGap_) {
       p_.run[r][n - 1][1] = std::max(p_.run[r][n - 1][1], k1);
@@ -477,7 +526,7 @@ class PacketTracer {
           pending_ += closed ? 1 : ke - k0;
         }
       }
-      if (pending_ >= kFlushSamples) flush();
+      if (pending_ >= flushSamples_) flush();
       return;
     }
     if (!closed) prefetch(pl);
@@ -497,8 +546,9 @@ class PacketTracer {
         pending_ += closed ? 1 : ke - k0;
       }
     }
-    // Enough work for full SIMD lanes: march now, so terminated rays stop traversing.
-    if (pending_ >= kFlushSamples) flush();
+    // Enough work for full SIMD lanes: march now, so terminated rays stop traversing (and, for
+    // MIP and MinIP, so that what the rays hold prunes the nodes behind).
+    if (pending_ >= flushSamples_) flush();
   }
 
   /// Ray r has reached the termination opacity: it leaves the traversal.
@@ -537,10 +587,19 @@ class PacketTracer {
   int index_[kPacketRays] = {};  ///< each of them: its index in the group's list
   std::int64_t pending_ = 0;
   const bool constantAllowed_ = ctx_.constantPossible;
+  const bool projecting_ = projects(ctx_.mode);
+  /// MIP: the least maximum of the live rays; MinIP: their greatest minimum (updateHeld).
+  float held_ = ctx_.mode == RenderMode::Mip ? -kInf : kInf;
   /// Samples queued before a flush marches them: 8192 (with the L1 prefetch) was faster than
   /// 4096 and than 16384, whose rays learn later that they terminated (docs/architecture.md,
   /// tuning).
   static constexpr std::int64_t kFlushSamples = 128 * kPacketRays;
+  /// MIP and MinIP march sooner: a packet's rays learn what they hold, which prunes the nodes
+  /// behind (docs/architecture.md, tuning).
+  static constexpr std::int64_t kPruningFlushSamples = 16 * kPacketRays;
+  const std::int64_t flushSamples_ = ctx_.mode == RenderMode::Mip || ctx_.mode == RenderMode::MinIp
+                                         ? kPruningFlushSamples
+                                         : kFlushSamples;
   /// Marching the samples of a short stretch of empty space between two runs of a ray costs
   /// less than a second job for it (a lane refill, and another round of small kernel calls):
   /// with 64, a few percent more samples for a few percent less time (docs/architecture.md,
@@ -554,6 +613,30 @@ class PacketTracer {
   /// node a packet crosses a few times that.
   static constexpr std::int64_t kPrefetchRows = 2048;
 };
+
+}  // namespace
+
+namespace {
+
+/// Each ray's part in the clipped region, found on the reference renderer's own ray (pixelRay,
+/// which raySetup reproduces bit for bit) with clipInterval, rebased to tau; rays that miss the
+/// region leave the packet's live set, clear.
+void clipRays(const FrameContext& ctx, int px0, int py0, Packet& p) {
+  const FrameParams& f = *ctx.frame;
+  for (int r = 0; r < p.count; ++r) {
+    const int x = px0 + p.pixel[r] % kPacket, y = py0 + p.pixel[r] / kPacket;
+    const Ray ray = pixelRay(f.camera, ctx.rays.frame, x, y, f.width, f.height);
+    double ta, tb;
+    if (!clipInterval(*ctx.clip, ray, p.t0[r], p.t1[r], &ta, &tb)) {
+      p.live &= ~(std::uint64_t{1} << r);
+      p.clipLo[r] = kInf;
+      p.clipHi[r] = -kInf;
+      continue;
+    }
+    p.clipLo[r] = static_cast<float>(ta - p.t0[r]);
+    p.clipHi[r] = static_cast<float>(tb - p.t0[r]);
+  }
+}
 
 }  // namespace
 
@@ -593,6 +676,10 @@ void setupRays(const FrameContext& ctx, int px0, int py0, Packet& p, Counters& c
     auto set = [&](auto* dst, auto value) { std::fill_n(dst, n, value); };
     for (int ch = 0; ch < 4; ++ch) set(p.rays.rgba[ch] + r0, 0.0f);
     set(p.rays.next + r0, 0);
+    set(p.rays.vmax + r0, -kInf);
+    set(p.rays.vmin + r0, kInf);
+    set(p.rays.vsum + r0, 0.0f);
+    set(p.rays.vcount + r0, 0);
     set(p.runs + r0, 0);
     set(p.lastExit + r0, -1.0f);
     set(p.lastEnd + r0, 0);
@@ -604,6 +691,7 @@ void setupRays(const FrameContext& ctx, int px0, int py0, Packet& p, Counters& c
     }
   }
   p.live = p.count == kPacketRays ? ~std::uint64_t{0} : (std::uint64_t{1} << p.count) - 1;
+  if (ctx.clip) clipRays(ctx, px0, py0, p);
   // Lanes past the last ray are computed by whole-vector code (leafSpans): keep them defined.
   for (int r = p.count; r < kPacketRays; ++r) {
     for (int a = 0; a < 3; ++a) p.rays.o[a][r] = p.rays.dir[a][r] = p.inv[a][r] = 0.0f;
@@ -637,6 +725,21 @@ void buildLattice(const Sampling& s, Packet& p, std::vector<float>& buffer) {
 std::uint64_t tracePacket(const FrameContext& ctx, Packet& p, Counters& c) {
   PacketTracer tracer(ctx, p, c);
   tracer.run();
+  if (projects(ctx.mode)) {
+    // Each ray's value through the transfer function, from its control points
+    // (docs/rendering-model.md, section 10).
+    for (int r = 0; r < p.count; ++r) {
+      glm::dvec4 px(0.0);
+      if (p.rays.vcount[r] > 0) {
+        const double v = ctx.mode == RenderMode::Mip ? double(p.rays.vmax[r])
+                         : ctx.mode == RenderMode::MinIp
+                             ? double(p.rays.vmin[r])
+                             : double(p.rays.vsum[r]) / p.rays.vcount[r];
+        px = projectedPixel(ctx.frame->tf, v);
+      }
+      for (int ch = 0; ch < 4; ++ch) p.rays.rgba[ch][r] = static_cast<float>(px[ch]);
+    }
+  }
   return tracer.latticeSamples();
 }
 

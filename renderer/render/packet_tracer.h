@@ -43,6 +43,13 @@ struct FrameContext {
   float deltaP;
   float spacing[3];
   bool constantPossible;  ///< unlit, post-classified, and the TF has a plateau somewhere
+  /// The frame's crop box and clip planes, null when it has none (docs/rendering-model.md,
+  /// section 9).
+  const Clip* clip;
+  /// Per BVH node: the tables' class (for the projection modes: only what they may skip), with
+  /// nodes the clip cuts away marked empty.
+  const std::uint8_t* nodeClass;
+  RenderMode mode;  ///< the projection modes reduce with projectSimd / projectScalar
 };
 
 /// A constant sub-volume's closed form (Knoll et al. 5.2): the extinction and colour a run of
@@ -61,7 +68,11 @@ struct Packet {
   alignas(64) float inv[3][kPacketRays];
   int pixel[kPacketRays];  ///< the ray's pixel from the packet's corner: x + kPacket y
   double t0[kPacketRays], t1[kPacketRays];  ///< the ray's box interval (differential lattice)
-  float* lattice = nullptr;                 ///< differential sampling: rows of sample taus
+  /// The ray's part in the clipped region, in tau (0 and +inf without clipping): only samples
+  /// with clipLo <= tau_k <= clipHi count (docs/rendering-model.md, section 9).
+  float clipLo[kPacketRays], clipHi[kPacketRays];
+  std::int32_t kEnd[kPacketRays];  ///< the first sample past clipHi: runs end there
+  float* lattice = nullptr;        ///< differential sampling: rows of sample taus
   std::int32_t latticeStride = 0;
   std::uint64_t live = 0;  ///< bit r: ray r exists and has not terminated
   bool done(int r) const { return !((live >> r) & 1); }  ///< for rays below count

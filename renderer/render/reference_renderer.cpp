@@ -9,6 +9,7 @@
 #include <chrono>
 #include <cmath>
 #include <glm/geometric.hpp>
+#include <limits>
 
 #include "core/error.h"
 #include "core/timing.h"
@@ -96,6 +97,37 @@ FrameSetup frameSetup(const Volume& volume, const FrameParams& f) {
                     sampleSpacing(f, volume)};
 }
 
+/// A projection mode's ray (docs/rendering-model.md, section 10): the maximum, minimum or mean
+/// of the values of its counted samples, [ta, tb] of its lattice from t0, mapped through the
+/// transfer function.
+RaySample project(const FrameParams& f, const FrameSetup& setup, const Ray& ray, double t0,
+                  double t1, double ta, double tb, double jitter) {
+  RaySample out;
+  out.entered = true;
+  const Sampling& S = f.sampling;
+  const double dt = setup.spacing.dt, dtMin = setup.spacing.dtMin, dtMax = setup.spacing.dtMax;
+  double best = f.mode == RenderMode::Mip ? -std::numeric_limits<double>::infinity()
+                                          : std::numeric_limits<double>::infinity();
+  double sum = 0.0;
+  std::uint64_t n = 0;
+  double t = t0 + jitter * (S.rda > 0 ? std::clamp(S.rda * t0, dtMin, dtMax) : dt);
+  for (std::uint64_t k = 0; t < t1 && t <= tb; ++k) {
+    const double tNext =
+        S.rda > 0 ? t + std::clamp(S.rda * t, dtMin, dtMax) : t0 + (double(k + 1) + jitter) * dt;
+    if (t >= ta) {
+      const double v = setup.field.sample(ray.origin + t * ray.direction);
+      best = f.mode == RenderMode::Mip ? std::max(best, v) : std::min(best, v);
+      sum += v;
+      ++n;
+    }
+    t = tNext;
+  }
+  out.samples = n;
+  if (n == 0) return out;
+  out.rgba = projectedPixel(f.tf, f.mode == RenderMode::Average ? sum / double(n) : best);
+  return out;
+}
+
 RaySample integrate(const Volume& volume, const FrameParams& f, const FrameSetup& setup,
                     const Ray& ray, double jitter, std::vector<glm::dvec4>* trace = nullptr) {
   RaySample out;
@@ -105,6 +137,11 @@ RaySample integrate(const Volume& volume, const FrameParams& f, const FrameSetup
   t0 = std::max(t0, 0.0);
   if (!(t1 > t0)) return out;
   out.entered = true;
+  // Only samples inside the clipped region count, on the lattice anchored at t0
+  // (docs/rendering-model.md, section 9).
+  double ta = t0, tb = t1;
+  if (f.clip.active() && !clipInterval(f.clip, ray, t0, t1, &ta, &tb)) return out;
+  if (projects(f.mode)) return project(f, setup, ray, t0, t1, ta, tb, jitter);
 
   const double u = setup.u, dt = setup.spacing.dt;
   const double dtMin = setup.spacing.dtMin, dtMax = setup.spacing.dtMax;
@@ -120,6 +157,12 @@ RaySample integrate(const Volume& volume, const FrameParams& f, const FrameSetup
     if (S.rda > 0) stepK = std::clamp(S.rda * t, dtMin, dtMax);
     const double tNext = S.rda > 0 ? t + stepK : t0 + (double(k + 1) + jitter) * dt;
     const double d = std::min(tNext, t1) - t;  // the last segment ends at t1
+    if (t > tb) break;
+    if (t < ta) {
+      if (trace) trace->emplace_back(C, A);
+      t = tNext;
+      continue;
+    }
     glm::dvec3 g(0.0);
     const glm::dvec3 x = ray.origin + t * ray.direction;
     const double va = field.sample(x, setup.shader.lit() ? &g : nullptr);

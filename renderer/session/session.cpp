@@ -79,6 +79,45 @@ class ObjectReader {
   std::set<std::string> seen_;
 };
 
+/// An array of `n` finite numbers at `key` of `j` (for the errors: `name`).
+std::vector<double> finiteNumbers(const json& j, std::size_t n, const std::string& what,
+                                  const std::string& name, const char* shape) {
+  if (!j.is_array() || j.size() != n) fail(what, ": ", name, " must be ", shape);
+  std::vector<double> out;
+  for (const json& e : j) {
+    if (!e.is_number() || !std::isfinite(e.get<double>()))
+      fail(what, ": ", name, " must hold ", n, " finite numbers");
+    out.push_back(e.get<double>());
+  }
+  return out;
+}
+
+/// "clip": {"box": [[x0, y0, z0], [x1, y1, z1]], "planes": [[nx, ny, nz, d], ...]}
+/// (docs/rendering-model.md, section 9).
+Clip clipFromJson(ObjectReader& top, const std::string& what, Session& s) {
+  ObjectReader c(top.at("clip"), "clip", what, s);
+  Clip clip;
+  if (c.has("box")) {
+    const json& b = c.at("box");
+    if (!b.is_array() || b.size() != 2)
+      fail(what, ": clip.box must be [[x0, y0, z0], [x1, y1, z1]]");
+    const auto lo = finiteNumbers(b[0], 3, what, "clip.box[0]", "[x0, y0, z0]");
+    const auto hi = finiteNumbers(b[1], 3, what, "clip.box[1]", "[x1, y1, z1]");
+    clip.box = CropBox{{lo[0], lo[1], lo[2]}, {hi[0], hi[1], hi[2]}};
+  }
+  if (c.has("planes")) {
+    const json& ps = c.at("planes");
+    if (!ps.is_array()) fail(what, ": clip.planes must be a list of [nx, ny, nz, d]");
+    for (std::size_t i = 0; i < ps.size(); ++i) {
+      const auto p =
+          finiteNumbers(ps[i], 4, what, format("clip.planes[", i, "]"), "[nx, ny, nz, d]");
+      clip.planes.emplace_back(p[0], p[1], p[2], p[3]);
+    }
+  }
+  clip.validate(what + ": clip");
+  return clip;
+}
+
 }  // namespace
 
 std::string Session::resolvedVolumePath(const std::string& sessionPath) const {
@@ -178,6 +217,7 @@ Session sessionFromJson(const json& j, const std::string& what) {
     f.width = static_cast<int>(w);
     f.height = static_cast<int>(h);
     s.renderer = parseRendererKind(r.string("renderer", "fast"), what + ": render.renderer");
+    f.mode = parseRenderMode(r.string("mode", "dvr"), what + ": render.mode");
     f.sampling.step = r.number("step", f.sampling.step);
     f.sampling.earlyTermination = r.number("earlyTermination", f.sampling.earlyTermination);
     f.sampling.preIntegration = r.boolean("preIntegration", false);
@@ -201,6 +241,7 @@ Session sessionFromJson(const json& j, const std::string& what) {
       }
     }
   }
+  if (top.has("clip")) f.clip = clipFromJson(top, what, s);
   f.validate(what);
   return s;
 }
@@ -246,6 +287,7 @@ json toJson(const Session& s) {
   r["width"] = f.width;
   r["height"] = f.height;
   r["renderer"] = rendererKindName(s.renderer);
+  if (f.mode != RenderMode::Dvr) r["mode"] = renderModeName(f.mode);
   r["step"] = f.sampling.step;
   r["earlyTermination"] = f.sampling.earlyTermination;
   r["preIntegration"] = f.sampling.preIntegration;
@@ -259,6 +301,19 @@ json toJson(const Session& s) {
   if (f.threads) r["threads"] = f.threads;
   r["background"] = {s.background.r, s.background.g, s.background.b, s.background.a};
   j["render"] = r;
+  if (f.clip.active()) {
+    json c = json::object();
+    if (f.clip.box) {
+      const CropBox& b = *f.clip.box;
+      c["box"] = {{b.lo.x, b.lo.y, b.lo.z}, {b.hi.x, b.hi.y, b.hi.z}};
+    }
+    if (!f.clip.planes.empty()) {
+      json ps = json::array();
+      for (const glm::dvec4& p : f.clip.planes) ps.push_back({p.x, p.y, p.z, p.w});
+      c["planes"] = ps;
+    }
+    j["clip"] = c;
+  }
   return j;
 }
 

@@ -47,11 +47,25 @@ TEST(Bench, WritesThePapersTablePerInstructionSet) {
   test::TempDir dir;
   const std::string json = dir.file("bench.json");
   const Result r = run({"bench", "--scene", "turbulence-256", "--size", "64", "--views", "1",
-                        "--no-leaf-sizes", "--no-accuracy", "--json", json});
+                        "--no-leaf-sizes", "--no-accuracy", "--json", json, "--crop",
+                        "0,0,0,100,100,255", "--clip-plane", "0,1,0,128"});
   ASSERT_EQ(r.code, 0) << r.err;
+  // The cutting table: the whole frame, the octant, the plane and the cut given.
+  EXPECT_NE(r.out.find("| crop box: one octant | "), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("| --crop / --clip-plane | "), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("| renderer | ISA | ms | speed-up | BVH's speed-up |"), std::string::npos)
       << r.out;
   const nlohmann::json j = nlohmann::json::parse(test::readBytes(json));
+  const nlohmann::json& cuts = j.at("scenes").at("turbulence-256").at("cuts");
+  ASSERT_EQ(cuts.size(), 4u) << cuts.dump();
+  EXPECT_EQ(cuts[0].at("of_whole").get<double>(), 1.0);
+  // An octant's frame marches fewer samples than the whole one (its time is the benchmark's).
+  EXPECT_LT(cuts[1].at("samples").get<double>(), cuts[0].at("samples").get<double>());
+  const nlohmann::json& modes = j.at("scenes").at("turbulence-256").at("modes");
+  ASSERT_EQ(modes.size(), 4u) << modes.dump();
+  EXPECT_EQ(modes[1].at("mode"), "mip");
+  EXPECT_GT(modes[1].at("median_ms").get<double>(), 0.0);
+  EXPECT_NE(r.out.find("| minip | "), std::string::npos) << r.out;
   const nlohmann::json& paper = j.at("scenes").at("turbulence-256").at("paper");
   EXPECT_GT(paper.at("reference_ms").get<double>(), 0.0);
   int isas = 0;

@@ -85,6 +85,36 @@ TEST(Cli, SessionRoundTripRendersTheIdenticalImage) {
   EXPECT_EQ(readImage(second).width, 12);
 }
 
+TEST(Cli, CropAndRepeatedClipPlanesRenderAsTheSessionsClipDoes) {
+  test::TempDir dir;
+  const std::string vol = dir.file("ml.nrrd");
+  ASSERT_EQ(run({"generate", "marschner-lobb", "--size", "24", "-o", vol}).code, 0);
+  const std::string whole = dir.file("whole.exr"), cut = dir.file("cut.exr"),
+                    again = dir.file("again.exr"), sess = dir.file("cut.voxplore");
+  const std::vector<std::string> common = {"--size", "32x32", "--orbit", "30,20", "--step", "1"};
+  auto render = [&](std::vector<std::string> args) {
+    args.insert(args.end(), common.begin(), common.end());
+    return run(args);
+  };
+  ASSERT_EQ(render({"render", vol, "-o", whole}).code, 0);
+  Result r = render({"render", vol, "--crop", "2,0,0,20,23,23", "--clip-plane", "0,0,1,15",
+                     "--clip-plane=1,1,0,30", "--save-session", sess, "-o", cut});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const Session s = loadSession(sess);
+  ASSERT_TRUE(s.frame.clip.box.has_value());
+  EXPECT_EQ(s.frame.clip.box->lo, glm::dvec3(2, 0, 0));
+  ASSERT_EQ(s.frame.clip.planes.size(), 2u);  // both planes, in order
+  EXPECT_EQ(s.frame.clip.planes[1], glm::dvec4(1, 1, 0, 30));
+  EXPECT_GT(compareImages(readImage(whole), readImage(cut)).maxAbs, 0.05);
+  ASSERT_EQ(run({"render", "--session", sess, "-o", again}).code, 0);
+  EXPECT_EQ(compareImages(readImage(cut), readImage(again)).maxAbs, 0.0);
+  // Given with --session, planes replace the session's; the reference renderer agrees.
+  r = run({"render", "--session", sess, "--clip-plane", "-1,0,0,-4", "--renderer", "reference",
+           "-o", again});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_GT(compareImages(readImage(cut), readImage(again)).maxAbs, 0.01);
+}
+
 TEST(Cli, AStepFarBelowTheFloorIsRaisedWithANoteAndTheStatsSaySo) {
   // A session may say anything: a step of 1e-300 renders at the floor of docs/rendering-model.md,
   // section 8.
@@ -159,6 +189,10 @@ TEST(Cli, ErrorsAreOneSentenceAndNonZero) {
       {"render", vol, "--bogus", "-o", dir.file("x.png")},
       {"render", "--session", dir.file("none.voxplore"), "-o", dir.file("x.png")},
       {"render", vol, "--raw", "2x2:uint8", "-o", dir.file("x.png")},
+      {"render", vol, "--crop", "0,0,0,1,1", "-o", dir.file("x.png")},
+      {"render", vol, "--crop", "0,5,0,1,1,1", "-o", dir.file("x.png")},
+      {"render", vol, "--clip-plane", "0,0,0,1", "-o", dir.file("x.png")},
+      {"render", vol, "--clip-plane", "1,0,0,x", "-o", dir.file("x.png")},
       {"generate", "blob", "--size", "8", "-o", vol},
       {"generate", "sphere", "--size", "0", "-o", vol},
       {"generate", "sphere", "--size", "8", "--type", "int64", "-o", vol},

@@ -71,6 +71,31 @@ TEST(Session, SaveThenLoadGivesTheSameSession) {
   EXPECT_EQ(back.resolvedVolumePath(dir.file("s.voxplore")), dir.file("brain.nii.gz"));
 }
 
+TEST(Session, ACropBoxAndClipPlanesAreKeptAndAnOldSessionHasNone) {
+  test::TempDir dir;
+  Session old = sessionFromJson(nlohmann::json::parse(kExample), "example");
+  EXPECT_FALSE(old.frame.clip.active());
+  EXPECT_FALSE(toJson(old).contains("clip"));  // an unclipped session writes no clip key
+  auto j = nlohmann::json::parse(kExample);
+  j["clip"] = {{"box", {{10, 20.5, -3}, {200, 180, 90}}},
+               {"planes", {{0, 0, 1, 80}, {0.5, -0.5, 0, 1e-3}}}};
+  const Session s = sessionFromJson(j, "clipped");
+  EXPECT_TRUE(s.warnings.empty());
+  ASSERT_TRUE(s.frame.clip.box.has_value());
+  EXPECT_EQ(s.frame.clip.box->lo, glm::dvec3(10, 20.5, -3));
+  EXPECT_EQ(s.frame.clip.box->hi, glm::dvec3(200, 180, 90));
+  ASSERT_EQ(s.frame.clip.planes.size(), 2u);
+  EXPECT_EQ(s.frame.clip.planes[1], glm::dvec4(0.5, -0.5, 0, 1e-3));
+  saveSession(s, dir.file("c.voxplore"));
+  const Session back = loadSession(dir.file("c.voxplore"));
+  EXPECT_EQ(back.frame.clip, s.frame.clip);
+  // Planes alone, and a box alone.
+  j["clip"].erase("box");
+  EXPECT_FALSE(sessionFromJson(j, "planes").frame.clip.box.has_value());
+  j["clip"] = {{"box", {{0, 0, 0}, {1, 1, 1}}}};
+  EXPECT_TRUE(sessionFromJson(j, "box").frame.clip.planes.empty());
+}
+
 TEST(Session, UnknownKeysAreWarningsNotFailures) {
   auto j = nlohmann::json::parse(kExample);
   j["window"] = {{"width", 800}};
@@ -108,6 +133,13 @@ TEST(Session, BadSessionsAreRefusedNamingTheKey) {
   refuse([](J& j) { j["render"]["renderer"] = "gpu"; }, {"render.renderer"});
   refuse([](J& j) { j["render"]["background"] = {0, 0, 2, 0}; }, {"render.background[2]"});
   refuse([](J& j) { j["render"]["earlyTermination"] = "x"; }, {"render.earlyTermination"});
+  refuse([](J& j) { j["clip"] = {{"box", {{0, 0, 0}}}}; }, {"clip.box"});
+  refuse([](J& j) { j["clip"] = {{"box", {{0, 0, 0}, {1, "a", 1}}}}; }, {"clip.box[1]"});
+  refuse([](J& j) { j["clip"] = {{"box", {{0, 5, 0}, {1, 1, 1}}}}; }, {"clip", "crop box"});
+  refuse([](J& j) { j["clip"] = {{"planes", {{1, 0, 0}}}}; }, {"clip.planes[0]"});
+  refuse([](J& j) { j["clip"] = {{"planes", {{0, 0, 0, 1}}}}; }, {"clip plane 1", "zero normal"});
+  refuse([](J& j) { j["clip"] = {{"planes", 3}}; }, {"clip.planes"});
+  refuse([](J& j) { j["clip"] = 3; }, {"clip"});
 }
 
 TEST(Session, BrokenFilesAreRefusedAndSavingKeepsTheOldFileOnFailure) {

@@ -1,0 +1,213 @@
+// The projection modes (docs/rendering-model.md, section 10): MIP, MinIP and average in the
+// reference renderer against closed forms, the fast renderer against the reference on every
+// instruction set with and without clipping, and what the fast renderer may skip.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <glm/geometric.hpp>
+#include <limits>
+#include <string>
+
+#include "kernels/dispatch.h"
+#include "render/fast_renderer.h"
+#include "render/reference_renderer.h"
+#include "render_scenes.h"
+#include "render_test_util.h"
+#include "test_util.h"
+
+namespace voxplore {
+namespace {
+
+using test::expectClose;
+using test::makeVolume;
+
+void expectNear(double actual, double expected) {
+  EXPECT_NEAR(actual, expected, 1e-9 * std::max(1.0, std::abs(expected)))
+      << "actual " << actual << " expected " << expected;
+}
+
+/// Opacity v / 100 and colour (v / 100, 1 - v / 100, 0.5) over [0, 100]: the pixel of value v
+/// is (a c, a) with a = v / 100.
+FrameParams rampFrame(RenderMode mode) {
+  FrameParams f;
+  f.tf.opacity = {{0.0, 0.0}, {100.0, 1.0}};
+  f.tf.color = {{0.0, {0, 1, 0.5}}, {100.0, {1, 0, 0.5}}};
+  f.mode = mode;
+  f.sampling.step = 0.3;
+  return f;
+}
+
+glm::dvec4 pixelOf(double v) {
+  const double a = v / 100.0;
+  return {a * a, a * (1 - a), a * 0.5, a};
+}
+
+// f(x, y, z) = 4 x + 1 on [0, 15]^3: trilinear interpolation is exact. A ray along +x from x = 0
+// samples x_k = 0.3 k, k = 0 ... 49.
+const Ray kAlongX{{-5, 7.3, 7.7}, {1, 0, 0}};
+
+TEST(Modes, MipMinIpAndAverageOfARampAreItsLastFirstAndMeanSamples) {
+  const Volume v = makeVolume({16, 16, 16}, [](int i, int, int) { return 4.0 * i + 1; });
+  double mean = 0;
+  for (int k = 0; k < 50; ++k) mean += 4 * 0.3 * k + 1;
+  mean /= 50;
+  const struct {
+    RenderMode mode;
+    double value;
+  } cases[] = {
+      {RenderMode::Mip, 4 * 14.7 + 1}, {RenderMode::MinIp, 1}, {RenderMode::Average, mean}};
+  for (const auto& c : cases) {
+    SCOPED_TRACE(renderModeName(c.mode));
+    const RaySample s = integrateRayReference(v, rampFrame(c.mode), kAlongX);
+    EXPECT_EQ(s.samples, 50u);
+    for (int ch = 0; ch < 4; ++ch) expectNear(s.rgba[ch], pixelOf(c.value)[ch]);
+  }
+}
+
+TEST(Modes, OnlyTheSamplesInsideTheClippedRegionAreReduced) {
+  const Volume v = makeVolume({16, 16, 16}, [](int i, int, int) { return 4.0 * i + 1; });
+  // x in [2.05, 6.1]: samples k = 7 ... 20, x = 2.1 ... 6.0.
+  FrameParams f = rampFrame(RenderMode::Mip);
+  f.clip.box = CropBox{{2.05, 0, 0}, {6.1, 15, 15}};
+  expectNear(integrateRayReference(v, f, kAlongX).rgba.a, (4 * 6.0 + 1) / 100);
+  f.mode = RenderMode::MinIp;
+  expectNear(integrateRayReference(v, f, kAlongX).rgba.a, (4 * 2.1 + 1) / 100);
+  f.mode = RenderMode::Average;
+  expectNear(integrateRayReference(v, f, kAlongX).rgba.a, (4 * (2.1 + 6.0) / 2 + 1) / 100);
+  // Nothing left: no sample, a clear pixel (not the TF at some value).
+  f.clip.box = CropBox{{2.05, 0, 0}, {2.09, 15, 15}};
+  EXPECT_EQ(integrateRayReference(v, f, kAlongX).rgba, glm::dvec4(0.0));
+}
+
+TEST(Modes, TheMipOfAConeIsItsHeightAtTheRaysClosestPoint) {
+  // f = 40 - |x - c| (voxel units, c the centre): the maximum along a ray is 40 minus the ray's
+  // distance from c, to within the sampling (half a step of slope 1) and the trilinear
+  // interpolation of the cone's tip (a voxel).
+  const glm::dvec3 c(20, 20, 20);
+  const Volume v = makeVolume({41, 41, 41}, [&](int i, int j, int k) {
+    return 40.0 - glm::length(glm::dvec3(i, j, k) - c);
+  });
+  FrameParams f;
+  f.tf.opacity = {{0.0, 0.0}, {40.0, 1.0}};
+  f.mode = RenderMode::Mip;
+  f.sampling.step = 0.25;
+  for (double offset : {0.0, 3.3, 7.9, 12.4}) {
+    const glm::dvec3 dir = glm::normalize(glm::dvec3(1, 0.3, -0.2));
+    const glm::dvec3 side = glm::normalize(glm::cross(dir, glm::dvec3(0, 0, 1)));
+    const Ray ray{c + offset * side - 60.0 * dir, dir};
+    const double expected = (40.0 - offset) / 40.0;  // a(v) = v / 40
+    EXPECT_NEAR(integrateRayReference(v, f, ray).rgba.a, expected, (0.125 + 1.0) / 40) << offset;
+  }
+}
+
+TEST(Modes, TransparentFloorAndCeilingOfTransferFunctions) {
+  TransferFunction tf;
+  const double inf = std::numeric_limits<double>::infinity();
+  EXPECT_EQ(transparentFloor(tf), inf);  // no opacity anywhere
+  tf.opacity = {{10, 0}, {20, 0}, {30, 0.5}, {40, 0}, {50, 0}};
+  EXPECT_EQ(transparentFloor(tf), 20);
+  EXPECT_EQ(transparentCeiling(tf), 40);
+  tf.opacity = {{10, 0.1}, {20, 0.3}};
+  EXPECT_EQ(transparentFloor(tf), -inf);
+  EXPECT_EQ(transparentCeiling(tf), inf);
+  tf.opacity = {{10, 0}, {20, 0}};
+  EXPECT_EQ(transparentFloor(tf), inf);
+  EXPECT_EQ(transparentCeiling(tf), -inf);
+}
+
+class ModesFastVsReference : public testing::TestWithParam<test::Scene> {};
+
+TEST_P(ModesFastVsReference, WithinOneStepOf255ForEveryModeInstructionSetAndCut) {
+  const test::Scene& s = GetParam();
+  const Volume v = generateVolume(s.kind, s.dims, s.type, 7);
+  FrameParams f = test::frameFor(s, v);
+  // Transfer functions with a transparent floor (MIP) or ceiling (MinIP), so that they may skip.
+  const double lo = v.minValue(), span = v.maxValue() - v.minValue();
+  auto opacityFor = [&](RenderMode m) -> std::vector<OpacityPoint> {
+    if (m == RenderMode::Mip) return {{lo + 0.2 * span, 0.0}, {lo + span, 0.9}};
+    if (m == RenderMode::MinIp) return {{lo, 0.9}, {lo + 0.8 * span, 0.0}};
+    return {{lo, 0.1}, {lo + span, 0.9}};
+  };
+  FastRenderer fast(v, 8);
+  Clip cut;
+  cut.box = CropBox{v.boxMin() + 0.15 * (v.boxMax() - v.boxMin()), v.boxMax()};
+  cut.planes = {
+      {0.5, -1, 0.3, glm::dot(glm::dvec3(0.5, -1, 0.3), 0.5 * (v.boxMin() + v.boxMax()))}};
+  for (RenderMode mode : {RenderMode::Mip, RenderMode::MinIp, RenderMode::Average}) {
+    for (bool clipped : {false, true}) {
+      f.mode = mode;
+      f.tf.opacity = opacityFor(mode);
+      f.clip = clipped ? cut : Clip{};
+      const std::string what =
+          std::string(s.name) + " " + renderModeName(mode) + (clipped ? " clipped" : "");
+      const Image ref = renderReference(v, f);
+      double peak = 0;
+      for (const glm::vec4& p : ref.pixels) peak = std::max(peak, double(p.a));
+      EXPECT_GT(peak, 0.05) << what << ": the scene shows something";
+      expectClose(fast.render(f, nullptr, {.kernel = KernelKind::Scalar}), ref, 1.0 / 255,
+                  what + " scalar");
+      expectClose(fast.render(f, nullptr, {.bvh = false}), ref, 1.0 / 255, what + " no BVH");
+      for (std::int64_t target : simdTargets()) {
+        forceSimdTarget(target);
+        expectClose(fast.render(f), ref, 1.0 / 255, what + " " + simdTargetName());
+      }
+      forceSimdTarget(0);
+    }
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Scenes, ModesFastVsReference, testing::ValuesIn(test::kScenes),
+                         [](const testing::TestParamInfo<test::Scene>& i) {
+                           return std::string(i.param.name);
+                         });
+
+TEST(Modes, JitteredAndDifferentialLatticesAreReducedAsTheReferenceReducesThem) {
+  const Volume v = generateVolume(ProceduralKind::MarschnerLobb, {33, 33, 33}, VoxelType::UInt8);
+  FrameParams f = test::frameFor(test::kScenes[0], v);
+  FastRenderer fast(v, 8);
+  for (RenderMode mode : {RenderMode::Mip, RenderMode::Average}) {
+    f.mode = mode;
+    f.sampling.jitter = true;
+    f.sampling.jitterSeed = 2;
+    expectClose(fast.render(f), renderReference(v, f), 1.0 / 255, "jitter");
+    f.sampling.jitter = false;
+    const double d = glm::length(f.camera.center - f.camera.eye);
+    f.sampling.rda = 0.01;
+    f.sampling.dtMin = 0.004 * d;
+    f.sampling.dtMax = 0.02 * d;
+    expectClose(fast.render(f), renderReference(v, f), 1.0 / 255, "differential");
+    f.sampling.rda = 0;
+  }
+}
+
+TEST(Modes, MipSkipsWhatCannotRaiseAMaximumAndStillGivesTheImageOfEverySample) {
+  // A bright sphere in a dim volume: once a packet's rays hold the sphere's values, the dim
+  // nodes behind it cannot raise them; and below the transparent floor nothing counts.
+  const Volume v = generateVolume(ProceduralKind::Sphere, {64, 64, 64}, VoxelType::UInt8);
+  FrameParams f;
+  f.width = f.height = 64;
+  f.tf = preset("grayscale", v.minValue(), v.maxValue());
+  f.tf.opacity = {{v.minValue() + 0.1 * (v.maxValue() - v.minValue()), 0.0},
+                  {v.maxValue(), 1.0}};  // a transparent floor
+  f.camera = fitCamera(v.boxMin(), v.boxMax(), 30, 20, 1.0);
+  FastRenderer fast(v, 4);
+  FastStats mip, average, none;
+  f.mode = RenderMode::Average;
+  fast.render(f, &average);
+  f.mode = RenderMode::Mip;
+  const Image withBvh = fast.render(f, &mip);
+  const Image without = fast.render(f, &none, {.bvh = false});
+  expectClose(withBvh, without, 1e-6, "the BVH's skipping changes no pixel");
+  expectClose(withBvh, renderReference(v, f), 1.0 / 255, "reference");
+  EXPECT_LT(double(mip.samples), 0.85 * double(average.samples));
+  EXPECT_GT(mip.nodesEmpty, 0u);
+  // A transparent floor above every value: nothing to march, a clear image.
+  f.tf.opacity = {{v.maxValue(), 0.0}, {v.maxValue() + 1, 1.0}};
+  FastStats floor;
+  const Image clear = fast.render(f, &floor);
+  EXPECT_EQ(floor.samples, 0u);
+  for (const glm::vec4& p : clear.pixels) ASSERT_EQ(p, glm::vec4(0.0f));
+}
+
+}  // namespace
+}  // namespace voxplore
