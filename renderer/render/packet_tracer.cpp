@@ -142,6 +142,14 @@ class PacketTracer {
     held_ = held;
   }
 
+  /// MIP and MinIP: true when ray r already holds what no sample of the leaf being queued can
+  /// beat (its maximum at least the leaf's, or its minimum at most).
+  bool holds(int r) const {
+    if (!leaf_) return false;
+    if (ctx_.mode == RenderMode::Mip) return p_.rays.vmax[r] >= leaf_->vmax;
+    return ctx_.mode == RenderMode::MinIp && p_.rays.vmin[r] <= leaf_->vmin;
+  }
+
   /// True when no sample of the node can change the reduction of any ray (MIP, MinIP).
   bool cannotChange(const BvhNode& n) const {
     if (ctx_.mode == RenderMode::Mip) return n.vmax <= held_;
@@ -351,7 +359,9 @@ class PacketTracer {
           }
           if (projecting_) {
             // Every sample counts: the leaf whole (the boxes and blocks are the TF's emptiness).
+            leaf_ = &n;
             queueRuns(ids, m, first, pl);
+            leaf_ = nullptr;
           } else if (n.child() != 0) {
             // Over the box of its leaves' boxes (outside it every cell's corners have opacity 0).
             queueRuns(ids, m, first, boxPlanes(n, pl, T.nodeBox[node]));
@@ -517,7 +527,7 @@ class PacketTracer {
       if (!closed) prefetchSpans(pl);
       for (; rays; rays &= rays - 1) {
         const int r = std::countr_zero(rays);
-        if (p_.done(r)) continue;  // (a flush in addRun may end rays)
+        if (p_.done(r) || holds(r)) continue;  // (a flush in addRun may end rays)
         const std::int32_t ks = spans_.ks[r], ke = spans_.ke[r];
         // With pre-integration the sample before the leaf has its segment end inside it.
         const std::int32_t k0 = ctx_.march.preIntegration ? std::max(ks - 1, 0) : ks;
@@ -533,7 +543,7 @@ class PacketTracer {
     for (std::uint64_t rays = groupFrom(ids, m, first) & p_.live; rays; rays &= rays - 1) {
       const int r = std::countr_zero(rays);
       float tn, tf;
-      if (p_.done(r) || !interval(r, pl, &tn, &tf)) continue;  // (a flush may end rays)
+      if (p_.done(r) || holds(r) || !interval(r, pl, &tn, &tf)) continue;  // (a flush may end rays)
       // Leaves along a ray meet at one plane time: the last leaf's end is this one's start.
       const std::int32_t ks = tn == p_.lastExit[r] ? p_.lastEnd[r] : firstAt(r, tn);
       const std::int32_t ke = firstAt(r, tf);
@@ -590,6 +600,8 @@ class PacketTracer {
   const bool projecting_ = projects(ctx_.mode);
   /// MIP: the least maximum of the live rays; MinIP: their greatest minimum (updateHeld).
   float held_ = ctx_.mode == RenderMode::Mip ? -kInf : kInf;
+  /// The leaf whose runs are being queued in a projection mode (holds), else null.
+  const BvhNode* leaf_ = nullptr;
   /// Samples queued before a flush marches them: 8192 (with the L1 prefetch) was faster than
   /// 4096 and than 16384, whose rays learn later that they terminated (docs/architecture.md,
   /// tuning).
