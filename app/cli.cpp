@@ -486,6 +486,8 @@ int cmdRender(const std::vector<std::string>& argv, std::ostream& out, std::ostr
     // The step raised to the floor of docs/rendering-model.md, section 8, or the step itself.
     j["step_used"] = spacing.step;
     j["step_raised"] = spacing.raised;
+    j["mode"] = renderModeName(f.mode);
+    j["clipped"] = f.clip.active();
     j["load_ms"] = loadMs;
     j["prepare_ms"] = prepareMs;
     j["render_ms"] = renderMs;

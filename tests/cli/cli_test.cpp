@@ -106,6 +106,11 @@ TEST(Cli, CropAndRepeatedClipPlanesRenderAsTheSessionsClipDoes) {
   ASSERT_EQ(s.frame.clip.planes.size(), 2u);  // both planes, in order
   EXPECT_EQ(s.frame.clip.planes[1], glm::dvec4(1, 1, 0, 30));
   EXPECT_GT(compareImages(readImage(whole), readImage(cut)).maxAbs, 0.05);
+  r = render({"render", vol, "--mode", "mip", "--clip-plane", "0,0,1,15", "--stats", "-o", again});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto stats = nlohmann::json::parse(r.out);
+  EXPECT_EQ(stats["mode"], "mip");
+  EXPECT_TRUE(stats["clipped"].get<bool>());
   ASSERT_EQ(run({"render", "--session", sess, "-o", again}).code, 0);
   EXPECT_EQ(compareImages(readImage(cut), readImage(again)).maxAbs, 0.0);
   // Given with --session, planes replace the session's; the reference renderer agrees.
@@ -193,6 +198,7 @@ TEST(Cli, ErrorsAreOneSentenceAndNonZero) {
       {"render", vol, "--crop", "0,5,0,1,1,1", "-o", dir.file("x.png")},
       {"render", vol, "--clip-plane", "0,0,0,1", "-o", dir.file("x.png")},
       {"render", vol, "--clip-plane", "1,0,0,x", "-o", dir.file("x.png")},
+      {"render", vol, "--mode", "xray", "-o", dir.file("x.png")},
       {"generate", "blob", "--size", "8", "-o", vol},
       {"generate", "sphere", "--size", "0", "-o", vol},
       {"generate", "sphere", "--size", "8", "--type", "int64", "-o", vol},
