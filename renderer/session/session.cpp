@@ -92,7 +92,20 @@ std::vector<double> finiteNumbers(const json& j, std::size_t n, const std::strin
   return out;
 }
 
-/// "clip": {"box": [[x0, y0, z0], [x1, y1, z1]], "planes": [[nx, ny, nz, d], ...]}
+/// A list of [nx, ny, nz, d] at `name` (clip.planes, clip.disabledPlanes).
+std::vector<glm::dvec4> planesFromJson(const json& ps, const std::string& name,
+                                       const std::string& what) {
+  if (!ps.is_array()) fail(what, ": ", name, " must be a list of [nx, ny, nz, d]");
+  std::vector<glm::dvec4> out;
+  for (std::size_t i = 0; i < ps.size(); ++i) {
+    const auto p = finiteNumbers(ps[i], 4, what, format(name, "[", i, "]"), "[nx, ny, nz, d]");
+    out.emplace_back(p[0], p[1], p[2], p[3]);
+  }
+  return out;
+}
+
+/// "clip": {"box": [[x0, y0, z0], [x1, y1, z1]], "planes": [[nx, ny, nz, d], ...],
+/// "disabledPlanes": [...]}
 /// (docs/rendering-model.md, section 9).
 Clip clipFromJson(ObjectReader& top, const std::string& what, Session& s) {
   ObjectReader c(top.at("clip"), "clip", what, s);
@@ -105,16 +118,19 @@ Clip clipFromJson(ObjectReader& top, const std::string& what, Session& s) {
     const auto hi = finiteNumbers(b[1], 3, what, "clip.box[1]", "[x1, y1, z1]");
     clip.box = CropBox{{lo[0], lo[1], lo[2]}, {hi[0], hi[1], hi[2]}};
   }
-  if (c.has("planes")) {
-    const json& ps = c.at("planes");
-    if (!ps.is_array()) fail(what, ": clip.planes must be a list of [nx, ny, nz, d]");
-    for (std::size_t i = 0; i < ps.size(); ++i) {
-      const auto p =
-          finiteNumbers(ps[i], 4, what, format("clip.planes[", i, "]"), "[nx, ny, nz, d]");
-      clip.planes.emplace_back(p[0], p[1], p[2], p[3]);
-    }
-  }
+  if (c.has("planes")) clip.planes = planesFromJson(c.at("planes"), "clip.planes", what);
   clip.validate(what + ": clip");
+  if (c.has("disabledPlanes")) {
+    s.disabledPlanes = planesFromJson(c.at("disabledPlanes"), "clip.disabledPlanes", what);
+    for (std::size_t i = 0; i < s.disabledPlanes.size(); ++i) {
+      const glm::dvec4& p = s.disabledPlanes[i];
+      if (p.x == 0 && p.y == 0 && p.z == 0)
+        fail(what, ": clip.disabledPlanes[", i, "] has a zero normal");
+    }
+    if (clip.planes.size() + s.disabledPlanes.size() > std::size_t(kMaxClipPlanes))
+      fail(what, ": ", clip.planes.size() + s.disabledPlanes.size(),
+           " clip planes in clip.planes and clip.disabledPlanes, at most ", kMaxClipPlanes);
+  }
   return clip;
 }
 
@@ -301,7 +317,7 @@ json toJson(const Session& s) {
   if (f.threads) r["threads"] = f.threads;
   r["background"] = {s.background.r, s.background.g, s.background.b, s.background.a};
   j["render"] = r;
-  if (f.clip.active()) {
+  if (f.clip.active() || !s.disabledPlanes.empty()) {
     json c = json::object();
     if (f.clip.box) {
       const CropBox& b = *f.clip.box;
@@ -311,6 +327,11 @@ json toJson(const Session& s) {
       json ps = json::array();
       for (const glm::dvec4& p : f.clip.planes) ps.push_back({p.x, p.y, p.z, p.w});
       c["planes"] = ps;
+    }
+    if (!s.disabledPlanes.empty()) {
+      json ps = json::array();
+      for (const glm::dvec4& p : s.disabledPlanes) ps.push_back({p.x, p.y, p.z, p.w});
+      c["disabledPlanes"] = ps;
     }
     j["clip"] = c;
   }

@@ -37,6 +37,9 @@ struct Session {
   FrameParams frame;  ///< tf, camera, lighting, sampling, size
   RendererKind renderer = RendererKind::Fast;
   glm::dvec4 background{0.0};
+  /// Clip planes the user turned off (`clip.disabledPlanes`): kept, not rendered; the same
+  /// (nx, ny, nz, d) as frame.clip.planes, which with them hold at most kMaxClipPlanes.
+  std::vector<glm::dvec4> disabledPlanes;
   /// Keys this version does not know, with their path ("render.foo"): reported, then ignored.
   std::vector<std::string> warnings;
 

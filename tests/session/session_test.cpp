@@ -96,6 +96,56 @@ TEST(Session, ACropBoxAndClipPlanesAreKeptAndAnOldSessionHasNone) {
   EXPECT_TRUE(sessionFromJson(j, "box").frame.clip.planes.empty());
 }
 
+TEST(Session, DisabledClipPlanesAreKeptApartFromTheRenderedOnes) {
+  test::TempDir dir;
+  Session s = sessionFromJson(nlohmann::json::parse(kExample), "example");
+  EXPECT_TRUE(s.disabledPlanes.empty());
+  s.frame.clip.planes = {{0, 0, 1, 80}};
+  s.disabledPlanes = {{1, 0, 0, 12.5}, {0, -0.5, 0.5, -3}};
+  const nlohmann::json j = toJson(s);
+  ASSERT_TRUE(j["clip"].contains("disabledPlanes"));
+  EXPECT_EQ(j["clip"]["disabledPlanes"], nlohmann::json({{1, 0, 0, 12.5}, {0, -0.5, 0.5, -3}}));
+  saveSession(s, dir.file("d.voxplore"));
+  const Session back = loadSession(dir.file("d.voxplore"));
+  EXPECT_TRUE(back.warnings.empty());
+  EXPECT_EQ(back.frame.clip.planes, s.frame.clip.planes);  // only the enabled one renders
+  EXPECT_EQ(back.disabledPlanes, s.disabledPlanes);
+  // Disabled planes alone still write a clip key, which renders nothing.
+  s.frame.clip.planes.clear();
+  const Session alone = sessionFromJson(toJson(s), "alone");
+  EXPECT_FALSE(alone.frame.clip.active());
+  EXPECT_EQ(alone.disabledPlanes, s.disabledPlanes);
+  // None: no key.
+  s.disabledPlanes.clear();
+  EXPECT_FALSE(toJson(s).contains("clip"));
+}
+
+TEST(Session, BadDisabledClipPlanesAreRefusedNamingTheKey) {
+  auto refuse = [](auto edit, std::initializer_list<std::string> parts) {
+    auto j = nlohmann::json::parse(kExample);
+    edit(j);
+    test::expectErrorContaining([&] { sessionFromJson(j, "s.voxplore"); }, parts);
+  };
+  using J = nlohmann::json;
+  refuse([](J& j) { j["clip"] = {{"disabledPlanes", 3}}; }, {"clip.disabledPlanes"});
+  refuse(
+      [](J& j) {
+        j["clip"] = {{"disabledPlanes", {{1, 0, 0}}}};
+      },
+      {"clip.disabledPlanes[0]", "[nx, ny, nz, d]"});
+  refuse(
+      [](J& j) {
+        j["clip"] = {{"disabledPlanes", {{1, 0, 0, 1}, {0, 0, 0, 1}}}};
+      },
+      {"clip.disabledPlanes[1]", "zero normal"});
+  refuse(
+      [](J& j) {
+        j["clip"] = {{"planes", {{1, 0, 0, 1}, {0, 1, 0, 1}, {0, 0, 1, 1}, {-1, 0, 0, 1}}},
+                     {"disabledPlanes", {{0, -1, 0, 1}, {0, 0, -1, 1}, {1, 1, 0, 1}}}};
+      },
+      {"7 clip planes", "at most 6"});
+}
+
 TEST(Session, UnknownKeysAreWarningsNotFailures) {
   auto j = nlohmann::json::parse(kExample);
   j["window"] = {{"width", 800}};
