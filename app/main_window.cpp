@@ -184,13 +184,15 @@ void MainWindow::buildDocks() {
   connect(settings_, &widgets::RenderSettingsPanel::settingsChanged, this,
           [this](const widgets::RenderSettings& s) {
             const bool samplingChanged = !(s.sampling == session_.frame.sampling);
+            const bool modeChanged = s.mode != session_.frame.mode;
             session_.frame.sampling = s.sampling;
             session_.frame.threads = s.threads;
+            session_.frame.mode = s.mode;
             if (s.leafSize != leafSize_) rebuildBvh(s.leafSize);
             progressiveSettings_.timeBudgetMs = s.timeBudgetMs;
             progressiveSettings_.refinementPasses = s.refinementPasses;
             if (progressive_) progressive_->setPaused(s.paused);
-            if (samplingChanged) markModified();
+            if (samplingChanged || modeChanged) markModified();
             requestRender();
           });
 
@@ -499,6 +501,7 @@ void MainWindow::loadFinished(const LoadedVolume& r) {
     s.frame.lighting = session_.frame.lighting;
     s.frame.sampling = session_.frame.sampling;
     s.frame.threads = session_.frame.threads;
+    s.frame.mode = session_.frame.mode;  // a render setting; the cut is the volume's
     session_ = s;
     sessionPath_.clear();
     resetCamera();
@@ -535,6 +538,7 @@ void MainWindow::showLoadedSession() {
   widgets::RenderSettings rs = settings_->settings();
   rs.sampling = session_.frame.sampling;
   rs.threads = session_.frame.threads;
+  rs.mode = session_.frame.mode;
   settings_->setSettings(rs);
   settings_->setReferenceLength(
       referenceLength(session_.frame, *volume_));  // after: it reads the new rda

@@ -7,6 +7,7 @@
 #include <QLabel>
 #include <QSpinBox>
 #include <thread>
+#include <utility>
 
 #include "render/quality.h"
 
@@ -14,6 +15,15 @@ namespace voxplore::widgets {
 
 RenderSettingsPanel::RenderSettingsPanel(QWidget* parent) : QWidget(parent) {
   auto* form = new QFormLayout(this);
+  mode_ = new QComboBox(this);
+  mode_->setObjectName("renderMode");
+  mode_->setToolTip(
+      tr("What each ray shows: the volume rendering integral, or the largest, "
+         "smallest or average value along it"));
+  for (const auto& [name, mode] :
+       {std::pair{tr("DVR"), RenderMode::Dvr}, std::pair{tr("MIP"), RenderMode::Mip},
+        std::pair{tr("MinIP"), RenderMode::MinIp}, std::pair{tr("Average"), RenderMode::Average}})
+    mode_->addItem(name, int(mode));
   preset_ = new QComboBox(this);
   preset_->setObjectName("preset");
   for (const std::string& n : qualityPresetNames()) preset_->addItem(QString::fromStdString(n));
@@ -79,6 +89,7 @@ RenderSettingsPanel::RenderSettingsPanel(QWidget* parent) : QWidget(parent) {
   stepNote_->setWordWrap(true);
   stepNote_->setStyleSheet("color: #b9770e");
   stepNote_->hide();
+  form->addRow(tr("Mode"), mode_);
   form->addRow(tr("Quality"), preset_);
   form->addRow(tr("Step (voxels)"), step_);
   form->addRow(stepNote_);
@@ -142,6 +153,7 @@ RenderSettingsPanel::RenderSettingsPanel(QWidget* parent) : QWidget(parent) {
   for (QDoubleSpinBox* b : {rda_, dtMin_, dtMax_})
     connect(b, &QDoubleSpinBox::valueChanged, this, differentialEdited);
   connect(leafSize_, &QComboBox::currentIndexChanged, this, [this] { emitChanged(); });
+  connect(mode_, &QComboBox::currentIndexChanged, this, [this] { emitChanged(); });
   connect(threads_, &QSpinBox::valueChanged, this, [this] { emitChanged(); });
   connect(refinement_, &QSpinBox::valueChanged, this, [this] { emitChanged(); });
 }
@@ -189,6 +201,7 @@ void RenderSettingsPanel::setSettings(const RenderSettings& s) {
     rda_->setValue(0.002);
   }
   leafSize_->setCurrentIndex(std::max(0, leafSize_->findData(s.leafSize)));
+  mode_->setCurrentIndex(std::max(0, mode_->findData(int(s.mode))));
   updateEnabled();
   step_->setValue(s.sampling.step);
   termination_->setValue(s.sampling.earlyTermination);
@@ -210,6 +223,7 @@ RenderSettings RenderSettingsPanel::settings() const {
   s.leafSize = leafSize_->currentData().toInt();
   s.timeBudgetMs = budget_->value();
   s.paused = paused_->isChecked();
+  s.mode = RenderMode(mode_->currentData().toInt());
   return s;
 }
 

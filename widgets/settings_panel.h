@@ -1,5 +1,6 @@
-// Render settings: the quality preset and its parameters (step, early termination, delta_p,
-// pre-integration), progressive time budget, pause, threads, and the instruction set in use.
+// Render settings: the render mode (DVR, MIP, MinIP, average), the quality preset and its
+// parameters (step, early termination, delta_p, pre-integration), progressive time budget, pause,
+// threads, and the instruction set in use.
 #pragma once
 
 #include <QWidget>
@@ -23,6 +24,7 @@ struct RenderSettings {
   int leafSize =
       kDefaultLeafSize;  ///< BVH leaf bricks of leafSize^3 cells (a change rebuilds the BVH)
   bool paused = false;
+  RenderMode mode = RenderMode::Dvr;  ///< what a ray computes (docs/rendering-model.md, section 10)
 };
 
 class RenderSettingsPanel : public QWidget {
@@ -40,6 +42,7 @@ class RenderSettingsPanel : public QWidget {
   /// The frame's reference length u: differential sampling starts at dtMin = u/4, dtMax = 4u.
   void setReferenceLength(double u);
   QComboBox* presetBox() const { return preset_; }
+  QComboBox* modeBox() const { return mode_; }
   QDoubleSpinBox* stepBox() const { return step_; }
 
  signals:
@@ -49,7 +52,7 @@ class RenderSettingsPanel : public QWidget {
   void emitChanged();
   void updatePreset();  ///< shows the preset the sampling matches, else "custom"
   void updateEnabled();
-  QComboBox* preset_;
+  QComboBox *mode_, *preset_;
   QDoubleSpinBox *step_, *termination_, *deltaP_, *budget_, *rda_, *dtMin_, *dtMax_;
   QCheckBox *preIntegration_, *paused_, *differential_;
   QComboBox* leafSize_;
