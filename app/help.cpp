@@ -110,12 +110,16 @@ the points of the opacity curve, double-click to add one, right-click or Delete 
 the colour bar below works the same way (double-click picks a colour). Presets, a global opacity
 scale, a zoom onto a range of values, undo and redo (Ctrl+Z, Ctrl+Shift+Z) and JSON files are in
 the panel's toolbar. The view re-renders while you drag.</p>
-<h3>Lighting and render settings</h3>
+<h3>Lighting, render settings and cutting</h3>
 <p><b>Lighting</b> switches shading off, to diffuse or to Phong, with its coefficients and a
-headlight or a fixed light. <b>Render settings</b> choose the quality preset (<tt>default</tt>
+headlight or a fixed light. <b>Render settings</b> choose the render mode (DVR, or the maximum,
+minimum or average value along each ray), the quality preset (<tt>default</tt>
 is within 1/255 of the converged reference) or its step, early termination and pre-integration,
-and a time budget, pause and threads. The two panels share the right dock as tabs; the View menu
-shows or hides every panel.</p>
+and a time budget, pause and threads. <b>Cutting</b> crops the volume to a box (a low and a high
+slider per axis; Reset shows it whole) and adds up to six clip planes: Clip here cuts away the
+half of the volume in front of the view's centre; a plane's slider moves it, Flip keeps the
+other half, Enabled turns it off and on. The three panels share the right dock as tabs; the View
+menu shows or hides every panel.</p>
 <h3>The view</h3>
 <p>Left drag orbits, middle or Shift + left drag pans, the wheel zooms, R resets the camera and O
 shows or hides the overlay (time per frame, pass, a converged mark, a scale bar in the volume's

@@ -17,8 +17,6 @@
 #include <QProgressBar>
 #include <QPushButton>
 #include <QScreen>
-#include <QScrollArea>
-#include <QScrollBar>
 #include <QSettings>
 #include <QStatusBar>
 #include <QUrl>
@@ -27,6 +25,7 @@
 
 #include "autosave.h"
 #include "camera_control.h"
+#include "cutting_panel.h"
 #include "dataset_browser.h"
 #include "file_memory.h"
 #include "help.h"
@@ -38,6 +37,7 @@
 #include "raw_import_dialog.h"
 #include "render_view.h"
 #include "screenshot_export.h"
+#include "scrolled_panel.h"
 #include "settings_panel.h"
 #include "tf_editor.h"
 #include "tf_toolbar.h"
@@ -50,19 +50,6 @@ QString qs(const std::string& s) {
   return QString::fromStdString(s);
 }
 
-/// A panel in a scroll area, so a dock shorter than the panel keeps every control reachable;
-/// as wide as the panel needs, so it never scrolls sideways.
-QScrollArea* scrolled(QWidget* panel, QWidget* parent) {
-  auto* area = new QScrollArea(parent);
-  area->setWidget(panel);
-  area->setWidgetResizable(true);
-  area->setFrameShape(QFrame::NoFrame);
-  area->setHorizontalScrollBarPolicy(Qt::ScrollBarAlwaysOff);
-  area->setMinimumWidth(panel->minimumSizeHint().width() +
-                        area->verticalScrollBar()->sizeHint().width());
-  return area;
-}
-
 /// The platform's keys for `key`, or `fallback` on a platform that has none for it.
 void withShortcut(QAction* action, QKeySequence::StandardKey key, const QKeySequence& fallback) {
   action->setShortcuts(key);
@@ -70,7 +57,7 @@ void withShortcut(QAction* action, QKeySequence::StandardKey key, const QKeySequ
 }
 
 /// Bumped when the docks change, so a layout saved by an older version is not restored.
-constexpr int kLayoutVersion = 1;
+constexpr int kLayoutVersion = 2;
 
 }  // namespace
 
@@ -179,6 +166,12 @@ void MainWindow::buildDocks() {
   settingsDock->setWidget(scrolled(settings_, settingsDock));
   // Tabs: the two tall panels share the right side, so it fits a laptop screen.
   tabifyDockWidget(lightDock, settingsDock);
+  cutting_ = new widgets::CuttingPanel(this);
+  auto* cutDock = new QDockWidget(tr("Cutting"), this);
+  cutDock->setObjectName("cuttingDock");
+  cutDock->setWidget(scrolled(cutting_, cutDock));
+  tabifyDockWidget(settingsDock, cutDock);
+  connectCutting();
   lightDock->raise();
   session_.frame.sampling = settings_->settings().sampling;
   connect(settings_, &widgets::RenderSettingsPanel::settingsChanged, this,
@@ -544,6 +537,7 @@ void MainWindow::showLoadedSession() {
       referenceLength(session_.frame, *volume_));  // after: it reads the new rda
   view_->setBackground(glm::vec4(session_.background));
   orthoAction_->setChecked(session_.frame.camera.projection == Projection::Orthographic);
+  showCut();
 }
 
 void MainWindow::fileOpened(const QString& path) {

@@ -1,6 +1,6 @@
 // The main window: render view in the centre; transfer-function editor, lighting, render
-// settings and dataset browser in docks (the View menu shows and hides each; geometry and dock
-// layout are remembered between runs); menus and shortcuts that follow desktop conventions; a
+// settings, cutting and dataset browser in docks (the View menu shows and hides each; geometry and
+// dock layout are remembered between runs); menus and shortcuts that follow desktop conventions; a
 // status bar with progress for loading, BVH build and export. Loading (VolumeLoader), autosave
 // and recovery (Autosave) and screenshot export (ScreenshotExport) are objects of their own
 // that work off the UI thread; the window keeps what it is doing in one WindowState.
@@ -29,6 +29,7 @@ class TransferFunctionToolbar;
 class LightingPanel;
 class RenderSettingsPanel;
 class DatasetBrowser;
+class CuttingPanel;
 struct RenderSettings;
 }  // namespace voxplore::widgets
 
@@ -86,6 +87,7 @@ class MainWindow : public QMainWindow {
   widgets::LightingPanel* lightingPanel() const { return lighting_; }
   widgets::RenderSettingsPanel* settingsPanel() const { return settings_; }
   widgets::DatasetBrowser* browser() const { return browser_; }
+  widgets::CuttingPanel* cuttingPanel() const { return cutting_; }
   Autosave* autosaver() const { return autosave_; }
   /// The background loader of volumes and BVHs (tests count the jobs it has seen end).
   const VolumeLoader* loader() const { return loader_; }
@@ -130,6 +132,12 @@ class MainWindow : public QMainWindow {
   enum class StatusKind { Info, Error, AutosaveError, RenderError };
 
   void buildDocks();
+  /// The Cutting panel edits session_.frame.clip and session_.disabledPlanes (main_window_cut.cpp).
+  void connectCutting();
+  void showCut();  ///< the Cutting panel follows the volume and session_
+  /// "Clip here": a plane through the view's centre facing the camera (docs/rendering-model.md,
+  /// section 9).
+  void clipHere();
   void buildTransferFunctionDock();
   void buildMenus();
   void buildFileMenu();
@@ -171,6 +179,7 @@ class MainWindow : public QMainWindow {
   widgets::LightingPanel* lighting_ = nullptr;
   widgets::RenderSettingsPanel* settings_ = nullptr;
   widgets::DatasetBrowser* browser_ = nullptr;
+  widgets::CuttingPanel* cutting_ = nullptr;
   QProgressBar* progress_ = nullptr;
   QPushButton* cancelLoad_ = nullptr;
   QLabel* statusText_ = nullptr;

@@ -1,5 +1,5 @@
-# Qt6 Widgets of the desktop application: render view, transfer-function editor, lighting and
-# render-settings panels, dataset browser. The renderer below them never includes Qt.
+# Qt6 Widgets of the desktop application: render view, transfer-function editor, lighting,
+# render-settings and cutting panels, dataset browser. The renderer below them never includes Qt.
 add_library(voxplore_widgets STATIC
   display.cpp
   render_view.cpp
@@ -8,6 +8,7 @@ add_library(voxplore_widgets STATIC
   raw_import_dialog.cpp
   lighting_panel.cpp
   settings_panel.cpp
+  cutting_panel.cpp
   dataset_browser.cpp)
 add_library(voxplore::widgets ALIAS voxplore_widgets)
 set_target_properties(voxplore_widgets PROPERTIES AUTOMOC ON)

@@ -13,10 +13,12 @@ std::unique_ptr<QObject> makeWindowTests();
 std::unique_ptr<QObject> makeInteractionTests();
 std::unique_ptr<QObject> makeLayoutTests();
 std::unique_ptr<QObject> makeFileTests();
+std::unique_ptr<QObject> makeCutTests();
 
 /// Every class, in the order they run.
 inline std::vector<std::function<std::unique_ptr<QObject>()>> guiTestClasses() {
-  return {makeWidgetTests, makeWindowTests, makeInteractionTests, makeLayoutTests, makeFileTests};
+  return {makeWidgetTests, makeWindowTests, makeInteractionTests,
+          makeLayoutTests, makeFileTests,   makeCutTests};
 }
 
 }  // namespace voxplore::test
