@@ -127,10 +127,11 @@ class LayoutTests : public QObject {
     // The view stays usable: at least a third of the window each way.
     QVERIFY2(w.view()->width() >= size.width() / 3 && w.view()->height() >= size.height() / 3,
              qPrintable(describe(w.view())));
-    // The lighting and render settings share the right side as tabs.
+    // The lighting, render settings and cutting share the right side as tabs.
     auto* lighting = w.findChild<QDockWidget*>("lightingDock");
     auto* settings = w.findChild<QDockWidget*>("settingsDock");
     QVERIFY(w.tabifiedDockWidgets(lighting).contains(settings));
+    QVERIFY(w.tabifiedDockWidgets(lighting).contains(w.findChild<QDockWidget*>("cuttingDock")));
     // Every control of every panel, each tab raised in turn, can be brought into view whole: a
     // scrolled panel scrolls to it (its viewport then holds it), any other panel holds it.
     for (QDockWidget* dock : w.findChildren<QDockWidget*>()) {
@@ -234,8 +235,9 @@ class LayoutTests : public QObject {
     QDialog* guide = openHelpPage(w, "User Guide", "userGuide");
     QVERIFY(guide);
     const QString g = guide->findChild<QTextBrowser*>("text")->toPlainText();
-    for (const char* topic : {"Opening data", "Raw files", "Transfer function",
-                              "Lighting and render settings", "Sessions", "Screenshots"})
+    for (const char* topic :
+         {"Opening data", "Raw files", "Transfer function", "Lighting, render settings and cutting",
+          "Clip here", "Sessions", "Screenshots"})
       QVERIFY2(g.contains(topic), topic);
     guide->close();
   }
