@@ -85,8 +85,11 @@ struct MarchRays {
   alignas(64) float jitter[kPacketRays];
   alignas(64) float rgba[4][kPacketRays];
   alignas(64) std::int32_t next[kPacketRays];  ///< next sample not yet composited
-  /// The projection modes' reductions of the samples taken so far (docs/rendering-model.md,
-  /// section 10): maximum, minimum, sum and count.
+};
+
+/// The projection modes' reductions of each ray's samples taken so far (docs/rendering-model.md,
+/// section 10): maximum, minimum, sum and count.
+struct ProjectRays {
   alignas(64) float vmax[kPacketRays];
   alignas(64) float vmin[kPacketRays];
   alignas(64) float vsum[kPacketRays];
@@ -109,12 +112,14 @@ void marchScalar(const MarchParams& p, MarchRays& rays, const MarchJob* jobs, in
 /// The widest SIMD kernel this CPU runs (Highway dynamic dispatch, kernels/dispatch.h).
 MarchFn marchSimd();
 
-/// The projection modes' kernels (MIP, MinIP, average): each job's samples reduced into the
-/// rays' vmax, vmin, vsum and vcount (no compositing, no lighting); the scalar twin and the
-/// widest SIMD kernel (project_simd.cpp).
-void projectScalar(const MarchParams& p, MarchRays& rays, const MarchJob* jobs, int count,
-                   std::uint64_t* samples);
-MarchFn projectSimd();
+/// The projection modes' kernels (MIP, MinIP, average): each job's samples reduced into `out`
+/// (no compositing, no lighting); adds the samples taken.
+using ProjectFn = void (*)(const MarchParams& p, const MarchRays& rays, ProjectRays& out,
+                           const MarchJob* jobs, int count, std::uint64_t* samples);
+/// The scalar twin, and the widest SIMD kernel this CPU runs (project_simd.cpp).
+void projectScalar(const MarchParams& p, const MarchRays& rays, ProjectRays& out,
+                   const MarchJob* jobs, int count, std::uint64_t* samples);
+ProjectFn projectSimd();
 
 /// The largest lattice index firstSampleAtOrAfter returns. Frames never come near it: their
 /// step is raised so that no ray takes more than 2^17 + 1 samples (docs/rendering-model.md, section

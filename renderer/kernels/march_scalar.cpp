@@ -193,15 +193,15 @@ void marchTyped(const MarchParams& p, MarchRays& R, const MarchJob* jobs, int co
 /// The projection modes' twin of project_simd.cpp: each job's samples reduced to their maximum,
 /// minimum, sum and count.
 template <typename T>
-void projectTyped(const MarchParams& p, MarchRays& R, const MarchJob* jobs, int count,
-                  std::uint64_t* samples) {
+void projectTyped(const MarchParams& p, const MarchRays& R, ProjectRays& out, const MarchJob* jobs,
+                  int count, std::uint64_t* samples) {
   for (int i = 0; i < count; ++i) {
     const MarchJob& job = jobs[i];
     const int r = job.ray;
     const float o[3] = {R.o[0][r], R.o[1][r], R.o[2][r]};
     const float d[3] = {R.dir[0][r], R.dir[1][r], R.dir[2][r]};
-    float hi = R.vmax[r], lo = R.vmin[r], sum = R.vsum[r];
-    std::int32_t n = R.vcount[r];
+    float hi = out.vmax[r], lo = out.vmin[r], sum = out.vsum[r];
+    std::int32_t n = out.vcount[r];
     Corners corners;
     for (std::int32_t k = job.k0; k < job.k1; ++k) {
       const float tau = sampleTau(p, r, k, R.jitter[r]);
@@ -215,21 +215,20 @@ void projectTyped(const MarchParams& p, MarchRays& R, const MarchJob* jobs, int 
       ++n;
     }
     if (job.k1 > job.k0) *samples += static_cast<std::uint64_t>(job.k1 - job.k0);
-    R.vmax[r] = hi;
-    R.vmin[r] = lo;
-    R.vsum[r] = sum;
-    R.vcount[r] = n;
-    R.next[r] = std::max(job.k1, job.k0);
+    out.vmax[r] = hi;
+    out.vmin[r] = lo;
+    out.vsum[r] = sum;
+    out.vcount[r] = n;
   }
 }
 
 }  // namespace
 
-void projectScalar(const MarchParams& p, MarchRays& rays, const MarchJob* jobs, int count,
-                   std::uint64_t* samples) {
+void projectScalar(const MarchParams& p, const MarchRays& rays, ProjectRays& out,
+                   const MarchJob* jobs, int count, std::uint64_t* samples) {
   dispatchVoxelType(p.vol.type, [&](auto* tag) {
     using T = std::remove_pointer_t<decltype(tag)>;
-    projectTyped<T>(p, rays, jobs, count, samples);
+    projectTyped<T>(p, rays, out, jobs, count, samples);
   });
 }
 

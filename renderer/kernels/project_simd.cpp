@@ -26,8 +26,8 @@ namespace HWY_NAMESPACE {
 
 /// Jobs [j0, j0 + N) side by side: every lane samples its job's next sample until all are done.
 template <typename T>
-HWY_NOINLINE void ProjectTyped(const MarchParams& p, MarchRays& R, const MarchJob* jobs, int count,
-                               std::uint64_t* samples) {
+HWY_NOINLINE void ProjectTyped(const MarchParams& p, const MarchRays& R, ProjectRays& out,
+                               const MarchJob* jobs, int count, std::uint64_t* samples) {
   const DF df;
   const DI di;
   constexpr int kMax = HWY_MAX_BYTES / 4;
@@ -48,10 +48,10 @@ HWY_NOINLINE void ProjectTyped(const MarchParams& p, MarchRays& R, const MarchJo
         d[a][l] = job ? R.dir[a][r] : 0.0f;
       }
       jit[l] = job ? R.jitter[r] : 0.0f;
-      hi[l] = R.vmax[r];
-      lo[l] = R.vmin[r];
-      sum[l] = R.vsum[r];
-      n[l] = R.vcount[r];
+      hi[l] = out.vmax[r];
+      lo[l] = out.vmin[r];
+      sum[l] = out.vsum[r];
+      n[l] = out.vcount[r];
       k[l] = job ? jobs[j0 + l].k0 : 0;
       end[l] = job ? jobs[j0 + l].k1 : 0;
       row[l] = r * p.latticeStride;
@@ -85,21 +85,20 @@ HWY_NOINLINE void ProjectTyped(const MarchParams& p, MarchRays& R, const MarchJo
     hn::Store(vN, di, n);
     for (int l = 0; l < N && j0 + l < count; ++l) {
       const MarchJob& job = jobs[j0 + l];
-      R.vmax[job.ray] = hi[l];
-      R.vmin[job.ray] = lo[l];
-      R.vsum[job.ray] = sum[l];
-      R.vcount[job.ray] = n[l];
-      R.next[job.ray] = std::max(job.k1, job.k0);
+      out.vmax[job.ray] = hi[l];
+      out.vmin[job.ray] = lo[l];
+      out.vsum[job.ray] = sum[l];
+      out.vcount[job.ray] = n[l];
     }
   }
   *samples += taken;
 }
 
-void ProjectImpl(const MarchParams& p, MarchRays& rays, const MarchJob* jobs, int count,
-                 std::uint64_t* samples) {
+void ProjectImpl(const MarchParams& p, const MarchRays& rays, ProjectRays& out,
+                 const MarchJob* jobs, int count, std::uint64_t* samples) {
   dispatchVoxelType(p.vol.type, [&](auto* tag) {
     using T = std::remove_pointer_t<decltype(tag)>;
-    ProjectTyped<T>(p, rays, jobs, count, samples);
+    ProjectTyped<T>(p, rays, out, jobs, count, samples);
   });
 }
 
@@ -113,13 +112,13 @@ namespace voxplore {
 HWY_EXPORT(ProjectImpl);
 
 namespace {
-void projectDispatch(const MarchParams& p, MarchRays& rays, const MarchJob* jobs, int count,
-                     std::uint64_t* samples) {
-  HWY_DYNAMIC_DISPATCH(ProjectImpl)(p, rays, jobs, count, samples);
+void projectDispatch(const MarchParams& p, const MarchRays& rays, ProjectRays& out,
+                     const MarchJob* jobs, int count, std::uint64_t* samples) {
+  HWY_DYNAMIC_DISPATCH(ProjectImpl)(p, rays, out, jobs, count, samples);
 }
 }  // namespace
 
-MarchFn projectSimd() {
+ProjectFn projectSimd() {
   return &projectDispatch;
 }
 

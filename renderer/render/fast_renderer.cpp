@@ -175,10 +175,9 @@ std::shared_ptr<const FramePlan> FastRenderer::plan(const FrameParams& f,
     m.preIntegration = false;
     m.lighting = LightingMode::Off;
     ctx.constantPossible = false;
-    ctx.kernel = simd ? projectSimd() : &projectScalar;
-  } else {
-    ctx.kernel = simd ? marchSimd() : &marchScalar;
   }
+  ctx.kernel = simd ? marchSimd() : &marchScalar;
+  ctx.project = simd ? projectSimd() : &projectScalar;
   ctx.spans = simd ? leafSpansSimd() : &leafSpansScalar;
   ctx.raySetup = options.kernel == KernelKind::Simd ? raySetupSimd() : &raySetupScalar;
   ctx.rays = raySetupFor(f, volume_, camera);

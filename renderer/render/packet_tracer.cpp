@@ -59,6 +59,12 @@ class PacketTracer {
 
   void run() {
     clipSamples();
+    if (projecting_) {
+      std::fill_n(p_.reduced.vmax, p_.count, -kInf);
+      std::fill_n(p_.reduced.vmin, p_.count, kInf);
+      std::fill_n(p_.reduced.vsum, p_.count, 0.0f);
+      std::fill_n(p_.reduced.vcount, p_.count, 0);
+    }
     if (!ctx_.useBvh) {
       // The whole volume as one leaf.
       int n = 0;
@@ -137,7 +143,7 @@ class PacketTracer {
     float held = mip ? kInf : -kInf;
     for (std::uint64_t live = p_.live; live; live &= live - 1) {
       const int r = std::countr_zero(live);
-      held = mip ? std::min(held, p_.rays.vmax[r]) : std::max(held, p_.rays.vmin[r]);
+      held = mip ? std::min(held, p_.reduced.vmax[r]) : std::max(held, p_.reduced.vmin[r]);
     }
     held_ = held;
   }
@@ -146,8 +152,8 @@ class PacketTracer {
   /// beat (its maximum at least the leaf's, or its minimum at most).
   bool holds(int r) const {
     if (!leaf_) return false;
-    if (ctx_.mode == RenderMode::Mip) return p_.rays.vmax[r] >= leaf_->vmax;
-    return ctx_.mode == RenderMode::MinIp && p_.rays.vmin[r] <= leaf_->vmin;
+    if (ctx_.mode == RenderMode::Mip) return p_.reduced.vmax[r] >= leaf_->vmax;
+    return ctx_.mode == RenderMode::MinIp && p_.reduced.vmin[r] <= leaf_->vmin;
   }
 
   /// True when no sample of the node can change the reduction of any ray (MIP, MinIP).
@@ -316,7 +322,7 @@ class PacketTracer {
           break;
         }
       }
-      if (visit && cannotChange(nodes[node])) {
+      if (visit && pruning_ && cannotChange(nodes[node])) {
         ++c_.empty;
         visit = false;
       }
@@ -580,6 +586,10 @@ class PacketTracer {
 
   void march(int count) {
     if (count == 0) return;
+    if (projecting_) {  // (nothing composited: no ray terminates)
+      ctx_.project(march_, p_.rays, p_.reduced, jobs_, count, &c_.samples);
+      return;
+    }
     ctx_.kernel(march_, p_.rays, jobs_, count, &c_.samples);
     for (int i = 0; i < count; ++i) {
       const int r = jobs_[i].ray;
@@ -598,6 +608,7 @@ class PacketTracer {
   std::int64_t pending_ = 0;
   const bool constantAllowed_ = ctx_.constantPossible;
   const bool projecting_ = projects(ctx_.mode);
+  const bool pruning_ = ctx_.mode == RenderMode::Mip || ctx_.mode == RenderMode::MinIp;
   /// MIP: the least maximum of the live rays; MinIP: their greatest minimum (updateHeld).
   float held_ = ctx_.mode == RenderMode::Mip ? -kInf : kInf;
   /// The leaf whose runs are being queued in a projection mode (holds), else null.
@@ -688,10 +699,6 @@ void setupRays(const FrameContext& ctx, int px0, int py0, Packet& p, Counters& c
     auto set = [&](auto* dst, auto value) { std::fill_n(dst, n, value); };
     for (int ch = 0; ch < 4; ++ch) set(p.rays.rgba[ch] + r0, 0.0f);
     set(p.rays.next + r0, 0);
-    set(p.rays.vmax + r0, -kInf);
-    set(p.rays.vmin + r0, kInf);
-    set(p.rays.vsum + r0, 0.0f);
-    set(p.rays.vcount + r0, 0);
     set(p.runs + r0, 0);
     set(p.lastExit + r0, -1.0f);
     set(p.lastEnd + r0, 0);
@@ -742,11 +749,11 @@ std::uint64_t tracePacket(const FrameContext& ctx, Packet& p, Counters& c) {
     // (docs/rendering-model.md, section 10).
     for (int r = 0; r < p.count; ++r) {
       glm::dvec4 px(0.0);
-      if (p.rays.vcount[r] > 0) {
-        const double v = ctx.mode == RenderMode::Mip ? double(p.rays.vmax[r])
+      if (p.reduced.vcount[r] > 0) {
+        const double v = ctx.mode == RenderMode::Mip ? double(p.reduced.vmax[r])
                          : ctx.mode == RenderMode::MinIp
-                             ? double(p.rays.vmin[r])
-                             : double(p.rays.vsum[r]) / p.rays.vcount[r];
+                             ? double(p.reduced.vmin[r])
+                             : double(p.reduced.vsum[r]) / p.reduced.vcount[r];
         px = projectedPixel(ctx.frame->tf, v);
       }
       for (int ch = 0; ch < 4; ++ch) p.rays.rgba[ch][r] = static_cast<float>(px[ch]);

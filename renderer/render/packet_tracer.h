@@ -35,6 +35,7 @@ struct FrameContext {
   const FrameParams* frame;
   MarchParams march;
   MarchFn kernel;
+  ProjectFn project;  ///< the projection modes' kernel (docs/rendering-model.md, section 10)
   LeafSpansFn spans;
   RaySetupFn raySetup;
   RaySetupParams rays;  ///< the camera and the volume's frame for raySetup
@@ -63,6 +64,7 @@ struct ClosedForm {
 struct Packet {
   static constexpr int kMaxRuns = 24;  ///< sample runs per ray; more are merged into the last
   MarchRays rays;
+  ProjectRays reduced;         ///< the projection modes' reductions
   double eye[3][kPacketRays];  ///< index-space ray origin before rebasing, for the frustum test
   double invDir[3][kPacketRays];
   alignas(64) float inv[3][kPacketRays];

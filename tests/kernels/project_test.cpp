@@ -33,6 +33,7 @@ TEST(ProjectKernels, SimdMatchesScalarTwinOnRandomJobsForEveryTarget) {
       std::mt19937 rng(99);
       std::uniform_real_distribution<float> u01(0, 1);
       MarchRays rays{};
+      ProjectRays reduced{};
       MarchJob jobs[kPacketRays];
       constexpr int kStride = 40;
       std::vector<float> lattice(std::size_t(kPacketRays) * kStride);
@@ -45,10 +46,12 @@ TEST(ProjectKernels, SimdMatchesScalarTwinOnRandomJobsForEveryTarget) {
         rays.jitter[r] = u01(rng);
         // Some rays hold values from an earlier call; some jobs are empty.
         const bool earlier = r % 3 == 0;
-        rays.vmax[r] = earlier ? float(v.minValue()) + 1 : -std::numeric_limits<float>::infinity();
-        rays.vmin[r] = earlier ? float(v.maxValue()) - 1 : std::numeric_limits<float>::infinity();
-        rays.vsum[r] = earlier ? 10.0f : 0.0f;
-        rays.vcount[r] = earlier ? 3 : 0;
+        reduced.vmax[r] =
+            earlier ? float(v.minValue()) + 1 : -std::numeric_limits<float>::infinity();
+        reduced.vmin[r] =
+            earlier ? float(v.maxValue()) - 1 : std::numeric_limits<float>::infinity();
+        reduced.vsum[r] = earlier ? 10.0f : 0.0f;
+        reduced.vcount[r] = earlier ? 3 : 0;
         const int k0 = int(u01(rng) * 5);
         jobs[r] = {r, k0, r % 7 == 0 ? k0 : k0 + 1 + int(u01(rng) * 30)};
         float t = rays.jitter[r] * 0.3f;
@@ -59,18 +62,17 @@ TEST(ProjectKernels, SimdMatchesScalarTwinOnRandomJobsForEveryTarget) {
         p.lattice = lattice.data();
         p.latticeStride = kStride;
       }
-      MarchRays expected = rays;
+      ProjectRays expected = reduced;
       std::uint64_t ns = 0;
-      projectScalar(p, expected, jobs, kPacketRays, &ns);
+      projectScalar(p, rays, expected, jobs, kPacketRays, &ns);
       for (std::int64_t target : simdTargets()) {
         forceSimdTarget(target);
-        MarchRays got = rays;
+        ProjectRays got = reduced;
         std::uint64_t nv = 0;
-        projectSimd()(p, got, jobs, kPacketRays, &nv);
+        projectSimd()(p, rays, got, jobs, kPacketRays, &nv);
         EXPECT_EQ(nv, ns) << simdTargetName() << " " << what;
         for (int r = 0; r < kPacketRays; ++r) {
           SCOPED_TRACE(simdTargetName() + " " + what + " ray " + std::to_string(r));
-          EXPECT_EQ(got.next[r], expected.next[r]);
           EXPECT_EQ(got.vcount[r], expected.vcount[r]);
           if (expected.vcount[r] == 0) {  // nothing reduced: the starting infinities
             EXPECT_EQ(got.vmax[r], expected.vmax[r]);
