@@ -24,72 +24,139 @@ HWY_BEFORE_NAMESPACE();
 namespace voxplore {
 namespace HWY_NAMESPACE {
 
-/// Jobs [j0, j0 + N) side by side: every lane samples its job's next sample until all are done.
+/// The lanes' jobs, structure of arrays: each lane's ray (its rebased origin, index-space
+/// direction, jitter and lattice row), next and end sample, and its ray's reductions so far.
+struct ProjectSlots {
+  static constexpr int kMax = HWY_MAX_BYTES / 4;
+  HWY_ALIGN float o[3][kMax], d[3][kMax], jit[kMax], hi[kMax], lo[kMax], sum[kMax];
+  HWY_ALIGN std::int32_t k[kMax], end[kMax], row[kMax], n[kMax], ray[kMax];
+
+  void take(int l, const MarchParams& p, const MarchRays& R, const ProjectRays& out,
+            const MarchJob& job) {
+    const int r = job.ray;
+    for (int a = 0; a < 3; ++a) {
+      o[a][l] = R.o[a][r];
+      d[a][l] = R.dir[a][r];
+    }
+    jit[l] = R.jitter[r];
+    hi[l] = out.vmax[r];
+    lo[l] = out.vmin[r];
+    sum[l] = out.vsum[r];
+    n[l] = out.vcount[r];
+    k[l] = job.k0;
+    end[l] = job.k1;
+    row[l] = r * p.latticeStride;
+    ray[l] = r;
+  }
+  void clear(int l) {
+    for (int a = 0; a < 3; ++a) o[a][l] = d[a][l] = 0.0f;
+    jit[l] = hi[l] = lo[l] = sum[l] = 0.0f;
+    k[l] = end[l] = row[l] = n[l] = 0;
+    ray[l] = -1;
+  }
+  void giveBack(int l, ProjectRays& out) const {
+    const int r = ray[l];
+    out.vmax[r] = hi[l];
+    out.vmin[r] = lo[l];
+    out.vsum[r] = sum[l];
+    out.vcount[r] = n[l];
+  }
+};
+
+/// Persistent lanes, as the march kernel's: a lane whose job ends takes the next once two lanes
+/// are idle, so lanes do not wait for the longest job of a vector.
 template <typename T>
 HWY_NOINLINE void ProjectTyped(const MarchParams& p, const MarchRays& R, ProjectRays& out,
                                const MarchJob* jobs, int count, std::uint64_t* samples) {
   const DF df;
   const DI di;
-  constexpr int kMax = HWY_MAX_BYTES / 4;
   const int N = static_cast<int>(hn::Lanes(df));
   const VI sy = hn::Set(di, p.vol.n[1] > 1 ? static_cast<std::int32_t>(p.vol.stride[1]) : 0);
   const VI sz = hn::Set(di, p.vol.n[2] > 1 ? static_cast<std::int32_t>(p.vol.stride[2]) : 0);
   const VF dt = hn::Set(df, p.dt);
   const VI one = hn::Set(di, 1);
   std::uint64_t taken = 0;
-  for (int j0 = 0; j0 < count; j0 += N) {
-    HWY_ALIGN float o[3][kMax], d[3][kMax], jit[kMax], hi[kMax], lo[kMax], sum[kMax];
-    HWY_ALIGN std::int32_t k[kMax], end[kMax], row[kMax], n[kMax];
-    for (int l = 0; l < N; ++l) {
-      const bool job = j0 + l < count;
-      const int r = job ? jobs[j0 + l].ray : 0;
-      for (int a = 0; a < 3; ++a) {
-        o[a][l] = job ? R.o[a][r] : 0.0f;
-        d[a][l] = job ? R.dir[a][r] : 0.0f;
+  for (int j = 0; j < count; ++j)
+    taken += static_cast<std::uint64_t>(std::max(jobs[j].k1 - jobs[j].k0, 0));
+  ProjectSlots S;
+  int next = 0;
+  for (int l = 0; l < N; ++l) {
+    if (next < count)
+      S.take(l, p, R, out, jobs[next++]);
+    else
+      S.clear(l);
+  }
+  VF ox, oy, oz, dx, dy, dz, j, vHi, vLo, vSum;
+  VI vN, vk, vEnd, vRow;
+  auto load = [&] {
+    ox = hn::Load(df, S.o[0]);
+    oy = hn::Load(df, S.o[1]);
+    oz = hn::Load(df, S.o[2]);
+    dx = hn::Load(df, S.d[0]);
+    dy = hn::Load(df, S.d[1]);
+    dz = hn::Load(df, S.d[2]);
+    j = hn::Load(df, S.jit);
+    vHi = hn::Load(df, S.hi);
+    vLo = hn::Load(df, S.lo);
+    vSum = hn::Load(df, S.sum);
+    vN = hn::Load(di, S.n);
+    vk = hn::Load(di, S.k);
+    vEnd = hn::Load(di, S.end);
+    vRow = hn::Load(di, S.row);
+  };
+  load();
+  while (true) {
+    const auto liveI = hn::Lt(vk, vEnd);
+    const int live = static_cast<int>(hn::CountTrue(di, liveI));
+    if (live == 0 || (live <= N - 2 && next < count)) {
+      // Lanes whose job ended give their ray back and take the next jobs; none left: done.
+      hn::Store(vHi, df, S.hi);
+      hn::Store(vLo, df, S.lo);
+      hn::Store(vSum, df, S.sum);
+      hn::Store(vN, di, S.n);
+      hn::Store(vk, di, S.k);
+      bool busy = false;
+      for (int l = 0; l < N; ++l) {
+        if (S.ray[l] >= 0 && S.k[l] < S.end[l]) {
+          busy = true;
+          continue;
+        }
+        if (S.ray[l] >= 0) S.giveBack(l, out);
+        if (next < count) {
+          S.take(l, p, R, out, jobs[next++]);
+          busy = true;
+        } else {
+          S.clear(l);
+        }
       }
-      jit[l] = job ? R.jitter[r] : 0.0f;
-      hi[l] = out.vmax[r];
-      lo[l] = out.vmin[r];
-      sum[l] = out.vsum[r];
-      n[l] = out.vcount[r];
-      k[l] = job ? jobs[j0 + l].k0 : 0;
-      end[l] = job ? jobs[j0 + l].k1 : 0;
-      row[l] = r * p.latticeStride;
-      if (job) taken += static_cast<std::uint64_t>(std::max(end[l] - k[l], 0));
+      if (!busy) break;
+      load();
+      continue;
     }
-    VF ox = hn::Load(df, o[0]), oy = hn::Load(df, o[1]), oz = hn::Load(df, o[2]);
-    VF dx = hn::Load(df, d[0]), dy = hn::Load(df, d[1]), dz = hn::Load(df, d[2]);
-    const VF j = hn::Load(df, jit);
-    VF vHi = hn::Load(df, hi), vLo = hn::Load(df, lo), vSum = hn::Load(df, sum);
-    VI vN = hn::Load(di, n), vk = hn::Load(di, k);
-    const VI vEnd = hn::Load(di, end), vRow = hn::Load(di, row);
-    while (true) {
-      const auto liveI = hn::Lt(vk, vEnd);
-      if (hn::AllFalse(di, liveI)) break;
-      const auto live = hn::RebindMask(df, liveI);
-      const VF tau =
-          p.lattice ? hn::GatherIndex(df, p.lattice, hn::Add(vRow, vk)) : UniformTau(vk, j, dt);
-      // Lanes past their end sample their first point again (defined, and discarded).
-      const VF t = hn::IfThenElseZero(live, tau);
-      const Fetched f = Fetch<T>(p.vol, hn::MulAdd(t, dx, ox), hn::MulAdd(t, dy, oy),
-                                 hn::MulAdd(t, dz, oz), sy, sz, true);
-      vHi = hn::IfThenElse(live, hn::Max(vHi, f.value), vHi);
-      vLo = hn::IfThenElse(live, hn::Min(vLo, f.value), vLo);
-      vSum = hn::IfThenElse(live, hn::Add(vSum, f.value), vSum);
-      vN = hn::Add(vN, hn::IfThenElseZero(liveI, one));
-      vk = hn::Add(vk, hn::IfThenElseZero(liveI, one));
-    }
-    hn::Store(vHi, df, hi);
-    hn::Store(vLo, df, lo);
-    hn::Store(vSum, df, sum);
-    hn::Store(vN, di, n);
-    for (int l = 0; l < N && j0 + l < count; ++l) {
-      const MarchJob& job = jobs[j0 + l];
-      out.vmax[job.ray] = hi[l];
-      out.vmin[job.ray] = lo[l];
-      out.vsum[job.ray] = sum[l];
-      out.vcount[job.ray] = n[l];
-    }
+    // Two samples a lane at once (k and k + 1): twice the gathers in flight, whose latency
+    // bounds this loop; lanes sample their first point again where a sample is past their end
+    // (defined, and discarded).
+    const VI k1 = hn::Add(vk, one);
+    const auto live1I = hn::Lt(k1, vEnd);
+    const auto liveF = hn::RebindMask(df, liveI), live1F = hn::RebindMask(df, live1I);
+    auto tauOf = [&](VI kk) {
+      return p.lattice ? hn::GatherIndex(df, p.lattice, hn::Add(vRow, kk)) : UniformTau(kk, j, dt);
+    };
+    const VF t0 = hn::IfThenElseZero(liveF, tauOf(vk));
+    const VF t1 = hn::IfThenElseZero(live1F, tauOf(hn::IfThenElse(live1I, k1, vk)));
+    const Fetched f0 = Fetch<T>(p.vol, hn::MulAdd(t0, dx, ox), hn::MulAdd(t0, dy, oy),
+                                hn::MulAdd(t0, dz, oz), sy, sz, true);
+    const Fetched f1 = Fetch<T>(p.vol, hn::MulAdd(t1, dx, ox), hn::MulAdd(t1, dy, oy),
+                                hn::MulAdd(t1, dz, oz), sy, sz, true);
+    vHi = hn::IfThenElse(liveF, hn::Max(vHi, f0.value), vHi);
+    vLo = hn::IfThenElse(liveF, hn::Min(vLo, f0.value), vLo);
+    vSum = hn::IfThenElse(liveF, hn::Add(vSum, f0.value), vSum);
+    vHi = hn::IfThenElse(live1F, hn::Max(vHi, f1.value), vHi);
+    vLo = hn::IfThenElse(live1F, hn::Min(vLo, f1.value), vLo);
+    vSum = hn::IfThenElse(live1F, hn::Add(vSum, f1.value), vSum);
+    const VI advance = hn::Add(hn::IfThenElseZero(liveI, one), hn::IfThenElseZero(live1I, one));
+    vN = hn::Add(vN, advance);
+    vk = hn::Add(vk, advance);
   }
   *samples += taken;
 }
