@@ -108,7 +108,7 @@ RaySample project(const FrameParams& f, const FrameSetup& setup, const Ray& ray,
   const double dt = setup.spacing.dt, dtMin = setup.spacing.dtMin, dtMax = setup.spacing.dtMax;
   double best = f.mode == RenderMode::Mip ? -std::numeric_limits<double>::infinity()
                                           : std::numeric_limits<double>::infinity();
-  double sum = 0.0;
+  double sum = 0.0, at = std::numeric_limits<double>::quiet_NaN();
   std::uint64_t n = 0;
   double t = t0 + jitter * (S.rda > 0 ? std::clamp(S.rda * t0, dtMin, dtMax) : dt);
   for (std::uint64_t k = 0; t < t1 && t <= tb; ++k) {
@@ -116,6 +116,7 @@ RaySample project(const FrameParams& f, const FrameSetup& setup, const Ray& ray,
         S.rda > 0 ? t + std::clamp(S.rda * t, dtMin, dtMax) : t0 + (double(k + 1) + jitter) * dt;
     if (t >= ta) {
       const double v = setup.field.sample(ray.origin + t * ray.direction);
+      if (f.mode == RenderMode::Mip ? v > best : v < best) at = t;
       best = f.mode == RenderMode::Mip ? std::max(best, v) : std::min(best, v);
       sum += v;
       ++n;
@@ -124,7 +125,9 @@ RaySample project(const FrameParams& f, const FrameSetup& setup, const Ray& ray,
   }
   out.samples = n;
   if (n == 0) return out;
-  out.rgba = projectedPixel(f.tf, f.mode == RenderMode::Average ? sum / double(n) : best);
+  out.projected = f.mode == RenderMode::Average ? sum / double(n) : best;
+  out.rgba = projectedPixel(f.tf, out.projected);
+  if (f.mode != RenderMode::Average) out.shown = at;
   return out;
 }
 
@@ -183,7 +186,9 @@ RaySample integrate(const Volume& volume, const FrameParams& f, const FrameSetup
     if (alpha > 0.0) {
       c = setup.shader.shade(c, g, ray.direction);
       C += (1.0 - A) * alpha * c;
+      const bool half = A < 0.5;
       A += (1.0 - A) * alpha;
+      if (half && A >= 0.5) out.shown = t;
     }
     if (trace) trace->emplace_back(C, A);
     if (alpha > 0.0 && eps > 0.0 && A >= 1.0 - eps) break;
@@ -198,6 +203,25 @@ RaySample integrate(const Volume& volume, const FrameParams& f, const FrameSetup
 RaySample integrateRayReference(const Volume& volume, const FrameParams& f, const Ray& ray,
                                 double jitter, std::vector<glm::dvec4>* trace) {
   return integrate(volume, f, frameSetup(volume, f), ray, jitter, trace);
+}
+
+Probe probePixel(const Volume& volume, const FrameParams& f, int px, int py) {
+  const FrameSetup setup = frameSetup(volume, f);
+  const Ray ray = pixelRay(f.camera, cameraFrame(f.camera), px, py, f.width, f.height);
+  const double j = f.sampling.jitter ? pixelJitter(px, py, f.sampling.jitterSeed) : 0.0;
+  const RaySample s = integrate(volume, f, setup, ray, j);
+  Probe p;
+  if (!std::isfinite(s.shown)) {
+    // The average shows the ray's mean, at no one point.
+    p.value = s.projected;
+    p.hasValue = std::isfinite(s.projected);
+    return p;
+  }
+  p.hit = p.hasValue = true;
+  p.world = ray.origin + s.shown * ray.direction;
+  p.index = (p.world - volume.origin()) / volume.spacing();
+  p.value = setup.field.sample(p.world);
+  return p;
 }
 
 Image renderReference(const Volume& volume, const FrameParams& f, RenderStats* stats,

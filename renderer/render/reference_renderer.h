@@ -4,6 +4,7 @@
 // every pixel is computed independently, so the image is identical for any thread count.
 #pragma once
 
+#include <limits>
 #include <vector>
 
 #include "core/image.h"
@@ -46,12 +47,30 @@ struct RaySample {
   glm::dvec4 rgba{0.0};  ///< premultiplied
   std::uint64_t samples = 0;
   bool entered = false;
+  /// The ray's parameter at the point its pixel shows (probePixel): DVR the first sample where
+  /// the accumulated opacity reaches one half, MIP and MinIP the sample holding the maximum or
+  /// minimum; NaN where there is none (the average, or too little opacity).
+  double shown = std::numeric_limits<double>::quiet_NaN();
+  /// A projection mode's value of the ray (its maximum, minimum or mean); NaN for DVR.
+  double projected = std::numeric_limits<double>::quiet_NaN();
 };
 
 /// Integrates one ray (docs/rendering-model.md, sections 3-5), jitter j in [0, 1). With `trace`,
 /// appends the accumulated (C, A) after every sample (for tests of how a ray accumulates).
 RaySample integrateRayReference(const Volume& volume, const FrameParams& frame, const Ray& ray,
                                 double jitter = 0.0, std::vector<glm::dvec4>* trace = nullptr);
+
+/// What the pixel under the cursor shows: the world point of RaySample::shown on the pixel's
+/// ray (the reference renderer's, of the model), its voxel-index position and the field's value
+/// there; `hit` false where the pixel shows no point. The average shows no one point: its
+/// `value` is the ray's mean (`hasValue`).
+struct Probe {
+  bool hit = false;
+  bool hasValue = false;
+  glm::dvec3 world{0.0}, index{0.0};
+  double value = 0.0;
+};
+Probe probePixel(const Volume& volume, const FrameParams& frame, int px, int py);
 
 /// Renders the frame; stats (rays, samples, ms) are written when given.
 Image renderReference(const Volume& volume, const FrameParams& frame, RenderStats* stats = nullptr,

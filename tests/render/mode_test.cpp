@@ -209,5 +209,42 @@ TEST(Modes, MipSkipsWhatCannotRaiseAMaximumAndStillGivesTheImageOfEverySample) {
   for (const glm::vec4& p : clear.pixels) ASSERT_EQ(p, glm::vec4(0.0f));
 }
 
+TEST(Probe, APixelShowsWhereItsOpacityReachesOneHalfOrItsMaximum) {
+  // The ramp f = 4 x + 1 seen straight down +x through its middle pixel: opacity 0.5 per unit
+  // length reaches one half at the second sample (x = 0.3: 1 - 0.5^0.3 twice is 0.34, three
+  // times 0.46, four times 0.56, at x = 0.9); the maximum is the last sample's (x = 14.7).
+  const Volume v = makeVolume({16, 16, 16}, [](int i, int, int) { return 4.0 * i + 1; });
+  FrameParams f = rampFrame(RenderMode::Dvr);
+  f.tf.opacity = {{0.0, 0.5}};
+  f.lighting.mode = LightingMode::Off;
+  f.width = f.height = 1;
+  f.camera.projection = Projection::Orthographic;
+  f.camera.eye = {-5, 7.3, 7.7};
+  f.camera.center = {0, 7.3, 7.7};
+  f.camera.up = {0, 0, 1};
+  f.camera.height = 1;
+  Probe p = probePixel(v, f, 0, 0);
+  ASSERT_TRUE(p.hit);
+  expectNear(p.world.x, 0.9);
+  expectNear(p.world.y, 7.3);
+  expectNear(p.value, 4 * 0.9 + 1);
+  expectNear(p.index.x, 0.9);
+  f.mode = RenderMode::Mip;
+  p = probePixel(v, f, 0, 0);
+  ASSERT_TRUE(p.hit);
+  expectNear(p.world.x, 14.7);
+  expectNear(p.value, 4 * 14.7 + 1);
+  f.mode = RenderMode::Average;
+  p = probePixel(v, f, 0, 0);
+  EXPECT_FALSE(p.hit);
+  ASSERT_TRUE(p.hasValue);
+  expectNear(p.value, 4 * 0.3 * 24.5 + 1);  // the mean of k = 0 ... 49
+  // A transparent volume shows no point.
+  f.mode = RenderMode::Dvr;
+  f.tf.opacity = {{0.0, 0.0}};
+  EXPECT_FALSE(probePixel(v, f, 0, 0).hit);
+  EXPECT_FALSE(probePixel(v, f, 0, 0).hasValue);
+}
+
 }  // namespace
 }  // namespace voxplore
