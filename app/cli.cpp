@@ -30,6 +30,7 @@
 #include "render/quality.h"
 #include "render/reference_renderer.h"
 #include "session/session.h"
+#include "turntable.h"
 
 namespace voxplore::cli {
 
@@ -106,6 +107,9 @@ const char* kRenderHelp =
     "  --background R,G,B[,A]     background for 8/16-bit files (default 0,0,0,0)\n"
     "  --transparent              8/16-bit files keep straight alpha\n"
     "  --save-session S.voxplore  also save the scene as a session\n"
+    "  --turntable N              N frames turning once about the camera's up axis, written\n"
+    "                             as -o frame_%04d.png (a frame number in the name), and an\n"
+    "                             MP4 beside them (frame.mp4) when ffmpeg is on the PATH\n"
     "  --stats                    print one JSON object with load_ms, prepare_ms, render_ms,\n"
     "                             rays, samples on stdout\n";
 
@@ -264,7 +268,7 @@ Args renderArgs(const std::vector<std::string>& argv) {
                                "--simd",       "--delta-p",
                                "--quality",    "--differential",
                                "--crop",       "--clip-plane",
-                               "--mode"},
+                               "--mode",       "--turntable"},
               {"--stats", "--transparent", "--pre-integration", "--no-bvh"});
 }
 
@@ -358,6 +362,45 @@ RenderCommandOptions applyRenderOptions(const Args& args, const Volume& volume, 
 
 namespace {
 
+/// What every image `render` writes carries: the background, straight alpha or not, and the
+/// scene in its metadata.
+ImageWriteOptions writeOptionsFor(const Args& args, const Session& session) {
+  ImageWriteOptions wo;
+  wo.background = glm::vec4(session.background);
+  wo.transparent = args.has("--transparent");
+  wo.metadata.emplace_back("description", toJson(session).dump());
+  wo.metadata.emplace_back("renderer", rendererKindName(session.renderer));
+  return wo;
+}
+
+/// render --turntable N: the frames turning once about the camera's up axis, and an MP4 when
+/// ffmpeg is on the PATH.
+int turntable(const Args& args, const Session& session, const Volume& volume, FastRenderer* fast,
+              const std::string& pattern, std::ostream& out, std::ostream& err) {
+  const int frames = args.integer("--turntable", 36, 1, 100000);
+  const KernelKind kernel =
+      args.get("--kernel", "simd") == "scalar" ? KernelKind::Scalar : KernelKind::Simd;
+  ProgressBar bar("turntable");
+  const Progress step = bar.callback();
+  const std::string ffmpeg = findOnPath("ffmpeg");
+  const TurntableResult r = renderTurntable(
+      session.frame, frames, pattern,
+      [&](const FrameParams& f) {
+        return fast ? fast->render(f, nullptr, {.bvh = !args.has("--no-bvh"), .kernel = kernel})
+                    : renderReference(volume, f);
+      },
+      writeOptionsFor(args, session), ffmpeg,
+      [&](int done, int total) { return !step || step(double(done) / total); });
+  err << "wrote " << r.frames << " frames, " << frameFileName(pattern, 0) << " to "
+      << frameFileName(pattern, r.frames - 1) << "\n";
+  if (!r.video.empty())
+    err << "wrote " << r.video << "\n";
+  else
+    err << "note: ffmpeg is not on the PATH, so no MP4 was made (the frames are written)\n";
+  (void)out;
+  return 0;
+}
+
 int cmdRender(const std::vector<std::string>& argv, std::ostream& out, std::ostream& err) {
   if (wantsHelp(argv)) {
     out << kRenderHelp;
@@ -370,6 +413,7 @@ int cmdRender(const std::vector<std::string>& argv, std::ostream& out, std::ostr
     fail("voxplore render: give the output image with -o OUT.png (or .tif, .exr)");
   if (args.has("--tf") && args.has("--preset"))
     fail("voxplore render: give --tf or --preset, not both");
+  if (args.has("--turntable")) checkFramePattern(output);  // before any loading
   {
     // Refuse an unwritable format before any loading or rendering.
     std::string ext = std::filesystem::path(output).extension().string();
@@ -434,6 +478,8 @@ int cmdRender(const std::vector<std::string>& argv, std::ostream& out, std::ostr
     fast = std::make_unique<FastRenderer>(volume, leafSize, bar.callback());
   }
   double prepareMs = msSince(tPrepare);
+  if (args.has("--turntable"))
+    return turntable(args, session, volume, fast.get(), output, out, err);
   std::vector<double> times;
   Image image;
   RenderStats stats;
@@ -457,11 +503,7 @@ int cmdRender(const std::vector<std::string>& argv, std::ostream& out, std::ostr
   const double renderMs = times[times.size() / 2];
   const char* rendererName = rendererKindName(session.renderer);
 
-  ImageWriteOptions wo;
-  wo.background = glm::vec4(session.background);
-  wo.transparent = args.has("--transparent");
-  wo.metadata.emplace_back("description", toJson(session).dump());
-  wo.metadata.emplace_back("renderer", rendererName);
+  ImageWriteOptions wo = writeOptionsFor(args, session);
   const bool scalarFallback = fast && kernel == KernelKind::Simd && !fast->simdKernels();
   if (scalarFallback) err << "note: " << scalarFallbackNote(volume) << "\n";
   const std::string kernelName =

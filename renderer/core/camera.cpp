@@ -73,6 +73,16 @@ Camera orbitCamera(glm::dvec3 focal, double az, double el, double distance, doub
   return c;
 }
 
+Camera turnAboutUp(const Camera& camera, double degrees) {
+  const glm::dvec3 k = glm::normalize(camera.up);
+  const glm::dvec3 v = camera.eye - camera.center;
+  const double a = radians(degrees), c = std::cos(a), s = std::sin(a);
+  // Rodrigues' rotation of v about k.
+  Camera out = camera;
+  out.eye = camera.center + v * c + glm::cross(k, v) * s + k * glm::dot(k, v) * (1.0 - c);
+  return out;
+}
+
 double fitDistance(double radius, double fovY, double aspect) {
   const double halfV = radians(fovY) * 0.5;
   const double halfH = std::atan(std::tan(halfV) * aspect);

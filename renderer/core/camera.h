@@ -46,6 +46,10 @@ Ray pixelRay(const Camera& camera, const CameraFrame& frame, double px, double p
 Camera orbitCamera(glm::dvec3 focal, double azimuthDeg, double elevationDeg, double distance,
                    double fovYDeg = 30.0);
 
+/// The camera turned by `degrees` about its up axis through its centre (a turntable): the eye
+/// rotates (counter-clockwise seen from above), centre, up and lens stay.
+Camera turnAboutUp(const Camera& camera, double degrees);
+
 /// The distance at which a sphere of `radius` fills the view of a perspective camera.
 double fitDistance(double radius, double fovYDeg, double aspect);
 

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <filesystem>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -19,6 +20,7 @@
 #include "render/reference_renderer.h"
 #include "session/session.h"
 #include "test_util.h"
+#include "turntable.h"
 
 namespace voxplore {
 namespace {
@@ -118,6 +120,53 @@ TEST(Cli, CropAndRepeatedClipPlanesRenderAsTheSessionsClipDoes) {
            "-o", again});
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_GT(compareImages(readImage(cut), readImage(again)).maxAbs, 0.01);
+}
+
+TEST(Cli, ATurntableWritesItsFramesTurningAboutTheUpAxis) {
+  test::TempDir dir;
+  const std::string vol = dir.file("t.nrrd");  // (no symmetry under a quarter turn)
+  ASSERT_EQ(run({"generate", "turbulence", "--size", "20", "-o", vol}).code, 0);
+  const std::string pattern = dir.file("frame_%03d.png");
+  const std::vector<std::string> view = {"--size", "24x24", "--orbit", "10,20", "--step", "1"};
+  std::vector<std::string> args = {"render", vol, "--turntable", "4", "-o", pattern};
+  args.insert(args.end(), view.begin(), view.end());
+  Result r = run(args);
+  ASSERT_EQ(r.code, 0) << r.err;
+  for (int i = 0; i < 4; ++i) EXPECT_TRUE(std::filesystem::exists(frameFileName(pattern, i))) << i;
+  EXPECT_FALSE(std::filesystem::exists(frameFileName(pattern, 4)));
+  // Frame 0 is the view itself; frame 1 the view turned a quarter about the up axis (+z):
+  // the orbit's azimuth 100.
+  const std::string still = dir.file("still.png"), turned = dir.file("turned.png");
+  args = {"render", vol, "-o", still};
+  args.insert(args.end(), view.begin(), view.end());
+  ASSERT_EQ(run(args).code, 0);
+  EXPECT_EQ(compareImages(readImage(still), readImage(frameFileName(pattern, 0))).maxAbs, 0.0);
+  ASSERT_EQ(
+      run({"render", vol, "--size", "24x24", "--orbit", "100,20", "--step", "1", "-o", turned})
+          .code,
+      0);
+  EXPECT_LT(compareImages(readImage(turned), readImage(frameFileName(pattern, 1))).maxAbs,
+            2.0 / 255);
+  EXPECT_GT(compareImages(readImage(still), readImage(frameFileName(pattern, 1))).maxAbs, 0.02);
+  if (findOnPath("ffmpeg").empty())
+    EXPECT_NE(r.err.find("ffmpeg is not on the PATH"), std::string::npos) << r.err;
+  else
+    EXPECT_TRUE(std::filesystem::exists(dir.file("frame.mp4"))) << r.err;
+  // A name without a frame number, or with two, is refused before anything is loaded.
+  r = run({"render", vol, "--turntable", "4", "-o", dir.file("still.png")});
+  EXPECT_NE(r.code, 0);
+  EXPECT_NE(r.err.find("needs a frame number"), std::string::npos) << r.err;
+  r = run({"render", vol, "--turntable", "4", "-o", dir.file("a%d_%d.png")});
+  EXPECT_NE(r.err.find("more than one frame number"), std::string::npos) << r.err;
+}
+
+TEST(Cli, TurntableNamesAndVideoNames) {
+  EXPECT_EQ(frameFileName("out/frame_%04d.png", 7), "out/frame_0007.png");
+  EXPECT_EQ(frameFileName("f%d-100%%.png", 12), "f12-100%.png");
+  EXPECT_EQ(turntableVideoName("out/frame_%04d.png"), "out/frame.mp4");
+  EXPECT_EQ(turntableVideoName("%04d.png"), "turntable.mp4");
+  EXPECT_THROW(checkFramePattern("frame_%s.png"), Error);
+  EXPECT_THROW(checkFramePattern("frame_%12345d.png"), Error);
 }
 
 TEST(Cli, AStepFarBelowTheFloorIsRaisedWithANoteAndTheStatsSaySo) {
