@@ -95,8 +95,12 @@ const char* kRenderHelp =
     "                             clamped to [DTMIN, DTMAX] world units\n"
     "  --delta-p D                constant sub-volume tolerance, unlit frames (default 1/512;\n"
     "                             0 = off)\n"
-    "  --mode dvr|mip|minip|average   volume rendering (default), or the maximum, minimum or\n"
-    "                             mean along each ray through the transfer function\n"
+    "  --mode dvr|mip|minip|average|iso   volume rendering (default), the maximum, minimum\n"
+    "                             or mean along each ray through the transfer function, or\n"
+    "                             the isosurface of --iso\n"
+    "  --iso V                    the isosurface of value V (data units; implies --mode iso),\n"
+    "                             lit, in the transfer function's colour at V\n"
+    "  --iso-opacity A            the isosurface's opacity (default 1)\n"
     "  --crop X0,Y0,Z0,X1,Y1,Z1   keep only the part of the volume inside this box (world\n"
     "                             coordinates)\n"
     "  --clip-plane NX,NY,NZ,D    keep only the half-space NX x + NY y + NZ z <= D (world\n"
@@ -268,7 +272,8 @@ Args renderArgs(const std::vector<std::string>& argv) {
                                "--simd",       "--delta-p",
                                "--quality",    "--differential",
                                "--crop",       "--clip-plane",
-                               "--mode",       "--turntable"},
+                               "--mode",       "--turntable",
+                               "--iso",        "--iso-opacity"},
               {"--stats", "--transparent", "--pre-integration", "--no-bvh"});
 }
 
@@ -330,6 +335,11 @@ RenderCommandOptions applyRenderOptions(const Args& args, const Volume& volume, 
   if (args.has("--threads")) f.threads = args.integer("--threads", 0, 0, 1024);
   applyClipOptions(args, f.clip);
   if (args.has("--mode")) f.mode = parseRenderMode(args.get("--mode"), "--mode");
+  if (args.has("--iso")) {
+    f.iso.value = args.number("--iso", 0);
+    if (!args.has("--mode")) f.mode = RenderMode::Iso;  // an isovalue asks for the surface
+  }
+  if (args.has("--iso-opacity")) f.iso.opacity = args.number("--iso-opacity", 1);
   if (args.has("--background")) {
     const auto b = parseNumbers(args.get("--background"), "--background", 3, 4);
     for (std::size_t i = 0; i < b.size(); ++i) {

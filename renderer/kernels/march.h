@@ -69,6 +69,7 @@ struct MarchParams {
   float light[3] = {0, 0, 1};       ///< world direction towards a fixed light
   float invSpacing[3] = {1, 1, 1};  ///< index-space differences to gradients (setGradientUnits)
   float lightThreshold = 1e-6f;     ///< samples contributing less are shaded unlit
+  float isoValue = 0;               ///< the isosurface mode's V (isoScalar, isoSimd)
   /// Differential sampling: tau of sample k of ray r is lattice[r * latticeStride + k] (each row
   /// holds the ray's samples and one more, at or past its length); null for t_k = (k + j) dt.
   const float* lattice = nullptr;
@@ -94,6 +95,9 @@ struct ProjectRays {
   alignas(64) float vmin[kPacketRays];
   alignas(64) float vsum[kPacketRays];
   alignas(64) std::int32_t vcount[kPacketRays];
+  /// The isosurface mode (section 11): the sample k ending the first segment found whose ends
+  /// lie on different sides of the isovalue (it starts at k - 1), or -1.
+  alignas(64) std::int32_t crossing[kPacketRays];
 };
 
 struct MarchJob {
@@ -112,6 +116,13 @@ void marchScalar(const MarchParams& p, MarchRays& rays, const MarchJob* jobs, in
 /// The widest SIMD kernel this CPU runs (Highway dynamic dispatch, kernels/dispatch.h).
 MarchFn marchSimd();
 
+/// The scalar twin's trilinear value at index-space point q (clamped into the volume) and, with
+/// `g`, its gradient in invSpacing's units: one point, for the isosurface's bisection.
+float sampleField(const MarchParams& p, const float q[3], float* g);
+/// Colour `c` lit as the scalar twin lights a sample (docs/rendering-model.md, section 5): with
+/// gradient g seen along the unit world direction w; at or below the gradient floor unlit.
+void lightColor(const MarchParams& p, const float g[3], const float w[3], float c[3]);
+
 /// The projection modes' kernels (MIP, MinIP, average): each job's samples reduced into `out`
 /// (no compositing, no lighting); adds the samples taken.
 using ProjectFn = void (*)(const MarchParams& p, const MarchRays& rays, ProjectRays& out,
@@ -120,6 +131,12 @@ using ProjectFn = void (*)(const MarchParams& p, const MarchRays& rays, ProjectR
 void projectScalar(const MarchParams& p, const MarchRays& rays, ProjectRays& out,
                    const MarchJob* jobs, int count, std::uint64_t* samples);
 ProjectFn projectSimd();
+/// The isosurface mode's kernels: each job's consecutive samples searched in order for the
+/// first pair on different sides of p.isoValue (inside: at least it); a job's first sample only
+/// starts its pairs. The ray's crossing is set, and its job ends, where one is found.
+void isoScalar(const MarchParams& p, const MarchRays& rays, ProjectRays& out, const MarchJob* jobs,
+               int count, std::uint64_t* samples);
+ProjectFn isoSimd();
 
 /// The largest lattice index firstSampleAtOrAfter returns. Frames never come near it: their
 /// step is raised so that no ray takes more than 2^17 + 1 samples (docs/rendering-model.md, section

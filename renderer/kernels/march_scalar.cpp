@@ -1,6 +1,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <type_traits>
 
 #include "kernels/march.h"
 
@@ -57,6 +58,47 @@ void gradient(const MarchParams& p, const Corners& k, float g[3]) {
   g[1] = (y0 + z * (y1 - y0)) * p.invSpacing[1];
   g[2] = (p1 - p0) * p.invSpacing[2];
 }
+
+}  // namespace
+
+void lightColor(const MarchParams& p, const float g[3], const float w[3], float c[3]) {
+  const float gl = std::sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
+  if (!(gl > p.gradientFloor)) {
+    for (int i = 0; i < 3; ++i) c[i] = std::min(c[i] * (p.ka + p.kd), 1.0f);
+    return;
+  }
+  const float n[3] = {g[0] / gl, g[1] / gl, g[2] / gl};
+  const float l[3] = {p.headlight ? -w[0] : p.light[0], p.headlight ? -w[1] : p.light[1],
+                      p.headlight ? -w[2] : p.light[2]};
+  const float nl = std::abs(n[0] * l[0] + n[1] * l[1] + n[2] * l[2]);
+  float spec = 0;
+  if (p.lighting == LightingMode::Phong) {
+    // The unit half vector (the SIMD twin normalises it once per ray); a headlight's,
+    // normalise(-w - w), is l itself (docs/rendering-model.md, section 5), so n.h = n.l.
+    float nh = nl;
+    if (!p.headlight) {
+      float h[3] = {l[0] - w[0], l[1] - w[1], l[2] - w[2]};
+      const float hl = std::sqrt(h[0] * h[0] + h[1] * h[1] + h[2] * h[2]);
+      const float hinv = hl > 0 ? 1.0f / hl : 0.0f;
+      for (float& x : h) x *= hinv;
+      nh = std::abs(n[0] * h[0] + n[1] * h[1] + n[2] * h[2]);
+    }
+    spec = p.ks * std::pow(nh, p.shininess);  // the SIMD twin squares for whole exponents
+  }
+  for (int i = 0; i < 3; ++i) c[i] = std::clamp(c[i] * (p.ka + p.kd * nl) + spec, 0.0f, 1.0f);
+}
+
+float sampleField(const MarchParams& p, const float q[3], float g[3]) {
+  return dispatchVoxelType(p.vol.type, [&](auto* tag) {
+    using T = std::remove_pointer_t<decltype(tag)>;
+    Corners k;
+    const float v = fetch<T>(p.vol, q, k);
+    if (g) gradient(p, k, g);
+    return v;
+  });
+}
+
+namespace {
 
 int entryOf(const MarchParams& p, float v) {
   const float e = (v - p.lo) * p.scale + 0.5f;
@@ -132,33 +174,12 @@ void marchTyped(const MarchParams& p, MarchRays& R, const MarchJob* jobs, int co
       if (alpha > 0) {
         float c[3] = {rgb[0], rgb[1], rgb[2]};
         if (p.lighting != LightingMode::Off) {
-          const float ambientDiffuse = p.ka + p.kd;
           float g[3];
           gradient(p, k, g);
-          const float gl = std::sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
-          if ((1 - A) * alpha < p.lightThreshold || !(gl > p.gradientFloor)) {
-            for (float& x : c) x = std::min(x * ambientDiffuse, 1.0f);
-          } else {
-            const float n[3] = {g[0] / gl, g[1] / gl, g[2] / gl};
-            const float l[3] = {p.headlight ? -w[0] : p.light[0], p.headlight ? -w[1] : p.light[1],
-                                p.headlight ? -w[2] : p.light[2]};
-            const float nl = std::abs(n[0] * l[0] + n[1] * l[1] + n[2] * l[2]);
-            float spec = 0;
-            if (p.lighting == LightingMode::Phong) {
-              // The unit half vector (the SIMD twin normalises it once per ray); a headlight's,
-              // normalise(-w - w), is l itself (docs/rendering-model.md, section 5), so n.h = n.l.
-              float nh = nl;
-              if (!p.headlight) {
-                float h[3] = {l[0] - w[0], l[1] - w[1], l[2] - w[2]};
-                const float hl = std::sqrt(h[0] * h[0] + h[1] * h[1] + h[2] * h[2]);
-                const float hinv = hl > 0 ? 1.0f / hl : 0.0f;
-                for (float& x : h) x *= hinv;
-                nh = std::abs(n[0] * h[0] + n[1] * h[1] + n[2] * h[2]);
-              }
-              spec = p.ks * std::pow(nh, p.shininess);  // the SIMD twin squares for whole exponents
-            }
-            for (float& x : c) x = std::clamp(x * (p.ka + p.kd * nl) + spec, 0.0f, 1.0f);
-          }
+          if ((1 - A) * alpha < p.lightThreshold)
+            for (float& x : c) x = std::min(x * (p.ka + p.kd), 1.0f);
+          else
+            lightColor(p, g, w, c);
         }
         const float wgt = (1 - A) * alpha;
         C[0] += wgt * c[0];
@@ -222,7 +243,39 @@ void projectTyped(const MarchParams& p, const MarchRays& R, ProjectRays& out, co
   }
 }
 
+template <typename T>
+void isoTyped(const MarchParams& p, const MarchRays& R, ProjectRays& out, const MarchJob* jobs,
+              int count, std::uint64_t* samples) {
+  for (int i = 0; i < count; ++i) {
+    const MarchJob& job = jobs[i];
+    const int r = job.ray;
+    const float o[3] = {R.o[0][r], R.o[1][r], R.o[2][r]};
+    const float d[3] = {R.dir[0][r], R.dir[1][r], R.dir[2][r]};
+    Corners corners;
+    bool before = false;
+    for (std::int32_t k = job.k0; k < job.k1; ++k) {
+      const float tau = sampleTau(p, r, k, R.jitter[r]);
+      const float q[3] = {o[0] + tau * d[0], o[1] + tau * d[1], o[2] + tau * d[2]};
+      const bool inside = fetch<T>(p.vol, q, corners) >= p.isoValue;
+      ++*samples;
+      if (k > job.k0 && inside != before) {
+        out.crossing[r] = k;
+        break;
+      }
+      before = inside;
+    }
+  }
+}
+
 }  // namespace
+
+void isoScalar(const MarchParams& p, const MarchRays& rays, ProjectRays& out, const MarchJob* jobs,
+               int count, std::uint64_t* samples) {
+  dispatchVoxelType(p.vol.type, [&](auto* tag) {
+    using T = std::remove_pointer_t<decltype(tag)>;
+    isoTyped<T>(p, rays, out, jobs, count, samples);
+  });
+}
 
 void projectScalar(const MarchParams& p, const MarchRays& rays, ProjectRays& out,
                    const MarchJob* jobs, int count, std::uint64_t* samples) {

@@ -161,6 +161,75 @@ HWY_NOINLINE void ProjectTyped(const MarchParams& p, const MarchRays& R, Project
   *samples += taken;
 }
 
+/// The isosurface mode's search (isoScalar's twin): jobs side by side, a lane per job, each
+/// lane stopping at its first pair of consecutive samples on different sides of the isovalue.
+template <typename T>
+HWY_NOINLINE void IsoTyped(const MarchParams& p, const MarchRays& R, ProjectRays& out,
+                           const MarchJob* jobs, int count, std::uint64_t* samples) {
+  const DF df;
+  const DI di;
+  constexpr int kMax = HWY_MAX_BYTES / 4;
+  const int N = static_cast<int>(hn::Lanes(df));
+  const VI sy = hn::Set(di, p.vol.n[1] > 1 ? static_cast<std::int32_t>(p.vol.stride[1]) : 0);
+  const VI sz = hn::Set(di, p.vol.n[2] > 1 ? static_cast<std::int32_t>(p.vol.stride[2]) : 0);
+  const VF dt = hn::Set(df, p.dt), iso = hn::Set(df, p.isoValue);
+  const VI one = hn::Set(di, 1), zero = hn::Zero(di);
+  std::uint64_t taken = 0;
+  for (int j0 = 0; j0 < count; j0 += N) {
+    HWY_ALIGN float o[3][kMax], d[3][kMax], jit[kMax];
+    HWY_ALIGN std::int32_t k[kMax], end[kMax], row[kMax];
+    for (int l = 0; l < N; ++l) {
+      const bool job = j0 + l < count;
+      const int r = job ? jobs[j0 + l].ray : 0;
+      for (int a = 0; a < 3; ++a) {
+        o[a][l] = job ? R.o[a][r] : 0.0f;
+        d[a][l] = job ? R.dir[a][r] : 0.0f;
+      }
+      jit[l] = job ? R.jitter[r] : 0.0f;
+      k[l] = job ? jobs[j0 + l].k0 : 0;
+      end[l] = job ? jobs[j0 + l].k1 : 0;
+      row[l] = r * p.latticeStride;
+    }
+    const VF ox = hn::Load(df, o[0]), oy = hn::Load(df, o[1]), oz = hn::Load(df, o[2]);
+    const VF dx = hn::Load(df, d[0]), dy = hn::Load(df, d[1]), dz = hn::Load(df, d[2]);
+    const VF j = hn::Load(df, jit);
+    const VI vk0 = hn::Load(di, k), vRow = hn::Load(di, row);
+    VI vk = vk0, vEnd = hn::Load(di, end), before = zero;
+    while (true) {
+      const auto liveI = hn::Lt(vk, vEnd);
+      if (hn::AllFalse(di, liveI)) break;
+      taken += hn::CountTrue(di, liveI);
+      const auto liveF = hn::RebindMask(df, liveI);
+      const VF tau =
+          p.lattice ? hn::GatherIndex(df, p.lattice, hn::Add(vRow, vk)) : UniformTau(vk, j, dt);
+      const VF t = hn::IfThenElseZero(liveF, tau);
+      const Fetched f = Fetch<T>(p.vol, hn::MulAdd(t, dx, ox), hn::MulAdd(t, dy, oy),
+                                 hn::MulAdd(t, dz, oz), sy, sz, true);
+      const VI inside = hn::IfThenElseZero(hn::RebindMask(di, hn::Ge(f.value, iso)), one);
+      const auto crossed = hn::And(liveI, hn::And(hn::Gt(vk, vk0), hn::Ne(inside, before)));
+      if (!hn::AllFalse(di, crossed)) {
+        HWY_ALIGN std::int32_t at[kMax], hit[kMax];
+        hn::Store(vk, di, at);
+        hn::Store(hn::IfThenElseZero(crossed, one), di, hit);
+        for (int l = 0; l < N; ++l)
+          if (hit[l]) out.crossing[jobs[j0 + l].ray] = at[l];
+        vEnd = hn::IfThenElse(crossed, vk, vEnd);  // those lanes' jobs end here
+      }
+      before = hn::IfThenElse(liveI, inside, before);
+      vk = hn::Add(vk, hn::IfThenElseZero(hn::AndNot(crossed, liveI), one));
+    }
+  }
+  *samples += taken;
+}
+
+void IsoImpl(const MarchParams& p, const MarchRays& rays, ProjectRays& out, const MarchJob* jobs,
+             int count, std::uint64_t* samples) {
+  dispatchVoxelType(p.vol.type, [&](auto* tag) {
+    using T = std::remove_pointer_t<decltype(tag)>;
+    IsoTyped<T>(p, rays, out, jobs, count, samples);
+  });
+}
+
 void ProjectImpl(const MarchParams& p, const MarchRays& rays, ProjectRays& out,
                  const MarchJob* jobs, int count, std::uint64_t* samples) {
   dispatchVoxelType(p.vol.type, [&](auto* tag) {
@@ -177,6 +246,7 @@ HWY_AFTER_NAMESPACE();
 namespace voxplore {
 
 HWY_EXPORT(ProjectImpl);
+HWY_EXPORT(IsoImpl);
 
 namespace {
 void projectDispatch(const MarchParams& p, const MarchRays& rays, ProjectRays& out,
@@ -187,6 +257,17 @@ void projectDispatch(const MarchParams& p, const MarchRays& rays, ProjectRays& o
 
 ProjectFn projectSimd() {
   return &projectDispatch;
+}
+
+namespace {
+void isoDispatch(const MarchParams& p, const MarchRays& rays, ProjectRays& out,
+                 const MarchJob* jobs, int count, std::uint64_t* samples) {
+  HWY_DYNAMIC_DISPATCH(IsoImpl)(p, rays, out, jobs, count, samples);
+}
+}  // namespace
+
+ProjectFn isoSimd() {
+  return &isoDispatch;
 }
 
 }  // namespace voxplore

@@ -316,8 +316,10 @@ std::vector<std::uint8_t> projectionNodeClasses(const Bvh& bvh, RenderMode mode,
   const auto& nodes = bvh.nodes();
   std::vector<std::uint8_t> out(nodes.size(), 0);
   for (std::size_t i = 0; i < nodes.size(); ++i) {
-    const bool skip = mode == RenderMode::Mip     ? double(nodes[i].vmax) <= threshold
-                      : mode == RenderMode::MinIp ? double(nodes[i].vmin) >= threshold
+    const double lo = nodes[i].vmin, hi = nodes[i].vmax;
+    const bool skip = mode == RenderMode::Mip     ? hi <= threshold
+                      : mode == RenderMode::MinIp ? lo >= threshold
+                      : mode == RenderMode::Iso   ? !(lo <= threshold && threshold <= hi)
                                                   : false;
     if (skip) out[i] = TfTables::kNodeEmpty;
   }

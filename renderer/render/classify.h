@@ -39,7 +39,8 @@ std::vector<std::uint8_t> clipNodeClasses(const Bvh& bvh, const Volume& volume,
 /// The node classes of a projection mode (docs/rendering-model.md, section 10): kNodeEmpty for
 /// MIP where the node's range reaches no higher than the transfer function's transparent floor
 /// `threshold`, for MinIP where it reaches no lower than its transparent ceiling; no class for
-/// the average (every sample counts).
+/// the average (every sample counts); for an isosurface where the range does not hold the
+/// isovalue `threshold` (section 11).
 std::vector<std::uint8_t> projectionNodeClasses(const Bvh& bvh, RenderMode mode, double threshold);
 
 /// The cells of a leaf that its rays march: those of its box, and with occupancy bits only

@@ -95,6 +95,7 @@ std::shared_ptr<const std::vector<std::uint8_t>> FastRenderer::nodeClassesFor(
   // What the projection modes may skip (docs/rendering-model.md, section 10).
   const double threshold = f.mode == RenderMode::Mip     ? transparentFloor(f.tf)
                            : f.mode == RenderMode::MinIp ? transparentCeiling(f.tf)
+                           : f.mode == RenderMode::Iso   ? f.iso.value
                                                          : 0.0;
   if (classes_ && classesMode_ == f.mode && classesThreshold_ == threshold &&
       classesClip_ == f.clip)
@@ -176,8 +177,20 @@ std::shared_ptr<const FramePlan> FastRenderer::plan(const FrameParams& f,
     m.lighting = LightingMode::Off;
     ctx.constantPossible = false;
   }
+  if (f.mode == RenderMode::Iso) {
+    // The first crossing only: no compositing, termination, pre-integration or closed forms.
+    m.termination = 2.0f;
+    m.preIntegration = false;
+    m.isoValue = float(f.iso.value);
+    ctx.constantPossible = false;
+    const glm::dvec3 c = f.tf.colorAt(f.iso.value);
+    for (int a = 0; a < 3; ++a) ctx.isoColor[a] = float(c[a]);
+    ctx.isoOpacity = float(f.iso.opacity);
+    ctx.isoTolerance = float(1e-4 * volume_.minSpacing());
+  }
   ctx.kernel = simd ? marchSimd() : &marchScalar;
   ctx.project = simd ? projectSimd() : &projectScalar;
+  ctx.iso = simd ? isoSimd() : &isoScalar;
   ctx.spans = simd ? leafSpansSimd() : &leafSpansScalar;
   ctx.raySetup = options.kernel == KernelKind::Simd ? raySetupSimd() : &raySetupScalar;
   ctx.rays = raySetupFor(f, volume_, camera);

@@ -29,14 +29,17 @@ const char* renderModeName(RenderMode m) {
       return "minip";
     case RenderMode::Average:
       return "average";
+    case RenderMode::Iso:
+      return "iso";
   }
   return "dvr";
 }
 
 RenderMode parseRenderMode(const std::string& n, const std::string& what) {
-  for (RenderMode m : {RenderMode::Dvr, RenderMode::Mip, RenderMode::MinIp, RenderMode::Average})
+  for (RenderMode m :
+       {RenderMode::Dvr, RenderMode::Mip, RenderMode::MinIp, RenderMode::Average, RenderMode::Iso})
     if (n == renderModeName(m)) return m;
-  fail(what, " = '", n, "', must be dvr, mip, minip or average");
+  fail(what, " = '", n, "', must be dvr, mip, minip, average or iso");
 }
 
 double transparentFloor(const TransferFunction& tf) {
@@ -84,6 +87,8 @@ void FrameParams::validate(const std::string& what) const {
   lighting.validate(what);
   sampling.validate(what);
   clip.validate(what);
+  if (!std::isfinite(iso.value)) fail(what, ": the isovalue must be a finite number");
+  requireInRange(iso.opacity, 0, 1, what, "isoOpacity");
 }
 
 double referenceLength(const FrameParams& f, const Volume& v) {

@@ -33,13 +33,20 @@ struct Sampling {
 
 /// What a ray computes (docs/rendering-model.md, section 10): the volume rendering integral, or
 /// the maximum, minimum or mean of its samples mapped through the transfer function.
-enum class RenderMode { Dvr, Mip, MinIp, Average };
+enum class RenderMode { Dvr, Mip, MinIp, Average, Iso };
 const char* renderModeName(RenderMode mode);
 RenderMode parseRenderMode(const std::string& name, const std::string& what);
 /// The projection modes: MIP, MinIP and average.
 inline bool projects(RenderMode m) {
-  return m != RenderMode::Dvr;
+  return m == RenderMode::Mip || m == RenderMode::MinIp || m == RenderMode::Average;
 }
+
+/// The isosurface mode's surface (docs/rendering-model.md, section 11).
+struct Isosurface {
+  double value = 0.0;    ///< V, in data units
+  double opacity = 1.0;  ///< a_iso, in [0, 1]
+  bool operator==(const Isosurface&) const = default;
+};
 
 enum class RendererKind { Fast, Reference };
 const char* rendererKindName(RendererKind kind);
@@ -53,6 +60,7 @@ struct FrameParams {
   Sampling sampling;
   Clip clip;  ///< crop box and clip planes (docs/rendering-model.md, section 9)
   RenderMode mode = RenderMode::Dvr;
+  Isosurface iso;   ///< for RenderMode::Iso
   int threads = 0;  ///< 0 = all cores
   void validate(const std::string& what) const;
   bool operator==(const FrameParams&) const = default;

@@ -59,6 +59,13 @@ class PacketTracer {
 
   void run() {
     clipSamples();
+    if (iso_) {
+      // Runs reach one sample past each node (section 11): never past the ray's last sample.
+      for (int r = 0; r < p_.count; ++r) {
+        p_.kEnd[r] = std::min(p_.kEnd[r], firstAt(r, p_.rays.len[r]));
+        p_.reduced.crossing[r] = -1;
+      }
+    }
     if (projecting_) {
       std::fill_n(p_.reduced.vmax, p_.count, -kInf);
       std::fill_n(p_.reduced.vmin, p_.count, kInf);
@@ -363,7 +370,7 @@ class PacketTracer {
             node = front;
             continue;
           }
-          if (projecting_) {
+          if (projecting_ || iso_) {
             // Every sample counts: the leaf whole (the boxes and blocks are the TF's emptiness).
             leaf_ = &n;
             queueRuns(ids, m, first, pl);
@@ -534,9 +541,10 @@ class PacketTracer {
       for (; rays; rays &= rays - 1) {
         const int r = std::countr_zero(rays);
         if (p_.done(r) || holds(r)) continue;  // (a flush in addRun may end rays)
-        const std::int32_t ks = spans_.ks[r], ke = spans_.ke[r];
-        // With pre-integration the sample before the leaf has its segment end inside it.
-        const std::int32_t k0 = ctx_.march.preIntegration ? std::max(ks - 1, 0) : ks;
+        const std::int32_t ks = spans_.ks[r], ke = spans_.ke[r] + (iso_ ? 1 : 0);
+        // With pre-integration the sample before the leaf has its segment end inside it; an
+        // isosurface's segments reach a sample past the leaf on each side (section 11).
+        const std::int32_t k0 = ctx_.march.preIntegration || iso_ ? std::max(ks - 1, 0) : ks;
         if (k0 < ke) {
           addRun(r, k0, ke, closed);
           pending_ += closed ? 1 : ke - k0;
@@ -552,11 +560,12 @@ class PacketTracer {
       if (p_.done(r) || holds(r) || !interval(r, pl, &tn, &tf)) continue;  // (a flush may end rays)
       // Leaves along a ray meet at one plane time: the last leaf's end is this one's start.
       const std::int32_t ks = tn == p_.lastExit[r] ? p_.lastEnd[r] : firstAt(r, tn);
-      const std::int32_t ke = firstAt(r, tf);
+      const std::int32_t kf = firstAt(r, tf), ke = kf + (iso_ ? 1 : 0);
       p_.lastExit[r] = tf;
-      p_.lastEnd[r] = ke;
-      // With pre-integration the sample before the leaf has its segment end inside it.
-      const std::int32_t k0 = ctx_.march.preIntegration ? std::max(ks - 1, 0) : ks;
+      p_.lastEnd[r] = kf;
+      // With pre-integration the sample before the leaf has its segment end inside it; an
+      // isosurface's segments reach a sample past the leaf on each side (section 11).
+      const std::int32_t k0 = ctx_.march.preIntegration || iso_ ? std::max(ks - 1, 0) : ks;
       if (k0 < ke) {
         addRun(r, k0, ke, closed);
         pending_ += closed ? 1 : ke - k0;
@@ -590,6 +599,14 @@ class PacketTracer {
       ctx_.project(march_, p_.rays, p_.reduced, jobs_, count, &c_.samples);
       return;
     }
+    if (iso_) {  // a ray that found its crossing is done
+      ctx_.iso(march_, p_.rays, p_.reduced, jobs_, count, &c_.samples);
+      for (int i = 0; i < count; ++i) {
+        const int r = jobs_[i].ray;
+        if (p_.reduced.crossing[r] >= 0 && !p_.done(r)) finish(r);
+      }
+      return;
+    }
     ctx_.kernel(march_, p_.rays, jobs_, count, &c_.samples);
     for (int i = 0; i < count; ++i) {
       const int r = jobs_[i].ray;
@@ -608,6 +625,7 @@ class PacketTracer {
   std::int64_t pending_ = 0;
   const bool constantAllowed_ = ctx_.constantPossible;
   const bool projecting_ = projects(ctx_.mode);
+  const bool iso_ = ctx_.mode == RenderMode::Iso;
   const bool pruning_ = ctx_.mode == RenderMode::Mip || ctx_.mode == RenderMode::MinIp;
   /// MIP: the least maximum of the live rays; MinIP: their greatest minimum (updateHeld).
   float held_ = ctx_.mode == RenderMode::Mip ? -kInf : kInf;
@@ -741,9 +759,46 @@ void buildLattice(const Sampling& s, Packet& p, std::vector<float>& buffer) {
   p.lattice = buffer.data();
 }
 
+namespace {
+
+/// Each ray's isosurface hit (docs/rendering-model.md, section 11): the crossing segment its
+/// kernel found bisected in single precision to the frame's tolerance, lit there with c(V).
+void shadeIsosurface(const FrameContext& ctx, Packet& p) {
+  const MarchParams& m = ctx.march;
+  for (int r = 0; r < p.count; ++r) {
+    const std::int32_t k = p.reduced.crossing[r];
+    if (k <= 0) continue;  // (no crossing: the pixel stays clear)
+    const float j = p.rays.jitter[r];
+    auto at = [&](float tau, float* g) {
+      const float q[3] = {p.rays.o[0][r] + tau * p.rays.dir[0][r],
+                          p.rays.o[1][r] + tau * p.rays.dir[1][r],
+                          p.rays.o[2][r] + tau * p.rays.dir[2][r]};
+      return sampleField(m, q, g);
+    };
+    // Bisection on the side of V, as the model places the hit (section 11).
+    float lo = sampleTau(m, r, k - 1, j), hi = sampleTau(m, r, k, j);
+    const bool before = at(lo, nullptr) >= m.isoValue;
+    for (int i = 0; i < 64 && hi - lo > ctx.isoTolerance; ++i) {
+      const float mid = 0.5f * (lo + hi);
+      if (mid <= lo || mid >= hi) break;  // (no float between them)
+      ((at(mid, nullptr) >= m.isoValue) == before ? lo : hi) = mid;
+    }
+    float g[3];
+    at(0.5f * (lo + hi), g);
+    float c[3] = {ctx.isoColor[0], ctx.isoColor[1], ctx.isoColor[2]};
+    const float w[3] = {p.rays.w[0][r], p.rays.w[1][r], p.rays.w[2][r]};
+    if (m.lighting != LightingMode::Off) lightColor(m, g, w, c);
+    for (int ch = 0; ch < 3; ++ch) p.rays.rgba[ch][r] = ctx.isoOpacity * c[ch];
+    p.rays.rgba[3][r] = ctx.isoOpacity;
+  }
+}
+
+}  // namespace
+
 std::uint64_t tracePacket(const FrameContext& ctx, Packet& p, Counters& c) {
   PacketTracer tracer(ctx, p, c);
   tracer.run();
+  if (ctx.mode == RenderMode::Iso) shadeIsosurface(ctx, p);
   if (projects(ctx.mode)) {
     // Each ray's value through the transfer function, from its control points
     // (docs/rendering-model.md, section 10).

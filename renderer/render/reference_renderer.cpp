@@ -131,6 +131,50 @@ RaySample project(const FrameParams& f, const FrameSetup& setup, const Ray& ray,
   return out;
 }
 
+/// The isosurface mode's ray (docs/rendering-model.md, section 11): the first segment of
+/// counted samples whose ends lie on different sides of V, bisected to 1e-4 of the smallest
+/// spacing, lit there with the colour c(V).
+RaySample isosurface(const Volume& volume, const FrameParams& f, const FrameSetup& setup,
+                     const Ray& ray, double t0, double t1, double ta, double tb, double jitter) {
+  RaySample out;
+  out.entered = true;
+  const Sampling& S = f.sampling;
+  const double dt = setup.spacing.dt, dtMin = setup.spacing.dtMin, dtMax = setup.spacing.dtMax;
+  const double V = f.iso.value;
+  auto inside = [&](double t) { return setup.field.sample(ray.origin + t * ray.direction) >= V; };
+  bool havePrev = false, prevInside = false;
+  double prev = 0.0;
+  double t = t0 + jitter * (S.rda > 0 ? std::clamp(S.rda * t0, dtMin, dtMax) : dt);
+  for (std::uint64_t k = 0; t < t1 && t <= tb; ++k) {
+    const double tNext =
+        S.rda > 0 ? t + std::clamp(S.rda * t, dtMin, dtMax) : t0 + (double(k + 1) + jitter) * dt;
+    if (t >= ta) {
+      ++out.samples;
+      const bool in = inside(t);
+      if (havePrev && in != prevInside) {
+        double lo = prev, hi = t;
+        const double tolerance = 1e-4 * volume.minSpacing();
+        while (hi - lo > tolerance) {
+          const double mid = 0.5 * (lo + hi);
+          (inside(mid) == prevInside ? lo : hi) = mid;
+        }
+        const double hit = 0.5 * (lo + hi);
+        glm::dvec3 g(0.0);
+        setup.field.sample(ray.origin + hit * ray.direction, &g);
+        const glm::dvec3 c = setup.shader.shade(f.tf.colorAt(V), g, ray.direction);
+        out.rgba = glm::dvec4(f.iso.opacity * c, f.iso.opacity);
+        out.shown = hit;
+        return out;
+      }
+      havePrev = true;
+      prevInside = in;
+      prev = t;
+    }
+    t = tNext;
+  }
+  return out;
+}
+
 RaySample integrate(const Volume& volume, const FrameParams& f, const FrameSetup& setup,
                     const Ray& ray, double jitter, std::vector<glm::dvec4>* trace = nullptr) {
   RaySample out;
@@ -145,6 +189,7 @@ RaySample integrate(const Volume& volume, const FrameParams& f, const FrameSetup
   double ta = t0, tb = t1;
   if (f.clip.active() && !clipInterval(f.clip, ray, t0, t1, &ta, &tb)) return out;
   if (projects(f.mode)) return project(f, setup, ray, t0, t1, ta, tb, jitter);
+  if (f.mode == RenderMode::Iso) return isosurface(volume, f, setup, ray, t0, t1, ta, tb, jitter);
 
   const double u = setup.u, dt = setup.spacing.dt;
   const double dtMin = setup.spacing.dtMin, dtMax = setup.spacing.dtMax;

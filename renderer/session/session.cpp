@@ -234,6 +234,8 @@ Session sessionFromJson(const json& j, const std::string& what) {
     f.height = static_cast<int>(h);
     s.renderer = parseRendererKind(r.string("renderer", "fast"), what + ": render.renderer");
     f.mode = parseRenderMode(r.string("mode", "dvr"), what + ": render.mode");
+    f.iso.value = r.number("iso", f.iso.value);
+    f.iso.opacity = r.number("isoOpacity", f.iso.opacity);
     f.sampling.step = r.number("step", f.sampling.step);
     f.sampling.earlyTermination = r.number("earlyTermination", f.sampling.earlyTermination);
     f.sampling.preIntegration = r.boolean("preIntegration", false);
@@ -304,6 +306,10 @@ json toJson(const Session& s) {
   r["height"] = f.height;
   r["renderer"] = rendererKindName(s.renderer);
   if (f.mode != RenderMode::Dvr) r["mode"] = renderModeName(f.mode);
+  if (f.mode == RenderMode::Iso || !(f.iso == Isosurface{})) {
+    r["iso"] = f.iso.value;
+    r["isoOpacity"] = f.iso.opacity;
+  }
   r["step"] = f.sampling.step;
   r["earlyTermination"] = f.sampling.earlyTermination;
   r["preIntegration"] = f.sampling.preIntegration;

@@ -1,6 +1,6 @@
-// The projection modes' SIMD kernel against its scalar twin for every instruction set compiled
-// in: random jobs of every voxel type, on the uniform lattice and a differential one, the
-// reductions carried from call to call.
+// The projection modes' and the isosurface's SIMD kernels against their scalar twins for every
+// instruction set compiled in: random jobs of every voxel type, on the uniform lattice and a
+// differential one, the reductions carried from call to call.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -86,6 +86,51 @@ TEST(ProjectKernels, SimdMatchesScalarTwinOnRandomJobsForEveryTarget) {
       }
       forceSimdTarget(0);
     }
+  }
+}
+
+TEST(IsoKernels, SimdFindsTheScalarTwinsCrossingsForEveryTarget) {
+  for (VoxelType type :
+       {VoxelType::UInt8, VoxelType::Int16, VoxelType::UInt16, VoxelType::Float32}) {
+    const Volume v = generateVolume(ProceduralKind::Turbulence, {20, 17, 15}, type, 5);
+    MarchParams p;
+    p.vol = marchVolumeOf(v);
+    p.dt = 0.3f;
+    p.isoValue = float(v.minValue() + 0.5037 * (v.maxValue() - v.minValue()));
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<float> u01(0, 1);
+    MarchRays rays{};
+    MarchJob jobs[kPacketRays];
+    ProjectRays start{};
+    int found = 0;
+    for (int r = 0; r < kPacketRays; ++r) {
+      const glm::vec3 d = glm::normalize(glm::vec3(u01(rng) - 0.5f, u01(rng) - 0.5f, 0.3f));
+      for (int a = 0; a < 3; ++a) {
+        rays.o[a][r] = u01(rng) * float(v.dims()[a] - 1);
+        rays.dir[a][r] = d[a];
+      }
+      rays.jitter[r] = u01(rng);
+      const int k0 = int(u01(rng) * 5);
+      jobs[r] = {r, k0, r % 9 == 0 ? k0 : k0 + 1 + int(u01(rng) * 40)};
+      start.crossing[r] = -1;
+    }
+    ProjectRays expected = start;
+    std::uint64_t ns = 0;
+    isoScalar(p, rays, expected, jobs, kPacketRays, &ns);
+    for (int r = 0; r < kPacketRays; ++r) found += expected.crossing[r] >= 0;
+    EXPECT_GT(found, 10) << voxelTypeName(type);
+    EXPECT_LT(found, kPacketRays) << voxelTypeName(type);
+    for (std::int64_t target : simdTargets()) {
+      forceSimdTarget(target);
+      ProjectRays got = start;
+      std::uint64_t nv = 0;
+      isoSimd()(p, rays, got, jobs, kPacketRays, &nv);
+      EXPECT_EQ(nv, ns) << simdTargetName() << " " << voxelTypeName(type);
+      for (int r = 0; r < kPacketRays; ++r)
+        EXPECT_EQ(got.crossing[r], expected.crossing[r])
+            << simdTargetName() << " " << voxelTypeName(type) << " ray " << r;
+    }
+    forceSimdTarget(0);
   }
 }
 

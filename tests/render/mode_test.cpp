@@ -246,5 +246,100 @@ TEST(Probe, APixelShowsWhereItsOpacityReachesOneHalfOrItsMaximum) {
   EXPECT_FALSE(probePixel(v, f, 0, 0).hasValue);
 }
 
+TEST(Isosurface, ARampsSurfaceIsHitWhereItsValueCrossesToATenThousandthOfAVoxel) {
+  // f = 4 x + 1: the surface f = 30.3 is the plane x = 7.325, between the samples x = 7.2 and
+  // 7.5 of a ray along +x; lit by the headlight along the gradient (+x), |n . l| = 1.
+  const Volume v = makeVolume({16, 16, 16}, [](int i, int, int) { return 4.0 * i + 1; });
+  FrameParams f = rampFrame(RenderMode::Iso);
+  f.iso.value = 30.3;
+  f.tf.color = {{0.0, {0.2, 0.4, 0.6}}, {100.0, {0.2, 0.4, 0.6}}};
+  f.lighting.mode = LightingMode::Diffuse;
+  const RaySample s = integrateRayReference(v, f, kAlongX);
+  EXPECT_NEAR(s.shown - 5.0, 7.325, 1e-4);  // (the ray starts 5 before the box)
+  const double lit = std::min(1.0, f.lighting.ka + f.lighting.kd);
+  for (int ch = 0; ch < 3; ++ch) expectNear(s.rgba[ch], lit * glm::dvec3(0.2, 0.4, 0.6)[ch]);
+  expectNear(s.rgba.a, 1.0);
+  // Its opacity as given; a surface the ray never reaches, or one cut away, is not seen.
+  f.iso.opacity = 0.4;
+  expectNear(integrateRayReference(v, f, kAlongX).rgba.a, 0.4);
+  f.iso.value = 100;
+  EXPECT_EQ(integrateRayReference(v, f, kAlongX).rgba, glm::dvec4(0.0));
+  f.iso.value = 30.3;
+  f.clip.box = CropBox{{8, 0, 0}, {15, 15, 15}};
+  EXPECT_EQ(integrateRayReference(v, f, kAlongX).rgba, glm::dvec4(0.0));
+}
+
+TEST(Isosurface, ASpheresSurfaceIsHitAtItsRadius) {
+  // f = |x - c| (voxel units): the surface f = 9 is the sphere of radius 9; a ray at distance
+  // b from the centre meets it sqrt(81 - b^2) before the centre (to the trilinear
+  // interpolation of the distance, a small fraction of a voxel at this radius).
+  const glm::dvec3 c(15, 15, 15);
+  const Volume v = makeVolume(
+      {31, 31, 31}, [&](int i, int j, int k) { return glm::length(glm::dvec3(i, j, k) - c); });
+  FrameParams f = rampFrame(RenderMode::Iso);
+  f.iso.value = 9;
+  f.sampling.step = 0.5;
+  for (double b : {0.0, 2.5, 5.0, 7.5}) {
+    const glm::dvec3 dir = glm::normalize(glm::dvec3(1, 0.4, 0.2));
+    const glm::dvec3 side = glm::normalize(glm::cross(dir, glm::dvec3(0, 0, 1)));
+    const Ray ray{c + b * side - 40.0 * dir, dir};
+    const RaySample s = integrateRayReference(v, f, ray);
+    ASSERT_TRUE(std::isfinite(s.shown)) << b;
+    EXPECT_NEAR(s.shown, 40.0 - std::sqrt(81.0 - b * b), 0.05) << b;
+  }
+}
+
+class IsoFastVsReference : public testing::TestWithParam<test::Scene> {};
+
+TEST_P(IsoFastVsReference, WithinOneStepOf255ForEveryInstructionSetAndCut) {
+  const test::Scene& s = GetParam();
+  const Volume v = generateVolume(s.kind, s.dims, s.type, 7);
+  FrameParams f = test::frameFor(s, v);
+  f.mode = RenderMode::Iso;
+  f.iso.value = v.minValue() + 0.45 * (v.maxValue() - v.minValue());
+  FastRenderer fast(v, 8);
+  Clip cut;
+  cut.planes = {
+      {0.5, -1, 0.3, glm::dot(glm::dvec3(0.5, -1, 0.3), 0.5 * (v.boxMin() + v.boxMax()))}};
+  for (bool clipped : {false, true}) {
+    f.clip = clipped ? cut : Clip{};
+    const std::string what = std::string(s.name) + (clipped ? " clipped" : "");
+    const Image ref = renderReference(v, f);
+    int hit = 0;
+    for (const glm::vec4& p : ref.pixels) hit += p.a > 0;
+    EXPECT_GT(hit, 20) << what << ": the surface is seen";
+    expectClose(fast.render(f, nullptr, {.kernel = KernelKind::Scalar}), ref, 1.0 / 255,
+                what + " scalar");
+    expectClose(fast.render(f, nullptr, {.bvh = false}), ref, 1.0 / 255, what + " no BVH");
+    for (std::int64_t target : simdTargets()) {
+      forceSimdTarget(target);
+      expectClose(fast.render(f), ref, 1.0 / 255, what + " " + simdTargetName());
+    }
+    forceSimdTarget(0);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Scenes, IsoFastVsReference, testing::ValuesIn(test::kScenes),
+                         [](const testing::TestParamInfo<test::Scene>& i) {
+                           return std::string(i.param.name);
+                         });
+
+TEST(Isosurface, NodesWithoutTheIsovalueAreSkippedAndChangeNoPixel) {
+  const Volume v = generateVolume(ProceduralKind::Sphere, {64, 64, 64}, VoxelType::UInt8);
+  FrameParams f;
+  f.width = f.height = 64;
+  f.tf = preset("grayscale", v.minValue(), v.maxValue());
+  f.camera = fitCamera(v.boxMin(), v.boxMax(), 30, 20, 1.0);
+  f.mode = RenderMode::Iso;
+  f.iso.value = 0.5 * (v.minValue() + v.maxValue());
+  FastRenderer fast(v, 4);
+  FastStats with, without;
+  const Image a = fast.render(f, &with), b = fast.render(f, &without, {.bvh = false});
+  expectClose(a, b, 1e-6, "the BVH's skipping changes no pixel");
+  expectClose(a, renderReference(v, f), 1.0 / 255, "reference");
+  EXPECT_LT(double(with.samples), 0.5 * double(without.samples));
+  EXPECT_GT(with.nodesEmpty, 0u);
+}
+
 }  // namespace
 }  // namespace voxplore
