@@ -138,6 +138,23 @@ void isoScalar(const MarchParams& p, const MarchRays& rays, ProjectRays& out, co
                int count, std::uint64_t* samples);
 ProjectFn isoSimd();
 
+/// Rays whose isosurface crossing was found, side by side: each one's bracket [lo, hi] in tau
+/// (lo's sample on side `before`: 1 inside, at least p.isoValue), rebased origin and direction;
+/// the bisection writes the hit's tau and the gradient there (invSpacing's units).
+struct IsoBrackets {
+  alignas(64) float lo[kPacketRays], hi[kPacketRays];
+  alignas(64) float o[3][kPacketRays], d[3][kPacketRays];
+  alignas(64) std::int32_t before[kPacketRays];
+  alignas(64) float hit[kPacketRays], g[3][kPacketRays];
+  int count = 0;
+};
+/// Halves each bracket on the side of p.isoValue until it is at most `tolerance` long (or no
+/// float lies inside it), as the model places the hit (docs/rendering-model.md, section 11); the
+/// scalar twin and the widest SIMD kernel.
+using IsoRefineFn = void (*)(const MarchParams& p, IsoBrackets& b, float tolerance);
+void isoRefineScalar(const MarchParams& p, IsoBrackets& b, float tolerance);
+IsoRefineFn isoRefineSimd();
+
 /// The largest lattice index firstSampleAtOrAfter returns. Frames never come near it: their
 /// step is raised so that no ray takes more than 2^17 + 1 samples (docs/rendering-model.md, section
 /// 8), and every index below 2^24 is exact in single precision.

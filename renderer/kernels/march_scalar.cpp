@@ -267,7 +267,37 @@ void isoTyped(const MarchParams& p, const MarchRays& R, ProjectRays& out, const 
   }
 }
 
+template <typename T>
+void isoRefineTyped(const MarchParams& p, IsoBrackets& b, float tolerance) {
+  for (int i = 0; i < b.count; ++i) {
+    auto at = [&](float tau, Corners& k) {
+      const float q[3] = {b.o[0][i] + tau * b.d[0][i], b.o[1][i] + tau * b.d[1][i],
+                          b.o[2][i] + tau * b.d[2][i]};
+      return fetch<T>(p.vol, q, k);
+    };
+    float lo = b.lo[i], hi = b.hi[i];
+    Corners k;
+    for (int n = 0; n < 64 && hi - lo > tolerance; ++n) {
+      const float mid = 0.5f * (lo + hi);
+      if (mid <= lo || mid >= hi) break;  // (no float between them)
+      ((at(mid, k) >= p.isoValue) == (b.before[i] != 0) ? lo : hi) = mid;
+    }
+    b.hit[i] = 0.5f * (lo + hi);
+    at(b.hit[i], k);
+    float g[3];
+    gradient(p, k, g);
+    for (int a = 0; a < 3; ++a) b.g[a][i] = g[a];
+  }
+}
+
 }  // namespace
+
+void isoRefineScalar(const MarchParams& p, IsoBrackets& b, float tolerance) {
+  dispatchVoxelType(p.vol.type, [&](auto* tag) {
+    using T = std::remove_pointer_t<decltype(tag)>;
+    isoRefineTyped<T>(p, b, tolerance);
+  });
+}
 
 void isoScalar(const MarchParams& p, const MarchRays& rays, ProjectRays& out, const MarchJob* jobs,
                int count, std::uint64_t* samples) {

@@ -222,6 +222,59 @@ HWY_NOINLINE void IsoTyped(const MarchParams& p, const MarchRays& R, ProjectRays
   *samples += taken;
 }
 
+/// isoRefineScalar's twin: the brackets side by side, every lane halving its own until all
+/// are short enough.
+template <typename T>
+HWY_NOINLINE void IsoRefineTyped(const MarchParams& p, IsoBrackets& b, float tolerance) {
+  const DF df;
+  const DI di;
+  const int N = static_cast<int>(hn::Lanes(df));
+  const VI sy = hn::Set(di, p.vol.n[1] > 1 ? static_cast<std::int32_t>(p.vol.stride[1]) : 0);
+  const VI sz = hn::Set(di, p.vol.n[2] > 1 ? static_cast<std::int32_t>(p.vol.stride[2]) : 0);
+  const VF iso = hn::Set(df, p.isoValue), tol = hn::Set(df, tolerance), half = hn::Set(df, 0.5f);
+  for (int i0 = 0; i0 < b.count; i0 += N) {
+    // (Lanes past the last bracket repeat defined values and are not stored.)
+    const VF ox = hn::Load(df, b.o[0] + i0), oy = hn::Load(df, b.o[1] + i0);
+    const VF oz = hn::Load(df, b.o[2] + i0), dx = hn::Load(df, b.d[0] + i0);
+    const VF dy = hn::Load(df, b.d[1] + i0), dz = hn::Load(df, b.d[2] + i0);
+    const auto before = hn::RebindMask(df, hn::Ne(hn::Load(di, b.before + i0), hn::Zero(di)));
+    VF lo = hn::Load(df, b.lo + i0), hi = hn::Load(df, b.hi + i0);
+    auto at = [&](VF t) {
+      return Fetch<T>(p.vol, hn::MulAdd(t, dx, ox), hn::MulAdd(t, dy, oy), hn::MulAdd(t, dz, oz),
+                      sy, sz, true);
+    };
+    for (int n = 0; n < 64; ++n) {
+      const VF mid = hn::Mul(half, hn::Add(lo, hi));
+      const auto active =
+          hn::And(hn::Gt(hn::Sub(hi, lo), tol), hn::And(hn::Gt(mid, lo), hn::Lt(mid, hi)));
+      if (hn::AllFalse(df, active)) break;
+      const auto inside = hn::Ge(at(mid).value, iso);
+      const auto same = hn::Not(hn::Xor(inside, before));
+      lo = hn::IfThenElse(hn::And(active, same), mid, lo);
+      hi = hn::IfThenElse(hn::AndNot(same, active), mid, hi);
+    }
+    const VF hit = hn::Mul(half, hn::Add(lo, hi));
+    VF gx, gy, gz;
+    Gradient(p, at(hit), &gx, &gy, &gz);
+    HWY_ALIGN float out[4][HWY_MAX_BYTES / 4];
+    hn::Store(hit, df, out[0]);
+    hn::Store(gx, df, out[1]);
+    hn::Store(gy, df, out[2]);
+    hn::Store(gz, df, out[3]);
+    for (int l = 0; l < N && i0 + l < b.count; ++l) {
+      b.hit[i0 + l] = out[0][l];
+      for (int a = 0; a < 3; ++a) b.g[a][i0 + l] = out[1 + a][l];
+    }
+  }
+}
+
+void IsoRefineImpl(const MarchParams& p, IsoBrackets& b, float tolerance) {
+  dispatchVoxelType(p.vol.type, [&](auto* tag) {
+    using T = std::remove_pointer_t<decltype(tag)>;
+    IsoRefineTyped<T>(p, b, tolerance);
+  });
+}
+
 void IsoImpl(const MarchParams& p, const MarchRays& rays, ProjectRays& out, const MarchJob* jobs,
              int count, std::uint64_t* samples) {
   dispatchVoxelType(p.vol.type, [&](auto* tag) {
@@ -247,6 +300,7 @@ namespace voxplore {
 
 HWY_EXPORT(ProjectImpl);
 HWY_EXPORT(IsoImpl);
+HWY_EXPORT(IsoRefineImpl);
 
 namespace {
 void projectDispatch(const MarchParams& p, const MarchRays& rays, ProjectRays& out,
@@ -268,6 +322,16 @@ void isoDispatch(const MarchParams& p, const MarchRays& rays, ProjectRays& out,
 
 ProjectFn isoSimd() {
   return &isoDispatch;
+}
+
+namespace {
+void isoRefineDispatch(const MarchParams& p, IsoBrackets& b, float tolerance) {
+  HWY_DYNAMIC_DISPATCH(IsoRefineImpl)(p, b, tolerance);
+}
+}  // namespace
+
+IsoRefineFn isoRefineSimd() {
+  return &isoRefineDispatch;
 }
 
 }  // namespace voxplore

@@ -191,6 +191,7 @@ std::shared_ptr<const FramePlan> FastRenderer::plan(const FrameParams& f,
   ctx.kernel = simd ? marchSimd() : &marchScalar;
   ctx.project = simd ? projectSimd() : &projectScalar;
   ctx.iso = simd ? isoSimd() : &isoScalar;
+  ctx.isoRefine = simd ? isoRefineSimd() : &isoRefineScalar;
   ctx.spans = simd ? leafSpansSimd() : &leafSpansScalar;
   ctx.raySetup = options.kernel == KernelKind::Simd ? raySetupSimd() : &raySetupScalar;
   ctx.rays = raySetupFor(f, volume_, camera);

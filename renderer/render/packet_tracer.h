@@ -35,9 +35,10 @@ struct FrameContext {
   const FrameParams* frame;
   MarchParams march;
   MarchFn kernel;
-  ProjectFn project;  ///< the projection modes' kernel (docs/rendering-model.md, section 10)
-  ProjectFn iso;      ///< the isosurface mode's search (section 11)
-  float isoColor[3];  ///< c(V), and the surface's opacity and bisection tolerance (world units)
+  ProjectFn project;      ///< the projection modes' kernel (docs/rendering-model.md, section 10)
+  ProjectFn iso;          ///< the isosurface mode's search (section 11) ...
+  IsoRefineFn isoRefine;  ///< ... and bisection
+  float isoColor[3];      ///< c(V), and the surface's opacity and bisection tolerance (world units)
   float isoOpacity, isoTolerance;
   LeafSpansFn spans;
   RaySetupFn raySetup;
