@@ -9,6 +9,7 @@ add_library(voxplore_widgets STATIC
   lighting_panel.cpp
   settings_panel.cpp
   cutting_panel.cpp
+  legend.cpp
   dataset_browser.cpp)
 add_library(voxplore::widgets ALIAS voxplore_widgets)
 set_target_properties(voxplore_widgets PROPERTIES AUTOMOC ON)

@@ -26,7 +26,8 @@ constexpr KeyBinding kKeys[] = {
     {Qt::Key_R, KeyAction::Reset, QT_TRANSLATE_NOOP("RenderView", "Reset the camera")},
     {Qt::Key_F, KeyAction::Fit, QT_TRANSLATE_NOOP("RenderView", "Fit the volume in the view")},
     {Qt::Key_O, KeyAction::Overlay,
-     QT_TRANSLATE_NOOP("RenderView", "Show or hide the overlay (figures, scale bar, axes)")},
+     QT_TRANSLATE_NOOP("RenderView",
+                       "Show or hide the overlay (figures, scale bar, axes, legend)")},
 };
 }  // namespace
 
@@ -44,6 +45,7 @@ RenderView::RenderView(QWidget* parent) : QWidget(parent) {
   setFocusPolicy(Qt::StrongFocus);
   setMinimumSize(64, 64);
   setAttribute(Qt::WA_OpaquePaintEvent);
+  setMouseTracking(true);  // hover moves, for the value under the cursor
   frame_ = QImage(frameSize(), QImage::Format_RGB32);
   frame_.fill(Qt::black);
 }
@@ -141,6 +143,20 @@ void RenderView::setOverlayVisible(bool visible) {
   emit overlayToggled(visible);
 }
 
+void RenderView::setLegend(const LegendData& legend) {
+  const bool same = hasLegend_ && legend.low == legend_.low && legend.high == legend_.high &&
+                    legend.tf == legend_.tf;
+  legend_ = legend;
+  hasLegend_ = true;
+  if (!same && overlay_ && legendVisible_) update(legendRect(size()));
+}
+
+void RenderView::setLegendVisible(bool visible) {
+  if (legendVisible_ == visible) return;
+  legendVisible_ = visible;
+  update();
+}
+
 void RenderView::paintEvent(QPaintEvent* e) {
   QPainter p(this);
   if (frame_.size() == size())
@@ -195,6 +211,7 @@ void RenderView::paintEvent(QPaintEvent* e) {
                Qt::AlignRight | Qt::AlignBottom,
                QStringLiteral("%1 %2").arg(QString::number(length, 'g', 3), unit));
   }
+  if (legendVisible_ && hasLegend_) drawLegend(p, legendRect(size()), legend_);
   // Axis triad: the world axes seen from the camera, bottom left.
   const QPointF o(36, height() - 36);
   const QColor colors[3] = {QColor(230, 70, 70), QColor(80, 200, 80), QColor(90, 130, 255)};
@@ -226,7 +243,10 @@ void RenderView::mousePressEvent(QMouseEvent* e) {
 }
 
 void RenderView::mouseMoveEvent(QMouseEvent* e) {
-  if (drag_ == Drag::None) return;
+  if (drag_ == Drag::None) {
+    if (e->buttons() == Qt::NoButton) emit hoverMoved(e->position());
+    return;
+  }
   const QPoint p = e->position().toPoint();
   const QPoint d = p - last_;
   last_ = p;
@@ -238,10 +258,15 @@ void RenderView::mouseMoveEvent(QMouseEvent* e) {
                       double(d.y()) / std::max(1, height()));
 }
 
-void RenderView::mouseReleaseEvent(QMouseEvent*) {
+void RenderView::mouseReleaseEvent(QMouseEvent* e) {
   if (drag_ == Drag::None) return;
   drag_ = Drag::None;
   emit interactionFinished();
+  if (e->buttons() == Qt::NoButton) emit hoverMoved(e->position());
+}
+
+void RenderView::leaveEvent(QEvent*) {
+  emit hoverLeft();
 }
 
 void RenderView::wheelEvent(QWheelEvent* e) {

@@ -2,7 +2,8 @@
 // upsampled, stale generations dropped) and turns mouse and keys into camera requests: orbit
 // (left drag), pan (middle drag or shift + left drag), zoom (wheel), reset (R), fit (F);
 // overlays (O) with ms per frame, pass, samples/s, a converged mark, warnings, a scale bar in
-// the volume's unit and an axis triad.
+// the volume's unit, an axis triad and the transfer function's colour legend; reports where the
+// mouse hovers (no button pressed) for the value under the cursor.
 #pragma once
 
 #include <QImage>
@@ -13,6 +14,7 @@
 #include <glm/vec4.hpp>
 
 #include "binding.h"
+#include "legend.h"
 #include "render/progressive.h"
 
 namespace voxplore::widgets {
@@ -46,6 +48,10 @@ class RenderView : public QWidget {
   QString overlayWarning() const { return warning_; }
   void setOverlayVisible(bool visible);
   bool overlayVisible() const { return overlay_; }
+  /// The colour legend of the overlay (shown while the overlay is).
+  void setLegend(const LegendData& legend);
+  void setLegendVisible(bool visible);
+  bool legendVisible() const { return legendVisible_; }
 
   /// The frame as shown (frame size), and the size frames are rendered at.
   const QImage& frameImage() const { return frame_; }
@@ -67,6 +73,11 @@ class RenderView : public QWidget {
   /// A tile of `generation` was drawn into the frame.
   void tileShown(std::uint64_t generation);
   void overlayToggled(bool visible);
+  /// The mouse moved over the view with no button pressed (or a drag ended) at `position`
+  /// (widget pixels).
+  void hoverMoved(QPointF position);
+  /// The mouse left the view.
+  void hoverLeft();
 
  protected:
   void paintEvent(QPaintEvent*) override;
@@ -76,6 +87,7 @@ class RenderView : public QWidget {
   void mouseReleaseEvent(QMouseEvent*) override;
   void wheelEvent(QWheelEvent*) override;
   void keyPressEvent(QKeyEvent*) override;
+  void leaveEvent(QEvent*) override;
 
  private:
   void showTile(const PassTile& tile);
@@ -89,6 +101,8 @@ class RenderView : public QWidget {
   double worldPerPixel_ = 0.0;
   QString unit_, warning_;
   bool overlay_ = true;
+  LegendData legend_;
+  bool legendVisible_ = true, hasLegend_ = false;
   int tilesShown_ = 0;
   int finest_ = 0;
   int passPixels_ = 0, passScale_ = 0;
