@@ -1,5 +1,6 @@
 #include "camera_control.h"
 
+#include <algorithm>
 #include <cmath>
 #include <glm/geometric.hpp>
 #include <glm/trigonometric.hpp>
@@ -54,6 +55,25 @@ Camera zoomCamera(const Camera& camera, double factor) {
   else
     c.eye = c.center + (c.eye - c.center) * factor;
   return c;
+}
+
+Camera fitCameraAlong(const Camera& camera, glm::dvec3 forward, glm::dvec3 up, glm::dvec3 boxMin,
+                      glm::dvec3 boxMax, double aspect) {
+  Camera c = camera;
+  const glm::dvec3 f = glm::normalize(forward);
+  glm::dvec3 u = up - f * glm::dot(up, f);
+  if (glm::length(u) < 1e-9) u = std::abs(f.z) < 0.9 ? glm::dvec3(0, 0, 1) : glm::dvec3(0, 1, 0);
+  const glm::dvec3 center = 0.5 * (boxMin + boxMax);
+  const double radius = std::max(0.5 * glm::length(boxMax - boxMin), 1e-9);
+  c.center = center;
+  c.eye = center - f * fitDistance(radius, c.fovY, aspect);
+  c.up = glm::normalize(u - f * glm::dot(u, f));
+  c.height = 2.0 * radius * 1.02 / std::min(1.0, aspect);
+  return c;
+}
+
+Camera fitCameraToBox(const Camera& camera, glm::dvec3 boxMin, glm::dvec3 boxMax, double aspect) {
+  return fitCameraAlong(camera, camera.center - camera.eye, camera.up, boxMin, boxMax, aspect);
 }
 
 }  // namespace voxplore::app

@@ -17,5 +17,12 @@ Camera panCamera(const Camera& camera, double dx, double dy);
 Camera zoomCamera(const Camera& camera, double factor);
 /// The world height of the view at the focal point.
 double viewHeight(const Camera& camera);
+/// The camera looking along `forward` (any length) at the box's centre with `up` (made
+/// perpendicular to forward), at the distance (perspective) or view height (orthographic) that
+/// shows the whole box, as fitCamera does; projection and field of view stay the camera's.
+Camera fitCameraAlong(const Camera& camera, glm::dvec3 forward, glm::dvec3 up, glm::dvec3 boxMin,
+                      glm::dvec3 boxMax, double aspect);
+/// Fits the box keeping the camera's direction and up (fitCameraAlong).
+Camera fitCameraToBox(const Camera& camera, glm::dvec3 boxMin, glm::dvec3 boxMax, double aspect);
 
 }  // namespace voxplore::app

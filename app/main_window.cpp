@@ -91,6 +91,7 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
   buildMenus();
   buildStatusBar();
   connectView();
+  buildProbe();
 
   statusTimer_.setInterval(100);
   connect(&statusTimer_, &QTimer::timeout, this, &MainWindow::updateStatus);
@@ -225,7 +226,7 @@ void MainWindow::connectView() {
   connect(view_, &widgets::RenderView::panRequested, this, &MainWindow::pan);
   connect(view_, &widgets::RenderView::zoomRequested, this, &MainWindow::zoom);
   connect(view_, &widgets::RenderView::resetRequested, this, &MainWindow::resetCamera);
-  connect(view_, &widgets::RenderView::fitRequested, this, &MainWindow::resetCamera);
+  connect(view_, &widgets::RenderView::fitRequested, this, &MainWindow::fitToVolume);
   connect(view_, &widgets::RenderView::interactionStarted, this, [this] {
     interactionTimer_.stop();  // a drag right after a wheel step stays coarse
     setInteracting(true);
@@ -294,8 +295,8 @@ void MainWindow::buildFileMenu() {
   });
   withShortcut(saveAs, QKeySequence::SaveAs, QKeySequence(Qt::CTRL | Qt::SHIFT | Qt::Key_S));
   QAction* shot = file->addAction(tr("&Export Screenshot..."), this, [this] {
-    if (const auto r = askScreenshot(this, view_->frameSize()))
-      exportScreenshot(r->path, r->width, r->height, r->transparent);
+    if (const auto r = askScreenshot(this, view_->frameSize(), legendAction_->isChecked()))
+      exportScreenshot(r->path, r->width, r->height, r->transparent, r->legend);
   });
   shot->setShortcut(QKeySequence(Qt::CTRL | Qt::Key_E));
   file->addSeparator();
@@ -320,6 +321,7 @@ void MainWindow::buildViewMenu() {
     requestRender();
   });
   orthoAction_->setCheckable(true);
+  addViewActions(viewMenu);
   // Every panel, so a closed one can come back.
   viewMenu->addSection(tr("Panels"));
   for (QDockWidget* dock : findChildren<QDockWidget*>())
@@ -613,6 +615,7 @@ void MainWindow::requestRender() {
     }
     view_->setCameraAxes(screen);
     view_->setWorldPerPixel(viewHeight(f.camera) / f.height);
+    frameChanged();
   } catch (const std::exception& e) {
     showError(qs(e.what()));
   }
@@ -719,8 +722,9 @@ bool MainWindow::saveSessionTo(const QString& path) {
   return true;
 }
 
-void MainWindow::exportScreenshot(const QString& path, int width, int height, bool transparent) {
-  export_->start(renderer_, volume_, session_, {path, width, height, transparent});
+void MainWindow::exportScreenshot(const QString& path, int width, int height, bool transparent,
+                                  bool legend) {
+  export_->start(renderer_, volume_, session_, {path, width, height, transparent, legend});
 }
 
 QString MainWindow::autosavePath() {

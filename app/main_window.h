@@ -7,6 +7,7 @@
 #pragma once
 
 #include <QMainWindow>
+#include <QPointF>
 #include <QTimer>
 #include <memory>
 #include <optional>
@@ -19,6 +20,7 @@
 
 class QAction;
 class QLabel;
+class QMenu;
 class QProgressBar;
 class QPushButton;
 
@@ -36,6 +38,7 @@ struct RenderSettings;
 namespace voxplore::app {
 
 class Autosave;
+class CursorProbe;
 class ScreenshotExport;
 
 class MainWindow : public QMainWindow {
@@ -59,7 +62,10 @@ class MainWindow : public QMainWindow {
   bool saveSessionTo(const QString& path);
   /// Renders the current scene at width x height at full quality off-screen and writes it.
   /// Returns at once; exportFinished reports the outcome.
-  void exportScreenshot(const QString& path, int width, int height, bool transparent);
+  /// With `legend`, the colour legend is composited into the image as the view's overlay
+  /// shows it.
+  void exportScreenshot(const QString& path, int width, int height, bool transparent,
+                        bool legend = false);
 
   /// Errors go to errorShown (and lastError) instead of a dialog, and no recovery is offered at
   /// start: for tests and scripts. Questions (unsaved changes) are still asked.
@@ -77,6 +83,11 @@ class MainWindow : public QMainWindow {
   QString sessionPath() const { return sessionPath_; }
   FrameParams currentFrame() const;
   bool hasVolume() const { return bool(volume_); }
+  std::shared_ptr<const Volume> volume() const { return volume_; }
+  /// The value under the cursor as the status bar shows it ("" while the mouse is not over
+  /// the view).
+  QString probeMessage() const;
+  const CursorProbe* cursorProbe() const { return probe_; }
   const ProgressiveRenderer* progressive() const { return progressive_.get(); }
   std::shared_ptr<FastRenderer> renderer() const { return renderer_; }
   /// The generation of the newest frame the window started (0 before the first).
@@ -97,6 +108,10 @@ class MainWindow : public QMainWindow {
   void setCamera(const Camera& camera);
   /// While interacting only the coarse passes render; full quality follows when it ends.
   void setInteracting(bool interacting);
+  /// The camera looking along `forward` at the volume's centre with `up`, fitted to it.
+  void showAxisView(glm::dvec3 forward, glm::dvec3 up);
+  /// Refits the camera to the volume keeping its direction.
+  void fitToVolume();
 
   static QString autosavePath();
   /// Queues the session for the autosave file when modified (the 60 s timer calls it); true
@@ -144,6 +159,11 @@ class MainWindow : public QMainWindow {
   void buildViewMenu();
   void buildStatusBar();
   void connectView();
+  /// The value under the cursor, the standard views and the legend (main_window_view.cpp).
+  void buildProbe();
+  void addViewActions(QMenu* viewMenu);
+  void probeCursor();   ///< probes the hovered pixel of the current frame, if any
+  void frameChanged();  ///< the probe and the legend follow a new frame
   void setState(WindowState next);
   /// The one way the status bar changes: `text` replaces what it showed, in red for an error,
   /// in full in its tooltip.
@@ -184,6 +204,10 @@ class MainWindow : public QMainWindow {
   QPushButton* cancelLoad_ = nullptr;
   QLabel* statusText_ = nullptr;
   QAction* orthoAction_ = nullptr;
+  QAction* legendAction_ = nullptr;
+  QLabel* probeLabel_ = nullptr;
+  CursorProbe* probe_ = nullptr;
+  std::optional<QPointF> hover_;  ///< the mouse over the view (widget pixels)
   QTimer statusTimer_, interactionTimer_;
   VolumeLoader* loader_ = nullptr;
   Autosave* autosave_ = nullptr;

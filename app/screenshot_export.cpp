@@ -11,16 +11,39 @@
 #include <QSpinBox>
 #include <QTimer>
 #include <QtConcurrent/QtConcurrentRun>
+#include <algorithm>
 #include <mutex>
 #include <nlohmann/json.hpp>
 
 #include "core/error.h"
 #include "io/image_io.h"
 #include "kernels/dispatch.h"
+#include "legend.h"
 
 namespace voxplore::app {
 
-std::optional<ScreenshotRequest> askScreenshot(QWidget* parent, QSize frameSize) {
+namespace {
+/// `over` (premultiplied 8-bit, the display's linear values) composited over the image's
+/// premultiplied linear pixels with its top left at `at`.
+void compositeOver(Image& image, const QImage& over, QPoint at) {
+  const QImage src = over.convertToFormat(QImage::Format_ARGB32_Premultiplied);
+  for (int y = 0; y < src.height(); ++y) {
+    const int iy = at.y() + y;
+    if (iy < 0 || iy >= image.height) continue;
+    const auto* line = reinterpret_cast<const QRgb*>(src.constScanLine(y));
+    for (int x = 0; x < src.width(); ++x) {
+      const int ix = at.x() + x;
+      if (ix < 0 || ix >= image.width || qAlpha(line[x]) == 0) continue;
+      const glm::vec4 s(qRed(line[x]) / 255.0f, qGreen(line[x]) / 255.0f, qBlue(line[x]) / 255.0f,
+                        qAlpha(line[x]) / 255.0f);
+      glm::vec4& d = image.at(ix, iy);
+      d = s + (1.0f - s.a) * d;
+    }
+  }
+}
+}  // namespace
+
+std::optional<ScreenshotRequest> askScreenshot(QWidget* parent, QSize frameSize, bool legend) {
   QDialog dialog(parent);
   dialog.setWindowTitle(QObject::tr("Export screenshot"));
   auto* form = new QFormLayout(&dialog);
@@ -34,6 +57,9 @@ std::optional<ScreenshotRequest> askScreenshot(QWidget* parent, QSize frameSize)
   form->addRow(QObject::tr("Width"), w);
   form->addRow(QObject::tr("Height"), h);
   form->addRow(transparent);
+  auto* withLegend = new QCheckBox(QObject::tr("Include the colour legend"), &dialog);
+  withLegend->setChecked(legend);
+  form->addRow(withLegend);
   auto* buttons = new QDialogButtonBox(QDialogButtonBox::Ok | QDialogButtonBox::Cancel, &dialog);
   form->addRow(buttons);
   QObject::connect(buttons, &QDialogButtonBox::accepted, &dialog, &QDialog::accept);
@@ -43,7 +69,8 @@ std::optional<ScreenshotRequest> askScreenshot(QWidget* parent, QSize frameSize)
       QFileDialog::getSaveFileName(parent, QObject::tr("Export screenshot"), "voxplore.png",
                                    QObject::tr("Images (*.png *.tif *.tiff *.exr)"));
   if (path.isEmpty()) return std::nullopt;
-  return ScreenshotRequest{path, w->value(), h->value(), transparent->isChecked()};
+  return ScreenshotRequest{path, w->value(), h->value(), transparent->isChecked(),
+                           withLegend->isChecked()};
 }
 
 ScreenshotExport::ScreenshotExport(QWidget* dialogParent)
@@ -119,6 +146,16 @@ void ScreenshotExport::start(std::shared_ptr<FastRenderer> renderer, std::shared
   auto* timer = new QTimer(dialog);
   Session scene = session;
   scene.frame = f;
+  // The legend drawn here (fonts are the UI thread's), as big as the view's at 600 pixels high.
+  std::shared_ptr<const QImage> legend;
+  QPoint legendAt;
+  if (r.legend && volume) {
+    const QSize size(r.width, r.height);
+    const double scale = std::clamp(std::min(r.width, r.height) / 600.0, 1.0, 8.0);
+    const widgets::LegendData data{f.tf, volume->minValue(), volume->maxValue()};
+    legend = std::make_shared<const QImage>(widgets::legendImage(size, data, scale));
+    legendAt = widgets::legendRect(size, scale).topLeft();
+  }
   connect(dialog, &QProgressDialog::canceled, this, [exporter] { exporter->cancel(); });
   // The exporter lives in this poll until its frame ends: then it is released.
   connect(timer, &QTimer::timeout, this, [=, this] {
@@ -135,13 +172,14 @@ void ScreenshotExport::start(std::shared_ptr<FastRenderer> renderer, std::shared
         end(Outcome::Failed, QString::fromStdString(st.error));
       return;
     }
-    write(image, scene, r);
+    write(image, scene, r, legend, legendAt);
   });
   timer->start(30);
 }
 
 void ScreenshotExport::write(std::shared_ptr<Image> image, const Session& scene,
-                             const ScreenshotRequest& r) {
+                             const ScreenshotRequest& r, std::shared_ptr<const QImage> legend,
+                             QPoint legendAt) {
   // Encoding a large image takes a while: off the UI thread too.
   emit stage(tr("Writing %1...").arg(QFileInfo(r.path).fileName()));
   auto* writer = new QFutureWatcher<QString>(this);
@@ -153,8 +191,9 @@ void ScreenshotExport::write(std::shared_ptr<Image> image, const Session& scene,
     else
       end(Outcome::Failed, error);
   });
-  writer->setFuture(QtConcurrent::run(&writer_, [image, r, scene]() -> QString {
+  writer->setFuture(QtConcurrent::run(&writer_, [image, r, scene, legend, legendAt]() -> QString {
     try {
+      if (legend) compositeOver(*image, *legend, legendAt);
       ImageWriteOptions wo;
       wo.background = glm::vec4(scene.background);
       wo.transparent = r.transparent;

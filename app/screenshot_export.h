@@ -2,10 +2,13 @@
 // quality (a second progressive session of the window's renderer, with a progress dialog and
 // Cancel), then encoded and written (PNG, TIFF or EXR, the scene in the metadata) off the UI
 // thread (its own thread, not Qt's global pool, which Qt's raster painting needs free). The
-// pixels equal `voxplore render --session S --size WxH`.
+// pixels equal `voxplore render --session S --size WxH`, but where the colour legend asked for
+// is composited over them.
 #pragma once
 
+#include <QImage>
 #include <QObject>
+#include <QPoint>
 #include <QSize>
 #include <QString>
 #include <QThreadPool>
@@ -24,11 +27,12 @@ struct ScreenshotRequest {
   QString path;
   int width = 0, height = 0;
   bool transparent = false;
+  bool legend = false;  ///< the colour legend composited into the image, as the view shows it
 };
 
-/// Asks for the size (starting at `frameSize`) and background, then for the file; nothing when
-/// the user cancels either.
-std::optional<ScreenshotRequest> askScreenshot(QWidget* parent, QSize frameSize);
+/// Asks for the size (starting at `frameSize`), background and legend (starting at `legend`),
+/// then for the file; nothing when the user cancels either.
+std::optional<ScreenshotRequest> askScreenshot(QWidget* parent, QSize frameSize, bool legend);
 
 class ScreenshotExport : public QObject {
   Q_OBJECT
@@ -54,7 +58,9 @@ class ScreenshotExport : public QObject {
   void stage(const QString& text);
 
  private:
-  void write(std::shared_ptr<Image> image, const Session& scene, const ScreenshotRequest& r);
+  /// `legend`, when not null, is composited at `legendAt` before the image is written.
+  void write(std::shared_ptr<Image> image, const Session& scene, const ScreenshotRequest& r,
+             std::shared_ptr<const QImage> legend, QPoint legendAt);
   void end(Outcome outcome, const QString& message);
 
   QWidget* dialogParent_;

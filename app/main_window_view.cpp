@@ -1,0 +1,110 @@
+// The window's view aids: the value under the cursor in the status bar, the standard axis views
+// and fit, and the transfer function's colour legend in the view's overlay.
+#include <QAction>
+#include <QLabel>
+#include <QMenu>
+#include <QSettings>
+#include <QStatusBar>
+#include <algorithm>
+#include <cmath>
+
+#include "camera_control.h"
+#include "cursor_probe.h"
+#include "main_window.h"
+#include "render_view.h"
+
+namespace voxplore::app {
+
+namespace {
+/// Where the legend's setting is remembered.
+constexpr char kLegendKey[] = "view/legend";
+
+struct AxisView {
+  const char* text;
+  glm::dvec3 forward, up;
+  Qt::Key key;
+};
+// The camera looks along the axis; up is +z, or +y when looking along z.
+const AxisView kAxisViews[] = {
+    {QT_TRANSLATE_NOOP("MainWindow", "Look Along +&X"), {1, 0, 0}, {0, 0, 1}, Qt::Key_1},
+    {QT_TRANSLATE_NOOP("MainWindow", "Look Along -X"), {-1, 0, 0}, {0, 0, 1}, Qt::Key_2},
+    {QT_TRANSLATE_NOOP("MainWindow", "Look Along +&Y"), {0, 1, 0}, {0, 0, 1}, Qt::Key_3},
+    {QT_TRANSLATE_NOOP("MainWindow", "Look Along -Y"), {0, -1, 0}, {0, 0, 1}, Qt::Key_4},
+    {QT_TRANSLATE_NOOP("MainWindow", "Look Along +&Z"), {0, 0, 1}, {0, 1, 0}, Qt::Key_5},
+    {QT_TRANSLATE_NOOP("MainWindow", "Look Along -Z"), {0, 0, -1}, {0, 1, 0}, Qt::Key_6},
+};
+}  // namespace
+
+void MainWindow::buildProbe() {
+  probeLabel_ = new QLabel(this);
+  probeLabel_->setObjectName("probeText");
+  probeLabel_->setToolTip(tr("The point under the cursor: world position, voxel and value"));
+  statusBar()->addPermanentWidget(probeLabel_);
+  probe_ = new CursorProbe(this);
+  connect(probe_, &CursorProbe::probed, this, [this](const Probe& p) {
+    if (hover_) probeLabel_->setText(probeText(p, view_->worldUnit()));
+  });
+  connect(view_, &widgets::RenderView::hoverMoved, this, [this](QPointF at) {
+    hover_ = at;
+    probeCursor();
+  });
+  connect(view_, &widgets::RenderView::hoverLeft, this, [this] {
+    hover_.reset();
+    probe_->cancel();
+    probeLabel_->clear();
+  });
+}
+
+QString MainWindow::probeMessage() const {
+  return probeLabel_->text();
+}
+
+void MainWindow::probeCursor() {
+  if (!hover_ || !volume_) return;
+  // Widget pixels to frame pixels, as the view scales the frame to its size.
+  const FrameParams f = currentFrame();
+  const int px = std::clamp(int(std::floor(hover_->x() * f.width / std::max(1, view_->width()))), 0,
+                            f.width - 1);
+  const int py = std::clamp(int(std::floor(hover_->y() * f.height / std::max(1, view_->height()))),
+                            0, f.height - 1);
+  probe_->request(volume_, f, px, py);
+}
+
+void MainWindow::frameChanged() {
+  probeCursor();  // the point under the cursor of the new frame; the old answer is dropped
+  view_->setLegend({session_.frame.tf, volume_->minValue(), volume_->maxValue()});
+}
+
+void MainWindow::addViewActions(QMenu* viewMenu) {
+  QAction* fit = viewMenu->addAction(tr("&Fit to Volume"), this, &MainWindow::fitToVolume);
+  fit->setToolTip(tr("Refit the camera to the volume, keeping its direction (F in the view)"));
+  QMenu* axes = viewMenu->addMenu(tr("&Standard Views"));
+  for (const AxisView& v : kAxisViews) {
+    QAction* a = axes->addAction(tr(v.text), this, [this, v] { showAxisView(v.forward, v.up); });
+    a->setShortcut(QKeySequence(Qt::CTRL | v.key));
+  }
+  legendAction_ = viewMenu->addAction(tr("Colour &Legend"), this, [this](bool on) {
+    view_->setLegendVisible(on);
+    QSettings().setValue(kLegendKey, on);
+  });
+  legendAction_->setObjectName("legendAction");
+  legendAction_->setCheckable(true);
+  legendAction_->setChecked(QSettings().value(kLegendKey, true).toBool());
+  view_->setLegendVisible(legendAction_->isChecked());
+}
+
+void MainWindow::showAxisView(glm::dvec3 forward, glm::dvec3 up) {
+  if (!volume_) return;
+  const QSize s = view_->frameSize();
+  setCamera(fitCameraAlong(session_.frame.camera, forward, up, volume_->boxMin(), volume_->boxMax(),
+                           double(s.width()) / s.height()));
+}
+
+void MainWindow::fitToVolume() {
+  if (!volume_) return;
+  const QSize s = view_->frameSize();
+  setCamera(fitCameraToBox(session_.frame.camera, volume_->boxMin(), volume_->boxMax(),
+                           double(s.width()) / s.height()));
+}
+
+}  // namespace voxplore::app
