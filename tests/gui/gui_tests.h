@@ -14,11 +14,12 @@ std::unique_ptr<QObject> makeInteractionTests();
 std::unique_ptr<QObject> makeLayoutTests();
 std::unique_ptr<QObject> makeFileTests();
 std::unique_ptr<QObject> makeCutTests();
+std::unique_ptr<QObject> makeViewTests();
 
 /// Every class, in the order they run.
 inline std::vector<std::function<std::unique_ptr<QObject>()>> guiTestClasses() {
-  return {makeWidgetTests, makeWindowTests, makeInteractionTests,
-          makeLayoutTests, makeFileTests,   makeCutTests};
+  return {makeWidgetTests, makeWindowTests, makeInteractionTests, makeLayoutTests,
+          makeFileTests,   makeCutTests,    makeViewTests};
 }
 
 }  // namespace voxplore::test
