@@ -121,10 +121,15 @@ half of the volume in front of the view's centre; a plane's slider moves it, Fli
 other half, Enabled turns it off and on. The three panels share the right dock as tabs; the View
 menu shows or hides every panel.</p>
 <h3>The view</h3>
-<p>Left drag orbits, middle or Shift + left drag pans, the wheel zooms, R resets the camera and O
-shows or hides the overlay (time per frame, pass, a converged mark, a scale bar in the volume's
-unit, the axes). The image arrives coarse to fine and reaches full quality shortly after you stop
-moving.</p>
+<p>Left drag orbits, middle or Shift + left drag pans, the wheel zooms, R resets the camera, F
+refits it to the volume keeping its direction, and O shows or hides the overlay (time per frame,
+pass, a converged mark, a scale bar in the volume's unit, the axes, the colour legend). View &gt;
+Standard Views look along an axis (Ctrl+1 to Ctrl+6); View &gt; Colour Legend shows or hides the
+transfer function's colour bar. The image arrives coarse to fine and reaches full quality
+shortly after you stop moving.</p>
+<p>The right of the status bar shows what is under the cursor: the world position, voxel and
+value of the point the pixel shows (in DVR where the ray's opacity reaches one half, in MIP and
+MinIP its maximum or minimum; the average shows the mean only), or — off the volume.</p>
 <h3>Sessions</h3>
 <p>File &gt; Save Session (Ctrl+S) writes the whole scene (volume, transfer function, camera,
 lighting, settings) to a <tt>.voxplore</tt> file; reopening it in a view of the same size shows
