@@ -51,8 +51,8 @@ const char* kBenchHelp =
     "  per scene   median and min ms per frame over N orbit views (each view at every size\n"
     "              in turn), M samples/s per core, empty-space skip ratio, BVH build time and\n"
     "              size, TF-table rebuild time;\n"
-    "  modes       the same views rendered as DVR (Phong), MIP, MinIP and average (with the\n"
-    "              cut of --crop and --clip-plane when given);\n"
+    "  modes       the same views rendered as DVR (Phong), MIP, MinIP, average and an\n"
+    "              isosurface (with the cut of --crop and --clip-plane when given);\n"
     "  cutting     the same views whole, cropped to one octant, cut by a plane through the\n"
     "              centre, and cut by --crop and --clip-plane when given;\n"
     "  leaf sizes  the same scene (first size, Phong) with each BVH leaf size of --leaf-sizes\n"
@@ -63,8 +63,9 @@ const char* kBenchHelp =
     "              (reference renderer at step 1/32) for steps 2 ... 0.125 and each preset;\n"
     "  targets     the renderer's targets this run can check (TF tables <= 5 ms; on the MRI\n"
     "              512^2 <= 13 ms, 1024^2 <= 3.5x 512^2, the BVH >= 3x, a crop to one octant\n"
-    "              <= 1/3 of the frame, MIP <= 12 ms; L = 8 <= 1/8 of the volume; a 512^3\n"
-    "              build <= 1 s), each with what it reached and met / not met.\n"
+    "              <= 1/3 of the frame, MIP <= 12 ms, the brain's isosurface <= 8 ms;\n"
+    "              L = 8 <= 1/8 of the volume; a 512^3 build <= 1 s), each with what it\n"
+    "              reached and met / not met.\n"
     "Scenes: mri (the Colin27 MRI of DIR or ../shared/data), marschner-lobb-256,\n"
     "potential-256, turbulence-256, turbulence-512, mixing-layer-1024 (default: mri when\n"
     "found, marschner-lobb-256, potential-256, turbulence-256).\n"
@@ -140,10 +141,11 @@ SceneDef makeScene(const std::string& name, const std::string& dataDir) {
 }
 
 FrameParams frameFor(const SceneDef& s, int size, int view, int views, LightingMode lighting,
-                     const Clip& clip = {}, RenderMode mode = RenderMode::Dvr) {
+                     const Clip& clip = {}, RenderMode mode = RenderMode::Dvr, double iso = 0) {
   FrameParams f;
   f.clip = clip;
   f.mode = mode;
+  f.iso.value = iso;
   f.width = f.height = size;
   f.tf = s.tf;
   const double az = 360.0 * view / std::max(views, 1);
@@ -178,12 +180,12 @@ struct ViewRun {
 /// speed drifts between spells, docs/performance.md, and the 1024²/512² ratio is a target).
 std::vector<ViewRun> runViews(FastRenderer& r, const SceneDef& s, const std::vector<int>& sizes,
                               LightingMode lm, int views, int threads, const Clip& clip = {},
-                              RenderMode mode = RenderMode::Dvr) {
+                              RenderMode mode = RenderMode::Dvr, double iso = 0) {
   std::vector<ViewRun> runs(sizes.size());
   std::vector<Image> images(sizes.size());  // one framebuffer per size, as a viewer keeps
   for (int i = -1; i < views; ++i)
     for (std::size_t z = 0; z < sizes.size(); ++z) {
-      FrameParams f = frameFor(s, sizes[z], std::max(i, 0), views, lm, clip, mode);
+      FrameParams f = frameFor(s, sizes[z], std::max(i, 0), views, lm, clip, mode, iso);
       f.threads = threads;
       FastStats st;
       r.render(f, images[z], &st);
@@ -504,14 +506,16 @@ class SceneBench {
     const int size = plan_.sizes.front();
     out_ << "\nRender modes (" << size << "², " << plan_.views << " views):\n\n"
          << "| mode | median ms | min ms | samples/ray |\n| --- | --- | --- | --- |\n";
-    for (RenderMode mode :
-         {RenderMode::Dvr, RenderMode::Mip, RenderMode::MinIp, RenderMode::Average}) {
+    for (RenderMode mode : {RenderMode::Dvr, RenderMode::Mip, RenderMode::MinIp,
+                            RenderMode::Average, RenderMode::Iso}) {
       const ViewRun run = runViews(*fast_, s_, {size}, LightingMode::Phong, plan_.views,
-                                   plan_.threads, plan_.clip, mode)
+                                   plan_.threads, plan_.clip, mode, isovalue())
                               .front();
       const double med = median(run.ms);
-      out_ << "| " << renderModeName(mode) << (mode == RenderMode::Dvr ? " (Phong)" : "") << " | "
-           << fmt(med) << " | " << fmt(run.minMs()) << " | "
+      const std::string label = mode == RenderMode::Dvr   ? "dvr (Phong)"
+                                : mode == RenderMode::Iso ? "iso " + fmt(isovalue(), 0) + " (Phong)"
+                                                          : renderModeName(mode);
+      out_ << "| " << label << " | " << fmt(med) << " | " << fmt(run.minMs()) << " | "
            << fmt(run.samples / std::max(run.rays, 1.0), 1) << " |\n";
       js_["modes"].push_back({{"mode", renderModeName(mode)},
                               {"median_ms", med},
@@ -521,8 +525,16 @@ class SceneBench {
         checks_.push_back({"MRI 512²: MIP ≤ 12 ms a frame",
                            fmt(med) + " ms (median of " + std::to_string(plan_.views) + " views)",
                            verdict(med <= 12.0)});
+      if (mri() && mode == RenderMode::Iso && size == 512 && !plan_.clip.active())
+        checks_.push_back({"MRI 512²: the brain's isosurface ≤ 8 ms a frame",
+                           fmt(med) + " ms (median of " + std::to_string(plan_.views) + " views)",
+                           verdict(med <= 8.0)});
     }
   }
+
+  /// The isovalue the modes table renders: the MRI's brain surface (60 of its 0–130: the
+  /// boundary of the brain and the dark space around it), else the middle of the range.
+  double isovalue() const { return mri() ? 60.0 : 0.5 * (v_.minValue() + v_.maxValue()); }
 
   /// Each leaf size on the same views: what the default is chosen by.
   void leafSizes() {

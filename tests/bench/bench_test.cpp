@@ -62,7 +62,8 @@ TEST(Bench, WritesThePapersTablePerInstructionSet) {
   // An octant's frame marches fewer samples than the whole one (its time is the benchmark's).
   EXPECT_LT(cuts[1].at("samples").get<double>(), cuts[0].at("samples").get<double>());
   const nlohmann::json& modes = j.at("scenes").at("turbulence-256").at("modes");
-  ASSERT_EQ(modes.size(), 4u) << modes.dump();
+  ASSERT_EQ(modes.size(), 5u) << modes.dump();
+  EXPECT_EQ(modes[4].at("mode"), "iso");
   EXPECT_EQ(modes[1].at("mode"), "mip");
   EXPECT_GT(modes[1].at("median_ms").get<double>(), 0.0);
   EXPECT_NE(r.out.find("| minip | "), std::string::npos) << r.out;
