@@ -161,63 +161,118 @@ HWY_NOINLINE void ProjectTyped(const MarchParams& p, const MarchRays& R, Project
   *samples += taken;
 }
 
-/// The isosurface mode's search (isoScalar's twin): jobs side by side, a lane per job, each
-/// lane stopping at its first pair of consecutive samples on different sides of the isovalue.
+/// The isosurface mode's lanes: each one's job (its ray's rebased origin, direction, jitter and
+/// lattice row; its first, next and end sample) and the side of its last sample.
+struct IsoSlots {
+  static constexpr int kMax = HWY_MAX_BYTES / 4;
+  HWY_ALIGN float o[3][kMax], d[3][kMax], jit[kMax];
+  HWY_ALIGN std::int32_t k0[kMax], k[kMax], end[kMax], row[kMax], ray[kMax], before[kMax];
+
+  void take(int l, const MarchParams& p, const MarchRays& R, const MarchJob& job) {
+    const int r = job.ray;
+    for (int a = 0; a < 3; ++a) {
+      o[a][l] = R.o[a][r];
+      d[a][l] = R.dir[a][r];
+    }
+    jit[l] = R.jitter[r];
+    k0[l] = k[l] = job.k0;
+    end[l] = job.k1;
+    row[l] = r * p.latticeStride;
+    ray[l] = r;
+    before[l] = 0;
+  }
+  void clear(int l) {
+    for (int a = 0; a < 3; ++a) o[a][l] = d[a][l] = 0.0f;
+    jit[l] = 0.0f;
+    k0[l] = k[l] = end[l] = row[l] = before[l] = 0;
+    ray[l] = -1;
+  }
+};
+
+/// The isosurface mode's search (isoScalar's twin): a lane per job, each stopping at its first
+/// pair of consecutive samples on different sides of the isovalue; persistent lanes, as the
+/// projection kernel's (a lane whose job ends takes the next once two are idle).
 template <typename T>
 HWY_NOINLINE void IsoTyped(const MarchParams& p, const MarchRays& R, ProjectRays& out,
                            const MarchJob* jobs, int count, std::uint64_t* samples) {
   const DF df;
   const DI di;
-  constexpr int kMax = HWY_MAX_BYTES / 4;
   const int N = static_cast<int>(hn::Lanes(df));
   const VI sy = hn::Set(di, p.vol.n[1] > 1 ? static_cast<std::int32_t>(p.vol.stride[1]) : 0);
   const VI sz = hn::Set(di, p.vol.n[2] > 1 ? static_cast<std::int32_t>(p.vol.stride[2]) : 0);
   const VF dt = hn::Set(df, p.dt), iso = hn::Set(df, p.isoValue);
-  const VI one = hn::Set(di, 1), zero = hn::Zero(di);
+  const VI one = hn::Set(di, 1);
   std::uint64_t taken = 0;
-  for (int j0 = 0; j0 < count; j0 += N) {
-    HWY_ALIGN float o[3][kMax], d[3][kMax], jit[kMax];
-    HWY_ALIGN std::int32_t k[kMax], end[kMax], row[kMax];
-    for (int l = 0; l < N; ++l) {
-      const bool job = j0 + l < count;
-      const int r = job ? jobs[j0 + l].ray : 0;
-      for (int a = 0; a < 3; ++a) {
-        o[a][l] = job ? R.o[a][r] : 0.0f;
-        d[a][l] = job ? R.dir[a][r] : 0.0f;
+  IsoSlots S;
+  int next = 0;
+  for (int l = 0; l < N; ++l) {
+    if (next < count)
+      S.take(l, p, R, jobs[next++]);
+    else
+      S.clear(l);
+  }
+  VF ox, oy, oz, dx, dy, dz, j;
+  VI vk0, vk, vEnd, vLast, vRow, before;
+  auto load = [&] {
+    ox = hn::Load(df, S.o[0]);
+    oy = hn::Load(df, S.o[1]);
+    oz = hn::Load(df, S.o[2]);
+    dx = hn::Load(df, S.d[0]);
+    dy = hn::Load(df, S.d[1]);
+    dz = hn::Load(df, S.d[2]);
+    j = hn::Load(df, S.jit);
+    vk0 = hn::Load(di, S.k0);
+    vk = hn::Load(di, S.k);
+    vEnd = hn::Load(di, S.end);
+    vLast = hn::Max(hn::Sub(vEnd, one), vk0);  // (the job's last sample: the lattice's bound)
+    vRow = hn::Load(di, S.row);
+    before = hn::Load(di, S.before);
+  };
+  load();
+  while (true) {
+    const auto liveI = hn::Lt(vk, vEnd);
+    const int live = static_cast<int>(hn::CountTrue(di, liveI));
+    if (live == 0 || (live <= N - 2 && next < count)) {
+      // Lanes whose job ended (at its end, or at its crossing) take the next; none left: done.
+      hn::Store(vk, di, S.k);
+      hn::Store(vEnd, di, S.end);
+      hn::Store(before, di, S.before);
+      bool busy = false;
+      for (int l = 0; l < N; ++l) {
+        if (S.ray[l] >= 0 && S.k[l] < S.end[l]) {
+          busy = true;
+          continue;
+        }
+        if (next < count) {
+          S.take(l, p, R, jobs[next++]);
+          busy = true;
+        } else {
+          S.clear(l);
+        }
       }
-      jit[l] = job ? R.jitter[r] : 0.0f;
-      k[l] = job ? jobs[j0 + l].k0 : 0;
-      end[l] = job ? jobs[j0 + l].k1 : 0;
-      row[l] = r * p.latticeStride;
+      if (!busy) break;
+      load();
+      continue;
     }
-    const VF ox = hn::Load(df, o[0]), oy = hn::Load(df, o[1]), oz = hn::Load(df, o[2]);
-    const VF dx = hn::Load(df, d[0]), dy = hn::Load(df, d[1]), dz = hn::Load(df, d[2]);
-    const VF j = hn::Load(df, jit);
-    const VI vk0 = hn::Load(di, k), vRow = hn::Load(di, row);
-    VI vk = vk0, vEnd = hn::Load(di, end), before = zero;
-    while (true) {
-      const auto liveI = hn::Lt(vk, vEnd);
-      if (hn::AllFalse(di, liveI)) break;
-      taken += hn::CountTrue(di, liveI);
-      const auto liveF = hn::RebindMask(df, liveI);
-      const VF tau =
-          p.lattice ? hn::GatherIndex(df, p.lattice, hn::Add(vRow, vk)) : UniformTau(vk, j, dt);
-      const VF t = hn::IfThenElseZero(liveF, tau);
-      const Fetched f = Fetch<T>(p.vol, hn::MulAdd(t, dx, ox), hn::MulAdd(t, dy, oy),
-                                 hn::MulAdd(t, dz, oz), sy, sz, true);
-      const VI inside = hn::IfThenElseZero(hn::RebindMask(di, hn::Ge(f.value, iso)), one);
-      const auto crossed = hn::And(liveI, hn::And(hn::Gt(vk, vk0), hn::Ne(inside, before)));
-      if (!hn::AllFalse(di, crossed)) {
-        HWY_ALIGN std::int32_t at[kMax], hit[kMax];
-        hn::Store(vk, di, at);
-        hn::Store(hn::IfThenElseZero(crossed, one), di, hit);
-        for (int l = 0; l < N; ++l)
-          if (hit[l]) out.crossing[jobs[j0 + l].ray] = at[l];
-        vEnd = hn::IfThenElse(crossed, vk, vEnd);  // those lanes' jobs end here
-      }
-      before = hn::IfThenElse(liveI, inside, before);
-      vk = hn::Add(vk, hn::IfThenElseZero(hn::AndNot(crossed, liveI), one));
+    taken += static_cast<std::uint64_t>(live);
+    // Every lane steps on (those past their end sample clamped points, discarded), so that no
+    // address waits on the previous sample's value: the crossing test feeds only the masks.
+    const VF t = p.lattice ? hn::GatherIndex(df, p.lattice, hn::Add(vRow, hn::Min(vk, vLast)))
+                           : UniformTau(vk, j, dt);
+    const Fetched f = Fetch<T>(p.vol, hn::MulAdd(t, dx, ox), hn::MulAdd(t, dy, oy),
+                               hn::MulAdd(t, dz, oz), sy, sz, true);
+    const VI inside = hn::IfThenElseZero(hn::RebindMask(di, hn::Ge(f.value, iso)), one);
+    const auto crossed = hn::And(liveI, hn::And(hn::Gt(vk, vk0), hn::Ne(inside, before)));
+    if (!hn::AllFalse(di, crossed)) {
+      HWY_ALIGN std::int32_t at[IsoSlots::kMax], hit[IsoSlots::kMax];
+      hn::Store(vk, di, at);
+      hn::Store(hn::IfThenElseZero(crossed, one), di, hit);
+      for (int l = 0; l < N; ++l)
+        if (hit[l]) out.crossing[S.ray[l]] = at[l];
+      vEnd = hn::IfThenElse(crossed, vk, vEnd);  // those lanes' jobs end here
     }
+    before = hn::IfThenElse(liveI, inside, before);
+    vk = hn::Add(vk, one);
   }
   *samples += taken;
 }
