@@ -105,6 +105,8 @@ const char* kRenderHelp =
     "                             coordinates)\n"
     "  --clip-plane NX,NY,NZ,D    keep only the half-space NX x + NY y + NZ z <= D (world\n"
     "                             coordinates); repeat for up to 6 planes\n"
+    "  --capped                   draw the cuts as opaque caps where the transfer function\n"
+    "                             shows the value there\n"
     "  --threads N                worker threads for loading, the BVH and the frames\n"
     "                             (default: all cores)\n"
     "  --repeat N                 render the frame N times (timing)\n"
@@ -274,7 +276,7 @@ Args renderArgs(const std::vector<std::string>& argv) {
                                "--crop",       "--clip-plane",
                                "--mode",       "--turntable",
                                "--iso",        "--iso-opacity"},
-              {"--stats", "--transparent", "--pre-integration", "--no-bvh"});
+              {"--stats", "--transparent", "--pre-integration", "--no-bvh", "--capped"});
 }
 
 RenderCommandOptions applyRenderOptions(const Args& args, const Volume& volume, bool fromSession,
@@ -334,6 +336,7 @@ RenderCommandOptions applyRenderOptions(const Args& args, const Volume& volume, 
   }
   if (args.has("--threads")) f.threads = args.integer("--threads", 0, 0, 1024);
   applyClipOptions(args, f.clip);
+  if (args.has("--capped")) f.clip.capped = true;
   if (args.has("--mode")) f.mode = parseRenderMode(args.get("--mode"), "--mode");
   if (args.has("--iso")) {
     f.iso.value = args.number("--iso", 0);

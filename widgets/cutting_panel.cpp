@@ -7,6 +7,7 @@
 #include <QLabel>
 #include <QListWidget>
 #include <QPushButton>
+#include <QSignalBlocker>
 #include <QSlider>
 #include <QVBoxLayout>
 #include <algorithm>
@@ -58,6 +59,12 @@ CuttingPanel::CuttingPanel(QWidget* parent) : QWidget(parent) {
   auto* layout = new QVBoxLayout(this);
   buildCrop(layout);
   buildPlanes(layout);
+  capped_ = new QCheckBox(tr("Cap the cuts"), this);
+  capped_->setObjectName("capCuts");
+  capped_->setToolTip(
+      tr("Draw the cut surfaces opaque, in the transfer function's colour of the value there"));
+  layout->addWidget(capped_);
+  connect(capped_, &QCheckBox::toggled, this, [this] { edited(); });
   layout->addStretch(1);
   showCrop();
   showPlanes();
@@ -178,6 +185,10 @@ void CuttingPanel::setVolumeBox(glm::dvec3 lo, glm::dvec3 hi) {
 
 void CuttingPanel::setClip(const Clip& clip, const std::vector<glm::dvec4>& disabled) {
   cropBox_ = clip.box ? *clip.box : CropBox{boxLo_, boxHi_};
+  {
+    const QSignalBlocker block(capped_);
+    capped_->setChecked(clip.capped);
+  }
   planes_.clear();
   for (const glm::dvec4& p : clip.planes) planes_.push_back({p, true});
   for (const glm::dvec4& p : disabled) planes_.push_back({p, false});
@@ -196,6 +207,7 @@ Clip CuttingPanel::clip() const {
   if (!(cropBox_ == CropBox{boxLo_, boxHi_})) c.box = cropBox_;
   for (const Plane& p : planes_)
     if (p.enabled) c.planes.push_back(p.p);
+  c.capped = capped_->isChecked();
   return c;
 }
 

@@ -81,6 +81,7 @@ class CuttingPanel : public QWidget {
   QLabel* cropLabel_[3];
   QPushButton *reset_, *clipHere_, *flip_, *delete_;
   QCheckBox* enabled_;
+  QCheckBox* capped_;  ///< clip.capped
   QSlider* planeSlider_;
   QListWidget* list_;
   bool updating_ = false;

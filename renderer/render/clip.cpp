@@ -29,12 +29,27 @@ void Clip::validate(const std::string& what) const {
   }
 }
 
-bool clipInterval(const Clip& clip, const Ray& ray, double t0, double t1, double* ta, double* tb) {
+bool clipInterval(const Clip& clip, const Ray& ray, double t0, double t1, double* ta, double* tb,
+                  glm::dvec3* entryNormal) {
   double lo = t0, hi = t1;
+  glm::dvec3 normal(0.0);
   if (clip.box) {
     double bn, bf;
     if (!intersectBox(ray, clip.box->lo, clip.box->hi, &bn, &bf)) return false;
-    lo = std::max(lo, bn);
+    if (bn > lo) {
+      lo = bn;
+      // The face entered: the slab whose near time is the box's entry.
+      for (int a = 0; a < 3; ++a) {
+        const double d = ray.direction[a];
+        if (d == 0.0) continue;
+        const double inv = 1.0 / d;  // (as intersectBox computes it)
+        const double near = ((d > 0 ? clip.box->lo[a] : clip.box->hi[a]) - ray.origin[a]) * inv;
+        if (near == bn) {
+          normal = glm::dvec3(0.0);
+          normal[a] = d > 0 ? -1.0 : 1.0;
+        }
+      }
+    }
     hi = std::min(hi, bf);
   }
   for (const glm::dvec4& p : clip.planes) {
@@ -45,14 +60,17 @@ bool clipInterval(const Clip& clip, const Ray& ray, double t0, double t1, double
       continue;
     }
     const double t = rest / along;  // n . x(t) <= d: t <= t for along > 0, t >= t for along < 0
-    if (along > 0.0)
+    if (along > 0.0) {
       hi = std::min(hi, t);
-    else
-      lo = std::max(lo, t);
+    } else if (t > lo) {
+      lo = t;
+      normal = glm::normalize(n);
+    }
   }
   if (!(lo <= hi)) return false;
   *ta = lo;
   *tb = hi;
+  if (entryNormal) *entryNormal = lo > t0 ? normal : glm::dvec3(0.0);
   return true;
 }
 

@@ -23,6 +23,7 @@ struct CropBox {
 struct Clip {
   std::optional<CropBox> box;      ///< absent: the volume's box
   std::vector<glm::dvec4> planes;  ///< (nx, ny, nz, d): keeps n . x <= d (world coordinates)
+  bool capped = false;             ///< opaque caps where rays enter through a cut
 
   bool active() const { return box.has_value() || !planes.empty(); }
   /// Finite numbers, lo <= hi, normals not zero, at most kMaxClipPlanes planes.
@@ -33,7 +34,10 @@ struct Clip {
 /// The part [ta, tb] of [t0, t1] where the ray is inside the crop box (closed, slab by slab as
 /// intersectBox) and every plane's closed half-space; false when there is none. A sample at t
 /// counts exactly when ta <= t <= tb (model section 9).
-bool clipInterval(const Clip& clip, const Ray& ray, double t0, double t1, double* ta, double* tb);
+bool clipInterval(const Clip& clip, const Ray& ray, double t0, double t1, double* ta, double* tb,
+                  glm::dvec3* entryNormal = nullptr);
+/// `entryNormal` (when given) receives the unit normal of the cut the ray enters through at ta
+/// when ta > t0 (a crop box face or a plane), else 0.
 
 /// The crop box met with the volume's box (lo > hi on some axis when they do not meet).
 CropBox clippedBox(const Clip& clip, glm::dvec3 boxMin, glm::dvec3 boxMax);

@@ -12,12 +12,14 @@
 #include <cstring>
 #include <memory>
 #include <mutex>
+#include <optional>
 
 #include "core/error.h"
 #include "core/timing.h"
 #include "kernels/dispatch.h"
 #include "render/arena.h"
 #include "render/packet_tracer.h"
+#include "render/reference_renderer.h"
 
 namespace voxplore {
 
@@ -81,6 +83,7 @@ struct FramePlan {
   std::shared_ptr<const TfTables> tables;
   /// The node classes the traversal reads when they are not the tables' (nodeClassesFor).
   std::shared_ptr<const std::vector<std::uint8_t>> classes;
+  std::optional<Shader> capShader;  ///< capped cuts' shading (FrameContext::capShader)
   std::vector<MarchStep> step;
   FrameContext ctx{};
   SampleSpacing spacing;
@@ -135,6 +138,11 @@ std::shared_ptr<const FramePlan> FastRenderer::plan(const FrameParams& f,
   else
     ctx.pixels = PixelRect{};  // (no pixel)
   ctx.clip = f.clip.active() ? &plan->frame.clip : nullptr;
+  ctx.capShader = nullptr;
+  if (ctx.clip && f.clip.capped && f.mode == RenderMode::Dvr) {
+    plan->capShader.emplace(volume_, f);
+    ctx.capShader = &*plan->capShader;
+  }
   ctx.mode = f.mode;
   plan->classes = nodeClassesFor(f, tables);
   ctx.nodeClass = plan->classes ? plan->classes->data() : tables.nodeClass.data();

@@ -668,7 +668,8 @@ void clipRays(const FrameContext& ctx, int px0, int py0, Packet& p) {
     const int x = px0 + p.pixel[r] % kPacket, y = py0 + p.pixel[r] / kPacket;
     const Ray ray = pixelRay(f.camera, ctx.rays.frame, x, y, f.width, f.height);
     double ta, tb;
-    if (!clipInterval(*ctx.clip, ray, p.t0[r], p.t1[r], &ta, &tb)) {
+    glm::dvec3 cut(0.0);
+    if (!clipInterval(*ctx.clip, ray, p.t0[r], p.t1[r], &ta, &tb, &cut)) {
       p.live &= ~(std::uint64_t{1} << r);
       p.clipLo[r] = kInf;
       p.clipHi[r] = -kInf;
@@ -676,6 +677,18 @@ void clipRays(const FrameContext& ctx, int px0, int py0, Packet& p) {
     }
     p.clipLo[r] = static_cast<float>(ta - p.t0[r]);
     p.clipHi[r] = static_cast<float>(tb - p.t0[r]);
+    if (ctx.capShader && cut != glm::dvec3(0.0)) {
+      // A capped cut (docs/rendering-model.md, section 9): the ray ends on it where the TF
+      // shows the value there.
+      const float q[3] = {p.rays.o[0][r] + p.clipLo[r] * p.rays.dir[0][r],
+                          p.rays.o[1][r] + p.clipLo[r] * p.rays.dir[1][r],
+                          p.rays.o[2][r] + p.clipLo[r] * p.rays.dir[2][r]};
+      const double v = sampleField(ctx.march, q, nullptr);
+      if (const auto cap = capPixel(f.tf, *ctx.capShader, v, cut, ray.direction)) {
+        for (int ch = 0; ch < 4; ++ch) p.rays.rgba[ch][r] = static_cast<float>((*cap)[ch]);
+        p.live &= ~(std::uint64_t{1} << r);
+      }
+    }
   }
 }
 

@@ -22,6 +22,7 @@
 #include "kernels/march.h"
 #include "kernels/ray_setup.h"
 #include "render/frame.h"
+#include "render/reference_renderer.h"
 #include "render/tf_tables.h"
 
 namespace voxplore {
@@ -51,6 +52,8 @@ struct FrameContext {
   /// The frame's crop box and clip planes, null when it has none (docs/rendering-model.md,
   /// section 9).
   const Clip* clip;
+  /// The frame's shading of capped cuts (clip.capped, DVR), null when it has none.
+  const Shader* capShader;
   /// Per BVH node: the tables' class (for the projection modes: only what they may skip), with
   /// nodes the clip cuts away marked empty.
   const std::uint8_t* nodeClass;

@@ -68,10 +68,14 @@ Shader::Shader(const Volume& volume, const FrameParams& f)
 
 glm::dvec3 Shader::shade(glm::dvec3 c, glm::dvec3 g, glm::dvec3 w) const {
   if (!lit_) return c;
-  const Lighting& L = lighting_;
   const double len = glm::length(g);
-  if (!(len > gradientFloor_)) return glm::clamp(c * (L.ka + L.kd), 0.0, 1.0);
-  const glm::dvec3 n = g / len;
+  if (!(len > gradientFloor_)) return glm::clamp(c * (lighting_.ka + lighting_.kd), 0.0, 1.0);
+  return shadeNormal(c, g / len, w);
+}
+
+glm::dvec3 Shader::shadeNormal(glm::dvec3 c, glm::dvec3 n, glm::dvec3 w) const {
+  if (!lit_) return c;
+  const Lighting& L = lighting_;
   const glm::dvec3 l = L.headlight ? -w : fixedL_;
   glm::dvec3 out = c * (L.ka + L.kd * std::abs(glm::dot(n, l)));
   if (specular_) {
@@ -79,6 +83,12 @@ glm::dvec3 Shader::shade(glm::dvec3 c, glm::dvec3 g, glm::dvec3 w) const {
     out += glm::dvec3(L.ks * std::pow(std::abs(glm::dot(n, h)), L.shininess));
   }
   return glm::clamp(out, 0.0, 1.0);
+}
+
+std::optional<glm::dvec4> capPixel(const TransferFunction& tf, const Shader& shader, double v,
+                                   glm::dvec3 normal, glm::dvec3 w) {
+  if (!(tf.opacityAt(v) > 0.0)) return std::nullopt;
+  return glm::dvec4(shader.shadeNormal(tf.colorAt(v), normal, w), 1.0);
 }
 
 namespace {
@@ -187,7 +197,16 @@ RaySample integrate(const Volume& volume, const FrameParams& f, const FrameSetup
   // Only samples inside the clipped region count, on the lattice anchored at t0
   // (docs/rendering-model.md, section 9).
   double ta = t0, tb = t1;
-  if (f.clip.active() && !clipInterval(f.clip, ray, t0, t1, &ta, &tb)) return out;
+  glm::dvec3 cut(0.0);
+  if (f.clip.active() && !clipInterval(f.clip, ray, t0, t1, &ta, &tb, &cut)) return out;
+  if (f.clip.capped && f.mode == RenderMode::Dvr && cut != glm::dvec3(0.0)) {
+    const double v = setup.field.sample(ray.origin + ta * ray.direction);
+    if (const auto cap = capPixel(f.tf, setup.shader, v, cut, ray.direction)) {
+      out.rgba = *cap;
+      out.shown = ta;
+      return out;
+    }
+  }
   if (projects(f.mode)) return project(f, setup, ray, t0, t1, ta, tb, jitter);
   if (f.mode == RenderMode::Iso) return isosurface(volume, f, setup, ray, t0, t1, ta, tb, jitter);
 

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <limits>
+#include <optional>
 #include <vector>
 
 #include "core/image.h"
@@ -33,6 +34,8 @@ class Shader {
  public:
   Shader(const Volume& volume, const FrameParams& frame);
   glm::dvec3 shade(glm::dvec3 c, glm::dvec3 g, glm::dvec3 w) const;
+  /// shade() with a unit normal given, whatever the gradient floor (a cap's cut face).
+  glm::dvec3 shadeNormal(glm::dvec3 c, glm::dvec3 n, glm::dvec3 w) const;
   bool lit() const { return lit_; }
 
  private:
@@ -41,6 +44,12 @@ class Shader {
   glm::dvec3 fixedL_;  ///< world direction towards a fixed light
   double gradientFloor_;
 };
+
+/// A capped cut's pixel (docs/rendering-model.md, section 9): for a ray entering the clipped
+/// region through a cut with unit normal `normal` where the field's value is v, (c_lit, 1) when
+/// the transfer function's opacity at v is above 0; nothing otherwise.
+std::optional<glm::dvec4> capPixel(const TransferFunction& tf, const Shader& shader, double v,
+                                   glm::dvec3 normal, glm::dvec3 w);
 
 /// The colour and opacity a ray accumulates; exposed for tests of single rays.
 struct RaySample {

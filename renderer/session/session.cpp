@@ -119,6 +119,7 @@ Clip clipFromJson(ObjectReader& top, const std::string& what, Session& s) {
     clip.box = CropBox{{lo[0], lo[1], lo[2]}, {hi[0], hi[1], hi[2]}};
   }
   if (c.has("planes")) clip.planes = planesFromJson(c.at("planes"), "clip.planes", what);
+  clip.capped = c.boolean("capped", false);
   clip.validate(what + ": clip");
   if (c.has("disabledPlanes")) {
     s.disabledPlanes = planesFromJson(c.at("disabledPlanes"), "clip.disabledPlanes", what);
@@ -323,7 +324,7 @@ json toJson(const Session& s) {
   if (f.threads) r["threads"] = f.threads;
   r["background"] = {s.background.r, s.background.g, s.background.b, s.background.a};
   j["render"] = r;
-  if (f.clip.active() || !s.disabledPlanes.empty()) {
+  if (f.clip.active() || f.clip.capped || !s.disabledPlanes.empty()) {
     json c = json::object();
     if (f.clip.box) {
       const CropBox& b = *f.clip.box;
@@ -339,6 +340,7 @@ json toJson(const Session& s) {
       for (const glm::dvec4& p : s.disabledPlanes) ps.push_back({p.x, p.y, p.z, p.w});
       c["disabledPlanes"] = ps;
     }
+    if (f.clip.capped) c["capped"] = true;
     j["clip"] = c;
   }
   return j;

@@ -175,6 +175,31 @@ class CutTests : public QObject {
     QCOMPARE(w.view()->frameImage(), freshImage(w));
   }
 
+  void cappingTheCutsMakesThemOpaqueAndSurvivesASession() {
+    QTemporaryDir dir;
+    const QString path = dir.filePath("capped.voxplore");
+    MainWindow w;
+    QVERIFY(test::showSample(w, 900, 640));
+    raiseDock(w, "cuttingDock");
+    CuttingPanel* cut = w.cuttingPanel();
+    click(cut->clipHereButton());
+    QTRY_VERIFY_WITH_TIMEOUT(converged(w), 60000);
+    const QImage open = w.view()->frameImage();
+    auto* cap = cut->findChild<QCheckBox*>("capCuts");
+    QVERIFY(cap && !cap->isChecked());
+    QVERIFY(!w.currentFrame().clip.capped);
+    click(cap);
+    QVERIFY(w.currentFrame().clip.capped);
+    QVERIFY(w.isWindowModified());
+    expectNewImage(w, open);
+    QCOMPARE(w.view()->frameImage(), freshImage(w));
+    QVERIFY(w.saveSessionTo(path));
+    MainWindow again;
+    openAndConverge(again, path);
+    QVERIFY(again.currentFrame().clip.capped);
+    QVERIFY(again.cuttingPanel()->findChild<QCheckBox*>("capCuts")->isChecked());
+  }
+
   void aDisabledPlaneReopensDisabledAndANewVolumeResetsTheCut() {
     QTemporaryDir dir;
     const QString path = dir.filePath("cut.voxplore");

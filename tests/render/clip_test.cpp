@@ -331,6 +331,55 @@ TEST(Clip, ACropToOneOctantMarchesAFractionOfTheSamples) {
   EXPECT_EQ(nothing.leavesMarched, 0u);
 }
 
+TEST(Clip, ACappedCutIsAnOpaqueLitFaceWhereTheTransferFunctionShowsTheValue) {
+  // The ramp f = 4 x + 1 cut at x >= 5.3 (entering through the plane -x <= -5.3): the cap's
+  // value is 22.2, lit by the headlight along the plane's normal (|n . l| = 1).
+  const Volume v = makeVolume({16, 16, 16}, [](int i, int, int) { return 4.0 * i + 1; });
+  FrameParams f = constantFrame(0.3, {0.2, 0.4, 0.6});
+  f.tf.opacity = {{20.0, 0.0}, {30.0, 0.5}};
+  f.tf.color = {{0.0, {0.2, 0.4, 0.6}}};
+  f.lighting.mode = LightingMode::Diffuse;
+  f.clip.planes = {{-1, 0, 0, -5.3}};
+  const RaySample open = integrateRayReference(v, f, kAlongX);
+  f.clip.capped = true;
+  const RaySample capped = integrateRayReference(v, f, kAlongX);
+  const double lit = std::min(1.0, f.lighting.ka + f.lighting.kd);
+  for (int ch = 0; ch < 3; ++ch) expectNear(capped.rgba[ch], lit * glm::dvec3(0.2, 0.4, 0.6)[ch]);
+  EXPECT_EQ(capped.rgba.a, 1.0);
+  EXPECT_LT(open.rgba.a, 0.999);
+  // Where the TF hides the value at the cut (x >= 3: 13), there is no cap; nor where the ray
+  // enters through the volume's own face (a crop box that begins at it).
+  f.clip.planes = {{-1, 0, 0, -3}};
+  const RaySample hidden = integrateRayReference(v, f, kAlongX);
+  f.clip.capped = false;
+  EXPECT_EQ(hidden.rgba, integrateRayReference(v, f, kAlongX).rgba);
+  f.clip.planes.clear();
+  f.clip.box = CropBox{{0, 0, 0}, {10, 15, 15}};
+  f.tf.opacity = {{0.0, 0.3}};
+  const glm::dvec4 uncapped = integrateRayReference(v, f, kAlongX).rgba;
+  f.clip.capped = true;
+  EXPECT_EQ(integrateRayReference(v, f, kAlongX).rgba, uncapped);
+}
+
+TEST(Clip, CappedCutsOfTheFastRendererAreTheReferences) {
+  int withCaps = 0;
+  for (const test::Scene& s : test::kScenes) {
+    const Volume v = generateVolume(s.kind, s.dims, s.type, 7);
+    FrameParams f = test::frameFor(s, v);
+    f.clip = cutsFor(v)[2].second;  // a crop box and a plane
+    f.clip.capped = true;
+    FastRenderer fast(v, 8);
+    const Image ref = renderReference(v, f);
+    int opaque = 0;
+    for (const glm::vec4& p : ref.pixels) opaque += p.a == 1.0f;
+    withCaps += opaque > 10;  // (from inside the volume the cuts may lie out of view)
+    expectClose(fast.render(f), ref, 1.0 / 255, std::string(s.name) + " capped");
+    expectClose(fast.render(f, nullptr, {.kernel = KernelKind::Scalar}), ref, 1.0 / 255,
+                std::string(s.name) + " capped scalar");
+  }
+  EXPECT_GE(withCaps, 5);
+}
+
 TEST(Clip, ABadCropOrPlaneIsRefusedInOneSentence) {
   auto refused = [](const Clip& c) {
     try {

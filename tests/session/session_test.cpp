@@ -89,6 +89,14 @@ TEST(Session, ACropBoxAndClipPlanesAreKeptAndAnOldSessionHasNone) {
   saveSession(s, dir.file("c.voxplore"));
   const Session back = loadSession(dir.file("c.voxplore"));
   EXPECT_EQ(back.frame.clip, s.frame.clip);
+  EXPECT_FALSE(back.frame.clip.capped);
+  // Capped cuts, and a bad value for it.
+  j["clip"]["capped"] = true;
+  EXPECT_TRUE(sessionFromJson(j, "capped").frame.clip.capped);
+  EXPECT_TRUE(toJson(sessionFromJson(j, "capped"))["clip"]["capped"].get<bool>());
+  j["clip"]["capped"] = "yes";
+  test::expectErrorContaining([&] { sessionFromJson(j, "s"); }, {"clip.capped"});
+  j["clip"].erase("capped");
   // Planes alone, and a box alone.
   j["clip"].erase("box");
   EXPECT_FALSE(sessionFromJson(j, "planes").frame.clip.box.has_value());
