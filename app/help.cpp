@@ -139,6 +139,8 @@ file, which is offered back if Voxplore did not close normally.</p>
 <p>File &gt; Export Screenshot (Ctrl+E) renders the scene off-screen at full quality at any size
 up to 8192 x 8192 and writes PNG, TIFF or EXR, with the scene in the file's metadata; the
 pixels are those of <tt>voxplore render --session</tt>.</p>
+<p>File &gt; Export Animation renders a turntable (N frames turning once about the view's up
+axis) to numbered images, with Cancel, and an MP4 when ffmpeg is installed.</p>
 )");
   showPage(parent, "userGuide", QObject::tr("Voxplore user guide"), html, QSize(620, 640));
 }

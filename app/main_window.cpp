@@ -23,6 +23,7 @@
 #include <QVBoxLayout>
 #include <glm/geometric.hpp>
 
+#include "animation_export.h"
 #include "autosave.h"
 #include "camera_control.h"
 #include "cutting_panel.h"
@@ -87,6 +88,7 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
               showError(message);
             emit exportFinished(outcome == ScreenshotExport::Outcome::Written, message);
           });
+  setUpAnimationExport();
   buildDocks();
   buildMenus();
   buildStatusBar();
@@ -299,6 +301,9 @@ void MainWindow::buildFileMenu() {
       exportScreenshot(r->path, r->width, r->height, r->transparent, r->legend);
   });
   shot->setShortcut(QKeySequence(Qt::CTRL | Qt::Key_E));
+  file->addAction(tr("Export &Animation..."), this, [this] {
+    if (const auto r = askAnimation(this, view_->frameSize())) exportAnimation(*r);
+  });
   file->addSeparator();
   QAction* quit = file->addAction(tr("&Quit"), this, &QWidget::close);
   withShortcut(quit, QKeySequence::Quit, QKeySequence(Qt::CTRL | Qt::Key_Q));

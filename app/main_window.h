@@ -37,9 +37,11 @@ struct RenderSettings;
 
 namespace voxplore::app {
 
+class AnimationExport;
 class Autosave;
 class CursorProbe;
 class ScreenshotExport;
+struct AnimationRequest;
 
 class MainWindow : public QMainWindow {
   Q_OBJECT
@@ -66,6 +68,10 @@ class MainWindow : public QMainWindow {
   /// shows it.
   void exportScreenshot(const QString& path, int width, int height, bool transparent,
                         bool legend = false);
+  /// Renders the turntable of the current scene (app/animation_export.h) and writes its frames;
+  /// returns at once, animationFinished reports.
+  void exportAnimation(const AnimationRequest& request);
+  AnimationExport* animationExport() const { return animation_; }
 
   /// Errors go to errorShown (and lastError) instead of a dialog, and no recovery is offered at
   /// start: for tests and scripts. Questions (unsaved changes) are still asked.
@@ -127,6 +133,7 @@ class MainWindow : public QMainWindow {
   void sessionOpened();
   void errorShown(const QString& message);
   void exportFinished(bool ok, const QString& message);
+  void animationFinished(bool ok, const QString& message);
 
  protected:
   void closeEvent(QCloseEvent*) override;
@@ -212,6 +219,8 @@ class MainWindow : public QMainWindow {
   VolumeLoader* loader_ = nullptr;
   Autosave* autosave_ = nullptr;
   ScreenshotExport* export_ = nullptr;
+  AnimationExport* animation_ = nullptr;
+  void setUpAnimationExport();  ///< (main_window_animation.cpp)
 
   WindowState state_ = WindowState::Empty;
   std::optional<PendingLoad> pending_;  ///< while Loading

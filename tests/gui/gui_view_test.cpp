@@ -3,18 +3,21 @@
 // fit, and the colour legend (its setting, its drawing, its place in exported screenshots).
 #include <QComboBox>
 #include <QDockWidget>
+#include <QFile>
 #include <QSettings>
 #include <QStatusBar>
 #include <QTemporaryDir>
 #include <cmath>
 #include <glm/geometric.hpp>
 
+#include "animation_export.h"
 #include "camera_control.h"
 #include "cursor_probe.h"
 #include "gui_test_util.h"
 #include "gui_tests.h"
 #include "io/image_io.h"
 #include "settings_panel.h"
+#include "turntable.h"
 
 using namespace voxplore;
 using test::converged;
@@ -220,6 +223,46 @@ class ViewTests : public QObject {
     // Only the legend's corner differs: the left half is the render's.
     for (int y = 0; y < plain.height; ++y)
       for (int x = 0; x < plain.width / 2; ++x) QVERIFY(plain.at(x, y) == legend.at(x, y));
+  }
+
+  void anAnimationWritesItsTurningFramesAndCanBeCancelled() {
+    QTemporaryDir dir;
+    MainWindow w;
+    QVERIFY(showSample(w, 800, 600));
+    QSignalSpy done(&w, &MainWindow::animationFinished);
+    app::AnimationRequest r;
+    r.pattern = dir.filePath("turn_%03d.png");
+    r.frames = 4;
+    r.width = 64;
+    r.height = 48;
+    w.exportAnimation(r);
+    QTRY_VERIFY_WITH_TIMEOUT(done.count() == 1, 120000);
+    QVERIFY(done.at(0).at(0).toBool());
+    QVERIFY(done.at(0).at(1).toString().contains("Wrote 4 frames"));
+    // Frame i is the scene turned by i quarter turns about its up axis, as rendered headless.
+    FrameParams f = w.session().frame;
+    f.width = 64;
+    f.height = 48;
+    for (int i = 0; i < 4; ++i) {
+      const std::string name = frameFileName(r.pattern.toStdString(), i);
+      FrameParams g = f;
+      g.camera = turnAboutUp(f.camera, 90.0 * i);
+      ImageWriteOptions wo;
+      wo.background = glm::vec4(w.session().background);
+      const std::string expected = dir.filePath("expected.png").toStdString();
+      writeImage(w.renderer()->render(g), expected, wo);
+      QVERIFY(readImage(name).pixels == readImage(expected).pixels);
+    }
+    QVERIFY(!QFile::exists(QString::fromStdString(frameFileName(r.pattern.toStdString(), 4))));
+    // Cancelled at once: it says so and stops before its last frame.
+    r.pattern = dir.filePath("long_%03d.png");
+    r.frames = 400;
+    w.exportAnimation(r);
+    w.animationExport()->cancel();
+    QTRY_VERIFY_WITH_TIMEOUT(done.count() == 2, 120000);
+    QVERIFY(!done.at(1).at(0).toBool());
+    QVERIFY(done.at(1).at(1).toString().contains("cancelled"));
+    QVERIFY(!QFile::exists(QString::fromStdString(frameFileName(r.pattern.toStdString(), 399))));
   }
 };
 
