@@ -18,6 +18,7 @@
 
 #include <cfloat>
 #include <cmath>
+#include <functional>
 #include <glm/geometric.hpp>
 #include <limits>
 
@@ -475,6 +476,105 @@ INSTANTIATE_TEST_SUITE_P(Cases, Stress, ::testing::ValuesIn(cases()),
                              if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
                            return n;
                          });
+
+/// Degenerate cuts and the other render modes: a plane parallel to the view through voxel
+/// centres, one on the volume's face, a crop box of zero thickness, one outside the volume, six
+/// planes leaving a sliver, an isovalue every voxel of a plateau holds exactly, an isovalue
+/// beyond the range, MIP of a constant volume, capped cuts through a box face. Each: finite,
+/// premultiplied pixels, the fast renderer within 1/255 of the reference on every instruction
+/// set and the scalar kernels, with and without the BVH, and bounded work.
+TEST(StressCuts, DegenerateCutsAndModesStayFiniteBoundedAndMatchTheReference) {
+  struct CutCase {
+    std::string name;
+    std::shared_ptr<Volume> volume;
+    FrameParams frame;
+  };
+  std::vector<CutCase> cases;
+  const auto blob = blobVolume({24, 20, 16});
+  const glm::dvec3 lo = blob->boxMin(), hi = blob->boxMax(), mid = 0.5 * (lo + hi);
+  FrameParams base;
+  base.width = base.height = 24;
+  base.tf = rampTf(blob->minValue(), blob->maxValue());
+  base.camera = fitCamera(lo, hi, 30, 20, 1.0);
+  auto add = [&](const std::string& name, const std::function<void(FrameParams&)>& edit,
+                 std::shared_ptr<Volume> v = nullptr) {
+    CutCase c{name, v ? v : blob, base};
+    edit(c.frame);
+    cases.push_back(c);
+  };
+  add("plane through voxel centres", [&](FrameParams& f) { f.clip.planes = {{1, 0, 0, 11.0}}; });
+  add("plane on the volume's face", [&](FrameParams& f) { f.clip.planes = {{-1, 0, 0, -lo.x}}; });
+  add("plane keeping nothing", [&](FrameParams& f) { f.clip.planes = {{1, 0, 0, lo.x - 1}}; });
+  add("crop box of zero thickness", [&](FrameParams& f) {
+    f.clip.box = CropBox{{lo.x, lo.y, mid.z}, {hi.x, hi.y, mid.z}};
+  });
+  add("crop box outside the volume", [&](FrameParams& f) {
+    f.clip.box = CropBox{hi + 1.0, hi + 5.0};
+  });
+  add("six planes leaving a sliver", [&](FrameParams& f) {
+    f.clip.planes = {{1, 0, 0, mid.x + 0.3}, {-1, 0, 0, -(mid.x - 0.3)},
+                     {0, 1, 0, hi.y},        {0, -1, 0, -lo.y},
+                     {0, 0, 1, hi.z},        {0, 0, -1, -lo.z}};
+  });
+  add("capped cut through a box face", [&](FrameParams& f) {
+    f.clip.box = CropBox{lo, {mid.x, hi.y, hi.z}};
+    f.clip.capped = true;
+  });
+  add("isovalue beyond the range", [&](FrameParams& f) {
+    f.mode = RenderMode::Iso;
+    f.iso.value = 1e6;
+  });
+  const auto plateau = std::make_shared<Volume>(
+      test::makeVolume({16, 16, 16}, [](int i, int, int) { return i < 8 ? 50.0 : 10.0 * i; }));
+  add(
+      "isovalue of a plateau's every voxel",
+      [&](FrameParams& f) {
+        f.mode = RenderMode::Iso;
+        f.iso.value = 50.0;
+        f.camera = fitCamera(plateau->boxMin(), plateau->boxMax(), 30, 20, 1.0);
+      },
+      plateau);
+  const auto constant =
+      std::make_shared<Volume>(test::makeVolume({12, 12, 12}, [](int, int, int) { return 7.0; }));
+  for (RenderMode m : {RenderMode::Mip, RenderMode::MinIp, RenderMode::Average})
+    add(
+        std::string(renderModeName(m)) + " of a constant volume",
+        [&](FrameParams& f) {
+          f.mode = m;
+          f.tf.opacity = {{0.0, 0.5}};
+          f.camera = fitCamera(constant->boxMin(), constant->boxMax(), 30, 20, 1.0);
+        },
+        constant);
+  for (const CutCase& c : cases) {
+    SCOPED_TRACE(c.name);
+    const Volume& vol = *c.volume;
+    RenderStats rs;
+    const Image ref = renderReference(vol, c.frame, &rs);
+    expectValidPixels(ref, "reference");
+    const double needed = double(c.frame.width) * c.frame.height *
+                          (glm::length(vol.boxMax() - vol.boxMin()) /
+                               (c.frame.sampling.step * referenceLength(c.frame, vol)) +
+                           2.0);
+    EXPECT_LE(double(rs.samples), 3.0 * needed);
+    FastRenderer fast(vol, 4);
+    std::vector<std::int64_t> targets = simdTargets();
+    targets.push_back(0);
+    for (std::int64_t target : targets) {
+      if (target) forceSimdTarget(target);
+      const KernelKind kernel = target ? KernelKind::Simd : KernelKind::Scalar;
+      for (bool bvh : {true, false}) {
+        const std::string what =
+            (target ? simdTargetName() : std::string("scalar")) + (bvh ? " bvh" : " no-bvh");
+        FastStats fs;
+        const Image img = fast.render(c.frame, &fs, {.bvh = bvh, .kernel = kernel});
+        expectValidPixels(img, what);
+        EXPECT_LE(compareImages(img, ref).maxAbs, 1.0 / 255) << what;
+        EXPECT_LE(double(fs.samples), 3.0 * needed) << what;
+      }
+    }
+    forceSimdTarget(0);
+  }
+}
 
 }  // namespace
 }  // namespace voxplore
