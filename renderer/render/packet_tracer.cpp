@@ -155,6 +155,29 @@ class PacketTracer {
     held_ = held;
   }
 
+  /// MIP and MinIP: the bits (x + 4 y + 16 z) of the leaf's blocks whose range can beat what
+  /// every live ray holds (held_), kAllBlocks when all can or the leaf has no blocks.
+  std::uint64_t blocksThatBeat(const BvhNode& n) const {
+    const Bvh& bvh = *ctx_.bvh;
+    const int nB = bvh.blocksPerAxis();
+    if (nB == 0) return TfTables::kAllBlocks;
+    const SlabRange* blocks = bvh.blocks(bvh.brickIndex(n));
+    const int nb[3] = {bvh.brickBlocks(0, n.lo[0]), bvh.brickBlocks(1, n.lo[1]),
+                       bvh.brickBlocks(2, n.lo[2])};
+    const bool mip = ctx_.mode == RenderMode::Mip;
+    std::uint64_t mask = 0, all = 0;
+    for (int z = 0; z < nb[2]; ++z)
+      for (int y = 0; y < nb[1]; ++y)
+        for (int x = 0; x < nb[0]; ++x) {
+          const SlabRange& b = blocks[x + nB * (y + nB * z)];
+          const std::uint64_t bit = std::uint64_t{1} << (x + 4 * y + 16 * z);
+          all |= bit;
+          if (b.lo > b.hi) continue;  // (past the brick's cells)
+          if (mip ? bvh.levelHigh(b.hi) > held_ : bvh.levelLow(b.lo) < held_) mask |= bit;
+        }
+    return mask == all ? TfTables::kAllBlocks : mask;
+  }
+
   /// MIP and MinIP: true when ray r already holds what no sample of the leaf being queued can
   /// beat (its maximum at least the leaf's, or its minimum at most).
   bool holds(int r) const {
@@ -371,10 +394,17 @@ class PacketTracer {
             continue;
           }
           if (projecting_ || iso_) {
-            // Every sample counts: the leaf whole (the boxes and blocks are the TF's emptiness).
-            leaf_ = &n;
-            queueRuns(ids, m, first, pl);
-            leaf_ = nullptr;
+            // Every sample counts: the leaf whole (the boxes and blocks are the TF's
+            // emptiness), but for MIP and MinIP only from the first to the last block that can
+            // beat what every live ray holds.
+            const std::uint64_t beat = pruning_ ? blocksThatBeat(n) : TfTables::kAllBlocks;
+            if (beat != 0) {
+              LeafOccupancy occ;
+              if (beat != TfTables::kAllBlocks) occ = occupancyOf(n, beat);
+              leaf_ = &n;
+              queueRuns(ids, m, first, pl, nullptr, beat != TfTables::kAllBlocks ? &occ : nullptr);
+              leaf_ = nullptr;
+            }
           } else if (n.child() != 0) {
             // Over the box of its leaves' boxes (outside it every cell's corners have opacity 0).
             queueRuns(ids, m, first, boxPlanes(n, pl, T.nodeBox[node]));
