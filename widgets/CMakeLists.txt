@@ -3,6 +3,7 @@
 add_library(voxplore_widgets STATIC
   display.cpp
   render_view.cpp
+  slice_view.cpp
   tf_editor.cpp
   tf_toolbar.cpp
   raw_import_dialog.cpp
