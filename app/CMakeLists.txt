@@ -15,7 +15,7 @@ target_link_libraries(voxplore_cli PUBLIC voxplore_cli_common voxplore_bench
 target_compile_definitions(voxplore_cli PRIVATE VOXPLORE_VERSION="${PROJECT_VERSION}")
 
 # The desktop application's window (a library so the GUI tests drive the real window).
-add_library(voxplore_gui STATIC gui.cpp main_window.cpp main_window_cut.cpp main_window_view.cpp cursor_probe.cpp autosave.cpp camera_control.cpp file_memory.cpp
+add_library(voxplore_gui STATIC gui.cpp main_window.cpp main_window_cut.cpp main_window_view.cpp main_window_slices.cpp cursor_probe.cpp autosave.cpp camera_control.cpp file_memory.cpp
             help.cpp screenshot_export.cpp volume_loader.cpp)
 set_target_properties(voxplore_gui PROPERTIES AUTOMOC ON)
 target_include_directories(voxplore_gui PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

@@ -69,7 +69,7 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
   resize(size);
   view_ = new widgets::RenderView(this);
   view_->setObjectName("renderView");
-  setCentralWidget(view_);
+  buildCentre();
   setAcceptDrops(true);  // a volume or session dropped on the window opens
   loader_ = new VolumeLoader(this);
   connect(loader_, &VolumeLoader::loaded, this, &MainWindow::loadFinished);

@@ -9,16 +9,19 @@
 #include <QMainWindow>
 #include <QPointF>
 #include <QTimer>
+#include <array>
 #include <memory>
 #include <optional>
 
 #include "bvh/bvh.h"
 #include "render/progressive.h"
 #include "session/session.h"
+#include "slice_view.h"
 #include "volume_loader.h"
 #include "window_state.h"
 
 class QAction;
+class QGridLayout;
 class QLabel;
 class QMenu;
 class QProgressBar;
@@ -26,6 +29,7 @@ class QPushButton;
 
 namespace voxplore::widgets {
 class RenderView;
+class SliceView;
 class TransferFunctionEditor;
 class TransferFunctionToolbar;
 class LightingPanel;
@@ -45,6 +49,10 @@ class MainWindow : public QMainWindow {
   Q_OBJECT
 
  public:
+  /// What the centre shows (View menu): the 3D view alone, the 3D view and the three slices
+  /// in a 2 x 2 grid, or the z slice large beside the 3D view and the other two slices.
+  enum class ViewLayout { ThreeD, ThreeDAndSlices, OneSliceLarge };
+
   explicit MainWindow(QWidget* parent = nullptr);
   ~MainWindow() override;
 
@@ -113,6 +121,15 @@ class MainWindow : public QMainWindow {
   /// Refits the camera to the volume keeping its direction.
   void fitToVolume();
 
+  /// The layout of the centre; the 3D view and its state stay as they are (main_window_slices.cpp).
+  void setViewLayout(ViewLayout layout);
+  ViewLayout viewLayout() const { return layout_; }
+  /// The slice view across `axis` (0 x, 1 y, 2 z).
+  widgets::SliceView* sliceView(int axis) const { return slices_[std::size_t(axis)]; }
+  /// The shared crosshair point (a voxel index) the slice views follow.
+  widgets::VoxelIndex cursorPoint() const { return cursorPoint_; }
+  void setCursorPoint(const widgets::VoxelIndex& point);
+
   static QString autosavePath();
   /// Queues the session for the autosave file when modified (the 60 s timer calls it); true
   /// when a write was queued.
@@ -164,6 +181,10 @@ class MainWindow : public QMainWindow {
   void addViewActions(QMenu* viewMenu);
   void probeCursor();   ///< probes the hovered pixel of the current frame, if any
   void frameChanged();  ///< the probe and the legend follow a new frame
+  /// The centre: the 3D view and the slice views in a grid (main_window_slices.cpp).
+  void buildCentre();
+  void addLayoutActions(QMenu* viewMenu);
+  void slicesFollowVolume();  ///< a new volume: the slices show it, the point at its centre
   void setState(WindowState next);
   /// The one way the status bar changes: `text` replaces what it showed, in red for an error,
   /// in full in its tooltip.
@@ -208,6 +229,12 @@ class MainWindow : public QMainWindow {
   QLabel* probeLabel_ = nullptr;
   CursorProbe* probe_ = nullptr;
   std::optional<QPointF> hover_;  ///< the mouse over the view (widget pixels)
+  std::array<widgets::SliceView*, 3> slices_{};
+  QGridLayout* centreGrid_ = nullptr;
+  QAction* layoutActions_[3] = {};
+  QAction* bilinearAction_ = nullptr;
+  ViewLayout layout_ = ViewLayout::ThreeD;
+  widgets::VoxelIndex cursorPoint_{0, 0, 0};
   QTimer statusTimer_, interactionTimer_;
   VolumeLoader* loader_ = nullptr;
   Autosave* autosave_ = nullptr;

@@ -91,6 +91,7 @@ void MainWindow::addViewActions(QMenu* viewMenu) {
   legendAction_->setCheckable(true);
   legendAction_->setChecked(QSettings().value(kLegendKey, true).toBool());
   view_->setLegendVisible(legendAction_->isChecked());
+  addLayoutActions(viewMenu);
 }
 
 void MainWindow::showAxisView(glm::dvec3 forward, glm::dvec3 up) {
