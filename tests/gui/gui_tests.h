@@ -15,11 +15,12 @@ std::unique_ptr<QObject> makeLayoutTests();
 std::unique_ptr<QObject> makeFileTests();
 std::unique_ptr<QObject> makeCutTests();
 std::unique_ptr<QObject> makeViewTests();
+std::unique_ptr<QObject> makeSliceTests();
 
 /// Every class, in the order they run.
 inline std::vector<std::function<std::unique_ptr<QObject>()>> guiTestClasses() {
   return {makeWidgetTests, makeWindowTests, makeInteractionTests, makeLayoutTests,
-          makeFileTests,   makeCutTests,    makeViewTests};
+          makeFileTests,   makeCutTests,    makeViewTests,        makeSliceTests};
 }
 
 }  // namespace voxplore::test
