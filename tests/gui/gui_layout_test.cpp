@@ -112,16 +112,20 @@ class LayoutTests : public QObject {
     QCOMPARE(docks.size(), 3);  // datasets, transfer function, and one of the right tabs
     QList<QWidget*> parts(docks.begin(), docks.end());
     parts << w.view();
+    // In the window's coordinates: the view sits in the centre widget, the docks in the window.
+    const auto inWindow = [&w](const QWidget* p) {
+      return QRect(p->mapTo(&w, QPoint(0, 0)), p->size());
+    };
     for (int i = 0; i < parts.size(); ++i) {
       const QWidget* a = parts[i];
-      const QRect ga = a->geometry();
+      const QRect ga = inWindow(a);
       QVERIFY2(ga.width() > 0 && ga.height() > 0, qPrintable(describe(a)));
       QVERIFY2(ga.width() >= a->minimumSizeHint().width() &&
                    ga.height() >= a->minimumSizeHint().height(),
                qPrintable(describe(a)));
       QVERIFY2(w.rect().contains(ga), qPrintable(describe(a)));
       for (int j = i + 1; j < parts.size(); ++j)
-        QVERIFY2(!ga.intersects(parts[j]->geometry()),
+        QVERIFY2(!ga.intersects(inWindow(parts[j])),
                  qPrintable(describe(a) + " overlaps " + describe(parts[j])));
     }
     // The view stays usable: at least a third of the window each way.
