@@ -1,4 +1,4 @@
-# Qt6 Widgets of the desktop application: render view, transfer-function editor, lighting,
+# Qt6 Widgets of the desktop application: render view, slice view, transfer-function editor, lighting,
 # render-settings and cutting panels, dataset browser. The renderer below them never includes Qt.
 add_library(voxplore_widgets STATIC
   display.cpp
