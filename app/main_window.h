@@ -1,4 +1,5 @@
-// The main window: render view in the centre; transfer-function editor, lighting, render
+// The main window: render view (and, as the View menu lays them out, three slice views) in the
+// centre; transfer-function editor, lighting, render
 // settings, cutting and dataset browser in docks (the View menu shows and hides each; geometry and
 // dock layout are remembered between runs); menus and shortcuts that follow desktop conventions; a
 // status bar with progress for loading, BVH build and export. Loading (VolumeLoader), autosave

@@ -1,5 +1,6 @@
 #include "slice_view.h"
 
+#include <QKeyEvent>
 #include <QMouseEvent>
 #include <QPaintEvent>
 #include <QPainter>
@@ -67,6 +68,7 @@ SliceView::SliceView(int axis, QWidget* parent) : QWidget(parent), axis_(std::cl
   setMouseTracking(true);
   setMinimumSize(120, 120);
   setAttribute(Qt::WA_OpaquePaintEvent);
+  setFocusPolicy(Qt::ClickFocus);
   setToolTip(
       tr("Left click: move the crosshair; wheel: next or previous slice; right drag: "
          "window (horizontal) and level (vertical)"));
@@ -206,12 +208,22 @@ void SliceView::mouseReleaseEvent(QMouseEvent* e) {
 void SliceView::wheelEvent(QWheelEvent* e) {
   const int dy = e->angleDelta().y();
   if (dy == 0 || !volume_) return;
-  VoxelIndex next = cursor_;
-  next[std::size_t(axis_)] += dy > 0 ? 1 : -1;
-  setCursorPoint(next);
-  emit cursorPointPicked(cursor_);
+  step(dy > 0 ? 1 : -1);
   if (const auto v = voxelAt(e->position())) emit hoverMoved(*v);
   e->accept();
+}
+
+void SliceView::keyPressEvent(QKeyEvent* e) {
+  if (!volume_ || (e->key() != Qt::Key_PageUp && e->key() != Qt::Key_PageDown))
+    return QWidget::keyPressEvent(e);
+  step(e->key() == Qt::Key_PageUp ? 1 : -1);
+}
+
+void SliceView::step(int delta) {
+  VoxelIndex next = cursor_;
+  next[std::size_t(axis_)] += delta;
+  setCursorPoint(next);
+  emit cursorPointPicked(cursor_);
 }
 
 void SliceView::leaveEvent(QEvent*) {

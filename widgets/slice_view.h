@@ -2,8 +2,8 @@
 // voxel), drawn as grayscale through its own window/level and scaled to fit the view with the
 // volume's spacing respected. The slice's in-plane axes: x slice (y, z), y slice (x, z), z slice
 // (x, y); the second one points up. The shared cursor point (a voxel index) is drawn as a
-// crosshair; a left click sets it, the wheel steps the slice by one, a right drag changes the
-// window (horizontal) and level (vertical).
+// crosshair; a left click sets it, the wheel (or Page Up / Page Down) steps the slice by one, a
+// right drag changes the window (horizontal) and level (vertical).
 #pragma once
 
 #include <QImage>
@@ -72,6 +72,7 @@ class SliceView : public QWidget {
   void mouseMoveEvent(QMouseEvent*) override;
   void mouseReleaseEvent(QMouseEvent*) override;
   void wheelEvent(QWheelEvent*) override;
+  void keyPressEvent(QKeyEvent*) override;
   void leaveEvent(QEvent*) override;
 
  private:
@@ -82,6 +83,7 @@ class SliceView : public QWidget {
   QRectF imageRect() const;
   void recompute();
   void pick(QPointF at);
+  void step(int delta);  ///< moves the slice by delta and reports the new cursor point
 
   int axis_;
   std::shared_ptr<const Volume> volume_;

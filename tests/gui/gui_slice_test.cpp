@@ -116,6 +116,44 @@ class SliceTests : public QObject {
     QCOMPARE(z->sliceIndex(), k - 1);
     // The other slices stay where they are.
     QCOMPARE(w.sliceView(0)->sliceIndex(), w.volume()->dims()[0] / 2);
+    // Page Up and Page Down step it too, once the view has the focus.
+    QTest::mouseClick(z, Qt::LeftButton, Qt::NoModifier, at);
+    QTRY_VERIFY(z->hasFocus());
+    QTest::keyClick(z, Qt::Key_PageUp);
+    QCOMPARE(z->sliceIndex(), k);
+    QTest::keyClick(z, Qt::Key_PageDown);
+    QCOMPARE(z->sliceIndex(), k - 1);
+  }
+
+  void bilinearSmoothsTheDrawingOnly() {
+    MainWindow w;
+    QVERIFY(showSlices(w));
+    test::menuAction(w, "View", "One Slice Large")->trigger();  // larger voxels
+    QApplication::processEvents();
+    SliceView* z = w.sliceView(2);
+    const QImage image = z->image();
+    const QImage nearest = z->grab().toImage();
+    QAction* bilinear = test::menuAction(w, "View", "Bilinear Slices");
+    QVERIFY(bilinear);
+    bilinear->trigger();
+    QCOMPARE(z->filter(), SliceView::Filter::Bilinear);
+    QCOMPARE(z->image(), image);
+    const QImage smooth = z->grab().toImage();
+    QVERIFY(smooth != nearest);
+    // Along a row of pixels the nearest drawing changes only from one voxel to the next; the
+    // bilinear one changes within voxels too.
+    const QRect r = z->voxelRect(voxelOf(w, 2, 0.0, 0.4)).toAlignedRect();
+    const int y = r.center().y(), voxels = int(w.volume()->dims()[0]);
+    int nearestSteps = 0, smoothSteps = 0;
+    for (int x = r.left() + 1; x < z->width() - r.left() - 1; ++x) {
+      if (x == z->voxelRect(w.cursorPoint()).center().toPoint().x()) continue;  // the crosshair
+      nearestSteps += qRed(nearest.pixel(x, y)) != qRed(nearest.pixel(x - 1, y));
+      smoothSteps += qRed(smooth.pixel(x, y)) != qRed(smooth.pixel(x - 1, y));
+    }
+    QVERIFY2(nearestSteps <= voxels + 2, qPrintable(QString::number(nearestSteps)));
+    QVERIFY2(smoothSteps > nearestSteps, qPrintable(QString::number(smoothSteps)));
+    bilinear->trigger();
+    QCOMPARE(z->filter(), SliceView::Filter::Nearest);
   }
 
   void aClickMovesTheCrosshair() {
