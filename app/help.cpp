@@ -131,9 +131,10 @@ shortly after you stop moving.</p>
 value of the point the pixel shows (in DVR where the ray's opacity reaches one half, in MIP and
 MinIP its maximum or minimum; the average shows the mean only), or — off the volume.</p>
 <p>View &gt; 3D and Slices shows the x, y and z slices beside the 3D view (View &gt; One Slice
-Large: the z slice large); the camera and transfer function stay. In a slice the wheel steps one
-slice, a left click moves the crosshair the other slices follow, a right drag changes the window
-(horizontal) and level (vertical), and the status bar shows the voxel under the cursor.</p>
+Large: the z slice large); the camera and transfer function stay. In a slice the wheel (or Page
+Up and Page Down) steps one slice, a left click moves the crosshair the other slices follow, a
+right drag changes the window (horizontal) and level (vertical), and the status bar shows the
+voxel under the cursor.</p>
 <h3>Sessions</h3>
 <p>File &gt; Save Session (Ctrl+S) writes the whole scene (volume, transfer function, camera,
 lighting, settings) to a <tt>.voxplore</tt> file; reopening it in a view of the same size shows
