@@ -234,14 +234,7 @@ TEST_P(ClipFastVsReference, WithinOneStepOf255ForEveryInstructionSetWithAndWitho
     if (name == "nothing left") {
       for (const glm::vec4& p : ref.pixels) ASSERT_EQ(p, glm::vec4(0.0f)) << what;
     }
-    expectClose(fast.render(f, nullptr, {.kernel = KernelKind::Scalar}), ref, 1.0 / 255,
-                what + " scalar");
-    expectClose(fast.render(f, nullptr, {.bvh = false}), ref, 1.0 / 255, what + " no BVH");
-    for (std::int64_t target : simdTargets()) {
-      forceSimdTarget(target);
-      expectClose(fast.render(f), ref, 1.0 / 255, what + " " + simdTargetName());
-    }
-    forceSimdTarget(0);
+    test::expectFastMatches(fast, f, ref, what);
   }
 }
 

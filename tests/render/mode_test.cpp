@@ -144,14 +144,7 @@ TEST_P(ModesFastVsReference, WithinOneStepOf255ForEveryModeInstructionSetAndCut)
       double peak = 0;
       for (const glm::vec4& p : ref.pixels) peak = std::max(peak, double(p.a));
       EXPECT_GT(peak, 0.05) << what << ": the scene shows something";
-      expectClose(fast.render(f, nullptr, {.kernel = KernelKind::Scalar}), ref, 1.0 / 255,
-                  what + " scalar");
-      expectClose(fast.render(f, nullptr, {.bvh = false}), ref, 1.0 / 255, what + " no BVH");
-      for (std::int64_t target : simdTargets()) {
-        forceSimdTarget(target);
-        expectClose(fast.render(f), ref, 1.0 / 255, what + " " + simdTargetName());
-      }
-      forceSimdTarget(0);
+      test::expectFastMatches(fast, f, ref, what);
     }
   }
 }
@@ -308,14 +301,7 @@ TEST_P(IsoFastVsReference, WithinOneStepOf255ForEveryInstructionSetAndCut) {
     int hit = 0;
     for (const glm::vec4& p : ref.pixels) hit += p.a > 0;
     EXPECT_GT(hit, 20) << what << ": the surface is seen";
-    expectClose(fast.render(f, nullptr, {.kernel = KernelKind::Scalar}), ref, 1.0 / 255,
-                what + " scalar");
-    expectClose(fast.render(f, nullptr, {.bvh = false}), ref, 1.0 / 255, what + " no BVH");
-    for (std::int64_t target : simdTargets()) {
-      forceSimdTarget(target);
-      expectClose(fast.render(f), ref, 1.0 / 255, what + " " + simdTargetName());
-    }
-    forceSimdTarget(0);
+    test::expectFastMatches(fast, f, ref, what);
   }
 }
 

@@ -7,6 +7,8 @@
 #include <string>
 
 #include "core/image.h"
+#include "kernels/dispatch.h"
+#include "render/fast_renderer.h"
 
 namespace voxplore::test {
 
@@ -30,6 +32,19 @@ inline void expectClose(const Image& fast, const Image& ref, double tol, const s
         }
       }
   EXPECT_LE(worst, tol) << what << ": worst pixel " << wx << "," << wy;
+}
+
+/// The fast renderer's image of `f` within `tol` of `ref` with the scalar kernels, without the
+/// BVH, and with the BVH on every instruction set compiled in.
+inline void expectFastMatches(FastRenderer& fast, const FrameParams& f, const Image& ref,
+                              const std::string& what, double tol = 1.0 / 255) {
+  expectClose(fast.render(f, nullptr, {.kernel = KernelKind::Scalar}), ref, tol, what + " scalar");
+  expectClose(fast.render(f, nullptr, {.bvh = false}), ref, tol, what + " no BVH");
+  for (std::int64_t target : simdTargets()) {
+    forceSimdTarget(target);
+    expectClose(fast.render(f), ref, tol, what + " " + simdTargetName());
+  }
+  forceSimdTarget(0);
 }
 
 }  // namespace voxplore::test
