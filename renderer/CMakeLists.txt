@@ -50,6 +50,7 @@ add_library(voxplore_renderer
   render/frame.cpp
   render/quality.cpp
   render/reference_renderer.cpp
+  render/slice.cpp
   session/session.cpp
 )
 add_library(voxplore::renderer ALIAS voxplore_renderer)

@@ -13,21 +13,6 @@ namespace voxplore::widgets {
 
 namespace {
 
-/// The grey of `v` for window start `lo` and 255 / width `scale`: the one formula both the
-/// slice loop and windowLevelGray use, so that they agree to the bit.
-inline std::uint8_t grayOf(double v, double lo, double scale) {
-  const double t = (v - lo) * scale;
-  if (!(t > 0.0)) return 0;
-  if (t >= 255.0) return 255;
-  return static_cast<std::uint8_t>(t + 0.5);
-}
-
-/// The window's start and scale for width and level; a width of zero or less acts as a step.
-std::pair<double, double> windowOf(double width, double level) {
-  const double w = std::max(width, 1e-300);
-  return {level - 0.5 * w, 255.0 / w};
-}
-
 const char* axisName(int axis) {
   static const char* const kNames[] = {"X", "Y", "Z"};
   return kNames[std::clamp(axis, 0, 2)];
@@ -35,32 +20,11 @@ const char* axisName(int axis) {
 
 }  // namespace
 
-std::uint8_t windowLevelGray(double value, double width, double level) {
-  const auto [lo, scale] = windowOf(width, level);
-  return grayOf(value, lo, scale);
-}
-
 QImage sliceImage(const Volume& volume, int axis, std::int64_t index, double width, double level) {
-  const Dims& d = volume.dims();
-  const int ua = axis == 0 ? 1 : 0;
-  const int va = axis == 2 ? 1 : 2;
-  const std::int64_t stride[3] = {1, d[0], d[0] * d[1]};
-  const std::int64_t nu = d[std::size_t(ua)], nv = d[std::size_t(va)];
-  QImage image(int(nu), int(nv), QImage::Format_Grayscale8);
+  const SliceShape shape = sliceShape(volume, axis);
+  QImage image(int(shape.width), int(shape.height), QImage::Format_Grayscale8);
   if (image.isNull() || volume.voxelCount() == 0) return {};
-  index = std::clamp<std::int64_t>(index, 0, d[std::size_t(axis)] - 1);
-  const auto [lo, scale] = windowOf(width, level);
-  const std::int64_t su = stride[ua], sv = stride[va];
-  const std::int64_t base = index * stride[axis];
-  dispatchVoxelType(volume.type(), [&](auto* tag) {
-    using T = std::remove_pointer_t<decltype(tag)>;
-    const T* voxels = volume.as<T>();
-    for (std::int64_t r = 0; r < nv; ++r) {
-      const T* p = voxels + base + (nv - 1 - r) * sv;
-      std::uint8_t* line = image.scanLine(int(r));
-      for (std::int64_t u = 0; u < nu; ++u) line[u] = grayOf(double(p[u * su]), lo, scale);
-    }
-  });
+  sliceGray(volume, axis, index, width, level, image.bits(), image.bytesPerLine());
   return image;
 }
 

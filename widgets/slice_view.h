@@ -14,18 +14,17 @@
 #include <optional>
 
 #include "core/volume.h"
+#include "render/slice.h"
 
 namespace voxplore::widgets {
 
 /// A voxel index (i, j, k).
 using VoxelIndex = std::array<std::int64_t, 3>;
 
-/// The grey level (0 to 255) of `value` through window `width` centred on `level`: values at or
-/// below level - width/2 are black, at or above level + width/2 white.
-std::uint8_t windowLevelGray(double value, double width, double level);
+using voxplore::windowLevelGray;  // (render/slice.h)
 
 /// Slice `index` across `axis` (0 x, 1 y, 2 z) of `volume` through window/level, one pixel per
-/// voxel; the in-plane second axis points up (row 0 is its last voxel). A tight loop per type.
+/// voxel; the in-plane second axis points up (row 0 is its last voxel): sliceGray's image.
 QImage sliceImage(const Volume& volume, int axis, std::int64_t index, double width, double level);
 
 class SliceView : public QWidget {

@@ -28,6 +28,7 @@
 #include "render/fast_renderer.h"
 #include "render/quality.h"
 #include "render/reference_renderer.h"
+#include "render/slice.h"
 #include "session/session.h"
 
 namespace voxplore::cli {
@@ -53,6 +54,7 @@ const char* kBenchHelp =
     "              size, TF-table rebuild time;\n"
     "  modes       the same views rendered as DVR (Phong), MIP, MinIP, average and an\n"
     "              isosurface (with the cut of --crop and --clip-plane when given);\n"
+    "  slices      each axis's slice image as the slice views draw it (one pixel a voxel);\n"
     "  cutting     the same views whole, cropped to one octant, cut by a plane through the\n"
     "              centre, and cut by --crop and --clip-plane when given;\n"
     "  leaf sizes  the same scene (first size, Phong) with each BVH leaf size of --leaf-sizes\n"
@@ -63,7 +65,8 @@ const char* kBenchHelp =
     "              (reference renderer at step 1/32) for steps 2 ... 0.125 and each preset;\n"
     "  targets     the renderer's targets this run can check (TF tables <= 5 ms; on the MRI\n"
     "              512^2 <= 13 ms, 1024^2 <= 3.5x 512^2, the BVH >= 3x, a crop to one octant\n"
-    "              <= 1/3 of the frame, MIP <= 12 ms, the brain's isosurface <= 8 ms;\n"
+    "              <= 1/3 of the frame, MIP <= 12 ms, the brain's isosurface <= 8 ms, a\n"
+    "              slice image <= 5 ms;\n"
     "              L = 8 <= 1/8 of the volume; a 512^3 build <= 1 s), each with what it\n"
     "              reached and met / not met.\n"
     "Scenes: mri (the Colin27 MRI of DIR or ../shared/data), marschner-lobb-256,\n"
@@ -532,6 +535,37 @@ class SceneBench {
     }
   }
 
+  /// The slice views' images (render/slice.h): each axis's middle slice and its neighbours in
+  /// turn (slice steps), as the window draws them after a step; median and min of 30.
+  void slices() {
+    out_ << "\nSlice images (one pixel per voxel, window/level over the value range):\n\n"
+         << "| axis | size | median ms | min ms |\n| --- | --- | --- | --- |\n";
+    double worst = 0;
+    for (int axis = 0; axis < 3; ++axis) {
+      const SliceShape shape = sliceShape(v_, axis);
+      std::vector<std::uint8_t> pixels(std::size_t(shape.width * shape.height));
+      const std::int64_t middle = v_.dims()[std::size_t(axis)] / 2;
+      std::vector<double> ms;
+      for (int i = 0; i < 30; ++i) {
+        const auto t = Clock::now();
+        sliceGray(v_, axis, middle + i % 3 - 1, v_.maxValue() - v_.minValue(),
+                  0.5 * (v_.minValue() + v_.maxValue()), pixels.data(), shape.width);
+        ms.push_back(msSince(t));
+      }
+      const double med = median(ms);
+      worst = std::max(worst, med);
+      out_ << "| "
+           << "xyz"[axis] << " | " << shape.width << " x " << shape.height << " | " << fmt(med, 2)
+           << " | " << fmt(*std::min_element(ms.begin(), ms.end()), 2) << " |\n";
+      js_["slices"].push_back(
+          {{"axis", axis}, {"width", shape.width}, {"height", shape.height}, {"median_ms", med}});
+    }
+    if (mri())
+      checks_.push_back({"MRI: a slice image after a slice step ≤ 5 ms",
+                         fmt(worst, 2) + " ms (the slowest axis, median of 30)",
+                         verdict(worst <= 5.0)});
+  }
+
   /// The isovalue the modes table renders: the MRI's brain surface (60 of its 0–130: the
   /// boundary of the brain and the dark space around it), else the middle of the range.
   double isovalue() const { return mri() ? 60.0 : 0.5 * (v_.minValue() + v_.maxValue()); }
@@ -753,6 +787,7 @@ int cmdBench(const std::vector<std::string>& argv, std::ostream& out, std::ostre
     scene.frames();
     scene.cuts();
     scene.modes();
+    scene.slices();
     scene.leafSizes();
     if (!args.has("--no-paper")) scene.paperTable();
     if (!args.has("--no-accuracy")) scene.accuracy();

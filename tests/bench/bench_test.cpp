@@ -67,6 +67,10 @@ TEST(Bench, WritesThePapersTablePerInstructionSet) {
   EXPECT_EQ(modes[1].at("mode"), "mip");
   EXPECT_GT(modes[1].at("median_ms").get<double>(), 0.0);
   EXPECT_NE(r.out.find("| minip | "), std::string::npos) << r.out;
+  const nlohmann::json& slices = j.at("scenes").at("turbulence-256").at("slices");
+  ASSERT_EQ(slices.size(), 3u) << slices.dump();
+  EXPECT_EQ(slices[2].at("width").get<int>(), 256);
+  EXPECT_NE(r.out.find("| z | 256 x 256 | "), std::string::npos) << r.out;
   const nlohmann::json& paper = j.at("scenes").at("turbulence-256").at("paper");
   EXPECT_GT(paper.at("reference_ms").get<double>(), 0.0);
   int isas = 0;
