@@ -389,10 +389,8 @@ ImageWriteOptions writeOptionsFor(const Args& args, const Session& session) {
 /// render --turntable N: the frames turning once about the camera's up axis, and an MP4 when
 /// ffmpeg is on the PATH.
 int turntable(const Args& args, const Session& session, const Volume& volume, FastRenderer* fast,
-              const std::string& pattern, std::ostream& out, std::ostream& err) {
+              KernelKind kernel, const std::string& pattern, std::ostream& err) {
   const int frames = args.integer("--turntable", 36, 1, 100000);
-  const KernelKind kernel =
-      args.get("--kernel", "simd") == "scalar" ? KernelKind::Scalar : KernelKind::Simd;
   ProgressBar bar("turntable");
   const Progress step = bar.callback();
   const std::string ffmpeg = findOnPath("ffmpeg");
@@ -410,7 +408,6 @@ int turntable(const Args& args, const Session& session, const Volume& volume, Fa
     err << "wrote " << r.video << "\n";
   else
     err << "note: ffmpeg is not on the PATH, so no MP4 was made (the frames are written)\n";
-  (void)out;
   return 0;
 }
 
@@ -492,7 +489,7 @@ int cmdRender(const std::vector<std::string>& argv, std::ostream& out, std::ostr
   }
   double prepareMs = msSince(tPrepare);
   if (args.has("--turntable"))
-    return turntable(args, session, volume, fast.get(), output, out, err);
+    return turntable(args, session, volume, fast.get(), kernel, output, err);
   std::vector<double> times;
   Image image;
   RenderStats stats;
