@@ -107,6 +107,20 @@ FrameSetup frameSetup(const Volume& volume, const FrameParams& f) {
                     sampleSpacing(f, volume)};
 }
 
+/// The ray's lattice (docs/rendering-model.md, sections 4 and 8) from t0 while t < t1 and
+/// t <= tb: visit(t, tNext) for each sample in order, until it returns false.
+template <class Visit>
+void walkLattice(const Sampling& S, const SampleSpacing& sp, double t0, double t1, double tb,
+                 double jitter, Visit&& visit) {
+  double t = t0 + jitter * (S.rda > 0 ? std::clamp(S.rda * t0, sp.dtMin, sp.dtMax) : sp.dt);
+  for (std::uint64_t k = 0; t < t1 && t <= tb; ++k) {
+    const double tNext = S.rda > 0 ? t + std::clamp(S.rda * t, sp.dtMin, sp.dtMax)
+                                   : t0 + (double(k + 1) + jitter) * sp.dt;
+    if (!visit(t, tNext)) return;
+    t = tNext;
+  }
+}
+
 /// A projection mode's ray (docs/rendering-model.md, section 10): the maximum, minimum or mean
 /// of the values of its counted samples, [ta, tb] of its lattice from t0, mapped through the
 /// transfer function.
@@ -114,25 +128,19 @@ RaySample project(const FrameParams& f, const FrameSetup& setup, const Ray& ray,
                   double t1, double ta, double tb, double jitter) {
   RaySample out;
   out.entered = true;
-  const Sampling& S = f.sampling;
-  const double dt = setup.spacing.dt, dtMin = setup.spacing.dtMin, dtMax = setup.spacing.dtMax;
   double best = f.mode == RenderMode::Mip ? -std::numeric_limits<double>::infinity()
                                           : std::numeric_limits<double>::infinity();
   double sum = 0.0, at = std::numeric_limits<double>::quiet_NaN();
   std::uint64_t n = 0;
-  double t = t0 + jitter * (S.rda > 0 ? std::clamp(S.rda * t0, dtMin, dtMax) : dt);
-  for (std::uint64_t k = 0; t < t1 && t <= tb; ++k) {
-    const double tNext =
-        S.rda > 0 ? t + std::clamp(S.rda * t, dtMin, dtMax) : t0 + (double(k + 1) + jitter) * dt;
-    if (t >= ta) {
-      const double v = setup.field.sample(ray.origin + t * ray.direction);
-      if (f.mode == RenderMode::Mip ? v > best : v < best) at = t;
-      best = f.mode == RenderMode::Mip ? std::max(best, v) : std::min(best, v);
-      sum += v;
-      ++n;
-    }
-    t = tNext;
-  }
+  walkLattice(f.sampling, setup.spacing, t0, t1, tb, jitter, [&](double t, double) {
+    if (t < ta) return true;
+    const double v = setup.field.sample(ray.origin + t * ray.direction);
+    if (f.mode == RenderMode::Mip ? v > best : v < best) at = t;
+    best = f.mode == RenderMode::Mip ? std::max(best, v) : std::min(best, v);
+    sum += v;
+    ++n;
+    return true;
+  });
   out.samples = n;
   if (n == 0) return out;
   out.projected = f.mode == RenderMode::Average ? sum / double(n) : best;
@@ -148,40 +156,34 @@ RaySample isosurface(const Volume& volume, const FrameParams& f, const FrameSetu
                      const Ray& ray, double t0, double t1, double ta, double tb, double jitter) {
   RaySample out;
   out.entered = true;
-  const Sampling& S = f.sampling;
-  const double dt = setup.spacing.dt, dtMin = setup.spacing.dtMin, dtMax = setup.spacing.dtMax;
   const double V = f.iso.value;
   auto inside = [&](double t) { return setup.field.sample(ray.origin + t * ray.direction) >= V; };
   bool havePrev = false, prevInside = false;
   double prev = 0.0;
-  double t = t0 + jitter * (S.rda > 0 ? std::clamp(S.rda * t0, dtMin, dtMax) : dt);
-  for (std::uint64_t k = 0; t < t1 && t <= tb; ++k) {
-    const double tNext =
-        S.rda > 0 ? t + std::clamp(S.rda * t, dtMin, dtMax) : t0 + (double(k + 1) + jitter) * dt;
-    if (t >= ta) {
-      ++out.samples;
-      const bool in = inside(t);
-      if (havePrev && in != prevInside) {
-        double lo = prev, hi = t;
-        const double tolerance = 1e-4 * volume.minSpacing();
-        while (hi - lo > tolerance) {
-          const double mid = 0.5 * (lo + hi);
-          (inside(mid) == prevInside ? lo : hi) = mid;
-        }
-        const double hit = 0.5 * (lo + hi);
-        glm::dvec3 g(0.0);
-        setup.field.sample(ray.origin + hit * ray.direction, &g);
-        const glm::dvec3 c = setup.shader.shade(f.tf.colorAt(V), g, ray.direction);
-        out.rgba = glm::dvec4(f.iso.opacity * c, f.iso.opacity);
-        out.shown = hit;
-        return out;
+  walkLattice(f.sampling, setup.spacing, t0, t1, tb, jitter, [&](double t, double) {
+    if (t < ta) return true;
+    ++out.samples;
+    const bool in = inside(t);
+    if (havePrev && in != prevInside) {
+      double lo = prev, hi = t;
+      const double tolerance = 1e-4 * volume.minSpacing();
+      while (hi - lo > tolerance) {
+        const double mid = 0.5 * (lo + hi);
+        (inside(mid) == prevInside ? lo : hi) = mid;
       }
-      havePrev = true;
-      prevInside = in;
-      prev = t;
+      const double hit = 0.5 * (lo + hi);
+      glm::dvec3 g(0.0);
+      setup.field.sample(ray.origin + hit * ray.direction, &g);
+      const glm::dvec3 c = setup.shader.shade(f.tf.colorAt(V), g, ray.direction);
+      out.rgba = glm::dvec4(f.iso.opacity * c, f.iso.opacity);
+      out.shown = hit;
+      return false;
     }
-    t = tNext;
-  }
+    havePrev = true;
+    prevInside = in;
+    prev = t;
+    return true;
+  });
   return out;
 }
 
@@ -210,26 +212,19 @@ RaySample integrate(const Volume& volume, const FrameParams& f, const FrameSetup
   if (projects(f.mode)) return project(f, setup, ray, t0, t1, ta, tb, jitter);
   if (f.mode == RenderMode::Iso) return isosurface(volume, f, setup, ray, t0, t1, ta, tb, jitter);
 
-  const double u = setup.u, dt = setup.spacing.dt;
-  const double dtMin = setup.spacing.dtMin, dtMax = setup.spacing.dtMax;
+  const double u = setup.u;
   const TrilinearField& field = setup.field;
   const Sampling& S = f.sampling;
   const double eps = S.earlyTermination;
 
   glm::dvec3 C(0.0);
   double A = 0.0;
-  double t = t0 + jitter * (S.rda > 0 ? std::clamp(S.rda * t0, dtMin, dtMax) : dt);
-  for (std::uint64_t k = 0; t < t1; ++k) {
-    double stepK = dt;
-    if (S.rda > 0) stepK = std::clamp(S.rda * t, dtMin, dtMax);
-    const double tNext = S.rda > 0 ? t + stepK : t0 + (double(k + 1) + jitter) * dt;
-    const double d = std::min(tNext, t1) - t;  // the last segment ends at t1
-    if (t > tb) break;
+  walkLattice(S, setup.spacing, t0, t1, tb, jitter, [&](double t, double tNext) {
     if (t < ta) {
       if (trace) trace->emplace_back(C, A);
-      t = tNext;
-      continue;
+      return true;
     }
+    const double d = std::min(tNext, t1) - t;  // the last segment ends at t1
     glm::dvec3 g(0.0);
     const glm::dvec3 x = ray.origin + t * ray.direction;
     const double va = field.sample(x, setup.shader.lit() ? &g : nullptr);
@@ -255,9 +250,8 @@ RaySample integrate(const Volume& volume, const FrameParams& f, const FrameSetup
       if (half && A >= 0.5) out.shown = t;
     }
     if (trace) trace->emplace_back(C, A);
-    if (alpha > 0.0 && eps > 0.0 && A >= 1.0 - eps) break;
-    t = tNext;
-  }
+    return !(alpha > 0.0 && eps > 0.0 && A >= 1.0 - eps);
+  });
   out.rgba = glm::dvec4(C, A);
   return out;
 }
