@@ -24,12 +24,14 @@ HWY_BEFORE_NAMESPACE();
 namespace voxplore {
 namespace HWY_NAMESPACE {
 
-/// The lanes' jobs, structure of arrays: each lane's ray (its rebased origin, index-space
-/// direction, jitter and lattice row), next and end sample, and its ray's reductions so far.
-struct ProjectSlots {
+/// The persistent lanes of the projection and isosurface kernels, structure of arrays: each
+/// lane's ray (its rebased origin, index-space direction, jitter and lattice row), its job's
+/// first, next and end sample, its ray's reductions so far (projection) and the side of its
+/// last sample (isosurface); ray -1 when idle.
+struct LaneSlots {
   static constexpr int kMax = HWY_MAX_BYTES / 4;
   HWY_ALIGN float o[3][kMax], d[3][kMax], jit[kMax], hi[kMax], lo[kMax], sum[kMax];
-  HWY_ALIGN std::int32_t k[kMax], end[kMax], row[kMax], n[kMax], ray[kMax];
+  HWY_ALIGN std::int32_t k0[kMax], k[kMax], end[kMax], row[kMax], n[kMax], ray[kMax], before[kMax];
 
   void take(int l, const MarchParams& p, const MarchRays& R, const ProjectRays& out,
             const MarchJob& job) {
@@ -43,23 +45,44 @@ struct ProjectSlots {
     lo[l] = out.vmin[r];
     sum[l] = out.vsum[r];
     n[l] = out.vcount[r];
-    k[l] = job.k0;
+    k0[l] = k[l] = job.k0;
     end[l] = job.k1;
     row[l] = r * p.latticeStride;
     ray[l] = r;
+    before[l] = 0;
   }
   void clear(int l) {
     for (int a = 0; a < 3; ++a) o[a][l] = d[a][l] = 0.0f;
     jit[l] = hi[l] = lo[l] = sum[l] = 0.0f;
-    k[l] = end[l] = row[l] = n[l] = 0;
+    k0[l] = k[l] = end[l] = row[l] = n[l] = before[l] = 0;
     ray[l] = -1;
   }
-  void giveBack(int l, ProjectRays& out) const {
-    const int r = ray[l];
-    out.vmax[r] = hi[l];
-    out.vmin[r] = lo[l];
-    out.vsum[r] = sum[l];
-    out.vcount[r] = n[l];
+
+  /// The N lanes whose job has ended (k at end; idle lanes too) give their ray's reductions
+  /// back (with `reduce`) and take the next of `jobs`, `next` counting those taken; true while
+  /// some lane holds a job.
+  bool refill(int N, int& next, const MarchJob* jobs, int count, const MarchParams& p,
+              const MarchRays& R, ProjectRays& out, bool reduce) {
+    bool busy = false;
+    for (int l = 0; l < N; ++l) {
+      if (ray[l] >= 0 && k[l] < end[l]) {
+        busy = true;
+        continue;
+      }
+      if (reduce && ray[l] >= 0) {
+        out.vmax[ray[l]] = hi[l];
+        out.vmin[ray[l]] = lo[l];
+        out.vsum[ray[l]] = sum[l];
+        out.vcount[ray[l]] = n[l];
+      }
+      if (next < count) {
+        take(l, p, R, out, jobs[next++]);
+        busy = true;
+      } else {
+        clear(l);
+      }
+    }
+    return busy;
   }
 };
 
@@ -78,14 +101,10 @@ HWY_NOINLINE void ProjectTyped(const MarchParams& p, const MarchRays& R, Project
   std::uint64_t taken = 0;
   for (int j = 0; j < count; ++j)
     taken += static_cast<std::uint64_t>(std::max(jobs[j].k1 - jobs[j].k0, 0));
-  ProjectSlots S;
+  LaneSlots S;
   int next = 0;
-  for (int l = 0; l < N; ++l) {
-    if (next < count)
-      S.take(l, p, R, out, jobs[next++]);
-    else
-      S.clear(l);
-  }
+  for (int l = 0; l < N; ++l) S.clear(l);
+  S.refill(N, next, jobs, count, p, R, out, true);
   VF ox, oy, oz, dx, dy, dz, j, vHi, vLo, vSum;
   VI vN, vk, vEnd, vRow;
   auto load = [&] {
@@ -115,21 +134,7 @@ HWY_NOINLINE void ProjectTyped(const MarchParams& p, const MarchRays& R, Project
       hn::Store(vSum, df, S.sum);
       hn::Store(vN, di, S.n);
       hn::Store(vk, di, S.k);
-      bool busy = false;
-      for (int l = 0; l < N; ++l) {
-        if (S.ray[l] >= 0 && S.k[l] < S.end[l]) {
-          busy = true;
-          continue;
-        }
-        if (S.ray[l] >= 0) S.giveBack(l, out);
-        if (next < count) {
-          S.take(l, p, R, out, jobs[next++]);
-          busy = true;
-        } else {
-          S.clear(l);
-        }
-      }
-      if (!busy) break;
+      if (!S.refill(N, next, jobs, count, p, R, out, true)) break;
       load();
       continue;
     }
@@ -161,34 +166,6 @@ HWY_NOINLINE void ProjectTyped(const MarchParams& p, const MarchRays& R, Project
   *samples += taken;
 }
 
-/// The isosurface mode's lanes: each one's job (its ray's rebased origin, direction, jitter and
-/// lattice row; its first, next and end sample) and the side of its last sample.
-struct IsoSlots {
-  static constexpr int kMax = HWY_MAX_BYTES / 4;
-  HWY_ALIGN float o[3][kMax], d[3][kMax], jit[kMax];
-  HWY_ALIGN std::int32_t k0[kMax], k[kMax], end[kMax], row[kMax], ray[kMax], before[kMax];
-
-  void take(int l, const MarchParams& p, const MarchRays& R, const MarchJob& job) {
-    const int r = job.ray;
-    for (int a = 0; a < 3; ++a) {
-      o[a][l] = R.o[a][r];
-      d[a][l] = R.dir[a][r];
-    }
-    jit[l] = R.jitter[r];
-    k0[l] = k[l] = job.k0;
-    end[l] = job.k1;
-    row[l] = r * p.latticeStride;
-    ray[l] = r;
-    before[l] = 0;
-  }
-  void clear(int l) {
-    for (int a = 0; a < 3; ++a) o[a][l] = d[a][l] = 0.0f;
-    jit[l] = 0.0f;
-    k0[l] = k[l] = end[l] = row[l] = before[l] = 0;
-    ray[l] = -1;
-  }
-};
-
 /// The isosurface mode's search (isoScalar's twin): a lane per job, each stopping at its first
 /// pair of consecutive samples on different sides of the isovalue; persistent lanes, as the
 /// projection kernel's (a lane whose job ends takes the next once two are idle).
@@ -203,14 +180,10 @@ HWY_NOINLINE void IsoTyped(const MarchParams& p, const MarchRays& R, ProjectRays
   const VF dt = hn::Set(df, p.dt), iso = hn::Set(df, p.isoValue);
   const VI one = hn::Set(di, 1);
   std::uint64_t taken = 0;
-  IsoSlots S;
+  LaneSlots S;
   int next = 0;
-  for (int l = 0; l < N; ++l) {
-    if (next < count)
-      S.take(l, p, R, jobs[next++]);
-    else
-      S.clear(l);
-  }
+  for (int l = 0; l < N; ++l) S.clear(l);
+  S.refill(N, next, jobs, count, p, R, out, false);
   VF ox, oy, oz, dx, dy, dz, j;
   VI vk0, vk, vEnd, vLast, vRow, before;
   auto load = [&] {
@@ -237,20 +210,7 @@ HWY_NOINLINE void IsoTyped(const MarchParams& p, const MarchRays& R, ProjectRays
       hn::Store(vk, di, S.k);
       hn::Store(vEnd, di, S.end);
       hn::Store(before, di, S.before);
-      bool busy = false;
-      for (int l = 0; l < N; ++l) {
-        if (S.ray[l] >= 0 && S.k[l] < S.end[l]) {
-          busy = true;
-          continue;
-        }
-        if (next < count) {
-          S.take(l, p, R, jobs[next++]);
-          busy = true;
-        } else {
-          S.clear(l);
-        }
-      }
-      if (!busy) break;
+      if (!S.refill(N, next, jobs, count, p, R, out, false)) break;
       load();
       continue;
     }
@@ -264,7 +224,7 @@ HWY_NOINLINE void IsoTyped(const MarchParams& p, const MarchRays& R, ProjectRays
     const VI inside = hn::IfThenElseZero(hn::RebindMask(di, hn::Ge(f.value, iso)), one);
     const auto crossed = hn::And(liveI, hn::And(hn::Gt(vk, vk0), hn::Ne(inside, before)));
     if (!hn::AllFalse(di, crossed)) {
-      HWY_ALIGN std::int32_t at[IsoSlots::kMax], hit[IsoSlots::kMax];
+      HWY_ALIGN std::int32_t at[LaneSlots::kMax], hit[LaneSlots::kMax];
       hn::Store(vk, di, at);
       hn::Store(hn::IfThenElseZero(crossed, one), di, hit);
       for (int l = 0; l < N; ++l)
