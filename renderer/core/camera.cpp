@@ -99,28 +99,48 @@ Camera fitCamera(glm::dvec3 boxMin, glm::dvec3 boxMax, double az, double el, dou
   return c;
 }
 
+namespace {
+
+// Screen coordinates (sx, sy) in [-1, 1] of the point's pixel ray, as in pixelRay.
+bool screenPoint(const Camera& c, const CameraFrame& fr, glm::dvec3 p, double aspect, double* sx,
+                 double* sy) {
+  const glm::dvec3 v = p - c.eye;
+  if (c.projection == Projection::Perspective) {
+    const double z = glm::dot(v, fr.forward);
+    // At or behind the eye's plane (or nearly): no pixel ray meets it.
+    if (!(z > 1e-9 * glm::length(v))) return false;
+    *sx = glm::dot(v, fr.right) / (z * fr.tanHalfFov * aspect);
+    *sy = glm::dot(v, fr.up) / (z * fr.tanHalfFov);
+  } else {
+    const double half = 0.5 * c.height;
+    *sx = glm::dot(v, fr.right) / (aspect * half);
+    *sy = glm::dot(v, fr.up) / half;
+  }
+  return std::isfinite(*sx) && std::isfinite(*sy);
+}
+
+}  // namespace
+
+bool projectPoint(const Camera& c, const CameraFrame& fr, glm::dvec3 world, int width, int height,
+                  double* px, double* py) {
+  double sx, sy;
+  if (!screenPoint(c, fr, world, double(width) / double(height), &sx, &sy)) return false;
+  // Pixel (px, py) has sx = 2 (px + 0.5) / width - 1 and sy = 1 - 2 (py + 0.5) / height.
+  *px = (sx + 1.0) * 0.5 * width - 0.5;
+  *py = (1.0 - sy) * 0.5 * height - 0.5;
+  return true;
+}
+
 PixelRect boxPixels(const Camera& c, const CameraFrame& fr, glm::dvec3 lo, glm::dvec3 hi, int width,
                     int height) {
   const PixelRect all{0, 0, width - 1, height - 1};
   const double aspect = double(width) / double(height);
-  // Screen coordinates (sx, sy) in [-1, 1] of pixel rays map to pixels as in pixelRay.
   double sx0 = std::numeric_limits<double>::infinity(), sy0 = sx0, sx1 = -sx0, sy1 = -sx0;
   for (int i = 0; i < 8; ++i) {
     const glm::dvec3 p((i & 1) ? hi.x : lo.x, (i & 2) ? hi.y : lo.y, (i & 4) ? hi.z : lo.z);
-    const glm::dvec3 v = p - c.eye;
     double sx, sy;
-    if (c.projection == Projection::Perspective) {
-      const double z = glm::dot(v, fr.forward);
-      // A corner at or behind the eye's plane (or nearly): the projection is unbounded.
-      if (!(z > 1e-9 * glm::length(v))) return all;
-      sx = glm::dot(v, fr.right) / (z * fr.tanHalfFov * aspect);
-      sy = glm::dot(v, fr.up) / (z * fr.tanHalfFov);
-    } else {
-      const double half = 0.5 * c.height;
-      sx = glm::dot(v, fr.right) / (aspect * half);
-      sy = glm::dot(v, fr.up) / half;
-    }
-    if (!std::isfinite(sx) || !std::isfinite(sy)) return all;
+    // A corner no pixel ray meets (behind the eye's plane): the projection is unbounded.
+    if (!screenPoint(c, fr, p, aspect, &sx, &sy)) return all;
     sx0 = std::min(sx0, sx);
     sx1 = std::max(sx1, sx);
     sy0 = std::min(sy0, sy);

@@ -41,6 +41,12 @@ CameraFrame cameraFrame(const Camera& camera);
 Ray pixelRay(const Camera& camera, const CameraFrame& frame, double px, double py, int width,
              int height);
 
+/// The inverse of pixelRay: the pixel coordinates (px, py) whose ray passes through `world`
+/// (pixelRay(px, py) then meets it; fractional, outside [0, width) x [0, height) when off the
+/// image). False for a perspective camera when the point is at or behind the eye's plane.
+bool projectPoint(const Camera& camera, const CameraFrame& frame, glm::dvec3 world, int width,
+                  int height, double* px, double* py);
+
 /// Orbit about `focal`: azimuth about +z (0 looks along +y from -y), elevation above the xy
 /// plane, both in degrees; up is +z (or +y when looking straight down or up).
 Camera orbitCamera(glm::dvec3 focal, double azimuthDeg, double elevationDeg, double distance,

@@ -125,6 +125,31 @@ TEST(Camera, BoxPixelsHoldEveryPixelWhoseRayMeetsTheBox) {
   EXPECT_EQ(whole.y1, 511);
 }
 
+// projectPoint inverts pixelRay: a point on pixel (px, py)'s ray projects back to (px, py), for
+// both projections and fractional pixels; a point behind a perspective eye has no pixel.
+TEST(Camera, ProjectPointInvertsThePixelRay) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-1, 1);
+  for (int trial = 0; trial < 200; ++trial) {
+    Camera c = orbitCamera({1, 2, 3}, 180 * u(rng), 80 * u(rng), 4 + 3 * u(rng), 20 + 15 * u(rng));
+    if (trial % 2) {
+      c.projection = Projection::Orthographic;
+      c.height = 3 + u(rng);
+    }
+    const CameraFrame fr = cameraFrame(c);
+    const int w = 64 + trial, h = 48;
+    const double px = w * 0.5 * (u(rng) + 1), py = h * 0.5 * (u(rng) + 1);
+    const Ray ray = pixelRay(c, fr, px, py, w, h);
+    double qx = -1, qy = -1;
+    ASSERT_TRUE(projectPoint(c, fr, ray.origin + (2 + u(rng)) * ray.direction, w, h, &qx, &qy));
+    EXPECT_NEAR(qx, px, 1e-9);
+    EXPECT_NEAR(qy, py, 1e-9);
+    if (c.projection == Projection::Perspective) {
+      EXPECT_FALSE(projectPoint(c, fr, c.eye - ray.direction, w, h, &qx, &qy));
+    }
+  }
+}
+
 TEST(Camera, ValidateRefusesDegenerateCameras) {
   Camera c;
   c.eye = c.center = {1, 1, 1};
