@@ -29,6 +29,12 @@ struct LeafOccupancy {
   float size;  ///< cells per block edge
   std::int32_t blocks[3];
   std::uint64_t mask;
+  /// Each ray's own mask instead of `mask`, when set: bits 0-31 of ray r's in rayMask[0][r],
+  /// bits 32-63 in rayMask[1][r] (MIP and MinIP: the blocks that can beat what each ray holds).
+  const std::uint32_t (*rayMask)[kPacketRays] = nullptr;
+  std::uint64_t maskOf(int r) const {
+    return rayMask ? rayMask[0][r] | std::uint64_t{rayMask[1][r]} << 32 : mask;
+  }
 };
 
 /// The margin by which a span trimmed to a leaf's occupied blocks is widened, in cells along

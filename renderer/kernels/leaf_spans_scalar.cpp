@@ -34,8 +34,8 @@ float maxOf(float a, float b) {
 /// the block holding the point at tn, block by block, each crossing the last one plus the
 /// block's width in t on the axis crossed. Trims the interval to the occupied blocks crossed
 /// (widened by the margin); false when the ray crosses none.
-bool trimToOccupied(const LeafOccupancy& occ, const float o[3], const float d[3], const float iv[3],
-                    float* tn, float* tf) {
+bool trimToOccupied(const LeafOccupancy& occ, std::uint64_t mask, const float o[3],
+                    const float d[3], const float iv[3], float* tn, float* tf) {
   constexpr float kInf = std::numeric_limits<float>::infinity();
   int b[3], step[3];
   float next[3], delta[3];
@@ -57,7 +57,7 @@ bool trimToOccupied(const LeafOccupancy& occ, const float o[3], const float d[3]
   const int steps = occ.blocks[0] + occ.blocks[1] + occ.blocks[2];
   for (int s = 0; s < steps && active; ++s) {
     const float exit = minOf(minOf(next[0], next[1]), next[2]);
-    if ((occ.mask >> (b[0] + 4 * b[1] + 16 * b[2])) & 1) {
+    if ((mask >> (b[0] + 4 * b[1] + 16 * b[2])) & 1) {
       first = minOf(first, cur);
       last = maxOf(last, exit);
     }
@@ -109,7 +109,7 @@ void leafSpansScalar(const MarchRays& rays, const float (*inv)[kPacketRays], int
       const float o[3] = {rays.o[0][r], rays.o[1][r], rays.o[2][r]};
       const float d[3] = {rays.dir[0][r], rays.dir[1][r], rays.dir[2][r]};
       const float iv[3] = {inv[0][r], inv[1][r], inv[2][r]};
-      hit = trimToOccupied(*occ, o, d, iv, &tn, &tf);
+      hit = trimToOccupied(*occ, occ->maskOf(r), o, d, iv, &tn, &tf);
     }
     out->tn[i] = tn;
     out->tf[i] = tf;

@@ -25,8 +25,8 @@ namespace HWY_NAMESPACE {
 /// trimToOccupied (march_scalar.cpp) lane by lane, for the lanes in `hit`: the same walk, the
 /// same roundings, min and max as the same selects on <. Lanes stay in the loop until the last
 /// one's walk ends; what the others compute meanwhile is not used.
-HWY_INLINE void TrimToOccupied(const LeafOccupancy& occ, const VF* o, const VF* d, const VF* iv,
-                               VF* tn, VF* tf, hn::Mask<DF>* hit) {
+HWY_INLINE void TrimToOccupied(const LeafOccupancy& occ, int i, const VF* o, const VF* d,
+                               const VF* iv, VF* tn, VF* tf, hn::Mask<DF>* hit) {
   const DF df;
   const DI di;
   using DU = hn::RebindToUnsigned<DF>;
@@ -55,8 +55,11 @@ HWY_INLINE void TrimToOccupied(const LeafOccupancy& occ, const VF* o, const VF* 
     next[a] = hn::IfThenElse(hn::Or(pos, neg), hn::Mul(hn::Sub(plane, o[a]), iv[a]), inf);
   }
   margin = hn::Mul(margin, hn::Set(df, kOccupancyMargin));
-  const auto lo32 = hn::Set(du, static_cast<std::uint32_t>(occ.mask));
-  const auto hi32 = hn::Set(du, static_cast<std::uint32_t>(occ.mask >> 32));
+  // The lanes' masks: the leaf's, or each ray's own (rays i, i + 1, ...).
+  const auto lo32 = occ.rayMask ? hn::LoadU(du, occ.rayMask[0] + i)
+                                : hn::Set(du, static_cast<std::uint32_t>(occ.mask));
+  const auto hi32 = occ.rayMask ? hn::LoadU(du, occ.rayMask[1] + i)
+                                : hn::Set(du, static_cast<std::uint32_t>(occ.mask >> 32));
   VF cur = *tn, first = inf, last = hn::Neg(inf);
   auto active = *hit;
   const int steps = occ.blocks[0] + occ.blocks[1] + occ.blocks[2];
@@ -133,7 +136,7 @@ void LeafSpansImpl(const MarchRays& rays, const float (*inv)[kPacketRays], int c
         d[a] = hn::Load(df, rays.dir[a] + i);
         iv[a] = hn::Load(df, inv[a] + i);
       }
-      TrimToOccupied(*occ, o, d, iv, &tn, &tf, &hit);
+      TrimToOccupied(*occ, i, o, d, iv, &tn, &tf, &hit);
     }
     const auto hitI = hn::RebindMask(di, hit);
     const VF j = hn::Load(df, rays.jitter + i);

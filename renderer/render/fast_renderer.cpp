@@ -10,6 +10,7 @@
 #include <atomic>
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -144,6 +145,18 @@ std::shared_ptr<const FramePlan> FastRenderer::plan(const FrameParams& f,
     ctx.capShader = &*plan->capShader;
   }
   ctx.mode = f.mode;
+  ctx.pruneBound = 0.0f;
+  if (f.mode == RenderMode::Mip) {  // (rounded down: never above the floor's top)
+    const double v0 = transparentFloor(f.tf);
+    ctx.pruneBound = float(v0);
+    if (double(ctx.pruneBound) > v0)
+      ctx.pruneBound = std::nextafter(ctx.pruneBound, -std::numeric_limits<float>::infinity());
+  } else if (f.mode == RenderMode::MinIp) {  // (rounded up)
+    const double v1 = transparentCeiling(f.tf);
+    ctx.pruneBound = float(v1);
+    if (double(ctx.pruneBound) < v1)
+      ctx.pruneBound = std::nextafter(ctx.pruneBound, std::numeric_limits<float>::infinity());
+  }
   plan->classes = nodeClassesFor(f, tables);
   ctx.nodeClass = plan->classes ? plan->classes->data() : tables.nodeClass.data();
   ctx.deltaP = float(f.sampling.deltaP);

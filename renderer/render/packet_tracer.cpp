@@ -1,5 +1,6 @@
 #include "render/packet_tracer.h"
 
+#include <emmintrin.h>
 #include <xmmintrin.h>
 
 #include <algorithm>
@@ -83,6 +84,10 @@ class PacketTracer {
       march(n);
       return;
     }
+    if (pruning_) {
+      std::fill_n(beatHeld_, p_.count, std::numeric_limits<float>::quiet_NaN());  // (none equal)
+      updateHeld();
+    }
     // Group rays by direction signs so front-to-back order is the same for every ray of a group.
     int groups[8][kPacketRays];
     int sizes[8] = {0};
@@ -93,6 +98,7 @@ class PacketTracer {
     }
     for (int g = 0; g < 8; ++g)
       if (sizes[g] > 0) traverse(groups[g], sizes[g], g);
+    if (pruning_) visitLeaves();
     flush();
   }
 
@@ -153,37 +159,127 @@ class PacketTracer {
       held = mip ? std::min(held, p_.reduced.vmax[r]) : std::max(held, p_.reduced.vmin[r]);
     }
     held_ = held;
+    for (std::uint64_t live = p_.live; live; live &= live - 1) {
+      const int r = std::countr_zero(live);
+      const float v = mip ? p_.reduced.vmax[r] : p_.reduced.vmin[r];
+      if (v == beatHeld_[r]) continue;  // (unchanged since its level was found)
+      beatHeld_[r] = v;
+      beat_[r] = static_cast<std::int16_t>(beatLevel(r));
+    }
   }
 
-  /// MIP and MinIP: the bits (x + 4 y + 16 z) of the leaf's blocks whose range can beat what
-  /// every live ray holds (held_), kAllBlocks when all can or the leaf has no blocks.
-  std::uint64_t blocksThatBeat(const BvhNode& n) const {
+  /// MIP and MinIP: the leaves the traversal found, most promising first (the highest maximum,
+  /// or lowest minimum, whose samples raise what the rays hold soonest, so that more of the
+  /// rest cannot beat it), each marched by the rays that cross it and hold less than it can
+  /// give, only from the first to the last of its blocks that can beat what each one holds.
+  /// A leaf no live ray can gain from ends the list: those after it cannot either.
+  void visitLeaves() {
+    const auto& nodes = ctx_.bvh->nodes();
+    const bool mip = ctx_.mode == RenderMode::Mip;
+    auto key = [&](const LeafVisit& v) { return mip ? nodes[v.node].vmax : -nodes[v.node].vmin; };
+    std::sort(visits_, visits_ + visitCount_,
+              [&](const LeafVisit& a, const LeafVisit& b) { return key(a) > key(b); });
+    for (int i = 0; i < visitCount_; ++i) {
+      const BvhNode& n = nodes[visits_[i].node];
+      if (cannotChange(n)) break;
+      std::uint64_t rays = visits_[i].rays & p_.live;
+      for (std::uint64_t b = rays; b; b &= b - 1) {
+        const int r = std::countr_zero(b);
+        if (mip ? p_.reduced.vmax[r] >= n.vmax : p_.reduced.vmin[r] <= n.vmin)
+          rays &= ~(std::uint64_t{1} << r);
+      }
+      if (!rays) continue;
+      LeafOccupancy occ;
+      if (!march_.lattice && rayBlocks(n, rays, &occ))
+        queueRuns(rays, planesOf(n), nullptr, &occ);
+      else
+        queueRuns(rays, planesOf(n));
+    }
+    visitCount_ = 0;
+  }
+
+  /// MIP and MinIP on the uniform lattice: each ray's mask of the leaf's blocks (bits
+  /// x + 4 y + 16 z) whose range can beat what it holds and the transfer function's bound
+  /// (FrameContext::pruneBound); rays that none can leave `rays`. False when the leaf has no
+  /// blocks or every ray keeps all of them (nothing to trim).
+  bool rayBlocks(const BvhNode& n, std::uint64_t& rays, LeafOccupancy* occ) {
     const Bvh& bvh = *ctx_.bvh;
     const int nB = bvh.blocksPerAxis();
-    if (nB == 0) return TfTables::kAllBlocks;
+    if (nB == 0) return false;
+    const bool mip = ctx_.mode == RenderMode::Mip;
+    // Each block's quantised bound by its bit, ordered so that a block can beat a ray exactly
+    // when its entry is at least the ray's level (beatLevel): MIP its high level, MinIP 255
+    // minus its low level.
     const SlabRange* blocks = bvh.blocks(bvh.brickIndex(n));
     const int nb[3] = {bvh.brickBlocks(0, n.lo[0]), bvh.brickBlocks(1, n.lo[1]),
                        bvh.brickBlocks(2, n.lo[2])};
-    const bool mip = ctx_.mode == RenderMode::Mip;
-    std::uint64_t mask = 0, all = 0;
+    alignas(16) std::uint8_t level[64] = {};
+    std::uint64_t real = 0, all = 0;
     for (int z = 0; z < nb[2]; ++z)
       for (int y = 0; y < nb[1]; ++y)
         for (int x = 0; x < nb[0]; ++x) {
           const SlabRange& b = blocks[x + nB * (y + nB * z)];
-          const std::uint64_t bit = std::uint64_t{1} << (x + 4 * y + 16 * z);
-          all |= bit;
+          const int bit = x + 4 * y + 16 * z;
+          all |= std::uint64_t{1} << bit;
           if (b.lo > b.hi) continue;  // (past the brick's cells)
-          if (mip ? bvh.levelHigh(b.hi) > held_ : bvh.levelLow(b.lo) < held_) mask |= bit;
+          real |= std::uint64_t{1} << bit;
+          level[bit] = mip ? b.hi : std::uint8_t(255 - b.lo);
         }
-    return mask == all ? TfTables::kAllBlocks : mask;
+    __m128i lanes[4];
+    for (int i = 0; i < 4; ++i)
+      lanes[i] = _mm_load_si128(reinterpret_cast<const __m128i*>(level + 16 * i));
+    bool trims = false;
+    for (std::uint64_t b = rays; b; b &= b - 1) {
+      const int r = std::countr_zero(b);
+      const int at = beat_[r];
+      std::uint64_t mask = 0;
+      if (at <= 255) {
+        // Entries at least `at`: max(entry, at) == entry, sixteen at a time.
+        const __m128i t = _mm_set1_epi8(static_cast<char>(at));
+        for (int i = 0; i < 4; ++i) {
+          const __m128i ge = _mm_cmpeq_epi8(_mm_max_epu8(lanes[i], t), lanes[i]);
+          mask |= std::uint64_t(std::uint32_t(_mm_movemask_epi8(ge)) & 0xffffu) << (16 * i);
+        }
+        mask &= real;
+      }
+      if (mask == 0) rays &= ~(std::uint64_t{1} << r);
+      if (mask != all) trims = true;
+      rayMask_[0][r] = static_cast<std::uint32_t>(mask);
+      rayMask_[1][r] = static_cast<std::uint32_t>(mask >> 32);
+    }
+    if (!trims || !rays) return false;
+    *occ = occupancyOf(n, 0);
+    occ->rayMask = rayMask_;
+    return true;
   }
 
-  /// MIP and MinIP: true when ray r already holds what no sample of the leaf being queued can
-  /// beat (its maximum at least the leaf's, or its minimum at most).
-  bool holds(int r) const {
-    if (!leaf_) return false;
-    if (ctx_.mode == RenderMode::Mip) return p_.reduced.vmax[r] >= leaf_->vmax;
-    return ctx_.mode == RenderMode::MinIp && p_.reduced.vmin[r] <= leaf_->vmin;
+  /// The least entry of rayBlocks' order that can beat what ray r holds (and the transfer
+  /// function's bound), 256 when none can: MIP, the least high level whose value is above the
+  /// ray's maximum; MinIP, 256 minus the least low level whose value is at least its minimum.
+  int beatLevel(int r) const {
+    const Bvh& bvh = *ctx_.bvh;
+    if (ctx_.mode == RenderMode::Mip) {
+      const float held = std::max(p_.reduced.vmax[r], ctx_.pruneBound);
+      int lo = 0, hi = 256;  // levelHigh rises with the level
+      while (lo < hi) {
+        const int mid = (lo + hi) / 2;
+        if (bvh.levelHigh(mid) > held)
+          hi = mid;
+        else
+          lo = mid + 1;
+      }
+      return lo;
+    }
+    const float held = std::min(p_.reduced.vmin[r], ctx_.pruneBound);
+    int lo = 0, hi = 256;  // levelLow rises with the level
+    while (lo < hi) {
+      const int mid = (lo + hi) / 2;
+      if (bvh.levelLow(mid) >= held)
+        hi = mid;
+      else
+        lo = mid + 1;
+    }
+    return 256 - lo;
   }
 
   /// True when no sample of the node can change the reduction of any ray (MIP, MinIP).
@@ -377,7 +473,7 @@ class PacketTracer {
           ClosedForm form;
           if (constantAllowed_ &&
               T.constant(n.vmin, n.vmax, diagonal(n), ctx_.deltaP, &form.sigma, form.rgb)) {
-            queueRuns(ids, m, first, pl, &form);
+            queueRuns(groupFrom(ids, m, first), pl, &form);
             first = nextLive(ids, m, first);
             goto next;
           }
@@ -393,21 +489,17 @@ class PacketTracer {
             node = front;
             continue;
           }
-          if (projecting_ || iso_) {
-            // Every sample counts: the leaf whole (the boxes and blocks are the TF's
-            // emptiness), but for MIP and MinIP only from the first to the last block that can
-            // beat what every live ray holds.
-            const std::uint64_t beat = pruning_ ? blocksThatBeat(n) : TfTables::kAllBlocks;
-            if (beat != 0) {
-              LeafOccupancy occ;
-              if (beat != TfTables::kAllBlocks) occ = occupancyOf(n, beat);
-              leaf_ = &n;
-              queueRuns(ids, m, first, pl, nullptr, beat != TfTables::kAllBlocks ? &occ : nullptr);
-              leaf_ = nullptr;
-            }
+          if (pruning_) {
+            // MIP and MinIP: the leaves are marched once the traversal has found them all,
+            // the most promising first (visitLeaves).
+            if (visitCount_ == kMaxVisits) visitLeaves();
+            visits_[visitCount_++] = {node, groupFrom(ids, m, first) & p_.live};
+          } else if (projecting_ || iso_) {
+            // Every sample counts: the leaf whole (the boxes and blocks are the TF's emptiness).
+            queueRuns(groupFrom(ids, m, first), pl);
           } else if (n.child() != 0) {
             // Over the box of its leaves' boxes (outside it every cell's corners have opacity 0).
-            queueRuns(ids, m, first, boxPlanes(n, pl, T.nodeBox[node]));
+            queueRuns(groupFrom(ids, m, first), boxPlanes(n, pl, T.nodeBox[node]));
           } else {
             // A leaf is marched only over the box of cells its empty slabs and blocks leave
             // (never empty here: such a leaf is classified empty), each ray's span trimmed to
@@ -417,7 +509,7 @@ class PacketTracer {
             const bool trim = occupied != TfTables::kAllBlocks;
             LeafOccupancy occ;
             if (trim) occ = occupancyOf(n, occupied);
-            queueRuns(ids, m, first, boxPlanes(n, pl, T.nodeBox[node]), nullptr,
+            queueRuns(groupFrom(ids, m, first), boxPlanes(n, pl, T.nodeBox[node]), nullptr,
                       trim ? &occ : nullptr);
           }
           // Drop terminated rays from the front of the group.
@@ -541,7 +633,9 @@ class PacketTracer {
   void addRun(int r, std::int32_t k0, std::int32_t k1, const ClosedForm* closed) {
     if (k0 >= p_.kEnd[r]) return;  // past the clipped region: nothing to count
     int& n = p_.runs[r];
-    if (!closed && n > 0 && !p_.runClosed[r][n - 1] && k0 <= p_.run[r][n - 1][1] + mergeGap_) {
+    // (MIP and MinIP queue a ray's runs out of order: a run before the last is not merged.)
+    if (!closed && n > 0 && !p_.runClosed[r][n - 1] && k0 >= p_.run[r][n - 1][0] &&
+        k0 <= p_.run[r][n - 1][1] + mergeGap_) {
       p_.run[r][n - 1][1] = std::max(p_.run[r][n - 1][1], k1);
       return;
     }
@@ -556,21 +650,21 @@ class PacketTracer {
     ++n;
   }
 
-  /// Queues the runs of the group's live rays in a box: marched, or with `closed` (a constant
-  /// sub-volume) integrated in closed form; with `occ` (uniform lattice only) the spans are
-  /// trimmed to the leaf's occupied blocks.
-  void queueRuns(const int* ids, int m, int first, const Planes& pl,
-                 const ClosedForm* closed = nullptr, const LeafOccupancy* occ = nullptr) {
+  /// Queues the runs of the live rays of `group` in a box: marched, or with `closed` (a
+  /// constant sub-volume) integrated in closed form; with `occ` (uniform lattice only) the spans
+  /// are trimmed to the leaf's occupied blocks.
+  void queueRuns(std::uint64_t group, const Planes& pl, const ClosedForm* closed = nullptr,
+                 const LeafOccupancy* occ = nullptr) {
     if (!closed) ++c_.leaves;
     if (!march_.lattice) {
       // Uniform lattice: every ray's span at once (SIMD), then the live ones' runs.
-      const std::uint64_t want = groupFrom(ids, m, first) & p_.live;
+      const std::uint64_t want = group & p_.live;
       ctx_.spans(p_.rays, p_.inv, p_.count, want, pl.lo, pl.hi, occ, march_.dt, true, &spans_);
       std::uint64_t rays = want & spans_.hitBits;
       if (!closed) prefetchSpans(pl);
       for (; rays; rays &= rays - 1) {
         const int r = std::countr_zero(rays);
-        if (p_.done(r) || holds(r)) continue;  // (a flush in addRun may end rays)
+        if (p_.done(r)) continue;  // (a flush in addRun may end rays)
         const std::int32_t ks = spans_.ks[r], ke = spans_.ke[r] + (iso_ ? 1 : 0);
         // With pre-integration the sample before the leaf has its segment end inside it; an
         // isosurface's segments reach a sample past the leaf on each side (section 11).
@@ -584,10 +678,10 @@ class PacketTracer {
       return;
     }
     if (!closed) prefetch(pl);
-    for (std::uint64_t rays = groupFrom(ids, m, first) & p_.live; rays; rays &= rays - 1) {
+    for (std::uint64_t rays = group & p_.live; rays; rays &= rays - 1) {
       const int r = std::countr_zero(rays);
       float tn, tf;
-      if (p_.done(r) || holds(r) || !interval(r, pl, &tn, &tf)) continue;  // (a flush may end rays)
+      if (p_.done(r) || !interval(r, pl, &tn, &tf)) continue;  // (a flush may end rays)
       // Leaves along a ray meet at one plane time: the last leaf's end is this one's start.
       const std::int32_t ks = tn == p_.lastExit[r] ? p_.lastEnd[r] : firstAt(r, tn);
       const std::int32_t kf = firstAt(r, tf), ke = kf + (iso_ ? 1 : 0);
@@ -659,15 +753,26 @@ class PacketTracer {
   const bool pruning_ = ctx_.mode == RenderMode::Mip || ctx_.mode == RenderMode::MinIp;
   /// MIP: the least maximum of the live rays; MinIP: their greatest minimum (updateHeld).
   float held_ = ctx_.mode == RenderMode::Mip ? -kInf : kInf;
-  /// The leaf whose runs are being queued in a projection mode (holds), else null.
-  const BvhNode* leaf_ = nullptr;
+  /// MIP and MinIP: the leaves found and the live rays of the group that found each (visitLeaves),
+  /// and each ray's mask of a leaf's blocks (rayBlocks).
+  struct LeafVisit {
+    std::uint32_t node;
+    std::uint64_t rays;
+  };
+  static constexpr int kMaxVisits = 512;
+  LeafVisit visits_[kMaxVisits];
+  int visitCount_ = 0;
+  alignas(64) std::uint32_t rayMask_[2][kPacketRays] = {};
+  /// Each ray's beatLevel, as of the last flush (updateHeld).
+  std::int16_t beat_[kPacketRays] = {};
+  float beatHeld_[kPacketRays];  ///< what each ray held when beat_ was found
   /// Samples queued before a flush marches them: 8192 (with the L1 prefetch) was faster than
   /// 4096 and than 16384, whose rays learn later that they terminated (docs/architecture.md,
   /// tuning).
   static constexpr std::int64_t kFlushSamples = 128 * kPacketRays;
-  /// MIP and MinIP march sooner: a packet's rays learn what they hold, which prunes the nodes
-  /// behind (docs/architecture.md, tuning).
-  static constexpr std::int64_t kPruningFlushSamples = 16 * kPacketRays;
+  /// MIP and MinIP march sooner: a packet's rays learn what they hold, which prunes the leaves
+  /// and blocks after (docs/architecture.md, tuning).
+  static constexpr std::int64_t kPruningFlushSamples = 8 * kPacketRays;
   const std::int64_t flushSamples_ = ctx_.mode == RenderMode::Mip || ctx_.mode == RenderMode::MinIp
                                          ? kPruningFlushSamples
                                          : kFlushSamples;

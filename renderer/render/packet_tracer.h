@@ -58,6 +58,9 @@ struct FrameContext {
   /// nodes the clip cuts away marked empty.
   const std::uint8_t* nodeClass;
   RenderMode mode;  ///< the projection modes reduce with projectSimd / projectScalar
+  /// MIP: values at or below this cannot matter (at or below the top of the transfer function's
+  /// transparent floor); MinIP: at or above it (the ceiling); docs/rendering-model.md, section 10.
+  float pruneBound;
 };
 
 /// A constant sub-volume's closed form (Knoll et al. 5.2): the extinction and colour a run of

@@ -23,7 +23,8 @@ bool hits(const LeafSpans& s, int r) {
 
 // Traversal's box test and lattice indices, SIMD against the scalar twin, bit for bit: rays in
 // every direction (axis-parallel with +0 and -0 components among them), boxes with outer faces
-// at +-inf, rays starting on planes; ks / ke must be the first samples at or after tn / tf.
+// at +-inf, rays starting on planes, spans trimmed to blocks by one mask or each ray's own;
+// ks / ke must be the first samples at or after tn / tf.
 TEST(MarchKernels, LeafSpansMatchTheScalarTwinBitForBitForEveryTarget) {
   std::mt19937 rng(77);
   std::uniform_real_distribution<float> u01(0, 1);
@@ -61,10 +62,25 @@ TEST(MarchKernels, LeafSpansMatchTheScalarTwinBitForBitForEveryTarget) {
         hi[a] = b + float(occupancy.blocks[a]) * occupancy.size;
       }
     }
-    for (int z = 0; z < occupancy.blocks[2]; ++z)
-      for (int y = 0; y < occupancy.blocks[1]; ++y)
-        for (int x = 0; x < occupancy.blocks[0]; ++x)
-          if (u01(rng) < 0.35f) occupancy.mask |= std::uint64_t{1} << (x + 4 * y + 16 * z);
+    auto randomMask = [&] {
+      std::uint64_t mask = 0;
+      for (int z = 0; z < occupancy.blocks[2]; ++z)
+        for (int y = 0; y < occupancy.blocks[1]; ++y)
+          for (int x = 0; x < occupancy.blocks[0]; ++x)
+            if (u01(rng) < 0.35f) mask |= std::uint64_t{1} << (x + 4 * y + 16 * z);
+      return mask;
+    };
+    occupancy.mask = randomMask();
+    // One trial in three gives each ray its own mask (what MIP and MinIP rays can gain from).
+    alignas(64) std::uint32_t rayMask[2][kPacketRays] = {};
+    if (trial % 3 == 2) {
+      for (int r = 0; r < kPacketRays; ++r) {
+        const std::uint64_t m = randomMask();
+        rayMask[0][r] = static_cast<std::uint32_t>(m);
+        rayMask[1][r] = static_cast<std::uint32_t>(m >> 32);
+      }
+      occupancy.rayMask = rayMask;
+    }
     const float dt = 0.05f + u01(rng) * 2;
     LeafSpans expected;
     // Every ray, then a random subset (rays left out need no answer; whole vectors are skipped).
@@ -102,7 +118,7 @@ TEST(MarchKernels, LeafSpansMatchTheScalarTwinBitForBitForEveryTarget) {
           const double tau = sampleTau(k, rays.jitter[r], dt);
           double q[3];
           for (int a = 0; a < 3; ++a) q[a] = double(rays.o[a][r]) + tau * double(rays.dir[a][r]);
-          for (std::uint64_t m = occupancy.mask; m; m &= m - 1) {
+          for (std::uint64_t m = occupancy.maskOf(r); m; m &= m - 1) {
             const int bit = std::countr_zero(m);
             const int c[3] = {bit & 3, (bit >> 2) & 3, bit >> 4};
             bool inside = true;
