@@ -3,6 +3,7 @@
 add_library(voxplore_widgets STATIC
   display.cpp
   render_view.cpp
+  crop_handles.cpp
   slice_view.cpp
   tf_editor.cpp
   tf_toolbar.cpp

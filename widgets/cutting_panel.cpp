@@ -246,6 +246,24 @@ void CuttingPanel::cropMoved(int axis, bool high, int position) {
   edited(crop_[axis][high ? 1 : 0]->isSliderDown());
 }
 
+void CuttingPanel::moveCropFace(int axis, bool high, double value, bool dragging) {
+  if (axis < 0 || axis > 2 || !std::isfinite(value)) return;
+  const double lo = boxLo_[axis], hi = boxHi_[axis], thinnest = (hi - lo) / kSteps;
+  double& face = high ? cropBox_.hi[axis] : cropBox_.lo[axis];
+  double& other = high ? cropBox_.lo[axis] : cropBox_.hi[axis];
+  if (high)
+    face = std::clamp(value, std::min(other + thinnest, hi), hi);
+  else
+    face = std::clamp(value, lo, std::max(other - thinnest, lo));
+  // An opposite face outside the volume (from a session) is pushed along, as the sliders do.
+  if (high)
+    other = std::min(other, face);
+  else
+    other = std::max(other, face);
+  showCrop();
+  edited(dragging);
+}
+
 void CuttingPanel::showCrop() {
   const bool was = updating_;
   updating_ = true;

@@ -38,6 +38,10 @@ class CuttingPanel : public QWidget {
   Clip clip() const;
   /// The planes turned off, kept but not rendered.
   std::vector<glm::dvec4> disabledPlanes() const;
+  /// Moves one face of the crop box to `value` (a handle dragged in the view), within the volume's
+  /// box and at least one slider step (kSteps) of the volume from the opposite face; the sliders
+  /// follow and clipChanged(dragging) is signalled.
+  void moveCropFace(int axis, bool high, double value, bool dragging);
   /// Adds an enabled plane and selects it (nothing at kMaxClipPlanes planes); signals.
   void addPlane(glm::dvec4 plane);
   int planeCount() const { return int(planes_.size()); }
