@@ -607,6 +607,7 @@ void MainWindow::requestRender() {
   const SampleSpacing spacing = sampleSpacing(f, *volume_);
   samplingNote_ = spacing.raised ? qs(stepRaisedNote(f, spacing)) : QString();
   settings_->setStepNote(samplingNote_);
+  showCropBoxInView(f);
   try {
     generation_ = progressive_->start(f, s);
     view_->expectGeneration(generation_);

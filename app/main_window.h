@@ -178,6 +178,8 @@ class MainWindow : public QMainWindow {
   /// "Clip here": a plane through the view's centre facing the camera (docs/rendering-model.md,
   /// section 9).
   void clipHere();
+  /// The 3D view draws the crop box (within the volume) as the frame's camera sees it.
+  void showCropBoxInView(const FrameParams& frame);
   void buildTransferFunctionDock();
   void buildMenus();
   void buildFileMenu();

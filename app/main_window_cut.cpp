@@ -1,9 +1,13 @@
 // The main window's Cutting panel: crop box and clip planes (docs/rendering-model.md,
 // section 9), edited like the other panels (the session's frame, markModified, requestRender).
+// While the panel is on screen the 3D view draws the crop box with a handle on each face, and
+// dragging a handle moves that face through the panel, as its sliders do.
+#include <QDockWidget>
 #include <glm/geometric.hpp>
 
 #include "cutting_panel.h"
 #include "main_window.h"
+#include "render_view.h"
 
 namespace voxplore::app {
 
@@ -17,6 +21,19 @@ void MainWindow::connectCutting() {
     requestRender();
   });
   connect(cutting_, &widgets::CuttingPanel::clipHereRequested, this, &MainWindow::clipHere);
+  // The box's handles are shown exactly while the Cutting dock is on screen: open, and its tab
+  // in front when it shares the side with other panels.
+  auto* dock = findChild<QDockWidget*>("cuttingDock");
+  connect(dock, &QDockWidget::visibilityChanged, view_,
+          &widgets::RenderView::setCropHandlesVisible);
+  connect(view_, &widgets::RenderView::cropFaceDragged, cutting_,
+          &widgets::CuttingPanel::moveCropFace);
+}
+
+void MainWindow::showCropBoxInView(const FrameParams& f) {
+  const CropBox box = clippedBox(f.clip, volume_->boxMin(), volume_->boxMax());
+  const bool meets = box.lo.x <= box.hi.x && box.lo.y <= box.hi.y && box.lo.z <= box.hi.z;
+  view_->setCropBox(f.camera, meets ? std::optional<CropBox>(box) : std::nullopt);
 }
 
 void MainWindow::showCut() {

@@ -3,6 +3,7 @@
 add_library(voxplore_widgets STATIC
   display.cpp
   render_view.cpp
+  render_view_crop.cpp
   crop_handles.cpp
   slice_view.cpp
   tf_editor.cpp

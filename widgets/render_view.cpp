@@ -36,6 +36,8 @@ QList<Binding> RenderView::bindings() {
   for (const KeyBinding& k : kKeys)
     out.push_back({QKeySequence(k.key).toString(QKeySequence::NativeText), tr(k.text)});
   out.push_back({tr("Left drag"), tr("Orbit the camera about the focal point")});
+  out.push_back({tr("Left drag on a crop box handle"),
+                 tr("Move that face of the crop box (while the Cutting panel is shown)")});
   out.push_back({tr("Middle drag, Shift + left drag"), tr("Pan")});
   out.push_back({tr("Wheel"), tr("Zoom")});
   return out;
@@ -163,6 +165,7 @@ void RenderView::paintEvent(QPaintEvent* e) {
     p.drawImage(e->rect(), frame_, e->rect());  // 1:1, only what is exposed
   else
     p.drawImage(rect(), frame_);
+  drawCropBox(p);
   if (!overlay_) return;
   p.setRenderHint(QPainter::Antialiasing);
   // Text: time, pass, samples/s, converged.
@@ -231,7 +234,9 @@ void RenderView::resizeEvent(QResizeEvent*) {
 }
 
 void RenderView::mousePressEvent(QMouseEvent* e) {
+  if (drag_ == Drag::Face) return;  // other buttons while a face moves
   last_ = e->position().toPoint();
+  if (pressCropHandle(e)) return;
   if (e->button() == Qt::MiddleButton ||
       (e->button() == Qt::LeftButton && (e->modifiers() & Qt::ShiftModifier)))
     drag_ = Drag::Pan;
@@ -244,14 +249,22 @@ void RenderView::mousePressEvent(QMouseEvent* e) {
 
 void RenderView::mouseMoveEvent(QMouseEvent* e) {
   if (drag_ == Drag::None) {
-    if (e->buttons() == Qt::NoButton) emit hoverMoved(e->position());
+    if (e->buttons() == Qt::NoButton) {
+      hoverCropHandle(e->position());
+      emit hoverMoved(e->position());
+    }
     return;
   }
   const QPoint p = e->position().toPoint();
   const QPoint d = p - last_;
   last_ = p;
   if (d.isNull()) return;
-  if (drag_ == Drag::Orbit)
+  if (drag_ == Drag::Face) {
+    // From where the press was, so the face follows the mouse without drifting.
+    dragValue_ = draggedFaceValue(dragHandle_, dragHandle_.value, e->position() - dragFrom_);
+    dragMoved_ = true;
+    emit cropFaceDragged(dragFace_ / 2, dragFace_ % 2 == 1, dragValue_, true);
+  } else if (drag_ == Drag::Orbit)
     emit orbitRequested(-0.4 * d.x(), 0.4 * d.y());
   else
     emit panRequested(-double(d.x()) / std::max(1, height()),
@@ -260,12 +273,20 @@ void RenderView::mouseMoveEvent(QMouseEvent* e) {
 
 void RenderView::mouseReleaseEvent(QMouseEvent* e) {
   if (drag_ == Drag::None) return;
+  if (drag_ == Drag::Face) {
+    if (e->button() != Qt::LeftButton) return;
+    if (dragMoved_) emit cropFaceDragged(dragFace_ / 2, dragFace_ % 2 == 1, dragValue_, false);
+  }
   drag_ = Drag::None;
   emit interactionFinished();
-  if (e->buttons() == Qt::NoButton) emit hoverMoved(e->position());
+  if (e->buttons() == Qt::NoButton) {
+    hoverCropHandle(e->position());
+    emit hoverMoved(e->position());
+  }
 }
 
 void RenderView::leaveEvent(QEvent*) {
+  if (drag_ != Drag::Face) hoverCropHandle(std::nullopt);
   emit hoverLeft();
 }
 

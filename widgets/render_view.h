@@ -3,7 +3,9 @@
 // (left drag), pan (middle drag or shift + left drag), zoom (wheel), reset (R), fit (F);
 // overlays (O) with ms per frame, pass, samples/s, a converged mark, warnings, a scale bar in
 // the volume's unit, an axis triad and the transfer function's colour legend; reports where the
-// mouse hovers (no button pressed) for the value under the cursor.
+// mouse hovers (no button pressed) for the value under the cursor. While crop handles are
+// visible it draws the crop box with a handle on each face: hovering one shows a resize cursor,
+// and a left drag on it moves that face along its axis (cropFaceDragged) instead of orbiting.
 #pragma once
 
 #include <QImage>
@@ -12,10 +14,15 @@
 #include <QWidget>
 #include <glm/mat3x3.hpp>
 #include <glm/vec4.hpp>
+#include <optional>
 
 #include "binding.h"
+#include "crop_handles.h"
 #include "legend.h"
+#include "render/clip.h"
 #include "render/progressive.h"
+
+class QPainter;
 
 namespace voxplore::widgets {
 
@@ -52,6 +59,17 @@ class RenderView : public QWidget {
   void setLegend(const LegendData& legend);
   void setLegendVisible(bool visible);
   bool legendVisible() const { return legendVisible_; }
+  /// The crop box drawn over the frame as `camera` (the frame's) sees it, with a handle at the
+  /// centre of each face; none when absent.
+  void setCropBox(const Camera& camera, const std::optional<CropBox>& box);
+  /// Whether the crop box and its handles are drawn and can be grabbed (never part of
+  /// frameImage(): they are drawn over it).
+  void setCropHandlesVisible(bool visible);
+  bool cropHandlesVisible() const { return cropVisible_; }
+  /// The crop box's edges and handles as drawn now (none while hidden or without a box).
+  CropOverlay cropOverlayShown() const;
+  /// The handle under the mouse or being dragged (cropFaceIndex), or -1.
+  int hoveredCropHandle() const { return hovered_; }
 
   /// The frame as shown (frame size), and the size frames are rendered at.
   const QImage& frameImage() const { return frame_; }
@@ -73,6 +91,9 @@ class RenderView : public QWidget {
   /// A tile of `generation` was drawn into the frame.
   void tileShown(std::uint64_t generation);
   void overlayToggled(bool visible);
+  /// A drag of a crop handle moved its face to `value` (world units along `axis`, not clamped to
+  /// the volume); `dragging` while the button is held, false once when it is released.
+  void cropFaceDragged(int axis, bool high, double value, bool dragging);
   /// The mouse moved over the view with no button pressed (or a drag ended) at `position`
   /// (widget pixels).
   void hoverMoved(QPointF position);
@@ -91,6 +112,10 @@ class RenderView : public QWidget {
 
  private:
   void showTile(const PassTile& tile);
+  void drawCropBox(QPainter& painter) const;
+  /// The handle under `position` is highlighted, with a resize cursor (-1: none).
+  void hoverCropHandle(std::optional<QPointF> position);
+  bool pressCropHandle(QMouseEvent* e);  ///< true when the press grabbed a handle
 
   QImage frame_;
   std::uint64_t expected_ = 0;
@@ -106,8 +131,19 @@ class RenderView : public QWidget {
   int tilesShown_ = 0;
   int finest_ = 0;
   int passPixels_ = 0, passScale_ = 0;
-  enum class Drag { None, Orbit, Pan } drag_ = Drag::None;
+  enum class Drag { None, Orbit, Pan, Face } drag_ = Drag::None;
   QPoint last_;
+  Camera cropCamera_;
+  std::optional<CropBox> cropBox_;
+  bool cropVisible_ = false;
+  int hovered_ = -1;
+  std::optional<QPointF> hoverAt_;  ///< the mouse over the view with no button held
+  // A face drag: the handle as it was when pressed, where, and the face's value now.
+  CropOverlay::Handle dragHandle_;
+  int dragFace_ = -1;
+  QPointF dragFrom_;
+  double dragValue_ = 0.0;
+  bool dragMoved_ = false;
 };
 
 }  // namespace voxplore::widgets

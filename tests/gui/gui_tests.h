@@ -16,11 +16,12 @@ std::unique_ptr<QObject> makeFileTests();
 std::unique_ptr<QObject> makeCutTests();
 std::unique_ptr<QObject> makeViewTests();
 std::unique_ptr<QObject> makeSliceTests();
+std::unique_ptr<QObject> makeCropHandleTests();
 
 /// Every class, in the order they run.
 inline std::vector<std::function<std::unique_ptr<QObject>()>> guiTestClasses() {
-  return {makeWidgetTests, makeWindowTests, makeInteractionTests, makeLayoutTests,
-          makeFileTests,   makeCutTests,    makeViewTests,        makeSliceTests};
+  return {makeWidgetTests, makeWindowTests, makeInteractionTests, makeLayoutTests,    makeFileTests,
+          makeCutTests,    makeViewTests,   makeSliceTests,       makeCropHandleTests};
 }
 
 }  // namespace voxplore::test
