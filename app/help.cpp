@@ -118,7 +118,8 @@ is within 1/255 of the converged reference) or its step, early termination and p
 and a time budget, pause and threads. <b>Cutting</b> crops the volume to a box (a low and a high
 slider per axis; Reset shows it whole) and adds up to six clip planes: Clip here cuts away the
 half of the volume in front of the view's centre; a plane's slider moves it, Flip keeps the
-other half, Enabled turns it off and on. The three panels share the right dock as tabs; the View
+other half, Enabled turns it off and on. While the Cutting panel is in front, the view draws the
+crop box with a handle on each face: drag a handle to move that face. The three panels share the right dock as tabs; the View
 menu shows or hides every panel.</p>
 <h3>The view</h3>
 <p>Left drag orbits, middle or Shift + left drag pans, the wheel zooms, R resets the camera, F
