@@ -43,7 +43,11 @@ void raiseDock(MainWindow& w, const char* name) {
 bool showWithHandles(MainWindow& w) {
   if (!test::showSample(w, 900, 640)) return false;
   raiseDock(w, "cuttingDock");
-  [&] { QTRY_VERIFY_WITH_TIMEOUT(w.view()->cropHandlesVisible(), 10000); }();
+  // Converged again, should the panel's tab have changed the view's size.
+  [&] {
+    QTRY_VERIFY_WITH_TIMEOUT(w.view()->cropHandlesVisible(), 10000);
+    QTRY_VERIFY_WITH_TIMEOUT(converged(w), 60000);
+  }();
   return !QTest::currentTestFailed();
 }
 
@@ -260,6 +264,7 @@ class CropHandleTests : public QObject {
     // (which stays the renderer's image).
     raiseDock(w, "cuttingDock");
     QTRY_VERIFY_WITH_TIMEOUT(view->cropHandlesVisible(), 10000);
+    QTRY_VERIFY_WITH_TIMEOUT(converged(w), 60000);
     QCOMPARE(view->cropOverlayShown().edges.size(), std::size_t(12));
     const QPoint h = handle(w, 0, true).at.toPoint();
     QVERIFY(shownPixel(view, h) != view->frameImage().pixel(h));
