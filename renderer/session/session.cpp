@@ -135,6 +135,21 @@ Clip clipFromJson(ObjectReader& top, const std::string& what, Session& s) {
   return clip;
 }
 
+/// "rulers": [[[x0, y0, z0], [x1, y1, z1]], ...] in world coordinates.
+std::vector<Ruler> rulersFromJson(const json& rs, const std::string& what) {
+  constexpr const char* kShape = "[[x0, y0, z0], [x1, y1, z1]]";
+  if (!rs.is_array()) fail(what, ": rulers must be a list of ", kShape);
+  std::vector<Ruler> out;
+  for (std::size_t i = 0; i < rs.size(); ++i) {
+    const std::string name = format("rulers[", i, "]");
+    if (!rs[i].is_array() || rs[i].size() != 2) fail(what, ": ", name, " must be ", kShape);
+    const auto a = finiteNumbers(rs[i][0], 3, what, name + "[0]", "[x0, y0, z0]");
+    const auto b = finiteNumbers(rs[i][1], 3, what, name + "[1]", "[x1, y1, z1]");
+    out.push_back({{a[0], a[1], a[2]}, {b[0], b[1], b[2]}});
+  }
+  return out;
+}
+
 }  // namespace
 
 std::string Session::resolvedVolumePath(const std::string& sessionPath) const {
@@ -261,6 +276,7 @@ Session sessionFromJson(const json& j, const std::string& what) {
     }
   }
   if (top.has("clip")) f.clip = clipFromJson(top, what, s);
+  if (top.has("rulers")) s.rulers = rulersFromJson(top.at("rulers"), what);
   f.validate(what);
   return s;
 }
@@ -342,6 +358,11 @@ json toJson(const Session& s) {
     }
     if (f.clip.capped) c["capped"] = true;
     j["clip"] = c;
+  }
+  if (!s.rulers.empty()) {
+    json rs = json::array();
+    for (const Ruler& r : s.rulers) rs.push_back({{r.a.x, r.a.y, r.a.z}, {r.b.x, r.b.y, r.b.z}});
+    j["rulers"] = rs;
   }
   return j;
 }

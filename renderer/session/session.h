@@ -32,6 +32,13 @@ struct SessionVolume {
   }
 };
 
+/// A ruler the user measured with (`rulers`): two end points in world coordinates. Rulers are
+/// annotations of the session; they do not change the rendered image.
+struct Ruler {
+  glm::dvec3 a{0.0}, b{0.0};
+  bool operator==(const Ruler&) const = default;
+};
+
 struct Session {
   SessionVolume volume;
   FrameParams frame;  ///< tf, camera, lighting, sampling, size
@@ -40,6 +47,8 @@ struct Session {
   /// Clip planes the user turned off (`clip.disabledPlanes`): kept, not rendered; the same
   /// (nx, ny, nz, d) as frame.clip.planes, which with them hold at most kMaxClipPlanes.
   std::vector<glm::dvec4> disabledPlanes;
+  /// The rulers, in the order they were made.
+  std::vector<Ruler> rulers;
   /// Keys this version does not know, with their path ("render.foo"): reported, then ignored.
   std::vector<std::string> warnings;
 

@@ -87,6 +87,24 @@ TEST(Cli, SessionRoundTripRendersTheIdenticalImage) {
   EXPECT_EQ(readImage(second).width, 12);
 }
 
+TEST(Cli, ASessionsRulersDoNotChangeItsImage) {
+  test::TempDir dir;
+  const std::string vol = dir.file("p.nrrd");
+  ASSERT_EQ(run({"generate", "sphere", "--size", "20", "-o", vol}).code, 0);
+  const std::string plain = dir.file("plain.exr"), measured = dir.file("measured.exr"),
+                    sess = dir.file("s.voxplore"), withRulers = dir.file("r.voxplore");
+  Result r = run(
+      {"render", vol, "--size", "24x20", "--orbit", "25,15", "--save-session", sess, "-o", plain});
+  ASSERT_EQ(r.code, 0) << r.err;
+  Session s = loadSession(sess);
+  s.rulers = {{{0, 0, 0}, {10, 10, 10}}, {{2, 3, 4}, {2, 3, 19}}};
+  saveSession(s, withRulers);
+  r = run({"render", "--session", withRulers, "-o", measured});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.err.find("unknown key"), std::string::npos) << r.err;  // a known key: no note
+  EXPECT_EQ(compareImages(readImage(plain), readImage(measured)).maxAbs, 0.0);
+}
+
 TEST(Cli, CropAndRepeatedClipPlanesRenderAsTheSessionsClipDoes) {
   test::TempDir dir;
   const std::string vol = dir.file("ml.nrrd");

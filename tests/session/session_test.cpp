@@ -154,6 +154,59 @@ TEST(Session, BadDisabledClipPlanesAreRefusedNamingTheKey) {
       {"7 clip planes", "at most 6"});
 }
 
+TEST(Session, RulersAreKeptAndAnOldSessionHasNone) {
+  test::TempDir dir;
+  const Session old = sessionFromJson(nlohmann::json::parse(kExample), "example");
+  EXPECT_TRUE(old.rulers.empty());
+  EXPECT_FALSE(toJson(old).contains("rulers"));  // no rulers, no key: old files stay as they were
+  auto j = nlohmann::json::parse(kExample);
+  j["rulers"] = {{{1, 2.5, -3}, {40, 50, 60}}, {{0, 0, 0}, {0, 0, 1e-3}}};
+  const Session s = sessionFromJson(j, "rulers");
+  EXPECT_TRUE(s.warnings.empty());
+  ASSERT_EQ(s.rulers.size(), 2u);
+  EXPECT_EQ(s.rulers[0], (Ruler{{1, 2.5, -3}, {40, 50, 60}}));
+  EXPECT_EQ(s.rulers[1].b, glm::dvec3(0, 0, 1e-3));
+  // Rulers are annotations: the frame is the one without them.
+  EXPECT_EQ(toJson(s.frame.tf), toJson(old.frame.tf));
+  EXPECT_EQ(s.frame.camera, old.frame.camera);
+  saveSession(s, dir.file("r.voxplore"));
+  const Session back = loadSession(dir.file("r.voxplore"));
+  EXPECT_EQ(back.rulers, s.rulers);
+  EXPECT_EQ(toJson(back), toJson(s));
+  EXPECT_EQ(toJson(back)["rulers"], j["rulers"]);
+  // An empty list reads as none.
+  j["rulers"] = nlohmann::json::array();
+  EXPECT_TRUE(sessionFromJson(j, "empty").rulers.empty());
+}
+
+TEST(Session, BadRulersAreRefusedInOneSentenceNamingTheKey) {
+  auto refuse = [](auto edit, std::initializer_list<std::string> parts) {
+    auto j = nlohmann::json::parse(kExample);
+    edit(j);
+    test::expectErrorContaining([&] { sessionFromJson(j, "s.voxplore"); }, parts);
+  };
+  using J = nlohmann::json;
+  refuse([](J& j) { j["rulers"] = 3; },
+         {"s.voxplore: rulers must be a list of [[x0, y0, z0], [x1, y1, z1]]"});
+  refuse(
+      [](J& j) {
+        j["rulers"] = {{1, 2, 3}};
+      },
+      {"rulers[0] must be [[x0, y0, z0], [x1, y1, z1]]"});
+  refuse([](J& j) { j["rulers"] = {{{0, 0, 0}, {1, 1, 1}}, {{0, 0, 0}}}; }, {"rulers[1] must be"});
+  refuse([](J& j) { j["rulers"] = {{{0, 0, 0}, {1, 1}}}; }, {"rulers[0][1] must be [x1, y1, z1]"});
+  refuse(
+      [](J& j) {
+        j["rulers"] = {{{0, "a", 0}, {1, 1, 1}}};
+      },
+      {"rulers[0][0] must hold 3 finite numbers"});
+  refuse(
+      [](J& j) {
+        j["rulers"] = {{{0, 0, 0}, {1, 1, 1}}, {{0, 0, 0}, {1, 1, 1}, {2, 2, 2}}};
+      },
+      {"rulers[1]"});
+}
+
 TEST(Session, UnknownKeysAreWarningsNotFailures) {
   auto j = nlohmann::json::parse(kExample);
   j["window"] = {{"width", 800}};
