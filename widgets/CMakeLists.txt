@@ -4,6 +4,9 @@ add_library(voxplore_widgets STATIC
   display.cpp
   render_view.cpp
   slice_view.cpp
+  annotations.cpp
+  view_annotations.cpp
+  ruler_panel.cpp
   tf_editor.cpp
   tf_toolbar.cpp
   raw_import_dialog.cpp

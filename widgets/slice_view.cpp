@@ -1,6 +1,9 @@
 #include "slice_view.h"
 
+#include <QAction>
+#include <QActionGroup>
 #include <QKeyEvent>
+#include <QMenu>
 #include <QMouseEvent>
 #include <QPaintEvent>
 #include <QPainter>
@@ -28,14 +31,43 @@ QImage sliceImage(const Volume& volume, int axis, std::int64_t index, double wid
   return image;
 }
 
+QImage sliceColorImage(const Volume& volume, int axis, std::int64_t index,
+                       const TransferFunction& tf) {
+  const SliceShape shape = sliceShape(volume, axis);
+  QImage image(int(shape.width), int(shape.height), QImage::Format_RGB32);
+  if (image.isNull() || volume.voxelCount() == 0) return {};
+  sliceColor(volume, axis, index, tf, reinterpret_cast<std::uint32_t*>(image.bits()),
+             image.bytesPerLine() / 4);
+  return image;
+}
+
 SliceView::SliceView(int axis, QWidget* parent) : QWidget(parent), axis_(std::clamp(axis, 0, 2)) {
   setMouseTracking(true);
   setMinimumSize(120, 120);
   setAttribute(Qt::WA_OpaquePaintEvent);
   setFocusPolicy(Qt::ClickFocus);
+  setContextMenuPolicy(Qt::PreventContextMenu);  // a right click without a drag opens menu_
   setToolTip(
       tr("Left click: move the crosshair; wheel: next or previous slice; right drag: "
-         "window (horizontal) and level (vertical)"));
+         "window (horizontal) and level (vertical); right click: the slice's menu"));
+  buildMenu();
+}
+
+void SliceView::buildMenu() {
+  menu_ = new QMenu(this);
+  menu_->setObjectName("sliceMenu");
+  auto* group = new QActionGroup(menu_);
+  grayAction_ = menu_->addAction(tr("&Grey (Window/Level)"), this,
+                                 [this] { emit colorsChosen(Colors::Gray); });
+  colorAction_ = menu_->addAction(tr("&Transfer Function Colours"), this,
+                                  [this] { emit colorsChosen(Colors::TransferFunction); });
+  for (QAction* a : {grayAction_, colorAction_}) {
+    a->setCheckable(true);
+    group->addAction(a);
+  }
+  grayAction_->setChecked(true);
+  menu_->addSeparator();
+  menu_->addAction(tr("Show This Slice &Large"), this, [this] { emit largeRequested(axis_); });
 }
 
 void SliceView::setVolume(std::shared_ptr<const Volume> volume) {
@@ -69,8 +101,84 @@ void SliceView::setWindowLevel(double width, double level) {
 }
 
 void SliceView::recompute() {
-  image_ = volume_ ? sliceImage(*volume_, axis_, sliceIndex(), width_, level_) : QImage();
+  if (!volume_)
+    image_ = QImage();
+  else if (colors_ == Colors::TransferFunction)
+    image_ = sliceColorImage(*volume_, axis_, sliceIndex(), tf_);
+  else
+    image_ = sliceImage(*volume_, axis_, sliceIndex(), width_, level_);
   update();
+}
+
+void SliceView::setColors(Colors colors) {
+  (colors == Colors::Gray ? grayAction_ : colorAction_)->setChecked(true);
+  if (colors == colors_) return;
+  colors_ = colors;
+  recompute();
+}
+
+void SliceView::setTransferFunction(const TransferFunction& tf) {
+  if (tf == tf_) return;
+  tf_ = tf;
+  if (colors_ == Colors::TransferFunction) recompute();
+}
+
+std::optional<glm::dvec3> SliceView::worldAt(QPointF at) const {
+  const QRectF r = imageRect();
+  if (r.isEmpty() || !r.contains(at)) return std::nullopt;
+  // Pixel u spans [u, u + 1) of the image and shows voxel u at its centre.
+  const double nu = image_.width(), nv = image_.height();
+  const double u = std::clamp((at.x() - r.left()) / r.width() * nu - 0.5, 0.0, nu - 1);
+  const double v = std::clamp(nv - (at.y() - r.top()) / r.height() * nv - 0.5, 0.0, nv - 1);
+  glm::dvec3 index{double(cursor_[0]), double(cursor_[1]), double(cursor_[2])};
+  index[uAxis()] = u;
+  index[vAxis()] = v;
+  return volume_->origin() + index * volume_->spacing();
+}
+
+QPointF SliceView::widgetPoint(glm::dvec3 p) const {
+  const QRectF r = imageRect();
+  if (r.isEmpty()) return {};
+  const glm::dvec3 index = (p - volume_->origin()) / volume_->spacing();
+  const double nu = image_.width(), nv = image_.height();
+  return QPointF(r.left() + (index[uAxis()] + 0.5) / nu * r.width(),
+                 r.top() + (nv - index[vAxis()] - 0.5) / nv * r.height());
+}
+
+double SliceView::slicePosition() const {
+  if (!volume_) return 0.0;
+  return volume_->origin()[axis_] + double(sliceIndex()) * volume_->spacing()[axis_];
+}
+
+bool SliceView::onSlice(glm::dvec3 p) const {
+  return volume_ && std::abs(p[axis_] - slicePosition()) <= 0.5 * volume_->spacing()[axis_];
+}
+
+void SliceView::setRulers(std::vector<RulerMark> rulers) {
+  rulers_ = std::move(rulers);
+  update();
+}
+
+void SliceView::setPendingPoint(std::optional<glm::dvec3> point) {
+  pending_ = point;
+  update();
+}
+
+void SliceView::setMeasuring(bool measuring) {
+  measuring_ = measuring;
+  setCursor(measuring ? Qt::CrossCursor : Qt::ArrowCursor);
+}
+
+void SliceView::drawRulers(QPainter& p, const QRectF& image) const {
+  p.save();
+  p.setClipRect(image);
+  // The faint ones first, so a ruler on the slice is drawn over them.
+  for (const bool faint : {true, false})
+    for (const RulerMark& r : rulers_)
+      if ((onSlice(r.a) && onSlice(r.b)) != faint)
+        drawRuler(p, widgetPoint(r.a), widgetPoint(r.b), r.label, faint);
+  if (pending_ && onSlice(*pending_)) drawRulerPoint(p, widgetPoint(*pending_));
+  p.restore();
 }
 
 QRectF SliceView::imageRect() const {
@@ -126,8 +234,11 @@ void SliceView::paintEvent(QPaintEvent*) {
   p.setPen(QPen(QColor(255, 200, 0, 200), 1));
   p.drawLine(QPointF(c.x(), r.top()), QPointF(c.x(), r.bottom()));
   p.drawLine(QPointF(r.left(), c.y()), QPointF(r.right(), c.y()));
-  p.setPen(Qt::white);
-  p.drawText(QRectF(6, 4, width() - 12, 20), Qt::AlignLeft | Qt::AlignTop, label());
+  drawRulers(p, r);
+  // The label in the axis's colour, the colour of this plane's outline in the 3D view.
+  p.fillRect(QRectF(6, 7, 10, 10), axisColor(axis_));
+  p.setPen(axisColor(axis_).lighter(130));
+  p.drawText(QRectF(22, 4, width() - 28, 20), Qt::AlignLeft | Qt::AlignTop, label());
 }
 
 void SliceView::pick(QPointF at) {
@@ -138,7 +249,9 @@ void SliceView::pick(QPointF at) {
 }
 
 void SliceView::mousePressEvent(QMouseEvent* e) {
-  if (e->button() == Qt::LeftButton) {
+  if (e->button() == Qt::LeftButton && measuring_) {
+    if (const auto w = worldAt(e->position())) emit measured(*w);
+  } else if (e->button() == Qt::LeftButton) {
     pick(e->position());
   } else if (e->button() == Qt::RightButton) {
     wlDragFrom_ = e->position();
@@ -149,14 +262,14 @@ void SliceView::mousePressEvent(QMouseEvent* e) {
 }
 
 void SliceView::mouseMoveEvent(QMouseEvent* e) {
-  if (wlDragFrom_ && volume_ && (e->buttons() & Qt::RightButton)) {
+  if (wlDragFrom_ && volume_ && (e->buttons() & Qt::RightButton) && colors_ == Colors::Gray) {
     // One view width of horizontal drag changes the width by the value range, and one view
     // height of vertical drag the level (dragging up raises it).
     const double range = std::max(volume_->maxValue() - volume_->minValue(), 1e-12);
     const QPointF d = e->position() - *wlDragFrom_;
     const double w = std::max(wlStartWidth_ + d.x() / std::max(1, width()) * range, range * 1e-6);
     setWindowLevel(w, wlStartLevel_ - d.y() / std::max(1, height()) * range);
-  } else if (e->buttons() & Qt::LeftButton) {
+  } else if ((e->buttons() & Qt::LeftButton) && !measuring_) {
     pick(e->position());
   }
   if (const auto v = voxelAt(e->position()))
@@ -166,7 +279,11 @@ void SliceView::mouseMoveEvent(QMouseEvent* e) {
 }
 
 void SliceView::mouseReleaseEvent(QMouseEvent* e) {
-  if (e->button() == Qt::RightButton) wlDragFrom_.reset();
+  if (e->button() != Qt::RightButton || !wlDragFrom_) return;
+  // A right click that did not drag opens the menu.
+  const QPointF d = e->position() - *wlDragFrom_;
+  wlDragFrom_.reset();
+  if (std::abs(d.x()) + std::abs(d.y()) <= 3) menu_->popup(e->globalPosition().toPoint());
 }
 
 void SliceView::wheelEvent(QWheelEvent* e) {

@@ -1,20 +1,31 @@
 // A slice view: one axis-aligned slice of the volume at full resolution (one image pixel per
-// voxel), drawn as grayscale through its own window/level and scaled to fit the view with the
-// volume's spacing respected. The slice's in-plane axes: x slice (y, z), y slice (x, z), z slice
-// (x, y); the second one points up. The shared cursor point (a voxel index) is drawn as a
-// crosshair; a left click sets it, the wheel (or Page Up / Page Down) steps the slice by one, a
-// right drag changes the window (horizontal) and level (vertical).
+// voxel), drawn as grayscale through its own window/level, or in the transfer function's colours,
+// and scaled to fit the view with the volume's spacing respected. The slice's in-plane axes: x
+// slice (y, z), y slice (x, z), z slice (x, y); the second one points up. The shared cursor point
+// (a voxel index) is drawn as a crosshair; a left click sets it, the wheel (or Page Up / Page
+// Down) steps the slice by one, a right drag changes the window (horizontal) and level
+// (vertical), a right click opens its menu (grey or colours, show it large). Rulers are drawn on
+// it, solid where both end points lie on the slice, faint (their projection) otherwise; while
+// measuring a left click reports the world point under it instead of moving the crosshair.
 #pragma once
 
 #include <QImage>
 #include <QWidget>
 #include <array>
 #include <cstdint>
+#include <glm/vec3.hpp>
 #include <memory>
 #include <optional>
+#include <vector>
 
+#include "annotations.h"
+#include "core/transfer_function.h"
 #include "core/volume.h"
 #include "render/slice.h"
+
+class QAction;
+class QMenu;
+class QPainter;
 
 namespace voxplore::widgets {
 
@@ -27,11 +38,18 @@ using voxplore::windowLevelGray;  // (render/slice.h)
 /// voxel; the in-plane second axis points up (row 0 is its last voxel): sliceGray's image.
 QImage sliceImage(const Volume& volume, int axis, std::int64_t index, double width, double level);
 
+/// The slice in `tf`'s colours (transferFunctionPixel, the opacity not applied), one pixel per
+/// voxel, laid out as sliceImage.
+QImage sliceColorImage(const Volume& volume, int axis, std::int64_t index,
+                       const TransferFunction& tf);
+
 class SliceView : public QWidget {
   Q_OBJECT
 
  public:
   enum class Filter { Nearest, Bilinear };
+  /// Grey through the view's window/level, or the transfer function's colours.
+  enum class Colors { Gray, TransferFunction };
 
   explicit SliceView(int axis, QWidget* parent = nullptr);
 
@@ -56,6 +74,26 @@ class SliceView : public QWidget {
   /// "Z 12 / 63": the axis and slice index, as the view's label shows it.
   QString label() const;
 
+  void setColors(Colors colors);
+  Colors colors() const { return colors_; }
+  /// The transfer function the colours follow (kept in either mode).
+  void setTransferFunction(const TransferFunction& tf);
+  /// The world point shown at widget position `at` (in-plane, continuous, on the slice's
+  /// plane), if it is on the slice.
+  std::optional<glm::dvec3> worldAt(QPointF at) const;
+  /// Where world point `p`, projected along the axis onto the slice, is drawn.
+  QPointF widgetPoint(glm::dvec3 p) const;
+  /// The slice plane's world coordinate along the axis.
+  double slicePosition() const;
+  /// True when `p` lies on the slice: within half a voxel of its plane.
+  bool onSlice(glm::dvec3 p) const;
+  void setRulers(std::vector<RulerMark> rulers);
+  void setPendingPoint(std::optional<glm::dvec3> point);
+  /// While measuring, a left click reports `measured` and leaves the crosshair.
+  void setMeasuring(bool measuring);
+  /// The right-click menu.
+  QMenu* menu() const { return menu_; }
+
  signals:
   /// A click or wheel step moved the cursor point.
   void cursorPointPicked(const voxplore::widgets::VoxelIndex& point);
@@ -64,6 +102,12 @@ class SliceView : public QWidget {
   /// The mouse left the slice (or the view).
   void hoverLeft();
   void windowLevelChanged(double width, double level);
+  /// A left click while measuring, at world point `world` of the slice.
+  void measured(glm::dvec3 world);
+  /// The menu chose grey or colours for this view.
+  void colorsChosen(voxplore::widgets::SliceView::Colors colors);
+  /// The menu asked for this slice to be the large one.
+  void largeRequested(int axis);
 
  protected:
   void paintEvent(QPaintEvent*) override;
@@ -81,6 +125,8 @@ class SliceView : public QWidget {
   /// Where the slice image is drawn: fitted, centred, with the spacing's aspect ratio.
   QRectF imageRect() const;
   void recompute();
+  void buildMenu();
+  void drawRulers(QPainter& p, const QRectF& image) const;
   void pick(QPointF at);
   void step(int delta);  ///< moves the slice by delta and reports the new cursor point
 
@@ -92,6 +138,14 @@ class SliceView : public QWidget {
   QImage image_;
   std::optional<QPointF> wlDragFrom_;  ///< a right drag in progress
   double wlStartWidth_ = 1.0, wlStartLevel_ = 0.5;
+  Colors colors_ = Colors::Gray;
+  TransferFunction tf_;
+  std::vector<RulerMark> rulers_;
+  std::optional<glm::dvec3> pending_;
+  bool measuring_ = false;
+  QMenu* menu_ = nullptr;
+  QAction* grayAction_ = nullptr;
+  QAction* colorAction_ = nullptr;
 };
 
 }  // namespace voxplore::widgets

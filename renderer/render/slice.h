@@ -1,10 +1,12 @@
-// Axis-aligned slices of a volume as grey images through a window/level, one pixel per voxel:
-// the slice views' images (widgets/slice_view.h), Qt-free so the benchmark times them.
+// Axis-aligned slices of a volume as grey images through a window/level, or in the transfer
+// function's colours, one pixel per voxel: the slice views' images (widgets/slice_view.h),
+// Qt-free so the benchmark times them.
 #pragma once
 
 #include <cstddef>
 #include <cstdint>
 
+#include "core/transfer_function.h"
 #include "core/volume.h"
 
 namespace voxplore {
@@ -27,5 +29,18 @@ SliceShape sliceShape(const Volume& volume, int axis);
 /// per voxel type, no per-pixel calls.
 void sliceGray(const Volume& volume, int axis, std::int64_t index, double width, double level,
                std::uint8_t* out, std::ptrdiff_t rowBytes);
+
+/// The transfer function's colour of `value` as 0xffRRGGBB: each component of colorAt(value),
+/// clamped to [0, 1], times 255 rounded to nearest (the display's rounding, widgets/display.h).
+/// The opacity is not applied: a slice shows the colour alone, as medical viewers colour
+/// slices through a lookup table.
+std::uint32_t transferFunctionPixel(const TransferFunction& tf, double value);
+
+/// Slice `index` (clamped) across `axis` in the transfer function's colours into `out`
+/// (0xffRRGGBB pixels, rows `rowPixels` apart, row 0 the last voxel along v): each pixel
+/// transferFunctionPixel of its voxel. Integer volumes with fewer distinct values than the slice
+/// has voxels read a table of every value.
+void sliceColor(const Volume& volume, int axis, std::int64_t index, const TransferFunction& tf,
+                std::uint32_t* out, std::ptrdiff_t rowPixels);
 
 }  // namespace voxplore
