@@ -16,7 +16,8 @@ target_compile_definitions(voxplore_cli PRIVATE VOXPLORE_VERSION="${PROJECT_VERS
 
 # The desktop application's window (a library so the GUI tests drive the real window).
 add_library(voxplore_gui STATIC gui.cpp animation_export.cpp main_window.cpp main_window_animation.cpp
-            main_window_cut.cpp main_window_view.cpp main_window_slices.cpp cursor_probe.cpp
+            main_window_cut.cpp main_window_view.cpp main_window_slices.cpp main_window_measure.cpp
+            measure_tool.cpp cursor_probe.cpp
             autosave.cpp camera_control.cpp file_memory.cpp
             help.cpp screenshot_export.cpp volume_loader.cpp)
 set_target_properties(voxplore_gui PROPERTIES AUTOMOC ON)

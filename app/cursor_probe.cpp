@@ -2,6 +2,7 @@
 
 #include <QFutureWatcher>
 #include <QtConcurrent/QtConcurrentRun>
+#include <algorithm>
 #include <cmath>
 
 namespace voxplore::app {
@@ -17,6 +18,14 @@ QString probeText(const Probe& p, const QString& unit) {
                      .arg(std::lround(p.index.z));
   if (p.hasValue) text += QObject::tr("  value %1").arg(num(p.value));
   return text;
+}
+
+QPoint framePixelAt(QPointF at, QSize widget, int width, int height) {
+  const int px =
+      std::clamp(int(std::floor(at.x() * width / std::max(1, widget.width()))), 0, width - 1);
+  const int py =
+      std::clamp(int(std::floor(at.y() * height / std::max(1, widget.height()))), 0, height - 1);
+  return {px, py};
 }
 
 CursorProbe::CursorProbe(QObject* parent) : QObject(parent) {

@@ -6,6 +6,8 @@
 #pragma once
 
 #include <QObject>
+#include <QPoint>
+#include <QSize>
 #include <QString>
 #include <QThreadPool>
 #include <memory>
@@ -18,6 +20,10 @@ namespace voxplore::app {
 /// The status bar's text for a probe: the world position with `unit` ("" : "units"), the voxel
 /// index and the value; the mean alone for the average; "—" where the pixel shows nothing.
 QString probeText(const Probe& probe, const QString& unit);
+
+/// The frame pixel shown at widget position `at` of a view of `widget` size that scales a
+/// width x height frame to itself (clamped into the frame).
+QPoint framePixelAt(QPointF at, QSize widget, int width, int height);
 
 class CursorProbe : public QObject {
   Q_OBJECT

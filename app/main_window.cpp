@@ -58,7 +58,7 @@ void withShortcut(QAction* action, QKeySequence::StandardKey key, const QKeySequ
 }
 
 /// Bumped when the docks change, so a layout saved by an older version is not restored.
-constexpr int kLayoutVersion = 2;
+constexpr int kLayoutVersion = 3;
 
 }  // namespace
 
@@ -175,7 +175,6 @@ void MainWindow::buildDocks() {
   cutDock->setWidget(scrolled(cutting_, cutDock));
   tabifyDockWidget(settingsDock, cutDock);
   connectCutting();
-  lightDock->raise();
   session_.frame.sampling = settings_->settings().sampling;
   connect(settings_, &widgets::RenderSettingsPanel::settingsChanged, this,
           [this](const widgets::RenderSettings& s) {
@@ -203,6 +202,8 @@ void MainWindow::buildDocks() {
   const int w = width();
   resizeDocks({browserDock, lightDock}, {std::clamp(w / 6, 150, 260), std::clamp(w / 5, 200, 300)},
               Qt::Horizontal);
+  buildMeasure();
+  lightDock->raise();
 }
 
 void MainWindow::buildStatusBar() {
@@ -255,6 +256,7 @@ void MainWindow::buildMenus() {
   redo->setShortcuts(QKeySequence::Redo);
 
   buildViewMenu();
+  buildToolsMenu();
 
   QMenu* help = menuBar()->addMenu(tr("&Help"));
   QAction* keys =
@@ -756,12 +758,14 @@ void MainWindow::restoreLayout() {
   QSettings settings;
   restoreGeometry(settings.value("window/geometry").toByteArray());
   restoreState(settings.value("window/state").toByteArray(), kLayoutVersion);
+  restoreViewChoices();
 }
 
 void MainWindow::saveLayout() {
   QSettings settings;
   settings.setValue("window/geometry", saveGeometry());
   settings.setValue("window/state", saveState(kLayoutVersion));
+  saveViewChoices();
 }
 
 void MainWindow::dragEnterEvent(QDragEnterEvent* e) {

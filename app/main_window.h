@@ -30,7 +30,9 @@ class QPushButton;
 
 namespace voxplore::widgets {
 class RenderView;
+class RulerPanel;
 class SliceView;
+class ViewAnnotations;
 class TransferFunctionEditor;
 class TransferFunctionToolbar;
 class LightingPanel;
@@ -45,6 +47,7 @@ namespace voxplore::app {
 class AnimationExport;
 class Autosave;
 class CursorProbe;
+class MeasureTool;
 class ScreenshotExport;
 struct AnimationRequest;
 
@@ -53,7 +56,7 @@ class MainWindow : public QMainWindow {
 
  public:
   /// What the centre shows (View menu): the 3D view alone, the 3D view and the three slices
-  /// in a 2 x 2 grid, or the z slice large beside the 3D view and the other two slices.
+  /// in a 2 x 2 grid, or one slice (largeSliceAxis) large beside the 3D view and the other two.
   enum class ViewLayout { ThreeD, ThreeDAndSlices, OneSliceLarge };
 
   explicit MainWindow(QWidget* parent = nullptr);
@@ -136,6 +139,24 @@ class MainWindow : public QMainWindow {
   /// The shared crosshair point (a voxel index) the slice views follow.
   widgets::VoxelIndex cursorPoint() const { return cursorPoint_; }
   void setCursorPoint(const widgets::VoxelIndex& point);
+  /// The slice shown large in the One Slice Large layout (0 x, 1 y, 2 z); choosing one shows
+  /// that layout.
+  void setLargeSliceAxis(int axis);
+  int largeSliceAxis() const { return largeAxis_; }
+  /// What the 3D view draws of the slice planes while the slices are shown (View menu).
+  enum class SlicePlanes { Off, Outlines };
+  void setSlicePlanes(SlicePlanes planes);
+  SlicePlanes slicePlanes() const { return slicePlanes_; }
+  /// Grey or transfer-function colours in the slice view across `axis`.
+  void setSliceColors(int axis, widgets::SliceView::Colors colors);
+
+  /// The ruler tool (Tools > Measure, main_window_measure.cpp).
+  MeasureTool* measureTool() const { return measure_; }
+  QAction* measureAction() const { return measureAction_; }
+  widgets::ViewAnnotations* annotations() const { return annotations_; }
+  widgets::RulerPanel* rulerPanel() const { return rulerPanel_; }
+  void deleteRuler(int index);
+  void deleteAllRulers();
 
   static QString autosavePath();
   /// Queues the session for the autosave file when modified (the 60 s timer calls it); true
@@ -193,6 +214,18 @@ class MainWindow : public QMainWindow {
   void buildCentre();
   void addLayoutActions(QMenu* viewMenu);
   void slicesFollowVolume();  ///< a new volume: the slices show it, the point at its centre
+  void showSlicePlanes();     ///< the 3D view's outlines follow the slices, layout and option
+  void addSliceActions(QMenu* viewMenu);
+  /// The layout, large slice, slice planes and slice colours of the last run (restoreLayout and
+  /// saveLayout).
+  void restoreViewChoices();
+  void saveViewChoices() const;
+  /// The ruler tool, its panel and the 3D view's annotations (main_window_measure.cpp).
+  void buildMeasure();
+  void buildToolsMenu();
+  void showRulers();              ///< the panel, the 3D view and the slices follow session_.rulers
+  void showMeasureProgress();     ///< the half-made ruler and the Cancel action
+  void annotationsFollowFrame();  ///< the 3D view's annotations follow the camera and frame size
   void setState(WindowState next);
   /// The one way the status bar changes: `text` replaces what it showed, in red for an error,
   /// in full in its tooltip.
@@ -241,6 +274,17 @@ class MainWindow : public QMainWindow {
   QGridLayout* centreGrid_ = nullptr;
   QAction* layoutActions_[3] = {};
   QAction* bilinearAction_ = nullptr;
+  QAction* largeActions_[3] = {};
+  QAction* planeActions_[2] = {};
+  QAction* colorSlicesAction_ = nullptr;
+  int largeAxis_ = 2;
+  SlicePlanes slicePlanes_ = SlicePlanes::Outlines;
+  MeasureTool* measure_ = nullptr;
+  widgets::ViewAnnotations* annotations_ = nullptr;
+  widgets::RulerPanel* rulerPanel_ = nullptr;
+  QAction* measureAction_ = nullptr;
+  QAction* cancelRulerAction_ = nullptr;
+  QAction* deleteAllAction_ = nullptr;
   ViewLayout layout_ = ViewLayout::ThreeD;
   widgets::VoxelIndex cursorPoint_{0, 0, 0};
   QTimer statusTimer_, interactionTimer_;

@@ -1,16 +1,20 @@
 // The window's centre: the 3D view and three slice views (x, y, z) in a grid whose layout the
-// View menu chooses; the shared crosshair point the slice views follow; the voxel under the
-// cursor of a slice view in the status bar.
+// View menu chooses (and which slice is large); the shared crosshair point the slice views
+// follow, and the slice planes' outlines in the 3D view; grey or transfer-function colours per
+// slice; the voxel under the cursor of a slice view in the status bar. The layout and these
+// choices are remembered between runs.
 #include <QAction>
 #include <QActionGroup>
 #include <QGridLayout>
 #include <QLabel>
 #include <QMenu>
+#include <QSettings>
 
 #include "cursor_probe.h"
 #include "main_window.h"
 #include "render_view.h"
 #include "slice_view.h"
+#include "view_annotations.h"
 
 namespace voxplore::app {
 
@@ -27,6 +31,10 @@ const LayoutChoice kLayouts[] = {
     {QT_TRANSLATE_NOOP("MainWindow", "One Slice Large"), "layoutOneSlice",
      MainWindow::ViewLayout::OneSliceLarge},
 };
+const char* const kAxisNames[3] = {"X", "Y", "Z"};
+/// Where the choices of the View menu are remembered (restoreLayout, saveLayout).
+constexpr char kLayoutKey[] = "view/layout", kLargeKey[] = "view/largeSlice",
+               kPlanesKey[] = "view/slicePlanes", kColorsKey[] = "view/sliceColors";
 }  // namespace
 
 void MainWindow::buildCentre() {
@@ -54,6 +62,9 @@ void MainWindow::buildCentre() {
     connect(s, &widgets::SliceView::hoverLeft, this, [this] {
       if (probeLabel_ && !hover_) probeLabel_->clear();
     });
+    connect(s, &widgets::SliceView::colorsChosen, this,
+            [this, a](widgets::SliceView::Colors c) { setSliceColors(a, c); });
+    connect(s, &widgets::SliceView::largeRequested, this, &MainWindow::setLargeSliceAxis);
     slices_[std::size_t(a)] = s;
   }
   centreGrid_->addWidget(view_, 0, 0);
@@ -80,6 +91,108 @@ void MainWindow::addLayoutActions(QMenu* viewMenu) {
   bilinearAction_->setObjectName("bilinearSlices");
   bilinearAction_->setToolTip(tr("Filter the slice images bilinearly (off: nearest voxel)"));
   bilinearAction_->setCheckable(true);
+  addSliceActions(viewMenu);
+}
+
+void MainWindow::addSliceActions(QMenu* viewMenu) {
+  QMenu* large = viewMenu->addMenu(tr("&Large Slice"));
+  large->setObjectName("largeSliceMenu");
+  auto* largeGroup = new QActionGroup(this);
+  for (int a = 0; a < 3; ++a) {
+    QAction* act = large->addAction(tr("%1 Slice").arg(kAxisNames[a]), this,
+                                    [this, a] { setLargeSliceAxis(a); });
+    act->setCheckable(true);
+    act->setChecked(a == largeAxis_);
+    largeGroup->addAction(act);
+    largeActions_[a] = act;
+  }
+  QMenu* planes = viewMenu->addMenu(tr("Slice &Planes in 3D"));
+  planes->setObjectName("slicePlanesMenu");
+  auto* planeGroup = new QActionGroup(this);
+  const std::pair<const char*, SlicePlanes> kPlanes[] = {
+      {QT_TR_NOOP("Off"), SlicePlanes::Off}, {QT_TR_NOOP("Outlines"), SlicePlanes::Outlines}};
+  for (std::size_t i = 0; i < 2; ++i) {
+    const SlicePlanes choice = kPlanes[i].second;
+    QAction* act =
+        planes->addAction(tr(kPlanes[i].first), this, [this, choice] { setSlicePlanes(choice); });
+    act->setCheckable(true);
+    act->setChecked(choice == slicePlanes_);
+    planeGroup->addAction(act);
+    planeActions_[i] = act;
+  }
+  colorSlicesAction_ =
+      viewMenu->addAction(tr("Slices in Transfer Function &Colours"), this, [this](bool on) {
+        for (int a = 0; a < 3; ++a)
+          setSliceColors(a, on ? widgets::SliceView::Colors::TransferFunction
+                               : widgets::SliceView::Colors::Gray);
+      });
+  colorSlicesAction_->setObjectName("colorSlices");
+  colorSlicesAction_->setToolTip(
+      tr("Show every slice in the transfer function's colours (off: grey through its window and "
+         "level); a slice's right-click menu sets it alone"));
+  colorSlicesAction_->setCheckable(true);
+}
+
+void MainWindow::setLargeSliceAxis(int axis) {
+  largeAxis_ = std::clamp(axis, 0, 2);
+  for (int a = 0; a < 3; ++a)
+    if (largeActions_[a]) largeActions_[a]->setChecked(a == largeAxis_);
+  setViewLayout(ViewLayout::OneSliceLarge);
+}
+
+void MainWindow::setSlicePlanes(SlicePlanes planes) {
+  slicePlanes_ = planes;
+  for (std::size_t i = 0; i < 2; ++i)
+    if (planeActions_[i]) planeActions_[i]->setChecked(i == std::size_t(planes));
+  showSlicePlanes();
+}
+
+void MainWindow::setSliceColors(int axis, widgets::SliceView::Colors colors) {
+  slices_[std::size_t(std::clamp(axis, 0, 2))]->setColors(colors);
+  if (colorSlicesAction_)
+    colorSlicesAction_->setChecked(std::all_of(slices_.begin(), slices_.end(), [](auto* s) {
+      return s->colors() == widgets::SliceView::Colors::TransferFunction;
+    }));
+}
+
+void MainWindow::showSlicePlanes() {
+  if (!annotations_) return;
+  std::vector<widgets::PlaneOutline> outlines;
+  std::optional<glm::dvec3> crosshair;
+  if (volume_ && layout_ != ViewLayout::ThreeD && slicePlanes_ == SlicePlanes::Outlines) {
+    for (int a = 0; a < 3; ++a)
+      outlines.push_back({widgets::sliceCorners(*volume_, a, cursorPoint_[std::size_t(a)]),
+                          widgets::axisColor(a)});
+    const glm::dvec3 index{double(cursorPoint_[0]), double(cursorPoint_[1]),
+                           double(cursorPoint_[2])};
+    crosshair = volume_->origin() + index * volume_->spacing();
+  }
+  annotations_->setPlanes(std::move(outlines), crosshair);
+}
+
+void MainWindow::restoreViewChoices() {
+  const QSettings settings;
+  const QStringList colors = settings.value(kColorsKey).toString().split(',');
+  for (int a = 0; a < 3 && a < colors.size(); ++a)
+    setSliceColors(a, colors[a] == "tf" ? widgets::SliceView::Colors::TransferFunction
+                                        : widgets::SliceView::Colors::Gray);
+  const int planes = settings.value(kPlanesKey, int(SlicePlanes::Outlines)).toInt();
+  setSlicePlanes(planes == int(SlicePlanes::Off) ? SlicePlanes::Off : SlicePlanes::Outlines);
+  largeAxis_ = std::clamp(settings.value(kLargeKey, 2).toInt(), 0, 2);
+  for (int a = 0; a < 3; ++a) largeActions_[a]->setChecked(a == largeAxis_);
+  const int layout = settings.value(kLayoutKey, int(ViewLayout::ThreeD)).toInt();
+  setViewLayout(ViewLayout(std::clamp(layout, 0, int(std::size(kLayouts)) - 1)));
+}
+
+void MainWindow::saveViewChoices() const {
+  QSettings settings;
+  settings.setValue(kLayoutKey, int(layout_));
+  settings.setValue(kLargeKey, largeAxis_);
+  settings.setValue(kPlanesKey, int(slicePlanes_));
+  QStringList colors;
+  for (const widgets::SliceView* s : slices_)
+    colors << (s->colors() == widgets::SliceView::Colors::TransferFunction ? "tf" : "gray");
+  settings.setValue(kColorsKey, colors.join(','));
 }
 
 void MainWindow::setViewLayout(ViewLayout layout) {
@@ -108,17 +221,22 @@ void MainWindow::setViewLayout(ViewLayout layout) {
         centreGrid_->setColumnStretch(i, 1);
       }
       break;
-    case ViewLayout::OneSliceLarge:
-      centreGrid_->addWidget(z, 0, 0, 3, 1);
+    case ViewLayout::OneSliceLarge: {
+      // The large slice on the left, the 3D view and the other two slices (in axis order) in a
+      // column beside it.
+      centreGrid_->addWidget(slices_[std::size_t(largeAxis_)], 0, 0, 3, 1);
       centreGrid_->addWidget(view_, 0, 1);
-      centreGrid_->addWidget(y, 1, 1);
-      centreGrid_->addWidget(x, 2, 1);
+      int row = 1;
+      for (int a = 0; a < 3; ++a)
+        if (a != largeAxis_) centreGrid_->addWidget(slices_[std::size_t(a)], row++, 1);
       centreGrid_->setColumnStretch(0, 3);
       centreGrid_->setColumnStretch(1, 1);
       for (int i = 0; i < 3; ++i) centreGrid_->setRowStretch(i, 1);
       break;
+    }
   }
   for (widgets::SliceView* s : slices_) s->setVisible(layout != ViewLayout::ThreeD);
+  showSlicePlanes();
 }
 
 void MainWindow::setCursorPoint(const widgets::VoxelIndex& point) {
@@ -127,6 +245,7 @@ void MainWindow::setCursorPoint(const widgets::VoxelIndex& point) {
     for (std::size_t a = 0; a < 3; ++a)
       cursorPoint_[a] = std::clamp<std::int64_t>(cursorPoint_[a], 0, volume_->dims()[a] - 1);
   for (widgets::SliceView* s : slices_) s->setCursorPoint(cursorPoint_);
+  showSlicePlanes();
 }
 
 void MainWindow::slicesFollowVolume() {

@@ -12,6 +12,7 @@
 #include "cursor_probe.h"
 #include "main_window.h"
 #include "render_view.h"
+#include "slice_view.h"
 
 namespace voxplore::app {
 
@@ -61,18 +62,16 @@ QString MainWindow::probeMessage() const {
 
 void MainWindow::probeCursor() {
   if (!hover_ || !volume_) return;
-  // Widget pixels to frame pixels, as the view scales the frame to its size.
   const FrameParams f = currentFrame();
-  const int px = std::clamp(int(std::floor(hover_->x() * f.width / std::max(1, view_->width()))), 0,
-                            f.width - 1);
-  const int py = std::clamp(int(std::floor(hover_->y() * f.height / std::max(1, view_->height()))),
-                            0, f.height - 1);
-  probe_->request(volume_, f, px, py);
+  const QPoint px = framePixelAt(*hover_, view_->size(), f.width, f.height);
+  probe_->request(volume_, f, px.x(), px.y());
 }
 
 void MainWindow::frameChanged() {
   probeCursor();  // the point under the cursor of the new frame; the old answer is dropped
   view_->setLegend({session_.frame.tf, volume_->minValue(), volume_->maxValue()});
+  for (widgets::SliceView* s : slices_) s->setTransferFunction(session_.frame.tf);
+  annotationsFollowFrame();
 }
 
 void MainWindow::addViewActions(QMenu* viewMenu) {

@@ -87,7 +87,9 @@ add_executable(gui_tests
   gui/gui_file_test.cpp
   gui/gui_cut_test.cpp
   gui/gui_view_test.cpp
-  gui/gui_slice_test.cpp)
+  gui/gui_slice_test.cpp
+  gui/gui_slice_display_test.cpp
+  gui/gui_measure_test.cpp)
 set_target_properties(gui_tests PROPERTIES AUTOMOC ON)
 target_link_libraries(gui_tests PRIVATE voxplore_gui voxplore_cli voxplore::warnings Qt6::Test hdf5::hdf5)
 add_test(NAME gui.MainWindow COMMAND gui_tests)

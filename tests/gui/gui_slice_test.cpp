@@ -9,6 +9,7 @@
 #include "cursor_probe.h"
 #include "gui_test_util.h"
 #include "gui_tests.h"
+#include "ruler_panel.h"
 #include "slice_view.h"
 
 using namespace voxplore;
@@ -91,12 +92,34 @@ class SliceTests : public QObject {
     QApplication::processEvents();
     QVERIFY(w.sliceView(2)->width() > view->width());
     QVERIFY(w.session().frame.camera == camera);
+    // Another axis large (View > Large Slice), and a ruler: both layouts keep camera, TF and
+    // rulers.
+    QAction* largeMenu = test::menuAction(w, "View", "Large Slice");
+    QVERIFY(largeMenu && largeMenu->menu());
+    QAction* xLarge = largeMenu->menu()->actions().value(0);
+    QVERIFY(xLarge && xLarge->text().remove('&') == "X Slice");
+    xLarge->trigger();
+    QApplication::processEvents();
+    QVERIFY(w.sliceView(0)->width() > view->width());
+    QVERIFY(w.sliceView(0)->width() > w.sliceView(2)->width());
+    QCOMPARE(w.view(), view);
+    QVERIFY(w.session().frame.camera == camera);
+    QVERIFY(w.session().frame.tf == tf);
+    w.measureAction()->trigger();
+    SliceView* xs = w.sliceView(0);
+    QTest::mouseClick(xs, Qt::LeftButton, Qt::NoModifier, xs->rect().center());
+    QTest::mouseClick(xs, Qt::LeftButton, Qt::NoModifier, xs->rect().center() + QPoint(30, 20));
+    w.measureAction()->trigger();
+    QCOMPARE(w.session().rulers.size(), std::size_t(1));
+    const std::vector<Ruler> rulers = w.session().rulers;
     test::menuAction(w, "View", "3D Only")->trigger();
     QApplication::processEvents();
     for (int a = 0; a < 3; ++a) QVERIFY(!w.sliceView(a)->isVisible());
     QVERIFY(view->isVisible());
     QVERIFY(w.session().frame.camera == camera);
     QVERIFY(w.session().frame.tf == tf);
+    QCOMPARE(w.session().rulers, rulers);
+    QCOMPARE(w.rulerPanel()->entries().size(), 1);
     QTRY_VERIFY_WITH_TIMEOUT(test::converged(w), 60000);
   }
 

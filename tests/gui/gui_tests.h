@@ -16,11 +16,14 @@ std::unique_ptr<QObject> makeFileTests();
 std::unique_ptr<QObject> makeCutTests();
 std::unique_ptr<QObject> makeViewTests();
 std::unique_ptr<QObject> makeSliceTests();
+std::unique_ptr<QObject> makeSliceDisplayTests();
+std::unique_ptr<QObject> makeMeasureTests();
 
 /// Every class, in the order they run.
 inline std::vector<std::function<std::unique_ptr<QObject>()>> guiTestClasses() {
-  return {makeWidgetTests, makeWindowTests, makeInteractionTests, makeLayoutTests,
-          makeFileTests,   makeCutTests,    makeViewTests,        makeSliceTests};
+  return {makeWidgetTests,       makeWindowTests, makeInteractionTests, makeLayoutTests,
+          makeFileTests,         makeCutTests,    makeViewTests,        makeSliceTests,
+          makeSliceDisplayTests, makeMeasureTests};
 }
 
 }  // namespace voxplore::test
