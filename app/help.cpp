@@ -134,7 +134,15 @@ MinIP its maximum or minimum; the average shows the mean only), or — off the v
 Large: the z slice large); the camera and transfer function stay. In a slice the wheel (or Page
 Up and Page Down) steps one slice, a left click moves the crosshair the other slices follow, a
 right drag changes the window (horizontal) and level (vertical), and the status bar shows the
-voxel under the cursor.</p>
+voxel under the cursor. View &gt; Large Slice (or a slice's right-click menu) chooses the large
+slice; a right click also switches a slice between grey and the transfer function's colours
+(View &gt; Slices in Transfer Function Colours does all three). View &gt; Slice Planes in 3D
+outlines the slice planes and the crosshair point in the 3D view.</p>
+<h3>Measuring</h3>
+<p>Tools &gt; Measure (M) makes rulers: click two points on a slice, or in the 3D view (the
+point the pixel shows, as the status bar's probe; a click on nothing is ignored). The length is
+shown in the volume's unit; Esc cancels a half-made ruler, and the Rulers panel lists the
+rulers and deletes them. Rulers are saved with the session and do not change the image.</p>
 <h3>Sessions</h3>
 <p>File &gt; Save Session (Ctrl+S) writes the whole scene (volume, transfer function, camera,
 lighting, settings) to a <tt>.voxplore</tt> file; reopening it in a view of the same size shows
