@@ -166,7 +166,10 @@ void SliceView::setPendingPoint(std::optional<glm::dvec3> point) {
 
 void SliceView::setMeasuring(bool measuring) {
   measuring_ = measuring;
-  setCursor(measuring ? Qt::CrossCursor : Qt::ArrowCursor);
+  if (measuring)
+    setCursor(Qt::CrossCursor);
+  else
+    unsetCursor();
 }
 
 void SliceView::drawRulers(QPainter& p, const QRectF& image) const {

@@ -45,7 +45,10 @@ void ViewAnnotations::setPlanes(std::vector<PlaneOutline> planes,
 void ViewAnnotations::setMeasuring(bool measuring) {
   measuring_ = measuring;
   pressAt_.reset();
-  parentWidget()->setCursor(measuring ? Qt::CrossCursor : Qt::ArrowCursor);
+  if (measuring)
+    parentWidget()->setCursor(Qt::CrossCursor);
+  else
+    parentWidget()->unsetCursor();
 }
 
 std::optional<QPointF> ViewAnnotations::widgetPoint(glm::dvec3 p) const {

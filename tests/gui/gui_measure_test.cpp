@@ -116,6 +116,8 @@ class MeasureTests : public QObject {
     pressM(w);
     QVERIFY(measure->isChecked());
     SliceView* z = w.sliceView(2);
+    QCOMPARE(w.view()->cursor().shape(), Qt::CrossCursor);
+    QCOMPARE(z->cursor().shape(), Qt::CrossCursor);
     const VoxelIndex cursor = w.cursorPoint();
     const QImage before = z->grab().toImage();
     const Dims& d = w.volume()->dims();
@@ -166,6 +168,7 @@ class MeasureTests : public QObject {
     // M again turns the tool off: a click moves the crosshair again.
     pressM(w);
     QVERIFY(!measure->isChecked());
+    QVERIFY(!w.view()->testAttribute(Qt::WA_SetCursor));  // the view's own cursor again
     QTest::mouseClick(z, Qt::LeftButton, Qt::NoModifier, at(z, a));
     QCOMPARE(w.cursorPoint()[0], a[0]);
     QCOMPARE(w.session().rulers.size(), std::size_t(1));
