@@ -6,6 +6,9 @@ add_library(voxplore_widgets STATIC
   render_view_crop.cpp
   crop_handles.cpp
   slice_view.cpp
+  annotations.cpp
+  view_annotations.cpp
+  ruler_panel.cpp
   tf_editor.cpp
   tf_toolbar.cpp
   raw_import_dialog.cpp
