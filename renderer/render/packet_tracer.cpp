@@ -253,6 +253,29 @@ class PacketTracer {
     return true;
   }
 
+  /// The isosurface: the bits (x + 4 y + 16 z) of the leaf's blocks whose range holds the
+  /// isovalue, kAllBlocks when all do or the leaf has no blocks.
+  std::uint64_t blocksHoldingIso(const BvhNode& n) const {
+    const Bvh& bvh = *ctx_.bvh;
+    const int nB = bvh.blocksPerAxis();
+    if (nB == 0) return TfTables::kAllBlocks;
+    const SlabRange* blocks = bvh.blocks(bvh.brickIndex(n));
+    const int nb[3] = {bvh.brickBlocks(0, n.lo[0]), bvh.brickBlocks(1, n.lo[1]),
+                       bvh.brickBlocks(2, n.lo[2])};
+    const float v = march_.isoValue;
+    std::uint64_t mask = 0, all = 0;
+    for (int z = 0; z < nb[2]; ++z)
+      for (int y = 0; y < nb[1]; ++y)
+        for (int x = 0; x < nb[0]; ++x) {
+          const SlabRange& b = blocks[x + nB * (y + nB * z)];
+          const std::uint64_t bit = std::uint64_t{1} << (x + 4 * y + 16 * z);
+          all |= bit;
+          if (b.lo > b.hi) continue;  // (past the brick's cells)
+          if (bvh.levelLow(b.lo) <= v && v <= bvh.levelHigh(b.hi)) mask |= bit;
+        }
+    return mask == all ? TfTables::kAllBlocks : mask;
+  }
+
   /// The least entry of rayBlocks' order that can beat what ray r holds (and the transfer
   /// function's bound), 256 when none can: MIP, the least high level whose value is above the
   /// ray's maximum; MinIP, 256 minus the least low level whose value is at least its minimum.
@@ -494,6 +517,17 @@ class PacketTracer {
             // the most promising first (visitLeaves).
             if (visitCount_ == kMaxVisits) visitLeaves();
             visits_[visitCount_++] = {node, groupFrom(ids, m, first) & p_.live};
+          } else if (iso_ && !march_.lattice) {
+            // Only from the first to the last block whose range holds the isovalue: a segment
+            // whose ends straddle it crosses it in such a block, and runs reach a sample
+            // past each side (section 11).
+            const std::uint64_t holding = blocksHoldingIso(n);
+            if (holding == TfTables::kAllBlocks) {
+              queueRuns(groupFrom(ids, m, first), pl);
+            } else if (holding != 0) {
+              const LeafOccupancy occ = occupancyOf(n, holding);
+              queueRuns(groupFrom(ids, m, first), pl, nullptr, &occ);
+            }
           } else if (projecting_ || iso_) {
             // Every sample counts: the leaf whole (the boxes and blocks are the TF's emptiness).
             queueRuns(groupFrom(ids, m, first), pl);
@@ -773,9 +807,12 @@ class PacketTracer {
   /// MIP and MinIP march sooner: a packet's rays learn what they hold, which prunes the leaves
   /// and blocks after (docs/architecture.md, tuning).
   static constexpr std::int64_t kPruningFlushSamples = 8 * kPacketRays;
+  /// The isosurface marches sooner too: a ray that found its crossing stops traversing.
+  static constexpr std::int64_t kIsoFlushSamples = 4 * kPacketRays;
   const std::int64_t flushSamples_ = ctx_.mode == RenderMode::Mip || ctx_.mode == RenderMode::MinIp
                                          ? kPruningFlushSamples
-                                         : kFlushSamples;
+                                     : iso_ ? kIsoFlushSamples
+                                            : kFlushSamples;
   /// Marching the samples of a short stretch of empty space between two runs of a ray costs
   /// less than a second job for it (a lane refill, and another round of small kernel calls):
   /// with 64, a few percent more samples for a few percent less time (docs/architecture.md,
