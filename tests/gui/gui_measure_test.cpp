@@ -18,22 +18,12 @@
 
 using namespace voxplore;
 using test::showSample;
+using test::showSlices;
 using voxplore::app::MainWindow;
 using widgets::SliceView;
 using widgets::VoxelIndex;
 
 namespace {
-
-/// The sample in the "3D and slices" layout, the window active (its shortcuts need it).
-bool showSlices(MainWindow& w) {
-  if (!showSample(w, 1000, 760)) return false;
-  QAction* a = test::menuAction(w, "View", "3D and Slices");
-  if (!a) return false;
-  a->trigger();
-  QApplication::processEvents();
-  w.activateWindow();
-  return QTest::qWaitForWindowActive(&w) && w.sliceView(2)->isVisible();
-}
 
 /// Presses M, as the user turns the ruler tool on or off.
 void pressM(MainWindow& w) {

@@ -14,20 +14,12 @@
 
 using namespace voxplore;
 using test::showSample;
+using test::showSlices;
 using voxplore::app::MainWindow;
 using widgets::SliceView;
 using widgets::VoxelIndex;
 
 namespace {
-
-bool showSlices(MainWindow& w) {
-  if (!showSample(w, 1000, 760)) return false;
-  QAction* a = test::menuAction(w, "View", "3D and Slices");
-  if (!a) return false;
-  a->trigger();
-  QApplication::processEvents();
-  return w.sliceView(2)->isVisible();
-}
 
 /// The action named `text` of the View menu's submenu `submenu`.
 QAction* subAction(const MainWindow& w, const QString& submenu, const QString& text) {

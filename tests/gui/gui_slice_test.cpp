@@ -14,21 +14,12 @@
 
 using namespace voxplore;
 using test::showSample;
+using test::showSlices;
 using voxplore::app::MainWindow;
 using widgets::SliceView;
 using widgets::VoxelIndex;
 
 namespace {
-
-/// Shows the sample in the "3D and slices" layout, chosen from the View menu.
-bool showSlices(MainWindow& w) {
-  if (!showSample(w, 1000, 760)) return false;
-  QAction* a = test::menuAction(w, "View", "3D and Slices");
-  if (!a) return false;
-  a->trigger();
-  QApplication::processEvents();
-  return w.sliceView(2)->isVisible();
-}
 
 /// A voxel of the slice at fractions (fu, fv) of its in-plane axes.
 VoxelIndex voxelOf(const MainWindow& w, int axis, double fu, double fv) {

@@ -27,6 +27,7 @@
 #include "display.h"
 #include "main_window.h"
 #include "render_view.h"
+#include "slice_view.h"
 
 namespace voxplore::test {
 
@@ -82,6 +83,18 @@ inline QAction* menuAction(const QMainWindow& w, const QString& menu, const QStr
     }
   }
   return nullptr;
+}
+
+/// The sample in the "3D and slices" layout, chosen from the View menu, the window active (its
+/// shortcuts need it); false when that failed.
+inline bool showSlices(MainWindow& w) {
+  if (!showSample(w, 1000, 760)) return false;
+  QAction* a = menuAction(w, "View", "3D and Slices");
+  if (!a) return false;
+  a->trigger();
+  QApplication::processEvents();
+  w.activateWindow();
+  return QTest::qWaitForWindowActive(&w) && w.sliceView(2)->isVisible();
 }
 
 /// A left (or other) button drag from `from` to `to` in `steps` mouse moves, as a user's.
