@@ -179,10 +179,12 @@ void MainWindow::buildDocks() {
   connect(settings_, &widgets::RenderSettingsPanel::settingsChanged, this,
           [this](const widgets::RenderSettings& s) {
             const bool samplingChanged = !(s.sampling == session_.frame.sampling);
-            const bool modeChanged = s.mode != session_.frame.mode;
+            const bool modeChanged = s.mode != session_.frame.mode ||
+                                     (s.mode == RenderMode::Iso && !(s.iso == session_.frame.iso));
             session_.frame.sampling = s.sampling;
             session_.frame.threads = s.threads;
             session_.frame.mode = s.mode;
+            session_.frame.iso = s.iso;
             if (s.leafSize != leafSize_) rebuildBvh(s.leafSize);
             progressiveSettings_.timeBudgetMs = s.timeBudgetMs;
             progressiveSettings_.refinementPasses = s.refinementPasses;
@@ -504,6 +506,8 @@ void MainWindow::loadFinished(const LoadedVolume& r) {
     s.frame.sampling = session_.frame.sampling;
     s.frame.threads = session_.frame.threads;
     s.frame.mode = session_.frame.mode;  // a render setting; the cut is the volume's
+    s.frame.iso.opacity = session_.frame.iso.opacity;
+    s.frame.iso.value = defaultIsovalue(s.frame.tf, *volume_);
     session_ = s;
     sessionPath_.clear();
     resetCamera();
@@ -541,6 +545,8 @@ void MainWindow::showLoadedSession() {
   rs.sampling = session_.frame.sampling;
   rs.threads = session_.frame.threads;
   rs.mode = session_.frame.mode;
+  rs.iso = session_.frame.iso;
+  settings_->setValueRange(volume_->minValue(), volume_->maxValue());
   settings_->setSettings(rs);
   settings_->setReferenceLength(
       referenceLength(session_.frame, *volume_));  // after: it reads the new rda

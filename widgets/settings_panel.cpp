@@ -6,6 +6,7 @@
 #include <QFormLayout>
 #include <QLabel>
 #include <QSpinBox>
+#include <cmath>
 #include <thread>
 #include <utility>
 
@@ -18,12 +19,30 @@ RenderSettingsPanel::RenderSettingsPanel(QWidget* parent) : QWidget(parent) {
   mode_ = new QComboBox(this);
   mode_->setObjectName("renderMode");
   mode_->setToolTip(
-      tr("What each ray shows: the volume rendering integral, or the largest, "
-         "smallest or average value along it"));
+      tr("What each ray shows: the volume rendering integral, the largest, smallest or "
+         "average value along it, or the lit surface where the field first crosses the "
+         "isovalue"));
   for (const auto& [name, mode] :
        {std::pair{tr("DVR"), RenderMode::Dvr}, std::pair{tr("MIP"), RenderMode::Mip},
-        std::pair{tr("MinIP"), RenderMode::MinIp}, std::pair{tr("Average"), RenderMode::Average}})
+        std::pair{tr("MinIP"), RenderMode::MinIp}, std::pair{tr("Average"), RenderMode::Average},
+        std::pair{tr("Isosurface"), RenderMode::Iso}})
     mode_->addItem(name, int(mode));
+  isoValue_ = new QDoubleSpinBox(this);
+  isoValue_->setObjectName("isoValue");
+  isoValue_->setToolTip(tr("The isosurface's value, in data units"));
+  isoValue_->setDecimals(4);
+  isoValue_->setRange(0, 1);  // (setValueRange gives the volume's)
+  // Its size hint follows the range's widest text: a wide range must not widen the panel.
+  isoValue_->setSizePolicy(QSizePolicy::Ignored, QSizePolicy::Fixed);
+  isoValue_->setMinimumWidth(90);
+  isoValue_->setKeyboardTracking(false);
+  isoOpacity_ = new QDoubleSpinBox(this);
+  isoOpacity_->setObjectName("isoOpacity");
+  isoOpacity_->setToolTip(tr("The isosurface's opacity: below 1 the surfaces behind show"));
+  isoOpacity_->setDecimals(3);
+  isoOpacity_->setRange(0, 1);
+  isoOpacity_->setSingleStep(0.05);
+  isoOpacity_->setValue(1.0);
   preset_ = new QComboBox(this);
   preset_->setObjectName("preset");
   for (const std::string& n : qualityPresetNames()) preset_->addItem(QString::fromStdString(n));
@@ -90,6 +109,8 @@ RenderSettingsPanel::RenderSettingsPanel(QWidget* parent) : QWidget(parent) {
   stepNote_->setStyleSheet("color: #b9770e");
   stepNote_->hide();
   form->addRow(tr("Mode"), mode_);
+  form->addRow(tr("  Isovalue"), isoValue_);
+  form->addRow(tr("  Surface opacity"), isoOpacity_);
   form->addRow(tr("Quality"), preset_);
   form->addRow(tr("Step (voxels)"), step_);
   form->addRow(stepNote_);
@@ -153,7 +174,20 @@ RenderSettingsPanel::RenderSettingsPanel(QWidget* parent) : QWidget(parent) {
   for (QDoubleSpinBox* b : {rda_, dtMin_, dtMax_})
     connect(b, &QDoubleSpinBox::valueChanged, this, differentialEdited);
   connect(leafSize_, &QComboBox::currentIndexChanged, this, [this] { emitChanged(); });
-  connect(mode_, &QComboBox::currentIndexChanged, this, [this] { emitChanged(); });
+  connect(mode_, &QComboBox::currentIndexChanged, this, [this] {
+    updateEnabled();
+    emitChanged();
+  });
+  connect(isoValue_, &QDoubleSpinBox::valueChanged, this, [this](double v) {
+    if (updating_) return;
+    iso_.value = v;
+    emitChanged();
+  });
+  connect(isoOpacity_, &QDoubleSpinBox::valueChanged, this, [this](double a) {
+    if (updating_) return;
+    iso_.opacity = a;
+    emitChanged();
+  });
   connect(threads_, &QSpinBox::valueChanged, this, [this] { emitChanged(); });
   connect(refinement_, &QSpinBox::valueChanged, this, [this] { emitChanged(); });
 }
@@ -187,6 +221,19 @@ void RenderSettingsPanel::updateEnabled() {
   for (QWidget* w :
        {static_cast<QWidget*>(rda_), static_cast<QWidget*>(dtMin_), static_cast<QWidget*>(dtMax_)})
     w->setEnabled(differential_->isChecked());
+  const bool iso = RenderMode(mode_->currentData().toInt()) == RenderMode::Iso;
+  isoValue_->setEnabled(iso);
+  isoOpacity_->setEnabled(iso);
+}
+
+void RenderSettingsPanel::setValueRange(double lo, double hi) {
+  if (!(lo <= hi) || !std::isfinite(lo) || !std::isfinite(hi)) return;
+  const bool was = updating_;
+  updating_ = true;
+  isoValue_->setRange(lo, hi);
+  isoValue_->setSingleStep(hi > lo ? (hi - lo) / 100.0 : 1.0);
+  isoValue_->setValue(iso_.value);  // (shown clamped; the exact value stays)
+  updating_ = was;
 }
 
 void RenderSettingsPanel::setSettings(const RenderSettings& s) {
@@ -202,6 +249,9 @@ void RenderSettingsPanel::setSettings(const RenderSettings& s) {
   }
   leafSize_->setCurrentIndex(std::max(0, leafSize_->findData(s.leafSize)));
   mode_->setCurrentIndex(std::max(0, mode_->findData(int(s.mode))));
+  iso_ = s.iso;
+  isoValue_->setValue(s.iso.value);
+  isoOpacity_->setValue(s.iso.opacity);
   updateEnabled();
   step_->setValue(s.sampling.step);
   termination_->setValue(s.sampling.earlyTermination);
@@ -224,6 +274,7 @@ RenderSettings RenderSettingsPanel::settings() const {
   s.timeBudgetMs = budget_->value();
   s.paused = paused_->isChecked();
   s.mode = RenderMode(mode_->currentData().toInt());
+  s.iso = iso_;
   return s;
 }
 

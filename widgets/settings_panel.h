@@ -1,4 +1,5 @@
-// Render settings: the render mode (DVR, MIP, MinIP, average), the quality preset and its
+// Render settings: the render mode (DVR, MIP, MinIP, average, isosurface with its value and
+// opacity), the quality preset and its
 // parameters (step, early termination, delta_p, pre-integration), progressive time budget, pause,
 // threads, and the instruction set in use.
 #pragma once
@@ -25,6 +26,7 @@ struct RenderSettings {
       kDefaultLeafSize;  ///< BVH leaf bricks of leafSize^3 cells (a change rebuilds the BVH)
   bool paused = false;
   RenderMode mode = RenderMode::Dvr;  ///< what a ray computes (docs/rendering-model.md, section 10)
+  Isosurface iso;                     ///< the isosurface mode's value and opacity (section 11)
 };
 
 class RenderSettingsPanel : public QWidget {
@@ -41,8 +43,11 @@ class RenderSettingsPanel : public QWidget {
   QString stepNote() const;
   /// The frame's reference length u: differential sampling starts at dtMin = u/4, dtMax = 4u.
   void setReferenceLength(double u);
+  /// The volume's value range: the isovalue's range and step.
+  void setValueRange(double lo, double hi);
   QComboBox* presetBox() const { return preset_; }
   QComboBox* modeBox() const { return mode_; }
+  QDoubleSpinBox* isoValueBox() const { return isoValue_; }
   QDoubleSpinBox* stepBox() const { return step_; }
 
  signals:
@@ -54,6 +59,7 @@ class RenderSettingsPanel : public QWidget {
   void updateEnabled();
   QComboBox *mode_, *preset_;
   QDoubleSpinBox *step_, *termination_, *deltaP_, *budget_, *rda_, *dtMin_, *dtMax_;
+  QDoubleSpinBox *isoValue_, *isoOpacity_;
   QCheckBox *preIntegration_, *paused_, *differential_;
   QComboBox* leafSize_;
   double u_ = 1.0;
@@ -61,6 +67,7 @@ class RenderSettingsPanel : public QWidget {
   QLabel* simd_;
   QLabel* stepNote_;
   Sampling sampling_;  ///< exact values (the spin boxes show them rounded)
+  Isosurface iso_;     ///< exact values, as sampling_
   bool updating_ = false;
 };
 

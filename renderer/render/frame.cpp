@@ -142,6 +142,12 @@ TransferFunction defaultTransferFunction(const Volume& v) {
   return preset("grayscale", v.minValue(), v.maxValue());
 }
 
+double defaultIsovalue(const TransferFunction& tf, const Volume& v) {
+  const double lo = std::max(transparentFloor(tf), v.minValue());
+  const double hi = std::min(transparentCeiling(tf), v.maxValue());
+  return lo <= hi ? 0.5 * (lo + hi) : 0.5 * (v.minValue() + v.maxValue());
+}
+
 double pixelJitter(int px, int py, int seed) {
   std::uint64_t h = (static_cast<std::uint64_t>(static_cast<std::uint32_t>(px)) << 32) ^
                     static_cast<std::uint32_t>(py);

@@ -113,6 +113,11 @@ glm::dvec3 fixedLightDirection(const Lighting& l, const CameraFrame& camera);
 /// else grayscale over the data range.
 TransferFunction defaultTransferFunction(const Volume& v);
 
+/// The isovalue a volume's isosurface mode starts at: the middle of the values the transfer
+/// function shows (between its transparent floor and ceiling, within the volume's range), as
+/// contour filters start in the middle of the data range.
+double defaultIsovalue(const TransferFunction& tf, const Volume& v);
+
 /// The per-pixel jitter j in [0, 1) (a fixed hash of the pixel, so frames repeat exactly);
 /// seed s > 0 rotates it by s times the golden ratio (progressive refinement passes).
 double pixelJitter(int px, int py, int seed = 0);

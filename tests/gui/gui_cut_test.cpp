@@ -3,10 +3,12 @@
 #include <QCheckBox>
 #include <QComboBox>
 #include <QDockWidget>
+#include <QDoubleSpinBox>
 #include <QListWidget>
 #include <QPushButton>
 #include <QSlider>
 #include <QTemporaryDir>
+#include <cmath>
 #include <glm/geometric.hpp>
 
 #include "cutting_panel.h"
@@ -95,6 +97,50 @@ class CutTests : public QObject {
     QCOMPARE(w.settingsPanel()->modeBox()->currentText(), QString("MIP"));
     QVERIFY(!w.isWindowModified());
     QCOMPARE(w.view()->frameImage(), mip);
+  }
+
+  void theIsosurfaceModeShowsTheSurfaceAtItsValueAndSurvivesASession() {
+    QTemporaryDir dir;
+    const QString path = dir.filePath("iso.voxplore");
+    QImage iso;
+    double value = 0;
+    {
+      MainWindow w;
+      QVERIFY(test::showSample(w, 900, 640));
+      const QImage dvr = w.view()->frameImage();
+      raiseDock(w, "settingsDock");
+      QDoubleSpinBox* box = w.settingsPanel()->isoValueBox();
+      QVERIFY(!box->isEnabled());  // (only in the isosurface mode)
+      QComboBox* mode = w.settingsPanel()->modeBox();
+      pressKey(mode, Qt::Key_Down, 4);
+      QCOMPARE(mode->currentText(), QString("Isosurface"));
+      QCOMPARE(w.currentFrame().mode, RenderMode::Iso);
+      // It starts in the middle of what the transfer function shows.
+      QCOMPARE(w.currentFrame().iso.value, defaultIsovalue(w.session().frame.tf, *w.volume()));
+      expectNewImage(w, dvr);
+      const QImage first = w.view()->frameImage();
+      // A value typed in: the surface moves.
+      QVERIFY(box->isEnabled());
+      value = std::round(100 * (0.7 * box->maximum() + 0.3 * box->minimum())) / 100;
+      box->setFocus();
+      box->selectAll();
+      QTest::keyClicks(box, QString::number(value, 'f', 2));
+      QTest::keyClick(box, Qt::Key_Return);
+      QCOMPARE(w.currentFrame().iso.value, value);
+      QVERIFY(w.isWindowModified());
+      expectNewImage(w, first);
+      iso = w.view()->frameImage();
+      QVERIFY(w.saveSessionTo(path));
+    }
+    MainWindow w;
+    QVERIFY(showWindow(w, 900, 640));
+    openAndConverge(w, path);
+    if (QTest::currentTestFailed()) return;
+    QCOMPARE(w.currentFrame().mode, RenderMode::Iso);
+    QCOMPARE(w.currentFrame().iso.value, value);
+    QCOMPARE(w.settingsPanel()->isoValueBox()->value(), value);
+    QVERIFY(!w.isWindowModified());
+    QCOMPARE(w.view()->frameImage(), iso);
   }
 
   void aCropSliderCutsTheFrameAndResetUndoesIt() {

@@ -115,6 +115,19 @@ TEST(Modes, TransparentFloorAndCeilingOfTransferFunctions) {
   EXPECT_EQ(transparentCeiling(tf), -inf);
 }
 
+// The isosurface mode starts in the middle of what the transfer function shows, within the
+// volume's values (values 1 to 61 here).
+TEST(Modes, TheDefaultIsovalueIsTheMiddleOfWhatTheTransferFunctionShows) {
+  const Volume v = makeVolume({16, 4, 4}, [](int i, int, int) { return 4.0 * i + 1; });
+  TransferFunction tf;
+  tf.opacity = {{0, 0}, {20, 0}, {30, 0.5}, {40, 0}, {50, 0}};
+  EXPECT_EQ(defaultIsovalue(tf, v), 30);  // between the floor 20 and the ceiling 40
+  tf.opacity = {{0, 0.2}, {100, 0.8}};
+  EXPECT_EQ(defaultIsovalue(tf, v), 31);  // shows everything: the middle of 1..61
+  tf.opacity = {{0, 0}, {100, 0}};
+  EXPECT_EQ(defaultIsovalue(tf, v), 31);  // shows nothing: the middle of the values
+}
+
 class ModesFastVsReference : public testing::TestWithParam<test::Scene> {};
 
 TEST_P(ModesFastVsReference, WithinOneStepOf255ForEveryModeInstructionSetAndCut) {
