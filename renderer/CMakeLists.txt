@@ -46,6 +46,9 @@ add_library(voxplore_renderer
   io/tiff_stack_reader.cpp
   io/volume_io.cpp
   io/volume_ops.cpp
+  io/vtk_legacy.cpp
+  io/vtk_xml.cpp
+  io/vtk_xml_data.cpp
   procedural/procedural.cpp
   render/frame.cpp
   render/quality.cpp
@@ -57,7 +60,7 @@ add_library(voxplore::renderer ALIAS voxplore_renderer)
 target_include_directories(voxplore_renderer PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(voxplore_renderer
   PUBLIC glm::glm nlohmann_json::nlohmann_json TBB::tbb Threads::Threads
-  PRIVATE voxplore::warnings ZLIB::ZLIB PkgConfig::OIIO hdf5::hdf5 PkgConfig::HWY)
+  PRIVATE voxplore::warnings ZLIB::ZLIB PkgConfig::OIIO hdf5::hdf5 PkgConfig::HWY EXPAT::EXPAT)
 # The potential's row loop vectorises only when sqrt need not set errno (its argument is > 0).
 set_source_files_properties(procedural/procedural.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)
 # The SIMD kernels and their scalar twins must round as the scalar definitions do: ray set-up and

@@ -315,6 +315,36 @@ Volume loadPayload(const std::string& dataPath, std::uint64_t offset, std::uint6
   return volume;
 }
 
+PayloadBuffer::PayloadBuffer(const Dims& dims, FileType t, const std::string& what,
+                             std::uint64_t extraBytes)
+    : type_(t), bytes_(checkedVolumeBytes(dims, fileTypeSize(t), what)) {
+  const VoxelType storage = storageTypeFor(t);
+  const std::uint64_t volumeBytes = checkedVolumeBytes(dims, voxelSize(storage), what);
+  const std::uint64_t staging = storedAsIs(t) ? 0 : bytes_;
+  const std::uint64_t limit = std::numeric_limits<std::uint64_t>::max() / 4;
+  if (volumeBytes > limit || staging > limit || extraBytes > limit)
+    fail(what, ": the volume is too large");
+  checkMemoryBudget(volumeBytes + staging + extraBytes, what);
+  volume_ = Volume(dims, storage);
+  dst_ = volume_.data();
+  if (!storedAsIs(t)) {
+    staging_.resize(bytes_);
+    dst_ = staging_.data();
+  }
+}
+
+Volume PayloadBuffer::finish(bool swap) {
+  if (swap) swapBytes(dst_, bytes_ / fileTypeSize(type_), fileTypeSize(type_));
+  if (!storedAsIs(type_)) {
+    const VoxelType storage = volume_.type();
+    convert(staging_.data(), type_, volume_.data(), storage, bytes_ / fileTypeSize(type_));
+    volume_.notes().push_back(
+        format(fileTypeName(type_), " voxels converted to ", voxelTypeName(storage)));
+    std::vector<std::uint8_t>().swap(staging_);
+  }
+  return std::move(volume_);
+}
+
 Volume applyScaling(Volume volume, double slope, double intercept) {
   if (slope == 1.0 && intercept == 0.0) return volume;
   const std::int64_t n = volume.voxelCount();

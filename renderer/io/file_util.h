@@ -73,4 +73,25 @@ Volume loadPayload(const std::string& dataPath, std::uint64_t offset, std::uint6
                    const Dims& dims, FileType t, bool swap, const std::string& what,
                    const Progress& progress);
 
+/// The voxels of a file type that a reader decodes itself (text, base64, blocks): the buffer
+/// holds `dims` values of type `t` in the file's byte order, in the volume itself when `t` is
+/// stored as it is, else in a staging copy. The constructor checks the memory budget (with
+/// `extraBytes` more the reader needs meanwhile) before allocating.
+class PayloadBuffer {
+ public:
+  PayloadBuffer(const Dims& dims, FileType t, const std::string& what,
+                std::uint64_t extraBytes = 0);
+  std::uint8_t* data() { return dst_; }
+  std::uint64_t bytes() const { return bytes_; }
+  /// Swaps the bytes when `swap`, converts a foreign type (with a note) and returns the volume.
+  Volume finish(bool swap);
+
+ private:
+  FileType type_;
+  Volume volume_;
+  std::vector<std::uint8_t> staging_;
+  std::uint8_t* dst_ = nullptr;
+  std::uint64_t bytes_ = 0;
+};
+
 }  // namespace voxplore

@@ -9,6 +9,7 @@
 #include "io/nifti.h"
 #include "io/nrrd.h"
 #include "io/tiff_stack_reader.h"
+#include "io/vtk.h"
 #include "procedural/procedural.h"
 
 namespace voxplore {
@@ -27,13 +28,19 @@ const char* volumeFormatName(VolumeFormat f) {
       return "HDF5";
     case VolumeFormat::TiffStack:
       return "TIFF stack";
+    case VolumeFormat::VtkLegacy:
+      return "VTK legacy";
+    case VolumeFormat::VtkImageData:
+      return "VTK ImageData";
   }
   return "?";
 }
 
 std::vector<std::string> supportedVolumeExtensions() {
-  return {".nrrd", ".nhdr", ".nii", ".nii.gz", ".hdr", ".h5",
-          ".hdf5", ".he5",  ".tif", ".tiff",   ".raw"};
+  std::vector<std::string> e = {".nrrd", ".nhdr", ".nii", ".nii.gz", ".hdr", ".h5",
+                                ".hdf5", ".he5",  ".tif", ".tiff",   ".raw"};
+  e.insert(e.end(), {".vtk", ".vti"});  // VTK legacy and XML ImageData
+  return e;
 }
 
 namespace {
@@ -58,12 +65,16 @@ VolumeFormat detectVolumeFormat(const std::string& path, bool rawGiven) {
   if (n.ends_with(".h5") || n.ends_with(".hdf5") || n.ends_with(".he5") || n.ends_with(".hdf"))
     return VolumeFormat::Hdf5;
   if (n.ends_with(".tif") || n.ends_with(".tiff")) return VolumeFormat::TiffStack;
+  if (n.ends_with(".vtk")) return VolumeFormat::VtkLegacy;
+  if (n.ends_with(".vti")) return VolumeFormat::VtkImageData;
   fileSize(path);  // a clear sentence when the file does not exist
   // No telling extension: look at the magic bytes.
   const auto head = readHead(path, 352);
   if (head.size() >= 4 && std::equal(head.begin(), head.begin() + 4, "NRRD"))
     return VolumeFormat::Nrrd;
   if (isHdf5File(path)) return VolumeFormat::Hdf5;
+  if (isVtkLegacyFile(path)) return VolumeFormat::VtkLegacy;
+  if (isVtiFile(path)) return VolumeFormat::VtkImageData;
   if (isNiftiFile(path)) return VolumeFormat::Nifti;
   // Raw has no header to recognise: it opens only with a layout the user gives, so it is not
   // listed with the formats that open by themselves.
@@ -73,8 +84,8 @@ VolumeFormat detectVolumeFormat(const std::string& path, bool rawGiven) {
   if (n.ends_with(".raw") || n.ends_with(".dat") || n.ends_with(".bin"))
     fail(baseName(path), ": ", kRawLayout, " (e.g. --raw 256x256x108:int16le:1,1,1)", kRawWhere);
   fail(baseName(path),
-       ": not a format Voxplore opens by itself (NRRD, NIfTI-1, HDF5, a TIFF stack or a folder "
-       "of TIFF or PNG slices); ",
+       ": not a format Voxplore opens by itself (NRRD, NIfTI-1, HDF5, VTK, a TIFF stack or a "
+       "folder of TIFF or PNG slices); ",
        kRawLayout, kRawWhere);
 }
 
@@ -120,6 +131,10 @@ VolumeHeader probeFile(const std::string& path, const LoadOptions& o) {
       return probeHdf5(path, o.dataset);
     case VolumeFormat::TiffStack:
       return probeTiffStack(path);
+    case VolumeFormat::VtkLegacy:
+      return describeVtkLegacy(path, o.dataset).header;
+    case VolumeFormat::VtkImageData:
+      return describeVti(path, o.dataset).header;
   }
   fail(baseName(path), ": unknown volume format");
 }
@@ -153,6 +168,12 @@ Volume loadVolume(const std::string& path, const LoadOptions& o) {
       break;
     case VolumeFormat::TiffStack:
       v = readTiffStack(path, o.progress);
+      break;
+    case VolumeFormat::VtkLegacy:
+      v = readVtkLegacy(path, o.dataset, o.progress);
+      break;
+    case VolumeFormat::VtkImageData:
+      v = readVti(path, o.dataset, o.progress);
       break;
   }
   if (o.origin) v.setOrigin(*o.origin);
