@@ -12,6 +12,7 @@
 
 #include "io/hdf5_reader.h"
 #include "io/nifti_writer.h"
+#include "vtk_writer.h"
 
 namespace voxplore::test {
 namespace {
@@ -129,6 +130,37 @@ SampleFile tiff(const std::filesystem::path& scratch, const std::string& name, O
   return f;
 }
 
+SampleFile vtkLegacy(const std::string& name, const VtkType& type, bool binary) {
+  SampleFile f;
+  f.name = name;
+  f.bytes = vtkLegacyFile(VtkGrid{}, {vtkRamp("density", type, 60)}, binary);
+  f.bytes.pop_back();  // no newline after the data: a file one byte short must be refused
+  const std::size_t data = f.bytes.find("LOOKUP_TABLE default\n") + 21;
+  for (std::size_t i = 0; i < data; ++i)
+    if (i == 0 || f.bytes[i - 1] == '\n') f.fields.push_back(i);
+  f.headerBytes = binary ? data : 0;  // ASCII: cutting a number short leaves a number
+  return f;
+}
+
+SampleFile vti(const std::string& name, const VtkType& type, const VtiOptions& o) {
+  SampleFile f;
+  f.name = name;
+  f.bytes = vtiFile(VtkGrid{}, {vtkRamp("density", type, 60)}, o);
+  // Each element and attribute value; for appended data, points inside the data (a file cut
+  // in its closing tags still holds the data, as VTK reads it).
+  const std::size_t appended = f.bytes.find("   _");
+  const std::size_t end = appended == std::string::npos ? f.bytes.size() : appended + 4;
+  for (std::size_t i = 0; i < end; ++i)
+    if (f.bytes[i] == '<' || (i > 0 && f.bytes[i - 1] == '=' && f.bytes[i] == '"'))
+      f.fields.push_back(i);
+  if (appended != std::string::npos) {
+    const std::size_t last = f.bytes.find("\n  </AppendedData>");
+    for (std::size_t k = 1; k < 8; ++k) f.fields.push_back(end + (last - end) * k / 8);
+    f.fields.push_back(last - 1);
+  }
+  return f;
+}
+
 }  // namespace
 
 std::string gzipBytes(const std::string& bytes) {
@@ -182,6 +214,26 @@ std::vector<SampleFile> sampleFiles(const std::filesystem::path& scratch) {
   s.push_back(hdf5(scratch, "chunked.h5", true));
   s.push_back(tiff(scratch, "u8.tif", OIIO::TypeDesc::UINT8, "zip"));
   s.push_back(tiff(scratch, "u16.tif", OIIO::TypeDesc::UINT16, "none"));
+  const auto& types = vtkTypes();
+  s.push_back(vtkLegacy("u16.vtk", types[2], true));
+  s.push_back(vtkLegacy("f32.vtk", types[8], false));
+  VtiOptions o;
+  o.zlib = true;
+  o.uint64Header = true;
+  o.blockSize = 32;
+  s.push_back(vti("zlib.vti", types[3], o));
+  o = VtiOptions();
+  o.format = "binary";
+  o.bigEndian = true;
+  s.push_back(vti("b64.vti", types[3], o));
+  o = VtiOptions();
+  o.base64 = true;
+  o.zlib = true;
+  o.blockSize = 50;
+  s.push_back(vti("appb64.vti", types[9], o));
+  o = VtiOptions();
+  o.format = "ascii";
+  s.push_back(vti("ascii.vti", types[4], o));
   SampleFile raw;
   raw.name = "i16.raw";
   raw.bytes = ramp(60, 2);

@@ -21,7 +21,8 @@ struct SampleFile {
 
 /// Writes the samples into `scratch` (for the formats whose writers need a file) and returns
 /// them: NRRD raw/gzip/float with spacings and directions, NIfTI-1 .nii and .nii.gz, HDF5
-/// contiguous and chunked+deflate, multi-page TIFF uint8/uint16, a raw file.
+/// contiguous and chunked+deflate, multi-page TIFF uint8/uint16, VTK legacy binary and ASCII,
+/// VTK ImageData appended raw and base64 with zlib, inline base64 and ascii, a raw file.
 std::vector<SampleFile> sampleFiles(const std::filesystem::path& scratch);
 
 /// Gzip-compresses bytes (a .gz member).

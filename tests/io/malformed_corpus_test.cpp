@@ -15,6 +15,7 @@
 #include "io/volume_io.h"
 #include "sample_files.h"
 #include "test_util.h"
+#include "vtk_writer.h"
 
 namespace voxplore {
 namespace {
@@ -42,6 +43,147 @@ std::string stem(const std::string& name) {
 }
 std::string ext(const std::string& name) {
   return name.substr(name.find('.'));
+}
+
+/// The file with its first line that starts with `key` replaced by `line`.
+std::string replaceVtkLine(const std::string& file, const std::string& key,
+                           const std::string& line) {
+  const auto at = file.rfind('\n' + key) != std::string::npos ? file.find('\n' + key) + 1
+                  : file.rfind(key, 0) == 0                   ? 0
+                                                              : std::string::npos;
+  if (at == std::string::npos) return file;
+  return file.substr(0, at) + line + file.substr(file.find('\n', at));
+}
+
+/// The file with the first `key="..."` attribute's value replaced (unchanged when absent).
+std::string replaceAttribute(const std::string& file, const std::string& key,
+                             const std::string& value) {
+  const auto at = file.find(key + "=\"");
+  if (at == std::string::npos) return file;
+  const auto begin = at + key.size() + 2;
+  return file.substr(0, begin) + value + file.substr(file.find('"', begin));
+}
+
+/// Legacy VTK files with one field wrong each.
+void vtkLegacyMutants(const test::SampleFile& s,
+                      const std::function<void(const std::string&, std::string)>& add) {
+  const std::string lines[][2] = {{"DIMENSIONS", "DIMENSIONS 0 4 3"},
+                                  {"DIMENSIONS", "DIMENSIONS 5 -4 3"},
+                                  {"DIMENSIONS", "DIMENSIONS 5 4"},
+                                  {"DIMENSIONS", "DIMENSIONS 4294967296 4294967296 4294967296"},
+                                  {"DIMENSIONS", "DIMENSIONS 9223372036854775807 2 2"},
+                                  {"DIMENSIONS", "DIMENSIONS 50 40 30"},
+                                  {"DIMENSIONS", "DIMENSIONS 1e3 4 3"},
+                                  {"DIMENSIONS", "DIMENSION 5 4 3"},
+                                  {"SPACING", "SPACING nan 1 1"},
+                                  {"SPACING", "SPACING 0 1 1"},
+                                  {"SPACING", "SPACING -1 1 1"},
+                                  {"SPACING", "SPACING 1e309 1 1"},
+                                  {"SPACING", "ASPECT_RATIO 1 1"},
+                                  {"ORIGIN", "ORIGIN inf 0 0"},
+                                  {"ORIGIN", "ORIGIN 1e308 0 0"},
+                                  {"ORIGIN", "ORIGIN x 0 0"},
+                                  {"POINT_DATA", "POINT_DATA 61"},
+                                  {"POINT_DATA", "POINT_DATA -1"},
+                                  {"POINT_DATA", "POINT_DATA 99999999999999999999"},
+                                  {"POINT_DATA", "CELL_DATA 24"},
+                                  {"POINT_DATA", "FIELD f 1"},
+                                  {"SCALARS", "SCALARS density bit"},
+                                  {"SCALARS", "SCALARS density vtkIdType"},
+                                  {"SCALARS", "SCALARS density float 3"},
+                                  {"SCALARS", "SCALARS density float 0"},
+                                  {"SCALARS", "SCALARS density complex"},
+                                  {"SCALARS", "SCALARS density"},
+                                  {"SCALARS", "VECTORS density float"},
+                                  {"LOOKUP_TABLE", "LOOKUP_TABLE"},
+                                  {"LOOKUP_TABLE", "COLOR_SCALARS x 1"},
+                                  {"DATASET", "DATASET STRUCTURED_GRID"},
+                                  {"DATASET", "DATASET"},
+                                  {"DATASET", ""},
+                                  {"BINARY", "HEX"},
+                                  {"ASCII", "HEX"},
+                                  {"# vtk", "# vtk DataFile Versio"}};
+  for (const auto& [key, line] : lines) {
+    const std::string b = replaceVtkLine(s.bytes, key, line);
+    if (b != s.bytes) add("line", b);
+  }
+  add("long", s.bytes.substr(0, 40) + std::string(5000, 'x') + "\n" + s.bytes.substr(40));
+}
+
+/// XML ImageData files with one attribute, header field or data byte wrong each.
+void vtiMutants(const test::SampleFile& s,
+                const std::function<void(const std::string&, std::string)>& add) {
+  const std::string attrs[][2] = {{"WholeExtent", "0 4 0 3 0"},
+                                  {"WholeExtent", "0 4 0 3 0 -1"},
+                                  {"WholeExtent", "0 4000000000 0 4000000000 0 4000000000"},
+                                  {"WholeExtent", "0 49 0 39 0 29"},
+                                  {"WholeExtent", "a b c d e f"},
+                                  {"WholeExtent", "0 4 0 3 0 99999999999999999999"},
+                                  {"Piece Extent", "0 4 0 3 0 1"},
+                                  {"Spacing", "0 1 1"},
+                                  {"Spacing", "nan 1 1"},
+                                  {"Spacing", "1 1"},
+                                  {"Origin", "inf 0 0"},
+                                  {"Origin", "1e300 0 0"},
+                                  {"DataArray type", "Bit"},
+                                  {"DataArray type", "String"},
+                                  {"NumberOfComponents", "3"},
+                                  {"NumberOfComponents", "0"},
+                                  {"NumberOfComponents", "-1"},
+                                  {"format", "hex"},
+                                  {"format", "appended"},
+                                  {"offset", "-1"},
+                                  {"offset", "99999999"},
+                                  {"offset", "18446744073709551615"},
+                                  {"offset", "3"},
+                                  {"header_type", "UInt16"},
+                                  {"byte_order", "MiddleEndian"},
+                                  {"compressor", "vtkLZ4DataCompressor"},
+                                  {"encoding", "hex"},
+                                  {"VTKFile type", "PolyData"},
+                                  {"PointData Scalars", "nothing"}};
+  for (const auto& [key, value] : attrs) {
+    const std::string b = replaceAttribute(s.bytes, key, value);
+    if (b != s.bytes) add("attr", b);
+  }
+  add("cells", std::regex_replace(s.bytes, std::regex("PointData"), "CellData"));
+  add("nopiece", std::regex_replace(s.bytes, std::regex("Piece"), "Peace"));
+  add("twopieces", std::regex_replace(s.bytes, std::regex("</Piece>"),
+                                      "</Piece><Piece Extent=\"0 4 0 3 0 2\"></Piece>"));
+  add("notxml", "<VTKFile type=\"ImageData\"><ImageData" + s.bytes.substr(s.bytes.size() / 2));
+  const std::size_t data = s.bytes.find("   _");
+  if (data != std::string::npos)
+    add("noscore", std::regex_replace(s.bytes, std::regex("   _"), "    "));
+  const bool base64 = s.bytes.find("encoding=\"base64\"") != std::string::npos ||
+                      s.bytes.find("format=\"binary\"") != std::string::npos;
+  if (base64) {
+    const std::size_t at = s.bytes.find(data == std::string::npos ? "\n          " : "   _") + 12;
+    for (std::size_t k : {std::size_t(0), std::size_t(3), std::size_t(9), std::size_t(40)}) {
+      std::string b = s.bytes;
+      b[at + k] = '!';
+      add("b64char", b);
+      b[at + k] = '=';
+      add("b64pad", b);
+    }
+  }
+  if (data == std::string::npos || base64 || s.bytes.find("compressor") == std::string::npos)
+    return;
+  // The zlib header of the raw appended sample (UInt64): blocks, block size, last size, sizes.
+  const std::size_t h = data + 4;
+  add("blocks", poke(s.bytes, h, std::uint64_t(1) << 40));
+  add("blocks0", poke(s.bytes, h, std::uint64_t(0)));
+  add("blocks1", poke(s.bytes, h, std::uint64_t(1)));
+  add("blocksize0", poke(s.bytes, h + 8, std::uint64_t(0)));
+  add("blocksize", poke(s.bytes, h + 8, std::uint64_t(1) << 62));
+  add("blocksize1", poke(s.bytes, h + 8, std::uint64_t(33)));
+  add("last", poke(s.bytes, h + 16, std::uint64_t(64)));
+  add("last1", poke(s.bytes, h + 16, std::uint64_t(23)));
+  add("size", poke(s.bytes, h + 24, std::uint64_t(1) << 60));
+  add("size0", poke(s.bytes, h + 24, std::uint64_t(0)));
+  add("size1", poke(s.bytes, h + 24, std::uint64_t(1)));
+  std::string corrupt = s.bytes;
+  for (std::size_t k = h + 64; k < h + 72; ++k) corrupt[k] = static_cast<char>(corrupt[k] ^ 0x5a);
+  add("zdata", corrupt);
 }
 
 std::vector<Mutant> mutants(const std::vector<test::SampleFile>& samples) {
@@ -105,6 +247,11 @@ std::vector<Mutant> mutants(const std::vector<test::SampleFile>& samples) {
       add(s, "nomagic", "NRRX" + s.bytes.substr(4));
       add(s, "noblank", s.bytes.substr(0, s.headerBytes - 1));
     }
+    const auto addTo = [&](const std::string& tag, std::string bytes) {
+      add(s, tag, std::move(bytes));
+    };
+    if (e == ".vtk") vtkLegacyMutants(s, addTo);
+    if (e == ".vti") vtiMutants(s, addTo);
     if (e == ".nii") {
       const std::size_t firstValueMutant = m.size();
       for (int i = 0; i < 4; ++i)  // dim[4..7] are unused for 3D data
@@ -141,6 +288,18 @@ std::vector<Mutant> mutants(const std::vector<test::SampleFile>& samples) {
   add(bomb, "gzipcut",
       "NRRD0004\ntype: uint8\ndimension: 3\nsizes: 256 256 256\nencoding: gzip\n\n" +
           zeros.substr(0, zeros.size() / 8));
+  // A .vti of 64 MiB of zeros in zlib blocks of 1 MiB (1000:1), beyond the budget.
+  {
+    test::VtkGrid g;
+    g.dims = {1024, 1024, 64};
+    test::VtkArrayData zerosArray{"zeros", test::vtkTypes()[0], std::string(64u << 20, '\0'), "",
+                                  1};
+    test::VtiOptions o;
+    o.zlib = true;
+    o.blockSize = 1 << 20;
+    bomb.name = "bomb.vti";
+    add(bomb, "zlib", test::vtiFile(g, {zerosArray}, o));
+  }
   std::string nii = test::SampleFile{}.bytes;
   for (const auto& s : samples)
     if (s.name == "i16.nii") nii = s.bytes.substr(0, 352);
