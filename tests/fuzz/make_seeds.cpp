@@ -34,6 +34,9 @@ int main(int argc, char** argv) {
     if (ext == ".h5") put(root / "hdf5", f.name, f.bytes);
     if (ext == ".tif") put(root / "tiff", f.name, f.bytes);
     if (ext == ".raw") put(root / "raw", f.name, f.raw + "\n" + f.bytes);
+    // fuzz_vtk's first byte picks the form: even .vtk, odd .vti.
+    if (ext == ".vtk") put(root / "vtk", f.name, std::string(1, '\0') + f.bytes);
+    if (ext == ".vti") put(root / "vtk", f.name, std::string(1, '\1') + f.bytes);
     if (f.name.find(".nii") != std::string::npos) {
       // fuzz_nifti's first byte picks the form: 0 .nii, 1 .nii.gz, 2 .hdr/.img.
       if (ext == ".nii") {
