@@ -22,6 +22,7 @@
 #include "io/image_io.h"
 #include "io/procedural_nrrd.h"
 #include "io/volume_io.h"
+#include "io/vtk.h"
 #include "kernels/dispatch.h"
 #include "kernels/march.h"
 #include "procedural/procedural.h"
@@ -59,9 +60,10 @@ const char* kInfoHelp =
     "Usage: voxplore info FILE [--raw DIMS:TYPE[:SPACING]] [--dataset /path] [--json]\n"
     "\n"
     "Prints dims, voxel type, spacing, origin, value range, NaN count, memory and a histogram\n"
-    "summary. For an HDF5 file without --dataset, lists its 3D datasets.\n"
+    "summary. For an HDF5 file without --dataset, lists its 3D datasets; for a VTK file, its\n"
+    "encoding and arrays.\n"
     "  --raw 256x256x108:int16le:0.957,0.957,1.5   describe a headerless raw file\n"
-    "  --dataset /group/name                        the HDF5 dataset to read\n"
+    "  --dataset /group/name                        the HDF5 dataset (VTK: array) to read\n"
     "  --json                                       print one JSON object\n";
 
 const char* kRenderHelp =
@@ -72,7 +74,7 @@ const char* kRenderHelp =
     "  -o, --output OUT           image file: .png (8-bit), .tif (16-bit), .exr (float RGBA)\n"
     "  --session S.voxplore       render a saved session\n"
     "  --raw DIMS:TYPE[:SPACING]  headerless raw input, e.g. 256x256x108:int16le:0.957,0.957,1.5\n"
-    "  --dataset /path            HDF5 dataset\n"
+    "  --dataset /path            HDF5 dataset (VTK: the array's name)\n"
     "  --tf TF.json | --preset NAME   transfer function (presets: ct-bone, ct-skin-bone,\n"
     "                             mri-brain, grayscale, cool-warm, viridis)\n"
     "  --size WxH                 image size (default 512x512)\n"
@@ -162,6 +164,36 @@ double histogramPercentile(const Histogram& h, double p) {
   return h.hi;
 }
 
+/// A VTK file's encoding and arrays, for info; nothing for other formats.
+std::optional<VtkDescription> vtkDescription(const std::string& path, const Args& args) {
+  if (args.has("--raw")) return std::nullopt;
+  const VolumeFormat f = detectVolumeFormat(path, false);
+  if (f == VolumeFormat::VtkLegacy) return describeVtkLegacy(path, args.get("--dataset"));
+  if (f == VolumeFormat::VtkImageData) return describeVti(path, args.get("--dataset"));
+  return std::nullopt;
+}
+
+void printVtkDescription(const VtkDescription& d, std::ostream& out) {
+  out << "  encoding  " << d.encoding << "\n  arrays   ";
+  for (std::size_t i = 0; i < d.arrays.size(); ++i) {
+    const VtkArray& a = d.arrays[i];
+    out << (i ? ", " : " ") << (a.onPoints ? "" : "cells: ") << a.name << " (" << a.type
+        << (a.components != 1 ? format(" x", a.components) : "")
+        << (a.onPoints && a.name == d.array ? ", read" : "") << ")";
+  }
+  out << "\n";
+}
+
+nlohmann::json vtkJson(const VtkDescription& d) {
+  nlohmann::json arrays = nlohmann::json::array();
+  for (const auto& a : d.arrays)
+    arrays.push_back({{"name", a.name},
+                      {"type", a.type},
+                      {"components", a.components},
+                      {"on", a.onPoints ? "points" : "cells"}});
+  return {{"encoding", d.encoding}, {"array", d.array}, {"arrays", arrays}};
+}
+
 int cmdInfo(const std::vector<std::string>& argv, std::ostream& out) {
   if (wantsHelp(argv)) {
     out << kInfoHelp;
@@ -205,6 +237,7 @@ int cmdInfo(const std::vector<std::string>& argv, std::ostream& out) {
   const double loadMs = msSince(t);
   const Histogram h = v.histogram(256);
   const auto& d = v.dims();
+  const std::optional<VtkDescription> vtk = vtkDescription(path, args);
   if (json) {
     nlohmann::json j;
     j["file"] = path;
@@ -226,6 +259,7 @@ int cmdInfo(const std::vector<std::string>& argv, std::ostream& out) {
                       {"counts", h.counts}};
     j["notes"] = v.notes();
     j["load_ms"] = loadMs;
+    if (vtk) j.update(vtkJson(*vtk));
     out << j.dump(2) << "\n";
     return 0;
   }
@@ -239,8 +273,9 @@ int cmdInfo(const std::vector<std::string>& argv, std::ostream& out) {
       << "  origin    " << v.origin().x << ", " << v.origin().y << ", " << v.origin().z << "\n"
       << "  range     " << v.minValue() << " to " << v.maxValue() << "\n"
       << "  NaN/Inf   " << v.nonFiniteCount() << "\n"
-      << "  memory    " << formatBytes(double(v.bytes())) << "\n"
-      << "  histogram 1% " << histogramPercentile(h, 0.01) << ", median "
+      << "  memory    " << formatBytes(double(v.bytes())) << "\n";
+  if (vtk) printVtkDescription(*vtk, out);
+  out << "  histogram 1% " << histogramPercentile(h, 0.01) << ", median "
       << histogramPercentile(h, 0.5) << ", 99% " << histogramPercentile(h, 0.99) << "\n";
   // A one-line sparkline of the log histogram.
   {

@@ -69,8 +69,9 @@ voxplore_test(session_tests LABELS unit_tsan SOURCES
   session/session_test.cpp
   session/session_safety_test.cpp
   cli/cli_test.cpp
+  cli/vtk_cli_test.cpp
   bench/bench_test.cpp
-  LIBS voxplore_cli)
+  LIBS voxplore_cli ZLIB::ZLIB)
 
 # The real binary end to end: generate -> info -> render -> compare, and a session round trip.
 add_test(NAME cli.EndToEnd
