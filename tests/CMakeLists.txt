@@ -39,6 +39,7 @@ voxplore_test(io_tests SOURCES
   io/write_failure_test.cpp
   io/image_io_test.cpp
   io/tiff_stack_reader_test.cpp
+  io/vtk_test.cpp
   LIBS hdf5::hdf5 PkgConfig::OIIO ZLIB::ZLIB voxplore_test_files)
 target_compile_definitions(io_tests PRIVATE VOXPLORE_FUZZ_CRASHES="${CMAKE_CURRENT_SOURCE_DIR}/fuzz/crashes")
 
@@ -68,8 +69,9 @@ voxplore_test(session_tests LABELS unit_tsan SOURCES
   session/session_test.cpp
   session/session_safety_test.cpp
   cli/cli_test.cpp
+  cli/vtk_cli_test.cpp
   bench/bench_test.cpp
-  LIBS voxplore_cli)
+  LIBS voxplore_cli ZLIB::ZLIB)
 
 # The real binary end to end: generate -> info -> render -> compare, and a session round trip.
 add_test(NAME cli.EndToEnd
