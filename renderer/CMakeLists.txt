@@ -49,6 +49,7 @@ add_library(voxplore_renderer
   procedural/procedural.cpp
   render/frame.cpp
   render/quality.cpp
+  render/opaque_slices.cpp
   render/reference_renderer.cpp
   render/slice.cpp
   session/session.cpp

@@ -53,6 +53,7 @@ voxplore_test(render_tests LABELS unit_tsan SOURCES
   render/classify_test.cpp
   render/mode_test.cpp
   render/clip_test.cpp
+  render/opaque_slices_test.cpp
   render/fast_renderer_test.cpp
   render/quality_test.cpp
   render/sampling_limits_test.cpp

@@ -144,6 +144,8 @@ std::shared_ptr<const FramePlan> FastRenderer::plan(const FrameParams& f,
     plan->capShader.emplace(volume_, f);
     ctx.capShader = &*plan->capShader;
   }
+  ctx.slices = f.slices.active() ? &plan->frame.slices : nullptr;
+  ctx.volume = &volume_;
   ctx.mode = f.mode;
   ctx.pruneBound = 0.0f;
   if (f.mode == RenderMode::Mip) {  // (rounded down: never above the floor's top)

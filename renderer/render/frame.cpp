@@ -87,6 +87,7 @@ void FrameParams::validate(const std::string& what) const {
   lighting.validate(what);
   sampling.validate(what);
   clip.validate(what);
+  slices.validate(what);
   if (!std::isfinite(iso.value)) fail(what, ": the isovalue must be a finite number");
   requireInRange(iso.opacity, 0, 1, what, "isoOpacity");
 }

@@ -11,6 +11,7 @@
 #include "core/transfer_function.h"
 #include "core/volume.h"
 #include "render/clip.h"
+#include "render/opaque_slices.h"
 
 namespace voxplore {
 
@@ -59,6 +60,9 @@ struct FrameParams {
   Lighting lighting;
   Sampling sampling;
   Clip clip;  ///< crop box and clip planes (docs/rendering-model.md, section 9)
+  /// Opaque slice planes drawn into the image (docs/rendering-model.md, section 12); none by
+  /// default.
+  OpaqueSlices slices;
   RenderMode mode = RenderMode::Dvr;
   Isosurface iso;   ///< for RenderMode::Iso
   int threads = 0;  ///< 0 = all cores

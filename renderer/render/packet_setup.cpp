@@ -16,22 +16,24 @@ constexpr float kInf = std::numeric_limits<float>::infinity();
 
 /// Each ray's part in the clipped region, found on the reference renderer's own ray (pixelRay,
 /// which raySetup reproduces bit for bit) with clipInterval, rebased to tau; rays that miss the
-/// region leave the packet's live set, clear.
+/// region leave the packet's live set, clear. A ray that meets an opaque slice in it ends there,
+/// as a clip plane would cut it (docs/rendering-model.md, section 12).
 void clipRays(const FrameContext& ctx, int px0, int py0, Packet& p) {
   const FrameParams& f = *ctx.frame;
   for (int r = 0; r < p.count; ++r) {
+    p.slice[r] = -1;
     const int x = px0 + p.pixel[r] % kPacket, y = py0 + p.pixel[r] / kPacket;
     const Ray ray = pixelRay(f.camera, ctx.rays.frame, x, y, f.width, f.height);
-    double ta, tb;
+    double ta = p.t0[r], tb = p.t1[r];
     glm::dvec3 cut(0.0);
-    if (!clipInterval(*ctx.clip, ray, p.t0[r], p.t1[r], &ta, &tb, &cut)) {
+    if (ctx.clip && !clipInterval(*ctx.clip, ray, p.t0[r], p.t1[r], &ta, &tb, &cut)) {
       p.live &= ~(std::uint64_t{1} << r);
       p.clipLo[r] = kInf;
       p.clipHi[r] = -kInf;
       continue;
     }
     p.clipLo[r] = static_cast<float>(ta - p.t0[r]);
-    p.clipHi[r] = static_cast<float>(tb - p.t0[r]);
+    p.clipHi[r] = ctx.clip ? static_cast<float>(tb - p.t0[r]) : kInf;  // (slices only: unclipped)
     if (ctx.capShader && cut != glm::dvec3(0.0)) {
       // A capped cut (docs/rendering-model.md, section 9): the ray ends on it where the TF
       // shows the value there.
@@ -42,12 +44,35 @@ void clipRays(const FrameContext& ctx, int px0, int py0, Packet& p) {
       if (const auto cap = capPixel(f.tf, *ctx.capShader, v, cut, ray.direction)) {
         for (int ch = 0; ch < 4; ++ch) p.rays.rgba[ch][r] = static_cast<float>((*cap)[ch]);
         p.live &= ~(std::uint64_t{1} << r);
+        continue;
       }
+    }
+    double ts;
+    int which;
+    if (ctx.slices && firstSliceHit(*ctx.slices, *ctx.volume, ray, ta, tb, &ts, &which)) {
+      p.clipHi[r] = static_cast<float>(ts - p.t0[r]);
+      p.slice[r] = static_cast<std::int8_t>(which);
     }
   }
 }
 
 }  // namespace
+
+void compositeSlices(const FrameContext& ctx, Packet& p) {
+  const FrameParams& f = *ctx.frame;
+  for (int r = 0; r < p.count; ++r) {
+    if (p.slice[r] < 0) continue;
+    // The field where the ray meets the slice, on the rebased ray as the caps sample it.
+    const float q[3] = {p.rays.o[0][r] + p.clipHi[r] * p.rays.dir[0][r],
+                        p.rays.o[1][r] + p.clipHi[r] * p.rays.dir[1][r],
+                        p.rays.o[2][r] + p.clipHi[r] * p.rays.dir[2][r]};
+    const double v = sampleField(ctx.march, q, nullptr);
+    const glm::dvec3 c = sliceColorOf(f.slices.planes[std::size_t(p.slice[r])], f.tf, v);
+    const float A = std::min(p.rays.rgba[3][r], 1.0f);
+    for (int ch = 0; ch < 3; ++ch) p.rays.rgba[ch][r] += (1.0f - A) * static_cast<float>(c[ch]);
+    p.rays.rgba[3][r] = 1.0f;
+  }
+}
 
 void setupRays(const FrameContext& ctx, int px0, int py0, Packet& p, Counters& c) {
   const FrameParams& f = *ctx.frame;
@@ -96,7 +121,10 @@ void setupRays(const FrameContext& ctx, int px0, int py0, Packet& p, Counters& c
     }
   }
   p.live = p.count == kPacketRays ? ~std::uint64_t{0} : (std::uint64_t{1} << p.count) - 1;
-  if (ctx.clip) clipRays(ctx, px0, py0, p);
+  if (ctx.clip || ctx.slices)
+    clipRays(ctx, px0, py0, p);
+  else
+    std::fill_n(p.slice, p.count, std::int8_t{-1});
   // Lanes past the last ray are computed by whole-vector code (leafSpans): keep them defined.
   for (int r = p.count; r < kPacketRays; ++r) {
     for (int a = 0; a < 3; ++a) p.rays.o[a][r] = p.rays.dir[a][r] = p.inv[a][r] = 0.0f;

@@ -107,7 +107,7 @@ class PacketTracer {
   /// if those before had been composited) to the last at or before its clipHi (kEnd, where
   /// its runs are cut off).
   void clipSamples() {
-    if (!ctx_.clip) {
+    if (!ctx_.clip && !ctx_.slices) {
       std::fill_n(p_.kEnd, p_.count, std::numeric_limits<std::int32_t>::max());
       return;
     }
@@ -893,6 +893,7 @@ std::uint64_t tracePacket(const FrameContext& ctx, Packet& p, Counters& c) {
       for (int ch = 0; ch < 4; ++ch) p.rays.rgba[ch][r] = static_cast<float>(px[ch]);
     }
   }
+  if (ctx.slices) compositeSlices(ctx, p);
   return tracer.latticeSamples();
 }
 

@@ -54,6 +54,10 @@ struct FrameContext {
   const Clip* clip;
   /// The frame's shading of capped cuts (clip.capped, DVR), null when it has none.
   const Shader* capShader;
+  /// The frame's opaque slices, null when it has none, and the volume they cut
+  /// (docs/rendering-model.md, section 12).
+  const OpaqueSlices* slices;
+  const Volume* volume;
   /// Per BVH node: the tables' class (for the projection modes: only what they may skip), with
   /// nodes the clip cuts away marked empty.
   const std::uint8_t* nodeClass;
@@ -84,7 +88,10 @@ struct Packet {
   /// with clipLo <= tau_k <= clipHi count (docs/rendering-model.md, section 9).
   float clipLo[kPacketRays], clipHi[kPacketRays];
   std::int32_t kEnd[kPacketRays];  ///< the first sample past clipHi: runs end there
-  float* lattice = nullptr;        ///< differential sampling: rows of sample taus
+  /// The opaque slice the ray meets first, at clipHi (its counted interval ends there), -1 for
+  /// none (docs/rendering-model.md, section 12).
+  std::int8_t slice[kPacketRays];
+  float* lattice = nullptr;  ///< differential sampling: rows of sample taus
   std::int32_t latticeStride = 0;
   std::uint64_t live = 0;  ///< bit r: ray r exists and has not terminated
   bool done(int r) const { return !((live >> r) & 1); }  ///< for rays below count
@@ -107,6 +114,10 @@ struct Counters {
 /// Sets up the rays of the packet whose top left pixel is (px0, py0): those of its pixels
 /// inside the frame whose rays meet the volume's box, rebased to their entry.
 void setupRays(const FrameContext& ctx, int px0, int py0, Packet& p, Counters& c);
+
+/// Composites each ray's opaque slice under what it holds, once the packet is traced
+/// (docs/rendering-model.md, section 12): C + (1 - A) c_slice, A = 1.
+void compositeSlices(const FrameContext& ctx, Packet& p);
 
 /// Differential sampling (docs/rendering-model.md, section 4): each ray's row of sample taus, into
 /// `buffer`.

@@ -187,31 +187,13 @@ RaySample isosurface(const Volume& volume, const FrameParams& f, const FrameSetu
   return out;
 }
 
-RaySample integrate(const Volume& volume, const FrameParams& f, const FrameSetup& setup,
-                    const Ray& ray, double jitter, std::vector<glm::dvec4>* trace = nullptr) {
+/// The volume rendering integral (docs/rendering-model.md, sections 3 and 4) over the counted
+/// samples [ta, tb] of the ray's lattice from t0.
+RaySample composite(const FrameParams& f, const FrameSetup& setup, const Ray& ray, double t0,
+                    double t1, double ta, double tb, double jitter,
+                    std::vector<glm::dvec4>* trace) {
   RaySample out;
-  double t0, t1;
-  if (!intersectBox(ray, volume.boxMin(), volume.boxMax(), &t0, &t1)) return out;
-  // A camera inside the box starts at the eye (docs/rendering-model.md, section 6).
-  t0 = std::max(t0, 0.0);
-  if (!(t1 > t0)) return out;
   out.entered = true;
-  // Only samples inside the clipped region count, on the lattice anchored at t0
-  // (docs/rendering-model.md, section 9).
-  double ta = t0, tb = t1;
-  glm::dvec3 cut(0.0);
-  if (f.clip.active() && !clipInterval(f.clip, ray, t0, t1, &ta, &tb, &cut)) return out;
-  if (f.clip.capped && f.mode == RenderMode::Dvr && cut != glm::dvec3(0.0)) {
-    const double v = setup.field.sample(ray.origin + ta * ray.direction);
-    if (const auto cap = capPixel(f.tf, setup.shader, v, cut, ray.direction)) {
-      out.rgba = *cap;
-      out.shown = ta;
-      return out;
-    }
-  }
-  if (projects(f.mode)) return project(f, setup, ray, t0, t1, ta, tb, jitter);
-  if (f.mode == RenderMode::Iso) return isosurface(volume, f, setup, ray, t0, t1, ta, tb, jitter);
-
   const double u = setup.u;
   const TrilinearField& field = setup.field;
   const Sampling& S = f.sampling;
@@ -253,6 +235,50 @@ RaySample integrate(const Volume& volume, const FrameParams& f, const FrameSetup
     return !(alpha > 0.0 && eps > 0.0 && A >= 1.0 - eps);
   });
   out.rgba = glm::dvec4(C, A);
+  return out;
+}
+
+RaySample integrate(const Volume& volume, const FrameParams& f, const FrameSetup& setup,
+                    const Ray& ray, double jitter, std::vector<glm::dvec4>* trace = nullptr) {
+  RaySample out;
+  double t0, t1;
+  if (!intersectBox(ray, volume.boxMin(), volume.boxMax(), &t0, &t1)) return out;
+  // A camera inside the box starts at the eye (docs/rendering-model.md, section 6).
+  t0 = std::max(t0, 0.0);
+  if (!(t1 > t0)) return out;
+  out.entered = true;
+  // Only samples inside the clipped region count, on the lattice anchored at t0
+  // (docs/rendering-model.md, section 9).
+  double ta = t0, tb = t1;
+  glm::dvec3 cut(0.0);
+  if (f.clip.active() && !clipInterval(f.clip, ray, t0, t1, &ta, &tb, &cut)) return out;
+  if (f.clip.capped && f.mode == RenderMode::Dvr && cut != glm::dvec3(0.0)) {
+    const double v = setup.field.sample(ray.origin + ta * ray.direction);
+    if (const auto cap = capPixel(f.tf, setup.shader, v, cut, ray.direction)) {
+      out.rgba = *cap;
+      out.shown = ta;
+      return out;
+    }
+  }
+  // An opaque slice ends the counted interval where the ray first meets it, as a clip plane
+  // would cut it there (docs/rendering-model.md, section 12).
+  double ts = 0.0;
+  int slice = -1;
+  if (f.slices.active() && firstSliceHit(f.slices, volume, ray, ta, tb, &ts, &slice)) tb = ts;
+  if (projects(f.mode))
+    out = project(f, setup, ray, t0, t1, ta, tb, jitter);
+  else if (f.mode == RenderMode::Iso)
+    out = isosurface(volume, f, setup, ray, t0, t1, ta, tb, jitter);
+  else
+    out = composite(f, setup, ray, t0, t1, ta, tb, jitter, trace);
+  if (slice >= 0) {
+    // The slice's colour under what the ray holds: C + (1 - A) c_slice, A = 1.
+    const double v = setup.field.sample(ray.origin + ts * ray.direction);
+    const glm::dvec3 c = sliceColorOf(f.slices.planes[std::size_t(slice)], f.tf, v);
+    const double A = out.rgba.a;
+    if (f.mode == RenderMode::Dvr && A < 0.5) out.shown = ts;
+    out.rgba = glm::dvec4(glm::dvec3(out.rgba) + (1.0 - A) * c, 1.0);
+  }
   return out;
 }
 
