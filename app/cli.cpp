@@ -107,6 +107,12 @@ const char* kRenderHelp =
     "                             coordinates); repeat for up to 6 planes\n"
     "  --capped                   draw the cuts as opaque caps where the transfer function\n"
     "                             shows the value there\n"
+    "  --slice AXIS,INDEX         an opaque slice across x, y or z at voxel index INDEX (e.g.\n"
+    "                             z,40): each ray ends on it, showing the field there; repeat\n"
+    "                             for up to 3 slices\n"
+    "  --slice-color gray:W,L|tf  the slices' colours: grey through window W and level L (data\n"
+    "                             units; default the value range) or the transfer function's\n"
+    "                             colours\n"
     "  --threads N                worker threads for loading, the BVH and the frames\n"
     "                             (default: all cores)\n"
     "  --repeat N                 render the frame N times (timing)\n"
@@ -275,7 +281,8 @@ Args renderArgs(const std::vector<std::string>& argv) {
                                "--quality",    "--differential",
                                "--crop",       "--clip-plane",
                                "--mode",       "--turntable",
-                               "--iso",        "--iso-opacity"},
+                               "--iso",        "--iso-opacity",
+                               "--slice",      "--slice-color"},
               {"--stats", "--transparent", "--pre-integration", "--no-bvh", "--capped"});
 }
 
@@ -337,6 +344,7 @@ RenderCommandOptions applyRenderOptions(const Args& args, const Volume& volume, 
   if (args.has("--threads")) f.threads = args.integer("--threads", 0, 0, 1024);
   applyClipOptions(args, f.clip);
   if (args.has("--capped")) f.clip.capped = true;
+  applySliceOptions(args, volume, f.slices);
   if (args.has("--mode")) f.mode = parseRenderMode(args.get("--mode"), "--mode");
   if (args.has("--iso")) {
     f.iso.value = args.number("--iso", 0);

@@ -126,3 +126,48 @@ void applyClipOptions(const Args& args, Clip& clip) {
 }
 
 }  // namespace voxplore::cli
+
+namespace voxplore::cli {
+
+void applySliceOptions(const Args& args, const Volume& volume, OpaqueSlices& slices) {
+  if (args.has("--slice")) {
+    slices.planes.clear();
+    const double range = volume.maxValue() - volume.minValue();
+    for (const std::string& text : args.all("--slice")) {
+      const std::size_t comma = text.find(',');
+      const std::string axis = text.substr(0, comma);
+      if (comma == std::string::npos || (axis != "x" && axis != "y" && axis != "z"))
+        fail("--slice = '", text, "' must be AXIS,INDEX with AXIS x, y or z, e.g. z,40");
+      OpaqueSlice s;
+      s.axis = axis[0] - 'x';
+      s.index = parseNumbers(text.substr(comma + 1), "--slice", 1, 1)[0];
+      s.window = range > 0 ? range : 1.0;
+      s.level = 0.5 * (volume.minValue() + volume.maxValue());
+      slices.planes.push_back(s);
+    }
+  }
+  if (args.has("--slice-color")) {
+    const std::string text = args.get("--slice-color");
+    OpaqueSlice c;
+    if (text == "tf") {
+      c.coloring = SliceColoring::TransferFunction;
+    } else if (text.rfind("gray:", 0) == 0) {
+      const auto wl = parseNumbers(text.substr(5), "--slice-color gray", 2, 2);
+      if (!(wl[0] > 0)) fail("--slice-color = '", text, "': the window must be > 0");
+      c.window = wl[0];
+      c.level = wl[1];
+    } else {
+      fail("--slice-color = '", text, "' must be gray:WINDOW,LEVEL or tf");
+    }
+    for (OpaqueSlice& s : slices.planes) {
+      s.coloring = c.coloring;
+      if (c.coloring == SliceColoring::Gray) {
+        s.window = c.window;
+        s.level = c.level;
+      }
+    }
+  }
+  slices.validate("--slice");
+}
+
+}  // namespace voxplore::cli

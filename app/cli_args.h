@@ -10,7 +10,9 @@
 #include <string>
 #include <vector>
 
+#include "core/volume.h"
 #include "render/clip.h"
+#include "render/opaque_slices.h"
 
 namespace voxplore::cli {
 
@@ -45,6 +47,10 @@ std::vector<double> parseNumbers(const std::string& text, const std::string& wha
 /// --crop X0,Y0,Z0,X1,Y1,Z1 and --clip-plane NX,NY,NZ,D (repeatable) into `clip` (a crop box
 /// given replaces the clip's, planes given replace its planes); validated.
 void applyClipOptions(const Args& args, Clip& clip);
+/// --slice AXIS,INDEX (repeatable, e.g. x,40 or z,12.5: up to three opaque slices, replacing
+/// `slices`' planes) and --slice-color gray:W,L | tf (every slice's colours; default grey over
+/// the volume's value range, as the slice views open); validated.
+void applySliceOptions(const Args& args, const Volume& volume, OpaqueSlices& slices);
 /// --threads N (N > 0) bounds every parallel stage of the command while the result lives (the
 /// volume's loading and the BVH's build as well as its frames), not only the frames' tiles;
 /// null without it.

@@ -68,7 +68,9 @@ voxplore_test(stress_tests LABELS stress SOURCES render/stress_test.cpp)
 voxplore_test(session_tests LABELS unit_tsan SOURCES
   session/session_test.cpp
   session/session_safety_test.cpp
+  session/session_slices_test.cpp
   cli/cli_test.cpp
+  cli/cli_slices_test.cpp
   bench/bench_test.cpp
   LIBS voxplore_cli)
 

@@ -135,6 +135,41 @@ Clip clipFromJson(ObjectReader& top, const std::string& what, Session& s) {
   return clip;
 }
 
+/// "slices": {"planes": [{"axis": "x", "index": 40, "color": "gray", "window": 100,
+/// "level": 50}, ...]} (docs/rendering-model.md, section 12).
+OpaqueSlices slicesFromJson(ObjectReader& top, const std::string& what, Session& s) {
+  ObjectReader o(top.at("slices"), "slices", what, s);
+  OpaqueSlices slices;
+  if (!o.has("planes")) return slices;
+  const json& ps = o.at("planes");
+  if (!ps.is_array()) fail(what, ": slices.planes must be a list of slice objects");
+  if (ps.size() > std::size_t(kMaxOpaqueSlices))
+    fail(what, ": slices.planes holds ", ps.size(), " slices, at most ", kMaxOpaqueSlices);
+  for (std::size_t i = 0; i < ps.size(); ++i) {
+    const std::string name = format("slices.planes[", i, "]");
+    ObjectReader p(ps[i], name, what, s);
+    OpaqueSlice slice;
+    const std::string axis = p.string("axis", "");
+    if (axis != "x" && axis != "y" && axis != "z")
+      fail(what, ": ", name, ".axis must be \"x\", \"y\" or \"z\"");
+    slice.axis = axis[0] - 'x';
+    if (!p.has("index")) fail(what, ": ", name, ".index is missing");
+    slice.index = p.number("index", 0.0);
+    const std::string color = p.string("color", "gray");
+    if (color == "tf")
+      slice.coloring = SliceColoring::TransferFunction;
+    else if (color != "gray")
+      fail(what, ": ", name, ".color = '", color, "', must be gray or tf");
+    if (slice.coloring == SliceColoring::Gray && (!p.has("window") || !p.has("level")))
+      fail(what, ": ", name, " is grey and needs a window and a level");
+    slice.window = p.number("window", slice.window);
+    slice.level = p.number("level", slice.level);
+    if (!(slice.window > 0)) fail(what, ": ", name, ".window = ", slice.window, ", must be > 0");
+    slices.planes.push_back(slice);
+  }
+  return slices;
+}
+
 /// "rulers": [[[x0, y0, z0], [x1, y1, z1]], ...] in world coordinates.
 std::vector<Ruler> rulersFromJson(const json& rs, const std::string& what) {
   constexpr const char* kShape = "[[x0, y0, z0], [x1, y1, z1]]";
@@ -276,6 +311,7 @@ Session sessionFromJson(const json& j, const std::string& what) {
     }
   }
   if (top.has("clip")) f.clip = clipFromJson(top, what, s);
+  if (top.has("slices")) f.slices = slicesFromJson(top, what, s);
   if (top.has("rulers")) s.rulers = rulersFromJson(top.at("rulers"), what);
   f.validate(what);
   return s;
@@ -358,6 +394,16 @@ json toJson(const Session& s) {
     }
     if (f.clip.capped) c["capped"] = true;
     j["clip"] = c;
+  }
+  if (f.slices.active()) {
+    json ps = json::array();
+    for (const OpaqueSlice& p : f.slices.planes)
+      ps.push_back({{"axis", std::string(1, char('x' + p.axis))},
+                    {"index", p.index},
+                    {"color", sliceColoringName(p.coloring)},
+                    {"window", p.window},
+                    {"level", p.level}});
+    j["slices"] = {{"planes", ps}};
   }
   if (!s.rulers.empty()) {
     json rs = json::array();
