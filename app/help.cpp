@@ -138,7 +138,9 @@ right drag changes the window (horizontal) and level (vertical), and the status 
 voxel under the cursor. View &gt; Large Slice (or a slice's right-click menu) chooses the large
 slice; a right click also switches a slice between grey and the transfer function's colours
 (View &gt; Slices in Transfer Function Colours does all three). View &gt; Slice Planes in 3D
-outlines the slice planes and the crosshair point in the 3D view.</p>
+outlines the slice planes and the crosshair point in the 3D view, or with Opaque Slices draws the
+three slices into its image as opaque planes in their own colours and window/level (saved in
+sessions), which follow the slices as they move.</p>
 <h3>Measuring</h3>
 <p>Tools &gt; Measure (M) makes rulers: click two points on a slice, or in the 3D view (the
 point the pixel shows, as the status bar's probe; a click on nothing is ignored). The length is

@@ -369,6 +369,7 @@ FrameParams MainWindow::currentFrame() const {
   const QSize s = view_->frameSize();
   f.width = s.width();
   f.height = s.height();
+  f.slices = opaqueSlices();
   return f;
 }
 
@@ -703,6 +704,7 @@ Session MainWindow::sessionToSave() const {
   const QSize fs = view_->frameSize();
   s.frame.width = fs.width();
   s.frame.height = fs.height();
+  s.frame.slices = opaqueSlices();
   return s;
 }
 

@@ -143,12 +143,17 @@ class MainWindow : public QMainWindow {
   /// that layout.
   void setLargeSliceAxis(int axis);
   int largeSliceAxis() const { return largeAxis_; }
-  /// What the 3D view draws of the slice planes while the slices are shown (View menu).
-  enum class SlicePlanes { Off, Outlines };
+  /// What the 3D view draws of the slice planes while the slices are shown (View menu):
+  /// nothing, their outlines over the image, or opaque slices in the image
+  /// (docs/rendering-model.md, section 12).
+  enum class SlicePlanes { Off, Outlines, Opaque };
   void setSlicePlanes(SlicePlanes planes);
   SlicePlanes slicePlanes() const { return slicePlanes_; }
   /// Grey or transfer-function colours in the slice view across `axis`.
   void setSliceColors(int axis, widgets::SliceView::Colors colors);
+  /// The opaque slices the frame carries: the three slice views' slices, colours and
+  /// window/levels with Opaque Slices chosen while the slices are shown, else none.
+  OpaqueSlices opaqueSlices() const;
 
   /// The ruler tool (Tools > Measure, main_window_measure.cpp).
   MeasureTool* measureTool() const { return measure_; }
@@ -216,7 +221,11 @@ class MainWindow : public QMainWindow {
   void buildCentre();
   void addLayoutActions(QMenu* viewMenu);
   void slicesFollowVolume();  ///< a new volume: the slices show it, the point at its centre
-  void showSlicePlanes();     ///< the 3D view's outlines follow the slices, layout and option
+  /// The 3D view's outlines, or its opaque slices (a new frame when they change), follow the
+  /// slices, layout and option.
+  void showSlicePlanes();
+  /// A session with opaque slices: Opaque Slices, the slices at its planes and in their colours.
+  void slicesFollowSession();
   void addSliceActions(QMenu* viewMenu);
   /// The layout, large slice, slice planes and slice colours of the last run (restoreLayout and
   /// saveLayout).
@@ -277,10 +286,11 @@ class MainWindow : public QMainWindow {
   QAction* layoutActions_[3] = {};
   QAction* bilinearAction_ = nullptr;
   QAction* largeActions_[3] = {};
-  QAction* planeActions_[2] = {};
+  QAction* planeActions_[3] = {};
   QAction* colorSlicesAction_ = nullptr;
   int largeAxis_ = 2;
   SlicePlanes slicePlanes_ = SlicePlanes::Outlines;
+  OpaqueSlices slicesShown_;  ///< the opaque slices of the last frame requested
   MeasureTool* measure_ = nullptr;
   widgets::ViewAnnotations* annotations_ = nullptr;
   widgets::RulerPanel* rulerPanel_ = nullptr;

@@ -1,14 +1,17 @@
 // The window's centre: the 3D view and three slice views (x, y, z) in a grid whose layout the
 // View menu chooses (and which slice is large); the shared crosshair point the slice views
-// follow, and the slice planes' outlines in the 3D view; grey or transfer-function colours per
-// slice; the voxel under the cursor of a slice view in the status bar. The layout and these
-// choices are remembered between runs.
+// follow, and the slice planes in the 3D view, outlined over its image or drawn into it as opaque
+// slices (docs/rendering-model.md, section 12); grey or transfer-function colours per slice; the
+// voxel under the cursor of a slice view in the status bar. The layout and these choices are
+// remembered between runs.
 #include <QAction>
 #include <QActionGroup>
 #include <QGridLayout>
 #include <QLabel>
 #include <QMenu>
 #include <QSettings>
+#include <algorithm>
+#include <cmath>
 
 #include "cursor_probe.h"
 #include "main_window.h"
@@ -70,6 +73,10 @@ void MainWindow::buildCentre() {
   centreGrid_->addWidget(view_, 0, 0);
   setCentralWidget(centre);
   connect(this, &MainWindow::volumeLoaded, this, &MainWindow::slicesFollowVolume);
+  connect(this, &MainWindow::sessionOpened, this, &MainWindow::slicesFollowSession);
+  // Opaque slices show each slice's window/level: a new frame as it changes.
+  for (widgets::SliceView* s : slices_)
+    connect(s, &widgets::SliceView::windowLevelChanged, this, [this] { showSlicePlanes(); });
 }
 
 void MainWindow::addLayoutActions(QMenu* viewMenu) {
@@ -110,8 +117,10 @@ void MainWindow::addSliceActions(QMenu* viewMenu) {
   planes->setObjectName("slicePlanesMenu");
   auto* planeGroup = new QActionGroup(this);
   const std::pair<const char*, SlicePlanes> kPlanes[] = {
-      {QT_TR_NOOP("Off"), SlicePlanes::Off}, {QT_TR_NOOP("Outlines"), SlicePlanes::Outlines}};
-  for (std::size_t i = 0; i < 2; ++i) {
+      {QT_TR_NOOP("Off"), SlicePlanes::Off},
+      {QT_TR_NOOP("Outlines"), SlicePlanes::Outlines},
+      {QT_TR_NOOP("Opaque Slices"), SlicePlanes::Opaque}};
+  for (std::size_t i = 0; i < std::size(kPlanes); ++i) {
     const SlicePlanes choice = kPlanes[i].second;
     QAction* act =
         planes->addAction(tr(kPlanes[i].first), this, [this, choice] { setSlicePlanes(choice); });
@@ -142,7 +151,7 @@ void MainWindow::setLargeSliceAxis(int axis) {
 
 void MainWindow::setSlicePlanes(SlicePlanes planes) {
   slicePlanes_ = planes;
-  for (std::size_t i = 0; i < 2; ++i)
+  for (std::size_t i = 0; i < std::size(planeActions_); ++i)
     if (planeActions_[i]) planeActions_[i]->setChecked(i == std::size_t(planes));
   showSlicePlanes();
 }
@@ -153,6 +162,43 @@ void MainWindow::setSliceColors(int axis, widgets::SliceView::Colors colors) {
     colorSlicesAction_->setChecked(std::all_of(slices_.begin(), slices_.end(), [](auto* s) {
       return s->colors() == widgets::SliceView::Colors::TransferFunction;
     }));
+  showSlicePlanes();
+}
+
+OpaqueSlices MainWindow::opaqueSlices() const {
+  OpaqueSlices out;
+  if (!volume_ || slicePlanes_ != SlicePlanes::Opaque || layout_ == ViewLayout::ThreeD) return out;
+  for (int a = 0; a < 3; ++a) {
+    const widgets::SliceView* s = slices_[std::size_t(a)];
+    OpaqueSlice p;
+    p.axis = a;
+    p.index = double(cursorPoint_[std::size_t(a)]);
+    p.coloring = s->colors() == widgets::SliceView::Colors::TransferFunction
+                     ? SliceColoring::TransferFunction
+                     : SliceColoring::Gray;
+    // (a window of zero or less is a step at the level, as the slice view draws it)
+    p.window = std::isfinite(s->windowWidth()) ? std::max(s->windowWidth(), 1e-300) : 1.0;
+    p.level = std::isfinite(s->windowLevel()) ? s->windowLevel() : 0.0;
+    out.planes.push_back(p);
+  }
+  return out;
+}
+
+void MainWindow::slicesFollowSession() {
+  const OpaqueSlices& saved = session_.frame.slices;
+  if (!volume_ || !saved.active()) return;
+  widgets::VoxelIndex point = cursorPoint_;
+  for (const OpaqueSlice& p : saved.planes) {
+    widgets::SliceView* s = slices_[std::size_t(p.axis)];
+    point[std::size_t(p.axis)] = std::int64_t(std::llround(p.index));
+    setSliceColors(p.axis, p.coloring == SliceColoring::TransferFunction
+                               ? widgets::SliceView::Colors::TransferFunction
+                               : widgets::SliceView::Colors::Gray);
+    if (p.coloring == SliceColoring::Gray) s->setWindowLevel(p.window, p.level);
+  }
+  if (layout_ == ViewLayout::ThreeD) setViewLayout(ViewLayout::ThreeDAndSlices);
+  setSlicePlanes(SlicePlanes::Opaque);
+  setCursorPoint(point);
 }
 
 void MainWindow::showSlicePlanes() {
@@ -168,6 +214,12 @@ void MainWindow::showSlicePlanes() {
     crosshair = volume_->origin() + index * volume_->spacing();
   }
   annotations_->setPlanes(std::move(outlines), crosshair);
+  // Opaque slices are part of the frame: a new one when they change.
+  const OpaqueSlices now = opaqueSlices();
+  if (!(now == slicesShown_)) {
+    slicesShown_ = now;
+    requestRender();
+  }
 }
 
 void MainWindow::restoreViewChoices() {
@@ -177,7 +229,9 @@ void MainWindow::restoreViewChoices() {
     setSliceColors(a, colors[a] == "tf" ? widgets::SliceView::Colors::TransferFunction
                                         : widgets::SliceView::Colors::Gray);
   const int planes = settings.value(kPlanesKey, int(SlicePlanes::Outlines)).toInt();
-  setSlicePlanes(planes == int(SlicePlanes::Off) ? SlicePlanes::Off : SlicePlanes::Outlines);
+  setSlicePlanes(planes == int(SlicePlanes::Off)      ? SlicePlanes::Off
+                 : planes == int(SlicePlanes::Opaque) ? SlicePlanes::Opaque
+                                                      : SlicePlanes::Outlines);
   largeAxis_ = std::clamp(settings.value(kLargeKey, 2).toInt(), 0, 2);
   for (int a = 0; a < 3; ++a) largeActions_[a]->setChecked(a == largeAxis_);
   const int layout = settings.value(kLayoutKey, int(ViewLayout::ThreeD)).toInt();

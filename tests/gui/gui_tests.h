@@ -19,12 +19,13 @@ std::unique_ptr<QObject> makeSliceTests();
 std::unique_ptr<QObject> makeCropHandleTests();
 std::unique_ptr<QObject> makeSliceDisplayTests();
 std::unique_ptr<QObject> makeMeasureTests();
+std::unique_ptr<QObject> makeOpaqueSliceTests();
 
 /// Every class, in the order they run.
 inline std::vector<std::function<std::unique_ptr<QObject>()>> guiTestClasses() {
   return {makeWidgetTests,     makeWindowTests,       makeInteractionTests, makeLayoutTests,
           makeFileTests,       makeCutTests,          makeViewTests,        makeSliceTests,
-          makeCropHandleTests, makeSliceDisplayTests, makeMeasureTests};
+          makeCropHandleTests, makeSliceDisplayTests, makeMeasureTests,     makeOpaqueSliceTests};
 }
 
 }  // namespace voxplore::test
