@@ -54,6 +54,7 @@ voxplore_test(render_tests LABELS unit_tsan SOURCES
   render/classify_test.cpp
   render/mode_test.cpp
   render/clip_test.cpp
+  render/opaque_slices_test.cpp
   render/fast_renderer_test.cpp
   render/quality_test.cpp
   render/sampling_limits_test.cpp
@@ -68,8 +69,10 @@ voxplore_test(stress_tests LABELS stress SOURCES render/stress_test.cpp)
 voxplore_test(session_tests LABELS unit_tsan SOURCES
   session/session_test.cpp
   session/session_safety_test.cpp
+  session/session_slices_test.cpp
   cli/cli_test.cpp
   cli/vtk_cli_test.cpp
+  cli/cli_slices_test.cpp
   bench/bench_test.cpp
   LIBS voxplore_cli ZLIB::ZLIB)
 
@@ -92,7 +95,8 @@ add_executable(gui_tests
   gui/gui_slice_test.cpp
   gui/gui_crop_test.cpp
   gui/gui_slice_display_test.cpp
-  gui/gui_measure_test.cpp)
+  gui/gui_measure_test.cpp
+  gui/gui_opaque_slices_test.cpp)
 set_target_properties(gui_tests PROPERTIES AUTOMOC ON)
 target_link_libraries(gui_tests PRIVATE voxplore_gui voxplore_cli voxplore::warnings Qt6::Test hdf5::hdf5)
 add_test(NAME gui.MainWindow COMMAND gui_tests)
