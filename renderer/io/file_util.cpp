@@ -267,19 +267,60 @@ bool storedAsIs(FileType t) {
 Volume loadPayload(const std::string& dataPath, std::uint64_t offset, std::uint64_t skip, bool gzip,
                    const Dims& dims, FileType t, bool swap, const std::string& what,
                    const Progress& progress) {
-  const std::uint64_t bytes = checkedVolumeBytes(dims, fileTypeSize(t), what);
-  const std::uint64_t size = fileSize(dataPath);
-  // Validate against what the file can hold before any allocation.
-  if (!gzip) {
-    if (offset > size || size - offset < bytes)
-      fail(what, ": declares ", bytes, " bytes of voxels at byte ", offset, " but ",
-           baseName(dataPath), " holds only ", size, " bytes");
+  PayloadPart part{dataPath, offset, skip, checkedVolumeBytes(dims, fileTypeSize(t), what), gzip};
+  return loadPayloadParts({part}, dims, t, swap, what, progress);
+}
+
+namespace {
+/// Refuses a part its file cannot hold, before any allocation.
+void checkPart(const PayloadPart& p, const std::string& what) {
+  const std::uint64_t size = fileSize(p.path);
+  if (!p.gzip) {
+    if (p.offset > size || size - p.offset < p.bytes)
+      fail(what, ": declares ", p.bytes, " bytes of voxels at byte ", p.offset, " but ",
+           baseName(p.path), " holds only ", size, " bytes");
   } else {
-    if (offset >= size) fail(what, ": data offset ", offset, " is beyond the end of the file");
-    if (bytes + skip > maxInflatedBytes(size - offset))
-      fail(what, ": declares ", bytes, " bytes of voxels, more than the ", size - offset,
-           " compressed bytes of ", baseName(dataPath), " can hold");
+    if (p.offset >= size) fail(what, ": data offset ", p.offset, " is beyond the end of the file");
+    if (p.bytes + p.skip > maxInflatedBytes(size - p.offset))
+      fail(what, ": declares ", p.bytes, " bytes of voxels, more than the ", size - p.offset,
+           " compressed bytes of ", baseName(p.path), " can hold");
   }
+}
+
+/// Reads one part into dst; progress gets the fraction of all parts done.
+void readPart(const PayloadPart& p, std::uint8_t* dst, std::uint64_t before, std::uint64_t total,
+              const std::string& what, const Progress& progress) {
+  const auto overall = [&](double fraction) {
+    return !progress || progress((double(before) + fraction * double(p.bytes)) / double(total));
+  };
+  if (p.gzip) {
+    inflateExactly(p.path, p.offset, p.skip, dst, p.bytes, what,
+                   progress ? Progress(overall) : Progress());
+    return;
+  }
+  File f(p.path, "rb");
+  f.seek(p.offset);
+  constexpr std::uint64_t kChunk = 16u << 20;
+  for (std::uint64_t done = 0; done < p.bytes;) {
+    const std::uint64_t n = std::min(kChunk, p.bytes - done);
+    f.readExactly(dst + done, n, what);
+    done += n;
+    if (!overall(double(done) / double(p.bytes))) fail("loading cancelled");
+  }
+}
+}  // namespace
+
+Volume loadPayloadParts(const std::vector<PayloadPart>& parts, const Dims& dims, FileType t,
+                        bool swap, const std::string& what, const Progress& progress) {
+  const std::uint64_t bytes = checkedVolumeBytes(dims, fileTypeSize(t), what);
+  std::uint64_t sum = 0;
+  for (const PayloadPart& p : parts) {
+    if (p.bytes > bytes - sum) fail(what, ": the data files hold more voxels than the volume");
+    sum += p.bytes;
+  }
+  if (sum != bytes) fail(what, ": the data files hold ", sum, " of the ", bytes, " voxel bytes");
+  // Validate against what the files can hold before any allocation.
+  for (const PayloadPart& p : parts) checkPart(p, what);
   const VoxelType storage = storageTypeFor(t);
   // The volume and, for converted types, the staging copy of the file's voxels.
   const std::uint64_t needed =
@@ -292,18 +333,10 @@ Volume loadPayload(const std::string& dataPath, std::uint64_t offset, std::uint6
     staging.resize(bytes);
     dst = staging.data();
   }
-  if (gzip) {
-    inflateExactly(dataPath, offset, skip, dst, bytes, what, progress);
-  } else {
-    File f(dataPath, "rb");
-    f.seek(offset);
-    constexpr std::uint64_t kChunk = 16u << 20;
-    for (std::uint64_t done = 0; done < bytes;) {
-      const std::uint64_t n = std::min(kChunk, bytes - done);
-      f.readExactly(dst + done, n, what);
-      done += n;
-      if (progress && !progress(double(done) / double(bytes))) fail("loading cancelled");
-    }
+  std::uint64_t done = 0;
+  for (const PayloadPart& p : parts) {
+    readPart(p, dst + done, done, bytes, what, progress);
+    done += p.bytes;
   }
   if (swap) swapBytes(dst, bytes / fileTypeSize(t), fileTypeSize(t));
   if (!storedAsIs(t)) {
@@ -311,7 +344,7 @@ Volume loadPayload(const std::string& dataPath, std::uint64_t offset, std::uint6
     volume.notes().push_back(
         format(fileTypeName(t), " voxels converted to ", voxelTypeName(storage)));
   }
-  volume.source = dataPath;
+  volume.source = parts.empty() ? std::string() : parts.front().path;
   return volume;
 }
 

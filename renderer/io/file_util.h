@@ -73,4 +73,20 @@ Volume loadPayload(const std::string& dataPath, std::uint64_t offset, std::uint6
                    const Dims& dims, FileType t, bool swap, const std::string& what,
                    const Progress& progress);
 
+/// One run of a volume's voxels in a file: `bytes` bytes (inflated, when `gzip`) at `offset`,
+/// after `skip` inflated bytes. A volume may be split over several files (one per slice).
+struct PayloadPart {
+  std::string path;
+  std::uint64_t offset = 0;
+  std::uint64_t skip = 0;
+  std::uint64_t bytes = 0;
+  bool gzip = false;  ///< a gzip or zlib stream
+};
+
+/// Loads a volume whose voxels are the parts one after the other (x fastest), as loadPayload
+/// does: each part is checked against its file, and the whole against the memory budget, before
+/// allocating; progress covers all parts. The parts' bytes must add up to the volume's.
+Volume loadPayloadParts(const std::vector<PayloadPart>& parts, const Dims& dims, FileType t,
+                        bool swap, const std::string& what, const Progress& progress);
+
 }  // namespace voxplore
