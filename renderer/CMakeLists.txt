@@ -37,6 +37,8 @@ add_library(voxplore_renderer
   io/hdf5_types.cpp
   io/image_io.cpp
   io/isolate.cpp
+  io/metaimage.cpp
+  io/metaimage_header.cpp
   io/nifti.cpp
   io/nrrd.cpp
   io/procedural_nrrd.cpp

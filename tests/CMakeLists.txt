@@ -28,6 +28,7 @@ voxplore_test(core_tests SOURCES
 
 voxplore_test(io_tests SOURCES
   io/nrrd_test.cpp
+  io/metaimage_test.cpp
   io/nifti_test.cpp
   io/raw_test.cpp
   io/raw_import_test.cpp

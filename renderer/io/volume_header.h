@@ -2,8 +2,10 @@
 // on files too large to load at once.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <glm/vec3.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -12,13 +14,18 @@
 namespace voxplore {
 
 struct VolumeHeader {
-  std::string format;  ///< "NRRD", "NIfTI-1", "HDF5", "TIFF stack", "raw"
+  std::string format;  ///< "NRRD", "NIfTI-1", "HDF5", "TIFF stack", "raw", "MetaImage"
   Dims dims{0, 0, 0};
   std::string fileType;                   ///< the file's scalar type, e.g. "uint8", "float64"
   VoxelType storedAs = VoxelType::UInt8;  ///< what Voxplore keeps in memory
   glm::dvec3 spacing{1.0};
   glm::dvec3 origin{0.0};
   bool compressed = false;
+  /// Where the voxels are when the header names other files (MetaImage), e.g. "scan.raw".
+  std::string dataFiles;
+  /// A direction matrix the file gives (row-major, as written) that Voxplore does not apply:
+  /// set only when it is not the identity.
+  std::optional<std::array<double, 9>> direction;
 
   /// The voxels in memory; throws Error naming the format when the size overflows.
   std::uint64_t memoryBytes() const {

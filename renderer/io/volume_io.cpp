@@ -6,6 +6,7 @@
 #include "core/error.h"
 #include "io/file_util.h"
 #include "io/hdf5_reader.h"
+#include "io/metaimage.h"
 #include "io/nifti.h"
 #include "io/nrrd.h"
 #include "io/tiff_stack_reader.h"
@@ -27,13 +28,15 @@ const char* volumeFormatName(VolumeFormat f) {
       return "HDF5";
     case VolumeFormat::TiffStack:
       return "TIFF stack";
+    case VolumeFormat::MetaImage:
+      return "MetaImage";
   }
   return "?";
 }
 
 std::vector<std::string> supportedVolumeExtensions() {
-  return {".nrrd", ".nhdr", ".nii", ".nii.gz", ".hdr", ".h5",
-          ".hdf5", ".he5",  ".tif", ".tiff",   ".raw"};
+  return {".nrrd", ".nhdr", ".nii",  ".nii.gz", ".hdr", ".h5", ".hdf5",
+          ".he5",  ".tif",  ".tiff", ".raw",    ".mhd", ".mha"};
 }
 
 namespace {
@@ -58,6 +61,7 @@ VolumeFormat detectVolumeFormat(const std::string& path, bool rawGiven) {
   if (n.ends_with(".h5") || n.ends_with(".hdf5") || n.ends_with(".he5") || n.ends_with(".hdf"))
     return VolumeFormat::Hdf5;
   if (n.ends_with(".tif") || n.ends_with(".tiff")) return VolumeFormat::TiffStack;
+  if (n.ends_with(".mhd") || n.ends_with(".mha")) return VolumeFormat::MetaImage;
   fileSize(path);  // a clear sentence when the file does not exist
   // No telling extension: look at the magic bytes.
   const auto head = readHead(path, 352);
@@ -65,6 +69,7 @@ VolumeFormat detectVolumeFormat(const std::string& path, bool rawGiven) {
     return VolumeFormat::Nrrd;
   if (isHdf5File(path)) return VolumeFormat::Hdf5;
   if (isNiftiFile(path)) return VolumeFormat::Nifti;
+  if (looksLikeMetaImage(std::string(head.begin(), head.end()))) return VolumeFormat::MetaImage;
   // Raw has no header to recognise: it opens only with a layout the user gives, so it is not
   // listed with the formats that open by themselves.
   constexpr const char* kRawLayout =
@@ -120,6 +125,8 @@ VolumeHeader probeFile(const std::string& path, const LoadOptions& o) {
       return probeHdf5(path, o.dataset);
     case VolumeFormat::TiffStack:
       return probeTiffStack(path);
+    case VolumeFormat::MetaImage:
+      return probeMetaImage(path);
   }
   fail(baseName(path), ": unknown volume format");
 }
@@ -153,6 +160,9 @@ Volume loadVolume(const std::string& path, const LoadOptions& o) {
       break;
     case VolumeFormat::TiffStack:
       v = readTiffStack(path, o.progress);
+      break;
+    case VolumeFormat::MetaImage:
+      v = readMetaImage(path, o.progress);
       break;
   }
   if (o.origin) v.setOrigin(*o.origin);

@@ -22,14 +22,14 @@ struct LoadOptions {
 /// accept it like a file name.
 inline constexpr const char* kBuiltinSamplePath = "builtin:sample";
 
-enum class VolumeFormat { Raw, Nrrd, Nifti, Hdf5, TiffStack };
+enum class VolumeFormat { Raw, Nrrd, Nifti, Hdf5, TiffStack, MetaImage };
 const char* volumeFormatName(VolumeFormat f);
 
 /// The format a path would be read as; throws Error naming the file when none fits.
 VolumeFormat detectVolumeFormat(const std::string& path, bool rawGiven);
 
-/// Reads any supported volume: NRRD, NIfTI-1, HDF5, TIFF stack or folder of slices, raw with
-/// a descriptor. Throws Error with one sentence naming the file.
+/// Reads any supported volume: NRRD, NIfTI-1, HDF5, TIFF stack or folder of slices, MetaImage,
+/// raw with a descriptor. Throws Error with one sentence naming the file.
 Volume loadVolume(const std::string& path, const LoadOptions& options = {});
 /// The file's header only: format, dims, types, spacing, memory needed; validated as loadVolume
 /// validates headers, without reading voxels (the origin option is not applied).
