@@ -35,6 +35,7 @@ voxplore_test(io_tests SOURCES
   io/spatial_unit_test.cpp
   io/malformed_test.cpp
   io/malformed_corpus_test.cpp
+  io/malformed_metaimage_test.cpp
   io/hdf5_reader_test.cpp
   io/isolate_test.cpp
   io/write_failure_test.cpp

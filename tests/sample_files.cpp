@@ -11,6 +11,7 @@
 #include <stdexcept>
 
 #include "io/hdf5_reader.h"
+#include "io/metaimage_writer.h"
 #include "io/nifti_writer.h"
 
 namespace voxplore::test {
@@ -37,6 +38,18 @@ SampleFile nrrd(const std::string& name, const std::string& fields, const std::s
     if (i == 0 || fields[i - 1] == '\n') f.fields.push_back(at + i);
   f.bytes += fields;
   f.bytes += "\n";
+  f.headerBytes = f.bytes.size();
+  f.bytes += payload;
+  return f;
+}
+
+SampleFile metaImage(const std::string& name, const std::string& fields,
+                     const std::string& payload) {
+  SampleFile f;
+  f.name = name;
+  for (std::size_t i = 0; i < fields.size(); ++i)
+    if (i == 0 || fields[i - 1] == '\n') f.fields.push_back(i);
+  f.bytes = fields;
   f.headerBytes = f.bytes.size();
   f.bytes += payload;
   return f;
@@ -182,6 +195,26 @@ std::vector<SampleFile> sampleFiles(const std::filesystem::path& scratch) {
   s.push_back(hdf5(scratch, "chunked.h5", true));
   s.push_back(tiff(scratch, "u8.tif", OIIO::TypeDesc::UINT8, "zip"));
   s.push_back(tiff(scratch, "u16.tif", OIIO::TypeDesc::UINT16, "none"));
+  s.push_back(metaImage("u16be.mha",
+                        "ObjectType = Image\nNDims = 3\nBinaryData = True\n"
+                        "BinaryDataByteOrderMSB = True\nCompressedData = False\n"
+                        "TransformMatrix = 1 0 0 0 1 0 0 0 1\nOffset = 10 20 30\n"
+                        "ElementSpacing = 0.5 0.5 2\nDimSize = 5 4 3\nElementType = MET_USHORT\n"
+                        "ElementDataFile = LOCAL\n",
+                        ramp(60, 2)));
+  const std::string zlib = zlibBytes(ramp(60, 1));
+  s.push_back(metaImage("u8z.mha",
+                        "ObjectType = Image\nNDims = 3\nBinaryData = True\nCompressedData = True\n"
+                        "CompressedDataSize = " +
+                            std::to_string(zlib.size()) +
+                            "\nAnatomicalOrientation = RAI\nDimSize = 5 4 3\n"
+                            "ElementType = MET_UCHAR\nElementDataFile = LOCAL\n",
+                        zlib));
+  s.push_back(metaImage("f64.mha",
+                        "NDims = 3\nDimSize = 5 4 3\nElementSize = 1 1 3\n"
+                        "ElementNumberOfChannels = 1\nElementType = MET_DOUBLE\n"
+                        "ElementDataFile = LOCAL\n",
+                        std::string(480, '\0')));
   SampleFile raw;
   raw.name = "i16.raw";
   raw.bytes = ramp(60, 2);

@@ -1,7 +1,7 @@
 // Small valid volume files of every format the program reads, written by the same writers a
-// user's tools would use (NRRD and NIfTI bytes by hand, HDF5 through its C API, TIFF through
-// OpenImageIO). The fuzz targets' seed corpora and the generated malformed-file corpus start
-// from these.
+// user's tools would use (NRRD, NIfTI and MetaImage bytes by hand, HDF5 through its C API, TIFF
+// through OpenImageIO). The fuzz targets' seed corpora and the generated malformed-file corpus
+// start from these.
 #pragma once
 
 #include <filesystem>
@@ -21,7 +21,8 @@ struct SampleFile {
 
 /// Writes the samples into `scratch` (for the formats whose writers need a file) and returns
 /// them: NRRD raw/gzip/float with spacings and directions, NIfTI-1 .nii and .nii.gz, HDF5
-/// contiguous and chunked+deflate, multi-page TIFF uint8/uint16, a raw file.
+/// contiguous and chunked+deflate, multi-page TIFF uint8/uint16, MetaImage .mha big-endian,
+/// zlib-compressed and float64, a raw file.
 std::vector<SampleFile> sampleFiles(const std::filesystem::path& scratch);
 
 /// Gzip-compresses bytes (a .gz member).

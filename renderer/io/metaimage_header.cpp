@@ -248,17 +248,17 @@ void parseGeometry(const HeaderText& h, Layout& l) {
   const std::string& what = l.what;
   const std::size_t n = static_cast<std::size_t>(l.ndims);
   const std::string count = format("NDims says ", n);
-  std::string key;
-  // ElementSize is the voxel's extent, which MetaIO takes for the spacing when none is given.
-  const char* spacingKey = find(h, "ElementSpacing") ? "ElementSpacing" : "ElementSize";
-  if (const std::string* sp = find(h, spacingKey)) {
-    key = spacingKey;
-    const auto v = parseNumbers(*sp, n, what, key, count);
-    for (std::size_t a = 0; a < std::min<std::size_t>(n, 3); ++a) {
-      if (!(v[a] > 0.0)) fail(what, ": ", key, "[", a, "] = ", v[a], ", must be > 0");
-      l.spacing[static_cast<int>(a)] = v[a];
+  // ElementSize is the voxel's extent, which MetaIO takes for the spacing when none is given;
+  // both are checked.
+  for (const char* spacingKey : {"ElementSize", "ElementSpacing"})
+    if (const std::string* sp = find(h, spacingKey)) {
+      const auto v = parseNumbers(*sp, n, what, spacingKey, count);
+      for (std::size_t a = 0; a < n; ++a) {
+        if (!(v[a] > 0.0)) fail(what, ": ", spacingKey, "[", a, "] = ", v[a], ", must be > 0");
+        if (a < 3) l.spacing[static_cast<int>(a)] = v[a];
+      }
     }
-  }
+  std::string key;
   if (const std::string* o = findAlias(h, {"Offset", "Origin", "Position"}, what, &key)) {
     const auto v = parseNumbers(*o, n, what, key, count);
     for (std::size_t a = 0; a < std::min<std::size_t>(n, 3); ++a)

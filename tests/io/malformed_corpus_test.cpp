@@ -13,6 +13,7 @@
 
 #include "core/error.h"
 #include "io/volume_io.h"
+#include "metaimage_writer.h"
 #include "sample_files.h"
 #include "test_util.h"
 
@@ -29,6 +30,80 @@ std::string replaceLine(const std::string& file, const std::string& key, const s
   const std::regex line("(^|\n)" + key + ":[^\n]*");
   return std::regex_replace(file, line, "$1" + key + ": " + value,
                             std::regex_constants::format_first_only);
+}
+
+/// Replaces the value of a MetaImage 'Key = value' line.
+std::string replaceMetaLine(const std::string& file, const std::string& key,
+                            const std::string& value) {
+  const std::regex line("(^|\n)" + key + " = [^\n]*");
+  return std::regex_replace(file, line, "$1" + key + " = " + value,
+                            std::regex_constants::format_first_only);
+}
+
+/// MetaImage header lines that no sample can hold and load: each replaces the sample's line, or
+/// is added when the sample has none (a line the sample has, added, is a key given twice).
+const std::vector<std::pair<std::string, std::string>>& metaImageLines() {
+  static const std::vector<std::pair<std::string, std::string>> lines = {
+      {"ObjectType", "Mesh"},
+      {"NDims", "0"},
+      {"NDims", "1"},
+      {"NDims", "5"},
+      {"NDims", "-3"},
+      {"NDims", "3000000000"},
+      {"NDims", "x"},
+      {"NDims", ""},
+      {"DimSize", "4294967296 4294967296 4294967296"},
+      {"DimSize", "9223372036854775807 2 2"},
+      {"DimSize", "18446744073709551616 1 1"},
+      {"DimSize", "0 4 3"},
+      {"DimSize", "5 -4 3"},
+      {"DimSize", "5 4"},
+      {"DimSize", "50 40 30"},
+      {"DimSize", "5 4 3 2"},
+      {"DimSize", "1e3 4 3"},
+      {"DimSize", "nan 4 3"},
+      {"ElementType", "MET_COMPLEX"},
+      {"ElementType", ""},
+      {"ElementType", "MET_FLOAT_ARRAY"},
+      {"ElementType", "met_uchar"},
+      {"ElementType", "MET_ASCII_CHAR"},
+      {"ElementNumberOfChannels", "3"},
+      {"ElementNumberOfChannels", "0"},
+      {"ElementSpacing", "nan 1 1"},
+      {"ElementSpacing", "1e309 1 1"},
+      {"ElementSpacing", "0 1 1"},
+      {"ElementSpacing", "-1 1 1"},
+      {"ElementSpacing", "1 1"},
+      {"ElementSpacing", "1 1 1 1"},
+      {"ElementSpacing", "1e300 1 1"},
+      {"ElementSize", "0 1 1"},
+      {"ElementSize", "1 1"},
+      {"Offset", "inf 0 0"},
+      {"Offset", "1 2"},
+      {"Offset", "1e31 0 0"},
+      {"Origin", "1 2 x"},
+      {"TransformMatrix", "1 0 0 1"},
+      {"TransformMatrix", "1 0 0 1 0 0 0 0 1"},
+      {"TransformMatrix", "nan 0 0 0 1 0 0 0 1"},
+      {"Rotation", "0 0 0 0 0 0 0 0 0"},
+      {"BinaryData", "False"},
+      {"BinaryData", "maybe"},
+      {"BinaryDataByteOrderMSB", "middle"},
+      {"ElementByteOrderMSB", "2"},
+      {"CompressedData", "True"},
+      {"CompressedData", "sometimes"},
+      {"CompressedDataSize", "-1"},
+      {"CompressedDataSize", "x"},
+      {"CompressedDataSize", "18446744073709551616"},
+      {"HeaderSize", "-2"},
+      {"HeaderSize", "18446744073709551615"},
+      {"HeaderSize", "100000"},
+      {"ElementDataFile", "/nonexistent/x.raw"},
+      {"ElementDataFile", ""},
+      {"ElementDataFile", "x%s.raw"},
+      {"ElementDataFile", "x%d.raw 1 2 0"},
+      {"ElementDataFile", "LIST 9 9"}};
+  return lines;
 }
 
 template <typename T>
@@ -105,6 +180,15 @@ std::vector<Mutant> mutants(const std::vector<test::SampleFile>& samples) {
       add(s, "nomagic", "NRRX" + s.bytes.substr(4));
       add(s, "noblank", s.bytes.substr(0, s.headerBytes - 1));
     }
+    if (e == ".mha") {
+      for (const auto& [key, value] : metaImageLines()) {
+        const std::string b = replaceMetaLine(s.bytes, key, value);
+        add(s, key.substr(0, 8), b != s.bytes ? b : key + " = " + value + "\n" + s.bytes);
+      }
+      add(s, "nokey", "NDims 3\n" + s.bytes);
+      add(s, "case", "ndims = 3\n" + s.bytes);
+      add(s, "nodata", s.bytes.substr(0, s.bytes.find("ElementDataFile")));
+    }
     if (e == ".nii") {
       const std::size_t firstValueMutant = m.size();
       for (int i = 0; i < 4; ++i)  // dim[4..7] are unused for 3D data
@@ -141,6 +225,16 @@ std::vector<Mutant> mutants(const std::vector<test::SampleFile>& samples) {
   add(bomb, "gzipcut",
       "NRRD0004\ntype: uint8\ndimension: 3\nsizes: 256 256 256\nencoding: gzip\n\n" +
           zeros.substr(0, zeros.size() / 8));
+  bomb.name = "bomb.mha";
+  const std::string zlibZeros = test::zlibBytes(std::string(64u << 20, '\0'));
+  add(bomb, "zlib",
+      "NDims = 3\nDimSize = 1024 1024 64\nCompressedData = True\nElementType = MET_UCHAR\n"
+      "ElementDataFile = LOCAL\n" +
+          zlibZeros);
+  add(bomb, "zlibcut",
+      "NDims = 3\nDimSize = 256 256 256\nCompressedData = True\nElementType = MET_UCHAR\n"
+      "ElementDataFile = LOCAL\n" +
+          zlibZeros.substr(0, zlibZeros.size() / 8));
   std::string nii = test::SampleFile{}.bytes;
   for (const auto& s : samples)
     if (s.name == "i16.nii") nii = s.bytes.substr(0, 352);
