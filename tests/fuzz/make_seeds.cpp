@@ -32,6 +32,7 @@ int main(int argc, char** argv) {
     const std::string ext = fs::path(f.name).extension().string();
     if (ext == ".nrrd") put(root / "nrrd", f.name, f.bytes);
     if (ext == ".h5") put(root / "hdf5", f.name, f.bytes);
+    if (ext == ".mha") put(root / "mhd", f.name, f.bytes);
     if (ext == ".tif") put(root / "tiff", f.name, f.bytes);
     if (ext == ".raw") put(root / "raw", f.name, f.raw + "\n" + f.bytes);
     if (f.name.find(".nii") != std::string::npos) {
@@ -45,6 +46,20 @@ int main(int argc, char** argv) {
       }
     }
   }
+  // MetaImage headers naming the data files fuzz_mhd writes beside them (copies of the input),
+  // whose last bytes are the voxels (HeaderSize = -1).
+  const std::string mhd = "ObjectType = Image\nNDims = 3\nDimSize = 5 4 3\nHeaderSize = -1\n";
+  const std::string voxels(60, '\x11');
+  put(root / "mhd", "detached.mha",
+      mhd + "ElementType = MET_UCHAR\nElementDataFile = in.raw\n" + voxels);
+  put(root / "mhd", "list.mha",
+      mhd + "ElementType = MET_UCHAR\nElementDataFile = LIST 2D\nin0.raw\nin1.raw\nin2.raw\n" +
+          voxels);
+  put(root / "mhd", "pattern.mha",
+      mhd +
+          "BinaryDataByteOrderMSB = True\nElementType = MET_SHORT\nElementDataFile = in%d.raw 0 2 "
+          "1\n" +
+          voxels + voxels);
   put(root / "raw", "u8.txt", "4x4x4:uint8\n" + std::string(64, 'x'));
   put(root / "raw", "f64.txt", "2x2x2:float64be:1e-3,2,3e4\n" + std::string(64, '\0'));
 
