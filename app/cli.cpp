@@ -58,8 +58,9 @@ const char* kUsage =
 const char* kInfoHelp =
     "Usage: voxplore info FILE [--raw DIMS:TYPE[:SPACING]] [--dataset /path] [--json]\n"
     "\n"
-    "Prints dims, voxel type, spacing, origin, value range, NaN count, memory and a histogram\n"
-    "summary. For an HDF5 file without --dataset, lists its 3D datasets.\n"
+    "Prints dims, voxel type, spacing, origin, value range, NaN count, memory, compression, the\n"
+    "data files a header names, a direction matrix not applied, and a histogram summary. For an\n"
+    "HDF5 file without --dataset, lists its 3D datasets.\n"
     "  --raw 256x256x108:int16le:0.957,0.957,1.5   describe a headerless raw file\n"
     "  --dataset /group/name                        the HDF5 dataset to read\n"
     "  --json                                       print one JSON object\n";
@@ -205,6 +206,8 @@ int cmdInfo(const std::vector<std::string>& argv, std::ostream& out) {
   const double loadMs = msSince(t);
   const Histogram h = v.histogram(256);
   const auto& d = v.dims();
+  // What the header says beyond the volume: compression, data files, an unapplied direction.
+  const VolumeHeader header = probeVolume(path, o);
   if (json) {
     nlohmann::json j;
     j["file"] = path;
@@ -225,6 +228,9 @@ int cmdInfo(const std::vector<std::string>& argv, std::ostream& out) {
                       {"p99", histogramPercentile(h, 0.99)},
                       {"counts", h.counts}};
     j["notes"] = v.notes();
+    j["compressed"] = header.compressed;
+    if (!header.dataFiles.empty()) j["data_files"] = header.dataFiles;
+    if (header.direction) j["direction"] = *header.direction;
     j["load_ms"] = loadMs;
     out << j.dump(2) << "\n";
     return 0;
@@ -239,8 +245,14 @@ int cmdInfo(const std::vector<std::string>& argv, std::ostream& out) {
       << "  origin    " << v.origin().x << ", " << v.origin().y << ", " << v.origin().z << "\n"
       << "  range     " << v.minValue() << " to " << v.maxValue() << "\n"
       << "  NaN/Inf   " << v.nonFiniteCount() << "\n"
-      << "  memory    " << formatBytes(double(v.bytes())) << "\n"
-      << "  histogram 1% " << histogramPercentile(h, 0.01) << ", median "
+      << "  memory    " << formatBytes(double(v.bytes())) << "\n";
+  if (header.compressed) out << "  compressed yes\n";
+  if (!header.dataFiles.empty()) out << "  data      " << header.dataFiles << "\n";
+  if (const auto& m = header.direction)
+    out << "  direction " << (*m)[0] << " " << (*m)[1] << " " << (*m)[2] << ", " << (*m)[3] << " "
+        << (*m)[4] << " " << (*m)[5] << ", " << (*m)[6] << " " << (*m)[7] << " " << (*m)[8]
+        << " (not applied)\n";
+  out << "  histogram 1% " << histogramPercentile(h, 0.01) << ", median "
       << histogramPercentile(h, 0.5) << ", 99% " << histogramPercentile(h, 0.99) << "\n";
   // A one-line sparkline of the log histogram.
   {

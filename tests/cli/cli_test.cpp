@@ -67,6 +67,54 @@ TEST(Cli, GenerateInfoRenderCompare) {
   EXPECT_NE(r.out.find("PSNR"), std::string::npos);
 }
 
+TEST(Cli, AMetaImageRendersAsItsNrrdAndOpensFromASession) {
+  test::TempDir dir;
+  const std::string nrrd = dir.file("ml.nrrd");
+  Result r = run({"generate", "marschner-lobb", "--size", "20", "-o", nrrd});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const Volume v = loadVolume(nrrd);
+  // The same voxels as ITK writes them: a .mhd header and its .raw data in another folder.
+  std::filesystem::create_directories(dir.path() / "data");
+  test::writeBytes(dir.file("data/ml.raw"),
+                   std::string(reinterpret_cast<const char*>(v.data()), v.bytes()));
+  std::ostringstream header;
+  header.precision(17);
+  header << "ObjectType = Image\nNDims = 3\nBinaryData = True\nBinaryDataByteOrderMSB = False\n"
+         << "CompressedData = False\nTransformMatrix = 1 0 0 0 1 0 0 0 1\n"
+         << "Offset = " << v.origin().x << " " << v.origin().y << " " << v.origin().z << "\n"
+         << "ElementSpacing = " << v.spacing().x << " " << v.spacing().y << " " << v.spacing().z
+         << "\nDimSize = 20 20 20\nElementType = MET_UCHAR\nElementDataFile = data/ml.raw\n";
+  const std::string mhd = dir.file("ml.mhd");
+  test::writeBytes(mhd, header.str());
+  r = run({"info", mhd});
+  ASSERT_EQ(r.code, 0) << r.err;
+  for (const char* part : {"ml.mhd (MetaImage)", "20 x 20 x 20", "data      data/ml.raw"})
+    EXPECT_NE(r.out.find(part), std::string::npos) << r.out << " lacks " << part;
+  r = run({"info", mhd, "--json"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto info = nlohmann::json::parse(r.out);
+  EXPECT_EQ(info["format"], "MetaImage");
+  EXPECT_EQ(info["data_files"], "data/ml.raw");
+  EXPECT_EQ(info["compressed"], false);
+  const std::string a = dir.file("a.png"), b = dir.file("b.png"), c = dir.file("c.png");
+  const std::string session = dir.file("s.voxplore");
+  r = run({"render", nrrd, "--size", "32x24", "--preset", "viridis", "-o", a});
+  ASSERT_EQ(r.code, 0) << r.err;
+  r = run({"render", mhd, "--size", "32x24", "--preset", "viridis", "--save-session", session, "-o",
+           b});
+  ASSERT_EQ(r.code, 0) << r.err;
+  // The images' metadata name their volumes: the pixels are compared.
+  r = run({"compare", a, b, "--json"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(nlohmann::json::parse(r.out)["max_abs"].get<double>(), 0.0);
+  r = run({"render", "--session", session, "-o", c});
+  ASSERT_EQ(r.code, 0) << r.err;
+  r = run({"compare", b, c, "--json"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(nlohmann::json::parse(r.out)["max_abs"].get<double>(), 0.0);
+  EXPECT_NE(test::readBytes(session).find("ml.mhd"), std::string::npos);
+}
+
 TEST(Cli, SessionRoundTripRendersTheIdenticalImage) {
   test::TempDir dir;
   const std::string vol = dir.file("p.nrrd");
