@@ -90,11 +90,12 @@ void showShortcuts(QWidget* parent, const QMenuBar* menus) {
 void showUserGuide(QWidget* parent) {
   const QString html = QObject::tr(R"(
 <h3>Opening data</h3>
-<p>File &gt; Open (Ctrl+O) opens a volume (NRRD, NIfTI-1, HDF5, TIFF stacks, raw) or a saved
-session (<tt>.voxplore</tt>). You can also double-click a file in the <b>Datasets</b> panel, pick
-one of its recent files, or drop a file on the window. Loading runs in the background with a
-progress bar and a Cancel button; a file that cannot be read is named in one sentence and the
-current volume stays. When the session has unsaved changes you are asked first whether to save
+<p>File &gt; Open (Ctrl+O) opens a volume (NRRD, NIfTI-1, HDF5, TIFF stacks, MetaImage, raw) or
+a saved session (<tt>.voxplore</tt>). You can also double-click a file in the <b>Datasets</b>
+panel, pick one of its recent files, or drop a file on the window. Loading runs in the background
+with a progress bar and a Cancel button; the status bar then shows the volume's size and type and
+what the reader noted (a conversion, an orientation not applied). A file that cannot be read is
+named in one sentence and the current volume stays. When the session has unsaved changes you are asked first whether to save
 them.</p>
 <h3>Raw files</h3>
 <p>A file without a header (<tt>.raw</tt>, <tt>.dat</tt>, ...) opens the <b>Open raw volume</b>

@@ -519,6 +519,8 @@ void MainWindow::loadFinished(const LoadedVolume& r) {
   }
   updateTitle();
   requestRender();
+  // The reader's notes (conversions, an orientation not applied), as `info` prints them.
+  for (const std::string& n : volume_->notes()) warnings += tr("; %1").arg(qs(n));
   setStatus(StatusKind::Info,
             tr("%1: %2 x %3 x %4 %5")
                     .arg(load.path == kBuiltinSamplePath ? tr("Sample volume")

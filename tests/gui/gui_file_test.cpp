@@ -367,6 +367,31 @@ class FileTests : public QObject {
     QCOMPARE(w.browser()->root(), QFileInfo(fb).canonicalPath());
   }
 
+  void metaImageOpensWithItsOrientationNoteInTheStatus() {
+    QVERIFY(widgets::DatasetBrowser::nameFilters().contains("*.mhd"));
+    QVERIFY(widgets::DatasetBrowser::nameFilters().contains("*.mha"));
+    QTemporaryDir dir;
+    QByteArray voxels;
+    for (int i = 0; i < 512; ++i) voxels.append(char(i % 200));
+    writeBytes(dir.filePath("scan.raw"), voxels);
+    const QString mhd = dir.filePath("scan.mhd");
+    writeBytes(mhd,
+               "ObjectType = Image\nNDims = 3\nDimSize = 8 8 8\nElementSpacing = 0.5 0.5 1\n"
+               "TransformMatrix = -1 0 0 0 -1 0 0 0 1\nElementType = MET_UCHAR\n"
+               "ElementDataFile = scan.raw\n");
+    MainWindow w;
+    QVERIFY(showWindow(w, 800, 600));
+    openAndConverge(w, mhd);
+    const Volume& v = w.renderer()->volume();
+    QCOMPARE(v.dims(), (Dims{8, 8, 8}));
+    QCOMPARE(v.at(1, 0, 0), 1.0);
+    QCOMPARE(v.spacing(), glm::dvec3(0.5, 0.5, 1));
+    QCOMPARE(QString::fromStdString(w.session().volume.path), mhd);
+    QVERIFY2(w.statusMessage().contains("scan.mhd: 8 x 8 x 8 uint8; the TransformMatrix is not "
+                                        "the identity; the orientation is not applied"),
+             qPrintable(w.statusMessage()));
+  }
+
   void scaleBarShowsTheVolumesUnit() {
     QTemporaryDir dir;
     const QString mm = dir.filePath("ras.nrrd");
