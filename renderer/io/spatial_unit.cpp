@@ -81,6 +81,21 @@ std::string nrrdUnit(const std::string& path) {
   return {};
 }
 
+/// MetaImage has no unit field; an image with an AnatomicalOrientation (which ITK always
+/// writes) is in patient coordinates, millimetres by ITK's and 3D Slicer's convention.
+std::string metaImageUnit(const std::string& path) {
+  const auto head = readHead(path, 1 << 16);
+  std::istringstream lines(std::string(head.begin(), head.end()));
+  for (std::string line; std::getline(lines, line);) {
+    const auto eq = line.find('=');
+    if (eq == std::string::npos) continue;
+    const std::string key = trim(line.substr(0, eq));
+    if (key == "AnatomicalOrientation") return "mm";
+    if (key == "ElementDataFile") break;
+  }
+  return {};
+}
+
 }  // namespace
 
 std::string spatialUnit(const std::string& path) {
@@ -91,6 +106,8 @@ std::string spatialUnit(const std::string& path) {
         return niftiUnit(path);
       case VolumeFormat::Nrrd:
         return nrrdUnit(path);
+      case VolumeFormat::MetaImage:
+        return metaImageUnit(path);
       default:
         return {};
     }

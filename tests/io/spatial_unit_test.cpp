@@ -81,5 +81,17 @@ TEST(SpatialUnit, OtherFilesSayNothingAndNeverThrow) {
   EXPECT_EQ(spatialUnit(kBuiltinSamplePath), "");
 }
 
+TEST(SpatialUnit, MetaImageWithAnAnatomicalOrientationIsInMillimetres) {
+  test::TempDir dir;
+  const std::string head = "ObjectType = Image\nNDims = 3\nDimSize = 2 2 2\n";
+  const std::string tail =
+      "ElementType = MET_UCHAR\nElementDataFile = LOCAL\n" + std::string(8, '\1');
+  test::writeBytes(dir.file("rai.mha"), head + "AnatomicalOrientation = RAI\n" + tail);
+  test::writeBytes(dir.file("plain.mha"), head + tail);
+  EXPECT_EQ(spatialUnit(dir.file("rai.mha")), "mm");
+  EXPECT_EQ(spatialUnit(dir.file("plain.mha")), "");
+  EXPECT_EQ(loadVolume(dir.file("rai.mha")).dims(), (Dims{2, 2, 2}));
+}
+
 }  // namespace
 }  // namespace voxplore
