@@ -49,7 +49,9 @@ void sliceGray(const Volume& volume, int axis, std::int64_t index, double width,
   if (volume.voxelCount() == 0) return;
   const std::int64_t stride[3] = {1, d[0], d[0] * d[1]};
   index = std::clamp<std::int64_t>(index, 0, d[std::size_t(axis)] - 1);
-  const auto [lo, scale] = windowOf(width, level);
+  // Plain variables, not a structured binding: clang 14 (the fuzz preset) cannot capture one.
+  const std::pair<double, double> window = windowOf(width, level);
+  const double lo = window.first, scale = window.second;
   const std::int64_t su = stride[s.u], sv = stride[s.v];
   const std::int64_t base = index * stride[axis];
   dispatchVoxelType(volume.type(), [&](auto* tag) {
