@@ -59,9 +59,10 @@ const char* kUsage =
 const char* kInfoHelp =
     "Usage: voxplore info FILE [--raw DIMS:TYPE[:SPACING]] [--dataset /path] [--json]\n"
     "\n"
-    "Prints dims, voxel type, spacing, origin, value range, NaN count, memory and a histogram\n"
-    "summary. For an HDF5 file without --dataset, lists its 3D datasets; for a VTK file, its\n"
-    "encoding and arrays.\n"
+    "Prints dims, voxel type, spacing, origin, value range, NaN count, memory, compression, the\n"
+    "data files a header names, a direction matrix not applied, and a histogram summary. For an\n"
+    "HDF5 file without --dataset, lists its 3D datasets; for a VTK file, its encoding and\n"
+    "arrays.\n"
     "  --raw 256x256x108:int16le:0.957,0.957,1.5   describe a headerless raw file\n"
     "  --dataset /group/name                        the HDF5 dataset (VTK: array) to read\n"
     "  --json                                       print one JSON object\n";
@@ -244,6 +245,8 @@ int cmdInfo(const std::vector<std::string>& argv, std::ostream& out) {
   const Histogram h = v.histogram(256);
   const auto& d = v.dims();
   const std::optional<VtkDescription> vtk = vtkDescription(path, args);
+  // What the header says beyond the volume: compression, data files, an unapplied direction.
+  const VolumeHeader header = probeVolume(path, o);
   if (json) {
     nlohmann::json j;
     j["file"] = path;
@@ -264,6 +267,9 @@ int cmdInfo(const std::vector<std::string>& argv, std::ostream& out) {
                       {"p99", histogramPercentile(h, 0.99)},
                       {"counts", h.counts}};
     j["notes"] = v.notes();
+    j["compressed"] = header.compressed;
+    if (!header.dataFiles.empty()) j["data_files"] = header.dataFiles;
+    if (header.direction) j["direction"] = *header.direction;
     j["load_ms"] = loadMs;
     if (vtk) j.update(vtkJson(*vtk));
     out << j.dump(2) << "\n";
@@ -281,6 +287,12 @@ int cmdInfo(const std::vector<std::string>& argv, std::ostream& out) {
       << "  NaN/Inf   " << v.nonFiniteCount() << "\n"
       << "  memory    " << formatBytes(double(v.bytes())) << "\n";
   if (vtk) printVtkDescription(*vtk, out);
+  if (header.compressed) out << "  compressed yes\n";
+  if (!header.dataFiles.empty()) out << "  data      " << header.dataFiles << "\n";
+  if (const auto& m = header.direction)
+    out << "  direction " << (*m)[0] << " " << (*m)[1] << " " << (*m)[2] << ", " << (*m)[3] << " "
+        << (*m)[4] << " " << (*m)[5] << ", " << (*m)[6] << " " << (*m)[7] << " " << (*m)[8]
+        << " (not applied)\n";
   out << "  histogram 1% " << histogramPercentile(h, 0.01) << ", median "
       << histogramPercentile(h, 0.5) << ", 99% " << histogramPercentile(h, 0.99) << "\n";
   // A one-line sparkline of the log histogram.

@@ -6,6 +6,7 @@
 #include "core/error.h"
 #include "io/file_util.h"
 #include "io/hdf5_reader.h"
+#include "io/metaimage.h"
 #include "io/nifti.h"
 #include "io/nrrd.h"
 #include "io/tiff_stack_reader.h"
@@ -32,6 +33,8 @@ const char* volumeFormatName(VolumeFormat f) {
       return "VTK legacy";
     case VolumeFormat::VtkImageData:
       return "VTK ImageData";
+    case VolumeFormat::MetaImage:
+      return "MetaImage";
   }
   return "?";
 }
@@ -40,6 +43,7 @@ std::vector<std::string> supportedVolumeExtensions() {
   std::vector<std::string> e = {".nrrd", ".nhdr", ".nii", ".nii.gz", ".hdr", ".h5",
                                 ".hdf5", ".he5",  ".tif", ".tiff",   ".raw"};
   e.insert(e.end(), {".vtk", ".vti"});  // VTK legacy and XML ImageData
+  e.insert(e.end(), {".mhd", ".mha"});  // MetaImage
   return e;
 }
 
@@ -67,6 +71,7 @@ VolumeFormat detectVolumeFormat(const std::string& path, bool rawGiven) {
   if (n.ends_with(".tif") || n.ends_with(".tiff")) return VolumeFormat::TiffStack;
   if (n.ends_with(".vtk")) return VolumeFormat::VtkLegacy;
   if (n.ends_with(".vti")) return VolumeFormat::VtkImageData;
+  if (n.ends_with(".mhd") || n.ends_with(".mha")) return VolumeFormat::MetaImage;
   fileSize(path);  // a clear sentence when the file does not exist
   // No telling extension: look at the magic bytes.
   const auto head = readHead(path, 352);
@@ -76,6 +81,7 @@ VolumeFormat detectVolumeFormat(const std::string& path, bool rawGiven) {
   if (isVtkLegacyFile(path)) return VolumeFormat::VtkLegacy;
   if (isVtiFile(path)) return VolumeFormat::VtkImageData;
   if (isNiftiFile(path)) return VolumeFormat::Nifti;
+  if (looksLikeMetaImage(std::string(head.begin(), head.end()))) return VolumeFormat::MetaImage;
   // Raw has no header to recognise: it opens only with a layout the user gives, so it is not
   // listed with the formats that open by themselves.
   constexpr const char* kRawLayout =
@@ -135,6 +141,8 @@ VolumeHeader probeFile(const std::string& path, const LoadOptions& o) {
       return describeVtkLegacy(path, o.dataset).header;
     case VolumeFormat::VtkImageData:
       return describeVti(path, o.dataset).header;
+    case VolumeFormat::MetaImage:
+      return probeMetaImage(path);
   }
   fail(baseName(path), ": unknown volume format");
 }
@@ -174,6 +182,8 @@ Volume loadVolume(const std::string& path, const LoadOptions& o) {
       break;
     case VolumeFormat::VtkImageData:
       v = readVti(path, o.dataset, o.progress);
+    case VolumeFormat::MetaImage:
+      v = readMetaImage(path, o.progress);
       break;
   }
   if (o.origin) v.setOrigin(*o.origin);
