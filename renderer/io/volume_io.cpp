@@ -182,6 +182,7 @@ Volume loadVolume(const std::string& path, const LoadOptions& o) {
       break;
     case VolumeFormat::VtkImageData:
       v = readVti(path, o.dataset, o.progress);
+      break;
     case VolumeFormat::MetaImage:
       v = readMetaImage(path, o.progress);
       break;
