@@ -513,10 +513,12 @@ class PacketTracer {
             continue;
           }
           if (pruning_) {
-            // MIP and MinIP: the leaves are marched once the traversal has found them all,
-            // the most promising first (visitLeaves).
-            if (visitCount_ == kMaxVisits) visitLeaves();
+            // MIP: the leaves are marched once the traversal has found them all, the most
+            // promising first (visitLeaves).
             visits_[visitCount_++] = {node, groupFrom(ids, m, first) & p_.live};
+            // MinIP marches in front-to-back order: its rays find low values (the air around
+            // a scan) in the first leaves, which prune all behind; MIP, best first.
+            if (visitCount_ == kMaxVisits || ctx_.mode == RenderMode::MinIp) visitLeaves();
           } else if (iso_ && !march_.lattice) {
             // Only from the first to the last block whose range holds the isovalue: a segment
             // whose ends straddle it crosses it in such a block, and runs reach a sample
