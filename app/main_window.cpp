@@ -177,21 +177,7 @@ void MainWindow::buildDocks() {
   connectCutting();
   session_.frame.sampling = settings_->settings().sampling;
   connect(settings_, &widgets::RenderSettingsPanel::settingsChanged, this,
-          [this](const widgets::RenderSettings& s) {
-            const bool samplingChanged = !(s.sampling == session_.frame.sampling);
-            const bool modeChanged = s.mode != session_.frame.mode ||
-                                     (s.mode == RenderMode::Iso && !(s.iso == session_.frame.iso));
-            session_.frame.sampling = s.sampling;
-            session_.frame.threads = s.threads;
-            session_.frame.mode = s.mode;
-            session_.frame.iso = s.iso;
-            if (s.leafSize != leafSize_) rebuildBvh(s.leafSize);
-            progressiveSettings_.timeBudgetMs = s.timeBudgetMs;
-            progressiveSettings_.refinementPasses = s.refinementPasses;
-            if (progressive_) progressive_->setPaused(s.paused);
-            if (samplingChanged || modeChanged) markModified();
-            requestRender();
-          });
+          &MainWindow::renderSettingsEdited);
 
   browser_ = new widgets::DatasetBrowser(this);
   auto* browserDock = new QDockWidget(tr("Datasets"), this);

@@ -200,6 +200,8 @@ class MainWindow : public QMainWindow {
   void buildDocks();
   /// The Cutting panel edits session_.frame.clip and session_.disabledPlanes (main_window_cut.cpp).
   void connectCutting();
+  /// The Render settings panel's edits into the session and the frame (main_window_view.cpp).
+  void renderSettingsEdited(const widgets::RenderSettings& s);
   void showCut();  ///< the Cutting panel follows the volume and session_
   /// "Clip here": a plane through the view's centre facing the camera (docs/rendering-model.md,
   /// section 9).

@@ -1,5 +1,6 @@
 // The window's view aids: the value under the cursor in the status bar, the standard axis views
-// and fit, and the transfer function's colour legend in the view's overlay.
+// and fit, and the transfer function's colour legend in the view's overlay; the Render
+// settings panel's edits.
 #include <QAction>
 #include <QLabel>
 #include <QMenu>
@@ -12,6 +13,7 @@
 #include "cursor_probe.h"
 #include "main_window.h"
 #include "render_view.h"
+#include "settings_panel.h"
 #include "slice_view.h"
 
 namespace voxplore::app {
@@ -105,6 +107,22 @@ void MainWindow::fitToVolume() {
   const QSize s = view_->frameSize();
   setCamera(fitCameraToBox(session_.frame.camera, volume_->boxMin(), volume_->boxMax(),
                            double(s.width()) / s.height()));
+}
+
+void MainWindow::renderSettingsEdited(const widgets::RenderSettings& s) {
+  const bool samplingChanged = !(s.sampling == session_.frame.sampling);
+  const bool modeChanged = s.mode != session_.frame.mode ||
+                           (s.mode == RenderMode::Iso && !(s.iso == session_.frame.iso));
+  session_.frame.sampling = s.sampling;
+  session_.frame.threads = s.threads;
+  session_.frame.mode = s.mode;
+  session_.frame.iso = s.iso;
+  if (s.leafSize != leafSize_) rebuildBvh(s.leafSize);
+  progressiveSettings_.timeBudgetMs = s.timeBudgetMs;
+  progressiveSettings_.refinementPasses = s.refinementPasses;
+  if (progressive_) progressive_->setPaused(s.paused);
+  if (samplingChanged || modeChanged) markModified();
+  requestRender();
 }
 
 }  // namespace voxplore::app

@@ -1,6 +1,5 @@
 #include "render/packet_tracer.h"
 
-#include <emmintrin.h>
 #include <xmmintrin.h>
 
 #include <algorithm>
@@ -9,6 +8,7 @@
 #include <limits>
 
 #include "core/error.h"
+#include "render/leaf_blocks.h"
 
 namespace voxplore {
 
@@ -198,52 +198,19 @@ class PacketTracer {
     visitCount_ = 0;
   }
 
-  /// MIP and MinIP on the uniform lattice: each ray's mask of the leaf's blocks (bits
-  /// x + 4 y + 16 z) whose range can beat what it holds and the transfer function's bound
-  /// (FrameContext::pruneBound); rays that none can leave `rays`. False when the leaf has no
-  /// blocks or every ray keeps all of them (nothing to trim).
+  /// MIP and MinIP on the uniform lattice: each ray's mask of the leaf's blocks whose range can
+  /// beat what it holds and the transfer function's bound (FrameContext::pruneBound; beat_);
+  /// rays that none can leave `rays`. False when the leaf has no blocks or every ray keeps all
+  /// of them (nothing to trim).
   bool rayBlocks(const BvhNode& n, std::uint64_t& rays, LeafOccupancy* occ) {
-    const Bvh& bvh = *ctx_.bvh;
-    const int nB = bvh.blocksPerAxis();
-    if (nB == 0) return false;
-    const bool mip = ctx_.mode == RenderMode::Mip;
-    // Each block's quantised bound by its bit, ordered so that a block can beat a ray exactly
-    // when its entry is at least the ray's level (beatLevel): MIP its high level, MinIP 255
-    // minus its low level.
-    const SlabRange* blocks = bvh.blocks(bvh.brickIndex(n));
-    const int nb[3] = {bvh.brickBlocks(0, n.lo[0]), bvh.brickBlocks(1, n.lo[1]),
-                       bvh.brickBlocks(2, n.lo[2])};
-    alignas(16) std::uint8_t level[64] = {};
-    std::uint64_t real = 0, all = 0;
-    for (int z = 0; z < nb[2]; ++z)
-      for (int y = 0; y < nb[1]; ++y)
-        for (int x = 0; x < nb[0]; ++x) {
-          const SlabRange& b = blocks[x + nB * (y + nB * z)];
-          const int bit = x + 4 * y + 16 * z;
-          all |= std::uint64_t{1} << bit;
-          if (b.lo > b.hi) continue;  // (past the brick's cells)
-          real |= std::uint64_t{1} << bit;
-          level[bit] = mip ? b.hi : std::uint8_t(255 - b.lo);
-        }
-    __m128i lanes[4];
-    for (int i = 0; i < 4; ++i)
-      lanes[i] = _mm_load_si128(reinterpret_cast<const __m128i*>(level + 16 * i));
+    BlockLevels levels;
+    if (!blockLevels(*ctx_.bvh, n, ctx_.mode == RenderMode::Mip, &levels)) return false;
     bool trims = false;
     for (std::uint64_t b = rays; b; b &= b - 1) {
       const int r = std::countr_zero(b);
-      const int at = beat_[r];
-      std::uint64_t mask = 0;
-      if (at <= 255) {
-        // Entries at least `at`: max(entry, at) == entry, sixteen at a time.
-        const __m128i t = _mm_set1_epi8(static_cast<char>(at));
-        for (int i = 0; i < 4; ++i) {
-          const __m128i ge = _mm_cmpeq_epi8(_mm_max_epu8(lanes[i], t), lanes[i]);
-          mask |= std::uint64_t(std::uint32_t(_mm_movemask_epi8(ge)) & 0xffffu) << (16 * i);
-        }
-        mask &= real;
-      }
+      const std::uint64_t mask = blocksAtLeast(levels, beat_[r]);
       if (mask == 0) rays &= ~(std::uint64_t{1} << r);
-      if (mask != all) trims = true;
+      if (mask != levels.all) trims = true;
       rayMask_[0][r] = static_cast<std::uint32_t>(mask);
       rayMask_[1][r] = static_cast<std::uint32_t>(mask >> 32);
     }
@@ -253,56 +220,13 @@ class PacketTracer {
     return true;
   }
 
-  /// The isosurface: the bits (x + 4 y + 16 z) of the leaf's blocks whose range holds the
-  /// isovalue, kAllBlocks when all do or the leaf has no blocks.
-  std::uint64_t blocksHoldingIso(const BvhNode& n) const {
-    const Bvh& bvh = *ctx_.bvh;
-    const int nB = bvh.blocksPerAxis();
-    if (nB == 0) return TfTables::kAllBlocks;
-    const SlabRange* blocks = bvh.blocks(bvh.brickIndex(n));
-    const int nb[3] = {bvh.brickBlocks(0, n.lo[0]), bvh.brickBlocks(1, n.lo[1]),
-                       bvh.brickBlocks(2, n.lo[2])};
-    const float v = march_.isoValue;
-    std::uint64_t mask = 0, all = 0;
-    for (int z = 0; z < nb[2]; ++z)
-      for (int y = 0; y < nb[1]; ++y)
-        for (int x = 0; x < nb[0]; ++x) {
-          const SlabRange& b = blocks[x + nB * (y + nB * z)];
-          const std::uint64_t bit = std::uint64_t{1} << (x + 4 * y + 16 * z);
-          all |= bit;
-          if (b.lo > b.hi) continue;  // (past the brick's cells)
-          if (bvh.levelLow(b.lo) <= v && v <= bvh.levelHigh(b.hi)) mask |= bit;
-        }
-    return mask == all ? TfTables::kAllBlocks : mask;
-  }
-
-  /// The least entry of rayBlocks' order that can beat what ray r holds (and the transfer
-  /// function's bound), 256 when none can: MIP, the least high level whose value is above the
-  /// ray's maximum; MinIP, 256 minus the least low level whose value is at least its minimum.
+  /// What ray r holds as beatLevel takes it: its maximum (minimum) or the transfer function's
+  /// bound, whichever prunes more.
   int beatLevel(int r) const {
-    const Bvh& bvh = *ctx_.bvh;
-    if (ctx_.mode == RenderMode::Mip) {
-      const float held = std::max(p_.reduced.vmax[r], ctx_.pruneBound);
-      int lo = 0, hi = 256;  // levelHigh rises with the level
-      while (lo < hi) {
-        const int mid = (lo + hi) / 2;
-        if (bvh.levelHigh(mid) > held)
-          hi = mid;
-        else
-          lo = mid + 1;
-      }
-      return lo;
-    }
-    const float held = std::min(p_.reduced.vmin[r], ctx_.pruneBound);
-    int lo = 0, hi = 256;  // levelLow rises with the level
-    while (lo < hi) {
-      const int mid = (lo + hi) / 2;
-      if (bvh.levelLow(mid) >= held)
-        hi = mid;
-      else
-        lo = mid + 1;
-    }
-    return 256 - lo;
+    const bool mip = ctx_.mode == RenderMode::Mip;
+    const float held = mip ? std::max(p_.reduced.vmax[r], ctx_.pruneBound)
+                           : std::min(p_.reduced.vmin[r], ctx_.pruneBound);
+    return voxplore::beatLevel(*ctx_.bvh, mip, held);
   }
 
   /// True when no sample of the node can change the reduction of any ray (MIP, MinIP).
@@ -523,7 +447,8 @@ class PacketTracer {
             // Only from the first to the last block whose range holds the isovalue: a segment
             // whose ends straddle it crosses it in such a block, and runs reach a sample
             // past each side (section 11).
-            const std::uint64_t holding = blocksHoldingIso(n);
+            const std::uint64_t holding =
+                blocksHolding(*ctx_.bvh, n, march_.isoValue, TfTables::kAllBlocks);
             if (holding == TfTables::kAllBlocks) {
               queueRuns(groupFrom(ids, m, first), pl);
             } else if (holding != 0) {
