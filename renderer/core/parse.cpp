@@ -1,5 +1,7 @@
 #include "core/parse.h"
 
+#include <cctype>
+#include <sstream>
 #include <stdexcept>
 
 namespace voxplore {
@@ -22,6 +24,25 @@ std::optional<std::int64_t> parseInt64(const std::string& token) {
   } catch (const std::exception&) {
   }
   return std::nullopt;
+}
+
+std::string trimSpace(const std::string& s) {
+  const auto b = s.find_first_not_of(" \t\r\f\v");
+  if (b == std::string::npos) return "";
+  const auto e = s.find_last_not_of(" \t\r\f\v");
+  return s.substr(b, e - b + 1);
+}
+
+std::string asciiLower(std::string s) {
+  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return s;
+}
+
+std::vector<std::string> splitWords(const std::string& s) {
+  std::vector<std::string> words;
+  std::istringstream in(s);
+  for (std::string w; in >> w;) words.push_back(w);
+  return words;
 }
 
 }  // namespace voxplore

@@ -15,6 +15,7 @@
 
 #include "core/atomic_file.h"
 #include "core/error.h"
+#include "core/parse.h"
 #include "core/volume.h"
 #include "io/file_util.h"
 #include "io/oiio_text.h"
@@ -28,12 +29,6 @@ namespace {
 constexpr const char* kPrefix = "voxplore:";
 
 enum class Format { Png, Tiff, Exr };
-
-std::string lower(std::string s) {
-  std::transform(s.begin(), s.end(), s.begin(),
-                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  return s;
-}
 
 bool startsWith(const std::string& s, const std::string& prefix) {
   return s.compare(0, prefix.size(), prefix) == 0;
@@ -197,7 +192,7 @@ class AtomicFileProxy final : public OIIO::Filesystem::IOProxy {
 
 void writeImage(const Image& image, const std::string& path, const ImageWriteOptions& options) {
   const std::string what = baseName(path);
-  const std::string ext = lower(fs::path(path).extension().string());
+  const std::string ext = asciiLower(fs::path(path).extension().string());
   Format fileFormat;
   if (ext == ".png")
     fileFormat = Format::Png;

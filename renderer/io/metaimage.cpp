@@ -17,20 +17,6 @@ using metaimage::Layout;
 
 namespace {
 
-std::string trim(const std::string& s) {
-  const auto b = s.find_first_not_of(" \t\r\f\v");
-  if (b == std::string::npos) return "";
-  const auto e = s.find_last_not_of(" \t\r\f\v");
-  return s.substr(b, e - b + 1);
-}
-
-std::vector<std::string> splitWords(const std::string& s) {
-  std::vector<std::string> words;
-  std::istringstream in(s);
-  for (std::string w; in >> w;) words.push_back(w);
-  return words;
-}
-
 /// The header with its voxels located: one part per data file, in order.
 struct Located {
   Layout layout;
@@ -94,7 +80,7 @@ std::vector<std::string> listedNames(const std::string& path, std::uint64_t offs
       line += static_cast<char>(c);
       continue;
     }
-    if (const std::string name = trim(line); !name.empty()) names.push_back(name);
+    if (const std::string name = trimSpace(line); !name.empty()) names.push_back(name);
     line.clear();
   } while (c != EOF && names.size() < count);
   if (names.size() < count)

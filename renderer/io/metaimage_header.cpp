@@ -14,25 +14,6 @@ namespace {
 
 constexpr std::uint64_t kMaxHeaderBytes = 1 << 20;
 
-std::string trim(const std::string& s) {
-  const auto b = s.find_first_not_of(" \t\r\f\v");
-  if (b == std::string::npos) return "";
-  const auto e = s.find_last_not_of(" \t\r\f\v");
-  return s.substr(b, e - b + 1);
-}
-
-std::string lower(std::string s) {
-  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return s;
-}
-
-std::vector<std::string> splitWords(const std::string& s) {
-  std::vector<std::string> words;
-  std::istringstream in(s);
-  for (std::string w; in >> w;) words.push_back(w);
-  return words;
-}
-
 /// The keys this reader knows (MetaIO's image and object fields), as ITK spells them.
 const std::vector<std::string>& knownKeys() {
   static const std::vector<std::string> keys = {"ObjectType",
@@ -77,7 +58,7 @@ const std::vector<std::string>& knownKeys() {
 /// The known key spelt `key` in another case, or empty.
 std::string caseMismatch(const std::string& key) {
   for (const std::string& k : knownKeys())
-    if (k != key && lower(k) == lower(key)) return k;
+    if (k != key && asciiLower(k) == asciiLower(key)) return k;
   return {};
 }
 
@@ -94,13 +75,13 @@ void addLine(HeaderText& h, const std::string& line, const std::string& what) {
   if (sep == std::string::npos) sep = line.find(':');
   if (sep == std::string::npos)
     fail(what, ": header line '", shown(line), "' is not 'Key = Value'");
-  const std::string key = trim(line.substr(0, sep));
+  const std::string key = trimSpace(line.substr(0, sep));
   if (key.empty()) fail(what, ": header line '", shown(line), "' has no key");
   if (const std::string right = caseMismatch(key); !right.empty())
     fail(what, ": header key '", shown(key), "' must be spelt '", right,
          "' (MetaImage keys are case-sensitive)");
   if (h.values.count(key)) fail(what, ": ", shown(key), " is given twice");
-  h.values[key] = trim(line.substr(sep + 1));
+  h.values[key] = trimSpace(line.substr(sep + 1));
 }
 
 }  // namespace
@@ -121,7 +102,7 @@ HeaderText readHeaderText(const File& file, const std::string& what) {
         continue;
       }
     }
-    const std::string t = trim(line);
+    const std::string t = trimSpace(line);
     if (!t.empty()) {
       if (!any && t.find('=') == std::string::npos)
         fail(what, ": not a MetaImage header (the first line is not 'Key = Value')");
@@ -191,7 +172,7 @@ bool parseBool(const HeaderText& h, const std::string& key, bool fallback,
                const std::string& what) {
   const std::string* v = find(h, key);
   if (!v) return fallback;
-  const std::string l = lower(*v);
+  const std::string l = asciiLower(*v);
   if (l == "true" || l == "1") return true;
   if (l == "false" || l == "0") return false;
   fail(what, ": ", key, " = '", shown(*v), "', must be True or False");

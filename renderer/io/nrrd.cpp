@@ -22,18 +22,6 @@ namespace {
 
 constexpr std::size_t kMaxHeaderBytes = 1 << 20;
 
-std::string trim(const std::string& s) {
-  const auto b = s.find_first_not_of(" \t\r");
-  if (b == std::string::npos) return "";
-  const auto e = s.find_last_not_of(" \t\r");
-  return s.substr(b, e - b + 1);
-}
-
-std::string lower(std::string s) {
-  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return s;
-}
-
 FileType parseNrrdType(const std::string& raw, const std::string& what) {
   static const std::map<std::string, FileType> kTypes = {
       {"signed char", FileType::Int8},
@@ -76,7 +64,7 @@ FileType parseNrrdType(const std::string& raw, const std::string& what) {
       {"uint64_t", FileType::UInt64},
       {"float", FileType::Float32},
       {"double", FileType::Float64}};
-  const auto it = kTypes.find(lower(raw));
+  const auto it = kTypes.find(asciiLower(raw));
   if (it == kTypes.end()) fail(what, ": type = '", raw, "' is not a scalar type Voxplore reads");
   return it->second;
 }
@@ -93,13 +81,6 @@ std::int64_t parseInteger(const std::string& token, const std::string& what,
   const auto v = parseInt64(token);
   if (!v) fail(what, ": ", field, " = '", token, "' is not an integer in range");
   return *v;
-}
-
-std::vector<std::string> splitWords(const std::string& s) {
-  std::vector<std::string> words;
-  std::istringstream in(s);
-  for (std::string w; in >> w;) words.push_back(w);
-  return words;
 }
 
 /// Parses "(a,b,c)" vectors, or "none".
@@ -169,7 +150,7 @@ HeaderText readHeaderText(const File& file, const std::string& what) {
     ++pos;
     if (pos > kMaxHeaderBytes) fail(what, ": header is longer than 1 MB");
     if (c == '\n') {
-      if (trim(line).empty() && !h.text.empty()) {
+      if (trimSpace(line).empty() && !h.text.empty()) {
         h.blankLineSeen = true;
         break;
       }
@@ -219,7 +200,7 @@ NrrdFields parseFields(const std::string& header, const std::string& what) {
         if (!std::isprint(static_cast<unsigned char>(ch))) ch = '?';
       fail(what, ": header line '", shown, "' is not 'field: value'");
     }
-    fields.values[lower(trim(line.substr(0, colon)))] = trim(line.substr(colon + 2));
+    fields.values[asciiLower(trimSpace(line.substr(0, colon)))] = trimSpace(line.substr(colon + 2));
   }
   return fields;
 }
@@ -241,7 +222,7 @@ Dims parseSizes(const NrrdFields& fields) {
 
 /// True for gzip encoding, false for raw.
 bool parseEncoding(const NrrdFields& fields) {
-  const std::string encoding = lower(fields.required("encoding"));
+  const std::string encoding = asciiLower(fields.required("encoding"));
   if (encoding == "gzip" || encoding == "gz") return true;
   if (encoding != "raw")
     fail(fields.what, ": encoding = '", encoding, "' is not supported (use raw or gzip)");
@@ -254,7 +235,7 @@ bool parseEndian(const NrrdFields& fields, FileType type) {
   bool swap = false;
   const std::string* endianField = fields.find("endian");
   if (fileTypeSize(type) > 1 || endianField) {
-    const std::string endian = lower(endianField ? *endianField : fields.required("endian"));
+    const std::string endian = asciiLower(endianField ? *endianField : fields.required("endian"));
     if (endian == "big")
       swap = fileTypeSize(type) > 1;
     else if (endian != "little")
@@ -268,7 +249,7 @@ void parseGeometry(const NrrdFields& fields, NrrdLayout& l) {
   const std::string& what = fields.what;
   if (fields.find("space directions") && fields.find("spacings"))
     for (const auto& w : splitWords(*fields.find("spacings")))
-      if (lower(w) != "nan")
+      if (asciiLower(w) != "nan")
         fail(what,
              ": gives both space directions and spacings; NRRD allows spacings only as nan then");
   if (const std::string* sd = fields.find("space directions")) {

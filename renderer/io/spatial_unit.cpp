@@ -6,23 +6,13 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "core/parse.h"
 #include "io/file_util.h"
 #include "io/volume_io.h"
 
 namespace voxplore {
 
 namespace {
-
-std::string lower(std::string s) {
-  for (char& c : s) c = char(std::tolower(static_cast<unsigned char>(c)));
-  return s;
-}
-
-std::string trim(const std::string& s) {
-  const auto b = s.find_first_not_of(" \t\r");
-  const auto e = s.find_last_not_of(" \t\r");
-  return b == std::string::npos ? std::string() : s.substr(b, e - b + 1);
-}
 
 /// NIfTI-1 xyzt_units (byte 123, its low three bits the spatial unit: 1 metre, 2 millimetre,
 /// 3 micron); 0 "unknown" is millimetres by the format's convention (and ANALYZE's).
@@ -43,7 +33,7 @@ std::string niftiUnit(const std::string& path) {
 std::string firstQuoted(const std::string& value) {
   const auto a = value.find('"');
   const auto b = a == std::string::npos ? a : value.find('"', a + 1);
-  if (b == std::string::npos) return trim(value);
+  if (b == std::string::npos) return trimSpace(value);
   return value.substr(a + 1, b - a - 1);
 }
 
@@ -57,14 +47,14 @@ std::string nrrdUnit(const std::string& path) {
     if (line.empty()) break;  // the end of the header
     const auto colon = line.find(": ");
     if (colon == std::string::npos || line[0] == '#') continue;
-    const std::string key = lower(trim(line.substr(0, colon)));
-    const std::string value = trim(line.substr(colon + 2));
+    const std::string key = asciiLower(trimSpace(line.substr(0, colon)));
+    const std::string value = trimSpace(line.substr(colon + 2));
     if (key == "space units") {
       const std::string u = firstQuoted(value);
       if (u == "um" || u == "micron" || u == "microns") return "\u00b5m";
       return u;
     }
-    if (key == "space") space = lower(value);
+    if (key == "space") space = asciiLower(value);
   }
   // Anatomical spaces are in millimetres (the convention of the tools that write them).
   static const char* kAnatomical[] = {"right-anterior-superior",
@@ -89,7 +79,7 @@ std::string metaImageUnit(const std::string& path) {
   for (std::string line; std::getline(lines, line);) {
     const auto eq = line.find('=');
     if (eq == std::string::npos) continue;
-    const std::string key = trim(line.substr(0, eq));
+    const std::string key = trimSpace(line.substr(0, eq));
     if (key == "AnatomicalOrientation") return "mm";
     if (key == "ElementDataFile") break;
   }

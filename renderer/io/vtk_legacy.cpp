@@ -17,11 +17,6 @@ namespace {
 
 constexpr std::size_t kMaxLineBytes = 4096;
 
-std::string lower(std::string s) {
-  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return s;
-}
-
 /// Buffered reading of a legacy file's text: tokens and lines, with the byte position kept, so
 /// that binary data can be found and skipped.
 class Scanner {
@@ -88,7 +83,7 @@ class Scanner {
 };
 
 std::optional<FileType> legacyType(const std::string& name) {
-  const std::string n = lower(name);
+  const std::string n = asciiLower(name);
   if (n == "unsigned_char") return FileType::UInt8;
   if (n == "char") return FileType::Int8;
   if (n == "unsigned_short") return FileType::UInt16;
@@ -103,7 +98,7 @@ std::optional<FileType> legacyType(const std::string& name) {
 /// Bytes per value of types only skipped, never read (0: unknown, the walk stops there).
 std::size_t skippedTypeSize(const std::string& name) {
   if (const auto t = legacyType(name)) return fileTypeSize(*t);
-  const std::string n = lower(name);
+  const std::string n = asciiLower(name);
   if (n == "long" || n == "unsigned_long" || n == "vtktypeint64" || n == "vtktypeuint64" ||
       n == "vtkidtype")
     return 8;
@@ -176,7 +171,7 @@ void LegacyParser::readPreamble(LegacyLayout& l) {
     fail(what_, ": not a VTK legacy file (no '# vtk DataFile Version' line)");
   if (!in_.line("the title line")) fail(what_, ": the title line is missing (the file ends)");
   const auto form = in_.line("the format line");
-  const std::string f = lower(form ? *form : "");
+  const std::string f = asciiLower(form ? *form : "");
   const auto b = f.find_first_not_of(" \t"), e = f.find_last_not_of(" \t");
   const std::string word = b == std::string::npos ? "" : f.substr(b, e - b + 1);
   if (word == "binary")
@@ -185,10 +180,10 @@ void LegacyParser::readPreamble(LegacyLayout& l) {
     fail(what_, ": the format line = '", form ? form->substr(0, 40) : "",
          "', must be ASCII or BINARY");
   const std::string dataset = in_.token("DATASET");
-  if (lower(dataset) != "dataset")
+  if (asciiLower(dataset) != "dataset")
     fail(what_, ": expected DATASET after the format line, found '", dataset.substr(0, 40), "'");
   const std::string kind = in_.token("DATASET");
-  if (lower(kind) != "structured_points")
+  if (asciiLower(kind) != "structured_points")
     fail(what_, ": DATASET = '", kind.substr(0, 40),
          "'; Voxplore reads STRUCTURED_POINTS (image data) only");
 }
@@ -196,7 +191,7 @@ void LegacyParser::readPreamble(LegacyLayout& l) {
 void LegacyParser::readGeometry(LegacyLayout& l, std::string& key) {
   bool haveDims = false;
   while (true) {
-    key = lower(in_.token("a keyword"));
+    key = asciiLower(in_.token("a keyword"));
     if (key == "dimensions") {
       for (int a = 0; a < 3; ++a) {
         l.dims[a] = integer(format("DIMENSIONS[", a, "]"));
@@ -254,7 +249,7 @@ bool LegacyParser::readScalars(LegacyLayout& l, bool onPoints, std::uint64_t n) 
     a.info.components = static_cast<int>(*c);
   }
   const std::string table = in_.token("LOOKUP_TABLE");
-  if (lower(table) != "lookup_table")
+  if (asciiLower(table) != "lookup_table")
     fail(what_, ": ", field, " is not followed by its LOOKUP_TABLE line");
   if (in_.token("LOOKUP_TABLE's name").empty())
     fail(what_, ": ", field, ": LOOKUP_TABLE has no name");
@@ -281,7 +276,7 @@ bool LegacyParser::readField(LegacyLayout& l, bool onPoints, std::uint64_t n) {
     LegacyArray a;
     a.info.name = in_.token("a FIELD array's name");
     const std::string field = "FIELD array " + a.info.name.substr(0, 40);
-    if (lower(a.info.name) == "null_array") continue;
+    if (asciiLower(a.info.name) == "null_array") continue;
     const std::int64_t comps = integer(field + " components");
     const std::int64_t tuples = integer(field + " tuples");
     a.info.type = in_.token("a FIELD array's type");
@@ -322,7 +317,7 @@ bool LegacyParser::walkAttribute(LegacyLayout& l, const std::string& key, bool o
     in_.line("an attribute");
     const std::size_t size = skippedTypeSize(type);
     if (l.binary && size == 0) return false;
-    skipValues(l, n * (key == "tensors" ? 9 : 3), size, lower(key) + " " + name.substr(0, 40));
+    skipValues(l, n * (key == "tensors" ? 9 : 3), size, asciiLower(key) + " " + name.substr(0, 40));
   } else {
     return false;
   }
@@ -351,7 +346,7 @@ LegacyLayout LegacyParser::parse() {
     } else if (!walkAttribute(l, key, onPoints, n)) {
       break;
     }
-    key = lower(in_.token("a keyword"));
+    key = asciiLower(in_.token("a keyword"));
   }
   return l;
 }

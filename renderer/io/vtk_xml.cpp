@@ -25,13 +25,6 @@ std::optional<FileType> xmlType(const std::string& name) {
   return std::nullopt;
 }
 
-std::vector<std::string> words(const std::string& s) {
-  std::vector<std::string> w;
-  std::istringstream in(s);
-  for (std::string x; in >> x;) w.push_back(x);
-  return w;
-}
-
 /// The expat callbacks' state: the element path, the layout so far, the first error.
 class VtiParser {
  public:
@@ -80,7 +73,7 @@ bool VtiParser::inside(std::initializer_list<const char*> path) const {
 }
 
 std::vector<double> VtiParser::numbers(const char* value, std::size_t n, const char* field) {
-  const auto w = words(value);
+  const auto w = splitWords(value);
   if (w.size() != n) fail(l_.what, ": ", field, " has ", w.size(), " numbers, must have ", n);
   std::vector<double> out;
   for (const auto& x : w) {
@@ -93,7 +86,7 @@ std::vector<double> VtiParser::numbers(const char* value, std::size_t n, const c
 }
 
 void VtiParser::extent(const char* value, const char* field, std::int64_t out[6]) {
-  const auto w = words(value);
+  const auto w = splitWords(value);
   if (w.size() != 6) fail(l_.what, ": ", field, " has ", w.size(), " numbers, must have 6");
   for (int i = 0; i < 6; ++i) {
     const auto v = parseInt64(w[static_cast<std::size_t>(i)]);
