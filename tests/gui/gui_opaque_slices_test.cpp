@@ -12,20 +12,11 @@
 #include "view_annotations.h"
 
 using namespace voxplore;
-using test::showSample;
+using test::subAction;
 using voxplore::app::MainWindow;
 using widgets::SliceView;
 
 namespace {
-
-/// The action named `text` of the View menu's submenu `submenu`.
-QAction* subAction(const MainWindow& w, const QString& submenu, const QString& text) {
-  QAction* m = test::menuAction(w, "View", submenu);
-  if (!m || !m->menu()) return nullptr;
-  for (QAction* a : m->menu()->actions())
-    if (a->text().remove('&') == text) return a;
-  return nullptr;
-}
 
 /// Chooses `text` in View > Slice Planes in 3D and waits for the image to converge.
 bool choosePlanes(MainWindow& w, const QString& text) {
@@ -43,8 +34,7 @@ class OpaqueSliceTests : public QObject {
  private slots:
   void opaqueSlicesAreDrawnIntoThe3DImageAndFollowTheSlices() {
     MainWindow w;
-    QVERIFY(showSample(w, 1000, 760));
-    test::menuAction(w, "View", "3D and Slices")->trigger();
+    QVERIFY(test::showSlices(w));
     QVERIFY(choosePlanes(w, "Off"));
     QVERIFY(w.currentFrame().slices.planes.empty());
     const QImage off = w.view()->frameImage();
@@ -108,8 +98,7 @@ class OpaqueSliceTests : public QObject {
     OpaqueSlices saved;
     {
       MainWindow w;
-      QVERIFY(showSample(w, 1000, 760));
-      test::menuAction(w, "View", "3D and Slices")->trigger();
+      QVERIFY(test::showSlices(w));
       QVERIFY(choosePlanes(w, "Opaque Slices"));
       test::wheel(w.sliceView(0), w.sliceView(0)->rect().center(), -120);
       w.setSliceColors(1, SliceView::Colors::TransferFunction);

@@ -15,20 +15,12 @@
 using namespace voxplore;
 using test::showSample;
 using test::showSlices;
+using test::subAction;
 using voxplore::app::MainWindow;
 using widgets::SliceView;
 using widgets::VoxelIndex;
 
 namespace {
-
-/// The action named `text` of the View menu's submenu `submenu`.
-QAction* subAction(const MainWindow& w, const QString& submenu, const QString& text) {
-  QAction* m = test::menuAction(w, "View", submenu);
-  if (!m || !m->menu()) return nullptr;
-  for (QAction* a : m->menu()->actions())
-    if (a->text().remove('&') == text) return a;
-  return nullptr;
-}
 
 /// Opens slice view s's menu with a right click and chooses `text` in it.
 bool chooseInSliceMenu(SliceView* s, const QString& text) {

@@ -85,6 +85,15 @@ inline QAction* menuAction(const QMainWindow& w, const QString& menu, const QStr
   return nullptr;
 }
 
+/// The action named `text` of the View menu's submenu `submenu`.
+inline QAction* subAction(const MainWindow& w, const QString& submenu, const QString& text) {
+  QAction* m = menuAction(w, "View", submenu);
+  if (!m || !m->menu()) return nullptr;
+  for (QAction* a : m->menu()->actions())
+    if (a->text().remove('&') == text) return a;
+  return nullptr;
+}
+
 /// The sample in the "3D and slices" layout, chosen from the View menu, the window active (its
 /// shortcuts need it); false when that failed.
 inline bool showSlices(MainWindow& w) {

@@ -22,32 +22,17 @@
 namespace voxplore {
 namespace {
 
+using test::constantFrame;
 using test::expectClose;
+using test::expectNear;
+using test::kAlongX;
 using test::makeVolume;
-
-FrameParams constantFrame(double opacity, glm::dvec3 color) {
-  FrameParams f;
-  f.tf.opacity = {{0.0, opacity}};
-  f.tf.color = {{0.0, color}};
-  f.lighting.mode = LightingMode::Off;
-  f.sampling.earlyTermination = 0.0;
-  return f;
-}
 
 Clip cropX(double lo, double hi) {
   Clip c;
   c.box = CropBox{{lo, -100, -100}, {hi, 100, 100}};
   return c;
 }
-
-void expectNear(double actual, double expected) {
-  EXPECT_NEAR(actual, expected, 1e-9 * std::max(1.0, std::abs(expected)))
-      << "actual " << actual << " expected " << expected;
-}
-
-// A ray along +x through a constant 16^3 volume ([0, 15]^3): it enters at x = 0, its samples
-// sit at x = k dt whatever the cut.
-const Ray kAlongX{{-5, 7.3, 7.7}, {1, 0, 0}};
 
 TEST(Clip, ACropCountsTheWholeSegmentsOfTheSamplesInsideIt) {
   const Volume v = makeVolume({16, 16, 16}, [](int, int, int) { return 100.0; });

@@ -19,12 +19,9 @@ namespace voxplore {
 namespace {
 
 using test::expectClose;
+using test::expectNear;
+using test::kAlongX;
 using test::makeVolume;
-
-void expectNear(double actual, double expected) {
-  EXPECT_NEAR(actual, expected, 1e-9 * std::max(1.0, std::abs(expected)))
-      << "actual " << actual << " expected " << expected;
-}
 
 /// Opacity v / 100 and colour (v / 100, 1 - v / 100, 0.5) over [0, 100]: the pixel of value v
 /// is (a c, a) with a = v / 100.
@@ -41,10 +38,6 @@ glm::dvec4 pixelOf(double v) {
   const double a = v / 100.0;
   return {a * a, a * (1 - a), a * 0.5, a};
 }
-
-// f(x, y, z) = 4 x + 1 on [0, 15]^3: trilinear interpolation is exact. A ray along +x from x = 0
-// samples x_k = 0.3 k, k = 0 ... 49.
-const Ray kAlongX{{-5, 7.3, 7.7}, {1, 0, 0}};
 
 TEST(Modes, MipMinIpAndAverageOfARampAreItsLastFirstAndMeanSamples) {
   const Volume v = makeVolume({16, 16, 16}, [](int i, int, int) { return 4.0 * i + 1; });

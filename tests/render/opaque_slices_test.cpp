@@ -21,17 +21,11 @@
 namespace voxplore {
 namespace {
 
+using test::constantFrame;
 using test::expectClose;
+using test::expectNear;
+using test::kAlongX;
 using test::makeVolume;
-
-FrameParams constantFrame(double opacity, glm::dvec3 color) {
-  FrameParams f;
-  f.tf.opacity = {{0.0, opacity}};
-  f.tf.color = {{0.0, color}};
-  f.lighting.mode = LightingMode::Off;
-  f.sampling.earlyTermination = 0.0;
-  return f;
-}
 
 OpaqueSlice gray(int axis, double index, double window, double level) {
   return OpaqueSlice{axis, index, SliceColoring::Gray, window, level};
@@ -44,15 +38,6 @@ OpaqueSlice colored(int axis, double index) {
   s.coloring = SliceColoring::TransferFunction;
   return s;
 }
-
-void expectNear(double actual, double expected) {
-  EXPECT_NEAR(actual, expected, 1e-9 * std::max(1.0, std::abs(expected)))
-      << "actual " << actual << " expected " << expected;
-}
-
-// A ray along +x through a 16^3 volume ([0, 15]^3): it enters at x = 0, its samples sit at
-// x = k dt wherever a slice is.
-const Ray kAlongX{{-5, 7.3, 7.7}, {1, 0, 0}};
 
 TEST(OpaqueSlices, AConstantFieldIsTheSliceColourUnderTheVolumeInFront) {
   const Volume v = makeVolume({16, 16, 16}, [](int, int, int) { return 100.0; });

@@ -3,14 +3,37 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
+#include "core/camera.h"
 #include "core/image.h"
 #include "kernels/dispatch.h"
 #include "render/fast_renderer.h"
 
 namespace voxplore::test {
+
+/// `actual` within 1e-9 (relative beyond 1) of `expected`, both named when not.
+inline void expectNear(double actual, double expected) {
+  EXPECT_NEAR(actual, expected, 1e-9 * std::max(1.0, std::abs(expected)))
+      << "actual " << actual << " expected " << expected;
+}
+
+/// A frame whose transfer function is one opacity and colour everywhere, unlit, without early
+/// termination: closed forms of the integral hold for it.
+inline FrameParams constantFrame(double opacity, glm::dvec3 color) {
+  FrameParams f;
+  f.tf.opacity = {{0.0, opacity}};
+  f.tf.color = {{0.0, color}};
+  f.lighting.mode = LightingMode::Off;
+  f.sampling.earlyTermination = 0.0;
+  return f;
+}
+
+/// A ray along +x through a 16^3 volume ([0, 15]^3): it enters at x = 0, its samples sit at
+/// x = k dt.
+inline const Ray kAlongX{{-5, 7.3, 7.7}, {1, 0, 0}};
 
 /// Every channel of `fast` finite and in [0, 1] (to rounding), and within `tol` of `ref`; the
 /// failure names the worst pixel.
