@@ -15,9 +15,9 @@ glm::dvec3 rotate(const glm::dvec3& v, const glm::dvec3& axis, double deg) {
 }
 }  // namespace
 
-Camera orbitCamera(const Camera& camera, double dAz, double dEl) {
+Camera orbitCamera(const Camera& camera, double dAz, double dEl, glm::dvec3 worldUp) {
   Camera c = camera;
-  const glm::dvec3 up(0, 0, 1);
+  const glm::dvec3 up = glm::normalize(worldUp);
   glm::dvec3 v = c.eye - c.center;
   v = rotate(v, up, dAz);
   glm::dvec3 u = rotate(c.up, up, dAz);

@@ -6,10 +6,12 @@
 
 namespace voxplore::app {
 
-/// Rotates the eye about the focal point: `dAzimuthDeg` about world z, `dElevationDeg` about the
+/// Rotates the eye about the focal point: `dAzimuthDeg` about `worldUp` (world z, given in the
+/// volume's frame for an oriented volume), `dElevationDeg` about the
 /// camera's right axis (refused within about 5.7 degrees of the poles, so up never becomes the
 /// view direction).
-Camera orbitCamera(const Camera& camera, double dAzimuthDeg, double dElevationDeg);
+Camera orbitCamera(const Camera& camera, double dAzimuthDeg, double dElevationDeg,
+                   glm::dvec3 worldUp = {0, 0, 1});
 /// Moves eye and focal point together by (dx, dy) view heights along the camera's right and up.
 Camera panCamera(const Camera& camera, double dx, double dy);
 /// Scales the distance to the focal point (perspective) or the view height (orthographic);

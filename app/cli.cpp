@@ -15,6 +15,7 @@
 #include "cli_render.h"
 #include "core/error.h"
 #include "core/image.h"
+#include "core/orientation.h"
 #include "core/parse.h"
 #include "core/timing.h"
 #include "io/file_util.h"
@@ -60,7 +61,7 @@ const char* kInfoHelp =
     "Usage: voxplore info FILE [--raw DIMS:TYPE[:SPACING]] [--dataset /path] [--json]\n"
     "\n"
     "Prints dims, voxel type, spacing, origin, value range, NaN count, memory, compression, the\n"
-    "data files a header names, a direction matrix not applied, and a histogram summary. For an\n"
+    "data files a header names, the orientation, and a histogram summary. For an\n"
     "HDF5 file without --dataset, lists its 3D datasets; for a VTK file, its encoding and\n"
     "arrays.\n"
     "  --raw 256x256x108:int16le:0.957,0.957,1.5   describe a headerless raw file\n"
@@ -269,7 +270,12 @@ int cmdInfo(const std::vector<std::string>& argv, std::ostream& out) {
     j["notes"] = v.notes();
     j["compressed"] = header.compressed;
     if (!header.dataFiles.empty()) j["data_files"] = header.dataFiles;
-    if (header.direction) j["direction"] = *header.direction;
+    if (v.oriented()) {
+      j["direction"] = nlohmann::json::array();
+      for (int a = 0; a < 3; ++a)
+        j["direction"].push_back({v.direction()[a].x, v.direction()[a].y, v.direction()[a].z});
+    }
+    if (v.patientAxes() != PatientAxes::None) j["patient_axes"] = patientAxesName(v.patientAxes());
     j["load_ms"] = loadMs;
     if (vtk) j.update(vtkJson(*vtk));
     out << j.dump(2) << "\n";
@@ -289,10 +295,8 @@ int cmdInfo(const std::vector<std::string>& argv, std::ostream& out) {
   if (vtk) printVtkDescription(*vtk, out);
   if (header.compressed) out << "  compressed yes\n";
   if (!header.dataFiles.empty()) out << "  data      " << header.dataFiles << "\n";
-  if (const auto& m = header.direction)
-    out << "  direction " << (*m)[0] << " " << (*m)[1] << " " << (*m)[2] << ", " << (*m)[3] << " "
-        << (*m)[4] << " " << (*m)[5] << ", " << (*m)[6] << " " << (*m)[7] << " " << (*m)[8]
-        << " (not applied)\n";
+  if (v.oriented() || v.patientAxes() != PatientAxes::None)
+    out << "  axes      " << describeOrientation(v) << "\n";
   out << "  histogram 1% " << histogramPercentile(h, 0.01) << ", median "
       << histogramPercentile(h, 0.5) << ", 99% " << histogramPercentile(h, 0.99) << "\n";
   // A one-line sparkline of the log histogram.
@@ -370,7 +374,8 @@ RenderCommandOptions applyRenderOptions(const Args& args, const Volume& volume, 
       c.height =
           fitCamera(volume.boxMin(), volume.boxMax(), az, el, aspect, proj, f.camera.fovY).height;
     }
-    f.camera = c;
+    // The orbit angles are about the world's axes (model section 1).
+    f.camera = cameraInFrame(c, volume);
   }
   if (args.has("--step")) f.sampling.step = args.number("--step", f.sampling.step);
   if (args.has("--lighting"))

@@ -26,6 +26,7 @@
 #include "animation_export.h"
 #include "autosave.h"
 #include "camera_control.h"
+#include "core/orientation.h"
 #include "cutting_panel.h"
 #include "dataset_browser.h"
 #include "file_memory.h"
@@ -557,6 +558,7 @@ void MainWindow::useRenderer(std::shared_ptr<FastRenderer> renderer,
   progressive_.reset();  // the old session's threads stop before its renderer and volume go
   renderer_ = std::move(renderer);
   volume_ = std::move(volume);
+  nameAxisViews();
   auto* view = view_;
   progressive_ = std::make_unique<ProgressiveRenderer>(
       renderer_, [view](const PassTile& t) { view->postTile(t); });
@@ -609,12 +611,15 @@ void MainWindow::requestRender() {
     generation_ = progressive_->start(f, s);
     view_->expectGeneration(generation_);
     const CameraFrame cf = cameraFrame(f.camera);
-    // Rows: camera right / up components of each world axis.
+    // Rows: camera right / up components of each world axis (in the volume's frame, R^T e_a).
     glm::dmat3 screen;
     for (int a = 0; a < 3; ++a) {
-      screen[0][a] = cf.right[a];
-      screen[1][a] = cf.up[a];
-      screen[2][a] = -cf.forward[a];
+      glm::dvec3 axis(0.0);
+      axis[a] = 1.0;
+      if (volume_) axis = volume_->frameDirection(axis);
+      screen[0][a] = glm::dot(cf.right, axis);
+      screen[1][a] = glm::dot(cf.up, axis);
+      screen[2][a] = -glm::dot(cf.forward, axis);
     }
     view_->setCameraAxes(screen);
     view_->setWorldPerPixel(viewHeight(f.camera) / f.height);
@@ -637,7 +642,9 @@ void MainWindow::setCamera(const Camera& camera) {
 }
 
 void MainWindow::orbit(double dAz, double dEl) {
-  setCamera(orbitCamera(session_.frame.camera, dAz, dEl));
+  // Azimuth turns about the world's up axis, +z (model section 1).
+  setCamera(orbitCamera(session_.frame.camera, dAz, dEl,
+                        volume_ ? volume_->frameDirection({0, 0, 1}) : glm::dvec3(0, 0, 1)));
 }
 
 void MainWindow::pan(double dx, double dy) {
@@ -651,8 +658,10 @@ void MainWindow::zoom(double factor) {
 void MainWindow::resetCamera() {
   if (!volume_) return;
   const QSize s = view_->frameSize();
-  setCamera(fitCamera(volume_->boxMin(), volume_->boxMax(), 30, 20, double(s.width()) / s.height(),
-                      session_.frame.camera.projection));
+  setCamera(
+      cameraInFrame(fitCamera(volume_->boxMin(), volume_->boxMax(), 30, 20,
+                              double(s.width()) / s.height(), session_.frame.camera.projection),
+                    *volume_));
 }
 
 void MainWindow::markModified() {

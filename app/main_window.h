@@ -13,6 +13,7 @@
 #include <array>
 #include <memory>
 #include <optional>
+#include <vector>
 
 #include "bvh/bvh.h"
 #include "render/progressive.h"
@@ -128,6 +129,8 @@ class MainWindow : public QMainWindow {
   void setInteracting(bool interacting);
   /// The camera looking along `forward` at the volume's centre with `up`, fitted to it.
   void showAxisView(glm::dvec3 forward, glm::dvec3 up);
+  /// Names the standard views by the patient's sides when the volume has patient axes.
+  void nameAxisViews();
   /// Refits the camera to the volume keeping its direction.
   void fitToVolume();
 
@@ -280,6 +283,7 @@ class MainWindow : public QMainWindow {
   QLabel* statusText_ = nullptr;
   QAction* orthoAction_ = nullptr;
   QAction* legendAction_ = nullptr;
+  std::vector<QAction*> axisViewActions_;  ///< the standard views, in kAxisViews' order
   QLabel* probeLabel_ = nullptr;
   CursorProbe* probe_ = nullptr;
   std::optional<QPointF> hover_;  ///< the mouse over the view (widget pixels)

@@ -2,6 +2,7 @@
 // and fit, and the transfer function's colour legend in the view's overlay; the Render
 // settings panel's edits.
 #include <QAction>
+#include <QHash>
 #include <QLabel>
 #include <QMenu>
 #include <QSettings>
@@ -10,6 +11,7 @@
 #include <cmath>
 
 #include "camera_control.h"
+#include "core/orientation.h"
 #include "cursor_probe.h"
 #include "main_window.h"
 #include "render_view.h"
@@ -80,9 +82,11 @@ void MainWindow::addViewActions(QMenu* viewMenu) {
   QAction* fit = viewMenu->addAction(tr("&Fit to Volume"), this, &MainWindow::fitToVolume);
   fit->setToolTip(tr("Refit the camera to the volume, keeping its direction (F in the view)"));
   QMenu* axes = viewMenu->addMenu(tr("&Standard Views"));
+  axisViewActions_.clear();
   for (const AxisView& v : kAxisViews) {
     QAction* a = axes->addAction(tr(v.text), this, [this, v] { showAxisView(v.forward, v.up); });
     a->setShortcut(QKeySequence(Qt::CTRL | v.key));
+    axisViewActions_.push_back(a);
   }
   legendAction_ = viewMenu->addAction(tr("Colour &Legend"), this, [this](bool on) {
     view_->setLegendVisible(on);
@@ -97,9 +101,40 @@ void MainWindow::addViewActions(QMenu* viewMenu) {
 
 void MainWindow::showAxisView(glm::dvec3 forward, glm::dvec3 up) {
   if (!volume_) return;
+  // The views look along the world's axes (model section 1); a view along the patient's
+  // superior-inferior axis has anterior up, as radiologists read axial images.
+  const PatientAxes patient = volume_->patientAxes();
+  if (patient != PatientAxes::None && forward.z != 0) up = patientDirection(patient, 'A');
   const QSize s = view_->frameSize();
-  setCamera(fitCameraAlong(session_.frame.camera, forward, up, volume_->boxMin(), volume_->boxMax(),
+  setCamera(fitCameraAlong(session_.frame.camera, volume_->frameDirection(forward),
+                           volume_->frameDirection(up), volume_->boxMin(), volume_->boxMax(),
                            double(s.width()) / s.height()));
+}
+
+void MainWindow::nameAxisViews() {
+  const PatientAxes patient = volume_ ? volume_->patientAxes() : PatientAxes::None;
+  for (std::size_t i = 0; i < axisViewActions_.size() && i < std::size(kAxisViews); ++i) {
+    const AxisView& v = kAxisViews[i];
+    QString text = tr(v.text);
+    if (patient != PatientAxes::None) {
+      // The camera sits on the side the view comes from: looking along +x of LPS is the view
+      // from the right.
+      static const QHash<QChar, const char*> kSides = {
+          {'L', QT_TR_NOOP("From Left")},     {'R', QT_TR_NOOP("From Right")},
+          {'A', QT_TR_NOOP("From Anterior")}, {'P', QT_TR_NOOP("From Posterior")},
+          {'S', QT_TR_NOOP("From Superior")}, {'I', QT_TR_NOOP("From Inferior")}};
+      const std::string side = directionLabel(patient, -v.forward);
+      text = tr("%1 (%2)").arg(tr(kSides.value(QChar(side[0]))), text.remove('&'));
+    }
+    axisViewActions_[i]->setText(text);
+  }
+  QStringList names;
+  for (int a = 0; a < 3; ++a) {
+    glm::dvec3 axis(0.0);
+    axis[a] = 1.0;
+    names << QString::fromStdString(directionLabel(patient, axis));
+  }
+  view_->setAxisNames(names);
 }
 
 void MainWindow::fitToVolume() {

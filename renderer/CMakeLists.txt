@@ -22,6 +22,7 @@ add_library(voxplore_renderer
   render/tf_tables.cpp
   core/atomic_file.cpp
   core/camera.cpp
+  core/orientation.cpp
   core/file_info.cpp
   core/lighting.cpp
   core/image.cpp

@@ -29,6 +29,7 @@ voxplore_test(core_tests SOURCES
 voxplore_test(io_tests SOURCES
   io/nrrd_test.cpp
   io/metaimage_test.cpp
+  io/orientation_test.cpp
   io/nifti_test.cpp
   io/raw_test.cpp
   io/raw_import_test.cpp
@@ -63,6 +64,7 @@ voxplore_test(render_tests LABELS unit_tsan SOURCES
   render/progressive_test.cpp
   render/reference_analytic_test.cpp
   render/reference_geometry_test.cpp
+  render/orientation_render_test.cpp
   procedural/procedural_test.cpp)
 
 # The numerical stress suite: degenerate cameras, data, TFs, sampling, lighting (label stress).

@@ -123,6 +123,10 @@ void RenderView::setCameraAxes(const glm::dmat3& axes) {
   axes_ = axes;
 }
 
+void RenderView::setAxisNames(const QStringList& names) {
+  if (names.size() == 3) axisNames_ = names;
+}
+
 void RenderView::setWorldPerPixel(double worldPerPixel) {
   worldPerPixel_ = worldPerPixel;
 }
@@ -218,14 +222,13 @@ void RenderView::paintEvent(QPaintEvent* e) {
   // Axis triad: the world axes seen from the camera, bottom left.
   const QPointF o(36, height() - 36);
   const QColor colors[3] = {QColor(230, 70, 70), QColor(80, 200, 80), QColor(90, 130, 255)};
-  const char* names[3] = {"x", "y", "z"};
   for (int a = 0; a < 3; ++a) {
     // Screen coordinates of world axis a: its components along the camera's right and up.
     const double sx = axes_[0][a], sy = axes_[1][a];
     const QPointF e = o + QPointF(24 * sx, -24 * sy);
     p.setPen(QPen(colors[a], 2));
     p.drawLine(o, e);
-    p.drawText(e + QPointF(3, 4), names[a]);
+    p.drawText(e + QPointF(3, 4), axisNames_[a]);
   }
 }
 

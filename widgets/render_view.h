@@ -11,6 +11,7 @@
 #include <QImage>
 #include <QList>
 #include <QPoint>
+#include <QStringList>
 #include <QWidget>
 #include <glm/mat3x3.hpp>
 #include <glm/vec4.hpp>
@@ -45,6 +46,8 @@ class RenderView : public QWidget {
   void setStatus(const ProgressiveStatus& status, const QString& simd);
   /// The camera's rotation (columns right, up, back) for the axis triad.
   void setCameraAxes(const glm::dmat3& axes);
+  /// The triad's labels of the world's +x, +y, +z ("x", "y", "z", or the patient's sides).
+  void setAxisNames(const QStringList& names);
   /// World units per frame pixel at the focal point, for the scale bar (0 hides it).
   void setWorldPerPixel(double worldPerPixel);
   /// The name of the world unit the scale bar shows ("mm"; empty: "units").
@@ -123,6 +126,7 @@ class RenderView : public QWidget {
   ProgressiveStatus status_;
   QString simd_;
   glm::dmat3 axes_{1.0};
+  QStringList axisNames_{"x", "y", "z"};
   double worldPerPixel_ = 0.0;
   QString unit_, warning_;
   bool overlay_ = true;

@@ -12,6 +12,8 @@
 #include <cmath>
 #include <type_traits>
 
+#include "core/orientation.h"
+
 namespace voxplore::widgets {
 
 namespace {
@@ -218,7 +220,13 @@ QRectF SliceView::voxelRect(const VoxelIndex& v) const {
 
 QString SliceView::label() const {
   const std::int64_t last = volume_ ? volume_->dims()[std::size_t(axis_)] - 1 : 0;
-  return tr("%1 %2 / %3").arg(axisName(axis_)).arg(sliceIndex()).arg(last);
+  // Named by its anatomical plane when the volume has patient axes (model section 1).
+  QString name = axisName(axis_);
+  if (volume_) {
+    const QString plane = QString::fromStdString(anatomicalPlane(*volume_, axis_));
+    if (!plane.isEmpty()) name = plane.left(1).toUpper() + plane.mid(1);
+  }
+  return tr("%1 %2 / %3").arg(name).arg(sliceIndex()).arg(last);
 }
 
 void SliceView::paintEvent(QPaintEvent*) {

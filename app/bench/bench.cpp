@@ -18,6 +18,7 @@
 #include "bench/quadrature.h"
 #include "cli_args.h"
 #include "core/error.h"
+#include "core/orientation.h"
 #include "core/timing.h"
 #include "io/file_util.h"
 #include "io/volume_io.h"
@@ -152,7 +153,8 @@ FrameParams frameFor(const SceneDef& s, int size, int view, int views, LightingM
   f.width = f.height = size;
   f.tf = s.tf;
   const double az = 360.0 * view / std::max(views, 1);
-  f.camera = fitCamera(s.volume->boxMin(), s.volume->boxMax(), az, 20, 1.0);
+  f.camera =
+      cameraInFrame(fitCamera(s.volume->boxMin(), s.volume->boxMax(), az, 20, 1.0), *s.volume);
   f.lighting.mode = lighting;
   return f;
 }

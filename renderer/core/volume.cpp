@@ -12,6 +12,8 @@
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
+#include <glm/geometric.hpp>
+#include <glm/matrix.hpp>
 #include <iomanip>
 #include <limits>
 #include <sstream>
@@ -143,6 +145,34 @@ void Volume::setSpacing(glm::dvec3 s) {
     if (!std::isfinite(s[a]) || s[a] <= 0)
       fail("spacing[", a, "] = ", s[a], ", must be finite and > 0");
   spacing_ = s;
+}
+
+const char* patientAxesName(PatientAxes axes) {
+  switch (axes) {
+    case PatientAxes::LPS:
+      return "LPS";
+    case PatientAxes::RAS:
+      return "RAS";
+    case PatientAxes::None:
+      break;
+  }
+  return "";
+}
+
+void Volume::setDirection(const glm::dmat3& r) {
+  for (int a = 0; a < 3; ++a)
+    for (int b = 0; b < 3; ++b) {
+      const double d = glm::dot(r[a], r[b]);
+      if (!(std::abs(d - (a == b ? 1.0 : 0.0)) <= 1e-6))
+        fail("direction matrix: axes ", a, " and ", b, " have dot product ", d, ", not a rotation");
+    }
+  if (!(glm::determinant(r) > 0)) fail("direction matrix: determinant is not +1 (a reflection)");
+  direction_ = r;
+  oriented_ = r != glm::dmat3(1.0);
+}
+
+glm::dvec3 Volume::frameDirection(glm::dvec3 v) const {
+  return glm::transpose(direction_) * v;
 }
 
 glm::dvec3 Volume::boxMax() const {

@@ -1,7 +1,8 @@
 // Volume: a regular grid of scalar samples with spacing and origin (docs/rendering-model.md,
 // section 1).
 //
-// Voxel (i, j, k) is a point sample at origin + (i sx, j sy, k sz), x fastest in memory.
+// Voxel (i, j, k) is a point sample at origin + (i sx, j sy, k sz) of the volume's frame, x
+// fastest in memory; a direction matrix places that frame in the world (model section 1).
 // Storage is one of four voxel types; the allocation is padded so SIMD gathers may read up to
 // `kPaddingBytes` past the last voxel. Values are data units after the file's own scaling.
 #pragma once
@@ -12,6 +13,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <functional>
+#include <glm/mat3x3.hpp>
 #include <glm/vec3.hpp>
 #include <memory>
 #include <string>
@@ -53,6 +55,13 @@ inline float toFloatVoxel(double v) {
   return static_cast<float>(v);
 }
 
+/// The patient coordinate system a file's world coordinates are given in, where it says so:
+/// DICOM's LPS (+x left, +y posterior, +z superior) or NIfTI's RAS (+x right, +y anterior,
+/// +z superior).
+enum class PatientAxes { None, LPS, RAS };
+/// "LPS", "RAS", or "" for None.
+const char* patientAxesName(PatientAxes axes);
+
 /// Dims as 64-bit integers, x fastest.
 using Dims = std::array<std::int64_t, 3>;
 
@@ -91,6 +100,19 @@ class Volume {
   glm::dvec3 origin() const { return origin_; }
   void setSpacing(glm::dvec3 s);
   void setOrigin(glm::dvec3 o) { origin_ = o; }
+  /// The direction matrix R, a proper rotation (docs/rendering-model.md, section 1): the world
+  /// point of a point p of the volume's frame is origin + R (p - origin). The identity for
+  /// axis-aligned files; the renderers work in the volume's frame.
+  const glm::dmat3& direction() const { return direction_; }
+  /// Sets R; throws Error unless it is a rotation (orthonormal, determinant +1) within 1e-6.
+  void setDirection(const glm::dmat3& r);
+  bool oriented() const { return oriented_; }
+  /// The world point of a point of the volume's frame.
+  glm::dvec3 worldPoint(glm::dvec3 p) const { return origin_ + direction_ * (p - origin_); }
+  /// A world direction in the volume's frame (R^T v).
+  glm::dvec3 frameDirection(glm::dvec3 v) const;
+  PatientAxes patientAxes() const { return patientAxes_; }
+  void setPatientAxes(PatientAxes a) { patientAxes_ = a; }
   std::int64_t voxelCount() const { return dims_[0] * dims_[1] * dims_[2]; }
   std::size_t bytes() const { return static_cast<std::size_t>(voxelCount()) * voxelSize(type_); }
 
@@ -142,6 +164,9 @@ class Volume {
   VoxelType type_ = VoxelType::UInt8;
   glm::dvec3 spacing_{1, 1, 1};
   glm::dvec3 origin_{0, 0, 0};
+  glm::dmat3 direction_{1.0};
+  bool oriented_ = false;
+  PatientAxes patientAxes_ = PatientAxes::None;
   std::unique_ptr<std::uint8_t[], FreeStorage> data_;
   double min_ = 0.0;
   double max_ = 0.0;

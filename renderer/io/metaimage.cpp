@@ -9,6 +9,7 @@
 #include "core/parse.h"
 #include "io/file_util.h"
 #include "io/metaimage_internal.h"
+#include "io/volume_ops.h"
 
 namespace voxplore {
 
@@ -262,11 +263,9 @@ Volume readMetaImage(const std::string& path, const Progress& progress) {
   const Layout& l = m.layout;
   Volume volume = loadPayloadParts(m.parts, l.dims, l.type, l.swap, l.what, progress);
   volume.setSpacing(l.spacing);
-  volume.setOrigin(l.origin);
-  if (!l.identity)
-    volume.notes().push_back(
-        "the TransformMatrix is not the identity; the orientation is not applied (voxels are "
-        "shown in index order)");
+  // Axes reversed so that spacing stays positive and the rest is a rotation (model section 1).
+  applyOrientation(volume, orientationOf(l.axes, l.origin, l.dims, l.spacing, l.what));
+  if (l.anatomical) volume.setPatientAxes(PatientAxes::LPS);
   volume.source = path;
   volume.finalize();
   return volume;
@@ -281,10 +280,12 @@ VolumeHeader probeMetaImage(const std::string& path) {
   h.fileType = fileTypeName(l.type);
   h.storedAs = storageTypeFor(l.type);
   h.spacing = l.spacing;
-  h.origin = l.origin;
+  const Orientation o = orientationOf(l.axes, l.origin, l.dims, l.spacing, l.what);
+  h.origin = o.origin;
+  if (o.rotated()) h.direction = o.direction;
+  if (l.anatomical) h.patientAxes = PatientAxes::LPS;
   h.compressed = l.compressed;
   h.dataFiles = m.data;
-  if (!l.identity) h.direction = l.direction;
   return h;
 }
 

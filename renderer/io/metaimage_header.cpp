@@ -2,6 +2,7 @@
 // ElementDataFile line, which ends the header.
 #include <cmath>
 #include <cstdio>
+#include <glm/matrix.hpp>
 #include <sstream>
 
 #include "core/error.h"
@@ -239,6 +240,7 @@ void parseGeometry(const HeaderText& h, Layout& l) {
         if (a < 3) l.spacing[static_cast<int>(a)] = v[a];
       }
     }
+  l.anatomical = find(h, "AnatomicalOrientation") != nullptr;
   std::string key;
   if (const std::string* o = findAlias(h, {"Offset", "Origin", "Position"}, what, &key)) {
     const auto v = parseNumbers(*o, n, what, key, count);
@@ -248,18 +250,12 @@ void parseGeometry(const HeaderText& h, Layout& l) {
   if (const std::string* m =
           findAlias(h, {"TransformMatrix", "Rotation", "Orientation"}, what, &key)) {
     const auto v = parseNumbers(*m, n * n, what, key, format("NDims = ", n, " needs ", n * n));
-    // The 3x3 part as written (2D: padded with the identity; ITK lists each axis's direction in
-    // turn).
-    std::array<double, 9> d{1, 0, 0, 0, 1, 0, 0, 0, 1};
-    for (std::size_t r = 0; r < std::min<std::size_t>(n, 3); ++r)
-      for (std::size_t c = 0; c < std::min<std::size_t>(n, 3); ++c) d[r * 3 + c] = v[r * n + c];
-    for (std::size_t r = 0; r < n; ++r)
-      for (std::size_t c = 0; c < n; ++c)
-        if (v[r * n + c] != (r == c ? 1.0 : 0.0)) l.identity = false;
-    const double det = d[0] * (d[4] * d[8] - d[5] * d[7]) - d[1] * (d[3] * d[8] - d[5] * d[6]) +
-                       d[2] * (d[3] * d[7] - d[4] * d[6]);
+    // ITK lists each axis's direction in turn (2D: padded with the identity).
+    for (std::size_t a = 0; a < std::min<std::size_t>(n, 3); ++a)
+      for (std::size_t c = 0; c < std::min<std::size_t>(n, 3); ++c)
+        l.axes[static_cast<int>(a)][static_cast<int>(c)] = v[a * n + c];
+    const double det = glm::determinant(l.axes);
     if (!(std::abs(det) > 1e-12)) fail(what, ": ", key, " is singular (determinant ", det, ")");
-    l.direction = d;
   }
 }
 

@@ -4,6 +4,7 @@
 
 #include <array>
 #include <cstdint>
+#include <glm/mat3x3.hpp>
 #include <map>
 #include <string>
 #include <vector>
@@ -30,8 +31,8 @@ struct Layout {
   bool swap = false;                ///< big-endian data of more than one byte
   glm::dvec3 spacing{1.0};
   glm::dvec3 origin{0.0};
-  std::array<double, 9> direction{1, 0, 0, 0, 1, 0, 0, 0, 1};  ///< row-major, 3x3
-  bool identity = true;              ///< the direction matrix is the identity
+  glm::dmat3 axes{1.0};              ///< TransformMatrix: column a is index axis a's direction
+  bool anatomical = false;           ///< AnatomicalOrientation given: world coordinates are LPS
   std::int64_t headerSize = 0;       ///< HeaderSize: 0 none, -1 data at the end of the file
   std::uint64_t compressedSize = 0;  ///< CompressedDataSize, 0 when not given
   std::string dataFile;              ///< ElementDataFile as written

@@ -125,10 +125,11 @@ struct NiftiLayout {
   std::string dataPath;
   std::uint64_t voxOffset = 0;
   std::int64_t extraVolumes = 1;
-  bool rotated = false;
   std::string orientationNote;  ///< why the sform or qform was not used, or empty
+  Orientation orientation;      ///< flips, origin and rotation from the sform or qform
+  bool patient = false;         ///< placed by a form: world coordinates are RAS
   double slope = 1, inter = 0;
-  glm::dvec3 spacing{1.0}, origin{0.0}, sign{1.0};
+  glm::dvec3 spacing{1.0};
 };
 
 NiftiLayout parseNiftiHeader(const std::string& path) {
@@ -192,30 +193,25 @@ NiftiLayout parseNiftiHeader(const std::string& path) {
   }
   if (!std::isfinite(inter)) fail(what, ": scl_inter = ", inter, ", must be finite");
 
-  // Orientation: an axis-aligned sform (preferred) or qform gives origin and axis signs.
-  glm::dvec3 origin(0.0);
-  glm::dvec3 sign(1.0);
-  bool rotated = false;
+  // Orientation (model section 1): the sform (preferred) or the qform places the grid; a
+  // sheared sform gives way to the qform, which is a rotation by construction.
   const int qformCode = h.get<std::int16_t>(252);
   const int sformCode = h.get<std::int16_t>(254);
   std::string orientationNote;
+  Orientation orientation;
+  orientation.origin = glm::dvec3(0.0);
   // False (and nothing changed) when the matrix has a non-finite entry.
-  auto useMatrix = [&](const glm::dmat3& m, glm::dvec3 t) {
+  auto useMatrix = [&](const glm::dmat3& m, glm::dvec3 t, const char* name) {
     for (int a = 0; a < 3; ++a)
       if (!std::isfinite(t[a]) || !std::isfinite(m[a][0] + m[a][1] + m[a][2])) return false;
-    for (int a = 0; a < 3; ++a)
-      for (int b = 0; b < 3; ++b)
-        if (a != b && std::abs(m[a][b]) > 1e-6 * std::abs(m[a][a])) rotated = true;
-    if (rotated) return true;
-    for (int a = 0; a < 3; ++a) sign[a] = m[a][a] < 0 ? -1.0 : 1.0;
-    origin = t;
+    orientation = orientationOf(m, t, dims, spacing, what + ": the " + name);
     return true;
   };
   auto useQform = [&] {
     const double qfac = h.get<float>(76) < 0 ? -1.0 : 1.0;
     const glm::dmat3 r =
         qformRotation(h.get<float>(256), h.get<float>(260), h.get<float>(264), qfac);
-    return useMatrix(r, {h.get<float>(268), h.get<float>(272), h.get<float>(276)});
+    return useMatrix(r, {h.get<float>(268), h.get<float>(272), h.get<float>(276)}, "qform");
   };
   // The sform when valid, else the qform, else pixdim alone (NIfTI-1 methods 3, 2, 1).
   bool placed = false;
@@ -228,8 +224,14 @@ NiftiLayout parseNiftiHeader(const std::string& path) {
                                    4 * static_cast<std::size_t>(col));
       t[row] = h.get<float>(280 + 16 * static_cast<std::size_t>(row) + 12);
     }
-    placed = useMatrix(m, t);
-    if (!placed) orientationNote = "the sform has a non-finite entry and is ignored";
+    try {
+      placed = useMatrix(m, t, "sform");
+      if (!placed) orientationNote = "the sform has a non-finite entry and is ignored";
+    } catch (const Error& e) {
+      if (qformCode <= 0) throw;
+      orientationNote = std::string(e.what()) + "; the qform is used instead";
+      orientationNote.erase(0, what.size() + 2);
+    }
   }
   if (!placed && qformCode > 0) {
     placed = useQform();
@@ -237,6 +239,7 @@ NiftiLayout parseNiftiHeader(const std::string& path) {
       orientationNote += std::string(orientationNote.empty() ? "" : "; ") +
                          "the qform has a non-finite entry and is ignored";
   }
+  const bool patient = placed;
 
   std::string dataPath = path;
   if (pair) {
@@ -257,13 +260,12 @@ NiftiLayout parseNiftiHeader(const std::string& path) {
   l.dataPath = dataPath;
   l.voxOffset = voxOffset;
   l.extraVolumes = extraVolumes;
-  l.rotated = rotated;
   l.orientationNote = orientationNote;
+  l.orientation = orientation;
+  l.patient = patient;
   l.slope = slope;
   l.inter = inter;
   l.spacing = spacing;
-  l.origin = origin;
-  l.sign = sign;
   return l;
 }
 
@@ -279,16 +281,12 @@ Volume readNifti(const std::string& path, const Progress& progress) {
   if (l.extraVolumes > 1)
     volume.notes().push_back(
         format("the file holds ", l.extraVolumes, " volumes; the first is shown"));
-  if (l.rotated)
-    volume.notes().push_back(
-        "the file's orientation is not axis-aligned; voxels are shown in index order");
   if (!l.orientationNote.empty()) volume.notes().push_back(l.orientationNote);
   volume = applyScaling(std::move(volume), l.slope, l.inter);
   volume.setSpacing(l.spacing);
-  // Voxel i sits at t + sign * i * spacing; flip negative axes so spacing stays positive.
-  volume.setOrigin(l.origin);
-  for (int a = 0; a < 3; ++a)
-    if (l.sign[a] < 0) flipAxis(volume, a);
+  // Axes reversed so that spacing stays positive and the rest is a rotation (model section 1).
+  applyOrientation(volume, l.orientation);
+  if (l.patient) volume.setPatientAxes(PatientAxes::RAS);
   volume.source = path;
   volume.finalize();
   return volume;
@@ -303,8 +301,9 @@ VolumeHeader probeNifti(const std::string& path) {
   // Scaling other than the identity makes the voxels float32 (applyScaling).
   h.storedAs = (l.slope != 1.0 || l.inter != 0.0) ? VoxelType::Float32 : storageTypeFor(l.type);
   h.spacing = l.spacing;
-  const bool flipped[3] = {l.sign[0] < 0, l.sign[1] < 0, l.sign[2] < 0};
-  h.origin = originAfterFlips(l.origin, l.dims, l.spacing, flipped);
+  h.origin = l.orientation.origin;
+  if (l.orientation.rotated()) h.direction = l.orientation.direction;
+  if (l.patient) h.patientAxes = PatientAxes::RAS;
   h.compressed = l.gzip;
   return h;
 }

@@ -126,7 +126,9 @@ struct NrrdLayout {
   Dims dims;
   bool gzip = false, swap = false;
   glm::dvec3 spacing{1.0}, origin{0.0};
-  std::array<bool, 3> flip{false, false, false};
+  glm::dmat3 axes{1.0};  ///< column a: index axis a's world direction (space directions)
+  Orientation orientation;
+  PatientAxes patient = PatientAxes::None;
   std::string dataPath;
   std::uint64_t offset = 0, inflatedSkip = 0;
 };
@@ -244,7 +246,8 @@ bool parseEndian(const NrrdFields& fields, FileType type) {
   return swap;
 }
 
-/// Spacing and flips from space directions (axis-aligned only) or spacings, and space origin.
+/// Spacing and axis directions from space directions (or spacings), space origin, and the
+/// patient axes of the space.
 void parseGeometry(const NrrdFields& fields, NrrdLayout& l) {
   const std::string& what = fields.what;
   if (fields.find("space directions") && fields.find("spacings"))
@@ -258,13 +261,9 @@ void parseGeometry(const NrrdFields& fields, NrrdLayout& l) {
     if (vectors.size() != 3) fail(what, ": space directions must give 3 vectors");
     for (int a = 0; a < 3; ++a) {
       const glm::dvec3& v = vectors[static_cast<std::size_t>(a)];
-      for (int b = 0; b < 3; ++b)
-        if (b != a && v[b] != 0.0)
-          fail(what, ": space directions are not axis-aligned (vector ", a + 1,
-               "); Voxplore reads axis-aligned grids only");
-      if (v[a] == 0.0) fail(what, ": space directions vector ", a + 1, " has zero length");
-      l.spacing[a] = std::abs(v[a]);
-      l.flip[a] = v[a] < 0.0;
+      l.spacing[a] = glm::length(v);
+      if (l.spacing[a] == 0.0) fail(what, ": space directions vector ", a + 1, " has zero length");
+      l.axes[a] = v;
     }
   } else if (const std::string* sp = fields.find("spacings")) {
     const auto words = splitWords(*sp);
@@ -282,6 +281,17 @@ void parseGeometry(const NrrdFields& fields, NrrdLayout& l) {
     const auto vectors = parseVectors(*so, what, "space origin", &none);
     if (vectors.size() != 1) fail(what, ": space origin must be one vector");
     l.origin = vectors[0];
+  }
+  if (const std::string* space = fields.find("space")) {
+    const std::string sp = asciiLower(*space);
+    if (sp == "right-anterior-superior" || sp == "ras") l.patient = PatientAxes::RAS;
+    if (sp == "left-posterior-superior" || sp == "lps") l.patient = PatientAxes::LPS;
+    if (sp == "left-anterior-superior" || sp == "las") {
+      // RAS with x reversed.
+      l.patient = PatientAxes::RAS;
+      for (int a = 0; a < 3; ++a) l.axes[a].x = -l.axes[a].x;
+      l.origin.x = -l.origin.x;
+    }
   }
 }
 
@@ -357,6 +367,7 @@ NrrdLayout parseNrrdHeader(const std::string& path) {
   l.gzip = parseEncoding(fields);
   l.swap = parseEndian(fields, l.type);
   parseGeometry(fields, l);
+  l.orientation = orientationOf(l.axes, l.origin, l.dims, l.spacing, what + ": space directions");
   locateData(fields, path, header, l);
   applySkips(fields, l);
   return l;
@@ -369,9 +380,9 @@ Volume readNrrd(const std::string& path, const Progress& progress) {
   Volume volume = loadPayload(l.dataPath, l.offset, l.inflatedSkip, l.gzip, l.dims, l.type, l.swap,
                               baseName(path), progress);
   volume.setSpacing(l.spacing);
-  volume.setOrigin(l.origin);
-  for (int a = 0; a < 3; ++a)
-    if (l.flip[a]) flipAxis(volume, a);
+  // Axes reversed so that spacing stays positive and the rest is a rotation (model section 1).
+  applyOrientation(volume, l.orientation);
+  volume.setPatientAxes(l.patient);
   volume.source = path;
   volume.finalize();
   return volume;
@@ -385,8 +396,9 @@ VolumeHeader probeNrrd(const std::string& path) {
   h.fileType = fileTypeName(l.type);
   h.storedAs = storageTypeFor(l.type);
   h.spacing = l.spacing;
-  const bool flipped[3] = {l.flip[0], l.flip[1], l.flip[2]};
-  h.origin = originAfterFlips(l.origin, l.dims, l.spacing, flipped);
+  h.origin = l.orientation.origin;
+  if (l.orientation.rotated()) h.direction = l.orientation.direction;
+  h.patientAxes = l.patient;
   h.compressed = l.gzip;
   return h;
 }
@@ -408,7 +420,7 @@ const char* nrrdTypeName(VoxelType t) {
 }  // namespace
 
 std::string nrrdHeader(const Dims& dims, VoxelType type, glm::dvec3 spacing, glm::dvec3 origin,
-                       const std::string& encoding) {
+                       const std::string& encoding, const glm::dmat3& direction, PatientAxes axes) {
   std::ostringstream out;
   out.precision(17);
   out << "NRRD0004\n"
@@ -416,9 +428,15 @@ std::string nrrdHeader(const Dims& dims, VoxelType type, glm::dvec3 spacing, glm
       << "type: " << nrrdTypeName(type) << "\n"
       << "dimension: 3\n"
       << "sizes: " << dims[0] << " " << dims[1] << " " << dims[2] << "\n"
-      << "space dimension: 3\n"
-      << "space directions: (" << spacing.x << ",0,0) (0," << spacing.y << ",0) (0,0," << spacing.z
-      << ")\n"
+      << (axes == PatientAxes::LPS   ? "space: left-posterior-superior\n"
+          : axes == PatientAxes::RAS ? "space: right-anterior-superior\n"
+                                     : "space dimension: 3\n")
+      << "space directions:";
+  for (int a = 0; a < 3; ++a) {
+    const glm::dvec3 v = direction[a] * spacing[a];
+    out << " (" << v.x << "," << v.y << "," << v.z << ")";
+  }
+  out << "\n"
       << "space origin: (" << origin.x << "," << origin.y << "," << origin.z << ")\n"
       << "endian: little\n"
       << "encoding: " << encoding << "\n\n";
@@ -459,7 +477,7 @@ void writeGzip(AtomicFile& file, const std::uint8_t* src, std::uint64_t bytes) {
 void writeNrrd(const Volume& volume, const std::string& path, bool gzip) {
   AtomicFile file(path);
   file.write(nrrdHeader(volume.dims(), volume.type(), volume.spacing(), volume.origin(),
-                        gzip ? "gzip" : "raw"));
+                        gzip ? "gzip" : "raw", volume.direction(), volume.patientAxes()));
   if (gzip)
     writeGzip(file, volume.data(), volume.bytes());
   else

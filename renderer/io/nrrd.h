@@ -4,6 +4,7 @@
 
 #include <cstddef>
 #include <functional>
+#include <glm/mat3x3.hpp>
 #include <string>
 
 #include "core/volume.h"
@@ -18,9 +19,12 @@ Volume readNrrd(const std::string& path, const Progress& progress = {});
 VolumeHeader probeNrrd(const std::string& path);
 
 /// The header of an attached little-endian NRRD (ending with its blank line), `encoding` "raw"
-/// or "gzip".
+/// or "gzip"; space directions are the direction matrix's columns times the spacing, in the
+/// patient space when `axes` names one.
 std::string nrrdHeader(const Dims& dims, VoxelType type, glm::dvec3 spacing, glm::dvec3 origin,
-                       const std::string& encoding = "raw");
+                       const std::string& encoding = "raw",
+                       const glm::dmat3& direction = glm::dmat3(1.0),
+                       PatientAxes axes = PatientAxes::None);
 
 /// Writes a whole volume as an attached NRRD, raw or gzip encoding; atomic, every write checked
 /// (core/atomic_file.h). Throws Error with one sentence on failure.

@@ -4,6 +4,7 @@
 
 #include <array>
 #include <cstdint>
+#include <glm/mat3x3.hpp>
 #include <glm/vec3.hpp>
 #include <optional>
 #include <string>
@@ -23,9 +24,11 @@ struct VolumeHeader {
   bool compressed = false;
   /// Where the voxels are when the header names other files (MetaImage), e.g. "scan.raw".
   std::string dataFiles;
-  /// A direction matrix the file gives (row-major, as written) that Voxplore does not apply:
-  /// set only when it is not the identity.
-  std::optional<std::array<double, 9>> direction;
+  /// The rotation the volume is placed with (Volume::direction, model section 1), after the
+  /// axis flips that keep spacing positive: set only when it is not the identity.
+  std::optional<glm::dmat3> direction;
+  /// The patient axes the file's world coordinates are in, when it says.
+  PatientAxes patientAxes = PatientAxes::None;
 
   /// The voxels in memory; throws Error naming the format when the size overflows.
   std::uint64_t memoryBytes() const {

@@ -9,6 +9,7 @@
 
 #include "core/error.h"
 #include "core/parse.h"
+#include "io/volume_ops.h"
 
 namespace voxplore {
 
@@ -186,12 +187,15 @@ void VtiParser::start(const std::string& name, const XML_Char** atts) {
       const auto v = numbers(o, 3, "Origin");
       for (int a = 0; a < 3; ++a) l_.origin[a] = v[static_cast<std::size_t>(a)];
     }
-    for (int a = 0; a < 3; ++a) l_.origin[a] += double(wholeExtent_[2 * a]) * l_.spacing[a];
     if (const char* d = attr(atts, "Direction")) {
       const auto v = numbers(d, 9, "Direction");
-      for (std::size_t i = 0; i < 9; ++i)
-        if (v[i] != (i % 4 == 0 ? 1.0 : 0.0)) l_.rotated = true;
+      for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) l_.axes[c][r] = v[static_cast<std::size_t>(3 * r + c)];
     }
+    // Voxel (i, j, k) of the whole extent sits at Origin + Direction ((i, j, k) * Spacing).
+    glm::dvec3 start(0.0);
+    for (int a = 0; a < 3; ++a) start[a] = double(wholeExtent_[2 * a]) * l_.spacing[a];
+    l_.origin += l_.axes * start;
   } else if (inside({"VTKFile", "ImageData"}) && name == "Piece") {
     if (sawPiece_) fail(l_.what, ": ImageData has several Pieces; Voxplore reads a single Piece");
     sawPiece_ = true;
@@ -323,11 +327,8 @@ Volume readVti(const std::string& path, const std::string& array, const Progress
   const VtiLayout l = parseVti(path, array, true);
   Volume v = readVtiArray(l, progress);
   v.setSpacing(l.spacing);
-  v.setOrigin(l.origin);
-  if (l.rotated)
-    v.notes().push_back(
-        "the file's Direction (orientation) is not applied: the volume opens in "
-        "index order");
+  // Axes reversed so that spacing stays positive and the rest is a rotation (model section 1).
+  applyOrientation(v, orientationOf(l.axes, l.origin, l.dims, l.spacing, l.what + ": Direction"));
   v.source = path;
   v.finalize();
   return v;
@@ -353,7 +354,9 @@ VtkDescription describeVti(const std::string& path, const std::string& array) {
   h.fileType = fileTypeName(*a.type);
   h.storedAs = storageTypeFor(*a.type);
   h.spacing = l.spacing;
-  h.origin = l.origin;
+  const Orientation o = orientationOf(l.axes, l.origin, l.dims, l.spacing, l.what + ": Direction");
+  h.origin = o.origin;
+  if (o.rotated()) h.direction = o.direction;
   h.compressed = l.zlib && a.format != "ascii";
   return d;
 }

@@ -2,6 +2,7 @@
 // (vtk_xml.cpp), and the decoding of one DataArray's values (vtk_xml_data.cpp).
 #pragma once
 
+#include <glm/mat3x3.hpp>
 #include <optional>
 #include <string>
 #include <vector>
@@ -25,7 +26,7 @@ struct VtiLayout {
   bool bigEndian = false, uint64Header = false, zlib = false;
   Dims dims{0, 0, 0};
   glm::dvec3 spacing{1.0}, origin{0.0};
-  bool rotated = false;  ///< a Direction other than the identity
+  glm::dmat3 axes{1.0};  ///< Direction (row-major in the file): column a is axis a's direction
   std::vector<VtiArray> arrays;
   std::optional<std::size_t> chosen;
   bool appended = false, appendedBase64 = false;

@@ -16,7 +16,9 @@
 #include "gui_test_util.h"
 #include "gui_tests.h"
 #include "io/image_io.h"
+#include "io/nrrd.h"
 #include "settings_panel.h"
+#include "slice_view.h"
 #include "turntable.h"
 
 using namespace voxplore;
@@ -183,6 +185,44 @@ class ViewTests : public QObject {
     QVERIFY(near(forwardOf(w), forward));
     QVERIFY(std::abs(glm::length(w.session().frame.camera.eye - centre) - distance) <
             1e-9 * distance);
+  }
+
+  void patientViewsAreNamedBySidesAndLookAlongTheWorld() {
+    // An LPS volume turned 30 degrees about the superior axis.
+    QTemporaryDir dir;
+    const std::string path = dir.filePath("oblique.nrrd").toStdString();
+    {
+      Volume v({12, 10, 8}, VoxelType::UInt8);
+      for (std::int64_t n = 0; n < v.voxelCount(); ++n) v.data()[n] = std::uint8_t(n % 7 * 30);
+      v.finalize();
+      const double c = std::cos(0.5235987755982988), s = std::sin(0.5235987755982988);
+      v.setDirection(glm::dmat3(glm::dvec3(c, s, 0), glm::dvec3(-s, c, 0), glm::dvec3(0, 0, 1)));
+      v.setPatientAxes(PatientAxes::LPS);
+      writeNrrd(v, path);
+    }
+    MainWindow w;
+    QVERIFY(test::showWindow(w, 1000, 760));
+    test::openAndConverge(w, QString::fromStdString(path));
+    QVERIFY(w.volume()->oriented());
+    const glm::dmat3 r = w.volume()->direction();
+    auto worldForward = [&] { return r * forwardOf(w); };
+    QAction* fromRight = actionNamed(w, "From Right (Look Along +X)");
+    QVERIFY(fromRight);
+    fromRight->trigger();
+    QVERIFY(near(worldForward(), {1, 0, 0}));
+    QVERIFY(near(r * glm::normalize(w.session().frame.camera.up), {0, 0, 1}));
+    // Seen from the feet, anterior (LPS -y) is up.
+    QAction* fromInferior = actionNamed(w, "From Inferior (Look Along +Z)");
+    QVERIFY(fromInferior);
+    fromInferior->trigger();
+    QVERIFY(near(worldForward(), {0, 0, 1}));
+    QVERIFY(near(r * glm::normalize(w.session().frame.camera.up), {0, -1, 0}));
+    QCOMPARE(w.sliceView(2)->label().section(' ', 0, 0), QString("Axial"));
+    QCOMPARE(w.sliceView(0)->label().section(' ', 0, 0), QString("Sagittal"));
+    // The sample, without patient axes, names the views by axes again.
+    test::openAndConverge(w, kBuiltinSamplePath);
+    QVERIFY(actionNamed(w, "Look Along +X"));
+    QCOMPARE(w.sliceView(2)->label().section(' ', 0, 0), QString("Z"));
   }
 
   void theLegendTogglesAndIsRemembered() {

@@ -109,7 +109,7 @@ std::vector<Malformed> cases() {
                {"spacingneg.nrrd", "spacing[0] = -1"}});
   c.push_back({"oblique.nrrd",
                bytes(nrrd(kGood + "space directions: (1,1,0) (0,1,0) (0,0,1)\n")),
-               {"oblique.nrrd", "axis-aligned"}});
+               {"oblique.nrrd", "not perpendicular"}});
   c.push_back({"dirs2.nrrd",
                bytes(nrrd(kGood + "space directions: (1,0,0) (0,1,0)\n")),
                {"dirs2.nrrd", "3 vectors"}});

@@ -226,9 +226,10 @@ TEST(MetaImage, TwoDImagesAreOneSliceAndFourDOfOneFrameAreVolumes) {
   EXPECT_TRUE(frame.notes().empty());
 }
 
-TEST(MetaImage, ANonIdentityMatrixIsKeptAndNotedButNotApplied) {
+TEST(MetaImage, ADiagonalMatrixFlipsAxesAndLeavesNoRotation) {
   TempDir dir;
-  const std::string voxels(60, '\3');
+  std::string voxels(60, '\3');
+  voxels[0] = 7;  // voxel (0, 0, 0) of the file
   test::writeBytes(dir.file("id.mha"),
                    test::metaHeader("MET_UCHAR", "5 4 3", "LOCAL",
                                     "TransformMatrix = 1 0 0 0 1 0 0 0 1\n"
@@ -236,16 +237,20 @@ TEST(MetaImage, ANonIdentityMatrixIsKeptAndNotedButNotApplied) {
                        voxels);
   EXPECT_TRUE(loadVolume(dir.file("id.mha")).notes().empty());
   EXPECT_FALSE(probeVolume(dir.file("id.mha")).direction.has_value());
+  EXPECT_EQ(probeVolume(dir.file("id.mha")).patientAxes, PatientAxes::LPS);
   test::writeBytes(
       dir.file("lps.mha"),
       test::metaHeader("MET_UCHAR", "5 4 3", "LOCAL", "TransformMatrix = -1 0 0 0 -1 0 0 0 1\n") +
           voxels);
   const Volume v = loadVolume(dir.file("lps.mha"));
-  ASSERT_EQ(v.notes().size(), 1u);
-  EXPECT_NE(v.notes()[0].find("the orientation is not applied"), std::string::npos);
+  EXPECT_TRUE(v.notes().empty());
+  EXPECT_FALSE(v.oriented());
+  EXPECT_EQ(v.origin(), glm::dvec3(-4, -3, 0));
+  EXPECT_EQ(v.at(4, 3, 0), 7);
   const VolumeHeader h = probeVolume(dir.file("lps.mha"));
-  ASSERT_TRUE(h.direction.has_value());
-  EXPECT_EQ(*h.direction, (std::array<double, 9>{-1, 0, 0, 0, -1, 0, 0, 0, 1}));
+  EXPECT_FALSE(h.direction.has_value());
+  EXPECT_EQ(h.origin, v.origin());
+  EXPECT_EQ(h.patientAxes, PatientAxes::None);
 }
 
 TEST(MetaImage, HeadersAreReadLeniently) {

@@ -137,7 +137,7 @@ TEST(Vtk, TheArrayIsChosenByNameOrScalarsOrFirst) {
   EXPECT_TRUE(d.header.compressed);
 }
 
-TEST(Vtk, ExtentOffsetsPlaceTheOriginAndARotationIsNotedNotApplied) {
+TEST(Vtk, ExtentOffsetsPlaceTheOriginAndARotationIsApplied) {
   TempDir dir;
   const VtkGrid g;
   const auto a = test::vtkRamp("v", test::vtkTypes()[0], 60);
@@ -147,13 +147,23 @@ TEST(Vtk, ExtentOffsetsPlaceTheOriginAndARotationIsNotedNotApplied) {
   expectSameAsNrrd(dir, "offset.vti", test::vtiFile(g, {a}, o), g, a);
   o.direction = "1 0 0 0 1 0 0 0 1";
   expectSameAsNrrd(dir, "identity.vti", test::vtiFile(g, {a}, o), g, a);
-  o.direction = "0 1 0 -1 0 0 0 0 1";
+  // Row-major: index axis 0 runs along world y, axis 1 along -x (a rotation about z).
+  o.direction = "0 -1 0 1 0 0 0 0 1";
   const std::string path = dir.file("rotated.vti");
   test::writeBytes(path, test::vtiFile(g, {a}, o));
   const Volume v = loadVolume(path);
-  ASSERT_EQ(v.notes().size(), 1u);
-  EXPECT_EQ(v.notes()[0],
-            "the file's Direction (orientation) is not applied: the volume opens in index order");
+  EXPECT_TRUE(v.notes().empty());
+  ASSERT_TRUE(v.oriented());
+  EXPECT_EQ(v.direction()[0], glm::dvec3(0, 1, 0));
+  EXPECT_EQ(v.direction()[1], glm::dvec3(-1, 0, 0));
+  // The extent's start is along the rotated axes: voxel 0 sits at Origin + D (10 sx, 0, -4 sz),
+  // where the writer's Origin is the grid's origin less (10 sx, 0, -4 sz).
+  const glm::dvec3 origin(g.origin[0] - 10 * g.spacing[0], g.origin[1],
+                          g.origin[2] + 4 * g.spacing[2]);
+  const glm::dvec3 start = v.worldPoint(v.origin());
+  EXPECT_NEAR(start.x, origin.x, 1e-12);
+  EXPECT_NEAR(start.y, origin.y + 10 * g.spacing[0], 1e-12);
+  EXPECT_NEAR(start.z, origin.z - 4 * g.spacing[2], 1e-12);
 }
 
 TEST(Vtk, DetectionByContentWithoutTheExtension) {
