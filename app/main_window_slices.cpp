@@ -56,7 +56,8 @@ void MainWindow::buildCentre() {
       Probe p;
       p.hit = p.hasValue = true;
       p.index = glm::dvec3(double(v[0]), double(v[1]), double(v[2]));
-      p.world = volume_->origin() + p.index * volume_->spacing();
+      // The world position (model section 1), as the 3D view's probe shows it.
+      p.world = volume_->worldPoint(volume_->origin() + p.index * volume_->spacing());
       p.value = volume_->at(v[0], v[1], v[2]);
       hover_.reset();  // the 3D view's answers are not for this position
       probe_->cancel();

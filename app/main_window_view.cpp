@@ -47,7 +47,11 @@ void MainWindow::buildProbe() {
   statusBar()->addPermanentWidget(probeLabel_);
   probe_ = new CursorProbe(this);
   connect(probe_, &CursorProbe::probed, this, [this](const Probe& p) {
-    if (hover_) probeLabel_->setText(probeText(p, view_->worldUnit()));
+    if (!hover_) return;
+    // The probe's point is in the volume's frame; the status bar shows it in the world.
+    Probe shown = p;
+    if (volume_) shown.world = volume_->worldPoint(p.world);
+    probeLabel_->setText(probeText(shown, view_->worldUnit()));
   });
   connect(view_, &widgets::RenderView::hoverMoved, this, [this](QPointF at) {
     hover_ = at;

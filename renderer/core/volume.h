@@ -107,8 +107,10 @@ class Volume {
   /// Sets R; throws Error unless it is a rotation (orthonormal, determinant +1) within 1e-6.
   void setDirection(const glm::dmat3& r);
   bool oriented() const { return oriented_; }
-  /// The world point of a point of the volume's frame.
-  glm::dvec3 worldPoint(glm::dvec3 p) const { return origin_ + direction_ * (p - origin_); }
+  /// The world point of a point of the volume's frame (the point itself when not oriented).
+  glm::dvec3 worldPoint(glm::dvec3 p) const {
+    return oriented_ ? origin_ + direction_ * (p - origin_) : p;
+  }
   /// A world direction in the volume's frame (R^T v).
   glm::dvec3 frameDirection(glm::dvec3 v) const;
   PatientAxes patientAxes() const { return patientAxes_; }

@@ -219,10 +219,11 @@ class ViewTests : public QObject {
     QVERIFY(near(r * glm::normalize(w.session().frame.camera.up), {0, -1, 0}));
     QCOMPARE(w.sliceView(2)->label().section(' ', 0, 0), QString("Axial"));
     QCOMPARE(w.sliceView(0)->label().section(' ', 0, 0), QString("Sagittal"));
-    // The sample, without patient axes, names the views by axes again.
-    test::openAndConverge(w, kBuiltinSamplePath);
-    QVERIFY(actionNamed(w, "Look Along +X"));
-    QCOMPARE(w.sliceView(2)->label().section(' ', 0, 0), QString("Z"));
+    // The sample has no patient axes: views and slices are named by axes.
+    MainWindow plain;
+    QVERIFY(showSample(plain, 1000, 760));
+    QVERIFY(actionNamed(plain, "Look Along +X"));
+    QCOMPARE(plain.sliceView(2)->label().section(' ', 0, 0), QString("Z"));
   }
 
   void theLegendTogglesAndIsRemembered() {
