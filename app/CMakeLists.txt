@@ -1,7 +1,7 @@
 # The `voxplore` binary: the desktop application and the headless subcommands.
 
 # What the subcommands share: argument parsing and the progress bar.
-add_library(voxplore_cli_common STATIC cli_args.cpp progress_bar.cpp turntable.cpp)
+add_library(voxplore_cli_common STATIC cli_args.cpp cli_time.cpp progress_bar.cpp turntable.cpp)
 target_include_directories(voxplore_cli_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(voxplore_cli_common PUBLIC voxplore::renderer PRIVATE voxplore::warnings)
 

@@ -13,6 +13,7 @@
 #include "bench/bench.h"
 #include "cli_args.h"
 #include "cli_render.h"
+#include "cli_time.h"
 #include "core/error.h"
 #include "core/image.h"
 #include "core/parse.h"
@@ -57,14 +58,19 @@ const char* kUsage =
     "(default: 80% of physical memory).\n";
 
 const char* kInfoHelp =
-    "Usage: voxplore info FILE [--raw DIMS:TYPE[:SPACING]] [--dataset /path] [--json]\n"
+    "Usage: voxplore info FILE [--raw DIMS:TYPE[:SPACING]] [--dataset /path] [--time T] "
+    "[--json]\n"
     "\n"
     "Prints dims, voxel type, spacing, origin, value range, NaN count, memory, compression, the\n"
     "data files a header names, a direction matrix not applied, and a histogram summary. For an\n"
     "HDF5 file without --dataset, lists its 3D datasets; for a VTK file, its encoding and\n"
-    "arrays.\n"
+    "arrays. For a time series (numbered files such as step_0000.nrrd, a folder of them, or a\n"
+    "4D file), the step count and pattern; every step must match step 0's dims, type and\n"
+    "spacing.\n"
     "  --raw 256x256x108:int16le:0.957,0.957,1.5   describe a headerless raw file\n"
     "  --dataset /group/name                        the HDF5 dataset (VTK: array) to read\n"
+    "  --time T                                     describe time step T of a series (default:\n"
+    "                                               the file given, or step 0)\n"
     "  --json                                       print one JSON object\n";
 
 const char* kRenderHelp =
@@ -76,6 +82,8 @@ const char* kRenderHelp =
     "  --session S.voxplore       render a saved session\n"
     "  --raw DIMS:TYPE[:SPACING]  headerless raw input, e.g. 256x256x108:int16le:0.957,0.957,1.5\n"
     "  --dataset /path            HDF5 dataset (VTK: the array's name)\n"
+    "  --time T                   time step T of a series (numbered files, a folder of them,\n"
+    "                             or a 4D file; default: the file given, or step 0)\n"
     "  --tf TF.json | --preset NAME   transfer function (presets: ct-bone, ct-skin-bone,\n"
     "                             mri-brain, grayscale, cool-warm, viridis)\n"
     "  --size WxH                 image size (default 512x512)\n"
@@ -153,6 +161,7 @@ LoadOptions loadOptionsFrom(const Args& args) {
   LoadOptions o;
   if (args.has("--raw")) o.raw = parseRawDescriptor(args.get("--raw"));
   o.dataset = args.get("--dataset");
+  o.time = timeOption(args);
   return o;
 }
 
@@ -173,7 +182,8 @@ double histogramPercentile(const Histogram& h, double p) {
 
 /// A VTK file's encoding and arrays, for info; nothing for other formats.
 std::optional<VtkDescription> vtkDescription(const std::string& path, const Args& args) {
-  if (args.has("--raw")) return std::nullopt;
+  std::error_code ec;
+  if (args.has("--raw") || std::filesystem::is_directory(path, ec)) return std::nullopt;
   const VolumeFormat f = detectVolumeFormat(path, false);
   if (f == VolumeFormat::VtkLegacy) return describeVtkLegacy(path, args.get("--dataset"));
   if (f == VolumeFormat::VtkImageData) return describeVti(path, args.get("--dataset"));
@@ -206,7 +216,7 @@ int cmdInfo(const std::vector<std::string>& argv, std::ostream& out) {
     out << kInfoHelp;
     return 0;
   }
-  Args args(argv, "info", {"--raw", "--dataset"}, {"--json"});
+  Args args(argv, "info", {"--raw", "--dataset", "--time"}, {"--json"});
   if (args.positional().size() != 1)
     fail("voxplore info: give exactly one FILE (see voxplore info --help)");
   const std::string path = args.positional()[0];
@@ -237,6 +247,10 @@ int cmdInfo(const std::vector<std::string>& argv, std::ostream& out) {
     return 0;
   }
   LoadOptions o = loadOptionsFrom(args);
+  // A series: its steps, each checked against step 0 before any voxels are read.
+  const TimeSeriesInfo series = describeTimeSeries(path, o);
+  checkTimeSeriesSteps(path, o);
+  const std::size_t step = shownStep(series, o.time);
   ProgressBar bar("loading");
   o.progress = bar.callback();
   const auto t = Clock::now();
@@ -271,6 +285,7 @@ int cmdInfo(const std::vector<std::string>& argv, std::ostream& out) {
     if (!header.dataFiles.empty()) j["data_files"] = header.dataFiles;
     if (header.direction) j["direction"] = *header.direction;
     j["load_ms"] = loadMs;
+    j["time"] = timeSeriesJson(series, step);
     if (vtk) j.update(vtkJson(*vtk));
     out << j.dump(2) << "\n";
     return 0;
@@ -286,6 +301,7 @@ int cmdInfo(const std::vector<std::string>& argv, std::ostream& out) {
       << "  range     " << v.minValue() << " to " << v.maxValue() << "\n"
       << "  NaN/Inf   " << v.nonFiniteCount() << "\n"
       << "  memory    " << formatBytes(double(v.bytes())) << "\n";
+  printTimeSeries(series, step, out);
   if (vtk) printVtkDescription(*vtk, out);
   if (header.compressed) out << "  compressed yes\n";
   if (!header.dataFiles.empty()) out << "  data      " << header.dataFiles << "\n";
@@ -308,6 +324,7 @@ int cmdInfo(const std::vector<std::string>& argv, std::ostream& out) {
     out << "\n";
   }
   for (const auto& n : v.notes()) out << "  note      " << n << "\n";
+  for (const auto& n : series.notes) out << "  note      " << n << "\n";
   return 0;
 }
 
@@ -329,7 +346,8 @@ Args renderArgs(const std::vector<std::string>& argv) {
                                "--crop",       "--clip-plane",
                                "--mode",       "--turntable",
                                "--iso",        "--iso-opacity",
-                               "--slice",      "--slice-color"},
+                               "--slice",      "--slice-color",
+                               "--time"},
               {"--stats", "--transparent", "--pre-integration", "--no-bvh", "--capped"});
 }
 
@@ -513,6 +531,7 @@ int cmdRender(const std::vector<std::string>& argv, std::ostream& out, std::ostr
     if (args.has("--raw")) session.volume.raw = parseRawDescriptor(args.get("--raw"));
     if (args.has("--dataset")) session.volume.dataset = args.get("--dataset");
   }
+  if (args.has("--time")) session.volume.time = timeOption(args);
 
   // Load.
   const auto tLoad = Clock::now();

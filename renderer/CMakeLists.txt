@@ -47,6 +47,7 @@ add_library(voxplore_renderer
   io/raw_import.cpp
   io/spatial_unit.cpp
   io/tiff_stack_reader.cpp
+  io/time_series.cpp
   io/volume_io.cpp
   io/volume_ops.cpp
   io/vtk_legacy.cpp

@@ -30,6 +30,7 @@ voxplore_test(io_tests SOURCES
   io/nrrd_test.cpp
   io/metaimage_test.cpp
   io/nifti_test.cpp
+  io/time_series_test.cpp
   io/raw_test.cpp
   io/raw_import_test.cpp
   io/spatial_unit_test.cpp
@@ -75,6 +76,7 @@ voxplore_test(session_tests LABELS unit_tsan SOURCES
   cli/cli_test.cpp
   cli/vtk_cli_test.cpp
   cli/cli_slices_test.cpp
+  cli/cli_time_test.cpp
   bench/bench_test.cpp
   LIBS voxplore_cli ZLIB::ZLIB)
 

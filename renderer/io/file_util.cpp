@@ -147,6 +147,13 @@ std::vector<std::uint8_t> readHead(const std::string& path, std::size_t maxBytes
   return head;
 }
 
+std::string timeStepRange(std::size_t steps, std::size_t time, const std::string& holder) {
+  if (steps == 1)
+    return format("time step ", time, " is out of range: ", holder, " holds one step (0)");
+  return format("time step ", time, " is out of range: ", holder, " holds ", steps, " steps (0 to ",
+                steps - 1, ")");
+}
+
 void swapBytes(std::uint8_t* data, std::uint64_t n, std::size_t size) {
   if (size <= 1) return;
   tbb::parallel_for(tbb::blocked_range<std::uint64_t>(0, n, 1 << 16),

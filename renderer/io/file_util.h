@@ -51,6 +51,11 @@ bool isGzipFile(const std::string& path);
 /// Reads the start of a file (at most `maxBytes`), gunzipping it when it is gzip.
 std::vector<std::uint8_t> readHead(const std::string& path, std::size_t maxBytes);
 
+/// "time step T is out of range: the file holds N steps (0 to N-1)", for readers of files with
+/// time steps (the caller puts the file's name first).
+std::string timeStepRange(std::size_t steps, std::size_t time,
+                          const std::string& holder = "the file");
+
 /// Swaps the bytes of n elements of size `size` in place.
 void swapBytes(std::uint8_t* data, std::uint64_t n, std::size_t size);
 
@@ -83,6 +88,11 @@ class PayloadBuffer {
                 std::uint64_t extraBytes = 0);
   std::uint8_t* data() { return dst_; }
   std::uint64_t bytes() const { return bytes_; }
+  /// "time step T is out of range: the file holds N steps (0 to N-1)", for readers of files with
+  /// time steps (the caller puts the file's name first).
+  std::string timeStepRange(std::size_t steps, std::size_t time,
+                            const std::string& holder = "the file");
+
   /// Swaps the bytes when `swap`, converts a foreign type (with a note) and returns the volume.
   Volume finish(bool swap);
 

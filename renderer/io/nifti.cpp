@@ -124,7 +124,8 @@ struct NiftiLayout {
   bool swap = false, gzip = false;
   std::string dataPath;
   std::uint64_t voxOffset = 0;
-  std::int64_t extraVolumes = 1;
+  std::int64_t extraVolumes = 1;  ///< dim[4] x ... x dim[7]: the time steps, one volume each
+  std::uint64_t stepBytes = 0;
   bool rotated = false;
   std::string orientationNote;  ///< why the sform or qform was not used, or empty
   double slope = 1, inter = 0;
@@ -166,6 +167,10 @@ NiftiLayout parseNiftiHeader(const std::string& path) {
   if (bitpix != static_cast<int>(8 * fileTypeSize(type)))
     fail(what, ": bitpix = ", bitpix, ", must be ", 8 * fileTypeSize(type), " for datatype ",
          datatype);
+  const std::uint64_t stepBytes = checkedVolumeBytes(dims, fileTypeSize(type), what);
+  if (static_cast<std::uint64_t>(extraVolumes) > (std::uint64_t{1} << 62) / stepBytes)
+    fail(what, ": dim[4] = ", extraVolumes, " time steps of ", stepBytes,
+         " bytes each overflow 64 bits");
 
   glm::dvec3 spacing(1.0);
   for (int a = 0; a < 3; ++a) {
@@ -257,6 +262,7 @@ NiftiLayout parseNiftiHeader(const std::string& path) {
   l.dataPath = dataPath;
   l.voxOffset = voxOffset;
   l.extraVolumes = extraVolumes;
+  l.stepBytes = stepBytes;
   l.rotated = rotated;
   l.orientationNote = orientationNote;
   l.slope = slope;
@@ -269,16 +275,25 @@ NiftiLayout parseNiftiHeader(const std::string& path) {
 
 }  // namespace
 
-Volume readNifti(const std::string& path, const Progress& progress) {
+Volume readNifti(const std::string& path, const Progress& progress, std::size_t time) {
   const std::string what = baseName(path);
   const NiftiLayout l = parseNiftiHeader(path);
-  Volume volume =
-      l.gzip
-          ? loadPayload(l.dataPath, 0, l.voxOffset, true, l.dims, l.type, l.swap, what, progress)
-          : loadPayload(l.dataPath, l.voxOffset, 0, false, l.dims, l.type, l.swap, what, progress);
-  if (l.extraVolumes > 1)
-    volume.notes().push_back(
-        format("the file holds ", l.extraVolumes, " volumes; the first is shown"));
+  const auto steps = static_cast<std::size_t>(l.extraVolumes);
+  if (time >= steps) fail(what, ": ", timeStepRange(steps, time));
+  if (steps > 1 && !l.gzip) {
+    // Every step must be there, not only the one asked for.
+    const std::uint64_t size = fileSize(l.dataPath);
+    const std::uint64_t total = l.stepBytes * steps;
+    if (l.voxOffset > size || size - l.voxOffset < total)
+      fail(what, ": declares ", steps, " time steps of ", l.stepBytes, " bytes at byte ",
+           l.voxOffset, " but ", baseName(l.dataPath), " holds only ", size, " bytes");
+  }
+  // Only this step's bytes are read: a seek, or (gzip) the steps before it inflated and dropped.
+  const std::uint64_t before = l.stepBytes * time;
+  Volume volume = l.gzip ? loadPayload(l.dataPath, 0, l.voxOffset + before, true, l.dims, l.type,
+                                       l.swap, what, progress)
+                         : loadPayload(l.dataPath, l.voxOffset + before, 0, false, l.dims, l.type,
+                                       l.swap, what, progress);
   if (l.rotated)
     volume.notes().push_back(
         "the file's orientation is not axis-aligned; voxels are shown in index order");
@@ -306,6 +321,7 @@ VolumeHeader probeNifti(const std::string& path) {
   const bool flipped[3] = {l.sign[0] < 0, l.sign[1] < 0, l.sign[2] < 0};
   h.origin = originAfterFlips(l.origin, l.dims, l.spacing, flipped);
   h.compressed = l.gzip;
+  h.timeSteps = static_cast<std::size_t>(l.extraVolumes);
   return h;
 }
 

@@ -12,7 +12,10 @@
 namespace voxplore {
 
 /// Reads a NIfTI-1 file; validates the header before allocating; throws Error with one sentence.
-Volume readNifti(const std::string& path, const Progress& progress = {});
+/// A 4D file (dim[0] = 4, dim[4] = T; higher dims count on as more steps) holds time steps:
+/// `time` chooses one, and only its bytes are read (gzip: the steps before it inflated and
+/// dropped).
+Volume readNifti(const std::string& path, const Progress& progress = {}, std::size_t time = 0);
 /// The header only (dims, type, spacing), with readNifti's header checks; the voxel data
 /// (its size, a missing .img) is not checked.
 VolumeHeader probeNifti(const std::string& path);

@@ -83,20 +83,24 @@ std::int64_t parseInteger(const std::string& token, const std::string& what,
   return *v;
 }
 
-/// Parses "(a,b,c)" vectors, or "none".
+/// Parses "(a,b,c)" vectors, or "none"; `noneAt` gets the entry index of the first "none"
+/// (counting vectors and nones), or -1.
 std::vector<glm::dvec3> parseVectors(const std::string& value, const std::string& what,
-                                     const std::string& field, bool* hasNone) {
+                                     const std::string& field, int* noneAt) {
   std::vector<glm::dvec3> out;
   std::size_t pos = 0;
-  *hasNone = false;
+  *noneAt = -1;
+  int entries = 0;
   while (true) {
     pos = value.find_first_not_of(" \t", pos);
     if (pos == std::string::npos) break;
     if (value.compare(pos, 4, "none") == 0) {
-      *hasNone = true;
+      if (*noneAt < 0) *noneAt = entries;
+      ++entries;
       pos += 4;
       continue;
     }
+    ++entries;
     if (value[pos] != '(') fail(what, ": ", field, " = '", value, "' is not a list of vectors");
     const auto close = value.find(')', pos);
     if (close == std::string::npos) fail(what, ": ", field, " has an unclosed '('");
@@ -124,6 +128,8 @@ namespace {
 struct NrrdLayout {
   FileType type;
   Dims dims;
+  std::size_t steps = 1;  ///< the time axis of a 4D file (its fourth axis), else 1
+  std::uint64_t stepBytes = 0, totalBytes = 0;  ///< one step's and all steps' voxel bytes
   bool gzip = false, swap = false;
   glm::dvec3 spacing{1.0}, origin{0.0};
   std::array<bool, 3> flip{false, false, false};
@@ -205,19 +211,40 @@ NrrdFields parseFields(const std::string& header, const std::string& what) {
   return fields;
 }
 
-/// dimension (must be 3) and sizes.
-Dims parseSizes(const NrrdFields& fields) {
+/// A 4D file's kinds, when given: the first three axes are space, the fourth time (a vector or
+/// colour axis first is not a time series).
+void checkKinds(const NrrdFields& fields) {
+  const std::string* k = fields.find("kinds");
+  if (!k) return;
+  const auto kinds = splitWords(*k);
+  if (kinds.size() != 4) fail(fields.what, ": kinds has ", kinds.size(), " entries, must be 4");
+  for (std::size_t a = 0; a < 3; ++a) {
+    const std::string kind = asciiLower(kinds[a]);
+    if (kind != "domain" && kind != "space" && kind != "???" && kind != "none")
+      fail(fields.what, ": kinds[", a, "] = '", kinds[a],
+           "'; Voxplore reads 4D files whose first three axes are space and the fourth time");
+  }
+}
+
+/// dimension (3, or 4 with time as the fourth axis) and sizes.
+void parseSizes(const NrrdFields& fields, NrrdLayout& l) {
   const std::string& what = fields.what;
   const std::int64_t dimension = parseInteger(fields.required("dimension"), what, "dimension");
-  if (dimension != 3) fail(what, ": dimension = ", dimension, ", must be 3");
+  if (dimension != 3 && dimension != 4)
+    fail(what, ": dimension = ", dimension, ", must be 3 (a volume) or 4 (volumes over time)");
   const auto sizeWords = splitWords(fields.required("sizes"));
-  if (sizeWords.size() != 3) fail(what, ": sizes has ", sizeWords.size(), " entries, must be 3");
-  Dims dims;
-  for (int a = 0; a < 3; ++a) {
-    dims[a] = parseInteger(sizeWords[static_cast<std::size_t>(a)], what, format("sizes[", a, "]"));
-    if (dims[a] <= 0) fail(what, ": sizes[", a, "] = ", dims[a], ", must be > 0");
+  if (sizeWords.size() != static_cast<std::size_t>(dimension))
+    fail(what, ": sizes has ", sizeWords.size(), " entries, must be ", dimension);
+  for (int a = 0; a < static_cast<int>(dimension); ++a) {
+    const std::int64_t n =
+        parseInteger(sizeWords[static_cast<std::size_t>(a)], what, format("sizes[", a, "]"));
+    if (n <= 0) fail(what, ": sizes[", a, "] = ", n, ", must be > 0");
+    if (a < 3)
+      l.dims[a] = n;
+    else
+      l.steps = static_cast<std::size_t>(n);
   }
-  return dims;
+  if (dimension == 4) checkKinds(fields);
 }
 
 /// True for gzip encoding, false for raw.
@@ -247,15 +274,18 @@ bool parseEndian(const NrrdFields& fields, FileType type) {
 /// Spacing and flips from space directions (axis-aligned only) or spacings, and space origin.
 void parseGeometry(const NrrdFields& fields, NrrdLayout& l) {
   const std::string& what = fields.what;
+  const bool fourD = splitWords(fields.required("sizes")).size() == 4;
   if (fields.find("space directions") && fields.find("spacings"))
     for (const auto& w : splitWords(*fields.find("spacings")))
       if (asciiLower(w) != "nan")
         fail(what,
              ": gives both space directions and spacings; NRRD allows spacings only as nan then");
   if (const std::string* sd = fields.find("space directions")) {
-    bool none = false;
-    const auto vectors = parseVectors(*sd, what, "space directions", &none);
+    int noneAt = -1;
+    const auto vectors = parseVectors(*sd, what, "space directions", &noneAt);
     if (vectors.size() != 3) fail(what, ": space directions must give 3 vectors");
+    if (fourD && noneAt != 3)
+      fail(what, ": space directions must give 3 vectors and then none for the time axis");
     for (int a = 0; a < 3; ++a) {
       const glm::dvec3& v = vectors[static_cast<std::size_t>(a)];
       for (int b = 0; b < 3; ++b)
@@ -268,7 +298,9 @@ void parseGeometry(const NrrdFields& fields, NrrdLayout& l) {
     }
   } else if (const std::string* sp = fields.find("spacings")) {
     const auto words = splitWords(*sp);
-    if (words.size() != 3) fail(what, ": spacings has ", words.size(), " entries, must be 3");
+    const std::size_t axes = fourD ? 4 : 3;  // a time axis's spacing is not used
+    if (words.size() != axes)
+      fail(what, ": spacings has ", words.size(), " entries, must be ", axes);
     for (int a = 0; a < 3; ++a) {
       l.spacing[a] =
           parseNumber(words[static_cast<std::size_t>(a)], what, format("spacings[", a, "]"));
@@ -278,8 +310,8 @@ void parseGeometry(const NrrdFields& fields, NrrdLayout& l) {
     if (!std::isfinite(l.spacing[a]) || l.spacing[a] <= 0.0)
       fail(what, ": spacing[", a, "] = ", l.spacing[a], ", must be finite and > 0");
   if (const std::string* so = fields.find("space origin")) {
-    bool none = false;
-    const auto vectors = parseVectors(*so, what, "space origin", &none);
+    int noneAt = -1;
+    const auto vectors = parseVectors(*so, what, "space origin", &noneAt);
     if (vectors.size() != 1) fail(what, ": space origin must be one vector");
     l.origin = vectors[0];
   }
@@ -325,7 +357,12 @@ void applySkips(const NrrdFields& fields, NrrdLayout& l) {
       ++l.offset;
     }
   }
-  const std::uint64_t bytes = checkedVolumeBytes(l.dims, fileTypeSize(l.type), what);
+  l.stepBytes = checkedVolumeBytes(l.dims, fileTypeSize(l.type), what);
+  if (l.steps > (std::uint64_t{1} << 62) / l.stepBytes)
+    fail(what, ": sizes[3] = ", l.steps, " time steps of ", l.stepBytes,
+         " bytes each overflow 64 bits");
+  l.totalBytes = l.stepBytes * l.steps;
+  const std::uint64_t bytes = l.totalBytes;
   if (const std::string* bs = fields.find("byte skip")) {
     const std::int64_t skip = parseInteger(*bs, what, "byte skip");
     if (skip == -1) {
@@ -353,7 +390,7 @@ NrrdLayout parseNrrdHeader(const std::string& path) {
   const NrrdFields fields = parseFields(header.text, what);
   NrrdLayout l;
   l.type = parseNrrdType(fields.required("type"), what);
-  l.dims = parseSizes(fields);
+  parseSizes(fields, l);
   l.gzip = parseEncoding(fields);
   l.swap = parseEndian(fields, l.type);
   parseGeometry(fields, l);
@@ -364,10 +401,23 @@ NrrdLayout parseNrrdHeader(const std::string& path) {
 
 }  // namespace
 
-Volume readNrrd(const std::string& path, const Progress& progress) {
+Volume readNrrd(const std::string& path, const Progress& progress, std::size_t time) {
   const NrrdLayout l = parseNrrdHeader(path);
-  Volume volume = loadPayload(l.dataPath, l.offset, l.inflatedSkip, l.gzip, l.dims, l.type, l.swap,
-                              baseName(path), progress);
+  const std::string what = baseName(path);
+  if (time >= l.steps) fail(what, ": ", timeStepRange(l.steps, time));
+  if (l.steps > 1 && !l.gzip) {
+    const std::uint64_t size = fileSize(l.dataPath);
+    if (l.offset > size || size - l.offset < l.totalBytes)
+      fail(what, ": declares ", l.steps, " time steps of ", l.stepBytes, " bytes at byte ",
+           l.offset, " but ", baseName(l.dataPath), " holds only ", size, " bytes");
+  }
+  // Only this step's bytes are read: a raw file seeks to them, a gzip stream inflates past the
+  // steps before it without keeping them.
+  const std::uint64_t before = l.stepBytes * time;
+  Volume volume = l.gzip ? loadPayload(l.dataPath, l.offset, l.inflatedSkip + before, true, l.dims,
+                                       l.type, l.swap, what, progress)
+                         : loadPayload(l.dataPath, l.offset + before, 0, false, l.dims, l.type,
+                                       l.swap, what, progress);
   volume.setSpacing(l.spacing);
   volume.setOrigin(l.origin);
   for (int a = 0; a < 3; ++a)
@@ -388,6 +438,7 @@ VolumeHeader probeNrrd(const std::string& path) {
   const bool flipped[3] = {l.flip[0], l.flip[1], l.flip[2]};
   h.origin = originAfterFlips(l.origin, l.dims, l.spacing, flipped);
   h.compressed = l.gzip;
+  h.timeSteps = l.steps;
   return h;
 }
 

@@ -12,9 +12,11 @@
 namespace voxplore {
 
 /// Reads a NRRD file; validates every field before allocating; throws Error with one sentence.
-Volume readNrrd(const std::string& path, const Progress& progress = {});
-/// The header only (dims, type, spacing), with readNrrd's header checks; the voxel data is
-/// not read or size-checked.
+/// A 4D file (`dimension: 4`, time the fourth axis) holds time steps: `time` chooses one, and
+/// only its bytes are read (raw: a seek; gzip: the steps before it inflated and dropped).
+Volume readNrrd(const std::string& path, const Progress& progress = {}, std::size_t time = 0);
+/// The header only (dims, type, spacing, time steps), with readNrrd's header checks; the voxel
+/// data is not read or size-checked.
 VolumeHeader probeNrrd(const std::string& path);
 
 /// The header of an attached little-endian NRRD (ending with its blank line), `encoding` "raw"

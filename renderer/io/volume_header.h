@@ -26,6 +26,8 @@ struct VolumeHeader {
   /// A direction matrix the file gives (row-major, as written) that Voxplore does not apply:
   /// set only when it is not the identity.
   std::optional<std::array<double, 9>> direction;
+  /// Volumes over time: the steps of a 4D file or of a series of numbered files (1: a volume).
+  std::size_t timeSteps = 1;
 
   /// The voxels in memory; throws Error naming the format when the size overflows.
   std::uint64_t memoryBytes() const {

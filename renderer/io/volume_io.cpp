@@ -10,6 +10,7 @@
 #include "io/nifti.h"
 #include "io/nrrd.h"
 #include "io/tiff_stack_reader.h"
+#include "io/time_series.h"
 #include "io/vtk.h"
 #include "procedural/procedural.h"
 
@@ -60,7 +61,10 @@ VolumeFormat detectVolumeFormat(const std::string& path, bool rawGiven) {
   std::error_code ec;
   if (fs::is_directory(path, ec)) {
     if (isImageStackFolder(path)) return VolumeFormat::TiffStack;
-    fail(baseName(path), ": folder holds no .tif, .tiff or .png slices");
+    if (const auto series = findNumberedSeries(path))
+      return detectVolumeFormat(series->files.front(), false);
+    fail(baseName(path),
+         ": folder holds no .tif, .tiff or .png slices and no numbered volume files");
   }
   const std::string n = lowerName(path);
   if (n.ends_with(".nrrd") || n.ends_with(".nhdr")) return VolumeFormat::Nrrd;
@@ -148,28 +152,36 @@ VolumeHeader probeFile(const std::string& path, const LoadOptions& o) {
 }
 }  // namespace
 
-VolumeHeader probeVolume(const std::string& path, const LoadOptions& o) {
+VolumeHeader probeVolumeFile(const std::string& path, const LoadOptions& o) {
   VolumeHeader h = probeFile(path, o);
+  if (o.time && *o.time >= h.timeSteps)
+    fail(baseName(path), ": ", timeStepRange(h.timeSteps, *o.time));
   checkGeometry(path, h.dims, h.spacing, o.origin.value_or(h.origin));
   return h;
 }
 
-Volume loadVolume(const std::string& path, const LoadOptions& o) {
+Volume loadVolumeFile(const std::string& path, const LoadOptions& o) {
   Volume v;
   if (path == kBuiltinSamplePath) {
+    if (o.time && *o.time > 0) fail(path, ": ", timeStepRange(1, *o.time));
     v = builtinSampleVolume();
     if (o.origin) v.setOrigin(*o.origin);
     return v;
   }
-  switch (detectVolumeFormat(path, o.raw.has_value())) {
+  const VolumeFormat format = detectVolumeFormat(path, o.raw.has_value());
+  const std::size_t time = o.time.value_or(0);
+  // Readers of files with time steps check the step; a volume has one.
+  if (time > 0 && format != VolumeFormat::Nrrd && format != VolumeFormat::Nifti)
+    fail(baseName(path), ": ", timeStepRange(1, time));
+  switch (format) {
     case VolumeFormat::Raw:
       v = readRaw(path, *o.raw, o.progress);
       break;
     case VolumeFormat::Nrrd:
-      v = readNrrd(path, o.progress);
+      v = readNrrd(path, o.progress, time);
       break;
     case VolumeFormat::Nifti:
-      v = readNifti(path, o.progress);
+      v = readNifti(path, o.progress, time);
       break;
     case VolumeFormat::Hdf5:
       v = readHdf5(path, o.dataset, o.progress);
@@ -190,6 +202,46 @@ Volume loadVolume(const std::string& path, const LoadOptions& o) {
   if (o.origin) v.setOrigin(*o.origin);
   checkGeometry(path, v.dims(), v.spacing(), v.origin());
   return v;
+}
+
+namespace {
+/// The file of a numbered series that `o.time` (or the path itself) asks for; checked against
+/// step 0 when it is another.
+std::string seriesStepFile(const NumberedSeries& s, const std::string& path, const LoadOptions& o) {
+  std::error_code ec;
+  const std::size_t own = fs::is_directory(path, ec) ? 0 : stepOfFile(s, path);
+  const std::size_t t = o.time.value_or(own);
+  if (t >= s.files.size())
+    fail(baseName(path), ": ", timeStepRange(s.files.size(), t, format("the series ", s.pattern)));
+  LoadOptions one = o;
+  one.time.reset();
+  if (t != 0 && t != own)
+    checkSameLayout(probeVolumeFile(s.files.front(), one), s.files.front(),
+                    probeVolumeFile(s.files[t], one), s.files[t]);
+  return s.files[t];
+}
+}  // namespace
+
+VolumeHeader probeVolume(const std::string& path, const LoadOptions& o) {
+  if (!o.raw)
+    if (const auto s = findNumberedSeries(path)) {
+      LoadOptions one = o;
+      one.time.reset();
+      VolumeHeader h = probeVolumeFile(seriesStepFile(*s, path, o), one);
+      h.timeSteps = s->files.size();
+      return h;
+    }
+  return probeVolumeFile(path, o);
+}
+
+Volume loadVolume(const std::string& path, const LoadOptions& o) {
+  if (!o.raw)
+    if (const auto s = findNumberedSeries(path)) {
+      LoadOptions one = o;
+      one.time.reset();
+      return loadVolumeFile(seriesStepFile(*s, path, o), one);
+    }
+  return loadVolumeFile(path, o);
 }
 
 }  // namespace voxplore

@@ -237,6 +237,12 @@ Session sessionFromJson(const json& j, const std::string& what) {
     }
     s.volume.dataset = v.string("dataset", "");
     if (v.has("origin")) s.volume.origin = v.vec3("origin", {0, 0, 0});
+    if (v.has("time")) {
+      const json& t = v.at("time");
+      if (!t.is_number_integer() || t.get<std::int64_t>() < 0)
+        fail(what, ": volume.time must be a whole number >= 0 (a time step)");
+      s.volume.time = static_cast<std::size_t>(t.get<std::int64_t>());
+    }
   }
 
   FrameParams& f = s.frame;
@@ -332,6 +338,7 @@ json toJson(const Session& s) {
   }
   if (!s.volume.dataset.empty()) v["dataset"] = s.volume.dataset;
   if (s.volume.origin) v["origin"] = {s.volume.origin->x, s.volume.origin->y, s.volume.origin->z};
+  if (s.volume.time) v["time"] = *s.volume.time;
   j["volume"] = v;
   const FrameParams& f = s.frame;
   j["transferFunction"] = toJson(f.tf);

@@ -21,13 +21,16 @@ struct SessionVolume {
   std::optional<RawDescriptor> raw;  ///< headerless raw files only
   std::string dataset;               ///< HDF5 datasets only
   std::optional<glm::dvec3> origin;  ///< overrides the file's origin
+  /// The time step of a series (io/time_series.h); none: as loadVolume opens the path alone.
+  std::optional<std::size_t> time;
 
-  /// How loadVolume reads it (raw descriptor, dataset, origin; no progress callback).
+  /// How loadVolume reads it (raw descriptor, dataset, origin, time step; no progress callback).
   LoadOptions loadOptions() const {
     LoadOptions o;
     o.raw = raw;
     o.dataset = dataset;
     o.origin = origin;
+    o.time = time;
     return o;
   }
 };
