@@ -19,7 +19,7 @@ add_library(voxplore_gui STATIC gui.cpp animation_export.cpp main_window.cpp mai
             main_window_cut.cpp main_window_view.cpp main_window_slices.cpp main_window_measure.cpp
             measure_tool.cpp cursor_probe.cpp
             autosave.cpp camera_control.cpp file_memory.cpp
-            help.cpp screenshot_export.cpp volume_loader.cpp)
+            help.cpp screenshot_export.cpp volume_loader.cpp step_loader.cpp main_window_time.cpp)
 set_target_properties(voxplore_gui PROPERTIES AUTOMOC ON)
 target_include_directories(voxplore_gui PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(voxplore_gui PUBLIC voxplore::widgets voxplore_cli_common Qt6::Widgets Qt6::Concurrent PRIVATE voxplore::warnings)

@@ -40,6 +40,7 @@
 #include "screenshot_export.h"
 #include "scrolled_panel.h"
 #include "settings_panel.h"
+#include "step_loader.h"
 #include "tf_editor.h"
 #include "tf_toolbar.h"
 
@@ -90,6 +91,7 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
           });
   setUpAnimationExport();
   buildDocks();
+  buildTimeBar();
   buildMenus();
   buildStatusBar();
   connectView();
@@ -454,6 +456,7 @@ void MainWindow::startLoad(PendingLoad load) {
   // comes (no waiting on the UI thread).
   setState(WindowState::Loading);
   setStatus(StatusKind::Info, tr("Loading %1...").arg(QFileInfo(load.path).fileName()));
+  steps_->clear();  // steps of the series shown are not wanted any more
   loader_->load(load.path, load.volume, leafSize_);
   pending_ = std::move(load);
 }
@@ -499,6 +502,7 @@ void MainWindow::loadFinished(const LoadedVolume& r) {
     sessionPath_.clear();
     resetCamera();
   }
+  showSeries(load.path, r);
   showLoadedSession();
   // A recovered session is untitled and unsaved: saving asks for a name, never overwrites the
   // autosave file.
@@ -592,6 +596,7 @@ void MainWindow::bvhRebuilt(std::shared_ptr<FastRenderer> renderer, const QStrin
                 .arg(QLocale().formattedDataSize(qint64(renderer_->bvh().bytes()))));
   if (renderer_->bvh().leafSize() != leafSize_) rebuildBvh(leafSize_);  // changed meanwhile
   requestRender();
+  timeStepAfterRebuild();
 }
 
 void MainWindow::requestRender() {

@@ -27,6 +27,7 @@ class QLabel;
 class QMenu;
 class QProgressBar;
 class QPushButton;
+class QToolBar;
 
 namespace voxplore::widgets {
 class RenderView;
@@ -39,6 +40,7 @@ class LightingPanel;
 class RenderSettingsPanel;
 class DatasetBrowser;
 class CuttingPanel;
+class TimeBar;
 struct RenderSettings;
 }  // namespace voxplore::widgets
 
@@ -49,6 +51,8 @@ class Autosave;
 class CursorProbe;
 class MeasureTool;
 class ScreenshotExport;
+class StepLoader;
+struct LoadedStep;
 struct AnimationRequest;
 
 class MainWindow : public QMainWindow {
@@ -172,9 +176,20 @@ class MainWindow : public QMainWindow {
   /// Refreshes the overlay and progress bar from the renderer's status (also every 100 ms).
   void updateStatus();
 
+  /// A series' time bar (main_window_time.cpp); shown for a series only.
+  widgets::TimeBar* timeBar() const { return timeBar_; }
+  /// The steps of the volume's series (1: a volume) and the step on screen.
+  std::size_t timeSteps() const { return timeSteps_; }
+  std::size_t shownTimeStep() const { return shownStep_; }
+  /// Shows step t of the series: loaded and its BVH built in the background while the step
+  /// before stays on screen; the session keeps t (and is modified). timeStepShown follows.
+  void setTimeStep(std::size_t t);
+
  signals:
   void volumeLoaded();
   void sessionOpened();
+  /// A step of the series is on screen (its first frame requested).
+  void timeStepShown(int step);
   void errorShown(const QString& message);
   void exportFinished(bool ok, const QString& message);
   void animationFinished(bool ok, const QString& message);
@@ -306,7 +321,15 @@ class MainWindow : public QMainWindow {
   Autosave* autosave_ = nullptr;
   ScreenshotExport* export_ = nullptr;
   AnimationExport* animation_ = nullptr;
-  void setUpAnimationExport();  ///< (main_window_animation.cpp)
+  void setUpAnimationExport();                                  ///< (main_window_animation.cpp)
+  void buildTimeBar();                                          ///< (main_window_time.cpp)
+  void showSeries(const QString& path, const LoadedVolume& r);  ///< a load's series, if any
+  void stepLoaded(const LoadedStep& r);
+  void timeStepAfterRebuild();  ///< the slider's step follows once a BVH rebuild ends
+  widgets::TimeBar* timeBar_ = nullptr;
+  QToolBar* timeToolBar_ = nullptr;
+  StepLoader* steps_ = nullptr;
+  std::size_t timeSteps_ = 1, shownStep_ = 0;
 
   WindowState state_ = WindowState::Empty;
   std::optional<PendingLoad> pending_;  ///< while Loading

@@ -7,7 +7,9 @@
 
 #include "core/error.h"
 #include "io/spatial_unit.h"
+#include "io/time_series.h"
 #include "io/volume_io.h"
+#include "step_loader.h"
 
 namespace voxplore::app {
 
@@ -62,12 +64,12 @@ void VolumeLoader::load(const QString& path, const SessionVolume& spec, int leaf
       out.volume = std::make_shared<Volume>(loadVolume(p, o));
       if (job->cancel) fail("loading was cancelled");
       out.unit = spatialUnit(p);
-      // Integer data with fewer than 256 distinct levels gets one bin per level (no empty
-      // bins between the levels).
-      int bins = 256;
-      const double levels = out.volume->maxValue() - out.volume->minValue() + 1;
-      if (out.volume->type() != VoxelType::Float32 && levels < 256) bins = std::max(1, int(levels));
-      out.histogram = out.volume->histogram(bins);
+      if (p != kBuiltinSamplePath) {
+        const TimeSeriesInfo series = describeTimeSeries(p, o);
+        out.timeSteps = series.steps;
+        out.timeStep = spec.time.value_or(series.initialStep);
+      }
+      out.histogram = windowHistogram(*out.volume);
       out.renderer = std::make_shared<FastRenderer>(*out.volume, leafSize, [&](double f) {
         job->progress = 0.7 + 0.3 * f;
         return !job->cancel;

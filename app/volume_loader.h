@@ -25,9 +25,11 @@ struct LoadedVolume {
   std::shared_ptr<Volume> volume;
   std::shared_ptr<FastRenderer> renderer;
   Histogram histogram;
-  std::string unit;        ///< the spacing's unit as the file declares it ("mm"), or empty
-  std::string error;       ///< one sentence when loading failed
-  bool cancelled = false;  ///< the user (or a newer job) stopped it
+  std::string unit;           ///< the spacing's unit as the file declares it ("mm"), or empty
+  std::size_t timeSteps = 1;  ///< a series' steps (io/time_series.h), else 1
+  std::size_t timeStep = 0;   ///< the step loaded
+  std::string error;          ///< one sentence when loading failed
+  bool cancelled = false;     ///< the user (or a newer job) stopped it
 };
 
 class VolumeLoader : public QObject {

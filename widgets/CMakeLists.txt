@@ -16,7 +16,8 @@ add_library(voxplore_widgets STATIC
   settings_panel.cpp
   cutting_panel.cpp
   legend.cpp
-  dataset_browser.cpp)
+  dataset_browser.cpp
+  time_bar.cpp)
 add_library(voxplore::widgets ALIAS voxplore_widgets)
 set_target_properties(voxplore_widgets PROPERTIES AUTOMOC ON)
 target_include_directories(voxplore_widgets PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
