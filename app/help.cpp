@@ -147,6 +147,13 @@ sessions), which follow the slices as they move.</p>
 point the pixel shows, as the status bar's probe; a click on nothing is ignored). The length is
 shown in the volume's unit; Esc cancels a half-made ruler, and the Rulers panel lists the
 rulers and deletes them. Rulers are saved with the session and do not change the image.</p>
+<h3>Time series</h3>
+<p>A numbered file (<tt>step_0000.nrrd</tt>, <tt>t001.nii.gz</tt>, ...) opens with the other
+numbered files of its name and extension beside it as one series, as in ParaView; so do a
+folder of them and a 4D NRRD or NIfTI file. The time bar below the view then shows the step:
+drag its slider, or press play with a frame rate. Each step loads and builds its BVH in the
+background while the step before stays on screen; while playing the next step is read ahead
+when memory allows. The session keeps the step.</p>
 <h3>Sessions</h3>
 <p>File &gt; Save Session (Ctrl+S) writes the whole scene (volume, transfer function, camera,
 lighting, settings) to a <tt>.voxplore</tt> file; reopening it in a view of the same size shows

@@ -100,6 +100,7 @@ add_executable(gui_tests
   gui/gui_crop_test.cpp
   gui/gui_slice_display_test.cpp
   gui/gui_measure_test.cpp
+  gui/gui_time_test.cpp
   gui/gui_opaque_slices_test.cpp)
 set_target_properties(gui_tests PROPERTIES AUTOMOC ON)
 target_link_libraries(gui_tests PRIVATE voxplore_gui voxplore_cli voxplore::warnings Qt6::Test hdf5::hdf5)

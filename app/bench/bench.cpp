@@ -16,6 +16,7 @@
 
 #include "bench/accuracy.h"
 #include "bench/quadrature.h"
+#include "bench/series_bench.h"
 #include "cli_args.h"
 #include "core/error.h"
 #include "core/timing.h"
@@ -47,6 +48,7 @@ const char* kBenchHelp =
     "       voxplore bench --accuracy [--scene NAMES] [--session S.voxplore] [--out DIR] ...\n"
     "       voxplore bench --quadrature [--scene NAMES] [--session S.voxplore] [--size N]\n"
     "                      [--reference-step S]\n"
+    "       voxplore bench --series PATH|generate [--time T] [--steps N] [--size N] [--json F]\n"
     "\n"
     "Benchmarks the fast renderer on standard scenes and prints markdown tables:\n"
     "  per scene   median and min ms per frame over N orbit views (each view at every size\n"
@@ -87,7 +89,13 @@ const char* kBenchHelp =
     "integral discretised five ways (the model's segment-start samples, trapezoid, midpoint,\n"
     "trapezoid weighted by cell-face crossings, split at every cell face) at steps 0.5, 0.25 and\n"
     "0.125 in double precision, each as RMSE, max abs and pixels off by more than 1/255 against\n"
-    "the midpoint quadrature at --reference-step (default 1/128).\n";
+    "the midpoint quadrature at --reference-step (default 1/128).\n"
+    "\n"
+    "--series: steps through a time series (numbered files, a folder of them or a 4D file; or\n"
+    "'generate': N turbulence 256^3 steps written to a temporary folder) from step T (default\n"
+    "0), N steps (default 8), as the window does, and prints per step the time from request\n"
+    "to the first full frame at --size (default 512): load, histogram, BVH, frame; the target\n"
+    "is 500 ms a step.\n";
 
 struct SceneDef {
   std::string name;
@@ -746,10 +754,17 @@ int cmdBench(const std::vector<std::string>& argv, std::ostream& out, std::ostre
   }
   Args args(argv, "bench",
             {"--scene", "--size", "--views", "--threads", "--data", "--json", "--csv", "--out",
-             "--session", "--reference-step", "--leaf-sizes", "--crop", "--clip-plane"},
+             "--session", "--reference-step", "--leaf-sizes", "--crop", "--clip-plane", "--series",
+             "--steps", "--time"},
             {"--no-paper", "--no-accuracy", "--no-leaf-sizes", "--accuracy", "--quadrature"});
   if (!args.positional().empty())
     fail("voxplore bench: takes no positional arguments (see voxplore bench --help)");
+  if (args.has("--series")) {
+    const auto limit = threadLimit(args);
+    return seriesBench(args, out, err);
+  }
+  if (args.has("--time") || args.has("--steps"))
+    fail("voxplore bench: --time and --steps need --series");
   const bool accuracyReport = args.has("--accuracy");
   const bool quadratureStudyWanted = args.has("--quadrature");
   if (accuracyReport && quadratureStudyWanted)

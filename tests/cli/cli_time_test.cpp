@@ -112,6 +112,23 @@ TEST(CliTime, RenderOfStepTEqualsRenderOfItsFileAndTheSessionKeepsTheStep) {
   EXPECT_GT(compareImages(readImage(direct), readImage(again)).maxAbs, 0.0);
 }
 
+TEST(CliTime, BenchSeriesStepsThroughTheStepsAskedFor) {
+  test::TempDir dir;
+  writeSeries(dir, 3);
+  const std::string json = dir.file("series.json");
+  const Result r = run({"bench", "--series", dir.file("four.nrrd"), "--time", "1", "--steps", "5",
+                        "--size", "16", "--json", json});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("four.nrrd: 3 steps of 12 x 10 x 8 uint8"), std::string::npos) << r.out;
+  const auto j = nlohmann::json::parse(test::readBytes(json));
+  ASSERT_EQ(j["rows"].size(), 2u);  // steps 1 and 2: the series ends there
+  EXPECT_EQ(j["rows"][0]["step"], 1);
+  EXPECT_EQ(j["rows"][1]["step"], 2);
+  const Result bad = run({"bench", "--time", "1"});
+  EXPECT_NE(bad.code, 0);
+  EXPECT_NE(bad.err.find("--time and --steps need --series"), std::string::npos) << bad.err;
+}
+
 TEST(CliTime, ASessionsTimeRoundTripsAndAnOldSessionHasNone) {
   const char* old = R"({"format": "voxplore-session", "version": 1,
     "volume": {"path": "four.nrrd"},

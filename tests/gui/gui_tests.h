@@ -20,12 +20,14 @@ std::unique_ptr<QObject> makeCropHandleTests();
 std::unique_ptr<QObject> makeSliceDisplayTests();
 std::unique_ptr<QObject> makeMeasureTests();
 std::unique_ptr<QObject> makeOpaqueSliceTests();
+std::unique_ptr<QObject> makeTimeTests();
 
 /// Every class, in the order they run.
 inline std::vector<std::function<std::unique_ptr<QObject>()>> guiTestClasses() {
   return {makeWidgetTests,     makeWindowTests,       makeInteractionTests, makeLayoutTests,
           makeFileTests,       makeCutTests,          makeViewTests,        makeSliceTests,
-          makeCropHandleTests, makeSliceDisplayTests, makeMeasureTests,     makeOpaqueSliceTests};
+          makeCropHandleTests, makeSliceDisplayTests, makeMeasureTests,     makeOpaqueSliceTests,
+          makeTimeTests};
 }
 
 }  // namespace voxplore::test
