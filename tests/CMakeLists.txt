@@ -31,6 +31,7 @@ voxplore_test(io_tests SOURCES
   io/metaimage_test.cpp
   io/orientation_test.cpp
   io/nifti_test.cpp
+  io/time_series_test.cpp
   io/raw_test.cpp
   io/raw_import_test.cpp
   io/spatial_unit_test.cpp
@@ -77,6 +78,7 @@ voxplore_test(session_tests LABELS unit_tsan SOURCES
   cli/cli_test.cpp
   cli/vtk_cli_test.cpp
   cli/cli_slices_test.cpp
+  cli/cli_time_test.cpp
   bench/bench_test.cpp
   LIBS voxplore_cli ZLIB::ZLIB)
 
@@ -100,6 +102,7 @@ add_executable(gui_tests
   gui/gui_crop_test.cpp
   gui/gui_slice_display_test.cpp
   gui/gui_measure_test.cpp
+  gui/gui_time_test.cpp
   gui/gui_opaque_slices_test.cpp)
 set_target_properties(gui_tests PROPERTIES AUTOMOC ON)
 target_link_libraries(gui_tests PRIVATE voxplore_gui voxplore_cli voxplore::warnings Qt6::Test hdf5::hdf5)

@@ -29,6 +29,8 @@ struct VolumeHeader {
   std::optional<glm::dmat3> direction;
   /// The patient axes the file's world coordinates are in, when it says.
   PatientAxes patientAxes = PatientAxes::None;
+  /// Volumes over time: the steps of a 4D file or of a series of numbered files (1: a volume).
+  std::size_t timeSteps = 1;
 
   /// The voxels in memory; throws Error naming the format when the size overflows.
   std::uint64_t memoryBytes() const {
