@@ -49,6 +49,8 @@ pkg_check_modules(HWY REQUIRED IMPORTED_TARGET libhwy)
 # Debian 12's OpenImageIO CMake package names tool binaries of another package (openimageio-tools)
 # and fails without them; its pkg-config file is complete.
 pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
+# libnetcdf: NetCDF volumes (classic, 64-bit offset, CDF5 and NetCDF-4).
+pkg_check_modules(NETCDF REQUIRED IMPORTED_TARGET netcdf)
 
 find_package(Qt6 6.2 REQUIRED COMPONENTS Widgets Concurrent Test)
 

@@ -9,6 +9,8 @@ packages=(
   libglm-dev              # vector maths
   libopenimageio-dev      # image files and TIFF stacks
   libhdf5-dev             # HDF5 volumes
+  libnetcdf-dev           # NetCDF volumes: Unidata's reference library reads every variant
+                          # (classic, 64-bit offset, CDF5, NetCDF-4 on HDF5 with its filters)
   libgtest-dev libgmock-dev libbenchmark-dev
   libtbb-dev              # oneTBB: parallel loops
   libhwy-dev              # Google Highway: portable SIMD with runtime dispatch

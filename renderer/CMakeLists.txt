@@ -40,6 +40,12 @@ add_library(voxplore_renderer
   io/isolate.cpp
   io/metaimage.cpp
   io/metaimage_header.cpp
+  io/netcdf.cpp
+  io/netcdf_classic.cpp
+  io/netcdf_coords.cpp
+  io/netcdf_data.cpp
+  io/netcdf_plan.cpp
+  io/netcdf_vars.cpp
   io/nifti.cpp
   io/nrrd.cpp
   io/procedural_nrrd.cpp
@@ -64,7 +70,8 @@ add_library(voxplore::renderer ALIAS voxplore_renderer)
 target_include_directories(voxplore_renderer PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(voxplore_renderer
   PUBLIC glm::glm nlohmann_json::nlohmann_json TBB::tbb Threads::Threads
-  PRIVATE voxplore::warnings ZLIB::ZLIB PkgConfig::OIIO hdf5::hdf5 PkgConfig::HWY EXPAT::EXPAT)
+  PRIVATE voxplore::warnings ZLIB::ZLIB PkgConfig::OIIO hdf5::hdf5 PkgConfig::HWY EXPAT::EXPAT
+          PkgConfig::NETCDF)
 # The potential's row loop vectorises only when sqrt need not set errno (its argument is > 0).
 set_source_files_properties(procedural/procedural.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)
 # The SIMD kernels and their scalar twins must round as the scalar definitions do: ray set-up and

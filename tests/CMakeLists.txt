@@ -17,7 +17,8 @@ endfunction()
 add_library(voxplore_test_files STATIC sample_files.cpp)
 target_include_directories(voxplore_test_files PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/io)
 target_link_libraries(voxplore_test_files PUBLIC voxplore::renderer GTest::gtest
-                      PRIVATE voxplore::warnings hdf5::hdf5 PkgConfig::OIIO ZLIB::ZLIB)
+                      PRIVATE voxplore::warnings hdf5::hdf5 PkgConfig::OIIO ZLIB::ZLIB
+                              PkgConfig::NETCDF)
 
 voxplore_test(core_tests SOURCES
   core/atomic_file_test.cpp
@@ -29,6 +30,7 @@ voxplore_test(core_tests SOURCES
 voxplore_test(io_tests SOURCES
   io/nrrd_test.cpp
   io/metaimage_test.cpp
+  io/netcdf_test.cpp
   io/nifti_test.cpp
   io/raw_test.cpp
   io/raw_import_test.cpp
@@ -42,7 +44,7 @@ voxplore_test(io_tests SOURCES
   io/image_io_test.cpp
   io/tiff_stack_reader_test.cpp
   io/vtk_test.cpp
-  LIBS hdf5::hdf5 PkgConfig::OIIO ZLIB::ZLIB voxplore_test_files)
+  LIBS hdf5::hdf5 PkgConfig::OIIO ZLIB::ZLIB PkgConfig::NETCDF voxplore_test_files)
 target_compile_definitions(io_tests PRIVATE VOXPLORE_FUZZ_CRASHES="${CMAKE_CURRENT_SOURCE_DIR}/fuzz/crashes")
 
 # Label unit_tsan (matched by -L unit and -L tsan): the renderer and session tests, which the
@@ -74,9 +76,10 @@ voxplore_test(session_tests LABELS unit_tsan SOURCES
   session/session_slices_test.cpp
   cli/cli_test.cpp
   cli/vtk_cli_test.cpp
+  cli/netcdf_cli_test.cpp
   cli/cli_slices_test.cpp
   bench/bench_test.cpp
-  LIBS voxplore_cli ZLIB::ZLIB)
+  LIBS voxplore_cli ZLIB::ZLIB PkgConfig::NETCDF)
 
 # The real binary end to end: generate -> info -> render -> compare, and a session round trip.
 add_test(NAME cli.EndToEnd
@@ -100,7 +103,8 @@ add_executable(gui_tests
   gui/gui_measure_test.cpp
   gui/gui_opaque_slices_test.cpp)
 set_target_properties(gui_tests PROPERTIES AUTOMOC ON)
-target_link_libraries(gui_tests PRIVATE voxplore_gui voxplore_cli voxplore::warnings Qt6::Test hdf5::hdf5)
+target_link_libraries(gui_tests PRIVATE voxplore_gui voxplore_cli voxplore::warnings Qt6::Test hdf5::hdf5
+                      PkgConfig::NETCDF)
 add_test(NAME gui.MainWindow COMMAND gui_tests)
 set_tests_properties(gui.MainWindow PROPERTIES LABELS gui ENVIRONMENT "QT_QPA_PLATFORM=offscreen" TIMEOUT 600)
 

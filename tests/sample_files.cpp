@@ -12,6 +12,7 @@
 
 #include "io/hdf5_reader.h"
 #include "io/metaimage_writer.h"
+#include "io/netcdf_writer.h"
 #include "io/nifti_writer.h"
 #include "vtk_writer.h"
 
@@ -174,6 +175,44 @@ SampleFile vti(const std::string& name, const VtkType& type, const VtiOptions& o
   return f;
 }
 
+/// A NetCDF file written by libnetcdf: a (time,) z, y, x variable with coordinates, packing and a
+/// fill value; its header's first 512 bytes are fields, every 4 (the classic header is 4-byte
+/// words).
+SampleFile netcdf(const std::filesystem::path& scratch, const std::string& name, int cmode,
+                  bool series) {
+  NcSpec spec;
+  if (series) spec.dims.push_back({"time", 0});
+  spec.dims.insert(spec.dims.end(), {{"z", 3}, {"y", 4}, {"x", 5}});
+  spec.records = 2;
+  NcVarSpec v;
+  v.name = series ? "temp" : "density";
+  v.type = series ? NC_SHORT : NC_FLOAT;
+  v.dims = {"z", "y", "x"};
+  if (series) v.dims.insert(v.dims.begin(), "time");
+  v.values = ncRamp(3, 4, 5, series ? 2 : 1);
+  v.values[1] = -1;
+  v.attrs = {{"_FillValue", v.type, {-1}}};
+  if (series) v.attrs.push_back({"scale_factor", NC_FLOAT, {0.5}});
+  if (cmode & NC_NETCDF4) {
+    v.deflate = true;
+    v.chunks = series ? std::vector<std::size_t>{1, 1, 4, 5} : std::vector<std::size_t>{1, 4, 5};
+  }
+  spec.vars.push_back(v);
+  NcVarSpec x;
+  x.name = "x";
+  x.type = NC_DOUBLE;
+  x.dims = {"x"};
+  x.values = {0, 0.5, 1, 1.5, 2};
+  spec.vars.push_back(x);
+  const std::string path = (scratch / name).string();
+  writeNetcdf(path, spec, cmode);
+  SampleFile f;
+  f.name = name;
+  f.bytes = fileBytes(path);
+  for (std::size_t i = 0; i < 512 && i < f.bytes.size(); i += 4) f.fields.push_back(i);
+  return f;
+}
+
 }  // namespace
 
 std::string gzipBytes(const std::string& bytes) {
@@ -272,6 +311,10 @@ std::vector<SampleFile> sampleFiles(const std::filesystem::path& scratch) {
   raw.bytes = ramp(60, 2);
   raw.raw = "5x4x3:int16be:0.5,0.5,1";
   s.push_back(raw);
+  s.push_back(netcdf(scratch, "classic.nc", 0, false));
+  s.push_back(netcdf(scratch, "series64.nc", NC_64BIT_OFFSET, true));
+  s.push_back(netcdf(scratch, "deflate4.nc", NC_NETCDF4, false));
+  s.push_back(netcdf(scratch, "series4.nc", NC_NETCDF4, true));
   return s;
 }
 

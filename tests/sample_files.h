@@ -23,7 +23,8 @@ struct SampleFile {
 /// them: NRRD raw/gzip/float with spacings and directions, NIfTI-1 .nii and .nii.gz, HDF5
 /// contiguous and chunked+deflate, multi-page TIFF uint8/uint16, VTK legacy binary and ASCII,
 /// VTK ImageData appended raw and base64 with zlib, inline base64 and ascii, MetaImage .mha
-/// big-endian, zlib-compressed and float64, a raw file.
+/// big-endian, zlib-compressed and float64, a raw file, NetCDF classic, 64-bit offset (a packed
+/// 4D series) and NetCDF-4 (deflate, chunked).
 std::vector<SampleFile> sampleFiles(const std::filesystem::path& scratch);
 
 /// Gzip-compresses bytes (a .gz member).

@@ -179,8 +179,11 @@ Range join(const Range& a, const Range& b) {
 constexpr std::int64_t kGrain = 1 << 16;
 }  // namespace
 
-void Volume::finalize() {
+void Volume::finalize(const std::vector<double>& missing) {
   const std::int64_t n = voxelCount();
+  const auto isMissing = [&](double x) {
+    return std::find(missing.begin(), missing.end(), x) != missing.end();
+  };
   Range r = dispatchVoxelType(type_, [&](auto* tag) {
     using T = std::remove_pointer_t<decltype(tag)>;
     const T* v = as<T>();
@@ -198,6 +201,11 @@ void Volume::finalize() {
                 ++acc.clamped;
                 acc.lo = std::min(acc.lo, std::clamp(x, -kMaxFloatVoxel, kMaxFloatVoxel));
                 acc.hi = std::max(acc.hi, std::clamp(x, -kMaxFloatVoxel, kMaxFloatVoxel));
+                continue;
+              }
+            } else {
+              if (!missing.empty() && isMissing(x)) {
+                ++acc.nonFinite;
                 continue;
               }
             }
@@ -221,16 +229,30 @@ void Volume::finalize() {
     notes_.push_back(format(r.clamped, " voxels beyond +-2^125 clamped to it"));
   }
   if (r.nonFinite > 0) {
-    // docs/rendering-model.md, section 1: NaN/Inf voxels are replaced by the smallest finite value.
-    const float fill = r.nonFinite == n ? 0.0f : static_cast<float>(r.lo);
-    float* v = as<float>();
-    tbb::parallel_for(tbb::blocked_range<std::int64_t>(0, n, kGrain),
-                      [&](const tbb::blocked_range<std::int64_t>& br) {
-                        for (std::int64_t i = br.begin(); i < br.end(); ++i)
-                          if (!std::isfinite(v[i])) v[i] = fill;
-                      });
+    // docs/rendering-model.md, section 1: NaN/Inf voxels are replaced by the smallest finite value;
+    // integer voxels marked missing likewise.
+    const double fill = r.nonFinite == n ? 0.0 : r.lo;
+    dispatchVoxelType(type_, [&](auto* tag) {
+      using T = std::remove_pointer_t<decltype(tag)>;
+      T* v = as<T>();
+      const T f = static_cast<T>(fill);
+      tbb::parallel_for(tbb::blocked_range<std::int64_t>(0, n, kGrain),
+                        [&](const tbb::blocked_range<std::int64_t>& br) {
+                          for (std::int64_t i = br.begin(); i < br.end(); ++i) {
+                            if constexpr (std::is_floating_point_v<T>) {
+                              if (!std::isfinite(v[i])) v[i] = f;
+                            } else {
+                              if (isMissing(static_cast<double>(v[i]))) v[i] = f;
+                            }
+                          }
+                        });
+    });
     if (r.nonFinite == n) r.lo = r.hi = 0.0;
-    notes_.push_back(format(r.nonFinite, " NaN or infinite voxels replaced by ", fill));
+    if (type_ == VoxelType::Float32)
+      notes_.push_back(
+          format(r.nonFinite, " NaN or infinite voxels replaced by ", static_cast<float>(fill)));
+    else
+      notes_.push_back(format(r.nonFinite, " missing (fill value) voxels replaced by ", fill));
   }
   min_ = r.lo;
   max_ = r.hi;

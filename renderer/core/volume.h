@@ -116,10 +116,14 @@ class Volume {
   /// Scans the voxels in parallel: replaces NaN/Inf float voxels by the smallest finite value
   /// (docs/rendering-model.md, section 1), counts them, and sets the value range. Readers call this
   /// once.
-  void finalize();
+  void finalize() { finalize({}); }
+  /// As finalize(), and integer voxels equal to one of `missing` (values a file marks as missing
+  /// data, such as a NetCDF _FillValue) are replaced and counted as NaN voxels are. Float
+  /// volumes mark missing voxels as NaN themselves.
+  void finalize(const std::vector<double>& missing);
   double minValue() const { return min_; }
   double maxValue() const { return max_; }
-  /// NaN or infinite voxels replaced at load.
+  /// NaN or infinite voxels (and integer voxels marked missing) replaced at load.
   std::int64_t nonFiniteCount() const { return nonFinite_; }
 
   /// Histogram of the values over [minValue, maxValue] with `bins` bins, in parallel.

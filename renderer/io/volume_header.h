@@ -14,7 +14,7 @@
 namespace voxplore {
 
 struct VolumeHeader {
-  std::string format;  ///< "NRRD", "NIfTI-1", "HDF5", "TIFF stack", "raw", "MetaImage"
+  std::string format;  ///< "NRRD", "NIfTI-1", "HDF5", "TIFF stack", "raw", "MetaImage", "NetCDF"
   Dims dims{0, 0, 0};
   std::string fileType;                   ///< the file's scalar type, e.g. "uint8", "float64"
   VoxelType storedAs = VoxelType::UInt8;  ///< what Voxplore keeps in memory
@@ -26,6 +26,9 @@ struct VolumeHeader {
   /// A direction matrix the file gives (row-major, as written) that Voxplore does not apply:
   /// set only when it is not the identity.
   std::optional<std::array<double, 9>> direction;
+  /// The time steps the file holds for this volume (a NetCDF variable's time dimension); 1 for a
+  /// single volume.
+  std::size_t timeSteps = 1;
 
   /// The voxels in memory; throws Error naming the format when the size overflows.
   std::uint64_t memoryBytes() const {

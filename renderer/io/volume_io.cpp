@@ -7,6 +7,7 @@
 #include "io/file_util.h"
 #include "io/hdf5_reader.h"
 #include "io/metaimage.h"
+#include "io/netcdf.h"
 #include "io/nifti.h"
 #include "io/nrrd.h"
 #include "io/tiff_stack_reader.h"
@@ -35,6 +36,8 @@ const char* volumeFormatName(VolumeFormat f) {
       return "VTK ImageData";
     case VolumeFormat::MetaImage:
       return "MetaImage";
+    case VolumeFormat::Netcdf:
+      return "NetCDF";
   }
   return "?";
 }
@@ -42,8 +45,9 @@ const char* volumeFormatName(VolumeFormat f) {
 std::vector<std::string> supportedVolumeExtensions() {
   std::vector<std::string> e = {".nrrd", ".nhdr", ".nii", ".nii.gz", ".hdr", ".h5",
                                 ".hdf5", ".he5",  ".tif", ".tiff",   ".raw"};
-  e.insert(e.end(), {".vtk", ".vti"});  // VTK legacy and XML ImageData
-  e.insert(e.end(), {".mhd", ".mha"});  // MetaImage
+  e.insert(e.end(), {".vtk", ".vti"});         // VTK legacy and XML ImageData
+  e.insert(e.end(), {".mhd", ".mha"});         // MetaImage
+  e.insert(e.end(), {".nc", ".nc4", ".cdf"});  // NetCDF
   return e;
 }
 
@@ -72,11 +76,13 @@ VolumeFormat detectVolumeFormat(const std::string& path, bool rawGiven) {
   if (n.ends_with(".vtk")) return VolumeFormat::VtkLegacy;
   if (n.ends_with(".vti")) return VolumeFormat::VtkImageData;
   if (n.ends_with(".mhd") || n.ends_with(".mha")) return VolumeFormat::MetaImage;
+  if (n.ends_with(".nc") || n.ends_with(".nc4") || n.ends_with(".cdf")) return VolumeFormat::Netcdf;
   fileSize(path);  // a clear sentence when the file does not exist
   // No telling extension: look at the magic bytes.
   const auto head = readHead(path, 352);
   if (head.size() >= 4 && std::equal(head.begin(), head.begin() + 4, "NRRD"))
     return VolumeFormat::Nrrd;
+  if (isClassicNetcdfFile(path)) return VolumeFormat::Netcdf;
   if (isHdf5File(path)) return VolumeFormat::Hdf5;
   if (isVtkLegacyFile(path)) return VolumeFormat::VtkLegacy;
   if (isVtiFile(path)) return VolumeFormat::VtkImageData;
@@ -90,8 +96,8 @@ VolumeFormat detectVolumeFormat(const std::string& path, bool rawGiven) {
   if (n.ends_with(".raw") || n.ends_with(".dat") || n.ends_with(".bin"))
     fail(baseName(path), ": ", kRawLayout, " (e.g. --raw 256x256x108:int16le:1,1,1)", kRawWhere);
   fail(baseName(path),
-       ": not a format Voxplore opens by itself (NRRD, NIfTI-1, HDF5, VTK, a TIFF stack or a "
-       "folder of TIFF or PNG slices); ",
+       ": not a format Voxplore opens by itself (NRRD, NIfTI-1, HDF5, NetCDF, VTK, a TIFF stack "
+       "or a folder of TIFF or PNG slices); ",
        kRawLayout, kRawWhere);
 }
 
@@ -143,6 +149,8 @@ VolumeHeader probeFile(const std::string& path, const LoadOptions& o) {
       return describeVti(path, o.dataset).header;
     case VolumeFormat::MetaImage:
       return probeMetaImage(path);
+    case VolumeFormat::Netcdf:
+      return probeNetcdf(path, o.dataset, o.time);
   }
   fail(baseName(path), ": unknown volume format");
 }
@@ -185,6 +193,9 @@ Volume loadVolume(const std::string& path, const LoadOptions& o) {
       break;
     case VolumeFormat::MetaImage:
       v = readMetaImage(path, o.progress);
+      break;
+    case VolumeFormat::Netcdf:
+      v = readNetcdf(path, o.dataset, o.time, o.progress);
       break;
   }
   if (o.origin) v.setOrigin(*o.origin);

@@ -14,6 +14,7 @@
 #include "core/error.h"
 #include "io/volume_io.h"
 #include "metaimage_writer.h"
+#include "netcdf_writer.h"
 #include "sample_files.h"
 #include "test_util.h"
 #include "vtk_writer.h"
@@ -261,6 +262,79 @@ void vtiMutants(const test::SampleFile& s,
   add("zdata", corrupt);
 }
 
+/// A big-endian 32-bit word at `offset` (the classic NetCDF header's words).
+std::string pokeBe32(std::string bytes, std::size_t offset, std::uint32_t value) {
+  for (int i = 0; i < 4; ++i) bytes[offset + i] = static_cast<char>(value >> (24 - 8 * i));
+  return bytes;
+}
+
+/// Damaged NetCDF headers (the samples' dimension lengths and record count), and files that
+/// libnetcdf writes but are no volume: attributes of the wrong type or count, no 3D variable,
+/// a series without records, dimensions beyond the memory budget.
+void netcdfMutants(const test::SampleFile& s,
+                   const std::function<void(std::string, std::string)>& add) {
+  if (s.name == "classic.nc") {
+    // dims z, y, x of one-letter names: their lengths are the words at 24, 36 and 48.
+    for (std::size_t at : {24u, 36u, 48u})
+      for (std::uint32_t v : {0x7fffffffu, 0x00100000u, 0u})
+        add("dim" + std::to_string(at), pokeBe32(s.bytes, at, v));
+    add("magic", pokeBe32(s.bytes, 0, 0x43444609));
+  }
+  if (s.name == "series64.nc") {
+    add("numrecs", pokeBe32(s.bytes, 4, 0x7fffffff));
+    add("numrecs0", pokeBe32(s.bytes, 4, 0));
+    add("numrecs3", pokeBe32(s.bytes, 4, 3));
+  }
+}
+
+std::vector<Mutant> netcdfFiles(const std::filesystem::path& scratch) {
+  std::vector<Mutant> m;
+  const auto write = [&](const std::string& tag, const test::NcSpec& spec, int cmode) {
+    const std::string name = "nc-" + std::to_string(m.size()) + "-" + tag + ".nc";
+    test::writeNetcdf((scratch / name).string(), spec, cmode);
+    m.push_back({name, test::readBytes((scratch / name).string()), ""});
+    std::filesystem::remove(scratch / name);
+  };
+  const auto withAttr = [&](const std::string& tag, const test::NcAttr& a) {
+    for (int cmode : {0, NC_NETCDF4}) {
+      test::NcSpec spec = test::ncSmall(NC_SHORT);
+      spec.vars[0].attrs = {a};
+      write(tag, spec, cmode);
+    }
+  };
+  withAttr("scaletext", {"scale_factor", "0.5"});
+  withAttr("scale0", {"scale_factor", NC_FLOAT, {0}});
+  withAttr("scale2", {"scale_factor", NC_FLOAT, {1, 2}});
+  withAttr("scalenan", {"scale_factor", NC_DOUBLE, {std::nan("")}});
+  withAttr("offsettext", {"add_offset", "10"});
+  withAttr("offsetinf", {"add_offset", NC_DOUBLE, {INFINITY}});
+  withAttr("missingtext", {"missing_value", "-999"});
+  withAttr("missing20", {"missing_value", NC_SHORT, std::vector<double>(20, 1)});
+  test::NcSpec flat = test::ncSmall(NC_FLOAT);
+  flat.vars[0].dims = {"y", "x"};
+  flat.vars[0].values.resize(20);
+  write("flat", flat, 0);
+  test::NcSpec text = test::ncSmall(NC_CHAR);
+  text.vars[0].values.clear();
+  write("char", text, 0);
+  test::NcSpec none;
+  none.dims = {{"z", 3}, {"y", 4}, {"x", 5}};
+  write("novars", none, NC_NETCDF4);
+  test::NcSpec empty;
+  empty.dims = {{"time", 0}, {"z", 3}, {"y", 4}, {"x", 5}};
+  empty.vars.push_back({"t", NC_FLOAT, {"time", "z", "y", "x"}, {}, {}, false, {}});
+  write("norecords", empty, 0);
+  write("norecords", empty, NC_NETCDF4);
+  test::NcSpec huge;
+  huge.dims = {{"z", 100000}, {"y", 100000}, {"x", 100000}};
+  huge.vars.push_back({"big", NC_FLOAT, {"z", "y", "x"}, {}, {}, false, {1, 100, 100}});
+  write("huge", huge, NC_NETCDF4);
+  huge.dims = {{"z", 1024}, {"y", 1024}, {"x", 64}};
+  huge.vars[0].chunks.clear();
+  write("budget", huge, NC_NETCDF4);
+  return m;
+}
+
 std::vector<Mutant> mutants(const std::vector<test::SampleFile>& samples) {
   std::vector<Mutant> m;
   auto add = [&](const test::SampleFile& s, const std::string& tag, std::string bytes,
@@ -327,6 +401,7 @@ std::vector<Mutant> mutants(const std::vector<test::SampleFile>& samples) {
     };
     if (e == ".vtk") vtkLegacyMutants(s, addTo);
     if (e == ".vti") vtiMutants(s, addTo);
+    if (e == ".nc") netcdfMutants(s, addTo);
     if (e == ".mha") {
       for (const auto& [key, value] : metaImageLines()) {
         const std::string b = replaceMetaLine(s.bytes, key, value);
@@ -430,7 +505,8 @@ TEST(MalformedCorpus, EveryGeneratedMalformedFileIsRefusedWithOneSentenceWithinM
   }
   const std::uint64_t budget = 32ull << 20;
   setMemoryBudget(budget);
-  const auto all = mutants(samples);
+  auto all = mutants(samples);
+  for (Mutant& mu : netcdfFiles(tmp.path())) all.push_back(std::move(mu));
   const bool peakReset = resetPeakRss();
   const std::uint64_t before = statusBytes("VmRSS");
   std::uint64_t largestFile = 0;

@@ -81,11 +81,12 @@ TEST(Raw, AFileOfNoKnownFormatSaysWhatOpensByItselfAndWhatRawNeeds) {
   test::TempDir dir;
   test::writeBytes(dir.file("notes.xyz"), "hello, no volume here");
   const std::string message = test::errorOf([&] { loadVolume(dir.file("notes.xyz")); });
-  EXPECT_EQ(message,
-            "notes.xyz: not a format Voxplore opens by itself (NRRD, NIfTI-1, HDF5, VTK, a TIFF "
-            "stack or a folder of TIFF or PNG slices); a headerless raw file opens only with its "
-            "layout, given by --raw DIMS:TYPE[:SPACING] on the command line or in the import "
-            "dialog of the window");
+  EXPECT_EQ(
+      message,
+      "notes.xyz: not a format Voxplore opens by itself (NRRD, NIfTI-1, HDF5, NetCDF, VTK, a "
+      "TIFF stack or a folder of TIFF or PNG slices); a headerless raw file opens only with its "
+      "layout, given by --raw DIMS:TYPE[:SPACING] on the command line or in the import "
+      "dialog of the window");
   // Raw is not listed as if it opened like the others.
   EXPECT_EQ(message.find(", raw)"), std::string::npos);
   EXPECT_EQ(test::errorOf([&] { probeVolume(dir.file("notes.xyz")); }), message);
