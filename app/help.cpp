@@ -90,7 +90,7 @@ void showShortcuts(QWidget* parent, const QMenuBar* menus) {
 void showUserGuide(QWidget* parent) {
   const QString html = QObject::tr(R"(
 <h3>Opening data</h3>
-<p>File &gt; Open (Ctrl+O) opens a volume (NRRD, NIfTI-1, HDF5, TIFF stacks, MetaImage, raw) or
+<p>File &gt; Open (Ctrl+O) opens a volume (NRRD, NIfTI-1, HDF5, NetCDF, TIFF stacks, MetaImage, raw) or
 a saved session (<tt>.voxplore</tt>). You can also double-click a file in the <b>Datasets</b>
 panel, pick one of its recent files, or drop a file on the window. Loading runs in the background
 with a progress bar and a Cancel button; the status bar then shows the volume's size and type and

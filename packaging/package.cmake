@@ -18,7 +18,7 @@ set(CPACK_PACKAGE_VERSION ${PROJECT_VERSION})
 set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
 set(CPACK_DEBIAN_PACKAGE_SECTION science)
 set(CPACK_DEBIAN_PACKAGE_HOMEPAGE "https://github.com/voxplore/voxplore")
-# The shared libraries the binary links (Qt6, OpenImageIO, HDF5, TBB, Highway, zlib) become
+# The shared libraries the binary links (Qt6, OpenImageIO, HDF5, NetCDF, TBB, Highway, zlib) become
 # Depends through dpkg-shlibdeps; the Qt platform plugin is named because it is loaded at run time.
 set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
 set(CPACK_DEBIAN_PACKAGE_DEPENDS "qt6-qpa-plugins")

@@ -12,6 +12,7 @@
 
 #include "core/error.h"
 #include "io/hdf5_reader.h"
+#include "io/netcdf.h"
 #include "io/raw_import.h"
 #include "io/volume_io.h"
 
@@ -122,6 +123,29 @@ FileInfo DatasetBrowser::describe(const QString& path) {
     if (fi.suffix().compare("voxplore", Qt::CaseInsensitive) == 0) {
       out.text = QObject::tr("%1\nVoxplore session, %2")
                      .arg(fi.fileName(), locale.formattedDataSize(fi.size()));
+      return out;
+    }
+    const QString suffix = fi.suffix().toLower();
+    if (!fi.isDir() &&
+        (suffix == "nc" || suffix == "nc4" || suffix == "cdf" || isClassicNetcdfFile(p))) {
+      // (Before HDF5: a NetCDF-4 file is an HDF5 file too.)
+      for (const NetcdfVariableInfo& v : listNetcdfVariables(p)) {
+        out.datasets << QString::fromStdString(v.name);
+        out.datasetLabels << QObject::tr("%1   %2 x %3 x %4  %5%6%7")
+                                 .arg(QString::fromStdString(v.name))
+                                 .arg(v.dims[0])
+                                 .arg(v.dims[1])
+                                 .arg(v.dims[2])
+                                 .arg(QString::fromStdString(v.type))
+                                 .arg(v.timeSteps > 1
+                                          ? QObject::tr(", %1 time steps").arg(v.timeSteps)
+                                          : QString())
+                                 .arg(v.packed ? QObject::tr(", packed") : QString());
+      }
+      out.text =
+          QObject::tr("%1\nNetCDF, %2 on disk, %3 volume variable(s): double-click one to open it")
+              .arg(fi.fileName(), locale.formattedDataSize(fi.size()))
+              .arg(out.datasets.size());
       return out;
     }
     if (isHdf5File(p)) {

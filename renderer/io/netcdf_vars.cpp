@@ -1,5 +1,6 @@
 // The NetCDF reader's open file and its variables: which of them are volumes, their listing,
 // and the one a name picks.
+#include <hdf5.h>
 #include <netcdf.h>
 #include <netcdf_mem.h>
 
@@ -108,6 +109,9 @@ std::string ncDetail(int status) {
 NcFile::NcFile(const std::string& path, const std::string& name, const void* memory,
                std::size_t size)
     : path_(path), memory_(memory), name_(name) {
+  // libhdf5 under NetCDF-4 would print its error stack for every attribute libnetcdf looks for
+  // and does not find.
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
   int status = NC_NOERR;
   if (memory) {
     size_ = size;

@@ -33,6 +33,7 @@ int main(int argc, char** argv) {
     if (ext == ".nrrd") put(root / "nrrd", f.name, f.bytes);
     if (ext == ".h5") put(root / "hdf5", f.name, f.bytes);
     if (ext == ".mha") put(root / "mhd", f.name, f.bytes);
+    if (ext == ".nc") put(root / "netcdf", f.name, f.bytes);
     if (ext == ".tif") put(root / "tiff", f.name, f.bytes);
     if (ext == ".raw") put(root / "raw", f.name, f.raw + "\n" + f.bytes);
     // fuzz_vtk's first byte picks the form: even .vtk, odd .vti.

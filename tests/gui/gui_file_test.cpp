@@ -17,6 +17,7 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
+#include "../io/netcdf_writer.h"
 #include "autosave.h"
 #include "dataset_browser.h"
 #include "gui_test_util.h"
@@ -390,6 +391,34 @@ class FileTests : public QObject {
     QVERIFY2(w.statusMessage().contains("scan.mhd: 8 x 8 x 8 uint8; the TransformMatrix is not "
                                         "the identity; the orientation is not applied"),
              qPrintable(w.statusMessage()));
+  }
+
+  void netcdfVariablesAreListedInTheBrowserAndOneOpens() {
+    QVERIFY(widgets::DatasetBrowser::nameFilters().contains("*.nc"));
+    QTemporaryDir dir;
+    const QString nc = dir.filePath("climate.nc");
+    test::NcSpec spec = test::ncSmall(NC_FLOAT);
+    test::NcVarSpec salinity = spec.vars[0];
+    salinity.name = "salinity";
+    for (double& x : salinity.values) x = 35 - x / 100;
+    spec.vars.push_back(salinity);
+    test::writeNetcdf(nc.toStdString(), spec, NC_NETCDF4);
+    MainWindow w;
+    QVERIFY(showWindow(w, 900, 640));
+    widgets::DatasetBrowser* b = w.browser();
+    QSignalSpy shown(b, &widgets::DatasetBrowser::infoShown);
+    b->select(nc);
+    QTRY_VERIFY_WITH_TIMEOUT(shown.count() == 1, 30000);
+    QVERIFY2(b->infoText().contains("NetCDF"), qPrintable(b->infoText()));
+    QCOMPARE(b->datasetCount(), 2);
+    QSignalSpy loaded(&w, &MainWindow::volumeLoaded);
+    emit b->openRequested(nc, "salinity");
+    QTRY_VERIFY_WITH_TIMEOUT(loaded.count() == 1, 30000);
+    QCOMPARE(QString::fromStdString(w.session().volume.dataset), QString("salinity"));
+    QTRY_VERIFY_WITH_TIMEOUT(converged(w), 60000);
+    const Volume& v = w.renderer()->volume();
+    QCOMPARE(v.dims(), (Dims{5, 4, 3}));
+    QCOMPARE(float(v.at(4, 3, 2)), float(35 - 2.34));
   }
 
   void scaleBarShowsTheVolumesUnit() {
