@@ -20,6 +20,7 @@
 #include "io/file_util.h"
 #include "io/hdf5_reader.h"
 #include "io/image_io.h"
+#include "io/netcdf.h"
 #include "io/procedural_nrrd.h"
 #include "io/volume_io.h"
 #include "io/vtk.h"
@@ -43,7 +44,8 @@ const char* kUsage =
     "Explore scientific volume data on the CPU.\n"
     "\n"
     "Commands:\n"
-    "  info FILE        describe a volume (or list an HDF5 file's 3D datasets)\n"
+    "  info FILE        describe a volume (or list an HDF5 file's 3D datasets, a NetCDF\n"
+    "                   file's volume variables)\n"
     "  render FILE      render a volume, or a session with --session, to an image\n"
     "  compare A B      RMSE, PSNR and max abs difference of two images\n"
     "  generate KIND    write a procedural volume as NRRD\n"
@@ -57,14 +59,17 @@ const char* kUsage =
     "(default: 80% of physical memory).\n";
 
 const char* kInfoHelp =
-    "Usage: voxplore info FILE [--raw DIMS:TYPE[:SPACING]] [--dataset /path] [--json]\n"
+    "Usage: voxplore info FILE [--raw DIMS:TYPE[:SPACING]] [--dataset /path] [--channel N] "
+    "[--json]\n"
     "\n"
     "Prints dims, voxel type, spacing, origin, value range, NaN count, memory, compression, the\n"
     "data files a header names, a direction matrix not applied, and a histogram summary. For an\n"
-    "HDF5 file without --dataset, lists its 3D datasets; for a VTK file, its encoding and\n"
-    "arrays.\n"
+    "HDF5 file without --dataset, lists its 3D datasets, and for a NetCDF file its 3D and 4D\n"
+    "variables with their time steps; for a VTK file, its encoding and arrays.\n"
     "  --raw 256x256x108:int16le:0.957,0.957,1.5   describe a headerless raw file\n"
-    "  --dataset /group/name                        the HDF5 dataset (VTK: array) to read\n"
+    "  --dataset /group/name                        the HDF5 dataset (VTK: array; NetCDF:\n"
+    "                                               variable) to read\n"
+    "  --channel N                                  a multi-channel TIFF's channel (default 0)\n"
     "  --json                                       print one JSON object\n";
 
 const char* kRenderHelp =
@@ -75,7 +80,8 @@ const char* kRenderHelp =
     "  -o, --output OUT           image file: .png (8-bit), .tif (16-bit), .exr (float RGBA)\n"
     "  --session S.voxplore       render a saved session\n"
     "  --raw DIMS:TYPE[:SPACING]  headerless raw input, e.g. 256x256x108:int16le:0.957,0.957,1.5\n"
-    "  --dataset /path            HDF5 dataset (VTK: the array's name)\n"
+    "  --dataset /path            HDF5 dataset (VTK: the array's name; NetCDF: the variable)\n"
+    "  --channel N                a multi-channel (OME-)TIFF stack's channel (default 0)\n"
     "  --tf TF.json | --preset NAME   transfer function (presets: ct-bone, ct-skin-bone,\n"
     "                             mri-brain, grayscale, cool-warm, viridis)\n"
     "  --size WxH                 image size (default 512x512)\n"
@@ -153,6 +159,8 @@ LoadOptions loadOptionsFrom(const Args& args) {
   LoadOptions o;
   if (args.has("--raw")) o.raw = parseRawDescriptor(args.get("--raw"));
   o.dataset = args.get("--dataset");
+  if (args.has("--channel"))
+    o.channel = static_cast<std::size_t>(args.integer("--channel", 0, 0, 4095));
   return o;
 }
 
@@ -201,12 +209,42 @@ nlohmann::json vtkJson(const VtkDescription& d) {
   return {{"encoding", d.encoding}, {"array", d.array}, {"arrays", arrays}};
 }
 
+/// A NetCDF file's volume variables, for info without --dataset.
+void printNetcdfVariables(const std::string& path, bool json, std::ostream& out) {
+  const auto list = listNetcdfVariables(path);
+  if (json) {
+    nlohmann::json j;
+    j["file"] = path;
+    j["format"] = "NetCDF";
+    j["variables"] = nlohmann::json::array();
+    for (const auto& v : list)
+      j["variables"].push_back({{"name", v.name},
+                                {"dims", {v.dims[0], v.dims[1], v.dims[2]}},
+                                {"dimensions", v.dimensions},
+                                {"time_steps", v.timeSteps},
+                                {"type", v.type},
+                                {"packed", v.packed},
+                                {"compressed", v.compressed}});
+    out << j.dump(2) << "\n";
+    return;
+  }
+  out << baseName(path) << ": NetCDF file with " << list.size() << " volume variable"
+      << (list.size() == 1 ? "" : "s") << " (choose one with --dataset)\n";
+  for (const auto& v : list)
+    out << "  " << v.name << "  " << v.dims[0] << " x " << v.dims[1] << " x " << v.dims[2] << "  "
+        << v.type << "  (" << v.dimensions << ")"
+        << (std::count(v.dimensions.begin(), v.dimensions.end(), ',') == 3
+                ? format("  ", v.timeSteps, " time step", v.timeSteps == 1 ? "" : "s")
+                : "")
+        << (v.packed ? "  packed" : "") << (v.compressed ? "  deflate" : "") << "\n";
+}
+
 int cmdInfo(const std::vector<std::string>& argv, std::ostream& out) {
   if (wantsHelp(argv)) {
     out << kInfoHelp;
     return 0;
   }
-  Args args(argv, "info", {"--raw", "--dataset"}, {"--json"});
+  Args args(argv, "info", {"--raw", "--dataset", "--channel"}, {"--json"});
   if (args.positional().size() != 1)
     fail("voxplore info: give exactly one FILE (see voxplore info --help)");
   const std::string path = args.positional()[0];
@@ -234,6 +272,11 @@ int cmdInfo(const std::vector<std::string>& argv, std::ostream& out) {
             << "  " << d.type << (d.chunked ? "  chunked" : "")
             << (d.compression.empty() ? "" : "  " + d.compression) << "\n";
     }
+    return 0;
+  }
+  if (!args.has("--raw") && !args.has("--dataset") &&
+      detectVolumeFormat(path, false) == VolumeFormat::Netcdf) {
+    printNetcdfVariables(path, json, out);
     return 0;
   }
   LoadOptions o = loadOptionsFrom(args);
@@ -270,6 +313,11 @@ int cmdInfo(const std::vector<std::string>& argv, std::ostream& out) {
     j["compressed"] = header.compressed;
     if (!header.dataFiles.empty()) j["data_files"] = header.dataFiles;
     if (header.direction) j["direction"] = *header.direction;
+    j["time_steps"] = header.timeSteps;
+    if (!header.channels.empty()) {
+      j["channels"] = header.channels;
+      j["channel"] = header.channel;
+    }
     j["load_ms"] = loadMs;
     if (vtk) j.update(vtkJson(*vtk));
     out << j.dump(2) << "\n";
@@ -287,6 +335,14 @@ int cmdInfo(const std::vector<std::string>& argv, std::ostream& out) {
       << "  NaN/Inf   " << v.nonFiniteCount() << "\n"
       << "  memory    " << formatBytes(double(v.bytes())) << "\n";
   if (vtk) printVtkDescription(*vtk, out);
+  if (header.timeSteps > 1) out << "  time      " << header.timeSteps << " steps\n";
+  if (!header.channels.empty()) {
+    out << "  channels ";
+    for (std::size_t c = 0; c < header.channels.size(); ++c)
+      out << (c ? ", " : " ") << c << (header.channels[c].empty() ? "" : " " + header.channels[c])
+          << (c == header.channel ? " (read)" : "");
+    out << "\n";
+  }
   if (header.compressed) out << "  compressed yes\n";
   if (!header.dataFiles.empty()) out << "  data      " << header.dataFiles << "\n";
   if (const auto& m = header.direction)
@@ -329,7 +385,8 @@ Args renderArgs(const std::vector<std::string>& argv) {
                                "--crop",       "--clip-plane",
                                "--mode",       "--turntable",
                                "--iso",        "--iso-opacity",
-                               "--slice",      "--slice-color"},
+                               "--slice",      "--slice-color",
+                               "--channel"},
               {"--stats", "--transparent", "--pre-integration", "--no-bvh", "--capped"});
 }
 
@@ -513,6 +570,8 @@ int cmdRender(const std::vector<std::string>& argv, std::ostream& out, std::ostr
     if (args.has("--raw")) session.volume.raw = parseRawDescriptor(args.get("--raw"));
     if (args.has("--dataset")) session.volume.dataset = args.get("--dataset");
   }
+  if (args.has("--channel"))
+    session.volume.channel = static_cast<std::size_t>(args.integer("--channel", 0, 0, 4095));
 
   // Load.
   const auto tLoad = Clock::now();

@@ -47,6 +47,7 @@ add_library(voxplore_renderer
   io/netcdf_plan.cpp
   io/netcdf_vars.cpp
   io/nifti.cpp
+  io/ome_xml.cpp
   io/nrrd.cpp
   io/procedural_nrrd.cpp
   io/raw.cpp

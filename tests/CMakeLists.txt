@@ -43,6 +43,7 @@ voxplore_test(io_tests SOURCES
   io/write_failure_test.cpp
   io/image_io_test.cpp
   io/tiff_stack_reader_test.cpp
+  io/ome_tiff_test.cpp
   io/vtk_test.cpp
   LIBS hdf5::hdf5 PkgConfig::OIIO ZLIB::ZLIB PkgConfig::NETCDF voxplore_test_files)
 target_compile_definitions(io_tests PRIVATE VOXPLORE_FUZZ_CRASHES="${CMAKE_CURRENT_SOURCE_DIR}/fuzz/crashes")

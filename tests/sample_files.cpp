@@ -123,7 +123,7 @@ SampleFile hdf5(const std::filesystem::path& scratch, const std::string& name, b
 }
 
 SampleFile tiff(const std::filesystem::path& scratch, const std::string& name, OIIO::TypeDesc type,
-                const char* compression) {
+                const char* compression, const std::string& description = "") {
   const std::string path = (scratch / name).string();
   const int w = 5, h = 4, d = 3;
   auto out = OIIO::ImageOutput::create(path);
@@ -132,6 +132,8 @@ SampleFile tiff(const std::filesystem::path& scratch, const std::string& name, O
   spec.attribute("compression", compression);
   const std::string pixels = ramp(static_cast<std::size_t>(w * h), static_cast<int>(type.size()));
   for (int z = 0; z < d; ++z) {
+    if (z == 0 && !description.empty()) spec.attribute("ImageDescription", description);
+    if (z == 1) spec.erase_attribute("ImageDescription");
     const auto mode = z == 0 ? OIIO::ImageOutput::Create : OIIO::ImageOutput::AppendSubimage;
     if (!out->open(path, spec, mode) || !out->write_image(type, pixels.data()))
       throw std::runtime_error("sample TIFF: " + out->geterror());
@@ -266,6 +268,12 @@ std::vector<SampleFile> sampleFiles(const std::filesystem::path& scratch) {
   s.push_back(hdf5(scratch, "chunked.h5", true));
   s.push_back(tiff(scratch, "u8.tif", OIIO::TypeDesc::UINT8, "zip"));
   s.push_back(tiff(scratch, "u16.tif", OIIO::TypeDesc::UINT16, "none"));
+  s.push_back(tiff(scratch, "ome.tif", OIIO::TypeDesc::UINT16, "zip",
+                   "<?xml version=\"1.0\"?><OME><Image><Pixels DimensionOrder=\"XYCZT\" "
+                   "SizeX=\"5\" SizeY=\"4\" SizeZ=\"3\" SizeC=\"1\" SizeT=\"1\" "
+                   "PhysicalSizeX=\"0.5\" PhysicalSizeY=\"0.5\" PhysicalSizeZ=\"2\" "
+                   "PhysicalSizeZUnit=\"\xc2\xb5m\"><Channel Name=\"DAPI\"/></Pixels></Image>"
+                   "</OME>"));
   const auto& types = vtkTypes();
   s.push_back(vtkLegacy("u16.vtk", types[2], true));
   s.push_back(vtkLegacy("f32.vtk", types[8], false));

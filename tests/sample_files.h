@@ -21,10 +21,10 @@ struct SampleFile {
 
 /// Writes the samples into `scratch` (for the formats whose writers need a file) and returns
 /// them: NRRD raw/gzip/float with spacings and directions, NIfTI-1 .nii and .nii.gz, HDF5
-/// contiguous and chunked+deflate, multi-page TIFF uint8/uint16, VTK legacy binary and ASCII,
-/// VTK ImageData appended raw and base64 with zlib, inline base64 and ascii, MetaImage .mha
-/// big-endian, zlib-compressed and float64, a raw file, NetCDF classic, 64-bit offset (a packed
-/// 4D series) and NetCDF-4 (deflate, chunked).
+/// contiguous and chunked+deflate, multi-page TIFF uint8/uint16 and an OME-TIFF, VTK legacy binary
+/// and ASCII, VTK ImageData appended raw and base64 with zlib, inline base64 and ascii, MetaImage
+/// .mha big-endian, zlib-compressed and float64, a raw file, NetCDF classic, 64-bit offset (a
+/// packed 4D series) and NetCDF-4 (deflate, chunked).
 std::vector<SampleFile> sampleFiles(const std::filesystem::path& scratch);
 
 /// Gzip-compresses bytes (a .gz member).

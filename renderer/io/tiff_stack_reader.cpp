@@ -14,6 +14,7 @@
 #include "core/error.h"
 #include "io/file_util.h"
 #include "io/oiio_text.h"
+#include "io/ome_xml.h"
 
 namespace voxplore {
 
@@ -144,6 +145,7 @@ std::optional<std::pair<VoxelType, bool>> storageFor(OIIO::TypeDesc t) {
 struct Slice {
   std::string file;
   int page = 0;
+  int channel = 0;   ///< the sample read of an interleaved (samples-per-pixel > 1) page
   std::string name;  ///< for messages: "a.tif" or "a.tif page 3"
   OIIO::ImageSpec spec;
 };
@@ -157,7 +159,7 @@ void readSlice(OIIO::ImageInput& in, const Slice& s, VoxelType type, std::uint8_
   in.geterror();
   bool ok = true;
   auto read = [&](OIIO::TypeDesc as, void* buffer) {
-    ok = in.read_image(s.page, 0, 0, 1, as, buffer);
+    ok = in.read_image(s.page, 0, s.channel, s.channel + 1, as, buffer);
   };
   if (!storageFor(t)->second) {
     read(t, dst);
@@ -239,9 +241,38 @@ struct Stack {
   bool converted = false;
   OIIO::TypeDesc format;
   Dims dims{0, 0, 0};
+  std::optional<OmePixels> ome;
+  std::vector<std::string> channels;  ///< names ("" unnamed), when the stack has several
+  std::size_t channel = 0;            ///< the one read
 };
 
-Stack parseStack(const std::string& pathOrFolder) {
+/// An OME-TIFF's pages for one channel (of time point 0) in z order, by its DimensionOrder; or
+/// an interleaved page's sample. Sets the channel list (when there are several).
+void chooseChannel(std::vector<Slice>& slices, const OmePixels& ome,
+                   std::optional<std::size_t> channel, const std::string& what, Stack& out) {
+  const int samples = slices[0].spec.nchannels;
+  const bool interleaved = samples > 1;
+  const std::size_t count = interleaved ? static_cast<std::size_t>(samples) : ome.sizeC;
+  for (std::size_t c = 0; c < count && count > 1; ++c)
+    out.channels.push_back(c < ome.channels.size() ? ome.channels[c].name : "");
+  out.channel = channel.value_or(0);
+  if (out.channel >= count)
+    fail(what, ": channel ", out.channel, " does not exist (the stack has ", count, " channel",
+         count == 1 ? "" : "s", ", 0 to ", count - 1, ")");
+  if (interleaved) {
+    for (Slice& s : slices) s.channel = static_cast<int>(out.channel);
+    return;
+  }
+  const std::size_t planes = ome.sizeZ * ome.sizeC * ome.sizeT;
+  if (slices.size() < planes)
+    fail(what, ": the OME-XML declares ", planes, " planes (SizeZ ", ome.sizeZ, ", SizeC ",
+         ome.sizeC, ", SizeT ", ome.sizeT, "), but the file has ", slices.size(), " pages");
+  std::vector<Slice> chosen;
+  for (std::size_t z = 0; z < ome.sizeZ; ++z) chosen.push_back(slices[ome.page(z, out.channel, 0)]);
+  slices = std::move(chosen);
+}
+
+Stack parseStack(const std::string& pathOrFolder, std::optional<std::size_t> channel) {
   const std::string what = baseName(pathOrFolder);
   std::error_code ec;
   const auto status = fs::status(pathOrFolder, ec);
@@ -266,7 +297,7 @@ Stack parseStack(const std::string& pathOrFolder) {
       const std::vector<OIIO::ImageSpec> specs = pageSpecs(*in, file);
       if (specs.size() > 1)
         fail(baseName(file), ": ", specs.size(), " pages, a slice in a folder must have 1");
-      slices.push_back({file, 0, baseName(file), specs[0]});
+      slices.push_back({file, 0, 0, baseName(file), specs[0]});
     }
   } else {
     if (!fs::is_regular_file(status)) fail(what, ": not a regular file or folder");
@@ -274,8 +305,20 @@ Stack parseStack(const std::string& pathOrFolder) {
     const std::vector<OIIO::ImageSpec> specs = pageSpecs(*stackInput, pathOrFolder);
     for (std::size_t p = 0; p < specs.size(); ++p) {
       std::string name = specs.size() > 1 ? format(what, " page ", p + 1) : what;
-      slices.push_back({pathOrFolder, static_cast<int>(p), std::move(name), specs[p]});
+      slices.push_back({pathOrFolder, static_cast<int>(p), 0, std::move(name), specs[p]});
     }
+  }
+  Stack out;
+  const std::string description = slices[0].spec.get_string_attribute("ImageDescription");
+  if (!folder && looksLikeOmeXml(description)) out.ome = parseOmeXml(description, what);
+  if (out.ome) {
+    chooseChannel(slices, *out.ome, channel, what, out);
+  } else if (slices[0].spec.nchannels > 1 && channel) {
+    // Interleaved samples without OME-XML: the channel asked for.
+    OmePixels plain;
+    chooseChannel(slices, plain, channel, what, out);
+  } else if (channel && *channel != 0) {
+    fail(what, ": channel ", *channel, " does not exist (the stack has 1 channel)");
   }
 
   // 2. Consistency: grayscale 2D slices of one supported type and size.
@@ -283,8 +326,11 @@ Stack parseStack(const std::string& pathOrFolder) {
   for (const Slice& s : slices) {
     if (s.spec.depth > 1)
       fail(s.name, ": a 3D image (depth ", s.spec.depth, "), must be a 2D slice");
-    if (s.spec.nchannels != 1)
-      fail(s.name, ": ", s.spec.nchannels, " channels, must be 1 (grayscale)");
+    if (s.spec.nchannels != 1 && s.channel >= s.spec.nchannels)
+      fail(s.name, ": ", s.spec.nchannels, " channels, but channel ", s.channel, " was chosen");
+    if (s.spec.nchannels != 1 && out.channels.empty())
+      fail(s.name, ": ", s.spec.nchannels, " channels; choose one with --channel (0 to ",
+           s.spec.nchannels - 1, ")");
     if (!storageFor(s.spec.format))
       fail(s.name, ": pixel type ", typeName(s.spec.format), " is not supported");
     // OIIO 2.4's TIFF reader never copies 64-bit samples out of its scratch buffer: the read
@@ -295,7 +341,6 @@ Stack parseStack(const std::string& pathOrFolder) {
         s.spec.format != first.format)
       fail(s.name, ": ", describe(s.spec), ", but ", slices[0].name, " is ", describe(first));
   }
-  Stack out;
   std::tie(out.type, out.converted) = *storageFor(first.format);
   out.format = first.format;
   out.dims = Dims{first.width, first.height, static_cast<std::int64_t>(slices.size())};
@@ -307,26 +352,47 @@ Stack parseStack(const std::string& pathOrFolder) {
 
 }  // namespace
 
-VolumeHeader probeTiffStack(const std::string& pathOrFolder) {
-  const Stack st = parseStack(pathOrFolder);
+namespace {
+
+/// The spacing an OME-TIFF's physical sizes give, in micrometres (1 where not given).
+glm::dvec3 omeSpacing(const Stack& st) {
+  glm::dvec3 s(1.0);
+  if (st.ome)
+    for (int a = 0; a < 3; ++a)
+      if (const auto& p = st.ome->physicalSize[static_cast<std::size_t>(a)]) s[a] = *p;
+  return s;
+}
+
+bool hasPhysicalSize(const Stack& st) {
+  return st.ome && (st.ome->physicalSize[0] || st.ome->physicalSize[1] || st.ome->physicalSize[2]);
+}
+
+}  // namespace
+
+VolumeHeader probeTiffStack(const std::string& pathOrFolder, std::optional<std::size_t> channel) {
+  const Stack st = parseStack(pathOrFolder, channel);
   VolumeHeader h;
-  h.format = "TIFF stack";
+  h.format = st.ome ? "OME-TIFF" : "TIFF stack";
   h.dims = st.dims;
   h.fileType = typeName(st.format);
   h.storedAs = st.type;
+  h.spacing = omeSpacing(st);
+  h.channels = st.channels;
+  h.channel = st.channel;
   return h;
 }
 
-Volume readTiffStack(const std::string& pathOrFolder, const Progress& progress) {
+Volume readTiffStack(const std::string& pathOrFolder, const Progress& progress,
+                     std::optional<std::size_t> channel) {
   const std::string what = baseName(pathOrFolder);
-  Stack st = parseStack(pathOrFolder);
+  Stack st = parseStack(pathOrFolder, channel);
   const std::vector<Slice>& slices = st.slices;
   std::unique_ptr<OIIO::ImageInput>& stackInput = st.stackInput;
   const VoxelType type = st.type;
   const Dims dims = st.dims;
 
   // 3. Allocate, then read slice by slice.
-  Volume volume(dims, type);
+  Volume volume(dims, type, omeSpacing(st));
   const std::size_t sliceBytes =
       static_cast<std::size_t>(dims[0]) * static_cast<std::size_t>(dims[1]) * voxelSize(type);
   for (std::size_t z = 0; z < slices.size(); ++z) {
@@ -346,7 +412,12 @@ Volume readTiffStack(const std::string& pathOrFolder, const Progress& progress) 
   if (st.converted)
     volume.notes().push_back(
         format(typeName(st.format), " pixels converted to ", voxelTypeName(type)));
-  volume.notes().push_back("voxel spacing is not read from image stacks, set to 1 x 1 x 1");
+  if (!st.channels.empty())
+    volume.notes().push_back(format(
+        "channel ", st.channel, " of ", st.channels.size(), " read",
+        st.channels[st.channel].empty() ? std::string() : " (" + st.channels[st.channel] + ")"));
+  if (!hasPhysicalSize(st))
+    volume.notes().push_back("voxel spacing is not read from image stacks, set to 1 x 1 x 1");
   volume.finalize();
   volume.source = pathOrFolder;
   return volume;

@@ -29,6 +29,10 @@ struct VolumeHeader {
   /// The time steps the file holds for this volume (a NetCDF variable's time dimension); 1 for a
   /// single volume.
   std::size_t timeSteps = 1;
+  /// The channels of a multi-channel stack (OME-TIFF), their names ("" when unnamed); empty
+  /// for one channel. `channel` is the one read.
+  std::vector<std::string> channels;
+  std::size_t channel = 0;
 
   /// The voxels in memory; throws Error naming the format when the size overflows.
   std::uint64_t memoryBytes() const {

@@ -142,7 +142,7 @@ VolumeHeader probeFile(const std::string& path, const LoadOptions& o) {
     case VolumeFormat::Hdf5:
       return probeHdf5(path, o.dataset);
     case VolumeFormat::TiffStack:
-      return probeTiffStack(path);
+      return probeTiffStack(path, o.channel);
     case VolumeFormat::VtkLegacy:
       return describeVtkLegacy(path, o.dataset).header;
     case VolumeFormat::VtkImageData:
@@ -183,7 +183,7 @@ Volume loadVolume(const std::string& path, const LoadOptions& o) {
       v = readHdf5(path, o.dataset, o.progress);
       break;
     case VolumeFormat::TiffStack:
-      v = readTiffStack(path, o.progress);
+      v = readTiffStack(path, o.progress, o.channel);
       break;
     case VolumeFormat::VtkLegacy:
       v = readVtkLegacy(path, o.dataset, o.progress);

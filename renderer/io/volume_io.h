@@ -14,8 +14,9 @@ namespace voxplore {
 struct LoadOptions {
   std::optional<RawDescriptor> raw;  ///< headerless raw files
   std::string dataset;  ///< HDF5: the dataset's path; VTK: the array's name; NetCDF: the variable
-  std::optional<std::size_t> time;   ///< the time step of a 4D variable (default 0)
-  std::optional<glm::dvec3> origin;  ///< overrides the file's origin
+  std::optional<std::size_t> time;     ///< the time step of a 4D variable (default 0)
+  std::optional<std::size_t> channel;  ///< a multi-channel TIFF stack's channel (default 0)
+  std::optional<glm::dvec3> origin;    ///< overrides the file's origin
   Progress progress;
 };
 

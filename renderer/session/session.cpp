@@ -236,6 +236,12 @@ Session sessionFromJson(const json& j, const std::string& what) {
       s.volume.raw = d;
     }
     s.volume.dataset = v.string("dataset", "");
+    if (v.has("channel")) {
+      const double c = v.number("channel", 0);
+      if (!(c >= 0 && c <= 4095 && c == std::floor(c)))
+        fail(what, ": volume.channel must be a whole number from 0 to 4095");
+      s.volume.channel = static_cast<std::size_t>(c);
+    }
     if (v.has("origin")) s.volume.origin = v.vec3("origin", {0, 0, 0});
   }
 
@@ -331,6 +337,7 @@ json toJson(const Session& s) {
     if (d.headerBytes) v["raw"]["headerBytes"] = d.headerBytes;
   }
   if (!s.volume.dataset.empty()) v["dataset"] = s.volume.dataset;
+  if (s.volume.channel) v["channel"] = *s.volume.channel;
   if (s.volume.origin) v["origin"] = {s.volume.origin->x, s.volume.origin->y, s.volume.origin->z};
   j["volume"] = v;
   const FrameParams& f = s.frame;

@@ -19,14 +19,16 @@ inline constexpr int kSessionVersion = 1;
 struct SessionVolume {
   std::string path;                  ///< as written in the file (relative to the session's folder)
   std::optional<RawDescriptor> raw;  ///< headerless raw files only
-  std::string dataset;               ///< HDF5 datasets only
-  std::optional<glm::dvec3> origin;  ///< overrides the file's origin
+  std::string dataset;               ///< HDF5 datasets, VTK arrays, NetCDF variables
+  std::optional<std::size_t> channel;  ///< a multi-channel TIFF stack's channel
+  std::optional<glm::dvec3> origin;    ///< overrides the file's origin
 
   /// How loadVolume reads it (raw descriptor, dataset, origin; no progress callback).
   LoadOptions loadOptions() const {
     LoadOptions o;
     o.raw = raw;
     o.dataset = dataset;
+    o.channel = channel;
     o.origin = origin;
     return o;
   }

@@ -217,7 +217,7 @@ TEST_F(TiffStackTest, MismatchedPageSizeNamesThePage) {
 TEST_F(TiffStackTest, RgbSliceIsRefused) {
   writePages(path("a.tif"), 2, 2, OIIO::TypeDesc::UINT8, ramp<std::uint8_t>(6, 2, 1, 0, 1), 3);
   EXPECT_EQ(errorOf([&] { readTiffStack(path("a.tif")); }),
-            "a.tif: 3 channels, must be 1 (grayscale)");
+            "a.tif: 3 channels; choose one with --channel (0 to 2)");
 }
 
 TEST_F(TiffStackTest, EmptyFolderIsRefused) {
