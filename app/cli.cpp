@@ -22,6 +22,7 @@
 #include "io/file_util.h"
 #include "io/hdf5_reader.h"
 #include "io/image_io.h"
+#include "io/netcdf.h"
 #include "io/procedural_nrrd.h"
 #include "io/volume_io.h"
 #include "io/vtk.h"
@@ -45,7 +46,8 @@ const char* kUsage =
     "Explore scientific volume data on the CPU.\n"
     "\n"
     "Commands:\n"
-    "  info FILE        describe a volume (or list an HDF5 file's 3D datasets)\n"
+    "  info FILE        describe a volume (or list an HDF5 file's 3D datasets, a NetCDF\n"
+    "                   file's volume variables)\n"
     "  render FILE      render a volume, or a session with --session, to an image\n"
     "  compare A B      RMSE, PSNR and max abs difference of two images\n"
     "  generate KIND    write a procedural volume as NRRD\n"
@@ -60,18 +62,20 @@ const char* kUsage =
 
 const char* kInfoHelp =
     "Usage: voxplore info FILE [--raw DIMS:TYPE[:SPACING]] [--dataset /path] [--time T] "
-    "[--json]\n"
+    "[--channel N] [--json]\n"
     "\n"
     "Prints dims, voxel type, spacing, origin, value range, NaN count, memory, compression, the\n"
     "data files a header names, the orientation, and a histogram summary. For an\n"
-    "HDF5 file without --dataset, lists its 3D datasets; for a VTK file, its encoding and\n"
-    "arrays. For a time series (numbered files such as step_0000.nrrd, a folder of them, or a\n"
-    "4D file), the step count and pattern; every step must match step 0's dims, type and\n"
-    "spacing.\n"
+    "HDF5 file without --dataset, lists its 3D datasets, and for a NetCDF file its 3D and 4D\n"
+    "variables with their time steps; for a VTK file, its encoding and arrays. For a time\n"
+    "series (numbered files such as step_0000.nrrd, a folder of them, or a 4D file), the step\n"
+    "count and pattern; every step must match step 0's dims, type and spacing.\n"
     "  --raw 256x256x108:int16le:0.957,0.957,1.5   describe a headerless raw file\n"
-    "  --dataset /group/name                        the HDF5 dataset (VTK: array) to read\n"
+    "  --dataset /group/name                        the HDF5 dataset (VTK: array; NetCDF:\n"
+    "                                               variable) to read\n"
     "  --time T                                     describe time step T of a series (default:\n"
     "                                               the file given, or step 0)\n"
+    "  --channel N                                  a multi-channel TIFF's channel (default 0)\n"
     "  --json                                       print one JSON object\n";
 
 const char* kRenderHelp =
@@ -82,9 +86,10 @@ const char* kRenderHelp =
     "  -o, --output OUT           image file: .png (8-bit), .tif (16-bit), .exr (float RGBA)\n"
     "  --session S.voxplore       render a saved session\n"
     "  --raw DIMS:TYPE[:SPACING]  headerless raw input, e.g. 256x256x108:int16le:0.957,0.957,1.5\n"
-    "  --dataset /path            HDF5 dataset (VTK: the array's name)\n"
+    "  --dataset /path            HDF5 dataset (VTK: the array's name; NetCDF: the variable)\n"
     "  --time T                   time step T of a series (numbered files, a folder of them,\n"
     "                             or a 4D file; default: the file given, or step 0)\n"
+    "  --channel N                a multi-channel (OME-)TIFF stack's channel (default 0)\n"
     "  --tf TF.json | --preset NAME   transfer function (presets: ct-bone, ct-skin-bone,\n"
     "                             mri-brain, grayscale, cool-warm, viridis)\n"
     "  --size WxH                 image size (default 512x512)\n"
@@ -163,6 +168,8 @@ LoadOptions loadOptionsFrom(const Args& args) {
   if (args.has("--raw")) o.raw = parseRawDescriptor(args.get("--raw"));
   o.dataset = args.get("--dataset");
   o.time = timeOption(args);
+  if (args.has("--channel"))
+    o.channel = static_cast<std::size_t>(args.integer("--channel", 0, 0, 4095));
   return o;
 }
 
@@ -212,12 +219,42 @@ nlohmann::json vtkJson(const VtkDescription& d) {
   return {{"encoding", d.encoding}, {"array", d.array}, {"arrays", arrays}};
 }
 
+/// A NetCDF file's volume variables, for info without --dataset.
+void printNetcdfVariables(const std::string& path, bool json, std::ostream& out) {
+  const auto list = listNetcdfVariables(path);
+  if (json) {
+    nlohmann::json j;
+    j["file"] = path;
+    j["format"] = "NetCDF";
+    j["variables"] = nlohmann::json::array();
+    for (const auto& v : list)
+      j["variables"].push_back({{"name", v.name},
+                                {"dims", {v.dims[0], v.dims[1], v.dims[2]}},
+                                {"dimensions", v.dimensions},
+                                {"time_steps", v.timeSteps},
+                                {"type", v.type},
+                                {"packed", v.packed},
+                                {"compressed", v.compressed}});
+    out << j.dump(2) << "\n";
+    return;
+  }
+  out << baseName(path) << ": NetCDF file with " << list.size() << " volume variable"
+      << (list.size() == 1 ? "" : "s") << " (choose one with --dataset)\n";
+  for (const auto& v : list)
+    out << "  " << v.name << "  " << v.dims[0] << " x " << v.dims[1] << " x " << v.dims[2] << "  "
+        << v.type << "  (" << v.dimensions << ")"
+        << (std::count(v.dimensions.begin(), v.dimensions.end(), ',') == 3
+                ? format("  ", v.timeSteps, " time step", v.timeSteps == 1 ? "" : "s")
+                : "")
+        << (v.packed ? "  packed" : "") << (v.compressed ? "  deflate" : "") << "\n";
+}
+
 int cmdInfo(const std::vector<std::string>& argv, std::ostream& out) {
   if (wantsHelp(argv)) {
     out << kInfoHelp;
     return 0;
   }
-  Args args(argv, "info", {"--raw", "--dataset", "--time"}, {"--json"});
+  Args args(argv, "info", {"--raw", "--dataset", "--time", "--channel"}, {"--json"});
   if (args.positional().size() != 1)
     fail("voxplore info: give exactly one FILE (see voxplore info --help)");
   const std::string path = args.positional()[0];
@@ -245,6 +282,11 @@ int cmdInfo(const std::vector<std::string>& argv, std::ostream& out) {
             << "  " << d.type << (d.chunked ? "  chunked" : "")
             << (d.compression.empty() ? "" : "  " + d.compression) << "\n";
     }
+    return 0;
+  }
+  if (!args.has("--raw") && !args.has("--dataset") &&
+      detectVolumeFormat(path, false) == VolumeFormat::Netcdf) {
+    printNetcdfVariables(path, json, out);
     return 0;
   }
   LoadOptions o = loadOptionsFrom(args);
@@ -290,6 +332,11 @@ int cmdInfo(const std::vector<std::string>& argv, std::ostream& out) {
         j["direction"].push_back({v.direction()[a].x, v.direction()[a].y, v.direction()[a].z});
     }
     if (v.patientAxes() != PatientAxes::None) j["patient_axes"] = patientAxesName(v.patientAxes());
+    j["time_steps"] = header.timeSteps;
+    if (!header.channels.empty()) {
+      j["channels"] = header.channels;
+      j["channel"] = header.channel;
+    }
     j["load_ms"] = loadMs;
     j["time"] = timeSeriesJson(series, step);
     if (vtk) j.update(vtkJson(*vtk));
@@ -309,6 +356,13 @@ int cmdInfo(const std::vector<std::string>& argv, std::ostream& out) {
       << "  memory    " << formatBytes(double(v.bytes())) << "\n";
   printTimeSeries(series, step, out);
   if (vtk) printVtkDescription(*vtk, out);
+  if (!header.channels.empty()) {
+    out << "  channels ";
+    for (std::size_t c = 0; c < header.channels.size(); ++c)
+      out << (c ? ", " : " ") << c << (header.channels[c].empty() ? "" : " " + header.channels[c])
+          << (c == header.channel ? " (read)" : "");
+    out << "\n";
+  }
   if (header.compressed) out << "  compressed yes\n";
   if (!header.dataFiles.empty()) out << "  data      " << header.dataFiles << "\n";
   if (v.oriented() || v.patientAxes() != PatientAxes::None)
@@ -351,7 +405,7 @@ Args renderArgs(const std::vector<std::string>& argv) {
                                "--mode",       "--turntable",
                                "--iso",        "--iso-opacity",
                                "--slice",      "--slice-color",
-                               "--time"},
+                               "--time",       "--channel"},
               {"--stats", "--transparent", "--pre-integration", "--no-bvh", "--capped"});
 }
 
@@ -537,6 +591,8 @@ int cmdRender(const std::vector<std::string>& argv, std::ostream& out, std::ostr
     if (args.has("--dataset")) session.volume.dataset = args.get("--dataset");
   }
   if (args.has("--time")) session.volume.time = timeOption(args);
+  if (args.has("--channel"))
+    session.volume.channel = static_cast<std::size_t>(args.integer("--channel", 0, 0, 4095));
 
   // Load.
   const auto tLoad = Clock::now();

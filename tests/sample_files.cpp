@@ -12,6 +12,7 @@
 
 #include "io/hdf5_reader.h"
 #include "io/metaimage_writer.h"
+#include "io/netcdf_writer.h"
 #include "io/nifti_writer.h"
 #include "vtk_writer.h"
 
@@ -122,7 +123,7 @@ SampleFile hdf5(const std::filesystem::path& scratch, const std::string& name, b
 }
 
 SampleFile tiff(const std::filesystem::path& scratch, const std::string& name, OIIO::TypeDesc type,
-                const char* compression) {
+                const char* compression, const std::string& description = "") {
   const std::string path = (scratch / name).string();
   const int w = 5, h = 4, d = 3;
   auto out = OIIO::ImageOutput::create(path);
@@ -131,6 +132,8 @@ SampleFile tiff(const std::filesystem::path& scratch, const std::string& name, O
   spec.attribute("compression", compression);
   const std::string pixels = ramp(static_cast<std::size_t>(w * h), static_cast<int>(type.size()));
   for (int z = 0; z < d; ++z) {
+    if (z == 0 && !description.empty()) spec.attribute("ImageDescription", description);
+    if (z == 1) spec.erase_attribute("ImageDescription");
     const auto mode = z == 0 ? OIIO::ImageOutput::Create : OIIO::ImageOutput::AppendSubimage;
     if (!out->open(path, spec, mode) || !out->write_image(type, pixels.data()))
       throw std::runtime_error("sample TIFF: " + out->geterror());
@@ -171,6 +174,44 @@ SampleFile vti(const std::string& name, const VtkType& type, const VtiOptions& o
     for (std::size_t k = 1; k < 8; ++k) f.fields.push_back(end + (last - end) * k / 8);
     f.fields.push_back(last - 1);
   }
+  return f;
+}
+
+/// A NetCDF file written by libnetcdf: a (time,) z, y, x variable with coordinates, packing and a
+/// fill value; its header's first 512 bytes are fields, every 4 (the classic header is 4-byte
+/// words).
+SampleFile netcdf(const std::filesystem::path& scratch, const std::string& name, int cmode,
+                  bool series) {
+  NcSpec spec;
+  if (series) spec.dims.push_back({"time", 0});
+  spec.dims.insert(spec.dims.end(), {{"z", 3}, {"y", 4}, {"x", 5}});
+  spec.records = 2;
+  NcVarSpec v;
+  v.name = series ? "temp" : "density";
+  v.type = series ? NC_SHORT : NC_FLOAT;
+  v.dims = {"z", "y", "x"};
+  if (series) v.dims.insert(v.dims.begin(), "time");
+  v.values = ncRamp(3, 4, 5, series ? 2 : 1);
+  v.values[1] = -1;
+  v.attrs = {{"_FillValue", v.type, {-1}}};
+  if (series) v.attrs.push_back({"scale_factor", NC_FLOAT, {0.5}});
+  if (cmode & NC_NETCDF4) {
+    v.deflate = true;
+    v.chunks = series ? std::vector<std::size_t>{1, 1, 4, 5} : std::vector<std::size_t>{1, 4, 5};
+  }
+  spec.vars.push_back(v);
+  NcVarSpec x;
+  x.name = "x";
+  x.type = NC_DOUBLE;
+  x.dims = {"x"};
+  x.values = {0, 0.5, 1, 1.5, 2};
+  spec.vars.push_back(x);
+  const std::string path = (scratch / name).string();
+  writeNetcdf(path, spec, cmode);
+  SampleFile f;
+  f.name = name;
+  f.bytes = fileBytes(path);
+  for (std::size_t i = 0; i < 512 && i < f.bytes.size(); i += 4) f.fields.push_back(i);
   return f;
 }
 
@@ -227,6 +268,12 @@ std::vector<SampleFile> sampleFiles(const std::filesystem::path& scratch) {
   s.push_back(hdf5(scratch, "chunked.h5", true));
   s.push_back(tiff(scratch, "u8.tif", OIIO::TypeDesc::UINT8, "zip"));
   s.push_back(tiff(scratch, "u16.tif", OIIO::TypeDesc::UINT16, "none"));
+  s.push_back(tiff(scratch, "ome.tif", OIIO::TypeDesc::UINT16, "zip",
+                   "<?xml version=\"1.0\"?><OME><Image><Pixels DimensionOrder=\"XYCZT\" "
+                   "SizeX=\"5\" SizeY=\"4\" SizeZ=\"3\" SizeC=\"1\" SizeT=\"1\" "
+                   "PhysicalSizeX=\"0.5\" PhysicalSizeY=\"0.5\" PhysicalSizeZ=\"2\" "
+                   "PhysicalSizeZUnit=\"\xc2\xb5m\"><Channel Name=\"DAPI\"/></Pixels></Image>"
+                   "</OME>"));
   const auto& types = vtkTypes();
   s.push_back(vtkLegacy("u16.vtk", types[2], true));
   s.push_back(vtkLegacy("f32.vtk", types[8], false));
@@ -272,6 +319,10 @@ std::vector<SampleFile> sampleFiles(const std::filesystem::path& scratch) {
   raw.bytes = ramp(60, 2);
   raw.raw = "5x4x3:int16be:0.5,0.5,1";
   s.push_back(raw);
+  s.push_back(netcdf(scratch, "classic.nc", 0, false));
+  s.push_back(netcdf(scratch, "series64.nc", NC_64BIT_OFFSET, true));
+  s.push_back(netcdf(scratch, "deflate4.nc", NC_NETCDF4, false));
+  s.push_back(netcdf(scratch, "series4.nc", NC_NETCDF4, true));
   return s;
 }
 

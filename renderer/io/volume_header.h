@@ -15,7 +15,7 @@
 namespace voxplore {
 
 struct VolumeHeader {
-  std::string format;  ///< "NRRD", "NIfTI-1", "HDF5", "TIFF stack", "raw", "MetaImage"
+  std::string format;  ///< "NRRD", "NIfTI-1", "HDF5", "TIFF stack", "raw", "MetaImage", "NetCDF"
   Dims dims{0, 0, 0};
   std::string fileType;                   ///< the file's scalar type, e.g. "uint8", "float64"
   VoxelType storedAs = VoxelType::UInt8;  ///< what Voxplore keeps in memory
@@ -31,6 +31,10 @@ struct VolumeHeader {
   PatientAxes patientAxes = PatientAxes::None;
   /// Volumes over time: the steps of a 4D file or of a series of numbered files (1: a volume).
   std::size_t timeSteps = 1;
+  /// The channels of a multi-channel stack (OME-TIFF), their names ("" when unnamed); empty
+  /// for one channel. `channel` is the one read.
+  std::vector<std::string> channels;
+  std::size_t channel = 0;
 
   /// The voxels in memory; throws Error naming the format when the size overflows.
   std::uint64_t memoryBytes() const {

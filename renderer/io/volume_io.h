@@ -13,11 +13,12 @@ namespace voxplore {
 
 struct LoadOptions {
   std::optional<RawDescriptor> raw;  ///< headerless raw files
-  std::string dataset;               ///< HDF5: the dataset's path; VTK: the array's name
+  std::string dataset;  ///< HDF5: the dataset's path; VTK: the array's name; NetCDF: the variable
   std::optional<glm::dvec3> origin;  ///< overrides the file's origin
   /// The time step of a file with several (4D NRRD, NIfTI, HDF5, NetCDF, a series of numbered
   /// files); none: step 0 of a 4D file, the file itself of a numbered series.
   std::optional<std::size_t> time;
+  std::optional<std::size_t> channel;  ///< a multi-channel TIFF stack's channel (default 0)
   Progress progress;
 };
 
@@ -25,13 +26,23 @@ struct LoadOptions {
 /// accept it like a file name.
 inline constexpr const char* kBuiltinSamplePath = "builtin:sample";
 
-enum class VolumeFormat { Raw, Nrrd, Nifti, Hdf5, TiffStack, VtkLegacy, VtkImageData, MetaImage };
+enum class VolumeFormat {
+  Raw,
+  Nrrd,
+  Nifti,
+  Hdf5,
+  TiffStack,
+  VtkLegacy,
+  VtkImageData,
+  MetaImage,
+  Netcdf
+};
 const char* volumeFormatName(VolumeFormat f);
 
 /// The format a path would be read as; throws Error naming the file when none fits.
 VolumeFormat detectVolumeFormat(const std::string& path, bool rawGiven);
 
-/// Reads any supported volume: NRRD, NIfTI-1, HDF5, VTK, MetaImage, TIFF stack or folder of
+/// Reads any supported volume: NRRD, NIfTI-1, HDF5, VTK, MetaImage, NetCDF, TIFF stack or folder of
 /// slices, raw with a descriptor. Throws Error with one sentence naming the file.
 /// Time series (io/time_series.h): options.time chooses the step of a 4D file or of the series
 /// of numbered files a file (or folder) belongs to; without it a numbered file reads itself and

@@ -19,16 +19,18 @@ inline constexpr int kSessionVersion = 1;
 struct SessionVolume {
   std::string path;                  ///< as written in the file (relative to the session's folder)
   std::optional<RawDescriptor> raw;  ///< headerless raw files only
-  std::string dataset;               ///< HDF5 datasets only
+  std::string dataset;               ///< HDF5 datasets, VTK arrays, NetCDF variables
   std::optional<glm::dvec3> origin;  ///< overrides the file's origin
   /// The time step of a series (io/time_series.h); none: as loadVolume opens the path alone.
   std::optional<std::size_t> time;
+  std::optional<std::size_t> channel;  ///< a multi-channel TIFF stack's channel
 
   /// How loadVolume reads it (raw descriptor, dataset, origin, time step; no progress callback).
   LoadOptions loadOptions() const {
     LoadOptions o;
     o.raw = raw;
     o.dataset = dataset;
+    o.channel = channel;
     o.origin = origin;
     o.time = time;
     return o;
