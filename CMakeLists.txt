@@ -44,6 +44,10 @@ find_package(EXPAT REQUIRED)
 find_package(glm REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(HDF5 REQUIRED COMPONENTS C)
+# GDCM: DICOM series. Its config file only defines imported targets (gdcmMSFF and the libraries
+# under it); VTK comes in only through its UseGDCM.cmake (GDCM_USE_FILE), which is not included,
+# so nothing of VTK is looked for or linked.
+find_package(GDCM 3.0 REQUIRED CONFIG)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(HWY REQUIRED IMPORTED_TARGET libhwy)
 # Debian 12's OpenImageIO CMake package names tool binaries of another package (openimageio-tools)

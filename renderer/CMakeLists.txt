@@ -28,6 +28,11 @@ add_library(voxplore_renderer
   core/parse.cpp
   core/transfer_function.cpp
   core/volume.cpp
+  io/dicom.cpp
+  io/dicom_geometry.cpp
+  io/dicom_header.cpp
+  io/dicom_pixels.cpp
+  io/dicom_scan.cpp
   io/file_util.cpp
   io/hdf5_checks.cpp
   io/hdf5_data.cpp
@@ -64,7 +69,8 @@ add_library(voxplore::renderer ALIAS voxplore_renderer)
 target_include_directories(voxplore_renderer PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(voxplore_renderer
   PUBLIC glm::glm nlohmann_json::nlohmann_json TBB::tbb Threads::Threads
-  PRIVATE voxplore::warnings ZLIB::ZLIB PkgConfig::OIIO hdf5::hdf5 PkgConfig::HWY EXPAT::EXPAT)
+  PRIVATE voxplore::warnings ZLIB::ZLIB PkgConfig::OIIO hdf5::hdf5 PkgConfig::HWY EXPAT::EXPAT
+          gdcmMSFF)
 # The potential's row loop vectorises only when sqrt need not set errno (its argument is > 0).
 set_source_files_properties(procedural/procedural.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)
 # The SIMD kernels and their scalar twins must round as the scalar definitions do: ray set-up and

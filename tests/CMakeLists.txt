@@ -14,10 +14,10 @@ function(voxplore_test name)
 endfunction()
 
 # Small valid files of every format, shared by the malformed-file corpus and the fuzz seeds.
-add_library(voxplore_test_files STATIC sample_files.cpp)
+add_library(voxplore_test_files STATIC sample_files.cpp io/dicom_writer.cpp)
 target_include_directories(voxplore_test_files PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/io)
 target_link_libraries(voxplore_test_files PUBLIC voxplore::renderer GTest::gtest
-                      PRIVATE voxplore::warnings hdf5::hdf5 PkgConfig::OIIO ZLIB::ZLIB)
+                      PRIVATE voxplore::warnings hdf5::hdf5 PkgConfig::OIIO ZLIB::ZLIB gdcmMSFF)
 
 voxplore_test(core_tests SOURCES
   core/atomic_file_test.cpp
@@ -29,6 +29,7 @@ voxplore_test(core_tests SOURCES
 voxplore_test(io_tests SOURCES
   io/nrrd_test.cpp
   io/metaimage_test.cpp
+  io/dicom_test.cpp
   io/nifti_test.cpp
   io/raw_test.cpp
   io/raw_import_test.cpp

@@ -4,6 +4,7 @@
 #include <filesystem>
 
 #include "core/error.h"
+#include "io/dicom.h"
 #include "io/file_util.h"
 #include "io/hdf5_reader.h"
 #include "io/metaimage.h"
@@ -35,6 +36,8 @@ const char* volumeFormatName(VolumeFormat f) {
       return "VTK ImageData";
     case VolumeFormat::MetaImage:
       return "MetaImage";
+    case VolumeFormat::Dicom:
+      return "DICOM";
   }
   return "?";
 }
@@ -42,8 +45,9 @@ const char* volumeFormatName(VolumeFormat f) {
 std::vector<std::string> supportedVolumeExtensions() {
   std::vector<std::string> e = {".nrrd", ".nhdr", ".nii", ".nii.gz", ".hdr", ".h5",
                                 ".hdf5", ".he5",  ".tif", ".tiff",   ".raw"};
-  e.insert(e.end(), {".vtk", ".vti"});  // VTK legacy and XML ImageData
-  e.insert(e.end(), {".mhd", ".mha"});  // MetaImage
+  e.insert(e.end(), {".vtk", ".vti"});      // VTK legacy and XML ImageData
+  e.insert(e.end(), {".mhd", ".mha"});      // MetaImage
+  e.insert(e.end(), {".dcm", "DICOMDIR"});  // DICOM (series also open as their folder)
   return e;
 }
 
@@ -59,8 +63,9 @@ VolumeFormat detectVolumeFormat(const std::string& path, bool rawGiven) {
   if (rawGiven) return VolumeFormat::Raw;
   std::error_code ec;
   if (fs::is_directory(path, ec)) {
+    if (isDicomFolder(path)) return VolumeFormat::Dicom;
     if (isImageStackFolder(path)) return VolumeFormat::TiffStack;
-    fail(baseName(path), ": folder holds no .tif, .tiff or .png slices");
+    fail(baseName(path), ": folder holds no DICOM series and no .tif, .tiff or .png slices");
   }
   const std::string n = lowerName(path);
   if (n.ends_with(".nrrd") || n.ends_with(".nhdr")) return VolumeFormat::Nrrd;
@@ -72,12 +77,14 @@ VolumeFormat detectVolumeFormat(const std::string& path, bool rawGiven) {
   if (n.ends_with(".vtk")) return VolumeFormat::VtkLegacy;
   if (n.ends_with(".vti")) return VolumeFormat::VtkImageData;
   if (n.ends_with(".mhd") || n.ends_with(".mha")) return VolumeFormat::MetaImage;
+  if (n.ends_with(".dcm") || n.ends_with(".dicom") || n == "dicomdir") return VolumeFormat::Dicom;
   fileSize(path);  // a clear sentence when the file does not exist
   // No telling extension: look at the magic bytes.
   const auto head = readHead(path, 352);
   if (head.size() >= 4 && std::equal(head.begin(), head.begin() + 4, "NRRD"))
     return VolumeFormat::Nrrd;
   if (isHdf5File(path)) return VolumeFormat::Hdf5;
+  if (isDicomFile(path)) return VolumeFormat::Dicom;
   if (isVtkLegacyFile(path)) return VolumeFormat::VtkLegacy;
   if (isVtiFile(path)) return VolumeFormat::VtkImageData;
   if (isNiftiFile(path)) return VolumeFormat::Nifti;
@@ -143,6 +150,8 @@ VolumeHeader probeFile(const std::string& path, const LoadOptions& o) {
       return describeVti(path, o.dataset).header;
     case VolumeFormat::MetaImage:
       return probeMetaImage(path);
+    case VolumeFormat::Dicom:
+      return probeDicom(path, o.series);
   }
   fail(baseName(path), ": unknown volume format");
 }
@@ -185,6 +194,9 @@ Volume loadVolume(const std::string& path, const LoadOptions& o) {
       break;
     case VolumeFormat::MetaImage:
       v = readMetaImage(path, o.progress);
+      break;
+    case VolumeFormat::Dicom:
+      v = readDicom(path, o.series, o.progress);
       break;
   }
   if (o.origin) v.setOrigin(*o.origin);

@@ -82,8 +82,9 @@ TEST(Raw, AFileOfNoKnownFormatSaysWhatOpensByItselfAndWhatRawNeeds) {
   test::writeBytes(dir.file("notes.xyz"), "hello, no volume here");
   const std::string message = test::errorOf([&] { loadVolume(dir.file("notes.xyz")); });
   EXPECT_EQ(message,
-            "notes.xyz: not a format Voxplore opens by itself (NRRD, NIfTI-1, HDF5, VTK, a TIFF "
-            "stack or a folder of TIFF or PNG slices); a headerless raw file opens only with its "
+            "notes.xyz: not a format Voxplore opens by itself (NRRD, NIfTI-1, HDF5, VTK, "
+            "MetaImage, DICOM, a TIFF stack or a folder of TIFF or PNG slices); a headerless raw "
+            "file opens only with its "
             "layout, given by --raw DIMS:TYPE[:SPACING] on the command line or in the import "
             "dialog of the window");
   // Raw is not listed as if it opened like the others.

@@ -1,0 +1,186 @@
+// The DICOM reader's entry points: listing a path's series, choosing one (--series UID or index),
+// and its volume or header in Voxplore's frame (axis-aligned orientations flipped so spacing
+// stays positive).
+#include "io/dicom.h"
+
+#include <algorithm>
+#include <cctype>
+#include <filesystem>
+
+#include "core/error.h"
+#include "core/file_info.h"
+#include "core/parse.h"
+#include "io/dicom_internal.h"
+#include "io/volume_ops.h"
+
+namespace voxplore {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+/// The series' name in messages: its number and description, never the patient's.
+std::string seriesWhat(const std::string& path, const dicom::SeriesFiles& s, std::size_t count) {
+  if (count <= 1) return baseName(path);
+  const dicom::FileHeader& f = s.files.front();
+  return format(baseName(path), " series ", f.seriesNumber,
+                f.seriesDescription.empty() ? "" : " (" + f.seriesDescription.substr(0, 64) + ")");
+}
+
+const dicom::SeriesFiles& chooseSeries(const std::vector<dicom::SeriesFiles>& all,
+                                       const std::string& path, const std::string& series) {
+  if (series.empty()) {
+    if (all.size() == 1) return all.front();
+    fail(baseName(path), " holds ", all.size(),
+         " DICOM series; choose one with --series UID or its index (voxplore info lists them)");
+  }
+  for (const auto& s : all)
+    if (s.uid == series) return s;
+  const bool digits = std::all_of(series.begin(), series.end(),
+                                  [](unsigned char c) { return std::isdigit(c) != 0; });
+  if (digits && series.size() < 6) {
+    const std::size_t i = std::stoul(series);
+    if (i >= 1 && i <= all.size()) return all[i - 1];
+    fail(baseName(path), ": --series ", series, " is not an index in [1, ", all.size(), "]");
+  }
+  fail(baseName(path), ": no series with SeriesInstanceUID '", series.substr(0, 80), "' (it holds ",
+       all.size(), " series; voxplore info lists them)");
+}
+
+/// Which axes an axis-aligned, unpermuted direction matrix reverses; false when the matrix is
+/// oblique or permuted (then it is recorded, not applied).
+bool diagonalSigns(const std::array<double, 9>& d, bool flipped[3]) {
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) {
+      const double v = d[static_cast<std::size_t>(r * 3 + c)];
+      if (r == c ? std::abs(std::abs(v) - 1.0) > 1e-6 : std::abs(v) > 1e-6) return false;
+    }
+  for (int a = 0; a < 3; ++a) flipped[a] = d[static_cast<std::size_t>(a * 4)] < 0;
+  return true;
+}
+
+constexpr const char* kNotApplied =
+    "the series' orientation is not axis-aligned in the patient frame (LPS); its direction matrix "
+    "is not applied (voxels are shown in index order)";
+
+struct Chosen {
+  std::vector<dicom::SeriesFiles> all;
+  const dicom::SeriesFiles* series = nullptr;
+  std::string what;
+  dicom::Geometry geometry;
+};
+
+Chosen choose(const std::string& path, const std::string& series) {
+  Chosen c;
+  c.all = dicom::scanSeries(path);
+  c.series = &chooseSeries(c.all, path, series);
+  c.what = seriesWhat(path, *c.series, c.all.size());
+  c.geometry = dicom::seriesGeometry(*c.series, c.what);
+  return c;
+}
+
+bool anyCompressed(const dicom::SeriesFiles& s) {
+  return std::any_of(s.files.begin(), s.files.end(), [](const dicom::FileHeader& f) {
+    return dicom::isCompressedSyntax(f.transferSyntax);
+  });
+}
+
+}  // namespace
+
+bool isDicomFile(const std::string& path) {
+  return asciiLower(fs::path(path).filename().string()) == "dicomdir" || dicom::hasDicomMagic(path);
+}
+
+bool isDicomFolder(const std::string& path) {
+  std::error_code ec;
+  if (fs::is_regular_file(fs::path(path) / "DICOMDIR", ec)) return true;
+  // Series often sit a few folders down (patient/study/series); a bounded look.
+  std::size_t looked = 0;
+  fs::recursive_directory_iterator it(path, fs::directory_options::skip_permission_denied, ec);
+  for (const fs::recursive_directory_iterator end; !ec && it != end; it.increment(ec)) {
+    if (++looked > 2000) break;
+    if (it->is_directory(ec)) {
+      if (it.depth() >= 3) it.disable_recursion_pending();
+      continue;
+    }
+    if (it->is_regular_file(ec) && dicom::hasDicomMagic(it->path().string())) return true;
+  }
+  return false;
+}
+
+std::vector<DicomSeries> listDicomSeries(const std::string& path) {
+  const std::vector<dicom::SeriesFiles> all = dicom::scanSeries(path);
+  std::vector<DicomSeries> out;
+  for (const auto& s : all) {
+    const dicom::FileHeader& f = s.files.front();
+    DicomSeries d;
+    d.index = static_cast<int>(out.size()) + 1;
+    d.uid = s.uid;
+    d.patientName = f.patientName;
+    d.patientId = f.patientId;
+    d.study = f.studyDescription;
+    d.description = f.seriesDescription;
+    d.modality = f.modality;
+    d.number = f.seriesNumber;
+    d.files = static_cast<std::int64_t>(s.files.size());
+    for (const auto& file : s.files) d.slices += file.frames;
+    d.dims = {f.columns, f.rows, d.slices};
+    d.transferSyntax = dicom::syntaxName(f.transferSyntax);
+    try {
+      const dicom::Geometry g = dicom::seriesGeometry(s, seriesWhat(path, s, all.size()));
+      d.dims = g.dims;
+      d.spacing = g.spacing;
+      d.origin = g.origin;
+      d.direction = g.direction;
+      d.orientation = dicom::orientationName(g.direction);
+      const dicom::ValueMapping m = dicom::valueMapping(g);
+      d.fileType = m.fileType;
+      d.storedAs = m.storedAs;
+    } catch (const Error& e) {
+      d.problem = e.what();
+    }
+    out.push_back(std::move(d));
+  }
+  return out;
+}
+
+Volume readDicom(const std::string& path, const std::string& series, const Progress& progress) {
+  const Chosen c = choose(path, series);
+  const dicom::Geometry& g = c.geometry;
+  Volume volume = dicom::decodeSeries(g, c.what, progress);
+  for (const auto& n : g.notes) volume.notes().push_back(n);
+  bool flipped[3];
+  if (diagonalSigns(g.direction, flipped)) {
+    for (int a = 0; a < 3; ++a)
+      if (flipped[a]) flipAxis(volume, a);
+  } else {
+    volume.notes().push_back(kNotApplied);
+  }
+  volume.source = path;
+  volume.finalize();
+  return volume;
+}
+
+VolumeHeader probeDicom(const std::string& path, const std::string& series) {
+  const Chosen c = choose(path, series);
+  const dicom::Geometry& g = c.geometry;
+  const dicom::ValueMapping m = dicom::valueMapping(g);
+  VolumeHeader h;
+  h.format = "DICOM";
+  h.dims = g.dims;
+  h.fileType = m.fileType;
+  h.storedAs = m.storedAs;
+  h.spacing = g.spacing;
+  h.compressed = anyCompressed(*c.series);
+  h.dataFiles = format(c.series->files.size(), c.series->files.size() == 1 ? " file" : " files");
+  bool flipped[3];
+  if (diagonalSigns(g.direction, flipped)) {
+    h.origin = originAfterFlips(g.origin, g.dims, g.spacing, flipped);
+  } else {
+    h.origin = g.origin;
+    h.direction = g.direction;
+  }
+  return h;
+}
+
+}  // namespace voxplore

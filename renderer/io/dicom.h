@@ -1,0 +1,61 @@
+// DICOM series through GDCM: a folder (searched a few levels deep), a DICOMDIR, or any one file
+// of a series. Slices are ordered by ImagePositionPatient along the slice normal; spacing comes
+// from the positions along it and from PixelSpacing; RescaleSlope/Intercept map stored values to
+// data units (Hounsfield units for CT), kept as uint8/int16/uint16 where the mapping allows, else
+// float32. Every transfer syntax GDCM decodes (JPEG lossless, JPEG-LS, JPEG 2000, RLE, ...) and
+// enhanced multi-frame objects (per-frame positions in the functional groups) are read. Uneven
+// spacing, missing slices, mixed sizes or orientations and gantry tilt are refused with one
+// sentence. Axis-aligned orientations are applied by flipping axes (LPS); an oblique or permuted
+// direction matrix is kept in the header and noted, not applied.
+//
+// Identifying tags (the patient's name and ID) appear only in DicomSeries, for `voxplore info`
+// and the dataset browser: never in a volume's notes, an error message or a session.
+#pragma once
+
+#include <array>
+#include <string>
+#include <vector>
+
+#include "core/volume.h"
+#include "io/volume_header.h"
+
+namespace voxplore {
+
+/// One image series a path holds, for listing.
+struct DicomSeries {
+  int index = 0;  ///< 1-based, the order listDicomSeries gives
+  std::string uid;
+  std::string patientName;  ///< identifying: show in `info` and the browser only
+  std::string patientId;    ///< identifying: show in `info` and the browser only
+  std::string study;        ///< StudyDescription
+  std::string description;  ///< SeriesDescription
+  std::string modality;
+  int number = 0;  ///< SeriesNumber
+  std::int64_t files = 0;
+  std::int64_t slices = 0;  ///< frames of all files
+  Dims dims{0, 0, 0};
+  glm::dvec3 spacing{1.0};
+  glm::dvec3 origin{0.0};
+  std::array<double, 9> direction{1, 0, 0, 0, 1, 0, 0, 0, 1};  ///< row-major, LPS
+  std::string orientation;                                     ///< "axial", "oblique (...)", ...
+  std::string transferSyntax;                                  ///< readable name
+  std::string fileType;                                        ///< e.g. "int16"
+  VoxelType storedAs = VoxelType::Int16;
+  std::string problem;  ///< why the series cannot be read as a volume; empty when it can
+};
+
+/// True when the file starts with the DICOM preamble and "DICM", or is named DICOMDIR.
+bool isDicomFile(const std::string& path);
+/// True when the folder holds a DICOMDIR, or a file with the DICM magic a few levels deep.
+bool isDicomFolder(const std::string& path);
+
+/// The image series of a folder, DICOMDIR or file; throws Error when there is none.
+std::vector<DicomSeries> listDicomSeries(const std::string& path);
+
+/// Reads one series: `series` is its SeriesInstanceUID or 1-based index, and may be empty when
+/// the path holds one series only. Throws Error with one sentence naming the file and the field.
+Volume readDicom(const std::string& path, const std::string& series, const Progress& progress = {});
+/// The series' header, with readDicom's checks, without decoding pixels.
+VolumeHeader probeDicom(const std::string& path, const std::string& series);
+
+}  // namespace voxplore
