@@ -12,6 +12,7 @@
 
 #include "bench/bench.h"
 #include "cli_args.h"
+#include "cli_dicom.h"
 #include "cli_render.h"
 #include "core/error.h"
 #include "core/image.h"
@@ -43,7 +44,8 @@ const char* kUsage =
     "Explore scientific volume data on the CPU.\n"
     "\n"
     "Commands:\n"
-    "  info FILE        describe a volume (or list an HDF5 file's 3D datasets)\n"
+    "  info FILE        describe a volume (or list an HDF5 file's datasets, a DICOM folder's "
+    "series)\n"
     "  render FILE      render a volume, or a session with --session, to an image\n"
     "  compare A B      RMSE, PSNR and max abs difference of two images\n"
     "  generate KIND    write a procedural volume as NRRD\n"
@@ -57,14 +59,17 @@ const char* kUsage =
     "(default: 80% of physical memory).\n";
 
 const char* kInfoHelp =
-    "Usage: voxplore info FILE [--raw DIMS:TYPE[:SPACING]] [--dataset /path] [--json]\n"
+    "Usage: voxplore info FILE [--raw DIMS:TYPE[:SPACING]] [--dataset /path] [--series UID|N]\n"
+    "                          [--json]\n"
     "\n"
     "Prints dims, voxel type, spacing, origin, value range, NaN count, memory, compression, the\n"
     "data files a header names, a direction matrix not applied, and a histogram summary. For an\n"
     "HDF5 file without --dataset, lists its 3D datasets; for a VTK file, its encoding and\n"
-    "arrays.\n"
+    "arrays. For DICOM (a folder, DICOMDIR or one file of a series) with several series and no\n"
+    "--series, lists them (patient, study, description, modality, dims, slices, orientation).\n"
     "  --raw 256x256x108:int16le:0.957,0.957,1.5   describe a headerless raw file\n"
     "  --dataset /group/name                        the HDF5 dataset (VTK: array) to read\n"
+    "  --series UID|N                               the DICOM series: its UID or its index\n"
     "  --json                                       print one JSON object\n";
 
 const char* kRenderHelp =
@@ -76,6 +81,7 @@ const char* kRenderHelp =
     "  --session S.voxplore       render a saved session\n"
     "  --raw DIMS:TYPE[:SPACING]  headerless raw input, e.g. 256x256x108:int16le:0.957,0.957,1.5\n"
     "  --dataset /path            HDF5 dataset (VTK: the array's name)\n"
+    "  --series UID|N             DICOM series: SeriesInstanceUID or index (voxplore info)\n"
     "  --tf TF.json | --preset NAME   transfer function (presets: ct-bone, ct-skin-bone,\n"
     "                             mri-brain, grayscale, cool-warm, viridis)\n"
     "  --size WxH                 image size (default 512x512)\n"
@@ -153,6 +159,7 @@ LoadOptions loadOptionsFrom(const Args& args) {
   LoadOptions o;
   if (args.has("--raw")) o.raw = parseRawDescriptor(args.get("--raw"));
   o.dataset = args.get("--dataset");
+  o.series = args.get("--series");
   return o;
 }
 
@@ -206,7 +213,7 @@ int cmdInfo(const std::vector<std::string>& argv, std::ostream& out) {
     out << kInfoHelp;
     return 0;
   }
-  Args args(argv, "info", {"--raw", "--dataset"}, {"--json"});
+  Args args(argv, "info", {"--raw", "--dataset", "--series"}, {"--json"});
   if (args.positional().size() != 1)
     fail("voxplore info: give exactly one FILE (see voxplore info --help)");
   const std::string path = args.positional()[0];
@@ -235,6 +242,16 @@ int cmdInfo(const std::vector<std::string>& argv, std::ostream& out) {
             << (d.compression.empty() ? "" : "  " + d.compression) << "\n";
     }
     return 0;
+  }
+  std::optional<DicomSeries> dicom;
+  if (!args.has("--raw") && detectVolumeFormat(path, false) == VolumeFormat::Dicom) {
+    const auto list = listDicomSeries(path);
+    const DicomSeries* chosen = findDicomSeries(list, args.get("--series"));
+    if (!chosen && !args.has("--series")) {
+      printDicomListing(path, list, json, out);
+      return 0;
+    }
+    if (chosen) dicom = *chosen;  // else loadVolume names the series it cannot find
   }
   LoadOptions o = loadOptionsFrom(args);
   ProgressBar bar("loading");
@@ -272,6 +289,7 @@ int cmdInfo(const std::vector<std::string>& argv, std::ostream& out) {
     if (header.direction) j["direction"] = *header.direction;
     j["load_ms"] = loadMs;
     if (vtk) j.update(vtkJson(*vtk));
+    if (dicom) j["dicom"] = dicomSeriesJson(*dicom);
     out << j.dump(2) << "\n";
     return 0;
   }
@@ -287,6 +305,7 @@ int cmdInfo(const std::vector<std::string>& argv, std::ostream& out) {
       << "  NaN/Inf   " << v.nonFiniteCount() << "\n"
       << "  memory    " << formatBytes(double(v.bytes())) << "\n";
   if (vtk) printVtkDescription(*vtk, out);
+  if (dicom) printDicomSeries(*dicom, out);
   if (header.compressed) out << "  compressed yes\n";
   if (!header.dataFiles.empty()) out << "  data      " << header.dataFiles << "\n";
   if (const auto& m = header.direction)
@@ -314,22 +333,40 @@ int cmdInfo(const std::vector<std::string>& argv, std::ostream& out) {
 }  // namespace
 
 Args renderArgs(const std::vector<std::string>& argv) {
-  return Args(argv, "render", {"-o",           "--output",
-                               "--session",    "--raw",
-                               "--dataset",    "--tf",
-                               "--preset",     "--size",
-                               "--orbit",      "--projection",
-                               "--step",       "--lighting",
-                               "--renderer",   "--early-termination",
-                               "--threads",    "--repeat",
-                               "--background", "--save-session",
-                               "--leaf-size",  "--kernel",
-                               "--simd",       "--delta-p",
-                               "--quality",    "--differential",
-                               "--crop",       "--clip-plane",
-                               "--mode",       "--turntable",
-                               "--iso",        "--iso-opacity",
-                               "--slice",      "--slice-color"},
+  return Args(argv, "render",
+              {"-o",
+               "--output",
+               "--session",
+               "--raw",
+               "--dataset",
+               "--series",
+               "--tf",
+               "--preset",
+               "--size",
+               "--orbit",
+               "--projection",
+               "--step",
+               "--lighting",
+               "--renderer",
+               "--early-termination",
+               "--threads",
+               "--repeat",
+               "--background",
+               "--save-session",
+               "--leaf-size",
+               "--kernel",
+               "--simd",
+               "--delta-p",
+               "--quality",
+               "--differential",
+               "--crop",
+               "--clip-plane",
+               "--mode",
+               "--turntable",
+               "--iso",
+               "--iso-opacity",
+               "--slice",
+               "--slice-color"},
               {"--stats", "--transparent", "--pre-integration", "--no-bvh", "--capped"});
 }
 
@@ -509,6 +546,9 @@ int cmdRender(const std::vector<std::string>& argv, std::ostream& out, std::ostr
     if (args.has("--raw")) session.volume.raw = parseRawDescriptor(args.get("--raw"));
     session.volume.dataset = args.get("--dataset");
   }
+  // A DICOM series given by its index is kept in the session by its UID.
+  if (args.has("--series"))
+    session.volume.series = dicomSeriesUid(volumePath, args.get("--series"));
   if (fromSession) {
     if (args.has("--raw")) session.volume.raw = parseRawDescriptor(args.get("--raw"));
     if (args.has("--dataset")) session.volume.dataset = args.get("--dataset");

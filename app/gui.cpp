@@ -115,8 +115,15 @@ int runGui(int argc, char** argv, const std::vector<std::string>& argsIn) {
   QString smokeOut;
   int viewW = 0, viewH = 0;
   std::optional<RawDescriptor> raw;
+  QString series;
   for (std::size_t i = 0; i < argsIn.size(); ++i) {
-    if (argsIn[i] == "--raw") {
+    if (argsIn[i] == "--series") {
+      if (i + 1 >= argsIn.size()) {
+        std::cerr << "voxplore: --series needs a DICOM series' UID or index (voxplore info DIR)\n";
+        return 2;
+      }
+      series = QString::fromStdString(argsIn[++i]);
+    } else if (argsIn[i] == "--raw") {
       if (i + 1 >= argsIn.size()) {
         std::cerr << "voxplore: --raw needs DIMS:TYPE[:SPACING], e.g. "
                      "--raw 256x256x108:int16le:0.957,0.957,1.5\n";
@@ -170,11 +177,11 @@ int runGui(int argc, char** argv, const std::vector<std::string>& argsIn) {
   if (viewW > 0) window.view()->setFixedSize(viewW, viewH);
   window.show();
   const QString path = args.empty() ? QString(kBuiltinSamplePath) : QString::fromStdString(args[0]);
-  QTimer::singleShot(0, &window, [&window, path, raw] {
+  QTimer::singleShot(0, &window, [&window, path, raw, series] {
     if (raw)
       window.openVolume(path, {}, raw);  // the layout given: no dialog
     else
-      window.openPath(path);
+      window.openPath(path, series);  // a DICOM series, when given
   });
   return app.exec();
 }

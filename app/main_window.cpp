@@ -30,6 +30,7 @@
 #include "dataset_browser.h"
 #include "file_memory.h"
 #include "help.h"
+#include "io/dicom.h"
 #include "io/raw_import.h"
 #include "io/volume_io.h"
 #include "kernels/dispatch.h"
@@ -419,6 +420,17 @@ void MainWindow::openVolume(const QString& path, const QString& dataset,
   load.volume.path = path == kBuiltinSamplePath ? path.toStdString()
                                                 : QFileInfo(path).absoluteFilePath().toStdString();
   load.volume.dataset = dataset.toStdString();
+  // For DICOM the name is a series (the dataset browser's list, --series), kept by its UID.
+  try {
+    if (!dataset.isEmpty() && path != kBuiltinSamplePath &&
+        detectVolumeFormat(path.toStdString(), raw.has_value()) == VolumeFormat::Dicom) {
+      load.volume.series = dicomSeriesUid(path.toStdString(), dataset.toStdString());
+      load.volume.dataset.clear();
+    }
+  } catch (const std::exception& e) {
+    showError(qs(e.what()));
+    return;
+  }
   load.volume.raw = raw;
   // The layout (typed in the import dialog, or given on the command line) is offered when the
   // file is opened again; remembered now, so the user's typing stays when the load fails.

@@ -76,8 +76,9 @@ voxplore_test(session_tests LABELS unit_tsan SOURCES
   cli/cli_test.cpp
   cli/vtk_cli_test.cpp
   cli/cli_slices_test.cpp
+  cli/dicom_cli_test.cpp
   bench/bench_test.cpp
-  LIBS voxplore_cli ZLIB::ZLIB)
+  LIBS voxplore_cli ZLIB::ZLIB voxplore_test_files)
 
 # The real binary end to end: generate -> info -> render -> compare, and a session round trip.
 add_test(NAME cli.EndToEnd

@@ -11,6 +11,7 @@
 #include <QtConcurrent/QtConcurrentRun>
 
 #include "core/error.h"
+#include "io/dicom.h"
 #include "io/hdf5_reader.h"
 #include "io/raw_import.h"
 #include "io/volume_io.h"
@@ -59,7 +60,9 @@ DatasetBrowser::DatasetBrowser(QWidget* parent) : QWidget(parent) {
   });
   connect(tree_->selectionModel(), &QItemSelectionModel::currentChanged, this,
           [this](const QModelIndex& i) {
-            if (!model_->isDir(i)) select(model_->filePath(i));
+            // A folder is described when it holds a DICOM series.
+            if (!model_->isDir(i) || isDicomFolder(model_->filePath(i).toStdString()))
+              select(model_->filePath(i));
           });
   connect(datasets_, &QListWidget::itemActivated, this, [this](QListWidgetItem* item) {
     emit openRequested(item->data(Qt::UserRole + 1).toString(),
@@ -139,6 +142,27 @@ FileInfo DatasetBrowser::describe(const QString& path) {
       }
       out.text = QObject::tr("%1\nHDF5, %2 on disk, %3 3D dataset(s): double-click one to open it")
                      .arg(fi.fileName(), locale.formattedDataSize(fi.size()))
+                     .arg(out.datasets.size());
+      return out;
+    }
+    if ((fi.isDir() && isDicomFolder(p)) || (!fi.isDir() && isDicomFile(p))) {
+      // Every series, with the patient and study: double-click one to open it.
+      for (const DicomSeries& d : listDicomSeries(p)) {
+        out.datasets << QString::fromStdString(d.uid);
+        out.datasetLabels << QObject::tr("%1  %2  %3  %4  %5 x %6, %7 slices%8")
+                                 .arg(QString::fromStdString(d.patientName),
+                                      QString::fromStdString(d.study),
+                                      QString::fromStdString(d.description),
+                                      QString::fromStdString(d.modality))
+                                 .arg(d.dims[0])
+                                 .arg(d.dims[1])
+                                 .arg(d.slices)
+                                 .arg(d.problem.empty()
+                                          ? ", " + QString::fromStdString(d.orientation)
+                                          : QObject::tr(" (cannot be read)"));
+      }
+      out.text = QObject::tr("%1\nDICOM, %2 series: double-click one to open it")
+                     .arg(fi.fileName())
                      .arg(out.datasets.size());
       return out;
     }

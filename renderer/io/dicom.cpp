@@ -161,6 +161,11 @@ Volume readDicom(const std::string& path, const std::string& series, const Progr
   return volume;
 }
 
+std::string dicomSeriesUid(const std::string& path, const std::string& series) {
+  const std::vector<dicom::SeriesFiles> all = dicom::scanSeries(path);
+  return chooseSeries(all, path, series).uid;
+}
+
 VolumeHeader probeDicom(const std::string& path, const std::string& series) {
   const Chosen c = choose(path, series);
   const dicom::Geometry& g = c.geometry;

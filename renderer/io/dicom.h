@@ -55,6 +55,10 @@ std::vector<DicomSeries> listDicomSeries(const std::string& path);
 /// Reads one series: `series` is its SeriesInstanceUID or 1-based index, and may be empty when
 /// the path holds one series only. Throws Error with one sentence naming the file and the field.
 Volume readDicom(const std::string& path, const std::string& series, const Progress& progress = {});
+/// The SeriesInstanceUID of the series `series` names (a UID or a 1-based index), with
+/// readDicom's choice and its errors: what a session keeps.
+std::string dicomSeriesUid(const std::string& path, const std::string& series);
+
 /// The series' header, with readDicom's checks, without decoding pixels.
 VolumeHeader probeDicom(const std::string& path, const std::string& series);
 

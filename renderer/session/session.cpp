@@ -236,6 +236,7 @@ Session sessionFromJson(const json& j, const std::string& what) {
       s.volume.raw = d;
     }
     s.volume.dataset = v.string("dataset", "");
+    s.volume.series = v.string("series", "");
     if (v.has("origin")) s.volume.origin = v.vec3("origin", {0, 0, 0});
   }
 
@@ -331,6 +332,7 @@ json toJson(const Session& s) {
     if (d.headerBytes) v["raw"]["headerBytes"] = d.headerBytes;
   }
   if (!s.volume.dataset.empty()) v["dataset"] = s.volume.dataset;
+  if (!s.volume.series.empty()) v["series"] = s.volume.series;
   if (s.volume.origin) v["origin"] = {s.volume.origin->x, s.volume.origin->y, s.volume.origin->z};
   j["volume"] = v;
   const FrameParams& f = s.frame;

@@ -20,6 +20,7 @@ struct SessionVolume {
   std::string path;                  ///< as written in the file (relative to the session's folder)
   std::optional<RawDescriptor> raw;  ///< headerless raw files only
   std::string dataset;               ///< HDF5 datasets only
+  std::string series;                ///< DICOM: the series' SeriesInstanceUID
   std::optional<glm::dvec3> origin;  ///< overrides the file's origin
 
   /// How loadVolume reads it (raw descriptor, dataset, origin; no progress callback).
@@ -27,6 +28,7 @@ struct SessionVolume {
     LoadOptions o;
     o.raw = raw;
     o.dataset = dataset;
+    o.series = series;
     o.origin = origin;
     return o;
   }
