@@ -14,6 +14,7 @@ packages=(
   libhwy-dev              # Google Highway: portable SIMD with runtime dispatch
   zlib1g-dev              # gzip encodings (NRRD, NIfTI), zlib blocks of VTK .vti files
   libexpat1-dev           # expat, the well-kept XML parser: VTK ImageData (.vti) files
+  libgdcm-dev             # GDCM: DICOM series, with its JPEG, JPEG-LS, JPEG 2000 and RLE codecs
   nlohmann-json3-dev      # JSON for sessions and transfer functions in the Qt-free renderer
   xvfb xauth              # GUI tests under a virtual X server
   clang-14 libclang-rt-14-dev  # libFuzzer targets (preset fuzz)

@@ -37,6 +37,7 @@ voxplore_test(io_tests SOURCES
   io/malformed_test.cpp
   io/malformed_corpus_test.cpp
   io/malformed_metaimage_test.cpp
+  io/malformed_dicom_test.cpp
   io/hdf5_reader_test.cpp
   io/isolate_test.cpp
   io/write_failure_test.cpp
@@ -102,7 +103,8 @@ add_executable(gui_tests
   gui/gui_measure_test.cpp
   gui/gui_opaque_slices_test.cpp)
 set_target_properties(gui_tests PROPERTIES AUTOMOC ON)
-target_link_libraries(gui_tests PRIVATE voxplore_gui voxplore_cli voxplore::warnings Qt6::Test hdf5::hdf5)
+target_link_libraries(gui_tests PRIVATE voxplore_gui voxplore_cli voxplore::warnings Qt6::Test hdf5::hdf5
+                      voxplore_test_files)
 add_test(NAME gui.MainWindow COMMAND gui_tests)
 set_tests_properties(gui.MainWindow PROPERTIES LABELS gui ENVIRONMENT "QT_QPA_PLATFORM=offscreen" TIMEOUT 600)
 

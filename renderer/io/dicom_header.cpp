@@ -215,7 +215,8 @@ bool hasDicomMagic(const std::string& path) {
 
 bool isCompressedSyntax(const std::string& uid) {
   const gdcm::TransferSyntax ts(gdcm::TransferSyntax::GetTSType(uid.c_str()));
-  return ts.IsValid() && ts.IsEncapsulated();
+  return ts.IsValid() &&
+         (ts.IsEncapsulated() || ts == gdcm::TransferSyntax::DeflatedExplicitVRLittleEndian);
 }
 
 std::string syntaxName(const std::string& uid) {

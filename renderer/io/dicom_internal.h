@@ -53,7 +53,7 @@ struct FileHeader {
   std::vector<FramePlane> planes;  ///< one per frame
 };
 
-/// True when the transfer syntax UID is one of the encapsulated (compressed) ones.
+/// True when the transfer syntax UID is one of the encapsulated (compressed) ones, or deflate.
 bool isCompressedSyntax(const std::string& uid);
 /// A readable name of a transfer syntax UID ("explicit VR little endian", "JPEG 2000", ...).
 std::string syntaxName(const std::string& uid);

@@ -9,6 +9,7 @@
 #include <cstring>
 
 #include "core/error.h"
+#include "core/file_info.h"
 #include "io/dicom_internal.h"
 
 namespace voxplore::dicom {
@@ -135,6 +136,15 @@ Volume decodeSeries(const Geometry& g, const std::string& what, const Progress& 
   for (const Slice& s : g.slices)
     largest = std::max(largest, std::uint64_t(s.file->columns * s.file->rows * s.file->frames) *
                                     std::uint64_t(s.file->bitsAllocated / 8));
+  // Uncompressed pixel data cannot be larger than its file: checked before GDCM allocates.
+  for (const Slice& s : g.slices) {
+    const std::uint64_t bytes = std::uint64_t(s.file->columns * s.file->rows * s.file->frames) *
+                                std::uint64_t(s.file->bitsAllocated / 8);
+    if (!isCompressedSyntax(s.file->transferSyntax) && bytes > fileSize(s.file->path))
+      fail(s.file->what, ": Rows x Columns x NumberOfFrames (", s.file->rows, " x ",
+           s.file->columns, " x ", s.file->frames, ") needs ", bytes,
+           " bytes of PixelData (7FE0,0010), more than the file holds");
+  }
   const std::uint64_t volumeBytes = checkedVolumeBytes(g.dims, voxelSize(m.storedAs), what);
   checkMemoryBudget(volumeBytes + largest, what);
   Volume volume(g.dims, m.storedAs, g.spacing, g.origin);

@@ -1,7 +1,7 @@
 # Fuzz targets, one per input the program reads. With -DVOXPLORE_FUZZ=ON (clang, preset `fuzz`)
 # they are libFuzzer binaries; otherwise each replays its committed corpus (and every input that
 # ever crashed it, crashes/<target>/) as the ctest fuzz.<target>.Replay.
-set(VOXPLORE_FUZZ_TARGETS raw nrrd nifti hdf5 tiff session tf cli vtk mhd)
+set(VOXPLORE_FUZZ_TARGETS raw nrrd nifti hdf5 tiff session tf cli vtk mhd dicom)
 foreach(t IN LISTS VOXPLORE_FUZZ_TARGETS)
   add_executable(fuzz_${t} fuzz_${t}.cpp)
   target_include_directories(fuzz_${t} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

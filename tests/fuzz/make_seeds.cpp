@@ -7,16 +7,57 @@
 #include <nlohmann/json.hpp>
 
 #include "core/transfer_function.h"
+#include "dicom_writer.h"
 #include "sample_files.h"
 #include "session/session.h"
 
 namespace fs = std::filesystem;
 
 namespace {
+void writeDicomSeeds(const fs::path& dir);
+
 void put(const fs::path& dir, const std::string& name, const std::string& bytes) {
   fs::create_directories(dir);
   std::ofstream(dir / name, std::ios::binary) << bytes;
 }
+/// DICOM seeds for fuzz_dicom: a CT slice (12 bits, HU rescale), every compressed syntax GDCM
+/// writes, and an enhanced multi-frame object.
+void writeDicomSeeds(const fs::path& dir) {
+  using voxplore::test::DicomSpec;
+  fs::create_directories(dir);
+  DicomSpec s;
+  s.isSigned = false;
+  s.bitsStored = 12;
+  s.slope = 1;
+  s.intercept = -1024;
+  for (int i = 0; i < s.columns * s.rows; ++i) s.values.push_back(i * 37 % 4096);
+  voxplore::test::writeDicom((dir / "ct.dcm").string(), s);
+  DicomSpec big = s;  // JPEG 2000 needs at least 32 x 32 pixels
+  big.columns = 32;
+  big.rows = 32;
+  big.values.clear();
+  for (int i = 0; i < 32 * 32; ++i) big.values.push_back(i * 37 % 4096);
+  const std::pair<const char*, const char*> syntaxes[] = {
+      {"jpeg-lossless", "1.2.840.10008.1.2.4.70"},
+      {"jpeg-ls", "1.2.840.10008.1.2.4.80"},
+      {"jpeg2000", "1.2.840.10008.1.2.4.90"},
+      {"rle", "1.2.840.10008.1.2.5"},
+      {"deflate", "1.2.840.10008.1.2.1.99"}};
+  for (const auto& [name, uid] : syntaxes) {
+    const std::string path = (dir / (std::string(name) + ".dcm")).string();
+    voxplore::test::writeDicom(path, big);
+    voxplore::test::recompressDicom(path, uid);
+  }
+  DicomSpec multi = s;
+  multi.frames = 3;
+  multi.values.clear();
+  for (int f = 0; f < 3; ++f) {
+    multi.framePositions.push_back({0, 0, 2.0 - f});
+    for (int i = 0; i < s.columns * s.rows; ++i) multi.values.push_back(f * 100 + i);
+  }
+  voxplore::test::writeDicom((dir / "enhanced.dcm").string(), multi);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -26,6 +67,7 @@ int main(int argc, char** argv) {
     return 2;
   }
   const fs::path root(argv[1]);
+  writeDicomSeeds(root / "dicom");
   const fs::path scratch = fs::temp_directory_path() / "voxplore-seeds";
   fs::create_directories(scratch);
   for (const auto& f : test::sampleFiles(scratch)) {

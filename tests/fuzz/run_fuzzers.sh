@@ -9,8 +9,8 @@ cd "$(dirname "$0")/../.."
 seconds=${1:-600}
 shift || true
 targets=("$@")
-[ ${#targets[@]} -eq 0 ] && targets=(raw nrrd nifti hdf5 tiff session tf cli vtk mhd)
-declare -A dict=([nrrd]=nrrd.dict [session]=json.dict [tf]=json.dict [cli]=cli.dict [vtk]=vtk.dict [mhd]=mhd.dict)
+[ ${#targets[@]} -eq 0 ] && targets=(raw nrrd nifti hdf5 tiff session tf cli vtk mhd dicom)
+declare -A dict=([nrrd]=nrrd.dict [session]=json.dict [tf]=json.dict [cli]=cli.dict [vtk]=vtk.dict [mhd]=mhd.dict [dicom]=dicom.dict)
 for t in "${targets[@]}"; do
   found=build/fuzz/found/$t
   crashes=tests/fuzz/crashes/$t

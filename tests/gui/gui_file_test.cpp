@@ -19,6 +19,7 @@
 
 #include "autosave.h"
 #include "dataset_browser.h"
+#include "dicom_writer.h"
 #include "gui_test_util.h"
 #include "gui_tests.h"
 #include "io/nrrd.h"
@@ -390,6 +391,37 @@ class FileTests : public QObject {
     QVERIFY2(w.statusMessage().contains("scan.mhd: 8 x 8 x 8 uint8; the TransformMatrix is not "
                                         "the identity; the orientation is not applied"),
              qPrintable(w.statusMessage()));
+  }
+
+  void aDicomFolderListsItsSeriesAndOpensTheOneChosen() {
+    QTemporaryDir dir;
+    test::DicomSpec ct;
+    ct.slope = 1;
+    ct.intercept = -1024;
+    ct.seriesDescription = "abdomen";
+    test::writeDicomSeries(dir.path().toStdString(), ct, 4, 1.5, {0, 0, 0}, 100, "CT");
+    test::DicomSpec mr;
+    mr.seriesUid = "1.2.826.0.1.3680043.2.1125.1.9";
+    mr.seriesNumber = 5;
+    mr.modality = "MR";
+    test::writeDicomSeries(dir.path().toStdString(), mr, 3, 2.0, {0, 0, 0}, 0, "MR");
+    const widgets::FileInfo fi = widgets::DatasetBrowser::describe(dir.path());
+    QVERIFY2(fi.text.contains("DICOM, 2 series"), qPrintable(fi.text));
+    QCOMPARE(fi.datasets.size(), 2);
+    QVERIFY2(fi.datasetLabels[0].contains("Doe^Jane") && fi.datasetLabels[0].contains("abdomen") &&
+                 fi.datasetLabels[0].contains("4 slices"),
+             qPrintable(fi.datasetLabels[0]));
+    MainWindow w;
+    QVERIFY(showWindow(w, 800, 600));
+    QSignalSpy loaded(&w, &MainWindow::volumeLoaded);
+    w.openPath(dir.path(), fi.datasets[0]);  // as a double-click on the series does
+    QTRY_VERIFY_WITH_TIMEOUT(loaded.count() == 1, 60000);
+    const Volume& v = w.renderer()->volume();
+    QCOMPARE(v.dims(), (Dims{5, 4, 4}));
+    QCOMPARE(v.at(1, 0, 3), double(test::seriesValue(100, 1, 0, 3) - 1024));
+    QCOMPARE(QString::fromStdString(w.session().volume.series), fi.datasets[0]);
+    QVERIFY(w.session().volume.dataset.empty());
+    QVERIFY2(!w.statusMessage().contains("Doe"), qPrintable(w.statusMessage()));
   }
 
   void scaleBarShowsTheVolumesUnit() {

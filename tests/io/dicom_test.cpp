@@ -200,8 +200,7 @@ TEST(Dicom, CompressedTransferSyntaxesDecodeToTheSameVoxels) {
         test::recompressDicom(f, ts);
       const Volume v = loadVolume(dir.path().string());
       expectSameVoxels(v, reference);
-      EXPECT_EQ(probeVolume(dir.path().string()).compressed,
-                std::string(ts) != "1.2.840.10008.1.2.1.99");
+      EXPECT_TRUE(probeVolume(dir.path().string()).compressed);
     }
   }
 }

@@ -152,14 +152,16 @@ void writeDicom(const std::string& path, const DicomSpec& s) {
   putText(ds, 0x0020, 0x0013, gdcm::VR::IS, std::to_string(s.instanceNumber));
   putUS(ds, 0x0028, 0x0002, 1);
   putText(ds, 0x0028, 0x0004, gdcm::VR::CS, s.photometric);
-  if (multi) putText(ds, 0x0028, 0x0008, gdcm::VR::IS, std::to_string(s.frames));
+  if (multi || !s.framesText.empty())
+    putText(ds, 0x0028, 0x0008, gdcm::VR::IS,
+            s.framesText.empty() ? std::to_string(s.frames) : s.framesText);
   if (s.rowsText.empty())
     putUS(ds, 0x0028, 0x0010, s.rows);
   else
     putUS(ds, 0x0028, 0x0010, std::stoi(s.rowsText));
-  putUS(ds, 0x0028, 0x0011, s.columns);
+  putUS(ds, 0x0028, 0x0011, s.columnsText.empty() ? s.columns : std::stoi(s.columnsText));
   const int stored = s.bitsStored ? s.bitsStored : s.bitsAllocated;
-  putUS(ds, 0x0028, 0x0100, s.bitsAllocated);
+  putUS(ds, 0x0028, 0x0100, s.bitsAllocatedWritten ? s.bitsAllocatedWritten : s.bitsAllocated);
   putUS(ds, 0x0028, 0x0101, stored);
   putUS(ds, 0x0028, 0x0102, stored - 1);
   putUS(ds, 0x0028, 0x0103, s.isSigned ? 1 : 0);

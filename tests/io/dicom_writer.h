@@ -39,8 +39,11 @@ struct DicomSpec {
   int seriesNumber = 1;
   int instanceNumber = 1;
   std::string photometric = "MONOCHROME2";
-  std::string rowsText;        ///< when not empty: Rows written as this number instead
-  std::size_t truncateBy = 0;  ///< bytes cut from the end of the pixel data
+  std::string rowsText;          ///< when not empty: Rows written as this number instead
+  std::string columnsText;       ///< when not empty: Columns written as this number instead
+  std::string framesText;        ///< when not empty: NumberOfFrames written as this text
+  int bitsAllocatedWritten = 0;  ///< when not 0: BitsAllocated written as this instead
+  std::size_t truncateBy = 0;    ///< bytes cut from the end of the pixel data
 };
 
 /// Writes one file (explicit VR little endian) with GDCM's writer; throws std::runtime_error

@@ -1,0 +1,190 @@
+// Malformed DICOM series, written by GDCM's writer with a field left out or spoilt: each is
+// refused with one sentence naming the file (or series) and the field or the problem, never a
+// silently wrong volume; every prefix of a valid file is refused without a crash.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "core/error.h"
+#include "dicom_writer.h"
+#include "io/dicom.h"
+#include "io/volume_io.h"
+#include "test_util.h"
+
+namespace voxplore {
+namespace {
+
+using test::DicomSpec;
+using test::TempDir;
+
+void expectRefused(const std::string& path, std::initializer_list<const char*> parts) {
+  const std::string message = test::errorOf([&] { loadVolume(path); });
+  for (const char* p : parts)
+    EXPECT_NE(message.find(p), std::string::npos) << "message: " << message << "\nmissing: " << p;
+  EXPECT_EQ(message.find('\n'), std::string::npos) << message;
+  EXPECT_EQ(message.find("Doe"), std::string::npos) << "names the patient: " << message;
+}
+
+/// prefix + k (appended: GCC 12 warns falsely on "a" + std::to_string(k) here).
+std::string named(const std::string& prefix, int k) {
+  std::string s = prefix;
+  s.append(std::to_string(k));
+  return s;
+}
+
+/// One 5 x 4 slice with the spec's fields.
+std::string oneFile(const TempDir& dir, DicomSpec s, const std::string& name = "bad.dcm") {
+  if (s.values.empty()) s.values.assign(std::size_t(s.columns * s.rows * s.frames), 7);
+  const std::string path = dir.file(name);
+  test::writeDicom(path, s);
+  return path;
+}
+
+TEST(MalformedDicom, HeaderFieldsAreNamed) {
+  TempDir dir;
+  DicomSpec s;
+  s.pixelSpacing.reset();
+  expectRefused(oneFile(dir, s, "a.dcm"), {"a.dcm", "PixelSpacing (0028,0030) is missing"});
+  s = {};
+  s.pixelSpacing = "0\\0.5";
+  expectRefused(oneFile(dir, s, "b.dcm"), {"b.dcm", "PixelSpacing", "must be positive"});
+  s.pixelSpacing = "nan\\0.5";
+  expectRefused(oneFile(dir, s, "c.dcm"), {"c.dcm", "PixelSpacing", "finite numbers"});
+  s.pixelSpacing = "0.5";
+  expectRefused(oneFile(dir, s, "d.dcm"), {"d.dcm", "PixelSpacing", "must give 2"});
+  s = {};
+  s.rowsText = "0";
+  expectRefused(oneFile(dir, s, "e.dcm"), {"e.dcm", "Rows x Columns", "at least 1"});
+  s = {};
+  s.framesText = "2000000000";
+  expectRefused(oneFile(dir, s, "f.dcm"), {"f.dcm", "NumberOfFrames (0028,0008)"});
+  s = {};
+  s.rowsText = "65535";
+  s.columnsText = "65535";
+  expectRefused(oneFile(dir, s, "g.dcm"), {"g.dcm", "more than the file holds"});
+  s = {};
+  s.bitsAllocatedWritten = 32;
+  expectRefused(oneFile(dir, s, "h.dcm"), {"h.dcm", "BitsAllocated (0028,0100) = 32"});
+  s = {};
+  s.photometric = "RGB";
+  expectRefused(oneFile(dir, s, "i.dcm"), {"i.dcm", "PhotometricInterpretation"});
+  s = {};
+  s.slope = 0.0;
+  expectRefused(oneFile(dir, s, "j.dcm"), {"j.dcm", "RescaleSlope"});
+  s = {};
+  s.truncateBy = 10;
+  expectRefused(oneFile(dir, s, "k.dcm"), {"k.dcm", "PixelData (7FE0,0010)"});
+  s = {};
+  s.orientation = std::array<double, 6>{1, 0, 0, 1, 0, 0};
+  expectRefused(oneFile(dir, s, "l.dcm"), {"l.dcm", "ImageOrientationPatient", "orthogonal"});
+}
+
+TEST(MalformedDicom, SeriesThatMakeNoRegularGridAreRefused) {
+  {  // a missing slice
+    TempDir dir;
+    const auto files = test::writeDicomSeries(dir.path().string(), {}, 6, 1.5, {0, 0, 0});
+    std::filesystem::remove(files[3]);
+    expectRefused(dir.path().string(), {"1 slice(s) missing between", "a gap of 3 mm"});
+  }
+  {  // mixed sizes
+    TempDir dir;
+    test::writeDicomSeries(dir.path().string(), {}, 3, 1.0, {0, 0, 0});
+    DicomSpec wide;
+    wide.columns = 6;
+    wide.position = glm::dvec3(0, 0, 3);
+    oneFile(dir, wide, "wide");
+    expectRefused(dir.path().string(), {"mixed image sizes", "wide is 6 x 4"});
+  }
+  {  // mixed orientations
+    TempDir dir;
+    test::writeDicomSeries(dir.path().string(), {}, 3, 1.0, {0, 0, 0});
+    DicomSpec turned;
+    turned.orientation = std::array<double, 6>{0, 1, 0, 1, 0, 0};
+    turned.position = glm::dvec3(0, 0, 3);
+    oneFile(dir, turned, "turned");
+    expectRefused(dir.path().string(), {"mixed orientations", "turned"});
+  }
+  {  // gantry tilt: each slice shifted along y as it moves along z
+    TempDir dir;
+    for (int k = 0; k < 3; ++k) {
+      DicomSpec t;
+      t.position = glm::dvec3(0, 0.3 * k, k);
+      oneFile(dir, t, named("T", k));
+    }
+    expectRefused(dir.path().string(), {"gantry tilt"});
+  }
+  {  // two slices at one position
+    TempDir dir;
+    for (int k = 0; k < 3; ++k) {
+      DicomSpec t;
+      t.position = glm::dvec3(0, 0, k == 2 ? 1 : k);
+      oneFile(dir, t, named("D", k));
+    }
+    expectRefused(dir.path().string(), {"two slices at the same position"});
+  }
+  {  // irregular spacing
+    TempDir dir;
+    const double z[] = {0, 1, 2.6, 3.4, 4.4};
+    for (int k = 0; k < 5; ++k) {
+      DicomSpec t;
+      t.position = glm::dvec3(0, 0, z[k]);
+      oneFile(dir, t, named("R", k));
+    }
+    expectRefused(dir.path().string(), {"irregular slice spacing"});
+  }
+  {  // no positions
+    TempDir dir;
+    for (int k = 0; k < 2; ++k) {
+      DicomSpec t;
+      t.position.reset();
+      oneFile(dir, t, named("P", k));
+    }
+    expectRefused(dir.path().string(), {"ImagePositionPatient (0020,0032) is missing"});
+  }
+}
+
+TEST(MalformedDicom, SlightlyUnevenSpacingLoadsWithANote) {
+  TempDir dir;
+  const double z[] = {0, 1, 2.02, 3, 4};
+  for (int k = 0; k < 5; ++k) {
+    DicomSpec t;
+    t.position = glm::dvec3(0, 0, z[k]);
+    oneFile(dir, t, named("U", k));
+  }
+  const Volume v = loadVolume(dir.path().string());
+  EXPECT_DOUBLE_EQ(v.spacing().z, 1.0);
+  ASSERT_FALSE(v.notes().empty());
+  EXPECT_NE(v.notes().front().find("spacing varies from 0.98 to 1.02"), std::string::npos)
+      << v.notes().front();
+}
+
+TEST(MalformedDicom, FoldersAndFilesWithoutDicomSayWhat) {
+  TempDir dir;
+  test::writeBytes(dir.file("notes.txt"), "no images here");
+  expectRefused(dir.path().string(), {"folder holds no DICOM series"});
+  test::writeBytes(dir.file("fake.dcm"), "not DICOM at all");
+  expectRefused(dir.file("fake.dcm"), {"fake.dcm", "not a readable DICOM file"});
+  expectRefused(dir.path().string(), {"fake.dcm", "not a readable DICOM file"});
+}
+
+TEST(MalformedDicom, EveryPrefixOfAFileIsRefusedWithoutACrash) {
+  TempDir dir;
+  DicomSpec s;
+  s.slope = 1;
+  s.intercept = -5;
+  const std::string path = oneFile(dir, s, "whole.dcm");
+  const std::string bytes = test::readBytes(path);
+  ASSERT_NO_THROW(loadVolume(path));
+  for (std::size_t n = 0; n < bytes.size(); ++n) {
+    const std::string cut = dir.file("cut.dcm");
+    test::writeBytes(cut, bytes.substr(0, n));
+    try {
+      loadVolume(cut);
+      ADD_FAILURE() << "a prefix of " << n << " bytes loaded";
+    } catch (const Error&) {
+    }
+  }
+}
+
+}  // namespace
+}  // namespace voxplore
