@@ -103,7 +103,10 @@ bool isDicomFolder(const std::string& path) {
       if (it.depth() >= 3) it.disable_recursion_pending();
       continue;
     }
-    if (it->is_regular_file(ec) && dicom::hasDicomMagic(it->path().string())) return true;
+    const std::string ext = asciiLower(it->path().extension().string());
+    if (it->is_regular_file(ec) &&
+        (ext == ".dcm" || ext == ".dicom" || dicom::hasDicomMagic(it->path().string())))
+      return true;
   }
   return false;
 }

@@ -46,7 +46,8 @@ struct DicomSeries {
 
 /// True when the file starts with the DICOM preamble and "DICM", or is named DICOMDIR.
 bool isDicomFile(const std::string& path);
-/// True when the folder holds a DICOMDIR, or a file with the DICM magic a few levels deep.
+/// True when the folder holds a DICOMDIR, or a file with the DICM magic or a .dcm name a few
+/// levels deep.
 bool isDicomFolder(const std::string& path);
 
 /// The image series of a folder, DICOMDIR or file; throws Error when there is none.

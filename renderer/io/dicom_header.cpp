@@ -32,6 +32,25 @@ std::string tagName(std::uint16_t group, std::uint16_t element) {
   return buf;
 }
 
+/// The text with control characters and bytes that are not UTF-8 (a Latin-1 name, say) as '?',
+/// so that it prints and goes into JSON as it is.
+std::string printableUtf8(const std::string& s) {
+  std::string out;
+  for (std::size_t i = 0; i < s.size();) {
+    const auto c = static_cast<unsigned char>(s[i]);
+    const std::size_t n = c < 0x80         ? 1
+                          : (c >> 5) == 6  ? 2
+                          : (c >> 4) == 14 ? 3
+                          : (c >> 3) == 30 ? 4
+                                           : 0;
+    bool ok = n > 0 && i + n <= s.size() && !(n == 1 && (c < 0x20 || c == 0x7f));
+    for (std::size_t k = 1; ok && k < n; ++k) ok = (static_cast<unsigned char>(s[i + k]) >> 6) == 2;
+    out += ok ? s.substr(i, n) : "?";
+    i += ok ? n : 1;
+  }
+  return out;
+}
+
 /// A string-valued element (UI, CS, LO, PN, DS, IS, SH), without its padding; empty when absent.
 std::string text(const gdcm::DataSet& ds, std::uint16_t group, std::uint16_t element) {
   const gdcm::Tag tag(group, element);
@@ -43,7 +62,7 @@ std::string text(const gdcm::DataSet& ds, std::uint16_t group, std::uint16_t ele
   while (!s.empty() && (s.back() == ' ' || s.back() == '\0')) s.pop_back();
   std::size_t start = 0;
   while (start < s.size() && s[start] == ' ') ++start;
-  return s.substr(start);
+  return printableUtf8(s.substr(start));
 }
 
 /// An unsigned short (US) element of a little-endian data set; nullopt when absent.

@@ -1,6 +1,7 @@
 // A series' voxels: each file decoded by GDCM (raw, or any compressed transfer syntax its codecs
 // read), its stored values masked to BitsStored and mapped by RescaleSlope/Intercept to data
 // units, kept as integers where the mapping allows.
+#include <gdcmDataSet.h>
 #include <gdcmImage.h>
 #include <gdcmImageReader.h>
 
@@ -44,6 +45,16 @@ std::vector<char> decodeFile(const FileHeader& f) {
          ": the file does not read as a DICOM image (PixelData (7FE0,0010) missing, "
          "truncated or unreadable)");
   const gdcm::Image& image = reader.GetImage();
+  // Uncompressed pixel data shorter than the image (a truncated file) is not padded silently.
+  const gdcm::Tag pixelTag(0x7fe0, 0x0010);
+  const gdcm::DataSet& ds = reader.GetFile().GetDataSet();
+  if (!ds.FindDataElement(pixelTag)) fail(f.what, ": PixelData (7FE0,0010) is missing");
+  const std::uint64_t needed =
+      std::uint64_t(f.columns * f.rows * f.frames) * std::uint64_t(f.bitsAllocated / 8);
+  if (const gdcm::ByteValue* bv = ds.GetDataElement(pixelTag).GetByteValue();
+      bv && bv->GetLength() < needed)
+    fail(f.what, ": PixelData (7FE0,0010) holds ", bv->GetLength(), " bytes, ", needed,
+         " expected (the file is truncated)");
   const unsigned int* d = image.GetDimensions();
   const std::int64_t frames = image.GetNumberOfDimensions() >= 3 ? d[2] : 1;
   if (std::int64_t(d[0]) != f.columns || std::int64_t(d[1]) != f.rows || frames != f.frames)

@@ -95,5 +95,15 @@ TEST(DicomCli, RenderBySeriesIndexKeepsTheUidInTheSessionAndNoPatientName) {
       << r.err;
 }
 
+TEST(DicomCli, ANameThatIsNotUtf8PrintsAndGoesIntoJson) {
+  test::TempDir dir;
+  test::DicomSpec s;
+  s.patientName = "M\xfcller^Hans";  // Latin-1, as older scanners write it
+  test::writeDicomSeries(dir.path().string(), s, 2, 1.0, {0, 0, 0});
+  auto r = run({"info", dir.path().string(), "--json"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(nlohmann::json::parse(r.out)["dicom"]["patient"], "M?ller^Hans");
+}
+
 }  // namespace
 }  // namespace voxplore

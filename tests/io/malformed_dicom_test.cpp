@@ -35,9 +35,18 @@ std::string named(const std::string& prefix, int k) {
 /// One 5 x 4 slice with the spec's fields.
 std::string oneFile(const TempDir& dir, DicomSpec s, const std::string& name = "bad.dcm") {
   if (s.values.empty()) s.values.assign(std::size_t(s.columns * s.rows * s.frames), 7);
-  const std::string path = dir.file(name);
+  // Each file in a folder of its own: a file opens with the files of its series beside it.
+  const std::filesystem::path folder = dir.path() / (name + ".d");
+  std::filesystem::create_directories(folder);
+  const std::string path = (folder / name).string();
   test::writeDicom(path, s);
   return path;
+}
+
+/// One slice of a series, written into the folder itself.
+void sliceIn(const TempDir& dir, DicomSpec s, const std::string& name) {
+  if (s.values.empty()) s.values.assign(std::size_t(s.columns * s.rows * s.frames), 7);
+  test::writeDicom(dir.file(name), s);
 }
 
 TEST(MalformedDicom, HeaderFieldsAreNamed) {
@@ -92,7 +101,7 @@ TEST(MalformedDicom, SeriesThatMakeNoRegularGridAreRefused) {
     DicomSpec wide;
     wide.columns = 6;
     wide.position = glm::dvec3(0, 0, 3);
-    oneFile(dir, wide, "wide");
+    sliceIn(dir, wide, "wide");
     expectRefused(dir.path().string(), {"mixed image sizes", "wide is 6 x 4"});
   }
   {  // mixed orientations
@@ -101,7 +110,7 @@ TEST(MalformedDicom, SeriesThatMakeNoRegularGridAreRefused) {
     DicomSpec turned;
     turned.orientation = std::array<double, 6>{0, 1, 0, 1, 0, 0};
     turned.position = glm::dvec3(0, 0, 3);
-    oneFile(dir, turned, "turned");
+    sliceIn(dir, turned, "turned");
     expectRefused(dir.path().string(), {"mixed orientations", "turned"});
   }
   {  // gantry tilt: each slice shifted along y as it moves along z
@@ -109,7 +118,7 @@ TEST(MalformedDicom, SeriesThatMakeNoRegularGridAreRefused) {
     for (int k = 0; k < 3; ++k) {
       DicomSpec t;
       t.position = glm::dvec3(0, 0.3 * k, k);
-      oneFile(dir, t, named("T", k));
+      sliceIn(dir, t, named("T", k));
     }
     expectRefused(dir.path().string(), {"gantry tilt"});
   }
@@ -118,7 +127,7 @@ TEST(MalformedDicom, SeriesThatMakeNoRegularGridAreRefused) {
     for (int k = 0; k < 3; ++k) {
       DicomSpec t;
       t.position = glm::dvec3(0, 0, k == 2 ? 1 : k);
-      oneFile(dir, t, named("D", k));
+      sliceIn(dir, t, named("D", k));
     }
     expectRefused(dir.path().string(), {"two slices at the same position"});
   }
@@ -128,7 +137,7 @@ TEST(MalformedDicom, SeriesThatMakeNoRegularGridAreRefused) {
     for (int k = 0; k < 5; ++k) {
       DicomSpec t;
       t.position = glm::dvec3(0, 0, z[k]);
-      oneFile(dir, t, named("R", k));
+      sliceIn(dir, t, named("R", k));
     }
     expectRefused(dir.path().string(), {"irregular slice spacing"});
   }
@@ -137,7 +146,7 @@ TEST(MalformedDicom, SeriesThatMakeNoRegularGridAreRefused) {
     for (int k = 0; k < 2; ++k) {
       DicomSpec t;
       t.position.reset();
-      oneFile(dir, t, named("P", k));
+      sliceIn(dir, t, named("P", k));
     }
     expectRefused(dir.path().string(), {"ImagePositionPatient (0020,0032) is missing"});
   }
@@ -149,7 +158,7 @@ TEST(MalformedDicom, SlightlyUnevenSpacingLoadsWithANote) {
   for (int k = 0; k < 5; ++k) {
     DicomSpec t;
     t.position = glm::dvec3(0, 0, z[k]);
-    oneFile(dir, t, named("U", k));
+    sliceIn(dir, t, named("U", k));
   }
   const Volume v = loadVolume(dir.path().string());
   EXPECT_DOUBLE_EQ(v.spacing().z, 1.0);
