@@ -16,6 +16,7 @@
 #include "core/file_info.h"
 #include "core/parse.h"
 #include "io/dicom_internal.h"
+#include "io/isolate.h"
 
 namespace voxplore::dicom {
 
@@ -284,6 +285,24 @@ FileHeader readFileHeader(const std::string& path) {
   if (size > kMaxFileBytes)
     fail(h.what, ": ", formatBytes(double(size)), " is more than a DICOM file Voxplore reads (",
          formatBytes(double(kMaxFileBytes)), ")");
+  // Debian's GDCM aborts on an assertion when a file ends inside an element (a truncated file):
+  // the whole file is parsed once in a forked child first, so that this is one sentence.
+  IsolatedCall call;
+  call.crashed = h.what + ": GDCM crashed reading the file";
+  call.failed = h.what + ": GDCM failed reading the file";
+  call.stalled = h.what + ": GDCM stopped responding reading the file";
+  runIsolated(
+      [&](const PostProgress&) {
+        // The header as read below, then the whole file as the pixel decoding reads it.
+        gdcm::Reader header;
+        header.SetFileName(path.c_str());
+        if (!header.ReadUpToTag(gdcm::Tag(0x7fe0, 0x0010)))
+          fail(h.what, ": not a readable DICOM file (its header does not parse)");
+        gdcm::Reader whole;
+        whole.SetFileName(path.c_str());
+        whole.Read();
+      },
+      [](double) {}, call);
   gdcm::Reader reader;
   reader.SetFileName(path.c_str());
   if (!reader.ReadUpToTag(gdcm::Tag(0x7fe0, 0x0010)))

@@ -154,7 +154,8 @@ Volume decodeSeries(const Geometry& g, const std::string& what, const Progress& 
     if (!isCompressedSyntax(s.file->transferSyntax) && bytes > fileSize(s.file->path))
       fail(s.file->what, ": Rows x Columns x NumberOfFrames (", s.file->rows, " x ",
            s.file->columns, " x ", s.file->frames, ") needs ", bytes,
-           " bytes of PixelData (7FE0,0010), more than the file holds");
+           " bytes of PixelData (7FE0,0010), more than the file holds (it is truncated or its "
+           "header is wrong)");
   }
   const std::uint64_t volumeBytes = checkedVolumeBytes(g.dims, voxelSize(m.storedAs), what);
   checkMemoryBudget(volumeBytes + largest, what);

@@ -99,6 +99,7 @@ fs::path referencedFile(const fs::path& root, const std::string& id, const std::
 /// The image files a DICOMDIR lists (its IMAGE records).
 std::vector<FileHeader> scanDicomdir(const fs::path& dicomdir) {
   const std::string what = baseName(dicomdir.string());
+  readFileHeader(dicomdir.string());  // parsed in a child first: a damaged one is one sentence
   gdcm::Reader reader;
   reader.SetFileName(dicomdir.string().c_str());
   if (!reader.Read()) fail(what, ": not a readable DICOMDIR (it does not parse)");
@@ -140,18 +141,6 @@ std::vector<SeriesFiles> group(std::vector<FileHeader> files) {
   return out;
 }
 
-bool isDicomdirFile(const fs::path& p) {
-  if (isDicomdirName(p)) return true;
-  gdcm::Reader reader;
-  reader.SetFileName(p.string().c_str());
-  if (!reader.ReadUpToTag(gdcm::Tag(0x0008, 0x0000))) return false;
-  const gdcm::DataSet& meta = reader.GetFile().GetHeader();
-  const gdcm::Tag t(0x0002, 0x0002);
-  if (!meta.FindDataElement(t)) return false;
-  const gdcm::ByteValue* bv = meta.GetDataElement(t).GetByteValue();
-  return bv && trimSpace(std::string(bv->GetPointer(), bv->GetLength()).c_str()) == kDicomdirClass;
-}
-
 }  // namespace
 
 std::vector<SeriesFiles> scanSeries(const std::string& path) {
@@ -169,12 +158,12 @@ std::vector<SeriesFiles> scanSeries(const std::string& path) {
     return group(std::move(files));
   }
   fileSize(path);  // a clear sentence when the file does not exist
-  if (isDicomdirFile(p)) {
+  FileHeader one = readFileHeader(path);
+  if (isDicomdirName(p) || one.sopClass == kDicomdirClass) {
     files = scanDicomdir(p);
     if (files.empty()) fail(baseName(path), ": the DICOMDIR lists no image");
     return group(std::move(files));
   }
-  FileHeader one = readFileHeader(path);
   if (!one.hasPixelData)
     fail(one.what, ": a DICOM file without an image (no Rows and Columns, SOP class ",
          one.sopClass.empty() ? "not given" : one.sopClass, ")");
