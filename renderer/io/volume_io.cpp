@@ -96,10 +96,11 @@ VolumeFormat detectVolumeFormat(const std::string& path, bool rawGiven) {
   constexpr const char* kRawWhere = " on the command line or in the import dialog of the window";
   if (n.ends_with(".raw") || n.ends_with(".dat") || n.ends_with(".bin"))
     fail(baseName(path), ": ", kRawLayout, " (e.g. --raw 256x256x108:int16le:1,1,1)", kRawWhere);
-  fail(baseName(path),
-       ": not a format Voxplore opens by itself (NRRD, NIfTI-1, HDF5, VTK, a TIFF stack or a "
-       "folder of TIFF or PNG slices); ",
-       kRawLayout, kRawWhere);
+  fail(
+      baseName(path),
+      ": not a format Voxplore opens by itself (NRRD, NIfTI-1, HDF5, VTK, MetaImage, DICOM, a TIFF "
+      "stack or a folder of TIFF or PNG slices); ",
+      kRawLayout, kRawWhere);
 }
 
 namespace {
