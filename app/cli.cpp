@@ -12,6 +12,7 @@
 
 #include "bench/bench.h"
 #include "cli_args.h"
+#include "cli_dicom.h"
 #include "cli_render.h"
 #include "cli_time.h"
 #include "core/error.h"
@@ -46,8 +47,8 @@ const char* kUsage =
     "Explore scientific volume data on the CPU.\n"
     "\n"
     "Commands:\n"
-    "  info FILE        describe a volume (or list an HDF5 file's 3D datasets, a NetCDF\n"
-    "                   file's volume variables)\n"
+    "  info FILE        describe a volume (or list an HDF5 file's datasets, a NetCDF file's\n"
+    "                   variables, a DICOM folder's series)\n"
     "  render FILE      render a volume, or a session with --session, to an image\n"
     "  compare A B      RMSE, PSNR and max abs difference of two images\n"
     "  generate KIND    write a procedural volume as NRRD\n"
@@ -61,18 +62,21 @@ const char* kUsage =
     "(default: 80% of physical memory).\n";
 
 const char* kInfoHelp =
-    "Usage: voxplore info FILE [--raw DIMS:TYPE[:SPACING]] [--dataset /path] [--time T] "
-    "[--channel N] [--json]\n"
+    "Usage: voxplore info FILE [--raw DIMS:TYPE[:SPACING]] [--dataset /path] [--series UID|N]\n"
+    "                          [--time T] [--channel N] [--json]\n"
     "\n"
     "Prints dims, voxel type, spacing, origin, value range, NaN count, memory, compression, the\n"
     "data files a header names, the orientation, and a histogram summary. For an\n"
     "HDF5 file without --dataset, lists its 3D datasets, and for a NetCDF file its 3D and 4D\n"
-    "variables with their time steps; for a VTK file, its encoding and arrays. For a time\n"
-    "series (numbered files such as step_0000.nrrd, a folder of them, or a 4D file), the step\n"
-    "count and pattern; every step must match step 0's dims, type and spacing.\n"
+    "variables with their time steps; for a VTK file, its encoding and arrays. For DICOM (a\n"
+    "folder, DICOMDIR or one file of a series) with several series and no --series, lists them\n"
+    "(patient, study, description, modality, dims, slices, orientation). For a time series\n"
+    "(numbered files such as step_0000.nrrd, a folder of them, or a 4D file), the step count\n"
+    "and pattern; every step must match step 0's dims, type and spacing.\n"
     "  --raw 256x256x108:int16le:0.957,0.957,1.5   describe a headerless raw file\n"
     "  --dataset /group/name                        the HDF5 dataset (VTK: array; NetCDF:\n"
     "                                               variable) to read\n"
+    "  --series UID|N                               the DICOM series: its UID or its index\n"
     "  --time T                                     describe time step T of a series (default:\n"
     "                                               the file given, or step 0)\n"
     "  --channel N                                  a multi-channel TIFF's channel (default 0)\n"
@@ -87,6 +91,7 @@ const char* kRenderHelp =
     "  --session S.voxplore       render a saved session\n"
     "  --raw DIMS:TYPE[:SPACING]  headerless raw input, e.g. 256x256x108:int16le:0.957,0.957,1.5\n"
     "  --dataset /path            HDF5 dataset (VTK: the array's name; NetCDF: the variable)\n"
+    "  --series UID|N             DICOM series: SeriesInstanceUID or index (voxplore info)\n"
     "  --time T                   time step T of a series (numbered files, a folder of them,\n"
     "                             or a 4D file; default: the file given, or step 0)\n"
     "  --channel N                a multi-channel (OME-)TIFF stack's channel (default 0)\n"
@@ -170,6 +175,7 @@ LoadOptions loadOptionsFrom(const Args& args) {
   o.time = timeOption(args);
   if (args.has("--channel"))
     o.channel = static_cast<std::size_t>(args.integer("--channel", 0, 0, 4095));
+  o.series = args.get("--series");
   return o;
 }
 
@@ -254,7 +260,7 @@ int cmdInfo(const std::vector<std::string>& argv, std::ostream& out) {
     out << kInfoHelp;
     return 0;
   }
-  Args args(argv, "info", {"--raw", "--dataset", "--time", "--channel"}, {"--json"});
+  Args args(argv, "info", {"--raw", "--dataset", "--series", "--time", "--channel"}, {"--json"});
   if (args.positional().size() != 1)
     fail("voxplore info: give exactly one FILE (see voxplore info --help)");
   const std::string path = args.positional()[0];
@@ -288,6 +294,16 @@ int cmdInfo(const std::vector<std::string>& argv, std::ostream& out) {
       detectVolumeFormat(path, false) == VolumeFormat::Netcdf) {
     printNetcdfVariables(path, json, out);
     return 0;
+  }
+  std::optional<DicomSeries> dicom;
+  if (!args.has("--raw") && detectVolumeFormat(path, false) == VolumeFormat::Dicom) {
+    const auto list = listDicomSeries(path);
+    const DicomSeries* chosen = findDicomSeries(list, args.get("--series"));
+    if (!chosen && !args.has("--series")) {
+      printDicomListing(path, list, json, out);
+      return 0;
+    }
+    if (chosen) dicom = *chosen;  // else loadVolume names the series it cannot find
   }
   LoadOptions o = loadOptionsFrom(args);
   // A series: its steps, each checked against step 0 before any voxels are read.
@@ -340,6 +356,7 @@ int cmdInfo(const std::vector<std::string>& argv, std::ostream& out) {
     j["load_ms"] = loadMs;
     j["time"] = timeSeriesJson(series, step);
     if (vtk) j.update(vtkJson(*vtk));
+    if (dicom) j["dicom"] = dicomSeriesJson(*dicom);
     out << j.dump(2) << "\n";
     return 0;
   }
@@ -363,6 +380,7 @@ int cmdInfo(const std::vector<std::string>& argv, std::ostream& out) {
           << (c == header.channel ? " (read)" : "");
     out << "\n";
   }
+  if (dicom) printDicomSeries(*dicom, out);
   if (header.compressed) out << "  compressed yes\n";
   if (!header.dataFiles.empty()) out << "  data      " << header.dataFiles << "\n";
   if (v.oriented() || v.patientAxes() != PatientAxes::None)
@@ -389,23 +407,42 @@ int cmdInfo(const std::vector<std::string>& argv, std::ostream& out) {
 }  // namespace
 
 Args renderArgs(const std::vector<std::string>& argv) {
-  return Args(argv, "render", {"-o",           "--output",
-                               "--session",    "--raw",
-                               "--dataset",    "--tf",
-                               "--preset",     "--size",
-                               "--orbit",      "--projection",
-                               "--step",       "--lighting",
-                               "--renderer",   "--early-termination",
-                               "--threads",    "--repeat",
-                               "--background", "--save-session",
-                               "--leaf-size",  "--kernel",
-                               "--simd",       "--delta-p",
-                               "--quality",    "--differential",
-                               "--crop",       "--clip-plane",
-                               "--mode",       "--turntable",
-                               "--iso",        "--iso-opacity",
-                               "--slice",      "--slice-color",
-                               "--time",       "--channel"},
+  return Args(argv, "render",
+              {"-o",
+               "--output",
+               "--session",
+               "--raw",
+               "--dataset",
+               "--series",
+               "--tf",
+               "--preset",
+               "--size",
+               "--orbit",
+               "--projection",
+               "--step",
+               "--lighting",
+               "--renderer",
+               "--early-termination",
+               "--threads",
+               "--repeat",
+               "--background",
+               "--save-session",
+               "--leaf-size",
+               "--kernel",
+               "--simd",
+               "--delta-p",
+               "--quality",
+               "--differential",
+               "--crop",
+               "--clip-plane",
+               "--mode",
+               "--turntable",
+               "--iso",
+               "--iso-opacity",
+               "--slice",
+               "--slice-color",
+               "--time",
+               "--channel"},
               {"--stats", "--transparent", "--pre-integration", "--no-bvh", "--capped"});
 }
 
@@ -586,6 +623,9 @@ int cmdRender(const std::vector<std::string>& argv, std::ostream& out, std::ostr
     if (args.has("--raw")) session.volume.raw = parseRawDescriptor(args.get("--raw"));
     session.volume.dataset = args.get("--dataset");
   }
+  // A DICOM series given by its index is kept in the session by its UID.
+  if (args.has("--series"))
+    session.volume.series = dicomSeriesUid(volumePath, args.get("--series"));
   if (fromSession) {
     if (args.has("--raw")) session.volume.raw = parseRawDescriptor(args.get("--raw"));
     if (args.has("--dataset")) session.volume.dataset = args.get("--dataset");

@@ -94,7 +94,7 @@ void showUserGuide(QWidget* parent) {
 a saved session (<tt>.voxplore</tt>). You can also double-click a file in the <b>Datasets</b>
 panel, pick one of its recent files, or drop a file on the window. Loading runs in the background
 with a progress bar and a Cancel button; the status bar then shows the volume's size and type and
-what the reader noted (a conversion, an orientation not applied). A file that cannot be read is
+what the reader noted (a conversion, replaced NaN voxels). A file that cannot be read is
 named in one sentence and the current volume stays. When the session has unsaved changes you are asked first whether to save
 them.</p>
 <h3>Raw files</h3>

@@ -14,11 +14,11 @@ function(voxplore_test name)
 endfunction()
 
 # Small valid files of every format, shared by the malformed-file corpus and the fuzz seeds.
-add_library(voxplore_test_files STATIC sample_files.cpp)
+add_library(voxplore_test_files STATIC sample_files.cpp io/dicom_writer.cpp)
 target_include_directories(voxplore_test_files PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/io)
 target_link_libraries(voxplore_test_files PUBLIC voxplore::renderer GTest::gtest
                       PRIVATE voxplore::warnings hdf5::hdf5 PkgConfig::OIIO ZLIB::ZLIB
-                              PkgConfig::NETCDF)
+                              PkgConfig::NETCDF gdcmMSFF)
 
 voxplore_test(core_tests SOURCES
   core/atomic_file_test.cpp
@@ -32,6 +32,7 @@ voxplore_test(io_tests SOURCES
   io/metaimage_test.cpp
   io/orientation_test.cpp
   io/netcdf_test.cpp
+  io/dicom_test.cpp
   io/nifti_test.cpp
   io/time_series_test.cpp
   io/raw_test.cpp
@@ -40,6 +41,7 @@ voxplore_test(io_tests SOURCES
   io/malformed_test.cpp
   io/malformed_corpus_test.cpp
   io/malformed_metaimage_test.cpp
+  io/malformed_dicom_test.cpp
   io/hdf5_reader_test.cpp
   io/isolate_test.cpp
   io/write_failure_test.cpp
@@ -83,8 +85,9 @@ voxplore_test(session_tests LABELS unit_tsan SOURCES
   cli/netcdf_cli_test.cpp
   cli/cli_slices_test.cpp
   cli/cli_time_test.cpp
+  cli/dicom_cli_test.cpp
   bench/bench_test.cpp
-  LIBS voxplore_cli ZLIB::ZLIB PkgConfig::NETCDF)
+  LIBS voxplore_cli ZLIB::ZLIB PkgConfig::NETCDF voxplore_test_files)
 
 # The real binary end to end: generate -> info -> render -> compare, and a session round trip.
 add_test(NAME cli.EndToEnd
@@ -110,7 +113,7 @@ add_executable(gui_tests
   gui/gui_opaque_slices_test.cpp)
 set_target_properties(gui_tests PROPERTIES AUTOMOC ON)
 target_link_libraries(gui_tests PRIVATE voxplore_gui voxplore_cli voxplore::warnings Qt6::Test hdf5::hdf5
-                      PkgConfig::NETCDF)
+                      PkgConfig::NETCDF voxplore_test_files)
 add_test(NAME gui.MainWindow COMMAND gui_tests)
 set_tests_properties(gui.MainWindow PROPERTIES LABELS gui ENVIRONMENT "QT_QPA_PLATFORM=offscreen" TIMEOUT 600)
 

@@ -2,8 +2,8 @@
 // separate files (one, one per slice listed with LIST, or named by a printf pattern), or a
 // `.mha` with the data after the header. Binary data only, raw or zlib-compressed, either byte
 // order, every MET_ scalar type (int8, 32- and 64-bit integers and float64 converted with a
-// note), 2D images as volumes of depth 1, 4D headers whose fourth size is 1. A direction
-// matrix other than the identity is kept in the header and noted, but not applied.
+// note), 2D images as volumes of depth 1, 4D headers whose fourth size is 1. TransformMatrix
+// places the grid: axes flipped and a rotation (docs/rendering-model.md, section 1).
 #pragma once
 
 #include <string>

@@ -4,6 +4,7 @@
 #include <filesystem>
 
 #include "core/error.h"
+#include "io/dicom.h"
 #include "io/file_util.h"
 #include "io/hdf5_reader.h"
 #include "io/metaimage.h"
@@ -39,6 +40,8 @@ const char* volumeFormatName(VolumeFormat f) {
       return "MetaImage";
     case VolumeFormat::Netcdf:
       return "NetCDF";
+    case VolumeFormat::Dicom:
+      return "DICOM";
   }
   return "?";
 }
@@ -49,6 +52,7 @@ std::vector<std::string> supportedVolumeExtensions() {
   e.insert(e.end(), {".vtk", ".vti"});         // VTK legacy and XML ImageData
   e.insert(e.end(), {".mhd", ".mha"});         // MetaImage
   e.insert(e.end(), {".nc", ".nc4", ".cdf"});  // NetCDF
+  e.insert(e.end(), {".dcm", "DICOMDIR"});     // DICOM (series also open as their folder)
   return e;
 }
 
@@ -64,11 +68,13 @@ VolumeFormat detectVolumeFormat(const std::string& path, bool rawGiven) {
   if (rawGiven) return VolumeFormat::Raw;
   std::error_code ec;
   if (fs::is_directory(path, ec)) {
+    if (isDicomFolder(path)) return VolumeFormat::Dicom;
     if (isImageStackFolder(path)) return VolumeFormat::TiffStack;
     if (const auto series = findNumberedSeries(path))
       return detectVolumeFormat(series->files.front(), false);
     fail(baseName(path),
-         ": folder holds no .tif, .tiff or .png slices and no numbered volume files");
+         ": folder holds no DICOM series, no .tif, .tiff or .png slices and no numbered volume "
+         "files");
   }
   const std::string n = lowerName(path);
   if (n.ends_with(".nrrd") || n.ends_with(".nhdr")) return VolumeFormat::Nrrd;
@@ -81,6 +87,7 @@ VolumeFormat detectVolumeFormat(const std::string& path, bool rawGiven) {
   if (n.ends_with(".vti")) return VolumeFormat::VtkImageData;
   if (n.ends_with(".mhd") || n.ends_with(".mha")) return VolumeFormat::MetaImage;
   if (n.ends_with(".nc") || n.ends_with(".nc4") || n.ends_with(".cdf")) return VolumeFormat::Netcdf;
+  if (n.ends_with(".dcm") || n.ends_with(".dicom") || n == "dicomdir") return VolumeFormat::Dicom;
   fileSize(path);  // a clear sentence when the file does not exist
   // No telling extension: look at the magic bytes.
   const auto head = readHead(path, 352);
@@ -88,6 +95,7 @@ VolumeFormat detectVolumeFormat(const std::string& path, bool rawGiven) {
     return VolumeFormat::Nrrd;
   if (isClassicNetcdfFile(path)) return VolumeFormat::Netcdf;
   if (isHdf5File(path)) return VolumeFormat::Hdf5;
+  if (isDicomFile(path)) return VolumeFormat::Dicom;
   if (isVtkLegacyFile(path)) return VolumeFormat::VtkLegacy;
   if (isVtiFile(path)) return VolumeFormat::VtkImageData;
   if (isNiftiFile(path)) return VolumeFormat::Nifti;
@@ -100,8 +108,8 @@ VolumeFormat detectVolumeFormat(const std::string& path, bool rawGiven) {
   if (n.ends_with(".raw") || n.ends_with(".dat") || n.ends_with(".bin"))
     fail(baseName(path), ": ", kRawLayout, " (e.g. --raw 256x256x108:int16le:1,1,1)", kRawWhere);
   fail(baseName(path),
-       ": not a format Voxplore opens by itself (NRRD, NIfTI-1, HDF5, NetCDF, VTK, a TIFF stack "
-       "or a folder of TIFF or PNG slices); ",
+       ": not a format Voxplore opens by itself (NRRD, NIfTI-1, HDF5, NetCDF, VTK, MetaImage, "
+       "DICOM, a TIFF stack or a folder of TIFF or PNG slices); ",
        kRawLayout, kRawWhere);
 }
 
@@ -155,6 +163,8 @@ VolumeHeader probeFile(const std::string& path, const LoadOptions& o) {
       return probeMetaImage(path);
     case VolumeFormat::Netcdf:
       return probeNetcdf(path, o.dataset, o.time);
+    case VolumeFormat::Dicom:
+      return probeDicom(path, o.series);
   }
   fail(baseName(path), ": unknown volume format");
 }
@@ -209,6 +219,9 @@ Volume loadVolumeFile(const std::string& path, const LoadOptions& o) {
       break;
     case VolumeFormat::Netcdf:
       v = readNetcdf(path, o.dataset, o.time, o.progress);
+      break;
+    case VolumeFormat::Dicom:
+      v = readDicom(path, o.series, o.progress);
       break;
   }
   if (o.origin) v.setOrigin(*o.origin);

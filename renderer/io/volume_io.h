@@ -14,6 +14,7 @@ namespace voxplore {
 struct LoadOptions {
   std::optional<RawDescriptor> raw;  ///< headerless raw files
   std::string dataset;  ///< HDF5: the dataset's path; VTK: the array's name; NetCDF: the variable
+  std::string series;   ///< DICOM: the series' SeriesInstanceUID or 1-based index
   std::optional<glm::dvec3> origin;  ///< overrides the file's origin
   /// The time step of a file with several (4D NRRD, NIfTI, HDF5, NetCDF, a series of numbered
   /// files); none: step 0 of a 4D file, the file itself of a numbered series.
@@ -35,15 +36,17 @@ enum class VolumeFormat {
   VtkLegacy,
   VtkImageData,
   MetaImage,
-  Netcdf
+  Netcdf,
+  Dicom
 };
 const char* volumeFormatName(VolumeFormat f);
 
 /// The format a path would be read as; throws Error naming the file when none fits.
 VolumeFormat detectVolumeFormat(const std::string& path, bool rawGiven);
 
-/// Reads any supported volume: NRRD, NIfTI-1, HDF5, VTK, MetaImage, NetCDF, TIFF stack or folder of
-/// slices, raw with a descriptor. Throws Error with one sentence naming the file.
+/// Reads any supported volume: NRRD, NIfTI-1, HDF5, VTK, MetaImage, NetCDF, DICOM (a folder,
+/// DICOMDIR or one file of a series), TIFF stack or folder of slices, raw with a descriptor.
+/// Throws Error with one sentence naming the file.
 /// Time series (io/time_series.h): options.time chooses the step of a 4D file or of the series
 /// of numbered files a file (or folder) belongs to; without it a numbered file reads itself and
 /// a folder or 4D file its step 0. A step whose dims, type or spacing differ from step 0's is

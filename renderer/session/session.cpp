@@ -242,6 +242,7 @@ Session sessionFromJson(const json& j, const std::string& what) {
         fail(what, ": volume.channel must be a whole number from 0 to 4095");
       s.volume.channel = static_cast<std::size_t>(c);
     }
+    s.volume.series = v.string("series", "");
     if (v.has("origin")) s.volume.origin = v.vec3("origin", {0, 0, 0});
     if (v.has("time")) {
       const json& t = v.at("time");
@@ -344,6 +345,7 @@ json toJson(const Session& s) {
   }
   if (!s.volume.dataset.empty()) v["dataset"] = s.volume.dataset;
   if (s.volume.channel) v["channel"] = *s.volume.channel;
+  if (!s.volume.series.empty()) v["series"] = s.volume.series;
   if (s.volume.origin) v["origin"] = {s.volume.origin->x, s.volume.origin->y, s.volume.origin->z};
   if (s.volume.time) v["time"] = *s.volume.time;
   j["volume"] = v;

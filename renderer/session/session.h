@@ -20,6 +20,7 @@ struct SessionVolume {
   std::string path;                  ///< as written in the file (relative to the session's folder)
   std::optional<RawDescriptor> raw;  ///< headerless raw files only
   std::string dataset;               ///< HDF5 datasets, VTK arrays, NetCDF variables
+  std::string series;                ///< DICOM: the series' SeriesInstanceUID
   std::optional<glm::dvec3> origin;  ///< overrides the file's origin
   /// The time step of a series (io/time_series.h); none: as loadVolume opens the path alone.
   std::optional<std::size_t> time;
@@ -31,6 +32,7 @@ struct SessionVolume {
     o.raw = raw;
     o.dataset = dataset;
     o.channel = channel;
+    o.series = series;
     o.origin = origin;
     o.time = time;
     return o;
