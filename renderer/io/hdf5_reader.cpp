@@ -136,22 +136,25 @@ VolumeHeader probeHdf5(const std::string& path, const std::string& dataset) {
   return h;
 }
 
+std::function<void(double)> progressOutsideLock(std::unique_lock<std::mutex>& lock,
+                                                const Progress& progress) {
+  return [&lock, progress](double fraction) {
+    if (!progress) return;
+    bool keepGoing = true;
+    {
+      lock.unlock();
+      Relock relock{lock};
+      keepGoing = progress(fraction);
+    }
+    if (!keepGoing) fail("loading cancelled");
+  };
+}
+
 Volume readHdf5(const std::string& path, const std::string& dataset, const Progress& progress) {
   Volume volume;
   {
     std::unique_lock<std::mutex> lock(hdf5Mutex());
-    // The caller's progress runs without the HDF5 lock (it may take long, or take locks of its
-    // own); returning false cancels.
-    const auto report = [&](double fraction) {
-      if (!progress) return;
-      bool keepGoing = true;
-      {
-        lock.unlock();
-        Relock relock{lock};
-        keepGoing = progress(fraction);
-      }
-      if (!keepGoing) fail("loading cancelled");
-    };
+    const auto report = progressOutsideLock(lock, progress);
     checkMetadataInChild(path, baseName(path), report);
     silenceHdf5();
     volume = readLocked(path, dataset, report);

@@ -18,6 +18,7 @@
 // process must hold hdf5Mutex(); the functions here do.
 #pragma once
 
+#include <functional>
 #include <mutex>
 #include <string>
 #include <vector>
@@ -61,5 +62,11 @@ VolumeHeader probeHdf5(const std::string& path, const std::string& dataset = {})
 /// The process-wide lock every HDF5 C API call must hold (the library is not thread-safe).
 /// Do not hold it while calling the functions above (they take it themselves).
 std::mutex& hdf5Mutex();
+
+/// The caller's progress for a reader that holds `lock` (on hdf5Mutex): each report runs the
+/// progress with the lock released (it may take long, or take locks of its own) and takes it
+/// again, also when unwinding; throws Error "loading cancelled" when the progress returns false.
+std::function<void(double)> progressOutsideLock(std::unique_lock<std::mutex>& lock,
+                                                const Progress& progress);
 
 }  // namespace voxplore

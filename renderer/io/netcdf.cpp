@@ -30,12 +30,6 @@ bool isolateNetcdf4() {
   return !inProcess;
 }
 
-/// Re-acquires a lock when leaving a scope, also when unwinding.
-struct Relock {
-  std::unique_lock<std::mutex>& lock;
-  ~Relock() { lock.lock(); }
-};
-
 IsolatedCall isolatedCall(const std::string& name, const char* what) {
   IsolatedCall call;
   call.crashed = format(name, ": the NetCDF library crashed reading this file's ", what);
@@ -139,17 +133,7 @@ Volume readNetcdf(const std::string& path, const std::string& variable,
   ReadPlan plan;
   {
     std::unique_lock<std::mutex> lock(hdf5Mutex());
-    // The caller's progress runs without the lock; returning false cancels.
-    const auto report = [&](double fraction) {
-      if (!progress) return;
-      bool keepGoing = true;
-      {
-        lock.unlock();
-        Relock relock{lock};
-        keepGoing = progress(fraction);
-      }
-      if (!keepGoing) fail("loading cancelled");
-    };
+    const auto report = progressOutsideLock(lock, progress);
     checkMetadataInChild(path, name, report);
     NcFile f(path, name);
     plan = makePlan(f, variable, time);
