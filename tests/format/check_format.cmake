@@ -1,5 +1,6 @@
 # Fails when a C++ source of the tree differs from what clang-format makes of it under the
-# tree's .clang-format, naming each such file (fix: clang-format-14 -i FILE).
+# tree's .clang-format, naming each such file (fix: clang-format-14 -i FILE). One clang-format
+# run checks every file: a process per file took most of this test's time.
 if(NOT CLANG_FORMAT)
   message(FATAL_ERROR "clang-format-14 was not found (packaging/install-deps.sh installs it)")
 endif()
@@ -8,17 +9,22 @@ foreach(dir app renderer widgets tests)
   file(GLOB_RECURSE found "${SOURCE}/${dir}/*.cpp" "${SOURCE}/${dir}/*.h")
   list(APPEND files ${found})
 endforeach()
-set(unformatted)
-foreach(f IN LISTS files)
-  execute_process(COMMAND ${CLANG_FORMAT} --dry-run -Werror --style=file ${f}
-                  RESULT_VARIABLE rc OUTPUT_QUIET ERROR_QUIET)
-  if(NOT rc EQUAL 0)
+list(LENGTH files n)
+execute_process(COMMAND ${CLANG_FORMAT} --dry-run -Werror --style=file ${files}
+                RESULT_VARIABLE rc OUTPUT_QUIET ERROR_VARIABLE diagnostics)
+if(NOT rc EQUAL 0)
+  # Each difference is reported as "FILE:LINE:COLUMN: error: code should be clang-formatted".
+  string(REGEX MATCHALL "[^\n]+:[0-9]+:[0-9]+: error:" hits "${diagnostics}")
+  set(unformatted)
+  foreach(hit IN LISTS hits)
+    string(REGEX REPLACE ":[0-9]+:[0-9]+: error:$" "" f "${hit}")
     file(RELATIVE_PATH rel "${SOURCE}" "${f}")
     list(APPEND unformatted ${rel})
+  endforeach()
+  list(REMOVE_DUPLICATES unformatted)
+  if(NOT unformatted)
+    message(FATAL_ERROR "clang-format failed:\n${diagnostics}")
   endif()
-endforeach()
-list(LENGTH files n)
-if(unformatted)
   list(JOIN unformatted "\n  " listing)
   message(FATAL_ERROR "these files differ from .clang-format (clang-format-14 -i FILE):\n  ${listing}")
 endif()
