@@ -287,11 +287,8 @@ FileHeader readFileHeader(const std::string& path) {
          formatBytes(double(kMaxFileBytes)), ")");
   // Debian's GDCM aborts on an assertion when a file ends inside an element (a truncated file):
   // the whole file is parsed once in a forked child first, so that this is one sentence.
-  IsolatedCall call;
-  call.crashed = h.what + ": GDCM crashed reading the file";
-  call.failed = h.what + ": GDCM failed reading the file";
-  call.stalled = h.what + ": GDCM stopped responding reading the file";
-  runIsolated(
+  checkFileInChild(
+      "dicom", path,
       [&](const PostProgress&) {
         // The header as read below, then the whole file as the pixel decoding reads it.
         gdcm::Reader header;
@@ -302,7 +299,7 @@ FileHeader readFileHeader(const std::string& path) {
         whole.SetFileName(path.c_str());
         whole.Read();
       },
-      [](double) {}, call);
+      [](double) {}, libraryCall(h.what, "GDCM", "the file"));
   gdcm::Reader reader;
   reader.SetFileName(path.c_str());
   if (!reader.ReadUpToTag(gdcm::Tag(0x7fe0, 0x0010)))

@@ -202,10 +202,7 @@ Volume readLocked(const std::string& path, const std::string& dataset,
   };
   // libhdf5 decodes the data of a damaged file with the same fragile code that walks its
   // metadata, so the read runs in a child too, straight into the volume's shared pages.
-  IsolatedCall call;
-  call.crashed = format(name, ": the HDF5 library crashed reading this file's data");
-  call.failed = format(name, ": the HDF5 library failed reading this file's data");
-  call.stalled = format(name, ": the HDF5 library stopped responding reading this file's data");
+  IsolatedCall call = libraryCall(name, "the HDF5 library", "this file's data");
   call.stallTimeout = dataStallTimeout(slabZ * sliceBytes);
   if (!isolated || !runIsolated([&](const PostProgress& post) { readData(post); }, report, call))
     readData(report);

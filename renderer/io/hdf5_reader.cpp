@@ -3,10 +3,8 @@
 #include <hdf5.h>
 
 #include <cstdlib>
-#include <filesystem>
 #include <functional>
 #include <optional>
-#include <set>
 
 #include "core/error.h"
 #include "io/hdf5_internal.h"
@@ -44,20 +42,12 @@ struct Relock {
 /// Debian 12's libhdf5 (1.10.8) can crash the process on damaged metadata (a NULL read inside
 /// H5Lvisit, found by fuzz_hdf5). So before the process itself walks a file's metadata, a forked
 /// child walks it the same way — every dataset, its type, shape, filters and spacing attributes —
-/// and a child killed by a signal turns into one sentence (runIsolated). The caller holds
+/// and a child killed by a signal turns into one sentence (checkFileInChild). The caller holds
 /// hdf5Mutex, so no other thread is inside HDF5 when the child is forked, and the child
-/// (single-threaded) never locks it. Files that passed are remembered by path, size and
-/// modification time.
+/// (single-threaded) never locks it.
 void checkMetadataInChild(const std::string& path, const std::string& name,
                           const std::function<void(double)>& report = {}) {
   if (!isolateHdf5()) return;
-  namespace fs = std::filesystem;
-  std::error_code ec;
-  const auto size = fs::file_size(path, ec);
-  const auto time = fs::last_write_time(path, ec);
-  const std::string key = format(path, "|", size, "|", time.time_since_epoch().count());
-  static std::set<std::string> passed;
-  if (!ec && passed.count(key)) return;
   // Each step posts (fraction 0: the voxels are still to come), so that only a step that
   // hangs inside libhdf5 counts as a stall.
   const auto walk = [&](const PostProgress& post) {
@@ -78,12 +68,8 @@ void checkMetadataInChild(const std::string& path, const std::string& name,
       // Errors are the process's own walk to report; only a fault matters here.
     }
   };
-  IsolatedCall call;
-  call.crashed = format(name, ": the HDF5 library crashed reading this file's metadata");
-  call.failed = format(name, ": the HDF5 library failed reading this file's metadata");
-  call.stalled = format(name, ": the HDF5 library stopped responding reading this file's metadata");
-  if (!runIsolated(walk, report, call)) return;  // cannot isolate: read in-process as before
-  if (!ec) passed.insert(key);
+  checkFileInChild("hdf5", path, walk, report,
+                   libraryCall(name, "the HDF5 library", "this file's metadata"));
 }
 
 }  // namespace

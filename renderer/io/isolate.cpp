@@ -11,6 +11,9 @@
 #include <cstdint>
 #include <cstring>
 #include <exception>
+#include <filesystem>
+#include <mutex>
+#include <set>
 #include <thread>
 
 #include "core/error.h"
@@ -240,6 +243,37 @@ bool runIsolated(const std::function<void(const PostProgress&)>& work,
   if (inbox.haveError()) fail(inbox.error());
   if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) fail(call.failed, "; the file is damaged");
   return true;
+}
+
+IsolatedCall libraryCall(const std::string& name, const std::string& library,
+                         const std::string& what) {
+  IsolatedCall call;
+  call.crashed = format(name, ": ", library, " crashed reading ", what);
+  call.failed = format(name, ": ", library, " failed reading ", what);
+  call.stalled = format(name, ": ", library, " stopped responding reading ", what);
+  return call;
+}
+
+void checkFileInChild(const std::string& kind, const std::string& path,
+                      const std::function<void(const PostProgress&)>& check,
+                      const std::function<void(double)>& progress, const IsolatedCall& call) {
+  namespace fs = std::filesystem;
+  std::error_code sizeError, timeError;
+  const auto size = fs::file_size(path, sizeError);
+  const auto time = fs::last_write_time(path, timeError);
+  const bool known = !sizeError && !timeError;
+  const std::string key = format(kind, "|", path, "|", size, "|", time.time_since_epoch().count());
+  static std::mutex mutex;
+  static std::set<std::string> passed;
+  if (known) {
+    const std::lock_guard<std::mutex> lock(mutex);
+    if (passed.count(key)) return;
+  }
+  if (!runIsolated(check, progress, call)) return;  // cannot fork: the caller reads in-process
+  if (!known) return;
+  const std::lock_guard<std::mutex> lock(mutex);
+  if (passed.size() >= 4096) passed.clear();  // a bound for a long session of many files
+  passed.insert(key);
 }
 
 }  // namespace voxplore

@@ -49,4 +49,20 @@ struct IsolatedCall {
 bool runIsolated(const std::function<void(const PostProgress&)>& work,
                  const std::function<void(double)>& progress, const IsolatedCall& call);
 
+/// The sentences of an IsolatedCall for `library` ("the HDF5 library", "GDCM") reading `what`
+/// ("this file's metadata") of the file `name`: "<name>: <library> crashed reading <what>", and
+/// the same with "failed" and "stopped responding".
+IsolatedCall libraryCall(const std::string& name, const std::string& library,
+                         const std::string& what);
+
+/// Runs `check` (a walk of a file through a fragile library, which swallows the library's own
+/// errors so that only a fault, an abnormal exit or a stall of the child counts) in a forked
+/// child through runIsolated, once per file and `kind`: a file whose check passed is remembered
+/// by its path, size and modification time, and not checked again by the same kind. Throws as
+/// runIsolated does; does nothing when the process cannot fork. The caller must make sure no
+/// other thread holds a lock the check takes.
+void checkFileInChild(const std::string& kind, const std::string& path,
+                      const std::function<void(const PostProgress&)>& check,
+                      const std::function<void(double)>& progress, const IsolatedCall& call);
+
 }  // namespace voxplore

@@ -5,9 +5,7 @@
 
 #include <cstdlib>
 #include <cstring>
-#include <filesystem>
 #include <mutex>
-#include <set>
 
 #include "core/error.h"
 #include "core/file_info.h"
@@ -31,26 +29,14 @@ bool isolateNetcdf4() {
 }
 
 IsolatedCall isolatedCall(const std::string& name, const char* what) {
-  IsolatedCall call;
-  call.crashed = format(name, ": the NetCDF library crashed reading this file's ", what);
-  call.failed = format(name, ": the NetCDF library failed reading this file's ", what);
-  call.stalled = format(name, ": the NetCDF library stopped responding reading this file's ", what);
-  return call;
+  return libraryCall(name, "the NetCDF library", format("this file's ", what));
 }
 
 /// A NetCDF-4 file's metadata walked in a forked child first: libhdf5 1.10 can fault on damaged
-/// metadata. The caller holds hdf5Mutex. Files that passed are remembered by path, size and
-/// modification time.
+/// metadata. The caller holds hdf5Mutex.
 void checkMetadataInChild(const std::string& path, const std::string& name,
                           const std::function<void(double)>& report = {}) {
   if (!isolateNetcdf4() || isClassicNetcdfFile(path)) return;
-  namespace fs = std::filesystem;
-  std::error_code ec;
-  const auto size = fs::file_size(path, ec);
-  const auto time = fs::last_write_time(path, ec);
-  const std::string key = format(path, "|", size, "|", time.time_since_epoch().count());
-  static std::set<std::string> passed;
-  if (!ec && passed.count(key)) return;
   const auto walk = [&](const PostProgress& post) {
     try {
       NcFile f(path, name);
@@ -68,8 +54,7 @@ void checkMetadataInChild(const std::string& path, const std::string& name,
       // Errors are the process's own walk to report; only a fault matters here.
     }
   };
-  if (!runIsolated(walk, report, isolatedCall(name, "metadata"))) return;
-  if (!ec) passed.insert(key);
+  checkFileInChild("netcdf", path, walk, report, isolatedCall(name, "metadata"));
 }
 
 std::vector<NetcdfVariableInfo> listOpen(const NcFile& f) {
