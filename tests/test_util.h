@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -26,6 +27,18 @@ inline void expectProbeMatches(const VolumeHeader& h, const Volume& v) {
   EXPECT_EQ(h.memoryBytes(), v.bytes());
   EXPECT_FALSE(h.format.empty());
   EXPECT_FALSE(h.fileType.empty());
+}
+
+/// Two volumes hold the same voxels on the same grid: dims, type, spacing, origin, direction
+/// and every byte.
+inline void expectSameVoxels(const Volume& a, const Volume& b) {
+  ASSERT_EQ(a.dims(), b.dims());
+  ASSERT_EQ(a.type(), b.type());
+  EXPECT_EQ(a.spacing(), b.spacing());
+  EXPECT_EQ(a.origin(), b.origin());
+  EXPECT_EQ(a.direction(), b.direction());
+  ASSERT_EQ(a.bytes(), b.bytes());
+  EXPECT_EQ(std::memcmp(a.data(), b.data(), a.bytes()), 0);
 }
 
 /// A fresh folder under the system's temporary directory, removed when the object dies.

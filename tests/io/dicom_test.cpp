@@ -47,15 +47,6 @@ std::string nrrdTwin(const DicomSpec& s, int slices, int base, double slope, dou
          voxels;
 }
 
-void expectSameVoxels(const Volume& a, const Volume& b) {
-  EXPECT_EQ(a.dims(), b.dims());
-  EXPECT_EQ(a.type(), b.type());
-  EXPECT_EQ(a.spacing(), b.spacing());
-  EXPECT_EQ(a.origin(), b.origin());
-  ASSERT_EQ(a.bytes(), b.bytes());
-  EXPECT_EQ(std::memcmp(a.data(), b.data(), a.bytes()), 0);
-}
-
 /// A CT series: 12-bit unsigned stored values, intercept -1024 (Hounsfield units).
 DicomSpec ctSpec() {
   DicomSpec s;
@@ -81,9 +72,9 @@ TEST(Dicom, CtSeriesIsOrderedByPositionWithSpacingFromPositionsAndHounsfieldUnit
   for (int k = 0; k < 6; ++k) EXPECT_EQ(v.at(3, 2, k), test::seriesValue(0, 3, 2, k) - 1024);
   const std::string twin = dir.file("twin.nrrd");
   test::writeBytes(twin, nrrdTwin(s, 6, 0, 1, -1024, "int16", v.spacing(), v.origin()));
-  expectSameVoxels(v, readNrrd(twin));
+  test::expectSameVoxels(v, readNrrd(twin));
   // One file of the series opens the whole series.
-  expectSameVoxels(v, loadVolume(dir.file("IM3")));
+  test::expectSameVoxels(v, loadVolume(dir.file("IM3")));
   test::expectProbeMatches(probeVolume(dir.path().string()), v);
   for (const auto& n : v.notes()) EXPECT_EQ(n.find("Doe"), std::string::npos) << n;
 }
@@ -119,7 +110,7 @@ TEST(Dicom, IntegerStorageFollowsTheRescaleAndFloatWhereItCannot) {
     const std::string twin = dir.file("twin.nrrd");
     test::writeBytes(twin, nrrdTwin(s, 2, 17, c.slope.value_or(1), c.intercept.value_or(0), c.nrrd,
                                     v.spacing(), v.origin()));
-    expectSameVoxels(v, readNrrd(twin));
+    test::expectSameVoxels(v, readNrrd(twin));
     test::expectProbeMatches(probeVolume(dir.path().string()), v);
   }
 }
@@ -206,7 +197,7 @@ TEST(Dicom, CompressedTransferSyntaxesDecodeToTheSameVoxels) {
            test::writeDicomSeries(dir.path().string(), s, 3, 1.0, {0, 0, 0}, isSigned ? -600 : 0))
         test::recompressDicom(f, ts);
       const Volume v = loadVolume(dir.path().string());
-      expectSameVoxels(v, reference);
+      test::expectSameVoxels(v, reference);
       EXPECT_TRUE(probeVolume(dir.path().string()).compressed);
     }
   }
@@ -282,7 +273,7 @@ TEST(Dicom, DicomdirListsTheSeriesFiles) {
   const Volume v = loadVolume(dir.file("DICOMDIR"));
   EXPECT_EQ(v.dims(), (Dims{5, 4, 3}));
   EXPECT_EQ(v.at(4, 3, 2), test::seriesValue(0, 4, 3, 2) - 1024);
-  expectSameVoxels(v, loadVolume(dir.path().string()));
+  test::expectSameVoxels(v, loadVolume(dir.path().string()));
 }
 
 }  // namespace

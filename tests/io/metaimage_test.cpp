@@ -39,12 +39,7 @@ std::string nrrdTwin(const MetaType& t, const std::string& voxels, bool bigEndia
 }
 
 void expectSameVolume(const Volume& a, const Volume& b) {
-  EXPECT_EQ(a.dims(), b.dims());
-  EXPECT_EQ(a.type(), b.type());
-  EXPECT_EQ(a.spacing(), b.spacing());
-  EXPECT_EQ(a.origin(), b.origin());
-  ASSERT_EQ(a.bytes(), b.bytes());
-  EXPECT_EQ(std::memcmp(a.data(), b.data(), a.bytes()), 0);
+  test::expectSameVoxels(a, b);
   EXPECT_EQ(a.minValue(), b.minValue());
   EXPECT_EQ(a.maxValue(), b.maxValue());
   EXPECT_EQ(a.notes(), b.notes());

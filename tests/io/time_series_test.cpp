@@ -28,14 +28,6 @@ Volume stepVolume(std::size_t step, Dims d = {5, 4, 3}, glm::dvec3 spacing = {0.
   return v;
 }
 
-void expectSameVoxels(const Volume& a, const Volume& b) {
-  ASSERT_EQ(a.dims(), b.dims());
-  ASSERT_EQ(a.type(), b.type());
-  EXPECT_EQ(a.spacing(), b.spacing());
-  EXPECT_EQ(a.origin(), b.origin());
-  EXPECT_EQ(std::memcmp(a.data(), b.data(), a.bytes()), 0);
-}
-
 std::string bytesOf(const Volume& v) {
   return std::string(reinterpret_cast<const char*>(v.data()), v.bytes());
 }
@@ -64,10 +56,10 @@ TEST(TimeSeries, NumberedFilesAreOrderedByNumberNotByName) {
   EXPECT_EQ(stepOfFile(*s, dir.file("step_10.nrrd")), 3u);
 
   // A file alone reads itself; with a time, the series' step; the folder opens at step 0.
-  expectSameVoxels(loadVolume(dir.file("step_2.nrrd")), stepVolume(2));
-  expectSameVoxels(loadVolume(dir.file("step_2.nrrd"), at(3)), stepVolume(10));
-  expectSameVoxels(loadVolume(dir.path().string()), stepVolume(0));
-  expectSameVoxels(loadVolume(dir.path().string(), at(1)), stepVolume(1));
+  test::expectSameVoxels(loadVolume(dir.file("step_2.nrrd")), stepVolume(2));
+  test::expectSameVoxels(loadVolume(dir.file("step_2.nrrd"), at(3)), stepVolume(10));
+  test::expectSameVoxels(loadVolume(dir.path().string()), stepVolume(0));
+  test::expectSameVoxels(loadVolume(dir.path().string(), at(1)), stepVolume(1));
   EXPECT_EQ(probeVolume(dir.file("step_1.nrrd")).timeSteps, 4u);
   EXPECT_EQ(probeVolume(dir.file("other.nrrd")).timeSteps, 1u);
   test::expectErrorContaining([&] { loadVolume(dir.file("step_0.nrrd"), at(4)); },
@@ -119,7 +111,7 @@ TEST(TimeSeries, AStepThatDiffersFromStepZeroIsOneSentenceNamingItsFile) {
   writeNrrd(stepVolume(1), dir.file("run_001.nrrd"));
   writeNrrd(stepVolume(2, {5, 4, 2}), dir.file("run_002.nrrd"));
   writeNrrd(stepVolume(3, {5, 4, 3}, {1, 1, 1}), dir.file("run_003.nrrd"));
-  expectSameVoxels(loadVolume(dir.file("run_000.nrrd"), at(1)), stepVolume(1));
+  test::expectSameVoxels(loadVolume(dir.file("run_000.nrrd"), at(1)), stepVolume(1));
   test::expectErrorContaining(
       [&] { loadVolume(dir.file("run_000.nrrd"), at(2)); },
       {"run_002.nrrd: dims 5 x 4 x 2 differ from step 0's 5 x 4 x 3", "run_000.nrrd"});
@@ -128,7 +120,7 @@ TEST(TimeSeries, AStepThatDiffersFromStepZeroIsOneSentenceNamingItsFile) {
   test::expectErrorContaining([&] { checkTimeSeriesSteps(dir.file("run_001.nrrd")); },
                               {"run_002.nrrd", "dims"});
   // The file itself still opens alone, as before series existed.
-  expectSameVoxels(loadVolume(dir.file("run_002.nrrd")), stepVolume(2, {5, 4, 2}));
+  test::expectSameVoxels(loadVolume(dir.file("run_002.nrrd")), stepVolume(2, {5, 4, 2}));
 }
 
 TEST(TimeSeries, TwoFilesOfOneNumberOrTwoSeriesInAFolderAreRefused) {
@@ -142,7 +134,7 @@ TEST(TimeSeries, TwoFilesOfOneNumberOrTwoSeriesInAFolderAreRefused) {
     writeNrrd(stepVolume(0), two.file(n));
   test::expectErrorContaining([&] { findNumberedSeries(two.path().string()); },
                               {"several numbered series", "a_*.nrrd", "b_*.nrrd"});
-  expectSameVoxels(loadVolume(two.file("b_2.nrrd"), at(0)), stepVolume(0));
+  test::expectSameVoxels(loadVolume(two.file("b_2.nrrd"), at(0)), stepVolume(0));
 }
 
 std::string nrrd4dHeader(const Volume& v, std::size_t steps, const std::string& encoding,
@@ -177,9 +169,9 @@ TEST(TimeSeries, FourDNrrdStepsEqualTheVolumesWrittenAs3D) {
     for (std::size_t t = 0; t < kSteps; ++t) {
       const std::string as3d = dir.file("step" + std::to_string(t) + ".nrrd.3d");
       writeNrrd(stepVolume(t), as3d);
-      expectSameVoxels(loadVolume(path, at(t)), loadVolume(as3d));
+      test::expectSameVoxels(loadVolume(path, at(t)), loadVolume(as3d));
     }
-    expectSameVoxels(loadVolume(path), stepVolume(0));  // no time: step 0
+    test::expectSameVoxels(loadVolume(path), stepVolume(0));  // no time: step 0
     test::expectErrorContaining([&] { loadVolume(path, at(kSteps)); },
                                 {"time step 4 is out of range", "holds 4 steps (0 to 3)"});
   }
@@ -246,7 +238,7 @@ TEST(TimeSeries, FourDNiftiStepsEqualTheVolumesWrittenAs3D) {
       test::NiftiHeader h3 = nifti4d(1);
       h3.dim[0] = 3;
       test::writeNifti(as3d, h3, bytesOf(stepVolume(t)), gzip);
-      expectSameVoxels(loadVolume(path, at(t)), loadVolume(as3d));
+      test::expectSameVoxels(loadVolume(path, at(t)), loadVolume(as3d));
       EXPECT_TRUE(loadVolume(path, at(t)).notes().empty());
     }
     test::expectErrorContaining([&] { loadVolume(path, at(3)); }, {"time step 3", "(0 to 2)"});
