@@ -9,7 +9,7 @@ target_link_libraries(voxplore_cli_common PUBLIC voxplore::renderer PRIVATE voxp
 add_subdirectory(bench)
 
 # The headless subcommands: info, render, compare, generate, and bench from voxplore_bench.
-add_library(voxplore_cli STATIC cli.cpp cli_dicom.cpp)
+add_library(voxplore_cli STATIC cli.cpp cli_dicom.cpp cli_info.cpp)
 target_link_libraries(voxplore_cli PUBLIC voxplore_cli_common voxplore_bench
                       PRIVATE voxplore::warnings)
 target_compile_definitions(voxplore_cli PRIVATE VOXPLORE_VERSION="${PROJECT_VERSION}")
