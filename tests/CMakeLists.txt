@@ -53,7 +53,8 @@ voxplore_test(io_tests SOURCES
 target_compile_definitions(io_tests PRIVATE VOXPLORE_FUZZ_CRASHES="${CMAKE_CURRENT_SOURCE_DIR}/fuzz/crashes")
 
 # Label unit_tsan (matched by -L unit and -L tsan): the renderer and session tests, which the
-# tsan preset runs under ThreadSanitizer.
+# tsan preset runs under ThreadSanitizer: they hold every thread the program starts (the tile
+# scheduler, progressive refinement, cancellation, autosave, the command line's render).
 voxplore_test(render_tests LABELS unit_tsan SOURCES
   bvh/bvh_test.cpp
   kernels/leaf_spans_test.cpp
@@ -81,13 +82,19 @@ voxplore_test(session_tests LABELS unit_tsan SOURCES
   session/session_safety_test.cpp
   session/session_slices_test.cpp
   cli/cli_test.cpp
+  LIBS voxplore_cli ZLIB::ZLIB PkgConfig::NETCDF voxplore_test_files)
+
+# The command line on each file format, and the benchmark: the same threads as session_tests
+# and render_tests, so not run again under ThreadSanitizer.
+voxplore_test(cli_tests SOURCES
   cli/vtk_cli_test.cpp
   cli/netcdf_cli_test.cpp
   cli/cli_slices_test.cpp
   cli/cli_time_test.cpp
   cli/dicom_cli_test.cpp
+  cli/every_format_cli_test.cpp
   bench/bench_test.cpp
-  LIBS voxplore_cli ZLIB::ZLIB PkgConfig::NETCDF voxplore_test_files)
+  LIBS voxplore_cli ZLIB::ZLIB PkgConfig::NETCDF hdf5::hdf5 PkgConfig::OIIO voxplore_test_files)
 
 # The real binary end to end: generate -> info -> render -> compare, and a session round trip.
 add_test(NAME cli.EndToEnd
