@@ -1,5 +1,6 @@
 #include "io/raw_import.h"
 
+#include <algorithm>
 #include <cctype>
 #include <charconv>
 #include <cmath>
@@ -8,6 +9,7 @@
 
 #include "core/error.h"
 #include "core/parse.h"
+#include "io/file_util.h"
 #include "io/volume_io.h"
 
 namespace voxplore {
@@ -224,16 +226,31 @@ std::string rawDescriptorText(const RawDescriptor& d) {
   return out;
 }
 
+namespace {
+
+/// Whether the start of a file reads as text (printable ASCII, tabs, line ends, or bytes of
+/// UTF-8 sequences, no NUL): a note, a CSV or a log, not voxels, which have bytes of every value
+/// (a background of zeros above all).
+bool looksLikeText(const std::vector<std::uint8_t>& head) {
+  if (head.empty()) return false;
+  return std::all_of(head.begin(), head.end(), [](std::uint8_t b) {
+    return b == '\t' || b == '\n' || b == '\r' || (b >= 0x20 && b != 0x7f);
+  });
+}
+
+}  // namespace
+
 bool needsRawLayout(const std::string& path) {
   if (path == kBuiltinSamplePath) return false;
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec)) return false;  // a folder of slices, or refused
-  fileSize(path);  // one sentence naming a missing or unreadable file
+  if (fileSize(path) < kMinRawVolumeBytes) return false;      // the load names what it is not
   try {
     detectVolumeFormat(path, false);
     return false;
   } catch (const Error&) {
-    return true;  // neither a known extension nor known magic bytes
+    // Neither a known extension nor known magic bytes: voxels, unless it is text.
+    return !looksLikeText(readHead(path, 4096));
   }
 }
 

@@ -55,8 +55,12 @@ RawDescriptor suggestRawLayout(const std::string& fileName, std::uint64_t fileBy
 /// The --raw form of a descriptor: "256x256x108:int16le:0.957,0.957,1.5" (without the header).
 std::string rawDescriptorText(const RawDescriptor& descriptor);
 
+/// The smallest file that can hold a volume: 2 x 2 x 2 voxels of one byte.
+inline constexpr std::uint64_t kMinRawVolumeBytes = 8;
+
 /// True when the file has no header format Voxplore recognises (by its extension or its magic
-/// bytes), so it opens only as raw with a layout given. Throws Error naming a missing file.
+/// bytes) and could be voxels (kMinRawVolumeBytes or more, and not text), so it opens only as
+/// raw with a layout given. Throws Error naming a missing file.
 bool needsRawLayout(const std::string& path);
 
 }  // namespace voxplore

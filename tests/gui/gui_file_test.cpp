@@ -302,6 +302,20 @@ class FileTests : public QObject {
     d->reject();
   }
 
+  void aTextFileIsRefusedWithOneSentenceAndNoImportDialog() {
+    QTemporaryDir dir;
+    const QString path = dir.filePath("readme.txt");
+    writeBytes(path, QByteArray("Scanned on Tuesday.\nVoxel size 0.5 mm.\n").repeated(40));
+    MainWindow w;
+    QVERIFY(showWindow(w, 700, 500));
+    QSignalSpy errors(&w, &MainWindow::errorShown);
+    w.openPath(path);
+    QTRY_VERIFY_WITH_TIMEOUT(errors.count() == 1, 60000);
+    QVERIFY2(errors.at(0).at(0).toString().contains("readme.txt: not a format Voxplore opens"),
+             qPrintable(errors.at(0).at(0).toString()));
+    QVERIFY(rawDialog(w) == nullptr);
+  }
+
   void rawFileWithAHeaderOpens() {
     QTemporaryDir dir;
     const QString path = dir.filePath("scan_16x16x8_uint16.dat");

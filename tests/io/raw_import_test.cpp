@@ -180,6 +180,16 @@ TEST(RawImport, OnlyFilesWithoutAHeaderFormatNeedALayout) {
   EXPECT_TRUE(needsRawLayout(dir.file("scan.raw")));
   EXPECT_TRUE(needsRawLayout(dir.file("scan.dat")));
   EXPECT_TRUE(needsRawLayout(dir.file("noext")));
+  // Too small to be a volume, or text: the load says what it is not, no dialog is offered.
+  test::writeBytes(dir.file("tiny.raw"), std::string(7, '\1'));
+  EXPECT_FALSE(needsRawLayout(dir.file("tiny.raw")));
+  test::writeBytes(dir.file("notes.txt"), "x,y,z\n1,2,3\n\tcaf\xc3\xa9\r\n");
+  EXPECT_FALSE(needsRawLayout(dir.file("notes.txt")));
+  test::expectErrorContaining([&] { loadVolume(dir.file("notes.txt")); },
+                              {"notes.txt: not a format Voxplore opens by itself"});
+  // Voxels of printable values after a background of zeros are still voxels.
+  test::writeBytes(dir.file("mostly.dat"), std::string(100, '\0') + std::string(4000, 'A'));
+  EXPECT_TRUE(needsRawLayout(dir.file("mostly.dat")));
   // A header format by extension or by magic bytes, whatever the name.
   const Volume v = test::makeVolume({4, 4, 4}, [](int i, int, int) { return i; });
   writeNrrd(v, dir.file("a.nrrd"));
