@@ -39,22 +39,51 @@ void checkOrientation(const std::array<double, 6>& o, const std::string& what) {
     fail(what, ": ImageOrientationPatient (0020,0037) is not two orthogonal unit vectors");
 }
 
-void checkPixelSpacing(const std::array<double, 2>& s, const std::string& what) {
+void checkPixelSpacing(const std::array<double, 2>& s, const std::string& what,
+                       const char* field = "PixelSpacing (0028,0030)") {
   for (double v : s)
     if (!(v > 0.0 && v < 1e6))
-      fail(what, ": PixelSpacing (0028,0030) = ", s[0], "\\", s[1],
+      fail(what, ": ", field, " = ", s[0], "\\", s[1],
            ", both must be positive (and below 1e6 mm)");
+}
+
+/// A frame's in-plane spacing (row spacing, column spacing): PixelSpacing, else the detector's
+/// ImagerPixelSpacing, else 1 mm as other viewers take it; what was taken instead is noted once.
+std::array<double, 2> inPlaneSpacing(const FramePlane& p, const FileHeader& f,
+                                     std::vector<std::string>& notes) {
+  if (p.pixelSpacing) {
+    checkPixelSpacing(*p.pixelSpacing, f.what);
+    return *p.pixelSpacing;
+  }
+  std::string note;
+  std::array<double, 2> s{1.0, 1.0};
+  if (p.imagerPixelSpacing) {
+    checkPixelSpacing(*p.imagerPixelSpacing, f.what, "ImagerPixelSpacing (0018,1164)");
+    s = *p.imagerPixelSpacing;
+    note = format("PixelSpacing (0028,0030) is missing (", f.what,
+                  "); ImagerPixelSpacing (0018,1164), the spacing at the detector, is taken");
+  } else {
+    note = format("PixelSpacing (0028,0030) is missing (", f.what,
+                  "); 1 mm is taken: lengths are in pixels, not millimetres");
+  }
+  if (std::none_of(notes.begin(), notes.end(), [&](const std::string& n) {
+        return n.starts_with("PixelSpacing (0028,0030) is missing");
+      }))
+    notes.push_back(note);
+  return s;
 }
 
 struct Placed {
   Slice slice;
   const FramePlane* plane = nullptr;
-  double along = 0.0;  ///< position along the normal
+  std::array<double, 2> pixelSpacing{1.0, 1.0};  ///< as inPlaneSpacing resolved it
+  double along = 0.0;                            ///< position along the normal
 };
 
 /// Every frame of every file, with the checks that need no order: same size, pixel layout and
 /// orientation, a PixelSpacing.
-std::vector<Placed> collectFrames(const SeriesFiles& series, const std::string& what) {
+std::vector<Placed> collectFrames(const SeriesFiles& series, const std::string& what,
+                                  std::vector<std::string>& notes) {
   const FileHeader& first = series.files.front();
   std::vector<Placed> frames;
   for (const FileHeader& f : series.files) {
@@ -67,14 +96,13 @@ std::vector<Placed> collectFrames(const SeriesFiles& series, const std::string& 
            " differ in BitsAllocated, BitsStored or PixelRepresentation)");
     for (std::int64_t k = 0; k < f.frames; ++k) {
       const FramePlane& p = f.planes[static_cast<std::size_t>(k)];
-      if (!p.pixelSpacing) fail(f.what, ": PixelSpacing (0028,0030) is missing");
-      checkPixelSpacing(*p.pixelSpacing, f.what);
+      const std::array<double, 2> spacing = inPlaneSpacing(p, f, notes);
       if (p.orientation) checkOrientation(*p.orientation, f.what);
       if (!(std::abs(p.slope) > 0.0 && std::abs(p.slope) < 1e30))
         fail(f.what, ": RescaleSlope (0028,1053) = ", p.slope, ", must be non-zero");
       if (!(std::abs(p.intercept) < 1e30))
         fail(f.what, ": RescaleIntercept (0028,1052) = ", p.intercept, ", is out of range");
-      frames.push_back({Slice{&f, k, p.slope, p.intercept}, &p, 0.0});
+      frames.push_back({Slice{&f, k, p.slope, p.intercept}, &p, spacing, 0.0});
     }
   }
   const FramePlane& p0 = *frames.front().plane;
@@ -83,10 +111,9 @@ std::vector<Placed> collectFrames(const SeriesFiles& series, const std::string& 
         (p0.orientation && !sameOrientation(*q.plane->orientation, *p0.orientation)))
       fail(what, ": mixed orientations in the series (", frames.front().slice.file->what, " and ",
            q.slice.file->what, " differ in ImageOrientationPatient)");
-    if (std::abs(q.plane->pixelSpacing->at(0) - p0.pixelSpacing->at(0)) >
-            1e-4 * p0.pixelSpacing->at(0) ||
-        std::abs(q.plane->pixelSpacing->at(1) - p0.pixelSpacing->at(1)) >
-            1e-4 * p0.pixelSpacing->at(1))
+    const std::array<double, 2>& s0 = frames.front().pixelSpacing;
+    if (std::abs(q.pixelSpacing[0] - s0[0]) > 1e-4 * s0[0] ||
+        std::abs(q.pixelSpacing[1] - s0[1]) > 1e-4 * s0[1])
       fail(what, ": mixed PixelSpacing in the series (", frames.front().slice.file->what, " and ",
            q.slice.file->what, ")");
   }
@@ -164,7 +191,7 @@ std::string orientationName(const std::array<double, 9>& d) {
 Geometry seriesGeometry(const SeriesFiles& series, const std::string& what) {
   Geometry g;
   if (series.files.empty()) fail(what, ": the series holds no image");
-  std::vector<Placed> frames = collectFrames(series, what);
+  std::vector<Placed> frames = collectFrames(series, what, g.notes);
   const FramePlane& p0 = *frames.front().plane;
   const std::array<double, 6> o = p0.orientation.value_or(std::array<double, 6>{1, 0, 0, 0, 1, 0});
   const glm::dvec3 r = glm::normalize(rowOf(o)), c = glm::normalize(columnOf(o));
@@ -184,7 +211,7 @@ Geometry seriesGeometry(const SeriesFiles& series, const std::string& what) {
   g.dims = {f0.columns, f0.rows, static_cast<std::int64_t>(g.slices.size())};
   // PixelSpacing is the row spacing (between rows, along the column direction), then the column
   // spacing (along the row direction, x).
-  g.spacing = {p0.pixelSpacing->at(1), p0.pixelSpacing->at(0), dz};
+  g.spacing = {frames.front().pixelSpacing[1], frames.front().pixelSpacing[0], dz};
   g.origin = frames.front().plane->position.value_or(glm::dvec3(0.0));
   g.direction = {r.x, c.x, normal.x, r.y, c.y, normal.y, r.z, c.z, normal.z};
   return g;

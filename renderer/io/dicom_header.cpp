@@ -147,6 +147,8 @@ void readPlane(const gdcm::DataSet& ds, FramePlane& p, const std::string& what) 
   }
   if (auto v = numbers(ds, 0x0028, 0x0030, 2, what, "PixelSpacing"))
     p.pixelSpacing = std::array<double, 2>{(*v)[0], (*v)[1]};
+  if (auto v = numbers(ds, 0x0018, 0x1164, 2, what, "ImagerPixelSpacing"))
+    p.imagerPixelSpacing = std::array<double, 2>{(*v)[0], (*v)[1]};
   if (auto v = number(ds, 0x0028, 0x1053, what, "RescaleSlope")) p.slope = *v;
   if (auto v = number(ds, 0x0028, 0x1052, what, "RescaleIntercept")) p.intercept = *v;
 }

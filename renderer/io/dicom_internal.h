@@ -21,6 +21,9 @@ struct FramePlane {
   std::optional<glm::dvec3> position;
   std::optional<std::array<double, 6>> orientation;
   std::optional<std::array<double, 2>> pixelSpacing;  ///< row spacing, column spacing (mm)
+  /// ImagerPixelSpacing (0018,1164): the spacing at the detector, which projection images
+  /// (X-ray, some secondary captures) give instead of PixelSpacing.
+  std::optional<std::array<double, 2>> imagerPixelSpacing;
   double slope = 1.0;
   double intercept = 0.0;
 };

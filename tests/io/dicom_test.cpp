@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstring>
 #include <filesystem>
 #include <glm/geometric.hpp>
@@ -113,6 +114,39 @@ TEST(Dicom, IntegerStorageFollowsTheRescaleAndFloatWhereItCannot) {
     test::expectSameVoxels(v, readNrrd(twin));
     test::expectProbeMatches(probeVolume(dir.path().string()), v);
   }
+}
+
+TEST(Dicom, WithoutPixelSpacingTheDetectorsSpacingOrOneMillimetreIsTakenWithANote) {
+  test::TempDir dir;
+  DicomSpec s;
+  s.pixelSpacing.reset();
+  s.imagerPixelSpacing = "0.3\\0.2";  // row spacing (y), column spacing (x)
+  test::writeDicomSeries(dir.path().string(), s, 3, 2.0, glm::dvec3(0.0));
+  Volume v = loadVolume(dir.path().string());
+  EXPECT_EQ(v.spacing(), glm::dvec3(0.2, 0.3, 2.0));
+  ASSERT_EQ(std::count_if(v.notes().begin(), v.notes().end(),
+                          [](const std::string& n) {
+                            return n.find("PixelSpacing (0028,0030) is missing") == 0;
+                          }),
+            1);  // once for the series, not per slice
+  const auto note = std::find_if(v.notes().begin(), v.notes().end(), [](const std::string& n) {
+    return n.find("PixelSpacing (0028,0030) is missing") == 0;
+  });
+  EXPECT_NE(note->find("ImagerPixelSpacing (0018,1164), the spacing at the detector"),
+            std::string::npos)
+      << *note;
+
+  test::TempDir plain;
+  s.imagerPixelSpacing.reset();
+  test::writeDicomSeries(plain.path().string(), s, 3, 2.0, glm::dvec3(0.0));
+  v = loadVolume(plain.path().string());
+  EXPECT_EQ(v.spacing(), glm::dvec3(1.0, 1.0, 2.0));
+  EXPECT_NE(std::find_if(v.notes().begin(), v.notes().end(),
+                         [](const std::string& n) {
+                           return n.find("1 mm is taken: lengths are in pixels") !=
+                                  std::string::npos;
+                         }),
+            v.notes().end());
 }
 
 TEST(Dicom, SignedValuesBelowZeroAndBitsAboveBitsStoredMasked) {

@@ -79,6 +79,7 @@ void putPlane(gdcm::DataSet& ds, const DicomSpec& s) {
   if (s.position) putText(ds, 0x0020, 0x0032, gdcm::VR::DS, positionText(*s.position));
   if (s.orientation) putText(ds, 0x0020, 0x0037, gdcm::VR::DS, orientationText(*s.orientation));
   if (s.pixelSpacing) putText(ds, 0x0028, 0x0030, gdcm::VR::DS, *s.pixelSpacing);
+  if (s.imagerPixelSpacing) putText(ds, 0x0018, 0x1164, gdcm::VR::DS, *s.imagerPixelSpacing);
   if (s.slope) putText(ds, 0x0028, 0x1053, gdcm::VR::DS, numbers({*s.slope}));
   if (s.intercept) putText(ds, 0x0028, 0x1052, gdcm::VR::DS, numbers({*s.intercept}));
 }

@@ -27,6 +27,7 @@ struct DicomSpec {
   std::optional<std::array<double, 6>> orientation = std::array<double, 6>{1, 0, 0, 0, 1, 0};
   /// As written: (row spacing, column spacing), or any text (for malformed values).
   std::optional<std::string> pixelSpacing = "0.7\\0.5";
+  std::optional<std::string> imagerPixelSpacing;  ///< ImagerPixelSpacing (0018,1164), as written
   std::optional<double> slope;
   std::optional<double> intercept;
   std::string sliceThickness = "9";  ///< deliberately not the spacing of the positions

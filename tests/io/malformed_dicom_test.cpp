@@ -53,7 +53,9 @@ TEST(MalformedDicom, HeaderFieldsAreNamed) {
   TempDir dir;
   DicomSpec s;
   s.pixelSpacing.reset();
-  expectRefused(oneFile(dir, s, "a.dcm"), {"a.dcm", "PixelSpacing (0028,0030) is missing"});
+  s.imagerPixelSpacing = "0.4\\-1";
+  expectRefused(oneFile(dir, s, "a.dcm"),
+                {"a.dcm", "ImagerPixelSpacing (0018,1164) = 0.4\\-1", "must be positive"});
   s = {};
   s.pixelSpacing = "0\\0.5";
   expectRefused(oneFile(dir, s, "b.dcm"), {"b.dcm", "PixelSpacing", "must be positive"});
