@@ -111,6 +111,12 @@ void printNetcdfVariables(const std::string& path, bool json, std::ostream& out)
     out << j.dump(2) << "\n";
     return;
   }
+  if (list.empty()) {
+    out << baseName(path)
+        << ": NetCDF file with no volume variable (a volume is a numeric variable of 3 "
+           "dimensions, z, y and x, or 4 with time first)\n";
+    return;
+  }
   out << baseName(path) << ": NetCDF file with " << list.size() << " volume variable"
       << (list.size() == 1 ? "" : "s") << " (choose one with --dataset)\n";
   for (const auto& v : list)
@@ -150,8 +156,11 @@ int cmdInfo(const std::vector<std::string>& argv, std::ostream& out) {
                                  {"compression", d.compression}});
       out << j.dump(2) << "\n";
     } else {
-      out << baseName(path) << ": HDF5 file with " << list.size() << " 3D dataset"
-          << (list.size() == 1 ? "" : "s") << " (choose one with --dataset)\n";
+      if (list.empty())
+        out << baseName(path) << ": HDF5 file with no 3D numeric dataset to open as a volume\n";
+      else
+        out << baseName(path) << ": HDF5 file with " << list.size() << " 3D dataset"
+            << (list.size() == 1 ? "" : "s") << " (choose one with --dataset)\n";
       for (const auto& d : list)
         out << "  " << d.path << "  " << d.dims[0] << " x " << d.dims[1] << " x " << d.dims[2]
             << "  " << d.type << (d.chunked ? "  chunked" : "")

@@ -70,6 +70,21 @@ TEST(CliNetcdf, InfoListsTheVariablesWithTheirTimeStepsAndDatasetPicksOne) {
   EXPECT_EQ(r.err,
             "voxplore: ocean.nc: has no variable salt (its volume variables: density, "
             "temp)\n");
+
+  // A file of lines and points only (as coastline databases are): info says there is no volume.
+  test::NcSpec lines;
+  lines.dims = {{"n", 6}};
+  test::NcVarSpec lon;
+  lon.name = "lon";
+  lon.dims = {"n"};
+  lon.values = {1, 2, 3, 4, 5, 6};
+  lines.vars = {lon};
+  test::writeNetcdf(dir.file("coast.nc"), lines, NC_CLOBBER);
+  r = run({"info", dir.file("coast.nc")});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.out,
+            "coast.nc: NetCDF file with no volume variable (a volume is a numeric variable of 3 "
+            "dimensions, z, y and x, or 4 with time first)\n");
 }
 
 TEST(CliNetcdf, ANetcdfVariableRendersAsItsNrrdAlsoFromASession) {
