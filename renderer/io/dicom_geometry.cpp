@@ -191,6 +191,7 @@ std::string orientationName(const std::array<double, 9>& d) {
 Geometry seriesGeometry(const SeriesFiles& series, const std::string& what) {
   Geometry g;
   if (series.files.empty()) fail(what, ": the series holds no image");
+  g.notes = series.notes;
   std::vector<Placed> frames = collectFrames(series, what, g.notes);
   const FramePlane& p0 = *frames.front().plane;
   const std::array<double, 6> o = p0.orientation.value_or(std::array<double, 6>{1, 0, 0, 0, 1, 0});

@@ -321,6 +321,7 @@ FileHeader readFileHeader(const std::string& path) {
   h.sopClass = text(ds, 0x0008, 0x0016);
   if (h.sopClass.empty()) h.sopClass = text(file.GetHeader(), 0x0002, 0x0002);
   h.seriesUid = text(ds, 0x0020, 0x000e);
+  h.sopInstanceUid = text(ds, 0x0008, 0x0018);
   h.studyUid = text(ds, 0x0020, 0x000d);
   h.patientName = text(ds, 0x0010, 0x0010);
   h.patientId = text(ds, 0x0010, 0x0020);

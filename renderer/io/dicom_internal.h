@@ -35,8 +35,9 @@ struct FileHeader {
   std::string sopClass;
   std::string seriesUid;
   std::string studyUid;
-  std::string patientName;  ///< identifying: shown by `info` only
-  std::string patientId;    ///< identifying: shown by `info` only
+  std::string sopInstanceUid;  ///< the image's own UID: two files of one UID are one image
+  std::string patientName;     ///< identifying: shown by `info` only
+  std::string patientId;       ///< identifying: shown by `info` only
   std::string studyDescription;
   std::string seriesDescription;
   std::string modality;
@@ -73,6 +74,7 @@ bool hasDicomMagic(const std::string& path);
 struct SeriesFiles {
   std::string uid;
   std::vector<FileHeader> files;
+  std::vector<std::string> notes;  ///< what the grouping left out (copies of one image)
 };
 
 /// The image series a path holds: a folder (searched a few levels deep), a DICOMDIR, or one file

@@ -126,6 +126,26 @@ std::vector<FileHeader> scanDicomdir(const fs::path& dicomdir) {
   return out;
 }
 
+/// Keeps one file of each SOPInstanceUID (the first: the file a user named comes first), as a
+/// folder holding an image twice (exported twice, or once more in another transfer syntax) is
+/// one image, and notes the copies left out.
+void dropCopies(SeriesFiles& s) {
+  std::map<std::string, std::string> seen;  // SOPInstanceUID -> the file kept
+  std::size_t copies = 0;
+  std::string example;
+  std::erase_if(s.files, [&](const FileHeader& f) {
+    if (f.sopInstanceUid.empty()) return false;
+    const auto [at, inserted] = seen.emplace(f.sopInstanceUid, f.what);
+    if (inserted) return false;
+    if (copies++ == 0) example = format(f.what, " repeats ", at->second);
+    return true;
+  });
+  if (copies > 0)
+    s.notes.push_back(format(copies, copies == 1 ? " file holds" : " files hold",
+                             " an image another file holds (the same SOPInstanceUID; ", example,
+                             "); each image is read once"));
+}
+
 std::vector<SeriesFiles> group(std::vector<FileHeader> files) {
   std::map<std::string, SeriesFiles> byUid;
   for (auto& f : files) {
@@ -134,7 +154,10 @@ std::vector<SeriesFiles> group(std::vector<FileHeader> files) {
     s.files.push_back(std::move(f));
   }
   std::vector<SeriesFiles> out;
-  for (auto& [uid, s] : byUid) out.push_back(std::move(s));
+  for (auto& [uid, s] : byUid) {
+    dropCopies(s);
+    out.push_back(std::move(s));
+  }
   std::stable_sort(out.begin(), out.end(), [](const SeriesFiles& a, const SeriesFiles& b) {
     return a.files.front().seriesNumber < b.files.front().seriesNumber;
   });
@@ -172,10 +195,9 @@ std::vector<SeriesFiles> scanSeries(const std::string& path) {
   std::vector<FileHeader> beside =
       scanFolder(p.parent_path().empty() ? "." : p.parent_path(), 1, false);
   std::erase_if(beside, [&](const FileHeader& f) { return f.seriesUid != one.seriesUid; });
-  const bool found = std::any_of(beside.begin(), beside.end(), [&](const FileHeader& f) {
-    return fs::equivalent(f.path, path, ec);
-  });
-  if (!found) beside.push_back(std::move(one));
+  // The file named goes first, so that it is the one kept of copies of its image.
+  std::erase_if(beside, [&](const FileHeader& f) { return fs::equivalent(f.path, path, ec); });
+  beside.insert(beside.begin(), std::move(one));
   return group(std::move(beside));
 }
 

@@ -149,6 +149,33 @@ TEST(Dicom, WithoutPixelSpacingTheDetectorsSpacingOrOneMillimetreIsTakenWithANot
             v.notes().end());
 }
 
+TEST(Dicom, CopiesOfOneImageInAFolderAreReadOnceWithANote) {
+  test::TempDir dir;
+  const auto files = test::writeDicomSeries(dir.path().string(), ctSpec(), 4, 2.0, {});
+  test::TempDir plain;
+  test::writeDicomSeries(plain.path().string(), ctSpec(), 4, 2.0, {});
+  // The same image twice more: a plain copy and one in another transfer syntax.
+  std::filesystem::copy_file(files[1], dir.file("copy.dcm"));
+  std::filesystem::copy_file(files[2], dir.file("rle.dcm"));
+  test::recompressDicom(dir.file("rle.dcm"), "1.2.840.10008.1.2.5");
+  const Volume v = loadVolume(dir.path().string());
+  test::expectSameVoxels(v, loadVolume(plain.path().string()));
+  const auto note = std::find_if(v.notes().begin(), v.notes().end(), [](const std::string& n) {
+    return n.find("an image another file holds (the same SOPInstanceUID") != std::string::npos;
+  });
+  ASSERT_NE(note, v.notes().end());
+  EXPECT_EQ(note->rfind("2 files hold", 0), 0u) << *note;
+  // Opening the copy itself keeps the copy (the file named) and leaves out its original.
+  const Volume one = loadVolume(dir.file("copy.dcm"));
+  test::expectSameVoxels(one, v);
+  EXPECT_NE(std::find_if(one.notes().begin(), one.notes().end(),
+                         [&](const std::string& n) {
+                           return n.find(std::filesystem::path(files[1]).filename().string() +
+                                         " repeats copy.dcm") != std::string::npos;
+                         }),
+            one.notes().end());
+}
+
 TEST(Dicom, SignedValuesBelowZeroAndBitsAboveBitsStoredMasked) {
   TempDir dir;
   DicomSpec s;
