@@ -710,6 +710,8 @@ void MainWindow::updateStatus() {
   if (!message.isEmpty()) warnings << message;
   if (!samplingNote_.isEmpty()) warnings << samplingNote_;
   if (!renderer_->simdKernels()) warnings << qs(scalarFallbackNote(*volume_));
+  if (flatAxis(*volume_) >= 0)
+    warnings << tr("One slice thick: nothing to render in 3D; the slice view shows the image");
   view_->setOverlayWarning(warnings.join('\n'));
   if (st.error == lastRenderError_) return;
   lastRenderError_ = st.error;

@@ -56,6 +56,10 @@ class StepLoader;
 struct LoadedStep;
 struct AnimationRequest;
 
+/// The axis along which a volume is one voxel thick while the other two are not (a single
+/// image, which the slice view across that axis shows), or -1.
+int flatAxis(const Volume& volume);
+
 class MainWindow : public QMainWindow {
   Q_OBJECT
 

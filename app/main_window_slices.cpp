@@ -303,10 +303,23 @@ void MainWindow::setCursorPoint(const widgets::VoxelIndex& point) {
   showSlicePlanes();
 }
 
+int flatAxis(const Volume& volume) {
+  const Dims& d = volume.dims();
+  for (int a = 0; a < 3; ++a)
+    if (d[std::size_t(a)] == 1 && d[std::size_t(a + 1) % 3] > 1 && d[std::size_t(a + 2) % 3] > 1)
+      return a;
+  return -1;
+}
+
 void MainWindow::slicesFollowVolume() {
   for (widgets::SliceView* s : slices_) s->setVolume(volume_);
   const Dims& d = volume_->dims();
   setCursorPoint({d[0] / 2, d[1] / 2, d[2] / 2});
+  // A volume of one slice has a box of no thickness and renders nothing in 3D
+  // (docs/rendering-model.md, section 1): its image is the slice view across that axis, shown
+  // large unless the user already shows the slices.
+  if (const int axis = flatAxis(*volume_); axis >= 0 && layout_ == ViewLayout::ThreeD)
+    setLargeSliceAxis(axis);
 }
 
 }  // namespace voxplore::app

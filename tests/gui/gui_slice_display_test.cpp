@@ -4,11 +4,14 @@
 // (following the slices and the camera), and these choices remembered between runs.
 #include <QMenu>
 #include <QSettings>
+#include <QTemporaryDir>
 #include <glm/geometric.hpp>
 
 #include "gui_test_util.h"
 #include "gui_tests.h"
+#include "io/nrrd.h"
 #include "slice_view.h"
+#include "test_util.h"
 #include "tf_editor.h"
 #include "view_annotations.h"
 
@@ -222,6 +225,30 @@ class SliceDisplayTests : public QObject {
     QCOMPARE(w.annotations()->planes().size(), std::size_t(3));
     test::menuAction(w, "View", "3D Only")->trigger();
     QVERIFY(w.annotations()->planes().empty());
+  }
+
+  void aVolumeOfOneSliceOpensWithItsSliceViewLargeAndSaysWhy() {
+    QSettings().remove("view");
+    QTemporaryDir dir;
+    for (const auto& [dims, axis] :
+         {std::pair{Dims{24, 1, 20}, 1}, std::pair{Dims{24, 20, 1}, 2}}) {
+      const QString path = dir.filePath(QString("flat%1.nrrd").arg(axis));
+      writeNrrd(voxplore::test::makeVolume(dims, [](int i, int j, int k) { return i + j + k; }),
+                path.toStdString());
+      MainWindow w;
+      QVERIFY(test::showWindow(w, 900, 640));
+      QCOMPARE(w.viewLayout(), MainWindow::ViewLayout::ThreeD);
+      test::openAndConverge(w, path);
+      QCOMPARE(w.viewLayout(), MainWindow::ViewLayout::OneSliceLarge);
+      QCOMPARE(w.largeSliceAxis(), axis);
+      QTRY_VERIFY_WITH_TIMEOUT(w.view()->overlayWarning().contains("One slice thick"), 10000);
+      // A volume of depth goes on in the layout the user has now, without the warning.
+      test::openAndConverge(w, QString::fromStdString(kBuiltinSamplePath));
+      QCOMPARE(w.viewLayout(), MainWindow::ViewLayout::OneSliceLarge);
+      QTRY_VERIFY_WITH_TIMEOUT(!w.view()->overlayWarning().contains("One slice thick"), 10000);
+      w.setWindowModified(false);
+    }
+    QSettings().remove("view");
   }
 
   void theLayoutAndSliceChoicesAreRememberedBetweenRuns() {
