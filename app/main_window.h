@@ -11,6 +11,7 @@
 #include <QPointF>
 #include <QTimer>
 #include <array>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <vector>
@@ -244,6 +245,9 @@ class MainWindow : public QMainWindow {
   /// The centre: the 3D view and the slice views in a grid (main_window_slices.cpp).
   void buildCentre();
   void addLayoutActions(QMenu* viewMenu);
+  /// Runs a user's change to the slice views; marks the session modified when it changed the
+  /// opaque slices the frame carries.
+  void editSlices(const std::function<void()>& change);
   void slicesFollowVolume();  ///< a new volume: the slices show it, the point at its centre
   /// The 3D view's outlines, or its opaque slices (a new frame when they change), follow the
   /// slices, layout and option.

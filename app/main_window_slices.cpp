@@ -50,7 +50,8 @@ void MainWindow::buildCentre() {
     auto* s = new widgets::SliceView(a, centre);
     s->setObjectName(QStringLiteral("sliceView%1").arg(QChar('X' + a)));
     s->hide();
-    connect(s, &widgets::SliceView::cursorPointPicked, this, &MainWindow::setCursorPoint);
+    connect(s, &widgets::SliceView::cursorPointPicked, this,
+            [this](const widgets::VoxelIndex& v) { editSlices([&] { setCursorPoint(v); }); });
     connect(s, &widgets::SliceView::hoverMoved, this, [this](const widgets::VoxelIndex& v) {
       if (!volume_ || !probeLabel_) return;
       Probe p;
@@ -67,8 +68,9 @@ void MainWindow::buildCentre() {
       if (probeLabel_ && !hover_) probeLabel_->clear();
     });
     connect(s, &widgets::SliceView::colorsChosen, this,
-            [this, a](widgets::SliceView::Colors c) { setSliceColors(a, c); });
-    connect(s, &widgets::SliceView::largeRequested, this, &MainWindow::setLargeSliceAxis);
+            [this, a](widgets::SliceView::Colors c) { editSlices([&] { setSliceColors(a, c); }); });
+    connect(s, &widgets::SliceView::largeRequested, this,
+            [this](int axis) { setLargeSliceAxis(axis); });
     slices_[std::size_t(a)] = s;
   }
   centreGrid_->addWidget(view_, 0, 0);
@@ -132,15 +134,28 @@ void MainWindow::addSliceActions(QMenu* viewMenu) {
   }
   colorSlicesAction_ =
       viewMenu->addAction(tr("Slices in Transfer Function &Colours"), this, [this](bool on) {
-        for (int a = 0; a < 3; ++a)
-          setSliceColors(a, on ? widgets::SliceView::Colors::TransferFunction
-                               : widgets::SliceView::Colors::Gray);
+        editSlices([&] {
+          for (int a = 0; a < 3; ++a)
+            setSliceColors(a, on ? widgets::SliceView::Colors::TransferFunction
+                                 : widgets::SliceView::Colors::Gray);
+        });
       });
   colorSlicesAction_->setObjectName("colorSlices");
   colorSlicesAction_->setToolTip(
       tr("Show every slice in the transfer function's colours (off: grey through its window and "
          "level); a slice's right-click menu sets it alone"));
   colorSlicesAction_->setCheckable(true);
+}
+
+void MainWindow::editSlices(const std::function<void()>& change) {
+  // The opaque slices are part of the session (its frame): a user's move or recolouring of them
+  // is an edit to save, while the same calls made by a load that follows its session are not
+  // (nor are the View menu's display choices, which the window remembers on its own).
+  // Against the frame's slices, not opaqueSlices(): a slice view moves its own slice before it
+  // tells the window.
+  const OpaqueSlices before = slicesShown_;
+  change();
+  if (!(slicesShown_ == before)) markModified();
 }
 
 void MainWindow::setLargeSliceAxis(int axis) {

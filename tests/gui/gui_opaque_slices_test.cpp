@@ -120,6 +120,12 @@ class OpaqueSliceTests : public QObject {
     QVERIFY(w.viewLayout() != MainWindow::ViewLayout::ThreeD);
     QCOMPARE(w.currentFrame().slices, saved);
     QCOMPARE(w.view()->frameImage(), test::freshImage(w));
+    // Opening it is no edit; moving a slice that the frame shows is one, to be saved.
+    QVERIFY(!w.isWindowModified());
+    test::wheel(w.sliceView(2), w.sliceView(2)->rect().center(), -120);
+    QVERIFY(w.isWindowModified());
+    QVERIFY(w.saveSessionTo(path));
+    QVERIFY(!(loadSession(path.toStdString()).frame.slices == saved));
     QVERIFY(choosePlanes(w, "Outlines"));  // (the choice the other tests start from)
   }
 };
