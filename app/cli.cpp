@@ -25,6 +25,8 @@
 #include "io/image_io.h"
 #include "io/netcdf.h"
 #include "io/procedural_nrrd.h"
+#include "io/series_range.h"
+#include "io/time_series.h"
 #include "io/volume_io.h"
 #include "io/vtk.h"
 #include "kernels/dispatch.h"
@@ -67,11 +69,13 @@ const char* kInfoHelp =
     "\n"
     "Prints dims, voxel type, spacing, origin, value range, NaN count, memory, compression, the\n"
     "data files a header names, the orientation, and a histogram summary. For an\n"
-    "HDF5 file without --dataset, lists its 3D datasets, and for a NetCDF file its 3D and 4D\n"
-    "variables with their time steps; for a VTK file, its encoding and arrays. For DICOM (a\n"
+    "HDF5 file without --dataset, lists its 3D and 4D (time, z, y, x) datasets, and for a NetCDF\n"
+    "file its 3D and 4D variables, with their time steps; for a VTK file, its encoding and\n"
+    "arrays. For DICOM (a\n"
     "folder, DICOMDIR or one file of a series) with several series and no --series, lists them\n"
     "(patient, study, description, modality, dims, slices, orientation). For a time series\n"
-    "(numbered files such as step_0000.nrrd, a folder of them, or a 4D file), the step count\n"
+    "(numbered files such as step_0000.nrrd, a folder of them, a 4D file, or a DICOM series\n"
+    "with temporal positions), the step count\n"
     "and pattern; every step must match step 0's dims, type and spacing.\n"
     "  --raw 256x256x108:int16le:0.957,0.957,1.5   describe a headerless raw file\n"
     "  --dataset /group/name                        the HDF5 dataset (VTK: array; NetCDF:\n"
@@ -93,8 +97,12 @@ const char* kRenderHelp =
     "  --dataset /path            HDF5 dataset (VTK: the array's name; NetCDF: the variable)\n"
     "  --series UID|N             DICOM series: SeriesInstanceUID or index (voxplore info)\n"
     "  --time T                   time step T of a series (numbered files, a folder of them,\n"
-    "                             or a 4D file; default: the file given, or step 0)\n"
+    "                             a 4D file or a DICOM series with temporal positions;\n"
+    "                             default: the file given, or step 0)\n"
     "  --channel N                a multi-channel (OME-)TIFF stack's channel (default 0)\n"
+    "  --value-range step|all-steps   the values a series' presets, default transfer function\n"
+    "                             and --slice windows span: the step's (default) or all steps'\n"
+    "                             (every step read once more, one at a time; kept by sessions)\n"
     "  --tf TF.json | --preset NAME   transfer function (presets: ct-bone, ct-skin-bone,\n"
     "                             mri-brain, grayscale, cool-warm, viridis)\n"
     "  --size WxH                 image size (default 512x512)\n"
@@ -276,17 +284,25 @@ int cmdInfo(const std::vector<std::string>& argv, std::ostream& out) {
       for (const auto& d : list)
         j["datasets"].push_back({{"path", d.path},
                                  {"dims", {d.dims[0], d.dims[1], d.dims[2]}},
+                                 {"time_steps", d.timeSteps},
                                  {"type", d.type},
                                  {"chunked", d.chunked},
                                  {"compression", d.compression}});
       out << j.dump(2) << "\n";
     } else {
-      out << baseName(path) << ": HDF5 file with " << list.size() << " 3D dataset"
-          << (list.size() == 1 ? "" : "s") << " (choose one with --dataset)\n";
+      const bool any4d = std::any_of(list.begin(), list.end(),
+                                     [](const Hdf5DatasetInfo& d) { return d.rank == 4; });
+      out << baseName(path) << ": HDF5 file with " << list.size()
+          << (any4d ? " volume dataset" : " 3D dataset") << (list.size() == 1 ? "" : "s")
+          << " (choose one with --dataset)\n";
       for (const auto& d : list)
         out << "  " << d.path << "  " << d.dims[0] << " x " << d.dims[1] << " x " << d.dims[2]
-            << "  " << d.type << (d.chunked ? "  chunked" : "")
-            << (d.compression.empty() ? "" : "  " + d.compression) << "\n";
+            << "  " << d.type
+            << (d.rank == 4 ? format("  (time, z, y, x)  ", d.timeSteps, " time step",
+                                     d.timeSteps == 1 ? "" : "s")
+                            : "")
+            << (d.chunked ? "  chunked" : "") << (d.compression.empty() ? "" : "  " + d.compression)
+            << "\n";
     }
     return 0;
   }
@@ -442,19 +458,20 @@ Args renderArgs(const std::vector<std::string>& argv) {
                "--slice",
                "--slice-color",
                "--time",
-               "--channel"},
+               "--channel",
+               "--value-range"},
               {"--stats", "--transparent", "--pre-integration", "--no-bvh", "--capped"});
 }
 
 RenderCommandOptions applyRenderOptions(const Args& args, const Volume& volume, bool fromSession,
-                                        Session& session) {
+                                        Session& session, std::optional<ValueSpan> span) {
   FrameParams& f = session.frame;
+  const ValueSpan values = span.value_or(ValueSpan{volume.minValue(), volume.maxValue()});
   if (args.has("--size")) parseSize(args.get("--size"), "--size", &f.width, &f.height);
   if (args.has("--tf")) f.tf = loadTransferFunction(args.get("--tf"));
-  if (args.has("--preset"))
-    f.tf = preset(args.get("--preset"), volume.minValue(), volume.maxValue());
+  if (args.has("--preset")) f.tf = preset(args.get("--preset"), values.lo, values.hi);
   if (!fromSession && !args.has("--tf") && !args.has("--preset"))
-    f.tf = defaultTransferFunction(volume);
+    f.tf = defaultTransferFunction(volume, values.lo, values.hi);
   if (args.has("--projection")) {
     const std::string p = args.get("--projection");
     if (p != "perspective" && p != "orthographic")
@@ -505,7 +522,7 @@ RenderCommandOptions applyRenderOptions(const Args& args, const Volume& volume, 
   if (args.has("--threads")) f.threads = args.integer("--threads", 0, 0, 1024);
   applyClipOptions(args, f.clip);
   if (args.has("--capped")) f.clip.capped = true;
-  applySliceOptions(args, volume, f.slices);
+  applySliceOptions(args, values.lo, values.hi, f.slices);
   if (args.has("--mode")) f.mode = parseRenderMode(args.get("--mode"), "--mode");
   if (args.has("--iso")) {
     f.iso.value = args.number("--iso", 0);
@@ -633,6 +650,12 @@ int cmdRender(const std::vector<std::string>& argv, std::ostream& out, std::ostr
   if (args.has("--time")) session.volume.time = timeOption(args);
   if (args.has("--channel"))
     session.volume.channel = static_cast<std::size_t>(args.integer("--channel", 0, 0, 4095));
+  if (args.has("--value-range")) {
+    const std::string r = args.get("--value-range");
+    if (r != "step" && r != "all-steps")
+      fail("--value-range = '", r, "', must be step or all-steps");
+    session.volume.valueRange = r == "step" ? ValueRange::Step : ValueRange::AllSteps;
+  }
 
   // Load.
   const auto tLoad = Clock::now();
@@ -646,7 +669,19 @@ int cmdRender(const std::vector<std::string>& argv, std::ostream& out, std::ostr
   const double loadMs = msSince(tLoad);
   for (const auto& n : volume.notes()) err << "note: " << n << "\n";
 
-  const RenderCommandOptions options = applyRenderOptions(args, volume, fromSession, session);
+  // A series' range over all its steps, as the window's "Range over all steps" computes it.
+  std::optional<ValueSpan> span;
+  if (session.volume.valueRange == ValueRange::AllSteps) {
+    LoadOptions all = session.volume.loadOptions();
+    all.time.reset();
+    const TimeSeriesInfo series = describeTimeSeries(volumePath, all);
+    if (series.steps > 1) {
+      ProgressBar bar("range over all steps");
+      const SeriesRange r = seriesRange(volumePath, all, series.steps, bar.callback());
+      span = ValueSpan{r.lo, r.hi};
+    }
+  }
+  const RenderCommandOptions options = applyRenderOptions(args, volume, fromSession, session, span);
   const FrameParams& f = session.frame;
   const int repeat = options.repeat;
   const int leafSize = options.leafSize;

@@ -129,10 +129,10 @@ void applyClipOptions(const Args& args, Clip& clip) {
 
 namespace voxplore::cli {
 
-void applySliceOptions(const Args& args, const Volume& volume, OpaqueSlices& slices) {
+void applySliceOptions(const Args& args, double lo, double hi, OpaqueSlices& slices) {
   if (args.has("--slice")) {
     slices.planes.clear();
-    const double range = volume.maxValue() - volume.minValue();
+    const double range = hi - lo;
     for (const std::string& text : args.all("--slice")) {
       const std::size_t comma = text.find(',');
       const std::string axis = text.substr(0, comma);
@@ -142,7 +142,7 @@ void applySliceOptions(const Args& args, const Volume& volume, OpaqueSlices& sli
       s.axis = axis[0] - 'x';
       s.index = parseNumbers(text.substr(comma + 1), "--slice", 1, 1)[0];
       s.window = range > 0 ? range : 1.0;
-      s.level = 0.5 * (volume.minValue() + volume.maxValue());
+      s.level = 0.5 * (lo + hi);
       slices.planes.push_back(s);
     }
   }

@@ -49,8 +49,8 @@ std::vector<double> parseNumbers(const std::string& text, const std::string& wha
 void applyClipOptions(const Args& args, Clip& clip);
 /// --slice AXIS,INDEX (repeatable, e.g. x,40 or z,12.5: up to three opaque slices, replacing
 /// `slices`' planes) and --slice-color gray:W,L | tf (every slice's colours; default grey over
-/// the volume's value range, as the slice views open); validated.
-void applySliceOptions(const Args& args, const Volume& volume, OpaqueSlices& slices);
+/// the values [lo, hi]: the volume's range, as the slice views open, or a series'); validated.
+void applySliceOptions(const Args& args, double lo, double hi, OpaqueSlices& slices);
 /// --threads N (N > 0) bounds every parallel stage of the command while the result lives (the
 /// volume's loading and the BVH's build as well as its frames), not only the frames' tiles;
 /// null without it.

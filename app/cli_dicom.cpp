@@ -18,6 +18,7 @@ nlohmann::json dicomSeriesJson(const DicomSeries& s) {
                       {"number", s.number},
                       {"files", s.files},
                       {"slices", s.slices},
+                      {"time_steps", s.timeSteps},
                       {"dims", {s.dims[0], s.dims[1], s.dims[2]}},
                       {"transfer_syntax", s.transferSyntax}};
   if (s.problem.empty()) {
@@ -42,6 +43,8 @@ void printDicomSeries(const DicomSeries& s, std::ostream& out) {
       << s.number << ", " << (s.modality.empty() ? "no modality" : s.modality) << ")\n"
       << "  slices    " << s.slices << " in " << s.files << (s.files == 1 ? " file" : " files")
       << ", " << s.dims[0] << " x " << s.dims[1] << ", " << s.transferSyntax << "\n";
+  if (s.timeSteps > 1)
+    out << "  time      " << s.timeSteps << " temporal positions of " << s.dims[2] << " slices\n";
   if (!s.problem.empty()) {
     out << "  problem   " << s.problem << "\n";
     return;

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -24,10 +25,17 @@ struct RenderCommandOptions {
 /// Parses the render command's arguments (excluding "render"); throws Error for unknown options.
 Args renderArgs(const std::vector<std::string>& argv);
 
+/// The values presets, the default transfer function and --slice windows span.
+struct ValueSpan {
+  double lo = 0.0, hi = 1.0;
+};
+
 /// Applies the options that shape the frame (size, TF, camera, sampling, lighting, renderer,
 /// background, threads) to `session` for `volume`, validates the frame, and returns the rest.
+/// `span`: a series' values over all its steps (session.volume.valueRange), else the volume's.
 /// Throws Error with one sentence for any invalid value.
 RenderCommandOptions applyRenderOptions(const Args& args, const Volume& volume, bool fromSession,
-                                        Session& session);
+                                        Session& session,
+                                        std::optional<ValueSpan> span = std::nullopt);
 
 }  // namespace voxplore::cli

@@ -126,6 +126,7 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
 
 MainWindow::~MainWindow() {
   progressive_.reset();  // joins the render threads before the volume goes
+  cancelSeriesRange();   // its job stops at its next progress report
 }
 
 void MainWindow::buildTransferFunctionDock() {
@@ -214,6 +215,7 @@ void MainWindow::buildStatusBar() {
   statusBar()->addPermanentWidget(progress_);
   statusBar()->addPermanentWidget(cancelLoad_);
   connect(cancelLoad_, &QPushButton::clicked, loader_, &VolumeLoader::cancel);
+  connect(cancelLoad_, &QPushButton::clicked, this, &MainWindow::cancelSeriesRangeAsked);
 }
 
 void MainWindow::connectView() {
@@ -334,8 +336,8 @@ void MainWindow::setState(WindowState next) {
   state_ = next;
   const bool busy = next == WindowState::Loading || next == WindowState::RebuildingBvh;
   if (busy && !progress_->isVisible()) progress_->setValue(0);
-  progress_->setVisible(busy);
-  cancelLoad_->setVisible(busy);  // a load or a BVH build
+  progress_->setVisible(busy || rangeJob_);
+  cancelLoad_->setVisible(busy || rangeJob_);  // a load, a BVH build or the range of all steps
 }
 
 QString MainWindow::statusMessage() const {
@@ -552,7 +554,8 @@ void MainWindow::showLoadedSession() {
   rs.threads = session_.frame.threads;
   rs.mode = session_.frame.mode;
   rs.iso = session_.frame.iso;
-  settings_->setValueRange(volume_->minValue(), volume_->maxValue());
+  const auto [lo, hi] = valueSpan();  // a series' over all its steps, when chosen and known
+  settings_->setValueRange(lo, hi);
   settings_->setSettings(rs);
   settings_->setReferenceLength(
       referenceLength(session_.frame, *volume_));  // after: it reads the new rda
@@ -700,6 +703,8 @@ void MainWindow::updateTitle() {
 void MainWindow::updateStatus() {
   if (state_ == WindowState::Loading || state_ == WindowState::RebuildingBvh)
     progress_->setValue(int(1000 * loader_->progress()));
+  else if (rangeJob_)
+    progress_->setValue(int(1000 * seriesRangeProgress()));
   if (!progressive_) return;
   const ProgressiveStatus st = progressive_->status();
   view_->setStatus(st, qs(simdTargetName()));

@@ -11,11 +11,15 @@
 #include <QPointF>
 #include <QTimer>
 #include <array>
+#include <map>
 #include <memory>
 #include <optional>
+#include <string>
+#include <utility>
 #include <vector>
 
 #include "bvh/bvh.h"
+#include "io/series_range.h"
 #include "render/progressive.h"
 #include "session/session.h"
 #include "slice_view.h"
@@ -187,6 +191,14 @@ class MainWindow : public QMainWindow {
   /// Shows step t of the series: loaded and its BVH built in the background while the step
   /// before stays on screen; the session keeps t (and is modified). timeStepShown follows.
   void setTimeStep(std::size_t t);
+  /// "Range over all steps": the histogram and the value range (presets, iso value, legend) of
+  /// all the series' steps, computed in the background once per series (progress and Cancel in
+  /// the status bar), or (off) of the step shown. The session keeps the choice.
+  void setRangeOverAllSteps(bool on);
+  /// The values the histogram, presets, iso value and legend span now.
+  std::pair<double, double> valueSpan() const;
+  /// The all-steps range is being computed.
+  bool computingSeriesRange() const { return bool(rangeJob_); }
 
  signals:
   void volumeLoaded();
@@ -330,6 +342,19 @@ class MainWindow : public QMainWindow {
   void showSeries(const QString& path, const LoadedVolume& r);  ///< a load's series, if any
   void stepLoaded(const LoadedStep& r);
   void timeStepAfterRebuild();  ///< the slider's step follows once a BVH rebuild ends
+  /// The all-steps range of the series shown, when it is chosen and known; else null.
+  const SeriesRange* allStepsRange() const;
+  std::string seriesKey() const;       ///< the series shown, as seriesRanges_ knows it
+  void startSeriesRange();             ///< computes the all-steps range in the background
+  void cancelSeriesRange();            ///< drops the computation in flight, if any (no message)
+  void cancelSeriesRangeAsked();       ///< the status bar's Cancel: the step's range again
+  double seriesRangeProgress() const;  ///< its progress, 0 to 1
+  /// The histogram and value range follow the choice: all steps' when known, else the step's.
+  void showValueRange();
+  struct RangeJob;
+  std::shared_ptr<RangeJob> rangeJob_;
+  std::map<std::string, SeriesRange> seriesRanges_;  ///< per series, computed once
+  QString seriesPath_;                               ///< the series shown
   widgets::TimeBar* timeBar_ = nullptr;
   QToolBar* timeToolBar_ = nullptr;
   StepLoader* steps_ = nullptr;

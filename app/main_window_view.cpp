@@ -77,7 +77,8 @@ void MainWindow::probeCursor() {
 
 void MainWindow::frameChanged() {
   probeCursor();  // the point under the cursor of the new frame; the old answer is dropped
-  view_->setLegend({session_.frame.tf, volume_->minValue(), volume_->maxValue()});
+  const auto [lo, hi] = valueSpan();  // a series' over all its steps, when chosen
+  view_->setLegend({session_.frame.tf, lo, hi});
   for (widgets::SliceView* s : slices_) s->setTransferFunction(session_.frame.tf);
   annotationsFollowFrame();
 }

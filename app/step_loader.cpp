@@ -7,15 +7,13 @@
 #include <limits>
 
 #include "core/error.h"
+#include "io/series_range.h"
 #include "io/volume_io.h"
 
 namespace voxplore::app {
 
 Histogram windowHistogram(const Volume& volume) {
-  int bins = 256;
-  const double levels = volume.maxValue() - volume.minValue() + 1;
-  if (volume.type() != VoxelType::Float32 && levels < 256) bins = std::max(1, int(levels));
-  return volume.histogram(bins);
+  return volume.histogram(histogramBins(volume.type(), volume.minValue(), volume.maxValue()));
 }
 
 StepLoader::StepLoader(QObject* parent) : QObject(parent) {

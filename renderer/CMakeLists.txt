@@ -34,6 +34,7 @@ add_library(voxplore_renderer
   io/dicom_header.cpp
   io/dicom_pixels.cpp
   io/dicom_scan.cpp
+  io/dicom_time.cpp
   io/file_util.cpp
   io/hdf5_checks.cpp
   io/hdf5_data.cpp
@@ -61,6 +62,7 @@ add_library(voxplore_renderer
   io/spatial_unit.cpp
   io/tiff_stack_reader.cpp
   io/time_series.cpp
+  io/series_range.cpp
   io/volume_io.cpp
   io/volume_ops.cpp
   io/vtk_legacy.cpp

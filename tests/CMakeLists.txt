@@ -33,6 +33,7 @@ voxplore_test(io_tests SOURCES
   io/orientation_test.cpp
   io/netcdf_test.cpp
   io/dicom_test.cpp
+  io/dicom_time_test.cpp
   io/nifti_test.cpp
   io/time_series_test.cpp
   io/raw_test.cpp
@@ -43,6 +44,8 @@ voxplore_test(io_tests SOURCES
   io/malformed_metaimage_test.cpp
   io/malformed_dicom_test.cpp
   io/hdf5_reader_test.cpp
+  io/hdf5_series_test.cpp
+  io/series_range_test.cpp
   io/isolate_test.cpp
   io/write_failure_test.cpp
   io/image_io_test.cpp
@@ -87,7 +90,7 @@ voxplore_test(session_tests LABELS unit_tsan SOURCES
   cli/cli_time_test.cpp
   cli/dicom_cli_test.cpp
   bench/bench_test.cpp
-  LIBS voxplore_cli ZLIB::ZLIB PkgConfig::NETCDF voxplore_test_files)
+  LIBS voxplore_cli ZLIB::ZLIB hdf5::hdf5 PkgConfig::NETCDF voxplore_test_files)
 
 # The real binary end to end: generate -> info -> render -> compare, and a session round trip.
 add_test(NAME cli.EndToEnd

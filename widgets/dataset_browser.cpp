@@ -154,19 +154,22 @@ FileInfo DatasetBrowser::describe(const QString& path) {
     if (isHdf5File(p)) {
       for (const Hdf5DatasetInfo& d : listHdf5Datasets(p)) {
         out.datasets << QString::fromStdString(d.path);
-        out.datasetLabels << QObject::tr("%1   %2 x %3 x %4  %5%6")
+        out.datasetLabels << QObject::tr("%1   %2 x %3 x %4  %5%6%7")
                                  .arg(QString::fromStdString(d.path))
                                  .arg(d.dims[0])
                                  .arg(d.dims[1])
                                  .arg(d.dims[2])
                                  .arg(QString::fromStdString(d.type))
+                                 .arg(d.rank == 4 ? QObject::tr(", %1 time steps").arg(d.timeSteps)
+                                                  : QString())
                                  .arg(d.compression.empty()
                                           ? QString()
                                           : ", " + QString::fromStdString(d.compression));
       }
-      out.text = QObject::tr("%1\nHDF5, %2 on disk, %3 3D dataset(s): double-click one to open it")
-                     .arg(fi.fileName(), locale.formattedDataSize(fi.size()))
-                     .arg(out.datasets.size());
+      out.text =
+          QObject::tr("%1\nHDF5, %2 on disk, %3 volume dataset(s): double-click one to open it")
+              .arg(fi.fileName(), locale.formattedDataSize(fi.size()))
+              .arg(out.datasets.size());
       return out;
     }
     if ((fi.isDir() && isDicomFolder(p)) || (!fi.isDir() && isDicomFile(p))) {

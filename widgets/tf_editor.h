@@ -24,6 +24,8 @@ class TransferFunctionEditor : public QWidget {
 
   /// The data range and histogram drawn behind the curve; resets the zoom.
   void setHistogram(const Histogram& histogram);
+  /// The histogram drawn (its lo and hi: the data range the editor spans).
+  const Histogram& histogram() const { return histogram_; }
   /// Replaces the TF (an undoable edit unless `resetHistory`).
   void setTransferFunction(const TransferFunction& tf, bool resetHistory = false);
   const TransferFunction& transferFunction() const { return tf_; }

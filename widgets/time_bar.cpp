@@ -1,5 +1,6 @@
 #include "time_bar.h"
 
+#include <QCheckBox>
 #include <QHBoxLayout>
 #include <QLabel>
 #include <QSlider>
@@ -32,10 +33,18 @@ TimeBar::TimeBar(QWidget* parent) : QWidget(parent) {
   fps_->setValue(10);
   fps_->setSuffix(tr(" fps"));
   fps_->setToolTip(tr("Steps per second while playing (fewer when a step takes longer to load)"));
+  allSteps_ = new QCheckBox(tr("Range over all steps"), this);
+  allSteps_->setObjectName("timeAllSteps");
+  allSteps_->setToolTip(
+      tr("Base the histogram and the transfer function's value range (presets, legend) on every "
+         "step of the series, not only the step shown (the steps are read in the "
+         "background)"));
   row->addWidget(play_);
   row->addWidget(slider_, 1);
   row->addWidget(label_);
   row->addWidget(fps_);
+  row->addWidget(allSteps_);
+  connect(allSteps_, &QCheckBox::toggled, this, &TimeBar::allStepsToggled);
   connect(slider_, &QSlider::valueChanged, this, [this](int v) { emit stepRequested(v); });
   connect(play_, &QToolButton::toggled, this, &TimeBar::setPlaying);
   connect(fps_, &QSpinBox::valueChanged, this, [this](int f) { timer_.setInterval(1000 / f); });
@@ -77,6 +86,15 @@ void TimeBar::setPlaying(bool on) {
   const QSignalBlocker block(play_);
   play_->setChecked(on);
   play_->setIcon(style()->standardIcon(on ? QStyle::SP_MediaPause : QStyle::SP_MediaPlay));
+}
+
+bool TimeBar::allSteps() const {
+  return allSteps_->isChecked();
+}
+
+void TimeBar::setAllSteps(bool on) {
+  const QSignalBlocker block(allSteps_);
+  allSteps_->setChecked(on);
 }
 
 int TimeBar::fps() const {

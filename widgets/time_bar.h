@@ -1,10 +1,12 @@
 // The time bar of a series (io/time_series.h): a slider over the steps, the step's label,
-// play/pause and the frame rate. It only shows and asks; the window loads the steps.
+// play/pause, the frame rate, and whether the histogram and value range are the step's or all
+// steps'. It only shows and asks; the window loads the steps.
 #pragma once
 
 #include <QTimer>
 #include <QWidget>
 
+class QCheckBox;
 class QLabel;
 class QSlider;
 class QSpinBox;
@@ -34,7 +36,13 @@ class TimeBar : public QWidget {
   int fps() const;
   void setFps(int fps);
 
+  /// "Range over all steps": the histogram and value range over every step, not the shown one.
+  bool allSteps() const;
+  /// Sets the box without allStepsToggled (a session opening).
+  void setAllSteps(bool on);
+
   QSlider* slider() const { return slider_; }
+  QCheckBox* allStepsBox() const { return allSteps_; }
   QToolButton* playButton() const { return play_; }
   QSpinBox* fpsBox() const { return fps_; }
 
@@ -43,12 +51,15 @@ class TimeBar : public QWidget {
   void stepRequested(int step);
   /// While playing, once per frame: time for the next step.
   void tick();
+  /// The user switched "Range over all steps".
+  void allStepsToggled(bool on);
 
  private:
   QSlider* slider_;
   QLabel* label_;
   QToolButton* play_;
   QSpinBox* fps_;
+  QCheckBox* allSteps_;
   QTimer timer_;
 };
 

@@ -68,7 +68,11 @@ int seriesBench(const Args& args, std::ostream& out, std::ostream& err) {
     generated = std::make_unique<GeneratedSeries>(steps, 256, err);
     path = generated->folder.string();
   }
-  const TimeSeriesInfo info = describeTimeSeries(path);
+  // The variable or dataset of a file that holds several (HDF5, NetCDF), as info and render
+  // take it.
+  LoadOptions base;
+  base.dataset = args.get("--dataset");
+  const TimeSeriesInfo info = describeTimeSeries(path, base);
   const std::size_t first = timeOption(args).value_or(0);
   if (first >= info.steps)
     fail(baseName(path), ": --time ", first, " is past the last step ", info.steps - 1);
@@ -83,7 +87,7 @@ int seriesBench(const Args& args, std::ostream& out, std::ostream& err) {
   for (std::size_t i = 0; i < count; ++i) {
     StepTimes r;
     r.step = first + i;
-    LoadOptions o;
+    LoadOptions o = base;
     o.time = r.step;
     auto t = Clock::now();
     const Volume v = loadVolume(path, o);
@@ -106,7 +110,7 @@ int seriesBench(const Args& args, std::ostream& out, std::ostream& err) {
     (void)h;
   }
 
-  const VolumeHeader header = probeVolume(path, {});
+  const VolumeHeader header = probeVolume(path, base);
   out << "# voxplore bench --series\n\n"
       << baseName(path) << ": " << info.steps << " steps of " << header.dims[0] << " x "
       << header.dims[1] << " x " << header.dims[2] << " " << voxelTypeName(header.storedAs)

@@ -290,12 +290,16 @@ void Volume::finalize(const std::vector<double>& missing) {
 }
 
 Histogram Volume::histogram(int bins) const {
+  return histogram(bins, min_, max_);
+}
+
+Histogram Volume::histogram(int bins, double lo, double hi) const {
   if (bins < 1) fail("histogram bins = ", bins, ", must be >= 1");
   Histogram h;
-  h.lo = min_;
-  h.hi = max_;
+  h.lo = lo;
+  h.hi = hi;
   const std::int64_t n = voxelCount();
-  const double scale = max_ > min_ ? bins / (max_ - min_) : 0.0;
+  const double scale = hi > lo ? bins / (hi - lo) : 0.0;
   tbb::combinable<std::vector<std::uint64_t>> local(
       [bins] { return std::vector<std::uint64_t>(static_cast<std::size_t>(bins), 0); });
   dispatchVoxelType(type_, [&](auto* tag) {
@@ -305,8 +309,9 @@ Histogram Volume::histogram(int bins) const {
                       [&](const tbb::blocked_range<std::int64_t>& br) {
                         auto& c = local.local();
                         for (std::int64_t i = br.begin(); i < br.end(); ++i) {
-                          int b = static_cast<int>((static_cast<double>(v[i]) - min_) * scale);
-                          c[static_cast<std::size_t>(std::clamp(b, 0, bins - 1))]++;
+                          // (In double: a value far outside [lo, hi] must not overflow int.)
+                          const double b = (static_cast<double>(v[i]) - lo) * scale;
+                          c[static_cast<std::size_t>(std::clamp(b, 0.0, double(bins - 1)))]++;
                         }
                       });
   });

@@ -152,6 +152,9 @@ class Volume {
 
   /// Histogram of the values over [minValue, maxValue] with `bins` bins, in parallel.
   Histogram histogram(int bins = 256) const;
+  /// Histogram over [lo, hi] (values outside land in the end bins): the steps of a series binned
+  /// alike, so that their counts add up (io/series_range.h).
+  Histogram histogram(int bins, double lo, double hi) const;
 
   /// Notes from loading (conversions done, replaced voxels, ignored fields).
   std::vector<std::string>& notes() { return notes_; }

@@ -5,12 +5,15 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cmath>
 #include <filesystem>
+#include <glm/geometric.hpp>
 
 #include "core/error.h"
 #include "core/file_info.h"
 #include "core/parse.h"
 #include "io/dicom_internal.h"
+#include "io/file_util.h"
 #include "io/volume_ops.h"
 
 namespace voxplore {
@@ -56,19 +59,50 @@ Orientation orientationOfSeries(const dicom::Geometry& g, const std::string& wha
   return orientationOf(axes, g.origin, g.dims, g.spacing, what);
 }
 
+/// A series' time steps with the grid of the one asked for; refuses steps whose grids differ.
+struct TimeSteps {
+  std::vector<dicom::SeriesFiles> steps;  ///< one, for a series without temporal positions
+  dicom::Geometry geometry;               ///< of the step asked for
+};
+
+TimeSteps timeSteps(const dicom::SeriesFiles& series, const std::string& what, std::size_t time) {
+  TimeSteps t;
+  t.steps = dicom::temporalSteps(series, what);
+  if (time >= t.steps.size()) fail(what, ": ", timeStepRange(t.steps.size(), time, "the series"));
+  const dicom::Geometry first = dicom::seriesGeometry(t.steps.front(), what);
+  for (std::size_t k = 1; k < t.steps.size(); ++k) {
+    const dicom::Geometry g = dicom::seriesGeometry(t.steps[k], format(what, " time step ", k));
+    const auto near = [](glm::dvec3 a, glm::dvec3 b) {
+      return glm::length(a - b) <= 1e-4 * std::max(1.0, glm::length(a));
+    };
+    bool same =
+        g.dims == first.dims && near(g.spacing, first.spacing) && near(g.origin, first.origin);
+    for (std::size_t i = 0; i < 9; ++i)
+      same = same && std::abs(g.direction[i] - first.direction[i]) <= 1e-4;
+    if (!same)
+      fail(what, ": time step ", k, " (", t.steps[k].files.front().what, ", ", g.dims[0], " x ",
+           g.dims[1], " x ", g.dims[2], ") differs in geometry from step 0 (",
+           t.steps.front().files.front().what, ", ", first.dims[0], " x ", first.dims[1], " x ",
+           first.dims[2], "); every temporal position needs the same slices");
+    if (k == time) t.geometry = g;
+  }
+  if (time == 0) t.geometry = first;
+  return t;
+}
+
 struct Chosen {
   std::vector<dicom::SeriesFiles> all;
   const dicom::SeriesFiles* series = nullptr;
   std::string what;
-  dicom::Geometry geometry;
+  TimeSteps time;
 };
 
-Chosen choose(const std::string& path, const std::string& series) {
+Chosen choose(const std::string& path, const std::string& series, std::size_t time) {
   Chosen c;
   c.all = dicom::scanSeries(path);
   c.series = &chooseSeries(c.all, path, series);
   c.what = seriesWhat(path, *c.series, c.all.size());
-  c.geometry = dicom::seriesGeometry(*c.series, c.what);
+  c.time = timeSteps(*c.series, c.what, time);
   return c;
 }
 
@@ -123,7 +157,9 @@ std::vector<DicomSeries> listDicomSeries(const std::string& path) {
     d.dims = {f.columns, f.rows, d.slices};
     d.transferSyntax = dicom::syntaxName(f.transferSyntax);
     try {
-      const dicom::Geometry g = dicom::seriesGeometry(s, seriesWhat(path, s, all.size()));
+      const TimeSteps t = timeSteps(s, seriesWhat(path, s, all.size()), 0);
+      const dicom::Geometry& g = t.geometry;
+      d.timeSteps = t.steps.size();
       d.dims = g.dims;
       d.spacing = g.spacing;
       d.origin = g.origin;
@@ -140,11 +176,14 @@ std::vector<DicomSeries> listDicomSeries(const std::string& path) {
   return out;
 }
 
-Volume readDicom(const std::string& path, const std::string& series, const Progress& progress) {
-  const Chosen c = choose(path, series);
-  const dicom::Geometry& g = c.geometry;
+Volume readDicom(const std::string& path, const std::string& series, const Progress& progress,
+                 std::size_t time) {
+  const Chosen c = choose(path, series, time);
+  const dicom::Geometry& g = c.time.geometry;
   Volume volume = dicom::decodeSeries(g, c.what, progress);
   for (const auto& n : g.notes) volume.notes().push_back(n);
+  if (c.time.steps.size() > 1)
+    volume.notes().push_back(format("time step ", time, " of ", c.time.steps.size(), " read"));
   // Axes reversed so that spacing stays positive and the rest is a rotation (model section 1).
   applyOrientation(volume, orientationOfSeries(g, c.what));
   volume.setPatientAxes(PatientAxes::LPS);
@@ -159,8 +198,8 @@ std::string dicomSeriesUid(const std::string& path, const std::string& series) {
 }
 
 VolumeHeader probeDicom(const std::string& path, const std::string& series) {
-  const Chosen c = choose(path, series);
-  const dicom::Geometry& g = c.geometry;
+  const Chosen c = choose(path, series, 0);
+  const dicom::Geometry& g = c.time.geometry;
   const dicom::ValueMapping m = dicom::valueMapping(g);
   VolumeHeader h;
   h.format = "DICOM";
@@ -174,6 +213,7 @@ VolumeHeader probeDicom(const std::string& path, const std::string& series) {
   h.origin = o.origin;
   if (o.rotated()) h.direction = o.direction;
   h.patientAxes = PatientAxes::LPS;
+  h.timeSteps = c.time.steps.size();
   return h;
 }
 

@@ -5,7 +5,9 @@
 // float32. Every transfer syntax GDCM decodes (JPEG lossless, JPEG-LS, JPEG 2000, RLE, ...) and
 // enhanced multi-frame objects (per-frame positions in the functional groups) are read. Uneven
 // spacing, missing slices, mixed sizes or orientations and gantry tilt are refused with one
-// sentence. The orientation is applied (docs/rendering-model.md, section 1): axes flipped so that
+// sentence. A series with temporal positions (TemporalPositionIdentifier, or each position
+// repeated, as 4D CT and MR give) is a time series whose steps are read one at a time. The
+// orientation is applied (docs/rendering-model.md, section 1): axes flipped so that
 // spacing stays positive and the rest a rotation of the volume, in LPS patient axes.
 //
 // Identifying tags (the patient's name and ID) appear only in DicomSeries, for `voxplore info`
@@ -13,6 +15,7 @@
 #pragma once
 
 #include <array>
+#include <cstddef>
 #include <string>
 #include <vector>
 
@@ -32,7 +35,8 @@ struct DicomSeries {
   std::string modality;
   int number = 0;  ///< SeriesNumber
   std::int64_t files = 0;
-  std::int64_t slices = 0;  ///< frames of all files
+  std::int64_t slices = 0;    ///< frames of all files (of all time steps)
+  std::size_t timeSteps = 1;  ///< temporal positions (TemporalPositionIdentifier or repeats)
   Dims dims{0, 0, 0};
   glm::dvec3 spacing{1.0};
   glm::dvec3 origin{0.0};
@@ -54,13 +58,16 @@ bool isDicomFolder(const std::string& path);
 std::vector<DicomSeries> listDicomSeries(const std::string& path);
 
 /// Reads one series: `series` is its SeriesInstanceUID or 1-based index, and may be empty when
-/// the path holds one series only. Throws Error with one sentence naming the file and the field.
-Volume readDicom(const std::string& path, const std::string& series, const Progress& progress = {});
+/// the path holds one series only; of a series with temporal positions, step `time` (ordered by
+/// TemporalPositionIdentifier, or by the repeats of each slice position). Throws Error with one
+/// sentence naming the file and the field, also when the steps' grids differ.
+Volume readDicom(const std::string& path, const std::string& series, const Progress& progress = {},
+                 std::size_t time = 0);
 /// The SeriesInstanceUID of the series `series` names (a UID or a 1-based index), with
 /// readDicom's choice and its errors: what a session keeps.
 std::string dicomSeriesUid(const std::string& path, const std::string& series);
 
-/// The series' header, with readDicom's checks, without decoding pixels.
+/// The series' header (with its time steps), with readDicom's checks, without decoding pixels.
 VolumeHeader probeDicom(const std::string& path, const std::string& series);
 
 }  // namespace voxplore

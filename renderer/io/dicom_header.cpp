@@ -330,6 +330,8 @@ FileHeader readFileHeader(const std::string& path) {
   h.modality = text(ds, 0x0008, 0x0060);
   h.seriesNumber = integer(ds, 0x0020, 0x0011, h.what, "SeriesNumber", 0);
   h.instanceNumber = integer(ds, 0x0020, 0x0013, h.what, "InstanceNumber", 0);
+  if (number(ds, 0x0020, 0x0100, h.what, "TemporalPositionIdentifier"))
+    h.temporalPosition = integer(ds, 0x0020, 0x0100, h.what, "TemporalPositionIdentifier", 0);
   checkPixelModule(ds, h);
   if (h.rows == 0) return h;
   h.hasPixelData = true;

@@ -41,6 +41,8 @@ struct FileHeader {
   std::string photometric;
   int seriesNumber = 0;
   int instanceNumber = 0;
+  /// TemporalPositionIdentifier (0020,0100): the time step the file belongs to, when given.
+  std::optional<int> temporalPosition;
   std::int64_t rows = 0;
   std::int64_t columns = 0;
   std::int64_t frames = 1;
@@ -76,6 +78,13 @@ struct SeriesFiles {
 /// (with the files of its series beside it). Series are in SeriesNumber order, then by UID.
 /// Throws Error naming the path when it holds no DICOM image.
 std::vector<SeriesFiles> scanSeries(const std::string& path);
+
+/// A series' time steps (dicom_time.cpp), each the files of one step in step order: by
+/// TemporalPositionIdentifier (0020,0100) when the files carry it, else, when every position
+/// repeats N times (4D CT and MR without that tag), the k-th file of each position (by
+/// InstanceNumber, then name) in step k. One step for a series of neither. Throws Error with one
+/// sentence when only some files carry the identifier.
+std::vector<SeriesFiles> temporalSteps(const SeriesFiles& series, const std::string& what);
 
 /// One slice of the volume: a frame of a file.
 struct Slice {

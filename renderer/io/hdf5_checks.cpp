@@ -7,28 +7,38 @@
 
 namespace voxplore::hdf5detail {
 
-/// Refuses a rank-3 dataset whose shape exceeds its maximum shape, or whose chunks exceed a
-/// fixed dimension: libhdf5 never writes either (H5Dcreate refuses such chunks), and reading a
-/// damaged file that has them makes libhdf5 1.10 read past its own buffers (found by fuzz_hdf5).
-/// Returns the chunk dimensions (z, y, x; all > 0), or zeros for a dataset that is not chunked.
-std::array<hsize_t, 3> checkShapeAndChunks(hid_t space, hid_t dcpl, const std::string& what) {
-  hsize_t h[3] = {0, 0, 0}, maxh[3] = {0, 0, 0};
-  if (H5Sget_simple_extent_dims(space, h, maxh) != 3)
+/// Refuses a dataset of rank 3 or 4 whose shape exceeds its maximum shape, or whose chunks
+/// exceed a fixed dimension: libhdf5 never writes either (H5Dcreate refuses such chunks), and
+/// reading a damaged file that has them makes libhdf5 1.10 read past its own buffers (found by
+/// fuzz_hdf5). Returns the chunk dimensions (all > 0), or zeros for a dataset that is not chunked.
+ChunkShape checkShapeAndChunks(hid_t space, hid_t dcpl, const std::string& what) {
+  hsize_t h[4] = {0, 0, 0, 0}, maxh[4] = {0, 0, 0, 0};
+  const int rank = H5Sget_simple_extent_ndims(space);
+  if (rank != 3 && rank != 4) fail(what, " has rank ", rank, ", must be 3 (or 4 with time first)");
+  if (H5Sget_simple_extent_dims(space, h, maxh) != rank)
     fail(what, " has an unreadable shape", hdf5Detail());
-  for (int a = 0; a < 3; ++a)
+  const auto shape = [&](const hsize_t* d) {
+    std::string out;
+    for (int a = 0; a < rank; ++a) out += format(a ? " x " : "", d[a]);
+    return out;
+  };
+  for (int a = 0; a < rank; ++a)
     if (maxh[a] != H5S_UNLIMITED && h[a] > maxh[a])
-      fail(what, " has shape ", h[0], " x ", h[1], " x ", h[2], " beyond its maximum shape ",
-           maxh[0], " x ", maxh[1], " x ", maxh[2], " (damaged file)");
-  std::array<hsize_t, 3> chunk{0, 0, 0};
-  if (H5Pget_layout(dcpl) != H5D_CHUNKED) return chunk;
-  if (H5Pget_chunk(dcpl, 3, chunk.data()) != 3)
-    fail(what, " has unreadable chunk dimensions", hdf5Detail());
-  for (int a = 0; a < 3; ++a)
-    if (chunk[a] == 0 || (maxh[a] != H5S_UNLIMITED && chunk[a] > maxh[a]))
-      fail(what, " has chunks of ", chunk[0], " x ", chunk[1], " x ", chunk[2],
-           " that do not fit its fixed shape ", maxh[0], " x ", maxh[1], " x ", maxh[2],
+      fail(what, " has shape ", shape(h), " beyond its maximum shape ", shape(maxh),
            " (damaged file)");
-  return chunk;
+  ChunkShape out;
+  if (H5Pget_layout(dcpl) != H5D_CHUNKED) return out;
+  hsize_t chunk[4] = {0, 0, 0, 0};
+  if (H5Pget_chunk(dcpl, rank, chunk) != rank)
+    fail(what, " has unreadable chunk dimensions", hdf5Detail());
+  for (int a = 0; a < rank; ++a)
+    if (chunk[a] == 0 || (maxh[a] != H5S_UNLIMITED && chunk[a] > maxh[a]))
+      fail(what, " has chunks of ", shape(chunk), " that do not fit its fixed shape ", shape(maxh),
+           " (damaged file)");
+  const hsize_t* zyx = chunk + (rank - 3);
+  out.zyx = {zyx[0], zyx[1], zyx[2]};
+  out.time = rank == 4 ? chunk[0] : 1;
+  return out;
 }
 
 DatasetStorage checkStorage(hid_t ds, hid_t space, const std::string& path, std::uint64_t fileBytes,
@@ -37,7 +47,9 @@ DatasetStorage checkStorage(hid_t ds, hid_t space, const std::string& path, std:
   s.dcpl = Hid(H5Dget_create_plist(ds), H5Pclose);
   if (!s.dcpl.valid()) fail(what, " has unreadable storage properties", hdf5Detail());
   s.layout = H5Pget_layout(s.dcpl.get());
-  s.chunk = checkShapeAndChunks(space, s.dcpl.get(), what);
+  const ChunkShape chunks = checkShapeAndChunks(space, s.dcpl.get(), what);
+  s.chunk = chunks.zyx;
+  s.timeChunk = chunks.time;
   for (const Filter& f : filtersOf(s.dcpl.get()))
     if (H5Zfilter_avail(f.id) <= 0)
       fail(what, " uses the ", f.name, " filter (id ", f.id,

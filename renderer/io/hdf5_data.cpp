@@ -7,8 +7,10 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <optional>
 
 #include "core/error.h"
+#include "io/file_util.h"
 #include "io/hdf5_internal.h"
 #include "io/isolate.h"
 
@@ -22,16 +24,18 @@ constexpr std::uint64_t kSlabBytes = std::uint64_t{16} << 20;
 /// A chunked dataset of which only a few chunks were ever written (the rest read as the fill
 /// value) is read chunk by chunk: libhdf5 spends tens of microseconds on every chunk of a
 /// whole-dataset read, written or not, so a sparse dataset of millions of small chunks would
-/// take minutes. Returns false (nothing read) when most chunks are written or there are too
-/// many to list one by one (H5Dget_chunk_info walks the index), leaving the slab reader.
+/// take minutes. Returns false (nothing read) when most chunks are written, there are too
+/// many to list one by one (H5Dget_chunk_info walks the index) or the dataset is 4D, leaving the
+/// slab reader.
 ///
 /// Either way, a chunk stored unfiltered must hold the whole chunk (chunk dimensions x the file
 /// type's size; HDF5 stores edge chunks whole too): libhdf5 1.10 copies that many bytes out of a
 /// shorter damaged chunk, past its own buffer (found by fuzz_hdf5), so such a file is refused.
 bool readSparseChunks(hid_t ds, hid_t dcpl, hid_t space, const hsize_t (&h)[3],
-                      const std::array<hsize_t, 3>& chunk, std::size_t fileTypeSize, hid_t memType,
-                      std::size_t memSize, Volume& volume, const std::string& name,
-                      const std::string& dsPath, const std::function<void(double)>& report) {
+                      const std::array<hsize_t, 3>& chunk, hsize_t timeChunk, bool fourD,
+                      std::size_t fileTypeSize, hid_t memType, std::size_t memSize, Volume& volume,
+                      const std::string& name, const std::string& dsPath,
+                      const std::function<void(double)>& report) {
   constexpr hsize_t kMaxListed = 4096;
   double total = 1.0;
   for (int a = 0; a < 3; ++a) total *= std::ceil(static_cast<double>(h[a]) / chunk[a]);
@@ -43,8 +47,9 @@ bool readSparseChunks(hid_t ds, hid_t dcpl, hid_t space, const hsize_t (&h)[3],
   }
   // (In doubles: an extendible dataset's chunks may exceed its shape, and a damaged file's
   // dimensions anything; the products are exact below 2^53.)
-  const double chunkBytes = static_cast<double>(chunk[0]) * static_cast<double>(chunk[1]) *
-                            static_cast<double>(chunk[2]) * static_cast<double>(fileTypeSize);
+  const double chunkBytes = static_cast<double>(timeChunk) * static_cast<double>(chunk[0]) *
+                            static_cast<double>(chunk[1]) * static_cast<double>(chunk[2]) *
+                            static_cast<double>(fileTypeSize);
   const int filters = std::max(0, H5Pget_nfilters(dcpl));
   // A chunk's filter mask has bit i set where filter i was skipped for it.
   const unsigned allSkipped = filters >= 32 ? ~0u : (1u << filters) - 1;
@@ -54,7 +59,8 @@ bool readSparseChunks(hid_t ds, hid_t dcpl, hid_t space, const hsize_t (&h)[3],
       fail(name, ": dataset ", dsPath, " stores ", stored, " bytes for ", written,
            " unfiltered chunks of ", chunkBytes, " bytes each (damaged file)");
   }
-  if (written > kMaxListed || static_cast<double>(written) * 2.0 >= total) return false;
+  // (A 4D dataset's step is a slab of its chunks along time: the slab reader reads only those.)
+  if (fourD || written > kMaxListed || static_cast<double>(written) * 2.0 >= total) return false;
 
   // Unwritten chunks read as the dataset's fill value (0 when none is defined).
   H5D_fill_value_t defined = H5D_FILL_VALUE_UNDEFINED;
@@ -100,17 +106,24 @@ bool readSparseChunks(hid_t ds, hid_t dcpl, hid_t space, const hsize_t (&h)[3],
   return true;
 }
 
-/// Reads the dataset into `volume` in slabs of `slabZ` whole z-slices.
-void readSlabs(hid_t ds, hid_t space, const hsize_t (&h)[3], std::uint64_t slabZ, hid_t memType,
-               std::size_t memSize, Volume& volume, const std::string& name,
-               const std::string& dsPath, const std::function<void(double)>& report) {
+/// Reads the dataset (the step `time` of a 4D one) into `volume` in slabs of `slabZ` whole
+/// z-slices.
+void readSlabs(hid_t ds, hid_t space, const hsize_t (&h)[3], std::optional<hsize_t> time,
+               std::uint64_t slabZ, hid_t memType, std::size_t memSize, Volume& volume,
+               const std::string& name, const std::string& dsPath,
+               const std::function<void(double)>& report) {
   const std::uint64_t nz = h[0];
   const std::uint64_t sliceVoxels = static_cast<std::uint64_t>(h[1]) * h[2];
   for (std::uint64_t z0 = 0; z0 < nz; z0 += slabZ) {
     const std::uint64_t count = std::min(slabZ, nz - z0);
-    const hsize_t start[3] = {z0, 0, 0};
     const hsize_t extent[3] = {count, h[1], h[2]};
-    if (H5Sselect_hyperslab(space, H5S_SELECT_SET, start, nullptr, extent, nullptr) < 0)
+    // A 4D dataset's slab is one step thick; the memory space stays 3D (HDF5 matches the
+    // selections by their number of elements).
+    const hsize_t start4[4] = {time.value_or(0), z0, 0, 0};
+    const hsize_t extent4[4] = {1, count, h[1], h[2]};
+    const hsize_t start3[3] = {z0, 0, 0};
+    if (H5Sselect_hyperslab(space, H5S_SELECT_SET, time ? start4 : start3, nullptr,
+                            time ? extent4 : extent, nullptr) < 0)
       fail(name, ": cannot select z-slices ", z0, " to ", z0 + count - 1, " of dataset ", dsPath,
            hdf5Detail());
     Hid memSpace(H5Screate_simple(3, extent, nullptr), H5Sclose);
@@ -137,7 +150,7 @@ std::chrono::milliseconds dataStallTimeout(std::uint64_t bytesPerPost) {
 /// Everything of readHdf5 except finalize(); the caller holds the HDF5 lock, which `report`
 /// releases while the caller's progress runs. All handles are closed before returning, under
 /// the lock.
-Volume readLocked(const std::string& path, const std::string& dataset,
+Volume readLocked(const std::string& path, const std::string& dataset, std::size_t time,
                   const std::function<void(double)>& report) {
   const std::string name = baseName(path);
   Hid file = openFile(path, name);
@@ -157,19 +170,27 @@ Volume readLocked(const std::string& path, const std::string& dataset,
   if (!space.valid()) fail(what, " has an unreadable dataspace", hdf5Detail());
   const int rank = H5Sget_simple_extent_ndims(space.get());
   if (rank < 0) fail(what, " has an unreadable dataspace", hdf5Detail());
-  if (rank != 3) fail(what, " has rank ", rank, ", must be 3");
-  hsize_t h[3] = {0, 0, 0};
-  if (H5Sget_simple_extent_dims(space.get(), h, nullptr) != 3)
+  if (rank != 3 && rank != 4) fail(what, " has rank ", rank, ", must be 3 (or 4 with time first)");
+  const bool fourD = rank == 4;
+  hsize_t shape[4] = {1, 0, 0, 0};  // (time,) z, y, x
+  if (H5Sget_simple_extent_dims(space.get(), fourD ? shape : shape + 1, nullptr) != rank)
     fail(what, " has an unreadable shape", hdf5Detail());
-  for (hsize_t n : h)
+  const hsize_t h[3] = {shape[1], shape[2], shape[3]};  // one step's z, y, x
+  for (hsize_t n : shape)
     if (n == 0 || n > static_cast<hsize_t>(std::numeric_limits<std::int64_t>::max()))
-      fail(what, " has shape ", h[0], " x ", h[1], " x ", h[2],
-           " (z, y, x), every size must be > 0");
+      fail(what, " has shape ", fourD ? format(shape[0], " x ") : std::string(), h[0], " x ", h[1],
+           " x ", h[2], fourD ? " (time, z, y, x)" : " (z, y, x)", ", every size must be > 0");
+  const hsize_t steps = shape[0];
+  if (time >= steps) fail(name, ": ", timeStepRange(static_cast<std::size_t>(steps), time));
   const Dims dims{static_cast<std::int64_t>(h[2]), static_cast<std::int64_t>(h[1]),
                   static_cast<std::int64_t>(h[0])};
   const std::size_t memSize = voxelSize(t.target);
   checkedVolumeBytes(dims, memSize, what);
-  const std::uint64_t fileBytes = checkedVolumeBytes(dims, t.size, what);
+  const std::uint64_t stepBytes = checkedVolumeBytes(dims, t.size, what);
+  // Every step is stored (the contiguous-size check wants them all); only one is allocated.
+  if (steps > std::numeric_limits<std::uint64_t>::max() / stepBytes)
+    fail(what, " has ", steps, " time steps of ", stepBytes, " bytes, more than a file can hold");
+  const std::uint64_t fileBytes = stepBytes * steps;
 
   const DatasetStorage storage = checkStorage(ds.get(), space.get(), path, fileBytes, what);
   H5Eclear2(H5E_DEFAULT);
@@ -191,14 +212,17 @@ Volume readLocked(const std::string& path, const std::string& dataset,
                 isolated ? Volume::Storage::Shared : Volume::Storage::Private);
   if (t.converted)
     volume.notes().push_back(format(t.name, " voxels converted to ", voxelTypeName(t.target)));
+  if (fourD) volume.notes().push_back(format("time step ", time, " of ", steps, " read"));
   const hid_t memType = memoryType(t.target);
   // The voxels, through `post` (the caller's report, or the pipe to it from an isolated child).
   const auto readData = [&](const std::function<void(double)>& post) {
     if (storage.layout == H5D_CHUNKED &&
-        readSparseChunks(ds.get(), storage.dcpl.get(), space.get(), h, storage.chunk, t.size,
-                         memType, memSize, volume, name, dsPath, post))
+        readSparseChunks(ds.get(), storage.dcpl.get(), space.get(), h, storage.chunk,
+                         storage.timeChunk, fourD, t.size, memType, memSize, volume, name, dsPath,
+                         post))
       return;
-    readSlabs(ds.get(), space.get(), h, slabZ, memType, memSize, volume, name, dsPath, post);
+    readSlabs(ds.get(), space.get(), h, fourD ? std::optional<hsize_t>(time) : std::nullopt, slabZ,
+              memType, memSize, volume, name, dsPath, post);
   };
   // libhdf5 decodes the data of a damaged file with the same fragile code that walks its
   // metadata, so the read runs in a child too, straight into the volume's shared pages.
@@ -206,7 +230,9 @@ Volume readLocked(const std::string& path, const std::string& dataset,
   call.crashed = format(name, ": the HDF5 library crashed reading this file's data");
   call.failed = format(name, ": the HDF5 library failed reading this file's data");
   call.stalled = format(name, ": the HDF5 library stopped responding reading this file's data");
-  call.stallTimeout = dataStallTimeout(slabZ * sliceBytes);
+  // (A 4D dataset's chunks may span several steps: each read decodes them whole.)
+  call.stallTimeout =
+      dataStallTimeout(slabZ * sliceBytes * std::max<hsize_t>(1, storage.timeChunk));
   if (!isolated || !runIsolated([&](const PostProgress& post) { readData(post); }, report, call))
     readData(report);
   return volume;

@@ -1,5 +1,5 @@
-// The HDF5 reader's walk of a file's metadata: listing its 3D numeric datasets, opening one by
-// path and choosing the one to read.
+// The HDF5 reader's walk of a file's metadata: listing its 3D and 4D numeric datasets, opening one
+// by path and choosing the one to read.
 #include <algorithm>
 #include <limits>
 #include <utility>
@@ -42,28 +42,33 @@ std::vector<std::string> pathComponents(const std::string& path) {
 
 }  // namespace
 
-/// Describes a dataset when it is 3D and numeric.
+/// Describes a dataset when it is numeric and 3D (z, y, x) or 4D (time, z, y, x).
 std::optional<Hdf5DatasetInfo> describeDataset(hid_t dataset, const std::string& path) {
   Hid type(H5Dget_type(dataset), H5Tclose);
   Hid space(H5Dget_space(dataset), H5Sclose);
   Hid dcpl(H5Dget_create_plist(dataset), H5Pclose);
   if (!type.valid() || !space.valid() || !dcpl.valid()) return std::nullopt;
   const TypeInfo t = describeType(type.get());
-  if (!t.numeric || H5Sget_simple_extent_ndims(space.get()) != 3) return std::nullopt;
-  hsize_t h[3] = {0, 0, 0};
-  if (H5Sget_simple_extent_dims(space.get(), h, nullptr) != 3) return std::nullopt;
+  const int rank = H5Sget_simple_extent_ndims(space.get());
+  if (!t.numeric || (rank != 3 && rank != 4)) return std::nullopt;
+  hsize_t h[4] = {0, 0, 0, 0};
+  if (H5Sget_simple_extent_dims(space.get(), h, nullptr) != rank) return std::nullopt;
   Hdf5DatasetInfo info;
   info.path = path;
+  // (time, z, y, x) as NetCDF orders a 4D variable: the volume is the last three.
+  const hsize_t* zyx = h + (rank - 3);
   for (int a = 0; a < 3; ++a)
     info.dims[a] = static_cast<std::int64_t>(
-        std::min<hsize_t>(h[2 - a], std::numeric_limits<std::int64_t>::max()));
+        std::min<hsize_t>(zyx[2 - a], std::numeric_limits<std::int64_t>::max()));
+  info.rank = rank;
+  if (rank == 4) info.timeSteps = static_cast<std::size_t>(h[0]);
   info.type = t.name;
   info.chunked = H5Pget_layout(dcpl.get()) == H5D_CHUNKED;
   info.compression = joinFilters(filtersOf(dcpl.get()));
   return info;
 }
 
-/// The file's 3D numeric datasets sorted by path; the caller holds the HDF5 lock.
+/// The file's 3D and 4D numeric datasets sorted by path; the caller holds the HDF5 lock.
 std::vector<Hdf5DatasetInfo> collectDatasets(hid_t file, const std::string& name) {
   std::vector<std::string> links;
   if (H5Lvisit(file, H5_INDEX_NAME, H5_ITER_INC, collectHardLink, &links) < 0)
@@ -95,7 +100,7 @@ Hid openDataset(hid_t file, const std::string& path, const std::string& name) {
     } catch (const Error&) {
     }
     fail(name, ": no dataset ", path, " in the file",
-         choices.empty() ? std::string() : " (3D datasets: " + choices + ")");
+         choices.empty() ? std::string() : " (volume datasets: " + choices + ")");
   };
   std::string prefix;
   for (const std::string& part : parts) {
@@ -114,14 +119,15 @@ Hid openDataset(hid_t file, const std::string& path, const std::string& name) {
   return object;
 }
 
-/// The dataset to read: the one named, else the file's only 3D dataset.
+/// The dataset to read: the one named, else the file's only 3D or 4D dataset.
 std::string chooseDataset(hid_t file, const std::string& dataset, const std::string& name) {
   std::string dsPath;
   if (dataset.empty()) {
     const std::vector<Hdf5DatasetInfo> all = collectDatasets(file, name);
-    if (all.empty()) fail(name, ": no 3D numeric dataset in the file");
+    if (all.empty())
+      fail(name, ": no 3D numeric dataset in the file (nor a 4D one: time, z, y, x)");
     if (all.size() > 1)
-      fail(name, ": ", all.size(), " 3D datasets, choose one of ", joinPaths(all));
+      fail(name, ": ", all.size(), " volume datasets, choose one of ", joinPaths(all));
     dsPath = all.front().path;
   } else {
     for (const std::string& part : pathComponents(dataset)) dsPath += "/" + part;

@@ -131,18 +131,26 @@ glm::dvec3 readSpacing(hid_t file, hid_t dataset, const std::string& path, const
 
 // --- Checks before allocating (hdf5_checks.cpp) ---
 
-/// Refuses a shape beyond the maximum shape or chunks that do not fit it; returns the chunk
-/// dimensions (z, y, x), or zeros for a dataset that is not chunked.
-std::array<hsize_t, 3> checkShapeAndChunks(hid_t space, hid_t dcpl, const std::string& what);
+/// A rank-3 or rank-4 dataset's chunk dimensions: zeros when it is not chunked.
+struct ChunkShape {
+  std::array<hsize_t, 3> zyx{0, 0, 0};
+  hsize_t time = 0;  ///< a 4D dataset's chunk length along time; 1 for a chunked 3D dataset
+};
+
+/// Refuses a shape beyond the maximum shape or chunks that do not fit it (a dataset of rank 3,
+/// z, y, x, or 4, time, z, y, x); returns the chunk dimensions.
+ChunkShape checkShapeAndChunks(hid_t space, hid_t dcpl, const std::string& what);
 
 /// A dataset's storage as checkStorage found it.
 struct DatasetStorage {
   Hid dcpl;  ///< the dataset creation property list
   H5D_layout_t layout = H5D_LAYOUT_ERROR;
   std::array<hsize_t, 3> chunk{0, 0, 0};  ///< z, y, x; zeros unless chunked
+  hsize_t timeChunk = 0;                  ///< along time (1 for a 3D dataset); 0 unless chunked
 };
 
-/// Checks the storage of the dataset `ds` of the file at `path`, whose voxels take `fileBytes`:
+/// Checks the storage of the dataset `ds` of the file at `path`, whose voxels (every time step
+/// of a 4D dataset) take `fileBytes`:
 /// shape and chunks, the filters this HDF5 library has, and for contiguous data the bytes stored.
 DatasetStorage checkStorage(hid_t ds, hid_t space, const std::string& path, std::uint64_t fileBytes,
                             const std::string& what);
@@ -152,9 +160,9 @@ DatasetStorage checkStorage(hid_t ds, hid_t space, const std::string& path, std:
 /// Whether libhdf5 runs in forked children (isolate.h); not when VOXPLORE_HDF5_IN_PROCESS is set.
 bool isolateHdf5();
 
-/// Everything of readHdf5 except finalize(); the caller holds the HDF5 lock, which `report`
-/// releases while the caller's progress runs.
-Volume readLocked(const std::string& path, const std::string& dataset,
+/// Everything of readHdf5 (step `time` of a 4D dataset) except finalize(); the caller holds the
+/// HDF5 lock, which `report` releases while the caller's progress runs.
+Volume readLocked(const std::string& path, const std::string& dataset, std::size_t time,
                   const std::function<void(double)>& report);
 
 }  // namespace voxplore::hdf5detail

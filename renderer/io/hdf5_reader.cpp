@@ -114,7 +114,10 @@ VolumeHeader probeHdf5(const std::string& path, const std::string& dataset) {
   const std::string dsPath = chooseDataset(file.get(), dataset, name);
   Hid ds = openDataset(file.get(), dsPath, name);
   const std::optional<Hdf5DatasetInfo> info = describeDataset(ds.get(), dsPath);
-  if (!info) fail(name, ": dataset ", dsPath, " is not a 3D numeric dataset");
+  if (!info)
+    fail(name, ": dataset ", dsPath, " is not a 3D numeric dataset (nor a 4D one: time, z, y, x)");
+  if (info->timeSteps == 0)
+    fail(name, ": dataset ", dsPath, " has no time steps (its first size is 0)");
   {
     Hid space(H5Dget_space(ds.get()), H5Sclose);
     Hid dcpl(H5Dget_create_plist(ds.get()), H5Pclose);
@@ -132,6 +135,7 @@ VolumeHeader probeHdf5(const std::string& path, const std::string& dataset) {
   h.storedAs = describeType(type.get()).target;
   h.spacing = readSpacing(file.get(), ds.get(), dsPath, name);
   h.compressed = !info->compression.empty();
+  h.timeSteps = info->timeSteps;
   checkedVolumeBytes(h.dims, voxelSize(h.storedAs), name);  // refused as readHdf5 refuses it
   return h;
 }
@@ -150,14 +154,15 @@ std::function<void(double)> progressOutsideLock(std::unique_lock<std::mutex>& lo
   };
 }
 
-Volume readHdf5(const std::string& path, const std::string& dataset, const Progress& progress) {
+Volume readHdf5(const std::string& path, const std::string& dataset, const Progress& progress,
+                std::size_t time) {
   Volume volume;
   {
     std::unique_lock<std::mutex> lock(hdf5Mutex());
     const auto report = progressOutsideLock(lock, progress);
     checkMetadataInChild(path, baseName(path), report);
     silenceHdf5();
-    volume = readLocked(path, dataset, report);
+    volume = readLocked(path, dataset, time, report);
   }
   volume.finalize();
   volume.source = path;

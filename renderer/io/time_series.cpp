@@ -153,7 +153,10 @@ TimeSeriesInfo describeTimeSeries(const std::string& path, const LoadOptions& op
   LoadOptions probe = options;
   probe.time.reset();
   info.steps = probeVolume(path, probe).timeSteps;
-  if (info.steps > 1) info.kind = "4D file";
+  if (info.steps > 1)
+    info.kind = !options.raw && detectVolumeFormat(path, false) == VolumeFormat::Dicom
+                    ? "DICOM temporal positions"
+                    : "4D file";
   return info;
 }
 

@@ -39,7 +39,8 @@ std::size_t stepOfFile(const NumberedSeries& s, const std::string& path);
 /// A path's time steps, described for `info` and the window.
 struct TimeSeriesInfo {
   std::size_t steps = 1;
-  std::string kind;                 ///< "numbered files", "4D file", or "" for a single volume
+  /// "numbered files", "4D file", "DICOM temporal positions", or "" for a single volume
+  std::string kind;
   std::string pattern;              ///< numbered files: e.g. "step_####.nrrd"
   std::string firstFile, lastFile;  ///< numbered files: the first and last step's names
   std::size_t initialStep = 0;      ///< the step the path itself is (a numbered file), else 0

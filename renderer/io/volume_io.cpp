@@ -190,7 +190,8 @@ Volume loadVolumeFile(const std::string& path, const LoadOptions& o) {
   const std::size_t time = o.time.value_or(0);
   // Readers of files with time steps check the step; a volume has one.
   if (time > 0 && format != VolumeFormat::Nrrd && format != VolumeFormat::Nifti &&
-      format != VolumeFormat::Netcdf)
+      format != VolumeFormat::Hdf5 && format != VolumeFormat::Netcdf &&
+      format != VolumeFormat::Dicom)
     fail(baseName(path), ": ", timeStepRange(1, time));
   switch (format) {
     case VolumeFormat::Raw:
@@ -203,7 +204,7 @@ Volume loadVolumeFile(const std::string& path, const LoadOptions& o) {
       v = readNifti(path, o.progress, time);
       break;
     case VolumeFormat::Hdf5:
-      v = readHdf5(path, o.dataset, o.progress);
+      v = readHdf5(path, o.dataset, o.progress, time);
       break;
     case VolumeFormat::TiffStack:
       v = readTiffStack(path, o.progress, o.channel);
@@ -221,7 +222,7 @@ Volume loadVolumeFile(const std::string& path, const LoadOptions& o) {
       v = readNetcdf(path, o.dataset, o.time, o.progress);
       break;
     case VolumeFormat::Dicom:
-      v = readDicom(path, o.series, o.progress);
+      v = readDicom(path, o.series, o.progress, time);
       break;
   }
   if (o.origin) v.setOrigin(*o.origin);

@@ -138,9 +138,12 @@ glm::dvec3 fixedLightDirection(const Lighting& l, const CameraFrame& c) {
 }
 
 TransferFunction defaultTransferFunction(const Volume& v) {
-  if (v.type() == VoxelType::Int16 && v.minValue() <= -500)
-    return preset("ct-skin-bone", v.minValue(), v.maxValue());
-  return preset("grayscale", v.minValue(), v.maxValue());
+  return defaultTransferFunction(v, v.minValue(), v.maxValue());
+}
+
+TransferFunction defaultTransferFunction(const Volume& v, double lo, double hi) {
+  if (v.type() == VoxelType::Int16 && lo <= -500) return preset("ct-skin-bone", lo, hi);
+  return preset("grayscale", lo, hi);
 }
 
 double defaultIsovalue(const TransferFunction& tf, const Volume& v) {

@@ -116,6 +116,8 @@ glm::dvec3 fixedLightDirection(const Lighting& l, const CameraFrame& camera);
 /// The transfer function a volume opens with when none is given: CT presets for CT-like data,
 /// else grayscale over the data range.
 TransferFunction defaultTransferFunction(const Volume& v);
+/// The same for values [lo, hi] (a series' range over all its steps) of the volume's type.
+TransferFunction defaultTransferFunction(const Volume& v, double lo, double hi);
 
 /// The isovalue a volume's isosurface mode starts at: the middle of the values the transfer
 /// function shows (between its transparent floor and ceiling, within the volume's range), as

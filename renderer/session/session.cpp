@@ -250,6 +250,15 @@ Session sessionFromJson(const json& j, const std::string& what) {
         fail(what, ": volume.time must be a whole number >= 0 (a time step)");
       s.volume.time = static_cast<std::size_t>(t.get<std::int64_t>());
     }
+    if (v.has("valueRange")) {
+      const json& r = v.at("valueRange");
+      if (r == "step")
+        s.volume.valueRange = ValueRange::Step;
+      else if (r == "allSteps")
+        s.volume.valueRange = ValueRange::AllSteps;
+      else
+        fail(what, ": volume.valueRange must be \"step\" or \"allSteps\"");
+    }
   }
 
   FrameParams& f = s.frame;
@@ -348,6 +357,7 @@ json toJson(const Session& s) {
   if (!s.volume.series.empty()) v["series"] = s.volume.series;
   if (s.volume.origin) v["origin"] = {s.volume.origin->x, s.volume.origin->y, s.volume.origin->z};
   if (s.volume.time) v["time"] = *s.volume.time;
+  if (s.volume.valueRange == ValueRange::AllSteps) v["valueRange"] = "allSteps";
   j["volume"] = v;
   const FrameParams& f = s.frame;
   j["transferFunction"] = toJson(f.tf);

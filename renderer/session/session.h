@@ -16,6 +16,12 @@ namespace voxplore {
 
 inline constexpr int kSessionVersion = 1;
 
+/// Where a time series' histogram and the transfer function's value range come from.
+enum class ValueRange {
+  Step,      ///< the step shown (a single volume: the volume)
+  AllSteps,  ///< every step of the series together (io/series_range.h)
+};
+
 struct SessionVolume {
   std::string path;                  ///< as written in the file (relative to the session's folder)
   std::optional<RawDescriptor> raw;  ///< headerless raw files only
@@ -25,6 +31,8 @@ struct SessionVolume {
   /// The time step of a series (io/time_series.h); none: as loadVolume opens the path alone.
   std::optional<std::size_t> time;
   std::optional<std::size_t> channel;  ///< a multi-channel TIFF stack's channel
+  /// `valueRange`: a series' histogram and value range (presets, legend) per step or over all.
+  ValueRange valueRange = ValueRange::Step;
 
   /// How loadVolume reads it (raw descriptor, dataset, origin, time step; no progress callback).
   LoadOptions loadOptions() const {

@@ -6,8 +6,11 @@
 
 #include "cli/run_cli.h"
 #include "core/image.h"
+#include "core/transfer_function.h"
+#include "io/hdf5_writer.h"
 #include "io/image_io.h"
 #include "io/nrrd.h"
+#include "io/series_range.h"
 #include "io/volume_io.h"
 #include "session/session.h"
 #include "test_util.h"
@@ -127,6 +130,144 @@ TEST(CliTime, BenchSeriesStepsThroughTheStepsAskedFor) {
   const Result bad = run({"bench", "--time", "1"});
   EXPECT_NE(bad.code, 0);
   EXPECT_NE(bad.err.find("--time and --steps need --series"), std::string::npos) << bad.err;
+}
+
+TEST(CliTime, AFourDHdf5DatasetIsListedRenderedByStepAndBenchedAsTheNrrdSeries) {
+  test::TempDir dir;
+  const auto files = writeSeries(dir, 3);
+  std::vector<Volume> steps;
+  for (const auto& f : files) steps.push_back(loadVolume(f));
+  const std::string h5 = dir.file("run.h5");
+  test::Hdf5StepsLayout chunked;
+  chunked.chunk = {1, 4, 10, 12};
+  test::writeHdf5Steps(h5, "/series/density", steps, chunked);
+  test::writeHdf5Volume(h5, "/mask", steps[0], true);
+
+  Result r = run({"info", h5});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.out,
+            "run.h5: HDF5 file with 2 volume datasets (choose one with --dataset)\n"
+            "  /mask  12 x 10 x 8  uint8\n"
+            "  /series/density  12 x 10 x 8  uint8  (time, z, y, x)  3 time steps  chunked  "
+            "deflate\n");
+  r = run({"info", h5, "--json"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["datasets"][0]["time_steps"], 1);
+  EXPECT_EQ(j["datasets"][1]["time_steps"], 3);
+  r = run({"info", h5, "--dataset", "/series/density", "--time", "1", "--json"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["time"]["steps"], 3);
+  EXPECT_EQ(j["time"]["step"], 1);
+  EXPECT_EQ(j["time"]["kind"], "4D file");
+  EXPECT_EQ(j["time_steps"], 3);
+  EXPECT_EQ(j["max"].get<double>(), steps[1].maxValue());
+  r = run({"info", h5, "--dataset", "/series/density", "--time", "3"});
+  EXPECT_NE(r.code, 0);
+  EXPECT_EQ(r.err,
+            "voxplore: run.h5: time step 3 is out of range: the file holds 3 steps (0 to 2)\n");
+
+  // Step 2 renders as its NRRD, and the session keeps the dataset and the step.
+  const std::vector<std::string> common = {"--renderer", "reference", "--size",     "20x16",
+                                           "--orbit",    "20,30",     "--lighting", "diffuse"};
+  auto render = [&](std::vector<std::string> args) {
+    args.insert(args.begin(), "render");
+    args.insert(args.end(), common.begin(), common.end());
+    const Result rr = run(args);
+    EXPECT_EQ(rr.code, 0) << rr.err;
+  };
+  const std::string direct = dir.file("direct.exr"), viaH5 = dir.file("h5.exr"),
+                    again = dir.file("again.exr"), sess = dir.file("s.voxplore");
+  render({files[2], "-o", direct});
+  render({h5, "--dataset", "/series/density", "--time", "2", "--save-session", sess, "-o", viaH5});
+  EXPECT_EQ(compareImages(readImage(direct), readImage(viaH5)).maxAbs, 0.0);
+  const Session s = loadSession(sess);
+  EXPECT_EQ(s.volume.dataset, "/series/density");
+  EXPECT_EQ(s.volume.time, std::optional<std::size_t>(2));
+  r = run({"render", "--session", sess, "-o", again});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(compareImages(readImage(direct), readImage(again)).maxAbs, 0.0);
+
+  const std::string json = dir.file("bench.json");
+  r = run({"bench", "--series", h5, "--dataset", "/series/density", "--time", "1", "--size", "16",
+           "--json", json});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("run.h5: 3 steps of 12 x 10 x 8 uint8"), std::string::npos) << r.out;
+  j = nlohmann::json::parse(test::readBytes(json));
+  ASSERT_EQ(j["rows"].size(), 2u);
+  EXPECT_EQ(j["rows"][1]["step"], 2);
+  r = run({"bench", "--dataset", "/series/density"});
+  EXPECT_NE(r.code, 0);
+  EXPECT_NE(r.err.find("--dataset needs --series"), std::string::npos) << r.err;
+}
+
+TEST(CliTime, RangeOverAllStepsMapsPresetsOntoEveryStepsValuesAlsoFromASession) {
+  test::TempDir dir;
+  std::vector<std::string> files;  // ramps whose range grows with the step
+  for (int t = 0; t < 3; ++t) {
+    files.push_back(dir.file("ramp_" + std::to_string(t) + ".nrrd"));
+    writeNrrd(
+        test::makeVolume({12, 10, 8}, [t](int i, int j, int k) { return (i + j + k) * (t + 1); }),
+        files.back());
+  }
+  const SeriesRange all = seriesRange(files[0], {}, 3);
+  ASSERT_NE(all.hi, loadVolume(files[0]).maxValue());  // the steps' ranges differ
+  saveTransferFunction(preset("viridis", all.lo, all.hi), dir.file("all.json"));
+  const std::vector<std::string> common = {"--renderer", "reference", "--size",
+                                           "20x16",      "--orbit",   "20,30"};
+  auto render = [&](std::vector<std::string> args, const std::string& out) {
+    args.insert(args.begin(), "render");
+    args.insert(args.end(), common.begin(), common.end());
+    args.insert(args.end(), {"-o", out});
+    const Result r = run(args);
+    EXPECT_EQ(r.code, 0) << r.err;
+    return readImage(out);
+  };
+  const std::string sess = dir.file("s.voxplore");
+  const Image expected = render({files[0], "--tf", dir.file("all.json")}, dir.file("e.exr"));
+  const Image viaFlag = render(
+      {files[0], "--preset", "viridis", "--value-range", "all-steps", "--save-session", sess},
+      dir.file("f.exr"));
+  EXPECT_EQ(compareImages(expected, viaFlag).maxAbs, 0.0);
+  const Image perStep = render({files[0], "--preset", "viridis"}, dir.file("p.exr"));
+  EXPECT_GT(compareImages(expected, perStep).maxAbs, 0.0);
+  // The session keeps the choice; a preset given with it spans all steps again.
+  const auto j = nlohmann::json::parse(test::readBytes(sess));
+  EXPECT_EQ(j["volume"]["valueRange"], "allSteps");
+  EXPECT_EQ(
+      compareImages(expected, render({"--session", sess, "--preset", "viridis"}, dir.file("s.exr")))
+          .maxAbs,
+      0.0);
+  const Result bad = run({"render", files[0], "--value-range", "every", "-o", dir.file("x.png")});
+  EXPECT_NE(bad.code, 0);
+  EXPECT_NE(bad.err.find("--value-range = 'every', must be step or all-steps"), std::string::npos)
+      << bad.err;
+}
+
+TEST(CliTime, ASessionsValueRangeRoundTripsAndAnOldSessionHasTheStepsOwn) {
+  const char* old = R"({"format": "voxplore-session", "version": 1,
+    "volume": {"path": "four.nrrd"},
+    "transferFunction": {"opacity": [[0, 0], [1, 1]], "color": [[0, [1, 1, 1]]]},
+    "camera": {"eye": [0, 0, 5], "center": [0, 0, 0], "up": [0, 1, 0]}})";
+  nlohmann::json j = nlohmann::json::parse(old);
+  const Session s = sessionFromJson(j, "old.voxplore");
+  EXPECT_EQ(s.volume.valueRange, ValueRange::Step);
+  EXPECT_FALSE(toJson(s)["volume"].contains("valueRange"));
+  j["volume"]["valueRange"] = "allSteps";
+  const Session a = sessionFromJson(j, "a.voxplore");
+  EXPECT_EQ(a.volume.valueRange, ValueRange::AllSteps);
+  EXPECT_TRUE(a.warnings.empty());
+  EXPECT_EQ(toJson(a)["volume"]["valueRange"], "allSteps");
+  EXPECT_EQ(sessionFromJson(toJson(a), "again").volume.valueRange, ValueRange::AllSteps);
+  j["volume"]["valueRange"] = "step";
+  EXPECT_EQ(sessionFromJson(j, "s.voxplore").volume.valueRange, ValueRange::Step);
+  for (const nlohmann::json& bad : {nlohmann::json("all"), nlohmann::json(true)}) {
+    j["volume"]["valueRange"] = bad;
+    test::expectErrorContaining(
+        [&] { sessionFromJson(j, "bad.voxplore"); },
+        {"bad.voxplore: volume.valueRange must be \"step\" or \"allSteps\""});
+  }
 }
 
 TEST(CliTime, ASessionsTimeRoundTripsAndAnOldSessionHasNone) {

@@ -1,6 +1,8 @@
 // A time series in the real window: the time bar shown for a series only, the slider's step
 // loaded in the background and shown (the image is the new step's), the session keeping the
-// step and reopening at it, and play/pause stepping on.
+// step and reopening at it, play/pause stepping on, and the histogram over all steps.
+#include <QCheckBox>
+#include <QPushButton>
 #include <QSlider>
 #include <QTemporaryDir>
 #include <QToolButton>
@@ -12,6 +14,7 @@
 #include "io/nrrd.h"
 #include "io/volume_io.h"
 #include "session/session.h"
+#include "tf_editor.h"
 #include "time_bar.h"
 
 using namespace voxplore;
@@ -89,6 +92,74 @@ class TimeTests : public QObject {
     QCOMPARE(shown.at(0).first().toInt(), 1);
     QCOMPARE(shown.at(1).first().toInt(), 2);
     QCOMPARE(shown.at(2).first().toInt(), 0);
+  }
+
+  void rangeOverAllStepsGivesTheHistogramOfEveryStepAndTheSessionKeepsIt() {
+    QTemporaryDir dir;
+    const QString first = writeSeries(dir);
+    double hi = 0;
+    std::uint64_t voxels = 0;
+    for (int t = 0; t < 3; ++t) {
+      const Volume v = loadVolume(dir.filePath(QString("step_%1.nrrd").arg(t)).toStdString());
+      hi = std::max(hi, v.maxValue());
+      voxels += std::uint64_t(v.voxelCount());
+    }
+    MainWindow w;
+    QVERIFY(test::showWindow(w, 1000, 760));
+    test::openAndConverge(w, first);
+    const double stepHi = w.volume()->maxValue();
+    QVERIFY(stepHi < hi);  // step 0's range is not the series'
+    QCOMPARE(w.tfEditor()->histogram().hi, stepHi);
+    QVERIFY(!w.timeBar()->allSteps());
+
+    // The user ticks "Range over all steps": every step is read in the background.
+    QCOMPARE(w.timeBar()->allStepsBox()->text(), QString("Range over all steps"));
+    w.timeBar()->allStepsBox()->click();
+    QCOMPARE(w.session().volume.valueRange, ValueRange::AllSteps);
+    QVERIFY(w.isWindowModified());
+    QTRY_VERIFY_WITH_TIMEOUT(!w.computingSeriesRange(), 60000);
+    QCOMPARE(w.tfEditor()->histogram().hi, hi);
+    std::uint64_t counted = 0;
+    for (auto c : w.tfEditor()->histogram().counts) counted += c;
+    QCOMPARE(counted, voxels);
+    QCOMPARE(w.valueSpan().second, hi);
+
+    // Another step keeps the histogram of all steps.
+    QSignalSpy shown(&w, &MainWindow::timeStepShown);
+    w.timeBar()->slider()->setValue(1);
+    QTRY_VERIFY_WITH_TIMEOUT(shown.count() == 1, 60000);
+    QCOMPARE(w.tfEditor()->histogram().hi, hi);
+
+    // Saved and reopened: the box is ticked and the histogram is all steps' again.
+    const QString session = dir.filePath("all.voxplore");
+    QVERIFY(w.saveSessionTo(session));
+    QCOMPARE(loadSession(session.toStdString()).volume.valueRange, ValueRange::AllSteps);
+    MainWindow again;
+    QVERIFY(test::showWindow(again, 1000, 760));
+    test::openAndConverge(again, session);
+    QVERIFY(again.timeBar()->allSteps());
+    QTRY_VERIFY_WITH_TIMEOUT(!again.computingSeriesRange(), 60000);
+    QCOMPARE(again.tfEditor()->histogram().hi, hi);
+
+    // Unticked: the step shown's own histogram.
+    w.timeBar()->allStepsBox()->click();
+    QCOMPARE(w.session().volume.valueRange, ValueRange::Step);
+    QCOMPARE(w.tfEditor()->histogram().hi, w.volume()->maxValue());
+
+    // In another window the computation is cancelled from the status bar: the step's range.
+    MainWindow third;
+    QVERIFY(test::showWindow(third, 1000, 760));
+    test::openAndConverge(third, first);
+    third.timeBar()->allStepsBox()->click();
+    QVERIFY(third.computingSeriesRange());
+    auto* cancel = third.findChild<QPushButton*>("cancelLoad");
+    QVERIFY(cancel && cancel->isVisibleTo(&third));
+    cancel->click();
+    QVERIFY(!third.computingSeriesRange());
+    QVERIFY(!third.timeBar()->allSteps());
+    QCOMPARE(third.session().volume.valueRange, ValueRange::Step);
+    QCOMPARE(third.statusMessage(), QString("Range over all steps cancelled"));
+    QCOMPARE(third.tfEditor()->histogram().hi, stepHi);
   }
 
   void aSingleVolumeHasNoTimeBar() {

@@ -150,6 +150,10 @@ void writeDicom(const std::string& path, const DicomSpec& s) {
   putText(ds, 0x0020, 0x000e, gdcm::VR::UI, s.seriesUid);
   putText(ds, 0x0020, 0x0011, gdcm::VR::IS, std::to_string(s.seriesNumber));
   putText(ds, 0x0020, 0x0013, gdcm::VR::IS, std::to_string(s.instanceNumber));
+  if (s.temporalPosition)
+    putText(ds, 0x0020, 0x0100, gdcm::VR::IS, std::to_string(*s.temporalPosition));
+  if (s.temporalPositions)
+    putText(ds, 0x0020, 0x0105, gdcm::VR::IS, std::to_string(*s.temporalPositions));
   putUS(ds, 0x0028, 0x0002, 1);
   putText(ds, 0x0028, 0x0004, gdcm::VR::CS, s.photometric);
   if (multi || !s.framesText.empty())

@@ -38,6 +38,8 @@ struct DicomSpec {
   std::string seriesDescription = "test series";
   int seriesNumber = 1;
   int instanceNumber = 1;
+  std::optional<int> temporalPosition;   ///< TemporalPositionIdentifier (0020,0100)
+  std::optional<int> temporalPositions;  ///< NumberOfTemporalPositions (0020,0105)
   std::string photometric = "MONOCHROME2";
   std::string rowsText;          ///< when not empty: Rows written as this number instead
   std::string columnsText;       ///< when not empty: Columns written as this number instead

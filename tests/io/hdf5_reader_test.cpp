@@ -464,7 +464,7 @@ TEST_F(Hdf5Reader, Rank2DatasetIsRefused) {
     f.dataset("/a", H5T_STD_U8LE, {3, 4}, H5T_NATIVE_UINT8, flat.data());
   }
   EXPECT_EQ(errorOf([&] { voxplore::readHdf5(path, "/a"); }),
-            "rank2.h5: dataset /a has rank 2, must be 3");
+            "rank2.h5: dataset /a has rank 2, must be 3 (or 4 with time first)");
 }
 
 TEST_F(Hdf5Reader, StringDatasetIsRefused) {
