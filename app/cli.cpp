@@ -58,7 +58,8 @@ const char* kUsage =
     "\n"
     "With no command, opens the desktop application on the built-in sample volume; with a\n"
     "FILE (a volume or a .voxplore session), opens it; a headerless raw file opens with its\n"
-    "layout, 'voxplore FILE.raw --raw DIMS:TYPE[:SPACING]', or asks for it in a dialog.\n"
+    "layout, 'voxplore FILE.raw --raw DIMS:TYPE[:SPACING]', or asks for it in a dialog;\n"
+    "'voxplore FILE.tif --channel N' opens a multi-channel TIFF stack's channel N.\n"
     "Run 'voxplore COMMAND --help' for a command's options. --version prints the version.\n"
     "--memory-budget SIZE (any command, e.g. 8G) refuses volumes that need more memory\n"
     "(default: 80% of physical memory).\n";

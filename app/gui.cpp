@@ -116,6 +116,7 @@ int runGui(int argc, char** argv, const std::vector<std::string>& argsIn) {
   int viewW = 0, viewH = 0;
   std::optional<RawDescriptor> raw;
   QString series;
+  std::optional<std::size_t> channel;
   for (std::size_t i = 0; i < argsIn.size(); ++i) {
     if (argsIn[i] == "--series") {
       if (i + 1 >= argsIn.size()) {
@@ -123,6 +124,15 @@ int runGui(int argc, char** argv, const std::vector<std::string>& argsIn) {
         return 2;
       }
       series = QString::fromStdString(argsIn[++i]);
+    } else if (argsIn[i] == "--channel") {
+      const auto c = i + 1 < argsIn.size() ? parseInt64(argsIn[i + 1]) : std::nullopt;
+      if (!c || *c < 0 || *c > 4095) {
+        std::cerr << "voxplore: --channel needs a channel number from 0 to 4095 (a "
+                     "multi-channel TIFF's; voxplore info FILE lists them)\n";
+        return 2;
+      }
+      channel = std::size_t(*c);
+      ++i;
     } else if (argsIn[i] == "--raw") {
       if (i + 1 >= argsIn.size()) {
         std::cerr << "voxplore: --raw needs DIMS:TYPE[:SPACING], e.g. "
@@ -156,6 +166,10 @@ int runGui(int argc, char** argv, const std::vector<std::string>& argsIn) {
     std::cerr << "voxplore: give one FILE to open, or a command (see voxplore --help)\n";
     return 2;
   }
+  if (channel && args.empty()) {
+    std::cerr << "voxplore: --channel picks a channel of a FILE: give the TIFF stack to open\n";
+    return 2;
+  }
   if (raw && args.empty()) {
     std::cerr << "voxplore: --raw describes a FILE: give the raw file to open with it\n";
     return 2;
@@ -177,9 +191,9 @@ int runGui(int argc, char** argv, const std::vector<std::string>& argsIn) {
   if (viewW > 0) window.view()->setFixedSize(viewW, viewH);
   window.show();
   const QString path = args.empty() ? QString(kBuiltinSamplePath) : QString::fromStdString(args[0]);
-  QTimer::singleShot(0, &window, [&window, path, raw, series] {
-    if (raw)
-      window.openVolume(path, {}, raw);  // the layout given: no dialog
+  QTimer::singleShot(0, &window, [&window, path, raw, series, channel] {
+    if (raw || channel)
+      window.openVolume(path, {}, raw, channel);  // the layout or channel given: no dialog
     else
       window.openPath(path, series);  // a DICOM series, when given
   });

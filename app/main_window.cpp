@@ -419,7 +419,8 @@ void MainWindow::askRawLayout(const QString& path) {
 }
 
 void MainWindow::openVolume(const QString& path, const QString& dataset,
-                            const std::optional<RawDescriptor>& raw) {
+                            const std::optional<RawDescriptor>& raw,
+                            std::optional<std::size_t> channel) {
   PendingLoad load;
   load.path = path;
   load.volume.path = path == kBuiltinSamplePath ? path.toStdString()
@@ -437,6 +438,7 @@ void MainWindow::openVolume(const QString& path, const QString& dataset,
     return;
   }
   load.volume.raw = raw;
+  load.volume.channel = channel;
   // The layout (typed in the import dialog, or given on the command line) is offered when the
   // file is opened again; remembered now, so the user's typing stays when the load fails.
   if (raw) rememberRawLayout(path, *raw);

@@ -76,9 +76,11 @@ class MainWindow : public QMainWindow {
   /// layout when it has no header format, then loads the volume or session in the background.
   void openPath(const QString& path, const QString& dataset = {});
   /// Loads a volume file (or the built-in sample, kBuiltinSamplePath) in the background, as
-  /// given, asking nothing; `dataset` names an HDF5 file's dataset, `raw` a raw file's layout.
+  /// given, asking nothing; `dataset` names an HDF5 file's dataset, `raw` a raw file's layout,
+  /// `channel` a multi-channel TIFF stack's channel.
   void openVolume(const QString& path, const QString& dataset = {},
-                  const std::optional<RawDescriptor>& raw = std::nullopt);
+                  const std::optional<RawDescriptor>& raw = std::nullopt,
+                  std::optional<std::size_t> channel = std::nullopt);
   /// Loads a session file, asking nothing; a broken or newer file is refused and the current
   /// session kept.
   void openSession(const QString& path);

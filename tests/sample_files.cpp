@@ -326,4 +326,27 @@ std::vector<SampleFile> sampleFiles(const std::filesystem::path& scratch) {
   return s;
 }
 
+void writeChannelTiff(const std::string& path, int channels) {
+  const int w = 5, h = 4, d = 3;
+  auto out = OIIO::ImageOutput::create(path);
+  if (!out) throw std::runtime_error("channel TIFF: " + OIIO::geterror());
+  OIIO::ImageSpec spec(w, h, 1, OIIO::TypeDesc::UINT16);
+  const std::string xml =
+      "<?xml version=\"1.0\"?><OME><Image><Pixels DimensionOrder=\"XYCZT\" SizeX=\"5\" "
+      "SizeY=\"4\" SizeZ=\"3\" SizeC=\"" +
+      std::to_string(channels) + "\" SizeT=\"1\"></Pixels></Image></OME>";
+  for (int z = 0; z < d; ++z)
+    for (int c = 0; c < channels; ++c) {
+      const bool first = z == 0 && c == 0;
+      if (first) spec.attribute("ImageDescription", xml);
+      if (!first) spec.erase_attribute("ImageDescription");
+      std::vector<std::uint16_t> px;
+      for (int i = 0; i < w * h; ++i) px.push_back(std::uint16_t(1000 * c + 100 * z + i));
+      const auto mode = first ? OIIO::ImageOutput::Create : OIIO::ImageOutput::AppendSubimage;
+      if (!out->open(path, spec, mode) || !out->write_image(OIIO::TypeDesc::UINT16, px.data()))
+        throw std::runtime_error("channel TIFF: " + out->geterror());
+    }
+  out->close();
+}
+
 }  // namespace voxplore::test

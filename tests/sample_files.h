@@ -27,6 +27,10 @@ struct SampleFile {
 /// packed 4D series) and NetCDF-4 (deflate, chunked).
 std::vector<SampleFile> sampleFiles(const std::filesystem::path& scratch);
 
+/// Writes an OME-TIFF of `channels` channels (DimensionOrder XYCZT) of 5 x 4 x 3 uint16 voxels:
+/// channel c's voxels are 1000 c + 100 z + the pixel's index.
+void writeChannelTiff(const std::string& path, int channels);
+
 /// Gzip-compresses bytes (a .gz member).
 std::string gzipBytes(const std::string& bytes);
 

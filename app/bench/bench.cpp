@@ -49,8 +49,8 @@ const char* kBenchHelp =
     "       voxplore bench --accuracy [--scene NAMES] [--session S.voxplore] [--out DIR] ...\n"
     "       voxplore bench --quadrature [--scene NAMES] [--session S.voxplore] [--size N]\n"
     "                      [--reference-step S]\n"
-    "       voxplore bench --series PATH|generate [--dataset NAME] [--time T] [--steps N]\n"
-    "                      [--size N] [--json F]\n"
+    "       voxplore bench --series PATH|generate [--dataset NAME] [--channel N] [--time T]\n"
+    "                      [--steps N] [--size N] [--json F]\n"
     "\n"
     "Benchmarks the fast renderer on standard scenes and prints markdown tables:\n"
     "  per scene   median and min ms per frame over N orbit views (each view at every size\n"
@@ -96,7 +96,8 @@ const char* kBenchHelp =
     "--series: steps through a time series (numbered files, a folder of them or a 4D file; or\n"
     "'generate': N turbulence 256^3 steps written to a temporary folder) from step T (default\n"
     "0), N steps (default 8), as the window does (--dataset: the HDF5 dataset or NetCDF\n"
-    "variable of a file holding several), and prints per step the time from request\n"
+    "variable of a file holding several; --channel: a multi-channel (OME-)TIFF stack's\n"
+    "channel), and prints per step the time from request\n"
     "to the first full frame at --size (default 512): load, histogram, BVH, frame; the target\n"
     "is 500 ms a step.\n";
 
@@ -759,7 +760,7 @@ int cmdBench(const std::vector<std::string>& argv, std::ostream& out, std::ostre
   Args args(argv, "bench",
             {"--scene", "--size", "--views", "--threads", "--data", "--json", "--csv", "--out",
              "--session", "--reference-step", "--leaf-sizes", "--crop", "--clip-plane", "--series",
-             "--steps", "--time", "--dataset"},
+             "--steps", "--time", "--dataset", "--channel"},
             {"--no-paper", "--no-accuracy", "--no-leaf-sizes", "--accuracy", "--quadrature"});
   if (!args.positional().empty())
     fail("voxplore bench: takes no positional arguments (see voxplore bench --help)");
@@ -769,7 +770,8 @@ int cmdBench(const std::vector<std::string>& argv, std::ostream& out, std::ostre
   }
   if (args.has("--time") || args.has("--steps"))
     fail("voxplore bench: --time and --steps need --series");
-  if (args.has("--dataset")) fail("voxplore bench: --dataset needs --series");
+  if (args.has("--dataset") || args.has("--channel"))
+    fail("voxplore bench: --dataset and --channel need --series");
   const bool accuracyReport = args.has("--accuracy");
   const bool quadratureStudyWanted = args.has("--quadrature");
   if (accuracyReport && quadratureStudyWanted)

@@ -68,10 +68,12 @@ int seriesBench(const Args& args, std::ostream& out, std::ostream& err) {
     generated = std::make_unique<GeneratedSeries>(steps, 256, err);
     path = generated->folder.string();
   }
-  // The variable or dataset of a file that holds several (HDF5, NetCDF), as info and render
-  // take it.
+  // The variable or dataset of a file that holds several (HDF5, NetCDF) and the channel of a
+  // multi-channel TIFF stack, as info and render take them.
   LoadOptions base;
   base.dataset = args.get("--dataset");
+  if (args.has("--channel"))
+    base.channel = static_cast<std::size_t>(args.integer("--channel", 0, 0, 4095));
   const TimeSeriesInfo info = describeTimeSeries(path, base);
   const std::size_t first = timeOption(args).value_or(0);
   if (first >= info.steps)

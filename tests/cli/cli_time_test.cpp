@@ -12,6 +12,7 @@
 #include "io/nrrd.h"
 #include "io/series_range.h"
 #include "io/volume_io.h"
+#include "sample_files.h"
 #include "session/session.h"
 #include "test_util.h"
 
@@ -199,7 +200,24 @@ TEST(CliTime, AFourDHdf5DatasetIsListedRenderedByStepAndBenchedAsTheNrrdSeries) 
   EXPECT_EQ(j["rows"][1]["step"], 2);
   r = run({"bench", "--dataset", "/series/density"});
   EXPECT_NE(r.code, 0);
-  EXPECT_NE(r.err.find("--dataset needs --series"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("--dataset and --channel need --series"), std::string::npos) << r.err;
+}
+
+TEST(CliTime, BenchSeriesReadsTheChannelAsked) {
+  test::TempDir dir;
+  const std::string tif = dir.file("cells.ome.tif");
+  test::writeChannelTiff(tif, 2);
+  const std::string json = dir.file("bench.json");
+  Result r = run(
+      {"bench", "--series", tif, "--channel", "1", "--steps", "1", "--size", "16", "--json", json});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("cells.ome.tif: 1 steps of 5 x 4 x 3 uint16"), std::string::npos) << r.out;
+  // The channel reaches the reader: one it does not have is refused as info refuses it.
+  const Result info = run({"info", tif, "--channel", "2"});
+  ASSERT_NE(info.code, 0);
+  r = run({"bench", "--series", tif, "--channel", "2", "--steps", "1", "--size", "16"});
+  EXPECT_NE(r.code, 0);
+  EXPECT_EQ(r.err, info.err);
 }
 
 TEST(CliTime, RangeOverAllStepsMapsPresetsOntoEveryStepsValuesAlsoFromASession) {

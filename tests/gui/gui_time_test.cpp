@@ -13,6 +13,7 @@
 #include "gui_tests.h"
 #include "io/nrrd.h"
 #include "io/volume_io.h"
+#include "sample_files.h"
 #include "session/session.h"
 #include "tf_editor.h"
 #include "time_bar.h"
@@ -160,6 +161,19 @@ class TimeTests : public QObject {
     QCOMPARE(third.session().volume.valueRange, ValueRange::Step);
     QCOMPARE(third.statusMessage(), QString("Range over all steps cancelled"));
     QCOMPARE(third.tfEditor()->histogram().hi, stepHi);
+  }
+
+  void theCommandLinesChannelOpensThatChannel() {
+    QTemporaryDir dir;
+    const QString tif = dir.filePath("cells.ome.tif");
+    test::writeChannelTiff(tif.toStdString(), 2);
+    MainWindow w;
+    QVERIFY(test::showWindow(w, 800, 600));
+    QSignalSpy loaded(&w, &MainWindow::volumeLoaded);
+    w.openVolume(tif, {}, std::nullopt, 1);  // what 'voxplore cells.ome.tif --channel 1' does
+    QTRY_VERIFY_WITH_TIMEOUT(loaded.count() == 1, 60000);
+    QCOMPARE(w.volume()->at(0, 0, 0), 1000.0);  // channel 1's first voxel
+    QCOMPARE(w.session().volume.channel, std::optional<std::size_t>(1));
   }
 
   void aSingleVolumeHasNoTimeBar() {

@@ -53,3 +53,14 @@ execute_process(COMMAND ${env} ${VOXPLORE} --raw 32x32x32:uint8 RESULT_VARIABLE 
 if(NOT rc EQUAL 2 OR NOT err MATCHES "give the raw file")
   message(FATAL_ERROR "--raw without a file was not refused clearly (${rc}): ${err}")
 endif()
+
+# --channel without a number, or without a file, is refused before the window opens.
+execute_process(COMMAND ${env} ${VOXPLORE} ${WORK}/scan.raw --channel x
+                RESULT_VARIABLE rc ERROR_VARIABLE err)
+if(NOT rc EQUAL 2 OR NOT err MATCHES "--channel needs a channel number from 0 to 4095")
+  message(FATAL_ERROR "a bad --channel was not refused clearly (${rc}): ${err}")
+endif()
+execute_process(COMMAND ${env} ${VOXPLORE} --channel 1 RESULT_VARIABLE rc ERROR_VARIABLE err)
+if(NOT rc EQUAL 2 OR NOT err MATCHES "give the TIFF stack to open")
+  message(FATAL_ERROR "--channel without a file was not refused clearly (${rc}): ${err}")
+endif()
