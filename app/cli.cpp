@@ -24,6 +24,8 @@
 #include "io/file_util.h"
 #include "io/image_io.h"
 #include "io/procedural_nrrd.h"
+#include "io/series_range.h"
+#include "io/time_series.h"
 #include "io/volume_io.h"
 #include "kernels/dispatch.h"
 #include "kernels/march.h"
@@ -54,7 +56,8 @@ const char* kUsage =
     "\n"
     "With no command, opens the desktop application on the built-in sample volume; with a\n"
     "FILE (a volume or a .voxplore session), opens it; a headerless raw file opens with its\n"
-    "layout, 'voxplore FILE.raw --raw DIMS:TYPE[:SPACING]', or asks for it in a dialog.\n"
+    "layout, 'voxplore FILE.raw --raw DIMS:TYPE[:SPACING]', or asks for it in a dialog;\n"
+    "'voxplore FILE.tif --channel N' opens a multi-channel TIFF stack's channel N.\n"
     "Run 'voxplore COMMAND --help' for a command's options. --version prints the version.\n"
     "--memory-budget SIZE (any command, e.g. 8G) refuses volumes that need more memory\n"
     "(default: 80% of physical memory).\n";
@@ -70,8 +73,12 @@ const char* kRenderHelp =
     "  --dataset /path            HDF5 dataset (VTK: the array's name; NetCDF: the variable)\n"
     "  --series UID|N             DICOM series: SeriesInstanceUID or index (voxplore info)\n"
     "  --time T                   time step T of a series (numbered files, a folder of them,\n"
-    "                             or a 4D file; default: the file given, or step 0)\n"
+    "                             a 4D file or a DICOM series with temporal positions;\n"
+    "                             default: the file given, or step 0)\n"
     "  --channel N                a multi-channel (OME-)TIFF stack's channel (default 0)\n"
+    "  --value-range step|all-steps   the values a series' presets, default transfer function\n"
+    "                             and --slice windows span: the step's (default) or all steps'\n"
+    "                             (every step read once more, one at a time; kept by sessions)\n"
     "  --tf TF.json | --preset NAME   transfer function (presets: ct-bone, ct-skin-bone,\n"
     "                             mri-brain, grayscale, cool-warm, viridis)\n"
     "  --size WxH                 image size (default 512x512)\n"
@@ -194,19 +201,20 @@ Args renderArgs(const std::vector<std::string>& argv) {
                "--slice",
                "--slice-color",
                "--time",
-               "--channel"},
+               "--channel",
+               "--value-range"},
               {"--stats", "--transparent", "--pre-integration", "--no-bvh", "--capped"});
 }
 
 RenderCommandOptions applyRenderOptions(const Args& args, const Volume& volume, bool fromSession,
-                                        Session& session) {
+                                        Session& session, std::optional<ValueSpan> span) {
   FrameParams& f = session.frame;
+  const ValueSpan values = span.value_or(ValueSpan{volume.minValue(), volume.maxValue()});
   if (args.has("--size")) parseSize(args.get("--size"), "--size", &f.width, &f.height);
   if (args.has("--tf")) f.tf = loadTransferFunction(args.get("--tf"));
-  if (args.has("--preset"))
-    f.tf = preset(args.get("--preset"), volume.minValue(), volume.maxValue());
+  if (args.has("--preset")) f.tf = preset(args.get("--preset"), values.lo, values.hi);
   if (!fromSession && !args.has("--tf") && !args.has("--preset"))
-    f.tf = defaultTransferFunction(volume);
+    f.tf = defaultTransferFunction(volume, values.lo, values.hi);
   if (args.has("--projection")) {
     const std::string p = args.get("--projection");
     if (p != "perspective" && p != "orthographic")
@@ -257,7 +265,7 @@ RenderCommandOptions applyRenderOptions(const Args& args, const Volume& volume, 
   if (args.has("--threads")) f.threads = args.integer("--threads", 0, 0, 1024);
   applyClipOptions(args, f.clip);
   if (args.has("--capped")) f.clip.capped = true;
-  applySliceOptions(args, volume, f.slices);
+  applySliceOptions(args, values.lo, values.hi, f.slices);
   if (args.has("--mode")) f.mode = parseRenderMode(args.get("--mode"), "--mode");
   if (args.has("--iso")) {
     f.iso.value = args.number("--iso", 0);
@@ -385,6 +393,12 @@ int cmdRender(const std::vector<std::string>& argv, std::ostream& out, std::ostr
   if (args.has("--time")) session.volume.time = timeOption(args);
   if (args.has("--channel"))
     session.volume.channel = static_cast<std::size_t>(args.integer("--channel", 0, 0, 4095));
+  if (args.has("--value-range")) {
+    const std::string r = args.get("--value-range");
+    if (r != "step" && r != "all-steps")
+      fail("--value-range = '", r, "', must be step or all-steps");
+    session.volume.valueRange = r == "step" ? ValueRange::Step : ValueRange::AllSteps;
+  }
 
   // Load.
   const auto tLoad = Clock::now();
@@ -398,7 +412,19 @@ int cmdRender(const std::vector<std::string>& argv, std::ostream& out, std::ostr
   const double loadMs = msSince(tLoad);
   for (const auto& n : volume.notes()) err << "note: " << n << "\n";
 
-  const RenderCommandOptions options = applyRenderOptions(args, volume, fromSession, session);
+  // A series' range over all its steps, as the window's "Range over all steps" computes it.
+  std::optional<ValueSpan> span;
+  if (session.volume.valueRange == ValueRange::AllSteps) {
+    LoadOptions all = session.volume.loadOptions();
+    all.time.reset();
+    const TimeSeriesInfo series = describeTimeSeries(volumePath, all);
+    if (series.steps > 1) {
+      ProgressBar bar("range over all steps");
+      const SeriesRange r = seriesRange(volumePath, all, series.steps, bar.callback());
+      span = ValueSpan{r.lo, r.hi};
+    }
+  }
+  const RenderCommandOptions options = applyRenderOptions(args, volume, fromSession, session, span);
   const FrameParams& f = session.frame;
   const int repeat = options.repeat;
   const int leafSize = options.leafSize;

@@ -31,11 +31,13 @@ const char* kInfoHelp =
     "\n"
     "Prints dims, voxel type, spacing, origin, value range, NaN count, memory, compression, the\n"
     "data files a header names, the orientation, and a histogram summary. For an\n"
-    "HDF5 file without --dataset, lists its 3D datasets, and for a NetCDF file its 3D and 4D\n"
-    "variables with their time steps; for a VTK file, its encoding and arrays. For DICOM (a\n"
+    "HDF5 file without --dataset, lists its 3D and 4D (time, z, y, x) datasets, and for a NetCDF\n"
+    "file its 3D and 4D variables, with their time steps; for a VTK file, its encoding and\n"
+    "arrays. For DICOM (a\n"
     "folder, DICOMDIR or one file of a series) with several series and no --series, lists them\n"
     "(patient, study, description, modality, dims, slices, orientation). For a time series\n"
-    "(numbered files such as step_0000.nrrd, a folder of them, or a 4D file), the step count\n"
+    "(numbered files such as step_0000.nrrd, a folder of them, a 4D file, or a DICOM series\n"
+    "with temporal positions), the step count\n"
     "and pattern; every step must match step 0's dims, type and spacing.\n"
     "  --raw 256x256x108:int16le:0.957,0.957,1.5   describe a headerless raw file\n"
     "  --dataset /group/name                        the HDF5 dataset (VTK: array; NetCDF:\n"
@@ -151,20 +153,30 @@ int cmdInfo(const std::vector<std::string>& argv, std::ostream& out) {
       for (const auto& d : list)
         j["datasets"].push_back({{"path", d.path},
                                  {"dims", {d.dims[0], d.dims[1], d.dims[2]}},
+                                 {"time_steps", d.timeSteps},
                                  {"type", d.type},
                                  {"chunked", d.chunked},
                                  {"compression", d.compression}});
       out << j.dump(2) << "\n";
     } else {
+      const bool any4d = std::any_of(list.begin(), list.end(),
+                                     [](const Hdf5DatasetInfo& d) { return d.rank == 4; });
       if (list.empty())
-        out << baseName(path) << ": HDF5 file with no 3D numeric dataset to open as a volume\n";
+        out << baseName(path)
+            << ": HDF5 file with no volume dataset (a numeric dataset of 3 dimensions, z, y and "
+               "x, or 4 with time first)\n";
       else
-        out << baseName(path) << ": HDF5 file with " << list.size() << " 3D dataset"
-            << (list.size() == 1 ? "" : "s") << " (choose one with --dataset)\n";
+        out << baseName(path) << ": HDF5 file with " << list.size()
+            << (any4d ? " volume dataset" : " 3D dataset") << (list.size() == 1 ? "" : "s")
+            << " (choose one with --dataset)\n";
       for (const auto& d : list)
         out << "  " << d.path << "  " << d.dims[0] << " x " << d.dims[1] << " x " << d.dims[2]
-            << "  " << d.type << (d.chunked ? "  chunked" : "")
-            << (d.compression.empty() ? "" : "  " + d.compression) << "\n";
+            << "  " << d.type
+            << (d.rank == 4 ? format("  (time, z, y, x)  ", d.timeSteps, " time step",
+                                     d.timeSteps == 1 ? "" : "s")
+                            : "")
+            << (d.chunked ? "  chunked" : "") << (d.compression.empty() ? "" : "  " + d.compression)
+            << "\n";
     }
     return 0;
   }

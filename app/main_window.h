@@ -12,11 +12,15 @@
 #include <QTimer>
 #include <array>
 #include <functional>
+#include <map>
 #include <memory>
 #include <optional>
+#include <string>
+#include <utility>
 #include <vector>
 
 #include "bvh/bvh.h"
+#include "io/series_range.h"
 #include "render/progressive.h"
 #include "session/session.h"
 #include "slice_view.h"
@@ -77,9 +81,11 @@ class MainWindow : public QMainWindow {
   /// layout when it has no header format, then loads the volume or session in the background.
   void openPath(const QString& path, const QString& dataset = {});
   /// Loads a volume file (or the built-in sample, kBuiltinSamplePath) in the background, as
-  /// given, asking nothing; `dataset` names an HDF5 file's dataset, `raw` a raw file's layout.
+  /// given, asking nothing; `dataset` names an HDF5 file's dataset, `raw` a raw file's layout,
+  /// `channel` a multi-channel TIFF stack's channel.
   void openVolume(const QString& path, const QString& dataset = {},
-                  const std::optional<RawDescriptor>& raw = std::nullopt);
+                  const std::optional<RawDescriptor>& raw = std::nullopt,
+                  std::optional<std::size_t> channel = std::nullopt);
   /// Loads a session file, asking nothing; a broken or newer file is refused and the current
   /// session kept.
   void openSession(const QString& path);
@@ -192,6 +198,14 @@ class MainWindow : public QMainWindow {
   /// Shows step t of the series: loaded and its BVH built in the background while the step
   /// before stays on screen; the session keeps t (and is modified). timeStepShown follows.
   void setTimeStep(std::size_t t);
+  /// "Range over all steps": the histogram and the value range (presets, iso value, legend) of
+  /// all the series' steps, computed in the background once per series (progress and Cancel in
+  /// the status bar), or (off) of the step shown. The session keeps the choice.
+  void setRangeOverAllSteps(bool on);
+  /// The values the histogram, presets, iso value and legend span now.
+  std::pair<double, double> valueSpan() const;
+  /// The all-steps range is being computed.
+  bool computingSeriesRange() const { return bool(rangeJob_); }
 
  signals:
   void volumeLoaded();
@@ -338,6 +352,19 @@ class MainWindow : public QMainWindow {
   void showSeries(const QString& path, const LoadedVolume& r);  ///< a load's series, if any
   void stepLoaded(const LoadedStep& r);
   void timeStepAfterRebuild();  ///< the slider's step follows once a BVH rebuild ends
+  /// The all-steps range of the series shown, when it is chosen and known; else null.
+  const SeriesRange* allStepsRange() const;
+  std::string seriesKey() const;       ///< the series shown, as seriesRanges_ knows it
+  void startSeriesRange();             ///< computes the all-steps range in the background
+  void cancelSeriesRange();            ///< drops the computation in flight, if any (no message)
+  void cancelSeriesRangeAsked();       ///< the status bar's Cancel: the step's range again
+  double seriesRangeProgress() const;  ///< its progress, 0 to 1
+  /// The histogram and value range follow the choice: all steps' when known, else the step's.
+  void showValueRange();
+  struct RangeJob;
+  std::shared_ptr<RangeJob> rangeJob_;
+  std::map<std::string, SeriesRange> seriesRanges_;  ///< per series, computed once
+  QString seriesPath_;                               ///< the series shown
   widgets::TimeBar* timeBar_ = nullptr;
   QToolBar* timeToolBar_ = nullptr;
   StepLoader* steps_ = nullptr;
