@@ -12,6 +12,9 @@ option(VOXPLORE_BUILD_TESTS "Build the tests" ON)
 option(VOXPLORE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(VOXPLORE_TSAN "Build with ThreadSanitizer" OFF)
 option(VOXPLORE_FUZZ "Build the fuzz targets as libFuzzer binaries (clang; preset fuzz)" OFF)
+option(VOXPLORE_FUZZ_PLAIN_KERNELS
+       "Compile the Highway kernels for the baseline target only and without sanitizers (preset fuzz)"
+       OFF)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)

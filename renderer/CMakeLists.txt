@@ -90,3 +90,16 @@ set_source_files_properties(kernels/ray_setup.cpp kernels/ray_setup_simd.cpp
                             kernels/leaf_spans_scalar.cpp kernels/leaf_spans_simd.cpp
                             kernels/march_scalar.cpp kernels/march_simd.cpp kernels/project_simd.cpp
                             PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
+# The fuzz build (VOXPLORE_FUZZ_PLAIN_KERNELS): the fuzzers exercise the readers and the option
+# parsing, not the per-ISA kernels, yet clang with ASan, UBSan and coverage takes longer over the
+# Highway kernels than over all the rest together (the baseline target alone, Highway's EMU128
+# emulation on plain x86-64, is the slowest of them to instrument). So there the kernels are built
+# for that one target (HWY_COMPILE_ONLY_STATIC, in every file that includes Highway, so that the
+# dispatch tables and SupportedAndGeneratedTargets() agree: dispatch has the one entry, the SIMD
+# target reported is EMU128) and without instrumentation; faults in the rest stay caught.
+if(VOXPLORE_FUZZ_PLAIN_KERNELS)
+  target_compile_definitions(voxplore_renderer PRIVATE HWY_COMPILE_ONLY_STATIC=1)
+  set_property(SOURCE kernels/march_simd.cpp kernels/project_simd.cpp kernels/ray_setup_simd.cpp
+                      kernels/leaf_spans_simd.cpp
+               APPEND PROPERTY COMPILE_OPTIONS -fno-sanitize=address,undefined,fuzzer-no-link)
+endif()
