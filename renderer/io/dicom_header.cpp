@@ -7,6 +7,7 @@
 #include <gdcmTrace.h>
 #include <gdcmTransferSyntax.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -224,6 +225,33 @@ void checkPixelModule(const gdcm::DataSet& ds, FileHeader& h) {
     fail(w, ": PixelRepresentation (0028,0103) = ", h.pixelRepresentation, ", must be 0 or 1");
 }
 
+/// Uncompressed pixel data must all be in the file: GDCM pads a value the file ends inside (a
+/// truncated file) and would make a silently wrong volume of it. `fileBytes` is the file's size.
+void checkPixelDataLength(const gdcm::DataSet& ds, const FileHeader& h, std::uint64_t fileBytes) {
+  const gdcm::Tag pixelTag(0x7fe0, 0x0010);
+  if (!ds.FindDataElement(pixelTag)) return;  // refused when the pixels are decoded
+  const gdcm::VL length = ds.GetDataElement(pixelTag).GetVL();
+  if (length.IsUndefined())
+    fail(h.what,
+         ": PixelData (7FE0,0010) has an undefined length, which only a compressed transfer "
+         "syntax allows");
+  // Where the value starts: GDCM stops right after the element's tag, VR and length when it is
+  // told to skip the element.
+  gdcm::Reader at;
+  at.SetFileName(h.path.c_str());
+  if (!at.ReadUpToTag(pixelTag, {pixelTag}))
+    fail(h.what, ": not a readable DICOM file (its header does not parse)");
+  const std::uint64_t start = at.GetStreamCurrentPosition();
+  const std::uint64_t holds =
+      fileBytes > start ? std::min<std::uint64_t>(fileBytes - start, std::uint32_t(length)) : 0;
+  const std::uint64_t needs =
+      std::uint64_t(h.rows * h.columns * h.frames) * std::uint64_t(h.bitsAllocated / 8);
+  if (holds < needs)
+    fail(h.what, ": the pixel data holds ", holds,
+         " bytes, the header's rows x columns x frames x bits (", h.rows, " x ", h.columns, " x ",
+         h.frames, " x ", h.bitsAllocated, ") need ", needs, " bytes");
+}
+
 }  // namespace
 
 bool hasDicomMagic(const std::string& path) {
@@ -333,6 +361,7 @@ FileHeader readFileHeader(const std::string& path) {
   checkPixelModule(ds, h);
   if (h.rows == 0) return h;
   h.hasPixelData = true;
+  if (!isCompressedSyntax(h.transferSyntax)) checkPixelDataLength(ds, h, size);
   readPlanes(ds, h);
   return h;
 }

@@ -70,7 +70,8 @@ TEST(MalformedDicom, HeaderFieldsAreNamed) {
   s = {};
   s.rowsText = "65535";
   s.columnsText = "65535";
-  expectRefused(oneFile(dir, s, "g.dcm"), {"g.dcm", "more than the file holds"});
+  expectRefused(oneFile(dir, s, "g.dcm"), {"g.dcm: the pixel data holds 40 bytes",
+                                           "(65535 x 65535 x 1 x 16) need 8589672450"});
   s = {};
   s.bitsAllocatedWritten = 32;
   expectRefused(oneFile(dir, s, "h.dcm"), {"h.dcm", "BitsAllocated (0028,0100) = 32"});
@@ -82,10 +83,32 @@ TEST(MalformedDicom, HeaderFieldsAreNamed) {
   expectRefused(oneFile(dir, s, "j.dcm"), {"j.dcm", "RescaleSlope"});
   s = {};
   s.truncateBy = 10;
-  expectRefused(oneFile(dir, s, "k.dcm"), {"k.dcm", "PixelData (7FE0,0010)"});
+  EXPECT_EQ(test::errorOf([&] { loadVolume(oneFile(dir, s, "k.dcm")); }),
+            "k.dcm: the pixel data holds 30 bytes, the header's rows x columns x frames x bits (4 "
+            "x 5 x 1 x 16) need 40 bytes");
   s = {};
   s.orientation = std::array<double, 6>{1, 0, 0, 1, 0, 0};
   expectRefused(oneFile(dir, s, "l.dcm"), {"l.dcm", "ImageOrientationPatient", "orthogonal"});
+}
+
+TEST(MalformedDicom, AFileThatEndsInsideItsPixelDataIsRefusedNotPadded) {
+  TempDir dir;
+  DicomSpec s;
+  s.values.assign(20, 7);
+  for (const char* syntax : {"", "1.2.840.10008.1.2"}) {  // explicit, implicit VR little endian
+    const std::string path = oneFile(dir, s, *syntax ? "implicit.dcm" : "explicit.dcm");
+    if (*syntax) test::recompressDicom(path, syntax);
+    const std::string bytes = test::readBytes(path);
+    ASSERT_NO_THROW(loadVolume(path));
+    // The file's last 3 bytes cut: its PixelData length still says 40 bytes.
+    test::writeBytes(path, bytes.substr(0, bytes.size() - 3));
+    const std::string name = *syntax ? "implicit.dcm" : "explicit.dcm";
+    const std::string expected = name +
+                                 ": the pixel data holds 37 bytes, the header's rows x columns x "
+                                 "frames x bits (4 x 5 x 1 x 16) need 40 bytes";
+    EXPECT_EQ(test::errorOf([&] { loadVolume(path); }), expected);
+    EXPECT_EQ(test::errorOf([&] { probeVolume(path); }), expected);
+  }
 }
 
 TEST(MalformedDicom, SeriesThatMakeNoRegularGridAreRefused) {
@@ -184,10 +207,8 @@ TEST(MalformedDicom, EveryPrefixOfAFileIsRefusedWithoutACrash) {
   const std::string path = oneFile(dir, s, "whole.dcm");
   const std::string bytes = test::readBytes(path);
   ASSERT_NO_THROW(loadVolume(path));
-  // Cut anywhere before the pixel data's value (a cut inside an uncompressed value is not yet
-  // told from a whole file: GDCM pads the value).
-  const std::size_t pixels = std::size_t(s.columns * s.rows) * 2;
-  for (std::size_t n = 0; n + pixels < bytes.size(); ++n) {
+  // Cut anywhere, also inside the pixel data's value (which GDCM pads).
+  for (std::size_t n = 0; n < bytes.size(); ++n) {
     const std::string cut = dir.file("cut.dcm");
     test::writeBytes(cut, bytes.substr(0, n));
     try {
