@@ -5,6 +5,7 @@
 // already; this walk only needs the offsets, and checks every read against the file anyway.
 #include <cstring>
 #include <fstream>
+#include <utility>
 
 #include "core/error.h"
 #include "io/netcdf_internal.h"
@@ -89,9 +90,13 @@ struct ClassicVar {
   double bytes = 0;  ///< whole (non-record) or one record's
 };
 
-}  // namespace
+/// The header's walk: every count and size checked against the file as it is read.
+struct ClassicHeader {
+  std::uint64_t numrecs = 0;
+  std::vector<ClassicVar> vars;
+};
 
-void checkClassicLayout(const NcFile& f) {
+ClassicHeader walkHeader(const NcFile& f) {
   HeaderReader r(f);
   r.skip(3);
   const auto version = r.word(1);
@@ -154,6 +159,17 @@ void checkClassicLayout(const NcFile& f) {
     v.bytes = elements * static_cast<double>(size);
     vars.push_back(v);
   }
+  return {numrecs, std::move(vars)};
+}
+
+}  // namespace
+
+void checkClassicHeader(const NcFile& f) {
+  walkHeader(f);
+}
+
+void checkClassicLayout(const NcFile& f) {
+  const auto [numrecs, vars] = walkHeader(f);
   // A record holds every record variable's slab, each padded to 4 bytes, except when there is
   // just one record variable (the format's special case: no padding).
   double recordBytes = 0.0;

@@ -49,6 +49,10 @@ class NcFile {
   std::uint64_t size_ = 0;
 };
 
+/// The header of a classic-format file, walked before libnetcdf reads it: its counts (dimensions,
+/// attributes, variables, a variable's rank) fit the file, since libnetcdf allocates them as
+/// declared; throws Error naming the file (netcdf_classic.cpp).
+void checkClassicHeader(const NcFile& f);
 /// Every variable's data of a classic-format file lies inside the file (libnetcdf reads what a
 /// truncated file lacks as zeros); throws Error naming the first that does not
 /// (netcdf_classic.cpp).

@@ -5,11 +5,13 @@
 #include <netcdf_mem.h>
 
 #include <algorithm>
+#include <cstring>
 #include <filesystem>
 #include <limits>
 
 #include "core/error.h"
 #include "core/file_info.h"
+#include "io/netcdf.h"
 #include "io/netcdf_internal.h"
 
 namespace voxplore::netcdfdetail {
@@ -100,6 +102,50 @@ const char* ncTypeName(nc_type t) {
   }
 }
 
+/// Whether a buffer starts as a classic-format file does ("CDF" and version 1, 2 or 5).
+bool hasClassicMagic(const void* data, std::size_t size) {
+  const auto* b = static_cast<const unsigned char*>(data);
+  return size >= 4 && std::memcmp(b, "CDF", 3) == 0 && (b[3] == 1 || b[3] == 2 || b[3] == 5);
+}
+
+/// The identifiers of every HDF5 object open in the process.
+std::vector<hid_t> openHdf5Objects() {
+  const ssize_t n = H5Fget_obj_count(H5F_OBJ_ALL, H5F_OBJ_ALL);
+  std::vector<hid_t> ids(n > 0 ? static_cast<std::size_t>(n) : 0);
+  if (n > 0)
+    ids.resize(static_cast<std::size_t>(
+        std::max<ssize_t>(0, H5Fget_obj_ids(H5F_OBJ_ALL, H5F_OBJ_ALL, ids.size(), ids.data()))));
+  return ids;
+}
+
+/// Closes the HDF5 objects open now that were not open `before`: libnetcdf 4.9 leaves a damaged
+/// NetCDF-4 file's HDF5 file (and its descriptor) open when it fails to open it, and no one else
+/// holds their identifiers. The caller holds hdf5Mutex, so no other thread opened them.
+void closeLeftOpen(const std::vector<hid_t>& before) {
+  for (hid_t id : openHdf5Objects()) {
+    if (std::find(before.begin(), before.end(), id) != before.end()) continue;
+    switch (H5Iget_type(id)) {
+      case H5I_FILE:
+        H5Fclose(id);
+        break;
+      case H5I_GROUP:
+        H5Gclose(id);
+        break;
+      case H5I_DATASET:
+        H5Dclose(id);
+        break;
+      case H5I_DATATYPE:
+        H5Tclose(id);
+        break;
+      case H5I_ATTR:
+        H5Aclose(id);
+        break;
+      default:
+        break;
+    }
+  }
+}
+
 }  // namespace
 
 std::string ncDetail(int status) {
@@ -112,19 +158,23 @@ NcFile::NcFile(const std::string& path, const std::string& name, const void* mem
   // libhdf5 under NetCDF-4 would print its error stack for every attribute libnetcdf looks for
   // and does not find.
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  const std::vector<hid_t> openBefore = openHdf5Objects();
   int status = NC_NOERR;
   if (memory) {
     size_ = size;
+    if (hasClassicMagic(memory, size)) checkClassicHeader(*this);
     // (libnetcdf does not write to a buffer opened NC_NOWRITE.)
     status = nc_open_mem(name.c_str(), NC_NOWRITE, size, const_cast<void*>(memory), &id_);
   } else {
     size_ = fileSize(path);
+    if (isClassicNetcdfFile(path)) checkClassicHeader(*this);
     // An absolute path: libnetcdf reads a name with a scheme ("http://") as a remote URL.
     const std::string absolute = std::filesystem::absolute(path).string();
     status = nc_open(absolute.c_str(), NC_NOWRITE, &id_);
   }
   if (status != NC_NOERR) {
     id_ = -1;
+    closeLeftOpen(openBefore);
     if (status == NC_ENOTNC || status == NC_EHDFERR)
       fail(name, ": not a NetCDF file libnetcdf can read", ncDetail(status));
     fail(name, ": libnetcdf cannot open this file", ncDetail(status));

@@ -3,6 +3,7 @@
 #include "io/netcdf.h"
 
 #include <gtest/gtest.h>
+#include <hdf5.h>
 
 #include <cmath>
 #include <cstring>
@@ -162,6 +163,30 @@ TEST(NetCdf, FillAndMissingValuesAreReplacedAndCountedAsNaNVoxels) {
   EXPECT_EQ(v.nonFiniteCount(), 1);
   EXPECT_EQ(v.at(4, 3, 2), 234.0);
   EXPECT_EQ(v.at(0, 0, 0), 1.0);
+}
+
+TEST(NetCdf, ADamagedNetcdf4FileIsRefusedAndLeavesNoHdf5ObjectOpen) {
+  test::TempDir dir;
+  const std::string path = dir.file("damaged.nc");
+  test::writeNetcdf(path, test::ncSmall(NC_FLOAT), NC_NETCDF4);
+  const std::string whole = test::readBytes(path);
+  // Bytes of the root group's object header (after the 48-byte superblock) flipped: libhdf5
+  // opens the file, libnetcdf then fails on the group and once left the file open.
+  int refused = 0;
+  for (std::size_t at = 48; at < 64; ++at) {
+    std::string bytes = whole;
+    bytes[at] = static_cast<char>(~bytes[at]);
+    test::writeBytes(path, bytes);
+    try {
+      loadVolume(path);
+    } catch (const Error& e) {
+      ++refused;
+      EXPECT_EQ(std::string(e.what()).find('\n'), std::string::npos) << e.what();
+    }
+    std::lock_guard<std::mutex> lock(hdf5Mutex());
+    ASSERT_EQ(H5Fget_obj_count(H5F_OBJ_ALL, H5F_OBJ_ALL), 0) << "byte " << at << " flipped";
+  }
+  EXPECT_EQ(refused, 16);
 }
 
 NcVarSpec coordinate(const std::string& name, std::vector<double> values, nc_type t = NC_DOUBLE) {
@@ -360,6 +385,19 @@ TEST(NetCdf, DamagedFilesAndWrongAttributesAreRefusedInOneSentence) {
             "bad.nc: variable v: needs 51539607528 bytes of data (2147483647 x 4 x 3 int16), more "
             "than the file's " +
                 std::to_string(whole.size()) + " bytes");
+  // A variable's rank (the word at byte 76, after three dimensions and no attributes) that the
+  // file cannot hold: refused before libnetcdf allocates the rank it declares.
+  poked = whole;
+  ASSERT_EQ(poked.substr(76, 4), std::string("\0\0\0\3", 4));
+  poked[76] = '\x7f';
+  poked[77] = poked[78] = poked[79] = '\xff';
+  test::writeBytes(path, poked);
+  const std::string damaged =
+      "bad.nc: the NetCDF header ends before its variables are described (damaged file)";
+  EXPECT_EQ(test::errorOf([&] { listNetcdfVariables(path); }), damaged);
+  EXPECT_EQ(
+      test::errorOf([&] { listNetcdfVariablesInMemory("bad.nc", poked.data(), poked.size()); }),
+      damaged);
 }
 
 }  // namespace
