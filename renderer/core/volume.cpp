@@ -209,11 +209,9 @@ Range join(const Range& a, const Range& b) {
 constexpr std::int64_t kGrain = 1 << 16;
 }  // namespace
 
-void Volume::finalize(const std::vector<double>& missing) {
+void Volume::finalize(const MissingValues& missing) {
   const std::int64_t n = voxelCount();
-  const auto isMissing = [&](double x) {
-    return std::find(missing.begin(), missing.end(), x) != missing.end();
-  };
+  const auto isMissing = [&](double x) { return missing.contains(x); };
   Range r = dispatchVoxelType(type_, [&](auto* tag) {
     using T = std::remove_pointer_t<decltype(tag)>;
     const T* v = as<T>();
@@ -282,7 +280,11 @@ void Volume::finalize(const std::vector<double>& missing) {
       notes_.push_back(
           format(r.nonFinite, " NaN or infinite voxels replaced by ", static_cast<float>(fill)));
     else
-      notes_.push_back(format(r.nonFinite, " missing (fill value) voxels replaced by ", fill));
+      notes_.push_back(format(r.nonFinite,
+                              missing.hasValidRange()
+                                  ? " missing (fill value or outside the valid range) voxels"
+                                  : " missing (fill value) voxels",
+                              " replaced by ", fill));
   }
   min_ = r.lo;
   max_ = r.hi;

@@ -55,6 +55,24 @@ inline float toFloatVoxel(double v) {
   return static_cast<float>(v);
 }
 
+/// Voxel values a file marks as missing data: the values listed (a NetCDF _FillValue,
+/// missing_value) and every value outside [validMin, validMax] (valid_range, valid_min,
+/// valid_max). The default marks nothing.
+struct MissingValues {
+  std::vector<double> values;
+  double validMin = -HUGE_VAL;
+  double validMax = HUGE_VAL;
+  /// Whether nothing is marked.
+  bool empty() const { return values.empty() && !hasValidRange(); }
+  /// Whether a valid range narrower than all values is set.
+  bool hasValidRange() const { return validMin != -HUGE_VAL || validMax != HUGE_VAL; }
+  /// Whether `x` is marked missing (NaN is not: it is never in range nor listed).
+  bool contains(double x) const {
+    return x < validMin || x > validMax ||
+           std::find(values.begin(), values.end(), x) != values.end();
+  }
+};
+
 /// The patient coordinate system a file's world coordinates are given in, where it says so:
 /// DICOM's LPS (+x left, +y posterior, +z superior) or NIfTI's RAS (+x right, +y anterior,
 /// +z superior).
@@ -141,10 +159,10 @@ class Volume {
   /// (docs/rendering-model.md, section 1), counts them, and sets the value range. Readers call this
   /// once.
   void finalize() { finalize({}); }
-  /// As finalize(), and integer voxels equal to one of `missing` (values a file marks as missing
-  /// data, such as a NetCDF _FillValue) are replaced and counted as NaN voxels are. Float
-  /// volumes mark missing voxels as NaN themselves.
-  void finalize(const std::vector<double>& missing);
+  /// As finalize(), and integer voxels `missing` marks (values a file marks as missing data, such
+  /// as a NetCDF _FillValue, or outside its valid_range) are replaced and counted as NaN voxels
+  /// are. Float volumes mark missing voxels as NaN themselves.
+  void finalize(const MissingValues& missing);
   double minValue() const { return min_; }
   double maxValue() const { return max_; }
   /// NaN or infinite voxels (and integer voxels marked missing) replaced at load.

@@ -58,9 +58,8 @@ std::uint64_t slabSlices(const ReadPlan& p) {
 }
 
 template <typename S>
-bool isMissing(S raw, const std::vector<double>& missing) {
-  const double x = static_cast<double>(raw);
-  return std::find(missing.begin(), missing.end(), x) != missing.end();
+bool isMissing(S raw, const MissingValues& missing) {
+  return missing.contains(static_cast<double>(raw));
 }
 
 /// Unpacks n stored values of type S into voxels of type T.

@@ -105,8 +105,9 @@ struct ReadPlan {
   std::size_t time = 0;  ///< the step read
   double scale = 1.0, offset = 0.0;
   bool packed = false;  ///< scale or offset other than 1 and 0
-  /// Missing values in stored units (_FillValue, missing_value).
-  std::vector<double> missingStored;
+  /// Missing values in stored units: _FillValue and missing_value listed, and whatever lies
+  /// outside valid_range (or valid_min, valid_max).
+  MissingValues missingStored;
   glm::dvec3 spacing{1.0};
   glm::dvec3 origin{0.0};
   std::array<bool, 3> flip{false, false, false};  ///< descending coordinates, x y z
@@ -136,6 +137,6 @@ std::uint64_t stagingBytes(const ReadPlan& p);
 void readVoxels(const NcFile& f, const ReadPlan& p, Volume& volume,
                 const std::function<void(double)>& report);
 /// The missing values in the volume's units, for Volume::finalize of integer volumes.
-std::vector<double> missingValues(const ReadPlan& p);
+MissingValues missingValues(const ReadPlan& p);
 
 }  // namespace voxplore::netcdfdetail

@@ -1,6 +1,7 @@
 // The NetCDF reader's plan for one variable: its stored type (with _Unsigned), packing
 // (scale_factor, add_offset) and the storage it allows, missing values (_FillValue,
-// missing_value), the time step, and the sizes checked before anything is allocated.
+// missing_value, valid_range, valid_min, valid_max), the time step, and the sizes checked before
+// anything is allocated.
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -85,7 +86,8 @@ bool isNumericAttribute(nc_type t) {
 
 /// A numeric attribute's values, nullopt when absent; anything else is an Error naming it.
 std::optional<std::vector<double>> numericAttribute(const ReadPlan& p, const char* name,
-                                                    std::size_t maxValues, bool allowNaN) {
+                                                    std::size_t maxValues, bool allowNaN,
+                                                    std::size_t minValues = 1) {
   nc_type t = NC_NAT;
   std::size_t len = 0;
   const int s = nc_inq_att(p.var.group, p.var.var, name, &t, &len);
@@ -94,9 +96,12 @@ std::optional<std::vector<double>> numericAttribute(const ReadPlan& p, const cha
   if (!isNumericAttribute(t))
     fail(p.what, ": attribute ", name, " is ", t == NC_CHAR ? "text" : "not a number",
          ", must be numeric");
-  if (len == 0 || len > maxValues)
-    fail(p.what, ": attribute ", name, " holds ", len, " values, must hold ",
-         maxValues == 1 ? std::string("one") : format("1 to ", maxValues));
+  if (len < std::max<std::size_t>(1, minValues) || len > maxValues)
+    fail(p.what, ": attribute ", name, " holds ", len, len == 1 ? " value" : " values",
+         ", must hold ",
+         maxValues == 1           ? std::string("one")
+         : minValues == maxValues ? format(maxValues)
+                                  : format("1 to ", maxValues));
   std::vector<double> values(len);
   if (const int st = nc_get_att_double(p.var.group, p.var.var, name, values.data());
       st != NC_NOERR && st != NC_ERANGE)
@@ -160,11 +165,32 @@ void readMissing(ReadPlan& p) {
     if (!values) continue;
     for (double x : *values) {
       x = asUnsigned(x, p.stored);
-      if (!std::isnan(x) &&
-          std::find(p.missingStored.begin(), p.missingStored.end(), x) == p.missingStored.end())
-        p.missingStored.push_back(x);
+      std::vector<double>& listed = p.missingStored.values;
+      if (!std::isnan(x) && std::find(listed.begin(), listed.end(), x) == listed.end())
+        listed.push_back(x);
     }
   }
+}
+
+/// valid_range, or valid_min and valid_max, in stored units as the NetCDF conventions define
+/// them: stored values outside are missing, as _FillValue ones are.
+void readValidRange(ReadPlan& p) {
+  MissingValues& m = p.missingStored;
+  if (const auto range = numericAttribute(p, "valid_range", 2, false, 2)) {
+    m.validMin = asUnsigned((*range)[0], p.stored);
+    m.validMax = asUnsigned((*range)[1], p.stored);
+    if (m.validMin > m.validMax)
+      fail(p.what, ": attribute valid_range = ", (*range)[0], " ", (*range)[1],
+           ", its minimum must not be above its maximum");
+    return;
+  }
+  const auto lo = numericAttribute(p, "valid_min", 1, false);
+  const auto hi = numericAttribute(p, "valid_max", 1, false);
+  if (lo) m.validMin = asUnsigned((*lo)[0], p.stored);
+  if (hi) m.validMax = asUnsigned((*hi)[0], p.stored);
+  if (m.validMin > m.validMax)
+    fail(p.what, ": attributes valid_min = ", (*lo)[0], " and valid_max = ", (*hi)[0],
+         ", the minimum must not be above the maximum");
 }
 
 }  // namespace
@@ -223,6 +249,7 @@ ReadPlan makePlan(const NcFile& f, const std::string& variable, std::optional<st
   }
   readPacking(p);
   readMissing(p);
+  readValidRange(p);
   const std::uint64_t volumeBytes = checkedVolumeBytes(p.dims, voxelSize(p.target), p.what);
   const std::uint64_t storedBytes = checkedVolumeBytes(p.dims, scalarSize(p.stored), p.what);
   if (f.classic()) {
@@ -255,9 +282,16 @@ VolumeHeader planHeader(const ReadPlan& p) {
   return h;
 }
 
-std::vector<double> missingValues(const ReadPlan& p) {
-  std::vector<double> out;
-  for (double m : p.missingStored) out.push_back(m * p.scale + p.offset);
+MissingValues missingValues(const ReadPlan& p) {
+  // Integer volumes only: their scale and offset are integers, so the mapping is exact.
+  MissingValues out;
+  for (double m : p.missingStored.values) out.values.push_back(m * p.scale + p.offset);
+  if (p.missingStored.hasValidRange()) {
+    const double a = p.missingStored.validMin * p.scale + p.offset;
+    const double b = p.missingStored.validMax * p.scale + p.offset;
+    out.validMin = std::min(a, b);  // a negative scale_factor swaps them
+    out.validMax = std::max(a, b);
+  }
   return out;
 }
 

@@ -165,6 +165,78 @@ TEST(NetCdf, FillAndMissingValuesAreReplacedAndCountedAsNaNVoxels) {
   EXPECT_EQ(v.at(0, 0, 0), 1.0);
 }
 
+TEST(NetCdf, ValuesOutsideTheValidRangeAreMissingAsFillValuesAre) {
+  test::TempDir dir;
+  // Float: valid_range [2, 200]; the ramp's 0 and 1 and the 19 values 201 to 234 are missing
+  // and become the smallest valid value, in every format.
+  NcSpec s = test::ncSmall(NC_FLOAT);
+  s.vars[0].attrs = {{"valid_range", NC_FLOAT, {2, 200}}};
+  for (int format : kFormats) {
+    test::writeNetcdf(dir.file("range.nc"), s, format);
+    const Volume v = loadVolume(dir.file("range.nc"));
+    EXPECT_EQ(v.nonFiniteCount(), 21) << format;
+    EXPECT_EQ(v.minValue(), 2.0);
+    EXPECT_EQ(v.maxValue(), 200.0);
+    for (std::int64_t k = 0; k < 3; ++k)
+      for (std::int64_t j = 0; j < 4; ++j)
+        for (std::int64_t i = 0; i < 5; ++i) {
+          const double r = double(i + 10 * j + 100 * k);
+          ASSERT_EQ(v.at(i, j, k), r < 2 || r > 200 ? 2.0 : r) << format << " " << i << j << k;
+        }
+  }
+
+  // Integer storage is kept: valid_min and valid_max apart, beside a _FillValue. Missing: the
+  // five values below 5, the four above 230 and the fill value 100.
+  s = test::ncSmall(NC_SHORT);
+  s.vars[0].attrs = {{"valid_min", NC_SHORT, {5}},
+                     {"valid_max", NC_SHORT, {230}},
+                     {"_FillValue", NC_SHORT, {100}}};
+  test::writeNetcdf(dir.file("irange.nc"), s, kClassic);
+  Volume v = loadVolume(dir.file("irange.nc"));
+  EXPECT_EQ(v.type(), VoxelType::Int16);
+  EXPECT_EQ(v.nonFiniteCount(), 10);
+  EXPECT_EQ(v.minValue(), 10.0);
+  EXPECT_EQ(v.maxValue(), 230.0);
+  EXPECT_EQ(v.at(4, 0, 0), 10.0);
+  EXPECT_EQ(v.at(0, 0, 1), 10.0);
+  EXPECT_EQ(v.at(4, 3, 2), 10.0);
+  EXPECT_EQ(v.at(0, 3, 2), 230.0);
+  EXPECT_EQ(v.notes().back(),
+            "10 missing (fill value or outside the valid range) voxels replaced by 10");
+
+  // The range is in stored (packed) units: a negative scale_factor turns it around. Stored 0 to
+  // 2 and 201 to 234 are missing; the others unpack to 10 - 2 x.
+  s = test::ncSmall(NC_UBYTE);
+  s.vars[0].attrs = {{"scale_factor", NC_SHORT, {-2}},
+                     {"add_offset", NC_SHORT, {10}},
+                     {"valid_range", NC_UBYTE, {3, 200}}};
+  test::writeNetcdf(dir.file("prange.nc"), s, NC_NETCDF4);
+  v = loadVolume(dir.file("prange.nc"));
+  EXPECT_EQ(v.type(), VoxelType::Int16);
+  EXPECT_EQ(v.nonFiniteCount(), 22);
+  EXPECT_EQ(v.minValue(), 10.0 - 2 * 200);
+  EXPECT_EQ(v.maxValue(), 10.0 - 2 * 3);
+  EXPECT_EQ(v.at(1, 0, 0), 10.0 - 2 * 200);
+  EXPECT_EQ(v.at(3, 0, 0), 10.0 - 2 * 3);
+
+  // A range that is no range is refused in one sentence.
+  s = test::ncSmall(NC_FLOAT);
+  s.vars[0].attrs = {{"valid_range", NC_FLOAT, {10, 5}}};
+  test::writeNetcdf(dir.file("bad.nc"), s, kClassic);
+  EXPECT_EQ(test::errorOf([&] { loadVolume(dir.file("bad.nc")); }),
+            "bad.nc: variable v: attribute valid_range = 10 5, its minimum must not be above its "
+            "maximum");
+  s.vars[0].attrs = {{"valid_range", NC_FLOAT, {10}}};
+  test::writeNetcdf(dir.file("bad.nc"), s, kClassic);
+  EXPECT_EQ(test::errorOf([&] { probeVolume(dir.file("bad.nc")); }),
+            "bad.nc: variable v: attribute valid_range holds 1 value, must hold 2");
+  s.vars[0].attrs = {{"valid_min", NC_FLOAT, {10}}, {"valid_max", NC_FLOAT, {5}}};
+  test::writeNetcdf(dir.file("bad.nc"), s, kClassic);
+  EXPECT_EQ(test::errorOf([&] { loadVolume(dir.file("bad.nc")); }),
+            "bad.nc: variable v: attributes valid_min = 10 and valid_max = 5, the minimum must "
+            "not be above the maximum");
+}
+
 TEST(NetCdf, ADamagedNetcdf4FileIsRefusedAndLeavesNoHdf5ObjectOpen) {
   test::TempDir dir;
   const std::string path = dir.file("damaged.nc");
