@@ -49,6 +49,10 @@ class NcFile {
   std::uint64_t size_ = 0;
 };
 
+/// The header of a classic-format file, walked before libnetcdf reads it: its counts (dimensions,
+/// attributes, variables, a variable's rank) fit the file, since libnetcdf allocates them as
+/// declared; throws Error naming the file (netcdf_classic.cpp).
+void checkClassicHeader(const NcFile& f);
 /// Every variable's data of a classic-format file lies inside the file (libnetcdf reads what a
 /// truncated file lacks as zeros); throws Error naming the first that does not
 /// (netcdf_classic.cpp).
@@ -101,8 +105,9 @@ struct ReadPlan {
   std::size_t time = 0;  ///< the step read
   double scale = 1.0, offset = 0.0;
   bool packed = false;  ///< scale or offset other than 1 and 0
-  /// Missing values in stored units (_FillValue, missing_value).
-  std::vector<double> missingStored;
+  /// Missing values in stored units: _FillValue and missing_value listed, and whatever lies
+  /// outside valid_range (or valid_min, valid_max).
+  MissingValues missingStored;
   glm::dvec3 spacing{1.0};
   glm::dvec3 origin{0.0};
   std::array<bool, 3> flip{false, false, false};  ///< descending coordinates, x y z
@@ -132,6 +137,6 @@ std::uint64_t stagingBytes(const ReadPlan& p);
 void readVoxels(const NcFile& f, const ReadPlan& p, Volume& volume,
                 const std::function<void(double)>& report);
 /// The missing values in the volume's units, for Volume::finalize of integer volumes.
-std::vector<double> missingValues(const ReadPlan& p);
+MissingValues missingValues(const ReadPlan& p);
 
 }  // namespace voxplore::netcdfdetail

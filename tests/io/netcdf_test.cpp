@@ -3,6 +3,7 @@
 #include "io/netcdf.h"
 
 #include <gtest/gtest.h>
+#include <hdf5.h>
 
 #include <cmath>
 #include <cstring>
@@ -162,6 +163,102 @@ TEST(NetCdf, FillAndMissingValuesAreReplacedAndCountedAsNaNVoxels) {
   EXPECT_EQ(v.nonFiniteCount(), 1);
   EXPECT_EQ(v.at(4, 3, 2), 234.0);
   EXPECT_EQ(v.at(0, 0, 0), 1.0);
+}
+
+TEST(NetCdf, ValuesOutsideTheValidRangeAreMissingAsFillValuesAre) {
+  test::TempDir dir;
+  // Float: valid_range [2, 200]; the ramp's 0 and 1 and the 19 values 201 to 234 are missing
+  // and become the smallest valid value, in every format.
+  NcSpec s = test::ncSmall(NC_FLOAT);
+  s.vars[0].attrs = {{"valid_range", NC_FLOAT, {2, 200}}};
+  for (int format : kFormats) {
+    test::writeNetcdf(dir.file("range.nc"), s, format);
+    const Volume v = loadVolume(dir.file("range.nc"));
+    EXPECT_EQ(v.nonFiniteCount(), 21) << format;
+    EXPECT_EQ(v.minValue(), 2.0);
+    EXPECT_EQ(v.maxValue(), 200.0);
+    for (std::int64_t k = 0; k < 3; ++k)
+      for (std::int64_t j = 0; j < 4; ++j)
+        for (std::int64_t i = 0; i < 5; ++i) {
+          const double r = double(i + 10 * j + 100 * k);
+          ASSERT_EQ(v.at(i, j, k), r < 2 || r > 200 ? 2.0 : r) << format << " " << i << j << k;
+        }
+  }
+
+  // Integer storage is kept: valid_min and valid_max apart, beside a _FillValue. Missing: the
+  // five values below 5, the four above 230 and the fill value 100.
+  s = test::ncSmall(NC_SHORT);
+  s.vars[0].attrs = {{"valid_min", NC_SHORT, {5}},
+                     {"valid_max", NC_SHORT, {230}},
+                     {"_FillValue", NC_SHORT, {100}}};
+  test::writeNetcdf(dir.file("irange.nc"), s, kClassic);
+  Volume v = loadVolume(dir.file("irange.nc"));
+  EXPECT_EQ(v.type(), VoxelType::Int16);
+  EXPECT_EQ(v.nonFiniteCount(), 10);
+  EXPECT_EQ(v.minValue(), 10.0);
+  EXPECT_EQ(v.maxValue(), 230.0);
+  EXPECT_EQ(v.at(4, 0, 0), 10.0);
+  EXPECT_EQ(v.at(0, 0, 1), 10.0);
+  EXPECT_EQ(v.at(4, 3, 2), 10.0);
+  EXPECT_EQ(v.at(0, 3, 2), 230.0);
+  EXPECT_EQ(v.notes().back(),
+            "10 missing (fill value or outside the valid range) voxels replaced by 10");
+
+  // The range is in stored (packed) units: a negative scale_factor turns it around. Stored 0 to
+  // 2 and 201 to 234 are missing; the others unpack to 10 - 2 x.
+  s = test::ncSmall(NC_UBYTE);
+  s.vars[0].attrs = {{"scale_factor", NC_SHORT, {-2}},
+                     {"add_offset", NC_SHORT, {10}},
+                     {"valid_range", NC_UBYTE, {3, 200}}};
+  test::writeNetcdf(dir.file("prange.nc"), s, NC_NETCDF4);
+  v = loadVolume(dir.file("prange.nc"));
+  EXPECT_EQ(v.type(), VoxelType::Int16);
+  EXPECT_EQ(v.nonFiniteCount(), 22);
+  EXPECT_EQ(v.minValue(), 10.0 - 2 * 200);
+  EXPECT_EQ(v.maxValue(), 10.0 - 2 * 3);
+  EXPECT_EQ(v.at(1, 0, 0), 10.0 - 2 * 200);
+  EXPECT_EQ(v.at(3, 0, 0), 10.0 - 2 * 3);
+
+  // A range that is no range is refused in one sentence.
+  s = test::ncSmall(NC_FLOAT);
+  s.vars[0].attrs = {{"valid_range", NC_FLOAT, {10, 5}}};
+  test::writeNetcdf(dir.file("bad.nc"), s, kClassic);
+  EXPECT_EQ(test::errorOf([&] { loadVolume(dir.file("bad.nc")); }),
+            "bad.nc: variable v: attribute valid_range = 10 5, its minimum must not be above its "
+            "maximum");
+  s.vars[0].attrs = {{"valid_range", NC_FLOAT, {10}}};
+  test::writeNetcdf(dir.file("bad.nc"), s, kClassic);
+  EXPECT_EQ(test::errorOf([&] { probeVolume(dir.file("bad.nc")); }),
+            "bad.nc: variable v: attribute valid_range holds 1 value, must hold 2");
+  s.vars[0].attrs = {{"valid_min", NC_FLOAT, {10}}, {"valid_max", NC_FLOAT, {5}}};
+  test::writeNetcdf(dir.file("bad.nc"), s, kClassic);
+  EXPECT_EQ(test::errorOf([&] { loadVolume(dir.file("bad.nc")); }),
+            "bad.nc: variable v: attributes valid_min = 10 and valid_max = 5, the minimum must "
+            "not be above the maximum");
+}
+
+TEST(NetCdf, ADamagedNetcdf4FileIsRefusedAndLeavesNoHdf5ObjectOpen) {
+  test::TempDir dir;
+  const std::string path = dir.file("damaged.nc");
+  test::writeNetcdf(path, test::ncSmall(NC_FLOAT), NC_NETCDF4);
+  const std::string whole = test::readBytes(path);
+  // Bytes of the root group's object header (after the 48-byte superblock) flipped: libhdf5
+  // opens the file, libnetcdf then fails on the group and once left the file open.
+  int refused = 0;
+  for (std::size_t at = 48; at < 64; ++at) {
+    std::string bytes = whole;
+    bytes[at] = static_cast<char>(~bytes[at]);
+    test::writeBytes(path, bytes);
+    try {
+      loadVolume(path);
+    } catch (const Error& e) {
+      ++refused;
+      EXPECT_EQ(std::string(e.what()).find('\n'), std::string::npos) << e.what();
+    }
+    std::lock_guard<std::mutex> lock(hdf5Mutex());
+    ASSERT_EQ(H5Fget_obj_count(H5F_OBJ_ALL, H5F_OBJ_ALL), 0) << "byte " << at << " flipped";
+  }
+  EXPECT_EQ(refused, 16);
 }
 
 NcVarSpec coordinate(const std::string& name, std::vector<double> values, nc_type t = NC_DOUBLE) {
@@ -360,6 +457,19 @@ TEST(NetCdf, DamagedFilesAndWrongAttributesAreRefusedInOneSentence) {
             "bad.nc: variable v: needs 51539607528 bytes of data (2147483647 x 4 x 3 int16), more "
             "than the file's " +
                 std::to_string(whole.size()) + " bytes");
+  // A variable's rank (the word at byte 76, after three dimensions and no attributes) that the
+  // file cannot hold: refused before libnetcdf allocates the rank it declares.
+  poked = whole;
+  ASSERT_EQ(poked.substr(76, 4), std::string("\0\0\0\3", 4));
+  poked[76] = '\x7f';
+  poked[77] = poked[78] = poked[79] = '\xff';
+  test::writeBytes(path, poked);
+  const std::string damaged =
+      "bad.nc: the NetCDF header ends before its variables are described (damaged file)";
+  EXPECT_EQ(test::errorOf([&] { listNetcdfVariables(path); }), damaged);
+  EXPECT_EQ(
+      test::errorOf([&] { listNetcdfVariablesInMemory("bad.nc", poked.data(), poked.size()); }),
+      damaged);
 }
 
 }  // namespace
