@@ -763,7 +763,9 @@ bool MainWindow::saveSessionTo(const QString& path) {
 
 void MainWindow::exportScreenshot(const QString& path, int width, int height, bool transparent,
                                   bool legend) {
-  export_->start(renderer_, volume_, session_, {path, width, height, transparent, legend});
+  // The legend as the view shows it: over a series' steps when the window uses their range.
+  export_->start(renderer_, volume_, session_,
+                 {path, width, height, transparent, legend, valueSpan()});
 }
 
 QString MainWindow::autosavePath() {

@@ -69,8 +69,9 @@ std::optional<ScreenshotRequest> askScreenshot(QWidget* parent, QSize frameSize,
       QFileDialog::getSaveFileName(parent, QObject::tr("Export screenshot"), "voxplore.png",
                                    QObject::tr("Images (*.png *.tif *.tiff *.exr)"));
   if (path.isEmpty()) return std::nullopt;
-  return ScreenshotRequest{path, w->value(), h->value(), transparent->isChecked(),
-                           withLegend->isChecked()};
+  return ScreenshotRequest{
+      path,        w->value(), h->value(), transparent->isChecked(), withLegend->isChecked(),
+      std::nullopt};
 }
 
 ScreenshotExport::ScreenshotExport(QWidget* dialogParent)
@@ -152,7 +153,8 @@ void ScreenshotExport::start(std::shared_ptr<FastRenderer> renderer, std::shared
   if (r.legend && volume) {
     const QSize size(r.width, r.height);
     const double scale = std::clamp(std::min(r.width, r.height) / 600.0, 1.0, 8.0);
-    const widgets::LegendData data{f.tf, volume->minValue(), volume->maxValue()};
+    const auto [lo, hi] = r.legendSpan.value_or(std::pair{volume->minValue(), volume->maxValue()});
+    const widgets::LegendData data{f.tf, lo, hi};
     legend = std::make_shared<const QImage>(widgets::legendImage(size, data, scale));
     legendAt = widgets::legendRect(size, scale).topLeft();
   }

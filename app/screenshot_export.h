@@ -14,6 +14,7 @@
 #include <QThreadPool>
 #include <memory>
 #include <optional>
+#include <utility>
 
 #include "render/progressive.h"
 #include "session/session.h"
@@ -28,6 +29,9 @@ struct ScreenshotRequest {
   int width = 0, height = 0;
   bool transparent = false;
   bool legend = false;  ///< the colour legend composited into the image, as the view shows it
+  /// The values the legend spans, as the view's (a series' over all its steps when the window
+  /// uses that range); none: the volume's own range.
+  std::optional<std::pair<double, double>> legendSpan;
 };
 
 /// Asks for the size (starting at `frameSize`), background and legend (starting at `legend`),

@@ -11,6 +11,7 @@
 #include "../test_util.h"
 #include "gui_test_util.h"
 #include "gui_tests.h"
+#include "io/image_io.h"
 #include "io/nrrd.h"
 #include "io/volume_io.h"
 #include "sample_files.h"
@@ -124,6 +125,14 @@ class TimeTests : public QObject {
     for (auto c : w.tfEditor()->histogram().counts) counted += c;
     QCOMPARE(counted, voxels);
     QCOMPARE(w.valueSpan().second, hi);
+    // A screenshot's legend spans what the view's does: all steps' values.
+    const auto shot = [&](const QString& name) {
+      QSignalSpy done(&w, &MainWindow::exportFinished);
+      w.exportScreenshot(dir.filePath(name), 400, 300, false, true);
+      [&] { QTRY_VERIFY_WITH_TIMEOUT(done.count() == 1, 60000); }();
+      return readImage(dir.filePath(name).toStdString());
+    };
+    const Image allStepsShot = shot("all.png");
 
     // Another step keeps the histogram of all steps.
     QSignalSpy shown(&w, &MainWindow::timeStepShown);
@@ -146,6 +155,17 @@ class TimeTests : public QObject {
     w.timeBar()->allStepsBox()->click();
     QCOMPARE(w.session().volume.valueRange, ValueRange::Step);
     QCOMPARE(w.tfEditor()->histogram().hi, w.volume()->maxValue());
+    // (back at step 0, whose image the all-steps screenshot shows: only the legend differs)
+    QSignalSpy back(&w, &MainWindow::timeStepShown);
+    w.timeBar()->slider()->setValue(0);
+    QTRY_VERIFY_WITH_TIMEOUT(back.count() == 1, 60000);
+    QTRY_VERIFY_WITH_TIMEOUT(test::converged(w), 60000);
+    const Image stepShot = shot("step.png");
+    QCOMPARE(stepShot.width, allStepsShot.width);
+    QVERIFY(stepShot.pixels != allStepsShot.pixels);
+    for (int y = 0; y < stepShot.height; ++y)
+      for (int x = 0; x < stepShot.width / 2; ++x)
+        QVERIFY(stepShot.at(x, y) == allStepsShot.at(x, y));
 
     // In another window the computation is cancelled from the status bar: the step's range.
     MainWindow third;
