@@ -42,6 +42,17 @@ std::vector<std::string> writeSeries(const test::TempDir& dir, int steps) {
   return files;
 }
 
+/// `voxplore render ARGS` at one small fixed view (reference renderer, diffuse), expected to
+/// succeed.
+void renderSmall(std::vector<std::string> args) {
+  args.insert(args.begin(), "render");
+  for (const char* a :
+       {"--renderer", "reference", "--size", "20x16", "--orbit", "20,30", "--lighting", "diffuse"})
+    args.push_back(a);
+  const Result r = run(args);
+  EXPECT_EQ(r.code, 0) << r.err;
+}
+
 TEST(CliTime, InfoDescribesTheSeriesAndTheStepAsked) {
   test::TempDir dir;
   const auto files = writeSeries(dir, 3);
@@ -88,20 +99,12 @@ TEST(CliTime, RenderOfStepTEqualsRenderOfItsFileAndTheSessionKeepsTheStep) {
   const std::string direct = dir.file("direct.exr"), viaSeries = dir.file("series.exr"),
                     via4d = dir.file("4d.exr"), again = dir.file("again.exr"),
                     sess = dir.file("s.voxplore");
-  const std::vector<std::string> common = {"--renderer", "reference", "--size",     "20x16",
-                                           "--orbit",    "20,30",     "--lighting", "diffuse"};
-  auto render = [&](std::vector<std::string> args) {
-    args.insert(args.begin(), "render");
-    args.insert(args.end(), common.begin(), common.end());
-    const Result r = run(args);
-    EXPECT_EQ(r.code, 0) << r.err;
-  };
-  render({files[2], "-o", direct});
-  render({files[0], "--time", "2", "--save-session", sess, "-o", viaSeries});
-  render({dir.file("four.nrrd"), "--time", "2", "-o", via4d});
+  renderSmall({files[2], "-o", direct});
+  renderSmall({files[0], "--time", "2", "--save-session", sess, "-o", viaSeries});
+  renderSmall({dir.file("four.nrrd"), "--time", "2", "-o", via4d});
   EXPECT_EQ(compareImages(readImage(direct), readImage(viaSeries)).maxAbs, 0.0);
   EXPECT_EQ(compareImages(readImage(direct), readImage(via4d)).maxAbs, 0.0);
-  render({files[0], "-o", again});  // another step: another image
+  renderSmall({files[0], "-o", again});  // another step: another image
   EXPECT_GT(compareImages(readImage(direct), readImage(again)).maxAbs, 0.0);
 
   // The session keeps the step and renders it again; --time overrides it.
@@ -170,18 +173,11 @@ TEST(CliTime, AFourDHdf5DatasetIsListedRenderedByStepAndBenchedAsTheNrrdSeries) 
             "voxplore: run.h5: time step 3 is out of range: the file holds 3 steps (0 to 2)\n");
 
   // Step 2 renders as its NRRD, and the session keeps the dataset and the step.
-  const std::vector<std::string> common = {"--renderer", "reference", "--size",     "20x16",
-                                           "--orbit",    "20,30",     "--lighting", "diffuse"};
-  auto render = [&](std::vector<std::string> args) {
-    args.insert(args.begin(), "render");
-    args.insert(args.end(), common.begin(), common.end());
-    const Result rr = run(args);
-    EXPECT_EQ(rr.code, 0) << rr.err;
-  };
   const std::string direct = dir.file("direct.exr"), viaH5 = dir.file("h5.exr"),
                     again = dir.file("again.exr"), sess = dir.file("s.voxplore");
-  render({files[2], "-o", direct});
-  render({h5, "--dataset", "/series/density", "--time", "2", "--save-session", sess, "-o", viaH5});
+  renderSmall({files[2], "-o", direct});
+  renderSmall(
+      {h5, "--dataset", "/series/density", "--time", "2", "--save-session", sess, "-o", viaH5});
   EXPECT_EQ(compareImages(readImage(direct), readImage(viaH5)).maxAbs, 0.0);
   const Session s = loadSession(sess);
   EXPECT_EQ(s.volume.dataset, "/series/density");

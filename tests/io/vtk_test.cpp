@@ -31,12 +31,7 @@ void expectSameAsNrrd(const TempDir& dir, const std::string& name, const std::st
   ASSERT_NO_THROW(v = loadVolume(path)) << test::errorOf([&] { loadVolume(path); });
   test::expectProbeMatches(probeVolume(path), v);
   EXPECT_EQ(probeVolume(path).origin, v.origin());
-  EXPECT_EQ(v.type(), expected.type());
-  EXPECT_EQ(v.dims(), expected.dims());
-  EXPECT_EQ(v.spacing(), expected.spacing());
-  EXPECT_EQ(v.origin(), expected.origin());
-  ASSERT_EQ(v.bytes(), expected.bytes());
-  EXPECT_EQ(std::memcmp(v.data(), expected.data(), v.bytes()), 0);
+  test::expectSameVoxels(v, expected);
   EXPECT_EQ(v.notes(), expected.notes());
 }
 
