@@ -78,8 +78,14 @@ void MainWindow::buildCentre() {
   connect(this, &MainWindow::volumeLoaded, this, &MainWindow::slicesFollowVolume);
   connect(this, &MainWindow::sessionOpened, this, &MainWindow::slicesFollowSession);
   // Opaque slices show each slice's window/level: a new frame as it changes.
-  for (widgets::SliceView* s : slices_)
+  for (widgets::SliceView* s : slices_) {
     connect(s, &widgets::SliceView::windowLevelChanged, this, [this] { showSlicePlanes(); });
+    // The user's drag (it has reached the frame through windowLevelChanged already) is an edit
+    // to save when the frame shows opaque slices: their windows are in the session.
+    connect(s, &widgets::SliceView::windowLevelEdited, this, [this] {
+      if (slicesShown_.active()) markModified();
+    });
+  }
 }
 
 void MainWindow::addLayoutActions(QMenu* viewMenu) {

@@ -280,6 +280,7 @@ void SliceView::mouseMoveEvent(QMouseEvent* e) {
     const QPointF d = e->position() - *wlDragFrom_;
     const double w = std::max(wlStartWidth_ + d.x() / std::max(1, width()) * range, range * 1e-6);
     setWindowLevel(w, wlStartLevel_ - d.y() / std::max(1, height()) * range);
+    emit windowLevelEdited(width_, level_);
   } else if ((e->buttons() & Qt::LeftButton) && !measuring_) {
     pick(e->position());
   }

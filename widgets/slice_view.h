@@ -102,6 +102,9 @@ class SliceView : public QWidget {
   /// The mouse left the slice (or the view).
   void hoverLeft();
   void windowLevelChanged(double width, double level);
+  /// The user dragged the window/level (after windowLevelChanged): an edit, where
+  /// setWindowLevel's callers may only be following a session.
+  void windowLevelEdited(double width, double level);
   /// A left click while measuring, at world point `world` of the slice.
   void measured(glm::dvec3 world);
   /// The menu chose grey or colours for this view.

@@ -122,6 +122,15 @@ class OpaqueSliceTests : public QObject {
     QCOMPARE(w.view()->frameImage(), test::freshImage(w));
     // Opening it is no edit; moving a slice that the frame shows is one, to be saved.
     QVERIFY(!w.isWindowModified());
+    // So is a window/level drag on a grey slice the frame shows.
+    SliceView* x = w.sliceView(0);
+    QCOMPARE(x->colors(), SliceView::Colors::Gray);
+    const QPoint from = x->rect().center();
+    test::drag(x, Qt::RightButton, Qt::NoModifier, from, from + QPoint(30, -20));
+    QVERIFY(!(w.currentFrame().slices == saved));
+    QVERIFY(w.isWindowModified());
+    QVERIFY(w.saveSessionTo(path));
+    QVERIFY(!w.isWindowModified());
     test::wheel(w.sliceView(2), w.sliceView(2)->rect().center(), -120);
     QVERIFY(w.isWindowModified());
     QVERIFY(w.saveSessionTo(path));
