@@ -179,6 +179,8 @@ class MainWindow : public QMainWindow {
   widgets::ViewAnnotations* annotations() const { return annotations_; }
   widgets::RulerPanel* rulerPanel() const { return rulerPanel_; }
   void deleteRuler(int index);
+  /// Moves end point `end` (0: a, 1: b) of ruler `index` to `world`.
+  void moveRulerEnd(int index, int end, glm::dvec3 world);
   void deleteAllRulers();
 
   static QString autosavePath();

@@ -1,7 +1,8 @@
 // The window's rulers: Tools > Measure (M) makes a ruler of two clicks in the 3D view (picked
-// points, MeasureTool) or on a slice (the point under the click); the Rulers panel lists them with
-// their lengths and deletes them; the 3D view and the slices draw them (ViewAnnotations,
-// SliceView). They are kept in session_.rulers, saved with the session, and change no image.
+// points, MeasureTool) or on a slice (the point under the click); a slice drags the end points it
+// holds; the Rulers panel lists them with their lengths and deletes them; the 3D view and the
+// slices draw them (ViewAnnotations, SliceView). They are kept in session_.rulers, saved with the
+// session, and change no image.
 #include <QAction>
 #include <QDockWidget>
 #include <QMenu>
@@ -39,8 +40,10 @@ void MainWindow::buildMeasure() {
     const QPoint px = framePixelAt(at, view_->size(), f.width, f.height);
     measure_->clickView(volume_, f, px.x(), px.y());
   });
-  for (widgets::SliceView* s : slices_)
+  for (widgets::SliceView* s : slices_) {
     connect(s, &widgets::SliceView::measured, measure_, &MeasureTool::clickPoint);
+    connect(s, &widgets::SliceView::rulerEndMoved, this, &MainWindow::moveRulerEnd);
+  }
   connect(measure_, &MeasureTool::progressChanged, this, &MainWindow::showMeasureProgress);
   connect(measure_, &MeasureTool::missed, this, [this] {
     setStatus(StatusKind::Info,
@@ -98,6 +101,18 @@ void MainWindow::deleteRuler(int index) {
   session_.rulers.erase(session_.rulers.begin() + index);
   markModified();
   showRulers();
+}
+
+void MainWindow::moveRulerEnd(int index, int end, glm::dvec3 world) {
+  if (index < 0 || std::size_t(index) >= session_.rulers.size()) return;
+  Ruler& r = session_.rulers[std::size_t(index)];
+  (end == 0 ? r.a : r.b) = world;
+  markModified();
+  showRulers();
+  setStatus(StatusKind::Info,
+            tr("Ruler %1: %2")
+                .arg(index + 1)
+                .arg(widgets::lengthText(glm::distance(r.a, r.b), view_->worldUnit())));
 }
 
 void MainWindow::deleteAllRulers() {

@@ -161,6 +161,24 @@ void SliceView::setRulers(std::vector<RulerMark> rulers) {
   update();
 }
 
+std::optional<std::pair<int, int>> SliceView::rulerEndAt(QPointF at) const {
+  constexpr double kGrabPixels = 6.0;
+  std::optional<std::pair<int, int>> best;
+  double bestDistance = kGrabPixels;
+  for (std::size_t i = 0; i < rulers_.size(); ++i)
+    for (const int end : {0, 1}) {
+      const glm::dvec3 p = end == 0 ? rulers_[i].a : rulers_[i].b;
+      if (!onSlice(p)) continue;
+      const QPointF d = widgetPoint(p) - at;
+      const double distance = std::hypot(d.x(), d.y());
+      if (distance <= bestDistance) {
+        bestDistance = distance;
+        best = std::pair{int(i), end};
+      }
+    }
+  return best;
+}
+
 void SliceView::setPendingPoint(std::optional<glm::dvec3> point) {
   pending_ = point;
   update();
@@ -260,7 +278,12 @@ void SliceView::pick(QPointF at) {
 }
 
 void SliceView::mousePressEvent(QMouseEvent* e) {
-  if (e->button() == Qt::LeftButton && measuring_) {
+  // An end point of a ruler on this slice is dragged; a press there that does not move is the
+  // click it would have been.
+  if (e->button() == Qt::LeftButton && (grabbed_ = rulerEndAt(e->position()))) {
+    grabbedAt_ = e->position();
+    grabMoved_ = false;
+  } else if (e->button() == Qt::LeftButton && measuring_) {
     if (const auto w = worldAt(e->position())) emit measured(*w);
   } else if (e->button() == Qt::LeftButton) {
     pick(e->position());
@@ -273,7 +296,13 @@ void SliceView::mousePressEvent(QMouseEvent* e) {
 }
 
 void SliceView::mouseMoveEvent(QMouseEvent* e) {
-  if (wlDragFrom_ && volume_ && (e->buttons() & Qt::RightButton) && colors_ == Colors::Gray) {
+  if (grabbed_) {
+    const QPointF d = e->position() - grabbedAt_;
+    grabMoved_ = grabMoved_ || std::abs(d.x()) + std::abs(d.y()) > 3;
+    if (const auto w = worldAt(e->position()); w && grabMoved_)
+      emit rulerEndMoved(grabbed_->first, grabbed_->second, *w);
+  } else if (wlDragFrom_ && volume_ && (e->buttons() & Qt::RightButton) &&
+             colors_ == Colors::Gray) {
     // One view width of horizontal drag changes the width by the value range, and one view
     // height of vertical drag the level (dragging up raises it).
     const double range = std::max(volume_->maxValue() - volume_->minValue(), 1e-12);
@@ -283,6 +312,14 @@ void SliceView::mouseMoveEvent(QMouseEvent* e) {
     emit windowLevelEdited(width_, level_);
   } else if ((e->buttons() & Qt::LeftButton) && !measuring_) {
     pick(e->position());
+  } else if (!e->buttons()) {
+    // A hand over a ruler's end point says it can be dragged.
+    if (rulerEndAt(e->position()))
+      setCursor(Qt::PointingHandCursor);
+    else if (measuring_)
+      setCursor(Qt::CrossCursor);
+    else
+      unsetCursor();
   }
   if (const auto v = voxelAt(e->position()))
     emit hoverMoved(*v);
@@ -291,6 +328,15 @@ void SliceView::mouseMoveEvent(QMouseEvent* e) {
 }
 
 void SliceView::mouseReleaseEvent(QMouseEvent* e) {
+  if (e->button() == Qt::LeftButton && grabbed_) {
+    grabbed_.reset();
+    if (grabMoved_) return;
+    if (!measuring_)
+      pick(e->position());
+    else if (const auto w = worldAt(e->position()))
+      emit measured(*w);
+    return;
+  }
   if (e->button() != Qt::RightButton || !wlDragFrom_) return;
   // A right click that did not drag opens the menu.
   const QPointF d = e->position() - *wlDragFrom_;

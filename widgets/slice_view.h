@@ -16,6 +16,7 @@
 #include <glm/vec3.hpp>
 #include <memory>
 #include <optional>
+#include <utility>
 #include <vector>
 
 #include "annotations.h"
@@ -88,6 +89,9 @@ class SliceView : public QWidget {
   /// True when `p` lies on the slice: within half a voxel of its plane.
   bool onSlice(glm::dvec3 p) const;
   void setRulers(std::vector<RulerMark> rulers);
+  /// The end point (ruler index, 0 for a and 1 for b) drawn within a few pixels of `at`, among
+  /// those on the slice: a left drag there moves it.
+  std::optional<std::pair<int, int>> rulerEndAt(QPointF at) const;
   void setPendingPoint(std::optional<glm::dvec3> point);
   /// While measuring, a left click reports `measured` and leaves the crosshair.
   void setMeasuring(bool measuring);
@@ -107,6 +111,9 @@ class SliceView : public QWidget {
   void windowLevelEdited(double width, double level);
   /// A left click while measuring, at world point `world` of the slice.
   void measured(glm::dvec3 world);
+  /// A drag moved end point `end` (0: a, 1: b) of ruler `ruler` to world point `world`, on the
+  /// slice.
+  void rulerEndMoved(int ruler, int end, glm::dvec3 world);
   /// The menu chose grey or colours for this view.
   void colorsChosen(voxplore::widgets::SliceView::Colors colors);
   /// The menu asked for this slice to be the large one.
@@ -145,6 +152,10 @@ class SliceView : public QWidget {
   TransferFunction tf_;
   std::vector<RulerMark> rulers_;
   std::optional<glm::dvec3> pending_;
+  /// A ruler end point being dragged (ruler, end) and where the press was.
+  std::optional<std::pair<int, int>> grabbed_;
+  QPointF grabbedAt_;
+  bool grabMoved_ = false;
   bool measuring_ = false;
   QMenu* menu_ = nullptr;
   QAction* grayAction_ = nullptr;

@@ -194,6 +194,45 @@ class MeasureTests : public QObject {
     QVERIFY2(changed > 0, "the faint ruler is drawn");
   }
 
+  void aSliceDragsTheEndPointsOfTheRulersItHolds() {
+    MainWindow w;
+    QVERIFY(showSlices(w));
+    pressM(w);
+    SliceView* z = w.sliceView(2);
+    const Dims& d = w.volume()->dims();
+    VoxelIndex a = w.cursorPoint(), b = a, c = a;
+    a[0] = d[0] / 5, a[1] = d[1] / 4;
+    b[0] = d[0] * 3 / 4, b[1] = d[1] / 3;
+    c[0] = d[0] / 2, c[1] = d[1] * 3 / 4;
+    rulerOnZ(w, a, b);
+    pressM(w);  // the tool off: a drag on an end point moves it all the same
+    const Ruler before = w.session().rulers.at(0);
+    QCOMPARE(z->rulerEndAt(z->widgetPoint(before.b)), std::optional(std::pair{0, 1}));
+    const VoxelIndex cursor = w.cursorPoint();
+    test::drag(z, Qt::LeftButton, Qt::NoModifier, z->widgetPoint(before.b).toPoint(), at(z, c));
+    QCOMPARE(w.session().rulers.size(), std::size_t(1));
+    const Ruler after = w.session().rulers[0];
+    QCOMPARE(after.a, before.a);
+    QVERIFY(near(after.b, worldOf(z, c)));
+    QCOMPARE(w.cursorPoint(), cursor);  // the crosshair stayed
+    QVERIFY(w.isWindowModified());
+    const QString length =
+        widgets::lengthText(glm::distance(after.a, after.b), w.view()->worldUnit());
+    QCOMPARE(w.rulerPanel()->entries(), QStringList{"Ruler 1: " + length});
+    QCOMPARE(w.annotations()->rulers().at(0).b, after.b);
+    // A press on an end point that does not move is the click it would have been.
+    QTest::mouseClick(z, Qt::LeftButton, Qt::NoModifier, z->widgetPoint(after.a).toPoint());
+    QCOMPARE(w.session().rulers[0].a, after.a);
+    QCOMPARE(w.cursorPoint()[0], a[0]);
+    // Two slices on, the slice holds neither end: a drag there moves the crosshair instead.
+    test::wheel(z, z->rect().center(), 120);
+    test::wheel(z, z->rect().center(), 120);
+    QVERIFY(!z->rulerEndAt(z->widgetPoint(after.a)));
+    test::drag(z, Qt::LeftButton, Qt::NoModifier, z->widgetPoint(after.a).toPoint(), at(z, c));
+    QCOMPARE(w.session().rulers[0].a, after.a);
+    QCOMPARE(w.cursorPoint()[0], c[0]);
+  }
+
   void aClickInThe3DViewPicksTheProbedPointAndAMissIsSaidAndIgnored() {
     MainWindow w;
     QVERIFY(showSlices(w));
