@@ -23,11 +23,12 @@ struct NumberedName {
 };
 
 /// The extensions of volume files that group into series: every supported one but the image
-/// slices of a stack (.tif, .tiff, .png) and raw files (which need their layout).
+/// slices of a stack (.tif, .tiff, .png), raw files (which need their layout) and DICOM files
+/// (slices that the DICOM reader groups by their series, in time by their temporal positions).
 bool groupableExtension(const std::string& lower, std::string* ext) {
   std::string best;
   for (const std::string& e : supportedVolumeExtensions()) {
-    if (e == ".tif" || e == ".tiff" || e == ".raw" || e == ".png") continue;
+    if (e == ".tif" || e == ".tiff" || e == ".raw" || e == ".png" || e == ".dcm") continue;
     if (lower.size() > e.size() && lower.ends_with(e) && e.size() > best.size()) best = e;
   }
   if (best.empty()) return false;

@@ -29,8 +29,8 @@ struct NumberedSeries {
 /// extension, with at least one other such file of the same name and extension beside it; or a
 /// folder holding numbered volume files (one series; a folder of .tif or .png slices is a TIFF
 /// stack and no series). None for anything else. TIFF, PNG and raw files are never grouped (a
-/// folder of them is one volume of slices). Throws Error naming the file for a folder with
-/// several series or two files of the same number.
+/// folder of them is one volume of slices), nor are DICOM files. Throws Error naming the file for a
+/// folder with several series or two files of the same number.
 std::optional<NumberedSeries> findNumberedSeries(const std::string& path);
 
 /// The step of a numbered series that `path` is (its index in `files`), or 0 for a folder.

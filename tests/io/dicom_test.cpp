@@ -14,6 +14,7 @@
 #include "core/error.h"
 #include "dicom_writer.h"
 #include "io/nrrd.h"
+#include "io/time_series.h"
 #include "io/volume_io.h"
 #include "test_util.h"
 
@@ -78,6 +79,21 @@ TEST(Dicom, CtSeriesIsOrderedByPositionWithSpacingFromPositionsAndHounsfieldUnit
   test::expectSameVoxels(v, loadVolume(dir.file("IM3")));
   test::expectProbeMatches(probeVolume(dir.path().string()), v);
   for (const auto& n : v.notes()) EXPECT_EQ(n.find("Doe"), std::string::npos) << n;
+}
+
+TEST(Dicom, NumberedSliceFilesAreOneSeriesNotStepsInTime) {
+  // Scanners name slices IM0001.dcm, IM0002.dcm, ...: the slices of one volume, never a
+  // series of volumes over time.
+  TempDir dir;
+  for (const std::string& path :
+       test::writeDicomSeries(dir.path().string(), ctSpec(), 6, 1.25, {0, 0, 0}, 0, "IM000"))
+    std::filesystem::rename(path, path + ".dcm");
+  EXPECT_FALSE(findNumberedSeries(dir.file("IM0003.dcm")));
+  EXPECT_FALSE(findNumberedSeries(dir.path().string()));
+  for (const std::string& path : {dir.path().string(), dir.file("IM0003.dcm")}) {
+    EXPECT_EQ(describeTimeSeries(path).steps, 1u) << path;
+    EXPECT_EQ(loadVolume(path).dims(), (Dims{5, 4, 6})) << path;
+  }
 }
 
 TEST(Dicom, IntegerStorageFollowsTheRescaleAndFloatWhereItCannot) {
