@@ -11,6 +11,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 
 #include "core/error.h"
@@ -299,7 +300,9 @@ std::string syntaxName(const std::string& uid) {
   }
 }
 
-FileHeader readFileHeader(const std::string& path) {
+namespace {
+
+void quietGdcm() {
   static const bool quiet = [] {
     // GDCM writes its warnings to stderr by default; Voxplore reports problems itself.
     gdcm::Trace::SetDebug(false);
@@ -308,6 +311,35 @@ FileHeader readFileHeader(const std::string& path) {
     return true;
   }();
   (void)quiet;
+}
+
+/// What the isolated check of a file does: the header as readFileHeader reads it, then the
+/// whole file as the pixel decoding reads it.
+void walkFile(const std::string& path) {
+  gdcm::Reader header;
+  header.SetFileName(path.c_str());
+  if (!header.ReadUpToTag(gdcm::Tag(0x7fe0, 0x0010)))
+    fail(baseName(path), ": not a readable DICOM file (its header does not parse)");
+  gdcm::Reader whole;
+  whole.SetFileName(path.c_str());
+  whole.Read();
+}
+
+}  // namespace
+
+void checkFiles(const std::vector<std::string>& paths) {
+  quietGdcm();
+  std::vector<std::string> small;
+  for (const std::string& p : paths) {
+    std::error_code ec;  // (a file that cannot be read is said as readFileHeader reads it)
+    const std::uintmax_t size = std::filesystem::file_size(p, ec);
+    if (!ec && size <= kMaxFileBytes) small.push_back(p);
+  }
+  checkFilesInChild("dicom", small, walkFile, libraryCall("a DICOM file", "GDCM", "the files"));
+}
+
+FileHeader readFileHeader(const std::string& path) {
+  quietGdcm();
   FileHeader h;
   h.path = path;
   h.what = baseName(path);
@@ -318,18 +350,8 @@ FileHeader readFileHeader(const std::string& path) {
   // Debian's GDCM aborts on an assertion when a file ends inside an element (a truncated file):
   // the whole file is parsed once in a forked child first, so that this is one sentence.
   checkFileInChild(
-      "dicom", path,
-      [&](const PostProgress&) {
-        // The header as read below, then the whole file as the pixel decoding reads it.
-        gdcm::Reader header;
-        header.SetFileName(path.c_str());
-        if (!header.ReadUpToTag(gdcm::Tag(0x7fe0, 0x0010)))
-          fail(h.what, ": not a readable DICOM file (its header does not parse)");
-        gdcm::Reader whole;
-        whole.SetFileName(path.c_str());
-        whole.Read();
-      },
-      [](double) {}, libraryCall(h.what, "GDCM", "the file"));
+      "dicom", path, [&](const PostProgress&) { walkFile(path); }, [](double) {},
+      libraryCall(h.what, "GDCM", "the file"));
   gdcm::Reader reader;
   reader.SetFileName(path.c_str());
   if (!reader.ReadUpToTag(gdcm::Tag(0x7fe0, 0x0010)))

@@ -68,6 +68,9 @@ std::string syntaxName(const std::string& uid);
 /// (rows, columns, frames, bits, samples) and throws Error naming the file and the field.
 /// A DICOM file that holds no image (a DICOMDIR, a report) has hasPixelData = false and rows 0.
 FileHeader readFileHeader(const std::string& path);
+/// Checks the files in one forked child before their headers are read one by one: a fork per
+/// file costs more than reading a slice (checkFilesInChild).
+void checkFiles(const std::vector<std::string>& paths);
 
 /// True when the file starts with a 128-byte preamble and "DICM".
 bool hasDicomMagic(const std::string& path);

@@ -62,6 +62,7 @@ std::vector<FileHeader> scanFolder(const fs::path& folder, int depth, bool stric
     if (looksLikeDicom(e.path())) files.push_back(e.path());
   }
   std::sort(files.begin(), files.end());
+  checkFiles(std::vector<std::string>(files.begin(), files.end()));
   std::vector<FileHeader> out;
   for (const auto& f : files) {
     try {
@@ -108,7 +109,7 @@ std::vector<FileHeader> scanDicomdir(const fs::path& dicomdir) {
   if (!ds.FindDataElement(records)) fail(what, ": DirectoryRecordSequence (0004,1220) is missing");
   const gdcm::SmartPointer<gdcm::SequenceOfItems> sq = ds.GetDataElement(records).GetValueAsSQ();
   if (!sq) fail(what, ": DirectoryRecordSequence (0004,1220) is not a sequence");
-  std::vector<FileHeader> out;
+  std::vector<std::string> listed;
   for (gdcm::SequenceOfItems::SizeType i = 1; i <= sq->GetNumberOfItems(); ++i) {
     const gdcm::DataSet& item = sq->GetItem(i).GetNestedDataSet();
     auto value = [&](std::uint16_t e) -> std::string {
@@ -120,7 +121,12 @@ std::vector<FileHeader> scanDicomdir(const fs::path& dicomdir) {
     if (value(0x1430) != "IMAGE") continue;
     const std::string id = value(0x1500);
     if (id.empty()) continue;
-    FileHeader h = readFileHeader(referencedFile(dicomdir.parent_path(), id, what).string());
+    listed.push_back(referencedFile(dicomdir.parent_path(), id, what).string());
+  }
+  checkFiles(listed);
+  std::vector<FileHeader> out;
+  for (const std::string& file : listed) {
+    FileHeader h = readFileHeader(file);
     if (h.hasPixelData) out.push_back(std::move(h));
   }
   return out;

@@ -254,26 +254,77 @@ IsolatedCall libraryCall(const std::string& name, const std::string& library,
   return call;
 }
 
+namespace {
+
+/// The files whose check of a kind passed, by path, size and modification time.
+class PassedChecks {
+ public:
+  /// The key of `path` for `kind`, or empty when its size or time cannot be read.
+  static std::string key(const std::string& kind, const std::string& path) {
+    namespace fs = std::filesystem;
+    std::error_code sizeError, timeError;
+    const auto size = fs::file_size(path, sizeError);
+    const auto time = fs::last_write_time(path, timeError);
+    if (sizeError || timeError) return {};
+    return format(kind, "|", path, "|", size, "|", time.time_since_epoch().count());
+  }
+  bool has(const std::string& key) {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    return passed_.count(key) > 0;
+  }
+  void add(const std::string& key) {
+    if (key.empty()) return;
+    const std::lock_guard<std::mutex> lock(mutex_);
+    if (passed_.size() >= 4096) passed_.clear();  // a bound for a long session of many files
+    passed_.insert(key);
+  }
+
+ private:
+  std::mutex mutex_;
+  std::set<std::string> passed_;
+};
+
+PassedChecks& passedChecks() {
+  static PassedChecks checks;
+  return checks;
+}
+
+}  // namespace
+
 void checkFileInChild(const std::string& kind, const std::string& path,
                       const std::function<void(const PostProgress&)>& check,
                       const std::function<void(double)>& progress, const IsolatedCall& call) {
-  namespace fs = std::filesystem;
-  std::error_code sizeError, timeError;
-  const auto size = fs::file_size(path, sizeError);
-  const auto time = fs::last_write_time(path, timeError);
-  const bool known = !sizeError && !timeError;
-  const std::string key = format(kind, "|", path, "|", size, "|", time.time_since_epoch().count());
-  static std::mutex mutex;
-  static std::set<std::string> passed;
-  if (known) {
-    const std::lock_guard<std::mutex> lock(mutex);
-    if (passed.count(key)) return;
-  }
+  const std::string key = PassedChecks::key(kind, path);
+  if (!key.empty() && passedChecks().has(key)) return;
   if (!runIsolated(check, progress, call)) return;  // cannot fork: the caller reads in-process
-  if (!known) return;
-  const std::lock_guard<std::mutex> lock(mutex);
-  if (passed.size() >= 4096) passed.clear();  // a bound for a long session of many files
-  passed.insert(key);
+  passedChecks().add(key);
+}
+
+void checkFilesInChild(const std::string& kind, const std::vector<std::string>& paths,
+                       const std::function<void(const std::string&)>& check,
+                       const IsolatedCall& call) {
+  std::vector<std::string> todo, keys;
+  for (const std::string& path : paths) {
+    std::string key = PassedChecks::key(kind, path);
+    if (!key.empty() && passedChecks().has(key)) continue;
+    todo.push_back(path);
+    keys.push_back(std::move(key));
+  }
+  if (todo.size() < 2) return;  // one file is checked on its own as it is read
+  try {
+    const bool ran = runIsolated(
+        [&](const PostProgress& post) {
+          for (std::size_t i = 0; i < todo.size(); ++i) {
+            check(todo[i]);
+            post(double(i + 1) / double(todo.size()));  // alive: the stall timeout is per file
+          }
+        },
+        [](double) {}, call);
+    if (!ran) return;
+  } catch (const Error&) {
+    return;  // some file failed: checkFileInChild finds it, as each is read, and names it
+  }
+  for (const std::string& key : keys) passedChecks().add(key);
 }
 
 }  // namespace voxplore

@@ -9,6 +9,7 @@
 #include <chrono>
 #include <functional>
 #include <string>
+#include <vector>
 
 namespace voxplore {
 
@@ -64,5 +65,15 @@ IsolatedCall libraryCall(const std::string& name, const std::string& library,
 void checkFileInChild(const std::string& kind, const std::string& path,
                       const std::function<void(const PostProgress&)>& check,
                       const std::function<void(double)>& progress, const IsolatedCall& call);
+
+/// Runs `check` on each of `paths` not yet checked by `kind`, all in one forked child (a fork
+/// per file costs more than the check of a small file), and remembers them all as
+/// checkFileInChild does when every check passes. When one fails, nothing is remembered and
+/// nothing is thrown: checkFileInChild, called as each file is read, finds it and names it.
+/// `check` throws to fail. The caller must make sure no other thread holds a lock `check`
+/// takes.
+void checkFilesInChild(const std::string& kind, const std::vector<std::string>& paths,
+                       const std::function<void(const std::string&)>& check,
+                       const IsolatedCall& call);
 
 }  // namespace voxplore

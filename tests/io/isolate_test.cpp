@@ -261,4 +261,78 @@ TEST(Isolate, ProgressKeepsASlowChildAliveBeyondTheStallTimeout) {
   expectReaped(child.get());
 }
 
+/// A counter in a page shared with forked children: how many checks ran, in which processes.
+class SharedCount {
+ public:
+  SharedCount() {
+    void* p =
+        ::mmap(nullptr, sizeof(Counts), PROT_READ | PROT_WRITE, MAP_SHARED | MAP_ANONYMOUS, -1, 0);
+    EXPECT_NE(p, MAP_FAILED);
+    counts_ = new (p) Counts{};
+  }
+  ~SharedCount() { ::munmap(counts_, sizeof *counts_); }
+  SharedCount(const SharedCount&) = delete;
+  SharedCount& operator=(const SharedCount&) = delete;
+  void count() {
+    ++counts_->checks;
+    const pid_t me = ::getpid();
+    pid_t none = 0;
+    if (!counts_->first.compare_exchange_strong(none, me) && none != me) ++counts_->otherPids;
+  }
+  int checks() const { return counts_->checks.load(); }
+  int otherPids() const { return counts_->otherPids.load(); }
+  pid_t first() const { return counts_->first.load(); }
+
+ private:
+  struct Counts {
+    std::atomic<int> checks{0}, otherPids{0};
+    std::atomic<pid_t> first{0};
+  };
+  Counts* counts_ = nullptr;
+};
+
+TEST(Isolate, FilesCheckedTogetherRunInOneChildAndAreRememberedWhenAllPass) {
+  voxplore::test::TempDir dir;
+  std::vector<std::string> files;
+  for (const char* name : {"a", "b", "c"}) {
+    files.push_back(dir.file(name));
+    voxplore::test::writeBytes(files.back(), name);
+  }
+  SharedCount counted;
+  voxplore::checkFilesInChild(
+      "batch-pass", files, [&](const std::string&) { counted.count(); }, messages());
+  EXPECT_EQ(counted.checks(), 3);
+  EXPECT_EQ(counted.otherPids(), 0) << "one child for all the files";
+  EXPECT_NE(counted.first(), ::getpid());
+  // Remembered: a later check of one of them by the same kind does not run.
+  for (const std::string& f : files)
+    voxplore::checkFileInChild(
+        "batch-pass", f, [&](const PostProgress&) { counted.count(); }, [](double) {}, messages());
+  EXPECT_EQ(counted.checks(), 3);
+}
+
+TEST(Isolate, WhenOneFileOfABatchFailsNothingIsRememberedAndTheFileIsNamedWhenRead) {
+  voxplore::test::TempDir dir;
+  std::vector<std::string> files;
+  for (const char* name : {"good", "bad", "later"}) {
+    files.push_back(dir.file(name));
+    voxplore::test::writeBytes(files.back(), name);
+  }
+  const auto check = [&](const std::string& path) {
+    if (path == files[1]) ::abort();  // a fault inside the library
+  };
+  SharedCount counted;
+  EXPECT_NO_THROW(voxplore::checkFilesInChild("batch-fail", files, check, messages()));
+  voxplore::checkFileInChild(
+      "batch-fail", files[0], [&](const PostProgress&) { counted.count(); }, [](double) {},
+      messages());
+  EXPECT_EQ(counted.checks(), 1) << "the good file is checked again on its own";
+  EXPECT_EQ(errorOf([&] {
+              voxplore::checkFileInChild(
+                  "batch-fail", files[1], [&](const PostProgress&) { check(files[1]); },
+                  [](double) {}, messages("bad: crashed"));
+            }).rfind("bad: crashed (signal ", 0),
+            0u);
+}
+
 }  // namespace
