@@ -98,6 +98,8 @@ std::string spatialUnit(const std::string& path) {
         return nrrdUnit(path);
       case VolumeFormat::MetaImage:
         return metaImageUnit(path);
+      case VolumeFormat::Dicom:
+        return "mm";  // the standard's unit of every position and spacing
       default:
         return {};
     }

@@ -1,6 +1,7 @@
 // The unit of a volume's spacing, as its file declares it: NIfTI-1's xyzt_units, NRRD's
 // `space units` (or an anatomical `space`, whose coordinates are millimetres by convention),
-// a MetaImage's AnatomicalOrientation (millimetres, as ITK and 3D Slicer take it).
+// a MetaImage's AnatomicalOrientation (millimetres, as ITK and 3D Slicer take it); DICOM's
+// millimetres.
 // Volumes keep their spacing in the file's own units; this only names them, for scale bars.
 #pragma once
 

@@ -14,6 +14,7 @@
 #include "core/error.h"
 #include "dicom_writer.h"
 #include "io/nrrd.h"
+#include "io/spatial_unit.h"
 #include "io/time_series.h"
 #include "io/volume_io.h"
 #include "test_util.h"
@@ -81,7 +82,7 @@ TEST(Dicom, CtSeriesIsOrderedByPositionWithSpacingFromPositionsAndHounsfieldUnit
   for (const auto& n : v.notes()) EXPECT_EQ(n.find("Doe"), std::string::npos) << n;
 }
 
-TEST(Dicom, NumberedSliceFilesAreOneSeriesNotStepsInTime) {
+TEST(Dicom, NumberedSliceFilesAreOneSeriesInMillimetresNotStepsInTime) {
   // Scanners name slices IM0001.dcm, IM0002.dcm, ...: the slices of one volume, never a
   // series of volumes over time.
   TempDir dir;
@@ -93,6 +94,7 @@ TEST(Dicom, NumberedSliceFilesAreOneSeriesNotStepsInTime) {
   for (const std::string& path : {dir.path().string(), dir.file("IM0003.dcm")}) {
     EXPECT_EQ(describeTimeSeries(path).steps, 1u) << path;
     EXPECT_EQ(loadVolume(path).dims(), (Dims{5, 4, 6})) << path;
+    EXPECT_EQ(spatialUnit(path), "mm") << path;  // the standard's unit, for the scale bar
   }
 }
 
