@@ -466,6 +466,8 @@ int cmdRender(const std::vector<std::string>& argv, std::ostream& out, std::ostr
   const double renderMs = times[times.size() / 2];
   const char* rendererName = rendererKindName(session.renderer);
 
+  // A mapped file cut short or rewritten while rendering: the image is not the file's.
+  if (const std::string problem = volume.fileProblem(); !problem.empty()) fail(problem);
   ImageWriteOptions wo = writeOptionsFor(args, session);
   const bool scalarFallback = fast && kernel == KernelKind::Simd && !fast->simdKernels();
   if (scalarFallback) err << "note: " << scalarFallbackNote(volume) << "\n";

@@ -98,6 +98,7 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
   buildStatusBar();
   connectView();
   buildProbe();
+  watchVolumeFile();
 
   statusTimer_.setInterval(100);
   connect(&statusTimer_, &QTimer::timeout, this, &MainWindow::updateStatus);

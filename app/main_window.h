@@ -255,6 +255,9 @@ class MainWindow : public QMainWindow {
   void connectView();
   /// The value under the cursor, the standard views and the legend (main_window_view.cpp).
   void buildProbe();
+  /// Says once, when a volume's mapped file is cut short or changed on disk (checked every
+  /// few seconds), that the view no longer shows the file (Volume::fileProblem).
+  void watchVolumeFile();
   void addViewActions(QMenu* viewMenu);
   void probeCursor();   ///< probes the hovered pixel of the current frame, if any
   void frameChanged();  ///< the probe and the legend follow a new frame
@@ -344,7 +347,8 @@ class MainWindow : public QMainWindow {
   QAction* deleteAllAction_ = nullptr;
   ViewLayout layout_ = ViewLayout::ThreeD;
   widgets::VoxelIndex cursorPoint_{0, 0, 0};
-  QTimer statusTimer_, interactionTimer_;
+  QTimer statusTimer_, interactionTimer_, fileWatchTimer_;
+  QString fileProblemShown_;  ///< the last file problem said (each is said once)
   VolumeLoader* loader_ = nullptr;
   Autosave* autosave_ = nullptr;
   ScreenshotExport* export_ = nullptr;

@@ -1,6 +1,6 @@
 // The window's view aids: the value under the cursor in the status bar, the standard axis views
 // and fit, and the transfer function's colour legend in the view's overlay; the Render
-// settings panel's edits.
+// settings panel's edits; the watch on a mapped volume's file.
 #include <QAction>
 #include <QHash>
 #include <QLabel>
@@ -39,6 +39,18 @@ const AxisView kAxisViews[] = {
     {QT_TRANSLATE_NOOP("MainWindow", "Look Along -Z"), {0, 0, -1}, {0, 1, 0}, Qt::Key_6},
 };
 }  // namespace
+
+void MainWindow::watchVolumeFile() {
+  fileWatchTimer_.setInterval(2000);
+  connect(&fileWatchTimer_, &QTimer::timeout, this, [this] {
+    if (!volume_ || !volume_->mapped()) return;
+    const QString problem = QString::fromStdString(volume_->fileProblem());
+    if (problem.isEmpty() || problem == fileProblemShown_) return;
+    fileProblemShown_ = problem;
+    showError(problem);
+  });
+  fileWatchTimer_.start();
+}
 
 void MainWindow::buildProbe() {
   probeLabel_ = new QLabel(this);

@@ -25,6 +25,7 @@ add_library(voxplore_renderer
   core/orientation.cpp
   core/file_info.cpp
   core/lighting.cpp
+  core/mapped_file.cpp
   core/image.cpp
   core/parse.cpp
   core/transfer_function.cpp

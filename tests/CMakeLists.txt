@@ -37,6 +37,7 @@ voxplore_test(io_tests SOURCES
   io/nifti_test.cpp
   io/time_series_test.cpp
   io/raw_test.cpp
+  io/mapped_load_test.cpp
   io/raw_import_test.cpp
   io/spatial_unit_test.cpp
   io/malformed_test.cpp

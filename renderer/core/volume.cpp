@@ -110,7 +110,9 @@ void checkMemoryBudget(std::uint64_t bytes, const std::string& what) {
 }
 
 void Volume::FreeStorage::operator()(std::uint8_t* p) const {
-  if (mapped)
+  if (file.base)
+    unmapFileRange(file);
+  else if (mapped)
     ::munmap(p, mapped);
   else
     std::free(p);
@@ -134,10 +136,33 @@ Volume::Volume(const Dims& dims, VoxelType type, glm::dvec3 spacing, glm::dvec3 
                                                          FreeStorage{total});
     return;
   }
-  auto* p = static_cast<std::uint8_t*>(std::aligned_alloc(64, total));
+  // Large volumes ask for transparent huge pages: the gathers of a frame touch pages all over
+  // the volume, and 2 MiB pages keep their translations in the TLB.
+  constexpr std::size_t kHugePage = std::size_t(2) << 20;
+  const bool huge = total >= 4 * kHugePage;
+  const std::size_t allocated = huge ? (total + kHugePage - 1) / kHugePage * kHugePage : total;
+  auto* p = static_cast<std::uint8_t*>(std::aligned_alloc(huge ? kHugePage : 64, allocated));
   if (!p) fail("cannot allocate ", bytes / (1024.0 * 1024.0), " MiB for the volume");
+  if (huge) ::madvise(p, allocated, MADV_HUGEPAGE);  // (advice: no error matters)
   std::memset(p, 0, total);
   data_.reset(p);
+}
+
+std::optional<Volume> Volume::mapFile(const std::string& path, std::uint64_t offset,
+                                      const Dims& dims, VoxelType type) {
+  const std::uint64_t bytes = checkedVolumeBytes(dims, voxelSize(type), "volume");
+  if (offset % voxelSize(type) != 0) return std::nullopt;
+  const auto m = mapFileRange(path, offset, bytes, kPaddingBytes);
+  if (!m) return std::nullopt;
+  Volume v;
+  v.dims_ = dims;
+  v.type_ = type;
+  v.data_ = std::unique_ptr<std::uint8_t[], FreeStorage>(m->data, FreeStorage{*m});
+  return v;
+}
+
+std::string Volume::fileProblem() const {
+  return mapped() ? fileMappingProblem(data_.get_deleter().file) : std::string();
 }
 
 void Volume::setSpacing(glm::dvec3 s) {

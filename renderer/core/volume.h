@@ -16,8 +16,11 @@
 #include <glm/mat3x3.hpp>
 #include <glm/vec3.hpp>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
+
+#include "core/mapped_file.h"
 
 namespace voxplore {
 
@@ -103,13 +106,26 @@ class Volume {
   static constexpr std::size_t kPaddingBytes = 64;
 
   /// Private: ordinary memory. Shared: pages mapped MAP_SHARED, so that a child process the
-  /// reader forks (io/isolate.h) fills them for the parent.
+  /// reader forks (io/isolate.h) fills them for the parent. (A file's own bytes: mapFile.)
   enum class Storage { Private, Shared };
 
   Volume() = default;
   /// Allocates a zeroed volume; dims must be > 0 (checked).
   Volume(const Dims& dims, VoxelType type, glm::dvec3 spacing = {1, 1, 1},
          glm::dvec3 origin = {0, 0, 0}, Storage storage = Storage::Private);
+
+  /// A volume whose voxels are `path`'s bytes from `offset` (the file's layout is the
+  /// volume's: its type, native byte order, x fastest, no gaps), mapped copy-on-write: no copy,
+  /// no allocation (core/mapped_file.h). Nullopt when the file cannot be mapped, or mapping is
+  /// off: the caller reads it instead, as when `offset` is no multiple of the voxel size. The
+  /// caller checks the memory budget.
+  static std::optional<Volume> mapFile(const std::string& path, std::uint64_t offset,
+                                       const Dims& dims, VoxelType type);
+  /// The voxels are a mapped file's (mapFile).
+  bool mapped() const { return data_.get_deleter().file.base != nullptr; }
+  /// Empty unless the mapped file was cut short or changed since (fileMappingProblem): one
+  /// sentence naming it.
+  std::string fileProblem() const;
 
   const Dims& dims() const { return dims_; }
   VoxelType type() const { return type_; }
@@ -140,7 +156,8 @@ class Volume {
   glm::dvec3 boxMin() const { return origin_; }
   glm::dvec3 boxMax() const;
 
-  /// Raw storage (bytes() valid bytes followed by kPaddingBytes zero bytes), 64-byte aligned.
+  /// Raw storage (bytes() valid bytes followed by kPaddingBytes zero bytes), 64-byte aligned
+  /// (a mapped file's: aligned to its voxel size).
   std::uint8_t* data() { return data_.get(); }
   const std::uint8_t* data() const { return data_.get(); }
   template <typename T>
@@ -184,7 +201,9 @@ class Volume {
   struct FreeStorage {
     FreeStorage() noexcept : mapped(0) {}
     explicit FreeStorage(std::size_t bytes) noexcept : mapped(bytes) {}
+    explicit FreeStorage(const FileMapping& m) noexcept : mapped(0), file(m) {}
     std::size_t mapped;  ///< bytes of a shared mapping (munmap), 0 for aligned_alloc (free)
+    FileMapping file;    ///< a mapped file (unmapFileRange), when its base is set
     void operator()(std::uint8_t* p) const;
   };
   Dims dims_{0, 0, 0};

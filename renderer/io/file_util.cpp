@@ -333,6 +333,14 @@ Volume loadPayloadParts(const std::vector<PayloadPart>& parts, const Dims& dims,
   const std::uint64_t needed =
       checkedVolumeBytes(dims, voxelSize(storage), what) + (storedAsIs(t) ? 0 : bytes);
   checkMemoryBudget(needed, what);
+  // Voxels stored as they are in one uncompressed run are the file's own pages: no copy.
+  if (parts.size() == 1 && !parts[0].gzip && parts[0].skip == 0 && storedAsIs(t) && !swap) {
+    if (auto mapped = Volume::mapFile(parts[0].path, parts[0].offset, dims, storage)) {
+      if (progress && !progress(1.0)) fail("loading cancelled");
+      mapped->source = parts[0].path;
+      return std::move(*mapped);
+    }
+  }
   Volume volume(dims, storage);
   std::vector<std::uint8_t> staging;
   std::uint8_t* dst = volume.data();

@@ -490,8 +490,16 @@ std::string nrrdHeader(const Dims& dims, VoxelType type, glm::dvec3 spacing, glm
   out << "\n"
       << "space origin: (" << origin.x << "," << origin.y << "," << origin.z << ")\n"
       << "endian: little\n"
-      << "encoding: " << encoding << "\n\n";
-  return out.str();
+      << "encoding: " << encoding << "\n";
+  std::string header = out.str();
+  // Raw voxels start on a 64-byte boundary (a comment line pads the header), so that readers
+  // can map them in place (core/mapped_file.h) whatever their type.
+  if (encoding == "raw") {
+    std::size_t pad = (64 - (header.size() + 1) % 64) % 64;
+    if (pad == 1) pad += 64;
+    if (pad > 0) header += "#" + std::string(pad - 2, ' ') + "\n";
+  }
+  return header + "\n";
 }
 
 namespace {

@@ -383,6 +383,34 @@ class FileTests : public QObject {
     QCOMPARE(w.browser()->root(), QFileInfo(fb).canonicalPath());
   }
 
+  void aFileCutShortWhileOpenIsSaidOnce() {
+    // The voxels of an uncompressed file are its mapped pages: cut short beneath the window,
+    // the next reads find zeros, not a SIGBUS, and the window says so once.
+    QTemporaryDir dir;
+    QByteArray voxels;
+    for (int i = 0; i < 64 * 64 * 64; ++i) voxels.append(char(i % 251));
+    const QString mhd = dir.filePath("cut.mhd");
+    writeBytes(dir.filePath("cut.raw"), voxels);
+    writeBytes(mhd,
+               "ObjectType = Image\nNDims = 3\nDimSize = 64 64 64\nElementType = MET_UCHAR\n"
+               "ElementDataFile = cut.raw\n");
+    MainWindow w;
+    QVERIFY(showWindow(w, 800, 600));
+    openAndConverge(w, mhd);
+    QVERIFY(w.renderer()->volume().mapped());
+    QSignalSpy errors(&w, &MainWindow::errorShown);
+    QVERIFY(QFile::resize(dir.filePath("cut.raw"), 4096));
+    QTRY_VERIFY_WITH_TIMEOUT(errors.count() == 1, 20000);
+    QCOMPARE(errors.at(0).at(0).toString(),
+             QString("cut.raw: the file was cut short while open (its missing voxels read as "
+                     "zero); reopen it to see what it holds now"));
+    w.view()->setFocus();
+    QTest::keyClick(w.view(), Qt::Key_Left);  // a new frame reads the zero pages
+    QTRY_VERIFY_WITH_TIMEOUT(converged(w), 60000);
+    QTest::qWait(2500);
+    QCOMPARE(errors.count(), 1);  // said once
+  }
+
   void metaImageOpensWithItsOrientationNoteInTheStatus() {
     QVERIFY(widgets::DatasetBrowser::nameFilters().contains("*.mhd"));
     QVERIFY(widgets::DatasetBrowser::nameFilters().contains("*.mha"));
