@@ -8,6 +8,7 @@
 #include "core/error.h"
 #include "core/parse.h"
 #include "io/file_util.h"
+#include "io/tiff_stack_reader.h"
 #include "io/volume_io.h"
 
 namespace voxplore {
@@ -98,6 +99,8 @@ std::string spatialUnit(const std::string& path) {
         return nrrdUnit(path);
       case VolumeFormat::MetaImage:
         return metaImageUnit(path);
+      case VolumeFormat::TiffStack:
+        return probeTiffStack(path).unit;  // an OME-TIFF's physical sizes: micrometres
       case VolumeFormat::Dicom:
         return "mm";  // the standard's unit of every position and spacing
       default:

@@ -377,6 +377,7 @@ VolumeHeader probeTiffStack(const std::string& pathOrFolder, std::optional<std::
   h.fileType = typeName(st.format);
   h.storedAs = st.type;
   h.spacing = omeSpacing(st);
+  if (hasPhysicalSize(st)) h.unit = "\u00b5m";
   h.channels = st.channels;
   h.channel = st.channel;
   return h;

@@ -20,6 +20,9 @@ struct VolumeHeader {
   std::string fileType;                   ///< the file's scalar type, e.g. "uint8", "float64"
   VoxelType storedAs = VoxelType::UInt8;  ///< what Voxplore keeps in memory
   glm::dvec3 spacing{1.0};
+  /// The spacing's unit where only the reader knows it ("\u00b5m" for an OME-TIFF's physical
+  /// sizes); spatialUnit reads the other formats' units from their headers.
+  std::string unit;
   glm::dvec3 origin{0.0};
   bool compressed = false;
   /// Where the voxels are when the header names other files (MetaImage), e.g. "scan.raw".

@@ -10,6 +10,7 @@
 
 #include "core/error.h"
 #include "io/ome_xml.h"
+#include "io/spatial_unit.h"
 #include "io/volume_io.h"
 #include "session/session.h"
 #include "test_util.h"
@@ -63,6 +64,10 @@ TEST(OmeTiff, PhysicalSizesGiveTheSpacingInMicrometres) {
   EXPECT_EQ(h.spacing, v.spacing());
   EXPECT_TRUE(h.channels.empty());
   for (const std::string& n : v.notes()) EXPECT_EQ(n.find("spacing"), std::string::npos) << n;
+  // The scale bar's unit: micrometres where the file gives physical sizes, none where not.
+  EXPECT_EQ(spatialUnit(path), "\u00b5m");
+  writeOme(dir.file("plain.ome.tif"), 5, omeXml("XYZCT", 5, 1));
+  EXPECT_EQ(spatialUnit(dir.file("plain.ome.tif")), "");
 }
 
 TEST(OmeTiff, AChannelIsPickedByTheDimensionOrder) {
