@@ -8,6 +8,7 @@
 #include <optional>
 #include <ostream>
 
+#include "bvh/bvh.h"
 #include "cli_commands.h"
 #include "cli_dicom.h"
 #include "cli_time.h"
@@ -222,6 +223,8 @@ int cmdInfo(const std::vector<std::string>& argv, std::ostream& out) {
     j["max"] = v.maxValue();
     j["nonFinite"] = v.nonFiniteCount();
     j["bytes"] = v.bytes();
+    j["mapped"] = v.mapped();
+    j["bvh_bytes"] = Bvh::bytesFor(d, kDefaultLeafSize);
     j["histogram"] = {{"bins", h.counts.size()},
                       {"lo", h.lo},
                       {"hi", h.hi},
@@ -260,7 +263,9 @@ int cmdInfo(const std::vector<std::string>& argv, std::ostream& out) {
       << "  origin    " << v.origin().x << ", " << v.origin().y << ", " << v.origin().z << "\n"
       << "  range     " << v.minValue() << " to " << v.maxValue() << "\n"
       << "  NaN/Inf   " << v.nonFiniteCount() << "\n"
-      << "  memory    " << formatBytes(double(v.bytes())) << "\n";
+      << "  memory    " << formatBytes(double(v.bytes()))
+      << (v.mapped() ? " of voxels mapped from the file" : " of voxels") << " + "
+      << formatBytes(double(Bvh::bytesFor(d, kDefaultLeafSize))) << " BVH\n";
   printTimeSeries(series, step, out);
   if (vtk) printVtkDescription(*vtk, out);
   if (!header.channels.empty()) {

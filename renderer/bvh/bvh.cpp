@@ -378,4 +378,22 @@ Bvh::Bvh(const Volume& volume, int leafSize, const Progress& progress) : leaf_(l
   buildMs_ = msSince(start);
 }
 
+std::uint64_t Bvh::bytesFor(const Dims& dims, int leafSize) {
+  // The sizes layout() and tree() give the tables.
+  if (leafSize < 1 || leafSize > 64) fail("leaf size = ", leafSize, ", must be 1 to 64");
+  std::uint64_t nb = 1;
+  for (int a = 0; a < 3; ++a)
+    nb *= std::uint64_t((std::max<std::int64_t>(dims[std::size_t(a)] - 1, 1) + leafSize - 1) /
+                        leafSize);
+  const std::uint64_t slabWidth = std::uint64_t(std::max(1, (leafSize + 7) / 8));
+  const std::uint64_t slabs = (std::uint64_t(leafSize) + slabWidth - 1) / slabWidth;
+  std::uint64_t blocks = 0;
+  if (leafSize >= 8) {
+    const std::uint64_t size = std::uint64_t(std::max(4, (leafSize + 3) / 4));
+    const std::uint64_t perAxis = (std::uint64_t(leafSize) + size - 1) / size;
+    blocks = perAxis * perAxis * perAxis;
+  }
+  return (2 * nb - 1) * sizeof(BvhNode) + nb * (3 * slabs + blocks) * sizeof(SlabRange);
+}
+
 }  // namespace voxplore

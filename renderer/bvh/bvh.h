@@ -68,10 +68,14 @@ class Bvh {
   /// Bricks per axis.
   const std::array<int, 3>& bricks() const { return bricks_; }
   std::size_t leafCount() const { return leafCount_; }
-  /// The node array plus the slab and block tables.
+  /// All the BVH keeps: the node array and the slab and block tables (the bricks' ranges are
+  /// freed once the tree holds them).
   std::size_t bytes() const {
     return nodeBytes() + (slabs_.size() + blocks_.size()) * sizeof(SlabRange);
   }
+  /// What bytes() will be for a volume of `dims` with leaves of `leafSize` (before building
+  /// it: the memory a volume will take); throws as the constructor does for a bad leaf size.
+  static std::uint64_t bytesFor(const Dims& dims, int leafSize);
   std::size_t nodeBytes() const { return nodes_.size() * sizeof(BvhNode); }
   double buildMs() const { return buildMs_; }
   /// The voxel-index plane of brick boundary b on axis a: min(b * L, n - 1).

@@ -166,6 +166,15 @@ TEST(Bvh, MemoryIsAFractionOfTheVolume) {
   EXPECT_LE(Bvh(v, kDefaultLeafSize).bytes(), v.bytes() / 16);
 }
 
+TEST(Bvh, ItsSizeIsKnownBeforeItIsBuilt) {
+  for (const Dims& d : {Dims{129, 129, 129}, Dims{50, 23, 31}, Dims{2, 1, 1}, Dims{300, 7, 1}})
+    for (const int leaf : {1, 2, 4, 8, 16, 31, 64}) {
+      const Volume v = generateVolume(ProceduralKind::Sphere, d, VoxelType::UInt8);
+      EXPECT_EQ(Bvh::bytesFor(d, leaf), Bvh(v, leaf).bytes())
+          << d[0] << "x" << d[1] << "x" << d[2] << " leaf " << leaf;
+    }
+}
+
 TEST(Bvh, AProgressCallbackThatSaysStopCancelsTheBuild) {
   const Volume v = generateVolume(ProceduralKind::Sphere, {130, 130, 130}, VoxelType::UInt8);
   std::atomic<int> calls{0};
