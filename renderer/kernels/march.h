@@ -124,7 +124,9 @@ float sampleField(const MarchParams& p, const float q[3], float* g);
 void lightColor(const MarchParams& p, const float g[3], const float w[3], float c[3]);
 
 /// The projection modes' kernels (MIP, MinIP, average): each job's samples reduced into `out`
-/// (no compositing, no lighting); adds the samples taken.
+/// (no compositing, no lighting); adds the samples taken. A ray may have several jobs in one
+/// call: its maximum, minimum and count then take them all (max, min and integer sums do not
+/// depend on the order), its sum only when it has one job a call (float sums do).
 using ProjectFn = void (*)(const MarchParams& p, const MarchRays& rays, ProjectRays& out,
                            const MarchJob* jobs, int count, std::uint64_t* samples);
 /// The scalar twin, and the widest SIMD kernel this CPU runs (project_simd.cpp).
@@ -133,7 +135,9 @@ void projectScalar(const MarchParams& p, const MarchRays& rays, ProjectRays& out
 ProjectFn projectSimd();
 /// The isosurface mode's kernels: each job's consecutive samples searched in order for the
 /// first pair on different sides of p.isoValue (inside: at least it); a job's first sample only
-/// starts its pairs. The ray's crossing is set, and its job ends, where one is found.
+/// starts its pairs. The ray's crossing is set, and its job ends, where one is found. A ray may
+/// have several jobs in one call, front to back: a job whose ray already holds a crossing is
+/// skipped (the SIMD kernel may already have started it), and the crossing kept is the least.
 void isoScalar(const MarchParams& p, const MarchRays& rays, ProjectRays& out, const MarchJob* jobs,
                int count, std::uint64_t* samples);
 ProjectFn isoSimd();

@@ -249,6 +249,7 @@ void isoTyped(const MarchParams& p, const MarchRays& R, ProjectRays& out, const 
   for (int i = 0; i < count; ++i) {
     const MarchJob& job = jobs[i];
     const int r = job.ray;
+    if (out.crossing[r] >= 0) continue;  // (an earlier job of the ray found its crossing)
     const float o[3] = {R.o[0][r], R.o[1][r], R.o[2][r]};
     const float d[3] = {R.dir[0][r], R.dir[1][r], R.dir[2][r]};
     Corners corners;

@@ -44,7 +44,7 @@ struct LaneSlots {
     hi[l] = out.vmax[r];
     lo[l] = out.vmin[r];
     sum[l] = out.vsum[r];
-    n[l] = out.vcount[r];
+    n[l] = 0;  // (added back: another lane may hold a job of the same ray)
     k0[l] = k[l] = job.k0;
     end[l] = job.k1;
     row[l] = r * p.latticeStride;
@@ -59,8 +59,9 @@ struct LaneSlots {
   }
 
   /// The N lanes whose job has ended (k at end; idle lanes too) give their ray's reductions
-  /// back (with `reduce`) and take the next of `jobs`, `next` counting those taken; true while
-  /// some lane holds a job.
+  /// back (with `reduce`: maxima and minima combined with what other lanes gave the ray) and
+  /// take the next of `jobs`, `next` counting those taken (the isosurface's, without `reduce`:
+  /// past jobs whose ray holds a crossing); true while some lane holds a job.
   bool refill(int N, int& next, const MarchJob* jobs, int count, const MarchParams& p,
               const MarchRays& R, ProjectRays& out, bool reduce) {
     bool busy = false;
@@ -70,11 +71,14 @@ struct LaneSlots {
         continue;
       }
       if (reduce && ray[l] >= 0) {
-        out.vmax[ray[l]] = hi[l];
-        out.vmin[ray[l]] = lo[l];
-        out.vsum[ray[l]] = sum[l];
-        out.vcount[ray[l]] = n[l];
+        const int r = ray[l];
+        out.vmax[r] = std::max(out.vmax[r], hi[l]);
+        out.vmin[r] = std::min(out.vmin[r], lo[l]);
+        out.vsum[r] = sum[l];
+        out.vcount[r] += n[l];
       }
+      if (!reduce)
+        while (next < count && out.crossing[jobs[next].ray] >= 0) ++next;
       if (next < count) {
         take(l, p, R, out, jobs[next++]);
         busy = true;
@@ -227,8 +231,11 @@ HWY_NOINLINE void IsoTyped(const MarchParams& p, const MarchRays& R, ProjectRays
       HWY_ALIGN std::int32_t at[LaneSlots::kMax], hit[LaneSlots::kMax];
       hn::Store(vk, di, at);
       hn::Store(hn::IfThenElseZero(crossed, one), di, hit);
-      for (int l = 0; l < N; ++l)
-        if (hit[l]) out.crossing[S.ray[l]] = at[l];
+      for (int l = 0; l < N; ++l) {
+        if (!hit[l]) continue;
+        std::int32_t& c = out.crossing[S.ray[l]];
+        if (c < 0 || at[l] < c) c = at[l];
+      }
       vEnd = hn::IfThenElse(crossed, vk, vEnd);  // those lanes' jobs end here
     }
     before = hn::IfThenElse(liveI, inside, before);

@@ -123,10 +123,14 @@ class PacketTracer {
 
   /// Marches the runs collected so far, round by round: a ray's runs are in front-to-back order,
   /// so round i holds each live ray's i-th run and the SIMD lanes see long, merged runs. Rays
-  /// that terminate drop out of the traversal that follows.
+  /// that terminate drop out of the traversal that follows. MIP, MinIP and the isosurface give
+  /// the kernel every round in one call (their kernels take several jobs of a ray at once:
+  /// march.h), which keeps its lanes full where the rounds' short jobs left most idle.
   void flush() {
+    const bool oneCall = pruning_ || iso_;
+    int n = 0;
     for (int round = 0;; ++round) {
-      int n = 0;
+      if (!oneCall) n = 0;
       bool more = false;
       for (std::uint64_t live = p_.live; live; live &= live - 1) {
         const int r = std::countr_zero(live);
@@ -141,8 +145,9 @@ class PacketTracer {
           jobs_[n++] = {r, k0, k1};
       }
       if (!more) break;
-      march(n);
+      if (!oneCall) march(n);
     }
+    if (oneCall) march(n);
     for (int r = 0; r < p_.count; ++r) p_.runs[r] = 0;
     pending_ = 0;
     if (ctx_.mode == RenderMode::Mip || ctx_.mode == RenderMode::MinIp) updateHeld();
@@ -703,7 +708,7 @@ class PacketTracer {
   Packet& p_;
   Counters& c_;
   MarchParams march_;  ///< the frame's, pointed at this packet's lattice
-  MarchJob jobs_[kPacketRays];
+  MarchJob jobs_[kPacketRays * Packet::kMaxRuns];  ///< (every round's, with one call a flush)
   LeafSpans spans_;
   std::uint64_t group_ = 0;      ///< the rays of the group being traversed
   int index_[kPacketRays] = {};  ///< each of them: its index in the group's list

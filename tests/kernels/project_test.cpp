@@ -134,5 +134,128 @@ TEST(IsoKernels, SimdFindsTheScalarTwinsCrossingsForEveryTarget) {
   }
 }
 
+/// Each ray's job cut in three at random (the isosurface's pieces overlapping by the one sample
+/// that starts the next piece's pairs), ordered as the tracer's rounds give them (every ray's
+/// first piece, then every second, then every third) or `byRay`, a ray's pieces side by side
+/// (so that the SIMD lanes hold them at once).
+std::vector<MarchJob> splitJobs(const MarchJob* jobs, bool overlap, bool byRay, std::mt19937& rng) {
+  std::vector<MarchJob> pieces[3];
+  for (int r = 0; r < kPacketRays; ++r) {
+    const MarchJob& j = jobs[r];
+    if (j.k1 - j.k0 < 3) {
+      pieces[0].push_back(j);
+      continue;
+    }
+    std::uniform_int_distribution<int> cut(j.k0 + 1, j.k1 - 1);
+    int a = cut(rng), b = cut(rng);
+    if (a > b) std::swap(a, b);
+    const int o = overlap ? 1 : 0;
+    pieces[0].push_back({j.ray, j.k0, a + o});
+    pieces[1].push_back({j.ray, a, b + o});
+    pieces[2].push_back({j.ray, b, j.k1});
+  }
+  std::vector<MarchJob> all;
+  for (const auto& p : pieces) all.insert(all.end(), p.begin(), p.end());
+  if (byRay)
+    std::stable_sort(all.begin(), all.end(),
+                     [](const MarchJob& a, const MarchJob& b) { return a.ray < b.ray; });
+  return all;
+}
+
+TEST(ProjectKernels, SeveralJobsOfARayInOneCallReduceAsOne) {
+  const Volume v = generateVolume(ProceduralKind::Turbulence, {20, 17, 15}, VoxelType::UInt8, 3);
+  MarchParams p;
+  p.vol = marchVolumeOf(v);
+  p.dt = 0.4f;
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> u01(0, 1);
+  MarchRays rays{};
+  ProjectRays start{};
+  MarchJob jobs[kPacketRays];
+  for (int r = 0; r < kPacketRays; ++r) {
+    const glm::vec3 d = glm::normalize(glm::vec3(u01(rng) - 0.5f, u01(rng) - 0.5f, 0.3f));
+    for (int a = 0; a < 3; ++a) {
+      rays.o[a][r] = u01(rng) * float(v.dims()[a] - 1);
+      rays.dir[a][r] = d[a];
+    }
+    rays.jitter[r] = u01(rng);
+    start.vmax[r] = -std::numeric_limits<float>::infinity();
+    start.vmin[r] = std::numeric_limits<float>::infinity();
+    jobs[r] = {r, 0, 2 + int(u01(rng) * 40)};
+  }
+  const std::vector<MarchJob> split = splitJobs(jobs, false, true, rng);
+  std::vector<std::pair<std::string, ProjectFn>> kernels = {{"scalar", &projectScalar}};
+  for (std::int64_t target : simdTargets()) {
+    forceSimdTarget(target);
+    kernels.emplace_back(simdTargetName(), projectSimd());
+  }
+  for (std::size_t i = 0; i < kernels.size(); ++i) {
+    if (i > 0) forceSimdTarget(simdTargets()[i - 1]);
+    ProjectRays whole = start, pieces = start;
+    std::uint64_t n1 = 0, n2 = 0;
+    kernels[i].second(p, rays, whole, jobs, kPacketRays, &n1);
+    kernels[i].second(p, rays, pieces, split.data(), int(split.size()), &n2);
+    EXPECT_EQ(n2, n1) << kernels[i].first;
+    for (int r = 0; r < kPacketRays; ++r) {
+      SCOPED_TRACE(kernels[i].first + " ray " + std::to_string(r));
+      // The same samples: the same maximum, minimum and count, bit for bit.
+      EXPECT_EQ(pieces.vmax[r], whole.vmax[r]);
+      EXPECT_EQ(pieces.vmin[r], whole.vmin[r]);
+      EXPECT_EQ(pieces.vcount[r], whole.vcount[r]);
+    }
+  }
+  forceSimdTarget(0);
+}
+
+TEST(IsoKernels, SeveralJobsOfARayInOneCallFindItsFirstCrossing) {
+  const Volume v = generateVolume(ProceduralKind::Turbulence, {20, 17, 15}, VoxelType::UInt8, 8);
+  MarchParams p;
+  p.vol = marchVolumeOf(v);
+  p.dt = 0.3f;
+  p.isoValue = float(v.minValue() + 0.5037 * (v.maxValue() - v.minValue()));
+  std::mt19937 rng(13);
+  std::uniform_real_distribution<float> u01(0, 1);
+  MarchRays rays{};
+  ProjectRays start{};
+  MarchJob jobs[kPacketRays];
+  for (int r = 0; r < kPacketRays; ++r) {
+    const glm::vec3 d = glm::normalize(glm::vec3(u01(rng) - 0.5f, u01(rng) - 0.5f, 0.3f));
+    for (int a = 0; a < 3; ++a) {
+      rays.o[a][r] = u01(rng) * float(v.dims()[a] - 1);
+      rays.dir[a][r] = d[a];
+    }
+    rays.jitter[r] = u01(rng);
+    jobs[r] = {r, 0, 2 + int(u01(rng) * 60)};
+    start.crossing[r] = -1;
+  }
+  for (bool byRay : {false, true}) {
+    const std::vector<MarchJob> split = splitJobs(jobs, true, byRay, rng);
+    std::vector<std::pair<std::string, ProjectFn>> kernels = {{"scalar", &isoScalar}};
+    for (std::int64_t target : simdTargets()) {
+      forceSimdTarget(target);
+      kernels.emplace_back(simdTargetName(), isoSimd());
+    }
+    int later = 0;  // rays with a crossing in a later piece too: the first must be kept
+    for (std::size_t i = 0; i < kernels.size(); ++i) {
+      if (i > 0) forceSimdTarget(simdTargets()[i - 1]);
+      ProjectRays whole = start, pieces = start;
+      std::uint64_t n1 = 0, n2 = 0;
+      kernels[i].second(p, rays, whole, jobs, kPacketRays, &n1);
+      kernels[i].second(p, rays, pieces, split.data(), int(split.size()), &n2);
+      for (int r = 0; r < kPacketRays; ++r)
+        EXPECT_EQ(pieces.crossing[r], whole.crossing[r]) << kernels[i].first << " ray " << r;
+      if (i == 0)
+        for (const MarchJob& j : split) {
+          ProjectRays one = start;
+          std::uint64_t n = 0;
+          kernels[0].second(p, rays, one, &j, 1, &n);
+          later += one.crossing[j.ray] >= 0 && one.crossing[j.ray] > whole.crossing[j.ray];
+        }
+    }
+    EXPECT_GT(later, 0) << "no ray crosses twice: the test shows nothing";
+  }
+  forceSimdTarget(0);
+}
+
 }  // namespace
 }  // namespace voxplore
