@@ -120,6 +120,8 @@ class Bvh {
   /// range's low end, levelHigh(l) >= every value quantised to l as a high end.
   float levelLow(int level) const { return levelLow_[std::size_t(level)]; }
   float levelHigh(int level) const { return levelHigh_[std::size_t(level)]; }
+  /// All of levelLow (with `low`) or levelHigh, from level 0 up.
+  const std::array<float, 256>& levelTable(bool low) const { return low ? levelLow_ : levelHigh_; }
 
  private:
   friend class BvhBuilder;  // the construction's steps (bvh.cpp)

@@ -2,6 +2,9 @@
 
 #include <emmintrin.h>
 
+#include <algorithm>
+#include <array>
+
 namespace voxplore {
 
 namespace {
@@ -18,10 +21,63 @@ void forEachBlock(const Bvh& bvh, const BvhNode& leaf, F f) {
       for (int x = 0; x < nb[0]; ++x) f(blocks[x + nB * (y + nB * z)], x + 4 * y + 16 * z);
 }
 
+/// True when the leaf's brick has the whole 4 x 4 x 4 grid of blocks: its blocks then lie in
+/// Bvh::blocks in the order of their bits (x + 4 y + 16 z), so sixteen at a time take a few
+/// vector operations instead of a loop over the grid.
+bool fullGrid(const Bvh& bvh, const BvhNode& leaf) {
+  return bvh.blocksPerAxis() == 4 && bvh.brickBlocks(0, leaf.lo[0]) == 4 &&
+         bvh.brickBlocks(1, leaf.lo[1]) == 4 && bvh.brickBlocks(2, leaf.lo[2]) == 4;
+}
+
+/// Blocks 16 q .. 16 q + 15 of a full grid: their low and high levels, sixteen bytes each.
+void levelsOf(const SlabRange* blocks, int q, __m128i* lo, __m128i* hi) {
+  static_assert(sizeof(SlabRange) == 2, "blocks are (lo, hi) byte pairs");
+  const auto* bytes = reinterpret_cast<const __m128i*>(blocks + 16 * q);
+  const __m128i a = _mm_loadu_si128(bytes), b = _mm_loadu_si128(bytes + 1);
+  const __m128i low = _mm_set1_epi16(0x00ff);
+  *lo = _mm_packus_epi16(_mm_and_si128(a, low), _mm_and_si128(b, low));
+  *hi = _mm_packus_epi16(_mm_srli_epi16(a, 8), _mm_srli_epi16(b, 8));
+}
+
+/// The bits of the sixteen bytes where x <= y (unsigned).
+std::uint64_t lessEqual(__m128i x, __m128i y) {
+  return std::uint64_t(std::uint32_t(_mm_movemask_epi8(_mm_cmpeq_epi8(_mm_max_epu8(x, y), y))));
+}
+
+/// The number of entries of a non-decreasing table of 256 that are at most v (strict: below
+/// v): the first guessed from the end points, as the levels are evenly spaced values rounded
+/// outward, then stepped to the exact count.
+int countUpTo(const std::array<float, 256>& table, float v, bool strict) {
+  auto in = [&](int l) { return strict ? table[std::size_t(l)] < v : table[std::size_t(l)] <= v; };
+  if (!in(0)) return 0;
+  if (in(255)) return 256;
+  const float first = table[0], span = table[255] - first;
+  int n = std::clamp(static_cast<int>((v - first) / span * 255.0f), 1, 255);
+  while (n > 1 && !in(n - 1)) --n;
+  while (n < 256 && in(n)) ++n;
+  return n;
+}
+
 }  // namespace
 
 std::uint64_t blocksHolding(const Bvh& bvh, const BvhNode& leaf, float v, std::uint64_t all) {
   if (bvh.blocksPerAxis() == 0) return all;
+  if (fullGrid(bvh, leaf)) {
+    // levelLow(lo) <= v <= levelHigh(hi) and lo <= hi: lo below the count of low levels at
+    // most v, hi at or past the count of high levels below it (both tables rise).
+    const int low = countUpTo(bvh.levelTable(true), v, false);
+    const int high = countUpTo(bvh.levelTable(false), v, true);
+    if (low == 0 || high == 256) return 0;
+    const __m128i loMax = _mm_set1_epi8(static_cast<char>(low - 1));
+    const __m128i hiMin = _mm_set1_epi8(static_cast<char>(high));
+    std::uint64_t mask = 0;
+    for (int q = 0; q < 4; ++q) {
+      __m128i lo, hi;
+      levelsOf(bvh.blocks(bvh.brickIndex(leaf)), q, &lo, &hi);
+      mask |= (lessEqual(lo, loMax) & lessEqual(hiMin, hi) & lessEqual(lo, hi)) << (16 * q);
+    }
+    return mask == ~std::uint64_t{0} ? all : mask;
+  }
   std::uint64_t mask = 0, grid = 0;
   forEachBlock(bvh, leaf, [&](const SlabRange& b, int bit) {
     grid |= std::uint64_t{1} << bit;
@@ -33,6 +89,20 @@ std::uint64_t blocksHolding(const Bvh& bvh, const BvhNode& leaf, float v, std::u
 
 bool blockLevels(const Bvh& bvh, const BvhNode& leaf, bool mip, BlockLevels* out) {
   if (bvh.blocksPerAxis() == 0) return false;
+  if (fullGrid(bvh, leaf)) {
+    out->all = ~std::uint64_t{0};
+    out->real = 0;
+    for (int q = 0; q < 4; ++q) {
+      __m128i lo, hi;
+      levelsOf(bvh.blocks(bvh.brickIndex(leaf)), q, &lo, &hi);
+      const __m128i real = _mm_cmpeq_epi8(_mm_max_epu8(lo, hi), hi);
+      // 255 - lo is lo's complement; a block without cells (lo > hi) gets 0, as below.
+      const __m128i level = mip ? hi : _mm_xor_si128(lo, _mm_set1_epi8(-1));
+      _mm_store_si128(reinterpret_cast<__m128i*>(out->level + 16 * q), _mm_and_si128(level, real));
+      out->real |= std::uint64_t(std::uint32_t(_mm_movemask_epi8(real))) << (16 * q);
+    }
+    return true;
+  }
   *out = BlockLevels{};
   forEachBlock(bvh, leaf, [&](const SlabRange& b, int bit) {
     out->all |= std::uint64_t{1} << bit;
@@ -44,16 +114,10 @@ bool blockLevels(const Bvh& bvh, const BvhNode& leaf, bool mip, BlockLevels* out
 }
 
 int beatLevel(const Bvh& bvh, bool mip, float held) {
-  // Both level tables rise with the level: the least level past `held`, by bisection.
-  int lo = 0, hi = 256;
-  while (lo < hi) {
-    const int mid = (lo + hi) / 2;
-    if (mip ? bvh.levelHigh(mid) > held : bvh.levelLow(mid) >= held)
-      hi = mid;
-    else
-      lo = mid + 1;
-  }
-  return mip ? lo : 256 - lo;
+  // Both level tables rise with the level: the least level past `held` is the count of those
+  // not past it.
+  const int n = countUpTo(bvh.levelTable(!mip), held, !mip);
+  return mip ? n : 256 - n;
 }
 
 std::uint64_t blocksAtLeast(const BlockLevels& levels, int at) {
