@@ -16,6 +16,7 @@ add_library(voxplore_renderer
   render/fast_renderer.cpp
   render/kernel_binding.cpp
   render/leaf_blocks.cpp
+  render/packet_iso.cpp
   render/packet_setup.cpp
   render/packet_tracer.cpp
   render/progressive.cpp

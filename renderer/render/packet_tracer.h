@@ -119,6 +119,10 @@ void setupRays(const FrameContext& ctx, int px0, int py0, Packet& p, Counters& c
 /// (docs/rendering-model.md, section 12): C + (1 - A) c_slice, A = 1.
 void compositeSlices(const FrameContext& ctx, Packet& p);
 
+/// Each ray's isosurface hit, once the packet is traced (docs/rendering-model.md, section 11):
+/// its crossing bisected, lit with c(V) at the surface's opacity; rays without one stay clear.
+void shadeIsosurface(const FrameContext& ctx, Packet& p);
+
 /// Differential sampling (docs/rendering-model.md, section 4): each ray's row of sample taus, into
 /// `buffer`.
 void buildLattice(const Sampling& s, Packet& p, std::vector<float>& buffer);
