@@ -44,11 +44,12 @@ std::uint64_t lessEqual(__m128i x, __m128i y) {
   return std::uint64_t(std::uint32_t(_mm_movemask_epi8(_mm_cmpeq_epi8(_mm_max_epu8(x, y), y))));
 }
 
-/// The number of entries of a non-decreasing table of 256 that are at most v (strict: below
+/// The number of entries of a non-decreasing table of 256 that are at most v (kStrict: below
 /// v): the first guessed from the end points, as the levels are evenly spaced values rounded
 /// outward, then stepped to the exact count.
-int countUpTo(const std::array<float, 256>& table, float v, bool strict) {
-  auto in = [&](int l) { return strict ? table[std::size_t(l)] < v : table[std::size_t(l)] <= v; };
+template <bool kStrict>
+int countUpTo(const std::array<float, 256>& table, float v) {
+  auto in = [&](int l) { return kStrict ? table[std::size_t(l)] < v : table[std::size_t(l)] <= v; };
   if (!in(0)) return 0;
   if (in(255)) return 256;
   const float first = table[0], span = table[255] - first;
@@ -65,8 +66,8 @@ std::uint64_t blocksHolding(const Bvh& bvh, const BvhNode& leaf, float v, std::u
   if (fullGrid(bvh, leaf)) {
     // levelLow(lo) <= v <= levelHigh(hi) and lo <= hi: lo below the count of low levels at
     // most v, hi at or past the count of high levels below it (both tables rise).
-    const int low = countUpTo(bvh.levelTable(true), v, false);
-    const int high = countUpTo(bvh.levelTable(false), v, true);
+    const int low = countUpTo<false>(bvh.levelTable(true), v);
+    const int high = countUpTo<true>(bvh.levelTable(false), v);
     if (low == 0 || high == 256) return 0;
     const __m128i loMax = _mm_set1_epi8(static_cast<char>(low - 1));
     const __m128i hiMin = _mm_set1_epi8(static_cast<char>(high));
@@ -116,8 +117,8 @@ bool blockLevels(const Bvh& bvh, const BvhNode& leaf, bool mip, BlockLevels* out
 int beatLevel(const Bvh& bvh, bool mip, float held) {
   // Both level tables rise with the level: the least level past `held` is the count of those
   // not past it.
-  const int n = countUpTo(bvh.levelTable(!mip), held, !mip);
-  return mip ? n : 256 - n;
+  return mip ? countUpTo<false>(bvh.levelTable(false), held)
+             : 256 - countUpTo<true>(bvh.levelTable(true), held);
 }
 
 std::uint64_t blocksAtLeast(const BlockLevels& levels, int at) {

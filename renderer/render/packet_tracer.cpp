@@ -211,9 +211,14 @@ class PacketTracer {
     BlockLevels levels;
     if (!blockLevels(*ctx_.bvh, n, ctx_.mode == RenderMode::Mip, &levels)) return false;
     bool trims = false;
+    int at = -1;  // (neighbouring rays often hold the same level: its mask is kept)
+    std::uint64_t mask = 0;
     for (std::uint64_t b = rays; b; b &= b - 1) {
       const int r = std::countr_zero(b);
-      const std::uint64_t mask = blocksAtLeast(levels, beat_[r]);
+      if (beat_[r] != at) {
+        at = beat_[r];
+        mask = blocksAtLeast(levels, at);
+      }
       if (mask == 0) rays &= ~(std::uint64_t{1} << r);
       if (mask != levels.all) trims = true;
       rayMask_[0][r] = static_cast<std::uint32_t>(mask);
