@@ -218,44 +218,28 @@ HWY_NOINLINE void IsoTyped(const MarchParams& p, const MarchRays& R, ProjectRays
       load();
       continue;
     }
-    // Two samples a lane at once (k and k + 1): twice the gathers in flight, whose latency
-    // bounds this loop, as in the projection kernel. Every lane steps on (those past their end
-    // sample clamped points, discarded), so that no address waits on the previous sample's
-    // value: the crossing tests feed only the masks.
-    const VI k1 = hn::Add(vk, one);
-    const auto live1I = hn::And(liveI, hn::Lt(k1, vEnd));
-    auto tauOf = [&](VI kk) {
-      return p.lattice ? hn::GatherIndex(df, p.lattice, hn::Add(vRow, hn::Min(kk, vLast)))
-                       : UniformTau(kk, j, dt);
-    };
-    const VF t0 = tauOf(vk), t1 = tauOf(k1);
-    const Fetched f0 = Fetch<T>(p.vol, hn::MulAdd(t0, dx, ox), hn::MulAdd(t0, dy, oy),
-                                hn::MulAdd(t0, dz, oz), sy, sz, true);
-    const Fetched f1 = Fetch<T>(p.vol, hn::MulAdd(t1, dx, ox), hn::MulAdd(t1, dy, oy),
-                                hn::MulAdd(t1, dz, oz), sy, sz, true);
-    const VI inside0 = hn::IfThenElseZero(hn::RebindMask(di, hn::Ge(f0.value, iso)), one);
-    const VI inside1 = hn::IfThenElseZero(hn::RebindMask(di, hn::Ge(f1.value, iso)), one);
-    // The pair ending at k, else the one ending at k + 1 (a lane stops at its first).
-    const auto crossed0 = hn::And(liveI, hn::And(hn::Gt(vk, vk0), hn::Ne(inside0, before)));
-    const auto crossed1 = hn::AndNot(crossed0, hn::And(live1I, hn::Ne(inside1, inside0)));
-    const auto second = hn::AndNot(crossed0, live1I);  // lanes that took sample k + 1
-    taken +=
-        static_cast<std::uint64_t>(live) + static_cast<std::uint64_t>(hn::CountTrue(di, second));
-    const auto crossed = hn::Or(crossed0, crossed1);
+    taken += static_cast<std::uint64_t>(live);
+    // Every lane steps on (those past their end sample clamped points, discarded), so that no
+    // address waits on the previous sample's value: the crossing test feeds only the masks.
+    const VF t = p.lattice ? hn::GatherIndex(df, p.lattice, hn::Add(vRow, hn::Min(vk, vLast)))
+                           : UniformTau(vk, j, dt);
+    const Fetched f = Fetch<T>(p.vol, hn::MulAdd(t, dx, ox), hn::MulAdd(t, dy, oy),
+                               hn::MulAdd(t, dz, oz), sy, sz, true);
+    const VI inside = hn::IfThenElseZero(hn::RebindMask(di, hn::Ge(f.value, iso)), one);
+    const auto crossed = hn::And(liveI, hn::And(hn::Gt(vk, vk0), hn::Ne(inside, before)));
     if (!hn::AllFalse(di, crossed)) {
       HWY_ALIGN std::int32_t at[LaneSlots::kMax], hit[LaneSlots::kMax];
-      const VI where = hn::IfThenElse(crossed0, vk, k1);
-      hn::Store(where, di, at);
+      hn::Store(vk, di, at);
       hn::Store(hn::IfThenElseZero(crossed, one), di, hit);
       for (int l = 0; l < N; ++l) {
         if (!hit[l]) continue;
         std::int32_t& c = out.crossing[S.ray[l]];
         if (c < 0 || at[l] < c) c = at[l];
       }
-      vEnd = hn::IfThenElse(crossed, where, vEnd);  // those lanes' jobs end here
+      vEnd = hn::IfThenElse(crossed, vk, vEnd);  // those lanes' jobs end here
     }
-    before = hn::IfThenElse(second, inside1, hn::IfThenElse(liveI, inside0, before));
-    vk = hn::Add(k1, one);
+    before = hn::IfThenElse(liveI, inside, before);
+    vk = hn::Add(vk, one);
   }
   *samples += taken;
 }
