@@ -123,10 +123,14 @@ class PacketTracer {
 
   /// Marches the runs collected so far, round by round: a ray's runs are in front-to-back order,
   /// so round i holds each live ray's i-th run and the SIMD lanes see long, merged runs. Rays
-  /// that terminate drop out of the traversal that follows.
+  /// that terminate drop out of the traversal that follows. MIP, MinIP and the isosurface give
+  /// the kernel every round in one call (their kernels take several jobs of a ray at once:
+  /// march.h), which keeps its lanes full where the rounds' short jobs left most idle.
   void flush() {
+    const bool oneCall = pruning_ || iso_;
+    int n = 0;
     for (int round = 0;; ++round) {
-      int n = 0;
+      if (!oneCall) n = 0;
       bool more = false;
       for (std::uint64_t live = p_.live; live; live &= live - 1) {
         const int r = std::countr_zero(live);
@@ -141,8 +145,9 @@ class PacketTracer {
           jobs_[n++] = {r, k0, k1};
       }
       if (!more) break;
-      march(n);
+      if (!oneCall) march(n);
     }
+    if (oneCall) march(n);
     for (int r = 0; r < p_.count; ++r) p_.runs[r] = 0;
     pending_ = 0;
     if (ctx_.mode == RenderMode::Mip || ctx_.mode == RenderMode::MinIp) updateHeld();
@@ -206,9 +211,14 @@ class PacketTracer {
     BlockLevels levels;
     if (!blockLevels(*ctx_.bvh, n, ctx_.mode == RenderMode::Mip, &levels)) return false;
     bool trims = false;
+    int at = -1;  // (neighbouring rays often hold the same level: its mask is kept)
+    std::uint64_t mask = 0;
     for (std::uint64_t b = rays; b; b &= b - 1) {
       const int r = std::countr_zero(b);
-      const std::uint64_t mask = blocksAtLeast(levels, beat_[r]);
+      if (beat_[r] != at) {
+        at = beat_[r];
+        mask = blocksAtLeast(levels, at);
+      }
       if (mask == 0) rays &= ~(std::uint64_t{1} << r);
       if (mask != levels.all) trims = true;
       rayMask_[0][r] = static_cast<std::uint32_t>(mask);
@@ -703,7 +713,7 @@ class PacketTracer {
   Packet& p_;
   Counters& c_;
   MarchParams march_;  ///< the frame's, pointed at this packet's lattice
-  MarchJob jobs_[kPacketRays];
+  MarchJob jobs_[kPacketRays * Packet::kMaxRuns];  ///< (every round's, with one call a flush)
   LeafSpans spans_;
   std::uint64_t group_ = 0;      ///< the rays of the group being traversed
   int index_[kPacketRays] = {};  ///< each of them: its index in the group's list
@@ -753,51 +763,6 @@ class PacketTracer {
   /// node a packet crosses a few times that.
   static constexpr std::int64_t kPrefetchRows = 2048;
 };
-
-}  // namespace
-
-namespace {
-
-/// Each ray's isosurface hit (docs/rendering-model.md, section 11): the crossing segments its
-/// kernel found bisected side by side (isoRefine), each hit lit with c(V).
-void shadeIsosurface(const FrameContext& ctx, Packet& p) {
-  const MarchParams& m = ctx.march;
-  IsoBrackets b;
-  int ray[kPacketRays];
-  for (int r = 0; r < p.count; ++r) {
-    const std::int32_t k = p.reduced.crossing[r];
-    if (k <= 0) continue;  // (no crossing: the pixel stays clear)
-    const int i = b.count++;
-    ray[i] = r;
-    const float j = p.rays.jitter[r];
-    b.lo[i] = sampleTau(m, r, k - 1, j);
-    b.hi[i] = sampleTau(m, r, k, j);
-    float q[3];
-    for (int a = 0; a < 3; ++a) {
-      b.o[a][i] = p.rays.o[a][r];
-      b.d[a][i] = p.rays.dir[a][r];
-      q[a] = b.o[a][i] + b.lo[i] * b.d[a][i];
-    }
-    b.before[i] = sampleField(m, q, nullptr) >= m.isoValue ? 1 : 0;
-  }
-  if (b.count == 0) return;
-  // Lanes past the last bracket compute on defined values.
-  for (int i = b.count; i < kPacketRays; ++i) {
-    b.lo[i] = b.hi[i] = 0.0f;
-    b.before[i] = 0;
-    for (int a = 0; a < 3; ++a) b.o[a][i] = b.d[a][i] = 0.0f;
-  }
-  ctx.isoRefine(m, b, ctx.isoTolerance);
-  for (int i = 0; i < b.count; ++i) {
-    const int r = ray[i];
-    float c[3] = {ctx.isoColor[0], ctx.isoColor[1], ctx.isoColor[2]};
-    const float g[3] = {b.g[0][i], b.g[1][i], b.g[2][i]};
-    const float w[3] = {p.rays.w[0][r], p.rays.w[1][r], p.rays.w[2][r]};
-    if (m.lighting != LightingMode::Off) lightColor(m, g, w, c);
-    for (int ch = 0; ch < 3; ++ch) p.rays.rgba[ch][r] = ctx.isoOpacity * c[ch];
-    p.rays.rgba[3][r] = ctx.isoOpacity;
-  }
-}
 
 }  // namespace
 
