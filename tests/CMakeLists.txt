@@ -60,6 +60,7 @@ target_compile_definitions(io_tests PRIVATE VOXPLORE_FUZZ_CRASHES="${CMAKE_CURRE
 # scheduler, progressive refinement, cancellation, autosave, the command line's render).
 voxplore_test(render_tests LABELS unit_tsan SOURCES
   bvh/bvh_test.cpp
+  kernels/addressing_test.cpp
   kernels/leaf_spans_test.cpp
   kernels/march_test.cpp
   kernels/project_test.cpp

@@ -44,8 +44,7 @@ std::int64_t simdTargetByName(const std::string& name) {
 }
 
 bool simdSupports(const MarchVolume& v) {
-  const double bytes = double(v.n[0]) * double(v.n[1]) * double(v.n[2]) * double(voxelSize(v.type));
-  return v.n[0] >= 2 && bytes < 2147483647.0 - 64.0;
+  return v.n[0] >= 2;
 }
 
 }  // namespace voxplore

@@ -22,8 +22,8 @@ void forceSimdTarget(std::int64_t target);
 /// The Highway target bit for a name as simdTargetName() prints it ("AVX3", "AVX2", "SSE4",
 /// ...), case-insensitive; 0 when no compiled, supported target has that name.
 std::int64_t simdTargetByName(const std::string& name);
-/// Whether the SIMD kernel can march this volume: an x size of at least 2 (its voxel pairs)
-/// and less than 2 GiB of voxels (its 32-bit gather offsets); others take the scalar twin.
+/// Whether the SIMD kernel can march this volume: an x size of at least 2 (its voxel pairs),
+/// at any size; others take the scalar twin.
 bool simdSupports(const MarchVolume& v);
 
 }  // namespace voxplore

@@ -13,6 +13,7 @@
 #include <hwy/contrib/math/math-inl.h>
 #include <hwy/highway.h>
 
+#include <cstring>
 #include <type_traits>
 
 #include "kernels/march.h"
@@ -69,34 +70,92 @@ HWY_INLINE void GatherPairs(const void* base, VI index, VI* first, VI* second) {
   *first = VI{_mm_castps_si128(_mm_shuffle_ps(lo, hi, _MM_SHUFFLE(2, 0, 2, 0)))};
   *second = VI{_mm_castps_si128(_mm_shuffle_ps(lo, hi, _MM_SHUFFLE(3, 1, 3, 1)))};
 #else
+  // Lane by lane, the offsets in 64 bits (the index scaled in 32 would wrap past 2^31 bytes).
   const DI di;
-  const std::int32_t* b = static_cast<const std::int32_t*>(base);
-  const VI offset = hn::Mul(index, hn::Set(di, kScale));
-  *first = hn::GatherOffset(di, b, offset);
-  *second = hn::GatherOffset(di, b, hn::Add(offset, hn::Set(di, 4)));
+  HWY_ALIGN std::int32_t i[HWY_MAX_BYTES / 4], lo[HWY_MAX_BYTES / 4], hi[HWY_MAX_BYTES / 4];
+  hn::Store(index, di, i);
+  const char* b = static_cast<const char*>(base);
+  for (size_t l = 0; l < hn::Lanes(di); ++l) {
+    std::memcpy(&lo[l], b + std::ptrdiff_t(kScale) * i[l], sizeof(std::int32_t));
+    std::memcpy(&hi[l], b + std::ptrdiff_t(kScale) * i[l] + 4, sizeof(std::int32_t));
+  }
+  *first = hn::Load(di, lo);
+  *second = hn::Load(di, hi);
 #endif
 }
 
-/// The eight corners of each lane's cell, its first corner at index `base`, in the order
-/// c[x + 2y + 4z] (rows (y0 z0), (y1 z0), (y0 z1), (y1 z1)).
+/// Where a kernel call's corner fetches read the volume.
+/// Voxel indices are computed in wrapping 32-bit arithmetic and offset from `base`, the voxel
+/// `origin`: for volumes of fewer than 2^31 voxel indices origin 0 (the data), for those of
+/// fewer than 2^32 the voxel 2^31, so that every index's wrapped difference from it is its
+/// exact signed offset and the gathers keep their 32-bit indices (scaled by the voxel size in
+/// the instruction: 2^31 voxels each side, whatever the type), at the cost of small volumes.
+/// Volumes with larger indices take `wide`: 64-bit indices lane by lane.
+struct Addressing {
+  const std::uint8_t* base;
+  VI origin;  ///< the origin's index, wrapped to 32 bits
+  VI sy, sz;  ///< row and slice strides wrapped to 32 bits (0 on an axis of size 1)
+  bool wide;
+};
+
+/// Voxel indices below this are 32-bit offsets from the voxel 2^31 (Addressing).
+inline constexpr std::int64_t kWindowIndices = std::int64_t{1} << 32;
+
+HWY_INLINE Addressing AddressingOf(const MarchVolume& v) {
+  const DI di;
+  const std::int64_t sy = v.n[1] > 1 ? v.stride[1] : 0, sz = v.n[2] > 1 ? v.stride[2] : 0;
+  // The largest index a fetch reads: the last cell's far corner.
+  const std::int64_t last =
+      std::int64_t(v.n[0] - 1) + std::int64_t(v.n[1] - 1) * sy + std::int64_t(v.n[2] - 1) * sz;
+  Addressing a;
+  const std::int64_t origin = last < (std::int64_t{1} << 31) ? 0 : std::int64_t{1} << 31;
+  a.wide = last >= kWindowIndices;
+  a.base = v.data + (a.wide ? 0 : origin * std::int64_t(voxelSize(v.type)));
+  a.origin = hn::Set(di, static_cast<std::int32_t>(static_cast<std::uint32_t>(origin)));
+  a.sy = hn::Set(di, static_cast<std::int32_t>(static_cast<std::uint32_t>(sy)));
+  a.sz = hn::Set(di, static_cast<std::int32_t>(static_cast<std::uint32_t>(sz)));
+  return a;
+}
+
+/// Per lane the 32-bit word at byte address base + kScale * index (signed): the hardware
+/// gather on AVX-512 and AVX2, four loads on SSE4.
+template <int kScale>
+HWY_INLINE VI GatherScaled(const void* base, VI index) {
+#if HWY_TARGET == HWY_AVX3 || HWY_TARGET == HWY_AVX3_DL
+  return VI{_mm512_i32gather_epi32(index.raw, base, kScale)};
+#elif HWY_TARGET == HWY_AVX2
+  return VI{_mm256_i32gather_epi32(static_cast<const int*>(base), index.raw, kScale)};
+#else
+  const DI di;
+  HWY_ALIGN std::int32_t i[HWY_MAX_BYTES / 4], out[HWY_MAX_BYTES / 4];
+  hn::Store(index, di, i);
+  const char* b = static_cast<const char*>(base);
+  for (size_t l = 0; l < hn::Lanes(di); ++l)
+    std::memcpy(&out[l], b + std::ptrdiff_t(kScale) * i[l], sizeof(std::int32_t));
+  return hn::Load(di, out);
+#endif
+}
+
+/// The eight corners of each lane's cell, its first corner at offset `first` from a.base, in
+/// the order c[x + 2y + 4z] (rows (y0 z0), (y1 z0), (y0 z1), (y1 z1)).
 template <typename T>
-HWY_INLINE void FetchCorners(const MarchVolume& vol, VI base, VI sy, VI sz, VF* c) {
+HWY_INLINE void FetchCorners(const Addressing& a, VI first, VF* c) {
   const DF df;
   const DI di;
-  const VI rows[4] = {base, hn::Add(base, sy), hn::Add(base, sz), hn::Add(hn::Add(base, sy), sz)};
+  const VI rows[4] = {first, hn::Add(first, a.sy), hn::Add(first, a.sz),
+                      hn::Add(hn::Add(first, a.sy), a.sz)};
   if constexpr (std::is_same_v<T, float>) {
     // Voxels x and x+1 of each row as one 64-bit element (GatherPairs).
     for (int r = 0; r < 4; ++r) {
       VI x0, x1;
-      GatherPairs<4>(vol.data, rows[r], &x0, &x1);
+      GatherPairs<4>(a.base, rows[r], &x0, &x1);
       c[2 * r] = hn::BitCast(df, x0);
       c[2 * r + 1] = hn::BitCast(df, x1);
     }
   } else {
-    const std::int32_t* data = reinterpret_cast<const std::int32_t*>(vol.data);
     for (int r = 0; r < 4; ++r) {
-      const VI off = sizeof(T) == 1 ? rows[r] : hn::ShiftLeft<1>(rows[r]);
-      const VI pair = hn::GatherOffset(di, data, off);  // voxels x and x+1 in one load
+      // Voxels x and x+1 in one load, the offset scaled by the voxel size in the gather.
+      const VI pair = GatherScaled<sizeof(T)>(a.base, rows[r]);
       VI lo, hi;
       if constexpr (std::is_same_v<T, std::uint8_t>) {
         lo = hn::And(pair, hn::Set(di, 0xff));
@@ -114,6 +173,33 @@ HWY_INLINE void FetchCorners(const MarchVolume& vol, VI base, VI sy, VI sz, VF* 
   }
 }
 
+/// FetchCorners for volumes whose indices span 2^32 or more (Addressing::wide): each lane's
+/// cell (x, y, z) to its 64-bit index, its corners read one by one. Inline: out of line, the
+/// call (which may clobber every vector register) made the common fetch's loop spill.
+template <typename T>
+HWY_INLINE void FetchCornersWide(const MarchVolume& v, VI x, VI y, VI z, VF* c) {
+  const DF df;
+  const DI di;
+  constexpr int kMax = HWY_MAX_BYTES / 4;
+  HWY_ALIGN std::int32_t cx[kMax], cy[kMax], cz[kMax];
+  HWY_ALIGN float out[8][kMax];
+  hn::Store(x, di, cx);
+  hn::Store(y, di, cy);
+  hn::Store(z, di, cz);
+  const std::int64_t sy = v.n[1] > 1 ? v.stride[1] : 0, sz = v.n[2] > 1 ? v.stride[2] : 0;
+  const T* data = reinterpret_cast<const T*>(v.data);
+  for (size_t l = 0; l < hn::Lanes(df); ++l) {
+    const std::int64_t i =
+        std::int64_t(cx[l]) + std::int64_t(cy[l]) * v.stride[1] + std::int64_t(cz[l]) * v.stride[2];
+    const std::int64_t row[4] = {i, i + sy, i + sz, i + sy + sz};
+    for (int r = 0; r < 4; ++r) {
+      out[2 * r][l] = static_cast<float>(data[row[r]]);
+      out[2 * r + 1][l] = static_cast<float>(data[row[r] + 1]);
+    }
+  }
+  for (int k = 0; k < 8; ++k) c[k] = hn::Load(df, out[k]);
+}
+
 /// The corners a vector of lanes fetched last, with each lane's cell (its first corner's index;
 /// -1 before the first fetch).
 struct Corners {
@@ -126,8 +212,8 @@ struct Corners {
 /// lane is in the cell it was in then (at steps far below a cell, most of the time: the
 /// gathers are a third of a sample's cycles), else replaced by this fetch's.
 template <typename T>
-HWY_INLINE Fetched Fetch(const MarchVolume& vol, VF qx, VF qy, VF qz, VI sy, VI sz, bool clamp,
-                         Corners* last = nullptr) {
+HWY_INLINE Fetched Fetch(const MarchVolume& vol, const Addressing& at, VF qx, VF qy, VF qz,
+                         bool clamp, Corners* last = nullptr) {
   const DF df;
   const DI di;
   Fetched out;
@@ -144,14 +230,17 @@ HWY_INLINE Fetched Fetch(const MarchVolume& vol, VF qx, VF qy, VF qz, VI sy, VI 
     out.f[a] = hn::Sub(x, c);
     cell[a] = TruncInRange(c);
   }
-  const VI base = hn::Add(
-      hn::Add(cell[0], hn::Mul(cell[1], hn::Set(di, static_cast<std::int32_t>(vol.stride[1])))),
-      hn::Mul(cell[2], hn::Set(di, static_cast<std::int32_t>(vol.stride[2]))));
+  // (Wrapping: the exact offset from the origin, Addressing; an axis of size 1 has cell 0.)
+  const VI base = hn::Sub(
+      hn::Add(hn::Add(cell[0], hn::Mul(cell[1], at.sy)), hn::Mul(cell[2], at.sz)), at.origin);
   VF c[8];
-  if (last && hn::AllTrue(di, hn::Eq(base, last->base))) {
+  if (HWY_UNLIKELY(at.wide)) {
+    // (Wrapped offsets of cells 2^32 indices apart are equal: no corners kept.)
+    FetchCornersWide<T>(vol, cell[0], cell[1], cell[2], c);
+  } else if (last && hn::AllTrue(di, hn::Eq(base, last->base))) {
     for (int i = 0; i < 8; ++i) c[i] = last->c[i];
   } else {
-    FetchCorners<T>(vol, base, sy, sz, c);
+    FetchCorners<T>(at, base, c);
     if (last) {
       last->base = base;
       for (int i = 0; i < 8; ++i) last->c[i] = c[i];
@@ -237,9 +326,9 @@ struct Sample {
 /// pre: pre-integrated (the step's opacity and colour come from the segment's two values).
 template <typename T, bool kLit>
 HWY_INLINE Sample SampleAt(const MarchParams& p, VF tau, VF ox, VF oy, VF oz, VF dx, VF dy, VF dz,
-                           VI sy, VI sz, bool clamp, bool pre, Corners* last = nullptr) {
-  const Fetched f = Fetch<T>(p.vol, hn::MulAdd(tau, dx, ox), hn::MulAdd(tau, dy, oy),
-                             hn::MulAdd(tau, dz, oz), sy, sz, clamp, last);
+                           const Addressing& at, bool clamp, bool pre, Corners* last = nullptr) {
+  const Fetched f = Fetch<T>(p.vol, at, hn::MulAdd(tau, dx, ox), hn::MulAdd(tau, dy, oy),
+                             hn::MulAdd(tau, dz, oz), clamp, last);
   Sample s;
   s.value = f.value;
   if constexpr (kLit) {

@@ -219,17 +219,6 @@ HWY_INLINE Light LightOfLanes(const MarchParams& p, const VF* w) {
   return l;
 }
 
-/// The volume's row and slice strides for the corner fetches (0 on an axis of size 1).
-struct Strides {
-  VI sy, sz;
-};
-
-HWY_INLINE Strides StridesOf(const MarchVolume& v) {
-  const DI di;
-  return {hn::Set(di, v.n[1] > 1 ? static_cast<std::int32_t>(v.stride[1]) : 0),
-          hn::Set(di, v.n[2] > 1 ? static_cast<std::int32_t>(v.stride[2]) : 0)};
-}
-
 /// The last jobs, once at most half the lanes hold one, on a uniform lattice without
 /// pre-integration: each job's next S samples side by side in S lanes (S = N / Jp, Jp its
 /// count rounded up to a power of two, S <= 8), fetched, classified and lit at once, then
@@ -244,7 +233,7 @@ HWY_NOINLINE void DrainSplit(const MarchParams& p, MarchRays& R, const Lanes& L,
   const DF df;
   const DI di;
   const int N = static_cast<int>(hn::Lanes(df));
-  const Strides st = StridesOf(p.vol);
+  const Addressing addr = AddressingOf(p.vol);
   const VF dt = hn::Set(df, p.dt), one = hn::Set(df, 1.0f), zero = hn::Zero(df);
   const VI iota = hn::Iota(di, 0);
   const auto liveI = hn::RebindMask(di, live);
@@ -284,7 +273,7 @@ HWY_NOINLINE void DrainSplit(const MarchParams& p, MarchRays& R, const Lanes& L,
           hn::RebindMask(df, hn::And(used, hn::Lt(kk, hn::TableLookupLanes(jkEnd, repI))));
       const VF tau = UniformTau(kk, ljit, dt);
       const Sample smp =
-          SampleAt<T, kLit>(p, tau, o[0], o[1], o[2], d[0], d[1], d[2], st.sy, st.sz, true, false);
+          SampleAt<T, kLit>(p, tau, o[0], o[1], o[2], d[0], d[1], d[2], addr, true, false);
       const VF tauFull = UniformTau(hn::Add(kk, hn::Set(di, 1)), ljit, dt);
       const VF seg = hn::Sub(hn::Min(tauFull, llen), tau);
       const VF alpha =
@@ -370,10 +359,10 @@ HWY_NOINLINE void DrainSplit(const MarchParams& p, MarchRays& R, const Lanes& L,
 /// The lanes' samples at tau on their rays (SampleAt; a function, not a lambda: GCC does not
 /// always inline a lambda, and an out-of-line sample slows the kernel down).
 template <typename T, bool kLit>
-HWY_INLINE Sample SampleOfLanes(const MarchParams& p, const Lanes& L, const Strides& st, VF tau,
-                                bool clamp, bool pre, Corners* reuse) {
-  return SampleAt<T, kLit>(p, tau, L.o[0], L.o[1], L.o[2], L.d[0], L.d[1], L.d[2], st.sy, st.sz,
-                           clamp, pre, reuse);
+HWY_INLINE Sample SampleOfLanes(const MarchParams& p, const Lanes& L, const Addressing& addr,
+                                VF tau, bool clamp, bool pre, Corners* reuse) {
+  return SampleAt<T, kLit>(p, tau, L.o[0], L.o[1], L.o[2], L.d[0], L.d[1], L.d[2], addr, clamp, pre,
+                           reuse);
 }
 
 /// The lanes' sample lattice: uniform, (k + j) dt, or (differential sampling) each ray's row of
@@ -506,7 +495,7 @@ HWY_INLINE hn::Mask<DF> MarchPasses(const MarchParams& p, Lanes& L, int breakAt,
   const DI di;
   const bool preInt = !V::kPlain && p.preIntegration;
   const bool ahead = V::kAhead || preInt;
-  const Strides st = StridesOf(p.vol);
+  const Addressing addr = AddressingOf(p.vol);
   const VF zero = hn::Zero(df);
   const LaneLattice lat{V::kPlain ? nullptr : p.lattice,
                         hn::Mul(hn::Max(L.ray, hn::Zero(di)), hn::Set(di, p.latticeStride)),
@@ -515,14 +504,14 @@ HWY_INLINE hn::Mask<DF> MarchPasses(const MarchParams& p, Lanes& L, int breakAt,
   VF tau = lat.tau(L.k, L.jit);
   const bool clamp = FetchesNeedClamps(p, L, lat, tau);
 
-  Sample cur = SampleOfLanes<T, V::kLit>(p, L, st, tau, clamp, preInt, reuse);
+  Sample cur = SampleOfLanes<T, V::kLit>(p, L, addr, tau, clamp, preInt, reuse);
   const Light lt = LightOfLanes<V::kHead>(p, L.w);
   while (!hn::AllFalse(df, mask)) {
     const VF tauNext = hn::Min(lat.tau(hn::Add(L.k, hn::Set(di, 1)), L.jit), L.len);
     const VF seg = hn::Sub(tauNext, tau);
     VF sigma = zero, cr = zero, cg = zero, cb = zero;
     const Sample nextF =
-        ahead ? SampleOfLanes<T, V::kLit>(p, L, st, tauNext, clamp, preInt, reuse) : cur;
+        ahead ? SampleOfLanes<T, V::kLit>(p, L, addr, tauNext, clamp, preInt, reuse) : cur;
     if (preInt) PreIntegrate(p, cur, nextF, mask, &sigma, &cr, &cg, &cb);
     taken += hn::CountTrue(df, mask);
     VF alpha;
@@ -547,7 +536,7 @@ HWY_INLINE hn::Mask<DF> MarchPasses(const MarchParams& p, Lanes& L, int breakAt,
     tau = tauNext;
     if (hn::AllFalse(df, mask)) break;
     if (static_cast<int>(hn::CountTrue(df, mask)) <= breakAt) break;
-    cur = ahead ? nextF : SampleOfLanes<T, V::kLit>(p, L, st, tau, clamp, preInt, reuse);
+    cur = ahead ? nextF : SampleOfLanes<T, V::kLit>(p, L, addr, tau, clamp, preInt, reuse);
   }
   return mask;
 }

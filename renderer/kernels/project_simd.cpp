@@ -94,8 +94,7 @@ HWY_NOINLINE void ProjectTyped(const MarchParams& p, const MarchRays& R, Project
   const DF df;
   const DI di;
   const int N = static_cast<int>(hn::Lanes(df));
-  const VI sy = hn::Set(di, p.vol.n[1] > 1 ? static_cast<std::int32_t>(p.vol.stride[1]) : 0);
-  const VI sz = hn::Set(di, p.vol.n[2] > 1 ? static_cast<std::int32_t>(p.vol.stride[2]) : 0);
+  const Addressing addr = AddressingOf(p.vol);
   const VF dt = hn::Set(df, p.dt);
   const VI one = hn::Set(di, 1);
   std::uint64_t taken = 0;
@@ -149,10 +148,10 @@ HWY_NOINLINE void ProjectTyped(const MarchParams& p, const MarchRays& R, Project
     };
     const VF t0 = hn::IfThenElseZero(liveF, tauOf(vk));
     const VF t1 = hn::IfThenElseZero(live1F, tauOf(hn::IfThenElse(live1I, k1, vk)));
-    const Fetched f0 = Fetch<T>(p.vol, hn::MulAdd(t0, dx, ox), hn::MulAdd(t0, dy, oy),
-                                hn::MulAdd(t0, dz, oz), sy, sz, true);
-    const Fetched f1 = Fetch<T>(p.vol, hn::MulAdd(t1, dx, ox), hn::MulAdd(t1, dy, oy),
-                                hn::MulAdd(t1, dz, oz), sy, sz, true);
+    const Fetched f0 = Fetch<T>(p.vol, addr, hn::MulAdd(t0, dx, ox), hn::MulAdd(t0, dy, oy),
+                                hn::MulAdd(t0, dz, oz), true);
+    const Fetched f1 = Fetch<T>(p.vol, addr, hn::MulAdd(t1, dx, ox), hn::MulAdd(t1, dy, oy),
+                                hn::MulAdd(t1, dz, oz), true);
     vHi = hn::IfThenElse(liveF, hn::Max(vHi, f0.value), vHi);
     vLo = hn::IfThenElse(liveF, hn::Min(vLo, f0.value), vLo);
     vSum = hn::IfThenElse(liveF, hn::Add(vSum, f0.value), vSum);
@@ -175,8 +174,7 @@ HWY_NOINLINE void IsoTyped(const MarchParams& p, const MarchRays& R, ProjectRays
   const DF df;
   const DI di;
   const int N = static_cast<int>(hn::Lanes(df));
-  const VI sy = hn::Set(di, p.vol.n[1] > 1 ? static_cast<std::int32_t>(p.vol.stride[1]) : 0);
-  const VI sz = hn::Set(di, p.vol.n[2] > 1 ? static_cast<std::int32_t>(p.vol.stride[2]) : 0);
+  const Addressing addr = AddressingOf(p.vol);
   const VF dt = hn::Set(df, p.dt), iso = hn::Set(df, p.isoValue);
   const VI one = hn::Set(di, 1);
   std::uint64_t taken = 0;
@@ -219,8 +217,8 @@ HWY_NOINLINE void IsoTyped(const MarchParams& p, const MarchRays& R, ProjectRays
     // address waits on the previous sample's value: the crossing test feeds only the masks.
     const VF t = p.lattice ? hn::GatherIndex(df, p.lattice, hn::Add(vRow, hn::Min(vk, vLast)))
                            : UniformTau(vk, j, dt);
-    const Fetched f = Fetch<T>(p.vol, hn::MulAdd(t, dx, ox), hn::MulAdd(t, dy, oy),
-                               hn::MulAdd(t, dz, oz), sy, sz, true);
+    const Fetched f = Fetch<T>(p.vol, addr, hn::MulAdd(t, dx, ox), hn::MulAdd(t, dy, oy),
+                               hn::MulAdd(t, dz, oz), true);
     const VI inside = hn::IfThenElseZero(hn::RebindMask(di, hn::Ge(f.value, iso)), one);
     const auto crossed = hn::And(liveI, hn::And(hn::Gt(vk, vk0), hn::Ne(inside, before)));
     if (!hn::AllFalse(di, crossed)) {
@@ -244,8 +242,7 @@ HWY_NOINLINE void IsoRefineTyped(const MarchParams& p, IsoBrackets& b, float tol
   const DF df;
   const DI di;
   const int N = static_cast<int>(hn::Lanes(df));
-  const VI sy = hn::Set(di, p.vol.n[1] > 1 ? static_cast<std::int32_t>(p.vol.stride[1]) : 0);
-  const VI sz = hn::Set(di, p.vol.n[2] > 1 ? static_cast<std::int32_t>(p.vol.stride[2]) : 0);
+  const Addressing addr = AddressingOf(p.vol);
   const VF iso = hn::Set(df, p.isoValue), tol = hn::Set(df, tolerance), half = hn::Set(df, 0.5f);
   for (int i0 = 0; i0 < b.count; i0 += N) {
     // (Lanes past the last bracket repeat defined values and are not stored.)
@@ -255,8 +252,8 @@ HWY_NOINLINE void IsoRefineTyped(const MarchParams& p, IsoBrackets& b, float tol
     const auto before = hn::RebindMask(df, hn::Ne(hn::Load(di, b.before + i0), hn::Zero(di)));
     VF lo = hn::Load(df, b.lo + i0), hi = hn::Load(df, b.hi + i0);
     auto at = [&](VF t) {
-      return Fetch<T>(p.vol, hn::MulAdd(t, dx, ox), hn::MulAdd(t, dy, oy), hn::MulAdd(t, dz, oz),
-                      sy, sz, true);
+      return Fetch<T>(p.vol, addr, hn::MulAdd(t, dx, ox), hn::MulAdd(t, dy, oy),
+                      hn::MulAdd(t, dz, oz), true);
     };
     for (int n = 0; n < 64; ++n) {
       const VF mid = hn::Mul(half, hn::Add(lo, hi));

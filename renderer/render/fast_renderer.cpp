@@ -41,13 +41,10 @@ class DenormalsAreZero {
 FastRenderer::FastRenderer(const Volume& volume, int leafSize, const Progress& progress)
     : volume_(volume), bvh_(volume, leafSize, progress) {}
 
-std::string scalarFallbackNote(const Volume& v) {
-  if (v.dims()[0] < 2)
-    return "a volume one voxel wide in x renders with the scalar kernel (the SIMD kernels "
-           "fetch voxels in pairs along x)";
-  return format("the volume's ", formatBytes(double(v.bytes())),
-                " of voxels are more than the SIMD kernels address (2 GiB); it renders with the "
-                "scalar kernel, about ten times slower");
+std::string scalarFallbackNote(const Volume&) {
+  // (The SIMD kernels take every volume but those one voxel wide in x: simdSupports.)
+  return "a volume one voxel wide in x renders with the scalar kernel (the SIMD kernels "
+         "fetch voxels in pairs along x)";
 }
 
 bool FastRenderer::simdKernels() const {
@@ -90,7 +87,7 @@ struct FramePlan {
   SampleSpacing spacing;
   double tablesMs = 0.0;
   bool tablesRebuilt = false;
-  bool scalarFallback = false;  ///< SIMD asked for, the volume too large for it
+  bool scalarFallback = false;  ///< SIMD asked for, the volume one voxel wide in x
 };
 
 std::shared_ptr<const std::vector<std::uint8_t>> FastRenderer::nodeClassesFor(

@@ -49,8 +49,8 @@ struct FastStats {
   /// The step sampled, in units of u (raised as docs/rendering-model.md, section 8, says).
   double stepUsed = 0.0;
   bool stepRaised = false;  ///< the frame's step (or dtMin) was below the floor and raised
-  /// The SIMD kernels were asked for but cannot address this volume (simdSupports: 2 GiB of
-  /// voxels or more, or an x size of 1): the scalar twin marched it, many times slower.
+  /// The SIMD kernels were asked for but cannot march this volume (simdSupports: an x size of
+  /// 1): the scalar twin marched it, many times slower.
   bool scalarFallback = false;
   double renderMs = 0.0;
   void add(const FastStats& other);  ///< sums the counters (not the times)

@@ -330,7 +330,7 @@ TEST(MarchKernels, SamplesOnTheVolumesFacesMatchTheScalarTwinForEveryTarget) {
     }
 }
 
-TEST(MarchKernels, SimdKernelsAddressVolumesBelowTwoGibibytesWithAnXSizeOfTwoOrMore) {
+TEST(MarchKernels, SimdKernelsTakeVolumesOfAnySizeWithAnXSizeOfTwoOrMore) {
   // (A view only: no voxels are needed to ask.)
   auto view = [](std::int32_t nx, std::int32_t ny, std::int32_t nz, VoxelType t) {
     MarchVolume v;
@@ -342,9 +342,10 @@ TEST(MarchKernels, SimdKernelsAddressVolumesBelowTwoGibibytesWithAnXSizeOfTwoOrM
   };
   EXPECT_TRUE(simdSupports(view(2, 1, 1, VoxelType::UInt8)));
   EXPECT_FALSE(simdSupports(view(1, 64, 64, VoxelType::UInt8)));
-  EXPECT_TRUE(simdSupports(view(1024, 1024, 1023, VoxelType::UInt16)));   // 2 GiB - 2 MiB
-  EXPECT_FALSE(simdSupports(view(1024, 1024, 1024, VoxelType::UInt16)));  // 2 GiB
-  EXPECT_FALSE(simdSupports(view(2048, 2048, 1920, VoxelType::UInt8)));   // 7.5 GiB
+  EXPECT_TRUE(simdSupports(view(1024, 1024, 1023, VoxelType::UInt16)));  // 2 GiB - 2 MiB
+  EXPECT_TRUE(simdSupports(view(1024, 1024, 1024, VoxelType::UInt16)));  // 2 GiB
+  EXPECT_TRUE(simdSupports(view(2048, 2048, 1920, VoxelType::UInt8)));   // 7.5 GiB
+  EXPECT_TRUE(simdSupports(view(4096, 4096, 512, VoxelType::Float32)));  // 32 GiB
 }
 
 }  // namespace
