@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
@@ -22,6 +23,7 @@
 #include "core/orientation.h"
 #include "core/timing.h"
 #include "io/file_util.h"
+#include "io/procedural_nrrd.h"
 #include "io/volume_io.h"
 #include "kernels/dispatch.h"
 #include "kernels/march.h"
@@ -43,7 +45,7 @@ constexpr int kTableEdits = 7;
 
 const char* kBenchHelp =
     "Usage: voxplore bench [--scene NAMES] [--size 512,1024] [--views N] [--threads N]\n"
-    "                      [--data DIR] [--leaf-sizes 2,4,8,16 | --no-leaf-sizes]\n"
+    "                      [--data DIR] [--cache DIR] [--leaf-sizes 2,4,8,16 | --no-leaf-sizes]\n"
     "                      [--no-paper] [--no-accuracy] [--json F] [--csv F]\n"
     "                      [--crop X0,Y0,Z0,X1,Y1,Z1] [--clip-plane NX,NY,NZ,D ...]\n"
     "       voxplore bench --accuracy [--scene NAMES] [--session S.voxplore] [--out DIR] ...\n"
@@ -51,6 +53,7 @@ const char* kBenchHelp =
     "                      [--reference-step S]\n"
     "       voxplore bench --series PATH|generate [--dataset NAME] [--channel N] [--time T]\n"
     "                      [--steps N] [--size N] [--json F]\n"
+    "       voxplore bench --clean [--cache DIR]\n"
     "\n"
     "Benchmarks the fast renderer on standard scenes and prints markdown tables:\n"
     "  per scene   median and min ms per frame over N orbit views (each view at every size\n"
@@ -74,8 +77,12 @@ const char* kBenchHelp =
     "              L = 8 <= 1/8 of the volume; a 512^3 build <= 1 s), each with what it\n"
     "              reached and met / not met.\n"
     "Scenes: mri (the Colin27 MRI of DIR or ../shared/data), marschner-lobb-256,\n"
-    "potential-256, turbulence-256, turbulence-512, mixing-layer-1024 (default: mri when\n"
-    "found, marschner-lobb-256, potential-256, turbulence-256).\n"
+    "potential-256, turbulence-256, turbulence-512, mixing-layer-1024, turbulence-1024-u16\n"
+    "(default: mri when found, marschner-lobb-256, potential-256, turbulence-256).\n"
+    "turbulence-1024-u16 (1024^3 uint16, 2 GiB: only when named) is generated on first use\n"
+    "into the cache folder (--cache DIR, default $XDG_CACHE_HOME/voxplore/bench or\n"
+    "~/.cache/voxplore/bench) and read from there after; --clean deletes what the bench\n"
+    "generated there.\n"
     "  --csv F   write the accuracy rows as CSV;  --json F   write every figure as JSON\n"
     "\n"
     "--accuracy: the time-against-error report alone. Per scene (and per --session file, its\n"
@@ -124,7 +131,57 @@ std::optional<std::string> findMri(const std::string& dataDir) {
   return std::nullopt;
 }
 
-SceneDef makeScene(const std::string& name, const std::string& dataDir) {
+/// Where the bench keeps the scenes it generates on disk: --cache, else the user's cache folder.
+std::filesystem::path cacheDir(const Args& args) {
+  namespace fs = std::filesystem;
+  if (args.has("--cache")) return fs::path(args.get("--cache"));
+  if (const char* xdg = std::getenv("XDG_CACHE_HOME"); xdg && *xdg)
+    return fs::path(xdg) / "voxplore" / "bench";
+  if (const char* home = std::getenv("HOME"); home && *home)
+    return fs::path(home) / ".cache" / "voxplore" / "bench";
+  return fs::temp_directory_path() / "voxplore-bench";
+}
+
+/// The files the bench generates into its cache folder (what --clean deletes).
+const char* const kCachedScenes[] = {"turbulence-1024-u16.nrrd"};
+
+/// The cached scene file `file`, generated (as voxplore generate does) when it is not there.
+std::string cachedScene(const std::filesystem::path& dir, const std::string& file,
+                        ProceduralKind kind, std::int64_t n, VoxelType type, std::ostream& err) {
+  namespace fs = std::filesystem;
+  const fs::path path = dir / file;
+  std::error_code ec;
+  if (fs::is_regular_file(path, ec)) return path.string();
+  fs::create_directories(dir, ec);
+  if (ec) fail("bench: cannot create the cache folder ", dir.string(), ": ", ec.message());
+  err << "bench: generating " << path.string() << " (once; voxplore bench --clean deletes it)\n";
+  ProgressBar bar("generating");
+  generateToNrrd(kind, {n, n, n}, type, path.string(), 1, bar.callback());
+  return path.string();
+}
+
+/// `voxplore bench --clean`: deletes the scenes the bench generated into its cache folder.
+int cleanCache(const Args& args, std::ostream& out) {
+  namespace fs = std::filesystem;
+  const fs::path dir = cacheDir(args);
+  int removed = 0;
+  for (const char* file : kCachedScenes) {
+    std::error_code ec;
+    if (fs::remove(dir / file, ec)) {
+      out << "removed " << (dir / file).string() << "\n";
+      ++removed;
+    } else if (ec) {
+      fail("bench: cannot remove ", (dir / file).string(), ": ", ec.message());
+    }
+  }
+  std::error_code ec;
+  if (fs::is_directory(dir, ec) && fs::is_empty(dir, ec)) fs::remove(dir, ec);
+  if (removed == 0) out << "nothing to remove in " << dir.string() << "\n";
+  return 0;
+}
+
+SceneDef makeScene(const std::string& name, const Args& args, std::ostream& err) {
+  const std::string dataDir = args.get("--data");
   SceneDef s;
   s.name = name;
   const auto t = Clock::now();
@@ -147,6 +204,12 @@ SceneDef makeScene(const std::string& name, const std::string& dataDir) {
     s.tf = preset("cool-warm", s.volume->minValue(), s.volume->maxValue());
   } else if (name == "mixing-layer-1024") {
     procedural(ProceduralKind::MixingLayer, 1024);
+    s.tf = preset("cool-warm", s.volume->minValue(), s.volume->maxValue());
+  } else if (name == "turbulence-1024-u16") {
+    // 2 GiB of voxels: the kernels' addressing past 2^31 bytes, at a cached file's load cost.
+    const std::string path = cachedScene(cacheDir(args), "turbulence-1024-u16.nrrd",
+                                         ProceduralKind::Turbulence, 1024, VoxelType::UInt16, err);
+    s.volume = std::make_unique<Volume>(loadVolume(path));
     s.tf = preset("cool-warm", s.volume->minValue(), s.volume->maxValue());
   } else {
     fail("bench: unknown scene '", name, "'");
@@ -282,7 +345,7 @@ int quadratureCommand(const Args& args, const std::vector<std::string>& scenes, 
   };
   for (const std::string& name : scenes) {
     err << "bench: preparing " << name << "\n";
-    SceneDef s = makeScene(name, args.get("--data"));
+    SceneDef s = makeScene(name, args, err);
     report(name, *s.volume, frameFor(s, size, 0, 1, LightingMode::Phong));
   }
   if (args.has("--session")) {
@@ -351,7 +414,7 @@ int accuracyCommand(const Args& args, const std::vector<std::string>& scenes, in
   };
   for (const std::string& name : scenes) {
     err << "bench: preparing " << name << "\n";
-    SceneDef s = makeScene(name, args.get("--data"));
+    SceneDef s = makeScene(name, args, err);
     std::vector<FrameParams> frames;
     for (int i = 0; i < views; ++i)
       frames.push_back(frameFor(s, size, i, views, LightingMode::Phong));
@@ -757,13 +820,20 @@ int cmdBench(const std::vector<std::string>& argv, std::ostream& out, std::ostre
     out << kBenchHelp;
     return 0;
   }
-  Args args(argv, "bench",
-            {"--scene", "--size", "--views", "--threads", "--data", "--json", "--csv", "--out",
-             "--session", "--reference-step", "--leaf-sizes", "--crop", "--clip-plane", "--series",
-             "--steps", "--time", "--dataset", "--channel"},
-            {"--no-paper", "--no-accuracy", "--no-leaf-sizes", "--accuracy", "--quadrature"});
+  Args args(
+      argv, "bench",
+      {"--scene", "--size", "--views", "--threads", "--data", "--cache", "--json", "--csv", "--out",
+       "--session", "--reference-step", "--leaf-sizes", "--crop", "--clip-plane", "--series",
+       "--steps", "--time", "--dataset", "--channel"},
+      {"--no-paper", "--no-accuracy", "--no-leaf-sizes", "--accuracy", "--quadrature", "--clean"});
   if (!args.positional().empty())
     fail("voxplore bench: takes no positional arguments (see voxplore bench --help)");
+  if (args.has("--clean")) {
+    for (const char* other : {"--scene", "--series", "--session", "--accuracy", "--quadrature"})
+      if (args.has(other))
+        fail("voxplore bench: --clean deletes the cached scenes only; drop ", other);
+    return cleanCache(args, out);
+  }
   if (args.has("--series")) {
     const auto limit = threadLimit(args);
     return seriesBench(args, out, err);
@@ -805,7 +875,7 @@ int cmdBench(const std::vector<std::string>& argv, std::ostream& out, std::ostre
   out << "# voxplore bench\n\n" << plan.cores << " threads, SIMD " << simdTargetName() << "\n";
   for (const std::string& name : plan.scenes) {
     err << "bench: preparing " << name << "\n";
-    SceneBench scene(plan, name, makeScene(name, args.get("--data")), out, err, csv);
+    SceneBench scene(plan, name, makeScene(name, args, err), out, err, csv);
     scene.frames();
     scene.cuts();
     scene.modes();

@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <filesystem>
+#include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -172,6 +174,30 @@ TEST(Bench, AccuracyReportWritesTableCsvAndPlotWithTheParetoFront) {
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("--leaf-sizes entries must be whole numbers from 1 to 64"),
             std::string::npos)
+      << r.err;
+}
+
+// `bench --clean` deletes the scenes the bench generated into its cache folder (and only
+// those), and says so; with nothing there it says that.
+TEST(Bench, CleanDeletesTheGeneratedScenesOfTheCacheFolder) {
+  test::TempDir dir;
+  const std::string cache = dir.file("cache");
+  std::filesystem::create_directories(cache);
+  const std::string scene = cache + "/turbulence-1024-u16.nrrd";
+  const std::string other = cache + "/mine.txt";
+  std::ofstream(scene) << "stand-in";
+  std::ofstream(other) << "not the bench's";
+  Result r = run({"bench", "--clean", "--cache", cache});
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("removed " + scene), std::string::npos) << r.out;
+  EXPECT_FALSE(std::filesystem::exists(scene));
+  EXPECT_TRUE(std::filesystem::exists(other));
+  r = run({"bench", "--clean", "--cache", cache});
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("nothing to remove in " + cache), std::string::npos) << r.out;
+  r = run({"bench", "--clean", "--scene", "turbulence-256"});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("--clean deletes the cached scenes only; drop --scene"), std::string::npos)
       << r.err;
 }
 
