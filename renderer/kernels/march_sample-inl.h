@@ -90,7 +90,7 @@ HWY_INLINE void GatherPairs(const void* base, VI index, VI* first, VI* second) {
 /// fewer than 2^32 the voxel 2^31, so that every index's wrapped difference from it is its
 /// exact signed offset and the gathers keep their 32-bit indices (scaled by the voxel size in
 /// the instruction: 2^31 voxels each side, whatever the type), at the cost of small volumes.
-/// Volumes with larger indices take `wide`: 64-bit indices lane by lane.
+/// Volumes with larger indices take `wide` (FetchCornersWide).
 struct Addressing {
   const std::uint8_t* base;
   VI origin;  ///< the origin's index, wrapped to 32 bits
@@ -173,20 +173,36 @@ HWY_INLINE void FetchCorners(const Addressing& a, VI first, VF* c) {
   }
 }
 
-/// FetchCorners for volumes whose indices span 2^32 or more (Addressing::wide): each lane's
-/// cell (x, y, z) to its 64-bit index, its corners read one by one. Inline: out of line, the
-/// call (which may clobber every vector register) made the common fetch's loop spill.
+/// FetchCorners for volumes whose indices reach 2^32 or more (Addressing::wide), the lanes'
+/// cells (x, y, z): 32-bit offsets from the lanes' lowest slice when every corner lies within
+/// 2^31 voxels of it (the lanes of a packet are near each other), else each lane's 64-bit
+/// index, its corners read one by one. Inline: out of line, the call (which may clobber every
+/// vector register) made the common fetch's loop spill.
 template <typename T>
-HWY_INLINE void FetchCornersWide(const MarchVolume& v, VI x, VI y, VI z, VF* c) {
+HWY_INLINE void FetchCornersWide(const MarchVolume& v, const Addressing& a, VI x, VI y, VI z,
+                                 VF* c) {
   const DF df;
   const DI di;
+  const std::int64_t sy = v.n[1] > 1 ? v.stride[1] : 0, sz = v.n[2] > 1 ? v.stride[2] : 0;
+  const std::int32_t z0 = hn::GetLane(hn::MinOfLanes(di, z));
+  const std::int32_t z1 = hn::GetLane(hn::MaxOfLanes(di, z));
+  // The largest offset from the slice z0's first voxel: the far corner of a cell in slice z1.
+  const std::int64_t reach =
+      std::int64_t(v.n[0] - 1) + std::int64_t(v.n[1] - 1) * sy + (std::int64_t(z1) - z0 + 1) * sz;
+  if (reach < (std::int64_t{1} << 31)) {
+    Addressing slab = a;
+    slab.base = v.data + std::int64_t(z0) * sz * std::int64_t(sizeof(T));
+    const VI first =
+        hn::Add(hn::Add(x, hn::Mul(y, a.sy)), hn::Mul(hn::Sub(z, hn::Set(di, z0)), a.sz));
+    FetchCorners<T>(slab, first, c);
+    return;
+  }
   constexpr int kMax = HWY_MAX_BYTES / 4;
   HWY_ALIGN std::int32_t cx[kMax], cy[kMax], cz[kMax];
   HWY_ALIGN float out[8][kMax];
   hn::Store(x, di, cx);
   hn::Store(y, di, cy);
   hn::Store(z, di, cz);
-  const std::int64_t sy = v.n[1] > 1 ? v.stride[1] : 0, sz = v.n[2] > 1 ? v.stride[2] : 0;
   const T* data = reinterpret_cast<const T*>(v.data);
   for (size_t l = 0; l < hn::Lanes(df); ++l) {
     const std::int64_t i =
@@ -236,7 +252,7 @@ HWY_INLINE Fetched Fetch(const MarchVolume& vol, const Addressing& at, VF qx, VF
   VF c[8];
   if (HWY_UNLIKELY(at.wide)) {
     // (Wrapped offsets of cells 2^32 indices apart are equal: no corners kept.)
-    FetchCornersWide<T>(vol, cell[0], cell[1], cell[2], c);
+    FetchCornersWide<T>(vol, at, cell[0], cell[1], cell[2], c);
   } else if (last && hn::AllTrue(di, hn::Eq(base, last->base))) {
     for (int i = 0; i < 8; ++i) c[i] = last->c[i];
   } else {

@@ -72,16 +72,17 @@ struct StridedCopy {
   std::int64_t lastByte = 0;
 };
 
-/// Random rays through the field, each with a job of up to 39 samples.
+/// Random rays through the field, each with a job of up to 39 samples; `flat`, rays that stay
+/// within a few slices of z = 6, as a packet's rays are near each other.
 struct RandomRays {
-  RandomRays(const Volume& v, unsigned seed) {
+  RandomRays(const Volume& v, unsigned seed, bool flat) {
     std::mt19937 rng(seed);
     std::uniform_real_distribution<float> u01(0, 1);
     for (int r = 0; r < kPacketRays; ++r) {
-      const glm::vec3 d =
-          glm::normalize(glm::vec3(u01(rng) - 0.5f, u01(rng) - 0.5f, u01(rng) - 0.5f));
+      const glm::vec3 d = glm::normalize(
+          glm::vec3(u01(rng) - 0.5f, u01(rng) - 0.5f, (u01(rng) - 0.5f) * (flat ? 0.05f : 1.0f)));
       for (int a = 0; a < 3; ++a) {
-        rays.o[a][r] = u01(rng) * float(v.dims()[a] - 1);
+        rays.o[a][r] = a == 2 && flat ? 6 + u01(rng) : u01(rng) * float(v.dims()[a] - 1);
         rays.dir[a][r] = d[a];
         rays.w[a][r] = d[a];
       }
@@ -221,39 +222,42 @@ void expectEveryKernelAddresses(std::int64_t sy, std::int64_t sz, std::int64_t b
     ASSERT_NE(copy.map->data(), nullptr) << "a sparse mapping of " << copy.lastByte << " bytes";
     ASSERT_GT(copy.lastByte / std::int64_t(voxelSize(type)), beyond);
     const MarchVolume packed = marchVolumeOf(v);
-    const std::string name = std::string(voxelTypeName(type)) + " strides " + std::to_string(sy) +
+    const std::string base = std::string(voxelTypeName(type)) + " strides " + std::to_string(sy) +
                              ", " + std::to_string(sz);
     TransferFunction tf = preset("viridis", v.minValue(), v.maxValue());
     const TfTables tables = buildTfTables(tf, 1.0, v.minValue(), v.maxValue());
     const std::vector<MarchStep> step = stepTable(tables, 0.4);
-    const RandomRays in(v, 17);
-    for (bool pre : {false, true})
-      for (int lighting : {0, 2}) {
-        MarchParams p;
-        p.vol = packed;
-        bindTables(p, tables, step, v);
-        p.dt = 0.4f;
-        p.termination = 1.0f - 1.0f / 512;
-        p.preIntegration = pre;
-        p.lighting = static_cast<LightingMode>(lighting);
-        for (bool reuse : {false, true}) {
-          p.tuning.reuseCorners = reuse;
-          expectMarchAddressesTheView(p, packed, copy.view, in,
-                                      name + " pre " + std::to_string(pre) + " light " +
-                                          std::to_string(lighting) + " reuse " +
-                                          std::to_string(reuse));
+    for (bool flat : {false, true}) {
+      const RandomRays in(v, 17, flat);
+      const std::string name = base + (flat ? " flat rays" : " rays anywhere");
+      for (bool pre : {false, true})
+        for (int lighting : {0, 2}) {
+          MarchParams p;
+          p.vol = packed;
+          bindTables(p, tables, step, v);
+          p.dt = 0.4f;
+          p.termination = 1.0f - 1.0f / 512;
+          p.preIntegration = pre;
+          p.lighting = static_cast<LightingMode>(lighting);
+          for (bool reuse : {false, true}) {
+            p.tuning.reuseCorners = reuse;
+            expectMarchAddressesTheView(p, packed, copy.view, in,
+                                        name + " pre " + std::to_string(pre) + " light " +
+                                            std::to_string(lighting) + " reuse " +
+                                            std::to_string(reuse));
+          }
         }
-      }
-    MarchParams p;
-    p.vol = packed;
-    p.dt = 0.4f;
-    const float tol = 1e-4f * float(v.maxValue() - v.minValue());
-    expectReductionAddressesTheView(p, packed, copy.view, in, projectSimd(), projectScalar, tol,
-                                    name + " projection");
-    p.isoValue = float(v.minValue() + 0.5037 * (v.maxValue() - v.minValue()));
-    expectReductionAddressesTheView(p, packed, copy.view, in, isoSimd(), isoScalar, tol,
-                                    name + " isosurface");
-    expectRefineAddressesTheView(p, packed, copy.view, in, name + " bisection");
+      MarchParams p;
+      p.vol = packed;
+      p.dt = 0.4f;
+      const float tol = 1e-4f * float(v.maxValue() - v.minValue());
+      expectReductionAddressesTheView(p, packed, copy.view, in, projectSimd(), projectScalar, tol,
+                                      name + " projection");
+      p.isoValue = float(v.minValue() + 0.5037 * (v.maxValue() - v.minValue()));
+      expectReductionAddressesTheView(p, packed, copy.view, in, isoSimd(), isoScalar, tol,
+                                      name + " isosurface");
+      expectRefineAddressesTheView(p, packed, copy.view, in, name + " bisection");
+    }
   }
 }
 
@@ -263,7 +267,8 @@ TEST(KernelAddressing, VoxelsPastTwoToTheThirtyOneAreReadByEveryKernelOnEveryTar
 }
 
 TEST(KernelAddressing, VoxelsPastTwoToTheThirtyTwoAreReadByEveryKernelOnEveryTarget) {
-  // The largest index about 4.8 * 10^9: past what 32-bit offsets reach from anywhere.
+  // The largest index about 4.8 * 10^9: past what 32-bit offsets reach from any one voxel, but
+  // the flat rays' lanes lie within 2^31 of their lowest slice.
   expectEveryKernelAddresses(25000009, 12 * std::int64_t{25000009}, std::int64_t{1} << 32);
 }
 
