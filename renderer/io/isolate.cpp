@@ -256,6 +256,10 @@ IsolatedCall libraryCall(const std::string& name, const std::string& library,
 
 namespace {
 
+/// How many passed checks are remembered: more than the slices of a large micro-CT DICOM
+/// series, one file each (a key is some 150 bytes).
+constexpr std::size_t kMaxRemembered = std::size_t(1) << 16;
+
 /// The files whose check of a kind passed, by path, size and modification time.
 class PassedChecks {
  public:
@@ -275,7 +279,7 @@ class PassedChecks {
   void add(const std::string& key) {
     if (key.empty()) return;
     const std::lock_guard<std::mutex> lock(mutex_);
-    if (passed_.size() >= 4096) passed_.clear();  // a bound for a long session of many files
+    if (passed_.size() >= kMaxRemembered) passed_.clear();  // a bound for a long session
     passed_.insert(key);
   }
 
