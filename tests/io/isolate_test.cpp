@@ -13,6 +13,7 @@
 #include <chrono>
 #include <cstring>
 #include <future>
+#include <initializer_list>
 #include <stdexcept>
 #include <string>
 #include <thread>
@@ -291,13 +292,20 @@ class SharedCount {
   Counts* counts_ = nullptr;
 };
 
-TEST(Isolate, FilesCheckedTogetherRunInOneChildAndAreRememberedWhenAllPass) {
-  voxplore::test::TempDir dir;
+/// Files of `dir` named `names`, each holding its name.
+std::vector<std::string> filesNamed(const voxplore::test::TempDir& dir,
+                                    std::initializer_list<const char*> names) {
   std::vector<std::string> files;
-  for (const char* name : {"a", "b", "c"}) {
+  for (const char* name : names) {
     files.push_back(dir.file(name));
     voxplore::test::writeBytes(files.back(), name);
   }
+  return files;
+}
+
+TEST(Isolate, FilesCheckedTogetherRunInOneChildAndAreRememberedWhenAllPass) {
+  voxplore::test::TempDir dir;
+  const std::vector<std::string> files = filesNamed(dir, {"a", "b", "c"});
   SharedCount counted;
   voxplore::checkFilesInChild(
       "batch-pass", files, [&](const std::string&) { counted.count(); }, messages());
@@ -313,11 +321,7 @@ TEST(Isolate, FilesCheckedTogetherRunInOneChildAndAreRememberedWhenAllPass) {
 
 TEST(Isolate, WhenOneFileOfABatchFailsNothingIsRememberedAndTheFileIsNamedWhenRead) {
   voxplore::test::TempDir dir;
-  std::vector<std::string> files;
-  for (const char* name : {"good", "bad", "later"}) {
-    files.push_back(dir.file(name));
-    voxplore::test::writeBytes(files.back(), name);
-  }
+  const std::vector<std::string> files = filesNamed(dir, {"good", "bad", "later"});
   const auto check = [&](const std::string& path) {
     if (path == files[1]) ::abort();  // a fault inside the library
   };

@@ -116,22 +116,21 @@ void expectSameReductions(const ProjectRays& a, const ProjectRays& b, const std:
 /// for every target: the same bits; and against the scalar twin on the view.
 void expectMarchAddressesTheView(MarchParams p, const MarchVolume& packed, const MarchVolume& view,
                                  const RandomRays& in, const std::string& what) {
+  // Marches the packet's rays with `fn` on `vol` into `out`; returns the samples taken.
+  const auto march = [&](MarchFn fn, const MarchVolume& vol, MarchRays& out) {
+    std::uint64_t n = 0;
+    p.vol = vol;
+    fn(p, out, in.jobs, kPacketRays, &n);
+    return n;
+  };
   MarchRays scalarPacked = in.rays, scalarView = in.rays;
-  std::uint64_t n0 = 0, n1 = 0;
-  p.vol = packed;
-  marchScalar(p, scalarPacked, in.jobs, kPacketRays, &n0);
-  p.vol = view;
-  marchScalar(p, scalarView, in.jobs, kPacketRays, &n1);
-  EXPECT_EQ(n0, n1) << what;
+  EXPECT_EQ(march(&marchScalar, packed, scalarPacked), march(&marchScalar, view, scalarView))
+      << what;
   expectSameRaysBitForBit(scalarPacked, scalarView, kPacketRays, "scalar " + what);
   for (std::int64_t target : simdTargets()) {
     forceSimdTarget(target);
     MarchRays a = in.rays, b = in.rays;
-    std::uint64_t na = 0, nb = 0;
-    p.vol = packed;
-    marchSimd()(p, a, in.jobs, kPacketRays, &na);
-    p.vol = view;
-    marchSimd()(p, b, in.jobs, kPacketRays, &nb);
+    const std::uint64_t na = march(marchSimd(), packed, a), nb = march(marchSimd(), view, b);
     EXPECT_EQ(na, nb) << simdTargetName() << " " << what;
     expectSameRaysBitForBit(a, b, kPacketRays, simdTargetName() + " " + what);
   }
@@ -144,22 +143,22 @@ void expectMarchAddressesTheView(MarchParams p, const MarchVolume& packed, const
 void expectReductionAddressesTheView(MarchParams p, const MarchVolume& packed,
                                      const MarchVolume& view, const RandomRays& in, ProjectFn fn,
                                      ProjectFn scalar, float tol, const std::string& what) {
+  // Reduces the packet's rays with `kernel` on `vol` into `out`; returns the samples taken.
+  const auto reduce = [&](ProjectFn kernel, const MarchVolume& vol, ProjectRays& out) {
+    std::uint64_t n = 0;
+    p.vol = vol;
+    kernel(p, in.rays, out, in.jobs, kPacketRays, &n);
+    return n;
+  };
   ProjectRays scalarPacked = in.reduced, scalarView = in.reduced;
-  std::uint64_t n0 = 0, n1 = 0;
-  p.vol = packed;
-  scalar(p, in.rays, scalarPacked, in.jobs, kPacketRays, &n0);
-  p.vol = view;
-  scalar(p, in.rays, scalarView, in.jobs, kPacketRays, &n1);
+  const std::uint64_t n0 = reduce(scalar, packed, scalarPacked);
+  const std::uint64_t n1 = reduce(scalar, view, scalarView);
   EXPECT_EQ(n0, n1) << what;
   expectSameReductions(scalarPacked, scalarView, "scalar " + what);
   for (std::int64_t target : simdTargets()) {
     forceSimdTarget(target);
     ProjectRays a = in.reduced, b = in.reduced;
-    std::uint64_t na = 0, nb = 0;
-    p.vol = packed;
-    fn(p, in.rays, a, in.jobs, kPacketRays, &na);
-    p.vol = view;
-    fn(p, in.rays, b, in.jobs, kPacketRays, &nb);
+    const std::uint64_t na = reduce(fn, packed, a), nb = reduce(fn, view, b);
     const std::string at = simdTargetName() + " " + what;
     EXPECT_EQ(na, nb) << at;
     EXPECT_EQ(nb, n1) << at;

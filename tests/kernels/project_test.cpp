@@ -19,6 +19,30 @@
 namespace voxplore {
 namespace {
 
+/// Ray r of the packet: a random origin inside `v`, a random direction mostly along +z, a
+/// random jitter.
+void randomRay(const Volume& v, std::mt19937& rng, MarchRays& rays, int r) {
+  std::uniform_real_distribution<float> u01(0, 1);
+  const glm::vec3 d = glm::normalize(glm::vec3(u01(rng) - 0.5f, u01(rng) - 0.5f, 0.3f));
+  for (int a = 0; a < 3; ++a) {
+    rays.o[a][r] = u01(rng) * float(v.dims()[a] - 1);
+    rays.dir[a][r] = d[a];
+  }
+  rays.jitter[r] = u01(rng);
+}
+
+/// Calls f(name, fn) with the scalar twin, then with the SIMD kernel on each instruction set
+/// compiled in (forced while f runs).
+template <typename F>
+void forEachKernel(ProjectFn scalar, ProjectFn (*simd)(), F f) {
+  f(std::string("scalar"), scalar);
+  for (std::int64_t target : simdTargets()) {
+    forceSimdTarget(target);
+    f(simdTargetName(), simd());
+  }
+  forceSimdTarget(0);
+}
+
 TEST(ProjectKernels, SimdMatchesScalarTwinOnRandomJobsForEveryTarget) {
   for (VoxelType type :
        {VoxelType::UInt8, VoxelType::Int16, VoxelType::UInt16, VoxelType::Float32}) {
@@ -38,12 +62,7 @@ TEST(ProjectKernels, SimdMatchesScalarTwinOnRandomJobsForEveryTarget) {
       constexpr int kStride = 40;
       std::vector<float> lattice(std::size_t(kPacketRays) * kStride);
       for (int r = 0; r < kPacketRays; ++r) {
-        const glm::vec3 d = glm::normalize(glm::vec3(u01(rng) - 0.5f, u01(rng) - 0.5f, 0.3f));
-        for (int a = 0; a < 3; ++a) {
-          rays.o[a][r] = u01(rng) * float(v.dims()[a] - 1);
-          rays.dir[a][r] = d[a];
-        }
-        rays.jitter[r] = u01(rng);
+        randomRay(v, rng, rays, r);
         // Some rays hold values from an earlier call; some jobs are empty.
         const bool earlier = r % 3 == 0;
         reduced.vmax[r] =
@@ -104,12 +123,7 @@ TEST(IsoKernels, SimdFindsTheScalarTwinsCrossingsForEveryTarget) {
     ProjectRays start{};
     int found = 0;
     for (int r = 0; r < kPacketRays; ++r) {
-      const glm::vec3 d = glm::normalize(glm::vec3(u01(rng) - 0.5f, u01(rng) - 0.5f, 0.3f));
-      for (int a = 0; a < 3; ++a) {
-        rays.o[a][r] = u01(rng) * float(v.dims()[a] - 1);
-        rays.dir[a][r] = d[a];
-      }
-      rays.jitter[r] = u01(rng);
+      randomRay(v, rng, rays, r);
       const int k0 = int(u01(rng) * 5);
       jobs[r] = {r, k0, r % 9 == 0 ? k0 : k0 + 1 + int(u01(rng) * 40)};
       start.crossing[r] = -1;
@@ -173,38 +187,26 @@ TEST(ProjectKernels, SeveralJobsOfARayInOneCallReduceAsOne) {
   ProjectRays start{};
   MarchJob jobs[kPacketRays];
   for (int r = 0; r < kPacketRays; ++r) {
-    const glm::vec3 d = glm::normalize(glm::vec3(u01(rng) - 0.5f, u01(rng) - 0.5f, 0.3f));
-    for (int a = 0; a < 3; ++a) {
-      rays.o[a][r] = u01(rng) * float(v.dims()[a] - 1);
-      rays.dir[a][r] = d[a];
-    }
-    rays.jitter[r] = u01(rng);
+    randomRay(v, rng, rays, r);
     start.vmax[r] = -std::numeric_limits<float>::infinity();
     start.vmin[r] = std::numeric_limits<float>::infinity();
     jobs[r] = {r, 0, 2 + int(u01(rng) * 40)};
   }
   const std::vector<MarchJob> split = splitJobs(jobs, false, true, rng);
-  std::vector<std::pair<std::string, ProjectFn>> kernels = {{"scalar", &projectScalar}};
-  for (std::int64_t target : simdTargets()) {
-    forceSimdTarget(target);
-    kernels.emplace_back(simdTargetName(), projectSimd());
-  }
-  for (std::size_t i = 0; i < kernels.size(); ++i) {
-    if (i > 0) forceSimdTarget(simdTargets()[i - 1]);
+  forEachKernel(&projectScalar, &projectSimd, [&](const std::string& name, ProjectFn fn) {
     ProjectRays whole = start, pieces = start;
     std::uint64_t n1 = 0, n2 = 0;
-    kernels[i].second(p, rays, whole, jobs, kPacketRays, &n1);
-    kernels[i].second(p, rays, pieces, split.data(), int(split.size()), &n2);
-    EXPECT_EQ(n2, n1) << kernels[i].first;
+    fn(p, rays, whole, jobs, kPacketRays, &n1);
+    fn(p, rays, pieces, split.data(), int(split.size()), &n2);
+    EXPECT_EQ(n2, n1) << name;
     for (int r = 0; r < kPacketRays; ++r) {
-      SCOPED_TRACE(kernels[i].first + " ray " + std::to_string(r));
+      SCOPED_TRACE(name + " ray " + std::to_string(r));
       // The same samples: the same maximum, minimum and count, bit for bit.
       EXPECT_EQ(pieces.vmax[r], whole.vmax[r]);
       EXPECT_EQ(pieces.vmin[r], whole.vmin[r]);
       EXPECT_EQ(pieces.vcount[r], whole.vcount[r]);
     }
-  }
-  forceSimdTarget(0);
+  });
 }
 
 TEST(IsoKernels, SeveralJobsOfARayInOneCallFindItsFirstCrossing) {
@@ -219,42 +221,30 @@ TEST(IsoKernels, SeveralJobsOfARayInOneCallFindItsFirstCrossing) {
   ProjectRays start{};
   MarchJob jobs[kPacketRays];
   for (int r = 0; r < kPacketRays; ++r) {
-    const glm::vec3 d = glm::normalize(glm::vec3(u01(rng) - 0.5f, u01(rng) - 0.5f, 0.3f));
-    for (int a = 0; a < 3; ++a) {
-      rays.o[a][r] = u01(rng) * float(v.dims()[a] - 1);
-      rays.dir[a][r] = d[a];
-    }
-    rays.jitter[r] = u01(rng);
+    randomRay(v, rng, rays, r);
     jobs[r] = {r, 0, 2 + int(u01(rng) * 60)};
     start.crossing[r] = -1;
   }
   for (bool byRay : {false, true}) {
     const std::vector<MarchJob> split = splitJobs(jobs, true, byRay, rng);
-    std::vector<std::pair<std::string, ProjectFn>> kernels = {{"scalar", &isoScalar}};
-    for (std::int64_t target : simdTargets()) {
-      forceSimdTarget(target);
-      kernels.emplace_back(simdTargetName(), isoSimd());
-    }
     int later = 0;  // rays with a crossing in a later piece too: the first must be kept
-    for (std::size_t i = 0; i < kernels.size(); ++i) {
-      if (i > 0) forceSimdTarget(simdTargets()[i - 1]);
+    forEachKernel(&isoScalar, &isoSimd, [&](const std::string& name, ProjectFn fn) {
       ProjectRays whole = start, pieces = start;
       std::uint64_t n1 = 0, n2 = 0;
-      kernels[i].second(p, rays, whole, jobs, kPacketRays, &n1);
-      kernels[i].second(p, rays, pieces, split.data(), int(split.size()), &n2);
+      fn(p, rays, whole, jobs, kPacketRays, &n1);
+      fn(p, rays, pieces, split.data(), int(split.size()), &n2);
       for (int r = 0; r < kPacketRays; ++r)
-        EXPECT_EQ(pieces.crossing[r], whole.crossing[r]) << kernels[i].first << " ray " << r;
-      if (i == 0)
+        EXPECT_EQ(pieces.crossing[r], whole.crossing[r]) << name << " ray " << r;
+      if (name == "scalar")
         for (const MarchJob& j : split) {
           ProjectRays one = start;
           std::uint64_t n = 0;
-          kernels[0].second(p, rays, one, &j, 1, &n);
+          fn(p, rays, one, &j, 1, &n);
           later += one.crossing[j.ray] >= 0 && one.crossing[j.ray] > whole.crossing[j.ray];
         }
-    }
+    });
     EXPECT_GT(later, 0) << "no ray crosses twice: the test shows nothing";
   }
-  forceSimdTarget(0);
 }
 
 }  // namespace
