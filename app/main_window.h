@@ -258,6 +258,10 @@ class MainWindow : public QMainWindow {
   /// Says once, when a volume's mapped file is cut short or changed on disk (checked every
   /// few seconds), that the view no longer shows the file (Volume::fileProblem).
   void watchVolumeFile();
+  /// A ruler's length in the view's unit ("12.35 mm").
+  QString rulerLength(const Ruler& r) const;
+  /// "Ruler 2: 12.35 mm" for session_.rulers[index], as the panel and the status bar say it.
+  QString rulerText(std::size_t index) const;
   void addViewActions(QMenu* viewMenu);
   void probeCursor();   ///< probes the hovered pixel of the current frame, if any
   void frameChanged();  ///< the probe and the legend follow a new frame

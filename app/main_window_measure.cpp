@@ -54,10 +54,7 @@ void MainWindow::buildMeasure() {
     session_.rulers.push_back(r);
     markModified();
     showRulers();
-    setStatus(StatusKind::Info,
-              tr("Ruler %1: %2")
-                  .arg(session_.rulers.size())
-                  .arg(widgets::lengthText(glm::distance(r.a, r.b), view_->worldUnit())));
+    setStatus(StatusKind::Info, rulerText(session_.rulers.size() - 1));
   });
   connect(this, &MainWindow::volumeLoaded, this, [this] {
     measure_->cancel();
@@ -109,10 +106,15 @@ void MainWindow::moveRulerEnd(int index, int end, glm::dvec3 world) {
   (end == 0 ? r.a : r.b) = world;
   markModified();
   showRulers();
-  setStatus(StatusKind::Info,
-            tr("Ruler %1: %2")
-                .arg(index + 1)
-                .arg(widgets::lengthText(glm::distance(r.a, r.b), view_->worldUnit())));
+  setStatus(StatusKind::Info, rulerText(std::size_t(index)));
+}
+
+QString MainWindow::rulerLength(const Ruler& r) const {
+  return widgets::lengthText(glm::distance(r.a, r.b), view_->worldUnit());
+}
+
+QString MainWindow::rulerText(std::size_t index) const {
+  return tr("Ruler %1: %2").arg(index + 1).arg(rulerLength(session_.rulers[index]));
 }
 
 void MainWindow::deleteAllRulers() {
@@ -125,10 +127,10 @@ void MainWindow::deleteAllRulers() {
 void MainWindow::showRulers() {
   std::vector<widgets::RulerMark> marks;
   QStringList entries;
-  for (const Ruler& r : session_.rulers) {
-    const QString length = widgets::lengthText(glm::distance(r.a, r.b), view_->worldUnit());
-    marks.push_back({r.a, r.b, length});
-    entries << tr("Ruler %1: %2").arg(entries.size() + 1).arg(length);
+  for (std::size_t i = 0; i < session_.rulers.size(); ++i) {
+    const Ruler& r = session_.rulers[i];
+    marks.push_back({r.a, r.b, rulerLength(r)});
+    entries << rulerText(i);
   }
   rulerPanel_->setRulers(entries);
   annotations_->setRulers(marks);
