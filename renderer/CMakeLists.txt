@@ -86,6 +86,8 @@ target_link_libraries(voxplore_renderer
           PkgConfig::NETCDF gdcmMSFF)
 # The potential's row loop vectorises only when sqrt need not set errno (its argument is > 0).
 set_source_files_properties(procedural/procedural.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)
+# The range scan's float loop vectorises through its `omp simd` reductions (no OpenMP runtime).
+set_source_files_properties(core/volume.cpp PROPERTIES COMPILE_OPTIONS -fopenmp-simd)
 # The SIMD kernels and their scalar twins must round as the scalar definitions do: ray set-up and
 # leaf spans bit for bit (but for the leaf spans' prefetch box, a hint), the march kernels with every fused multiply-add written out
 # (hn::MulAdd) and no other. So no multiply and add may be fused into one rounding behind the

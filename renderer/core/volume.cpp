@@ -234,6 +234,74 @@ Range join(const Range& a, const Range& b) {
 constexpr std::int64_t kGrain = 1 << 16;
 }  // namespace
 
+namespace {
+
+/// The range of v[begin, end) as finalize counts it, voxel by voxel in double: NaN and
+/// infinities (and integers marked missing) left out and counted, floats beyond +-2^125
+/// counted and clamped into it.
+template <typename T>
+Range exactRange(const T* v, std::int64_t begin, std::int64_t end, const MissingValues& missing) {
+  Range acc;
+  for (std::int64_t i = begin; i < end; ++i) {
+    const double x = static_cast<double>(v[i]);
+    if constexpr (std::is_floating_point_v<T>) {
+      if (!std::isfinite(x)) {
+        ++acc.nonFinite;
+        continue;
+      }
+      if (std::abs(x) > kMaxFloatVoxel) {
+        ++acc.clamped;
+        acc.lo = std::min(acc.lo, std::clamp(x, -kMaxFloatVoxel, kMaxFloatVoxel));
+        acc.hi = std::max(acc.hi, std::clamp(x, -kMaxFloatVoxel, kMaxFloatVoxel));
+        continue;
+      }
+    } else {
+      if (!missing.empty() && missing.contains(x)) {
+        ++acc.nonFinite;
+        continue;
+      }
+    }
+    acc.lo = std::min(acc.lo, x);
+    acc.hi = std::max(acc.hi, x);
+  }
+  return acc;
+}
+
+/// The same range, with the voxels' own comparisons (vectorised): exactly exactRange's when
+/// nothing is left out or clamped. Integers without missing values always are; a float chunk
+/// holding a NaN, an infinity or a magnitude beyond 2^125 is counted again by exactRange.
+template <typename T>
+Range fastRange(const T* v, std::int64_t begin, std::int64_t end, const MissingValues& missing) {
+  if constexpr (std::is_integral_v<T>) {
+    if (!missing.empty()) return exactRange(v, begin, end, missing);
+    T lo = std::numeric_limits<T>::max(), hi = std::numeric_limits<T>::lowest();
+    for (std::int64_t i = begin; i < end; ++i) {
+      lo = v[i] < lo ? v[i] : lo;
+      hi = v[i] > hi ? v[i] : hi;
+    }
+    Range r;
+    if (end > begin) r.lo = lo, r.hi = hi;
+    return r;
+  } else {
+    float lo = std::numeric_limits<float>::infinity(), hi = -lo;
+    int unordered = 0;
+#pragma omp simd reduction(min : lo) reduction(max : hi) reduction(| : unordered)
+    for (std::int64_t i = begin; i < end; ++i) {
+      const float x = v[i];
+      lo = x < lo ? x : lo;
+      hi = x > hi ? x : hi;
+      unordered |= !(x == x);
+    }
+    const float m = static_cast<float>(kMaxFloatVoxel);
+    if (unordered || lo < -m || hi > m) return exactRange(v, begin, end, missing);
+    Range r;
+    if (end > begin) r.lo = lo, r.hi = hi;
+    return r;
+  }
+}
+
+}  // namespace
+
 void Volume::finalize(const MissingValues& missing) {
   const std::int64_t n = voxelCount();
   const auto isMissing = [&](double x) { return missing.contains(x); };
@@ -243,29 +311,7 @@ void Volume::finalize(const MissingValues& missing) {
     return tbb::parallel_reduce(
         tbb::blocked_range<std::int64_t>(0, n, kGrain), Range{},
         [&](const tbb::blocked_range<std::int64_t>& br, Range acc) {
-          for (std::int64_t i = br.begin(); i < br.end(); ++i) {
-            const double x = static_cast<double>(v[i]);
-            if constexpr (std::is_floating_point_v<T>) {
-              if (!std::isfinite(x)) {
-                ++acc.nonFinite;
-                continue;
-              }
-              if (std::abs(x) > kMaxFloatVoxel) {
-                ++acc.clamped;
-                acc.lo = std::min(acc.lo, std::clamp(x, -kMaxFloatVoxel, kMaxFloatVoxel));
-                acc.hi = std::max(acc.hi, std::clamp(x, -kMaxFloatVoxel, kMaxFloatVoxel));
-                continue;
-              }
-            } else {
-              if (!missing.empty() && isMissing(x)) {
-                ++acc.nonFinite;
-                continue;
-              }
-            }
-            acc.lo = std::min(acc.lo, x);
-            acc.hi = std::max(acc.hi, x);
-          }
-          return acc;
+          return join(acc, fastRange(v, br.begin(), br.end(), missing));
         },
         join);
   });

@@ -2,8 +2,11 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
+#include <string>
+#include <type_traits>
 
 #include "core/error.h"
 #include "test_util.h"
@@ -38,6 +41,84 @@ TEST(Volume, FinalizeReplacesNonFiniteBySmallestFiniteAndCounts) {
   EXPECT_EQ(p[1], -2);
   EXPECT_EQ(p[3], -2);
   EXPECT_FALSE(v.notes().empty());
+}
+
+/// finalize's range of volume `v`, voxel by voxel in double (the definition its scan must
+/// reproduce): NaN, infinities and missing values left out and counted, floats clamped to
+/// +-2^125.
+struct ExpectedRange {
+  double lo = HUGE_VAL, hi = -HUGE_VAL;
+  std::int64_t leftOut = 0;
+};
+ExpectedRange expectedRange(const Volume& v, const MissingValues& missing) {
+  ExpectedRange r;
+  for (std::int64_t i = 0; i < v.voxelCount(); ++i) {
+    double x =
+        v.at(i % v.dims()[0], (i / v.dims()[0]) % v.dims()[1], i / (v.dims()[0] * v.dims()[1]));
+    if (!std::isfinite(x) || (v.type() != VoxelType::Float32 && missing.contains(x))) {
+      ++r.leftOut;
+      continue;
+    }
+    x = std::clamp(x, -kMaxFloatVoxel, kMaxFloatVoxel);
+    r.lo = std::min(r.lo, x);
+    r.hi = std::max(r.hi, x);
+  }
+  return r;
+}
+
+// The range scan runs in chunks, each with the voxels' own comparisons where that gives the
+// same range: every type, extremes and odd values in some chunks and not in others.
+TEST(Volume, FinalizeRangeIsTheVoxelByVoxelRangeForEveryTypeAndOddValue) {
+  const Dims dims{97, 61, 53};  // 313541 voxels: several chunks, the last one partial
+  std::uint64_t seed = 12345;
+  auto next = [&] {
+    seed = seed * 6364136223846793005ull + 1442695040888963407ull;
+    return seed >> 33;
+  };
+  for (VoxelType type :
+       {VoxelType::UInt8, VoxelType::Int16, VoxelType::UInt16, VoxelType::Float32}) {
+    for (int variant = 0; variant < 4; ++variant) {
+      SCOPED_TRACE(std::string(voxelTypeName(type)) + " variant " + std::to_string(variant));
+      Volume v(dims, type);
+      const std::int64_t n = v.voxelCount();
+      dispatchVoxelType(type, [&](auto* tag) {
+        using T = std::remove_pointer_t<decltype(tag)>;
+        T* p = v.as<T>();
+        for (std::int64_t i = 0; i < n; ++i) {
+          if constexpr (std::is_floating_point_v<T>)
+            p[i] = static_cast<T>((double(next() % 2000001) - 1000000.0) * 0.37);
+          else
+            p[i] = static_cast<T>(std::numeric_limits<T>::min() / 2 +
+                                  T(next() % (std::numeric_limits<T>::max() / 2 + 1)));
+        }
+        if (variant == 1) {  // the type's extremes, far apart in the chunks
+          p[n / 3] = std::numeric_limits<T>::lowest();
+          p[n - 1] = std::numeric_limits<T>::max();
+        }
+        if constexpr (std::is_floating_point_v<T>) {
+          if (variant == 2) {  // a NaN, and infinities in other chunks
+            p[70000] = std::numeric_limits<T>::quiet_NaN();
+            p[250000] = std::numeric_limits<T>::infinity();
+            p[n - 2] = -std::numeric_limits<T>::infinity();
+          }
+          if (variant == 3) {  // beyond 2^125: clamped into it
+            p[200000] = 3e38f;
+            p[5] = -1e38f;
+          }
+        }
+      });
+      MissingValues missing;
+      if (type != VoxelType::Float32 && variant >= 2) {
+        missing.values = {v.at(10, 0, 0)};
+        if (variant == 3) missing.validMax = v.at(11, 0, 0);
+      }
+      const ExpectedRange want = expectedRange(v, missing);
+      v.finalize(missing);
+      EXPECT_EQ(v.minValue(), want.lo);
+      EXPECT_EQ(v.maxValue(), want.hi);
+      EXPECT_EQ(v.nonFiniteCount(), want.leftOut);
+    }
+  }
 }
 
 TEST(Volume, HistogramCountsEveryVoxel) {
