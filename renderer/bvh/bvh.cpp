@@ -179,65 +179,87 @@ class BvhBuilder {
       }
       for (int a = 0; a < 3; ++a) nbA_[a] = nbA[a];
       // Blocks: a voxel plane r (y or z) lies in block min(r / B, last), and a plane on a
-      // boundary (r = k B) also in block k - 1, as its far corners.
-      auto blocksOf = [&](int a, std::int64_t r, int* k0, int* k1) {
-        *k1 = std::min(int(r / B), nbA[a] - 1);
-        *k0 = r > 0 && r % B == 0 ? int(r / B) - 1 : *k1;
-      };
-      // With blocks, every voxel row lies in some block's column, so the x planes' ranges
-      // follow from the columns instead of a second min and max per voxel.
-      const bool planesFromColumns = nB > 0 && nbA[1] > 0 && nbA[2] > 0;
+      // boundary (r = k B) also in block k - 1, as its far corners; [a][r] gives the first and
+      // the last, worked out once a brick rather than with two divisions a row.
+      std::uint8_t firstBlock[3][65], lastBlock[3][65];
+      if (nB > 0)
+        for (int a = 1; a < 3; ++a)
+          for (std::int64_t r = 0; r <= ext[a]; ++r) {
+            const int k1 = std::min(int(r / B), nbA[a] - 1);
+            lastBlock[a][r] = std::uint8_t(k1);
+            firstBlock[a][r] = std::uint8_t(r > 0 && r % B == 0 ? int(r / B) - 1 : k1);
+          }
+      // No row's range is reduced across x (a horizontal minimum and maximum a row cost more
+      // than its loads): each row goes elementwise into the range of its y plane's rows (over
+      // z) and of its z plane's rows (over y), and each plane is reduced once.
       const Dims& d = B_.volume_.dims();
       const std::int64_t nx = d[0], nxy = d[0] * d[1];
-      const std::int64_t x1 = x0 + ext[0];
-      const T* const voxels = voxels_;
-      for (std::int64_t z = z0; z <= z0 + ext[2]; ++z)
+      const std::int64_t n0 = ext[0] + 1;
+      A(*yRowsLo)[65] = yRowsLo_;
+      A(*yRowsHi)[65] = yRowsHi_;
+      for (std::int64_t y = 0; y <= ext[1]; ++y) {
+        std::fill_n(yRowsLo[y], n0, kTop);
+        std::fill_n(yRowsHi[y], n0, kBottom);
+      }
+      const T* const voxels = voxels_ + x0;
+      for (std::int64_t z = z0; z <= z0 + ext[2]; ++z) {
+        A zLo[65], zHi[65];
+        std::fill_n(zLo, n0, kTop);
+        std::fill_n(zHi, n0, kBottom);
         for (std::int64_t y = y0; y <= y0 + ext[1]; ++y) {
           const T* p = voxels + z * nxy + y * nx;
-          A lo = kTop, hi = kBottom;
-          if (planesFromColumns) {
-            for (std::int64_t x = x0; x <= x1; ++x) {
-              lo = std::min(lo, static_cast<A>(p[x]));
-              hi = std::max(hi, static_cast<A>(p[x]));
-            }
-          } else {
-            for (std::int64_t x = x0; x <= x1; ++x) {
-              const A f = static_cast<A>(p[x]);
-              lo = std::min(lo, f);
-              hi = std::max(hi, f);
-              planeLo[0][x - x0] = std::min(planeLo[0][x - x0], f);
-              planeHi[0][x - x0] = std::max(planeHi[0][x - x0], f);
-            }
-          }
+          if (n0 == kFullRow)
+            rowInto<kFullRow>(p, n0, yRowsLo[y - y0], yRowsHi[y - y0], zLo, zHi);
+          else
+            rowInto<0>(p, n0, yRowsLo[y - y0], yRowsHi[y - y0], zLo, zHi);
           if (nB > 0) {
             // The row into the columns of the (y, z) blocks it belongs to; the blocks' ranges
             // follow from the columns once the brick is read.
-            int y0b, y1b, z0b, z1b;
-            blocksOf(1, y - y0, &y0b, &y1b);
-            blocksOf(2, z - z0, &z0b, &z1b);
+            const int y0b = firstBlock[1][y - y0], y1b = lastBlock[1][y - y0];
+            const int z0b = firstBlock[2][z - z0], z1b = lastBlock[2][z - z0];
             for (int bz = z0b; bz <= z1b; ++bz)
               for (int by = y0b; by <= y1b; ++by) {
-                A* cl = columnLo_[bz][by];
-                A* ch = columnHi_[bz][by];
-                for (std::int64_t x = 0; x <= ext[0]; ++x) {
-                  const A f = static_cast<A>(p[x0 + x]);
-                  cl[x] = std::min(cl[x], f);
-                  ch[x] = std::max(ch[x], f);
-                }
+                if (n0 == kFullRow)
+                  rowInto<kFullRow>(p, n0, columnLo_[bz][by], columnHi_[bz][by]);
+                else
+                  rowInto<0>(p, n0, columnLo_[bz][by], columnHi_[bz][by]);
               }
           }
-          planeLo[1][y - y0] = std::min(planeLo[1][y - y0], lo);
-          planeHi[1][y - y0] = std::max(planeHi[1][y - y0], hi);
-          planeLo[2][z - z0] = std::min(planeLo[2][z - z0], lo);
-          planeHi[2][z - z0] = std::max(planeHi[2][z - z0], hi);
         }
-      if (planesFromColumns)
-        for (int bz = 0; bz < nbA[2]; ++bz)
-          for (int by = 0; by < nbA[1]; ++by)
-            for (std::int64_t x = 0; x <= ext[0]; ++x) {
-              planeLo[0][x] = std::min(planeLo[0][x], columnLo_[bz][by][x]);
-              planeHi[0][x] = std::max(planeHi[0][x], columnHi_[bz][by][x]);
-            }
+        planeLo[2][z - z0] = *std::min_element(zLo, zLo + n0);
+        planeHi[2][z - z0] = *std::max_element(zHi, zHi + n0);
+      }
+      for (std::int64_t y = 0; y <= ext[1]; ++y) {
+        planeLo[1][y] = *std::min_element(yRowsLo[y], yRowsLo[y] + n0);
+        planeHi[1][y] = *std::max_element(yRowsHi[y], yRowsHi[y] + n0);
+        for (std::int64_t x = 0; x < n0; ++x) {
+          planeLo[0][x] = std::min(planeLo[0][x], yRowsLo[y][x]);
+          planeHi[0][x] = std::max(planeHi[0][x], yRowsHi[y][x]);
+        }
+      }
+    }
+
+    /// A row of the default leaf's whole bricks (its cells' corners): rowInto's trip count
+    /// known at compile time, its loops unrolled.
+    static constexpr std::int64_t kFullRow = kDefaultLeafSize + 1;
+
+    /// The n voxels at p into the elementwise ranges lo/hi (and lo2/hi2 when given); N > 0
+    /// when n == N. The ranges never overlap the voxels nor one another.
+    template <std::int64_t N>
+    static void rowInto(const T* __restrict p, std::int64_t n, A* __restrict lo, A* __restrict hi,
+                        A* __restrict lo2 = nullptr, A* __restrict hi2 = nullptr) {
+      const std::int64_t count = N > 0 ? N : n;
+      for (std::int64_t x = 0; x < count; ++x) {
+        const A f = static_cast<A>(p[x]);
+        lo[x] = std::min(lo[x], f);
+        hi[x] = std::max(hi[x], f);
+      }
+      if (!lo2) return;
+      for (std::int64_t x = 0; x < count; ++x) {
+        const A f = static_cast<A>(p[x]);
+        lo2[x] = std::min(lo2[x], f);
+        hi2[x] = std::max(hi2[x], f);
+      }
     }
 
     /// The slabs of brick i from its planes' ranges.
@@ -291,6 +313,7 @@ class BvhBuilder {
     int cells_[3] = {1, 1, 1};
     int nbA_[3] = {0, 0, 0};  ///< blocks per axis of this brick
     A planeLo_[3][65], planeHi_[3][65];
+    A yRowsLo_[65][65], yRowsHi_[65][65];  ///< per y plane, the range over z of each x
     A columnLo_[4][4][65], columnHi_[4][4][65];
   };
 
