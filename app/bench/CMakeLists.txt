@@ -2,7 +2,7 @@
 # against error, the quadrature study), linked into the one voxplore binary, and the kernels'
 # micro-benchmarks. Only the accuracy report's plot draws with Qt (accuracy_plot.cpp).
 add_library(voxplore_bench STATIC bench.cpp accuracy.cpp accuracy_plot.cpp quadrature.cpp
-            series_bench.cpp)
+            scenes.cpp series_bench.cpp)
 target_include_directories(voxplore_bench PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_link_libraries(voxplore_bench PUBLIC voxplore_cli_common PRIVATE voxplore::warnings Qt6::Gui)
 

@@ -17,6 +17,7 @@
 
 #include "bench/accuracy.h"
 #include "bench/quadrature.h"
+#include "bench/scenes.h"
 #include "bench/series_bench.h"
 #include "cli_args.h"
 #include "core/error.h"
@@ -45,6 +46,7 @@ constexpr int kTableEdits = 7;
 
 const char* kBenchHelp =
     "Usage: voxplore bench [--scene NAMES] [--size 512,1024] [--views N] [--threads N]\n"
+    "                      [--step S]\n"
     "                      [--data DIR] [--cache DIR] [--leaf-sizes 2,4,8,16 | --no-leaf-sizes]\n"
     "                      [--no-paper] [--no-accuracy] [--json F] [--csv F]\n"
     "                      [--crop X0,Y0,Z0,X1,Y1,Z1] [--clip-plane NX,NY,NZ,D ...]\n"
@@ -56,9 +58,10 @@ const char* kBenchHelp =
     "       voxplore bench --clean [--cache DIR]\n"
     "\n"
     "Benchmarks the fast renderer on standard scenes and prints markdown tables:\n"
-    "  per scene   median and min ms per frame over N orbit views (each view at every size\n"
-    "              in turn), M samples/s per core, empty-space skip ratio, BVH build time and\n"
-    "              size, TF-table rebuild time;\n"
+    "  per scene   the time from opening to the first coarse image (load, BVH, the first\n"
+    "              coarse pass), median and min ms per frame over N orbit views (each view at\n"
+    "              every size in turn, at step S, default 0.5), M samples/s per core,\n"
+    "              empty-space skip ratio, BVH build time and size, TF-table rebuild time;\n"
     "  modes       the same views rendered as DVR (Phong), MIP, MinIP, average and an\n"
     "              isosurface (with the cut of --crop and --clip-plane when given);\n"
     "  slices      each axis's slice image as the slice views draw it (one pixel a voxel);\n"
@@ -77,9 +80,10 @@ const char* kBenchHelp =
     "              L = 8 <= 1/8 of the volume; a 512^3 build <= 1 s), each with what it\n"
     "              reached and met / not met.\n"
     "Scenes: mri (the Colin27 MRI of DIR or ../shared/data), marschner-lobb-256,\n"
-    "potential-256, turbulence-256, turbulence-512, mixing-layer-1024, turbulence-1024-u16\n"
-    "(default: mri when found, marschner-lobb-256, potential-256, turbulence-256).\n"
-    "turbulence-1024-u16 (1024^3 uint16, 2 GiB: only when named) is generated on first use\n"
+    "potential-256, turbulence-256, turbulence-512, mixing-layer-1024, turbulence-1024-u16,\n"
+    "mixing-layer-2048 (default: mri when found, marschner-lobb-256, potential-256,\n"
+    "turbulence-256). turbulence-1024-u16 (1024^3 uint16, 2 GiB) and mixing-layer-2048\n"
+    "(2048x2048x1920 uint8, 7.5 GB), only when named, are generated on first use\n"
     "into the cache folder (--cache DIR, default $XDG_CACHE_HOME/voxplore/bench or\n"
     "~/.cache/voxplore/bench) and read from there after; --clean deletes what the bench\n"
     "generated there.\n"
@@ -108,116 +112,6 @@ const char* kBenchHelp =
     "to the first full frame at --size (default 512): load, histogram, BVH, frame; the target\n"
     "is 500 ms a step.\n";
 
-struct SceneDef {
-  std::string name;
-  std::unique_ptr<Volume> volume;
-  TransferFunction tf;
-  double loadMs = 0;
-};
-
-std::optional<std::string> findMri(const std::string& dataDir) {
-  namespace fs = std::filesystem;
-  std::vector<fs::path> candidates;
-  if (!dataDir.empty()) candidates.push_back(fs::path(dataDir) / "ch2better.nii.gz");
-  for (fs::path p = fs::current_path(); !p.empty(); p = p.parent_path()) {
-    candidates.push_back(p / "shared/data/ch2better.nii.gz");
-    candidates.push_back(p / "../shared/data/ch2better.nii.gz");
-    if (p == p.parent_path()) break;
-  }
-  for (const auto& c : candidates) {
-    std::error_code ec;
-    if (fs::is_regular_file(c, ec)) return fs::weakly_canonical(c).string();
-  }
-  return std::nullopt;
-}
-
-/// Where the bench keeps the scenes it generates on disk: --cache, else the user's cache folder.
-std::filesystem::path cacheDir(const Args& args) {
-  namespace fs = std::filesystem;
-  if (args.has("--cache")) return fs::path(args.get("--cache"));
-  if (const char* xdg = std::getenv("XDG_CACHE_HOME"); xdg && *xdg)
-    return fs::path(xdg) / "voxplore" / "bench";
-  if (const char* home = std::getenv("HOME"); home && *home)
-    return fs::path(home) / ".cache" / "voxplore" / "bench";
-  return fs::temp_directory_path() / "voxplore-bench";
-}
-
-/// The files the bench generates into its cache folder (what --clean deletes).
-const char* const kCachedScenes[] = {"turbulence-1024-u16.nrrd"};
-
-/// The cached scene file `file`, generated (as voxplore generate does) when it is not there.
-std::string cachedScene(const std::filesystem::path& dir, const std::string& file,
-                        ProceduralKind kind, std::int64_t n, VoxelType type, std::ostream& err) {
-  namespace fs = std::filesystem;
-  const fs::path path = dir / file;
-  std::error_code ec;
-  if (fs::is_regular_file(path, ec)) return path.string();
-  fs::create_directories(dir, ec);
-  if (ec) fail("bench: cannot create the cache folder ", dir.string(), ": ", ec.message());
-  err << "bench: generating " << path.string() << " (once; voxplore bench --clean deletes it)\n";
-  ProgressBar bar("generating");
-  generateToNrrd(kind, {n, n, n}, type, path.string(), 1, bar.callback());
-  return path.string();
-}
-
-/// `voxplore bench --clean`: deletes the scenes the bench generated into its cache folder.
-int cleanCache(const Args& args, std::ostream& out) {
-  namespace fs = std::filesystem;
-  const fs::path dir = cacheDir(args);
-  int removed = 0;
-  for (const char* file : kCachedScenes) {
-    std::error_code ec;
-    if (fs::remove(dir / file, ec)) {
-      out << "removed " << (dir / file).string() << "\n";
-      ++removed;
-    } else if (ec) {
-      fail("bench: cannot remove ", (dir / file).string(), ": ", ec.message());
-    }
-  }
-  std::error_code ec;
-  if (fs::is_directory(dir, ec) && fs::is_empty(dir, ec)) fs::remove(dir, ec);
-  if (removed == 0) out << "nothing to remove in " << dir.string() << "\n";
-  return 0;
-}
-
-SceneDef makeScene(const std::string& name, const Args& args, std::ostream& err) {
-  const std::string dataDir = args.get("--data");
-  SceneDef s;
-  s.name = name;
-  const auto t = Clock::now();
-  auto procedural = [&](ProceduralKind kind, std::int64_t n) {
-    s.volume = std::make_unique<Volume>(generateVolume(kind, {n, n, n}, VoxelType::UInt8));
-  };
-  if (name == "mri") {
-    const auto path = findMri(dataDir);
-    if (!path) fail("bench: scene mri needs ch2better.nii.gz (give --data DIR)");
-    s.volume = std::make_unique<Volume>(loadVolume(*path));
-    s.tf = preset("mri-brain", s.volume->minValue(), s.volume->maxValue());
-  } else if (name == "marschner-lobb-256") {
-    procedural(ProceduralKind::MarschnerLobb, 256);
-    s.tf = preset("viridis", s.volume->minValue(), s.volume->maxValue());
-  } else if (name == "potential-256") {
-    procedural(ProceduralKind::Potential, 256);
-    s.tf = potentialTransferFunction(s.volume->minValue(), s.volume->maxValue());
-  } else if (name == "turbulence-256" || name == "turbulence-512") {
-    procedural(ProceduralKind::Turbulence, name == "turbulence-256" ? 256 : 512);
-    s.tf = preset("cool-warm", s.volume->minValue(), s.volume->maxValue());
-  } else if (name == "mixing-layer-1024") {
-    procedural(ProceduralKind::MixingLayer, 1024);
-    s.tf = preset("cool-warm", s.volume->minValue(), s.volume->maxValue());
-  } else if (name == "turbulence-1024-u16") {
-    // 2 GiB of voxels: the kernels' addressing past 2^31 bytes, at a cached file's load cost.
-    const std::string path = cachedScene(cacheDir(args), "turbulence-1024-u16.nrrd",
-                                         ProceduralKind::Turbulence, 1024, VoxelType::UInt16, err);
-    s.volume = std::make_unique<Volume>(loadVolume(path));
-    s.tf = preset("cool-warm", s.volume->minValue(), s.volume->maxValue());
-  } else {
-    fail("bench: unknown scene '", name, "'");
-  }
-  s.loadMs = msSince(t);
-  return s;
-}
-
 FrameParams frameFor(const SceneDef& s, int size, int view, int views, LightingMode lighting,
                      const Clip& clip = {}, RenderMode mode = RenderMode::Dvr, double iso = 0) {
   FrameParams f;
@@ -230,6 +124,7 @@ FrameParams frameFor(const SceneDef& s, int size, int view, int views, LightingM
   f.camera =
       cameraInFrame(fitCamera(s.volume->boxMin(), s.volume->boxMax(), az, 20, 1.0), *s.volume);
   f.lighting.mode = lighting;
+  f.sampling.step = s.step;
   return f;
 }
 
@@ -439,9 +334,10 @@ struct BenchPlan {
   std::vector<int> sizes;
   std::vector<int> leafSizes;
   int views = 8;
-  int threads = 0;  ///< 0: all cores
-  int cores = 1;    ///< the threads a frame runs on
-  Clip clip;        ///< --crop and --clip-plane: a cut of the cuts table
+  int threads = 0;    ///< 0: all cores
+  int cores = 1;      ///< the threads a frame runs on
+  double step = 0.5;  ///< --step: the frames' step
+  Clip clip;          ///< --crop and --clip-plane: a cut of the cuts table
 };
 
 /// One scene's measurements: its sections append to `out` (markdown) and `js` (JSON), and the
@@ -463,6 +359,15 @@ class SceneBench {
   /// the worker threads), each of the next kTableEdits, with one opacity changed, rebuilds
   /// them. Then the frames of the orbit views at every size, Phong and unlit.
   void frames() {
+    // The window's first image: its first coarse pass (an eighth of the first size, at a step
+    // of at least 1), with the TF tables' first build.
+    const auto firstStart = Clock::now();
+    FrameParams first =
+        frameFor(s_, std::max(16, plan_.sizes.front() / 8), 0, plan_.views, LightingMode::Phong);
+    first.sampling.step = std::max(1.0, s_.step);
+    first.threads = plan_.threads;
+    fast_->render(first);
+    const double firstMs = msSince(firstStart);
     std::vector<double> rebuildMs;
     FrameParams f = frameFor(s_, 64, 0, plan_.views, LightingMode::Off);
     f.threads = plan_.threads;
@@ -479,6 +384,9 @@ class SceneBench {
     js_["dims"] = {v_.dims()[0], v_.dims()[1], v_.dims()[2]};
     js_["volume_bytes"] = v_.bytes();
     js_["load_ms"] = s_.loadMs;
+    js_["first_coarse_pass_ms"] = firstMs;
+    js_["open_to_first_image_ms"] = s_.loadMs + bvh.buildMs() + firstMs;
+    js_["step"] = s_.step;
     js_["bvh_build_ms"] = bvh.buildMs();
     js_["bvh_bytes"] = bvh.bytes();
     js_["bvh_node_bytes"] = bvh.nodeBytes();
@@ -495,7 +403,11 @@ class SceneBench {
                          fmt(bvh.buildMs()) + " ms (L = " + std::to_string(kDefaultLeafSize) + ")",
                          verdict(bvh.buildMs() <= 1000.0)});
     out_ << "\n## " << name_ << " (" << v_.dims()[0] << "x" << v_.dims()[1] << "x" << v_.dims()[2]
-         << " " << voxelTypeName(v_.type()) << ")\n\n"
+         << " " << voxelTypeName(v_.type()) << ", step " << s_.step << ")\n\n"
+         << "Opened to the first coarse image in " << fmt(s_.loadMs + bvh.buildMs() + firstMs, 0)
+         << " ms: load " << fmt(s_.loadMs, 0) << " ms, BVH " << fmt(bvh.buildMs(), 0)
+         << " ms, first coarse pass (" << first.width << "², step " << first.sampling.step
+         << ", with the TF tables' first build) " << fmt(firstMs, 0) << " ms.\n\n"
          << "BVH (L=" << kDefaultLeafSize << "): " << bvhSummary(bvh, v_)
          << "; TF tables rebuilt in " << fmt(rebuildMedian, 2) << " ms (median of " << kTableEdits
          << " edits, min " << fmt(rebuildMin, 2) << ")\n\n"
@@ -808,6 +720,9 @@ BenchPlan planOf(const Args& args) {
       plan.leafSizes.push_back(int(L));
     }
   plan.threads = args.integer("--threads", 0, 0, 1024);
+  plan.step = args.number("--step", 0.5);
+  if (!(plan.step >= 1.0 / 64.0 && plan.step <= 8.0))
+    fail("voxplore bench: --step = ", plan.step, ", must be from 1/64 to 8");
   applyClipOptions(args, plan.clip);
   plan.cores = plan.threads > 0 ? plan.threads : tbb::this_task_arena::max_concurrency();
   return plan;
@@ -821,10 +736,10 @@ int cmdBench(const std::vector<std::string>& argv, std::ostream& out, std::ostre
     return 0;
   }
   Args args(
-      argv, "bench",
-      {"--scene", "--size", "--views", "--threads", "--data", "--cache", "--json", "--csv", "--out",
-       "--session", "--reference-step", "--leaf-sizes", "--crop", "--clip-plane", "--series",
-       "--steps", "--time", "--dataset", "--channel"},
+      argv, "bench", {"--scene",          "--size",       "--views",   "--threads",    "--data",
+                      "--cache",          "--json",       "--csv",     "--out",        "--session",
+                      "--reference-step", "--leaf-sizes", "--crop",    "--clip-plane", "--series",
+                      "--steps",          "--time",       "--dataset", "--channel",    "--step"},
       {"--no-paper", "--no-accuracy", "--no-leaf-sizes", "--accuracy", "--quadrature", "--clean"});
   if (!args.positional().empty())
     fail("voxplore bench: takes no positional arguments (see voxplore bench --help)");
@@ -875,7 +790,9 @@ int cmdBench(const std::vector<std::string>& argv, std::ostream& out, std::ostre
   out << "# voxplore bench\n\n" << plan.cores << " threads, SIMD " << simdTargetName() << "\n";
   for (const std::string& name : plan.scenes) {
     err << "bench: preparing " << name << "\n";
-    SceneBench scene(plan, name, makeScene(name, args, err), out, err, csv);
+    SceneDef def = makeScene(name, args, err);
+    def.step = plan.step;
+    SceneBench scene(plan, name, std::move(def), out, err, csv);
     scene.frames();
     scene.cuts();
     scene.modes();
