@@ -44,18 +44,34 @@ namespace {
 /// writes held as members.
 class Classifier {
  public:
+  /// `previous`: the bins' bits (binBits) the outputs were last classified with, empty when
+  /// they hold nothing to keep.
   Classifier(const Bvh& bvh, const TfTables& t, std::vector<CellBox>& boxes,
              std::vector<std::uint64_t>& occupancy, std::vector<std::uint8_t>& classes,
-             std::vector<NodeBox>& nodeBoxes)
+             std::vector<NodeBox>& nodeBoxes, std::vector<double>& nodeCells,
+             const std::vector<std::uint8_t>& previous)
       : bvh_(bvh),
         t_(t),
         nodes_(bvh.nodes()),
         boxes_(boxes),
         occupancy_(occupancy),
         classes_(classes),
-        nodeBoxes_(nodeBoxes) {
+        nodeBoxes_(nodeBoxes),
+        nodeCells_(nodeCells) {
+    incremental_ = previous.size() == std::size_t(TfTables::kBins) &&
+                   classes.size() == nodes_.size() && nodeCells.size() == nodes_.size();
+    if (incremental_) {
+      const std::vector<std::uint8_t> now = binBits(t);
+      for (int b = 0; b < TfTables::kBins; ++b)
+        changedBefore_[std::size_t(b) + 1] =
+            changedBefore_[std::size_t(b)] + (now[std::size_t(b)] != previous[std::size_t(b)]);
+      // A slab's or block's range is quantised outward to the BVH's 256 levels, so it may
+      // reach up to a level beyond its leaf's range: the test widens the range by two.
+      margin_ = 2.0f * (bvh.levelHigh(255) - bvh.levelLow(0)) / 255.0f;
+    }
     classes.resize(nodes_.size());
     nodeBoxes.resize(nodes_.size());
+    nodeCells.resize(nodes_.size());
     const auto& bricks = bvh.bricks();
     boxes.resize(std::size_t(bricks[0]) * bricks[1] * bricks[2]);
     occupancy.resize(boxes.size());
@@ -76,10 +92,19 @@ class Classifier {
   }
 
   void run() {
-    if (!nodes_.empty()) classify(0, 0);
+    if (!nodes_.empty()) classify(0, 0, incremental_);
   }
 
  private:
+  /// Whether node n's classification (and that of every node below it) can differ from the
+  /// one kept: its range, widened as the quantised ranges below it may reach, meets a bin
+  /// whose bits changed.
+  bool changed(const BvhNode& n) const {
+    const int lo = t_.bin(n.vmin - margin_, TfTables::kBins);
+    const int hi = t_.bin(n.vmax + margin_, TfTables::kBins);
+    return changedBefore_[std::size_t(hi) + 1] != changedBefore_[std::size_t(lo)];
+  }
+
   bool emptySlab(SlabRange r) const { return r.lo > r.hi || r.hi <= lastEmpty_[r.lo]; }
 
   /// The box of a leaf's cells outside its empty slabs, and its occupied blocks (their box
@@ -181,6 +206,7 @@ class Classifier {
   /// and every leaf's box is its whole brick: no range or slab need be looked at.
   void fill(std::uint32_t i) {
     const BvhNode& n = nodes_[i];
+    nodeCells_[i] = cellsOf(n);
     for (int a = 0; a < 3; ++a) {
       nodeBoxes_[i].lo[a] = bvh_.plane(a, n.lo[a]);
       nodeBoxes_[i].hi[a] = bvh_.plane(a, n.hi[a]);
@@ -217,8 +243,20 @@ class Classifier {
 
   /// Depth first, children before their parent, the two subtrees of each node of the top
   /// kParallelDepth levels in parallel; a node empty by its range ends the descent (no
-  /// traversal reads below it). Returns the cells inside the boxes of the leaves under node i.
-  double classify(std::uint32_t i, int depth) {
+  /// traversal reads below it). Returns the cells inside the boxes of the leaves under node i
+  /// (kept in nodeCells). `kept`: node i's outputs are those of the last classification (it
+  /// was reachable then), so when no bin of its range changed they stand, with all below.
+  double classify(std::uint32_t i, int depth, bool kept) {
+    const BvhNode& n = nodes_[i];
+    if (kept && !changed(n)) return nodeCells_[i];
+    // Below a node that was empty nothing was classified last time.
+    const bool keptBelow = kept && !(classes_[i] & TfTables::kNodeEmpty);
+    const double boxed = classifyNode(i, depth, keptBelow);
+    nodeCells_[i] = boxed;
+    return boxed;
+  }
+
+  double classifyNode(std::uint32_t i, int depth, bool keptBelow) {
     const BvhNode& n = nodes_[i];
     const bool full = t_.full(n.vmin, n.vmax);
     bool empty = t_.empty(n.vmin, n.vmax), dense = false;
@@ -235,11 +273,11 @@ class Classifier {
       const std::uint32_t c = n.child();
       double b0 = 0.0, b1 = 0.0;
       if (depth < kParallelDepth) {
-        tbb::parallel_invoke([&] { b0 = classify(c, depth + 1); },
-                             [&] { b1 = classify(c + 1, depth + 1); });
+        tbb::parallel_invoke([&] { b0 = classify(c, depth + 1, keptBelow); },
+                             [&] { b1 = classify(c + 1, depth + 1, keptBelow); });
       } else {
-        b0 = classify(c, depth + 1);
-        b1 = classify(c + 1, depth + 1);
+        b0 = classify(c, depth + 1, keptBelow);
+        b1 = classify(c + 1, depth + 1, keptBelow);
       }
       boxed = b0 + b1;
       empty = classes_[c] & classes_[c + 1] & TfTables::kNodeEmpty;
@@ -270,15 +308,34 @@ class Classifier {
   std::vector<std::uint64_t>& occupancy_;
   std::vector<std::uint8_t>& classes_;
   std::vector<NodeBox>& nodeBoxes_;
+  std::vector<double>& nodeCells_;
   std::array<int, 256> lastEmpty_{};
+  bool incremental_ = false;
+  std::array<std::int32_t, TfTables::kBins + 1> changedBefore_{};
+  float margin_ = 0.0f;
 };
 
 }  // namespace
 
+std::vector<std::uint8_t> binBits(const TfTables& t) {
+  std::vector<std::uint8_t> bits(std::size_t(TfTables::kBins));
+  for (std::size_t b = 0; b < bits.size(); ++b)
+    bits[b] = std::uint8_t((t.positiveBefore[b + 1] != t.positiveBefore[b] ? 1 : 0) |
+                           (t.fullBefore[b + 1] != t.fullBefore[b] ? 2 : 0));
+  return bits;
+}
+
 void classifyNodes(const Bvh& bvh, const TfTables& t, std::vector<CellBox>& boxes,
                    std::vector<std::uint64_t>& occupancy, std::vector<std::uint8_t>& classes,
                    std::vector<NodeBox>& nodeBoxes) {
-  Classifier(bvh, t, boxes, occupancy, classes, nodeBoxes).run();
+  std::vector<double> cells;
+  Classifier(bvh, t, boxes, occupancy, classes, nodeBoxes, cells, {}).run();
+}
+
+void reclassifyNodes(const Bvh& bvh, TfTables& t, std::vector<CellBox>& boxes) {
+  Classifier(bvh, t, boxes, t.leafOccupancy, t.nodeClass, t.nodeBox, t.nodeCells, t.classifiedBins)
+      .run();
+  t.classifiedBins = binBits(t);
 }
 
 std::vector<std::uint8_t> clipNodeClasses(const Bvh& bvh, const Volume& volume,

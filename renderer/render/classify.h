@@ -29,6 +29,18 @@ void classifyNodes(const Bvh& bvh, const TfTables& tables, std::vector<CellBox>&
                    std::vector<std::uint64_t>& occupancy, std::vector<std::uint8_t>& classes,
                    std::vector<NodeBox>& nodeBoxes);
 
+/// The same into the tables' own nodeClass, leafOccupancy and nodeBox, re-examining only what
+/// can have changed since they were last classified (TfTables::classifiedBins): the nodes whose
+/// range meets a bin whose opacity bits (positive somewhere, positive all over) changed, and
+/// what lies below a node that was empty. Every other node keeps its outputs, which are what a
+/// whole classification would give (its range and everything below hold only unchanged bins).
+/// Dragging a colour or an opacity that stays above 0 changes no bin: nothing is re-examined.
+void reclassifyNodes(const Bvh& bvh, TfTables& tables, std::vector<CellBox>& boxes);
+
+/// Per bin of the tables, bit 0 when the opacity can be above 0 on it and bit 1 when it is
+/// above 0 all over it: all that the classification depends on besides the BVH.
+std::vector<std::uint8_t> binBits(const TfTables& tables);
+
 /// `classes` with every node that the clip cuts away (its box wholly outside the clipped region,
 /// docs/rendering-model.md, section 9) marked kNodeEmpty: the traversal never visits it. Walks
 /// down only through the nodes the region's boundary crosses.

@@ -57,15 +57,24 @@ std::shared_ptr<const TfTables> FastRenderer::tablesFor(const TransferFunction& 
   *rebuilt = false;
   if (!tables_ || tablesU_ != u || !(tf == tablesTf_)) {
     *rebuilt = true;
-    // Rebuilt in place unless a frame plan still reads the old tables.
-    if (!tables_ || tables_.use_count() > 1) tables_ = std::make_shared<TfTables>();
+    // Rebuilt in place unless a frame plan still reads the old tables; then in the spare
+    // unless a plan reads that too. Either keeps its last classification, so a drag of the
+    // transfer function, whose frames alternate between the two, re-examines only what the
+    // edit can change (reclassifyNodes).
+    if (!tables_ || tables_.use_count() > 1) {
+      if (spare_ && spare_.use_count() == 1) {
+        std::swap(tables_, spare_);
+      } else {
+        spare_ = std::move(tables_);
+        tables_ = std::make_shared<TfTables>();
+      }
+    }
     // The last plan that read the old tables released them with an acq_rel decrement; this
     // fence orders its reads before the rebuild below.
     std::atomic_thread_fence(std::memory_order_acquire);
     rebuildTfTables(*tables_, tf, u, volume_.minValue(), volume_.maxValue());
     const auto start = Clock::now();
-    classifyNodes(bvh_, *tables_, leafBoxes_, tables_->leafOccupancy, tables_->nodeClass,
-                  tables_->nodeBox);
+    reclassifyNodes(bvh_, *tables_, leafBoxes_);
     tables_->buildMs += msSince(start);
     tablesTf_ = tf;
     tablesU_ = u;

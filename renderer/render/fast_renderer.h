@@ -115,7 +115,8 @@ class FastRenderer {
   double tablesU_ = -1;
   std::mutex planMutex_;  ///< guards the table cache below
   std::shared_ptr<TfTables> tables_;
-  std::vector<CellBox> leafBoxes_;  ///< classifyNodes' leaf boxes (read through nodeBox)
+  std::shared_ptr<TfTables> spare_;  ///< the tables before, while a plan read them
+  std::vector<CellBox> leafBoxes_;   ///< classifyNodes' leaf boxes (read through nodeBox)
   /// The node classes a frame traverses with when they are not the tables' own: for a
   /// projection mode what it may skip, with what the clip cuts away marked empty. Cached for
   /// the mode, threshold and clip they were made for (and dropped when the tables change).

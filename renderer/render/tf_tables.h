@@ -73,6 +73,11 @@ struct TfTables {
   /// it alone (in a dense node at the surface of the head in the MRI, the cells its rays enter
   /// by first are often those cut).
   std::vector<NodeBox> nodeBox;
+  /// Per node (filled with nodeClass): the cells inside its leaves' boxes; and the bins' bits
+  /// (binBits) nodeClass was classified with, empty before the first classification:
+  /// reclassifyNodes re-examines only the nodes a change of bits can reach.
+  std::vector<double> nodeCells;
+  std::vector<std::uint8_t> classifiedBins;
   double buildMs = 0.0;
 
   /// True when the transfer function's opacity is 0 everywhere on [vmin, vmax] (conservative:

@@ -296,6 +296,73 @@ TEST(Classification, CellsOutsideLeafBoxesAndBlocksNeverContributeUnderRandomTra
   EXPECT_GT(sparseNodes, 0);
 }
 
+// A transfer function edited step by step, as a drag does: the tables kept across the edits
+// and re-examined only where the edit can change them give, at every node the traversal can
+// reach, what a whole classification from nothing gives.
+TEST(Classification, AnEditKeepsWhatItCannotChangeAndGivesTheWholeClassification) {
+  std::mt19937 rng(20261225);
+  std::uniform_real_distribution<double> u01(0, 1);
+  const Volume volumes[] = {
+      generateVolume(ProceduralKind::Turbulence, {45, 38, 33}, VoxelType::UInt16, 7),
+      generateVolume(ProceduralKind::Sphere, {41, 36, 30}, VoxelType::UInt8, 1),
+      generateVolume(ProceduralKind::Potential, {30, 27, 33}, VoxelType::Float32, 2)};
+  int edits = 0;
+  for (const Volume& v : volumes) {
+    const double lo = v.minValue(), span = v.maxValue() - v.minValue();
+    for (int L : {4, 8, 16}) {
+      const Bvh bvh(v, L);
+      TfTables kept;
+      std::vector<CellBox> keptBoxes;
+      // A band [a, b] with its peak; each edit moves one of its values, its peak's opacity, or
+      // swaps to another band (far edits), as dragging control points does.
+      double a = lo + 0.4 * span, b = lo + 0.5 * span, peak = 0.6;
+      for (int step = 0; step < 30; ++step) {
+        const int kind = int(u01(rng) * 4);
+        if (kind == 0) a = std::clamp(a + (u01(rng) - 0.5) * 0.05 * span, lo, b);
+        if (kind == 1) b = std::clamp(b + (u01(rng) - 0.5) * 0.05 * span, a, lo + span);
+        if (kind == 2) peak = 0.1 + 0.9 * u01(rng);
+        if (kind == 3) {
+          a = lo + u01(rng) * 0.8 * span;
+          b = a + u01(rng) * 0.3 * span;
+        }
+        TransferFunction tf;
+        tf.opacity = {{a, 0.0}, {0.5 * (a + b), peak}, {b, 0.0}};
+        if (step % 7 == 6) tf.opacity.push_back({lo + 0.95 * span, 0.3});  // open to the top
+        tf.color = {{lo, {0.9, 0.4, 0.1}}, {lo + span, {0.1, 0.5, 0.9}}};
+        rebuildTfTables(kept, tf, 1.0, v.minValue(), v.maxValue());
+        reclassifyNodes(bvh, kept, keptBoxes);
+        const TfTables whole = buildTfTables(tf, 1.0, v.minValue(), v.maxValue());
+        std::vector<CellBox> boxes;
+        std::vector<std::uint64_t> occupancy;
+        std::vector<std::uint8_t> classes;
+        std::vector<NodeBox> nodeBoxes;
+        classifyNodes(bvh, whole, boxes, occupancy, classes, nodeBoxes);
+        ++edits;
+        std::vector<std::uint32_t> stack{0};
+        while (!stack.empty()) {
+          const std::uint32_t i = stack.back();
+          stack.pop_back();
+          const BvhNode& n = bvh.nodes()[i];
+          SCOPED_TRACE(testing::Message() << "L " << L << " step " << step << " node " << i);
+          ASSERT_EQ(kept.nodeClass[i], classes[i]);
+          if (classes[i] & TfTables::kNodeEmpty) continue;
+          for (int k = 0; k < 3; ++k) {
+            ASSERT_EQ(kept.nodeBox[i].lo[k], nodeBoxes[i].lo[k]);
+            ASSERT_EQ(kept.nodeBox[i].hi[k], nodeBoxes[i].hi[k]);
+          }
+          if (n.child() == 0) {
+            ASSERT_EQ(kept.leafOccupancy[bvh.brickIndex(n)], occupancy[bvh.brickIndex(n)]);
+            continue;
+          }
+          stack.push_back(n.child());
+          stack.push_back(n.child() + 1);
+        }
+      }
+    }
+  }
+  EXPECT_EQ(edits, 270);
+}
+
 TEST(Classification, NodesCalledEmptyNeverContributeUnderRandomTransferFunctions) {
   const unsigned seed = 20261213;
   std::mt19937 rng(seed);
