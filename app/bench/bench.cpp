@@ -368,15 +368,36 @@ class SceneBench {
     first.threads = plan_.threads;
     fast_->render(first);
     const double firstMs = msSince(firstStart);
-    std::vector<double> rebuildMs;
+    std::vector<double> rebuildMs, opacityMs, moveMs;
     FrameParams f = frameFor(s_, 64, 0, plan_.views, LightingMode::Off);
     f.threads = plan_.threads;
     fast_->render(f);
-    for (int e = 0; e < kTableEdits; ++e) {
-      if (!f.tf.opacity.empty()) f.tf.opacity.back().opacity *= (e % 2 ? 1.001 : 0.999);
+    // Two kinds of edit, in turn: an opacity changed (no bin of the classification changes),
+    // and the point where the opacity rises from 0 moved by half a percent of the range (the
+    // bins about it change), as dragging a point up and down, then sideways, does.
+    std::size_t rise = 0;
+    for (std::size_t i = 0; i + 1 < f.tf.opacity.size(); ++i)
+      if (f.tf.opacity[i].opacity == 0 && f.tf.opacity[i + 1].opacity > 0) {
+        rise = i;
+        break;
+      }
+    const double shift = 0.005 * (v_.maxValue() - v_.minValue());
+    for (int e = 0; e < 2 * kTableEdits; ++e) {
+      const bool move = e % 2 == 1;
+      if (f.tf.opacity.empty()) {
+        // (Nothing to edit: the tables are reused.)
+      } else if (move) {
+        OpacityPoint& p = f.tf.opacity[rise];
+        const double lo = rise > 0 ? f.tf.opacity[rise - 1].value : -HUGE_VAL;
+        const double hi = f.tf.opacity[rise + 1 < f.tf.opacity.size() ? rise + 1 : rise].value;
+        p.value = std::clamp(p.value + ((e / 2) % 2 ? -shift : shift), lo, hi);
+      } else {
+        f.tf.opacity.back().opacity *= ((e / 2) % 2 ? 1.001 : 0.999);
+      }
       FastStats st;
       fast_->render(f, &st);
       rebuildMs.push_back(st.tablesMs);
+      (move ? moveMs : opacityMs).push_back(st.tablesMs);
     }
     const double rebuildMedian = median(rebuildMs);
     const double rebuildMin = *std::min_element(rebuildMs.begin(), rebuildMs.end());
@@ -393,9 +414,11 @@ class SceneBench {
     js_["leaf_size"] = kDefaultLeafSize;
     js_["tf_tables_ms"] = rebuildMedian;
     js_["tf_tables_min_ms"] = rebuildMin;
+    js_["tf_tables_opacity_edit_ms"] = median(opacityMs);
+    js_["tf_tables_point_moved_ms"] = median(moveMs);
     checks_.push_back(
         {"TF tables rebuilt in ≤ 5 ms",
-         fmt(rebuildMedian, 2) + " ms (median of " + std::to_string(kTableEdits) + " edits)",
+         fmt(rebuildMedian, 2) + " ms (median of " + std::to_string(rebuildMs.size()) + " edits)",
          verdict(rebuildMedian <= 5.0)});
     const double voxels = double(v_.dims()[0]) * double(v_.dims()[1]) * double(v_.dims()[2]);
     if (voxels >= 0.5 * 512.0 * 512.0 * 512.0 && voxels <= 2.0 * 512.0 * 512.0 * 512.0)
@@ -409,8 +432,10 @@ class SceneBench {
          << " ms, first coarse pass (" << first.width << "², step " << first.sampling.step
          << ", with the TF tables' first build) " << fmt(firstMs, 0) << " ms.\n\n"
          << "BVH (L=" << kDefaultLeafSize << "): " << bvhSummary(bvh, v_)
-         << "; TF tables rebuilt in " << fmt(rebuildMedian, 2) << " ms (median of " << kTableEdits
-         << " edits, min " << fmt(rebuildMin, 2) << ")\n\n"
+         << "; TF tables rebuilt in " << fmt(rebuildMedian, 2) << " ms (median of "
+         << rebuildMs.size() << " edits, min " << fmt(rebuildMin, 2) << "; an opacity changed "
+         << fmt(median(opacityMs), 2) << " ms, a point moved " << fmt(median(moveMs), 2)
+         << " ms)\n\n"
          << "| size | lighting | median ms | min ms | M samples/s/core | samples/ray | skipped |\n"
          << "| --- | --- | --- | --- | --- | --- | --- |\n";
     const auto& sizes = plan_.sizes;
