@@ -21,10 +21,17 @@
 #include "io/volume_io.h"
 #include "io/vtk.h"
 #include "progress_bar.h"
+#include "render/fast_renderer.h"
 
 namespace voxplore::cli {
 
 namespace {
+
+/// What Voxplore allocates to show `v`: its voxels unless mapped from the file, the BVH and the
+/// tables (what the memory budget counts).
+std::uint64_t allocatedBytes(const Volume& v) {
+  return (v.mapped() ? 0 : v.bytes()) + rendererBytesFor(v.dims());
+}
 
 const char* kInfoHelp =
     "Usage: voxplore info FILE [--raw DIMS:TYPE[:SPACING]] [--dataset /path] [--series UID|N]\n"
@@ -225,6 +232,9 @@ int cmdInfo(const std::vector<std::string>& argv, std::ostream& out) {
     j["bytes"] = v.bytes();
     j["mapped"] = v.mapped();
     j["bvh_bytes"] = Bvh::bytesFor(d, kDefaultLeafSize);
+    j["tables_bytes"] = rendererBytesFor(d) - Bvh::bytesFor(d, kDefaultLeafSize);
+    j["allocated_bytes"] = allocatedBytes(v);
+    j["memory_budget_bytes"] = memoryBudget();
     j["histogram"] = {{"bins", h.counts.size()},
                       {"lo", h.lo},
                       {"hi", h.hi},
@@ -265,7 +275,10 @@ int cmdInfo(const std::vector<std::string>& argv, std::ostream& out) {
       << "  NaN/Inf   " << v.nonFiniteCount() << "\n"
       << "  memory    " << formatBytes(double(v.bytes()))
       << (v.mapped() ? " of voxels mapped from the file" : " of voxels") << " + "
-      << formatBytes(double(Bvh::bytesFor(d, kDefaultLeafSize))) << " BVH\n";
+      << formatBytes(double(Bvh::bytesFor(d, kDefaultLeafSize))) << " BVH + "
+      << formatBytes(double(rendererBytesFor(d) - Bvh::bytesFor(d, kDefaultLeafSize)))
+      << " tables (" << formatBytes(double(allocatedBytes(v))) << " of the "
+      << formatBytes(double(memoryBudget())) << " budget)\n";
   printTimeSeries(series, step, out);
   if (vtk) printVtkDescription(*vtk, out);
   if (!header.channels.empty()) {

@@ -401,13 +401,18 @@ Bvh::Bvh(const Volume& volume, int leafSize, const Progress& progress) : leaf_(l
   buildMs_ = msSince(start);
 }
 
-std::uint64_t Bvh::bytesFor(const Dims& dims, int leafSize) {
-  // The sizes layout() and tree() give the tables.
+std::uint64_t Bvh::bricksFor(const Dims& dims, int leafSize) {
   if (leafSize < 1 || leafSize > 64) fail("leaf size = ", leafSize, ", must be 1 to 64");
   std::uint64_t nb = 1;
   for (int a = 0; a < 3; ++a)
     nb *= std::uint64_t((std::max<std::int64_t>(dims[std::size_t(a)] - 1, 1) + leafSize - 1) /
                         leafSize);
+  return nb;
+}
+
+std::uint64_t Bvh::bytesFor(const Dims& dims, int leafSize) {
+  // The sizes layout() and tree() give the tables.
+  const std::uint64_t nb = bricksFor(dims, leafSize);
   const std::uint64_t slabWidth = std::uint64_t(std::max(1, (leafSize + 7) / 8));
   const std::uint64_t slabs = (std::uint64_t(leafSize) + slabWidth - 1) / slabWidth;
   std::uint64_t blocks = 0;

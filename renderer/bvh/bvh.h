@@ -76,6 +76,8 @@ class Bvh {
   /// What bytes() will be for a volume of `dims` with leaves of `leafSize` (before building
   /// it: the memory a volume will take); throws as the constructor does for a bad leaf size.
   static std::uint64_t bytesFor(const Dims& dims, int leafSize);
+  /// The bricks (leaves) of the tree of a volume of `dims` with leaves of `leafSize`.
+  static std::uint64_t bricksFor(const Dims& dims, int leafSize);
   std::size_t nodeBytes() const { return nodes_.size() * sizeof(BvhNode); }
   double buildMs() const { return buildMs_; }
   /// The voxel-index plane of brick boundary b on axis a: min(b * L, n - 1).

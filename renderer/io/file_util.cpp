@@ -332,8 +332,8 @@ Volume loadPayloadParts(const std::vector<PayloadPart>& parts, const Dims& dims,
   // The volume and, for converted types, the staging copy of the file's voxels.
   const std::uint64_t needed =
       checkedVolumeBytes(dims, voxelSize(storage), what) + (storedAsIs(t) ? 0 : bytes);
-  checkMemoryBudget(needed, what);
-  // Voxels stored as they are in one uncompressed run are the file's own pages: no copy.
+  // Voxels stored as they are in one uncompressed run are the file's own pages: no copy, and
+  // no memory of Voxplore's (the page cache holds them, and gives them back under pressure).
   if (parts.size() == 1 && !parts[0].gzip && parts[0].skip == 0 && storedAsIs(t) && !swap) {
     if (auto mapped = Volume::mapFile(parts[0].path, parts[0].offset, dims, storage)) {
       if (progress && !progress(1.0)) fail("loading cancelled");
@@ -341,6 +341,7 @@ Volume loadPayloadParts(const std::vector<PayloadPart>& parts, const Dims& dims,
       return std::move(*mapped);
     }
   }
+  checkMemoryBudget(needed, what);
   Volume volume(dims, storage);
   std::vector<std::uint8_t> staging;
   std::uint8_t* dst = volume.data();

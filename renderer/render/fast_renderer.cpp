@@ -10,6 +10,7 @@
 #include <atomic>
 #include <cmath>
 #include <cstring>
+#include <filesystem>
 #include <limits>
 #include <memory>
 #include <mutex>
@@ -38,8 +39,47 @@ class DenormalsAreZero {
 
 }  // namespace
 
+std::uint64_t rendererBytesFor(const Dims& dims, int leafSize) {
+  const std::uint64_t bricks = Bvh::bricksFor(dims, leafSize);
+  const std::uint64_t nodes = 2 * bricks - 1;
+  // Per set of tables: per node its class, box and boxed cells, per leaf its occupancy bits;
+  // the sample, pre-integration and step tables at their largest, and the range table.
+  const std::uint64_t perNode = sizeof(std::uint8_t) + sizeof(NodeBox) + sizeof(double);
+  const std::uint64_t entries = 16384;
+  const std::uint64_t perEntry = 4 * sizeof(float) * 2 + sizeof(std::uint32_t) + sizeof(MarchStep);
+  const std::uint64_t ranges =
+      std::uint64_t(TfTables::kRangeBins) * TfTables::kRangeBins * 8 * sizeof(float);
+  const std::uint64_t tables =
+      nodes * perNode + bricks * sizeof(std::uint64_t) + entries * perEntry + ranges;
+  return Bvh::bytesFor(dims, leafSize) + 2 * tables + bricks * sizeof(CellBox);
+}
+
+void checkRendererBudget(const Volume& volume, int leafSize) {
+  const std::uint64_t voxels = volume.mapped() ? 0 : volume.bytes();
+  const std::uint64_t renderer = rendererBytesFor(volume.dims(), leafSize);
+  const std::uint64_t budget = memoryBudget();
+  if (voxels + renderer <= budget) return;
+  const std::string name = volume.source.empty()
+                               ? "the volume"
+                               : std::filesystem::path(volume.source).filename().string();
+  if (voxels == 0)
+    fail(name, ": its BVH and tables need ", formatBytes(double(renderer)),
+         ", more than the memory budget of ", formatBytes(double(budget)));
+  fail(name, ": needs ", formatBytes(double(voxels + renderer)), " (", formatBytes(double(voxels)),
+       " of voxels and ", formatBytes(double(renderer)),
+       " for its BVH and tables), more than the memory budget of ", formatBytes(double(budget)));
+}
+
+namespace {
+/// The volume, once the memory budget is known to hold it and its renderer.
+const Volume& budgeted(const Volume& volume, int leafSize) {
+  checkRendererBudget(volume, leafSize);
+  return volume;
+}
+}  // namespace
+
 FastRenderer::FastRenderer(const Volume& volume, int leafSize, const Progress& progress)
-    : volume_(volume), bvh_(volume, leafSize, progress) {}
+    : volume_(volume), bvh_(budgeted(volume, leafSize), leafSize, progress) {}
 
 std::string scalarFallbackNote(const Volume&) {
   // (The SIMD kernels take every volume but those one voxel wide in x: simdSupports.)

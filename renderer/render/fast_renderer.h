@@ -66,9 +66,19 @@ struct FrameContext;  // render/packet_tracer.h
 /// plan may render concurrently; the plan keeps what it reads alive, but not the volume.
 struct FramePlan;
 
+/// What a FastRenderer of a volume of `dims` allocates beside the voxels, with leaves of
+/// `leafSize`: its BVH (Bvh::bytesFor) and two sets of transfer-function tables with their
+/// node classification (those a frame reads, and those before while a plan still reads them).
+std::uint64_t rendererBytesFor(const Dims& dims, int leafSize = kDefaultLeafSize);
+
+/// Throws Error when the volume's own memory (none for voxels mapped from a file) and the
+/// renderer's (rendererBytesFor) exceed the memory budget, with both sizes in its sentence.
+void checkRendererBudget(const Volume& volume, int leafSize = kDefaultLeafSize);
+
 class FastRenderer {
  public:
-  /// Builds the BVH (leaf size L) for the volume, which must outlive the renderer.
+  /// Builds the BVH (leaf size L) for the volume, which must outlive the renderer; throws
+  /// Error first when the memory budget cannot hold it (checkRendererBudget).
   FastRenderer(const Volume& volume, int leafSize = kDefaultLeafSize,
                const Progress& progress = {});
 

@@ -17,6 +17,7 @@
 #include "io/volume_io.h"
 #include "kernels/dispatch.h"
 #include "procedural/procedural.h"
+#include "render/fast_renderer.h"
 #include "render/reference_renderer.h"
 #include "session/session.h"
 #include "test_util.h"
@@ -39,9 +40,19 @@ TEST(Cli, GenerateInfoRenderCompare) {
   EXPECT_EQ(info["dims"], nlohmann::json({24, 24, 24}));
   EXPECT_EQ(info["type"], "uint8");
   EXPECT_GT(info["max"].get<double>(), info["min"].get<double>());
+  // What it will take: the voxels (mapped: not Voxplore's memory), the BVH and the tables.
+  EXPECT_TRUE(info["mapped"].get<bool>());
+  const std::uint64_t renderer = rendererBytesFor({24, 24, 24});
+  EXPECT_EQ(info["bvh_bytes"].get<std::uint64_t>() + info["tables_bytes"].get<std::uint64_t>(),
+            renderer);
+  EXPECT_EQ(info["allocated_bytes"].get<std::uint64_t>(), renderer);
+  EXPECT_EQ(info["memory_budget_bytes"].get<std::uint64_t>(), memoryBudget());
   r = run({"info", vol});
   ASSERT_EQ(r.code, 0);
   EXPECT_NE(r.out.find("24 x 24 x 24"), std::string::npos);
+  EXPECT_NE(r.out.find("13.5 KiB of voxels mapped from the file + "), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find(" tables (" + formatBytes(double(renderer)) + " of the "), std::string::npos)
+      << r.out;
 
   const std::string a = dir.file("a.exr"), b = dir.file("b.exr");
   r = run({"render", vol, "--renderer", "reference", "--size", "32x24", "--preset", "viridis",

@@ -10,11 +10,13 @@
 #include <filesystem>
 #include <functional>
 
+#include "core/error.h"
 #include "core/mapped_file.h"
 #include "io/nifti_writer.h"
 #include "io/nrrd.h"
 #include "io/raw.h"
 #include "io/volume_io.h"
+#include "render/fast_renderer.h"
 #include "test_util.h"
 
 namespace voxplore {
@@ -100,6 +102,47 @@ TEST(MappedLoad, UncompressedFilesAreMappedAndGiveTheVoxelsOfARead) {
   LoadOptions big;
   big.raw = parseRawDescriptor("64x48x40:uint16be");
   EXPECT_FALSE(loadVolume(dir.file("v.raw"), big).mapped());
+}
+
+// The budget counts what Voxplore allocates: a mapped file's voxels are the page cache's, a
+// read volume's are Voxplore's, and the renderer's BVH and tables are counted for both.
+TEST(MappedLoad, TheBudgetCountsTheRenderersMemoryAndReadVoxelsButNotMappedOnes) {
+  TempDir dir;
+  const Volume src = pattern();
+  writeNrrd(src, dir.file("v.nrrd"));
+  const std::uint64_t renderer = rendererBytesFor(src.dims());
+  EXPECT_GT(renderer, Bvh::bytesFor(src.dims(), kDefaultLeafSize));
+  auto message = [](const std::function<void()>& f) {
+    try {
+      f();
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  // Less than the voxels: a mapped file opens, a read one is refused.
+  setMemoryBudget(src.bytes() / 2);
+  EXPECT_TRUE(load(dir.file("v.nrrd"), true).mapped());
+  EXPECT_NE(message([&] { load(dir.file("v.nrrd"), false); }).find("more than the memory budget"),
+            std::string::npos);
+  // Room for the renderer and not for the voxels as well: mapped renders, read is refused with
+  // both sizes.
+  setMemoryBudget(renderer + src.bytes() / 2);
+  const Volume mapped = load(dir.file("v.nrrd"), true);
+  EXPECT_EQ(message([&] { FastRenderer r(mapped); }), "");
+  const Volume read = load(dir.file("v.nrrd"), false);
+  EXPECT_EQ(message([&] { FastRenderer r(read); }),
+            "v.nrrd: needs " + formatBytes(double(renderer + src.bytes())) + " (" +
+                formatBytes(double(src.bytes())) + " of voxels and " +
+                formatBytes(double(renderer)) +
+                " for its BVH and tables), more than the memory budget of " +
+                formatBytes(double(renderer + src.bytes() / 2)));
+  // Not even room for the renderer.
+  setMemoryBudget(renderer - 1);
+  EXPECT_EQ(message([&] { FastRenderer r(mapped); }),
+            "v.nrrd: its BVH and tables need " + formatBytes(double(renderer)) +
+                ", more than the memory budget of " + formatBytes(double(renderer - 1)));
+  setMemoryBudget(0);
 }
 
 TEST(MappedLoad, PaddingIsZeroWhereTheFileGoesOnAndWritesStayInMemory) {
