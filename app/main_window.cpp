@@ -78,6 +78,11 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
   loader_ = new VolumeLoader(this);
   connect(loader_, &VolumeLoader::loaded, this, &MainWindow::loadFinished);
   connect(loader_, &VolumeLoader::rebuilt, this, &MainWindow::bvhRebuilt);
+  connect(loader_, &VolumeLoader::sized, this, [this](const QString& size) {
+    if (state_ == WindowState::Loading && pending_)
+      setStatus(StatusKind::Info,
+                tr("Loading %1 (%2)...").arg(QFileInfo(pending_->path).fileName(), size));
+  });
   export_ = new ScreenshotExport(this);
   connect(export_, &ScreenshotExport::stage, this,
           [this](const QString& text) { setStatus(StatusKind::Info, text); });

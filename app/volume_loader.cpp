@@ -37,6 +37,27 @@ void VolumeLoader::cancel() {
   if (job_) job_->cancel = true;
 }
 
+namespace {
+
+/// VolumeLoader::sized's text for the file, or empty when its header is not read cheaply
+/// (DICOM) or does not read (the load then says what is wrong).
+QString sizeBeforeLoading(const std::string& path, const LoadOptions& options, int leafSize) {
+  try {
+    if (path == kBuiltinSamplePath ||
+        detectVolumeFormat(path, options.raw.has_value()) == VolumeFormat::Dicom)
+      return {};
+    const VolumeHeader h = probeVolume(path, options);
+    return QString::fromStdString(
+        format(h.dims[0], " x ", h.dims[1], " x ", h.dims[2], " ", voxelTypeName(h.storedAs), ": ",
+               formatBytes(double(h.memoryBytes())), " of voxels + ",
+               formatBytes(double(rendererBytesFor(h.dims, leafSize))), " for the BVH and tables"));
+  } catch (const std::exception&) {
+    return {};
+  }
+}
+
+}  // namespace
+
 double VolumeLoader::progress() const {
   return job_ ? job_->progress.load() : 0.0;
 }
@@ -52,39 +73,48 @@ void VolumeLoader::load(const QString& path, const SessionVolume& spec, int leaf
     if (id != jobId_) return;  // superseded
     emit loaded(watcher->result());
   });
-  watcher->setFuture(QtConcurrent::run(&pool_, [p, spec, job, leafSize]() -> LoadedVolume {
-    LoadedVolume out;
-    try {
-      LoadOptions o = spec.loadOptions();
-      // Loading is the first 70% of the bar, the BVH the rest.
-      o.progress = [&](double f) {
-        job->progress = 0.7 * f;
-        return !job->cancel;
-      };
-      out.volume = std::make_shared<Volume>(loadVolume(p, o));
-      if (job->cancel) fail("loading was cancelled");
-      out.unit = spatialUnit(p);
-      if (p != kBuiltinSamplePath) {
-        const TimeSeriesInfo series = describeTimeSeries(p, o);
-        out.timeSteps = series.steps;
-        out.timeStep = spec.time.value_or(series.initialStep);
-      }
-      out.histogram = windowHistogram(*out.volume);
-      out.renderer = std::make_shared<FastRenderer>(*out.volume, leafSize, [&](double f) {
-        job->progress = 0.7 + 0.3 * f;
-        return !job->cancel;
-      });
-      if (job->cancel) fail("loading was cancelled");
-    } catch (const std::bad_alloc&) {
-      out = LoadedVolume{};
-      out.error = "not enough memory to open " + std::filesystem::path(p).filename().string();
-    } catch (const std::exception& e) {
-      out = LoadedVolume{};
-      out.error = e.what();
-    }
-    out.cancelled = job->cancel;
-    return out;
-  }));
+  watcher->setFuture(
+      QtConcurrent::run(&pool_, [this, id, p, spec, job, leafSize]() -> LoadedVolume {
+        LoadedVolume out;
+        try {
+          LoadOptions o = spec.loadOptions();
+          if (const QString size = sizeBeforeLoading(p, o, leafSize); !size.isEmpty())
+            // (The loader outlives its jobs: its destructor waits for them.)
+            QMetaObject::invokeMethod(
+                this,
+                [this, id, size] {
+                  if (id == jobId_) emit sized(size);
+                },
+                Qt::QueuedConnection);
+          // Loading is the first 70% of the bar, the BVH the rest.
+          o.progress = [&](double f) {
+            job->progress = 0.7 * f;
+            return !job->cancel;
+          };
+          out.volume = std::make_shared<Volume>(loadVolume(p, o));
+          if (job->cancel) fail("loading was cancelled");
+          out.unit = spatialUnit(p);
+          if (p != kBuiltinSamplePath) {
+            const TimeSeriesInfo series = describeTimeSeries(p, o);
+            out.timeSteps = series.steps;
+            out.timeStep = spec.time.value_or(series.initialStep);
+          }
+          out.histogram = windowHistogram(*out.volume);
+          out.renderer = std::make_shared<FastRenderer>(*out.volume, leafSize, [&](double f) {
+            job->progress = 0.7 + 0.3 * f;
+            return !job->cancel;
+          });
+          if (job->cancel) fail("loading was cancelled");
+        } catch (const std::bad_alloc&) {
+          out = LoadedVolume{};
+          out.error = "not enough memory to open " + std::filesystem::path(p).filename().string();
+        } catch (const std::exception& e) {
+          out = LoadedVolume{};
+          out.error = e.what();
+        }
+        out.cancelled = job->cancel;
+        return out;
+      }));
 }
 
 void VolumeLoader::rebuild(std::shared_ptr<Volume> volume, int leafSize) {

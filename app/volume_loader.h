@@ -55,6 +55,10 @@ class VolumeLoader : public QObject {
 
  signals:
   void loaded(const voxplore::app::LoadedVolume& result);
+  /// What the volume of the load in flight will take, once its header is read and before
+  /// its voxels are (not for DICOM, whose header is the whole series' scan): "2048 x 2048 x
+  /// 1920 uint8: 7.5 GiB of voxels + 711.1 MiB for the BVH and tables".
+  void sized(const QString& text);
   /// `renderer` is null when the build failed (`error` says why) or was cancelled.
   void rebuilt(std::shared_ptr<voxplore::FastRenderer> renderer, const QString& error);
 

@@ -466,6 +466,42 @@ class WindowTests : public QObject {
     QCOMPARE(leafSize, 4);
   }
 
+  // Before its voxels are read, a load says what the volume will take: the voxels, and the
+  // BVH and tables the budget counts with them.
+  void aLoadSaysWhatTheVolumeWillTakeBeforeReadingIt() {
+    QTemporaryDir dir;
+    const QString sphere = writeSphere(dir, "sized.nrrd", 24);
+    app::VolumeLoader loader;
+    QSignalSpy sized(&loader, &app::VolumeLoader::sized);
+    std::shared_ptr<Volume> volume;
+    QString error = "no result";
+    connect(&loader, &app::VolumeLoader::loaded, this, [&](const app::LoadedVolume& r) {
+      volume = r.volume;
+      error = QString::fromStdString(r.error);
+    });
+    SessionVolume spec;
+    spec.path = sphere.toStdString();
+    loader.load(sphere, spec, kDefaultLeafSize);
+    QTRY_VERIFY_WITH_TIMEOUT(volume != nullptr || error != "no result", 30000);
+    QVERIFY2(volume, qPrintable(error));
+    QTRY_COMPARE_WITH_TIMEOUT(sized.count(), 1, 10000);
+    const Dims d = volume->dims();
+    QCOMPARE(sized.at(0).at(0).toString(),
+             QString("%1 x %2 x %3 uint8: %4 of voxels + %5 for the BVH and tables")
+                 .arg(d[0])
+                 .arg(d[1])
+                 .arg(d[2])
+                 .arg(QString::fromStdString(formatBytes(double(volume->bytes()))),
+                      QString::fromStdString(formatBytes(double(rendererBytesFor(d))))));
+    // The built-in sample has no file to read a header of.
+    spec.path = kBuiltinSamplePath;
+    volume = nullptr;
+    error = "no result";
+    loader.load(kBuiltinSamplePath, spec, kDefaultLeafSize);
+    QTRY_VERIFY_WITH_TIMEOUT(volume != nullptr || error != "no result", 30000);
+    QCOMPARE(sized.count(), 1);
+  }
+
   void aSupersededLoadIsDroppedWithoutWaiting() {
     QTemporaryDir dir;
     const QString nrrd = writeSphere(dir, "second.nrrd", 20);
