@@ -63,6 +63,32 @@ std::string stepName(double step) {
 
 }  // namespace
 
+ConvergedStep findConvergedStep(const Volume& volume, const FrameParams& frame, double start,
+                                std::ostream& err, double tolerance, double finest) {
+  ConvergedStep c;
+  c.step = start;
+  auto render = [&](double step) {
+    err << "bench: finding the converged reference's step: step " << stepName(step) << "\n";
+    return renderReference(volume, referenceFrame(frame, step));
+  };
+  Image coarse = render(c.step);
+  while (true) {
+    Image fine = render(c.step / 2);
+    c.maxAbs = compareImages(coarse, fine).maxAbs;
+    c.converged = c.maxAbs <= tolerance;
+    if (c.converged || c.step / 4 < finest) return c;
+    c.step /= 2;
+    coarse = std::move(fine);
+  }
+}
+
+std::string describeConvergedStep(const ConvergedStep& c) {
+  return format("step ", stepName(c.step), " (against ", stepName(c.step / 2), ": max abs ",
+                num(c.maxAbs * 255.0), "/255, ",
+                c.converged ? "shown converged" : "not shown converged within the finest step",
+                ")");
+}
+
 std::vector<Image> convergedReferences(const Volume& volume, const std::vector<FrameParams>& views,
                                        std::ostream& err, double step) {
   if (!(step > 0 && step <= kConvergedStep))

@@ -32,6 +32,25 @@ struct AccuracySweep {
   double referenceStep = kConvergedStep;
 };
 
+/// A converged reference's step shown converged (docs/rendering-model.md, section 7): from
+/// `start`, halved until the reference renderer at s and at s/2 differ on `frame` by at most
+/// `tolerance` (max abs), or until s/2 would pass `finest`. `maxAbs` is the difference of the
+/// last pair; `converged` whether it is within the tolerance.
+struct ConvergedStep {
+  double step = kConvergedStep;
+  double maxAbs = 0.0;
+  bool converged = false;
+};
+/// Well under 1/255: where a reference and its own half step agree this closely, the
+/// reference's remaining error (about as large again) cannot move an 8-bit pixel's error.
+inline constexpr double kConvergedTolerance = 0.25 / 255.0;
+inline constexpr double kFinestReferenceStep = 1.0 / 256.0;
+ConvergedStep findConvergedStep(const Volume& volume, const FrameParams& frame, double start,
+                                std::ostream& err, double tolerance = kConvergedTolerance,
+                                double finest = kFinestReferenceStep);
+/// "step 1/64 (against 1/128: max abs 0.21/255, converged)" for the reports.
+std::string describeConvergedStep(const ConvergedStep& c);
+
 /// Renders the converged reference of every view: the reference renderer at `step` (<= 1/32)
 /// without early termination.
 std::vector<Image> convergedReferences(const Volume& volume, const std::vector<FrameParams>& views,

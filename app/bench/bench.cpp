@@ -50,7 +50,8 @@ const char* kBenchHelp =
     "                      [--data DIR] [--cache DIR] [--leaf-sizes 2,4,8,16 | --no-leaf-sizes]\n"
     "                      [--no-paper] [--no-accuracy] [--json F] [--csv F]\n"
     "                      [--crop X0,Y0,Z0,X1,Y1,Z1] [--clip-plane NX,NY,NZ,D ...]\n"
-    "       voxplore bench --accuracy [--scene NAMES] [--session S.voxplore] [--out DIR] ...\n"
+    "       voxplore bench --accuracy [--scene NAMES] [--session S.voxplore] [--out DIR]\n"
+    "                      [--reference-step S|auto] ...\n"
     "       voxplore bench --quadrature [--scene NAMES] [--session S.voxplore] [--size N]\n"
     "                      [--reference-step S]\n"
     "       voxplore bench --series PATH|generate [--dataset NAME] [--channel N] [--time T]\n"
@@ -94,8 +95,11 @@ const char* kBenchHelp =
     "delta_p, differential sampling, the quality presets and the progressive passes, each as\n"
     "median ms against RMSE / PSNR / max abs versus the converged reference, with the Pareto\n"
     "front. Writes DIR/accuracy.md, DIR/accuracy.csv and a plot DIR/SCENE.png (default DIR\n"
-    "voxplore-accuracy). --reference-step S renders the converged reference at step S (at most\n"
-    "1/32, the default); the report also gives the reference renderer at 2S against it, the\n"
+    "voxplore-accuracy). The converged reference is the reference renderer at a step shown\n"
+    "converged on the scene's first view: from 1/32, halved until the step and its half differ\n"
+    "by at most 0.25/255 (or the half reaches 1/256), the report saying which and how far.\n"
+    "--reference-step S renders it at step S instead (at most 1/32; auto is the default);\n"
+    "the report also gives the reference renderer at 2S against it, the\n"
     "floor below which errors are not resolved.\n"
     "\n"
     "--quadrature: the quadrature study. Per scene (its first view) and per --session: the\n"
@@ -263,15 +267,26 @@ int accuracyCommand(const Args& args, const std::vector<std::string>& scenes, in
   std::ostringstream md;
   std::ostringstream allCsv;
   allCsv << "scene,family,setting,ms,rmse,psnr,max_abs,pareto,distance_from_front\n";
-  const double referenceStep = referenceStepArg(args, kConvergedStep);
+  // auto (the default): each scene's converged reference at the step shown converged on its
+  // first view; a number: that step, unchecked.
+  const bool autoStep = args.get("--reference-step", "auto") == "auto";
+  const double givenStep = autoStep ? kConvergedStep : referenceStepArg(args, kConvergedStep);
   md << "# Time against error\n\n"
      << (threads > 0 ? threads : tbb::this_task_arena::max_concurrency()) << " threads, SIMD "
      << simdTargetName() << "; ms is the median over the views, errors pool "
-     << "every view; the converged reference is the reference renderer at step " << referenceStep
-     << " without early termination.\n";
+     << "every view; the converged reference is the reference renderer without early "
+        "termination, at the step each scene names.\n";
   auto report = [&](const std::string& name, const Volume& v, std::vector<FrameParams> frames) {
     for (auto& f : frames) f.threads = threads;
     const auto fast = std::make_shared<FastRenderer>(v, kDefaultLeafSize);
+    double referenceStep = givenStep;
+    std::string referenceSaid =
+        format("step ", givenStep, ", as --reference-step gives it (not checked)");
+    if (autoStep) {
+      const ConvergedStep c = findConvergedStep(v, frames.front(), kConvergedStep, err);
+      referenceStep = c.step;
+      referenceSaid = describeConvergedStep(c) + " on view 1";
+    }
     const auto converged = convergedReferences(v, frames, err, referenceStep);
     const AccuracyPoint self = referenceSelfCheck(v, frames, converged, referenceStep, err);
     AccuracySweep sweep;
@@ -280,7 +295,8 @@ int accuracyCommand(const Args& args, const std::vector<std::string>& scenes, in
     md << "\n## " << name << " (" << v.dims()[0] << "x" << v.dims()[1] << "x" << v.dims()[2] << ", "
        << frames.front().width << "x" << frames.front().height << ", "
        << lightingModeName(frames.front().lighting.mode) << ", " << frames.size() << " view"
-       << (frames.size() > 1 ? "s" : "") << ")\n\n";
+       << (frames.size() > 1 ? "s" : "")
+       << ")\n\nThe converged reference: the reference renderer at " << referenceSaid << ".\n\n";
     writeAccuracyMarkdown(points, md);
     for (const auto& p : points) {
       const double d = distanceFromFront(p, points);

@@ -106,8 +106,13 @@ TEST(Bench, AccuracyReportWritesTableCsvAndPlotWithTheParetoFront) {
                 .code,
             0);
   const std::string out = dir.file("report");
-  Result r = run({"bench", "--accuracy", "--session", sess, "--out", out, "--threads", "2"});
+  Result r = run({"bench", "--accuracy", "--session", sess, "--out", out, "--threads", "2",
+                  "--reference-step", "0.03125"});
   ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("The converged reference: the reference renderer at step 0.03125, as "
+                       "--reference-step gives it (not checked)."),
+            std::string::npos)
+      << r.out;
   // Every family, each with its error columns and front mark.
   for (const char* family :
        {"| step |", "| pre-integration |", "| early termination |", "| delta_p |",
@@ -179,6 +184,41 @@ TEST(Bench, AccuracyReportWritesTableCsvAndPlotWithTheParetoFront) {
 
 // `bench --clean` deletes the scenes the bench generated into its cache folder (and only
 // those), and says so; with nothing there it says that.
+// The converged reference's step is shown converged: the reference renderer at it and at its
+// half agree within the tolerance, and at twice it they did not (or it is where the search
+// began).
+TEST(Bench, TheConvergedReferencesStepAgreesWithItsHalfAndTwiceItDidNot) {
+  const Volume v = generateVolume(ProceduralKind::MarschnerLobb, {20, 20, 20}, VoxelType::UInt8);
+  FrameParams f;
+  f.width = f.height = 24;
+  f.tf = preset("viridis", v.minValue(), v.maxValue());
+  f.camera = fitCamera(v.boxMin(), v.boxMax(), 30, 20, 1.0);
+  f.lighting.mode = LightingMode::Phong;
+  auto at = [&](double step) {
+    FrameParams g = f;
+    g.sampling = Sampling();
+    g.sampling.step = step;
+    g.sampling.earlyTermination = 0;
+    return renderReference(v, g);
+  };
+  std::ostringstream err;
+  for (double tolerance : {0.25 / 255, 0.02 / 255}) {
+    const cli::ConvergedStep c = cli::findConvergedStep(v, f, 0.25, err, tolerance, 1.0 / 64);
+    SCOPED_TRACE(cli::describeConvergedStep(c));
+    const double half = compareImages(at(c.step), at(c.step / 2)).maxAbs;
+    EXPECT_EQ(c.maxAbs, half);
+    EXPECT_EQ(c.converged, half <= tolerance);
+    if (c.step < 0.25) {
+      EXPECT_GT(compareImages(at(2 * c.step), at(c.step)).maxAbs, tolerance);
+    }
+    if (!c.converged) {
+      EXPECT_LT(c.step / 4, 1.0 / 64) << "stopped at the finest step only";
+    }
+  }
+  // A coarse start on a lit scene is not converged at once: the search halves.
+  EXPECT_LT(cli::findConvergedStep(v, f, 0.25, err, 0.25 / 255, 1.0 / 64).step, 0.25);
+}
+
 TEST(Bench, CleanDeletesTheGeneratedScenesOfTheCacheFolder) {
   test::TempDir dir;
   const std::string cache = dir.file("cache");
