@@ -373,24 +373,52 @@ Histogram Volume::histogram(int bins, double lo, double hi) const {
   h.hi = hi;
   const std::int64_t n = voxelCount();
   const double scale = hi > lo ? bins / (hi - lo) : 0.0;
-  tbb::combinable<std::vector<std::uint64_t>> local(
-      [bins] { return std::vector<std::uint64_t>(static_cast<std::size_t>(bins), 0); });
+  // (In double: a value far outside [lo, hi] must not overflow int.)
+  auto binOf = [&](double x) {
+    return static_cast<std::size_t>(std::clamp((x - lo) * scale, 0.0, double(bins - 1)));
+  };
+  h.counts.assign(static_cast<std::size_t>(bins), 0);
   dispatchVoxelType(type_, [&](auto* tag) {
     using T = std::remove_pointer_t<decltype(tag)>;
     const T* v = as<T>();
-    tbb::parallel_for(tbb::blocked_range<std::int64_t>(0, n, kGrain),
-                      [&](const tbb::blocked_range<std::int64_t>& br) {
-                        auto& c = local.local();
-                        for (std::int64_t i = br.begin(); i < br.end(); ++i) {
-                          // (In double: a value far outside [lo, hi] must not overflow int.)
-                          const double b = (static_cast<double>(v[i]) - lo) * scale;
-                          c[static_cast<std::size_t>(std::clamp(b, 0.0, double(bins - 1)))]++;
-                        }
-                      });
-  });
-  h.counts.assign(static_cast<std::size_t>(bins), 0);
-  local.combine_each([&](const std::vector<std::uint64_t>& c) {
-    for (std::size_t i = 0; i < c.size(); ++i) h.counts[i] += c[i];
+    if constexpr (std::is_integral_v<T>) {
+      // Integers are counted per value, then each value's count goes to its bin: the same bins
+      // as voxel by voxel, without a conversion and a clamp per voxel. Bytes count into four
+      // tables in turn, so that runs of one value do not wait on one counter.
+      constexpr std::size_t kValues = std::size_t{1} << (8 * sizeof(T));
+      constexpr std::size_t kTables = sizeof(T) == 1 ? 4 : 1;
+      constexpr std::int64_t kMin = std::numeric_limits<T>::min();
+      tbb::combinable<std::vector<std::uint64_t>> local(
+          [] { return std::vector<std::uint64_t>(kValues * kTables, 0); });
+      tbb::parallel_for(tbb::blocked_range<std::int64_t>(0, n, kGrain),
+                        [&](const tbb::blocked_range<std::int64_t>& br) {
+                          std::uint64_t* c = local.local().data();
+                          std::int64_t i = br.begin();
+                          for (; i + std::int64_t(kTables) <= br.end(); i += kTables)
+                            for (std::size_t t = 0; t < kTables; ++t)
+                              ++c[t * kValues + std::size_t(std::int64_t(v[i + t]) - kMin)];
+                          for (; i < br.end(); ++i) ++c[std::size_t(std::int64_t(v[i]) - kMin)];
+                        });
+      local.combine_each([&](const std::vector<std::uint64_t>& c) {
+        for (std::size_t x = 0; x < kValues; ++x) {
+          std::uint64_t count = 0;
+          for (std::size_t t = 0; t < kTables; ++t) count += c[t * kValues + x];
+          if (count) h.counts[binOf(double(std::int64_t(x) + kMin))] += count;
+        }
+      });
+    } else {
+      tbb::combinable<std::vector<std::uint64_t>> local(
+          [bins] { return std::vector<std::uint64_t>(static_cast<std::size_t>(bins), 0); });
+      tbb::parallel_for(tbb::blocked_range<std::int64_t>(0, n, kGrain),
+                        [&](const tbb::blocked_range<std::int64_t>& br) {
+                          auto& c = local.local();
+                          for (std::int64_t i = br.begin(); i < br.end(); ++i)
+                            c[binOf(static_cast<double>(v[i]))]++;
+                        });
+      local.combine_each([&](const std::vector<std::uint64_t>& c) {
+        for (std::size_t i = 0; i < c.size(); ++i) h.counts[i] += c[i];
+      });
+    }
   });
   return h;
 }

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 #include <string>
+#include <tuple>
 #include <type_traits>
 
 #include "core/error.h"
@@ -117,6 +118,51 @@ TEST(Volume, FinalizeRangeIsTheVoxelByVoxelRangeForEveryTypeAndOddValue) {
       EXPECT_EQ(v.minValue(), want.lo);
       EXPECT_EQ(v.maxValue(), want.hi);
       EXPECT_EQ(v.nonFiniteCount(), want.leftOut);
+    }
+  }
+}
+
+// Integer volumes are counted per value, then binned: the same counts as binning each voxel,
+// over the whole range or a part of it (values outside go to the end bins).
+TEST(Volume, HistogramBinsEveryVoxelAsItsValueSaysForEveryType) {
+  std::uint64_t seed = 99;
+  auto next = [&] {
+    seed = seed * 6364136223846793005ull + 1442695040888963407ull;
+    return seed >> 33;
+  };
+  for (VoxelType type :
+       {VoxelType::UInt8, VoxelType::Int16, VoxelType::UInt16, VoxelType::Float32}) {
+    SCOPED_TRACE(voxelTypeName(type));
+    Volume v({53, 41, 37}, type);
+    dispatchVoxelType(type, [&](auto* tag) {
+      using T = std::remove_pointer_t<decltype(tag)>;
+      T* p = v.as<T>();
+      for (std::int64_t i = 0; i < v.voxelCount(); ++i) {
+        if constexpr (std::is_floating_point_v<T>)
+          p[i] = static_cast<T>(double(next() % 100000) / 7.0 - 5000.0);
+        else
+          p[i] = static_cast<T>(std::numeric_limits<T>::min() +
+                                T(next() % (std::uint64_t(std::numeric_limits<T>::max()) -
+                                            std::numeric_limits<T>::min() + 1)));
+      }
+      p[7] = std::numeric_limits<T>::lowest();
+      p[8] = std::numeric_limits<T>::max();
+    });
+    v.finalize();
+    const double span = v.maxValue() - v.minValue();
+    for (const auto& [bins, lo, hi] : std::vector<std::tuple<int, double, double>>{
+             {256, v.minValue(), v.maxValue()},
+             {100, v.minValue(), v.maxValue()},
+             {37, v.minValue() + 0.3 * span, v.minValue() + 0.6 * span},
+             {1, v.minValue(), v.maxValue()}}) {
+      const Histogram h = v.histogram(bins, lo, hi);
+      std::vector<std::uint64_t> want(std::size_t(bins), 0);
+      const double scale = hi > lo ? bins / (hi - lo) : 0.0;
+      for (std::int64_t i = 0; i < v.voxelCount(); ++i) {
+        const double x = v.at(i % 53, (i / 53) % 41, i / (53 * 41));
+        ++want[std::size_t(std::clamp((x - lo) * scale, 0.0, double(bins - 1)))];
+      }
+      EXPECT_EQ(h.counts, want) << bins << " bins over " << lo << " to " << hi;
     }
   }
 }
