@@ -67,6 +67,7 @@ voxplore_test(render_tests LABELS unit_tsan SOURCES
   kernels/project_test.cpp
   kernels/ray_setup_test.cpp
   render/classify_test.cpp
+  render/exact_tables_test.cpp
   render/leaf_blocks_test.cpp
   render/mode_test.cpp
   render/clip_test.cpp
