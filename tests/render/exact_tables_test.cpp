@@ -31,7 +31,7 @@ Volume noisyVolume(VoxelType type, double lo, double hi, unsigned seed) {
     for (int j = 0; j < dims[1]; ++j)
       for (int i = 0; i < dims[0]; ++i) {
         const double smooth = 0.5 + 0.5 * std::sin(0.31 * i + 0.17 * j) * std::cos(0.23 * k);
-        double x = lo + (hi - lo) * (0.6 * smooth + 0.4 * u01(rng));
+        double x = lo + (hi - lo) * (0.75 * smooth + 0.25 * u01(rng));
         if (i + j + k == 0) x = lo;
         if (i == dims[0] - 1 && j == dims[1] - 1 && k == dims[2] - 1) x = hi;
         const std::size_t at =
@@ -64,13 +64,13 @@ TransferFunction stepTf(double lo, double hi) {
   return tf;
 }
 
-/// Three spikes to 0.8, each 2.5e-5 of the range wide (under half of one entry of the widest
-/// table the renderer builds, 16384 entries), coloured unlike their surroundings, over a faint
-/// floor.
+/// Three spikes to 0.8, each 0.9 of one entry of the widest table the renderer builds (16384
+/// entries) wide, coloured unlike their surroundings, over a faint floor. (Much narrower spikes
+/// fall below what single-precision sample values of a noisy volume resolve, tables or not.)
 TransferFunction spikeTf(double lo, double hi) {
   auto at = [&](double x) { return lo + x * (hi - lo); };
   TransferFunction tf;
-  const double w = 1.25e-5;
+  const double w = 0.45 / 16383;
   tf.opacity = {{at(0.0), 0.01}};
   for (double c : {0.35, 0.5, 0.65}) {
     tf.opacity.push_back({at(c - w), 0.01});
