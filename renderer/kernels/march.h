@@ -35,6 +35,22 @@ struct MarchStep {
   std::uint32_t rgb;
 };
 
+/// MarchStep::rgb's top bit: the entry does not hold the transfer function closely enough over
+/// every value it stands for (a step, a spike or a steep ramp inside it: TfTables), so a sample
+/// there takes its opacity and colour from the control points (exactSample) instead.
+inline constexpr std::uint32_t kExactEntry = 1u << 31;
+
+/// The transfer function's control points and reference length, for exactSample: opacity as
+/// (value, opacity) pairs, colour as (value, r, g, b), each sorted by value (TfTables holds
+/// them).
+struct MarchTf {
+  const double* opacity = nullptr;
+  std::int32_t opacityCount = 0;
+  const double* color = nullptr;
+  std::int32_t colorCount = 0;
+  double u = 1;  ///< reference length, world units
+};
+
 /// What only the SIMD kernel reads: ways to the same bits that pay on some frames (the scalar
 /// twin ignores them; tests hold each on and off to the same bits).
 struct MarchTuning {
@@ -58,6 +74,7 @@ struct MarchParams {
   const float* prefix = nullptr;    ///< TfTables::prefix
   std::int32_t entries = 0;
   float lo = 0, scale = 1;  ///< entry = round((v - lo) * scale)
+  MarchTf tf;               ///< for the entries marked kExactEntry
   float dt = 1;
   float termination = 1.0f;  ///< a ray stops once A >= termination (1 - eps; > 1 = never)
   bool preIntegration = false;
@@ -115,6 +132,12 @@ void marchScalar(const MarchParams& p, MarchRays& rays, const MarchJob* jobs, in
                  std::uint64_t* samples);
 /// The widest SIMD kernel this CPU runs (Highway dynamic dispatch, kernels/dispatch.h).
 MarchFn marchSimd();
+
+/// A sample of value v whose entry is marked kExactEntry: its full step's opacity (of p.dt) and
+/// packed colour (the mark kept) into `step`, and its extinction into `sigma`, evaluated in
+/// double from the control points as the reference renderer evaluates them (both kernels call
+/// it, so they agree to the bit).
+void exactSample(const MarchParams& p, float v, MarchStep* step, float* sigma);
 
 /// The scalar twin's trilinear value at index-space point q (clamped into the volume) and, with
 /// `g`, its gradient in invSpacing's units: one point, for the isosurface's bisection.

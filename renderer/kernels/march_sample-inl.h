@@ -319,6 +319,39 @@ HWY_INLINE void GatherStep(const MarchStep* table, VI e, VF* alpha, VI* packed) 
   *alpha = hn::BitCast(DF(), a);
 }
 
+/// The lanes whose step-table entry is marked kExactEntry (the packed colour's sign bit).
+HWY_INLINE hn::Mask<DI> ExactLanes(VI packed) {
+  return hn::Lt(packed, hn::Zero(DI()));
+}
+
+/// For the lanes in `exact`, the full step's opacity and packed colour from the control points
+/// (exactSample, the scalar twin's function), and their extinction where `sigma` is given: a
+/// lane at a time, rarely (a sample falls in a marked entry only near a sharp feature). Out of
+/// line, so that the hot loop keeps its registers.
+inline HWY_NOINLINE void ExactSamples(const MarchParams& p, VF value, hn::Mask<DI> exact, VF* alpha,
+                                      VI* packed, VF* sigma) {
+  const DF df;
+  const DI di;
+  constexpr int kMax = HWY_MAX_BYTES / 4;
+  HWY_ALIGN float v[kMax], a[kMax], s[kMax];
+  HWY_ALIGN std::int32_t c[kMax], m[kMax];
+  hn::Store(value, df, v);
+  hn::Store(*alpha, df, a);
+  hn::Store(*packed, di, c);
+  hn::Store(hn::VecFromMask(di, exact), di, m);
+  if (sigma) hn::Store(*sigma, df, s);
+  for (size_t l = 0; l < hn::Lanes(df); ++l) {
+    if (!m[l]) continue;
+    MarchStep st;
+    exactSample(p, v[l], &st, &s[l]);
+    a[l] = st.alpha;
+    c[l] = static_cast<std::int32_t>(st.rgb);
+  }
+  *alpha = hn::Load(df, a);
+  *packed = hn::Load(di, c);
+  if (sigma) *sigma = hn::Load(df, s);
+}
+
 /// `covered` (MarchTuning::entriesCover, and v interpolated from the volume's voxels): the
 /// clamps change nothing (truncation takes (-1, 0) to entry 0).
 HWY_INLINE VI EntryOf(const MarchParams& p, VF v, bool covered = false) {
@@ -355,6 +388,9 @@ HWY_INLINE Sample SampleAt(const MarchParams& p, VF tau, VF ox, VF oy, VF oz, VF
   if (!pre) {
     GatherStep(p.step, EntryOf(p, s.value, !std::is_same_v<T, float> && p.tuning.entriesCover),
                &s.alpha, &s.packed);
+    const auto exact = ExactLanes(s.packed);
+    if (HWY_UNLIKELY(!hn::AllFalse(DI(), exact)))
+      ExactSamples(p, s.value, exact, &s.alpha, &s.packed, nullptr);
   } else {
     s.alpha = hn::Zero(DF());
     s.packed = hn::Zero(DI());
@@ -370,7 +406,15 @@ HWY_INLINE VF StepAlpha(const MarchParams& p, const Sample& s, VF seg, hn::Mask<
   const DI di;
   if (hn::AllFalse(df, last)) return s.alpha;
   const VI e = EntryOf(p, s.value);
-  const VF sigma = hn::GatherIndex(df, p.rgbs, hn::Add(hn::Mul(e, hn::Set(di, 4)), hn::Set(di, 3)));
+  VF sigma = hn::GatherIndex(df, p.rgbs, hn::Add(hn::Mul(e, hn::Set(di, 4)), hn::Set(di, 3)));
+  // A marked entry's sample (SampleAt took its step's opacity from the control points): its
+  // extinction from them too.
+  const auto exact = hn::And(ExactLanes(s.packed), hn::RebindMask(di, last));
+  if (HWY_UNLIKELY(!hn::AllFalse(di, exact))) {
+    VF alpha = s.alpha;
+    VI packed = s.packed;
+    ExactSamples(p, s.value, exact, &alpha, &packed, &sigma);
+  }
   return hn::IfThenElse(last, hn::Neg(hn::Expm1(df, hn::Neg(hn::Mul(sigma, seg)))), s.alpha);
 }
 

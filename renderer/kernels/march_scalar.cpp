@@ -3,11 +3,35 @@
 #include <limits>
 #include <type_traits>
 
+#include "core/transfer_function.h"
 #include "kernels/march.h"
 
 namespace voxplore {
 
 namespace {
+
+/// The piecewise-linear function of `count` points of `stride` doubles (value first) at v, its
+/// `n` components into out: TransferFunction's interpolation (constant outside the points, the
+/// last of equal values from there on), so a step takes its upper value at the step.
+void interpolatePoints(const double* pts, int count, int stride, double v, int n, double* out) {
+  auto valueOf = [&](int i) { return pts[std::size_t(i) * std::size_t(stride)]; };
+  auto set = [&](int i) {
+    for (int c = 0; c < n; ++c) out[c] = pts[std::size_t(i) * std::size_t(stride) + 1 + c];
+  };
+  if (!(v > valueOf(0))) return set(0);
+  if (!(v < valueOf(count - 1))) return set(count - 1);
+  int lo = 0, hi = count - 1;  // valueOf(lo) <= v < valueOf(hi)
+  while (hi - lo > 1) {
+    const int mid = (lo + hi) / 2;
+    (v < valueOf(mid) ? hi : lo) = mid;
+  }
+  const double w = (v - valueOf(lo)) / (valueOf(hi) - valueOf(lo));
+  for (int c = 0; c < n; ++c) {
+    const double a = pts[std::size_t(lo) * std::size_t(stride) + 1 + c];
+    const double b = pts[std::size_t(hi) * std::size_t(stride) + 1 + c];
+    out[c] = a * (1.0 - w) + b * w;
+  }
+}
 
 struct Corners {
   float c[8];  // c[x + 2y + 4z]
@@ -88,6 +112,17 @@ void lightColor(const MarchParams& p, const float g[3], const float w[3], float 
   for (int i = 0; i < 3; ++i) c[i] = std::clamp(c[i] * (p.ka + p.kd * nl) + spec, 0.0f, 1.0f);
 }
 
+void exactSample(const MarchParams& p, float v, MarchStep* step, float* sigma) {
+  double a = 0, c[3] = {1, 1, 1};
+  if (p.tf.opacityCount > 0) interpolatePoints(p.tf.opacity, p.tf.opacityCount, 2, v, 1, &a);
+  if (p.tf.colorCount > 0) interpolatePoints(p.tf.color, p.tf.colorCount, 4, v, 3, c);
+  *sigma = float(extinction(a, p.tf.u));
+  // As stepTable and the table's 10-bit colour (TfTables::packedRgb).
+  step->alpha = float(-std::expm1(-double(*sigma) * double(p.dt)));
+  auto q10 = [](double x) { return std::uint32_t(std::lround(std::clamp(x, 0.0, 1.0) * 1023.0)); };
+  step->rgb = q10(c[0]) | q10(c[1]) << 10 | q10(c[2]) << 20 | kExactEntry;
+}
+
 float sampleField(const MarchParams& p, const float q[3], float g[3]) {
   return dispatchVoxelType(p.vol.type, [&](auto* tag) {
     using T = std::remove_pointer_t<decltype(tag)>;
@@ -153,6 +188,7 @@ void marchTyped(const MarchParams& p, MarchRays& R, const MarchJob* jobs, int co
       const float tauNext = std::min(sampleTau(p, r, kk + 1, j), len);
       const float seg = tauNext - tau;
       float sigma, rgb[3];
+      MarchStep step{};
       float vb = 0;
       Corners kb;
       if (p.preIntegration) {
@@ -161,16 +197,18 @@ void marchTyped(const MarchParams& p, MarchRays& R, const MarchJob* jobs, int co
         preIntegrate(p, va, vb, sigma, rgb);
       } else {
         const int e = entryOf(p, va);
-        const std::uint32_t c = p.step[e].rgb;
+        step = p.step[e];
+        sigma = p.rgbs[4 * e + 3];
+        if (step.rgb & kExactEntry) exactSample(p, va, &step, &sigma);
+        const std::uint32_t c = step.rgb;
         rgb[0] = float(c & 1023u) * (1.0f / 1023.0f);
         rgb[1] = float((c >> 10) & 1023u) * (1.0f / 1023.0f);
         rgb[2] = float((c >> 20) & 1023u) * (1.0f / 1023.0f);
-        sigma = p.rgbs[4 * e + 3];
       }
       ++taken;
       // A full step's opacity comes from the table; the shortened last one is computed.
       const bool full = !p.preIntegration && !p.lattice && sampleTau(kk + 1, j, p.dt) < len;
-      const float alpha = full ? p.step[entryOf(p, va)].alpha : -std::expm1(-sigma * seg);
+      const float alpha = full ? step.alpha : -std::expm1(-sigma * seg);
       if (alpha > 0) {
         float c[3] = {rgb[0], rgb[1], rgb[2]};
         if (p.lighting != LightingMode::Off) {

@@ -30,6 +30,37 @@ void colourRangeOver(const TransferFunction& tf, int c, double a, double b, doub
     }
 }
 
+/// Optical depth per reference length, -ln(1 - a), with a clamped as sigma clamps it.
+double depthOf(double opacity) {
+  return -std::log1p(-std::min(opacity, kMaxOpacity));
+}
+
+/// Whether the transfer function stays within TfTables::kEntryTolerance of its values at x over
+/// [a, b], in optical depth per reference length and in each colour channel; `io` and `ic` are
+/// the first opacity and colour points at or above a (advanced here: a never decreases from one
+/// call to the next). A piecewise-linear function takes its extremes over an interval at its
+/// ends or at points inside it (both sides of a step are points), and the depth is monotonic in
+/// the opacity.
+bool entryHolds(const TransferFunction& tf, double x, double a, double b, std::size_t& io,
+                std::size_t& ic) {
+  constexpr double tol = TfTables::kEntryTolerance;
+  const double d = depthOf(tf.opacityAt(x));
+  while (io < tf.opacity.size() && tf.opacity[io].value < a) ++io;
+  while (ic < tf.color.size() && tf.color[ic].value < a) ++ic;
+  auto depthHolds = [&](double opacity) { return std::abs(depthOf(opacity) - d) <= tol; };
+  if (!depthHolds(tf.opacityAt(a)) || !depthHolds(tf.opacityAt(b))) return false;
+  for (std::size_t i = io; i < tf.opacity.size() && tf.opacity[i].value <= b; ++i)
+    if (!depthHolds(tf.opacity[i].opacity)) return false;
+  const glm::dvec3 c = tf.colorAt(x);
+  auto colourHolds = [&](const glm::dvec3& e) {
+    return std::abs(e.r - c.r) <= tol && std::abs(e.g - c.g) <= tol && std::abs(e.b - c.b) <= tol;
+  };
+  if (!colourHolds(tf.colorAt(a)) || !colourHolds(tf.colorAt(b))) return false;
+  for (std::size_t i = ic; i < tf.color.size() && tf.color[i].value <= b; ++i)
+    if (!colourHolds(tf.color[i].color)) return false;
+  return true;
+}
+
 /// The exact maximum of the piecewise-linear opacity over [a, b].
 double maxOpacityOver(const TransferFunction& tf, double a, double b) {
   double m = std::max(tf.opacityAt(a), tf.opacityAt(b));
@@ -75,6 +106,12 @@ void rebuildTfTables(TfTables& t, const TransferFunction& tf, double u, double v
   t.rgbs.resize(std::size_t(t.entries) * 4);
   t.prefix.resize(std::size_t(t.entries) * 4);
   t.packedRgb.resize(std::size_t(t.entries));
+  // What an entry stands for: the values whose nearest entry it is, widened by a hundredth of
+  // an entry for the rounding of the kernels' entry arithmetic; the end entries also stand for
+  // everything beyond them.
+  const double halfCell = 0.51 * step;
+  std::size_t io = 0, ic = 0;
+  t.exactEntries = 0;
   double S = 0, Er = 0, Eg = 0, Eb = 0;
   for (int i = 0; i < t.entries; ++i) {
     const double v = vmin + i * step;
@@ -89,6 +126,12 @@ void rebuildTfTables(TfTables& t, const TransferFunction& tf, double u, double v
       return std::uint32_t(std::lround(std::clamp(x, 0.0, 1.0) * 1023.0));
     };
     t.packedRgb[std::size_t(i)] = q10(c.r) | q10(c.g) << 10 | q10(c.b) << 20;
+    const double cellLo = i == 0 ? -1e300 : v - halfCell;
+    const double cellHi = i == t.entries - 1 ? 1e300 : v + halfCell;
+    if (!entryHolds(tf, v, cellLo, cellHi, io, ic)) {
+      t.packedRgb[std::size_t(i)] |= kExactEntry;
+      ++t.exactEntries;
+    }
     if (i > 0) {
       // Over [v - step, v]: sigma's integral in closed form; emission by the trapezoid rule on
       // this fine grid (its error is second order in a step of at most 1/4096 of the range).
@@ -104,6 +147,13 @@ void rebuildTfTables(TfTables& t, const TransferFunction& tf, double u, double v
     p[2] = float(Eb);
     p[3] = float(S);
   }
+  t.u = u;
+  t.opacityPoints.clear();
+  for (const auto& p : tf.opacity)
+    t.opacityPoints.insert(t.opacityPoints.end(), {p.value, p.opacity});
+  t.colorPoints.clear();
+  for (const auto& p : tf.color)
+    t.colorPoints.insert(t.colorPoints.end(), {p.value, p.color.r, p.color.g, p.color.b});
   // Classification bins, rounded outward.
   t.binLo = static_cast<float>(vmin);
   t.binScale = static_cast<float>(TfTables::kBins / span);

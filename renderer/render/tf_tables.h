@@ -2,7 +2,12 @@
 // (or the reference length) changes; the BVH never is.
 //
 // - Sample table: sigma and colour at `entries` values evenly spaced over the volume's range,
-//   interleaved as (r, g, b, sigma) so one lookup touches one cache line; nearest entry.
+//   interleaved as (r, g, b, sigma) so one lookup touches one cache line; nearest entry. An
+//   entry whose values differ from the transfer function somewhere on the values it stands for
+//   by more than kEntryTolerance (a step, a spike narrower than an entry, a steep ramp) is
+//   marked (kExactEntry): a sample there is evaluated from the control points, so the table
+//   reproduces the transfer function exactly at its control points and its steps
+//   (docs/rendering-model.md, section 7).
 // - Pre-integration (docs/rendering-model.md, section 4): prefix integrals of sigma and of
 //   c * sigma at the same values, so a segment from va to vb of any length d gets alpha = 1 -
 //   exp(-D d) with D = (S(vb) - S(va)) / (vb - va), and below one entry's width the sample table's
@@ -38,6 +43,15 @@ struct TfTables {
   /// quantisation 1/1023 changes no 8-bit pixel.
   std::vector<std::uint32_t> packedRgb;
   std::vector<float> prefix;  ///< entries x (Er, Eg, Eb, S): integrals from lo
+  /// An entry is marked kExactEntry (in packedRgb and the step table) unless, over every value
+  /// it stands for (half an entry each side, and a little for rounding), the optical depth per
+  /// reference length -ln(1 - a) and each colour channel stay within this of the entry's own.
+  static constexpr double kEntryTolerance = 1.0 / 256;
+  int exactEntries = 0;  ///< how many entries are marked
+  /// The control points the marked entries are evaluated from (MarchTf): opacity (value,
+  /// opacity), colour (value, r, g, b); and the reference length.
+  std::vector<double> opacityPoints, colorPoints;
+  double u = 1;
   float binLo = 0.0f, binScale = 1.0f;
   /// Prefix counts over the kBins bins: [i] = how many bins below i have an opacity that can be
   /// above 0 somewhere on them (positiveBefore), or that is above 0 everywhere on them

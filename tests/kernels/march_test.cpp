@@ -31,50 +31,62 @@ TEST(MarchKernels, SimdMatchesScalarTwinOnRandomJobsForEveryTarget) {
   for (VoxelType type :
        {VoxelType::UInt8, VoxelType::Int16, VoxelType::UInt16, VoxelType::Float32}) {
     const Volume v = generateVolume(ProceduralKind::Turbulence, {20, 17, 15}, type, 11);
-    TransferFunction tf = preset("viridis", v.minValue(), v.maxValue());
-    const TfTables tables = buildTfTables(tf, 1.0, v.minValue(), v.maxValue());
-    const std::vector<MarchStep> step = stepTable(tables, 0.4);
-    for (bool pre : {false, true}) {
-      // Phong with whole exponents (by squaring: none, one bit, several bits, the default 16,
-      // the largest) and a fractional one (exp and log).
-      for (const auto& [lighting, shininess] : std::vector<std::pair<int, float>>{{0, 16.0f},
-                                                                                  {1, 16.0f},
-                                                                                  {2, 16.0f},
-                                                                                  {2, 0.0f},
-                                                                                  {2, 1.0f},
-                                                                                  {2, 13.0f},
-                                                                                  {2, 1024.0f},
-                                                                                  {2, 2.5f}}) {
-        MarchParams p;
-        p.vol = marchVolumeOf(v);
-        bindTables(p, tables, step, v);
-        p.dt = 0.4f;
-        p.termination = 1.0f - 1.0f / 512;
-        p.preIntegration = pre;
-        p.lighting = static_cast<LightingMode>(lighting);
-        p.shininess = shininess;
-        std::mt19937 rng(1234);
-        std::uniform_real_distribution<float> u01(0, 1);
-        MarchRays rays{};
-        MarchJob jobs[kPacketRays];
-        for (int r = 0; r < kPacketRays; ++r) {
-          glm::vec3 d(u01(rng) - 0.5f, u01(rng) - 0.5f, u01(rng) - 0.5f);
-          d = glm::normalize(d);
-          for (int a = 0; a < 3; ++a) {
-            rays.o[a][r] = u01(rng) * float(v.dims()[a] - 1);
-            rays.dir[a][r] = d[a];
-            rays.w[a][r] = d[a];
-          }
-          rays.len[r] = 12;
-          rays.jitter[r] = u01(rng);
-          jobs[r] = {r, 0, 1 + int(u01(rng) * 25)};
-        }
-        expectSimdMatchesScalar(p, rays, jobs,
-                                std::string("type ") + voxelTypeName(type) + " pre " +
-                                    std::to_string(pre) + " light " + std::to_string(lighting) +
-                                    " shininess " + std::to_string(shininess));
-      }
+    const double lo = v.minValue(), span = v.maxValue() - v.minValue();
+    // viridis, and a step of opacity and a colour zigzag every 1/500 of the range: most
+    // entries are marked, so most samples take the control points' values (kExactEntry).
+    TransferFunction steps;
+    for (int i = 1; i < 500; ++i) {
+      const double x = lo + i * span / 500;
+      steps.opacity.push_back({x, 0.1 + 0.3 * (i % 2)});
+      steps.opacity.push_back({x, 0.4 - 0.3 * (i % 2)});
+      steps.color.push_back({x, {double(i % 2), 0.5, 1.0 - (i % 2)}});
     }
+    for (const TransferFunction& tf : {preset("viridis", lo, v.maxValue()), steps})
+      for (bool pre : {false, true}) {
+        const TfTables tables = buildTfTables(tf, 1.0, v.minValue(), v.maxValue());
+        EXPECT_EQ(tables.exactEntries > tables.entries / 2, tf == steps);
+        const std::vector<MarchStep> step = stepTable(tables, 0.4);
+        // Phong with whole exponents (by squaring: none, one bit, several bits, the default 16,
+        // the largest) and a fractional one (exp and log).
+        for (const auto& [lighting, shininess] : std::vector<std::pair<int, float>>{{0, 16.0f},
+                                                                                    {1, 16.0f},
+                                                                                    {2, 16.0f},
+                                                                                    {2, 0.0f},
+                                                                                    {2, 1.0f},
+                                                                                    {2, 13.0f},
+                                                                                    {2, 1024.0f},
+                                                                                    {2, 2.5f}}) {
+          MarchParams p;
+          p.vol = marchVolumeOf(v);
+          bindTables(p, tables, step, v);
+          p.dt = 0.4f;
+          p.termination = 1.0f - 1.0f / 512;
+          p.preIntegration = pre;
+          p.lighting = static_cast<LightingMode>(lighting);
+          p.shininess = shininess;
+          std::mt19937 rng(1234);
+          std::uniform_real_distribution<float> u01(0, 1);
+          MarchRays rays{};
+          MarchJob jobs[kPacketRays];
+          for (int r = 0; r < kPacketRays; ++r) {
+            glm::vec3 d(u01(rng) - 0.5f, u01(rng) - 0.5f, u01(rng) - 0.5f);
+            d = glm::normalize(d);
+            for (int a = 0; a < 3; ++a) {
+              rays.o[a][r] = u01(rng) * float(v.dims()[a] - 1);
+              rays.dir[a][r] = d[a];
+              rays.w[a][r] = d[a];
+            }
+            rays.len[r] = 12;
+            rays.jitter[r] = u01(rng);
+            jobs[r] = {r, 0, 1 + int(u01(rng) * 25)};
+          }
+          expectSimdMatchesScalar(p, rays, jobs,
+                                  std::string("type ") + voxelTypeName(type) +
+                                      (tf == steps ? " steps" : " viridis") + " pre " +
+                                      std::to_string(pre) + " light " + std::to_string(lighting) +
+                                      " shininess " + std::to_string(shininess));
+        }
+      }
   }
 }
 
