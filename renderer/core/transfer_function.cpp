@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <nlohmann/json.hpp>
 
 #include "core/atomic_file.h"
@@ -145,26 +146,48 @@ glm::dvec3 meanEmission(const TransferFunction& tf, double va, double vb, double
     const double m = 0.5 * (lo + hi);
     return tf.colorAt(m) * extinction(tf.opacityAt(m), u);
   }
-  // Cut at every breakpoint of colour and opacity, and where the opacity reaches the clamp.
-  std::vector<double> cuts{lo, hi};
-  for (std::size_t i = 0; i < tf.opacity.size(); ++i) {
-    const auto& p = tf.opacity[i];
-    if (p.value > lo && p.value < hi) cuts.push_back(p.value);
-    if (i + 1 < tf.opacity.size()) {
-      const auto& q = tf.opacity[i + 1];
-      if ((p.opacity < kMaxOpacity) != (q.opacity < kMaxOpacity) && q.value > p.value) {
-        const double v =
-            p.value + (kMaxOpacity - p.opacity) / (q.opacity - p.opacity) * (q.value - p.value);
-        if (v > lo && v < hi) cuts.push_back(v);
-      }
+  // Cut at every breakpoint of colour and opacity, and where the opacity reaches the clamp: the
+  // three sorted sequences of cuts inside (lo, hi) merged on the fly, with no allocation (the
+  // fast renderer calls this for samples at its marked table entries).
+  const auto& op = tf.opacity;
+  const auto& cp = tf.color;
+  auto crossing = [&](std::size_t i) {  // where segment i reaches the clamp, or NaN
+    const auto& p = op[i];
+    const auto& q = op[i + 1];
+    if ((p.opacity < kMaxOpacity) != (q.opacity < kMaxOpacity) && q.value > p.value)
+      return p.value + (kMaxOpacity - p.opacity) / (q.opacity - p.opacity) * (q.value - p.value);
+    return std::numeric_limits<double>::quiet_NaN();
+  };
+  // Each sequence's next cut inside (lo, hi), or hi when it has none left.
+  std::size_t io = 0, ix = 0, ic = 0;
+  auto nextOpacity = [&] {
+    for (; io < op.size() && op[io].value < hi; ++io)
+      if (op[io].value > lo) return op[io].value;
+    return hi;
+  };
+  auto nextCrossing = [&] {
+    for (; ix + 1 < op.size(); ++ix) {
+      const double v = crossing(ix);
+      if (v >= hi) break;
+      if (v > lo) return v;
     }
-  }
-  for (const auto& p : tf.color)
-    if (p.value > lo && p.value < hi) cuts.push_back(p.value);
-  std::sort(cuts.begin(), cuts.end());
+    ix = op.size();
+    return hi;
+  };
+  auto nextColour = [&] {
+    for (; ic < cp.size() && cp[ic].value < hi; ++ic)
+      if (cp[ic].value > lo) return cp[ic].value;
+    return hi;
+  };
   glm::dvec3 sum(0.0);
-  for (std::size_t i = 0; i + 1 < cuts.size(); ++i)
-    if (cuts[i + 1] > cuts[i]) sum += emissionPiece(tf, cuts[i], cuts[i + 1], u, 0);
+  for (double prev = lo;;) {
+    const double a = nextOpacity(), x = nextCrossing(), c = nextColour();
+    const double next = std::min({a, x, c});
+    if (next > prev) sum += emissionPiece(tf, prev, next, u, 0);
+    if (!(next < hi)) break;
+    (next == a ? ++io : next == x ? ++ix : ++ic);
+    prev = next;
+  }
   return sum / (hi - lo);
 }
 

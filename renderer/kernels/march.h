@@ -17,6 +17,8 @@
 
 namespace voxplore {
 
+struct TransferFunction;
+
 inline constexpr int kPacketRays = 64;  ///< an 8x8 packet
 
 struct MarchVolume {
@@ -40,14 +42,10 @@ struct MarchStep {
 /// there takes its opacity and colour from the control points (exactSample) instead.
 inline constexpr std::uint32_t kExactEntry = 1u << 31;
 
-/// The transfer function's control points and reference length, for exactSample: opacity as
-/// (value, opacity) pairs, colour as (value, r, g, b), each sorted by value (TfTables holds
-/// them).
+/// The transfer function and reference length, for exactSample and exactSegment (TfTables
+/// holds a copy).
 struct MarchTf {
-  const double* opacity = nullptr;
-  std::int32_t opacityCount = 0;
-  const double* color = nullptr;
-  std::int32_t colorCount = 0;
+  const TransferFunction* tf = nullptr;
   double u = 1;  ///< reference length, world units
 };
 
@@ -138,6 +136,12 @@ MarchFn marchSimd();
 /// double from the control points as the reference renderer evaluates them (both kernels call
 /// it, so they agree to the bit).
 void exactSample(const MarchParams& p, float v, MarchStep* step, float* sigma);
+
+/// A pre-integrated segment from va to vb where the prefix tables are not exact (an interval of
+/// theirs at va or vb touches a marked entry: the sign of its S, TfTables::prefix): the mean
+/// extinction and colour evaluated in double from the control points as the reference renderer
+/// evaluates them (both kernels call it).
+void exactSegment(const MarchParams& p, float va, float vb, float* sigma, float rgb[3]);
 
 /// The scalar twin's trilinear value at index-space point q (clamped into the volume) and, with
 /// `g`, its gradient in invSpacing's units: one point, for the isosurface's bisection.

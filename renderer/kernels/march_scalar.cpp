@@ -1,5 +1,6 @@
 #include <algorithm>
 #include <cmath>
+#include <glm/common.hpp>
 #include <limits>
 #include <type_traits>
 
@@ -9,29 +10,6 @@
 namespace voxplore {
 
 namespace {
-
-/// The piecewise-linear function of `count` points of `stride` doubles (value first) at v, its
-/// `n` components into out: TransferFunction's interpolation (constant outside the points, the
-/// last of equal values from there on), so a step takes its upper value at the step.
-void interpolatePoints(const double* pts, int count, int stride, double v, int n, double* out) {
-  auto valueOf = [&](int i) { return pts[std::size_t(i) * std::size_t(stride)]; };
-  auto set = [&](int i) {
-    for (int c = 0; c < n; ++c) out[c] = pts[std::size_t(i) * std::size_t(stride) + 1 + c];
-  };
-  if (!(v > valueOf(0))) return set(0);
-  if (!(v < valueOf(count - 1))) return set(count - 1);
-  int lo = 0, hi = count - 1;  // valueOf(lo) <= v < valueOf(hi)
-  while (hi - lo > 1) {
-    const int mid = (lo + hi) / 2;
-    (v < valueOf(mid) ? hi : lo) = mid;
-  }
-  const double w = (v - valueOf(lo)) / (valueOf(hi) - valueOf(lo));
-  for (int c = 0; c < n; ++c) {
-    const double a = pts[std::size_t(lo) * std::size_t(stride) + 1 + c];
-    const double b = pts[std::size_t(hi) * std::size_t(stride) + 1 + c];
-    out[c] = a * (1.0 - w) + b * w;
-  }
-}
 
 struct Corners {
   float c[8];  // c[x + 2y + 4z]
@@ -113,14 +91,23 @@ void lightColor(const MarchParams& p, const float g[3], const float w[3], float 
 }
 
 void exactSample(const MarchParams& p, float v, MarchStep* step, float* sigma) {
-  double a = 0, c[3] = {1, 1, 1};
-  if (p.tf.opacityCount > 0) interpolatePoints(p.tf.opacity, p.tf.opacityCount, 2, v, 1, &a);
-  if (p.tf.colorCount > 0) interpolatePoints(p.tf.color, p.tf.colorCount, 4, v, 3, c);
-  *sigma = float(extinction(a, p.tf.u));
+  const TransferFunction& tf = *p.tf.tf;
+  const glm::dvec3 c = tf.colorAt(v);
+  *sigma = float(extinction(tf.opacityAt(v), p.tf.u));
   // As stepTable and the table's 10-bit colour (TfTables::packedRgb).
   step->alpha = float(-std::expm1(-double(*sigma) * double(p.dt)));
   auto q10 = [](double x) { return std::uint32_t(std::lround(std::clamp(x, 0.0, 1.0) * 1023.0)); };
-  step->rgb = q10(c[0]) | q10(c[1]) << 10 | q10(c[2]) << 20 | kExactEntry;
+  step->rgb = q10(c.r) | q10(c.g) << 10 | q10(c.b) << 20 | kExactEntry;
+}
+
+void exactSegment(const MarchParams& p, float va, float vb, float* sigma, float rgb[3]) {
+  // The reference renderer's pre-integration (docs/rendering-model.md, section 4).
+  const TransferFunction& tf = *p.tf.tf;
+  const double D = meanExtinction(tf, va, vb, p.tf.u);
+  const glm::dvec3 c =
+      D > 0 ? glm::clamp(meanEmission(tf, va, vb, p.tf.u) / D, 0.0, 1.0) : tf.colorAt(va);
+  *sigma = float(D);
+  for (int i = 0; i < 3; ++i) rgb[i] = float(c[i]);
 }
 
 float sampleField(const MarchParams& p, const float q[3], float g[3]) {
@@ -145,6 +132,11 @@ int entryOf(const MarchParams& p, float v) {
 void preIntegrate(const MarchParams& p, float va, float vb, float& sigma, float rgb[3]) {
   const float ea = std::clamp((va - p.lo) * p.scale, 0.0f, float(p.entries - 1));
   const float eb = std::clamp((vb - p.lo) * p.scale, 0.0f, float(p.entries - 1));
+  // The prefix interval an end lies in (as prefixAt reads it), marked by its S's sign.
+  auto marked = [&](float e) {
+    return std::signbit(p.prefix[4 * std::min(static_cast<int>(e), p.entries - 2) + 3]);
+  };
+  if (marked(ea) || marked(eb)) return exactSegment(p, va, vb, &sigma, rgb);
   if (std::abs(eb - ea) < 1.0f) {  // below one entry: the TF value itself, never a division
     const float* e = p.rgbs + 4 * entryOf(p, 0.5f * (va + vb));
     sigma = e[3];
@@ -156,7 +148,8 @@ void preIntegrate(const MarchParams& p, float va, float vb, float& sigma, float 
   auto prefixAt = [&](float e, int c) {
     const int i = std::min(static_cast<int>(e), p.entries - 2);
     const float w = e - float(i);
-    return p.prefix[4 * i + c] + w * (p.prefix[4 * (i + 1) + c] - p.prefix[4 * i + c]);
+    const float x = std::abs(p.prefix[4 * i + c]), y = std::abs(p.prefix[4 * (i + 1) + c]);
+    return x + w * (y - x);
   };
   const float inv = p.scale / (eb - ea);  // 1 / (vb - va) in data units
   sigma = std::max(0.0f, (prefixAt(eb, 3) - prefixAt(ea, 3)) * inv);

@@ -398,6 +398,33 @@ HWY_INLINE bool FetchesNeedClamps(const MarchParams& p, const Lanes& L, const La
   return !hn::AllTrue(df, inside);
 }
 
+/// For the lanes in `marked`, the segment's mean extinction and colour from the control points
+/// (exactSegment, the scalar twin's function), a lane at a time; out of line.
+inline HWY_NOINLINE void ExactSegments(const MarchParams& p, VF va, VF vb, hn::Mask<DF> marked,
+                                       VF* sigma, VF* cr, VF* cg, VF* cb) {
+  const DF df;
+  constexpr int kMax = HWY_MAX_BYTES / 4;
+  HWY_ALIGN float a[kMax], b[kMax], s[kMax], c[3][kMax];
+  HWY_ALIGN std::int32_t m[kMax];
+  hn::Store(va, df, a);
+  hn::Store(vb, df, b);
+  hn::Store(*sigma, df, s);
+  hn::Store(*cr, df, c[0]);
+  hn::Store(*cg, df, c[1]);
+  hn::Store(*cb, df, c[2]);
+  hn::Store(hn::VecFromMask(DI(), hn::RebindMask(DI(), marked)), DI(), m);
+  for (size_t l = 0; l < hn::Lanes(df); ++l) {
+    if (!m[l]) continue;
+    float rgb[3];
+    exactSegment(p, a[l], b[l], &s[l], rgb);
+    for (int k = 0; k < 3; ++k) c[k][l] = rgb[k];
+  }
+  *sigma = hn::Load(df, s);
+  *cr = hn::Load(df, c[0]);
+  *cg = hn::Load(df, c[1]);
+  *cb = hn::Load(df, c[2]);
+}
+
 /// A pre-integrated segment from sample a to sample b: mean extinction and emission from the
 /// prefix tables; below one entry, the TF itself (its colour only where some lane in `mask`
 /// has extinction: twelve gathers).
@@ -415,17 +442,24 @@ HWY_INLINE void PreIntegrate(const MarchParams& p, const Sample& a, const Sample
   const VI em =
       hn::Mul(EntryOf(p, hn::Mul(hn::Add(a.value, b.value), hn::Set(df, 0.5f))), hn::Set(di, 4));
   const VF lim2 = hn::Set(df, float(p.entries - 2));
-  auto prefixAt = [&](VF e, int c) {
+  // The prefix tables' values at e; for S (c = 3) also whether e's interval is marked (the sign
+  // of its S: TfTables::prefix), the magnitudes read.
+  auto prefixAt = [&](VF e, int c, hn::Mask<DF>* marked = nullptr) {
     const VF i = hn::Min(hn::Floor(e), lim2);
     const VF w = hn::Sub(e, i);
     const VI idx = hn::Add(hn::Mul(TruncInRange(i), hn::Set(di, 4)), hn::Set(di, c));
-    const VF x = hn::GatherIndex(df, p.prefix, idx);
-    const VF y = hn::GatherIndex(df, p.prefix, hn::Add(idx, hn::Set(di, 4)));
+    VF x = hn::GatherIndex(df, p.prefix, idx);
+    VF y = hn::GatherIndex(df, p.prefix, hn::Add(idx, hn::Set(di, 4)));
+    if (marked) *marked = hn::RebindMask(df, hn::Lt(hn::BitCast(di, x), hn::Zero(di)));
+    x = hn::Abs(x);
+    y = hn::Abs(y);
     return hn::MulAdd(w, hn::Sub(y, x), x);
   };
   const VF diff = hn::IfThenElse(near, one, hn::Sub(eb, ea));
   const VF inv = hn::Div(hn::Set(df, p.scale), diff);
-  const VF sFar = hn::Max(zero, hn::Mul(hn::Sub(prefixAt(eb, 3), prefixAt(ea, 3)), inv));
+  hn::Mask<DF> markedA, markedB;
+  const VF sb = prefixAt(eb, 3, &markedB), sa = prefixAt(ea, 3, &markedA);
+  const VF sFar = hn::Max(zero, hn::Mul(hn::Sub(sb, sa), inv));
   const auto positive = hn::Gt(sFar, zero);
   const VF safe = hn::IfThenElse(positive, sFar, one);
   auto colour = [&](int c) {
@@ -439,6 +473,9 @@ HWY_INLINE void PreIntegrate(const MarchParams& p, const Sample& a, const Sample
     *cg = colour(1);
     *cb = colour(2);
   }
+  const auto marked = hn::And(mask, hn::Or(markedA, markedB));
+  if (HWY_UNLIKELY(!hn::AllFalse(df, marked)))
+    ExactSegments(p, a.value, b.value, marked, sigma, cr, cg, cb);
 }
 
 /// Composites one sample of opacity alpha and colour (cr, cg, cb) into the lanes: lit first

@@ -45,10 +45,7 @@ void bindTables(MarchParams& p, const TfTables& t, const std::vector<MarchStep>&
   p.entries = t.entries;
   p.lo = t.lo;
   p.scale = t.scale;
-  p.tf.opacity = t.opacityPoints.data();
-  p.tf.opacityCount = static_cast<std::int32_t>(t.opacityPoints.size() / 2);
-  p.tf.color = t.colorPoints.data();
-  p.tf.colorCount = static_cast<std::int32_t>(t.colorPoints.size() / 4);
+  p.tf.tf = &t.tf;
   p.tf.u = t.u;
   // The kernel's entry of value x is trunc(fma(x - lo, scale, 0.5)), monotonic in x. Its
   // trilinear steps, fma(t, b - a, a) with t in [0, 1], stray outside the voxels' range by a few

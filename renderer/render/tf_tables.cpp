@@ -134,12 +134,25 @@ void rebuildTfTables(TfTables& t, const TransferFunction& tf, double u, double v
     }
     if (i > 0) {
       // Over [v - step, v]: sigma's integral in closed form; emission by the trapezoid rule on
-      // this fine grid (its error is second order in a step of at most 1/4096 of the range).
+      // this fine grid (its error is second order in a step of at most 1/4096 of the range),
+      // or where either end's entry is marked (the TF is not smooth there), as the reference
+      // renderer integrates it, and the interval marked by its S's sign.
       S += meanExtinction(tf, v - step, v, u) * step;
       const float* prev = &t.rgbs[std::size_t(i - 1) * 4];
-      Er += 0.5 * step * (double(prev[0]) * prev[3] + c.r * sigma);
-      Eg += 0.5 * step * (double(prev[1]) * prev[3] + c.g * sigma);
-      Eb += 0.5 * step * (double(prev[2]) * prev[3] + c.b * sigma);
+      const bool marked =
+          (t.packedRgb[std::size_t(i - 1)] | t.packedRgb[std::size_t(i)]) & kExactEntry;
+      if (marked) {
+        const glm::dvec3 E = meanEmission(tf, v - step, v, u) * step;
+        Er += E.r;
+        Eg += E.g;
+        Eb += E.b;
+        float& before = t.prefix[std::size_t(i - 1) * 4 + 3];
+        before = -std::abs(before);  // (-0 for S = 0: the sign bit is what marks)
+      } else {
+        Er += 0.5 * step * (double(prev[0]) * prev[3] + c.r * sigma);
+        Eg += 0.5 * step * (double(prev[1]) * prev[3] + c.g * sigma);
+        Eb += 0.5 * step * (double(prev[2]) * prev[3] + c.b * sigma);
+      }
     }
     float* p = &t.prefix[std::size_t(i) * 4];
     p[0] = float(Er);
@@ -147,13 +160,8 @@ void rebuildTfTables(TfTables& t, const TransferFunction& tf, double u, double v
     p[2] = float(Eb);
     p[3] = float(S);
   }
+  t.tf = tf;
   t.u = u;
-  t.opacityPoints.clear();
-  for (const auto& p : tf.opacity)
-    t.opacityPoints.insert(t.opacityPoints.end(), {p.value, p.opacity});
-  t.colorPoints.clear();
-  for (const auto& p : tf.color)
-    t.colorPoints.insert(t.colorPoints.end(), {p.value, p.color.r, p.color.g, p.color.b});
   // Classification bins, rounded outward.
   t.binLo = static_cast<float>(vmin);
   t.binScale = static_cast<float>(TfTables::kBins / span);

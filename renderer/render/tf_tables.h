@@ -42,15 +42,19 @@ struct TfTables {
   /// opacity into the step table (stepTable) so the kernel fetches both with one load;
   /// quantisation 1/1023 changes no 8-bit pixel.
   std::vector<std::uint32_t> packedRgb;
-  std::vector<float> prefix;  ///< entries x (Er, Eg, Eb, S): integrals from lo
+  /// entries x (Er, Eg, Eb, S): integrals from lo. S's sign bit (S itself is never negative)
+  /// marks interval [i, i + 1] when entry i or i + 1 is marked: a pre-integrated segment with an
+  /// end in it is evaluated from the control points (exactSegment), and its emission here is
+  /// integrated exactly rather than by the trapezoid rule.
+  std::vector<float> prefix;
   /// An entry is marked kExactEntry (in packedRgb and the step table) unless, over every value
   /// it stands for (half an entry each side, and a little for rounding), the optical depth per
   /// reference length -ln(1 - a) and each colour channel stay within this of the entry's own.
   static constexpr double kEntryTolerance = 1.0 / 256;
   int exactEntries = 0;  ///< how many entries are marked
-  /// The control points the marked entries are evaluated from (MarchTf): opacity (value,
-  /// opacity), colour (value, r, g, b); and the reference length.
-  std::vector<double> opacityPoints, colorPoints;
+  /// The transfer function and reference length the marked entries are evaluated from
+  /// (MarchTf).
+  TransferFunction tf;
   double u = 1;
   float binLo = 0.0f, binScale = 1.0f;
   /// Prefix counts over the kBins bins: [i] = how many bins below i have an opacity that can be

@@ -1,7 +1,8 @@
 // The fast renderer's transfer-function tables are exact at the control points
 // (docs/rendering-model.md, section 7): a step (two opacity points at one value) and spikes
 // narrower than one table entry, on noisy float32, full-range int16 and uint16 volumes, give the
-// reference renderer's image within 1/255, lit and unlit, on every instruction set compiled in;
+// reference renderer's image within 1/255, lit and unlit, post-classified and pre-integrated, on
+// every instruction set compiled in;
 // the classification never calls such a spike empty.
 #include <gtest/gtest.h>
 
@@ -117,13 +118,16 @@ TEST_P(ExactTables, StepsAndNarrowSpikesMatchTheReferenceForEveryInstructionSet)
   FastRenderer fast(v, 8);
   for (const auto& [tfName, tf] :
        {std::pair{"step", stepTf(c.lo, c.hi)}, std::pair{"spikes", spikeTf(c.lo, c.hi)}})
-    for (LightingMode lighting : {LightingMode::Off, LightingMode::Phong}) {
-      const FrameParams f = frameOf(v, tf, lighting);
-      const Image ref = renderReference(v, f);
-      expectFastMatches(fast, f, ref,
-                        std::string(c.name) + " " + tfName +
-                            (lighting == LightingMode::Off ? " unlit" : " Phong"));
-    }
+    for (LightingMode lighting : {LightingMode::Off, LightingMode::Phong})
+      for (bool pre : {false, true}) {
+        FrameParams f = frameOf(v, tf, lighting);
+        f.sampling.preIntegration = pre;
+        const Image ref = renderReference(v, f);
+        expectFastMatches(fast, f, ref,
+                          std::string(c.name) + " " + tfName +
+                              (lighting == LightingMode::Off ? " unlit" : " Phong") +
+                              (pre ? " pre-integrated" : ""));
+      }
 }
 
 INSTANTIATE_TEST_SUITE_P(Types, ExactTables, testing::ValuesIn(kTypes),
