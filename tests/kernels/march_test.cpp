@@ -32,13 +32,14 @@ TEST(MarchKernels, SimdMatchesScalarTwinOnRandomJobsForEveryTarget) {
        {VoxelType::UInt8, VoxelType::Int16, VoxelType::UInt16, VoxelType::Float32}) {
     const Volume v = generateVolume(ProceduralKind::Turbulence, {20, 17, 15}, type, 11);
     const double lo = v.minValue(), span = v.maxValue() - v.minValue();
-    // viridis, and a step of opacity and a colour zigzag every 1/500 of the range: most
-    // entries are marked, so most samples take the control points' values (kExactEntry).
+    // viridis, and zigzags of opacity and colour every 1/500 of the range, steep enough that
+    // most entries are marked: most samples take the control points' values (kExactEntry),
+    // which differ from their entries'. (Continuous: at a step, the kernels' last-ulp
+    // differences in a value could put it on either side.)
     TransferFunction steps;
     for (int i = 1; i < 500; ++i) {
       const double x = lo + i * span / 500;
-      steps.opacity.push_back({x, 0.1 + 0.3 * (i % 2)});
-      steps.opacity.push_back({x, 0.4 - 0.3 * (i % 2)});
+      steps.opacity.push_back({x, 0.1 + 0.4 * (i % 2)});
       steps.color.push_back({x, {double(i % 2), 0.5, 1.0 - (i % 2)}});
     }
     for (const TransferFunction& tf : {preset("viridis", lo, v.maxValue()), steps})
@@ -76,9 +77,13 @@ TEST(MarchKernels, SimdMatchesScalarTwinOnRandomJobsForEveryTarget) {
               rays.dir[a][r] = d[a];
               rays.w[a][r] = d[a];
             }
-            rays.len[r] = 12;
+            // (Shorter rays for the zigzags: their shortened last steps take sigma from the
+            // control points as well.)
+            rays.len[r] = tf == steps ? 1 + u01(rng) * 8 : 12;
             rays.jitter[r] = u01(rng);
-            jobs[r] = {r, 0, 1 + int(u01(rng) * 25)};
+            jobs[r] = {r, 0,
+                       std::min(1 + int(u01(rng) * 25),
+                                firstSampleAtOrAfter(rays.len[r], rays.jitter[r], p.dt))};
           }
           expectSimdMatchesScalar(p, rays, jobs,
                                   std::string("type ") + voxelTypeName(type) +
