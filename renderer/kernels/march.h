@@ -46,7 +46,8 @@ inline constexpr std::uint32_t kExactEntry = 1u << 31;
 /// holds a copy).
 struct MarchTf {
   const TransferFunction* tf = nullptr;
-  double u = 1;  ///< reference length, world units
+  double u = 1;             ///< reference length, world units
+  double lo = 0, step = 1;  ///< entry i of the tables holds the value lo + i step (in double)
 };
 
 /// What only the SIMD kernel reads: ways to the same bits that pay on some frames (the scalar
@@ -139,8 +140,10 @@ void exactSample(const MarchParams& p, float v, MarchStep* step, float* sigma);
 
 /// A pre-integrated segment from va to vb where the prefix tables are not exact (an interval of
 /// theirs at va or vb touches a marked entry: the sign of its S, TfTables::prefix): the mean
-/// extinction and colour evaluated in double from the control points as the reference renderer
-/// evaluates them (both kernels call it).
+/// extinction and colour as the reference renderer computes them, in double from the control
+/// points; for a segment longer than an entry, from the prefix tables at the starts of its ends'
+/// intervals (exact there) and the rest of each interval in closed form, so its cost does not
+/// grow with the points the segment spans. Both kernels call it.
 void exactSegment(const MarchParams& p, float va, float vb, float* sigma, float rgb[3]);
 
 /// The scalar twin's trilinear value at index-space point q (clamped into the volume) and, with

@@ -103,9 +103,33 @@ void exactSample(const MarchParams& p, float v, MarchStep* step, float* sigma) {
 void exactSegment(const MarchParams& p, float va, float vb, float* sigma, float rgb[3]) {
   // The reference renderer's pre-integration (docs/rendering-model.md, section 4).
   const TransferFunction& tf = *p.tf.tf;
-  const double D = meanExtinction(tf, va, vb, p.tf.u);
-  const glm::dvec3 c =
-      D > 0 ? glm::clamp(meanEmission(tf, va, vb, p.tf.u) / D, 0.0, 1.0) : tf.colorAt(va);
+  const double u = p.tf.u;
+  const float ea = std::clamp((va - p.lo) * p.scale, 0.0f, float(p.entries - 1));
+  const float eb = std::clamp((vb - p.lo) * p.scale, 0.0f, float(p.entries - 1));
+  double D;
+  glm::dvec3 E;
+  if (std::abs(eb - ea) < 1.0f) {
+    D = meanExtinction(tf, va, vb, u);
+    E = meanEmission(tf, va, vb, u);
+  } else {
+    // The integrals from lo at v: the table's at the start of v's interval, and from there to v
+    // in closed form ((b - a) times a mean over [a, b] keeps the sign of either order).
+    auto integrals = [&](float v, float e, double* S, glm::dvec3* Ev) {
+      const int i = std::min(static_cast<int>(e), p.entries - 2);
+      const double x = p.tf.lo + i * p.tf.step, d = double(v) - x;
+      const float* t = p.prefix + 4 * i;
+      *S = std::abs(double(t[3])) + d * meanExtinction(tf, x, v, u);
+      *Ev = glm::dvec3(t[0], t[1], t[2]) + d * meanEmission(tf, x, v, u);
+    };
+    double Sa, Sb;
+    glm::dvec3 Ea, Eb;
+    integrals(va, ea, &Sa, &Ea);
+    integrals(vb, eb, &Sb, &Eb);
+    const double inv = 1.0 / (double(vb) - double(va));
+    D = std::max(0.0, (Sb - Sa) * inv);
+    E = (Eb - Ea) * inv;
+  }
+  const glm::dvec3 c = D > 0 ? glm::clamp(E / D, 0.0, 1.0) : tf.colorAt(va);
   *sigma = float(D);
   for (int i = 0; i < 3; ++i) rgb[i] = float(c[i]);
 }

@@ -47,6 +47,8 @@ void bindTables(MarchParams& p, const TfTables& t, const std::vector<MarchStep>&
   p.scale = t.scale;
   p.tf.tf = &t.tf;
   p.tf.u = t.u;
+  p.tf.lo = t.valueLo;
+  p.tf.step = t.valueStep;
   // The kernel's entry of value x is trunc(fma(x - lo, scale, 0.5)), monotonic in x. Its
   // trilinear steps, fma(t, b - a, a) with t in [0, 1], stray outside the voxels' range by a few
   // ulps at most; 32 ulps of margin.

@@ -103,6 +103,8 @@ void rebuildTfTables(TfTables& t, const TransferFunction& tf, double u, double v
   t.lo = static_cast<float>(vmin);
   t.scale = static_cast<float>((t.entries - 1) / span);
   const double step = span / (t.entries - 1);
+  t.valueLo = vmin;
+  t.valueStep = step;
   t.rgbs.resize(std::size_t(t.entries) * 4);
   t.prefix.resize(std::size_t(t.entries) * 4);
   t.packedRgb.resize(std::size_t(t.entries));

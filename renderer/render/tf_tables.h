@@ -35,8 +35,10 @@ struct NodeBox {
 struct TfTables {
   static constexpr int kBins = 256;
   int entries = 0;
-  float lo = 0.0f;          ///< value of entry 0
-  float scale = 1.0f;       ///< entries per data unit: entry i holds the value lo + i / scale
+  float lo = 0.0f;     ///< value of entry 0
+  float scale = 1.0f;  ///< entries per data unit: entry i holds the value lo + i / scale
+  /// The same grid in double, as the tables were computed: entry i at valueLo + i valueStep.
+  double valueLo = 0.0, valueStep = 1.0;
   std::vector<float> rgbs;  ///< entries x (r, g, b, sigma), sigma per world unit
   /// entries x colour packed 10:10:10 (r in the low bits), copied beside each full step's
   /// opacity into the step table (stepTable) so the kernel fetches both with one load;
