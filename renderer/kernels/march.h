@@ -17,6 +17,8 @@
 
 namespace voxplore {
 
+struct TransferFunction;
+
 inline constexpr int kPacketRays = 64;  ///< an 8x8 packet
 
 struct MarchVolume {
@@ -33,6 +35,19 @@ struct MarchVolume {
 struct MarchStep {
   float alpha;
   std::uint32_t rgb;
+};
+
+/// MarchStep::rgb's top bit: the entry does not hold the transfer function closely enough over
+/// every value it stands for (a step, a spike or a steep ramp inside it: TfTables), so a sample
+/// there takes its opacity and colour from the control points (exactSample) instead.
+inline constexpr std::uint32_t kExactEntry = 1u << 31;
+
+/// The transfer function and reference length, for exactSample and exactSegment (TfTables
+/// holds a copy).
+struct MarchTf {
+  const TransferFunction* tf = nullptr;
+  double u = 1;             ///< reference length, world units
+  double lo = 0, step = 1;  ///< entry i of the tables holds the value lo + i step (in double)
 };
 
 /// What only the SIMD kernel reads: ways to the same bits that pay on some frames (the scalar
@@ -58,6 +73,7 @@ struct MarchParams {
   const float* prefix = nullptr;    ///< TfTables::prefix
   std::int32_t entries = 0;
   float lo = 0, scale = 1;  ///< entry = round((v - lo) * scale)
+  MarchTf tf;               ///< for the entries marked kExactEntry
   float dt = 1;
   float termination = 1.0f;  ///< a ray stops once A >= termination (1 - eps; > 1 = never)
   bool preIntegration = false;
@@ -115,6 +131,20 @@ void marchScalar(const MarchParams& p, MarchRays& rays, const MarchJob* jobs, in
                  std::uint64_t* samples);
 /// The widest SIMD kernel this CPU runs (Highway dynamic dispatch, kernels/dispatch.h).
 MarchFn marchSimd();
+
+/// A sample of value v whose entry is marked kExactEntry: its full step's opacity (of p.dt) and
+/// packed colour (the mark kept) into `step`, and its extinction into `sigma`, evaluated in
+/// double from the control points as the reference renderer evaluates them (both kernels call
+/// it, so they agree to the bit).
+void exactSample(const MarchParams& p, float v, MarchStep* step, float* sigma);
+
+/// A pre-integrated segment from va to vb where the prefix tables are not exact (an interval of
+/// theirs at va or vb touches a marked entry: the sign of its S, TfTables::prefix): the mean
+/// extinction and colour as the reference renderer computes them, in double from the control
+/// points; for a segment longer than an entry, from the prefix tables at the starts of its ends'
+/// intervals (exact there) and the rest of each interval in closed form, so its cost does not
+/// grow with the points the segment spans. Both kernels call it.
+void exactSegment(const MarchParams& p, float va, float vb, float* sigma, float rgb[3]);
 
 /// The scalar twin's trilinear value at index-space point q (clamped into the volume) and, with
 /// `g`, its gradient in invSpacing's units: one point, for the isosurface's bisection.

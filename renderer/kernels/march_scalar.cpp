@@ -1,8 +1,10 @@
 #include <algorithm>
 #include <cmath>
+#include <glm/common.hpp>
 #include <limits>
 #include <type_traits>
 
+#include "core/transfer_function.h"
 #include "kernels/march.h"
 
 namespace voxplore {
@@ -88,6 +90,50 @@ void lightColor(const MarchParams& p, const float g[3], const float w[3], float 
   for (int i = 0; i < 3; ++i) c[i] = std::clamp(c[i] * (p.ka + p.kd * nl) + spec, 0.0f, 1.0f);
 }
 
+void exactSample(const MarchParams& p, float v, MarchStep* step, float* sigma) {
+  const TransferFunction& tf = *p.tf.tf;
+  const glm::dvec3 c = tf.colorAt(v);
+  *sigma = float(extinction(tf.opacityAt(v), p.tf.u));
+  // As stepTable and the table's 10-bit colour (TfTables::packedRgb).
+  step->alpha = float(-std::expm1(-double(*sigma) * double(p.dt)));
+  auto q10 = [](double x) { return std::uint32_t(std::lround(std::clamp(x, 0.0, 1.0) * 1023.0)); };
+  step->rgb = q10(c.r) | q10(c.g) << 10 | q10(c.b) << 20 | kExactEntry;
+}
+
+void exactSegment(const MarchParams& p, float va, float vb, float* sigma, float rgb[3]) {
+  // The reference renderer's pre-integration (docs/rendering-model.md, section 4).
+  const TransferFunction& tf = *p.tf.tf;
+  const double u = p.tf.u;
+  const float ea = std::clamp((va - p.lo) * p.scale, 0.0f, float(p.entries - 1));
+  const float eb = std::clamp((vb - p.lo) * p.scale, 0.0f, float(p.entries - 1));
+  double D;
+  glm::dvec3 E;
+  if (std::abs(eb - ea) < 1.0f) {
+    D = meanExtinction(tf, va, vb, u);
+    E = meanEmission(tf, va, vb, u);
+  } else {
+    // The integrals from lo at v: the table's at the start of v's interval, and from there to v
+    // in closed form ((b - a) times a mean over [a, b] keeps the sign of either order).
+    auto integrals = [&](float v, float e, double* S, glm::dvec3* Ev) {
+      const int i = std::min(static_cast<int>(e), p.entries - 2);
+      const double x = p.tf.lo + i * p.tf.step, d = double(v) - x;
+      const float* t = p.prefix + 4 * i;
+      *S = std::abs(double(t[3])) + d * meanExtinction(tf, x, v, u);
+      *Ev = glm::dvec3(t[0], t[1], t[2]) + d * meanEmission(tf, x, v, u);
+    };
+    double Sa, Sb;
+    glm::dvec3 Ea, Eb;
+    integrals(va, ea, &Sa, &Ea);
+    integrals(vb, eb, &Sb, &Eb);
+    const double inv = 1.0 / (double(vb) - double(va));
+    D = std::max(0.0, (Sb - Sa) * inv);
+    E = (Eb - Ea) * inv;
+  }
+  const glm::dvec3 c = D > 0 ? glm::clamp(E / D, 0.0, 1.0) : tf.colorAt(va);
+  *sigma = float(D);
+  for (int i = 0; i < 3; ++i) rgb[i] = float(c[i]);
+}
+
 float sampleField(const MarchParams& p, const float q[3], float g[3]) {
   return dispatchVoxelType(p.vol.type, [&](auto* tag) {
     using T = std::remove_pointer_t<decltype(tag)>;
@@ -110,6 +156,11 @@ int entryOf(const MarchParams& p, float v) {
 void preIntegrate(const MarchParams& p, float va, float vb, float& sigma, float rgb[3]) {
   const float ea = std::clamp((va - p.lo) * p.scale, 0.0f, float(p.entries - 1));
   const float eb = std::clamp((vb - p.lo) * p.scale, 0.0f, float(p.entries - 1));
+  // The prefix interval an end lies in (as prefixAt reads it), marked by its S's sign.
+  auto marked = [&](float e) {
+    return std::signbit(p.prefix[4 * std::min(static_cast<int>(e), p.entries - 2) + 3]);
+  };
+  if (marked(ea) || marked(eb)) return exactSegment(p, va, vb, &sigma, rgb);
   if (std::abs(eb - ea) < 1.0f) {  // below one entry: the TF value itself, never a division
     const float* e = p.rgbs + 4 * entryOf(p, 0.5f * (va + vb));
     sigma = e[3];
@@ -121,7 +172,8 @@ void preIntegrate(const MarchParams& p, float va, float vb, float& sigma, float 
   auto prefixAt = [&](float e, int c) {
     const int i = std::min(static_cast<int>(e), p.entries - 2);
     const float w = e - float(i);
-    return p.prefix[4 * i + c] + w * (p.prefix[4 * (i + 1) + c] - p.prefix[4 * i + c]);
+    const float x = std::abs(p.prefix[4 * i + c]), y = std::abs(p.prefix[4 * (i + 1) + c]);
+    return x + w * (y - x);
   };
   const float inv = p.scale / (eb - ea);  // 1 / (vb - va) in data units
   sigma = std::max(0.0f, (prefixAt(eb, 3) - prefixAt(ea, 3)) * inv);
@@ -153,6 +205,7 @@ void marchTyped(const MarchParams& p, MarchRays& R, const MarchJob* jobs, int co
       const float tauNext = std::min(sampleTau(p, r, kk + 1, j), len);
       const float seg = tauNext - tau;
       float sigma, rgb[3];
+      MarchStep step{};
       float vb = 0;
       Corners kb;
       if (p.preIntegration) {
@@ -161,16 +214,18 @@ void marchTyped(const MarchParams& p, MarchRays& R, const MarchJob* jobs, int co
         preIntegrate(p, va, vb, sigma, rgb);
       } else {
         const int e = entryOf(p, va);
-        const std::uint32_t c = p.step[e].rgb;
+        step = p.step[e];
+        sigma = p.rgbs[4 * e + 3];
+        if (step.rgb & kExactEntry) exactSample(p, va, &step, &sigma);
+        const std::uint32_t c = step.rgb;
         rgb[0] = float(c & 1023u) * (1.0f / 1023.0f);
         rgb[1] = float((c >> 10) & 1023u) * (1.0f / 1023.0f);
         rgb[2] = float((c >> 20) & 1023u) * (1.0f / 1023.0f);
-        sigma = p.rgbs[4 * e + 3];
       }
       ++taken;
       // A full step's opacity comes from the table; the shortened last one is computed.
       const bool full = !p.preIntegration && !p.lattice && sampleTau(kk + 1, j, p.dt) < len;
-      const float alpha = full ? p.step[entryOf(p, va)].alpha : -std::expm1(-sigma * seg);
+      const float alpha = full ? step.alpha : -std::expm1(-sigma * seg);
       if (alpha > 0) {
         float c[3] = {rgb[0], rgb[1], rgb[2]};
         if (p.lighting != LightingMode::Off) {

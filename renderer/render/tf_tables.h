@@ -2,7 +2,12 @@
 // (or the reference length) changes; the BVH never is.
 //
 // - Sample table: sigma and colour at `entries` values evenly spaced over the volume's range,
-//   interleaved as (r, g, b, sigma) so one lookup touches one cache line; nearest entry.
+//   interleaved as (r, g, b, sigma) so one lookup touches one cache line; nearest entry. An
+//   entry whose values differ from the transfer function somewhere on the values it stands for
+//   by more than kEntryTolerance (a step, a spike narrower than an entry, a steep ramp) is
+//   marked (kExactEntry): a sample there is evaluated from the control points, so the table
+//   reproduces the transfer function exactly at its control points and its steps
+//   (docs/rendering-model.md, section 7).
 // - Pre-integration (docs/rendering-model.md, section 4): prefix integrals of sigma and of
 //   c * sigma at the same values, so a segment from va to vb of any length d gets alpha = 1 -
 //   exp(-D d) with D = (S(vb) - S(va)) / (vb - va), and below one entry's width the sample table's
@@ -30,14 +35,29 @@ struct NodeBox {
 struct TfTables {
   static constexpr int kBins = 256;
   int entries = 0;
-  float lo = 0.0f;          ///< value of entry 0
-  float scale = 1.0f;       ///< entries per data unit: entry i holds the value lo + i / scale
+  float lo = 0.0f;     ///< value of entry 0
+  float scale = 1.0f;  ///< entries per data unit: entry i holds the value lo + i / scale
+  /// The same grid in double, as the tables were computed: entry i at valueLo + i valueStep.
+  double valueLo = 0.0, valueStep = 1.0;
   std::vector<float> rgbs;  ///< entries x (r, g, b, sigma), sigma per world unit
   /// entries x colour packed 10:10:10 (r in the low bits), copied beside each full step's
   /// opacity into the step table (stepTable) so the kernel fetches both with one load;
   /// quantisation 1/1023 changes no 8-bit pixel.
   std::vector<std::uint32_t> packedRgb;
-  std::vector<float> prefix;  ///< entries x (Er, Eg, Eb, S): integrals from lo
+  /// entries x (Er, Eg, Eb, S): integrals from lo. S's sign bit (S itself is never negative)
+  /// marks interval [i, i + 1] when entry i or i + 1 is marked: a pre-integrated segment with an
+  /// end in it is evaluated from the control points (exactSegment), and its emission here is
+  /// integrated exactly rather than by the trapezoid rule.
+  std::vector<float> prefix;
+  /// An entry is marked kExactEntry (in packedRgb and the step table) unless, over every value
+  /// it stands for (half an entry each side, and a little for rounding), the optical depth per
+  /// reference length -ln(1 - a) and each colour channel stay within this of the entry's own.
+  static constexpr double kEntryTolerance = 1.0 / 256;
+  int exactEntries = 0;  ///< how many entries are marked
+  /// The transfer function and reference length the marked entries are evaluated from
+  /// (MarchTf).
+  TransferFunction tf;
+  double u = 1;
   float binLo = 0.0f, binScale = 1.0f;
   /// Prefix counts over the kBins bins: [i] = how many bins below i have an opacity that can be
   /// above 0 somewhere on them (positiveBefore), or that is above 0 everywhere on them
