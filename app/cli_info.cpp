@@ -212,6 +212,8 @@ int cmdInfo(const std::vector<std::string>& argv, std::ostream& out) {
   o.progress = bar.callback();
   const auto t = Clock::now();
   const Volume v = loadVolume(path, o);
+  // What opening it takes must fit the memory budget, as the window and render would ask.
+  checkRendererBudget(v);
   const double loadMs = msSince(t);
   const Histogram h = v.histogram(256);
   const auto& d = v.dims();

@@ -5,7 +5,9 @@
 #include <cstring>
 
 #include "core/error.h"
+#include "core/mapped_file.h"
 #include "io/volume_io.h"
+#include "render/fast_renderer.h"
 #include "test_util.h"
 
 namespace voxplore {
@@ -103,8 +105,16 @@ TEST(MemoryBudget, AVolumeAboveTheBudgetIsRefusedBeforeAllocationSayingWhatItNee
   LoadOptions o;
   o.raw = parseRawDescriptor("64x64x64:uint16le");
   setMemoryBudget(100000);  // 100 kB, less than the 512 KiB the volume needs
+  // Read into memory, the voxels count; mapped from the file they do not (they are the page
+  // cache's), but the renderer's BVH and tables always do.
+  setFileMappingEnabled(false);
   test::expectErrorContaining([&] { loadVolume(dir.file("big.raw"), o); },
                               {"big.raw", "needs 512.0 KiB", "memory budget of 97.7 KiB"});
+  setFileMappingEnabled(true);
+  const Volume mapped = loadVolume(dir.file("big.raw"), o);
+  EXPECT_TRUE(mapped.mapped());
+  test::expectErrorContaining([&] { checkRendererBudget(mapped); },
+                              {"big.raw", "its BVH and tables need", "memory budget of 97.7 KiB"});
   // A float64 file also needs its staging copy.
   test::writeBytes(dir.file("d.raw"), std::string(32 * 32 * 16 * 8, '\0'));
   o.raw = parseRawDescriptor("32x32x16:float64le");
