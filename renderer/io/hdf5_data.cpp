@@ -145,6 +145,21 @@ std::chrono::milliseconds dataStallTimeout(std::uint64_t bytesPerPost) {
   return std::max<std::chrono::milliseconds>(kDefaultStallTimeout, bySize);
 }
 
+/// The voxels of step `time` as the file's own pages, when the dataset is one contiguous run
+/// in the file, stored as Voxplore keeps them (the native type of a voxel type: no conversion,
+/// no byte swap): nothing for the library to decode. Otherwise (or with mapping off) nothing.
+std::optional<Volume> mapContiguous(hid_t ds, hid_t fileType, const DatasetStorage& storage,
+                                    const TypeInfo& t, const std::string& path, const Dims& dims,
+                                    std::uint64_t stepOffset) {
+  if (storage.layout != H5D_CONTIGUOUS || H5Pget_external_count(storage.dcpl.get()) > 0 ||
+      t.converted || H5Tequal(fileType, memoryType(t.target)) <= 0)
+    return std::nullopt;
+  const haddr_t offset = H5Dget_offset(ds);
+  H5Eclear2(H5E_DEFAULT);
+  if (offset == HADDR_UNDEF) return std::nullopt;
+  return Volume::mapFile(path, std::uint64_t(offset) + stepOffset, dims, t.target);
+}
+
 }  // namespace
 
 /// Everything of readHdf5 except finalize(); the caller holds the HDF5 lock, which `report`
@@ -196,6 +211,12 @@ Volume readLocked(const std::string& path, const std::string& dataset, std::size
   H5Eclear2(H5E_DEFAULT);
 
   const glm::dvec3 spacing = readSpacing(file.get(), ds.get(), dsPath, name);
+  if (auto mapped = mapContiguous(ds.get(), type.get(), storage, t, path, dims, time * stepBytes)) {
+    mapped->setSpacing(spacing);
+    if (fourD) mapped->notes().push_back(format("time step ", time, " of ", steps, " read"));
+    report(1.0);  // (and a cancel said now stops the load)
+    return std::move(*mapped);
+  }
 
   // Slabs of whole z-slices; for chunked data a multiple of the chunk depth so that every
   // chunk is decompressed by exactly one read.

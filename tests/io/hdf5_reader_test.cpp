@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "core/error.h"
+#include "core/mapped_file.h"
 #include "test_util.h"
 
 namespace {
@@ -695,11 +696,16 @@ TEST_F(Hdf5Reader, ProgressIsReportedPerSlabAndCanCancel) {
     TestFile f(path);
     f.dataset("/v", H5T_STD_U8LE, {nz, ny, nx}, H5T_NATIVE_UINT8, data.data());
   }
+  // Read slab by slab (mapped, a contiguous dataset is no read: its one fraction is 1, and
+  // a cancel then still stops the load).
   std::vector<double> fractions;
+  voxplore::setFileMappingEnabled(false);
   const Volume v = voxplore::readHdf5(path, "/v", [&](double f) {
     fractions.push_back(f);
     return true;
   });
+  voxplore::setFileMappingEnabled(true);
+  EXPECT_FALSE(v.mapped());
   // (Fractions repeat while the parent waits on the child; each slab adds a larger one.)
   fractions.erase(std::unique(fractions.begin(), fractions.end()), fractions.end());
   ASSERT_GE(fractions.size(), 2u);
@@ -709,6 +715,14 @@ TEST_F(Hdf5Reader, ProgressIsReportedPerSlabAndCanCancel) {
 
   EXPECT_EQ(errorOf([&] { voxplore::readHdf5(path, "/v", [](double) { return false; }); }),
             "loading cancelled");
+  std::vector<double> mappedFractions;
+  const Volume m = voxplore::readHdf5(path, "/v", [&](double f) {
+    mappedFractions.push_back(f);
+    return true;
+  });
+  EXPECT_TRUE(m.mapped());
+  EXPECT_EQ(mappedFractions.back(), 1.0);
+  EXPECT_EQ(std::memcmp(m.data(), data.data(), data.size()), 0);
   // The lock is free again after a cancelled read.
   EXPECT_EQ(voxplore::listHdf5Datasets(path).size(), 1u);
 }

@@ -12,6 +12,7 @@
 
 #include "core/error.h"
 #include "core/mapped_file.h"
+#include "io/hdf5_writer.h"
 #include "io/nifti_writer.h"
 #include "io/nrrd.h"
 #include "io/raw.h"
@@ -143,6 +144,48 @@ TEST(MappedLoad, TheBudgetCountsTheRenderersMemoryAndReadVoxelsButNotMappedOnes)
             "v.nrrd: its BVH and tables need " + formatBytes(double(renderer)) +
                 ", more than the memory budget of " + formatBytes(double(renderer - 1)));
   setMemoryBudget(0);
+}
+
+// A contiguous HDF5 dataset of a native voxel type is one run of the file's bytes: mapped, one
+// step of a 4D dataset at its place, and the same voxels as a read. Chunked (compressed) data
+// is decoded.
+TEST(MappedLoad, ContiguousHdf5DatasetsAreMappedStepByStepAndChunkedOnesRead) {
+  TempDir dir;
+  std::vector<Volume> steps;
+  for (int k = 0; k < 3; ++k) {
+    Volume v = pattern({40, 30, 20});
+    auto* p = v.as<std::uint16_t>();
+    for (std::int64_t i = 0; i < v.voxelCount(); ++i) p[i] = std::uint16_t(p[i] + 1000 * k);
+    v.finalize();
+    steps.push_back(std::move(v));
+  }
+  test::writeHdf5Steps(dir.file("t.h5"), "/data", steps);
+  test::writeHdf5Volume(dir.file("v.h5"), "/data", steps[1]);
+  test::Hdf5StepsLayout chunked;
+  chunked.fourD = false;
+  chunked.chunk = {10, 10, 10};
+  test::writeHdf5Steps(dir.file("c.h5"), "/data", std::vector<const Volume*>{&steps[2]}, chunked);
+  for (std::size_t k = 0; k < steps.size(); ++k) {
+    SCOPED_TRACE(k);
+    LoadOptions o;
+    o.time = k;
+    const Volume mapped = load(dir.file("t.h5"), true, o);
+    const Volume read = load(dir.file("t.h5"), false, o);
+    EXPECT_TRUE(mapped.mapped());
+    EXPECT_FALSE(read.mapped());
+    EXPECT_EQ(bytesOf(mapped), bytesOf(steps[k]));
+    test::expectSameVoxels(mapped, read);
+    EXPECT_EQ(mapped.notes(), read.notes());
+    EXPECT_EQ(mapped.minValue(), read.minValue());
+    EXPECT_EQ(mapped.maxValue(), read.maxValue());
+    expectPaddingZero(mapped);
+  }
+  const Volume one = loadVolume(dir.file("v.h5"));
+  EXPECT_TRUE(one.mapped());
+  EXPECT_EQ(bytesOf(one), bytesOf(steps[1]));
+  const Volume decoded = loadVolume(dir.file("c.h5"));
+  EXPECT_FALSE(decoded.mapped());
+  EXPECT_EQ(bytesOf(decoded), bytesOf(steps[2]));
 }
 
 TEST(MappedLoad, PaddingIsZeroWhereTheFileGoesOnAndWritesStayInMemory) {
