@@ -258,9 +258,13 @@ HWY_NOINLINE void IsoRefineTyped(const MarchParams& p, IsoBrackets& b, float tol
     const VF dy = hn::Load(df, b.d[1] + i0), dz = hn::Load(df, b.d[2] + i0);
     const auto before = hn::RebindMask(df, hn::Ne(hn::Load(di, b.before + i0), hn::Zero(di)));
     VF lo = hn::Load(df, b.lo + i0), hi = hn::Load(df, b.hi + i0);
+    // Once every lane's bracket lies in one cell, its midpoints stay there: the corners fetched
+    // last serve every later halving (the same values, so the same bits) without a gather.
+    Corners kept;
+    kept.base = hn::Set(di, -1);
     auto at = [&](VF t) {
       return Fetch<T>(p.vol, addr, hn::MulAdd(t, dx, ox), hn::MulAdd(t, dy, oy),
-                      hn::MulAdd(t, dz, oz), true);
+                      hn::MulAdd(t, dz, oz), true, &kept);
     };
     for (int n = 0; n < 64; ++n) {
       const VF mid = hn::Mul(half, hn::Add(lo, hi));

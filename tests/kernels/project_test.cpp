@@ -209,6 +209,76 @@ TEST(ProjectKernels, SeveralJobsOfARayInOneCallReduceAsOne) {
   });
 }
 
+/// The crossings of random rays (isoScalar) as brackets [tau_(k-1), tau_k] with the side of
+/// their first end, as shadeIsosurface builds them.
+IsoBrackets crossingBrackets(const MarchParams& p, const Volume& v, std::mt19937& rng) {
+  MarchRays rays{};
+  MarchJob jobs[kPacketRays];
+  ProjectRays found{};
+  for (int r = 0; r < kPacketRays; ++r) {
+    randomRay(v, rng, rays, r);
+    jobs[r] = {r, 0, 60};
+    found.crossing[r] = -1;
+  }
+  std::uint64_t samples = 0;
+  isoScalar(p, rays, found, jobs, kPacketRays, &samples);
+  IsoBrackets b;
+  for (int r = 0; r < kPacketRays; ++r) {
+    const std::int32_t k = found.crossing[r];
+    if (k <= 0) continue;
+    const int i = b.count++;
+    b.lo[i] = sampleTau(k - 1, rays.jitter[r], p.dt);
+    b.hi[i] = sampleTau(k, rays.jitter[r], p.dt);
+    float q[3];
+    for (int a = 0; a < 3; ++a) {
+      b.o[a][i] = rays.o[a][r];
+      b.d[a][i] = rays.dir[a][r];
+      q[a] = b.o[a][i] + b.lo[i] * b.d[a][i];
+    }
+    b.before[i] = sampleField(p, q, nullptr) >= p.isoValue ? 1 : 0;
+  }
+  for (int i = b.count; i < kPacketRays; ++i) {
+    b.lo[i] = b.hi[i] = 0.0f;
+    b.before[i] = 0;
+    for (int a = 0; a < 3; ++a) b.o[a][i] = b.d[a][i] = 0.0f;
+  }
+  return b;
+}
+
+TEST(IsoKernels, RefineMatchesTheScalarTwinForEveryTarget) {
+  // Brackets of half a cell bisected to a thousandth of a cell: most lanes settle in one cell
+  // after a halving or two (the SIMD kernel then reuses its corners), some straddle a cell
+  // face for longer. Every hit must be the scalar twin's to within the bisection's rounding.
+  for (VoxelType type :
+       {VoxelType::UInt8, VoxelType::Int16, VoxelType::UInt16, VoxelType::Float32}) {
+    const Volume v = generateVolume(ProceduralKind::Turbulence, {20, 17, 15}, type, 8);
+    MarchParams p;
+    p.vol = marchVolumeOf(v);
+    p.dt = 0.5f;
+    p.isoValue = float(v.minValue() + 0.4987 * (v.maxValue() - v.minValue()));
+    const float tolerance = 1e-3f;
+    std::mt19937 rng(21);
+    const IsoBrackets start = crossingBrackets(p, v, rng);
+    ASSERT_GT(start.count, 16) << voxelTypeName(type);
+    IsoBrackets expected = start;
+    isoRefineScalar(p, expected, tolerance);
+    for (std::int64_t target : simdTargets()) {
+      forceSimdTarget(target);
+      IsoBrackets got = start;
+      isoRefineSimd()(p, got, tolerance);
+      for (int i = 0; i < start.count; ++i) {
+        const std::string what =
+            simdTargetName() + " " + voxelTypeName(type) + " bracket " + std::to_string(i);
+        EXPECT_NEAR(got.hit[i], expected.hit[i], 2 * tolerance) << what;
+        for (int a = 0; a < 3; ++a)
+          EXPECT_NEAR(got.g[a][i], expected.g[a][i], 1e-2f * (1.0f + std::abs(expected.g[a][i])))
+              << what << " axis " << a;
+      }
+    }
+    forceSimdTarget(0);
+  }
+}
+
 TEST(IsoKernels, SeveralJobsOfARayInOneCallFindItsFirstCrossing) {
   const Volume v = generateVolume(ProceduralKind::Turbulence, {20, 17, 15}, VoxelType::UInt8, 8);
   MarchParams p;
