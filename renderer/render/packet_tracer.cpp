@@ -626,10 +626,11 @@ class PacketTracer {
   /// are trimmed to the leaf's occupied blocks.
   void queueRuns(std::uint64_t group, const Planes& pl, const ClosedForm* closed = nullptr,
                  const LeafOccupancy* occ = nullptr) {
-    if (!closed) ++c_.leaves;
     if (!march_.lattice) {
       // Uniform lattice: every ray's span at once (SIMD), then the live ones' runs.
-      const std::uint64_t want = group & p_.live;
+      const std::uint64_t want = occ ? nearOccupied(group & p_.live, *occ) : group & p_.live;
+      if (occ && !want) return;  // (no ray comes near a block that can contribute)
+      if (!closed) ++c_.leaves;
       ctx_.spans(p_.rays, p_.inv, p_.count, want, pl.lo, pl.hi, occ, march_.dt, true, &spans_);
       std::uint64_t rays = want & spans_.hitBits;
       if (!closed) prefetchSpans(pl);
@@ -648,6 +649,7 @@ class PacketTracer {
       if (pending_ >= flushSamples_) flush();
       return;
     }
+    if (!closed) ++c_.leaves;
     if (!closed) prefetch(pl);
     for (std::uint64_t rays = group & p_.live; rays; rays &= rays - 1) {
       const int r = std::countr_zero(rays);
@@ -669,6 +671,32 @@ class PacketTracer {
     // Enough work for full SIMD lanes: march now, so terminated rays stop traversing (and, for
     // MIP and MinIP, so that what the rays hold prunes the nodes behind).
     if (pending_ >= flushSamples_) flush();
+  }
+
+  /// The rays of `want` that come near a block of `occ` that can contribute (any ray's, with
+  /// per-ray masks): the others would cross none in leafSpans' walk, which costs far more than
+  /// this box test. The box of those blocks is widened by kNearBlocks cells, far above the
+  /// rounding of the walk's block crossings, so no ray the walk would keep is dropped.
+  std::uint64_t nearOccupied(std::uint64_t want, const LeafOccupancy& occ) {
+    std::uint64_t mask = occ.mask;
+    if (occ.rayMask)
+      for (std::uint64_t b = want; b; b &= b - 1) mask |= occ.maskOf(std::countr_zero(b));
+    if (!mask) return 0;
+    // The blocks' extent per axis: bit x + 4 y + 16 z; a quarter's, then a nibble's bits.
+    const std::uint64_t q = mask | mask >> 16 | mask >> 32 | mask >> 48;
+    const std::uint64_t yz = (q | q >> 4 | q >> 8 | q >> 12) & 0xf;
+    unsigned used[3] = {static_cast<unsigned>(yz), 0, 0};
+    for (int i = 0; i < 4; ++i) {
+      if ((q >> (4 * i)) & 0xf) used[1] |= 1u << i;
+      if ((mask >> (16 * i)) & 0xffff) used[2] |= 1u << i;
+    }
+    float lo[3], hi[3];
+    for (int a = 0; a < 3; ++a) {
+      lo[a] = occ.origin[a] + float(std::countr_zero(used[a])) * occ.size - kNearBlocks;
+      hi[a] = occ.origin[a] + float(std::bit_width(used[a])) * occ.size + kNearBlocks;
+    }
+    ctx_.spans(p_.rays, p_.inv, p_.count, want, lo, hi, nullptr, march_.dt, false, &near_);
+    return want & near_.hitBits;
   }
 
   /// Ray r has reached the termination opacity: it leaves the traversal.
@@ -715,6 +743,7 @@ class PacketTracer {
   MarchParams march_;  ///< the frame's, pointed at this packet's lattice
   MarchJob jobs_[kPacketRays * Packet::kMaxRuns];  ///< (every round's, with one call a flush)
   LeafSpans spans_;
+  LeafSpans near_;               ///< (nearOccupied's box test)
   std::uint64_t group_ = 0;      ///< the rays of the group being traversed
   int index_[kPacketRays] = {};  ///< each of them: its index in the group's list
   std::int64_t pending_ = 0;
@@ -762,6 +791,8 @@ class PacketTracer {
   /// (y, z) rows of the largest box prefetched: a leaf of L = 16 has 289, the part of a dense
   /// node a packet crosses a few times that.
   static constexpr std::int64_t kPrefetchRows = 2048;
+  /// nearOccupied's margin, in cells.
+  static constexpr float kNearBlocks = 1.0f / 8.0f;
 };
 
 }  // namespace
