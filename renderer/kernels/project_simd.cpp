@@ -216,28 +216,43 @@ HWY_NOINLINE void IsoTyped(const MarchParams& p, const MarchRays& R, ProjectRays
       load();
       continue;
     }
-    taken += static_cast<std::uint64_t>(live);
-    // Every lane steps on (those past their end sample clamped points, discarded), so that no
-    // address waits on the previous sample's value: the crossing test feeds only the masks.
-    const VF t = p.lattice ? hn::GatherIndex(df, p.lattice, hn::Add(vRow, hn::Min(vk, vLast)))
-                           : UniformTau(vk, j, dt);
-    const Fetched f = Fetch<T>(p.vol, addr, hn::MulAdd(t, dx, ox), hn::MulAdd(t, dy, oy),
-                               hn::MulAdd(t, dz, oz), true);
-    const VI inside = hn::IfThenElseZero(hn::RebindMask(di, hn::Ge(f.value, iso)), one);
-    const auto crossed = hn::And(liveI, hn::And(hn::Gt(vk, vk0), hn::Ne(inside, before)));
+    // Two samples a lane at once (k and k + 1), as the projection kernel: twice the gathers in
+    // flight. Every lane steps on (those past their end sample clamped points, discarded), so
+    // that no address waits on the previous sample's value: the crossing tests feed only the
+    // masks.
+    const VI k1 = hn::Add(vk, one);
+    const auto live1I = hn::And(liveI, hn::Lt(k1, vEnd));
+    auto tauOf = [&](VI kk) {
+      return p.lattice ? hn::GatherIndex(df, p.lattice, hn::Add(vRow, hn::Min(kk, vLast)))
+                       : UniformTau(kk, j, dt);
+    };
+    const VF t0 = tauOf(vk), t1 = tauOf(k1);
+    const Fetched f0 = Fetch<T>(p.vol, addr, hn::MulAdd(t0, dx, ox), hn::MulAdd(t0, dy, oy),
+                                hn::MulAdd(t0, dz, oz), true);
+    const Fetched f1 = Fetch<T>(p.vol, addr, hn::MulAdd(t1, dx, ox), hn::MulAdd(t1, dy, oy),
+                                hn::MulAdd(t1, dz, oz), true);
+    const VI in0 = hn::IfThenElseZero(hn::RebindMask(di, hn::Ge(f0.value, iso)), one);
+    const VI in1 = hn::IfThenElseZero(hn::RebindMask(di, hn::Ge(f1.value, iso)), one);
+    const auto crossed0 = hn::And(liveI, hn::And(hn::Gt(vk, vk0), hn::Ne(in0, before)));
+    // (Sample k + 1 counts only where k held no crossing: the lane's job ends at its first.)
+    const auto step1 = hn::AndNot(crossed0, live1I);
+    const auto crossed1 = hn::And(step1, hn::Ne(in1, in0));
+    taken += static_cast<std::uint64_t>(live) + hn::CountTrue(di, step1);
+    const auto crossed = hn::Or(crossed0, crossed1);
+    const VI at = hn::IfThenElse(crossed0, vk, k1);
     if (!hn::AllFalse(di, crossed)) {
-      HWY_ALIGN std::int32_t at[LaneSlots::kMax], hit[LaneSlots::kMax];
-      hn::Store(vk, di, at);
+      HWY_ALIGN std::int32_t where[LaneSlots::kMax], hit[LaneSlots::kMax];
+      hn::Store(at, di, where);
       hn::Store(hn::IfThenElseZero(crossed, one), di, hit);
       for (int l = 0; l < N; ++l) {
         if (!hit[l]) continue;
         std::int32_t& c = out.crossing[S.ray[l]];
-        if (c < 0 || at[l] < c) c = at[l];
+        if (c < 0 || where[l] < c) c = where[l];
       }
-      vEnd = hn::IfThenElse(crossed, vk, vEnd);  // those lanes' jobs end here
+      vEnd = hn::IfThenElse(crossed, at, vEnd);  // those lanes' jobs end here
     }
-    before = hn::IfThenElse(liveI, inside, before);
-    vk = hn::Add(vk, one);
+    before = hn::IfThenElse(step1, in1, hn::IfThenElse(liveI, in0, before));
+    vk = hn::Add(vk, hn::Add(hn::IfThenElseZero(liveI, one), hn::IfThenElseZero(step1, one)));
   }
   *samples += taken;
 }
