@@ -628,8 +628,11 @@ class PacketTracer {
                  const LeafOccupancy* occ = nullptr) {
     if (!march_.lattice) {
       // Uniform lattice: every ray's span at once (SIMD), then the live ones' runs.
-      const std::uint64_t want = occ ? nearOccupied(group & p_.live, *occ) : group & p_.live;
-      if (occ && !want) return;  // (no ray comes near a block that can contribute)
+      // (DVR's leaf occupancy leaves few rays out of a leaf's blocks: the box test cost about what
+      // it saved there.)
+      const bool near = occ && (iso_ || pruning_);
+      const std::uint64_t want = near ? nearOccupied(group & p_.live, *occ) : group & p_.live;
+      if (near && !want) return;  // (no ray comes near a block that can contribute)
       if (!closed) ++c_.leaves;
       ctx_.spans(p_.rays, p_.inv, p_.count, want, pl.lo, pl.hi, occ, march_.dt, true, &spans_);
       std::uint64_t rays = want & spans_.hitBits;
