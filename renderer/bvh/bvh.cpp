@@ -68,6 +68,34 @@ class BvhBuilder {
       b_.levelLow_[std::size_t(l)] = down(v);
       b_.levelHigh_[std::size_t(l)] = up(v);
     }
+    // Integer voxels take at most 65536 values: each value's levels, looked up instead of
+    // worked out for every slab and block (the same levels quantise gives).
+    dispatchVoxelType(volume_.type(), [&](auto* tag) {
+      using T = std::remove_pointer_t<decltype(tag)>;
+      if constexpr (std::is_integral_v<T>) {
+        const std::size_t values = std::size_t{1} << (8 * sizeof(T));
+        lowLevel_.resize(values);
+        highLevel_.resize(values);
+        for (std::size_t i = 0; i < values; ++i) {
+          const float v = float(std::int64_t(i) + std::numeric_limits<T>::min());
+          const SlabRange r = quantise(v, v);
+          lowLevel_[i] = r.lo;
+          highLevel_[i] = r.hi;
+        }
+      }
+    });
+  }
+
+  /// quantise of a range of voxel values of type A (the scan's ranges): by table for integers.
+  template <typename A>
+  SlabRange quantiseValues(A lo, A hi) const {
+    if constexpr (std::is_integral_v<A>) {
+      constexpr std::int64_t kMin = std::numeric_limits<A>::min();
+      return SlabRange{lowLevel_[std::size_t(std::int64_t(lo) - kMin)],
+                       highLevel_[std::size_t(std::int64_t(hi) - kMin)]};
+    } else {
+      return quantise(lo, hi);
+    }
   }
 
   /// Every brick's range over its L+1 voxels per axis (the trilinear stencil), its slabs' and
@@ -276,11 +304,9 @@ class BvhBuilder {
             continue;
           }
           const std::int64_t p1 = std::min(c0 + w, ext_[a]);
-          const float lo =
-              static_cast<float>(*std::min_element(planeLo_[a] + c0, planeLo_[a] + p1 + 1));
-          const float hi =
-              static_cast<float>(*std::max_element(planeHi_[a] + c0, planeHi_[a] + p1 + 1));
-          out[a * S + s] = B_.quantise(lo, hi);
+          const A lo = *std::min_element(planeLo_[a] + c0, planeLo_[a] + p1 + 1);
+          const A hi = *std::max_element(planeHi_[a] + c0, planeHi_[a] + p1 + 1);
+          out[a * S + s] = B_.quantiseValues(lo, hi);
         }
     }
 
@@ -301,7 +327,7 @@ class BvhBuilder {
             const std::int64_t to = std::min<std::int64_t>(from + B, ext_[0]);
             const A lo = *std::min_element(columnLo_[bz][by] + from, columnLo_[bz][by] + to + 1);
             const A hi = *std::max_element(columnHi_[bz][by] + from, columnHi_[bz][by] + to + 1);
-            out = B_.quantise(static_cast<float>(lo), static_cast<float>(hi));
+            out = B_.quantiseValues(lo, hi);
           }
     }
 
@@ -320,6 +346,7 @@ class BvhBuilder {
   Bvh& b_;
   const Volume& volume_;
   double vmin_ = 0, span_ = 0;
+  std::vector<std::uint8_t> lowLevel_, highLevel_;  ///< per integer value: quantise's levels
 };
 
 void BvhBuilder::tree() {
