@@ -1,7 +1,9 @@
 #include "bench/scenes.h"
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
+#include <iterator>
 #include <ostream>
 #include <vector>
 
@@ -44,21 +46,34 @@ std::filesystem::path cacheDir(const Args& args) {
   return fs::temp_directory_path() / "voxplore-bench";
 }
 
-/// The files the bench generates into its cache folder (what --clean deletes).
-const char* const kCachedScenes[] = {"turbulence-1024-u16.nrrd", "mixing-layer-2048.nrrd"};
+/// The scenes the bench generates once into its cache folder (what --clean deletes), each
+/// shown with the cool-warm preset:
+/// - turbulence-1024-u16, 2 GiB of voxels: the kernels' addressing past 2^31 bytes;
+/// - mixing-layer-2048, the paper's Richtmyer-Meshkov size (7.5 GB): the load, BVH and
+///   TF-table costs of a volume of many gigabytes.
+struct CachedScene {
+  const char* name;
+  ProceduralKind kind;
+  Dims dims;
+  VoxelType type;
+  std::string file() const { return std::string(name) + ".nrrd"; }
+};
+const CachedScene kCachedScenes[] = {
+    {"turbulence-1024-u16", ProceduralKind::Turbulence, {1024, 1024, 1024}, VoxelType::UInt16},
+    {"mixing-layer-2048", ProceduralKind::MixingLayer, {2048, 2048, 1920}, VoxelType::UInt8}};
 
-/// The cached scene file `file`, generated (as voxplore generate does) when it is not there.
-std::string cachedScene(const std::filesystem::path& dir, const std::string& file,
-                        ProceduralKind kind, const Dims& dims, VoxelType type, std::ostream& err) {
+/// The cached scene's file, generated (as voxplore generate does) when it is not there.
+std::string cachedScene(const std::filesystem::path& dir, const CachedScene& scene,
+                        std::ostream& err) {
   namespace fs = std::filesystem;
-  const fs::path path = dir / file;
+  const fs::path path = dir / scene.file();
   std::error_code ec;
   if (fs::is_regular_file(path, ec)) return path.string();
   fs::create_directories(dir, ec);
   if (ec) fail("bench: cannot create the cache folder ", dir.string(), ": ", ec.message());
   err << "bench: generating " << path.string() << " (once; voxplore bench --clean deletes it)\n";
   ProgressBar bar("generating");
-  generateToNrrd(kind, dims, type, path.string(), 1, bar.callback());
+  generateToNrrd(scene.kind, scene.dims, scene.type, path.string(), 1, bar.callback());
   return path.string();
 }
 
@@ -68,7 +83,8 @@ int cleanCache(const Args& args, std::ostream& out) {
   namespace fs = std::filesystem;
   const fs::path dir = cacheDir(args);
   int removed = 0;
-  for (const char* file : kCachedScenes) {
+  for (const CachedScene& scene : kCachedScenes) {
+    const std::string file = scene.file();
     std::error_code ec;
     if (fs::remove(dir / file, ec)) {
       out << "removed " << (dir / file).string() << "\n";
@@ -108,20 +124,10 @@ SceneDef makeScene(const std::string& name, const Args& args, std::ostream& err)
   } else if (name == "mixing-layer-1024") {
     procedural(ProceduralKind::MixingLayer, 1024);
     s.tf = preset("cool-warm", s.volume->minValue(), s.volume->maxValue());
-  } else if (name == "turbulence-1024-u16") {
-    // 2 GiB of voxels: the kernels' addressing past 2^31 bytes, at a cached file's load cost.
-    const std::string path =
-        cachedScene(cacheDir(args), "turbulence-1024-u16.nrrd", ProceduralKind::Turbulence,
-                    {1024, 1024, 1024}, VoxelType::UInt16, err);
-    s.volume = std::make_unique<Volume>(loadVolume(path));
-    s.tf = preset("cool-warm", s.volume->minValue(), s.volume->maxValue());
-  } else if (name == "mixing-layer-2048") {
-    // The paper's Richtmyer-Meshkov size (2048 x 2048 x 1920 bytes, 7.5 GB), mapped from the
-    // cached file: the load, BVH and TF-table costs of a volume of many gigabytes.
-    const std::string path =
-        cachedScene(cacheDir(args), "mixing-layer-2048.nrrd", ProceduralKind::MixingLayer,
-                    {2048, 2048, 1920}, VoxelType::UInt8, err);
-    s.volume = std::make_unique<Volume>(loadVolume(path));
+  } else if (const auto* c = std::find_if(std::begin(kCachedScenes), std::end(kCachedScenes),
+                                          [&](const CachedScene& c) { return c.name == name; });
+             c != std::end(kCachedScenes)) {
+    s.volume = std::make_unique<Volume>(loadVolume(cachedScene(cacheDir(args), *c, err)));
     s.tf = preset("cool-warm", s.volume->minValue(), s.volume->maxValue());
   } else {
     fail("bench: unknown scene '", name, "'");
