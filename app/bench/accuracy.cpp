@@ -46,15 +46,6 @@ std::string num(double v) {
   return s.str();
 }
 
-/// The view as the reference renderer draws it for comparisons: at `step`, no jitter, no
-/// early termination (the converged image: no termination, no skipping).
-FrameParams referenceFrame(FrameParams f, double step) {
-  f.sampling = Sampling();
-  f.sampling.step = step;
-  f.sampling.earlyTermination = 0;
-  return f;
-}
-
 std::string stepName(double step) {
   const double inv = 1.0 / step;
   if (inv == std::floor(inv)) return format("1/", static_cast<long long>(inv));
@@ -62,6 +53,13 @@ std::string stepName(double step) {
 }
 
 }  // namespace
+
+FrameParams referenceFrame(FrameParams f, double step) {
+  f.sampling = Sampling();
+  f.sampling.step = step;
+  f.sampling.earlyTermination = 0;
+  return f;
+}
 
 ConvergedStep findConvergedStep(const Volume& volume, const FrameParams& frame, double start,
                                 std::ostream& err, double tolerance, double finest) {

@@ -32,6 +32,10 @@ struct AccuracySweep {
   double referenceStep = kConvergedStep;
 };
 
+/// The view as the reference renderer draws it for comparisons: at `step`, no jitter, no
+/// early termination (the converged image: no termination, no skipping).
+FrameParams referenceFrame(FrameParams f, double step);
+
 /// A converged reference's step shown converged (docs/rendering-model.md, section 7): from
 /// `start`, halved until the reference renderer at s and at s/2 differ on `frame` by at most
 /// `tolerance` (max abs), or until s/2 would pass `finest`. `maxAbs` is the difference of the

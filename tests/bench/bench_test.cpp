@@ -194,13 +194,7 @@ TEST(Bench, TheConvergedReferencesStepAgreesWithItsHalfAndTwiceItDidNot) {
   f.tf = preset("viridis", v.minValue(), v.maxValue());
   f.camera = fitCamera(v.boxMin(), v.boxMax(), 30, 20, 1.0);
   f.lighting.mode = LightingMode::Phong;
-  auto at = [&](double step) {
-    FrameParams g = f;
-    g.sampling = Sampling();
-    g.sampling.step = step;
-    g.sampling.earlyTermination = 0;
-    return renderReference(v, g);
-  };
+  auto at = [&](double step) { return renderReference(v, cli::referenceFrame(f, step)); };
   std::ostringstream err;
   for (double tolerance : {0.25 / 255, 0.02 / 255}) {
     const cli::ConvergedStep c = cli::findConvergedStep(v, f, 0.25, err, tolerance, 1.0 / 64);
