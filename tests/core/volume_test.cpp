@@ -44,6 +44,21 @@ TEST(Volume, FinalizeReplacesNonFiniteBySmallestFiniteAndCounts) {
   EXPECT_FALSE(v.notes().empty());
 }
 
+/// A small deterministic random sequence (31-bit draws).
+struct Lcg {
+  std::uint64_t seed;
+  std::uint64_t operator()() {
+    seed = seed * 6364136223846793005ull + 1442695040888963407ull;
+    return seed >> 33;
+  }
+};
+
+/// Voxel i of v (x fastest), in double.
+double voxel(const Volume& v, std::int64_t i) {
+  const Dims& d = v.dims();
+  return v.at(i % d[0], (i / d[0]) % d[1], i / (d[0] * d[1]));
+}
+
 /// finalize's range of volume `v`, voxel by voxel in double (the definition its scan must
 /// reproduce): NaN, infinities and missing values left out and counted, floats clamped to
 /// +-2^125.
@@ -54,8 +69,7 @@ struct ExpectedRange {
 ExpectedRange expectedRange(const Volume& v, const MissingValues& missing) {
   ExpectedRange r;
   for (std::int64_t i = 0; i < v.voxelCount(); ++i) {
-    double x =
-        v.at(i % v.dims()[0], (i / v.dims()[0]) % v.dims()[1], i / (v.dims()[0] * v.dims()[1]));
+    double x = voxel(v, i);
     if (!std::isfinite(x) || (v.type() != VoxelType::Float32 && missing.contains(x))) {
       ++r.leftOut;
       continue;
@@ -71,11 +85,7 @@ ExpectedRange expectedRange(const Volume& v, const MissingValues& missing) {
 // same range: every type, extremes and odd values in some chunks and not in others.
 TEST(Volume, FinalizeRangeIsTheVoxelByVoxelRangeForEveryTypeAndOddValue) {
   const Dims dims{97, 61, 53};  // 313541 voxels: several chunks, the last one partial
-  std::uint64_t seed = 12345;
-  auto next = [&] {
-    seed = seed * 6364136223846793005ull + 1442695040888963407ull;
-    return seed >> 33;
-  };
+  Lcg next{12345};
   for (VoxelType type :
        {VoxelType::UInt8, VoxelType::Int16, VoxelType::UInt16, VoxelType::Float32}) {
     for (int variant = 0; variant < 4; ++variant) {
@@ -125,11 +135,7 @@ TEST(Volume, FinalizeRangeIsTheVoxelByVoxelRangeForEveryTypeAndOddValue) {
 // Integer volumes are counted per value, then binned: the same counts as binning each voxel,
 // over the whole range or a part of it (values outside go to the end bins).
 TEST(Volume, HistogramBinsEveryVoxelAsItsValueSaysForEveryType) {
-  std::uint64_t seed = 99;
-  auto next = [&] {
-    seed = seed * 6364136223846793005ull + 1442695040888963407ull;
-    return seed >> 33;
-  };
+  Lcg next{99};
   for (VoxelType type :
        {VoxelType::UInt8, VoxelType::Int16, VoxelType::UInt16, VoxelType::Float32}) {
     SCOPED_TRACE(voxelTypeName(type));
@@ -159,7 +165,7 @@ TEST(Volume, HistogramBinsEveryVoxelAsItsValueSaysForEveryType) {
       std::vector<std::uint64_t> want(std::size_t(bins), 0);
       const double scale = hi > lo ? bins / (hi - lo) : 0.0;
       for (std::int64_t i = 0; i < v.voxelCount(); ++i) {
-        const double x = v.at(i % 53, (i / 53) % 41, i / (53 * 41));
+        const double x = voxel(v, i);
         ++want[std::size_t(std::clamp((x - lo) * scale, 0.0, double(bins - 1)))];
       }
       EXPECT_EQ(h.counts, want) << bins << " bins over " << lo << " to " << hi;
