@@ -47,6 +47,26 @@ QString writeSphere(const QTemporaryDir& dir, const QString& name, int n = 24) {
   return path;
 }
 
+/// Loads `path` through `loader` and waits for its result: the volume, or null with `error`
+/// saying why.
+std::shared_ptr<Volume> loadThrough(app::VolumeLoader& loader, const QString& path,
+                                    QString* error) {
+  std::shared_ptr<Volume> volume;
+  bool done = false;
+  const auto c =
+      QObject::connect(&loader, &app::VolumeLoader::loaded, [&](const app::LoadedVolume& r) {
+        volume = r.volume;
+        *error = QString::fromStdString(r.error);
+        done = true;
+      });
+  SessionVolume spec;
+  spec.path = path.toStdString();
+  loader.load(path, spec, kDefaultLeafSize);
+  if (!QTest::qWaitFor([&] { return done; }, 30000)) *error = "the load did not end in 30 s";
+  QObject::disconnect(c);
+  return volume;
+}
+
 /// An HDF5 file whose dataset "/d" keeps its voxels in an external file that is a FIFO no one
 /// writes: reading them waits, as on a disk that never answers, until the load is cancelled.
 /// Empty when it could not be made.
@@ -445,16 +465,8 @@ class WindowTests : public QObject {
     test::GlobalPoolHeld held;
     QVERIFY(held.holding());
     app::VolumeLoader loader;
-    std::shared_ptr<Volume> volume;
     QString error = "no result";
-    connect(&loader, &app::VolumeLoader::loaded, this, [&](const app::LoadedVolume& r) {
-      volume = r.volume;
-      error = QString::fromStdString(r.error);
-    });
-    SessionVolume spec;
-    spec.path = sphere.toStdString();
-    loader.load(sphere, spec, kDefaultLeafSize);
-    QTRY_VERIFY_WITH_TIMEOUT(volume != nullptr || error != "no result", 30000);
+    const std::shared_ptr<Volume> volume = loadThrough(loader, sphere, &error);
     QVERIFY2(volume, qPrintable(error));
     int leafSize = 0;
     connect(&loader, &app::VolumeLoader::rebuilt, this,
@@ -473,16 +485,8 @@ class WindowTests : public QObject {
     const QString sphere = writeSphere(dir, "sized.nrrd", 24);
     app::VolumeLoader loader;
     QSignalSpy sized(&loader, &app::VolumeLoader::sized);
-    std::shared_ptr<Volume> volume;
     QString error = "no result";
-    connect(&loader, &app::VolumeLoader::loaded, this, [&](const app::LoadedVolume& r) {
-      volume = r.volume;
-      error = QString::fromStdString(r.error);
-    });
-    SessionVolume spec;
-    spec.path = sphere.toStdString();
-    loader.load(sphere, spec, kDefaultLeafSize);
-    QTRY_VERIFY_WITH_TIMEOUT(volume != nullptr || error != "no result", 30000);
+    std::shared_ptr<Volume> volume = loadThrough(loader, sphere, &error);
     QVERIFY2(volume, qPrintable(error));
     QTRY_COMPARE_WITH_TIMEOUT(sized.count(), 1, 10000);
     const Dims d = volume->dims();
@@ -494,11 +498,7 @@ class WindowTests : public QObject {
                  .arg(QString::fromStdString(formatBytes(double(volume->bytes()))),
                       QString::fromStdString(formatBytes(double(rendererBytesFor(d))))));
     // The built-in sample has no file to read a header of.
-    spec.path = kBuiltinSamplePath;
-    volume = nullptr;
-    error = "no result";
-    loader.load(kBuiltinSamplePath, spec, kDefaultLeafSize);
-    QTRY_VERIFY_WITH_TIMEOUT(volume != nullptr || error != "no result", 30000);
+    QVERIFY2(loadThrough(loader, kBuiltinSamplePath, &error), qPrintable(error));
     QCOMPARE(sized.count(), 1);
   }
 
